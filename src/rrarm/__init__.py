@@ -1,0 +1,66 @@
+"""rrarm: model, control, simulate, verify and animate a planar two-link (RR) arm.
+
+The exercise (``shared/spec/exercise.md``): the arm's tip tracks a moving
+circle by operational-space feedback linearization, in a horizontal and in a
+vertical plane, and the run is verified against the designed error dynamics
+e'' + K_D e' + K_P e = 0.
+
+Examples
+--------
+>>> import numpy as np, rrarm
+>>> arm = rrarm.RRArm(g=9.81)
+>>> ctrl = rrarm.OperationalSpaceController(arm, rrarm.Circle(), kp=25.0, kd=10.0)
+>>> res = rrarm.simulate(arm, ctrl, [-np.pi / 3, 2 * np.pi / 3], [0.0, 0.0], duration=3.0)
+>>> res.success, bool(res.error_norm[-1] < 1e-3)
+(True, True)
+"""
+
+from importlib.metadata import PackageNotFoundError, version
+
+from .arm import STANDARD_GRAVITY, RRArm
+from .controllers import (
+    DEFAULT_DAMPING_RATIO,
+    DEFAULT_NATURAL_FREQUENCY,
+    OperationalSpaceController,
+    gains_from_natural_frequency,
+)
+from .error_dynamics import predicted_error, predicted_settling_time, settling_time
+from .experiment import ScenarioRun, run_scenario
+from .references import Circle, circle_workspace_problem
+from .scenario import AnimationSettings, Scenario, ScenarioError, load_scenario, parse_scenario
+from .simulation import SimulationResult, SimulationSettings, simulate
+from .verification import Check, Verdict, VerificationSettings, verify
+
+try:
+    __version__ = version("rrarm")
+except PackageNotFoundError:  # running from a source tree that was not installed
+    __version__ = "0+unknown"
+
+__all__ = [
+    "RRArm",
+    "STANDARD_GRAVITY",
+    "Circle",
+    "circle_workspace_problem",
+    "OperationalSpaceController",
+    "gains_from_natural_frequency",
+    "DEFAULT_NATURAL_FREQUENCY",
+    "DEFAULT_DAMPING_RATIO",
+    "simulate",
+    "SimulationResult",
+    "SimulationSettings",
+    "predicted_error",
+    "predicted_settling_time",
+    "settling_time",
+    "verify",
+    "Verdict",
+    "Check",
+    "VerificationSettings",
+    "Scenario",
+    "AnimationSettings",
+    "ScenarioError",
+    "load_scenario",
+    "parse_scenario",
+    "ScenarioRun",
+    "run_scenario",
+    "__version__",
+]

@@ -1,0 +1,7 @@
+"""``python -m rrarm``: the same as the ``rrarm`` command."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())

@@ -1,0 +1,258 @@
+"""Animation of a run, rendered by blitting and streamed to ffmpeg.
+
+matplotlib's ``Animation.save`` redraws the whole figure for every frame.
+Here the static parts (workspace, reference circle, base, axes, labels) are
+drawn once; each frame restores that background, draws only the moving
+artists and hands the raw RGBA pixels to one ffmpeg process per output format
+(imageio-ffmpeg's bundled binary, so no system ffmpeg is needed). The MP4 is
+H.264 (yuv420p, plays in browsers); the GIF goes through ffmpeg's palettegen
+and paletteuse for clean colours at a small size.
+"""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import tempfile
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.patches import Rectangle
+
+from .arm import RRArm
+from .plotting import draw_workspace
+from .simulation import SimulationResult
+
+__all__ = ["frame_times", "ArmAnimator", "render_animation", "ffmpeg_command"]
+
+_DPI = 100
+
+
+def frame_times(result: SimulationResult, *, fps: int, speed: float) -> np.ndarray:
+    """Simulated times shown by the frames of a video at ``fps`` and ``speed``.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    fps : int
+        Video frames per second.
+    speed : float
+        Simulated seconds per video second (1 is real time).
+
+    Returns
+    -------
+    ndarray, shape (F,)
+        Times [s] from 0 to the end of the result, step ``speed / fps``.
+    """
+    step = speed / fps
+    n = int(math.floor(result.t[-1] / step + 1e-9)) + 1
+    return np.arange(n) * step
+
+
+class ArmAnimator:
+    """Draws frames of the arm following the target, one frame at a time, by blitting.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    arm : RRArm
+        The arm's geometry (links drawn from the base through the elbow).
+    reference : Circle
+        The circle drawn in the background.
+    width_px, height_px : int
+        Frame size [pixels].
+    trace : bool
+        Draw the path the tip has travelled so far.
+    title : str
+        Shown above the plot.
+    """
+
+    def __init__(self, result: SimulationResult, arm: RRArm, reference, *, width_px=640, height_px=640,
+                 trace=True, title=""):  # fmt: skip
+        self.result = result
+        self.arm = arm
+        self.trace = trace
+        self.fig = Figure(figsize=(width_px / _DPI, height_px / _DPI), dpi=_DPI)
+        self.canvas = FigureCanvasAgg(self.fig)
+        ax = self.fig.add_axes((0.11, 0.08, 0.85, 0.80))
+        self.ax = ax
+        draw_workspace(ax, arm)
+        angle = np.linspace(0.0, 2.0 * np.pi, 361)
+        cx, cy = reference.center
+        ax.plot(cx + reference.radius * np.cos(angle), cy + reference.radius * np.sin(angle), color="0.35",
+                linestyle="--", linewidth=1.3, label="reference circle")  # fmt: skip
+        ax.plot(0.0, 0.0, "k^", markersize=11, label="base", zorder=5)
+        outer = arm.reach[1]
+        ax.set_xlim(-outer * 1.08, outer * 1.08)
+        ax.set_ylim(-outer * 1.08, outer * 1.08)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.grid(True, alpha=0.3)
+        if title:
+            # A "; " in the title starts a second line.
+            self.fig.suptitle(title.replace("; ", "\n"), fontsize=10, y=0.985, va="top")
+        # Moving artists: animated=True keeps them out of the background render.
+        (self.trace_line,) = ax.plot([], [], color="tab:blue", linewidth=1.5, alpha=0.8, label="tip trace",
+                                     animated=True)  # fmt: skip
+        (self.links,) = ax.plot([], [], color="0.25", linewidth=5, solid_capstyle="round", animated=True,
+                                label="links")  # fmt: skip
+        (self.joints,) = ax.plot([], [], "o", color="white", markeredgecolor="0.1", markersize=8,
+                                 markeredgewidth=1.6, animated=True)  # fmt: skip
+        # The target is an open ring, so the tip stays visible inside it once tracking.
+        (self.target,) = ax.plot([], [], "o", markersize=15, markerfacecolor="none", markeredgecolor="tab:red",
+                                 markeredgewidth=2.4, animated=True, label="target p_ref(t)")  # fmt: skip
+        (self.tip,) = ax.plot([], [], "o", color="tab:blue", markersize=7, animated=True, label="tip p(t)")
+        if arm.g > 0.0:
+            ax.annotate("", xy=(0.93, 0.80), xytext=(0.93, 0.95), xycoords="axes fraction",
+                        arrowprops=dict(arrowstyle="-|>", color="0.2", linewidth=1.6))  # fmt: skip
+            ax.text(0.905, 0.875, f"g = {arm.g:g} m/s$^2$", transform=ax.transAxes, ha="right", va="center",
+                    fontsize=9)  # fmt: skip
+        # The clock's box is static, drawn once with the background; only the
+        # glyphs are redrawn per frame (text layout is the costliest part of a frame).
+        ax.add_patch(Rectangle((0.015, 0.885), 0.36, 0.10, transform=ax.transAxes, facecolor="white",
+                               edgecolor="0.75", alpha=0.9, zorder=4))  # fmt: skip
+        self.clock = ax.text(0.03, 0.975, "", transform=ax.transAxes, ha="left", va="top", fontsize=11,
+                             family="monospace", animated=True, zorder=5)  # fmt: skip
+        ax.legend(loc="lower left", fontsize=8, framealpha=0.9)
+        self.canvas.draw()
+        self.background = self.canvas.copy_from_bbox(self.fig.bbox)
+        self.width_px, self.height_px = self.canvas.get_width_height()
+
+    def _state_at(self, t):
+        r = self.result
+        q = np.array([np.interp(t, r.t, r.q[:, 0]), np.interp(t, r.t, r.q[:, 1])])
+        target = np.array([np.interp(t, r.t, r.p_ref[:, 0]), np.interp(t, r.t, r.p_ref[:, 1])])
+        error = float(np.interp(t, r.t, r.error_norm))
+        return q, target, error
+
+    def frame(self, t: float) -> np.ndarray:
+        """Render the frame showing simulated time ``t``.
+
+        Returns
+        -------
+        memoryview, shape (height_px, width_px, 4), uint8
+            RGBA pixels of the canvas (valid until the next frame).
+        """
+        q, target, error = self._state_at(t)
+        elbow = self.arm.elbow_position(q)
+        tip = self.arm.tip_position(q)
+        self.canvas.restore_region(self.background)
+        if self.trace:
+            shown = self.result.t <= t
+            self.trace_line.set_data(np.append(self.result.p[shown, 0], tip[0]),
+                                     np.append(self.result.p[shown, 1], tip[1]))  # fmt: skip
+            self.ax.draw_artist(self.trace_line)
+        self.links.set_data([0.0, elbow[0], tip[0]], [0.0, elbow[1], tip[1]])
+        self.joints.set_data([0.0, elbow[0]], [0.0, elbow[1]])
+        self.tip.set_data([tip[0]], [tip[1]])
+        self.target.set_data([target[0]], [target[1]])
+        self.clock.set_text(f"t = {t:5.2f} s\n|e| = {error:.1e} m")
+        for artist in (self.links, self.joints, self.target, self.tip, self.clock):
+            self.ax.draw_artist(artist)
+        return self.canvas.buffer_rgba()
+
+
+def ffmpeg_command(fmt: str, path, *, width_px: int, height_px: int, fps: int) -> list[str]:
+    """The ffmpeg command line that encodes raw RGBA frames from stdin to ``path``.
+
+    Parameters
+    ----------
+    fmt : {"mp4", "gif"}
+    path : str or Path
+    width_px, height_px, fps : int
+
+    Returns
+    -------
+    list of str
+    """
+    import imageio_ffmpeg
+
+    head = [imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-loglevel", "error", "-y",
+            "-f", "rawvideo", "-pix_fmt", "rgba", "-s", f"{width_px}x{height_px}", "-r", str(fps), "-i", "-"]  # fmt: skip
+    if fmt == "mp4":
+        return head + ["-c:v", "libx264", "-preset", "veryfast", "-crf", "23", "-pix_fmt", "yuv420p",
+                       "-movflags", "+faststart", "-f", "mp4", str(path)]  # fmt: skip
+    if fmt == "gif":
+        palette = "split[a][b];[a]palettegen=max_colors=64:stats_mode=diff[p];[b][p]paletteuse=dither=bayer:bayer_scale=4:diff_mode=rectangle"
+        return head + ["-vf", palette, "-loop", "0", "-f", "gif", str(path)]
+    raise ValueError(f"format must be 'mp4' or 'gif', got {fmt!r}")
+
+
+def render_animation(
+    result: SimulationResult,
+    arm: RRArm,
+    reference,
+    outputs: Sequence[tuple[str, Path]],
+    *,
+    fps: int = 25,
+    speed: float = 1.0,
+    width_px: int = 640,
+    height_px: int = 640,
+    trace: bool = True,
+    title: str = "",
+    progress: Callable[[int, int], None] | None = None,
+) -> int:
+    """Render the run once and encode it to every requested file at the same time.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    arm : RRArm
+    reference : Circle
+    outputs : sequence of (format, path)
+        Each format "mp4" or "gif".
+    fps, speed, width_px, height_px, trace, title
+        As in :class:`ArmAnimator` and :func:`frame_times`.
+    progress : callable, optional
+        Called as ``progress(frames_done, frames_total)`` after each frame.
+
+    Returns
+    -------
+    int
+        The number of frames written.
+
+    Raises
+    ------
+    RuntimeError
+        If an encoder fails; its error output is in the message.
+    """
+    animator = ArmAnimator(result, arm, reference, width_px=width_px, height_px=height_px, trace=trace,
+                           title=title)  # fmt: skip
+    times = frame_times(result, fps=fps, speed=speed)
+    encoders = []
+    try:
+        for fmt, path in outputs:
+            log = tempfile.TemporaryFile()
+            cmd = ffmpeg_command(fmt, path, width_px=animator.width_px, height_px=animator.height_px, fps=fps)
+            encoders.append((fmt, subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=log), log))
+        for k, t in enumerate(times):
+            pixels = animator.frame(float(t))
+            for fmt, proc, log in encoders:
+                try:
+                    proc.stdin.write(pixels)
+                except BrokenPipeError:
+                    raise RuntimeError(f"the {fmt} encoder stopped early: {_read_log(log)}") from None
+            if progress is not None:
+                progress(k + 1, len(times))
+    finally:
+        failures = []
+        for fmt, proc, log in encoders:
+            try:
+                proc.stdin.close()
+            except BrokenPipeError:
+                pass
+            if proc.wait() != 0:
+                failures.append(f"{fmt} encoder exited with {proc.returncode}: {_read_log(log)}")
+            log.close()
+    if failures:
+        raise RuntimeError("; ".join(failures))
+    return len(times)
+
+
+def _read_log(log) -> str:
+    log.seek(0)
+    return log.read().decode(errors="replace").strip()[-500:] or "no message"

@@ -1,0 +1,436 @@
+"""The planar two-link (RR) arm: physical parameters, kinematics and dynamics.
+
+Every formula here is the closed form of ``shared/spec/exercise.md`` (after
+Siciliano et al., *Robotics: Modelling, Planning and Control*, sec. 7.3.2 and
+8.6). Symbols follow that file: ``B``, ``C``, ``N``, ``J``, ``J'``.
+
+All methods broadcast over leading dimensions: ``q`` of shape ``(..., 2)``
+gives ``mass_matrix(q)`` of shape ``(..., 2, 2)``, so one call evaluates a
+whole trajectory or a batch of configurations. The arm holds no state; the
+configuration always travels explicitly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["RRArm", "STANDARD_GRAVITY"]
+
+#: Standard gravity [m/s^2], the exercise's value for the vertical plane.
+STANDARD_GRAVITY = 9.81
+
+
+def _pair(x, name):
+    """Return ``x`` as a float array whose last axis has length 2."""
+    a = np.asarray(x, dtype=float)
+    if a.ndim == 0 or a.shape[-1] != 2:
+        raise ValueError(f"{name} must have shape (..., 2), got shape {a.shape}")
+    return a
+
+
+@dataclass(frozen=True)
+class RRArm:
+    """Physical parameters of a planar RR arm with two homogeneous links.
+
+    The defaults are the exercise's arm in the horizontal plane (``g = 0``);
+    ``RRArm(g=9.81)`` is the same arm in the vertical plane, gravity along -y.
+
+    Parameters
+    ----------
+    l1, l2 : float
+        Link lengths [m], > 0.
+    r1, r2 : float
+        Distance from joint i to the centre of mass of link i [m], in [0, l_i].
+    m1, m2 : float
+        Link masses [kg], > 0.
+    iz1, iz2 : float
+        Barycentric moments of inertia about z [kg m^2], >= 0.
+    g : float
+        Gravity along -y [m/s^2], >= 0; 0 for the horizontal plane.
+
+    Raises
+    ------
+    ValueError
+        If a parameter is not a finite number or is non-physical; the message
+        names the parameter.
+
+    Examples
+    --------
+    >>> arm = RRArm()
+    >>> arm.alpha, arm.beta, arm.delta
+    (3.5, 0.5, 1.25)
+    >>> arm.tip_position([0.0, 0.0]).tolist()
+    [2.0, 0.0]
+    """
+
+    l1: float = 1.0
+    l2: float = 1.0
+    r1: float = 0.5
+    r2: float = 0.5
+    m1: float = 1.0
+    m2: float = 1.0
+    iz1: float = 1.0
+    iz2: float = 1.0
+    g: float = 0.0
+
+    def __post_init__(self):
+        for name in ("l1", "l2", "r1", "r2", "m1", "m2", "iz1", "iz2", "g"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+                raise ValueError(f"{name} must be a real number, got {value!r}")
+            if not math.isfinite(value):
+                raise ValueError(f"{name} must be finite, got {value!r}")
+            # Store plain floats so equality, hashing and repr are predictable.
+            object.__setattr__(self, name, float(value))
+        for name, unit in (("l1", "m"), ("l2", "m"), ("m1", "kg"), ("m2", "kg")):
+            if getattr(self, name) <= 0.0:
+                raise ValueError(f"{name} must be > 0 {unit}, got {getattr(self, name)!r}")
+        for name in ("iz1", "iz2"):
+            if getattr(self, name) < 0.0:
+                raise ValueError(f"{name} must be >= 0 kg m^2, got {getattr(self, name)!r}")
+        for r_name, l_name in (("r1", "l1"), ("r2", "l2")):
+            r, length = getattr(self, r_name), getattr(self, l_name)
+            if not 0.0 <= r <= length:
+                raise ValueError(
+                    f"{r_name} must lie on the link, 0 <= {r_name} <= {l_name} = {length!r} m, got {r!r}"
+                )
+        if self.g < 0.0:
+            raise ValueError(f"g must be >= 0 m/s^2 (it acts along -y), got {self.g!r}")
+
+    # ------------------------------------------------------------------
+    # Lumped dynamic parameters
+    # ------------------------------------------------------------------
+    @property
+    def alpha(self) -> float:
+        """alpha = Iz1 + Iz2 + m1 r1^2 + m2 (l1^2 + r2^2) [kg m^2]."""
+        return self.iz1 + self.iz2 + self.m1 * self.r1**2 + self.m2 * (self.l1**2 + self.r2**2)
+
+    @property
+    def beta(self) -> float:
+        """beta = m2 l1 r2 [kg m^2]."""
+        return self.m2 * self.l1 * self.r2
+
+    @property
+    def delta(self) -> float:
+        """delta = Iz2 + m2 r2^2 [kg m^2]."""
+        return self.iz2 + self.m2 * self.r2**2
+
+    @property
+    def reach(self) -> tuple[float, float]:
+        """Inner and outer radius of the reachable annulus, (|l1 - l2|, l1 + l2) [m]."""
+        return abs(self.l1 - self.l2), self.l1 + self.l2
+
+    # ------------------------------------------------------------------
+    # Kinematics
+    # ------------------------------------------------------------------
+    def elbow_position(self, q):
+        """Position of joint 2 (the elbow).
+
+        Parameters
+        ----------
+        q : array_like, shape (..., 2)
+            Joint angles (q1, q2) [rad].
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            (x, y) of the elbow [m].
+        """
+        q = _pair(q, "q")
+        q1 = q[..., 0]
+        return np.stack([self.l1 * np.cos(q1), self.l1 * np.sin(q1)], axis=-1)
+
+    def tip_position(self, q):
+        """Direct kinematics p(q) of the tip.
+
+        p = (l1 cos q1 + l2 cos(q1 + q2), l1 sin q1 + l2 sin(q1 + q2)).
+
+        Parameters
+        ----------
+        q : array_like, shape (..., 2)
+            Joint angles [rad].
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            Tip position p [m].
+        """
+        q = _pair(q, "q")
+        q1, q12 = q[..., 0], q[..., 0] + q[..., 1]
+        return np.stack(
+            [self.l1 * np.cos(q1) + self.l2 * np.cos(q12), self.l1 * np.sin(q1) + self.l2 * np.sin(q12)],
+            axis=-1,
+        )
+
+    def tip_velocity(self, q, qd):
+        """Tip velocity p' = J(q) q'.
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (..., 2)
+            Joint angles [rad] and rates [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            Tip velocity [m/s].
+        """
+        return np.einsum("...ij,...j->...i", self.jacobian(q), _pair(qd, "qd"))
+
+    def jacobian(self, q):
+        """Analytical Jacobian J(q) of the tip position.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., 2)
+            Joint angles [rad].
+
+        Returns
+        -------
+        ndarray, shape (..., 2, 2)
+            J with rows (x, y) and columns (q1, q2) [m/rad].
+        """
+        q = _pair(q, "q")
+        q1, q12 = q[..., 0], q[..., 0] + q[..., 1]
+        s1, c1 = np.sin(q1), np.cos(q1)
+        s12, c12 = np.sin(q12), np.cos(q12)
+        jac = np.empty(q.shape[:-1] + (2, 2))
+        jac[..., 0, 0] = -self.l1 * s1 - self.l2 * s12
+        jac[..., 0, 1] = -self.l2 * s12
+        jac[..., 1, 0] = self.l1 * c1 + self.l2 * c12
+        jac[..., 1, 1] = self.l2 * c12
+        return jac
+
+    def jacobian_dot(self, q, qd):
+        """Time derivative J'(q, q') of the Jacobian.
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (..., 2)
+            Joint angles [rad] and rates [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (..., 2, 2)
+            J' [m/(rad s)].
+        """
+        q, qd = np.broadcast_arrays(_pair(q, "q"), _pair(qd, "qd"))
+        q1, q12 = q[..., 0], q[..., 0] + q[..., 1]
+        w1, w12 = qd[..., 0], qd[..., 0] + qd[..., 1]
+        s1, c1 = np.sin(q1), np.cos(q1)
+        s12, c12 = np.sin(q12), np.cos(q12)
+        jd = np.empty(q.shape[:-1] + (2, 2))
+        jd[..., 0, 0] = -self.l1 * c1 * w1 - self.l2 * c12 * w12
+        jd[..., 0, 1] = -self.l2 * c12 * w12
+        jd[..., 1, 0] = -self.l1 * s1 * w1 - self.l2 * s12 * w12
+        jd[..., 1, 1] = -self.l2 * s12 * w12
+        return jd
+
+    def jacobian_det(self, q):
+        """det J(q) = l1 l2 sin q2 [m^2]; zero when stretched or folded.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., 2)
+            Joint angles [rad].
+
+        Returns
+        -------
+        ndarray, shape (...)
+            The determinant (signed; positive on the elbow-up branch q2 in (0, pi)).
+        """
+        q = _pair(q, "q")
+        return self.l1 * self.l2 * np.sin(q[..., 1])
+
+    def inverse_kinematics(self, p, *, elbow="up"):
+        """Joint angles that place the tip at ``p`` (closed form).
+
+        Parameters
+        ----------
+        p : array_like, shape (..., 2)
+            Tip position [m], inside the reachable annulus.
+        elbow : {"up", "down"}
+            Branch: "up" gives q2 in [0, pi] (det J >= 0), "down" q2 in [-pi, 0].
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            Joint angles [rad].
+
+        Raises
+        ------
+        ValueError
+            If a point lies outside the reachable annulus or ``elbow`` is unknown.
+        """
+        if elbow not in ("up", "down"):
+            raise ValueError(f"elbow must be 'up' or 'down', got {elbow!r}")
+        p = _pair(p, "p")
+        x, y = p[..., 0], p[..., 1]
+        c2 = (x**2 + y**2 - self.l1**2 - self.l2**2) / (2.0 * self.l1 * self.l2)
+        if np.any(np.abs(c2) > 1.0 + 1e-12):
+            raise ValueError("p lies outside the reachable annulus |l1 - l2| <= |p| <= l1 + l2")
+        c2 = np.clip(c2, -1.0, 1.0)
+        s2 = np.sqrt(1.0 - c2**2) * (1.0 if elbow == "up" else -1.0)
+        q2 = np.arctan2(s2, c2)
+        q1 = np.arctan2(y, x) - np.arctan2(self.l2 * s2, self.l1 + self.l2 * c2)
+        return np.stack([q1, q2], axis=-1)
+
+    # ------------------------------------------------------------------
+    # Dynamics: B(q) q'' + C(q, q') q' + N(q) = tau
+    # ------------------------------------------------------------------
+    def mass_matrix(self, q):
+        """Inertia matrix B(q), symmetric positive definite.
+
+        B = [[alpha + 2 beta cos q2, delta + beta cos q2], [delta + beta cos q2, delta]].
+
+        Parameters
+        ----------
+        q : array_like, shape (..., 2)
+            Joint angles [rad].
+
+        Returns
+        -------
+        ndarray, shape (..., 2, 2)
+            B [kg m^2].
+        """
+        q = _pair(q, "q")
+        c2 = np.cos(q[..., 1])
+        b = np.empty(q.shape[:-1] + (2, 2))
+        b[..., 0, 0] = self.alpha + 2.0 * self.beta * c2
+        b[..., 0, 1] = b[..., 1, 0] = self.delta + self.beta * c2
+        b[..., 1, 1] = self.delta
+        return b
+
+    def coriolis_matrix(self, q, qd):
+        """Coriolis and centrifugal matrix C(q, q') from the Christoffel symbols.
+
+        With this choice B' - 2C is skew-symmetric.
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (..., 2)
+            Joint angles [rad] and rates [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (..., 2, 2)
+            C [kg m^2/s].
+        """
+        q, qd = np.broadcast_arrays(_pair(q, "q"), _pair(qd, "qd"))
+        h = -self.beta * np.sin(q[..., 1])
+        c = np.empty(q.shape[:-1] + (2, 2))
+        c[..., 0, 0] = h * qd[..., 1]
+        c[..., 0, 1] = h * (qd[..., 0] + qd[..., 1])
+        c[..., 1, 0] = -h * qd[..., 0]
+        c[..., 1, 1] = 0.0
+        return c
+
+    def gravity_torque(self, q):
+        """Gravity torque N(q) = dU/dq, zero in the horizontal plane.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., 2)
+            Joint angles [rad].
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            N [N m].
+        """
+        q = _pair(q, "q")
+        c1, c12 = np.cos(q[..., 0]), np.cos(q[..., 0] + q[..., 1])
+        n2 = self.m2 * self.r2 * self.g * c12
+        n1 = (self.m1 * self.r1 + self.m2 * self.l1) * self.g * c1 + n2
+        return np.stack([n1, n2], axis=-1)
+
+    def bias_torque(self, q, qd):
+        """Velocity and gravity terms C(q, q') q' + N(q).
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (..., 2)
+            Joint angles [rad] and rates [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            [N m].
+        """
+        qd = _pair(qd, "qd")
+        return np.einsum("...ij,...j->...i", self.coriolis_matrix(q, qd), qd) + self.gravity_torque(q)
+
+    def inverse_dynamics(self, q, qd, qdd):
+        """Torque tau = B(q) q'' + C(q, q') q' + N(q) that produces ``qdd``.
+
+        Parameters
+        ----------
+        q, qd, qdd : array_like, shape (..., 2)
+            Joint angles [rad], rates [rad/s], accelerations [rad/s^2].
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            Joint torques [N m].
+        """
+        qdd = _pair(qdd, "qdd")
+        return np.einsum("...ij,...j->...i", self.mass_matrix(q), qdd) + self.bias_torque(q, qd)
+
+    def forward_dynamics(self, q, qd, tau):
+        """Joint accelerations q'' = B(q)^-1 (tau - C(q, q') q' - N(q)).
+
+        Parameters
+        ----------
+        q, qd, tau : array_like, shape (..., 2)
+            Joint angles [rad], rates [rad/s], torques [N m].
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            Joint accelerations [rad/s^2].
+        """
+        rhs = _pair(tau, "tau") - self.bias_torque(q, qd)
+        b = self.mass_matrix(q)
+        # Explicit 2x2 inverse: exact, branch-free and much faster than
+        # np.linalg.solve on tiny matrices; det B >= alpha delta - (delta + beta)^2 > 0.
+        det = b[..., 0, 0] * b[..., 1, 1] - b[..., 0, 1] ** 2
+        qdd0 = (b[..., 1, 1] * rhs[..., 0] - b[..., 0, 1] * rhs[..., 1]) / det
+        qdd1 = (b[..., 0, 0] * rhs[..., 1] - b[..., 1, 0] * rhs[..., 0]) / det
+        return np.stack([qdd0, qdd1], axis=-1)
+
+    # ------------------------------------------------------------------
+    # Energy
+    # ------------------------------------------------------------------
+    def kinetic_energy(self, q, qd):
+        """Kinetic energy T = 1/2 q'^T B(q) q' [J].
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (..., 2)
+            Joint angles [rad] and rates [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (...)
+        """
+        qd = _pair(qd, "qd")
+        return 0.5 * np.einsum("...i,...ij,...j->...", qd, self.mass_matrix(q), qd)
+
+    def potential_energy(self, q):
+        """Gravitational potential energy U(q), zero at y = 0 [J].
+
+        Parameters
+        ----------
+        q : array_like, shape (..., 2)
+            Joint angles [rad].
+
+        Returns
+        -------
+        ndarray, shape (...)
+        """
+        q = _pair(q, "q")
+        s1, s12 = np.sin(q[..., 0]), np.sin(q[..., 0] + q[..., 1])
+        return self.g * (self.m1 * self.r1 * s1 + self.m2 * (self.l1 * s1 + self.r2 * s12))

@@ -1,0 +1,225 @@
+"""Command line: ``rrarm demo`` and ``rrarm run``.
+
+Each subcommand parses, calls one library function per case, writes, and
+prints a summary; no numerics live here.
+
+Exit codes: 0 every case PASS; 1 a case ran but FAILed its verdict, or
+writing failed; 2 bad input (arguments or scenario), with nothing written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+from pathlib import Path
+
+from .scenario import EXERCISE_SCENARIOS, ScenarioError, exercise_scenario_path, load_scenario
+
+EXIT_PASS, EXIT_FAIL, EXIT_BAD_INPUT = 0, 1, 2
+
+_DESCRIPTION = """\
+rrarm: operational-space feedback-linearizing control of a planar RR arm
+tracking a moving circle (Siciliano et al.), with a verdict against the
+designed error dynamics e'' + K_D e' + K_P e = 0."""
+
+_RUN_EPILOG = """\
+A scenario is a TOML file; scenarios/horizontal.toml and scenarios/vertical.toml
+are the exercise. Sections and keys (all optional but [initial]):
+  name, description
+  [arm]          plane = "horizontal"|"vertical", g, l1 l2 r1 r2 (m), m1 m2 (kg), iz1 iz2 (kg m^2)
+  [initial]      q_deg or q_rad = [q1, q2];  qd_deg_s or qd_rad_s = [qd1, qd2]
+  [reference]    type = "circle", center = [x, y] (m), radius (m), omega (rad/s),
+                 phase_deg or phase_rad, direction = "counterclockwise"|"clockwise"
+  [controller]   type = "operational_space"; wn (rad/s) and zeta, or kp (1/s^2) and kd (1/s)
+  [simulation]   duration (s), output_rate (Hz), rtol, atol, method, singularity_threshold (m^2)
+  [verification] tolerance (m), accuracy (m), settling_margin (s), steady_state_window (s)
+  [animation]    fps, speed, width_px, height_px, trace
+
+Writes into DIR: timeseries.csv, metrics.json, seven PNG figures, animation.mp4/.gif.
+Exit status: 0 PASS, 1 FAIL (or a write error), 2 bad input (nothing written)."""
+
+
+class _ProgressBoard:
+    """One status line of animation progress for every case, redrawn in place on a terminal."""
+
+    def __init__(self, names, stream=None):
+        self.stream = stream or sys.stderr
+        self.interactive = self.stream.isatty()
+        self.state = {name: (0, 0) for name in names}
+
+    def update(self, name: str, done: int, total: int):
+        self.state[name] = (done, total)
+        if self.interactive:
+            parts = []
+            for case, (d, t) in self.state.items():
+                filled = int(16 * d / t) if t else 0
+                parts.append(f"{case} [{'#' * filled}{'.' * (16 - filled)}] {d}/{t or '?'}")
+            self.stream.write("\r  rendering " + "  ".join(parts))
+            self.stream.flush()
+        if done == total and all(d == t and t for d, t in self.state.values()):
+            self.stream.write(("\n" if self.interactive else "") + "  animations rendered\n")
+            self.stream.flush()
+
+
+def _run_and_write(scenario, out_dir, formats, progress):
+    """Run one scenario and write its folder; returns (run, error message or None)."""
+    from .experiment import run_scenario
+    from .output import ANIMATION_FORMATS, write_run
+
+    run = run_scenario(scenario)
+    try:
+        write_run(run, out_dir, animation_formats=ANIMATION_FORMATS[formats] if formats else (), progress=progress)
+    except (OSError, RuntimeError) as exc:
+        return run, f"writing {out_dir} failed, earlier results there are untouched: {exc}"
+    return run, None
+
+
+_worker_queue = None
+
+
+def _init_worker(queue):
+    global _worker_queue
+    _worker_queue = queue
+
+
+def _worker_job(scenario, out_dir, formats):
+    def progress(done, total):
+        if done == total or done % 5 == 0:
+            _worker_queue.put((scenario.name, done, total))
+
+    return _run_and_write(scenario, out_dir, formats, progress)
+
+
+def _run_all(jobs, formats, board):
+    """Run the jobs, the cases side by side in worker processes when there are several cores."""
+    workers = min(len(jobs), os.cpu_count() or 1)
+    if workers <= 1:
+        return [_run_and_write(s, d, formats, lambda done, total, n=s.name: board.update(n, done, total)) for s, d in jobs]
+    import multiprocessing
+    import threading
+    from concurrent.futures import ProcessPoolExecutor
+
+    queue = multiprocessing.Queue()
+
+    def drain():
+        while (item := queue.get()) is not None:
+            board.update(*item)
+
+    drainer = threading.Thread(target=drain, daemon=True)
+    drainer.start()
+    try:
+        with ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(queue,)) as pool:
+            futures = [pool.submit(_worker_job, s, d, formats) for s, d in jobs]
+            outcomes = [f.result() for f in futures]
+    finally:
+        queue.put(None)
+        drainer.join(timeout=5)
+    return outcomes
+
+
+def _format_seconds(value) -> str:
+    return "never" if value is None or not math.isfinite(value) else f"{value:.3f} s"
+
+
+def _summary(run, out_dir: Path) -> str:
+    m = run.verdict.metrics
+    verdict = "PASS" if run.verdict.passed else "FAIL (" + ", ".join(run.verdict.failed_checks) + ")"
+    peak = m["peak_torque_n_m"]
+    lines = [
+        f"{run.scenario.name}: {verdict}",
+        f"  final |e| {m['final_error_m']:.2e} m, settled below {run.verdict.settings.tolerance:g} m at "
+        f"{_format_seconds(m['measured_settling_time_s'])} (predicted {_format_seconds(m['predicted_settling_time_s'])})",
+        f"  largest deviation from e'' + K_D e' + K_P e = 0: {m['max_deviation_from_closed_form_m']:.1e} m; "
+        f"peak |tau| {peak[0]:.1f}, {peak[1]:.1f} N m; min |det J| {m['min_abs_det_j_m2']:.3f} m^2",
+    ]
+    if not run.result.success:
+        lines.append(f"  simulation {run.result.message}")
+    lines.append(f"  files in {out_dir}/")
+    return "\n".join(lines)
+
+
+def _run_cases(scenario_paths, out_dirs, *, formats) -> int:
+    # Validate every scenario before running or writing anything.
+    try:
+        scenarios = [load_scenario(p) for p in scenario_paths]
+    except ScenarioError as exc:
+        print(f"rrarm: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    jobs = list(zip(scenarios, out_dirs(scenarios)))
+    board = _ProgressBoard([s.name for s in scenarios])
+    status = EXIT_PASS
+    for (scenario, out_dir), (run, error) in zip(jobs, _run_all(jobs, formats, board)):
+        if error is not None:
+            print(f"rrarm: error: {error}", file=sys.stderr)
+            status = max(status, EXIT_FAIL)
+            continue
+        print(_summary(run, out_dir))
+        if not run.verdict.passed:
+            status = max(status, EXIT_FAIL)
+    return status
+
+
+def _cmd_run(args) -> int:
+    fmt = None if args.no_animation else args.format
+    return _run_cases(
+        [args.scenario],
+        lambda scenarios: [Path(args.out) if args.out else Path("out") / scenarios[0].name],
+        formats=fmt,
+    )
+
+
+def _cmd_demo(args) -> int:
+    fmt = None if args.no_animation else args.format
+    root = Path(args.out)
+    return _run_cases(
+        [exercise_scenario_path(name) for name in EXERCISE_SCENARIOS],
+        lambda scenarios: [root / s.name for s in scenarios],
+        formats=fmt,
+    )
+
+
+def _add_output_options(parser, out_help):
+    parser.add_argument("--out", metavar="DIR", help=out_help)
+    parser.add_argument("--no-animation", action="store_true", help="skip the animation (figures and data only)")
+    parser.add_argument("--format", choices=("mp4", "gif", "both"), default="both",
+                        help="animation format(s) to write (default: both)")  # fmt: skip
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``rrarm`` command."""
+    from . import __version__
+
+    parser = argparse.ArgumentParser(prog="rrarm", description=_DESCRIPTION,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
+    parser.add_argument("--version", action="version", version=f"rrarm {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    demo = sub.add_parser(
+        "demo", help="solve the exercise: both planes, all figures and animations",
+        description="Run the exercise's two cases (scenarios/horizontal.toml and scenarios/vertical.toml) "
+        "and write DIR/horizontal/ and DIR/vertical/, each with timeseries.csv, metrics.json, figures "
+        "and animations. Exit status 0 if both PASS.",
+    )  # fmt: skip
+    _add_output_options(demo, "parent folder of horizontal/ and vertical/ (default: out)")
+    demo.set_defaults(handler=_cmd_demo, out="out")
+
+    run = sub.add_parser(
+        "run", help="run one scenario file", description="Run one scenario TOML file and write its results.",
+        epilog=_RUN_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
+    )  # fmt: skip
+    run.add_argument("scenario", metavar="SCENARIO.toml", help="scenario file")
+    _add_output_options(run, "output folder (default: out/NAME, NAME the scenario's name)")
+    run.set_defaults(handler=_cmd_run)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Entry point of ``rrarm`` and ``python -m rrarm``; returns the exit status."""
+    args = build_parser().parse_args(argv)
+    try:
+        return args.handler(args)
+    except KeyboardInterrupt:
+        print("rrarm: interrupted; no partial results were left in place", file=sys.stderr)
+        return 130

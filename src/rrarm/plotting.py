@@ -1,0 +1,240 @@
+"""Figures of a run. Each function takes results, draws, and returns the Figure.
+
+Figures are built on ``matplotlib.figure.Figure`` directly, not pyplot, so no
+global figure registry or GUI backend is involved; pass ``ax`` to draw into
+an existing axes (e.g. in a notebook grid). Saving is the caller's job.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Wedge
+
+from .arm import RRArm
+from .simulation import SimulationResult
+from .verification import Verdict
+
+__all__ = [
+    "plot_tip_path",
+    "plot_tip_coordinates",
+    "plot_tracking_error",
+    "plot_joint_angles",
+    "plot_joint_rates",
+    "plot_joint_torques",
+    "plot_jacobian_determinant",
+    "draw_workspace",
+    "FIGURE_FUNCTIONS",
+]
+
+_SIZE = (7.0, 4.2)  # inches; at 100 dpi a 700 x 420 px PNG
+_REF_STYLE = dict(color="tab:red", linestyle=(0, (4, 3)), linewidth=1.3)
+_AXIS_COLORS = ("tab:blue", "tab:orange")
+
+
+def _axes(ax, size=_SIZE, rows=1, sharex=False):
+    if ax is not None:
+        return ax.figure, ax
+    fig = Figure(figsize=size, layout="constrained")
+    if rows == 1:
+        return fig, fig.add_subplot()
+    return fig, fig.subplots(rows, 1, sharex=sharex)
+
+
+def _title(ax, result: SimulationResult, text: str):
+    status = "" if result.success else f"  [{result.status}]"
+    ax.set_title(text + status)
+
+
+def draw_workspace(ax, arm: RRArm, *, color="0.93", edgecolor="0.7"):
+    """Shade the reachable annulus |l1 - l2| <= |p| <= l1 + l2 on ``ax``."""
+    inner, outer = arm.reach
+    ax.add_patch(
+        Wedge((0.0, 0.0), outer, 0.0, 360.0, width=outer - inner, facecolor=color, edgecolor=edgecolor,
+              linewidth=0.8, label="reachable workspace", zorder=0)
+    )  # fmt: skip
+
+
+def plot_tip_path(result: SimulationResult, arm: RRArm, reference, *, ax=None):
+    """The tip's path in the plane against the reference circle.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    arm : RRArm
+        For the workspace annulus and the arm drawn at the start.
+    reference : Circle
+        The circle tracked (drawn whole).
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    Figure
+    """
+    fig, ax = _axes(ax, size=(6.2, 6.0))
+    draw_workspace(ax, arm)
+    angle = np.linspace(0.0, 2.0 * np.pi, 361)
+    cx, cy = reference.center
+    # Drawn above the tip path, which covers it once tracking.
+    ax.plot(cx + reference.radius * np.cos(angle), cy + reference.radius * np.sin(angle),
+            label="reference circle", zorder=3.5, **_REF_STYLE)  # fmt: skip
+    elbow = arm.elbow_position(result.q[0])
+    ax.plot([0.0, elbow[0], result.p[0, 0]], [0.0, elbow[1], result.p[0, 1]], color="0.45", linewidth=3,
+            solid_capstyle="round", label="arm at t = 0", zorder=2)  # fmt: skip
+    ax.plot(result.p[:, 0], result.p[:, 1], color="tab:blue", linewidth=1.8, label="tip path", zorder=3)
+    ax.plot(*result.p[0], "o", color="tab:green", markersize=8, label="tip start", zorder=4)
+    ax.plot(*result.p_ref[0], "s", color="tab:red", markersize=7, label="target at t = 0", zorder=4)
+    ax.plot(0.0, 0.0, "k^", markersize=9, label="base", zorder=4)
+    outer = arm.reach[1]
+    ax.set_xlim(-outer * 1.08, outer * 1.08)
+    ax.set_ylim(-outer * 1.08, outer * 1.08)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="lower left", fontsize=8, framealpha=0.9)
+    _title(ax, result, "Tip path against the reference")
+    return fig
+
+
+def plot_tip_coordinates(result: SimulationResult, *, ax=None):
+    """x(t) and y(t) of the tip against x_ref(t) and y_ref(t)."""
+    fig, ax = _axes(ax)
+    for i, name in enumerate("xy"):
+        ax.plot(result.t, result.p[:, i], color=_AXIS_COLORS[i], linewidth=2.4, label=f"{name}")
+    # References on top, dark and dashed, so they stay visible where tracking is exact.
+    for i, name in enumerate("xy"):
+        ax.plot(result.t, result.p_ref[:, i], color="black", linestyle=(0, (4, 3)) if i == 0 else (0, (1, 2)),
+                linewidth=1.1, label=f"{name}_ref")  # fmt: skip
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("tip position [m]")
+    ax.set_xlim(result.t[0], result.t[-1])
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="lower right", ncols=2, fontsize=8)
+    _title(ax, result, "Tip coordinates against the reference")
+    return fig
+
+
+def plot_tracking_error(result: SimulationResult, verdict: Verdict, *, axes=None):
+    """Task error on a log scale with the closed-form prediction, and their difference.
+
+    Top: |e_x|, |e_y| and |e| from the simulation, the closed-form |e| of
+    e'' + K_D e' + K_P e = 0 dashed, the tolerance band and the predicted
+    settling time. Bottom: |e_sim - e_pred| against the accuracy threshold.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    verdict : Verdict
+        Supplies the prediction and the thresholds.
+    axes : sequence of two Axes, optional
+
+    Returns
+    -------
+    Figure
+    """
+    if axes is None:
+        fig = Figure(figsize=(7.0, 6.0), layout="constrained")
+        ax, ax_dev = fig.subplots(2, 1, sharex=True, height_ratios=(2.2, 1.0))
+    else:
+        ax, ax_dev = axes
+        fig = ax.figure
+    floor = 1e-16  # the log axis needs a floor below double-precision noise
+    t = result.t
+    tol = verdict.settings.tolerance
+    for i, name in enumerate("xy"):
+        ax.semilogy(t, np.maximum(np.abs(result.e[:, i]), floor), color=_AXIS_COLORS[i], linewidth=1.0,
+                    alpha=0.8, label=f"|e_{name}|")  # fmt: skip
+    ax.semilogy(t, np.maximum(result.error_norm, floor), color="black", linewidth=1.8, label="|e| simulated")
+    pred_norm = np.linalg.norm(verdict.e_pred, axis=-1)
+    ax.semilogy(t, np.maximum(pred_norm, floor), color="tab:red", linestyle="--", linewidth=1.6,
+                label="|e| closed form")  # fmt: skip
+    ax.axhline(tol, color="tab:green", linewidth=1.0, linestyle=":", label=f"tolerance {tol:g} m")
+    t_pred = verdict.metrics["predicted_settling_time_s"]
+    if np.isfinite(t_pred):
+        ax.axvline(t_pred, color="tab:green", linewidth=1.0, alpha=0.6)
+        ax.annotate(f"predicted settling {t_pred:.3f} s", (t_pred, tol), xytext=(6, 8),
+                    textcoords="offset points", fontsize=8, color="tab:green")  # fmt: skip
+    ax.set_ylim(floor, max(2.0, float(np.max(result.error_norm)) * 2.0))
+    ax.set_ylabel("task error [m]")
+    ax.grid(True, which="major", alpha=0.3)
+    ax.legend(loc="upper right", fontsize=8, ncols=2)
+    _title(ax, result, f"Tracking error: simulation against e'' + K_D e' + K_P e = 0  ({'PASS' if verdict.passed else 'FAIL'})")
+
+    deviation = np.linalg.norm(result.e - verdict.e_pred, axis=-1)
+    ax_dev.semilogy(t, np.maximum(deviation, floor), color="tab:purple", linewidth=1.2,
+                    label="|e_sim - e_closed form|")  # fmt: skip
+    accuracy = verdict.settings.accuracy
+    ax_dev.axhline(accuracy, color="tab:red", linestyle=":", linewidth=1.0, label=f"accuracy {accuracy:g} m")
+    ax_dev.set_ylim(floor, max(accuracy * 30.0, float(np.max(deviation)) * 3.0))
+    ax_dev.set_xlabel("t [s]")
+    ax_dev.set_ylabel("deviation [m]")
+    ax_dev.set_xlim(t[0], t[-1])
+    ax_dev.grid(True, which="major", alpha=0.3)
+    ax_dev.legend(loc="lower right", fontsize=8, ncols=2)
+    return fig
+
+
+def _plot_joint_pair(result, values, ylabel, title, labels, ax):
+    fig, ax = _axes(ax)
+    for i in range(2):
+        ax.plot(result.t, values[:, i], color=_AXIS_COLORS[i], linewidth=1.6, label=labels[i])
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(ylabel)
+    ax.set_xlim(result.t[0], result.t[-1])
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper right", fontsize=8)
+    _title(ax, result, title)
+    return fig
+
+
+def plot_joint_angles(result: SimulationResult, *, ax=None):
+    """q1(t) and q2(t) [rad]."""
+    return _plot_joint_pair(result, result.q, "joint angle [rad]", "Joint angles", ("q1", "q2"), ax)
+
+
+def plot_joint_rates(result: SimulationResult, *, ax=None):
+    """q1'(t) and q2'(t) [rad/s]."""
+    return _plot_joint_pair(result, result.qd, "joint rate [rad/s]", "Joint rates", ("q1'", "q2'"), ax)
+
+
+def plot_joint_torques(result: SimulationResult, *, ax=None):
+    """tau1(t) and tau2(t) [N m], with the peaks annotated."""
+    fig = _plot_joint_pair(result, result.tau, "joint torque [N m]", "Joint torques", ("tau1", "tau2"), ax)
+    ax = fig.axes[0] if ax is None else ax
+    peaks = np.max(np.abs(result.tau), axis=0)
+    ax.text(0.5, 0.97, f"peak |tau1| = {peaks[0]:.1f} N m, |tau2| = {peaks[1]:.1f} N m", transform=ax.transAxes,
+            ha="center", va="top", fontsize=8, bbox=dict(facecolor="white", alpha=0.8, edgecolor="0.8"))  # fmt: skip
+    return fig
+
+
+def plot_jacobian_determinant(result: SimulationResult, arm: RRArm, *, ax=None):
+    """|det J(q(t))| against its largest value l1 l2 and the singularity stop threshold."""
+    fig, ax = _axes(ax)
+    ax.plot(result.t, np.abs(result.det_j), color="tab:blue", linewidth=1.8, label="|det J| = l1 l2 |sin q2|")
+    ax.axhline(arm.l1 * arm.l2, color="0.5", linestyle="--", linewidth=1.0, label="maximum l1 l2 (q2 = 90 deg)")
+    threshold = result.settings.get("singularity_threshold", 0.0)
+    ax.axhline(threshold, color="tab:red", linestyle=":", linewidth=1.2, label=f"singularity stop {threshold:g} m^2")
+    k = int(np.argmin(np.abs(result.det_j)))
+    ax.plot(result.t[k], abs(result.det_j[k]), "v", color="tab:red", markersize=7,
+            label=f"smallest {abs(result.det_j[k]):.3f} m^2 at t = {result.t[k]:.2f} s")  # fmt: skip
+    ax.set_ylim(0.0, arm.l1 * arm.l2 * 1.12)
+    ax.set_xlim(result.t[0], result.t[-1])
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("|det J| [m^2]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="lower right", fontsize=8)
+    _title(ax, result, "Distance from singularity")
+    return fig
+
+
+#: The figures a run writes: file stem -> function(run) returning a Figure.
+FIGURE_FUNCTIONS = {
+    "tip_path": lambda run: plot_tip_path(run.result, run.scenario.arm, run.scenario.reference),
+    "tip_coordinates": lambda run: plot_tip_coordinates(run.result),
+    "tracking_error": lambda run: plot_tracking_error(run.result, run.verdict),
+    "joint_angles": lambda run: plot_joint_angles(run.result),
+    "joint_rates": lambda run: plot_joint_rates(run.result),
+    "joint_torques": lambda run: plot_joint_torques(run.result),
+    "jacobian_determinant": lambda run: plot_jacobian_determinant(run.result, run.scenario.arm),
+}

@@ -1,0 +1,482 @@
+"""Scenario files: TOML mapped onto frozen, validated dataclasses.
+
+A scenario says everything one run needs: the arm, the plane, the initial
+state, the reference circle, the gains, the integration and the verdict's
+thresholds, and how to animate. Every default lives in one place, the
+dataclass or constant that uses it; a key left out takes that default.
+
+Any problem (a TOML syntax error, an unknown key, a wrong type, a missing
+value, a non-physical parameter, a circle the arm cannot follow) raises
+:class:`ScenarioError`, whose one-line message names the file, the key and
+what is allowed.
+
+The format, with every key (``scenarios/horizontal.toml`` is the exercise)::
+
+    name = "horizontal"               # names the output folder
+    description = "..."
+
+    [arm]                             # SI units; defaults: the exercise's arm
+    plane = "horizontal"              # or "vertical" (gravity along -y)
+    g = 9.81                          # m/s^2, vertical plane only
+    l1 = 1.0  l2 = 1.0  r1 = 0.5  r2 = 0.5  m1 = 1.0  m2 = 1.0  iz1 = 1.0  iz2 = 1.0
+
+    [initial]                         # required
+    q_deg = [-60.0, 120.0]            # or q_rad = [...]
+    qd_deg_s = [0.0, 0.0]             # or qd_rad_s = [...]; default at rest
+
+    [reference]
+    type = "circle"
+    center = [1.0, 1.0]               # m
+    radius = 0.5                      # m
+    omega = 1.0                       # rad/s, > 0
+    phase_deg = 0.0                   # or phase_rad; angle at t = 0
+    direction = "counterclockwise"    # or "clockwise"
+
+    [controller]
+    type = "operational_space"
+    wn = 5.0                          # rad/s, with zeta; one number or [x, y]
+    zeta = 1.0
+    # or kp = [25.0, 25.0] (1/s^2) and kd = [10.0, 10.0] (1/s), not both forms
+
+    [simulation]
+    duration = 10.0  output_rate = 100.0  rtol = 1e-11  atol = 1e-12
+    method = "DOP853"  singularity_threshold = 0.01
+
+    [verification]
+    tolerance = 1e-3  accuracy = 1e-8  settling_margin = 0.05  steady_state_window = 5.0
+
+    [animation]
+    fps = 25  speed = 1.0  width_px = 640  height_px = 640  trace = true
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+from .arm import STANDARD_GRAVITY, RRArm
+from .controllers import DEFAULT_DAMPING_RATIO, DEFAULT_NATURAL_FREQUENCY, gains_from_natural_frequency
+from .references import Circle, circle_workspace_problem
+from .simulation import SimulationSettings
+from .verification import VerificationSettings
+
+__all__ = [
+    "Scenario",
+    "AnimationSettings",
+    "ScenarioError",
+    "load_scenario",
+    "parse_scenario",
+    "EXERCISE_SCENARIOS",
+    "exercise_scenario_path",
+]
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be run; the message is one line naming the key."""
+
+
+@dataclass(frozen=True)
+class AnimationSettings:
+    """How to render the animation.
+
+    Parameters
+    ----------
+    fps : int
+        Frames per second of the video, 1 to 60.
+    speed : float
+        Simulated seconds per second of video; 1 plays in real time.
+    width_px, height_px : int
+        Frame size [pixels], even, 160 to 1920.
+    trace : bool
+        Draw the path the tip has travelled.
+    """
+
+    fps: int = 25
+    speed: float = 1.0
+    width_px: int = 640
+    height_px: int = 640
+    trace: bool = True
+
+    def __post_init__(self):
+        if not 1 <= self.fps <= 60:
+            raise ValueError(f"fps must be a whole number from 1 to 60, got {self.fps!r}")
+        if not (math.isfinite(self.speed) and self.speed > 0):
+            raise ValueError(f"speed must be a finite number > 0, got {self.speed!r}")
+        for name in ("width_px", "height_px"):
+            value = getattr(self, name)
+            if not (160 <= value <= 1920 and value % 2 == 0):
+                raise ValueError(f"{name} must be an even whole number from 160 to 1920, got {value!r}")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One run of the exercise, fully specified.
+
+    Attributes
+    ----------
+    name : str
+        Short name; the output folder's name.
+    arm : RRArm
+        The plant, which is also the controller's model (a perfect model).
+    plane : str
+        "horizontal" or "vertical".
+    q0, qd0 : tuple of float, shape (2,)
+        Initial joint angles [rad] and rates [rad/s].
+    reference : Circle
+    kp, kd : tuple of float, shape (2,)
+        Gain diagonals [1/s^2], [1/s].
+    simulation : SimulationSettings
+    verification : VerificationSettings
+    animation : AnimationSettings
+    description : str
+    source : str or None
+        The file it was read from.
+    """
+
+    name: str
+    arm: RRArm
+    plane: str
+    q0: tuple[float, float]
+    qd0: tuple[float, float]
+    reference: Circle
+    kp: tuple[float, float]
+    kd: tuple[float, float]
+    simulation: SimulationSettings = SimulationSettings()
+    verification: VerificationSettings = VerificationSettings()
+    animation: AnimationSettings = AnimationSettings()
+    description: str = ""
+    source: str | None = None
+
+
+_PLANES = ("horizontal", "vertical")
+_DIRECTIONS = ("counterclockwise", "clockwise")
+
+
+class _Table:
+    """One TOML table being read: typed getters, and unknown keys rejected at the end."""
+
+    def __init__(self, data, where: str, origin: str):
+        self.where = where
+        self.origin = origin
+        if not isinstance(data, dict):
+            self.fail(None, f"must be a table ([{where}]), got {type(data).__name__}")
+        self.data = data
+        self.used: set[str] = set()
+
+    def fail(self, key, message):
+        location = f"[{self.where}]" if key is None else (f"[{self.where}].{key}" if self.where else key)
+        raise ScenarioError(f"{self.origin}: {location}: {message}")
+
+    def has(self, key):
+        return key in self.data
+
+    def _take(self, key):
+        self.used.add(key)
+        return self.data[key]
+
+    def number(self, key, what):
+        value = self._take(key)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            self.fail(key, f"must be a finite number ({what}), got {value!r}")
+        return float(value)
+
+    def integer(self, key, what):
+        value = self._take(key)
+        if isinstance(value, bool) or not isinstance(value, int):
+            self.fail(key, f"must be a whole number ({what}), got {value!r}")
+        return value
+
+    def boolean(self, key, what):
+        value = self._take(key)
+        if not isinstance(value, bool):
+            self.fail(key, f"must be true or false ({what}), got {value!r}")
+        return value
+
+    def string(self, key, what, choices=None):
+        value = self._take(key)
+        if not isinstance(value, str):
+            self.fail(key, f"must be a string ({what}), got {value!r}")
+        if choices is not None and value not in choices:
+            self.fail(key, f"must be one of {', '.join(repr(c) for c in choices)}, got {value!r}")
+        return value
+
+    def pair(self, key, what, *, scalar_ok=False):
+        value = self._take(key)
+        if scalar_ok and isinstance(value, (int, float)) and not isinstance(value, bool):
+            value = [value, value]
+        ok = (
+            isinstance(value, list)
+            and len(value) == 2
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)
+        )
+        if not ok:
+            form = "a number or a list of two numbers" if scalar_ok else "a list of two numbers"
+            self.fail(key, f"must be {form} ({what}), got {value!r}")
+        return (float(value[0]), float(value[1]))
+
+    def one_of(self, keys, *, required):
+        """The single key of ``keys`` present (alternative units), or None."""
+        present = [k for k in keys if k in self.data]
+        if len(present) > 1:
+            self.fail(present[1], f"give only one of {', '.join(keys)}")
+        if not present and required:
+            self.fail(None, f"missing value: give {' or '.join(keys)}")
+        return present[0] if present else None
+
+    def finish(self):
+        unknown = sorted(set(self.data) - self.used)
+        if unknown:
+            allowed = getattr(self, "allowed", None)
+            hint = f"; allowed keys: {', '.join(allowed)}" if allowed else ""
+            self.fail(unknown[0], f"unknown key{hint}")
+
+
+def _build(table: _Table, factory, **kwargs):
+    """Construct a validated object, turning its ValueError into a ScenarioError naming the key."""
+    try:
+        return factory(**kwargs)
+    except (ValueError, TypeError) as exc:
+        message = str(exc)
+        key = message.split(" ", 1)[0]
+        table.fail(key if key in table.data or key in kwargs else None, message)
+
+
+def _read_arm(table: _Table):
+    table.allowed = ("plane", "g", "l1", "l2", "r1", "r2", "m1", "m2", "iz1", "iz2")
+    plane = table.string("plane", "the plane of motion", _PLANES) if table.has("plane") else _PLANES[0]
+    params = {}
+    for key in ("l1", "l2", "r1", "r2"):
+        if table.has(key):
+            params[key] = table.number(key, "m")
+    for key in ("m1", "m2"):
+        if table.has(key):
+            params[key] = table.number(key, "kg")
+    for key in ("iz1", "iz2"):
+        if table.has(key):
+            params[key] = table.number(key, "kg m^2")
+    if table.has("g"):
+        g = table.number("g", "m/s^2")
+        if plane == "horizontal" and g != 0.0:
+            table.fail("g", "gravity acts only in the vertical plane; set plane = 'vertical' or remove g")
+        params["g"] = g
+    elif plane == "vertical":
+        params["g"] = STANDARD_GRAVITY
+    table.finish()
+    return _build(table, RRArm, **params), plane
+
+
+def _read_initial(table: _Table):
+    table.allowed = ("q_deg", "q_rad", "qd_deg_s", "qd_rad_s")
+    key = table.one_of(("q_deg", "q_rad"), required=True)
+    q0 = table.pair(key, "initial joint angles, " + ("deg" if key == "q_deg" else "rad"))
+    if key == "q_deg":
+        q0 = tuple(math.radians(v) for v in q0)
+    key = table.one_of(("qd_deg_s", "qd_rad_s"), required=False)
+    qd0 = (0.0, 0.0)
+    if key is not None:
+        qd0 = table.pair(key, "initial joint rates, " + ("deg/s" if key == "qd_deg_s" else "rad/s"))
+        if key == "qd_deg_s":
+            qd0 = tuple(math.radians(v) for v in qd0)
+    table.finish()
+    return q0, qd0
+
+
+def _read_reference(table: _Table):
+    table.allowed = ("type", "center", "radius", "omega", "phase_deg", "phase_rad", "direction")
+    if table.has("type"):
+        table.string("type", "the kind of reference", ("circle",))
+    params = {}
+    if table.has("center"):
+        params["center"] = table.pair("center", "the circle's centre (x, y) in m")
+    if table.has("radius"):
+        params["radius"] = table.number("radius", "m")
+    if table.has("omega"):
+        params["omega"] = table.number("omega", "angular speed in rad/s")
+    key = table.one_of(("phase_deg", "phase_rad"), required=False)
+    if key is not None:
+        phase = table.number(key, "deg" if key == "phase_deg" else "rad")
+        params["phase"] = math.radians(phase) if key == "phase_deg" else phase
+    if table.has("direction"):
+        params["clockwise"] = table.string("direction", "direction of travel", _DIRECTIONS) == "clockwise"
+    table.finish()
+    return _build(table, Circle, **params)
+
+
+def _read_controller(table: _Table):
+    table.allowed = ("type", "wn", "zeta", "kp", "kd")
+    if table.has("type"):
+        table.string("type", "the controller", ("operational_space",))
+    uses_gains = table.has("kp") or table.has("kd")
+    uses_design = table.has("wn") or table.has("zeta")
+    if uses_gains and uses_design:
+        table.fail("kp" if table.has("kp") else "kd", "give either kp and kd, or wn and zeta, not both")
+    if uses_gains:
+        for key, other in (("kp", "kd"), ("kd", "kp")):
+            if not table.has(key):
+                table.fail(None, f"missing value: {other} is given, so give {key} too")
+        kp = table.pair("kp", "diagonal of K_P in 1/s^2", scalar_ok=True)
+        kd = table.pair("kd", "diagonal of K_D in 1/s", scalar_ok=True)
+        for key, gain in (("kp", kp), ("kd", kd)):
+            if min(gain) <= 0.0:
+                table.fail(key, f"must be > 0 (a positive-definite diagonal gain), got {list(gain)}")
+    else:
+        wn = table.pair("wn", "natural frequency in rad/s", scalar_ok=True) if table.has("wn") else DEFAULT_NATURAL_FREQUENCY
+        zeta = table.pair("zeta", "damping ratio", scalar_ok=True) if table.has("zeta") else DEFAULT_DAMPING_RATIO
+        for key, value in (("wn", wn), ("zeta", zeta)):
+            if min(value if isinstance(value, tuple) else (value,)) <= 0.0:
+                table.fail(key, f"must be > 0, got {value!r}")
+        kp, kd = gains_from_natural_frequency(wn, zeta)
+    table.finish()
+    return kp, kd
+
+
+def _read_settings(table: _Table, cls, units: dict[str, str]):
+    """Read a flat table of a settings dataclass; keys are its field names."""
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    table.allowed = tuple(fields)
+    params = {}
+    for key in fields:
+        if not table.has(key):
+            continue
+        kind = fields[key].type
+        if kind in ("float", float):
+            params[key] = table.number(key, units.get(key, ""))
+        elif kind in ("int", int):
+            params[key] = table.integer(key, units.get(key, ""))
+        elif kind in ("bool", bool):
+            params[key] = table.boolean(key, units.get(key, ""))
+        else:
+            params[key] = table.string(key, units.get(key, ""))
+    table.finish()
+    return _build(table, cls, **params)
+
+
+_TOP_LEVEL = ("name", "description", "arm", "initial", "reference", "controller", "simulation", "verification", "animation")
+
+
+def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = "scenario") -> Scenario:
+    """Validate a scenario given as a dict (parsed TOML).
+
+    Parameters
+    ----------
+    data : dict
+        The TOML document.
+    origin : str
+        What to call it in messages (usually the file name).
+    default_name : str
+        The name if the document gives none.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ScenarioError
+        With a one-line message naming the key and what is allowed.
+    """
+    top = _Table(data, "", origin)
+    top.allowed = _TOP_LEVEL
+    name = top.string("name", "the scenario's name") if top.has("name") else default_name
+    if not name or not all(ch.isalnum() or ch in "-_." for ch in name) or name.startswith("."):
+        top.fail("name", f"must be letters, digits, '-', '_' or '.', as it names a folder, got {name!r}")
+    description = top.string("description", "free text") if top.has("description") else ""
+
+    def section(key):
+        top.used.add(key)
+        return _Table(data.get(key, {}), key, origin)
+
+    if "initial" not in data:
+        top.fail(None, "missing value: [initial] with q_deg or q_rad (the initial joint angles) is required")
+    arm, plane = _read_arm(section("arm"))
+    q0, qd0 = _read_initial(section("initial"))
+    reference = _read_reference(section("reference"))
+    kp, kd = _read_controller(section("controller"))
+    simulation = _read_settings(
+        section("simulation"), SimulationSettings,
+        {"duration": "s, > 0", "output_rate": "Hz, > 0", "rtol": "> 0", "atol": "> 0",
+         "method": "a solve_ivp method", "singularity_threshold": "m^2, >= 0"},
+    )  # fmt: skip
+    verification = _read_settings(
+        section("verification"), VerificationSettings,
+        {"tolerance": "m, > 0", "accuracy": "m, > 0", "settling_margin": "s, >= 0", "steady_state_window": "s, > 0"},
+    )
+    animation = _read_settings(
+        section("animation"), AnimationSettings,
+        {"fps": "frames per second", "speed": "simulated s per video s", "width_px": "pixels",
+         "height_px": "pixels", "trace": "draw the tip's path"},
+    )  # fmt: skip
+    top.finish()
+
+    problem = circle_workspace_problem(arm, reference, simulation.singularity_threshold)
+    if problem is not None:
+        raise ScenarioError(f"{origin}: [reference]: {problem}")
+    det0 = abs(float(arm.jacobian_det(q0)))
+    if det0 <= simulation.singularity_threshold:
+        key = "[initial].q_deg" if "q_deg" in data["initial"] else "[initial].q_rad"
+        raise ScenarioError(
+            f"{origin}: {key}: the initial configuration is singular (|det J| = {det0:.3g} m^2 <= "
+            f"{simulation.singularity_threshold:g}); move q2 away from 0 and 180 deg"
+        )
+    return Scenario(
+        name=name,
+        arm=arm,
+        plane=plane,
+        q0=q0,
+        qd0=qd0,
+        reference=reference,
+        kp=kp,
+        kd=kd,
+        simulation=simulation,
+        verification=verification,
+        animation=animation,
+        description=description,
+        source=origin,
+    )
+
+
+def load_scenario(path) -> Scenario:
+    """Read and validate a scenario TOML file.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    Scenario
+        Its name defaults to the file's stem.
+
+    Raises
+    ------
+    ScenarioError
+        If the file is missing, unreadable, not TOML or not a valid scenario.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such file; give the path of a scenario .toml file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"{path}: cannot read it: {exc}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    return parse_scenario(data, origin=str(path), default_name=path.stem)
+
+
+#: The exercise's two cases, shipped inside the package (from ``scenarios/``).
+EXERCISE_SCENARIOS = ("horizontal", "vertical")
+
+
+def exercise_scenario_path(name: str) -> Path:
+    """Path of a shipped exercise scenario file (``"horizontal"`` or ``"vertical"``)."""
+    if name not in EXERCISE_SCENARIOS:
+        raise ValueError(f"no shipped scenario {name!r}; choose one of {', '.join(EXERCISE_SCENARIOS)}")
+    from importlib.resources import files
+
+    return Path(str(files("rrarm") / "scenarios" / f"{name}.toml"))

@@ -1,0 +1,236 @@
+"""The specification verdict: does the run meet e'' + K_D e' + K_P e = 0?
+
+The specification (spec file, "Controller") is that with a perfect model the
+task error follows the designed linear dynamics, so e -> 0 with the transient
+fixed by K_P and K_D. A run passes when every check below holds:
+
+============================  ==================================================
+check                         passes when
+============================  ==================================================
+``completed``                 the run reached its duration (no singular stop,
+                              no integrator failure)
+``matches_error_dynamics``    max_t |e_sim(t) - e_pred(t)| <= ``accuracy``,
+                              e_pred the closed-form solution from e(0), e'(0)
+``settles``                   |e| enters the ``tolerance`` band for good, no
+                              later than the predicted settling time plus
+                              ``settling_margin``
+``final_error``               |e(T)| <= ``tolerance``
+``steady_state_rms``          RMS of |e| over the last ``steady_state_window``
+                              seconds <= ``tolerance``
+``clear_of_singularity``      min_t |det J| > the simulation's singularity
+                              threshold
+============================  ==================================================
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .error_dynamics import predicted_error, predicted_settling_time, settling_time
+from .simulation import SimulationResult
+
+__all__ = ["VerificationSettings", "Check", "Verdict", "verify"]
+
+
+@dataclass(frozen=True)
+class VerificationSettings:
+    """Thresholds of the verdict.
+
+    Parameters
+    ----------
+    tolerance : float
+        Error band for settling, final and steady-state error [m].
+    accuracy : float
+        Largest allowed deviation of the simulated error from the closed form [m].
+    settling_margin : float
+        Allowed lateness of the measured settling time over the prediction [s].
+    steady_state_window : float
+        Length of the final stretch over which the steady-state RMS is taken [s].
+    """
+
+    tolerance: float = 1e-3
+    accuracy: float = 1e-8
+    settling_margin: float = 0.05
+    steady_state_window: float = 5.0
+
+    def __post_init__(self):
+        for name, unit in (("tolerance", "m"), ("accuracy", "m"), ("steady_state_window", "s")):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a finite number > 0 {unit}, got {value!r}")
+        if not (math.isfinite(self.settling_margin) and self.settling_margin >= 0):
+            raise ValueError(f"settling_margin must be a finite number >= 0 s, got {self.settling_margin!r}")
+
+
+@dataclass(frozen=True)
+class Check:
+    """One line of the verdict: ``measured`` compared with ``threshold``."""
+
+    name: str
+    description: str
+    measured: float | None
+    threshold: float | None
+    unit: str
+    passed: bool
+
+    def to_dict(self) -> dict:
+        """JSON-ready form."""
+        return {
+            "name": self.name,
+            "description": self.description,
+            "measured": _json_number(self.measured),
+            "threshold": _json_number(self.threshold),
+            "unit": self.unit,
+            "passed": self.passed,
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class Verdict:
+    """The outcome of :func:`verify`.
+
+    Attributes
+    ----------
+    passed : bool
+        True only if every check passed.
+    checks : tuple of Check
+        Each check with its measurement and threshold.
+    metrics : dict
+        The figures behind the checks (gains and what they imply, settling
+        times, errors, torques, |det J|).
+    e_pred, ed_pred : ndarray, shape (N, 2)
+        The closed-form error and rate on the result's time grid [m], [m/s].
+    settings : VerificationSettings
+    """
+
+    passed: bool
+    checks: tuple[Check, ...]
+    metrics: dict
+    e_pred: np.ndarray = field(repr=False)
+    ed_pred: np.ndarray = field(repr=False)
+    settings: VerificationSettings = VerificationSettings()
+
+    @property
+    def failed_checks(self) -> list[str]:
+        """Names of the checks that failed."""
+        return [c.name for c in self.checks if not c.passed]
+
+    def to_dict(self) -> dict:
+        """JSON-ready form: verdict, failed checks, each check, metrics, thresholds."""
+        return {
+            "verdict": "PASS" if self.passed else "FAIL",
+            "failed_checks": self.failed_checks,
+            "checks": [c.to_dict() for c in self.checks],
+            "metrics": {k: _json_number(v) for k, v in self.metrics.items()},
+            "thresholds": {
+                "tolerance_m": self.settings.tolerance,
+                "accuracy_m": self.settings.accuracy,
+                "settling_margin_s": self.settings.settling_margin,
+                "steady_state_window_s": self.settings.steady_state_window,
+            },
+        }
+
+
+def _json_number(value):
+    """Map floats (and tuples of them) to JSON-safe values; inf and nan become None."""
+    if isinstance(value, (tuple, list, np.ndarray)):
+        return [_json_number(v) for v in value]
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
+def verify(result: SimulationResult, kp, kd, settings: VerificationSettings = VerificationSettings()) -> Verdict:
+    """Check a run against the designed error dynamics e'' + K_D e' + K_P e = 0.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run; its first sample gives e(0) and e'(0).
+    kp, kd : array_like, shape (2,)
+        Diagonals of the gains K_P [1/s^2] and K_D [1/s] the controller used.
+    settings : VerificationSettings
+        Thresholds.
+
+    Returns
+    -------
+    Verdict
+    """
+    kp = tuple(float(k) for k in np.broadcast_to(np.asarray(kp, float), (2,)))
+    kd = tuple(float(k) for k in np.broadcast_to(np.asarray(kd, float), (2,)))
+    tol = settings.tolerance
+    t = result.t
+    duration = float(result.settings.get("duration", t[-1]))
+    e_pred, ed_pred = predicted_error(t, result.e[0], result.ed[0], kp, kd)
+    deviation = float(np.max(np.linalg.norm(result.e - e_pred, axis=-1)))
+    err = result.error_norm
+    wn = tuple(math.sqrt(k) for k in kp)
+    zeta = tuple(d / (2.0 * w) for d, w in zip(kd, wn))
+    # A bracketing grid of a twentieth of the fastest damped period, at most 1 ms.
+    resolution = min(1e-3, min(2.0 * math.pi / w for w in wn) / 20.0)
+    t_pred = predicted_settling_time(result.e[0], result.ed[0], kp, kd, tol, duration, resolution=resolution)
+    t_meas = settling_time(t, err, tol)
+    window = t >= t[-1] - settings.steady_state_window
+    rms = float(np.sqrt(np.mean(err[window] ** 2)))
+    final = float(err[-1])
+    min_det = float(np.min(np.abs(result.det_j)))
+    threshold = float(result.settings.get("singularity_threshold", 0.0))
+
+    settle_limit = None if t_pred is None else t_pred + settings.settling_margin
+    settles = result.success and t_meas is not None and settle_limit is not None and t_meas <= settle_limit
+    checks = (
+        Check("completed", f"the run reached its duration ({result.message})", t[-1], duration, "s", result.success),
+        Check(
+            "matches_error_dynamics",
+            "largest |e_sim - e_pred| against the closed-form solution of e'' + K_D e' + K_P e = 0",
+            deviation, settings.accuracy, "m", result.success and deviation <= settings.accuracy,
+        ),
+        Check(
+            "settles",
+            f"time after which |e| stays below {tol:g} m, at most the predicted one plus {settings.settling_margin:g} s",
+            t_meas if t_meas is not None else math.inf, settle_limit, "s", settles,
+        ),
+        Check("final_error", "|e| at the end of the run", final, tol, "m", result.success and final <= tol),
+        Check(
+            "steady_state_rms",
+            f"RMS of |e| over the last {settings.steady_state_window:g} s",
+            rms, tol, "m", result.success and rms <= tol,
+        ),
+        Check(
+            "clear_of_singularity",
+            "smallest |det J| = l1 l2 |sin q2| met, above the simulation's stop threshold",
+            min_det, threshold, "m^2", min_det > threshold,
+        ),
+    )  # fmt: skip
+    metrics = {
+        "kp": kp,
+        "kd": kd,
+        "natural_frequency_rad_s": wn,
+        "damping_ratio": zeta,
+        "initial_error_m": tuple(float(v) for v in result.e[0]),
+        "initial_error_rate_m_s": tuple(float(v) for v in result.ed[0]),
+        "predicted_settling_time_s": t_pred if t_pred is not None else math.inf,
+        "measured_settling_time_s": t_meas if t_meas is not None else math.inf,
+        "final_error_m": final,
+        "steady_state_rms_error_m": rms,
+        "max_deviation_from_closed_form_m": deviation,
+        "peak_torque_n_m": tuple(float(v) for v in np.max(np.abs(result.tau), axis=0)),
+        "min_abs_det_j_m2": min_det,
+        "duration_s": duration,
+        "simulated_until_s": float(t[-1]),
+        "status": result.status,
+        "message": result.message,
+    }
+    return Verdict(
+        passed=all(c.passed for c in checks),
+        checks=checks,
+        metrics=metrics,
+        e_pred=e_pred,
+        ed_pred=ed_pred,
+        settings=settings,
+    )
