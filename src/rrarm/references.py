@@ -40,8 +40,8 @@ class Circle:
     --------
     >>> ref = Circle(center=(1.0, 1.0), radius=0.5, omega=1.0)
     >>> p, pd, pdd = ref(0.0)
-    >>> p.tolist(), pd.tolist(), pdd.tolist()
-    ([1.5, 1.0], [0.0, 0.5], [-0.5, -0.0])
+    >>> p.tolist(), (pd + 0.0).tolist(), (pdd + 0.0).tolist()  # + 0.0 turns -0.0 into 0.0
+    ([1.5, 1.0], [0.0, 0.5], [-0.5, 0.0])
     """
 
     center: tuple[float, float] = (1.0, 1.0)

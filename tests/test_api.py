@@ -1,0 +1,71 @@
+"""Meta-tests that keep the public API honest, and the docstring examples running."""
+
+import doctest
+import importlib
+import inspect
+import pkgutil
+
+import pytest
+
+import rrarm
+
+MODULES = [importlib.import_module(f"rrarm.{m.name}") for m in pkgutil.iter_modules(rrarm.__path__)
+           if m.name != "__main__"]  # fmt: skip
+
+
+def test_public_names_exist_and_are_documented():
+    for name in rrarm.__all__:
+        obj = getattr(rrarm, name)
+        if callable(obj):
+            assert inspect.getdoc(obj), f"rrarm.{name} has no docstring"
+
+
+def test_public_functions_document_their_parameters():
+    for name in rrarm.__all__:
+        obj = getattr(rrarm, name)
+        if inspect.isfunction(obj) and inspect.signature(obj).parameters:
+            assert "Parameters" in inspect.getdoc(obj), f"rrarm.{name} lacks a Parameters section"
+
+
+def test_public_methods_of_the_arm_are_documented():
+    for name, member in inspect.getmembers(rrarm.RRArm):
+        if not name.startswith("_") and (inspect.isfunction(member) or isinstance(member, property)):
+            assert inspect.getdoc(member), f"RRArm.{name} has no docstring"
+
+
+def test_every_module_declares_all_and_has_a_docstring():
+    for module in MODULES:
+        assert module.__doc__, module.__name__
+        if module.__name__ != "rrarm.cli":
+            assert hasattr(module, "__all__"), module.__name__
+
+
+def test_numerics_do_not_import_plotting():
+    import subprocess
+    import sys
+
+    code = "import sys, rrarm; rrarm.run_scenario; print('matplotlib' in sys.modules, 'sympy' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False False"
+
+
+def test_unknown_keywords_are_rejected():
+    arm = rrarm.RRArm()
+    with pytest.raises(TypeError):
+        rrarm.RRArm(mass=1.0)
+    with pytest.raises(TypeError):
+        rrarm.Circle(centre=(1.0, 1.0))
+    with pytest.raises(TypeError):
+        rrarm.OperationalSpaceController(arm, rrarm.Circle(), gain=1.0)
+
+
+@pytest.mark.parametrize("module", MODULES, ids=lambda m: m.__name__)
+def test_docstring_examples_run(module):
+    result = doctest.testmod(module, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    assert result.failed == 0
+
+
+def test_docstring_examples_exist():
+    total = sum(len(doctest.DocTestFinder().find(m)) for m in MODULES)
+    examples = sum(len(t.examples) for m in MODULES for t in doctest.DocTestFinder().find(m))
+    assert total > 0 and examples >= 10

@@ -1,0 +1,207 @@
+"""The command line end to end: files written, verdicts, exit codes, bad input, atomic output."""
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import imageio_ffmpeg
+import pytest
+from PIL import Image
+
+import rrarm
+from rrarm.simulation import CSV_COLUMNS
+
+REPO = Path(__file__).resolve().parents[1]
+FIGURES = ["tip_path", "tip_coordinates", "tracking_error", "joint_angles", "joint_rates", "joint_torques",
+           "jacobian_determinant"]  # fmt: skip
+
+SHORT = """
+name = "short"
+[arm]
+plane = "vertical"
+[initial]
+q_deg = [-60.0, 120.0]
+[simulation]
+duration = 2.5
+[verification]
+steady_state_window = 0.3
+[animation]
+fps = 10
+width_px = 320
+height_px = 320
+"""
+
+
+def rrarm_cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "rrarm", *map(str, args)], capture_output=True, text=True,
+                          cwd=cwd, timeout=300)  # fmt: skip
+
+
+def write(tmp_path, text, name="case.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_run_writes_every_file(tmp_path):
+    scenario = write(tmp_path, SHORT)
+    out = tmp_path / "result"
+    proc = rrarm_cli("run", scenario, "--out", out)
+    assert proc.returncode == 0, proc.stderr
+    assert "short: PASS" in proc.stdout and str(out) in proc.stdout
+    expected = {"timeseries.csv", "metrics.json", "animation.mp4", "animation.gif"} | {f + ".png" for f in FIGURES}
+    assert {p.name for p in out.iterdir()} == expected
+    # No temporary folders are left beside the result.
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
+
+    with open(out / "timeseries.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    assert tuple(rows[0]) == CSV_COLUMNS
+    assert len(rows) == 1 + 251  # 100 Hz over 2.5 s, both ends included
+    data = rrarm.SimulationResult.read_csv(out / "timeseries.csv")
+    assert data["t"][-1] == 2.5
+    assert data["ex"][0] == pytest.approx(0.5) and data["ey"][0] == pytest.approx(1.0)
+
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["verdict"] == "PASS" and metrics["failed_checks"] == []
+    assert {c["name"] for c in metrics["checks"]} == {
+        "completed", "matches_error_dynamics", "settles", "final_error", "steady_state_rms", "clear_of_singularity"
+    }  # fmt: skip
+    m = metrics["metrics"]
+    assert m["natural_frequency_rad_s"] == [5.0, 5.0] and m["damping_ratio"] == [1.0, 1.0]
+    assert m["max_deviation_from_closed_form_m"] < 1e-8
+    assert abs(m["measured_settling_time_s"] - m["predicted_settling_time_s"]) < 1e-3
+    assert metrics["scenario"]["arm"]["g"] == 9.81
+
+    for name in FIGURES:
+        with Image.open(out / f"{name}.png") as im:
+            assert im.width >= 600 and im.height >= 400
+    # Real time: 2.5 s at 10 fps is 26 frames lasting 2.5 s plus one frame.
+    frames, seconds = imageio_ffmpeg.count_frames_and_secs(out / "animation.mp4")
+    assert frames == 26 and seconds == pytest.approx(2.6, abs=0.05)
+    with Image.open(out / "animation.gif") as gif:
+        assert gif.n_frames == 26 and gif.size == (320, 320)
+        assert gif.info["duration"] == 100  # ms per frame
+
+
+def test_format_and_no_animation_options(tmp_path):
+    scenario = write(tmp_path, SHORT)
+    assert rrarm_cli("run", scenario, "--out", tmp_path / "gif", "--format", "gif").returncode == 0
+    assert (tmp_path / "gif" / "animation.gif").exists() and not (tmp_path / "gif" / "animation.mp4").exists()
+    assert rrarm_cli("run", scenario, "--out", tmp_path / "none", "--no-animation").returncode == 0
+    assert not list((tmp_path / "none").glob("animation.*"))
+    assert (tmp_path / "none" / "metrics.json").exists()
+
+
+def test_default_output_folder_is_named_after_the_scenario(tmp_path):
+    scenario = write(tmp_path, SHORT)
+    assert rrarm_cli("run", scenario, "--no-animation", cwd=tmp_path).returncode == 0
+    assert (tmp_path / "out" / "short" / "metrics.json").exists()
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (SHORT.replace("[arm]", "[arm]\nmass1 = 1.0"), r"[arm].mass1: unknown key"),
+        (SHORT.replace("[arm]", "[arm]\nm1 = 'heavy'"), r"[arm].m1: must be a finite number"),
+        (SHORT.replace("q_deg = [-60.0, 120.0]", ""), r"[initial]: missing value"),
+        (SHORT.replace("[arm]", "[arm]\nm2 = -1.0"), r"[arm].m2: m2 must be > 0 kg"),
+        (SHORT + "[reference]\ncenter = [1.5, 1.0]\n", r"circle leaves the reachable workspace"),
+        (SHORT + "[reference]\ncenter = [0.0, 0.0]\nradius = 2.0\n", r"circle passes through or too near a singularity"),
+        (SHORT.replace("duration = 2.5", "duration = 0"), r"[simulation].duration: duration must be a finite number > 0 s"),
+        (SHORT.replace("duration = 2.5", "duration = -1.0"), r"[simulation].duration"),
+        ("this is = = not toml", "not valid TOML"),
+    ],
+    ids=["unknown-key", "wrong-type", "missing-value", "non-physical", "outside-workspace", "through-singularity",
+         "zero-duration", "negative-duration", "syntax"],  # fmt: skip
+)
+def test_bad_scenarios_exit_2_with_one_line_and_write_nothing(tmp_path, text, message):
+    scenario = write(tmp_path, text)
+    out = tmp_path / "result"
+    out.mkdir()
+    (out / "earlier.txt").write_text("an earlier result")
+    proc = rrarm_cli("run", scenario, "--out", out)
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("rrarm: error: ") and message in lines[0], proc.stderr
+    assert proc.stdout == ""
+    assert [p.name for p in out.iterdir()] == ["earlier.txt"]
+    assert (out / "earlier.txt").read_text() == "an earlier result"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["case.toml", "result"]
+
+
+def test_missing_scenario_file_and_bad_arguments_exit_2(tmp_path):
+    proc = rrarm_cli("run", tmp_path / "nope.toml")
+    assert proc.returncode == 2 and "no such file" in proc.stderr and "Traceback" not in proc.stderr
+    proc = rrarm_cli("run", write(tmp_path, SHORT), "--format", "avi")
+    assert proc.returncode == 2 and "invalid choice" in proc.stderr
+
+
+def test_a_run_stopped_at_a_singularity_writes_its_partial_results_and_fails(tmp_path):
+    text = SHORT + '[reference]\ncenter = [0.0, 0.0]\nradius = 1.9\nomega = 0.5\n[controller]\nkp = 100.0\nkd = 2.0\n'
+    out = tmp_path / "singular"
+    proc = rrarm_cli("run", write(tmp_path, text), "--out", out)
+    assert proc.returncode == 1, proc.stderr
+    assert "FAIL" in proc.stdout and "stopped at t = " in proc.stdout
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["verdict"] == "FAIL" and "completed" in metrics["failed_checks"]
+    assert metrics["simulation"]["status"] == "singularity"
+    assert (out / "animation.mp4").exists() and (out / "timeseries.csv").exists()
+
+
+def test_a_failing_write_leaves_the_earlier_result_intact(tmp_path, monkeypatch):
+    import rrarm.animation
+    from rrarm.output import write_run
+
+    run = rrarm.run_scenario(rrarm.parse_scenario(__import__("tomllib").loads(SHORT)))
+    out = tmp_path / "result"
+    write_run(run, out, animation_formats=())
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("encoder exploded")
+
+    monkeypatch.setattr(rrarm.animation, "render_animation", broken)
+    with pytest.raises(RuntimeError, match="encoder exploded"):
+        write_run(run, out, animation_formats=("mp4",))
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["result"]
+
+
+def test_help_describes_every_command():
+    top = rrarm_cli("--help")
+    assert top.returncode == 0 and "demo" in top.stdout and "run" in top.stdout
+    run = rrarm_cli("run", "--help")
+    assert run.returncode == 0
+    for word in ("[arm]", "[initial]", "[reference]", "[controller]", "--no-animation", "--format", "Exit status"):
+        assert word in run.stdout, word
+    demo = rrarm_cli("demo", "--help")
+    assert demo.returncode == 0 and "--out" in demo.stdout
+
+
+def test_console_script_and_python_m_agree():
+    script = Path(sys.executable).with_name("rrarm")
+    proc = subprocess.run([str(script), "--version"], capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stdout.strip() == f"rrarm {rrarm.__version__}"
+    assert rrarm_cli("--version").stdout == proc.stdout
+
+
+@pytest.mark.slow
+def test_demo_solves_both_cases(tmp_path):
+    proc = rrarm_cli("demo", "--out", tmp_path / "demo")
+    assert proc.returncode == 0, proc.stderr
+    assert "horizontal: PASS" in proc.stdout and "vertical: PASS" in proc.stdout
+    for case, g in (("horizontal", 0.0), ("vertical", 9.81)):
+        folder = tmp_path / "demo" / case
+        metrics = json.loads((folder / "metrics.json").read_text())
+        assert metrics["verdict"] == "PASS"
+        assert metrics["scenario"]["arm"]["g"] == g
+        assert metrics["metrics"]["max_deviation_from_closed_form_m"] < 1e-8
+        frames, seconds = imageio_ffmpeg.count_frames_and_secs(folder / "animation.mp4")
+        assert frames == 251
+        for name in FIGURES:
+            assert (folder / f"{name}.png").stat().st_size > 10_000
+        assert len((folder / "timeseries.csv").read_text().splitlines()) == 1002
