@@ -1,6 +1,6 @@
 """rrarm: model, control, simulate, verify and animate a planar two-link (RR) arm.
 
-The exercise (``shared/spec/exercise.md``): the arm's tip tracks a moving
+The exercise (``docs/exercise.md``): the arm's tip tracks a moving
 circle by operational-space feedback linearization, in a horizontal and in a
 vertical plane, and the run is verified against the designed error dynamics
 e'' + K_D e' + K_P e = 0.

@@ -28,7 +28,7 @@ from .simulation import SimulationResult
 
 __all__ = ["frame_times", "ArmAnimator", "render_animation", "ffmpeg_command"]
 
-_DPI = 100
+_PAGE_WIDTH_IN = 6.4
 
 
 def frame_times(result: SimulationResult, *, fps: int, speed: float) -> np.ndarray:
@@ -75,7 +75,10 @@ class ArmAnimator:
         self.result = result
         self.arm = arm
         self.trace = trace
-        self.fig = Figure(figsize=(width_px / _DPI, height_px / _DPI), dpi=_DPI)
+        # Lay out on a fixed 6.4-inch-wide page and set the dpi from the pixel
+        # width, so fonts, markers and margins scale with the frame size.
+        dpi = width_px / _PAGE_WIDTH_IN
+        self.fig = Figure(figsize=(_PAGE_WIDTH_IN, height_px / dpi), dpi=dpi)
         self.canvas = FigureCanvasAgg(self.fig)
         ax = self.fig.add_axes((0.11, 0.08, 0.85, 0.80))
         self.ax = ax
@@ -121,6 +124,8 @@ class ArmAnimator:
         self.canvas.draw()
         self.background = self.canvas.copy_from_bbox(self.fig.bbox)
         self.width_px, self.height_px = self.canvas.get_width_height()
+        if (self.width_px, self.height_px) != (width_px, height_px):  # float rounding of figsize * dpi
+            raise RuntimeError(f"canvas is {self.width_px}x{self.height_px} px, asked for {width_px}x{height_px}")
 
     def _state_at(self, t):
         r = self.result
@@ -129,7 +134,25 @@ class ArmAnimator:
         error = float(np.interp(t, r.t, r.error_norm))
         return q, target, error
 
-    def frame(self, t: float) -> np.ndarray:
+    def update_artists(self, t: float) -> list:
+        """Move the moving artists to simulated time ``t``; return them in drawing order."""
+        q, target, error = self._state_at(t)
+        elbow = self.arm.elbow_position(q)
+        tip = self.arm.tip_position(q)
+        artists = []
+        if self.trace:
+            shown = self.result.t <= t
+            self.trace_line.set_data(np.append(self.result.p[shown, 0], tip[0]),
+                                     np.append(self.result.p[shown, 1], tip[1]))  # fmt: skip
+            artists.append(self.trace_line)
+        self.links.set_data([0.0, elbow[0], tip[0]], [0.0, elbow[1], tip[1]])
+        self.joints.set_data([0.0, elbow[0]], [0.0, elbow[1]])
+        self.tip.set_data([tip[0]], [tip[1]])
+        self.target.set_data([target[0]], [target[1]])
+        self.clock.set_text(f"t = {t:5.2f} s\n|e| = {error:.1e} m")
+        return artists + [self.links, self.joints, self.target, self.tip, self.clock]
+
+    def frame(self, t: float):
         """Render the frame showing simulated time ``t``.
 
         Returns
@@ -137,21 +160,8 @@ class ArmAnimator:
         memoryview, shape (height_px, width_px, 4), uint8
             RGBA pixels of the canvas (valid until the next frame).
         """
-        q, target, error = self._state_at(t)
-        elbow = self.arm.elbow_position(q)
-        tip = self.arm.tip_position(q)
         self.canvas.restore_region(self.background)
-        if self.trace:
-            shown = self.result.t <= t
-            self.trace_line.set_data(np.append(self.result.p[shown, 0], tip[0]),
-                                     np.append(self.result.p[shown, 1], tip[1]))  # fmt: skip
-            self.ax.draw_artist(self.trace_line)
-        self.links.set_data([0.0, elbow[0], tip[0]], [0.0, elbow[1], tip[1]])
-        self.joints.set_data([0.0, elbow[0]], [0.0, elbow[1]])
-        self.tip.set_data([tip[0]], [tip[1]])
-        self.target.set_data([target[0]], [target[1]])
-        self.clock.set_text(f"t = {t:5.2f} s\n|e| = {error:.1e} m")
-        for artist in (self.links, self.joints, self.target, self.tip, self.clock):
+        for artist in self.update_artists(t):
             self.ax.draw_artist(artist)
         return self.canvas.buffer_rgba()
 

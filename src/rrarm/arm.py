@@ -1,6 +1,6 @@
 """The planar two-link (RR) arm: physical parameters, kinematics and dynamics.
 
-Every formula here is the closed form of ``shared/spec/exercise.md`` (after
+Every formula here is the closed form of ``docs/exercise.md`` (after
 Siciliano et al., *Robotics: Modelling, Planning and Control*, sec. 7.3.2 and
 8.6). Symbols follow that file: ``B``, ``C``, ``N``, ``J``, ``J'``.
 
