@@ -23,7 +23,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
 from .arm import RRArm
-from .plotting import draw_workspace
+from .plotting import draw_plane
 from .simulation import SimulationResult
 
 __all__ = ["frame_times", "ArmAnimator", "render_animation", "ffmpeg_command"]
@@ -82,19 +82,7 @@ class ArmAnimator:
         self.canvas = FigureCanvasAgg(self.fig)
         ax = self.fig.add_axes((0.11, 0.08, 0.85, 0.80))
         self.ax = ax
-        draw_workspace(ax, arm)
-        angle = np.linspace(0.0, 2.0 * np.pi, 361)
-        cx, cy = reference.center
-        ax.plot(cx + reference.radius * np.cos(angle), cy + reference.radius * np.sin(angle), color="0.35",
-                linestyle="--", linewidth=1.3, label="reference circle")  # fmt: skip
-        ax.plot(0.0, 0.0, "k^", markersize=11, label="base", zorder=5)
-        outer = arm.reach[1]
-        ax.set_xlim(-outer * 1.08, outer * 1.08)
-        ax.set_ylim(-outer * 1.08, outer * 1.08)
-        ax.set_aspect("equal")
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("y [m]")
-        ax.grid(True, alpha=0.3)
+        draw_plane(ax, arm, reference, base_size=11)
         if title:
             # A "; " in the title starts a second line.
             self.fig.suptitle(title.replace("; ", "\n"), fontsize=10, y=0.985, va="top")

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .linalg2 import solve_2x2
+
 __all__ = ["RRArm", "STANDARD_GRAVITY"]
 
 #: Standard gravity [m/s^2], the exercise's value for the vertical plane.
@@ -392,14 +394,8 @@ class RRArm:
         ndarray, shape (..., 2)
             Joint accelerations [rad/s^2].
         """
-        rhs = _pair(tau, "tau") - self.bias_torque(q, qd)
-        b = self.mass_matrix(q)
-        # Explicit 2x2 inverse: exact, branch-free and much faster than
-        # np.linalg.solve on tiny matrices; det B >= alpha delta - (delta + beta)^2 > 0.
-        det = b[..., 0, 0] * b[..., 1, 1] - b[..., 0, 1] ** 2
-        qdd0 = (b[..., 1, 1] * rhs[..., 0] - b[..., 0, 1] * rhs[..., 1]) / det
-        qdd1 = (b[..., 0, 0] * rhs[..., 1] - b[..., 1, 0] * rhs[..., 0]) / det
-        return np.stack([qdd0, qdd1], axis=-1)
+        # B is positive definite for every q, so the 2x2 solve never divides by zero.
+        return solve_2x2(self.mass_matrix(q), _pair(tau, "tau") - self.bias_torque(q, qd))
 
     # ------------------------------------------------------------------
     # Energy

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .arm import RRArm
+from .linalg2 import solve_2x2
 
 __all__ = [
     "OperationalSpaceController",
@@ -154,12 +155,9 @@ class OperationalSpaceController:
         kp, kd = np.asarray(self.kp), np.asarray(self.kd)
         # Desired tip acceleration, eq. 8.116 of Siciliano et al.
         a = pdd_ref + kd * (pd_ref - pd) + kp * (p_ref - p) - jd_qd
-        # J^-1 a by the explicit 2x2 inverse; det J = l1 l2 sin q2 vanishes at
-        # singularities, which the simulation detects and stops at.
-        det = jac[..., 0, 0] * jac[..., 1, 1] - jac[..., 0, 1] * jac[..., 1, 0]
-        v0 = (jac[..., 1, 1] * a[..., 0] - jac[..., 0, 1] * a[..., 1]) / det
-        v1 = (jac[..., 0, 0] * a[..., 1] - jac[..., 1, 0] * a[..., 0]) / det
-        return np.stack([v0, v1], axis=-1)
+        # J^-1 a; det J = l1 l2 sin q2 vanishes at singularities, which the
+        # simulation detects and stops at before this blows up.
+        return solve_2x2(jac, a)
 
     def __call__(self, t, q, qd):
         """Joint torques tau = B v + C q' + N with the controller's model.

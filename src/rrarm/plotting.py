@@ -24,6 +24,7 @@ __all__ = [
     "plot_joint_torques",
     "plot_jacobian_determinant",
     "draw_workspace",
+    "draw_plane",
     "FIGURE_FUNCTIONS",
 ]
 
@@ -55,6 +56,33 @@ def draw_workspace(ax, arm: RRArm, *, color="0.93", edgecolor="0.7"):
     )  # fmt: skip
 
 
+def draw_plane(ax, arm: RRArm, reference, *, base_size=9):
+    """Draw the static plane: workspace annulus, reference circle, base, equal axes in m.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    arm : RRArm
+    reference : Circle
+    base_size : float
+        Marker size of the base [points].
+    """
+    draw_workspace(ax, arm)
+    angle = np.linspace(0.0, 2.0 * np.pi, 361)
+    cx, cy = reference.center
+    # Above the tip's path, which covers it once tracking.
+    ax.plot(cx + reference.radius * np.cos(angle), cy + reference.radius * np.sin(angle),
+            label="reference circle", zorder=3.5, **_REF_STYLE)  # fmt: skip
+    ax.plot(0.0, 0.0, "k^", markersize=base_size, label="base", zorder=5)
+    outer = arm.reach[1]
+    ax.set_xlim(-outer * 1.08, outer * 1.08)
+    ax.set_ylim(-outer * 1.08, outer * 1.08)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(True, alpha=0.3)
+
+
 def plot_tip_path(result: SimulationResult, arm: RRArm, reference, *, ax=None):
     """The tip's path in the plane against the reference circle.
 
@@ -72,26 +100,13 @@ def plot_tip_path(result: SimulationResult, arm: RRArm, reference, *, ax=None):
     Figure
     """
     fig, ax = _axes(ax, size=(6.2, 6.0))
-    draw_workspace(ax, arm)
-    angle = np.linspace(0.0, 2.0 * np.pi, 361)
-    cx, cy = reference.center
-    # Drawn above the tip path, which covers it once tracking.
-    ax.plot(cx + reference.radius * np.cos(angle), cy + reference.radius * np.sin(angle),
-            label="reference circle", zorder=3.5, **_REF_STYLE)  # fmt: skip
+    draw_plane(ax, arm, reference)
     elbow = arm.elbow_position(result.q[0])
     ax.plot([0.0, elbow[0], result.p[0, 0]], [0.0, elbow[1], result.p[0, 1]], color="0.45", linewidth=3,
             solid_capstyle="round", label="arm at t = 0", zorder=2)  # fmt: skip
     ax.plot(result.p[:, 0], result.p[:, 1], color="tab:blue", linewidth=1.8, label="tip path", zorder=3)
     ax.plot(*result.p[0], "o", color="tab:green", markersize=8, label="tip start", zorder=4)
     ax.plot(*result.p_ref[0], "s", color="tab:red", markersize=7, label="target at t = 0", zorder=4)
-    ax.plot(0.0, 0.0, "k^", markersize=9, label="base", zorder=4)
-    outer = arm.reach[1]
-    ax.set_xlim(-outer * 1.08, outer * 1.08)
-    ax.set_ylim(-outer * 1.08, outer * 1.08)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.grid(True, alpha=0.3)
     ax.legend(loc="lower left", fontsize=8, framealpha=0.9)
     _title(ax, result, "Tip path against the reference")
     return fig
