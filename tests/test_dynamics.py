@@ -171,3 +171,12 @@ def test_arm_is_frozen():
     arm = rrarm.RRArm()
     with pytest.raises(AttributeError):
         arm.m1 = 2.0
+
+
+def test_written_out_terms_equal_the_matrix_products(arms, rng):
+    for arm in arms:
+        q, qd, qdd = (rng.uniform(-3, 3, (100, 2)) for _ in range(3))
+        c_qd = np.einsum("...ij,...j->...i", arm.coriolis_matrix(q, qd), qd)
+        np.testing.assert_allclose(arm.bias_torque(q, qd), c_qd + arm.gravity_torque(q), atol=1e-12)
+        b_qdd = np.einsum("...ij,...j->...i", arm.mass_matrix(q), qdd)
+        np.testing.assert_allclose(arm.inverse_dynamics(q, qd, qdd), b_qdd + c_qd + arm.gravity_torque(q), atol=1e-12)

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .linalg2 import solve_2x2
+from .linalg2 import matvec_2x2, pack2, solve_2x2
 
 __all__ = ["RRArm", "STANDARD_GRAVITY"]
 
@@ -143,7 +143,7 @@ class RRArm:
         """
         q = _pair(q, "q")
         q1 = q[..., 0]
-        return np.stack([self.l1 * np.cos(q1), self.l1 * np.sin(q1)], axis=-1)
+        return pack2(self.l1 * np.cos(q1), self.l1 * np.sin(q1))
 
     def tip_position(self, q):
         """Direct kinematics p(q) of the tip.
@@ -162,10 +162,7 @@ class RRArm:
         """
         q = _pair(q, "q")
         q1, q12 = q[..., 0], q[..., 0] + q[..., 1]
-        return np.stack(
-            [self.l1 * np.cos(q1) + self.l2 * np.cos(q12), self.l1 * np.sin(q1) + self.l2 * np.sin(q12)],
-            axis=-1,
-        )
+        return pack2(self.l1 * np.cos(q1) + self.l2 * np.cos(q12), self.l1 * np.sin(q1) + self.l2 * np.sin(q12))
 
     def tip_velocity(self, q, qd):
         """Tip velocity p' = J(q) q'.
@@ -180,7 +177,7 @@ class RRArm:
         ndarray, shape (..., 2)
             Tip velocity [m/s].
         """
-        return np.einsum("...ij,...j->...i", self.jacobian(q), _pair(qd, "qd"))
+        return matvec_2x2(self.jacobian(q), _pair(qd, "qd"))
 
     def jacobian(self, q):
         """Analytical Jacobian J(q) of the tip position.
@@ -278,7 +275,7 @@ class RRArm:
         s2 = np.sqrt(1.0 - c2**2) * (1.0 if elbow == "up" else -1.0)
         q2 = np.arctan2(s2, c2)
         q1 = np.arctan2(y, x) - np.arctan2(self.l2 * s2, self.l1 + self.l2 * c2)
-        return np.stack([q1, q2], axis=-1)
+        return pack2(q1, q2)
 
     # ------------------------------------------------------------------
     # Dynamics: B(q) q'' + C(q, q') q' + N(q) = tau
@@ -347,7 +344,7 @@ class RRArm:
         c1, c12 = np.cos(q[..., 0]), np.cos(q[..., 0] + q[..., 1])
         n2 = self.m2 * self.r2 * self.g * c12
         n1 = (self.m1 * self.r1 + self.m2 * self.l1) * self.g * c1 + n2
-        return np.stack([n1, n2], axis=-1)
+        return pack2(n1, n2)
 
     def bias_torque(self, q, qd):
         """Velocity and gravity terms C(q, q') q' + N(q).
@@ -362,8 +359,12 @@ class RRArm:
         ndarray, shape (..., 2)
             [N m].
         """
-        qd = _pair(qd, "qd")
-        return np.einsum("...ij,...j->...i", self.coriolis_matrix(q, qd), qd) + self.gravity_torque(q)
+        q, qd = np.broadcast_arrays(_pair(q, "q"), _pair(qd, "qd"))
+        # C q' written out: with h = -beta sin q2,
+        # (C q')_1 = h (2 q1' q2' + q2'^2), (C q')_2 = -h q1'^2.
+        h = -self.beta * np.sin(q[..., 1])
+        w1, w2 = qd[..., 0], qd[..., 1]
+        return pack2(h * (2.0 * w1 * w2 + w2 * w2), -h * w1 * w1) + self.gravity_torque(q)
 
     def inverse_dynamics(self, q, qd, qdd):
         """Torque tau = B(q) q'' + C(q, q') q' + N(q) that produces ``qdd``.
@@ -378,8 +379,11 @@ class RRArm:
         ndarray, shape (..., 2)
             Joint torques [N m].
         """
-        qdd = _pair(qdd, "qdd")
-        return np.einsum("...ij,...j->...i", self.mass_matrix(q), qdd) + self.bias_torque(q, qd)
+        q, qdd = np.broadcast_arrays(_pair(q, "q"), _pair(qdd, "qdd"))
+        c2 = np.cos(q[..., 1])
+        b11, b12 = self.alpha + 2.0 * self.beta * c2, self.delta + self.beta * c2
+        b_qdd = pack2(b11 * qdd[..., 0] + b12 * qdd[..., 1], b12 * qdd[..., 0] + self.delta * qdd[..., 1])
+        return b_qdd + self.bias_torque(q, qd)
 
     def forward_dynamics(self, q, qd, tau):
         """Joint accelerations q'' = B(q)^-1 (tau - C(q, q') q' - N(q)).

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .arm import RRArm
-from .linalg2 import solve_2x2
+from .linalg2 import matvec_2x2, solve_2x2
 
 __all__ = [
     "OperationalSpaceController",
@@ -150,8 +150,8 @@ class OperationalSpaceController:
         qd = np.asarray(qd, dtype=float)
         jac = arm.jacobian(q)
         p = arm.tip_position(q)
-        pd = np.einsum("...ij,...j->...i", jac, qd)
-        jd_qd = np.einsum("...ij,...j->...i", arm.jacobian_dot(q, qd), qd)
+        pd = matvec_2x2(jac, qd)
+        jd_qd = matvec_2x2(arm.jacobian_dot(q, qd), qd)
         kp, kd = np.asarray(self.kp), np.asarray(self.kd)
         # Desired tip acceleration, eq. 8.116 of Siciliano et al.
         a = pdd_ref + kd * (pd_ref - pd) + kp * (p_ref - p) - jd_qd

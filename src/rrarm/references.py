@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .arm import RRArm
+from .linalg2 import pack2
 
 __all__ = ["Circle", "circle_workspace_problem"]
 
@@ -89,11 +90,10 @@ class Circle:
         """
         w = self.signed_omega
         angle = w * np.asarray(t, dtype=float) + self.phase
-        unit = np.stack([np.cos(angle), np.sin(angle)], axis=-1)
-        tangent = np.stack([-np.sin(angle), np.cos(angle)], axis=-1)
-        p_ref = np.asarray(self.center) + self.radius * unit
-        pd_ref = self.radius * w * tangent
-        pdd_ref = -self.radius * w**2 * unit
+        cos, sin = np.cos(angle), np.sin(angle)
+        p_ref = pack2(self.center[0] + self.radius * cos, self.center[1] + self.radius * sin)
+        pd_ref = pack2(-self.radius * w * sin, self.radius * w * cos)
+        pdd_ref = pack2(-self.radius * w * w * cos, -self.radius * w * w * sin)
         return p_ref, pd_ref, pdd_ref
 
 
