@@ -102,12 +102,15 @@ class ArmAnimator:
                         arrowprops=dict(arrowstyle="-|>", color="0.2", linewidth=1.6))  # fmt: skip
             ax.text(0.905, 0.875, f"g = {arm.g:g} m/s$^2$", transform=ax.transAxes, ha="right", va="center",
                     fontsize=9)  # fmt: skip
-        # The clock's box is static, drawn once with the background; only the
-        # glyphs are redrawn per frame (text layout is the costliest part of a frame).
+        # The clock's box and its labels are static, drawn once with the
+        # background; per frame only the digits are drawn, since glyph
+        # rendering is the costliest part of a frame. A monospace font keeps
+        # the columns aligned.
         ax.add_patch(Rectangle((0.015, 0.885), 0.36, 0.10, transform=ax.transAxes, facecolor="white",
                                edgecolor="0.75", alpha=0.9, zorder=4))  # fmt: skip
-        self.clock = ax.text(0.03, 0.975, "", transform=ax.transAxes, ha="left", va="top", fontsize=11,
-                             family="monospace", animated=True, zorder=5)  # fmt: skip
+        clock_style = dict(transform=ax.transAxes, ha="left", va="top", fontsize=11, family="monospace", zorder=5)
+        ax.text(0.03, 0.975, "t   =        s\n|e| =         m", **clock_style)
+        self.clock = ax.text(0.03, 0.975, "", animated=True, **clock_style)
         ax.legend(loc="lower left", fontsize=8, framealpha=0.9)
         self.canvas.draw()
         self.background = self.canvas.copy_from_bbox(self.fig.bbox)
@@ -137,7 +140,7 @@ class ArmAnimator:
         self.joints.set_data([0.0, elbow[0]], [0.0, elbow[1]])
         self.tip.set_data([tip[0]], [tip[1]])
         self.target.set_data([target[0]], [target[1]])
-        self.clock.set_text(f"t = {t:5.2f} s\n|e| = {error:.1e} m")
+        self.clock.set_text(f"      {t:6.2f}\n      {error:7.1e}")
         return artists + [self.links, self.joints, self.target, self.tip, self.clock]
 
     def frame(self, t: float):
