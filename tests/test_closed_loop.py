@@ -72,12 +72,19 @@ def test_controller_cancels_dynamics_so_joint_acceleration_is_v(rng):
 
 
 def test_deviation_shrinks_as_the_tolerance_tightens():
+    # The model is exact, so the deviation from the closed form is integration
+    # error: it must fall roughly in proportion to the tolerance.
     arm = rrarm.RRArm(g=9.81)
+    rtols = np.array([1e-6, 1e-7, 1e-8, 1e-9, 1e-10])
     deviations = []
-    for rtol in (1e-6, 1e-8, 1e-10):
+    for rtol in rtols:
         ctrl, res = run(arm, duration=5.0, rtol=rtol, atol=rtol * 1e-2)
         deviations.append(deviation_from_closed_form(ctrl, res))
-    assert deviations[0] > 10 * deviations[1] > 100 * deviations[2]
+    deviations = np.array(deviations)
+    assert np.all(np.diff(deviations) < 0)
+    slope = np.polyfit(np.log10(rtols), np.log10(deviations), 1)[0]
+    assert 0.6 < slope < 1.4, slope
+    assert np.all(deviations < 10 * rtols)
 
 
 def test_output_grid_and_record():

@@ -402,6 +402,21 @@ class RRArm:
         return solve_2x2(self.mass_matrix(q), _pair(tau, "tau") - self.bias_torque(q, qd))
 
     # ------------------------------------------------------------------
+    # Export
+    # ------------------------------------------------------------------
+    def to_mjcf(self, *, name: str = "rrarm", timestep: float = 1e-3) -> str:
+        """This arm as a MuJoCo MJCF document; see :func:`rrarm.export.to_mjcf`."""
+        from .export import to_mjcf
+
+        return to_mjcf(self, name=name, timestep=timestep)
+
+    def to_urdf(self, *, name: str = "rrarm") -> str:
+        """This arm as a URDF document; see :func:`rrarm.export.to_urdf`."""
+        from .export import to_urdf
+
+        return to_urdf(self, name=name)
+
+    # ------------------------------------------------------------------
     # Energy
     # ------------------------------------------------------------------
     def kinetic_energy(self, q, qd):

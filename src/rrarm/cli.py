@@ -1,4 +1,4 @@
-"""Command line: ``rrarm demo`` and ``rrarm run``.
+"""Command line: ``rrarm demo``, ``run``, ``derive`` and ``export``.
 
 Each subcommand parses, calls one library function per case, writes, and
 prints a summary; no numerics live here.
@@ -180,6 +180,56 @@ def _cmd_demo(args) -> int:
     )
 
 
+def _cmd_derive(args) -> int:
+    try:
+        from .symbolic import derive, render
+    except ImportError:
+        print("rrarm: error: rrarm derive needs SymPy; install it with: pip install 'rrarm[symbolic]'", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    model = derive()
+    header = "Planar RR arm derived by Euler-Lagrange (rrarm.symbolic)"
+    if args.substitute:
+        try:
+            scenario = load_scenario(args.scenario or exercise_scenario_path("vertical"))
+        except ScenarioError as exc:
+            print(f"rrarm: error: {exc}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        model = model.substitute(scenario.arm)
+        header += f", with the numbers of {args.scenario or 'the vertical exercise (scenarios/vertical.toml)'}"
+    elif args.scenario:
+        print("rrarm: error: a scenario is used only with --substitute; add --substitute or drop the file",
+              file=sys.stderr)  # fmt: skip
+        return EXIT_BAD_INPUT
+    comment = "% " if args.latex else "# "
+    sys.stdout.write(comment + header + "\n\n" + render(model, latex=args.latex))
+    return EXIT_PASS
+
+
+def _cmd_export(args) -> int:
+    from .output import write_text_atomically
+
+    try:
+        scenario = load_scenario(args.scenario)
+    except ScenarioError as exc:
+        print(f"rrarm: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    try:
+        text = scenario.arm.to_mjcf(name=scenario.name) if args.format == "mjcf" else scenario.arm.to_urdf(name=scenario.name)
+    except ValueError as exc:
+        print(f"rrarm: error: {args.scenario}: cannot export to {args.format}: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if args.output is None:
+        sys.stdout.write(text)
+        return EXIT_PASS
+    try:
+        write_text_atomically(args.output, text)
+    except OSError as exc:
+        print(f"rrarm: error: cannot write {args.output}: {exc}", file=sys.stderr)
+        return EXIT_FAIL
+    print(f"wrote {args.output} ({args.format.upper()}, {scenario.plane} plane, g = {scenario.arm.g:g} m/s^2)")
+    return EXIT_PASS
+
+
 def _add_output_options(parser, out_help):
     parser.add_argument("--out", metavar="DIR", help=out_help)
     parser.add_argument("--no-animation", action="store_true", help="skip the animation (figures and data only)")
@@ -212,6 +262,29 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", metavar="SCENARIO.toml", help="scenario file")
     _add_output_options(run, "output folder (default: out/NAME, NAME the scenario's name)")
     run.set_defaults(handler=_cmd_run)
+
+    derive = sub.add_parser(
+        "derive", help="print B, C, N, p, J, J' derived symbolically (needs rrarm[symbolic])",
+        description="Derive the arm's model by Euler-Lagrange with SymPy and print alpha, beta, delta, B(q), "
+        "C(q, q') (Christoffel symbols), N(q), p(q), J(q) and J'(q, q'), to check a hand derivation line by "
+        "line. Symbolic by default; with --substitute, with a scenario's numbers (default: the vertical "
+        "exercise). Needs SymPy: pip install 'rrarm[symbolic]'.",
+    )  # fmt: skip
+    derive.add_argument("scenario", nargs="?", metavar="SCENARIO.toml", help="scenario whose numbers --substitute uses")
+    derive.add_argument("--latex", action="store_true", help="print LaTeX display equations instead of plain text")
+    derive.add_argument("--substitute", action="store_true", help="substitute the scenario's parameters")
+    derive.set_defaults(handler=_cmd_derive)
+
+    export = sub.add_parser(
+        "export", help="write the scenario's arm as MuJoCo MJCF or URDF",
+        description="Write the scenario's arm as a MuJoCo MJCF model or a URDF (links, centres of mass at r_i, "
+        "barycentric inertias Iz_i, joints about z, a tip frame; no damping, friction, armature or contacts). "
+        "MJCF states gravity along -y; URDF has no gravity element, so its comment says what to set.",
+    )  # fmt: skip
+    export.add_argument("scenario", metavar="SCENARIO.toml", help="scenario file")
+    export.add_argument("--format", choices=("mjcf", "urdf"), required=True, help="model format")
+    export.add_argument("-o", "--output", metavar="FILE", help="file to write (default: standard output)")
+    export.set_defaults(handler=_cmd_export)
     return parser
 
 

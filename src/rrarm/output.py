@@ -18,7 +18,14 @@ from pathlib import Path
 
 from .experiment import ScenarioRun
 
-__all__ = ["write_run", "scenario_summary", "case_label", "atomic_directory", "ANIMATION_FORMATS"]
+__all__ = [
+    "write_run",
+    "write_text_atomically",
+    "scenario_summary",
+    "case_label",
+    "atomic_directory",
+    "ANIMATION_FORMATS",
+]
 
 #: Formats accepted by ``--format``, and what each writes.
 ANIMATION_FORMATS = {"mp4": ("mp4",), "gif": ("gif",), "both": ("mp4", "gif")}
@@ -131,6 +138,23 @@ class atomic_directory:
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
         return False
+
+
+def write_text_atomically(path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file, so ``path`` is never half-written."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.partial-", dir=path.parent if str(path.parent) else ".")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
 
 
 def write_run(

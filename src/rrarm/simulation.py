@@ -210,6 +210,7 @@ def simulate(
     method: str = DEFAULT_METHOD,
     max_step: float = math.inf,
     singularity_threshold: float = DEFAULT_SINGULARITY_THRESHOLD,
+    plant_dynamics=None,
 ) -> SimulationResult:
     """Simulate the closed loop B(q) q'' + C(q, q') q' + N(q) = controller(t, q, q').
 
@@ -238,6 +239,10 @@ def simulate(
         Largest integrator step [s].
     singularity_threshold : float
         The run stops when |det J(q)| falls to this value [m^2].
+    plant_dynamics : callable, optional
+        ``plant_dynamics(q, qd, tau) -> qdd`` to integrate instead of
+        ``arm.forward_dynamics``, e.g. another engine's forward dynamics of
+        the same arm; ``arm`` still gives the kinematics that are recorded.
 
     Returns
     -------
@@ -273,10 +278,12 @@ def simulate(
             f"<= threshold {singularity_threshold:g}; move q2 away from 0 and pi"
         )
 
+    forward_dynamics = arm.forward_dynamics if plant_dynamics is None else plant_dynamics
+
     def rhs(t, y):
         q, qd = y[:2], y[2:]
         tau = controller(t, q, qd)
-        return np.concatenate([qd, arm.forward_dynamics(q, qd, tau)])
+        return np.concatenate([qd, forward_dynamics(q, qd, tau)])
 
     def near_singularity(t, y):
         return abs(arm.l1 * arm.l2 * math.sin(y[1])) - singularity_threshold
@@ -324,6 +331,7 @@ def simulate(
         "method": method,
         "max_step": float(max_step),
         "singularity_threshold": float(singularity_threshold),
+        "plant_dynamics": "RRArm.forward_dynamics" if plant_dynamics is None else repr(plant_dynamics),
         "nfev": int(sol.nfev),
     }
     return SimulationResult(
