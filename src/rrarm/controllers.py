@@ -1,5 +1,16 @@
 """Controllers: ``controller(t, q, qd) -> tau``, stateless.
 
+Four laws, each carrying its own model of the arm (``arm_hat``), which may
+differ from the simulated plant:
+
+* :class:`OperationalSpaceController`, the exercise's feedback linearization
+  in the task space (below);
+* :class:`JointComputedTorqueController`, feedback linearization in joint
+  space on joint references from inverse kinematics;
+* :class:`OperationalSpacePDController`, Jacobian-transpose PD with gravity
+  compensation, no dynamic cancellation;
+* :class:`JointPDController`, joint PD with gravity compensation.
+
 The operational-space feedback-linearizing controller of the exercise
 (Siciliano et al., sec. 8.6.2, eqs. 8.114 and 8.116):
 
@@ -23,7 +34,13 @@ from .linalg2 import matvec_2x2, solve_2x2
 
 __all__ = [
     "OperationalSpaceController",
+    "JointComputedTorqueController",
+    "OperationalSpacePDController",
+    "JointPDController",
+    "joint_reference",
+    "wrap_angle",
     "gains_from_natural_frequency",
+    "damped_inverse_apply",
     "DEFAULT_NATURAL_FREQUENCY",
     "DEFAULT_DAMPING_RATIO",
 ]
@@ -75,6 +92,66 @@ def gains_from_natural_frequency(wn, zeta):
 DEFAULT_KP, DEFAULT_KD = gains_from_natural_frequency(DEFAULT_NATURAL_FREQUENCY, DEFAULT_DAMPING_RATIO)
 
 
+def _check_model_and_reference(arm_hat, reference):
+    if not isinstance(arm_hat, RRArm):
+        raise TypeError(f"arm_hat must be an RRArm, got {type(arm_hat).__name__}")
+    if not callable(reference):
+        raise TypeError("reference must be callable as reference(t) -> (p_ref, pd_ref, pdd_ref)")
+
+
+def damped_inverse_apply(jac, a, damping):
+    """J^T (J J^T + lambda^2 I)^-1 a, the damped least-squares inverse of J applied to ``a``.
+
+    Parameters
+    ----------
+    jac : ndarray, shape (..., 2, 2)
+    a : ndarray, shape (..., 2)
+    damping : float
+        lambda [m], >= 0; 0 gives J^-1 a.
+
+    Returns
+    -------
+    ndarray, shape (..., 2)
+    """
+    jt = np.swapaxes(jac, -1, -2)
+    gram = jac @ jt + damping**2 * np.eye(2)
+    return matvec_2x2(jt, solve_2x2(gram, a))
+
+
+def wrap_angle(angle):
+    """Angles wrapped to [-pi, pi) [rad], for joint errors across the +-pi seam."""
+    return (np.asarray(angle, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def joint_reference(arm: RRArm, reference, t, *, elbow: str = "up"):
+    """The task reference mapped to joint references by inverse kinematics.
+
+    q_ref = IK(p_ref), q_ref' = J^-1 p_ref', q_ref'' = J^-1 (p_ref'' - J' q_ref').
+
+    Parameters
+    ----------
+    arm : RRArm
+        The model used for the mapping.
+    reference : callable
+        ``reference(t) -> (p_ref, pd_ref, pdd_ref)``.
+    t : float or array_like, shape (...)
+        Time [s].
+    elbow : {"up", "down"}
+        Inverse-kinematics branch.
+
+    Returns
+    -------
+    q_ref, qd_ref, qdd_ref : ndarray, shape (..., 2)
+        [rad], [rad/s], [rad/s^2].
+    """
+    p_ref, pd_ref, pdd_ref = reference(t)
+    q_ref = arm.inverse_kinematics(p_ref, elbow=elbow)
+    jac = arm.jacobian(q_ref)
+    qd_ref = solve_2x2(jac, np.asarray(pd_ref, dtype=float))
+    qdd_ref = solve_2x2(jac, pdd_ref - matvec_2x2(arm.jacobian_dot(q_ref, qd_ref), qd_ref))
+    return q_ref, qd_ref, qdd_ref
+
+
 def _diagonal_gain(value, name, unit):
     gain = np.broadcast_to(np.asarray(value, dtype=float), (2,))
     if not np.all(np.isfinite(gain)) or np.any(gain <= 0.0):
@@ -97,6 +174,13 @@ class OperationalSpaceController:
         Diagonal of K_P [1/s^2], > 0; default 25 (wn = 5 rad/s).
     kd : float or tuple of float, shape (2,)
         Diagonal of K_D [1/s], > 0; default 10 (zeta = 1).
+    damping : float
+        The singularity policy. 0 (the default): the exact inverse J^-1,
+        which grows without bound as det J -> 0, so the simulation stops at
+        its singularity threshold. lambda > 0 [m]: the damped least-squares
+        inverse J^T (J J^T + lambda^2 I)^-1, bounded near singularities at
+        the price of a tracking error where the smallest singular value of J
+        is comparable to lambda (and a slight one everywhere).
 
     Examples
     --------
@@ -110,14 +194,15 @@ class OperationalSpaceController:
     reference: Callable
     kp: tuple[float, float] = DEFAULT_KP
     kd: tuple[float, float] = DEFAULT_KD
+    damping: float = 0.0
 
     def __post_init__(self):
-        if not isinstance(self.arm_hat, RRArm):
-            raise TypeError(f"arm_hat must be an RRArm, got {type(self.arm_hat).__name__}")
-        if not callable(self.reference):
-            raise TypeError("reference must be callable as reference(t) -> (p_ref, pd_ref, pdd_ref)")
+        _check_model_and_reference(self.arm_hat, self.reference)
         object.__setattr__(self, "kp", _diagonal_gain(self.kp, "kp", "1/s^2"))
         object.__setattr__(self, "kd", _diagonal_gain(self.kd, "kd", "1/s"))
+        if not (math.isfinite(self.damping) and self.damping >= 0.0):
+            raise ValueError(f"damping must be a finite number >= 0 m, got {self.damping!r}")
+        object.__setattr__(self, "damping", float(self.damping))
 
     @property
     def natural_frequency(self) -> tuple[float, float]:
@@ -155,9 +240,11 @@ class OperationalSpaceController:
         kp, kd = np.asarray(self.kp), np.asarray(self.kd)
         # Desired tip acceleration, eq. 8.116 of Siciliano et al.
         a = pdd_ref + kd * (pd_ref - pd) + kp * (p_ref - p) - jd_qd
-        # J^-1 a; det J = l1 l2 sin q2 vanishes at singularities, which the
-        # simulation detects and stops at before this blows up.
-        return solve_2x2(jac, a)
+        if self.damping == 0.0:
+            # J^-1 a; det J = l1 l2 sin q2 vanishes at singularities, which the
+            # simulation detects and stops at before this blows up.
+            return solve_2x2(jac, a)
+        return damped_inverse_apply(jac, a, self.damping)
 
     def __call__(self, t, q, qd):
         """Joint torques tau = B v + C q' + N with the controller's model.
@@ -175,3 +262,131 @@ class OperationalSpaceController:
             Joint torques tau [N m].
         """
         return self.arm_hat.inverse_dynamics(q, qd, self.commanded_acceleration(t, q, qd))
+
+
+def _check_elbow(elbow):
+    if elbow not in ("up", "down"):
+        raise ValueError(f"elbow must be 'up' or 'down', got {elbow!r}")
+
+
+@dataclass(frozen=True)
+class JointComputedTorqueController:
+    """Computed torque in joint space on joint references from inverse kinematics.
+
+    tau = B(q) (q_ref'' + K_D (q_ref' - q') + K_P wrap(q_ref - q)) + C(q, q') q' + N(q),
+    with (q_ref, q_ref', q_ref'') from :func:`joint_reference`. With a perfect
+    model the joint error e_q = q_ref - q obeys e_q'' + K_D e_q' + K_P e_q = 0.
+
+    Parameters
+    ----------
+    arm_hat : RRArm
+        The controller's model.
+    reference : callable
+        Task reference ``reference(t) -> (p_ref, pd_ref, pdd_ref)``.
+    kp, kd : float or tuple of float, shape (2,)
+        Joint gain diagonals [1/s^2], [1/s], > 0.
+    elbow : {"up", "down"}
+        Inverse-kinematics branch of the joint reference.
+    """
+
+    arm_hat: RRArm
+    reference: Callable
+    kp: tuple[float, float] = DEFAULT_KP
+    kd: tuple[float, float] = DEFAULT_KD
+    elbow: str = "up"
+
+    def __post_init__(self):
+        _check_model_and_reference(self.arm_hat, self.reference)
+        _check_elbow(self.elbow)
+        object.__setattr__(self, "kp", _diagonal_gain(self.kp, "kp", "1/s^2"))
+        object.__setattr__(self, "kd", _diagonal_gain(self.kd, "kd", "1/s"))
+
+    def joint_reference(self, t):
+        """(q_ref, qd_ref, qdd_ref) at ``t``, each shape (..., 2)."""
+        return joint_reference(self.arm_hat, self.reference, t, elbow=self.elbow)
+
+    def __call__(self, t, q, qd):
+        """Joint torques [N m], shape (..., 2), for measured q [rad], qd [rad/s]."""
+        q_ref, qd_ref, qdd_ref = self.joint_reference(t)
+        q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+        v = qdd_ref + np.asarray(self.kd) * (qd_ref - qd) + np.asarray(self.kp) * wrap_angle(q_ref - q)
+        return self.arm_hat.inverse_dynamics(q, qd, v)
+
+
+@dataclass(frozen=True)
+class OperationalSpacePDController:
+    """Task-space PD with gravity compensation through the Jacobian transpose.
+
+    tau = N(q) + J^T(q) (K_P e + K_D e'), e = p_ref - p, e' = p_ref' - J q'
+    (Siciliano et al., sec. 8.6.1, eq. 8.110, with the reference's velocity in
+    the damping term so that it also follows a moving target). No dynamics are
+    cancelled: regulation to a fixed point is asymptotically stable, tracking
+    a moving target leaves an error.
+
+    Parameters
+    ----------
+    arm_hat : RRArm
+        The controller's model (only N and J are used).
+    reference : callable
+    kp : float or tuple of float, shape (2,)
+        Task stiffness [N/m], > 0.
+    kd : float or tuple of float, shape (2,)
+        Task damping [N s/m], > 0.
+    """
+
+    arm_hat: RRArm
+    reference: Callable
+    kp: tuple[float, float] = (400.0, 400.0)
+    kd: tuple[float, float] = (80.0, 80.0)
+
+    def __post_init__(self):
+        _check_model_and_reference(self.arm_hat, self.reference)
+        object.__setattr__(self, "kp", _diagonal_gain(self.kp, "kp", "N/m"))
+        object.__setattr__(self, "kd", _diagonal_gain(self.kd, "kd", "N s/m"))
+
+    def __call__(self, t, q, qd):
+        """Joint torques [N m], shape (..., 2), for measured q [rad], qd [rad/s]."""
+        arm = self.arm_hat
+        p_ref, pd_ref, _ = self.reference(t)
+        q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+        jac = arm.jacobian(q)
+        force = np.asarray(self.kp) * (p_ref - arm.tip_position(q)) + np.asarray(self.kd) * (pd_ref - matvec_2x2(jac, qd))
+        return arm.gravity_torque(q) + matvec_2x2(np.swapaxes(jac, -1, -2), force)
+
+
+@dataclass(frozen=True)
+class JointPDController:
+    """Joint-space PD with gravity compensation on joint references from inverse kinematics.
+
+    tau = N(q) + K_P wrap(q_ref - q) + K_D (q_ref' - q') (Siciliano et al., sec. 8.4).
+
+    Parameters
+    ----------
+    arm_hat : RRArm
+        The controller's model (N and the inverse kinematics).
+    reference : callable
+    kp : float or tuple of float, shape (2,)
+        Joint stiffness [N m/rad], > 0.
+    kd : float or tuple of float, shape (2,)
+        Joint damping [N m s/rad], > 0.
+    elbow : {"up", "down"}
+    """
+
+    arm_hat: RRArm
+    reference: Callable
+    kp: tuple[float, float] = (200.0, 100.0)
+    kd: tuple[float, float] = (40.0, 20.0)
+    elbow: str = "up"
+
+    def __post_init__(self):
+        _check_model_and_reference(self.arm_hat, self.reference)
+        _check_elbow(self.elbow)
+        object.__setattr__(self, "kp", _diagonal_gain(self.kp, "kp", "N m/rad"))
+        object.__setattr__(self, "kd", _diagonal_gain(self.kd, "kd", "N m s/rad"))
+
+    def __call__(self, t, q, qd):
+        """Joint torques [N m], shape (..., 2), for measured q [rad], qd [rad/s]."""
+        q_ref, qd_ref, _ = joint_reference(self.arm_hat, self.reference, t, elbow=self.elbow)
+        q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+        return (self.arm_hat.gravity_torque(q) + np.asarray(self.kp) * wrap_angle(q_ref - q)
+                + np.asarray(self.kd) * (qd_ref - qd))  # fmt: skip

@@ -23,6 +23,8 @@ from .arm import RRArm
 __all__ = [
     "SimulationResult",
     "SimulationSettings",
+    "MeasurementNoise",
+    "ControlLog",
     "simulate",
     "CSV_COLUMNS",
     "DEFAULT_SINGULARITY_THRESHOLD",
@@ -40,6 +42,8 @@ DEFAULT_RTOL = 1e-11
 DEFAULT_ATOL = 1e-12
 DEFAULT_METHOD = "DOP853"
 DEFAULT_OUTPUT_RATE = 100.0
+#: Largest RK4 step between control ticks under sampled-data control [s].
+DEFAULT_PLANT_STEP = 1e-3
 INTEGRATION_METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
 
 #: Columns of the time-series CSV, in order (SI units, radians).
@@ -61,7 +65,8 @@ class SimulationResult:
     q, qd : ndarray, shape (N, 2)
         Joint angles [rad] and rates [rad/s].
     tau : ndarray, shape (N, 2)
-        Joint torques commanded at each sample [N m].
+        Joint torques applied at each sample, after any saturation [N m];
+        under sampled control, the value held at that instant.
     p, pd : ndarray, shape (N, 2)
         Tip position [m] and velocity [m/s].
     p_ref, pd_ref, pdd_ref : ndarray, shape (N, 2)
@@ -78,6 +83,10 @@ class SimulationResult:
         Human-readable outcome; for a singular stop it says when and where.
     settings : dict
         The options that produced the run, and solver statistics.
+    tau_demand : ndarray, shape (N, 2)
+        What the controller asked for, before saturation [N m].
+    control : ControlLog or None
+        The controller's own grid under sampled-data control, else None.
     """
 
     t: np.ndarray
@@ -94,6 +103,8 @@ class SimulationResult:
     status: str
     message: str
     settings: dict = field(default_factory=dict)
+    tau_demand: np.ndarray | None = None
+    control: ControlLog | None = None
 
     @property
     def e(self) -> np.ndarray:
@@ -196,6 +207,85 @@ def _as_state(x, name):
     return a
 
 
+@dataclass(frozen=True)
+class MeasurementNoise:
+    """Gaussian noise on the measured q and q', drawn once per control tick.
+
+    Parameters
+    ----------
+    q_std : tuple of float, shape (2,)
+        Standard deviation per joint angle [rad], >= 0.
+    qd_std : tuple of float, shape (2,)
+        Standard deviation per joint rate [rad/s], >= 0.
+    seed : int
+        Seed of the run's own generator, so a run is reproducible.
+    """
+
+    q_std: tuple[float, float] = (0.0, 0.0)
+    qd_std: tuple[float, float] = (0.0, 0.0)
+    seed: int = 0
+
+    def __post_init__(self):
+        for name in ("q_std", "qd_std"):
+            value = np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (2,))
+            if not np.all(np.isfinite(value)) or np.any(value < 0.0):
+                raise ValueError(f"{name} must be two finite numbers >= 0, got {getattr(self, name)!r}")
+            object.__setattr__(self, name, tuple(float(v) for v in value))
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
+            raise ValueError(f"seed must be a whole number >= 0, got {self.seed!r}")
+
+
+@dataclass(frozen=True, eq=False)
+class ControlLog:
+    """The sampled-data loop as the controller saw it, one row per control tick.
+
+    Attributes
+    ----------
+    t : ndarray, shape (K,)
+        Tick times [s].
+    q_measured, qd_measured : ndarray, shape (K, 2)
+        What the controller was given (true state plus noise) [rad], [rad/s].
+    tau_demand : ndarray, shape (K, 2)
+        The controller's output [N m].
+    tau : ndarray, shape (K, 2)
+        The torque held until the next tick, after saturation [N m].
+    p, p_ref : ndarray, shape (K, 2)
+        True tip position and reference at the tick [m].
+    """
+
+    t: np.ndarray
+    q_measured: np.ndarray
+    qd_measured: np.ndarray
+    tau_demand: np.ndarray
+    tau: np.ndarray
+    p: np.ndarray
+    p_ref: np.ndarray
+
+    @property
+    def e(self) -> np.ndarray:
+        """True task error at the ticks, shape (K, 2) [m]."""
+        return self.p_ref - self.p
+
+
+def _saturate(tau, limit):
+    return tau if limit is None else np.clip(tau, -limit, limit)
+
+
+def _rk4_hold(forward_dynamics, y, tau, h, n):
+    """n RK4 steps of size h of the plant with the torque held at ``tau``; y shape (4,)."""
+
+    def f(state):
+        return np.concatenate([state[2:], forward_dynamics(state[:2], state[2:], tau)])
+
+    for _ in range(n):
+        k1 = f(y)
+        k2 = f(y + 0.5 * h * k1)
+        k3 = f(y + 0.5 * h * k2)
+        k4 = f(y + h * k3)
+        y = y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return y
+
+
 def simulate(
     arm: RRArm,
     controller,
@@ -211,8 +301,21 @@ def simulate(
     max_step: float = math.inf,
     singularity_threshold: float = DEFAULT_SINGULARITY_THRESHOLD,
     plant_dynamics=None,
+    torque_limit=None,
+    control_rate: float | None = None,
+    noise: MeasurementNoise | None = None,
+    plant_step: float = DEFAULT_PLANT_STEP,
 ) -> SimulationResult:
-    """Simulate the closed loop B(q) q'' + C(q, q') q' + N(q) = controller(t, q, q').
+    """Simulate the closed loop B(q) q'' + C(q, q') q' + N(q) = tau.
+
+    Continuous control (the default): tau = sat(controller(t, q, q')) at every
+    instant, integrated by ``solve_ivp``. Sampled-data control
+    (``control_rate`` set): the controller runs at the ticks k / rate on the
+    (optionally noisy) measured state, its saturated output is held
+    constant (zero-order hold) until the next tick, and the plant is
+    integrated between ticks by fixed-step RK4 with steps of at most
+    ``plant_step``, restarted at every tick and every output sample, so no
+    step ever straddles a torque jump.
 
     Parameters
     ----------
@@ -231,18 +334,26 @@ def simulate(
         Samples per second of the result [Hz]; the integrator's own steps are
         independent of it.
     rtol, atol : float
-        Tolerances of ``solve_ivp``. The defaults keep the exercise's task
-        error within about 1e-10 m of the closed-form solution.
+        Tolerances of ``solve_ivp`` (continuous control). The defaults keep the
+        exercise's task error within about 2e-11 m of the closed-form solution.
     method : str
-        A ``solve_ivp`` method name.
+        A ``solve_ivp`` method name (continuous control).
     max_step : float
-        Largest integrator step [s].
+        Largest ``solve_ivp`` step [s] (continuous control).
     singularity_threshold : float
-        The run stops when |det J(q)| falls to this value [m^2].
+        The run stops when |det J(q)| falls to this value [m^2]; 0 never stops.
     plant_dynamics : callable, optional
         ``plant_dynamics(q, qd, tau) -> qdd`` to integrate instead of
         ``arm.forward_dynamics``, e.g. another engine's forward dynamics of
         the same arm; ``arm`` still gives the kinematics that are recorded.
+    torque_limit : float or array_like, shape (2,), optional
+        Saturation |tau_i| <= limit_i [N m], > 0, applied in the loop.
+    control_rate : float, optional
+        Controller rate [Hz] for sampled-data control with zero-order hold.
+    noise : MeasurementNoise, optional
+        Noise on the measured q, q'; needs ``control_rate`` (one draw per tick).
+    plant_step : float
+        Largest RK4 step between ticks [s] (sampled-data control).
 
     Returns
     -------
@@ -253,8 +364,9 @@ def simulate(
     Raises
     ------
     ValueError
-        For a non-positive duration or rate, a bad initial state, or an
-        initial configuration already within the singularity threshold.
+        For a non-positive duration or rate, a bad initial state, an initial
+        configuration already within the singularity threshold, a bad torque
+        limit, or noise without a control rate.
     """
     if not isinstance(arm, RRArm):
         raise TypeError(f"arm must be an RRArm, got {type(arm).__name__}")
@@ -271,6 +383,17 @@ def simulate(
         raise ValueError(f"output_rate must be a finite number > 0 Hz, got {output_rate!r}")
     if not singularity_threshold >= 0.0:
         raise ValueError(f"singularity_threshold must be >= 0 m^2, got {singularity_threshold!r}")
+    limit = None
+    if torque_limit is not None:
+        limit = np.broadcast_to(np.asarray(torque_limit, dtype=float), (2,)).copy()
+        if not np.all(limit > 0.0):
+            raise ValueError(f"torque_limit must be > 0 N m per joint (inf for none), got {torque_limit!r}")
+    if control_rate is not None and not (math.isfinite(control_rate) and control_rate > 0.0):
+        raise ValueError(f"control_rate must be a finite number > 0 Hz, got {control_rate!r}")
+    if noise is not None and control_rate is None:
+        raise ValueError("measurement noise needs sampled-data control: set control_rate (one draw per tick)")
+    if not (math.isfinite(plant_step) and plant_step > 0.0):
+        raise ValueError(f"plant_step must be a finite number > 0 s, got {plant_step!r}")
     det0 = float(arm.jacobian_det(q0))
     if abs(det0) <= singularity_threshold:
         raise ValueError(
@@ -279,61 +402,37 @@ def simulate(
         )
 
     forward_dynamics = arm.forward_dynamics if plant_dynamics is None else plant_dynamics
-
-    def rhs(t, y):
-        q, qd = y[:2], y[2:]
-        tau = controller(t, q, qd)
-        return np.concatenate([qd, forward_dynamics(q, qd, tau)])
-
-    def near_singularity(t, y):
-        return abs(arm.l1 * arm.l2 * math.sin(y[1])) - singularity_threshold
-
-    near_singularity.terminal = True
-    near_singularity.direction = -1
-
     n_samples = int(math.floor(duration * output_rate + 1e-9)) + 1
     t_eval = np.arange(n_samples) / output_rate
-    sol = solve_ivp(
-        rhs,
-        (0.0, float(duration)),
-        np.concatenate([q0, qd0]),
-        method=method,
-        t_eval=t_eval,
-        events=near_singularity,
-        rtol=rtol,
-        atol=atol,
-        max_step=max_step,
-    )
-    t, y = sol.t, sol.y.T
-    if sol.status == 1:
-        t_stop, y_stop = sol.t_events[0][0], sol.y_events[0][0]
-        if t.size == 0 or t_stop > t[-1]:
-            t, y = np.append(t, t_stop), np.vstack([y, y_stop])
-        q_stop = np.degrees(y_stop[:2])
-        status = "singularity"
-        message = (
-            f"stopped at t = {t_stop:.4f} s: |det J| fell to {singularity_threshold:g} m^2 at "
-            f"q = ({q_stop[0]:.2f}, {q_stop[1]:.2f}) deg, near a singular configuration (q2 = 0 or 180 deg)"
-        )
-    elif sol.status == 0:
-        status, message = "completed", f"reached t = {duration:g} s"
-    else:
-        status, message = "integrator failure", f"integrator failed at t = {sol.t[-1] if sol.t.size else 0.0:g} s: {sol.message}"
-
-    q, qd = y[:, :2], y[:, 2:]
-    tau = np.array([controller(ti, qi, qdi) for ti, qi, qdi in zip(t, q, qd)]).reshape(-1, 2)
-    p_ref, pd_ref, pdd_ref = (np.asarray(a, dtype=float).reshape(-1, 2) for a in reference(t))
+    y0 = np.concatenate([q0, qd0])
     settings = {
         "duration": float(duration),
         "output_rate": float(output_rate),
-        "rtol": float(rtol),
-        "atol": float(atol),
-        "method": method,
-        "max_step": float(max_step),
         "singularity_threshold": float(singularity_threshold),
         "plant_dynamics": "RRArm.forward_dynamics" if plant_dynamics is None else repr(plant_dynamics),
-        "nfev": int(sol.nfev),
+        "torque_limit": None if limit is None else limit.tolist(),
+        "control_rate": None if control_rate is None else float(control_rate),
+        "noise": None if noise is None else {"q_std": list(noise.q_std), "qd_std": list(noise.qd_std), "seed": int(noise.seed)},
     }
+    if control_rate is None:
+        t, y, status, message, nfev = _integrate_continuous(
+            controller, forward_dynamics, arm, y0, duration, t_eval, limit, singularity_threshold,
+            method=method, rtol=rtol, atol=atol, max_step=max_step,
+        )  # fmt: skip
+        settings.update(method=method, rtol=float(rtol), atol=float(atol), max_step=float(max_step), nfev=nfev)
+        q, qd = y[:, :2], y[:, 2:]
+        tau_demand = np.array([controller(ti, qi, qdi) for ti, qi, qdi in zip(t, q, qd)]).reshape(-1, 2)
+        tau = _saturate(tau_demand, limit)
+        control = None
+    else:
+        t, y, tau_demand, status, message, control = _integrate_sampled(
+            controller, forward_dynamics, arm, reference, y0, duration, t_eval, limit, singularity_threshold,
+            control_rate=control_rate, noise=noise, plant_step=plant_step,
+        )  # fmt: skip
+        settings.update(method="zero-order hold + RK4", plant_step=float(plant_step))
+        q, qd = y[:, :2], y[:, 2:]
+        tau = _saturate(tau_demand, limit)
+    p_ref, pd_ref, pdd_ref = (np.asarray(a, dtype=float).reshape(-1, 2) for a in reference(t))
     return SimulationResult(
         t=t,
         q=q,
@@ -349,4 +448,102 @@ def simulate(
         status=status,
         message=message,
         settings=settings,
+        tau_demand=tau_demand,
+        control=control,
     )
+
+
+def _singular_stop_message(t_stop, q_stop, threshold):
+    q_deg = np.degrees(q_stop)
+    return (
+        f"stopped at t = {t_stop:.4f} s: |det J| fell to {threshold:g} m^2 at "
+        f"q = ({q_deg[0]:.2f}, {q_deg[1]:.2f}) deg, near a singular configuration (q2 = 0 or 180 deg)"
+    )
+
+
+def _integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval, limit, threshold, **options):
+    def rhs(t, y):
+        q, qd = y[:2], y[2:]
+        return np.concatenate([qd, forward_dynamics(q, qd, _saturate(controller(t, q, qd), limit))])
+
+    def near_singularity(t, y):
+        return abs(arm.l1 * arm.l2 * math.sin(y[1])) - threshold
+
+    near_singularity.terminal = True
+    near_singularity.direction = -1
+    sol = solve_ivp(rhs, (0.0, float(duration)), y0, t_eval=t_eval, events=near_singularity, **options)
+    t, y = sol.t, sol.y.T
+    if sol.status == 1:
+        t_stop, y_stop = sol.t_events[0][0], sol.y_events[0][0]
+        if t.size == 0 or t_stop > t[-1]:
+            t, y = np.append(t, t_stop), np.vstack([y, y_stop])
+        return t, y, "singularity", _singular_stop_message(t_stop, y_stop[:2], threshold), int(sol.nfev)
+    if sol.status == 0:
+        return t, y, "completed", f"reached t = {duration:g} s", int(sol.nfev)
+    failed_at = sol.t[-1] if sol.t.size else 0.0
+    return t, y, "integrator failure", f"integrator failed at t = {failed_at:g} s: {sol.message}", int(sol.nfev)
+
+
+def _integrate_sampled(controller, forward_dynamics, arm, reference, y0, duration, t_eval, limit, threshold, *,
+                       control_rate, noise, plant_step):  # fmt: skip
+    n_ticks = int(math.floor(duration * control_rate + 1e-9)) + 1
+    ticks = np.arange(n_ticks) / control_rate
+    # Every tick and every output sample starts a new stretch of RK4 steps.
+    grid = np.union1d(ticks, t_eval)
+    grid = grid[grid <= duration + 1e-12]
+    tick_index = np.searchsorted(grid, ticks)
+    is_output = np.isin(grid, t_eval)
+    rng = np.random.default_rng(noise.seed) if noise is not None else None
+    q_std = np.asarray(noise.q_std) if noise is not None else None
+    qd_std = np.asarray(noise.qd_std) if noise is not None else None
+
+    log = {k: [] for k in ("t", "q_measured", "qd_measured", "tau_demand", "tau", "y")}
+    t_out, y_out, demand_out = [], [], []
+    y = y0.copy()
+    tau_demand = tau = None
+    next_tick = 0
+    status, message = "completed", f"reached t = {duration:g} s"
+    for i, t in enumerate(grid):
+        if next_tick < n_ticks and tick_index[next_tick] == i:
+            q_meas, qd_meas = y[:2].copy(), y[2:].copy()
+            if rng is not None:
+                q_meas += rng.normal(0.0, 1.0, 2) * q_std
+                qd_meas += rng.normal(0.0, 1.0, 2) * qd_std
+            tau_demand = np.asarray(controller(t, q_meas, qd_meas), dtype=float).reshape(2)
+            tau = _saturate(tau_demand, limit)
+            for key, value in (("t", t), ("q_measured", q_meas), ("qd_measured", qd_meas),
+                               ("tau_demand", tau_demand), ("tau", tau), ("y", y.copy())):  # fmt: skip
+                log[key].append(value)
+            next_tick += 1
+        if is_output[i]:
+            t_out.append(t)
+            y_out.append(y.copy())
+            demand_out.append(tau_demand)
+        if i + 1 == grid.size:
+            break
+        h_total = grid[i + 1] - t
+        n = max(1, int(math.ceil(h_total / plant_step - 1e-9)))
+        y_next = _rk4_hold(forward_dynamics, y, tau, h_total / n, n)
+        if not np.all(np.isfinite(y_next)):
+            status, message = "integrator failure", f"the state became non-finite after t = {t:g} s"
+            break
+        if abs(arm.l1 * arm.l2 * math.sin(y_next[1])) <= threshold:
+            t_stop = float(grid[i + 1])
+            t_out.append(t_stop)
+            y_out.append(y_next)
+            demand_out.append(tau_demand)
+            status, message = "singularity", _singular_stop_message(t_stop, y_next[:2], threshold)
+            break
+        y = y_next
+    y_ticks = np.array(log["y"]).reshape(-1, 4)
+    t_ticks = np.array(log["t"])
+    control = ControlLog(
+        t=t_ticks,
+        q_measured=np.array(log["q_measured"]).reshape(-1, 2),
+        qd_measured=np.array(log["qd_measured"]).reshape(-1, 2),
+        tau_demand=np.array(log["tau_demand"]).reshape(-1, 2),
+        tau=np.array(log["tau"]).reshape(-1, 2),
+        p=arm.tip_position(y_ticks[:, :2]),
+        p_ref=np.asarray(reference(t_ticks)[0], dtype=float).reshape(-1, 2),
+    )
+    return np.array(t_out), np.array(y_out).reshape(-1, 4), np.array(demand_out).reshape(-1, 2), status, message, control

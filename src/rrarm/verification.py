@@ -32,7 +32,7 @@ import numpy as np
 from .error_dynamics import predicted_error, predicted_settling_time, settling_time
 from .simulation import SimulationResult
 
-__all__ = ["VerificationSettings", "Check", "Verdict", "verify"]
+__all__ = ["VerificationSettings", "Check", "Verdict", "verify", "loop_metrics"]
 
 
 @dataclass(frozen=True)
@@ -145,35 +145,89 @@ def _json_number(value):
     return value
 
 
-def verify(result: SimulationResult, kp, kd, settings: VerificationSettings = VerificationSettings()) -> Verdict:
+def loop_metrics(result: SimulationResult) -> dict:
+    """What the loop's non-ideal parts did: saturation and the controller's rate.
+
+    Saturation is counted on the controller's grid under sampled-data control
+    (the held torques), else on the output grid.
+
+    Returns
+    -------
+    dict
+        ``torque_limit_n_m``, ``saturation_fraction`` (per joint, the share of
+        samples whose demand exceeded the limit), ``max_torque_excess_n_m``
+        (per joint, the largest demand beyond the limit), ``control_rate_hz``;
+        None where the run had no such condition.
+    """
+    limit = result.settings.get("torque_limit")
+    demand = result.control.tau_demand if result.control is not None else result.tau_demand
+    metrics = {
+        "torque_limit_n_m": None,
+        "saturation_fraction": None,
+        "max_torque_excess_n_m": None,
+        "control_rate_hz": result.settings.get("control_rate"),
+    }
+    if limit is not None and demand is not None and len(demand):
+        limit = np.asarray(limit, dtype=float)
+        excess = np.abs(demand) - limit
+        metrics.update(
+            torque_limit_n_m=tuple(float(v) for v in limit),
+            saturation_fraction=tuple(float(v) for v in np.mean(excess > 0.0, axis=0)),
+            max_torque_excess_n_m=tuple(float(v) for v in np.maximum(np.max(excess, axis=0), 0.0)),
+        )
+    return metrics
+
+
+def verify(
+    result: SimulationResult,
+    kp=None,
+    kd=None,
+    settings: VerificationSettings = VerificationSettings(),
+    *,
+    joint_error=None,
+) -> Verdict:
     """Check a run against the designed error dynamics e'' + K_D e' + K_P e = 0.
 
     Parameters
     ----------
     result : SimulationResult
         The run; its first sample gives e(0) and e'(0).
-    kp, kd : array_like, shape (2,)
-        Diagonals of the gains K_P [1/s^2] and K_D [1/s] the controller used.
+    kp, kd : array_like, shape (2,), optional
+        Diagonals of the gains K_P [1/s^2] and K_D [1/s] whose error dynamics
+        the controller imposes. None for a controller without designed error
+        dynamics (the PD laws): then only convergence is checked.
     settings : VerificationSettings
         Thresholds.
+    joint_error : tuple of ndarray, shape (N, 2), optional
+        (e_q, e_q') [rad], [rad/s] for a joint-space design (computed torque):
+        the closed form is then compared with the joint error, and the
+        settling time is not predicted (the task error has no closed form).
 
     Returns
     -------
     Verdict
     """
-    kp = tuple(float(k) for k in np.broadcast_to(np.asarray(kp, float), (2,)))
-    kd = tuple(float(k) for k in np.broadcast_to(np.asarray(kd, float), (2,)))
     tol = settings.tolerance
     t = result.t
     duration = float(result.settings.get("duration", t[-1]))
-    e_pred, ed_pred = predicted_error(t, result.e[0], result.ed[0], kp, kd)
-    deviation = float(np.max(np.linalg.norm(result.e - e_pred, axis=-1)))
     err = result.error_norm
-    wn = tuple(math.sqrt(k) for k in kp)
-    zeta = tuple(d / (2.0 * w) for d, w in zip(kd, wn))
-    # A bracketing grid of a twentieth of the fastest damped period, at most 1 ms.
-    resolution = min(1e-3, min(2.0 * math.pi / w for w in wn) / 20.0)
-    t_pred = predicted_settling_time(result.e[0], result.ed[0], kp, kd, tol, duration, resolution=resolution)
+    designed = kp is not None
+    if designed:
+        kp = tuple(float(k) for k in np.broadcast_to(np.asarray(kp, float), (2,)))
+        kd = tuple(float(k) for k in np.broadcast_to(np.asarray(kd, float), (2,)))
+        e_sim, ed_sim = (result.e, result.ed) if joint_error is None else joint_error
+        e_pred, ed_pred = predicted_error(t, e_sim[0], ed_sim[0], kp, kd)
+        deviation = float(np.max(np.linalg.norm(e_sim - e_pred, axis=-1)))
+        wn = tuple(math.sqrt(k) for k in kp)
+        zeta = tuple(d / (2.0 * w) for d, w in zip(kd, wn))
+    else:
+        e_pred = ed_pred = np.full_like(result.e, np.nan)
+        deviation, wn, zeta = math.nan, None, None
+    t_pred = None
+    if designed and joint_error is None:
+        # A bracketing grid of a twentieth of the fastest damped period, at most 1 ms.
+        resolution = min(1e-3, min(2.0 * math.pi / w for w in wn) / 20.0)
+        t_pred = predicted_settling_time(result.e[0], result.ed[0], kp, kd, tol, duration, resolution=resolution)
     t_meas = settling_time(t, err, tol)
     window = t >= t[-1] - settings.steady_state_window
     rms = float(np.sqrt(np.mean(err[window] ** 2)))
@@ -181,18 +235,27 @@ def verify(result: SimulationResult, kp, kd, settings: VerificationSettings = Ve
     min_det = float(np.min(np.abs(result.det_j)))
     threshold = float(result.settings.get("singularity_threshold", 0.0))
 
-    settle_limit = None if t_pred is None else t_pred + settings.settling_margin
-    settles = result.success and t_meas is not None and settle_limit is not None and t_meas <= settle_limit
-    checks = (
-        Check("completed", f"the run reached its duration ({result.message})", t[-1], duration, "s", result.success),
-        Check(
+    if t_pred is not None:
+        settle_limit = t_pred + settings.settling_margin
+        settle_text = f"at most the predicted one plus {settings.settling_margin:g} s"
+    else:
+        settle_limit = duration
+        settle_text = "within the run (no closed-form prediction for this design)"
+    settles = result.success and t_meas is not None and t_meas <= settle_limit
+    space = "joint" if joint_error is not None else "task"
+    unit = "rad" if joint_error is not None else "m"
+    checks = [Check("completed", f"the run reached its duration ({result.message})", t[-1], duration, "s", result.success)]
+    if designed:
+        checks.append(Check(
             "matches_error_dynamics",
-            "largest |e_sim - e_pred| against the closed-form solution of e'' + K_D e' + K_P e = 0",
-            deviation, settings.accuracy, "m", result.success and deviation <= settings.accuracy,
-        ),
+            f"largest |e_sim - e_pred| of the {space}-space error against the closed-form solution of "
+            "e'' + K_D e' + K_P e = 0",
+            deviation, settings.accuracy, unit, result.success and deviation <= settings.accuracy,
+        ))  # fmt: skip
+    checks += [
         Check(
             "settles",
-            f"time after which |e| stays below {tol:g} m, at most the predicted one plus {settings.settling_margin:g} s",
+            f"time after which |e| stays below {tol:g} m, {settle_text}",
             t_meas if t_meas is not None else math.inf, settle_limit, "s", settles,
         ),
         Check("final_error", "|e| at the end of the run", final, tol, "m", result.success and final <= tol),
@@ -206,21 +269,25 @@ def verify(result: SimulationResult, kp, kd, settings: VerificationSettings = Ve
             "smallest |det J| = l1 l2 |sin q2| met, above the simulation's stop threshold",
             min_det, threshold, "m^2", min_det > threshold,
         ),
-    )  # fmt: skip
+    ]  # fmt: skip
     metrics = {
         "kp": kp,
         "kd": kd,
         "natural_frequency_rad_s": wn,
         "damping_ratio": zeta,
+        "error_dynamics_space": space if designed else None,
         "initial_error_m": tuple(float(v) for v in result.e[0]),
         "initial_error_rate_m_s": tuple(float(v) for v in result.ed[0]),
         "predicted_settling_time_s": t_pred if t_pred is not None else math.inf,
         "measured_settling_time_s": t_meas if t_meas is not None else math.inf,
         "final_error_m": final,
         "steady_state_rms_error_m": rms,
-        "max_deviation_from_closed_form_m": deviation,
+        "max_error_m": float(np.max(err)),
+        "max_deviation_from_closed_form_m": deviation if space == "task" else math.nan,
+        "max_deviation_from_closed_form_rad": deviation if space == "joint" else math.nan,
         "peak_torque_n_m": tuple(float(v) for v in np.max(np.abs(result.tau), axis=0)),
         "min_abs_det_j_m2": min_det,
+        **loop_metrics(result),
         "duration_s": duration,
         "simulated_until_s": float(t[-1]),
         "status": result.status,
@@ -228,7 +295,7 @@ def verify(result: SimulationResult, kp, kd, settings: VerificationSettings = Ve
     }
     return Verdict(
         passed=all(c.passed for c in checks),
-        checks=checks,
+        checks=tuple(checks),
         metrics=metrics,
         e_pred=e_pred,
         ed_pred=ed_pred,
