@@ -26,10 +26,16 @@ from .controllers import (
 )
 from .error_dynamics import predicted_error, predicted_settling_time, settling_time
 from .experiment import ScenarioRun, run_scenario
-from .references import Circle, circle_workspace_problem
+from .controllers import (
+    JointComputedTorqueController,
+    JointPDController,
+    OperationalSpacePDController,
+)
+from .references import Circle, Ellipse, FixedPoint, Lemniscate, Segment, circle_workspace_problem, reference_workspace_problem
 from .scenario import AnimationSettings, Scenario, ScenarioError, load_scenario, parse_scenario
-from .simulation import SimulationResult, SimulationSettings, simulate
-from .verification import Check, Verdict, VerificationSettings, verify
+from .simulation import ControlLog, MeasurementNoise, SimulationResult, SimulationSettings, simulate
+from .uncertainty import perturbed_arm, with_payload, with_relative_errors
+from .verification import Check, Verdict, VerificationSettings, loop_metrics, verify
 
 try:
     __version__ = version("rrarm")
@@ -40,14 +46,28 @@ __all__ = [
     "RRArm",
     "STANDARD_GRAVITY",
     "Circle",
+    "FixedPoint",
+    "Segment",
+    "Ellipse",
+    "Lemniscate",
     "circle_workspace_problem",
+    "reference_workspace_problem",
     "OperationalSpaceController",
+    "JointComputedTorqueController",
+    "OperationalSpacePDController",
+    "JointPDController",
     "gains_from_natural_frequency",
     "DEFAULT_NATURAL_FREQUENCY",
     "DEFAULT_DAMPING_RATIO",
     "simulate",
     "SimulationResult",
     "SimulationSettings",
+    "MeasurementNoise",
+    "ControlLog",
+    "with_payload",
+    "with_relative_errors",
+    "perturbed_arm",
+    "loop_metrics",
     "predicted_error",
     "predicted_settling_time",
     "settling_time",

@@ -243,6 +243,8 @@ class ControlLog:
     ----------
     t : ndarray, shape (K,)
         Tick times [s].
+    q, qd : ndarray, shape (K, 2)
+        True joint state at the tick [rad], [rad/s].
     q_measured, qd_measured : ndarray, shape (K, 2)
         What the controller was given (true state plus noise) [rad], [rad/s].
     tau_demand : ndarray, shape (K, 2)
@@ -254,6 +256,8 @@ class ControlLog:
     """
 
     t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
     q_measured: np.ndarray
     qd_measured: np.ndarray
     tau_demand: np.ndarray
@@ -539,6 +543,8 @@ def _integrate_sampled(controller, forward_dynamics, arm, reference, y0, duratio
     t_ticks = np.array(log["t"])
     control = ControlLog(
         t=t_ticks,
+        q=y_ticks[:, :2],
+        qd=y_ticks[:, 2:],
         q_measured=np.array(log["q_measured"]).reshape(-1, 2),
         qd_measured=np.array(log["qd_measured"]).reshape(-1, 2),
         tau_demand=np.array(log["tau_demand"]).reshape(-1, 2),

@@ -16,7 +16,8 @@ check                         passes when
                               ``settling_margin``
 ``final_error``               |e(T)| <= ``tolerance``
 ``steady_state_rms``          RMS of |e| over the last ``steady_state_window``
-                              seconds <= ``tolerance``
+                              seconds (at most the second half of the run)
+                              <= ``tolerance``
 ``clear_of_singularity``      min_t |det J| > the simulation's singularity
                               threshold
 ============================  ==================================================
@@ -151,6 +152,10 @@ def loop_metrics(result: SimulationResult) -> dict:
     Saturation is counted on the controller's grid under sampled-data control
     (the held torques), else on the output grid.
 
+    Parameters
+    ----------
+    result : SimulationResult
+
     Returns
     -------
     dict
@@ -229,7 +234,10 @@ def verify(
         resolution = min(1e-3, min(2.0 * math.pi / w for w in wn) / 20.0)
         t_pred = predicted_settling_time(result.e[0], result.ed[0], kp, kd, tol, duration, resolution=resolution)
     t_meas = settling_time(t, err, tol)
-    window = t >= t[-1] - settings.steady_state_window
+    # The steady state is the last steady_state_window seconds, at most the
+    # second half of the run, so a short run's transient never counts.
+    window_length = min(settings.steady_state_window, 0.5 * duration)
+    window = t >= t[-1] - window_length
     rms = float(np.sqrt(np.mean(err[window] ** 2)))
     final = float(err[-1])
     min_det = float(np.min(np.abs(result.det_j)))
@@ -261,7 +269,7 @@ def verify(
         Check("final_error", "|e| at the end of the run", final, tol, "m", result.success and final <= tol),
         Check(
             "steady_state_rms",
-            f"RMS of |e| over the last {settings.steady_state_window:g} s",
+            f"RMS of |e| over the last {window_length:g} s",
             rms, tol, "m", result.success and rms <= tol,
         ),
         Check(
