@@ -1,4 +1,4 @@
-"""Command line: ``rrarm demo``, ``run``, ``derive`` and ``export``.
+"""Command line: ``rrarm demo``, ``run``, ``compare``, ``derive`` and ``export``.
 
 Each subcommand parses, calls one library function per case, writes, and
 prints a summary; no numerics live here.
@@ -180,6 +180,47 @@ def _cmd_demo(args) -> int:
     )
 
 
+def _compare_job(scenario):
+    from .experiment import run_scenario
+
+    return run_scenario(scenario)
+
+
+def _cmd_compare(args) -> int:
+    from .output import comparison_markdown, write_comparison
+    from .scenario import load_scenarios
+
+    try:
+        scenarios = [s for path in args.scenarios for s in load_scenarios(path)]
+    except ScenarioError as exc:
+        print(f"rrarm: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    names = [s.name for s in scenarios]
+    duplicates = sorted({n for n in names if names.count(n) > 1})
+    if duplicates:
+        print(f"rrarm: error: scenario names must differ to be compared; repeated: {', '.join(duplicates)}",
+              file=sys.stderr)  # fmt: skip
+        return EXIT_BAD_INPUT
+    out = Path(args.out) if args.out else Path("out") / f"compare-{Path(args.scenarios[0]).stem}"
+    workers = min(len(scenarios), os.cpu_count() or 1)
+    print(f"running {len(scenarios)} scenarios: {', '.join(names)}", file=sys.stderr)
+    if workers > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            runs = list(pool.map(_compare_job, scenarios))
+    else:
+        runs = [_compare_job(s) for s in scenarios]
+    try:
+        write_comparison(runs, out)
+    except OSError as exc:
+        print(f"rrarm: error: writing {out} failed, earlier results there are untouched: {exc}", file=sys.stderr)
+        return EXIT_FAIL
+    print(comparison_markdown(runs), end="")
+    print(f"files in {out}/")
+    return EXIT_PASS
+
+
 def _cmd_derive(args) -> int:
     try:
         from .symbolic import derive, render
@@ -262,6 +303,17 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", metavar="SCENARIO.toml", help="scenario file")
     _add_output_options(run, "output folder (default: out/NAME, NAME the scenario's name)")
     run.set_defaults(handler=_cmd_run)
+
+    compare = sub.add_parser(
+        "compare", help="run several scenarios (or a file's [[variants]]) and compare them",
+        description="Run every scenario given, each file's [[variants]] expanded, and write overlaid figures "
+        "(tip paths, error norms on a log scale, torques) and a metrics table (metrics.csv, metrics.md, "
+        "runs.json) into DIR. Prints the table. Exit status 0 when every run completed its comparison, "
+        "whatever the verdicts; 2 for bad input.",
+    )  # fmt: skip
+    compare.add_argument("scenarios", nargs="+", metavar="SCENARIO.toml", help="scenario files")
+    compare.add_argument("--out", metavar="DIR", help="output folder (default: out/compare-STEM, STEM the first file's)")
+    compare.set_defaults(handler=_cmd_compare)
 
     derive = sub.add_parser(
         "derive", help="print B, C, N, p, J, J' derived symbolically (needs rrarm[symbolic])",

@@ -4,29 +4,66 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .controllers import OperationalSpaceController
+import numpy as np
+
+from .controllers import (
+    JointComputedTorqueController,
+    JointPDController,
+    OperationalSpaceController,
+    OperationalSpacePDController,
+    wrap_angle,
+)
 from .scenario import Scenario
 from .simulation import SimulationResult, simulate
 from .verification import Verdict, verify
 
-__all__ = ["ScenarioRun", "run_scenario"]
+__all__ = ["ScenarioRun", "run_scenario", "build_controller"]
 
 
 @dataclass(frozen=True, eq=False)
 class ScenarioRun:
-    """A scenario with the run it produced and the verdict on it."""
+    """A scenario with the controller built for it, the run it produced and the verdict on it."""
 
     scenario: Scenario
-    controller: OperationalSpaceController
+    controller: object
     result: SimulationResult
     verdict: Verdict
 
 
-def run_scenario(scenario: Scenario) -> ScenarioRun:
-    """Simulate a scenario with the operational-space controller and verify it.
+def build_controller(scenario: Scenario):
+    """The controller a scenario describes, with the scenario's model of the arm.
 
-    The controller's model is the scenario's arm itself (a perfect model), as
-    the exercise assumes.
+    Parameters
+    ----------
+    scenario : Scenario
+
+    Returns
+    -------
+    callable
+        ``controller(t, q, qd) -> tau``.
+    """
+    c = scenario.controller
+    gains = {k: v for k, v in (("kp", c.kp), ("kd", c.kd)) if v is not None}
+    arm_hat, reference = scenario.arm_hat, scenario.reference
+    if c.type == "operational_space":
+        return OperationalSpaceController(arm_hat, reference, damping=c.damping, **gains)
+    if c.type == "joint_computed_torque":
+        return JointComputedTorqueController(arm_hat, reference, elbow=c.elbow, **gains)
+    if c.type == "operational_pd":
+        return OperationalSpacePDController(arm_hat, reference, **gains)
+    if c.type == "joint_pd":
+        return JointPDController(arm_hat, reference, elbow=c.elbow, **gains)
+    raise ValueError(f"unknown controller type {c.type!r}")
+
+
+def run_scenario(scenario: Scenario) -> ScenarioRun:
+    """Simulate a scenario and verify the run against the controller's designed error dynamics.
+
+    The plant is the scenario's arm with its payload; the controller uses the
+    scenario's model of the arm (the plant itself unless the scenario says
+    otherwise). Feedback-linearizing controllers are verified against their
+    closed-form error dynamics (task space, or joint space for computed
+    torque); the PD laws, which have none, on convergence alone.
 
     Parameters
     ----------
@@ -36,10 +73,22 @@ def run_scenario(scenario: Scenario) -> ScenarioRun:
     -------
     ScenarioRun
     """
-    controller = OperationalSpaceController(scenario.arm, scenario.reference, kp=scenario.kp, kd=scenario.kd)
+    controller = build_controller(scenario)
     settings = scenario.simulation
+    options = settings.options()
+    options["singularity_threshold"] = scenario.singularity_threshold
     result = simulate(
-        scenario.arm, controller, scenario.q0, scenario.qd0, settings.duration, **settings.options()
-    )
-    verdict = verify(result, controller.kp, controller.kd, scenario.verification)
+        scenario.plant, controller, scenario.q0, scenario.qd0, settings.duration,
+        torque_limit=scenario.controller.torque_limit, control_rate=scenario.controller.rate,
+        noise=scenario.noise, **options,
+    )  # fmt: skip
+    kind = scenario.controller.type
+    if kind == "operational_space":
+        verdict = verify(result, controller.kp, controller.kd, scenario.verification)
+    elif kind == "joint_computed_torque":
+        q_ref, qd_ref, _ = controller.joint_reference(result.t)
+        joint_error = (wrap_angle(q_ref - result.q), np.asarray(qd_ref) - result.qd)
+        verdict = verify(result, controller.kp, controller.kd, scenario.verification, joint_error=joint_error)
+    else:
+        verdict = verify(result, None, None, scenario.verification)
     return ScenarioRun(scenario=scenario, controller=controller, result=result, verdict=verdict)

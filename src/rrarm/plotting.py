@@ -26,6 +26,10 @@ __all__ = [
     "draw_workspace",
     "draw_plane",
     "FIGURE_FUNCTIONS",
+    "plot_comparison_paths",
+    "plot_comparison_errors",
+    "plot_comparison_torques",
+    "COMPARISON_FIGURES",
 ]
 
 _SIZE = (7.0, 4.2)  # inches; at 100 dpi a 700 x 420 px PNG
@@ -161,9 +165,11 @@ def plot_tracking_error(result: SimulationResult, verdict: Verdict, *, axes=None
         ax.semilogy(t, np.maximum(np.abs(result.e[:, i]), floor), color=_AXIS_COLORS[i], linewidth=1.0,
                     alpha=0.8, label=f"|e_{name}|")  # fmt: skip
     ax.semilogy(t, np.maximum(result.error_norm, floor), color="black", linewidth=1.8, label="|e| simulated")
-    pred_norm = np.linalg.norm(verdict.e_pred, axis=-1)
-    ax.semilogy(t, np.maximum(pred_norm, floor), color="tab:red", linestyle="--", linewidth=1.6,
-                label="|e| closed form")  # fmt: skip
+    task_design = verdict.metrics.get("error_dynamics_space") == "task"
+    if task_design:
+        pred_norm = np.linalg.norm(verdict.e_pred, axis=-1)
+        ax.semilogy(t, np.maximum(pred_norm, floor), color="tab:red", linestyle="--", linewidth=1.6,
+                    label="|e| closed form")  # fmt: skip
     ax.axhline(tol, color="tab:green", linewidth=1.0, linestyle=":", label=f"tolerance {tol:g} m")
     t_pred = verdict.metrics["predicted_settling_time_s"]
     if np.isfinite(t_pred):
@@ -174,19 +180,29 @@ def plot_tracking_error(result: SimulationResult, verdict: Verdict, *, axes=None
     ax.set_ylabel("task error [m]")
     ax.grid(True, which="major", alpha=0.3)
     ax.legend(loc="upper right", fontsize=8, ncols=2)
-    _title(ax, result, f"Tracking error: simulation against e'' + K_D e' + K_P e = 0  ({'PASS' if verdict.passed else 'FAIL'})")
+    title = "simulation against e'' + K_D e' + K_P e = 0" if task_design else "simulation"
+    _title(ax, result, f"Tracking error: {title}  ({'PASS' if verdict.passed else 'FAIL'})")
 
-    deviation = np.linalg.norm(result.e - verdict.e_pred, axis=-1)
-    ax_dev.semilogy(t, np.maximum(deviation, floor), color="tab:purple", linewidth=1.2,
-                    label="|e_sim - e_closed form|")  # fmt: skip
     accuracy = verdict.settings.accuracy
-    ax_dev.axhline(accuracy, color="tab:red", linestyle=":", linewidth=1.0, label=f"accuracy {accuracy:g} m")
-    ax_dev.set_ylim(floor, max(accuracy * 30.0, float(np.max(deviation)) * 3.0))
+    if task_design:
+        deviation = np.linalg.norm(result.e - verdict.e_pred, axis=-1)
+        ax_dev.semilogy(t, np.maximum(deviation, floor), color="tab:purple", linewidth=1.2,
+                        label="|e_sim - e_closed form|")  # fmt: skip
+        ax_dev.axhline(accuracy, color="tab:red", linestyle=":", linewidth=1.0, label=f"accuracy {accuracy:g} m")
+        ax_dev.set_ylim(floor, max(accuracy * 30.0, float(np.nanmax(deviation)) * 3.0))
+    else:
+        ax_dev.set_yscale("log")
+        ax_dev.set_ylim(floor, 1.0)
+        space = verdict.metrics.get("error_dynamics_space")
+        note = ("the design's closed form is in joint space: its deviation is in metrics.json"
+                if space == "joint" else "this controller has no designed error dynamics to compare with")
+        ax_dev.text(0.5, 0.5, note, transform=ax_dev.transAxes, ha="center", va="center", fontsize=9, color="0.3")
     ax_dev.set_xlabel("t [s]")
     ax_dev.set_ylabel("deviation [m]")
     ax_dev.set_xlim(t[0], t[-1])
     ax_dev.grid(True, which="major", alpha=0.3)
-    ax_dev.legend(loc="lower right", fontsize=8, ncols=2)
+    if task_design:
+        ax_dev.legend(loc="lower right", fontsize=8, ncols=2)
     return fig
 
 
@@ -217,6 +233,14 @@ def plot_joint_torques(result: SimulationResult, *, ax=None):
     """tau1(t) and tau2(t) [N m], with the peaks annotated."""
     fig = _plot_joint_pair(result, result.tau, "joint torque [N m]", "Joint torques", ("tau1", "tau2"), ax)
     ax = fig.axes[0] if ax is None else ax
+    limit = result.settings.get("torque_limit")
+    if limit is not None and result.tau_demand is not None:
+        for i in range(2):
+            ax.plot(result.t, result.tau_demand[:, i], color=_AXIS_COLORS[i], linestyle=":", linewidth=1.0,
+                    label=f"tau{i + 1} demanded")  # fmt: skip
+            ax.axhline(limit[i], color=_AXIS_COLORS[i], linestyle="--", linewidth=0.8, alpha=0.6)
+            ax.axhline(-limit[i], color=_AXIS_COLORS[i], linestyle="--", linewidth=0.8, alpha=0.6)
+        ax.legend(loc="upper right", fontsize=8, ncols=2)
     peaks = np.max(np.abs(result.tau), axis=0)
     ax.text(0.5, 0.97, f"peak |tau1| = {peaks[0]:.1f} N m, |tau2| = {peaks[1]:.1f} N m", transform=ax.transAxes,
             ha="center", va="top", fontsize=8, bbox=dict(facecolor="white", alpha=0.8, edgecolor="0.8"))  # fmt: skip
@@ -252,4 +276,96 @@ FIGURE_FUNCTIONS = {
     "joint_rates": lambda run: plot_joint_rates(run.result),
     "joint_torques": lambda run: plot_joint_torques(run.result),
     "jacobian_determinant": lambda run: plot_jacobian_determinant(run.result, run.scenario.arm),
+}
+
+
+def _run_colors(n):
+    from matplotlib import colormaps
+
+    cmap = colormaps["tab10"]
+    return [cmap(i % 10) for i in range(n)]
+
+
+def plot_comparison_paths(runs, *, ax=None):
+    """Tip paths of several runs overlaid, with the first run's reference and workspace.
+
+    Parameters
+    ----------
+    runs : sequence of ScenarioRun
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    Figure
+    """
+    fig, ax = _axes(ax, size=(6.6, 6.2))
+    first = runs[0]
+    draw_workspace(ax, first.scenario.arm)
+    t_ref = np.linspace(0.0, first.result.settings["duration"], 2001)
+    p_ref = first.scenario.reference(t_ref)[0]
+    ax.plot(p_ref[:, 0], p_ref[:, 1], label="reference", zorder=5, **_REF_STYLE)
+    for run, color in zip(runs, _run_colors(len(runs))):
+        ax.plot(run.result.p[:, 0], run.result.p[:, 1], color=color, linewidth=1.5, label=run.scenario.name, zorder=3)
+    ax.plot(*first.result.p[0], "o", markerfacecolor="white", markeredgecolor="black", markersize=8,
+            label="tip start", zorder=6)  # fmt: skip
+    ax.plot(0.0, 0.0, "k^", markersize=9, label="base", zorder=6)
+    # Zoom on what moved (paths and reference) with a margin, keeping the base in view.
+    points = np.vstack([p_ref, *(run.result.p for run in runs), [[0.0, 0.0]]])
+    low, high = points.min(axis=0), points.max(axis=0)
+    centre, half = 0.5 * (low + high), 0.5 * float(np.max(high - low)) + 0.25
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="lower left", fontsize=8, framealpha=0.9)
+    ax.set_title("Tip paths")
+    return fig
+
+
+def plot_comparison_errors(runs, *, ax=None):
+    """Task error norms |e(t)| of several runs on a log scale, with the verdict's tolerance."""
+    fig, ax = _axes(ax, size=(7.4, 4.4))
+    floor = 1e-16
+    for run, color in zip(runs, _run_colors(len(runs))):
+        verdict = "PASS" if run.verdict.passed else "FAIL"
+        ax.semilogy(run.result.t, np.maximum(run.result.error_norm, floor), color=color, linewidth=1.5,
+                    label=f"{run.scenario.name} ({verdict})")  # fmt: skip
+    tol = runs[0].verdict.settings.tolerance
+    ax.axhline(tol, color="tab:green", linestyle=":", linewidth=1.0, label=f"tolerance {tol:g} m")
+    ax.set_ylim(floor, 5.0)
+    ax.set_xlim(0.0, max(run.result.t[-1] for run in runs))
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("|e| [m]")
+    ax.grid(True, which="major", alpha=0.3)
+    ax.legend(loc="upper right", fontsize=8, ncols=2 if len(runs) > 3 else 1)
+    ax.set_title("Tracking error norm")
+    return fig
+
+
+def plot_comparison_torques(runs, *, axes=None):
+    """Joint torques of several runs, one panel per joint."""
+    if axes is None:
+        fig = Figure(figsize=(7.4, 5.6), layout="constrained")
+        axes = fig.subplots(2, 1, sharex=True)
+    fig = axes[0].figure
+    for run, color in zip(runs, _run_colors(len(runs))):
+        for i in range(2):
+            axes[i].plot(run.result.t, run.result.tau[:, i], color=color, linewidth=1.2, label=run.scenario.name)
+    for i in range(2):
+        axes[i].set_ylabel(f"tau{i + 1} [N m]")
+        axes[i].grid(True, alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize=8, ncols=2 if len(runs) > 3 else 1)
+    axes[1].set_xlabel("t [s]")
+    axes[1].set_xlim(0.0, max(run.result.t[-1] for run in runs))
+    axes[0].set_title("Joint torques (applied)")
+    return fig
+
+
+#: The comparison figures: file stem -> function(runs) returning a Figure.
+COMPARISON_FIGURES = {
+    "compare_tip_paths": plot_comparison_paths,
+    "compare_error_norms": plot_comparison_errors,
+    "compare_torques": plot_comparison_torques,
 }

@@ -58,9 +58,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .arm import STANDARD_GRAVITY, RRArm
-from .controllers import DEFAULT_DAMPING_RATIO, DEFAULT_NATURAL_FREQUENCY, gains_from_natural_frequency
-from .references import Circle, circle_workspace_problem
-from .simulation import SimulationSettings
+from .controllers import DEFAULT_DAMPING_RATIO, DEFAULT_KD, DEFAULT_KP, DEFAULT_NATURAL_FREQUENCY, gains_from_natural_frequency
+from .references import Circle, Ellipse, FixedPoint, Lemniscate, Segment, reference_workspace_problem
+from .simulation import MeasurementNoise, SimulationSettings
+from .uncertainty import ARM_PARAMETERS, with_payload, with_relative_errors
 from .verification import VerificationSettings
 
 __all__ = [
@@ -68,7 +69,9 @@ __all__ = [
     "AnimationSettings",
     "ScenarioError",
     "load_scenario",
+    "load_scenarios",
     "parse_scenario",
+    "ControllerSettings",
     "EXERCISE_SCENARIOS",
     "exercise_scenario_path",
 ]
@@ -112,25 +115,67 @@ class AnimationSettings:
 
 
 @dataclass(frozen=True)
+class ControllerSettings:
+    """Which controller, its gains, and the loop it runs in.
+
+    Parameters
+    ----------
+    type : str
+        "operational_space", "joint_computed_torque", "operational_pd" or "joint_pd".
+    kp, kd : tuple of float, shape (2,), or None
+        Gain diagonals, in the controller's units; None takes the
+        controller's own defaults (the PD laws).
+    elbow : str
+        IK branch of the joint-space controllers.
+    singularity_policy : str
+        "stop" (exact J^-1; the run stops at the singularity threshold) or
+        "damped" (damped least squares with ``damping``; the run goes on).
+    damping : float
+        Damped least-squares lambda [m].
+    rate : float or None
+        Controller rate [Hz] with zero-order hold; None for continuous control.
+    torque_limit : tuple of float, shape (2,), or None
+        Saturation per joint [N m].
+    model : RRArm or None
+        The controller's model of the arm; None means the plant's nominal arm.
+    """
+
+    type: str = "operational_space"
+    kp: tuple[float, float] | None = DEFAULT_KP
+    kd: tuple[float, float] | None = DEFAULT_KD
+    elbow: str = "up"
+    singularity_policy: str = "stop"
+    damping: float = 0.0
+    rate: float | None = None
+    torque_limit: tuple[float, float] | None = None
+    model: RRArm | None = None
+
+
+@dataclass(frozen=True)
 class Scenario:
-    """One run of the exercise, fully specified.
+    """One run, fully specified.
 
     Attributes
     ----------
     name : str
         Short name; the output folder's name.
     arm : RRArm
-        The plant, which is also the controller's model (a perfect model).
+        The plant's nominal arm (before any payload).
     plane : str
         "horizontal" or "vertical".
     q0, qd0 : tuple of float, shape (2,)
         Initial joint angles [rad] and rates [rad/s].
-    reference : Circle
-    kp, kd : tuple of float, shape (2,)
-        Gain diagonals [1/s^2], [1/s].
+    reference : callable
+        A reference of :mod:`rrarm.references`.
+    controller : ControllerSettings
     simulation : SimulationSettings
     verification : VerificationSettings
     animation : AnimationSettings
+    noise : MeasurementNoise or None
+    payload_mass : float
+        Point mass at the tip of the plant [kg].
+    payload_known : bool
+        Whether the controller's model includes the payload.
     description : str
     source : str or None
         The file it was read from.
@@ -141,14 +186,42 @@ class Scenario:
     plane: str
     q0: tuple[float, float]
     qd0: tuple[float, float]
-    reference: Circle
-    kp: tuple[float, float]
-    kd: tuple[float, float]
+    reference: object
+    controller: ControllerSettings = ControllerSettings()
     simulation: SimulationSettings = SimulationSettings()
     verification: VerificationSettings = VerificationSettings()
     animation: AnimationSettings = AnimationSettings()
+    noise: MeasurementNoise | None = None
+    payload_mass: float = 0.0
+    payload_known: bool = False
     description: str = ""
     source: str | None = None
+
+    @property
+    def kp(self):
+        """The controller's K_P diagonal (None: the controller's default)."""
+        return self.controller.kp
+
+    @property
+    def kd(self):
+        """The controller's K_D diagonal (None: the controller's default)."""
+        return self.controller.kd
+
+    @property
+    def plant(self) -> RRArm:
+        """The simulated arm: the nominal arm carrying the payload."""
+        return with_payload(self.arm, self.payload_mass)
+
+    @property
+    def arm_hat(self) -> RRArm:
+        """The controller's model: [controller.model] or the nominal arm, with the payload if known."""
+        model = self.controller.model if self.controller.model is not None else self.arm
+        return with_payload(model, self.payload_mass) if self.payload_known else model
+
+    @property
+    def singularity_threshold(self) -> float:
+        """The |det J| at which the run stops [m^2]; 0 under the damped policy, which passes through."""
+        return 0.0 if self.controller.singularity_policy == "damped" else self.simulation.singularity_threshold
 
 
 _PLANES = ("horizontal", "vertical")
@@ -284,53 +357,184 @@ def _read_initial(table: _Table):
     return q0, qd0
 
 
+def _angle(table: _Table, stem: str, what: str):
+    """An angle given as ``stem_deg`` or ``stem_rad``, in radians, or None."""
+    key = table.one_of((f"{stem}_deg", f"{stem}_rad"), required=False)
+    if key is None:
+        return None
+    value = table.number(key, what + (", deg" if key.endswith("_deg") else ", rad"))
+    return math.radians(value) if key.endswith("_deg") else value
+
+
+_REFERENCE_KEYS = {
+    "circle": ("center", "radius", "omega", "phase_deg", "phase_rad", "direction"),
+    "point": ("point",),
+    "segment": ("start", "end", "travel_time", "start_time"),
+    "ellipse": ("center", "semi_axes", "omega", "phase_deg", "phase_rad", "rotation_deg", "rotation_rad", "direction"),
+    "lemniscate": ("center", "half_width", "half_height", "omega", "phase_deg", "phase_rad"),
+}
+
+
 def _read_reference(table: _Table):
-    table.allowed = ("type", "center", "radius", "omega", "phase_deg", "phase_rad", "direction")
-    if table.has("type"):
-        table.string("type", "the kind of reference", ("circle",))
+    kind = table.string("type", "the kind of reference", tuple(_REFERENCE_KEYS)) if table.has("type") else "circle"
+    table.allowed = ("type",) + _REFERENCE_KEYS[kind]
     params = {}
-    if table.has("center"):
-        params["center"] = table.pair("center", "the circle's centre (x, y) in m")
-    if table.has("radius"):
-        params["radius"] = table.number("radius", "m")
-    if table.has("omega"):
-        params["omega"] = table.number("omega", "angular speed in rad/s")
-    key = table.one_of(("phase_deg", "phase_rad"), required=False)
-    if key is not None:
-        phase = table.number(key, "deg" if key == "phase_deg" else "rad")
-        params["phase"] = math.radians(phase) if key == "phase_deg" else phase
-    if table.has("direction"):
+    for key, field, what in (("center", "center", "centre (x, y) in m"), ("point", "point", "target (x, y) in m"),
+                             ("start", "start", "start point (x, y) in m"), ("end", "end", "end point (x, y) in m"),
+                             ("semi_axes", "semi_axes", "semi-axes (a, b) in m")):  # fmt: skip
+        if key in _REFERENCE_KEYS[kind] and table.has(key):
+            params[field] = table.pair(key, what)
+    for key, field, what in (("radius", "radius", "m"), ("omega", "omega", "rad/s"),
+                             ("travel_time", "duration", "s"), ("start_time", "t0", "s"),
+                             ("half_width", "half_width", "m"), ("half_height", "half_height", "m")):  # fmt: skip
+        if key in _REFERENCE_KEYS[kind] and table.has(key):
+            params[field] = table.number(key, what)
+    if "phase_deg" in _REFERENCE_KEYS[kind]:
+        phase = _angle(table, "phase", "angle at t = 0")
+        if phase is not None:
+            params["phase"] = phase
+    if "rotation_deg" in _REFERENCE_KEYS[kind]:
+        rotation = _angle(table, "rotation", "angle of the ellipse's axis")
+        if rotation is not None:
+            params["rotation"] = rotation
+    if "direction" in _REFERENCE_KEYS[kind] and table.has("direction"):
         params["clockwise"] = table.string("direction", "direction of travel", _DIRECTIONS) == "clockwise"
     table.finish()
-    return _build(table, Circle, **params)
+    factory = {"circle": Circle, "point": FixedPoint, "segment": Segment, "ellipse": Ellipse,
+               "lemniscate": Lemniscate}[kind]  # fmt: skip
+    # Keep the scenario-file key in messages (travel_time, not Segment's duration).
+    aliases = {"duration": "travel_time", "t0": "start_time"}
+    try:
+        return factory(**params)
+    except ValueError as exc:
+        first, rest = str(exc).split(" ", 1)
+        key = aliases.get(first, first)
+        table.fail(key if key in table.data else None, f"{key} {rest}")
 
 
-def _read_controller(table: _Table):
-    table.allowed = ("type", "wn", "zeta", "kp", "kd")
-    if table.has("type"):
-        table.string("type", "the controller", ("operational_space",))
+_CONTROLLER_TYPES = ("operational_space", "joint_computed_torque", "operational_pd", "joint_pd")
+_PD_UNITS = {"operational_pd": ("N/m", "N s/m"), "joint_pd": ("N m/rad", "N m s/rad")}
+
+
+def _read_gains(table: _Table, kind: str):
     uses_gains = table.has("kp") or table.has("kd")
     uses_design = table.has("wn") or table.has("zeta")
+    if kind in _PD_UNITS and uses_design:
+        table.fail("wn" if table.has("wn") else "zeta",
+                   f"a {kind} controller has no natural frequency and damping ratio; give kp and kd "
+                   f"({_PD_UNITS[kind][0]}, {_PD_UNITS[kind][1]})")  # fmt: skip
     if uses_gains and uses_design:
         table.fail("kp" if table.has("kp") else "kd", "give either kp and kd, or wn and zeta, not both")
     if uses_gains:
         for key, other in (("kp", "kd"), ("kd", "kp")):
             if not table.has(key):
                 table.fail(None, f"missing value: {other} is given, so give {key} too")
-        kp = table.pair("kp", "diagonal of K_P in 1/s^2", scalar_ok=True)
-        kd = table.pair("kd", "diagonal of K_D in 1/s", scalar_ok=True)
+        units = _PD_UNITS.get(kind, ("1/s^2", "1/s"))
+        kp = table.pair("kp", f"diagonal of K_P in {units[0]}", scalar_ok=True)
+        kd = table.pair("kd", f"diagonal of K_D in {units[1]}", scalar_ok=True)
         for key, gain in (("kp", kp), ("kd", kd)):
             if min(gain) <= 0.0:
                 table.fail(key, f"must be > 0 (a positive-definite diagonal gain), got {list(gain)}")
-    else:
-        wn = table.pair("wn", "natural frequency in rad/s", scalar_ok=True) if table.has("wn") else DEFAULT_NATURAL_FREQUENCY
-        zeta = table.pair("zeta", "damping ratio", scalar_ok=True) if table.has("zeta") else DEFAULT_DAMPING_RATIO
-        for key, value in (("wn", wn), ("zeta", zeta)):
-            if min(value if isinstance(value, tuple) else (value,)) <= 0.0:
-                table.fail(key, f"must be > 0, got {value!r}")
-        kp, kd = gains_from_natural_frequency(wn, zeta)
+        return kp, kd
+    if kind in _PD_UNITS:
+        return None, None  # the controller's own defaults
+    wn = table.pair("wn", "natural frequency in rad/s", scalar_ok=True) if table.has("wn") else DEFAULT_NATURAL_FREQUENCY
+    zeta = table.pair("zeta", "damping ratio", scalar_ok=True) if table.has("zeta") else DEFAULT_DAMPING_RATIO
+    for key, value in (("wn", wn), ("zeta", zeta)):
+        if min(value if isinstance(value, tuple) else (value,)) <= 0.0:
+            table.fail(key, f"must be > 0, got {value!r}")
+    return gains_from_natural_frequency(wn, zeta)
+
+
+def _read_model(table: _Table, nominal: RRArm):
+    """[controller.model]: the controller's arm, as explicit parameters and/or relative errors."""
+    table.allowed = ARM_PARAMETERS + ("relative_error",)
+    explicit = {}
+    for key in ARM_PARAMETERS:
+        if table.has(key):
+            explicit[key] = table.number(key, "the controller's value, SI units")
+    errors = {}
+    if table.has("relative_error"):
+        sub = _Table(table._take("relative_error"), f"{table.where}.relative_error", table.origin)
+        sub.allowed = ARM_PARAMETERS
+        for key in list(sub.data):
+            if key not in ARM_PARAMETERS:
+                sub.finish()
+            errors[key] = sub.number(key, "relative error, 0.2 = 20 % more")
+            if key in explicit:
+                sub.fail(key, "is also given explicitly in [controller.model]; give one or the other")
+        sub.finish()
     table.finish()
-    return kp, kd
+    base = _build(table, lambda **kw: dataclasses.replace(nominal, **kw), **explicit) if explicit else nominal
+    try:
+        return with_relative_errors(base, errors)
+    except ValueError as exc:
+        raise ScenarioError(f"{table.origin}: [{table.where}.relative_error]: {exc}") from None
+
+
+def _read_controller(table: _Table, nominal: RRArm):
+    table.allowed = ("type", "wn", "zeta", "kp", "kd", "elbow", "singularity_policy", "damping", "rate",
+                     "torque_limit", "model")  # fmt: skip
+    kind = table.string("type", "the controller", _CONTROLLER_TYPES) if table.has("type") else _CONTROLLER_TYPES[0]
+    kp, kd = _read_gains(table, kind)
+    params = {"type": kind, "kp": kp, "kd": kd}
+    if table.has("elbow"):
+        if kind not in ("joint_computed_torque", "joint_pd"):
+            table.fail("elbow", "only joint-space controllers (joint_computed_torque, joint_pd) use an IK branch")
+        params["elbow"] = table.string("elbow", "inverse-kinematics branch", ("up", "down"))
+    policy = table.string("singularity_policy", "what to do near det J = 0", ("stop", "damped")) \
+        if table.has("singularity_policy") else "stop"  # fmt: skip
+    if policy == "damped":
+        if kind != "operational_space":
+            table.fail("singularity_policy", "only the operational_space controller inverts J")
+        if not table.has("damping"):
+            table.fail(None, "missing value: singularity_policy = 'damped' needs damping (lambda, m)")
+        params["damping"] = table.number("damping", "damped least-squares lambda in m")
+        if params["damping"] <= 0.0:
+            table.fail("damping", f"must be > 0 m, got {params['damping']!r}")
+    elif table.has("damping"):
+        table.fail("damping", "is used only with singularity_policy = 'damped'")
+    params["singularity_policy"] = policy
+    if table.has("rate"):
+        params["rate"] = table.number("rate", "controller rate in Hz, sampled-data control")
+        if params["rate"] <= 0.0:
+            table.fail("rate", f"must be > 0 Hz, got {params['rate']!r}")
+    if table.has("torque_limit"):
+        limit = table.pair("torque_limit", "N m per joint", scalar_ok=True)
+        if min(limit) <= 0.0:
+            table.fail("torque_limit", f"must be > 0 N m, got {list(limit)}")
+        params["torque_limit"] = limit
+    if table.has("model"):
+        table.used.add("model")
+        params["model"] = _read_model(_Table(table.data["model"], f"{table.where}.model", table.origin), nominal)
+    table.finish()
+    return ControllerSettings(**params)
+
+
+def _read_noise(table: _Table):
+    table.allowed = ("q_std_deg", "q_std_rad", "qd_std_deg_s", "qd_std_rad_s", "seed")
+    params = {}
+    for stem, field, unit in (("q_std", "q_std", ("deg", "rad")), ("qd_std", "qd_std", ("deg_s", "rad_s"))):
+        key = table.one_of((f"{stem}_{unit[0]}", f"{stem}_{unit[1]}"), required=False)
+        if key is not None:
+            value = table.pair(key, "standard deviation per joint", scalar_ok=True)
+            if min(value) < 0.0:
+                table.fail(key, f"must be >= 0, got {list(value)}")
+            params[field] = tuple(math.radians(v) for v in value) if "deg" in key else value
+    if table.has("seed"):
+        params["seed"] = table.integer("seed", "seed of the noise generator, >= 0")
+    table.finish()
+    return _build(table, MeasurementNoise, **params)
+
+
+def _read_payload(table: _Table):
+    table.allowed = ("mass", "known")
+    mass = table.number("mass", "kg, a point mass at the tip") if table.has("mass") else 0.0
+    if mass < 0.0:
+        table.fail("mass", f"must be >= 0 kg, got {mass!r}")
+    known = table.boolean("known", "whether the controller's model includes it") if table.has("known") else False
+    table.finish()
+    return mass, known
 
 
 def _read_settings(table: _Table, cls, units: dict[str, str]):
@@ -354,7 +558,8 @@ def _read_settings(table: _Table, cls, units: dict[str, str]):
     return _build(table, cls, **params)
 
 
-_TOP_LEVEL = ("name", "description", "arm", "initial", "reference", "controller", "simulation", "verification", "animation")
+_TOP_LEVEL = ("name", "description", "arm", "initial", "reference", "controller", "simulation", "verification",
+              "animation", "noise", "payload")  # fmt: skip
 
 
 def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = "scenario") -> Scenario:
@@ -381,8 +586,8 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
     top = _Table(data, "", origin)
     top.allowed = _TOP_LEVEL
     name = top.string("name", "the scenario's name") if top.has("name") else default_name
-    if not name or not all(ch.isalnum() or ch in "-_." for ch in name) or name.startswith("."):
-        top.fail("name", f"must be letters, digits, '-', '_' or '.', as it names a folder, got {name!r}")
+    if not name or not all(ch.isalnum() or ch in "-_.+%" for ch in name) or name.startswith("."):
+        top.fail("name", f"must be letters, digits, '-', '_', '.', '+' or '%', as it names a folder, got {name!r}")
     description = top.string("description", "free text") if top.has("description") else ""
 
     def section(key):
@@ -394,7 +599,9 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
     arm, plane = _read_arm(section("arm"))
     q0, qd0 = _read_initial(section("initial"))
     reference = _read_reference(section("reference"))
-    kp, kd = _read_controller(section("controller"))
+    controller = _read_controller(section("controller"), arm)
+    noise = _read_noise(section("noise")) if "noise" in data else None
+    payload_mass, payload_known = _read_payload(section("payload"))
     simulation = _read_settings(
         section("simulation"), SimulationSettings,
         {"duration": "s, > 0", "output_rate": "Hz, > 0", "rtol": "> 0", "atol": "> 0",
@@ -410,16 +617,19 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
          "height_px": "pixels", "trace": "draw the tip's path"},
     )  # fmt: skip
     top.finish()
+    if noise is not None and controller.rate is None:
+        raise ScenarioError(f"{origin}: [noise]: measurement noise needs sampled-data control; set [controller].rate (Hz)")
 
-    problem = circle_workspace_problem(arm, reference, simulation.singularity_threshold)
+    threshold = 0.0 if controller.singularity_policy == "damped" else simulation.singularity_threshold
+    problem = reference_workspace_problem(arm, reference, simulation.duration, threshold)
     if problem is not None:
         raise ScenarioError(f"{origin}: [reference]: {problem}")
     det0 = abs(float(arm.jacobian_det(q0)))
-    if det0 <= simulation.singularity_threshold:
+    if det0 <= max(threshold, 1e-12):
         key = "[initial].q_deg" if "q_deg" in data["initial"] else "[initial].q_rad"
         raise ScenarioError(
             f"{origin}: {key}: the initial configuration is singular (|det J| = {det0:.3g} m^2 <= "
-            f"{simulation.singularity_threshold:g}); move q2 away from 0 and 180 deg"
+            f"{threshold:g}); move q2 away from 0 and 180 deg"
         )
     return Scenario(
         name=name,
@@ -428,8 +638,10 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
         q0=q0,
         qd0=qd0,
         reference=reference,
-        kp=kp,
-        kd=kd,
+        controller=controller,
+        noise=noise,
+        payload_mass=payload_mass,
+        payload_known=payload_known,
         simulation=simulation,
         verification=verification,
         animation=animation,
@@ -438,8 +650,71 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
     )
 
 
+def _read_toml(path: Path) -> dict:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such file; give the path of a scenario .toml file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"{path}: cannot read it: {exc}") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+
+
+def _merged(base: dict, override: dict) -> dict:
+    """``base`` with ``override`` laid over it, tables merged key by key."""
+    out = dict(base)
+    for key, value in override.items():
+        out[key] = _merged(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
+    return out
+
+
+def load_scenarios(path) -> list[Scenario]:
+    """Read a scenario file, expanding its ``[[variants]]`` into one scenario each.
+
+    A variant is a table with a ``name`` and any sections of the scenario
+    format; each is the base document with the variant's tables merged over
+    it key by key. A file without variants gives one scenario.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    list of Scenario
+
+    Raises
+    ------
+    ScenarioError
+        As :func:`load_scenario`, naming the variant in which a key is wrong.
+    """
+    path = Path(path)
+    data = _read_toml(path)
+    variants = data.pop("variants", None)
+    if variants is None:
+        return [parse_scenario(data, origin=str(path), default_name=path.stem)]
+    if not isinstance(variants, list) or not variants or not all(isinstance(v, dict) for v in variants):
+        raise ScenarioError(f"{path}: variants: must be one or more [[variants]] tables")
+    scenarios, names = [], set()
+    for k, variant in enumerate(variants):
+        variant = dict(variant)
+        name = variant.pop("name", None)
+        if not isinstance(name, str):
+            raise ScenarioError(f"{path}: [[variants]] number {k + 1}: missing value: name (a string)")
+        if name in names:
+            raise ScenarioError(f"{path}: [[variants]] {name!r}: the name is used twice")
+        names.add(name)
+        merged = _merged(data, variant)
+        merged["name"] = name
+        scenarios.append(parse_scenario(merged, origin=f"{path} [[variants]] {name!r}", default_name=name))
+    return scenarios
+
+
 def load_scenario(path) -> Scenario:
-    """Read and validate a scenario TOML file.
+    """Read and validate a scenario TOML file without variants.
 
     Parameters
     ----------
@@ -453,19 +728,13 @@ def load_scenario(path) -> Scenario:
     Raises
     ------
     ScenarioError
-        If the file is missing, unreadable, not TOML or not a valid scenario.
+        If the file is missing, unreadable, not TOML, has variants (use
+        :func:`load_scenarios`) or is not a valid scenario.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such file; give the path of a scenario .toml file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"{path}: cannot read it: {exc}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    data = _read_toml(path)
+    if "variants" in data:
+        raise ScenarioError(f"{path}: variants: this file has [[variants]]; run it with `rrarm compare {path}`")
     return parse_scenario(data, origin=str(path), default_name=path.stem)
 
 

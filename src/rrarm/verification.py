@@ -294,6 +294,7 @@ def verify(
         "max_deviation_from_closed_form_m": deviation if space == "task" else math.nan,
         "max_deviation_from_closed_form_rad": deviation if space == "joint" else math.nan,
         "peak_torque_n_m": tuple(float(v) for v in np.max(np.abs(result.tau), axis=0)),
+        "steady_state_peak_torque_n_m": tuple(float(v) for v in np.max(np.abs(result.tau[window]), axis=0)),
         "min_abs_det_j_m2": min_det,
         **loop_metrics(result),
         "duration_s": duration,
