@@ -4,7 +4,8 @@ Run:  .venv/bin/python docs/make_readme_media.py
 
 Writes docs/tracking_error.png (the vertical case's error against the closed
 form) and docs/animation.gif (the vertical case, 480 x 480 px, 10 fps, real
-time), from scenarios/vertical.toml.
+time), from scenarios/vertical.toml, and docs/compare_mass_error.png (the
+error norms of scenarios/studies/mass_error.toml).
 """
 
 from dataclasses import replace
@@ -30,5 +31,17 @@ def main():
                      title=case_label(run))  # fmt: skip
 
 
+def comparison_figure():
+    """docs/compare_mass_error.png: the error norms of scenarios/studies/mass_error.toml."""
+    from rrarm.plotting import plot_comparison_errors
+    from rrarm.scenario import load_scenarios
+
+    runs = [rrarm.run_scenario(s) for s in load_scenarios(HERE.parent / "scenarios" / "studies" / "mass_error.toml")]
+    fig = plot_comparison_errors(runs)
+    fig.axes[0].set_title("Vertical plane: the controller's model exact, or 20 % off in both masses")
+    fig.savefig(HERE / "compare_mass_error.png", dpi=90)
+
+
 if __name__ == "__main__":
     main()
+    comparison_figure()

@@ -76,10 +76,18 @@ def test_explicit_controller_model():
     assert s.arm_hat == rrarm.RRArm(m1=1.3, iz2=0.8)
 
 
-def test_damped_policy_does_not_stop_at_the_threshold():
+def test_damped_policy_does_not_stop_at_the_threshold_and_reports_what_it_did():
     s = parse(controller={"singularity_policy": "damped", "damping": 0.1})
     assert s.controller.damping == 0.1 and s.singularity_threshold == 0.0
     assert build_controller(s).damping == 0.1
+    near = parse(controller={"singularity_policy": "damped", "damping": 0.2},
+                 reference={"center": [1.0, 1.0], "radius": 0.585686}, simulation={"duration": 8.0})  # fmt: skip
+    m = rrarm.run_scenario(near).verdict.metrics
+    assert m["singularity_policy"] == "damped" and m["damping_m"] == 0.2
+    assert 0.0 < m["damping_active_fraction"] < 1.0
+    assert m["min_singular_value_m"] < 0.2
+    exact = rrarm.run_scenario(parse(simulation={"duration": 1.0})).verdict.metrics
+    assert exact["damping_active_fraction"] is None and exact["singularity_policy"] == "stop"
 
 
 BAD = [

@@ -32,7 +32,13 @@ are the exercise. Sections and keys (all optional but [initial]):
   [initial]      q_deg or q_rad = [q1, q2];  qd_deg_s or qd_rad_s = [qd1, qd2]
   [reference]    type = "circle", center = [x, y] (m), radius (m), omega (rad/s),
                  phase_deg or phase_rad, direction = "counterclockwise"|"clockwise"
-  [controller]   type = "operational_space"; wn (rad/s) and zeta, or kp (1/s^2) and kd (1/s)
+  [reference]    or type = "point" | "segment" | "ellipse" | "lemniscate" with their keys (README)
+  [controller]   type = "operational_space" | "joint_computed_torque" | "operational_pd" | "joint_pd";
+                 wn (rad/s) and zeta, or kp and kd; elbow; rate (Hz, sampled control);
+                 torque_limit (N m); singularity_policy = "stop" | "damped" with damping (m)
+  [controller.model]  the controller's arm: parameters, or [controller.model.relative_error]
+  [noise]        q_std_deg | q_std_rad, qd_std_deg_s | qd_std_rad_s, seed (needs rate)
+  [payload]      mass (kg), known (true | false)
   [simulation]   duration (s), output_rate (Hz), rtol, atol, method, singularity_threshold (m^2)
   [verification] tolerance (m), accuracy (m), settling_margin (s), steady_state_window (s)
   [animation]    fps, speed, width_px, height_px, trace

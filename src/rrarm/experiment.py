@@ -15,7 +15,7 @@ from .controllers import (
 )
 from .scenario import Scenario
 from .simulation import SimulationResult, simulate
-from .verification import Verdict, verify
+from .verification import Verdict, singularity_metrics, verify
 
 __all__ = ["ScenarioRun", "run_scenario", "build_controller"]
 
@@ -91,4 +91,7 @@ def run_scenario(scenario: Scenario) -> ScenarioRun:
         verdict = verify(result, controller.kp, controller.kd, scenario.verification, joint_error=joint_error)
     else:
         verdict = verify(result, None, None, scenario.verification)
+    verdict.metrics.update(singularity_metrics(
+        result, scenario.arm_hat, policy=scenario.controller.singularity_policy, damping=scenario.controller.damping,
+    ))  # fmt: skip
     return ScenarioRun(scenario=scenario, controller=controller, result=result, verdict=verdict)

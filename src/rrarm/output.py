@@ -281,6 +281,7 @@ COMPARISON_COLUMNS = (
     ("saturation1", "saturated tau1 [%]"),
     ("saturation2", "saturated tau2 [%]"),
     ("min_abs_det_j_m2", "min |det J| [m^2]"),
+    ("damping_active", "damping active [%]"),
     ("status", "status"),
 )
 
@@ -307,6 +308,7 @@ def comparison_rows(runs) -> list[dict]:
             "saturation1": 100.0 * saturation[0],
             "saturation2": 100.0 * saturation[1],
             "min_abs_det_j_m2": m["min_abs_det_j_m2"],
+            "damping_active": "-" if m.get("damping_active_fraction") is None else 100.0 * m["damping_active_fraction"],
             "status": m["status"],
         })  # fmt: skip
     return rows

@@ -339,7 +339,8 @@ def plot_comparison_errors(runs, *, ax=None):
     ax.set_xlabel("t [s]")
     ax.set_ylabel("|e| [m]")
     ax.grid(True, which="major", alpha=0.3)
-    ax.legend(loc="upper right", fontsize=8, ncols=2 if len(runs) > 3 else 1)
+    # Lower left stays empty: every run starts at the same large error.
+    ax.legend(loc="lower left", fontsize=8, ncols=2 if len(runs) > 3 else 1)
     ax.set_title("Tracking error norm")
     return fig
 

@@ -47,6 +47,22 @@ The format, with every key (``scenarios/horizontal.toml`` is the exercise)::
 
     [animation]
     fps = 25  speed = 1.0  width_px = 640  height_px = 640  trace = true
+
+The studies' keys (all optional):
+
+    [reference]  type = "point": point; "segment": start, end, travel_time,
+                 start_time; "ellipse": center, semi_axes, omega, phase_*,
+                 rotation_deg | rotation_rad, direction; "lemniscate": center,
+                 half_width, half_height, omega, phase_*
+    [controller] type = "operational_space" | "joint_computed_torque" |
+                 "operational_pd" | "joint_pd"; elbow = "up" | "down";
+                 rate (Hz); torque_limit (N m); singularity_policy = "stop" |
+                 "damped" with damping (m)
+    [controller.model]                 explicit parameters of the controller's arm
+    [controller.model.relative_error]  m2 = 0.2 (20 % heavier), ...
+    [noise]      q_std_deg | q_std_rad, qd_std_deg_s | qd_std_rad_s, seed
+    [payload]    mass (kg), known (bool)
+    [[variants]] name = "...", then any sections, merged over the base
 """
 
 from __future__ import annotations

@@ -33,7 +33,7 @@ import numpy as np
 from .error_dynamics import predicted_error, predicted_settling_time, settling_time
 from .simulation import SimulationResult
 
-__all__ = ["VerificationSettings", "Check", "Verdict", "verify", "loop_metrics"]
+__all__ = ["VerificationSettings", "Check", "Verdict", "verify", "loop_metrics", "singularity_metrics"]
 
 
 @dataclass(frozen=True)
@@ -181,6 +181,36 @@ def loop_metrics(result: SimulationResult) -> dict:
             max_torque_excess_n_m=tuple(float(v) for v in np.maximum(np.max(excess, axis=0), 0.0)),
         )
     return metrics
+
+
+def singularity_metrics(result: SimulationResult, arm, *, policy: str = "stop", damping: float = 0.0) -> dict:
+    """How close the run came to a singularity, and what the singularity policy did.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    arm : RRArm
+        The controller's model, whose Jacobian the policy inverts.
+    policy : {"stop", "damped"}
+    damping : float
+        The damped least-squares lambda [m] of the "damped" policy.
+
+    Returns
+    -------
+    dict
+        ``singularity_policy``, ``damping_m``, ``min_singular_value_m`` (the
+        smallest singular value of J met), and ``damping_active_fraction``:
+        the share of samples where that singular value was below lambda, so
+        the damped inverse departed materially from J^-1 (None for "stop").
+    """
+    sigma_min = np.linalg.svd(arm.jacobian(result.q), compute_uv=False)[..., -1]
+    active = float(np.mean(sigma_min < damping)) if policy == "damped" else None
+    return {
+        "singularity_policy": policy,
+        "damping_m": damping if policy == "damped" else None,
+        "min_singular_value_m": float(np.min(sigma_min)),
+        "damping_active_fraction": active,
+    }
 
 
 def verify(
