@@ -23,7 +23,7 @@ def main():
     scenario = rrarm.load_scenario(HERE.parent / "scenarios" / "vertical.toml")
     run = rrarm.run_scenario(scenario)
     fig = plot_tracking_error(run.result, run.verdict)
-    fig.suptitle(case_label(run), fontsize=9, color="0.35", x=0.01, ha="left")
+    fig.suptitle(case_label(run).replace("; ", "\n"), fontsize=8.5, color="0.35", x=0.01, ha="left")
     fig.savefig(HERE / "tracking_error.png", dpi=90)
     small = replace(scenario.animation, fps=10, width_px=480, height_px=480)
     render_animation(run.result, scenario.arm, scenario.reference, [("gif", HERE / "animation.gif")],

@@ -125,21 +125,34 @@ def _run_all(jobs, formats, board):
     return outcomes
 
 
-def _format_seconds(value) -> str:
-    return "never" if value is None or not math.isfinite(value) else f"{value:.3f} s"
-
-
 def _summary(run, out_dir: Path) -> str:
     m = run.verdict.metrics
+    tol = run.verdict.settings.tolerance
     verdict = "PASS" if run.verdict.passed else "FAIL (" + ", ".join(run.verdict.failed_checks) + ")"
     peak = m["peak_torque_n_m"]
+    settled = m["measured_settling_time_s"]
+    if math.isfinite(settled):
+        settling = f"settled below {tol:g} m at {settled:.3f} s"
+    else:
+        settling = f"never settled below {tol:g} m"
+    if math.isfinite(m["predicted_settling_time_s"]):
+        settling += f" (predicted {m['predicted_settling_time_s']:.3f} s)"
+    space = m.get("error_dynamics_space")
+    if space == "task":
+        design = f"largest deviation from e'' + K_D e' + K_P e = 0: {m['max_deviation_from_closed_form_m']:.1e} m"
+    elif space == "joint":
+        design = f"largest deviation of the joint error from its closed form: {m['max_deviation_from_closed_form_rad']:.1e} rad"
+    else:
+        design = "no designed error dynamics (PD law): convergence checks only"
     lines = [
         f"{run.scenario.name}: {verdict}",
-        f"  final |e| {m['final_error_m']:.2e} m, settled below {run.verdict.settings.tolerance:g} m at "
-        f"{_format_seconds(m['measured_settling_time_s'])} (predicted {_format_seconds(m['predicted_settling_time_s'])})",
-        f"  largest deviation from e'' + K_D e' + K_P e = 0: {m['max_deviation_from_closed_form_m']:.1e} m; "
-        f"peak |tau| {peak[0]:.1f}, {peak[1]:.1f} N m; min |det J| {m['min_abs_det_j_m2']:.3f} m^2",
+        f"  final |e| {m['final_error_m']:.2e} m, {settling}",
+        f"  {design}; peak |tau| {peak[0]:.1f}, {peak[1]:.1f} N m; min |det J| {m['min_abs_det_j_m2']:.3f} m^2",
     ]
+    if m.get("saturation_fraction") is not None:
+        sat = m["saturation_fraction"]
+        lines.append(f"  saturated {100 * sat[0]:.1f} % / {100 * sat[1]:.1f} % of the time at {m['torque_limit_n_m'][0]:g}, "
+                     f"{m['torque_limit_n_m'][1]:g} N m")  # fmt: skip
     if not run.result.success:
         lines.append(f"  simulation {run.result.message}")
     lines.append(f"  files in {out_dir}/")

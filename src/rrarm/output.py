@@ -249,7 +249,8 @@ def write_run(
         label = case_label(run)
         for stem, make_figure in FIGURE_FUNCTIONS.items():
             fig = make_figure(run)
-            fig.suptitle(label, fontsize=9, color="0.35", x=0.01, ha="left")
+            # "; " splits the caption in two lines so long ones are not clipped.
+            fig.suptitle(label.replace("; ", "\n"), fontsize=8.5, color="0.35", x=0.01, ha="left")
             fig.savefig(tmp / f"{stem}.png", dpi=100)
             names.append(f"{stem}.png")
         if animation_formats:

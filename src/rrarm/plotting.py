@@ -242,8 +242,7 @@ def plot_joint_torques(result: SimulationResult, *, ax=None):
             ax.axhline(-limit[i], color=_AXIS_COLORS[i], linestyle="--", linewidth=0.8, alpha=0.6)
         ax.legend(loc="upper right", fontsize=8, ncols=2)
     peaks = np.max(np.abs(result.tau), axis=0)
-    ax.text(0.5, 0.97, f"peak |tau1| = {peaks[0]:.1f} N m, |tau2| = {peaks[1]:.1f} N m", transform=ax.transAxes,
-            ha="center", va="top", fontsize=8, bbox=dict(facecolor="white", alpha=0.8, edgecolor="0.8"))  # fmt: skip
+    _title(ax, result, f"Joint torques (peak |tau1| = {peaks[0]:.1f} N m, |tau2| = {peaks[1]:.1f} N m)")
     return fig
 
 
