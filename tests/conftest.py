@@ -16,3 +16,16 @@ def rng():
 def arms(rng):
     """The exercise's two arms and three random ones."""
     return [rrarm.RRArm(), rrarm.RRArm(g=9.81)] + [random_arm(rng) for _ in range(3)]
+
+
+@pytest.fixture(scope="session")
+def browser():
+    """A headless Chromium (see tests/browser.py)."""
+    from browser import Browser, chromium_path
+    from playwright.sync_api import sync_playwright
+
+    executable = chromium_path()
+    with sync_playwright() as playwright:
+        b = Browser(playwright, executable)
+        yield b
+        b.close()

@@ -51,7 +51,9 @@ def test_run_writes_every_file(tmp_path):
     proc = rrarm_cli("run", scenario, "--out", out)
     assert proc.returncode == 0, proc.stderr
     assert "short: PASS" in proc.stdout and str(out) in proc.stdout
-    expected = {"timeseries.csv", "metrics.json", "animation.mp4", "animation.gif"} | {f + ".png" for f in FIGURES}
+    expected = {"timeseries.csv", "metrics.json", "animation.mp4", "animation.gif", "report.html"} | {
+        f + ".png" for f in FIGURES
+    }
     assert {p.name for p in out.iterdir()} == expected
     # No temporary folders are left beside the result.
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
@@ -78,11 +80,11 @@ def test_run_writes_every_file(tmp_path):
     for name in FIGURES:
         with Image.open(out / f"{name}.png") as im:
             assert im.width >= 600 and im.height >= 400
-    # Real time: 2.5 s at 10 fps is 26 frames lasting 2.5 s plus one frame.
+    # Real time: 2.5 s at 10 fps is 25 frames lasting exactly 2.5 s.
     frames, seconds = imageio_ffmpeg.count_frames_and_secs(out / "animation.mp4")
-    assert frames == 26 and seconds == pytest.approx(2.6, abs=0.05)
+    assert frames == 25 and seconds == pytest.approx(2.5, abs=1e-6)
     with Image.open(out / "animation.gif") as gif:
-        assert gif.n_frames == 26 and gif.size == (320, 320)
+        assert gif.n_frames == 25 and gif.size == (320, 320)
         assert gif.info["duration"] == 100  # ms per frame
 
 
@@ -201,7 +203,9 @@ def test_demo_solves_both_cases(tmp_path):
         assert metrics["scenario"]["arm"]["g"] == g
         assert metrics["metrics"]["max_deviation_from_closed_form_m"] < 1e-8
         frames, seconds = imageio_ffmpeg.count_frames_and_secs(folder / "animation.mp4")
-        assert frames == 251
+        assert frames == 250 and seconds == pytest.approx(10.0, abs=1e-6)
         for name in FIGURES:
             assert (folder / f"{name}.png").stat().st_size > 10_000
         assert len((folder / "timeseries.csv").read_text().splitlines()) == 1002
+        assert (folder / "report.html").stat().st_size > 100_000
+    assert (tmp_path / "demo" / "index.html").exists()

@@ -34,6 +34,10 @@ _PAGE_WIDTH_IN = 6.4
 def frame_times(result: SimulationResult, *, fps: int, speed: float) -> np.ndarray:
     """Simulated times shown by the frames of a video at ``fps`` and ``speed``.
 
+    Frame k shows t = k speed / fps and stays on screen for 1 / fps, so the
+    video lasts exactly the simulated time divided by ``speed`` (10 s of
+    simulation at speed 1 is a 10 s video).
+
     Parameters
     ----------
     result : SimulationResult
@@ -45,10 +49,10 @@ def frame_times(result: SimulationResult, *, fps: int, speed: float) -> np.ndarr
     Returns
     -------
     ndarray, shape (F,)
-        Times [s] from 0 to the end of the result, step ``speed / fps``.
+        Times [s] from 0, step ``speed / fps``, the last one step before the end.
     """
     step = speed / fps
-    n = int(math.floor(result.t[-1] / step + 1e-9)) + 1
+    n = max(1, int(math.floor(result.t[-1] / step + 1e-9)))
     return np.arange(n) * step
 
 

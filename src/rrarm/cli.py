@@ -43,7 +43,8 @@ are the exercise. Sections and keys (all optional but [initial]):
   [verification] tolerance (m), accuracy (m), settling_margin (s), steady_state_window (s)
   [animation]    fps, speed, width_px, height_px, trace
 
-Writes into DIR: timeseries.csv, metrics.json, seven PNG figures, animation.mp4/.gif.
+Writes into DIR: timeseries.csv, metrics.json, seven PNG figures, animation.mp4/.gif, and
+report.html, one self-contained page with all of them.
 Exit status: 0 PASS, 1 FAIL (or a write error), 2 bad input (nothing written)."""
 
 
@@ -69,14 +70,19 @@ class _ProgressBoard:
             self.stream.flush()
 
 
-def _run_and_write(scenario, out_dir, formats, progress):
+def _command_line() -> str:
+    return "rrarm " + " ".join(sys.argv[1:])
+
+
+def _run_and_write(scenario, out_dir, formats, progress, command=""):
     """Run one scenario and write its folder; returns (run, error message or None)."""
     from .experiment import run_scenario
     from .output import ANIMATION_FORMATS, write_run
 
     run = run_scenario(scenario)
     try:
-        write_run(run, out_dir, animation_formats=ANIMATION_FORMATS[formats] if formats else (), progress=progress)
+        write_run(run, out_dir, animation_formats=ANIMATION_FORMATS[formats] if formats else (), progress=progress,
+                  command=command)  # fmt: skip
     except (OSError, RuntimeError) as exc:
         return run, f"writing {out_dir} failed, earlier results there are untouched: {exc}"
     return run, None
@@ -90,19 +96,20 @@ def _init_worker(queue):
     _worker_queue = queue
 
 
-def _worker_job(scenario, out_dir, formats):
+def _worker_job(scenario, out_dir, formats, command):
     def progress(done, total):
         if done == total or done % 5 == 0:
             _worker_queue.put((scenario.name, done, total))
 
-    return _run_and_write(scenario, out_dir, formats, progress)
+    return _run_and_write(scenario, out_dir, formats, progress, command)
 
 
 def _run_all(jobs, formats, board):
     """Run the jobs, the cases side by side in worker processes when there are several cores."""
     workers = min(len(jobs), os.cpu_count() or 1)
     if workers <= 1:
-        return [_run_and_write(s, d, formats, lambda done, total, n=s.name: board.update(n, done, total)) for s, d in jobs]
+        return [_run_and_write(s, d, formats, lambda done, total, n=s.name: board.update(n, done, total), _command_line())
+                for s, d in jobs]  # fmt: skip
     import multiprocessing
     import threading
     from concurrent.futures import ProcessPoolExecutor
@@ -117,7 +124,7 @@ def _run_all(jobs, formats, board):
     drainer.start()
     try:
         with ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(queue,)) as pool:
-            futures = [pool.submit(_worker_job, s, d, formats) for s, d in jobs]
+            futures = [pool.submit(_worker_job, s, d, formats, _command_line()) for s, d in jobs]
             outcomes = [f.result() for f in futures]
     finally:
         queue.put(None)
@@ -159,7 +166,7 @@ def _summary(run, out_dir: Path) -> str:
     return "\n".join(lines)
 
 
-def _run_cases(scenario_paths, out_dirs, *, formats) -> int:
+def _run_cases(scenario_paths, out_dirs, *, formats, index_root=None) -> int:
     # Validate every scenario before running or writing anything.
     try:
         scenarios = [load_scenario(p) for p in scenario_paths]
@@ -169,14 +176,20 @@ def _run_cases(scenario_paths, out_dirs, *, formats) -> int:
     jobs = list(zip(scenarios, out_dirs(scenarios)))
     board = _ProgressBoard([s.name for s in scenarios])
     status = EXIT_PASS
+    written = []
     for (scenario, out_dir), (run, error) in zip(jobs, _run_all(jobs, formats, board)):
         if error is not None:
             print(f"rrarm: error: {error}", file=sys.stderr)
             status = max(status, EXIT_FAIL)
             continue
+        written.append(run)
         print(_summary(run, out_dir))
         if not run.verdict.passed:
             status = max(status, EXIT_FAIL)
+    if index_root is not None and len(written) == len(jobs):
+        from .output import write_index
+
+        print(f"reports side by side: {write_index(index_root, written)}")
     return status
 
 
@@ -196,6 +209,7 @@ def _cmd_demo(args) -> int:
         [exercise_scenario_path(name) for name in EXERCISE_SCENARIOS],
         lambda scenarios: [root / s.name for s in scenarios],
         formats=fmt,
+        index_root=root,
     )
 
 
@@ -309,8 +323,8 @@ def build_parser() -> argparse.ArgumentParser:
     demo = sub.add_parser(
         "demo", help="solve the exercise: both planes, all figures and animations",
         description="Run the exercise's two cases (scenarios/horizontal.toml and scenarios/vertical.toml) "
-        "and write DIR/horizontal/ and DIR/vertical/, each with timeseries.csv, metrics.json, figures "
-        "and animations. Exit status 0 if both PASS.",
+        "and write DIR/horizontal/ and DIR/vertical/, each with timeseries.csv, metrics.json, figures, "
+        "animations and a self-contained report.html, and DIR/index.html linking both. Exit status 0 if both PASS.",
     )  # fmt: skip
     _add_output_options(demo, "parent folder of horizontal/ and vertical/ (default: out)")
     demo.set_defaults(handler=_cmd_demo, out="out")

@@ -20,6 +20,7 @@ from .experiment import ScenarioRun
 
 __all__ = [
     "write_run",
+    "write_index",
     "write_text_atomically",
     "scenario_summary",
     "case_label",
@@ -214,12 +215,14 @@ def write_run(
     *,
     animation_formats: Sequence[str] = ("mp4", "gif"),
     progress: Callable[[int, int], None] | None = None,
+    command: str = "",
 ) -> list[Path]:
     """Write every file of a run into ``out_dir``, replacing it only when all are written.
 
     Files: ``timeseries.csv``, ``metrics.json``, one PNG per entry of
-    :data:`rrarm.plotting.FIGURE_FUNCTIONS`, and ``animation.<fmt>`` for
-    each of ``animation_formats`` (none if empty).
+    :data:`rrarm.plotting.FIGURE_FUNCTIONS`, ``animation.<fmt>`` for each of
+    ``animation_formats`` (none if empty), and ``report.html``, which
+    embeds all of them.
 
     Parameters
     ----------
@@ -228,6 +231,8 @@ def write_run(
     animation_formats : sequence of {"mp4", "gif"}
     progress : callable, optional
         ``progress(frames_done, frames_total)`` while the animation renders.
+    command : str
+        The command line that produced the run, quoted in the report.
 
     Returns
     -------
@@ -236,14 +241,16 @@ def write_run(
     """
     from .animation import render_animation
     from .plotting import FIGURE_FUNCTIONS
+    from .report import render_report
 
     out_dir = Path(out_dir)
     names = []
     with atomic_directory(out_dir) as tmp:
         run.result.to_csv(tmp / "timeseries.csv")
         names.append("timeseries.csv")
+        document = _metrics_document(run)
         with open(tmp / "metrics.json", "w") as f:
-            json.dump(_metrics_document(run), f, indent=2, allow_nan=False)
+            json.dump(document, f, indent=2, allow_nan=False)
             f.write("\n")
         names.append("metrics.json")
         label = case_label(run)
@@ -262,7 +269,34 @@ def write_run(
                 width_px=a.width_px, height_px=a.height_px, trace=a.trace, title=title, progress=progress,
             )  # fmt: skip
             names.extend(f"animation.{fmt}" for fmt in animation_formats)
+        # json round trip: the report shows exactly what metrics.json says.
+        report = render_report(run, tmp, command=command, document=json.loads(json.dumps(document)))
+        (tmp / "report.html").write_text(report, encoding="utf-8")
+        names.append("report.html")
     return [out_dir / name for name in names]
+
+
+def write_index(root, runs) -> Path:
+    """Write ``root/index.html`` linking the reports of runs written to ``root/<name>/``.
+
+    Parameters
+    ----------
+    root : str or Path
+    runs : sequence of ScenarioRun
+
+    Returns
+    -------
+    Path
+    """
+    from .report import render_index
+
+    root = Path(root)
+    entries = [{"name": run.scenario.name, "href": f"{run.scenario.name}/report.html",
+                "verdict": "PASS" if run.verdict.passed else "FAIL", "description": run.scenario.description,
+                "thumbnail": root / run.scenario.name / "tracking_error.png"} for run in runs]  # fmt: skip
+    path = root / "index.html"
+    write_text_atomically(path, render_index(entries))
+    return path
 
 
 #: Columns of the comparison table, with their headers.

@@ -1,0 +1,102 @@
+"""The HTML report and the demo's index, opened in a real (headless) browser."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+
+SHORT = """
+name = "short"
+description = "a short vertical run"
+[arm]
+plane = "vertical"
+[initial]
+q_deg = [-60.0, 120.0]
+[simulation]
+duration = 2.5
+[verification]
+steady_state_window = 0.3
+[animation]
+fps = 10
+width_px = 320
+height_px = 320
+"""
+
+
+def run_cli(*args):
+    proc = subprocess.run([sys.executable, "-m", "rrarm", *map(str, args)], capture_output=True, text=True, timeout=300)
+    return proc
+
+
+def check_page_resources(page, *, video_duration=None):
+    assert page.console_errors == []
+    page.wait_for_load_state("load")
+    sizes = page.evaluate("[...document.images].map(i => [i.complete, i.naturalWidth, i.naturalHeight])")
+    assert sizes and all(complete and w > 0 and h > 0 for complete, w, h in sizes), sizes
+    if video_duration is not None:
+        page.wait_for_function("document.getElementById('animation').readyState >= 1", timeout=20000)
+        duration = page.evaluate("document.getElementById('animation').duration")
+        assert duration == pytest.approx(video_duration, abs=1e-3)
+        assert page.evaluate("document.getElementById('animation').videoWidth") == 320
+
+
+def verdict_cells(page):
+    return page.evaluate(
+        "[...document.querySelectorAll('#verdict-table tr[data-check]')]"
+        ".map(r => [r.dataset.check, r.querySelector('.verdict-cell').textContent.trim()])"
+    )
+
+
+def test_report_is_self_contained_and_loads_everything(tmp_path, browser):
+    scenario = tmp_path / "short.toml"
+    scenario.write_text(SHORT)
+    out = tmp_path / "out"
+    assert run_cli("run", scenario, "--out", out).returncode == 0
+    text = (out / "report.html").read_text()
+    # No network and no external files: every src is inline data.
+    assert "http://" not in text and "https://" not in text
+    assert 'src="data:' in text and text.count('src="') == text.count('src="data:')
+    page = browser.open((out / "report.html").as_uri())
+    check_page_resources(page, video_duration=2.5)
+    metrics = json.loads((out / "metrics.json").read_text())
+    expected = [[c["name"], "PASS" if c["passed"] else "FAIL"] for c in metrics["checks"]]
+    assert verdict_cells(page) == expected
+    assert page.inner_text("#overall-verdict") == "PASS"
+    assert "rrarm run" in page.inner_text("#provenance ~ pre")
+    page.screenshot(path=str(tmp_path / "report.png"), full_page=True)
+    assert (tmp_path / "report.png").stat().st_size > 50_000
+    pdf = page.pdf()  # prints: Chromium renders it to PDF without error
+    assert pdf[:4] == b"%PDF" and len(pdf) > 50_000
+    page.close()
+
+
+def test_a_failing_run_shows_its_failed_checks(tmp_path, browser):
+    scenario = tmp_path / "wrong.toml"
+    scenario.write_text(SHORT.replace("[simulation]", "[controller.model.relative_error]\nm2 = 0.3\n[simulation]"))
+    out = tmp_path / "out"
+    assert run_cli("run", scenario, "--out", out, "--format", "gif").returncode == 1
+    page = browser.open((out / "report.html").as_uri())
+    check_page_resources(page)
+    cells = dict(verdict_cells(page))
+    assert cells["matches_error_dynamics"] == "FAIL" and cells["completed"] == "PASS"
+    assert page.inner_text("#overall-verdict") == "FAIL"
+    page.close()
+
+
+def test_demo_index_links_both_reports(tmp_path, browser):
+    out = tmp_path / "demo"
+    proc = run_cli("demo", "--out", out, "--no-animation")
+    assert proc.returncode == 0, proc.stderr
+    page = browser.open((out / "index.html").as_uri())
+    check_page_resources(page)
+    cases = page.evaluate("[...document.querySelectorAll('figure.case')].map(f => [f.dataset.case, f.querySelector('.badge').textContent])")
+    assert cases == [["horizontal", "PASS"], ["vertical", "PASS"]]
+    page.click("text=vertical")
+    page.wait_for_load_state("load")
+    assert page.url.endswith("vertical/report.html")
+    assert page.inner_text("#overall-verdict") == "PASS"
+    page.close()
