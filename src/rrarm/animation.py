@@ -64,8 +64,8 @@ class ArmAnimator:
     result : SimulationResult
     arm : RRArm
         The arm's geometry (links drawn from the base through the elbow).
-    reference : Circle
-        The circle drawn in the background.
+    reference : callable
+        The reference whose path is drawn in the background.
     width_px, height_px : int
         Frame size [pixels].
     trace : bool
@@ -86,7 +86,7 @@ class ArmAnimator:
         self.canvas = FigureCanvasAgg(self.fig)
         ax = self.fig.add_axes((0.11, 0.08, 0.85, 0.80))
         self.ax = ax
-        draw_plane(ax, arm, reference, base_size=11)
+        draw_plane(ax, arm, reference, duration=float(result.t[-1]), base_size=11)
         if title:
             # A "; " in the title starts a second line.
             self.fig.suptitle(title.replace("; ", "\n"), fontsize=10, y=0.985, va="top")
@@ -207,7 +207,7 @@ def render_animation(
     ----------
     result : SimulationResult
     arm : RRArm
-    reference : Circle
+    reference : callable
     outputs : sequence of (format, path)
         Each format "mp4" or "gif".
     fps, speed, width_px, height_px, trace, title

@@ -205,6 +205,11 @@ class OperationalSpaceController:
         object.__setattr__(self, "damping", float(self.damping))
 
     @property
+    def design(self) -> dict:
+        """The error dynamics this law imposes with a perfect model: task space, K_P, K_D."""
+        return {"space": "task", "kp": self.kp, "kd": self.kd}
+
+    @property
     def natural_frequency(self) -> tuple[float, float]:
         """wn = sqrt(K_P) per axis [rad/s]."""
         return tuple(math.sqrt(k) for k in self.kp)

@@ -29,6 +29,12 @@ class ScenarioRun:
     result: SimulationResult
     verdict: Verdict
 
+    def _repr_html_(self) -> str:
+        # Display hook for notebooks; the display layer is imported only when shown.
+        from .notebook import run_html
+
+        return run_html(self)
+
 
 def build_controller(scenario: Scenario):
     """The controller a scenario describes, with the scenario's model of the arm.

@@ -12,6 +12,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Wedge
 
 from .arm import RRArm
+from .references import Circle
 from .simulation import SimulationResult
 from .verification import Verdict
 
@@ -25,6 +26,7 @@ __all__ = [
     "plot_jacobian_determinant",
     "draw_workspace",
     "draw_plane",
+    "reference_path",
     "FIGURE_FUNCTIONS",
     "plot_comparison_paths",
     "plot_comparison_errors",
@@ -60,23 +62,44 @@ def draw_workspace(ax, arm: RRArm, *, color="0.93", edgecolor="0.7"):
     )  # fmt: skip
 
 
-def draw_plane(ax, arm: RRArm, reference, *, base_size=9):
-    """Draw the static plane: workspace annulus, reference circle, base, equal axes in m.
+def reference_path(reference, duration: float):
+    """Points of a reference's path to draw: a whole circle, else the path over [0, duration].
+
+    Returns
+    -------
+    points : ndarray, shape (M, 2)
+        [m]
+    label : str
+    """
+    if isinstance(reference, Circle):
+        angle = np.linspace(0.0, 2.0 * np.pi, 361)
+        cx, cy = reference.center
+        return np.column_stack([cx + reference.radius * np.cos(angle), cy + reference.radius * np.sin(angle)]), \
+            "reference circle"  # fmt: skip
+    t = np.linspace(0.0, duration, 2001)
+    return np.asarray(reference(t)[0], dtype=float).reshape(-1, 2), "reference path"
+
+
+def draw_plane(ax, arm: RRArm, reference, *, duration: float, base_size=9):
+    """Draw the static plane: workspace annulus, reference path, base, equal axes in m.
 
     Parameters
     ----------
     ax : matplotlib Axes
     arm : RRArm
-    reference : Circle
+    reference : callable
+        ``reference(t) -> (p_ref, pd_ref, pdd_ref)``; a Circle is drawn whole.
+    duration : float
+        Length of the run [s], over which other references are drawn.
     base_size : float
         Marker size of the base [points].
     """
     draw_workspace(ax, arm)
-    angle = np.linspace(0.0, 2.0 * np.pi, 361)
-    cx, cy = reference.center
+    points, label = reference_path(reference, duration)
     # Above the tip's path, which covers it once tracking.
-    ax.plot(cx + reference.radius * np.cos(angle), cy + reference.radius * np.sin(angle),
-            label="reference circle", zorder=3.5, **_REF_STYLE)  # fmt: skip
+    ax.plot(points[:, 0], points[:, 1], label=label, zorder=3.5, **_REF_STYLE)
+    if len(points) and np.allclose(points, points[0]):  # a fixed point draws as a marker
+        ax.plot(*points[0], "x", color=_REF_STYLE["color"], markersize=9, zorder=3.5)
     ax.plot(0.0, 0.0, "k^", markersize=base_size, label="base", zorder=5)
     outer = arm.reach[1]
     ax.set_xlim(-outer * 1.08, outer * 1.08)
@@ -95,8 +118,8 @@ def plot_tip_path(result: SimulationResult, arm: RRArm, reference, *, ax=None):
     result : SimulationResult
     arm : RRArm
         For the workspace annulus and the arm drawn at the start.
-    reference : Circle
-        The circle tracked (drawn whole).
+    reference : callable
+        The reference tracked (a circle is drawn whole).
     ax : matplotlib Axes, optional
 
     Returns
@@ -104,7 +127,7 @@ def plot_tip_path(result: SimulationResult, arm: RRArm, reference, *, ax=None):
     Figure
     """
     fig, ax = _axes(ax, size=(6.2, 6.0))
-    draw_plane(ax, arm, reference)
+    draw_plane(ax, arm, reference, duration=float(result.t[-1]))
     elbow = arm.elbow_position(result.q[0])
     ax.plot([0.0, elbow[0], result.p[0, 0]], [0.0, elbow[1], result.p[0, 1]], color="0.45", linewidth=3,
             solid_capstyle="round", label="arm at t = 0", zorder=2)  # fmt: skip
@@ -300,9 +323,8 @@ def plot_comparison_paths(runs, *, ax=None):
     fig, ax = _axes(ax, size=(6.6, 6.2))
     first = runs[0]
     draw_workspace(ax, first.scenario.arm)
-    t_ref = np.linspace(0.0, first.result.settings["duration"], 2001)
-    p_ref = first.scenario.reference(t_ref)[0]
-    ax.plot(p_ref[:, 0], p_ref[:, 1], label="reference", zorder=5, **_REF_STYLE)
+    p_ref, label = reference_path(first.scenario.reference, first.result.settings["duration"])
+    ax.plot(p_ref[:, 0], p_ref[:, 1], label=label, zorder=5, **_REF_STYLE)
     for run, color in zip(runs, _run_colors(len(runs))):
         ax.plot(run.result.p[:, 0], run.result.p[:, 1], color=color, linewidth=1.5, label=run.scenario.name, zorder=3)
     ax.plot(*first.result.p[0], "o", markerfacecolor="white", markeredgecolor="black", markersize=8,

@@ -87,6 +87,10 @@ class SimulationResult:
         What the controller asked for, before saturation [N m].
     control : ControlLog or None
         The controller's own grid under sampled-data control, else None.
+    arm : RRArm or None
+        The plant that was simulated.
+    reference : callable or None
+        The reference that was tracked.
     """
 
     t: np.ndarray
@@ -105,6 +109,33 @@ class SimulationResult:
     settings: dict = field(default_factory=dict)
     tau_demand: np.ndarray | None = None
     control: ControlLog | None = None
+    arm: RRArm | None = None
+    reference: object = None
+
+    # Display hooks for notebooks. They import the display layer lazily: the
+    # numerics never load matplotlib unless a result is actually shown.
+    def _repr_html_(self) -> str:
+        from .notebook import result_html
+
+        return result_html(self)
+
+    def animate(self, **options):
+        """An animation of the run that plays inline in a notebook.
+
+        Parameters
+        ----------
+        **options
+            ``fps``, ``speed``, ``width_px``, ``height_px``, ``trace``, ``title``
+            as in :func:`rrarm.animation.render_animation`.
+
+        Returns
+        -------
+        rrarm.notebook.InlineAnimation
+            Displays as an HTML5 video; ``.save(path)`` writes the MP4.
+        """
+        from .notebook import InlineAnimation
+
+        return InlineAnimation(self, **options)
 
     @property
     def e(self) -> np.ndarray:
@@ -417,6 +448,9 @@ def simulate(
         "torque_limit": None if limit is None else limit.tolist(),
         "control_rate": None if control_rate is None else float(control_rate),
         "noise": None if noise is None else {"q_std": list(noise.q_std), "qd_std": list(noise.qd_std), "seed": int(noise.seed)},
+        # The error dynamics the controller designs, if it declares them (see
+        # OperationalSpaceController.design), so a result can verify itself.
+        "design": getattr(controller, "design", None),
     }
     if control_rate is None:
         t, y, status, message, nfev = _integrate_continuous(
@@ -454,6 +488,8 @@ def simulate(
         settings=settings,
         tau_demand=tau_demand,
         control=control,
+        arm=arm,
+        reference=reference,
     )
 
 

@@ -1,0 +1,94 @@
+"""Rich display in Jupyter: results as a verdict table with the tracking figure, animations as video.
+
+``SimulationResult._repr_html_`` and ``SimulationResult.animate`` delegate
+here; so does ``ScenarioRun._repr_html_``.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import tempfile
+from pathlib import Path
+
+__all__ = ["result_html", "run_html", "InlineAnimation"]
+
+
+def _figure_png(fig) -> str:
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=80)
+    return base64.b64encode(buffer.getvalue()).decode("ascii")
+
+
+def _verdict_table(verdict) -> str:
+    rows = []
+    for c in verdict.checks:
+        colour = "#1a7f37" if c.passed else "#c62828"
+        measured = "never" if c.measured is not None and c.measured == float("inf") else f"{c.measured:.4g}"
+        threshold = "-" if c.threshold is None else f"{c.threshold:.4g}"
+        rows.append(f"<tr><td><code>{html.escape(c.name)}</code></td><td>{threshold} {html.escape(c.unit)}</td>"
+                    f"<td>{measured} {html.escape(c.unit)}</td>"
+                    f'<td style="color:white;background:{colour};font-weight:600">{"PASS" if c.passed else "FAIL"}</td></tr>')  # fmt: skip
+    badge = "PASS" if verdict.passed else "FAIL"
+    return (f"<p><b>Verdict: {badge}</b></p><table><tr><th>check</th><th>threshold</th><th>measured</th>"
+            f"<th>result</th></tr>{''.join(rows)}</table>")  # fmt: skip
+
+
+def _html(result, verdict, title) -> str:
+    from .plotting import plot_tracking_error
+
+    figure = _figure_png(plot_tracking_error(result, verdict))
+    return (f"<div><p>{html.escape(title)}: {html.escape(result.message)}, {result.t.size} samples</p>"
+            f'<div style="display:flex;gap:1em;flex-wrap:wrap;align-items:flex-start">{_verdict_table(verdict)}'
+            f'<img style="max-width:560px" src="data:image/png;base64,{figure}"></div></div>')  # fmt: skip
+
+
+def result_html(result) -> str:
+    """HTML of a SimulationResult: its verdict (from the controller's declared design, if any) and tracking figure."""
+    from .verification import verify
+
+    design = result.settings.get("design")
+    if design is not None and design.get("space") == "task":
+        verdict = verify(result, design["kp"], design["kd"])
+    else:
+        verdict = verify(result)
+    return _html(result, verdict, "SimulationResult")
+
+
+def run_html(run) -> str:
+    """HTML of a ScenarioRun: its verdict and tracking figure."""
+    return _html(run.result, run.verdict, f"ScenarioRun {run.scenario.name}")
+
+
+class InlineAnimation:
+    """An animation rendered to MP4 in memory, shown in a notebook as an HTML5 video.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        Must carry its ``arm`` and ``reference`` (as :func:`rrarm.simulate` records them).
+    **options
+        Passed to :func:`rrarm.animation.render_animation`; defaults to 480 x 480 px at 25 fps.
+    """
+
+    def __init__(self, result, **options):
+        from .animation import render_animation
+
+        if result.arm is None or result.reference is None:
+            raise ValueError("this result does not record its arm and reference; simulate it with rrarm.simulate")
+        options = {"fps": 25, "width_px": 480, "height_px": 480, **options}
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "animation.mp4"
+            self.frames = render_animation(result, result.arm, result.reference, [("mp4", path)], **options)
+            self.data = path.read_bytes()
+        self.fps = options["fps"]
+
+    def save(self, path) -> None:
+        """Write the MP4 to ``path``."""
+        Path(path).write_bytes(self.data)
+
+    def _repr_html_(self) -> str:
+        encoded = base64.b64encode(self.data).decode("ascii")
+        return (f'<video controls loop muted playsinline style="max-width:100%" '
+                f'src="data:video/mp4;base64,{encoded}"></video>')  # fmt: skip
