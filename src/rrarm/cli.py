@@ -1,4 +1,4 @@
-"""Command line: ``rrarm demo``, ``run``, ``compare``, ``derive`` and ``export``.
+"""Command line: ``rrarm demo``, ``run``, ``compare``, ``explore``, ``derive`` and ``export``.
 
 Each subcommand parses, calls one library function per case, writes, and
 prints a summary; no numerics live here.
@@ -254,6 +254,31 @@ def _cmd_compare(args) -> int:
     return EXIT_PASS
 
 
+def _cmd_explore(args) -> int:
+    from .explorer import ExplorerError, explorer_html
+    from .output import write_text_atomically
+
+    try:
+        scenario = load_scenario(args.scenario or exercise_scenario_path("vertical"))
+        page = explorer_html(scenario)
+    except (ScenarioError, ExplorerError) as exc:
+        print(f"rrarm: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    out = Path(args.out) if args.out else Path("out") / f"explore-{scenario.name}.html"
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        write_text_atomically(out, page)
+    except OSError as exc:
+        print(f"rrarm: error: cannot write {out}: {exc}", file=sys.stderr)
+        return EXIT_FAIL
+    print(f"explorer written to {out}; open it in a browser: {out.resolve().as_uri()}")
+    if not args.no_browser:
+        import webbrowser
+
+        webbrowser.open(out.resolve().as_uri())
+    return EXIT_PASS
+
+
 def _cmd_derive(args) -> int:
     try:
         from .symbolic import derive, render
@@ -347,6 +372,18 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("scenarios", nargs="+", metavar="SCENARIO.toml", help="scenario files")
     compare.add_argument("--out", metavar="DIR", help="output folder (default: out/compare-STEM, STEM the first file's)")
     compare.set_defaults(handler=_cmd_compare)
+
+    explore = sub.add_parser(
+        "explore", help="open an interactive page: sliders for wn, zeta, mass error, controller rate",
+        description="Write a self-contained web page that simulates the scenario in the browser (default: the "
+        "vertical exercise) and open it. Sliders set the natural frequency, damping ratio, the mass error of "
+        "the controller's model and the controller rate; every change re-simulates and redraws the arm, tip "
+        "path and error at once. No server runs: the page is the whole program.",
+    )  # fmt: skip
+    explore.add_argument("scenario", nargs="?", metavar="SCENARIO.toml", help="scenario (circle or point reference)")
+    explore.add_argument("--out", metavar="FILE", help="page to write (default: out/explore-NAME.html)")
+    explore.add_argument("--no-browser", action="store_true", help="write the page without opening a browser")
+    explore.set_defaults(handler=_cmd_explore)
 
     derive = sub.add_parser(
         "derive", help="print B, C, N, p, J, J' derived symbolically (needs rrarm[symbolic])",
