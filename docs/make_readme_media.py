@@ -4,8 +4,9 @@ Run:  .venv/bin/python docs/make_readme_media.py
 
 Writes docs/tracking_error.png (the vertical case's error against the closed
 form) and docs/animation.gif (the vertical case, 480 x 480 px, 10 fps, real
-time), from scenarios/vertical.toml, and docs/compare_mass_error.png (the
-error norms of scenarios/studies/mass_error.toml).
+time), from scenarios/vertical.toml, docs/compare_mass_error.png (the
+error norms of scenarios/studies/mass_error.toml) and docs/report.png (the
+top of the vertical case's report in headless Chromium).
 """
 
 from dataclasses import replace
@@ -42,6 +43,28 @@ def comparison_figure():
     fig.savefig(HERE / "compare_mass_error.png", dpi=90)
 
 
+def report_screenshot():
+    """docs/report.png: the top of the vertical case's report.html in headless Chromium (needs the test extras)."""
+    import shutil
+    import tempfile
+
+    from playwright.sync_api import sync_playwright
+
+    from rrarm.output import write_run
+
+    run = rrarm.run_scenario(rrarm.load_scenario(HERE.parent / "scenarios" / "vertical.toml"))
+    with tempfile.TemporaryDirectory() as tmp:
+        write_run(run, Path(tmp) / "vertical", animation_formats=("mp4",), command="rrarm demo")
+        with sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=shutil.which("chromium"),
+                                        args=["--no-sandbox", "--disable-gpu", "--disable-background-networking"])  # fmt: skip
+            page = browser.new_page(viewport={"width": 1100, "height": 1000}, device_scale_factor=0.75)
+            page.goto((Path(tmp) / "vertical" / "report.html").as_uri())
+            page.screenshot(path=str(HERE / "report.png"))
+            browser.close()
+
+
 if __name__ == "__main__":
     main()
     comparison_figure()
+    report_screenshot()

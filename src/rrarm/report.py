@@ -124,9 +124,9 @@ def _scenario_section(summary: dict, metrics: dict) -> str:
     return (
         '<h2 id="scenario">Scenario</h2><div class="grid">'
         f"<div><h3>Arm (SI units)</h3>{_table(arm_rows, ['parameter', 'value'])}</div>"
-        f"<div><h3>Controller</h3>{_table(gain_rows, ['', ''])}</div>"
+        f"<div><h3>Controller</h3>{_table(gain_rows)}</div>"
         f"<div><h3>Reference</h3>{_table(ref_rows, ['parameter', 'value'])}</div>"
-        f"<div><h3>Run</h3>{_table(other_rows, ['', ''])}</div></div>"
+        f"<div><h3>Run</h3>{_table(other_rows)}</div></div>"
     )
 
 
