@@ -57,8 +57,9 @@ pre { background: #f6f8fa; padding: .6rem; overflow-x: auto; white-space: pre-wr
 @media print {
   body { margin: 0; max-width: none; font-size: 11pt; }
   video { display: none; } .print-only { display: block; }
-  h2 { break-after: avoid; page-break-after: avoid; }
-  table, figure { break-inside: avoid; page-break-inside: avoid; }
+  h2, h3 { break-after: avoid; page-break-after: avoid; }
+  table, figure, .grid > div { break-inside: avoid; page-break-inside: avoid; }
+  #scenario, #figures { break-before: page; page-break-before: always; }
   .grid { grid-template-columns: 1fr 1fr; }
   a { color: inherit; text-decoration: none; }
 }
