@@ -190,3 +190,8 @@ def test_run_writes_a_study_variant_with_every_figure(tmp_path):
     assert metrics["metrics"]["saturation_fraction"][0] > 0.0
     assert len(list((tmp_path / "o").glob("*.png"))) == 7
     assert np.isfinite(metrics["metrics"]["final_error_m"])
+    # The controller's own grid is logged beside the output grid.
+    log = np.loadtxt(tmp_path / "o" / "control_log.csv", delimiter=",", skiprows=1)
+    assert log.shape == (1001, 19)
+    np.testing.assert_allclose(np.diff(log[:, 0]), 1 / 500.0, atol=1e-12)
+    assert np.max(np.abs(log[:, 11])) <= 200.0 < np.max(np.abs(log[:, 9]))  # applied vs demanded tau1

@@ -219,7 +219,8 @@ def write_run(
 ) -> list[Path]:
     """Write every file of a run into ``out_dir``, replacing it only when all are written.
 
-    Files: ``timeseries.csv``, ``metrics.json``, one PNG per entry of
+    Files: ``timeseries.csv``, ``control_log.csv`` (sampled-data control
+    only: the controller's grid), ``metrics.json``, one PNG per entry of
     :data:`rrarm.plotting.FIGURE_FUNCTIONS`, ``animation.<fmt>`` for each of
     ``animation_formats`` (none if empty), and ``report.html``, which
     embeds all of them.
@@ -248,6 +249,9 @@ def write_run(
     with atomic_directory(out_dir) as tmp:
         run.result.to_csv(tmp / "timeseries.csv")
         names.append("timeseries.csv")
+        if run.result.control is not None:
+            run.result.control.to_csv(tmp / "control_log.csv")
+            names.append("control_log.csv")
         document = _metrics_document(run)
         with open(tmp / "metrics.json", "w") as f:
             json.dump(document, f, indent=2, allow_nan=False)

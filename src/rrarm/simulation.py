@@ -301,6 +301,19 @@ class ControlLog:
         """True task error at the ticks, shape (K, 2) [m]."""
         return self.p_ref - self.p
 
+    #: Columns of :meth:`to_csv`, in order (SI units, radians).
+    CSV_COLUMNS = ("t", "q1", "q2", "qd1", "qd2", "q1_measured", "q2_measured", "qd1_measured", "qd2_measured",
+                   "tau1_demand", "tau2_demand", "tau1", "tau2", "x", "y", "x_ref", "y_ref", "ex", "ey")  # fmt: skip
+
+    def to_csv(self, path) -> None:
+        """Write the controller's grid to ``path`` as CSV with the header :attr:`CSV_COLUMNS`."""
+        table = np.column_stack([self.t, self.q, self.qd, self.q_measured, self.qd_measured, self.tau_demand,
+                                 self.tau, self.p, self.p_ref, self.e])  # fmt: skip
+        with open(path, "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(self.CSV_COLUMNS)
+            writer.writerows([[repr(float(v)) for v in row] for row in table])
+
 
 def _saturate(tau, limit):
     return tau if limit is None else np.clip(tau, -limit, limit)
