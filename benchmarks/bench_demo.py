@@ -54,7 +54,7 @@ def time_plain_save(run, out: Path) -> float:
         animator = ArmAnimator(run.result, s.arm, s.reference)
         for artist in animator.update_artists(0.0):
             artist.set_animated(False)  # a plain save draws every artist in full
-        anim = FuncAnimation(animator.fig, lambda k: animator.update_artists(float(times[k])), frames=len(times),
+        anim = FuncAnimation(animator.fig, lambda k, a=animator: a.update_artists(float(times[k])), frames=len(times),
                              blit=False, repeat=False)  # fmt: skip
         codec = ["-vcodec", "libx264", "-pix_fmt", "yuv420p"] if fmt == "mp4" else []
         anim.save(out / f"plain.{fmt}", writer=FFMpegWriter(fps=s.animation.fps, extra_args=codec))

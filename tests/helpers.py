@@ -22,3 +22,22 @@ def random_arm(rng, g=None):
         iz2=rng.uniform(0.01, 2.0),
         g=rng.uniform(0.0, 15.0) if g is None else g,
     )
+
+
+#: A short vertical-plane run (2.5 s, small animation) for end-to-end tests.
+SHORT_SCENARIO = """
+name = "short"
+description = "a short vertical run"
+[arm]
+plane = "vertical"
+[initial]
+q_deg = [-60.0, 120.0]
+[simulation]
+duration = 2.5
+[verification]
+steady_state_window = 0.3
+[animation]
+fps = 10
+width_px = 320
+height_px = 320
+"""

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import imageio_ffmpeg
 import pytest
+from helpers import SHORT_SCENARIO
 from PIL import Image
 
 import rrarm
@@ -17,21 +18,7 @@ REPO = Path(__file__).resolve().parents[1]
 FIGURES = ["tip_path", "tip_coordinates", "tracking_error", "joint_angles", "joint_rates", "joint_torques",
            "jacobian_determinant"]  # fmt: skip
 
-SHORT = """
-name = "short"
-[arm]
-plane = "vertical"
-[initial]
-q_deg = [-60.0, 120.0]
-[simulation]
-duration = 2.5
-[verification]
-steady_state_window = 0.3
-[animation]
-fps = 10
-width_px = 320
-height_px = 320
-"""
+SHORT = SHORT_SCENARIO
 
 
 def rrarm_cli(*args, cwd=None):

@@ -6,25 +6,11 @@ import sys
 from pathlib import Path
 
 import pytest
+from helpers import SHORT_SCENARIO
 
 REPO = Path(__file__).resolve().parents[1]
 
-SHORT = """
-name = "short"
-description = "a short vertical run"
-[arm]
-plane = "vertical"
-[initial]
-q_deg = [-60.0, 120.0]
-[simulation]
-duration = 2.5
-[verification]
-steady_state_window = 0.3
-[animation]
-fps = 10
-width_px = 320
-height_px = 320
-"""
+SHORT = SHORT_SCENARIO
 
 
 def run_cli(*args):

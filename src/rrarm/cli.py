@@ -177,7 +177,7 @@ def _run_cases(scenario_paths, out_dirs, *, formats, index_root=None) -> int:
     board = _ProgressBoard([s.name for s in scenarios])
     status = EXIT_PASS
     written = []
-    for (scenario, out_dir), (run, error) in zip(jobs, _run_all(jobs, formats, board)):
+    for (_, out_dir), (run, error) in zip(jobs, _run_all(jobs, formats, board)):
         if error is not None:
             print(f"rrarm: error: {error}", file=sys.stderr)
             status = max(status, EXIT_FAIL)
