@@ -122,6 +122,20 @@ def test_bad_scenarios_exit_2_with_one_line_and_write_nothing(tmp_path, text, me
     assert sorted(p.name for p in tmp_path.iterdir()) == ["case.toml", "result"]
 
 
+def test_an_output_path_that_is_a_file_is_refused_and_kept(tmp_path):
+    precious = tmp_path / "notes.txt"
+    precious.write_text("keep me")
+    proc = rrarm_cli("run", write(tmp_path, SHORT), "--out", precious, "--no-animation")
+    assert proc.returncode == 2 and "exists and is not a folder" in proc.stderr
+    assert precious.read_text() == "keep me"
+    from rrarm.output import atomic_directory
+
+    with pytest.raises(NotADirectoryError):
+        with atomic_directory(precious):
+            pass
+    assert precious.read_text() == "keep me"
+
+
 def test_missing_scenario_file_and_bad_arguments_exit_2(tmp_path):
     proc = rrarm_cli("run", tmp_path / "nope.toml")
     assert proc.returncode == 2 and "no such file" in proc.stderr and "Traceback" not in proc.stderr

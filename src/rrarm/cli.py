@@ -174,6 +174,11 @@ def _run_cases(scenario_paths, out_dirs, *, formats, index_root=None) -> int:
         print(f"rrarm: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     jobs = list(zip(scenarios, out_dirs(scenarios)))
+    for _, out_dir in jobs:
+        if out_dir.exists() and not out_dir.is_dir():
+            print(f"rrarm: error: --out {out_dir} exists and is not a folder; choose another output folder",
+                  file=sys.stderr)  # fmt: skip
+            return EXIT_BAD_INPUT
     board = _ProgressBoard([s.name for s in scenarios])
     status = EXIT_PASS
     written = []
@@ -235,6 +240,9 @@ def _cmd_compare(args) -> int:
               file=sys.stderr)  # fmt: skip
         return EXIT_BAD_INPUT
     out = Path(args.out) if args.out else Path("out") / f"compare-{Path(args.scenarios[0]).stem}"
+    if out.exists() and not out.is_dir():
+        print(f"rrarm: error: --out {out} exists and is not a folder; choose another output folder", file=sys.stderr)
+        return EXIT_BAD_INPUT
     workers = min(len(scenarios), os.cpu_count() or 1)
     print(f"running {len(scenarios)} scenarios: {', '.join(names)}", file=sys.stderr)
     if workers > 1:

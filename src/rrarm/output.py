@@ -168,6 +168,9 @@ class atomic_directory:
         self.target = Path(target)
 
     def __enter__(self) -> Path:
+        if self.target.exists() and not self.target.is_dir():
+            # Never swap a folder in for the user's file.
+            raise NotADirectoryError(f"{self.target} exists and is not a folder; choose another output folder")
         self.target.parent.mkdir(parents=True, exist_ok=True)
         self.tmp = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.partial-", dir=self.target.parent))
         # mkdtemp makes the folder private (0700); give it the permissions a
