@@ -37,6 +37,15 @@ from .simulation import ControlLog, MeasurementNoise, SimulationResult, Simulati
 from .uncertainty import perturbed_arm, with_payload, with_relative_errors
 from .verification import Check, Verdict, VerificationSettings, loop_metrics, verify
 
+def __getattr__(name):
+    # simulate_batch loads Numba, which takes a second to import: only on first use.
+    if name in ("simulate_batch", "BatchResult"):
+        from . import batch
+
+        return getattr(batch, name)
+    raise AttributeError(f"module 'rrarm' has no attribute {name!r}")
+
+
 try:
     __version__ = version("rrarm")
 except PackageNotFoundError:  # running from a source tree that was not installed
@@ -82,5 +91,7 @@ __all__ = [
     "parse_scenario",
     "ScenarioRun",
     "run_scenario",
+    "simulate_batch",
+    "BatchResult",
     "__version__",
 ]

@@ -44,7 +44,9 @@ DEFAULT_METHOD = "DOP853"
 DEFAULT_OUTPUT_RATE = 100.0
 #: Largest RK4 step between control ticks under sampled-data control [s].
 DEFAULT_PLANT_STEP = 1e-3
-INTEGRATION_METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
+INTEGRATION_METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA", "RK4")
+#: Fixed step of method "RK4" when max_step is not given [s].
+DEFAULT_RK4_STEP = 1e-3
 
 #: Columns of the time-series CSV, in order (SI units, radians).
 CSV_COLUMNS = (
@@ -319,17 +321,14 @@ def _saturate(tau, limit):
     return tau if limit is None else np.clip(tau, -limit, limit)
 
 
-def _rk4_hold(forward_dynamics, y, tau, h, n):
-    """n RK4 steps of size h of the plant with the torque held at ``tau``; y shape (4,)."""
-
-    def f(state):
-        return np.concatenate([state[2:], forward_dynamics(state[:2], state[2:], tau)])
-
-    for _ in range(n):
-        k1 = f(y)
-        k2 = f(y + 0.5 * h * k1)
-        k3 = f(y + 0.5 * h * k2)
-        k4 = f(y + h * k3)
+def _rk4_steps(rhs, t, y, h, n):
+    """n classical RK4 steps of size h of y' = rhs(t, y) from (t, y); y shape (4,)."""
+    for j in range(n):
+        s = t + j * h
+        k1 = rhs(s, y)
+        k2 = rhs(s + 0.5 * h, y + 0.5 * h * k1)
+        k3 = rhs(s + 0.5 * h, y + 0.5 * h * k2)
+        k4 = rhs(s + h, y + h * k3)
         y = y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
     return y
 
@@ -385,9 +384,12 @@ def simulate(
         Tolerances of ``solve_ivp`` (continuous control). The defaults keep the
         exercise's task error within about 2e-11 m of the closed-form solution.
     method : str
-        A ``solve_ivp`` method name (continuous control).
+        A ``solve_ivp`` method name (continuous control), or "RK4": classical
+        fixed-step RK4 with the controller at every stage, steps of at most
+        ``max_step`` (1 ms if not given) restarted at every output sample;
+        the single-run counterpart of :func:`rrarm.simulate_batch`.
     max_step : float
-        Largest ``solve_ivp`` step [s] (continuous control).
+        Largest step [s] (continuous control).
     singularity_threshold : float
         The run stops when |det J(q)| falls to this value [m^2]; 0 never stops.
     plant_dynamics : callable, optional
@@ -465,7 +467,18 @@ def simulate(
         # OperationalSpaceController.design), so a result can verify itself.
         "design": getattr(controller, "design", None),
     }
-    if control_rate is None:
+    if control_rate is None and method == "RK4":
+        step = DEFAULT_RK4_STEP if not math.isfinite(max_step) else float(max_step)
+        t, y, tau_demand, status, message, _ = _integrate_sampled(
+            controller, forward_dynamics, arm, reference, y0, duration, t_eval, limit, singularity_threshold,
+            control_rate=None, noise=None, plant_step=step,
+        )  # fmt: skip
+        settings.update(method="RK4", step=step)
+        q, qd = y[:, :2], y[:, 2:]
+        tau_demand = np.array([controller(ti, qi, qdi) for ti, qi, qdi in zip(t, q, qd)]).reshape(-1, 2)
+        tau = _saturate(tau_demand, limit)
+        control = None
+    elif control_rate is None:
         t, y, status, message, nfev = _integrate_continuous(
             controller, forward_dynamics, arm, y0, duration, t_eval, limit, singularity_threshold,
             method=method, rtol=rtol, atol=atol, max_step=max_step,
@@ -539,8 +552,9 @@ def _integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eva
 
 def _integrate_sampled(controller, forward_dynamics, arm, reference, y0, duration, t_eval, limit, threshold, *,
                        control_rate, noise, plant_step):  # fmt: skip
-    n_ticks = int(math.floor(duration * control_rate + 1e-9)) + 1
-    ticks = np.arange(n_ticks) / control_rate
+    # control_rate None: no ticks, the controller runs at every RK4 stage (method "RK4").
+    n_ticks = 0 if control_rate is None else int(math.floor(duration * control_rate + 1e-9)) + 1
+    ticks = np.arange(n_ticks) / control_rate if n_ticks else np.empty(0)
     # Every tick and every output sample starts a new stretch of RK4 steps.
     grid = np.union1d(ticks, t_eval)
     grid = grid[grid <= duration + 1e-12]
@@ -576,7 +590,14 @@ def _integrate_sampled(controller, forward_dynamics, arm, reference, y0, duratio
             break
         h_total = grid[i + 1] - t
         n = max(1, int(math.ceil(h_total / plant_step - 1e-9)))
-        y_next = _rk4_hold(forward_dynamics, y, tau, h_total / n, n)
+        if control_rate is None:
+            def rhs(s, state):
+                u = _saturate(np.asarray(controller(s, state[:2], state[2:]), dtype=float), limit)
+                return np.concatenate([state[2:], forward_dynamics(state[:2], state[2:], u)])
+        else:
+            def rhs(s, state, held=tau):
+                return np.concatenate([state[2:], forward_dynamics(state[:2], state[2:], held)])
+        y_next = _rk4_steps(rhs, t, y, h_total / n, n)
         if not np.all(np.isfinite(y_next)):
             status, message = "integrator failure", f"the state became non-finite after t = {t:g} s"
             break
@@ -588,6 +609,8 @@ def _integrate_sampled(controller, forward_dynamics, arm, reference, y0, duratio
             status, message = "singularity", _singular_stop_message(t_stop, y_next[:2], threshold)
             break
         y = y_next
+    if control_rate is None:
+        return np.array(t_out), np.array(y_out).reshape(-1, 4), None, status, message, None
     y_ticks = np.array(log["y"]).reshape(-1, 4)
     t_ticks = np.array(log["t"])
     control = ControlLog(
