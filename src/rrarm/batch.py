@@ -60,12 +60,16 @@ def _lumped(A):
 
 
 @njit(cache=True, fastmath=_FASTMATH)
-def _derivatives(P, LP, M, LM, G, R, L, t, q1, q2, w1, w2, held, t1h, t2h):
+def _derivatives(P, LP, M, LM, G, R, L, ca, sa, q1, q2, w1, w2, held, t1h, t2h):
     """(q1'', q2'', tau1, tau2) at one state: the controller (unless ``held``) then the plant.
 
-    The trigonometric terms of the state are shared by the controller's model
-    and the plant: they differ in parameters only. Formulas: the closed forms
-    of RRArm and OperationalSpaceController.
+    (ca, sa) are cos and sin of the reference's angle at this instant. The
+    trigonometric terms of the state, most of the cost, are shared by the
+    controller's model and the plant, which differ in parameters only. (Angle
+    addition for q1 + q2 would save two more calls, 14 % faster, but its
+    rounding, amplified where a torque limit switches, broke the 1e-12
+    agreement with single runs.) Formulas: the closed forms of RRArm and
+    OperationalSpaceController.
     """
     s1, c1 = math.sin(q1), math.cos(q1)
     s2, c2 = math.sin(q2), math.cos(q2)
@@ -74,8 +78,6 @@ def _derivatives(P, LP, M, LM, G, R, L, t, q1, q2, w1, w2, held, t1h, t2h):
         tau1, tau2 = t1h, t2h
     else:
         l1, l2 = M[0], M[1]
-        ang = R[3] * t + R[4]
-        ca, sa = math.cos(ang), math.sin(ang)
         rw = R[2] * R[3]
         w12 = w1 + w2
         j11, j12 = -l1 * s1 - l2 * s12, -l2 * s12
@@ -112,6 +114,9 @@ def _run_one(P, M, G, R, y0, L, n_steps, h, hold_every, stride, threshold, keep,
     Writes q, q' at the output samples into ``samples[k_run]`` when ``keep``.
     """
     LP, LM = _lumped(P), _lumped(M)
+    # The reference's angle advances by omega h / 2 between RK4 stages: rotate
+    # (cos, sin) of the step's start instead of calling cos and sin again.
+    ch, sh = math.cos(0.5 * h * R[3]), math.sin(0.5 * h * R[3])
     q1, q2, w1, w2 = y0[0], y0[1], y0[2], y0[3]
     held = hold_every > 0
     t1h, t2h = 0.0, 0.0
@@ -132,17 +137,21 @@ def _run_one(P, M, G, R, y0, L, n_steps, h, hold_every, stride, threshold, keep,
                 samples[k_run, i, 2], samples[k_run, i, 3] = w1, w2
         if k == n_steps:
             break
+        ang = R[3] * t + R[4]
+        ca0, sa0 = math.cos(ang), math.sin(ang)
+        ca1, sa1 = ca0 * ch - sa0 * sh, sa0 * ch + ca0 * sh
+        ca2, sa2 = ca1 * ch - sa1 * sh, sa1 * ch + ca1 * sh
         if held and k % hold_every == 0:
-            _, _, t1h, t2h = _derivatives(P, LP, M, LM, G, R, L, t, q1, q2, w1, w2, False, 0.0, 0.0)
+            _, _, t1h, t2h = _derivatives(P, LP, M, LM, G, R, L, ca0, sa0, q1, q2, w1, w2, False, 0.0, 0.0)
         # Classical RK4; the controller runs at every stage unless its output is held.
-        k1a, k1b, ta1, ta2 = _derivatives(P, LP, M, LM, G, R, L, t, q1, q2, w1, w2, held, t1h, t2h)
+        k1a, k1b, ta1, ta2 = _derivatives(P, LP, M, LM, G, R, L, ca0, sa0, q1, q2, w1, w2, held, t1h, t2h)
         peak1, peak2 = max(peak1, abs(ta1)), max(peak2, abs(ta2))
         y1, y2, y3, y4 = q1 + 0.5 * h * w1, q2 + 0.5 * h * w2, w1 + 0.5 * h * k1a, w2 + 0.5 * h * k1b
-        k2a, k2b, _, _ = _derivatives(P, LP, M, LM, G, R, L, t + 0.5 * h, y1, y2, y3, y4, held, t1h, t2h)
+        k2a, k2b, _, _ = _derivatives(P, LP, M, LM, G, R, L, ca1, sa1, y1, y2, y3, y4, held, t1h, t2h)
         z1, z2, z3, z4 = q1 + 0.5 * h * y3, q2 + 0.5 * h * y4, w1 + 0.5 * h * k2a, w2 + 0.5 * h * k2b
-        k3a, k3b, _, _ = _derivatives(P, LP, M, LM, G, R, L, t + 0.5 * h, z1, z2, z3, z4, held, t1h, t2h)
+        k3a, k3b, _, _ = _derivatives(P, LP, M, LM, G, R, L, ca1, sa1, z1, z2, z3, z4, held, t1h, t2h)
         u1, u2, u3, u4 = q1 + h * z3, q2 + h * z4, w1 + h * k3a, w2 + h * k3b
-        k4a, k4b, _, _ = _derivatives(P, LP, M, LM, G, R, L, t + h, u1, u2, u3, u4, held, t1h, t2h)
+        k4a, k4b, _, _ = _derivatives(P, LP, M, LM, G, R, L, ca2, sa2, u1, u2, u3, u4, held, t1h, t2h)
         q1 = q1 + h / 6.0 * (w1 + 2.0 * y3 + 2.0 * z3 + u3)
         q2 = q2 + h / 6.0 * (w2 + 2.0 * y4 + 2.0 * z4 + u4)
         w1 = w1 + h / 6.0 * (k1a + 2.0 * k2a + 2.0 * k3a + k4a)
