@@ -51,7 +51,8 @@ Exit status: 0 PASS, 1 FAIL (or a write error), 2 bad input (nothing written).""
 class _ProgressBoard:
     """One status line of animation progress for every case, redrawn in place on a terminal."""
 
-    def __init__(self, names, stream=None):
+    def __init__(self, names, stream=None, *, doing="rendering", done="animations rendered"):
+        self.doing, self.done = doing, done
         self.stream = stream or sys.stderr
         self.interactive = self.stream.isatty()
         self.state = {name: (0, 0) for name in names}
@@ -63,10 +64,10 @@ class _ProgressBoard:
             for case, (d, t) in self.state.items():
                 filled = int(16 * d / t) if t else 0
                 parts.append(f"{case} [{'#' * filled}{'.' * (16 - filled)}] {d}/{t or '?'}")
-            self.stream.write("\r  rendering " + "  ".join(parts))
+            self.stream.write(f"\r  {self.doing} " + "  ".join(parts))
             self.stream.flush()
         if done == total and all(d == t and t for d, t in self.state.values()):
-            self.stream.write(("\n" if self.interactive else "") + "  animations rendered\n")
+            self.stream.write(("\n" if self.interactive else "") + f"  {self.done}\n")
             self.stream.flush()
 
 
@@ -262,6 +263,59 @@ def _cmd_compare(args) -> int:
     return EXIT_PASS
 
 
+def _cmd_sweep(args) -> int:
+    from .output import write_sweep
+    from .sweep import load_sweep, run_sweep
+
+    try:
+        sweep = load_sweep(args.sweep)
+    except ScenarioError as exc:
+        print(f"rrarm: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    out = Path(args.out) if args.out else Path("out") / f"sweep-{sweep.name}"
+    if out.exists() and not out.is_dir():
+        print(f"rrarm: error: --out {out} exists and is not a folder; choose another output folder", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    client = cluster = None
+    if args.dask or args.workers:
+        try:
+            from dask.distributed import Client, LocalCluster
+        except ImportError:
+            print("rrarm: error: --dask and --workers need dask.distributed: pip install 'dask[distributed]'",
+                  file=sys.stderr)  # fmt: skip
+            return EXIT_BAD_INPUT
+        if args.dask:
+            client = Client(args.dask)
+        else:
+            cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None)
+            client = Client(cluster)
+    board = _ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done")
+    try:
+        result = run_sweep(sweep, progress=lambda done, total: board.update(sweep.name, done, total), client=client)
+    finally:
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    try:
+        write_sweep(result, out)
+    except OSError as exc:
+        print(f"rrarm: error: writing {out} failed, earlier results there are untouched: {exc}", file=sys.stderr)
+        return EXIT_FAIL
+    summary = result.summary()
+    settle, rms = summary["settling_time_s"], summary["steady_state_rms_error_m"]
+    tol = sweep.base.verification.tolerance
+    settled = summary["runs"] - summary["never_settled"]
+    line = f"{sweep.name}: {summary['runs']} runs ({sweep.kind}), {summary['succeeded']} completed, {settled} settled below {tol:g} m"
+    if settle:
+        line += f" (settling time median {settle['median']:.3f} s, p95 {settle['p95']:.3f} s)"
+    if rms:
+        line += f"; steady-state RMS |e| median {rms['median']:.2e} m, p95 {rms['p95']:.2e} m"
+    print(line)
+    print(f"files in {out}/")
+    return EXIT_PASS
+
+
 def _cmd_explore(args) -> int:
     from .explorer import ExplorerError, explorer_html
     from .output import write_text_atomically
@@ -380,6 +434,21 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("scenarios", nargs="+", metavar="SCENARIO.toml", help="scenario files")
     compare.add_argument("--out", metavar="DIR", help="output folder (default: out/compare-STEM, STEM the first file's)")
     compare.set_defaults(handler=_cmd_compare)
+
+    sweep = sub.add_parser(
+        "sweep", help="run a grid or Monte Carlo sweep of a scenario in batches",
+        description="Run a sweep file: a base scenario (operational-space controller on a circle) and a [grid] "
+        "or seeded [monte_carlo] draws, in batches of fixed-step RK4 runs (rrarm.simulate_batch). Writes "
+        "runs.csv (one row per run), summary.json and figures (heat maps for a 2-D grid, the error envelope "
+        "for Monte Carlo) into DIR. With --workers N or --dask ADDRESS the batches run on a Dask cluster, with "
+        "the same results to the last bit.",
+    )  # fmt: skip
+    sweep.add_argument("sweep", metavar="SWEEP.toml", help="sweep file")
+    sweep.add_argument("--out", metavar="DIR", help="output folder (default: out/sweep-NAME)")
+    where = sweep.add_mutually_exclusive_group()
+    where.add_argument("--dask", metavar="ADDRESS", help="scheduler address of a running Dask cluster")
+    where.add_argument("--workers", type=int, metavar="N", help="start a local Dask cluster of N worker processes")
+    sweep.set_defaults(handler=_cmd_sweep)
 
     explore = sub.add_parser(
         "explore", help="open an interactive page: sliders for wn, zeta, mass error, controller rate",

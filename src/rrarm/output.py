@@ -29,6 +29,7 @@ __all__ = [
     "comparison_rows",
     "comparison_markdown",
     "write_comparison",
+    "write_sweep",
     "COMPARISON_COLUMNS",
 ]
 
@@ -406,5 +407,41 @@ def write_comparison(runs, out_dir) -> list[Path]:
         names += ["metrics.csv", "metrics.md", "runs.json"]
         for stem, make_figure in COMPARISON_FIGURES.items():
             make_figure(runs).savefig(tmp / f"{stem}.png", dpi=100)
+            names.append(f"{stem}.png")
+    return [out_dir / name for name in names]
+
+
+def write_sweep(result, out_dir) -> list[Path]:
+    """Write a sweep's per-run table (runs.csv), summary.json and figures, all or nothing.
+
+    Figures: a heat map of the settling time and of the steady-state RMS
+    error for a 2-D grid, the metric against the key for a 1-D grid, the
+    error-norm envelope for Monte Carlo.
+    """
+    import csv
+
+    from .plotting import plot_sweep_envelope, plot_sweep_heatmap, plot_sweep_line
+
+    out_dir = Path(out_dir)
+    names = ["runs.csv", "summary.json"]
+    with atomic_directory(out_dir) as tmp:
+        header, rows = result.table()
+        with open(tmp / "runs.csv", "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(header)
+            writer.writerows([[repr(v) if isinstance(v, float) else v for v in row] for row in rows])
+        with open(tmp / "summary.json", "w") as f:
+            json.dump(result.summary(), f, indent=2, allow_nan=False)
+            f.write("\n")
+        figures = {}
+        if result.sweep.kind == "monte_carlo":
+            figures["error_envelope"] = plot_sweep_envelope(result)
+        elif len(result.sweep.grid) == 2:
+            figures["heatmap_settling_time"] = plot_sweep_heatmap(result, "settling_time_s")
+            figures["heatmap_steady_state_rms"] = plot_sweep_heatmap(result, "steady_state_rms_error_m")
+        elif len(result.sweep.grid) == 1:
+            figures["settling_time"] = plot_sweep_line(result, "settling_time_s")
+        for stem, fig in figures.items():
+            fig.savefig(tmp / f"{stem}.png", dpi=100)
             names.append(f"{stem}.png")
     return [out_dir / name for name in names]

@@ -32,6 +32,9 @@ __all__ = [
     "plot_comparison_errors",
     "plot_comparison_torques",
     "COMPARISON_FIGURES",
+    "plot_sweep_heatmap",
+    "plot_sweep_envelope",
+    "plot_sweep_line",
 ]
 
 _SIZE = (7.0, 4.2)  # inches; at 100 dpi a 700 x 420 px PNG
@@ -391,3 +394,93 @@ COMPARISON_FIGURES = {
     "compare_error_norms": plot_comparison_errors,
     "compare_torques": plot_comparison_torques,
 }
+
+
+_METRIC_LABELS = {
+    "settling_time_s": "settling time to the tolerance [s]",
+    "final_error_m": "final |e| [m]",
+    "steady_state_rms_error_m": "steady-state RMS |e| [m]",
+    "peak_torque1_n_m": "peak |tau1| [N m]",
+    "peak_torque2_n_m": "peak |tau2| [N m]",
+}
+
+
+def plot_sweep_heatmap(result, metric: str = "settling_time_s", *, ax=None):
+    """A metric over a 2-D grid sweep, one cell per run; runs that never settle are hatched grey.
+
+    Parameters
+    ----------
+    result : SweepResult
+        A grid sweep over exactly two keys.
+    metric : str
+        A key of ``result.metrics``.
+
+    Returns
+    -------
+    Figure
+    """
+    keys = list(result.sweep.grid)
+    if len(keys) != 2:
+        raise ValueError(f"a heat map needs a grid over two keys, this one has {len(keys)}: {keys}")
+    xs, ys = result.sweep.grid[keys[0]], result.sweep.grid[keys[1]]
+    from matplotlib.colors import LogNorm
+
+    status = np.asarray(result.metrics["status"]).reshape(len(xs), len(ys)).T
+    values = np.asarray(result.metrics[metric], dtype=float).reshape(len(xs), len(ys)).T
+    values = np.where(status == "completed", values, np.nan)  # a stopped run has no meaningful metric
+    fig, ax = _axes(ax, size=(7.0, 5.2))
+    masked = np.ma.masked_invalid(values)
+    # Errors span many decades: a log colour scale; times and torques: linear.
+    norm = LogNorm(vmin=max(float(masked.min()), 1e-16), vmax=float(masked.max())) \
+        if metric.endswith("_m") and masked.count() and masked.max() > 0 else None  # fmt: skip
+    mesh = ax.pcolormesh(np.arange(len(xs) + 1) - 0.5, np.arange(len(ys) + 1) - 0.5, masked, cmap="viridis",
+                         shading="flat", norm=norm)  # fmt: skip
+    ax.set_facecolor("0.85")
+    stopped_text = {"singularity": "singular", "non-finite": "diverged"}
+    for i in range(len(xs)):
+        for j in range(len(ys)):
+            v = values[j, i]
+            text = stopped_text.get(str(status[j, i])) or ("never" if not np.isfinite(v) else f"{v:.3g}")
+            light = np.isfinite(v) and (mesh.norm(v) < 0.6)
+            ax.text(i, j, text, ha="center", va="center", fontsize=7, color="white" if light else "black")
+    ax.set_xticks(range(len(xs)), [f"{x:g}" for x in xs])
+    ax.set_yticks(range(len(ys)), [f"{y:g}" for y in ys])
+    ax.set_xlabel(keys[0])
+    ax.set_ylabel(keys[1])
+    fig.colorbar(mesh, ax=ax, label=_METRIC_LABELS.get(metric, metric))
+    ax.set_title(f"{_METRIC_LABELS.get(metric, metric)}, {result.n_runs} runs\n"
+                 "grey: never settled, or the run stopped at a singularity")  # fmt: skip
+    return fig
+
+
+def plot_sweep_envelope(result, *, ax=None):
+    """Error-norm envelope of a Monte Carlo sweep: median and 5-95 % and 25-75 % bands over time."""
+    fig, ax = _axes(ax, size=(7.4, 4.4))
+    errors = np.maximum(result.error_norm, 1e-16)
+    bands = np.nanpercentile(errors, [5, 25, 50, 75, 95], axis=0)
+    ax.fill_between(result.t, bands[0], bands[4], color="tab:blue", alpha=0.2, label="5-95 %")
+    ax.fill_between(result.t, bands[1], bands[3], color="tab:blue", alpha=0.4, label="25-75 %")
+    ax.semilogy(result.t, bands[2], color="tab:blue", linewidth=1.8, label="median")
+    tol = result.sweep.base.verification.tolerance
+    ax.axhline(tol, color="tab:green", linestyle=":", linewidth=1.0, label=f"tolerance {tol:g} m")
+    # Down to a decade below the lowest band (and the tolerance), not to double-precision noise.
+    ax.set_ylim(max(1e-16, min(float(np.nanmin(bands[0])), tol) / 10.0), 5.0)
+    ax.set_xlim(result.t[0], result.t[-1])
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("|e| [m]")
+    ax.grid(True, which="major", alpha=0.3)
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_title(f"Tracking error over {result.n_runs} Monte Carlo runs")
+    return fig
+
+
+def plot_sweep_line(result, metric: str = "settling_time_s", *, ax=None):
+    """A metric against the single swept key of a 1-D grid sweep."""
+    (key,) = list(result.sweep.grid)
+    fig, ax = _axes(ax)
+    ax.plot(result.parameters[key], result.metrics[metric], "o-", color="tab:blue")
+    ax.set_xlabel(key)
+    ax.set_ylabel(_METRIC_LABELS.get(metric, metric))
+    ax.grid(True, alpha=0.3)
+    ax.set_title(f"{_METRIC_LABELS.get(metric, metric)} against {key}")
+    return fig

@@ -1,0 +1,115 @@
+"""Sweeps: one row per run with the right parameters, seeded Monte Carlo, Dask equals local, bad files."""
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rrarm
+from rrarm.sweep import load_sweep, run_sweep, sweep_parameters
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def write_sweep(tmp_path, body, name="s.toml"):
+    path = tmp_path / name
+    base = (REPO / "scenarios" / "vertical.toml").as_posix()
+    path.write_text(f'base = "{base}"\nchunk_size = 5\n' + body)
+    return path
+
+
+def test_grid_table_has_one_row_per_run_with_its_parameters(tmp_path):
+    path = write_sweep(tmp_path, "[grid]\nwn = [3.0, 5.0, 7.0]\nzeta = [0.8, 1.0]\n")
+    sweep = load_sweep(path)
+    result = run_sweep(sweep)
+    header, rows = result.table()
+    assert header[:3] == ["run", "wn", "zeta"] and len(rows) == 6
+    assert [(r[1], r[2]) for r in rows] == [(3.0, 0.8), (3.0, 1.0), (5.0, 0.8), (5.0, 1.0), (7.0, 0.8), (7.0, 1.0)]
+    # Each row is the run its parameters describe: compare one with a direct batch call.
+    base = sweep.base
+    direct = rrarm.simulate_batch(base.plant, base.q0, base.qd0, base.simulation.duration, kp=49.0, kd=2 * 0.8 * 7.0)
+    assert rows[4][header.index("final_error_m")] == direct.final_error[0]
+    assert result.metrics["settling_time_s"][3] == pytest.approx(1.89, abs=0.011)  # wn 5, zeta 1: the exercise
+
+
+def test_monte_carlo_is_reproducible_and_seeded(tmp_path):
+    body = "[monte_carlo]\ndraws = 12\nseed = 7\n[monte_carlo.model_relative]\nm1 = 0.2\nm2 = 0.2\n"
+    a = run_sweep(load_sweep(write_sweep(tmp_path, body)))
+    b = run_sweep(load_sweep(write_sweep(tmp_path, body, "b.toml")))
+    np.testing.assert_array_equal(a.metrics["final_error_m"], b.metrics["final_error_m"])
+    c = sweep_parameters(load_sweep(write_sweep(tmp_path, body.replace("seed = 7", "seed = 8"), "c.toml")))
+    assert not np.array_equal(a.parameters["model_m1"], c["model_m1"])
+    assert np.all(np.abs(a.parameters["model_m1"]) <= 0.2) and a.error_norm.shape == (12, 1001)
+    # A model error leaves an error: no run keeps the exact model's 1e-10 steady state.
+    assert np.all(a.metrics["steady_state_rms_error_m"] > 1e-6)
+
+
+def test_dask_path_equals_the_local_path_to_the_last_bit(tmp_path):
+    from dask.distributed import Client, LocalCluster
+
+    body = "[monte_carlo]\ndraws = 11\nseed = 3\n[monte_carlo.model_relative]\nm2 = 0.2\n[monte_carlo.plant_relative]\niz1 = 0.1\n"
+    sweep = load_sweep(write_sweep(tmp_path, body))
+    local = run_sweep(sweep)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:  # fmt: skip
+        distributed = run_sweep(sweep, client=client)
+    for key in local.metrics:
+        np.testing.assert_array_equal(distributed.metrics[key], local.metrics[key])
+    np.testing.assert_array_equal(distributed.error_norm, local.error_norm)
+
+
+def test_sweep_command_writes_table_summary_and_figures(tmp_path):
+    path = write_sweep(tmp_path, "[grid]\nwn = [4.0, 6.0]\nzeta = [0.7, 1.0, 1.3]\n")
+    out = tmp_path / "out"
+    proc = subprocess.run([sys.executable, "-m", "rrarm", "sweep", str(path), "--out", str(out)],
+                          capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert {p.name for p in out.iterdir()} == {"runs.csv", "summary.json", "heatmap_settling_time.png",
+                                               "heatmap_steady_state_rms.png"}  # fmt: skip
+    with open(out / "runs.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 6 and rows[0]["wn"] == "4.0" and rows[2]["zeta"] == "1.3"
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["runs"] == 6 and summary["kind"] == "grid" and summary["succeeded"] == 6
+
+
+def test_monte_carlo_command_writes_the_envelope(tmp_path):
+    path = write_sweep(tmp_path, "[monte_carlo]\ndraws = 8\n[monte_carlo.model_relative]\nm1 = 0.1\n")
+    out = tmp_path / "out"
+    proc = subprocess.run([sys.executable, "-m", "rrarm", "sweep", str(path), "--out", str(out), "--workers", "2"],
+                          capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert (out / "error_envelope.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize(
+    "body, message",
+    [
+        ("[grid]\nwn = [1.0]\n[monte_carlo]\ndraws = 3\n", "give exactly one of the two"),
+        ("[grid]\ngain = [1.0]\n", r"\[grid\]\.gain: unknown key"),
+        ("[grid]\nwn = []\n", r"\[grid\]\.wn: must be a non-empty list of numbers"),
+        ("[monte_carlo]\ndraws = 0\n[monte_carlo.model_relative]\nm1 = 0.1\n", r"\[monte_carlo\]\.draws"),
+        ("[monte_carlo]\ndraws = 5\n[monte_carlo.model_relative]\nm9 = 0.1\n", r"model_relative\]\.m9: unknown key"),
+        ("[monte_carlo]\ndraws = 5\n[monte_carlo.model_relative]\nm1 = 1.5\n", r"must be a number in \[0, 1\)"),
+        ("[monte_carlo]\ndraws = 5\n", "missing value: model_relative or plant_relative"),
+        ("speed = 2\n[grid]\nwn = [1.0]\n", "speed: unknown key"),
+    ],
+)
+def test_bad_sweep_files_get_one_line_naming_the_key(tmp_path, body, message):
+    path = write_sweep(tmp_path, body)
+    with pytest.raises(rrarm.ScenarioError, match=message):
+        load_sweep(path)
+    proc = subprocess.run([sys.executable, "-m", "rrarm", "sweep", str(path), "--out", str(tmp_path / "o")],
+                          capture_output=True, text=True)  # fmt: skip
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr and not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("name", ["gains", "mass_monte_carlo"])
+def test_shipped_sweeps_load(name):
+    sweep = load_sweep(REPO / "scenarios" / "sweeps" / f"{name}.toml")
+    n = len(next(iter(sweep_parameters(sweep).values())))
+    assert n == (64 if name == "gains" else 10_000)
