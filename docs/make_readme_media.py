@@ -6,7 +6,8 @@ Writes docs/tracking_error.png (the vertical case's error against the closed
 form) and docs/animation.gif (the vertical case, 480 x 480 px, 10 fps, real
 time), from scenarios/vertical.toml, docs/compare_mass_error.png (the
 error norms of scenarios/studies/mass_error.toml) and docs/report.png (the
-top of the vertical case's report in headless Chromium).
+top of the vertical case's report in headless Chromium) and docs/sweep_gains.png
+(the settling-time heat map of scenarios/sweeps/gains.toml).
 """
 
 from dataclasses import replace
@@ -64,7 +65,17 @@ def report_screenshot():
             browser.close()
 
 
+def sweep_figure():
+    """docs/sweep_gains.png: the settling-time heat map of scenarios/sweeps/gains.toml."""
+    from rrarm.plotting import plot_sweep_heatmap
+    from rrarm.sweep import load_sweep, run_sweep
+
+    result = run_sweep(load_sweep(HERE.parent / "scenarios" / "sweeps" / "gains.toml"))
+    plot_sweep_heatmap(result, "settling_time_s").savefig(HERE / "sweep_gains.png", dpi=80)
+
+
 if __name__ == "__main__":
     main()
     comparison_figure()
     report_screenshot()
+    sweep_figure()
