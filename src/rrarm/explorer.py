@@ -8,8 +8,8 @@ of at most 1 ms restarted at every output sample and controller tick) and
 redraws the arm, the tip path and the error in a few milliseconds.
 
 Why in the browser rather than a local server: a 10 s run takes the page
-about 10-30 ms, against about 0.5 s for SciPy's DOP853 in Python, so the
-page answers a slider at once; it needs no process left running, no port,
+about 60-100 ms (measured in headless Chromium), against about 0.5 s for
+SciPy's DOP853 in Python, so the page answers a slider at once; it needs no process left running, no port,
 nothing but the file, which can be mailed or put on a course page. The price
 is a second implementation of the model in JavaScript, which the test suite
 checks against the library (tests/test_explorer.py).
