@@ -76,7 +76,7 @@ def main():
             plain.append(time_plain_save(run, tmp))
     med = statistics.median
     print(f"rrarm {rrarm.__version__}, matplotlib {matplotlib.__version__}, {args.repeat} runs each, medians:")
-    print(f"  rrarm demo (both cases, 7 figures + MP4 + GIF each): {med(demo):6.2f} s wall")
+    print(f"  rrarm demo (both cases, 7 figures + MP4 + GIF + report each, and the index): {med(demo):6.2f} s wall")
     print(f"  one case's animation, {n_frames} frames to MP4 and GIF:")
     print(f"    rrarm blitting, streamed to both encoders : {med(ours):6.2f} s")
     print(f"    plain Animation.save, once per format     : {med(plain):6.2f} s")
