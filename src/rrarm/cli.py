@@ -443,6 +443,22 @@ def build_parser() -> argparse.ArgumentParser:
         "for Monte Carlo) into DIR. With --workers N or --dask ADDRESS the batches run on a Dask cluster, with "
         "the same results to the last bit.",
     )  # fmt: skip
+    sweep.epilog = """\
+A sweep file:
+  name = "gains"                 # default: the file's stem
+  base = "../vertical.toml"      # scenario file, relative to this one (operational_space, circle)
+  step = 1e-3                    # RK4 step [s]
+  chunk_size = 2000              # runs per batch / Dask task
+  [grid]                         # every combination of the lists:
+  wn = [2.0, 5.0]                #   wn, zeta, radius, omega, model_<p>, plant_<p> (relative errors)
+  zeta = [0.7, 1.0]
+or
+  [monte_carlo]
+  draws = 10000
+  seed = 1
+  [monte_carlo.model_relative]   # uniform in [1 - x, 1 + x] x nominal; also plant_relative
+  m1 = 0.2"""
+    sweep.formatter_class = argparse.RawDescriptionHelpFormatter
     sweep.add_argument("sweep", metavar="SWEEP.toml", help="sweep file")
     sweep.add_argument("--out", metavar="DIR", help="output folder (default: out/sweep-NAME)")
     where = sweep.add_mutually_exclusive_group()
