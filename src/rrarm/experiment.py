@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -97,7 +98,7 @@ def run_scenario(scenario: Scenario) -> ScenarioRun:
         verdict = verify(result, controller.kp, controller.kd, scenario.verification, joint_error=joint_error)
     else:
         verdict = verify(result, None, None, scenario.verification)
-    verdict.metrics.update(singularity_metrics(
-        result, scenario.arm_hat, policy=scenario.controller.singularity_policy, damping=scenario.controller.damping,
-    ))  # fmt: skip
+    policy = singularity_metrics(result, scenario.arm_hat, policy=scenario.controller.singularity_policy,
+                                 damping=scenario.controller.damping)  # fmt: skip
+    verdict = dataclasses.replace(verdict, metrics={**verdict.metrics, **policy})
     return ScenarioRun(scenario=scenario, controller=controller, result=result, verdict=verdict)

@@ -473,13 +473,12 @@ def _read_model(table: _Table, nominal: RRArm):
     if table.has("relative_error"):
         sub = _Table(table._take("relative_error"), f"{table.where}.relative_error", table.origin)
         sub.allowed = ARM_PARAMETERS
-        for key in list(sub.data):
-            if key not in ARM_PARAMETERS:
-                sub.finish()
-            errors[key] = sub.number(key, "relative error, 0.2 = 20 % more")
-            if key in explicit:
-                sub.fail(key, "is also given explicitly in [controller.model]; give one or the other")
-        sub.finish()
+        for key in ARM_PARAMETERS:
+            if sub.has(key):
+                if key in explicit:
+                    sub.fail(key, "is also given explicitly in [controller.model]; give one or the other")
+                errors[key] = sub.number(key, "relative error, 0.2 = 20 % more")
+        sub.finish()  # names the first unknown key
     table.finish()
     base = _build(table, lambda **kw: dataclasses.replace(nominal, **kw), **explicit) if explicit else nominal
     try:

@@ -467,35 +467,32 @@ def simulate(
         # OperationalSpaceController.design), so a result can verify itself.
         "design": getattr(controller, "design", None),
     }
+    control = None
     if control_rate is None and method == "RK4":
         step = DEFAULT_RK4_STEP if not math.isfinite(max_step) else float(max_step)
-        t, y, tau_demand, status, message, _ = _integrate_sampled(
+        t, y, _, status, message, _ = _integrate_sampled(
             controller, forward_dynamics, arm, reference, y0, duration, t_eval, limit, singularity_threshold,
             control_rate=None, noise=None, plant_step=step,
         )  # fmt: skip
         settings.update(method="RK4", step=step)
-        q, qd = y[:, :2], y[:, 2:]
-        tau_demand = np.array([controller(ti, qi, qdi) for ti, qi, qdi in zip(t, q, qd)]).reshape(-1, 2)
-        tau = _saturate(tau_demand, limit)
-        control = None
     elif control_rate is None:
         t, y, status, message, nfev = _integrate_continuous(
             controller, forward_dynamics, arm, y0, duration, t_eval, limit, singularity_threshold,
             method=method, rtol=rtol, atol=atol, max_step=max_step,
         )  # fmt: skip
         settings.update(method=method, rtol=float(rtol), atol=float(atol), max_step=float(max_step), nfev=nfev)
-        q, qd = y[:, :2], y[:, 2:]
-        tau_demand = np.array([controller(ti, qi, qdi) for ti, qi, qdi in zip(t, q, qd)]).reshape(-1, 2)
-        tau = _saturate(tau_demand, limit)
-        control = None
     else:
         t, y, tau_demand, status, message, control = _integrate_sampled(
             controller, forward_dynamics, arm, reference, y0, duration, t_eval, limit, singularity_threshold,
             control_rate=control_rate, noise=noise, plant_step=plant_step,
         )  # fmt: skip
         settings.update(method="zero-order hold + RK4", plant_step=float(plant_step))
-        q, qd = y[:, :2], y[:, 2:]
-        tau = _saturate(tau_demand, limit)
+    q, qd = y[:, :2], y[:, 2:]
+    if control_rate is None:
+        # Continuous control: the integrators do not return the torque, so the
+        # (stateless) controller gives it again at each sample.
+        tau_demand = np.array([controller(ti, qi, qdi) for ti, qi, qdi in zip(t, q, qd)]).reshape(-1, 2)
+    tau = _saturate(tau_demand, limit)
     p_ref, pd_ref, pdd_ref = (np.asarray(a, dtype=float).reshape(-1, 2) for a in reference(t))
     return SimulationResult(
         t=t,
@@ -564,6 +561,15 @@ def _integrate_sampled(controller, forward_dynamics, arm, reference, y0, duratio
     q_std = np.asarray(noise.q_std) if noise is not None else None
     qd_std = np.asarray(noise.qd_std) if noise is not None else None
 
+    def continuous_rhs(s, state):
+        u = _saturate(np.asarray(controller(s, state[:2], state[2:]), dtype=float), limit)
+        return np.concatenate([state[2:], forward_dynamics(state[:2], state[2:], u)])
+
+    def held_rhs(s, state):
+        # `tau` is the torque held since the last tick (read when called).
+        return np.concatenate([state[2:], forward_dynamics(state[:2], state[2:], tau)])
+
+    rhs = continuous_rhs if control_rate is None else held_rhs
     log = {k: [] for k in ("t", "q_measured", "qd_measured", "tau_demand", "tau", "y")}
     t_out, y_out, demand_out = [], [], []
     y = y0.copy()
@@ -590,13 +596,6 @@ def _integrate_sampled(controller, forward_dynamics, arm, reference, y0, duratio
             break
         h_total = grid[i + 1] - t
         n = max(1, int(math.ceil(h_total / plant_step - 1e-9)))
-        if control_rate is None:
-            def rhs(s, state):
-                u = _saturate(np.asarray(controller(s, state[:2], state[2:]), dtype=float), limit)
-                return np.concatenate([state[2:], forward_dynamics(state[:2], state[2:], u)])
-        else:
-            def rhs(s, state, held=tau):
-                return np.concatenate([state[2:], forward_dynamics(state[:2], state[2:], held)])
         y_next = _rk4_steps(rhs, t, y, h_total / n, n)
         if not np.all(np.isfinite(y_next)):
             status, message = "integrator failure", f"the state became non-finite after t = {t:g} s"
