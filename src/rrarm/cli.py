@@ -133,6 +133,14 @@ def _run_all(jobs, formats, board):
     return outcomes
 
 
+def _out_is_a_file(out: Path) -> bool:
+    """Say so and return True if the output folder asked for is an existing file (never replaced)."""
+    if out.exists() and not out.is_dir():
+        print(f"rrarm: error: --out {out} exists and is not a folder; choose another output folder", file=sys.stderr)
+        return True
+    return False
+
+
 def _summary(run, out_dir: Path) -> str:
     m = run.verdict.metrics
     tol = run.verdict.settings.tolerance
@@ -175,11 +183,8 @@ def _run_cases(scenario_paths, out_dirs, *, formats, index_root=None) -> int:
         print(f"rrarm: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     jobs = list(zip(scenarios, out_dirs(scenarios)))
-    for _, out_dir in jobs:
-        if out_dir.exists() and not out_dir.is_dir():
-            print(f"rrarm: error: --out {out_dir} exists and is not a folder; choose another output folder",
-                  file=sys.stderr)  # fmt: skip
-            return EXIT_BAD_INPUT
+    if any(_out_is_a_file(out_dir) for _, out_dir in jobs):
+        return EXIT_BAD_INPUT
     board = _ProgressBoard([s.name for s in scenarios])
     status = EXIT_PASS
     written = []
@@ -241,8 +246,7 @@ def _cmd_compare(args) -> int:
               file=sys.stderr)  # fmt: skip
         return EXIT_BAD_INPUT
     out = Path(args.out) if args.out else Path("out") / f"compare-{Path(args.scenarios[0]).stem}"
-    if out.exists() and not out.is_dir():
-        print(f"rrarm: error: --out {out} exists and is not a folder; choose another output folder", file=sys.stderr)
+    if _out_is_a_file(out):
         return EXIT_BAD_INPUT
     workers = min(len(scenarios), os.cpu_count() or 1)
     print(f"running {len(scenarios)} scenarios: {', '.join(names)}", file=sys.stderr)
@@ -273,8 +277,7 @@ def _cmd_sweep(args) -> int:
         print(f"rrarm: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     out = Path(args.out) if args.out else Path("out") / f"sweep-{sweep.name}"
-    if out.exists() and not out.is_dir():
-        print(f"rrarm: error: --out {out} exists and is not a folder; choose another output folder", file=sys.stderr)
+    if _out_is_a_file(out):
         return EXIT_BAD_INPUT
     client = cluster = None
     if args.dask or args.workers:

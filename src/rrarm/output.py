@@ -158,6 +158,17 @@ def _metrics_document(run: ScenarioRun) -> dict:
     }
 
 
+def _chmod_as_created(path, mode: int) -> None:
+    """Give ``path`` the permissions a plain open/mkdir would: ``mode`` less the umask.
+
+    tempfile makes its files and folders private, which suits a scratch copy
+    but not the result that replaces the user's.
+    """
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(path, mode & ~umask)
+
+
 class atomic_directory:
     """Context manager yielding a temporary folder that replaces ``target`` on success.
 
@@ -174,11 +185,8 @@ class atomic_directory:
             raise NotADirectoryError(f"{self.target} exists and is not a folder; choose another output folder")
         self.target.parent.mkdir(parents=True, exist_ok=True)
         self.tmp = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.partial-", dir=self.target.parent))
-        # mkdtemp makes the folder private (0700); give it the permissions a
-        # plain mkdir would, since it becomes the user's result folder.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(self.tmp, 0o777 & ~umask)
+        # mkdtemp makes the folder private (0700); it becomes the user's result folder.
+        _chmod_as_created(self.tmp, 0o777)
         return self.tmp
 
     def __exit__(self, exc_type, exc, tb):
@@ -203,9 +211,7 @@ def write_text_atomically(path, text: str) -> None:
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
+        _chmod_as_created(tmp, 0o666)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

@@ -325,25 +325,20 @@ def plot_comparison_paths(runs, *, ax=None):
     """
     fig, ax = _axes(ax, size=(6.6, 6.2))
     first = runs[0]
-    draw_workspace(ax, first.scenario.arm)
-    p_ref, label = reference_path(first.scenario.reference, first.result.settings["duration"])
-    ax.plot(p_ref[:, 0], p_ref[:, 1], label=label, zorder=5, **_REF_STYLE)
+    duration = first.result.settings["duration"]
+    draw_plane(ax, first.scenario.arm, first.scenario.reference, duration=duration)
     for run, color in zip(runs, _run_colors(len(runs))):
         ax.plot(run.result.p[:, 0], run.result.p[:, 1], color=color, linewidth=1.5, label=run.scenario.name, zorder=3)
     ax.plot(*first.result.p[0], "o", markerfacecolor="white", markeredgecolor="black", markersize=8,
             label="tip start", zorder=6)  # fmt: skip
-    ax.plot(0.0, 0.0, "k^", markersize=9, label="base", zorder=6)
     # Zoom on what moved (paths and reference) with a margin, keeping the base in view.
+    p_ref, _ = reference_path(first.scenario.reference, duration)
     points = np.vstack([p_ref, *(run.result.p for run in runs), [[0.0, 0.0]]])
     low, high = points.min(axis=0), points.max(axis=0)
     centre, half = 0.5 * (low + high), 0.5 * float(np.max(high - low)) + 0.25
     ax.set_xlim(centre[0] - half, centre[0] + half)
     ax.set_ylim(centre[1] - half, centre[1] + half)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="lower left", fontsize=8, framealpha=0.9)
+    ax.legend(loc="best", fontsize=8, framealpha=0.9)  # the zoom puts the base in a corner
     ax.set_title("Tip paths")
     return fig
 
