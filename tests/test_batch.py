@@ -1,5 +1,8 @@
 """simulate_batch: every run equals the single-run simulation with the same fixed-step scheme."""
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from helpers import EXERCISE_Q0
@@ -62,10 +65,10 @@ def test_batch_reports_singular_and_diverging_runs():
     batch = rrarm.simulate_batch(arm, EXERCISE_Q0, [0.0, 0.0], 5.0, center=[(1.0, 1.0), (0.0, 0.0), (1.0, 1.0)],
                                  radius=[0.5, 1.9, 0.5], omega=[1.0, 0.5, 1.0], kp=[25.0, 100.0, 1e9],
                                  kd=[10.0, 2.0, 1.0])  # fmt: skip
-    # A fixed step may jump from just outside the singularity threshold straight to a non-finite
+    # A fixed step may jump from just outside the singularity threshold straight to a diverged
     # state (the torques grow without bound there), so either stop reason is a failure.
-    assert batch.status[0] == "completed" and batch.status[1] in ("singularity", "non-finite")
-    assert batch.status[2] == "non-finite"
+    assert batch.status[0] == "completed" and batch.status[1] in ("singularity", "diverged")
+    assert batch.status[2] == "diverged"
     assert batch.success.tolist() == [True, False, False]
     assert np.isnan(batch.error_norm[1, -1]) and np.isinf(batch.settling_time[2])
 
@@ -84,15 +87,47 @@ def test_bad_batch_arguments_are_named():
         rrarm.simulate_batch(arm, EXERCISE_Q0, [0, 0], 1.0, model={"r2": [0.5, 1.5]})
 
 
-def test_plain_python_fallback_gives_the_same_numbers():
-    from rrarm import batch
+def test_without_numba_the_same_code_gives_the_same_numbers(tmp_path):
+    # A fresh interpreter in which numba cannot be imported runs the kernel as plain Python.
+    script = tmp_path / "plain.py"
+    script.write_text(
+        "import sys\n"
+        "sys.modules['numba'] = None\n"
+        "import numpy as np, rrarm\n"
+        "from rrarm import batch\n"
+        "assert not batch.NUMBA_AVAILABLE\n"
+        "r = rrarm.simulate_batch(rrarm.RRArm(g=9.81), [[-1.0, 2.0], [-1.1, 2.1]], [0, 0], 0.2, kp=[25.0, 36.0],\n"
+        "                         torque_limit=[np.inf, 60.0], keep_samples=True)\n"
+        "parts = [r.q.ravel(), r.qd.ravel(), r.error_norm.ravel(), r.peak_torque.ravel()]\n"
+        "np.save(sys.argv[1], np.concatenate(parts))\n"
+    )
+    out = tmp_path / "plain.npy"
+    subprocess.run([sys.executable, str(script), str(out)], check=True, timeout=600)
+    compiled = rrarm.simulate_batch(rrarm.RRArm(g=9.81), [[-1.0, 2.0], [-1.1, 2.1]], [0, 0], 0.2, kp=[25.0, 36.0],
+                                    torque_limit=[np.inf, 60.0], keep_samples=True)  # fmt: skip
+    assert rrarm.batch.NUMBA_AVAILABLE
+    expected = np.concatenate([compiled.q.ravel(), compiled.qd.ravel(), compiled.error_norm.ravel(),
+                               compiled.peak_torque.ravel()])  # fmt: skip
+    np.testing.assert_allclose(np.load(out), expected, rtol=0, atol=1e-13)
 
-    arm = rrarm.RRArm(g=9.81)
-    compiled = batch.simulate_batch(arm, EXERCISE_Q0, [0, 0], 0.2, n_runs=2, keep_samples=True)
-    kernel = batch._kernel
-    try:
-        batch._kernel = getattr(kernel, "py_func", kernel)  # the uncompiled function, as without Numba
-        plain = batch.simulate_batch(arm, EXERCISE_Q0, [0, 0], 0.2, n_runs=2, keep_samples=True)
-    finally:
-        batch._kernel = kernel
-    np.testing.assert_allclose(plain.q, compiled.q, atol=1e-13)
+
+def test_the_kernels_hot_loop_compiles_to_packed_simd_instructions():
+    # A guard on structure, not on time: a library call or a branch in the loop over runs makes LLVM
+    # leave it scalar (about 4x slower). Packed divides appear only if the right-hand side vectorized.
+    import re
+
+    from numba import njit
+
+    from rrarm import batch_kernel
+
+    @njit(error_model="numpy")
+    def one_stage(value):
+        # As in _run_block: a block allocated here, so its shape is known when compiling.
+        X = np.full((batch_kernel._BLOCK_ROWS, batch_kernel.LANES), value)
+        batch_kernel._rk4_stage(X, 1, 1e-3, True, False)
+        return X[batch_kernel._K3, 0]
+
+    one_stage(1.0)
+    asm = "\n".join(one_stage.inspect_asm().values())
+    assert re.search(r"\bv?divpd\b", asm), "the batch kernel's loop over runs is no longer vectorized"
+    assert not re.search(r"call\w*\s+\S*\b(sin|cos|sincos)\b", asm)

@@ -13,171 +13,28 @@ must fall on steps). The same scheme is available for one run as
 ``rrarm.simulate(..., method="RK4", max_step=step)``, which the tests compare
 with the batch run by run.
 
-The kernel is written once, on scalars, and compiled by Numba (``parallel``
-over runs, cached on disk so later processes do not recompile). Without
-Numba the same function runs in plain Python: correct, and much slower.
+This module checks the arguments, packs them into the kernel's parameter
+matrix and turns its output into metrics; the loop itself is
+:mod:`rrarm.batch_kernel`, compiled by Numba (SIMD across runs, parallel
+over blocks of runs, cached on disk so later processes do not recompile).
+Without Numba the same code runs in plain Python: correct, and much slower.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from .arm import RRArm
+from .batch_kernel import KERNEL_ROWS, STATUS_NAMES, run_kernel
+from .jit import NUMBA_AVAILABLE
+from .trig import SINCOS_MAX_ARGUMENT
 
 __all__ = ["simulate_batch", "BatchResult", "NUMBA_AVAILABLE", "ARM_FIELDS"]
 
-#: The order of the arm's parameters in the kernel's parameter rows.
+#: The arm's parameters that ``plant`` and ``model`` may override per run.
 ARM_FIELDS = ("l1", "l2", "r1", "r2", "m1", "m2", "iz1", "iz2", "g")
-
-try:  # Numba is optional: it buys speed, not results.
-    from numba import njit, prange
-
-    NUMBA_AVAILABLE = True
-except ImportError:  # pragma: no cover - exercised only without numba
-    NUMBA_AVAILABLE = False
-    prange = range
-
-    def njit(*args, **kwargs):
-        if args and callable(args[0]):
-            return args[0]
-        return lambda f: f
-
-
-#: No fast-math: measured, reassociation bought 19 % but folded the kernel's
-#: non-finite check away (a diverging run was reported completed).
-_FASTMATH = False
-
-
-@njit(cache=True, fastmath=_FASTMATH)
-def _lumped(A):
-    """alpha, beta, delta, (m1 r1 + m2 l1) g, m2 r2 g of a parameter row."""
-    l1, r1, r2, m1, m2, iz1, iz2, g = A[0], A[2], A[3], A[4], A[5], A[6], A[7], A[8]
-    return (iz1 + iz2 + m1 * r1 * r1 + m2 * (l1 * l1 + r2 * r2), m2 * l1 * r2, iz2 + m2 * r2 * r2,
-            (m1 * r1 + m2 * l1) * g, m2 * r2 * g)
-
-
-@njit(cache=True, fastmath=_FASTMATH)
-def _derivatives(P, LP, M, LM, G, R, L, ca, sa, q1, q2, w1, w2, held, t1h, t2h):
-    """(q1'', q2'', tau1, tau2) at one state: the controller (unless ``held``) then the plant.
-
-    (ca, sa) are cos and sin of the reference's angle at this instant. The
-    trigonometric terms of the state, most of the cost, are shared by the
-    controller's model and the plant, which differ in parameters only. (Angle
-    addition for q1 + q2 would save two more calls, 14 % faster, but its
-    rounding, amplified where a torque limit switches, broke the 1e-12
-    agreement with single runs.) Formulas: the closed forms of RRArm and
-    OperationalSpaceController.
-    """
-    s1, c1 = math.sin(q1), math.cos(q1)
-    s2, c2 = math.sin(q2), math.cos(q2)
-    s12, c12 = math.sin(q1 + q2), math.cos(q1 + q2)
-    if held:
-        tau1, tau2 = t1h, t2h
-    else:
-        l1, l2 = M[0], M[1]
-        rw = R[2] * R[3]
-        w12 = w1 + w2
-        j11, j12 = -l1 * s1 - l2 * s12, -l2 * s12
-        j21, j22 = l1 * c1 + l2 * c12, l2 * c12
-        jdx = (-l1 * c1 * w1 - l2 * c12 * w12) * w1 + (-l2 * c12 * w12) * w2
-        jdy = (-l1 * s1 * w1 - l2 * s12 * w12) * w1 + (-l2 * s12 * w12) * w2
-        a1 = -rw * R[3] * ca + G[2] * (-rw * sa - (j11 * w1 + j12 * w2)) + G[0] * (R[0] + R[2] * ca - (l1 * c1 + l2 * c12)) - jdx
-        a2 = -rw * R[3] * sa + G[3] * (rw * ca - (j21 * w1 + j22 * w2)) + G[1] * (R[1] + R[2] * sa - (l1 * s1 + l2 * s12)) - jdy
-        det = j11 * j22 - j12 * j21
-        v1 = (j22 * a1 - j12 * a2) / det
-        v2 = (j11 * a2 - j21 * a1) / det
-        alpha, beta, delta, g1, g2 = LM[0], LM[1], LM[2], LM[3], LM[4]
-        h = -beta * s2
-        b11, b12 = alpha + 2.0 * beta * c2, delta + beta * c2
-        n2 = g2 * c12
-        tau1 = b11 * v1 + b12 * v2 + h * (2.0 * w1 * w2 + w2 * w2) + g1 * c1 + n2
-        tau2 = b12 * v1 + delta * v2 - h * w1 * w1 + n2
-        tau1 = min(max(tau1, -L[0]), L[0])
-        tau2 = min(max(tau2, -L[1]), L[1])
-    alpha, beta, delta, g1, g2 = LP[0], LP[1], LP[2], LP[3], LP[4]
-    h = -beta * s2
-    b11, b12 = alpha + 2.0 * beta * c2, delta + beta * c2
-    n2 = g2 * c12
-    rhs1 = tau1 - (h * (2.0 * w1 * w2 + w2 * w2) + g1 * c1 + n2)
-    rhs2 = tau2 - (-h * w1 * w1 + n2)
-    det = b11 * delta - b12 * b12
-    return (delta * rhs1 - b12 * rhs2) / det, (b11 * rhs2 - b12 * rhs1) / det, tau1, tau2
-
-
-@njit(cache=True, fastmath=_FASTMATH)
-def _run_one(P, M, G, R, y0, L, n_steps, h, hold_every, stride, threshold, keep, samples, k_run):
-    """One run of the loop; returns (status, final state, peak |tau| per joint, |e| at the output samples).
-
-    Writes q, q' at the output samples into ``samples[k_run]`` when ``keep``.
-    """
-    LP, LM = _lumped(P), _lumped(M)
-    # The reference's angle advances by omega h / 2 between RK4 stages: rotate
-    # (cos, sin) of the step's start instead of calling cos and sin again.
-    ch, sh = math.cos(0.5 * h * R[3]), math.sin(0.5 * h * R[3])
-    q1, q2, w1, w2 = y0[0], y0[1], y0[2], y0[3]
-    held = hold_every > 0
-    t1h, t2h = 0.0, 0.0
-    peak1, peak2 = 0.0, 0.0
-    status = 0  # 0 completed, 1 singularity, 2 non-finite
-    n_out = n_steps // stride + 1
-    errors = np.empty(n_out)
-    for k in range(n_steps + 1):
-        t = k * h
-        if k % stride == 0:
-            ang = R[3] * t + R[4]
-            ex = R[0] + R[2] * math.cos(ang) - (P[0] * math.cos(q1) + P[1] * math.cos(q1 + q2))
-            ey = R[1] + R[2] * math.sin(ang) - (P[0] * math.sin(q1) + P[1] * math.sin(q1 + q2))
-            i = k // stride
-            errors[i] = math.sqrt(ex * ex + ey * ey)
-            if keep:
-                samples[k_run, i, 0], samples[k_run, i, 1] = q1, q2
-                samples[k_run, i, 2], samples[k_run, i, 3] = w1, w2
-        if k == n_steps:
-            break
-        ang = R[3] * t + R[4]
-        ca0, sa0 = math.cos(ang), math.sin(ang)
-        ca1, sa1 = ca0 * ch - sa0 * sh, sa0 * ch + ca0 * sh
-        ca2, sa2 = ca1 * ch - sa1 * sh, sa1 * ch + ca1 * sh
-        if held and k % hold_every == 0:
-            _, _, t1h, t2h = _derivatives(P, LP, M, LM, G, R, L, ca0, sa0, q1, q2, w1, w2, False, 0.0, 0.0)
-        # Classical RK4; the controller runs at every stage unless its output is held.
-        k1a, k1b, ta1, ta2 = _derivatives(P, LP, M, LM, G, R, L, ca0, sa0, q1, q2, w1, w2, held, t1h, t2h)
-        peak1, peak2 = max(peak1, abs(ta1)), max(peak2, abs(ta2))
-        y1, y2, y3, y4 = q1 + 0.5 * h * w1, q2 + 0.5 * h * w2, w1 + 0.5 * h * k1a, w2 + 0.5 * h * k1b
-        k2a, k2b, _, _ = _derivatives(P, LP, M, LM, G, R, L, ca1, sa1, y1, y2, y3, y4, held, t1h, t2h)
-        z1, z2, z3, z4 = q1 + 0.5 * h * y3, q2 + 0.5 * h * y4, w1 + 0.5 * h * k2a, w2 + 0.5 * h * k2b
-        k3a, k3b, _, _ = _derivatives(P, LP, M, LM, G, R, L, ca1, sa1, z1, z2, z3, z4, held, t1h, t2h)
-        u1, u2, u3, u4 = q1 + h * z3, q2 + h * z4, w1 + h * k3a, w2 + h * k3b
-        k4a, k4b, _, _ = _derivatives(P, LP, M, LM, G, R, L, ca2, sa2, u1, u2, u3, u4, held, t1h, t2h)
-        q1 = q1 + h / 6.0 * (w1 + 2.0 * y3 + 2.0 * z3 + u3)
-        q2 = q2 + h / 6.0 * (w2 + 2.0 * y4 + 2.0 * z4 + u4)
-        w1 = w1 + h / 6.0 * (k1a + 2.0 * k2a + 2.0 * k3a + k4a)
-        w2 = w2 + h / 6.0 * (k1b + 2.0 * k2b + 2.0 * k3b + k4b)
-        if not (math.isfinite(q1) and math.isfinite(q2) and math.isfinite(w1) and math.isfinite(w2)):
-            status = 2
-            n_out = (k + 1) // stride
-            break
-        if abs(P[0] * P[1] * math.sin(q2)) <= threshold:
-            status = 1
-            n_out = (k + 1) // stride
-            break
-    return status, q1, q2, w1, w2, peak1, peak2, errors[: max(n_out, 1)]
-
-
-@njit(parallel=True, cache=True, fastmath=_FASTMATH)
-def _kernel(P, M, G, R, Y0, L, n_steps, h, hold_every, stride, threshold, keep, samples, final_state, stats, errors_out):
-    n = P.shape[0]
-    for i in prange(n):
-        status, q1, q2, w1, w2, p1, p2, errors = _run_one(P[i], M[i], G[i], R[i], Y0[i], L[i], n_steps, h,
-                                                           hold_every, stride, threshold, keep, samples, i)
-        final_state[i, 0], final_state[i, 1], final_state[i, 2], final_state[i, 3] = q1, q2, w1, w2
-        stats[i, 0], stats[i, 1], stats[i, 2] = status, p1, p2
-        stats[i, 3] = errors.shape[0]
-        errors_out[i, : errors.shape[0]] = errors
-
 
 @dataclass(frozen=True, eq=False)
 class BatchResult:
@@ -195,7 +52,8 @@ class BatchResult:
         Joint trajectories, when ``keep_samples`` was set.
     success : ndarray of bool, shape (N,)
     status : ndarray of str, shape (N,)
-        "completed", "singularity" or "non-finite".
+        "completed", "singularity" or "diverged" (a non-finite state, or a
+        joint angle past 1e5 rad).
     final_error, steady_state_rms_error : ndarray, shape (N,)
         |e| at the end, RMS of |e| over the second half [m].
     settling_time : ndarray, shape (N,)
@@ -252,6 +110,22 @@ def _column(value, n, name, width=None):
         return np.broadcast_to(a, target).astype(float).copy()
     except ValueError:
         raise ValueError(f"{name} must broadcast to shape {target}, got shape {np.shape(value)}") from None
+
+
+def _lumped(rows: np.ndarray) -> np.ndarray:
+    """alpha, beta, delta, (m1 r1 + m2 l1) g, m2 r2 g of parameter rows (N, 9) -> shape (5, N)."""
+    l1, _, r1, r2, m1, m2, iz1, iz2, g = rows.T  # the order of ARM_FIELDS
+    return np.stack([iz1 + iz2 + m1 * r1 * r1 + m2 * (l1 * l1 + r2 * r2), m2 * l1 * r2, iz2 + m2 * r2 * r2,
+                     (m1 * r1 + m2 * l1) * g, m2 * r2 * g])  # fmt: skip
+
+
+def _kernel_parameters(P, M, G, R, L, step):
+    """The kernel's parameter matrix, shape (len(KERNEL_ROWS), N), from the checked per-run arrays."""
+    omega = R[:, 3]
+    columns = [P[:, 0], P[:, 1], *_lumped(P), M[:, 0], M[:, 1], *_lumped(M), *G.T, *R.T, *L.T,
+               np.cos(0.5 * step * omega), np.sin(0.5 * step * omega)]  # fmt: skip
+    assert len(columns) == len(KERNEL_ROWS)
+    return np.ascontiguousarray(np.stack(columns))
 
 
 def simulate_batch(
@@ -321,7 +195,8 @@ def simulate_batch(
     """
     sizes = [np.shape(v)[0] for v in (q0, qd0, center) if np.ndim(v) == 2]
     sizes += [np.size(v) for v in (radius, omega, phase) if np.ndim(v) == 1]
-    sizes += [np.shape(v)[0] for v in (kp, kd, torque_limit) if np.ndim(v) == 2 or (np.ndim(v) == 1 and np.size(v) != 2)]
+    per_axis = (kp, kd, torque_limit)  # a 1-D array of length 2 is the two axes, not two runs
+    sizes += [np.shape(v)[0] for v in per_axis if np.ndim(v) == 2 or (np.ndim(v) == 1 and np.size(v) != 2)]
     sizes += [np.size(v) for d in (plant or {}, model or {}) for v in d.values() if np.ndim(v) == 1]
     if n_runs is not None:
         sizes.append(int(n_runs))
@@ -351,29 +226,27 @@ def simulate_batch(
     L = _column(torque_limit, n, "torque_limit", 2)
     if np.any(L <= 0):
         raise ValueError("torque_limit must be > 0 N m (inf for none)")
-    n_out = n_steps // stride + 1
-    samples = np.zeros((n if keep_samples else 1, n_out if keep_samples else 1, 4))
-    final_state = np.empty((n, 4))
-    stats = np.empty((n, 4))
-    errors = np.full((n, n_out), np.nan)
-    _kernel(P, M, G, R, Y0, L, n_steps, float(step), hold_every, stride, float(singularity_threshold), keep_samples,
-            samples, final_state, stats, errors)  # fmt: skip
+    if np.any(np.abs(R[:, 3]) * duration + np.abs(R[:, 4]) >= SINCOS_MAX_ARGUMENT) or np.any(np.abs(Y0[:, :2]) >= 1e3):
+        raise ValueError(f"|omega| * duration + |phase| must stay below {SINCOS_MAX_ARGUMENT:g} rad and |q0| below"
+                         " 1000 rad (the kernel's sine and cosine are accurate to 1 ulp only there)")  # fmt: skip
+    K = _kernel_parameters(P, M, G, R, L, step)
+    samples, final_state, stats, errors = run_kernel(K, np.ascontiguousarray(Y0.T), n_steps, float(step), hold_every,
+                                                     stride, float(singularity_threshold), keep_samples)  # fmt: skip
 
+    n_out = errors.shape[1]
     t = np.arange(n_out) * (stride * step)
     valid = ~np.isnan(errors)
     last_valid = valid.sum(axis=1) - 1
     final_error = errors[np.arange(n), np.maximum(last_valid, 0)]
     second_half = (t >= 0.5 * duration)[None, :] & valid
     rms = np.sqrt(np.nansum(np.where(second_half, errors**2, 0.0), axis=1) / np.maximum(second_half.sum(axis=1), 1))
+    # Settled from the sample after the last one outside the band; never, if the last sample is outside
+    # (or missing, after a stop).
     above = np.where(valid, errors > tolerance, True)
-    settling = np.full(n, np.inf)
-    for i in range(n):
-        idx = np.flatnonzero(above[i])
-        if idx.size == 0:
-            settling[i] = 0.0
-        elif idx[-1] < n_out - 1:
-            settling[i] = t[idx[-1] + 1]
-    status = np.array(["completed", "singularity", "non-finite"])[stats[:, 0].astype(int)]
+    last_above = n_out - 1 - np.argmax(above[:, ::-1], axis=1)
+    settled_at = t[np.minimum(last_above + 1, n_out - 1)]
+    settling = np.where(~above.any(axis=1), 0.0, np.where(last_above < n_out - 1, settled_at, np.inf))
+    status = np.array(STATUS_NAMES)[stats[:, 0].astype(int)]
     return BatchResult(
         t=t,
         q_final=final_state[:, :2],

@@ -431,7 +431,7 @@ def plot_sweep_heatmap(result, metric: str = "settling_time_s", *, ax=None):
     mesh = ax.pcolormesh(np.arange(len(xs) + 1) - 0.5, np.arange(len(ys) + 1) - 0.5, masked, cmap="viridis",
                          shading="flat", norm=norm)  # fmt: skip
     ax.set_facecolor("0.85")
-    stopped_text = {"singularity": "singular", "non-finite": "diverged"}
+    stopped_text = {"singularity": "singular", "diverged": "diverged"}
     for i in range(len(xs)):
         for j in range(len(ys)):
             v = values[j, i]
