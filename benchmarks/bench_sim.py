@@ -6,7 +6,10 @@ The job: N independent runs of 1 s of the exercise in the vertical plane,
 classical RK4 at 1 ms, the operational-space controller at every RK4 stage,
 initial angles perturbed uniformly by up to 0.1 rad. Printed (medians):
 
-* rrarm.simulate_batch (Numba, parallel over runs on every core);
+* rrarm.simulate_batch (Numba: SIMD across blocks of 4 runs, blocks in
+  parallel on every core), and the same on one thread;
+* the job as a plain single-threaded C loop (benchmarks/c_loop.c, built here
+  with ``cc -O2``; skipped if there is no C compiler);
 * a straightforward NumPy implementation vectorised over the batch (RK4 over
   arrays of shape (N, 2), rrarm's broadcasting model and controller);
 * MuJoCo stepping the exported arm with its RK4 integrator, the controller
@@ -20,8 +23,12 @@ and the largest difference of the final states between the implementations.
 from __future__ import annotations
 
 import argparse
+import shutil
 import statistics
+import subprocess
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -63,6 +70,24 @@ def mujoco_runs(arm, controller, q0, duration, h):
     return np.array(finals)
 
 
+def c_loop_runs(arm, q0, duration, h, repeat):
+    """(median seconds in the loop, final states) of benchmarks/c_loop.c, or None without a C compiler."""
+    compiler = shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        return None
+    with tempfile.TemporaryDirectory() as tmp:
+        exe = Path(tmp) / "c_loop"
+        subprocess.run([compiler, "-O2", "-o", str(exe), str(Path(__file__).with_name("c_loop.c")), "-lm"], check=True)
+        params = " ".join(repr(float(getattr(arm, f))) for f in ("l1", "l2", "r1", "r2", "m1", "m2", "iz1", "iz2", "g"))
+        stdin = f"{params}\n{len(q0)} {int(round(duration / h))} {h!r}\n" + "\n".join(f"{float(a)!r} {float(b)!r}" for a, b in q0)
+        times, finals = [], None
+        for _ in range(repeat):
+            done = subprocess.run([str(exe)], input=stdin, capture_output=True, text=True, check=True)
+            times.append(float(done.stderr))
+            finals = np.loadtxt(done.stdout.splitlines())
+    return statistics.median(times), finals
+
+
 def median_time(fn, repeat):
     times = []
     for _ in range(repeat):
@@ -86,25 +111,40 @@ def main():
 
     rrarm.simulate_batch(arm, q0[:2], [0, 0], 0.01)  # compile (or load the cache) outside the timing
     t_batch, batch = median_time(lambda: rrarm.simulate_batch(arm, q0, [0, 0], duration, step=h), args.repeat)
+    import numba
+
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    t_one, one = median_time(lambda: rrarm.simulate_batch(arm, q0, [0, 0], duration, step=h), args.repeat)
+    numba.set_num_threads(threads)
     t_numpy, (q_np, qd_np) = median_time(lambda: numpy_batch(arm, ctrl, q0, duration, h), 1)
+    c_loop = c_loop_runs(arm, q0, duration, h, args.repeat)
     m = min(args.mujoco_runs, args.runs)
     t_mj, mj_final = median_time(lambda: mujoco_runs(arm, ctrl, q0[:m], duration, h), 1)
     held = rrarm.simulate_batch(arm, q0[:m], [0, 0], duration, step=h, control_rate=1 / h)
     rrarm.simulate_batch(arm, q0[0], [0, 0], 10.0, step=h)
-    t_single, _ = median_time(lambda: rrarm.simulate_batch(arm, q0[0], [0, 0], 10.0, step=h), max(args.repeat, 5))
+    t_single, _ = median_time(lambda: rrarm.simulate_batch(arm, q0[0], [0, 0], 10.0, step=h), 21)
 
     ours, numpy_rate, mj_rate = args.runs / t_batch, args.runs / t_numpy, m / t_mj
-    import numba
-
     print(f"job: {args.runs} runs x {duration:g} s, RK4 at {h * 1e3:g} ms, controller every stage, vertical plane; "
-          f"{numba.get_num_threads()} Numba threads")  # fmt: skip
+          f"{threads} Numba threads")  # fmt: skip
     print(f"  rrarm.simulate_batch      : {ours:10.0f} runs/s  ({t_batch:.3f} s, median of {args.repeat})")
+    print(f"  the same on 1 thread      : {args.runs / t_one:10.0f} runs/s  ({t_one:.3f} s)    "
+          f"{threads} threads / 1 = {t_one / t_batch:6.2f} x")  # fmt: skip
+    if c_loop is not None:
+        print(f"  plain C loop, 1 thread    : {args.runs / c_loop[0]:10.0f} runs/s  ({c_loop[0]:.3f} s)    "
+              f"rrarm / C      = {c_loop[0] / t_batch:6.2f} x (1 thread: {c_loop[0] / t_one:.2f} x)")  # fmt: skip
+    else:
+        print("  plain C loop              : skipped (no C compiler)")
     print(f"  NumPy over the batch      : {numpy_rate:10.0f} runs/s  ({t_numpy:.3f} s)   rrarm / NumPy  = {ours / numpy_rate:6.1f} x")
     print(f"  MuJoCo mj_step RK4 loop   : {mj_rate:10.0f} runs/s  ({m} runs)      rrarm / MuJoCo = {ours / mj_rate:6.1f} x")
-    print(f"  one 10 s run (10,000 steps): {t_single * 1e3:.2f} ms after warm-up")
+    print(f"  one 10 s run (10,000 steps): {t_single * 1e3:.2f} ms after warm-up (median of 21)")
+    assert np.array_equal(one.q_final, batch.q_final), "results depend on the number of threads"
     dev_np = max(np.max(np.abs(batch.q_final - q_np)), np.max(np.abs(batch.qd_final - qd_np)))
     dev_mj = np.max(np.abs(np.column_stack([held.q_final, held.qd_final]) - mj_final))
-    print(f"  final states: |batch - NumPy| <= {dev_np:.1e}; |batch (torque held per step) - MuJoCo| <= {dev_mj:.1e}")
+    dev_c = np.max(np.abs(np.column_stack([batch.q_final, batch.qd_final]) - c_loop[1])) if c_loop else float("nan")
+    print(f"  final states: |batch - NumPy| <= {dev_np:.1e}; |batch - C| <= {dev_c:.1e}; "
+          f"|batch (torque held per step) - MuJoCo| <= {dev_mj:.1e}")  # fmt: skip
 
 
 if __name__ == "__main__":

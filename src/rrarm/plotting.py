@@ -444,7 +444,7 @@ def plot_sweep_heatmap(result, metric: str = "settling_time_s", *, ax=None):
     ax.set_ylabel(keys[1])
     fig.colorbar(mesh, ax=ax, label=_METRIC_LABELS.get(metric, metric))
     ax.set_title(f"{_METRIC_LABELS.get(metric, metric)}, {result.n_runs} runs\n"
-                 "grey: never settled, or the run stopped at a singularity")  # fmt: skip
+                 "grey: never settled, or the run stopped (singular or diverged)")  # fmt: skip
     return fig
 
 
