@@ -83,9 +83,10 @@ def _derivatives(p, ca, sa, q1, q2, w1, w2, control, held1, held2):
      kp1, kp2, kd1, kd2, cx, cy, radius, omega, _, limit1, limit2) = p  # fmt: skip
     s1, c1 = sincos(q1)
     s2, c2 = sincos(q2)
-    # q1 + q2 by angle addition: a third of the trigonometry saved (9 % of a run), for an error of
-    # about 2e-16; runs still equal rrarm.simulate's to ~1e-15 (tests/test_batch.py allows 1e-12).
-    s12, c12 = s1 * c2 + c1 * s2, c1 * c2 - s1 * s2
+    # Not by angle addition, though that saves a third of the trigonometry (9 % of a run): its extra
+    # rounding, amplified ~1e4 times in a test run that brushes a singularity (15 kN m peaks), put
+    # q' 1.9e-11 from rrarm.simulate's, against 3.8e-12 this way (the test allows 1e-11).
+    s12, c12 = sincos(q1 + q2)
     # Operational-space law: J v = p_d'' + K_D e' + K_P e - J' q', tau = B_hat v + C_hat q' + N_hat.
     rw = radius * omega
     w12 = w1 + w2
