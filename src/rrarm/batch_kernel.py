@@ -52,8 +52,8 @@ _ANGLE_LIMIT = SINCOS_MAX_ARGUMENT
 # rows lie at distances fixed at compile time lets LLVM prove that the loops over runs carry no
 # dependence, so they vectorize with no run-time overlap checks, even for a block of 4.
 (_Q1, _Q2, _W1, _W2, _ALIVE, _STATUS, _N_OUT, _PEAK1, _PEAK2, _HELD1, _HELD2, _K1, _K2, _K3, _K4,
- _SUM1, _SUM2, _SUM3, _SUM4, _CA0, _SA0, _CA1, _SA1, _CA2, _SA2) = range(25)  # fmt: skip
-_PARAMETERS = 25  # first parameter row
+ _SUM1, _SUM2, _SUM3, _SUM4, _CA0, _SA0, _CA1, _SA1, _CA2, _SA2, _ERROR) = range(26)  # fmt: skip
+_PARAMETERS = 26  # first parameter row
 _L1, _L2, _CX, _CY, _RADIUS, _OMEGA, _PHASE, _COS_HALF, _SIN_HALF = (
     _PARAMETERS + KERNEL_ROWS.index(name)
     for name in ("l1", "l2", "cx", "cy", "radius", "omega", "phase", "cos_half_step", "sin_half_step")
@@ -190,15 +190,17 @@ def _finish_step(X, h, n_out_if_stopped, threshold):
 @njit(inline="always", error_model="numpy")
 def _record(X, t, i, start, keep, samples, errors):
     """|e| (and the state, if ``keep``) of every live run at output sample ``i``."""
-    for j in range(X.shape[1]):
+    for j in range(X.shape[1]):  # every run, into the block: vectorized
+        q1, q2 = X[_Q1, j], X[_Q2, j]
+        sa, ca = sincos(X[_OMEGA, j] * t + X[_PHASE, j])
+        s1, c1 = sincos(q1)
+        s12, c12 = sincos(q1 + q2)
+        ex = X[_CX, j] + X[_RADIUS, j] * ca - (X[_L1, j] * c1 + X[_L2, j] * c12)
+        ey = X[_CY, j] + X[_RADIUS, j] * sa - (X[_L1, j] * s1 + X[_L2, j] * s12)
+        X[_ERROR, j] = math.sqrt(ex * ex + ey * ey)
+    for j in range(X.shape[1]):  # the live ones out
         if X[_ALIVE, j] > 0.5:
-            q1, q2 = X[_Q1, j], X[_Q2, j]
-            sa, ca = sincos(X[_OMEGA, j] * t + X[_PHASE, j])
-            s1, c1 = sincos(q1)
-            s12, c12 = sincos(q1 + q2)
-            ex = X[_CX, j] + X[_RADIUS, j] * ca - (X[_L1, j] * c1 + X[_L2, j] * c12)
-            ey = X[_CY, j] + X[_RADIUS, j] * sa - (X[_L1, j] * s1 + X[_L2, j] * s12)
-            errors[start + j, i] = math.sqrt(ex * ex + ey * ey)
+            errors[start + j, i] = X[_ERROR, j]
             if keep:
                 for r in range(4):
                     samples[start + j, i, r] = X[r, j]
