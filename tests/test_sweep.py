@@ -2,6 +2,7 @@
 
 import csv
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -68,13 +69,34 @@ def test_sweep_command_writes_table_summary_and_figures(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "rrarm", "sweep", str(path), "--out", str(out)],
                           capture_output=True, text=True, timeout=300)  # fmt: skip
     assert proc.returncode == 0, proc.stderr
-    assert {p.name for p in out.iterdir()} == {"runs.csv", "summary.json", "heatmap_settling_time.png",
+    assert {p.name for p in out.iterdir()} == {"runs.csv", "runs.parquet", "summary.json", "heatmap_settling_time.png",
                                                "heatmap_steady_state_rms.png"}  # fmt: skip
     with open(out / "runs.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == 6 and rows[0]["wn"] == "4.0" and rows[2]["zeta"] == "1.3"
+    # The Parquet table holds the same values, typed (floats to the last bit: the CSV has their repr).
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(out / "runs.parquet")
+    assert table.column_names == list(rows[0]) and table.num_rows == 6
+    for name, column in zip(table.column_names, table.columns, strict=True):
+        for value, text in zip(column.to_pylist(), (row[name] for row in rows), strict=True):
+            if isinstance(value, float):
+                assert value == float(text) or (math.isnan(value) and text == "nan"), (name, value, text)
+            else:
+                assert str(value) == text, (name, value, text)  # int, bool, str
+    assert table.schema.field("success").type == "bool" and table.schema.field("run").type == "int64"
     summary = json.loads((out / "summary.json").read_text())
     assert summary["runs"] == 6 and summary["kind"] == "grid" and summary["succeeded"] == 6
+
+
+def test_without_pyarrow_the_sweep_writes_csv_only(tmp_path, monkeypatch):
+    from rrarm.output import write_sweep as write_sweep_folder
+
+    result = run_sweep(load_sweep(write_sweep(tmp_path, "[grid]\nwn = [4.0, 6.0]\n")))
+    monkeypatch.setitem(sys.modules, "pyarrow", None)  # import pyarrow now fails
+    names = {p.name for p in write_sweep_folder(result, tmp_path / "out")}
+    assert "runs.csv" in names and "runs.parquet" not in names and not (tmp_path / "out" / "runs.parquet").exists()
 
 
 def test_monte_carlo_command_writes_the_envelope(tmp_path):

@@ -442,7 +442,7 @@ def build_parser() -> argparse.ArgumentParser:
         "sweep", help="run a grid or Monte Carlo sweep of a scenario in batches",
         description="Run a sweep file: a base scenario (operational-space controller on a circle) and a [grid] "
         "or seeded [monte_carlo] draws, in batches of fixed-step RK4 runs (rrarm.simulate_batch). Writes "
-        "runs.csv (one row per run), summary.json and figures (heat maps for a 2-D grid, the error envelope "
+        "runs.csv (one row per run; also runs.parquet when pyarrow is installed), summary.json and figures (heat maps for a 2-D grid, the error envelope "
         "for Monte Carlo) into DIR. With --workers N or --dask ADDRESS the batches run on a Dask cluster, with "
         "the same results to the last bit.",
     )  # fmt: skip

@@ -417,12 +417,25 @@ def write_comparison(runs, out_dir) -> list[Path]:
     return [out_dir / name for name in names]
 
 
+def _write_parquet(header, rows, path) -> bool:
+    """The table as Parquet, one typed column per header entry; False (nothing written) without pyarrow."""
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        return False
+    pq.write_table(pa.table({name: [row[k] for row in rows] for k, name in enumerate(header)}), path)
+    return True
+
+
 def write_sweep(result, out_dir) -> list[Path]:
     """Write a sweep's per-run table (runs.csv), summary.json and figures, all or nothing.
 
-    Figures: a heat map of the settling time and of the steady-state RMS
-    error for a 2-D grid, the metric against the key for a 1-D grid, the
-    error-norm envelope for Monte Carlo.
+    The table is also written as runs.parquet (typed columns, a fraction of
+    the CSV's size for large sweeps) when pyarrow is installed
+    (``pip install 'rrarm[parquet]'``). Figures: a heat map of the settling
+    time and of the steady-state RMS error for a 2-D grid, the metric against
+    the key for a 1-D grid, the error-norm envelope for Monte Carlo.
     """
     import csv
 
@@ -436,6 +449,8 @@ def write_sweep(result, out_dir) -> list[Path]:
             writer = csv.writer(f)
             writer.writerow(header)
             writer.writerows([[repr(v) if isinstance(v, float) else v for v in row] for row in rows])
+        if _write_parquet(header, rows, tmp / "runs.parquet"):
+            names.append("runs.parquet")
         with open(tmp / "summary.json", "w") as f:
             json.dump(result.summary(), f, indent=2, allow_nan=False)
             f.write("\n")
