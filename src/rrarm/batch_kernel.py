@@ -1,10 +1,12 @@
 """The compiled loop behind :func:`rrarm.simulate_batch`: fixed-step RK4 over blocks of runs, SIMD across runs.
 
-Runs are advanced in blocks of ``lanes`` side by side: every RK4 step is one
-loop over the block's runs whose body has no library call and no branch
-(angles through :func:`rrarm.trig.sincos`, choices as selects), so LLVM
-compiles it to packed AVX instructions, four runs per instruction on this
-machine. Blocks run in parallel over the cores (Numba ``prange``).
+Runs are advanced in blocks of :data:`LANES` side by side: every RK4 stage
+is one loop over the block's runs whose body has no library call and no
+branch (angles through :func:`rrarm.trig.sincos`, choices as selects), so
+LLVM compiles it to packed AVX instructions, four runs per instruction on
+this machine. Blocks run in parallel over the cores (Numba ``prange``).
+``tests/test_batch.py`` checks that the stage loop still compiles to packed
+instructions, since one library call or branch there costs a factor of 4.
 
 A run that stops (singular or diverged) keeps its last state while the rest
 of its block goes on; its outputs after the stop are NaN.

@@ -13,6 +13,10 @@ Accuracy: within 1 ulp of the correctly rounded value for |x| < 1e5 rad
 (``tests/test_trig.py`` compares with mpmath at 50 digits and with the C
 library); the reduction stays that accurate to about 2^19 pi/2 = 8.2e5 rad.
 Callers keep their angles inside 1e5 rad.
+
+Numba caches the batch kernel keyed on ``batch_kernel.py``'s timestamp, not
+on this file's: after editing it in place, touch ``batch_kernel.py`` (a
+``pip install`` rewrites both).
 """
 
 from __future__ import annotations
