@@ -85,6 +85,8 @@ def test_bad_batch_arguments_are_named():
         rrarm.simulate_batch(arm, EXERCISE_Q0, [0, 0], 1.0, plant={"m1": [1.0, -1.0]})
     with pytest.raises(ValueError, match="centre of mass must lie on its link"):
         rrarm.simulate_batch(arm, EXERCISE_Q0, [0, 0], 1.0, model={"r2": [0.5, 1.5]})
+    with pytest.raises(ValueError, match=r"\|omega\| \* duration \+ \|phase\| must stay below 100000 rad"):
+        rrarm.simulate_batch(arm, EXERCISE_Q0, [0, 0], 10.0, omega=[1.0, 2e4])
 
 
 def test_without_numba_the_same_code_gives_the_same_numbers(tmp_path):

@@ -119,6 +119,11 @@ def test_monte_carlo_command_writes_the_envelope(tmp_path):
         ("[monte_carlo]\ndraws = 5\n[monte_carlo.model_relative]\nm1 = 1.5\n", r"must be a number in \[0, 1\)"),
         ("[monte_carlo]\ndraws = 5\n", "missing value: model_relative or plant_relative"),
         ("speed = 2\n[grid]\nwn = [1.0]\n", "speed: unknown key"),
+        ("[grid]\nwn = [4.0, -1.0]\n", r"\[grid\]\.wn: every value must be > 0"),
+        ("[grid]\nzeta = [0.0]\n", r"\[grid\]\.zeta: every value must be > 0"),
+        ("[grid]\nradius = [0.5, 5.0]\n", r"\[grid\]\.radius: 5.0: circle leaves the reachable workspace"),
+        ("[grid]\nomega = [0.0]\n", r"\[grid\]\.omega: 0.0: omega must be a finite number > 0"),
+        ("[grid]\nmodel_r1 = [1.5]\n", r"\[grid\]\.model_r1: a relative error of 1.5 gives an invalid arm: r1 must"),
     ],
 )
 def test_bad_sweep_files_get_one_line_naming_the_key(tmp_path, body, message):
@@ -128,6 +133,15 @@ def test_bad_sweep_files_get_one_line_naming_the_key(tmp_path, body, message):
     proc = subprocess.run([sys.executable, "-m", "rrarm", "sweep", str(path), "--out", str(tmp_path / "o")],
                           capture_output=True, text=True)  # fmt: skip
     assert proc.returncode == 2 and "Traceback" not in proc.stderr and not (tmp_path / "o").exists()
+
+
+def test_runs_that_simulate_batch_refuses_are_one_line_too(tmp_path):
+    # Each value is fine alone, but 2e4 rad/s over the 10 s run leaves the kernel's angle range.
+    path = write_sweep(tmp_path, "[grid]\nomega = [1.0, 2e4]\n")
+    proc = subprocess.run([sys.executable, "-m", "rrarm", "sweep", str(path), "--out", str(tmp_path / "o")],
+                          capture_output=True, text=True)  # fmt: skip
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr and not (tmp_path / "o").exists()
+    assert proc.stderr.strip().count("\n") == 0 and "|omega| * duration" in proc.stderr
 
 
 @pytest.mark.parametrize("name", ["gains", "mass_monte_carlo"])

@@ -295,6 +295,9 @@ def _cmd_sweep(args) -> int:
     board = _ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done")
     try:
         result = run_sweep(sweep, progress=lambda done, total: board.update(sweep.name, done, total), client=client)
+    except ValueError as exc:  # a combination of values that simulate_batch refuses (nothing written yet)
+        print(f"rrarm: error: {args.sweep}: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     finally:
         if client is not None:
             client.close()

@@ -33,6 +33,7 @@ whichever way it is computed.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import tomllib
@@ -41,7 +42,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .references import Circle
+from .arm import RRArm
+from .references import Circle, circle_workspace_problem
 from .scenario import Scenario, ScenarioError, load_scenario
 from .uncertainty import ARM_PARAMETERS
 
@@ -86,6 +88,28 @@ def _relative_table(origin, where, table):
             _fail(origin, f"[{where}].{key}", f"must be a number in [0, 1), got {value!r}")
         out[key] = float(value)
     return out
+
+
+def _check_grid_value(origin, base: Scenario, key: str, value: float):
+    """Fail, naming the key, where one grid value would make an invalid run of ``base``."""
+    where = f"[grid].{key}"
+    if key in ("wn", "zeta") and not value > 0.0:
+        _fail(origin, where, f"every value must be > 0 ({'rad/s' if key == 'wn' else 'a damping ratio'}), got {value!r}")
+    if key in ("radius", "omega"):
+        try:
+            circle = dataclasses.replace(base.reference, **{key: value})
+        except ValueError as exc:
+            _fail(origin, where, f"{value!r}: {exc}")
+        problem = circle_workspace_problem(base.plant, circle, base.singularity_threshold)
+        if problem:
+            _fail(origin, where, f"{value!r}: {problem}")
+    if key.startswith(("model_", "plant_")):
+        which, name = key.split("_", 1)
+        arm = base.arm_hat if which == "model" else base.plant
+        try:
+            RRArm(**{**{p: getattr(arm, p) for p in ARM_PARAMETERS}, name: getattr(arm, name) * (1.0 + value)})
+        except ValueError as exc:
+            _fail(origin, where, f"a relative error of {value!r} gives an invalid arm: {exc}")
 
 
 def load_sweep(path) -> Sweep:
@@ -138,6 +162,8 @@ def load_sweep(path) -> Sweep:
             if not ok:
                 _fail(origin, f"[grid].{key}", f"must be a non-empty list of numbers, got {values!r}")
             grid[key] = [float(v) for v in values]
+            for value in grid[key]:
+                _check_grid_value(origin, base, key, value)
     else:
         mc = data["monte_carlo"]
         if not isinstance(mc, dict):
