@@ -144,6 +144,19 @@ def test_runs_that_simulate_batch_refuses_are_one_line_too(tmp_path):
     assert proc.stderr.strip().count("\n") == 0 and "|omega| * duration" in proc.stderr
 
 
+@pytest.mark.parametrize("option, message", [
+    (["--workers", "0"], "--workers: must be a whole number >= 1, got '0'"),
+    (["--workers", "-2"], "--workers: must be a whole number >= 1, got '-2'"),
+    (["--dask", "nonsense::"], "--dask nonsense::: cannot reach a Dask scheduler there"),
+])  # fmt: skip
+def test_bad_cluster_options_are_one_line(tmp_path, option, message):
+    path = write_sweep(tmp_path, "[grid]\nwn = [4.0]\n")
+    proc = subprocess.run([sys.executable, "-m", "rrarm", "sweep", str(path), "--out", str(tmp_path / "o"), *option],
+                          capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr and not (tmp_path / "o").exists()
+    assert message in proc.stderr
+
+
 @pytest.mark.parametrize("name", ["gains", "mass_monte_carlo"])
 def test_shipped_sweeps_load(name):
     sweep = load_sweep(REPO / "scenarios" / "sweeps" / f"{name}.toml")

@@ -267,6 +267,17 @@ def _cmd_compare(args) -> int:
     return EXIT_PASS
 
 
+def _whole_number_at_least_one(text: str) -> int:
+    """argparse type: an int >= 1, else a usage error naming the value."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {text!r}")
+    return value
+
+
 def _cmd_sweep(args) -> int:
     from .output import write_sweep
     from .sweep import load_sweep, run_sweep
@@ -288,7 +299,12 @@ def _cmd_sweep(args) -> int:
                   file=sys.stderr)  # fmt: skip
             return EXIT_BAD_INPUT
         if args.dask:
-            client = Client(args.dask)
+            try:
+                client = Client(args.dask, timeout=10)
+            except (OSError, ValueError, TypeError) as exc:
+                print(f"rrarm: error: --dask {args.dask}: cannot reach a Dask scheduler there ({exc}); "
+                      "give the address it prints, e.g. tcp://host:8786", file=sys.stderr)  # fmt: skip
+                return EXIT_BAD_INPUT
         else:
             cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None)
             client = Client(cluster)
@@ -469,7 +485,8 @@ or
     sweep.add_argument("--out", metavar="DIR", help="output folder (default: out/sweep-NAME)")
     where = sweep.add_mutually_exclusive_group()
     where.add_argument("--dask", metavar="ADDRESS", help="scheduler address of a running Dask cluster")
-    where.add_argument("--workers", type=int, metavar="N", help="start a local Dask cluster of N worker processes")
+    where.add_argument("--workers", type=_whole_number_at_least_one, metavar="N",
+                       help="start a local Dask cluster of N worker processes")  # fmt: skip
     sweep.set_defaults(handler=_cmd_sweep)
 
     explore = sub.add_parser(
