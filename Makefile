@@ -1,5 +1,6 @@
 # Quick start:  make demo   (set up .venv, install rrarm, solve the exercise into out/)
 #               make test   (set up .venv with the test extras, run the test suite)
+#               make bench  (every benchmark under benchmarks/; prints the README's figures)
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
@@ -20,8 +21,11 @@ test: $(BIN)/python
 	$(BIN)/python -m pytest
 
 bench: $(BIN)/python
-	$(BIN)/python -m pip install --quiet .
+	$(BIN)/python -m pip install --quiet ".[test]"
 	$(BIN)/python benchmarks/bench_demo.py
+	$(BIN)/python benchmarks/bench_accuracy.py
+	$(BIN)/python benchmarks/bench_sim.py
+	$(BIN)/python benchmarks/bench_compile.py
 
 clean:
 	rm -rf $(VENV) out build dist
