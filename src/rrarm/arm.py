@@ -13,13 +13,13 @@ configuration always travels explicitly.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
 from .linalg2 import matvec_2x2, pack2, solve_2x2
 
-__all__ = ["RRArm", "STANDARD_GRAVITY"]
+__all__ = ["RRArm", "STANDARD_GRAVITY", "ARM_PARAMETERS"]
 
 #: Standard gravity [m/s^2], the exercise's value for the vertical plane.
 STANDARD_GRAVITY = 9.81
@@ -79,7 +79,7 @@ class RRArm:
     g: float = 0.0
 
     def __post_init__(self):
-        for name in ("l1", "l2", "r1", "r2", "m1", "m2", "iz1", "iz2", "g"):
+        for name in ARM_PARAMETERS:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
                 raise ValueError(f"{name} must be a real number, got {value!r}")
@@ -449,3 +449,7 @@ class RRArm:
         q = _pair(q, "q")
         s1, s12 = np.sin(q[..., 0]), np.sin(q[..., 0] + q[..., 1])
         return self.g * (self.m1 * self.r1 * s1 + self.m2 * (self.l1 * s1 + self.r2 * s12))
+
+
+#: Every physical parameter of :class:`RRArm`, in field order (the order of batch parameter rows).
+ARM_PARAMETERS = tuple(f.name for f in fields(RRArm))

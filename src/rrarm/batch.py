@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .arm import RRArm
+from .arm import ARM_PARAMETERS, RRArm
 from .batch_kernel import KERNEL_ROWS, STATUS_NAMES, run_kernel
 from .jit import NUMBA_AVAILABLE
 from .trig import SINCOS_MAX_ARGUMENT
@@ -34,7 +34,8 @@ from .trig import SINCOS_MAX_ARGUMENT
 __all__ = ["simulate_batch", "BatchResult", "NUMBA_AVAILABLE", "ARM_FIELDS"]
 
 #: The arm's parameters that ``plant`` and ``model`` may override per run.
-ARM_FIELDS = ("l1", "l2", "r1", "r2", "m1", "m2", "iz1", "iz2", "g")
+ARM_FIELDS = ARM_PARAMETERS
+
 
 @dataclass(frozen=True, eq=False)
 class BatchResult:

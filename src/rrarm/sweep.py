@@ -42,7 +42,6 @@ from pathlib import Path
 
 import numpy as np
 
-from .arm import RRArm
 from .references import Circle, circle_workspace_problem
 from .scenario import Scenario, ScenarioError, load_scenario
 from .uncertainty import ARM_PARAMETERS
@@ -107,7 +106,7 @@ def _check_grid_value(origin, base: Scenario, key: str, value: float):
         which, name = key.split("_", 1)
         arm = base.arm_hat if which == "model" else base.plant
         try:
-            RRArm(**{**{p: getattr(arm, p) for p in ARM_PARAMETERS}, name: getattr(arm, name) * (1.0 + value)})
+            dataclasses.replace(arm, **{name: getattr(arm, name) * (1.0 + value)})
         except ValueError as exc:
             _fail(origin, where, f"a relative error of {value!r} gives an invalid arm: {exc}")
 

@@ -10,14 +10,12 @@ import dataclasses
 
 import numpy as np
 
-from .arm import RRArm
+from .arm import ARM_PARAMETERS, RRArm
 
 __all__ = ["with_payload", "with_relative_errors", "perturbed_arm", "MASS_PARAMETERS", "ARM_PARAMETERS"]
 
 #: The parameters that scale the dynamics (not the geometry).
 MASS_PARAMETERS = ("m1", "m2", "iz1", "iz2")
-#: Every physical parameter of :class:`RRArm`.
-ARM_PARAMETERS = ("l1", "l2", "r1", "r2", "m1", "m2", "iz1", "iz2", "g")
 
 
 def with_payload(arm: RRArm, mass: float) -> RRArm:
