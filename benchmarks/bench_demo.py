@@ -26,8 +26,8 @@ import matplotlib
 from matplotlib.animation import FFMpegWriter, FuncAnimation
 
 import rrarm
-from rrarm.animation import ArmAnimator, frame_times, render_animation
-from rrarm.scenario import exercise_scenario_path
+from rrarm.viz.animation import ArmAnimator, frame_times, render_animation
+from rrarm.app.shipped import exercise_scenario_path
 
 
 def time_demo(out: Path) -> float:

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 import rrarm
-from rrarm.engines import MujocoArm
+from rrarm.model.engines import MujocoArm
 
 
 def numpy_batch(arm, controller, q0, duration, h):

@@ -14,9 +14,9 @@ from dataclasses import replace
 from pathlib import Path
 
 import rrarm
-from rrarm.animation import render_animation
-from rrarm.output import case_label
-from rrarm.plotting import plot_tracking_error
+from rrarm.viz.animation import render_animation
+from rrarm.io.documents import case_label
+from rrarm.viz.figures import plot_tracking_error
 
 HERE = Path(__file__).resolve().parent
 
@@ -35,8 +35,8 @@ def main():
 
 def comparison_figure():
     """docs/compare_mass_error.png: the error norms of scenarios/studies/mass_error.toml."""
-    from rrarm.plotting import plot_comparison_errors
-    from rrarm.scenario import load_scenarios
+    from rrarm.viz.figures import plot_comparison_errors
+    from rrarm.app.scenario import load_scenarios
 
     runs = [rrarm.run_scenario(s) for s in load_scenarios(HERE.parent / "scenarios" / "studies" / "mass_error.toml")]
     fig = plot_comparison_errors(runs)
@@ -51,7 +51,7 @@ def report_screenshot():
 
     from playwright.sync_api import sync_playwright
 
-    from rrarm.output import write_run
+    from rrarm.io.folders import write_run
 
     run = rrarm.run_scenario(rrarm.load_scenario(HERE.parent / "scenarios" / "vertical.toml"))
     with tempfile.TemporaryDirectory() as tmp:
@@ -67,8 +67,8 @@ def report_screenshot():
 
 def sweep_figure():
     """docs/sweep_gains.png: the settling-time heat map of scenarios/sweeps/gains.toml."""
-    from rrarm.plotting import plot_sweep_heatmap
-    from rrarm.sweep import load_sweep, run_sweep
+    from rrarm.viz.figures import plot_sweep_heatmap
+    from rrarm.app.sweep import load_sweep, run_sweep
 
     result = run_sweep(load_sweep(HERE.parent / "scenarios" / "sweeps" / "gains.toml"))
     plot_sweep_heatmap(result, "settling_time_s").savefig(HERE / "sweep_gains.png", dpi=80)

@@ -9,8 +9,8 @@ import pytest
 
 import rrarm
 
-MODULES = [importlib.import_module(f"rrarm.{m.name}") for m in pkgutil.iter_modules(rrarm.__path__)
-           if m.name != "__main__"]  # fmt: skip
+MODULES = [importlib.import_module(m.name) for m in pkgutil.walk_packages(rrarm.__path__, prefix="rrarm.")
+           if m.name != "rrarm.__main__"]  # fmt: skip
 
 
 def test_public_names_exist_and_are_documented():

@@ -12,7 +12,7 @@ from helpers import SHORT_SCENARIO
 from PIL import Image
 
 import rrarm
-from rrarm.simulation import CSV_COLUMNS
+from rrarm.sim.result import CSV_COLUMNS
 
 REPO = Path(__file__).resolve().parents[1]
 FIGURES = ["tip_path", "tip_coordinates", "tracking_error", "joint_angles", "joint_rates", "joint_torques",
@@ -128,7 +128,7 @@ def test_an_output_path_that_is_a_file_is_refused_and_kept(tmp_path):
     proc = rrarm_cli("run", write(tmp_path, SHORT), "--out", precious, "--no-animation")
     assert proc.returncode == 2 and "exists and is not a folder" in proc.stderr
     assert precious.read_text() == "keep me"
-    from rrarm.output import atomic_directory
+    from rrarm.io.atomic import atomic_directory
 
     with pytest.raises(NotADirectoryError):
         with atomic_directory(precious):
@@ -156,8 +156,8 @@ def test_a_run_stopped_at_a_singularity_writes_its_partial_results_and_fails(tmp
 
 
 def test_a_failing_write_leaves_the_earlier_result_intact(tmp_path, monkeypatch):
-    import rrarm.animation
-    from rrarm.output import write_run
+    import rrarm.io.folders
+    from rrarm.io.folders import write_run
 
     run = rrarm.run_scenario(rrarm.parse_scenario(__import__("tomllib").loads(SHORT)))
     out = tmp_path / "result"
@@ -167,7 +167,7 @@ def test_a_failing_write_leaves_the_earlier_result_intact(tmp_path, monkeypatch)
     def broken(*args, **kwargs):
         raise RuntimeError("encoder exploded")
 
-    monkeypatch.setattr(rrarm.animation, "render_animation", broken)
+    monkeypatch.setattr(rrarm.io.folders, "render_animation", broken)
     with pytest.raises(RuntimeError, match="encoder exploded"):
         write_run(run, out, animation_formats=("mp4",))
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before

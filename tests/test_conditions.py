@@ -5,16 +5,16 @@ import pytest
 from helpers import EXERCISE_Q0
 
 import rrarm
-from rrarm.controllers import (
+from rrarm.control.controllers import (
     JointComputedTorqueController,
     JointPDController,
     OperationalSpacePDController,
     joint_reference,
     wrap_angle,
 )
-from rrarm.references import FixedPoint
-from rrarm.simulation import MeasurementNoise
-from rrarm.uncertainty import perturbed_arm, with_payload, with_relative_errors
+from rrarm.control.references import FixedPoint
+from rrarm.sim.noise import MeasurementNoise
+from rrarm.model.uncertainty import perturbed_arm, with_payload, with_relative_errors
 
 ARM_V = rrarm.RRArm(g=9.81)
 

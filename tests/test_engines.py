@@ -14,7 +14,7 @@ import pytest
 from helpers import EXERCISE_Q0, random_arm
 
 import rrarm
-from rrarm.engines import QUANTITIES, MujocoArm, PinocchioArm, worst_differences
+from rrarm.model.engines import QUANTITIES, MujocoArm, PinocchioArm, worst_differences
 
 N_STATES = 1000
 ATOL = 1e-10

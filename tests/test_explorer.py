@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import rrarm
-from rrarm.scenario import exercise_scenario_path
+from rrarm.app.shipped import exercise_scenario_path
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import rrarm
-from rrarm.references import Ellipse, FixedPoint, Lemniscate, Segment, reference_workspace_problem
+from rrarm.control.references import Ellipse, FixedPoint, Lemniscate, Segment, reference_workspace_problem
 
 REFERENCES = [
     rrarm.Circle(center=(1.0, 1.0), radius=0.5, omega=1.3, phase=0.2, clockwise=True),

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import rrarm
-from rrarm.experiment import build_controller
-from rrarm.scenario import load_scenarios
+from rrarm.app.experiment import build_controller
+from rrarm.app.scenario import load_scenarios
 
 REPO = Path(__file__).resolve().parents[1]
 STUDIES = sorted((REPO / "scenarios" / "studies").glob("*.toml"))

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import rrarm
-from rrarm.sweep import load_sweep, run_sweep, sweep_parameters
+from rrarm.app.sweep import load_sweep, run_sweep, sweep_parameters
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -91,7 +91,7 @@ def test_sweep_command_writes_table_summary_and_figures(tmp_path):
 
 
 def test_without_pyarrow_the_sweep_writes_csv_only(tmp_path, monkeypatch):
-    from rrarm.output import write_sweep as write_sweep_folder
+    from rrarm.io.folders import write_sweep as write_sweep_folder
 
     result = run_sweep(load_sweep(write_sweep(tmp_path, "[grid]\nwn = [4.0, 6.0]\n")))
     monkeypatch.setitem(sys.modules, "pyarrow", None)  # import pyarrow now fails

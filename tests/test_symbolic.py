@@ -6,7 +6,7 @@ import sympy as sp
 from helpers import random_arm
 
 import rrarm
-from rrarm.symbolic import PARAMETER_SYMBOLS, derive
+from rrarm.model.symbolic import PARAMETER_SYMBOLS, derive
 
 
 @pytest.fixture(scope="module")

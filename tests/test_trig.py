@@ -1,4 +1,4 @@
-"""rrarm.trig.sincos against mpmath (50 digits) and the C library: within 1 ulp, also when compiled to SIMD."""
+"""rrarm.sim.trig.sincos against mpmath (50 digits) and the C library: within 1 ulp, also when compiled to SIMD."""
 
 import math
 
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from numba import njit
 
-from rrarm.trig import SINCOS_MAX_ARGUMENT, sincos
+from rrarm.sim.trig import SINCOS_MAX_ARGUMENT, sincos
 
 
 @njit

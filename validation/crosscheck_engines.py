@@ -19,8 +19,8 @@ import dataclasses
 import numpy as np
 
 import rrarm
-from rrarm.engines import QUANTITIES, MujocoArm, PinocchioArm, worst_differences
-from rrarm.symbolic import PARAMETER_SYMBOLS, derive
+from rrarm.model.engines import QUANTITIES, MujocoArm, PinocchioArm, worst_differences
+from rrarm.model.symbolic import PARAMETER_SYMBOLS, derive
 
 
 def arms(rng):

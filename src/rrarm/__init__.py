@@ -15,41 +15,39 @@ Examples
 (True, True)
 """
 
-from importlib.metadata import PackageNotFoundError, version
-
-from .arm import STANDARD_GRAVITY, RRArm
-from .controllers import (
+from .model.arm import STANDARD_GRAVITY, RRArm
+from .control.controllers import (
     DEFAULT_DAMPING_RATIO,
     DEFAULT_NATURAL_FREQUENCY,
     OperationalSpaceController,
     gains_from_natural_frequency,
 )
-from .error_dynamics import predicted_error, predicted_settling_time, settling_time
-from .experiment import ScenarioRun, run_scenario
-from .controllers import (
+from .control.error_dynamics import predicted_error, predicted_settling_time, settling_time
+from .app.experiment import ScenarioRun, run_scenario
+from .control.controllers import (
     JointComputedTorqueController,
     JointPDController,
     OperationalSpacePDController,
 )
-from .references import Circle, Ellipse, FixedPoint, Lemniscate, Segment, circle_workspace_problem, reference_workspace_problem
-from .scenario import AnimationSettings, Scenario, ScenarioError, load_scenario, parse_scenario
-from .simulation import ControlLog, MeasurementNoise, SimulationResult, SimulationSettings, simulate
-from .uncertainty import perturbed_arm, with_payload, with_relative_errors
-from .verification import Check, Verdict, VerificationSettings, loop_metrics, verify
+from .control.references import Circle, Ellipse, FixedPoint, Lemniscate, Segment, circle_workspace_problem, reference_workspace_problem
+from .app.scenario import AnimationSettings, Scenario, ScenarioError, load_scenario, parse_scenario
+from .sim.noise import MeasurementNoise
+from .sim.result import ControlLog, SimulationResult
+from .sim.simulate import SimulationSettings, simulate
+from .model.uncertainty import perturbed_arm, with_payload, with_relative_errors
+from .io.documents import package_version
+from .analysis.verdict import Check, Verdict, VerificationSettings, loop_metrics, verify
 
 def __getattr__(name):
     # simulate_batch loads Numba, which takes a second to import: only on first use.
     if name in ("simulate_batch", "BatchResult"):
-        from . import batch
+        from .sim import batch
 
         return getattr(batch, name)
     raise AttributeError(f"module 'rrarm' has no attribute {name!r}")
 
 
-try:
-    __version__ = version("rrarm")
-except PackageNotFoundError:  # running from a source tree that was not installed
-    __version__ = "0+unknown"
+__version__ = package_version()
 
 __all__ = [
     "RRArm",

@@ -15,7 +15,8 @@ import os
 import sys
 from pathlib import Path
 
-from .scenario import EXERCISE_SCENARIOS, ScenarioError, exercise_scenario_path, load_scenario
+from .app.scenario import ScenarioError, load_scenario
+from .app.shipped import EXERCISE_SCENARIOS, exercise_scenario_path
 
 EXIT_PASS, EXIT_FAIL, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -77,8 +78,8 @@ def _command_line() -> str:
 
 def _run_and_write(scenario, out_dir, formats, progress, command=""):
     """Run one scenario and write its folder; returns (run, error message or None)."""
-    from .experiment import run_scenario
-    from .output import ANIMATION_FORMATS, write_run
+    from .app.experiment import run_scenario
+    from .io.folders import ANIMATION_FORMATS, write_run
 
     run = run_scenario(scenario)
     try:
@@ -198,7 +199,7 @@ def _run_cases(scenario_paths, out_dirs, *, formats, index_root=None) -> int:
         if not run.verdict.passed:
             status = max(status, EXIT_FAIL)
     if index_root is not None and len(written) == len(jobs):
-        from .output import write_index
+        from .io.folders import write_index
 
         print(f"reports side by side: {write_index(index_root, written)}")
     return status
@@ -216,8 +217,13 @@ def _cmd_run(args) -> int:
 def _cmd_demo(args) -> int:
     fmt = None if args.no_animation else args.format
     root = Path(args.out)
+    try:
+        paths = [exercise_scenario_path(name) for name in EXERCISE_SCENARIOS]
+    except ScenarioError as exc:
+        print(f"rrarm: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     return _run_cases(
-        [exercise_scenario_path(name) for name in EXERCISE_SCENARIOS],
+        paths,
         lambda scenarios: [root / s.name for s in scenarios],
         formats=fmt,
         index_root=root,
@@ -225,14 +231,15 @@ def _cmd_demo(args) -> int:
 
 
 def _compare_job(scenario):
-    from .experiment import run_scenario
+    from .app.experiment import run_scenario
 
     return run_scenario(scenario)
 
 
 def _cmd_compare(args) -> int:
-    from .output import comparison_markdown, write_comparison
-    from .scenario import load_scenarios
+    from .io.documents import comparison_markdown
+    from .io.folders import write_comparison
+    from .app.scenario import load_scenarios
 
     try:
         scenarios = [s for path in args.scenarios for s in load_scenarios(path)]
@@ -279,8 +286,8 @@ def _whole_number_at_least_one(text: str) -> int:
 
 
 def _cmd_sweep(args) -> int:
-    from .output import write_sweep
-    from .sweep import load_sweep, run_sweep
+    from .io.folders import write_sweep
+    from .app.sweep import load_sweep, run_sweep
 
     try:
         sweep = load_sweep(args.sweep)
@@ -339,8 +346,8 @@ def _cmd_sweep(args) -> int:
 
 
 def _cmd_explore(args) -> int:
-    from .explorer import ExplorerError, explorer_html
-    from .output import write_text_atomically
+    from .io.explorer import ExplorerError, explorer_html
+    from .io.atomic import write_text_atomically
 
     try:
         scenario = load_scenario(args.scenario or exercise_scenario_path("vertical"))
@@ -365,12 +372,12 @@ def _cmd_explore(args) -> int:
 
 def _cmd_derive(args) -> int:
     try:
-        from .symbolic import derive, render
+        from .model.symbolic import derive, render
     except ImportError:
         print("rrarm: error: rrarm derive needs SymPy; install it with: pip install 'rrarm[symbolic]'", file=sys.stderr)
         return EXIT_BAD_INPUT
     model = derive()
-    header = "Planar RR arm derived by Euler-Lagrange (rrarm.symbolic)"
+    header = "Planar RR arm derived by Euler-Lagrange (rrarm.model.symbolic)"
     if args.substitute:
         try:
             scenario = load_scenario(args.scenario or exercise_scenario_path("vertical"))
@@ -389,7 +396,7 @@ def _cmd_derive(args) -> int:
 
 
 def _cmd_export(args) -> int:
-    from .output import write_text_atomically
+    from .io.atomic import write_text_atomically
 
     try:
         scenario = load_scenario(args.scenario)
@@ -422,11 +429,11 @@ def _add_output_options(parser, out_help):
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``rrarm`` command."""
-    from . import __version__
+    from .io.documents import package_version
 
     parser = argparse.ArgumentParser(prog="rrarm", description=_DESCRIPTION,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
-    parser.add_argument("--version", action="version", version=f"rrarm {__version__}")
+    parser.add_argument("--version", action="version", version=f"rrarm {package_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
     demo = sub.add_parser(

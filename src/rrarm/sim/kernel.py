@@ -2,7 +2,7 @@
 
 Runs are advanced in blocks of :data:`LANES` side by side: every RK4 stage
 is one loop over the block's runs whose body has no library call and no
-branch (angles through :func:`rrarm.trig.sincos`, choices as selects), so
+branch (angles through :func:`rrarm.sim.trig.sincos`, choices as selects), so
 LLVM compiles it to packed AVX instructions, four runs per instruction on
 this machine. Blocks run in parallel over the cores (Numba ``prange``).
 ``tests/test_batch.py`` checks that the stage loop still compiles to packed

@@ -11,10 +11,10 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Wedge
 
-from .arm import RRArm
-from .references import Circle
-from .simulation import SimulationResult
-from .verification import Verdict
+from ..model.arm import RRArm
+from ..control.references import Circle
+from ..sim.result import SimulationResult
+from ..analysis.verdict import Verdict
 
 __all__ = [
     "plot_tip_path",
@@ -27,7 +27,6 @@ __all__ = [
     "draw_workspace",
     "draw_plane",
     "reference_path",
-    "FIGURE_FUNCTIONS",
     "plot_comparison_paths",
     "plot_comparison_errors",
     "plot_comparison_torques",
@@ -290,18 +289,6 @@ def plot_jacobian_determinant(result: SimulationResult, arm: RRArm, *, ax=None):
     ax.legend(loc="lower right", fontsize=8)
     _title(ax, result, "Distance from singularity")
     return fig
-
-
-#: The figures a run writes: file stem -> function(run) returning a Figure.
-FIGURE_FUNCTIONS = {
-    "tip_path": lambda run: plot_tip_path(run.result, run.scenario.arm, run.scenario.reference),
-    "tip_coordinates": lambda run: plot_tip_coordinates(run.result),
-    "tracking_error": lambda run: plot_tracking_error(run.result, run.verdict),
-    "joint_angles": lambda run: plot_joint_angles(run.result),
-    "joint_rates": lambda run: plot_joint_rates(run.result),
-    "joint_torques": lambda run: plot_joint_torques(run.result),
-    "jacobian_determinant": lambda run: plot_jacobian_determinant(run.result, run.scenario.arm),
-}
 
 
 def _run_colors(n):

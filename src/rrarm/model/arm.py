@@ -405,13 +405,13 @@ class RRArm:
     # Export
     # ------------------------------------------------------------------
     def to_mjcf(self, *, name: str = "rrarm", timestep: float = 1e-3) -> str:
-        """This arm as a MuJoCo MJCF document; see :func:`rrarm.export.to_mjcf`."""
+        """This arm as a MuJoCo MJCF document; see :func:`rrarm.model.export.to_mjcf`."""
         from .export import to_mjcf
 
         return to_mjcf(self, name=name, timestep=timestep)
 
     def to_urdf(self, *, name: str = "rrarm") -> str:
-        """This arm as a URDF document; see :func:`rrarm.export.to_urdf`."""
+        """This arm as a URDF document; see :func:`rrarm.model.export.to_urdf`."""
         from .export import to_urdf
 
         return to_urdf(self, name=name)

@@ -36,7 +36,7 @@ def _verdict_table(verdict) -> str:
 
 
 def _html(result, verdict, title) -> str:
-    from .plotting import plot_tracking_error
+    from .figures import plot_tracking_error
 
     figure = _figure_png(plot_tracking_error(result, verdict))
     return (f"<div><p>{html.escape(title)}: {html.escape(result.message)}, {result.t.size} samples</p>"
@@ -46,7 +46,7 @@ def _html(result, verdict, title) -> str:
 
 def result_html(result) -> str:
     """HTML of a SimulationResult: its verdict (from the controller's declared design, if any) and tracking figure."""
-    from .verification import verify
+    from ..analysis.verdict import verify
 
     design = result.settings.get("design")
     if design is not None and design.get("space") == "task":
@@ -69,7 +69,7 @@ class InlineAnimation:
     result : SimulationResult
         Must carry its ``arm`` and ``reference`` (as :func:`rrarm.simulate` records them).
     **options
-        Passed to :func:`rrarm.animation.render_animation`; defaults to 480 x 480 px at 25 fps.
+        Passed to :func:`rrarm.viz.animation.render_animation`; defaults to 480 x 480 px at 25 fps.
     """
 
     def __init__(self, result, **options):

@@ -22,9 +22,9 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
-from .arm import RRArm
-from .plotting import draw_plane
-from .simulation import SimulationResult
+from ..model.arm import RRArm
+from .figures import draw_plane
+from ..sim.result import SimulationResult
 
 __all__ = ["frame_times", "ArmAnimator", "render_animation", "ffmpeg_command"]
 

@@ -42,9 +42,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .references import Circle, circle_workspace_problem
+from ..control.references import Circle, circle_workspace_problem
 from .scenario import Scenario, ScenarioError, load_scenario
-from .uncertainty import ARM_PARAMETERS
+from ..model.uncertainty import ARM_PARAMETERS
 
 __all__ = ["Sweep", "SweepResult", "load_sweep", "sweep_parameters", "run_sweep"]
 
@@ -233,7 +233,7 @@ def _batch_arguments(base: Scenario, params: dict, n: int) -> dict:
 
 def _run_chunk(base: Scenario, params: dict, step: float):
     """One chunk of runs; returns (metrics dict of arrays, error norms (n, K), t)."""
-    from .batch import simulate_batch
+    from ..sim.batch import simulate_batch
 
     n = len(next(iter(params.values())))
     batch = simulate_batch(base.plant, base.q0, base.qd0, base.simulation.duration, n_runs=n, step=step,

@@ -30,8 +30,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .error_dynamics import predicted_error, predicted_settling_time, settling_time
-from .simulation import SimulationResult
+from ..control.error_dynamics import predicted_error, predicted_settling_time, settling_time
+from ..sim.result import SimulationResult
 
 __all__ = ["VerificationSettings", "Check", "Verdict", "verify", "loop_metrics", "singularity_metrics"]
 

@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .arm import RRArm
-from .linalg2 import pack2
+from ..model.arm import RRArm
+from ..model.linalg2 import pack2
 
 __all__ = [
     "Circle",

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .controllers import (
+from ..control.controllers import (
     JointComputedTorqueController,
     JointPDController,
     OperationalSpaceController,
@@ -15,8 +15,9 @@ from .controllers import (
     wrap_angle,
 )
 from .scenario import Scenario
-from .simulation import SimulationResult, simulate
-from .verification import Verdict, singularity_metrics, verify
+from ..sim.result import SimulationResult
+from ..sim.simulate import simulate
+from ..analysis.verdict import Verdict, singularity_metrics, verify
 
 __all__ = ["ScenarioRun", "run_scenario", "build_controller"]
 
@@ -32,7 +33,7 @@ class ScenarioRun:
 
     def _repr_html_(self) -> str:
         # Display hook for notebooks; the display layer is imported only when shown.
-        from .notebook import run_html
+        from ..viz.notebook import run_html
 
         return run_html(self)
 

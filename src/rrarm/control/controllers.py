@@ -29,8 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .arm import RRArm
-from .linalg2 import matvec_2x2, solve_2x2
+from ..model.arm import RRArm
+from ..model.linalg2 import matvec_2x2, solve_2x2
 
 __all__ = [
     "OperationalSpaceController",

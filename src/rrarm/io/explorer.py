@@ -20,8 +20,8 @@ from __future__ import annotations
 import json
 from importlib.resources import files
 
-from .references import Circle, FixedPoint
-from .scenario import Scenario
+from ..control.references import Circle, FixedPoint
+from ..app.scenario import Scenario
 
 __all__ = ["explorer_html", "ExplorerError"]
 
@@ -76,5 +76,5 @@ def explorer_html(scenario: Scenario) -> str:
         "tolerance": scenario.verification.tolerance,
         "singularity_threshold": scenario.simulation.singularity_threshold,
     }
-    page = (files("rrarm") / "explorer_page.html").read_text(encoding="utf-8")
+    page = (files("rrarm.io") / "explorer_page.html").read_text(encoding="utf-8")
     return page.replace("/*CONFIG*/null/*END*/", json.dumps(config))

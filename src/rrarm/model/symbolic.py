@@ -14,7 +14,7 @@ Euler-Lagrange on two homogeneous links (Siciliano et al., sec. 7.2-7.3):
 * alpha, beta, delta read off B: B22 = delta, B12 = delta + beta cos q2,
   B11 = alpha + 2 beta cos q2.
 
-Nothing here is copied from :mod:`rrarm.arm`; the tests compare the two.
+Nothing here is copied from :mod:`rrarm.model.arm`; the tests compare the two.
 The numeric package never imports this module.
 """
 

@@ -26,8 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .arm import ARM_PARAMETERS, RRArm
-from .batch_kernel import KERNEL_ROWS, STATUS_NAMES, run_kernel
+from ..model.arm import ARM_PARAMETERS, RRArm
+from .kernel import KERNEL_ROWS, STATUS_NAMES, run_kernel
 from .jit import NUMBA_AVAILABLE
 from .trig import SINCOS_MAX_ARGUMENT
 

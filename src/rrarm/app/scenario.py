@@ -73,12 +73,13 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from .arm import STANDARD_GRAVITY, RRArm
-from .controllers import DEFAULT_DAMPING_RATIO, DEFAULT_KD, DEFAULT_KP, DEFAULT_NATURAL_FREQUENCY, gains_from_natural_frequency
-from .references import Circle, Ellipse, FixedPoint, Lemniscate, Segment, reference_workspace_problem
-from .simulation import MeasurementNoise, SimulationSettings
-from .uncertainty import ARM_PARAMETERS, with_payload, with_relative_errors
-from .verification import VerificationSettings
+from ..model.arm import STANDARD_GRAVITY, RRArm
+from ..control.controllers import DEFAULT_DAMPING_RATIO, DEFAULT_KD, DEFAULT_KP, DEFAULT_NATURAL_FREQUENCY, gains_from_natural_frequency
+from ..control.references import Circle, Ellipse, FixedPoint, Lemniscate, Segment, reference_workspace_problem
+from ..sim.noise import MeasurementNoise
+from ..sim.simulate import SimulationSettings
+from ..model.uncertainty import ARM_PARAMETERS, with_payload, with_relative_errors
+from ..analysis.verdict import VerificationSettings
 
 __all__ = [
     "Scenario",
@@ -88,8 +89,6 @@ __all__ = [
     "load_scenarios",
     "parse_scenario",
     "ControllerSettings",
-    "EXERCISE_SCENARIOS",
-    "exercise_scenario_path",
 ]
 
 
@@ -182,7 +181,7 @@ class Scenario:
     q0, qd0 : tuple of float, shape (2,)
         Initial joint angles [rad] and rates [rad/s].
     reference : callable
-        A reference of :mod:`rrarm.references`.
+        A reference of :mod:`rrarm.control.references`.
     controller : ControllerSettings
     simulation : SimulationSettings
     verification : VerificationSettings
@@ -751,16 +750,3 @@ def load_scenario(path) -> Scenario:
     if "variants" in data:
         raise ScenarioError(f"{path}: variants: this file has [[variants]]; run it with `rrarm compare {path}`")
     return parse_scenario(data, origin=str(path), default_name=path.stem)
-
-
-#: The exercise's two cases, shipped inside the package (from ``scenarios/``).
-EXERCISE_SCENARIOS = ("horizontal", "vertical")
-
-
-def exercise_scenario_path(name: str) -> Path:
-    """Path of a shipped exercise scenario file (``"horizontal"`` or ``"vertical"``)."""
-    if name not in EXERCISE_SCENARIOS:
-        raise ValueError(f"no shipped scenario {name!r}; choose one of {', '.join(EXERCISE_SCENARIOS)}")
-    from importlib.resources import files
-
-    return Path(str(files("rrarm") / "scenarios" / f"{name}.toml"))

@@ -1,0 +1,212 @@
+"""The documents a run is written as: its scenario, its metrics, its caption, the comparison table's rows."""
+
+from __future__ import annotations
+
+import math
+import platform
+
+from ..app.experiment import ScenarioRun
+
+
+def package_version() -> str:
+    """rrarm's installed version, or "0+unknown" in a source tree that was not installed."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("rrarm")
+    except PackageNotFoundError:
+        return "0+unknown"
+
+__all__ = ["package_version", "scenario_summary", "case_label", "metrics_document", "comparison_rows", "comparison_markdown",
+           "COMPARISON_COLUMNS", "CONTROLLER_TITLES"]
+
+
+def _deg(values):
+    return [round(math.degrees(v), 12) for v in values]
+
+
+def _arm_dict(arm) -> dict:
+    return {k: getattr(arm, k) for k in ("l1", "l2", "r1", "r2", "m1", "m2", "iz1", "iz2", "g")}
+
+
+def _reference_dict(reference) -> dict:
+    """A reference's type and parameters, JSON-ready (tuples become lists)."""
+    import dataclasses
+
+    out = {"type": type(reference).__name__}
+    if dataclasses.is_dataclass(reference):
+        for f in dataclasses.fields(reference):
+            value = getattr(reference, f.name)
+            out[f.name] = list(value) if isinstance(value, tuple) else value
+    return out
+
+
+CONTROLLER_TITLES = {
+    "operational_space": "operational-space feedback linearization",
+    "joint_computed_torque": "joint-space computed torque",
+    "operational_pd": "Jacobian-transpose PD + gravity compensation",
+    "joint_pd": "joint PD + gravity compensation",
+}
+
+
+def scenario_summary(run: ScenarioRun) -> dict:
+    """The scenario as plain JSON data: arm, plane, initial state, reference, controller, loop, settings."""
+    s = run.scenario
+    ctrl = run.controller
+    c = s.controller
+    controller = {
+        "type": c.type,
+        "kp": list(ctrl.kp),
+        "kd": list(ctrl.kd),
+        "singularity_policy": c.singularity_policy,
+        "damping_m": c.damping,
+        "rate_hz": c.rate,
+        "torque_limit_n_m": None if c.torque_limit is None else list(c.torque_limit),
+        "model": _arm_dict(s.arm_hat),
+        "model_is_plant": s.arm_hat == s.plant,
+    }
+    if hasattr(ctrl, "natural_frequency"):
+        controller.update(natural_frequency_rad_s=list(ctrl.natural_frequency), damping_ratio=list(ctrl.damping_ratio))
+    if hasattr(ctrl, "elbow"):
+        controller["elbow"] = ctrl.elbow
+    noise = None
+    if s.noise is not None:
+        noise = {"q_std_rad": list(s.noise.q_std), "qd_std_rad_s": list(s.noise.qd_std), "seed": s.noise.seed}
+    return {
+        "name": s.name,
+        "description": s.description,
+        "source": s.source,
+        "plane": s.plane,
+        "arm": _arm_dict(s.arm),
+        "arm_lumped": {"alpha": s.arm.alpha, "beta": s.arm.beta, "delta": s.arm.delta},
+        "payload": {"mass_kg": s.payload_mass, "known_to_controller": s.payload_known},
+        "initial": {"q_rad": list(s.q0), "q_deg": _deg(s.q0), "qd_rad_s": list(s.qd0)},
+        "reference": _reference_dict(s.reference),
+        "controller": controller,
+        "noise": noise,
+        "simulation": {"duration_s": s.simulation.duration, **s.simulation.options(),
+                       "singularity_threshold": s.singularity_threshold},  # fmt: skip
+    }
+
+
+def case_label(run: ScenarioRun) -> str:
+    """A one-line caption naming the case, e.g. "vertical: vertical plane, g = 9.81 m/s^2; ..., wn = 5 rad/s, zeta = 1"."""
+    s = run.scenario
+    gravity = f", g = {s.arm.g:g} m/s^2" if s.arm.g > 0 else ", no gravity"
+    ctrl = run.controller
+    if hasattr(ctrl, "natural_frequency"):
+        wn, zeta = ctrl.natural_frequency, ctrl.damping_ratio
+        if wn[0] == wn[1] and zeta[0] == zeta[1]:
+            gains = f"wn = {wn[0]:g} rad/s, zeta = {zeta[0]:g}"
+        else:
+            gains = f"wn = ({wn[0]:.3g}, {wn[1]:.3g}) rad/s, zeta = ({zeta[0]:.3g}, {zeta[1]:.3g})"
+    else:
+        gains = f"kp = ({ctrl.kp[0]:g}, {ctrl.kp[1]:g}), kd = ({ctrl.kd[0]:g}, {ctrl.kd[1]:g})"
+    loop = []
+    if s.controller.rate is not None:
+        loop.append(f"{s.controller.rate:g} Hz")
+    if s.controller.torque_limit is not None:
+        loop.append(f"|tau| <= {s.controller.torque_limit[0]:g}, {s.controller.torque_limit[1]:g} N m")
+    if s.arm_hat != s.plant:
+        loop.append("model mismatch")
+    if s.noise is not None:
+        loop.append("noisy sensors")
+    extra = f" [{', '.join(loop)}]" if loop else ""
+    return f"{s.name}: {s.plane} plane{gravity}; {CONTROLLER_TITLES[s.controller.type]}, {gains}{extra}"
+
+
+def metrics_document(run: ScenarioRun) -> dict:
+    import matplotlib
+    import numpy
+    import scipy
+
+
+    return {
+        **run.verdict.to_dict(),
+        "scenario": scenario_summary(run),
+        "simulation": {
+            "success": run.result.success,
+            "status": run.result.status,
+            "message": run.result.message,
+            "samples": int(run.result.t.size),
+            "function_evaluations": run.result.settings.get("nfev"),
+        },
+        "software": {
+            "rrarm": package_version(),
+            "python": platform.python_version(),
+            "numpy": numpy.__version__,
+            "scipy": scipy.__version__,
+            "matplotlib": matplotlib.__version__,
+        },
+    }
+
+
+
+#: Columns of the comparison table, with their headers.
+COMPARISON_COLUMNS = (
+    ("name", "scenario"),
+    ("controller", "controller"),
+    ("verdict", "verdict"),
+    ("failed_checks", "failed checks"),
+    ("settling_time_s", "settling time [s]"),
+    ("steady_state_rms_error_m", "steady RMS |e| [m]"),
+    ("final_error_m", "final |e| [m]"),
+    ("max_error_m", "max |e| [m]"),
+    ("peak_torque1_n_m", "peak |tau1| [N m]"),
+    ("peak_torque2_n_m", "peak |tau2| [N m]"),
+    ("steady_peak_torque1_n_m", "steady peak |tau1| [N m]"),
+    ("steady_peak_torque2_n_m", "steady peak |tau2| [N m]"),
+    ("saturation1", "saturated tau1 [%]"),
+    ("saturation2", "saturated tau2 [%]"),
+    ("min_abs_det_j_m2", "min |det J| [m^2]"),
+    ("damping_active", "damping active [%]"),
+    ("status", "status"),
+)
+
+
+def comparison_rows(runs) -> list[dict]:
+    """One row of :data:`COMPARISON_COLUMNS` per run (numbers in SI units, saturation in %)."""
+    rows = []
+    for run in runs:
+        m = run.verdict.metrics
+        saturation = m["saturation_fraction"] or (0.0, 0.0)
+        rows.append({
+            "name": run.scenario.name,
+            "controller": run.scenario.controller.type,
+            "verdict": "PASS" if run.verdict.passed else "FAIL",
+            "failed_checks": " ".join(run.verdict.failed_checks),
+            "settling_time_s": m["measured_settling_time_s"],
+            "steady_state_rms_error_m": m["steady_state_rms_error_m"],
+            "final_error_m": m["final_error_m"],
+            "max_error_m": m["max_error_m"],
+            "peak_torque1_n_m": m["peak_torque_n_m"][0],
+            "peak_torque2_n_m": m["peak_torque_n_m"][1],
+            "steady_peak_torque1_n_m": m["steady_state_peak_torque_n_m"][0],
+            "steady_peak_torque2_n_m": m["steady_state_peak_torque_n_m"][1],
+            "saturation1": 100.0 * saturation[0],
+            "saturation2": 100.0 * saturation[1],
+            "min_abs_det_j_m2": m["min_abs_det_j_m2"],
+            "damping_active": "-" if m.get("damping_active_fraction") is None else 100.0 * m["damping_active_fraction"],
+            "status": m["status"],
+        })  # fmt: skip
+    return rows
+
+
+def _cell(value) -> str:
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            return "never" if value > 0 else "-"
+        return f"{value:.3g}" if abs(value) >= 1e-3 or value == 0.0 else f"{value:.2e}"
+    return str(value)
+
+
+def comparison_markdown(runs) -> str:
+    """The comparison table as GitHub-flavoured Markdown."""
+    rows = comparison_rows(runs)
+    # Pipes inside a cell (|e|) are escaped so they do not split the column.
+    lines = ["| " + " | ".join(h.replace("|", "\\|") for _, h in COMPARISON_COLUMNS) + " |",
+             "|" + "|".join("---" for _ in COMPARISON_COLUMNS) + "|"]  # fmt: skip
+    for row in rows:
+        lines.append("| " + " | ".join(_cell(row[k]) for k, _ in COMPARISON_COLUMNS) + " |")
+    return "\n".join(lines) + "\n"
+

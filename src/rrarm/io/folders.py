@@ -1,0 +1,224 @@
+"""Write a run's folder, the demo's index, a comparison and a sweep: all or nothing.
+
+Everything is written into a hidden temporary folder beside the target and
+swapped in only when complete (:mod:`.atomic`), so an interrupted or failing
+write never leaves a half-overwritten result: the earlier folder stays as it was.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from ..app.experiment import ScenarioRun
+from ..viz.animation import render_animation
+from ..viz.figures import (
+    COMPARISON_FIGURES,
+    plot_jacobian_determinant,
+    plot_joint_angles,
+    plot_joint_rates,
+    plot_joint_torques,
+    plot_sweep_envelope,
+    plot_sweep_heatmap,
+    plot_sweep_line,
+    plot_tip_coordinates,
+    plot_tip_path,
+    plot_tracking_error,
+)
+from .atomic import atomic_directory, write_text_atomically
+from .documents import case_label, comparison_markdown, comparison_rows, metrics_document, COMPARISON_COLUMNS
+
+__all__ = ["write_run", "write_index", "write_comparison", "write_sweep", "ANIMATION_FORMATS", "FIGURE_FUNCTIONS"]
+
+#: Formats accepted by ``--format``, and what each writes.
+ANIMATION_FORMATS = {"mp4": ("mp4",), "gif": ("gif",), "both": ("mp4", "gif")}
+
+
+#: The figures a run writes: file stem -> function(run) returning a Figure.
+FIGURE_FUNCTIONS = {
+    "tip_path": lambda run: plot_tip_path(run.result, run.scenario.arm, run.scenario.reference),
+    "tip_coordinates": lambda run: plot_tip_coordinates(run.result),
+    "tracking_error": lambda run: plot_tracking_error(run.result, run.verdict),
+    "joint_angles": lambda run: plot_joint_angles(run.result),
+    "joint_rates": lambda run: plot_joint_rates(run.result),
+    "joint_torques": lambda run: plot_joint_torques(run.result),
+    "jacobian_determinant": lambda run: plot_jacobian_determinant(run.result, run.scenario.arm),
+}
+
+
+
+def write_run(
+    run: ScenarioRun,
+    out_dir,
+    *,
+    animation_formats: Sequence[str] = ("mp4", "gif"),
+    progress: Callable[[int, int], None] | None = None,
+    command: str = "",
+) -> list[Path]:
+    """Write every file of a run into ``out_dir``, replacing it only when all are written.
+
+    Files: ``timeseries.csv``, ``control_log.csv`` (sampled-data control
+    only: the controller's grid), ``metrics.json``, one PNG per entry of
+    :data:`FIGURE_FUNCTIONS`, ``animation.<fmt>`` for each of
+    ``animation_formats`` (none if empty), and ``report.html``, which
+    embeds all of them.
+
+    Parameters
+    ----------
+    run : ScenarioRun
+    out_dir : str or Path
+    animation_formats : sequence of {"mp4", "gif"}
+    progress : callable, optional
+        ``progress(frames_done, frames_total)`` while the animation renders.
+    command : str
+        The command line that produced the run, quoted in the report.
+
+    Returns
+    -------
+    list of Path
+        The files written, under their final folder.
+    """
+    from .report import render_report
+
+    out_dir = Path(out_dir)
+    names = []
+    with atomic_directory(out_dir) as tmp:
+        run.result.to_csv(tmp / "timeseries.csv")
+        names.append("timeseries.csv")
+        if run.result.control is not None:
+            run.result.control.to_csv(tmp / "control_log.csv")
+            names.append("control_log.csv")
+        document = metrics_document(run)
+        with open(tmp / "metrics.json", "w") as f:
+            json.dump(document, f, indent=2, allow_nan=False)
+            f.write("\n")
+        names.append("metrics.json")
+        label = case_label(run)
+        for stem, make_figure in FIGURE_FUNCTIONS.items():
+            fig = make_figure(run)
+            # "; " splits the caption in two lines so long ones are not clipped.
+            fig.suptitle(label.replace("; ", "\n"), fontsize=8.5, color="0.35", x=0.01, ha="left")
+            fig.savefig(tmp / f"{stem}.png", dpi=100)
+            names.append(f"{stem}.png")
+        if animation_formats:
+            a = run.scenario.animation
+            outputs = [(fmt, tmp / f"animation.{fmt}") for fmt in animation_formats]
+            title = label
+            render_animation(
+                run.result, run.scenario.arm, run.scenario.reference, outputs, fps=a.fps, speed=a.speed,
+                width_px=a.width_px, height_px=a.height_px, trace=a.trace, title=title, progress=progress,
+            )  # fmt: skip
+            names.extend(f"animation.{fmt}" for fmt in animation_formats)
+        # json round trip: the report shows exactly what metrics.json says.
+        report = render_report(run, tmp, command=command, document=json.loads(json.dumps(document)))
+        (tmp / "report.html").write_text(report, encoding="utf-8")
+        names.append("report.html")
+    return [out_dir / name for name in names]
+
+
+def write_index(root, runs) -> Path:
+    """Write ``root/index.html`` linking the reports of runs written to ``root/<name>/``.
+
+    Parameters
+    ----------
+    root : str or Path
+    runs : sequence of ScenarioRun
+
+    Returns
+    -------
+    Path
+    """
+    from .report import render_index
+
+    root = Path(root)
+    entries = [{"name": run.scenario.name, "href": f"{run.scenario.name}/report.html",
+                "verdict": "PASS" if run.verdict.passed else "FAIL", "description": run.scenario.description,
+                "thumbnail": root / run.scenario.name / "tracking_error.png"} for run in runs]  # fmt: skip
+    path = root / "index.html"
+    write_text_atomically(path, render_index(entries))
+    return path
+
+
+def write_comparison(runs, out_dir) -> list[Path]:
+    """Write the overlaid figures and the metrics table (CSV, Markdown) of several runs, all or nothing.
+
+    Parameters
+    ----------
+    runs : sequence of ScenarioRun
+    out_dir : str or Path
+
+    Returns
+    -------
+    list of Path
+    """
+    import csv
+
+
+    out_dir = Path(out_dir)
+    names = []
+    with atomic_directory(out_dir) as tmp:
+        rows = comparison_rows(runs)
+        with open(tmp / "metrics.csv", "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow([k for k, _ in COMPARISON_COLUMNS])
+            writer.writerows([[repr(v) if isinstance(v, float) else v for v in row.values()] for row in rows])
+        (tmp / "metrics.md").write_text(comparison_markdown(runs))
+        with open(tmp / "runs.json", "w") as f:
+            json.dump([metrics_document(run) for run in runs], f, indent=2, allow_nan=False)
+            f.write("\n")
+        names += ["metrics.csv", "metrics.md", "runs.json"]
+        for stem, make_figure in COMPARISON_FIGURES.items():
+            make_figure(runs).savefig(tmp / f"{stem}.png", dpi=100)
+            names.append(f"{stem}.png")
+    return [out_dir / name for name in names]
+
+
+def _write_parquet(header, rows, path) -> bool:
+    """The table as Parquet, one typed column per header entry; False (nothing written) without pyarrow."""
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        return False
+    pq.write_table(pa.table({name: [row[k] for row in rows] for k, name in enumerate(header)}), path)
+    return True
+
+
+def write_sweep(result, out_dir) -> list[Path]:
+    """Write a sweep's per-run table (runs.csv), summary.json and figures, all or nothing.
+
+    The table is also written as runs.parquet (typed columns, a fraction of
+    the CSV's size for large sweeps) when pyarrow is installed
+    (``pip install 'rrarm[parquet]'``). Figures: a heat map of the settling
+    time and of the steady-state RMS error for a 2-D grid, the metric against
+    the key for a 1-D grid, the error-norm envelope for Monte Carlo.
+    """
+    import csv
+
+
+    out_dir = Path(out_dir)
+    names = ["runs.csv", "summary.json"]
+    with atomic_directory(out_dir) as tmp:
+        header, rows = result.table()
+        with open(tmp / "runs.csv", "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(header)
+            writer.writerows([[repr(v) if isinstance(v, float) else v for v in row] for row in rows])
+        if _write_parquet(header, rows, tmp / "runs.parquet"):
+            names.append("runs.parquet")
+        with open(tmp / "summary.json", "w") as f:
+            json.dump(result.summary(), f, indent=2, allow_nan=False)
+            f.write("\n")
+        figures = {}
+        if result.sweep.kind == "monte_carlo":
+            figures["error_envelope"] = plot_sweep_envelope(result)
+        elif len(result.sweep.grid) == 2:
+            figures["heatmap_settling_time"] = plot_sweep_heatmap(result, "settling_time_s")
+            figures["heatmap_steady_state_rms"] = plot_sweep_heatmap(result, "steady_state_rms_error_m")
+        elif len(result.sweep.grid) == 1:
+            figures["settling_time"] = plot_sweep_line(result, "settling_time_s")
+        for stem, fig in figures.items():
+            fig.savefig(tmp / f"{stem}.png", dpi=100)
+            names.append(f"{stem}.png")
+    return [out_dir / name for name in names]

@@ -1,0 +1,208 @@
+"""The record of one closed-loop run: :class:`SimulationResult`, and the controller's grid, :class:`ControlLog`.
+
+Both are time-major (shape ``(N, 2)`` per quantity) and hold their data
+only; saving to CSV belongs to them, plotting does not (the display hooks
+import the display layer lazily, so the numerics never load matplotlib).
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..model.arm import RRArm
+
+__all__ = ["SimulationResult", "ControlLog", "CSV_COLUMNS"]
+
+#: Columns of the time-series CSV, in order (SI units, radians).
+CSV_COLUMNS = (
+    "t", "q1", "q2", "qd1", "qd2", "tau1", "tau2",
+    "x", "y", "x_ref", "y_ref", "xd", "yd", "xd_ref", "yd_ref", "ex", "ey",
+)  # fmt: skip
+
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResult:
+    """Time-major record of one closed-loop run.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Sample times [s]. A uniform grid at the output rate; a run stopped by
+        the singularity event ends with one extra sample at the stop time.
+    q, qd : ndarray, shape (N, 2)
+        Joint angles [rad] and rates [rad/s].
+    tau : ndarray, shape (N, 2)
+        Joint torques applied at each sample, after any saturation [N m];
+        under sampled control, the value held at that instant.
+    p, pd : ndarray, shape (N, 2)
+        Tip position [m] and velocity [m/s].
+    p_ref, pd_ref, pdd_ref : ndarray, shape (N, 2)
+        Reference position [m], velocity [m/s], acceleration [m/s^2].
+    e, ed : ndarray, shape (N, 2)
+        Task error ``p_ref - p`` [m] and its rate [m/s].
+    det_j : ndarray, shape (N,)
+        det J(q) [m^2].
+    success : bool
+        True if the run reached its duration.
+    status : str
+        "completed", "singularity" or "integrator failure".
+    message : str
+        Human-readable outcome; for a singular stop it says when and where.
+    settings : dict
+        The options that produced the run, and solver statistics.
+    tau_demand : ndarray, shape (N, 2)
+        What the controller asked for, before saturation [N m].
+    control : ControlLog or None
+        The controller's own grid under sampled-data control, else None.
+    arm : RRArm or None
+        The plant that was simulated.
+    reference : callable or None
+        The reference that was tracked.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    tau: np.ndarray
+    p: np.ndarray
+    pd: np.ndarray
+    p_ref: np.ndarray
+    pd_ref: np.ndarray
+    pdd_ref: np.ndarray
+    det_j: np.ndarray
+    success: bool
+    status: str
+    message: str
+    settings: dict = field(default_factory=dict)
+    tau_demand: np.ndarray | None = None
+    control: ControlLog | None = None
+    arm: RRArm | None = None
+    reference: object = None
+
+    # Display hooks for notebooks. They import the display layer lazily: the
+    # numerics never load matplotlib unless a result is actually shown.
+    def _repr_html_(self) -> str:
+        from ..viz.notebook import result_html
+
+        return result_html(self)
+
+    def animate(self, **options):
+        """An animation of the run that plays inline in a notebook.
+
+        Parameters
+        ----------
+        **options
+            ``fps``, ``speed``, ``width_px``, ``height_px``, ``trace``, ``title``
+            as in :func:`rrarm.viz.animation.render_animation`.
+
+        Returns
+        -------
+        rrarm.viz.notebook.InlineAnimation
+            Displays as an HTML5 video; ``.save(path)`` writes the MP4.
+        """
+        from ..viz.notebook import InlineAnimation
+
+        return InlineAnimation(self, **options)
+
+    @property
+    def e(self) -> np.ndarray:
+        """Task error p_ref - p, shape (N, 2) [m]."""
+        return self.p_ref - self.p
+
+    @property
+    def ed(self) -> np.ndarray:
+        """Task error rate pd_ref - pd, shape (N, 2) [m/s]."""
+        return self.pd_ref - self.pd
+
+    @property
+    def error_norm(self) -> np.ndarray:
+        """|e|, shape (N,) [m]."""
+        return np.linalg.norm(self.e, axis=-1)
+
+    def table(self) -> np.ndarray:
+        """The samples as one array whose columns are :data:`CSV_COLUMNS`.
+
+        Returns
+        -------
+        ndarray, shape (N, 17)
+        """
+        return np.column_stack(
+            [self.t, self.q, self.qd, self.tau, self.p, self.p_ref, self.pd, self.pd_ref, self.e]
+        )
+
+    def to_csv(self, path) -> None:
+        """Write the samples to ``path`` as CSV with the header :data:`CSV_COLUMNS`.
+
+        Values are written with 17 significant digits, so reading them back
+        gives the same doubles.
+        """
+        with open(path, "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(CSV_COLUMNS)
+            writer.writerows([[repr(float(v)) for v in row] for row in self.table()])
+
+    @staticmethod
+    def read_csv(path) -> dict[str, np.ndarray]:
+        """Read a CSV written by :meth:`to_csv` as a dict of column arrays, shape (N,)."""
+        data = np.loadtxt(Path(path), delimiter=",", skiprows=1, ndmin=2)
+        with open(path, newline="") as f:
+            header = next(csv.reader(f))
+        if tuple(header) != CSV_COLUMNS:
+            raise ValueError(f"{path}: header {header} is not the rrarm time-series header {list(CSV_COLUMNS)}")
+        return {name: data[:, i] for i, name in enumerate(CSV_COLUMNS)}
+
+
+
+@dataclass(frozen=True, eq=False)
+class ControlLog:
+    """The sampled-data loop as the controller saw it, one row per control tick.
+
+    Attributes
+    ----------
+    t : ndarray, shape (K,)
+        Tick times [s].
+    q, qd : ndarray, shape (K, 2)
+        True joint state at the tick [rad], [rad/s].
+    q_measured, qd_measured : ndarray, shape (K, 2)
+        What the controller was given (true state plus noise) [rad], [rad/s].
+    tau_demand : ndarray, shape (K, 2)
+        The controller's output [N m].
+    tau : ndarray, shape (K, 2)
+        The torque held until the next tick, after saturation [N m].
+    p, p_ref : ndarray, shape (K, 2)
+        True tip position and reference at the tick [m].
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    q_measured: np.ndarray
+    qd_measured: np.ndarray
+    tau_demand: np.ndarray
+    tau: np.ndarray
+    p: np.ndarray
+    p_ref: np.ndarray
+
+    @property
+    def e(self) -> np.ndarray:
+        """True task error at the ticks, shape (K, 2) [m]."""
+        return self.p_ref - self.p
+
+    #: Columns of :meth:`to_csv`, in order (SI units, radians).
+    CSV_COLUMNS = ("t", "q1", "q2", "qd1", "qd2", "q1_measured", "q2_measured", "qd1_measured", "qd2_measured",
+                   "tau1_demand", "tau2_demand", "tau1", "tau2", "x", "y", "x_ref", "y_ref", "ex", "ey")  # fmt: skip
+
+    def to_csv(self, path) -> None:
+        """Write the controller's grid to ``path`` as CSV with the header :attr:`CSV_COLUMNS`."""
+        table = np.column_stack([self.t, self.q, self.qd, self.q_measured, self.qd_measured, self.tau_demand,
+                                 self.tau, self.p, self.p_ref, self.e])  # fmt: skip
+        with open(path, "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(self.CSV_COLUMNS)
+            writer.writerows([[repr(float(v)) for v in row] for row in table])
+

@@ -1,0 +1,278 @@
+"""``simulate``: one closed-loop run of the arm under a controller, along the path its options choose.
+
+The plant is ``arm.forward_dynamics`` driven by ``controller(t, q, qd)``.
+Continuous control is integrated by SciPy's ``solve_ivp`` (DOP853 by
+default, :mod:`.continuous`) to tight tolerances, so that only the
+integrator separates the simulated task error from the closed-form solution
+of the error equation; method "RK4" and sampled-data control run the
+fixed-step loop of :mod:`.fixed_step`. Every path stops a run when |det J|
+falls below a threshold: beyond that point the operational-space
+controller's J^-1 is meaningless.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..model.arm import RRArm
+from .continuous import integrate_continuous
+from .fixed_step import integrate_fixed_step
+from .loop import DEFAULT_SINGULARITY_THRESHOLD, saturate
+from .noise import MeasurementNoise
+from .result import SimulationResult
+
+__all__ = ["SimulationSettings", "simulate", "DEFAULT_SINGULARITY_THRESHOLD", "INTEGRATION_METHODS"]
+
+
+#: Integrator defaults: they keep the exercise's task error within about
+#: 2e-11 m of the closed-form solution (``benchmarks/bench_accuracy.py``),
+#: three orders of magnitude inside the verdict's 1e-8 m.
+DEFAULT_RTOL = 1e-11
+DEFAULT_ATOL = 1e-12
+DEFAULT_METHOD = "DOP853"
+DEFAULT_OUTPUT_RATE = 100.0
+#: Largest RK4 step between control ticks under sampled-data control [s].
+DEFAULT_PLANT_STEP = 1e-3
+INTEGRATION_METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA", "RK4")
+#: Fixed step of method "RK4" when max_step is not given [s].
+DEFAULT_RK4_STEP = 1e-3
+
+
+@dataclass(frozen=True)
+class SimulationSettings:
+    """The run's length and the integrator's options, as a scenario gives them.
+
+    Parameters
+    ----------
+    duration : float
+        Length of the run [s], > 0.
+    output_rate : float
+        Samples per second of the result [Hz], > 0.
+    rtol, atol : float
+        ``solve_ivp`` tolerances, > 0.
+    method : str
+        ``solve_ivp`` method: one of "DOP853", "RK45", "Radau", "LSODA", "BDF", "RK23".
+    singularity_threshold : float
+        |det J| at which a run is stopped [m^2], >= 0.
+    """
+
+    duration: float = 10.0
+    output_rate: float = DEFAULT_OUTPUT_RATE
+    rtol: float = DEFAULT_RTOL
+    atol: float = DEFAULT_ATOL
+    method: str = DEFAULT_METHOD
+    singularity_threshold: float = DEFAULT_SINGULARITY_THRESHOLD
+
+    def __post_init__(self):
+        for name, unit in (("duration", "s"), ("output_rate", "Hz"), ("rtol", ""), ("atol", "")):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name} must be a finite number > 0{' ' + unit if unit else ''}, got {value!r}")
+        if self.method not in INTEGRATION_METHODS:
+            raise ValueError(f"method must be one of {', '.join(INTEGRATION_METHODS)}, got {self.method!r}")
+        if not (math.isfinite(self.singularity_threshold) and self.singularity_threshold >= 0.0):
+            raise ValueError(f"singularity_threshold must be a finite number >= 0 m^2, got {self.singularity_threshold!r}")
+
+    def options(self) -> dict:
+        """Keyword options of :func:`simulate` (everything but ``duration``)."""
+        return {
+            "output_rate": self.output_rate,
+            "rtol": self.rtol,
+            "atol": self.atol,
+            "method": self.method,
+            "singularity_threshold": self.singularity_threshold,
+        }
+
+
+def _as_state(x, name):
+    a = np.asarray(x, dtype=float)
+    if a.shape != (2,) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be two finite numbers, got {x!r}")
+    return a
+
+
+def simulate(
+    arm: RRArm,
+    controller,
+    q0,
+    qd0,
+    duration: float,
+    *,
+    reference=None,
+    output_rate: float = DEFAULT_OUTPUT_RATE,
+    rtol: float = DEFAULT_RTOL,
+    atol: float = DEFAULT_ATOL,
+    method: str = DEFAULT_METHOD,
+    max_step: float = math.inf,
+    singularity_threshold: float = DEFAULT_SINGULARITY_THRESHOLD,
+    plant_dynamics=None,
+    torque_limit=None,
+    control_rate: float | None = None,
+    noise: MeasurementNoise | None = None,
+    plant_step: float = DEFAULT_PLANT_STEP,
+) -> SimulationResult:
+    """Simulate the closed loop B(q) q'' + C(q, q') q' + N(q) = tau.
+
+    Continuous control (the default): tau = sat(controller(t, q, q')) at every
+    instant, integrated by ``solve_ivp``. Sampled-data control
+    (``control_rate`` set): the controller runs at the ticks k / rate on the
+    (optionally noisy) measured state, its saturated output is held
+    constant (zero-order hold) until the next tick, and the plant is
+    integrated between ticks by fixed-step RK4 with steps of at most
+    ``plant_step``, restarted at every tick and every output sample, so no
+    step ever straddles a torque jump.
+
+    Parameters
+    ----------
+    arm : RRArm
+        The plant.
+    controller : callable
+        ``controller(t, q, qd) -> tau``; ``q, qd`` shape (2,), tau shape (2,) [N m].
+    q0, qd0 : array_like, shape (2,)
+        Initial joint angles [rad] and rates [rad/s].
+    duration : float
+        Length of the run [s], > 0.
+    reference : callable, optional
+        ``reference(t) -> (p_ref, pd_ref, pdd_ref)`` recorded beside the
+        motion; by default ``controller.reference``.
+    output_rate : float
+        Samples per second of the result [Hz]; the integrator's own steps are
+        independent of it.
+    rtol, atol : float
+        Tolerances of ``solve_ivp`` (continuous control). The defaults keep the
+        exercise's task error within about 2e-11 m of the closed-form solution.
+    method : str
+        A ``solve_ivp`` method name (continuous control), or "RK4": classical
+        fixed-step RK4 with the controller at every stage, steps of at most
+        ``max_step`` (1 ms if not given) restarted at every output sample;
+        the single-run counterpart of :func:`rrarm.simulate_batch`.
+    max_step : float
+        Largest step [s] (continuous control).
+    singularity_threshold : float
+        The run stops when |det J(q)| falls to this value [m^2]; 0 never stops.
+    plant_dynamics : callable, optional
+        ``plant_dynamics(q, qd, tau) -> qdd`` to integrate instead of
+        ``arm.forward_dynamics``, e.g. another engine's forward dynamics of
+        the same arm; ``arm`` still gives the kinematics that are recorded.
+    torque_limit : float or array_like, shape (2,), optional
+        Saturation |tau_i| <= limit_i [N m], > 0, applied in the loop.
+    control_rate : float, optional
+        Controller rate [Hz] for sampled-data control with zero-order hold.
+    noise : MeasurementNoise, optional
+        Noise on the measured q, q'; needs ``control_rate`` (one draw per tick).
+    plant_step : float
+        Largest RK4 step between ticks [s] (sampled-data control).
+
+    Returns
+    -------
+    SimulationResult
+        ``success`` is False if the run stopped at a singularity or the
+        integrator failed; the samples up to that point are kept.
+
+    Raises
+    ------
+    ValueError
+        For a non-positive duration or rate, a bad initial state, an initial
+        configuration already within the singularity threshold, a bad torque
+        limit, or noise without a control rate.
+    """
+    if not isinstance(arm, RRArm):
+        raise TypeError(f"arm must be an RRArm, got {type(arm).__name__}")
+    if not callable(controller):
+        raise TypeError("controller must be callable as controller(t, q, qd) -> tau")
+    if reference is None:
+        reference = getattr(controller, "reference", None)
+        if reference is None:
+            raise ValueError("controller has no .reference; pass reference=callable(t) -> (p_ref, pd_ref, pdd_ref)")
+    q0, qd0 = _as_state(q0, "q0"), _as_state(qd0, "qd0")
+    if not (math.isfinite(duration) and duration > 0.0):
+        raise ValueError(f"duration must be a finite number > 0 s, got {duration!r}")
+    if not (math.isfinite(output_rate) and output_rate > 0.0):
+        raise ValueError(f"output_rate must be a finite number > 0 Hz, got {output_rate!r}")
+    if not singularity_threshold >= 0.0:
+        raise ValueError(f"singularity_threshold must be >= 0 m^2, got {singularity_threshold!r}")
+    limit = None
+    if torque_limit is not None:
+        limit = np.broadcast_to(np.asarray(torque_limit, dtype=float), (2,)).copy()
+        if not np.all(limit > 0.0):
+            raise ValueError(f"torque_limit must be > 0 N m per joint (inf for none), got {torque_limit!r}")
+    if control_rate is not None and not (math.isfinite(control_rate) and control_rate > 0.0):
+        raise ValueError(f"control_rate must be a finite number > 0 Hz, got {control_rate!r}")
+    if noise is not None and control_rate is None:
+        raise ValueError("measurement noise needs sampled-data control: set control_rate (one draw per tick)")
+    if not (math.isfinite(plant_step) and plant_step > 0.0):
+        raise ValueError(f"plant_step must be a finite number > 0 s, got {plant_step!r}")
+    det0 = float(arm.jacobian_det(q0))
+    if abs(det0) <= singularity_threshold:
+        raise ValueError(
+            f"initial configuration q0 = {q0.tolist()} rad is singular: |det J| = {abs(det0):.3g} m^2 "
+            f"<= threshold {singularity_threshold:g}; move q2 away from 0 and pi"
+        )
+
+    forward_dynamics = arm.forward_dynamics if plant_dynamics is None else plant_dynamics
+    n_samples = int(math.floor(duration * output_rate + 1e-9)) + 1
+    t_eval = np.arange(n_samples) / output_rate
+    y0 = np.concatenate([q0, qd0])
+    settings = {
+        "duration": float(duration),
+        "output_rate": float(output_rate),
+        "singularity_threshold": float(singularity_threshold),
+        "plant_dynamics": "RRArm.forward_dynamics" if plant_dynamics is None else repr(plant_dynamics),
+        "torque_limit": None if limit is None else limit.tolist(),
+        "control_rate": None if control_rate is None else float(control_rate),
+        "noise": None if noise is None else {"q_std": list(noise.q_std), "qd_std": list(noise.qd_std), "seed": int(noise.seed)},
+        # The error dynamics the controller designs, if it declares them (see
+        # OperationalSpaceController.design), so a result can verify itself.
+        "design": getattr(controller, "design", None),
+    }
+    control = None
+    if control_rate is None and method == "RK4":
+        step = DEFAULT_RK4_STEP if not math.isfinite(max_step) else float(max_step)
+        t, y, _, status, message, _ = integrate_fixed_step(
+            controller, forward_dynamics, arm, reference, y0, duration, t_eval, limit, singularity_threshold,
+            control_rate=None, noise=None, plant_step=step,
+        )  # fmt: skip
+        settings.update(method="RK4", step=step)
+    elif control_rate is None:
+        t, y, status, message, nfev = integrate_continuous(
+            controller, forward_dynamics, arm, y0, duration, t_eval, limit, singularity_threshold,
+            method=method, rtol=rtol, atol=atol, max_step=max_step,
+        )  # fmt: skip
+        settings.update(method=method, rtol=float(rtol), atol=float(atol), max_step=float(max_step), nfev=nfev)
+    else:
+        t, y, tau_demand, status, message, control = integrate_fixed_step(
+            controller, forward_dynamics, arm, reference, y0, duration, t_eval, limit, singularity_threshold,
+            control_rate=control_rate, noise=noise, plant_step=plant_step,
+        )  # fmt: skip
+        settings.update(method="zero-order hold + RK4", plant_step=float(plant_step))
+    q, qd = y[:, :2], y[:, 2:]
+    if control_rate is None:
+        # Continuous control: the integrators do not return the torque, so the
+        # (stateless) controller gives it again at each sample.
+        tau_demand = np.array([controller(ti, qi, qdi) for ti, qi, qdi in zip(t, q, qd)]).reshape(-1, 2)
+    tau = saturate(tau_demand, limit)
+    p_ref, pd_ref, pdd_ref = (np.asarray(a, dtype=float).reshape(-1, 2) for a in reference(t))
+    return SimulationResult(
+        t=t,
+        q=q,
+        qd=qd,
+        tau=tau,
+        p=arm.tip_position(q),
+        pd=arm.tip_velocity(q, qd),
+        p_ref=p_ref,
+        pd_ref=pd_ref,
+        pdd_ref=pdd_ref,
+        det_j=arm.jacobian_det(q),
+        success=status == "completed",
+        status=status,
+        message=message,
+        settings=settings,
+        tau_demand=tau_demand,
+        control=control,
+        arm=arm,
+        reference=reference,
+    )
+
