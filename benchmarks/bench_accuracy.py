@@ -36,7 +36,7 @@ def main(repeat: int = 3):
             e_pred, _ = rrarm.predicted_error(res.t, res.e[0], res.ed[0], ctrl.kp, ctrl.kd)
             deviation = np.max(np.linalg.norm(res.e - e_pred, axis=-1))
             default = "  (default)" if (rtol, atol) == (rrarm.SimulationSettings().rtol, rrarm.SimulationSettings().atol) else ""
-            print(f"{case:<11} {rtol:>7.0e} {atol:>7.0e} {deviation:>25.2e} {res.settings['nfev']:>6} "
+            print(f"{case:<11} {rtol:>7.0e} {atol:>7.0e} {deviation:>25.2e} {res.settings.function_evaluations:>6} "
                   f"{statistics.median(elapsed):>9.3f}{default}")  # fmt: skip
 
 

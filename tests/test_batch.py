@@ -126,7 +126,7 @@ def test_the_kernels_hot_loop_compiles_to_packed_simd_instructions():
     def one_stage(value):
         # As in _run_block: a block allocated here, so its shape is known when compiling.
         X = np.full((batch_kernel._BLOCK_ROWS, batch_kernel.LANES), value)
-        batch_kernel._rk4_stage(X, 1, 1e-3, True, False)
+        batch_kernel._rk4_stage(X, 1, 1e-3, False, False)
         return X[batch_kernel._K3, 0]
 
     one_stage(1.0)

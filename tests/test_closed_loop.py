@@ -105,7 +105,7 @@ def test_a_singular_pass_stops_the_run_with_a_message():
     assert not res.success
     assert res.status == "singularity"
     assert "stopped at t = " in res.message and "q = (" in res.message
-    assert abs(res.det_j[-1]) == pytest.approx(res.settings["singularity_threshold"], rel=1e-6)
+    assert abs(res.det_j[-1]) == pytest.approx(res.settings.singularity_threshold_m2, rel=1e-6)
     assert res.t[-1] < 5.0
     verdict = rrarm.verify(res, ctrl.kp, ctrl.kd)
     assert not verdict.passed
@@ -138,4 +138,4 @@ def test_verdict_passes_the_exercise_and_fails_a_wrong_model():
     verdict_wrong = rrarm.verify(res_wrong, wrong.kp, wrong.kd)
     assert not verdict_wrong.passed
     assert "matches_error_dynamics" in verdict_wrong.failed_checks
-    assert verdict_wrong.metrics["max_deviation_from_closed_form_m"] > 1e-3
+    assert verdict_wrong.design.max_deviation_from_closed_form_m > 1e-3

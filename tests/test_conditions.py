@@ -69,8 +69,8 @@ def test_saturation_never_exceeds_the_limit_and_is_reported():
     assert np.all(np.abs(res.tau) <= [50.0, 15.0])
     assert np.max(np.abs(res.tau_demand[:, 0])) > 50.0
     metrics = rrarm.loop_metrics(res)
-    assert 0.0 < metrics["saturation_fraction"][0] < 0.2
-    assert metrics["max_torque_excess_n_m"][0] == pytest.approx(np.max(np.abs(res.tau_demand[:, 0])) - 50.0)
+    assert 0.0 < metrics.saturation_fraction[0] < 0.2
+    assert metrics.max_torque_excess_n_m[0] == pytest.approx(np.max(np.abs(res.tau_demand[:, 0])) - 50.0)
     _, sampled = exercise(duration=2.0, torque_limit=50.0, control_rate=200.0)
     assert np.all(np.abs(sampled.control.tau) <= 50.0) and np.all(np.abs(sampled.tau) <= 50.0)
 

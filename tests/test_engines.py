@@ -58,7 +58,7 @@ def test_closed_loop_with_mujoco_plant_matches_rrarm(g):
     theirs = rrarm.simulate(arm, ctrl, EXERCISE_Q0, [0.0, 0.0], 10.0, plant_dynamics=engine.forward_dynamics)
     assert ours.success and theirs.success
     assert np.max(np.abs(ours.e - theirs.e)) < 1e-9
-    assert "mujoco" not in ours.settings["plant_dynamics"].lower()
+    assert "mujoco" not in ours.settings.plant_dynamics.lower()
 
 
 def test_exported_files_parse_and_name_their_parts():

@@ -63,10 +63,10 @@ def test_loop_conditions_reach_the_simulation():
     assert s.arm_hat == rrarm.with_relative_errors(rrarm.RRArm(g=9.81), {"m2": 0.1})
     assert s.noise.q_std == pytest.approx((math.radians(0.05),) * 2) and s.noise.seed == 3
     run = rrarm.run_scenario(s)
-    assert run.result.settings["control_rate"] == 200.0
-    assert run.result.settings["torque_limit"] == [60.0, 30.0]
+    assert run.result.settings.control_rate_hz == 200.0
+    assert run.result.settings.torque_limit_n_m == (60.0, 30.0)
     assert run.result.control.t.size == 201
-    assert run.verdict.metrics["saturation_fraction"] is not None
+    assert run.verdict.loop.saturation_fraction is not None
     known = parse(payload={"mass": 0.5, "known": True})
     assert known.arm_hat == known.plant
 
@@ -79,15 +79,29 @@ def test_explicit_controller_model():
 def test_damped_policy_does_not_stop_at_the_threshold_and_reports_what_it_did():
     s = parse(controller={"singularity_policy": "damped", "damping": 0.1})
     assert s.controller.damping == 0.1 and s.singularity_threshold == 0.0
-    assert build_controller(s).damping == 0.1
+    ctrl = build_controller(s)
+    assert (ctrl.damping, ctrl.damping_band) == (0.1, 0.1) and ctrl.policy.name == "damped"
     near = parse(controller={"singularity_policy": "damped", "damping": 0.2},
                  reference={"center": [1.0, 1.0], "radius": 0.585686}, simulation={"duration": 8.0})  # fmt: skip
-    m = rrarm.run_scenario(near).verdict.metrics
-    assert m["singularity_policy"] == "damped" and m["damping_m"] == 0.2
-    assert 0.0 < m["damping_active_fraction"] < 1.0
-    assert m["min_singular_value_m"] < 0.2
-    exact = rrarm.run_scenario(parse(simulation={"duration": 1.0})).verdict.metrics
-    assert exact["damping_active_fraction"] is None and exact["singularity_policy"] == "stop"
+    v = rrarm.run_scenario(near).verdict
+    assert v.singularity_policy == "damped" and v.damping_m == 0.2 and v.damping_band_m == 0.1
+    assert 0.0 < v.loop.damping_active_fraction < 1.0
+    assert v.loop.min_singular_value_m < 0.1
+    exact = rrarm.run_scenario(parse(simulation={"duration": 1.0})).verdict
+    assert exact.loop.damping_active_fraction is None and exact.singularity_policy == "stop"
+
+
+def test_band_damping_is_exact_away_from_singularities_and_constant_damping_is_not():
+    # The exercise's circle keeps sigma_min above 0.25 m, outside the 0.1 m band: the law is J^-1 itself.
+    stop = rrarm.run_scenario(parse(arm={"plane": "vertical"}, simulation={"duration": 4.0}))
+    band = rrarm.run_scenario(parse(arm={"plane": "vertical"}, simulation={"duration": 4.0},
+                                    controller={"singularity_policy": "damped", "damping": 0.05}))  # fmt: skip
+    constant = rrarm.run_scenario(parse(arm={"plane": "vertical"}, simulation={"duration": 4.0},
+                                        controller={"singularity_policy": "damped_constant", "damping": 0.05}))  # fmt: skip
+    np.testing.assert_array_equal(band.result.q, stop.result.q)
+    assert band.verdict.passed and band.verdict.loop.damping_active_fraction == 0.0
+    assert band.verdict.loop.min_singular_value_m > 0.25
+    assert not constant.verdict.passed and constant.verdict.loop.steady_state_rms_error_m > 1e-5
 
 
 BAD = [
@@ -99,6 +113,10 @@ BAD = [
     ({"controller": {"elbow": "down"}}, r"\[controller\]\.elbow: only joint-space controllers"),
     ({"controller": {"singularity_policy": "damped"}}, r"\[controller\]: missing value: singularity_policy = 'damped' needs damping"),
     ({"controller": {"damping": 0.1}}, r"\[controller\]\.damping: is used only with singularity_policy = 'damped'"),
+    ({"controller": {"singularity_policy": "damped_constant", "damping": 0.1, "damping_band": 0.2}},
+     r"\[controller\]\.damping_band: is used only with singularity_policy = 'damped'"),
+    ({"controller": {"singularity_policy": "damped", "damping": 0.1, "damping_band": -1.0}},
+     r"\[controller\]\.damping_band: must be > 0 m"),
     ({"controller": {"rate": -100.0}}, r"\[controller\]\.rate: must be > 0 Hz"),
     ({"controller": {"torque_limit": 0.0}}, r"\[controller\]\.torque_limit: must be > 0 N m"),
     ({"controller": {"model": {"mass": 1.0}}}, r"\[controller.model\]\.mass: unknown key"),

@@ -117,7 +117,7 @@ def test_monte_carlo_command_writes_the_envelope(tmp_path):
         ("[monte_carlo]\ndraws = 0\n[monte_carlo.model_relative]\nm1 = 0.1\n", r"\[monte_carlo\]\.draws"),
         ("[monte_carlo]\ndraws = 5\n[monte_carlo.model_relative]\nm9 = 0.1\n", r"model_relative\]\.m9: unknown key"),
         ("[monte_carlo]\ndraws = 5\n[monte_carlo.model_relative]\nm1 = 1.5\n", r"must be a number in \[0, 1\)"),
-        ("[monte_carlo]\ndraws = 5\n", "missing value: model_relative or plant_relative"),
+        ("[monte_carlo]\ndraws = 5\n", "missing value: model_relative, plant_relative or noise_seed_per_draw"),
         ("speed = 2\n[grid]\nwn = [1.0]\n", "speed: unknown key"),
         ("[grid]\nwn = [4.0, -1.0]\n", r"\[grid\]\.wn: every value must be > 0"),
         ("[grid]\nzeta = [0.0]\n", r"\[grid\]\.zeta: every value must be > 0"),

@@ -22,7 +22,8 @@ from .control.controllers import (
     OperationalSpaceController,
     gains_from_natural_frequency,
 )
-from .control.error_dynamics import predicted_error, predicted_settling_time, settling_time
+from .control.error_dynamics import predicted_error, predicted_settling_time
+from .analysis.metrics import LoopMetrics, loop_metrics, settling_time
 from .app.experiment import ScenarioRun, run_scenario
 from .control.controllers import (
     JointComputedTorqueController,
@@ -36,12 +37,12 @@ from .sim.result import ControlLog, SimulationResult
 from .sim.simulate import SimulationSettings, simulate
 from .model.uncertainty import perturbed_arm, with_payload, with_relative_errors
 from .io.documents import package_version
-from .analysis.verdict import Check, Verdict, VerificationSettings, loop_metrics, verify
+from .analysis.verdict import Check, Verdict, VerificationSettings, verify
 
 def __getattr__(name):
     # simulate_batch loads Numba, which takes a second to import: only on first use.
     if name in ("simulate_batch", "BatchResult"):
-        from .sim import batch
+        from .analysis import batch
 
         return getattr(batch, name)
     raise AttributeError(f"module 'rrarm' has no attribute {name!r}")
@@ -75,6 +76,7 @@ __all__ = [
     "with_relative_errors",
     "perturbed_arm",
     "loop_metrics",
+    "LoopMetrics",
     "predicted_error",
     "predicted_settling_time",
     "settling_time",

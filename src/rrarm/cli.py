@@ -143,33 +143,31 @@ def _out_is_a_file(out: Path) -> bool:
 
 
 def _summary(run, out_dir: Path) -> str:
-    m = run.verdict.metrics
+    m, d = run.verdict.loop, run.verdict.design
     tol = run.verdict.settings.tolerance
     verdict = "PASS" if run.verdict.passed else "FAIL (" + ", ".join(run.verdict.failed_checks) + ")"
-    peak = m["peak_torque_n_m"]
-    settled = m["measured_settling_time_s"]
-    if math.isfinite(settled):
-        settling = f"settled below {tol:g} m at {settled:.3f} s"
+    peak = m.peak_torque_n_m
+    if m.settled:
+        settling = f"settled below {tol:g} m at {m.settling_time_s:.3f} s"
     else:
         settling = f"never settled below {tol:g} m"
-    if math.isfinite(m["predicted_settling_time_s"]):
-        settling += f" (predicted {m['predicted_settling_time_s']:.3f} s)"
-    space = m.get("error_dynamics_space")
-    if space == "task":
-        design = f"largest deviation from e'' + K_D e' + K_P e = 0: {m['max_deviation_from_closed_form_m']:.1e} m"
-    elif space == "joint":
-        design = f"largest deviation of the joint error from its closed form: {m['max_deviation_from_closed_form_rad']:.1e} rad"
+    if math.isfinite(d.predicted_settling_time_s):
+        settling += f" (predicted {d.predicted_settling_time_s:.3f} s)"
+    if d.space == "task":
+        design = f"largest deviation from e'' + K_D e' + K_P e = 0: {d.max_deviation_from_closed_form_m:.1e} m"
+    elif d.space == "joint":
+        design = f"largest deviation of the joint error from its closed form: {d.max_deviation_from_closed_form_rad:.1e} rad"
     else:
         design = "no designed error dynamics (PD law): convergence checks only"
     lines = [
         f"{run.scenario.name}: {verdict}",
-        f"  final |e| {m['final_error_m']:.2e} m, {settling}",
-        f"  {design}; peak |tau| {peak[0]:.1f}, {peak[1]:.1f} N m; min |det J| {m['min_abs_det_j_m2']:.3f} m^2",
+        f"  final |e| {m.final_error_m:.2e} m, {settling}",
+        f"  {design}; peak |tau| {peak[0]:.1f}, {peak[1]:.1f} N m; min |det J| {m.min_abs_det_j_m2:.3f} m^2",
     ]
-    if m.get("saturation_fraction") is not None:
-        sat = m["saturation_fraction"]
-        lines.append(f"  saturated {100 * sat[0]:.1f} % / {100 * sat[1]:.1f} % of the time at {m['torque_limit_n_m'][0]:g}, "
-                     f"{m['torque_limit_n_m'][1]:g} N m")  # fmt: skip
+    if m.saturation_fraction is not None:
+        sat, limit = m.saturation_fraction, m.torque_limit_n_m
+        lines.append(f"  saturated {100 * sat[0]:.1f} % / {100 * sat[1]:.1f} % of the time at {limit[0]:g}, "
+                     f"{limit[1]:g} N m")  # fmt: skip
     if not run.result.success:
         lines.append(f"  simulation {run.result.message}")
     lines.append(f"  files in {out_dir}/")
@@ -183,6 +181,14 @@ def _run_cases(scenario_paths, out_dirs, *, formats, index_root=None) -> int:
     except ScenarioError as exc:
         print(f"rrarm: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    if formats:
+        from .io.folders import animation_problem
+
+        for scenario in scenarios:
+            problem = animation_problem(scenario)
+            if problem is not None:
+                print(f"rrarm: error: {problem}", file=sys.stderr)
+                return EXIT_BAD_INPUT
     jobs = list(zip(scenarios, out_dirs(scenarios)))
     if any(_out_is_a_file(out_dir) for _, out_dir in jobs):
         return EXIT_BAD_INPUT

@@ -8,19 +8,23 @@ fixed by K_P and K_D. A run passes when every check below holds:
 check                         passes when
 ============================  ==================================================
 ``completed``                 the run reached its duration (no singular stop,
-                              no integrator failure)
+                              no divergence, no integrator failure)
 ``matches_error_dynamics``    max_t |e_sim(t) - e_pred(t)| <= ``accuracy``,
                               e_pred the closed-form solution from e(0), e'(0)
 ``settles``                   |e| enters the ``tolerance`` band for good, no
                               later than the predicted settling time plus
                               ``settling_margin``
 ``final_error``               |e(T)| <= ``tolerance``
-``steady_state_rms``          RMS of |e| over the last ``steady_state_window``
-                              seconds (at most the second half of the run)
+``steady_state_rms``          RMS of |e| over the steady-state window
                               <= ``tolerance``
 ``clear_of_singularity``      min_t |det J| > the simulation's singularity
                               threshold
 ============================  ==================================================
+
+The measured figures (settling time, errors, torques, closeness to a
+singularity) are :class:`rrarm.analysis.metrics.LoopMetrics`, defined once
+for every path; the figures of the design (gains, the closed form and the
+deviation from it) are :class:`DesignMetrics`.
 """
 
 from __future__ import annotations
@@ -30,10 +34,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..control.error_dynamics import predicted_error, predicted_settling_time, settling_time
+from ..control.error_dynamics import ErrorDesign, predicted_error, predicted_settling_time
 from ..sim.result import SimulationResult
+from .metrics import DEFAULT_STEADY_STATE_WINDOW, DEFAULT_TOLERANCE, LoopMetrics, loop_metrics
 
-__all__ = ["VerificationSettings", "Check", "Verdict", "verify", "loop_metrics", "singularity_metrics"]
+__all__ = ["VerificationSettings", "Check", "DesignMetrics", "Verdict", "verify", "METRICS_SCHEMA_VERSION"]
+
+#: Version of the ``metrics.json`` layout. 2: the keys of version 1 (unversioned) kept, plus
+#: ``steady_state_window_s``, ``damping_band_m`` and ``min_singular_value_m`` for every run.
+METRICS_SCHEMA_VERSION = 2
 
 
 @dataclass(frozen=True)
@@ -49,13 +58,14 @@ class VerificationSettings:
     settling_margin : float
         Allowed lateness of the measured settling time over the prediction [s].
     steady_state_window : float
-        Length of the final stretch over which the steady-state RMS is taken [s].
+        Length of the final stretch over which the steady-state RMS is taken [s]
+        (at most half the run).
     """
 
-    tolerance: float = 1e-3
+    tolerance: float = DEFAULT_TOLERANCE
     accuracy: float = 1e-8
     settling_margin: float = 0.05
-    steady_state_window: float = 5.0
+    steady_state_window: float = DEFAULT_STEADY_STATE_WINDOW
 
     def __post_init__(self):
         for name, unit in (("tolerance", "m"), ("accuracy", "m"), ("steady_state_window", "s")):
@@ -89,6 +99,45 @@ class Check:
         }
 
 
+@dataclass(frozen=True)
+class DesignMetrics:
+    """The designed error dynamics and how far the run was from them.
+
+    Attributes
+    ----------
+    design : ErrorDesign or None
+        None for a law without designed error dynamics (the PD laws).
+    initial_error_m, initial_error_rate_m_s : tuple of float, shape (2,)
+        The task error e(0) [m] and e'(0) [m/s].
+    predicted_settling_time_s : float
+        From the task-space closed form; inf without one.
+    max_deviation_from_closed_form : float
+        max_t |e_sim - e_pred| of the designed error (m for a task-space
+        design, rad for a joint-space one); NaN without a design.
+    """
+
+    design: ErrorDesign | None
+    initial_error_m: tuple[float, float]
+    initial_error_rate_m_s: tuple[float, float]
+    predicted_settling_time_s: float
+    max_deviation_from_closed_form: float
+
+    @property
+    def space(self) -> str | None:
+        """"task", "joint" or None."""
+        return None if self.design is None else self.design.space
+
+    @property
+    def max_deviation_from_closed_form_m(self) -> float:
+        """The task-space deviation [m]; NaN unless the design is in task space."""
+        return self.max_deviation_from_closed_form if self.space == "task" else math.nan
+
+    @property
+    def max_deviation_from_closed_form_rad(self) -> float:
+        """The joint-space deviation [rad]; NaN unless the design is in joint space."""
+        return self.max_deviation_from_closed_form if self.space == "joint" else math.nan
+
+
 @dataclass(frozen=True, eq=False)
 class Verdict:
     """The outcome of :func:`verify`.
@@ -99,33 +148,89 @@ class Verdict:
         True only if every check passed.
     checks : tuple of Check
         Each check with its measurement and threshold.
-    metrics : dict
-        The figures behind the checks (gains and what they imply, settling
-        times, errors, torques, |det J|).
+    design : DesignMetrics
+    loop : LoopMetrics
+        What the run measured, as every path defines it.
+    status, message : str
+        How the run ended.
+    duration_s : float
+        The run's intended length [s].
     e_pred, ed_pred : ndarray, shape (N, 2)
         The closed-form error and rate on the result's time grid [m], [m/s].
     settings : VerificationSettings
+    control_rate_hz : float or None
+        The controller's rate under sampled-data control.
+    singularity_policy : str
+    damping_m, damping_band_m : float or None
+        lambda_max and the band eps of a damped policy [m].
     """
 
     passed: bool
     checks: tuple[Check, ...]
-    metrics: dict
+    design: DesignMetrics
+    loop: LoopMetrics
+    status: str
+    message: str
+    duration_s: float
     e_pred: np.ndarray = field(repr=False)
     ed_pred: np.ndarray = field(repr=False)
     settings: VerificationSettings = VerificationSettings()
+    control_rate_hz: float | None = None
+    singularity_policy: str = "stop"
+    damping_m: float | None = None
+    damping_band_m: float | None = None
 
     @property
     def failed_checks(self) -> list[str]:
         """Names of the checks that failed."""
         return [c.name for c in self.checks if not c.passed]
 
+    def metrics_dict(self) -> dict:
+        """The figures as ``metrics.json``'s ``metrics`` table (its keys since version 1, SI units in the names)."""
+        d, m = self.design, self.loop
+        design = d.design
+        return {k: _json_number(v) for k, v in {
+            "kp": None if design is None else design.kp,
+            "kd": None if design is None else design.kd,
+            "natural_frequency_rad_s": None if design is None else design.natural_frequency,
+            "damping_ratio": None if design is None else design.damping_ratio,
+            "error_dynamics_space": d.space,
+            "initial_error_m": d.initial_error_m,
+            "initial_error_rate_m_s": d.initial_error_rate_m_s,
+            "predicted_settling_time_s": d.predicted_settling_time_s,
+            "measured_settling_time_s": m.settling_time_s,
+            "final_error_m": m.final_error_m,
+            "steady_state_rms_error_m": m.steady_state_rms_error_m,
+            "steady_state_window_s": m.steady_state_window_s,
+            "max_error_m": m.max_error_m,
+            "max_deviation_from_closed_form_m": d.max_deviation_from_closed_form_m,
+            "max_deviation_from_closed_form_rad": d.max_deviation_from_closed_form_rad,
+            "peak_torque_n_m": m.peak_torque_n_m,
+            "steady_state_peak_torque_n_m": m.steady_state_peak_torque_n_m,
+            "min_abs_det_j_m2": m.min_abs_det_j_m2,
+            "torque_limit_n_m": m.torque_limit_n_m,
+            "saturation_fraction": m.saturation_fraction,
+            "max_torque_excess_n_m": m.max_torque_excess_n_m,
+            "control_rate_hz": self.control_rate_hz,
+            "duration_s": self.duration_s,
+            "simulated_until_s": m.simulated_until_s,
+            "status": self.status,
+            "message": self.message,
+            "singularity_policy": self.singularity_policy,
+            "damping_m": self.damping_m,
+            "damping_band_m": self.damping_band_m,
+            "min_singular_value_m": m.min_singular_value_m,
+            "damping_active_fraction": m.damping_active_fraction,
+        }.items()}  # fmt: skip
+
     def to_dict(self) -> dict:
-        """JSON-ready form: verdict, failed checks, each check, metrics, thresholds."""
+        """JSON-ready form: schema version, verdict, failed checks, each check, metrics, thresholds."""
         return {
+            "schema_version": METRICS_SCHEMA_VERSION,
             "verdict": "PASS" if self.passed else "FAIL",
             "failed_checks": self.failed_checks,
             "checks": [c.to_dict() for c in self.checks],
-            "metrics": {k: _json_number(v) for k, v in self.metrics.items()},
+            "metrics": self.metrics_dict(),
             "thresholds": {
                 "tolerance_m": self.settings.tolerance,
                 "accuracy_m": self.settings.accuracy,
@@ -144,73 +249,6 @@ def _json_number(value):
     if isinstance(value, np.integer):
         return int(value)
     return value
-
-
-def loop_metrics(result: SimulationResult) -> dict:
-    """What the loop's non-ideal parts did: saturation and the controller's rate.
-
-    Saturation is counted on the controller's grid under sampled-data control
-    (the held torques), else on the output grid.
-
-    Parameters
-    ----------
-    result : SimulationResult
-
-    Returns
-    -------
-    dict
-        ``torque_limit_n_m``, ``saturation_fraction`` (per joint, the share of
-        samples whose demand exceeded the limit), ``max_torque_excess_n_m``
-        (per joint, the largest demand beyond the limit), ``control_rate_hz``;
-        None where the run had no such condition.
-    """
-    limit = result.settings.get("torque_limit")
-    demand = result.control.tau_demand if result.control is not None else result.tau_demand
-    metrics = {
-        "torque_limit_n_m": None,
-        "saturation_fraction": None,
-        "max_torque_excess_n_m": None,
-        "control_rate_hz": result.settings.get("control_rate"),
-    }
-    if limit is not None and demand is not None and len(demand):
-        limit = np.asarray(limit, dtype=float)
-        excess = np.abs(demand) - limit
-        metrics.update(
-            torque_limit_n_m=tuple(float(v) for v in limit),
-            saturation_fraction=tuple(float(v) for v in np.mean(excess > 0.0, axis=0)),
-            max_torque_excess_n_m=tuple(float(v) for v in np.maximum(np.max(excess, axis=0), 0.0)),
-        )
-    return metrics
-
-
-def singularity_metrics(result: SimulationResult, arm, *, policy: str = "stop", damping: float = 0.0) -> dict:
-    """How close the run came to a singularity, and what the singularity policy did.
-
-    Parameters
-    ----------
-    result : SimulationResult
-    arm : RRArm
-        The controller's model, whose Jacobian the policy inverts.
-    policy : {"stop", "damped"}
-    damping : float
-        The damped least-squares lambda [m] of the "damped" policy.
-
-    Returns
-    -------
-    dict
-        ``singularity_policy``, ``damping_m``, ``min_singular_value_m`` (the
-        smallest singular value of J met), and ``damping_active_fraction``:
-        the share of samples where that singular value was below lambda, so
-        the damped inverse departed materially from J^-1 (None for "stop").
-    """
-    sigma_min = np.linalg.svd(arm.jacobian(result.q), compute_uv=False)[..., -1]
-    active = float(np.mean(sigma_min < damping)) if policy == "damped" else None
-    return {
-        "singularity_policy": policy,
-        "damping_m": damping if policy == "damped" else None,
-        "min_singular_value_m": float(np.min(sigma_min)),
-        "damping_active_fraction": active,
-    }
 
 
 def verify(
@@ -244,46 +282,43 @@ def verify(
     """
     tol = settings.tolerance
     t = result.t
-    duration = float(result.settings.get("duration", t[-1]))
-    err = result.error_norm
-    designed = kp is not None
-    if designed:
-        kp = tuple(float(k) for k in np.broadcast_to(np.asarray(kp, float), (2,)))
-        kd = tuple(float(k) for k in np.broadcast_to(np.asarray(kd, float), (2,)))
+    run = result.settings
+    duration = run.duration_s
+    metrics = loop_metrics(result, tolerance=tol, steady_state_window=settings.steady_state_window)
+    design = None if kp is None else ErrorDesign("task" if joint_error is None else "joint", kp, kd)
+    if design is not None:
         e_sim, ed_sim = (result.e, result.ed) if joint_error is None else joint_error
-        e_pred, ed_pred = predicted_error(t, e_sim[0], ed_sim[0], kp, kd)
+        e_pred, ed_pred = predicted_error(t, e_sim[0], ed_sim[0], design.kp, design.kd)
         deviation = float(np.max(np.linalg.norm(e_sim - e_pred, axis=-1)))
-        wn = tuple(math.sqrt(k) for k in kp)
-        zeta = tuple(d / (2.0 * w) for d, w in zip(kd, wn))
     else:
         e_pred = ed_pred = np.full_like(result.e, np.nan)
-        deviation, wn, zeta = math.nan, None, None
-    t_pred = None
-    if designed and joint_error is None:
+        deviation = math.nan
+    t_pred = math.inf
+    if design is not None and design.space == "task":
         # A bracketing grid of a twentieth of the fastest damped period, at most 1 ms.
-        resolution = min(1e-3, min(2.0 * math.pi / w for w in wn) / 20.0)
-        t_pred = predicted_settling_time(result.e[0], result.ed[0], kp, kd, tol, duration, resolution=resolution)
-    t_meas = settling_time(t, err, tol)
-    # The steady state is the last steady_state_window seconds, at most the
-    # second half of the run, so a short run's transient never counts.
-    window_length = min(settings.steady_state_window, 0.5 * duration)
-    window = t >= t[-1] - window_length
-    rms = float(np.sqrt(np.mean(err[window] ** 2)))
-    final = float(err[-1])
-    min_det = float(np.min(np.abs(result.det_j)))
-    threshold = float(result.settings.get("singularity_threshold", 0.0))
-
-    if t_pred is not None:
+        resolution = min(1e-3, min(2.0 * math.pi / w for w in design.natural_frequency) / 20.0)
+        predicted = predicted_settling_time(result.e[0], result.ed[0], design.kp, design.kd, tol, duration,
+                                            resolution=resolution)  # fmt: skip
+        t_pred = math.inf if predicted is None else predicted
+    design_metrics = DesignMetrics(
+        design=design,
+        initial_error_m=tuple(float(v) for v in result.e[0]),
+        initial_error_rate_m_s=tuple(float(v) for v in result.ed[0]),
+        predicted_settling_time_s=t_pred,
+        max_deviation_from_closed_form=deviation,
+    )
+    if math.isfinite(t_pred):
         settle_limit = t_pred + settings.settling_margin
         settle_text = f"at most the predicted one plus {settings.settling_margin:g} s"
     else:
         settle_limit = duration
         settle_text = "within the run (no closed-form prediction for this design)"
-    settles = result.success and t_meas is not None and t_meas <= settle_limit
-    space = "joint" if joint_error is not None else "task"
-    unit = "rad" if joint_error is not None else "m"
+    t_meas = metrics.settling_time_s
+    settles = result.success and t_meas <= settle_limit
+    space = design.space if design is not None else "task"
+    unit = "rad" if space == "joint" else "m"
     checks = [Check("completed", f"the run reached its duration ({result.message})", t[-1], duration, "s", result.success)]
-    if designed:
+    if design is not None:
         checks.append(Check(
             "matches_error_dynamics",
             f"largest |e_sim - e_pred| of the {space}-space error against the closed-form solution of "
@@ -291,52 +326,30 @@ def verify(
             deviation, settings.accuracy, unit, result.success and deviation <= settings.accuracy,
         ))  # fmt: skip
     checks += [
-        Check(
-            "settles",
-            f"time after which |e| stays below {tol:g} m, {settle_text}",
-            t_meas if t_meas is not None else math.inf, settle_limit, "s", settles,
-        ),
-        Check("final_error", "|e| at the end of the run", final, tol, "m", result.success and final <= tol),
-        Check(
-            "steady_state_rms",
-            f"RMS of |e| over the last {window_length:g} s",
-            rms, tol, "m", result.success and rms <= tol,
-        ),
-        Check(
-            "clear_of_singularity",
-            "smallest |det J| = l1 l2 |sin q2| met, above the simulation's stop threshold",
-            min_det, threshold, "m^2", min_det > threshold,
-        ),
+        Check("settles", f"time after which |e| stays below {tol:g} m, {settle_text}", t_meas, settle_limit, "s",
+              settles),
+        Check("final_error", "|e| at the end of the run", metrics.final_error_m, tol, "m",
+              result.success and metrics.final_error_m <= tol),
+        Check("steady_state_rms", f"RMS of |e| over the last {metrics.steady_state_window_s:g} s",
+              metrics.steady_state_rms_error_m, tol, "m", result.success and metrics.steady_state_rms_error_m <= tol),
+        Check("clear_of_singularity", "smallest |det J| = l1 l2 |sin q2| met, above the simulation's stop threshold",
+              metrics.min_abs_det_j_m2, run.singularity_threshold_m2, "m^2",
+              metrics.min_abs_det_j_m2 > run.singularity_threshold_m2),
     ]  # fmt: skip
-    metrics = {
-        "kp": kp,
-        "kd": kd,
-        "natural_frequency_rad_s": wn,
-        "damping_ratio": zeta,
-        "error_dynamics_space": space if designed else None,
-        "initial_error_m": tuple(float(v) for v in result.e[0]),
-        "initial_error_rate_m_s": tuple(float(v) for v in result.ed[0]),
-        "predicted_settling_time_s": t_pred if t_pred is not None else math.inf,
-        "measured_settling_time_s": t_meas if t_meas is not None else math.inf,
-        "final_error_m": final,
-        "steady_state_rms_error_m": rms,
-        "max_error_m": float(np.max(err)),
-        "max_deviation_from_closed_form_m": deviation if space == "task" else math.nan,
-        "max_deviation_from_closed_form_rad": deviation if space == "joint" else math.nan,
-        "peak_torque_n_m": tuple(float(v) for v in np.max(np.abs(result.tau), axis=0)),
-        "steady_state_peak_torque_n_m": tuple(float(v) for v in np.max(np.abs(result.tau[window]), axis=0)),
-        "min_abs_det_j_m2": min_det,
-        **loop_metrics(result),
-        "duration_s": duration,
-        "simulated_until_s": float(t[-1]),
-        "status": result.status,
-        "message": result.message,
-    }
+    policy = run.singularity_policy
     return Verdict(
         passed=all(c.passed for c in checks),
         checks=tuple(checks),
-        metrics=metrics,
+        design=design_metrics,
+        loop=metrics,
+        status=result.status,
+        message=result.message,
+        duration_s=duration,
         e_pred=e_pred,
         ed_pred=ed_pred,
         settings=settings,
+        control_rate_hz=run.control_rate_hz,
+        singularity_policy="stop" if policy is None else policy.name,
+        damping_m=None if policy is None or policy.stops else policy.damping,
+        damping_band_m=None if policy is None or policy.name != "damped" else policy.band,
     )

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,7 +16,7 @@ from ..control.controllers import (
 from .scenario import Scenario
 from ..sim.result import SimulationResult
 from ..sim.simulate import simulate
-from ..analysis.verdict import Verdict, singularity_metrics, verify
+from ..analysis.verdict import Verdict, verify
 
 __all__ = ["ScenarioRun", "run_scenario", "build_controller"]
 
@@ -54,7 +53,8 @@ def build_controller(scenario: Scenario):
     gains = {k: v for k, v in (("kp", c.kp), ("kd", c.kd)) if v is not None}
     arm_hat, reference = scenario.arm_hat, scenario.reference
     if c.type == "operational_space":
-        return OperationalSpaceController(arm_hat, reference, damping=c.damping, **gains)
+        policy = c.policy
+        return OperationalSpaceController(arm_hat, reference, damping=policy.damping, damping_band=policy.band, **gains)
     if c.type == "joint_computed_torque":
         return JointComputedTorqueController(arm_hat, reference, elbow=c.elbow, **gains)
     if c.type == "operational_pd":
@@ -99,7 +99,4 @@ def run_scenario(scenario: Scenario) -> ScenarioRun:
         verdict = verify(result, controller.kp, controller.kd, scenario.verification, joint_error=joint_error)
     else:
         verdict = verify(result, None, None, scenario.verification)
-    policy = singularity_metrics(result, scenario.arm_hat, policy=scenario.controller.singularity_policy,
-                                 damping=scenario.controller.damping)  # fmt: skip
-    verdict = dataclasses.replace(verdict, metrics={**verdict.metrics, **policy})
     return ScenarioRun(scenario=scenario, controller=controller, result=result, verdict=verdict)

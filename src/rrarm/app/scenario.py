@@ -57,7 +57,8 @@ The studies' keys (all optional):
     [controller] type = "operational_space" | "joint_computed_torque" |
                  "operational_pd" | "joint_pd"; elbow = "up" | "down";
                  rate (Hz); torque_limit (N m); singularity_policy = "stop" |
-                 "damped" with damping (m)
+                 "damped" with damping (m) and damping_band (m) | "damped_constant"
+                 with damping (m)
     [controller.model]                 explicit parameters of the controller's arm
     [controller.model.relative_error]  m2 = 0.2 (20 % heavier), ...
     [noise]      q_std_deg | q_std_rad, qd_std_deg_s | qd_std_rad_s, seed
@@ -75,9 +76,12 @@ from pathlib import Path
 
 from ..model.arm import STANDARD_GRAVITY, RRArm
 from ..control.controllers import DEFAULT_DAMPING_RATIO, DEFAULT_KD, DEFAULT_KP, DEFAULT_NATURAL_FREQUENCY, gains_from_natural_frequency
+from ..control.singularity import DEFAULT_DAMPING_BAND, SINGULARITY_POLICIES, SingularityPolicy
 from ..control.references import Circle, Ellipse, FixedPoint, Lemniscate, Segment, reference_workspace_problem
 from ..sim.noise import MeasurementNoise
-from ..sim.simulate import SimulationSettings
+from ..sim.continuous import EVALUATIONS_PER_SECOND
+from ..sim.limits import estimate_run, run_size_problem
+from ..sim.simulate import DEFAULT_PLANT_STEP, SimulationSettings
 from ..model.uncertainty import ARM_PARAMETERS, with_payload, with_relative_errors
 from ..analysis.verdict import VerificationSettings
 
@@ -143,10 +147,14 @@ class ControllerSettings:
     elbow : str
         IK branch of the joint-space controllers.
     singularity_policy : str
-        "stop" (exact J^-1; the run stops at the singularity threshold) or
-        "damped" (damped least squares with ``damping``; the run goes on).
+        "stop" (exact J^-1; the run stops at the singularity threshold),
+        "damped" (damped least squares acting below ``damping_band``; the run
+        goes on) or "damped_constant" (damped everywhere).
     damping : float
-        Damped least-squares lambda [m].
+        Damped least-squares lambda (lambda_max of "damped") [m].
+    damping_band : float
+        The band eps of "damped" [m]: the smallest singular value of J below
+        which the damping acts.
     rate : float or None
         Controller rate [Hz] with zero-order hold; None for continuous control.
     torque_limit : tuple of float, shape (2,), or None
@@ -161,9 +169,19 @@ class ControllerSettings:
     elbow: str = "up"
     singularity_policy: str = "stop"
     damping: float = 0.0
+    damping_band: float = DEFAULT_DAMPING_BAND
     rate: float | None = None
     torque_limit: tuple[float, float] | None = None
     model: RRArm | None = None
+
+    @property
+    def policy(self) -> SingularityPolicy:
+        """The singularity policy with its parameters."""
+        if self.singularity_policy == "damped":
+            return SingularityPolicy.damped(self.damping, self.damping_band)
+        if self.singularity_policy == "damped_constant":
+            return SingularityPolicy.constant(self.damping)
+        return SingularityPolicy()
 
 
 @dataclass(frozen=True)
@@ -235,8 +253,8 @@ class Scenario:
 
     @property
     def singularity_threshold(self) -> float:
-        """The |det J| at which the run stops [m^2]; 0 under the damped policy, which passes through."""
-        return 0.0 if self.controller.singularity_policy == "damped" else self.simulation.singularity_threshold
+        """The |det J| at which the run stops [m^2]; 0 under the damped policies, which pass through."""
+        return self.simulation.singularity_threshold if self.controller.policy.stops else 0.0
 
 
 _PLANES = ("horizontal", "vertical")
@@ -487,8 +505,8 @@ def _read_model(table: _Table, nominal: RRArm):
 
 
 def _read_controller(table: _Table, nominal: RRArm):
-    table.allowed = ("type", "wn", "zeta", "kp", "kd", "elbow", "singularity_policy", "damping", "rate",
-                     "torque_limit", "model")  # fmt: skip
+    table.allowed = ("type", "wn", "zeta", "kp", "kd", "elbow", "singularity_policy", "damping", "damping_band",
+                     "rate", "torque_limit", "model")  # fmt: skip
     kind = table.string("type", "the controller", _CONTROLLER_TYPES) if table.has("type") else _CONTROLLER_TYPES[0]
     kp, kd = _read_gains(table, kind)
     params = {"type": kind, "kp": kp, "kd": kd}
@@ -496,18 +514,24 @@ def _read_controller(table: _Table, nominal: RRArm):
         if kind not in ("joint_computed_torque", "joint_pd"):
             table.fail("elbow", "only joint-space controllers (joint_computed_torque, joint_pd) use an IK branch")
         params["elbow"] = table.string("elbow", "inverse-kinematics branch", ("up", "down"))
-    policy = table.string("singularity_policy", "what to do near det J = 0", ("stop", "damped")) \
+    policy = table.string("singularity_policy", "what to do near det J = 0", SINGULARITY_POLICIES) \
         if table.has("singularity_policy") else "stop"  # fmt: skip
-    if policy == "damped":
+    if policy != "stop":
         if kind != "operational_space":
             table.fail("singularity_policy", "only the operational_space controller inverts J")
         if not table.has("damping"):
-            table.fail(None, "missing value: singularity_policy = 'damped' needs damping (lambda, m)")
+            table.fail(None, f"missing value: singularity_policy = {policy!r} needs damping (lambda, m)")
         params["damping"] = table.number("damping", "damped least-squares lambda in m")
         if params["damping"] <= 0.0:
             table.fail("damping", f"must be > 0 m, got {params['damping']!r}")
     elif table.has("damping"):
-        table.fail("damping", "is used only with singularity_policy = 'damped'")
+        table.fail("damping", "is used only with singularity_policy = 'damped' or 'damped_constant'")
+    if table.has("damping_band"):
+        if policy != "damped":
+            table.fail("damping_band", "is used only with singularity_policy = 'damped' (the band where damping acts)")
+        params["damping_band"] = table.number("damping_band", "m, the smallest singular value below which damping acts")
+        if params["damping_band"] <= 0.0:
+            table.fail("damping_band", f"must be > 0 m, got {params['damping_band']!r}")
     params["singularity_policy"] = policy
     if table.has("rate"):
         params["rate"] = table.number("rate", "controller rate in Hz, sampled-data control")
@@ -634,7 +658,13 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
     if noise is not None and controller.rate is None:
         raise ScenarioError(f"{origin}: [noise]: measurement noise needs sampled-data control; set [controller].rate (Hz)")
 
-    threshold = 0.0 if controller.singularity_policy == "damped" else simulation.singularity_threshold
+    adaptive = controller.rate is None and simulation.method != "RK4"
+    size = run_size_problem(estimate_run(simulation.duration, simulation.output_rate, adaptive=adaptive,
+                                         step=DEFAULT_PLANT_STEP, evaluations_per_second=EVALUATIONS_PER_SECOND))  # fmt: skip
+    if size is not None:
+        too_fast = size[0] == "output_rate" and simulation.output_rate > SimulationSettings().output_rate
+        raise ScenarioError(f"{origin}: [simulation].{'output_rate' if too_fast else 'duration'}: {size[1]}")
+    threshold = simulation.singularity_threshold if controller.policy.stops else 0.0
     problem = reference_workspace_problem(arm, reference, simulation.duration, threshold)
     if problem is not None:
         raise ScenarioError(f"{origin}: [reference]: {problem}")

@@ -15,20 +15,28 @@ A sweep file (TOML)::
     [monte_carlo]
     draws = 10000
     seed = 1
+    noise_seed_per_draw = false      # true: draw i measures with noise seed (base seed + i)
     [monte_carlo.model_relative]     # the controller's model: uniform in [1 - x, 1 + x] times nominal
     m1 = 0.2
     [monte_carlo.plant_relative]     # the plant's parameters, the same way
     m2 = 0.1
 
-Grid keys: ``wn``, ``zeta``, ``radius``, ``omega``, and ``model_<p>`` or
-``plant_<p>`` for a relative error of parameter ``<p>`` (e.g. ``model_m2 =
-[-0.2, 0.0, 0.2]``). The base scenario must use the operational-space
-controller on a circle (what :func:`rrarm.simulate_batch` runs).
+Grid keys: ``wn``, ``zeta`` (both axes), ``radius``, ``omega`` (circle),
+``torque_limit`` (N m, both joints), ``damping`` and ``damping_band`` (m,
+the damped singularity policy), ``noise_q_std_deg``, ``noise_qd_std_deg_s``
+and ``noise_seed`` (measurement noise; the base needs a controller rate),
+and ``model_<p>`` or ``plant_<p>`` for a relative error of parameter ``<p>``
+(e.g. ``model_m2 = [-0.2, 0.0, 0.2]``). The base scenario may use only what
+the batch path runs (:data:`rrarm.app.paths.BATCH`: the operational-space
+controller on a circle or a fixed point, with any of the loop's
+conditions); anything else is refused naming its key.
 
 Runs are split into chunks of ``chunk_size``; each chunk is one
 :func:`simulate_batch` call, locally or as a task on a Dask cluster. Every run
 depends only on its own parameters, so the table is the same to the last bit
-whichever way it is computed.
+whichever way it is computed. A sweep too big to keep (its runs' error norms
+over time) or to finish in hours is refused before it starts, with the
+estimate.
 """
 
 from __future__ import annotations
@@ -42,13 +50,39 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.batch import simulate_batch
 from ..control.references import Circle, circle_workspace_problem
+from ..model.arm import ARM_PARAMETERS
+from ..sim.limits import batch_seconds
+from .batch_runs import DEFAULT_BATCH_STEP, VARIATION_KEYS, batch_arguments
+from .paths import BATCH, require_path
 from .scenario import Scenario, ScenarioError, load_scenario
-from ..model.uncertainty import ARM_PARAMETERS
 
-__all__ = ["Sweep", "SweepResult", "load_sweep", "sweep_parameters", "run_sweep"]
+__all__ = ["Sweep", "SweepResult", "load_sweep", "sweep_parameters", "run_sweep", "MAX_SWEEP_RUNS",
+           "MAX_KEPT_ERROR_SAMPLES", "SWEEP_METRICS"]  # fmt: skip
 
-_GRID_KEYS = ("wn", "zeta", "radius", "omega") + tuple(f"{w}_{p}" for w in ("model", "plant") for p in ARM_PARAMETERS)
+_GRID_KEYS = VARIATION_KEYS + tuple(f"{w}_{p}" for w in ("model", "plant") for p in ARM_PARAMETERS)
+
+#: Most runs one sweep may have (10 s runs at 1 ms take about 80 minutes on two cores at this many).
+MAX_SWEEP_RUNS = 1_000_000
+#: Most |e| samples a sweep keeps for its error envelope (8 bytes each: 2 GB).
+MAX_KEPT_ERROR_SAMPLES = 250_000_000
+#: The per-run metrics a sweep's table gives, as columns: name -> (metric, joint or None).
+SWEEP_METRICS = {
+    "settling_time_s": ("settling_time_s", None),
+    "final_error_m": ("final_error_m", None),
+    "steady_state_rms_error_m": ("steady_state_rms_error_m", None),
+    "max_error_m": ("max_error_m", None),
+    "peak_torque1_n_m": ("peak_torque_n_m", 0),
+    "peak_torque2_n_m": ("peak_torque_n_m", 1),
+    "steady_peak_torque1_n_m": ("steady_state_peak_torque_n_m", 0),
+    "steady_peak_torque2_n_m": ("steady_state_peak_torque_n_m", 1),
+    "saturation1": ("saturation_fraction", 0),
+    "saturation2": ("saturation_fraction", 1),
+    "min_abs_det_j_m2": ("min_abs_det_j_m2", None),
+    "min_singular_value_m": ("min_singular_value_m", None),
+    "damping_active_fraction": ("damping_active_fraction", None),
+}
 
 
 @dataclass(frozen=True)
@@ -62,7 +96,8 @@ class Sweep:
     seed: int = 0
     model_relative: dict = field(default_factory=dict)
     plant_relative: dict = field(default_factory=dict)
-    step: float = 1e-3
+    noise_seed_per_draw: bool = False
+    step: float = DEFAULT_BATCH_STEP
     chunk_size: int = 2000
     source: str | None = None
 
@@ -70,6 +105,11 @@ class Sweep:
     def kind(self) -> str:
         """"grid" or "monte_carlo"."""
         return "grid" if self.grid else "monte_carlo"
+
+    @property
+    def n_runs(self) -> int:
+        """How many runs the sweep has."""
+        return math.prod(len(v) for v in self.grid.values()) if self.grid else self.draws
 
 
 def _fail(origin, key, message):
@@ -92,9 +132,18 @@ def _relative_table(origin, where, table):
 def _check_grid_value(origin, base: Scenario, key: str, value: float):
     """Fail, naming the key, where one grid value would make an invalid run of ``base``."""
     where = f"[grid].{key}"
-    if key in ("wn", "zeta") and not value > 0.0:
-        _fail(origin, where, f"every value must be > 0 ({'rad/s' if key == 'wn' else 'a damping ratio'}), got {value!r}")
+    positive = {"wn": "rad/s", "zeta": "a damping ratio", "torque_limit": "N m", "damping": "m", "damping_band": "m"}
+    if key in positive and not value > 0.0:
+        _fail(origin, where, f"every value must be > 0 ({positive[key]}), got {value!r}")
+    if key in ("noise_q_std_deg", "noise_qd_std_deg_s", "noise_seed") and not value >= 0.0:
+        _fail(origin, where, f"every value must be >= 0, got {value!r}")
+    if key == "noise_seed" and value != int(value):
+        _fail(origin, where, f"every value must be a whole number, got {value!r}")
+    if key.startswith("noise_") and base.controller.rate is None:
+        _fail(origin, where, "measurement noise needs sampled-data control: set [controller].rate in the base")
     if key in ("radius", "omega"):
+        if not isinstance(base.reference, Circle):
+            _fail(origin, where, "the base's reference is not a circle")
         try:
             circle = dataclasses.replace(base.reference, **{key: value})
         except ValueError as exc:
@@ -111,6 +160,31 @@ def _check_grid_value(origin, base: Scenario, key: str, value: float):
             _fail(origin, where, f"a relative error of {value!r} gives an invalid arm: {exc}")
 
 
+def _check_size(origin, sweep_key, base: Scenario, n_runs: int, step: float):
+    """Refuse, with the estimate, a sweep too big to keep or to run."""
+    samples = int(math.floor(base.simulation.duration * base.simulation.output_rate + 1e-9)) + 1
+    steps = base.simulation.duration / step
+    if n_runs > MAX_SWEEP_RUNS:
+        _fail(origin, sweep_key, f"{n_runs:.3g} runs (about {batch_seconds(n_runs, steps)} on two cores); a sweep has "
+                                 f"at most {MAX_SWEEP_RUNS:,}: fewer values or draws")  # fmt: skip
+    if float(n_runs) * samples > MAX_KEPT_ERROR_SAMPLES:
+        _fail(origin, sweep_key, f"{n_runs:,} runs x {samples:,} samples of |e| would keep "
+                                 f"{8.0 * n_runs * samples / 1e9:.3g} GB for the error envelope; at most "
+                                 f"{8 * MAX_KEPT_ERROR_SAMPLES / 1e9:g} GB: fewer runs, or a lower output_rate or "
+                                 "a shorter duration in the base")  # fmt: skip
+
+
+def _read_sweep_file(path: Path) -> dict:
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such file; give the path of a sweep .toml file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"{path}: cannot read it: {exc}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+
+
 def load_sweep(path) -> Sweep:
     """Read and validate a sweep file; see the module docstring.
 
@@ -121,14 +195,7 @@ def load_sweep(path) -> Sweep:
     """
     path = Path(path)
     origin = str(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such file; give the path of a sweep .toml file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"{path}: cannot read it: {exc}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    data = _read_sweep_file(path)
     allowed = ("name", "base", "step", "chunk_size", "grid", "monte_carlo")
     for key in data:
         if key not in allowed:
@@ -136,30 +203,40 @@ def load_sweep(path) -> Sweep:
     if "base" not in data or not isinstance(data["base"], str):
         _fail(origin, "base", "missing value: the path of the base scenario file (relative to this file)")
     base = load_scenario(path.parent / data["base"])
-    if base.controller.type != "operational_space" or not isinstance(base.reference, Circle):
-        _fail(origin, "base", "the base scenario must use the operational_space controller on a circle")
+    require_path(base, BATCH)
     name = data.get("name", path.stem)
     if not isinstance(name, str) or not name or not all(ch.isalnum() or ch in "-_." for ch in name):
         _fail(origin, "name", f"must be letters, digits, '-', '_' or '.', got {name!r}")
-    step = data.get("step", 1e-3)
-    if isinstance(step, bool) or not isinstance(step, (int, float)) or not step > 0:
+    step = data.get("step", DEFAULT_BATCH_STEP)
+    if isinstance(step, bool) or not isinstance(step, (int, float)) or not (math.isfinite(step) and step > 0):
         _fail(origin, "step", f"must be a number > 0 s, got {step!r}")
+    for what, period in (("the base's duration", base.simulation.duration),
+                         ("the base's output period 1/output_rate", 1.0 / base.simulation.output_rate),
+                         *((("the base's control period 1/rate", 1.0 / base.controller.rate),)
+                           if base.controller.rate else ())):  # fmt: skip
+        count = round(period / step)
+        if count < 1 or abs(count * step - period) > 1e-9 * max(1.0, period):
+            _fail(origin, "step", f"{what} ({period:g} s) must be a whole number of steps of {step:g} s")
     chunk = data.get("chunk_size", 2000)
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         _fail(origin, "chunk_size", f"must be a whole number >= 1, got {chunk!r}")
     if ("grid" in data) == ("monte_carlo" in data):
         _fail(origin, "[grid] or [monte_carlo]", "give exactly one of the two")
-    grid, draws, seed, model_rel, plant_rel = {}, 0, 0, {}, {}
+    grid, draws, seed, model_rel, plant_rel, per_draw = {}, 0, 0, {}, {}, False
     if "grid" in data:
         if not isinstance(data["grid"], dict) or not data["grid"]:
             _fail(origin, "[grid]", "must be a table of key = [values]")
         for key, values in data["grid"].items():
             if key not in _GRID_KEYS:
-                _fail(origin, f"[grid].{key}", "unknown key; allowed keys: wn, zeta, radius, omega, model_<p>, plant_<p>")
+                _fail(origin, f"[grid].{key}", f"unknown key; allowed keys: {', '.join(VARIATION_KEYS)}, model_<p>, "
+                                               "plant_<p>")  # fmt: skip
             ok = isinstance(values, list) and values and all(
                 isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in values)
             if not ok:
                 _fail(origin, f"[grid].{key}", f"must be a non-empty list of numbers, got {values!r}")
+        sizes = [len(v) for v in data["grid"].values()]
+        _check_size(origin, "[grid]", base, math.prod(sizes), step)
+        for key, values in data["grid"].items():
             grid[key] = [float(v) for v in values]
             for value in grid[key]:
                 _check_grid_value(origin, base, key, value)
@@ -167,20 +244,29 @@ def load_sweep(path) -> Sweep:
         mc = data["monte_carlo"]
         if not isinstance(mc, dict):
             _fail(origin, "[monte_carlo]", "must be a table")
+        mc_keys = ("draws", "seed", "model_relative", "plant_relative", "noise_seed_per_draw")
         for key in mc:
-            if key not in ("draws", "seed", "model_relative", "plant_relative"):
-                _fail(origin, f"[monte_carlo].{key}", "unknown key; allowed keys: draws, seed, model_relative, plant_relative")
+            if key not in mc_keys:
+                _fail(origin, f"[monte_carlo].{key}", f"unknown key; allowed keys: {', '.join(mc_keys)}")
         draws, seed = mc.get("draws"), mc.get("seed", 0)
         if isinstance(draws, bool) or not isinstance(draws, int) or draws < 1:
             _fail(origin, "[monte_carlo].draws", f"missing value or not a whole number >= 1: {draws!r}")
+        _check_size(origin, "[monte_carlo].draws", base, draws, step)
         if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
             _fail(origin, "[monte_carlo].seed", f"must be a whole number >= 0, got {seed!r}")
+        per_draw = mc.get("noise_seed_per_draw", False)
+        if not isinstance(per_draw, bool):
+            _fail(origin, "[monte_carlo].noise_seed_per_draw", f"must be true or false, got {per_draw!r}")
+        if per_draw and base.noise is None:
+            _fail(origin, "[monte_carlo].noise_seed_per_draw", "the base scenario has no [noise] to seed")
         model_rel = _relative_table(origin, "monte_carlo.model_relative", mc.get("model_relative", {}))
         plant_rel = _relative_table(origin, "monte_carlo.plant_relative", mc.get("plant_relative", {}))
-        if not model_rel and not plant_rel:
-            _fail(origin, "[monte_carlo]", "missing value: model_relative or plant_relative says what to draw")
+        if not model_rel and not plant_rel and not per_draw:
+            _fail(origin, "[monte_carlo]", "missing value: model_relative, plant_relative or noise_seed_per_draw says "
+                                           "what to draw")  # fmt: skip
     return Sweep(name=name, base=base, grid=grid, draws=draws, seed=seed, model_relative=model_rel,
-                 plant_relative=plant_rel, step=float(step), chunk_size=chunk, source=origin)  # fmt: skip
+                 plant_relative=plant_rel, noise_seed_per_draw=per_draw, step=float(step), chunk_size=chunk,
+                 source=origin)  # fmt: skip
 
 
 def sweep_parameters(sweep: Sweep) -> dict[str, np.ndarray]:
@@ -188,65 +274,36 @@ def sweep_parameters(sweep: Sweep) -> dict[str, np.ndarray]:
 
     Grid: the Cartesian product in the file's key order (the last key varies
     fastest). Monte Carlo: ``model_<p>``/``plant_<p>`` relative errors drawn
-    uniformly from the seeded generator, in sorted key order.
+    uniformly from the seeded generator, in sorted key order; with
+    ``noise_seed_per_draw``, ``noise_seed`` = the base's seed + the draw's index.
     """
     if sweep.grid:
         keys = list(sweep.grid)
         combos = np.array(list(itertools.product(*(sweep.grid[k] for k in keys))), dtype=float)
-        return {k: combos[:, j] for j, k in enumerate(keys)}
+        params = {k: combos[:, j] for j, k in enumerate(keys)}
+        if "noise_seed" in params:
+            params["noise_seed"] = params["noise_seed"].astype(np.int64)
+        return params
     rng = np.random.default_rng(sweep.seed)
     params = {}
     for prefix, table in (("model", sweep.model_relative), ("plant", sweep.plant_relative)):
         for key in sorted(table):
             params[f"{prefix}_{key}"] = rng.uniform(-table[key], table[key], sweep.draws)
+    if sweep.noise_seed_per_draw:
+        params["noise_seed"] = sweep.base.noise.seed + np.arange(sweep.draws, dtype=np.int64)
     return params
-
-
-def _batch_arguments(base: Scenario, params: dict, n: int) -> dict:
-    """simulate_batch keyword arguments for N runs varying ``params`` around ``base``."""
-    wn = math.sqrt(base.kp[0])
-    zeta = base.kd[0] / (2.0 * wn)
-    wn_runs = np.asarray(params.get("wn", np.full(n, wn)))
-    zeta_runs = np.asarray(params.get("zeta", np.full(n, zeta)))
-    ref = base.reference
-    plant = {p: getattr(base.plant, p) * (1.0 + params[f"plant_{p}"]) for p in ARM_PARAMETERS if f"plant_{p}" in params}
-    model = {p: getattr(base.arm_hat, p) * (1.0 + params[f"model_{p}"]) for p in ARM_PARAMETERS if f"model_{p}" in params}
-    # Parameters not varied in the model follow the nominal model, not the varied plant.
-    model = {**{p: getattr(base.arm_hat, p) for p in ARM_PARAMETERS}, **model}
-    omega = np.asarray(params.get("omega", np.full(n, ref.omega)))
-    return {
-        "plant": plant,
-        "model": model,
-        "kp": wn_runs**2,
-        "kd": 2.0 * zeta_runs * wn_runs,
-        "center": ref.center,
-        "radius": params.get("radius", ref.radius),
-        "omega": -omega if ref.clockwise else omega,
-        "phase": ref.phase,
-        "torque_limit": np.inf if base.controller.torque_limit is None else base.controller.torque_limit,
-        "control_rate": base.controller.rate,
-        "output_rate": base.simulation.output_rate,
-        "tolerance": base.verification.tolerance,
-        "singularity_threshold": base.singularity_threshold,
-    }
 
 
 def _run_chunk(base: Scenario, params: dict, step: float):
     """One chunk of runs; returns (metrics dict of arrays, error norms (n, K), t)."""
-    from ..sim.batch import simulate_batch
-
     n = len(next(iter(params.values())))
-    batch = simulate_batch(base.plant, base.q0, base.qd0, base.simulation.duration, n_runs=n, step=step,
-                           **_batch_arguments(base, params, n))  # fmt: skip
-    metrics = {
-        "success": batch.success,
-        "status": batch.status,
-        "settling_time_s": batch.settling_time,
-        "final_error_m": batch.final_error,
-        "steady_state_rms_error_m": batch.steady_state_rms_error,
-        "peak_torque1_n_m": batch.peak_torque[:, 0],
-        "peak_torque2_n_m": batch.peak_torque[:, 1],
-    }
+    arguments = batch_arguments(base, params, n, step=step)
+    batch = simulate_batch(arguments.pop("arm"), arguments.pop("q0"), arguments.pop("qd0"), arguments.pop("duration"),
+                           **arguments)  # fmt: skip
+    metrics = {"success": batch.success, "status": batch.status}
+    for column, (name, joint) in SWEEP_METRICS.items():
+        values = batch.metrics.column(name)
+        metrics[column] = values if joint is None else values[:, joint]
     return metrics, batch.error_norm, batch.t
 
 
@@ -268,9 +325,8 @@ class SweepResult:
     def table(self) -> tuple[list[str], list[list]]:
         """Header and rows of the per-run table: run index, parameters, metrics."""
         header = ["run", *self.parameters, *self.metrics]
-        rows = [[i, *(float(v[i]) for v in self.parameters.values()),
-                 *(m[i].item() if hasattr(m[i], "item") else m[i] for m in self.metrics.values())]
-                for i in range(self.n_runs)]  # fmt: skip
+        columns = [v.tolist() for v in self.parameters.values()] + [np.asarray(m).tolist() for m in self.metrics.values()]
+        rows = [[i, *(column[i] for column in columns)] for i in range(self.n_runs)]
         return header, rows
 
     def summary(self) -> dict:

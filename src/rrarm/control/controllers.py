@@ -31,6 +31,8 @@ import numpy as np
 
 from ..model.arm import RRArm
 from ..model.linalg2 import matvec_2x2, solve_2x2
+from .error_dynamics import ErrorDesign
+from .singularity import SingularityPolicy, damped_inverse_apply, smallest_singular_value
 
 __all__ = [
     "OperationalSpaceController",
@@ -40,7 +42,6 @@ __all__ = [
     "joint_reference",
     "wrap_angle",
     "gains_from_natural_frequency",
-    "damped_inverse_apply",
     "DEFAULT_NATURAL_FREQUENCY",
     "DEFAULT_DAMPING_RATIO",
 ]
@@ -97,25 +98,6 @@ def _check_model_and_reference(arm_hat, reference):
         raise TypeError(f"arm_hat must be an RRArm, got {type(arm_hat).__name__}")
     if not callable(reference):
         raise TypeError("reference must be callable as reference(t) -> (p_ref, pd_ref, pdd_ref)")
-
-
-def damped_inverse_apply(jac, a, damping):
-    """J^T (J J^T + lambda^2 I)^-1 a, the damped least-squares inverse of J applied to ``a``.
-
-    Parameters
-    ----------
-    jac : ndarray, shape (..., 2, 2)
-    a : ndarray, shape (..., 2)
-    damping : float
-        lambda [m], >= 0; 0 gives J^-1 a.
-
-    Returns
-    -------
-    ndarray, shape (..., 2)
-    """
-    jt = np.swapaxes(jac, -1, -2)
-    gram = jac @ jt + damping**2 * np.eye(2)
-    return matvec_2x2(jt, solve_2x2(gram, a))
 
 
 def wrap_angle(angle):
@@ -175,12 +157,14 @@ class OperationalSpaceController:
     kd : float or tuple of float, shape (2,)
         Diagonal of K_D [1/s], > 0; default 10 (zeta = 1).
     damping : float
-        The singularity policy. 0 (the default): the exact inverse J^-1,
-        which grows without bound as det J -> 0, so the simulation stops at
-        its singularity threshold. lambda > 0 [m]: the damped least-squares
-        inverse J^T (J J^T + lambda^2 I)^-1, bounded near singularities at
-        the price of a tracking error where the smallest singular value of J
-        is comparable to lambda (and a slight one everywhere).
+        lambda_max [m] of the damped least-squares inverse J^T (J J^T + lambda^2 I)^-1;
+        0 (the default) is the exact inverse J^-1, which grows without bound
+        as det J -> 0, so the simulation stops at its singularity threshold.
+    damping_band : float
+        eps [m]: the damping acts only where the smallest singular value of J
+        is below it, growing as lambda^2 = lambda_max^2 (1 - (sigma_min/eps)^2)
+        (:mod:`rrarm.control.singularity`), so tracking away from
+        singularities is exact. inf (the default) damps everywhere by lambda_max.
 
     Examples
     --------
@@ -195,6 +179,7 @@ class OperationalSpaceController:
     kp: tuple[float, float] = DEFAULT_KP
     kd: tuple[float, float] = DEFAULT_KD
     damping: float = 0.0
+    damping_band: float = math.inf
 
     def __post_init__(self):
         _check_model_and_reference(self.arm_hat, self.reference)
@@ -202,12 +187,24 @@ class OperationalSpaceController:
         object.__setattr__(self, "kd", _diagonal_gain(self.kd, "kd", "1/s"))
         if not (math.isfinite(self.damping) and self.damping >= 0.0):
             raise ValueError(f"damping must be a finite number >= 0 m, got {self.damping!r}")
+        if not self.damping_band > 0.0:
+            raise ValueError(f"damping_band must be > 0 m (inf for damping everywhere), got {self.damping_band!r}")
         object.__setattr__(self, "damping", float(self.damping))
+        object.__setattr__(self, "damping_band", float(self.damping_band))
 
     @property
-    def design(self) -> dict:
+    def design(self) -> ErrorDesign:
         """The error dynamics this law imposes with a perfect model: task space, K_P, K_D."""
-        return {"space": "task", "kp": self.kp, "kd": self.kd}
+        return ErrorDesign("task", self.kp, self.kd)
+
+    @property
+    def policy(self) -> SingularityPolicy:
+        """The singularity policy: "stop", "damped" (with a band) or "damped_constant"."""
+        if self.damping == 0.0:
+            return SingularityPolicy()
+        if self.damping_band == math.inf:
+            return SingularityPolicy.constant(self.damping)
+        return SingularityPolicy.damped(self.damping, self.damping_band)
 
     @property
     def natural_frequency(self) -> tuple[float, float]:
@@ -249,7 +246,8 @@ class OperationalSpaceController:
             # J^-1 a; det J = l1 l2 sin q2 vanishes at singularities, which the
             # simulation detects and stops at before this blows up.
             return solve_2x2(jac, a)
-        return damped_inverse_apply(jac, a, self.damping)
+        # Damped least squares where the policy's lambda^2 > 0, the exact J^-1 elsewhere.
+        return damped_inverse_apply(jac, a, self.policy.damping_squared(smallest_singular_value(jac)))
 
     def __call__(self, t, q, qd):
         """Joint torques tau = B v + C q' + N with the controller's model.
@@ -305,6 +303,11 @@ class JointComputedTorqueController:
         _check_elbow(self.elbow)
         object.__setattr__(self, "kp", _diagonal_gain(self.kp, "kp", "1/s^2"))
         object.__setattr__(self, "kd", _diagonal_gain(self.kd, "kd", "1/s"))
+
+    @property
+    def design(self) -> ErrorDesign:
+        """The error dynamics this law imposes with a perfect model: joint space, K_P, K_D."""
+        return ErrorDesign("joint", self.kp, self.kd)
 
     def joint_reference(self, t):
         """(q_ref, qd_ref, qdd_ref) at ``t``, each shape (..., 2)."""

@@ -24,11 +24,50 @@ factors (with expm1), so they neither overflow nor cancel as gamma -> 0.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
 
-__all__ = ["predicted_error", "settling_time", "predicted_settling_time"]
+__all__ = ["ErrorDesign", "predicted_error", "predicted_settling_time"]
+
+
+@dataclass(frozen=True)
+class ErrorDesign:
+    """The error dynamics a controller imposes with a perfect model: e'' + K_D e' + K_P e = 0.
+
+    Parameters
+    ----------
+    space : {"task", "joint"}
+        Whose error obeys them: the tip's (e = p_ref - p, m) or the joints' (rad).
+    kp, kd : tuple of float, shape (2,)
+        Diagonals of K_P [1/s^2] and K_D [1/s].
+
+    Examples
+    --------
+    >>> ErrorDesign("task", (25.0, 25.0), (10.0, 10.0)).damping_ratio
+    (1.0, 1.0)
+    """
+
+    space: str
+    kp: tuple[float, float]
+    kd: tuple[float, float]
+
+    def __post_init__(self):
+        if self.space not in ("task", "joint"):
+            raise ValueError(f"space must be 'task' or 'joint', got {self.space!r}")
+        object.__setattr__(self, "kp", tuple(float(k) for k in np.broadcast_to(np.asarray(self.kp, float), (2,))))
+        object.__setattr__(self, "kd", tuple(float(k) for k in np.broadcast_to(np.asarray(self.kd, float), (2,))))
+
+    @property
+    def natural_frequency(self) -> tuple[float, float]:
+        """wn = sqrt(K_P) per axis [rad/s]."""
+        return tuple(math.sqrt(k) for k in self.kp)
+
+    @property
+    def damping_ratio(self) -> tuple[float, float]:
+        """zeta = K_D / (2 wn) per axis."""
+        return tuple(d / (2.0 * w) for d, w in zip(self.kd, self.natural_frequency))
 
 
 def _impulse_response(t, kp, kd):
@@ -84,40 +123,6 @@ def predicted_error(t, e0, ed0, kp, kd):
         e[:, axis] = e0[axis] * (g + sigma * h) + ed0[axis] * h
         ed[:, axis] = -kp[axis] * e0[axis] * h + ed0[axis] * (g - sigma * h)
     return e, ed
-
-
-def settling_time(t, error_norm, tolerance):
-    """Time after which a sampled |e| stays at or below ``tolerance``.
-
-    The crossing is interpolated linearly in log |e| between the last sample
-    above the tolerance and the next one.
-
-    Parameters
-    ----------
-    t : array_like, shape (N,)
-        Sample times [s].
-    error_norm : array_like, shape (N,)
-        |e| at those times [m].
-    tolerance : float
-        Band [m], > 0.
-
-    Returns
-    -------
-    float or None
-        The settling time [s]; 0 if never outside the band; None if the last
-        sample is still outside.
-    """
-    t = np.asarray(t, dtype=float)
-    err = np.asarray(error_norm, dtype=float)
-    outside = np.flatnonzero(~(err <= tolerance))
-    if outside.size == 0:
-        return 0.0
-    k = int(outside[-1])
-    if k == t.size - 1:
-        return None
-    e_a, e_b = err[k], max(err[k + 1], 1e-300)
-    frac = (math.log(e_a) - math.log(tolerance)) / (math.log(e_a) - math.log(e_b))
-    return float(t[k] + frac * (t[k + 1] - t[k]))
 
 
 def predicted_settling_time(e0, ed0, kp, kd, tolerance, horizon, *, resolution=1e-3):

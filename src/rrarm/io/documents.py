@@ -59,7 +59,8 @@ def scenario_summary(run: ScenarioRun) -> dict:
         "kp": list(ctrl.kp),
         "kd": list(ctrl.kd),
         "singularity_policy": c.singularity_policy,
-        "damping_m": c.damping,
+        "damping_m": c.policy.damping if not c.policy.stops else None,
+        "damping_band_m": c.policy.band if c.singularity_policy == "damped" else None,
         "rate_hz": c.rate,
         "torque_limit_n_m": None if c.torque_limit is None else list(c.torque_limit),
         "model": _arm_dict(s.arm_hat),
@@ -116,10 +117,10 @@ def case_label(run: ScenarioRun) -> str:
 
 
 def metrics_document(run: ScenarioRun) -> dict:
+    """The run's ``metrics.json``: verdict, checks, metrics, scenario, how it was simulated, software versions."""
     import matplotlib
     import numpy
     import scipy
-
 
     return {
         **run.verdict.to_dict(),
@@ -129,7 +130,7 @@ def metrics_document(run: ScenarioRun) -> dict:
             "status": run.result.status,
             "message": run.result.message,
             "samples": int(run.result.t.size),
-            "function_evaluations": run.result.settings.get("nfev"),
+            "function_evaluations": run.result.settings.function_evaluations,
         },
         "software": {
             "rrarm": package_version(),
@@ -168,26 +169,26 @@ def comparison_rows(runs) -> list[dict]:
     """One row of :data:`COMPARISON_COLUMNS` per run (numbers in SI units, saturation in %)."""
     rows = []
     for run in runs:
-        m = run.verdict.metrics
-        saturation = m["saturation_fraction"] or (0.0, 0.0)
+        m = run.verdict.loop
+        saturation = m.saturation_fraction or (0.0, 0.0)
         rows.append({
             "name": run.scenario.name,
             "controller": run.scenario.controller.type,
             "verdict": "PASS" if run.verdict.passed else "FAIL",
             "failed_checks": " ".join(run.verdict.failed_checks),
-            "settling_time_s": m["measured_settling_time_s"],
-            "steady_state_rms_error_m": m["steady_state_rms_error_m"],
-            "final_error_m": m["final_error_m"],
-            "max_error_m": m["max_error_m"],
-            "peak_torque1_n_m": m["peak_torque_n_m"][0],
-            "peak_torque2_n_m": m["peak_torque_n_m"][1],
-            "steady_peak_torque1_n_m": m["steady_state_peak_torque_n_m"][0],
-            "steady_peak_torque2_n_m": m["steady_state_peak_torque_n_m"][1],
+            "settling_time_s": m.settling_time_s,
+            "steady_state_rms_error_m": m.steady_state_rms_error_m,
+            "final_error_m": m.final_error_m,
+            "max_error_m": m.max_error_m,
+            "peak_torque1_n_m": m.peak_torque_n_m[0],
+            "peak_torque2_n_m": m.peak_torque_n_m[1],
+            "steady_peak_torque1_n_m": m.steady_state_peak_torque_n_m[0],
+            "steady_peak_torque2_n_m": m.steady_state_peak_torque_n_m[1],
             "saturation1": 100.0 * saturation[0],
             "saturation2": 100.0 * saturation[1],
-            "min_abs_det_j_m2": m["min_abs_det_j_m2"],
-            "damping_active": "-" if m.get("damping_active_fraction") is None else 100.0 * m["damping_active_fraction"],
-            "status": m["status"],
+            "min_abs_det_j_m2": m.min_abs_det_j_m2,
+            "damping_active": "-" if m.damping_active_fraction is None else 100.0 * m.damping_active_fraction,
+            "status": run.result.status,
         })  # fmt: skip
     return rows
 

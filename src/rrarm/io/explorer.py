@@ -2,32 +2,111 @@
 
 Sliders set the natural frequency, the damping ratio, the mass error of the
 controller's model and the controller's rate; each change re-simulates the
-closed loop in the page's JavaScript (the same closed-form model, controller
-and integration scheme as :func:`rrarm.simulate` in sampled mode: RK4 steps
-of at most 1 ms restarted at every output sample and controller tick) and
-redraws the arm, the tip path and the error in a few milliseconds.
+closed loop in the page's JavaScript and redraws the arm, the tip path and
+the error in a few milliseconds. The page runs the scenario as the library
+does, feature for feature (:data:`rrarm.app.paths.EXPLORER`): the plant with
+its payload and the controller with its own model, torque limits, the
+singularity policy, the stop rules, sampled-data control with zero-order
+hold; and it measures the run with a mirror of :mod:`rrarm.analysis.metrics`.
+A scenario that names what the page does not run (measurement noise, gains
+that differ per axis, other controllers or references) is refused naming
+the key. ``tests/test_explorer.py`` and ``tests/test_conformance.py`` hold
+the page to the library in headless Chromium.
 
 Why in the browser rather than a local server: a 10 s run takes the page
 about 60-100 ms (measured in headless Chromium), against about 0.5 s for
-SciPy's DOP853 in Python, so the page answers a slider at once; it needs no process left running, no port,
-nothing but the file, which can be mailed or put on a course page. The price
-is a second implementation of the model in JavaScript, which the test suite
-checks against the library (tests/test_explorer.py).
+SciPy's DOP853 in Python, so the page answers a slider at once; it needs no
+process left running, no port, nothing but the file, which can be mailed or
+put on a course page. The price is a second implementation of the loop in
+JavaScript, which the tests check against the library.
 """
 
 from __future__ import annotations
 
 import json
+import math
 from importlib.resources import files
 
+from ..app.paths import EXPLORER, require_path
+from ..app.scenario import Scenario, ScenarioError
 from ..control.references import Circle, FixedPoint
-from ..app.scenario import Scenario
+from ..model.arm import ARM_PARAMETERS
 
-__all__ = ["explorer_html", "ExplorerError"]
+__all__ = ["explorer_html", "explorer_config", "ExplorerError", "EXPLORER_RATES", "MAX_EXPLORER_STEPS"]
+
+#: Controller rates the rate slider offers [Hz] (0: continuous); a scenario's own rate is added.
+EXPLORER_RATES = (0.0, 1000.0, 500.0, 200.0, 100.0, 50.0, 20.0)
+#: RK4 steps of 1 ms the page may take per slider move: about two seconds in a browser.
+MAX_EXPLORER_STEPS = 120_000
 
 
-class ExplorerError(ValueError):
-    """A scenario the explorer cannot show; the message says why."""
+class ExplorerError(ScenarioError):
+    """A scenario the explorer cannot show; the message says why, naming the key."""
+
+
+def _arm(arm) -> dict:
+    return {k: getattr(arm, k) for k in ARM_PARAMETERS}
+
+
+def explorer_config(scenario: Scenario) -> dict:
+    """The page's configuration: everything the page needs to run the scenario, as JSON-ready data.
+
+    Parameters
+    ----------
+    scenario : Scenario
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    ExplorerError
+        For a feature the page does not run, or a run too long to re-simulate on every slider move.
+    """
+    try:
+        require_path(scenario, EXPLORER)
+    except ScenarioError as exc:
+        raise ExplorerError(str(exc)) from None
+    origin = scenario.source or scenario.name
+    steps = scenario.simulation.duration / 1e-3
+    if steps > MAX_EXPLORER_STEPS:
+        raise ExplorerError(f"{origin}: [simulation].duration: {scenario.simulation.duration:g} s is "
+                            f"{steps:,.0f} RK4 steps of 1 ms on every slider move; the page takes at most "
+                            f"{MAX_EXPLORER_STEPS:,} ({MAX_EXPLORER_STEPS / 1000:g} s): shorten the run")  # fmt: skip
+    reference = scenario.reference
+    if isinstance(reference, Circle):
+        ref = {"type": "circle", "center": list(reference.center), "radius": reference.radius,
+               "omega": reference.omega, "phase": reference.phase, "clockwise": reference.clockwise}  # fmt: skip
+    else:
+        assert isinstance(reference, FixedPoint)
+        ref = {"type": "point", "point": list(reference.point)}
+    kp, kd = scenario.kp[0], scenario.kd[0]
+    wn = math.sqrt(kp)
+    c = scenario.controller
+    policy = c.policy
+    return {
+        "title": f"{scenario.name}: {scenario.description or scenario.plane + ' plane'}",
+        "plant": _arm(scenario.plant),
+        "model": _arm(scenario.arm_hat),
+        "q0": list(scenario.q0),
+        "qd0": list(scenario.qd0),
+        "reference": ref,
+        "wn": wn,
+        "zeta": kd / (2.0 * wn),
+        "rate": c.rate or 0.0,
+        "rates": sorted({*EXPLORER_RATES, c.rate or 0.0}, key=lambda r: (r != 0.0, -r)),
+        # JSON has no infinity: no limit is null, an infinite band (constant damping) is null.
+        "torque_limit": None if c.torque_limit is None else list(c.torque_limit),
+        "damping": policy.damping,
+        "damping_band": None if math.isinf(policy.band) else policy.band,
+        "singularity_policy": policy.name,
+        "duration": scenario.simulation.duration,
+        "output_rate": scenario.simulation.output_rate,
+        "tolerance": scenario.verification.tolerance,
+        "steady_state_window": scenario.verification.steady_state_window,
+        "singularity_threshold": scenario.singularity_threshold,
+    }
 
 
 def explorer_html(scenario: Scenario) -> str:
@@ -36,9 +115,8 @@ def explorer_html(scenario: Scenario) -> str:
     Parameters
     ----------
     scenario : Scenario
-        Its arm, initial state, reference (a circle or a fixed point), gains
-        (as wn and zeta: the first axis's), duration, output rate and
-        tolerance seed the page; the controller is the operational-space one.
+        The page starts from it (gains as wn and zeta, the same on both axes)
+        and its sliders vary it.
 
     Returns
     -------
@@ -47,34 +125,7 @@ def explorer_html(scenario: Scenario) -> str:
     Raises
     ------
     ExplorerError
-        For a reference other than a circle or a point, or a controller
-        other than the operational-space one.
+        As :func:`explorer_config`.
     """
-    if scenario.controller.type != "operational_space":
-        raise ExplorerError(f"the explorer shows the operational_space controller, not {scenario.controller.type!r}")
-    reference = scenario.reference
-    if isinstance(reference, Circle):
-        ref = {"type": "circle", "center": list(reference.center), "radius": reference.radius,
-               "omega": reference.omega, "phase": reference.phase, "clockwise": reference.clockwise}  # fmt: skip
-    elif isinstance(reference, FixedPoint):
-        ref = {"type": "point", "point": list(reference.point)}
-    else:
-        raise ExplorerError(f"the explorer shows circle and point references, not {type(reference).__name__}")
-    kp, kd = scenario.kp[0], scenario.kd[0]
-    wn = kp**0.5
-    arm = scenario.plant
-    config = {
-        "title": f"{scenario.name}: {scenario.description or scenario.plane + ' plane'}",
-        "arm": {k: getattr(arm, k) for k in ("l1", "l2", "r1", "r2", "m1", "m2", "iz1", "iz2", "g")},
-        "q0": list(scenario.q0),
-        "qd0": list(scenario.qd0),
-        "reference": ref,
-        "wn": wn,
-        "zeta": kd / (2.0 * wn),
-        "duration": scenario.simulation.duration,
-        "output_rate": scenario.simulation.output_rate,
-        "tolerance": scenario.verification.tolerance,
-        "singularity_threshold": scenario.simulation.singularity_threshold,
-    }
     page = (files("rrarm.io") / "explorer_page.html").read_text(encoding="utf-8")
-    return page.replace("/*CONFIG*/null/*END*/", json.dumps(config))
+    return page.replace("/*CONFIG*/null/*END*/", json.dumps(explorer_config(scenario)))

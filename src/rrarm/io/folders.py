@@ -12,7 +12,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from ..app.experiment import ScenarioRun
-from ..viz.animation import render_animation
+from ..viz.animation import frame_count, render_animation
 from ..viz.figures import (
     COMPARISON_FIGURES,
     plot_jacobian_determinant,
@@ -29,7 +29,8 @@ from ..viz.figures import (
 from .atomic import atomic_directory, write_text_atomically
 from .documents import case_label, comparison_markdown, comparison_rows, metrics_document, COMPARISON_COLUMNS
 
-__all__ = ["write_run", "write_index", "write_comparison", "write_sweep", "ANIMATION_FORMATS", "FIGURE_FUNCTIONS"]
+__all__ = ["write_run", "write_index", "write_comparison", "write_sweep", "animation_problem", "ANIMATION_FORMATS",
+           "FIGURE_FUNCTIONS", "MAX_ANIMATION_FRAMES"]
 
 #: Formats accepted by ``--format``, and what each writes.
 ANIMATION_FORMATS = {"mp4": ("mp4",), "gif": ("gif",), "both": ("mp4", "gif")}
@@ -46,6 +47,30 @@ FIGURE_FUNCTIONS = {
     "jacobian_determinant": lambda run: plot_jacobian_determinant(run.result, run.scenario.arm),
 }
 
+
+
+#: Most frames one animation may have: 12 minutes of video at 25 fps (rendered at about 100 frames/s).
+MAX_ANIMATION_FRAMES = 18_000
+
+
+def animation_problem(scenario) -> str | None:
+    """Why a scenario's animation would be too long to render, naming the key, or None.
+
+    Parameters
+    ----------
+    scenario : Scenario
+
+    Returns
+    -------
+    str or None
+    """
+    a = scenario.animation
+    frames = frame_count(scenario.simulation.duration, fps=a.fps, speed=a.speed)
+    if frames <= MAX_ANIMATION_FRAMES:
+        return None
+    return (f"{scenario.source or scenario.name}: [animation].speed: {scenario.simulation.duration:g} s at {a.fps} fps "
+            f"and speed {a.speed:g} is {frames:,} frames (about {frames / 100 / 60:.0f} min to render); an animation "
+            f"has at most {MAX_ANIMATION_FRAMES:,}: raise speed (simulated s per video s), or run with --no-animation")
 
 
 def write_run(

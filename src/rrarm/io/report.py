@@ -94,7 +94,7 @@ def _table(rows, header=None, cls="") -> str:
     return f'<table class="{cls}">{head}{body}</table>'
 
 
-def _scenario_section(summary: dict, metrics: dict) -> str:
+def _scenario_section(summary: dict, verdict) -> str:
     arm = summary["arm"]
     lumped = summary["arm_lumped"]
     arm_rows = [[_e(k), f'<span class="num">{_num(v)}</span>'] for k, v in arm.items()]
@@ -104,13 +104,14 @@ def _scenario_section(summary: dict, metrics: dict) -> str:
     if "natural_frequency_rad_s" in c:
         gain_rows += [["natural frequency wn [rad/s]", _num(c["natural_frequency_rad_s"])],
                       ["damping ratio zeta", _num(c["damping_ratio"])],
-                      ["predicted settling time to the tolerance [s]", _num(metrics["predicted_settling_time_s"])]]  # fmt: skip
+                      ["predicted settling time to the tolerance [s]", _num(verdict.design.predicted_settling_time_s)]]  # fmt: skip
     gain_rows += [
         ["controller's model is the plant", "yes" if c["model_is_plant"] else "no (model mismatch)"],
         ["rate [Hz]", "continuous" if c["rate_hz"] is None else _num(c["rate_hz"])],
         ["torque limit [N m]", "none" if c["torque_limit_n_m"] is None else _num(c["torque_limit_n_m"])],
         ["singularity policy", _e(c["singularity_policy"]) + (f", lambda = {_num(c['damping_m'])} m"
-                                                              if c["singularity_policy"] == "damped" else "")],
+                                                              if c["damping_m"] is not None else "")
+         + (f" below sigma_min = {_num(c['damping_band_m'])} m" if c["damping_band_m"] is not None else "")],
     ]  # fmt: skip
     ref_rows = [[_e(k), _num(v)] for k, v in summary["reference"].items()]
     init = summary["initial"]
@@ -131,27 +132,29 @@ def _scenario_section(summary: dict, metrics: dict) -> str:
     )
 
 
-def _verdict_section(document: dict) -> str:
+def _verdict_section(verdict) -> str:
     rows = []
-    for check in document["checks"]:
-        cls = "pass" if check["passed"] else "fail"
+    for check in verdict.checks:
+        cls = "pass" if check.passed else "fail"
         rows.append(
-            f'<tr data-check="{_e(check["name"])}"><td><code>{_e(check["name"])}</code></td>'
-            f'<td>{_e(check["description"])}</td><td class="num">{_num(check["threshold"])} {_e(check["unit"])}</td>'
-            f'<td class="num">{_num(check["measured"])} {_e(check["unit"])}</td>'
-            f'<td class="{cls} verdict-cell">{"PASS" if check["passed"] else "FAIL"}</td></tr>'
+            f'<tr data-check="{_e(check.name)}"><td><code>{_e(check.name)}</code></td>'
+            f'<td>{_e(check.description)}</td><td class="num">{_num(check.threshold)} {_e(check.unit)}</td>'
+            f'<td class="num">{_num(check.measured)} {_e(check.unit)}</td>'
+            f'<td class="{cls} verdict-cell">{"PASS" if check.passed else "FAIL"}</td></tr>'
         )
     head = "<tr><th>check</th><th>passes when</th><th>threshold</th><th>measured</th><th>result</th></tr>"
-    m = document["metrics"]
+    m = verdict.loop
     extra = [
-        ["final |e| [m]", _num(m["final_error_m"])],
-        ["steady-state RMS |e| [m]", _num(m["steady_state_rms_error_m"])],
-        ["measured settling time [s]", _num(m["measured_settling_time_s"])],
-        ["peak |tau| per joint [N m]", _num(m["peak_torque_n_m"])],
-        ["smallest |det J| [m^2]", _num(m["min_abs_det_j_m2"])],
+        ["final |e| [m]", _num(m.final_error_m)],
+        [f"steady-state RMS |e| over the last {m.steady_state_window_s:g} s [m]", _num(m.steady_state_rms_error_m)],
+        ["measured settling time [s]", _num(m.settling_time_s)],
+        ["peak |tau| per joint [N m]", _num(m.peak_torque_n_m)],
+        ["smallest |det J| [m^2]", _num(m.min_abs_det_j_m2)],
     ]
-    if m.get("saturation_fraction") is not None:
-        extra.append(["time saturated per joint [%]", _num([100 * v for v in m["saturation_fraction"]])])
+    if m.saturation_fraction is not None:
+        extra.append(["time saturated per joint [%]", _num([100 * v for v in m.saturation_fraction])])
+    if m.damping_active_fraction is not None:
+        extra.append(["damping active [% of the run]", _num(100 * m.damping_active_fraction)])
     return (
         '<h2 id="verdict">Verdict</h2>'
         f'<table id="verdict-table">{head}{"".join(rows)}</table>'
@@ -161,7 +164,7 @@ def _verdict_section(document: dict) -> str:
 
 def _prediction_section(run, times=(0.0, 0.25, 0.5, 1.0, 2.0, 5.0)) -> str:
     result, verdict = run.result, run.verdict
-    if verdict.metrics.get("error_dynamics_space") != "task":
+    if verdict.design.space != "task":
         return ('<h2 id="prediction">Closed-form prediction</h2><p class="muted">This design has no task-space '
                 "closed-form error to compare with; see the verdict.</p>")  # fmt: skip
     rows = []
@@ -234,8 +237,8 @@ def render_report(run, folder, *, command: str = "", versions: dict | None = Non
 <p class="muted">Operational-space control of a planar RR arm, verified against the designed error dynamics
 e'' + K_D e' + K_P e = 0. Simulation: {_e(sim['message'])}.</p>
 </header>
-{_verdict_section(document)}
-{_scenario_section(summary, document['metrics'])}
+{_verdict_section(run.verdict)}
+{_scenario_section(summary, run.verdict)}
 <h2 id="figures">Figures</h2>
 <div class="grid">{figures}</div>
 <h2 id="animation-section">Animation</h2>

@@ -101,6 +101,15 @@ class RRArm:
                 )
         if self.g < 0.0:
             raise ValueError(f"g must be >= 0 m/s^2 (it acts along -y), got {self.g!r}")
+        # Each value may be finite while the dynamics they make are not (m1 = 1e308 kg: (m1 r1 + m2 l1) g = inf).
+        with np.errstate(over="ignore"):
+            lumped = {"alpha": self.alpha, "beta": self.beta, "delta": self.delta,
+                      "(m1 r1 + m2 l1) g": (self.m1 * self.r1 + self.m2 * self.l1) * self.g,
+                      "alpha + 2 beta": self.alpha + 2.0 * self.beta}  # fmt: skip
+        for name, value in lumped.items():
+            if not math.isfinite(value):
+                raise ValueError(f"the arm's dynamic parameters overflow ({name} = {value}); give physical values "
+                                 "in SI units")  # fmt: skip
 
     # ------------------------------------------------------------------
     # Lumped dynamic parameters

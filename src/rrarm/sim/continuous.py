@@ -1,36 +1,110 @@
-"""Continuous control integrated by SciPy's ``solve_ivp``, with a terminal event at the singularity threshold."""
+"""Continuous control integrated by one of SciPy's adaptive solvers, stepped here so a run can stop cleanly.
+
+This is ``solve_ivp``'s loop (the same solver classes, dense output at the
+sample times, the singular crossing located by Brent's method on the dense
+output as its terminal events are), with the run's stop rules added after
+every accepted step: a state that has diverged (:func:`rrarm.sim.loop.stop_status`)
+ends the run at its last good sample, and an integrator that needs more
+right-hand side evaluations than :func:`evaluation_budget` allows (stiff or
+absurd parameters drive its step towards zero) ends it with a message saying
+when, instead of running on for hours.
+"""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import DOP853, LSODA, RK23, RK45, BDF, Radau
+from scipy.optimize import brentq
 
-from .loop import saturate, singular_stop_message
+from .loop import saturate, stop_message, stop_status
 
-__all__ = ["integrate_continuous"]
+__all__ = ["integrate_continuous", "SOLVERS", "evaluation_budget", "EVALUATIONS_PER_SECOND"]
+
+#: The adaptive methods, as ``solve_ivp`` names them.
+SOLVERS = {"DOP853": DOP853, "RK45": RK45, "RK23": RK23, "Radau": Radau, "BDF": BDF, "LSODA": LSODA}
+
+#: Right-hand side evaluations per simulated second the exercise takes at the
+#: default tolerances (4,388 for its 10 s in DOP853), the base of the budget.
+EVALUATIONS_PER_SECOND = 450.0
+
+_EPS = np.finfo(float).eps
 
 
-def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval, limit, threshold, **options):
+def evaluation_budget(duration: float) -> int:
+    """Right-hand side evaluations a run of ``duration`` [s] may take: 50 times the exercise's rate, at least 200,000.
+
+    Examples
+    --------
+    >>> evaluation_budget(10.0)
+    225000
+    """
+    return int(max(200_000, 50.0 * EVALUATIONS_PER_SECOND * duration))
+
+
+class _BudgetExceeded(Exception):
+    pass
+
+
+def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval, limit, threshold, *, method, rtol,
+                         atol, max_step):  # fmt: skip
+    """Integrate the loop under continuous control; returns (t, y, status, message, evaluations)."""
+    budget = evaluation_budget(duration)
+    evaluations = 0
+
     def rhs(t, y):
+        nonlocal evaluations
+        evaluations += 1
+        if evaluations > budget:
+            raise _BudgetExceeded
         q, qd = y[:2], y[2:]
         return np.concatenate([qd, forward_dynamics(q, qd, saturate(controller(t, q, qd), limit))])
 
-    def near_singularity(t, y):
+    def margin(y):
+        # > 0 while clear of the singularity threshold; the run stops where it reaches 0.
         return abs(arm.l1 * arm.l2 * math.sin(y[1])) - threshold
 
-    near_singularity.terminal = True
-    near_singularity.direction = -1
-    sol = solve_ivp(rhs, (0.0, float(duration)), y0, t_eval=t_eval, events=near_singularity, **options)
-    t, y = sol.t, sol.y.T
-    if sol.status == 1:
-        t_stop, y_stop = sol.t_events[0][0], sol.y_events[0][0]
-        if t.size == 0 or t_stop > t[-1]:
-            t, y = np.append(t, t_stop), np.vstack([y, y_stop])
-        return t, y, "singularity", singular_stop_message(t_stop, y_stop[:2], threshold), int(sol.nfev)
-    if sol.status == 0:
-        return t, y, "completed", f"reached t = {duration:g} s", int(sol.nfev)
-    failed_at = sol.t[-1] if sol.t.size else 0.0
-    return t, y, "integrator failure", f"integrator failed at t = {failed_at:g} s: {sol.message}", int(sol.nfev)
-
+    # The first sample is the initial state itself.
+    ts, ys = [t_eval[:1]], [np.asarray(y0, dtype=float)[None, :]]
+    next_sample = 1
+    status, message = "completed", f"reached t = {duration:g} s"
+    try:
+        solver = SOLVERS[method](rhs, 0.0, y0, float(duration), rtol=rtol, atol=atol, max_step=max_step)
+        g = margin(y0)
+        while solver.status == "running":
+            reason = solver.step()
+            if solver.status == "failed":
+                status = "integrator failure"
+                message = f"integrator failed at t = {solver.t:g} s: {reason}"
+                break
+            t_old, t, y = solver.t_old, solver.t, solver.y
+            stop = stop_status(y, arm.l1, arm.l2, -1.0)  # divergence only; the crossing is found below
+            if stop == "diverged":
+                status, message = stop, stop_message(stop, t, y, threshold)
+                break
+            sol = solver.dense_output()
+            g_new = margin(y)
+            crossed = g >= 0.0 and g_new <= 0.0
+            if crossed:
+                t = brentq(lambda s: margin(sol(s)), t_old, t, xtol=4 * _EPS, rtol=4 * _EPS)
+                y = sol(t)
+            # Samples in (t_old, t]; the first sample (t = 0) is the initial state.
+            last = np.searchsorted(t_eval, t, side="right")
+            if last > next_sample:
+                ts.append(t_eval[next_sample:last])
+                ys.append(sol(t_eval[next_sample:last]).T)
+                next_sample = last
+            g = g_new
+            if crossed:
+                if ts[-1][-1] != t:  # the stop is a sample of its own, unless a sample fell exactly on it
+                    ts.append(np.array([t]))
+                    ys.append(y[None, :])
+                status, message = "singularity", stop_message("singularity", t, y, threshold)
+                break
+    except _BudgetExceeded:
+        reached = ts[-1][-1]
+        status = "integrator failure"
+        message = (f"integrator stopped after {budget:,} right-hand side evaluations, at t = {reached:.4g} s of "
+                   f"{duration:g} s: its step shrank towards zero (stiff or non-physical parameters or gains)")  # fmt: skip
+    return np.concatenate(ts), np.concatenate(ys), status, message, evaluations

@@ -1,4 +1,12 @@
-"""Fixed-step RK4 loops: the controller at every stage (method "RK4"), or sampled with a zero-order hold."""
+"""Fixed-step RK4 loops: the controller at every stage (method "RK4"), or sampled with a zero-order hold.
+
+The run's grid is the union of the output samples and the control ticks;
+each interval of it is covered by RK4 steps of at most ``step``, so no step
+straddles a torque jump. After every step the run's stop rules
+(:func:`rrarm.sim.loop.stop_status`) are checked, as the batch kernel does:
+a run that comes within the singularity threshold ends with one more sample
+at the end of that step; a run that diverges ends at its last good sample.
+"""
 
 from __future__ import annotations
 
@@ -6,28 +14,31 @@ import math
 
 import numpy as np
 
-from .loop import saturate, singular_stop_message
+from .loop import saturate, stop_message, stop_status
 from .result import ControlLog
 
-__all__ = ["integrate_fixed_step", "rk4_steps"]
+__all__ = ["integrate_fixed_step", "rk4_step"]
 
 
-def rk4_steps(rhs, t, y, h, n):
-    """n classical RK4 steps of size h of y' = rhs(t, y) from (t, y); y shape (4,)."""
-    for j in range(n):
-        s = t + j * h
-        k1 = rhs(s, y)
-        k2 = rhs(s + 0.5 * h, y + 0.5 * h * k1)
-        k3 = rhs(s + 0.5 * h, y + 0.5 * h * k2)
-        k4 = rhs(s + h, y + h * k3)
-        y = y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    return y
-
+def rk4_step(rhs, t, y, h):
+    """One classical RK4 step of size ``h`` of y' = rhs(t, y) from (t, y); y shape (4,)."""
+    k1 = rhs(t, y)
+    k2 = rhs(t + 0.5 * h, y + 0.5 * h * k1)
+    k3 = rhs(t + 0.5 * h, y + 0.5 * h * k2)
+    k4 = rhs(t + h, y + h * k3)
+    return y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
 def integrate_fixed_step(controller, forward_dynamics, arm, reference, y0, duration, t_eval, limit, threshold, *,
-                       control_rate, noise, plant_step):  # fmt: skip
-    # control_rate None: no ticks, the controller runs at every RK4 stage (method "RK4").
+                         control_rate, noise, step):  # fmt: skip
+    """Integrate the loop by fixed-step RK4; returns (t, y, tau_demand or None, status, message, ControlLog or None).
+
+    ``control_rate`` None: no ticks, the controller runs at every RK4 stage
+    and the demand is not recorded (the caller evaluates it at the samples).
+    Else the controller runs at the ticks on the measured state (plus
+    ``noise``, one draw per tick), and its demand is held, saturated, until
+    the next tick.
+    """
     n_ticks = 0 if control_rate is None else int(math.floor(duration * control_rate + 1e-9)) + 1
     ticks = np.arange(n_ticks) / control_rate if n_ticks else np.empty(0)
     # Every tick and every output sample starts a new stretch of RK4 steps.
@@ -35,9 +46,7 @@ def integrate_fixed_step(controller, forward_dynamics, arm, reference, y0, durat
     grid = grid[grid <= duration + 1e-12]
     tick_index = np.searchsorted(grid, ticks)
     is_output = np.isin(grid, t_eval)
-    rng = np.random.default_rng(noise.seed) if noise is not None else None
-    q_std = np.asarray(noise.q_std) if noise is not None else None
-    qd_std = np.asarray(noise.qd_std) if noise is not None else None
+    deviations = noise.deviations(n_ticks) if noise is not None else None
 
     def continuous_rhs(s, state):
         u = saturate(np.asarray(controller(s, state[:2], state[2:]), dtype=float), limit)
@@ -56,10 +65,8 @@ def integrate_fixed_step(controller, forward_dynamics, arm, reference, y0, durat
     status, message = "completed", f"reached t = {duration:g} s"
     for i, t in enumerate(grid):
         if next_tick < n_ticks and tick_index[next_tick] == i:
-            q_meas, qd_meas = y[:2].copy(), y[2:].copy()
-            if rng is not None:
-                q_meas += rng.normal(0.0, 1.0, 2) * q_std
-                qd_meas += rng.normal(0.0, 1.0, 2) * qd_std
+            measured = y.copy() if deviations is None else y + deviations[next_tick]
+            q_meas, qd_meas = measured[:2], measured[2:]
             tau_demand = np.asarray(controller(t, q_meas, qd_meas), dtype=float).reshape(2)
             tau = saturate(tau_demand, limit)
             for key, value in (("t", t), ("q_measured", q_meas), ("qd_measured", qd_meas),
@@ -73,21 +80,25 @@ def integrate_fixed_step(controller, forward_dynamics, arm, reference, y0, durat
         if i + 1 == grid.size:
             break
         h_total = grid[i + 1] - t
-        n = max(1, int(math.ceil(h_total / plant_step - 1e-9)))
-        y_next = rk4_steps(rhs, t, y, h_total / n, n)
-        if not np.all(np.isfinite(y_next)):
-            status, message = "integrator failure", f"the state became non-finite after t = {t:g} s"
+        n = max(1, int(math.ceil(h_total / step - 1e-9)))
+        h = h_total / n
+        for j in range(n):
+            y_next = rk4_step(rhs, t + j * h, y, h)
+            stop = stop_status(y_next, arm.l1, arm.l2, threshold)
+            if stop is not None:
+                break
+            y = y_next
+        if stop is not None:
+            t_stop = float(t + (j + 1) * h) if j + 1 < n else float(grid[i + 1])
+            status, message = stop, stop_message(stop, t_stop, y_next, threshold)
+            if stop == "singularity":  # the state where it stopped is a sample; a diverged one is not
+                t_out.append(t_stop)
+                y_out.append(y_next)
+                demand_out.append(tau_demand)
             break
-        if abs(arm.l1 * arm.l2 * math.sin(y_next[1])) <= threshold:
-            t_stop = float(grid[i + 1])
-            t_out.append(t_stop)
-            y_out.append(y_next)
-            demand_out.append(tau_demand)
-            status, message = "singularity", singular_stop_message(t_stop, y_next[:2], threshold)
-            break
-        y = y_next
+    t_out, y_out = np.array(t_out), np.array(y_out).reshape(-1, 4)
     if control_rate is None:
-        return np.array(t_out), np.array(y_out).reshape(-1, 4), None, status, message, None
+        return t_out, y_out, None, status, message, None
     y_ticks = np.array(log["y"]).reshape(-1, 4)
     t_ticks = np.array(log["t"])
     control = ControlLog(
@@ -101,5 +112,4 @@ def integrate_fixed_step(controller, forward_dynamics, arm, reference, y0, durat
         p=arm.tip_position(y_ticks[:, :2]),
         p_ref=np.asarray(reference(t_ticks)[0], dtype=float).reshape(-1, 2),
     )
-    return np.array(t_out), np.array(y_out).reshape(-1, 4), np.array(demand_out).reshape(-1, 2), status, message, control
-
+    return t_out, y_out, np.array(demand_out).reshape(-1, 2), status, message, control

@@ -8,14 +8,17 @@ import the display layer lazily, so the numerics never load matplotlib).
 from __future__ import annotations
 
 import csv
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from ..control.error_dynamics import ErrorDesign
+from ..control.singularity import SingularityPolicy
 from ..model.arm import RRArm
+from .noise import MeasurementNoise
 
-__all__ = ["SimulationResult", "ControlLog", "CSV_COLUMNS"]
+__all__ = ["SimulationResult", "RunSettings", "ControlLog", "CSV_COLUMNS"]
 
 #: Columns of the time-series CSV, in order (SI units, radians).
 CSV_COLUMNS = (
@@ -23,6 +26,58 @@ CSV_COLUMNS = (
     "x", "y", "x_ref", "y_ref", "xd", "yd", "xd_ref", "yd_ref", "ex", "ey",
 )  # fmt: skip
 
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """How a run was made: its length, the loop's conditions, the integrator, and what the controller designs.
+
+    Attributes
+    ----------
+    duration_s : float
+        The run's length [s] (it may have stopped earlier).
+    output_rate_hz : float
+        Rate of the output samples [Hz].
+    singularity_threshold_m2 : float
+        |det J| at which the run stops [m^2]; 0 never stops.
+    method : str
+        A ``solve_ivp`` method, "RK4" (controller at every stage) or
+        "zero-order hold + RK4" (sampled-data control).
+    step_s : float or None
+        The fixed RK4 step (its largest value between ticks under sampled control) [s].
+    rtol, atol, max_step_s : float or None
+        The adaptive integrator's options.
+    function_evaluations : int or None
+        Right-hand side evaluations of the adaptive integrator.
+    torque_limit_n_m : tuple of float, shape (2,), or None
+    control_rate_hz : float or None
+    noise : MeasurementNoise or None
+    design : ErrorDesign or None
+        The error dynamics the controller imposes, if it declares them.
+    singularity_policy : SingularityPolicy or None
+        The controller's policy, if it declares one.
+    model : RRArm or None
+        The controller's model of the arm, if it declares one.
+    plant_dynamics : str
+        What gave q'': ``RRArm.forward_dynamics`` or another engine's.
+    """
+
+    duration_s: float
+    output_rate_hz: float
+    singularity_threshold_m2: float
+    method: str
+    step_s: float | None = None
+    rtol: float | None = None
+    atol: float | None = None
+    max_step_s: float | None = None
+    function_evaluations: int | None = None
+    torque_limit_n_m: tuple[float, float] | None = None
+    control_rate_hz: float | None = None
+    noise: MeasurementNoise | None = None
+    design: ErrorDesign | None = None
+    singularity_policy: SingularityPolicy | None = None
+    model: RRArm | None = None
+    plant_dynamics: str = "RRArm.forward_dynamics"
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,7 +108,7 @@ class SimulationResult:
         "completed", "singularity" or "integrator failure".
     message : str
         Human-readable outcome; for a singular stop it says when and where.
-    settings : dict
+    settings : RunSettings
         The options that produced the run, and solver statistics.
     tau_demand : ndarray, shape (N, 2)
         What the controller asked for, before saturation [N m].
@@ -78,7 +133,7 @@ class SimulationResult:
     success: bool
     status: str
     message: str
-    settings: dict = field(default_factory=dict)
+    settings: RunSettings
     tau_demand: np.ndarray | None = None
     control: ControlLog | None = None
     arm: RRArm | None = None
@@ -141,10 +196,7 @@ class SimulationResult:
         Values are written with 17 significant digits, so reading them back
         gives the same doubles.
         """
-        with open(path, "w", newline="") as f:
-            writer = csv.writer(f)
-            writer.writerow(CSV_COLUMNS)
-            writer.writerows([[repr(float(v)) for v in row] for row in self.table()])
+        _write_csv(path, CSV_COLUMNS, self.table())
 
     @staticmethod
     def read_csv(path) -> dict[str, np.ndarray]:
@@ -201,8 +253,13 @@ class ControlLog:
         """Write the controller's grid to ``path`` as CSV with the header :attr:`CSV_COLUMNS`."""
         table = np.column_stack([self.t, self.q, self.qd, self.q_measured, self.qd_measured, self.tau_demand,
                                  self.tau, self.p, self.p_ref, self.e])  # fmt: skip
-        with open(path, "w", newline="") as f:
-            writer = csv.writer(f)
-            writer.writerow(self.CSV_COLUMNS)
-            writer.writerows([[repr(float(v)) for v in row] for row in table])
+        _write_csv(path, self.CSV_COLUMNS, table)
 
+
+def _write_csv(path, header, table: np.ndarray, *, rows_per_write: int = 4096) -> None:
+    """Write ``table`` under ``header``, each value as its repr (reads back as the same double), a block at a time."""
+    with open(path, "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(header)
+        for start in range(0, table.shape[0], rows_per_write):
+            writer.writerows([[repr(v) for v in row] for row in table[start:start + rows_per_write].tolist()])

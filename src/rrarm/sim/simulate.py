@@ -18,11 +18,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.arm import RRArm
-from .continuous import integrate_continuous
+from .continuous import EVALUATIONS_PER_SECOND, integrate_continuous
 from .fixed_step import integrate_fixed_step
+from .limits import estimate_run, run_size_problem
 from .loop import DEFAULT_SINGULARITY_THRESHOLD, saturate
 from .noise import MeasurementNoise
-from .result import SimulationResult
+from .result import RunSettings, SimulationResult
 
 __all__ = ["SimulationSettings", "simulate", "DEFAULT_SINGULARITY_THRESHOLD", "INTEGRATION_METHODS"]
 
@@ -117,13 +118,19 @@ def simulate(
     """Simulate the closed loop B(q) q'' + C(q, q') q' + N(q) = tau.
 
     Continuous control (the default): tau = sat(controller(t, q, q')) at every
-    instant, integrated by ``solve_ivp``. Sampled-data control
+    instant, integrated by one of ``solve_ivp``'s solvers. Sampled-data control
     (``control_rate`` set): the controller runs at the ticks k / rate on the
     (optionally noisy) measured state, its saturated output is held
     constant (zero-order hold) until the next tick, and the plant is
     integrated between ticks by fixed-step RK4 with steps of at most
     ``plant_step``, restarted at every tick and every output sample, so no
     step ever straddles a torque jump.
+
+    Every path checks the state after each step: a run stops with status
+    "singularity" where |det J| reaches ``singularity_threshold``,
+    "diverged" where the state becomes non-finite or a joint passes 1e5 rad,
+    and "integrator failure" where the adaptive integrator fails or needs
+    more evaluations than its budget (:func:`rrarm.sim.continuous.evaluation_budget`).
 
     Parameters
     ----------
@@ -169,15 +176,17 @@ def simulate(
     Returns
     -------
     SimulationResult
-        ``success`` is False if the run stopped at a singularity or the
-        integrator failed; the samples up to that point are kept.
+        ``success`` is False if the run stopped early; the samples up to that
+        point are kept, with a last one at the stop for a singular stop.
 
     Raises
     ------
     ValueError
         For a non-positive duration or rate, a bad initial state, an initial
         configuration already within the singularity threshold, a bad torque
-        limit, or noise without a control rate.
+        limit, noise without a control rate, or a run too big to keep in
+        memory or to finish in minutes (the message gives the estimate;
+        :mod:`rrarm.sim.limits`).
     """
     if not isinstance(arm, RRArm):
         raise TypeError(f"arm must be an RRArm, got {type(arm).__name__}")
@@ -212,45 +221,56 @@ def simulate(
             f"<= threshold {singularity_threshold:g}; move q2 away from 0 and pi"
         )
 
+    fixed_step = control_rate is not None or method == "RK4"
+    if control_rate is not None:
+        step = float(plant_step)
+    elif method == "RK4":
+        step = DEFAULT_RK4_STEP if not math.isfinite(max_step) else float(max_step)
+    else:
+        step = None
+    problem = run_size_problem(estimate_run(duration, output_rate, adaptive=not fixed_step, step=step or 1.0,
+                                            evaluations_per_second=EVALUATIONS_PER_SECOND))  # fmt: skip
+    if problem is not None:
+        raise ValueError(problem[1])
+
     forward_dynamics = arm.forward_dynamics if plant_dynamics is None else plant_dynamics
     n_samples = int(math.floor(duration * output_rate + 1e-9)) + 1
     t_eval = np.arange(n_samples) / output_rate
     y0 = np.concatenate([q0, qd0])
-    settings = {
-        "duration": float(duration),
-        "output_rate": float(output_rate),
-        "singularity_threshold": float(singularity_threshold),
-        "plant_dynamics": "RRArm.forward_dynamics" if plant_dynamics is None else repr(plant_dynamics),
-        "torque_limit": None if limit is None else limit.tolist(),
-        "control_rate": None if control_rate is None else float(control_rate),
-        "noise": None if noise is None else {"q_std": list(noise.q_std), "qd_std": list(noise.qd_std), "seed": int(noise.seed)},
-        # The error dynamics the controller designs, if it declares them (see
-        # OperationalSpaceController.design), so a result can verify itself.
-        "design": getattr(controller, "design", None),
-    }
-    control = None
-    if control_rate is None and method == "RK4":
-        step = DEFAULT_RK4_STEP if not math.isfinite(max_step) else float(max_step)
-        t, y, _, status, message, _ = integrate_fixed_step(
+    control = tau_demand = evaluations = None
+    if fixed_step:
+        t, y, tau_demand, status, message, control = integrate_fixed_step(
             controller, forward_dynamics, arm, reference, y0, duration, t_eval, limit, singularity_threshold,
-            control_rate=None, noise=None, plant_step=step,
+            control_rate=control_rate, noise=noise, step=step,
         )  # fmt: skip
-        settings.update(method="RK4", step=step)
-    elif control_rate is None:
-        t, y, status, message, nfev = integrate_continuous(
+    else:
+        t, y, status, message, evaluations = integrate_continuous(
             controller, forward_dynamics, arm, y0, duration, t_eval, limit, singularity_threshold,
             method=method, rtol=rtol, atol=atol, max_step=max_step,
         )  # fmt: skip
-        settings.update(method=method, rtol=float(rtol), atol=float(atol), max_step=float(max_step), nfev=nfev)
-    else:
-        t, y, tau_demand, status, message, control = integrate_fixed_step(
-            controller, forward_dynamics, arm, reference, y0, duration, t_eval, limit, singularity_threshold,
-            control_rate=control_rate, noise=noise, plant_step=plant_step,
-        )  # fmt: skip
-        settings.update(method="zero-order hold + RK4", plant_step=float(plant_step))
+    settings = RunSettings(
+        duration_s=float(duration),
+        output_rate_hz=float(output_rate),
+        singularity_threshold_m2=float(singularity_threshold),
+        method=("zero-order hold + RK4" if control_rate is not None else "RK4") if fixed_step else method,
+        step_s=step,
+        rtol=None if fixed_step else float(rtol),
+        atol=None if fixed_step else float(atol),
+        max_step_s=None if fixed_step else float(max_step),
+        function_evaluations=evaluations,
+        torque_limit_n_m=None if limit is None else tuple(float(v) for v in limit),
+        control_rate_hz=None if control_rate is None else float(control_rate),
+        noise=noise,
+        # What the controller declares of itself (OperationalSpaceController.design, .policy, .arm_hat), so a
+        # result can verify itself and its metrics know the singularity policy.
+        design=getattr(controller, "design", None),
+        singularity_policy=getattr(controller, "policy", None),
+        model=getattr(controller, "arm_hat", None),
+        plant_dynamics="RRArm.forward_dynamics" if plant_dynamics is None else repr(plant_dynamics),
+    )
     q, qd = y[:, :2], y[:, 2:]
-    if control_rate is None:
-        # Continuous control: the integrators do not return the torque, so the
+    if tau_demand is None:
+        # Controller at every instant: the integrators do not return the torque, so the
         # (stateless) controller gives it again at each sample.
         tau_demand = np.array([controller(ti, qi, qdi) for ti, qi, qdi in zip(t, q, qd)]).reshape(-1, 2)
     tau = saturate(tau_demand, limit)

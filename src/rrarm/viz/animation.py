@@ -26,7 +26,7 @@ from ..model.arm import RRArm
 from .figures import draw_plane
 from ..sim.result import SimulationResult
 
-__all__ = ["frame_times", "ArmAnimator", "render_animation", "ffmpeg_command"]
+__all__ = ["frame_times", "frame_count", "ArmAnimator", "render_animation", "ffmpeg_command"]
 
 _PAGE_WIDTH_IN = 6.4
 
@@ -51,9 +51,18 @@ def frame_times(result: SimulationResult, *, fps: int, speed: float) -> np.ndarr
     ndarray, shape (F,)
         Times [s] from 0, step ``speed / fps``, the last one step before the end.
     """
-    step = speed / fps
-    n = max(1, int(math.floor(result.t[-1] / step + 1e-9)))
-    return np.arange(n) * step
+    return np.arange(frame_count(float(result.t[-1]), fps=fps, speed=speed)) * (speed / fps)
+
+
+def frame_count(duration: float, *, fps: int, speed: float) -> int:
+    """Frames of a video of ``duration`` simulated seconds at ``fps`` and ``speed`` (see :func:`frame_times`).
+
+    Examples
+    --------
+    >>> frame_count(10.0, fps=25, speed=1.0)
+    250
+    """
+    return max(1, int(math.floor(duration / (speed / fps) + 1e-9)))
 
 
 class ArmAnimator:

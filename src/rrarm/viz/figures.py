@@ -190,13 +190,13 @@ def plot_tracking_error(result: SimulationResult, verdict: Verdict, *, axes=None
         ax.semilogy(t, np.maximum(np.abs(result.e[:, i]), floor), color=_AXIS_COLORS[i], linewidth=1.0,
                     alpha=0.8, label=f"|e_{name}|")  # fmt: skip
     ax.semilogy(t, np.maximum(result.error_norm, floor), color="black", linewidth=1.8, label="|e| simulated")
-    task_design = verdict.metrics.get("error_dynamics_space") == "task"
+    task_design = verdict.design.space == "task"
     if task_design:
         pred_norm = np.linalg.norm(verdict.e_pred, axis=-1)
         ax.semilogy(t, np.maximum(pred_norm, floor), color="tab:red", linestyle="--", linewidth=1.6,
                     label="|e| closed form")  # fmt: skip
     ax.axhline(tol, color="tab:green", linewidth=1.0, linestyle=":", label=f"tolerance {tol:g} m")
-    t_pred = verdict.metrics["predicted_settling_time_s"]
+    t_pred = verdict.design.predicted_settling_time_s
     if np.isfinite(t_pred):
         ax.axvline(t_pred, color="tab:green", linewidth=1.0, alpha=0.6)
         ax.annotate(f"predicted settling {t_pred:.3f} s", (t_pred, tol), xytext=(6, 8),
@@ -218,7 +218,7 @@ def plot_tracking_error(result: SimulationResult, verdict: Verdict, *, axes=None
     else:
         ax_dev.set_yscale("log")
         ax_dev.set_ylim(floor, 1.0)
-        space = verdict.metrics.get("error_dynamics_space")
+        space = verdict.design.space
         note = ("the design's closed form is in joint space: its deviation is in metrics.json"
                 if space == "joint" else "this controller has no designed error dynamics to compare with")
         ax_dev.text(0.5, 0.5, note, transform=ax_dev.transAxes, ha="center", va="center", fontsize=9, color="0.3")
@@ -258,7 +258,7 @@ def plot_joint_torques(result: SimulationResult, *, ax=None):
     """tau1(t) and tau2(t) [N m], with the peaks annotated."""
     fig = _plot_joint_pair(result, result.tau, "joint torque [N m]", "Joint torques", ("tau1", "tau2"), ax)
     ax = fig.axes[0] if ax is None else ax
-    limit = result.settings.get("torque_limit")
+    limit = result.settings.torque_limit_n_m
     if limit is not None and result.tau_demand is not None:
         for i in range(2):
             ax.plot(result.t, result.tau_demand[:, i], color=_AXIS_COLORS[i], linestyle=":", linewidth=1.0,
@@ -276,7 +276,7 @@ def plot_jacobian_determinant(result: SimulationResult, arm: RRArm, *, ax=None):
     fig, ax = _axes(ax)
     ax.plot(result.t, np.abs(result.det_j), color="tab:blue", linewidth=1.8, label="|det J| = l1 l2 |sin q2|")
     ax.axhline(arm.l1 * arm.l2, color="0.5", linestyle="--", linewidth=1.0, label="maximum l1 l2 (q2 = 90 deg)")
-    threshold = result.settings.get("singularity_threshold", 0.0)
+    threshold = result.settings.singularity_threshold_m2
     ax.axhline(threshold, color="tab:red", linestyle=":", linewidth=1.2, label=f"singularity stop {threshold:g} m^2")
     k = int(np.argmin(np.abs(result.det_j)))
     ax.plot(result.t[k], abs(result.det_j[k]), "v", color="tab:red", markersize=7,
@@ -312,7 +312,7 @@ def plot_comparison_paths(runs, *, ax=None):
     """
     fig, ax = _axes(ax, size=(6.6, 6.2))
     first = runs[0]
-    duration = first.result.settings["duration"]
+    duration = first.result.settings.duration_s
     draw_plane(ax, first.scenario.arm, first.scenario.reference, duration=duration)
     for run, color in zip(runs, _run_colors(len(runs))):
         ax.plot(run.result.p[:, 0], run.result.p[:, 1], color=color, linewidth=1.5, label=run.scenario.name, zorder=3)

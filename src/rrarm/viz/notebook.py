@@ -48,9 +48,9 @@ def result_html(result) -> str:
     """HTML of a SimulationResult: its verdict (from the controller's declared design, if any) and tracking figure."""
     from ..analysis.verdict import verify
 
-    design = result.settings.get("design")
-    if design is not None and design.get("space") == "task":
-        verdict = verify(result, design["kp"], design["kd"])
+    design = result.settings.design
+    if design is not None and design.space == "task":
+        verdict = verify(result, design.kp, design.kd)
     else:
         verdict = verify(result)
     return _html(result, verdict, "SimulationResult")

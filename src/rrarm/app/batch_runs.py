@@ -1,0 +1,138 @@
+"""Scenarios on the batch path: a scenario, and variations of it, as :func:`rrarm.simulate_batch` arguments.
+
+Every feature the batch path declares (:data:`rrarm.app.paths.BATCH`) is
+mapped here and nowhere else: the plant (with its payload) and the
+controller's model, both gain diagonals, the circle or fixed point, torque
+limits, the singularity policy, sampled-data control and its measurement
+noise, the initial state, the output rate and the verdict's tolerance and
+steady-state window. A sweep varies some of them per run (``variations``);
+one scenario alone is the same call with none.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..analysis.batch import BatchResult, simulate_batch
+from ..control.references import Circle, FixedPoint
+from ..control.singularity import DEFAULT_DAMPING_BAND
+from ..model.arm import ARM_PARAMETERS
+from .paths import BATCH, require_path
+from .scenario import Scenario
+
+__all__ = ["batch_arguments", "run_in_batch", "VARIATION_KEYS", "DEFAULT_BATCH_STEP"]
+
+#: The batch's RK4 step unless a sweep says otherwise [s].
+DEFAULT_BATCH_STEP = 1e-3
+
+#: What a sweep may vary per run, beside ``model_<p>`` and ``plant_<p>`` (relative errors of arm parameters).
+VARIATION_KEYS = ("wn", "zeta", "radius", "omega", "torque_limit", "damping", "damping_band", "noise_q_std_deg",
+                  "noise_qd_std_deg_s", "noise_seed")  # fmt: skip
+
+
+def _reference_arguments(reference, variations, n):
+    if isinstance(reference, FixedPoint):
+        return {"center": reference.point, "radius": 0.0, "omega": 0.0, "phase": 0.0}
+    if not isinstance(reference, Circle):
+        raise ValueError(f"the batch runs circles and fixed points, not {type(reference).__name__}")
+    omega = np.asarray(variations.get("omega", reference.omega), dtype=float)
+    return {"center": reference.center, "radius": variations.get("radius", reference.radius),
+            "omega": -omega if reference.clockwise else omega, "phase": reference.phase}  # fmt: skip
+
+
+def _gain_arguments(scenario, variations, n):
+    kp, kd = np.asarray(scenario.kp, dtype=float), np.asarray(scenario.kd, dtype=float)
+    if "wn" not in variations and "zeta" not in variations:
+        return {"kp": kp, "kd": kd}
+    # A varied wn or zeta sets both axes; what is not varied keeps each axis's own value.
+    wn = np.sqrt(kp)[None, :] * np.ones((n, 1))
+    zeta = (kd / (2.0 * np.sqrt(kp)))[None, :] * np.ones((n, 1))
+    if "wn" in variations:
+        wn = np.asarray(variations["wn"], dtype=float)[:, None] * np.ones((1, 2))
+    if "zeta" in variations:
+        zeta = np.asarray(variations["zeta"], dtype=float)[:, None] * np.ones((1, 2))
+    return {"kp": wn**2, "kd": 2.0 * zeta * wn}
+
+
+def batch_arguments(scenario: Scenario, variations: dict | None = None, n: int = 1, *,
+                    step: float = DEFAULT_BATCH_STEP) -> dict:  # fmt: skip
+    """:func:`rrarm.simulate_batch`'s keyword arguments for ``n`` runs of ``scenario``, some values varied per run.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Must use only features the batch path runs (:func:`rrarm.app.paths.require_path`).
+    variations : dict of str to ndarray, shape (n,), optional
+        Per-run values: keys of :data:`VARIATION_KEYS` (noise standard deviations in degrees, as in a
+        scenario file), or ``model_<p>`` / ``plant_<p>`` relative errors of an arm parameter.
+    n : int
+        Number of runs.
+    step : float
+        RK4 step [s].
+
+    Returns
+    -------
+    dict
+        With the positional arguments under ``arm``, ``q0``, ``qd0``, ``duration``.
+    """
+    require_path(scenario, BATCH)
+    variations = variations or {}
+    plant_nominal, model_nominal = scenario.plant, scenario.arm_hat
+    plant = {p: getattr(plant_nominal, p) * (1.0 + variations[f"plant_{p}"]) for p in ARM_PARAMETERS
+             if f"plant_{p}" in variations}  # fmt: skip
+    # Parameters not varied in the model follow the controller's nominal model, not the varied plant.
+    model = {p: getattr(model_nominal, p) * (1.0 + variations[f"model_{p}"]) if f"model_{p}" in variations
+             else getattr(model_nominal, p) for p in ARM_PARAMETERS}  # fmt: skip
+    c = scenario.controller
+    policy = c.policy
+    limit = np.inf if c.torque_limit is None else np.asarray(c.torque_limit, dtype=float)
+    noise = scenario.noise
+    q_std = np.zeros(2) if noise is None else np.asarray(noise.q_std)
+    qd_std = np.zeros(2) if noise is None else np.asarray(noise.qd_std)
+    arguments = {
+        "arm": plant_nominal,
+        "q0": scenario.q0,
+        "qd0": scenario.qd0,
+        "duration": scenario.simulation.duration,
+        "n_runs": n,
+        "plant": plant,
+        "model": model,
+        **_gain_arguments(scenario, variations, n),
+        **_reference_arguments(scenario.reference, variations, n),
+        "torque_limit": variations.get("torque_limit", limit),
+        "damping": variations.get("damping", policy.damping),
+        "damping_band": variations.get("damping_band", policy.band),
+        "step": step,
+        "control_rate": c.rate,
+        "q_std": np.radians(variations["noise_q_std_deg"]) if "noise_q_std_deg" in variations else q_std,
+        "qd_std": np.radians(variations["noise_qd_std_deg_s"]) if "noise_qd_std_deg_s" in variations else qd_std,
+        "noise_seed": variations.get("noise_seed", 0 if noise is None else noise.seed),
+        "output_rate": scenario.simulation.output_rate,
+        "singularity_threshold": scenario.singularity_threshold,
+        "tolerance": scenario.verification.tolerance,
+        "steady_state_window": scenario.verification.steady_state_window,
+    }
+    if "torque_limit" in variations:
+        arguments["torque_limit"] = np.asarray(variations["torque_limit"], dtype=float)[:, None] * np.ones((1, 2))
+    if "damping" in variations and policy.stops:
+        # A sweep over damping on a "stop" base means the damped policy, with its default band.
+        arguments["damping_band"] = variations.get("damping_band", DEFAULT_DAMPING_BAND)
+    return arguments
+
+
+def run_in_batch(scenario: Scenario, *, step: float = DEFAULT_BATCH_STEP) -> BatchResult:
+    """One scenario through the batch path: a batch of one run.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    step : float
+        RK4 step [s].
+
+    Returns
+    -------
+    BatchResult
+    """
+    arguments = batch_arguments(scenario, step=step)
+    return simulate_batch(arguments.pop("arm"), arguments.pop("q0"), arguments.pop("qd0"), arguments.pop("duration"),
+                          **arguments)  # fmt: skip
