@@ -1,4 +1,7 @@
-"""Shared fixtures: a seeded generator, and the exercise's and random arms."""
+"""Shared fixtures: a seeded generator, the exercise's and random arms, a browser, and one run of `rrarm demo`."""
+
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -29,3 +32,12 @@ def browser():
         b = Browser(playwright, executable)
         yield b
         b.close()
+
+
+@pytest.fixture(scope="session")
+def demo_run(tmp_path_factory):
+    """`rrarm demo` run once for the whole session (it is the slowest command): (process, output folder)."""
+    out = tmp_path_factory.mktemp("demo") / "demo"
+    proc = subprocess.run([sys.executable, "-m", "rrarm", "demo", "--out", str(out)], capture_output=True, text=True,
+                          timeout=600)  # fmt: skip
+    return proc, out

@@ -193,12 +193,12 @@ def test_console_script_and_python_m_agree():
 
 
 @pytest.mark.slow
-def test_demo_solves_both_cases(tmp_path):
-    proc = rrarm_cli("demo", "--out", tmp_path / "demo")
+def test_demo_solves_both_cases(demo_run):
+    proc, out = demo_run
     assert proc.returncode == 0, proc.stderr
     assert "horizontal: PASS" in proc.stdout and "vertical: PASS" in proc.stdout
     for case, g in (("horizontal", 0.0), ("vertical", 9.81)):
-        folder = tmp_path / "demo" / case
+        folder = out / case
         metrics = json.loads((folder / "metrics.json").read_text())
         assert metrics["verdict"] == "PASS"
         assert metrics["scenario"]["arm"]["g"] == g
@@ -209,4 +209,4 @@ def test_demo_solves_both_cases(tmp_path):
             assert (folder / f"{name}.png").stat().st_size > 10_000
         assert len((folder / "timeseries.csv").read_text().splitlines()) == 1002
         assert (folder / "report.html").stat().st_size > 100_000
-    assert (tmp_path / "demo" / "index.html").exists()
+    assert (out / "index.html").exists()

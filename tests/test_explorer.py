@@ -47,9 +47,8 @@ def test_moving_sliders_changes_the_error_as_the_library_predicts(explorer_file,
     assert page.console_errors == []
     first = page_result(page)
     assert first["params"] == {"wn": 5.0, "zeta": 1.0, "massError": 0.0, "rate": 0}
-    # Continuous control: the page's RK4 against the library's DOP853, and against its RK4 (the same scheme).
+    # Continuous control: the page's RK4 against the library's DOP853 (tests/test_conformance.py: against its RK4).
     np.testing.assert_allclose(first["e"], library_run(5.0, 1.0, 0.0, None).error_norm, atol=1e-8)
-    np.testing.assert_allclose(first["e"], library_run(5.0, 1.0, 0.0, None, method="RK4").error_norm, atol=1e-12)
 
     # Sampled control at 100 Hz with a 20 % mass error: the same algorithm on both sides.
     set_slider(page, "mass", 20)

@@ -73,9 +73,8 @@ def test_a_failing_run_shows_its_failed_checks(tmp_path, browser):
     page.close()
 
 
-def test_demo_index_links_both_reports(tmp_path, browser):
-    out = tmp_path / "demo"
-    proc = run_cli("demo", "--out", out, "--no-animation")
+def test_demo_index_links_both_reports(demo_run, browser):
+    proc, out = demo_run
     assert proc.returncode == 0, proc.stderr
     page = browser.open((out / "index.html").as_uri())
     check_page_resources(page)

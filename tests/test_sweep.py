@@ -162,3 +162,28 @@ def test_shipped_sweeps_load(name):
     sweep = load_sweep(REPO / "scenarios" / "sweeps" / f"{name}.toml")
     n = len(next(iter(sweep_parameters(sweep).values())))
     assert n == (64 if name == "gains" else 10_000)
+
+
+@pytest.mark.parametrize("extra, scheme_is_the_same", [
+    ('[controller]\nrate = 200.0\n[noise]\nq_std_deg = 0.2\nseed = 5\n', True),
+    ('[controller]\nsingularity_policy = "damped_constant"\ndamping = 0.05\n', False),
+    ('[controller]\nsingularity_policy = "damped"\ndamping = 0.05\n', False),
+    ('[controller]\ntorque_limit = 60.0\nkp = [16.0, 36.0]\nkd = [8.0, 12.0]\n[payload]\nmass = 0.4\n', False),
+])  # fmt: skip
+def test_a_one_point_sweep_gives_the_single_runs_answer(tmp_path, extra, scheme_is_the_same):
+    # Each of these a sweep used to drop silently (noise, the damped policy, the y axis's gains).
+    base = tmp_path / "base.toml"
+    base.write_text('[arm]\nplane = "vertical"\n[initial]\nq_deg = [-60.0, 120.0]\n[simulation]\nduration = 4.0\n' + extra)
+    sweep_file = tmp_path / "one.toml"
+    sweep_file.write_text('base = "base.toml"\n[grid]\nzeta = [1.0]\n')
+    swept = run_sweep(load_sweep(sweep_file))
+    scenario = rrarm.load_scenario(base)
+    if not scheme_is_the_same:  # continuous control: the batch runs the single run's fixed-step scheme
+        import dataclasses
+
+        scenario = dataclasses.replace(scenario, simulation=dataclasses.replace(scenario.simulation, method="RK4"))
+    single = rrarm.run_scenario(scenario).verdict.loop
+    for key in ("settling_time_s", "steady_state_rms_error_m", "final_error_m", "peak_torque1_n_m", "min_abs_det_j_m2"):
+        name = "peak_torque_n_m" if key == "peak_torque1_n_m" else key
+        expected = getattr(single, name)[0] if key == "peak_torque1_n_m" else getattr(single, name)
+        assert swept.metrics[key][0] == pytest.approx(expected, rel=1e-9, abs=1e-13), key

@@ -377,6 +377,17 @@ def _cmd_explore(args) -> int:
 
 
 def _cmd_derive(args) -> int:
+    if args.scenario and not args.substitute:  # checked before the derivation, which takes seconds
+        print("rrarm: error: a scenario is used only with --substitute; add --substitute or drop the file",
+              file=sys.stderr)  # fmt: skip
+        return EXIT_BAD_INPUT
+    scenario = None
+    if args.substitute:
+        try:
+            scenario = load_scenario(args.scenario or exercise_scenario_path("vertical"))
+        except ScenarioError as exc:
+            print(f"rrarm: error: {exc}", file=sys.stderr)
+            return EXIT_BAD_INPUT
     try:
         from .model.symbolic import derive, render
     except ImportError:
@@ -384,18 +395,9 @@ def _cmd_derive(args) -> int:
         return EXIT_BAD_INPUT
     model = derive()
     header = "Planar RR arm derived by Euler-Lagrange (rrarm.model.symbolic)"
-    if args.substitute:
-        try:
-            scenario = load_scenario(args.scenario or exercise_scenario_path("vertical"))
-        except ScenarioError as exc:
-            print(f"rrarm: error: {exc}", file=sys.stderr)
-            return EXIT_BAD_INPUT
+    if scenario is not None:
         model = model.substitute(scenario.arm)
         header += f", with the numbers of {args.scenario or 'the vertical exercise (scenarios/vertical.toml)'}"
-    elif args.scenario:
-        print("rrarm: error: a scenario is used only with --substitute; add --substitute or drop the file",
-              file=sys.stderr)  # fmt: skip
-        return EXIT_BAD_INPUT
     comment = "% " if args.latex else "# "
     sys.stdout.write(comment + header + "\n\n" + render(model, latex=args.latex))
     return EXIT_PASS

@@ -30,7 +30,9 @@ metric                             definition
                                    per joint (None without a limit)
 ``max_torque_excess_n_m``          largest |demand| - limit, >= 0, per joint
 ``min_abs_det_j_m2``               smallest |det J| = l1 l2 |sin q2| of the plant
-``min_singular_value_m``           smallest singular value of the plant's J
+``min_singular_value_m``           smallest singular value of the plant's J (at
+                                   the samples of least and greatest cos q2,
+                                   where its minimum lies)
 ``damping_active_fraction``        share of samples where a damped policy's
                                    lambda >= sigma_min of the controller's J (its
                                    gain on the weakest direction at most half
@@ -190,23 +192,23 @@ def steady_state_window(duration: float, window: float = DEFAULT_STEADY_STATE_WI
     return min(float(window), 0.5 * float(duration))
 
 
-def _settling_times(t, err, valid, tolerance):
-    """Vectorized settling time over runs; see the module's table. Shapes (N, K) -> (N,)."""
+def _settling_times(t, err, valid, last, tolerance):
+    """Vectorized settling time over runs; see the module's table. Shapes (N, K) -> (N,); ``last``: (N,) last samples.
+
+    Called inside an errstate that ignores invalid and divide: runs that never left the band or never came back
+    pick their answer at the end, and their crossing, which may be NaN, is not used.
+    """
     n, k = err.shape
     outside = valid & ~(err <= tolerance)
-    last_valid = np.where(valid.any(axis=1), k - 1 - np.argmax(valid[:, ::-1], axis=1), -1)
     any_outside = outside.any(axis=1)
     last_out = np.where(any_outside, k - 1 - np.argmax(outside[:, ::-1], axis=1), -1)
     rows = np.arange(n)
-    after = np.minimum(last_out + 1, k - 1)
-    e_a = err[rows, np.maximum(last_out, 0)]
-    e_b = np.maximum(err[rows, after], 1e-300)
-    t_a, t_b = t[rows, np.maximum(last_out, 0)], t[rows, after]
-    # Runs that never left the band or never came back pick their answer below; their crossing is not used.
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        frac = (np.log(e_a) - np.log(tolerance)) / (np.log(e_a) - np.log(e_b))
-        crossing = t_a + frac * (t_b - t_a)
-    return np.where(~any_outside, 0.0, np.where(last_out >= last_valid, np.inf, crossing))
+    before, after = np.maximum(last_out, 0), np.minimum(last_out + 1, k - 1)
+    e_a, e_b = err[rows, before], np.maximum(err[rows, after], 1e-300)
+    t_a, t_b = t[rows, before], t[rows, after]
+    frac = (np.log(e_a) - math.log(tolerance)) / (np.log(e_a) - np.log(e_b))
+    crossing = t_a + frac * (t_b - t_a)
+    return np.where(~any_outside, 0.0, np.where(last_out >= last, np.inf, crossing))
 
 
 def settling_time(t, error_norm, tolerance):
@@ -234,7 +236,8 @@ def settling_time(t, error_norm, tolerance):
     """
     t = np.asarray(t, dtype=float)[None, :]
     err = np.asarray(error_norm, dtype=float)[None, :]
-    value = float(_settling_times(t, err, np.ones_like(err, dtype=bool), float(tolerance))[0])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        value = float(_settling_times(t, err, np.ones_like(err, dtype=bool), np.array([t.size - 1]), float(tolerance))[0])
     return None if math.isinf(value) else value
 
 
@@ -248,7 +251,7 @@ def sample_metrics(t, error_norm, tau_demand, sin_q2, cos_q2, *, plant_lengths, 
     t : ndarray, shape (N, K)
         Sample times [s]; NaN after a run's last sample.
     error_norm : ndarray, shape (N, K)
-        |e| [m].
+        |e| [m]; NaN where ``t`` is.
     tau_demand : ndarray, shape (2, N, K)
         The controller's demand in force at each sample (before saturation), per joint [N m].
     sin_q2, cos_q2 : ndarray, shape (N, K)
@@ -273,58 +276,58 @@ def sample_metrics(t, error_norm, tau_demand, sin_q2, cos_q2, *, plant_lengths, 
     BatchMetrics
     """
     t = np.asarray(t, dtype=float)
-    valid = ~np.isnan(t)
-    err = np.where(valid, np.asarray(error_norm, dtype=float), np.nan)
-    abs_demand = np.abs(np.asarray(tau_demand, dtype=float))  # (2, N, K); NaN where there is no sample
+    err = np.asarray(error_norm, dtype=float)  # NaN after each run's last sample, as t
     n, k = err.shape
-    limit = np.full((n, 2), np.inf) if torque_limit is None else np.broadcast_to(np.asarray(torque_limit, float), (n, 2))
+    valid = ~np.isnan(t)
     rows = np.arange(n)
     counts = valid.sum(axis=1)
     last = np.maximum(counts - 1, 0)  # the samples of a run come first, its NaN padding after
     t_last = t[rows, last]
     length = steady_state_window(duration, window)
-    with np.errstate(invalid="ignore"):
+    limited = torque_limit is not None and bool(np.isfinite(torque_limit).any())
+    # One errstate for all: NaN padding and never-settled runs make invalid values that the masks discard.
+    with np.errstate(invalid="ignore", divide="ignore"):
         in_window = valid & (t >= (t_last - length)[:, None])
-    # Per joint, as (2, N, K): the reductions run along contiguous samples.
-    lim = limit.T[:, :, None]
-    limited = bool(np.any(np.isfinite(limit)))
-    abs_applied = np.minimum(abs_demand, lim) if limited else abs_demand  # |sat(tau)| = min(|tau|, limit)
-    with np.errstate(invalid="ignore"):
-        rms = np.sqrt(np.sum(np.square(err), axis=1, where=in_window) / np.maximum(in_window.sum(axis=1), 1))
-    if limited:
-        excess = abs_demand - lim
-        with np.errstate(invalid="ignore"):
-            saturation = (np.sum(excess > 0.0, axis=2) / np.maximum(counts, 1)).T
-        max_excess = np.maximum(np.fmax.reduce(excess, axis=2), 0.0).T
-    else:
+        windowed = np.where(in_window, err, 0.0)
+        rms = np.sqrt(np.einsum("nk,nk->n", windowed, windowed) / np.maximum(in_window.sum(axis=1), 1))
+        # Per joint, as (2, N, K): the reductions run along contiguous samples.
+        abs_applied = abs_demand = np.abs(np.asarray(tau_demand, dtype=float))  # NaN where there is no sample
         saturation = max_excess = np.full((n, 2), np.nan)
-    peak = np.fmax.reduce(abs_applied, axis=2).T
-    steady_peak = np.max(abs_applied, axis=2, where=in_window, initial=0.0).T
-    sin_q2, cos_q2 = np.asarray(sin_q2, dtype=float), np.asarray(cos_q2, dtype=float)
-    plant = np.asarray(plant_lengths, dtype=float)
-    min_det, min_sigma = _closest_approach(sin_q2, cos_q2, valid, plant)
-    damping_fraction = np.full(n, np.nan)
-    if damping is not None:
-        damping = np.broadcast_to(np.asarray(damping, float), (n,))
-        band = np.broadcast_to(np.asarray(damping_band if damping_band is not None else np.inf, float), (n,))
-        model = plant if model_lengths is None else np.asarray(model_lengths, dtype=float)
-        sigma_model = _arm_smallest_singular_value(sin_q2, cos_q2, model)
-        lambda2 = damping_squared(sigma_model, damping[:, None], band[:, None])
-        with np.errstate(invalid="ignore"):
+        limit = np.full((n, 2), np.inf)
+        if limited:
+            limit = np.broadcast_to(np.asarray(torque_limit, dtype=float), (n, 2)).copy()
+            lim = limit.T[:, :, None]
+            abs_applied = np.minimum(abs_demand, lim)  # |sat(tau)| = min(|tau|, limit)
+            excess = abs_demand - lim
+            capped = np.isfinite(limit)
+            saturation = np.where(capped, (np.sum(excess > 0.0, axis=2) / np.maximum(counts, 1)).T, np.nan)
+            max_excess = np.where(capped, np.maximum(np.fmax.reduce(excess, axis=2), 0.0).T, np.nan)
+        peak = np.fmax.reduce(abs_applied, axis=2).T
+        steady_peak = np.max(abs_applied, axis=2, where=in_window, initial=0.0).T
+        sin_q2, cos_q2 = np.asarray(sin_q2, dtype=float), np.asarray(cos_q2, dtype=float)
+        plant = np.asarray(plant_lengths, dtype=float)
+        min_det, min_sigma = _closest_approach(sin_q2, cos_q2, plant)
+        damping_fraction = np.full(n, np.nan)
+        if damping is not None:
+            damping = np.broadcast_to(np.asarray(damping, float), (n,))
+            band = np.broadcast_to(np.asarray(damping_band if damping_band is not None else np.inf, float), (n,))
+            model = plant if model_lengths is None else np.asarray(model_lengths, dtype=float)
+            sigma_model = _arm_smallest_singular_value(sin_q2, cos_q2, model)
+            lambda2 = damping_squared(sigma_model, damping[:, None], band[:, None])
             active = valid & (lambda2 >= sigma_model**2) & (lambda2 > 0.0)
-        damping_fraction = np.where(damping > 0.0, active.sum(axis=1) / np.maximum(counts, 1), np.nan)
-    no_limit = ~np.isfinite(limit)
+            damping_fraction = np.where(damping > 0.0, active.sum(axis=1) / np.maximum(counts, 1), np.nan)
+        settling = _settling_times(t, err, valid, last, tolerance)
     return BatchMetrics(
         final_error_m=err[rows, last],
         max_error_m=np.fmax.reduce(err, axis=1),
-        settling_time_s=_settling_times(t, err, valid, tolerance),
+        settling_time_s=settling,
         steady_state_window_s=length,
         steady_state_rms_error_m=rms,
         peak_torque_n_m=peak,
         steady_state_peak_torque_n_m=steady_peak,
-        torque_limit_n_m=np.asarray(limit, dtype=float).copy(),
-        saturation_fraction=np.where(no_limit, np.nan, saturation),
-        max_torque_excess_n_m=np.where(no_limit, np.nan, max_excess),
+        torque_limit_n_m=limit,
+        saturation_fraction=saturation,
+        max_torque_excess_n_m=max_excess,
         min_abs_det_j_m2=min_det,
         min_singular_value_m=min_sigma,
         damping_active_fraction=damping_fraction,
@@ -350,27 +353,24 @@ def _arm_smallest_singular_value(sin_q2, cos_q2, lengths):
     np.sqrt(root, out=root)
     root += s
     d2 *= 2.0
-    with np.errstate(invalid="ignore", divide="ignore"):
-        d2 /= root
+    d2 /= root  # 0 / 0 where J = 0 cannot be (l1, l2 > 0); the callers' errstate covers the NaN padding
     return np.sqrt(d2, out=d2)
 
 
-def _closest_approach(sin_q2, cos_q2, valid, lengths):
+def _closest_approach(sin_q2, cos_q2, lengths):
     """Smallest |det J| and smallest sigma_min of J over each run's samples, shape (N,) each.
 
     sigma_min depends on q2 through x = cos q2 alone and has a single maximum in x on [-1, 1]
     (d sigma^2 / dx = 0 only where sigma^2 = -l1 l2 x, and that curve is crossed once, upwards), so its
-    minimum over a run's samples is at the sample of least or greatest cos q2: two evaluations per run
-    instead of one per sample, the same value.
+    minimum over a run's samples is at its least or greatest cos q2: evaluated there, with
+    sin^2 q2 = 1 - cos^2 q2, instead of at every sample.
     """
-    rows = np.arange(sin_q2.shape[0])
     l1l2 = np.abs(lengths[:, 0] * lengths[:, 1])
     min_det = l1l2 * np.fmin.reduce(np.abs(sin_q2), axis=1)
-    lowest = np.argmin(np.where(valid, cos_q2, np.inf), axis=1)
-    highest = np.argmax(np.where(valid, cos_q2, -np.inf), axis=1)
-    ends = np.stack([lowest, highest], axis=1)  # (N, 2) sample indices
-    sigma = _arm_smallest_singular_value(sin_q2[rows[:, None], ends], cos_q2[rows[:, None], ends], lengths)
-    return min_det, np.min(sigma, axis=1)
+    ends = np.empty((sin_q2.shape[0], 2))
+    ends[:, 0], ends[:, 1] = np.fmin.reduce(cos_q2, axis=1), np.fmax.reduce(cos_q2, axis=1)
+    sin_ends = np.sqrt(np.maximum(1.0 - ends * ends, 0.0))
+    return min_det, np.min(_arm_smallest_singular_value(sin_ends, ends, lengths), axis=1)
 
 
 def loop_metrics(result: SimulationResult, *, tolerance: float = DEFAULT_TOLERANCE,

@@ -97,12 +97,15 @@ class BatchSamples:
 
 
 def _param_rows(arm: RRArm, overrides: dict, n: int, what: str) -> np.ndarray:
+    nominal = [getattr(arm, name) for name in ARM_FIELDS]
+    if not overrides:  # the arm itself, already checked by RRArm
+        return np.tile(nominal, (n, 1))
     rows = np.empty((n, len(ARM_FIELDS)))
     unknown = sorted(set(overrides) - set(ARM_FIELDS))
     if unknown:
         raise ValueError(f"{what}: unknown arm parameter {unknown[0]!r}; choose from {', '.join(ARM_FIELDS)}")
     for j, name in enumerate(ARM_FIELDS):
-        value = np.asarray(overrides.get(name, getattr(arm, name)), dtype=float)
+        value = np.asarray(overrides.get(name, nominal[j]), dtype=float)
         if value.ndim > 1 or (value.ndim == 1 and value.shape[0] not in (1, n)):
             raise ValueError(f"{what}[{name!r}] must be a number or an array of length {n}, got shape {value.shape}")
         rows[:, j] = value
@@ -110,8 +113,6 @@ def _param_rows(arm: RRArm, overrides: dict, n: int, what: str) -> np.ndarray:
         raise ValueError(f"{what}: lengths and masses must be > 0, inertias and g >= 0 (some run breaks this)")
     if np.any(rows[:, 2] > rows[:, 0]) or np.any(rows[:, 3] > rows[:, 1]) or np.any(rows[:, 2:4] < 0):
         raise ValueError(f"{what}: every centre of mass must lie on its link, 0 <= r_i <= l_i")
-    if not np.all(np.isfinite(_lumped(rows))):
-        raise ValueError(f"{what}: the dynamic parameters (alpha, beta, delta, gravity terms) overflow for some run")
     return rows
 
 
@@ -122,6 +123,8 @@ def _column(value, n, name, width=None):
     two axes, (x, y) or (joint 1, joint 2); another 1-D length is one value
     per run for both axes; give shape (N, 2) for both per run and per axis.
     """
+    if np.ndim(value) == 0:  # the common case, a scalar for every run: no broadcasting machinery
+        return np.full((n,) if width is None else (n, width), float(value))
     a = np.asarray(value, dtype=float)
     if width is None:
         target = (n,)
@@ -138,18 +141,22 @@ def _column(value, n, name, width=None):
 def _lumped(rows: np.ndarray) -> np.ndarray:
     """alpha, beta, delta, (m1 r1 + m2 l1) g, m2 r2 g of parameter rows (N, 9) -> shape (5, N)."""
     l1, _, r1, r2, m1, m2, iz1, iz2, g = rows.T  # the order of ARM_FIELDS
-    with np.errstate(over="ignore", invalid="ignore"):
-        return np.stack([iz1 + iz2 + m1 * r1 * r1 + m2 * (l1 * l1 + r2 * r2), m2 * l1 * r2, iz2 + m2 * r2 * r2,
-                         (m1 * r1 + m2 * l1) * g, m2 * r2 * g])  # fmt: skip
+    return np.stack([iz1 + iz2 + m1 * r1 * r1 + m2 * (l1 * l1 + r2 * r2), m2 * l1 * r2, iz2 + m2 * r2 * r2,
+                     (m1 * r1 + m2 * l1) * g, m2 * r2 * g])  # fmt: skip
 
 
 def _kernel_parameters(P, M, G, R, L, D, S, step):
     """The kernel's parameter matrix, shape (len(KERNEL_ROWS), N), from the checked per-run arrays."""
-    omega = R[:, 3]
-    columns = [P[:, 0], P[:, 1], *_lumped(P), M[:, 0], M[:, 1], *_lumped(M), *G.T, *R.T, *L.T, *D.T, *S.T,
-               np.cos(0.5 * step * omega), np.sin(0.5 * step * omega)]  # fmt: skip
-    assert len(columns) == len(KERNEL_ROWS)
-    return np.ascontiguousarray(np.stack(columns))
+    with np.errstate(over="ignore", invalid="ignore"):
+        lumped = {"plant": _lumped(P), "model": _lumped(M)}
+    for what, values in lumped.items():
+        if not np.isfinite(values).all():
+            raise ValueError(f"{what}: the dynamic parameters (alpha, beta, delta, gravity terms) overflow for some run")
+    half = 0.5 * step * R[:, 3]
+    K = np.vstack([P[:, :2].T, lumped["plant"], M[:, :2].T, lumped["model"], G.T, R.T, L.T, D.T, S.T, np.cos(half),
+                   np.sin(half)])  # fmt: skip
+    assert K.shape[0] == len(KERNEL_ROWS)
+    return np.ascontiguousarray(K)
 
 
 def _whole_steps(period, step, what):
@@ -236,8 +243,9 @@ def run_batch(
     if noisy and control_rate is None:
         raise ValueError("measurement noise needs sampled-data control: set control_rate (one draw per tick)")
     seeds = np.broadcast_to(np.asarray(noise_seed), (n,))
-    if not np.issubdtype(seeds.dtype, np.integer) or np.any(seeds < 0) or np.any(seeds.astype(object) > MAX_SEED):
-        raise ValueError(f"noise_seed must be whole numbers from 0 to 2^64 - 1, got {noise_seed!r}")
+    # int64 and uint64 hold only valid seeds once >= 0; a larger Python int arrives as an object array.
+    if seeds.dtype.kind not in "iu" or (seeds.dtype.kind == "i" and np.any(seeds < 0)):
+        raise ValueError(f"noise_seed must be whole numbers from 0 to {MAX_SEED}, got {noise_seed!r}")
     if np.any(np.abs(R[:, 3]) * duration + np.abs(R[:, 4]) >= SINCOS_MAX_ARGUMENT) or np.any(np.abs(Y0[:, :2]) >= 1e3):
         raise ValueError(f"|omega| * duration + |phase| must stay below {SINCOS_MAX_ARGUMENT:g} rad and |q0| below"
                          " 1000 rad (the kernel's sine and cosine are accurate to 1 ulp only there)")  # fmt: skip

@@ -33,14 +33,17 @@ _EPS = np.finfo(float).eps
 
 
 def evaluation_budget(duration: float) -> int:
-    """Right-hand side evaluations a run of ``duration`` [s] may take: 50 times the exercise's rate, at least 200,000.
+    """Right-hand side evaluations a run of ``duration`` [s] may take: 50 times the exercise's rate, at least 20,000.
+
+    About 30 s of NumPy per 10 s run at most; the stiffest shipped study (a Jacobian-transpose PD at 1600 N/m)
+    needs 11 times the exercise's rate.
 
     Examples
     --------
     >>> evaluation_budget(10.0)
     225000
     """
-    return int(max(200_000, 50.0 * EVALUATIONS_PER_SECOND * duration))
+    return int(max(20_000, 50.0 * EVALUATIONS_PER_SECOND * duration))
 
 
 class _BudgetExceeded(Exception):

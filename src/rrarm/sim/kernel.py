@@ -256,7 +256,7 @@ def _finish_step(X, h, t_next, threshold):
         q1, q2, w1, w2 = X[_Q1, j], X[_Q2, j], X[_W1, j], X[_W2, j]
         n1, n2 = q1 + h / 6.0 * X[_SUM1, j], q2 + h / 6.0 * X[_SUM2, j]
         n3, n4 = w1 + h / 6.0 * X[_SUM3, j], w2 + h / 6.0 * X[_SUM4, j]
-        alive, status = X[_ALIVE, j] > 0.5, X[_STATUS, j]
+        alive, status, t_stop = X[_ALIVE, j] > 0.5, X[_STATUS, j], X[_T_STOP, j]  # every load before the selects
         bounded = abs(n1) < ANGLE_LIMIT and abs(n2) < ANGLE_LIMIT and abs(n3) < math.inf and abs(n4) < math.inf
         sin_q2, _ = sincos(n2)
         regular = abs(X[_L1, j] * X[_L2, j] * sin_q2) > threshold
@@ -269,16 +269,22 @@ def _finish_step(X, h, t_next, threshold):
         X[_W2, j] = n4 if move else w2
         X[_STATUS, j] = (1.0 if bounded else 2.0) if stop else status
         X[_JUST_STOPPED, j] = 1.0 if stop and bounded else 0.0
-        X[_T_STOP, j] = t_next if stop else X[_T_STOP, j]
+        X[_T_STOP, j] = t_next if stop else t_stop
         X[_ALIVE, j] = 0.0 if stop or not alive else 1.0
 
 
 @njit(inline="always", error_model="numpy")
-def _record(X, t, start, keep, errors, trig_q2, angles, rates):
-    """|e|, sin q2 and cos q2 (q and q' if ``keep``) at time t of the runs marked in RECORD_NOW, at their next sample."""
+def _record(X, t, at_step_start, start, keep, errors, trig_q2, angles, rates):
+    """|e|, sin q2 and cos q2 (q and q' if ``keep``) at time t of the runs marked in RECORD_NOW, at their next sample.
+
+    ``at_step_start`` (a constant): t is the start of the step, whose circle angle the CA0/SA0 rows hold.
+    """
     for j in range(X.shape[1]):  # every run, into the block: vectorized
         q1, q2 = X[_Q1, j], X[_Q2, j]
-        sa, ca = sincos(X[_OMEGA, j] * t + X[_PHASE, j])
+        if at_step_start:
+            sa, ca = X[_SA0, j], X[_CA0, j]
+        else:
+            sa, ca = sincos(X[_OMEGA, j] * t + X[_PHASE, j])
         s1, c1 = sincos(q1)
         s12, c12 = sincos(q1 + q2)
         X[_SIN_Q2, j], X[_COS_Q2, j] = sincos(q2)
@@ -337,7 +343,7 @@ def _block(K, Y0, noise, start, n_steps, h, hold_every, stride, threshold, keep,
         if sample:
             for j in range(lanes):
                 X[_RECORD_NOW, j] = X[_ALIVE, j]
-            _record(X, t, start, keep, errors, trig_q2, angles, rates)
+            _record(X, t, True, start, keep, errors, trig_q2, angles, rates)
         if k == n_steps:
             if sample:  # the last sample: no step follows whose first stage would give its demand
                 if not held:
@@ -361,7 +367,7 @@ def _block(K, Y0, noise, start, n_steps, h, hold_every, stride, threshold, keep,
             for j in range(lanes):
                 X[_RECORD_NOW, j] = X[_JUST_STOPPED, j]
                 X[_JUST_STOPPED, j] = 0.0
-            _record(X, (k + 1) * h, start, keep, errors, trig_q2, angles, rates)
+            _record(X, (k + 1) * h, False, start, keep, errors, trig_q2, angles, rates)
             if not held:
                 _law_at_state(X, (k + 1) * h, damped)
             _record_demand(X, held, start, demands)
@@ -369,6 +375,14 @@ def _block(K, Y0, noise, start, n_steps, h, hold_every, stride, threshold, keep,
         for r in range(4):
             final_state[start + j, r] = X[r, j]
         stats[start + j, 0], stats[start + j, 1], stats[start + j, 2] = X[_STATUS, j], X[_N_OUT, j], X[_T_STOP, j]
+        # The outputs are allocated empty: what follows a run's last sample is NaN, written here.
+        n_out = int(X[_N_OUT, j])
+        errors[start + j, n_out:] = np.nan
+        demands[:, start + j, n_out:] = np.nan
+        trig_q2[:, start + j, n_out:] = np.nan
+        if keep:
+            angles[start + j, n_out:, :] = np.nan
+            rates[start + j, n_out:, :] = np.nan
 
 
 # Two variants, the exact inverse and the damped policies. ``damped`` reaches _block as a literal, so each
@@ -431,16 +445,20 @@ def run_kernel(K, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, *,
     n = K.shape[1]
     padded = -(-n // LANES) * LANES  # filled up with copies of the last run
 
-    def pad(a):
-        return np.ascontiguousarray(np.pad(a, ((0, 0), (0, padded - n)), mode="edge"))
+    def pad(a):  # the last column repeated (np.pad's generic path costs a tenth of a short run)
+        if padded == n:
+            return np.ascontiguousarray(a)
+        return np.ascontiguousarray(np.concatenate([a, np.repeat(a[:, -1:], padded - n, axis=1)], axis=1))
 
     K, Y0 = pad(K), pad(Y0)
     noise = np.zeros((padded, 0)) if noise is None else pad(np.asarray(noise, dtype=float).T).T.copy()
     n_out = n_steps // stride + 2  # the uniform samples, and one for a stop between them
     final_state, stats = np.empty((padded, 4)), np.empty((padded, 3))
-    errors = np.full((padded, n_out), np.nan)
-    demands, trig_q2 = np.full((2, padded, n_out), np.nan), np.full((2, padded, n_out), np.nan)
-    angles, rates = (np.full((padded, n_out, 2) if keep else (1, 1, 2), np.nan) for _ in range(2))
+    # Empty, not NaN-filled: the kernel writes every sample and NaN after each run's last (40 MB saved per
+    # 10,000 runs of 1 s).
+    errors = np.empty((padded, n_out))
+    demands, trig_q2 = np.empty((2, padded, n_out)), np.empty((2, padded, n_out))
+    angles, rates = (np.empty((padded, n_out, 2) if keep else (1, 1, 2)) for _ in range(2))
     run = _run_damped if damped else _run_exact
     run(K, Y0, noise, n_steps, h, max(hold_every, 1), stride, threshold, keep, hold_every > 0, final_state, stats,
         errors, demands, trig_q2, angles, rates)  # fmt: skip

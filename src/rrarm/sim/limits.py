@@ -31,10 +31,10 @@ __all__ = [
 
 #: Output samples one run may keep (about 1 KB each with the integrator's and the verdict's copies).
 MAX_SAMPLES_PER_RUN = 1_000_000
-#: Fixed RK4 steps one single run may take (about 150 us each in Python: some 5 minutes).
-MAX_FIXED_STEPS = 2_000_000
-#: Right-hand side evaluations an adaptive run is expected to need, at most (about 40 us each: some 7 minutes).
-MAX_EXPECTED_EVALUATIONS = 10_000_000
+#: Fixed RK4 steps one single run may take (up to 0.5 ms each in Python: some 30 minutes).
+MAX_FIXED_STEPS = 3_600_000
+#: Right-hand side evaluations an adaptive run is expected to need, at most (about 0.15 ms each: some 30 minutes).
+MAX_EXPECTED_EVALUATIONS = 12_000_000
 #: Memory one simulate_batch call may use for its samples [bytes].
 MAX_BATCH_BYTES = 2_000_000_000
 #: What one output sample of one run costs a batch: |e|, the demand and q recorded, and the metrics' work arrays.
@@ -43,8 +43,8 @@ BATCH_BYTES_PER_SAMPLE = 200
 BATCH_STEPS_PER_SECOND = 2.0e7
 
 _BYTES_PER_SAMPLE = 1000
-_SECONDS_PER_FIXED_STEP = 150e-6
-_SECONDS_PER_EVALUATION = 40e-6
+_SECONDS_PER_FIXED_STEP = 500e-6  # four controller and plant evaluations in NumPy
+_SECONDS_PER_EVALUATION = 150e-6
 
 
 def _size(n_bytes: float) -> str:

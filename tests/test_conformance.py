@@ -1,0 +1,59 @@
+"""One scenario, one answer: every feature along every path that claims it equals the reference path.
+
+The matrix and the comparisons are ``validation/conformance.py`` (run it to print the deviations); this
+test runs it with the browser (CI never skips the page) and holds every pair to its tolerance, every
+path's declaration to the matrix (a feature a path claims has a row; one it does not claim is refused).
+"""
+
+import runpy
+from pathlib import Path
+
+import pytest
+
+from rrarm.app.paths import BATCH, EXPLORER, FEATURES, RUN, scenario_features
+
+CONFORMANCE = runpy.run_path(str(Path(__file__).resolve().parents[1] / "validation" / "conformance.py"))
+
+
+@pytest.fixture(scope="module")
+def matrix(browser):
+    page = browser.browser.new_page()
+    rows, refusals = CONFORMANCE["run_matrix"](page)
+    page.close()
+    return rows, refusals
+
+
+def test_every_feature_a_path_claims_has_a_row_and_every_other_is_refused():
+    covered = {path.command: set() for path in (RUN, BATCH, EXPLORER)}
+    for name in CONFORMANCE["MATRIX"]:
+        features = {f.name for f in scenario_features(CONFORMANCE["scenario_of"](name))}
+        for path in (RUN, BATCH, EXPLORER):
+            if features <= path.runs:
+                covered[path.command] |= features
+    for path in (RUN, BATCH, EXPLORER):
+        assert path.runs <= covered[path.command], f"{path.command}: no row runs {sorted(path.runs - covered[path.command])}"
+    assert set(RUN.runs) == set(FEATURES)  # the reference path runs everything
+
+
+@pytest.mark.parametrize("pair", ["batch vs run-rk4", "explorer vs run-rk4", "run-rk4 vs run"])
+def test_each_pair_meets_its_tolerance(matrix, pair):
+    rows, _ = matrix
+    tolerance = CONFORMANCE["tolerance_of"](pair)
+    compared = [name for name, pairs in rows.items() if pair in pairs]
+    assert len(compared) >= 10
+    failures = [f"{name}: {kind} {value:.2e} > {tolerance.get(kind, 0.0):g}"
+                for name in compared for kind, value in rows[name][pair].items()
+                if not value <= tolerance.get(kind, 0.0)]  # fmt: skip
+    assert failures == [], "\n".join(failures)
+
+
+def test_paths_refuse_what_they_do_not_run_in_one_line(matrix):
+    _, refusals = matrix
+    assert refusals, "the matrix has rows some path must refuse"
+    not_refused = [f"{name}: {command}" for name, paths in refusals.items() for command, ok in paths.items() if not ok]
+    assert not_refused == []
+    # The refusals the paths' declarations predict, no more and no fewer.
+    for name, paths in refusals.items():
+        features = {f.name for f in scenario_features(CONFORMANCE["scenario_of"](name))}
+        assert ("rrarm sweep" in paths) == (not features <= BATCH.runs)
+        assert ("rrarm explore" in paths) == (not features <= EXPLORER.runs)

@@ -1,0 +1,150 @@
+"""Well-formed but extreme input is refused up front with an estimate, or stopped with a message; never a crash or a hang."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from helpers import EXERCISE_Q0
+
+import rrarm
+from rrarm.io.atomic import PARTIAL_MARKER, atomic_directory, write_text_atomically
+
+REPO = Path(__file__).resolve().parents[1]
+VERTICAL = (REPO / "scenarios" / "vertical.toml").read_text()
+
+
+def rrarm_cli(*args, timeout=60):
+    return subprocess.run([sys.executable, "-m", "rrarm", *map(str, args)], capture_output=True, text=True,
+                          timeout=timeout)  # fmt: skip
+
+
+def one_line_refusal(proc, *fragments):
+    assert proc.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr and proc.stderr.count("\n") == 1, proc.stderr
+    for fragment in fragments:
+        assert fragment in proc.stderr, proc.stderr
+
+
+@pytest.mark.parametrize("edits, fragments", [
+    ({"duration = 10.0": "duration = 1e9"}, ["[simulation].duration", "1e+11 output samples", "about 100 TB"]),
+    ({"output_rate = 100.0": "output_rate = 1e9"}, ["[simulation].output_rate", "1e+10 output samples"]),
+    ({"m1 = 1.0": "m1 = 1e308"}, ["[arm]", "dynamic parameters overflow", "(m1 r1 + m2 l1) g = inf"]),
+    ({"duration = 10.0": "duration = 5e4", "output_rate = 100.0": "output_rate = 1.0"},
+     ["[simulation].duration", "2.25e+07 integrator evaluations", "(about 56.2 min)"]),
+])  # fmt: skip
+def test_extreme_scenarios_are_refused_up_front_with_an_estimate(tmp_path, edits, fragments):
+    # Each of these used to end in a MemoryError traceback or run past 90 s without end.
+    text = VERTICAL
+    for old, new in edits.items():
+        text = text.replace(old, new)
+    path = tmp_path / "extreme.toml"
+    path.write_text(text)
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "earlier.txt").write_text("kept")
+    started = time.monotonic()
+    proc = rrarm_cli("run", path, "--no-animation", "--out", tmp_path / "out")
+    assert time.monotonic() - started < 30
+    one_line_refusal(proc, *fragments)
+    assert [p.name for p in (tmp_path / "out").iterdir()] == ["earlier.txt"]
+
+
+def test_an_animation_too_long_to_render_is_refused_naming_the_key(tmp_path):
+    path = tmp_path / "long.toml"
+    path.write_text(VERTICAL.replace("duration = 10.0", "duration = 5000.0"))
+    one_line_refusal(rrarm_cli("run", path, "--out", tmp_path / "o"), "[animation].speed", "125,000 frames",
+                     "--no-animation")  # fmt: skip
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("body, fragments", [
+    ("[monte_carlo]\ndraws = 100000000000\n[monte_carlo.model_relative]\nm1 = 0.1\n",
+     ["[monte_carlo].draws", "1e+11 runs", "years on two cores"]),
+    ("[grid]\n" + "".join(f"{k} = [{', '.join(str(1 + i / 1000) for i in range(1000))}]\n"
+                          for k in ("wn", "zeta")) + "".join(f"{k} = [{', '.join(str(i / 10000) for i in range(1000))}]\n"
+                                                              for k in ("model_m1", "model_m2")),
+     ["[grid]", "1e+12 runs"]),
+    ("[monte_carlo]\ndraws = 400000\n[monte_carlo.model_relative]\nm1 = 0.1\n",
+     ["[monte_carlo].draws", "samples of |e| would keep", "GB for the error envelope"]),
+])  # fmt: skip
+def test_sweeps_too_big_are_refused_before_anything_is_allocated(tmp_path, body, fragments):
+    # A 10^12-point grid used to eat the machine's memory until the OS killed it.
+    path = tmp_path / "big.toml"
+    path.write_text(f'base = "{(REPO / "scenarios" / "vertical.toml").as_posix()}"\n' + body)
+    started = time.monotonic()
+    one_line_refusal(rrarm_cli("sweep", path, "--out", tmp_path / "o"), *fragments)
+    assert time.monotonic() - started < 30 and not (tmp_path / "o").exists()
+
+
+def test_a_batch_too_big_for_memory_is_refused_with_its_size():
+    with pytest.raises(ValueError, match=r"1e\+07 runs x 10002 samples would need about 20 TB of memory; a batch may use 2 GB"):
+        rrarm.simulate_batch(rrarm.RRArm(), EXERCISE_Q0, [0.0, 0.0], 100.0, n_runs=10_000_000)
+    with pytest.raises(ValueError, match="output samples"):
+        arm = rrarm.RRArm()
+        rrarm.simulate(arm, rrarm.OperationalSpaceController(arm, rrarm.Circle()), EXERCISE_Q0, [0, 0], 1e9)
+
+
+@pytest.mark.parametrize("method", ["DOP853", "RK4"])
+def test_a_diverging_run_stops_with_status_diverged_and_says_when(method):
+    # Gains far too high for the 1 ms step (RK4), or a plant whose model is off by orders of magnitude (DOP853).
+    arm = rrarm.RRArm(g=9.81)
+    ctrl = rrarm.OperationalSpaceController(rrarm.RRArm(g=9.81, m1=1e-3, m2=1e-3, iz1=1e-6, iz2=1e-6) if method == "DOP853"
+                                            else arm, rrarm.Circle(), kp=1e8 if method == "RK4" else 25.0,
+                                            kd=2e4 if method == "RK4" else 10.0)  # fmt: skip
+    started = time.monotonic()
+    res = rrarm.simulate(arm, ctrl, EXERCISE_Q0, [0.0, 0.0], 5.0, method=method, singularity_threshold=0.0)
+    assert time.monotonic() - started < 60
+    assert not res.success and res.status in ("diverged", "integrator failure"), res.message
+    assert "at t = " in res.message and np.all(np.isfinite(res.q))
+
+
+def test_an_absurdly_stiff_run_stops_at_its_evaluation_budget():
+    # kp = 1e12 1/s^2: DOP853's step shrinks towards nothing; the run stops, saying so, instead of running for hours.
+    arm = rrarm.RRArm()
+    ctrl = rrarm.OperationalSpaceController(arm, rrarm.Circle(), kp=1e12, kd=2e6)
+    started = time.monotonic()
+    res = rrarm.simulate(arm, ctrl, EXERCISE_Q0, [0.0, 0.0], 0.4)
+    assert time.monotonic() - started < 30
+    assert res.status == "integrator failure" and "20,000 right-hand side evaluations" in res.message
+    assert res.t[-1] < 0.4 and res.t.size >= 1
+
+
+def test_the_next_write_removes_what_a_killed_write_left_behind(tmp_path):
+    # A process killed with SIGKILL in the middle of writing leaves its partial folder; the next write cleans it.
+    target = tmp_path / "result"
+    code = ("import sys, time\nfrom rrarm.io.atomic import atomic_directory\n"
+            f"with atomic_directory({str(target)!r}) as tmp:\n"
+            "    (tmp / 'half.csv').write_text('t,q1')\n    print('writing', flush=True)\n    time.sleep(60)\n")  # fmt: skip
+    with subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True) as proc:
+        assert proc.stdout.readline().strip() == "writing"
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    stale = [p for p in tmp_path.iterdir() if p.name.startswith(".result.partial-")]
+    assert len(stale) == 1 and (stale[0] / PARTIAL_MARKER).exists()
+    # Somebody else's look-alike folder without rrarm's marker is left alone.
+    foreign = tmp_path / f".result.partial-{proc.pid}-mine"
+    foreign.mkdir()
+    with atomic_directory(target) as tmp:
+        (tmp / "metrics.json").write_text("{}")
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([foreign.name, "result"])
+    assert [p.name for p in target.iterdir()] == ["metrics.json"]
+
+
+def test_a_write_killed_between_the_two_renames_gets_its_earlier_result_back(tmp_path):
+    # The earlier result moved aside (.old-PID-...) and the new one not yet in place: the next write restores it.
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    pid = int(dead.stdout)
+    aside = tmp_path / f".result.old-{pid}-abcd"
+    aside.mkdir()
+    (aside / "metrics.json").write_text("earlier")
+    (tmp_path / f".page.html.partial-{pid}-x1").write_text("half a page")
+    write_text_atomically(tmp_path / "page.html", "<html></html>")
+    with pytest.raises(RuntimeError):
+        with atomic_directory(tmp_path / "result"):
+            raise RuntimeError("this write fails: the earlier result must be back and untouched")
+    assert (tmp_path / "result" / "metrics.json").read_text() == "earlier"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["page.html", "result"]

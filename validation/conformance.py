@@ -1,0 +1,253 @@
+"""Conformance: every scenario feature, run along every execution path that claims it, against the reference path.
+
+Run:  .venv/bin/python validation/conformance.py     (needs the test extras and Debian's chromium for the page)
+
+The matrix below has a row for every feature of :data:`rrarm.app.paths.FEATURES` (alone, and a few
+combined). Each row runs
+
+* ``run``: :func:`rrarm.run_scenario`, the reference (DOP853 under continuous control, RK4 restarted at
+  every tick under sampled control);
+* ``run-rk4``: the same with method "RK4", the fixed-step scheme the batch and the page use, which
+  separates integration error from implementation error under continuous control;
+* ``batch``: the row alone through the compiled batch (:func:`rrarm.app.batch_runs.run_in_batch`);
+* ``explorer``: the page's JavaScript in headless Chromium, as the page starts;
+
+and compares each path with its pair: batch and explorer against ``run-rk4`` (the same scheme: they
+must agree to rounding), ``run-rk4`` against ``run`` (the integrator: they agree to its accuracy).
+A path that does not claim a row's feature must refuse it, naming the key. Printed: the largest
+deviation of each pair over the matrix, per quantity, beside the tolerance ``tests/test_conformance.py``
+enforces.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+import rrarm
+from rrarm.app.batch_runs import run_in_batch
+from rrarm.app.paths import BATCH, EXPLORER, scenario_features
+from rrarm.app.scenario import ScenarioError
+from rrarm.io.explorer import explorer_html
+
+#: The conformance matrix: name -> scenario sections (over a 2 s vertical-plane exercise).
+MATRIX = {
+    "ideal": {},
+    "horizontal": {"arm": {"plane": "horizontal"}},
+    "sampled-200Hz": {"controller": {"rate": 200.0}},
+    "torque-limit": {"controller": {"torque_limit": [40.0, 15.0]}},
+    "model-mismatch": {"controller": {"model": {"relative_error": {"m2": 0.2, "iz1": -0.1}}}},
+    "payload-unknown": {"payload": {"mass": 0.5}},
+    "payload-known": {"payload": {"mass": 0.5, "known": True}},
+    "noise": {"controller": {"rate": 250.0}, "noise": {"q_std_deg": 0.1, "qd_std_deg_s": 0.5, "seed": 3}},
+    "damped-band": {"arm": {"plane": "horizontal"}, "reference": {"radius": 0.585686},
+                    "controller": {"singularity_policy": "damped", "damping": 0.05, "damping_band": 0.1}},
+    "damped-constant": {"controller": {"singularity_policy": "damped_constant", "damping": 0.05}},
+    "fixed-point": {"reference": {"type": "point", "point": [1.2, 0.7]}},
+    "per-axis-gains": {"controller": {"kp": [16.0, 36.0], "kd": [8.0, 10.0]}},
+    "initial-rates": {"initial": {"q_deg": [-60.0, 120.0], "qd_deg_s": [20.0, -30.0]}},
+    "clockwise-phase": {"reference": {"direction": "clockwise", "phase_deg": 40.0, "omega": 1.5}},
+    "singular-stop": {"arm": {"plane": "horizontal"}, "reference": {"center": [0.0, 0.0], "radius": 1.9, "omega": 0.5},
+                      "controller": {"kp": 100.0, "kd": 2.0}, "simulation": {"duration": 3.0, "singularity_threshold": 0.1}},
+    # A fixed step may jump from outside the threshold straight to a diverged state, where the adaptive
+    # step finds the crossing: the integrator pair compares only that both stopped, and when.
+    "singular-jump": {"arm": {"plane": "horizontal"}, "reference": {"center": [0.0, 0.0], "radius": 1.9, "omega": 0.5},
+                      "controller": {"kp": 100.0, "kd": 2.0}, "simulation": {"duration": 3.0}},
+    "combined": {"controller": {"rate": 500.0, "torque_limit": 60.0, "singularity_policy": "damped", "damping": 0.1,
+                                "model": {"relative_error": {"m1": 0.1}}},
+                 "payload": {"mass": 0.3}, "noise": {"q_std_rad": 1e-3, "seed": 11}},
+    # Features only the single run runs: the other paths must refuse them.
+    "joint-computed-torque": {"controller": {"type": "joint_computed_torque"}},
+    "operational-pd": {"controller": {"type": "operational_pd", "kp": 400.0, "kd": 80.0}},
+    "joint-pd": {"controller": {"type": "joint_pd"}},
+    "segment": {"reference": {"type": "segment", "start": [1.0, 0.2], "end": [1.2, 1.0], "travel_time": 1.5}},
+    "ellipse": {"reference": {"type": "ellipse", "center": [1.0, 0.8], "semi_axes": [0.4, 0.2]}},
+    "lemniscate": {"reference": {"type": "lemniscate"}},
+}  # fmt: skip
+
+#: Tolerances per pair and quantity: "same scheme" pairs agree to rounding, run-rk4 vs run to the integrator.
+#: Units: m for |e| along the run and the error metrics, s for times, m^2 and m for the singularity metrics;
+#: torques relative to max(1 N m, |torque|); fractions of the samples.
+TOLERANCES = {
+    "same scheme": {"trajectory": 1e-10, "error": 1e-10, "time": 1e-6, "torque": 1e-9, "singular": 1e-12,
+                    "fraction": 1e-12, "stop_time": 1e-9},
+    "integrator": {"trajectory": 2e-6, "error": 2e-6, "time": 1e-3, "torque": 1e-5, "singular": 1e-6,
+                   "fraction": 0.02, "stop_time": 5e-3},
+}  # fmt: skip
+
+_KIND = {
+    "final_error_m": "error", "max_error_m": "error", "steady_state_rms_error_m": "error", "settling_time_s": "time",
+    "peak_torque_n_m": "torque", "steady_state_peak_torque_n_m": "torque", "max_torque_excess_n_m": "torque",
+    "saturation_fraction": "fraction", "damping_active_fraction": "fraction", "min_abs_det_j_m2": "singular",
+    "min_singular_value_m": "singular",
+}  # fmt: skip
+
+
+def scenario_of(name: str) -> rrarm.Scenario:
+    """The matrix row ``name`` as a scenario."""
+    data = {"arm": {"plane": "vertical"}, "initial": {"q_deg": [-60.0, 120.0]}, "simulation": {"duration": 2.0},
+            "verification": {"steady_state_window": 0.5}}  # fmt: skip
+    for section, table in MATRIX[name].items():
+        data[section] = {**data.get(section, {}), **table}
+    return rrarm.parse_scenario(data, origin=f"{name}.toml", default_name=name)
+
+
+def _as_rk4(scenario):
+    return dataclasses.replace(scenario, simulation=dataclasses.replace(scenario.simulation, method="RK4"))
+
+
+@dataclasses.dataclass
+class Samples:
+    """One path's record of a run: its samples, status and metrics (LoopMetrics-like fields)."""
+
+    t: np.ndarray
+    error_norm: np.ndarray
+    status: str
+    metrics: dict
+
+
+def _from_run(run) -> Samples:
+    return Samples(run.result.t, run.result.error_norm, run.result.status, dataclasses.asdict(run.verdict.loop))
+
+
+def _from_batch(batch) -> Samples:
+    s = batch.samples
+    keep = ~np.isnan(s.t[0])
+    return Samples(s.t[0][keep], s.error_norm[0][keep], str(s.status[0]), dataclasses.asdict(batch.metrics.run(0)))
+
+
+def _from_page(page, html: str, directory: Path, name: str) -> Samples:
+    path = directory / f"{name}.html"
+    path.write_text(html)
+    page.goto(path.as_uri())
+    page.wait_for_function("window.rrarmExplorer && window.rrarmExplorer.updates >= 1")
+    r = page.evaluate("() => window.rrarmExplorer.last")
+    metrics = {k: (tuple(v) if isinstance(v, list) else (math.inf if v is None and k == "settling_time_s" else v))
+               for k, v in r.items() if k in _KIND or k in ("simulated_until_s",)}  # fmt: skip
+    return Samples(np.array(r["t"]), np.array(r["e_norm"]), r["status"], metrics)
+
+
+def compare(a: Samples, b: Samples, *, same_scheme: bool = True) -> dict:
+    """Largest deviation of ``a`` from ``b`` per quantity kind (inf where they disagree in kind: status, samples).
+
+    Across integrators (``same_scheme`` False) a run stopped as singular by one and as diverged by the other
+    (a fixed step can jump past the threshold) agree if they stop at nearly the same time; their metrics,
+    of a run that failed, are not compared.
+    """
+    stopped = a.status != "completed" and b.status != "completed"
+    if not same_scheme and stopped and {a.status, b.status} <= {"singularity", "diverged"}:
+        return {"status": 0.0, "stop_time": float(abs(a.t[-1] - b.t[-1]))}
+    out = {"status": 0.0 if a.status == b.status else math.inf}
+    if a.t.size != b.t.size:
+        out["trajectory"] = math.inf
+    else:
+        out["trajectory"] = float(np.max(np.abs(a.error_norm - b.error_norm)))
+        stopped = a.status != "completed"
+        out["stop_time"] = float(abs(a.t[-1] - b.t[-1])) if stopped else 0.0
+    for name, kind in _KIND.items():
+        x, y = a.metrics.get(name), b.metrics.get(name)
+        if x is None or y is None:
+            d = 0.0 if x is None and y is None else math.inf
+        else:
+            x, y = np.atleast_1d(np.asarray(x, float)), np.atleast_1d(np.asarray(y, float))
+            both_inf = np.isinf(x) & np.isinf(y) & (np.sign(x) == np.sign(y))
+            with np.errstate(invalid="ignore"):
+                gap = np.abs(x - y)
+                if kind == "torque":  # near a singularity torques reach 10^4 N m: relative to max(1 N m, |torque|)
+                    gap = gap / np.maximum(1.0, np.abs(y))
+                d = float(np.max(np.where(both_inf, 0.0, gap)))
+        out[kind] = max(out.get(kind, 0.0), d)
+    return out
+
+
+def _refuses(scenario, path) -> bool:
+    if path is BATCH:
+        try:
+            run_in_batch(scenario)
+        except ScenarioError as exc:
+            return str(exc).count("\n") == 0 and "rrarm run" in str(exc)
+        return False
+    try:
+        explorer_html(scenario)
+    except ScenarioError as exc:
+        return str(exc).count("\n") == 0 and "rrarm run" in str(exc)
+    return False
+
+
+def run_matrix(page=None, names=None):
+    """Every row along every path; returns (rows, refusals).
+
+    Parameters
+    ----------
+    page : playwright Page, optional
+        A headless Chromium page for the explorer; without it the explorer is left out.
+    names : iterable of str, optional
+        Rows to run (default: all).
+
+    Returns
+    -------
+    rows : dict
+        row -> pair ("batch vs run-rk4", "explorer vs run-rk4", "run-rk4 vs run") -> deviations by kind.
+    refusals : dict
+        row -> path command -> True if the path refused as it must (one line, naming the command that runs it).
+    """
+    rows, refusals = {}, {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in names or MATRIX:
+            scenario = scenario_of(name)
+            features = {f.name for f in scenario_features(scenario)}
+            claimed = [path for path in (BATCH, EXPLORER) if features <= path.runs]
+            for path in (BATCH, EXPLORER):
+                if path not in claimed:
+                    refusals.setdefault(name, {})[path.command] = _refuses(scenario, path)
+            if not claimed:  # only the reference runs it: nothing to compare
+                continue
+            reference = _from_run(rrarm.run_scenario(scenario))
+            rk4 = _from_run(rrarm.run_scenario(_as_rk4(scenario)))
+            pairs = {"run-rk4 vs run": compare(rk4, reference, same_scheme=scenario.controller.rate is not None)}
+            for path in claimed:
+                if path is BATCH:
+                    pairs["batch vs run-rk4"] = compare(_from_batch(run_in_batch(scenario)), rk4)
+                elif page is not None:
+                    pairs["explorer vs run-rk4"] = compare(_from_page(page, explorer_html(scenario), Path(tmp), name), rk4)
+            rows[name] = pairs
+    return rows, refusals
+
+
+def tolerance_of(pair: str) -> dict:
+    """The tolerances a pair must meet."""
+    return TOLERANCES["integrator" if pair == "run-rk4 vs run" else "same scheme"]
+
+
+def main(argv=None) -> int:
+    page = None
+    try:
+        from playwright.sync_api import sync_playwright
+
+        playwright = sync_playwright().start()
+        browser = playwright.chromium.launch(executable_path="/usr/bin/chromium", args=[
+            "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-sync",
+            "--disable-background-networking", "--disable-component-update"])  # fmt: skip
+        page = browser.new_page()
+    except Exception as exc:  # noqa: BLE001 - the table is still useful without the page
+        print(f"(explorer left out: {exc})", file=sys.stderr)
+    rows, refusals = run_matrix(page)
+    kinds = ["status", "trajectory", "error", "time", "torque", "fraction", "singular", "stop_time"]
+    for pair in ("batch vs run-rk4", "explorer vs run-rk4", "run-rk4 vs run"):
+        worst = {k: max((r[pair].get(k, 0.0) for r in rows.values() if pair in r), default=0.0) for k in kinds}
+        count = sum(pair in r for r in rows.values())
+        tol = tolerance_of(pair)
+        print(f"{pair} ({count} rows): " + ", ".join(f"{k} {worst[k]:.1e} (<= {tol.get(k, 0.0):g})" for k in kinds))
+    for name, paths in refusals.items():
+        print(f"{name}: refused by {', '.join(p for p, ok in paths.items() if ok)}"
+              + ("" if all(paths.values()) else f"; NOT refused by {', '.join(p for p, ok in paths.items() if not ok)}"))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
