@@ -34,7 +34,7 @@ def pip_install(python: Path, *args):
 
 
 @pytest.mark.parametrize("mode", ["wheel", "editable"])
-def test_both_install_modes_run_the_demo_and_find_the_shipped_scenarios(tmp_path, mode):
+def test_both_install_modes_find_the_shipped_scenarios(tmp_path, mode):
     python = fresh_environment(tmp_path / "venv")
     pip_install(python, *(["-e"] if mode == "editable" else []), str(REPO))
     where = subprocess.run([str(python), "-c", "import rrarm, rrarm.app.shipped as s; print(rrarm.__file__); "
@@ -47,10 +47,11 @@ def test_both_install_modes_run_the_demo_and_find_the_shipped_scenarios(tmp_path
         assert package.is_relative_to(tmp_path / "venv") and scenarios.is_relative_to(tmp_path / "venv")
     rrarm_command = tmp_path / "venv" / "bin" / "rrarm"
     env = {**os.environ, "PYTHONPATH": ""}
-    demo = subprocess.run([str(rrarm_command), "demo", "--out", str(tmp_path / "demo"), "--no-animation"],
-                          capture_output=True, text=True, cwd=tmp_path, env=env, timeout=300)  # fmt: skip
-    assert demo.returncode == 0, demo.stderr
-    assert "horizontal: PASS" in demo.stdout and "vertical: PASS" in demo.stdout
+    if mode == "editable":  # the command that failed (make demo runs the wheel's, tests/test_cli.py the same)
+        demo = subprocess.run([str(rrarm_command), "demo", "--out", str(tmp_path / "demo"), "--no-animation"],
+                              capture_output=True, text=True, cwd=tmp_path, env=env, timeout=300)  # fmt: skip
+        assert demo.returncode == 0, demo.stderr
+        assert "horizontal: PASS" in demo.stdout and "vertical: PASS" in demo.stdout
     explore = subprocess.run([str(rrarm_command), "explore", "--no-browser", "--out", str(tmp_path / "x.html")],
                              capture_output=True, text=True, cwd=tmp_path, env=env, timeout=120)  # fmt: skip
     assert explore.returncode == 0, explore.stderr

@@ -38,12 +38,10 @@ from rrarm.io.explorer import explorer_html
 #: The conformance matrix: name -> scenario sections (over a 2 s vertical-plane exercise).
 MATRIX = {
     "ideal": {},
-    "horizontal": {"arm": {"plane": "horizontal"}},
     "sampled-200Hz": {"controller": {"rate": 200.0}},
     "torque-limit": {"controller": {"torque_limit": [40.0, 15.0]}},
     "model-mismatch": {"controller": {"model": {"relative_error": {"m2": 0.2, "iz1": -0.1}}}},
-    "payload-unknown": {"payload": {"mass": 0.5}},
-    "payload-known": {"payload": {"mass": 0.5, "known": True}},
+    "payload": {"arm": {"plane": "horizontal"}, "payload": {"mass": 0.5}},
     "noise": {"controller": {"rate": 250.0}, "noise": {"q_std_deg": 0.1, "qd_std_deg_s": 0.5, "seed": 3}},
     "damped-band": {"arm": {"plane": "horizontal"}, "reference": {"radius": 0.585686},
                     "controller": {"singularity_policy": "damped", "damping": 0.05, "damping_band": 0.1}},

@@ -4,7 +4,7 @@ Runs are advanced in blocks of :data:`LANES` side by side: every RK4 stage
 is one loop over the block's runs whose body has no library call and no
 branch (angles through :func:`rrarm.sim.trig.sincos`, choices as selects), so
 LLVM compiles it to packed AVX instructions, four runs per instruction on
-this machine. Blocks run in parallel over the cores (Numba ``prange``).
+this machine. Blocks run in parallel over the cores (threads, the GIL released).
 ``tests/test_batch.py`` checks that the stage loop still compiles to packed
 instructions, since one library call or branch there costs a factor of 4.
 
@@ -34,7 +34,7 @@ import math
 
 import numpy as np
 
-from .jit import njit, prange
+from .jit import njit, num_threads
 from .loop import ANGLE_LIMIT, STATUSES
 from .noise import NORMALS_PER_TICK
 from .trig import SINCOS_MAX_ARGUMENT, sincos
@@ -221,29 +221,38 @@ def _rk4_stage(X, stage, h, held, damped):
         X[_SUM4, j] = (0.0 if first else sum4) + weight * a2
 
 
-# _tick and _record run once per tick and per output sample, not per stage: plain calls, compiled once each.
-# Inlining them into the block (as the stage loop is) tripled the first compile for no speed.
+# The law off the stage loop (at the ticks, and at a sample no stage starts from) runs once per tick or
+# sample: one plain call, compiled once, for both (an inlined copy per call site cost seconds of compiling).
 @njit(error_model="numpy")
+def _law_on(X, row, damped):
+    """The law's demand, into the REC rows, at the state in rows row .. row + 3 and the circle angle of CA0/SA0."""
+    for j in range(X.shape[1]):
+        trig = _trig(X[row, j], X[row + 1, j])
+        X[_REC1, j], X[_REC2, j] = _control_law_at_sample(_lane_parameters(X, j), X[_CA0, j], X[_SA0, j], trig,
+                                                          X[row + 2, j], X[row + 3, j], damped)  # fmt: skip
+
+
+@njit(inline="always", error_model="numpy")
 def _tick(X, noise, start, tick, damped):
     """The controller at a tick: its demand on the measured state, held (saturated) until the next tick.
 
-    ``noise`` holds each run's standard normals, NORMALS_PER_TICK per tick (no columns: noise-free).
+    ``noise`` holds each run's standard normals, NORMALS_PER_TICK per tick (no columns: noise-free); the
+    measured state goes into the NOISE rows.
     """
     noisy = noise.shape[1] > 0
+    base = NORMALS_PER_TICK * tick
     for j in range(X.shape[1]):
-        base = NORMALS_PER_TICK * tick
-        X[_NOISE1, j] = noise[start + j, base] if noisy else 0.0
-        X[_NOISE2, j] = noise[start + j, base + 1] if noisy else 0.0
-        X[_NOISE3, j] = noise[start + j, base + 2] if noisy else 0.0
-        X[_NOISE4, j] = noise[start + j, base + 3] if noisy else 0.0
+        n1 = noise[start + j, base] if noisy else 0.0
+        n2 = noise[start + j, base + 1] if noisy else 0.0
+        n3 = noise[start + j, base + 2] if noisy else 0.0
+        n4 = noise[start + j, base + 3] if noisy else 0.0
+        X[_NOISE1, j] = X[_Q1, j] + n1 * X[_Q_STD1, j]
+        X[_NOISE2, j] = X[_Q2, j] + n2 * X[_Q_STD2, j]
+        X[_NOISE3, j] = X[_W1, j] + n3 * X[_QD_STD1, j]
+        X[_NOISE4, j] = X[_W2, j] + n4 * X[_QD_STD2, j]
+    _law_on(X, _NOISE1, damped)
     for j in range(X.shape[1]):
-        q1 = X[_Q1, j] + X[_NOISE1, j] * X[_Q_STD1, j]
-        q2 = X[_Q2, j] + X[_NOISE2, j] * X[_Q_STD2, j]
-        w1 = X[_W1, j] + X[_NOISE3, j] * X[_QD_STD1, j]
-        w2 = X[_W2, j] + X[_NOISE4, j] * X[_QD_STD2, j]
-        limit1, limit2 = X[_LIMIT1, j], X[_LIMIT2, j]
-        demand1, demand2 = _control_law_at_sample(_lane_parameters(X, j), X[_CA0, j], X[_SA0, j], _trig(q1, q2), w1, w2,
-                                                  damped)  # fmt: skip
+        demand1, demand2, limit1, limit2 = X[_REC1, j], X[_REC2, j], X[_LIMIT1, j], X[_LIMIT2, j]
         X[_DEMAND1, j], X[_DEMAND2, j] = demand1, demand2
         X[_HELD1, j] = min(max(demand1, -limit1), limit1)
         X[_HELD2, j] = min(max(demand2, -limit2), limit2)
@@ -273,18 +282,16 @@ def _finish_step(X, h, t_next, threshold):
         X[_ALIVE, j] = 0.0 if stop or not alive else 1.0
 
 
-@njit(inline="always", error_model="numpy")
-def _record(X, t, at_step_start, start, keep, errors, trig_q2, angles, rates):
-    """|e|, sin q2 and cos q2 (q and q' if ``keep``) at time t of the runs marked in RECORD_NOW, at their next sample.
+@njit(error_model="numpy")
+def _record(X, start, keep, errors, trig_q2, angles, rates):
+    """|e|, sin q2 and cos q2 (q and q' if ``keep``) of the runs marked in RECORD_NOW, at their next sample.
 
-    ``at_step_start`` (a constant): t is the start of the step, whose circle angle the CA0/SA0 rows hold.
+    The sample's time is that of the circle angle in the CA0/SA0 rows. Called once per sample, not inlined:
+    an inlined copy per call site cost seconds of compiling for nothing at run time.
     """
     for j in range(X.shape[1]):  # every run, into the block: vectorized
         q1, q2 = X[_Q1, j], X[_Q2, j]
-        if at_step_start:
-            sa, ca = X[_SA0, j], X[_CA0, j]
-        else:
-            sa, ca = sincos(X[_OMEGA, j] * t + X[_PHASE, j])
+        sa, ca = X[_SA0, j], X[_CA0, j]
         s1, c1 = sincos(q1)
         s12, c12 = sincos(q1 + q2)
         X[_SIN_Q2, j], X[_COS_Q2, j] = sincos(q2)
@@ -313,15 +320,6 @@ def _record_demand(X, held, start, demands):
 
 
 @njit(error_model="numpy")
-def _law_at_state(X, t, damped):
-    """The law's demand at every run's current state and time t, into the REC rows (where no stage gives it)."""
-    for j in range(X.shape[1]):
-        sa, ca = sincos(X[_OMEGA, j] * t + X[_PHASE, j])
-        X[_REC1, j], X[_REC2, j] = _control_law_at_sample(_lane_parameters(X, j), ca, sa, _trig(X[_Q1, j], X[_Q2, j]),
-                                                          X[_W1, j], X[_W2, j], damped)  # fmt: skip
-
-
-@njit(error_model="numpy")
 def _block(K, Y0, noise, start, n_steps, h, hold_every, stride, threshold, keep, held, damped,
            final_state, stats, errors, demands, trig_q2, angles, rates):  # fmt: skip
     """Runs ``start .. start + LANES - 1``, side by side, writing their rows of the outputs."""
@@ -343,11 +341,11 @@ def _block(K, Y0, noise, start, n_steps, h, hold_every, stride, threshold, keep,
         if sample:
             for j in range(lanes):
                 X[_RECORD_NOW, j] = X[_ALIVE, j]
-            _record(X, t, True, start, keep, errors, trig_q2, angles, rates)
+            _record(X, start, keep, errors, trig_q2, angles, rates)
         if k == n_steps:
             if sample:  # the last sample: no step follows whose first stage would give its demand
                 if not held:
-                    _law_at_state(X, t, damped)
+                    _law_on(X, _Q1, damped)
                 _record_demand(X, held, start, demands)
             break
         alive = 0.0
@@ -367,9 +365,10 @@ def _block(K, Y0, noise, start, n_steps, h, hold_every, stride, threshold, keep,
             for j in range(lanes):
                 X[_RECORD_NOW, j] = X[_JUST_STOPPED, j]
                 X[_JUST_STOPPED, j] = 0.0
-            _record(X, (k + 1) * h, False, start, keep, errors, trig_q2, angles, rates)
+            _circle_angles(X, (k + 1) * h)  # the stop sample's circle angle, into CA0/SA0
+            _record(X, start, keep, errors, trig_q2, angles, rates)
             if not held:
-                _law_at_state(X, (k + 1) * h, damped)
+                _law_on(X, _Q1, damped)
             _record_demand(X, held, start, demands)
     for j in range(lanes):
         for r in range(4):
@@ -387,21 +386,41 @@ def _block(K, Y0, noise, start, n_steps, h, hold_every, stride, threshold, keep,
 
 # Two variants, the exact inverse and the damped policies. ``damped`` reaches _block as a literal, so each
 # variant is its own compiled _block with the other's code pruned away (the damped solve costs the
-# exercise's loop nothing), and a variant compiles only when first used.
-@njit(parallel=True, cache=True)
-def _run_exact(K, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, held,
-               final_state, stats, errors, demands, trig_q2, angles, rates):  # fmt: skip
-    for b in prange(K.shape[1] // LANES):
+# exercise's loop nothing), and a variant compiles only when first used. Each runs a range of blocks
+# without the GIL; run_kernel spreads the blocks over threads. (Numba's prange did the same, but its
+# parallel driver cost 4 s more of first compile per variant.)
+@njit(cache=True, nogil=True)
+def _blocks_exact(K, Y0, noise, first, last, n_steps, h, hold_every, stride, threshold, keep, held,
+                  final_state, stats, errors, demands, trig_q2, angles, rates):  # fmt: skip
+    for b in range(first, last):
         _block(K, Y0, noise, b * LANES, n_steps, h, hold_every, stride, threshold, keep, held, False, final_state,
                stats, errors, demands, trig_q2, angles, rates)  # fmt: skip
 
 
-@njit(parallel=True, cache=True)
-def _run_damped(K, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, held,
-                final_state, stats, errors, demands, trig_q2, angles, rates):  # fmt: skip
-    for b in prange(K.shape[1] // LANES):
+@njit(cache=True, nogil=True)
+def _blocks_damped(K, Y0, noise, first, last, n_steps, h, hold_every, stride, threshold, keep, held,
+                   final_state, stats, errors, demands, trig_q2, angles, rates):  # fmt: skip
+    for b in range(first, last):
         _block(K, Y0, noise, b * LANES, n_steps, h, hold_every, stride, threshold, keep, held, True, final_state,
                stats, errors, demands, trig_q2, angles, rates)  # fmt: skip
+
+
+def _spread_over_threads(run, n_blocks, arguments, outputs):
+    """``run(first, last, ...)`` over every block, on as many threads as Numba is set to use.
+
+    The blocks go in chunks, several per thread, so a thread whose runs stop early takes more.
+    """
+    threads = min(num_threads(), n_blocks)
+    if threads <= 1:
+        run(*arguments[:3], 0, n_blocks, *arguments[3:], *outputs)
+        return
+    from concurrent.futures import ThreadPoolExecutor
+
+    size = max(1, -(-n_blocks // (4 * threads)))
+    chunks = [(a, min(a + size, n_blocks)) for a in range(0, n_blocks, size)]
+    with ThreadPoolExecutor(max_workers=threads) as pool:
+        for future in [pool.submit(run, *arguments[:3], a, b, *arguments[3:], *outputs) for a, b in chunks]:
+            future.result()
 
 
 def run_kernel(K, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, *, damped):
@@ -459,8 +478,8 @@ def run_kernel(K, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, *,
     errors = np.empty((padded, n_out))
     demands, trig_q2 = np.empty((2, padded, n_out)), np.empty((2, padded, n_out))
     angles, rates = (np.empty((padded, n_out, 2) if keep else (1, 1, 2)) for _ in range(2))
-    run = _run_damped if damped else _run_exact
-    run(K, Y0, noise, n_steps, h, max(hold_every, 1), stride, threshold, keep, hold_every > 0, final_state, stats,
-        errors, demands, trig_q2, angles, rates)  # fmt: skip
+    _spread_over_threads(_blocks_damped if damped else _blocks_exact, padded // LANES,
+                         (K, Y0, noise, n_steps, h, max(hold_every, 1), stride, threshold, keep, hold_every > 0),
+                         (final_state, stats, errors, demands, trig_q2, angles, rates))  # fmt: skip
     kept = slice(None, n) if keep else slice(None)
     return final_state[:n], stats[:n], errors[:n], demands[:, :n], trig_q2[:, :n], angles[kept], rates[kept]
