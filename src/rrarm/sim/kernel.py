@@ -224,12 +224,23 @@ def _rk4_stage(X, stage, h, held, damped):
 # The law off the stage loop (at the ticks, and at a sample no stage starts from) runs once per tick or
 # sample: one plain call, compiled once, for both (an inlined copy per call site cost seconds of compiling).
 @njit(error_model="numpy")
-def _law_on(X, row, damped):
-    """The law's demand, into the REC rows, at the state in rows row .. row + 3 and the circle angle of CA0/SA0."""
+def _law_on(X, damped):
+    """The law's demand, into the REC rows, at the state in the NOISE rows and the circle angle of CA0/SA0.
+
+    One state's rows for every caller: Numba compiles a function anew for each constant it is passed.
+    """
     for j in range(X.shape[1]):
-        trig = _trig(X[row, j], X[row + 1, j])
+        trig = _trig(X[_NOISE1, j], X[_NOISE2, j])
         X[_REC1, j], X[_REC2, j] = _control_law_at_sample(_lane_parameters(X, j), X[_CA0, j], X[_SA0, j], trig,
-                                                          X[row + 2, j], X[row + 3, j], damped)  # fmt: skip
+                                                          X[_NOISE3, j], X[_NOISE4, j], damped)  # fmt: skip
+
+
+@njit(inline="always", error_model="numpy")
+def _law_at_state(X, damped):
+    """The law's demand at every run's true state, into the REC rows (where no stage gives it)."""
+    for j in range(X.shape[1]):
+        X[_NOISE1, j], X[_NOISE2, j], X[_NOISE3, j], X[_NOISE4, j] = X[_Q1, j], X[_Q2, j], X[_W1, j], X[_W2, j]
+    _law_on(X, damped)
 
 
 @njit(inline="always", error_model="numpy")
@@ -250,7 +261,7 @@ def _tick(X, noise, start, tick, damped):
         X[_NOISE2, j] = X[_Q2, j] + n2 * X[_Q_STD2, j]
         X[_NOISE3, j] = X[_W1, j] + n3 * X[_QD_STD1, j]
         X[_NOISE4, j] = X[_W2, j] + n4 * X[_QD_STD2, j]
-    _law_on(X, _NOISE1, damped)
+    _law_on(X, damped)
     for j in range(X.shape[1]):
         demand1, demand2, limit1, limit2 = X[_REC1, j], X[_REC2, j], X[_LIMIT1, j], X[_LIMIT2, j]
         X[_DEMAND1, j], X[_DEMAND2, j] = demand1, demand2
@@ -345,7 +356,7 @@ def _block(K, Y0, noise, start, n_steps, h, hold_every, stride, threshold, keep,
         if k == n_steps:
             if sample:  # the last sample: no step follows whose first stage would give its demand
                 if not held:
-                    _law_on(X, _Q1, damped)
+                    _law_at_state(X, damped)
                 _record_demand(X, held, start, demands)
             break
         alive = 0.0
@@ -368,7 +379,7 @@ def _block(K, Y0, noise, start, n_steps, h, hold_every, stride, threshold, keep,
             _circle_angles(X, (k + 1) * h)  # the stop sample's circle angle, into CA0/SA0
             _record(X, start, keep, errors, trig_q2, angles, rates)
             if not held:
-                _law_on(X, _Q1, damped)
+                _law_at_state(X, damped)
             _record_demand(X, held, start, demands)
     for j in range(lanes):
         for r in range(4):
