@@ -36,7 +36,8 @@ are the exercise. Sections and keys (all optional but [initial]):
   [reference]    or type = "point" | "segment" | "ellipse" | "lemniscate" with their keys (README)
   [controller]   type = "operational_space" | "joint_computed_torque" | "operational_pd" | "joint_pd";
                  wn (rad/s) and zeta, or kp and kd; elbow; rate (Hz, sampled control);
-                 torque_limit (N m); singularity_policy = "stop" | "damped" with damping (m)
+                 torque_limit (N m); singularity_policy = "stop" | "damped" with damping (m) and
+                 damping_band (m) | "damped_constant" with damping (m)
   [controller.model]  the controller's arm: parameters, or [controller.model.relative_error]
   [noise]        q_std_deg | q_std_rad, qd_std_deg_s | qd_std_rad_s, seed (needs rate)
   [payload]      mass (kg), known (true | false)
@@ -474,7 +475,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     sweep = sub.add_parser(
         "sweep", help="run a grid or Monte Carlo sweep of a scenario in batches",
-        description="Run a sweep file: a base scenario (operational-space controller on a circle) and a [grid] "
+        description="Run a sweep file: a base scenario (operational-space controller on a circle or a point) and a [grid] "
         "or seeded [monte_carlo] draws, in batches of fixed-step RK4 runs (rrarm.simulate_batch). Writes "
         "runs.csv (one row per run; also runs.parquet when pyarrow is installed), summary.json and figures (heat maps for a 2-D grid, the error envelope "
         "for Monte Carlo) into DIR. With --workers N or --dask ADDRESS the batches run on a Dask cluster, with "
@@ -486,15 +487,18 @@ A sweep file:
   base = "../vertical.toml"      # scenario file, relative to this one (operational_space, circle)
   step = 1e-3                    # RK4 step [s]
   chunk_size = 2000              # runs per batch / Dask task
-  [grid]                         # every combination of the lists:
-  wn = [2.0, 5.0]                #   wn, zeta, radius, omega, model_<p>, plant_<p> (relative errors)
-  zeta = [0.7, 1.0]
+  [grid]                         # every combination of the lists: wn, zeta, radius, omega,
+  wn = [2.0, 5.0]                #   torque_limit, damping, damping_band, noise_q_std_deg,
+  zeta = [0.7, 1.0]              #   noise_qd_std_deg_s, noise_seed, model_<p>, plant_<p> (relative errors)
 or
   [monte_carlo]
   draws = 10000
   seed = 1
+  noise_seed_per_draw = false    # true: draw i measures with noise seed (base's seed + i)
   [monte_carlo.model_relative]   # uniform in [1 - x, 1 + x] x nominal; also plant_relative
-  m1 = 0.2"""
+  m1 = 0.2
+The base scenario may use what the batch runs (operational_space on a circle or a fixed point, with any loop
+condition); a feature it does not run is refused, naming the key. Too big a sweep is refused with its estimate."""
     sweep.formatter_class = argparse.RawDescriptionHelpFormatter
     sweep.add_argument("sweep", metavar="SWEEP.toml", help="sweep file")
     sweep.add_argument("--out", metavar="DIR", help="output folder (default: out/sweep-NAME)")
@@ -511,7 +515,8 @@ or
         "the controller's model and the controller rate; every change re-simulates and redraws the arm, tip "
         "path and error at once. No server runs: the page is the whole program.",
     )  # fmt: skip
-    explore.add_argument("scenario", nargs="?", metavar="SCENARIO.toml", help="scenario (circle or point reference)")
+    explore.add_argument("scenario", nargs="?", metavar="SCENARIO.toml",
+                         help="scenario (operational_space on a circle or point; no noise, one gain per axis)")
     explore.add_argument("--out", metavar="FILE", help="page to write (default: out/explore-NAME.html)")
     explore.add_argument("--no-browser", action="store_true", help="write the page without opening a browser")
     explore.set_defaults(handler=_cmd_explore)
