@@ -1,8 +1,17 @@
 """Helpers shared by the tests (importable thanks to pytest's ``pythonpath = tests``)."""
 
+import contextlib
+import io
+import os
+import signal
+import subprocess
+import sys
+from dataclasses import dataclass
+
 import numpy as np
 
 import rrarm
+from rrarm.cli import main as rrarm_main
 
 #: The exercise's initial configuration q_I = (-pi/3, 2pi/3) [rad].
 EXERCISE_Q0 = np.array([-np.pi / 3, 2 * np.pi / 3])
@@ -41,3 +50,50 @@ fps = 10
 width_px = 320
 height_px = 320
 """
+
+
+@dataclass(frozen=True)
+class CommandResult:
+    """What one ``rrarm`` command left behind: its exit status and what it printed."""
+
+    returncode: int
+    stdout: str
+    stderr: str
+
+
+def _too_slow(signum, frame):
+    raise TimeoutError("the rrarm command ran past its test's time limit")
+
+
+def rrarm_cli(*args, cwd=None, timeout=300):
+    """Run ``rrarm ARGS`` in this process, as the console script does (``rrarm.cli.main``).
+
+    In-process because a fresh interpreter costs about a second of imports per command, and the
+    suite runs a hundred of them; the console script and ``python -m rrarm`` themselves are
+    covered by `rrarm_subprocess` in tests/test_cli.py and tests/test_install.py. An exception
+    that escapes ``main`` (what would be a traceback on the command line) fails the test, and so
+    does a command still running after `timeout` seconds (SIGALRM, as a hang must not hang the suite).
+    """
+    stdout, stderr = io.StringIO(), io.StringIO()
+    here = os.getcwd()
+    previous = signal.signal(signal.SIGALRM, _too_slow)
+    signal.setitimer(signal.ITIMER_REAL, timeout)
+    try:
+        if cwd is not None:
+            os.chdir(cwd)
+        with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+            try:
+                code = rrarm_main([str(a) for a in args])
+            except SystemExit as stop:  # argparse: --help, --version and usage errors
+                code = 0 if stop.code is None else stop.code if isinstance(stop.code, int) else 2
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+        os.chdir(here)
+    return CommandResult(code, stdout.getvalue(), stderr.getvalue())
+
+
+def rrarm_subprocess(*args, cwd=None, timeout=300):
+    """Run ``python -m rrarm ARGS`` in a fresh interpreter (for what only a real process shows)."""
+    return subprocess.run([sys.executable, "-m", "rrarm", *map(str, args)], capture_output=True, text=True,
+                          cwd=cwd, timeout=timeout)  # fmt: skip

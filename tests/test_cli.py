@@ -8,7 +8,7 @@ from pathlib import Path
 
 import imageio_ffmpeg
 import pytest
-from helpers import SHORT_SCENARIO
+from helpers import SHORT_SCENARIO, rrarm_cli, rrarm_subprocess
 from PIL import Image
 
 import rrarm
@@ -19,11 +19,6 @@ FIGURES = ["tip_path", "tip_coordinates", "tracking_error", "joint_angles", "joi
            "jacobian_determinant"]  # fmt: skip
 
 SHORT = SHORT_SCENARIO
-
-
-def rrarm_cli(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "rrarm", *map(str, args)], capture_output=True, text=True,
-                          cwd=cwd, timeout=300)  # fmt: skip
 
 
 def write(tmp_path, text, name="case.toml"):
@@ -189,7 +184,7 @@ def test_console_script_and_python_m_agree():
     script = Path(sys.executable).with_name("rrarm")
     proc = subprocess.run([str(script), "--version"], capture_output=True, text=True)
     assert proc.returncode == 0 and proc.stdout.strip() == f"rrarm {rrarm.__version__}"
-    assert rrarm_cli("--version").stdout == proc.stdout
+    assert rrarm_subprocess("--version").stdout == proc.stdout == rrarm_cli("--version").stdout
 
 
 @pytest.mark.slow

@@ -7,14 +7,11 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+from helpers import rrarm_cli
 
 import rrarm
 
 REPO = Path(__file__).resolve().parents[1]
-
-
-def rrarm_cli(*args):
-    return subprocess.run([sys.executable, "-m", "rrarm", *map(str, args)], capture_output=True, text=True, timeout=120)
 
 
 def test_derive_prints_every_quantity_symbolically():

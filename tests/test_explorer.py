@@ -2,11 +2,10 @@
 
 import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from helpers import rrarm_cli
 
 import rrarm
 from rrarm.analysis.metrics import sample_metrics
@@ -17,8 +16,7 @@ from rrarm.io.explorer import explorer_html
 @pytest.fixture(scope="module")
 def explorer_file(tmp_path_factory):
     out = tmp_path_factory.mktemp("explore") / "explore.html"
-    proc = subprocess.run([sys.executable, "-m", "rrarm", "explore", "--out", str(out), "--no-browser"],
-                          capture_output=True, text=True)  # fmt: skip
+    proc = rrarm_cli("explore", "--out", out, "--no-browser")
     assert proc.returncode == 0, proc.stderr
     return out
 
@@ -162,8 +160,7 @@ def test_explore_refuses_what_it_cannot_run_naming_the_key(tmp_path, sections, m
         lines += [f"{k} = {json.dumps(v)}" for k, v in table.items()]
     scenario = tmp_path / "s.toml"
     scenario.write_text("\n".join(lines) + "\n")
-    proc = subprocess.run([sys.executable, "-m", "rrarm", "explore", str(scenario), "--no-browser",
-                           "--out", str(tmp_path / "x.html")], capture_output=True, text=True)  # fmt: skip
+    proc = rrarm_cli("explore", scenario, "--no-browser", "--out", tmp_path / "x.html")
     assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
     assert proc.stderr.count("\n") == 1 and __import__("re").search(message, proc.stderr), proc.stderr
     assert "run this scenario with `rrarm run" in proc.stderr or "shorten the run" in proc.stderr

@@ -9,7 +9,6 @@ exception is the display hooks of result objects (``_repr_html_``,
 import ast
 from pathlib import Path
 
-import pytest
 
 import rrarm
 

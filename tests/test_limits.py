@@ -9,18 +9,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import EXERCISE_Q0
+from helpers import EXERCISE_Q0, rrarm_cli
 
 import rrarm
 from rrarm.io.atomic import PARTIAL_MARKER, atomic_directory, write_text_atomically
 
 REPO = Path(__file__).resolve().parents[1]
 VERTICAL = (REPO / "scenarios" / "vertical.toml").read_text()
-
-
-def rrarm_cli(*args, timeout=60):
-    return subprocess.run([sys.executable, "-m", "rrarm", *map(str, args)], capture_output=True, text=True,
-                          timeout=timeout)  # fmt: skip
 
 
 def one_line_refusal(proc, *fragments):
@@ -47,7 +42,7 @@ def test_extreme_scenarios_are_refused_up_front_with_an_estimate(tmp_path, edits
     (tmp_path / "out").mkdir()
     (tmp_path / "out" / "earlier.txt").write_text("kept")
     started = time.monotonic()
-    proc = rrarm_cli("run", path, "--no-animation", "--out", tmp_path / "out")
+    proc = rrarm_cli("run", path, "--no-animation", "--out", tmp_path / "out", timeout=60)
     assert time.monotonic() - started < 30
     one_line_refusal(proc, *fragments)
     assert [p.name for p in (tmp_path / "out").iterdir()] == ["earlier.txt"]

@@ -1,21 +1,15 @@
 """The HTML report and the demo's index, opened in a real (headless) browser."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 from helpers import SHORT_SCENARIO
+from helpers import rrarm_cli as run_cli
 
 REPO = Path(__file__).resolve().parents[1]
 
 SHORT = SHORT_SCENARIO
-
-
-def run_cli(*args):
-    proc = subprocess.run([sys.executable, "-m", "rrarm", *map(str, args)], capture_output=True, text=True, timeout=300)
-    return proc
 
 
 def check_page_resources(page, *, video_duration=None):
@@ -52,7 +46,8 @@ def test_report_is_self_contained_and_loads_everything(tmp_path, browser):
     expected = [[c["name"], "PASS" if c["passed"] else "FAIL"] for c in metrics["checks"]]
     assert verdict_cells(page) == expected
     assert page.inner_text("#overall-verdict") == "PASS"
-    assert "rrarm run" in page.inner_text("#provenance ~ pre")
+    # The command that made the report, as given (here to rrarm.cli.main, not pytest's own argv).
+    assert f"rrarm run {scenario} --out {out}" in page.inner_text("#provenance ~ pre")
     page.screenshot(path=str(tmp_path / "report.png"), full_page=True)
     assert (tmp_path / "report.png").stat().st_size > 50_000
     pdf = page.pdf()  # prints: Chromium renders it to PDF without error

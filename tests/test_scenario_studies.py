@@ -2,12 +2,11 @@
 
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import rrarm_cli
 
 import rrarm
 from rrarm.app.experiment import build_controller
@@ -171,8 +170,7 @@ def test_shipped_studies_load(path):
 
 def test_compare_writes_figures_and_tables_and_shows_the_lesson(tmp_path):
     out = tmp_path / "cmp"
-    proc = subprocess.run([sys.executable, "-m", "rrarm", "compare", str(REPO / "scenarios/studies/mass_error.toml"),
-                           "--out", str(out)], capture_output=True, text=True, timeout=300)  # fmt: skip
+    proc = rrarm_cli("compare", REPO / "scenarios/studies/mass_error.toml", "--out", out)
     assert proc.returncode == 0, proc.stderr
     assert {p.name for p in out.iterdir()} == {"metrics.csv", "metrics.md", "runs.json", "compare_tip_paths.png",
                                                "compare_error_norms.png", "compare_torques.png"}  # fmt: skip
@@ -189,8 +187,7 @@ def test_compare_writes_figures_and_tables_and_shows_the_lesson(tmp_path):
 def test_compare_bad_input_exits_2(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text('[initial]\nq_deg = [-60, 120]\n[controller]\ntype = "magic"\n')
-    proc = subprocess.run([sys.executable, "-m", "rrarm", "compare", str(bad), "--out", str(tmp_path / "o")],
-                          capture_output=True, text=True)  # fmt: skip
+    proc = rrarm_cli("compare", bad, "--out", tmp_path / "o")
     assert proc.returncode == 2 and "[controller].type" in proc.stderr and "Traceback" not in proc.stderr
     assert not (tmp_path / "o").exists()
 
@@ -200,8 +197,7 @@ def test_run_writes_a_study_variant_with_every_figure(tmp_path):
     path = tmp_path / "pd.toml"
     path.write_text('[arm]\nplane = "vertical"\n[initial]\nq_deg = [-60, 120]\n[controller]\ntype = "operational_pd"\n'
                     'kp = 400.0\nkd = 80.0\nrate = 500.0\ntorque_limit = 200.0\n[simulation]\nduration = 2.0\n')  # fmt: skip
-    proc = subprocess.run([sys.executable, "-m", "rrarm", "run", str(path), "--out", str(tmp_path / "o"),
-                           "--no-animation"], capture_output=True, text=True)  # fmt: skip
+    proc = rrarm_cli("run", path, "--out", tmp_path / "o", "--no-animation")
     assert proc.returncode == 1, proc.stderr  # FAIL: the PD law lags the circle
     metrics = json.loads((tmp_path / "o" / "metrics.json").read_text())
     assert metrics["scenario"]["controller"]["type"] == "operational_pd"

@@ -3,12 +3,12 @@
 import csv
 import json
 import math
-import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import rrarm_cli
 
 import rrarm
 from rrarm.app.sweep import load_sweep, run_sweep, sweep_parameters
@@ -66,8 +66,7 @@ def test_dask_path_equals_the_local_path_to_the_last_bit(tmp_path):
 def test_sweep_command_writes_table_summary_and_figures(tmp_path):
     path = write_sweep(tmp_path, "[grid]\nwn = [4.0, 6.0]\nzeta = [0.7, 1.0, 1.3]\n")
     out = tmp_path / "out"
-    proc = subprocess.run([sys.executable, "-m", "rrarm", "sweep", str(path), "--out", str(out)],
-                          capture_output=True, text=True, timeout=300)  # fmt: skip
+    proc = rrarm_cli("sweep", path, "--out", out)
     assert proc.returncode == 0, proc.stderr
     assert {p.name for p in out.iterdir()} == {"runs.csv", "runs.parquet", "summary.json", "heatmap_settling_time.png",
                                                "heatmap_steady_state_rms.png"}  # fmt: skip
@@ -102,8 +101,7 @@ def test_without_pyarrow_the_sweep_writes_csv_only(tmp_path, monkeypatch):
 def test_monte_carlo_command_writes_the_envelope(tmp_path):
     path = write_sweep(tmp_path, "[monte_carlo]\ndraws = 8\n[monte_carlo.model_relative]\nm1 = 0.1\n")
     out = tmp_path / "out"
-    proc = subprocess.run([sys.executable, "-m", "rrarm", "sweep", str(path), "--out", str(out), "--workers", "2"],
-                          capture_output=True, text=True, timeout=300)  # fmt: skip
+    proc = rrarm_cli("sweep", path, "--out", out, "--workers", "2")
     assert proc.returncode == 0, proc.stderr
     assert (out / "error_envelope.png").stat().st_size > 10_000
 
@@ -130,16 +128,14 @@ def test_bad_sweep_files_get_one_line_naming_the_key(tmp_path, body, message):
     path = write_sweep(tmp_path, body)
     with pytest.raises(rrarm.ScenarioError, match=message):
         load_sweep(path)
-    proc = subprocess.run([sys.executable, "-m", "rrarm", "sweep", str(path), "--out", str(tmp_path / "o")],
-                          capture_output=True, text=True)  # fmt: skip
+    proc = rrarm_cli("sweep", path, "--out", tmp_path / "o")
     assert proc.returncode == 2 and "Traceback" not in proc.stderr and not (tmp_path / "o").exists()
 
 
 def test_runs_that_simulate_batch_refuses_are_one_line_too(tmp_path):
     # Each value is fine alone, but 2e4 rad/s over the 10 s run leaves the kernel's angle range.
     path = write_sweep(tmp_path, "[grid]\nomega = [1.0, 2e4]\n")
-    proc = subprocess.run([sys.executable, "-m", "rrarm", "sweep", str(path), "--out", str(tmp_path / "o")],
-                          capture_output=True, text=True)  # fmt: skip
+    proc = rrarm_cli("sweep", path, "--out", tmp_path / "o")
     assert proc.returncode == 2 and "Traceback" not in proc.stderr and not (tmp_path / "o").exists()
     assert proc.stderr.strip().count("\n") == 0 and "|omega| * duration" in proc.stderr
 
@@ -151,8 +147,7 @@ def test_runs_that_simulate_batch_refuses_are_one_line_too(tmp_path):
 ])  # fmt: skip
 def test_bad_cluster_options_are_one_line(tmp_path, option, message):
     path = write_sweep(tmp_path, "[grid]\nwn = [4.0]\n")
-    proc = subprocess.run([sys.executable, "-m", "rrarm", "sweep", str(path), "--out", str(tmp_path / "o"), *option],
-                          capture_output=True, text=True, timeout=120)  # fmt: skip
+    proc = rrarm_cli("sweep", path, "--out", tmp_path / "o", *option)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr and not (tmp_path / "o").exists()
     assert message in proc.stderr
 

@@ -90,3 +90,11 @@ def test_numeric_package_does_not_import_sympy():
 
     code = "import sys, rrarm; rrarm.simulate; rrarm.RRArm().to_mjcf(); print('sympy' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip() == "False"
+
+
+def test_the_derivation_runs_once_and_cannot_be_changed_by_a_caller(model):
+    assert derive() is model  # cached: the CLI, the docs and the tests share one derivation
+    with pytest.raises(TypeError):
+        model.B[0, 0] = 0
+    with pytest.raises(TypeError):
+        model.params["m1"] = sp.Symbol("x")

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import shlex
 import sys
 from pathlib import Path
 
@@ -73,10 +74,6 @@ class _ProgressBoard:
             self.stream.flush()
 
 
-def _command_line() -> str:
-    return "rrarm " + " ".join(sys.argv[1:])
-
-
 def _run_and_write(scenario, out_dir, formats, progress, command=""):
     """Run one scenario and write its folder; returns (run, error message or None)."""
     from .app.experiment import run_scenario
@@ -107,11 +104,11 @@ def _worker_job(scenario, out_dir, formats, command):
     return _run_and_write(scenario, out_dir, formats, progress, command)
 
 
-def _run_all(jobs, formats, board):
+def _run_all(jobs, formats, board, command):
     """Run the jobs, the cases side by side in worker processes when there are several cores."""
     workers = min(len(jobs), os.cpu_count() or 1)
     if workers <= 1:
-        return [_run_and_write(s, d, formats, lambda done, total, n=s.name: board.update(n, done, total), _command_line())
+        return [_run_and_write(s, d, formats, lambda done, total, n=s.name: board.update(n, done, total), command)
                 for s, d in jobs]  # fmt: skip
     import multiprocessing
     import threading
@@ -127,7 +124,7 @@ def _run_all(jobs, formats, board):
     drainer.start()
     try:
         with ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(queue,)) as pool:
-            futures = [pool.submit(_worker_job, s, d, formats, _command_line()) for s, d in jobs]
+            futures = [pool.submit(_worker_job, s, d, formats, command) for s, d in jobs]
             outcomes = [f.result() for f in futures]
     finally:
         queue.put(None)
@@ -175,7 +172,7 @@ def _summary(run, out_dir: Path) -> str:
     return "\n".join(lines)
 
 
-def _run_cases(scenario_paths, out_dirs, *, formats, index_root=None) -> int:
+def _run_cases(scenario_paths, out_dirs, *, formats, command, index_root=None) -> int:
     # Validate every scenario before running or writing anything.
     try:
         scenarios = [load_scenario(p) for p in scenario_paths]
@@ -196,7 +193,7 @@ def _run_cases(scenario_paths, out_dirs, *, formats, index_root=None) -> int:
     board = _ProgressBoard([s.name for s in scenarios])
     status = EXIT_PASS
     written = []
-    for (_, out_dir), (run, error) in zip(jobs, _run_all(jobs, formats, board)):
+    for (_, out_dir), (run, error) in zip(jobs, _run_all(jobs, formats, board, command)):
         if error is not None:
             print(f"rrarm: error: {error}", file=sys.stderr)
             status = max(status, EXIT_FAIL)
@@ -218,6 +215,7 @@ def _cmd_run(args) -> int:
         [args.scenario],
         lambda scenarios: [Path(args.out) if args.out else Path("out") / scenarios[0].name],
         formats=fmt,
+        command=args.command_line,
     )
 
 
@@ -233,6 +231,7 @@ def _cmd_demo(args) -> int:
         paths,
         lambda scenarios: [root / s.name for s in scenarios],
         formats=fmt,
+        command=args.command_line,
         index_root=root,
     )
 
@@ -548,7 +547,10 @@ condition); a feature it does not run is refused, naming the key. Too big a swee
 
 def main(argv=None) -> int:
     """Entry point of ``rrarm`` and ``python -m rrarm``; returns the exit status."""
+    argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
     args = build_parser().parse_args(argv)
+    # What the report and metrics.json record as the command that made them.
+    args.command_line = shlex.join(["rrarm", *argv])
     try:
         return args.handler(args)
     except KeyboardInterrupt:

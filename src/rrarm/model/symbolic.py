@@ -20,6 +20,8 @@ The numeric package never imports this module.
 
 from __future__ import annotations
 
+import functools
+import types
 from dataclasses import dataclass
 
 import sympy as sp
@@ -38,18 +40,20 @@ class SymbolicModel:
     ----------
     q, qd : tuple of sympy.Symbol
         (q1, q2) and (q1', q2').
-    params : dict of str to sympy.Symbol
-        l1 l2 r1 r2 m1 m2 iz1 iz2 g.
+    params : mapping of str to sympy.Symbol
+        l1 l2 r1 r2 m1 m2 iz1 iz2 g (read-only).
     kinetic_energy, potential_energy : sympy.Expr
-    B, C : sympy.Matrix, 2 x 2
-    N, p : sympy.Matrix, 2 x 1
-    J, Jd : sympy.Matrix, 2 x 2
+    B, C : sympy.ImmutableMatrix, 2 x 2
+    N, p : sympy.ImmutableMatrix, 2 x 1
+    J, Jd : sympy.ImmutableMatrix, 2 x 2
     alpha, beta, delta : sympy.Expr
+
+    Every field is immutable, so :func:`derive` can hand the same model to every caller.
     """
 
     q: tuple
     qd: tuple
-    params: dict
+    params: types.MappingProxyType
     kinetic_energy: sp.Expr
     potential_energy: sp.Expr
     B: sp.Matrix
@@ -127,8 +131,12 @@ class SymbolicModel:
         return sp.lambdify(args, self.matrices()[name], modules="numpy")
 
 
+@functools.cache
 def derive() -> SymbolicModel:
     """Derive the arm's model by Euler-Lagrange; see the module docstring.
+
+    The derivation (about 2 s of simplification) runs once per process; later
+    calls return the same immutable model.
 
     Returns
     -------
@@ -179,15 +187,15 @@ def derive() -> SymbolicModel:
     return SymbolicModel(
         q=(q1, q2),
         qd=(qd1, qd2),
-        params=params,
+        params=types.MappingProxyType(params),
         kinetic_energy=sp.simplify(kinetic),
         potential_energy=sp.simplify(potential),
-        B=B,
-        C=C,
-        N=N,
-        p=p,
-        J=J,
-        Jd=Jd,
+        B=sp.ImmutableMatrix(B),
+        C=sp.ImmutableMatrix(C),
+        N=sp.ImmutableMatrix(N),
+        p=sp.ImmutableMatrix(p),
+        J=sp.ImmutableMatrix(J),
+        Jd=sp.ImmutableMatrix(Jd),
         alpha=alpha,
         beta=beta,
         delta=delta,

@@ -397,7 +397,8 @@ def _block(K, Y0, noise, start, n_steps, h, hold_every, stride, threshold, keep,
 
 # Two variants, the exact inverse and the damped policies. ``damped`` reaches _block as a literal, so each
 # variant is its own compiled _block with the other's code pruned away (the damped solve costs the
-# exercise's loop nothing), and a variant compiles only when first used. Each runs a range of blocks
+# exercise's loop nothing; one _block with ``damped`` a runtime flag compiles once, 13 s instead of
+# 10 s + 12 s, but ran the exact loop 27 % slower), and a variant compiles only when first used. Each runs a range of blocks
 # without the GIL; run_kernel spreads the blocks over threads. (Numba's prange did the same, but its
 # parallel driver cost 4 s more of first compile per variant.)
 @njit(cache=True, nogil=True)
