@@ -396,11 +396,11 @@ def _block(K, Y0, noise, start, n_steps, h, hold_every, stride, threshold, keep,
 
 
 # Two variants, the exact inverse and the damped policies. ``damped`` reaches _block as a literal, so each
-# variant is its own compiled _block with the other's code pruned away (the damped solve costs the
-# exercise's loop nothing; one _block with ``damped`` a runtime flag compiles once, 13 s instead of
-# 10 s + 12 s, but ran the exact loop 27 % slower), and a variant compiles only when first used. Each runs a range of blocks
-# without the GIL; run_kernel spreads the blocks over threads. (Numba's prange did the same, but its
-# parallel driver cost 4 s more of first compile per variant.)
+# variant is its own compiled _block with the other's code pruned away, and a variant compiles only when
+# first used. (One _block with ``damped`` a runtime flag saves the second compile but ran the exercise's
+# exact loop 27 % slower, 4,000 runs of 1 s.) Each runs a range of blocks without the GIL; run_kernel
+# spreads the blocks over threads. (Numba's prange did the same, but its parallel driver cost 4 s more
+# of first compile per variant.)
 @njit(cache=True, nogil=True)
 def _blocks_exact(K, Y0, noise, first, last, n_steps, h, hold_every, stride, threshold, keep, held,
                   final_state, stats, errors, demands, trig_q2, angles, rates):  # fmt: skip
