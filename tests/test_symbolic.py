@@ -24,9 +24,8 @@ def test_symbolic_equals_numeric_at_random_states_for_random_arms(model, rng):
     functions = {name: model.lambdify(name) for name in ("B", "C", "N", "p", "J", "Jd")}
     for _ in range(5):
         arm = random_arm(rng, g=rng.uniform(1.0, 15.0))
-        params = [getattr(arm, k) for k in PARAMETER_SYMBOLS]
         for q, qd in zip(rng.uniform(-np.pi, np.pi, (40, 2)), rng.uniform(-4, 4, (40, 2))):
-            args = (*q, *qd, *params)
+            args = model.arguments(arm, q, qd)
             relative_close(functions["B"](*args), arm.mass_matrix(q))
             relative_close(functions["C"](*args), arm.coriolis_matrix(q, qd))
             relative_close(np.ravel(functions["N"](*args)), arm.gravity_torque(q))

@@ -66,6 +66,9 @@ MATRIX = {
     "segment": {"reference": {"type": "segment", "start": [1.0, 0.2], "end": [1.2, 1.0], "travel_time": 1.5}},
     "ellipse": {"reference": {"type": "ellipse", "center": [1.0, 0.8], "semi_axes": [0.4, 0.2]}},
     "lemniscate": {"reference": {"type": "lemniscate"}},
+    "friction-compensated": {"arm": {"fv1": 0.5, "fv2": 0.2, "fc1": 0.3, "fc2": 0.2, "coulomb_velocity": 0.05}},
+    "friction-unknown": {"arm": {"fv1": 0.5, "fv2": 0.2, "fc1": 0.3, "fc2": 0.2, "coulomb_velocity": 0.05},
+                         "controller": {"model": {"fv1": 0.0, "fv2": 0.0, "fc1": 0.0, "fc2": 0.0}}},
 }  # fmt: skip
 
 #: Tolerances per pair and quantity: "same scheme" pairs agree to rounding, run-rk4 vs run to the integrator.

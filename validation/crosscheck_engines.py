@@ -20,7 +20,7 @@ import numpy as np
 
 import rrarm
 from rrarm.model.engines import QUANTITIES, MujocoArm, PinocchioArm, worst_differences
-from rrarm.model.symbolic import PARAMETER_SYMBOLS, derive
+from rrarm.model.symbolic import derive
 
 
 def arms(rng):
@@ -54,9 +54,8 @@ def main():
     rng = np.random.default_rng(3)
     worst_rel = 0.0
     for arm in test_arms:
-        params = [getattr(arm, k) for k in PARAMETER_SYMBOLS]
         for q, qd in zip(rng.uniform(-np.pi, np.pi, (200, 2)), rng.uniform(-4, 4, (200, 2))):
-            args = (*q, *qd, *params)
+            args = model.arguments(arm, q, qd)
             ours = [arm.mass_matrix(q), arm.coriolis_matrix(q, qd), arm.gravity_torque(q), arm.tip_position(q),
                     arm.jacobian(q), arm.jacobian_dot(q, qd)]  # fmt: skip
             for name, value in zip(functions, ours):

@@ -30,7 +30,8 @@ _RUN_EPILOG = """\
 A scenario is a TOML file; scenarios/horizontal.toml and scenarios/vertical.toml
 are the exercise. Sections and keys (all optional but [initial]):
   name, description
-  [arm]          plane = "horizontal"|"vertical", g, l1 l2 r1 r2 (m), m1 m2 (kg), iz1 iz2 (kg m^2)
+  [arm]          plane = "horizontal"|"vertical", g, l1 l2 r1 r2 (m), m1 m2 (kg), iz1 iz2 (kg m^2),
+                 joint friction fv1 fv2 (N m s/rad), fc1 fc2 (N m), coulomb_velocity (rad/s)
   [initial]      q_deg or q_rad = [q1, q2];  qd_deg_s or qd_rad_s = [qd1, qd2]
   [reference]    type = "circle", center = [x, y] (m), radius (m), omega (rad/s),
                  phase_deg or phase_rad, direction = "counterclockwise"|"clockwise"
@@ -535,7 +536,8 @@ condition); a feature it does not run is refused, naming the key. Too big a swee
     export = sub.add_parser(
         "export", help="write the scenario's arm as MuJoCo MJCF or URDF",
         description="Write the scenario's arm as a MuJoCo MJCF model or a URDF (links, centres of mass at r_i, "
-        "barycentric inertias Iz_i, joints about z, a tip frame; no damping, friction, armature or contacts). "
+        "barycentric inertias Iz_i, joints about z, a tip frame, joint friction as MuJoCo damping/frictionloss "
+        "and URDF <dynamics>; no armature or contacts). "
         "MJCF states gravity along -y; URDF has no gravity element, so its comment says what to set.",
     )  # fmt: skip
     export.add_argument("scenario", metavar="SCENARIO.toml", help="scenario file")

@@ -16,7 +16,7 @@ import numpy as np
 from ..analysis.batch import BatchResult, simulate_batch
 from ..control.references import Circle, FixedPoint
 from ..control.singularity import DEFAULT_DAMPING_BAND
-from ..model.arm import ARM_PARAMETERS
+from ..model.arm import RIGID_BODY_PARAMETERS
 from .paths import BATCH, require_path
 from .scenario import Scenario
 
@@ -78,11 +78,11 @@ def batch_arguments(scenario: Scenario, variations: dict | None = None, n: int =
     require_path(scenario, BATCH)
     variations = variations or {}
     plant_nominal, model_nominal = scenario.plant, scenario.arm_hat
-    plant = {p: getattr(plant_nominal, p) * (1.0 + variations[f"plant_{p}"]) for p in ARM_PARAMETERS
+    plant = {p: getattr(plant_nominal, p) * (1.0 + variations[f"plant_{p}"]) for p in RIGID_BODY_PARAMETERS
              if f"plant_{p}" in variations}  # fmt: skip
     # Parameters not varied in the model follow the controller's nominal model, not the varied plant.
     model = {p: getattr(model_nominal, p) * (1.0 + variations[f"model_{p}"]) if f"model_{p}" in variations
-             else getattr(model_nominal, p) for p in ARM_PARAMETERS}  # fmt: skip
+             else getattr(model_nominal, p) for p in RIGID_BODY_PARAMETERS}  # fmt: skip
     c = scenario.controller
     policy = c.policy
     limit = np.inf if c.torque_limit is None else np.asarray(c.torque_limit, dtype=float)

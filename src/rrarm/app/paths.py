@@ -12,9 +12,11 @@ feature a path claims and compares it with the reference path.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 from ..control.references import Circle, Ellipse, FixedPoint, Lemniscate, Segment
+from ..model.arm import FRICTION_PARAMETERS
 from .scenario import Scenario, ScenarioError
 
 __all__ = ["Feature", "ExecutionPath", "FEATURES", "RUN", "BATCH", "EXPLORER", "PATHS", "scenario_features",
@@ -60,6 +62,7 @@ FEATURES = {f.name: f for f in (
     Feature("noise", "[noise]", "measurement noise"),
     Feature("singularity:damped", "[controller].singularity_policy", "the damped singularity policy"),
     Feature("singularity:damped_constant", "[controller].singularity_policy", "constant damping"),
+    Feature("friction", "[arm].fv1", "joint friction"),
 )}  # fmt: skip
 
 _REFERENCE_TYPES = {Circle: "circle", FixedPoint: "point", Segment: "segment", Ellipse: "ellipse",
@@ -117,7 +120,19 @@ def scenario_features(scenario: Scenario) -> list[Feature]:
         used.add("noise")
     if not c.policy.stops:
         used.add(f"singularity:{c.singularity_policy}")
-    return [f for name, f in FEATURES.items() if name in used]
+    found = [f for name, f in FEATURES.items() if name in used]
+    friction_key = _friction_key(scenario)
+    if friction_key is not None:
+        found.append(dataclasses.replace(FEATURES["friction"], key=friction_key))
+    return found
+
+
+def _friction_key(scenario: Scenario) -> str | None:
+    """The first friction key the scenario sets, "[arm].fc1" or "[controller.model].fv2"; None without friction."""
+    for table, arm in (("[arm]", scenario.plant), ("[controller.model]", scenario.arm_hat)):
+        if arm.has_friction:
+            return f"{table}.{next(k for k in FRICTION_PARAMETERS if getattr(arm, k) != 0.0)}"
+    return None
 
 
 _EVERYTHING = frozenset(FEATURES)

@@ -19,6 +19,9 @@ The format, with every key (``scenarios/horizontal.toml`` is the exercise)::
     plane = "horizontal"              # or "vertical" (gravity along -y)
     g = 9.81                          # m/s^2, vertical plane only
     l1 = 1.0  l2 = 1.0  r1 = 0.5  r2 = 0.5  m1 = 1.0  m2 = 1.0  iz1 = 1.0  iz2 = 1.0
+    fv1 = 0.0  fv2 = 0.0              # joint viscous friction, N m s/rad (default none)
+    fc1 = 0.0  fc2 = 0.0              # joint Coulomb friction, N m: fc tanh(q'/coulomb_velocity)
+    coulomb_velocity = 0.01           # rad/s
 
     [initial]                         # required
     q_deg = [-60.0, 120.0]            # or q_rad = [...]
@@ -351,7 +354,8 @@ def _build(table: _Table, factory, **kwargs):
 
 
 def _read_arm(table: _Table):
-    table.allowed = ("plane", "g", "l1", "l2", "r1", "r2", "m1", "m2", "iz1", "iz2")
+    table.allowed = ("plane", "g", "l1", "l2", "r1", "r2", "m1", "m2", "iz1", "iz2", "fv1", "fv2", "fc1", "fc2",
+                     "coulomb_velocity")  # fmt: skip
     plane = table.string("plane", "the plane of motion", _PLANES) if table.has("plane") else _PLANES[0]
     params = {}
     for key in ("l1", "l2", "r1", "r2"):
@@ -360,9 +364,10 @@ def _read_arm(table: _Table):
     for key in ("m1", "m2"):
         if table.has(key):
             params[key] = table.number(key, "kg")
-    for key in ("iz1", "iz2"):
+    for key, unit in (("iz1", "kg m^2"), ("iz2", "kg m^2"), ("fv1", "N m s/rad"), ("fv2", "N m s/rad"),
+                      ("fc1", "N m"), ("fc2", "N m"), ("coulomb_velocity", "rad/s")):  # fmt: skip
         if table.has(key):
-            params[key] = table.number(key, "kg m^2")
+            params[key] = table.number(key, unit)
     if table.has("g"):
         g = table.number("g", "m/s^2")
         if plane == "horizontal" and g != 0.0:

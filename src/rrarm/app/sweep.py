@@ -52,7 +52,7 @@ import numpy as np
 
 from ..analysis.batch import simulate_batch
 from ..control.references import Circle, circle_workspace_problem
-from ..model.arm import ARM_PARAMETERS
+from ..model.arm import FRICTION_PARAMETERS, RIGID_BODY_PARAMETERS
 from ..sim.limits import batch_seconds
 from .batch_runs import DEFAULT_BATCH_STEP, VARIATION_KEYS, batch_arguments
 from .paths import BATCH, require_path
@@ -61,7 +61,7 @@ from .scenario import Scenario, ScenarioError, load_scenario
 __all__ = ["Sweep", "SweepResult", "load_sweep", "sweep_parameters", "run_sweep", "MAX_SWEEP_RUNS",
            "MAX_KEPT_ERROR_SAMPLES", "SWEEP_METRICS"]  # fmt: skip
 
-_GRID_KEYS = VARIATION_KEYS + tuple(f"{w}_{p}" for w in ("model", "plant") for p in ARM_PARAMETERS)
+_GRID_KEYS = VARIATION_KEYS + tuple(f"{w}_{p}" for w in ("model", "plant") for p in RIGID_BODY_PARAMETERS)
 
 #: Most runs one sweep may have (10 s runs at 1 ms take about 80 minutes on two cores at this many).
 MAX_SWEEP_RUNS = 1_000_000
@@ -121,8 +121,11 @@ def _relative_table(origin, where, table):
         _fail(origin, f"[{where}]", "must be a table of parameter = half-width (0.2 is +-20 %)")
     out = {}
     for key, value in table.items():
-        if key not in ARM_PARAMETERS:
-            _fail(origin, f"[{where}].{key}", f"unknown key; allowed keys: {', '.join(ARM_PARAMETERS)}")
+        if key in FRICTION_PARAMETERS:
+            _fail(origin, f"[{where}].{key}", "joint friction is not run by `rrarm sweep` (the compiled batch); "
+                                              "run such scenarios one at a time with `rrarm run`")  # fmt: skip
+        if key not in RIGID_BODY_PARAMETERS:
+            _fail(origin, f"[{where}].{key}", f"unknown key; allowed keys: {', '.join(RIGID_BODY_PARAMETERS)}")
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value < 1.0:
             _fail(origin, f"[{where}].{key}", f"must be a number in [0, 1), got {value!r}")
         out[key] = float(value)

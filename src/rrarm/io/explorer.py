@@ -30,7 +30,7 @@ from importlib.resources import files
 from ..app.paths import EXPLORER, require_path
 from ..app.scenario import Scenario, ScenarioError
 from ..control.references import Circle, FixedPoint
-from ..model.arm import ARM_PARAMETERS
+from ..model.arm import RIGID_BODY_PARAMETERS
 
 __all__ = ["explorer_html", "explorer_config", "ExplorerError", "EXPLORER_RATES", "MAX_EXPLORER_STEPS"]
 
@@ -45,7 +45,7 @@ class ExplorerError(ScenarioError):
 
 
 def _arm(arm) -> dict:
-    return {k: getattr(arm, k) for k in ARM_PARAMETERS}
+    return {k: getattr(arm, k) for k in RIGID_BODY_PARAMETERS}  # friction is refused (app.paths)
 
 
 def explorer_config(scenario: Scenario) -> dict:

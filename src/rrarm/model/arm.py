@@ -19,7 +19,11 @@ import numpy as np
 
 from .linalg2 import matvec_2x2, pack2, solve_2x2
 
-__all__ = ["RRArm", "STANDARD_GRAVITY", "ARM_PARAMETERS"]
+__all__ = ["RRArm", "STANDARD_GRAVITY", "ARM_PARAMETERS", "RIGID_BODY_PARAMETERS", "FRICTION_PARAMETERS",
+           "DEFAULT_COULOMB_VELOCITY"]
+
+#: Joint speed [rad/s] over which the smooth Coulomb friction fc tanh(q'/v) reaches 76 % of fc.
+DEFAULT_COULOMB_VELOCITY = 0.01
 
 #: Standard gravity [m/s^2], the exercise's value for the vertical plane.
 STANDARD_GRAVITY = 9.81
@@ -52,6 +56,16 @@ class RRArm:
         Barycentric moments of inertia about z [kg m^2], >= 0.
     g : float
         Gravity along -y [m/s^2], >= 0; 0 for the horizontal plane.
+    fv1, fv2 : float
+        Viscous friction coefficient of joint i [N m s/rad], >= 0; default 0.
+    fc1, fc2 : float
+        Coulomb friction level of joint i [N m], >= 0; default 0.
+    coulomb_velocity : float
+        Smoothing speed v_c of the Coulomb term [rad/s], > 0: joint i's
+        friction torque is fv_i q_i' + fc_i tanh(q_i' / v_c) (Siciliano et al.,
+        eq. 7.109, with sgn smoothed so that the equations of motion stay
+        differentiable and adaptive solvers step through velocity reversals).
+        Where |q_i'| > 20 v_c the tanh equals sgn to machine precision.
 
     Raises
     ------
@@ -77,6 +91,11 @@ class RRArm:
     iz1: float = 1.0
     iz2: float = 1.0
     g: float = 0.0
+    fv1: float = 0.0
+    fv2: float = 0.0
+    fc1: float = 0.0
+    fc2: float = 0.0
+    coulomb_velocity: float = DEFAULT_COULOMB_VELOCITY
 
     def __post_init__(self):
         for name in ARM_PARAMETERS:
@@ -101,6 +120,11 @@ class RRArm:
                 )
         if self.g < 0.0:
             raise ValueError(f"g must be >= 0 m/s^2 (it acts along -y), got {self.g!r}")
+        for name, unit in (("fv1", "N m s/rad"), ("fv2", "N m s/rad"), ("fc1", "N m"), ("fc2", "N m")):
+            if getattr(self, name) < 0.0:
+                raise ValueError(f"{name} must be >= 0 {unit} (friction dissipates), got {getattr(self, name)!r}")
+        if self.coulomb_velocity <= 0.0:
+            raise ValueError(f"coulomb_velocity must be > 0 rad/s, got {self.coulomb_velocity!r}")
         # Each value may be finite while the dynamics they make are not (m1 = 1e308 kg: (m1 r1 + m2 l1) g = inf).
         with np.errstate(over="ignore"):
             lumped = {"alpha": self.alpha, "beta": self.beta, "delta": self.delta,
@@ -128,6 +152,11 @@ class RRArm:
     def delta(self) -> float:
         """delta = Iz2 + m2 r2^2 [kg m^2]."""
         return self.iz2 + self.m2 * self.r2**2
+
+    @property
+    def has_friction(self) -> bool:
+        """True when a joint has viscous or Coulomb friction."""
+        return any(getattr(self, name) != 0.0 for name in ("fv1", "fv2", "fc1", "fc2"))
 
     @property
     def reach(self) -> tuple[float, float]:
@@ -287,7 +316,7 @@ class RRArm:
         return pack2(q1, q2)
 
     # ------------------------------------------------------------------
-    # Dynamics: B(q) q'' + C(q, q') q' + N(q) = tau
+    # Dynamics: B(q) q'' + C(q, q') q' + F(q') + N(q) = tau
     # ------------------------------------------------------------------
     def mass_matrix(self, q):
         """Inertia matrix B(q), symmetric positive definite.
@@ -375,8 +404,26 @@ class RRArm:
         w1, w2 = qd[..., 0], qd[..., 1]
         return pack2(h * (2.0 * w1 * w2 + w2 * w2), -h * w1 * w1) + self.gravity_torque(q)
 
+    def friction_torque(self, qd):
+        """Joint friction F_v q' + F_c tanh(q' / v_c), opposing the motion.
+
+        Parameters
+        ----------
+        qd : array_like, shape (..., 2)
+            Joint rates [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            The torque friction takes from each joint [N m]; zero for the exercise's arm.
+        """
+        qd = _pair(qd, "qd")
+        w1, w2 = qd[..., 0], qd[..., 1]
+        vc = self.coulomb_velocity
+        return pack2(self.fv1 * w1 + self.fc1 * np.tanh(w1 / vc), self.fv2 * w2 + self.fc2 * np.tanh(w2 / vc))
+
     def inverse_dynamics(self, q, qd, qdd):
-        """Torque tau = B(q) q'' + C(q, q') q' + N(q) that produces ``qdd``.
+        """Torque tau = B(q) q'' + C(q, q') q' + F(q') + N(q) that produces ``qdd``.
 
         Parameters
         ----------
@@ -392,10 +439,15 @@ class RRArm:
         c2 = np.cos(q[..., 1])
         b11, b12 = self.alpha + 2.0 * self.beta * c2, self.delta + self.beta * c2
         b_qdd = pack2(b11 * qdd[..., 0] + b12 * qdd[..., 1], b12 * qdd[..., 0] + self.delta * qdd[..., 1])
-        return b_qdd + self.bias_torque(q, qd)
+        return b_qdd + self._passive_torque(q, qd)
+
+    def _passive_torque(self, q, qd):
+        """C q' + N, plus friction F(q') when the arm has any (the exercise's arm skips the tanh)."""
+        bias = self.bias_torque(q, qd)
+        return bias + self.friction_torque(qd) if self.has_friction else bias
 
     def forward_dynamics(self, q, qd, tau):
-        """Joint accelerations q'' = B(q)^-1 (tau - C(q, q') q' - N(q)).
+        """Joint accelerations q'' = B(q)^-1 (tau - C(q, q') q' - F(q') - N(q)).
 
         Parameters
         ----------
@@ -408,7 +460,7 @@ class RRArm:
             Joint accelerations [rad/s^2].
         """
         # B is positive definite for every q, so the 2x2 solve never divides by zero.
-        return solve_2x2(self.mass_matrix(q), _pair(tau, "tau") - self.bias_torque(q, qd))
+        return solve_2x2(self.mass_matrix(q), _pair(tau, "tau") - self._passive_torque(q, qd))
 
     # ------------------------------------------------------------------
     # Export
@@ -460,5 +512,9 @@ class RRArm:
         return self.g * (self.m1 * self.r1 * s1 + self.m2 * (self.l1 * s1 + self.r2 * s12))
 
 
-#: Every physical parameter of :class:`RRArm`, in field order (the order of batch parameter rows).
+#: Every physical parameter of :class:`RRArm`, in field order.
 ARM_PARAMETERS = tuple(f.name for f in fields(RRArm))
+#: The joint-friction parameters, zero (and coulomb_velocity its default) for a frictionless arm.
+FRICTION_PARAMETERS = ("fv1", "fv2", "fc1", "fc2", "coulomb_velocity")
+#: The rigid-body parameters: geometry, masses, inertias and gravity (the order of batch parameter rows).
+RIGID_BODY_PARAMETERS = tuple(name for name in ARM_PARAMETERS if name not in FRICTION_PARAMETERS)

@@ -4,8 +4,15 @@ Both files describe the same arm as :class:`rrarm.RRArm`, in the same frame:
 the arm moves in the {x, y} plane, both joints turn about z, q1 is measured
 from the x axis and q2 relative to link 1. Link i's centre of mass lies at
 r_i along the link and its barycentric inertia about z is Iz_i. There is no
-damping, friction, armature, joint limit or contact, so a simulator loading
-the file integrates exactly B(q) q'' + C(q, q') q' + N(q) = tau.
+armature, joint limit or contact, so a simulator loading the file integrates
+B(q) q'' + C(q, q') q' + F(q') + N(q) = tau, exactly when the arm has no friction.
+
+Joint friction: the viscous coefficient fv_i is MuJoCo's joint ``damping`` and
+URDF's ``<dynamics damping=>``, exactly rrarm's term. The Coulomb level fc_i is
+MuJoCo's ``frictionloss`` and URDF's ``<dynamics friction=>``: both mean a dry
+friction of fc_i opposing the motion, which rrarm writes fc_i tanh(q_i'/v_c)
+and MuJoCo imposes as a soft constraint; the two agree to machine precision
+where the joint slides (|q_i'| > 20 v_c) and differ while it reverses.
 
 Each link's inertia about its own x and y axes does not enter the planar
 dynamics (the joints turn about z only); it is set to Iz_i, which satisfies
@@ -76,11 +83,11 @@ def to_mjcf(arm, *, name: str = "rrarm", timestep: float = 1e-3) -> str:
   </default>
   <worldbody>
     <body name="link1" pos="0 0 0">
-      <joint name="q1"/>
+      <joint name="q1" damping="{_num(arm.fv1)}" frictionloss="{_num(arm.fc1)}"/>
       <inertial pos="{_num(arm.r1)} 0 0" mass="{_num(arm.m1)}" diaginertia="{iz1} {iz1} {iz1}"/>
       <geom name="link1" fromto="0 0 0 {_num(arm.l1)} 0 0"/>
       <body name="link2" pos="{_num(arm.l1)} 0 0">
-        <joint name="q2"/>
+        <joint name="q2" damping="{_num(arm.fv2)}" frictionloss="{_num(arm.fc2)}"/>
         <inertial pos="{_num(arm.r2)} 0 0" mass="{_num(arm.m2)}" diaginertia="{iz2} {iz2} {iz2}"/>
         <geom name="link2" fromto="0 0 0 {_num(arm.l2)} 0 0"/>
         <site name="tip" pos="{_num(arm.l2)} 0 0" size="0.02"/>
@@ -140,14 +147,14 @@ def to_urdf(arm, *, name: str = "rrarm") -> str:
     <child link="link1"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <dynamics damping="0" friction="0"/>
+    <dynamics damping="{_num(arm.fv1)}" friction="{_num(arm.fc1)}"/>
   </joint>
   <joint name="q2" type="continuous">
     <parent link="link1"/>
     <child link="link2"/>
     <origin xyz="{_num(arm.l1)} 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <dynamics damping="0" friction="0"/>
+    <dynamics damping="{_num(arm.fv2)}" friction="{_num(arm.fc2)}"/>
   </joint>
   <joint name="tip_joint" type="fixed">
     <parent link="link2"/>

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model.arm import ARM_PARAMETERS, RRArm
+from ..model.arm import FRICTION_PARAMETERS, RIGID_BODY_PARAMETERS, RRArm
 from .jit import NUMBA_AVAILABLE
 from .kernel import KERNEL_ROWS, STATUS_NAMES, run_kernel
 from .limits import batch_size_problem
@@ -39,8 +39,9 @@ from .trig import SINCOS_MAX_ARGUMENT
 
 __all__ = ["run_batch", "BatchSamples", "NUMBA_AVAILABLE", "ARM_FIELDS"]
 
-#: The arm's parameters that ``plant`` and ``model`` may override per run.
-ARM_FIELDS = ARM_PARAMETERS
+#: The arm's parameters that ``plant`` and ``model`` may override per run. The kernel has no joint friction:
+#: an arm with friction is refused (its tanh would be a libm call in the vectorized loop).
+ARM_FIELDS = RIGID_BODY_PARAMETERS
 
 
 @dataclass(frozen=True, eq=False)
@@ -101,6 +102,10 @@ def _param_rows(arm: RRArm, overrides: dict, n: int, what: str) -> np.ndarray:
     if not overrides:  # the arm itself, already checked by RRArm
         return np.tile(nominal, (n, 1))
     rows = np.empty((n, len(ARM_FIELDS)))
+    friction = sorted(set(overrides) & set(FRICTION_PARAMETERS))
+    if friction:
+        raise ValueError(f"{what}: joint friction ({friction[0]}) is not run by the compiled batch; simulate runs "
+                         "with friction one at a time with rrarm.simulate")  # fmt: skip
     unknown = sorted(set(overrides) - set(ARM_FIELDS))
     if unknown:
         raise ValueError(f"{what}: unknown arm parameter {unknown[0]!r}; choose from {', '.join(ARM_FIELDS)}")
@@ -220,6 +225,9 @@ def run_batch(
     if problem is not None:
         raise ValueError(problem)
 
+    if arm.has_friction:
+        raise ValueError("the arm has joint friction (fv1, fv2, fc1, fc2), which the compiled batch does not run; "
+                         "simulate runs with friction one at a time with rrarm.simulate")  # fmt: skip
     P = _param_rows(arm, plant or {}, n, "plant")
     M = _param_rows(arm, model or {}, n, "model")
     G = np.column_stack([_column(kp, n, "kp", 2), _column(kd, n, "kd", 2)])
