@@ -6,8 +6,10 @@ Writes docs/tracking_error.png (the vertical case's error against the closed
 form) and docs/animation.gif (the vertical case, 480 x 480 px, 10 fps, real
 time), from scenarios/vertical.toml, docs/compare_mass_error.png (the
 error norms of scenarios/studies/mass_error.toml) and docs/report.png (the
-top of the vertical case's report in headless Chromium) and docs/sweep_gains.png
-(the settling-time heat map of scenarios/sweeps/gains.toml).
+top of the vertical case's report in headless Chromium), docs/sweep_gains.png
+(the settling-time heat map of scenarios/sweeps/gains.toml) and
+docs/compare_model_learning.png (the error norms of
+scenarios/studies/model_learning.toml: a minute of simulated time each).
 """
 
 from dataclasses import replace
@@ -42,6 +44,20 @@ def comparison_figure():
     fig = plot_comparison_errors(runs)
     fig.axes[0].set_title("Vertical plane: the controller's model exact, or 20 % off in both masses")
     fig.savefig(HERE / "compare_mass_error.png", dpi=90)
+
+
+def model_learning_figure():
+    """docs/compare_model_learning.png: the error norms of scenarios/studies/model_learning.toml."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from rrarm.viz.figures import plot_comparison_errors
+    from rrarm.app.scenario import load_scenarios
+
+    with ProcessPoolExecutor(2) as pool:
+        runs = list(pool.map(rrarm.run_scenario, load_scenarios(HERE.parent / "scenarios" / "studies" / "model_learning.toml")))
+    fig = plot_comparison_errors(runs)
+    fig.axes[0].set_title("Model 20 % heavier, friction unknown: plain, identified, adaptive")
+    fig.savefig(HERE / "compare_model_learning.png", dpi=90)
 
 
 def report_screenshot():
@@ -79,3 +95,4 @@ if __name__ == "__main__":
     comparison_figure()
     report_screenshot()
     sweep_figure()
+    model_learning_figure()

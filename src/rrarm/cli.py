@@ -1,4 +1,5 @@
-"""Command line: ``rrarm demo``, ``run``, ``compare``, ``explore``, ``derive`` and ``export``.
+"""Command line: ``rrarm demo``, ``run``, ``compare``, ``sweep``, ``explore``, ``derive``, ``export``,
+``excitation`` and ``identify``.
 
 Each subcommand parses, calls one library function per case, writes, and
 prints a summary; no numerics live here.
@@ -156,8 +157,11 @@ def _summary(run, out_dir: Path) -> str:
         design = f"largest deviation from e'' + K_D e' + K_P e = 0: {d.max_deviation_from_closed_form_m:.1e} m"
     elif d.space == "joint":
         design = f"largest deviation of the joint error from its closed form: {d.max_deviation_from_closed_form_rad:.1e} rad"
+    elif run.energy is not None:
+        design = (f"energy balance of V to {run.energy.relative_residual:.1e} V(0), V from {run.energy.lyapunov_j[0]:.3g} "
+                  f"to {run.energy.lyapunov_j[-1]:.3g} J")  # fmt: skip
     else:
-        design = "no designed error dynamics (PD law): convergence checks only"
+        design = "no designed error dynamics: convergence checks only"
     lines = [
         f"{run.scenario.name}: {verdict}",
         f"  final |e| {m.final_error_m:.2e} m, {settling}",
@@ -429,6 +433,71 @@ def _cmd_export(args) -> int:
     return EXIT_PASS
 
 
+def _cmd_excitation(args) -> int:
+    from .app.excitation_scenario import excitation_scenario
+    from .io.atomic import write_text_atomically
+    from .io.toml_text import toml_text
+
+    try:
+        # Options left out are not set here: excitation_scenario holds the defaults.
+        given = {k: getattr(args, k) for k in ("period", "harmonics", "torque_limit", "periods", "seed", "starts")
+                 if hasattr(args, k)}  # fmt: skip
+        document, design = excitation_scenario(args.scenario, **given)
+    except ScenarioError as exc:
+        print(f"rrarm: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    out = Path(args.output) if args.output else Path(args.scenario).with_name(f"{document['name']}.toml")
+    try:
+        write_text_atomically(out, toml_text(document, header=f"Written by `{args.command_line}`."))
+    except OSError as exc:
+        print(f"rrarm: error: cannot write {out}: {exc}", file=sys.stderr)
+        return EXIT_FAIL
+    e = design.excitation
+    print(f"excitation: {e.harmonics} harmonics of a {e.period:g} s period; cond(Y) {design.condition_number:.3g} "
+          f"(best random start {design.starting_condition_number:.3g}); min |sin q2| {design.min_abs_sin_q2:.2f}; "
+          f"peak model torque {design.peak_torque_n_m[0]:.1f}, {design.peak_torque_n_m[1]:.1f} N m; peak rate "
+          f"{max(design.peak_rate_rad_s):.2f} rad/s")  # fmt: skip
+    print(f"scenario written to {out}; run it with `rrarm run {out}`, then `rrarm identify` its folder")
+    return EXIT_PASS
+
+
+def _cmd_identify(args) -> int:
+    from .analysis.identification import identify_parameters
+    from .app.identification_input import load_identification_samples
+    from .io.identification_folder import identification_summary, write_identification
+
+    try:
+        samples = load_identification_samples(args.samples, scenario=args.scenario)
+        model = identify_parameters(samples.t, samples.q, samples.tau, l1=samples.known_arm.l1, g=samples.known_arm.g,
+                                    coulomb_velocity=args.coulomb_velocity or samples.known_arm.coulomb_velocity,
+                                    cutoff_hz=args.cutoff, zero_order_hold=samples.zero_order_hold)  # fmt: skip
+    except (ScenarioError, ValueError) as exc:
+        print(f"rrarm: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    out = Path(args.out) if args.out else Path("out") / f"identify-{samples.name}"
+    try:
+        files = write_identification(model, samples, out, command=args.command_line)
+    except OSError as exc:
+        print(f"rrarm: error: cannot write {out}: {exc}", file=sys.stderr)
+        return EXIT_FAIL
+    print(identification_summary(model, samples))
+    if out / "controller_model.toml" in files:
+        print(f"files in {out}/; the identified model as a scenario table: {out / 'controller_model.toml'}")
+    else:
+        print(f"files in {out}/; no physical arm has these estimates, so no controller_model.toml")
+    return EXIT_PASS if model.physically_consistent else EXIT_FAIL
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
+    return value
+
+
 def _add_output_options(parser, out_help):
     parser.add_argument("--out", metavar="DIR", help=out_help)
     parser.add_argument("--no-animation", action="store_true", help="skip the animation (figures and data only)")
@@ -438,6 +507,7 @@ def _add_output_options(parser, out_help):
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``rrarm`` command."""
+    from .analysis.identification import DEFAULT_CUTOFF_HZ
     from .io.documents import package_version
 
     parser = argparse.ArgumentParser(prog="rrarm", description=_DESCRIPTION,
@@ -544,6 +614,46 @@ condition); a feature it does not run is refused, naming the key. Too big a swee
     export.add_argument("--format", choices=("mjcf", "urdf"), required=True, help="model format")
     export.add_argument("-o", "--output", metavar="FILE", help="file to write (default: standard output)")
     export.set_defaults(handler=_cmd_export)
+
+    excitation = sub.add_parser(
+        "excitation", help="design an excitation trajectory for identification and write its scenario",
+        description="Design a finite Fourier series per joint (Swevers et al. 1997) that minimises the condition "
+        "number of the regressor tau = Y pi over one period, starting at rest, with |sin q2| >= 0.3 and the "
+        "model's torques within a limit, for the scenario's controller model; write the scenario with the "
+        "excitation as its reference and its start as the initial state. Takes a few seconds per start.",
+    )  # fmt: skip
+    excitation.add_argument("scenario", metavar="SCENARIO.toml", help="base scenario (arm, controller, noise, loop)")
+    excitation.add_argument("-o", "--output", metavar="FILE", help="scenario to write (default: NAME-excitation.toml "
+                            "beside the base)")  # fmt: skip
+    excitation.add_argument("--period", type=_positive_float, default=argparse.SUPPRESS, help="base period in s (default 10)")
+    excitation.add_argument("--harmonics", type=_whole_number_at_least_one, default=argparse.SUPPRESS, help="harmonics per joint, "
+                            ">= 2 (default 5)")  # fmt: skip
+    excitation.add_argument("--periods", type=_whole_number_at_least_one, default=argparse.SUPPRESS, help="periods to run (default 3)")
+    excitation.add_argument("--torque-limit", type=_positive_float, default=argparse.SUPPRESS, metavar="N_M",
+                            help="largest model torque in N m (default: 80 %% of the scenario's limit, else 20)")  # fmt: skip
+    excitation.add_argument("--seed", type=int, default=argparse.SUPPRESS, help="seed of the random starts (default 0)")
+    excitation.add_argument("--starts", type=_whole_number_at_least_one, default=argparse.SUPPRESS, help="random starts (default 8)")
+    excitation.set_defaults(handler=_cmd_excitation)
+
+    identify = sub.add_parser(
+        "identify", help="identify the arm's base parameters from a run or a CSV of t, q, tau",
+        description="Least-squares identification of alpha, beta, delta, gamma1, gamma2 and the joint friction "
+        "from sampled angles and torques: zero-phase filtering, differentiation, weighted least squares, "
+        "standard errors, the condition number and a physical-consistency check (B(q) positive definite). "
+        "Give a folder of `rrarm run` (its controller's log under sampled control, its time series otherwise) "
+        "or a CSV with columns t, q1, q2, tau1, tau2 and --scenario for the arm's geometry and plane. Writes "
+        "identification.json, controller_model.toml (a [controller.model] table to paste into a scenario) and "
+        "figures. Exit status: 0 identified, 1 physically inconsistent estimates, 2 bad input.",
+    )  # fmt: skip
+    identify.add_argument("samples", metavar="RUN_DIR_OR_CSV", help="a run's folder, or a CSV file")
+    identify.add_argument("--out", metavar="DIR", help="folder to write (default: out/identify-NAME)")
+    identify.add_argument("--scenario", metavar="SCENARIO.toml", help="the arm's known geometry and gravity (its "
+                          "controller model); required for a CSV")  # fmt: skip
+    identify.add_argument("--cutoff", type=_positive_float, default=DEFAULT_CUTOFF_HZ, metavar="HZ",
+                          help=f"low-pass cut-off in Hz (default {DEFAULT_CUTOFF_HZ:g})")  # fmt: skip
+    identify.add_argument("--coulomb-velocity", type=_positive_float, default=None, metavar="RAD_S",
+                          help="v_c of the Coulomb model (default: the known arm's)")  # fmt: skip
+    identify.set_defaults(handler=_cmd_identify)
     return parser
 
 

@@ -258,6 +258,7 @@ def verify(
     settings: VerificationSettings = VerificationSettings(),
     *,
     joint_error=None,
+    extra_checks=(),
 ) -> Verdict:
     """Check a run against the designed error dynamics e'' + K_D e' + K_P e = 0.
 
@@ -275,6 +276,8 @@ def verify(
         (e_q, e_q') [rad], [rad/s] for a joint-space design (computed torque):
         the closed form is then compared with the joint error, and the
         settling time is not predicted (the task error has no closed form).
+    extra_checks : sequence of Check
+        A law's own checks (the adaptive law's energy balance), appended to the verdict's.
 
     Returns
     -------
@@ -335,6 +338,7 @@ def verify(
         Check("clear_of_singularity", "smallest |det J| = l1 l2 |sin q2| met, above the simulation's stop threshold",
               metrics.min_abs_det_j_m2, run.singularity_threshold_m2, "m^2",
               metrics.min_abs_det_j_m2 > run.singularity_threshold_m2),
+        *extra_checks,
     ]  # fmt: skip
     policy = run.singularity_policy
     return Verdict(

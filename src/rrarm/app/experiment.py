@@ -13,10 +13,12 @@ from ..control.controllers import (
     OperationalSpacePDController,
     wrap_angle,
 )
+from ..control.adaptive import AdaptiveController
 from .scenario import Scenario
 from ..sim.result import SimulationResult
 from ..sim.simulate import simulate
-from ..analysis.verdict import Verdict, verify
+from ..analysis.adaptive import EnergyBalance, balance_applies, dissipation_integrand, energy_balance
+from ..analysis.verdict import Check, Verdict, verify
 
 __all__ = ["ScenarioRun", "run_scenario", "build_controller"]
 
@@ -29,6 +31,8 @@ class ScenarioRun:
     controller: object
     result: SimulationResult
     verdict: Verdict
+    #: The adaptive law's V and dissipation along the run (adaptive controllers whose plant is in their span).
+    energy: EnergyBalance | None = None
 
     def _repr_html_(self) -> str:
         # Display hook for notebooks; the display layer is imported only when shown.
@@ -61,6 +65,11 @@ def build_controller(scenario: Scenario):
         return OperationalSpacePDController(arm_hat, reference, **gains)
     if c.type == "joint_pd":
         return JointPDController(arm_hat, reference, elbow=c.elbow, **gains)
+    if c.type in ("adaptive_operational", "adaptive_joint"):
+        options = {k: v for k, v in (("kd", c.kd), ("sliding_gain", c.sliding_gain),
+                                     ("adaptation_gain", c.adaptation_gain)) if v is not None}  # fmt: skip
+        space = "task" if c.type == "adaptive_operational" else "joint"
+        return AdaptiveController(arm_hat, reference, space=space, elbow=c.elbow, **options)
     raise ValueError(f"unknown controller type {c.type!r}")
 
 
@@ -85,6 +94,8 @@ def run_scenario(scenario: Scenario) -> ScenarioRun:
     settings = scenario.simulation
     options = settings.options()
     options["singularity_threshold"] = scenario.singularity_threshold
+    if isinstance(controller, AdaptiveController):  # its theory's dissipated energy, integrated with the loop
+        options["integrand"] = dissipation_integrand(scenario.plant, controller)
     result = simulate(
         scenario.plant, controller, scenario.q0, scenario.qd0, settings.duration,
         torque_limit=scenario.controller.torque_limit, control_rate=scenario.controller.rate,
@@ -97,6 +108,28 @@ def run_scenario(scenario: Scenario) -> ScenarioRun:
         q_ref, qd_ref, _ = controller.joint_reference(result.t)
         joint_error = (wrap_angle(q_ref - result.q), np.asarray(qd_ref) - result.qd)
         verdict = verify(result, controller.kp, controller.kd, scenario.verification, joint_error=joint_error)
+    elif kind in ("adaptive_operational", "adaptive_joint"):
+        energy = energy_balance(result, controller) if balance_applies(result, controller) else None
+        verdict = verify(result, None, None, scenario.verification, extra_checks=adaptive_checks(result, energy))
+        return ScenarioRun(scenario=scenario, controller=controller, result=result, verdict=verdict, energy=energy)
     else:
         verdict = verify(result, None, None, scenario.verification)
     return ScenarioRun(scenario=scenario, controller=controller, result=result, verdict=verdict)
+
+
+#: How far V(t) - V(0) + dissipated(t) may stray, relative to V(0): the integrator's tolerance bounds it.
+ENERGY_BALANCE_TOLERANCE = 1e-6
+
+
+def adaptive_checks(result: SimulationResult, balance: EnergyBalance | None) -> list[Check]:
+    """The adaptive law's own theory on a run: V non-increasing and the energy balance, as verdict checks."""
+    if balance is None:
+        return [Check("energy_balance", "the energy balance of V (not checked: the plant's Coulomb smoothing v_c "
+                      "differs from the model's, so its friction is outside the regressor)", None, None, "", True)]  # fmt: skip
+    tol = ENERGY_BALANCE_TOLERANCE
+    checks = [Check("energy_balance", "max |V(t) - V(0) + integral of sigma' K_D sigma + friction + saturation| / V(0)",
+                    balance.relative_residual, tol, "", result.success and balance.relative_residual <= tol)]  # fmt: skip
+    if not balance.saturated:
+        checks.append(Check("lyapunov_non_increasing", "largest rise of V between samples, / V(0)",
+                            balance.max_relative_increase, tol, "", balance.max_relative_increase <= tol))  # fmt: skip
+    return checks

@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+from ..control.excitation import FourierExcitation
 from ..control.references import Circle, Ellipse, FixedPoint, Lemniscate, Segment
 from ..model.arm import FRICTION_PARAMETERS
 from .scenario import Scenario, ScenarioError
@@ -48,11 +49,14 @@ FEATURES = {f.name: f for f in (
     Feature("controller:joint_computed_torque", "[controller].type", "the joint computed-torque controller"),
     Feature("controller:operational_pd", "[controller].type", "the Jacobian-transpose PD controller"),
     Feature("controller:joint_pd", "[controller].type", "the joint PD controller"),
+    Feature("controller:adaptive_operational", "[controller].type", "the operational-space adaptive controller"),
+    Feature("controller:adaptive_joint", "[controller].type", "the joint-space adaptive controller"),
     Feature("reference:circle", "[reference].type", "a circle reference"),
     Feature("reference:point", "[reference].type", "a fixed-point reference"),
     Feature("reference:segment", "[reference].type", "a segment reference"),
     Feature("reference:ellipse", "[reference].type", "an ellipse reference"),
     Feature("reference:lemniscate", "[reference].type", "a lemniscate reference"),
+    Feature("reference:excitation", "[reference].type", "an excitation trajectory"),
     Feature("per_axis_gains", "[controller] wn/zeta or kp/kd", "different gains per axis"),
     Feature("initial_rates", "[initial].qd_deg_s", "a moving initial state"),
     Feature("sampled_control", "[controller].rate", "sampled-data control"),
@@ -66,7 +70,7 @@ FEATURES = {f.name: f for f in (
 )}  # fmt: skip
 
 _REFERENCE_TYPES = {Circle: "circle", FixedPoint: "point", Segment: "segment", Ellipse: "ellipse",
-                    Lemniscate: "lemniscate"}  # fmt: skip
+                    Lemniscate: "lemniscate", FourierExcitation: "excitation"}  # fmt: skip
 
 
 @dataclass(frozen=True)

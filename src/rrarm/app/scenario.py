@@ -56,9 +56,13 @@ The studies' keys (all optional):
     [reference]  type = "point": point; "segment": start, end, travel_time,
                  start_time; "ellipse": center, semi_axes, omega, phase_*,
                  rotation_deg | rotation_rad, direction; "lemniscate": center,
-                 half_width, half_height, omega, phase_*
+                 half_width, half_height, omega, phase_*; "excitation": period,
+                 offset_rad, sine_rad_s, cosine_rad_s (a Fourier series per
+                 joint, from `rrarm excitation`)
     [controller] type = "operational_space" | "joint_computed_torque" |
-                 "operational_pd" | "joint_pd"; elbow = "up" | "down";
+                 "operational_pd" | "joint_pd" | "adaptive_operational" |
+                 "adaptive_joint" (kd in N m s/rad, sliding_gain in 1/s,
+                 adaptation_gain: 9 numbers or one); elbow = "up" | "down";
                  rate (Hz); torque_limit (N m); singularity_policy = "stop" |
                  "damped" with damping (m) and damping_band (m) | "damped_constant"
                  with damping (m)
@@ -80,6 +84,7 @@ from pathlib import Path
 from ..model.arm import STANDARD_GRAVITY, RRArm
 from ..control.controllers import DEFAULT_DAMPING_RATIO, DEFAULT_KD, DEFAULT_KP, DEFAULT_NATURAL_FREQUENCY, gains_from_natural_frequency
 from ..control.singularity import DEFAULT_DAMPING_BAND, SINGULARITY_POLICIES, SingularityPolicy
+from ..control.excitation import FourierExcitation
 from ..control.references import Circle, Ellipse, FixedPoint, Lemniscate, Segment, reference_workspace_problem
 from ..sim.noise import MeasurementNoise
 from ..sim.continuous import EVALUATIONS_PER_SECOND
@@ -143,10 +148,11 @@ class ControllerSettings:
     Parameters
     ----------
     type : str
-        "operational_space", "joint_computed_torque", "operational_pd" or "joint_pd".
+        "operational_space", "joint_computed_torque", "operational_pd", "joint_pd",
+        "adaptive_operational" or "adaptive_joint".
     kp, kd : tuple of float, shape (2,), or None
         Gain diagonals, in the controller's units; None takes the
-        controller's own defaults (the PD laws).
+        controller's own defaults (the PD and adaptive laws; these have no kp).
     elbow : str
         IK branch of the joint-space controllers.
     singularity_policy : str
@@ -164,6 +170,11 @@ class ControllerSettings:
         Saturation per joint [N m].
     model : RRArm or None
         The controller's model of the arm; None means the plant's nominal arm.
+        An adaptive controller's initial estimates.
+    sliding_gain : tuple of float, shape (2,), or None
+        Lambda of the adaptive controllers [1/s]; None: their default.
+    adaptation_gain : tuple of float, shape (9,), or None
+        Gamma of the adaptive controllers; None: their default.
     """
 
     type: str = "operational_space"
@@ -176,6 +187,8 @@ class ControllerSettings:
     rate: float | None = None
     torque_limit: tuple[float, float] | None = None
     model: RRArm | None = None
+    sliding_gain: tuple[float, float] | None = None
+    adaptation_gain: tuple[float, ...] | None = None
 
     @property
     def policy(self) -> SingularityPolicy:
@@ -326,6 +339,17 @@ class _Table:
             self.fail(key, f"must be {form} ({what}), got {value!r}")
         return (float(value[0]), float(value[1]))
 
+    def rows(self, key, what):
+        """Two rows of equal length K >= 1, one per joint, of finite numbers."""
+        value = self._take(key)
+        ok = (isinstance(value, list) and len(value) == 2
+              and all(isinstance(row, list) and len(row) == len(value[0]) and len(row) >= 1 for row in value)
+              and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                      for row in value for v in row))  # fmt: skip
+        if not ok:
+            self.fail(key, f"must be two lists of the same length, one per joint ({what}), got {value!r}")
+        return tuple(tuple(float(v) for v in row) for row in value)
+
     def one_of(self, keys, *, required):
         """The single key of ``keys`` present (alternative units), or None."""
         present = [k for k in keys if k in self.data]
@@ -410,12 +434,33 @@ _REFERENCE_KEYS = {
     "segment": ("start", "end", "travel_time", "start_time"),
     "ellipse": ("center", "semi_axes", "omega", "phase_deg", "phase_rad", "rotation_deg", "rotation_rad", "direction"),
     "lemniscate": ("center", "half_width", "half_height", "omega", "phase_deg", "phase_rad"),
+    "excitation": ("period", "offset_rad", "sine_rad_s", "cosine_rad_s"),
 }
 
 
-def _read_reference(table: _Table):
+def _read_excitation(table: _Table, arm: RRArm) -> FourierExcitation:
+    for key in _REFERENCE_KEYS["excitation"]:
+        if not table.has(key):
+            table.fail(None, f"missing value: an excitation needs {', '.join(_REFERENCE_KEYS['excitation'])} "
+                             "(`rrarm excitation` designs them)")  # fmt: skip
+    period = table.number("period", "base period in s")
+    offset = table.pair("offset_rad", "q_i0 in rad")
+    sine = table.rows("sine_rad_s", "a_ik, amplitudes of q_i' in rad/s")
+    cosine = table.rows("cosine_rad_s", "b_ik, amplitudes of q_i' in rad/s")
+    if len(cosine[0]) != len(sine[0]):
+        table.fail("cosine_rad_s", f"must have as many harmonics as sine_rad_s ({len(sine[0])}), got {len(cosine[0])}")
+    table.finish()
+    try:
+        return FourierExcitation(arm.l1, arm.l2, period, offset, sine, cosine)
+    except ValueError as exc:
+        table.fail(str(exc).split(" ", 1)[0], str(exc))
+
+
+def _read_reference(table: _Table, arm: RRArm):
     kind = table.string("type", "the kind of reference", tuple(_REFERENCE_KEYS)) if table.has("type") else "circle"
     table.allowed = ("type",) + _REFERENCE_KEYS[kind]
+    if kind == "excitation":
+        return _read_excitation(table, arm)
     params = {}
     for key, field, what in (("center", "center", "centre (x, y) in m"), ("point", "point", "target (x, y) in m"),
                              ("start", "start", "start point (x, y) in m"), ("end", "end", "end point (x, y) in m"),
@@ -450,8 +495,36 @@ def _read_reference(table: _Table):
         table.fail(key if key in table.data else None, f"{key} {rest}")
 
 
-_CONTROLLER_TYPES = ("operational_space", "joint_computed_torque", "operational_pd", "joint_pd")
+_CONTROLLER_TYPES = ("operational_space", "joint_computed_torque", "operational_pd", "joint_pd", "adaptive_operational",
+                     "adaptive_joint")  # fmt: skip
 _PD_UNITS = {"operational_pd": ("N/m", "N s/m"), "joint_pd": ("N m/rad", "N m s/rad")}
+_ADAPTIVE = ("adaptive_operational", "adaptive_joint")
+
+
+def _read_adaptive_gains(table: _Table, kind: str) -> dict:
+    """kd (K_D, N m s/rad), sliding_gain (Lambda, 1/s), adaptation_gain (Gamma, 9 numbers or one)."""
+    for key in ("wn", "zeta", "kp"):
+        if table.has(key):
+            table.fail(key, f"an {kind} controller takes kd (K_D, N m s/rad), sliding_gain (Lambda, 1/s) and "
+                            "adaptation_gain (Gamma), not wn, zeta or kp")  # fmt: skip
+    params = {}
+    for key, unit in (("kd", "N m s/rad"), ("sliding_gain", "1/s")):
+        if table.has(key):
+            value = table.pair(key, f"diagonal in {unit}", scalar_ok=True)
+            if min(value) <= 0.0:
+                table.fail(key, f"must be > 0 {unit}, got {list(value)}")
+            params[key] = value
+    if table.has("adaptation_gain"):
+        value = table._take("adaptation_gain")
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            value = [value] * 9
+        ok = isinstance(value, list) and len(value) == 9 and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0 for v in value)
+        if not ok:
+            table.fail("adaptation_gain", "must be one number > 0 or nine, one per base parameter (alpha, beta, delta, "
+                                          f"gamma1, gamma2, fv1, fv2, fc1, fc2), got {value!r}")  # fmt: skip
+        params["adaptation_gain"] = tuple(float(v) for v in value)
+    return params
 
 
 def _read_gains(table: _Table, kind: str):
@@ -511,13 +584,23 @@ def _read_model(table: _Table, nominal: RRArm):
 
 def _read_controller(table: _Table, nominal: RRArm):
     table.allowed = ("type", "wn", "zeta", "kp", "kd", "elbow", "singularity_policy", "damping", "damping_band",
-                     "rate", "torque_limit", "model")  # fmt: skip
+                     "rate", "torque_limit", "model", "sliding_gain", "adaptation_gain")  # fmt: skip
     kind = table.string("type", "the controller", _CONTROLLER_TYPES) if table.has("type") else _CONTROLLER_TYPES[0]
-    kp, kd = _read_gains(table, kind)
-    params = {"type": kind, "kp": kp, "kd": kd}
+    if kind in _ADAPTIVE:
+        params = {"type": kind, "kp": None, "kd": None, **_read_adaptive_gains(table, kind)}
+        if table.has("rate"):
+            table.fail("rate", f"an {kind} controller runs under continuous control here (its estimates are "
+                               "integrated with the arm); remove rate")  # fmt: skip
+    else:
+        for key in ("sliding_gain", "adaptation_gain"):
+            if table.has(key):
+                table.fail(key, "is used only by the adaptive controllers (adaptive_operational, adaptive_joint)")
+        kp, kd = _read_gains(table, kind)
+        params = {"type": kind, "kp": kp, "kd": kd}
     if table.has("elbow"):
-        if kind not in ("joint_computed_torque", "joint_pd"):
-            table.fail("elbow", "only joint-space controllers (joint_computed_torque, joint_pd) use an IK branch")
+        if kind not in ("joint_computed_torque", "joint_pd", "adaptive_joint"):
+            table.fail("elbow", "only joint-space controllers (joint_computed_torque, joint_pd, adaptive_joint) use an "
+                                "IK branch")  # fmt: skip
         params["elbow"] = table.string("elbow", "inverse-kinematics branch", ("up", "down"))
     policy = table.string("singularity_policy", "what to do near det J = 0", SINGULARITY_POLICIES) \
         if table.has("singularity_policy") else "stop"  # fmt: skip
@@ -641,7 +724,7 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
         top.fail(None, "missing value: [initial] with q_deg or q_rad (the initial joint angles) is required")
     arm, plane = _read_arm(section("arm"))
     q0, qd0 = _read_initial(section("initial"))
-    reference = _read_reference(section("reference"))
+    reference = _read_reference(section("reference"), arm)
     controller = _read_controller(section("controller"), arm)
     noise = _read_noise(section("noise")) if "noise" in data else None
     payload_mass, payload_known = _read_payload(section("payload"))

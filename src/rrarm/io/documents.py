@@ -6,6 +6,7 @@ import math
 import platform
 
 from ..app.experiment import ScenarioRun
+from ..model.arm import ARM_PARAMETERS
 
 
 def package_version() -> str:
@@ -26,7 +27,7 @@ def _deg(values):
 
 
 def _arm_dict(arm) -> dict:
-    return {k: getattr(arm, k) for k in ("l1", "l2", "r1", "r2", "m1", "m2", "iz1", "iz2", "g")}
+    return {k: getattr(arm, k) for k in ARM_PARAMETERS}
 
 
 def _reference_dict(reference) -> dict:
@@ -46,6 +47,8 @@ CONTROLLER_TITLES = {
     "joint_computed_torque": "joint-space computed torque",
     "operational_pd": "Jacobian-transpose PD + gravity compensation",
     "joint_pd": "joint PD + gravity compensation",
+    "adaptive_operational": "Slotine-Li adaptive control, operational space",
+    "adaptive_joint": "Slotine-Li adaptive control, joint space",
 }
 
 
@@ -56,7 +59,7 @@ def scenario_summary(run: ScenarioRun) -> dict:
     c = s.controller
     controller = {
         "type": c.type,
-        "kp": list(ctrl.kp),
+        "kp": list(ctrl.kp) if hasattr(ctrl, "kp") else None,
         "kd": list(ctrl.kd),
         "singularity_policy": c.singularity_policy,
         "damping_m": c.policy.damping if not c.policy.stops else None,
@@ -70,6 +73,12 @@ def scenario_summary(run: ScenarioRun) -> dict:
         controller.update(natural_frequency_rad_s=list(ctrl.natural_frequency), damping_ratio=list(ctrl.damping_ratio))
     if hasattr(ctrl, "elbow"):
         controller["elbow"] = ctrl.elbow
+    if hasattr(ctrl, "sliding_gain"):
+        controller.update(sliding_gain_1_s=list(ctrl.sliding_gain), adaptation_gain=list(ctrl.adaptation_gain))
+        if run.result.controller_state is not None:
+            controller["estimates"] = {name: {"initial": float(first), "final": float(last)} for name, first, last
+                                       in zip(ctrl.state_names, run.result.controller_state[0],
+                                              run.result.controller_state[-1])}  # fmt: skip
     noise = None
     if s.noise is not None:
         noise = {"q_std_rad": list(s.noise.q_std), "qd_std_rad_s": list(s.noise.qd_std), "seed": s.noise.seed}
@@ -101,6 +110,9 @@ def case_label(run: ScenarioRun) -> str:
             gains = f"wn = {wn[0]:g} rad/s, zeta = {zeta[0]:g}"
         else:
             gains = f"wn = ({wn[0]:.3g}, {wn[1]:.3g}) rad/s, zeta = ({zeta[0]:.3g}, {zeta[1]:.3g})"
+    elif hasattr(ctrl, "sliding_gain"):
+        gains = (f"Lambda = ({ctrl.sliding_gain[0]:g}, {ctrl.sliding_gain[1]:g}) 1/s, "
+                 f"K_D = ({ctrl.kd[0]:g}, {ctrl.kd[1]:g}) N m s/rad")  # fmt: skip
     else:
         gains = f"kp = ({ctrl.kp[0]:g}, {ctrl.kp[1]:g}), kd = ({ctrl.kd[0]:g}, {ctrl.kd[1]:g})"
     loop = []

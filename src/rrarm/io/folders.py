@@ -15,6 +15,7 @@ from ..app.experiment import ScenarioRun
 from ..viz.animation import frame_count, render_animation
 from ..viz.figures import (
     COMPARISON_FIGURES,
+    plot_adaptation,
     plot_jacobian_determinant,
     plot_joint_angles,
     plot_joint_rates,
@@ -45,6 +46,11 @@ FIGURE_FUNCTIONS = {
     "joint_rates": lambda run: plot_joint_rates(run.result),
     "joint_torques": lambda run: plot_joint_torques(run.result),
     "jacobian_determinant": lambda run: plot_jacobian_determinant(run.result, run.scenario.arm),
+}
+#: The figures only some runs write: file stem -> (whether the run has it, function(run) returning a Figure).
+OPTIONAL_FIGURE_FUNCTIONS = {
+    "adaptation": (lambda run: run.result.controller_state is not None,
+                   lambda run: plot_adaptation(run.result, run.energy)),
 }
 
 
@@ -120,7 +126,9 @@ def write_run(
             f.write("\n")
         names.append("metrics.json")
         label = case_label(run)
-        for stem, make_figure in FIGURE_FUNCTIONS.items():
+        figures = {**FIGURE_FUNCTIONS, **{stem: make for stem, (applies, make) in OPTIONAL_FIGURE_FUNCTIONS.items()
+                                          if applies(run)}}  # fmt: skip
+        for stem, make_figure in figures.items():
             fig = make_figure(run)
             # "; " splits the caption in two lines so long ones are not clipped.
             fig.suptitle(label.replace("; ", "\n"), fontsize=8.5, color="0.35", x=0.01, ha="left")

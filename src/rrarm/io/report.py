@@ -30,6 +30,7 @@ FIGURE_CAPTIONS = {
     "joint_rates": "Joint rates",
     "joint_torques": "Joint torques",
     "jacobian_determinant": "Distance from a singularity, |det J|",
+    "adaptation": "Adaptive control: the estimates against the plant's values, and V against the energy dissipated",
 }
 
 _STYLE = """

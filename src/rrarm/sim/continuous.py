@@ -18,7 +18,7 @@ import numpy as np
 from scipy.integrate import DOP853, LSODA, RK23, RK45, BDF, Radau
 from scipy.optimize import brentq
 
-from .loop import saturate, stop_message, stop_status
+from .loop import closed_loop_rhs, stop_message, stop_status
 
 __all__ = ["integrate_continuous", "SOLVERS", "evaluation_budget", "EVALUATIONS_PER_SECOND"]
 
@@ -51,18 +51,22 @@ class _BudgetExceeded(Exception):
 
 
 def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval, limit, threshold, *, method, rtol,
-                         atol, max_step):  # fmt: skip
-    """Integrate the loop under continuous control; returns (t, y, status, message, evaluations)."""
+                         atol, max_step, integrand=None):  # fmt: skip
+    """Integrate the loop under continuous control; returns (t, y, status, message, evaluations).
+
+    y = (q, q', z, I) holds the controller's state z after the arm's, if it has one, and the integrals I of
+    ``integrand`` (:func:`rrarm.sim.loop.closed_loop_rhs`).
+    """
     budget = evaluation_budget(duration)
     evaluations = 0
+    loop = closed_loop_rhs(controller, forward_dynamics, limit, integrand)
 
     def rhs(t, y):
         nonlocal evaluations
         evaluations += 1
         if evaluations > budget:
             raise _BudgetExceeded
-        q, qd = y[:2], y[2:]
-        return np.concatenate([qd, forward_dynamics(q, qd, saturate(controller(t, q, qd), limit))])
+        return loop(t, y)
 
     def margin(y):
         # > 0 while clear of the singularity threshold; the run stops where it reaches 0.

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from .loop import saturate, stop_message, stop_status
+from .loop import closed_loop_rhs, saturate, stop_message, stop_status
 from .result import ControlLog
 
 __all__ = ["integrate_fixed_step", "rk4_step"]
@@ -30,7 +30,7 @@ def rk4_step(rhs, t, y, h):
 
 
 def integrate_fixed_step(controller, forward_dynamics, arm, reference, y0, duration, t_eval, limit, threshold, *,
-                         control_rate, noise, step):  # fmt: skip
+                         control_rate, noise, step, integrand=None):  # fmt: skip
     """Integrate the loop by fixed-step RK4; returns (t, y, tau_demand or None, status, message, ControlLog or None).
 
     ``control_rate`` None: no ticks, the controller runs at every RK4 stage
@@ -48,9 +48,7 @@ def integrate_fixed_step(controller, forward_dynamics, arm, reference, y0, durat
     is_output = np.isin(grid, t_eval)
     deviations = noise.deviations(n_ticks) if noise is not None else None
 
-    def continuous_rhs(s, state):
-        u = saturate(np.asarray(controller(s, state[:2], state[2:]), dtype=float), limit)
-        return np.concatenate([state[2:], forward_dynamics(state[:2], state[2:], u)])
+    continuous_rhs = closed_loop_rhs(controller, forward_dynamics, limit, integrand)
 
     def held_rhs(s, state):
         # `tau` is the torque held since the last tick (read when called).
@@ -96,7 +94,7 @@ def integrate_fixed_step(controller, forward_dynamics, arm, reference, y0, durat
                 y_out.append(y_next)
                 demand_out.append(tau_demand)
             break
-    t_out, y_out = np.array(t_out), np.array(y_out).reshape(-1, 4)
+    t_out, y_out = np.array(t_out), np.array(y_out).reshape(-1, y0.size)
     if control_rate is None:
         return t_out, y_out, None, status, message, None
     y_ticks = np.array(log["y"]).reshape(-1, 4)

@@ -20,6 +20,10 @@ __all__ = [
     "saturate",
     "stop_status",
     "stop_message",
+    "has_state",
+    "initial_controller_state",
+    "closed_loop_rhs",
+    "demanded_torque",
 ]
 
 #: |det J| [m^2] below which a run is stopped as singular. For l1 = l2 = 1 m
@@ -41,6 +45,51 @@ def saturate(tau, limit):
     return tau if limit is None else np.clip(tau, -limit, limit)
 
 
+# A controller is ``controller(t, q, qd) -> tau``, or, when it has state (an adaptive law's estimates), an
+# object with ``initial_state() -> z`` and ``torque_and_rate(t, q, qd, z) -> (tau, z')``: the loop's state is
+# then y = (q, q', z), integrated together.
+def has_state(controller) -> bool:
+    """True for a controller whose state the simulation integrates (it has ``initial_state``)."""
+    return hasattr(controller, "initial_state") and hasattr(controller, "torque_and_rate")
+
+
+def initial_controller_state(controller) -> np.ndarray:
+    """z(0), shape (nz,); empty for a stateless controller."""
+    return np.asarray(controller.initial_state(), dtype=float).reshape(-1) if has_state(controller) else np.empty(0)
+
+
+def closed_loop_rhs(controller, forward_dynamics, limit, integrand=None):
+    """rhs(t, y) of the loop with the controller at every instant.
+
+    y = (q, q', z, I): the arm's state, the controller's (nz values, if it has state) and, with an
+    ``integrand(t, y_loop, tau, tau_demand) -> (m,)``, the m integrals of it, which the integrator
+    then computes to its own tolerance beside the motion.
+    """
+    stateful = has_state(controller)
+    n_loop = 4 + (initial_controller_state(controller).size if stateful else 0)
+
+    def rhs(t, y):
+        q, qd = y[:2], y[2:4]
+        if stateful:
+            demand, z_rate = controller.torque_and_rate(t, q, qd, y[4:n_loop])
+        else:
+            demand, z_rate = np.asarray(controller(t, q, qd), dtype=float), ()
+        tau = saturate(demand, limit)
+        parts = [qd, forward_dynamics(q, qd, tau), z_rate]
+        if integrand is not None:
+            parts.append(integrand(t, y[:n_loop], tau, demand))
+        return np.concatenate(parts)
+
+    return rhs
+
+
+def demanded_torque(controller, t, y) -> np.ndarray:
+    """What the controller asks for at samples ``t`` (N,) of the loop state ``y`` (N, 4 + nz); shape (N, 2)."""
+    if has_state(controller):
+        return np.array([controller.torque_and_rate(ti, yi[:2], yi[2:4], yi[4:])[0] for ti, yi in zip(t, y)]).reshape(-1, 2)
+    return np.array([controller(ti, yi[:2], yi[2:4]) for ti, yi in zip(t, y)]).reshape(-1, 2)
+
+
 def stop_status(y, l1: float, l2: float, threshold: float) -> str | None:
     """Why a run must stop at state ``y`` = (q1, q2, q1', q2'): "diverged", "singularity", or None to go on.
 
@@ -51,7 +100,7 @@ def stop_status(y, l1: float, l2: float, threshold: float) -> str | None:
     >>> stop_status([0.1, 1e-3, 0.0, 0.0], 1.0, 1.0, 0.01), stop_status([0.1, 1.0, float("nan"), 0.0], 1.0, 1.0, 0.01)
     ('singularity', 'diverged')
     """
-    q1, q2, w1, w2 = (float(v) for v in y)
+    q1, q2, w1, w2 = (float(v) for v in y[:4])
     if not (abs(q1) < ANGLE_LIMIT and abs(q2) < ANGLE_LIMIT and abs(w1) < math.inf and abs(w2) < math.inf):
         return "diverged"
     if abs(l1 * l2 * math.sin(q2)) <= threshold:

@@ -118,6 +118,12 @@ class SimulationResult:
         The plant that was simulated.
     reference : callable or None
         The reference that was tracked.
+    controller_state : ndarray, shape (N, nz), or None
+        The controller's own state at the samples (an adaptive law's estimates), if it has one.
+    controller_state_names : tuple of str
+        A name per column of ``controller_state`` (``alpha_hat``, ...); also the CSV's extra columns.
+    integrals : ndarray, shape (N, m), or None
+        The integrals of :func:`rrarm.simulate`'s ``integrand`` from 0 to each sample.
     """
 
     t: np.ndarray
@@ -138,6 +144,9 @@ class SimulationResult:
     control: ControlLog | None = None
     arm: RRArm | None = None
     reference: object = None
+    controller_state: np.ndarray | None = None
+    controller_state_names: tuple = ()
+    integrals: np.ndarray | None = None
 
     # Display hooks for notebooks. They import the display layer lazily: the
     # numerics never load matplotlib unless a result is actually shown.
@@ -179,24 +188,30 @@ class SimulationResult:
         """|e|, shape (N,) [m]."""
         return np.linalg.norm(self.e, axis=-1)
 
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """The CSV's columns: :data:`CSV_COLUMNS`, then the controller's state (``alpha_hat``, ...) if any."""
+        return CSV_COLUMNS + tuple(self.controller_state_names)
+
     def table(self) -> np.ndarray:
-        """The samples as one array whose columns are :data:`CSV_COLUMNS`.
+        """The samples as one array whose columns are :attr:`columns`.
 
         Returns
         -------
-        ndarray, shape (N, 17)
+        ndarray, shape (N, 17 + nz)
         """
-        return np.column_stack(
-            [self.t, self.q, self.qd, self.tau, self.p, self.p_ref, self.pd, self.pd_ref, self.e]
-        )
+        parts = [self.t, self.q, self.qd, self.tau, self.p, self.p_ref, self.pd, self.pd_ref, self.e]
+        if self.controller_state is not None:
+            parts.append(self.controller_state)
+        return np.column_stack(parts)
 
     def to_csv(self, path) -> None:
-        """Write the samples to ``path`` as CSV with the header :data:`CSV_COLUMNS`.
+        """Write the samples to ``path`` as CSV with the header :attr:`columns`.
 
         Values are written with 17 significant digits, so reading them back
         gives the same doubles.
         """
-        _write_csv(path, CSV_COLUMNS, self.table())
+        _write_csv(path, self.columns, self.table())
 
     @staticmethod
     def read_csv(path) -> dict[str, np.ndarray]:
@@ -204,9 +219,11 @@ class SimulationResult:
         data = np.loadtxt(Path(path), delimiter=",", skiprows=1, ndmin=2)
         with open(path, newline="") as f:
             header = next(csv.reader(f))
-        if tuple(header) != CSV_COLUMNS:
-            raise ValueError(f"{path}: header {header} is not the rrarm time-series header {list(CSV_COLUMNS)}")
-        return {name: data[:, i] for i, name in enumerate(CSV_COLUMNS)}
+        extra = header[len(CSV_COLUMNS):]
+        if tuple(header[:len(CSV_COLUMNS)]) != CSV_COLUMNS or not all(name.endswith("_hat") for name in extra):
+            raise ValueError(f"{path}: header {header} is not the rrarm time-series header {list(CSV_COLUMNS)} "
+                             "(then any controller state, *_hat)")  # fmt: skip
+        return {name: data[:, i] for i, name in enumerate(header)}
 
 
 

@@ -21,7 +21,7 @@ from ..model.arm import RRArm
 from .continuous import EVALUATIONS_PER_SECOND, integrate_continuous
 from .fixed_step import integrate_fixed_step
 from .limits import estimate_run, run_size_problem
-from .loop import DEFAULT_SINGULARITY_THRESHOLD, saturate
+from .loop import DEFAULT_SINGULARITY_THRESHOLD, demanded_torque, has_state, initial_controller_state, saturate
 from .noise import MeasurementNoise
 from .result import RunSettings, SimulationResult
 
@@ -114,6 +114,7 @@ def simulate(
     control_rate: float | None = None,
     noise: MeasurementNoise | None = None,
     plant_step: float = DEFAULT_PLANT_STEP,
+    integrand=None,
 ) -> SimulationResult:
     """Simulate the closed loop B(q) q'' + C(q, q') q' + N(q) = tau.
 
@@ -172,6 +173,12 @@ def simulate(
         Noise on the measured q, q'; needs ``control_rate`` (one draw per tick).
     plant_step : float
         Largest RK4 step between ticks [s] (sampled-data control).
+    integrand : callable, optional
+        ``integrand(t, y, tau, tau_demand) -> ndarray (m,)`` of the loop state y = (q, q', z)
+        (z the controller's state, if it has one) and the applied and demanded torques:
+        integrated from 0 with the loop, to the integrator's tolerance, into
+        ``result.integrals`` (continuous control only). An energy balance's
+        dissipation, say, without quadrature error.
 
     Returns
     -------
@@ -192,6 +199,11 @@ def simulate(
         raise TypeError(f"arm must be an RRArm, got {type(arm).__name__}")
     if not callable(controller):
         raise TypeError("controller must be callable as controller(t, q, qd) -> tau")
+    if has_state(controller) and control_rate is not None:
+        raise ValueError("a controller with state (an adaptive law's estimates) runs under continuous control "
+                         "only: drop control_rate")  # fmt: skip
+    if integrand is not None and control_rate is not None:
+        raise ValueError("an integrand is integrated under continuous control only: drop control_rate")
     if reference is None:
         reference = getattr(controller, "reference", None)
         if reference is None:
@@ -236,17 +248,22 @@ def simulate(
     forward_dynamics = arm.forward_dynamics if plant_dynamics is None else plant_dynamics
     n_samples = int(math.floor(duration * output_rate + 1e-9)) + 1
     t_eval = np.arange(n_samples) / output_rate
-    y0 = np.concatenate([q0, qd0])
+    y0 = np.concatenate([q0, qd0, initial_controller_state(controller)])
+    n_loop = y0.size
+    if integrand is not None:
+        demand0 = demanded_torque(controller, [0.0], y0[None, :])[0]
+        n_integrals = np.asarray(integrand(0.0, y0, saturate(demand0, limit), demand0), dtype=float).size
+        y0 = np.concatenate([y0, np.zeros(n_integrals)])
     control = tau_demand = evaluations = None
     if fixed_step:
         t, y, tau_demand, status, message, control = integrate_fixed_step(
             controller, forward_dynamics, arm, reference, y0, duration, t_eval, limit, singularity_threshold,
-            control_rate=control_rate, noise=noise, step=step,
+            control_rate=control_rate, noise=noise, step=step, integrand=integrand,
         )  # fmt: skip
     else:
         t, y, status, message, evaluations = integrate_continuous(
             controller, forward_dynamics, arm, y0, duration, t_eval, limit, singularity_threshold,
-            method=method, rtol=rtol, atol=atol, max_step=max_step,
+            method=method, rtol=rtol, atol=atol, max_step=max_step, integrand=integrand,
         )  # fmt: skip
     settings = RunSettings(
         duration_s=float(duration),
@@ -268,11 +285,11 @@ def simulate(
         model=getattr(controller, "arm_hat", None),
         plant_dynamics="RRArm.forward_dynamics" if plant_dynamics is None else repr(plant_dynamics),
     )
-    q, qd = y[:, :2], y[:, 2:]
+    q, qd = y[:, :2], y[:, 2:4]
     if tau_demand is None:
         # Controller at every instant: the integrators do not return the torque, so the
-        # (stateless) controller gives it again at each sample.
-        tau_demand = np.array([controller(ti, qi, qdi) for ti, qi, qdi in zip(t, q, qd)]).reshape(-1, 2)
+        # controller gives it again at each sample (from its state there, if it has one).
+        tau_demand = demanded_torque(controller, t, y[:, :n_loop])
     tau = saturate(tau_demand, limit)
     p_ref, pd_ref, pdd_ref = (np.asarray(a, dtype=float).reshape(-1, 2) for a in reference(t))
     return SimulationResult(
@@ -294,5 +311,8 @@ def simulate(
         control=control,
         arm=arm,
         reference=reference,
+        controller_state=y[:, 4:n_loop] if has_state(controller) else None,
+        integrals=y[:, n_loop:] if integrand is not None else None,
+        controller_state_names=tuple(getattr(controller, "state_names", ())) if has_state(controller) else (),
     )
 

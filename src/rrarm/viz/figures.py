@@ -34,6 +34,7 @@ __all__ = [
     "plot_sweep_heatmap",
     "plot_sweep_envelope",
     "plot_sweep_line",
+    "plot_adaptation",
 ]
 
 _SIZE = (7.0, 4.2)  # inches; at 100 dpi a 700 x 420 px PNG
@@ -465,4 +466,51 @@ def plot_sweep_line(result, metric: str = "settling_time_s", *, ax=None):
     ax.set_ylabel(_METRIC_LABELS.get(metric, metric))
     ax.grid(True, alpha=0.3)
     ax.set_title(f"{_METRIC_LABELS.get(metric, metric)} against {key}")
+    return fig
+
+
+def plot_adaptation(result: SimulationResult, energy=None, *, axes=None):
+    """An adaptive run: each estimate relative to the plant's value, and V with V(0) minus the dissipated energy.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        With ``controller_state`` (the estimates pi_hat) and ``arm`` (the plant).
+    energy : rrarm.analysis.adaptive.EnergyBalance, optional
+        V(t) and the dissipated energy; the lower panel is left out without it.
+    axes : sequence of two Axes, optional
+
+    Returns
+    -------
+    Figure
+    """
+    from ..model.regressor import BASE_PARAMETERS, base_parameters
+
+    if axes is None:
+        fig = Figure(figsize=(7.0, 6.0), layout="constrained")
+        axes = fig.subplots(2 if energy is not None else 1, 1, sharex=True, squeeze=False)[:, 0]
+    fig = axes[0].figure
+    truth = base_parameters(result.arm)
+    scale = np.where(np.abs(truth) > 0, np.abs(truth), 1.0)
+    ax = axes[0]
+    for j, name in enumerate(BASE_PARAMETERS):
+        relative = (result.controller_state[:, j] - truth[j]) / scale[j]
+        ax.plot(result.t, 100.0 * relative, linewidth=1.2, color=f"C{j}", label=name + ("" if truth[j] else " (true 0)"))
+    ax.axhline(0.0, **_REF_STYLE, label="plant's value")
+    ax.set_ylabel("estimate - plant [% of plant]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper right", fontsize=7, ncols=4)
+    _title(ax, result, "Parameter estimates (a true 0 is shown as the estimate itself)")
+    if energy is not None:
+        ax = axes[1]
+        ax.plot(energy.t, energy.lyapunov_j, color="tab:blue", linewidth=2.2, alpha=0.6, label="V(t)")
+        ax.plot(energy.t, energy.lyapunov_j[0] - energy.dissipated_j, color="black", linewidth=0.9,
+                linestyle=(0, (4, 2)), label="V(0) - dissipated energy")  # fmt: skip
+        ax.set_yscale("log")
+        ax.set_ylabel("V [J]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+        ax.set_title(f"Lyapunov function and energy balance (largest mismatch {energy.relative_residual:.1e} V(0))")
+    axes[-1].set_xlabel("t [s]")
+    axes[-1].set_xlim(result.t[0], result.t[-1])
     return fig

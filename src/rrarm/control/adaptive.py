@@ -1,0 +1,167 @@
+"""Adaptive control after Slotine and Li (Siciliano et al., sec. 8.5.4): the model learnt while tracking.
+
+With a reference velocity q_r' and acceleration q_r'', and the sliding variable
+sigma = q_r' - q', the law and the adaptation are
+
+    tau      = Y(q, q', q_r', q_r'') pi_hat + K_D sigma,
+    pi_hat'  = Gamma Y(q, q', q_r', q_r'')^T sigma,
+
+with Y the Slotine-Li regressor (:func:`rrarm.model.regressor.slotine_li_regressor`):
+Y pi = B(q) q_r'' + C(q, q') q_r' + F(q_r') + N(q). Along the closed loop
+B sigma' = -Y pi_err - C sigma - K_D sigma - (F(q_r') - F(q')), pi_err = pi_hat - pi,
+and with B' - 2C skew-symmetric the function
+
+    V = 1/2 sigma^T B(q) sigma + 1/2 pi_err^T Gamma^-1 pi_err
+
+has V' = -sigma^T K_D sigma - sigma^T (F(q_r') - F(q')) <= 0 (friction is monotone in
+the rate, so its part is dissipative too): V never grows, sigma -> 0, and the
+tracking error with it (:mod:`rrarm.analysis.adaptive` checks that balance on a run).
+
+Two reference constructions:
+
+* **joint space**: q_d from the task reference by inverse kinematics,
+  e_q = q_d - q, q_r' = q_d' + Lambda e_q, q_r'' = q_d'' + Lambda e_q', so
+  sigma = e_q' + Lambda e_q;
+* **operational space**: e = p_d - p, q_r' = J^-1 (p_d' + Lambda e),
+  q_r'' = J^-1 (p_d'' + Lambda e' - J'(q, q') q_r'), so sigma = J^-1 (e' + Lambda e):
+  sigma -> 0 gives e' + Lambda e -> 0 in the task space directly.
+
+The estimates start at the controller's model (``arm_hat``) and are the
+controller's state: the simulation integrates them with the arm.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ..model.arm import RRArm
+from ..model.linalg2 import matvec_2x2, solve_2x2
+from ..model.regressor import BASE_PARAMETERS, N_BASE, base_parameters, slotine_li_regressor
+from .controllers import joint_reference, wrap_angle
+
+__all__ = ["AdaptiveController", "ADAPTIVE_SPACES", "DEFAULT_SLIDING_GAIN", "DEFAULT_ADAPTIVE_KD",
+           "DEFAULT_ADAPTATION_GAIN"]  # fmt: skip
+
+#: The two constructions of the reference velocity.
+ADAPTIVE_SPACES = ("joint", "task")
+#: Lambda [1/s]: sigma = e' + Lambda e sets the error's decay once sigma is 0.
+DEFAULT_SLIDING_GAIN = (5.0, 5.0)
+#: K_D [N m s/rad].
+DEFAULT_ADAPTIVE_KD = (20.0, 20.0)
+#: Gamma, one per base parameter (alpha, beta, delta [kg^2 m^4 / (J s)], gamma1, gamma2, fv, fc ...).
+DEFAULT_ADAPTATION_GAIN = (2.0, 2.0, 2.0, 20.0, 20.0, 2.0, 2.0, 2.0, 2.0)
+
+
+def _positive(value, n, name, unit):
+    try:
+        gain = np.broadcast_to(np.asarray(value, dtype=float), (n,))
+    except ValueError:
+        gain = np.array([np.nan])
+    if not np.all(np.isfinite(gain)) or np.any(gain <= 0.0):
+        raise ValueError(f"{name} must be one number or {n} finite numbers > 0 {unit}, got {value!r}".replace("  ", " "))
+    return tuple(float(v) for v in gain)
+
+
+@dataclass(frozen=True)
+class AdaptiveController:
+    """The Slotine-Li adaptive controller, in joint or operational space; see the module docstring.
+
+    Parameters
+    ----------
+    arm_hat : RRArm
+        The initial model: kinematics, v_c of the friction columns and the initial estimates pi_hat(0).
+    reference : callable
+        Task reference ``reference(t) -> (p_ref, pd_ref, pdd_ref)``.
+    space : {"joint", "task"}
+        How q_r' is built.
+    sliding_gain : float or tuple of float, shape (2,)
+        Lambda [1/s], > 0.
+    kd : float or tuple of float, shape (2,)
+        K_D [N m s/rad], > 0.
+    adaptation_gain : float or tuple of float, shape (9,)
+        Gamma's diagonal, > 0, in the order of :data:`rrarm.model.regressor.BASE_PARAMETERS`.
+    elbow : {"up", "down"}
+        Inverse-kinematics branch (joint space).
+
+    Notes
+    -----
+    A controller with state: call :meth:`torque_and_rate` with the estimates, not the
+    controller itself; :func:`rrarm.simulate` integrates the estimates with the arm.
+    """
+
+    arm_hat: RRArm
+    reference: Callable
+    space: str = "task"
+    sliding_gain: tuple = DEFAULT_SLIDING_GAIN
+    kd: tuple = DEFAULT_ADAPTIVE_KD
+    adaptation_gain: tuple = DEFAULT_ADAPTATION_GAIN
+    elbow: str = "up"
+
+    def __post_init__(self):
+        if not isinstance(self.arm_hat, RRArm):
+            raise TypeError(f"arm_hat must be an RRArm, got {type(self.arm_hat).__name__}")
+        if not callable(self.reference):
+            raise TypeError("reference must be callable as reference(t) -> (p_ref, pd_ref, pdd_ref)")
+        if self.space not in ADAPTIVE_SPACES:
+            raise ValueError(f"space must be 'joint' or 'task', got {self.space!r}")
+        if self.elbow not in ("up", "down"):
+            raise ValueError(f"elbow must be 'up' or 'down', got {self.elbow!r}")
+        object.__setattr__(self, "sliding_gain", _positive(self.sliding_gain, 2, "sliding_gain", "1/s"))
+        object.__setattr__(self, "kd", _positive(self.kd, 2, "kd", "N m s/rad"))
+        object.__setattr__(self, "adaptation_gain", _positive(self.adaptation_gain, N_BASE, "adaptation_gain", ""))
+
+    #: Names of the controller's state, one per base parameter.
+    state_names = tuple(f"{name}_hat" for name in BASE_PARAMETERS)
+
+    def initial_state(self) -> np.ndarray:
+        """pi_hat(0): the base parameters of ``arm_hat``, shape (9,)."""
+        return base_parameters(self.arm_hat)
+
+    def sliding(self, t, q, qd):
+        """(q_r', q_r'', sigma) at one state or a batch; each shape (..., 2) [rad/s], [rad/s^2], [rad/s]."""
+        q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+        lam = np.asarray(self.sliding_gain)
+        arm = self.arm_hat
+        if self.space == "joint":
+            q_d, qd_d, qdd_d = joint_reference(arm, self.reference, t, elbow=self.elbow)
+            qrd = qd_d + lam * wrap_angle(q_d - q)
+            qrdd = qdd_d + lam * (qd_d - qd)
+        else:
+            p_d, pd_d, pdd_d = self.reference(t)
+            jac = arm.jacobian(q)
+            e = np.asarray(p_d) - arm.tip_position(q)
+            ed = np.asarray(pd_d) - matvec_2x2(jac, qd)
+            qrd = solve_2x2(jac, pd_d + lam * e)
+            qrdd = solve_2x2(jac, pdd_d + lam * ed - matvec_2x2(arm.jacobian_dot(q, qd), qrd))
+        return qrd, qrdd, qrd - qd
+
+    def torque_and_rate(self, t, q, qd, pi_hat):
+        """The law's torque and the estimates' rate at one state.
+
+        Parameters
+        ----------
+        t : float
+            [s].
+        q, qd : array_like, shape (2,)
+            Measured joint angles [rad] and rates [rad/s].
+        pi_hat : array_like, shape (9,)
+            Current estimates.
+
+        Returns
+        -------
+        tau : ndarray, shape (2,)
+            [N m].
+        pi_hat_rate : ndarray, shape (9,)
+            Gamma Y^T sigma.
+        """
+        qrd, qrdd, sigma = self.sliding(t, q, qd)
+        y = slotine_li_regressor(q, qd, qrd, qrdd, coulomb_velocity=self.arm_hat.coulomb_velocity)
+        tau = y @ np.asarray(pi_hat, dtype=float) + np.asarray(self.kd) * sigma
+        return tau, np.asarray(self.adaptation_gain) * (y.T @ sigma)
+
+    def __call__(self, t, q, qd):
+        raise TypeError("an AdaptiveController has state (its estimates): call torque_and_rate(t, q, qd, pi_hat); "
+                        "rrarm.simulate integrates the estimates with the arm")  # fmt: skip

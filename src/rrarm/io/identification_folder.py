@@ -1,0 +1,110 @@
+"""Writing an identification: estimates with uncertainties, a scenario table, figures; all or nothing.
+
+Files: ``identification.json`` (every estimate with unit and standard error,
+the checks, the true values and z-scores when the samples were simulated),
+``controller_model.toml`` (a ``[controller.model]`` table to paste into a
+scenario; absent when no physical arm has the estimates), and the figures
+``torque_fit.png``, ``residuals.png`` and ``estimates.png``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from ..analysis.identification import IdentifiedModel
+from ..app.identification_input import IdentificationSamples
+from ..model.arm import ARM_PARAMETERS, RRArm
+from ..model.regressor import BASE_PARAMETERS, BASE_UNITS, base_parameters
+from .atomic import atomic_directory
+
+__all__ = ["write_identification", "identification_summary", "controller_model_toml", "realized_arm"]
+
+
+def realized_arm(model: IdentifiedModel, samples: IdentificationSamples) -> tuple[RRArm | None, str | None]:
+    """The physical arm with the estimates (the known geometry and gravity), or None and why not."""
+    try:
+        return model.arm(samples.known_arm), None
+    except ValueError as exc:
+        return None, str(exc)
+
+
+def controller_model_toml(arm: RRArm, model: IdentifiedModel, command: str) -> str:
+    """A ``[controller.model]`` table of every parameter of ``arm``, with the estimates in comments."""
+    lines = [f"# Identified by `{command}`.", "# Base parameters (estimate +- one standard error):"]
+    for name, unit, value, se in zip(BASE_PARAMETERS, BASE_UNITS, model.estimate, model.standard_error):
+        lines.append(f"#   {name:<7} = {value:.6g} +- {se:.2g} {unit}")
+    lines += ["# The arm below has these base parameters (beta and gamma2, both m2 r2, reconciled) and the",
+              "# known geometry and gravity. Paste it into a scenario to use the identified model.", "",
+              "[controller.model]"]  # fmt: skip
+    lines += [f"{key} = {getattr(arm, key)!r}" for key in ARM_PARAMETERS if key != "g"]
+    return "\n".join(lines) + "\n"
+
+
+def _document(model: IdentifiedModel, samples: IdentificationSamples, arm, why_not) -> dict:
+    out = {"source": samples.source, "zero_order_hold": samples.zero_order_hold, **model.as_dict(),
+           "known": {k: getattr(samples.known_arm, k) for k in ("l1", "l2", "g")},
+           "controller_model": None if arm is None else {k: getattr(arm, k) for k in ARM_PARAMETERS},
+           "controller_model_problem": why_not}  # fmt: skip
+    if samples.true_arm is not None:
+        truth = base_parameters(samples.true_arm)
+        out["true_values"] = {name: {"value": float(v), "error": float(e - v), "z": float((e - v) / s) if s > 0 else None}
+                              for name, v, e, s in zip(BASE_PARAMETERS, truth, model.estimate, model.standard_error)}  # fmt: skip
+    return out
+
+
+def identification_summary(model: IdentifiedModel, samples: IdentificationSamples) -> str:
+    """The estimates as a text table (with the truth when simulated) and the checks, for the terminal."""
+    truth = None if samples.true_arm is None else base_parameters(samples.true_arm)
+    head = f"{'parameter':<10}{'estimate':>12}{'std error':>11}  unit"
+    head += f"{'':<6}{'true':>11}{'error/se':>9}" if truth is not None else ""
+    lines = [f"identified from {samples.source}: {model.motion.t.size} samples, cond(Y) = {model.condition_number:.3g}",
+             head]  # fmt: skip
+    for j, (name, unit) in enumerate(zip(BASE_PARAMETERS, BASE_UNITS)):
+        row = f"{name:<10}{model.estimate[j]:>12.5g}{model.standard_error[j]:>11.2g}  {unit:<10}"
+        if truth is not None:
+            z = (model.estimate[j] - truth[j]) / model.standard_error[j]
+            row += f"{truth[j]:>11.5g}{z:>9.2f}"
+        lines.append(row)
+    lines.append(f"residual RMS {model.residual_rms_n_m[0]:.3g}, {model.residual_rms_n_m[1]:.3g} N m; "
+                 f"B(q) least eigenvalue {model.mass_matrix_margin_kg_m2:.3g} kg m^2")  # fmt: skip
+    if model.gravity_mismatch_sigma is not None:
+        lines.append(f"gamma2 - g beta / l1 = {model.gravity_mismatch_sigma:+.2f} standard errors (a real arm: 0)")
+    lines += [f"inconsistent: {p}" for p in model.problems()] or ["physically consistent: yes"]
+    return "\n".join(lines)
+
+
+def write_identification(model: IdentifiedModel, samples: IdentificationSamples, out_dir, *, command: str) -> list[Path]:
+    """Write every file of an identification into ``out_dir``, replacing it only when all are written.
+
+    Parameters
+    ----------
+    model : IdentifiedModel
+    samples : IdentificationSamples
+    out_dir : str or Path
+    command : str
+        The command line, quoted in the files.
+
+    Returns
+    -------
+    list of Path
+        The files written, under their final folder.
+    """
+    from ..viz.identification_figures import plot_estimates, plot_residuals, plot_torque_fit
+
+    out_dir = Path(out_dir)
+    arm, why_not = realized_arm(model, samples)
+    names = ["identification.json"]
+    with atomic_directory(out_dir) as tmp:
+        document = {"command": command, **_document(model, samples, arm, why_not)}
+        (tmp / "identification.json").write_text(json.dumps(document, indent=2, allow_nan=False) + "\n")
+        if arm is not None:
+            (tmp / "controller_model.toml").write_text(controller_model_toml(arm, model, command))
+            names.append("controller_model.toml")
+        truth = None if samples.true_arm is None else base_parameters(samples.true_arm)
+        figures = {"torque_fit": plot_torque_fit(model), "residuals": plot_residuals(model),
+                   "estimates": plot_estimates([model], truth, labels=["estimate"])}  # fmt: skip
+        for stem, fig in figures.items():
+            fig.savefig(tmp / f"{stem}.png", dpi=100)
+            names.append(f"{stem}.png")
+    return [out_dir / n for n in names]

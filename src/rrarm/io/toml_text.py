@@ -1,0 +1,59 @@
+"""TOML text from plain data (the standard library reads TOML but does not write it).
+
+Enough for rrarm's own documents: strings, booleans, numbers, lists of them
+(nested lists too) and tables of those, written so that ``tomllib`` reads back
+the same data (floats as their repr, which reads back as the same double).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+__all__ = ["toml_text"]
+
+
+def _value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise ValueError(f"TOML has no place for {value!r} here")
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)  # a JSON string is a TOML basic string
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_value(v) for v in value) + "]"
+    raise TypeError(f"cannot write {type(value).__name__} as TOML")
+
+
+def toml_text(document: dict, *, header: str = "") -> str:
+    """``document`` as TOML, tables after the top-level values, ``header`` lines as comments first.
+
+    Parameters
+    ----------
+    document : dict
+        str keys; values str, bool, int, float, lists of those, or dicts of the same.
+    header : str
+        Free text, each line written as a ``#`` comment.
+
+    Returns
+    -------
+    str
+    """
+    lines = [f"# {line}".rstrip() for line in header.splitlines()]
+
+    def table(data: dict, path: tuple):
+        plain = {k: v for k, v in data.items() if not isinstance(v, dict)}
+        if path:
+            lines.append("")
+            lines.append("[" + ".".join(path) + "]")
+        lines.extend(f"{k} = {_value(v)}" for k, v in plain.items())
+        for k, v in data.items():
+            if isinstance(v, dict):
+                table(v, path + (k,))
+
+    table(document, ())
+    return "\n".join(lines).lstrip("\n") + "\n"
