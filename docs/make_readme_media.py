@@ -57,6 +57,7 @@ def model_learning_figure():
         runs = list(pool.map(rrarm.run_scenario, load_scenarios(HERE.parent / "scenarios" / "studies" / "model_learning.toml")))
     fig = plot_comparison_errors(runs)
     fig.axes[0].set_title("Model 20 % heavier, friction unknown: plain, identified, adaptive")
+    fig.axes[0].set_ylim(1e-7, 3.0)
     fig.savefig(HERE / "compare_model_learning.png", dpi=90)
 
 

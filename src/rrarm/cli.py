@@ -143,6 +143,8 @@ def _out_is_a_file(out: Path) -> bool:
 
 
 def _summary(run, out_dir: Path) -> str:
+    from .analysis.adaptive import estimate_errors
+
     m, d = run.verdict.loop, run.verdict.design
     tol = run.verdict.settings.tolerance
     verdict = "PASS" if run.verdict.passed else "FAIL (" + ", ".join(run.verdict.failed_checks) + ")"
@@ -160,6 +162,12 @@ def _summary(run, out_dir: Path) -> str:
     elif run.energy is not None:
         design = (f"energy balance of V to {run.energy.relative_residual:.1e} V(0), V from {run.energy.lyapunov_j[0]:.3g} "
                   f"to {run.energy.lyapunov_j[-1]:.3g} J")  # fmt: skip
+        errors = estimate_errors(run.result)
+        if errors:
+            worst = max(errors, key=lambda k: abs(errors[k]))
+            rigid = [abs(v) for k, v in errors.items() if k in ("alpha", "beta", "delta", "gamma1", "gamma2")]
+            design += (f"; final estimates within {100 * max(rigid):.1f} % of the plant's rigid-body parameters, "
+                       f"worst {worst} {100 * errors[worst]:+.1f} %")  # fmt: skip
     else:
         design = "no designed error dynamics: convergence checks only"
     lines = [

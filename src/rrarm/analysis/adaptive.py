@@ -26,7 +26,7 @@ import numpy as np
 from ..model.regressor import base_parameters
 from ..sim.result import SimulationResult
 
-__all__ = ["EnergyBalance", "energy_balance", "balance_applies", "dissipation_integrand"]
+__all__ = ["EnergyBalance", "energy_balance", "balance_applies", "dissipation_integrand", "estimate_errors"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -63,6 +63,26 @@ def balance_applies(result: SimulationResult, controller) -> bool:
     if plant is None:
         return False
     return plant.coulomb_velocity == controller.arm_hat.coulomb_velocity or (plant.fc1 == 0.0 and plant.fc2 == 0.0)
+
+
+def estimate_errors(result: SimulationResult) -> dict:
+    """The final estimates' relative errors against the plant's base parameters, by name (nonzero ones only).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        An adaptive run (``controller_state`` holds pi_hat; ``arm`` is the plant).
+
+    Returns
+    -------
+    dict of str to float
+        (pi_hat(T) - pi) / |pi| for every base parameter of the plant that is not zero.
+    """
+    from ..model.regressor import BASE_PARAMETERS
+
+    truth = base_parameters(result.arm)
+    final = result.controller_state[-1]
+    return {name: float((e - v) / abs(v)) for name, e, v in zip(BASE_PARAMETERS, final, truth) if v != 0.0}
 
 
 def dissipation_integrand(plant, controller):

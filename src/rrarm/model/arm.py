@@ -12,6 +12,7 @@ configuration always travels explicitly.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, fields
 
@@ -153,10 +154,10 @@ class RRArm:
         """delta = Iz2 + m2 r2^2 [kg m^2]."""
         return self.iz2 + self.m2 * self.r2**2
 
-    @property
+    @functools.cached_property
     def has_friction(self) -> bool:
-        """True when a joint has viscous or Coulomb friction."""
-        return any(getattr(self, name) != 0.0 for name in ("fv1", "fv2", "fc1", "fc2"))
+        """True when a joint has viscous or Coulomb friction (cached: the dynamics ask at every call)."""
+        return self.fv1 != 0.0 or self.fv2 != 0.0 or self.fc1 != 0.0 or self.fc2 != 0.0
 
     @property
     def reach(self) -> tuple[float, float]:
@@ -439,12 +440,8 @@ class RRArm:
         c2 = np.cos(q[..., 1])
         b11, b12 = self.alpha + 2.0 * self.beta * c2, self.delta + self.beta * c2
         b_qdd = pack2(b11 * qdd[..., 0] + b12 * qdd[..., 1], b12 * qdd[..., 0] + self.delta * qdd[..., 1])
-        return b_qdd + self._passive_torque(q, qd)
-
-    def _passive_torque(self, q, qd):
-        """C q' + N, plus friction F(q') when the arm has any (the exercise's arm skips the tanh)."""
-        bias = self.bias_torque(q, qd)
-        return bias + self.friction_torque(qd) if self.has_friction else bias
+        passive = self.bias_torque(q, qd)
+        return b_qdd + (passive + self.friction_torque(qd) if self.has_friction else passive)
 
     def forward_dynamics(self, q, qd, tau):
         """Joint accelerations q'' = B(q)^-1 (tau - C(q, q') q' - F(q') - N(q)).
@@ -460,7 +457,10 @@ class RRArm:
             Joint accelerations [rad/s^2].
         """
         # B is positive definite for every q, so the 2x2 solve never divides by zero.
-        return solve_2x2(self.mass_matrix(q), _pair(tau, "tau") - self._passive_torque(q, qd))
+        passive = self.bias_torque(q, qd)
+        if self.has_friction:  # the exercise's arm skips the tanh
+            passive = passive + self.friction_torque(qd)
+        return solve_2x2(self.mass_matrix(q), _pair(tau, "tau") - passive)
 
     # ------------------------------------------------------------------
     # Export

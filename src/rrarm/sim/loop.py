@@ -66,6 +66,12 @@ def closed_loop_rhs(controller, forward_dynamics, limit, integrand=None):
     then computes to its own tolerance beside the motion.
     """
     stateful = has_state(controller)
+    if not stateful and integrand is None:  # the common loop, kept to the fewest array operations per call
+        def rhs(t, y):
+            q, qd = y[:2], y[2:4]
+            return np.concatenate([qd, forward_dynamics(q, qd, saturate(controller(t, q, qd), limit))])
+
+        return rhs
     n_loop = 4 + (initial_controller_state(controller).size if stateful else 0)
 
     def rhs(t, y):
@@ -73,7 +79,7 @@ def closed_loop_rhs(controller, forward_dynamics, limit, integrand=None):
         if stateful:
             demand, z_rate = controller.torque_and_rate(t, q, qd, y[4:n_loop])
         else:
-            demand, z_rate = np.asarray(controller(t, q, qd), dtype=float), ()
+            demand, z_rate = np.asarray(controller(t, q, qd), dtype=float), np.empty(0)
         tau = saturate(demand, limit)
         parts = [qd, forward_dynamics(q, qd, tau), z_rate]
         if integrand is not None:

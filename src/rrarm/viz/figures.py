@@ -492,15 +492,20 @@ def plot_adaptation(result: SimulationResult, energy=None, *, axes=None):
     fig = axes[0].figure
     truth = base_parameters(result.arm)
     scale = np.where(np.abs(truth) > 0, np.abs(truth), 1.0)
+    relative = 100.0 * (result.controller_state - truth) / scale
     ax = axes[0]
     for j, name in enumerate(BASE_PARAMETERS):
-        relative = (result.controller_state[:, j] - truth[j]) / scale[j]
-        ax.plot(result.t, 100.0 * relative, linewidth=1.2, color=f"C{j}", label=name + ("" if truth[j] else " (true 0)"))
+        ax.plot(result.t, relative[:, j], linewidth=1.2, color=f"C{j}", label=name + ("" if truth[j] else " (true 0)"))
     ax.axhline(0.0, **_REF_STYLE, label="plant's value")
+    # The first instants can swing far (a large initial error); the limits follow the rest of the run.
+    settled = relative[result.t >= 0.05 * result.t[-1]]
+    low, high = (min(-20.0, float(settled.min())), max(20.0, float(settled.max()))) if settled.size else (-100.0, 100.0)
+    ax.set_ylim(low - 0.05 * (high - low), high + 0.05 * (high - low))
     ax.set_ylabel("estimate - plant [% of plant]")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper right", fontsize=7, ncols=4)
-    _title(ax, result, "Parameter estimates (a true 0 is shown as the estimate itself)")
+    ax.legend(loc="best", fontsize=7, ncols=5)
+    note = " (a true 0: the estimate itself, in SI units x 100)" if np.any(truth == 0) else ""
+    _title(ax, result, "Parameter estimates against the plant's" + note)
     if energy is not None:
         ax = axes[1]
         ax.plot(energy.t, energy.lyapunov_j, color="tab:blue", linewidth=2.2, alpha=0.6, label="V(t)")
