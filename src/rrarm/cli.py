@@ -36,8 +36,9 @@ are the exercise. Sections and keys (all optional but [initial]):
   [initial]      q_deg or q_rad = [q1, q2];  qd_deg_s or qd_rad_s = [qd1, qd2]
   [reference]    type = "circle", center = [x, y] (m), radius (m), omega (rad/s),
                  phase_deg or phase_rad, direction = "counterclockwise"|"clockwise"
-  [reference]    or type = "point" | "segment" | "ellipse" | "lemniscate" with their keys (README)
-  [controller]   type = "operational_space" | "joint_computed_torque" | "operational_pd" | "joint_pd";
+  [reference]    or type = "point" | "segment" | "ellipse" | "lemniscate" | "excitation" with their keys (README)
+  [controller]   type = "operational_space" | "joint_computed_torque" | "operational_pd" | "joint_pd"
+                 | "adaptive_operational" | "adaptive_joint" (kd, sliding_gain, adaptation_gain);
                  wn (rad/s) and zeta, or kp and kd; elbow; rate (Hz, sampled control);
                  torque_limit (N m); singularity_policy = "stop" | "damped" with damping (m) and
                  damping_band (m) | "damped_constant" with damping (m)

@@ -42,7 +42,9 @@ __all__ = ["VerificationSettings", "Check", "DesignMetrics", "Verdict", "verify"
 
 #: Version of the ``metrics.json`` layout. 2: the keys of version 1 (unversioned) kept, plus
 #: ``steady_state_window_s``, ``damping_band_m`` and ``min_singular_value_m`` for every run.
-METRICS_SCHEMA_VERSION = 2
+#: 3: the keys of version 2 kept; the scenario's arms gain the friction keys, and adaptive runs add the
+#: checks ``energy_balance`` and ``lyapunov_non_increasing`` and ``scenario.controller.estimates``.
+METRICS_SCHEMA_VERSION = 3
 
 
 @dataclass(frozen=True)

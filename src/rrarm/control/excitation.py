@@ -70,6 +70,8 @@ class FourierExcitation:
         object.__setattr__(self, "offset", tuple(float(v) for v in offset))
         object.__setattr__(self, "sine", _matrix(self.sine, "sine"))
         object.__setattr__(self, "cosine", _matrix(self.cosine, "cosine", len(self.sine[0])))
+        # The arm that maps q_ref to the tip, made once (a controller asks at every tick).
+        object.__setattr__(self, "_kinematics", RRArm(l1=self.l1, l2=self.l2))
 
     @property
     def harmonics(self) -> int:
@@ -103,7 +105,7 @@ class FourierExcitation:
     def __call__(self, t):
         """The tip's reference p(q_ref), J q_ref', J q_ref'' + J' q_ref' at ``t``; each shape (..., 2) [m, m/s, m/s^2]."""
         q, qd, qdd = self.joint(t)
-        arm = RRArm(l1=self.l1, l2=self.l2)
+        arm = self._kinematics
         jac = arm.jacobian(q)
         return arm.tip_position(q), matvec_2x2(jac, qd), matvec_2x2(jac, qdd) + matvec_2x2(arm.jacobian_dot(q, qd), qd)
 
@@ -213,6 +215,8 @@ def design_excitation(arm: RRArm, *, period: float = 10.0, harmonics: int = 5, t
     """
     from scipy.optimize import minimize
 
+    if not (isinstance(starts, int) and 1 <= starts <= 64):
+        raise ValueError(f"starts must be a whole number from 1 to 64 (each takes a few seconds), got {starts!r}")
     if not (isinstance(harmonics, int) and 2 <= harmonics <= 20):
         raise ValueError(f"harmonics must be a whole number from 2 to 20, got {harmonics!r}")
     if not 0.0 < min_abs_sin_q2 < 1.0:
