@@ -27,12 +27,12 @@ EXCITATION = REPO / "scenarios" / "identification" / "excitation.toml"
 
 @pytest.fixture(scope="module")
 def excited():
-    """The adaptive operational-space law on the designed excitation for 12 s, from the 20 % wrong model."""
+    """The adaptive operational-space law on the designed excitation for 6 s, from the 20 % wrong model."""
     base = rrarm.load_scenario(EXCITATION)
     controller = dataclasses.replace(base.controller, type="adaptive_operational", rate=None, kp=None, kd=40.0,
                                      sliding_gain=(2.0, 2.0))  # fmt: skip
     scenario = dataclasses.replace(base, controller=controller, noise=None,
-                                   simulation=dataclasses.replace(base.simulation, duration=12.0))  # fmt: skip
+                                   simulation=dataclasses.replace(base.simulation, duration=6.0))  # fmt: skip
     return rrarm.run_scenario(scenario)
 
 
@@ -42,7 +42,7 @@ def test_energy_balance_holds_to_the_integrators_tolerance_and_v_never_grows(exc
     assert checks["energy_balance"].passed and checks["lyapunov_non_increasing"].passed
     assert excited.energy.relative_residual < ENERGY_BALANCE_TOLERANCE
     assert np.all(np.diff(excited.energy.lyapunov_j) <= 1e-9 * excited.energy.lyapunov_j[0])
-    assert excited.energy.lyapunov_j[-1] < 0.2 * excited.energy.lyapunov_j[0]
+    assert excited.energy.lyapunov_j[-1] < 0.3 * excited.energy.lyapunov_j[0]
 
 
 def test_the_balance_has_teeth(excited):

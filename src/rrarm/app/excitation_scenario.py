@@ -22,21 +22,21 @@ __all__ = ["excitation_scenario", "DEFAULT_PERIODS"]
 DEFAULT_PERIODS = 3
 
 
-def excitation_scenario(base_path, *, period: float = 10.0, harmonics: int = 5, torque_limit=None,
-                        rate_limit: float = 2.0, min_abs_sin_q2: float = 0.3, periods: int = DEFAULT_PERIODS,
-                        seed: int = 0, starts: int = 8) -> tuple[dict, ExcitationDesign]:  # fmt: skip
+def excitation_scenario(base_path, *, torque_limit=None, periods: int = DEFAULT_PERIODS,
+                        **design_options) -> tuple[dict, ExcitationDesign]:  # fmt: skip
     """The scenario document running an excitation designed for ``base_path``'s controller model.
 
     Parameters
     ----------
     base_path : str or Path
         A scenario file: its arm, controller, noise and loop are kept.
-    period, harmonics, rate_limit, min_abs_sin_q2, seed, starts
-        As :func:`rrarm.control.excitation.design_excitation`.
     torque_limit : float or tuple of float, optional
-        [N m]; by default 80 % of the scenario's torque limit (headroom for feedback), else 20 N m.
+        [N m]; by default 80 % of the scenario's torque limit (headroom for feedback), else the design's default.
     periods : int
         Whole periods to run, >= 1.
+    **design_options
+        ``period``, ``harmonics``, ``rate_limit``, ``min_abs_sin_q2``, ``seed``, ``starts``:
+        as :func:`rrarm.control.excitation.design_excitation`, whose defaults they keep.
 
     Returns
     -------
@@ -52,13 +52,13 @@ def excitation_scenario(base_path, *, period: float = 10.0, harmonics: int = 5, 
     base = load_scenario(base_path)
     if not (isinstance(periods, int) and periods >= 1):
         raise ScenarioError(f"periods must be a whole number >= 1, got {periods!r}")
-    if torque_limit is None:
-        limit = base.controller.torque_limit
-        torque_limit = 20.0 if limit is None else tuple(0.8 * v for v in limit)
+    if torque_limit is None and base.controller.torque_limit is not None:
+        torque_limit = tuple(0.8 * v for v in base.controller.torque_limit)
+    if torque_limit is not None:
+        design_options["torque_limit"] = torque_limit
     try:
-        design = design_excitation(base.arm_hat, period=period, harmonics=harmonics, torque_limit=torque_limit,
-                                   rate_limit=rate_limit, min_abs_sin_q2=min_abs_sin_q2, seed=seed, starts=starts)  # fmt: skip
-    except ValueError as exc:
+        design = design_excitation(base.arm_hat, **design_options)
+    except (ValueError, TypeError) as exc:
         raise ScenarioError(f"{base_path}: {exc}") from None
     with open(base_path, "rb") as f:
         document = copy.deepcopy(tomllib.load(f))

@@ -229,7 +229,9 @@ def derive() -> SymbolicModel:
     C = sp.simplify(C)
     N = sp.simplify(sp.Matrix([potential]).jacobian(q).T)
     dissipation = sum(f / 2 * w**2 + c * vc * sp.log(sp.cosh(w / vc)) for f, c, w in ((fv1, fc1, qd1), (fv2, fc2, qd2)))
-    F = sp.Matrix([dissipation]).jacobian(qd).T.applyfunc(sp.simplify)
+    # d/dw of v_c ln cosh(w / v_c) comes out as sinh/cosh; written as the tanh it is (simplify would take seconds).
+    as_tanh = {sp.sinh(w / vc): sp.tanh(w / vc) * sp.cosh(w / vc) for w in (qd1, qd2)}
+    F = sp.Matrix([dissipation]).jacobian(qd).T.subs(as_tanh)
 
     p = sp.Matrix([l1 * sp.cos(q1) + l2 * sp.cos(q1 + q2), l1 * sp.sin(q1) + l2 * sp.sin(q1 + q2)])
     J = p.jacobian(q)
@@ -279,9 +281,10 @@ def _regressor(B, C, N, F, q, qd, qdd, params, alpha, beta, delta):
     inertial = (B * qdd + C * qd).subs(iz1, iz1_of_pi).subs(iz2, iz2_of_pi).subs(r2, b / (m2 * l1))
     gravity = N.subs(m1, sp.solve(sp.Eq(base["gamma1"], g1), m1)[0]).subs(r2, g2 / (m2 * g))
     tau = sp.expand(inertial + gravity + F)
-    Y = sp.simplify(tau.jacobian(sp.Matrix(symbols)))
+    # tau is expanded, so each entry of Y is a sum of its terms in that symbol: no simplification needed.
+    Y = tau.jacobian(sp.Matrix(symbols)).applyfunc(lambda e: sp.collect(sp.expand(e), [qdd[0], qdd[1]]))
     leftover = Y.free_symbols - {*q, *qd, *qdd, params["coulomb_velocity"]}
-    if leftover or sp.simplify(tau - Y * sp.Matrix(symbols)) != sp.zeros(2, 1):
+    if leftover or sp.expand(tau - Y * sp.Matrix(symbols)) != sp.zeros(2, 1):
         raise AssertionError(f"tau is not linear in the base parameters alone (left: {leftover})")
     return Y, base, symbols
 
