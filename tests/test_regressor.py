@@ -15,7 +15,6 @@ import pytest
 import sympy as sp
 from helpers import random_arm
 
-import rrarm
 from rrarm.model.regressor import (BASE_PARAMETERS, base_parameters, mass_matrix_margin, regressor,
                                    slotine_li_regressor)  # fmt: skip
 from rrarm.model.symbolic import BASE_SYMBOLS, derive

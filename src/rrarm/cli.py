@@ -1,5 +1,5 @@
 """Command line: ``rrarm demo``, ``run``, ``compare``, ``sweep``, ``explore``, ``derive``, ``export``,
-``excitation`` and ``identify``.
+``excitation``, ``identify`` and ``grade``.
 
 Each subcommand parses, calls one library function per case, writes, and
 prints a summary; no numerics live here.
@@ -497,6 +497,50 @@ def _cmd_identify(args) -> int:
     return EXIT_PASS if model.physically_consistent else EXIT_FAIL
 
 
+def _cmd_grade(args) -> int:
+    import json
+
+    from .app.grading import SubmissionError, grade_submission
+    from .app.grading_config import GradingConfig, load_grading_config
+    from .io.atomic import write_text_atomically
+    from .io.grading_output import gradescope_json, report_json, report_text, write_templates
+
+    if args.template:
+        if args.submission:
+            print("rrarm: error: give a submission to grade or --template DIR, not both", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        try:
+            files = write_templates(args.template)
+        except (FileExistsError, OSError) as exc:
+            print(f"rrarm: error: {exc}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        print("wrote " + " and ".join(str(f) for f in files) + "; a student runs `rrarm grade submission.py`")
+        return EXIT_PASS
+    if not args.submission:
+        print("rrarm: error: give the submission to grade (a .py file or a notebook), or --template DIR", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    try:
+        config = load_grading_config(args.config) if args.config else GradingConfig()
+        if args.seed is not None:
+            import dataclasses
+
+            config = dataclasses.replace(config, seed=args.seed)
+        report = grade_submission(args.submission, config)
+    except (ScenarioError, ValueError, SubmissionError) as exc:
+        print(f"rrarm: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    sys.stdout.write(report_text(report))
+    try:
+        for path, document in ((args.json, report_json), (args.gradescope, gradescope_json)):
+            if path:
+                Path(path).parent.mkdir(parents=True, exist_ok=True)
+                write_text_atomically(path, json.dumps(document(report), indent=2) + "\n")
+    except OSError as exc:
+        print(f"rrarm: error: cannot write the result: {exc}", file=sys.stderr)
+        return EXIT_FAIL
+    return EXIT_PASS
+
+
 def _positive_float(text: str) -> float:
     try:
         value = float(text)
@@ -663,6 +707,25 @@ condition); a feature it does not run is refused, naming the key. Too big a swee
     identify.add_argument("--coulomb-velocity", type=_positive_float, default=None, metavar="RAD_S",
                           help="v_c of the Coulomb model (default: the known arm's)")  # fmt: skip
     identify.set_defaults(handler=_cmd_identify)
+
+    grade = sub.add_parser(
+        "grade", help="grade a student's model and controller for this exercise, naming the mistakes",
+        description="Check each function of a submission (a .py file, or a notebook whose code cells define "
+        "them: mass_matrix, coriolis_matrix, gravity_torque, tip_position, jacobian, jacobian_dot, control_torque) "
+        "against rrarm's model at random states of random arms, check B symmetric positive definite, B' - 2C "
+        "skew-symmetric, J and J' against finite differences, then run control_torque in closed loop on the "
+        "exercise's two cases and a hidden one. A wrong part is matched against a catalogue of classic mistakes. "
+        "Each part runs in its own limited process. Exit status: 0 graded (whatever the score), 2 the submission "
+        "(or the grading file) cannot be read.",
+    )  # fmt: skip
+    grade.add_argument("submission", nargs="?", metavar="SUBMISSION", help="the student's .py or .ipynb")
+    grade.add_argument("--config", metavar="GRADING.toml", help="points, tolerances, cases and limits (rrarm grade "
+                       "--template writes one)")  # fmt: skip
+    grade.add_argument("--json", metavar="FILE", help="also write the result as JSON")
+    grade.add_argument("--gradescope", metavar="FILE", help="also write Gradescope's results.json")
+    grade.add_argument("--seed", type=int, default=None, help="fix the random arms and states (default: a new seed)")
+    grade.add_argument("--template", metavar="DIR", help="write a starter submission.py and grading.toml into DIR")
+    grade.set_defaults(handler=_cmd_grade)
     return parser
 
 

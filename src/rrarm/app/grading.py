@@ -1,0 +1,442 @@
+"""``rrarm grade``: a student's model and controller against rrarm's, part by part, with the mistake named.
+
+Each part (:data:`rrarm.app.grading_catalogue.PARTS`) runs in its own sandbox
+(:mod:`rrarm.app.grading_sandbox`), so a part that hangs, crashes or breaks a limit costs
+that part alone. Its values are compared with rrarm's at random states of random physical
+arms, drawn from a seed chosen at grading time (reported, never sent to the submission);
+its properties are checked on the submission's own functions (B symmetric positive
+definite, B' - 2C skew-symmetric, J against finite differences of p, J' against finite
+differences of J along q'). A wrong part is compared with every catalogued wrong answer
+(:data:`rrarm.app.grading_catalogue.MISTAKES`); an unrecognised one is reported by its
+largest deviation and where it occurred. The controller then runs in closed loop on
+rrarm's plant, in the exercise's two cases and a hidden third one, and is judged by
+rrarm's verdict against e'' + K_D e' + K_P e = 0.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import secrets
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..control.controllers import gains_from_natural_frequency
+from ..control.references import Circle
+from ..model.arm import RRArm
+from ..sim.simulate import simulate
+from ..analysis.verdict import verify
+from .grading_catalogue import MISTAKES, PARTS, correct_value, params_of, random_arm
+from .grading_config import GradingConfig
+from .grading_sandbox import LoadError, Sandbox, SandboxError
+from .scenario import load_scenario
+from .shipped import exercise_scenario_path
+
+__all__ = ["GradeTest", "GradeReport", "grade_submission", "read_submission", "SubmissionError"]
+
+#: Finite-difference step of the property checks [rad or s].
+_H = 1e-6
+
+
+class SubmissionError(Exception):
+    """The submission cannot be read at all (missing, not text, not a notebook); exit status 2."""
+
+
+@dataclass(frozen=True)
+class GradeTest:
+    """One graded test: its points and what the student is told."""
+
+    name: str
+    part: str
+    score: float
+    max_score: float
+    output: str
+
+    @property
+    def passed(self) -> bool:
+        return self.score == self.max_score
+
+
+@dataclass(frozen=True)
+class GradeReport:
+    """A graded submission."""
+
+    submission: str
+    seed: int
+    tests: tuple
+    notes: tuple = ()
+
+    @property
+    def score(self) -> float:
+        return float(sum(t.score for t in self.tests))
+
+    @property
+    def max_score(self) -> float:
+        return float(sum(t.max_score for t in self.tests))
+
+
+def read_submission(path) -> str:
+    """The Python source of a ``.py`` file, or of a notebook's code cells (magics and shell lines dropped).
+
+    Raises
+    ------
+    SubmissionError
+        Missing, unreadable, not UTF-8, not a notebook, or neither .py nor .ipynb.
+    """
+    path = Path(path)
+    if path.suffix not in (".py", ".ipynb"):
+        raise SubmissionError(f"{path}: a submission is a .py file or a .ipynb notebook")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SubmissionError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SubmissionError(f"{path}: cannot be read as UTF-8 text ({exc})") from None
+    if path.suffix == ".py":
+        return text
+    try:
+        cells = json.loads(text)["cells"]
+        sources = ["".join(c["source"]) if isinstance(c["source"], list) else c["source"]
+                   for c in cells if c.get("cell_type") == "code"]  # fmt: skip
+    except (ValueError, KeyError, TypeError):
+        raise SubmissionError(f"{path}: not a Jupyter notebook (no cells)") from None
+    lines = [line for s in sources for line in s.splitlines() if not line.lstrip().startswith(("%", "!"))]
+    return "\n".join(lines) + "\n"
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Checking answers
+# ----------------------------------------------------------------------------------------------------------
+_SHAPES = {"mass_matrix": (2, 2), "coriolis_matrix": (2, 2), "gravity_torque": (2,), "tip_position": (2,),
+           "jacobian": (2, 2), "jacobian_dot": (2, 2), "control_torque": (2,)}  # fmt: skip
+
+
+class _Wrong(Exception):
+    """An answer that is not a number array of the right shape; the message says what it was."""
+
+
+def _as_array(answer: dict, part: str) -> np.ndarray:
+    if "error" in answer:
+        if "File too large" in answer["error"]:
+            raise _Wrong("it printed more than the output limit allows")
+        if "MemoryError" in answer["error"]:
+            raise _Wrong("it ran out of memory (MemoryError: the grader limits each part's memory)")
+        raise _Wrong(f"it raised {answer['error']}" if not answer["error"].startswith("called") else answer["error"].replace("called", "it called", 1))
+    if "not_numeric" in answer:
+        raise _Wrong(f"it returned a {answer['not_numeric']} ({answer['repr']}), not numbers")
+    if "not_finite" in answer:
+        raise _Wrong(f"it returned NaN or infinity ({answer['not_finite']})")
+    value = np.asarray(answer["value"], dtype=float)
+    shape = _SHAPES[part]
+    if value.shape != shape and not (len(shape) == 1 and value.size == 2):
+        raise _Wrong(f"it returned shape {tuple(value.shape)}, not {shape}")
+    return value.reshape(shape)
+
+
+def _deviation(a, b) -> float:
+    """max |a - b| / max(1, max |b|)."""
+    return float(np.max(np.abs(np.asarray(a) - np.asarray(b))) / max(1.0, float(np.max(np.abs(b)))))
+
+
+def _fmt(x) -> str:
+    return np.array2string(np.asarray(x, dtype=float), precision=4, suppress_small=True).replace("\n", "")
+
+
+@dataclass
+class _Case:
+    """One input of a part: the arm and the submission's arguments (params excluded)."""
+
+    arm: RRArm
+    args: tuple
+
+    def where(self) -> str:
+        names = ("t", "q", "q'") if len(self.args) > 3 else ("q", "q'")
+        shown = [f"{n} = {_fmt(v) if np.ndim(v) else f'{v:.4g}'}" for n, v in zip(names, self.args)
+                 if not isinstance(v, dict)]  # fmt: skip
+        a = self.arm
+        return (", ".join(shown) + f" (arm l1 = {a.l1:.3g}, l2 = {a.l2:.3g}, m1 = {a.m1:.3g}, m2 = {a.m2:.3g}, "
+                f"g = {a.g:.3g})")  # fmt: skip
+
+
+def _values_test(name, part, points, values, cases, tolerance) -> GradeTest:
+    """Compare the submission's values with rrarm's; on failure, name a catalogued mistake or the worst state."""
+    expected = [correct_value(part, c.arm, c.args) for c in cases]
+    worst = max(range(len(cases)), key=lambda k: _deviation(values[k], expected[k]))
+    deviation = _deviation(values[worst], expected[worst])
+    if deviation <= tolerance:
+        return GradeTest(name, part, points, points, f"correct at all {len(cases)} states of {_arms(cases)} random arms "
+                                                      f"(largest relative deviation {deviation:.1e})")  # fmt: skip
+    for mistake in (m for m in MISTAKES if m.part == part):
+        if all(_deviation(v, mistake.value(c.arm, *c.args)) <= tolerance for v, c in zip(values, cases)):
+            return GradeTest(name, part, 0.0, points, f"{mistake.found}. In the closed loop: {mistake.shows}.")
+    return GradeTest(name, part, 0.0, points,
+                     f"wrong: largest deviation {deviation:.3g} (relative) at {cases[worst].where()}: yours "
+                     f"{_fmt(values[worst])}, expected {_fmt(expected[worst])}")  # fmt: skip
+
+
+def _arms(cases) -> int:
+    return len({id(c.arm) for c in cases})
+
+
+def _call_part(sandbox: Sandbox, part: str, cases) -> list:
+    """The submission's answers for ``cases``, as arrays; raises _Wrong naming the first bad one."""
+    calls = [[_json(a) for a in _with_params(c)] for c in cases]
+    answers = sandbox.call(part, calls)
+    values = []
+    for answer, case in zip(answers, cases):
+        try:
+            values.append(_as_array(answer, part))
+        except _Wrong as exc:
+            raise _Wrong(f"{exc} at {case.where()}") from None
+    return values
+
+
+def _with_params(case: _Case) -> tuple:
+    return (*case.args, params_of(case.arm)) if len(case.args) < 3 else case.args
+
+
+def _json(a):
+    if isinstance(a, np.ndarray):
+        return a.tolist()
+    if isinstance(a, (np.floating, float)):
+        return float(a)
+    return a
+
+
+# ----------------------------------------------------------------------------------------------------------
+# The grader
+# ----------------------------------------------------------------------------------------------------------
+def _states(rng, arms, n, *, with_rate):
+    cases = []
+    for arm in arms:
+        for _ in range(n):
+            q = np.array([rng.uniform(-math.pi, math.pi), rng.choice([-1, 1]) * rng.uniform(0.3, math.pi - 0.3)])
+            args = (q, rng.uniform(-2.0, 2.0, 2)) if with_rate else (q,)
+            cases.append(_Case(arm, args))
+    return cases
+
+
+def _zero_tests(part, config, why) -> list:
+    return [GradeTest(name, part, 0.0, points, why) for name, points in config.points.items()
+            if name.startswith(part + ":") and (", " not in name or name.rsplit(", ", 1)[1] in config.cases)]  # fmt: skip
+
+
+def grade_submission(path, config: GradingConfig = GradingConfig()) -> GradeReport:
+    """Grade a submission file; see the module docstring.
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.py`` file or a ``.ipynb`` notebook.
+    config : GradingConfig
+
+    Returns
+    -------
+    GradeReport
+
+    Raises
+    ------
+    SubmissionError
+        When the file cannot be read at all.
+    """
+    source = read_submission(path)
+    seed = config.seed if config.seed is not None else secrets.randbelow(2**31)
+    rng = np.random.default_rng(seed)
+    arms = [random_arm(rng) for _ in range(config.arms)]
+    tests = []
+    try:
+        compile(source, str(path), "exec")
+    except SyntaxError as exc:
+        why = f"your file does not compile: {exc.msg} (line {exc.lineno})"
+        return GradeReport(str(path), seed, tuple(t for part in PARTS if part in config.parts
+                                                  for t in _zero_tests(part, config, why)), (why,))  # fmt: skip
+    own = {}  # the submission's own values, for the property checks of later parts
+    states = _states(rng, arms, config.states, with_rate=True)
+    parts = [p for p in PARTS if p in config.parts]
+    for k, part in enumerate(parts):
+        try:
+            tests += _grade_part(part, source, states, own, rng, config)
+        except LoadError as exc:  # the file itself fails: every part left fails the same way, without retrying
+            return GradeReport(str(path), seed, tuple(tests) + tuple(t for p in parts[k:] for t in _zero_tests(p, config, str(exc))))
+        except SandboxError as exc:
+            tests += _zero_tests(part, config, str(exc))
+    return GradeReport(str(path), seed, tuple(tests))
+
+
+def _grade_part(part, source, states, own, rng, config) -> list:
+    points, tol = config.points, config.tolerance
+    with Sandbox(source, config.limits) as sandbox:
+        if part not in sandbox.names:
+            return _zero_tests(part, config, f"{part} is not defined in your file: it scores zero")
+        try:
+            if part == "control_torque":
+                return _grade_controller(sandbox, source, states, rng, config)
+            cases = _part_cases(part, states)
+            values = _call_part(sandbox, part, cases)
+            tests = [_values_test(f"{part}: values", part, points[f"{part}: values"], values, cases, tol)]
+            tests += _property_tests(part, sandbox, states, values, own, config)
+            return tests
+        except _Wrong as exc:
+            return _zero_tests(part, config, f"{part}: {exc}")
+
+
+def _part_cases(part, states):
+    if part in ("coriolis_matrix", "jacobian_dot"):
+        return states
+    return [_Case(c.arm, (c.args[0],)) for c in states]
+
+
+def _property_tests(part, sandbox, states, values, own, config) -> list:
+    """B SPD; B' - 2C skew (with the submission's B); J = dp/dq (its p); J' = dJ/dt (its J)."""
+    points, tol = config.points, config.property_tolerance
+    h = _H
+    if part == "mass_matrix":
+        # The submission's B at q -+ h q', kept for the C property.
+        shifted = [_Case(c.arm, (c.args[0] + s * h * c.args[1],)) for c in states for s in (1.0, -1.0)]
+        own["B"], own["B_shifted"] = values, _call_part(sandbox, part, shifted)
+        name = "mass_matrix: symmetric positive definite"
+        for b, c in zip(values, states):
+            if np.max(np.abs(b - b.T)) > tol * max(1.0, np.max(np.abs(b))) or np.min(np.linalg.eigvalsh(0.5 * (b + b.T))) <= 0:
+                return [GradeTest(name, part, 0.0, points[name], f"your B is not symmetric positive definite at {c.where()}: "
+                                                                 f"{_fmt(b)}")]  # fmt: skip
+        return [GradeTest(name, part, points[name], points[name], "symmetric positive definite at every state")]
+    if part == "coriolis_matrix":
+        name = "coriolis_matrix: B' - 2C skew-symmetric"
+        if "B_shifted" not in own:
+            return [GradeTest(name, part, 0.0, points[name], "needs your mass_matrix, which could not be graded")]
+        for k, (cm, c) in enumerate(zip(values, states)):
+            b_dot = (own["B_shifted"][2 * k] - own["B_shifted"][2 * k + 1]) / (2 * h)
+            n = b_dot - 2.0 * cm
+            if np.max(np.abs(n + n.T)) > 1e3 * tol * max(1.0, np.max(np.abs(b_dot))):  # a difference quotient's accuracy
+                return [GradeTest(name, part, 0.0, points[name], f"with your B, B' - 2C is not skew-symmetric at {c.where()}: "
+                                                                 f"B' - 2C = {_fmt(n)}")]  # fmt: skip
+        return [GradeTest(name, part, points[name], points[name], "B' - 2C (B' from your B) is skew-symmetric at every state")]
+    if part == "tip_position":
+        shifted = [_Case(c.arm, (c.args[0] + s * h * e,)) for c in states for e in np.eye(2) for s in (1.0, -1.0)]
+        own["p_shifted"] = _call_part(sandbox, part, shifted)
+        return []
+    if part == "jacobian":
+        name = "jacobian: J = dp/dq"
+        shifted = [_Case(c.arm, (c.args[0] + s * h * c.args[1],)) for c in states for s in (1.0, -1.0)]
+        own["J_shifted"] = _call_part(sandbox, part, shifted)
+        if "p_shifted" not in own:
+            return [GradeTest(name, part, 0.0, points[name], "needs your tip_position, which could not be graded")]
+        for k, (jac, c) in enumerate(zip(values, states)):
+            p = own["p_shifted"][4 * k:4 * k + 4]
+            fd = np.column_stack([(p[0] - p[1]) / (2 * h), (p[2] - p[3]) / (2 * h)])
+            if _deviation(jac, fd) > 1e3 * tol:
+                return [GradeTest(name, part, 0.0, points[name], f"your J is not the derivative of your p at {c.where()}: "
+                                                                 f"J {_fmt(jac)}, dp/dq {_fmt(fd)}")]  # fmt: skip
+        return [GradeTest(name, part, points[name], points[name], "J equals the finite differences of your p(q)")]
+    if part == "jacobian_dot":
+        name = "jacobian_dot: J' = dJ/dt"
+        if "J_shifted" not in own:
+            return [GradeTest(name, part, 0.0, points[name], "needs your jacobian, which could not be graded")]
+        for k, (jd, c) in enumerate(zip(values, states)):
+            fd = (own["J_shifted"][2 * k] - own["J_shifted"][2 * k + 1]) / (2 * h)
+            if _deviation(jd, fd) > 1e3 * tol:
+                return [GradeTest(name, part, 0.0, points[name], f"your J' is not dJ/dt of your J along q' at {c.where()}: "
+                                                                 f"J' {_fmt(jd)}, dJ/dt {_fmt(fd)}")]  # fmt: skip
+        return [GradeTest(name, part, points[name], points[name], "J' equals the finite differences of your J along q'")]
+    return []
+
+
+# ----------------------------------------------------------------------------------------------------------
+# The controller
+# ----------------------------------------------------------------------------------------------------------
+def _spec(circle: Circle) -> dict:
+    return {"center": list(circle.center), "radius": circle.radius, "omega": circle.signed_omega, "phase": circle.phase}
+
+
+def _hidden_case(rng):
+    """An arm, circle, gains and start drawn at grading time: tracking must not depend on the exercise's numbers."""
+    while True:
+        arm = random_arm(rng)
+        inner, outer = arm.reach
+        radius = rng.uniform(0.1, 0.25) * (outer - inner)
+        distance = rng.uniform(inner + radius + 0.15 * (outer - inner), outer - radius - 0.15 * (outer - inner))
+        if distance > 0:
+            break
+    angle = rng.uniform(-math.pi, math.pi)
+    circle = Circle(center=(distance * math.cos(angle), distance * math.sin(angle)), radius=radius,
+                    omega=rng.uniform(0.5, 1.5), phase=rng.uniform(-math.pi, math.pi))  # fmt: skip
+    start = circle(0.0)[0] + rng.uniform(-0.3, 0.3, 2) * radius
+    q0 = arm.inverse_kinematics(start)
+    kp, kd = gains_from_natural_frequency(rng.uniform(3.0, 8.0), rng.uniform(0.7, 1.3))
+    return arm, circle, q0, kp, kd
+
+
+def _exercise_case(name):
+    s = load_scenario(exercise_scenario_path(name))
+    return s.arm, s.reference, np.asarray(s.q0), s.controller.kp, s.controller.kd
+
+
+class _Proxy:
+    """controller(t, q, qd) that asks the submission, one call per evaluation."""
+
+    def __init__(self, sandbox, arm, circle, kp, kd):
+        self.sandbox, self.params, self.spec = sandbox, params_of(arm), _spec(circle)
+        self.kp, self.kd, self.reference = list(kp), list(kd), circle
+
+    def __call__(self, t, q, qd):
+        answer = self.sandbox.call("control_torque", [[float(t), list(map(float, q)), list(map(float, qd)), self.params,
+                                                        self.kp, self.kd]], reference=self.spec)[0]  # fmt: skip
+        try:
+            return _as_array(answer, "control_torque")
+        except _Wrong as exc:
+            raise _Wrong(f"{exc} at t = {t:.4g} s") from None
+
+
+def _grade_controller(sandbox, source, states, rng, config) -> list:
+    points, tol = config.points, config.tolerance
+    cases = []
+    for c in states:
+        # The law at one state: a circle near the tip (reachable or not, the formula is the same) and random gains.
+        circle = Circle(center=tuple(c.arm.tip_position(c.args[0]) + 0.1), radius=0.2, omega=float(rng.uniform(0.5, 2.0)))
+        kp, kd = gains_from_natural_frequency(float(rng.uniform(3.0, 8.0)), float(rng.uniform(0.7, 1.3)))
+        cases.append(_Case(c.arm, (float(rng.uniform(0.0, 5.0)), c.args[0], c.args[1], _spec(circle), list(kp), list(kd))))
+    answers = []
+    for case in cases:  # one reference per call: each state has its own circle
+        t, q, qd, spec, kp, kd = case.args
+        answers += sandbox.call("control_torque", [[t, q.tolist(), qd.tolist(), params_of(case.arm), kp, kd]],
+                                reference=spec)  # fmt: skip
+    values = []
+    for answer, case in zip(answers, cases):
+        try:
+            values.append(_as_array(answer, "control_torque"))
+        except _Wrong as exc:
+            raise _Wrong(f"{exc} at {case.where()}") from None
+    tests = [_values_test("control_torque: values", "control_torque", points["control_torque: values"], values, cases, tol)]
+    for name in config.cases:  # each case in a fresh child: its own CPU budget, and a crash costs that case alone
+        case = _hidden_case(rng) if name == "hidden" else _exercise_case(name)
+        try:
+            with Sandbox(source, config.limits) as fresh:
+                tests.append(_closed_loop_test(fresh, name, case, config))
+        except SandboxError as exc:
+            test = f"control_torque: closed loop, {name}"
+            tests.append(GradeTest(test, "control_torque", 0.0, config.points[test], str(exc)))
+    return tests
+
+
+def _closed_loop_test(sandbox, name, case, config) -> GradeTest:
+    test = f"control_torque: closed loop, {name}"
+    points = config.points[test]
+    arm, circle, q0, kp, kd = case
+    where = ("an arm, circle and gains you have not seen" if name == "hidden"
+             else f"the exercise's {name} case")  # fmt: skip
+    try:
+        result = simulate(arm, _Proxy(sandbox, arm, circle, kp, kd), q0, [0.0, 0.0], 10.0, reference=circle)
+    except _Wrong as exc:
+        return GradeTest(test, "control_torque", 0.0, points, f"on {where} your controller failed: {exc}")
+    verdict = verify(result, kp, kd)
+    deviation = verdict.design.max_deviation_from_closed_form_m
+    if result.success and deviation <= config.closed_loop_accuracy:
+        return GradeTest(test, "control_torque", points, points,
+                         f"on {where} the tip error follows e'' + K_D e' + K_P e = 0 to {deviation:.1e} m "
+                         f"(settled below 1 mm at {verdict.loop.settling_time_s:.3f} s)")  # fmt: skip
+    why = result.message if not result.success else f"the error departs from the designed dynamics by {deviation:.3g} m"
+    return GradeTest(test, "control_torque", 0.0, points,
+                     f"on {where}: {why}; final |e| {verdict.loop.final_error_m:.3g} m (see the controller's values "
+                     "test for the mistake)")  # fmt: skip

@@ -1,0 +1,237 @@
+"""A student's submission in a separate, limited process: it receives inputs and returns outputs, nothing more.
+
+Each :class:`Sandbox` is one child process (:mod:`rrarm.app.grading_child`) started with
+``python -I`` (no user site, no PYTHONPATH, no current folder on the path) in an empty
+temporary folder, under limits set before it runs a line of the submission:
+
+* CPU time (``RLIMIT_CPU``) and wall time (each reply must come within ``wall_seconds``),
+* address space (``RLIMIT_AS``), so a runaway allocation ends in a MemoryError or a kill,
+* the size of any file it writes (``RLIMIT_FSIZE``): its stdout and stderr go to a file
+  outside its folder, so printing megabytes kills it (SIGXFSZ) rather than the grader,
+* no core dumps, a single BLAS thread, an environment reduced to PATH, HOME and LANG.
+
+The child answers on its own pipe, so nothing the submission prints can pose as an answer;
+whatever it returns is checked by the grader (shape, finiteness, type). A child that dies
+(``sys.exit`` is caught; ``os._exit``, a signal or a limit kills it) or hangs costs only the
+part being graded: the grader notes why and starts a fresh child for the next part.
+
+What it does not protect against (say so to students and run the grader in a container or
+a throw-away CI job): the child runs as the same user, so it can read every file that user
+can (not the grader's references, which exist only in the grader's memory, nor the seed,
+which is never sent), open network connections, and start processes of its own; it is not
+a security boundary against a determined attacker.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import resource
+import select
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+__all__ = ["Limits", "Sandbox", "SandboxError", "LoadError"]
+
+_CHILD = Path(__file__).with_name("grading_child.py")
+
+
+@dataclass(frozen=True)
+class Limits:
+    """What one child may use.
+
+    Attributes
+    ----------
+    cpu_seconds : float
+        CPU time per child [s].
+    wall_seconds : float
+        Longest wait for one reply [s] (loading the file, or one batch of calls).
+    memory_mb : int
+        Address space [MiB] (NumPy needs about 300).
+    output_kb : int
+        Largest stdout + stderr file [KiB].
+    """
+
+    cpu_seconds: float = 20.0
+    wall_seconds: float = 20.0
+    memory_mb: int = 1024
+    output_kb: int = 256
+
+    def __post_init__(self):
+        for name in ("cpu_seconds", "wall_seconds", "memory_mb", "output_kb"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+                raise ValueError(f"limits.{name} must be a number > 0, got {value!r}")
+        if self.memory_mb < 256:
+            raise ValueError(f"limits.memory_mb must be at least 256 (Python and NumPy need it), got {self.memory_mb}")
+
+
+class SandboxError(Exception):
+    """The child could not answer: it died, hung or broke a limit; the message says which, in words."""
+
+
+class LoadError(SandboxError):
+    """The submission's file itself could not be loaded (it raised, exited, hung or broke a limit at import)."""
+
+
+class Sandbox:
+    """One child process running a submission's source.
+
+    Parameters
+    ----------
+    source : str
+        The submission's Python source.
+    limits : Limits
+    """
+
+    def __init__(self, source: str, limits: Limits):
+        self.limits = limits
+        self._folder = tempfile.TemporaryDirectory(prefix="rrarm-grade-")
+        self._output = tempfile.NamedTemporaryFile(prefix="rrarm-grade-output-", delete=False)
+        to_child_r, self._to_child = os.pipe()
+        self._from_child, from_child_w = os.pipe()
+        cwd = Path(self._folder.name) / "work"
+        cwd.mkdir()
+        env = {"PATH": os.environ.get("PATH", "/usr/bin:/bin"), "HOME": str(cwd), "LANG": "C.UTF-8", "PYTHONUNBUFFERED": "1",
+               "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}  # fmt: skip
+
+        def limit_child():  # runs in the child between fork and exec
+            cpu = int(limits.cpu_seconds) + 1
+            resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 1))
+            memory = int(limits.memory_mb) * 1024 * 1024
+            resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
+            size = int(limits.output_kb) * 1024
+            resource.setrlimit(resource.RLIMIT_FSIZE, (size, size))
+            resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
+
+        self._closed = False
+        self._process = subprocess.Popen(
+            [sys.executable, "-I", str(_CHILD), str(to_child_r), str(from_child_w)], cwd=cwd, env=env,
+            stdin=subprocess.DEVNULL, stdout=self._output, stderr=subprocess.STDOUT, preexec_fn=limit_child,
+            pass_fds=(to_child_r, from_child_w), start_new_session=True,
+        )  # fmt: skip
+        os.close(to_child_r)
+        os.close(from_child_w)
+        self._buffer = b""
+        self._send({"source": source})
+        try:
+            reply = self._receive("loading your file")
+        except SandboxError as exc:
+            self.close()
+            raise LoadError(str(exc)) from None
+        if not reply.get("loaded"):
+            self.close()
+            error = str(reply.get("error"))
+            if "File too large" in error:
+                error = f"it printed more than {limits.output_kb} KiB"
+            elif "MemoryError" in error:
+                error = f"it ran out of memory (the limit is {limits.memory_mb} MiB)"
+            raise LoadError(f"your file could not be loaded: {error}")
+        self.names = set(reply["names"])
+
+    def _send(self, message: dict) -> None:
+        try:
+            os.write(self._to_child, (json.dumps(message) + "\n").encode())
+        except (BrokenPipeError, OSError):
+            pass  # the child is gone; _receive says why
+
+    def _receive(self, doing: str) -> dict:
+        deadline = time.monotonic() + self.limits.wall_seconds
+        while b"\n" not in self._buffer:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                self.close()
+                raise SandboxError(f"no answer within {self.limits.wall_seconds:g} s while {doing} (an endless loop?)")
+            ready, _, _ = select.select([self._from_child], [], [], min(remaining, 0.5))
+            if ready:
+                chunk = os.read(self._from_child, 1 << 20)
+                if not chunk:
+                    raise SandboxError(self._death(doing))
+                self._buffer += chunk
+                if len(self._buffer) > 64 << 20:
+                    self.close()
+                    raise SandboxError(f"answered with more than 64 MB while {doing}")
+            elif self._process.poll() is not None:
+                raise SandboxError(self._death(doing))
+        line, self._buffer = self._buffer.split(b"\n", 1)
+        return json.loads(line)
+
+    def _death(self, doing: str) -> str:
+        try:
+            code = self._process.wait(timeout=2.0)
+        except subprocess.TimeoutExpired:
+            self.close()
+            return f"your code stopped answering while {doing}"
+        if code == -signal.SIGXFSZ:
+            why = f"it printed more than {self.limits.output_kb} KiB"
+        elif code in (-signal.SIGXCPU, -signal.SIGKILL):
+            why = f"it used more than {self.limits.cpu_seconds:g} s of CPU time (or was killed)"
+        elif code < 0:
+            why = f"it was killed by signal {signal.Signals(-code).name}"
+        elif self._memory_error():
+            why = f"it ran out of memory (the limit is {self.limits.memory_mb} MiB)"
+        else:
+            why = f"it exited with status {code} (os._exit or a crash)"
+        return f"your code ended the grading process while {doing}: {why}"
+
+    def _memory_error(self) -> bool:
+        return "MemoryError" in self.output()
+
+    def output(self, limit: int = 2000) -> str:
+        """The first ``limit`` characters the submission printed."""
+        try:
+            with open(self._output.name, errors="replace") as f:
+                return f.read(limit)
+        except OSError:
+            return ""
+
+    def call(self, function: str, calls: list, *, reference: dict | None = None) -> list[dict]:
+        """Call ``function`` with each argument list of ``calls``; one answer dict per call.
+
+        Each answer has ``value`` (nested list of floats) and ``shape``, or ``error`` (what it raised),
+        ``not_numeric`` (the type it returned) or ``not_finite``.
+
+        Raises
+        ------
+        SandboxError
+            The child died, hung or broke a limit.
+        """
+        message = {"function": function, "calls": calls}
+        if reference is not None:
+            message["reference"] = reference
+        self._send(message)
+        return self._receive(f"running {function}")["answers"]
+
+    def close(self) -> None:
+        """End the child (and anything it started in its session) and remove its folder."""
+        if self._closed:
+            return
+        self._closed = True
+        if self._process.poll() is None:
+            try:
+                os.killpg(self._process.pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                self._process.kill()
+            self._process.wait()
+        for fd in (self._to_child, self._from_child):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+        self._folder.cleanup()
+        self._output.close()
+        try:
+            os.unlink(self._output.name)
+        except OSError:
+            pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

@@ -1,0 +1,133 @@
+"""What ``rrarm grade`` writes: the terminal report, a JSON result, Gradescope's ``results.json``, and the templates.
+
+Gradescope's autograder reads ``results.json`` with a total ``score`` and one entry per test
+(``name``, ``score``, ``max_score``, ``output``); ``rrarm grade --gradescope
+/autograder/results/results.json`` writes it.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from ..app.grading import GradeReport
+from ..app.grading_catalogue import PARAMETER_KEYS, PARTS
+from ..app.grading_config import CASES, DEFAULT_POINTS, GradingConfig
+from .atomic import write_text_atomically
+
+__all__ = ["report_text", "report_json", "gradescope_json", "write_templates", "STARTER", "grading_toml"]
+
+
+def report_text(report: GradeReport) -> str:
+    """The report for the terminal: score, then one line per test with what was found."""
+    lines = [f"{report.submission}: {report.score:g} / {report.max_score:g} points (seed {report.seed})"]
+    part = None
+    for test in report.tests:
+        if test.part != part:
+            part = test.part
+            lines.append(f"{part}:")
+        mark = "ok  " if test.passed else "FAIL"
+        lines.append(f"  {mark} {test.score:g}/{test.max_score:g}  {test.name.split(': ', 1)[1]}: {test.output}")
+    return "\n".join(lines) + "\n"
+
+
+def report_json(report: GradeReport) -> dict:
+    """The report as JSON data."""
+    return {"submission": report.submission, "score": report.score, "max_score": report.max_score, "seed": report.seed,
+            "tests": [{"name": t.name, "part": t.part, "score": t.score, "max_score": t.max_score, "passed": t.passed,
+                       "output": t.output} for t in report.tests]}  # fmt: skip
+
+
+def gradescope_json(report: GradeReport) -> dict:
+    """Gradescope's autograder ``results.json``."""
+    return {"score": report.score, "output": f"graded by rrarm (seed {report.seed})",
+            "tests": [{"name": t.name, "score": t.score, "max_score": t.max_score, "output": t.output,
+                       "visibility": "visible"} for t in report.tests]}  # fmt: skip
+
+
+def grading_toml(config: GradingConfig = GradingConfig()) -> str:
+    """A grading file with every key at its default, commented."""
+    lines = ["# rrarm grade --config grading.toml SUBMISSION: every key is optional (these are the defaults).",
+             "# seed = 12345          # fix the random arms and states (omit: a new seed each time; it is reported)",
+             f"arms = {config.arms}               # random physical arms the model parts are checked on",
+             f"states = {config.states}             # random states per arm",
+             f"tolerance = {config.tolerance!r}        # largest |yours - expected| / max(1, |expected|) that passes",
+             f"property_tolerance = {config.property_tolerance!r}",
+             f"closed_loop_accuracy = {config.closed_loop_accuracy!r}   # m: deviation from e'' + K_D e' + K_P e = 0",
+             f"cases = {json.dumps(list(CASES))}   # the exercise's two cases and one drawn at grading time",
+             f"parts = {json.dumps(list(PARTS))}",
+             "", "[points]"]  # fmt: skip
+    lines += [f"{json.dumps(name)} = {points}" for name, points in DEFAULT_POINTS.items()]
+    lines += ["", "[limits]                # per part; each part runs in its own process",
+              f"cpu_seconds = {config.limits.cpu_seconds:g}", f"wall_seconds = {config.limits.wall_seconds:g}",
+              f"memory_mb = {config.limits.memory_mb}", f"output_kb = {config.limits.output_kb}"]  # fmt: skip
+    return "\n".join(lines) + "\n"
+
+
+STARTER = f'''"""The planar RR arm of Siciliano et al.: model and operational-space controller.
+
+Fill in each function; `rrarm grade THIS_FILE` grades it (each part on its own). Parameters arrive as a
+mapping ``params`` with the keys {", ".join(PARAMETER_KEYS)} (SI units; gravity g acts along -y);
+angles in radians; return NumPy arrays (or nested lists).
+"""
+
+import numpy as np
+
+
+def mass_matrix(q, params):
+    """B(q), the 2 x 2 inertia matrix [kg m^2]."""
+    raise NotImplementedError
+
+
+def coriolis_matrix(q, qd, params):
+    """C(q, q'), 2 x 2, from the Christoffel symbols of B [kg m^2/s]."""
+    raise NotImplementedError
+
+
+def gravity_torque(q, params):
+    """N(q) = dU/dq, length 2 [N m]."""
+    raise NotImplementedError
+
+
+def tip_position(q, params):
+    """p(q), the tip's (x, y) [m]."""
+    raise NotImplementedError
+
+
+def jacobian(q, params):
+    """J(q) = dp/dq, 2 x 2: rows x, y; columns q1, q2 [m/rad]."""
+    raise NotImplementedError
+
+
+def jacobian_dot(q, qd, params):
+    """J'(q, q') = dJ/dt, 2 x 2 [m/(rad s)]."""
+    raise NotImplementedError
+
+
+def control_torque(t, q, qd, params, reference, kp, kd):
+    """The operational-space feedback-linearizing law: joint torques u, length 2 [N m].
+
+    reference(t) returns (p_d, p_d', p_d''); kp and kd are the diagonals of K_P [1/s^2] and K_D [1/s].
+    With a perfect model the task error e = p_d - p must obey e'' + K_D e' + K_P e = 0.
+    """
+    raise NotImplementedError
+'''
+
+
+def write_templates(folder) -> list[Path]:
+    """Write ``submission.py`` (the starter) and ``grading.toml`` (every key at its default) into ``folder``.
+
+    Raises
+    ------
+    FileExistsError
+        If either file is there already (nothing is overwritten).
+    """
+    folder = Path(folder)
+    targets = [folder / "submission.py", folder / "grading.toml"]
+    for target in targets:
+        if target.exists():
+            raise FileExistsError(f"{target} exists; rrarm grade --template does not overwrite, choose another folder")
+    folder.mkdir(parents=True, exist_ok=True)
+    write_text_atomically(targets[0], STARTER)
+    write_text_atomically(targets[1], grading_toml())
+    return targets
