@@ -18,8 +18,8 @@ part being graded: the grader notes why and starts a fresh child for the next pa
 What it does not protect against (say so to students and run the grader in a container or
 a throw-away CI job): the child runs as the same user, so it can read every file that user
 can (not the grader's references, which exist only in the grader's memory, nor the seed,
-which is never sent), open network connections, and start processes of its own; it is not
-a security boundary against a determined attacker.
+which is never sent), open network connections, start processes of its own and import any
+installed package (rrarm included); it is not a security boundary against a determined attacker.
 """
 
 from __future__ import annotations
