@@ -20,7 +20,7 @@ from rrarm.app.grading_sandbox import Limits
 
 CORRECT = Path(__file__).parent / "grading" / "correct.py"
 SOURCE = CORRECT.read_text()
-QUICK = GradingConfig(seed=7, arms=2, states=4, cases=(), limits=Limits(cpu_seconds=5, wall_seconds=3, memory_mb=768))
+QUICK = GradingConfig(seed=7, arms=2, states=4, cases=(), limits=Limits(cpu_seconds=5, wall_seconds=2, memory_mb=768))
 
 
 def submission(tmp_path, replacements=(), *, text=None, name="submission.py"):
@@ -118,7 +118,7 @@ def test_an_unrecognised_error_gets_its_largest_deviation_and_where(tmp_path):
 
 
 HOSTILE = {  # what replaces mass_matrix's body (the rest stays correct), and what the student is told
-    "loops forever": ("    while True:\n        pass", "no answer within 3 s"),
+    "loops forever": ("    while True:\n        pass", "no answer within 2 s"),
     "allocates without end": ("    x = []\n    while True:\n        x.append(np.ones(10**6))", "out of memory"),
     "allocates at once": ("    return np.ones(10**11)", "MemoryError"),
     "prints megabytes": ("    while True:\n        print('x' * 10**5)", "printed more than"),
@@ -153,7 +153,7 @@ def test_hostile_code_costs_its_part_with_a_clear_message_and_nothing_else(tmp_p
 
 
 @pytest.mark.parametrize("text, message", [
-    ("while True:\n    pass\n", "no answer within 3 s while loading your file"),
+    ("while True:\n    pass\n", "no answer within 2 s while loading your file"),
     ("import os\nos._exit(1)\n", "exited with status 1"),
     ("import sys\nsys.exit(0)\n", "called sys.exit(0) while it was loading"),
     ("def mass_matrix(q, params:\n", "does not compile"),

@@ -109,10 +109,18 @@ def test_filtered_motion_refuses_what_it_cannot_use():
 
 @pytest.fixture(scope="module")
 def identified(tmp_path_factory):
-    """The shipped excitation run and its identification, through the command line (shared)."""
+    """The shipped excitation run and its identification through the command line (shared).
+
+    The run's folder holds what `rrarm run` writes there for identify (metrics.json, control_log.csv), written by
+    the same functions; the figures and the report, which identify does not read, are left out to save seconds.
+    """
+    from rrarm.io.documents import metrics_document
+
     root = tmp_path_factory.mktemp("identify")
-    run = rrarm_cli("run", str(EXCITATION), "--out", str(root / "run"), "--no-animation")
-    assert run.returncode in (0, 1), run.stderr
+    run = rrarm.run_scenario(rrarm.load_scenario(EXCITATION))
+    (root / "run").mkdir()
+    (root / "run" / "metrics.json").write_text(json.dumps(metrics_document(run)))
+    run.result.control.to_csv(root / "run" / "control_log.csv")
     result = rrarm_cli("identify", str(root / "run"), "--out", str(root / "identified"))
     return root, result
 

@@ -1,8 +1,8 @@
 """``rrarm grade``: a student's model and controller against rrarm's, part by part, with the mistake named.
 
-Each part (:data:`rrarm.app.grading_catalogue.PARTS`) runs in its own sandbox
-(:mod:`rrarm.app.grading_sandbox`), so a part that hangs, crashes or breaks a limit costs
-that part alone. Its values are compared with rrarm's at random states of random physical
+The submission runs in a sandbox (:mod:`rrarm.app.grading_sandbox`) that serves the parts
+in turn; a part that hangs, crashes or breaks a limit costs that part alone (the next part
+gets a fresh child), and each closed-loop case runs in a fresh child of its own. Its values are compared with rrarm's at random states of random physical
 arms, drawn from a seed chosen at grading time (reported, never sent to the submission);
 its properties are checked on the submission's own functions (B symmetric positive
 definite, B' - 2C skew-symmetric, J against finite differences of p, J' against finite
@@ -255,31 +255,42 @@ def grade_submission(path, config: GradingConfig = GradingConfig()) -> GradeRepo
     own = {}  # the submission's own values, for the property checks of later parts
     states = _states(rng, arms, config.states, with_rate=True)
     parts = [p for p in PARTS if p in config.parts]
-    for k, part in enumerate(parts):
-        try:
-            tests += _grade_part(part, source, states, own, rng, config)
-        except LoadError as exc:  # the file itself fails: every part left fails the same way, without retrying
-            return GradeReport(str(path), seed, tuple(tests) + tuple(t for p in parts[k:] for t in _zero_tests(p, config, str(exc))))
-        except SandboxError as exc:
-            tests += _zero_tests(part, config, str(exc))
+    # One child serves the parts in turn while they answer; one that hangs, dies or breaks a limit is
+    # replaced by a fresh child for the next part, so it costs its own part alone.
+    sandbox = None
+    try:
+        for k, part in enumerate(parts):
+            try:
+                if sandbox is None:
+                    sandbox = Sandbox(source, config.limits)
+                tests += _grade_part(part, sandbox, source, states, own, rng, config)
+            except LoadError as exc:  # the file itself fails: every part left fails the same way, at once
+                left = tuple(t for p in parts[k:] for t in _zero_tests(p, config, str(exc)))
+                return GradeReport(str(path), seed, tuple(tests) + left)
+            except SandboxError as exc:
+                tests += _zero_tests(part, config, str(exc))
+                sandbox.close()
+                sandbox = None
+    finally:
+        if sandbox is not None:
+            sandbox.close()
     return GradeReport(str(path), seed, tuple(tests))
 
 
-def _grade_part(part, source, states, own, rng, config) -> list:
+def _grade_part(part, sandbox, source, states, own, rng, config) -> list:
     points, tol = config.points, config.tolerance
-    with Sandbox(source, config.limits) as sandbox:
-        if part not in sandbox.names:
-            return _zero_tests(part, config, f"{part} is not defined in your file: it scores zero")
-        try:
-            if part == "control_torque":
-                return _grade_controller(sandbox, source, states, rng, config)
-            cases = _part_cases(part, states)
-            values = _call_part(sandbox, part, cases)
-            tests = [_values_test(f"{part}: values", part, points[f"{part}: values"], values, cases, tol)]
-            tests += _property_tests(part, sandbox, states, values, own, config)
-            return tests
-        except _Wrong as exc:
-            return _zero_tests(part, config, f"{part}: {exc}")
+    if part not in sandbox.names:
+        return _zero_tests(part, config, f"{part} is not defined in your file: it scores zero")
+    try:
+        if part == "control_torque":
+            return _grade_controller(sandbox, source, states, rng, config)
+        cases = _part_cases(part, states)
+        values = _call_part(sandbox, part, cases)
+        tests = [_values_test(f"{part}: values", part, points[f"{part}: values"], values, cases, tol)]
+        tests += _property_tests(part, sandbox, states, values, own, config)
+        return tests
+    except _Wrong as exc:
+        return _zero_tests(part, config, f"{part}: {exc}")
 
 
 def _part_cases(part, states):
@@ -427,7 +438,8 @@ def _closed_loop_test(sandbox, name, case, config) -> GradeTest:
     where = ("an arm, circle and gains you have not seen" if name == "hidden"
              else f"the exercise's {name} case")  # fmt: skip
     try:
-        result = simulate(arm, _Proxy(sandbox, arm, circle, kp, kd), q0, [0.0, 0.0], 10.0, reference=circle)
+        # 50 Hz samples: the verdict's deviation is checked on them, and each is one more call of the submission.
+        result = simulate(arm, _Proxy(sandbox, arm, circle, kp, kd), q0, [0.0, 0.0], 10.0, reference=circle, output_rate=50.0)
     except _Wrong as exc:
         return GradeTest(test, "control_torque", 0.0, points, f"on {where} your controller failed: {exc}")
     verdict = verify(result, kp, kd)
