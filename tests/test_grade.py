@@ -119,7 +119,7 @@ def test_an_unrecognised_error_gets_its_largest_deviation_and_where(tmp_path):
 
 HOSTILE = {  # what replaces mass_matrix's body (the rest stays correct), and what the student is told
     "loops forever": ("    while True:\n        pass", "no answer within 2 s"),
-    "allocates without end": ("    x = []\n    while True:\n        x.append(np.ones(10**6))", "out of memory"),
+    "allocates without end": ("    x = []\n    while True:\n        x.append(np.empty(10**7))", "out of memory"),
     "allocates at once": ("    return np.ones(10**11)", "MemoryError"),
     "prints megabytes": ("    while True:\n        print('x' * 10**5)", "printed more than"),
     "calls sys.exit": ("    import sys\n    sys.exit(3)", "it called sys.exit(3)"),

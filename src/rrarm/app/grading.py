@@ -15,6 +15,7 @@ rrarm's verdict against e'' + K_D e' + K_P e = 0.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import secrets
@@ -263,6 +264,7 @@ def grade_submission(path, config: GradingConfig = GradingConfig()) -> GradeRepo
             try:
                 if sandbox is None:
                     sandbox = Sandbox(source, config.limits)
+                own["failed"] = [x.part for x in tests if not x.passed]
                 tests += _grade_part(part, sandbox, source, states, own, rng, config)
             except LoadError as exc:  # the file itself fails: every part left fails the same way, at once
                 left = tuple(t for p in parts[k:] for t in _zero_tests(p, config, str(exc)))
@@ -283,7 +285,7 @@ def _grade_part(part, sandbox, source, states, own, rng, config) -> list:
         return _zero_tests(part, config, f"{part} is not defined in your file: it scores zero")
     try:
         if part == "control_torque":
-            return _grade_controller(sandbox, source, states, rng, config)
+            return _grade_controller(sandbox, source, states, rng, config, own.get("failed", []))
         cases = _part_cases(part, states)
         values = _call_part(sandbox, part, cases)
         tests = [_values_test(f"{part}: values", part, points[f"{part}: values"], values, cases, tol)]
@@ -400,7 +402,7 @@ class _Proxy:
             raise _Wrong(f"{exc} at t = {t:.4g} s") from None
 
 
-def _grade_controller(sandbox, source, states, rng, config) -> list:
+def _grade_controller(sandbox, source, states, rng, config, failed_parts=()) -> list:
     points, tol = config.points, config.tolerance
     cases = []
     for c in states:
@@ -420,6 +422,11 @@ def _grade_controller(sandbox, source, states, rng, config) -> list:
         except _Wrong as exc:
             raise _Wrong(f"{exc} at {case.where()}") from None
     tests = [_values_test("control_torque: values", "control_torque", points["control_torque: values"], values, cases, tol)]
+    model_parts = sorted(set(failed_parts) - {"control_torque"})
+    if not tests[0].passed and model_parts and tests[0].output.startswith("wrong:"):
+        # An unrecognised controller error is most often a wrong model part it calls: say so.
+        hint = f". If your controller calls your own {', '.join(model_parts)}, fix those first: they alone change u."
+        tests[0] = dataclasses.replace(tests[0], output=tests[0].output + hint)
     for name in config.cases:  # each case in a fresh child: its own CPU budget, and a crash costs that case alone
         case = _hidden_case(rng) if name == "hidden" else _exercise_case(name)
         try:
