@@ -29,7 +29,7 @@ def plot_torque_fit(model: IdentifiedModel) -> Figure:
                 label=f"Y pi-hat (RMS residual {model.residual_rms_n_m[i]:.2g} N m)")  # fmt: skip
         ax.set_ylabel(f"tau{i + 1} [N m]")
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
+        ax.legend(loc="best", fontsize=8)
     axes[-1].set_xlabel("t [s]")
     axes[-1].set_xlim(m.t[0], m.t[-1])
     axes[0].set_title(f"Measured and predicted torques ({m.t.size} samples, cond(Y) = {model.condition_number:.3g})")
@@ -58,7 +58,7 @@ def plot_residuals(model: IdentifiedModel) -> Figure:
 
 
 def plot_estimates(models, truth=None, *, labels=None) -> Figure:
-    """Each base parameter's estimate with +-2 standard errors, relative to the truth (or to the first model).
+    """Each base parameter's estimate with ±2 standard errors, relative to the truth (or to the first model).
 
     Parameters
     ----------
@@ -93,7 +93,7 @@ def plot_estimates(models, truth=None, *, labels=None) -> Figure:
     ax.set_yticks(y, [f"{n} [{u}]" for n, u in zip(BASE_PARAMETERS, BASE_UNITS)])
     ax.set_xlabel("estimate - true value [% of the true value]" if truth is not None else "estimate - first [%]")
     ax.grid(True, axis="x", alpha=0.3)
-    ax.set_title("Identified base parameters, bars +-2 standard errors")
+    ax.set_title("Identified base parameters, bars ±2 standard errors")
     if ax.get_legend_handles_labels()[0]:
         ax.legend(loc="lower right", fontsize=8)
     return fig
