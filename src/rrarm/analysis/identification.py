@@ -165,8 +165,7 @@ class IdentifiedModel:
     @property
     def physically_consistent(self) -> bool:
         """B(q) positive definite for every q, and no friction below zero by more than two standard errors."""
-        friction = self.estimate[5:]
-        return self.mass_matrix_margin_kg_m2 > 0.0 and bool(np.all(friction > -2.0 * self.standard_error[5:]))
+        return not self.problems()
 
     def problems(self) -> list[str]:
         """What makes the estimate physically inconsistent, one sentence each (empty when it is not)."""

@@ -102,6 +102,7 @@ def run_scenario(scenario: Scenario) -> ScenarioRun:
         noise=scenario.noise, **options,
     )  # fmt: skip
     kind = scenario.controller.type
+    energy = None  # the adaptive law's balance, computed only for the adaptive controllers
     if kind == "operational_space":
         verdict = verify(result, controller.kp, controller.kd, scenario.verification)
     elif kind == "joint_computed_torque":
@@ -111,10 +112,9 @@ def run_scenario(scenario: Scenario) -> ScenarioRun:
     elif kind in ("adaptive_operational", "adaptive_joint"):
         energy = energy_balance(result, controller) if balance_applies(result, controller) else None
         verdict = verify(result, None, None, scenario.verification, extra_checks=adaptive_checks(result, energy))
-        return ScenarioRun(scenario=scenario, controller=controller, result=result, verdict=verdict, energy=energy)
     else:
         verdict = verify(result, None, None, scenario.verification)
-    return ScenarioRun(scenario=scenario, controller=controller, result=result, verdict=verdict)
+    return ScenarioRun(scenario=scenario, controller=controller, result=result, verdict=verdict, energy=energy)
 
 
 #: How far V(t) - V(0) + dissipated(t) may stray, relative to V(0): the integrator's tolerance bounds it.

@@ -184,7 +184,11 @@ def _arms(cases) -> int:
 def _call_part(sandbox: Sandbox, part: str, cases) -> list:
     """The submission's answers for ``cases``, as arrays; raises _Wrong naming the first bad one."""
     calls = [[_json(a) for a in _with_params(c)] for c in cases]
-    answers = sandbox.call(part, calls)
+    return _arrays(sandbox.call(part, calls), cases, part)
+
+
+def _arrays(answers, cases, part) -> list:
+    """The answers as arrays of the part's shape; raises _Wrong naming the first bad one and its state."""
     values = []
     for answer, case in zip(answers, cases):
         try:
@@ -391,7 +395,7 @@ class _Proxy:
 
     def __init__(self, sandbox, arm, circle, kp, kd):
         self.sandbox, self.params, self.spec = sandbox, params_of(arm), _spec(circle)
-        self.kp, self.kd, self.reference = list(kp), list(kd), circle
+        self.kp, self.kd = list(kp), list(kd)
 
     def __call__(self, t, q, qd):
         answer = self.sandbox.call("control_torque", [[float(t), list(map(float, q)), list(map(float, qd)), self.params,
@@ -415,12 +419,7 @@ def _grade_controller(sandbox, source, states, rng, config, failed_parts=()) -> 
         t, q, qd, spec, kp, kd = case.args
         answers += sandbox.call("control_torque", [[t, q.tolist(), qd.tolist(), params_of(case.arm), kp, kd]],
                                 reference=spec)  # fmt: skip
-    values = []
-    for answer, case in zip(answers, cases):
-        try:
-            values.append(_as_array(answer, "control_torque"))
-        except _Wrong as exc:
-            raise _Wrong(f"{exc} at {case.where()}") from None
+    values = _arrays(answers, cases, "control_torque")
     tests = [_values_test("control_torque: values", "control_torque", points["control_torque: values"], values, cases, tol)]
     model_parts = sorted(set(failed_parts) - {"control_torque"})
     if not tests[0].passed and model_parts and tests[0].output.startswith("wrong:"):
