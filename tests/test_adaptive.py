@@ -15,6 +15,7 @@ import pytest
 from helpers import EXERCISE_Q0, rrarm_cli
 
 import rrarm
+from rrarm.app.controller_kinds import AdaptiveOperationalSettings, ControllerSettings
 from rrarm.analysis.adaptive import dissipation_integrand, energy_balance
 from rrarm.app.experiment import ENERGY_BALANCE_TOLERANCE
 from rrarm.control.adaptive import AdaptiveController
@@ -29,8 +30,9 @@ EXCITATION = REPO / "scenarios" / "identification" / "excitation.toml"
 def excited():
     """The adaptive operational-space law on the designed excitation for 6 s, from the 20 % wrong model."""
     base = rrarm.load_scenario(EXCITATION)
-    controller = dataclasses.replace(base.controller, type="adaptive_operational", rate=None, kp=None, kd=40.0,
-                                     sliding_gain=(2.0, 2.0))  # fmt: skip
+    law = AdaptiveOperationalSettings(kd=40.0, sliding_gain=(2.0, 2.0))
+    controller = ControllerSettings(type="adaptive_operational", law=law, torque_limit=base.controller.torque_limit,
+                                    model=base.controller.model)  # fmt: skip
     scenario = dataclasses.replace(base, controller=controller, noise=None,
                                    simulation=dataclasses.replace(base.simulation, duration=6.0))  # fmt: skip
     return rrarm.run_scenario(scenario)
@@ -82,9 +84,9 @@ def test_an_adaptive_controller_refuses_what_it_cannot_do(tmp_path):
         AdaptiveController(rrarm.RRArm(), rrarm.Circle(), adaptation_gain=(1.0, 2.0))
     scenario = tmp_path / "a.toml"
     for controller_table, message in (('type = "adaptive_joint"\nrate = 200.0', "runs under continuous control"),
-                                      ('type = "adaptive_operational"\nwn = 5.0', "not wn, zeta or kp"),
+                                      ('type = "adaptive_operational"\nwn = 5.0', "does not take wn"),
                                       ('type = "adaptive_joint"\nadaptation_gain = [1.0, 2.0]', "one per base parameter"),
-                                      ('sliding_gain = 2.0', "only by the adaptive controllers")):  # fmt: skip
+                                      ('sliding_gain = 2.0', "used by adaptive_operational, adaptive_joint, sliding_mode")):  # fmt: skip
         scenario.write_text(f"[initial]\nq_deg = [-60.0, 120.0]\n[controller]\n{controller_table}\n")
         result = rrarm_cli("run", str(scenario), "--out", str(tmp_path / "out"))
         assert result.returncode == 2 and message in result.stderr, result.stderr

@@ -63,7 +63,9 @@ def test_a_failing_run_shows_its_failed_checks(tmp_path, browser):
     page = browser.open((out / "report.html").as_uri())
     check_page_resources(page)
     cells = dict(verdict_cells(page))
-    assert cells["matches_error_dynamics"] == "FAIL" and cells["completed"] == "PASS"
+    # A wrong model: the exact-model check does not apply, the forced equation holds, tracking fails.
+    assert cells["matches_error_dynamics"] == "not evaluated" and cells["completed"] == "PASS"
+    assert cells["matches_forced_error_dynamics"] == "PASS" and "FAIL" in (cells["final_error"], cells["settles"])
     assert page.inner_text("#overall-verdict") == "FAIL"
     page.close()
 

@@ -87,7 +87,7 @@ BAD = [
     ({"simulation": {"duration": 0.0}}, r"\[simulation\]\.duration: duration must be a finite number > 0 s"),
     ({"simulation": {"duration": -3.0}}, r"\[simulation\]\.duration: duration must be a finite number > 0 s"),
     ({"simulation": {"duration": True}}, r"\[simulation\]\.duration: must be a finite number"),
-    ({"simulation": {"method": "Euler"}}, r"\[simulation\]\.method: method must be one of DOP853"),
+    ({"simulation": {"method": "Euler"}}, r"\[simulation\]\.method: must be one of 'DOP853'"),
     ({"verification": {"tolerance": 0}}, r"\[verification\]\.tolerance: tolerance must be"),
     ({"animation": {"fps": 2.5}}, r"\[animation\]\.fps: must be a whole number"),
     ({"animation": {"width_px": 641}}, r"\[animation\]\.width_px: width_px must be an even whole number"),

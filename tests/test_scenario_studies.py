@@ -104,12 +104,12 @@ def test_band_damping_is_exact_away_from_singularities_and_constant_damping_is_n
 
 
 BAD = [
-    ({"reference": {"type": "point", "radius": 1.0}}, r"\[reference\]\.radius: unknown key; allowed keys: type, point"),
+    ({"reference": {"type": "point", "radius": 1.0}}, r"\[reference\]\.radius: a point reference does not take radius \(radius, used by circle\); allowed keys: type, point"),
     ({"reference": {"type": "segment", "travel_time": 0.0}}, r"\[reference\]\.travel_time: travel_time must be"),
     ({"reference": {"type": "segment", "end": [2.5, 0.0]}}, r"\[reference\]: reference leaves the reachable workspace"),
     ({"controller": {"type": "lqr"}}, r"\[controller\]\.type: must be one of 'operational_space'"),
-    ({"controller": {"type": "joint_pd", "wn": 5.0}}, r"\[controller\]\.wn: a joint_pd controller has no natural frequency"),
-    ({"controller": {"elbow": "down"}}, r"\[controller\]\.elbow: only joint-space controllers"),
+    ({"controller": {"type": "joint_pd", "wn": 5.0}}, r"\[controller\]\.wn: a joint_pd controller does not take wn \(natural frequency"),
+    ({"controller": {"elbow": "down"}}, r"\[controller\]\.elbow: an operational_space controller does not take elbow \(inverse-kinematics branch of the joint reference, used by joint_computed_torque, joint_pd, adaptive_joint\)"),
     ({"controller": {"singularity_policy": "damped"}}, r"\[controller\]: missing value: singularity_policy = 'damped' needs damping"),
     ({"controller": {"damping": 0.1}}, r"\[controller\]\.damping: is used only with singularity_policy = 'damped'"),
     ({"controller": {"singularity_policy": "damped_constant", "damping": 0.1, "damping_band": 0.2}},

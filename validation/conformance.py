@@ -71,6 +71,7 @@ MATRIX = {
                    "initial": {"q_deg": [-16.93, 119.80]}},
     "adaptive-operational": {"controller": {"type": "adaptive_operational", "model": {"relative_error": {"m2": 0.2}}}},
     "adaptive-joint": {"controller": {"type": "adaptive_joint", "model": {"relative_error": {"m2": 0.2}}}},
+    "sliding-mode": {"controller": {"type": "sliding_mode", "model": {"relative_error": {"m2": 0.2}}}},
     "friction-compensated": {"arm": {"fv1": 0.5, "fv2": 0.2, "fc1": 0.3, "fc2": 0.2, "coulomb_velocity": 0.05}},
     "friction-unknown": {"arm": {"fv1": 0.5, "fv2": 0.2, "fc1": 0.3, "fc2": 0.2, "coulomb_velocity": 0.05},
                          "controller": {"model": {"fv1": 0.0, "fv2": 0.0, "fc1": 0.0, "fc2": 0.0}}},

@@ -143,19 +143,30 @@ def _out_is_a_file(out: Path) -> bool:
     return False
 
 
+#: The verdict's rows every run has; the others are the kinds' theory.
+_TRACKING_ROWS = ("completed", "matches_error_dynamics", "settles", "final_error", "steady_state_rms",
+                  "clear_of_singularity")  # fmt: skip
+
+
 def _summary(run, out_dir: Path) -> str:
     from .analysis.adaptive import estimate_errors
 
     m, d = run.verdict.loop, run.verdict.design
     tol = run.verdict.settings.tolerance
-    verdict = "PASS" if run.verdict.passed else "FAIL (" + ", ".join(run.verdict.failed_checks) + ")"
+    verdict = "PASS" if run.verdict.passed else f"FAIL: {run.verdict.reason}"
+    if run.verdict.not_evaluated_checks:
+        verdict += f" ({len(run.verdict.not_evaluated_checks)} checks not evaluated: see metrics.json)"
     peak = m.peak_torque_n_m
-    if m.settled:
+    checks = {c.name: c for c in run.verdict.checks}
+    if checks["settles"].passed is None and run.result.success:
+        settling = f"tracking not judged: {checks['settles'].reason}"
+    elif m.settled:
         settling = f"settled below {tol:g} m at {m.settling_time_s:.3f} s"
     else:
         settling = f"never settled below {tol:g} m"
     if math.isfinite(d.predicted_settling_time_s):
         settling += f" (predicted {d.predicted_settling_time_s:.3f} s)"
+    theory = [c for c in run.verdict.checks if c.name not in _TRACKING_ROWS and c.passed is not None]
     if d.space == "task":
         design = f"largest deviation from e'' + K_D e' + K_P e = 0: {d.max_deviation_from_closed_form_m:.1e} m"
     elif d.space == "joint":
@@ -169,8 +180,10 @@ def _summary(run, out_dir: Path) -> str:
             rigid = [abs(v) for k, v in errors.items() if k in ("alpha", "beta", "delta", "gamma1", "gamma2")]
             design += (f"; final estimates within {100 * max(rigid):.1f} % of the plant's rigid-body parameters, "
                        f"worst {worst} {100 * errors[worst]:+.1f} %")  # fmt: skip
+    elif theory:
+        design = "; ".join(f"{c.name} {c.measured:.3g}{' ' + c.unit if c.unit else ''} ({c.status})" for c in theory)
     else:
-        design = "no designed error dynamics: convergence checks only"
+        design = "no designed error dynamics: tracking checks only"
     lines = [
         f"{run.scenario.name}: {verdict}",
         f"  final |e| {m.final_error_m:.2e} m, {settling}",

@@ -38,13 +38,18 @@ from ..control.error_dynamics import ErrorDesign, predicted_error, predicted_set
 from ..sim.result import SimulationResult
 from .metrics import DEFAULT_STEADY_STATE_WINDOW, DEFAULT_TOLERANCE, LoopMetrics, loop_metrics
 
-__all__ = ["VerificationSettings", "Check", "DesignMetrics", "Verdict", "verify", "METRICS_SCHEMA_VERSION"]
+__all__ = ["VerificationSettings", "Check", "DesignMetrics", "Verdict", "verify", "not_evaluated",
+           "METRICS_SCHEMA_VERSION"]
 
 #: Version of the ``metrics.json`` layout. 2: the keys of version 1 (unversioned) kept, plus
 #: ``steady_state_window_s``, ``damping_band_m`` and ``min_singular_value_m`` for every run.
 #: 3: the keys of version 2 kept; the scenario's arms gain the friction keys, and adaptive runs add the
 #: checks ``energy_balance`` and ``lyapunov_non_increasing`` and ``scenario.controller.estimates``.
-METRICS_SCHEMA_VERSION = 3
+#: 4: the keys of version 3 kept; a check may be not evaluated (``passed`` null, ``status`` "not evaluated",
+#: ``reason`` why), the document gains ``reason`` (why it FAILed, one line) and ``not_evaluated_checks``,
+#: and the checks of each kind's theory (``matches_forced_error_dynamics``, ``reaching_condition``,
+#: ``boundary_layer_bound``, the data checks of an excitation run) appear where they apply.
+METRICS_SCHEMA_VERSION = 4
 
 
 @dataclass(frozen=True)
@@ -80,14 +85,49 @@ class VerificationSettings:
 
 @dataclass(frozen=True)
 class Check:
-    """One line of the verdict: ``measured`` compared with ``threshold``."""
+    """One line of the verdict: ``measured`` compared with ``threshold``, or not evaluated and why.
+
+    Attributes
+    ----------
+    name, description : str
+        The check's id and what it measures, in a line.
+    measured, threshold : float or None
+        The figure and the bound it is held to, in ``unit``.
+    unit : str
+    passed : bool or None
+        True PASS, False FAIL, None not evaluated (the check does not apply to this run; ``reason`` says why).
+    reason : str
+        Why a check was not evaluated ("" when it was).
+    """
 
     name: str
     description: str
     measured: float | None
     threshold: float | None
     unit: str
-    passed: bool
+    passed: bool | None
+    reason: str = ""
+
+    @property
+    def status(self) -> str:
+        """"PASS", "FAIL" or "not evaluated"."""
+        return "not evaluated" if self.passed is None else ("PASS" if self.passed else "FAIL")
+
+    @property
+    def summary(self) -> str:
+        """One line: the check's name, status and, for FAIL or not evaluated, the figure or the reason."""
+        if self.passed is None:
+            return f"{self.name}: not evaluated: {self.reason}"
+        if self.passed:
+            return f"{self.name}: PASS"
+        figure = "" if self.measured is None else f"{_format(self.measured)}"
+        bound = "" if self.threshold is None else f" against {_format(self.threshold)}"
+        unit = f" {self.unit}" if self.unit else ""
+        return f"{self.name}: FAIL, {figure}{bound}{unit} ({self.description})"
+
+    def not_evaluated(self, reason: str) -> "Check":
+        """The same row, marked not evaluated for ``reason``."""
+        return Check(self.name, self.description, self.measured, self.threshold, self.unit, None, reason)
 
     def to_dict(self) -> dict:
         """JSON-ready form."""
@@ -98,7 +138,22 @@ class Check:
             "threshold": _json_number(self.threshold),
             "unit": self.unit,
             "passed": self.passed,
+            "status": self.status,
+            "reason": self.reason,
         }
+
+
+def not_evaluated(name: str, description: str, reason: str, unit: str = "") -> Check:
+    """A verdict row that does not apply to the run, with the reason."""
+    return Check(name, description, None, None, unit, None, reason)
+
+
+def _format(value) -> str:
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            return "never" if value > 0 else str(value)
+        return f"{value:.3g}"
+    return str(value)
 
 
 @dataclass(frozen=True)
@@ -184,8 +239,24 @@ class Verdict:
 
     @property
     def failed_checks(self) -> list[str]:
-        """Names of the checks that failed."""
-        return [c.name for c in self.checks if not c.passed]
+        """Names of the checks that failed (not those that were not evaluated)."""
+        return [c.name for c in self.checks if c.passed is False]
+
+    @property
+    def not_evaluated_checks(self) -> list[str]:
+        """Names of the checks that do not apply to this run."""
+        return [c.name for c in self.checks if c.passed is None]
+
+    @property
+    def label(self) -> str:
+        """"PASS" or "FAIL"."""
+        return "PASS" if self.passed else "FAIL"
+
+    @property
+    def reason(self) -> str:
+        """Why the run FAILed, in one line (the first failed check); "" for a PASS."""
+        failed = [c for c in self.checks if c.passed is False]
+        return failed[0].summary if failed else ""
 
     def metrics_dict(self) -> dict:
         """The figures as ``metrics.json``'s ``metrics`` table (its keys since version 1, SI units in the names)."""
@@ -229,8 +300,10 @@ class Verdict:
         """JSON-ready form: schema version, verdict, failed checks, each check, metrics, thresholds."""
         return {
             "schema_version": METRICS_SCHEMA_VERSION,
-            "verdict": "PASS" if self.passed else "FAIL",
+            "verdict": self.label,
+            "reason": self.reason,
             "failed_checks": self.failed_checks,
+            "not_evaluated_checks": self.not_evaluated_checks,
             "checks": [c.to_dict() for c in self.checks],
             "metrics": self.metrics_dict(),
             "thresholds": {
@@ -261,6 +334,8 @@ def verify(
     *,
     joint_error=None,
     extra_checks=(),
+    design_reason: str = "",
+    tracking_reason: str = "",
 ) -> Verdict:
     """Check a run against the designed error dynamics e'' + K_D e' + K_P e = 0.
 
@@ -279,7 +354,20 @@ def verify(
         the closed form is then compared with the joint error, and the
         settling time is not predicted (the task error has no closed form).
     extra_checks : sequence of Check
-        A law's own checks (the adaptive law's energy balance), appended to the verdict's.
+        The checks of the kind's theory (the adaptive law's energy balance, the sliding-mode law's
+        reaching condition, a data run's quality), appended to the verdict's.
+    design_reason : str
+        Why the closed-form check does not apply (a model mismatch, say), when ``kp`` is None for that
+        reason: the row ``matches_error_dynamics`` then reads "not evaluated" with it. "" leaves the row out.
+    tracking_reason : str
+        Why tracking is not the run's specification (an identification data run): the rows ``settles``,
+        ``final_error`` and ``steady_state_rms`` then read "not evaluated" with it.
+
+    Notes
+    -----
+    A run that stopped early FAILs ``completed`` (with the time and the reason) and every other row reads
+    "not evaluated: stopped at t = ... s (status)": no figure of a truncated run passes or fails it. The run
+    PASSes when no row FAILs and at least one row was evaluated.
 
     Returns
     -------
@@ -322,29 +410,40 @@ def verify(
     settles = result.success and t_meas <= settle_limit
     space = design.space if design is not None else "task"
     unit = "rad" if space == "joint" else "m"
-    checks = [Check("completed", f"the run reached its duration ({result.message})", t[-1], duration, "s", result.success)]
+    completed = f"the run reached its duration ({result.message})" if result.success else \
+        f"the run stopped early: {result.message}"  # fmt: skip
+    checks = [Check("completed", completed, t[-1], duration, "s", result.success)]
+    design_text = ("largest |e_sim - e_pred| of the {space}-space error against the closed-form solution of "
+                   "e'' + K_D e' + K_P e = 0")  # fmt: skip
     if design is not None:
-        checks.append(Check(
-            "matches_error_dynamics",
-            f"largest |e_sim - e_pred| of the {space}-space error against the closed-form solution of "
-            "e'' + K_D e' + K_P e = 0",
-            deviation, settings.accuracy, unit, result.success and deviation <= settings.accuracy,
-        ))  # fmt: skip
-    checks += [
+        checks.append(Check("matches_error_dynamics", design_text.format(space=space), deviation, settings.accuracy,
+                            unit, deviation <= settings.accuracy))  # fmt: skip
+    elif design_reason:
+        checks.append(not_evaluated("matches_error_dynamics", design_text.format(space="task"), design_reason, "m"))
+    tracking = [
         Check("settles", f"time after which |e| stays below {tol:g} m, {settle_text}", t_meas, settle_limit, "s",
-              settles),
+              t_meas <= settle_limit),
         Check("final_error", "|e| at the end of the run", metrics.final_error_m, tol, "m",
-              result.success and metrics.final_error_m <= tol),
+              metrics.final_error_m <= tol),
         Check("steady_state_rms", f"RMS of |e| over the last {metrics.steady_state_window_s:g} s",
-              metrics.steady_state_rms_error_m, tol, "m", result.success and metrics.steady_state_rms_error_m <= tol),
+              metrics.steady_state_rms_error_m, tol, "m", metrics.steady_state_rms_error_m <= tol),
+    ]  # fmt: skip
+    if tracking_reason:
+        tracking = [c.not_evaluated(tracking_reason) for c in tracking]
+    checks += [
+        *tracking,
         Check("clear_of_singularity", "smallest |det J| = l1 l2 |sin q2| met, above the simulation's stop threshold",
               metrics.min_abs_det_j_m2, run.singularity_threshold_m2, "m^2",
               metrics.min_abs_det_j_m2 > run.singularity_threshold_m2),
         *extra_checks,
     ]  # fmt: skip
+    if not result.success:
+        stopped = f"stopped at t = {float(t[-1]):.4g} s ({result.status})"
+        checks = [checks[0]] + [c if c.passed is None else c.not_evaluated(stopped) for c in checks[1:]]
+    evaluated = [c.passed for c in checks if c.passed is not None]
     policy = run.singularity_policy
     return Verdict(
-        passed=all(c.passed for c in checks),
+        passed=bool(evaluated) and all(evaluated),
         checks=tuple(checks),
         design=design_metrics,
         loop=metrics,

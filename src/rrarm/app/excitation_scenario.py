@@ -69,7 +69,8 @@ def excitation_scenario(base_path, *, torque_limit=None, periods: int = DEFAULT_
                                f"harmonics of {e.period:g} s, cond(Y) = {design.condition_number:.3g}")  # fmt: skip
     document["initial"] = {"q_rad": list(e.start())}
     document["reference"] = {"type": "excitation", "period": e.period, "offset_rad": list(e.offset),
-                             "sine_rad_s": [list(r) for r in e.sine], "cosine_rad_s": [list(r) for r in e.cosine]}  # fmt: skip
+                             "sine_rad_s": [list(r) for r in e.sine], "cosine_rad_s": [list(r) for r in e.cosine],
+                             "rate_limit_rad_s": e.rate_limit}  # fmt: skip
     document.setdefault("simulation", {})["duration"] = periods * e.period
     parse_scenario(document, origin=f"{base_path} (with the excitation)")  # what we write must load
     return document, design

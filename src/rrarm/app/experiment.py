@@ -1,26 +1,22 @@
-"""Run a scenario: build the controller, simulate, verify."""
+"""Run a scenario: build the controller its row describes, simulate, and judge the run by its kinds' theory."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
-from ..control.controllers import (
-    JointComputedTorqueController,
-    JointPDController,
-    OperationalSpaceController,
-    OperationalSpacePDController,
-    wrap_angle,
-)
-from ..control.adaptive import AdaptiveController
+from .controller_kinds import CONTROLLERS, ENERGY_BALANCE_TOLERANCE, adaptive_checks
+from .reference_kinds import reference_kind
 from .scenario import Scenario
 from ..sim.result import SimulationResult
 from ..sim.simulate import simulate
-from ..analysis.adaptive import EnergyBalance, balance_applies, dissipation_integrand, energy_balance
-from ..analysis.verdict import Check, Verdict, verify
+from ..analysis.adaptive import EnergyBalance
+from ..analysis.verdict import Verdict, verify
 
-__all__ = ["ScenarioRun", "run_scenario", "build_controller"]
+__all__ = ["ScenarioRun", "run_scenario", "build_controller", "judge_run", "ENERGY_BALANCE_TOLERANCE",
+           "adaptive_checks"]  # fmt: skip
+
+#: Why tracking is not judged on an identification data run.
+DATA_RUN_REASON = "an identification data run: its specification is its data (for `rrarm identify`), not tracking"
 
 
 @dataclass(frozen=True, eq=False)
@@ -51,36 +47,48 @@ def build_controller(scenario: Scenario):
     Returns
     -------
     callable
-        ``controller(t, q, qd) -> tau``.
+        ``controller(t, q, qd) -> tau`` (or, for a law with state, an object the simulation integrates).
     """
     c = scenario.controller
-    gains = {k: v for k, v in (("kp", c.kp), ("kd", c.kd)) if v is not None}
-    arm_hat, reference = scenario.arm_hat, scenario.reference
-    if c.type == "operational_space":
-        policy = c.policy
-        return OperationalSpaceController(arm_hat, reference, damping=policy.damping, damping_band=policy.band, **gains)
-    if c.type == "joint_computed_torque":
-        return JointComputedTorqueController(arm_hat, reference, elbow=c.elbow, **gains)
-    if c.type == "operational_pd":
-        return OperationalSpacePDController(arm_hat, reference, **gains)
-    if c.type == "joint_pd":
-        return JointPDController(arm_hat, reference, elbow=c.elbow, **gains)
-    if c.type in ("adaptive_operational", "adaptive_joint"):
-        options = {k: v for k, v in (("kd", c.kd), ("sliding_gain", c.sliding_gain),
-                                     ("adaptation_gain", c.adaptation_gain)) if v is not None}  # fmt: skip
-        space = "task" if c.type == "adaptive_operational" else "joint"
-        return AdaptiveController(arm_hat, reference, space=space, elbow=c.elbow, **options)
-    raise ValueError(f"unknown controller type {c.type!r}")
+    return c.kind.build(c, arm_hat=scenario.arm_hat, reference=scenario.reference)
+
+
+def judge_run(scenario: Scenario, controller, result: SimulationResult) -> tuple[Verdict, EnergyBalance | None]:
+    """The verdict on a run: the checks its controller's and its reference's theory support, each where it applies.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    controller : object
+        As :func:`build_controller` made it.
+    result : SimulationResult
+
+    Returns
+    -------
+    verdict : Verdict
+    energy : EnergyBalance or None
+        The adaptive law's balance.
+    """
+    theory = scenario.controller.kind.checks(scenario, controller, result)
+    reference = reference_kind(scenario.reference)
+    reference_checks = tuple(reference.checks(scenario, result)) if reference.checks is not None else ()
+    verdict = verify(result, theory.kp, theory.kd, scenario.verification, joint_error=theory.joint_error,
+                     extra_checks=(*theory.checks, *reference_checks), design_reason=theory.design_reason,
+                     tracking_reason="" if reference.options.get("tracking", True) else DATA_RUN_REASON)  # fmt: skip
+    return verdict, theory.energy
 
 
 def run_scenario(scenario: Scenario) -> ScenarioRun:
-    """Simulate a scenario and verify the run against the controller's designed error dynamics.
+    """Simulate a scenario and judge the run by what its kinds' theory supports.
 
     The plant is the scenario's arm with its payload; the controller uses the
     scenario's model of the arm (the plant itself unless the scenario says
-    otherwise). Feedback-linearizing controllers are verified against their
-    closed-form error dynamics (task space, or joint space for computed
-    torque); the PD laws, which have none, on convergence alone.
+    otherwise). Feedback-linearizing controllers with the exact model are held
+    to their closed-form error dynamics (task space, or joint space for
+    computed torque), with a wrong model to the forced error equation
+    integrated beside the run; the PD laws to tracking alone; the adaptive
+    laws to their energy balance; sliding mode to its reaching condition and
+    boundary layer; an excitation run to the quality of its data.
 
     Parameters
     ----------
@@ -94,42 +102,14 @@ def run_scenario(scenario: Scenario) -> ScenarioRun:
     settings = scenario.simulation
     options = settings.options()
     options["singularity_threshold"] = scenario.singularity_threshold
-    if isinstance(controller, AdaptiveController):  # its theory's dissipated energy, integrated with the loop
-        options["integrand"] = dissipation_integrand(scenario.plant, controller)
+    integrand = scenario.controller.kind.options.get("integrand")
+    companion = integrand(scenario, controller) if integrand is not None else None
+    if companion is not None:  # what the kind's theory integrates beside the motion
+        options["integrand"] = companion
     result = simulate(
         scenario.plant, controller, scenario.q0, scenario.qd0, settings.duration,
         torque_limit=scenario.controller.torque_limit, control_rate=scenario.controller.rate,
         noise=scenario.noise, **options,
     )  # fmt: skip
-    kind = scenario.controller.type
-    energy = None  # the adaptive law's balance, computed only for the adaptive controllers
-    if kind == "operational_space":
-        verdict = verify(result, controller.kp, controller.kd, scenario.verification)
-    elif kind == "joint_computed_torque":
-        q_ref, qd_ref, _ = controller.joint_reference(result.t)
-        joint_error = (wrap_angle(q_ref - result.q), np.asarray(qd_ref) - result.qd)
-        verdict = verify(result, controller.kp, controller.kd, scenario.verification, joint_error=joint_error)
-    elif kind in ("adaptive_operational", "adaptive_joint"):
-        energy = energy_balance(result, controller) if balance_applies(result, controller) else None
-        verdict = verify(result, None, None, scenario.verification, extra_checks=adaptive_checks(result, energy))
-    else:
-        verdict = verify(result, None, None, scenario.verification)
+    verdict, energy = judge_run(scenario, controller, result)
     return ScenarioRun(scenario=scenario, controller=controller, result=result, verdict=verdict, energy=energy)
-
-
-#: How far V(t) - V(0) + dissipated(t) may stray, relative to V(0): the integrator's tolerance bounds it.
-ENERGY_BALANCE_TOLERANCE = 1e-6
-
-
-def adaptive_checks(result: SimulationResult, balance: EnergyBalance | None) -> list[Check]:
-    """The adaptive law's own theory on a run: V non-increasing and the energy balance, as verdict checks."""
-    if balance is None:
-        return [Check("energy_balance", "the energy balance of V (not checked: the plant's Coulomb smoothing v_c "
-                      "differs from the model's, so its friction is outside the regressor)", None, None, "", True)]  # fmt: skip
-    tol = ENERGY_BALANCE_TOLERANCE
-    checks = [Check("energy_balance", "max |V(t) - V(0) + integral of sigma' K_D sigma + friction + saturation| / V(0)",
-                    balance.relative_residual, tol, "", result.success and balance.relative_residual <= tol)]  # fmt: skip
-    if not balance.saturated:
-        checks.append(Check("lyapunov_non_increasing", "largest rise of V between samples, / V(0)",
-                            balance.max_relative_increase, tol, "", balance.max_relative_increase <= tol))  # fmt: skip
-    return checks

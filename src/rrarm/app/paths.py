@@ -15,9 +15,10 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from ..control.excitation import FourierExcitation
-from ..control.references import Circle, Ellipse, FixedPoint, Lemniscate, Segment
 from ..model.arm import FRICTION_PARAMETERS
+from .controller_kinds import CONTROLLERS
+from .kinds import BATCH_COMMAND, EXPLORER_COMMAND, RUN_COMMAND
+from .reference_kinds import REFERENCES, reference_kind
 from .scenario import Scenario, ScenarioError
 
 __all__ = ["Feature", "ExecutionPath", "FEATURES", "RUN", "BATCH", "EXPLORER", "PATHS", "scenario_features",
@@ -43,20 +44,13 @@ class Feature:
     description: str
 
 
-#: Every feature, by name.
-FEATURES = {f.name: f for f in (
-    Feature("controller:operational_space", "[controller].type", "the operational-space controller"),
-    Feature("controller:joint_computed_torque", "[controller].type", "the joint computed-torque controller"),
-    Feature("controller:operational_pd", "[controller].type", "the Jacobian-transpose PD controller"),
-    Feature("controller:joint_pd", "[controller].type", "the joint PD controller"),
-    Feature("controller:adaptive_operational", "[controller].type", "the operational-space adaptive controller"),
-    Feature("controller:adaptive_joint", "[controller].type", "the joint-space adaptive controller"),
-    Feature("reference:circle", "[reference].type", "a circle reference"),
-    Feature("reference:point", "[reference].type", "a fixed-point reference"),
-    Feature("reference:segment", "[reference].type", "a segment reference"),
-    Feature("reference:ellipse", "[reference].type", "an ellipse reference"),
-    Feature("reference:lemniscate", "[reference].type", "a lemniscate reference"),
-    Feature("reference:excitation", "[reference].type", "an excitation trajectory"),
+def _kind_features(registry) -> tuple:
+    return tuple(Feature(f"{registry.section}:{kind.name}", f"[{registry.section}].type",
+                         kind.options.get("noun", f"the {kind.title} {registry.section}")) for kind in registry)  # fmt: skip
+
+
+#: What a scenario's loop can ask for beside its kinds.
+LOOP_FEATURES = (
     Feature("per_axis_gains", "[controller] wn/zeta or kp/kd", "different gains per axis"),
     Feature("initial_rates", "[initial].qd_deg_s", "a moving initial state"),
     Feature("sampled_control", "[controller].rate", "sampled-data control"),
@@ -67,10 +61,14 @@ FEATURES = {f.name: f for f in (
     Feature("singularity:damped", "[controller].singularity_policy", "the damped singularity policy"),
     Feature("singularity:damped_constant", "[controller].singularity_policy", "constant damping"),
     Feature("friction", "[arm].fv1", "joint friction"),
-)}  # fmt: skip
+)  # fmt: skip
 
-_REFERENCE_TYPES = {Circle: "circle", FixedPoint: "point", Segment: "segment", Ellipse: "ellipse",
-                    Lemniscate: "lemniscate", FourierExcitation: "excitation"}  # fmt: skip
+#: Every feature, by name: one per controller and reference kind (from their rows), then the loop's.
+FEATURES = {f.name: f for f in (
+    *_kind_features(CONTROLLERS),
+    *_kind_features(REFERENCES),
+    *LOOP_FEATURES,
+)}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -107,9 +105,8 @@ def scenario_features(scenario: Scenario) -> list[Feature]:
     list of Feature
     """
     c = scenario.controller
-    used = {f"controller:{c.type}", f"reference:{_REFERENCE_TYPES[type(scenario.reference)]}"}
-    if c.kp is not None and (c.kp[0] != c.kp[1] or c.kd[0] != c.kd[1]):
-        used.add("per_axis_gains")
+    used = {f"controller:{c.type}", f"reference:{reference_kind(scenario.reference).name}"}
+    used |= c.kind.implied_features(c.law)
     if any(v != 0.0 for v in scenario.qd0):
         used.add("initial_rates")
     if c.rate is not None:
@@ -122,8 +119,9 @@ def scenario_features(scenario: Scenario) -> list[Feature]:
         used.add("payload")
     if scenario.noise is not None:
         used.add("noise")
-    if not c.policy.stops:
-        used.add(f"singularity:{c.singularity_policy}")
+    unknown = used - set(FEATURES)
+    if unknown:  # a kind's row names a feature no path declares: a programming error, never a silent drop
+        raise ValueError(f"unknown feature {sorted(unknown)[0]!r}: declare it in rrarm.app.paths.LOOP_FEATURES")
     found = [f for name, f in FEATURES.items() if name in used]
     friction_key = _friction_key(scenario)
     if friction_key is not None:
@@ -139,19 +137,24 @@ def _friction_key(scenario: Scenario) -> str | None:
     return None
 
 
-_EVERYTHING = frozenset(FEATURES)
-_CORE = frozenset({"controller:operational_space", "reference:circle", "reference:point", "per_axis_gains",
-                   "initial_rates", "sampled_control", "torque_limit", "model_mismatch", "payload",
-                   "singularity:damped", "singularity:damped_constant"})  # fmt: skip
+def _runs(command: str, loop: set) -> frozenset:
+    """The features a path runs: the kinds whose rows name its command, and the loop features it declares."""
+    kinds = {f"{r.section}:{kind.name}" for r in (CONTROLLERS, REFERENCES) for kind in r if command in kind.paths}
+    return frozenset(kinds | loop)
+
+
+_LOOP = {f.name for f in LOOP_FEATURES}
+_CORE_LOOP = {"per_axis_gains", "initial_rates", "sampled_control", "torque_limit", "model_mismatch", "payload",
+              "singularity:damped", "singularity:damped_constant"}  # fmt: skip
 
 #: The reference path: every feature, continuous control by an adaptive solver, sampled control by fixed-step RK4.
-RUN = ExecutionPath("a single run", "rrarm run", _EVERYTHING,
+RUN = ExecutionPath("a single run", RUN_COMMAND, _runs(RUN_COMMAND, _LOOP),
                     "solve_ivp (DOP853 by default) or, with a controller rate, RK4 restarted at every tick")
-#: The compiled batch behind sweeps: the operational-space loop, fixed-step RK4.
-BATCH = ExecutionPath("the compiled batch", "rrarm sweep", _CORE | {"noise"},
+#: The compiled batch behind sweeps: the kinds whose rows name it, fixed-step RK4.
+BATCH = ExecutionPath("the compiled batch", BATCH_COMMAND, _runs(BATCH_COMMAND, _CORE_LOOP | {"noise"}),
                       "fixed-step RK4 at the sweep's step, the controller at every stage or held at the ticks")
 #: The explorer page: the same loop in the browser's JavaScript, fixed-step RK4 at 1 ms; no noise, one gain per axis.
-EXPLORER = ExecutionPath("the explorer page", "rrarm explore", _CORE - {"per_axis_gains"},
+EXPLORER = ExecutionPath("the explorer page", EXPLORER_COMMAND, _runs(EXPLORER_COMMAND, _CORE_LOOP - {"per_axis_gains"}),
                          "fixed-step RK4 at 1 ms restarted at every sample and tick, in JavaScript")
 #: Every path, by command.
 PATHS = {p.command: p for p in (RUN, BATCH, EXPLORER)}

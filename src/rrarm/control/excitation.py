@@ -49,6 +49,9 @@ class FourierExcitation:
         q_i0 [rad].
     sine, cosine : tuple of tuple of float, shape (2, K)
         a_ik and b_ik [rad/s]: the amplitudes of q_i' harmonics.
+    rate_limit : float
+        The bound on |q_i'| the trajectory was designed within [rad/s] (inf: none declared); a data run's
+        verdict checks that the arm kept it.
     """
 
     l1: float
@@ -57,6 +60,7 @@ class FourierExcitation:
     offset: tuple[float, float]
     sine: tuple
     cosine: tuple
+    rate_limit: float = math.inf
 
     def __post_init__(self):
         for name in ("l1", "l2", "period"):
@@ -70,6 +74,9 @@ class FourierExcitation:
         object.__setattr__(self, "offset", tuple(float(v) for v in offset))
         object.__setattr__(self, "sine", _matrix(self.sine, "sine"))
         object.__setattr__(self, "cosine", _matrix(self.cosine, "cosine", len(self.sine[0])))
+        if not float(self.rate_limit) > 0.0:
+            raise ValueError(f"rate_limit must be a number > 0 rad/s, got {self.rate_limit!r}")
+        object.__setattr__(self, "rate_limit", float(self.rate_limit))
         # The arm that maps q_ref to the tip, made once (a controller asks at every tick).
         object.__setattr__(self, "_kinematics", RRArm(l1=self.l1, l2=self.l2))
 
@@ -230,7 +237,7 @@ def design_excitation(arm: RRArm, *, period: float = 10.0, harmonics: int = 5, t
 
     def trajectory(x):
         offset, a, b = _coefficients(x, k)
-        return FourierExcitation(arm.l1, arm.l2, period, offset, a, b)
+        return FourierExcitation(arm.l1, arm.l2, period, offset, a, b, rate_limit)
 
     def violations(q, qd, tau):
         return np.concatenate([

@@ -5,7 +5,9 @@ from __future__ import annotations
 import math
 import platform
 
+from ..app.controller_kinds import CONTROLLERS
 from ..app.experiment import ScenarioRun
+from ..app.reference_kinds import reference_kind
 from ..model.arm import ARM_PARAMETERS
 
 
@@ -31,25 +33,25 @@ def _arm_dict(arm) -> dict:
 
 
 def _reference_dict(reference) -> dict:
-    """A reference's type and parameters, JSON-ready (tuples become lists)."""
-    import dataclasses
-
-    out = {"type": type(reference).__name__}
-    if dataclasses.is_dataclass(reference):
-        for f in dataclasses.fields(reference):
-            value = getattr(reference, f.name)
-            out[f.name] = list(value) if isinstance(value, tuple) else value
+    """A reference as its scenario table writes it: its kind's ``type`` and keys (degrees where the file's are)."""
+    kind = reference_kind(reference)
+    out = {"type": kind.name}
+    for field, key in {k.target: k for k in reversed(kind.keys)}.items():  # the first key declared per field
+        if not hasattr(reference, field):
+            continue
+        value = getattr(reference, field)
+        if key.choices and isinstance(value, bool):  # a two-way choice stored as a flag ("direction")
+            value = key.choices[1] if value else key.choices[0]
+        elif key.scale != 1.0:
+            value = round(value / key.scale, 12)
+        elif isinstance(value, float) and not math.isfinite(value):
+            value = None  # JSON has no infinity: an undeclared bound
+        out[key.name] = [list(v) if isinstance(v, tuple) else v for v in value] if isinstance(value, tuple) else value
     return out
 
 
-CONTROLLER_TITLES = {
-    "operational_space": "operational-space feedback linearization",
-    "joint_computed_torque": "joint-space computed torque",
-    "operational_pd": "Jacobian-transpose PD + gravity compensation",
-    "joint_pd": "joint PD + gravity compensation",
-    "adaptive_operational": "Slotine-Li adaptive control, operational space",
-    "adaptive_joint": "Slotine-Li adaptive control, joint space",
-}
+#: What reports call each controller kind, from the kinds' rows.
+CONTROLLER_TITLES = {kind.name: kind.title for kind in CONTROLLERS}
 
 
 def scenario_summary(run: ScenarioRun) -> dict:
@@ -59,8 +61,9 @@ def scenario_summary(run: ScenarioRun) -> dict:
     c = s.controller
     controller = {
         "type": c.type,
+        "title": c.kind.title,
         "kp": list(ctrl.kp) if hasattr(ctrl, "kp") else None,
-        "kd": list(ctrl.kd),
+        "kd": list(ctrl.kd) if hasattr(ctrl, "kd") else None,
         "singularity_policy": c.singularity_policy,
         "damping_m": c.policy.damping if not c.policy.stops else None,
         "damping_band_m": c.policy.band if c.singularity_policy == "damped" else None,
@@ -73,7 +76,11 @@ def scenario_summary(run: ScenarioRun) -> dict:
         controller.update(natural_frequency_rad_s=list(ctrl.natural_frequency), damping_ratio=list(ctrl.damping_ratio))
     if hasattr(ctrl, "elbow"):
         controller["elbow"] = ctrl.elbow
-    if hasattr(ctrl, "sliding_gain"):
+    if hasattr(ctrl, "boundary_layer"):
+        controller.update(sliding_gain_1_s=list(ctrl.sliding_gain), disturbance_bound_m_s2=list(ctrl.disturbance_bound),
+                          reaching_rate_m_s2=list(ctrl.reaching_rate), boundary_layer_m_s=list(ctrl.boundary_layer),
+                          error_bound_m=list(ctrl.error_bound_m))  # fmt: skip
+    elif hasattr(ctrl, "sliding_gain"):
         controller.update(sliding_gain_1_s=list(ctrl.sliding_gain), adaptation_gain=list(ctrl.adaptation_gain))
         if run.result.controller_state is not None:
             controller["estimates"] = {name: {"initial": float(first), "final": float(last)} for name, first, last
@@ -110,6 +117,10 @@ def case_label(run: ScenarioRun) -> str:
             gains = f"wn = {wn[0]:g} rad/s, zeta = {zeta[0]:g}"
         else:
             gains = f"wn = ({wn[0]:.3g}, {wn[1]:.3g}) rad/s, zeta = ({zeta[0]:.3g}, {zeta[1]:.3g})"
+    elif hasattr(ctrl, "boundary_layer"):
+        gains = (f"Lambda = ({ctrl.sliding_gain[0]:g}, {ctrl.sliding_gain[1]:g}) 1/s, "
+                 f"rho + eta = ({ctrl.switching_gain[0]:g}, {ctrl.switching_gain[1]:g}) m/s^2, "
+                 f"phi = ({ctrl.boundary_layer[0]:g}, {ctrl.boundary_layer[1]:g}) m/s")  # fmt: skip
     elif hasattr(ctrl, "sliding_gain"):
         gains = (f"Lambda = ({ctrl.sliding_gain[0]:g}, {ctrl.sliding_gain[1]:g}) 1/s, "
                  f"K_D = ({ctrl.kd[0]:g}, {ctrl.kd[1]:g}) N m s/rad")  # fmt: skip

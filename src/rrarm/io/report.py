@@ -44,6 +44,7 @@ h2 { font-size: 1.2rem; border-bottom: 1px solid var(--rule); padding-bottom: .2
 .badge { display: inline-block; padding: .15rem .6rem; border-radius: .4rem; color: white; font-weight: 600; }
 .badge.pass, td.pass { background: var(--pass); } .badge.fail, td.fail { background: var(--fail); }
 td.pass, td.fail { color: white; font-weight: 600; text-align: center; }
+td.na { color: var(--muted); font-style: italic; text-align: center; }
 table { border-collapse: collapse; margin: .6rem 0; font-size: .92rem; }
 th, td { border: 1px solid var(--rule); padding: .3rem .55rem; vertical-align: top; text-align: left; }
 th { background: #f6f8fa; }
@@ -83,6 +84,12 @@ def _num(value, digits=4) -> str:
             return "never" if value > 0 else "-"
         return f"{value:.{digits}g}"
     return _e(value)
+
+
+def _measure(value, unit: str) -> str:
+    """A figure with its unit; "never" (an error that never settled) and "-" (none) stand alone."""
+    text = _num(value)
+    return text if text in ("never", "-") or not unit else f"{text} {_e(unit)}"
 
 
 def _data_uri(path: Path, mime: str) -> str:
@@ -136,12 +143,13 @@ def _scenario_section(summary: dict, verdict) -> str:
 def _verdict_section(verdict) -> str:
     rows = []
     for check in verdict.checks:
-        cls = "pass" if check.passed else "fail"
+        cls = {True: "pass", False: "fail", None: "na"}[check.passed]
+        why = f"<br><em>not evaluated: {_e(check.reason)}</em>" if check.passed is None else ""
         rows.append(
             f'<tr data-check="{_e(check.name)}"><td><code>{_e(check.name)}</code></td>'
-            f'<td>{_e(check.description)}</td><td class="num">{_num(check.threshold)} {_e(check.unit)}</td>'
-            f'<td class="num">{_num(check.measured)} {_e(check.unit)}</td>'
-            f'<td class="{cls} verdict-cell">{"PASS" if check.passed else "FAIL"}</td></tr>'
+            f'<td>{_e(check.description)}{why}</td><td class="num">{_measure(check.threshold, check.unit)}</td>'
+            f'<td class="num">{_measure(check.measured, check.unit)}</td>'
+            f'<td class="{cls} verdict-cell">{_e(check.status)}</td></tr>'
         )
     head = "<tr><th>check</th><th>passes when</th><th>threshold</th><th>measured</th><th>result</th></tr>"
     m = verdict.loop

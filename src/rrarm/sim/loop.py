@@ -24,6 +24,7 @@ __all__ = [
     "initial_controller_state",
     "closed_loop_rhs",
     "demanded_torque",
+    "integrand_initial",
 ]
 
 #: |det J| [m^2] below which a run is stopped as singular. For l1 = l2 = 1 m
@@ -63,7 +64,9 @@ def closed_loop_rhs(controller, forward_dynamics, limit, integrand=None):
 
     y = (q, q', z, I): the arm's state, the controller's (nz values, if it has state) and, with an
     ``integrand(t, y_loop, tau, tau_demand) -> (m,)``, the m integrals of it, which the integrator
-    then computes to its own tolerance beside the motion.
+    then computes to its own tolerance beside the motion. An integrand with an ``initial`` state (a
+    companion ODE, such as the forced error equation) is called as ``integrand(t, y_loop, tau, tau_demand, I)``
+    and starts from it (:func:`integrand_initial`).
     """
     stateful = has_state(controller)
     if not stateful and integrand is None:  # the common loop, kept to the fewest array operations per call
@@ -73,6 +76,7 @@ def closed_loop_rhs(controller, forward_dynamics, limit, integrand=None):
 
         return rhs
     n_loop = 4 + (initial_controller_state(controller).size if stateful else 0)
+    companion = integrand is not None and hasattr(integrand, "initial")
 
     def rhs(t, y):
         q, qd = y[:2], y[2:4]
@@ -82,11 +86,21 @@ def closed_loop_rhs(controller, forward_dynamics, limit, integrand=None):
             demand, z_rate = np.asarray(controller(t, q, qd), dtype=float), np.empty(0)
         tau = saturate(demand, limit)
         parts = [qd, forward_dynamics(q, qd, tau), z_rate]
-        if integrand is not None:
+        if companion:
+            parts.append(integrand(t, y[:n_loop], tau, demand, y[n_loop:]))
+        elif integrand is not None:
             parts.append(integrand(t, y[:n_loop], tau, demand))
         return np.concatenate(parts)
 
     return rhs
+
+
+def integrand_initial(integrand, controller, y0, limit) -> np.ndarray:
+    """I(0) of an integrand: its ``initial`` state for a companion ODE, else zeros of its size."""
+    if hasattr(integrand, "initial"):
+        return np.asarray(integrand.initial, dtype=float).reshape(-1)
+    demand0 = demanded_torque(controller, [0.0], y0[None, :])[0]
+    return np.zeros(np.asarray(integrand(0.0, y0, saturate(demand0, limit), demand0), dtype=float).size)
 
 
 def demanded_torque(controller, t, y) -> np.ndarray:

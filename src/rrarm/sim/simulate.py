@@ -21,7 +21,8 @@ from ..model.arm import RRArm
 from .continuous import EVALUATIONS_PER_SECOND, integrate_continuous
 from .fixed_step import integrate_fixed_step
 from .limits import estimate_run, run_size_problem
-from .loop import DEFAULT_SINGULARITY_THRESHOLD, demanded_torque, has_state, initial_controller_state, saturate
+from .loop import (DEFAULT_SINGULARITY_THRESHOLD, demanded_torque, has_state, initial_controller_state, integrand_initial,
+                   saturate)
 from .noise import MeasurementNoise
 from .result import RunSettings, SimulationResult
 
@@ -178,7 +179,9 @@ def simulate(
         (z the controller's state, if it has one) and the applied and demanded torques:
         integrated from 0 with the loop, to the integrator's tolerance, into
         ``result.integrals`` (continuous control only). An energy balance's
-        dissipation, say, without quadrature error.
+        dissipation, say, without quadrature error. An integrand with an ``initial``
+        state is a companion ODE, called with its own state as a fifth argument
+        (the forced error equation, :mod:`rrarm.analysis.forced_error`).
 
     Returns
     -------
@@ -251,9 +254,7 @@ def simulate(
     y0 = np.concatenate([q0, qd0, initial_controller_state(controller)])
     n_loop = y0.size
     if integrand is not None:
-        demand0 = demanded_torque(controller, [0.0], y0[None, :])[0]
-        n_integrals = np.asarray(integrand(0.0, y0, saturate(demand0, limit), demand0), dtype=float).size
-        y0 = np.concatenate([y0, np.zeros(n_integrals)])
+        y0 = np.concatenate([y0, integrand_initial(integrand, controller, y0, limit)])
     control = tau_demand = evaluations = None
     if fixed_step:
         t, y, tau_demand, status, message, control = integrate_fixed_step(

@@ -24,12 +24,17 @@ def _figure_png(fig) -> str:
 def _verdict_table(verdict) -> str:
     rows = []
     for c in verdict.checks:
-        colour = "#1a7f37" if c.passed else "#c62828"
-        measured = "never" if c.measured is not None and c.measured == float("inf") else f"{c.measured:.4g}"
-        threshold = "-" if c.threshold is None else f"{c.threshold:.4g}"
-        rows.append(f"<tr><td><code>{html.escape(c.name)}</code></td><td>{threshold} {html.escape(c.unit)}</td>"
-                    f"<td>{measured} {html.escape(c.unit)}</td>"
-                    f'<td style="color:white;background:{colour};font-weight:600">{"PASS" if c.passed else "FAIL"}</td></tr>')  # fmt: skip
+        colour = {True: "#1a7f37", False: "#c62828", None: "#57606a"}[c.passed]
+        if c.measured is None:
+            measured = "-"
+        elif c.measured == float("inf"):
+            measured = "never"
+        else:
+            measured = f"{c.measured:.4g} {html.escape(c.unit)}"
+        threshold = "-" if c.threshold is None else f"{c.threshold:.4g} {html.escape(c.unit)}"
+        status = c.status if c.passed is not None else f"not evaluated: {html.escape(c.reason)}"
+        rows.append(f"<tr><td><code>{html.escape(c.name)}</code></td><td>{threshold}</td><td>{measured}</td>"
+                    f'<td style="color:white;background:{colour};font-weight:600">{status}</td></tr>')  # fmt: skip
     badge = "PASS" if verdict.passed else "FAIL"
     return (f"<p><b>Verdict: {badge}</b></p><table><tr><th>check</th><th>threshold</th><th>measured</th>"
             f"<th>result</th></tr>{''.join(rows)}</table>")  # fmt: skip

@@ -1,0 +1,641 @@
+"""The controller kinds of ``[controller]``: one row each, in :data:`CONTROLLERS`.
+
+Each row carries the kind's settings (a frozen dataclass that validates
+itself, so Python construction obeys the rules a scenario file does), its
+keys, its builder, the features it implies, the paths that run it, and
+``checks``: the verdict rows its theory supports on a run, as a
+:class:`Theory`. The loop's own options, shared by every kind (``rate``,
+``torque_limit``, ``[controller.model]``), are :class:`ControllerSettings`.
+
+A kind's theory, in brief (each check says when it applies):
+
+- feedback linearization (``operational_space``, ``joint_computed_torque``): with the exact model, the
+  closed form of e'' + K_D e' + K_P e = 0; with a model mismatch, the forced equation
+  (:mod:`rrarm.analysis.forced_error`) integrated with the run, and tracking decides;
+- the PD laws: tracking only (no error dynamics in closed form);
+- the adaptive laws: the energy balance of V and tracking;
+- sliding mode: the reaching condition outside the boundary layer and the error bound inside it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from ..analysis.adaptive import EnergyBalance, balance_applies, dissipation_integrand, energy_balance
+from ..analysis.forced_error import FORCED_ERROR_CHECK, ForcedErrorCompanion, forced_error_check
+from ..analysis.sliding_mode import sliding_mode_checks
+from ..analysis.verdict import Check
+from ..control.adaptive import AdaptiveController, DEFAULT_ADAPTATION_GAIN, DEFAULT_ADAPTIVE_KD, DEFAULT_SLIDING_GAIN
+from ..control.controllers import (DEFAULT_DAMPING_RATIO, DEFAULT_NATURAL_FREQUENCY, JointComputedTorqueController,
+                                   JointPDController, OperationalSpaceController, OperationalSpacePDController,
+                                   gains_from_natural_frequency, wrap_angle)  # fmt: skip
+from ..control.singularity import DEFAULT_DAMPING_BAND, SINGULARITY_POLICIES, SingularityPolicy
+from ..control.sliding_mode import (DEFAULT_BOUNDARY_LAYER, DEFAULT_DISTURBANCE_BOUND, DEFAULT_REACHING_RATE,
+                                    DEFAULT_SLIDING_MODE_GAIN, SlidingModeController)  # fmt: skip
+from ..model.arm import RRArm
+from ..model.regressor import BASE_PARAMETERS
+from .config import FieldError, Key
+from .kinds import ALL_PATHS, RUN_COMMAND, Kind, Registry
+
+__all__ = ["CONTROLLERS", "ControllerSettings", "Theory", "LOOP_KEYS", "OperationalSpaceSettings",
+           "JointComputedTorqueSettings", "OperationalPDSettings", "JointPDSettings", "AdaptiveOperationalSettings",
+           "AdaptiveJointSettings", "SlidingModeSettings", "ENERGY_BALANCE_TOLERANCE", "adaptive_checks"]  # fmt: skip
+
+#: The controller kinds, by ``[controller].type``; a table without ``type`` is the exercise's law.
+CONTROLLERS = Registry("controller", default="operational_space")
+
+#: How far V(t) - V(0) + dissipated(t) may stray, relative to V(0): the integrator's tolerance bounds it.
+ENERGY_BALANCE_TOLERANCE = 1e-6
+
+
+def _pair(value, name, unit, *, positive=True):
+    """Two finite numbers (one broadcast to both), > 0 where ``positive``; FieldError naming ``name`` else."""
+    try:
+        pair = np.broadcast_to(np.asarray(value, dtype=float), (2,))
+    except (ValueError, TypeError):
+        raise FieldError(name, f"must be a number or two numbers ({unit}), got {value!r}") from None
+    if not np.all(np.isfinite(pair)) or (positive and np.any(pair <= 0.0)):
+        raise FieldError(name, f"must be > 0 (a positive-definite diagonal gain), got {[float(v) for v in pair]}")
+    return tuple(float(v) for v in pair)
+
+
+def _set(obj, name, value):
+    object.__setattr__(obj, name, value)
+
+
+def _check_elbow(elbow):
+    if elbow not in ("up", "down"):
+        raise FieldError("elbow", f"must be one of 'up', 'down', got {elbow!r}")
+
+
+# ---------------------------------------------------------------- settings of each kind
+
+
+@dataclass(frozen=True)
+class _LinearizingGains:
+    """K_P and K_D of a feedback-linearizing law, given as gains or as wn and zeta (not both)."""
+
+    kp: tuple | None = None
+    kd: tuple | None = None
+    wn: tuple | None = None
+    zeta: tuple | None = None
+
+    def __post_init__(self):
+        uses_gains = self.kp is not None or self.kd is not None
+        uses_design = self.wn is not None or self.zeta is not None
+        if uses_gains and uses_design:
+            raise FieldError("kp" if self.kp is not None else "kd", "give either kp and kd, or wn and zeta, not both")
+        if uses_gains:
+            for key, other in (("kp", "kd"), ("kd", "kp")):
+                if getattr(self, key) is None:
+                    raise FieldError(None, f"missing value: {other} is given, so give {key} too")
+            _set(self, "kp", _pair(self.kp, "kp", "1/s^2"))
+            _set(self, "kd", _pair(self.kd, "kd", "1/s"))
+            return
+        wn = DEFAULT_NATURAL_FREQUENCY if self.wn is None else self.wn
+        zeta = DEFAULT_DAMPING_RATIO if self.zeta is None else self.zeta
+        for key, value in (("wn", wn), ("zeta", zeta)):
+            if min(np.atleast_1d(np.asarray(value, dtype=float))) <= 0.0:
+                raise FieldError(key, f"must be > 0, got {value!r}")
+        kp, kd = gains_from_natural_frequency(wn, zeta)
+        _set(self, "kp", kp)
+        _set(self, "kd", kd)
+
+
+@dataclass(frozen=True)
+class OperationalSpaceSettings(_LinearizingGains):
+    """The exercise's law: gains, and what it does near det J = 0.
+
+    Parameters
+    ----------
+    kp, kd : float or tuple of float, shape (2,), optional
+        K_P [1/s^2] and K_D [1/s]; or ``wn`` [rad/s] and ``zeta`` (default 5 rad/s, 1).
+    singularity_policy : {"stop", "damped", "damped_constant"}
+    damping : float or None
+        lambda_max [m] of a damped policy (required there, refused with "stop").
+    damping_band : float or None
+        eps [m] of "damped" (default 0.1 m).
+    """
+
+    singularity_policy: str = "stop"
+    damping: float | None = None
+    damping_band: float | None = None
+
+    def __post_init__(self):
+        super().__post_init__()
+        policy = self.singularity_policy
+        if policy not in SINGULARITY_POLICIES:
+            raise FieldError("singularity_policy", f"must be one of {', '.join(map(repr, SINGULARITY_POLICIES))}, "
+                                                   f"got {policy!r}")  # fmt: skip
+        if policy == "stop":
+            if self.damping is not None:
+                raise FieldError("damping", "is used only with singularity_policy = 'damped' or 'damped_constant'")
+        elif self.damping is None:
+            raise FieldError(None, f"missing value: singularity_policy = {policy!r} needs damping (lambda, m)")
+        elif not (math.isfinite(self.damping) and self.damping > 0.0):
+            raise FieldError("damping", f"must be > 0 m, got {self.damping!r}")
+        if self.damping_band is not None:
+            if policy != "damped":
+                raise FieldError("damping_band", "is used only with singularity_policy = 'damped' (the band where "
+                                                 "damping acts)")  # fmt: skip
+            if not (math.isfinite(self.damping_band) and self.damping_band > 0.0):
+                raise FieldError("damping_band", f"must be > 0 m, got {self.damping_band!r}")
+
+    @property
+    def policy(self) -> SingularityPolicy:
+        """The singularity policy with its parameters."""
+        if self.singularity_policy == "damped":
+            return SingularityPolicy.damped(self.damping, DEFAULT_DAMPING_BAND if self.damping_band is None
+                                            else self.damping_band)  # fmt: skip
+        if self.singularity_policy == "damped_constant":
+            return SingularityPolicy.constant(self.damping)
+        return SingularityPolicy()
+
+
+@dataclass(frozen=True)
+class JointComputedTorqueSettings(_LinearizingGains):
+    """Joint computed torque: joint gains (or wn, zeta) and the inverse-kinematics branch."""
+
+    elbow: str = "up"
+
+    def __post_init__(self):
+        super().__post_init__()
+        _check_elbow(self.elbow)
+
+
+@dataclass(frozen=True)
+class OperationalPDSettings:
+    """Jacobian-transpose PD: task stiffness kp [N/m] and damping kd [N s/m]; None: the law's defaults."""
+
+    kp: tuple | None = None
+    kd: tuple | None = None
+
+    def __post_init__(self):
+        for name, unit in (("kp", self._units[0]), ("kd", self._units[1])):
+            if getattr(self, name) is not None:
+                _set(self, name, _pair(getattr(self, name), name, unit))
+
+    _units = ("N/m", "N s/m")
+
+
+@dataclass(frozen=True)
+class JointPDSettings(OperationalPDSettings):
+    """Joint PD: joint stiffness kp [N m/rad], damping kd [N m s/rad], the inverse-kinematics branch."""
+
+    elbow: str = "up"
+    _units = ("N m/rad", "N m s/rad")
+
+    def __post_init__(self):
+        super().__post_init__()
+        _check_elbow(self.elbow)
+
+
+@dataclass(frozen=True)
+class AdaptiveOperationalSettings:
+    """Slotine-Li adaptive control: K_D [N m s/rad], Lambda [1/s], Gamma (9 numbers or one); None: defaults."""
+
+    kd: tuple | None = None
+    sliding_gain: tuple | None = None
+    adaptation_gain: tuple | None = None
+
+    def __post_init__(self):
+        if self.kd is not None:
+            _set(self, "kd", _pair(self.kd, "kd", "N m s/rad"))
+        if self.sliding_gain is not None:
+            _set(self, "sliding_gain", _pair(self.sliding_gain, "sliding_gain", "1/s"))
+        if self.adaptation_gain is not None:
+            value = self.adaptation_gain
+            gain = np.atleast_1d(np.asarray(value, dtype=float)) if not isinstance(value, str) else np.array([np.nan])
+            if gain.size == 1:
+                gain = np.repeat(gain, len(BASE_PARAMETERS))
+            if gain.shape != (len(BASE_PARAMETERS),) or not np.all(np.isfinite(gain)) or np.any(gain <= 0.0):
+                raise FieldError("adaptation_gain", "must be one number > 0 or nine, one per base parameter ("
+                                                    f"{', '.join(BASE_PARAMETERS)}), got {value!r}")  # fmt: skip
+            _set(self, "adaptation_gain", tuple(float(v) for v in gain))
+
+
+@dataclass(frozen=True)
+class AdaptiveJointSettings(AdaptiveOperationalSettings):
+    """Slotine-Li adaptive control in joint space: as the operational one, with the inverse-kinematics branch."""
+
+    elbow: str = "up"
+
+    def __post_init__(self):
+        super().__post_init__()
+        _check_elbow(self.elbow)
+
+
+@dataclass(frozen=True)
+class SlidingModeSettings:
+    """Sliding-mode control: Lambda [1/s], rho and eta [m/s^2], phi [m/s] (:mod:`rrarm.control.sliding_mode`)."""
+
+    sliding_gain: tuple = DEFAULT_SLIDING_MODE_GAIN
+    disturbance_bound: tuple = DEFAULT_DISTURBANCE_BOUND
+    reaching_rate: tuple = DEFAULT_REACHING_RATE
+    boundary_layer: tuple = DEFAULT_BOUNDARY_LAYER
+
+    def __post_init__(self):
+        for name, unit in (("sliding_gain", "1/s"), ("disturbance_bound", "m/s^2"), ("reaching_rate", "m/s^2"),
+                           ("boundary_layer", "m/s")):  # fmt: skip
+            _set(self, name, _pair(getattr(self, name), name, unit))
+
+
+# ---------------------------------------------------------------- the loop's settings, shared by every kind
+
+
+@dataclass(frozen=True)
+class ControllerSettings:
+    """Which controller, its law's settings, and the loop it runs in.
+
+    Parameters
+    ----------
+    type : str
+        A kind of :data:`CONTROLLERS`.
+    law : settings of that kind, optional
+        E.g. :class:`OperationalSpaceSettings`; None: the kind's defaults.
+    rate : float or None
+        Controller rate [Hz] with zero-order hold; None for continuous control.
+    torque_limit : float or tuple of float, shape (2,), or None
+        Saturation per joint [N m].
+    model : RRArm or None
+        The controller's model of the arm; None means the plant's nominal arm.
+        An adaptive controller's initial estimates.
+
+    Raises
+    ------
+    FieldError
+        An unknown type, settings of another kind, a rate for a law that runs continuously, a limit or rate <= 0.
+    """
+
+    type: str = CONTROLLERS.default
+    law: object = None
+    rate: float | None = None
+    torque_limit: tuple | None = None
+    model: RRArm | None = None
+
+    def __post_init__(self):
+        if self.type not in CONTROLLERS:
+            raise FieldError("type", f"must be one of {', '.join(repr(n) for n in CONTROLLERS.names)}, "
+                                     f"got {self.type!r}")  # fmt: skip
+        kind = CONTROLLERS[self.type]
+        if self.law is None:
+            _set(self, "law", kind.settings())
+        elif type(self.law) is not kind.settings:
+            raise TypeError(f"law must be {kind.settings.__name__} for a {self.type} controller, "
+                            f"got {type(self.law).__name__}")  # fmt: skip
+        if self.rate is not None:
+            if not kind.options.get("sampled_control", True):
+                raise FieldError("rate", f"an {self.type} controller runs under continuous control here (its "
+                                         "estimates are integrated with the arm); remove rate")  # fmt: skip
+            if not (math.isfinite(self.rate) and self.rate > 0.0):
+                raise FieldError("rate", f"must be > 0 Hz, got {self.rate!r}")
+            _set(self, "rate", float(self.rate))
+        if self.torque_limit is not None:
+            limit = np.broadcast_to(np.asarray(self.torque_limit, dtype=float), (2,))
+            if not np.all(limit > 0.0):
+                raise FieldError("torque_limit", f"must be > 0 N m, got {[float(v) for v in limit]}")
+            _set(self, "torque_limit", tuple(float(v) for v in limit))
+        if self.model is not None and not isinstance(self.model, RRArm):
+            raise TypeError(f"model must be an RRArm or None, got {type(self.model).__name__}")
+
+    @property
+    def kind(self) -> Kind:
+        """The kind's row."""
+        return CONTROLLERS[self.type]
+
+    @property
+    def kp(self):
+        """K_P's diagonal (None: the law's own default, or a law without one)."""
+        return getattr(self.law, "kp", None)
+
+    @property
+    def kd(self):
+        """K_D's diagonal (None: the law's own default)."""
+        return getattr(self.law, "kd", None)
+
+    @property
+    def elbow(self) -> str:
+        """The inverse-kinematics branch of a joint-space law ("up" for the others)."""
+        return getattr(self.law, "elbow", "up")
+
+    @property
+    def sliding_gain(self):
+        """Lambda of the adaptive and sliding-mode laws [1/s] (None: default or not used)."""
+        return getattr(self.law, "sliding_gain", None)
+
+    @property
+    def adaptation_gain(self):
+        """Gamma of the adaptive laws (None: default or not used)."""
+        return getattr(self.law, "adaptation_gain", None)
+
+    @property
+    def singularity_policy(self) -> str:
+        """"stop", "damped" or "damped_constant" (only the operational-space law damps)."""
+        return getattr(self.law, "singularity_policy", "stop")
+
+    @property
+    def damping(self) -> float:
+        """lambda_max of a damped policy [m]; 0 for "stop"."""
+        return self.policy.damping
+
+    @property
+    def damping_band(self) -> float:
+        """The band eps of "damped" [m]."""
+        return self.policy.band if self.singularity_policy == "damped" else DEFAULT_DAMPING_BAND
+
+    @property
+    def policy(self) -> SingularityPolicy:
+        """The singularity policy with its parameters."""
+        return getattr(self.law, "policy", SingularityPolicy())
+
+
+#: The keys of ``[controller]`` shared by every kind (the kind's own keys follow its row).
+LOOP_KEYS = (
+    Key("type", "string", "the control law", default=CONTROLLERS.default, what="the controller"),
+    Key("rate", "number", "controller rate, sampled-data control with zero-order hold (default: continuous)", "Hz",
+        what="controller rate in Hz, sampled-data control"),
+    Key("torque_limit", "pair_or_number", "saturation per joint (default: none)", "N m", what="N m per joint"),
+    Key("model", "table", "the controller's model of the arm: [controller.model] (default: the plant's nominal arm)"),
+)  # fmt: skip
+
+
+# ---------------------------------------------------------------- keys the kinds share
+
+def _kp(unit, doc="diagonal of K_P"):
+    return Key("kp", "pair_or_number", doc, unit, what=f"diagonal of K_P in {unit}")
+
+
+def _kd(unit, doc="diagonal of K_D"):
+    return Key("kd", "pair_or_number", doc, unit, what=f"diagonal of K_D in {unit}")
+
+
+_WN = Key("wn", "pair_or_number", "natural frequency of each error axis (instead of kp, kd)", "rad/s",
+          default=DEFAULT_NATURAL_FREQUENCY, what="natural frequency in rad/s")  # fmt: skip
+_ZETA = Key("zeta", "pair_or_number", "damping ratio of each error axis (with wn)", "", default=DEFAULT_DAMPING_RATIO,
+            what="damping ratio")  # fmt: skip
+_ELBOW = Key("elbow", "string", "inverse-kinematics branch of the joint reference", default="up", choices=("up", "down"),
+             what="inverse-kinematics branch")  # fmt: skip
+
+
+def _law_default(cls, name):
+    return next(f.default for f in fields(cls) if f.name == name)
+
+
+def _gain_features(settings) -> set[str]:
+    kp, kd = getattr(settings, "kp", None), getattr(settings, "kd", None)
+    return {"per_axis_gains"} if kp is not None and (kp[0] != kp[1] or kd[0] != kd[1]) else set()
+
+
+# ---------------------------------------------------------------- what each kind's theory supports
+
+
+@dataclass(frozen=True, eq=False)
+class Theory:
+    """What a kind's theory says of one run, for :func:`rrarm.analysis.verdict.verify`.
+
+    Attributes
+    ----------
+    kp, kd : tuple of float or None
+        The gains of a closed form e'' + K_D e' + K_P e = 0 to check (exact model only).
+    joint_error : tuple of ndarray, shape (N, 2), or None
+        (e_q, e_q') for a joint-space closed form.
+    checks : tuple of Check
+        The kind's own rows.
+    design_reason : str
+        Why the closed form is not checked, when a law has one but this run does not meet its premise.
+    energy : EnergyBalance or None
+        The adaptive law's balance, for the report.
+    """
+
+    kp: tuple | None = None
+    kd: tuple | None = None
+    joint_error: tuple | None = None
+    checks: tuple = ()
+    design_reason: str = ""
+    energy: EnergyBalance | None = None
+
+
+def _exact_model(scenario) -> bool:
+    return scenario.arm_hat == scenario.plant
+
+
+def _continuous(scenario) -> bool:
+    return scenario.controller.rate is None and scenario.noise is None
+
+
+def _forced_premise(scenario, space: str) -> str:
+    """"" when the forced error equation applies to a mismatched run, else why not."""
+    if not _continuous(scenario):
+        return "sampled-data control or noisy measurements: the forced equation is the continuous law's"
+    model, plant = scenario.arm_hat, scenario.plant
+    if space == "task" and (model.l1, model.l2) != (plant.l1, plant.l2):
+        return "the model's link lengths differ from the plant's, so its J and p are not the plant's"
+    return ""
+
+
+def _joint_errors(controller, result):
+    q_ref, qd_ref, _ = controller.joint_reference(result.t)
+    return wrap_angle(q_ref - result.q), np.asarray(qd_ref) - result.qd
+
+
+def _forced_integrand(space: str):
+    """integrand(scenario, controller): the forced error equation's companion, on a mismatched run it applies to."""
+
+    def integrand(scenario, controller):
+        if _exact_model(scenario) or _forced_premise(scenario, space):
+            return None
+        q0, qd0 = np.asarray(scenario.q0), np.asarray(scenario.qd0)
+        if space == "task":
+            plant = scenario.plant
+            p_ref, pd_ref, _ = controller.reference(0.0)
+            e0, ed0 = np.asarray(p_ref) - plant.tip_position(q0), np.asarray(pd_ref) - plant.tip_velocity(q0, qd0)
+        else:
+            q_ref, qd_ref, _ = controller.joint_reference(0.0)
+            e0, ed0 = wrap_angle(np.asarray(q_ref) - q0), np.asarray(qd_ref) - qd0
+        limit = scenario.controller.torque_limit
+        return ForcedErrorCompanion(scenario.plant, controller, space, e0, ed0,
+                                    None if limit is None else np.asarray(limit))  # fmt: skip
+
+    return integrand
+
+
+def _linearizing_checks(space: str):
+    def checks(scenario, controller, result) -> Theory:
+        joint_error = _joint_errors(controller, result) if space == "joint" else None
+        if _exact_model(scenario):
+            return Theory(kp=controller.kp, kd=controller.kd, joint_error=joint_error)
+        reason = "the controller's model is not the plant (an exact-model check); the forced equation applies"
+        premise = _forced_premise(scenario, space)
+        description = "largest |e_sim - e_pred| against the forced error equation (the model is not the plant)"
+        if premise:
+            row = Check(FORCED_ERROR_CHECK, description, None, None, "m" if space == "task" else "rad", None, premise)
+        else:
+            errors = (result.e, result.ed) if space == "task" else joint_error
+            row = forced_error_check(result, errors, scenario.verification.accuracy, space)
+        return Theory(checks=(row,), design_reason=reason)
+
+    return checks
+
+
+def adaptive_checks(result, balance: EnergyBalance | None) -> list[Check]:
+    """The adaptive law's own theory on a run: V non-increasing and the energy balance, as verdict checks."""
+    if balance is None:
+        return [Check("energy_balance", "the energy balance of V", None, None, "", None,
+                      "the plant's Coulomb smoothing v_c differs from the model's, so its friction is outside the "
+                      "regressor")]  # fmt: skip
+    tol = ENERGY_BALANCE_TOLERANCE
+    checks = [Check("energy_balance", "max |V(t) - V(0) + integral of sigma' K_D sigma + friction + saturation| / V(0)",
+                    balance.relative_residual, tol, "", balance.relative_residual <= tol)]  # fmt: skip
+    if not balance.saturated:
+        checks.append(Check("lyapunov_non_increasing", "largest rise of V between samples, / V(0)",
+                            balance.max_relative_increase, tol, "", balance.max_relative_increase <= tol))  # fmt: skip
+    return checks
+
+
+def _adaptive_checks(scenario, controller, result) -> Theory:
+    energy = energy_balance(result, controller) if balance_applies(result, controller) else None
+    return Theory(checks=tuple(adaptive_checks(result, energy)), energy=energy)
+
+
+def _tracking_only(scenario, controller, result) -> Theory:
+    return Theory()
+
+
+def _sliding_checks(scenario, controller, result) -> Theory:
+    return Theory(checks=tuple(sliding_mode_checks(result, scenario.plant, controller, scenario.verification.accuracy,
+                                                   continuous=_continuous(scenario))))  # fmt: skip
+
+
+def _given(**options):
+    """The options that are set, for a law whose defaults live in its own class."""
+    return {k: v for k, v in options.items() if v is not None}
+
+
+# ---------------------------------------------------------------- the rows
+
+CONTROLLERS.add(Kind(
+    name="operational_space", title="operational-space feedback linearization",
+    doc="The exercise's law (Siciliano et al., sec. 8.6.2): tau = B J^-1 (p_ref'' + K_D e' + K_P e - J' q') + "
+        "C q' + N, so that e'' + K_D e' + K_P e = 0 with the exact model.",
+    settings=OperationalSpaceSettings,
+    keys=(_WN, _ZETA, _kp("1/s^2"), _kd("1/s"),
+          Key("singularity_policy", "string", "what to do near det J = 0: stop, damp J^-1 in a band or everywhere",
+              default="stop", choices=SINGULARITY_POLICIES, what="what to do near det J = 0"),
+          Key("damping", "number", "damped least-squares lambda_max (a damped policy)", "m",
+              what="damped least-squares lambda in m"),
+          Key("damping_band", "number", "smallest singular value of J below which \"damped\" acts", "m",
+              default=DEFAULT_DAMPING_BAND, what="m, the smallest singular value below which damping acts")),
+    build=lambda s, *, arm_hat, reference: OperationalSpaceController(
+        arm_hat, reference, s.law.kp, s.law.kd, damping=s.policy.damping, damping_band=s.policy.band),
+    paths=ALL_PATHS,
+    features=lambda law: _gain_features(law) | ({f"singularity:{law.singularity_policy}"}
+                                                if law.singularity_policy != "stop" else set()),
+    theory="exact model: the closed form of e'' + K_D e' + K_P e = 0 to `accuracy`; a model mismatch: the forced "
+           "equation e'' + K_D e' + K_P e = J B^-1 [(B - B_hat) y + (n - n_hat)] to `accuracy`, then tracking",
+    checks=_linearizing_checks("task"),
+    options={"noun": "the operational-space controller", "integrand": _forced_integrand("task")},
+))  # fmt: skip
+CONTROLLERS.add(Kind(
+    name="joint_computed_torque", title="joint-space computed torque",
+    doc="Feedback linearization in joint space on the joint reference from inverse kinematics (sec. 8.5.2): "
+        "e_q'' + K_D e_q' + K_P e_q = 0 with the exact model.",
+    settings=JointComputedTorqueSettings,
+    keys=(_WN, _ZETA, _kp("1/s^2"), _kd("1/s"), _ELBOW),
+    build=lambda s, *, arm_hat, reference: JointComputedTorqueController(arm_hat, reference, s.law.kp, s.law.kd,
+                                                                         elbow=s.law.elbow),
+    paths=frozenset({RUN_COMMAND}), features=_gain_features,
+    theory="exact model: the joint closed form; a model mismatch: the joint forced equation, then tracking",
+    checks=_linearizing_checks("joint"),
+    options={"noun": "the joint computed-torque controller", "integrand": _forced_integrand("joint")},
+))  # fmt: skip
+CONTROLLERS.add(Kind(
+    name="operational_pd", title="Jacobian-transpose PD + gravity compensation",
+    doc="tau = N + J^T (K_P e + K_D e') (sec. 8.6.1): no dynamics cancelled, so no closed-form error dynamics.",
+    settings=OperationalPDSettings,
+    keys=(_kp("N/m", f"task stiffness (default {_law_default(OperationalSpacePDController, 'kp')[0]:g})"),
+          _kd("N s/m", f"task damping (default {_law_default(OperationalSpacePDController, 'kd')[0]:g})")),
+    build=lambda s, *, arm_hat, reference: OperationalSpacePDController(arm_hat, reference,
+                                                                        **_given(kp=s.law.kp, kd=s.law.kd)),
+    paths=frozenset({RUN_COMMAND}), features=_gain_features,
+    theory="tracking only", checks=_tracking_only,
+    options={"noun": "the Jacobian-transpose PD controller"},
+))  # fmt: skip
+CONTROLLERS.add(Kind(
+    name="joint_pd", title="joint PD + gravity compensation",
+    doc="tau = N + K_P e_q + K_D e_q' on the joint reference (sec. 8.4): no closed-form error dynamics.",
+    settings=JointPDSettings,
+    keys=(_kp("N m/rad", "joint stiffness (default (200, 100))"), _kd("N m s/rad", "joint damping (default (40, 20))"),
+          _ELBOW),
+    build=lambda s, *, arm_hat, reference: JointPDController(arm_hat, reference, elbow=s.law.elbow,
+                                                             **_given(kp=s.law.kp, kd=s.law.kd)),
+    paths=frozenset({RUN_COMMAND}), features=_gain_features,
+    theory="tracking only", checks=_tracking_only,
+    options={"noun": "the joint PD controller"},
+))  # fmt: skip
+
+_ADAPTIVE_KEYS = (
+    _kd("N m s/rad", f"K_D on the sliding variable (default {DEFAULT_ADAPTIVE_KD[0]:g})"),
+    Key("sliding_gain", "pair_or_number", f"Lambda of q_r' (default {DEFAULT_SLIDING_GAIN[0]:g})", "1/s",
+        what="diagonal in 1/s"),
+    Key("adaptation_gain", "numbers_or_number", "Gamma's diagonal, one per base parameter ("
+        f"{', '.join(BASE_PARAMETERS)}) or one for all (default {DEFAULT_ADAPTATION_GAIN})", length=9,
+        what="Gamma: one number, or one per base parameter (" + ", ".join(BASE_PARAMETERS) + ")"),
+)  # fmt: skip
+
+
+def _adaptive_build(space):
+    def build(s, *, arm_hat, reference):
+        law = s.law
+        return AdaptiveController(arm_hat, reference, space=space, elbow=s.elbow,
+                                  **_given(kd=law.kd, sliding_gain=law.sliding_gain,
+                                           adaptation_gain=law.adaptation_gain))  # fmt: skip
+
+    return build
+
+
+def _adaptive_integrand(scenario, controller):
+    # The law's theory's dissipated energy, integrated with the loop (the energy balance's right-hand side).
+    return dissipation_integrand(scenario.plant, controller)
+
+
+CONTROLLERS.add(Kind(
+    name="adaptive_operational", title="Slotine-Li adaptive control, operational space",
+    doc="Slotine-Li adaptive control with q_r' = J^-1 (p_ref' + Lambda e): the estimates of the nine base "
+        "parameters are the controller's state, integrated with the arm.",
+    settings=AdaptiveOperationalSettings, keys=_ADAPTIVE_KEYS, build=_adaptive_build("task"),
+    paths=frozenset({RUN_COMMAND}),
+    theory="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks,
+    options={"noun": "the operational-space adaptive controller", "sampled_control": False, "integrand": _adaptive_integrand},
+))  # fmt: skip
+CONTROLLERS.add(Kind(
+    name="adaptive_joint", title="Slotine-Li adaptive control, joint space",
+    doc="Slotine-Li adaptive control on the joint reference from inverse kinematics.",
+    settings=AdaptiveJointSettings, keys=(*_ADAPTIVE_KEYS, _ELBOW), build=_adaptive_build("joint"),
+    paths=frozenset({RUN_COMMAND}),
+    theory="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks,
+    options={"noun": "the joint-space adaptive controller", "sampled_control": False, "integrand": _adaptive_integrand},
+))  # fmt: skip
+CONTROLLERS.add(Kind(
+    name="sliding_mode", title="operational-space sliding-mode control (boundary layer)",
+    doc="Robust control (sec. 8.5.3) on s = e' + Lambda e: tau = B_hat J^-1 (p_ref'' + Lambda e' + (rho + eta) "
+        "sat(s / phi) - J' q') + n_hat, for model errors at the tip within rho.",
+    settings=SlidingModeSettings,
+    keys=(Key("sliding_gain", "pair_or_number", "Lambda of the surface s = e' + Lambda e", "1/s",
+              default=DEFAULT_SLIDING_MODE_GAIN[0], what="Lambda in 1/s"),
+          Key("disturbance_bound", "pair_or_number", "rho, the model error at the tip the law overcomes", "m/s^2",
+              default=DEFAULT_DISTURBANCE_BOUND[0], what="rho in m/s^2"),
+          Key("reaching_rate", "pair_or_number", "eta, the reaching condition's rate", "m/s^2",
+              default=DEFAULT_REACHING_RATE[0], what="eta in m/s^2"),
+          Key("boundary_layer", "pair_or_number", "phi, the boundary layer's half-width", "m/s",
+              default=DEFAULT_BOUNDARY_LAYER[0], what="phi in m/s")),
+    build=lambda s, *, arm_hat, reference: SlidingModeController(
+        arm_hat, reference, s.law.sliding_gain, s.law.disturbance_bound, s.law.reaching_rate, s.law.boundary_layer),
+    paths=frozenset({RUN_COMMAND}),
+    theory="outside the boundary layer the reaching condition s s' <= -eta |s| at every sample; inside it "
+           "|e_i| within the bound phi / Lambda implies; then tracking",
+    checks=_sliding_checks,
+    options={"noun": "the sliding-mode controller"},
+))  # fmt: skip

@@ -1,0 +1,151 @@
+"""Kinds as rows: every controller, reference (and, later, environment) kind declared once, in one registry.
+
+A :class:`Kind` holds everything that varies by kind: its name and title,
+a frozen settings dataclass that validates itself, the keys a scenario file
+gives it (with units and one-line docs), the builder that turns settings
+into the object the simulation calls, the features it implies, the
+execution paths that run it and the checks its theory supports. The
+scenario reader, the builders, the verdict, the report's titles, the
+``--help`` text, the README's table of keys, the JSON Schema, feature
+detection and the path table are all derived from the rows
+(:mod:`rrarm.app.controller_kinds`, :mod:`rrarm.app.reference_kinds`).
+
+Adding a kind is one module for its law and one ``REGISTRY.add(Kind(...))``
+call; nothing else compares against its name.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from .config import Key
+
+__all__ = ["Kind", "Registry", "RUN_COMMAND", "BATCH_COMMAND", "EXPLORER_COMMAND", "ALL_PATHS"]
+
+#: The commands of the three execution paths (:mod:`rrarm.app.paths`).
+RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND = "rrarm run", "rrarm sweep", "rrarm explore"
+ALL_PATHS = frozenset({RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND})
+
+
+@dataclass(frozen=True)
+class Kind:
+    """One kind of a registry: a row with everything that varies by kind.
+
+    Attributes
+    ----------
+    name : str
+        The ``type`` a scenario file writes, e.g. ``"sliding_mode"``.
+    title : str
+        What reports and captions call it.
+    doc : str
+        One or two sentences: the law or the curve, with the textbook's section.
+    settings : type
+        A frozen dataclass of the kind's options that validates itself in ``__post_init__``
+        (Python construction obeys the same rules as a file).
+    keys : tuple of Key
+        The keys of the kind in its scenario table (beside ``type``), each setting a field of ``settings``.
+    build : callable
+        ``build(settings, **context) -> object``: the controller (``arm_hat``, ``reference``) or the
+        reference (``arm``) the simulation calls.
+    paths : frozenset of str
+        The commands whose execution path runs the kind exactly (:data:`ALL_PATHS` for every path).
+    features : callable or None
+        ``features(settings) -> set of str``: the loop features the settings imply beyond the kind itself
+        (per-axis gains, a damped singularity policy), names of :data:`rrarm.app.paths.FEATURES`.
+    theory : str
+        The checks its theory supports, in a sentence (documentation; the checks themselves are ``checks``).
+    checks : callable or None
+        The kind's verdict rows, as its registry defines the call (:mod:`rrarm.app.controller_kinds`).
+    builds : type or None
+        The class of what ``build`` returns when it is not ``settings`` itself (tells a built object's kind).
+    options : dict
+        What else only some kinds have, named by the registry that reads it (``sampled_control``,
+        ``tracking``, ``article``), so the registry's schema stays one table.
+    """
+
+    name: str
+    title: str
+    doc: str
+    settings: type
+    keys: tuple[Key, ...]
+    build: Callable
+    paths: frozenset = ALL_PATHS
+    features: Callable | None = None
+    theory: str = ""
+    checks: Callable | None = None
+    builds: type | None = None
+    options: dict = field(default_factory=dict)
+
+    def implied_features(self, settings) -> set[str]:
+        """The features a kind's settings imply beyond the kind itself."""
+        return set(self.features(settings)) if self.features is not None else set()
+
+    def made(self, obj) -> bool:
+        """True if ``obj`` is what this kind's builder makes."""
+        return type(obj) is (self.builds or self.settings)
+
+    def key(self, name: str) -> Key | None:
+        """The kind's key declaration called ``name``, or None."""
+        return next((k for k in self.keys if k.name == name), None)
+
+    @property
+    def key_names(self) -> tuple[str, ...]:
+        """The kind's keys as a file writes them, in declaration order."""
+        return tuple(k.name for k in self.keys)
+
+
+class Registry:
+    """The kinds of one scenario table (``[controller]``, ``[reference]``), in declaration order.
+
+    Parameters
+    ----------
+    section : str
+        The table whose ``type`` picks the kind, e.g. ``"controller"``.
+    default : str
+        The kind taken when the table gives no ``type``.
+    """
+
+    def __init__(self, section: str, default: str):
+        self.section = section
+        self.default = default
+        self._kinds: dict[str, Kind] = {}
+
+    def add(self, kind: Kind) -> Kind:
+        """Register a kind; a name used twice is a programming error."""
+        if kind.name in self._kinds:
+            raise ValueError(f"{self.section} kind {kind.name!r} is registered twice")
+        self._kinds[kind.name] = kind
+        return kind
+
+    def __getitem__(self, name: str) -> Kind:
+        try:
+            return self._kinds[name]
+        except KeyError:
+            raise ValueError(f"type must be one of {', '.join(repr(n) for n in self._kinds)}, got {name!r}") from None
+
+    def __contains__(self, name) -> bool:
+        return name in self._kinds
+
+    def __iter__(self):
+        return iter(self._kinds.values())
+
+    def __len__(self) -> int:
+        return len(self._kinds)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Every kind's name, in declaration order."""
+        return tuple(self._kinds)
+
+    def kinds_with_key(self, key: str) -> tuple[str, ...]:
+        """The kinds that take ``key``."""
+        return tuple(k.name for k in self if k.key(key) is not None)
+
+    def all_keys(self) -> tuple[str, ...]:
+        """Every key some kind takes, in first-declared order."""
+        seen: dict[str, None] = {}
+        for kind in self:
+            for key in kind.keys:
+                seen.setdefault(key.name)
+        return tuple(seen)

@@ -1,0 +1,140 @@
+"""The reference kinds of ``[reference]``: one row each, in :data:`REFERENCES`.
+
+A reference's settings are the reference itself (a frozen dataclass of
+:mod:`rrarm.control.references` that validates itself) except for the
+excitation, whose link lengths come from the arm. Each row says whether
+tracking is the run's specification (``options["tracking"]``; an
+identification data run is judged on its data instead) and adds the
+checks its theory supports (``checks(scenario, result) -> list of Check``).
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..analysis.data_quality import excitation_checks
+from ..control.excitation import FourierExcitation
+from ..control.references import Circle, Ellipse, FixedPoint, Lemniscate, Segment
+from .config import Key
+from .kinds import BATCH_COMMAND, EXPLORER_COMMAND, RUN_COMMAND, Kind, Registry
+
+__all__ = ["REFERENCES", "reference_kind", "DIRECTIONS"]
+
+#: The reference kinds, by ``[reference].type``; a table without ``type`` is a circle.
+REFERENCES = Registry("reference", default="circle")
+
+DIRECTIONS = ("counterclockwise", "clockwise")
+_DEG = math.pi / 180.0
+
+
+def _direction(field_default: bool = False):
+    # "direction" sets the boolean field ``clockwise``; the reader maps the string (see _CONVERSIONS).
+    return Key("direction", "string", "direction of travel", default="clockwise" if field_default else
+               "counterclockwise", choices=DIRECTIONS, field="clockwise", what="direction of travel")  # fmt: skip
+
+
+def _phase():
+    return (Key("phase_deg", "number", "angle of the point at t = 0", "deg", default=0.0, field="phase", scale=_DEG,
+                what="angle at t = 0, deg"),
+            Key("phase_rad", "number", "angle of the point at t = 0 (instead of phase_deg)", "rad", field="phase",
+                what="angle at t = 0, rad"))  # fmt: skip
+
+
+def _center(default):
+    return Key("center", "pair", "centre (x, y)", "m", default=default, what="centre (x, y) in m")
+
+
+def _build(settings, **_):
+    return settings
+
+
+def _clockwise(params: dict) -> dict:
+    if "clockwise" in params:
+        params["clockwise"] = params["clockwise"] == "clockwise"
+    return params
+
+
+REFERENCES.add(Kind(
+    name="circle", title="circle",
+    doc="The exercise's target: p_ref = c + r (cos(s omega t + phi), sin(s omega t + phi)), s = +1 counterclockwise.",
+    settings=Circle, build=_build,
+    keys=(_center((1.0, 1.0)), Key("radius", "number", "radius", "m", default=0.5),
+          Key("omega", "number", "angular speed, > 0", "rad/s", default=1.0), *_phase(), _direction()),
+    paths=frozenset({RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND}),
+    theory="tracking: the verdict's settling, final and steady-state error",
+    options={"noun": "a circle reference", "tracking": True, "convert": _clockwise},
+))  # fmt: skip
+REFERENCES.add(Kind(
+    name="point", title="fixed point", doc="A fixed target: regulation to a point.",
+    settings=FixedPoint, build=_build,
+    keys=(Key("point", "pair", "target (x, y)", "m", default=(1.0, 1.0), what="target (x, y) in m"),),
+    paths=frozenset({RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND}),
+    theory="tracking (regulation)", options={"noun": "a fixed-point reference", "tracking": True},
+))  # fmt: skip
+REFERENCES.add(Kind(
+    name="segment", title="straight segment",
+    doc="A rest-to-rest straight line with a quintic time law (zero speed and acceleration at both ends).",
+    settings=Segment, build=_build,
+    keys=(Key("start", "pair", "start point (x, y)", "m", default=(1.0, 0.0), what="start point (x, y) in m"),
+          Key("end", "pair", "end point (x, y)", "m", default=(1.0, 1.0), what="end point (x, y) in m"),
+          Key("travel_time", "number", "time from start to end", "s", default=2.0, field="duration"),
+          Key("start_time", "number", "when the motion starts", "s", default=0.0, field="t0")),
+    paths=frozenset({RUN_COMMAND}), theory="tracking", options={"noun": "a segment reference", "tracking": True},
+))  # fmt: skip
+REFERENCES.add(Kind(
+    name="ellipse", title="ellipse", doc="An ellipse at constant parameter speed, its axes rotated.",
+    settings=Ellipse, build=_build,
+    keys=(_center((1.0, 1.0)), Key("semi_axes", "pair", "semi-axes (a, b)", "m", default=(0.6, 0.3),
+                                   what="semi-axes (a, b) in m"),
+          Key("omega", "number", "parameter speed, > 0", "rad/s", default=1.0), *_phase(),
+          Key("rotation_deg", "number", "angle of the first axis from x", "deg", default=0.0, field="rotation",
+              scale=_DEG, what="angle of the ellipse's axis, deg"),
+          Key("rotation_rad", "number", "angle of the first axis from x (instead of rotation_deg)", "rad",
+              field="rotation", what="angle of the ellipse's axis, rad"),
+          _direction()),
+    paths=frozenset({RUN_COMMAND}), theory="tracking", options={"noun": "an ellipse reference", "tracking": True, "convert": _clockwise},
+))  # fmt: skip
+REFERENCES.add(Kind(
+    name="lemniscate", title="lemniscate (figure eight)", doc="A figure eight of Gerono at constant parameter speed.",
+    settings=Lemniscate, build=_build,
+    keys=(_center((1.2, 0.6)), Key("half_width", "number", "half the width", "m", default=0.5),
+          Key("half_height", "number", "half the height", "m", default=0.6),
+          Key("omega", "number", "parameter speed, > 0", "rad/s", default=0.8), *_phase()),
+    paths=frozenset({RUN_COMMAND}), theory="tracking", options={"noun": "a lemniscate reference", "tracking": True},
+))  # fmt: skip
+
+
+def _build_excitation(settings: dict, *, arm, **_):
+    return FourierExcitation(arm.l1, arm.l2, **settings)
+
+
+REFERENCES.add(Kind(
+    name="excitation", title="excitation trajectory for identification",
+    doc="A Fourier series per joint (Swevers et al. 1997) followed by the tip, designed by `rrarm excitation` "
+        "for a well-conditioned regressor; its run is data for `rrarm identify`, not a tracking task.",
+    settings=dict, build=_build_excitation,
+    keys=(Key("period", "number", "base period T", "s", what="base period in s"),
+          Key("offset_rad", "pair", "q_i0, the joint offsets", "rad", field="offset", what="q_i0 in rad"),
+          Key("sine_rad_s", "rows", "a_ik, amplitudes of q_i' (one row per joint)", "rad/s", field="sine",
+              what="a_ik, amplitudes of q_i' in rad/s"),
+          Key("cosine_rad_s", "rows", "b_ik, amplitudes of q_i' (one row per joint)", "rad/s", field="cosine",
+              what="b_ik, amplitudes of q_i' in rad/s"),
+          Key("rate_limit_rad_s", "number", "the bound on |q_i'| the design kept (the data run is checked "
+              "against it)", "rad/s", field="rate_limit", what="rad/s, > 0")),
+    paths=frozenset({RUN_COMMAND}),
+    theory="data quality, not tracking: cond(Y) of the run at most the design's (+10 %), the design's rate "
+           "bound kept, no torque saturation",
+    checks=lambda scenario, result: excitation_checks(result, scenario.reference, scenario.plant),
+    builds=FourierExcitation,
+    options={"noun": "an excitation trajectory", "tracking": False, "required": ("period", "offset_rad", "sine_rad_s", "cosine_rad_s"),
+             "required_hint": "(`rrarm excitation` designs them)"},
+))  # fmt: skip
+
+
+def reference_kind(reference) -> Kind:
+    """The row of a built reference object (a Circle is "circle", a FourierExcitation "excitation")."""
+    for kind in REFERENCES:
+        if kind.made(reference):
+            return kind
+    raise ValueError(f"no reference kind is registered for {type(reference).__name__}; register a row in "
+                     "rrarm.app.reference_kinds.REFERENCES")  # fmt: skip
