@@ -27,31 +27,30 @@ rrarm: operational-space feedback-linearizing control of a planar RR arm
 tracking a moving circle (Siciliano et al.), with a verdict against the
 designed error dynamics e'' + K_D e' + K_P e = 0."""
 
-_RUN_EPILOG = """\
-A scenario is a TOML file; scenarios/horizontal.toml and scenarios/vertical.toml
-are the exercise. Sections and keys (all optional but [initial]):
-  name, description
-  [arm]          plane = "horizontal"|"vertical", g, l1 l2 r1 r2 (m), m1 m2 (kg), iz1 iz2 (kg m^2),
-                 joint friction fv1 fv2 (N m s/rad), fc1 fc2 (N m), coulomb_velocity (rad/s)
-  [initial]      q_deg or q_rad = [q1, q2];  qd_deg_s or qd_rad_s = [qd1, qd2]
-  [reference]    type = "circle", center = [x, y] (m), radius (m), omega (rad/s),
-                 phase_deg or phase_rad, direction = "counterclockwise"|"clockwise"
-  [reference]    or type = "point" | "segment" | "ellipse" | "lemniscate" | "excitation" with their keys (README)
-  [controller]   type = "operational_space" | "joint_computed_torque" | "operational_pd" | "joint_pd"
-                 | "adaptive_operational" | "adaptive_joint" (kd, sliding_gain, adaptation_gain);
-                 wn (rad/s) and zeta, or kp and kd; elbow; rate (Hz, sampled control);
-                 torque_limit (N m); singularity_policy = "stop" | "damped" with damping (m) and
-                 damping_band (m) | "damped_constant" with damping (m)
-  [controller.model]  the controller's arm: parameters, or [controller.model.relative_error]
-  [noise]        q_std_deg | q_std_rad, qd_std_deg_s | qd_std_rad_s, seed (needs rate)
-  [payload]      mass (kg), known (true | false)
-  [simulation]   duration (s), output_rate (Hz), rtol, atol, method, singularity_threshold (m^2)
-  [verification] tolerance (m), accuracy (m), settling_margin (s), steady_state_window (s)
-  [animation]    fps, speed, width_px, height_px, trace
+def _run_epilog() -> str:
+    # The format comes from the kinds' rows and the declared keys (rrarm.app.scenario_format), never written here.
+    from .app.scenario_format import help_text
 
-Writes into DIR: timeseries.csv, metrics.json, seven PNG figures, animation.mp4/.gif, and
-report.html, one self-contained page with all of them.
-Exit status: 0 PASS, 1 FAIL (or a write error), 2 bad input (nothing written)."""
+    return (help_text() + "\n\nWrites into DIR: timeseries.csv, metrics.json, the figures, animation.mp4/.gif, and "
+            "report.html, one self-contained page with all of them.\n"
+            "Exit status: 0 PASS, 1 FAIL (or a write error), 2 bad input (nothing written).")
+
+
+def _sweep_epilog() -> str:
+    from .app.sweep import GRID_KEYS, MONTE_CARLO_KEYS, SWEEP_KEYS
+
+    def names(keys):
+        return ", ".join(k.name + (f" ({k.unit})" if k.unit else "") for k in keys if k.type != "table")
+
+    grid = [k for k in GRID_KEYS if not k.name.startswith(("model_", "plant_"))]
+    return ("A sweep file (`rrarm schema sweep` prints its JSON Schema):\n"
+            f"  top level        {names(SWEEP_KEYS)}; base is required\n"
+            f"  [grid]           lists of values of {names(grid)}, model_<p>, plant_<p> (relative errors)\n"
+            f"  [monte_carlo]    {names(MONTE_CARLO_KEYS)}; [monte_carlo.model_relative] and .plant_relative: "
+            "p = half-width x draws uniformly in [1 - x, 1 + x] times nominal\n"
+            "The base scenario may use what the batch runs (its kinds' rows say which); a feature it does not run "
+            "is refused, naming the key. Too big a sweep is refused with its estimate.\n"
+            "Exit status: 0 written, 1 a write error, 2 bad input (nothing written).")
 
 
 class _ProgressBoard:
@@ -143,19 +142,16 @@ def _out_is_a_file(out: Path) -> bool:
     return False
 
 
-#: The verdict's rows every run has; the others are the kinds' theory.
-_TRACKING_ROWS = ("completed", "matches_error_dynamics", "settles", "final_error", "steady_state_rms",
-                  "clear_of_singularity")  # fmt: skip
-
-
 def _summary(run, out_dir: Path) -> str:
     from .analysis.adaptive import estimate_errors
+    from .analysis.verdict import COMMON_CHECKS
 
     m, d = run.verdict.loop, run.verdict.design
     tol = run.verdict.settings.tolerance
     verdict = "PASS" if run.verdict.passed else f"FAIL: {run.verdict.reason}"
     if run.verdict.not_evaluated_checks:
-        verdict += f" ({len(run.verdict.not_evaluated_checks)} checks not evaluated: see metrics.json)"
+        n = len(run.verdict.not_evaluated_checks)
+        verdict += f" ({n} check{'s' if n != 1 else ''} not evaluated: see metrics.json)"
     peak = m.peak_torque_n_m
     checks = {c.name: c for c in run.verdict.checks}
     if checks["settles"].passed is None and run.result.success:
@@ -166,7 +162,7 @@ def _summary(run, out_dir: Path) -> str:
         settling = f"never settled below {tol:g} m"
     if math.isfinite(d.predicted_settling_time_s):
         settling += f" (predicted {d.predicted_settling_time_s:.3f} s)"
-    theory = [c for c in run.verdict.checks if c.name not in _TRACKING_ROWS and c.passed is not None]
+    theory = [c for c in run.verdict.checks if c.name not in COMMON_CHECKS and c.passed is not None]
     if d.space == "task":
         design = f"largest deviation from e'' + K_D e' + K_P e = 0: {d.max_deviation_from_closed_form_m:.1e} m"
     elif d.space == "joint":
@@ -455,8 +451,25 @@ def _cmd_export(args) -> int:
     return EXIT_PASS
 
 
+def _cmd_schema(args) -> int:
+    from .app.schema import schema_json
+    from .io.atomic import write_text_atomically
+
+    text = schema_json(args.format)
+    if args.output is None:
+        sys.stdout.write(text)
+        return EXIT_PASS
+    try:
+        write_text_atomically(Path(args.output), text)
+    except OSError as exc:
+        print(f"rrarm: error: cannot write {args.output}: {exc}", file=sys.stderr)
+        return EXIT_FAIL
+    return EXIT_PASS
+
+
 def _cmd_excitation(args) -> int:
     from .app.excitation_scenario import excitation_scenario
+    from .app.shipped import shipped_schema_path
     from .io.atomic import write_text_atomically
     from .io.toml_text import toml_text
 
@@ -470,7 +483,8 @@ def _cmd_excitation(args) -> int:
         return EXIT_BAD_INPUT
     out = Path(args.output) if args.output else Path(args.scenario).with_name(f"{document['name']}.toml")
     try:
-        write_text_atomically(out, toml_text(document, header=f"Written by `{args.command_line}`."))
+        write_text_atomically(out, toml_text(document, header=f"Written by `{args.command_line}`.",
+                                             schema=shipped_schema_path("scenario"), relative_to=out.parent))
     except OSError as exc:
         print(f"rrarm: error: cannot write {out}: {exc}", file=sys.stderr)
         return EXIT_FAIL
@@ -592,7 +606,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     run = sub.add_parser(
         "run", help="run one scenario file", description="Run one scenario TOML file and write its results.",
-        epilog=_RUN_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=_run_epilog(), formatter_class=argparse.RawDescriptionHelpFormatter,
     )  # fmt: skip
     run.add_argument("scenario", metavar="SCENARIO.toml", help="scenario file")
     _add_output_options(run, "output folder (default: out/NAME, NAME the scenario's name)")
@@ -617,24 +631,7 @@ def build_parser() -> argparse.ArgumentParser:
         "for Monte Carlo) into DIR. With --workers N or --dask ADDRESS the batches run on a Dask cluster, with "
         "the same results to the last bit.",
     )  # fmt: skip
-    sweep.epilog = """\
-A sweep file:
-  name = "gains"                 # default: the file's stem
-  base = "../vertical.toml"      # scenario file, relative to this one (operational_space, circle)
-  step = 1e-3                    # RK4 step [s]
-  chunk_size = 2000              # runs per batch / Dask task
-  [grid]                         # every combination of the lists: wn, zeta, radius, omega,
-  wn = [2.0, 5.0]                #   torque_limit, damping, damping_band, noise_q_std_deg,
-  zeta = [0.7, 1.0]              #   noise_qd_std_deg_s, noise_seed, model_<p>, plant_<p> (relative errors)
-or
-  [monte_carlo]
-  draws = 10000
-  seed = 1
-  noise_seed_per_draw = false    # true: draw i measures with noise seed (base's seed + i)
-  [monte_carlo.model_relative]   # uniform in [1 - x, 1 + x] x nominal; also plant_relative
-  m1 = 0.2
-The base scenario may use what the batch runs (operational_space on a circle or a fixed point, with any loop
-condition); a feature it does not run is refused, naming the key. Too big a sweep is refused with its estimate."""
+    sweep.epilog = _sweep_epilog()
     sweep.formatter_class = argparse.RawDescriptionHelpFormatter
     sweep.add_argument("sweep", metavar="SWEEP.toml", help="sweep file")
     sweep.add_argument("--out", metavar="DIR", help="output folder (default: out/sweep-NAME)")
@@ -739,6 +736,18 @@ condition); a feature it does not run is refused, naming the key. Too big a swee
     grade.add_argument("--seed", type=int, default=None, help="fix the random arms and states (default: a new seed)")
     grade.add_argument("--template", metavar="DIR", help="write a starter submission.py and grading.toml into DIR")
     grade.set_defaults(handler=_cmd_grade)
+
+    schema = sub.add_parser(
+        "schema", help="print the JSON Schema of the scenario, sweep or grading files (for editors)",
+        description="Print the JSON Schema (draft 2020-12) of a file format, generated from the same declarations "
+        "the readers use. An editor that reads TOML files' `#:schema` lines (VS Code's Even Better TOML, Taplo) "
+        "validates and completes keys with it; the shipped scenarios name the copy the package ships. "
+        "Exit status: 0.",
+    )  # fmt: skip
+    schema.add_argument("format", nargs="?", default="scenario", choices=("scenario", "sweep", "grading"),
+                        help="which format (default: scenario)")  # fmt: skip
+    schema.add_argument("-o", "--output", metavar="FILE", help="file to write (default: standard output)")
+    schema.set_defaults(handler=_cmd_schema)
     return parser
 
 

@@ -39,7 +39,7 @@ from ..sim.result import SimulationResult
 from .metrics import DEFAULT_STEADY_STATE_WINDOW, DEFAULT_TOLERANCE, LoopMetrics, loop_metrics
 
 __all__ = ["VerificationSettings", "Check", "DesignMetrics", "Verdict", "verify", "not_evaluated",
-           "METRICS_SCHEMA_VERSION"]
+           "METRICS_SCHEMA_VERSION", "COMMON_CHECKS"]
 
 #: Version of the ``metrics.json`` layout. 2: the keys of version 1 (unversioned) kept, plus
 #: ``steady_state_window_s``, ``damping_band_m`` and ``min_singular_value_m`` for every run.
@@ -141,6 +141,11 @@ class Check:
             "status": self.status,
             "reason": self.reason,
         }
+
+
+#: The rows every verdict has, in order; any others are the checks of a kind's own theory.
+COMMON_CHECKS = ("completed", "matches_error_dynamics", "settles", "final_error", "steady_state_rms",
+                 "clear_of_singularity")  # fmt: skip
 
 
 def not_evaluated(name: str, description: str, reason: str, unit: str = "") -> Check:
@@ -405,7 +410,7 @@ def verify(
         settle_text = f"at most the predicted one plus {settings.settling_margin:g} s"
     else:
         settle_limit = duration
-        settle_text = "within the run (no closed-form prediction for this design)"
+        settle_text = "within the run (no closed-form prediction)"
     t_meas = metrics.settling_time_s
     settles = result.success and t_meas <= settle_limit
     space = design.space if design is not None else "task"

@@ -25,9 +25,20 @@ __all__ = ["batch_arguments", "run_in_batch", "VARIATION_KEYS", "DEFAULT_BATCH_S
 #: The batch's RK4 step unless a sweep says otherwise [s].
 DEFAULT_BATCH_STEP = 1e-3
 
-#: What a sweep may vary per run, beside ``model_<p>`` and ``plant_<p>`` (relative errors of arm parameters).
-VARIATION_KEYS = ("wn", "zeta", "radius", "omega", "torque_limit", "damping", "damping_band", "noise_q_std_deg",
-                  "noise_qd_std_deg_s", "noise_seed")  # fmt: skip
+#: What a sweep may vary per run, with its doc and unit, beside ``model_<p>`` and ``plant_<p>`` (relative errors
+#: of arm parameters).
+VARIATION_KEYS = {
+    "wn": ("natural frequency of both error axes", "rad/s"),
+    "zeta": ("damping ratio of both error axes", ""),
+    "radius": ("radius of the circle", "m"),
+    "omega": ("angular speed of the circle", "rad/s"),
+    "torque_limit": ("saturation of both joints", "N m"),
+    "damping": ("lambda_max of the damped singularity policy", "m"),
+    "damping_band": ("band of the damped singularity policy", "m"),
+    "noise_q_std_deg": ("standard deviation of the measured angles (the base needs a rate)", "deg"),
+    "noise_qd_std_deg_s": ("standard deviation of the measured rates", "deg/s"),
+    "noise_seed": ("seed of the measurement noise", ""),
+}
 
 
 def _reference_arguments(reference, variations, n):

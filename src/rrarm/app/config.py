@@ -25,7 +25,7 @@ SCHEMA_DIALECT = "https://json-schema.org/draft/2020-12/schema"
 
 #: The value types a key may have, as TOML writes them.
 KEY_TYPES = ("number", "integer", "boolean", "string", "pair", "pair_or_number", "rows", "numbers_or_number", "table",
-             "list_of_numbers")  # fmt: skip
+             "list_of_numbers", "strings")  # fmt: skip
 
 
 class ConfigError(ValueError):
@@ -56,7 +56,8 @@ class Key:
     type : str
         One of :data:`KEY_TYPES`: ``"pair"`` two numbers, ``"pair_or_number"`` one number for both or two,
         ``"rows"`` two equal-length lists of numbers (one per joint), ``"numbers_or_number"`` one number or
-        ``length`` numbers, ``"list_of_numbers"`` a non-empty list, ``"table"`` a sub-table.
+        ``length`` numbers, ``"list_of_numbers"`` a non-empty list, ``"strings"`` a list of distinct strings
+        from ``choices``, ``"table"`` a sub-table.
     doc : str
         One line: what it is.
     unit : str
@@ -203,6 +204,15 @@ class Table:
             self.fail(key, f"must be a non-empty list of numbers ({what}), got {value!r}")
         return tuple(float(v) for v in value)
 
+    def strings(self, key, what, choices):
+        """A non-empty list of distinct strings, each one of ``choices``; a tuple."""
+        value = self.take(key)
+        ok = (isinstance(value, list) and value and all(isinstance(v, str) and v in choices for v in value)
+              and len(set(value)) == len(value))  # fmt: skip
+        if not ok:
+            self.fail(key, f"must be a list of distinct names from {', '.join(choices)} ({what}), got {value!r}")
+        return tuple(value)
+
     def rows(self, key, what):
         """Two rows of equal length K >= 1, one per joint, of finite numbers."""
         value = self.take(key)
@@ -234,6 +244,8 @@ class Table:
             value = self.number_list(key.name, what)
         elif key.type == "rows":
             value = self.rows(key.name, what)
+        elif key.type == "strings":
+            value = self.strings(key.name, what, key.choices)
         else:
             value = self.take(key.name)
             if not isinstance(value, dict):
@@ -315,6 +327,9 @@ def key_schema(key: Key) -> dict:
         schema = {"oneOf": [_NUMBER, {"type": "array", "items": _NUMBER, "minItems": n, "maxItems": n}]}
     elif key.type == "list_of_numbers":
         schema = {"type": "array", "items": _NUMBER, "minItems": 1}
+    elif key.type == "strings":
+        schema = {"type": "array", "items": {"type": "string", "enum": list(key.choices)}, "minItems": 1,
+                  "uniqueItems": True}  # fmt: skip
     elif key.type == "rows":
         schema = {"type": "array", "minItems": 2, "maxItems": 2,
                   "items": {"type": "array", "items": _NUMBER, "minItems": 1}}  # fmt: skip

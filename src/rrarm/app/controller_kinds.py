@@ -9,9 +9,10 @@ keys, its builder, the features it implies, the paths that run it, and
 
 A kind's theory, in brief (each check says when it applies):
 
-- feedback linearization (``operational_space``, ``joint_computed_torque``): with the exact model, the
-  closed form of e'' + K_D e' + K_P e = 0; with a model mismatch, the forced equation
-  (:mod:`rrarm.analysis.forced_error`) integrated with the run, and tracking decides;
+- feedback linearization (``operational_space``, ``joint_computed_torque``): with the exact model under
+  continuous control, the closed form of e'' + K_D e' + K_P e = 0; with a model mismatch, the forced equation
+  (:mod:`rrarm.analysis.forced_error`) integrated with the run, and tracking decides; under sampled-data
+  control or noisy measurements neither holds sample by sample, and tracking decides;
 - the PD laws: tracking only (no error dynamics in closed form);
 - the adaptive laws: the energy balance of V and tracking;
 - sliding mode: the reaching condition outside the boundary layer and the error bound inside it.
@@ -466,6 +467,9 @@ def _linearizing_checks(space: str):
     def checks(scenario, controller, result) -> Theory:
         joint_error = _joint_errors(controller, result) if space == "joint" else None
         if _exact_model(scenario):
+            if not _continuous(scenario):
+                return Theory(design_reason="sampled-data control or noisy measurements: the closed form is the "
+                                            "continuous law's on the exact state")  # fmt: skip
             return Theory(kp=controller.kp, kd=controller.kd, joint_error=joint_error)
         reason = "the controller's model is not the plant (an exact-model check); the forced equation applies"
         premise = _forced_premise(scenario, space)
@@ -619,7 +623,7 @@ CONTROLLERS.add(Kind(
     options={"noun": "the joint-space adaptive controller", "sampled_control": False, "integrand": _adaptive_integrand},
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
-    name="sliding_mode", title="operational-space sliding-mode control (boundary layer)",
+    name="sliding_mode", title="sliding-mode control (boundary layer)",
     doc="Robust control (sec. 8.5.3) on s = e' + Lambda e: tau = B_hat J^-1 (p_ref'' + Lambda e' + (rho + eta) "
         "sat(s / phi) - J' q') + n_hat, for model errors at the tip within rho.",
     settings=SlidingModeSettings,

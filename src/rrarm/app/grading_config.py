@@ -26,15 +26,15 @@ writes this file with every key and its default::
 from __future__ import annotations
 
 import math
-import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
+from .config import Key, Table, read_toml
 from .grading_catalogue import PARTS
 from .grading_sandbox import Limits
 from .scenario import ScenarioError
 
-__all__ = ["GradingConfig", "DEFAULT_POINTS", "CASES", "load_grading_config"]
+__all__ = ["GradingConfig", "DEFAULT_POINTS", "CASES", "load_grading_config", "GRADING_KEYS", "POINTS_KEYS", "LIMITS_KEYS"]
 
 #: The closed-loop cases: the exercise's two and one on an arm, circle and gains drawn at grading time.
 CASES = ("horizontal", "vertical", "hidden")
@@ -87,8 +87,40 @@ class GradingConfig:
             raise ValueError(f"seed must be a whole number >= 0, got {self.seed!r}")
 
 
+_G = {f.name: f.default for f in fields(GradingConfig)}
+#: The grading file's keys, declared once (the reader, the template and ``rrarm schema grading`` use them).
+GRADING_KEYS = (
+    Key("seed", "integer", "seed of the random arms and states (omit for a new seed at every grading)",
+        what="a whole number >= 0"),
+    Key("arms", "integer", "random physical arms the model parts are checked on, 1 to 20", default=_G["arms"],
+        what="a whole number from 1 to 20"),
+    Key("states", "integer", "random states per arm, 1 to 50", default=_G["states"], what="a whole number from 1 to 50"),
+    Key("tolerance", "number", "largest |yours - expected| / max(1, |expected|) that passes", default=_G["tolerance"],
+        what="a number > 0"),
+    Key("property_tolerance", "number", "tolerance of the property tests (B symmetric, B' - 2C skew, J = dp/dq)",
+        default=_G["property_tolerance"], what="a number > 0"),
+    Key("closed_loop_accuracy", "number", "largest deviation from e'' + K_D e' + K_P e = 0 in the closed loops", "m",
+        default=_G["closed_loop_accuracy"], what="m, > 0"),
+    Key("cases", "strings", "the closed-loop cases run", default=_G["cases"], choices=CASES, what="closed-loop cases"),
+    Key("parts", "strings", "the functions graded", default=_G["parts"], choices=PARTS, what="functions graded"),
+    Key("points", "table", "points per test; a test not listed keeps its default"),
+    Key("limits", "table", "what one child process may use"),
+)  # fmt: skip
+#: [points]: one key per test.
+POINTS_KEYS = tuple(Key(name, "number", f"points of the test {name!r}", default=value, what="points, >= 0")
+                    for name, value in DEFAULT_POINTS.items())  # fmt: skip
+#: [limits]: the sandbox's limits.
+LIMITS_KEYS = (
+    Key("cpu_seconds", "number", "CPU time per child", "s", default=Limits().cpu_seconds, what="s, > 0"),
+    Key("wall_seconds", "number", "longest wait for one reply", "s", default=Limits().wall_seconds, what="s, > 0"),
+    Key("memory_mb", "integer", "address space per child (at least 256)", "MiB", default=Limits().memory_mb,
+        what="MiB"),
+    Key("output_kb", "integer", "largest stdout + stderr file", "KiB", default=Limits().output_kb, what="KiB"),
+)  # fmt: skip
+
+
 def load_grading_config(path) -> GradingConfig:
-    """Read a grading TOML file.
+    """Read a grading TOML file through :data:`GRADING_KEYS`.
 
     Raises
     ------
@@ -96,32 +128,33 @@ def load_grading_config(path) -> GradingConfig:
         One line naming the file and the key.
     """
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot be read ({exc.strerror})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
-    allowed = {"seed", "arms", "states", "tolerance", "property_tolerance", "closed_loop_accuracy", "cases", "parts",
-               "points", "limits"}  # fmt: skip
-    unknown = sorted(set(data) - allowed)
-    if unknown:
-        raise ScenarioError(f"{path}: {unknown[0]}: unknown key; allowed keys: {', '.join(sorted(allowed))}")
-    options = {k: v for k, v in data.items() if k not in ("points", "limits", "cases", "parts")}
-    for key in ("cases", "parts"):
-        if key in data:
-            options[key] = tuple(data[key]) if isinstance(data[key], list) else data[key]
+    data = read_toml(path, ScenarioError, what="a grading .toml file")
+    table = Table(data, "", str(path), ScenarioError)
+    table.allowed = tuple(k.name for k in GRADING_KEYS)
+    options = table.read_keys(GRADING_KEYS)
     points = dict(DEFAULT_POINTS)
-    for name, value in data.get("points", {}).items():
-        if name not in DEFAULT_POINTS:
-            raise ScenarioError(f"{path}: [points].{name!r}: unknown test; tests: {', '.join(DEFAULT_POINTS)}")
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or value < 0:
-            raise ScenarioError(f"{path}: [points].{name!r}: must be a number >= 0, got {value!r}")
-        points[name] = value
+    if table.has("points"):
+        sub = table.sub("points")
+        sub.allowed = tuple(DEFAULT_POINTS)
+        for name, value in sub.read_keys(POINTS_KEYS).items():
+            if value < 0:
+                sub.fail(repr(name), f"must be a number >= 0, got {value!r}")
+            points[name] = value
+        unknown = sorted(set(sub.data) - sub.used)
+        if unknown:
+            sub.fail(repr(unknown[0]), f"unknown test; tests: {', '.join(DEFAULT_POINTS)}")
+    limits = Limits()
+    if table.has("limits"):
+        sub = table.sub("limits")
+        sub.allowed = tuple(k.name for k in LIMITS_KEYS)
+        params = sub.read_keys(LIMITS_KEYS)
+        sub.finish()
+        try:
+            limits = Limits(**params)
+        except ValueError as exc:
+            raise ScenarioError(f"{path}: [limits]: {exc}") from None
+    table.finish()
     try:
-        limits = Limits(**data.get("limits", {}))
         return GradingConfig(points=points, limits=limits, **options)
-    except TypeError as exc:
-        raise ScenarioError(f"{path}: [limits]: {exc}".replace("__init__() got an ", "")) from None
     except ValueError as exc:
         raise ScenarioError(f"{path}: {exc}") from None

@@ -21,8 +21,8 @@ from .kinds import BATCH_COMMAND, EXPLORER_COMMAND, RUN_COMMAND
 from .reference_kinds import REFERENCES, reference_kind
 from .scenario import Scenario, ScenarioError
 
-__all__ = ["Feature", "ExecutionPath", "FEATURES", "RUN", "BATCH", "EXPLORER", "PATHS", "scenario_features",
-           "require_path"]  # fmt: skip
+__all__ = ["Feature", "ExecutionPath", "FEATURES", "LOOP_FEATURES", "RUN", "BATCH", "EXPLORER", "PATHS",
+           "scenario_features", "require_path", "path_table_markdown"]  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -181,3 +181,14 @@ def require_path(scenario: Scenario, path: ExecutionPath) -> None:
                 f"run this scenario with `rrarm run {origin}`"
             )
 
+
+
+def path_table_markdown() -> str:
+    """The README's table of which path runs which feature, generated from the kinds' rows and :data:`PATHS`."""
+    paths = list(PATHS.values())
+    lines = ["| feature (scenario key) | " + " | ".join(f"`{p.command}`" for p in paths) + " |",
+             "|---|" + "---|" * len(paths)]  # fmt: skip
+    for feature in FEATURES.values():
+        cells = ["runs" if feature.name in p.runs else "refused" for p in paths]
+        lines.append(f"| {feature.description} (`{feature.key}`) | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"

@@ -216,9 +216,13 @@ def _default(key: Key) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
+def _cell(text: str) -> str:
+    return text.replace("|", "\\|")  # a pipe (|e|) would split the Markdown cell
+
+
 def _key_row(key: Key) -> str:
     choices = " (" + " \\| ".join(f'"{c}"' for c in key.choices) + ")" if key.choices and key.name != "type" else ""
-    return f"| `{key.name}` | {key.unit or '-'} | {_default(key) or '-'} | {key.doc}{choices} |"
+    return f"| `{key.name}` | {key.unit or '-'} | {_default(key) or '-'} | {_cell(key.doc)}{choices} |"
 
 
 def keys_markdown() -> str:
@@ -227,11 +231,11 @@ def keys_markdown() -> str:
     for key in TOP_KEYS:
         lines.append(_key_row(key))
     for section in SECTIONS:
-        lines.append(f"| **[{section.name}]** | | | {section.doc} |")
+        lines.append(f"| **[{section.name}]** | | | {_cell(section.doc)} |")
         lines += [_key_row(k) for k in section.keys if k.type != "table"]
         if section.registry is not None:
             for kind in section.registry:
-                lines.append(f"| *type = \"{kind.name}\"* | | | {kind.title}: {kind.doc} |")
+                lines.append(f"| *type = \"{kind.name}\"* | | | {_cell(kind.title)}: {_cell(kind.doc)} |")
                 lines += [_key_row(k) for k in kind.keys]
     return "\n".join(lines) + "\n"
 
@@ -242,17 +246,31 @@ def _help_line(key: Key) -> str:
     return f"{key.name}{unit}" + (f" = {default}" if default else "")
 
 
-def help_text() -> str:
+def _wrap(items, width: int, first: str, rest: str) -> str:
+    """``items`` joined by ", " into lines of at most ``width``, never breaking inside an item."""
+    lines, line = [], first
+    for k, item in enumerate(items):
+        piece = item + ("," if k < len(items) - 1 else "")
+        if len(line) + len(piece) + 1 > width and line.strip():
+            lines.append(line.rstrip())
+            line = rest
+        line += piece + " "
+    lines.append(line.rstrip())
+    return "\n".join(lines)
+
+
+def help_text(width: int = 110) -> str:
     """The scenario format in a screenful, for ``rrarm run --help``."""
     lines = ["A scenario is a TOML file (scenarios/horizontal.toml and vertical.toml are the exercise).",
-             "Every key, by table (`rrarm schema` prints them as a JSON Schema for editors):",
+             "Every key, by table, with its unit and default (`rrarm schema` prints them as a JSON Schema):",
              "  " + ", ".join(_help_line(k) for k in TOP_KEYS)]  # fmt: skip
     for section in SECTIONS:
         keys = [k for k in section.keys if k.type != "table" and k.name != "type"]
-        line = f"  [{section.name}]".ljust(24) + ", ".join(_help_line(k) for k in keys)
-        lines.append(line)
+        label = f"  [{section.name}]"
+        items = [_help_line(k) for k in keys] or [section.doc]
+        lines.append(_wrap(items, width, label.ljust(26) if len(label) < 26 else label + " ", " " * 26))
         if section.registry is not None:
             for kind in section.registry:
-                own = ", ".join(_help_line(k) for k in kind.keys) or "no keys of its own"
-                lines.append(f"    type = \"{kind.name}\": {own}")
+                own = [_help_line(k) for k in kind.keys] or ["no keys of its own"]
+                lines.append(_wrap(own, width, f'    type = "{kind.name}": ', " " * 8))
     return "\n".join(lines)

@@ -15,16 +15,29 @@ from pathlib import Path
 
 from .scenario import ScenarioError
 
-__all__ = ["EXERCISE_SCENARIOS", "shipped_scenarios_folder", "exercise_scenario_path"]
+__all__ = ["EXERCISE_SCENARIOS", "shipped_scenarios_folder", "exercise_scenario_path", "shipped_schema_path"]
 
 #: The exercise's two cases, in the order ``rrarm demo`` runs them.
 EXERCISE_SCENARIOS = ("horizontal", "vertical")
 
 
-def _candidates() -> list[Path]:
+def _candidates(folder: str = "scenarios") -> list[Path]:
     package = Path(str(files("rrarm")))
-    # Installed wheel: rrarm/scenarios. Editable install or source tree: src/rrarm -> the checkout's scenarios/.
-    return [package / "scenarios", package.parent.parent / "scenarios"]
+    # Installed wheel: rrarm/<folder>. Editable install or source tree: src/rrarm -> the checkout's <folder>/.
+    return [package / folder, package.parent.parent / folder]
+
+
+def shipped_schema_path(name: str) -> Path | None:
+    """The JSON Schema file of a format the installation ships ("scenario", "sweep", "grading"), or None.
+
+    The shipped scenarios' ``#:schema`` lines name it relative to themselves; files rrarm writes elsewhere
+    name it by this path.
+    """
+    for folder in _candidates("schemas"):
+        path = folder / f"{name}.schema.json"
+        if path.is_file():
+            return path
+    return None
 
 
 def shipped_scenarios_folder() -> Path:

@@ -44,7 +44,6 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -55,13 +54,41 @@ from ..control.references import Circle, circle_workspace_problem
 from ..model.arm import FRICTION_PARAMETERS, RIGID_BODY_PARAMETERS
 from ..sim.limits import batch_seconds
 from .batch_runs import DEFAULT_BATCH_STEP, VARIATION_KEYS, batch_arguments
+from .config import Key, Table, read_toml
 from .paths import BATCH, require_path
 from .scenario import Scenario, ScenarioError, load_scenario
 
 __all__ = ["Sweep", "SweepResult", "load_sweep", "sweep_parameters", "run_sweep", "MAX_SWEEP_RUNS",
-           "MAX_KEPT_ERROR_SAMPLES", "SWEEP_METRICS"]  # fmt: skip
+           "MAX_KEPT_ERROR_SAMPLES", "SWEEP_METRICS", "SWEEP_KEYS", "GRID_KEYS", "MONTE_CARLO_KEYS", "RELATIVE_KEYS"]
 
-_GRID_KEYS = VARIATION_KEYS + tuple(f"{w}_{p}" for w in ("model", "plant") for p in RIGID_BODY_PARAMETERS)
+#: [grid]: every key a sweep may vary, each a list of values.
+GRID_KEYS = (*(Key(name, "list_of_numbers", doc, unit, what="values") for name, (doc, unit) in VARIATION_KEYS.items()),
+             *(Key(f"{w}_{p}", "list_of_numbers", f"relative error of the {'controller model' if w == 'model' else 'plant'}"
+                   f"'s {p} (0.2 = 20 % more)", what="values") for w in ("model", "plant")
+               for p in RIGID_BODY_PARAMETERS))  # fmt: skip
+_GRID_KEYS = tuple(k.name for k in GRID_KEYS)
+#: The sweep file's own keys.
+SWEEP_KEYS = (
+    Key("name", "string", "names the output folder (default: the file's stem)", what="letters, digits, - _ ."),
+    Key("base", "string", "the base scenario file, relative to this one", what="a path"),
+    Key("step", "number", "RK4 step of the batch", "s", default=DEFAULT_BATCH_STEP, what="s, > 0"),
+    Key("chunk_size", "integer", "runs per batch (and per Dask task)", default=2000, what="a whole number >= 1"),
+    Key("grid", "table", "[grid]: every combination of the lists"),
+    Key("monte_carlo", "table", "[monte_carlo]: seeded random draws"),
+)  # fmt: skip
+#: [monte_carlo].
+MONTE_CARLO_KEYS = (
+    Key("draws", "integer", "number of runs", what="a whole number >= 1"),
+    Key("seed", "integer", "seed of the draws", default=0, what="a whole number >= 0"),
+    Key("model_relative", "table", "[monte_carlo.model_relative]: p = x draws the model's p uniformly in "
+                                   "[1 - x, 1 + x] times nominal"),
+    Key("plant_relative", "table", "[monte_carlo.plant_relative]: the plant's parameters, the same way"),
+    Key("noise_seed_per_draw", "boolean", "draw i measures with noise seed (base seed + i)", default=False,
+        what="true or false"),
+)  # fmt: skip
+#: [monte_carlo.model_relative] and [monte_carlo.plant_relative].
+RELATIVE_KEYS = tuple(Key(p, "number", f"half-width of the relative draw of {p}", what="a number in [0, 1)")
+                      for p in RIGID_BODY_PARAMETERS)  # fmt: skip
 
 #: Most runs one sweep may have (10 s runs at 1 ms take about 80 minutes on two cores at this many).
 MAX_SWEEP_RUNS = 1_000_000
@@ -116,19 +143,18 @@ def _fail(origin, key, message):
     raise ScenarioError(f"{origin}: {key}: {message}")
 
 
-def _relative_table(origin, where, table):
-    if not isinstance(table, dict):
-        _fail(origin, f"[{where}]", "must be a table of parameter = half-width (0.2 is +-20 %)")
-    out = {}
-    for key, value in table.items():
+def _relative_table(table: Table) -> dict:
+    """A [monte_carlo.*_relative] table: parameter = half-width in [0, 1)."""
+    table.allowed = RIGID_BODY_PARAMETERS
+    for key in table.data:
         if key in FRICTION_PARAMETERS:
-            _fail(origin, f"[{where}].{key}", "joint friction is not run by `rrarm sweep` (the compiled batch); "
-                                              "run such scenarios one at a time with `rrarm run`")  # fmt: skip
-        if key not in RIGID_BODY_PARAMETERS:
-            _fail(origin, f"[{where}].{key}", f"unknown key; allowed keys: {', '.join(RIGID_BODY_PARAMETERS)}")
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value < 1.0:
-            _fail(origin, f"[{where}].{key}", f"must be a number in [0, 1), got {value!r}")
-        out[key] = float(value)
+            table.fail(key, "joint friction is not run by `rrarm sweep` (the compiled batch); run such scenarios "
+                            "one at a time with `rrarm run`")  # fmt: skip
+    out = table.read_keys(RELATIVE_KEYS)
+    for key, value in out.items():
+        if not 0.0 <= value < 1.0:
+            table.fail(key, f"must be a number in [0, 1), got {table.data[key]!r}")
+    table.finish()
     return out
 
 
@@ -177,19 +203,8 @@ def _check_size(origin, sweep_key, base: Scenario, n_runs: int, step: float):
                                  "a shorter duration in the base")  # fmt: skip
 
 
-def _read_sweep_file(path: Path) -> dict:
-    try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such file; give the path of a sweep .toml file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"{path}: cannot read it: {exc}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
-
-
 def load_sweep(path) -> Sweep:
-    """Read and validate a sweep file; see the module docstring.
+    """Read and validate a sweep file through :data:`SWEEP_KEYS`; see the module docstring.
 
     Raises
     ------
@@ -198,75 +213,65 @@ def load_sweep(path) -> Sweep:
     """
     path = Path(path)
     origin = str(path)
-    data = _read_sweep_file(path)
-    allowed = ("name", "base", "step", "chunk_size", "grid", "monte_carlo")
-    for key in data:
-        if key not in allowed:
-            _fail(origin, key, f"unknown key; allowed keys: {', '.join(allowed)}")
-    if "base" not in data or not isinstance(data["base"], str):
-        _fail(origin, "base", "missing value: the path of the base scenario file (relative to this file)")
-    base = load_scenario(path.parent / data["base"])
+    top = Table(read_toml(path, ScenarioError, what="a sweep .toml file"), "", origin, ScenarioError)
+    top.allowed = tuple(k.name for k in SWEEP_KEYS)
+    options = top.read_keys(SWEEP_KEYS)
+    if "base" not in options:
+        top.fail("base", "missing value: the path of the base scenario file (relative to this file)")
+    base = load_scenario(path.parent / options["base"])
     require_path(base, BATCH)
-    name = data.get("name", path.stem)
-    if not isinstance(name, str) or not name or not all(ch.isalnum() or ch in "-_." for ch in name):
-        _fail(origin, "name", f"must be letters, digits, '-', '_' or '.', got {name!r}")
-    step = data.get("step", DEFAULT_BATCH_STEP)
-    if isinstance(step, bool) or not isinstance(step, (int, float)) or not (math.isfinite(step) and step > 0):
-        _fail(origin, "step", f"must be a number > 0 s, got {step!r}")
+    name = options.get("name", path.stem)
+    if not name or not all(ch.isalnum() or ch in "-_." for ch in name):
+        top.fail("name", f"must be letters, digits, '-', '_' or '.', got {name!r}")
+    step = options.get("step", DEFAULT_BATCH_STEP)
+    if not step > 0:
+        top.fail("step", f"must be a number > 0 s, got {step!r}")
     for what, period in (("the base's duration", base.simulation.duration),
                          ("the base's output period 1/output_rate", 1.0 / base.simulation.output_rate),
                          *((("the base's control period 1/rate", 1.0 / base.controller.rate),)
                            if base.controller.rate else ())):  # fmt: skip
         count = round(period / step)
         if count < 1 or abs(count * step - period) > 1e-9 * max(1.0, period):
-            _fail(origin, "step", f"{what} ({period:g} s) must be a whole number of steps of {step:g} s")
-    chunk = data.get("chunk_size", 2000)
-    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
-        _fail(origin, "chunk_size", f"must be a whole number >= 1, got {chunk!r}")
-    if ("grid" in data) == ("monte_carlo" in data):
+            top.fail("step", f"{what} ({period:g} s) must be a whole number of steps of {step:g} s")
+    chunk = options.get("chunk_size", 2000)
+    if chunk < 1:
+        top.fail("chunk_size", f"must be a whole number >= 1, got {chunk!r}")
+    if top.has("grid") == top.has("monte_carlo"):
         _fail(origin, "[grid] or [monte_carlo]", "give exactly one of the two")
     grid, draws, seed, model_rel, plant_rel, per_draw = {}, 0, 0, {}, {}, False
-    if "grid" in data:
-        if not isinstance(data["grid"], dict) or not data["grid"]:
-            _fail(origin, "[grid]", "must be a table of key = [values]")
-        for key, values in data["grid"].items():
+    if top.has("grid"):
+        table = top.sub("grid")
+        table.allowed = (*VARIATION_KEYS, "model_<p>", "plant_<p>")
+        if not table.data:
+            table.fail(None, "must be a table of key = [values]")
+        for key in table.data:
             if key not in _GRID_KEYS:
-                _fail(origin, f"[grid].{key}", f"unknown key; allowed keys: {', '.join(VARIATION_KEYS)}, model_<p>, "
-                                               "plant_<p>")  # fmt: skip
-            ok = isinstance(values, list) and values and all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in values)
-            if not ok:
-                _fail(origin, f"[grid].{key}", f"must be a non-empty list of numbers, got {values!r}")
-        sizes = [len(v) for v in data["grid"].values()]
-        _check_size(origin, "[grid]", base, math.prod(sizes), step)
-        for key, values in data["grid"].items():
-            grid[key] = [float(v) for v in values]
+                table.fail(key, f"unknown key; allowed keys: {', '.join(table.allowed)}")
+        values = table.read_keys(GRID_KEYS)
+        _check_size(origin, "[grid]", base, math.prod(len(v) for v in values.values()), step)
+        for key in table.data:  # the file's order: the last key varies fastest
+            grid[key] = list(values[key])
             for value in grid[key]:
                 _check_grid_value(origin, base, key, value)
     else:
-        mc = data["monte_carlo"]
-        if not isinstance(mc, dict):
-            _fail(origin, "[monte_carlo]", "must be a table")
-        mc_keys = ("draws", "seed", "model_relative", "plant_relative", "noise_seed_per_draw")
-        for key in mc:
-            if key not in mc_keys:
-                _fail(origin, f"[monte_carlo].{key}", f"unknown key; allowed keys: {', '.join(mc_keys)}")
-        draws, seed = mc.get("draws"), mc.get("seed", 0)
-        if isinstance(draws, bool) or not isinstance(draws, int) or draws < 1:
-            _fail(origin, "[monte_carlo].draws", f"missing value or not a whole number >= 1: {draws!r}")
+        mc = top.sub("monte_carlo")
+        mc.allowed = tuple(k.name for k in MONTE_CARLO_KEYS)
+        params = mc.read_keys(MONTE_CARLO_KEYS)
+        draws, seed = params.get("draws"), params.get("seed", 0)
+        if draws is None or draws < 1:
+            mc.fail("draws", f"missing value or not a whole number >= 1: {draws!r}")
         _check_size(origin, "[monte_carlo].draws", base, draws, step)
-        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-            _fail(origin, "[monte_carlo].seed", f"must be a whole number >= 0, got {seed!r}")
-        per_draw = mc.get("noise_seed_per_draw", False)
-        if not isinstance(per_draw, bool):
-            _fail(origin, "[monte_carlo].noise_seed_per_draw", f"must be true or false, got {per_draw!r}")
+        if seed < 0:
+            mc.fail("seed", f"must be a whole number >= 0, got {seed!r}")
+        per_draw = params.get("noise_seed_per_draw", False)
         if per_draw and base.noise is None:
-            _fail(origin, "[monte_carlo].noise_seed_per_draw", "the base scenario has no [noise] to seed")
-        model_rel = _relative_table(origin, "monte_carlo.model_relative", mc.get("model_relative", {}))
-        plant_rel = _relative_table(origin, "monte_carlo.plant_relative", mc.get("plant_relative", {}))
+            mc.fail("noise_seed_per_draw", "the base scenario has no [noise] to seed")
+        model_rel = _relative_table(mc.sub("model_relative")) if mc.has("model_relative") else {}
+        plant_rel = _relative_table(mc.sub("plant_relative")) if mc.has("plant_relative") else {}
+        mc.finish()
         if not model_rel and not plant_rel and not per_draw:
-            _fail(origin, "[monte_carlo]", "missing value: model_relative, plant_relative or noise_seed_per_draw says "
-                                           "what to draw")  # fmt: skip
+            mc.fail(None, "missing value: model_relative, plant_relative or noise_seed_per_draw says what to draw")
+    top.finish()
     return Sweep(name=name, base=base, grid=grid, draws=draws, seed=seed, model_relative=model_rel,
                  plant_relative=plant_rel, noise_seed_per_draw=per_draw, step=float(step), chunk_size=chunk,
                  source=origin)  # fmt: skip

@@ -106,6 +106,11 @@ def scenario_summary(run: ScenarioRun) -> dict:
     }
 
 
+def _pair(values) -> str:
+    """One number for both axes when they agree, "(a, b)" otherwise."""
+    return f"{values[0]:g}" if values[0] == values[1] else f"({values[0]:g}, {values[1]:g})"
+
+
 def case_label(run: ScenarioRun) -> str:
     """A one-line caption naming the case, e.g. "vertical: vertical plane, g = 9.81 m/s^2; ..., wn = 5 rad/s, zeta = 1"."""
     s = run.scenario
@@ -118,9 +123,8 @@ def case_label(run: ScenarioRun) -> str:
         else:
             gains = f"wn = ({wn[0]:.3g}, {wn[1]:.3g}) rad/s, zeta = ({zeta[0]:.3g}, {zeta[1]:.3g})"
     elif hasattr(ctrl, "boundary_layer"):
-        gains = (f"Lambda = ({ctrl.sliding_gain[0]:g}, {ctrl.sliding_gain[1]:g}) 1/s, "
-                 f"rho + eta = ({ctrl.switching_gain[0]:g}, {ctrl.switching_gain[1]:g}) m/s^2, "
-                 f"phi = ({ctrl.boundary_layer[0]:g}, {ctrl.boundary_layer[1]:g}) m/s")  # fmt: skip
+        gains = (f"Lambda = {_pair(ctrl.sliding_gain)} 1/s, rho + eta = {_pair(ctrl.switching_gain)} m/s^2, "
+                 f"phi = {_pair(ctrl.boundary_layer)} m/s")  # fmt: skip
     elif hasattr(ctrl, "sliding_gain"):
         gains = (f"Lambda = ({ctrl.sliding_gain[0]:g}, {ctrl.sliding_gain[1]:g}) 1/s, "
                  f"K_D = ({ctrl.kd[0]:g}, {ctrl.kd[1]:g}) N m s/rad")  # fmt: skip

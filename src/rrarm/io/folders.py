@@ -8,6 +8,7 @@ write never leaves a half-overwritten result: the earlier folder stays as it was
 from __future__ import annotations
 
 import json
+import textwrap
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -130,8 +131,10 @@ def write_run(
                                           if applies(run)}}  # fmt: skip
         for stem, make_figure in figures.items():
             fig = make_figure(run)
-            # "; " splits the caption in two lines so long ones are not clipped.
-            fig.suptitle(label.replace("; ", "\n"), fontsize=8.5, color="0.35", x=0.01, ha="left")
+            # "; " splits the caption in two lines, and a line longer than the figure wraps, so none is clipped.
+            width = int(fig.get_figwidth() * 15)  # characters of 8.5 pt that fit across the figure
+            lines = [textwrap.fill(part, width) for part in label.split("; ")]
+            fig.suptitle("\n".join(lines), fontsize=8.5, color="0.35", x=0.01, ha="left")
             fig.savefig(tmp / f"{stem}.png", dpi=100)
             names.append(f"{stem}.png")
         if animation_formats:

@@ -11,8 +11,9 @@ import json
 from pathlib import Path
 
 from ..app.grading import GradeReport
-from ..app.grading_catalogue import PARAMETER_KEYS, PARTS
-from ..app.grading_config import CASES, DEFAULT_POINTS, GradingConfig
+from ..app.grading_catalogue import PARAMETER_KEYS
+from ..app.grading_config import DEFAULT_POINTS, GRADING_KEYS, LIMITS_KEYS, GradingConfig
+from ..app.schema import schema_json
 from .atomic import write_text_atomically
 
 __all__ = ["report_text", "report_json", "gradescope_json", "write_templates", "STARTER", "grading_toml"]
@@ -45,22 +46,28 @@ def gradescope_json(report: GradeReport) -> dict:
                        "visibility": "visible"} for t in report.tests]}  # fmt: skip
 
 
+def _toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (list, tuple)):
+        return json.dumps(list(value))
+    return repr(value) if isinstance(value, float) else str(value)
+
+
 def grading_toml(config: GradingConfig = GradingConfig()) -> str:
-    """A grading file with every key at its default, commented."""
-    lines = ["# rrarm grade --config grading.toml SUBMISSION: every key is optional (these are the defaults).",
-             "# seed = 12345          # fix the random arms and states (omit: a new seed each time; it is reported)",
-             f"arms = {config.arms}               # random physical arms the model parts are checked on",
-             f"states = {config.states}             # random states per arm",
-             f"tolerance = {config.tolerance!r}        # largest |yours - expected| / max(1, |expected|) that passes",
-             f"property_tolerance = {config.property_tolerance!r}",
-             f"closed_loop_accuracy = {config.closed_loop_accuracy!r}   # m: deviation from e'' + K_D e' + K_P e = 0",
-             f"cases = {json.dumps(list(CASES))}   # the exercise's two cases and one drawn at grading time",
-             f"parts = {json.dumps(list(PARTS))}",
-             "", "[points]"]  # fmt: skip
-    lines += [f"{json.dumps(name)} = {points}" for name, points in DEFAULT_POINTS.items()]
-    lines += ["", "[limits]                # per part; each part runs in its own process",
-              f"cpu_seconds = {config.limits.cpu_seconds:g}", f"wall_seconds = {config.limits.wall_seconds:g}",
-              f"memory_mb = {config.limits.memory_mb}", f"output_kb = {config.limits.output_kb}"]  # fmt: skip
+    """A grading file with every key at its value in ``config`` (the defaults), each with its declared doc."""
+    lines = ["#:schema grading.schema.json",
+             "# rrarm grade --config grading.toml SUBMISSION: every key is optional (these are the defaults).",
+             "# seed = 12345          # fix the random arms and states (omit: a new seed each time; it is reported)"]
+    for key in GRADING_KEYS:
+        if key.type == "table" or key.name == "seed":
+            continue
+        unit = f" [{key.unit}]" if key.unit else ""
+        lines.append(f"{key.name} = {_toml_value(getattr(config, key.name))}    # {key.doc}{unit}")
+    lines += ["", "[points]                # " + next(k.doc for k in GRADING_KEYS if k.name == "points")]
+    lines += [f"{json.dumps(name)} = {_toml_value(config.points[name])}" for name in DEFAULT_POINTS]
+    lines += ["", "[limits]                # per part; each part runs in its own process"]
+    lines += [f"{k.name} = {_toml_value(getattr(config.limits, k.name))}    # {k.doc} [{k.unit}]" for k in LIMITS_KEYS]
     return "\n".join(lines) + "\n"
 
 
@@ -115,7 +122,7 @@ def control_torque(t, q, qd, params, reference, kp, kd):
 
 
 def write_templates(folder) -> list[Path]:
-    """Write ``submission.py`` (the starter) and ``grading.toml`` (every key at its default) into ``folder``.
+    """Write ``submission.py`` (the starter), ``grading.toml`` (every key at its default) and its schema into ``folder``.
 
     Raises
     ------
@@ -123,11 +130,13 @@ def write_templates(folder) -> list[Path]:
         If either file is there already (nothing is overwritten).
     """
     folder = Path(folder)
-    targets = [folder / "submission.py", folder / "grading.toml"]
+    targets = [folder / "submission.py", folder / "grading.toml", folder / "grading.schema.json"]
     for target in targets:
         if target.exists():
             raise FileExistsError(f"{target} exists; rrarm grade --template does not overwrite, choose another folder")
     folder.mkdir(parents=True, exist_ok=True)
     write_text_atomically(targets[0], STARTER)
     write_text_atomically(targets[1], grading_toml())
+    # The schema the file's first line names, so an editor completes and checks the teacher's keys.
+    write_text_atomically(targets[2], schema_json("grading"))
     return targets

@@ -8,6 +8,8 @@ the same data (floats as their repr, which reads back as the same double).
 from __future__ import annotations
 
 import json
+import os
+from pathlib import Path
 import math
 
 __all__ = ["toml_text"]
@@ -29,7 +31,7 @@ def _value(value) -> str:
     raise TypeError(f"cannot write {type(value).__name__} as TOML")
 
 
-def toml_text(document: dict, *, header: str = "") -> str:
+def toml_text(document: dict, *, header: str = "", schema=None, relative_to=None) -> str:
     """``document`` as TOML, tables after the top-level values, ``header`` lines as comments first.
 
     Parameters
@@ -38,12 +40,23 @@ def toml_text(document: dict, *, header: str = "") -> str:
         str keys; values str, bool, int, float, lists of those, or dicts of the same.
     header : str
         Free text, each line written as a ``#`` comment.
+    schema : path, optional
+        A JSON Schema the file's first line names (``#:schema``), for editors; relative to ``relative_to``
+        where one is given and the two share a root.
+    relative_to : path, optional
 
     Returns
     -------
     str
     """
     lines = [f"# {line}".rstrip() for line in header.splitlines()]
+    if schema is not None:
+        target = Path(schema).resolve()
+        try:
+            target = Path(os.path.relpath(target, Path(relative_to).resolve())) if relative_to is not None else target
+        except ValueError:  # another drive: keep the absolute path
+            pass
+        lines.insert(0, f"#:schema {target.as_posix()}")
 
     def table(data: dict, path: tuple):
         plain = {k: v for k, v in data.items() if not isinstance(v, dict)}

@@ -14,7 +14,8 @@ from matplotlib.patches import Wedge
 from ..model.arm import RRArm
 from ..control.references import Circle
 from ..sim.result import SimulationResult
-from ..analysis.verdict import Verdict
+from ..analysis.forced_error import FORCED_ERROR_CHECK
+from ..analysis.verdict import COMMON_CHECKS, Verdict
 
 __all__ = [
     "plot_tip_path",
@@ -210,25 +211,37 @@ def plot_tracking_error(result: SimulationResult, verdict: Verdict, *, axes=None
     _title(ax, result, f"Tracking error: {title}  ({'PASS' if verdict.passed else 'FAIL'})")
 
     accuracy = verdict.settings.accuracy
-    if task_design:
-        deviation = np.linalg.norm(result.e - verdict.e_pred, axis=-1)
-        ax_dev.semilogy(t, np.maximum(deviation, floor), color="tab:purple", linewidth=1.2,
-                        label="|e_sim - e_closed form|")  # fmt: skip
+    checks = {c.name: c for c in verdict.checks}
+    forced = checks.get(FORCED_ERROR_CHECK)
+    # The forced error equation's prediction travels in result.integrals (a task-space companion of the run).
+    forced_task = forced is not None and forced.passed is not None and forced.unit == "m" and result.integrals is not None
+    if task_design or forced_task:
+        reference = verdict.e_pred if task_design else result.integrals[:, :2]
+        deviation = np.linalg.norm(result.e - reference, axis=-1)
+        label = "|e_sim - e_closed form|" if task_design else "|e_sim - e_pred| (forced equation)"
+        ax_dev.semilogy(t, np.maximum(deviation, floor), color="tab:purple", linewidth=1.2, label=label)
         ax_dev.axhline(accuracy, color="tab:red", linestyle=":", linewidth=1.0, label=f"accuracy {accuracy:g} m")
         ax_dev.set_ylim(floor, max(accuracy * 30.0, float(np.nanmax(deviation)) * 3.0))
     else:
         ax_dev.set_yscale("log")
         ax_dev.set_ylim(floor, 1.0)
         space = verdict.design.space
-        note = ("the design's closed form is in joint space: its deviation is in metrics.json"
-                if space == "joint" else "this controller has no designed error dynamics to compare with")
+        theory = [c for c in verdict.checks if c.name not in COMMON_CHECKS and c.passed is not None]
+        if space == "joint" or (forced is not None and forced.unit == "rad" and forced.passed is not None):
+            note = "the design's error equation is in joint space: its deviation is in metrics.json"
+        elif theory:
+            note = "this law's own checks:\n" + "\n".join(
+                f"{c.name}: {c.status} ({c.measured:.3g} {c.unit} against {c.threshold:g})".replace(" ()", "")
+                for c in theory)  # fmt: skip
+        else:
+            note = "this controller has no designed error dynamics to compare with"
         ax_dev.text(0.5, 0.5, note, transform=ax_dev.transAxes, ha="center", va="center", fontsize=9, color="0.3")
     ax_dev.set_xlabel("t [s]")
     ax_dev.set_ylabel("deviation [m]")
     ax_dev.set_xlim(t[0], t[-1])
     ax_dev.grid(True, which="major", alpha=0.3)
-    if task_design:
-        ax_dev.legend(loc="lower right", fontsize=8, ncols=2)
+    if task_design or forced_task:
+        ax_dev.legend(loc="best", fontsize=8, ncols=2)
     return fig
 
 
@@ -341,7 +354,10 @@ def plot_comparison_errors(runs, *, ax=None):
                     label=f"{run.scenario.name} ({verdict})")  # fmt: skip
     tol = runs[0].verdict.settings.tolerance
     ax.axhline(tol, color="tab:green", linestyle=":", linewidth=1.0, label=f"tolerance {tol:g} m")
-    ax.set_ylim(floor, 5.0)
+    # Down to a decade below the smallest error met (and the tolerance), so runs that stay near a millimetre
+    # are not squeezed into the top of a 16-decade axis; exact runs still reach the rounding floor.
+    smallest = min(float(np.min(np.maximum(run.result.error_norm, floor))) for run in runs)
+    ax.set_ylim(max(floor, min(smallest, tol) / 10.0), 5.0)
     ax.set_xlim(0.0, max(run.result.t[-1] for run in runs))
     ax.set_xlabel("t [s]")
     ax.set_ylabel("|e| [m]")

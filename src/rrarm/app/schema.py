@@ -1,0 +1,132 @@
+"""JSON Schemas (draft 2020-12) of the scenario, sweep and grading files, generated from the declared keys.
+
+An editor that reads a TOML file's ``#:schema`` line (VS Code's Even Better
+TOML, Taplo) validates and completes its keys with these. They are derived
+from the same declarations the readers read through (the kinds' rows,
+:mod:`rrarm.app.scenario_format`, the sweep and grading keys), so a key the
+reader takes is in the schema and a key it refuses is not. The schema checks
+names and types; the reader also checks ranges and how keys combine, with
+messages that name the key.
+"""
+
+from __future__ import annotations
+
+import json
+
+from .config import SCHEMA_DIALECT, key_schema, keys_schema
+from .controller_kinds import LOOP_KEYS
+from .grading_config import GRADING_KEYS, LIMITS_KEYS, POINTS_KEYS
+from .kinds import Registry
+from .scenario_format import SECTIONS, TOP_KEYS
+from .sweep import GRID_KEYS, MONTE_CARLO_KEYS, RELATIVE_KEYS, SWEEP_KEYS
+
+__all__ = ["SCHEMAS", "schema", "schema_json", "SCHEMA_FILES"]
+
+#: Where the package ships each schema, relative to the package's data (and the repository's root).
+SCHEMA_FILES = {"scenario": "schemas/scenario.schema.json", "sweep": "schemas/sweep.schema.json",
+                "grading": "schemas/grading.schema.json"}  # fmt: skip
+
+
+def _kinds_schema(section: str, doc: str, shared: tuple, registry: Registry, subtables: dict | None = None) -> dict:
+    """A table whose ``type`` picks a kind: the shared keys, then each kind's keys where its type is given."""
+    shared_schema = keys_schema(shared, doc=doc, closed=False, subtables=subtables)
+    shared_schema["properties"]["type"] = {**key_schema(next(k for k in shared if k.name == "type")),
+                                           "enum": list(registry.names)}  # fmt: skip
+    branches = []
+    for kind in registry:
+        condition = {"properties": {"type": {"const": kind.name}}}
+        if kind.name != registry.default:  # without a type the table is the default kind
+            condition["required"] = ["type"]
+        then = keys_schema(kind.keys, doc=f"{kind.title}: {kind.doc}", closed=False)
+        required = kind.options.get("required")
+        if required:
+            then["required"] = list(required)
+        branches.append({"if": condition, "then": then})
+    shared_schema["allOf"] = branches
+    shared_schema["unevaluatedProperties"] = False
+    return shared_schema
+
+
+def _section_schemas() -> dict:
+    by_name = {s.name: s for s in SECTIONS}
+    relative = keys_schema(by_name["controller.model.relative_error"].keys,
+                           doc=by_name["controller.model.relative_error"].doc)  # fmt: skip
+    model = keys_schema(by_name["controller.model"].keys, doc=by_name["controller.model"].doc,
+                        subtables={"relative_error": relative})  # fmt: skip
+    out = {}
+    for section in SECTIONS:
+        if "." in section.name:
+            continue
+        if section.registry is not None:
+            subtables = {"model": model} if section.name == "controller" else None
+            keys = LOOP_KEYS if section.name == "controller" else section.keys
+            out[section.name] = _kinds_schema(section.name, section.doc, keys, section.registry, subtables)
+        else:
+            out[section.name] = keys_schema(section.keys, doc=section.doc)
+    return out
+
+
+def _document(title: str, body: dict) -> dict:
+    return {"$schema": SCHEMA_DIALECT, "title": title, **body}
+
+
+def scenario_schema() -> dict:
+    """The scenario (and study) file's schema: every table, every kind, and ``[[variants]]``."""
+    definitions = _section_schemas()
+    sections = {name: {"$ref": f"#/$defs/{name}"} for name in definitions}
+    variant = {"type": "object", "description": "a variant of the study: a name and any tables, merged over the base",
+               "properties": {"name": {"type": "string", "description": "the variant's name; names its folder"},
+                              "description": key_schema(TOP_KEYS[1]), **sections},
+               "required": ["name"], "additionalProperties": False}  # fmt: skip
+    properties = {k.name: key_schema(k) for k in TOP_KEYS}
+    properties.update(sections)
+    properties["variants"] = {"type": "array", "minItems": 1, "items": variant,
+                              "description": "[[variants]]: the study's variants (rrarm compare)"}  # fmt: skip
+    return _document("rrarm scenario", {
+        "description": "A scenario for `rrarm run` (or, with [[variants]], a study for `rrarm compare`).",
+        "type": "object", "properties": properties, "additionalProperties": False,
+        "anyOf": [{"required": ["initial"]}, {"required": ["variants"]}],
+        "$defs": definitions,
+    })  # fmt: skip
+
+
+def sweep_schema() -> dict:
+    """The sweep file's schema."""
+    relative = keys_schema(RELATIVE_KEYS, doc="parameter = half-width of the relative draw, in [0, 1)")
+    mc_keys = tuple(k for k in MONTE_CARLO_KEYS if k.type != "table")
+    monte_carlo = keys_schema(mc_keys, doc="seeded random draws",
+                              subtables={"model_relative": relative, "plant_relative": relative})  # fmt: skip
+    monte_carlo["required"] = ["draws"]
+    grid = keys_schema(GRID_KEYS, doc="every combination of the lists")
+    grid["minProperties"] = 1
+    body = keys_schema(tuple(k for k in SWEEP_KEYS if k.type != "table"), subtables={"grid": grid,
+                                                                                     "monte_carlo": monte_carlo})
+    body["required"] = ["base"]
+    body["oneOf"] = [{"required": ["grid"]}, {"required": ["monte_carlo"]}]
+    return _document("rrarm sweep", {"description": "A sweep for `rrarm sweep`: a base scenario, then a grid or "
+                                                    "Monte Carlo draws.", **body})  # fmt: skip
+
+
+def grading_schema() -> dict:
+    """The grading file's schema."""
+    points = keys_schema(POINTS_KEYS, doc="points per test")
+    limits = keys_schema(LIMITS_KEYS, doc="what one child process may use")
+    body = keys_schema(tuple(k for k in GRADING_KEYS if k.type != "table"),
+                       subtables={"points": points, "limits": limits})  # fmt: skip
+    return _document("rrarm grading", {"description": "A teacher's grading file for `rrarm grade`.", **body})
+
+
+#: Every schema by the name `rrarm schema` takes.
+SCHEMAS = {"scenario": scenario_schema, "sweep": sweep_schema, "grading": grading_schema}
+
+
+def schema(name: str = "scenario") -> dict:
+    """The JSON Schema called ``name`` ("scenario", "sweep" or "grading") as a dict."""
+    if name not in SCHEMAS:
+        raise ValueError(f"no schema {name!r}; schemas: {', '.join(SCHEMAS)}")
+    return SCHEMAS[name]()
+
+
+def schema_json(name: str = "scenario") -> str:
+    """The schema as the package ships it: indented JSON ending in a newline."""
+    return json.dumps(schema(name), indent=2, ensure_ascii=False) + "\n"
