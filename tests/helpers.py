@@ -7,11 +7,15 @@ import signal
 import subprocess
 import sys
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 import rrarm
 from rrarm.cli import main as rrarm_main
+
+#: The repository's root (the tests run from a checkout).
+REPO = Path(__file__).resolve().parents[1]
 
 #: The exercise's initial configuration q_I = (-pi/3, 2pi/3) [rad].
 EXERCISE_Q0 = np.array([-np.pi / 3, 2 * np.pi / 3])

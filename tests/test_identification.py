@@ -125,6 +125,17 @@ def identified(tmp_path_factory):
     return root, result
 
 
+def test_the_shipped_excitation_run_is_judged_as_data_and_passes(identified):
+    root, _ = identified
+    document = json.loads((root / "run" / "metrics.json").read_text())
+    status = {c["name"]: c["status"] for c in document["checks"]}
+    assert document["verdict"] == "PASS", document["reason"]
+    assert status["data_condition"] == status["rates_within_limit"] == status["no_saturation"] == "PASS"
+    for name in ("settles", "final_error", "steady_state_rms"):
+        assert status[name] == "not evaluated"
+        assert "identification data run" in next(c["reason"] for c in document["checks"] if c["name"] == name)
+
+
 def test_identify_recovers_the_simulated_plant_within_its_stated_uncertainty(identified):
     root, result = identified
     assert result.returncode == 0, result.stderr
@@ -193,8 +204,11 @@ def test_excitation_command_writes_a_scenario_that_runs_the_design(tmp_path):
     result = rrarm_cli("excitation", str(REPO / "scenarios" / "vertical.toml"), "-o", str(out), "--starts", "1",
                        "--harmonics", "3", "--period", "6", "--periods", "1")  # fmt: skip
     assert result.returncode == 0, result.stderr
+    first = out.read_text().splitlines()[0]
+    assert first.startswith("#:schema ") and (out.parent / first.split(" ", 1)[1]).resolve().is_file()
     scenario = rrarm.load_scenario(out)
     assert isinstance(scenario.reference, FourierExcitation) and scenario.simulation.duration == 6.0
+    assert scenario.reference.rate_limit == 2.0  # the design's bound travels with it, for the data's verdict
     assert scenario.q0 == pytest.approx(scenario.reference.start())
     assert "cond(Y)" in result.stdout
     refused = rrarm_cli("explore", str(out), "--no-browser", "--out", str(tmp_path / "x.html"))

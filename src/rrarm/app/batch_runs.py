@@ -11,19 +11,23 @@ one scenario alone is the same call with none.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field, fields
+
 import numpy as np
 
 from ..analysis.batch import BatchResult, simulate_batch
+from ..analysis.metrics import DEFAULT_STEADY_STATE_WINDOW, DEFAULT_TOLERANCE
+from ..control.controllers import DEFAULT_KD, DEFAULT_KP
 from ..control.references import Circle, FixedPoint
 from ..control.singularity import DEFAULT_DAMPING_BAND
-from ..model.arm import RIGID_BODY_PARAMETERS
+from ..model.arm import RIGID_BODY_PARAMETERS, RRArm
+from ..sim.batch import DEFAULT_BATCH_STEP
+from ..sim.loop import DEFAULT_OUTPUT_RATE, DEFAULT_SINGULARITY_THRESHOLD
 from .paths import BATCH, require_path
 from .scenario import Scenario
 
-__all__ = ["batch_arguments", "run_in_batch", "VARIATION_KEYS", "DEFAULT_BATCH_STEP"]
+__all__ = ["BatchSpec", "batch_spec", "run_in_batch", "VARIATION_KEYS", "DEFAULT_BATCH_STEP"]
 
-#: The batch's RK4 step unless a sweep says otherwise [s].
-DEFAULT_BATCH_STEP = 1e-3
 
 #: What a sweep may vary per run, with its doc and unit, beside ``model_<p>`` and ``plant_<p>`` (relative errors
 #: of arm parameters).
@@ -41,7 +45,83 @@ VARIATION_KEYS = {
 }
 
 
-def _reference_arguments(reference, variations, n):
+@dataclass(frozen=True, eq=False)
+class BatchSpec:
+    """Everything one :func:`rrarm.simulate_batch` call needs, typed; values are scalars or per-run arrays.
+
+    Built from a scenario (and a sweep's variations) by :func:`batch_spec`; :meth:`simulate` runs it. The
+    fields are :func:`rrarm.simulate_batch`'s arguments, with their units.
+
+    Attributes
+    ----------
+    arm : RRArm
+        The nominal plant (with its payload); ``plant`` and ``model`` override its parameters per run.
+    q0, qd0 : tuple of float, shape (2,)
+        Initial state [rad], [rad/s].
+    duration : float
+        [s].
+    n_runs : int
+    plant, model : dict of str to float or ndarray, shape (n_runs,)
+        Parameters of the plant and of the controller's model, by :data:`rrarm.model.arm.RIGID_BODY_PARAMETERS`.
+    kp, kd : ndarray, shape (2,) or (n_runs, 2)
+        [1/s^2], [1/s].
+    center : tuple of float, shape (2,)
+        [m].
+    radius, omega, phase : float or ndarray, shape (n_runs,)
+        [m], [rad/s] (negative: clockwise), [rad]; radius 0 is a fixed point.
+    torque_limit : float or ndarray, shape (2,) or (n_runs, 2)
+        [N m], inf for none.
+    damping, damping_band : float or ndarray, shape (n_runs,)
+        lambda_max and eps of the singularity policy [m].
+    step : float
+        RK4 step [s].
+    control_rate : float or None
+        [Hz].
+    q_std, qd_std : ndarray, shape (2,) or (n_runs, 2)
+        Noise standard deviations [rad], [rad/s].
+    noise_seed : int or ndarray, shape (n_runs,)
+    output_rate : float
+        [Hz].
+    singularity_threshold : float
+        [m^2].
+    tolerance, steady_state_window : float
+        The verdict's error band [m] and window [s], which the metrics use.
+    """
+
+    arm: RRArm
+    q0: tuple
+    qd0: tuple
+    duration: float
+    n_runs: int = 1
+    plant: dict = field(default_factory=dict)
+    model: dict = field(default_factory=dict)
+    kp: object = DEFAULT_KP
+    kd: object = DEFAULT_KD
+    center: tuple = Circle().center
+    radius: object = Circle().radius
+    omega: object = Circle().omega
+    phase: object = 0.0
+    torque_limit: object = np.inf
+    damping: object = 0.0
+    damping_band: object = np.inf
+    step: float = DEFAULT_BATCH_STEP
+    control_rate: float | None = None
+    q_std: object = 0.0
+    qd_std: object = 0.0
+    noise_seed: object = 0
+    output_rate: float = DEFAULT_OUTPUT_RATE
+    singularity_threshold: float = DEFAULT_SINGULARITY_THRESHOLD
+    tolerance: float = DEFAULT_TOLERANCE
+    steady_state_window: float = DEFAULT_STEADY_STATE_WINDOW
+
+    def simulate(self) -> BatchResult:
+        """The batch's runs and their metrics."""
+        options = {f.name: getattr(self, f.name) for f in fields(self)
+                   if f.name not in ("arm", "q0", "qd0", "duration")}  # fmt: skip
+        return simulate_batch(self.arm, self.q0, self.qd0, self.duration, **options)
+
+
+def _reference_arguments(reference, variations, n):def _reference_arguments(reference, variations, n):
     if isinstance(reference, FixedPoint):
         return {"center": reference.point, "radius": 0.0, "omega": 0.0, "phase": 0.0}
     if not isinstance(reference, Circle):
@@ -65,9 +145,9 @@ def _gain_arguments(scenario, variations, n):
     return {"kp": wn**2, "kd": 2.0 * zeta * wn}
 
 
-def batch_arguments(scenario: Scenario, variations: dict | None = None, n: int = 1, *,
-                    step: float = DEFAULT_BATCH_STEP) -> dict:  # fmt: skip
-    """:func:`rrarm.simulate_batch`'s keyword arguments for ``n`` runs of ``scenario``, some values varied per run.
+def batch_spec(scenario: Scenario, variations: dict | None = None, n: int = 1, *,
+               step: float = DEFAULT_BATCH_STEP) -> BatchSpec:  # fmt: skip
+    """The batch of ``n`` runs of ``scenario``, some values varied per run.
 
     Parameters
     ----------
@@ -83,8 +163,7 @@ def batch_arguments(scenario: Scenario, variations: dict | None = None, n: int =
 
     Returns
     -------
-    dict
-        With the positional arguments under ``arm``, ``q0``, ``qd0``, ``duration``.
+    BatchSpec
     """
     require_path(scenario, BATCH)
     variations = variations or {}
@@ -128,7 +207,7 @@ def batch_arguments(scenario: Scenario, variations: dict | None = None, n: int =
     if "damping" in variations and policy.stops:
         # A sweep over damping on a "stop" base means the damped policy, with its default band.
         arguments["damping_band"] = variations.get("damping_band", DEFAULT_DAMPING_BAND)
-    return arguments
+    return BatchSpec(**arguments)
 
 
 def run_in_batch(scenario: Scenario, *, step: float = DEFAULT_BATCH_STEP) -> BatchResult:
@@ -144,6 +223,4 @@ def run_in_batch(scenario: Scenario, *, step: float = DEFAULT_BATCH_STEP) -> Bat
     -------
     BatchResult
     """
-    arguments = batch_arguments(scenario, step=step)
-    return simulate_batch(arguments.pop("arm"), arguments.pop("q0"), arguments.pop("qd0"), arguments.pop("duration"),
-                          **arguments)  # fmt: skip
+    return batch_spec(scenario, step=step).simulate()

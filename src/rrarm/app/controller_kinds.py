@@ -513,6 +513,33 @@ def _sliding_checks(scenario, controller, result) -> Theory:
                                                    continuous=_continuous(scenario))))  # fmt: skip
 
 
+def _pair_text(values) -> str:
+    """One number for both axes when they agree, "(a, b)" otherwise."""
+    return f"{values[0]:g}" if values[0] == values[1] else f"({values[0]:.3g}, {values[1]:.3g})"
+
+
+def _design_caption(ctrl) -> str:
+    return f"wn = {_pair_text(ctrl.natural_frequency)} rad/s, zeta = {_pair_text(ctrl.damping_ratio)}"
+
+
+def _gains_caption(ctrl) -> str:
+    return f"kp = ({ctrl.kp[0]:g}, {ctrl.kp[1]:g}), kd = ({ctrl.kd[0]:g}, {ctrl.kd[1]:g})"
+
+
+def _design_description(ctrl) -> dict:
+    out = {"natural_frequency_rad_s": list(ctrl.natural_frequency), "damping_ratio": list(ctrl.damping_ratio)}
+    return {**out, "elbow": ctrl.elbow} if hasattr(ctrl, "elbow") else out
+
+
+def _adaptive_caption(ctrl) -> str:
+    return f"Lambda = {_pair_text(ctrl.sliding_gain)} 1/s, K_D = {_pair_text(ctrl.kd)} N m s/rad"
+
+
+def _adaptive_description(ctrl) -> dict:
+    out = {"sliding_gain_1_s": list(ctrl.sliding_gain), "adaptation_gain": list(ctrl.adaptation_gain)}
+    return {**out, "elbow": ctrl.elbow} if ctrl.space == "joint" else out
+
+
 def _given(**options):
     """The options that are set, for a law whose defaults live in its own class."""
     return {k: v for k, v in options.items() if v is not None}
@@ -540,6 +567,7 @@ CONTROLLERS.add(Kind(
     theory="exact model: the closed form of e'' + K_D e' + K_P e = 0 to `accuracy`; a model mismatch: the forced "
            "equation e'' + K_D e' + K_P e = J B^-1 [(B - B_hat) y + (n - n_hat)] to `accuracy`, then tracking",
     checks=_linearizing_checks("task"),
+    caption=_design_caption, describe=_design_description,
     options={"noun": "the operational-space controller", "integrand": _forced_integrand("task")},
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
@@ -553,6 +581,7 @@ CONTROLLERS.add(Kind(
     paths=frozenset({RUN_COMMAND}), features=_gain_features,
     theory="exact model: the joint closed form; a model mismatch: the joint forced equation, then tracking",
     checks=_linearizing_checks("joint"),
+    caption=_design_caption, describe=_design_description,
     options={"noun": "the joint computed-torque controller", "integrand": _forced_integrand("joint")},
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
@@ -565,6 +594,7 @@ CONTROLLERS.add(Kind(
                                                                         **_given(kp=s.law.kp, kd=s.law.kd)),
     paths=frozenset({RUN_COMMAND}), features=_gain_features,
     theory="tracking only", checks=_tracking_only,
+    caption=_gains_caption, describe=None,
     options={"noun": "the Jacobian-transpose PD controller"},
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
@@ -577,6 +607,7 @@ CONTROLLERS.add(Kind(
                                                              **_given(kp=s.law.kp, kd=s.law.kd)),
     paths=frozenset({RUN_COMMAND}), features=_gain_features,
     theory="tracking only", checks=_tracking_only,
+    caption=_gains_caption, describe=lambda ctrl: {"elbow": ctrl.elbow},
     options={"noun": "the joint PD controller"},
 ))  # fmt: skip
 
@@ -612,6 +643,7 @@ CONTROLLERS.add(Kind(
     settings=AdaptiveOperationalSettings, keys=_ADAPTIVE_KEYS, build=_adaptive_build("task"),
     paths=frozenset({RUN_COMMAND}),
     theory="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks,
+    caption=_adaptive_caption, describe=_adaptive_description,
     options={"noun": "the operational-space adaptive controller", "sampled_control": False, "integrand": _adaptive_integrand},
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
@@ -620,6 +652,7 @@ CONTROLLERS.add(Kind(
     settings=AdaptiveJointSettings, keys=(*_ADAPTIVE_KEYS, _ELBOW), build=_adaptive_build("joint"),
     paths=frozenset({RUN_COMMAND}),
     theory="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks,
+    caption=_adaptive_caption, describe=_adaptive_description,
     options={"noun": "the joint-space adaptive controller", "sampled_control": False, "integrand": _adaptive_integrand},
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
@@ -641,5 +674,10 @@ CONTROLLERS.add(Kind(
     theory="outside the boundary layer the reaching condition s s' <= -eta |s| at every sample; inside it "
            "|e_i| within the bound phi / Lambda implies; then tracking",
     checks=_sliding_checks,
+    caption=lambda c: (f"Lambda = {_pair_text(c.sliding_gain)} 1/s, rho + eta = {_pair_text(c.switching_gain)} "
+                       f"m/s^2, phi = {_pair_text(c.boundary_layer)} m/s"),
+    describe=lambda c: {"sliding_gain_1_s": list(c.sliding_gain), "disturbance_bound_m_s2": list(c.disturbance_bound),
+                        "reaching_rate_m_s2": list(c.reaching_rate), "boundary_layer_m_s": list(c.boundary_layer),
+                        "error_bound_m": list(c.error_bound_m)},
     options={"noun": "the sliding-mode controller"},
 ))  # fmt: skip

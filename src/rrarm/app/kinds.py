@@ -57,6 +57,11 @@ class Kind:
         The checks its theory supports, in a sentence (documentation; the checks themselves are ``checks``).
     checks : callable or None
         The kind's verdict rows, as its registry defines the call (:mod:`rrarm.app.controller_kinds`).
+    caption : callable or None
+        ``caption(built) -> str``: the law's gains in a line, for figure captions (e.g. "wn = 5 rad/s, zeta = 1").
+    describe : callable or None
+        ``describe(built) -> dict``: the law's own settings, JSON-ready with units in the keys, for
+        ``metrics.json``'s ``scenario.controller``.
     builds : type or None
         The class of what ``build`` returns when it is not ``settings`` itself (tells a built object's kind).
     options : dict
@@ -74,6 +79,8 @@ class Kind:
     features: Callable | None = None
     theory: str = ""
     checks: Callable | None = None
+    caption: Callable | None = None
+    describe: Callable | None = None
     builds: type | None = None
     options: dict = field(default_factory=dict)
 

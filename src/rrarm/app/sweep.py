@@ -49,11 +49,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.batch import simulate_batch
 from ..control.references import Circle, circle_workspace_problem
 from ..model.arm import FRICTION_PARAMETERS, RIGID_BODY_PARAMETERS
-from ..sim.limits import batch_seconds
-from .batch_runs import DEFAULT_BATCH_STEP, VARIATION_KEYS, batch_arguments
+from ..sim.limits import batch_seconds, sample_count
+from .batch_runs import DEFAULT_BATCH_STEP, VARIATION_KEYS, batch_spec
 from .config import Key, Table, read_toml
 from .paths import BATCH, require_path
 from .scenario import Scenario, ScenarioError, load_scenario
@@ -191,7 +190,7 @@ def _check_grid_value(origin, base: Scenario, key: str, value: float):
 
 def _check_size(origin, sweep_key, base: Scenario, n_runs: int, step: float):
     """Refuse, with the estimate, a sweep too big to keep or to run."""
-    samples = int(math.floor(base.simulation.duration * base.simulation.output_rate + 1e-9)) + 1
+    samples = sample_count(base.simulation.duration, base.simulation.output_rate)
     steps = base.simulation.duration / step
     if n_runs > MAX_SWEEP_RUNS:
         _fail(origin, sweep_key, f"{n_runs:.3g} runs (about {batch_seconds(n_runs, steps)} on two cores); a sweep has "
@@ -305,9 +304,7 @@ def sweep_parameters(sweep: Sweep) -> dict[str, np.ndarray]:
 def _run_chunk(base: Scenario, params: dict, step: float):
     """One chunk of runs; returns (metrics dict of arrays, error norms (n, K), t)."""
     n = len(next(iter(params.values())))
-    arguments = batch_arguments(base, params, n, step=step)
-    batch = simulate_batch(arguments.pop("arm"), arguments.pop("q0"), arguments.pop("qd0"), arguments.pop("duration"),
-                           **arguments)  # fmt: skip
+    batch = batch_spec(base, params, n, step=step).simulate()
     metrics = {"success": batch.success, "status": batch.status}
     for column, (name, joint) in SWEEP_METRICS.items():
         values = batch.metrics.column(name)

@@ -72,20 +72,12 @@ def scenario_summary(run: ScenarioRun) -> dict:
         "model": _arm_dict(s.arm_hat),
         "model_is_plant": s.arm_hat == s.plant,
     }
-    if hasattr(ctrl, "natural_frequency"):
-        controller.update(natural_frequency_rad_s=list(ctrl.natural_frequency), damping_ratio=list(ctrl.damping_ratio))
-    if hasattr(ctrl, "elbow"):
-        controller["elbow"] = ctrl.elbow
-    if hasattr(ctrl, "boundary_layer"):
-        controller.update(sliding_gain_1_s=list(ctrl.sliding_gain), disturbance_bound_m_s2=list(ctrl.disturbance_bound),
-                          reaching_rate_m_s2=list(ctrl.reaching_rate), boundary_layer_m_s=list(ctrl.boundary_layer),
-                          error_bound_m=list(ctrl.error_bound_m))  # fmt: skip
-    elif hasattr(ctrl, "sliding_gain"):
-        controller.update(sliding_gain_1_s=list(ctrl.sliding_gain), adaptation_gain=list(ctrl.adaptation_gain))
-        if run.result.controller_state is not None:
-            controller["estimates"] = {name: {"initial": float(first), "final": float(last)} for name, first, last
-                                       in zip(ctrl.state_names, run.result.controller_state[0],
-                                              run.result.controller_state[-1])}  # fmt: skip
+    if c.kind.describe is not None:
+        controller.update(c.kind.describe(ctrl))
+    if run.result.controller_state is not None:  # a law with state: its estimates' first and last values
+        controller["estimates"] = {name: {"initial": float(first), "final": float(last)} for name, first, last
+                                   in zip(run.result.controller_state_names, run.result.controller_state[0],
+                                          run.result.controller_state[-1])}  # fmt: skip
     noise = None
     if s.noise is not None:
         noise = {"q_std_rad": list(s.noise.q_std), "qd_std_rad_s": list(s.noise.qd_std), "seed": s.noise.seed}
@@ -106,30 +98,12 @@ def scenario_summary(run: ScenarioRun) -> dict:
     }
 
 
-def _pair(values) -> str:
-    """One number for both axes when they agree, "(a, b)" otherwise."""
-    return f"{values[0]:g}" if values[0] == values[1] else f"({values[0]:g}, {values[1]:g})"
-
-
 def case_label(run: ScenarioRun) -> str:
     """A one-line caption naming the case, e.g. "vertical: vertical plane, g = 9.81 m/s^2; ..., wn = 5 rad/s, zeta = 1"."""
     s = run.scenario
     gravity = f", g = {s.arm.g:g} m/s^2" if s.arm.g > 0 else ", no gravity"
-    ctrl = run.controller
-    if hasattr(ctrl, "natural_frequency"):
-        wn, zeta = ctrl.natural_frequency, ctrl.damping_ratio
-        if wn[0] == wn[1] and zeta[0] == zeta[1]:
-            gains = f"wn = {wn[0]:g} rad/s, zeta = {zeta[0]:g}"
-        else:
-            gains = f"wn = ({wn[0]:.3g}, {wn[1]:.3g}) rad/s, zeta = ({zeta[0]:.3g}, {zeta[1]:.3g})"
-    elif hasattr(ctrl, "boundary_layer"):
-        gains = (f"Lambda = {_pair(ctrl.sliding_gain)} 1/s, rho + eta = {_pair(ctrl.switching_gain)} m/s^2, "
-                 f"phi = {_pair(ctrl.boundary_layer)} m/s")  # fmt: skip
-    elif hasattr(ctrl, "sliding_gain"):
-        gains = (f"Lambda = ({ctrl.sliding_gain[0]:g}, {ctrl.sliding_gain[1]:g}) 1/s, "
-                 f"K_D = ({ctrl.kd[0]:g}, {ctrl.kd[1]:g}) N m s/rad")  # fmt: skip
-    else:
-        gains = f"kp = ({ctrl.kp[0]:g}, {ctrl.kp[1]:g}), kd = ({ctrl.kd[0]:g}, {ctrl.kd[1]:g})"
+    kind = s.controller.kind
+    gains = kind.caption(run.controller) if kind.caption is not None else ""
     loop = []
     if s.controller.rate is not None:
         loop.append(f"{s.controller.rate:g} Hz")
@@ -140,7 +114,7 @@ def case_label(run: ScenarioRun) -> str:
     if s.noise is not None:
         loop.append("noisy sensors")
     extra = f" [{', '.join(loop)}]" if loop else ""
-    return f"{s.name}: {s.plane} plane{gravity}; {CONTROLLER_TITLES[s.controller.type]}, {gains}{extra}"
+    return f"{s.name}: {s.plane} plane{gravity}; {kind.title}{', ' + gains if gains else ''}{extra}"
 
 
 def metrics_document(run: ScenarioRun) -> dict:

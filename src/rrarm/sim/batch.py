@@ -30,14 +30,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..control.controllers import DEFAULT_KD, DEFAULT_KP
+from ..control.references import Circle
 from ..model.arm import FRICTION_PARAMETERS, RIGID_BODY_PARAMETERS, RRArm
 from .jit import NUMBA_AVAILABLE
 from .kernel import KERNEL_ROWS, STATUS_NAMES, run_kernel
 from .limits import batch_size_problem
+from .loop import DEFAULT_OUTPUT_RATE, DEFAULT_SINGULARITY_THRESHOLD
 from .noise import MAX_SEED, NORMALS_PER_TICK, standard_normals
 from .trig import SINCOS_MAX_ARGUMENT
 
-__all__ = ["run_batch", "BatchSamples", "NUMBA_AVAILABLE", "ARM_FIELDS"]
+__all__ = ["run_batch", "BatchSamples", "NUMBA_AVAILABLE", "ARM_FIELDS", "DEFAULT_BATCH_STEP"]
+
+#: The batch's RK4 step unless a sweep says otherwise [s].
+DEFAULT_BATCH_STEP = 1e-3
+#: The exercise's circle, whose parameters are the batch's defaults.
+_CIRCLE = Circle()
 
 #: The arm's parameters that ``plant`` and ``model`` may override per run. The kernel has no joint friction:
 #: an arm with friction is refused (its tanh would be a libm call in the vectorized loop).
@@ -180,22 +188,22 @@ def run_batch(
     n_runs: int | None = None,
     plant: dict | None = None,
     model: dict | None = None,
-    kp=25.0,
-    kd=10.0,
-    center=(1.0, 1.0),
-    radius=0.5,
-    omega=1.0,
-    phase=0.0,
+    kp=DEFAULT_KP,
+    kd=DEFAULT_KD,
+    center=_CIRCLE.center,
+    radius=_CIRCLE.radius,
+    omega=_CIRCLE.omega,
+    phase=_CIRCLE.phase,
     torque_limit=np.inf,
     damping=0.0,
     damping_band=np.inf,
-    step: float = 1e-3,
+    step: float = DEFAULT_BATCH_STEP,
     control_rate: float | None = None,
     q_std=0.0,
     qd_std=0.0,
     noise_seed=0,
-    output_rate: float = 100.0,
-    singularity_threshold: float = 1e-2,
+    output_rate: float = DEFAULT_OUTPUT_RATE,
+    singularity_threshold: float = DEFAULT_SINGULARITY_THRESHOLD,
     keep_samples: bool = False,
 ) -> BatchSamples:
     """Simulate N runs of the operational-space loop, each with its own parameters; see :func:`rrarm.simulate_batch`.

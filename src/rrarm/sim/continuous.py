@@ -19,6 +19,7 @@ from scipy.integrate import DOP853, LSODA, RK23, RK45, BDF, Radau
 from scipy.optimize import brentq
 
 from .loop import closed_loop_rhs, stop_message, stop_status
+from .trajectory import Trajectory
 
 __all__ = ["integrate_continuous", "SOLVERS", "evaluation_budget", "EVALUATIONS_PER_SECOND"]
 
@@ -52,7 +53,7 @@ class _BudgetExceeded(Exception):
 
 def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval, limit, threshold, *, method, rtol,
                          atol, max_step, integrand=None):  # fmt: skip
-    """Integrate the loop under continuous control; returns (t, y, status, message, evaluations).
+    """Integrate the loop under continuous control into a :class:`~rrarm.sim.trajectory.Trajectory`.
 
     y = (q, q', z, I) holds the controller's state z after the arm's, if it has one, and the integrals I of
     ``integrand`` (:func:`rrarm.sim.loop.closed_loop_rhs`).
@@ -114,4 +115,4 @@ def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval
         status = "integrator failure"
         message = (f"integrator stopped after {budget:,} right-hand side evaluations, at t = {reached:.4g} s of "
                    f"{duration:g} s: its step shrank towards zero (stiff or non-physical parameters or gains)")  # fmt: skip
-    return np.concatenate(ts), np.concatenate(ys), status, message, evaluations
+    return Trajectory(np.concatenate(ts), np.concatenate(ys), status, message, evaluations=evaluations)

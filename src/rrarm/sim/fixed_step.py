@@ -14,8 +14,10 @@ import math
 
 import numpy as np
 
+from .limits import sample_count
 from .loop import closed_loop_rhs, saturate, stop_message, stop_status
 from .result import ControlLog
+from .trajectory import Trajectory
 
 __all__ = ["integrate_fixed_step", "rk4_step"]
 
@@ -31,7 +33,7 @@ def rk4_step(rhs, t, y, h):
 
 def integrate_fixed_step(controller, forward_dynamics, arm, reference, y0, duration, t_eval, limit, threshold, *,
                          control_rate, noise, step, integrand=None):  # fmt: skip
-    """Integrate the loop by fixed-step RK4; returns (t, y, tau_demand or None, status, message, ControlLog or None).
+    """Integrate the loop by fixed-step RK4 into a :class:`~rrarm.sim.trajectory.Trajectory`.
 
     ``control_rate`` None: no ticks, the controller runs at every RK4 stage
     and the demand is not recorded (the caller evaluates it at the samples).
@@ -39,7 +41,7 @@ def integrate_fixed_step(controller, forward_dynamics, arm, reference, y0, durat
     ``noise``, one draw per tick), and its demand is held, saturated, until
     the next tick.
     """
-    n_ticks = 0 if control_rate is None else int(math.floor(duration * control_rate + 1e-9)) + 1
+    n_ticks = 0 if control_rate is None else sample_count(duration, control_rate)
     ticks = np.arange(n_ticks) / control_rate if n_ticks else np.empty(0)
     # Every tick and every output sample starts a new stretch of RK4 steps.
     grid = np.union1d(ticks, t_eval)
@@ -96,7 +98,7 @@ def integrate_fixed_step(controller, forward_dynamics, arm, reference, y0, durat
             break
     t_out, y_out = np.array(t_out), np.array(y_out).reshape(-1, y0.size)
     if control_rate is None:
-        return t_out, y_out, None, status, message, None
+        return Trajectory(t_out, y_out, status, message)
     y_ticks = np.array(log["y"]).reshape(-1, 4)
     t_ticks = np.array(log["t"])
     control = ControlLog(
@@ -110,4 +112,4 @@ def integrate_fixed_step(controller, forward_dynamics, arm, reference, y0, durat
         p=arm.tip_position(y_ticks[:, :2]),
         p_ref=np.asarray(reference(t_ticks)[0], dtype=float).reshape(-1, 2),
     )
-    return t_out, y_out, np.array(demand_out).reshape(-1, 2), status, message, control
+    return Trajectory(t_out, y_out, status, message, tau_demand=np.array(demand_out).reshape(-1, 2), control=control)

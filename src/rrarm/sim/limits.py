@@ -19,6 +19,7 @@ __all__ = [
     "RunEstimate",
     "estimate_run",
     "run_size_problem",
+    "sample_count",
     "batch_size_problem",
     "batch_seconds",
     "MAX_SAMPLES_PER_RUN",
@@ -103,11 +104,25 @@ def estimate_run(duration: float, output_rate: float, *, adaptive: bool, step: f
     -------
     RunEstimate
     """
-    samples = math.floor(duration * output_rate) + 1.0
+    samples = float(sample_count(duration, output_rate))
     fixed = 0.0 if adaptive else math.ceil(duration / step)
     evaluations = evaluations_per_second * duration if adaptive else 0.0
     seconds = fixed * _SECONDS_PER_FIXED_STEP + evaluations * _SECONDS_PER_EVALUATION
     return RunEstimate(samples, samples * _BYTES_PER_SAMPLE, fixed, evaluations, seconds)
+
+
+def sample_count(duration: float, rate: float) -> int:
+    """How many instants t = k / rate lie in [0, duration]: a run's output samples, or its control ticks.
+
+    The one rule every path uses (the explorer's JavaScript mirrors it); the 1e-9 guards a duration that is a
+    whole number of periods but rounds just below it in binary (0.3 s at 10 Hz).
+
+    Examples
+    --------
+    >>> sample_count(10.0, 100.0), sample_count(0.3, 10.0)
+    (1001, 4)
+    """
+    return int(math.floor(duration * rate + 1e-9)) + 1
 
 
 def run_size_problem(estimate: RunEstimate) -> tuple[str, str] | None:

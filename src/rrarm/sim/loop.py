@@ -15,6 +15,7 @@ import numpy as np
 
 __all__ = [
     "DEFAULT_SINGULARITY_THRESHOLD",
+    "DEFAULT_OUTPUT_RATE",
     "ANGLE_LIMIT",
     "STATUSES",
     "saturate",
@@ -36,6 +37,9 @@ DEFAULT_SINGULARITY_THRESHOLD = 1e-2
 #: keeps every angle the batch kernel meets inside the range where its sine
 #: and cosine are accurate (:data:`rrarm.sim.trig.SINCOS_MAX_ARGUMENT`).
 ANGLE_LIMIT = 1e5
+
+#: Samples per second of a run's output unless it says otherwise [Hz], on every path.
+DEFAULT_OUTPUT_RATE = 100.0
 
 #: Every way a run can end.
 STATUSES = ("completed", "singularity", "diverged", "integrator failure")

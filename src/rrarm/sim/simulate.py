@@ -20,9 +20,9 @@ import numpy as np
 from ..model.arm import RRArm
 from .continuous import EVALUATIONS_PER_SECOND, integrate_continuous
 from .fixed_step import integrate_fixed_step
-from .limits import estimate_run, run_size_problem
-from .loop import (DEFAULT_SINGULARITY_THRESHOLD, demanded_torque, has_state, initial_controller_state, integrand_initial,
-                   saturate)
+from .limits import estimate_run, sample_count, run_size_problem
+from .loop import (DEFAULT_OUTPUT_RATE, DEFAULT_SINGULARITY_THRESHOLD, demanded_torque, has_state,
+                   initial_controller_state, integrand_initial, saturate)
 from .noise import MeasurementNoise
 from .result import RunSettings, SimulationResult
 
@@ -35,7 +35,6 @@ __all__ = ["SimulationSettings", "simulate", "DEFAULT_SINGULARITY_THRESHOLD", "I
 DEFAULT_RTOL = 1e-11
 DEFAULT_ATOL = 1e-12
 DEFAULT_METHOD = "DOP853"
-DEFAULT_OUTPUT_RATE = 100.0
 #: Largest RK4 step between control ticks under sampled-data control [s].
 DEFAULT_PLANT_STEP = 1e-3
 INTEGRATION_METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA", "RK4")
@@ -249,23 +248,24 @@ def simulate(
         raise ValueError(problem[1])
 
     forward_dynamics = arm.forward_dynamics if plant_dynamics is None else plant_dynamics
-    n_samples = int(math.floor(duration * output_rate + 1e-9)) + 1
+    n_samples = sample_count(duration, output_rate)
     t_eval = np.arange(n_samples) / output_rate
     y0 = np.concatenate([q0, qd0, initial_controller_state(controller)])
     n_loop = y0.size
     if integrand is not None:
         y0 = np.concatenate([y0, integrand_initial(integrand, controller, y0, limit)])
-    control = tau_demand = evaluations = None
     if fixed_step:
-        t, y, tau_demand, status, message, control = integrate_fixed_step(
+        trajectory = integrate_fixed_step(
             controller, forward_dynamics, arm, reference, y0, duration, t_eval, limit, singularity_threshold,
             control_rate=control_rate, noise=noise, step=step, integrand=integrand,
         )  # fmt: skip
     else:
-        t, y, status, message, evaluations = integrate_continuous(
+        trajectory = integrate_continuous(
             controller, forward_dynamics, arm, y0, duration, t_eval, limit, singularity_threshold,
             method=method, rtol=rtol, atol=atol, max_step=max_step, integrand=integrand,
         )  # fmt: skip
+    t, y, status, message = trajectory.t, trajectory.y, trajectory.status, trajectory.message
+    tau_demand = trajectory.tau_demand
     settings = RunSettings(
         duration_s=float(duration),
         output_rate_hz=float(output_rate),
@@ -275,7 +275,7 @@ def simulate(
         rtol=None if fixed_step else float(rtol),
         atol=None if fixed_step else float(atol),
         max_step_s=None if fixed_step else float(max_step),
-        function_evaluations=evaluations,
+        function_evaluations=trajectory.evaluations,
         torque_limit_n_m=None if limit is None else tuple(float(v) for v in limit),
         control_rate_hz=None if control_rate is None else float(control_rate),
         noise=noise,
@@ -309,7 +309,7 @@ def simulate(
         message=message,
         settings=settings,
         tau_demand=tau_demand,
-        control=control,
+        control=trajectory.control,
         arm=arm,
         reference=reference,
         controller_state=y[:, 4:n_loop] if has_state(controller) else None,
