@@ -121,7 +121,7 @@ class BatchSpec:
         return simulate_batch(self.arm, self.q0, self.qd0, self.duration, **options)
 
 
-def _reference_arguments(reference, variations, n):def _reference_arguments(reference, variations, n):
+def _reference_arguments(reference, variations, n):
     if isinstance(reference, FixedPoint):
         return {"center": reference.point, "radius": 0.0, "omega": 0.0, "phase": 0.0}
     if not isinstance(reference, Circle):
