@@ -205,3 +205,25 @@ def test_demo_solves_both_cases(demo_run):
         assert len((folder / "timeseries.csv").read_text().splitlines()) == 1002
         assert (folder / "report.html").stat().st_size > 100_000
     assert (out / "index.html").exists()
+
+
+def test_every_subcommand_states_its_exit_statuses():
+    from rrarm.cli import build_parser
+
+    parser = build_parser()
+    subparsers = next(a for a in parser._actions if a.dest == "command")
+    for name, sub in subparsers.choices.items():
+        assert "Exit status" in " ".join(sub.format_help().split()), name
+
+
+def test_exceptions_map_to_exit_statuses_in_one_place(tmp_path):
+    from rrarm.cli import EXIT_STATUSES, BadInput, WriteFailed
+
+    assert dict(EXIT_STATUSES)[BadInput] == 2 and dict(EXIT_STATUSES)[WriteFailed] == 1
+    source = (Path(rrarm.__file__).parent / "cli.py").read_text()
+    # Handlers raise; only main prints an error and picks the status.
+    assert source.count('print(f"rrarm: error: {exc}"') == 1
+    # A write that fails is exit 1 with one line, no traceback: a folder where the schema file should go.
+    (tmp_path / "taken").mkdir()
+    result = rrarm_cli("schema", "-o", tmp_path / "taken")
+    assert result.returncode == 1 and "Traceback" not in result.stderr and result.stderr.count("\n") == 1

@@ -2,25 +2,41 @@
 ``excitation``, ``identify`` and ``grade``.
 
 Each subcommand parses, calls one library function per case, writes, and
-prints a summary; no numerics live here.
+prints a summary; no numerics, process pools or cluster lifecycles live here
+(:mod:`rrarm.io.cases`, :mod:`rrarm.app.cluster`).
 
 Exit codes: 0 every case PASS; 1 a case ran but FAILed its verdict, or
 writing failed; 2 bad input (arguments or scenario), with nothing written.
+A handler raises; :func:`main` maps each exception to its status in one place
+(:data:`EXIT_STATUSES`).
 """
 
 from __future__ import annotations
 
 import argparse
 import math
-import os
 import shlex
 import sys
 from pathlib import Path
 
+from .app.cluster import ClusterError
 from .app.scenario import ScenarioError, load_scenario
 from .app.shipped import EXERCISE_SCENARIOS, exercise_scenario_path
 
 EXIT_PASS, EXIT_FAIL, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class BadInput(Exception):
+    """Input a command cannot use: exit status 2, the message in one line, nothing written."""
+
+
+class WriteFailed(Exception):
+    """A result that could not be written: exit status 1; earlier results there are untouched."""
+
+
+#: Which exception ends a command with which exit status, and the only place that prints it.
+EXIT_STATUSES = ((BadInput, EXIT_BAD_INPUT), (ScenarioError, EXIT_BAD_INPUT), (ClusterError, EXIT_BAD_INPUT),
+                 (WriteFailed, EXIT_FAIL))  # fmt: skip
 
 _DESCRIPTION = """\
 rrarm: operational-space feedback-linearizing control of a planar RR arm
@@ -53,93 +69,10 @@ def _sweep_epilog() -> str:
             "Exit status: 0 written, 1 a write error, 2 bad input (nothing written).")
 
 
-class _ProgressBoard:
-    """One status line of animation progress for every case, redrawn in place on a terminal."""
-
-    def __init__(self, names, stream=None, *, doing="rendering", done="animations rendered"):
-        self.doing, self.done = doing, done
-        self.stream = stream or sys.stderr
-        self.interactive = self.stream.isatty()
-        self.state = {name: (0, 0) for name in names}
-
-    def update(self, name: str, done: int, total: int):
-        self.state[name] = (done, total)
-        if self.interactive:
-            parts = []
-            for case, (d, t) in self.state.items():
-                filled = int(16 * d / t) if t else 0
-                parts.append(f"{case} [{'#' * filled}{'.' * (16 - filled)}] {d}/{t or '?'}")
-            self.stream.write(f"\r  {self.doing} " + "  ".join(parts))
-            self.stream.flush()
-        if done == total and all(d == t and t for d, t in self.state.values()):
-            self.stream.write(("\n" if self.interactive else "") + f"  {self.done}\n")
-            self.stream.flush()
-
-
-def _run_and_write(scenario, out_dir, formats, progress, command=""):
-    """Run one scenario and write its folder; returns (run, error message or None)."""
-    from .app.experiment import run_scenario
-    from .io.folders import ANIMATION_FORMATS, write_run
-
-    run = run_scenario(scenario)
-    try:
-        write_run(run, out_dir, animation_formats=ANIMATION_FORMATS[formats] if formats else (), progress=progress,
-                  command=command)  # fmt: skip
-    except (OSError, RuntimeError) as exc:
-        return run, f"writing {out_dir} failed, earlier results there are untouched: {exc}"
-    return run, None
-
-
-_worker_queue = None
-
-
-def _init_worker(queue):
-    global _worker_queue
-    _worker_queue = queue
-
-
-def _worker_job(scenario, out_dir, formats, command):
-    def progress(done, total):
-        if done == total or done % 5 == 0:
-            _worker_queue.put((scenario.name, done, total))
-
-    return _run_and_write(scenario, out_dir, formats, progress, command)
-
-
-def _run_all(jobs, formats, board, command):
-    """Run the jobs, the cases side by side in worker processes when there are several cores."""
-    workers = min(len(jobs), os.cpu_count() or 1)
-    if workers <= 1:
-        return [_run_and_write(s, d, formats, lambda done, total, n=s.name: board.update(n, done, total), command)
-                for s, d in jobs]  # fmt: skip
-    import multiprocessing
-    import threading
-    from concurrent.futures import ProcessPoolExecutor
-
-    queue = multiprocessing.Queue()
-
-    def drain():
-        while (item := queue.get()) is not None:
-            board.update(*item)
-
-    drainer = threading.Thread(target=drain, daemon=True)
-    drainer.start()
-    try:
-        with ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(queue,)) as pool:
-            futures = [pool.submit(_worker_job, s, d, formats, command) for s, d in jobs]
-            outcomes = [f.result() for f in futures]
-    finally:
-        queue.put(None)
-        drainer.join(timeout=5)
-    return outcomes
-
-
-def _out_is_a_file(out: Path) -> bool:
-    """Say so and return True if the output folder asked for is an existing file (never replaced)."""
+def _refuse_a_file_as_folder(out: Path) -> None:
+    """An output folder asked for that is an existing file is bad input (a file is never replaced)."""
     if out.exists() and not out.is_dir():
-        print(f"rrarm: error: --out {out} exists and is not a folder; choose another output folder", file=sys.stderr)
-        return True
-    return False
+        raise BadInput(f"--out {out} exists and is not a folder; choose another output folder")
 
 
 def _summary(run, out_dir: Path) -> str:
@@ -196,29 +129,27 @@ def _summary(run, out_dir: Path) -> str:
 
 
 def _run_cases(scenario_paths, out_dirs, *, formats, command, index_root=None) -> int:
+    from .io.cases import run_and_write_all
+    from .io.progress import ProgressBoard
+
     # Validate every scenario before running or writing anything.
-    try:
-        scenarios = [load_scenario(p) for p in scenario_paths]
-    except ScenarioError as exc:
-        print(f"rrarm: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    scenarios = [load_scenario(p) for p in scenario_paths]
     if formats:
         from .io.folders import animation_problem
 
         for scenario in scenarios:
             problem = animation_problem(scenario)
             if problem is not None:
-                print(f"rrarm: error: {problem}", file=sys.stderr)
-                return EXIT_BAD_INPUT
+                raise BadInput(problem)
     jobs = list(zip(scenarios, out_dirs(scenarios)))
-    if any(_out_is_a_file(out_dir) for _, out_dir in jobs):
-        return EXIT_BAD_INPUT
-    board = _ProgressBoard([s.name for s in scenarios])
+    for _, out_dir in jobs:
+        _refuse_a_file_as_folder(out_dir)
+    board = ProgressBoard([s.name for s in scenarios])
     status = EXIT_PASS
     written = []
-    for (_, out_dir), (run, error) in zip(jobs, _run_all(jobs, formats, board, command)):
+    for (_, out_dir), (run, error) in zip(jobs, run_and_write_all(jobs, formats, board.update, command)):
         if error is not None:
-            print(f"rrarm: error: {error}", file=sys.stderr)
+            print(f"rrarm: error: {error}", file=sys.stderr)  # one case's folder; the others are still reported
             status = max(status, EXIT_FAIL)
             continue
         written.append(run)
@@ -245,11 +176,7 @@ def _cmd_run(args) -> int:
 def _cmd_demo(args) -> int:
     fmt = None if args.no_animation else args.format
     root = Path(args.out)
-    try:
-        paths = [exercise_scenario_path(name) for name in EXERCISE_SCENARIOS]
-    except ScenarioError as exc:
-        print(f"rrarm: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    paths = [exercise_scenario_path(name) for name in EXERCISE_SCENARIOS]
     return _run_cases(
         paths,
         lambda scenarios: [root / s.name for s in scenarios],
@@ -259,45 +186,30 @@ def _cmd_demo(args) -> int:
     )
 
 
-def _compare_job(scenario):
-    from .app.experiment import run_scenario
-
-    return run_scenario(scenario)
+def _write(what: Path, write):
+    """Call ``write()``, turning an OSError into WriteFailed naming ``what``."""
+    try:
+        return write()
+    except OSError as exc:
+        raise WriteFailed(f"writing {what} failed, earlier results there are untouched: {exc}") from None
 
 
 def _cmd_compare(args) -> int:
+    from .app.scenario import load_scenarios
+    from .io.cases import run_all
     from .io.documents import comparison_markdown
     from .io.folders import write_comparison
-    from .app.scenario import load_scenarios
 
-    try:
-        scenarios = [s for path in args.scenarios for s in load_scenarios(path)]
-    except ScenarioError as exc:
-        print(f"rrarm: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    scenarios = [s for path in args.scenarios for s in load_scenarios(path)]
     names = [s.name for s in scenarios]
     duplicates = sorted({n for n in names if names.count(n) > 1})
     if duplicates:
-        print(f"rrarm: error: scenario names must differ to be compared; repeated: {', '.join(duplicates)}",
-              file=sys.stderr)  # fmt: skip
-        return EXIT_BAD_INPUT
+        raise BadInput(f"scenario names must differ to be compared; repeated: {', '.join(duplicates)}")
     out = Path(args.out) if args.out else Path("out") / f"compare-{Path(args.scenarios[0]).stem}"
-    if _out_is_a_file(out):
-        return EXIT_BAD_INPUT
-    workers = min(len(scenarios), os.cpu_count() or 1)
+    _refuse_a_file_as_folder(out)
     print(f"running {len(scenarios)} scenarios: {', '.join(names)}", file=sys.stderr)
-    if workers > 1:
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            runs = list(pool.map(_compare_job, scenarios))
-    else:
-        runs = [_compare_job(s) for s in scenarios]
-    try:
-        write_comparison(runs, out)
-    except OSError as exc:
-        print(f"rrarm: error: writing {out} failed, earlier results there are untouched: {exc}", file=sys.stderr)
-        return EXIT_FAIL
+    runs = run_all(scenarios)
+    _write(out, lambda: write_comparison(runs, out))
     print(comparison_markdown(runs), end="")
     print(f"files in {out}/")
     return EXIT_PASS
@@ -315,51 +227,22 @@ def _whole_number_at_least_one(text: str) -> int:
 
 
 def _cmd_sweep(args) -> int:
-    from .io.folders import write_sweep
+    from .app.cluster import dask_client
     from .app.sweep import load_sweep, run_sweep
+    from .io.folders import write_sweep
+    from .io.progress import ProgressBoard
 
-    try:
-        sweep = load_sweep(args.sweep)
-    except ScenarioError as exc:
-        print(f"rrarm: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    sweep = load_sweep(args.sweep)
     out = Path(args.out) if args.out else Path("out") / f"sweep-{sweep.name}"
-    if _out_is_a_file(out):
-        return EXIT_BAD_INPUT
-    client = cluster = None
-    if args.dask or args.workers:
+    _refuse_a_file_as_folder(out)
+    board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done")
+    with dask_client(address=args.dask, workers=args.workers) as client:
         try:
-            from dask.distributed import Client, LocalCluster
-        except ImportError:
-            print("rrarm: error: --dask and --workers need dask.distributed: pip install 'dask[distributed]'",
-                  file=sys.stderr)  # fmt: skip
-            return EXIT_BAD_INPUT
-        if args.dask:
-            try:
-                client = Client(args.dask, timeout=10)
-            except (OSError, ValueError, TypeError) as exc:
-                print(f"rrarm: error: --dask {args.dask}: cannot reach a Dask scheduler there ({exc}); "
-                      "give the address it prints, e.g. tcp://host:8786", file=sys.stderr)  # fmt: skip
-                return EXIT_BAD_INPUT
-        else:
-            cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None)
-            client = Client(cluster)
-    board = _ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done")
-    try:
-        result = run_sweep(sweep, progress=lambda done, total: board.update(sweep.name, done, total), client=client)
-    except ValueError as exc:  # a combination of values that simulate_batch refuses (nothing written yet)
-        print(f"rrarm: error: {args.sweep}: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    finally:
-        if client is not None:
-            client.close()
-        if cluster is not None:
-            cluster.close()
-    try:
-        write_sweep(result, out)
-    except OSError as exc:
-        print(f"rrarm: error: writing {out} failed, earlier results there are untouched: {exc}", file=sys.stderr)
-        return EXIT_FAIL
+            result = run_sweep(sweep, progress=lambda done, total: board.update(sweep.name, done, total),
+                               client=client)  # fmt: skip
+        except ValueError as exc:  # a combination of values that simulate_batch refuses (nothing written yet)
+            raise BadInput(f"{args.sweep}: {exc}") from None
+    _write(out, lambda: write_sweep(result, out))
     summary = result.summary()
     settle, rms = summary["settling_time_s"], summary["steady_state_rms_error_m"]
     tol = sweep.base.verification.tolerance
@@ -375,22 +258,18 @@ def _cmd_sweep(args) -> int:
 
 
 def _cmd_explore(args) -> int:
-    from .io.explorer import ExplorerError, explorer_html
     from .io.atomic import write_text_atomically
+    from .io.explorer import explorer_html
 
-    try:
-        scenario = load_scenario(args.scenario or exercise_scenario_path("vertical"))
-        page = explorer_html(scenario)
-    except (ScenarioError, ExplorerError) as exc:
-        print(f"rrarm: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    scenario = load_scenario(args.scenario or exercise_scenario_path("vertical"))
+    page = explorer_html(scenario)  # an ExplorerError is a ScenarioError: bad input
     out = Path(args.out) if args.out else Path("out") / f"explore-{scenario.name}.html"
-    try:
+
+    def write():
         out.parent.mkdir(parents=True, exist_ok=True)
         write_text_atomically(out, page)
-    except OSError as exc:
-        print(f"rrarm: error: cannot write {out}: {exc}", file=sys.stderr)
-        return EXIT_FAIL
+
+    _write(out, write)
     print(f"explorer written to {out}; open it in a browser: {out.resolve().as_uri()}")
     if not args.no_browser:
         import webbrowser
@@ -401,21 +280,12 @@ def _cmd_explore(args) -> int:
 
 def _cmd_derive(args) -> int:
     if args.scenario and not args.substitute:  # checked before the derivation, which takes seconds
-        print("rrarm: error: a scenario is used only with --substitute; add --substitute or drop the file",
-              file=sys.stderr)  # fmt: skip
-        return EXIT_BAD_INPUT
-    scenario = None
-    if args.substitute:
-        try:
-            scenario = load_scenario(args.scenario or exercise_scenario_path("vertical"))
-        except ScenarioError as exc:
-            print(f"rrarm: error: {exc}", file=sys.stderr)
-            return EXIT_BAD_INPUT
+        raise BadInput("a scenario is used only with --substitute; add --substitute or drop the file")
+    scenario = load_scenario(args.scenario or exercise_scenario_path("vertical")) if args.substitute else None
     try:
         from .model.symbolic import derive, render
     except ImportError:
-        print("rrarm: error: rrarm derive needs SymPy; install it with: pip install 'rrarm[symbolic]'", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        raise BadInput("rrarm derive needs SymPy; install it with: pip install 'rrarm[symbolic]'") from None
     model = derive()
     header = "Planar RR arm derived by Euler-Lagrange (rrarm.model.symbolic)"
     if scenario is not None:
@@ -429,24 +299,15 @@ def _cmd_derive(args) -> int:
 def _cmd_export(args) -> int:
     from .io.atomic import write_text_atomically
 
-    try:
-        scenario = load_scenario(args.scenario)
-    except ScenarioError as exc:
-        print(f"rrarm: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    scenario = load_scenario(args.scenario)
     try:
         text = scenario.arm.to_mjcf(name=scenario.name) if args.format == "mjcf" else scenario.arm.to_urdf(name=scenario.name)
     except ValueError as exc:
-        print(f"rrarm: error: {args.scenario}: cannot export to {args.format}: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        raise BadInput(f"{args.scenario}: cannot export to {args.format}: {exc}") from None
     if args.output is None:
         sys.stdout.write(text)
         return EXIT_PASS
-    try:
-        write_text_atomically(args.output, text)
-    except OSError as exc:
-        print(f"rrarm: error: cannot write {args.output}: {exc}", file=sys.stderr)
-        return EXIT_FAIL
+    _write(Path(args.output), lambda: write_text_atomically(args.output, text))
     print(f"wrote {args.output} ({args.format.upper()}, {scenario.plane} plane, g = {scenario.arm.g:g} m/s^2)")
     return EXIT_PASS
 
@@ -458,12 +319,8 @@ def _cmd_schema(args) -> int:
     text = schema_json(args.format)
     if args.output is None:
         sys.stdout.write(text)
-        return EXIT_PASS
-    try:
-        write_text_atomically(Path(args.output), text)
-    except OSError as exc:
-        print(f"rrarm: error: cannot write {args.output}: {exc}", file=sys.stderr)
-        return EXIT_FAIL
+    else:
+        _write(Path(args.output), lambda: write_text_atomically(Path(args.output), text))
     return EXIT_PASS
 
 
@@ -473,21 +330,14 @@ def _cmd_excitation(args) -> int:
     from .io.atomic import write_text_atomically
     from .io.toml_text import toml_text
 
-    try:
-        # Options left out are not set here: excitation_scenario holds the defaults.
-        given = {k: getattr(args, k) for k in ("period", "harmonics", "torque_limit", "periods", "seed", "starts")
-                 if hasattr(args, k)}  # fmt: skip
-        document, design = excitation_scenario(args.scenario, **given)
-    except ScenarioError as exc:
-        print(f"rrarm: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    # Options left out are not set here: excitation_scenario holds the defaults.
+    given = {k: getattr(args, k) for k in ("period", "harmonics", "torque_limit", "periods", "seed", "starts")
+             if hasattr(args, k)}  # fmt: skip
+    document, design = excitation_scenario(args.scenario, **given)
     out = Path(args.output) if args.output else Path(args.scenario).with_name(f"{document['name']}.toml")
-    try:
-        write_text_atomically(out, toml_text(document, header=f"Written by `{args.command_line}`.",
-                                             schema=shipped_schema_path("scenario"), relative_to=out.parent))
-    except OSError as exc:
-        print(f"rrarm: error: cannot write {out}: {exc}", file=sys.stderr)
-        return EXIT_FAIL
+    text = toml_text(document, header=f"Written by `{args.command_line}`.", schema=shipped_schema_path("scenario"),
+                     relative_to=out.parent)  # fmt: skip
+    _write(out, lambda: write_text_atomically(out, text))
     e = design.excitation
     print(f"excitation: {e.harmonics} harmonics of a {e.period:g} s period; cond(Y) {design.condition_number:.3g} "
           f"(best random start {design.starting_condition_number:.3g}); min |sin q2| {design.min_abs_sin_q2:.2f}; "
@@ -507,15 +357,10 @@ def _cmd_identify(args) -> int:
         model = identify_parameters(samples.t, samples.q, samples.tau, l1=samples.known_arm.l1, g=samples.known_arm.g,
                                     coulomb_velocity=args.coulomb_velocity or samples.known_arm.coulomb_velocity,
                                     cutoff_hz=args.cutoff, zero_order_hold=samples.zero_order_hold)  # fmt: skip
-    except (ScenarioError, ValueError) as exc:
-        print(f"rrarm: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    except ValueError as exc:
+        raise BadInput(str(exc)) from None
     out = Path(args.out) if args.out else Path("out") / f"identify-{samples.name}"
-    try:
-        files = write_identification(model, samples, out, command=args.command_line)
-    except OSError as exc:
-        print(f"rrarm: error: cannot write {out}: {exc}", file=sys.stderr)
-        return EXIT_FAIL
+    files = _write(out, lambda: write_identification(model, samples, out, command=args.command_line))
     print(identification_summary(model, samples))
     if out / "controller_model.toml" in files:
         print(f"files in {out}/; the identified model as a scenario table: {out / 'controller_model.toml'}")
@@ -534,37 +379,33 @@ def _cmd_grade(args) -> int:
 
     if args.template:
         if args.submission:
-            print("rrarm: error: give a submission to grade or --template DIR, not both", file=sys.stderr)
-            return EXIT_BAD_INPUT
+            raise BadInput("give a submission to grade or --template DIR, not both")
         try:
             files = write_templates(args.template)
-        except (FileExistsError, OSError) as exc:
-            print(f"rrarm: error: {exc}", file=sys.stderr)
-            return EXIT_BAD_INPUT
-        print("wrote " + " and ".join(str(f) for f in files) + "; a student runs `rrarm grade submission.py`")
+        except OSError as exc:  # FileExistsError included: a template never overwrites
+            raise BadInput(str(exc)) from None
+        print("wrote " + ", ".join(str(f) for f in files) + "; a student runs `rrarm grade submission.py`")
         return EXIT_PASS
     if not args.submission:
-        print("rrarm: error: give the submission to grade (a .py file or a notebook), or --template DIR", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    try:
-        config = load_grading_config(args.config) if args.config else GradingConfig()
-        if args.seed is not None:
-            import dataclasses
+        raise BadInput("give the submission to grade (a .py file or a notebook), or --template DIR")
+    config = load_grading_config(args.config) if args.config else GradingConfig()
+    if args.seed is not None:
+        import dataclasses
 
-            config = dataclasses.replace(config, seed=args.seed)
-        report = grade_submission(args.submission, config)
-    except (ScenarioError, ValueError, SubmissionError) as exc:
-        print(f"rrarm: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    sys.stdout.write(report_text(report))
+        config = dataclasses.replace(config, seed=args.seed)
     try:
+        report = grade_submission(args.submission, config)
+    except (ValueError, SubmissionError) as exc:
+        raise BadInput(str(exc)) from None
+    sys.stdout.write(report_text(report))
+
+    def write():
         for path, document in ((args.json, report_json), (args.gradescope, gradescope_json)):
             if path:
                 Path(path).parent.mkdir(parents=True, exist_ok=True)
                 write_text_atomically(path, json.dumps(document(report), indent=2) + "\n")
-    except OSError as exc:
-        print(f"rrarm: error: cannot write the result: {exc}", file=sys.stderr)
-        return EXIT_FAIL
+
+    _write(Path(args.json or args.gradescope or "."), write)
     return EXIT_PASS
 
 
@@ -599,7 +440,8 @@ def build_parser() -> argparse.ArgumentParser:
         "demo", help="solve the exercise: both planes, all figures and animations",
         description="Run the exercise's two cases (scenarios/horizontal.toml and scenarios/vertical.toml) "
         "and write DIR/horizontal/ and DIR/vertical/, each with timeseries.csv, metrics.json, figures, "
-        "animations and a self-contained report.html, and DIR/index.html linking both. Exit status 0 if both PASS.",
+        "animations and a self-contained report.html, and DIR/index.html linking both. Exit status: 0 both PASS, 1 a case "
+        "FAILed (its files are still written) or a write failed, 2 bad input (nothing written).",
     )  # fmt: skip
     _add_output_options(demo, "parent folder of horizontal/ and vertical/ (default: out)")
     demo.set_defaults(handler=_cmd_demo, out="out")
@@ -646,7 +488,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Write a self-contained web page that simulates the scenario in the browser (default: the "
         "vertical exercise) and open it. Sliders set the natural frequency, damping ratio, the mass error of "
         "the controller's model and the controller rate; every change re-simulates and redraws the arm, tip "
-        "path and error at once. No server runs: the page is the whole program.",
+        "path and error at once. No server runs: the page is the whole program. Exit status: 0 written, 1 a write "
+        "error, 2 a scenario the page does not run or cannot read (nothing written).",
     )  # fmt: skip
     explore.add_argument("scenario", nargs="?", metavar="SCENARIO.toml",
                          help="scenario (operational_space on a circle or point; no noise, one gain per axis)")
@@ -659,7 +502,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Derive the arm's model by Euler-Lagrange with SymPy and print alpha, beta, delta, B(q), "
         "C(q, q') (Christoffel symbols), N(q), p(q), J(q) and J'(q, q'), to check a hand derivation line by "
         "line. Symbolic by default; with --substitute, with a scenario's numbers (default: the vertical "
-        "exercise). Needs SymPy: pip install 'rrarm[symbolic]'.",
+        "exercise). Needs SymPy: pip install 'rrarm[symbolic]'. Exit status: 0 printed, 2 bad input or SymPy missing.",
     )  # fmt: skip
     derive.add_argument("scenario", nargs="?", metavar="SCENARIO.toml", help="scenario whose numbers --substitute uses")
     derive.add_argument("--latex", action="store_true", help="print LaTeX display equations instead of plain text")
@@ -671,7 +514,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Write the scenario's arm as a MuJoCo MJCF model or a URDF (links, centres of mass at r_i, "
         "barycentric inertias Iz_i, joints about z, a tip frame, joint friction as MuJoCo damping/frictionloss "
         "and URDF <dynamics>; no armature or contacts). "
-        "MJCF states gravity along -y; URDF has no gravity element, so its comment says what to set.",
+        "MJCF states gravity along -y; URDF has no gravity element, so its comment says what to set. Exit status: 0 "
+        "written, 1 a write error, 2 bad input.",
     )  # fmt: skip
     export.add_argument("scenario", metavar="SCENARIO.toml", help="scenario file")
     export.add_argument("--format", choices=("mjcf", "urdf"), required=True, help="model format")
@@ -683,7 +527,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Design a finite Fourier series per joint (Swevers et al. 1997) that minimises the condition "
         "number of the regressor tau = Y pi over one period, starting at rest, with |sin q2| >= 0.3 and the "
         "model's torques within a limit, for the scenario's controller model; write the scenario with the "
-        "excitation as its reference and its start as the initial state. Takes a few seconds per start.",
+        "excitation as its reference and its start as the initial state. Takes a few seconds per start. Exit status: "
+        "0 written, 1 a write error, 2 bad input or no design within the limits.",
     )  # fmt: skip
     excitation.add_argument("scenario", metavar="SCENARIO.toml", help="base scenario (arm, controller, noise, loop)")
     excitation.add_argument("-o", "--output", metavar="FILE", help="scenario to write (default: NAME-excitation.toml "
@@ -759,6 +604,9 @@ def main(argv=None) -> int:
     args.command_line = shlex.join(["rrarm", *argv])
     try:
         return args.handler(args)
+    except tuple(error for error, _ in EXIT_STATUSES) as exc:
+        print(f"rrarm: error: {exc}", file=sys.stderr)
+        return next(status for error, status in EXIT_STATUSES if isinstance(exc, error))
     except KeyboardInterrupt:
         print("rrarm: interrupted; no partial results were left in place", file=sys.stderr)
         return 130
