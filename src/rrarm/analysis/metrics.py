@@ -54,6 +54,8 @@ from ..model.arm import RRArm
 from ..sim.result import SimulationResult
 
 __all__ = [
+    "MetricColumn",
+    "METRIC_COLUMNS",
     "LoopMetrics",
     "BatchMetrics",
     "sample_metrics",
@@ -72,6 +74,56 @@ DEFAULT_STEADY_STATE_WINDOW = 5.0
 
 def _pair_or_none(values):
     return None if values is None else tuple(float(v) for v in values)
+
+
+@dataclass(frozen=True)
+class MetricColumn:
+    """One column of a table of runs (a sweep's ``runs.csv``, ``rrarm compare``'s table): a metric, or one joint of it.
+
+    Attributes
+    ----------
+    name : str
+        The column's name, e.g. ``"peak_torque1_n_m"``.
+    metric : str
+        The :class:`LoopMetrics` (and :class:`BatchMetrics`) field it reads.
+    joint : int or None
+        Which joint of a per-joint metric (0 or 1); None for a scalar.
+    header : str
+        What a table for people calls it, with its unit.
+    percent : bool
+        A fraction shown in % in a table for people.
+    """
+
+    name: str
+    metric: str
+    joint: int | None
+    header: str
+    percent: bool = False
+
+    def of(self, metrics):
+        """The column's value(s) from a LoopMetrics (a number) or a BatchMetrics (an array over runs)."""
+        value = getattr(metrics, self.metric) if isinstance(metrics, LoopMetrics) else metrics.column(self.metric)
+        if self.joint is None or value is None:
+            return value
+        return value[self.joint] if isinstance(metrics, LoopMetrics) else value[:, self.joint]
+
+
+#: Every column a table of runs may show, defined once; each table picks its columns by name.
+METRIC_COLUMNS = {c.name: c for c in (
+    MetricColumn("settling_time_s", "settling_time_s", None, "settling time [s]"),
+    MetricColumn("steady_state_rms_error_m", "steady_state_rms_error_m", None, "steady RMS |e| [m]"),
+    MetricColumn("final_error_m", "final_error_m", None, "final |e| [m]"),
+    MetricColumn("max_error_m", "max_error_m", None, "max |e| [m]"),
+    MetricColumn("peak_torque1_n_m", "peak_torque_n_m", 0, "peak |tau1| [N m]"),
+    MetricColumn("peak_torque2_n_m", "peak_torque_n_m", 1, "peak |tau2| [N m]"),
+    MetricColumn("steady_peak_torque1_n_m", "steady_state_peak_torque_n_m", 0, "steady peak |tau1| [N m]"),
+    MetricColumn("steady_peak_torque2_n_m", "steady_state_peak_torque_n_m", 1, "steady peak |tau2| [N m]"),
+    MetricColumn("saturation1", "saturation_fraction", 0, "saturated tau1 [%]", percent=True),
+    MetricColumn("saturation2", "saturation_fraction", 1, "saturated tau2 [%]", percent=True),
+    MetricColumn("min_abs_det_j_m2", "min_abs_det_j_m2", None, "min |det J| [m^2]"),
+    MetricColumn("min_singular_value_m", "min_singular_value_m", None, "min sigma(J) [m]"),
+    MetricColumn("damping_active_fraction", "damping_active_fraction", None, "damping active [%]", percent=True),
+)}  # fmt: skip
 
 
 @dataclass(frozen=True)

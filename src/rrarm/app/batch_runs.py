@@ -1,4 +1,4 @@
-"""Scenarios on the batch path: a scenario, and variations of it, as :func:`rrarm.simulate_batch` arguments.
+"""Scenarios on the batch path: a scenario, and variations of it, as a :class:`BatchSpec` for :func:`rrarm.simulate_batch`.
 
 Every feature the batch path declares (:data:`rrarm.app.paths.BATCH`) is
 mapped here and nowhere else: the plant (with its payload) and the
@@ -18,12 +18,13 @@ import numpy as np
 from ..analysis.batch import BatchResult, simulate_batch
 from ..analysis.metrics import DEFAULT_STEADY_STATE_WINDOW, DEFAULT_TOLERANCE
 from ..control.controllers import DEFAULT_KD, DEFAULT_KP
-from ..control.references import Circle, FixedPoint
+from ..control.references import Circle
 from ..control.singularity import DEFAULT_DAMPING_BAND
 from ..model.arm import RIGID_BODY_PARAMETERS, RRArm
 from ..sim.batch import DEFAULT_BATCH_STEP
 from ..sim.loop import DEFAULT_OUTPUT_RATE, DEFAULT_SINGULARITY_THRESHOLD
 from .paths import BATCH, require_path
+from .reference_kinds import reference_kind
 from .scenario import Scenario
 
 __all__ = ["BatchSpec", "batch_spec", "run_in_batch", "VARIATION_KEYS", "DEFAULT_BATCH_STEP"]
@@ -121,16 +122,6 @@ class BatchSpec:
         return simulate_batch(self.arm, self.q0, self.qd0, self.duration, **options)
 
 
-def _reference_arguments(reference, variations, n):
-    if isinstance(reference, FixedPoint):
-        return {"center": reference.point, "radius": 0.0, "omega": 0.0, "phase": 0.0}
-    if not isinstance(reference, Circle):
-        raise ValueError(f"the batch runs circles and fixed points, not {type(reference).__name__}")
-    omega = np.asarray(variations.get("omega", reference.omega), dtype=float)
-    return {"center": reference.center, "radius": variations.get("radius", reference.radius),
-            "omega": -omega if reference.clockwise else omega, "phase": reference.phase}  # fmt: skip
-
-
 def _gain_arguments(scenario, variations, n):
     kp, kd = np.asarray(scenario.kp, dtype=float), np.asarray(scenario.kd, dtype=float)
     if "wn" not in variations and "zeta" not in variations:
@@ -188,7 +179,8 @@ def batch_spec(scenario: Scenario, variations: dict | None = None, n: int = 1, *
         "plant": plant,
         "model": model,
         **_gain_arguments(scenario, variations, n),
-        **_reference_arguments(scenario.reference, variations, n),
+        # The kind's row says how the kernel takes it (require_path has refused the kinds it does not run).
+        **reference_kind(scenario.reference).options["batch"](scenario.reference, variations),
         "torque_limit": variations.get("torque_limit", limit),
         "damping": variations.get("damping", policy.damping),
         "damping_band": variations.get("damping_band", policy.band),

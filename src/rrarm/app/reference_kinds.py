@@ -4,13 +4,17 @@ A reference's settings are the reference itself (a frozen dataclass of
 :mod:`rrarm.control.references` that validates itself) except for the
 excitation, whose link lengths come from the arm. Each row says whether
 tracking is the run's specification (``options["tracking"]``; an
-identification data run is judged on its data instead) and adds the
-checks its theory supports (``checks(scenario, result) -> list of Check``).
+identification data run is judged on its data instead), adds the checks its
+theory supports (``checks(scenario, result) -> list of Check``), and, for the
+kinds the batch and the explorer run, how they take it (``options["batch"]``:
+the kernel's arguments, ``options["explorer"]``: the page's configuration).
 """
 
 from __future__ import annotations
 
 import math
+
+import numpy as np
 
 from ..analysis.data_quality import excitation_checks
 from ..control.excitation import FourierExcitation
@@ -48,6 +52,23 @@ def _build(settings, **_):
     return settings
 
 
+def _circle_in_batch(circle: Circle, variations: dict) -> dict:
+    """The batch kernel's reference arguments for a circle; a sweep may vary its radius and angular speed."""
+    omega = np.asarray(variations.get("omega", circle.omega), dtype=float)
+    return {"center": circle.center, "radius": variations.get("radius", circle.radius),
+            "omega": -omega if circle.clockwise else omega, "phase": circle.phase}  # fmt: skip
+
+
+def _point_in_batch(point: FixedPoint, variations: dict) -> dict:
+    # The kernel's circle of radius 0 is a fixed point.
+    return {"center": point.point, "radius": 0.0, "omega": 0.0, "phase": 0.0}
+
+
+def _circle_on_page(circle: Circle) -> dict:
+    return {"type": "circle", "center": list(circle.center), "radius": circle.radius, "omega": circle.omega,
+            "phase": circle.phase, "clockwise": circle.clockwise}  # fmt: skip
+
+
 def _clockwise(params: dict) -> dict:
     if "clockwise" in params:
         params["clockwise"] = params["clockwise"] == "clockwise"
@@ -62,14 +83,17 @@ REFERENCES.add(Kind(
           Key("omega", "number", "angular speed, > 0", "rad/s", default=1.0), *_phase(), _direction()),
     paths=frozenset({RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND}),
     theory="tracking: the verdict's settling, final and steady-state error",
-    options={"noun": "a circle reference", "tracking": True, "convert": _clockwise},
+    options={"noun": "a circle reference", "tracking": True, "convert": _clockwise, "batch": _circle_in_batch,
+             "explorer": _circle_on_page},
 ))  # fmt: skip
 REFERENCES.add(Kind(
     name="point", title="fixed point", doc="A fixed target: regulation to a point.",
     settings=FixedPoint, build=_build,
     keys=(Key("point", "pair", "target (x, y)", "m", default=(1.0, 1.0), what="target (x, y) in m"),),
     paths=frozenset({RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND}),
-    theory="tracking (regulation)", options={"noun": "a fixed-point reference", "tracking": True},
+    theory="tracking (regulation)",
+    options={"noun": "a fixed-point reference", "tracking": True, "batch": _point_in_batch,
+             "explorer": lambda point: {"type": "point", "point": list(point.point)}},
 ))  # fmt: skip
 REFERENCES.add(Kind(
     name="segment", title="straight segment",

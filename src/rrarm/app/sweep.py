@@ -49,6 +49,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.metrics import METRIC_COLUMNS
 from ..control.references import Circle, circle_workspace_problem
 from ..model.arm import FRICTION_PARAMETERS, RIGID_BODY_PARAMETERS
 from ..sim.limits import batch_seconds, sample_count
@@ -93,22 +94,11 @@ RELATIVE_KEYS = tuple(Key(p, "number", f"half-width of the relative draw of {p}"
 MAX_SWEEP_RUNS = 1_000_000
 #: Most |e| samples a sweep keeps for its error envelope (8 bytes each: 2 GB).
 MAX_KEPT_ERROR_SAMPLES = 250_000_000
-#: The per-run metrics a sweep's table gives, as columns: name -> (metric, joint or None).
-SWEEP_METRICS = {
-    "settling_time_s": ("settling_time_s", None),
-    "final_error_m": ("final_error_m", None),
-    "steady_state_rms_error_m": ("steady_state_rms_error_m", None),
-    "max_error_m": ("max_error_m", None),
-    "peak_torque1_n_m": ("peak_torque_n_m", 0),
-    "peak_torque2_n_m": ("peak_torque_n_m", 1),
-    "steady_peak_torque1_n_m": ("steady_state_peak_torque_n_m", 0),
-    "steady_peak_torque2_n_m": ("steady_state_peak_torque_n_m", 1),
-    "saturation1": ("saturation_fraction", 0),
-    "saturation2": ("saturation_fraction", 1),
-    "min_abs_det_j_m2": ("min_abs_det_j_m2", None),
-    "min_singular_value_m": ("min_singular_value_m", None),
-    "damping_active_fraction": ("damping_active_fraction", None),
-}
+#: The per-run metrics a sweep's table gives, as columns (:data:`rrarm.analysis.metrics.METRIC_COLUMNS`).
+SWEEP_METRICS = {name: METRIC_COLUMNS[name] for name in (
+    "settling_time_s", "final_error_m", "steady_state_rms_error_m", "max_error_m", "peak_torque1_n_m",
+    "peak_torque2_n_m", "steady_peak_torque1_n_m", "steady_peak_torque2_n_m", "saturation1", "saturation2",
+    "min_abs_det_j_m2", "min_singular_value_m", "damping_active_fraction")}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -306,9 +296,8 @@ def _run_chunk(base: Scenario, params: dict, step: float):
     n = len(next(iter(params.values())))
     batch = batch_spec(base, params, n, step=step).simulate()
     metrics = {"success": batch.success, "status": batch.status}
-    for column, (name, joint) in SWEEP_METRICS.items():
-        values = batch.metrics.column(name)
-        metrics[column] = values if joint is None else values[:, joint]
+    for name, column in SWEEP_METRICS.items():
+        metrics[name] = column.of(batch.metrics)
     return metrics, batch.error_norm, batch.t
 
 

@@ -8,6 +8,7 @@ import platform
 from ..app.controller_kinds import CONTROLLERS
 from ..app.experiment import ScenarioRun
 from ..app.reference_kinds import reference_kind
+from ..analysis.metrics import METRIC_COLUMNS
 from ..model.arm import ARM_PARAMETERS
 
 
@@ -144,53 +145,32 @@ def metrics_document(run: ScenarioRun) -> dict:
 
 
 
+#: The metrics the comparison table shows, by their one definition (:data:`rrarm.analysis.metrics.METRIC_COLUMNS`).
+_COMPARED_METRICS = ("settling_time_s", "steady_state_rms_error_m", "final_error_m", "max_error_m", "peak_torque1_n_m",
+                     "peak_torque2_n_m", "steady_peak_torque1_n_m", "steady_peak_torque2_n_m", "saturation1",
+                     "saturation2", "min_abs_det_j_m2", "damping_active_fraction")  # fmt: skip
+
 #: Columns of the comparison table, with their headers.
 COMPARISON_COLUMNS = (
     ("name", "scenario"),
     ("controller", "controller"),
     ("verdict", "verdict"),
     ("failed_checks", "failed checks"),
-    ("settling_time_s", "settling time [s]"),
-    ("steady_state_rms_error_m", "steady RMS |e| [m]"),
-    ("final_error_m", "final |e| [m]"),
-    ("max_error_m", "max |e| [m]"),
-    ("peak_torque1_n_m", "peak |tau1| [N m]"),
-    ("peak_torque2_n_m", "peak |tau2| [N m]"),
-    ("steady_peak_torque1_n_m", "steady peak |tau1| [N m]"),
-    ("steady_peak_torque2_n_m", "steady peak |tau2| [N m]"),
-    ("saturation1", "saturated tau1 [%]"),
-    ("saturation2", "saturated tau2 [%]"),
-    ("min_abs_det_j_m2", "min |det J| [m^2]"),
-    ("damping_active", "damping active [%]"),
+    *((name, METRIC_COLUMNS[name].header) for name in _COMPARED_METRICS),
     ("status", "status"),
 )
 
 
 def comparison_rows(runs) -> list[dict]:
-    """One row of :data:`COMPARISON_COLUMNS` per run (numbers in SI units, saturation in %)."""
+    """One row of :data:`COMPARISON_COLUMNS` per run: numbers in SI units, fractions as fractions, None where a
+    metric does not apply (no torque limit, no damped policy), as a sweep's ``runs.csv`` has them."""
     rows = []
     for run in runs:
-        m = run.verdict.loop
-        saturation = m.saturation_fraction or (0.0, 0.0)
-        rows.append({
-            "name": run.scenario.name,
-            "controller": run.scenario.controller.type,
-            "verdict": "PASS" if run.verdict.passed else "FAIL",
-            "failed_checks": " ".join(run.verdict.failed_checks),
-            "settling_time_s": m.settling_time_s,
-            "steady_state_rms_error_m": m.steady_state_rms_error_m,
-            "final_error_m": m.final_error_m,
-            "max_error_m": m.max_error_m,
-            "peak_torque1_n_m": m.peak_torque_n_m[0],
-            "peak_torque2_n_m": m.peak_torque_n_m[1],
-            "steady_peak_torque1_n_m": m.steady_state_peak_torque_n_m[0],
-            "steady_peak_torque2_n_m": m.steady_state_peak_torque_n_m[1],
-            "saturation1": 100.0 * saturation[0],
-            "saturation2": 100.0 * saturation[1],
-            "min_abs_det_j_m2": m.min_abs_det_j_m2,
-            "damping_active": "-" if m.damping_active_fraction is None else 100.0 * m.damping_active_fraction,
-            "status": run.result.status,
-        })  # fmt: skip
+        row = {"name": run.scenario.name, "controller": run.scenario.controller.type,
+               "verdict": run.verdict.label, "failed_checks": " ".join(run.verdict.failed_checks)}  # fmt: skip
+        row.update({name: METRIC_COLUMNS[name].of(run.verdict.loop) for name in _COMPARED_METRICS})
+        row["status"] = run.result.status
+        rows.append(row)
     return rows
 
 
@@ -209,6 +189,13 @@ def comparison_markdown(runs) -> str:
     lines = ["| " + " | ".join(h.replace("|", "\\|") for _, h in COMPARISON_COLUMNS) + " |",
              "|" + "|".join("---" for _ in COMPARISON_COLUMNS) + "|"]  # fmt: skip
     for row in rows:
-        lines.append("| " + " | ".join(_cell(row[k]) for k, _ in COMPARISON_COLUMNS) + " |")
+        cells = []
+        for key, _ in COMPARISON_COLUMNS:
+            value = row[key]
+            column = METRIC_COLUMNS.get(key)
+            if column is not None and column.percent:  # for people, a fraction in %; "-" where it does not apply
+                value = "-" if value is None else 100.0 * value
+            cells.append(_cell(value))
+        lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 

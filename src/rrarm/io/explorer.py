@@ -29,7 +29,7 @@ from importlib.resources import files
 
 from ..app.paths import EXPLORER, require_path
 from ..app.scenario import Scenario, ScenarioError
-from ..control.references import Circle, FixedPoint
+from ..app.reference_kinds import reference_kind
 from ..model.arm import RIGID_BODY_PARAMETERS
 
 __all__ = ["explorer_html", "explorer_config", "ExplorerError", "EXPLORER_RATES", "MAX_EXPLORER_STEPS"]
@@ -74,13 +74,8 @@ def explorer_config(scenario: Scenario) -> dict:
         raise ExplorerError(f"{origin}: [simulation].duration: {scenario.simulation.duration:g} s is "
                             f"{steps:,.0f} RK4 steps of 1 ms on every slider move; the page takes at most "
                             f"{MAX_EXPLORER_STEPS:,} ({MAX_EXPLORER_STEPS / 1000:g} s): shorten the run")  # fmt: skip
-    reference = scenario.reference
-    if isinstance(reference, Circle):
-        ref = {"type": "circle", "center": list(reference.center), "radius": reference.radius,
-               "omega": reference.omega, "phase": reference.phase, "clockwise": reference.clockwise}  # fmt: skip
-    else:
-        assert isinstance(reference, FixedPoint)
-        ref = {"type": "point", "point": list(reference.point)}
+    # The kind's row says how the page takes it (require_path has refused the kinds the page does not run).
+    ref = reference_kind(scenario.reference).options["explorer"](scenario.reference)
     kp, kd = scenario.kp[0], scenario.kd[0]
     wn = math.sqrt(kp)
     c = scenario.controller
