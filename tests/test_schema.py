@@ -12,7 +12,7 @@ from rrarm.app.reference_kinds import REFERENCES
 from rrarm.app.schema import SCHEMA_FILES, schema, schema_json
 from rrarm.app.scenario_format import SECTIONS, TOP_KEYS
 from rrarm.app.shipped import shipped_schema_path
-from rrarm.app.sweep import GRID_KEYS, SWEEP_KEYS
+from rrarm.app.sweep_format import GRID_KEYS, SWEEP_KEYS
 
 from helpers import REPO, rrarm_cli
 

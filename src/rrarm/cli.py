@@ -53,7 +53,7 @@ def _run_epilog() -> str:
 
 
 def _sweep_epilog() -> str:
-    from .app.sweep import GRID_KEYS, MONTE_CARLO_KEYS, SWEEP_KEYS
+    from .app.sweep_format import GRID_KEYS, MONTE_CARLO_KEYS, SWEEP_KEYS
 
     def names(keys):
         return ", ".join(k.name + (f" ({k.unit})" if k.unit else "") for k in keys if k.type != "table")

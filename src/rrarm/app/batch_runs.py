@@ -27,23 +27,9 @@ from .paths import BATCH, require_path
 from .reference_kinds import reference_kind
 from .scenario import Scenario
 
-__all__ = ["BatchSpec", "batch_spec", "run_in_batch", "VARIATION_KEYS", "DEFAULT_BATCH_STEP"]
+__all__ = ["BatchSpec", "batch_spec", "run_in_batch", "DEFAULT_BATCH_STEP"]
 
 
-#: What a sweep may vary per run, with its doc and unit, beside ``model_<p>`` and ``plant_<p>`` (relative errors
-#: of arm parameters).
-VARIATION_KEYS = {
-    "wn": ("natural frequency of both error axes", "rad/s"),
-    "zeta": ("damping ratio of both error axes", ""),
-    "radius": ("radius of the circle", "m"),
-    "omega": ("angular speed of the circle", "rad/s"),
-    "torque_limit": ("saturation of both joints", "N m"),
-    "damping": ("lambda_max of the damped singularity policy", "m"),
-    "damping_band": ("band of the damped singularity policy", "m"),
-    "noise_q_std_deg": ("standard deviation of the measured angles (the base needs a rate)", "deg"),
-    "noise_qd_std_deg_s": ("standard deviation of the measured rates", "deg/s"),
-    "noise_seed": ("seed of the measurement noise", ""),
-}
 
 
 @dataclass(frozen=True, eq=False)
@@ -145,7 +131,7 @@ def batch_spec(scenario: Scenario, variations: dict | None = None, n: int = 1, *
     scenario : Scenario
         Must use only features the batch path runs (:func:`rrarm.app.paths.require_path`).
     variations : dict of str to ndarray, shape (n,), optional
-        Per-run values: keys of :data:`VARIATION_KEYS` (noise standard deviations in degrees, as in a
+        Per-run values: keys of :data:`rrarm.app.sweep_format.VARIATION_KEYS` (noise standard deviations in degrees, as in a
         scenario file), or ``model_<p>`` / ``plant_<p>`` relative errors of an arm parameter.
     n : int
         Number of runs.

@@ -18,7 +18,7 @@ from .controller_kinds import LOOP_KEYS
 from .grading_config import GRADING_KEYS, LIMITS_KEYS, POINTS_KEYS
 from .kinds import Registry
 from .scenario_format import SECTIONS, TOP_KEYS
-from .sweep import GRID_KEYS, MONTE_CARLO_KEYS, RELATIVE_KEYS, SWEEP_KEYS
+from .sweep_format import GRID_KEYS, MONTE_CARLO_KEYS, RELATIVE_KEYS, SWEEP_KEYS
 
 __all__ = ["SCHEMAS", "schema", "schema_json", "SCHEMA_FILES"]
 

@@ -53,42 +53,14 @@ from ..analysis.metrics import METRIC_COLUMNS
 from ..control.references import Circle, circle_workspace_problem
 from ..model.arm import FRICTION_PARAMETERS, RIGID_BODY_PARAMETERS
 from ..sim.limits import batch_seconds, sample_count
-from .batch_runs import DEFAULT_BATCH_STEP, VARIATION_KEYS, batch_spec
-from .config import Key, Table, read_toml
+from .batch_runs import DEFAULT_BATCH_STEP, batch_spec
+from .config import Table, read_toml
+from .sweep_format import GRID_KEY_NAMES, GRID_KEYS, MONTE_CARLO_KEYS, RELATIVE_KEYS, SWEEP_KEYS, VARIATION_KEYS
 from .paths import BATCH, require_path
 from .scenario import Scenario, ScenarioError, load_scenario
 
 __all__ = ["Sweep", "SweepResult", "load_sweep", "sweep_parameters", "run_sweep", "MAX_SWEEP_RUNS",
-           "MAX_KEPT_ERROR_SAMPLES", "SWEEP_METRICS", "SWEEP_KEYS", "GRID_KEYS", "MONTE_CARLO_KEYS", "RELATIVE_KEYS"]
-
-#: [grid]: every key a sweep may vary, each a list of values.
-GRID_KEYS = (*(Key(name, "list_of_numbers", doc, unit, what="values") for name, (doc, unit) in VARIATION_KEYS.items()),
-             *(Key(f"{w}_{p}", "list_of_numbers", f"relative error of the {'controller model' if w == 'model' else 'plant'}"
-                   f"'s {p} (0.2 = 20 % more)", what="values") for w in ("model", "plant")
-               for p in RIGID_BODY_PARAMETERS))  # fmt: skip
-_GRID_KEYS = tuple(k.name for k in GRID_KEYS)
-#: The sweep file's own keys.
-SWEEP_KEYS = (
-    Key("name", "string", "names the output folder (default: the file's stem)", what="letters, digits, - _ ."),
-    Key("base", "string", "the base scenario file, relative to this one", what="a path"),
-    Key("step", "number", "RK4 step of the batch", "s", default=DEFAULT_BATCH_STEP, what="s, > 0"),
-    Key("chunk_size", "integer", "runs per batch (and per Dask task)", default=2000, what="a whole number >= 1"),
-    Key("grid", "table", "[grid]: every combination of the lists"),
-    Key("monte_carlo", "table", "[monte_carlo]: seeded random draws"),
-)  # fmt: skip
-#: [monte_carlo].
-MONTE_CARLO_KEYS = (
-    Key("draws", "integer", "number of runs", what="a whole number >= 1"),
-    Key("seed", "integer", "seed of the draws", default=0, what="a whole number >= 0"),
-    Key("model_relative", "table", "[monte_carlo.model_relative]: p = x draws the model's p uniformly in "
-                                   "[1 - x, 1 + x] times nominal"),
-    Key("plant_relative", "table", "[monte_carlo.plant_relative]: the plant's parameters, the same way"),
-    Key("noise_seed_per_draw", "boolean", "draw i measures with noise seed (base seed + i)", default=False,
-        what="true or false"),
-)  # fmt: skip
-#: [monte_carlo.model_relative] and [monte_carlo.plant_relative].
-RELATIVE_KEYS = tuple(Key(p, "number", f"half-width of the relative draw of {p}", what="a number in [0, 1)")
-                      for p in RIGID_BODY_PARAMETERS)  # fmt: skip
+           "MAX_KEPT_ERROR_SAMPLES", "SWEEP_METRICS"]
 
 #: Most runs one sweep may have (10 s runs at 1 ms take about 80 minutes on two cores at this many).
 MAX_SWEEP_RUNS = 1_000_000
@@ -234,7 +206,7 @@ def load_sweep(path) -> Sweep:
         if not table.data:
             table.fail(None, "must be a table of key = [values]")
         for key in table.data:
-            if key not in _GRID_KEYS:
+            if key not in GRID_KEY_NAMES:
                 table.fail(key, f"unknown key; allowed keys: {', '.join(table.allowed)}")
         values = table.read_keys(GRID_KEYS)
         _check_size(origin, "[grid]", base, math.prod(len(v) for v in values.values()), step)

@@ -36,14 +36,14 @@ from ..model.arm import FRICTION_PARAMETERS, RIGID_BODY_PARAMETERS, RRArm
 from .jit import NUMBA_AVAILABLE
 from .kernel import KERNEL_ROWS, STATUS_NAMES, run_kernel
 from .limits import batch_size_problem
-from .loop import DEFAULT_OUTPUT_RATE, DEFAULT_SINGULARITY_THRESHOLD
+from .loop import DEFAULT_FIXED_STEP, DEFAULT_OUTPUT_RATE, DEFAULT_SINGULARITY_THRESHOLD
 from .noise import MAX_SEED, NORMALS_PER_TICK, standard_normals
 from .trig import SINCOS_MAX_ARGUMENT
 
 __all__ = ["run_batch", "BatchSamples", "NUMBA_AVAILABLE", "ARM_FIELDS", "DEFAULT_BATCH_STEP"]
 
 #: The batch's RK4 step unless a sweep says otherwise [s].
-DEFAULT_BATCH_STEP = 1e-3
+DEFAULT_BATCH_STEP = DEFAULT_FIXED_STEP
 #: The exercise's circle, whose parameters are the batch's defaults.
 _CIRCLE = Circle()
 

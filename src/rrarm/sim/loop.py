@@ -16,6 +16,7 @@ import numpy as np
 __all__ = [
     "DEFAULT_SINGULARITY_THRESHOLD",
     "DEFAULT_OUTPUT_RATE",
+    "DEFAULT_FIXED_STEP",
     "ANGLE_LIMIT",
     "STATUSES",
     "saturate",
@@ -40,6 +41,10 @@ ANGLE_LIMIT = 1e5
 
 #: Samples per second of a run's output unless it says otherwise [Hz], on every path.
 DEFAULT_OUTPUT_RATE = 100.0
+
+#: The RK4 step of the fixed-step paths unless they say otherwise [s]: a single run's method "RK4" and the
+#: batch, which the conformance matrix holds to each other.
+DEFAULT_FIXED_STEP = 1e-3
 
 #: Every way a run can end.
 STATUSES = ("completed", "singularity", "diverged", "integrator failure")

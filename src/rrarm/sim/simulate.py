@@ -21,7 +21,7 @@ from ..model.arm import RRArm
 from .continuous import EVALUATIONS_PER_SECOND, integrate_continuous
 from .fixed_step import integrate_fixed_step
 from .limits import estimate_run, sample_count, run_size_problem
-from .loop import (DEFAULT_OUTPUT_RATE, DEFAULT_SINGULARITY_THRESHOLD, demanded_torque, has_state,
+from .loop import (DEFAULT_FIXED_STEP, DEFAULT_OUTPUT_RATE, DEFAULT_SINGULARITY_THRESHOLD, demanded_torque, has_state,
                    initial_controller_state, integrand_initial, saturate)
 from .noise import MeasurementNoise
 from .result import RunSettings, SimulationResult
@@ -39,7 +39,7 @@ DEFAULT_METHOD = "DOP853"
 DEFAULT_PLANT_STEP = 1e-3
 INTEGRATION_METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA", "RK4")
 #: Fixed step of method "RK4" when max_step is not given [s].
-DEFAULT_RK4_STEP = 1e-3
+DEFAULT_RK4_STEP = DEFAULT_FIXED_STEP
 
 
 @dataclass(frozen=True)
