@@ -87,7 +87,7 @@ def _summary(run, out_dir: Path) -> str:
         verdict += f" ({n} check{'s' if n != 1 else ''} not evaluated: see metrics.json)"
     peak = m.peak_torque_n_m
     checks = {c.name: c for c in run.verdict.checks}
-    if checks["settles"].passed is None and run.result.success:
+    if checks["settles"].passed is None:
         settling = f"tracking not judged: {checks['settles'].reason}"
     elif m.settled:
         settling = f"settled below {tol:g} m at {m.settling_time_s:.3f} s"
@@ -96,10 +96,13 @@ def _summary(run, out_dir: Path) -> str:
     if math.isfinite(d.predicted_settling_time_s):
         settling += f" (predicted {d.predicted_settling_time_s:.3f} s)"
     theory = [c for c in run.verdict.checks if c.name not in COMMON_CHECKS and c.passed is not None]
+    closed_form = checks.get("matches_error_dynamics")
+    unjudged = f" (not judged: {closed_form.reason})" if closed_form is not None and closed_form.passed is None else ""
     if d.space == "task":
-        design = f"largest deviation from e'' + K_D e' + K_P e = 0: {d.max_deviation_from_closed_form_m:.1e} m"
+        design = f"largest deviation from e'' + K_D e' + K_P e = 0: {d.max_deviation_from_closed_form_m:.1e} m{unjudged}"
     elif d.space == "joint":
-        design = f"largest deviation of the joint error from its closed form: {d.max_deviation_from_closed_form_rad:.1e} rad"
+        design = (f"largest deviation of the joint error from its closed form: {d.max_deviation_from_closed_form_rad:.1e} "
+                  f"rad{unjudged}")  # fmt: skip
     elif run.energy is not None:
         design = (f"energy balance of V to {run.energy.relative_residual:.1e} V(0), V from {run.energy.lyapunov_j[0]:.3g} "
                   f"to {run.energy.lyapunov_j[-1]:.3g} J")  # fmt: skip
@@ -122,7 +125,7 @@ def _summary(run, out_dir: Path) -> str:
         sat, limit = m.saturation_fraction, m.torque_limit_n_m
         lines.append(f"  saturated {100 * sat[0]:.1f} % / {100 * sat[1]:.1f} % of the time at {limit[0]:g}, "
                      f"{limit[1]:g} N m")  # fmt: skip
-    if not run.result.success:
+    if not run.result.success and run.result.message not in run.verdict.reason:
         lines.append(f"  simulation {run.result.message}")
     lines.append(f"  files in {out_dir}/")
     return "\n".join(lines)

@@ -564,8 +564,8 @@ CONTROLLERS.add(Kind(
     paths=ALL_PATHS,
     features=lambda law: _gain_features(law) | ({f"singularity:{law.singularity_policy}"}
                                                 if law.singularity_policy != "stop" else set()),
-    theory="exact model: the closed form of e'' + K_D e' + K_P e = 0 to `accuracy`; a model mismatch: the forced "
-           "equation e'' + K_D e' + K_P e = J B^-1 [(B - B_hat) y + (n - n_hat)] to `accuracy`, then tracking",
+    theory="exact model: the closed form of e'' + K_D e' + K_P e = 0 to the accuracy; a model mismatch: the forced "
+           "equation e'' + K_D e' + K_P e = J B^-1 [(B - B_hat) y + (n - n_hat)] to the accuracy; then tracking",
     checks=_linearizing_checks("task"),
     caption=_design_caption, describe=_design_description,
     options={"noun": "the operational-space controller", "integrand": _forced_integrand("task")},

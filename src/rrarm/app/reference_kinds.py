@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from ..analysis.data_quality import excitation_checks
+from ..analysis.data_quality import CONDITION_ALLOWANCE, excitation_checks
 from ..control.excitation import FourierExcitation
 from ..control.references import Circle, Ellipse, FixedPoint, Lemniscate, Segment
 from .config import Key
@@ -146,8 +146,8 @@ REFERENCES.add(Kind(
           Key("rate_limit_rad_s", "number", "the bound on |q_i'| the design kept (the data run is checked "
               "against it)", "rad/s", field="rate_limit", what="rad/s, > 0")),
     paths=frozenset({RUN_COMMAND}),
-    theory="data quality, not tracking: cond(Y) of the run at most the design's (+10 %), the design's rate "
-           "bound kept, no torque saturation",
+    theory=f"data quality, not tracking: cond(Y) of the run at most the design's (+{CONDITION_ALLOWANCE:.0%}), the "
+           "design's rate bound kept, no torque saturation",
     checks=lambda scenario, result: excitation_checks(result, scenario.reference, scenario.plant),
     builds=FourierExcitation,
     options={"noun": "an excitation trajectory", "tracking": False, "required": ("period", "offset_rad", "sine_rad_s", "cosine_rad_s"),

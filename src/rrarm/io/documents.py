@@ -37,9 +37,12 @@ def _reference_dict(reference) -> dict:
     """A reference as its scenario table writes it: its kind's ``type`` and keys (degrees where the file's are)."""
     kind = reference_kind(reference)
     out = {"type": kind.name}
-    for field, key in {k.target: k for k in reversed(kind.keys)}.items():  # the first key declared per field
-        if not hasattr(reference, field):
+    seen = set()
+    for key in kind.keys:  # in declaration order, the first key declared per field (phase_deg, not phase_rad)
+        field = key.target
+        if field in seen or not hasattr(reference, field):
             continue
+        seen.add(field)
         value = getattr(reference, field)
         if key.choices and isinstance(value, bool):  # a two-way choice stored as a flag ("direction")
             value = key.choices[1] if value else key.choices[0]

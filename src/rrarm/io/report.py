@@ -19,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..app.reference_kinds import reference_kind
+
 __all__ = ["render_report", "render_index", "FIGURE_CAPTIONS"]
 
 #: Figure file stem -> caption, in the report's order.
@@ -140,6 +142,15 @@ def _scenario_section(summary: dict, verdict) -> str:
     )
 
 
+def _judged_by(run) -> str:
+    """What the run is and what its kinds' rows say it is judged by, in a sentence."""
+    controller = run.scenario.controller.kind
+    reference = reference_kind(run.scenario.reference)
+    theory = reference.theory if not reference.options.get("tracking", True) else controller.theory
+    noun = reference.options.get("noun", reference.title)
+    return f"{controller.title[0].upper()}{controller.title[1:]} of a planar RR arm on {noun}, judged by {theory}."
+
+
 def _verdict_section(verdict) -> str:
     rows = []
     for check in verdict.checks:
@@ -243,8 +254,7 @@ def render_report(run, folder, *, command: str = "", versions: dict | None = Non
 <header>
 <h1>{_e(run.scenario.name)} <span id="overall-verdict" class="badge {'pass' if passed else 'fail'}">{document['verdict']}</span></h1>
 <p class="caption">{label}</p>
-<p class="muted">Operational-space control of a planar RR arm, verified against the designed error dynamics
-e'' + K_D e' + K_P e = 0. Simulation: {_e(sim['message'])}.</p>
+<p class="muted">{_e(_judged_by(run))} Simulation: {_e(sim['message'])}.</p>
 </header>
 {_verdict_section(run.verdict)}
 {_scenario_section(summary, run.verdict)}
