@@ -166,7 +166,7 @@ def batch_spec(scenario: Scenario, variations: dict | None = None, n: int = 1, *
         "model": model,
         **_gain_arguments(scenario, variations, n),
         # The kind's row says how the kernel takes it (require_path has refused the kinds it does not run).
-        **reference_kind(scenario.reference).options["batch"](scenario.reference, variations),
+        **reference_kind(scenario.reference).batch(scenario.reference, variations),
         "torque_limit": variations.get("torque_limit", limit),
         "damping": variations.get("damping", policy.damping),
         "damping_band": variations.get("damping_band", policy.band),

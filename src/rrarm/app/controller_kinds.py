@@ -288,7 +288,7 @@ class ControllerSettings:
             raise TypeError(f"law must be {kind.settings.__name__} for a {self.type} controller, "
                             f"got {type(self.law).__name__}")  # fmt: skip
         if self.rate is not None:
-            if not kind.options.get("sampled_control", True):
+            if not kind.sampled_control:
                 raise FieldError("rate", f"an {self.type} controller runs under continuous control here (its "
                                          "estimates are integrated with the arm); remove rate")  # fmt: skip
             if not (math.isfinite(self.rate) and self.rate > 0.0):
@@ -568,7 +568,7 @@ CONTROLLERS.add(Kind(
            "equation e'' + K_D e' + K_P e = J B^-1 [(B - B_hat) y + (n - n_hat)] to the accuracy; then tracking",
     checks=_linearizing_checks("task"),
     caption=_design_caption, describe=_design_description,
-    options={"noun": "the operational-space controller", "integrand": _forced_integrand("task")},
+    noun="the operational-space controller", integrand=_forced_integrand("task"),
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
     name="joint_computed_torque", title="joint-space computed torque",
@@ -582,7 +582,7 @@ CONTROLLERS.add(Kind(
     theory="exact model: the joint closed form; a model mismatch: the joint forced equation, then tracking",
     checks=_linearizing_checks("joint"),
     caption=_design_caption, describe=_design_description,
-    options={"noun": "the joint computed-torque controller", "integrand": _forced_integrand("joint")},
+    noun="the joint computed-torque controller", integrand=_forced_integrand("joint"),
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
     name="operational_pd", title="Jacobian-transpose PD + gravity compensation",
@@ -595,7 +595,7 @@ CONTROLLERS.add(Kind(
     paths=frozenset({RUN_COMMAND}), features=_gain_features,
     theory="tracking only", checks=_tracking_only,
     caption=_gains_caption, describe=None,
-    options={"noun": "the Jacobian-transpose PD controller"},
+    noun="the Jacobian-transpose PD controller",
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
     name="joint_pd", title="joint PD + gravity compensation",
@@ -608,7 +608,7 @@ CONTROLLERS.add(Kind(
     paths=frozenset({RUN_COMMAND}), features=_gain_features,
     theory="tracking only", checks=_tracking_only,
     caption=_gains_caption, describe=lambda ctrl: {"elbow": ctrl.elbow},
-    options={"noun": "the joint PD controller"},
+    noun="the joint PD controller",
 ))  # fmt: skip
 
 _ADAPTIVE_KEYS = (
@@ -644,7 +644,7 @@ CONTROLLERS.add(Kind(
     paths=frozenset({RUN_COMMAND}),
     theory="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks,
     caption=_adaptive_caption, describe=_adaptive_description,
-    options={"noun": "the operational-space adaptive controller", "sampled_control": False, "integrand": _adaptive_integrand},
+    noun="the operational-space adaptive controller", sampled_control=False, integrand=_adaptive_integrand,
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
     name="adaptive_joint", title="Slotine-Li adaptive control, joint space",
@@ -653,7 +653,7 @@ CONTROLLERS.add(Kind(
     paths=frozenset({RUN_COMMAND}),
     theory="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks,
     caption=_adaptive_caption, describe=_adaptive_description,
-    options={"noun": "the joint-space adaptive controller", "sampled_control": False, "integrand": _adaptive_integrand},
+    noun="the joint-space adaptive controller", sampled_control=False, integrand=_adaptive_integrand,
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
     name="sliding_mode", title="sliding-mode control (boundary layer)",
@@ -679,5 +679,5 @@ CONTROLLERS.add(Kind(
     describe=lambda c: {"sliding_gain_1_s": list(c.sliding_gain), "disturbance_bound_m_s2": list(c.disturbance_bound),
                         "reaching_rate_m_s2": list(c.reaching_rate), "boundary_layer_m_s": list(c.boundary_layer),
                         "error_bound_m": list(c.error_bound_m)},
-    options={"noun": "the sliding-mode controller"},
+    noun="the sliding-mode controller",
 ))  # fmt: skip

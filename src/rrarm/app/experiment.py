@@ -74,7 +74,7 @@ def judge_run(scenario: Scenario, controller, result: SimulationResult) -> tuple
     reference_checks = tuple(reference.checks(scenario, result)) if reference.checks is not None else ()
     verdict = verify(result, theory.kp, theory.kd, scenario.verification, joint_error=theory.joint_error,
                      extra_checks=(*theory.checks, *reference_checks), design_reason=theory.design_reason,
-                     tracking_reason="" if reference.options.get("tracking", True) else DATA_RUN_REASON)  # fmt: skip
+                     tracking_reason="" if reference.tracking else DATA_RUN_REASON)  # fmt: skip
     return verdict, theory.energy
 
 
@@ -102,7 +102,7 @@ def run_scenario(scenario: Scenario) -> ScenarioRun:
     settings = scenario.simulation
     options = settings.options()
     options["singularity_threshold"] = scenario.singularity_threshold
-    integrand = scenario.controller.kind.options.get("integrand")
+    integrand = scenario.controller.kind.integrand
     companion = integrand(scenario, controller) if integrand is not None else None
     if companion is not None:  # what the kind's theory integrates beside the motion
         options["integrand"] = companion

@@ -17,7 +17,7 @@ call; nothing else compares against its name.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from .config import Key
 
@@ -64,9 +64,24 @@ class Kind:
         ``metrics.json``'s ``scenario.controller``.
     builds : type or None
         The class of what ``build`` returns when it is not ``settings`` itself (tells a built object's kind).
-    options : dict
-        What else only some kinds have, named by the registry that reads it (``sampled_control``,
-        ``tracking``, ``article``), so the registry's schema stays one table.
+    noun : str
+        What a refusal calls the kind ("the sliding-mode controller"); default "the TITLE SECTION".
+    integrand : callable or None
+        ``integrand(scenario, built) -> integrand or None``: what the kind's theory integrates beside the motion
+        (the forced error equation, the adaptive law's dissipation), for :func:`rrarm.simulate`.
+    sampled_control : bool
+        Whether the kind runs under sampled-data control (a ``rate``); False for laws with integrated state.
+    tracking : bool
+        Whether tracking is the run's specification (False: an identification data run).
+    convert : callable or None
+        ``convert(params) -> params``: the file's values to the settings' (a "direction" string to a flag).
+    required : tuple of str
+        Keys a file must give (no defaults), and ``required_hint`` says where they come from.
+    required_hint : str
+    batch : callable or None
+        ``batch(built, variations) -> dict``: the compiled batch's arguments for the kind, where it runs it.
+    explorer : callable or None
+        ``explorer(built) -> dict``: the explorer page's configuration of the kind, where it runs it.
     """
 
     name: str
@@ -82,7 +97,15 @@ class Kind:
     caption: Callable | None = None
     describe: Callable | None = None
     builds: type | None = None
-    options: dict = field(default_factory=dict)
+    noun: str = ""
+    integrand: Callable | None = None
+    sampled_control: bool = True
+    tracking: bool = True
+    convert: Callable | None = None
+    required: tuple = ()
+    required_hint: str = ""
+    batch: Callable | None = None
+    explorer: Callable | None = None
 
     def implied_features(self, settings) -> set[str]:
         """The features a kind's settings imply beyond the kind itself."""

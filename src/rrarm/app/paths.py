@@ -46,7 +46,7 @@ class Feature:
 
 def _kind_features(registry) -> tuple:
     return tuple(Feature(f"{registry.section}:{kind.name}", f"[{registry.section}].type",
-                         kind.options.get("noun", f"the {kind.title} {registry.section}")) for kind in registry)  # fmt: skip
+                         kind.noun or f"the {kind.title} {registry.section}") for kind in registry)  # fmt: skip
 
 
 #: What a scenario's loop can ask for beside its kinds.

@@ -3,11 +3,11 @@
 A reference's settings are the reference itself (a frozen dataclass of
 :mod:`rrarm.control.references` that validates itself) except for the
 excitation, whose link lengths come from the arm. Each row says whether
-tracking is the run's specification (``options["tracking"]``; an
+tracking is the run's specification (``tracking``; an
 identification data run is judged on its data instead), adds the checks its
 theory supports (``checks(scenario, result) -> list of Check``), and, for the
-kinds the batch and the explorer run, how they take it (``options["batch"]``:
-the kernel's arguments, ``options["explorer"]``: the page's configuration).
+kinds the batch and the explorer run, how they take it (``batch``: the
+kernel's arguments, ``explorer``: the page's configuration).
 """
 
 from __future__ import annotations
@@ -83,8 +83,8 @@ REFERENCES.add(Kind(
           Key("omega", "number", "angular speed, > 0", "rad/s", default=1.0), *_phase(), _direction()),
     paths=frozenset({RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND}),
     theory="tracking: the verdict's settling, final and steady-state error",
-    options={"noun": "a circle reference", "tracking": True, "convert": _clockwise, "batch": _circle_in_batch,
-             "explorer": _circle_on_page},
+    noun="a circle reference", tracking=True, convert=_clockwise, batch=_circle_in_batch,
+             explorer=_circle_on_page,
 ))  # fmt: skip
 REFERENCES.add(Kind(
     name="point", title="fixed point", doc="A fixed target: regulation to a point.",
@@ -92,8 +92,8 @@ REFERENCES.add(Kind(
     keys=(Key("point", "pair", "target (x, y)", "m", default=(1.0, 1.0), what="target (x, y) in m"),),
     paths=frozenset({RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND}),
     theory="tracking (regulation)",
-    options={"noun": "a fixed-point reference", "tracking": True, "batch": _point_in_batch,
-             "explorer": lambda point: {"type": "point", "point": list(point.point)}},
+    noun="a fixed-point reference", tracking=True, batch=_point_in_batch,
+             explorer=lambda point: {"type": "point", "point": list(point.point)},
 ))  # fmt: skip
 REFERENCES.add(Kind(
     name="segment", title="straight segment",
@@ -103,7 +103,7 @@ REFERENCES.add(Kind(
           Key("end", "pair", "end point (x, y)", "m", default=(1.0, 1.0), what="end point (x, y) in m"),
           Key("travel_time", "number", "time from start to end", "s", default=2.0, field="duration"),
           Key("start_time", "number", "when the motion starts", "s", default=0.0, field="t0")),
-    paths=frozenset({RUN_COMMAND}), theory="tracking", options={"noun": "a segment reference", "tracking": True},
+    paths=frozenset({RUN_COMMAND}), theory="tracking", noun="a segment reference", tracking=True,
 ))  # fmt: skip
 REFERENCES.add(Kind(
     name="ellipse", title="ellipse", doc="An ellipse at constant parameter speed, its axes rotated.",
@@ -116,7 +116,7 @@ REFERENCES.add(Kind(
           Key("rotation_rad", "number", "angle of the first axis from x (instead of rotation_deg)", "rad",
               field="rotation", what="angle of the ellipse's axis, rad"),
           _direction()),
-    paths=frozenset({RUN_COMMAND}), theory="tracking", options={"noun": "an ellipse reference", "tracking": True, "convert": _clockwise},
+    paths=frozenset({RUN_COMMAND}), theory="tracking", noun="an ellipse reference", tracking=True, convert=_clockwise,
 ))  # fmt: skip
 REFERENCES.add(Kind(
     name="lemniscate", title="lemniscate (figure eight)", doc="A figure eight of Gerono at constant parameter speed.",
@@ -124,7 +124,7 @@ REFERENCES.add(Kind(
     keys=(_center((1.2, 0.6)), Key("half_width", "number", "half the width", "m", default=0.5),
           Key("half_height", "number", "half the height", "m", default=0.6),
           Key("omega", "number", "parameter speed, > 0", "rad/s", default=0.8), *_phase()),
-    paths=frozenset({RUN_COMMAND}), theory="tracking", options={"noun": "a lemniscate reference", "tracking": True},
+    paths=frozenset({RUN_COMMAND}), theory="tracking", noun="a lemniscate reference", tracking=True,
 ))  # fmt: skip
 
 
@@ -150,8 +150,8 @@ REFERENCES.add(Kind(
            "design's rate bound kept, no torque saturation",
     checks=lambda scenario, result: excitation_checks(result, scenario.reference, scenario.plant),
     builds=FourierExcitation,
-    options={"noun": "an excitation trajectory", "tracking": False, "required": ("period", "offset_rad", "sine_rad_s", "cosine_rad_s"),
-             "required_hint": "(`rrarm excitation` designs them)"},
+    noun="an excitation trajectory", tracking=False, required=("period", "offset_rad", "sine_rad_s", "cosine_rad_s"),
+             required_hint="(`rrarm excitation` designs them)",
 ))  # fmt: skip
 
 

@@ -200,13 +200,13 @@ def _read_reference(table: Table, arm: RRArm):
     kind = _kind_of(table, REFERENCES, type_key)
     table.allowed = ("type", *kind.key_names)
     _refuse_foreign_keys(table, REFERENCES, kind, (type_key,))
-    required = kind.options.get("required", ())
+    required = kind.required
     missing = [k for k in required if not table.has(k)]
     if missing:
         table.fail(None, f"missing value: {'an' if kind.name[0] in 'aeiou' else 'a'} {kind.name} needs "
-                         f"{', '.join(required)} {kind.options.get('required_hint', '')}".rstrip())  # fmt: skip
+                         f"{', '.join(required)} {kind.required_hint}".rstrip())  # fmt: skip
     params = table.read_keys(kind.keys)
-    convert = kind.options.get("convert")
+    convert = kind.convert
     if convert is not None:
         params = convert(params)
     table.finish()

@@ -38,7 +38,7 @@ def _kinds_schema(section: str, doc: str, shared: tuple, registry: Registry, sub
         if kind.name != registry.default:  # without a type the table is the default kind
             condition["required"] = ["type"]
         then = keys_schema(kind.keys, doc=f"{kind.title}: {kind.doc}", closed=False)
-        required = kind.options.get("required")
+        required = kind.required
         if required:
             then["required"] = list(required)
         branches.append({"if": condition, "then": then})

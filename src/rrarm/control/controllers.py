@@ -42,6 +42,7 @@ __all__ = [
     "joint_reference",
     "wrap_angle",
     "gains_from_natural_frequency",
+    "positive_diagonal",
     "DEFAULT_NATURAL_FREQUENCY",
     "DEFAULT_DAMPING_RATIO",
 ]
@@ -134,7 +135,14 @@ def joint_reference(arm: RRArm, reference, t, *, elbow: str = "up"):
     return q_ref, qd_ref, qdd_ref
 
 
-def _diagonal_gain(value, name, unit):
+def positive_diagonal(value, name, unit):
+    """A diagonal gain (or any per-axis quantity) as two finite numbers > 0; one number is both axes.
+
+    Examples
+    --------
+    >>> positive_diagonal(5.0, "kp", "1/s^2")
+    (5.0, 5.0)
+    """
     gain = np.broadcast_to(np.asarray(value, dtype=float), (2,))
     if not np.all(np.isfinite(gain)) or np.any(gain <= 0.0):
         raise ValueError(f"{name} must be two finite numbers > 0 {unit} (a positive-definite diagonal), got {value!r}")
@@ -183,8 +191,8 @@ class OperationalSpaceController:
 
     def __post_init__(self):
         _check_model_and_reference(self.arm_hat, self.reference)
-        object.__setattr__(self, "kp", _diagonal_gain(self.kp, "kp", "1/s^2"))
-        object.__setattr__(self, "kd", _diagonal_gain(self.kd, "kd", "1/s"))
+        object.__setattr__(self, "kp", positive_diagonal(self.kp, "kp", "1/s^2"))
+        object.__setattr__(self, "kd", positive_diagonal(self.kd, "kd", "1/s"))
         if not (math.isfinite(self.damping) and self.damping >= 0.0):
             raise ValueError(f"damping must be a finite number >= 0 m, got {self.damping!r}")
         if not self.damping_band > 0.0:
@@ -301,8 +309,8 @@ class JointComputedTorqueController:
     def __post_init__(self):
         _check_model_and_reference(self.arm_hat, self.reference)
         _check_elbow(self.elbow)
-        object.__setattr__(self, "kp", _diagonal_gain(self.kp, "kp", "1/s^2"))
-        object.__setattr__(self, "kd", _diagonal_gain(self.kd, "kd", "1/s"))
+        object.__setattr__(self, "kp", positive_diagonal(self.kp, "kp", "1/s^2"))
+        object.__setattr__(self, "kd", positive_diagonal(self.kd, "kd", "1/s"))
 
     @property
     def design(self) -> ErrorDesign:
@@ -349,8 +357,8 @@ class OperationalSpacePDController:
 
     def __post_init__(self):
         _check_model_and_reference(self.arm_hat, self.reference)
-        object.__setattr__(self, "kp", _diagonal_gain(self.kp, "kp", "N/m"))
-        object.__setattr__(self, "kd", _diagonal_gain(self.kd, "kd", "N s/m"))
+        object.__setattr__(self, "kp", positive_diagonal(self.kp, "kp", "N/m"))
+        object.__setattr__(self, "kd", positive_diagonal(self.kd, "kd", "N s/m"))
 
     def __call__(self, t, q, qd):
         """Joint torques [N m], shape (..., 2), for measured q [rad], qd [rad/s]."""
@@ -389,8 +397,8 @@ class JointPDController:
     def __post_init__(self):
         _check_model_and_reference(self.arm_hat, self.reference)
         _check_elbow(self.elbow)
-        object.__setattr__(self, "kp", _diagonal_gain(self.kp, "kp", "N m/rad"))
-        object.__setattr__(self, "kd", _diagonal_gain(self.kd, "kd", "N m s/rad"))
+        object.__setattr__(self, "kp", positive_diagonal(self.kp, "kp", "N m/rad"))
+        object.__setattr__(self, "kd", positive_diagonal(self.kd, "kd", "N m s/rad"))
 
     def __call__(self, t, q, qd):
         """Joint torques [N m], shape (..., 2), for measured q [rad], qd [rad/s]."""

@@ -34,6 +34,7 @@ import numpy as np
 
 from ..model.arm import RRArm
 from ..model.linalg2 import matvec_2x2, solve_2x2
+from .controllers import positive_diagonal
 
 __all__ = ["SlidingModeController", "DEFAULT_SLIDING_MODE_GAIN", "DEFAULT_DISTURBANCE_BOUND", "DEFAULT_REACHING_RATE",
            "DEFAULT_BOUNDARY_LAYER"]  # fmt: skip
@@ -49,13 +50,6 @@ DEFAULT_REACHING_RATE = (1.0, 1.0)
 #: tightens that bound but stiffens the loop inside it (gain (rho + eta) / phi): phi = 0.0025 m/s took the
 #: adaptive integrator ten times the evaluations of this default on the exercise with a 20 % mass error.
 DEFAULT_BOUNDARY_LAYER = (0.02, 0.02)
-
-
-def _positive_pair(value, name, unit):
-    pair = np.broadcast_to(np.asarray(value, dtype=float), (2,))
-    if not np.all(np.isfinite(pair)) or np.any(pair <= 0.0):
-        raise ValueError(f"{name} must be two finite numbers > 0 {unit}, got {value!r}")
-    return tuple(float(v) for v in pair)
 
 
 @dataclass(frozen=True)
@@ -99,7 +93,7 @@ class SlidingModeController:
             raise TypeError("reference must be callable as reference(t) -> (p_ref, pd_ref, pdd_ref)")
         for name, unit in (("sliding_gain", "1/s"), ("disturbance_bound", "m/s^2"), ("reaching_rate", "m/s^2"),
                            ("boundary_layer", "m/s")):  # fmt: skip
-            object.__setattr__(self, name, _positive_pair(getattr(self, name), name, unit))
+            object.__setattr__(self, name, positive_diagonal(getattr(self, name), name, unit))
 
     @property
     def switching_gain(self) -> tuple[float, float]:

@@ -146,8 +146,8 @@ def _judged_by(run) -> str:
     """What the run is and what its kinds' rows say it is judged by, in a sentence."""
     controller = run.scenario.controller.kind
     reference = reference_kind(run.scenario.reference)
-    theory = reference.theory if not reference.options.get("tracking", True) else controller.theory
-    noun = reference.options.get("noun", reference.title)
+    theory = reference.theory if not reference.tracking else controller.theory
+    noun = reference.noun or reference.title
     return f"{controller.title[0].upper()}{controller.title[1:]} of a planar RR arm on {noun}, judged by {theory}."
 
 
