@@ -69,3 +69,16 @@ def test_docstring_examples_exist():
     total = sum(len(doctest.DocTestFinder().find(m)) for m in MODULES)
     examples = sum(len(t.examples) for m in MODULES for t in doctest.DocTestFinder().find(m))
     assert total > 0 and examples >= 10
+
+
+def test_import_rrarm_and_help_load_no_heavy_package():
+    # scipy.optimize (via scipy.integrate), matplotlib, numba and sympy are loaded by what needs them.
+    import subprocess
+    import sys
+
+    heavy = ("scipy.optimize", "scipy.integrate", "matplotlib", "numba", "sympy")
+    probe = ("import sys, contextlib, io\nimport rrarm\nfrom rrarm.cli import build_parser\n"
+             "with contextlib.redirect_stdout(io.StringIO()):\n    build_parser().format_help()\n"
+             f"print([m for m in {heavy!r} if m in sys.modules])")  # fmt: skip
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]", out

@@ -27,7 +27,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 __all__ = ["ErrorDesign", "predicted_error", "predicted_settling_time"]
 
@@ -165,4 +164,6 @@ def predicted_settling_time(e0, ed0, kp, kd, tolerance, horizon, *, resolution=1
     k = int(outside[-1])
     if k == n - 1:
         return None
+    from scipy.optimize import brentq  # on first use: it costs a third of a second to import
+
     return float(brentq(lambda s: float(excess(s)[0]), grid[k], grid[k + 1], xtol=1e-14, rtol=4 * np.finfo(float).eps))

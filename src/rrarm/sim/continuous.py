@@ -15,16 +15,25 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.integrate import DOP853, LSODA, RK23, RK45, BDF, Radau
-from scipy.optimize import brentq
 
 from .loop import closed_loop_rhs, stop_message, stop_status
 from .trajectory import Trajectory
 
-__all__ = ["integrate_continuous", "SOLVERS", "evaluation_budget", "EVALUATIONS_PER_SECOND"]
+__all__ = ["integrate_continuous", "SOLVERS", "solver_class", "evaluation_budget", "EVALUATIONS_PER_SECOND"]
 
 #: The adaptive methods, as ``solve_ivp`` names them.
-SOLVERS = {"DOP853": DOP853, "RK45": RK45, "RK23": RK23, "Radau": Radau, "BDF": BDF, "LSODA": LSODA}
+SOLVERS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
+
+
+def solver_class(method: str):
+    """SciPy's solver class of ``method`` (one of :data:`SOLVERS`).
+
+    Imported on first use: ``scipy.integrate`` loads ``scipy.optimize``, a third of a second that
+    ``import rrarm`` and every command that runs no continuous simulation should not pay.
+    """
+    import scipy.integrate
+
+    return getattr(scipy.integrate, method)
 
 #: Right-hand side evaluations per simulated second the exercise takes at the
 #: default tolerances (4,388 for its 10 s in DOP853), the base of the budget.
@@ -78,7 +87,7 @@ def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval
     next_sample = 1
     status, message = "completed", f"reached t = {duration:g} s"
     try:
-        solver = SOLVERS[method](rhs, 0.0, y0, float(duration), rtol=rtol, atol=atol, max_step=max_step)
+        solver = solver_class(method)(rhs, 0.0, y0, float(duration), rtol=rtol, atol=atol, max_step=max_step)
         g = margin(y0)
         while solver.status == "running":
             reason = solver.step()
@@ -95,6 +104,8 @@ def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval
             g_new = margin(y)
             crossed = g >= 0.0 and g_new <= 0.0
             if crossed:
+                from scipy.optimize import brentq  # loaded already with scipy.integrate's solvers
+
                 t = brentq(lambda s: margin(sol(s)), t_old, t, xtol=4 * _EPS, rtol=4 * _EPS)
                 y = sol(t)
             # Samples in (t_old, t]; the first sample (t = 0) is the initial state.
