@@ -11,7 +11,7 @@ import pytest
 from helpers import rrarm_cli
 
 import rrarm
-from rrarm.app.sweep import load_sweep, run_sweep, sweep_parameters
+from rrarm.app.sweep import fallback_notice, load_sweep, run_sweep, sweep_parameters
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -182,3 +182,12 @@ def test_a_one_point_sweep_gives_the_single_runs_answer(tmp_path, extra, scheme_
         name = "peak_torque_n_m" if key == "peak_torque1_n_m" else key
         expected = getattr(single, name)[0] if key == "peak_torque1_n_m" else getattr(single, name)
         assert swept.metrics[key][0] == pytest.approx(expected, rel=1e-9, abs=1e-13), key
+
+
+def test_without_the_compiled_batch_a_sweep_says_so_with_its_estimate():
+    sweep = load_sweep(REPO / "scenarios" / "sweeps" / "mass_monte_carlo.toml")
+    assert fallback_notice(sweep, compiled=True) is None
+    notice = fallback_notice(sweep, compiled=False)
+    # 10,000 runs of 10 s at 1 ms: 1e8 RK4 steps, hours in plain Python against seconds compiled.
+    assert "10,000 runs" in notice and "about 2.78 h" in notice and "compiled: about 5 s" in notice, notice
+    assert "pip install numba" in notice and "\n" not in notice

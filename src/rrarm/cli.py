@@ -231,13 +231,16 @@ def _whole_number_at_least_one(text: str) -> int:
 
 def _cmd_sweep(args) -> int:
     from .app.cluster import dask_client
-    from .app.sweep import load_sweep, run_sweep
+    from .app.sweep import fallback_notice, load_sweep, run_sweep
     from .io.folders import write_sweep
     from .io.progress import ProgressBoard
 
     sweep = load_sweep(args.sweep)
     out = Path(args.out) if args.out else Path("out") / f"sweep-{sweep.name}"
     _refuse_a_file_as_folder(out)
+    notice = fallback_notice(sweep)
+    if notice is not None:
+        print(f"rrarm: note: {notice}", file=sys.stderr)
     board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done")
     with dask_client(address=args.dask, workers=args.workers) as client:
         try:

@@ -60,7 +60,7 @@ from .paths import BATCH, require_path
 from .scenario import Scenario, ScenarioError, load_scenario
 
 __all__ = ["Sweep", "SweepResult", "load_sweep", "sweep_parameters", "run_sweep", "MAX_SWEEP_RUNS",
-           "MAX_KEPT_ERROR_SAMPLES", "SWEEP_METRICS"]
+           "MAX_KEPT_ERROR_SAMPLES", "SWEEP_METRICS", "fallback_notice"]
 
 #: Most runs one sweep may have (10 s runs at 1 ms take about 80 minutes on two cores at this many).
 MAX_SWEEP_RUNS = 1_000_000
@@ -310,6 +310,26 @@ class SweepResult:
             if key == "settling_time_s":
                 out["never_settled"] = int(np.sum(~np.isfinite(np.asarray(values, dtype=float))))
         return out
+
+
+def fallback_notice(sweep: Sweep, *, compiled: bool | None = None) -> str | None:
+    """One line for a sweep about to run without the compiled batch: why, and how long it will take; else None.
+
+    Parameters
+    ----------
+    sweep : Sweep
+    compiled : bool, optional
+        Whether the compiled kernel loads (default: :data:`rrarm.sim.jit.NUMBA_AVAILABLE`).
+    """
+    from ..sim.jit import NUMBA_AVAILABLE, NUMBA_PROBLEM
+
+    if NUMBA_AVAILABLE if compiled is None else compiled:
+        return None
+    steps = sweep.base.simulation.duration / sweep.step
+    slow, fast = (batch_seconds(sweep.n_runs, steps, compiled=c) for c in (False, True))
+    return (f"the compiled batch is not available ({NUMBA_PROBLEM or 'numba could not be loaded'}); its plain-Python "
+            f"fallback runs these {sweep.n_runs:,} runs in about {slow} (compiled: about {fast}): install numba "
+            "(pip install numba) to run at full speed")  # fmt: skip
 
 
 def run_sweep(sweep: Sweep, *, progress=None, client=None) -> SweepResult:

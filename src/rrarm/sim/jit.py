@@ -1,21 +1,27 @@
-"""Numba's ``njit`` and its thread count when Numba is installed, plain Python stand-ins when not.
+"""Numba's ``njit`` and its thread count when Numba loads, plain Python stand-ins when not.
 
-Numba is optional (``pip install 'rrarm[fast]'``): it buys speed, not
-results. Without it the decorated functions run as written, correct and much
-slower, which ``tests/test_batch.py`` checks.
+Numba is in the default install: it buys speed, not results. Where it cannot
+be imported (a platform without its wheels, a broken install) the decorated
+functions run as written, correct and about 2,000 times slower, which
+``tests/test_batch.py`` checks; :data:`NUMBA_PROBLEM` says why, and the
+commands that run the batch say so in one line with their estimated time.
 """
 
 from __future__ import annotations
 
-__all__ = ["njit", "num_threads", "NUMBA_AVAILABLE"]
+__all__ = ["njit", "num_threads", "NUMBA_AVAILABLE", "NUMBA_PROBLEM"]
+
+#: Why Numba could not be loaded ("" when it was).
+NUMBA_PROBLEM = ""
 
 try:
     from numba import get_num_threads as num_threads
     from numba import njit
 
     NUMBA_AVAILABLE = True
-except ImportError:  # pragma: no cover - exercised only without numba
+except ImportError as exc:  # pragma: no cover - exercised only without numba
     NUMBA_AVAILABLE = False
+    NUMBA_PROBLEM = f"{type(exc).__name__}: {exc}"
 
     def num_threads() -> int:
         """One: plain Python gains nothing from threads."""

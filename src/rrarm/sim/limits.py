@@ -42,6 +42,8 @@ MAX_BATCH_BYTES = 2_000_000_000
 BATCH_BYTES_PER_SAMPLE = 200
 #: RK4 steps per second the compiled batch makes over all runs on two cores (bench_sim: 21,600 runs of 1,000 steps/s).
 BATCH_STEPS_PER_SECOND = 2.0e7
+#: The same loop in plain Python, where Numba cannot load (measured: 8,400-10,100 run-steps/s, 8-32 runs of 1 s).
+FALLBACK_STEPS_PER_SECOND = 1.0e4
 
 _BYTES_PER_SAMPLE = 1000
 _SECONDS_PER_FIXED_STEP = 500e-6  # four controller and plant evaluations in NumPy
@@ -172,6 +174,7 @@ def batch_size_problem(n_runs: int, n_samples: int, *, noise_per_run: int = 0) -
     return None
 
 
-def batch_seconds(n_runs: float, n_steps: float) -> str:
-    """Rough wall time of ``n_runs`` runs of ``n_steps`` RK4 steps each in the compiled batch, as text."""
-    return _duration(float(n_runs) * n_steps / BATCH_STEPS_PER_SECOND)
+def batch_seconds(n_runs: float, n_steps: float, *, compiled: bool = True) -> str:
+    """Rough wall time of ``n_runs`` runs of ``n_steps`` RK4 steps each in the batch (compiled or not), as text."""
+    rate = BATCH_STEPS_PER_SECOND if compiled else FALLBACK_STEPS_PER_SECOND
+    return _duration(float(n_runs) * n_steps / rate)
