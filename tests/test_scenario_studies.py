@@ -173,7 +173,13 @@ def test_compare_writes_figures_and_tables_and_shows_the_lesson(tmp_path):
     proc = rrarm_cli("compare", REPO / "scenarios/studies/mass_error.toml", "--out", out)
     assert proc.returncode == 0, proc.stderr
     assert {p.name for p in out.iterdir()} == {"metrics.csv", "metrics.md", "runs.json", "compare_tip_paths.png",
-                                               "compare_error_norms.png", "compare_torques.png"}  # fmt: skip
+                                               "compare_error_norms.png", "compare_torques.png", "index.html",
+                                               "exact-model", "masses+20%", "masses-20%"}  # fmt: skip
+    # Each variant's own folder: its figures, data and report, as `rrarm run` writes them (no animation).
+    for variant in ("exact-model", "masses+20%", "masses-20%"):
+        assert {"report.html", "metrics.json", "timeseries.csv", "tracking_error.png"} <= {
+            p.name for p in (out / variant).iterdir()}
+        assert not (out / variant / "animation.mp4").exists()
     rows = (out / "metrics.csv").read_text().splitlines()
     assert len(rows) == 4 and rows[0].startswith("name,controller,verdict")
     runs = json.loads((out / "runs.json").read_text())
@@ -209,3 +215,18 @@ def test_run_writes_a_study_variant_with_every_figure(tmp_path):
     assert log.shape == (1001, 19)
     np.testing.assert_allclose(np.diff(log[:, 0]), 1 / 500.0, atol=1e-12)
     assert np.max(np.abs(log[:, 11])) <= 200.0 < np.max(np.abs(log[:, 9]))  # applied vs demanded tau1
+
+
+def test_compare_gives_the_same_table_on_one_worker_or_several(tmp_path):
+    study = tmp_path / "short.toml"
+    study.write_text('[initial]\nq_deg = [-60.0, 120.0]\n[simulation]\nduration = 2.0\n'
+                     '[[variants]]\nname = "a"\n[[variants]]\nname = "b"\n[variants.controller]\nwn = 3.0\n')  # fmt: skip
+    one = rrarm_cli("compare", study, "--out", tmp_path / "one", "--workers", "1")
+    two = rrarm_cli("compare", study, "--out", tmp_path / "two", "--workers", "2")
+    assert one.returncode == two.returncode == 0, one.stderr + two.stderr
+    assert (tmp_path / "one" / "metrics.csv").read_text() == (tmp_path / "two" / "metrics.csv").read_text()
+    assert (tmp_path / "two" / "b" / "report.html").is_file() and (tmp_path / "two" / "index.html").is_file()
+    clash = tmp_path / "clash.toml"
+    clash.write_text('[initial]\nq_deg = [-60.0, 120.0]\n[[variants]]\nname = "index.html"\n')
+    refused = rrarm_cli("compare", clash, "--out", tmp_path / "c")
+    assert refused.returncode == 2 and "would overwrite the comparison's file" in refused.stderr

@@ -199,22 +199,23 @@ def _write(what: Path, write):
 
 def _cmd_compare(args) -> int:
     from .app.scenario import load_scenarios
-    from .io.cases import run_all
+    from .io.cases import COMPARISON_FILES, compare_and_write
     from .io.documents import comparison_markdown
-    from .io.folders import write_comparison
 
     scenarios = [s for path in args.scenarios for s in load_scenarios(path)]
     names = [s.name for s in scenarios]
     duplicates = sorted({n for n in names if names.count(n) > 1})
     if duplicates:
         raise BadInput(f"scenario names must differ to be compared; repeated: {', '.join(duplicates)}")
+    taken = sorted(set(names) & set(COMPARISON_FILES))
+    if taken:  # each scenario's folder sits beside the comparison's own files
+        raise BadInput(f"a scenario named {taken[0]!r} would overwrite the comparison's file of that name; rename it")
     out = Path(args.out) if args.out else Path("out") / f"compare-{Path(args.scenarios[0]).stem}"
     _refuse_a_file_as_folder(out)
     print(f"running {len(scenarios)} scenarios: {', '.join(names)}", file=sys.stderr)
-    runs = run_all(scenarios)
-    _write(out, lambda: write_comparison(runs, out))
+    runs = _write(out, lambda: compare_and_write(scenarios, out, workers=args.workers, command=args.command_line))
     print(comparison_markdown(runs), end="")
-    print(f"files in {out}/")
+    print(f"files in {out}/ (each scenario's own report in {out}/NAME/, all of them linked from {out}/index.html)")
     return EXIT_PASS
 
 
@@ -464,11 +465,14 @@ def build_parser() -> argparse.ArgumentParser:
         "compare", help="run several scenarios (or a file's [[variants]]) and compare them",
         description="Run every scenario given, each file's [[variants]] expanded, and write overlaid figures "
         "(tip paths, error norms on a log scale, torques) and a metrics table (metrics.csv, metrics.md, "
-        "runs.json) into DIR. Prints the table. Exit status 0 when every run completed its comparison, "
+        "runs.json) into DIR, each scenario's own folder (figures, data, report; no animation) as DIR/NAME and "
+        "DIR/index.html linking them. Prints the table. Exit status 0 when every run completed its comparison, "
         "whatever the verdicts; 2 for bad input.",
     )  # fmt: skip
     compare.add_argument("scenarios", nargs="+", metavar="SCENARIO.toml", help="scenario files")
     compare.add_argument("--out", metavar="DIR", help="output folder (default: out/compare-STEM, STEM the first file's)")
+    compare.add_argument("--workers", type=_whole_number_at_least_one, metavar="N", default=None,
+                         help="scenarios run side by side in N processes (default: one per core)")  # fmt: skip
     compare.set_defaults(handler=_cmd_compare)
 
     sweep = sub.add_parser(

@@ -10,10 +10,13 @@ from __future__ import annotations
 
 import os
 
-from ..app.experiment import ScenarioRun, run_scenario
-from .folders import ANIMATION_FORMATS, write_run
+from pathlib import Path
 
-__all__ = ["run_and_write", "run_and_write_all", "run_all"]
+from ..app.experiment import ScenarioRun, run_scenario
+from .atomic import atomic_directory
+from .folders import ANIMATION_FORMATS, write_comparison_files, write_index, write_run
+
+__all__ = ["run_and_write", "run_and_write_all", "compare_and_write", "COMPARISON_FILES"]
 
 
 def run_and_write(scenario, out_dir, formats, progress, command: str = "") -> tuple[ScenarioRun, str | None]:
@@ -55,11 +58,12 @@ def _worker_job(scenario, out_dir, formats, command):
     return run_and_write(scenario, out_dir, formats, progress, command)
 
 
-def _workers(n_jobs: int) -> int:
-    return min(n_jobs, os.cpu_count() or 1)
+def _workers(n_jobs: int, workers: int | None = None) -> int:
+    return min(n_jobs, workers if workers is not None else (os.cpu_count() or 1))
 
 
-def run_and_write_all(jobs, formats, progress, command: str = "") -> list[tuple[ScenarioRun, str | None]]:
+def run_and_write_all(jobs, formats, progress, command: str = "", *,
+                      workers: int | None = None) -> list[tuple[ScenarioRun, str | None]]:  # fmt: skip
     """:func:`run_and_write` for every (scenario, folder) job, in worker processes when there are several cores.
 
     Parameters
@@ -69,13 +73,15 @@ def run_and_write_all(jobs, formats, progress, command: str = "") -> list[tuple[
     progress : callable
         ``progress(case_name, frames_done, frames_total)``, called in this process.
     command : str
+    workers : int, optional
+        Worker processes (default: one per core, at most one per job); 1 runs them here, one after another.
 
     Returns
     -------
     list of (ScenarioRun, str or None)
         In the order of ``jobs``.
     """
-    workers = _workers(len(jobs))
+    workers = _workers(len(jobs), workers)
     if workers <= 1:
         return [run_and_write(s, d, formats, lambda done, total, n=s.name: progress(n, done, total), command)
                 for s, d in jobs]  # fmt: skip
@@ -101,12 +107,36 @@ def run_and_write_all(jobs, formats, progress, command: str = "") -> list[tuple[
     return outcomes
 
 
-def run_all(scenarios) -> list[ScenarioRun]:
-    """Run every scenario (no folders), in worker processes when there are several cores; in their order."""
-    workers = _workers(len(scenarios))
-    if workers <= 1:
-        return [run_scenario(s) for s in scenarios]
-    from concurrent.futures import ProcessPoolExecutor
+#: What a comparison's folder holds beside one folder per scenario (no scenario may take one of these names).
+COMPARISON_FILES = ("metrics.csv", "metrics.md", "runs.json", "index.html", "compare_tip_paths.png",
+                    "compare_error_norms.png", "compare_torques.png")  # fmt: skip
 
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(run_scenario, scenarios))
+
+def compare_and_write(scenarios, out_dir, *, workers: int | None = None, command: str = "") -> list[ScenarioRun]:
+    """Run the scenarios of a comparison and write it, all or nothing, into ``out_dir``.
+
+    ``out_dir`` holds the overlaid figures and the tables (:func:`rrarm.io.folders.write_comparison_files`),
+    one folder per scenario with its own figures, data and report (no animation), and ``index.html``
+    linking them. The scenarios run side by side in ``workers`` processes, each writing its own folder.
+
+    Returns
+    -------
+    list of ScenarioRun
+        In the order of ``scenarios``.
+
+    Raises
+    ------
+    OSError
+        A folder could not be written; the earlier ``out_dir`` is untouched.
+    """
+    out_dir = Path(out_dir)
+    with atomic_directory(out_dir) as tmp:
+        outcomes = run_and_write_all([(s, tmp / s.name) for s in scenarios], None, lambda *_: None, command,
+                                     workers=workers)  # fmt: skip
+        errors = [error for _, error in outcomes if error is not None]
+        if errors:
+            raise OSError(errors[0])
+        runs = [run for run, _ in outcomes]
+        write_comparison_files(runs, tmp)
+        write_index(tmp, runs, title=f"rrarm compare: {', '.join(s.name for s in scenarios)}")
+    return runs

@@ -153,13 +153,15 @@ def write_run(
     return [out_dir / name for name in names]
 
 
-def write_index(root, runs) -> Path:
+def write_index(root, runs, *, title: str | None = None) -> Path:
     """Write ``root/index.html`` linking the reports of runs written to ``root/<name>/``.
 
     Parameters
     ----------
     root : str or Path
     runs : sequence of ScenarioRun
+    title : str, optional
+        The page's title (default: the demo's).
 
     Returns
     -------
@@ -172,8 +174,35 @@ def write_index(root, runs) -> Path:
                 "verdict": "PASS" if run.verdict.passed else "FAIL", "description": run.scenario.description,
                 "thumbnail": root / run.scenario.name / "tracking_error.png"} for run in runs]  # fmt: skip
     path = root / "index.html"
-    write_text_atomically(path, render_index(entries))
+    write_text_atomically(path, render_index(entries) if title is None else render_index(entries, title=title))
     return path
+
+
+def write_comparison_files(runs, folder) -> list[str]:
+    """Write the overlaid figures and the metrics table (CSV, Markdown, JSON) of several runs into ``folder``.
+
+    Returns
+    -------
+    list of str
+        The names written.
+    """
+    import csv
+
+    folder = Path(folder)
+    rows = comparison_rows(runs)
+    with open(folder / "metrics.csv", "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow([k for k, _ in COMPARISON_COLUMNS])
+        writer.writerows([[repr(v) if isinstance(v, float) else v for v in row.values()] for row in rows])
+    (folder / "metrics.md").write_text(comparison_markdown(runs))
+    with open(folder / "runs.json", "w") as f:
+        json.dump([metrics_document(run) for run in runs], f, indent=2, allow_nan=False)
+        f.write("\n")
+    names = ["metrics.csv", "metrics.md", "runs.json"]
+    for stem, make_figure in COMPARISON_FIGURES.items():
+        make_figure(runs).savefig(folder / f"{stem}.png", dpi=100)
+        names.append(f"{stem}.png")
+    return names
 
 
 def write_comparison(runs, out_dir) -> list[Path]:
@@ -188,25 +217,9 @@ def write_comparison(runs, out_dir) -> list[Path]:
     -------
     list of Path
     """
-    import csv
-
-
     out_dir = Path(out_dir)
-    names = []
     with atomic_directory(out_dir) as tmp:
-        rows = comparison_rows(runs)
-        with open(tmp / "metrics.csv", "w", newline="") as f:
-            writer = csv.writer(f)
-            writer.writerow([k for k, _ in COMPARISON_COLUMNS])
-            writer.writerows([[repr(v) if isinstance(v, float) else v for v in row.values()] for row in rows])
-        (tmp / "metrics.md").write_text(comparison_markdown(runs))
-        with open(tmp / "runs.json", "w") as f:
-            json.dump([metrics_document(run) for run in runs], f, indent=2, allow_nan=False)
-            f.write("\n")
-        names += ["metrics.csv", "metrics.md", "runs.json"]
-        for stem, make_figure in COMPARISON_FIGURES.items():
-            make_figure(runs).savefig(tmp / f"{stem}.png", dpi=100)
-            names.append(f"{stem}.png")
+        names = write_comparison_files(runs, tmp)
     return [out_dir / name for name in names]
 
 

@@ -296,6 +296,6 @@ def render_index(entries, *, title: str = "rrarm demo: the exercise, both cases"
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{_e(title)}</title><style>{_STYLE}</style></head>
 <body><h1>{_e(title)}</h1>
-<p class="muted">Each case's full report (scenario, verdict, figures, animation) opens from its title.</p>
+<p class="muted">Each case's full report (scenario, verdict, figures and, where rendered, the animation) opens from its title.</p>
 <div class="grid">{''.join(cards)}</div></body></html>
 """
