@@ -90,7 +90,9 @@ def test_inconsistent_estimates_are_named():
     model = identify_parameters(*synthetic_samples(bad), l1=1.0, g=9.81)
     assert not model.physically_consistent
     problems = " ".join(model.problems())
-    assert "B(q) is not positive definite" in problems and "fv2" in problems
+    assert "B(q) is not positive definite" in problems
+    # A friction the data push below zero is held at zero by the bounded least squares, and said so.
+    assert "fv2" in model.at_bound and model.estimate[6] == 0.0 and model.friction == "both"
 
 
 def test_filtered_motion_refuses_what_it_cannot_use():
@@ -197,6 +199,46 @@ def test_identify_reads_any_csv_of_t_q_tau(tmp_path):
     assert "true_values" not in document  # a measured log has no truth to compare with
     estimate = [document["parameters"][n]["estimate"] for n in BASE_PARAMETERS]
     np.testing.assert_allclose(estimate, pi, rtol=2e-3, atol=2e-3)
+
+
+def test_frictionless_data_identify_no_friction_and_a_consistent_model(tmp_path):
+    # The issue: fv2 came out -0.0017, "inconsistent", exit 1, no controller_model.toml.
+    pi = base_parameters(rrarm.RRArm(g=9.81))
+    t, q, tau = synthetic_samples(pi, noise=1e-4, seed=3)
+    auto = identify_parameters(t, q, tau, l1=1.0, g=9.81)
+    assert auto.friction == "none" and auto.friction_chosen and auto.physically_consistent
+    assert np.all(auto.estimate[5:] == 0.0) and np.all(auto.standard_error[5:] == 0.0)
+    both = identify_parameters(t, q, tau, l1=1.0, g=9.81, friction="both")
+    assert both.friction == "both" and not both.friction_chosen and np.all(both.estimate[5:] >= 0.0)
+    assert both.physically_consistent
+    viscous = identify_parameters(*synthetic_samples(base_parameters(rrarm.RRArm(g=9.81, fv1=0.4, fv2=0.25))),
+                                  l1=1.0, g=9.81)  # fmt: skip
+    assert viscous.friction == "viscous"  # the data support viscous friction alone
+    np.testing.assert_allclose(viscous.estimate[5:7], [0.4, 0.25], rtol=5e-3)
+    with pytest.raises(ValueError, match="friction must be one of none, viscous, coulomb, both"):
+        identify_parameters(t, q, tau, l1=1.0, g=9.81, friction="stiction")
+
+
+def test_identify_maps_a_foreign_csvs_columns_and_states_the_decimation(tmp_path):
+    pi = base_parameters(rrarm.RRArm(g=9.81, fc1=0.2))
+    t, q, tau = synthetic_samples(pi)
+    csv = tmp_path / "robot.csv"
+    np.savetxt(csv, np.column_stack([tau, q, t]), delimiter=",", header="torque1,torque2,joint1,joint2,time",
+               comments="")  # fmt: skip
+    plant = tmp_path / "arm.toml"
+    plant.write_text('[arm]\nplane = "vertical"\n[initial]\nq_deg = [-60.0, 120.0]\n')
+    mapping = "t=time,q1=joint1,q2=joint2,tau1=torque1,tau2=torque2"
+    result = rrarm_cli("identify", csv, "--scenario", plant, "--columns", mapping, "--out", tmp_path / "out")
+    assert result.returncode == 0, result.stderr
+    assert f"decimated 1 in 40 from {t.size:,}" in result.stdout and "friction: coulomb (chosen from the data" in result.stdout
+    document = json.loads((tmp_path / "out" / "identification.json").read_text())
+    assert document["source_samples"] == t.size and document["decimation"] == 40
+    estimate = [document["parameters"][n]["estimate"] for n in BASE_PARAMETERS]
+    np.testing.assert_allclose(estimate, pi, rtol=2e-3, atol=2e-3)
+    for bad, message in (("t=time,speed=joint1", "'speed' is not a column identify reads"), ("t", "is not NAME=HEADER"),
+                         ("t=time,t=clock", "'t' is given twice"), ("t=clock", "no column 'clock'")):  # fmt: skip
+        refused = rrarm_cli("identify", csv, "--scenario", plant, "--columns", bad, "--out", tmp_path / "bad")
+        assert refused.returncode == 2 and message in refused.stderr and not (tmp_path / "bad").exists(), refused.stderr
 
 
 def test_excitation_command_writes_a_scenario_that_runs_the_design(tmp_path):

@@ -356,14 +356,16 @@ def _cmd_excitation(args) -> int:
 
 def _cmd_identify(args) -> int:
     from .analysis.identification import identify_parameters
-    from .app.identification_input import load_identification_samples
+    from .app.identification_input import load_identification_samples, parse_column_mapping
     from .io.identification_folder import identification_summary, write_identification
 
     try:
-        samples = load_identification_samples(args.samples, scenario=args.scenario)
+        columns = parse_column_mapping(args.columns) if args.columns else None
+        samples = load_identification_samples(args.samples, scenario=args.scenario, columns=columns)
         model = identify_parameters(samples.t, samples.q, samples.tau, l1=samples.known_arm.l1, g=samples.known_arm.g,
                                     coulomb_velocity=args.coulomb_velocity or samples.known_arm.coulomb_velocity,
-                                    cutoff_hz=args.cutoff, zero_order_hold=samples.zero_order_hold)  # fmt: skip
+                                    cutoff_hz=args.cutoff, zero_order_hold=samples.zero_order_hold,
+                                    friction=None if args.friction == "auto" else args.friction)  # fmt: skip
     except ValueError as exc:
         raise BadInput(str(exc)) from None
     out = Path(args.out) if args.out else Path("out") / f"identify-{samples.name}"
@@ -571,6 +573,11 @@ def build_parser() -> argparse.ArgumentParser:
                           help=f"low-pass cut-off in Hz (default {DEFAULT_CUTOFF_HZ:g})")  # fmt: skip
     identify.add_argument("--coulomb-velocity", type=_positive_float, default=None, metavar="RAD_S",
                           help="v_c of the Coulomb model (default: the known arm's)")  # fmt: skip
+    identify.add_argument("--friction", choices=("auto", "none", "viscous", "coulomb", "both"), default="auto",
+                          help="the friction model to fit (default auto: the one the data support, by BIC); "
+                               "friction is kept >= 0 either way")  # fmt: skip
+    identify.add_argument("--columns", metavar="MAP", help="a CSV's header names for t, q1, q2, tau1, tau2, e.g. "
+                          "t=time,q1=joint1,q2=joint2,tau1=torque1,tau2=torque2 (unmapped keep their names)")  # fmt: skip
     identify.set_defaults(handler=_cmd_identify)
 
     grade = sub.add_parser(

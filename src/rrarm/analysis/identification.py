@@ -14,9 +14,12 @@ enough exciting samples pi follows by least squares. The steps, each a standard 
 3. **Weighted least squares.** Ordinary least squares, then each joint's equations weighted
    by the inverse standard deviation of its residual (the joints' torques differ in noise
    and scale), then pi's covariance sigma^2 (W'W)^-1 and standard errors.
-4. **Checks.** The condition number of the regressor; B(q) positive definite for every q
-   (:func:`rrarm.model.regressor.mass_matrix_margin`); friction >= 0; beta g / l1 against
-   gamma2, which a real arm makes equal.
+4. **Friction.** The friction model (none, viscous, Coulomb or both) is the one given, or the one
+   the data support (the smallest BIC of the four fits), and friction is kept >= 0 by bounded least
+   squares (BVLS): frictionless data give zero friction, not a negative estimate.
+5. **Checks.** The condition number of the regressor; B(q) positive definite for every q
+   (:func:`rrarm.model.regressor.mass_matrix_margin`); beta g / l1 against gamma2, which a real
+   arm makes equal.
 
 v_c, the Coulomb smoothing speed, is part of the model's structure and is given, not fitted.
 """
@@ -32,8 +35,8 @@ import numpy as np
 from ..model.arm import DEFAULT_COULOMB_VELOCITY, RRArm
 from ..model.regressor import BASE_PARAMETERS, BASE_UNITS, N_BASE, arm_from_base_parameters, mass_matrix_margin, regressor
 
-__all__ = ["IdentifiedModel", "identify_parameters", "filtered_motion", "FilteredMotion", "DEFAULT_CUTOFF_HZ",
-           "MIN_SAMPLES"]  # fmt: skip
+__all__ = ["FRICTION_MODELS", "IdentifiedModel", "identify_parameters", "filtered_motion", "FilteredMotion",
+           "DEFAULT_CUTOFF_HZ", "MIN_SAMPLES"]  # fmt: skip
 
 #: Cut-off of the zero-phase low-pass filter [Hz], ten times the designed excitation's highest harmonic. A
 #: trade-off: higher lets less of the Coulomb term's fast turn at a velocity reversal be smeared (noise-free,
@@ -56,6 +59,10 @@ class FilteredMotion:
         [rad], [rad/s], [rad/s^2].
     tau : ndarray, shape (M, 2)
         The torques through the same filter [N m].
+    source_samples : int
+        N, the samples given (before trimming the ends and decimating).
+    decimation : int
+        Every how many filtered samples one was kept.
     """
 
     t: np.ndarray
@@ -63,6 +70,8 @@ class FilteredMotion:
     qd: np.ndarray
     qdd: np.ndarray
     tau: np.ndarray
+    source_samples: int = 0
+    decimation: int = 1
 
 
 def filtered_motion(t, q, tau, *, cutoff_hz: float = DEFAULT_CUTOFF_HZ, order: int = 4,
@@ -121,7 +130,8 @@ def filtered_motion(t, q, tau, *, cutoff_hz: float = DEFAULT_CUTOFF_HZ, order: i
     qd = np.gradient(q_f, step, axis=0)
     qdd = np.gradient(qd, step, axis=0)
     keep = slice(edge, t.size - edge, every)
-    return FilteredMotion(t[keep], q_f[keep], qd[keep], qdd[keep], tau_f[keep])
+    return FilteredMotion(t[keep], q_f[keep], qd[keep], qdd[keep], tau_f[keep], source_samples=int(t.size),
+                          decimation=every)  # fmt: skip
 
 
 @dataclass(frozen=True, eq=False)
@@ -149,6 +159,12 @@ class IdentifiedModel:
         The samples fitted.
     tau_predicted : ndarray, shape (M, 2)
         Y pi at those samples [N m].
+    friction : str
+        The friction model fitted: "none", "viscous", "coulomb" or "both" (the others' parameters are 0, se 0).
+    friction_chosen : bool
+        Whether ``friction`` was chosen from the data (the smallest BIC of the four) rather than given.
+    at_bound : tuple of str
+        The friction parameters the bounded least squares held at 0 (the data pushed them below).
     """
 
     estimate: np.ndarray
@@ -161,10 +177,13 @@ class IdentifiedModel:
     coulomb_velocity_rad_s: float
     motion: FilteredMotion
     tau_predicted: np.ndarray
+    friction: str = "both"
+    friction_chosen: bool = False
+    at_bound: tuple = ()
 
     @property
     def physically_consistent(self) -> bool:
-        """B(q) positive definite for every q, and no friction below zero by more than two standard errors."""
+        """B(q) positive definite for every q (friction is >= 0 by construction: bounded least squares)."""
         return not self.problems()
 
     def problems(self) -> list[str]:
@@ -173,9 +192,6 @@ class IdentifiedModel:
         if self.mass_matrix_margin_kg_m2 <= 0.0:
             out.append(f"B(q) is not positive definite for every q (least eigenvalue "
                        f"{self.mass_matrix_margin_kg_m2:.3g} kg m^2): the motion did not excite the inertias")  # fmt: skip
-        for name, value, se in zip(BASE_PARAMETERS[5:], self.estimate[5:], self.standard_error[5:]):
-            if value < -2.0 * se:
-                out.append(f"{name} = {value:.3g} is negative beyond two standard errors: friction cannot feed energy")
         return out
 
     def as_dict(self) -> dict:
@@ -187,6 +203,11 @@ class IdentifiedModel:
             "condition_number": self.condition_number,
             "residual_rms_n_m": self.residual_rms_n_m.tolist(),
             "samples": int(self.motion.t.size),
+            "source_samples": int(self.motion.source_samples),
+            "decimation": int(self.motion.decimation),
+            "friction_model": self.friction,
+            "friction_model_chosen_from_data": self.friction_chosen,
+            "friction_at_bound": list(self.at_bound),
             "mass_matrix_margin_kg_m2": self.mass_matrix_margin_kg_m2,
             "physically_consistent": self.physically_consistent,
             "problems": self.problems(),
@@ -207,8 +228,45 @@ class IdentifiedModel:
         return arm_from_base_parameters(self.estimate, nominal, beta_weight=weight)
 
 
+#: The friction models identification fits: which of fv1, fv2, fc1, fc2 (base parameters 5-8) each frees.
+FRICTION_MODELS = {"none": (), "viscous": (5, 6), "coulomb": (7, 8), "both": (5, 6, 7, 8)}
+
+
+def _weighted_fit(y, tau, free):
+    """Least squares over the columns ``free`` of y (M, 2, 9), friction kept >= 0, joints weighted by residual.
+
+    Returns (pi (9,), covariance (9, 9), residual (M, 2) [N m], at_bound (indices held at 0)).
+    """
+    from scipy.optimize import lsq_linear
+
+    m = y.shape[0]
+    columns = np.array(sorted(set(range(5)) | set(free)))
+    lower = np.where(columns >= 5, 0.0, -np.inf)
+
+    def solve(a, b):
+        return lsq_linear(a, b, bounds=(lower, np.full(columns.size, np.inf)), method="bvls", tol=1e-12).x
+
+    pi0 = np.zeros(N_BASE)
+    pi0[columns] = solve(y[:, :, columns].reshape(-1, columns.size), tau.reshape(-1))
+    sigma = np.sqrt(np.sum((tau - y @ pi0) ** 2, axis=0) / (m - columns.size / 2.0))
+    sigma = np.maximum(sigma, 1e-15 * max(1.0, float(np.max(np.abs(tau)))))
+    w = (y / sigma[None, :, None])
+    pi = np.zeros(N_BASE)
+    pi[columns] = solve(w[:, :, columns].reshape(-1, columns.size), (tau / sigma).reshape(-1))
+    # A friction parameter the bound holds at 0 is fixed there: the covariance is the free columns'.
+    at_bound = tuple(int(c) for c in columns if c >= 5 and pi[c] <= 0.0)
+    active = np.array([c for c in columns if c not in at_bound])
+    residual = tau - y @ pi
+    scale = float(np.sum((residual / sigma) ** 2)) / (2 * m - active.size)  # ~1 when the weights were right
+    covariance = np.zeros((N_BASE, N_BASE))
+    wa = w[:, :, active].reshape(-1, active.size)
+    covariance[np.ix_(active, active)] = scale * np.linalg.inv(wa.T @ wa)
+    return pi, covariance, residual, at_bound
+
+
 def identify_parameters(t, q, tau, *, l1: float, g: float, coulomb_velocity: float = DEFAULT_COULOMB_VELOCITY,
-                        cutoff_hz: float = DEFAULT_CUTOFF_HZ, zero_order_hold: bool = False) -> IdentifiedModel:  # fmt: skip
+                        cutoff_hz: float = DEFAULT_CUTOFF_HZ, zero_order_hold: bool = False,
+                        friction: str | None = None) -> IdentifiedModel:  # fmt: skip
     """Identify the base parameters from sampled angles and torques; see the module docstring.
 
     Parameters
@@ -225,6 +283,12 @@ def identify_parameters(t, q, tau, *, l1: float, g: float, coulomb_velocity: flo
         Low-pass cut-off [Hz].
     zero_order_hold : bool
         The torques were held between samples (see :func:`filtered_motion`).
+    friction : {"none", "viscous", "coulomb", "both"} or None
+        The friction model to fit; None chooses the one the data support: the smallest Bayesian
+        information criterion, sum_j M ln(RSS_j / M) + k ln(2M) (RSS_j joint j's residual, k the free
+        parameters), of the four fits.
+        Friction is kept >= 0 by bounded least squares (a parameter the data push below 0 is held at 0
+        and reported in ``at_bound``), so frictionless data give zero friction, not an inconsistent model.
 
     Returns
     -------
@@ -242,15 +306,21 @@ def identify_parameters(t, q, tau, *, l1: float, g: float, coulomb_velocity: flo
     if not condition < 1e10:
         raise ValueError(f"the motion does not excite every parameter (cond(Y) = {condition:.3g}); record a richer "
                          "motion, e.g. the designed excitation (`rrarm excitation`)")  # fmt: skip
-    # Ordinary least squares, then each joint weighted by its residual's standard deviation.
-    pi0 = np.linalg.lstsq(y.reshape(-1, N_BASE), motion.tau.reshape(-1), rcond=None)[0]
-    sigma = np.sqrt(np.sum((motion.tau - y @ pi0) ** 2, axis=0) / (m - N_BASE / 2.0))
-    sigma = np.maximum(sigma, 1e-15 * max(1.0, float(np.max(np.abs(motion.tau)))))
-    w = (y / sigma[None, :, None]).reshape(-1, N_BASE)
-    pi, *_ = np.linalg.lstsq(w, (motion.tau / sigma).reshape(-1), rcond=None)
-    residual = motion.tau - y @ pi
-    scale = float(np.sum((residual / sigma) ** 2) / (2 * m - N_BASE))  # ~1 when the weights were right
-    covariance = scale * np.linalg.inv(w.T @ w)
+    if friction is not None and friction not in FRICTION_MODELS:
+        raise ValueError(f"friction must be one of {', '.join(FRICTION_MODELS)}, got {friction!r}")
+    fits = {name: _weighted_fit(y, motion.tau, free) for name, free in FRICTION_MODELS.items()
+            if friction is None or name == friction}  # fmt: skip
+
+    def bic(name):
+        # Gaussian residuals with a variance per joint: -2 log L = sum_j M ln(RSS_j / M), plus k ln(2M).
+        residual_j = np.sum(fits[name][2] ** 2, axis=0)
+        k = 5 + len(FRICTION_MODELS[name]) - len(fits[name][3])
+        return float(np.sum(m * np.log(np.maximum(residual_j, 1e-300) / m))) + k * math.log(2 * m)
+
+    # A model whose extra terms the bound holds at 0 fits exactly as the smaller one: a tie (to rounding), which
+    # the smaller model wins.
+    chosen = friction if friction is not None else min(fits, key=lambda n: (round(bic(n), 3), len(FRICTION_MODELS[n])))
+    pi, covariance, residual, at_bound = fits[chosen]
     se = np.sqrt(np.diag(covariance))
     mismatch = None
     if g > 0.0:
@@ -269,4 +339,7 @@ def identify_parameters(t, q, tau, *, l1: float, g: float, coulomb_velocity: flo
         coulomb_velocity_rad_s=float(coulomb_velocity),
         motion=motion,
         tau_predicted=y @ pi,
+        friction=chosen,
+        friction_chosen=friction is None,
+        at_bound=tuple(BASE_PARAMETERS[i] for i in at_bound),
     )

@@ -24,7 +24,8 @@ import numpy as np
 from ..model.arm import ARM_PARAMETERS, RRArm
 from .scenario import ScenarioError, load_scenario
 
-__all__ = ["IdentificationSamples", "load_identification_samples", "IdentificationInputError", "MAX_CSV_BYTES"]
+__all__ = ["CSV_COLUMNS", "parse_column_mapping", "IdentificationSamples", "load_identification_samples",
+           "IdentificationInputError", "MAX_CSV_BYTES"]
 
 #: Largest CSV identify reads into memory (1 GB is ~10 million rows: hours of a 1 kHz log).
 MAX_CSV_BYTES = 1_000_000_000
@@ -94,7 +95,38 @@ def _arm_from(document: dict, keys, path: Path) -> RRArm:
     return RRArm(**{k: table[k] for k in ARM_PARAMETERS if k in table})
 
 
-def load_identification_samples(path, *, scenario=None) -> IdentificationSamples:
+#: The columns a CSV gives identify, by their own names (SI units, radians).
+CSV_COLUMNS = ("t", "q1", "q2", "tau1", "tau2")
+
+
+def parse_column_mapping(text: str) -> dict:
+    """``"t=time,q1=joint1,..."`` as {"t": "time", "q1": "joint1", ...}: which header names each column of a CSV.
+
+    Raises
+    ------
+    IdentificationInputError
+        A pair without "=", a name identify does not read, or a name given twice.
+
+    Examples
+    --------
+    >>> parse_column_mapping("t=time, tau1=torque_1")
+    {'t': 'time', 'tau1': 'torque_1'}
+    """
+    mapping = {}
+    for pair in (p.strip() for p in text.split(",") if p.strip()):
+        ours, sep, theirs = (part.strip() for part in pair.partition("="))
+        if not sep or not ours or not theirs:
+            raise IdentificationInputError(f"--columns: {pair!r} is not NAME=HEADER (e.g. t=time,q1=joint1)")
+        if ours not in CSV_COLUMNS:
+            raise IdentificationInputError(f"--columns: {ours!r} is not a column identify reads; give any of "
+                                           f"{', '.join(CSV_COLUMNS)}")  # fmt: skip
+        if ours in mapping:
+            raise IdentificationInputError(f"--columns: {ours!r} is given twice")
+        mapping[ours] = theirs
+    return mapping
+
+
+def load_identification_samples(path, *, scenario=None, columns: dict | None = None) -> IdentificationSamples:
     """The samples and the known arm from a run folder or a CSV file.
 
     Parameters
@@ -104,6 +136,9 @@ def load_identification_samples(path, *, scenario=None) -> IdentificationSamples
     scenario : str or Path, optional
         A scenario whose controller's model is the known arm; required for a CSV, and
         overrides a run folder's.
+    columns : dict, optional
+        For a CSV from another tool: which of its header names holds each of :data:`CSV_COLUMNS`
+        (:func:`parse_column_mapping`); a column not mapped keeps its own name.
 
     Returns
     -------
@@ -115,8 +150,10 @@ def load_identification_samples(path, *, scenario=None) -> IdentificationSamples
         A missing file or column, a non-numeric table, or a CSV without a scenario.
     """
     path = Path(path)
-    columns = ("t", "q1", "q2", "tau1", "tau2")
     if path.is_dir():
+        if columns:
+            raise IdentificationInputError(f"{path}: --columns maps a CSV's header; a run folder's files have rrarm's "
+                                           "own names (drop --columns)")  # fmt: skip
         metrics_path = path / "metrics.json"
         if not metrics_path.is_file():
             raise IdentificationInputError(f"{path}: not an rrarm run folder (no metrics.json); give the folder "
@@ -136,7 +173,7 @@ def load_identification_samples(path, *, scenario=None) -> IdentificationSamples
             series = path / "timeseries.csv"
             if not series.is_file():
                 raise IdentificationInputError(f"{path}: no timeseries.csv or control_log.csv")
-            data = _read_columns(series, columns)
+            data = _read_columns(series, CSV_COLUMNS)
             q = np.column_stack([data["q1"], data["q2"]])
             source, hold = f"{series} (continuous control: true angles, applied torques)", False
         name = path.resolve().name
@@ -144,7 +181,9 @@ def load_identification_samples(path, *, scenario=None) -> IdentificationSamples
         if scenario is None:
             raise IdentificationInputError(f"{path}: a CSV says nothing of the arm's geometry and plane; give "
                                            "--scenario FILE.toml whose [arm] (or [controller.model]) is your arm")  # fmt: skip
-        data = _read_columns(path, columns)
+        headers = {ours: (columns or {}).get(ours, ours) for ours in CSV_COLUMNS}
+        raw = _read_columns(path, tuple(headers.values()))
+        data = {ours: raw[theirs] for ours, theirs in headers.items()}
         q = np.column_stack([data["q1"], data["q2"]])
         known, true_arm, source, hold, name = None, None, str(path), False, path.stem
     else:

@@ -58,13 +58,19 @@ def identification_summary(model: IdentifiedModel, samples: IdentificationSample
     truth = None if samples.true_arm is None else base_parameters(samples.true_arm)
     head = f"{'parameter':<10}{'estimate':>12}{'std error':>11}  unit"
     head += f"{'':<6}{'true':>11}{'error/se':>9}" if truth is not None else ""
-    lines = [f"identified from {samples.source}: {model.motion.t.size} samples, cond(Y) = {model.condition_number:.3g}",
-             head]  # fmt: skip
+    motion = model.motion
+    friction = f"friction: {model.friction}" + (" (chosen from the data: smallest BIC)" if model.friction_chosen else "")
+    if model.at_bound:
+        friction += f"; held at 0 by the bound: {', '.join(model.at_bound)}"
+    lines = [f"identified from {samples.source}: {motion.t.size} samples fitted, decimated 1 in {motion.decimation} "
+             f"from {motion.source_samples:,} (filtered at the cut-off, the ends trimmed); "
+             f"cond(Y) = {model.condition_number:.3g}", friction, head]  # fmt: skip
     for j, (name, unit) in enumerate(zip(BASE_PARAMETERS, BASE_UNITS)):
         row = f"{name:<10}{model.estimate[j]:>12.5g}{model.standard_error[j]:>11.2g}  {unit:<10}"
         if truth is not None:
-            z = (model.estimate[j] - truth[j]) / model.standard_error[j]
-            row += f"{truth[j]:>11.5g}{z:>9.2f}"
+            se = model.standard_error[j]  # 0 for a term the friction model leaves out (fixed at 0, not estimated)
+            z = f"{(model.estimate[j] - truth[j]) / se:>9.2f}" if se > 0 else f"{'fixed':>9}"
+            row += f"{truth[j]:>11.5g}{z}"
         lines.append(row)
     lines.append(f"residual RMS {model.residual_rms_n_m[0]:.3g}, {model.residual_rms_n_m[1]:.3g} N m; "
                  f"B(q) least eigenvalue {model.mass_matrix_margin_kg_m2:.3g} kg m^2")  # fmt: skip
