@@ -14,7 +14,9 @@ A handler raises; :func:`main` maps each exception to its status in one place
 from __future__ import annotations
 
 import argparse
+import inspect
 import math
+import os
 import shlex
 import sys
 from pathlib import Path
@@ -198,8 +200,9 @@ def _write(what: Path, write):
 
 
 def _cmd_compare(args) -> int:
-    from .app.scenario import load_scenarios
+    from .app.scenario import load_scenarios, scenario_estimate
     from .io.cases import COMPARISON_FILES, compare_and_write
+    from .sim.limits import duration_text
     from .io.documents import comparison_markdown
 
     scenarios = [s for path in args.scenarios for s in load_scenarios(path)]
@@ -212,8 +215,11 @@ def _cmd_compare(args) -> int:
         raise BadInput(f"a scenario named {taken[0]!r} would overwrite the comparison's file of that name; rename it")
     out = Path(args.out) if args.out else Path("out") / f"compare-{Path(args.scenarios[0]).stem}"
     _refuse_a_file_as_folder(out)
-    print(f"running {len(scenarios)} scenarios: {', '.join(names)}", file=sys.stderr)
-    runs = _write(out, lambda: compare_and_write(scenarios, out, workers=args.workers, command=args.command_line))
+    workers = min(len(scenarios), args.workers or os.cpu_count() or 1)
+    seconds = sum(scenario_estimate(s).seconds for s in scenarios) / workers
+    print(f"running {len(scenarios)} scenarios in {workers} process{'es' if workers > 1 else ''}: {', '.join(names)}; "
+          f"about {duration_text(seconds)} of simulation, plus their figures", file=sys.stderr)  # fmt: skip
+    runs = _write(out, lambda: compare_and_write(scenarios, out, workers=workers, command=args.command_line))
     print(comparison_markdown(runs), end="")
     print(f"files in {out}/ (each scenario's own report in {out}/NAME/, all of them linked from {out}/index.html)")
     return EXIT_PASS
@@ -233,6 +239,7 @@ def _whole_number_at_least_one(text: str) -> int:
 def _cmd_sweep(args) -> int:
     from .app.cluster import dask_client
     from .app.sweep import fallback_notice, load_sweep, run_sweep
+    from .sim.limits import batch_seconds
     from .io.folders import write_sweep
     from .io.progress import ProgressBoard
 
@@ -242,7 +249,12 @@ def _cmd_sweep(args) -> int:
     notice = fallback_notice(sweep)
     if notice is not None:
         print(f"rrarm: note: {notice}", file=sys.stderr)
-    board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done")
+    else:
+        steps = sweep.base.simulation.duration / sweep.step
+        print(f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s, about "
+              f"{batch_seconds(sweep.n_runs, steps)} (plus about 14 s to compile the kernel on first use)",
+              file=sys.stderr)  # fmt: skip
+    board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done", unit="run")
     with dask_client(address=args.dask, workers=args.workers) as client:
         try:
             result = run_sweep(sweep, progress=lambda done, total: board.update(sweep.name, done, total),
@@ -333,6 +345,9 @@ def _cmd_schema(args) -> int:
 
 def _cmd_excitation(args) -> int:
     from .app.excitation_scenario import excitation_scenario
+    from .control.excitation import SECONDS_PER_START, design_excitation
+    from .io.progress import ProgressBoard
+    from .sim.limits import duration_text
     from .app.shipped import shipped_schema_path
     from .io.atomic import write_text_atomically
     from .io.toml_text import toml_text
@@ -340,7 +355,12 @@ def _cmd_excitation(args) -> int:
     # Options left out are not set here: excitation_scenario holds the defaults.
     given = {k: getattr(args, k) for k in ("period", "harmonics", "torque_limit", "periods", "seed", "starts")
              if hasattr(args, k)}  # fmt: skip
-    document, design = excitation_scenario(args.scenario, **given)
+    starts = given.get("starts", inspect.signature(design_excitation).parameters["starts"].default)
+    print(f"designing the excitation: {starts} random starts, about {duration_text(starts * SECONDS_PER_START)}",
+          file=sys.stderr)  # fmt: skip
+    board = ProgressBoard(["excitation"], doing="designing", done="excitation designed", unit="start")
+    document, design = excitation_scenario(args.scenario, progress=lambda done, total: board.update("excitation", done,
+                                                                                                   total), **given)
     out = Path(args.output) if args.output else Path(args.scenario).with_name(f"{document['name']}.toml")
     text = toml_text(document, header=f"Written by `{args.command_line}`.", schema=shipped_schema_path("scenario"),
                      relative_to=out.parent)  # fmt: skip

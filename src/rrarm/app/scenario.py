@@ -26,7 +26,7 @@ from ..model.arm import ARM_PARAMETERS, STANDARD_GRAVITY, RRArm
 from ..control.references import reference_workspace_problem
 from ..sim.noise import MeasurementNoise
 from ..sim.continuous import EVALUATIONS_PER_SECOND
-from ..sim.limits import estimate_run, run_size_problem
+from ..sim.limits import RunEstimate, estimate_run, run_size_problem
 from ..sim.simulate import DEFAULT_PLANT_STEP, SimulationSettings
 from ..model.uncertainty import with_payload, with_relative_errors
 from ..analysis.verdict import VerificationSettings
@@ -46,6 +46,7 @@ __all__ = [
     "load_scenarios",
     "parse_scenario",
     "ControllerSettings",
+    "scenario_estimate",
 ]
 
 
@@ -322,9 +323,7 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
     if noise is not None and controller.rate is None:
         raise ScenarioError(f"{origin}: [noise]: measurement noise needs sampled-data control; set [controller].rate (Hz)")
 
-    adaptive = controller.rate is None and simulation.method != "RK4"
-    size = run_size_problem(estimate_run(simulation.duration, simulation.output_rate, adaptive=adaptive,
-                                         step=DEFAULT_PLANT_STEP, evaluations_per_second=EVALUATIONS_PER_SECOND))  # fmt: skip
+    size = run_size_problem(_estimate(simulation, controller))
     if size is not None:
         too_fast = size[0] == "output_rate" and simulation.output_rate > SimulationSettings().output_rate
         raise ScenarioError(f"{origin}: [simulation].{'output_rate' if too_fast else 'duration'}: {size[1]}")
@@ -356,6 +355,21 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
         description=description,
         source=origin,
     )
+
+
+def _estimate(simulation: SimulationSettings, controller: ControllerSettings) -> RunEstimate:
+    adaptive = controller.rate is None and simulation.method != "RK4"
+    return estimate_run(simulation.duration, simulation.output_rate, adaptive=adaptive, step=DEFAULT_PLANT_STEP,
+                        evaluations_per_second=EVALUATIONS_PER_SECOND)  # fmt: skip
+
+
+def scenario_estimate(scenario: Scenario) -> RunEstimate:
+    """What one run of ``scenario`` will cost before it runs: samples, memory, integrator work, rough seconds.
+
+    Rough: an adaptive integrator's work is taken at the exercise's rate of evaluations (a stiff law, such as
+    sliding mode with a thin boundary layer, takes more).
+    """
+    return _estimate(scenario.simulation, scenario.controller)
 
 
 def _read_toml(path: Path) -> dict:

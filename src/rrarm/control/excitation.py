@@ -180,9 +180,13 @@ def _coefficients(x, k):
     return offset, a, b
 
 
+#: Wall time of one start of the design [s] on this project's machine (8 starts of the shipped design: 29 s).
+SECONDS_PER_START = 3.6
+
+
 def design_excitation(arm: RRArm, *, period: float = 10.0, harmonics: int = 5, torque_limit=20.0,
                       rate_limit: float = 2.0, min_abs_sin_q2: float = 0.3, n_samples: int = 256, starts: int = 8,
-                      seed: int = 0, max_iterations: int = 300) -> ExcitationDesign:  # fmt: skip
+                      seed: int = 0, max_iterations: int = 300, progress=None) -> ExcitationDesign:  # fmt: skip
     """Fourier coefficients that make the regressor well conditioned, within the arm's limits.
 
     Minimises log cond(Y) over one period with quadratic penalties on leaving
@@ -210,6 +214,8 @@ def design_excitation(arm: RRArm, *, period: float = 10.0, harmonics: int = 5, t
         Random starts, and their seed (the design is reproducible).
     max_iterations : int
         Per start.
+    progress : callable, optional
+        ``progress(starts_done, starts)`` before each start and once all are done.
 
     Returns
     -------
@@ -255,7 +261,9 @@ def design_excitation(arm: RRArm, *, period: float = 10.0, harmonics: int = 5, t
 
     rng = np.random.default_rng(seed)
     best, best_start = None, math.inf
-    for _ in range(starts):
+    for done in range(starts):
+        if progress is not None:
+            progress(done, starts)
         x0 = np.concatenate([[rng.uniform(-1.0, 1.0), 0.5 * (q2_low + q2_high)],
                              rng.normal(0.0, 0.2 * rate_limit / k, 4 * (k - 1))])  # fmt: skip
         best_start = min(best_start, math.exp(min(cost(x0), 700.0)))
@@ -264,6 +272,8 @@ def design_excitation(arm: RRArm, *, period: float = 10.0, harmonics: int = 5, t
         feasible = np.max(violations(q, qd, arm.inverse_dynamics(q, qd, qdd)), initial=0.0) <= 1e-3
         if feasible and (best is None or found.fun < best.fun):
             best = found
+    if progress is not None:
+        progress(starts, starts)
     if best is None:
         raise ValueError(f"no excitation met the limits (|sin q2| >= {min_abs_sin_q2}, |tau| <= {list(limit)} N m, "
                          f"|q'| <= {rate_limit} rad/s) from {starts} starts; loosen a limit or add starts")  # fmt: skip

@@ -1,4 +1,8 @@
-"""Progress on a terminal: one status line for every case, redrawn in place; a line when all are done."""
+"""Progress on a terminal through tqdm: one bar for every case, and a closing line when all are done.
+
+tqdm draws the bars (redrawn in place, with the rate and the time left) where standard error is a
+terminal, and stays quiet in logs and pipes; the closing line is written either way.
+"""
 
 from __future__ import annotations
 
@@ -8,34 +12,49 @@ __all__ = ["ProgressBoard"]
 
 
 class ProgressBoard:
-    """One status line of progress for every case (animation frames, a sweep's runs), redrawn in place.
+    """A progress bar per case (animation frames, a sweep's runs, a design's starts), by name.
 
     Parameters
     ----------
     names : sequence of str
-        The cases, in display order.
+        The cases, in display order (one bar each, in that order).
     stream : file, optional
-        Where to write (standard error by default); off a terminal only the closing line is written.
+        Where to write (standard error by default); the bars only where it is a terminal.
     doing, done : str
-        What the line says while working and once every case is done.
+        What the bars say they are doing, and the line written once every case is done.
+    unit : str
+        What a step is ("frame", "run", "start").
     """
 
-    def __init__(self, names, stream=None, *, doing="rendering", done="animations rendered"):
-        self.doing, self.done = doing, done
+    def __init__(self, names, stream=None, *, doing="rendering", done="animations rendered", unit="frame"):
+        self.doing, self.done, self.unit = doing, done, unit
         self.stream = stream or sys.stderr
-        self.interactive = self.stream.isatty()
-        self.state = {name: (0, 0) for name in names}
+        self.names = list(names)
+        self.state = {name: (0, 0) for name in self.names}
+        self._bars: dict = {}
+        self._closed = False
+
+    def _bar(self, name: str, total: int):
+        from tqdm import tqdm
+
+        bar = self._bars.get(name)
+        if bar is None:
+            # disable=None: no bar when the stream is not a terminal (a log, a pipe, CI).
+            bar = tqdm(total=total, desc=f"{self.doing} {name}", unit=self.unit, file=self.stream,
+                       position=self.names.index(name), leave=True, disable=None, dynamic_ncols=True)  # fmt: skip
+            self._bars[name] = bar
+        elif total and bar.total != total:
+            bar.total = total
+        return bar
 
     def update(self, name: str, done: int, total: int):
-        """Record ``done`` of ``total`` for case ``name`` and redraw."""
+        """Record ``done`` of ``total`` steps for case ``name`` and redraw its bar."""
         self.state[name] = (done, total)
-        if self.interactive:
-            parts = []
-            for case, (d, t) in self.state.items():
-                filled = int(16 * d / t) if t else 0
-                parts.append(f"{case} [{'#' * filled}{'.' * (16 - filled)}] {d}/{t or '?'}")
-            self.stream.write(f"\r  {self.doing} " + "  ".join(parts))
-            self.stream.flush()
-        if done == total and all(d == t and t for d, t in self.state.values()):
-            self.stream.write(("\n" if self.interactive else "") + f"  {self.done}\n")
+        bar = self._bar(name, total)
+        bar.update(done - bar.n)
+        if not self._closed and all(d == t and t for d, t in self.state.values()):
+            self._closed = True
+            for bar in self._bars.values():
+                bar.close()
+            self.stream.write(f"  {self.done}\n")
             self.stream.flush()

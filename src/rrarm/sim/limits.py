@@ -21,6 +21,7 @@ __all__ = [
     "run_size_problem",
     "sample_count",
     "batch_size_problem",
+    "duration_text",
     "batch_seconds",
     "MAX_SAMPLES_PER_RUN",
     "MAX_FIXED_STEPS",
@@ -55,6 +56,17 @@ def _size(n_bytes: float) -> str:
         if n_bytes >= scale:
             return f"{n_bytes / scale:.3g} {unit}"
     return f"{n_bytes / 1e3:.3g} kB"
+
+
+def duration_text(seconds: float) -> str:
+    """A rough duration for people: "2.78 h", "45 s".
+
+    Examples
+    --------
+    >>> duration_text(10000.0), duration_text(4.2)
+    ('2.78 h', '4.2 s')
+    """
+    return _duration(seconds)
 
 
 def _duration(seconds: float) -> str:
