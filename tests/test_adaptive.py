@@ -107,3 +107,30 @@ def test_the_estimates_are_in_the_csv_and_the_report(tmp_path):
     assert (tmp_path / "out" / "adaptation.png").stat().st_size > 10_000
     assert "adaptation.png" not in (tmp_path / "out" / "report.html").read_text()  # embedded, not linked
     assert "Adaptive control: the estimates" in (tmp_path / "out" / "report.html").read_text()
+
+
+def test_an_adaptation_gain_of_zero_freezes_a_parameter_and_the_balance_still_closes():
+    base = rrarm.load_scenario(EXCITATION)
+    plant = base.plant
+    gain = np.array(AdaptiveController(plant, base.reference).adaptation_gain)
+    for frozen_model, frozen in ((dataclasses.replace(base.controller.model, m1=plant.m1), [3]),  # gamma1 exact
+                                 (base.controller.model, [3, 4])):  # gamma1, gamma2 20 % off, held there
+        g = gain.copy()
+        g[frozen] = 0.0
+        law = AdaptiveOperationalSettings(kd=40.0, sliding_gain=(2.0, 2.0), adaptation_gain=tuple(g))
+        controller = ControllerSettings(type="adaptive_operational", law=law, model=frozen_model)
+        scenario = dataclasses.replace(base, controller=controller, noise=None,
+                                       simulation=dataclasses.replace(base.simulation, duration=3.0))  # fmt: skip
+        run = rrarm.run_scenario(scenario)
+        states = run.result.controller_state
+        assert np.all(states[:, frozen] == states[0, frozen])  # frozen: not adapted at all
+        assert np.any(states[-1, 5:] != states[0, 5:])  # the others move
+        rows = {c.name: c for c in run.verdict.checks}
+        assert rows["energy_balance"].passed, rows["energy_balance"]
+        assert run.energy.relative_residual < 1e-8
+        mismatched = not np.allclose(base_parameters(frozen_model)[frozen], base_parameters(plant)[frozen])
+        assert run.energy.frozen_mismatch == mismatched
+        assert (rows["lyapunov_non_increasing"].passed is None) == mismatched
+    with pytest.raises(rrarm.ScenarioError, match="must be one number >= 0 or nine"):
+        rrarm.parse_scenario({"initial": {"q_deg": [-60.0, 120.0]},
+                              "controller": {"type": "adaptive_joint", "adaptation_gain": -1.0}})  # fmt: skip

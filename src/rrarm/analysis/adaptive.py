@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model.regressor import base_parameters
+from ..model.regressor import base_parameters, slotine_li_regressor
 from ..sim.result import SimulationResult
 
 __all__ = ["EnergyBalance", "energy_balance", "balance_applies", "dissipation_integrand", "estimate_errors"]
@@ -47,6 +47,8 @@ class EnergyBalance:
         Largest rise of V between samples, relative to V(0) (0 when V never grows).
     saturated : bool
         Whether saturation changed the demand (then V may rise by that work).
+    frozen_mismatch : bool
+        Whether a frozen parameter (adaptation gain 0) differs from the plant's (then V may rise by its work).
     """
 
     t: np.ndarray
@@ -55,6 +57,7 @@ class EnergyBalance:
     relative_residual: float
     max_relative_increase: float
     saturated: bool
+    frozen_mismatch: bool = False
 
 
 def balance_applies(result: SimulationResult, controller) -> bool:
@@ -85,18 +88,30 @@ def estimate_errors(result: SimulationResult) -> dict:
     return {name: float((e - v) / abs(v)) for name, e, v in zip(BASE_PARAMETERS, final, truth) if v != 0.0}
 
 
+def _frozen_error(plant, controller) -> np.ndarray:
+    """pi_err of the frozen parameters (0 elsewhere), shape (9,): constant, as they are not adapted."""
+    return np.where(controller.frozen, base_parameters(controller.arm_hat) - base_parameters(plant), 0.0)
+
+
 def dissipation_integrand(plant, controller):
     """integrand(t, y, tau, tau_demand) -> (1,): the balance's dissipation rate [W] for :func:`rrarm.simulate`.
 
-    sigma^T K_D sigma + sigma^T (F(q_r') - F(q')) + sigma^T (tau - tau_demand), F the plant's friction.
+    sigma^T K_D sigma + sigma^T (F(q_r') - F(q')) + sigma^T (tau - tau_demand) + sigma^T Y_f pi_err_f, F the
+    plant's friction and Y_f pi_err_f what the frozen parameters' errors (adaptation gain 0) add to the torque.
     """
     kd = np.asarray(controller.kd)
+    frozen_error = _frozen_error(plant, controller)
+    frozen = bool(np.any(frozen_error != 0.0))
 
     def integrand(t, y, tau, tau_demand):
         q, qd = y[:2], y[2:4]
-        qrd, _, sigma = controller.sliding(t, q, qd)
+        qrd, qrdd, sigma = controller.sliding(t, q, qd)
         friction = plant.friction_torque(qrd) - plant.friction_torque(qd)
-        return np.array([sigma @ (kd * sigma) + sigma @ friction + sigma @ (tau - tau_demand)])
+        power = sigma @ (kd * sigma) + sigma @ friction + sigma @ (tau - tau_demand)
+        if frozen:
+            power += sigma @ (slotine_li_regressor(q, qd, qrd, qrdd, coulomb_velocity=controller.arm_hat.coulomb_velocity)
+                              @ frozen_error)  # fmt: skip
+        return np.array([power])
 
     return integrand
 
@@ -137,7 +152,9 @@ def energy_balance(result: SimulationResult, controller) -> EnergyBalance:
     b = plant.mass_matrix(q)
     kinetic = 0.5 * np.einsum("ni,nij,nj->n", sigma, b, sigma)
     pi_err = result.controller_state - base_parameters(plant)
-    adaptation = 0.5 * np.sum(pi_err**2 / np.asarray(controller.adaptation_gain), axis=1)
+    gain = np.asarray(controller.adaptation_gain)
+    # A frozen parameter (gain 0) is not in V: its error is constant and acts through the dissipation instead.
+    adaptation = 0.5 * np.sum(np.where(gain > 0, pi_err**2 / np.where(gain > 0, gain, 1.0), 0.0), axis=1)
     lyapunov = kinetic + adaptation
     taken = result.tau - result.tau_demand  # what saturation changed (0 without a limit)
     if result.integrals is not None:
@@ -146,6 +163,11 @@ def energy_balance(result: SimulationResult, controller) -> EnergyBalance:
         kd = np.asarray(controller.kd)
         power = (np.sum(kd * sigma**2, axis=1) + np.sum(sigma * taken, axis=1)
                  + np.sum(sigma * (plant.friction_torque(qrd) - plant.friction_torque(qd)), axis=1))  # fmt: skip
+        frozen_error = _frozen_error(plant, controller)
+        if np.any(frozen_error != 0.0):
+            _, qrdd, _ = controller.sliding(t, q, qd)
+            y = slotine_li_regressor(q, qd, qrd, qrdd, coulomb_velocity=controller.arm_hat.coulomb_velocity)
+            power = power + np.einsum("ni,nij,j->n", sigma, y, frozen_error)
         dissipated = _cumulative_simpson(t, power)
     scale = max(float(lyapunov[0]), 1e-300)
     return EnergyBalance(
@@ -155,4 +177,5 @@ def energy_balance(result: SimulationResult, controller) -> EnergyBalance:
         relative_residual=float(np.max(np.abs(lyapunov - lyapunov[0] + dissipated)) / scale),
         max_relative_increase=float(max(0.0, np.max(np.diff(lyapunov), initial=0.0)) / scale),
         saturated=bool(np.any(taken != 0.0)),
+        frozen_mismatch=bool(np.any(_frozen_error(plant, controller) != 0.0)),
     )

@@ -212,9 +212,10 @@ class AdaptiveOperationalSettings:
             gain = np.atleast_1d(np.asarray(value, dtype=float)) if not isinstance(value, str) else np.array([np.nan])
             if gain.size == 1:
                 gain = np.repeat(gain, len(BASE_PARAMETERS))
-            if gain.shape != (len(BASE_PARAMETERS),) or not np.all(np.isfinite(gain)) or np.any(gain <= 0.0):
-                raise FieldError("adaptation_gain", "must be one number > 0 or nine, one per base parameter ("
-                                                    f"{', '.join(BASE_PARAMETERS)}), got {value!r}")  # fmt: skip
+            if gain.shape != (len(BASE_PARAMETERS),) or not np.all(np.isfinite(gain)) or np.any(gain < 0.0):
+                raise FieldError("adaptation_gain", "must be one number >= 0 or nine, one per base parameter ("
+                                                    f"{', '.join(BASE_PARAMETERS)}), got {value!r}; 0 freezes a "
+                                                    "parameter at the model's value")  # fmt: skip
             _set(self, "adaptation_gain", tuple(float(v) for v in gain))
 
 
@@ -493,9 +494,14 @@ def adaptive_checks(result, balance: EnergyBalance | None) -> list[Check]:
     tol = ENERGY_BALANCE_TOLERANCE
     checks = [Check("energy_balance", "max |V(t) - V(0) + integral of sigma' K_D sigma + friction + saturation| / V(0)",
                     balance.relative_residual, tol, "", balance.relative_residual <= tol)]  # fmt: skip
-    if not balance.saturated:
-        checks.append(Check("lyapunov_non_increasing", "largest rise of V between samples, / V(0)",
-                            balance.max_relative_increase, tol, "", balance.max_relative_increase <= tol))  # fmt: skip
+    description = "largest rise of V between samples, / V(0)"
+    if balance.saturated or balance.frozen_mismatch:
+        why = ("saturation changed the demand" if balance.saturated else "a frozen parameter (adaptation gain 0) "
+               "differs from the plant's") + ": its work can raise V, and the energy balance accounts for it"
+        checks.append(Check("lyapunov_non_increasing", description, None, None, "", None, why))
+    else:
+        checks.append(Check("lyapunov_non_increasing", description, balance.max_relative_increase, tol, "",
+                            balance.max_relative_increase <= tol))  # fmt: skip
     return checks
 
 
@@ -616,7 +622,8 @@ _ADAPTIVE_KEYS = (
     Key("sliding_gain", "pair_or_number", f"Lambda of q_r' (default {DEFAULT_SLIDING_GAIN[0]:g})", "1/s",
         what="diagonal in 1/s"),
     Key("adaptation_gain", "numbers_or_number", "Gamma's diagonal, one per base parameter ("
-        f"{', '.join(BASE_PARAMETERS)}) or one for all (default {DEFAULT_ADAPTATION_GAIN})", length=9,
+        f"{', '.join(BASE_PARAMETERS)}) or one for all, >= 0 (0 freezes it; default {DEFAULT_ADAPTATION_GAIN})",
+        length=9,
         what="Gamma: one number, or one per base parameter (" + ", ".join(BASE_PARAMETERS) + ")"),
 )  # fmt: skip
 

@@ -27,7 +27,11 @@ Two reference constructions:
   sigma -> 0 gives e' + Lambda e -> 0 in the task space directly.
 
 The estimates start at the controller's model (``arm_hat``) and are the
-controller's state: the simulation integrates them with the arm.
+controller's state: the simulation integrates them with the arm. An
+adaptation gain of 0 freezes a parameter at the model's value (one known
+well, say the link lengths' share in beta): it leaves V, and if it is wrong,
+its error acts on sigma as sigma^T Y_i pi_err_i, which the energy balance
+accounts for.
 """
 
 from __future__ import annotations
@@ -55,13 +59,14 @@ DEFAULT_ADAPTIVE_KD = (20.0, 20.0)
 DEFAULT_ADAPTATION_GAIN = (2.0, 2.0, 2.0, 20.0, 20.0, 2.0, 2.0, 2.0, 2.0)
 
 
-def _positive(value, n, name, unit):
+def _positive(value, n, name, unit, *, zero_ok=False):
     try:
         gain = np.broadcast_to(np.asarray(value, dtype=float), (n,))
     except ValueError:
         gain = np.array([np.nan])
-    if not np.all(np.isfinite(gain)) or np.any(gain <= 0.0):
-        raise ValueError(f"{name} must be one number or {n} finite numbers > 0 {unit}, got {value!r}".replace("  ", " "))
+    if not np.all(np.isfinite(gain)) or np.any(gain < 0.0 if zero_ok else gain <= 0.0):
+        bound = ">= 0 (0 freezes that parameter)" if zero_ok else "> 0"
+        raise ValueError(f"{name} must be one number or {n} finite numbers {bound} {unit}, got {value!r}".replace("  ", " "))
     return tuple(float(v) for v in gain)
 
 
@@ -82,7 +87,8 @@ class AdaptiveController:
     kd : float or tuple of float, shape (2,)
         K_D [N m s/rad], > 0.
     adaptation_gain : float or tuple of float, shape (9,)
-        Gamma's diagonal, > 0, in the order of :data:`rrarm.model.regressor.BASE_PARAMETERS`.
+        Gamma's diagonal, >= 0, in the order of :data:`rrarm.model.regressor.BASE_PARAMETERS`; 0 freezes that
+        parameter at ``arm_hat``'s value.
     elbow : {"up", "down"}
         Inverse-kinematics branch (joint space).
 
@@ -111,7 +117,8 @@ class AdaptiveController:
             raise ValueError(f"elbow must be 'up' or 'down', got {self.elbow!r}")
         object.__setattr__(self, "sliding_gain", _positive(self.sliding_gain, 2, "sliding_gain", "1/s"))
         object.__setattr__(self, "kd", _positive(self.kd, 2, "kd", "N m s/rad"))
-        object.__setattr__(self, "adaptation_gain", _positive(self.adaptation_gain, N_BASE, "adaptation_gain", ""))
+        object.__setattr__(self, "adaptation_gain", _positive(self.adaptation_gain, N_BASE, "adaptation_gain", "",
+                                                              zero_ok=True))  # fmt: skip
 
     #: Names of the controller's state, one per base parameter.
     state_names = tuple(f"{name}_hat" for name in BASE_PARAMETERS)
@@ -119,6 +126,11 @@ class AdaptiveController:
     def initial_state(self) -> np.ndarray:
         """pi_hat(0): the base parameters of ``arm_hat``, shape (9,)."""
         return base_parameters(self.arm_hat)
+
+    @property
+    def frozen(self) -> np.ndarray:
+        """The base parameters not adapted (adaptation gain 0), as a boolean mask, shape (9,)."""
+        return np.asarray(self.adaptation_gain) == 0.0
 
     def sliding(self, t, q, qd):
         """(q_r', q_r'', sigma) at one state or a batch; each shape (..., 2) [rad/s], [rad/s^2], [rad/s]."""
