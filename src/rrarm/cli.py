@@ -251,9 +251,9 @@ def _cmd_sweep(args) -> int:
         print(f"rrarm: note: {notice}", file=sys.stderr)
     else:
         steps = sweep.base.simulation.duration / sweep.step
+        # On standard output: standard error keeps to one line when the runs are refused.
         print(f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s, about "
-              f"{batch_seconds(sweep.n_runs, steps)} (plus about 14 s to compile the kernel on first use)",
-              file=sys.stderr)  # fmt: skip
+              f"{batch_seconds(sweep.n_runs, steps)} (plus about 14 s to compile the kernel on first use)")  # fmt: skip
     board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done", unit="run")
     with dask_client(address=args.dask, workers=args.workers) as client:
         try:
