@@ -134,3 +134,15 @@ def test_an_adaptation_gain_of_zero_freezes_a_parameter_and_the_balance_still_cl
     with pytest.raises(rrarm.ScenarioError, match="must be one number >= 0 or nine"):
         rrarm.parse_scenario({"initial": {"q_deg": [-60.0, 120.0]},
                               "controller": {"type": "adaptive_joint", "adaptation_gain": -1.0}})  # fmt: skip
+
+
+def test_the_default_adaptive_gains_beat_plain_feedback_linearization_on_a_20_percent_mass_error():
+    # The issue: the former defaults tracked worse (35 mm) with a 501 N m peak against 43 mm and 116 N m.
+    def loop(kind):
+        scenario = rrarm.parse_scenario({"initial": {"q_deg": [-60.0, 120.0]}, "arm": {"plane": "vertical"},
+                                         "controller": {"type": kind, "model": {"relative_error": {"m1": 0.2, "m2": 0.2}}}})
+        return rrarm.run_scenario(scenario).verdict.loop
+
+    plain, adaptive = loop("operational_space"), loop("adaptive_operational")
+    assert adaptive.steady_state_rms_error_m < 0.2 * plain.steady_state_rms_error_m
+    assert max(adaptive.peak_torque_n_m) < max(plain.peak_torque_n_m)

@@ -51,12 +51,18 @@ __all__ = ["AdaptiveController", "ADAPTIVE_SPACES", "DEFAULT_SLIDING_GAIN", "DEF
 
 #: The two constructions of the reference velocity.
 ADAPTIVE_SPACES = ("joint", "task")
+# The defaults, chosen on the exercise's vertical case with both masses 20 % heavier in the model
+# (`.venv/bin/python validation/adaptive_defaults.py`, 10 s): steady RMS |e| 5.1 mm and a 85 N m peak
+# (operational space), 3.7 mm and 83 N m (joint), against 43 mm and 116 N m for plain feedback linearization.
+# A slow surface (small Lambda) keeps the start's sigma, and so the start's torque, small; a fast adaptation
+# then removes the model error. The former defaults (Lambda 5, K_D 20, Gamma a fifth of these) did worse than
+# plain feedback linearization: 35 mm, 501 N m.
 #: Lambda [1/s]: sigma = e' + Lambda e sets the error's decay once sigma is 0.
-DEFAULT_SLIDING_GAIN = (5.0, 5.0)
+DEFAULT_SLIDING_GAIN = (1.0, 1.0)
 #: K_D [N m s/rad].
-DEFAULT_ADAPTIVE_KD = (20.0, 20.0)
-#: Gamma, one per base parameter (alpha, beta, delta [kg^2 m^4 / (J s)], gamma1, gamma2, fv, fc ...).
-DEFAULT_ADAPTATION_GAIN = (2.0, 2.0, 2.0, 20.0, 20.0, 2.0, 2.0, 2.0, 2.0)
+DEFAULT_ADAPTIVE_KD = (40.0, 40.0)
+#: Gamma's diagonal, per base parameter (alpha, beta, delta, gamma1, gamma2, fv1, fv2, fc1, fc2).
+DEFAULT_ADAPTATION_GAIN = (10.0, 10.0, 10.0, 100.0, 100.0, 10.0, 10.0, 10.0, 10.0)
 
 
 def _positive(value, n, name, unit, *, zero_ok=False):
