@@ -146,3 +146,25 @@ def test_the_default_adaptive_gains_beat_plain_feedback_linearization_on_a_20_pe
     plain, adaptive = loop("operational_space"), loop("adaptive_operational")
     assert adaptive.steady_state_rms_error_m < 0.2 * plain.steady_state_rms_error_m
     assert max(adaptive.peak_torque_n_m) < max(plain.peak_torque_n_m)
+
+
+def test_the_projection_keeps_the_estimates_physical_and_the_balance_counts_what_it_took():
+    from rrarm.app.experiment import build_controller
+    from rrarm.model.regressor import mass_matrix_margin
+
+    document = {"initial": {"q_deg": [-60.0, 120.0]}, "arm": {"plane": "vertical"}, "simulation": {"duration": 10.0},
+                "controller": {"type": "adaptive_operational", "model": {"relative_error": {"m1": 0.2, "m2": 0.2}}}}
+    free = rrarm.run_scenario(rrarm.parse_scenario(document))
+    assert free.result.controller_state[:, 5:].min() < -0.05  # on the circle the textbook law drives friction < 0
+    document["controller"]["projection"] = True
+    scenario = rrarm.parse_scenario(document)
+    projected = rrarm.run_scenario(scenario)
+    states = projected.result.controller_state
+    assert states[:, 5:].min() > -1e-9  # held at the boundary, to the integrator's step
+    assert min(mass_matrix_margin(z) for z in states[::50]) > 0.0
+    assert projected.verdict.checks[[c.name for c in projected.verdict.checks].index("energy_balance")].passed
+    # The balance's projection term has teeth: without it the same run misses by a few percent of V(0).
+    controller = build_controller(scenario)
+    blind = dissipation_integrand(scenario.plant, dataclasses.replace(controller, projection=False))
+    result = rrarm.simulate(scenario.plant, controller, scenario.q0, scenario.qd0, 10.0, integrand=blind)
+    assert energy_balance(result, controller).relative_residual > 1e-3

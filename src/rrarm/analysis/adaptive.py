@@ -103,6 +103,9 @@ def dissipation_integrand(plant, controller):
     frozen_error = _frozen_error(plant, controller)
     frozen = bool(np.any(frozen_error != 0.0))
 
+    truth = base_parameters(plant)
+    gain = np.asarray(controller.adaptation_gain)
+
     def integrand(t, y, tau, tau_demand):
         q, qd = y[:2], y[2:4]
         qrd, qrdd, sigma = controller.sliding(t, q, qd)
@@ -111,6 +114,11 @@ def dissipation_integrand(plant, controller):
         if frozen:
             power += sigma @ (slotine_li_regressor(q, qd, qrd, qrdd, coulomb_velocity=controller.arm_hat.coulomb_velocity)
                               @ frozen_error)  # fmt: skip
+        if controller.projection:
+            # What the projection took from the rate: pi_err' Gamma^-1 (raw - projected) leaves V with it.
+            _, raw, projected = controller.torque_and_rates(t, q, qd, y[4:])
+            adapted = gain > 0
+            power += float(np.sum(((y[4:] - truth) * (raw - projected) / np.where(adapted, gain, 1.0))[adapted]))
         return np.array([power])
 
     return integrand
@@ -159,6 +167,9 @@ def energy_balance(result: SimulationResult, controller) -> EnergyBalance:
     taken = result.tau - result.tau_demand  # what saturation changed (0 without a limit)
     if result.integrals is not None:
         dissipated = result.integrals[:, 0]
+    elif controller.projection:
+        raise ValueError("a projected adaptive run's balance needs its integral: simulate it with "
+                         "integrand=dissipation_integrand(plant, controller)")
     else:
         kd = np.asarray(controller.kd)
         power = (np.sum(kd * sigma**2, axis=1) + np.sum(sigma * taken, axis=1)

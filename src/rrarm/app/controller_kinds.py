@@ -196,13 +196,19 @@ class JointPDSettings(OperationalPDSettings):
 
 @dataclass(frozen=True)
 class AdaptiveOperationalSettings:
-    """Slotine-Li adaptive control: K_D [N m s/rad], Lambda [1/s], Gamma (9 numbers or one); None: defaults."""
+    """Slotine-Li adaptive control: K_D [N m s/rad], Lambda [1/s], Gamma (9 numbers or one); None: defaults.
+
+    ``projection`` keeps the estimates physical (:func:`rrarm.control.adaptive.project_rate`).
+    """
 
     kd: tuple | None = None
     sliding_gain: tuple | None = None
     adaptation_gain: tuple | None = None
+    projection: bool = False
 
     def __post_init__(self):
+        if not isinstance(self.projection, bool):
+            raise FieldError("projection", f"must be true or false, got {self.projection!r}")
         if self.kd is not None:
             _set(self, "kd", _pair(self.kd, "kd", "N m s/rad"))
         if self.sliding_gain is not None:
@@ -542,7 +548,8 @@ def _adaptive_caption(ctrl) -> str:
 
 
 def _adaptive_description(ctrl) -> dict:
-    out = {"sliding_gain_1_s": list(ctrl.sliding_gain), "adaptation_gain": list(ctrl.adaptation_gain)}
+    out = {"sliding_gain_1_s": list(ctrl.sliding_gain), "adaptation_gain": list(ctrl.adaptation_gain),
+           "projection": ctrl.projection}
     return {**out, "elbow": ctrl.elbow} if ctrl.space == "joint" else out
 
 
@@ -625,13 +632,15 @@ _ADAPTIVE_KEYS = (
         f"{', '.join(BASE_PARAMETERS)}) or one for all, >= 0 (0 freezes it; default {DEFAULT_ADAPTATION_GAIN})",
         length=9,
         what="Gamma: one number, or one per base parameter (" + ", ".join(BASE_PARAMETERS) + ")"),
+    Key("projection", "boolean", "keep the estimates physical: friction >= 0, B(q) positive definite", default=False,
+        what="true or false"),
 )  # fmt: skip
 
 
 def _adaptive_build(space):
     def build(s, *, arm_hat, reference):
         law = s.law
-        return AdaptiveController(arm_hat, reference, space=space, elbow=s.elbow,
+        return AdaptiveController(arm_hat, reference, space=space, elbow=s.elbow, projection=law.projection,
                                   **_given(kd=law.kd, sliding_gain=law.sliding_gain,
                                            adaptation_gain=law.adaptation_gain))  # fmt: skip
 

@@ -47,7 +47,7 @@ from ..model.regressor import BASE_PARAMETERS, N_BASE, base_parameters, slotine_
 from .controllers import joint_reference, wrap_angle
 
 __all__ = ["AdaptiveController", "ADAPTIVE_SPACES", "DEFAULT_SLIDING_GAIN", "DEFAULT_ADAPTIVE_KD",
-           "DEFAULT_ADAPTATION_GAIN"]  # fmt: skip
+           "DEFAULT_ADAPTATION_GAIN", "project_rate", "PROJECTION_MARGIN"]  # fmt: skip
 
 #: The two constructions of the reference velocity.
 ADAPTIVE_SPACES = ("joint", "task")
@@ -63,6 +63,48 @@ DEFAULT_SLIDING_GAIN = (1.0, 1.0)
 DEFAULT_ADAPTIVE_KD = (40.0, 40.0)
 #: Gamma's diagonal, per base parameter (alpha, beta, delta, gamma1, gamma2, fv1, fv2, fc1, fc2).
 DEFAULT_ADAPTATION_GAIN = (10.0, 10.0, 10.0, 100.0, 100.0, 10.0, 10.0, 10.0, 10.0)
+
+
+#: How far inside the physical set the projection holds the estimates: delta >= PROJECTION_MARGIN [kg m^2] and
+#: delta (alpha - delta) - beta^2 >= PROJECTION_MARGIN^2 [kg^2 m^4] (an arm's least eigenvalue of B then stays
+#: above about a thousandth of a kg m^2).
+PROJECTION_MARGIN = 1e-3
+
+
+def project_rate(pi_hat, rate, gain):
+    """The adaptation's rate with its outward part removed where the estimates are on the physical set's boundary.
+
+    The set: friction fv1, fv2, fc1, fc2 >= 0 (half-spaces), delta >= m and
+    h = delta (alpha - delta) - beta^2 >= m^2 (B(q) positive definite for every q; m = :data:`PROJECTION_MARGIN`).
+    On a boundary where the rate points out, the Gamma-weighted projection rate - Gamma n (n . rate) / (n . Gamma n)
+    (n the constraint's gradient) keeps the estimates inside; with the true parameters inside the set it can
+    only lower V (Ioannou and Sun, *Robust Adaptive Control*, sec. 4.4), and its part of V' is what
+    :mod:`rrarm.analysis.adaptive` adds to the energy balance.
+
+    Parameters
+    ----------
+    pi_hat, rate, gain : ndarray, shape (9,)
+        Estimates, their unprojected rate Gamma Y^T sigma, and Gamma's diagonal.
+
+    Returns
+    -------
+    ndarray, shape (9,)
+    """
+    rate = np.array(rate, dtype=float)
+    for i in range(5, 9):  # friction >= 0
+        if pi_hat[i] <= 0.0 and rate[i] < 0.0:
+            rate[i] = 0.0
+    alpha, beta, delta = pi_hat[0], pi_hat[1], pi_hat[2]
+    if delta <= PROJECTION_MARGIN and rate[2] < 0.0:
+        rate[2] = 0.0
+    if delta * (alpha - delta) - beta * beta <= PROJECTION_MARGIN**2:
+        normal = np.zeros(9)
+        normal[:3] = (delta, -2.0 * beta, alpha - 2.0 * delta)
+        outward = normal @ rate
+        weight = normal @ (gain * normal)
+        if outward < 0.0 and weight > 0.0:
+            rate = rate - gain * normal * (outward / weight)
+    return rate
 
 
 def _positive(value, n, name, unit, *, zero_ok=False):
@@ -97,6 +139,10 @@ class AdaptiveController:
         parameter at ``arm_hat``'s value.
     elbow : {"up", "down"}
         Inverse-kinematics branch (joint space).
+    projection : bool
+        Keep the estimates physical (:func:`project_rate`): friction >= 0 and B(q) positive definite for every
+        q (delta > 0, delta (alpha - delta) > beta^2), by removing from the adaptation's rate, on the boundary,
+        the part that points out. Off by default (the textbook law).
 
     Notes
     -----
@@ -111,6 +157,7 @@ class AdaptiveController:
     kd: tuple = DEFAULT_ADAPTIVE_KD
     adaptation_gain: tuple = DEFAULT_ADAPTATION_GAIN
     elbow: str = "up"
+    projection: bool = False
 
     def __post_init__(self):
         if not isinstance(self.arm_hat, RRArm):
@@ -175,10 +222,24 @@ class AdaptiveController:
         pi_hat_rate : ndarray, shape (9,)
             Gamma Y^T sigma.
         """
+        tau, raw, projected = self.torque_and_rates(t, q, qd, pi_hat)
+        return tau, projected
+
+    def torque_and_rates(self, t, q, qd, pi_hat):
+        """The torque, the adaptation's rate Gamma Y^T sigma, and that rate after the projection (the same without).
+
+        Returns
+        -------
+        tau : ndarray, shape (2,)
+            [N m].
+        raw, projected : ndarray, shape (9,)
+        """
         qrd, qrdd, sigma = self.sliding(t, q, qd)
         y = slotine_li_regressor(q, qd, qrd, qrdd, coulomb_velocity=self.arm_hat.coulomb_velocity)
-        tau = y @ np.asarray(pi_hat, dtype=float) + np.asarray(self.kd) * sigma
-        return tau, np.asarray(self.adaptation_gain) * (y.T @ sigma)
+        pi_hat = np.asarray(pi_hat, dtype=float)
+        tau = y @ pi_hat + np.asarray(self.kd) * sigma
+        raw = np.asarray(self.adaptation_gain) * (y.T @ sigma)
+        return tau, raw, (project_rate(pi_hat, raw, np.asarray(self.adaptation_gain)) if self.projection else raw)
 
     def __call__(self, t, q, qd):
         raise TypeError("an AdaptiveController has state (its estimates): call torque_and_rate(t, q, qd, pi_hat); "
