@@ -202,6 +202,7 @@ def _write(what: Path, write):
 def _cmd_compare(args) -> int:
     from .app.scenario import load_scenarios, scenario_estimate
     from .io.cases import COMPARISON_FILES, compare_and_write
+    from .io.progress import ProgressBoard
     from .sim.limits import duration_text
     from .io.documents import comparison_markdown
 
@@ -219,7 +220,11 @@ def _cmd_compare(args) -> int:
     seconds = sum(scenario_estimate(s).seconds for s in scenarios) / workers
     print(f"running {len(scenarios)} scenarios in {workers} process{'es' if workers > 1 else ''}: {', '.join(names)}; "
           f"about {duration_text(seconds)} of simulation, plus their figures", file=sys.stderr)  # fmt: skip
-    runs = _write(out, lambda: compare_and_write(scenarios, out, workers=workers, command=args.command_line))
+    board = ProgressBoard(["scenarios"], doing="running", done="all scenarios run and written", unit="scenario")
+    count = iter(range(1, len(scenarios) + 1))
+    runs = _write(out, lambda: compare_and_write(scenarios, out, workers=workers, command=args.command_line,
+                                                 finished=lambda name: board.update("scenarios", next(count),
+                                                                                    len(scenarios))))  # fmt: skip
     print(comparison_markdown(runs), end="")
     print(f"files in {out}/ (each scenario's own report in {out}/NAME/, all of them linked from {out}/index.html)")
     return EXIT_PASS

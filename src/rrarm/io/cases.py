@@ -62,8 +62,8 @@ def _workers(n_jobs: int, workers: int | None = None) -> int:
     return min(n_jobs, workers if workers is not None else (os.cpu_count() or 1))
 
 
-def run_and_write_all(jobs, formats, progress, command: str = "", *,
-                      workers: int | None = None) -> list[tuple[ScenarioRun, str | None]]:  # fmt: skip
+def run_and_write_all(jobs, formats, progress, command: str = "", *, workers: int | None = None,
+                      finished=None) -> list[tuple[ScenarioRun, str | None]]:  # fmt: skip
     """:func:`run_and_write` for every (scenario, folder) job, in worker processes when there are several cores.
 
     Parameters
@@ -75,6 +75,8 @@ def run_and_write_all(jobs, formats, progress, command: str = "", *,
     command : str
     workers : int, optional
         Worker processes (default: one per core, at most one per job); 1 runs them here, one after another.
+    finished : callable, optional
+        ``finished(case_name)`` when a case's run and folder are done, in this process.
 
     Returns
     -------
@@ -82,9 +84,14 @@ def run_and_write_all(jobs, formats, progress, command: str = "", *,
         In the order of ``jobs``.
     """
     workers = _workers(len(jobs), workers)
+    finished = finished or (lambda name: None)
     if workers <= 1:
-        return [run_and_write(s, d, formats, lambda done, total, n=s.name: progress(n, done, total), command)
-                for s, d in jobs]  # fmt: skip
+        outcomes = []
+        for s, d in jobs:
+            outcomes.append(run_and_write(s, d, formats, lambda done, total, n=s.name: progress(n, done, total),
+                                          command))  # fmt: skip
+            finished(s.name)
+        return outcomes
     import multiprocessing
     import threading
     from concurrent.futures import ProcessPoolExecutor
@@ -100,6 +107,8 @@ def run_and_write_all(jobs, formats, progress, command: str = "", *,
     try:
         with ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(queue,)) as pool:
             futures = [pool.submit(_worker_job, s, d, formats, command) for s, d in jobs]
+            for (s, _), future in zip(jobs, futures):
+                future.add_done_callback(lambda _, name=s.name: finished(name))
             outcomes = [f.result() for f in futures]
     finally:
         queue.put(None)
@@ -112,12 +121,14 @@ COMPARISON_FILES = ("metrics.csv", "metrics.md", "runs.json", "index.html", "com
                     "compare_error_norms.png", "compare_torques.png")  # fmt: skip
 
 
-def compare_and_write(scenarios, out_dir, *, workers: int | None = None, command: str = "") -> list[ScenarioRun]:
+def compare_and_write(scenarios, out_dir, *, workers: int | None = None, command: str = "",
+                      finished=None) -> list[ScenarioRun]:  # fmt: skip
     """Run the scenarios of a comparison and write it, all or nothing, into ``out_dir``.
 
     ``out_dir`` holds the overlaid figures and the tables (:func:`rrarm.io.folders.write_comparison_files`),
     one folder per scenario with its own figures, data and report (no animation), and ``index.html``
-    linking them. The scenarios run side by side in ``workers`` processes, each writing its own folder.
+    linking them. The scenarios run side by side in ``workers`` processes, each writing its own folder;
+    ``finished(name)`` is called as each is done.
 
     Returns
     -------
@@ -132,7 +143,7 @@ def compare_and_write(scenarios, out_dir, *, workers: int | None = None, command
     out_dir = Path(out_dir)
     with atomic_directory(out_dir) as tmp:
         outcomes = run_and_write_all([(s, tmp / s.name) for s in scenarios], None, lambda *_: None, command,
-                                     workers=workers)  # fmt: skip
+                                     workers=workers, finished=finished)  # fmt: skip
         errors = [error for _, error in outcomes if error is not None]
         if errors:
             raise OSError(errors[0])
