@@ -1,8 +1,13 @@
-"""The specification verdict: does the run meet e'' + K_D e' + K_P e = 0?
+"""The specification verdict: does the run meet what it claims?
 
-The specification (spec file, "Controller") is that with a perfect model the
-task error follows the designed linear dynamics, so e -> 0 with the transient
-fixed by K_P and K_D. A run passes when every check below holds:
+The exercise's specification (spec file, "Controller") is that with a perfect
+model the task error follows the designed linear dynamics, so e -> 0 with the
+transient fixed by K_P and K_D. Every run gets the rows below; each kind of
+controller and reference adds the checks its theory supports
+(:mod:`rrarm.app.controller_kinds`, :mod:`rrarm.app.reference_kinds`), and a
+row that does not fit the run reads "not evaluated" with the reason (a
+closed form on a wrong model, tracking on a data run, anything on a run that
+stopped early). A run passes when no row fails and one was evaluated:
 
 ============================  ==================================================
 check                         passes when
@@ -412,7 +417,6 @@ def verify(
         settle_limit = duration
         settle_text = "within the run (no closed-form prediction)"
     t_meas = metrics.settling_time_s
-    settles = result.success and t_meas <= settle_limit
     space = design.space if design is not None else "task"
     unit = "rad" if space == "joint" else "m"
     completed = f"the run reached its duration ({result.message})" if result.success else \

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .controller_kinds import CONTROLLERS, ENERGY_BALANCE_TOLERANCE, adaptive_checks
+from .controller_kinds import ENERGY_BALANCE_TOLERANCE, adaptive_checks
 from .reference_kinds import reference_kind
 from .scenario import Scenario
 from ..sim.result import SimulationResult
