@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import inspect
 import math
-import os
 import shlex
 import sys
 from pathlib import Path
@@ -201,7 +200,7 @@ def _write(what: Path, write):
 
 def _cmd_compare(args) -> int:
     from .app.scenario import load_scenarios, scenario_estimate
-    from .io.cases import COMPARISON_FILES, compare_and_write
+    from .io.cases import COMPARISON_FILES, compare_and_write, worker_count
     from .io.progress import ProgressBoard
     from .sim.limits import duration_text
     from .io.documents import comparison_markdown
@@ -216,7 +215,7 @@ def _cmd_compare(args) -> int:
         raise BadInput(f"a scenario named {taken[0]!r} would overwrite the comparison's file of that name; rename it")
     out = Path(args.out) if args.out else Path("out") / f"compare-{Path(args.scenarios[0]).stem}"
     _refuse_a_file_as_folder(out)
-    workers = min(len(scenarios), args.workers or os.cpu_count() or 1)
+    workers = worker_count(len(scenarios), args.workers)
     seconds = sum(scenario_estimate(s).seconds for s in scenarios) / workers
     print(f"running {len(scenarios)} scenarios in {workers} process{'es' if workers > 1 else ''}: {', '.join(names)}; "
           f"about {duration_text(seconds)} of simulation, plus their figures", file=sys.stderr)  # fmt: skip

@@ -428,7 +428,8 @@ def verify(
         checks.append(Check("matches_error_dynamics", design_text.format(space=space), deviation, settings.accuracy,
                             unit, deviation <= settings.accuracy))  # fmt: skip
     elif design_reason:
-        checks.append(not_evaluated("matches_error_dynamics", design_text.format(space="task"), design_reason, "m"))
+        checks.append(not_evaluated("matches_error_dynamics", "largest |e_sim - e_pred| against the closed-form "
+                                    "solution of e'' + K_D e' + K_P e = 0", design_reason))  # fmt: skip
     tracking = [
         Check("settles", f"time after which |e| stays below {tol:g} m, {settle_text}", t_meas, settle_limit, "s",
               t_meas <= settle_limit),

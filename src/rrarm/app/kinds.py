@@ -171,11 +171,3 @@ class Registry:
     def kinds_with_key(self, key: str) -> tuple[str, ...]:
         """The kinds that take ``key``."""
         return tuple(k.name for k in self if k.key(key) is not None)
-
-    def all_keys(self) -> tuple[str, ...]:
-        """Every key some kind takes, in first-declared order."""
-        seen: dict[str, None] = {}
-        for kind in self:
-            for key in kind.keys:
-                seen.setdefault(key.name)
-        return tuple(seen)

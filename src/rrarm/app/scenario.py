@@ -376,8 +376,6 @@ def _read_toml(path: Path) -> dict:
     return read_toml(path, ScenarioError)
 
 
-_merged = merged
-
 
 def load_scenarios(path) -> list[Scenario]:
     """Read a scenario file, expanding its ``[[variants]]`` into one scenario each.
@@ -415,9 +413,9 @@ def load_scenarios(path) -> list[Scenario]:
         if name in names:
             raise ScenarioError(f"{path}: [[variants]] {name!r}: the name is used twice")
         names.add(name)
-        merged = _merged(data, variant)
-        merged["name"] = name
-        scenarios.append(parse_scenario(merged, origin=f"{path} [[variants]] {name!r}", default_name=name))
+        document = merged(data, variant)
+        document["name"] = name
+        scenarios.append(parse_scenario(document, origin=f"{path} [[variants]] {name!r}", default_name=name))
     return scenarios
 
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from dataclasses import fields
 
 from ..analysis.verdict import VerificationSettings
-from ..model.arm import ARM_PARAMETERS, RRArm
+from ..model.arm import ARM_PARAMETERS, STANDARD_GRAVITY, RRArm
 from ..sim.simulate import INTEGRATION_METHODS, SimulationSettings
 from .config import Key
 from .controller_kinds import CONTROLLERS, LOOP_KEYS
@@ -33,7 +33,7 @@ _ARM_UNITS = {"l1": ("length of link 1", "m"), "l2": ("length of link 2", "m"),
               "r1": ("joint 1 to the centre of mass of link 1", "m"), "r2": ("joint 2 to the centre of mass of link 2", "m"),
               "m1": ("mass of link 1", "kg"), "m2": ("mass of link 2", "kg"),
               "iz1": ("barycentric inertia of link 1 about z", "kg m^2"), "iz2": ("barycentric inertia of link 2", "kg m^2"),
-              "g": ("gravity along -y (vertical plane; default 9.81 there)", "m/s^2"),
+              "g": (f"gravity along -y (vertical plane; default {STANDARD_GRAVITY:g} there)", "m/s^2"),
               "fv1": ("viscous friction of joint 1", "N m s/rad"), "fv2": ("viscous friction of joint 2", "N m s/rad"),
               "fc1": ("Coulomb friction of joint 1, fc tanh(q'/coulomb_velocity)", "N m"),
               "fc2": ("Coulomb friction of joint 2", "N m"),

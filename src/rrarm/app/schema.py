@@ -27,7 +27,7 @@ SCHEMA_FILES = {"scenario": "schemas/scenario.schema.json", "sweep": "schemas/sw
                 "grading": "schemas/grading.schema.json"}  # fmt: skip
 
 
-def _kinds_schema(section: str, doc: str, shared: tuple, registry: Registry, subtables: dict | None = None) -> dict:
+def _kinds_schema(doc: str, shared: tuple, registry: Registry, subtables: dict | None = None) -> dict:
     """A table whose ``type`` picks a kind: the shared keys, then each kind's keys where its type is given."""
     shared_schema = keys_schema(shared, doc=doc, closed=False, subtables=subtables)
     shared_schema["properties"]["type"] = {**key_schema(next(k for k in shared if k.name == "type")),
@@ -60,7 +60,7 @@ def _section_schemas() -> dict:
         if section.registry is not None:
             subtables = {"model": model} if section.name == "controller" else None
             keys = LOOP_KEYS if section.name == "controller" else section.keys
-            out[section.name] = _kinds_schema(section.name, section.doc, keys, section.registry, subtables)
+            out[section.name] = _kinds_schema(section.doc, keys, section.registry, subtables)
         else:
             out[section.name] = keys_schema(section.keys, doc=section.doc)
     return out

@@ -14,9 +14,9 @@ from pathlib import Path
 
 from ..app.experiment import ScenarioRun, run_scenario
 from .atomic import atomic_directory
-from .folders import ANIMATION_FORMATS, write_comparison_files, write_index, write_run
+from .folders import ANIMATION_FORMATS, COMPARISON_FIGURES, write_comparison_files, write_index, write_run
 
-__all__ = ["run_and_write", "run_and_write_all", "compare_and_write", "COMPARISON_FILES"]
+__all__ = ["run_and_write", "run_and_write_all", "compare_and_write", "worker_count", "COMPARISON_FILES"]
 
 
 def run_and_write(scenario, out_dir, formats, progress, command: str = "") -> tuple[ScenarioRun, str | None]:
@@ -58,7 +58,8 @@ def _worker_job(scenario, out_dir, formats, command):
     return run_and_write(scenario, out_dir, formats, progress, command)
 
 
-def _workers(n_jobs: int, workers: int | None = None) -> int:
+def worker_count(n_jobs: int, workers: int | None = None) -> int:
+    """Processes to run ``n_jobs`` cases in: ``workers`` (default one per core), at most one per case."""
     return min(n_jobs, workers if workers is not None else (os.cpu_count() or 1))
 
 
@@ -83,7 +84,7 @@ def run_and_write_all(jobs, formats, progress, command: str = "", *, workers: in
     list of (ScenarioRun, str or None)
         In the order of ``jobs``.
     """
-    workers = _workers(len(jobs), workers)
+    workers = worker_count(len(jobs), workers)
     finished = finished or (lambda name: None)
     if workers <= 1:
         outcomes = []
@@ -117,8 +118,8 @@ def run_and_write_all(jobs, formats, progress, command: str = "", *, workers: in
 
 
 #: What a comparison's folder holds beside one folder per scenario (no scenario may take one of these names).
-COMPARISON_FILES = ("metrics.csv", "metrics.md", "runs.json", "index.html", "compare_tip_paths.png",
-                    "compare_error_norms.png", "compare_torques.png")  # fmt: skip
+COMPARISON_FILES = ("metrics.csv", "metrics.md", "runs.json", "index.html",
+                    *(f"{stem}.png" for stem in COMPARISON_FIGURES))  # fmt: skip
 
 
 def compare_and_write(scenarios, out_dir, *, workers: int | None = None, command: str = "",
