@@ -28,6 +28,7 @@ bench: $(BIN)/python
 	$(BIN)/python benchmarks/bench_compile.py
 	$(BIN)/python benchmarks/bench_single_run.py
 	$(BIN)/python benchmarks/bench_startup.py
+	$(BIN)/python benchmarks/bench_kinds.py
 
 clean:
 	rm -rf $(VENV) out build dist

@@ -8,7 +8,9 @@ dynamics agree with rrarm's to 1e-10. Pinocchio parses the URDF's ``<dynamics>``
 so its RNEA plus that friction must equal rrarm's inverse dynamics.
 """
 
+import csv
 import dataclasses
+import json
 
 import numpy as np
 import pytest
@@ -121,7 +123,7 @@ duration = 10.0
 """
 
 
-def test_a_scenario_with_friction_runs_and_the_paths_without_it_refuse_naming_the_key(tmp_path):
+def test_a_scenario_with_friction_runs_alone_and_swept_and_the_explorer_refuses_naming_the_key(tmp_path):
     scenario = tmp_path / "friction.toml"
     scenario.write_text(FRICTION_SCENARIO)
     loaded = rrarm.load_scenario(scenario)
@@ -131,10 +133,15 @@ def test_a_scenario_with_friction_runs_and_the_paths_without_it_refuse_naming_th
     explore = rrarm_cli("explore", str(scenario), "--no-browser", "--out", str(tmp_path / "x.html"))
     assert explore.returncode == 2
     assert "[arm].fv1: joint friction is not run by `rrarm explore`" in explore.stderr
+    # The batch runs friction on the loop of every kind: the base's own design (wn = 5) ends where the run does.
     sweep = tmp_path / "sweep.toml"
-    sweep.write_text(f'base = "{scenario}"\n[grid]\nwn = [4.0, 5.0]\n')
-    refused = rrarm_cli("sweep", str(sweep), "--out", str(tmp_path / "sweep"))
-    assert refused.returncode == 2 and "[arm].fv1: joint friction is not run by `rrarm sweep`" in refused.stderr
-    assert not (tmp_path / "sweep").exists()
-    with pytest.raises(ValueError, match="joint friction"):
+    sweep.write_text(f'base = "{scenario}"\n[grid]\nwn = [4.0, 5.0]\nplant_fc2 = [0.0, 0.5]\n')
+    swept = rrarm_cli("sweep", str(sweep), "--out", str(tmp_path / "sweep"))
+    assert swept.returncode == 0, swept.stdout + swept.stderr
+    with open(tmp_path / "sweep" / "runs.csv") as f:
+        rows = {(float(r["wn"]), float(r["plant_fc2"])): r for r in csv.DictReader(f)}
+    alone = json.loads((tmp_path / "out" / "metrics.json").read_text())["metrics"]["final_error_m"]
+    assert abs(float(rows[5.0, 0.0]["final_error_m"]) - alone) < 2e-6  # RK4 at 1 ms against DOP853
+    assert float(rows[5.0, 0.5]["final_error_m"]) != float(rows[5.0, 0.0]["final_error_m"])  # the plant's fc2 acts
+    with pytest.raises(ValueError, match="joint friction"):  # the exercise's vectorized kernel alone has none
         rrarm.simulate_batch(rrarm.RRArm(fc1=0.2), [-1.0, 2.0], [0.0, 0.0], 1.0)

@@ -9,7 +9,9 @@ combined). Each row runs
   every tick under sampled control);
 * ``run-rk4``: the same with method "RK4", the fixed-step scheme the batch and the page use, which
   separates integration error from implementation error under continuous control;
-* ``batch``: the row alone through the compiled batch (:func:`rrarm.app.batch_runs.run_in_batch`);
+* ``batch``: the row alone through the compiled batch (:func:`rrarm.app.batch_runs.run_in_batch`): the
+  vectorized kernel for the exercise's law on a circle or a point, the loop assembled from the rows for
+  every other kind;
 * ``explorer``: the page's JavaScript in headless Chromium, as the page starts;
 
 and compares each path with its pair: batch and explorer against ``run-rk4`` (the same scheme: they
@@ -59,11 +61,11 @@ MATRIX = {
     "combined": {"controller": {"rate": 500.0, "torque_limit": 60.0, "singularity_policy": "damped", "damping": 0.1,
                                 "model": {"relative_error": {"m1": 0.1}}},
                  "payload": {"mass": 0.3}, "noise": {"q_std_rad": 1e-3, "seed": 11}},
-    # Features only the single run runs: the other paths must refuse them.
+    # Kinds the explorer does not run (it must refuse them); the batch runs them on the loop of every kind.
     "joint-computed-torque": {"controller": {"type": "joint_computed_torque"}},
     "operational-pd": {"controller": {"type": "operational_pd", "kp": 400.0, "kd": 80.0}},
     "joint-pd": {"controller": {"type": "joint_pd"}},
-    "segment": {"reference": {"type": "segment", "start": [1.0, 0.2], "end": [1.2, 1.0], "travel_time": 1.5}},
+    "segment": {"reference": {"type": "segment", "start": [1.0, 0.2], "end": [1.2, 1.0], "travel_time": 0.8}},
     "ellipse": {"reference": {"type": "ellipse", "center": [1.0, 0.8], "semi_axes": [0.4, 0.2]}},
     "lemniscate": {"reference": {"type": "lemniscate"}},
     "excitation": {"reference": {"type": "excitation", "period": 4.0, "offset_rad": [-0.2, 1.9],
@@ -75,6 +77,20 @@ MATRIX = {
     "friction-compensated": {"arm": {"fv1": 0.5, "fv2": 0.2, "fc1": 0.3, "fc2": 0.2, "coulomb_velocity": 0.05}},
     "friction-unknown": {"arm": {"fv1": 0.5, "fv2": 0.2, "fc1": 0.3, "fc2": 0.2, "coulomb_velocity": 0.05},
                          "controller": {"model": {"fv1": 0.0, "fv2": 0.0, "fc1": 0.0, "fc2": 0.0}}},
+    # The kinds beyond the exercise's with the loop's conditions, on the loop assembled from the rows.
+    "kinds-combined": {"arm": {"fv1": 0.3, "fc2": 0.2}, "payload": {"mass": 0.2},
+                       "reference": {"type": "lemniscate"},
+                       "controller": {"type": "joint_pd", "rate": 500.0, "torque_limit": [60.0, 25.0],
+                                      "kp": [150.0, 80.0], "kd": [30.0, 15.0], "model": {"relative_error": {"m1": 0.1}}},
+                       "noise": {"q_std_deg": 0.05, "qd_std_deg_s": 0.2, "seed": 5}},
+    "adaptive-projection-friction": {"arm": {"fv1": 0.4, "fv2": 0.25, "fc1": 0.3, "fc2": 0.2},
+                                     "reference": {"type": "ellipse", "center": [1.0, 0.8], "semi_axes": [0.4, 0.2]},
+                                     "controller": {"type": "adaptive_joint", "projection": True, "torque_limit": 80.0,
+                                                    "adaptation_gain": [10, 10, 10, 100, 100, 0, 10, 10, 10],
+                                                    "model": {"fv1": 0.0, "fv2": 0.0, "fc1": 0.0, "fc2": 0.0}}},
+    "sliding-mode-segment-limited": {"reference": {"type": "segment", "start": [1.0, 0.2], "end": [1.2, 1.0],
+                                                  "travel_time": 0.8},
+                                    "controller": {"type": "sliding_mode", "torque_limit": 50.0}},
 }  # fmt: skip
 
 #: Tolerances per pair and quantity: "same scheme" pairs agree to rounding, run-rk4 vs run to the integrator.
@@ -95,10 +111,18 @@ _KIND = {
 }  # fmt: skip
 
 
+#: Rows run for 1 s instead of 2 s: the kinds beyond the exercise's law, whose single RK4 runs (with their
+#: theory's integrands) cost the most in Python; a second is 1,000 steps of every term of each law.
+SHORT_ROWS = ("joint-computed-torque", "operational-pd", "joint-pd", "segment", "ellipse", "lemniscate", "excitation",
+              "adaptive-operational", "adaptive-joint", "sliding-mode", "friction-compensated", "friction-unknown",
+              "kinds-combined", "adaptive-projection-friction", "sliding-mode-segment-limited")  # fmt: skip
+
+
 def scenario_of(name: str) -> rrarm.Scenario:
     """The matrix row ``name`` as a scenario."""
-    data = {"arm": {"plane": "vertical"}, "initial": {"q_deg": [-60.0, 120.0]}, "simulation": {"duration": 2.0},
-            "verification": {"steady_state_window": 0.5}}  # fmt: skip
+    duration = 1.0 if name in SHORT_ROWS else 2.0
+    data = {"arm": {"plane": "vertical"}, "initial": {"q_deg": [-60.0, 120.0]}, "simulation": {"duration": duration},
+            "verification": {"steady_state_window": duration / 4.0}}  # fmt: skip
     for section, table in MATRIX[name].items():
         data[section] = {**data.get(section, {}), **table}
     return rrarm.parse_scenario(data, origin=f"{name}.toml", default_name=name)

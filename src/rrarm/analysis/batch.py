@@ -163,7 +163,10 @@ def simulate_batch(arm: RRArm, q0, qd0, duration: float, *, tolerance: float = D
         hold [Hz], its period a whole number of steps); ``q_std``,
         ``qd_std`` (measurement noise per joint [rad], [rad/s], needs
         ``control_rate``) and ``noise_seed`` (per run); ``output_rate``
-        [Hz]; ``singularity_threshold`` [m^2]; ``keep_samples`` (also keep q').
+        [Hz]; ``singularity_threshold`` [m^2]; ``keep_samples`` (also keep q');
+        ``kinds`` (a :class:`rrarm.sim.batch.KernelKinds`: any controller and reference kind on the loop
+        assembled from the kinds' rows, joint friction allowed in ``plant`` and ``model``; what
+        ``rrarm sweep`` builds from a scenario with :func:`rrarm.app.batch_runs.batch_spec`).
 
     Returns
     -------

@@ -1,16 +1,22 @@
 """Scenarios on the batch path: a scenario, and variations of it, as a :class:`BatchSpec` for :func:`rrarm.simulate_batch`.
 
 Every feature the batch path declares (:data:`rrarm.app.paths.BATCH`) is
-mapped here and nowhere else: the plant (with its payload) and the
-controller's model, both gain diagonals, the circle or fixed point, torque
-limits, the singularity policy, sampled-data control and its measurement
-noise, the initial state, the output rate and the verdict's tolerance and
-steady-state window. A sweep varies some of them per run (``variations``);
-one scenario alone is the same call with none.
+mapped here and nowhere else: the plant (with its payload and friction) and
+the controller's model, the controller and reference kinds (through their
+rows: the exercise's law on a circle or a fixed point without friction runs
+on the vectorized kernel, every other kind on the loop assembled from the
+rows), torque limits, sampled-data control and its measurement noise, the
+initial state, the output rate and the verdict's tolerance and steady-state
+window. A sweep varies some of them per run (``variations``): loop values,
+relative errors of arm parameters, and any numeric key of the base's
+controller or reference kind (:func:`kind_variation_keys`), applied to the
+kind's settings so that each run is the scenario a file with that value
+would describe; one scenario alone is the same call with none.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field, fields
 
 import numpy as np
@@ -19,17 +25,83 @@ from ..analysis.batch import BatchResult, simulate_batch
 from ..analysis.metrics import DEFAULT_STEADY_STATE_WINDOW, DEFAULT_TOLERANCE
 from ..control.controllers import DEFAULT_KD, DEFAULT_KP
 from ..control.references import Circle
-from ..control.singularity import DEFAULT_DAMPING_BAND
 from ..model.arm import RIGID_BODY_PARAMETERS, RRArm
-from ..sim.batch import DEFAULT_BATCH_STEP
+from ..sim.batch import DEFAULT_BATCH_STEP, KernelKinds
 from ..sim.loop import DEFAULT_OUTPUT_RATE, DEFAULT_SINGULARITY_THRESHOLD
+from .config import FieldError, Key
+from .controller_kinds import CONTROLLERS
 from .paths import BATCH, require_path
-from .reference_kinds import reference_kind
-from .scenario import Scenario
+from .reference_kinds import REFERENCES, reference_kind
+from .scenario import Scenario, ScenarioError
+from .sweep_format import ARM_VARIATION_PARAMETERS, GRIDDABLE_TYPES
 
-__all__ = ["BatchSpec", "batch_spec", "run_in_batch", "DEFAULT_BATCH_STEP"]
+__all__ = ["BatchSpec", "batch_spec", "run_in_batch", "DEFAULT_BATCH_STEP", "kind_variation_keys", "vary_kinds",
+           "batch_kernel"]
 
 
+def kind_variation_keys(scenario: Scenario) -> dict[str, tuple[str, Key]]:
+    """The keys of the scenario's controller and reference kinds a sweep may vary, by name.
+
+    Every numeric key of the kinds' rows (a number, or one number for both axes or for every entry); a
+    reference whose settings are not a dataclass of its own (the excitation, designed as a whole) has none.
+
+    Returns
+    -------
+    dict of str to (str, Key)
+        name -> ("controller" or "reference", its declaration).
+    """
+    out = {}
+    reference = reference_kind(scenario.reference)
+    for section, kind in (("controller", scenario.controller.kind), ("reference", reference)):
+        if section == "reference" and not dataclasses.is_dataclass(kind.settings):
+            continue
+        for key in kind.keys:
+            if key.type in GRIDDABLE_TYPES:
+                out[key.name] = (section, key)
+    return out
+
+
+def _change(key: Key, value) -> dict:
+    return {key.field or key.name: float(value) * key.scale}
+
+
+def vary_kinds(scenario: Scenario, values: dict) -> Scenario:
+    """The scenario with some of its kinds' keys set, as a file giving those values would describe it.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    values : dict of str to float
+        Keys of :func:`kind_variation_keys`, in the key's unit (degrees for a ``*_deg`` key).
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    FieldError
+        A value the kind refuses, naming the key.
+    """
+    keys = kind_variation_keys(scenario)
+    changes = {"controller": {}, "reference": {}}
+    for name, value in values.items():
+        section, key = keys[name]
+        changes[section].update(_change(key, value))
+    out = scenario
+    try:
+        if changes["controller"]:
+            law = scenario.controller.law
+            law = law.varied(**changes["controller"]) if hasattr(law, "varied") else dataclasses.replace(
+                law, **changes["controller"])  # fmt: skip
+            out = dataclasses.replace(out, controller=dataclasses.replace(scenario.controller, law=law))
+        if changes["reference"]:
+            out = dataclasses.replace(out, reference=dataclasses.replace(scenario.reference, **changes["reference"]))
+    except FieldError:
+        raise
+    except ValueError as exc:
+        raise FieldError(next(iter(values)), str(exc)) from None
+    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,6 +145,11 @@ class BatchSpec:
         [m^2].
     tolerance, steady_state_window : float
         The verdict's error band [m] and window [s], which the metrics use.
+    kinds : KernelKinds or None
+        The controller and reference kinds on the loop assembled from the rows; None for the exercise's law on a
+        circle or a fixed point (the vectorized kernel, from ``kp`` to ``damping_band``).
+    keep_samples : bool
+        Keep q and q' (and a law's state) at the samples.
     """
 
     arm: RRArm
@@ -100,6 +177,8 @@ class BatchSpec:
     singularity_threshold: float = DEFAULT_SINGULARITY_THRESHOLD
     tolerance: float = DEFAULT_TOLERANCE
     steady_state_window: float = DEFAULT_STEADY_STATE_WINDOW
+    kinds: KernelKinds | None = None
+    keep_samples: bool = False
 
     def simulate(self) -> BatchResult:
         """The batch's runs and their metrics."""
@@ -108,18 +187,61 @@ class BatchSpec:
         return simulate_batch(self.arm, self.q0, self.qd0, self.duration, **options)
 
 
-def _gain_arguments(scenario, variations, n):
-    kp, kd = np.asarray(scenario.kp, dtype=float), np.asarray(scenario.kd, dtype=float)
-    if "wn" not in variations and "zeta" not in variations:
-        return {"kp": kp, "kd": kd}
-    # A varied wn or zeta sets both axes; what is not varied keeps each axis's own value.
-    wn = np.sqrt(kp)[None, :] * np.ones((n, 1))
-    zeta = (kd / (2.0 * np.sqrt(kp)))[None, :] * np.ones((n, 1))
-    if "wn" in variations:
-        wn = np.asarray(variations["wn"], dtype=float)[:, None] * np.ones((1, 2))
-    if "zeta" in variations:
-        zeta = np.asarray(variations["zeta"], dtype=float)[:, None] * np.ones((1, 2))
-    return {"kp": wn**2, "kd": 2.0 * zeta * wn}
+def _per_run_scenarios(scenario: Scenario, variations: dict, n: int) -> tuple[list[Scenario], np.ndarray]:
+    """The distinct scenarios the kinds' variations make, and which one each run is: (scenarios, index (n,))."""
+    keys = kind_variation_keys(scenario)
+    varied = [k for k in variations if k in keys]
+    if not varied:
+        return [scenario], np.zeros(n, dtype=int)
+    values = np.column_stack([np.broadcast_to(np.asarray(variations[k], dtype=float), (n,)) for k in varied])
+    unique, index = np.unique(values, axis=0, return_inverse=True)
+    try:
+        scenarios = [vary_kinds(scenario, dict(zip(varied, row))) for row in unique]
+    except FieldError as exc:
+        raise ScenarioError(f"{scenario.source or scenario.name}: [grid].{exc.field or varied[0]}: {exc.message}") from None
+    return scenarios, index.reshape(-1)
+
+
+def _stack(rows, index) -> np.ndarray:
+    """One row of floats per distinct scenario, spread over the runs: shape (n, width)."""
+    return np.asarray([np.asarray(r, dtype=float) for r in rows])[index]
+
+
+def _vectorized_arguments(scenarios, index) -> dict:
+    """The vectorized kernel's gains, circle and singularity policy per run, from each distinct scenario's kinds."""
+    built = [(s.controller.kind.batch(s.controller), reference_kind(s.reference).batch(s.reference)) for s in scenarios]
+    law = {k: _stack([np.atleast_1d(b[0][k]) for b in built], index) for k in built[0][0]}
+    path = {k: _stack([np.atleast_1d(b[1][k]) for b in built], index) for k in built[0][1]}
+    return {"kp": law["kp"], "kd": law["kd"], "damping": law["damping"][:, 0], "damping_band": law["damping_band"][:, 0],
+            "center": path["center"], "radius": path["radius"][:, 0], "omega": path["omega"][:, 0],
+            "phase": path["phase"][:, 0]}  # fmt: skip
+
+
+def _kernel_kinds(scenarios, index) -> KernelKinds:
+    """The controller and reference kinds for the loop assembled from the rows, their rows of parameters per run."""
+    from .experiment import build_controller
+
+    first = scenarios[0]
+    law_kind, reference = first.controller.kind, reference_kind(first.reference)
+    controllers = [build_controller(s) for s in scenarios]
+    policies = [s.controller.policy for s in scenarios]
+    return KernelKinds(
+        laws=tuple(k.kernel.function for k in CONTROLLERS), references=tuple(k.kernel.function for k in REFERENCES),
+        law=CONTROLLERS.names.index(law_kind.name), reference=REFERENCES.names.index(reference.name),
+        law_parameters=_stack([law_kind.kernel.parameters(c) for c in controllers], index),
+        reference_parameters=_stack([reference.kernel.parameters(s.reference) for s in scenarios], index),
+        states=law_kind.kernel.states, initial_state=law_kind.kernel.initial_state,
+        damping=_stack([[p.damping] for p in policies], index)[:, 0],
+        damping_band=_stack([[p.band] for p in policies], index)[:, 0],
+    )  # fmt: skip
+
+
+def batch_kernel(scenario: Scenario) -> str:
+    """Which compiled kernel runs the scenario: "vectorized" (the exercise's law on a circle or a fixed point,
+    no friction: both kinds' rows have ``batch``) or "rows" (the loop assembled from the rows, every kind)."""
+    vectorized = (scenario.controller.kind.batch is not None and reference_kind(scenario.reference).batch is not None
+                  and not scenario.plant.has_friction and not scenario.arm_hat.has_friction)  # fmt: skip
+    return "vectorized" if vectorized else "rows"
 
 
 def batch_spec(scenario: Scenario, variations: dict | None = None, n: int = 1, *,
@@ -131,8 +253,9 @@ def batch_spec(scenario: Scenario, variations: dict | None = None, n: int = 1, *
     scenario : Scenario
         Must use only features the batch path runs (:func:`rrarm.app.paths.require_path`).
     variations : dict of str to ndarray, shape (n,), optional
-        Per-run values: keys of :data:`rrarm.app.sweep_format.VARIATION_KEYS` (noise standard deviations in degrees, as in a
-        scenario file), or ``model_<p>`` / ``plant_<p>`` relative errors of an arm parameter.
+        Per-run values: keys of :data:`rrarm.app.sweep_format.VARIATION_KEYS` (noise standard deviations in
+        degrees, as in a scenario file), ``model_<p>`` / ``plant_<p>`` relative errors of an arm parameter, or
+        keys of the scenario's kinds (:func:`kind_variation_keys`), in their units.
     n : int
         Number of runs.
     step : float
@@ -141,21 +264,31 @@ def batch_spec(scenario: Scenario, variations: dict | None = None, n: int = 1, *
     Returns
     -------
     BatchSpec
+
+    Raises
+    ------
+    ScenarioError
+        A feature the batch does not run, or a varied value a kind refuses (naming the key).
     """
     require_path(scenario, BATCH)
     variations = variations or {}
     plant_nominal, model_nominal = scenario.plant, scenario.arm_hat
-    plant = {p: getattr(plant_nominal, p) * (1.0 + variations[f"plant_{p}"]) for p in RIGID_BODY_PARAMETERS
+    plant = {p: getattr(plant_nominal, p) * (1.0 + variations[f"plant_{p}"]) for p in ARM_VARIATION_PARAMETERS
              if f"plant_{p}" in variations}  # fmt: skip
     # Parameters not varied in the model follow the controller's nominal model, not the varied plant.
     model = {p: getattr(model_nominal, p) * (1.0 + variations[f"model_{p}"]) if f"model_{p}" in variations
-             else getattr(model_nominal, p) for p in RIGID_BODY_PARAMETERS}  # fmt: skip
+             else getattr(model_nominal, p) for p in ARM_VARIATION_PARAMETERS}  # fmt: skip
     c = scenario.controller
-    policy = c.policy
     limit = np.inf if c.torque_limit is None else np.asarray(c.torque_limit, dtype=float)
     noise = scenario.noise
     q_std = np.zeros(2) if noise is None else np.asarray(noise.q_std)
     qd_std = np.zeros(2) if noise is None else np.asarray(noise.qd_std)
+    scenarios, index = _per_run_scenarios(scenario, variations, n)
+    if batch_kernel(scenario) == "vectorized":
+        kinds = {**_vectorized_arguments(scenarios, index)}
+        model = {p: v for p, v in model.items() if p in RIGID_BODY_PARAMETERS}
+    else:
+        kinds = {"kinds": _kernel_kinds(scenarios, index)}
     arguments = {
         "arm": plant_nominal,
         "q0": scenario.q0,
@@ -164,12 +297,8 @@ def batch_spec(scenario: Scenario, variations: dict | None = None, n: int = 1, *
         "n_runs": n,
         "plant": plant,
         "model": model,
-        **_gain_arguments(scenario, variations, n),
-        # The kind's row says how the kernel takes it (require_path has refused the kinds it does not run).
-        **reference_kind(scenario.reference).batch(scenario.reference, variations),
+        **kinds,
         "torque_limit": variations.get("torque_limit", limit),
-        "damping": variations.get("damping", policy.damping),
-        "damping_band": variations.get("damping_band", policy.band),
         "step": step,
         "control_rate": c.rate,
         "q_std": np.radians(variations["noise_q_std_deg"]) if "noise_q_std_deg" in variations else q_std,
@@ -182,9 +311,6 @@ def batch_spec(scenario: Scenario, variations: dict | None = None, n: int = 1, *
     }
     if "torque_limit" in variations:
         arguments["torque_limit"] = np.asarray(variations["torque_limit"], dtype=float)[:, None] * np.ones((1, 2))
-    if "damping" in variations and policy.stops:
-        # A sweep over damping on a "stop" base means the damped policy, with its default band.
-        arguments["damping_band"] = variations.get("damping_band", DEFAULT_DAMPING_BAND)
     return BatchSpec(**arguments)
 
 

@@ -20,6 +20,7 @@ A kind's theory, in brief (each check says when it applies):
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, fields
 
@@ -39,7 +40,7 @@ from ..control.sliding_mode import (DEFAULT_BOUNDARY_LAYER, DEFAULT_DISTURBANCE_
 from ..model.arm import RRArm
 from ..model.regressor import BASE_PARAMETERS
 from .config import FieldError, Key
-from .kinds import ALL_PATHS, RUN_COMMAND, Kind, Registry
+from .kinds import ALL_PATHS, BATCH_COMMAND, RUN_COMMAND, KernelForm, Kind, Registry
 
 __all__ = ["CONTROLLERS", "ControllerSettings", "Theory", "LOOP_KEYS", "OperationalSpaceSettings",
            "JointComputedTorqueSettings", "OperationalPDSettings", "JointPDSettings", "AdaptiveOperationalSettings",
@@ -105,6 +106,19 @@ class _LinearizingGains:
         _set(self, "kp", kp)
         _set(self, "kd", kd)
 
+    def varied(self, **changes):
+        """These gains with some fields changed, as a sweep varies them.
+
+        A varied ``wn`` or ``zeta`` sets both axes and keeps each axis's value of the other (from K_P, K_D
+        however the gains were given); a varied ``kp`` or ``kd`` keeps the other gain.
+        """
+        kp, kd = np.asarray(self.kp), np.asarray(self.kd)
+        if "wn" in changes or "zeta" in changes:
+            wn = changes.pop("wn", tuple(np.sqrt(kp)))
+            zeta = changes.pop("zeta", tuple(kd / (2.0 * np.sqrt(kp))))
+            return dataclasses.replace(self, kp=None, kd=None, wn=wn, zeta=zeta, **changes)
+        return dataclasses.replace(self, wn=None, zeta=None, **{"kp": self.kp, "kd": self.kd, **changes})
+
 
 @dataclass(frozen=True)
 class OperationalSpaceSettings(_LinearizingGains):
@@ -144,6 +158,12 @@ class OperationalSpaceSettings(_LinearizingGains):
                                                  "damping acts)")  # fmt: skip
             if not (math.isfinite(self.damping_band) and self.damping_band > 0.0):
                 raise FieldError("damping_band", f"must be > 0 m, got {self.damping_band!r}")
+
+    def varied(self, **changes):
+        """As :meth:`_LinearizingGains.varied`; a varied ``damping`` on the "stop" policy means the damped one."""
+        if "damping" in changes and self.singularity_policy == "stop":
+            changes.setdefault("singularity_policy", "damped")
+        return super().varied(**changes)
 
     @property
     def policy(self) -> SingularityPolicy:
@@ -558,6 +578,29 @@ def _given(**options):
     return {k: v for k, v in options.items() if v is not None}
 
 
+# ---------------------------------------------------------------- each kind in the compiled batch
+
+_RUN_AND_BATCH = frozenset({RUN_COMMAND, BATCH_COMMAND})
+
+
+def _elbow_sign(ctrl) -> float:
+    return 1.0 if ctrl.elbow == "up" else -1.0
+
+
+def _law(name: str, parameters, **options) -> KernelForm:
+    """The kind's law in the compiled batch: :mod:`rrarm.sim.kernel_laws`'s ``name`` reading ``parameters(built)``."""
+    return KernelForm(f"rrarm.sim.kernel_laws:{name}", parameters, **options)
+
+
+def _adaptive_parameters(ctrl) -> tuple:
+    return (*ctrl.sliding_gain, *ctrl.kd, *ctrl.adaptation_gain, 1.0 if ctrl.projection else 0.0, _elbow_sign(ctrl))
+
+
+def _adaptive_law(name: str) -> KernelForm:
+    # The estimates start at the controller's model: its base parameters.
+    return _law(name, _adaptive_parameters, states=len(BASE_PARAMETERS), initial_state=lambda base: base)
+
+
 # ---------------------------------------------------------------- the rows
 
 CONTROLLERS.add(Kind(
@@ -582,6 +625,9 @@ CONTROLLERS.add(Kind(
     checks=_linearizing_checks("task"),
     caption=_design_caption, describe=_design_description,
     noun="the operational-space controller", integrand=_forced_integrand("task"),
+    kernel=_law("operational_space", lambda c: (*c.kp, *c.kd, c.damping, c.damping_band)),
+    # The exercise's own law also has the vectorized kernel (rrarm.sim.kernel): its arguments.
+    batch=lambda s: {"kp": s.law.kp, "kd": s.law.kd, "damping": s.policy.damping, "damping_band": s.policy.band},
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
     name="joint_computed_torque", title="joint-space computed torque",
@@ -591,11 +637,12 @@ CONTROLLERS.add(Kind(
     keys=(_WN, _ZETA, _kp("1/s^2"), _kd("1/s"), _ELBOW),
     build=lambda s, *, arm_hat, reference: JointComputedTorqueController(arm_hat, reference, s.law.kp, s.law.kd,
                                                                          elbow=s.law.elbow),
-    paths=frozenset({RUN_COMMAND}), features=_gain_features,
+    paths=_RUN_AND_BATCH, features=_gain_features,
     theory="exact model: the joint closed form; a model mismatch: the joint forced equation, then tracking",
     checks=_linearizing_checks("joint"),
     caption=_design_caption, describe=_design_description,
     noun="the joint computed-torque controller", integrand=_forced_integrand("joint"),
+    kernel=_law("joint_computed_torque", lambda c: (*c.kp, *c.kd, _elbow_sign(c))),
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
     name="operational_pd", title="Jacobian-transpose PD + gravity compensation",
@@ -605,10 +652,11 @@ CONTROLLERS.add(Kind(
           _kd("N s/m", f"task damping (default {_law_default(OperationalSpacePDController, 'kd')[0]:g})")),
     build=lambda s, *, arm_hat, reference: OperationalSpacePDController(arm_hat, reference,
                                                                         **_given(kp=s.law.kp, kd=s.law.kd)),
-    paths=frozenset({RUN_COMMAND}), features=_gain_features,
+    paths=_RUN_AND_BATCH, features=_gain_features,
     theory="tracking only", checks=_tracking_only,
     caption=_gains_caption, describe=None,
     noun="the Jacobian-transpose PD controller",
+    kernel=_law("operational_pd", lambda c: (*c.kp, *c.kd)),
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
     name="joint_pd", title="joint PD + gravity compensation",
@@ -619,10 +667,11 @@ CONTROLLERS.add(Kind(
           _ELBOW),
     build=lambda s, *, arm_hat, reference: JointPDController(arm_hat, reference, elbow=s.law.elbow,
                                                              **_given(kp=s.law.kp, kd=s.law.kd)),
-    paths=frozenset({RUN_COMMAND}), features=_gain_features,
+    paths=_RUN_AND_BATCH, features=_gain_features,
     theory="tracking only", checks=_tracking_only,
     caption=_gains_caption, describe=lambda ctrl: {"elbow": ctrl.elbow},
     noun="the joint PD controller",
+    kernel=_law("joint_pd", lambda c: (*c.kp, *c.kd, _elbow_sign(c))),
 ))  # fmt: skip
 
 _ADAPTIVE_KEYS = (
@@ -658,7 +707,7 @@ CONTROLLERS.add(Kind(
     doc="Slotine-Li adaptive control with q_r' = J^-1 (p_ref' + Lambda e): the estimates of the nine base "
         "parameters are the controller's state, integrated with the arm.",
     settings=AdaptiveOperationalSettings, keys=_ADAPTIVE_KEYS, build=_adaptive_build("task"),
-    paths=frozenset({RUN_COMMAND}),
+    paths=_RUN_AND_BATCH, kernel=_adaptive_law("adaptive_operational"),
     theory="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks,
     caption=_adaptive_caption, describe=_adaptive_description,
     noun="the operational-space adaptive controller", sampled_control=False, integrand=_adaptive_integrand,
@@ -667,7 +716,7 @@ CONTROLLERS.add(Kind(
     name="adaptive_joint", title="Slotine-Li adaptive control, joint space",
     doc="Slotine-Li adaptive control on the joint reference from inverse kinematics.",
     settings=AdaptiveJointSettings, keys=(*_ADAPTIVE_KEYS, _ELBOW), build=_adaptive_build("joint"),
-    paths=frozenset({RUN_COMMAND}),
+    paths=_RUN_AND_BATCH, kernel=_adaptive_law("adaptive_joint"),
     theory="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks,
     caption=_adaptive_caption, describe=_adaptive_description,
     noun="the joint-space adaptive controller", sampled_control=False, integrand=_adaptive_integrand,
@@ -687,7 +736,8 @@ CONTROLLERS.add(Kind(
               default=DEFAULT_BOUNDARY_LAYER[0], what="phi in m/s")),
     build=lambda s, *, arm_hat, reference: SlidingModeController(
         arm_hat, reference, s.law.sliding_gain, s.law.disturbance_bound, s.law.reaching_rate, s.law.boundary_layer),
-    paths=frozenset({RUN_COMMAND}),
+    paths=_RUN_AND_BATCH,
+    kernel=_law("sliding_mode", lambda c: (*c.sliding_gain, *c.switching_gain, *c.boundary_layer)),
     theory="outside the boundary layer the reaching condition s s' <= -eta |s| at every sample; inside it "
            "|e_i| within the bound phi / Lambda implies; then tracking",
     checks=_sliding_checks,

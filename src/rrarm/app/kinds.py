@@ -21,11 +21,35 @@ from dataclasses import dataclass
 
 from .config import Key
 
-__all__ = ["Kind", "Registry", "RUN_COMMAND", "BATCH_COMMAND", "EXPLORER_COMMAND", "ALL_PATHS"]
+__all__ = ["Kind", "KernelForm", "Registry", "RUN_COMMAND", "BATCH_COMMAND", "EXPLORER_COMMAND", "ALL_PATHS"]
 
 #: The commands of the three execution paths (:mod:`rrarm.app.paths`).
 RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND = "rrarm run", "rrarm sweep", "rrarm explore"
 ALL_PATHS = frozenset({RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND})
+
+
+@dataclass(frozen=True)
+class KernelForm:
+    """A kind's part of the compiled batch's loop for every kind (:mod:`rrarm.sim.row_kernel`).
+
+    Attributes
+    ----------
+    function : str
+        ``"module:function"`` of the kind's compiled scalar function: a law of :mod:`rrarm.sim.kernel_laws`
+        or a reference of :mod:`rrarm.sim.kernel_references`, whose docstring gives the row it reads.
+    parameters : callable
+        ``parameters(built) -> sequence of float``: that row, from the built controller or reference.
+    states : int
+        A law's state size (an adaptive law's nine estimates); 0 for a stateless law or a reference.
+    initial_state : callable or None
+        ``initial_state(model_base_parameters) -> ndarray (N, states)`` from the models' base parameters
+        (N, 9), for a law with state.
+    """
+
+    function: str
+    parameters: Callable
+    states: int = 0
+    initial_state: Callable | None = None
 
 
 @dataclass(frozen=True)
@@ -79,9 +103,13 @@ class Kind:
         Keys a file must give (no defaults), and ``required_hint`` says where they come from.
     required_hint : str
     batch : callable or None
-        ``batch(built, variations) -> dict``: the compiled batch's arguments for the kind, where it runs it.
+        The vectorized exercise kernel's arguments (:mod:`rrarm.sim.kernel`) for a kind it runs:
+        ``batch(controller_settings) -> dict`` (the exercise's law) or ``batch(reference) -> dict`` (a circle, a
+        fixed point). A scenario whose kinds both have it, without friction, runs there; any other on ``kernel``.
     explorer : callable or None
         ``explorer(built) -> dict``: the explorer page's configuration of the kind, where it runs it.
+    kernel : KernelForm or None
+        The kind in the compiled batch's loop for every kind; a kind with one is run by ``rrarm sweep``.
     """
 
     name: str
@@ -106,6 +134,7 @@ class Kind:
     required_hint: str = ""
     batch: Callable | None = None
     explorer: Callable | None = None
+    kernel: KernelForm | None = None
 
     def implied_features(self, settings) -> set[str]:
         """The features a kind's settings imply beyond the kind itself."""

@@ -151,7 +151,7 @@ _CORE_LOOP = {"per_axis_gains", "initial_rates", "sampled_control", "torque_limi
 RUN = ExecutionPath("a single run", RUN_COMMAND, _runs(RUN_COMMAND, _LOOP),
                     "solve_ivp (DOP853 by default) or, with a controller rate, RK4 restarted at every tick")
 #: The compiled batch behind sweeps: the kinds whose rows name it, fixed-step RK4.
-BATCH = ExecutionPath("the compiled batch", BATCH_COMMAND, _runs(BATCH_COMMAND, _CORE_LOOP | {"noise"}),
+BATCH = ExecutionPath("the compiled batch", BATCH_COMMAND, _runs(BATCH_COMMAND, _CORE_LOOP | {"noise", "friction"}),
                       "fixed-step RK4 at the sweep's step, the controller at every stage or held at the ticks")
 #: The explorer page: the same loop in the browser's JavaScript, fixed-step RK4 at 1 ms; no noise, one gain per axis.
 EXPLORER = ExecutionPath("the explorer page", EXPLORER_COMMAND, _runs(EXPLORER_COMMAND, _CORE_LOOP - {"per_axis_gains"}),

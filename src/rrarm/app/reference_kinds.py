@@ -5,9 +5,10 @@ A reference's settings are the reference itself (a frozen dataclass of
 excitation, whose link lengths come from the arm. Each row says whether
 tracking is the run's specification (``tracking``; an
 identification data run is judged on its data instead), adds the checks its
-theory supports (``checks(scenario, result) -> list of Check``), and, for the
-kinds the batch and the explorer run, how they take it (``batch``: the
-kernel's arguments, ``explorer``: the page's configuration).
+theory supports (``checks(scenario, result) -> list of Check``), and how the
+batch and the explorer take it (``kernel``: its compiled function and the
+row it reads, ``batch``: the exercise's vectorized kernel's arguments,
+``explorer``: the page's configuration).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from ..analysis.data_quality import CONDITION_ALLOWANCE, excitation_checks
 from ..control.excitation import FourierExcitation
 from ..control.references import Circle, Ellipse, FixedPoint, Lemniscate, Segment
 from .config import Key
-from .kinds import BATCH_COMMAND, EXPLORER_COMMAND, RUN_COMMAND, Kind, Registry
+from .kinds import BATCH_COMMAND, EXPLORER_COMMAND, RUN_COMMAND, KernelForm, Kind, Registry
 
 __all__ = ["REFERENCES", "reference_kind", "DIRECTIONS"]
 
@@ -52,16 +53,21 @@ def _build(settings, **_):
     return settings
 
 
-def _circle_in_batch(circle: Circle, variations: dict) -> dict:
-    """The batch kernel's reference arguments for a circle; a sweep may vary its radius and angular speed."""
-    omega = np.asarray(variations.get("omega", circle.omega), dtype=float)
-    return {"center": circle.center, "radius": variations.get("radius", circle.radius),
-            "omega": -omega if circle.clockwise else omega, "phase": circle.phase}  # fmt: skip
+def _circle_in_batch(circle: Circle) -> dict:
+    """The vectorized kernel's reference arguments for a circle."""
+    return {"center": circle.center, "radius": circle.radius, "omega": circle.signed_omega, "phase": circle.phase}
 
 
-def _point_in_batch(point: FixedPoint, variations: dict) -> dict:
+def _point_in_batch(point: FixedPoint) -> dict:
     # The kernel's circle of radius 0 is a fixed point.
     return {"center": point.point, "radius": 0.0, "omega": 0.0, "phase": 0.0}
+
+
+def _kernel(name: str, parameters) -> KernelForm:
+    return KernelForm(f"rrarm.sim.kernel_references:{name}", parameters)
+
+
+_ALL = frozenset({RUN_COMMAND, BATCH_COMMAND})
 
 
 def _circle_on_page(circle: Circle) -> dict:
@@ -84,7 +90,8 @@ REFERENCES.add(Kind(
     paths=frozenset({RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND}),
     theory="tracking: the verdict's settling, final and steady-state error",
     noun="a circle reference", tracking=True, convert=_clockwise, batch=_circle_in_batch,
-             explorer=_circle_on_page,
+    explorer=_circle_on_page,
+    kernel=_kernel("circle", lambda c: (*c.center, c.radius, c.signed_omega, c.phase)),
 ))  # fmt: skip
 REFERENCES.add(Kind(
     name="point", title="fixed point", doc="A fixed target: regulation to a point.",
@@ -93,7 +100,8 @@ REFERENCES.add(Kind(
     paths=frozenset({RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND}),
     theory="tracking (regulation)",
     noun="a fixed-point reference", tracking=True, batch=_point_in_batch,
-             explorer=lambda point: {"type": "point", "point": list(point.point)},
+    explorer=lambda point: {"type": "point", "point": list(point.point)},
+    kernel=_kernel("point", lambda p: p.point),
 ))  # fmt: skip
 REFERENCES.add(Kind(
     name="segment", title="straight segment",
@@ -103,7 +111,8 @@ REFERENCES.add(Kind(
           Key("end", "pair", "end point (x, y)", "m", default=(1.0, 1.0), what="end point (x, y) in m"),
           Key("travel_time", "number", "time from start to end", "s", default=2.0, field="duration"),
           Key("start_time", "number", "when the motion starts", "s", default=0.0, field="t0")),
-    paths=frozenset({RUN_COMMAND}), theory="tracking", noun="a segment reference", tracking=True,
+    paths=_ALL, theory="tracking", noun="a segment reference", tracking=True,
+    kernel=_kernel("segment", lambda s: (*s.start, *s.end, s.duration, s.t0)),
 ))  # fmt: skip
 REFERENCES.add(Kind(
     name="ellipse", title="ellipse", doc="An ellipse at constant parameter speed, its axes rotated.",
@@ -116,7 +125,9 @@ REFERENCES.add(Kind(
           Key("rotation_rad", "number", "angle of the first axis from x (instead of rotation_deg)", "rad",
               field="rotation", what="angle of the ellipse's axis, rad"),
           _direction()),
-    paths=frozenset({RUN_COMMAND}), theory="tracking", noun="an ellipse reference", tracking=True, convert=_clockwise,
+    paths=_ALL, theory="tracking", noun="an ellipse reference", tracking=True, convert=_clockwise,
+    kernel=_kernel("ellipse", lambda e: (*e.center, *e.semi_axes, -e.omega if e.clockwise else e.omega, e.phase,
+                                         e.rotation)),
 ))  # fmt: skip
 REFERENCES.add(Kind(
     name="lemniscate", title="lemniscate (figure eight)", doc="A figure eight of Gerono at constant parameter speed.",
@@ -124,7 +135,8 @@ REFERENCES.add(Kind(
     keys=(_center((1.2, 0.6)), Key("half_width", "number", "half the width", "m", default=0.5),
           Key("half_height", "number", "half the height", "m", default=0.6),
           Key("omega", "number", "parameter speed, > 0", "rad/s", default=0.8), *_phase()),
-    paths=frozenset({RUN_COMMAND}), theory="tracking", noun="a lemniscate reference", tracking=True,
+    paths=_ALL, theory="tracking", noun="a lemniscate reference", tracking=True,
+    kernel=_kernel("lemniscate", lambda m: (*m.center, m.half_width, m.half_height, m.omega, m.phase)),
 ))  # fmt: skip
 
 
@@ -145,13 +157,15 @@ REFERENCES.add(Kind(
               what="b_ik, amplitudes of q_i' in rad/s"),
           Key("rate_limit_rad_s", "number", "the bound on |q_i'| the design kept (the data run is checked "
               "against it)", "rad/s", field="rate_limit", what="rad/s, > 0")),
-    paths=frozenset({RUN_COMMAND}),
+    paths=_ALL,
     theory=f"data quality, not tracking: cond(Y) of the run at most the design's (+{CONDITION_ALLOWANCE:.0%}), the "
            "design's rate bound kept, no torque saturation",
     checks=lambda scenario, result: excitation_checks(result, scenario.reference, scenario.plant),
     builds=FourierExcitation,
     noun="an excitation trajectory", tracking=False, required=("period", "offset_rad", "sine_rad_s", "cosine_rad_s"),
-             required_hint="(`rrarm excitation` designs them)",
+    required_hint="(`rrarm excitation` designs them)",
+    kernel=_kernel("excitation", lambda e: (e.l1, e.l2, e.period, *e.offset, e.harmonics, *np.ravel(e.sine),
+                                            *np.ravel(e.cosine))),
 ))  # fmt: skip
 
 

@@ -26,6 +26,7 @@ one metrics module (:mod:`rrarm.analysis.batch`).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,16 +41,51 @@ from .loop import DEFAULT_FIXED_STEP, DEFAULT_OUTPUT_RATE, DEFAULT_SINGULARITY_T
 from .noise import MAX_SEED, NORMALS_PER_TICK, standard_normals
 from .trig import SINCOS_MAX_ARGUMENT
 
-__all__ = ["run_batch", "BatchSamples", "NUMBA_AVAILABLE", "ARM_FIELDS", "DEFAULT_BATCH_STEP"]
+__all__ = ["run_batch", "BatchSamples", "KernelKinds", "NUMBA_AVAILABLE", "ARM_FIELDS", "KINDS_ARM_FIELDS",
+           "DEFAULT_BATCH_STEP"]
 
 #: The batch's RK4 step unless a sweep says otherwise [s].
 DEFAULT_BATCH_STEP = DEFAULT_FIXED_STEP
 #: The exercise's circle, whose parameters are the batch's defaults.
 _CIRCLE = Circle()
 
-#: The arm's parameters that ``plant`` and ``model`` may override per run. The kernel has no joint friction:
-#: an arm with friction is refused (its tanh would be a libm call in the vectorized loop).
+#: The arm's parameters that ``plant`` and ``model`` may override per run on the vectorized kernel. It has no
+#: joint friction (its tanh would be a libm call in the vectorized loop): friction runs with ``kinds``.
 ARM_FIELDS = RIGID_BODY_PARAMETERS
+#: The same on the loop of every kind (``kinds``), friction included.
+KINDS_ARM_FIELDS = RIGID_BODY_PARAMETERS + FRICTION_PARAMETERS
+
+
+@dataclass(frozen=True, eq=False)
+class KernelKinds:
+    """A batch's controller and reference kinds on the loop assembled from the kinds' rows (:mod:`.row_kernel`).
+
+    Attributes
+    ----------
+    laws, references : tuple of str
+        ``"module:function"`` of every controller and reference kind, in registry order (the assembled module).
+    law, reference : int
+        This batch's kinds, as indices into them.
+    law_parameters, reference_parameters : ndarray, shape (N, wc), (N, wr)
+        Each run's rows of the two functions.
+    states : int
+        The law's state size (0: stateless).
+    initial_state : callable or None
+        ``initial_state(model_base_parameters (N, 9)) -> (N, states)``.
+    damping, damping_band : ndarray, shape (N,)
+        Each run's singularity policy (lambda_max 0: none), for the metrics.
+    """
+
+    laws: tuple
+    references: tuple
+    law: int
+    reference: int
+    law_parameters: np.ndarray
+    reference_parameters: np.ndarray
+    states: int = 0
+    initial_state: Callable | None = None
+    damping: np.ndarray | None = None
+    damping_band: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -84,6 +120,8 @@ class BatchSamples:
         The singularity policy per run: lambda_max 0 is "stop"; band inf is constant damping.
     settings : dict
         The batch's step, duration, rates, and whether the kernel was compiled.
+    controller_state : ndarray, shape (N, K, nz) or None
+        The law's state at the samples (an adaptive law's estimates), when ``keep_samples`` was set.
     """
 
     grid: np.ndarray
@@ -103,21 +141,22 @@ class BatchSamples:
     damping: np.ndarray
     damping_band: np.ndarray
     settings: dict
+    controller_state: np.ndarray | None = None
 
 
-def _param_rows(arm: RRArm, overrides: dict, n: int, what: str) -> np.ndarray:
-    nominal = [getattr(arm, name) for name in ARM_FIELDS]
+def _param_rows(arm: RRArm, overrides: dict, n: int, what: str, names=ARM_FIELDS) -> np.ndarray:
+    nominal = [getattr(arm, name) for name in names]
     if not overrides:  # the arm itself, already checked by RRArm
         return np.tile(nominal, (n, 1))
-    rows = np.empty((n, len(ARM_FIELDS)))
-    friction = sorted(set(overrides) & set(FRICTION_PARAMETERS))
+    rows = np.empty((n, len(names)))
+    friction = sorted(set(overrides) & set(FRICTION_PARAMETERS) - set(names))
     if friction:
-        raise ValueError(f"{what}: joint friction ({friction[0]}) is not run by the compiled batch; simulate runs "
-                         "with friction one at a time with rrarm.simulate")  # fmt: skip
-    unknown = sorted(set(overrides) - set(ARM_FIELDS))
+        raise ValueError(f"{what}: joint friction ({friction[0]}) is not run by the vectorized kernel of the "
+                         "exercise's law; pass kinds= (the loop of every kind) to run it")  # fmt: skip
+    unknown = sorted(set(overrides) - set(names))
     if unknown:
-        raise ValueError(f"{what}: unknown arm parameter {unknown[0]!r}; choose from {', '.join(ARM_FIELDS)}")
-    for j, name in enumerate(ARM_FIELDS):
+        raise ValueError(f"{what}: unknown arm parameter {unknown[0]!r}; choose from {', '.join(names)}")
+    for j, name in enumerate(names):
         value = np.asarray(overrides.get(name, nominal[j]), dtype=float)
         if value.ndim > 1 or (value.ndim == 1 and value.shape[0] not in (1, n)):
             raise ValueError(f"{what}[{name!r}] must be a number or an array of length {n}, got shape {value.shape}")
@@ -126,6 +165,8 @@ def _param_rows(arm: RRArm, overrides: dict, n: int, what: str) -> np.ndarray:
         raise ValueError(f"{what}: lengths and masses must be > 0, inertias and g >= 0 (some run breaks this)")
     if np.any(rows[:, 2] > rows[:, 0]) or np.any(rows[:, 3] > rows[:, 1]) or np.any(rows[:, 2:4] < 0):
         raise ValueError(f"{what}: every centre of mass must lie on its link, 0 <= r_i <= l_i")
+    if len(names) > len(ARM_FIELDS) and (np.any(rows[:, 9:13] < 0) or not np.all(rows[:, 13] > 0)):
+        raise ValueError(f"{what}: friction coefficients must be >= 0 and coulomb_velocity > 0 (some run breaks this)")
     return rows
 
 
@@ -172,6 +213,14 @@ def _kernel_parameters(P, M, G, R, L, D, S, step):
     return np.ascontiguousarray(K)
 
 
+def _rows(values, n) -> np.ndarray:
+    """A kind's parameter rows, shape (n, width): one row for every run, or one per run."""
+    a = np.atleast_2d(np.asarray(values, dtype=float))
+    if a.shape[0] not in (1, n):
+        raise ValueError(f"a kind's parameters must have 1 or {n} rows, got {a.shape[0]}")
+    return np.broadcast_to(a, (n, a.shape[1]))
+
+
 def _whole_steps(period, step, what):
     count = int(round(period / step))
     if count < 1 or abs(count * step - period) > 1e-9 * max(1.0, period):
@@ -205,8 +254,13 @@ def run_batch(
     output_rate: float = DEFAULT_OUTPUT_RATE,
     singularity_threshold: float = DEFAULT_SINGULARITY_THRESHOLD,
     keep_samples: bool = False,
+    kinds: KernelKinds | None = None,
 ) -> BatchSamples:
     """Simulate N runs of the operational-space loop, each with its own parameters; see :func:`rrarm.simulate_batch`.
+
+    With ``kinds``, the runs' controller and reference are those kinds' (any registered kind, the law's
+    state integrated with the arm, joint friction in ``plant`` and ``model``) on the loop assembled from the
+    rows, and ``kp`` to ``phase``, ``damping`` and ``damping_band`` are not used.
 
     Returns
     -------
@@ -233,25 +287,16 @@ def run_batch(
     if problem is not None:
         raise ValueError(problem)
 
-    if arm.has_friction:
-        raise ValueError("the arm has joint friction (fv1, fv2, fc1, fc2), which the compiled batch does not run; "
-                         "simulate runs with friction one at a time with rrarm.simulate")  # fmt: skip
-    P = _param_rows(arm, plant or {}, n, "plant")
-    M = _param_rows(arm, model or {}, n, "model")
-    G = np.column_stack([_column(kp, n, "kp", 2), _column(kd, n, "kd", 2)])
-    if np.any(G <= 0) or not np.all(np.isfinite(G)):
-        raise ValueError("kp and kd must be finite and > 0 for every run")
-    R = np.column_stack([_column(center, n, "center", 2), _column(radius, n, "radius"), _column(omega, n, "omega"),
-                         _column(phase, n, "phase")])  # fmt: skip
-    if not np.all(np.isfinite(R)) or np.any(R[:, 2] < 0):
-        raise ValueError("center, omega and phase must be finite, radius finite and >= 0 (0: a fixed point)")
+    if kinds is None and arm.has_friction:
+        raise ValueError("the arm has joint friction (fv1, fv2, fc1, fc2), which the vectorized kernel of the "
+                         "exercise's law does not run; pass kinds= (the loop of every kind) to run it")  # fmt: skip
+    names = ARM_FIELDS if kinds is None else KINDS_ARM_FIELDS
+    P = _param_rows(arm, plant or {}, n, "plant", names)
+    M = _param_rows(arm, model or {}, n, "model", names)
     Y0 = np.column_stack([_column(q0, n, "q0", 2), _column(qd0, n, "qd0", 2)])
     L = _column(torque_limit, n, "torque_limit", 2)
     if np.any(L <= 0) or np.any(np.isnan(L)):
         raise ValueError("torque_limit must be > 0 N m (inf for none)")
-    D = np.column_stack([_column(damping, n, "damping"), _column(damping_band, n, "damping_band")])
-    if not np.all(np.isfinite(D[:, 0])) or np.any(D[:, 0] < 0) or not np.all(D[:, 1] > 0):
-        raise ValueError("damping must be finite and >= 0 m, damping_band > 0 m (inf: damping everywhere)")
     S = np.column_stack([_column(q_std, n, "q_std", 2), _column(qd_std, n, "qd_std", 2)])
     if not np.all(np.isfinite(S)) or np.any(S < 0):
         raise ValueError("q_std and qd_std must be finite and >= 0")
@@ -262,19 +307,57 @@ def run_batch(
     # int64 and uint64 hold only valid seeds once >= 0; a larger Python int arrives as an object array.
     if seeds.dtype.kind not in "iu" or (seeds.dtype.kind == "i" and np.any(seeds < 0)):
         raise ValueError(f"noise_seed must be whole numbers from 0 to {MAX_SEED}, got {noise_seed!r}")
-    if np.any(np.abs(R[:, 3]) * duration + np.abs(R[:, 4]) >= SINCOS_MAX_ARGUMENT) or np.any(np.abs(Y0[:, :2]) >= 1e3):
-        raise ValueError(f"|omega| * duration + |phase| must stay below {SINCOS_MAX_ARGUMENT:g} rad and |q0| below"
-                         " 1000 rad (the kernel's sine and cosine are accurate to 1 ulp only there)")  # fmt: skip
-    K = _kernel_parameters(P, M, G, R, L, D, S, step)
+    if np.any(np.abs(Y0[:, :2]) >= 1e3):
+        raise ValueError("|q0| must stay below 1000 rad (the kernel's sine and cosine are accurate to 1 ulp only "
+                         "there)")  # fmt: skip
     noise = None
     if noisy:
         # The same standard normals a single run draws from its seed (rrarm.sim.noise), scaled in the kernel.
         counters = np.arange(NORMALS_PER_TICK * (n_steps // hold_every + 1), dtype=np.uint64)
         noise = np.stack([standard_normals(np.uint64(int(s)), counters) for s in seeds])
-    final_state, stats, errors, demands, trig_q2, angles, rates = run_kernel(
-        K, np.ascontiguousarray(Y0.T), noise, n_steps, float(step), hold_every, stride, float(singularity_threshold),
-        keep_samples, damped=bool(np.any(D[:, 0] > 0)),
-    )  # fmt: skip
+    z = None
+    if kinds is None:
+        G = np.column_stack([_column(kp, n, "kp", 2), _column(kd, n, "kd", 2)])
+        if np.any(G <= 0) or not np.all(np.isfinite(G)):
+            raise ValueError("kp and kd must be finite and > 0 for every run")
+        R = np.column_stack([_column(center, n, "center", 2), _column(radius, n, "radius"),
+                             _column(omega, n, "omega"), _column(phase, n, "phase")])  # fmt: skip
+        if not np.all(np.isfinite(R)) or np.any(R[:, 2] < 0):
+            raise ValueError("center, omega and phase must be finite, radius finite and >= 0 (0: a fixed point)")
+        D = np.column_stack([_column(damping, n, "damping"), _column(damping_band, n, "damping_band")])
+        if not np.all(np.isfinite(D[:, 0])) or np.any(D[:, 0] < 0) or not np.all(D[:, 1] > 0):
+            raise ValueError("damping must be finite and >= 0 m, damping_band > 0 m (inf: damping everywhere)")
+        if np.any(np.abs(R[:, 3]) * duration + np.abs(R[:, 4]) >= SINCOS_MAX_ARGUMENT):
+            raise ValueError(f"|omega| * duration + |phase| must stay below {SINCOS_MAX_ARGUMENT:g} rad (the kernel's"
+                             " sine and cosine are accurate to 1 ulp only there)")  # fmt: skip
+        K = _kernel_parameters(P, M, G, R, L, D, S, step)
+        final_state, stats, errors, demands, trig_q2, angles, rates = run_kernel(
+            K, np.ascontiguousarray(Y0.T), noise, n_steps, float(step), hold_every, stride,
+            float(singularity_threshold), keep_samples, damped=bool(np.any(D[:, 0] > 0)),
+        )  # fmt: skip
+        model_lengths, damping_rows = M[:, :2].copy(), D
+    else:
+        from .kernel_arm import BASE, arm_rows
+        from .row_kernel import assemble, run_rows
+
+        if kinds.states and control_rate is not None:
+            raise ValueError("a law with state (an adaptive law's estimates) runs under continuous control only: "
+                             "drop control_rate")  # fmt: skip
+        plant_rows, model_rows = arm_rows(P), arm_rows(M)
+        if not (np.isfinite(plant_rows).all() and np.isfinite(model_rows).all()):
+            raise ValueError("plant or model: the dynamic parameters (alpha, beta, delta, gravity terms) overflow "
+                             "for some run")  # fmt: skip
+        z0 = kinds.initial_state(model_rows[:, BASE:BASE + 9]) if kinds.states else np.empty((n, 0))
+        module = assemble(list(kinds.laws), list(kinds.references))
+        final_state, stats, errors, demands, trig_q2, angles, rates, z = run_rows(
+            module, kinds.law, kinds.reference, kinds.states, _rows(kinds.law_parameters, n),
+            _rows(kinds.reference_parameters, n), plant_rows, model_rows, np.column_stack([L, S]),
+            np.column_stack([Y0, z0]), noise, n_steps, step, hold_every, stride, singularity_threshold, keep_samples,
+        )  # fmt: skip
+        damping_rows = np.column_stack([
+            np.zeros(n) if kinds.damping is None else _column(kinds.damping, n, "damping"),
+            np.full(n, np.inf) if kinds.damping_band is None else _column(kinds.damping_band, n, "damping_band")])
+        model_lengths = M[:, :2].copy()
     n_samples = stats[:, 1].astype(int)
     status = np.array(STATUS_NAMES)[stats[:, 0].astype(int)]
     t_stop = stats[:, 2].copy()
@@ -296,10 +379,12 @@ def run_batch(
         q_final=final_state[:, :2],
         qd_final=final_state[:, 2:],
         plant_lengths=P[:, :2].copy(),
-        model_lengths=M[:, :2].copy(),
+        model_lengths=model_lengths,
         torque_limit=L,
-        damping=D[:, 0].copy(),
-        damping_band=D[:, 1].copy(),
+        damping=damping_rows[:, 0].copy(),
+        damping_band=damping_rows[:, 1].copy(),
         settings={"n_runs": n, "step": step, "duration": duration, "control_rate": control_rate,
-                  "output_rate": output_rate, "compiled": NUMBA_AVAILABLE},  # fmt: skip
+                  "output_rate": output_rate, "compiled": NUMBA_AVAILABLE,
+                  "kernel": "vectorized" if kinds is None else "rows"},  # fmt: skip
+        controller_state=z if keep_samples and z is not None and z.shape[-1] > 0 else None,
     )

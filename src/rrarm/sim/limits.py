@@ -29,6 +29,8 @@ __all__ = [
     "MAX_BATCH_BYTES",
     "BATCH_BYTES_PER_SAMPLE",
     "BATCH_STEPS_PER_SECOND",
+    "ROWS_STEPS_PER_SECOND",
+    "COMPILE_SECONDS",
 ]
 
 #: Output samples one run may keep (about 1 KB each with the integrator's and the verdict's copies).
@@ -45,6 +47,12 @@ BATCH_BYTES_PER_SAMPLE = 200
 BATCH_STEPS_PER_SECOND = 2.0e7
 #: The same loop in plain Python, where Numba cannot load (measured: 8,400-10,100 run-steps/s, 8-32 runs of 1 s).
 FALLBACK_STEPS_PER_SECOND = 1.0e4
+#: RK4 steps per second of the loop of every kind (rrarm.sim.row_kernel), one run per thread, on two cores
+#: (benchmarks/bench_kinds.py: 1.0-1.6e6 over the kinds, 400 runs of 10 s).
+ROWS_STEPS_PER_SECOND = 1.0e6
+#: Seconds the first use of each compiled kernel takes on a new machine (then cached on disk;
+#: benchmarks/bench_compile.py).
+COMPILE_SECONDS = {"vectorized": 14.0, "rows": 20.0}
 
 _BYTES_PER_SAMPLE = 1000
 _SECONDS_PER_FIXED_STEP = 500e-6  # four controller and plant evaluations in NumPy
@@ -186,7 +194,14 @@ def batch_size_problem(n_runs: int, n_samples: int, *, noise_per_run: int = 0) -
     return None
 
 
-def batch_seconds(n_runs: float, n_steps: float, *, compiled: bool = True) -> str:
-    """Rough wall time of ``n_runs`` runs of ``n_steps`` RK4 steps each in the batch (compiled or not), as text."""
-    rate = BATCH_STEPS_PER_SECOND if compiled else FALLBACK_STEPS_PER_SECOND
+def batch_seconds(n_runs: float, n_steps: float, *, compiled: bool = True, kernel: str = "vectorized") -> str:
+    """Rough wall time of ``n_runs`` runs of ``n_steps`` RK4 steps each in the batch, as text.
+
+    ``compiled`` False: the plain-Python fallback; ``kernel``: "vectorized" (the exercise's law) or "rows"
+    (every other kind).
+    """
+    if kernel not in COMPILE_SECONDS:
+        raise ValueError(f"kernel must be one of {', '.join(COMPILE_SECONDS)}, got {kernel!r}")
+    rate = (BATCH_STEPS_PER_SECOND if kernel == "vectorized" else ROWS_STEPS_PER_SECOND) if compiled else \
+        FALLBACK_STEPS_PER_SECOND
     return _duration(float(n_runs) * n_steps / rate)

@@ -1,0 +1,80 @@
+"""Benchmark: the compiled batch's loop for every kind (rrarm.sim.row_kernel), kind by kind, and its compile cache.
+
+Run:  .venv/bin/python benchmarks/bench_kinds.py [--runs 400] [--repeat 3]
+
+Printed: for each controller kind, RK4 steps per second over all runs (N runs of the vertical exercise,
+10 s at 1 ms, two cores), the median of --repeat calls after a warm-up, beside the exercise's own law on the
+vectorized kernel measured in the same process; then, in fresh interpreters with the kernels' folder new
+and empty (RRARM_KERNEL_DIR, NUMBA_CACHE_DIR), the first batch call (which compiles the loop) and the same
+call in the next process (which loads it from the cache).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import rrarm
+from rrarm.app.batch_runs import batch_spec
+from rrarm.app.controller_kinds import CONTROLLERS
+
+_FIRST_CALL = """
+import time
+import rrarm
+from rrarm.app.batch_runs import batch_spec
+scenario = rrarm.parse_scenario({"arm": {"plane": "vertical"}, "initial": {"q_deg": [-60.0, 120.0]},
+                                 "controller": {"type": "joint_pd"}, "simulation": {"duration": 0.01}}, origin="x.toml")
+t0 = time.perf_counter()
+batch_spec(scenario, {}, 2).simulate()
+print(time.perf_counter() - t0)
+"""
+
+
+def steps_per_second(kind: str, runs: int, repeat: int, *, friction: bool = True) -> float:
+    """Median RK4 steps per second over ``runs`` runs of 10 s of controller ``kind``."""
+    arm = {"plane": "vertical", **({"fv1": 0.1} if friction else {})}
+    scenario = rrarm.parse_scenario({"arm": arm, "initial": {"q_deg": [-60.0, 120.0]}, "controller": {"type": kind},
+                                     "simulation": {"duration": 10.0}}, origin=f"{kind}.toml")  # fmt: skip
+    spec = batch_spec(scenario, {}, runs)
+    spec.simulate()  # compile or load, and warm up
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        spec.simulate()
+        times.append(time.perf_counter() - t0)
+    return runs * 10_000 / statistics.median(times)
+
+
+def first_and_cached_call() -> tuple[float, float]:
+    """Seconds of the first batch call in a new install, and of the same call in the next process."""
+    with tempfile.TemporaryDirectory() as folder:
+        env = {**os.environ, "RRARM_KERNEL_DIR": folder, "NUMBA_CACHE_DIR": folder}
+        run = [subprocess.run([sys.executable, "-c", _FIRST_CALL], env=env, capture_output=True, text=True,
+                              check=True) for _ in range(2)]  # fmt: skip
+        return float(run[0].stdout), float(run[1].stdout)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=400)
+    parser.add_argument("--repeat", type=int, default=3)
+    args = parser.parse_args(argv)
+    exercise = steps_per_second("operational_space", args.runs, args.repeat, friction=False)
+    print(f"{args.runs} runs x 10 s, RK4 at 1 ms, vertical plane (fv1 = 0.1 N m s/rad: the loop of every kind), "
+          f"median of {args.repeat}")
+    print(f"  {'exercise, vectorized kernel':<34}: {exercise:10.3g} steps/s")
+    for kind in CONTROLLERS:
+        rate = steps_per_second(kind.name, args.runs, args.repeat)
+        print(f"  {kind.name:<34}: {rate:10.3g} steps/s   vectorized / this = {exercise / rate:5.1f} x")
+    first, cached = first_and_cached_call()
+    print(f"the loop of every kind: first call in a new install {first:.1f} s, the next process {cached:.2f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,166 @@
+"""The arm on scalars, for the compiled loop of every kind (:mod:`rrarm.sim.row_kernel`).
+
+An arm is one row of :data:`ARM_ROW` values: its link lengths, its base
+parameters (:data:`rrarm.model.regressor.BASE_PARAMETERS`, the only
+combinations of mass and inertia that act on the motion) and its Coulomb
+smoothing speed. The functions are :class:`rrarm.RRArm`'s closed forms
+written out on scalars, in the same order of operations where it matters,
+so a kind's compiled law rounds as its NumPy law does; the conformance matrix
+(``validation/conformance.py``) holds them to each other.
+
+Not imported by ``import rrarm``: only the batch loads it (it loads Numba).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .jit import njit
+
+__all__ = ["ARM_ROW", "arm_rows", "trig", "tip", "jacobian", "jacobian_dot_times", "inverse_dynamics",
+           "forward_dynamics", "gravity", "inverse_kinematics", "joint_reference", "wrap", "solve"]  # fmt: skip
+
+#: One arm, as the compiled laws read it: lengths [m], base parameters, v_c [rad/s].
+ARM_ROW = ("l1", "l2", "alpha", "beta", "delta", "gamma1", "gamma2", "fv1", "fv2", "fc1", "fc2", "coulomb_velocity")
+L1, L2, ALPHA, BETA, DELTA, GAMMA1, GAMMA2, FV1, FV2, FC1, FC2, VC = range(len(ARM_ROW))
+#: Where the base parameters start in a row (an adaptive law's initial estimates are these nine).
+BASE = ALPHA
+
+
+def arm_rows(parameters: np.ndarray) -> np.ndarray:
+    """Rows of :data:`ARM_ROW` from arms' parameters.
+
+    Parameters
+    ----------
+    parameters : ndarray, shape (N, 14)
+        l1, l2, r1, r2, m1, m2, iz1, iz2, g, fv1, fv2, fc1, fc2, coulomb_velocity per run
+        (:data:`rrarm.model.arm.RIGID_BODY_PARAMETERS` then :data:`rrarm.model.arm.FRICTION_PARAMETERS`).
+
+    Returns
+    -------
+    ndarray, shape (N, 12)
+    """
+    l1, l2, r1, r2, m1, m2, iz1, iz2, g, fv1, fv2, fc1, fc2, vc = parameters.T
+    # As RRArm.alpha, .beta, .delta and the gravity torque group them.
+    return np.column_stack([l1, l2, iz1 + iz2 + m1 * r1 * r1 + m2 * (l1 * l1 + r2 * r2), m2 * l1 * r2,
+                            iz2 + m2 * r2 * r2, (m1 * r1 + m2 * l1) * g, m2 * r2 * g, fv1, fv2, fc1, fc2, vc])
+
+
+@njit(inline="always", error_model="numpy")
+def trig(q1, q2):
+    """(s1, c1, s2, c2, s12, c12) of joint angles q1, q2 [rad]."""
+    return math.sin(q1), math.cos(q1), math.sin(q2), math.cos(q2), math.sin(q1 + q2), math.cos(q1 + q2)
+
+
+@njit(inline="always", error_model="numpy")
+def tip(arm, tr):
+    """The tip (x, y) [m] at trig values ``tr``."""
+    s1, c1, _, _, s12, c12 = tr
+    return arm[L1] * c1 + arm[L2] * c12, arm[L1] * s1 + arm[L2] * s12
+
+
+@njit(inline="always", error_model="numpy")
+def jacobian(arm, tr):
+    """J = ((j11, j12), (j21, j22)) [m/rad]."""
+    s1, c1, _, _, s12, c12 = tr
+    l1, l2 = arm[L1], arm[L2]
+    return -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12
+
+
+@njit(inline="always", error_model="numpy")
+def jacobian_dot_times(arm, tr, w1, w2, x1, x2):
+    """J'(q, q') x for rates (w1, w2) [rad/s] and a joint vector x."""
+    s1, c1, _, _, s12, c12 = tr
+    l1, l2 = arm[L1], arm[L2]
+    w12 = w1 + w2
+    d11, d12 = -l1 * c1 * w1 - l2 * c12 * w12, -l2 * c12 * w12
+    d21, d22 = -l1 * s1 * w1 - l2 * s12 * w12, -l2 * s12 * w12
+    return d11 * x1 + d12 * x2, d21 * x1 + d22 * x2
+
+
+@njit(inline="always", error_model="numpy")
+def solve(a11, a12, a21, a22, b1, b2):
+    """x with A x = b by Cramer's rule (:func:`rrarm.model.linalg2.solve_2x2`)."""
+    det = a11 * a22 - a12 * a21
+    return (a22 * b1 - a12 * b2) / det, (a11 * b2 - a21 * b1) / det
+
+
+@njit(inline="always", error_model="numpy")
+def gravity(arm, tr):
+    """N(q) [N m]."""
+    _, c1, _, _, _, c12 = tr
+    n2 = arm[GAMMA2] * c12
+    return arm[GAMMA1] * c1 + n2, n2
+
+
+@njit(inline="always", error_model="numpy")
+def _passive(arm, tr, w1, w2):
+    """C(q, q') q' + F(q') + N(q) [N m]."""
+    _, _, s2, _, _, _ = tr
+    h = -arm[BETA] * s2
+    n1, n2 = gravity(arm, tr)
+    p1 = h * (2.0 * w1 * w2 + w2 * w2) + n1
+    p2 = -h * w1 * w1 + n2
+    if arm[FV1] != 0.0 or arm[FV2] != 0.0 or arm[FC1] != 0.0 or arm[FC2] != 0.0:  # as RRArm, no tanh without friction
+        vc = arm[VC]
+        p1 += arm[FV1] * w1 + arm[FC1] * math.tanh(w1 / vc)
+        p2 += arm[FV2] * w2 + arm[FC2] * math.tanh(w2 / vc)
+    return p1, p2
+
+
+@njit(inline="always", error_model="numpy")
+def inverse_dynamics(arm, tr, w1, w2, a1, a2):
+    """tau = B(q) a + C(q, q') q' + F(q') + N(q) [N m] for joint accelerations a [rad/s^2]."""
+    c2 = tr[3]
+    b11, b12 = arm[ALPHA] + 2.0 * arm[BETA] * c2, arm[DELTA] + arm[BETA] * c2
+    p1, p2 = _passive(arm, tr, w1, w2)
+    return b11 * a1 + b12 * a2 + p1, b12 * a1 + arm[DELTA] * a2 + p2
+
+
+@njit(inline="always", error_model="numpy")
+def forward_dynamics(arm, tr, w1, w2, tau1, tau2):
+    """q'' = B(q)^-1 (tau - C(q, q') q' - F(q') - N(q)) [rad/s^2]."""
+    c2 = tr[3]
+    b11, b12 = arm[ALPHA] + 2.0 * arm[BETA] * c2, arm[DELTA] + arm[BETA] * c2
+    p1, p2 = _passive(arm, tr, w1, w2)
+    return solve(b11, b12, b12, arm[DELTA], tau1 - p1, tau2 - p2)
+
+
+@njit(inline="always", error_model="numpy")
+def wrap(angle):
+    """An angle wrapped to [-pi, pi) [rad] (:func:`rrarm.control.controllers.wrap_angle`)."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@njit(inline="always", error_model="numpy")
+def inverse_kinematics(arm, x, y, elbow):
+    """Joint angles (q1, q2) [rad] placing the tip at (x, y) [m]; ``elbow`` +1 up, -1 down.
+
+    A point outside the annulus gives NaN (the run then stops as diverged), where
+    :meth:`rrarm.RRArm.inverse_kinematics` raises; the scenario checks keep references inside it.
+    """
+    l1, l2 = arm[L1], arm[L2]
+    c2 = (x * x + y * y - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
+    if abs(c2) > 1.0 + 1e-12:
+        return math.nan, math.nan
+    c2 = min(max(c2, -1.0), 1.0)
+    s2 = math.sqrt(1.0 - c2 * c2) * elbow
+    return math.atan2(y, x) - math.atan2(l2 * s2, l1 + l2 * c2), math.atan2(s2, c2)
+
+
+@njit(inline="always", error_model="numpy")
+def joint_reference(arm, ref, elbow):
+    """(q_ref1, q_ref2, qd_ref1, qd_ref2, qdd_ref1, qdd_ref2) from a task reference (p, p', p'') by inverse kinematics.
+
+    q_ref = IK(p_ref), q_ref' = J^-1 p_ref', q_ref'' = J^-1 (p_ref'' - J' q_ref')
+    (:func:`rrarm.control.controllers.joint_reference`).
+    """
+    q1, q2 = inverse_kinematics(arm, ref[0], ref[1], elbow)
+    tr = trig(q1, q2)
+    j11, j12, j21, j22 = jacobian(arm, tr)
+    v1, v2 = solve(j11, j12, j21, j22, ref[2], ref[3])
+    d1, d2 = jacobian_dot_times(arm, tr, v1, v2, v1, v2)
+    a1, a2 = solve(j11, j12, j21, j22, ref[4] - d1, ref[5] - d2)
+    return q1, q2, v1, v2, a1, a2

@@ -1,0 +1,178 @@
+"""The compiled batch for every kind: the loop of :mod:`rrarm.sim.row_loop` with dispatchers assembled from the rows.
+
+Every controller and reference kind's row names its compiled function
+(:attr:`rrarm.app.kinds.Kind.kernel`, a :class:`rrarm.app.kinds.KernelForm`);
+:func:`assemble` writes the loop's source followed by two dispatchers that
+call them by index, one branch per row, into a module on disk, and Numba
+compiles it once and caches it beside that file. The module's name is a hash
+of everything it compiles from (the loop, the laws, the references, the arm's
+functions, the dispatchers and Numba's version), so a changed law is never
+served from a stale cache: a second process, or a second ``rrarm sweep``,
+loads the compiled code from disk in well under a second.
+
+The exercise's own law on a circle or a fixed point, without friction, runs
+on the vectorized kernel (:mod:`rrarm.sim.kernel`, four runs per instruction);
+every other kind runs here, one run at a time per thread.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import os
+import sys
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from .jit import NUMBA_AVAILABLE, num_threads
+
+__all__ = ["assemble", "run_rows", "kernel_directory", "KERNEL_DIRECTORY_VARIABLE"]
+
+#: Where the assembled module and its compiled cache go when set; else the user's cache folder.
+KERNEL_DIRECTORY_VARIABLE = "RRARM_KERNEL_DIR"
+
+_HERE = Path(__file__).resolve().parent
+# The sources the assembled module compiles from: a change to any of them is a new module.
+_SOURCES = ("row_loop.py", "kernel_arm.py", "kernel_laws.py", "kernel_references.py", "jit.py", "loop.py", "noise.py")
+_loaded: dict = {}
+
+
+def kernel_directory() -> Path:
+    """The folder of the assembled kernels: ``$RRARM_KERNEL_DIR``, else ``~/.cache/rrarm/kernels``.
+
+    Falls back to a folder in the system's temporary directory where the cache folder cannot be written.
+    """
+    chosen = os.environ.get(KERNEL_DIRECTORY_VARIABLE)
+    if chosen:
+        candidates = [Path(chosen)]
+    else:
+        cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+        candidates = [cache / "rrarm" / "kernels", Path(tempfile.gettempdir()) / f"rrarm-kernels-{os.getuid()}"]
+    for folder in candidates:
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            if os.access(folder, os.W_OK):
+                return folder
+        except OSError:
+            continue
+    raise OSError(f"no writable folder for the compiled batch's kernels (tried {', '.join(map(str, candidates))}); "
+                  f"set {KERNEL_DIRECTORY_VARIABLE} to one")  # fmt: skip
+
+
+def _dispatcher(name: str, signature: str, forms: list, what: str) -> list[str]:
+    """Source lines of ``name(index, ...)``: one branch per row, calling each row's function."""
+    arguments = signature.split(", ", 1)[1]
+    lines = ["", "", '@njit(error_model="numpy")', f"def {name}({signature}):",
+             f'    """{what}, assembled from the rows: index i calls row i\'s function."""']  # fmt: skip
+    for i, _ in enumerate(forms):
+        lines += [f"    if index == {i}:", f"        return _{name}_{i}({arguments})"]
+    lines.append("    return " + ("math.nan, math.nan" if name == "law_at" else "None"))
+    return lines
+
+
+def _source(laws: list[str], references: list[str]) -> str:
+    """The assembled module's source: the loop, then imports of the rows' functions and the two dispatchers."""
+    lines = [(_HERE / "row_loop.py").read_text(), "", "# ---- assembled from the kinds' rows by rrarm.sim.row_kernel"]
+    for name, functions in (("law_at", laws), ("reference_at", references)):
+        for i, target in enumerate(functions):
+            module, function = target.split(":")
+            lines.append(f"from {module} import {function} as _{name}_{i}  # noqa: E402")
+    lines += _dispatcher("law_at", "index, y, tr, rate, ref, c, model", laws, "The law of controller kind ``index``")
+    lines += _dispatcher("reference_at", "index, t, r, out", references, "The reference of reference kind ``index``")
+    return "\n".join(lines) + "\n"
+
+
+def assemble(laws: list[str], references: list[str]):
+    """The compiled module running ``laws[i]`` and ``references[j]`` by index, written and imported once.
+
+    Parameters
+    ----------
+    laws, references : list of str
+        ``"module:function"`` of each controller and reference kind, in registry order.
+
+    Returns
+    -------
+    module
+        With ``run_range`` (:mod:`rrarm.sim.row_loop`).
+    """
+    source = _source(laws, references)
+    digest = hashlib.sha256(source.encode())
+    for name in _SOURCES[1:]:
+        digest.update((_HERE / name).read_bytes())
+    if NUMBA_AVAILABLE:
+        import numba
+
+        digest.update(numba.__version__.encode())
+    name = f"rrarm_rows_{digest.hexdigest()[:16]}"
+    if name in _loaded:
+        return _loaded[name]
+    path = kernel_directory() / f"{name}.py"
+    if not path.exists() or path.read_text() != source:
+        # Written whole, then renamed: a concurrent process never imports half a file; an unchanged file keeps
+        # its time stamp, which Numba's cache checks.
+        partial = path.with_suffix(f".{os.getpid()}.tmp")
+        partial.write_text(source)
+        os.replace(partial, path)
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    _loaded[name] = module
+    return module
+
+
+def run_rows(module, law: int, path: int, states: int, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride,
+             threshold, keep):  # fmt: skip
+    """Every run through the assembled loop; returns (final_state, stats, errors, demands, trig_q2, angles, rates, states).
+
+    Parameters
+    ----------
+    module
+        From :func:`assemble`.
+    law, path : int
+        The controller and reference kinds' indices.
+    states : int
+        nz, the law's state size (0 for a stateless law).
+    C, R : ndarray, shape (N, wc), (N, wr)
+        The law's and the reference's parameter rows.
+    P, M : ndarray, shape (N, 12)
+        Plant and model (:data:`rrarm.sim.kernel_arm.ARM_ROW`).
+    LIM : ndarray, shape (N, 6)
+        Torque limits [N m] (inf for none), then the noise deviations of q1, q2 [rad], q1', q2' [rad/s].
+    Y0 : ndarray, shape (N, 4 + states)
+        Initial state, with the law's.
+    noise : ndarray, shape (N, NORMALS_PER_TICK * ticks), or None
+    n_steps, h, hold_every, stride, threshold, keep
+        As :func:`rrarm.sim.kernel.run_kernel`.
+
+    Returns
+    -------
+    tuple
+        As :func:`rrarm.sim.kernel.run_kernel`, then the law's state at the samples, shape (N, K_out + 1, states)
+        (or (1, 1, states) unless ``keep``).
+    """
+    n = C.shape[0]
+    n_out = n_steps // stride + 2
+    noise = np.zeros((n, 0)) if noise is None else np.ascontiguousarray(noise, dtype=float)
+    final_state, stats = np.empty((n, 4)), np.empty((n, 3))
+    errors, demands, trig_q2 = np.empty((n, n_out)), np.empty((2, n, n_out)), np.empty((2, n, n_out))
+    shape = (n, n_out) if keep else (1, 1)
+    angles, rates, z = np.empty((*shape, 2)), np.empty((*shape, 2)), np.empty((*shape, max(states, 1)))
+    arguments = (law, path, states, *(np.ascontiguousarray(a, dtype=float) for a in (C, R, P, M, LIM, Y0)), noise,
+                 n_steps, float(h), max(hold_every, 1), stride, float(threshold), bool(keep), hold_every > 0)
+    outputs = (final_state, stats, errors, demands, trig_q2, angles, rates, z)
+    threads = min(num_threads(), n)
+    if threads <= 1:
+        module.run_range(0, n, *arguments, *outputs)
+    else:
+        # Chunks of a few runs per thread, so a thread whose runs stop early takes more.
+        size = max(1, -(-n // (4 * threads)))
+        with ThreadPoolExecutor(max_workers=threads) as pool:
+            futures = [pool.submit(module.run_range, a, min(a + size, n), *arguments, *outputs)
+                       for a in range(0, n, size)]  # fmt: skip
+            for future in futures:
+                future.result()
+    return final_state, stats, errors, demands, trig_q2, angles, rates, z[..., :states]

@@ -1,0 +1,152 @@
+"""The loop of the compiled batch for every kind: fixed-step RK4, one run at a time, threads over the runs.
+
+This file is the loop's source, not a module to import: :mod:`rrarm.sim.row_kernel`
+appends to it the two dispatchers assembled from the kinds' rows
+(``law_at`` calls the controller kind's law of :mod:`rrarm.sim.kernel_laws`,
+``reference_at`` the reference kind's function of :mod:`rrarm.sim.kernel_references`)
+and compiles the whole as one module, cached on disk. The placeholders below
+keep this file valid Python for the linters; the assembled module replaces them.
+
+The loop is the single-run fixed-step loop of :mod:`rrarm.sim.fixed_step`, rule
+for rule, as the exercise's vectorized kernel (:mod:`rrarm.sim.kernel`) is: the
+controller at every RK4 stage (its state, if it has one, integrated with the
+arm), or at the ticks on the measured state (true state plus the run's standard
+normals times its noise deviations) with its saturated demand held; after every
+step the stop rules of :mod:`rrarm.sim.loop`; at every output sample |e|, the
+demand in force, sin and cos of q2 (and q, q', the law's state if asked); one
+more sample at the end of a step where a run came within the singularity
+threshold.
+"""
+
+import math
+
+import numpy as np
+
+from rrarm.sim.jit import njit
+from rrarm.sim.kernel_arm import L1, L2, forward_dynamics, tip, trig
+from rrarm.sim.loop import ANGLE_LIMIT
+from rrarm.sim.noise import NORMALS_PER_TICK
+
+__all__ = ["run_range"]
+
+
+def law_at(index, y, tr, rate, ref, c, model):  # pragma: no cover - replaced by the assembled dispatcher
+    """The law of controller kind ``index``: (tau1, tau2) demanded at state ``y`` (trig ``tr``), its state's rate into ``rate``."""
+    raise NotImplementedError("row_loop.py is compiled by rrarm.sim.row_kernel, which assembles law_at from the rows")
+
+
+def reference_at(index, t, r, out):  # pragma: no cover - replaced by the assembled dispatcher
+    """The reference of reference kind ``index`` at ``t`` into ``out`` (p, p', p'')."""
+    raise NotImplementedError("row_loop.py is compiled by rrarm.sim.row_kernel, which assembles reference_at")
+
+
+@njit(error_model="numpy")
+def _derivative(law, path, t, y, dy, ref, c, r, plant, model, limit1, limit2, held, tau1, tau2, nz):
+    """dy = (q', q'', z') at (t, y): the law's saturated torque (or the held one) on the plant."""
+    tr = trig(y[0], y[1])  # once, for the law and the plant
+    if held:
+        for i in range(nz):  # a law with state runs under continuous control only
+            dy[4 + i] = 0.0
+    else:
+        reference_at(path, t, r, ref)
+        demand1, demand2 = law_at(law, y, tr, dy[4:], ref, c, model)
+        tau1 = min(max(demand1, -limit1), limit1)
+        tau2 = min(max(demand2, -limit2), limit2)
+    a1, a2 = forward_dynamics(plant, tr, y[2], y[3], tau1, tau2)
+    dy[0], dy[1], dy[2], dy[3] = y[2], y[3], a1, a2
+
+
+@njit(error_model="numpy")
+def _record(i, t, y, run, path, law, r, c, plant, model, ref, scratch, held, demand1, demand2, keep, nz,
+            errors, demands, trig_q2, angles, rates, states):  # fmt: skip
+    """Sample ``i`` of run ``run`` at (t, y): |e|, the demand in force, sin q2, cos q2 (and the state if ``keep``)."""
+    reference_at(path, t, r, ref)
+    tr = trig(y[0], y[1])
+    px, py = tip(plant, tr)
+    errors[run, i] = math.sqrt((ref[0] - px) ** 2 + (ref[1] - py) ** 2)
+    if not held:  # the law at this state, as a single run evaluates it at its samples
+        demand1, demand2 = law_at(law, y, tr, scratch, ref, c, model)
+    demands[0, run, i], demands[1, run, i] = demand1, demand2
+    trig_q2[0, run, i], trig_q2[1, run, i] = math.sin(y[1]), math.cos(y[1])
+    if keep:
+        angles[run, i, 0], angles[run, i, 1] = y[0], y[1]
+        rates[run, i, 0], rates[run, i, 1] = y[2], y[3]
+        for j in range(nz):
+            states[run, i, j] = y[4 + j]
+
+
+@njit(error_model="numpy")
+def _run(run, law, path, nz, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, held,
+         final_state, stats, errors, demands, trig_q2, angles, rates, states):  # fmt: skip
+    """One run, writing its rows of the outputs (NaN after its last sample)."""
+    n = 4 + nz
+    y = Y0[run].copy()
+    k1, k2, k3, k4, stage = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    measured, scratch, ref = np.empty(n), np.empty(max(nz, 1)), np.empty(6)
+    c, r, plant, model = C[run], R[run], P[run], M[run]
+    limit1, limit2 = LIM[run, 0], LIM[run, 1]
+    noisy = noise.shape[1] > 0
+    status, n_out, t_stop = 0.0, 0, math.nan
+    demand1 = demand2 = held1 = held2 = math.nan
+    for k in range(n_steps + 1):
+        t = k * h
+        if held and k % hold_every == 0:
+            base = NORMALS_PER_TICK * (k // hold_every)
+            for j in range(n):
+                measured[j] = y[j]
+            if noisy:
+                for j in range(4):
+                    measured[j] += noise[run, base + j] * LIM[run, 2 + j]
+            reference_at(path, t, r, ref)
+            demand1, demand2 = law_at(law, measured, trig(measured[0], measured[1]), scratch, ref, c, model)
+            held1, held2 = min(max(demand1, -limit1), limit1), min(max(demand2, -limit2), limit2)
+        if k % stride == 0:
+            _record(n_out, t, y, run, path, law, r, c, plant, model, ref, scratch, held, demand1, demand2, keep, nz,
+                    errors, demands, trig_q2, angles, rates, states)  # fmt: skip
+            n_out += 1
+        if k == n_steps:
+            break
+        _derivative(law, path, t, y, k1, ref, c, r, plant, model, limit1, limit2, held, held1, held2, nz)
+        for j in range(n):
+            stage[j] = y[j] + 0.5 * h * k1[j]
+        _derivative(law, path, t + 0.5 * h, stage, k2, ref, c, r, plant, model, limit1, limit2, held, held1, held2, nz)
+        for j in range(n):
+            stage[j] = y[j] + 0.5 * h * k2[j]
+        _derivative(law, path, t + 0.5 * h, stage, k3, ref, c, r, plant, model, limit1, limit2, held, held1, held2, nz)
+        for j in range(n):
+            stage[j] = y[j] + h * k3[j]
+        _derivative(law, path, t + h, stage, k4, ref, c, r, plant, model, limit1, limit2, held, held1, held2, nz)
+        for j in range(n):
+            stage[j] = y[j] + (h / 6.0) * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+        bounded = (abs(stage[0]) < ANGLE_LIMIT and abs(stage[1]) < ANGLE_LIMIT and abs(stage[2]) < math.inf
+                   and abs(stage[3]) < math.inf)  # fmt: skip
+        if not bounded:  # a diverged run keeps its last good state, and no sample of the bad one
+            status, t_stop = 2.0, (k + 1) * h
+            break
+        for j in range(n):
+            y[j] = stage[j]
+        if abs(plant[L1] * plant[L2] * math.sin(y[1])) <= threshold:  # the state where it stopped is a sample
+            status, t_stop = 1.0, (k + 1) * h
+            _record(n_out, t_stop, y, run, path, law, r, c, plant, model, ref, scratch, held, demand1, demand2, keep,
+                    nz, errors, demands, trig_q2, angles, rates, states)  # fmt: skip
+            n_out += 1
+            break
+    for j in range(4):
+        final_state[run, j] = y[j]
+    stats[run, 0], stats[run, 1], stats[run, 2] = status, n_out, t_stop
+    errors[run, n_out:] = math.nan
+    demands[:, run, n_out:] = math.nan
+    trig_q2[:, run, n_out:] = math.nan
+    if keep:
+        angles[run, n_out:, :] = math.nan
+        rates[run, n_out:, :] = math.nan
+        states[run, n_out:, :] = math.nan
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def run_range(first, last, law, path, nz, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride, threshold, keep,
+              held, final_state, stats, errors, demands, trig_q2, angles, rates, states):  # fmt: skip
+    """Runs ``first .. last - 1``; the arguments are :func:`rrarm.sim.row_kernel.run_rows`'s."""
+    for run in range(first, last):
+        _run(run, law, path, nz, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, held,
+             final_state, stats, errors, demands, trig_q2, angles, rates, states)  # fmt: skip
