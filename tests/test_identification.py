@@ -3,7 +3,7 @@
 The end-to-end case runs the shipped excitation scenario once (sampled-data control at 1 kHz, 0.01 deg
 of angle noise, a torque limit, friction the controller does not know) and identifies from its folder:
 every base parameter of the simulated plant must lie within three of its stated standard errors
-(validation/identification_monte_carlo.py shows over 24 noise seeds that they are conservative).
+(scenarios/sweeps/identification_monte_carlo.toml shows over 100 noise seeds that they are conservative).
 """
 
 import json
@@ -169,7 +169,9 @@ def test_identified_table_pastes_into_a_scenario_and_is_the_studys(identified):
     pasted = next(v for v in study["variants"] if v["name"] == "identified-model")["controller"]["model"]
     assert set(pasted) == set(table)
     for key, value in table.items():
-        assert pasted[key] == pytest.approx(value, rel=1e-9, abs=1e-12), key
+        # To 1e-6: another machine's LAPACK moves the least-squares fit by a few 1e-9 (seen: 4.7e-9 on r1),
+        # a millionth of the standard errors; a stale table differs by far more.
+        assert pasted[key] == pytest.approx(value, rel=1e-6, abs=1e-12), key
 
 
 def test_identify_bad_input_is_refused_with_a_clear_line(tmp_path):

@@ -69,7 +69,7 @@ def test_sweep_command_writes_table_summary_and_figures(tmp_path):
     proc = rrarm_cli("sweep", path, "--out", out)
     assert proc.returncode == 0, proc.stderr
     assert {p.name for p in out.iterdir()} == {"runs.csv", "runs.parquet", "summary.json", "heatmap_settling_time.png",
-                                               "heatmap_steady_state_rms.png"}  # fmt: skip
+                                               "heatmap_steady_state_rms.png", "heatmap_peak_torque.png"}  # fmt: skip
     with open(out / "runs.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == 6 and rows[0]["wn"] == "4.0" and rows[2]["zeta"] == "1.3"
@@ -115,12 +115,12 @@ def test_monte_carlo_command_writes_the_envelope(tmp_path):
         ("[monte_carlo]\ndraws = 0\n[monte_carlo.model_relative]\nm1 = 0.1\n", r"\[monte_carlo\]\.draws"),
         ("[monte_carlo]\ndraws = 5\n[monte_carlo.model_relative]\nm9 = 0.1\n", r"model_relative\]\.m9: unknown key"),
         ("[monte_carlo]\ndraws = 5\n[monte_carlo.model_relative]\nm1 = 1.5\n", r"must be a number in \[0, 1\)"),
-        ("[monte_carlo]\ndraws = 5\n", "missing value: model_relative, plant_relative or noise_seed_per_draw"),
+        ("[monte_carlo]\ndraws = 5\n", "missing value: model_relative, plant_relative, uniform or noise_seed_per_draw"),
         ("speed = 2\n[grid]\nwn = [1.0]\n", "speed: unknown key"),
-        ("[grid]\nwn = [4.0, -1.0]\n", r"\[grid\]\.wn: every value must be > 0"),
-        ("[grid]\nzeta = [0.0]\n", r"\[grid\]\.zeta: every value must be > 0"),
+        ("[grid]\nwn = [4.0, -1.0]\n", r"\[grid\]\.wn: must be > 0, got -1.0"),
+        ("[grid]\nzeta = [0.0]\n", r"\[grid\]\.zeta: must be > 0, got 0.0"),
         ("[grid]\nradius = [0.5, 5.0]\n", r"\[grid\]\.radius: 5.0: circle leaves the reachable workspace"),
-        ("[grid]\nomega = [0.0]\n", r"\[grid\]\.omega: 0.0: omega must be a finite number > 0"),
+        ("[grid]\nomega = [0.0]\n", r"\[grid\]\.omega: omega must be a finite number > 0 rad/s, got 0.0"),
         ("[grid]\nmodel_r1 = [1.5]\n", r"\[grid\]\.model_r1: a relative error of 1.5 gives an invalid arm: r1 must"),
     ],
 )

@@ -54,6 +54,7 @@ def _run_epilog() -> str:
 
 
 def _sweep_epilog() -> str:
+    from .app.identification_sweep import IDENTIFY_KEYS
     from .app.sweep_format import GRID_KEYS, MONTE_CARLO_KEYS, SWEEP_KEYS
 
     def names(keys):
@@ -64,7 +65,12 @@ def _sweep_epilog() -> str:
             f"  top level        {names(SWEEP_KEYS)}; base is required\n"
             f"  [grid]           lists of values of {names(grid)}, model_<p>, plant_<p> (relative errors)\n"
             f"  [monte_carlo]    {names(MONTE_CARLO_KEYS)}; [monte_carlo.model_relative] and .plant_relative: "
-            "p = half-width x draws uniformly in [1 - x, 1 + x] times nominal\n"
+            "p = half-width x draws uniformly in [1 - x, 1 + x] times nominal; [monte_carlo.uniform]: key = "
+            "[low, high] draws a key of the base's kinds uniformly\n"
+            f"  [identify]       {names(IDENTIFY_KEYS)}: identify each run from its controller log (estimates, "
+            "standard errors, z-scores)\n"
+            "A grid varies the keys of the base's own controller and reference kinds; kp, kd take the unit of "
+            "the base's kind.\n"
             "The base scenario may use what the batch runs (its kinds' rows say which); a feature it does not run "
             "is refused, naming the key. Too big a sweep is refused with its estimate.\n"
             "Exit status: 0 written, 1 a write error, 2 bad input (nothing written).")
@@ -243,7 +249,7 @@ def _whole_number_at_least_one(text: str) -> int:
 def _cmd_sweep(args) -> int:
     from .app.cluster import dask_client
     from .app.sweep import fallback_notice, load_sweep, run_sweep
-    from .sim.limits import batch_seconds
+    from .sim.limits import COMPILE_SECONDS, batch_seconds
     from .io.folders import write_sweep
     from .io.progress import ProgressBoard
 
@@ -257,7 +263,9 @@ def _cmd_sweep(args) -> int:
         steps = sweep.base.simulation.duration / sweep.step
         # On standard output: standard error keeps to one line when the runs are refused.
         print(f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s, about "
-              f"{batch_seconds(sweep.n_runs, steps)} (plus about 14 s to compile the kernel on first use)")  # fmt: skip
+              f"{batch_seconds(sweep.n_runs, steps, kernel=sweep.kernel)} (plus about "
+              f"{COMPILE_SECONDS[sweep.kernel]:.0f} s to compile the kernel on this machine's first use; it is then "
+              "cached)")  # fmt: skip
     board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done", unit="run")
     with dask_client(address=args.dask, workers=args.workers) as client:
         try:
@@ -275,6 +283,12 @@ def _cmd_sweep(args) -> int:
         line += f" (settling time median {settle['median']:.3f} s, p95 {settle['p95']:.3f} s)"
     if rms:
         line += f"; steady-state RMS |e| median {rms['median']:.2e} m, p95 {rms['p95']:.2e} m"
+    if "identification" in summary:  # a data run: what was identified, not how well it tracked
+        from .io.identification_folder import identification_spread_table
+
+        line = (f"{sweep.name}: {summary['runs']} runs ({sweep.kind}), {summary['succeeded']} completed, "
+                f"{summary['identification']['runs_identified']} identified\n"
+                + identification_spread_table(summary["identification"]))  # fmt: skip
     print(line)
     print(f"files in {out}/")
     return EXIT_PASS
@@ -503,8 +517,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     sweep = sub.add_parser(
         "sweep", help="run a grid or Monte Carlo sweep of a scenario in batches",
-        description="Run a sweep file: a base scenario (operational-space controller on a circle or a point) and a [grid] "
-        "or seeded [monte_carlo] draws, in batches of fixed-step RK4 runs (rrarm.simulate_batch). Writes "
+        description="Run a sweep file: a base scenario (any controller and reference kind, with friction, noise, "
+        "torque limits, sampled control) and a [grid] or seeded [monte_carlo] draws, in batches of fixed-step RK4 runs (rrarm.simulate_batch). Writes "
         "runs.csv (one row per run; also runs.parquet when pyarrow is installed), summary.json and figures (heat maps for a 2-D grid, the error envelope "
         "for Monte Carlo) into DIR. With --workers N or --dask ADDRESS the batches run on a Dask cluster, with "
         "the same results to the last bit.",

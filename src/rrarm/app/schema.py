@@ -18,7 +18,8 @@ from .controller_kinds import LOOP_KEYS
 from .grading_config import GRADING_KEYS, LIMITS_KEYS, POINTS_KEYS
 from .kinds import Registry
 from .scenario_format import SECTIONS, TOP_KEYS
-from .sweep_format import GRID_KEYS, MONTE_CARLO_KEYS, RELATIVE_KEYS, SWEEP_KEYS
+from .identification_sweep import IDENTIFY_KEYS
+from .sweep_format import GRID_KEYS, MONTE_CARLO_KEYS, RELATIVE_KEYS, SWEEP_KEYS, UNIFORM_KEYS
 
 __all__ = ["SCHEMAS", "schema", "schema_json", "SCHEMA_FILES"]
 
@@ -94,13 +95,16 @@ def sweep_schema() -> dict:
     """The sweep file's schema."""
     relative = keys_schema(RELATIVE_KEYS, doc="parameter = half-width of the relative draw, in [0, 1)")
     mc_keys = tuple(k for k in MONTE_CARLO_KEYS if k.type != "table")
+    uniform = keys_schema(UNIFORM_KEYS, doc="key = [low, high] of a key of the base's kinds")
     monte_carlo = keys_schema(mc_keys, doc="seeded random draws",
-                              subtables={"model_relative": relative, "plant_relative": relative})  # fmt: skip
+                              subtables={"model_relative": relative, "plant_relative": relative,
+                                         "uniform": uniform})  # fmt: skip
     monte_carlo["required"] = ["draws"]
     grid = keys_schema(GRID_KEYS, doc="every combination of the lists")
     grid["minProperties"] = 1
-    body = keys_schema(tuple(k for k in SWEEP_KEYS if k.type != "table"), subtables={"grid": grid,
-                                                                                     "monte_carlo": monte_carlo})
+    identify = keys_schema(IDENTIFY_KEYS, doc="identify each run from its controller log")
+    body = keys_schema(tuple(k for k in SWEEP_KEYS if k.type != "table"),
+                       subtables={"grid": grid, "monte_carlo": monte_carlo, "identify": identify})  # fmt: skip
     body["required"] = ["base"]
     body["oneOf"] = [{"required": ["grid"]}, {"required": ["monte_carlo"]}]
     return _document("rrarm sweep", {"description": "A sweep for `rrarm sweep`: a base scenario, then a grid or "

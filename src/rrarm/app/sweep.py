@@ -21,14 +21,17 @@ A sweep file (TOML)::
     [monte_carlo.plant_relative]     # the plant's parameters, the same way
     m2 = 0.1
 
-Grid keys: ``wn``, ``zeta`` (both axes), ``radius``, ``omega`` (circle),
-``torque_limit`` (N m, both joints), ``damping`` and ``damping_band`` (m,
-the damped singularity policy), ``noise_q_std_deg``, ``noise_qd_std_deg_s``
-and ``noise_seed`` (measurement noise; the base needs a controller rate),
-and ``model_<p>`` or ``plant_<p>`` for a relative error of parameter ``<p>``
-(e.g. ``model_m2 = [-0.2, 0.0, 0.2]``). The base scenario may use only what
-the batch path runs (:data:`rrarm.app.paths.BATCH`: the operational-space
-controller on a circle or a fixed point, with any of the loop's
+Grid keys: every numeric key of the base's controller and reference kinds
+(their rows declare them: ``wn``, ``zeta``, ``kd``, ``damping`` of the
+exercise's law, ``sliding_gain`` and ``adaptation_gain`` of the adaptive
+laws, ``radius`` and ``omega`` of a circle, ...; one value per run sets both
+axes), ``torque_limit`` (N m, both joints), ``noise_q_std_deg``,
+``noise_qd_std_deg_s`` and ``noise_seed`` (measurement noise; the base needs
+a controller rate), and ``model_<p>`` or ``plant_<p>`` for a relative error
+of arm parameter ``<p>``, friction included (e.g. ``model_m2 = [-0.2, 0.0,
+0.2]``). Each value is checked as a scenario file giving it would be. The
+base scenario may use only what the batch path runs
+(:data:`rrarm.app.paths.BATCH`: every kind, with any of the loop's
 conditions); anything else is refused naming its key.
 
 Runs are split into chunks of ``chunk_size``; each chunk is one
@@ -50,12 +53,13 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.metrics import METRIC_COLUMNS
-from ..control.references import Circle, circle_workspace_problem
-from ..model.arm import FRICTION_PARAMETERS, RIGID_BODY_PARAMETERS
+from ..control.references import reference_workspace_problem
 from ..sim.limits import batch_seconds, sample_count
-from .batch_runs import DEFAULT_BATCH_STEP, batch_spec
-from .config import Table, read_toml
-from .sweep_format import GRID_KEY_NAMES, GRID_KEYS, MONTE_CARLO_KEYS, RELATIVE_KEYS, SWEEP_KEYS, VARIATION_KEYS
+from .batch_runs import DEFAULT_BATCH_STEP, batch_kernel, batch_spec, kind_variation_keys, vary_kinds
+from .config import FieldError, Table, read_toml
+from .identification_sweep import IDENTIFY_KEYS, IdentifySettings, identification_spread, identify_runs
+from .sweep_format import (ARM_VARIATION_PARAMETERS, GRID_KEY_NAMES, GRID_KEYS, MONTE_CARLO_KEYS, RELATIVE_KEYS,
+                           SWEEP_KEYS, UNIFORM_KEYS, VARIATION_KEYS)  # fmt: skip
 from .paths import BATCH, require_path
 from .scenario import Scenario, ScenarioError, load_scenario
 
@@ -85,14 +89,21 @@ class Sweep:
     model_relative: dict = field(default_factory=dict)
     plant_relative: dict = field(default_factory=dict)
     noise_seed_per_draw: bool = False
+    uniform: dict = field(default_factory=dict)
     step: float = DEFAULT_BATCH_STEP
     chunk_size: int = 2000
     source: str | None = None
+    identify: IdentifySettings | None = None
 
     @property
     def kind(self) -> str:
         """"grid" or "monte_carlo"."""
         return "grid" if self.grid else "monte_carlo"
+
+    @property
+    def kernel(self) -> str:
+        """The compiled kernel its runs take ("vectorized" or "rows", :func:`rrarm.app.batch_runs.batch_kernel`)."""
+        return batch_kernel(self.base)
 
     @property
     def n_runs(self) -> int:
@@ -104,46 +115,83 @@ def _fail(origin, key, message):
     raise ScenarioError(f"{origin}: {key}: {message}")
 
 
-def _relative_table(table: Table) -> dict:
+def _zero_parameter(base: Scenario, which: str, name: str) -> str | None:
+    """Why a relative error of ``name`` of the base's plant or model means nothing (it is 0), else None."""
+    arm = base.arm_hat if which == "model" else base.plant
+    if getattr(arm, name) == 0.0:
+        table = "[controller.model]" if which == "model" else "[arm]"
+        return f"the base's {name} is 0, so a relative error of it is 0 too; give {table}.{name} a value in the base"
+    return None
+
+
+def _relative_table(table: Table, base: Scenario, which: str) -> dict:
     """A [monte_carlo.*_relative] table: parameter = half-width in [0, 1)."""
-    table.allowed = RIGID_BODY_PARAMETERS
-    for key in table.data:
-        if key in FRICTION_PARAMETERS:
-            table.fail(key, "joint friction is not run by `rrarm sweep` (the compiled batch); run such scenarios "
-                            "one at a time with `rrarm run`")  # fmt: skip
+    table.allowed = ARM_VARIATION_PARAMETERS
     out = table.read_keys(RELATIVE_KEYS)
     for key, value in out.items():
         if not 0.0 <= value < 1.0:
             table.fail(key, f"must be a number in [0, 1), got {table.data[key]!r}")
+        problem = _zero_parameter(base, which, key)
+        if problem:
+            table.fail(key, problem)
     table.finish()
     return out
+
+
+def _uniform_table(table: Table, base: Scenario, origin) -> dict:
+    """A [monte_carlo.uniform] table: key = [low, high], each end a value the base can take."""
+    own = (*VARIATION_KEYS, *kind_variation_keys(base))
+    table.allowed = tuple(k for k in own if k != "noise_seed")
+    for key in table.data:
+        if key not in table.allowed:
+            table.fail(key, f"not a key of the base's kinds or the loop; this base's keys: {', '.join(table.allowed)}")
+    out = table.read_keys(tuple(k for k in UNIFORM_KEYS if k.name in table.allowed))
+    table.finish()
+    for key, (low, high) in out.items():
+        if not low < high:
+            table.fail(key, f"must be [low, high] with low < high, got {[low, high]}")
+        for value in (low, high):
+            try:
+                _check_grid_value(origin, base, key, value)
+            except ScenarioError as exc:
+                table.fail(key, str(exc).split(": ", 2)[-1])
+    return out
+
+
+def _check_kind_value(origin, base: Scenario, key: str, value: float):
+    """Fail, naming the key, where a value of a kind's key makes a scenario its kind refuses or cannot track."""
+    where = f"[grid].{key}"
+    try:
+        varied = vary_kinds(base, {key: value})
+    except FieldError as exc:  # the kind's own message, with the value where it does not quote it
+        _fail(origin, where, exc.message if "got" in exc.message else f"{value!r}: {exc.message}")
+    if varied.reference is not base.reference:
+        problem = reference_workspace_problem(base.plant, varied.reference, base.simulation.duration,
+                                              base.singularity_threshold)  # fmt: skip
+        if problem:
+            _fail(origin, where, f"{value!r}: {problem}")
 
 
 def _check_grid_value(origin, base: Scenario, key: str, value: float):
     """Fail, naming the key, where one grid value would make an invalid run of ``base``."""
     where = f"[grid].{key}"
-    positive = {"wn": "rad/s", "zeta": "a damping ratio", "torque_limit": "N m", "damping": "m", "damping_band": "m"}
-    if key in positive and not value > 0.0:
-        _fail(origin, where, f"every value must be > 0 ({positive[key]}), got {value!r}")
+    if key in kind_variation_keys(base):
+        _check_kind_value(origin, base, key, value)
+        return
+    if key == "torque_limit" and not value > 0.0:
+        _fail(origin, where, f"every value must be > 0 (N m), got {value!r}")
     if key in ("noise_q_std_deg", "noise_qd_std_deg_s", "noise_seed") and not value >= 0.0:
         _fail(origin, where, f"every value must be >= 0, got {value!r}")
     if key == "noise_seed" and value != int(value):
         _fail(origin, where, f"every value must be a whole number, got {value!r}")
     if key.startswith("noise_") and base.controller.rate is None:
         _fail(origin, where, "measurement noise needs sampled-data control: set [controller].rate in the base")
-    if key in ("radius", "omega"):
-        if not isinstance(base.reference, Circle):
-            _fail(origin, where, "the base's reference is not a circle")
-        try:
-            circle = dataclasses.replace(base.reference, **{key: value})
-        except ValueError as exc:
-            _fail(origin, where, f"{value!r}: {exc}")
-        problem = circle_workspace_problem(base.plant, circle, base.singularity_threshold)
-        if problem:
-            _fail(origin, where, f"{value!r}: {problem}")
     if key.startswith(("model_", "plant_")):
         which, name = key.split("_", 1)
         arm = base.arm_hat if which == "model" else base.plant
+        problem = _zero_parameter(base, which, name)
+        if problem:
+            _fail(origin, where, problem)
         try:
             dataclasses.replace(arm, **{name: getattr(arm, name) * (1.0 + value)})
         except ValueError as exc:
@@ -155,7 +203,8 @@ def _check_size(origin, sweep_key, base: Scenario, n_runs: int, step: float):
     samples = sample_count(base.simulation.duration, base.simulation.output_rate)
     steps = base.simulation.duration / step
     if n_runs > MAX_SWEEP_RUNS:
-        _fail(origin, sweep_key, f"{n_runs:.3g} runs (about {batch_seconds(n_runs, steps)} on two cores); a sweep has "
+        _fail(origin, sweep_key, f"{n_runs:.3g} runs (about {batch_seconds(n_runs, steps, kernel=batch_kernel(base))} "
+                                 "on two cores); a sweep has "
                                  f"at most {MAX_SWEEP_RUNS:,}: fewer values or draws")  # fmt: skip
     if float(n_runs) * samples > MAX_KEPT_ERROR_SAMPLES:
         _fail(origin, sweep_key, f"{n_runs:,} runs x {samples:,} samples of |e| would keep "
@@ -199,13 +248,18 @@ def load_sweep(path) -> Sweep:
         top.fail("chunk_size", f"must be a whole number >= 1, got {chunk!r}")
     if top.has("grid") == top.has("monte_carlo"):
         _fail(origin, "[grid] or [monte_carlo]", "give exactly one of the two")
-    grid, draws, seed, model_rel, plant_rel, per_draw = {}, 0, 0, {}, {}, False
+    grid, draws, seed, model_rel, plant_rel, per_draw, uniform = {}, 0, 0, {}, {}, False, {}
     if top.has("grid"):
         table = top.sub("grid")
-        table.allowed = (*VARIATION_KEYS, "model_<p>", "plant_<p>")
+        own = kind_variation_keys(base)
+        table.allowed = (*VARIATION_KEYS, *own, "model_<p>", "plant_<p>")
         if not table.data:
             table.fail(None, "must be a table of key = [values]")
         for key in table.data:
+            if key in GRID_KEY_NAMES and not key.startswith(("model_", "plant_")) and key not in VARIATION_KEYS \
+                    and key not in own:
+                kinds = f"the base's {base.controller.type} controller and {type(base.reference).__name__} reference"
+                table.fail(key, f"not a key of {kinds}; this base's keys: {', '.join(table.allowed)}")
             if key not in GRID_KEY_NAMES:
                 table.fail(key, f"unknown key; allowed keys: {', '.join(table.allowed)}")
         values = table.read_keys(GRID_KEYS)
@@ -227,15 +281,28 @@ def load_sweep(path) -> Sweep:
         per_draw = params.get("noise_seed_per_draw", False)
         if per_draw and base.noise is None:
             mc.fail("noise_seed_per_draw", "the base scenario has no [noise] to seed")
-        model_rel = _relative_table(mc.sub("model_relative")) if mc.has("model_relative") else {}
-        plant_rel = _relative_table(mc.sub("plant_relative")) if mc.has("plant_relative") else {}
+        model_rel = _relative_table(mc.sub("model_relative"), base, "model") if mc.has("model_relative") else {}
+        plant_rel = _relative_table(mc.sub("plant_relative"), base, "plant") if mc.has("plant_relative") else {}
+        uniform = _uniform_table(mc.sub("uniform"), base, origin) if mc.has("uniform") else {}
         mc.finish()
-        if not model_rel and not plant_rel and not per_draw:
-            mc.fail(None, "missing value: model_relative, plant_relative or noise_seed_per_draw says what to draw")
+        if not model_rel and not plant_rel and not per_draw and not uniform:
+            mc.fail(None, "missing value: model_relative, plant_relative, uniform or noise_seed_per_draw says what "
+                          "to draw")  # fmt: skip
+    identify = None
+    if top.has("identify"):
+        table = top.sub("identify")
+        table.allowed = tuple(k.name for k in IDENTIFY_KEYS)
+        settings = table.read_keys(IDENTIFY_KEYS)
+        table.finish()
+        if base.controller.rate is None:
+            table.fail(None, "identification reads each run's controller log: set [controller].rate in the base")
+        if not settings.get("cutoff_hz", 1.0) > 0:
+            table.fail("cutoff_hz", f"must be > 0 Hz, got {settings['cutoff_hz']!r}")
+        identify = IdentifySettings(**settings)
     top.finish()
     return Sweep(name=name, base=base, grid=grid, draws=draws, seed=seed, model_relative=model_rel,
-                 plant_relative=plant_rel, noise_seed_per_draw=per_draw, step=float(step), chunk_size=chunk,
-                 source=origin)  # fmt: skip
+                 plant_relative=plant_rel, noise_seed_per_draw=per_draw, uniform=uniform, step=float(step),
+                 chunk_size=chunk, source=origin, identify=identify)  # fmt: skip
 
 
 def sweep_parameters(sweep: Sweep) -> dict[str, np.ndarray]:
@@ -243,7 +310,8 @@ def sweep_parameters(sweep: Sweep) -> dict[str, np.ndarray]:
 
     Grid: the Cartesian product in the file's key order (the last key varies
     fastest). Monte Carlo: ``model_<p>``/``plant_<p>`` relative errors drawn
-    uniformly from the seeded generator, in sorted key order; with
+    uniformly from the seeded generator, in sorted key order, then the
+    ``[monte_carlo.uniform]`` keys in [low, high], in sorted key order; with
     ``noise_seed_per_draw``, ``noise_seed`` = the base's seed + the draw's index.
     """
     if sweep.grid:
@@ -258,18 +326,32 @@ def sweep_parameters(sweep: Sweep) -> dict[str, np.ndarray]:
     for prefix, table in (("model", sweep.model_relative), ("plant", sweep.plant_relative)):
         for key in sorted(table):
             params[f"{prefix}_{key}"] = rng.uniform(-table[key], table[key], sweep.draws)
+    # After the relative errors, so that adding a uniform draw leaves theirs as they were.
+    for key in sorted(sweep.uniform):
+        low, high = sweep.uniform[key]
+        params[key] = rng.uniform(low, high, sweep.draws)
     if sweep.noise_seed_per_draw:
         params["noise_seed"] = sweep.base.noise.seed + np.arange(sweep.draws, dtype=np.int64)
     return params
 
 
-def _run_chunk(base: Scenario, params: dict, step: float):
+def _run_chunk(base: Scenario, params: dict, step: float, identify: IdentifySettings | None = None):
     """One chunk of runs; returns (metrics dict of arrays, error norms (n, K), t)."""
     n = len(next(iter(params.values())))
-    batch = batch_spec(base, params, n, step=step).simulate()
+    spec = batch_spec(base, params, n, step=step)
+    if identify is not None:  # one sample per tick, the angles kept: each run's controller log
+        spec = dataclasses.replace(spec, output_rate=base.controller.rate, keep_samples=True)
+    batch = spec.simulate()
     metrics = {"success": batch.success, "status": batch.status}
     for name, column in SWEEP_METRICS.items():
         metrics[name] = column.of(batch.metrics)
+    # The larger joint's: what a torque budget is set by, one number per run for the maps.
+    metrics["peak_torque_n_m"] = np.fmax(metrics["peak_torque1_n_m"], metrics["peak_torque2_n_m"])
+    if identify is not None:
+        metrics.update(identify_runs(batch, spec, base, identify))
+        # The error envelope at the base's own output rate, not the controller's.
+        every = max(1, round(base.controller.rate / base.simulation.output_rate))
+        return metrics, batch.error_norm[:, ::every], batch.t[::every]
     return metrics, batch.error_norm, batch.t
 
 
@@ -282,6 +364,11 @@ class SweepResult:
     metrics: dict
     t: np.ndarray
     error_norm: np.ndarray
+
+    @property
+    def kernel(self) -> str:
+        """The compiled kernel its runs take ("vectorized" or "rows", :func:`rrarm.app.batch_runs.batch_kernel`)."""
+        return batch_kernel(self.base)
 
     @property
     def n_runs(self) -> int:
@@ -299,8 +386,14 @@ class SweepResult:
         """Counts and quantiles of each metric (finite values), JSON-ready."""
         out = {"name": self.sweep.name, "kind": self.sweep.kind, "runs": self.n_runs,
                "succeeded": int(np.sum(self.metrics["success"])), "parameters": list(self.parameters)}  # fmt: skip
+        if self.sweep.identify is not None:
+            from ..model.regressor import base_parameters
+
+            constant = not any(k.startswith("plant_") for k in self.parameters)
+            out["identification"] = identification_spread(self.metrics, base_parameters(self.sweep.base.plant)
+                                                           if constant else None)  # fmt: skip
         for key, values in self.metrics.items():
-            if key in ("success", "status"):
+            if key in ("success", "status", "identified", "friction_model", "identification_problem"):
                 continue
             finite = np.asarray(values, dtype=float)
             finite = finite[np.isfinite(finite)]
@@ -326,7 +419,7 @@ def fallback_notice(sweep: Sweep, *, compiled: bool | None = None) -> str | None
     if NUMBA_AVAILABLE if compiled is None else compiled:
         return None
     steps = sweep.base.simulation.duration / sweep.step
-    slow, fast = (batch_seconds(sweep.n_runs, steps, compiled=c) for c in (False, True))
+    slow, fast = (batch_seconds(sweep.n_runs, steps, compiled=c, kernel=sweep.kernel) for c in (False, True))
     return (f"the compiled batch is not available ({NUMBA_PROBLEM or 'numba could not be loaded'}); its plain-Python "
             f"fallback runs these {sweep.n_runs:,} runs in about {slow} (compiled: about {fast}): install numba "
             "(pip install numba) to run at full speed")  # fmt: skip
@@ -354,13 +447,14 @@ def run_sweep(sweep: Sweep, *, progress=None, client=None) -> SweepResult:
     outcomes = []
     if client is None:
         for (a, b), chunk in zip(bounds, chunks):
-            outcomes.append(_run_chunk(sweep.base, chunk, sweep.step))
+            outcomes.append(_run_chunk(sweep.base, chunk, sweep.step, sweep.identify))
             if progress is not None:
                 progress(b, n)
     else:
         from dask.distributed import as_completed
 
-        futures = [client.submit(_run_chunk, sweep.base, chunk, sweep.step, pure=False) for chunk in chunks]
+        futures = [client.submit(_run_chunk, sweep.base, chunk, sweep.step, sweep.identify, pure=False)
+                   for chunk in chunks]  # fmt: skip
         index = {f.key: i for i, f in enumerate(futures)}
         results, done = [None] * len(futures), 0
         for future in as_completed(futures):

@@ -13,6 +13,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from ..app.experiment import ScenarioRun
+from ..app.reference_kinds import reference_kind
 from ..viz.animation import frame_count, render_animation
 from ..viz.figures import (
     COMPARISON_FIGURES,
@@ -260,11 +261,16 @@ def write_sweep(result, out_dir) -> list[Path]:
             json.dump(result.summary(), f, indent=2, allow_nan=False)
             f.write("\n")
         figures = {}
-        if result.sweep.kind == "monte_carlo":
+        if result.sweep.identify is not None:
+            from ..viz.identification_figures import plot_identification_spread
+
+            figures["identification"] = plot_identification_spread(result)
+        if result.sweep.kind == "monte_carlo" and reference_kind(result.sweep.base.reference).tracking:
             figures["error_envelope"] = plot_sweep_envelope(result)
         elif len(result.sweep.grid) == 2:
             figures["heatmap_settling_time"] = plot_sweep_heatmap(result, "settling_time_s")
             figures["heatmap_steady_state_rms"] = plot_sweep_heatmap(result, "steady_state_rms_error_m")
+            figures["heatmap_peak_torque"] = plot_sweep_heatmap(result, "peak_torque_n_m")
         elif len(result.sweep.grid) == 1:
             figures["settling_time"] = plot_sweep_line(result, "settling_time_s")
         for stem, fig in figures.items():

@@ -18,7 +18,8 @@ from ..model.arm import ARM_PARAMETERS, RRArm
 from ..model.regressor import BASE_PARAMETERS, BASE_UNITS, base_parameters
 from .atomic import atomic_directory
 
-__all__ = ["write_identification", "identification_summary", "controller_model_toml", "realized_arm"]
+__all__ = ["identification_spread_table", "write_identification", "identification_summary", "controller_model_toml",
+           "realized_arm"]
 
 
 def realized_arm(model: IdentifiedModel, samples: IdentificationSamples) -> tuple[RRArm | None, str | None]:
@@ -51,6 +52,23 @@ def _document(model: IdentifiedModel, samples: IdentificationSamples, arm, why_n
         out["true_values"] = {name: {"value": float(v), "error": float(e - v), "z": float((e - v) / s) if s > 0 else None}
                               for name, v, e, s in zip(BASE_PARAMETERS, truth, model.estimate, model.standard_error)}  # fmt: skip
     return out
+
+
+def identification_spread_table(spread: dict) -> str:
+    """An identification Monte Carlo's spread per parameter (:func:`rrarm.app.identification_sweep.identification_spread`),
+    as a text table: the estimates' mean and spread against the standard errors the fits report."""
+    lines = [f"{'parameter':<10}{'true':>10}{'mean':>11}{'spread':>10}{'mean se':>10}{'spread/se':>10}"
+             f"{'z mean':>8}{'z std':>7}{'|z|<2':>7}"]  # fmt: skip
+    for name, p in spread["parameters"].items():
+        if not p["estimated"]:
+            lines.append(f"{name:<10}{'':>10}  not estimated (the friction model leaves it out)")
+            continue
+        true = "varies" if p["true"] is None else f"{p['true']:.5g}"
+        ratio = "" if p["spread_over_standard_error"] is None else f"{p['spread_over_standard_error']:.2f}"
+        z_std = "" if p["z_std"] is None else f"{p['z_std']:.2f}"
+        lines.append(f"{name:<10}{true:>10}{p['mean']:>11.5g}{p['spread']:>10.2g}{p['mean_standard_error']:>10.2g}"
+                     f"{ratio:>10}{p['z_mean']:>8.2f}{z_std:>7}{p['within_2_se']:>7.0%}")  # fmt: skip
+    return "\n".join(lines)
 
 
 def identification_summary(model: IdentifiedModel, samples: IdentificationSamples) -> str:

@@ -401,6 +401,7 @@ _METRIC_LABELS = {
     "steady_state_rms_error_m": "steady-state RMS |e| [m]",
     "peak_torque1_n_m": "peak |tau1| [N m]",
     "peak_torque2_n_m": "peak |tau2| [N m]",
+    "peak_torque_n_m": "peak |tau| of either joint [N m]",
 }
 
 

@@ -13,7 +13,7 @@ from matplotlib.figure import Figure
 from ..analysis.identification import IdentifiedModel
 from ..model.regressor import BASE_PARAMETERS, BASE_UNITS
 
-__all__ = ["plot_torque_fit", "plot_residuals", "plot_estimates"]
+__all__ = ["plot_torque_fit", "plot_residuals", "plot_estimates", "plot_identification_spread"]
 
 _COLORS = ("tab:blue", "tab:orange")
 
@@ -96,4 +96,55 @@ def plot_estimates(models, truth=None, *, labels=None) -> Figure:
     ax.set_title("Identified base parameters, bars ±2 standard errors")
     if ax.get_legend_handles_labels()[0]:
         ax.legend(loc="lower right", fontsize=8)
+    return fig
+
+
+def plot_identification_spread(result) -> Figure:
+    """An identification Monte Carlo: each parameter's z-scores over the runs, and its relative errors.
+
+    Parameters
+    ----------
+    result : SweepResult
+        A sweep with ``[identify]`` (:mod:`rrarm.app.identification_sweep`): ``<p>_estimate``, ``<p>_z``.
+
+    Returns
+    -------
+    Figure
+        Left: (estimate - true) / standard error per parameter, one dot per run, with its box and the +-2 band a
+        right standard error puts 95 % of the runs in. Right: (estimate - true) / true [%], where the truth is
+        not 0.
+    """
+    from ..model.regressor import base_parameters
+
+    metrics = result.metrics
+    ok = np.asarray(metrics["identified"], dtype=bool)
+    truth = base_parameters(result.sweep.base.plant)
+    names = [p for p in BASE_PARAMETERS if np.isfinite(np.asarray(metrics[f"{p}_z"], dtype=float)[ok]).any()]
+    fig = Figure(figsize=(10.5, 4.8), layout="constrained")
+    ax_z, ax_rel = fig.subplots(1, 2)
+    rng = np.random.default_rng(0)  # a fixed jitter: the figure is the same on every run
+    for i, p in enumerate(names):
+        z = np.asarray(metrics[f"{p}_z"], dtype=float)[ok]
+        z = z[np.isfinite(z)]
+        ax_z.boxplot(z, positions=[i], widths=0.5, showfliers=False, medianprops={"color": "black"})
+        ax_z.plot(i + rng.uniform(-0.18, 0.18, z.size), z, ".", color="tab:blue", alpha=0.5, markersize=4)
+        j = BASE_PARAMETERS.index(p)
+        if truth[j] != 0.0:
+            est = np.asarray(metrics[f"{p}_estimate"], dtype=float)[ok]
+            rel = 100.0 * (est[np.isfinite(est)] - truth[j]) / truth[j]
+            ax_rel.boxplot(rel, positions=[i], widths=0.5, showfliers=False, medianprops={"color": "black"})
+            ax_rel.plot(i + rng.uniform(-0.18, 0.18, rel.size), rel, ".", color="tab:orange", alpha=0.5, markersize=4)
+    ax_z.axhspan(-2.0, 2.0, color="tab:green", alpha=0.12, label="|z| < 2 (95 % if the standard errors are right)")
+    ax_z.axhline(0.0, color="0.4", linewidth=0.8)
+    ax_z.set_ylabel("(estimate - true) / standard error")
+    ax_z.set_title(f"z-scores over {int(ok.sum())} identified runs")
+    ax_z.legend(loc="upper right", fontsize=8)
+    ax_rel.axhline(0.0, color="0.4", linewidth=0.8)
+    ax_rel.set_ylabel("(estimate - true) / true [%]")
+    ax_rel.set_title("relative error of each estimate")
+    for ax in (ax_z, ax_rel):
+        ax.set_xticks(range(len(names)), names, rotation=35, ha="right", rotation_mode="anchor")
+        ax.set_xlim(-0.6, len(names) - 0.4)
+        ax.grid(True, axis="y", alpha=0.3)
+    fig.suptitle(f"{result.sweep.name}: {result.n_runs} runs of {result.sweep.base.name}")
     return fig
