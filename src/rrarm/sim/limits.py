@@ -48,11 +48,11 @@ BATCH_STEPS_PER_SECOND = 2.0e7
 #: The same loop in plain Python, where Numba cannot load (measured: 8,400-10,100 run-steps/s, 8-32 runs of 1 s).
 FALLBACK_STEPS_PER_SECOND = 1.0e4
 #: RK4 steps per second of the loop of every kind (rrarm.sim.row_kernel), one run per thread, on two cores
-#: (benchmarks/bench_kinds.py: 1.0-1.6e6 over the kinds, 400 runs of 10 s).
-ROWS_STEPS_PER_SECOND = 1.0e6
+#: (benchmarks/bench_kinds.py: 0.74-1.12e6 over the kinds, 400 runs of 10 s; the vectorized kernel 8.7e6 then).
+ROWS_STEPS_PER_SECOND = 8.0e5
 #: Seconds the first use of each compiled kernel takes on a new machine (then cached on disk;
 #: benchmarks/bench_compile.py).
-COMPILE_SECONDS = {"vectorized": 14.0, "rows": 20.0}
+COMPILE_SECONDS = {"vectorized": 14.0, "rows": 26.0}
 
 _BYTES_PER_SAMPLE = 1000
 _SECONDS_PER_FIXED_STEP = 500e-6  # four controller and plant evaluations in NumPy
