@@ -147,3 +147,12 @@ def test_monte_carlo_draws_a_kinds_key_uniformly_after_the_relative_errors_it_le
     bad.write_text(common + "[monte_carlo.uniform]\nadaptation_gain = [-1.0, 2.0]\n")
     out = rrarm_cli("sweep", str(bad), "--out", str(tmp_path / "out"))
     assert out.returncode == 2 and "[monte_carlo.uniform].adaptation_gain: must be one number >= 0" in out.stderr
+
+
+def test_a_sweep_of_data_runs_says_so_instead_of_judging_their_tracking(tmp_path):
+    sweep = tmp_path / "s.toml"
+    sweep.write_text(f'base = "{(REPO / "scenarios" / "identification" / "excitation.toml").as_posix()}"\n'
+                     "[monte_carlo]\ndraws = 2\nnoise_seed_per_draw = true\n")
+    out = rrarm_cli("sweep", str(sweep), "--out", str(tmp_path / "out"))
+    assert out.returncode == 0 and "data runs (the reference is not a tracking task)" in out.stdout, out.stderr
+    assert "settled below" not in out.stdout and not (tmp_path / "out" / "error_envelope.png").exists()

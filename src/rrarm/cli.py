@@ -283,6 +283,11 @@ def _cmd_sweep(args) -> int:
         line += f" (settling time median {settle['median']:.3f} s, p95 {settle['p95']:.3f} s)"
     if rms:
         line += f"; steady-state RMS |e| median {rms['median']:.2e} m, p95 {rms['p95']:.2e} m"
+    from .app.reference_kinds import reference_kind
+
+    if not reference_kind(sweep.base.reference).tracking:  # a data run: tracking is not its specification
+        line = (f"{sweep.name}: {summary['runs']} runs ({sweep.kind}), {summary['succeeded']} completed; data "
+                "runs (the reference is not a tracking task): add [identify] to identify each one")  # fmt: skip
     if "identification" in summary:  # a data run: what was identified, not how well it tracked
         from .io.identification_folder import identification_spread_table
 
