@@ -447,9 +447,12 @@ def plot_sweep_heatmap(result, metric: str = "settling_time_s", *, ax=None):
     ax.set_yticks(range(len(ys)), [f"{y:g}" for y in ys])
     ax.set_xlabel(keys[0])
     ax.set_ylabel(keys[1])
-    fig.colorbar(mesh, ax=ax, label=_METRIC_LABELS.get(metric, metric))
-    ax.set_title(f"{_METRIC_LABELS.get(metric, metric)}, {result.n_runs} runs\n"
-                 "grey: never settled, or the run stopped (singular or diverged)")  # fmt: skip
+    if masked.count():
+        fig.colorbar(mesh, ax=ax, label=_METRIC_LABELS.get(metric, metric))
+        note = "grey: never settled, or the run stopped (singular or diverged)"
+    else:  # a colour scale of nothing would only mislead
+        note = f"no run has a value: none settled to {result.sweep.base.verification.tolerance:g} m, or every run stopped"
+    ax.set_title(f"{_METRIC_LABELS.get(metric, metric)}, {result.n_runs} runs\n{note}")
     return fig
 
 
