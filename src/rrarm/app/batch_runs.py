@@ -97,10 +97,10 @@ def vary_kinds(scenario: Scenario, values: dict) -> Scenario:
             out = dataclasses.replace(out, controller=dataclasses.replace(scenario.controller, law=law))
         if changes["reference"]:
             out = dataclasses.replace(out, reference=dataclasses.replace(scenario.reference, **changes["reference"]))
-    except FieldError:
-        raise
     except ValueError as exc:
-        raise FieldError(next(iter(values)), str(exc)) from None
+        if isinstance(exc, FieldError):  # the kind named the field already
+            raise
+        raise FieldError(next(iter(values)), str(exc)) from None  # a reference's own check: name the first key
     return out
 
 
@@ -198,7 +198,8 @@ def _per_run_scenarios(scenario: Scenario, variations: dict, n: int) -> tuple[li
     try:
         scenarios = [vary_kinds(scenario, dict(zip(varied, row))) for row in unique]
     except FieldError as exc:
-        raise ScenarioError(f"{scenario.source or scenario.name}: [grid].{exc.field or varied[0]}: {exc.message}") from None
+        # load_sweep checks every value as it reads the file; this is for a caller of batch_spec
+        raise ScenarioError(f"{scenario.source or scenario.name}: {exc.field or varied[0]}: {exc.message}") from None
     return scenarios, index.reshape(-1)
 
 
@@ -285,7 +286,7 @@ def batch_spec(scenario: Scenario, variations: dict | None = None, n: int = 1, *
     qd_std = np.zeros(2) if noise is None else np.asarray(noise.qd_std)
     scenarios, index = _per_run_scenarios(scenario, variations, n)
     if batch_kernel(scenario) == "vectorized":
-        kinds = {**_vectorized_arguments(scenarios, index)}
+        kinds = _vectorized_arguments(scenarios, index)
         model = {p: v for p, v in model.items() if p in RIGID_BODY_PARAMETERS}
     else:
         kinds = {"kinds": _kernel_kinds(scenarios, index)}

@@ -78,8 +78,7 @@ def identify_runs(batch, spec, base, settings: IdentifySettings) -> dict[str, np
     out["identification_problem"] = np.array([""] * n, dtype=object)
     known = base.arm_hat
     seeds = np.broadcast_to(np.asarray(spec.noise_seed), (n,))
-    limit = np.broadcast_to(np.asarray(spec.torque_limit, dtype=float), (n, 2)) if np.ndim(spec.torque_limit) < 2 \
-        else np.asarray(spec.torque_limit, dtype=float)  # fmt: skip
+    limit = np.broadcast_to(np.asarray(spec.torque_limit, dtype=float), (n, 2))
     for i in range(n):
         if s.status[i] != "completed":
             out["identification_problem"][i] = f"the run stopped ({s.status[i]})"

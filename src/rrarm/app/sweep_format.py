@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from ..model.arm import FRICTION_PARAMETERS, RIGID_BODY_PARAMETERS
+from ..model.arm import ARM_PARAMETERS
 from ..sim.loop import DEFAULT_FIXED_STEP as DEFAULT_BATCH_STEP
 from .config import Key
 from .controller_kinds import CONTROLLERS
@@ -30,8 +30,8 @@ VARIATION_KEYS = {
     "noise_qd_std_deg_s": ("standard deviation of the measured rates", "deg/s"),
     "noise_seed": ("seed of the measurement noise", ""),
 }
-#: The arm parameters a sweep may vary by a relative error (``model_<p>``, ``plant_<p>``), friction included.
-ARM_VARIATION_PARAMETERS = RIGID_BODY_PARAMETERS + FRICTION_PARAMETERS
+#: The arm parameters a sweep may vary by a relative error (``model_<p>``, ``plant_<p>``): all, friction included.
+ARM_VARIATION_PARAMETERS = ARM_PARAMETERS
 #: The key types of a kind whose value a sweep may vary, one number per run.
 GRIDDABLE_TYPES = ("number", "pair_or_number", "numbers_or_number")
 

@@ -33,7 +33,7 @@ import numpy as np
 
 from ..control.controllers import DEFAULT_KD, DEFAULT_KP
 from ..control.references import Circle
-from ..model.arm import FRICTION_PARAMETERS, RIGID_BODY_PARAMETERS, RRArm
+from ..model.arm import ARM_PARAMETERS, FRICTION_PARAMETERS, RIGID_BODY_PARAMETERS, RRArm
 from .jit import NUMBA_AVAILABLE
 from .kernel import KERNEL_ROWS, STATUS_NAMES, run_kernel
 from .limits import batch_size_problem
@@ -52,8 +52,8 @@ _CIRCLE = Circle()
 #: The arm's parameters that ``plant`` and ``model`` may override per run on the vectorized kernel. It has no
 #: joint friction (its tanh would be a libm call in the vectorized loop): friction runs with ``kinds``.
 ARM_FIELDS = RIGID_BODY_PARAMETERS
-#: The same on the loop of every kind (``kinds``), friction included.
-KINDS_ARM_FIELDS = RIGID_BODY_PARAMETERS + FRICTION_PARAMETERS
+#: The same on the loop of every kind (``kinds``): every parameter of the arm, friction included.
+KINDS_ARM_FIELDS = ARM_PARAMETERS
 
 
 @dataclass(frozen=True, eq=False)
