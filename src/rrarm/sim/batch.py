@@ -5,7 +5,10 @@ the operational-space feedback-linearizing controller with its own model of
 the arm, tracking a circle or a fixed point, from its own initial state,
 with optional torque limits, an optional zero-order hold with measurement
 noise, and any singularity policy. Every parameter may differ per run:
-pass arrays of length N, or scalars that apply to all.
+pass arrays of length N, or scalars that apply to all. With ``kinds``
+(:class:`KernelKinds`) the runs are any registered controller and reference
+kind instead, joint friction included, on the loop assembled from the kinds'
+rows (:mod:`rrarm.sim.row_kernel`).
 
 The integration is classical RK4 with a fixed step ``step``; the controller
 is evaluated at every RK4 stage (continuous control) or, with
