@@ -33,7 +33,7 @@ from .controller_kinds import CONTROLLERS
 from .paths import BATCH, require_path
 from .reference_kinds import REFERENCES, reference_kind
 from .scenario import Scenario, ScenarioError
-from .sweep_format import ARM_VARIATION_PARAMETERS, GRIDDABLE_TYPES
+from .sweep_format import ARM_VARIATION_PARAMETERS, sweepable_keys
 
 __all__ = ["BatchSpec", "batch_spec", "run_in_batch", "DEFAULT_BATCH_STEP", "kind_variation_keys", "vary_kinds",
            "batch_kernel"]
@@ -50,15 +50,8 @@ def kind_variation_keys(scenario: Scenario) -> dict[str, tuple[str, Key]]:
     dict of str to (str, Key)
         name -> ("controller" or "reference", its declaration).
     """
-    out = {}
-    reference = reference_kind(scenario.reference)
-    for section, kind in (("controller", scenario.controller.kind), ("reference", reference)):
-        if section == "reference" and not dataclasses.is_dataclass(kind.settings):
-            continue
-        for key in kind.keys:
-            if key.type in GRIDDABLE_TYPES:
-                out[key.name] = (section, key)
-    return out
+    kinds = (("controller", scenario.controller.kind), ("reference", reference_kind(scenario.reference)))
+    return {key.name: (section, key) for section, kind in kinds for key in sweepable_keys(kind)}
 
 
 def _change(key: Key, value) -> dict:

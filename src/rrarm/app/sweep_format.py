@@ -19,8 +19,7 @@ from .controller_kinds import CONTROLLERS
 from .reference_kinds import REFERENCES
 
 __all__ = ["VARIATION_KEYS", "GRID_KEYS", "GRID_KEY_NAMES", "SWEEP_KEYS", "MONTE_CARLO_KEYS", "RELATIVE_KEYS",
-           "UNIFORM_KEYS",
-           "ARM_VARIATION_PARAMETERS", "GRIDDABLE_TYPES", "kind_grid_keys"]
+           "UNIFORM_KEYS", "ARM_VARIATION_PARAMETERS", "GRIDDABLE_TYPES", "kind_grid_keys", "sweepable_keys"]
 
 #: What a sweep may vary per run of the loop itself, with its doc and unit (the kinds' keys and ``model_<p>``,
 #: ``plant_<p>`` beside them).
@@ -36,16 +35,21 @@ ARM_VARIATION_PARAMETERS = ARM_PARAMETERS
 GRIDDABLE_TYPES = ("number", "pair_or_number", "numbers_or_number")
 
 
+def sweepable_keys(kind) -> tuple[Key, ...]:
+    """The keys of a kind's row a sweep may vary, one number per run: its numeric keys, none of a kind whose
+    settings are not a dataclass of their own (the excitation, designed as a whole)."""
+    if not dataclasses.is_dataclass(kind.settings):
+        return ()
+    return tuple(key for key in kind.keys if key.type in GRIDDABLE_TYPES)
+
+
 def kind_grid_keys() -> tuple[Key, ...]:
     """Every numeric key of every kind's row, once, as a grid key naming the kinds that take it."""
     owners: dict[str, list] = {}
     for registry in (CONTROLLERS, REFERENCES):
         for kind in registry:
-            if not dataclasses.is_dataclass(kind.settings):  # designed as a whole (the excitation): not swept
-                continue
-            for key in kind.keys:
-                if key.type in GRIDDABLE_TYPES:
-                    owners.setdefault(key.name, []).append((key, f"{kind.name} {registry.section}"))
+            for key in sweepable_keys(kind):
+                owners.setdefault(key.name, []).append((key, f"{kind.name} {registry.section}"))
     out = []
     for name, declared in owners.items():
         key = declared[0][0]

@@ -338,7 +338,7 @@ def run_batch(
             K, np.ascontiguousarray(Y0.T), noise, n_steps, float(step), hold_every, stride,
             float(singularity_threshold), keep_samples, damped=bool(np.any(D[:, 0] > 0)),
         )  # fmt: skip
-        model_lengths, damping_rows = M[:, :2].copy(), D
+        damping_rows = D
     else:
         from .kernel_arm import BASE, arm_rows
         from .row_kernel import assemble, run_rows
@@ -360,7 +360,6 @@ def run_batch(
         damping_rows = np.column_stack([
             np.zeros(n) if kinds.damping is None else _column(kinds.damping, n, "damping"),
             np.full(n, np.inf) if kinds.damping_band is None else _column(kinds.damping_band, n, "damping_band")])
-        model_lengths = M[:, :2].copy()
     n_samples = stats[:, 1].astype(int)
     status = np.array(STATUS_NAMES)[stats[:, 0].astype(int)]
     t_stop = stats[:, 2].copy()
@@ -382,7 +381,7 @@ def run_batch(
         q_final=final_state[:, :2],
         qd_final=final_state[:, 2:],
         plant_lengths=P[:, :2].copy(),
-        model_lengths=model_lengths,
+        model_lengths=M[:, :2].copy(),
         torque_limit=L,
         damping=damping_rows[:, 0].copy(),
         damping_band=damping_rows[:, 1].copy(),

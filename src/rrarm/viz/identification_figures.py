@@ -114,11 +114,11 @@ def plot_identification_spread(result) -> Figure:
         right standard error puts 95 % of the runs in. Right: (estimate - true) / true [%], where the truth is
         not 0.
     """
-    from ..model.regressor import base_parameters
-
     metrics = result.metrics
     ok = np.asarray(metrics["identified"], dtype=bool)
-    truth = base_parameters(result.sweep.base.plant)
+    # The truth as the sweep's summary states it (None where the plant varies over the runs: no relative errors).
+    spread = result.summary()["identification"]["parameters"]
+    truth = [spread[p]["true"] for p in BASE_PARAMETERS]
     names = [p for p in BASE_PARAMETERS if np.isfinite(np.asarray(metrics[f"{p}_z"], dtype=float)[ok]).any()]
     fig = Figure(figsize=(10.5, 4.8), layout="constrained")
     ax_z, ax_rel = fig.subplots(1, 2)
@@ -129,7 +129,7 @@ def plot_identification_spread(result) -> Figure:
         ax_z.boxplot(z, positions=[i], widths=0.5, showfliers=False, medianprops={"color": "black"})
         ax_z.plot(i + rng.uniform(-0.18, 0.18, z.size), z, ".", color="tab:blue", alpha=0.5, markersize=4)
         j = BASE_PARAMETERS.index(p)
-        if truth[j] != 0.0:
+        if truth[j] is not None and truth[j] != 0.0:
             est = np.asarray(metrics[f"{p}_estimate"], dtype=float)[ok]
             rel = 100.0 * (est[np.isfinite(est)] - truth[j]) / truth[j]
             ax_rel.boxplot(rel, positions=[i], widths=0.5, showfliers=False, medianprops={"color": "black"})
