@@ -41,6 +41,18 @@ __all__ = ["GradeTest", "GradeReport", "grade_submission", "read_submission", "S
 _H = 1e-6
 
 
+def _closed_loop_tolerances(accuracy: float) -> tuple:
+    """(rtol, atol) of the closed loops for a closed_loop_accuracy [m]: atol 1e-4 of it, rtol 10 atol.
+
+    At the default accuracy of 1e-6 m (atol 1e-10, rtol 1e-9) a correct controller follows the designed
+    error dynamics to about 5e-10 m, 2,000 times inside it, with fewer controller calls (each a round trip
+    to the submission's process) than at rrarm's default 1e-11; a tighter accuracy tightens both, down to
+    rrarm's defaults.
+    """
+    atol = min(1e-10, max(1e-12, 1e-4 * accuracy))
+    return 10.0 * atol, atol
+
+
 class SubmissionError(Exception):
     """The submission cannot be read at all (missing, not text, not a notebook); exit status 2."""
 
@@ -391,19 +403,16 @@ def _exercise_case(name):
 
 
 class _Proxy:
-    """controller(t, q, qd) that asks the submission, one call per evaluation."""
+    """controller(t, q, qd) that asks the submission, one call per evaluation (over the sandbox's binary channel)."""
 
     def __init__(self, sandbox, arm, circle, kp, kd):
-        self.sandbox, self.params, self.spec = sandbox, params_of(arm), _spec(circle)
-        self.kp, self.kd = list(kp), list(kd)
+        self.channel = sandbox.closed_loop(params_of(arm), _spec(circle), kp, kd)
 
     def __call__(self, t, q, qd):
-        answer = self.sandbox.call("control_torque", [[float(t), list(map(float, q)), list(map(float, qd)), self.params,
-                                                        self.kp, self.kd]], reference=self.spec)[0]  # fmt: skip
         try:
-            return _as_array(answer, "control_torque")
+            return _as_array(self.channel(t, q, qd), "control_torque")
         except _Wrong as exc:
-            raise _Wrong(f"{exc} at t = {t:.4g} s") from None
+            raise _Wrong(f"{exc} at t = {t:.4g} s, q = {_fmt(q)}, q' = {_fmt(qd)}") from None
 
 
 def _grade_controller(sandbox, source, states, rng, config, failed_parts=()) -> list:
@@ -443,9 +452,11 @@ def _closed_loop_test(sandbox, name, case, config) -> GradeTest:
     arm, circle, q0, kp, kd = case
     where = ("an arm, circle and gains you have not seen" if name == "hidden"
              else f"the exercise's {name} case")  # fmt: skip
+    rtol, atol = _closed_loop_tolerances(config.closed_loop_accuracy)
     try:
         # 50 Hz samples: the verdict's deviation is checked on them, and each is one more call of the submission.
-        result = simulate(arm, _Proxy(sandbox, arm, circle, kp, kd), q0, [0.0, 0.0], 10.0, reference=circle, output_rate=50.0)
+        result = simulate(arm, _Proxy(sandbox, arm, circle, kp, kd), q0, [0.0, 0.0], 10.0, reference=circle,
+                          output_rate=50.0, rtol=rtol, atol=atol)  # fmt: skip
     except _Wrong as exc:
         return GradeTest(test, "control_torque", 0.0, points, f"on {where} your controller failed: {exc}")
     verdict = verify(result, kp, kd)

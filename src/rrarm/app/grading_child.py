@@ -8,13 +8,23 @@ nested list of floats, or what went wrong). The grader's reference values and se
 reach it. Messages are JSON lines on two pipes of their own (their file descriptors are the
 arguments), so whatever the submission prints (on stdout and stderr, a capped file) cannot
 be mistaken for an answer.
+
+A closed loop calls the controller thousands of times in sequence, so for it the child
+switches to fixed binary frames (:data:`STATE_FRAME` in, :data:`TORQUE_FRAME` out): a JSON
+round trip costs several times the controller itself.
 """
 
 import json
 import math
 import os
+import struct
 import sys
 import traceback
+
+#: One closed-loop request: t [s], q (2) [rad], q' (2) [rad/s]; a NaN t ends the loop.
+STATE_FRAME = struct.Struct("<5d")
+#: One closed-loop answer: status (0 torque, 1 a JSON answer follows, its length next), u (2) [N m].
+TORQUE_FRAME = struct.Struct("<bI2d")
 
 __all__ = ["main"]
 
@@ -48,12 +58,45 @@ def _circle(spec):
     return reference
 
 
+def _answer(function, args):
+    """One call's answer as JSON data: its value, or what it raised."""
+    try:
+        return _describe(function(*args))
+    except SystemExit as exc:
+        return {"error": f"called sys.exit({exc.code!r})"}
+    except BaseException as exc:  # noqa: BLE001 - whatever the submission raises is its error
+        return {"error": "".join(traceback.format_exception_only(type(exc), exc)).strip()[:500]}
+
+
+def _closed_loop(function, request, incoming, outgoing):
+    """Answer STATE_FRAMEs with TORQUE_FRAMEs until a NaN t: control_torque at fixed params, reference, gains."""
+    import numpy as np
+
+    params, kp, kd = request["params"], np.asarray(request["kp"], float), np.asarray(request["kd"], float)
+    reference = _circle(request["reference"])
+    while True:
+        frame = incoming.read(STATE_FRAME.size)
+        if len(frame) < STATE_FRAME.size:
+            return
+        t, q1, q2, qd1, qd2 = STATE_FRAME.unpack(frame)
+        if math.isnan(t):
+            return
+        answer = _answer(function, (t, np.array([q1, q2]), np.array([qd1, qd2]), params, reference, kp, kd))
+        value = answer.get("value")
+        if value is not None and len(value) == 2 and not isinstance(value[0], list):
+            outgoing.write(TORQUE_FRAME.pack(0, 0, float(value[0]), float(value[1])))
+        else:
+            text = json.dumps(answer).encode()
+            outgoing.write(TORQUE_FRAME.pack(1, len(text), 0.0, 0.0) + text)
+        outgoing.flush()
+
+
 def main():
-    incoming = os.fdopen(int(sys.argv[1]), "r", encoding="utf-8")
-    outgoing = os.fdopen(int(sys.argv[2]), "w", encoding="utf-8")
+    incoming = os.fdopen(int(sys.argv[1]), "rb")
+    outgoing = os.fdopen(int(sys.argv[2]), "wb")
 
     def send(message):
-        outgoing.write(json.dumps(message) + "\n")
+        outgoing.write((json.dumps(message) + "\n").encode())
         outgoing.flush()
 
     source = json.loads(incoming.readline())["source"]
@@ -69,26 +112,20 @@ def main():
     send({"loaded": True, "names": sorted(k for k, v in namespace.items() if callable(v))})
     import numpy as np
 
-    for line in incoming:
+    for line in iter(incoming.readline, b""):
         request = json.loads(line)
         function = namespace.get(request["function"])
-        extra = {}
-        if "reference" in request:
-            extra = {"reference": _circle(request["reference"])}
+        if "closed_loop" in request:
+            _closed_loop(function, request["closed_loop"], incoming, outgoing)
+            continue
+        reference = _circle(request["reference"]) if "reference" in request else None
         answers = []
         for args in request["calls"]:
             args = [np.asarray(a, dtype=float) if isinstance(a, list) else a for a in args]
-            try:
-                if "reference" in request:  # control_torque(t, q, qd, params, reference, kp, kd)
-                    t, q, qd, params, kp, kd = args
-                    value = function(t, q, qd, params, extra["reference"], kp, kd)
-                else:
-                    value = function(*args)
-                answers.append(_describe(value))
-            except SystemExit as exc:
-                answers.append({"error": f"called sys.exit({exc.code!r})"})
-            except BaseException as exc:  # noqa: BLE001
-                answers.append({"error": "".join(traceback.format_exception_only(type(exc), exc)).strip()[:500]})
+            if reference is not None:  # control_torque(t, q, qd, params, reference, kp, kd)
+                t, q, qd, params, kp, kd = args
+                args = (t, q, qd, params, reference, kp, kd)
+            answers.append(_answer(function, args))
         send({"answers": answers})
 
 

@@ -25,6 +25,7 @@ installed package (rrarm included); it is not a security boundary against a dete
 from __future__ import annotations
 
 import json
+import math
 import os
 import resource
 import select
@@ -36,9 +37,12 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["Limits", "Sandbox", "SandboxError", "LoadError"]
+from .grading_child import STATE_FRAME, TORQUE_FRAME
+
+__all__ = ["Limits", "Sandbox", "SandboxError", "LoadError", "ClosedLoopChannel"]
 
 _CHILD = Path(__file__).with_name("grading_child.py")
+
 
 
 @dataclass(frozen=True)
@@ -135,14 +139,18 @@ class Sandbox:
         self.names = set(reply["names"])
 
     def _send(self, message: dict) -> None:
+        self._send_bytes((json.dumps(message) + "\n").encode())
+
+    def _send_bytes(self, data: bytes) -> None:
         try:
-            os.write(self._to_child, (json.dumps(message) + "\n").encode())
+            os.write(self._to_child, data)
         except (BrokenPipeError, OSError):
             pass  # the child is gone; _receive says why
 
-    def _receive(self, doing: str) -> dict:
+    def _fill(self, enough, doing: str) -> None:
+        """Read from the child until ``enough(buffer)``, within the wall-time limit; raises SandboxError."""
         deadline = time.monotonic() + self.limits.wall_seconds
-        while b"\n" not in self._buffer:
+        while not enough(self._buffer):
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 self.close()
@@ -158,8 +166,16 @@ class Sandbox:
                     raise SandboxError(f"answered with more than 64 MB while {doing}")
             elif self._process.poll() is not None:
                 raise SandboxError(self._death(doing))
+
+    def _receive(self, doing: str) -> dict:
+        self._fill(lambda buffer: b"\n" in buffer, doing)
         line, self._buffer = self._buffer.split(b"\n", 1)
         return json.loads(line)
+
+    def _receive_bytes(self, size: int, doing: str) -> bytes:
+        self._fill(lambda buffer: len(buffer) >= size, doing)
+        data, self._buffer = self._buffer[:size], self._buffer[size:]
+        return data
 
     def _death(self, doing: str) -> str:
         try:
@@ -207,6 +223,22 @@ class Sandbox:
         self._send(message)
         return self._receive(f"running {function}")["answers"]
 
+    def closed_loop(self, params: dict, reference: dict, kp, kd) -> "ClosedLoopChannel":
+        """A channel that asks ``control_torque(t, q, q', params, reference, kp, kd)`` one state at a time.
+
+        Parameters
+        ----------
+        params : dict
+            The arm's parameters, as the submission receives them.
+        reference : dict
+            The circle (center, radius, omega, phase).
+        kp, kd : array_like, shape (2,)
+            Gain diagonals [1/s^2], [1/s].
+        """
+        self._send({"function": "control_torque", "closed_loop": {"params": params, "reference": reference,
+                                                                  "kp": list(map(float, kp)), "kd": list(map(float, kd))}})  # fmt: skip
+        return ClosedLoopChannel(self)
+
     def close(self) -> None:
         """End the child (and anything it started in its session) and remove its folder."""
         if self._closed:
@@ -235,3 +267,25 @@ class Sandbox:
 
     def __exit__(self, *exc):
         self.close()
+
+
+class ClosedLoopChannel:
+    """``channel(t, q, qd)``: the submission's torque at one state, over binary frames (see grading_child).
+
+    Returns the answer as the JSON calls do: ``{"value": [u1, u2]}`` or what went wrong.
+    """
+
+    def __init__(self, sandbox: Sandbox):
+        self._sandbox = sandbox
+
+    def __call__(self, t: float, q, qd) -> dict:
+        box = self._sandbox
+        box._send_bytes(STATE_FRAME.pack(float(t), float(q[0]), float(q[1]), float(qd[0]), float(qd[1])))
+        status, length, u1, u2 = TORQUE_FRAME.unpack(box._receive_bytes(TORQUE_FRAME.size, "running control_torque"))
+        if status == 0:
+            return {"value": [u1, u2]}
+        return json.loads(box._receive_bytes(length, "running control_torque"))
+
+    def end(self) -> None:
+        """Leave the binary loop: the child reads JSON requests again."""
+        self._sandbox._send_bytes(STATE_FRAME.pack(math.nan, 0.0, 0.0, 0.0, 0.0))
