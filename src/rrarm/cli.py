@@ -421,16 +421,36 @@ def _cmd_identify(args) -> int:
     return EXIT_PASS if model.physically_consistent else EXIT_FAIL
 
 
+def _grading_config(args, paths):
+    """The grading file: --config, else a grading.toml in the class folder or beside the single file; and its path.
+
+    A student's own folder inside a class is not looked in: a submission cannot set its own grading.
+    """
+    from .app.grading_class import CONFIG_NAME
+    from .app.grading_config import GradingConfig, load_grading_config
+
+    found = Path(args.config) if args.config else None
+    if found is None:
+        folders = [p if p.is_dir() else p.parent for p in map(Path, paths)]
+        found = next((f / CONFIG_NAME for f in folders if (f / CONFIG_NAME).is_file()), None)
+    config = load_grading_config(found) if found else GradingConfig()
+    if args.seed is not None:
+        import dataclasses
+
+        config = dataclasses.replace(config, seed=args.seed)
+    return config, found
+
+
 def _cmd_grade(args) -> int:
     import json
 
     from .app.grading import SubmissionError, grade_submission
-    from .app.grading_config import GradingConfig, load_grading_config
     from .io.atomic import write_text_atomically
     from .io.grading_output import gradescope_json, report_json, report_text, write_templates
 
+    paths = args.submission
     if args.template:
-        if args.submission:
+        if paths:
             raise BadInput("give a submission to grade or --template DIR, not both")
         try:
             files = write_templates(args.template)
@@ -438,26 +458,71 @@ def _cmd_grade(args) -> int:
             raise BadInput(str(exc)) from None
         print("wrote " + ", ".join(str(f) for f in files) + "; a student runs `rrarm grade submission.py`")
         return EXIT_PASS
-    if not args.submission:
-        raise BadInput("give the submission to grade (a .py file or a notebook), or --template DIR")
-    config = load_grading_config(args.config) if args.config else GradingConfig()
-    if args.seed is not None:
-        import dataclasses
-
-        config = dataclasses.replace(config, seed=args.seed)
+    if not paths:
+        raise BadInput("give the submission to grade (a .py file or a notebook, or folders of them), or --template DIR")
+    if len(paths) > 1 or Path(paths[0]).is_dir() or args.out or args.workers or args.dask:
+        return _grade_class(args, paths)
+    if not Path(paths[0]).exists():
+        raise BadInput(f"{paths[0]}: no such file")
+    config, found = _grading_config(args, paths)
+    if found:
+        print(f"grading with {found}")
     try:
-        report = grade_submission(args.submission, config)
+        report = grade_submission(paths[0], config)
     except (ValueError, SubmissionError) as exc:
         raise BadInput(str(exc)) from None
     sys.stdout.write(report_text(report))
 
     def write():
-        for path, document in ((args.json, report_json), (args.gradescope, gradescope_json)):
+        for path, document in ((args.json, report_json), (args.gradescope, lambda r: gradescope_json(r, config))):
             if path:
                 Path(path).parent.mkdir(parents=True, exist_ok=True)
                 write_text_atomically(path, json.dumps(document(report), indent=2) + "\n")
 
     _write(Path(args.json or args.gradescope or "."), write)
+    return EXIT_PASS
+
+
+def _grade_class(args, paths) -> int:
+    """``rrarm grade PATH...``: every submission under the paths, into a gradebook and a class summary."""
+    from .app.cluster import dask_client
+    from .app.grading import SubmissionError
+    from .app.grading_class import SECONDS_PER_SUBMISSION, find_submissions, grade_class
+    from .io.grading_class_output import write_class
+    from .io.progress import ProgressBoard
+    from .sim.limits import duration_text
+
+    if args.json or args.gradescope:
+        raise BadInput("--json and --gradescope are for one submission; a class's files go into --out DIR, one "
+                       "folder per submission (result.json, results.json, feedback.md)")  # fmt: skip
+    if args.workers and args.dask:
+        raise BadInput("give --workers N (this machine) or --dask ADDRESS (a cluster), not both")
+    try:
+        submissions = find_submissions(paths)
+    except SubmissionError as exc:
+        raise BadInput(str(exc)) from None
+    out = Path(args.out) if args.out else Path("out") / f"grade-{Path(paths[0]).resolve().name}"
+    _refuse_a_file_as_folder(out)
+    config, found = _grading_config(args, paths)
+    from .io.cases import worker_count
+
+    workers = worker_count(len(submissions), args.workers)
+    per = SECONDS_PER_SUBMISSION * (0.4 + 0.2 * len(config.cases))  # the closed loops are most of the time
+    print(f"grading {len(submissions)} submission(s) " + (f"with {found}" if found else "with the default grading")
+          + (f" on the Dask cluster at {args.dask}" if args.dask else
+             f" on {workers} worker(s), about {duration_text(per * len(submissions) / workers)}"))  # fmt: skip
+    board = ProgressBoard(["class"], doing="grading", done="all submissions graded", unit="submission")
+    with dask_client(address=args.dask) as client:
+        reports = grade_class(submissions, config, workers=workers, client=client,
+                              progress=lambda done, total: board.update("class", done, total))  # fmt: skip
+    summary = _write(out, lambda: write_class(submissions, reports, out, config))
+    top = ", ".join(f"{m['part']}: {m['name']} ({m['count']})" for m in summary["mistakes"][:3]) or "none"
+    print(f"{summary['submissions']} graded (seed {summary['seed']}): mean {summary['mean']:.1f} / "
+          f"{summary['max_score']:g}, median {summary['median']:.1f}, {summary['full_marks']} full marks; "
+          f"most frequent mistakes: {top}")  # fmt: skip
+    for name, why in summary["not_graded"].items():
+        print(f"  {name}: not graded: {why}")
+    print(f"files in {out}/ (gradebook.csv, class_summary.json, class_summary.png, one folder per submission)")
     return EXIT_PASS
 
 
@@ -633,9 +698,15 @@ def build_parser() -> argparse.ArgumentParser:
         "Each part runs in its own limited process. Exit status: 0 graded (whatever the score), 2 the submission "
         "(or the grading file) cannot be read.",
     )  # fmt: skip
-    grade.add_argument("submission", nargs="?", metavar="SUBMISSION", help="the student's .py or .ipynb")
+    grade.add_argument("submission", nargs="*", metavar="PATH", help="a student's .py or .ipynb, or a folder of "
+                       "them or of one folder per student (GitHub Classroom, Gradescope exports): a class")  # fmt: skip
     grade.add_argument("--config", metavar="GRADING.toml", help="points, tolerances, cases and limits (rrarm grade "
-                       "--template writes one)")  # fmt: skip
+                       "--template writes one; default: a grading.toml in the class folder, or beside the file)")  # fmt: skip
+    grade.add_argument("--out", metavar="DIR", help="a class's folder: gradebook.csv, class_summary.json and .png, "
+                       "one folder per submission (default out/grade-<first path>)")  # fmt: skip
+    grade.add_argument("--workers", type=_whole_number_at_least_one, default=None, metavar="N",
+                       help="grade N submissions at a time (default: one per core)")  # fmt: skip
+    grade.add_argument("--dask", metavar="ADDRESS", help="grade on the Dask cluster at ADDRESS (needs rrarm[dask])")
     grade.add_argument("--json", metavar="FILE", help="also write the result as JSON")
     grade.add_argument("--gradescope", metavar="FILE", help="also write Gradescope's results.json")
     grade.add_argument("--seed", type=int, default=None, help="fix the random arms and states (default: a new seed)")

@@ -29,13 +29,14 @@ from ..control.references import Circle
 from ..model.arm import RRArm
 from ..sim.simulate import simulate
 from ..analysis.verdict import verify
-from .grading_catalogue import MISTAKES, PARTS, correct_value, params_of, random_arm
+from .grading_catalogue import (LAW_TERMS, MISTAKES, PARTS, SYMBOLS, combined_mistakes, correct_value, law_terms,
+                                params_of, random_arm)
 from .grading_config import GradingConfig
 from .grading_sandbox import LoadError, Sandbox, SandboxError
 from .scenario import load_scenario
 from .shipped import exercise_scenario_path
 
-__all__ = ["GradeTest", "GradeReport", "grade_submission", "read_submission", "SubmissionError"]
+__all__ = ["GradeTest", "GradeReport", "grade_submission", "read_submission", "SubmissionError", "unread_report"]
 
 #: Finite-difference step of the property checks [rad or s].
 _H = 1e-6
@@ -59,13 +60,20 @@ class SubmissionError(Exception):
 
 @dataclass(frozen=True)
 class GradeTest:
-    """One graded test: its points and what the student is told."""
+    """One graded test: its points and what the student is told.
+
+    Attributes
+    ----------
+    mistakes : tuple of str
+        The catalogued mistakes it found (:data:`rrarm.app.grading_catalogue.MISTAKES` names), for the class summary.
+    """
 
     name: str
     part: str
     score: float
     max_score: float
     output: str
+    mistakes: tuple = ()
 
     @property
     def passed(self) -> bool:
@@ -90,8 +98,10 @@ class GradeReport:
         return float(sum(t.max_score for t in self.tests))
 
 
-def read_submission(path) -> str:
-    """The Python source of a ``.py`` file, or of a notebook's code cells (magics and shell lines dropped).
+def read_cells(path) -> list[tuple[int, str]]:
+    """The code to run: ``[(0, text)]`` for a ``.py`` file; a notebook's code cells as (cell number, source).
+
+    Cell numbers count every cell from 1, as the notebook shows them; magics and shell lines are dropped.
 
     Raises
     ------
@@ -108,15 +118,20 @@ def read_submission(path) -> str:
     except (OSError, UnicodeDecodeError) as exc:
         raise SubmissionError(f"{path}: cannot be read as UTF-8 text ({exc})") from None
     if path.suffix == ".py":
-        return text
+        return [(0, text)]
     try:
         cells = json.loads(text)["cells"]
-        sources = ["".join(c["source"]) if isinstance(c["source"], list) else c["source"]
-                   for c in cells if c.get("cell_type") == "code"]  # fmt: skip
+        sources = [(k, "".join(c["source"]) if isinstance(c["source"], list) else c["source"])
+                   for k, c in enumerate(cells, 1) if c.get("cell_type") == "code"]  # fmt: skip
     except (ValueError, KeyError, TypeError):
         raise SubmissionError(f"{path}: not a Jupyter notebook (no cells)") from None
-    lines = [line for s in sources for line in s.splitlines() if not line.lstrip().startswith(("%", "!"))]
-    return "\n".join(lines) + "\n"
+    return [(k, "\n".join(line for line in s.splitlines() if not line.lstrip().startswith(("%", "!"))) + "\n")
+            for k, s in sources]  # fmt: skip
+
+
+def read_submission(path) -> str:
+    """The Python source of a ``.py`` file, or of a notebook's code cells joined (see :func:`read_cells`)."""
+    return "".join(source for _, source in read_cells(path))
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -173,20 +188,46 @@ class _Case:
                 f"g = {a.g:.3g})")  # fmt: skip
 
 
-def _values_test(name, part, points, values, cases, tolerance) -> GradeTest:
-    """Compare the submission's values with rrarm's; on failure, name a catalogued mistake or the worst state."""
+def _values_test(name, part, points, values, cases, tolerance, *, pattern=True) -> GradeTest:
+    """Compare the submission's values with rrarm's; on failure, name the catalogued mistakes or the worst state.
+
+    An unrecognised controller is also told which of the law's terms its deviation looks like (``pattern``).
+    """
     expected = [correct_value(part, c.arm, c.args) for c in cases]
     worst = max(range(len(cases)), key=lambda k: _deviation(values[k], expected[k]))
     deviation = _deviation(values[worst], expected[worst])
     if deviation <= tolerance:
         return GradeTest(name, part, points, points, f"correct at all {len(cases)} states of {_arms(cases)} random arms "
                                                       f"(largest relative deviation {deviation:.1e})")  # fmt: skip
-    for mistake in (m for m in MISTAKES if m.part == part):
-        if all(_deviation(v, mistake.value(c.arm, *c.args)) <= tolerance for v, c in zip(values, cases)):
-            return GradeTest(name, part, 0.0, points, f"{mistake.found}. In the closed loop: {mistake.shows}.")
-    return GradeTest(name, part, 0.0, points,
-                     f"wrong: largest deviation {deviation:.3g} (relative) at {cases[worst].where()}: yours "
-                     f"{_fmt(values[worst])}, expected {_fmt(expected[worst])}")  # fmt: skip
+
+    def matches(value):
+        return all(_deviation(v, value(c.arm, *c.args)) <= tolerance for v, c in zip(values, cases))
+
+    singles = (((m,), m.value) for m in MISTAKES if m.part == part)
+    for group, value in (*singles, *combined_mistakes(part)):  # one mistake first, then two or three together
+        if matches(value):
+            found = "; and ".join(m.found for m in group)
+            shows = "; ".join(m.shows for m in group)
+            return GradeTest(name, part, 0.0, points, f"{found}. In the closed loop: {shows}.", tuple(m.name for m in group))
+    output = (f"wrong: largest deviation {deviation:.3g} (relative) at {cases[worst].where()}: yours "
+              f"{_fmt(values[worst])}, expected {_fmt(expected[worst])}")  # fmt: skip
+    if part == "control_torque" and pattern:
+        output += ". " + _law_pattern(values, expected, cases)
+    return GradeTest(name, part, 0.0, points, output)
+
+
+def _law_pattern(values, expected, cases) -> str:
+    """Which of the law's terms an unrecognised controller scales wrongly (a least-squares fit of its deviation)."""
+    columns = np.vstack([law_terms(c.arm, *c.args) for c in cases])  # (2 N, 6) [N m]
+    deviation = np.concatenate([np.ravel(v) - e for v, e in zip(values, expected)])
+    scale = np.repeat([1.0 / max(1.0, float(np.max(np.abs(e)))) for e in expected], 2)  # as _deviation weighs
+    factors, *_ = np.linalg.lstsq(columns * scale[:, None], deviation * scale, rcond=None)
+    unexplained = float(np.max(np.abs((columns @ factors - deviation) * scale)))
+    if unexplained > 1e-3 * float(np.max(np.abs(deviation * scale))):
+        return (f"It is not the law with some of its terms rescaled ({', '.join(LAW_TERMS)}): check the law's "
+                "structure, term by term")  # fmt: skip
+    off = [f"{term} times {1.0 + f:.3g}" for term, f in zip(LAW_TERMS, factors) if abs(f) > 1e-3]
+    return "It looks like the law with " + ", ".join(off) + " (each should appear once, times 1)"
 
 
 def _arms(cases) -> int:
@@ -240,6 +281,12 @@ def _zero_tests(part, config, why) -> list:
             if name.startswith(part + ":") and (", " not in name or name.rsplit(", ", 1)[1] in config.cases)]  # fmt: skip
 
 
+def unread_report(name: str, seed, config: GradingConfig, why: str) -> GradeReport:
+    """The report of a submission that could not be run at all: every test 0 points, ``why`` as each output and note."""
+    tests = tuple(t for part in PARTS if part in config.parts for t in _zero_tests(part, config, why))
+    return GradeReport(name, seed, tests, (why,))
+
+
 def grade_submission(path, config: GradingConfig = GradingConfig()) -> GradeReport:
     """Grade a submission file; see the module docstring.
 
@@ -258,17 +305,18 @@ def grade_submission(path, config: GradingConfig = GradingConfig()) -> GradeRepo
     SubmissionError
         When the file cannot be read at all.
     """
-    source = read_submission(path)
+    cells = read_cells(path)
+    # A .py file runs whole; a notebook cell by cell, as its author ran it (one that fails is skipped, named).
+    source = cells[0][1] if cells[:1] and cells[0][0] == 0 else cells
     seed = config.seed if config.seed is not None else secrets.randbelow(2**31)
     rng = np.random.default_rng(seed)
     arms = [random_arm(rng) for _ in range(config.arms)]
-    tests = []
-    try:
-        compile(source, str(path), "exec")
-    except SyntaxError as exc:
-        why = f"your file does not compile: {exc.msg} (line {exc.lineno})"
-        return GradeReport(str(path), seed, tuple(t for part in PARTS if part in config.parts
-                                                  for t in _zero_tests(part, config, why)), (why,))  # fmt: skip
+    tests, notes = [], []
+    if isinstance(source, str):
+        try:
+            compile(source, str(path), "exec")
+        except SyntaxError as exc:
+            return unread_report(str(path), seed, config, f"your file does not compile: {exc.msg} (line {exc.lineno})")
     own = {}  # the submission's own values, for the property checks of later parts
     states = _states(rng, arms, config.states, with_rate=True)
     parts = [p for p in PARTS if p in config.parts]
@@ -280,11 +328,13 @@ def grade_submission(path, config: GradingConfig = GradingConfig()) -> GradeRepo
             try:
                 if sandbox is None:
                     sandbox = Sandbox(source, config.limits)
-                own["failed"] = [x.part for x in tests if not x.passed]
+                    if not notes:
+                        notes += [_skipped_cell(cell) for cell in sandbox.skipped_cells]
+                own["replaced"] = _replaced_parts(tests)
                 tests += _grade_part(part, sandbox, source, states, own, rng, config)
             except LoadError as exc:  # the file itself fails: every part left fails the same way, at once
                 left = tuple(t for p in parts[k:] for t in _zero_tests(p, config, str(exc)))
-                return GradeReport(str(path), seed, tuple(tests) + left)
+                return GradeReport(str(path), seed, tuple(tests) + left, (*notes, str(exc)))
             except SandboxError as exc:
                 tests += _zero_tests(part, config, str(exc))
                 sandbox.close()
@@ -292,7 +342,11 @@ def grade_submission(path, config: GradingConfig = GradingConfig()) -> GradeRepo
     finally:
         if sandbox is not None:
             sandbox.close()
-    return GradeReport(str(path), seed, tuple(tests))
+    return GradeReport(str(path), seed, tuple(tests), tuple(notes))
+
+
+def _skipped_cell(cell: dict) -> str:
+    return f"cell {cell['cell']} ({cell['first_line']!r}) raised {cell['error']}: skipped, the other cells still graded"
 
 
 def _grade_part(part, sandbox, source, states, own, rng, config) -> list:
@@ -301,14 +355,24 @@ def _grade_part(part, sandbox, source, states, own, rng, config) -> list:
         return _zero_tests(part, config, f"{part} is not defined in your file: it scores zero")
     try:
         if part == "control_torque":
-            return _grade_controller(sandbox, source, states, rng, config, own.get("failed", []))
+            return _grade_controller(sandbox, source, states, rng, config, own.get("replaced", []))
         cases = _part_cases(part, states)
         values = _call_part(sandbox, part, cases)
         tests = [_values_test(f"{part}: values", part, points[f"{part}: values"], values, cases, tol)]
-        tests += _property_tests(part, sandbox, states, values, own, config)
+        tests += _property_tests(part, sandbox, states, values, own, config, tests[0].passed)
         return tests
     except _Wrong as exc:
         return _zero_tests(part, config, f"{part}: {exc}")
+
+
+def _replaced_parts(tests) -> list:
+    """The model parts whose values test failed: the controller is graded again with rrarm's in their place."""
+    failed = {t.part for t in tests if t.name == f"{t.part}: values" and not t.passed}
+    return [part for part in PARTS if part in failed and part != "control_torque"]
+
+
+def _reference_source() -> str:
+    return (Path(__file__).with_name("grading_reference.py")).read_text(encoding="utf-8")
 
 
 def _part_cases(part, states):
@@ -317,14 +381,28 @@ def _part_cases(part, states):
     return [_Case(c.arm, (c.args[0],)) for c in states]
 
 
-def _property_tests(part, sandbox, states, values, own, config) -> list:
-    """B SPD; B' - 2C skew (with the submission's B); J = dp/dq (its p); J' = dJ/dt (its J)."""
+def _shifted_values(sandbox, part, shifted, correct, symbol) -> tuple:
+    """The part's values at shifted states, for a later part's property test, and whose they are (in words).
+
+    The submission's own when its values test passed; rrarm's when it failed, so that a wrong B is not
+    charged again in C's property (and a wrong p in J's, a wrong J in J''s).
+    """
+    if correct:
+        return _call_part(sandbox, part, shifted), f"your {symbol}"
+    return [correct_value(part, c.arm, c.args) for c in shifted], f"rrarm's {symbol} (yours failed its values test)"
+
+
+def _property_tests(part, sandbox, states, values, own, config, values_passed) -> list:
+    """B SPD; B' - 2C skew (with the submission's B); J = dp/dq (its p); J' = dJ/dt (its J).
+
+    Where the earlier part failed its values test, rrarm's stands in for it (:func:`_shifted_values`).
+    """
     points, tol = config.points, config.property_tolerance
     h = _H
     if part == "mass_matrix":
-        # The submission's B at q -+ h q', kept for the C property.
+        # B at q -+ h q', kept for the C property.
         shifted = [_Case(c.arm, (c.args[0] + s * h * c.args[1],)) for c in states for s in (1.0, -1.0)]
-        own["B"], own["B_shifted"] = values, _call_part(sandbox, part, shifted)
+        own["B_shifted"], own["B_whose"] = _shifted_values(sandbox, part, shifted, values_passed, "B")
         name = "mass_matrix: symmetric positive definite"
         for b, c in zip(values, states):
             if np.max(np.abs(b - b.T)) > tol * max(1.0, np.max(np.abs(b))) or np.min(np.linalg.eigvalsh(0.5 * (b + b.T))) <= 0:
@@ -339,26 +417,27 @@ def _property_tests(part, sandbox, states, values, own, config) -> list:
             b_dot = (own["B_shifted"][2 * k] - own["B_shifted"][2 * k + 1]) / (2 * h)
             n = b_dot - 2.0 * cm
             if np.max(np.abs(n + n.T)) > 1e3 * tol * max(1.0, np.max(np.abs(b_dot))):  # a difference quotient's accuracy
-                return [GradeTest(name, part, 0.0, points[name], f"with your B, B' - 2C is not skew-symmetric at {c.where()}: "
-                                                                 f"B' - 2C = {_fmt(n)}")]  # fmt: skip
-        return [GradeTest(name, part, points[name], points[name], "B' - 2C (B' from your B) is skew-symmetric at every state")]
+                return [GradeTest(name, part, 0.0, points[name], f"with {own['B_whose']}, B' - 2C is not skew-symmetric at "
+                                                                 f"{c.where()}: B' - 2C = {_fmt(n)}")]  # fmt: skip
+        return [GradeTest(name, part, points[name], points[name],
+                          f"B' - 2C (B' from {own['B_whose']}) is skew-symmetric at every state")]  # fmt: skip
     if part == "tip_position":
         shifted = [_Case(c.arm, (c.args[0] + s * h * e,)) for c in states for e in np.eye(2) for s in (1.0, -1.0)]
-        own["p_shifted"] = _call_part(sandbox, part, shifted)
+        own["p_shifted"], own["p_whose"] = _shifted_values(sandbox, part, shifted, values_passed, "p")
         return []
     if part == "jacobian":
         name = "jacobian: J = dp/dq"
         shifted = [_Case(c.arm, (c.args[0] + s * h * c.args[1],)) for c in states for s in (1.0, -1.0)]
-        own["J_shifted"] = _call_part(sandbox, part, shifted)
+        own["J_shifted"], own["J_whose"] = _shifted_values(sandbox, part, shifted, values_passed, "J")
         if "p_shifted" not in own:
             return [GradeTest(name, part, 0.0, points[name], "needs your tip_position, which could not be graded")]
         for k, (jac, c) in enumerate(zip(values, states)):
             p = own["p_shifted"][4 * k:4 * k + 4]
             fd = np.column_stack([(p[0] - p[1]) / (2 * h), (p[2] - p[3]) / (2 * h)])
             if _deviation(jac, fd) > 1e3 * tol:
-                return [GradeTest(name, part, 0.0, points[name], f"your J is not the derivative of your p at {c.where()}: "
-                                                                 f"J {_fmt(jac)}, dp/dq {_fmt(fd)}")]  # fmt: skip
-        return [GradeTest(name, part, points[name], points[name], "J equals the finite differences of your p(q)")]
+                return [GradeTest(name, part, 0.0, points[name], f"your J is not the derivative of {own['p_whose']} at "
+                                                                 f"{c.where()}: J {_fmt(jac)}, dp/dq {_fmt(fd)}")]  # fmt: skip
+        return [GradeTest(name, part, points[name], points[name], f"J equals the finite differences of {own['p_whose']}")]
     if part == "jacobian_dot":
         name = "jacobian_dot: J' = dJ/dt"
         if "J_shifted" not in own:
@@ -366,9 +445,10 @@ def _property_tests(part, sandbox, states, values, own, config) -> list:
         for k, (jd, c) in enumerate(zip(values, states)):
             fd = (own["J_shifted"][2 * k] - own["J_shifted"][2 * k + 1]) / (2 * h)
             if _deviation(jd, fd) > 1e3 * tol:
-                return [GradeTest(name, part, 0.0, points[name], f"your J' is not dJ/dt of your J along q' at {c.where()}: "
-                                                                 f"J' {_fmt(jd)}, dJ/dt {_fmt(fd)}")]  # fmt: skip
-        return [GradeTest(name, part, points[name], points[name], "J' equals the finite differences of your J along q'")]
+                return [GradeTest(name, part, 0.0, points[name], f"your J' is not dJ/dt of {own['J_whose']} along q' at "
+                                                                 f"{c.where()}: J' {_fmt(jd)}, dJ/dt {_fmt(fd)}")]  # fmt: skip
+        return [GradeTest(name, part, points[name], points[name],
+                          f"J' equals the finite differences of {own['J_whose']} along q'")]  # fmt: skip
     return []
 
 
@@ -415,7 +495,14 @@ class _Proxy:
             raise _Wrong(f"{exc} at t = {t:.4g} s, q = {_fmt(q)}, q' = {_fmt(qd)}") from None
 
 
-def _grade_controller(sandbox, source, states, rng, config, failed_parts=()) -> list:
+def _grade_controller(sandbox, source, states, rng, config, replaced=()) -> list:
+    """The controller's values at random states, then its closed loops.
+
+    When its values are wrong and some model parts failed their own tests (``replaced``), it is graded
+    again with rrarm's model in their place (:mod:`rrarm.app.grading_reference`), and credited by that
+    grading, the closed loops included: a slip in B(q) costs B(q)'s points once, not the controller's.
+    The message then says so and still reports the result with the student's own parts.
+    """
     points, tol = config.points, config.tolerance
     cases = []
     for c in states:
@@ -423,27 +510,51 @@ def _grade_controller(sandbox, source, states, rng, config, failed_parts=()) -> 
         circle = Circle(center=tuple(c.arm.tip_position(c.args[0]) + 0.1), radius=0.2, omega=float(rng.uniform(0.5, 2.0)))
         kp, kd = gains_from_natural_frequency(float(rng.uniform(3.0, 8.0)), float(rng.uniform(0.7, 1.3)))
         cases.append(_Case(c.arm, (float(rng.uniform(0.0, 5.0)), c.args[0], c.args[1], _spec(circle), list(kp), list(kd))))
+    name = "control_torque: values"
+    # With the student's own failed parts in it, the law's terms (rrarm's) cannot explain the deviation: no pattern.
+    own = _controller_values_test(sandbox, cases, points[name], tol, pattern=not replaced)
+    substituted = list(replaced) if not own.passed else []
+    values = own
+    if substituted:
+        sandbox.substitute(_reference_source(), substituted)
+        ours = _controller_values_test(sandbox, cases, points[name], tol)
+        values = dataclasses.replace(ours, output=f"{_with_ours(substituted)}: {ours.output.rstrip('.')}. With your own "
+                                                  f"{', '.join(SYMBOLS[p] for p in substituted)}: {own.output}")
+    tests = [values]
+    for case_name in config.cases:  # each case in a fresh child: its own CPU budget, and a crash costs that case alone
+        case = _hidden_case(rng) if case_name == "hidden" else _exercise_case(case_name)
+        test = f"control_torque: closed loop, {case_name}"
+        try:
+            with Sandbox(source, config.limits) as fresh:
+                if substituted:
+                    fresh.substitute(_reference_source(), substituted)
+                graded = _closed_loop_test(fresh, case_name, case, config)
+            if substituted:
+                graded = dataclasses.replace(graded, output=f"{_with_ours(substituted)}: {graded.output}")
+            tests.append(graded)
+        except SandboxError as exc:
+            tests.append(GradeTest(test, "control_torque", 0.0, config.points[test], str(exc)))
+    return tests
+
+
+def _with_ours(parts) -> str:
+    symbols = ", ".join(SYMBOLS[p] for p in parts)
+    return f"graded with rrarm's {symbols} in place of yours (they lost their points above)"
+
+
+def _controller_values_test(sandbox, cases, points, tolerance, *, pattern=True) -> GradeTest:
+    """The values test of control_torque at ``cases`` (one reference per call: each state has its own circle)."""
+    name = "control_torque: values"
     answers = []
-    for case in cases:  # one reference per call: each state has its own circle
+    for case in cases:
         t, q, qd, spec, kp, kd = case.args
         answers += sandbox.call("control_torque", [[t, q.tolist(), qd.tolist(), params_of(case.arm), kp, kd]],
                                 reference=spec)  # fmt: skip
-    values = _arrays(answers, cases, "control_torque")
-    tests = [_values_test("control_torque: values", "control_torque", points["control_torque: values"], values, cases, tol)]
-    model_parts = sorted(set(failed_parts) - {"control_torque"})
-    if not tests[0].passed and model_parts and tests[0].output.startswith("wrong:"):
-        # An unrecognised controller error is most often a wrong model part it calls: say so.
-        hint = f". If your controller calls your own {', '.join(model_parts)}, fix those first: they alone change u."
-        tests[0] = dataclasses.replace(tests[0], output=tests[0].output + hint)
-    for name in config.cases:  # each case in a fresh child: its own CPU budget, and a crash costs that case alone
-        case = _hidden_case(rng) if name == "hidden" else _exercise_case(name)
-        try:
-            with Sandbox(source, config.limits) as fresh:
-                tests.append(_closed_loop_test(fresh, name, case, config))
-        except SandboxError as exc:
-            test = f"control_torque: closed loop, {name}"
-            tests.append(GradeTest(test, "control_torque", 0.0, config.points[test], str(exc)))
-    return tests
+    try:
+        values = _arrays(answers, cases, "control_torque")
+    except _Wrong as exc:
+        return GradeTest(name, "control_torque", 0.0, points, f"control_torque: {exc}")
+    return _values_test(name, "control_torque", points, values, cases, tolerance, pattern=pattern)
 
 
 def _closed_loop_test(sandbox, name, case, config) -> GradeTest:

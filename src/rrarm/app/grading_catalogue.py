@@ -11,7 +11,8 @@ and where it would show in the closed loop.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from itertools import combinations
 from typing import Callable
 
 import numpy as np
@@ -19,13 +20,17 @@ import numpy as np
 from ..control.controllers import OperationalSpaceController
 from ..model.arm import RRArm
 
-__all__ = ["PARTS", "PARAMETER_KEYS", "Mistake", "MISTAKES", "correct_value", "random_arm", "params_of"]
+__all__ = ["PARTS", "PARAMETER_KEYS", "Mistake", "MISTAKES", "correct_value", "random_arm", "params_of",
+           "combined_mistakes", "LAW_TERMS", "law_terms", "SYMBOLS"]
 
 #: The functions a submission defines, in grading order, with their arguments after ``params``.
 PARTS = ("mass_matrix", "coriolis_matrix", "gravity_torque", "tip_position", "jacobian", "jacobian_dot",
          "control_torque")  # fmt: skip
 #: The keys of the ``params`` mapping a submission receives (SI units).
 PARAMETER_KEYS = ("l1", "l2", "r1", "r2", "m1", "m2", "iz1", "iz2", "g")
+#: Each part's symbol, as the student is told about it.
+SYMBOLS = {"mass_matrix": "B(q)", "coriolis_matrix": "C(q, q')", "gravity_torque": "N(q)", "tip_position": "p(q)",
+           "jacobian": "J(q)", "jacobian_dot": "J'(q, q')", "control_torque": "u"}  # fmt: skip
 
 
 def params_of(arm: RRArm) -> dict:
@@ -85,6 +90,9 @@ class Mistake:
         Where it would show in the closed loop.
     value : callable
         ``value(arm, *args) -> ndarray``: the wrong answer at the same inputs.
+    variant : dict
+        For a controller mistake, its keywords of the wrong law (``feedforward=False`` ...), so that two or
+        three mistakes made together can be written as one law (:func:`combined_mistakes`); else empty.
     """
 
     part: str
@@ -92,6 +100,7 @@ class Mistake:
     found: str
     shows: str
     value: Callable
+    variant: dict = field(default_factory=dict)
 
 
 def _b(alpha, beta, delta, q, *, b11_factor=2.0, b12_factor=1.0):
@@ -133,6 +142,11 @@ def _controller_variant(arm, t, q, qd, spec, kp, kd, *, feedforward=True, jdot=T
     if gravity:
         tau = tau + arm.gravity_torque(q)
     return tau
+
+
+def _law_mistake(name, found, shows, **variant) -> Mistake:
+    """A controller mistake: the law of :func:`_controller_variant` with ``variant``'s keywords."""
+    return Mistake("control_torque", name, found, shows, lambda arm, *a: _controller_variant(arm, *a, **variant), variant)
 
 
 _SETTLES = "the tip still converges to the circle"
@@ -214,25 +228,61 @@ MISTAKES = (
     Mistake("jacobian_dot", "J' zero", "your J'(q, q') is zero: J changes as the arm moves",
             "the term J' q' is missing: a steady error that grows with speed", lambda arm, q, qd: np.zeros((2, 2))),
     # the controller
-    Mistake("control_torque", "no p_d'' feed-forward", "your controller leaves out the feed-forward p_d''",
-            "the tip lags the moving circle: a steady error of about |p_d''| / K_P",
-            lambda arm, *a: _controller_variant(arm, *a, feedforward=False)),
-    Mistake("control_torque", "no J' q'", "your controller leaves out - J'(q, q') q' in the commanded acceleration",
-            "the error dynamics are not linear: a steady error that grows with speed",
-            lambda arm, *a: _controller_variant(arm, *a, jdot=False)),
-    Mistake("control_torque", "J^T for J^-1", "your controller uses J^T where J^-1 belongs",
-            "the error dynamics are not e'' + K_D e' + K_P e = 0: the transient is wrong and an error remains",
-            lambda arm, *a: _controller_variant(arm, *a, transpose=True)),
-    Mistake("control_torque", "gains on the wrong error", "your controller multiplies K_P with e' and K_D with e",
-            "the error dynamics have the wrong poles: the transient is wrong, or the loop diverges",
-            lambda arm, *a: _controller_variant(arm, *a, swap_gains=True)),
-    Mistake("control_torque", "error sign", "your controller uses e = p - p_d: the error is p_d - p",
-            "the feedback pushes the tip away: the loop diverges",
-            lambda arm, *a: _controller_variant(arm, *a, error_sign=-1.0)),
-    Mistake("control_torque", "no gravity compensation", "your controller leaves out N(q)",
-            "in the vertical plane the arm sags: a steady error (in the horizontal plane " + _SETTLES + ")",
-            lambda arm, *a: _controller_variant(arm, *a, gravity=False)),
-    Mistake("control_torque", "no C q'", "your controller leaves out C(q, q') q'",
-            "the velocity terms are not cancelled: a steady error that grows with speed",
-            lambda arm, *a: _controller_variant(arm, *a, coriolis=False)),
+    _law_mistake("no p_d'' feed-forward", "your controller leaves out the feed-forward p_d''",
+                 "the tip lags the moving circle: a steady error of about |p_d''| / K_P",
+                 feedforward=False),
+    _law_mistake("no J' q'", "your controller leaves out - J'(q, q') q' in the commanded acceleration",
+                 "the error dynamics are not linear: a steady error that grows with speed",
+                 jdot=False),
+    _law_mistake("J^T for J^-1", "your controller uses J^T where J^-1 belongs",
+                 "the error dynamics are not e'' + K_D e' + K_P e = 0: the transient is wrong and an error remains",
+                 transpose=True),
+    _law_mistake("gains on the wrong error", "your controller multiplies K_P with e' and K_D with e",
+                 "the error dynamics have the wrong poles: the transient is wrong, or the loop diverges",
+                 swap_gains=True),
+    _law_mistake("error sign", "your controller uses e = p - p_d: the error is p_d - p",
+                 "the feedback pushes the tip away: the loop diverges",
+                 error_sign=-1.0),
+    _law_mistake("no gravity compensation", "your controller leaves out N(q)",
+                 "in the vertical plane the arm sags: a steady error (in the horizontal plane " + _SETTLES + ")",
+                 gravity=False),
+    _law_mistake("no C q'", "your controller leaves out C(q, q') q'",
+                 "the velocity terms are not cancelled: a steady error that grows with speed",
+                 coriolis=False),
 )
+
+
+def combined_mistakes(part: str, most: int = 3):
+    """Every combination of two to ``most`` of ``part``'s mistakes that compose into one wrong answer.
+
+    Only the controller's mistakes compose (each is one keyword of the same law); a model part's are
+    alternatives of the same formula, so for those the result is empty.
+
+    Yields
+    ------
+    tuple of Mistake, callable
+        The mistakes and ``value(arm, *args)`` of the answer with all of them.
+    """
+    composable = [m for m in MISTAKES if m.part == part and m.variant]
+    for size in range(2, most + 1):
+        for group in combinations(composable, size):
+            variant = {k: v for m in group for k, v in m.variant.items()}
+            yield group, (lambda arm, *a, variant=variant: _controller_variant(arm, *a, **variant))
+
+
+#: The terms of the law u = B J^-1 (p_d'' + K_D e' + K_P e - J' q') + C q' + N, as :func:`law_terms` orders them.
+LAW_TERMS = ("the feed-forward B J^-1 p_d''", "B J^-1 K_D e'", "B J^-1 K_P e", "B J^-1 J' q'", "C(q, q') q'", "N(q)")
+
+
+def law_terms(arm: RRArm, t, q, qd, spec, kp, kd) -> np.ndarray:
+    """The law's terms at one state, shape (2, 6) [N m]: their sum is the correct torque.
+
+    An unrecognised controller's deviation fitted on these columns says which term it scales wrongly.
+    """
+    p_d, pd_d, pdd_d = _circle_reference(spec)(t)
+    jac = arm.jacobian(q)
+    b_j_inv = arm.mass_matrix(q) @ np.linalg.inv(jac)
+    e, ed = p_d - arm.tip_position(q), pd_d - jac @ qd
+    return np.column_stack([b_j_inv @ pdd_d, b_j_inv @ (np.asarray(kd) * ed), b_j_inv @ (np.asarray(kp) * e),
+                            -b_j_inv @ (arm.jacobian_dot(q, qd) @ qd), arm.coriolis_matrix(q, qd) @ qd,
+                            arm.gravity_torque(q)])  # fmt: skip

@@ -3,7 +3,8 @@
 Started by :mod:`rrarm.app.grading_sandbox` as ``python -I grading_child.py`` in an empty
 temporary folder, under CPU, memory and file-size limits. It imports neither rrarm nor
 anything of the grader's: it receives the submission's source and then, one message at a
-time, a function name and the arguments of each call; it sends back each call's result (a
+time, a function name and the arguments of each call (or the grader's model, to rebind in
+place of parts that failed their tests: :mod:`rrarm.app.grading_reference`); it sends back each call's result (a
 nested list of floats, or what went wrong). The grader's reference values and seeds never
 reach it. Messages are JSON lines on two pipes of their own (their file descriptors are the
 arguments), so whatever the submission prints (on stdout and stderr, a capped file) cannot
@@ -99,21 +100,38 @@ def main():
         outgoing.write((json.dumps(message) + "\n").encode())
         outgoing.flush()
 
-    source = json.loads(incoming.readline())["source"]
+    submission = json.loads(incoming.readline())
     namespace = {"__name__": "submission"}
-    try:
-        exec(compile(source, "submission.py", "exec"), namespace)
-    except SystemExit as exc:
-        send({"loaded": False, "error": f"your file called sys.exit({exc.code!r}) while it was loading"})
-        return
-    except BaseException as exc:  # noqa: BLE001 - whatever the submission raises is its error
-        send({"loaded": False, "error": "".join(traceback.format_exception_only(type(exc), exc)).strip()})
-        return
-    send({"loaded": True, "names": sorted(k for k, v in namespace.items() if callable(v))})
+    skipped = []
+    # A .py file is one piece that loads or fails; a notebook's cells run one by one, and one that
+    # raises is skipped and reported (a stray last cell must not cost the functions defined before it).
+    pieces = [(0, submission["source"])] if "source" in submission else submission["cells"]
+    for cell, source in pieces:
+        try:
+            exec(compile(source, "submission.py" if cell == 0 else f"cell {cell}", "exec"), namespace)
+        except SystemExit as exc:
+            send({"loaded": False, "error": f"your file called sys.exit({exc.code!r}) while it was loading"})
+            return
+        except BaseException as exc:  # noqa: BLE001 - whatever the submission raises is its error
+            error = "".join(traceback.format_exception_only(type(exc), exc)).strip()
+            if isinstance(exc, SyntaxError):  # one line, not the caret drawing
+                error = f"SyntaxError: {exc.msg} (line {exc.lineno})"
+            if cell == 0:
+                send({"loaded": False, "error": error})
+                return
+            first = next((line.strip() for line in source.splitlines() if line.strip()), "")
+            skipped.append({"cell": cell, "first_line": first[:80], "error": error[:300]})
+    send({"loaded": True, "names": sorted(k for k, v in namespace.items() if callable(v)), "skipped_cells": skipped})
     import numpy as np
 
     for line in iter(incoming.readline, b""):
         request = json.loads(line)
+        if "substitute" in request:  # the grader's model in place of failed parts, for the controller's grading
+            reference = {"__name__": "reference_model"}
+            exec(compile(request["substitute"]["source"], "reference_model.py", "exec"), reference)
+            namespace.update({name: reference[name] for name in request["substitute"]["parts"]})
+            send({"substituted": request["substitute"]["parts"]})
+            continue
         function = namespace.get(request["function"])
         if "closed_loop" in request:
             _closed_loop(function, request["closed_loop"], incoming, outgoing)

@@ -34,7 +34,8 @@ from .grading_catalogue import PARTS
 from .grading_sandbox import Limits
 from .scenario import ScenarioError
 
-__all__ = ["GradingConfig", "DEFAULT_POINTS", "CASES", "load_grading_config", "GRADING_KEYS", "POINTS_KEYS", "LIMITS_KEYS"]
+__all__ = ["GradingConfig", "DEFAULT_POINTS", "CASES", "load_grading_config", "GRADING_KEYS", "POINTS_KEYS", "LIMITS_KEYS",
+           "VISIBILITIES", "DEFAULT_VISIBILITY", "VISIBILITY_KEYS"]
 
 #: The closed-loop cases: the exercise's two and one on an arm, circle and gains drawn at grading time.
 CASES = ("horizontal", "vertical", "hidden")
@@ -53,6 +54,12 @@ DEFAULT_POINTS = {
 }  # fmt: skip
 
 
+#: Gradescope's visibilities of a test: shown at once, after the due date, once the grades are published, never.
+VISIBILITIES = ("visible", "after_due_date", "after_published", "hidden")
+#: Each test's default visibility: the hidden case's arm and result only once the grades are published.
+DEFAULT_VISIBILITY = {name: "after_published" if name.endswith("closed loop, hidden") else "visible" for name in DEFAULT_POINTS}
+
+
 @dataclass(frozen=True)
 class GradingConfig:
     """How a submission is graded; see the module docstring for the file."""
@@ -67,6 +74,8 @@ class GradingConfig:
     parts: tuple = PARTS
     points: dict = field(default_factory=lambda: dict(DEFAULT_POINTS))
     limits: Limits = Limits()
+    visibility: dict = field(default_factory=lambda: dict(DEFAULT_VISIBILITY))
+    show_seed: bool = False
 
     def __post_init__(self):
         for name, top in (("arms", 20), ("states", 50)):
@@ -83,6 +92,11 @@ class GradingConfig:
         unknown = [p for p in self.parts if p not in PARTS]
         if unknown or len(set(self.parts)) != len(self.parts) or not self.parts:
             raise ValueError(f"parts must be distinct names from {', '.join(PARTS)}, got {list(self.parts)}")
+        wrong = {k: v for k, v in self.visibility.items() if k not in DEFAULT_POINTS or v not in VISIBILITIES}
+        if wrong:
+            name, value = next(iter(wrong.items()))
+            raise ValueError(f"visibility {name!r} = {value!r}: tests are {', '.join(DEFAULT_POINTS)}; "
+                             f"visibilities {', '.join(VISIBILITIES)}")  # fmt: skip
         if self.seed is not None and (isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0):
             raise ValueError(f"seed must be a whole number >= 0, got {self.seed!r}")
 
@@ -103,9 +117,15 @@ GRADING_KEYS = (
         default=_G["closed_loop_accuracy"], what="m, > 0"),
     Key("cases", "strings", "the closed-loop cases run", default=_G["cases"], choices=CASES, what="closed-loop cases"),
     Key("parts", "strings", "the functions graded", default=_G["parts"], choices=PARTS, what="functions graded"),
+    Key("show_seed", "boolean", "show the seed to students (Gradescope's output, the feedback)",
+        default=_G["show_seed"], what="true or false"),
     Key("points", "table", "points per test; a test not listed keeps its default"),
     Key("limits", "table", "what one child process may use"),
+    Key("visibility", "table", "Gradescope visibility per test; a test not listed keeps its default"),
 )  # fmt: skip
+#: [visibility]: one key per test.
+VISIBILITY_KEYS = tuple(Key(name, "string", f"who sees the test {name!r}, and when", default=value, choices=VISIBILITIES,
+                            what="a visibility") for name, value in DEFAULT_VISIBILITY.items())  # fmt: skip
 #: [points]: one key per test.
 POINTS_KEYS = tuple(Key(name, "number", f"points of the test {name!r}", default=value, what="points, >= 0")
                     for name, value in DEFAULT_POINTS.items())  # fmt: skip
@@ -153,8 +173,16 @@ def load_grading_config(path) -> GradingConfig:
             limits = Limits(**params)
         except ValueError as exc:
             raise ScenarioError(f"{path}: [limits]: {exc}") from None
+    visibility = dict(DEFAULT_VISIBILITY)
+    if table.has("visibility"):
+        sub = table.sub("visibility")
+        sub.allowed = tuple(DEFAULT_VISIBILITY)
+        visibility.update(sub.read_keys(VISIBILITY_KEYS))
+        unknown = sorted(set(sub.data) - sub.used)
+        if unknown:
+            sub.fail(repr(unknown[0]), f"unknown test; tests: {', '.join(DEFAULT_POINTS)}")
     table.finish()
     try:
-        return GradingConfig(points=points, limits=limits, **options)
+        return GradingConfig(points=points, limits=limits, visibility=visibility, **options)
     except ValueError as exc:
         raise ScenarioError(f"{path}: {exc}") from None

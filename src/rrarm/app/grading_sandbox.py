@@ -88,8 +88,9 @@ class Sandbox:
 
     Parameters
     ----------
-    source : str
-        The submission's Python source.
+    source : str or list of (int, str)
+        The submission's Python source, or a notebook's code cells as (cell number, source): each cell
+        runs on its own, and one that raises is skipped and listed in :attr:`skipped_cells`.
     limits : Limits
     """
 
@@ -122,7 +123,7 @@ class Sandbox:
         os.close(to_child_r)
         os.close(from_child_w)
         self._buffer = b""
-        self._send({"source": source})
+        self._send({"source": source} if isinstance(source, str) else {"cells": [list(c) for c in source]})
         try:
             reply = self._receive("loading your file")
         except SandboxError as exc:
@@ -137,6 +138,8 @@ class Sandbox:
                 error = f"it ran out of memory (the limit is {limits.memory_mb} MiB)"
             raise LoadError(f"your file could not be loaded: {error}")
         self.names = set(reply["names"])
+        #: The notebook cells that raised and were skipped: dicts of cell (number), first_line, error.
+        self.skipped_cells = reply.get("skipped_cells", [])
 
     def _send(self, message: dict) -> None:
         self._send_bytes((json.dumps(message) + "\n").encode())
@@ -222,6 +225,18 @@ class Sandbox:
             message["reference"] = reference
         self._send(message)
         return self._receive(f"running {function}")["answers"]
+
+    def substitute(self, source: str, parts) -> None:
+        """Run ``source`` (a model of the submission's functions) in the child and rebind ``parts`` to it.
+
+        Raises
+        ------
+        SandboxError
+            The child died or hung.
+        """
+        self._send({"substitute": {"source": source, "parts": list(parts)}})
+        self._receive("taking the grader's model in place of your " + ", ".join(parts))
+        self.names |= set(parts)
 
     def closed_loop(self, params: dict, reference: dict, kp, kd) -> "ClosedLoopChannel":
         """A channel that asks ``control_torque(t, q, q', params, reference, kp, kd)`` one state at a time.

@@ -15,7 +15,7 @@ import json
 
 from .config import SCHEMA_DIALECT, key_schema, keys_schema
 from .controller_kinds import LOOP_KEYS
-from .grading_config import GRADING_KEYS, LIMITS_KEYS, POINTS_KEYS
+from .grading_config import GRADING_KEYS, LIMITS_KEYS, POINTS_KEYS, VISIBILITY_KEYS
 from .kinds import Registry
 from .scenario_format import SECTIONS, TOP_KEYS
 from .identification_sweep import IDENTIFY_KEYS
@@ -115,8 +115,9 @@ def grading_schema() -> dict:
     """The grading file's schema."""
     points = keys_schema(POINTS_KEYS, doc="points per test")
     limits = keys_schema(LIMITS_KEYS, doc="what one child process may use")
+    visibility = keys_schema(VISIBILITY_KEYS, doc="Gradescope visibility per test")
     body = keys_schema(tuple(k for k in GRADING_KEYS if k.type != "table"),
-                       subtables={"points": points, "limits": limits})  # fmt: skip
+                       subtables={"points": points, "limits": limits, "visibility": visibility})  # fmt: skip
     return _document("rrarm grading", {"description": "A teacher's grading file for `rrarm grade`.", **body})
 
 

@@ -12,16 +12,17 @@ from pathlib import Path
 
 from ..app.grading import GradeReport
 from ..app.grading_catalogue import PARAMETER_KEYS
-from ..app.grading_config import DEFAULT_POINTS, GRADING_KEYS, LIMITS_KEYS, GradingConfig
+from ..app.grading_config import DEFAULT_POINTS, GRADING_KEYS, LIMITS_KEYS, VISIBILITIES, GradingConfig
 from ..app.schema import schema_json
 from .atomic import write_text_atomically
 
-__all__ = ["report_text", "report_json", "gradescope_json", "write_templates", "STARTER", "grading_toml"]
+__all__ = ["report_text", "report_json", "gradescope_json", "feedback_markdown", "write_templates", "STARTER", "grading_toml"]
 
 
 def report_text(report: GradeReport) -> str:
     """The report for the terminal: score, then one line per test with what was found."""
     lines = [f"{report.submission}: {report.score:g} / {report.max_score:g} points (seed {report.seed})"]
+    lines += [f"  note: {note}" for note in report.notes]
     part = None
     for test in report.tests:
         if test.part != part:
@@ -39,11 +40,30 @@ def report_json(report: GradeReport) -> dict:
                        "output": t.output} for t in report.tests]}  # fmt: skip
 
 
-def gradescope_json(report: GradeReport) -> dict:
-    """Gradescope's autograder ``results.json``."""
-    return {"score": report.score, "output": f"graded by rrarm (seed {report.seed})",
+def gradescope_json(report: GradeReport, config: GradingConfig = GradingConfig()) -> dict:
+    """Gradescope's autograder ``results.json``: each test with its visibility; the seed only if ``show_seed``."""
+    output = f"graded by rrarm (seed {report.seed})" if config.show_seed else "graded by rrarm"
+    output += "".join(f"\n{note}" for note in report.notes)
+    return {"score": report.score, "output": output,
             "tests": [{"name": t.name, "score": t.score, "max_score": t.max_score, "output": t.output,
-                       "visibility": "visible"} for t in report.tests]}  # fmt: skip
+                       "visibility": config.visibility.get(t.name, "visible")} for t in report.tests]}  # fmt: skip
+
+
+def feedback_markdown(report: GradeReport, config: GradingConfig = GradingConfig()) -> str:
+    """What the student reads: the tests visible now, with the points of the others counted but not shown."""
+    shown = [t for t in report.tests if config.visibility.get(t.name, "visible") == "visible"]
+    held = [t for t in report.tests if t not in shown]
+    seed = f" (seed {report.seed})" if config.show_seed else ""
+    lines = [f"# {Path(report.submission).name}: {sum(t.score for t in shown):g} / {sum(t.max_score for t in shown):g} "
+             f"points in the tests shown{seed}", ""]  # fmt: skip
+    lines += [f"> {note}" for note in report.notes] + ([""] if report.notes else [])
+    lines += ["| test | points | what was found |", "|---|---|---|"]
+    lines += [f"| {'ok' if t.passed else '**FAIL**'} {t.name} | {t.score:g} / {t.max_score:g} | "
+              f"{t.output.replace('|', '/')} |" for t in shown]  # fmt: skip
+    if held:
+        lines += ["", f"{len(held)} more test(s) ({sum(t.max_score for t in held):g} points) count in your score; your "
+                      "teacher shows them later."]  # fmt: skip
+    return "\n".join(lines) + "\n"
 
 
 def _toml_value(value) -> str:
@@ -68,6 +88,8 @@ def grading_toml(config: GradingConfig = GradingConfig()) -> str:
     lines += [f"{json.dumps(name)} = {_toml_value(config.points[name])}" for name in DEFAULT_POINTS]
     lines += ["", "[limits]                # per part; each part runs in its own process"]
     lines += [f"{k.name} = {_toml_value(getattr(config.limits, k.name))}    # {k.doc} [{k.unit}]" for k in LIMITS_KEYS]
+    lines += ["", f"[visibility]            # per test, in Gradescope: {', '.join(VISIBILITIES)}"]
+    lines += [f"{json.dumps(name)} = {json.dumps(config.visibility[name])}" for name in DEFAULT_POINTS]
     return "\n".join(lines) + "\n"
 
 
