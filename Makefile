@@ -29,6 +29,7 @@ bench: $(BIN)/python
 	$(BIN)/python benchmarks/bench_single_run.py
 	$(BIN)/python benchmarks/bench_startup.py
 	$(BIN)/python benchmarks/bench_kinds.py
+	$(BIN)/python benchmarks/bench_grade_class.py
 
 clean:
 	rm -rf $(VENV) out build dist

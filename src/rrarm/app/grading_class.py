@@ -32,8 +32,9 @@ __all__ = ["Submission", "find_submissions", "grade_class", "class_summary", "CO
 CONFIG_NAME = "grading.toml"
 #: The class's own files beside the submissions' folders: no submission is named like one.
 CLASS_FILES = ("gradebook.csv", "class_summary.json", "class_summary.png")
-#: Measured wall time of one submission on one core (this machine: 5-7 s), for the up-front estimate [s].
-SECONDS_PER_SUBMISSION = 6.0
+#: Wall time of one submission with the default grading per worker, for the up-front estimate [s]
+#: (benchmarks/bench_grade_class.py: 100 submissions in 225 s on two workers of a 2-core machine).
+SECONDS_PER_SUBMISSION = 4.5
 _SKIPPED = {"__pycache__", ".ipynb_checkpoints", ".git", ".github", "node_modules", ".venv"}
 
 
