@@ -193,3 +193,20 @@ def test_finding_submissions_names_what_it_cannot_choose(tmp_path):
     refused = rrarm_cli("grade", str(tmp_path / "missing"), "--out", str(tmp_path / "o"))
     assert refused.returncode == 2 and "missing: no such file or folder" in refused.stderr
     assert not (tmp_path / "o").exists()
+
+
+def test_a_forbidden_import_zeroes_the_parts_using_it_by_reading_and_at_import_time(tmp_path):
+    read = made(tmp_path / "read.py", ("import numpy as np\n", "import numpy as np\nfrom rrarm import RRArm\n"),
+                ("def mass_matrix(q, params):\n", "def mass_matrix(q, params):\n    return RRArm(**params).mass_matrix(q)\n"))
+    tests = by_name(grade_submission(read, QUICK))
+    assert tests["mass_matrix: values"].output == "mass_matrix imports rrarm, which this assignment does not allow"
+    assert tests["mass_matrix: symmetric positive definite"].score == 0
+    assert tests["coriolis_matrix: B' - 2C skew-symmetric"].passed  # with rrarm's B: charged once
+    assert tests["control_torque: values"].passed and "in place of yours" in tests["control_torque: values"].output
+    hidden = made(tmp_path / "hidden.py", ("def gravity_torque(q, params):\n", "def gravity_torque(q, params):\n"
+                  "    import importlib\n    return importlib.import_module('rr' + 'arm').RRArm(**params).gravity_torque(q)\n"))
+    tests = by_name(grade_submission(hidden, QUICK))
+    assert "it raised ImportError: imports rrarm, which this assignment does not allow" in tests["gravity_torque: values"].output
+    assert tests["mass_matrix: values"].passed
+    allowed = by_name(grade_submission(read, dataclasses.replace(QUICK, forbidden_imports=())))
+    assert allowed["mass_matrix: values"].passed  # the teacher's list: empty allows rrarm

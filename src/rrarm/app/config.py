@@ -25,7 +25,7 @@ SCHEMA_DIALECT = "https://json-schema.org/draft/2020-12/schema"
 
 #: The value types a key may have, as TOML writes them.
 KEY_TYPES = ("number", "integer", "boolean", "string", "pair", "pair_or_number", "rows", "numbers_or_number", "table",
-             "list_of_numbers", "strings")  # fmt: skip
+             "list_of_numbers", "strings", "names")  # fmt: skip
 
 
 class ConfigError(ValueError):
@@ -57,7 +57,7 @@ class Key:
         One of :data:`KEY_TYPES`: ``"pair"`` two numbers, ``"pair_or_number"`` one number for both or two,
         ``"rows"`` two equal-length lists of numbers (one per joint), ``"numbers_or_number"`` one number or
         ``length`` numbers, ``"list_of_numbers"`` a non-empty list, ``"strings"`` a list of distinct strings
-        from ``choices``, ``"table"`` a sub-table.
+        from ``choices``, ``"names"`` a list (maybe empty) of distinct identifiers, ``"table"`` a sub-table.
     doc : str
         One line: what it is.
     unit : str
@@ -213,6 +213,15 @@ class Table:
             self.fail(key, f"must be a list of distinct names from {', '.join(choices)} ({what}), got {value!r}")
         return tuple(value)
 
+    def names(self, key, what):
+        """A list (possibly empty) of distinct Python identifiers, such as package names; a tuple."""
+        value = self.take(key)
+        ok = (isinstance(value, list) and all(isinstance(v, str) and v.isidentifier() for v in value)
+              and len(set(value)) == len(value))  # fmt: skip
+        if not ok:
+            self.fail(key, f"must be a list of distinct names ({what}), e.g. [\"rrarm\", \"pinocchio\"], got {value!r}")
+        return tuple(value)
+
     def rows(self, key, what):
         """Two rows of equal length K >= 1, one per joint, of finite numbers."""
         value = self.take(key)
@@ -246,6 +255,8 @@ class Table:
             value = self.rows(key.name, what)
         elif key.type == "strings":
             value = self.strings(key.name, what, key.choices)
+        elif key.type == "names":
+            value = self.names(key.name, what)
         else:
             value = self.take(key.name)
             if not isinstance(value, dict):
@@ -330,6 +341,8 @@ def key_schema(key: Key) -> dict:
     elif key.type == "strings":
         schema = {"type": "array", "items": {"type": "string", "enum": list(key.choices)}, "minItems": 1,
                   "uniqueItems": True}  # fmt: skip
+    elif key.type == "names":
+        schema = {"type": "array", "items": {"type": "string", "pattern": "^[A-Za-z_][A-Za-z0-9_]*$"}, "uniqueItems": True}
     elif key.type == "rows":
         schema = {"type": "array", "minItems": 2, "maxItems": 2,
                   "items": {"type": "array", "items": _NUMBER, "minItems": 1}}  # fmt: skip

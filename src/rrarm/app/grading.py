@@ -32,6 +32,7 @@ from ..analysis.verdict import verify
 from .grading_catalogue import (LAW_TERMS, MISTAKES, PARTS, SYMBOLS, combined_mistakes, correct_value, law_terms,
                                 params_of, random_arm)
 from .grading_config import GradingConfig
+from .grading_imports import forbidden_message, forbidden_uses
 from .grading_sandbox import LoadError, Sandbox, SandboxError
 from .scenario import load_scenario
 from .shipped import exercise_scenario_path
@@ -312,12 +313,13 @@ def grade_submission(path, config: GradingConfig = GradingConfig()) -> GradeRepo
     rng = np.random.default_rng(seed)
     arms = [random_arm(rng) for _ in range(config.arms)]
     tests, notes = [], []
+    # Parts that use a forbidden package score zero, named, before they run (the child blocks what reading misses).
+    own = {"forbidden": forbidden_uses([c for _, c in cells], PARTS, config.forbidden_imports)}
     if isinstance(source, str):
         try:
             compile(source, str(path), "exec")
         except SyntaxError as exc:
             return unread_report(str(path), seed, config, f"your file does not compile: {exc.msg} (line {exc.lineno})")
-    own = {}  # the submission's own values, for the property checks of later parts
     states = _states(rng, arms, config.states, with_rate=True)
     parts = [p for p in PARTS if p in config.parts]
     # One child serves the parts in turn while they answer; one that hangs, dies or breaks a limit is
@@ -327,7 +329,7 @@ def grade_submission(path, config: GradingConfig = GradingConfig()) -> GradeRepo
         for k, part in enumerate(parts):
             try:
                 if sandbox is None:
-                    sandbox = Sandbox(source, config.limits)
+                    sandbox = Sandbox(source, config.limits, config.forbidden_imports)
                     if not notes:
                         notes += [_skipped_cell(cell) for cell in sandbox.skipped_cells]
                 own["replaced"] = _replaced_parts(tests)
@@ -351,6 +353,8 @@ def _skipped_cell(cell: dict) -> str:
 
 def _grade_part(part, sandbox, source, states, own, rng, config) -> list:
     points, tol = config.points, config.tolerance
+    if part in own["forbidden"]:
+        return _zero_tests(part, config, f"{part} {forbidden_message(own['forbidden'][part])}")
     if part not in sandbox.names:
         return _zero_tests(part, config, f"{part} is not defined in your file: it scores zero")
     try:
@@ -392,6 +396,21 @@ def _shifted_values(sandbox, part, shifted, correct, symbol) -> tuple:
     return [correct_value(part, c.arm, c.args) for c in shifted], f"rrarm's {symbol} (yours failed its values test)"
 
 
+def _shifted_cases(part, states) -> list:
+    """The states a part is evaluated at for a later part's property: q -+ h q' (B, J), q -+ h e_i (p)."""
+    h = _H
+    if part == "tip_position":
+        return [_Case(c.arm, (c.args[0] + s * h * e,)) for c in states for e in np.eye(2) for s in (1.0, -1.0)]
+    return [_Case(c.arm, (c.args[0] + s * h * c.args[1],)) for c in states for s in (1.0, -1.0)]
+
+
+def _stand_in(own, symbol, part, states) -> None:
+    """rrarm's shifted values of ``part`` when the submission's could not be had (missing, forbidden, not graded)."""
+    if f"{symbol}_shifted" not in own:
+        own[f"{symbol}_shifted"] = [correct_value(part, c.arm, c.args) for c in _shifted_cases(part, states)]
+        own[f"{symbol}_whose"] = f"rrarm's {symbol} (yours could not be graded)"
+
+
 def _property_tests(part, sandbox, states, values, own, config, values_passed) -> list:
     """B SPD; B' - 2C skew (with the submission's B); J = dp/dq (its p); J' = dJ/dt (its J).
 
@@ -401,8 +420,7 @@ def _property_tests(part, sandbox, states, values, own, config, values_passed) -
     h = _H
     if part == "mass_matrix":
         # B at q -+ h q', kept for the C property.
-        shifted = [_Case(c.arm, (c.args[0] + s * h * c.args[1],)) for c in states for s in (1.0, -1.0)]
-        own["B_shifted"], own["B_whose"] = _shifted_values(sandbox, part, shifted, values_passed, "B")
+        own["B_shifted"], own["B_whose"] = _shifted_values(sandbox, part, _shifted_cases(part, states), values_passed, "B")
         name = "mass_matrix: symmetric positive definite"
         for b, c in zip(values, states):
             if np.max(np.abs(b - b.T)) > tol * max(1.0, np.max(np.abs(b))) or np.min(np.linalg.eigvalsh(0.5 * (b + b.T))) <= 0:
@@ -411,8 +429,7 @@ def _property_tests(part, sandbox, states, values, own, config, values_passed) -
         return [GradeTest(name, part, points[name], points[name], "symmetric positive definite at every state")]
     if part == "coriolis_matrix":
         name = "coriolis_matrix: B' - 2C skew-symmetric"
-        if "B_shifted" not in own:
-            return [GradeTest(name, part, 0.0, points[name], "needs your mass_matrix, which could not be graded")]
+        _stand_in(own, "B", "mass_matrix", states)
         for k, (cm, c) in enumerate(zip(values, states)):
             b_dot = (own["B_shifted"][2 * k] - own["B_shifted"][2 * k + 1]) / (2 * h)
             n = b_dot - 2.0 * cm
@@ -422,15 +439,12 @@ def _property_tests(part, sandbox, states, values, own, config, values_passed) -
         return [GradeTest(name, part, points[name], points[name],
                           f"B' - 2C (B' from {own['B_whose']}) is skew-symmetric at every state")]  # fmt: skip
     if part == "tip_position":
-        shifted = [_Case(c.arm, (c.args[0] + s * h * e,)) for c in states for e in np.eye(2) for s in (1.0, -1.0)]
-        own["p_shifted"], own["p_whose"] = _shifted_values(sandbox, part, shifted, values_passed, "p")
+        own["p_shifted"], own["p_whose"] = _shifted_values(sandbox, part, _shifted_cases(part, states), values_passed, "p")
         return []
     if part == "jacobian":
         name = "jacobian: J = dp/dq"
-        shifted = [_Case(c.arm, (c.args[0] + s * h * c.args[1],)) for c in states for s in (1.0, -1.0)]
-        own["J_shifted"], own["J_whose"] = _shifted_values(sandbox, part, shifted, values_passed, "J")
-        if "p_shifted" not in own:
-            return [GradeTest(name, part, 0.0, points[name], "needs your tip_position, which could not be graded")]
+        own["J_shifted"], own["J_whose"] = _shifted_values(sandbox, part, _shifted_cases(part, states), values_passed, "J")
+        _stand_in(own, "p", "tip_position", states)
         for k, (jac, c) in enumerate(zip(values, states)):
             p = own["p_shifted"][4 * k:4 * k + 4]
             fd = np.column_stack([(p[0] - p[1]) / (2 * h), (p[2] - p[3]) / (2 * h)])
@@ -440,8 +454,7 @@ def _property_tests(part, sandbox, states, values, own, config, values_passed) -
         return [GradeTest(name, part, points[name], points[name], f"J equals the finite differences of {own['p_whose']}")]
     if part == "jacobian_dot":
         name = "jacobian_dot: J' = dJ/dt"
-        if "J_shifted" not in own:
-            return [GradeTest(name, part, 0.0, points[name], "needs your jacobian, which could not be graded")]
+        _stand_in(own, "J", "jacobian", states)
         for k, (jd, c) in enumerate(zip(values, states)):
             fd = (own["J_shifted"][2 * k] - own["J_shifted"][2 * k + 1]) / (2 * h)
             if _deviation(jd, fd) > 1e3 * tol:
@@ -525,7 +538,7 @@ def _grade_controller(sandbox, source, states, rng, config, replaced=()) -> list
         case = _hidden_case(rng) if case_name == "hidden" else _exercise_case(case_name)
         test = f"control_torque: closed loop, {case_name}"
         try:
-            with Sandbox(source, config.limits) as fresh:
+            with Sandbox(source, config.limits, config.forbidden_imports) as fresh:
                 if substituted:
                     fresh.substitute(_reference_source(), substituted)
                 graded = _closed_loop_test(fresh, case_name, case, config)
@@ -539,7 +552,8 @@ def _grade_controller(sandbox, source, states, rng, config, replaced=()) -> list
 
 def _with_ours(parts) -> str:
     symbols = ", ".join(SYMBOLS[p] for p in parts)
-    return f"graded with rrarm's {symbols} in place of yours (they lost their points above)"
+    lost = "they lost their points" if len(parts) > 1 else "it lost its points"
+    return f"graded with rrarm's {symbols} in place of yours ({lost} above)"
 
 
 def _controller_values_test(sandbox, cases, points, tolerance, *, pattern=True) -> GradeTest:

@@ -59,6 +59,54 @@ def _circle(spec):
     return reference
 
 
+class _Forbidden:
+    """What a forbidden package's names are: anything done with them raises, naming the package."""
+
+    def __init__(self, package):
+        self._message = f"imports {package}, which this assignment does not allow"
+
+    def __call__(self, *args, **kwargs):
+        raise ImportError(self._message)
+
+    def __getattr__(self, name):
+        raise ImportError(self._message)
+
+
+class _ForbiddenFinder:
+    """A meta-path finder that imports a forbidden package (or module in it) as a module of _Forbidden names.
+
+    The import itself succeeds, so a file that imports it at the top still loads; each part that uses it
+    raises when it does, and costs that part alone.
+    """
+
+    def __init__(self, packages):
+        self.packages = set(packages)
+
+    def find_spec(self, fullname, path=None, target=None):
+        package = fullname.split(".")[0]
+        if package not in self.packages:
+            return None
+        import importlib.util
+
+        return importlib.util.spec_from_loader(fullname, self, is_package=True)
+
+    def create_module(self, spec):
+        import types
+
+        package = spec.name.split(".")[0]
+
+        class ForbiddenModule(types.ModuleType):
+            def __getattr__(self, name):
+                if name.startswith("__"):
+                    raise AttributeError(name)
+                return _Forbidden(package)
+
+        return ForbiddenModule(spec.name)
+
+    def exec_module(self, module):
+        module.__path__ = []
+
+
 def _answer(function, args):
     """One call's answer as JSON data: its value, or what it raised."""
     try:
@@ -101,6 +149,10 @@ def main():
         outgoing.flush()
 
     submission = json.loads(incoming.readline())
+    if submission.get("forbidden"):
+        for name in [m for m in sys.modules if m.split(".")[0] in submission["forbidden"]]:
+            del sys.modules[name]
+        sys.meta_path.insert(0, _ForbiddenFinder(submission["forbidden"]))
     namespace = {"__name__": "submission"}
     skipped = []
     # A .py file is one piece that loads or fails; a notebook's cells run one by one, and one that

@@ -31,6 +31,7 @@ from pathlib import Path
 
 from .config import Key, Table, read_toml
 from .grading_catalogue import PARTS
+from .grading_imports import DEFAULT_FORBIDDEN
 from .grading_sandbox import Limits
 from .scenario import ScenarioError
 
@@ -76,6 +77,7 @@ class GradingConfig:
     limits: Limits = Limits()
     visibility: dict = field(default_factory=lambda: dict(DEFAULT_VISIBILITY))
     show_seed: bool = False
+    forbidden_imports: tuple = DEFAULT_FORBIDDEN
 
     def __post_init__(self):
         for name, top in (("arms", 20), ("states", 50)):
@@ -117,6 +119,8 @@ GRADING_KEYS = (
         default=_G["closed_loop_accuracy"], what="m, > 0"),
     Key("cases", "strings", "the closed-loop cases run", default=_G["cases"], choices=CASES, what="closed-loop cases"),
     Key("parts", "strings", "the functions graded", default=_G["parts"], choices=PARTS, what="functions graded"),
+    Key("forbidden_imports", "names", "packages a submission may not import (a part using one scores zero, named)",
+        default=_G["forbidden_imports"], what="top-level package names"),
     Key("show_seed", "boolean", "show the seed to students (Gradescope's output, the feedback)",
         default=_G["show_seed"], what="true or false"),
     Key("points", "table", "points per test; a test not listed keeps its default"),

@@ -92,9 +92,12 @@ class Sandbox:
         The submission's Python source, or a notebook's code cells as (cell number, source): each cell
         runs on its own, and one that raises is skipped and listed in :attr:`skipped_cells`.
     limits : Limits
+    forbidden : sequence of str
+        Packages the child imports as names that raise when used (:mod:`rrarm.app.grading_imports`).
+    limits : Limits
     """
 
-    def __init__(self, source: str, limits: Limits):
+    def __init__(self, source, limits: Limits, forbidden=()):
         self.limits = limits
         self._folder = tempfile.TemporaryDirectory(prefix="rrarm-grade-")
         self._output = tempfile.NamedTemporaryFile(prefix="rrarm-grade-output-", delete=False)
@@ -123,7 +126,8 @@ class Sandbox:
         os.close(to_child_r)
         os.close(from_child_w)
         self._buffer = b""
-        self._send({"source": source} if isinstance(source, str) else {"cells": [list(c) for c in source]})
+        code = {"source": source} if isinstance(source, str) else {"cells": [list(c) for c in source]}
+        self._send({**code, "forbidden": list(forbidden)})
         try:
             reply = self._receive("loading your file")
         except SandboxError as exc:

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import csv
 import json
-from pathlib import Path
 
 from ..app.grading_class import CLASS_FILES, class_summary
 from ..app.grading_config import DEFAULT_POINTS, GradingConfig
