@@ -210,3 +210,17 @@ def test_a_forbidden_import_zeroes_the_parts_using_it_by_reading_and_at_import_t
     assert tests["mass_matrix: values"].passed
     allowed = by_name(grade_submission(read, dataclasses.replace(QUICK, forbidden_imports=())))
     assert allowed["mass_matrix: values"].passed  # the teacher's list: empty allows rrarm
+
+
+def test_grading_on_a_dask_cluster_gives_the_local_reports(tmp_path):
+    from dask.distributed import Client, LocalCluster
+
+    from rrarm.app.grading_class import grade_class
+
+    submissions = find_submissions([made(tmp_path / "a.py"), made(tmp_path / "b.py", B11, NO_JDOT)])
+    local = grade_class(submissions, QUICK)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:  # fmt: skip
+        distributed = grade_class(submissions, QUICK, client=client)
+    assert [r.tests for r in distributed] == [r.tests for r in local]
+    assert [r.score for r in local] == [40, 28]  # B's 6 values points and the controller's 6 (no J' q'): once each

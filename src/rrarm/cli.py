@@ -518,7 +518,7 @@ def _grade_class(args, paths) -> int:
     summary = _write(out, lambda: write_class(submissions, reports, out, config))
     top = ", ".join(f"{m['part']}: {m['name']} ({m['count']})" for m in summary["mistakes"][:3]) or "none"
     print(f"{summary['submissions']} graded (seed {summary['seed']}): mean {summary['mean']:.1f} / "
-          f"{summary['max_score']:g}, median {summary['median']:.1f}, {summary['full_marks']} full marks; "
+          f"{summary['max_score']:g}, median {summary['median']:.1f}, full marks: {summary['full_marks']}; "
           f"most frequent mistakes: {top}")  # fmt: skip
     for name, why in summary["not_graded"].items():
         print(f"  {name}: not graded: {why}")
