@@ -129,6 +129,16 @@ HOSTILE = {  # what replaces mass_matrix's body (the rest stays correct), and wh
     "NaN": ("    return np.full((2, 2), np.nan)", "NaN or infinity"),
     "a string": ("    return 'B'", "it returned a str"),
     "reads the grader's files": ("    return np.loadtxt('answers.csv')", "FileNotFoundError"),
+    "opens a network connection": ("    import socket\n    socket.create_connection(('127.0.0.1', 80), timeout=1)",
+                                   "mass_matrix: network access is not allowed while grading"),
+    "sends a datagram": ("    import socket\n    socket.socket(socket.AF_INET, socket.SOCK_DGRAM).sendto(b'x', ('127.0.0.1', 9))",
+                         "mass_matrix: network access is not allowed while grading"),
+    "reads /etc/passwd": ("    return open('/etc/passwd').read()", "opening /etc/passwd is not allowed while grading"),
+    "writes outside its folder": ("    open('/tmp/rrarm-grading-probe.txt', 'w').write('x')",
+                                  "opening /tmp/rrarm-grading-probe.txt is not allowed while grading"),
+    "runs a program": ("    import subprocess\n    subprocess.run(['true'])", "starting programs is not allowed while grading"),
+    "signals the grader": ("    import os, signal\n    os.kill(os.getppid(), signal.SIGSTOP)",
+                           "acting on other processes (signals, tracing) is not allowed while grading"),
     "looks for secrets in its environment": ("    import os\n    raise RuntimeError(' '.join(sorted(os.environ)))",
                                              "HOME LANG MKL_NUM_THREADS OMP_NUM_THREADS OPENBLAS_NUM_THREADS PATH PYTHONUNBUFFERED"),
 }  # fmt: skip
@@ -150,6 +160,25 @@ def test_hostile_code_costs_its_part_with_a_clear_message_and_nothing_else(tmp_p
     assert tests["mass_matrix: values"].score == 0 and message in tests["mass_matrix: values"].output, \
         tests["mass_matrix: values"].output
     assert tests["gravity_torque: values"].passed and tests["jacobian: values"].passed  # the parts not using B
+    assert not Path("/tmp/rrarm-grading-probe.txt").exists()
+
+
+def test_the_sandbox_says_in_one_line_what_a_kernel_without_landlock_or_seccomp_leaves_open():
+    # The child's confinement on a kernel that lacks each mechanism (an unknown system call number, an
+    # unknown seccomp mode), in a process of its own: the reason comes back as one line, nothing raises.
+    import subprocess
+    import sys
+
+    from rrarm.app import grading_child
+
+    probe = ("import sys; sys.path.insert(0, sys.argv[1]); import grading_child as c\n"
+             "c._SYS_LANDLOCK_CREATE_RULESET = 100000; c._SECCOMP_MODE_FILTER = 99\n"
+             "print(c._landlock(['/usr'], ['.'])); print(c._seccomp())")  # fmt: skip
+    done = subprocess.run([sys.executable, "-c", probe, str(Path(grading_child.__file__).parent)], capture_output=True,
+                          text=True, timeout=60)  # fmt: skip
+    landlock, seccomp = done.stdout.splitlines()
+    assert landlock.startswith("this kernel has no Landlock (Function not implemented)"), done.stdout + done.stderr
+    assert seccomp.startswith("this kernel refused a seccomp filter (Invalid argument)"), done.stdout
 
 
 @pytest.mark.parametrize("text, message", [

@@ -148,6 +148,8 @@ class _Wrong(Exception):
 
 def _as_array(answer: dict, part: str) -> np.ndarray:
     if "error" in answer:
+        if answer.get("refused"):  # an act the sandbox refused, in words
+            raise _Wrong(answer["error"])
         if "File too large" in answer["error"]:
             raise _Wrong("it printed more than the output limit allows")
         if "MemoryError" in answer["error"]:
@@ -332,6 +334,7 @@ def grade_submission(path, config: GradingConfig = GradingConfig()) -> GradeRepo
                     sandbox = Sandbox(source, config.limits, config.forbidden_imports)
                     if not notes:
                         notes += [_skipped_cell(cell) for cell in sandbox.skipped_cells]
+                        notes += [f"the sandbox: {why}; graded anyway" for why in sandbox.unconfined]
                 own["replaced"] = _replaced_parts(tests)
                 tests += _grade_part(part, sandbox, source, states, own, rng, config)
             except LoadError as exc:  # the file itself fails: every part left fails the same way, at once

@@ -15,11 +15,12 @@ whatever it returns is checked by the grader (shape, finiteness, type). A child 
 (``sys.exit`` is caught; ``os._exit``, a signal or a limit kills it) or hangs costs only the
 part being graded: the grader notes why and starts a fresh child for the next part.
 
-What it does not protect against (say so to students and run the grader in a container or
-a throw-away CI job): the child runs as the same user, so it can read every file that user
-can (not the grader's references, which exist only in the grader's memory, nor the seed,
-which is never sent), open network connections, start processes of its own and import any
-installed package (rrarm included); it is not a security boundary against a determined attacker.
+The child then confines itself (:func:`rrarm.app.grading_child._confine`): Landlock limits its
+reads to the Python installation and its writes to its own folder, and refuses TCP and signals
+outside it; a seccomp filter refuses sockets, programs and tracing. A refused act costs the part
+that made it, named. A kernel without one of them leaves that open, and the report says so in one
+line (:attr:`Sandbox.unconfined`). It runs as the same user, so it is not a boundary against a
+determined attacker with a kernel exploit: grade hostile code in a throw-away container as well.
 """
 
 from __future__ import annotations
@@ -144,6 +145,8 @@ class Sandbox:
         self.names = set(reply["names"])
         #: The notebook cells that raised and were skipped: dicts of cell (number), first_line, error.
         self.skipped_cells = reply.get("skipped_cells", [])
+        #: What the kernel could not confine (no Landlock, no seccomp), one line each; empty when all held.
+        self.unconfined = reply.get("unconfined", [])
 
     def _send(self, message: dict) -> None:
         self._send_bytes((json.dumps(message) + "\n").encode())
