@@ -224,3 +224,68 @@ def test_grading_on_a_dask_cluster_gives_the_local_reports(tmp_path):
         distributed = grade_class(submissions, QUICK, client=client)
     assert [r.tests for r in distributed] == [r.tests for r in local]
     assert [r.score for r in local] == [40, 28]  # B's 6 values points and the controller's 6 (no J' q'): once each
+
+
+def test_the_gradescope_bundle_grades_a_submission_as_gradescope_runs_it(tmp_path):
+    import os
+    import shutil
+    import stat
+    import subprocess
+    import sys
+    import zipfile
+
+    config = tmp_path / "grading.toml"
+    config.write_text("seed = 5\narms = 1\nstates = 2\nparts = ['mass_matrix', 'tip_position']\n")
+    made_ = rrarm_cli("grade", "--gradescope-bundle", str(tmp_path / "bundle"), "--config", str(config),
+                      "--install", "rrarm @ git+https://example.org/rrarm")  # fmt: skip
+    assert made_.returncode == 0, made_.stderr
+    bundle = tmp_path / "bundle"
+    with zipfile.ZipFile(bundle / "autograder.zip") as z:
+        assert sorted(z.namelist()) == ["grading.toml", "run_autograder", "setup.sh"]
+        assert stat.S_IMODE(z.getinfo("run_autograder").external_attr >> 16) == 0o755
+    assert "pip install 'rrarm @ git+https://example.org/rrarm'" in (bundle / "setup.sh").read_text()
+    for script in ("setup.sh", "run_autograder"):
+        assert subprocess.run(["bash", "-n", str(bundle / script)]).returncode == 0
+    # /autograder as Gradescope lays it out, in a temporary folder; rrarm from this environment.
+    root = tmp_path / "autograder"
+    (root / "source").mkdir(parents=True)
+    (root / "submission").mkdir()
+    shutil.copy(bundle / "grading.toml", root / "source")
+    env = {**os.environ, "AUTOGRADER_ROOT": str(root), "RRARM": str(Path(sys.executable).with_name("rrarm"))}
+
+    def run():
+        done = subprocess.run(["bash", str(bundle / "run_autograder")], env=env, capture_output=True, text=True, timeout=120)
+        assert done.returncode == 0, done.stderr
+        return json.loads((root / "results" / "results.json").read_text())
+
+    assert run() == {"score": 0, "output": "no submission.py or .ipynb was uploaded"}
+    made(root / "submission" / "submission.py", B11)
+    results = run()
+    assert results["score"] == 5 and [t["score"] for t in results["tests"]] == [0, 2, 3]
+    refused = rrarm_cli("grade", "--gradescope-bundle", str(root))
+    assert refused.returncode == 2 and "holds files other than a bundle's" in refused.stderr
+
+
+def test_the_classroom_workflow_and_its_runner_result(tmp_path):
+    import base64
+
+    yaml = pytest.importorskip("yaml")
+    assert rrarm_cli("grade", "--template", str(tmp_path / "course")).returncode == 0
+    workflow = yaml.safe_load((tmp_path / "course" / ".github" / "workflows" / "classroom.yml").read_text())
+    steps = workflow["jobs"]["grade"]["steps"]
+    grade = next(s for s in steps if s.get("id") == "rrarm")
+    reporter = next(s for s in steps if "autograding-grading-reporter" in s.get("uses", ""))
+    assert grade["run"] == 'rrarm grade submission.py --classroom "$GITHUB_OUTPUT"'
+    assert reporter["with"]["runners"] == "rrarm" and "steps.rrarm.outputs.result" in reporter["env"]["RRARM_RESULTS"]
+    (tmp_path / "course" / "grading.toml").write_text("seed = 5\narms = 1\nstates = 2\nparts = ['tip_position']\n")
+    output = tmp_path / "github_output"
+    output.write_text("earlier=1\n")
+    made(tmp_path / "course" / "submission.py")
+    done = rrarm_cli("grade", str(tmp_path / "course" / "submission.py"), "--classroom", str(output))
+    assert done.returncode == 0, done.stderr
+    earlier, line = output.read_text().splitlines()
+    assert earlier == "earlier=1" and line.startswith("result=")
+    result = json.loads(base64.b64decode(line.removeprefix("result=")))
+    assert result == {"version": 1, "status": "pass", "max_score": 3.0, "tests": [
+        {"name": "tip_position: values", "status": "pass", "score": 3.0, "max_score": 3.0, "line_no": 0,
+         "execution_time": "0s", "message": result["tests"][0]["message"]}]}  # fmt: skip

@@ -449,6 +449,8 @@ def _cmd_grade(args) -> int:
     from .io.grading_output import gradescope_json, report_json, report_text, write_templates
 
     paths = args.submission
+    if args.gradescope_bundle:
+        return _gradescope_bundle(args, paths)
     if args.template:
         if paths:
             raise BadInput("give a submission to grade or --template DIR, not both")
@@ -456,7 +458,8 @@ def _cmd_grade(args) -> int:
             files = write_templates(args.template)
         except OSError as exc:  # FileExistsError included: a template never overwrites
             raise BadInput(str(exc)) from None
-        print("wrote " + ", ".join(str(f) for f in files) + "; a student runs `rrarm grade submission.py`")
+        print("wrote " + ", ".join(str(f) for f in files) + "; a student runs `rrarm grade submission.py`; "
+              "pushed as a GitHub Classroom template, the workflow grades each push")  # fmt: skip
         return EXIT_PASS
     if not paths:
         raise BadInput("give the submission to grade (a .py file or a notebook, or folders of them), or --template DIR")
@@ -478,8 +481,37 @@ def _cmd_grade(args) -> int:
             if path:
                 Path(path).parent.mkdir(parents=True, exist_ok=True)
                 write_text_atomically(path, json.dumps(document(report), indent=2) + "\n")
+        if args.classroom:  # appended, as GitHub's step outputs are ($GITHUB_OUTPUT)
+            from .io.grading_platforms import classroom_output_line
 
-    _write(Path(args.json or args.gradescope or "."), write)
+            with open(args.classroom, "a", encoding="utf-8") as f:
+                f.write(classroom_output_line(report))
+
+    _write(Path(args.json or args.gradescope or args.classroom or "."), write)
+    return EXIT_PASS
+
+
+def _gradescope_bundle(args, paths) -> int:
+    """``rrarm grade --gradescope-bundle DIR``: Gradescope's autograder files, with the teacher's grading file."""
+    from .io.grading_output import grading_toml
+    from .io.grading_platforms import default_install_spec, write_gradescope_bundle
+
+    if paths or args.template:
+        raise BadInput("--gradescope-bundle DIR writes the autograder; give it alone (with --config and --install)")
+    if args.config:
+        from .app.grading_config import load_grading_config
+
+        load_grading_config(args.config)  # refused here, not on Gradescope, when it cannot be read
+        text = Path(args.config).read_text(encoding="utf-8")
+    else:
+        text = grading_toml()
+    install = args.install or default_install_spec()
+    try:
+        files = write_gradescope_bundle(args.gradescope_bundle, text, install)
+    except FileExistsError as exc:
+        raise BadInput(str(exc)) from None
+    print(f"wrote {', '.join(str(f) for f in files)}: upload autograder.zip as the assignment's autograder "
+          f"(Ubuntu 24.04 base image); its setup.sh installs {install}")  # fmt: skip
     return EXIT_PASS
 
 
@@ -492,8 +524,8 @@ def _grade_class(args, paths) -> int:
     from .io.progress import ProgressBoard
     from .sim.limits import duration_text
 
-    if args.json or args.gradescope:
-        raise BadInput("--json and --gradescope are for one submission; a class's files go into --out DIR, one "
+    if args.json or args.gradescope or args.classroom:
+        raise BadInput("--json, --gradescope and --classroom are for one submission; a class's files go into --out DIR, one "
                        "folder per submission (result.json, results.json, feedback.md)")  # fmt: skip
     if args.workers and args.dask:
         raise BadInput("give --workers N (this machine) or --dask ADDRESS (a cluster), not both")
@@ -503,6 +535,9 @@ def _grade_class(args, paths) -> int:
         raise BadInput(str(exc)) from None
     out = Path(args.out) if args.out else Path("out") / f"grade-{Path(paths[0]).resolve().name}"
     _refuse_a_file_as_folder(out)
+    inside = [p for p in paths if Path(p).resolve() == out.resolve() or out.resolve() in Path(p).resolve().parents]
+    if inside:  # the class's folder is replaced whole when written: never over the submissions
+        raise BadInput(f"--out {out} would replace {inside[0]}, which is being graded; choose another folder")
     config, found = _grading_config(args, paths)
     from .io.cases import worker_count
 
@@ -707,6 +742,12 @@ def build_parser() -> argparse.ArgumentParser:
     grade.add_argument("--workers", type=_whole_number_at_least_one, default=None, metavar="N",
                        help="grade N submissions at a time (default: one per core)")  # fmt: skip
     grade.add_argument("--dask", metavar="ADDRESS", help="grade on the Dask cluster at ADDRESS (needs rrarm[dask])")
+    grade.add_argument("--classroom", metavar="FILE", help="append GitHub Classroom's runner result to FILE "
+                       "($GITHUB_OUTPUT in the template's workflow)")  # fmt: skip
+    grade.add_argument("--gradescope-bundle", metavar="DIR", help="write Gradescope's autograder (setup.sh, "
+                       "run_autograder, grading.toml, autograder.zip) into DIR")  # fmt: skip
+    grade.add_argument("--install", metavar="SPEC", help="what the bundle's setup.sh installs with pip (default: "
+                       "this rrarm's version; a git URL or a wheel also works)")  # fmt: skip
     grade.add_argument("--json", metavar="FILE", help="also write the result as JSON")
     grade.add_argument("--gradescope", metavar="FILE", help="also write Gradescope's results.json")
     grade.add_argument("--seed", type=int, default=None, help="fix the random arms and states (default: a new seed)")

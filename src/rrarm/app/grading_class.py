@@ -92,6 +92,11 @@ def _student_file(folder: Path) -> tuple[Path | None, str]:
     return chosen[0], ""
 
 
+def _is_grading_output(folder: Path) -> bool:
+    """An earlier grading's output (out/grade-x/ under the class folder, say): not a student's folder."""
+    return (folder / CLASS_FILES[0]).exists() or any(folder.glob(f"*/{CLASS_FILES[0]}"))
+
+
 def find_submissions(paths) -> list[Submission]:
     """The submissions under ``paths`` (files and folders), in a stable order, with unique names.
 
@@ -110,7 +115,8 @@ def find_submissions(paths) -> list[Submission]:
             for entry in sorted(given.iterdir(), key=lambda p: p.name.lower()):
                 if _is_submission_file(entry):
                     found.append(Submission(entry.stem, entry))
-                elif entry.is_dir() and entry.name not in _SKIPPED and not entry.name.startswith("."):
+                elif entry.is_dir() and entry.name not in _SKIPPED and not entry.name.startswith(".") \
+                        and not _is_grading_output(entry):  # fmt: skip
                     found.append(Submission(entry.name, *_student_file(entry)))
         else:
             raise SubmissionError(f"{given}: no such file or folder")

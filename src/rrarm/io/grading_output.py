@@ -144,21 +144,27 @@ def control_torque(t, q, qd, params, reference, kp, kd):
 
 
 def write_templates(folder) -> list[Path]:
-    """Write ``submission.py`` (the starter), ``grading.toml`` (every key at its default) and its schema into ``folder``.
+    """Write ``submission.py`` (the starter), ``grading.toml`` (every key at its default), its schema and
+    ``.github/workflows/classroom.yml`` (GitHub Classroom's autograding) into ``folder``.
 
     Raises
     ------
     FileExistsError
         If either file is there already (nothing is overwritten).
     """
+    from .grading_platforms import classroom_workflow, default_install_spec
+
     folder = Path(folder)
-    targets = [folder / "submission.py", folder / "grading.toml", folder / "grading.schema.json"]
+    workflow = folder / ".github" / "workflows" / "classroom.yml"
+    targets = [folder / "submission.py", folder / "grading.toml", folder / "grading.schema.json", workflow]
     for target in targets:
         if target.exists():
             raise FileExistsError(f"{target} exists; rrarm grade --template does not overwrite, choose another folder")
-    folder.mkdir(parents=True, exist_ok=True)
+    workflow.parent.mkdir(parents=True, exist_ok=True)
     write_text_atomically(targets[0], STARTER)
     write_text_atomically(targets[1], grading_toml())
     # The schema the file's first line names, so an editor completes and checks the teacher's keys.
     write_text_atomically(targets[2], schema_json("grading"))
+    # GitHub Classroom: a template repository with this file grades every push of every student's copy.
+    write_text_atomically(workflow, classroom_workflow(default_install_spec()))
     return targets
