@@ -5,14 +5,17 @@ test runs it with the browser (CI never skips the page) and holds every pair to 
 path's declaration to the matrix (a feature a path claims has a row; one it does not claim is refused).
 """
 
-import runpy
+import importlib
+import sys
 from pathlib import Path
 
 import pytest
 
 from rrarm.app.paths import BATCH, EXPLORER, FEATURES, RUN, scenario_features
 
-CONFORMANCE = runpy.run_path(str(Path(__file__).resolve().parents[1] / "validation" / "conformance.py"))
+# Imported as a module from its folder (not run as a file): its worker processes find its functions by name.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation"))
+CONFORMANCE = vars(importlib.import_module("conformance"))
 
 
 @pytest.fixture(scope="module")

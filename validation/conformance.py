@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import sys
 import tempfile
 from pathlib import Path
@@ -210,7 +211,7 @@ def _refuses(scenario, path) -> bool:
     return False
 
 
-def run_matrix(page=None, names=None):
+def run_matrix(page=None, names=None, workers=None):
     """Every row along every path; returns (rows, refusals).
 
     Parameters
@@ -219,6 +220,9 @@ def run_matrix(page=None, names=None):
         A headless Chromium page for the explorer; without it the explorer is left out.
     names : iterable of str, optional
         Rows to run (default: all).
+    workers : int, optional
+        Processes for the Python paths (default: one per core). The functions are pickled by reference,
+        so this file must be importable as a module (run as a script, or imported from its folder).
 
     Returns
     -------
@@ -227,27 +231,49 @@ def run_matrix(page=None, names=None):
     refusals : dict
         row -> path command -> True if the path refused as it must (one line, naming the command that runs it).
     """
-    rows, refusals = {}, {}
+    rows, refusals, compared = {}, {}, []
+    for name in names or MATRIX:
+        scenario = scenario_of(name)
+        features = {f.name for f in scenario_features(scenario)}
+        claimed = [path for path in (BATCH, EXPLORER) if features <= path.runs]
+        for path in (BATCH, EXPLORER):
+            if path not in claimed:
+                refusals.setdefault(name, {})[path.command] = _refuses(scenario, path)
+        if claimed:  # a row only the reference runs has nothing to compare
+            compared.append((name, BATCH in claimed, EXPLORER in claimed))
+    # The Python runs (the reference and RK4 runs, the batch) are the matrix's cost and independent: one
+    # process per core. The page stays in this process, with the browser.
+    runs = _in_processes(_python_paths, [(name, batch) for name, batch, _ in compared], workers)
     with tempfile.TemporaryDirectory() as tmp:
-        for name in names or MATRIX:
-            scenario = scenario_of(name)
-            features = {f.name for f in scenario_features(scenario)}
-            claimed = [path for path in (BATCH, EXPLORER) if features <= path.runs]
-            for path in (BATCH, EXPLORER):
-                if path not in claimed:
-                    refusals.setdefault(name, {})[path.command] = _refuses(scenario, path)
-            if not claimed:  # only the reference runs it: nothing to compare
-                continue
-            reference = _from_run(rrarm.run_scenario(scenario))
-            rk4 = _from_run(rrarm.run_scenario(_as_rk4(scenario)))
-            pairs = {"run-rk4 vs run": compare(rk4, reference, same_scheme=scenario.controller.rate is not None)}
-            for path in claimed:
-                if path is BATCH:
-                    pairs["batch vs run-rk4"] = compare(_from_batch(run_in_batch(scenario)), rk4)
-                elif page is not None:
-                    pairs["explorer vs run-rk4"] = compare(_from_page(page, explorer_html(scenario), Path(tmp), name), rk4)
+        for (name, _, explorer), (rk4, pairs) in zip(compared, runs):
+            if explorer and page is not None:
+                html = explorer_html(scenario_of(name))
+                pairs["explorer vs run-rk4"] = compare(_from_page(page, html, Path(tmp), name), rk4)
             rows[name] = pairs
     return rows, refusals
+
+
+def _python_paths(name: str, batch: bool):
+    """Row ``name`` along the Python paths: (its RK4 run's samples, the pairs compared so far)."""
+    scenario = scenario_of(name)
+    reference = _from_run(rrarm.run_scenario(scenario))
+    rk4 = _from_run(rrarm.run_scenario(_as_rk4(scenario)))
+    pairs = {"run-rk4 vs run": compare(rk4, reference, same_scheme=scenario.controller.rate is not None)}
+    if batch:
+        pairs["batch vs run-rk4"] = compare(_from_batch(run_in_batch(scenario)), rk4)
+    return rk4, pairs
+
+
+def _in_processes(function, arguments, workers):
+    """[function(*a) for a in arguments], on ``workers`` processes (one per core by default; 1: here)."""
+    workers = min(len(arguments), workers or os.cpu_count() or 1)
+    if workers <= 1:
+        return [function(*a) for a in arguments]
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        return list(pool.map(function, *zip(*arguments)))
 
 
 def tolerance_of(pair: str) -> dict:
