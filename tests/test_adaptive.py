@@ -152,7 +152,8 @@ def test_the_projection_keeps_the_estimates_physical_and_the_balance_counts_what
     from rrarm.app.experiment import build_controller
     from rrarm.model.regressor import mass_matrix_margin
 
-    document = {"initial": {"q_deg": [-60.0, 120.0]}, "arm": {"plane": "vertical"}, "simulation": {"duration": 10.0},
+    # 3 s: the textbook law has driven a friction estimate to -0.14 N m by then (-0.19 at 10 s).
+    document = {"initial": {"q_deg": [-60.0, 120.0]}, "arm": {"plane": "vertical"}, "simulation": {"duration": 3.0},
                 "controller": {"type": "adaptive_operational", "model": {"relative_error": {"m1": 0.2, "m2": 0.2}}}}
     free = rrarm.run_scenario(rrarm.parse_scenario(document))
     assert free.result.controller_state[:, 5:].min() < -0.05  # on the circle the textbook law drives friction < 0
@@ -166,5 +167,5 @@ def test_the_projection_keeps_the_estimates_physical_and_the_balance_counts_what
     # The balance's projection term has teeth: without it the same run misses by a few percent of V(0).
     controller = build_controller(scenario)
     blind = dissipation_integrand(scenario.plant, dataclasses.replace(controller, projection=False))
-    result = rrarm.simulate(scenario.plant, controller, scenario.q0, scenario.qd0, 10.0, integrand=blind)
+    result = rrarm.simulate(scenario.plant, controller, scenario.q0, scenario.qd0, 3.0, integrand=blind)
     assert energy_balance(result, controller).relative_residual > 1e-3
