@@ -8,7 +8,11 @@ Prints, from one run on this machine:
   * for the vertical case's 251 frames: the median time of rrarm's renderer
     (blitting, frames streamed to both encoders at once) and of a plain
     matplotlib `FuncAnimation(...).save` of the very same frames to MP4 and
-    to GIF (full redraw of every frame, one save per format), and their ratio.
+    to GIF (full redraw of every frame, one save per format), and their ratio;
+  * the naive script of both cases (benchmarks/naive_exercise.py: the model and
+    law by hand, solve_ivp, four figures and Animation.save to MP4 and GIF per
+    case), timed as a fresh process in the same run (--naive-repeat times; it
+    takes minutes), and `rrarm demo`'s wall time as a fraction of it.
 """
 
 from __future__ import annotations
@@ -33,6 +37,13 @@ from rrarm.app.shipped import exercise_scenario_path
 def time_demo(out: Path) -> float:
     start = time.perf_counter()
     subprocess.run([sys.executable, "-m", "rrarm", "demo", "--out", str(out)], check=True, capture_output=True)
+    return time.perf_counter() - start
+
+
+def time_naive(out: Path) -> float:
+    start = time.perf_counter()
+    subprocess.run([sys.executable, str(Path(__file__).with_name("naive_exercise.py")), str(out)], check=True,
+                   capture_output=True)  # fmt: skip
     return time.perf_counter() - start
 
 
@@ -64,14 +75,18 @@ def time_plain_save(run, out: Path) -> float:
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeat", type=int, default=3, help="runs of each measurement (median reported)")
+    parser.add_argument("--naive-repeat", type=int, default=1, help="runs of the naive script (0: leave it out)")
     args = parser.parse_args()
     run = rrarm.run_scenario(rrarm.load_scenario(exercise_scenario_path("vertical")))
     n_frames = len(frame_times(run.result, fps=run.scenario.animation.fps, speed=run.scenario.animation.speed))
     demo, ours, plain = [], [], []
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        for _ in range(args.repeat):
+        naive = []
+        for k in range(args.repeat):
             demo.append(time_demo(tmp / "demo"))
+            if k < args.naive_repeat:  # interleaved with the demo's runs
+                naive.append(time_naive(tmp / "naive"))
             ours.append(time_rrarm_render(run, tmp))
             plain.append(time_plain_save(run, tmp))
     med = statistics.median
@@ -81,6 +96,9 @@ def main():
     print(f"    rrarm blitting, streamed to both encoders : {med(ours):6.2f} s")
     print(f"    plain Animation.save, once per format     : {med(plain):6.2f} s")
     print(f"    ratio plain / rrarm                       : {med(plain) / med(ours):6.1f} x")
+    if naive:
+        print(f"  the naive script of both cases (benchmarks/naive_exercise.py): {med(naive):6.1f} s wall; "
+              f"rrarm demo / naive = {med(demo) / med(naive):.3f} (target <= 0.05)")  # fmt: skip
 
 
 if __name__ == "__main__":
