@@ -11,6 +11,12 @@ differences of J along q'). A wrong part is compared with every catalogued wrong
 largest deviation and where it occurred. The controller then runs in closed loop on
 rrarm's plant, in the exercise's two cases and a hidden third one, and is judged by
 rrarm's verdict against e'' + K_D e' + K_P e = 0.
+
+Credit does not cascade: a model part that fails its values test is replaced by rrarm's where a
+later part is graded (the property tests' finite differences, and the controller, graded again
+with :mod:`rrarm.app.grading_reference` bound in the child in place of the failed functions).
+A notebook runs cell by cell (a cell that raises is skipped and named); a part that uses a
+forbidden package (:mod:`rrarm.app.grading_imports`) scores zero, named.
 """
 
 from __future__ import annotations
