@@ -520,6 +520,7 @@ def _grade_class(args, paths) -> int:
     from .app.cluster import dask_client
     from .app.grading import SubmissionError
     from .app.grading_class import SECONDS_PER_SUBMISSION, find_submissions, grade_class
+    from .io.cases import worker_count
     from .io.grading_class_output import write_class
     from .io.progress import ProgressBoard
     from .sim.limits import duration_text
@@ -539,10 +540,9 @@ def _grade_class(args, paths) -> int:
     if inside:  # the class's folder is replaced whole when written: never over the submissions
         raise BadInput(f"--out {out} would replace {inside[0]}, which is being graded; choose another folder")
     config, found = _grading_config(args, paths)
-    from .io.cases import worker_count
-
     workers = worker_count(len(submissions), args.workers)
-    per = SECONDS_PER_SUBMISSION * (0.4 + 0.2 * len(config.cases))  # the closed loops are most of the time
+    # SECONDS_PER_SUBMISSION is the default grading's (three closed loops); each loop is about a fifth of it.
+    per = SECONDS_PER_SUBMISSION * (0.4 + 0.2 * len(config.cases))
     print(f"grading {len(submissions)} submission(s) " + (f"with {found}" if found else "with the default grading")
           + (f" on the Dask cluster at {args.dask}" if args.dask else
              f" on {workers} worker(s), about {duration_text(per * len(submissions) / workers)}"))  # fmt: skip

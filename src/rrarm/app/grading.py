@@ -22,6 +22,7 @@ forbidden package (:mod:`rrarm.app.grading_imports`) scores zero, named.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import math
 import secrets
@@ -384,8 +385,10 @@ def _replaced_parts(tests) -> list:
     return [part for part in PARTS if part in failed and part != "control_torque"]
 
 
+@functools.cache
 def _reference_source() -> str:
-    return (Path(__file__).with_name("grading_reference.py")).read_text(encoding="utf-8")
+    """The source the child runs for rrarm's model in the students' convention (read once per process)."""
+    return Path(__file__).with_name("grading_reference.py").read_text(encoding="utf-8")
 
 
 def _part_cases(part, states):
