@@ -587,8 +587,10 @@ def _closed_loop_test(sandbox, name, case, config) -> GradeTest:
     test = f"control_torque: closed loop, {name}"
     points = config.points[test]
     arm, circle, q0, kp, kd = case
+    # The exercise's case names its own arm (the values test's states are on random arms); the hidden one does not.
     where = ("an arm, circle and gains you have not seen" if name == "hidden"
-             else f"the exercise's {name} case")  # fmt: skip
+             else f"the exercise's {name} case (arm l1 = {arm.l1:.3g}, l2 = {arm.l2:.3g}, m1 = {arm.m1:.3g}, "
+                  f"m2 = {arm.m2:.3g}, g = {arm.g:.3g})")  # fmt: skip
     rtol, atol = _closed_loop_tolerances(config.closed_loop_accuracy)
     try:
         # 50 Hz samples: the verdict's deviation is checked on them, and each is one more call of the submission.
@@ -604,5 +606,5 @@ def _closed_loop_test(sandbox, name, case, config) -> GradeTest:
                          f"(settled below 1 mm at {verdict.loop.settling_time_s:.3f} s)")  # fmt: skip
     why = result.message if not result.success else f"the error departs from the designed dynamics by {deviation:.3g} m"
     return GradeTest(test, "control_torque", 0.0, points,
-                     f"on {where}: {why}; final |e| {verdict.loop.final_error_m:.3g} m (see the controller's values "
-                     "test for the mistake)")  # fmt: skip
+                     f"on {where}: {why}; final |e| {verdict.loop.final_error_m:.3g} m (the controller's values test "
+                     "names the mistake)")  # fmt: skip
