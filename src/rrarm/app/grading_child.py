@@ -177,7 +177,9 @@ def _seccomp():
     ld_w_abs, jeq_k, ret_k = 0x20, 0x15, 0x06  # BPF_LD|BPF_W|BPF_ABS, BPF_JMP|BPF_JEQ|BPF_K, BPF_RET|BPF_K
     jge_k = 0x35  # BPF_JMP|BPF_JGE|BPF_K
     allow, errno = 0x7FFF0000, 0x00050000  # SECCOMP_RET_ALLOW, SECCOMP_RET_ERRNO | errno
-    refused = {41: _NO_NETWORK_ERRNO, 59: _EPERM, 322: _EPERM, 101: _EPERM, 310: _EPERM, 311: _EPERM, 425: _EPERM}
+    # x86_64 system call numbers: socket 41, execve 59, ptrace 101, process_vm_readv/writev 310/311,
+    # execveat 322, io_uring_setup 425.
+    refused = {41: _NO_NETWORK_ERRNO, 59: _EPERM, 101: _EPERM, 310: _EPERM, 311: _EPERM, 322: _EPERM, 425: _EPERM}
     program = [(ld_w_abs, 0, 0, 4), (jeq_k, 1, 0, 0xC000003E), (ret_k, 0, 0, errno | _EPERM),  # another ABI: nothing
                (ld_w_abs, 0, 0, 0), (jge_k, 0, 1, 0x40000000), (ret_k, 0, 0, errno | _EPERM)]  # x32 calls: nothing
     for number, code in refused.items():
@@ -238,10 +240,7 @@ def _answer(function, args):
     except SystemExit as exc:
         return {"error": f"called sys.exit({exc.code!r})"}
     except BaseException as exc:  # noqa: BLE001 - whatever the submission raises is its error
-        refusal = _refusal(exc)
-        if refusal:
-            return {"error": refusal, "refused": True}
-        return {"error": "".join(traceback.format_exception_only(type(exc), exc)).strip()[:500]}
+        return {"error": _error_text(exc)[:500], **({"refused": True} if _refusal(exc) else {})}
 
 
 def _closed_loop(function, request, incoming, outgoing):
