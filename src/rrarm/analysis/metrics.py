@@ -427,7 +427,7 @@ def _closest_approach(sin_q2, cos_q2, lengths):
 
 def loop_metrics(result: SimulationResult, *, tolerance: float = DEFAULT_TOLERANCE,
                  steady_state_window: float = DEFAULT_STEADY_STATE_WINDOW) -> LoopMetrics:  # fmt: skip
-    """The metrics of one run, from its samples (:func:`sample_metrics` with N = 1).
+    """The metrics of one run, from its samples (:func:`rrarm.analysis.metrics.sample_metrics` with N = 1).
 
     Parameters
     ----------

@@ -131,7 +131,17 @@ class Check:
         return f"{self.name}: FAIL, {figure}{bound}{unit} ({self.description})"
 
     def not_evaluated(self, reason: str) -> "Check":
-        """The same row, marked not evaluated for ``reason``."""
+        """The same row, marked not evaluated.
+
+        Parameters
+        ----------
+        reason : str
+            Why the check does not apply to the run, in one line (shown in the verdict in place of PASS/FAIL).
+
+        Returns
+        -------
+        Check
+        """
         return Check(self.name, self.description, self.measured, self.threshold, self.unit, None, reason)
 
     def to_dict(self) -> dict:

@@ -21,13 +21,27 @@ DATA_RUN_REASON = "an identification data run: its specification is its data (fo
 
 @dataclass(frozen=True, eq=False)
 class ScenarioRun:
-    """A scenario with the controller built for it, the run it produced and the verdict on it."""
+    """A scenario with the controller built for it, the run it produced and the verdict on it.
+
+    Attributes
+    ----------
+    scenario : Scenario
+        What was run.
+    controller : object
+        The controller :func:`run_scenario` built from the scenario, with the scenario's model of the arm.
+    result : SimulationResult
+        The run.
+    verdict : Verdict
+        The checks the controller's and the reference's theory support, each measured on the run.
+    energy : EnergyBalance or None
+        The adaptive law's Lyapunov function V(t) and its dissipation along the run, for an adaptive controller
+        whose plant lies in its regressor's span; None otherwise.
+    """
 
     scenario: Scenario
     controller: object
     result: SimulationResult
     verdict: Verdict
-    #: The adaptive law's V and dissipation along the run (adaptive controllers whose plant is in their span).
     energy: EnergyBalance | None = None
 
     def _repr_html_(self) -> str:

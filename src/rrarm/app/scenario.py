@@ -435,7 +435,7 @@ def load_scenario(path) -> Scenario:
     ------
     ScenarioError
         If the file is missing, unreadable, not TOML, has variants (use
-        :func:`load_scenarios`) or is not a valid scenario.
+        :func:`rrarm.app.scenario.load_scenarios`) or is not a valid scenario.
     """
     path = Path(path)
     data = _read_toml(path)

@@ -318,7 +318,18 @@ class JointComputedTorqueController:
         return ErrorDesign("joint", self.kp, self.kd)
 
     def joint_reference(self, t):
-        """(q_ref, qd_ref, qdd_ref) at ``t``, each shape (..., 2)."""
+        """The joint reference the law tracks, from the task reference by inverse kinematics of its model.
+
+        Parameters
+        ----------
+        t : float or array_like, shape (...)
+            Time [s].
+
+        Returns
+        -------
+        q_ref, qd_ref, qdd_ref : ndarray, shape (..., 2)
+            Joint angles [rad], rates [rad/s] and accelerations [rad/s^2].
+        """
         return joint_reference(self.arm_hat, self.reference, t, elbow=self.elbow)
 
     def __call__(self, t, q, qd):

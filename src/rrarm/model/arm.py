@@ -466,13 +466,40 @@ class RRArm:
     # Export
     # ------------------------------------------------------------------
     def to_mjcf(self, *, name: str = "rrarm", timestep: float = 1e-3) -> str:
-        """This arm as a MuJoCo MJCF document; see :func:`rrarm.model.export.to_mjcf`."""
+        """This arm as a MuJoCo MJCF document (gravity along -y in the vertical plane).
+
+        Parameters
+        ----------
+        name : str
+            The model's name in the document.
+        timestep : float
+            MuJoCo's integration step [s].
+
+        Returns
+        -------
+        str
+            The MJCF XML, with a ``tip`` site at the end of link 2.
+        """
         from .export import to_mjcf
 
         return to_mjcf(self, name=name, timestep=timestep)
 
     def to_urdf(self, *, name: str = "rrarm") -> str:
-        """This arm as a URDF document; see :func:`rrarm.model.export.to_urdf`."""
+        """This arm as a URDF document.
+
+        URDF has no gravity element: set (0, -g, 0) in the loading engine for the vertical plane (Pinocchio:
+        ``model.gravity.linear = [0, -g, 0]``).
+
+        Parameters
+        ----------
+        name : str
+            The robot's name in the document.
+
+        Returns
+        -------
+        str
+            The URDF XML, with a ``tip`` frame at the end of link 2.
+        """
         from .export import to_urdf
 
         return to_urdf(self, name=name)

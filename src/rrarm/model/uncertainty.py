@@ -61,7 +61,7 @@ def with_relative_errors(arm: RRArm, errors: dict) -> RRArm:
     ----------
     arm : RRArm
     errors : dict of str to float
-        Relative error per parameter name (of :data:`ARM_PARAMETERS`), > -1.
+        Relative error per parameter name (of :data:`rrarm.model.arm.ARM_PARAMETERS`), > -1.
 
     Returns
     -------

@@ -190,7 +190,7 @@ class SimulationResult:
 
     @property
     def columns(self) -> tuple[str, ...]:
-        """The CSV's columns: :data:`CSV_COLUMNS`, then the controller's state (``alpha_hat``, ...) if any."""
+        """The CSV's columns: :data:`rrarm.sim.result.CSV_COLUMNS`, then the controller's state (``alpha_hat``, ...) if any."""
         return CSV_COLUMNS + tuple(self.controller_state_names)
 
     def table(self) -> np.ndarray:
@@ -206,16 +206,37 @@ class SimulationResult:
         return np.column_stack(parts)
 
     def to_csv(self, path) -> None:
-        """Write the samples to ``path`` as CSV with the header :attr:`columns`.
+        """Write the samples as CSV with the header :attr:`columns`.
 
         Values are written with 17 significant digits, so reading them back
         gives the same doubles.
+
+        Parameters
+        ----------
+        path : str or path-like
+            The file to write (replaced if it exists).
         """
         _write_csv(path, self.columns, self.table())
 
     @staticmethod
     def read_csv(path) -> dict[str, np.ndarray]:
-        """Read a CSV written by :meth:`to_csv` as a dict of column arrays, shape (N,)."""
+        """Read a CSV written by :meth:`to_csv`.
+
+        Parameters
+        ----------
+        path : str or path-like
+            A ``timeseries.csv``.
+
+        Returns
+        -------
+        dict of str to ndarray
+            Each column by its header name, shape (N,), SI units.
+
+        Raises
+        ------
+        ValueError
+            The header is not rrarm's time-series header.
+        """
         data = np.loadtxt(Path(path), delimiter=",", skiprows=1, ndmin=2)
         with open(path, newline="") as f:
             header = next(csv.reader(f))
@@ -267,7 +288,13 @@ class ControlLog:
                    "tau1_demand", "tau2_demand", "tau1", "tau2", "x", "y", "x_ref", "y_ref", "ex", "ey")  # fmt: skip
 
     def to_csv(self, path) -> None:
-        """Write the controller's grid to ``path`` as CSV with the header :attr:`CSV_COLUMNS`."""
+        """Write the controller's grid as CSV with the header :attr:`CSV_COLUMNS`.
+
+        Parameters
+        ----------
+        path : str or path-like
+            The file to write (replaced if it exists).
+        """
         table = np.column_stack([self.t, self.q, self.qd, self.q_measured, self.qd_measured, self.tau_demand,
                                  self.tau, self.p, self.p_ref, self.e])  # fmt: skip
         _write_csv(path, self.CSV_COLUMNS, table)
