@@ -1,11 +1,12 @@
 # Quick start:  make demo   (set up .venv, install rrarm, solve the exercise into out/)
 #               make test   (set up .venv with the test extras, run the test suite)
 #               make bench  (every benchmark under benchmarks/; prints the README's figures)
+#               make docs   (the manual into docs/_build/html, every warning an error; then its browser check)
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 
-.PHONY: demo test bench clean
+.PHONY: demo test bench docs clean
 
 $(BIN)/python:
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "rrarm needs Python 3.11 or newer; run: make PYTHON=python3.11 ...")'
@@ -31,5 +32,11 @@ bench: $(BIN)/python
 	$(BIN)/python benchmarks/bench_kinds.py
 	$(BIN)/python benchmarks/bench_grade_class.py
 
+# -W: a warning (a broken reference, an undocumented public name, an example that raises) fails the build.
+docs: $(BIN)/python
+	$(BIN)/python -m pip install --quiet ".[docs]"
+	$(BIN)/python -m sphinx -W --keep-going -q -b html docs docs/_build/html
+	$(BIN)/python -m pytest -q -p no:cacheprovider docs/tests
+
 clean:
-	rm -rf $(VENV) out build dist
+	rm -rf $(VENV) out build dist docs/_build docs/auto_examples docs/reference/_generated docs/sg_execution_times.rst

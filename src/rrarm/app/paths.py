@@ -184,7 +184,7 @@ def require_path(scenario: Scenario, path: ExecutionPath) -> None:
 
 
 def path_table_markdown() -> str:
-    """The README's table of which path runs which feature, generated from the kinds' rows and :data:`PATHS`."""
+    """The manual's table of which path runs which feature, generated from the kinds' rows and :data:`PATHS`."""
     paths = list(PATHS.values())
     lines = ["| feature (scenario key) | " + " | ".join(f"`{p.command}`" for p in paths) + " |",
              "|---|" + "---|" * len(paths)]  # fmt: skip

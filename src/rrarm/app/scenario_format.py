@@ -22,7 +22,7 @@ from .controller_kinds import CONTROLLERS, LOOP_KEYS
 from .kinds import Registry
 from .reference_kinds import REFERENCES
 
-__all__ = ["Section", "SECTIONS", "TOP_KEYS", "PLANES", "ARM_KEYS", "MODEL_KEYS", "REGISTRIES", "keys_markdown",
+__all__ = ["Section", "SECTIONS", "TOP_KEYS", "PLANES", "ARM_KEYS", "MODEL_KEYS", "REGISTRIES", "keys_markdown", "key_row",
            "help_text", "AnimationSettings", "DEFAULT_ANIMATION"]  # fmt: skip
 
 PLANES = ("horizontal", "vertical")
@@ -212,7 +212,7 @@ def _default(key: Key) -> str:
     if isinstance(value, str):
         return f'"{value}"'
     if isinstance(value, tuple):
-        return "[" + ", ".join(f"{v:g}" for v in value) + "]"
+        return "[" + ", ".join(f'"{v}"' if isinstance(v, str) else f"{v:g}" for v in value) + "]"
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
@@ -220,23 +220,24 @@ def _cell(text: str) -> str:
     return text.replace("|", "\\|")  # a pipe (|e|) would split the Markdown cell
 
 
-def _key_row(key: Key) -> str:
+def key_row(key: Key) -> str:
+    """One key as a row of a Markdown table: ``| `name` | unit | default | meaning (choices) |``."""
     choices = " (" + " \\| ".join(f'"{c}"' for c in key.choices) + ")" if key.choices and key.name != "type" else ""
     return f"| `{key.name}` | {key.unit or '-'} | {_default(key) or '-'} | {_cell(key.doc)}{choices} |"
 
 
 def keys_markdown() -> str:
-    """The README's table of scenario keys, generated from the declarations and the kinds' rows."""
+    """The manual's table of scenario keys, generated from the declarations and the kinds' rows."""
     lines = ["| key | unit | default | meaning |", "|---|---|---|---|"]
     for key in TOP_KEYS:
-        lines.append(_key_row(key))
+        lines.append(key_row(key))
     for section in SECTIONS:
         lines.append(f"| **[{section.name}]** | | | {_cell(section.doc)} |")
-        lines += [_key_row(k) for k in section.keys if k.type != "table"]
+        lines += [key_row(k) for k in section.keys if k.type != "table"]
         if section.registry is not None:
             for kind in section.registry:
                 lines.append(f"| *type = \"{kind.name}\"* | | | {_cell(kind.title)}: {_cell(kind.doc)} |")
-                lines += [_key_row(k) for k in kind.keys]
+                lines += [key_row(k) for k in kind.keys]
     return "\n".join(lines) + "\n"
 
 
