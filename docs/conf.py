@@ -66,6 +66,8 @@ sphinx_gallery_conf = {
     "abort_on_example_error": True,
     "matplotlib_animations": False,
     "show_memory": False,
+    # Its computation-times page loads Bootstrap and DataTables from CDNs: the manual loads nothing remote.
+    "write_computation_times": False,
     "show_signature": False,
     "image_scrapers": ("matplotlib",),
     "reset_modules": ("matplotlib",),

@@ -1,4 +1,4 @@
-"""Regenerate the two images the README shows (kept small, committed).
+"""Regenerate the images the README and the manual show (kept small, committed).
 
 Run:  .venv/bin/python docs/make_readme_media.py
 

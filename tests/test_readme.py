@@ -1,4 +1,4 @@
-"""The README's examples run, and its scenario block is a valid scenario."""
+"""The README is the front page: short, its example runs, its links lead somewhere; the guides' examples run."""
 
 import re
 import tomllib
@@ -6,25 +6,51 @@ from pathlib import Path
 
 import rrarm
 
-README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+REPO = Path(__file__).resolve().parents[1]
+README = (REPO / "README.md").read_text()
+#: The front page's budget: what rrarm is, the quick start, a figure, the commands, links into the manual.
+MAX_README_LINES = 200
 
 
-def blocks(language):
-    return re.findall(rf"```{language}\n(.*?)```", README, flags=re.S)
+def blocks(text, language):
+    return re.findall(rf"```{language}\n(.*?)```", text, flags=re.S)
 
 
-def test_library_example_runs(capsys):
-    (code,) = blocks("python")
+def test_the_readme_is_a_front_page():
+    assert len(README.splitlines()) <= MAX_README_LINES, "move the new section into a page of docs/ and link it"
+    (quick_start,) = [b for b in blocks(README, "sh") if "make demo" in b]
+    assert [line.split()[:2] for line in quick_start.splitlines()] == [["make", "demo"], ["make", "test"]]
+
+
+def test_every_link_of_the_readme_leads_to_a_file_of_the_repository():
+    links = re.findall(r"\]\(([^)#]+)(?:#[^)]*)?\)", README)
+    assert len(links) >= 15
+    for link in links:
+        assert (REPO / link).is_file(), f"README links to {link}, which is not in the repository"
+
+
+def test_the_readme_example_runs(capsys, monkeypatch):
+    (code,) = blocks(README, "python")
+    monkeypatch.chdir(REPO)  # it loads scenarios/vertical.toml, as from the checkout's top
     exec(compile(code, "README.md", "exec"), {})
+    label, deviation, unit = capsys.readouterr().out.split()
+    assert label == "PASS" and float(deviation) < 1e-8 and unit == "m"
+
+
+def test_the_library_guide_example_runs(capsys):
+    guide = (REPO / "docs" / "guides" / "library.md").read_text()
+    (code,) = blocks(guide, "python")
+    exec(compile(code, "docs/guides/library.md", "exec"), {})
     out = capsys.readouterr().out.splitlines()
     assert out[0] == "True reached t = 10 s"
     assert out[1].startswith("PASS ")
 
 
-def test_scenario_block_is_the_vertical_exercise():
-    (text,) = blocks("toml")
+def test_the_scenario_guide_block_is_the_vertical_exercise():
+    guide = (REPO / "docs" / "guides" / "scenarios.md").read_text()
+    (text,) = blocks(guide, "toml")
     s = rrarm.parse_scenario(tomllib.loads(text))
-    shipped = rrarm.load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / "vertical.toml")
+    shipped = rrarm.load_scenario(REPO / "scenarios" / "vertical.toml")
     assert s.arm == shipped.arm and s.q0 == shipped.q0 and s.reference == shipped.reference
     assert (s.kp, s.kd) == (shipped.kp, shipped.kd)
     assert s.simulation == shipped.simulation and s.verification == shipped.verification

@@ -24,8 +24,10 @@ for check in run.verdict.checks:
 # %%
 # Every figure is the library's own: ``rrarm.viz.figures`` takes a result and returns what it drew. The top panel
 # is the error of the simulation (lines) over the closed form's prediction (dashes), on a log scale; the bottom
-# panel is their difference against the verdict's accuracy threshold.
-fig = plot_tracking_error(run.result, run.verdict)
+# panel is their difference against the verdict's accuracy threshold. Each function draws into axes it is given
+# (here pyplot's), or into a figure of its own it returns (what ``rrarm run`` saves).
+fig, axes = plt.subplots(2, 1, figsize=(7.0, 6.0), sharex=True, height_ratios=(2.2, 1.0), layout="constrained")
+plot_tracking_error(run.result, run.verdict, axes=axes)
 plt.show()
 
 # %%

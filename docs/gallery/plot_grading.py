@@ -92,6 +92,6 @@ for offset, (label, report) in zip((-0.2, 0.2), reports.items()):
             label=f"{label}: {report.score:g} / {report.max_score:g}")
 ax.set_yticks(range(len(names)), names, fontsize=7)
 ax.invert_yaxis()
-ax.set(xlabel="points", title="points per test, seed 7")
-ax.legend(loc="lower right")
+ax.set(xlabel="points", title="points per test, seed 7", xlim=(0, 9))
+ax.legend(loc="center right")
 plt.show()

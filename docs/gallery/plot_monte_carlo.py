@@ -32,8 +32,8 @@ print(f"steady RMS error: median {np.median(rms) * 1e3:.1f} mm, 95th percentile 
       f"{int(np.sum(rms <= 1e-3))} of {n} within the 1 mm tolerance")
 
 # %%
-# The steady-state RMS error over the two mass errors: it depends mostly on the second link's, which the
-# controller's inertia and gravity terms carry at the tip.
+# The steady-state RMS error over the two mass errors: smallest near the exact model and along a valley where
+# the two errors partly offset each other, largest where both masses are underestimated.
 fig, ax = plt.subplots(figsize=(6.4, 4.6), layout="constrained")
 dots = ax.scatter(100 * relative[:, 0], 100 * relative[:, 1], c=1e3 * rms, s=9, cmap="viridis")
 fig.colorbar(dots, ax=ax, label="steady-state RMS |e| [mm]")

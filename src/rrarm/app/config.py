@@ -4,7 +4,7 @@ Every file rrarm reads (scenarios, studies, sweeps, grading files) is TOML
 mapped onto frozen dataclasses that validate themselves. What a file may
 say is declared once, as :class:`Key` rows (name, type, unit, default, one
 line of documentation, the field it sets); from those rows come the reader's
-allowed keys and typed getters, the ``--help`` text, the README's table of
+allowed keys and typed getters, the ``--help`` text, the manual's table of
 keys and the JSON Schema an editor validates with (``rrarm schema``).
 
 A problem raises :class:`ConfigError` (``ScenarioError`` for scenarios) with

@@ -6,7 +6,7 @@ gives it (with units and one-line docs), the builder that turns settings
 into the object the simulation calls, the features it implies, the
 execution paths that run it and the checks its theory supports. The
 scenario reader, the builders, the verdict, the report's titles, the
-``--help`` text, the README's table of keys, the JSON Schema, feature
+``--help`` text, the manual's table of keys, the JSON Schema, feature
 detection and the path table are all derived from the rows
 (:mod:`rrarm.app.controller_kinds`, :mod:`rrarm.app.reference_kinds`).
 

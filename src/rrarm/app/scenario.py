@@ -6,7 +6,7 @@ verdict's thresholds and how to animate. Its keys are declared once, in
 :mod:`rrarm.app.scenario_format` and in the rows of the controller and
 reference kinds (:mod:`rrarm.app.controller_kinds`,
 :mod:`rrarm.app.reference_kinds`); this module reads through them, and
-``rrarm run --help``, the README's table and ``rrarm schema`` are generated
+``rrarm run --help``, the manual's table and ``rrarm schema`` are generated
 from the same rows. A key left out takes its declared default.
 
 Any problem (a TOML syntax error, an unknown key, a wrong type, a missing

@@ -2,7 +2,7 @@
 
 The reader (:mod:`rrarm.app.scenario`) reads through these declarations
 and the kinds' rows (:mod:`rrarm.app.controller_kinds`,
-:mod:`rrarm.app.reference_kinds`); ``rrarm run --help``, the README's table
+:mod:`rrarm.app.reference_kinds`); ``rrarm run --help``, the manual's table
 of keys (:func:`keys_markdown`) and the JSON Schema (:mod:`rrarm.app.schema`)
 are generated from the same declarations, so they cannot drift apart.
 """
