@@ -15,7 +15,6 @@ from rrarm.app.reference_kinds import REFERENCES
 from rrarm.app.scenario_format import help_text, keys_markdown
 from rrarm.io.documents import CONTROLLER_TITLES
 
-from helpers import REPO
 
 BASE = {"initial": {"q_deg": [-60.0, 120.0]}}
 

@@ -2,8 +2,9 @@
 Grading a submission with a classic mistake
 ===========================================
 
-What ``rrarm grade submission.py`` does for a teacher, from the library. The submission below is a student's
-solution of the exercise with one mistake the catalogue knows: B11 written without the factor 2 on beta cos q2.
+What ``rrarm grade submission.py`` does for a teacher, from the library. The submission is a correct solution of
+the exercise (``tests/grading/correct.py``) with one mistake the catalogue knows planted in it: B11 written
+without the factor 2 on beta cos q2.
 The grader checks each function against rrarm's model at random states of random arms, names the mistake, and,
 because credit does not cascade, grades the controller with rrarm's B in place of the student's wrong one. The
 class summary's figure is drawn from the same reports; here it is drawn for this one submission beside a correct
@@ -19,56 +20,16 @@ from rrarm.app.grading import grade_submission
 from rrarm.app.grading_config import GradingConfig
 from rrarm.io.grading_output import report_text
 
-CORRECT = '''
-import numpy as np
-
-def _lumped(p):
-    alpha = p["iz1"] + p["iz2"] + p["m1"] * p["r1"]**2 + p["m2"] * (p["l1"]**2 + p["r2"]**2)
-    beta = p["m2"] * p["l1"] * p["r2"]
-    delta = p["iz2"] + p["m2"] * p["r2"]**2
-    return alpha, beta, delta
-
-def mass_matrix(q, params):
-    a, b, d = _lumped(params)
-    c2 = np.cos(q[1])
-    return np.array([[a + 2 * b * c2, d + b * c2], [d + b * c2, d]])
-
-def coriolis_matrix(q, qd, params):
-    _, b, _ = _lumped(params)
-    h = -b * np.sin(q[1])
-    return np.array([[h * qd[1], h * (qd[0] + qd[1])], [-h * qd[0], 0.0]])
-
-def gravity_torque(q, params):
-    p = params
-    n2 = p["m2"] * p["r2"] * p["g"] * np.cos(q[0] + q[1])
-    return np.array([(p["m1"] * p["r1"] + p["m2"] * p["l1"]) * p["g"] * np.cos(q[0]) + n2, n2])
-
-def tip_position(q, params):
-    l1, l2 = params["l1"], params["l2"]
-    return np.array([l1 * np.cos(q[0]) + l2 * np.cos(q[0] + q[1]), l1 * np.sin(q[0]) + l2 * np.sin(q[0] + q[1])])
-
-def jacobian(q, params):
-    l1, l2 = params["l1"], params["l2"]
-    s1, c1, s12, c12 = np.sin(q[0]), np.cos(q[0]), np.sin(q[0] + q[1]), np.cos(q[0] + q[1])
-    return np.array([[-l1 * s1 - l2 * s12, -l2 * s12], [l1 * c1 + l2 * c12, l2 * c12]])
-
-def jacobian_dot(q, qd, params):
-    l1, l2 = params["l1"], params["l2"]
-    w1, w12 = qd[0], qd[0] + qd[1]
-    s1, c1, s12, c12 = np.sin(q[0]), np.cos(q[0]), np.sin(q[0] + q[1]), np.cos(q[0] + q[1])
-    return np.array([[-l1 * c1 * w1 - l2 * c12 * w12, -l2 * c12 * w12],
-                     [-l1 * s1 * w1 - l2 * s12 * w12, -l2 * s12 * w12]])
-
-def control_torque(t, q, qd, params, reference, kp, kd):
-    p_d, pd_d, pdd_d = reference(t)
-    J = jacobian(q, params)
-    e = p_d - tip_position(q, params)
-    ed = pd_d - J @ qd
-    y = pdd_d + kd * ed + kp * e - jacobian_dot(q, qd, params) @ qd
-    return mass_matrix(q, params) @ np.linalg.solve(J, y) + coriolis_matrix(q, qd, params) @ qd + gravity_torque(q, params)
-'''
+# A correct solution written from the exercise's equations: the test suite's, which scores full marks.
+try:
+    HERE = Path(__file__).resolve().parent
+except NameError:  # the manual's build runs each example in its own folder, without __file__
+    HERE = Path.cwd()
+CORRECT = (HERE.parents[1] / "tests" / "grading" / "correct.py").read_text()
 # The mistake: B11 = alpha + beta cos q2 instead of alpha + 2 beta cos q2.
 MISTAKEN = CORRECT.replace("[[a + 2 * b * c2,", "[[a + b * c2,")
+assert MISTAKEN != CORRECT
+print(MISTAKEN[MISTAKEN.index("def mass_matrix"):MISTAKEN.index("def coriolis_matrix")])
 
 # %%
 # Grade both with one seed (a class is graded with one), as ``rrarm grade FILE`` would with a ``grading.toml``
