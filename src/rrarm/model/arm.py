@@ -465,7 +465,7 @@ class RRArm:
     # ------------------------------------------------------------------
     # Export
     # ------------------------------------------------------------------
-    def to_mjcf(self, *, name: str = "rrarm", timestep: float = 1e-3) -> str:
+    def to_mjcf(self, *, name: str = "rrarm", timestep: float = 1e-3, environment=None) -> str:
         """This arm as a MuJoCo MJCF document (gravity along -y in the vertical plane).
 
         Parameters
@@ -474,6 +474,9 @@ class RRArm:
             The model's name in the document.
         timestep : float
             MuJoCo's integration step [s].
+        environment : Environment, optional
+            Kelvin-Voigt walls, each a plate on a slide joint in contact with a sphere at the tip
+            (:func:`rrarm.model.export.to_mjcf`).
 
         Returns
         -------
@@ -482,7 +485,7 @@ class RRArm:
         """
         from .export import to_mjcf
 
-        return to_mjcf(self, name=name, timestep=timestep)
+        return to_mjcf(self, name=name, timestep=timestep, environment=environment)
 
     def to_urdf(self, *, name: str = "rrarm") -> str:
         """This arm as a URDF document.

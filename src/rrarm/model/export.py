@@ -41,8 +41,48 @@ def _check_name(name: str) -> str:
     return name
 
 
-def to_mjcf(arm, *, name: str = "rrarm", timestep: float = 1e-3) -> str:
-    """The arm as a MuJoCo MJCF document.
+#: MuJoCo's contact between the tip's sphere and a wall's plate: a stiff, critically damped soft constraint (time
+#: constant 0.5 ms, impedance 0.99), so the wall's own spring and damper, on the plate's slide joint, set the contact.
+#: Both geoms carry it: MuJoCo mixes the two geoms' parameters.
+WALL_CONTACT_SOLREF, WALL_CONTACT_SOLIMP = (5e-4, 1.0), (0.99, 0.99, 0.001)
+#: The tip's sphere [m] and a wall plate's mass [kg], thickness and half-length [m] in the exported model.
+TIP_RADIUS, PLATE_MASS, PLATE_THICKNESS, PLATE_HALF_LENGTH = 0.01, 0.1, 0.02, 2.5
+
+
+_solref = " ".join(_num(v) for v in WALL_CONTACT_SOLREF)
+_solimp = " ".join(_num(v) for v in WALL_CONTACT_SOLIMP)
+
+
+def _walls_mjcf(environment) -> str:
+    """Each wall as a plate on a slide joint along its normal: stiffness k, damping c, at rest at the surface."""
+    import math
+
+    bodies = []
+    for i, wall in enumerate(environment.walls):
+        if wall.law != "kelvin_voigt":
+            raise ValueError(f"walls[{i}]: only Kelvin-Voigt walls have an MJCF form (a spring and damper on a "
+                             f"slide joint); this one is {wall.law}")  # fmt: skip
+        nx, ny = wall.normal
+        # The plate's face lies TIP_RADIUS behind the surface, so the sphere's centre (the tip) touches it at the
+        # surface itself; the plate's body sits on its face, its box behind it.
+        x, y = wall.point[0] - TIP_RADIUS * nx, wall.point[1] - TIP_RADIUS * ny
+        half = PLATE_THICKNESS / 2
+        inertia = _num(PLATE_MASS * PLATE_HALF_LENGTH ** 2 / 3)
+        bodies.append(f"""    <body name="wall{i + 1}" pos="{_num(x)} {_num(y)} 0" gravcomp="1">
+      <joint name="wall{i + 1}" type="slide" axis="{_num(nx)} {_num(ny)} 0" stiffness="{_num(wall.stiffness)}"
+             damping="{_num(wall.damping)}" springref="0" armature="0" limited="false"/>
+      <inertial pos="0 0 0" mass="{_num(PLATE_MASS)}" diaginertia="{inertia} {inertia} {inertia}"/>
+      <geom name="wall{i + 1}" type="box" size="{_num(half)} {_num(PLATE_HALF_LENGTH)} 0.1"
+            pos="{_num(-half * nx)} {_num(-half * ny)} 0" euler="0 0 {_num(math.atan2(ny, nx))}" contype="1"
+            conaffinity="1" condim="{3 if wall.friction > 0 else 1}" friction="{_num(wall.friction)} 0 0"
+            solref="{_solref}" solimp="{_solimp}" rgba="0.6 0.6 0.6 0.5"/>
+    </body>
+""")
+    return "".join(bodies)
+
+
+def to_mjcf(arm, *, name: str = "rrarm", timestep: float = 1e-3, environment=None) -> str:
+    """The arm as a MuJoCo MJCF document, with its walls if given.
 
     Parameters
     ----------
@@ -50,14 +90,19 @@ def to_mjcf(arm, *, name: str = "rrarm", timestep: float = 1e-3) -> str:
     name : str
         The model's name.
     timestep : float
-        MuJoCo's integration step [s] (RK4 integrator); it does not change
+        MuJoCo's integration step [s] (RK4 integrator; implicitfast with walls); it does not change
         the model, only how ``mj_step`` advances it.
+    environment : Environment, optional
+        Kelvin-Voigt walls (:mod:`rrarm.model.environment`), each a plate on a slide joint along its normal with
+        the wall's stiffness and damping, at rest at the surface, in stiff contact with a sphere of radius
+        :data:`TIP_RADIUS` at the tip (contacts on). A Hunt-Crossley wall has no such form and is refused.
 
     Returns
     -------
     str
         XML with joints ``q1``, ``q2``, motors ``tau1``, ``tau2`` (unit gear,
-        unlimited) and a site ``tip`` at the end of link 2.
+        unlimited) and a site ``tip`` at the end of link 2; with walls, slide joints ``wall1``, ... and a
+        geom ``tip`` (the sphere).
 
     Raises
     ------
@@ -70,12 +115,17 @@ def to_mjcf(arm, *, name: str = "rrarm", timestep: float = 1e-3) -> str:
         if getattr(arm, key) <= 0.0:
             raise ValueError(f"{key} must be > 0 kg m^2 for MuJoCo, which rejects a zero inertia")
     iz1, iz2 = _num(arm.iz1), _num(arm.iz2)
+    walls = _walls_mjcf(environment) if environment is not None else ""
+    contact, integrator = ("enable", "RK4") if walls else ("disable", "RK4")
+    tip_geom = (f'\n        <geom name="tip" type="sphere" size="{_num(TIP_RADIUS)}" pos="{_num(arm.l2)} 0 0" '
+                f'contype="1" conaffinity="1" condim="1" friction="0 0 0" mass="0" solref="{_solref}" '
+                f'solimp="{_solimp}"/>') if walls else ""  # MuJoCo takes the larger friction: the wall's
     return f"""<mujoco model={quoteattr(name)}>
   <!-- Planar RR arm exported by rrarm: the {{x, y}} plane, joints about z, gravity along -y.
        alpha = {_num(arm.alpha)}, beta = {_num(arm.beta)}, delta = {_num(arm.delta)} kg m^2. -->
   <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
-  <option gravity="0 {_num(-arm.g)} 0" timestep="{_num(timestep)}" integrator="RK4">
-    <flag contact="disable" energy="enable"/>
+  <option gravity="0 {_num(-arm.g)} 0" timestep="{_num(timestep)}" integrator="{integrator}">
+    <flag contact="{contact}" energy="enable"/>
   </option>
   <default>
     <joint type="hinge" axis="0 0 1" damping="0" armature="0" frictionloss="0" limited="false"/>
@@ -90,10 +140,10 @@ def to_mjcf(arm, *, name: str = "rrarm", timestep: float = 1e-3) -> str:
         <joint name="q2" damping="{_num(arm.fv2)}" frictionloss="{_num(arm.fc2)}"/>
         <inertial pos="{_num(arm.r2)} 0 0" mass="{_num(arm.m2)}" diaginertia="{iz2} {iz2} {iz2}"/>
         <geom name="link2" fromto="0 0 0 {_num(arm.l2)} 0 0"/>
-        <site name="tip" pos="{_num(arm.l2)} 0 0" size="0.02"/>
+        <site name="tip" pos="{_num(arm.l2)} 0 0" size="0.02"/>{tip_geom}
       </body>
     </body>
-  </worldbody>
+{walls}  </worldbody>
   <actuator>
     <motor name="tau1" joint="q1" gear="1" ctrllimited="false"/>
     <motor name="tau2" joint="q2" gear="1" ctrllimited="false"/>

@@ -61,11 +61,14 @@ class _BudgetExceeded(Exception):
 
 
 def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval, limit, threshold, *, method, rtol,
-                         atol, max_step, integrand=None):  # fmt: skip
+                         atol, max_step, integrand=None, contact=None):  # fmt: skip
     """Integrate the loop under continuous control into a :class:`~rrarm.sim.trajectory.Trajectory`.
 
     y = (q, q', z, I) holds the controller's state z after the arm's, if it has one, and the integrals I of
-    ``integrand`` (:func:`rrarm.sim.loop.closed_loop_rhs`).
+    ``integrand`` (:func:`rrarm.sim.loop.closed_loop_rhs`). With ``contact`` (a
+    :class:`rrarm.sim.contact.ContactPlant` whose ``forward_dynamics`` is the one given), every contact onset and
+    loss is located on the dense output (Brent's method, to a few ulps of t), the phase switched and the solver
+    restarted there, so no step straddles the change of force law; the events are the trajectory's ``events``.
     """
     budget = evaluation_budget(duration)
     evaluations = 0
@@ -86,9 +89,15 @@ def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval
     ts, ys = [t_eval[:1]], [np.asarray(y0, dtype=float)[None, :]]
     next_sample = 1
     status, message = "completed", f"reached t = {duration:g} s"
+    events = []
+
+    def start(t0, state):
+        return solver_class(method)(rhs, t0, state, float(duration), rtol=rtol, atol=atol, max_step=max_step)
+
     try:
-        solver = solver_class(method)(rhs, 0.0, y0, float(duration), rtol=rtol, atol=atol, max_step=max_step)
+        solver = start(0.0, np.asarray(y0, dtype=float))
         g = margin(y0)
+        walls = contact.event_values(y0) if contact is not None else None
         while solver.status == "running":
             reason = solver.step()
             if solver.status == "failed":
@@ -101,6 +110,34 @@ def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval
                 status, message = stop, stop_message(stop, t, y, threshold)
                 break
             sol = solver.dense_output()
+            if contact is not None:
+                walls_new = contact.event_values(y)
+                changed = contact.crossed(walls, walls_new)
+                if changed:
+                    t, wall = _first_change(contact, sol, changed, t_old, t)
+                    y = sol(t)
+                    if margin(y) > 0.0:  # a singular stop inside the same step comes first: found below
+                        last = np.searchsorted(t_eval, t, side="right")
+                        if last > next_sample:
+                            ts.append(t_eval[next_sample:last])
+                            ys.append(sol(t_eval[next_sample:last]).T)
+                            next_sample = last
+                        events.append((float(t), wall, contact.switch(wall)))
+                        if _chatters(events):
+                            status = "integrator failure"
+                            message = (f"the contact with wall {wall + 1} chatters at t = {t:.6g} s: onset and loss "
+                                       f"{CHATTER_EVENTS} times at one instant (the law and the wall hold the force "
+                                       "at 0, a sliding contact this integrator does not resolve)")  # fmt: skip
+                            ts.append(np.array([t]))
+                            ys.append(y[None, :])
+                            break
+                        g, walls = margin(y), contact.event_values(y)
+                        # The switched wall's value starts on its new phase's side, whichever side of 0 Brent's
+                        # method landed: the next crossing is one out of the new phase, even an immediate one.
+                        walls[wall] = np.inf if contact.contact[wall] else -np.inf
+                        solver = start(t, y)
+                        continue
+                walls = walls_new
             g_new = margin(y)
             crossed = g >= 0.0 and g_new <= 0.0
             if crossed:
@@ -126,4 +163,49 @@ def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval
         status = "integrator failure"
         message = (f"integrator stopped after {budget:,} right-hand side evaluations, at t = {reached:.4g} s of "
                    f"{duration:g} s: its step shrank towards zero (stiff or non-physical parameters or gains)")  # fmt: skip
-    return Trajectory(np.concatenate(ts), np.concatenate(ys), status, message, evaluations=evaluations)
+    return Trajectory(np.concatenate(ts), np.concatenate(ys), status, message, evaluations=evaluations,
+                      events=tuple(events))
+
+
+def _first_change(contact, sol, changed, t_old: float, t_new: float) -> tuple[float, int]:
+    """The earliest phase change in (t_old, t_new] among walls ``changed``: its time, located to a few ulps.
+
+    A wall whose phase began at t_old starts the step at its crossing (Brent's method lands on either side of the
+    zero), and it may dip into its phase and come back within the step (a tip released by a Kelvin-Voigt wall
+    and pushed back in): the step is scanned on a grid of the dense output for the first time the value is on
+    its phase's side, then for the first crossing after it, which Brent's method refines.
+    """
+    from scipy.optimize import brentq  # loaded already with scipy.integrate's solvers
+
+    times = {}
+    grid = np.linspace(t_old, t_new, _SCAN_POINTS)
+    for wall in changed:
+        def value(s, wall=wall):
+            return contact.event_values(sol(s))[wall]
+
+        inside = contact.contact[wall]
+        on_phase_side = [(v > 0.0) == inside for v in (value(s) for s in grid)]
+        if not any(on_phase_side[:-1]):  # across for the whole step: the phase ends where it began
+            times[wall] = t_old
+            continue
+        first = on_phase_side.index(True)
+        cross = next(j for j in range(first + 1, len(grid)) if not on_phase_side[j])
+        times[wall] = brentq(value, grid[cross - 1], grid[cross], xtol=4 * _EPS, rtol=4 * _EPS)
+    wall = min(times, key=times.get)
+    return times[wall], wall
+
+
+#: Points of the dense output a step is scanned on for a contact's phase change.
+_SCAN_POINTS = 33
+
+
+#: Events of one wall at one instant after which a run stops as chattering.
+CHATTER_EVENTS = 8
+
+
+def _chatters(events) -> bool:
+    """Whether the last :data:`CHATTER_EVENTS` events are one wall's, all at the same instant."""
+    if len(events) < CHATTER_EVENTS:
+        return False
+    last = events[-CHATTER_EVENTS:]
+    return len({wall for _, wall, _ in last}) == 1 and last[-1][0] - last[0][0] <= 4 * _EPS * max(1.0, last[-1][0])

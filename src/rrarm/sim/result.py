@@ -8,6 +8,7 @@ import the display layer lazily, so the numerics never load matplotlib).
 from __future__ import annotations
 
 import csv
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,6 +27,10 @@ CSV_COLUMNS = (
     "x", "y", "x_ref", "y_ref", "xd", "yd", "xd_ref", "yd_ref", "ex", "ey",
 )  # fmt: skip
 
+
+#: What may follow :data:`CSV_COLUMNS`: a controller's state (``alpha_hat``) and a run's contact columns
+#: (:attr:`rrarm.sim.contact.ContactLog.column_names`).
+_EXTRA_COLUMN = re.compile(r"\w+_hat|hx|hy|(penetration|force_n|contact)_\d+")
 
 
 @dataclass(frozen=True)
@@ -124,6 +129,9 @@ class SimulationResult:
         A name per column of ``controller_state`` (``alpha_hat``, ...); also the CSV's extra columns.
     integrals : ndarray, shape (N, m), or None
         The integrals of :func:`rrarm.simulate`'s ``integrand`` from 0 to each sample.
+    contact : ContactLog or None
+        What the walls did (a run with an environment): the contact events, and at each sample the force the tip
+        exerts, each wall's penetration, force and phase; also the CSV's last columns.
     """
 
     t: np.ndarray
@@ -147,6 +155,7 @@ class SimulationResult:
     controller_state: np.ndarray | None = None
     controller_state_names: tuple = ()
     integrals: np.ndarray | None = None
+    contact: object = None
 
     # Display hooks for notebooks. They import the display layer lazily: the
     # numerics never load matplotlib unless a result is actually shown.
@@ -191,18 +200,22 @@ class SimulationResult:
     @property
     def columns(self) -> tuple[str, ...]:
         """The CSV's columns: :data:`rrarm.sim.result.CSV_COLUMNS`, then the controller's state (``alpha_hat``, ...) if any."""
-        return CSV_COLUMNS + tuple(self.controller_state_names)
+        contact = self.contact.column_names if self.contact is not None else ()
+        return CSV_COLUMNS + tuple(self.controller_state_names) + contact
 
     def table(self) -> np.ndarray:
         """The samples as one array whose columns are :attr:`columns`.
 
         Returns
         -------
-        ndarray, shape (N, 17 + nz)
+        ndarray, shape (N, 17 + nz + nc)
+            nz the controller's state, nc the contact columns (2 + 3 per wall).
         """
         parts = [self.t, self.q, self.qd, self.tau, self.p, self.p_ref, self.pd, self.pd_ref, self.e]
         if self.controller_state is not None:
             parts.append(self.controller_state)
+        if self.contact is not None:
+            parts.append(self.contact.table())
         return np.column_stack(parts)
 
     def to_csv(self, path) -> None:
@@ -241,9 +254,9 @@ class SimulationResult:
         with open(path, newline="") as f:
             header = next(csv.reader(f))
         extra = header[len(CSV_COLUMNS):]
-        if tuple(header[:len(CSV_COLUMNS)]) != CSV_COLUMNS or not all(name.endswith("_hat") for name in extra):
+        if tuple(header[:len(CSV_COLUMNS)]) != CSV_COLUMNS or not all(_EXTRA_COLUMN.fullmatch(name) for name in extra):
             raise ValueError(f"{path}: header {header} is not the rrarm time-series header {list(CSV_COLUMNS)} "
-                             "(then any controller state, *_hat)")  # fmt: skip
+                             "(then any controller state, *_hat, and contact columns)")  # fmt: skip
         return {name: data[:, i] for i, name in enumerate(header)}
 
 

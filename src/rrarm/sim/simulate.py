@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.arm import RRArm
+from .contact import ContactEvent, ContactLog, ContactPlant
 from .continuous import EVALUATIONS_PER_SECOND, integrate_continuous
 from .fixed_step import integrate_fixed_step
 from .limits import estimate_run, sample_count, run_size_problem
@@ -115,6 +116,7 @@ def simulate(
     noise: MeasurementNoise | None = None,
     plant_step: float = DEFAULT_PLANT_STEP,
     integrand=None,
+    environment=None,
 ) -> SimulationResult:
     """Simulate the closed loop B(q) q'' + C(q, q') q' + N(q) = tau.
 
@@ -181,6 +183,12 @@ def simulate(
         dissipation, say, without quadrature error. An integrand with an ``initial``
         state is a companion ODE, called with its own state as a fifth argument
         (the forced error equation, :mod:`rrarm.analysis.forced_error`).
+    environment : Environment, optional
+        Walls the tip may touch (:mod:`rrarm.model.environment`): the plant becomes
+        B q'' + C q' + N = tau - J^T h_e, h_e the force the tip exerts on them, and each contact onset and
+        loss is located by the adaptive integrator and restarted from (continuous control, an adaptive
+        method). A controller with a ``with_force_sensor(sensor)`` method is given the sensor
+        ``sensor(q, qd) -> h_e`` [N]. ``result.contact`` logs the events, forces and penetrations.
 
     Returns
     -------
@@ -236,6 +244,17 @@ def simulate(
         )
 
     fixed_step = control_rate is not None or method == "RK4"
+    contact = None
+    if environment is not None:
+        if fixed_step or plant_dynamics is not None:
+            raise ValueError("walls run under continuous control with an adaptive method and rrarm's plant: drop "
+                             "control_rate, method='RK4' or plant_dynamics")  # fmt: skip
+        p0, pd0 = arm.tip_position(q0), arm.tip_velocity(q0, qd0)
+        contact = ContactPlant(arm, environment, environment.initial_contact(p0, pd0))
+        initial_contact = contact.contact
+        plant_dynamics = contact.forward_dynamics
+        if hasattr(controller, "with_force_sensor"):
+            controller = controller.with_force_sensor(contact.exerted_force)
     if control_rate is not None:
         step = float(plant_step)
     elif method == "RK4":
@@ -262,7 +281,7 @@ def simulate(
     else:
         trajectory = integrate_continuous(
             controller, forward_dynamics, arm, y0, duration, t_eval, limit, singularity_threshold,
-            method=method, rtol=rtol, atol=atol, max_step=max_step, integrand=integrand,
+            method=method, rtol=rtol, atol=atol, max_step=max_step, integrand=integrand, contact=contact,
         )  # fmt: skip
     t, y, status, message = trajectory.t, trajectory.y, trajectory.status, trajectory.message
     tau_demand = trajectory.tau_demand
@@ -284,10 +303,22 @@ def simulate(
         design=getattr(controller, "design", None),
         singularity_policy=getattr(controller, "policy", None),
         model=getattr(controller, "arm_hat", None),
-        plant_dynamics="RRArm.forward_dynamics" if plant_dynamics is None else repr(plant_dynamics),
-    )
+        plant_dynamics=("RRArm.forward_dynamics" if plant_dynamics is None else
+                        "RRArm.forward_dynamics with the walls' force" if contact is not None else repr(plant_dynamics)),
+    )  # fmt: skip
     q, qd = y[:, :2], y[:, 2:4]
-    if tau_demand is None:
+    contact_log = None
+    if contact is not None:
+        events = tuple(ContactEvent(t_e, wall, kind) for t_e, wall, kind in trajectory.events)
+        contact_log = ContactLog.at_samples(environment, initial_contact, events, t, arm.tip_position(q),
+                                            arm.tip_velocity(q, qd))  # fmt: skip
+    if tau_demand is None and contact_log is not None:
+        # A controller sensing the force reads it in the phase of each sample, as it did while integrating.
+        tau_demand = np.empty((t.size, 2))
+        for i in range(t.size):
+            contact.contact = tuple(contact_log.contact[i])
+            tau_demand[i] = demanded_torque(controller, t[i:i + 1], y[i:i + 1, :n_loop])[0]
+    elif tau_demand is None:
         # Controller at every instant: the integrators do not return the torque, so the
         # controller gives it again at each sample (from its state there, if it has one).
         tau_demand = demanded_torque(controller, t, y[:, :n_loop])
@@ -315,5 +346,6 @@ def simulate(
         controller_state=y[:, 4:n_loop] if has_state(controller) else None,
         integrals=y[:, n_loop:] if integrand is not None else None,
         controller_state_names=tuple(getattr(controller, "state_names", ())) if has_state(controller) else (),
+        contact=contact_log,
     )
 

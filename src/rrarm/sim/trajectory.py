@@ -30,6 +30,8 @@ class Trajectory:
         The controller's log at its ticks (sampled-data control).
     evaluations : int or None
         Right-hand side evaluations (adaptive integration).
+    events : tuple of (float, int, str)
+        Contact onsets and losses, (t [s], wall, "onset" or "loss"), in time order (a run with walls).
     """
 
     t: np.ndarray
@@ -39,3 +41,4 @@ class Trajectory:
     tau_demand: np.ndarray | None = None
     control: object = None
     evaluations: int | None = None
+    events: tuple = ()
