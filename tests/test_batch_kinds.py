@@ -10,11 +10,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from helpers import rrarm_cli
 
 import rrarm
 from rrarm.analysis.identification import identify_parameters
 from rrarm.app.controller_kinds import CONTROLLERS
+from rrarm.app.kinds import BATCH_COMMAND
 from rrarm.app.reference_kinds import REFERENCES
 from rrarm.app.sweep import load_sweep, run_sweep
 from rrarm.control.adaptive import PROJECTION_MARGIN
@@ -40,9 +42,11 @@ steady_state_window = 0.5
 
 
 def test_the_assembled_loop_has_one_branch_per_row_and_its_name_hashes_what_it_compiles(tmp_path, monkeypatch):
-    laws = [k.kernel.function for k in CONTROLLERS]
-    references = [k.kernel.function for k in REFERENCES]
-    assert len(laws) == len(CONTROLLERS) and len(references) == len(REFERENCES)  # every kind has its batch form
+    laws = [k.kernel.function for k in CONTROLLERS if k.kernel is not None]
+    references = [k.kernel.function for k in REFERENCES if k.kernel is not None]
+    # Every kind the batch runs has its compiled form, and only those (the interaction laws run on `rrarm run`).
+    for registry in (CONTROLLERS, REFERENCES):
+        assert all((k.kernel is not None) == (BATCH_COMMAND in k.paths) for k in registry)
     source = row_kernel._source(laws, references)
     for i, target in enumerate(laws):
         module, function = target.split(":")

@@ -33,8 +33,15 @@ def test_every_feature_a_path_claims_has_a_row_and_every_other_is_refused():
         for path in (RUN, BATCH, EXPLORER):
             if features <= path.runs:
                 covered[path.command] |= features
+    # A feature only the reference path runs has no other path to agree with: its theory checks it, in its own
+    # tests (the interaction laws and the walls: tests/test_interaction.py). Naming them here keeps a new one a
+    # decision, not an omission.
+    only_reference = RUN.runs - BATCH.runs - EXPLORER.runs
+    assert only_reference == {"controller:compliance", "controller:impedance", "environment.walls:kelvin_voigt",
+                              "environment.walls:hunt_crossley"}  # fmt: skip
     for path in (RUN, BATCH, EXPLORER):
-        assert path.runs <= covered[path.command], f"{path.command}: no row runs {sorted(path.runs - covered[path.command])}"
+        claimed = path.runs - only_reference
+        assert claimed <= covered[path.command], f"{path.command}: no row runs {sorted(claimed - covered[path.command])}"
     assert set(RUN.runs) == set(FEATURES)  # the reference path runs everything
 
 

@@ -93,7 +93,7 @@ def test_metrics_json_says_what_was_not_evaluated_and_why(tmp_path):
     run, _ = judged({"controller": {"model": {"relative_error": {"m2": 0.05}}}, "verification": {"tolerance": 1e-2}},
                     duration=6.0)  # fmt: skip
     document = metrics_document(run)
-    assert document["schema_version"] == 4 and document["not_evaluated_checks"] == ["matches_error_dynamics"]
+    assert document["schema_version"] == 5 and document["not_evaluated_checks"] == ["matches_error_dynamics"]
     row = next(c for c in document["checks"] if c["name"] == "matches_error_dynamics")
     assert row["passed"] is None and row["status"] == "not evaluated" and row["reason"]
     assert document["reason"] == "" and document["verdict"] == "PASS"

@@ -38,6 +38,8 @@ from .sim.simulate import SimulationSettings, simulate
 from .model.uncertainty import perturbed_arm, with_payload, with_relative_errors
 from .io.documents import package_version
 from .analysis.verdict import Check, Verdict, VerificationSettings, verify
+from .model.environment import Environment, Wall
+from .control.interaction import ImpedanceController
 
 def __getattr__(name):
     # simulate_batch loads Numba, which takes a second to import: only on first use.
@@ -64,6 +66,9 @@ __all__ = [
     "JointComputedTorqueController",
     "OperationalSpacePDController",
     "JointPDController",
+    "ImpedanceController",
+    "Wall",
+    "Environment",
     "gains_from_natural_frequency",
     "DEFAULT_NATURAL_FREQUENCY",
     "DEFAULT_DAMPING_RATIO",

@@ -342,8 +342,12 @@ def _cmd_export(args) -> int:
     from .io.atomic import write_text_atomically
 
     scenario = load_scenario(args.scenario)
+    if scenario.environment is not None and args.format == "urdf":
+        raise BadInput(f"{args.scenario}: [environment]: URDF has no contact model, so the walls cannot go with the "
+                       "arm: export with --format mjcf")  # fmt: skip
     try:
-        text = scenario.arm.to_mjcf(name=scenario.name) if args.format == "mjcf" else scenario.arm.to_urdf(name=scenario.name)
+        text = (scenario.arm.to_mjcf(name=scenario.name, environment=scenario.environment) if args.format == "mjcf"
+                else scenario.arm.to_urdf(name=scenario.name))  # fmt: skip
     except ValueError as exc:
         raise BadInput(f"{args.scenario}: cannot export to {args.format}: {exc}") from None
     if args.output is None:

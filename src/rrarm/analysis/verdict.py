@@ -54,7 +54,7 @@ __all__ = ["VerificationSettings", "Check", "DesignMetrics", "Verdict", "verify"
 #: ``reason`` why), the document gains ``reason`` (why it FAILed, one line) and ``not_evaluated_checks``,
 #: and the checks of each kind's theory (``matches_forced_error_dynamics``, ``reaching_condition``,
 #: ``boundary_layer_bound``, the data checks of an excitation run) appear where they apply.
-METRICS_SCHEMA_VERSION = 4
+METRICS_SCHEMA_VERSION = 5
 
 
 @dataclass(frozen=True)

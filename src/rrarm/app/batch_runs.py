@@ -219,9 +219,12 @@ def _kernel_kinds(scenarios, index) -> KernelKinds:
     law_kind, reference = first.controller.kind, reference_kind(first.reference)
     controllers = [build_controller(s) for s in scenarios]
     policies = [s.controller.policy for s in scenarios]
+    # The loop's branches: the kinds with a compiled form (the batch runs exactly those), in their rows' order.
+    laws = [k for k in CONTROLLERS if k.kernel is not None]
+    references = [k for k in REFERENCES if k.kernel is not None]
     return KernelKinds(
-        laws=tuple(k.kernel.function for k in CONTROLLERS), references=tuple(k.kernel.function for k in REFERENCES),
-        law=CONTROLLERS.names.index(law_kind.name), reference=REFERENCES.names.index(reference.name),
+        laws=tuple(k.kernel.function for k in laws), references=tuple(k.kernel.function for k in references),
+        law=laws.index(law_kind), reference=references.index(reference),
         law_parameters=_stack([law_kind.kernel.parameters(c) for c in controllers], index),
         reference_parameters=_stack([reference.kernel.parameters(s.reference) for s in scenarios], index),
         states=law_kind.kernel.states, initial_state=law_kind.kernel.initial_state,

@@ -15,7 +15,10 @@ A kind's theory, in brief (each check says when it applies):
   control or noisy measurements neither holds sample by sample, and tracking decides;
 - the PD laws: tracking only (no error dynamics in closed form);
 - the adaptive laws: the energy balance of V and tracking;
-- sliding mode: the reaching condition outside the boundary layer and the error bound inside it.
+- sliding mode: the reaching condition outside the boundary layer and the error bound inside it;
+- interaction control against ``[environment]``'s walls: compliance control's steady state on the walls
+  (x_inf, h_inf in closed form), impedance control's equation M_d x~'' + K_D x~' + K_P x~ = h_e (or
+  M_d B_A^-1 h_e without force measurement) at every sample (:mod:`rrarm.analysis.interaction`).
 """
 
 from __future__ import annotations
@@ -28,8 +31,10 @@ import numpy as np
 
 from ..analysis.adaptive import EnergyBalance, balance_applies, dissipation_integrand, energy_balance
 from ..analysis.forced_error import FORCED_ERROR_CHECK, ForcedErrorCompanion, forced_error_check
+from ..analysis.interaction import compliance_checks, compliance_steady_state, impedance_checks, impedance_residual
 from ..analysis.sliding_mode import sliding_mode_checks
 from ..analysis.verdict import Check
+from ..control.interaction import ImpedanceController
 from ..control.adaptive import AdaptiveController, DEFAULT_ADAPTATION_GAIN, DEFAULT_ADAPTIVE_KD, DEFAULT_SLIDING_GAIN
 from ..control.controllers import (DEFAULT_DAMPING_RATIO, DEFAULT_NATURAL_FREQUENCY, JointComputedTorqueController,
                                    JointPDController, OperationalSpaceController, OperationalSpacePDController,
@@ -44,7 +49,8 @@ from .kinds import ALL_PATHS, BATCH_COMMAND, RUN_COMMAND, KernelForm, Kind, Regi
 
 __all__ = ["CONTROLLERS", "ControllerSettings", "Theory", "LOOP_KEYS", "OperationalSpaceSettings",
            "JointComputedTorqueSettings", "OperationalPDSettings", "JointPDSettings", "AdaptiveOperationalSettings",
-           "AdaptiveJointSettings", "SlidingModeSettings", "ENERGY_BALANCE_TOLERANCE", "adaptive_checks"]  # fmt: skip
+           "AdaptiveJointSettings", "SlidingModeSettings", "ComplianceSettings", "ImpedanceSettings",
+           "ENERGY_BALANCE_TOLERANCE", "adaptive_checks"]  # fmt: skip
 
 #: The controller kinds, by ``[controller].type``; a table without ``type`` is the exercise's law.
 CONTROLLERS = Registry("controller", default="operational_space")
@@ -272,6 +278,27 @@ class SlidingModeSettings:
 
 
 # ---------------------------------------------------------------- the loop's settings, shared by every kind
+
+
+@dataclass(frozen=True)
+class ComplianceSettings(OperationalPDSettings):
+    """Compliance control: task stiffness kp [N/m] and damping kd [N s/m] of the PD; None: the law's defaults."""
+
+
+@dataclass(frozen=True)
+class ImpedanceSettings:
+    """Impedance control: apparent mass md [kg], damping kd [N s/m], stiffness kp [N/m], and the force sensor."""
+
+    md: tuple = (1.0, 1.0)
+    kd: tuple = (40.0, 40.0)
+    kp: tuple = (400.0, 400.0)
+    force_measurement: bool = False
+
+    def __post_init__(self):
+        for name, unit in (("md", "kg"), ("kd", "N s/m"), ("kp", "N/m")):
+            _set(self, name, _pair(getattr(self, name), name, unit))
+        if not isinstance(self.force_measurement, bool):
+            raise FieldError("force_measurement", f"must be true or false, got {self.force_measurement!r}")
 
 
 @dataclass(frozen=True)
@@ -545,6 +572,36 @@ def _sliding_checks(scenario, controller, result) -> Theory:
                                                    continuous=_continuous(scenario))))  # fmt: skip
 
 
+def _saturated(scenario, result) -> bool:
+    limit = scenario.controller.torque_limit
+    return limit is not None and bool(np.any(np.abs(result.tau_demand) > np.asarray(limit)))
+
+
+def _compliance_checks(scenario, controller, result) -> Theory:
+    return Theory(checks=tuple(compliance_checks(result, controller, exact_model=_exact_model(scenario))))
+
+
+def _impedance_checks(scenario, controller, result) -> Theory:
+    return Theory(checks=tuple(impedance_checks(result, scenario.plant, controller, exact_model=_exact_model(scenario),
+                                                saturated=_saturated(scenario, result))))  # fmt: skip
+
+
+def _compliance_theory(scenario, controller, result):
+    """h_inf on the walls in contact at the end, at every sample (a fixed reference)."""
+    log = result.contact
+    touching = [w for w, c in zip(log.environment.walls, log.contact[-1]) if c]
+    _, h_inf = compliance_steady_state(controller.kp, controller.reference(result.t[-1])[0], touching)
+    return "h_inf in closed form", np.tile(h_inf, (result.t.size, 1))
+
+
+def _impedance_theory(scenario, controller, result):
+    """The impedance equation's left side M_d x~'' + K_D x~' + K_P x~, which equals h_e with the sensor."""
+    residual, _ = impedance_residual(result, scenario.plant, controller)
+    if not controller.force_measurement:
+        return None  # the equation's right side is M_d B_A^-1 h_e, not the force itself
+    return "M_d x~'' + K_D x~' + K_P x~", result.contact.exerted_force + residual
+
+
 def _pair_text(values) -> str:
     """One number for both axes when they agree, "(a, b)" otherwise."""
     return f"{values[0]:g}" if values[0] == values[1] else f"({values[0]:.3g}, {values[1]:.3g})"
@@ -747,4 +804,44 @@ CONTROLLERS.add(Kind(
                         "reaching_rate_m_s2": list(c.reaching_rate), "boundary_layer_m_s": list(c.boundary_layer),
                         "error_bound_m": list(c.error_bound_m)},
     noun="the sliding-mode controller",
+))  # fmt: skip
+
+# ---------------------------------------------------------------- interaction control (Siciliano et al., ch. 9)
+
+CONTROLLERS.add(Kind(
+    name="compliance", title="compliance control (PD + gravity compensation)",
+    doc="tau = N + J^T (K_P x~ - K_D x') on a fixed x_d (sec. 9.2.1): against elastic walls it rests at "
+        "x_inf = (K_P + K)^-1 (K_P x_d + K x_r), exerting h_inf = K (K_P + K)^-1 K_P (x_d - x_r).",
+    settings=ComplianceSettings,
+    keys=(_kp("N/m", f"task stiffness K_P (default {_law_default(OperationalSpacePDController, 'kp')[0]:g})"),
+          _kd("N s/m", f"task damping K_D (default {_law_default(OperationalSpacePDController, 'kd')[0]:g})")),
+    build=lambda s, *, arm_hat, reference: OperationalSpacePDController(arm_hat, reference,
+                                                                        **_given(kp=s.law.kp, kd=s.law.kd)),
+    paths=frozenset({RUN_COMMAND}), features=_gain_features,
+    theory="at rest on the walls: x(T) = x_inf to 1 um and h(T) = h_inf to 1e-6, in closed form",
+    checks=_compliance_checks, caption=_gains_caption, describe=None, tracking=False,
+    noun="the compliance controller", contact_theory=_compliance_theory,
+))  # fmt: skip
+CONTROLLERS.add(Kind(
+    name="impedance", title="impedance control",
+    doc="tau = B y + n (+ J^T h_e with force measurement), y = J^-1 M_d^-1 (M_d x_d'' + K_D x~' + K_P x~ - "
+        "M_d J' q' (- h_e)) (sec. 9.3): M_d x~'' + K_D x~' + K_P x~ = M_d B_A^-1 h_e, or = h_e with the sensor.",
+    settings=ImpedanceSettings,
+    keys=(Key("md", "pair_or_number", "diagonal of the apparent mass M_d", "kg", default=1.0, what="kg"),
+          _kd("N s/m", "diagonal of the damping K_D (default 40)"),
+          _kp("N/m", "diagonal of the stiffness K_P (default 400)"),
+          Key("force_measurement", "boolean", "whether the law reads the force sensor at the tip", default=False,
+              what="true or false")),
+    build=lambda s, *, arm_hat, reference: ImpedanceController(arm_hat, reference, s.law.md, s.law.kd, s.law.kp,
+                                                               force_measurement=s.law.force_measurement),
+    paths=frozenset({RUN_COMMAND}),
+    features=lambda law: {"per_axis_gains"} if len({*law.md}) > 1 or len({*law.kd}) > 1 or len({*law.kp}) > 1
+    else set(),
+    theory="the impedance equation's residual at every sample to 1e-9 of its largest term (exact model)",
+    checks=_impedance_checks,
+    caption=lambda c: (f"M_d = {_pair_text(c.md)} kg, K_D = {_pair_text(c.kd)} N s/m, K_P = {_pair_text(c.kp)} N/m, "
+                       f"{'with' if c.force_measurement else 'without'} force measurement"),
+    describe=lambda c: {"md_kg": list(c.md), "kd_n_s_m": list(c.kd), "kp_n_m": list(c.kp),
+                        "force_measurement": c.force_measurement},
+    tracking=False, noun="the impedance controller", contact_theory=_impedance_theory,
 ))  # fmt: skip

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .controller_kinds import ENERGY_BALANCE_TOLERANCE, adaptive_checks
+import numpy as np
+
+from .controller_kinds import ENERGY_BALANCE_TOLERANCE, Theory, adaptive_checks
 from .reference_kinds import reference_kind
 from .scenario import Scenario
 from ..sim.result import SimulationResult
@@ -15,6 +17,9 @@ from ..analysis.verdict import Verdict, verify
 __all__ = ["ScenarioRun", "run_scenario", "build_controller", "judge_run", "ENERGY_BALANCE_TOLERANCE",
            "adaptive_checks"]  # fmt: skip
 
+#: Why tracking is not judged under interaction control: the reference may lie inside a wall by design.
+INTERACTION_REASON = ("interaction control: the law's contact checks judge the run; the reference may lie inside a "
+                      "wall by design, so tracking it is not the specification")  # fmt: skip
 #: Why tracking is not judged on an identification data run.
 DATA_RUN_REASON = "an identification data run: its specification is its data (for `rrarm identify`), not tracking"
 
@@ -83,13 +88,34 @@ def judge_run(scenario: Scenario, controller, result: SimulationResult) -> tuple
     energy : EnergyBalance or None
         The adaptive law's balance.
     """
-    theory = scenario.controller.kind.checks(scenario, controller, result)
+    kind = scenario.controller.kind
+    theory = kind.checks(scenario, controller, result)
     reference = reference_kind(scenario.reference)
     reference_checks = tuple(reference.checks(scenario, result)) if reference.checks is not None else ()
+    tracking_reason = "" if reference.tracking else DATA_RUN_REASON
+    touched = _first_contact(result)
+    if touched is not None and kind.tracking:
+        # A free-motion law's theory (its closed form, its forced equation, its balance) has no contact force in it.
+        why = f"the tip touched wall {touched[1] + 1} at t = {touched[0]:.4g} s: the law's theory is free motion's"
+        theory = Theory(checks=tuple(c if c.passed is None else c.not_evaluated(why) for c in theory.checks),
+                        design_reason=why, energy=theory.energy)  # fmt: skip
+    elif not kind.tracking and not tracking_reason:
+        tracking_reason = INTERACTION_REASON
     verdict = verify(result, theory.kp, theory.kd, scenario.verification, joint_error=theory.joint_error,
                      extra_checks=(*theory.checks, *reference_checks), design_reason=theory.design_reason,
-                     tracking_reason="" if reference.tracking else DATA_RUN_REASON)  # fmt: skip
+                     tracking_reason=tracking_reason)  # fmt: skip
     return verdict, theory.energy
+
+
+def _first_contact(result: SimulationResult) -> tuple[float, int] | None:
+    """(t, wall) of the run's first contact (at t = 0 if it starts in contact), or None for free motion."""
+    log = result.contact
+    if log is None or not log.contact.any():
+        return None
+    if log.contact[0].any():
+        return 0.0, int(np.argmax(log.contact[0]))
+    first = next(e for e in log.events if e.kind == "onset")
+    return first.t, first.wall
 
 
 def run_scenario(scenario: Scenario) -> ScenarioRun:
@@ -123,7 +149,7 @@ def run_scenario(scenario: Scenario) -> ScenarioRun:
     result = simulate(
         scenario.plant, controller, scenario.q0, scenario.qd0, settings.duration,
         torque_limit=scenario.controller.torque_limit, control_rate=scenario.controller.rate,
-        noise=scenario.noise, **options,
+        noise=scenario.noise, environment=scenario.environment, **options,
     )  # fmt: skip
     verdict, energy = judge_run(scenario, controller, result)
     return ScenarioRun(scenario=scenario, controller=controller, result=result, verdict=verdict, energy=energy)

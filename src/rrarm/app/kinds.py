@@ -110,6 +110,9 @@ class Kind:
         ``explorer(built) -> dict``: the explorer page's configuration of the kind, where it runs it.
     kernel : KernelForm or None
         The kind in the compiled batch's loop for every kind; a kind with one is run by ``rrarm sweep``.
+    contact_theory : callable or None
+        ``contact_theory(scenario, built, result) -> (label, values (N, 2)) or None``: what an interaction law's
+        theory says the tip's force on the walls is at each sample, drawn against the measured one.
     """
 
     name: str
@@ -135,6 +138,7 @@ class Kind:
     batch: Callable | None = None
     explorer: Callable | None = None
     kernel: KernelForm | None = None
+    contact_theory: Callable | None = None
 
     def implied_features(self, settings) -> set[str]:
         """The features a kind's settings imply beyond the kind itself."""

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 from ..model.arm import FRICTION_PARAMETERS
 from .controller_kinds import CONTROLLERS
+from .environment_kinds import WALLS
 from .kinds import BATCH_COMMAND, EXPLORER_COMMAND, RUN_COMMAND
 from .reference_kinds import REFERENCES, reference_kind
 from .scenario import Scenario, ScenarioError
@@ -44,8 +45,8 @@ class Feature:
     description: str
 
 
-def _kind_features(registry) -> tuple:
-    return tuple(Feature(f"{registry.section}:{kind.name}", f"[{registry.section}].type",
+def _kind_features(registry, key: str | None = None) -> tuple:
+    return tuple(Feature(f"{registry.section}:{kind.name}", key or f"[{registry.section}].type",
                          kind.noun or f"the {kind.title} {registry.section}") for kind in registry)  # fmt: skip
 
 
@@ -67,6 +68,7 @@ LOOP_FEATURES = (
 FEATURES = {f.name: f for f in (
     *_kind_features(CONTROLLERS),
     *_kind_features(REFERENCES),
+    *_kind_features(WALLS, "[[environment.walls]]"),
     *LOOP_FEATURES,
 )}  # fmt: skip
 
@@ -119,6 +121,8 @@ def scenario_features(scenario: Scenario) -> list[Feature]:
         used.add("payload")
     if scenario.noise is not None:
         used.add("noise")
+    if scenario.environment is not None:
+        used |= {f"environment.walls:{wall.law}" for wall in scenario.environment.walls}
     unknown = used - set(FEATURES)
     if unknown:  # a kind's row names a feature no path declares: a programming error, never a silent drop
         raise ValueError(f"unknown feature {sorted(unknown)[0]!r}: declare it in rrarm.app.paths.LOOP_FEATURES")
@@ -139,7 +143,8 @@ def _friction_key(scenario: Scenario) -> str | None:
 
 def _runs(command: str, loop: set) -> frozenset:
     """The features a path runs: the kinds whose rows name its command, and the loop features it declares."""
-    kinds = {f"{r.section}:{kind.name}" for r in (CONTROLLERS, REFERENCES) for kind in r if command in kind.paths}
+    kinds = {f"{r.section}:{kind.name}" for r in (CONTROLLERS, REFERENCES, WALLS) for kind in r
+             if command in kind.paths}  # fmt: skip
     return frozenset(kinds | loop)
 
 

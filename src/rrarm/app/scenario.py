@@ -31,7 +31,9 @@ from ..sim.simulate import DEFAULT_PLANT_STEP, SimulationSettings
 from ..model.uncertainty import with_payload, with_relative_errors
 from ..analysis.verdict import VerificationSettings
 from .config import ConfigError, FieldError, Key, Table, merged, read_toml
+from ..model.environment import Environment
 from .controller_kinds import CONTROLLERS, LOOP_KEYS, ControllerSettings
+from .environment_kinds import WALL_TYPE_KEY, WALLS
 from .kinds import Kind, Registry
 from .reference_kinds import REFERENCES
 from .scenario_format import (ANIMATION_KEYS, ARM_KEYS, INITIAL_KEYS, MODEL_KEYS, NOISE_KEYS, PAYLOAD_KEYS, PLANES,
@@ -82,6 +84,8 @@ class Scenario:
     description : str
     source : str or None
         The file it was read from.
+    environment : Environment or None
+        The walls the tip may touch ([environment]); None: free space.
     """
 
     name: str
@@ -99,6 +103,7 @@ class Scenario:
     payload_known: bool = False
     description: str = ""
     source: str | None = None
+    environment: Environment | None = None
 
     @property
     def kp(self):
@@ -265,6 +270,33 @@ def _read_payload(table: Table):
     return mass, params.get("known", False)
 
 
+def _read_walls(table: Table, arm: RRArm) -> Environment:
+    """[environment] and its [[environment.walls]] tables, each through its wall kind's row."""
+    table.allowed = ("walls",)
+    entries = table.take("walls") if table.has("walls") else None
+    if not isinstance(entries, list) or not entries or not all(isinstance(w, dict) for w in entries):
+        table.fail("walls", "must be one or more [[environment.walls]] tables, each with point, normal and stiffness")
+    table.finish()
+    walls = []
+    for i, entry in enumerate(entries):
+        wall = Table(entry, f"environment.walls[{i}]", table.origin, ScenarioError)
+        kind = _kind_of(wall, WALLS, WALL_TYPE_KEY)
+        wall.allowed = ("type", *kind.key_names)
+        _refuse_foreign_keys(wall, WALLS, kind, (WALL_TYPE_KEY,))
+        missing = [k for k in kind.required if not wall.has(k)]
+        if missing:
+            wall.fail(None, f"missing value: a wall needs {', '.join(missing)} {kind.required_hint}")
+        params = wall.read_keys(kind.keys)
+        wall.finish()
+        walls.append(_build(wall, lambda **p: kind.build(p), params, kind.keys))
+    environment = Environment(tuple(walls))
+    problem = environment.problem(arm.l1 + arm.l2)
+    if problem is not None:
+        index, _, message = problem.partition(": ")
+        raise ScenarioError(f"{table.origin}: [environment.{index}]: {message}")
+    return environment
+
+
 def _read_settings(table: Table, cls, keys):
     """Read a flat table of a settings dataclass through its declared keys."""
     params = table.read_keys(keys)
@@ -319,7 +351,10 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
     simulation = _read_settings(section("simulation", SIMULATION_KEYS), SimulationSettings, SIMULATION_KEYS)
     verification = _read_settings(section("verification", VERIFICATION_KEYS), VerificationSettings, VERIFICATION_KEYS)
     animation = _read_settings(section("animation", ANIMATION_KEYS), AnimationSettings, ANIMATION_KEYS)
+    environment = _read_walls(top.sub("environment"), arm) if "environment" in data else None
     top.finish()
+    if environment is not None:
+        _refuse_with_walls(origin, controller, simulation)
     if noise is not None and controller.rate is None:
         raise ScenarioError(f"{origin}: [noise]: measurement noise needs sampled-data control; set [controller].rate (Hz)")
 
@@ -354,7 +389,19 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
         animation=animation,
         description=description,
         source=origin,
+        environment=environment,
     )
+
+
+def _refuse_with_walls(origin: str, controller: ControllerSettings, simulation: SimulationSettings) -> None:
+    """What a run with walls cannot do yet: sampled-data control and fixed-step integration (contact events are
+    located by the adaptive solvers)."""
+    if controller.rate is not None:
+        raise ScenarioError(f"{origin}: [controller].rate: walls run under continuous control (the adaptive solver "
+                            "stops at each contact onset and loss); remove rate")  # fmt: skip
+    if simulation.method == "RK4":
+        raise ScenarioError(f"{origin}: [simulation].method: walls need an adaptive method (DOP853, RK45, ...), "
+                            "which locates each contact onset and loss; RK4 would step over them")  # fmt: skip
 
 
 def _estimate(simulation: SimulationSettings, controller: ControllerSettings) -> RunEstimate:

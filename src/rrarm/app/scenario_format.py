@@ -19,6 +19,7 @@ from ..model.arm import ARM_PARAMETERS, STANDARD_GRAVITY, RRArm
 from ..sim.simulate import INTEGRATION_METHODS, SimulationSettings
 from .config import Key
 from .controller_kinds import CONTROLLERS, LOOP_KEYS
+from .environment_kinds import WALL_TYPE_KEY, WALLS
 from .kinds import Registry
 from .reference_kinds import REFERENCES
 
@@ -198,6 +199,10 @@ SECTIONS = (
     Section("simulation", "the run's length and the integrator", SIMULATION_KEYS),
     Section("verification", "the verdict's thresholds", VERIFICATION_KEYS),
     Section("animation", "how the animation is rendered", ANIMATION_KEYS),
+    Section("environment", "walls the tip may touch (rrarm run): one [[environment.walls]] table per wall",
+            (Key("walls", "table", "[[environment.walls]]: the walls, one table each"),)),
+    Section("environment.walls", "one wall: its surface, normal, stiffness, damping, friction; type picks its "
+            "normal force law", (WALL_TYPE_KEY,), registry=WALLS),
 )  # fmt: skip
 #: The registries whose rows pick a table's keys, by table.
 REGISTRIES = {s.name: s.registry for s in SECTIONS if s.registry is not None}

@@ -54,11 +54,17 @@ def _section_schemas() -> dict:
                            doc=by_name["controller.model.relative_error"].doc)  # fmt: skip
     model = keys_schema(by_name["controller.model"].keys, doc=by_name["controller.model"].doc,
                         subtables={"relative_error": relative})  # fmt: skip
+    walls = by_name["environment.walls"]
     out = {}
     for section in SECTIONS:
         if "." in section.name:
             continue
-        if section.registry is not None:
+        if section.name == "environment":  # its walls are an array of tables, each picking its kind by type
+            out[section.name] = keys_schema((), doc=section.doc, subtables={"walls": {
+                "type": "array", "minItems": 1, "description": section.keys[0].doc,
+                "items": _kinds_schema(walls.doc, walls.keys, walls.registry)}})  # fmt: skip
+            out[section.name]["required"] = ["walls"]
+        elif section.registry is not None:
             subtables = {"model": model} if section.name == "controller" else None
             keys = LOOP_KEYS if section.name == "controller" else section.keys
             out[section.name] = _kinds_schema(section.doc, keys, section.registry, subtables)

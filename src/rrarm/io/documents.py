@@ -99,6 +99,27 @@ def scenario_summary(run: ScenarioRun) -> dict:
         "noise": noise,
         "simulation": {"duration_s": s.simulation.duration, **s.simulation.options(),
                        "singularity_threshold": s.singularity_threshold},  # fmt: skip
+        "environment": None if s.environment is None else {"walls": [_wall_dict(w) for w in s.environment.walls]},
+    }
+
+
+def _wall_dict(wall) -> dict:
+    return {"type": wall.law, "point_m": list(wall.point), "normal": list(wall.normal), "stiffness_n_m": wall.stiffness,
+            "damping": wall.damping, "friction": wall.friction, "friction_velocity_m_s": wall.friction_velocity}
+
+
+def contact_summary(result) -> dict | None:
+    """A run's contact for ``metrics.json``: every onset and loss with its time, and the forces (None: no walls)."""
+    log = result.contact
+    if log is None:
+        return None
+    return {
+        "events": [e.to_dict() for e in log.events],
+        "in_contact_at_start": [bool(c) for c in log.contact[0]],
+        "in_contact_at_end": [bool(c) for c in log.contact[-1]],
+        "peak_normal_force_n": [float(v) for v in log.normal_force.max(axis=0)],
+        "final_exerted_force_n": [float(v) for v in log.exerted_force[-1]],
+        "peak_penetration_m": [float(v) for v in log.penetration.max(axis=0)],
     }
 
 
@@ -117,6 +138,9 @@ def case_label(run: ScenarioRun) -> str:
         loop.append("model mismatch")
     if s.noise is not None:
         loop.append("noisy sensors")
+    if s.environment is not None:
+        n = len(s.environment.walls)
+        loop.append(f"{n} wall{'s' if n > 1 else ''}")
     extra = f" [{', '.join(loop)}]" if loop else ""
     return f"{s.name}: {s.plane} plane{gravity}; {kind.title}{', ' + gains if gains else ''}{extra}"
 
@@ -137,6 +161,7 @@ def metrics_document(run: ScenarioRun) -> dict:
             "samples": int(run.result.t.size),
             "function_evaluations": run.result.settings.function_evaluations,
         },
+        "contact": contact_summary(run.result),
         "software": {
             "rrarm": package_version(),
             "python": platform.python_version(),

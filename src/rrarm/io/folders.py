@@ -15,6 +15,7 @@ from pathlib import Path
 from ..app.experiment import ScenarioRun
 from ..app.reference_kinds import reference_kind
 from ..viz.animation import frame_count, render_animation
+from ..viz.contact_figures import plot_contact
 from ..viz.figures import (
     COMPARISON_FIGURES,
     plot_adaptation,
@@ -53,7 +54,16 @@ FIGURE_FUNCTIONS = {
 OPTIONAL_FIGURE_FUNCTIONS = {
     "adaptation": (lambda run: run.result.controller_state is not None,
                    lambda run: plot_adaptation(run.result, run.energy)),
+    "contact": (lambda run: run.result.contact is not None, lambda run: plot_contact(run.result, _contact_theory(run))),
 }
+
+
+def _contact_theory(run: ScenarioRun):
+    """The kind's theory of the contact force on this run, where it has one and the run completed."""
+    theory = run.scenario.controller.kind.contact_theory
+    if theory is None or not run.result.success:
+        return None
+    return theory(run.scenario, run.controller, run.result)
 
 
 

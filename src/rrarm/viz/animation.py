@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 import subprocess
 import tempfile
+import textwrap
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -23,7 +24,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
 from ..model.arm import RRArm
-from .figures import draw_plane
+from .figures import draw_plane, draw_walls
 from ..sim.result import SimulationResult
 
 __all__ = ["frame_times", "frame_count", "ArmAnimator", "render_animation", "ffmpeg_command"]
@@ -96,9 +97,15 @@ class ArmAnimator:
         ax = self.fig.add_axes((0.11, 0.08, 0.85, 0.80))
         self.ax = ax
         draw_plane(ax, arm, reference, duration=float(result.t[-1]), base_size=11)
+        contact = result.contact
+        if contact is not None:
+            draw_walls(ax, contact.environment, arm.reach[1] * 1.08)
         if title:
             # A "; " in the title starts a second line.
-            self.fig.suptitle(title.replace("; ", "\n"), fontsize=10, y=0.985, va="top")
+            # A line longer than the frame wraps (about 8 px per character at this size), never clips.
+            width = max(20, int(width_px / 8.4))
+            lines = [textwrap.fill(line, width) for line in title.split("; ")]
+            self.fig.suptitle("\n".join(lines), fontsize=10 if len(lines) <= 2 else 8.5, y=0.985, va="top")
         # Moving artists: animated=True keeps them out of the background render.
         (self.trace_line,) = ax.plot([], [], color="tab:blue", linewidth=1.5, alpha=0.8, label="tip trace",
                                      animated=True)  # fmt: skip
@@ -110,6 +117,14 @@ class ArmAnimator:
         (self.target,) = ax.plot([], [], "o", markersize=15, markerfacecolor="none", markeredgecolor="tab:red",
                                  markeredgewidth=2.4, animated=True, label="target p_ref(t)")  # fmt: skip
         (self.tip,) = ax.plot([], [], "o", color="tab:blue", markersize=7, animated=True, label="tip p(t)")
+        # The walls' force on the tip, an arrow of FORCE_ARROW_M per newton of the run's largest force (30 % of
+        # the reach at its peak).
+        self.force_arrow = None
+        if contact is not None and float(np.max(np.hypot(*contact.exerted_force.T))) > 0.0:
+            self.force_scale = 0.3 * arm.reach[1] / float(np.max(np.hypot(*contact.exerted_force.T)))
+            self.force_arrow = ax.quiver([0.0], [0.0], [0.0], [0.0], angles="xy", scale_units="xy", scale=1.0,
+                                         color="tab:purple", width=0.008, zorder=6, animated=True,
+                                         label=f"wall's force on the tip (peak {0.3 * arm.reach[1] / self.force_scale:.3g} N)")  # fmt: skip
         if arm.g > 0.0:
             ax.annotate("", xy=(0.93, 0.80), xytext=(0.93, 0.95), xycoords="axes fraction",
                         arrowprops=dict(arrowstyle="-|>", color="0.2", linewidth=1.6))  # fmt: skip
@@ -154,7 +169,14 @@ class ArmAnimator:
         self.tip.set_data([tip[0]], [tip[1]])
         self.target.set_data([target[0]], [target[1]])
         self.clock.set_text(f"      {t:6.2f}\n      {error:7.1e}")
-        return artists + [self.links, self.joints, self.target, self.tip, self.clock]
+        moving = [self.links, self.joints, self.target, self.tip, self.clock]
+        if self.force_arrow is not None:
+            r = self.result
+            force = -np.array([np.interp(t, r.t, r.contact.exerted_force[:, i]) for i in range(2)])
+            self.force_arrow.set_offsets([tip])
+            self.force_arrow.set_UVC([force[0] * self.force_scale], [force[1] * self.force_scale])
+            moving.append(self.force_arrow)
+        return artists + moving
 
     def frame(self, t: float):
         """Render the frame showing simulated time ``t``.

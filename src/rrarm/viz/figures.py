@@ -18,6 +18,7 @@ from ..analysis.forced_error import FORCED_ERROR_CHECK
 from ..analysis.verdict import COMMON_CHECKS, Verdict
 
 __all__ = [
+    "draw_walls",
     "plot_tip_path",
     "plot_tip_coordinates",
     "plot_tracking_error",
@@ -114,6 +115,31 @@ def draw_plane(ax, arm: RRArm, reference, *, duration: float, base_size=9):
     ax.grid(True, alpha=0.3)
 
 
+def draw_walls(ax, environment, extent: float):
+    """Draw each wall as its surface line with the solid side shaded, within a square of half-width ``extent`` [m].
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    environment : rrarm.model.environment.Environment or None
+        Nothing is drawn for None.
+    extent : float
+        Half-width of the plotted square around the base [m].
+    """
+    if environment is None:
+        return
+    from matplotlib.patches import Polygon
+
+    for i, wall in enumerate(environment.walls):
+        point, normal, tangent = (np.asarray(v) for v in (wall.point, wall.normal, wall.tangent))
+        span = 4.0 * extent  # long enough to cross the plotted square from any point of it
+        a, b = point - span * tangent, point + span * tangent
+        ax.add_patch(Polygon([a, b, b - span * normal, a - span * normal], closed=True, facecolor="0.55",
+                             edgecolor="none", alpha=0.22, hatch="///", zorder=1.5,
+                             label="wall" if i == 0 else None))  # fmt: skip
+        ax.plot([a[0], b[0]], [a[1], b[1]], color="0.25", linewidth=1.6, zorder=1.6)
+
+
 def plot_tip_path(result: SimulationResult, arm: RRArm, reference, *, ax=None):
     """The tip's path in the plane against the reference circle.
 
@@ -132,6 +158,8 @@ def plot_tip_path(result: SimulationResult, arm: RRArm, reference, *, ax=None):
     """
     fig, ax = _axes(ax, size=(6.2, 6.0))
     draw_plane(ax, arm, reference, duration=float(result.t[-1]))
+    if result.contact is not None:
+        draw_walls(ax, result.contact.environment, arm.reach[1] * 1.08)
     elbow = arm.elbow_position(result.q[0])
     ax.plot([0.0, elbow[0], result.p[0, 0]], [0.0, elbow[1], result.p[0, 1]], color="0.45", linewidth=3,
             solid_capstyle="round", label="arm at t = 0", zorder=2)  # fmt: skip

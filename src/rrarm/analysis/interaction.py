@@ -1,0 +1,174 @@
+"""What the interaction laws' theory says of a run with walls, measured (Siciliano et al., ch. 9).
+
+- Compliance control (PD + gravity compensation, a fixed reference x_d) against elastic walls comes to rest at
+  x_inf = (K_P + K)^-1 (K_P x_d + sum_i K_i x_ri), exerting h_inf = sum_i K_i (x_inf - x_ri), with
+  K_i = k_i n_i n_i^T the stiffness of each wall in contact and x_ri a point of its surface (for a single wall
+  h_inf = K (K_P + K)^-1 K_P (x_d - x_r), the textbook's form). Checked at the end of a run that has come to rest.
+- Impedance control imposes M_d x~'' + K_D x~' + K_P x~ = M_d B_A^-1(q) h_e without force measurement and
+  = h_e with it. The residual of that equation is evaluated at every sample from the plant's own accelerations
+  (its forward dynamics under the applied torque and the walls' force), never from the controller's output, and
+  held to 1e-9 of the equation's largest term.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..model.arm import RRArm
+from ..sim.result import SimulationResult
+from .verdict import Check
+
+__all__ = ["compliance_steady_state", "compliance_checks", "impedance_residual", "impedance_checks",
+           "STEADY_POSITION_TOLERANCE", "STEADY_FORCE_TOLERANCE", "REST_SPEED", "IMPEDANCE_RESIDUAL_TOLERANCE"]
+
+#: |x(T) - x_inf| [m] that passes: the run has come to its steady state to a micrometre.
+STEADY_POSITION_TOLERANCE = 1e-6
+#: |h(T) - h_inf| / max(1 N, |h_inf|) that passes.
+STEADY_FORCE_TOLERANCE = 1e-6
+#: Tip speed [m/s] below which a run's end counts as at rest (a steady-state check applies).
+REST_SPEED = 1e-6
+#: Largest residual of the impedance equation relative to its largest term.
+IMPEDANCE_RESIDUAL_TOLERANCE = 1e-9
+
+
+def compliance_steady_state(kp, x_d, walls) -> tuple[np.ndarray, np.ndarray]:
+    """The equilibrium of compliance control on the walls ``walls`` in contact.
+
+    Parameters
+    ----------
+    kp : array_like, shape (2,)
+        Diagonal of K_P [N/m].
+    x_d : array_like, shape (2,)
+        The fixed reference [m].
+    walls : sequence of Wall
+        The walls in contact at the equilibrium.
+
+    Returns
+    -------
+    x_inf : ndarray, shape (2,)
+        The tip's rest position [m].
+    h_inf : ndarray, shape (2,)
+        The force it exerts on the walls [N].
+    """
+    kp_matrix = np.diag(np.asarray(kp, dtype=float))
+    stiffness = sum((w.stiffness_matrix() for w in walls), np.zeros((2, 2)))
+    pull = kp_matrix @ np.asarray(x_d, dtype=float) + sum((w.stiffness_matrix() @ np.asarray(w.point) for w in walls),
+                                                           np.zeros(2))  # fmt: skip
+    x_inf = np.linalg.solve(kp_matrix + stiffness, pull)
+    h_inf = sum((w.stiffness_matrix() @ (x_inf - np.asarray(w.point)) for w in walls), np.zeros(2))
+    return x_inf, h_inf
+
+
+def _stopped_early(result: SimulationResult) -> str:
+    return "" if result.success else f"the run stopped early ({result.status})"
+
+
+def compliance_checks(result: SimulationResult, controller, *, exact_model: bool) -> list[Check]:
+    """The steady state of compliance control against its closed form: position and force at the run's end.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run with an environment (``result.contact``).
+    controller : OperationalSpacePDController
+        Its ``kp`` and fixed reference.
+    exact_model : bool
+        Whether the controller's model is the plant (its gravity compensation exact, the premise of x_inf).
+
+    Returns
+    -------
+    list of Check
+        ``steady_position`` and ``steady_force``, or the same rows not evaluated with the reason.
+    """
+    log = result.contact
+    position = ("steady_position", "|x(T) - x_inf|, x_inf = (K_P + K)^-1 (K_P x_d + K x_r) (rest on the walls)", "m",
+                STEADY_POSITION_TOLERANCE)  # fmt: skip
+    force = ("steady_force", "|h(T) - h_inf| / max(1 N, |h_inf|), h_inf = K (x_inf - x_r)", "", STEADY_FORCE_TOLERANCE)
+    x_d, xd_d, _ = (np.asarray(v, dtype=float) for v in controller.reference(result.t[-1]))
+    x_d0 = np.asarray(controller.reference(0.0)[0], dtype=float)
+    speed = float(np.hypot(*result.pd[-1]))
+    reason = _stopped_early(result) or (
+        "the controller's model is not the plant: its gravity compensation, the premise of x_inf, is not exact"
+        if not exact_model else
+        "the reference moves: compliance control's steady state is a fixed reference's" if
+        (np.any(xd_d != 0.0) or np.any(x_d != x_d0)) else
+        f"the tip is still moving at the end (|p'| = {speed:.2g} m/s > {REST_SPEED:g} m/s): lengthen the run"
+        if speed > REST_SPEED else "")  # fmt: skip
+    if reason:
+        return [Check(name, doc, None, tol, unit, None, reason) for name, doc, unit, tol in (position, force)]
+    walls = log.environment.walls
+    touching = [w for w, c in zip(walls, log.contact[-1]) if c]
+    x_inf, h_inf = compliance_steady_state(controller.kp, x_d, touching)
+    position_error = float(np.hypot(*(result.p[-1] - x_inf)))
+    force_error = float(np.hypot(*(log.exerted_force[-1] - h_inf)) / max(1.0, float(np.hypot(*h_inf))))
+    return [Check(position[0], position[1], position_error, position[3], "m", position_error <= position[3]),
+            Check(force[0], force[1], force_error, force[3], "", force_error <= force[3])]
+
+
+def impedance_residual(result: SimulationResult, plant: RRArm, controller) -> tuple[np.ndarray, np.ndarray]:
+    """The residual of the impedance equation at every sample, from the plant's accelerations.
+
+    r = M_d x~'' + K_D x~' + K_P x~ - rhs, with rhs = h_e (force measurement) or M_d J B^-1 J^T h_e (none), and
+    x'' = J q'' + J' q', q'' the plant's forward dynamics under the applied torque and the walls' force.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    plant : RRArm
+        The simulated arm.
+    controller : ImpedanceController
+
+    Returns
+    -------
+    residual : ndarray, shape (N, 2)
+        r [N].
+    scale : ndarray, shape (N,)
+        The largest of |M_d x~''|, |K_D x~'|, |K_P x~| and |rhs| at each sample [N], the equation's size.
+    """
+    q, qd, tau = result.q, result.qd, result.tau
+    h_e = result.contact.exerted_force if result.contact is not None else np.zeros_like(tau)
+    jac = plant.jacobian(q)
+    jac_t = np.swapaxes(jac, -1, -2)
+    qdd = plant.forward_dynamics(q, qd, tau - np.einsum("nij,nj->ni", jac_t, h_e))
+    xdd = np.einsum("nij,nj->ni", jac, qdd) + np.einsum("nij,nj->ni", plant.jacobian_dot(q, qd), qd)
+    md, kd, kp = (np.asarray(v) for v in (controller.md, controller.kd, controller.kp))
+    terms = [md * (result.pdd_ref - xdd), kd * (result.pd_ref - result.pd), kp * (result.p_ref - result.p)]
+    if controller.force_measurement:
+        rhs = h_e
+    else:  # M_d B_A^-1 h_e, B_A^-1 = J B^-1 J^T
+        b_inv_jt_h = np.linalg.solve(plant.mass_matrix(q), np.einsum("nij,nj->ni", jac_t, h_e)[..., None])[..., 0]
+        rhs = md * np.einsum("nij,nj->ni", jac, b_inv_jt_h)
+    residual = terms[0] + terms[1] + terms[2] - rhs
+    scale = np.max([np.hypot(v[:, 0], v[:, 1]) for v in (*terms, rhs)], axis=0)
+    return residual, scale
+
+
+def impedance_checks(result: SimulationResult, plant: RRArm, controller, *, exact_model: bool,
+                     saturated: bool) -> list[Check]:  # fmt: skip
+    """The impedance equation's residual along the run, relative to its largest term, as a verdict row.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    plant : RRArm
+    controller : ImpedanceController
+    exact_model : bool
+        Whether the controller's model is the plant (the equation's premise).
+    saturated : bool
+        Whether a torque limit clipped the demand (the law's torque was then not applied).
+
+    Returns
+    -------
+    list of Check
+        ``matches_impedance``.
+    """
+    equation = "h_e" if controller.force_measurement else "M_d B_A^-1 h_e"
+    name, doc = "matches_impedance", f"max |M_d x~'' + K_D x~' + K_P x~ - {equation}| / its largest term"
+    reason = _stopped_early(result) or (
+        "the controller's model is not the plant (an exact-model check)" if not exact_model else
+        "saturation clipped the law's torque" if saturated else "")  # fmt: skip
+    if reason:
+        return [Check(name, doc, None, IMPEDANCE_RESIDUAL_TOLERANCE, "", None, reason)]
+    residual, scale = impedance_residual(result, plant, controller)
+    relative = float(np.max(np.hypot(residual[:, 0], residual[:, 1])) / max(float(np.max(scale)), 1e-300))
+    return [Check(name, doc, relative, IMPEDANCE_RESIDUAL_TOLERANCE, "", relative <= IMPEDANCE_RESIDUAL_TOLERANCE)]

@@ -1,0 +1,253 @@
+"""Interaction control against compliant walls: the environment, the events, and each law against its closed form."""
+
+import dataclasses
+import tomllib
+
+import numpy as np
+import pytest
+
+import rrarm
+from rrarm.analysis.interaction import compliance_steady_state, impedance_checks, impedance_residual
+from rrarm.control.interaction import ImpedanceController
+from rrarm.model.environment import Environment, Wall
+from rrarm.sim.result import SimulationResult
+
+from helpers import REPO, rrarm_cli
+
+INTERACTION = REPO / "scenarios" / "interaction"
+ARM = rrarm.RRArm(g=9.81)
+Q0 = np.radians([-20.0, 110.0])
+WALL = Wall(point=(1.3, 0.0), normal=(-1.0, 0.0), stiffness=1e4, damping=50.0)
+
+
+@pytest.fixture(scope="module")
+def press():
+    """The shipped compliance scenario: press on the wall at x = 1.3 m and hold 10 N (6 s)."""
+    return rrarm.run_scenario(rrarm.load_scenario(INTERACTION / "press_compliance.toml"))
+
+
+@pytest.fixture(scope="module")
+def wipe():
+    """The shipped impedance scenario: the exercise's circle crossing a wall, with force measurement (10 s)."""
+    return rrarm.run_scenario(rrarm.load_scenario(INTERACTION / "circle_impedance.toml"))
+
+
+def test_a_wall_pushes_along_its_normal_and_never_pulls():
+    wall = Wall(point=(1.0, 0.0), normal=(-2.0, 0.0), stiffness=100.0, damping=10.0, friction=0.5)
+    assert wall.normal == (-1.0, 0.0) and wall.tangent == (-0.0, -1.0)
+    inside, outside = np.array([1.01, 0.2]), np.array([0.99, 0.2])
+    assert wall.penetration(inside) == pytest.approx(0.01) and wall.penetration(outside) == pytest.approx(-0.01)
+    # Moving in at 0.1 m/s: f_n = k delta + c delta' = 1 + 1 = 2 N, along -x; sliding fast along -y: mu f_n along +y.
+    force = wall.force_on_tip(inside, np.array([0.1, -10.0]), True)
+    assert force == pytest.approx([-2.0, 1.0 * np.tanh(10.0 / 1e-3)], rel=1e-12)
+    assert np.all(wall.force_on_tip(inside, np.array([0.1, -10.0]), False) == 0.0)  # out of contact: no force
+    assert wall.starts_in_contact(inside, np.zeros(2)) and not wall.starts_in_contact(outside, np.zeros(2))
+    assert not wall.starts_in_contact(inside, np.array([-1.0, 0.0]))  # leaving fast: the law would pull
+    hunt = dataclasses.replace(wall, law="hunt_crossley")
+    assert hunt.normal_force_law(inside, np.array([0.1, 0.0])) == pytest.approx(100 * 0.01 + 10 * 0.01 * 0.1)
+
+
+@pytest.mark.parametrize("field, value, message", [
+    ("stiffness", 0.0, "stiffness must be a finite number > 0 N/m"),
+    ("damping", -1.0, "damping must be a finite number >= 0 N s/m"),
+    ("normal", (0.0, 0.0), "normal must be a non-zero direction"),
+    ("friction", float("nan"), "friction must be a finite number >= 0"),
+])  # fmt: skip
+def test_a_non_physical_wall_is_refused_naming_its_parameter(field, value, message):
+    with pytest.raises(ValueError, match=message):
+        dataclasses.replace(WALL, **{field: value})
+
+
+def test_the_compliance_steady_state_is_the_textbook_closed_form():
+    # One wall: x_inf = (K_P + K)^-1 (K_P x_d + K x_r) and h_inf = K (K_P + K)^-1 K_P (x_d - x_r), with K = k n n^T.
+    wall = Wall(point=(1.3, 0.2), normal=(-0.6, -0.8), stiffness=3e3)
+    kp, x_d = np.array([400.0, 900.0]), np.array([1.4, 0.5])
+    x_inf, h_inf = compliance_steady_state(kp, x_d, [wall])
+    stiffness, kp_matrix = wall.stiffness_matrix(), np.diag(kp)
+    assert np.allclose(stiffness, 3e3 * np.outer([-0.6, -0.8], [-0.6, -0.8]), rtol=1e-15)
+    assert x_inf == pytest.approx(np.linalg.inv(kp_matrix + stiffness) @ (kp_matrix @ x_d + stiffness @ wall.point))
+    assert h_inf == pytest.approx(stiffness @ np.linalg.inv(kp_matrix + stiffness) @ kp_matrix @ (x_d - wall.point))
+    assert np.allclose(kp_matrix @ (x_d - x_inf), h_inf, atol=1e-12)  # the PD's pull balances the wall's push
+    assert compliance_steady_state(kp, x_d, [])[0] == pytest.approx(x_d)  # no wall touched: x_d itself
+
+
+def test_compliance_presses_the_wall_with_the_force_of_its_closed_form(press):
+    checks = {c.name: c for c in press.verdict.checks}
+    assert press.verdict.passed and checks["steady_position"].passed and checks["steady_force"].passed
+    assert checks["steady_position"].measured < 1e-9 and checks["steady_force"].measured < 1e-9
+    # Tracking is not what an interaction law is held to (its reference lies inside the wall).
+    assert checks["final_error"].passed is None and "interaction control" in checks["final_error"].reason
+    log = press.result.contact
+    assert [e.kind for e in log.events] == ["onset"] and log.contact[-1].all()
+    assert log.exerted_force[-1] == pytest.approx([10.0, 0.0], abs=1e-9)  # the scenario's 10 N
+    assert np.min(log.normal_force) >= 0.0
+
+
+def test_the_contact_onset_is_located_where_the_free_motion_reaches_the_wall(press):
+    # Before the onset the run is free motion: the same scenario without the wall, finely sampled, crosses the
+    # wall's line at the event's time.
+    scenario = dataclasses.replace(press.scenario, environment=None,
+                                   simulation=dataclasses.replace(press.scenario.simulation, duration=1.0,
+                                                                  output_rate=10_000.0))  # fmt: skip
+    free = rrarm.run_scenario(scenario).result
+    delta = WALL.penetration(free.p)
+    k = int(np.argmax(delta > 0.0))
+    t_cross = free.t[k - 1] - delta[k - 1] * (free.t[k] - free.t[k - 1]) / (delta[k] - delta[k - 1])
+    (onset,) = press.result.contact.events
+    assert onset.t == pytest.approx(t_cross, abs=1e-7)
+
+
+def test_a_bouncing_tip_leaves_where_the_force_law_reaches_zero():
+    # A soft PD flung at a stiff, lightly damped wall bounces: each loss is where k delta + c delta' reaches 0,
+    # so the wall never pulls; the force is continuous at the loss and positive in between.
+    ctrl = rrarm.OperationalSpacePDController(ARM, rrarm.FixedPoint((1.2, 0.8)), kp=(50.0, 50.0), kd=(1.0, 1.0))
+    wall = dataclasses.replace(WALL, damping=20.0)
+    result = rrarm.simulate(ARM, ctrl, Q0, [2.0, 0.0], 3.0, environment=Environment((wall,)), output_rate=2000.0)
+    events = result.contact.events
+    assert [e.kind for e in events[:4]] == ["onset", "loss", "onset", "loss"]
+    log = result.contact
+    assert np.min(log.normal_force) >= -1e-9 * np.max(log.normal_force)
+    for loss in (e for e in events if e.kind == "loss"):
+        before = np.flatnonzero(result.t < loss.t)[-1]
+        assert log.contact[before, 0] and log.normal_force[before, 0] < 0.02 * np.max(log.normal_force)
+
+
+@pytest.mark.parametrize("force_measurement", [True, False])
+def test_impedance_follows_its_closed_loop_equation_along_the_whole_run(force_measurement):
+    ctrl = ImpedanceController(ARM, rrarm.Circle(center=(1.1, 0.7), radius=0.3), md=(2.0, 1.5), kd=(60.0, 40.0),
+                               kp=(500.0, 300.0), force_measurement=force_measurement)  # fmt: skip
+    wall = dataclasses.replace(WALL, friction=0.3, damping=30.0)
+    result = rrarm.simulate(ARM, ctrl, Q0, [0.0, 0.0], 4.0, environment=Environment((wall,)))
+    assert result.success and len(result.contact.events) >= 2 and result.contact.normal_force.max() > 10.0
+    (check,) = impedance_checks(result, ARM, ctrl, exact_model=True, saturated=False)
+    assert check.passed and check.measured < 1e-12
+    # The other law's equation does not hold on this run: the check can fail.
+    other = dataclasses.replace(ctrl, force_measurement=not force_measurement)
+    residual, scale = impedance_residual(result, ARM, other)
+    assert np.max(np.hypot(*residual.T)) / np.max(scale) > 1e-3
+
+
+def test_impedance_with_the_sensor_wipes_along_the_wall_and_passes(wipe):
+    checks = {c.name: c for c in wipe.verdict.checks}
+    assert wipe.verdict.passed and checks["matches_impedance"].passed
+    kinds = [e.kind for e in wipe.result.contact.events]
+    assert kinds[0] == "onset" and kinds[-1] == "loss"  # it leaves the wall where the circle does
+    assert not wipe.result.contact.contact[-1].any()
+
+
+def test_a_wrong_model_reads_not_evaluated_for_the_exact_model_checks():
+    scenario = rrarm.load_scenario(INTERACTION / "press_compliance.toml")
+    model = rrarm.with_relative_errors(scenario.arm, {"m2": 0.2})
+    wrong = dataclasses.replace(scenario, controller=dataclasses.replace(scenario.controller, model=model),
+                                simulation=dataclasses.replace(scenario.simulation, duration=2.0))  # fmt: skip
+    checks = {c.name: c for c in rrarm.run_scenario(wrong).verdict.checks}
+    assert checks["steady_position"].passed is None and "not the plant" in checks["steady_position"].reason
+
+
+def test_a_free_motion_law_that_touches_a_wall_is_not_held_to_its_closed_form():
+    data = tomllib.loads((REPO / "scenarios" / "vertical.toml").read_text())
+    data["environment"] = {"walls": [{"point": [1.4, 0.0], "normal": [-1.0, 0.0], "stiffness": 5000.0}]}
+    data["simulation"] = {"duration": 8.0}
+    run = rrarm.run_scenario(rrarm.parse_scenario(data))
+    checks = {c.name: c for c in run.verdict.checks}
+    assert checks["matches_error_dynamics"].passed is None
+    assert "touched wall 1" in checks["matches_error_dynamics"].reason
+    assert not run.verdict.passed and checks["steady_state_rms"].passed is False  # the wall cut the circle
+
+
+def test_the_contact_columns_round_trip_through_the_csv(press, tmp_path):
+    path = tmp_path / "timeseries.csv"
+    press.result.to_csv(path)
+    data = SimulationResult.read_csv(path)
+    assert list(data)[-5:] == ["hx", "hy", "penetration_1", "force_n_1", "contact_1"]
+    assert np.array_equal(data["force_n_1"], press.result.contact.normal_force[:, 0])
+    assert np.array_equal(data["contact_1"], press.result.contact.contact[:, 0].astype(float))
+
+
+def test_the_run_folder_has_the_contact_figure_and_the_events(tmp_path):
+    result = rrarm_cli("run", INTERACTION / "press_compliance.toml", "--out", tmp_path / "out", "--no-animation")
+    assert result.returncode == 0, result.stderr
+    import json
+
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    (onset,) = metrics["contact"]["events"]
+    assert onset["kind"] == "onset" and onset["wall"] == 0 and 0.0 < onset["t_s"] < 1.0
+    assert metrics["scenario"]["environment"]["walls"][0]["stiffness_n_m"] == 1e4
+    assert (tmp_path / "out" / "contact.png").stat().st_size > 10_000
+
+
+WALL_TOML = '[initial]\nq_deg = [-20.0, 110.0]\n[controller]\ntype = "compliance"\n[reference]\ntype = "point"\n' \
+            'point = [1.32, 0.8]\n'  # fmt: skip
+
+
+@pytest.mark.parametrize("wall, extra, message", [
+    ('point = [0.5, 0.0]\nnormal = [1.0, 0.0]\nstiffness = 1e4', "",
+     "[environment.walls[0]]: the wall's half-plane holds the arm's base"),
+    ('point = [2.5, 0.0]\nnormal = [-1.0, 0.0]\nstiffness = 1e4', "",
+     "[environment.walls[0]]: the wall is 2.5 m from the base, beyond the arm's reach"),
+    ('point = [1.3, 0.0]\nnormal = [-1.0, 0.0]\nstiffness = 0.0', "", "[environment.walls[0]].stiffness: stiffness must be"),
+    ('point = [1.3, 0.0]\nnormal = [-1.0, 0.0]\nstiffness = 1e4\ndamping = -2.0', "",
+     "[environment.walls[0]].damping: damping must be"),
+    ('point = [1.3, 0.0]\nstiffness = 1e4', "", "[environment.walls[0]]: missing value: a wall needs normal"),
+    ('point = [1.3, 0.0]\nnormal = [-1.0, 0.0]\nstiffness = 1e4\nspring = 3.0', "", "[environment.walls[0]].spring: unknown"),
+    ('point = [1.3, 0.0]\nnormal = [-1.0, 0.0]\nstiffness = 1e4', "[controller]\nrate = 500.0\n", None),
+])  # fmt: skip
+def test_bad_walls_are_refused_naming_the_key_and_nothing_is_written(tmp_path, wall, extra, message):
+    text = WALL_TOML + f"\n[[environment.walls]]\n{wall}\n"
+    if extra:
+        text = text.replace('[controller]\ntype = "compliance"\n', "") + extra + 'type = "compliance"\n'
+    path = tmp_path / "wall.toml"
+    path.write_text(text)
+    result = rrarm_cli("run", path, "--out", tmp_path / "out", "--no-animation")
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert (message or "[controller].rate: walls run under continuous control") in result.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_batch_and_the_explorer_refuse_walls_naming_the_key(tmp_path):
+    scenario = tmp_path / "free_law.toml"
+    scenario.write_text('[initial]\nq_deg = [-60.0, 120.0]\n[[environment.walls]]\npoint = [1.4, 0.0]\n'
+                        'normal = [-1.0, 0.0]\nstiffness = 5000.0\n')  # fmt: skip
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(f'base = "{scenario.name}"\n[grid]\nwn = [3.0, 5.0]\n')
+    for args in (("sweep", sweep, "--out", tmp_path / "s"), ("explore", scenario, "--no-browser", "--out", tmp_path / "e.html")):
+        result = rrarm_cli(*args)
+        assert result.returncode == 2 and "[[environment.walls]]: a Kelvin-Voigt wall is not run by" in result.stderr
+
+
+def test_mujoco_presses_the_exported_wall_to_the_same_force_and_position():
+    # validation/crosscheck_contact.py: the scenario's arm and wall exported to MJCF (a plate on a slide joint),
+    # pressed on by the same controller in MuJoCo.
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("crosscheck_contact", REPO / "validation" / "crosscheck_contact.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    c = module.crosscheck()
+    assert c["mujoco"]["speed"] < 1e-4  # at rest on the wall
+    assert c["force_error"] <= c["tolerance"] and c["position_error"] <= c["tolerance"]
+    assert c["onset_steps"] <= 1.0  # within one MuJoCo step of the onset rrarm locates
+    assert c["run"].verdict.passed
+
+
+def test_the_urdf_export_refuses_walls_and_the_mjcf_carries_them(tmp_path):
+    result = rrarm_cli("export", INTERACTION / "press_compliance.toml", "--format", "urdf", "-o", tmp_path / "a.urdf")
+    assert result.returncode == 2 and "[environment]: URDF has no contact model" in result.stderr
+    result = rrarm_cli("export", INTERACTION / "press_compliance.toml", "--format", "mjcf", "-o", tmp_path / "a.xml")
+    text = (tmp_path / "a.xml").read_text()
+    assert result.returncode == 0 and 'type="slide"' in text and 'stiffness="10000.0"' in text
+
+
+def test_a_hunt_crossley_wall_has_no_force_jump_at_impact_and_the_same_rest():
+    # f_n = k delta + c delta delta': zero at delta = 0 whatever the speed, so the force rises from 0 at the onset
+    # (a Kelvin-Voigt wall jumps to c delta'); at rest delta' = 0 and the steady state is the same closed form.
+    ctrl = rrarm.OperationalSpacePDController(ARM, rrarm.FixedPoint((1.321, 0.8)), kp=(500.0, 500.0), kd=(100.0, 100.0))
+    onset_force = {}
+    for law, damping in (("kelvin_voigt", 50.0), ("hunt_crossley", 5e4)):
+        wall = dataclasses.replace(WALL, law=law, damping=damping)
+        impact = rrarm.simulate(ARM, ctrl, Q0, [0.0, 0.0], 0.6, environment=Environment((wall,)), output_rate=2e4)
+        (onset,) = impact.contact.events
+        onset_force[law] = impact.contact.normal_force[np.flatnonzero(impact.t > onset.t)[0], 0]
+        rest = rrarm.simulate(ARM, ctrl, Q0, [0.0, 0.0], 6.0, environment=Environment((wall,)))
+        assert rest.contact.exerted_force[-1] == pytest.approx([10.0, 0.0], rel=1e-9)
+    assert onset_force["kelvin_voigt"] > 10.0 * onset_force["hunt_crossley"]
