@@ -251,3 +251,48 @@ def test_a_hunt_crossley_wall_has_no_force_jump_at_impact_and_the_same_rest():
         rest = rrarm.simulate(ARM, ctrl, Q0, [0.0, 0.0], 6.0, environment=Environment((wall,)))
         assert rest.contact.exerted_force[-1] == pytest.approx([10.0, 0.0], rel=1e-9)
     assert onset_force["kelvin_voigt"] > 10.0 * onset_force["hunt_crossley"]
+
+
+def _force_scenario(**controller):
+    data = tomllib.loads((INTERACTION / "press_force.toml").read_text())
+    data["controller"].update(controller)
+    return rrarm.parse_scenario(data, origin="press_force.toml")
+
+
+def test_direct_force_control_rests_at_the_commanded_force_and_its_closed_form_position():
+    run = rrarm.run_scenario(rrarm.load_scenario(INTERACTION / "press_force.toml"))
+    checks = {c.name: c for c in run.verdict.checks}
+    assert run.verdict.passed
+    assert checks["force_loop_stable"].measured == pytest.approx(1.0 * 2e-3 * 1e4 / 60.0, rel=1e-12)  # 1/3
+    assert checks["steady_force"].measured < 1e-9 and checks["steady_position"].measured < 1e-9
+    assert run.controller.pressing_force(run.result.contact.exerted_force[-1]) == pytest.approx(10.0, rel=1e-9)
+    assert run.result.p[-1] == pytest.approx([1.3 + 10.0 / 1e4, 0.8], abs=1e-9)  # f_d / k = 1 mm inside
+
+
+def test_with_p_only_the_force_error_is_the_closed_forms():
+    # f_inf = k (n'(x_r - x_d) + k_F f_d) / (1 + k k_F): with x_d on the surface and k k_F = 1, half of f_d.
+    scenario = _force_scenario(kf=1e-4, ki=0.0)
+    run = rrarm.run_scenario(scenario)
+    force = run.controller.pressing_force(run.result.contact.exerted_force[-1])
+    assert run.verdict.passed and force == pytest.approx(5.0, rel=1e-9)
+
+
+@pytest.mark.parametrize("controller, key, message", [
+    ({"ki": 2e-2}, "[controller].ki", "the force loop is beyond its stability limit on the wall (k = 10000 N/m): "
+                                      "Routh-Hurwitz needs k_D (1 + k_F k) = 60 > m_d k_I k = 200; lower ki below 0.006"),
+    ({"force": -5.0}, "[controller].force", "must be >= 0 N: the tip presses on the wall, it cannot pull it"),
+    ({"normal": [0.0, 1.0]}, "[controller].normal", "no wall of [[environment.walls]] has the normal [0.0, 1.0]"),
+])  # fmt: skip
+def test_a_force_loop_that_cannot_run_is_refused_before_running(controller, key, message):
+    with pytest.raises(rrarm.ScenarioError, match=None) as caught:
+        _force_scenario(**controller)
+    assert f"press_force.toml: {key}: {message}" in str(caught.value)
+
+
+def test_allow_unstable_runs_the_loop_and_the_verdict_says_it_is_unstable():
+    scenario = _force_scenario(ki=2e-2, allow_unstable=True)
+    short = dataclasses.replace(scenario, simulation=dataclasses.replace(scenario.simulation, duration=1.5))
+    run = rrarm.run_scenario(short)
+    checks = {c.name: c for c in run.verdict.checks}
+    assert checks["force_loop_stable"].passed is False and checks["force_loop_stable"].measured == pytest.approx(10 / 3)
+    assert not run.verdict.passed

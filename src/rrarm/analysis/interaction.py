@@ -18,7 +18,8 @@ from ..model.arm import RRArm
 from ..sim.result import SimulationResult
 from .verdict import Check
 
-__all__ = ["compliance_steady_state", "compliance_checks", "impedance_residual", "impedance_checks",
+__all__ = ["compliance_steady_state", "compliance_checks", "impedance_residual", "impedance_checks", "force_control_checks",
+           "controlled_wall",
            "STEADY_POSITION_TOLERANCE", "STEADY_FORCE_TOLERANCE", "REST_SPEED", "IMPEDANCE_RESIDUAL_TOLERANCE"]
 
 #: |x(T) - x_inf| [m] that passes: the run has come to its steady state to a micrometre.
@@ -172,3 +173,60 @@ def impedance_checks(result: SimulationResult, plant: RRArm, controller, *, exac
     residual, scale = impedance_residual(result, plant, controller)
     relative = float(np.max(np.hypot(residual[:, 0], residual[:, 1])) / max(float(np.max(scale)), 1e-300))
     return [Check(name, doc, relative, IMPEDANCE_RESIDUAL_TOLERANCE, "", relative <= IMPEDANCE_RESIDUAL_TOLERANCE)]
+
+
+def controlled_wall(environment, normal):
+    """The wall of ``environment`` whose outward normal is ``normal`` (the one a force law presses on), or None."""
+    if environment is None:
+        return None
+    return next((w for w in environment.walls if np.allclose(w.normal, normal, rtol=0.0, atol=1e-12)), None)
+
+
+def force_control_checks(result: SimulationResult, controller, *, exact_model: bool) -> list[Check]:
+    """Direct force control against its closed forms: the force loop's Routh-Hurwitz limit, and the rest.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run with walls.
+    controller : ForceController
+    exact_model : bool
+        Whether the controller's model is the plant (the inner loop's decoupling, the rest's premise).
+
+    Returns
+    -------
+    list of Check
+        ``force_loop_stable`` (m_d k_I k / (k_D (1 + k_F k)) < 1), ``steady_force`` (|f(T) - f_inf| / max(1 N,
+        f_inf) <= 1e-6, f_inf = f_d with an integral) and ``steady_position`` (|x(T) - x_inf| <= 1 um).
+    """
+    wall = controlled_wall(result.contact.environment if result.contact is not None else None, controller.normal)
+    stable_doc = "m_d k_I k / (k_D (1 + k_F k)): the force loop's Routh-Hurwitz ratio, stable below 1"
+    force_doc = "|f(T) - f_inf| / max(1 N, f_inf), f_inf = f_d (PI) or k (n'(x_r - x_d) + k_F f_d) / (1 + k k_F) (P)"
+    position_doc = "|x(T) - x_inf|, x_inf: f_inf / k inside the wall, at x_d along it"
+    if wall is None:
+        why = "no wall has the law's normal"
+        return [Check(name, doc, None, tol, unit, None, why) for name, doc, tol, unit in
+                (("force_loop_stable", stable_doc, 1.0, ""), ("steady_force", force_doc, STEADY_FORCE_TOLERANCE, ""),
+                 ("steady_position", position_doc, STEADY_POSITION_TOLERANCE, "m"))]  # fmt: skip
+    ratio = controller.md * controller.ki * wall.stiffness / (controller.kd * (1.0 + controller.kf * wall.stiffness))
+    checks = [Check("force_loop_stable", stable_doc, ratio, 1.0, "", ratio < 1.0)]
+    speed = float(np.hypot(*result.pd[-1]))
+    x_d, xd_d, _ = (np.asarray(v, dtype=float) for v in controller.reference(result.t[-1]))
+    moving = np.any(xd_d != 0.0) or np.any(x_d != np.asarray(controller.reference(0.0)[0], dtype=float))
+    reason = _stopped_early(result) or (
+        "the controller's model is not the plant (the inner loop's decoupling, the rest's premise)" if not exact_model
+        else "the reference moves: the rest is a fixed reference's" if moving
+        else f"the tip is still moving at the end (|p'| = {speed:.2g} m/s > {REST_SPEED:g} m/s): lengthen the run"
+        if speed > REST_SPEED else "")  # fmt: skip
+    if reason:
+        return checks + [Check("steady_force", force_doc, None, STEADY_FORCE_TOLERANCE, "", None, reason),
+                         Check("steady_position", position_doc, None, STEADY_POSITION_TOLERANCE, "m", None, reason)]
+    x_inf, f_inf = controller.steady_state(wall)
+    force = controller.pressing_force(result.contact.exerted_force[-1])
+    force_error = abs(force - f_inf) / max(1.0, f_inf)
+    position_error = float(np.hypot(*(result.p[-1] - x_inf)))
+    return checks + [
+        Check("steady_force", force_doc, force_error, STEADY_FORCE_TOLERANCE, "", force_error <= STEADY_FORCE_TOLERANCE),
+        Check("steady_position", position_doc, position_error, STEADY_POSITION_TOLERANCE, "m",
+              position_error <= STEADY_POSITION_TOLERANCE),
+    ]  # fmt: skip

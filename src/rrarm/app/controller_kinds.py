@@ -31,10 +31,11 @@ import numpy as np
 
 from ..analysis.adaptive import EnergyBalance, balance_applies, dissipation_integrand, energy_balance
 from ..analysis.forced_error import FORCED_ERROR_CHECK, ForcedErrorCompanion, forced_error_check
-from ..analysis.interaction import compliance_checks, compliance_steady_state, impedance_checks, impedance_residual
+from ..analysis.interaction import (compliance_checks, compliance_steady_state, controlled_wall, force_control_checks,
+                                   impedance_checks, impedance_residual)  # fmt: skip
 from ..analysis.sliding_mode import sliding_mode_checks
 from ..analysis.verdict import Check
-from ..control.interaction import ImpedanceController
+from ..control.interaction import ForceController, ImpedanceController
 from ..control.adaptive import AdaptiveController, DEFAULT_ADAPTATION_GAIN, DEFAULT_ADAPTIVE_KD, DEFAULT_SLIDING_GAIN
 from ..control.controllers import (DEFAULT_DAMPING_RATIO, DEFAULT_NATURAL_FREQUENCY, JointComputedTorqueController,
                                    JointPDController, OperationalSpaceController, OperationalSpacePDController,
@@ -49,7 +50,7 @@ from .kinds import ALL_PATHS, BATCH_COMMAND, RUN_COMMAND, KernelForm, Kind, Regi
 
 __all__ = ["CONTROLLERS", "ControllerSettings", "Theory", "LOOP_KEYS", "OperationalSpaceSettings",
            "JointComputedTorqueSettings", "OperationalPDSettings", "JointPDSettings", "AdaptiveOperationalSettings",
-           "AdaptiveJointSettings", "SlidingModeSettings", "ComplianceSettings", "ImpedanceSettings",
+           "AdaptiveJointSettings", "SlidingModeSettings", "ComplianceSettings", "ImpedanceSettings", "ForceSettings",
            "ENERGY_BALANCE_TOLERANCE", "adaptive_checks"]  # fmt: skip
 
 #: The controller kinds, by ``[controller].type``; a table without ``type`` is the exercise's law.
@@ -299,6 +300,35 @@ class ImpedanceSettings:
             _set(self, name, _pair(getattr(self, name), name, unit))
         if not isinstance(self.force_measurement, bool):
             raise FieldError("force_measurement", f"must be true or false, got {self.force_measurement!r}")
+
+
+@dataclass(frozen=True)
+class ForceSettings:
+    """Direct force control: the force f_d [N] along the wall's normal, the inner loop and the force loop's gains."""
+
+    normal: tuple = (-1.0, 0.0)
+    force: float = 10.0
+    md: float = 1.0
+    kd: float = 60.0
+    kp: float = 900.0
+    kf: float = 0.0
+    ki: float = 1e-3
+    allow_unstable: bool = False
+
+    def __post_init__(self):
+        normal = _pair(self.normal, "normal", "", positive=False)
+        if not math.hypot(*normal) > 0.0:
+            raise FieldError("normal", f"must be a non-zero direction, got {list(self.normal)}")
+        _set(self, "normal", tuple(v / math.hypot(*normal) for v in normal))
+        if not (math.isfinite(self.force) and self.force >= 0.0):
+            raise FieldError("force", f"must be >= 0 N: the tip presses on the wall, it cannot pull it (got "
+                                      f"{self.force!r})")  # fmt: skip
+        for name, unit, strict in (("md", "kg", True), ("kd", "N s/m", True), ("kp", "N/m", True),
+                                   ("kf", "m/N", False), ("ki", "m/(N s)", False)):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and (value > 0.0 if strict else value >= 0.0)):
+                raise FieldError(name, f"must be {'>' if strict else '>='} 0 {unit}, got {value!r}")
+            _set(self, name, float(value))
 
 
 @dataclass(frozen=True)
@@ -602,6 +632,35 @@ def _impedance_theory(scenario, controller, result):
     return "M_d x~'' + K_D x~' + K_P x~", result.contact.exerted_force + residual
 
 
+def _force_checks(scenario, controller, result) -> Theory:
+    return Theory(checks=tuple(force_control_checks(result, controller, exact_model=_exact_model(scenario))))
+
+
+def _force_theory(scenario, controller, result):
+    """f_inf along -n (h_e = f_inf (-n) at rest): what the force loop brings the pressing force to."""
+    wall = controlled_wall(result.contact.environment, controller.normal)
+    if wall is None:
+        return None
+    _, force = controller.steady_state(wall)
+    return "f_inf in closed form", np.tile(-force * np.asarray(controller.normal), (result.t.size, 1))
+
+
+def _force_premise(law, environment):
+    """A force law needs a wall with its normal, and a stable force loop on it unless allow_unstable."""
+    wall = controlled_wall(environment, law.normal)
+    if wall is None:
+        return "normal", (f"no wall of [[environment.walls]] has the normal {list(law.normal)} the force is "
+                          "controlled along: give the pressed wall's outward normal")  # fmt: skip
+    margin = law.kd * (1.0 + law.kf * wall.stiffness) - law.md * law.ki * wall.stiffness
+    if margin <= 0.0 and not law.allow_unstable:
+        limit = law.kd * (1.0 + law.kf * wall.stiffness) / (law.md * wall.stiffness)
+        return "ki", (f"the force loop is beyond its stability limit on the wall (k = {wall.stiffness:g} N/m): "
+                      f"Routh-Hurwitz needs k_D (1 + k_F k) = {law.kd * (1 + law.kf * wall.stiffness):.4g} > m_d k_I k"
+                      f" = {law.md * law.ki * wall.stiffness:.4g}; lower ki below {limit:.3g} m/(N s), or set "
+                      "allow_unstable = true to run it anyway")  # fmt: skip
+    return None
+
+
 def _pair_text(values) -> str:
     """One number for both axes when they agree, "(a, b)" otherwise."""
     return f"{values[0]:g}" if values[0] == values[1] else f"({values[0]:.3g}, {values[1]:.3g})"
@@ -844,4 +903,35 @@ CONTROLLERS.add(Kind(
     describe=lambda c: {"md_kg": list(c.md), "kd_n_s_m": list(c.kd), "kp_n_m": list(c.kp),
                         "force_measurement": c.force_measurement},
     tracking=False, noun="the impedance controller", contact_theory=_impedance_theory,
+))  # fmt: skip
+CONTROLLERS.add(Kind(
+    name="force_control", title="direct force control (inner position loop, PI on the force)",
+    doc="x_F = x_d - (k_F e_f + k_I integral e_f) n, e_f = f_d - f; tau = B y + n + J^T h_e, y = J^-1 (x_d'' + "
+        "M_d^-1 (K_D (x_d' - x') + K_P (x_F - x)) - J' q') (sec. 9.4.1): at rest f = f_d, the tip f_d / k inside "
+        "the wall; stable iff k_D (1 + k_F k) > m_d k_I k.",
+    settings=ForceSettings,
+    keys=(Key("normal", "pair", "the pressed wall's outward normal, along which the force is controlled", "",
+              default=(-1.0, 0.0), what="a direction (x, y)"),
+          Key("force", "number", "f_d, the normal force to press with (>= 0: pressing, never pulling)", "N",
+              default=10.0, what="N, >= 0"),
+          Key("md", "number", "the inner loop's apparent mass M_d", "kg", default=1.0, what="kg, > 0"),
+          Key("kd", "number", "the inner loop's damping K_D", "N s/m", default=60.0, what="N s/m, > 0"),
+          Key("kp", "number", "the inner loop's stiffness K_P", "N/m", default=900.0, what="N/m, > 0"),
+          Key("kf", "number", "k_F, the force loop's proportional gain", "m/N", default=0.0, what="m/N, >= 0"),
+          Key("ki", "number", "k_I, the force loop's integral gain (0: P only)", "m/(N s)", default=1e-3,
+              what="m/(N s), >= 0"),
+          Key("allow_unstable", "boolean", "run a force loop beyond its Routh-Hurwitz limit anyway", default=False,
+              what="true or false")),
+    build=lambda s, *, arm_hat, reference: ForceController(arm_hat, reference, s.law.normal, s.law.force,
+                                                           s.law.md, s.law.kd, s.law.kp, s.law.kf, s.law.ki),
+    paths=frozenset({RUN_COMMAND}),
+    theory="the force loop's Routh-Hurwitz ratio below 1; at rest f(T) = f_inf (f_d with an integral) to 1e-6 "
+           "and x(T) = x_inf to 1 um",
+    checks=_force_checks,
+    caption=lambda c: (f"f_d = {c.force:g} N, k_F = {c.kf:g} m/N, k_I = {c.ki:g} m/(N s); inner M_d = {c.md:g} kg, "
+                       f"K_D = {c.kd:g} N s/m, K_P = {c.kp:g} N/m"),
+    describe=lambda c: {"normal": list(c.normal), "force_n": c.force, "md_kg": c.md, "kd_n_s_m": c.kd,
+                        "kp_n_m": c.kp, "kf_m_n": c.kf, "ki_m_n_s": c.ki},
+    tracking=False, sampled_control=False, noun="the force controller", contact_theory=_force_theory,
+    premise=_force_premise,
 ))  # fmt: skip

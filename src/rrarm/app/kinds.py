@@ -113,6 +113,9 @@ class Kind:
     contact_theory : callable or None
         ``contact_theory(scenario, built, result) -> (label, values (N, 2)) or None``: what an interaction law's
         theory says the tip's force on the walls is at each sample, drawn against the measured one.
+    premise : callable or None
+        ``premise(settings, environment) -> (key, message) or None``: why a scenario of this kind cannot run as
+        given (a force loop beyond its stability limit), checked before anything runs.
     """
 
     name: str
@@ -139,6 +142,7 @@ class Kind:
     explorer: Callable | None = None
     kernel: KernelForm | None = None
     contact_theory: Callable | None = None
+    premise: Callable | None = None
 
     def implied_features(self, settings) -> set[str]:
         """The features a kind's settings imply beyond the kind itself."""

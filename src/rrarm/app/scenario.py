@@ -355,6 +355,10 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
     top.finish()
     if environment is not None:
         _refuse_with_walls(origin, controller, simulation)
+    premise = controller.kind.premise
+    problem = premise(controller.law, environment) if premise is not None else None
+    if problem is not None:
+        raise ScenarioError(f"{origin}: [controller].{problem[0]}: {problem[1]}")
     if noise is not None and controller.rate is None:
         raise ScenarioError(f"{origin}: [noise]: measurement noise needs sampled-data control; set [controller].rate (Hz)")
 

@@ -25,7 +25,7 @@ from ..model.arm import RRArm
 from ..model.linalg2 import solve_2x2
 from .controllers import _check_model_and_reference, positive_diagonal
 
-__all__ = ["ImpedanceController"]
+__all__ = ["ImpedanceController", "ForceController"]
 
 
 @dataclass(frozen=True)
@@ -87,3 +87,112 @@ class ImpedanceController:
         task_acceleration = xdd_d + (kd * error_rate + kp * error - h_e) / md - arm.jacobian_dot(q, qd) @ qd
         y = solve_2x2(jac, task_acceleration)
         return arm.inverse_dynamics(q, qd, y) + jac.T @ h_e
+
+
+@dataclass(frozen=True)
+class ForceController:
+    """Direct force control with an inner position loop (Siciliano et al., sec. 9.4.1), along a wall's normal.
+
+    An outer loop on the force error e_f = f_d - f, f = -n . h_e the force the tip presses along -n with, moves the
+    inner loop's target into the wall: x_F = x_d - (k_F e_f + k_I integral of e_f) n. The inner loop,
+    tau = B y + n + J^T h_e with y = J^-1 (x_d'' + M_d^-1 (K_D (x_d' - x') + K_P (x_F - x)) - J' q'), makes the
+    tip a mass-spring-damper driven by x_F whatever the contact force (the sensor's reading is compensated). On an
+    elastic wall of stiffness k the normal axis obeys m_d s^3 + k_D s^2 + k_P (1 + k_F k) s + k_P k_I k = 0,
+    stable (Routh-Hurwitz) if and only if k_D (1 + k_F k) > m_d k_I k; at rest f = f_d (k_I > 0) and the tip sits
+    f_d / k inside the wall, at x_d along it.
+
+    Parameters
+    ----------
+    arm_hat : RRArm
+        The controller's model.
+    reference : callable
+        ``reference(t) -> (x_d, x_d', x_d'')`` [m], [m/s], [m/s^2]: where the tip goes along the wall (its
+        normal part is where the force loop starts from).
+    normal : tuple of float, shape (2,)
+        The wall's outward normal n (unit), along which the force is controlled.
+    force : float
+        f_d [N] >= 0, the normal force to press with.
+    md, kd, kp : float
+        The inner loop's apparent mass [kg], damping [N s/m] and stiffness [N/m], > 0.
+    kf : float
+        Proportional gain of the force loop [m/N], >= 0.
+    ki : float
+        Integral gain of the force loop [m/(N s)], >= 0 (0: P only, a steady force error in closed form).
+    sensor : callable or None
+        ``sensor(q, qd) -> h_e`` [N]; bound by the simulation (:meth:`with_force_sensor`), 0 without one.
+    """
+
+    arm_hat: RRArm
+    reference: Callable
+    normal: tuple[float, float]
+    force: float
+    md: float = 1.0
+    kd: float = 60.0
+    kp: float = 900.0
+    kf: float = 0.0
+    ki: float = 1e-3
+    sensor: Callable | None = None
+    #: The integral of the force error [N s]: the law's state, integrated with the arm (a CSV column).
+    state_names = ("force_error_integral",)
+
+    def __post_init__(self):
+        _check_model_and_reference(self.arm_hat, self.reference)
+        normal = np.asarray(self.normal, dtype=float).reshape(2)
+        length = float(np.hypot(*normal))
+        if not (np.all(np.isfinite(normal)) and length > 0.0):
+            raise ValueError(f"normal must be a non-zero direction, got {self.normal!r}")
+        object.__setattr__(self, "normal", tuple(float(v) for v in normal / length))
+        for name, unit, strict in (("md", "kg", True), ("kd", "N s/m", True), ("kp", "N/m", True),
+                                   ("kf", "m/N", False), ("ki", "m/(N s)", False), ("force", "N", False)):
+            value = float(getattr(self, name))
+            if not (np.isfinite(value) and (value > 0.0 if strict else value >= 0.0)):
+                raise ValueError(f"{name} must be a finite number {'>' if strict else '>='} 0 {unit}, "
+                                 f"got {getattr(self, name)!r}")  # fmt: skip
+            object.__setattr__(self, name, value)
+
+    def with_force_sensor(self, sensor: Callable) -> "ForceController":
+        """This law reading ``sensor``."""
+        return dataclasses.replace(self, sensor=sensor)
+
+    def initial_state(self) -> np.ndarray:
+        """The force error's integral at t = 0: zero, shape (1,)."""
+        return np.zeros(1)
+
+    def pressing_force(self, h_e) -> float:
+        """f = -n . h_e [N]: how hard the tip presses along -n (into the wall)."""
+        return -float(h_e[0] * self.normal[0] + h_e[1] * self.normal[1])
+
+    def torque_and_rate(self, t, q, qd, state):
+        """Joint torques [N m], shape (2,), and the rate of the force error's integral (e_f [N]), shape (1,)."""
+        arm = self.arm_hat
+        q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+        h_e = np.asarray(self.sensor(q, qd), dtype=float) if self.sensor is not None else np.zeros(2)
+        force_error = self.force - self.pressing_force(h_e)
+        x_d, xd_d, xdd_d = (np.asarray(v, dtype=float) for v in self.reference(t))
+        target = x_d - (self.kf * force_error + self.ki * float(state[0])) * np.asarray(self.normal)
+        jac = arm.jacobian(q)
+        acceleration = xdd_d + (self.kd * (xd_d - jac @ qd) + self.kp * (target - arm.tip_position(q))) / self.md
+        y = solve_2x2(jac, acceleration - arm.jacobian_dot(q, qd) @ qd)
+        return arm.inverse_dynamics(q, qd, y) + jac.T @ h_e, np.array([force_error])
+
+    def __call__(self, t, q, qd):
+        """Joint torques [N m] with the integral at 0 (the simulation integrates it: :meth:`torque_and_rate`)."""
+        return self.torque_and_rate(t, q, qd, np.zeros(1))[0]
+
+    def routh_margin(self, stiffness: float) -> float:
+        """k_D (1 + k_F k) - m_d k_I k [N s/m] on a wall of stiffness k [N/m]: > 0 exactly where the loop is stable."""
+        return self.kd * (1.0 + self.kf * stiffness) - self.md * self.ki * stiffness
+
+    def steady_state(self, wall) -> tuple[np.ndarray, float]:
+        """The rest on ``wall`` (its normal the law's): tip position x_inf [m], shape (2,), and force f_inf [N].
+
+        With k_I > 0, f_inf = f_d; with P only, f_inf = k (n . (x_r - x_d) + k_F f_d) / (1 + k k_F). The tip rests
+        f_inf / k inside the wall, at x_d's place along it.
+        """
+        n = np.asarray(self.normal)
+        x_d = np.asarray(self.reference(0.0)[0], dtype=float)
+        k = wall.stiffness
+        gap = float(n @ (np.asarray(wall.point) - x_d))  # > 0: x_d lies outside the wall by this much
+        force = self.force if self.ki > 0.0 else k * (gap + self.kf * self.force) / (1.0 + k * self.kf)
+        normal_coordinate = float(n @ np.asarray(wall.point)) - force / k
+        return x_d + (normal_coordinate - float(n @ x_d)) * n, force

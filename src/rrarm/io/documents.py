@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 import platform
 
+import numpy as np
+
 from ..app.controller_kinds import CONTROLLERS
 from ..app.experiment import ScenarioRun
 from ..app.reference_kinds import reference_kind
@@ -66,8 +68,9 @@ def scenario_summary(run: ScenarioRun) -> dict:
     controller = {
         "type": c.type,
         "title": c.kind.title,
-        "kp": list(ctrl.kp) if hasattr(ctrl, "kp") else None,
-        "kd": list(ctrl.kd) if hasattr(ctrl, "kd") else None,
+        # A diagonal gain per axis (an isotropic law's one number is both axes').
+        "kp": [float(v) for v in np.broadcast_to(ctrl.kp, (2,))] if hasattr(ctrl, "kp") else None,
+        "kd": [float(v) for v in np.broadcast_to(ctrl.kd, (2,))] if hasattr(ctrl, "kd") else None,
         "singularity_policy": c.singularity_policy,
         "damping_m": c.policy.damping if not c.policy.stops else None,
         "damping_band_m": c.policy.band if c.singularity_policy == "damped" else None,

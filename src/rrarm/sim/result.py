@@ -30,7 +30,7 @@ CSV_COLUMNS = (
 
 #: What may follow :data:`CSV_COLUMNS`: a controller's state (``alpha_hat``) and a run's contact columns
 #: (:attr:`rrarm.sim.contact.ContactLog.column_names`).
-_EXTRA_COLUMN = re.compile(r"\w+_hat|hx|hy|(penetration|force_n|contact)_\d+")
+_EXTRA_COLUMN = re.compile(r"\w+_hat|force_error_integral|hx|hy|(penetration|force_n|contact)_\d+")
 
 
 @dataclass(frozen=True)
