@@ -296,3 +296,42 @@ def test_allow_unstable_runs_the_loop_and_the_verdict_says_it_is_unstable():
     checks = {c.name: c for c in run.verdict.checks}
     assert checks["force_loop_stable"].passed is False and checks["force_loop_stable"].measured == pytest.approx(10 / 3)
     assert not run.verdict.passed
+
+
+def test_the_ellipses_closed_forms_are_the_jacobians_singular_values():
+    rng = np.random.default_rng(7)
+    from helpers import random_arm
+
+    for _ in range(20):
+        arm = random_arm(rng)
+        q = rng.uniform(-np.pi, np.pi, size=(50, 2))
+        semi, angle = arm.velocity_ellipse(q)
+        jac = arm.jacobian(q)
+        u, sigma, _ = np.linalg.svd(jac)
+        assert np.allclose(semi, sigma, rtol=1e-12, atol=1e-12)
+        assert np.allclose(arm.manipulability(q), semi[:, 0] * semi[:, 1], rtol=1e-12, atol=1e-14)
+        assert np.allclose(arm.manipulability(q), np.sqrt(np.linalg.det(jac @ np.swapaxes(jac, 1, 2))), rtol=1e-9)
+        major = np.stack([np.cos(angle), np.sin(angle)], axis=-1)
+        assert np.allclose(np.abs(np.einsum("ni,ni->n", major, u[:, :, 0])), 1.0, atol=1e-8)  # the same axis
+        force, force_angle = arm.force_ellipse(q)
+        assert np.allclose(force, 1.0 / sigma, rtol=1e-12) and np.array_equal(force_angle, angle)
+        # A force f = J^-T tau with |tau| = 1 reaches 1 / sigma_i along axis i.
+        tau = np.einsum("nij,nj->ni", np.swapaxes(jac, 1, 2), major * force[:, :1])
+        assert np.allclose(np.hypot(*tau.T), 1.0, rtol=1e-9)
+
+
+def test_the_animation_draws_the_walls_the_force_arrow_and_the_ellipses(press):
+    from rrarm.viz.animation import ArmAnimator
+
+    animator = ArmAnimator(press.result, press.scenario.arm, press.scenario.reference, width_px=320, height_px=320,
+                           ellipses=True)  # fmt: skip
+    artists = animator.update_artists(3.0)
+    assert animator.force_arrow in artists and animator.velocity_ellipse in artists
+    q = np.array([np.interp(3.0, press.result.t, press.result.q[:, i]) for i in range(2)])
+    semi, angle = press.scenario.arm.velocity_ellipse(q)
+    assert animator.velocity_ellipse.width == pytest.approx(2 * animator._velocity_scale * semi[0])
+    assert animator.force_ellipse.height == pytest.approx(2 * animator._force_scale / semi[1])
+    assert animator.velocity_ellipse.angle == pytest.approx(np.degrees(angle))
+    # The arrow is the wall's force on the tip (10 N along +x pushes back along -x), at the tip.
+    assert animator.force_arrow.U[0] < 0.0 and animator.force_arrow.V[0] == pytest.approx(0.0, abs=1e-9)
+    assert np.asarray(animator.frame(3.0)).shape == (320, 320, 4)

@@ -14,6 +14,7 @@ A handler raises; :func:`main` maps each exception to its status in one place
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import inspect
 import math
 import shlex
@@ -138,12 +139,15 @@ def _summary(run, out_dir: Path) -> str:
     return "\n".join(lines)
 
 
-def _run_cases(scenario_paths, out_dirs, *, formats, command, index_root=None) -> int:
+def _run_cases(scenario_paths, out_dirs, *, formats, command, index_root=None, ellipses=False) -> int:
     from .io.cases import run_and_write_all
     from .io.progress import ProgressBoard
 
     # Validate every scenario before running or writing anything.
     scenarios = [load_scenario(p) for p in scenario_paths]
+    if ellipses:  # --ellipses: as the scenario's [animation] ellipses = true
+        scenarios = [dataclasses.replace(s, animation=dataclasses.replace(s.animation, ellipses=True))
+                     for s in scenarios]  # fmt: skip
     if formats:
         from .io.folders import animation_problem
 
@@ -180,6 +184,7 @@ def _cmd_run(args) -> int:
         lambda scenarios: [Path(args.out) if args.out else Path("out") / scenarios[0].name],
         formats=fmt,
         command=args.command_line,
+        ellipses=args.ellipses,
     )
 
 
@@ -608,6 +613,9 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     run.add_argument("scenario", metavar="SCENARIO.toml", help="scenario file")
     _add_output_options(run, "output folder (default: out/NAME, NAME the scenario's name)")
+    run.add_argument("--ellipses", action="store_true",
+                     help="draw the velocity and force manipulability ellipses at the tip in the animation "
+                          "(as [animation] ellipses = true)")  # fmt: skip
     run.set_defaults(handler=_cmd_run)
 
     compare = sub.add_parser(

@@ -122,6 +122,8 @@ class AnimationSettings:
         Frame size [pixels], even, 160 to 1920.
     trace : bool
         Draw the path the tip has travelled.
+    ellipses : bool
+        Draw the velocity and force manipulability ellipses at the tip (``rrarm run --ellipses``).
     """
 
     fps: int = 25
@@ -129,6 +131,7 @@ class AnimationSettings:
     width_px: int = 640
     height_px: int = 640
     trace: bool = True
+    ellipses: bool = False
 
     def __post_init__(self):
         if not 1 <= self.fps <= 60:
@@ -152,6 +155,8 @@ ANIMATION_KEYS = (
         what="pixels"),
     Key("trace", "boolean", "draw the path the tip has travelled", default=DEFAULT_ANIMATION.trace,
         what="draw the tip's path"),
+    Key("ellipses", "boolean", "draw the velocity and force manipulability ellipses at the tip",
+        default=DEFAULT_ANIMATION.ellipses, what="true or false"),
 )  # fmt: skip
 
 TOP_KEYS = (

@@ -15,7 +15,7 @@ from pathlib import Path
 from ..app.experiment import ScenarioRun
 from ..app.reference_kinds import reference_kind
 from ..viz.animation import frame_count, render_animation
-from ..viz.contact_figures import plot_contact
+from ..viz.contact_figures import plot_contact, plot_manipulability
 from ..viz.figures import (
     COMPARISON_FIGURES,
     plot_adaptation,
@@ -55,6 +55,8 @@ OPTIONAL_FIGURE_FUNCTIONS = {
     "adaptation": (lambda run: run.result.controller_state is not None,
                    lambda run: plot_adaptation(run.result, run.energy)),
     "contact": (lambda run: run.result.contact is not None, lambda run: plot_contact(run.result, _contact_theory(run))),
+    "manipulability": (lambda run: run.result.contact is not None,
+                       lambda run: plot_manipulability(run.result, run.scenario.plant)),
 }
 
 
@@ -154,7 +156,8 @@ def write_run(
             title = label
             render_animation(
                 run.result, run.scenario.arm, run.scenario.reference, outputs, fps=a.fps, speed=a.speed,
-                width_px=a.width_px, height_px=a.height_px, trace=a.trace, title=title, progress=progress,
+                width_px=a.width_px, height_px=a.height_px, trace=a.trace, ellipses=a.ellipses, title=title,
+                progress=progress,
             )  # fmt: skip
             names.extend(f"animation.{fmt}" for fmt in animation_formats)
         # json round trip: the report shows exactly what metrics.json says.

@@ -27,6 +27,7 @@ __all__ = ["render_report", "render_index", "FIGURE_CAPTIONS"]
 FIGURE_CAPTIONS = {
     "tip_path": "Tip path against the reference, in the reachable workspace (walls hatched)",
     "contact": "Contact: the tip's force on the walls against the law's theory, the penetration and the contact phases",
+    "manipulability": "Manipulability along the run: Yoshikawa's index and the velocity and force ellipses' semi-axes",
     "tracking_error": "Tracking error on a log scale, with the closed-form prediction and their difference",
     "tip_coordinates": "Tip coordinates against the reference",
     "joint_angles": "Joint angles",

@@ -283,6 +283,73 @@ class RRArm:
         q = _pair(q, "q")
         return self.l1 * self.l2 * np.sin(q[..., 1])
 
+    def manipulability(self, q):
+        """Yoshikawa's index w = sqrt(det(J J^T)) = l1 l2 |sin q2| [m^2]: the velocity ellipse's area over pi.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., 2)
+            Joint angles [rad].
+
+        Returns
+        -------
+        ndarray, shape (...)
+        """
+        return np.abs(self.jacobian_det(q))
+
+    def velocity_ellipse(self, q):
+        """The manipulability ellipse {J q' : |q'| = 1}: its semi-axes and the direction of the major one.
+
+        In closed form: sigma_1,2^2 = (T +- sqrt(T^2 - 4 w^2)) / 2, T = trace(J J^T) = l1^2 + 2 l2^2 +
+        2 l1 l2 cos q2 and w = l1 l2 |sin q2|, so sigma_1 sigma_2 = w; the major axis is the eigenvector of
+        J J^T for sigma_1^2. The dual force ellipse {f : |J^T f| = 1} has the same axes with semi-axes
+        1 / sigma_i (:meth:`force_ellipse`): the tip moves fastest where it pushes weakest.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., 2)
+            Joint angles [rad].
+
+        Returns
+        -------
+        semi_axes : ndarray, shape (..., 2)
+            sigma_1 >= sigma_2 >= 0 [m/rad]: tip speed per unit joint speed along each axis.
+        angle : ndarray, shape (...)
+            Direction of the major axis from x [rad], in (-pi/2, pi/2].
+        """
+        q = _pair(q, "q")
+        l1, l2 = self.l1, self.l2
+        trace = l1 * l1 + 2.0 * l2 * l2 + 2.0 * l1 * l2 * np.cos(q[..., 1])
+        w = self.manipulability(q)
+        major = np.sqrt((trace + np.sqrt(np.maximum(trace * trace - 4.0 * w * w, 0.0))) / 2.0)
+        # sigma_2 = w / sigma_1: the difference (T - root) / 2 would cancel to noise near a singularity.
+        semi_axes = np.stack([major, w / major], axis=-1)
+        jac = self.jacobian(q)
+        jjt = jac @ np.swapaxes(jac, -1, -2)
+        # The major axis of the symmetric 2 x 2 J J^T: angle = atan2(2 b, a - c) / 2 for [[a, b], [b, c]].
+        angle = 0.5 * np.arctan2(2.0 * jjt[..., 0, 1], jjt[..., 0, 0] - jjt[..., 1, 1])
+        return semi_axes, angle
+
+    def force_ellipse(self, q):
+        """The force manipulability ellipse {f : |J^T f| = 1}, dual of :meth:`velocity_ellipse`.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., 2)
+            Joint angles [rad], away from a singularity (a semi-axis 1 / sigma_2 is infinite there).
+
+        Returns
+        -------
+        semi_axes : ndarray, shape (..., 2)
+            1 / sigma_1 <= 1 / sigma_2 [N per N m]: tip force per unit joint torque, along the velocity
+            ellipse's major and minor axes.
+        angle : ndarray, shape (...)
+            Direction of the first semi-axis (the velocity ellipse's major axis) from x [rad].
+        """
+        semi_axes, angle = self.velocity_ellipse(q)
+        with np.errstate(divide="ignore"):
+            return 1.0 / semi_axes, angle
+
     def inverse_kinematics(self, p, *, elbow="up"):
         """Joint angles that place the tip at ``p`` (closed form).
 

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from matplotlib.patches import Rectangle
+from matplotlib.patches import Ellipse, Rectangle
 
 from ..model.arm import RRArm
 from .figures import draw_plane, draw_walls
@@ -80,15 +80,19 @@ class ArmAnimator:
         Frame size [pixels].
     trace : bool
         Draw the path the tip has travelled so far.
+    ellipses : bool
+        Draw the velocity manipulability ellipse {J q' : |q'| = 1} and the dual force ellipse {f : |J^T f| = 1}
+        at the tip, each scaled to a fixed share of the reach (their shapes and axes, not their sizes, compare).
     title : str
         Shown above the plot.
     """
 
     def __init__(self, result: SimulationResult, arm: RRArm, reference, *, width_px=640, height_px=640,
-                 trace=True, title=""):  # fmt: skip
+                 trace=True, ellipses=False, title=""):  # fmt: skip
         self.result = result
         self.arm = arm
         self.trace = trace
+        self.ellipses = ellipses
         # Lay out on a fixed 6.4-inch-wide page and set the dpi from the pixel
         # width, so fonts, markers and margins scale with the frame size.
         dpi = width_px / _PAGE_WIDTH_IN
@@ -117,6 +121,18 @@ class ArmAnimator:
         (self.target,) = ax.plot([], [], "o", markersize=15, markerfacecolor="none", markeredgecolor="tab:red",
                                  markeredgewidth=2.4, animated=True, label="target p_ref(t)")  # fmt: skip
         (self.tip,) = ax.plot([], [], "o", color="tab:blue", markersize=7, animated=True, label="tip p(t)")
+        if ellipses:
+            # Scaled so the run's largest semi-axis of each is 15 % of the reach.
+            velocity, _ = arm.velocity_ellipse(result.q)
+            self._velocity_scale = 0.15 * arm.reach[1] / float(np.max(velocity))
+            force = 1.0 / velocity[velocity[:, 1] > 0.0]
+            self._force_scale = 0.15 * arm.reach[1] / float(np.max(force)) if force.size else 0.0
+            self.velocity_ellipse = Ellipse((0.0, 0.0), 0.0, 0.0, fill=False, color="tab:green", linewidth=1.6,
+                                            animated=True, zorder=6, label="velocity ellipse (scaled)")  # fmt: skip
+            self.force_ellipse = Ellipse((0.0, 0.0), 0.0, 0.0, fill=False, color="tab:brown", linewidth=1.6,
+                                         linestyle="--", animated=True, zorder=6, label="force ellipse (scaled)")  # fmt: skip
+            ax.add_patch(self.velocity_ellipse)
+            ax.add_patch(self.force_ellipse)
         # The walls' force on the tip, an arrow of FORCE_ARROW_M per newton of the run's largest force (30 % of
         # the reach at its peak).
         self.force_arrow = None
@@ -170,6 +186,14 @@ class ArmAnimator:
         self.target.set_data([target[0]], [target[1]])
         self.clock.set_text(f"      {t:6.2f}\n      {error:7.1e}")
         moving = [self.links, self.joints, self.target, self.tip, self.clock]
+        if self.ellipses:
+            semi, angle = self.arm.velocity_ellipse(q)
+            for patch, axes, scale in ((self.velocity_ellipse, semi, self._velocity_scale),
+                                       (self.force_ellipse, 1.0 / semi if semi[1] > 0 else semi * 0, self._force_scale)):
+                patch.set_center(tip)
+                patch.width, patch.height = 2.0 * scale * axes[0], 2.0 * scale * axes[1]
+                patch.angle = float(np.degrees(angle))
+                moving.append(patch)
         if self.force_arrow is not None:
             r = self.result
             force = -np.array([np.interp(t, r.t, r.contact.exerted_force[:, i]) for i in range(2)])
@@ -229,6 +253,7 @@ def render_animation(
     width_px: int = 640,
     height_px: int = 640,
     trace: bool = True,
+    ellipses: bool = False,
     title: str = "",
     progress: Callable[[int, int], None] | None = None,
 ) -> int:
@@ -241,7 +266,7 @@ def render_animation(
     reference : callable
     outputs : sequence of (format, path)
         Each format "mp4" or "gif".
-    fps, speed, width_px, height_px, trace, title
+    fps, speed, width_px, height_px, trace, ellipses, title
         As in :class:`ArmAnimator` and :func:`frame_times`.
     progress : callable, optional
         Called as ``progress(frames_done, frames_total)`` after each frame.
@@ -257,7 +282,7 @@ def render_animation(
         If an encoder fails; its error output is in the message.
     """
     animator = ArmAnimator(result, arm, reference, width_px=width_px, height_px=height_px, trace=trace,
-                           title=title)  # fmt: skip
+                           ellipses=ellipses, title=title)  # fmt: skip
     times = frame_times(result, fps=fps, speed=speed)
     encoders = []
     try:

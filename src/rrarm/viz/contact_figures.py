@@ -1,4 +1,4 @@
-"""A run against walls: the contact force against its theory, the penetration and the contact phases."""
+"""A run against walls: the contact force against its theory, the penetration, the contact phases; manipulability."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from matplotlib.figure import Figure
 
 from ..sim.result import SimulationResult
 
-__all__ = ["plot_contact"]
+__all__ = ["plot_contact", "plot_manipulability"]
 
 _THEORY_STYLE = dict(color="tab:red", linestyle=(0, (4, 3)), linewidth=1.4)
 
@@ -68,4 +68,37 @@ def plot_contact(result: SimulationResult, theory=None, *, axes=None):
     ax.set_xlabel("t [s]")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=8)
+    return fig
+
+
+def plot_manipulability(result: SimulationResult, arm, *, ax=None):
+    """Yoshikawa's index and the ellipses' semi-axes along a run: how fast the tip can move, and how hard push.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    arm : RRArm
+        The plant (its J).
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    Figure
+    """
+    if ax is None:
+        fig = Figure(figsize=(7.0, 4.6), layout="constrained")
+        ax = fig.add_subplot()
+    fig = ax.figure
+    semi, _ = arm.velocity_ellipse(result.q)
+    ax.plot(result.t, arm.manipulability(result.q), color="black", linewidth=1.8, label="w = l1 l2 |sin q2| [m^2]")
+    ax.plot(result.t, semi[:, 0], color="tab:green", linewidth=1.4, label="sigma_1: velocity ellipse's major [m/rad]")
+    ax.plot(result.t, semi[:, 1], color="tab:green", linewidth=1.4, linestyle="--",
+            label="sigma_2: its minor; the force ellipse's major is 1 / sigma_2")  # fmt: skip
+    ax.set_ylim(0.0, 1.1 * float(np.max(semi[:, 0])))
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("manipulability")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncols=2, fontsize=8)  # below: the curves fill the axes
+    ax.set_title("Manipulability along the run: velocity ellipse semi-axes sigma_i, force ellipse 1 / sigma_i",
+                 fontsize=10)  # fmt: skip
     return fig
