@@ -63,7 +63,9 @@ def test_a_misspelt_key_a_string_for_a_number_and_an_unknown_type_are_invalid(do
 def test_every_kind_with_its_own_keys_is_valid():
     v = validator("scenario")
     for kind in CONTROLLERS:
-        document = {**BASE, "controller": {"type": kind.name, **{k.name: k.default for k in kind.keys
+        # Each default as a TOML file writes it (a pair is an array).
+        document = {**BASE, "controller": {"type": kind.name, **{k.name: list(k.default) if isinstance(k.default, tuple)
+                                                                  else k.default for k in kind.keys
                                                                   if k.default is not None}}}  # fmt: skip
         assert list(v.iter_errors(document)) == [], kind.name
 
