@@ -66,11 +66,31 @@ class ImpedanceController:
         object.__setattr__(self, "kp", positive_diagonal(self.kp, "kp", "N/m"))
 
     def with_force_sensor(self, sensor: Callable) -> "ImpedanceController":
-        """This law reading ``sensor`` (a law without force measurement ignores it and is returned as it is)."""
+        """This law reading a force sensor (a law without force measurement is returned as it is).
+
+        Parameters
+        ----------
+        sensor : callable
+            ``sensor(q, qd) -> h_e`` [N], shape (2,).
+
+        Returns
+        -------
+        ImpedanceController
+        """
         return dataclasses.replace(self, sensor=sensor) if self.force_measurement else self
 
     def measured_force(self, q, qd) -> np.ndarray:
-        """The sensor's h_e [N], shape (2,); zeros without force measurement or without a sensor."""
+        """The sensor's h_e [N]; zeros without force measurement or without a sensor.
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (2,)
+            Joint angles [rad] and rates [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (2,)
+        """
         if not self.force_measurement or self.sensor is None:
             return np.zeros(2)
         return np.asarray(self.sensor(q, qd), dtype=float)

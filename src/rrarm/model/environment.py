@@ -99,17 +99,47 @@ class Wall:
         return (-self.normal[1], self.normal[0])
 
     def penetration(self, p) -> np.ndarray:
-        """delta = n . (x_w - p) [m], shape (...,) for tip positions ``p`` shape (..., 2); > 0 inside the wall."""
+        """The penetration delta = n . (x_w - p) [m]: > 0 inside the wall.
+
+        Parameters
+        ----------
+        p : array_like, shape (..., 2)
+            Tip positions [m].
+
+        Returns
+        -------
+        ndarray, shape (...)
+        """
         p = np.asarray(p, dtype=float)
         return (self.point[0] - p[..., 0]) * self.normal[0] + (self.point[1] - p[..., 1]) * self.normal[1]
 
     def penetration_rate(self, pd) -> np.ndarray:
-        """delta' = -n . p' [m/s], shape (...,) for tip velocities ``pd`` shape (..., 2)."""
+        """The penetration's rate delta' = -n . p' [m/s].
+
+        Parameters
+        ----------
+        pd : array_like, shape (..., 2)
+            Tip velocities [m/s].
+
+        Returns
+        -------
+        ndarray, shape (...)
+        """
         pd = np.asarray(pd, dtype=float)
         return -(pd[..., 0] * self.normal[0] + pd[..., 1] * self.normal[1])
 
     def normal_force_law(self, p, pd) -> np.ndarray:
-        """The law's f_n [N] at ``p``, ``pd`` (..., 2), unclipped: where it reaches 0 in contact, contact ends."""
+        """The law's normal force f_n [N], unclipped: where it reaches 0 in contact, contact ends.
+
+        Parameters
+        ----------
+        p, pd : array_like, shape (..., 2)
+            Tip position [m] and velocity [m/s].
+
+        Returns
+        -------
+        ndarray, shape (...)
+        """
         delta, rate = self.penetration(p), self.penetration_rate(pd)
         if self.law == "hunt_crossley":
             return self.stiffness * delta + self.damping * delta * rate
@@ -133,7 +163,17 @@ class Wall:
         return np.stack([f_n * self.normal[0] + f_t * t[0], f_n * self.normal[1] + f_t * t[1]], axis=-1)
 
     def starts_in_contact(self, p, pd) -> bool:
-        """Whether a tip at ``p`` moving at ``pd`` (shape (2,)) is in contact: inside and pushed back."""
+        """Whether a tip is in contact: inside the wall and pushed back by its law.
+
+        Parameters
+        ----------
+        p, pd : array_like, shape (2,)
+            Tip position [m] and velocity [m/s].
+
+        Returns
+        -------
+        bool
+        """
         return bool(self.penetration(p) > 0.0 and self.normal_force_law(p, pd) > 0.0)
 
     def stiffness_matrix(self) -> np.ndarray:
@@ -161,23 +201,67 @@ class Environment:
         object.__setattr__(self, "walls", walls)
 
     def force_on_tip(self, p, pd, contact) -> np.ndarray:
-        """The walls' total force on the tip [N], shape (..., 2); ``contact`` shape (..., n_walls) of bool."""
+        """The walls' total force on the tip [N], shape (..., 2).
+
+        Parameters
+        ----------
+        p, pd : array_like, shape (..., 2)
+            Tip position [m] and velocity [m/s].
+        contact : array_like of bool, shape (..., n_walls)
+            Each wall's contact phase.
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+        """
         contact = np.asarray(contact, dtype=bool)
         return sum(w.force_on_tip(p, pd, contact[..., i]) for i, w in enumerate(self.walls))
 
     def exerted_force(self, p, pd, contact) -> np.ndarray:
-        """h_e, the force the tip exerts on the environment [N], shape (..., 2): minus :meth:`force_on_tip`."""
+        """h_e, the force the tip exerts on the environment [N]: minus :meth:`force_on_tip`.
+
+        Parameters
+        ----------
+        p, pd : array_like, shape (..., 2)
+            Tip position [m] and velocity [m/s].
+        contact : array_like of bool, shape (..., n_walls)
+            Each wall's contact phase.
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+        """
         return -self.force_on_tip(p, pd, contact)
 
     def initial_contact(self, p, pd) -> tuple[bool, ...]:
-        """Each wall's contact phase at the start, for a tip at ``p`` moving at ``pd``."""
+        """Each wall's contact phase at the start.
+
+        Parameters
+        ----------
+        p, pd : array_like, shape (2,)
+            Tip position [m] and velocity [m/s] at t = 0.
+
+        Returns
+        -------
+        tuple of bool
+            One per wall.
+        """
         return tuple(w.starts_in_contact(p, pd) for w in self.walls)
 
     def problem(self, reach: float) -> str | None:
-        """Why a wall cannot be simulated with an arm of reach ``reach`` [m], as "walls[i]: ...", or None.
+        """Why a wall cannot be simulated with this arm, as "walls[i]: ...", or None.
 
         A wall whose half-plane holds the base (the arm would start inside it) or that lies beyond the arm's
         reach (the tip could never touch it) is refused.
+
+        Parameters
+        ----------
+        reach : float
+            The arm's reach l1 + l2 [m].
+
+        Returns
+        -------
+        str or None
         """
         for i, wall in enumerate(self.walls):
             base_depth = float(wall.penetration(np.zeros(2)))
