@@ -335,3 +335,25 @@ def test_the_animation_draws_the_walls_the_force_arrow_and_the_ellipses(press):
     # The arrow is the wall's force on the tip (10 N along +x pushes back along -x), at the tip.
     assert animator.force_arrow.U[0] < 0.0 and animator.force_arrow.V[0] == pytest.approx(0.0, abs=1e-9)
     assert np.asarray(animator.frame(3.0)).shape == (320, 320, 4)
+
+
+def test_with_the_reference_off_the_wall_it_is_parallel_force_position_control():
+    # x_d 5 cm outside the wall and elsewhere along it: the force wins along the normal (f_d, f_d / k inside), the
+    # position along the wall, x_inf = x_d + (n'(x_r - x_d) - f_d / k) n.
+    data = tomllib.loads((INTERACTION / "press_force.toml").read_text())
+    data["reference"]["point"] = [1.25, 0.7]
+    run = rrarm.run_scenario(rrarm.parse_scenario(data))
+    n, x_d, x_r = np.array([-1.0, 0.0]), np.array([1.25, 0.7]), np.array([1.3, 0.0])
+    x_inf = x_d + (n @ (x_r - x_d) - 10.0 / 1e4) * n
+    assert run.verdict.passed and run.result.p[-1] == pytest.approx(x_inf, abs=1e-9)
+    assert run.controller.pressing_force(run.result.contact.exerted_force[-1]) == pytest.approx(10.0, rel=1e-9)
+
+
+def test_metrics_json_states_what_the_gains_make_of_the_contact(wipe, press):
+    from rrarm.io.documents import metrics_document
+
+    (design,) = metrics_document(wipe)["contact"]["design_per_wall"]
+    # M_d = 1 kg, K_P = 25 N/m, K_D = 10 N s/m on k = 5000 N/m: wn_c = sqrt(5025), zeta_c = 10 / (2 sqrt(5025)).
+    assert design["wn_contact_rad_s"] == pytest.approx(np.sqrt(5025.0))
+    assert design["zeta_contact"] == pytest.approx(10.0 / (2.0 * np.sqrt(5025.0)))
+    assert metrics_document(press)["contact"]["design_per_wall"] is None  # compliance: no such design

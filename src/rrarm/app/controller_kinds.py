@@ -645,6 +645,32 @@ def _force_theory(scenario, controller, result):
     return "f_inf in closed form", np.tile(-force * np.asarray(controller.normal), (result.t.size, 1))
 
 
+def _normal_gain(diagonal, normal) -> float:
+    """n' diag(g) n: a diagonal gain along a wall's normal."""
+    return float(diagonal[0] * normal[0] ** 2 + diagonal[1] * normal[1] ** 2)
+
+
+def _impedance_design(ctrl, wall) -> dict:
+    """Along the wall's normal in contact: m_d x'' + (k_D + c) x' + (k_P + k) x = ..., with the sensor."""
+    if not ctrl.force_measurement:
+        return {"note": "without force measurement the apparent mass is M_d B_A^-1(q)'s: it depends on the "
+                        "configuration, so the contact's frequency does too"}  # fmt: skip
+    md, kd, kp = (_normal_gain(g, wall.normal) for g in (ctrl.md, ctrl.kd, ctrl.kp))
+    stiffness = kp + wall.stiffness
+    return {"wn_contact_rad_s": math.sqrt(stiffness / md), "zeta_contact": kd / (2.0 * math.sqrt(md * stiffness)),
+            "zeta_contact_with_wall_damping": (kd + wall.damping) / (2.0 * math.sqrt(md * stiffness))}  # fmt: skip
+
+
+def _force_design(ctrl, wall) -> dict:
+    """The force loop on the wall: its Routh-Hurwitz ratio, the largest stable k_I, the rest it comes to."""
+    if not np.allclose(wall.normal, ctrl.normal, rtol=0.0, atol=1e-12):
+        return {"note": "not the wall the force is controlled on"}
+    stable = ctrl.kd * (1.0 + ctrl.kf * wall.stiffness)
+    x_inf, f_inf = ctrl.steady_state(wall)
+    return {"routh_ratio": ctrl.md * ctrl.ki * wall.stiffness / stable, "ki_limit_m_n_s": stable / (ctrl.md * wall.stiffness),
+            "steady_force_n": f_inf, "steady_position_m": [float(v) for v in x_inf]}  # fmt: skip
+
+
 def _force_premise(law, environment):
     """A force law needs a wall with its normal, and a stable force loop on it unless allow_unstable."""
     wall = controlled_wall(environment, law.normal)
@@ -902,7 +928,7 @@ CONTROLLERS.add(Kind(
                        f"{'with' if c.force_measurement else 'without'} force measurement"),
     describe=lambda c: {"md_kg": list(c.md), "kd_n_s_m": list(c.kd), "kp_n_m": list(c.kp),
                         "force_measurement": c.force_measurement},
-    tracking=False, noun="the impedance controller", contact_theory=_impedance_theory,
+    tracking=False, noun="the impedance controller", contact_theory=_impedance_theory, contact_design=_impedance_design,
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
     name="force_control", title="direct force control (inner position loop, PI on the force)",
@@ -933,5 +959,5 @@ CONTROLLERS.add(Kind(
     describe=lambda c: {"normal": list(c.normal), "force_n": c.force, "md_kg": c.md, "kd_n_s_m": c.kd,
                         "kp_n_m": c.kp, "kf_m_n": c.kf, "ki_m_n_s": c.ki},
     tracking=False, sampled_control=False, noun="the force controller", contact_theory=_force_theory,
-    premise=_force_premise,
+    premise=_force_premise, contact_design=_force_design,
 ))  # fmt: skip

@@ -113,6 +113,9 @@ class Kind:
     contact_theory : callable or None
         ``contact_theory(scenario, built, result) -> (label, values (N, 2)) or None``: what an interaction law's
         theory says the tip's force on the walls is at each sample, drawn against the measured one.
+    contact_design : callable or None
+        ``contact_design(built, wall) -> dict``: what the law's gains make of the contact with ``wall`` (its natural
+        frequency and damping in contact, a force loop's Routh-Hurwitz margin), JSON-ready, for ``metrics.json``.
     premise : callable or None
         ``premise(settings, environment) -> (key, message) or None``: why a scenario of this kind cannot run as
         given (a force loop beyond its stability limit), checked before anything runs.
@@ -142,6 +145,7 @@ class Kind:
     explorer: Callable | None = None
     kernel: KernelForm | None = None
     contact_theory: Callable | None = None
+    contact_design: Callable | None = None
     premise: Callable | None = None
 
     def implied_features(self, settings) -> set[str]:

@@ -111,12 +111,15 @@ def _wall_dict(wall) -> dict:
             "damping": wall.damping, "friction": wall.friction, "friction_velocity_m_s": wall.friction_velocity}
 
 
-def contact_summary(result) -> dict | None:
-    """A run's contact for ``metrics.json``: every onset and loss with its time, and the forces (None: no walls)."""
-    log = result.contact
+def contact_summary(run: ScenarioRun) -> dict | None:
+    """A run's contact for ``metrics.json``: every onset and loss with its time, the forces, and per wall what the
+    law's gains make of it (None: no walls)."""
+    log = run.result.contact
     if log is None:
         return None
+    design = run.scenario.controller.kind.contact_design
     return {
+        "design_per_wall": None if design is None else [design(run.controller, w) for w in log.environment.walls],
         "events": [e.to_dict() for e in log.events],
         "in_contact_at_start": [bool(c) for c in log.contact[0]],
         "in_contact_at_end": [bool(c) for c in log.contact[-1]],
@@ -164,7 +167,7 @@ def metrics_document(run: ScenarioRun) -> dict:
             "samples": int(run.result.t.size),
             "function_evaluations": run.result.settings.function_evaluations,
         },
-        "contact": contact_summary(run.result),
+        "contact": contact_summary(run),
         "software": {
             "rrarm": package_version(),
             "python": platform.python_version(),
