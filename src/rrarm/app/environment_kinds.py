@@ -35,26 +35,19 @@ def wall_keys(damping_unit: str) -> tuple[Key, ...]:
     )  # fmt: skip
 
 
-def _build(law: str):
-    def build(params: dict, **_) -> Wall:
-        return Wall(**params, law=law)
+def _wall_kind(name: str, title: str, doc: str, damping_unit: str) -> Kind:
+    """A wall kind's row: the keys every wall takes (its damping in the law's unit), built into a Wall of its law."""
+    return Kind(name=name, title=title, doc=doc, settings=dict, keys=wall_keys(damping_unit),
+                build=lambda params, **_: Wall(**params, law=name), paths=frozenset({RUN_COMMAND}),
+                required=("point", "normal", "stiffness"), required_hint="(the wall's surface, its normal and k)",
+                noun=f"a {title}")  # fmt: skip
 
-    return build
 
-
-WALLS.add(Kind(
-    name="kelvin_voigt", title="Kelvin-Voigt wall",
-    doc="A spring and damper in parallel: f_n = max(0, k delta + c delta'), never pulling; contact ends where "
-        "f_n reaches 0.",
-    settings=dict, keys=wall_keys("N s/m"), build=_build("kelvin_voigt"), paths=frozenset({RUN_COMMAND}),
-    required=("point", "normal", "stiffness"), required_hint="(the wall's surface, its normal and k)",
-    noun="a Kelvin-Voigt wall",
-))  # fmt: skip
-WALLS.add(Kind(
-    name="hunt_crossley", title="Hunt-Crossley wall",
-    doc="Damping that grows with the penetration, f_n = max(0, k delta + c delta delta'): no force jump at "
-        "impact, and no pull at release.",
-    settings=dict, keys=wall_keys("N s/m^2"), build=_build("hunt_crossley"), paths=frozenset({RUN_COMMAND}),
-    required=("point", "normal", "stiffness"), required_hint="(the wall's surface, its normal and k)",
-    noun="a Hunt-Crossley wall",
-))  # fmt: skip
+WALLS.add(_wall_kind(
+    "kelvin_voigt", "Kelvin-Voigt wall",
+    "A spring and damper in parallel: f_n = max(0, k delta + c delta'), never pulling; contact ends where f_n "
+    "reaches 0.", "N s/m"))
+WALLS.add(_wall_kind(
+    "hunt_crossley", "Hunt-Crossley wall",
+    "Damping that grows with the penetration, f_n = max(0, k delta + c delta delta'): no force jump at impact, and "
+    "no pull at release.", "N s/m^2"))
