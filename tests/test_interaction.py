@@ -357,3 +357,43 @@ def test_metrics_json_states_what_the_gains_make_of_the_contact(wipe, press):
     assert design["wn_contact_rad_s"] == pytest.approx(np.sqrt(5025.0))
     assert design["zeta_contact"] == pytest.approx(10.0 / (2.0 * np.sqrt(5025.0)))
     assert metrics_document(press)["contact"]["design_per_wall"] is None  # compliance: no such design
+
+
+def _trapezoid(t, values):
+    return np.concatenate([[0.0], np.cumsum(0.5 * (values[1:] + values[:-1]) * np.diff(t))])
+
+
+def _power_balance(output_rate: float):
+    """The balances of a soft PD flung at a wall, bouncing and sliding along it with friction, sampled at
+    ``output_rate``: (the arm's largest imbalance / the motors' work, each contact's imbalance / its work)."""
+    ctrl = rrarm.OperationalSpacePDController(ARM, rrarm.FixedPoint((1.2, 0.4)), kp=(50.0, 50.0), kd=(1.0, 1.0))
+    wall = dataclasses.replace(WALL, damping=0.0, friction=0.3)
+    result = rrarm.simulate(ARM, ctrl, Q0, [2.0, 1.0], 1.5, environment=Environment((wall,)), output_rate=output_rate)
+    log, t = result.contact, result.t
+    into_walls = _trapezoid(t, np.einsum("ni,ni->n", log.exerted_force, result.pd))
+    motors = _trapezoid(t, np.einsum("ni,ni->n", result.tau, result.qd))
+    energy = ARM.kinetic_energy(result.q, result.qd) + ARM.potential_energy(result.q)
+    arm_balance = np.max(np.abs(motors - into_walls - (energy - energy[0]))) / np.max(np.abs(motors))
+    v_t = result.pd @ np.asarray(wall.tangent)
+    friction = wall.friction * log.normal_force[:, 0] * np.tanh(v_t / wall.friction_velocity) * v_t
+    dissipated = _trapezoid(t, np.where(log.contact[:, 0], friction, 0.0))
+    times = [e.t for e in log.events]
+    assert len(times) >= 4 and np.max(np.abs(v_t[log.contact[:, 0]])) > 0.1  # it bounces, and slides
+    contacts = []
+    for start, stop in zip(times[::2], times[1::2]):
+        inside = np.flatnonzero((t > start) & (t < stop))
+        i, j = inside[0], inside[-1]
+        work = into_walls[j] - into_walls[i]
+        stored = 0.5 * wall.stiffness * (log.penetration[j, 0] ** 2 - log.penetration[i, 0] ** 2)
+        contacts.append(abs(work - stored - (dissipated[j] - dissipated[i])) / abs(work))
+    return arm_balance, max(contacts)
+
+
+def test_the_power_balance_of_the_arm_and_the_walls_closes():
+    # The motors' work = the arm's energy + the work into the walls, and, over each contact, the work into a
+    # Kelvin-Voigt wall = its spring's energy + the friction's dissipation, by the trapezoid rule on the samples.
+    # The wall has no damper here: a damper's force jumps at the onset, and the rule across a jump errs by the
+    # jump times a step; without it every power is continuous, and the balances close as the rule's O(step^2).
+    coarse, fine = _power_balance(20_000.0), _power_balance(40_000.0)
+    for c, f in zip(coarse, fine):
+        assert f < 5e-6 and c / f > 3.0  # halving the step at least quarters it: the rule's error, not physics
