@@ -64,6 +64,18 @@ def _stopped_early(result: SimulationResult) -> str:
     return "" if result.success else f"the run stopped early ({result.status})"
 
 
+def _rest_premise(result: SimulationResult, controller, model_reason: str) -> str:
+    """Why a closed-form rest does not apply to the run ("" when it does): it stopped early, the model is wrong
+    (``model_reason``), the reference moves, or the tip has not come to rest."""
+    x_d, xd_d, _ = (np.asarray(v, dtype=float) for v in controller.reference(result.t[-1]))
+    moving = np.any(xd_d != 0.0) or np.any(x_d != np.asarray(controller.reference(0.0)[0], dtype=float))
+    speed = float(np.hypot(*result.pd[-1]))
+    return _stopped_early(result) or model_reason or (
+        "the reference moves: the rest is a fixed reference's" if moving else
+        f"the tip is still moving at the end (|p'| = {speed:.2g} m/s > {REST_SPEED:g} m/s): lengthen the run"
+        if speed > REST_SPEED else "")  # fmt: skip
+
+
 def compliance_checks(result: SimulationResult, controller, *, exact_model: bool) -> list[Check]:
     """The steady state of compliance control against its closed form: position and force at the run's end.
 
@@ -85,16 +97,9 @@ def compliance_checks(result: SimulationResult, controller, *, exact_model: bool
     position = ("steady_position", "|x(T) - x_inf|, x_inf = (K_P + K)^-1 (K_P x_d + K x_r) (rest on the walls)", "m",
                 STEADY_POSITION_TOLERANCE)  # fmt: skip
     force = ("steady_force", "|h(T) - h_inf| / max(1 N, |h_inf|), h_inf = K (x_inf - x_r)", "", STEADY_FORCE_TOLERANCE)
-    x_d, xd_d, _ = (np.asarray(v, dtype=float) for v in controller.reference(result.t[-1]))
-    x_d0 = np.asarray(controller.reference(0.0)[0], dtype=float)
-    speed = float(np.hypot(*result.pd[-1]))
-    reason = _stopped_early(result) or (
-        "the controller's model is not the plant: its gravity compensation, the premise of x_inf, is not exact"
-        if not exact_model else
-        "the reference moves: compliance control's steady state is a fixed reference's" if
-        (np.any(xd_d != 0.0) or np.any(x_d != x_d0)) else
-        f"the tip is still moving at the end (|p'| = {speed:.2g} m/s > {REST_SPEED:g} m/s): lengthen the run"
-        if speed > REST_SPEED else "")  # fmt: skip
+    x_d = np.asarray(controller.reference(result.t[-1])[0], dtype=float)
+    reason = _rest_premise(result, controller, "" if exact_model else (
+        "the controller's model is not the plant: its gravity compensation, the premise of x_inf, is not exact"))
     if reason:
         return [Check(name, doc, None, tol, unit, None, reason) for name, doc, unit, tol in (position, force)]
     walls = log.environment.walls
@@ -210,14 +215,8 @@ def force_control_checks(result: SimulationResult, controller, *, exact_model: b
                  ("steady_position", position_doc, STEADY_POSITION_TOLERANCE, "m"))]  # fmt: skip
     ratio = controller.md * controller.ki * wall.stiffness / (controller.kd * (1.0 + controller.kf * wall.stiffness))
     checks = [Check("force_loop_stable", stable_doc, ratio, 1.0, "", ratio < 1.0)]
-    speed = float(np.hypot(*result.pd[-1]))
-    x_d, xd_d, _ = (np.asarray(v, dtype=float) for v in controller.reference(result.t[-1]))
-    moving = np.any(xd_d != 0.0) or np.any(x_d != np.asarray(controller.reference(0.0)[0], dtype=float))
-    reason = _stopped_early(result) or (
-        "the controller's model is not the plant (the inner loop's decoupling, the rest's premise)" if not exact_model
-        else "the reference moves: the rest is a fixed reference's" if moving
-        else f"the tip is still moving at the end (|p'| = {speed:.2g} m/s > {REST_SPEED:g} m/s): lengthen the run"
-        if speed > REST_SPEED else "")  # fmt: skip
+    reason = _rest_premise(result, controller, "" if exact_model else (
+        "the controller's model is not the plant (the inner loop's decoupling, the rest's premise)"))
     if reason:
         return checks + [Check("steady_force", force_doc, None, STEADY_FORCE_TOLERANCE, "", None, reason),
                          Check("steady_position", position_doc, None, STEADY_POSITION_TOLERANCE, "m", None, reason)]
