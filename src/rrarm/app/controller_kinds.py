@@ -32,10 +32,11 @@ import numpy as np
 from ..analysis.adaptive import EnergyBalance, balance_applies, dissipation_integrand, energy_balance
 from ..analysis.forced_error import FORCED_ERROR_CHECK, ForcedErrorCompanion, forced_error_check
 from ..analysis.interaction import (compliance_checks, compliance_steady_state, controlled_wall, force_control_checks,
-                                   impedance_checks, impedance_residual)  # fmt: skip
+                                   hybrid_checks, hybrid_force_in_closed_form, impedance_checks,
+                                   impedance_residual)  # fmt: skip
 from ..analysis.sliding_mode import sliding_mode_checks
 from ..analysis.verdict import Check
-from ..control.interaction import ForceController, ImpedanceController
+from ..control.interaction import ForceController, HybridController, ImpedanceController
 from ..control.adaptive import AdaptiveController, DEFAULT_ADAPTATION_GAIN, DEFAULT_ADAPTIVE_KD, DEFAULT_SLIDING_GAIN
 from ..control.controllers import (DEFAULT_DAMPING_RATIO, DEFAULT_NATURAL_FREQUENCY, JointComputedTorqueController,
                                    JointPDController, OperationalSpaceController, OperationalSpacePDController,
@@ -51,6 +52,7 @@ from .kinds import ALL_PATHS, BATCH_COMMAND, RUN_COMMAND, KernelForm, Kind, Regi
 __all__ = ["CONTROLLERS", "ControllerSettings", "Theory", "LOOP_KEYS", "OperationalSpaceSettings",
            "JointComputedTorqueSettings", "OperationalPDSettings", "JointPDSettings", "AdaptiveOperationalSettings",
            "AdaptiveJointSettings", "SlidingModeSettings", "ComplianceSettings", "ImpedanceSettings", "ForceSettings",
+           "HybridSettings",
            "ENERGY_BALANCE_TOLERANCE", "adaptive_checks"]  # fmt: skip
 
 #: The controller kinds, by ``[controller].type``; a table without ``type`` is the exercise's law.
@@ -328,6 +330,32 @@ class ForceSettings:
             value = getattr(self, name)
             if not (math.isfinite(value) and (value > 0.0 if strict else value >= 0.0)):
                 raise FieldError(name, f"must be {'>' if strict else '>='} 0 {unit}, got {value!r}")
+            _set(self, name, float(value))
+
+
+@dataclass(frozen=True)
+class HybridSettings:
+    """Hybrid force/motion control: the wall's normal, the force f_d [N] to wipe with, and both loops' design."""
+
+    normal: tuple = (-1.0, 0.0)
+    force: float = 10.0
+    wn: float = DEFAULT_NATURAL_FREQUENCY
+    zeta: float = DEFAULT_DAMPING_RATIO
+    force_wn: float = 30.0
+    force_zeta: float = 1.0
+
+    def __post_init__(self):
+        normal = _pair(self.normal, "normal", "", positive=False)
+        if not math.hypot(*normal) > 0.0:
+            raise FieldError("normal", f"must be a non-zero direction, got {list(self.normal)}")
+        _set(self, "normal", tuple(v / math.hypot(*normal) for v in normal))
+        if not (math.isfinite(self.force) and self.force >= 0.0):
+            raise FieldError("force", f"must be >= 0 N: the tip presses on the wall, it cannot pull it (got "
+                                      f"{self.force!r})")  # fmt: skip
+        for name, unit in (("wn", "rad/s"), ("zeta", ""), ("force_wn", "rad/s"), ("force_zeta", "")):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise FieldError(name, f"must be > 0{' ' + unit if unit else ''}, got {value!r}")
             _set(self, name, float(value))
 
 
@@ -671,12 +699,20 @@ def _force_design(ctrl, wall) -> dict:
             "steady_force_n": f_inf, "steady_position_m": [float(v) for v in x_inf]}  # fmt: skip
 
 
-def _force_premise(law, environment):
-    """A force law needs a wall with its normal, and a stable force loop on it unless allow_unstable."""
-    wall = controlled_wall(environment, law.normal)
-    if wall is None:
+def _wall_premise(law, environment):
+    """A force law needs a wall with its normal."""
+    if controlled_wall(environment, law.normal) is None:
         return "normal", (f"no wall of [[environment.walls]] has the normal {list(law.normal)} the force is "
                           "controlled along: give the pressed wall's outward normal")  # fmt: skip
+    return None
+
+
+def _force_premise(law, environment):
+    """A force law needs a wall with its normal, and a stable force loop on it unless allow_unstable."""
+    missing = _wall_premise(law, environment)
+    if missing is not None:
+        return missing
+    wall = controlled_wall(environment, law.normal)
     margin = law.kd * (1.0 + law.kf * wall.stiffness) - law.md * law.ki * wall.stiffness
     if margin <= 0.0 and not law.allow_unstable:
         limit = law.kd * (1.0 + law.kf * wall.stiffness) / (law.md * wall.stiffness)
@@ -685,6 +721,36 @@ def _force_premise(law, environment):
                       f" = {law.md * law.ki * wall.stiffness:.4g}; lower ki below {limit:.3g} m/(N s), or set "
                       "allow_unstable = true to run it anyway")  # fmt: skip
     return None
+
+
+def _bound_hybrid(controller, result):
+    """The hybrid law bound to the run's wall with its normal, as the simulation bound it."""
+    return controller.with_environment(result.contact.environment) if result.contact is not None else controller
+
+
+def _hybrid_checks(scenario, controller, result) -> Theory:
+    return Theory(checks=tuple(hybrid_checks(result, scenario.plant, _bound_hybrid(controller, result),
+                                             exact_model=_exact_model(scenario),
+                                             saturated=_saturated(scenario, result))))  # fmt: skip
+
+
+def _hybrid_theory(scenario, controller, result):
+    """The force the two loops' closed forms give, segment by segment (exact model: the decoupling's premise)."""
+    law = _bound_hybrid(controller, result)
+    if law.wall is None or not _exact_model(scenario):
+        return None
+    return "closed form of e_f / e_n", hybrid_force_in_closed_form(result, law)
+
+
+def _hybrid_design(ctrl, wall) -> dict:
+    """Both loops' characteristic polynomials, and the force loop's premise: the law's model of k is the wall's."""
+    if not np.allclose(wall.normal, ctrl.normal, rtol=0.0, atol=1e-12):
+        return {"note": "not the wall the force is controlled on"}
+    kpf, kdf = ctrl.force_gains
+    kp, kd = ctrl.motion_gains
+    return {"force_loop": {"k_pf_1_s2": kpf, "k_df_1_s": kdf, "wn_rad_s": ctrl.force_wn, "zeta": ctrl.force_zeta},
+            "motion_loop": {"kp_1_s2": kp, "kd_1_s": kd, "wn_rad_s": ctrl.wn, "zeta": ctrl.zeta},
+            "wipe_penetration_m": ctrl.force / wall.stiffness, "wipe_force_n": ctrl.force}  # fmt: skip
 
 
 def _pair_text(values) -> str:
@@ -960,4 +1026,36 @@ CONTROLLERS.add(Kind(
                         "kp_n_m": c.kp, "kf_m_n": c.kf, "ki_m_n_s": c.ki},
     tracking=False, sampled_control=False, noun="the force controller", contact_theory=_force_theory,
     premise=_force_premise, contact_design=_force_design,
+))  # fmt: skip
+CONTROLLERS.add(Kind(
+    name="hybrid", title="hybrid force/motion control",
+    doc="tau = B J^-1 (a - J' q') + C q' + N + J^T h_e; where the reference lies beyond the wall, t'a tracks it "
+        "along the wall and n'a = (k_Df f' - k_Pf (f_d - f)) / k drives the elastic force f = k delta to f_d, "
+        "elsewhere a = x_d'' + K_D e' + K_P e (sec. 9.7): e_f'' + k_Df e_f' + k_Pf e_f = 0 on the wall, "
+        "e_t'' + K_D e_t' + K_P e_t = 0 along it, e'' + K_D e' + K_P e = 0 off it.",
+    settings=HybridSettings,
+    keys=(Key("normal", "pair", "the wiped wall's outward normal: force control along it, motion along the wall",
+              "", default=(-1.0, 0.0), what="a direction (x, y)"),
+          Key("force", "number", "f_d, the normal force to wipe with (>= 0: pressing, never pulling)", "N",
+              default=10.0, what="N, >= 0"),
+          Key("wn", "number", "the motion loop's natural frequency (K_P = wn^2)", "rad/s",
+              default=DEFAULT_NATURAL_FREQUENCY, what="rad/s, > 0"),
+          Key("zeta", "number", "the motion loop's damping ratio (K_D = 2 zeta wn)", "", default=DEFAULT_DAMPING_RATIO,
+              what="> 0"),
+          Key("force_wn", "number", "the force loop's natural frequency (k_Pf = force_wn^2)", "rad/s", default=30.0,
+              what="rad/s, > 0"),
+          Key("force_zeta", "number", "the force loop's damping ratio (k_Df = 2 force_zeta force_wn)", "",
+              default=1.0, what="> 0")),
+    build=lambda s, *, arm_hat, reference: HybridController(arm_hat, reference, s.law.normal, s.law.force, s.law.wn,
+                                                            s.law.zeta, s.law.force_wn, s.law.force_zeta),
+    paths=frozenset({RUN_COMMAND}),
+    theory="the force error's and the motion error's equations at every sample to 1e-9 of their largest term, and "
+           "each release from the wall at its closed-form instant to 1 us (exact model)",
+    checks=_hybrid_checks,
+    caption=lambda c: (f"f_d = {c.force:g} N; force loop wn = {c.force_wn:g} rad/s, zeta = {c.force_zeta:g}; "
+                       f"motion loop wn = {c.wn:g} rad/s, zeta = {c.zeta:g}"),
+    describe=lambda c: {"normal": list(c.normal), "force_n": c.force, "wn_rad_s": c.wn, "zeta": c.zeta,
+                        "force_wn_rad_s": c.force_wn, "force_zeta": c.force_zeta},
+    tracking=False, sampled_control=False, noun="the hybrid controller", contact_theory=_hybrid_theory,
+    premise=_wall_premise, contact_design=_hybrid_design,
 ))  # fmt: skip

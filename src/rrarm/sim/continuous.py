@@ -61,7 +61,7 @@ class _BudgetExceeded(Exception):
 
 
 def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval, limit, threshold, *, method, rtol,
-                         atol, max_step, integrand=None, contact=None):  # fmt: skip
+                         atol, max_step, integrand=None, contact=None, segments=None):  # fmt: skip
     """Integrate the loop under continuous control into a :class:`~rrarm.sim.trajectory.Trajectory`.
 
     y = (q, q', z, I) holds the controller's state z after the arm's, if it has one, and the integrals I of
@@ -69,17 +69,24 @@ def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval
     :class:`rrarm.sim.contact.ContactPlant` whose ``forward_dynamics`` is the one given), every contact onset and
     loss is located on the dense output (Brent's method, to a few ulps of t), the phase switched and the solver
     restarted there, so no step straddles the change of force law; the events are the trajectory's ``events``.
+    With ``segments`` (``[(start, end, law), ...]`` covering [0, duration], a law that switches at known
+    instants: :meth:`rrarm.control.interaction.HybridController.segments`) each segment is integrated with its
+    own law and the solver restarted at its start, so no step straddles a switch either.
     """
     budget = evaluation_budget(duration)
     evaluations = 0
-    loop = closed_loop_rhs(controller, forward_dynamics, limit, integrand)
+    if segments is None:
+        segments = [(0.0, float(duration), controller)]
+    loops = [closed_loop_rhs(law, forward_dynamics, limit, integrand) for _, _, law in segments]
+    ends = np.array([end for _, end, _ in segments])
+    segment = 0
 
     def rhs(t, y):
         nonlocal evaluations
         evaluations += 1
         if evaluations > budget:
             raise _BudgetExceeded
-        return loop(t, y)
+        return loops[segment](t, y)
 
     def margin(y):
         # > 0 while clear of the singularity threshold; the run stops where it reaches 0.
@@ -92,13 +99,17 @@ def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval
     events = []
 
     def start(t0, state):
-        return solver_class(method)(rhs, t0, state, float(duration), rtol=rtol, atol=atol, max_step=max_step)
+        return solver_class(method)(rhs, t0, state, float(ends[segment]), rtol=rtol, atol=atol, max_step=max_step)
 
     try:
         solver = start(0.0, np.asarray(y0, dtype=float))
         g = margin(y0)
         walls = contact.event_values(y0) if contact is not None else None
-        while solver.status == "running":
+        while solver.status == "running" or (solver.status == "finished" and segment + 1 < len(segments)):
+            if solver.status == "finished":  # the end of a segment: the next one's law from here
+                segment += 1
+                solver = start(solver.t, solver.y)
+                continue
             reason = solver.step()
             if solver.status == "failed":
                 status = "integrator failure"

@@ -187,8 +187,9 @@ def simulate(
         Walls the tip may touch (:mod:`rrarm.model.environment`): the plant becomes
         B q'' + C q' + N = tau - J^T h_e, h_e the force the tip exerts on them, and each contact onset and
         loss is located by the adaptive integrator and restarted from (continuous control, an adaptive
-        method). A controller with a ``with_force_sensor(sensor)`` method is given the sensor
-        ``sensor(q, qd) -> h_e`` [N]. ``result.contact`` logs the events, forces and penetrations.
+        method). A controller with a ``with_environment(environment)`` method is given the walls (its model of
+        them), one with a ``with_force_sensor(sensor)`` method the sensor ``sensor(q, qd) -> h_e`` [N], and one
+        with ``segments(duration)`` is integrated segment by segment (a law switching at known instants). ``result.contact`` logs the events, forces and penetrations.
 
     Returns
     -------
@@ -253,6 +254,8 @@ def simulate(
         contact = ContactPlant(arm, environment, environment.initial_contact(p0, pd0))
         initial_contact = contact.contact
         plant_dynamics = contact.forward_dynamics
+        if hasattr(controller, "with_environment"):  # a law holding a model of the walls (hybrid control)
+            controller = controller.with_environment(environment)
         if hasattr(controller, "with_force_sensor"):
             controller = controller.with_force_sensor(contact.exerted_force)
     if control_rate is not None:
@@ -282,6 +285,7 @@ def simulate(
         trajectory = integrate_continuous(
             controller, forward_dynamics, arm, y0, duration, t_eval, limit, singularity_threshold,
             method=method, rtol=rtol, atol=atol, max_step=max_step, integrand=integrand, contact=contact,
+            segments=controller.segments(duration) if hasattr(controller, "segments") else None,
         )  # fmt: skip
     t, y, status, message = trajectory.t, trajectory.y, trajectory.status, trajectory.message
     tau_demand = trajectory.tau_demand
