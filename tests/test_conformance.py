@@ -38,7 +38,7 @@ def test_every_feature_a_path_claims_has_a_row_and_every_other_is_refused():
     # decision, not an omission.
     only_reference = RUN.runs - BATCH.runs - EXPLORER.runs
     assert only_reference == {"controller:compliance", "controller:impedance", "controller:force_control",
-                              "controller:hybrid", "environment.walls:kelvin_voigt", "environment.walls:hunt_crossley"}  # fmt: skip
+                              "controller:hybrid", "controller:admittance", "environment.walls:kelvin_voigt", "environment.walls:hunt_crossley"}  # fmt: skip
     for path in (RUN, BATCH, EXPLORER):
         claimed = path.runs - only_reference
         assert claimed <= covered[path.command], f"{path.command}: no row runs {sorted(claimed - covered[path.command])}"

@@ -39,7 +39,7 @@ from .model.uncertainty import perturbed_arm, with_payload, with_relative_errors
 from .io.documents import package_version
 from .analysis.verdict import Check, Verdict, VerificationSettings, verify
 from .model.environment import Environment, Wall
-from .control.interaction import ForceController, HybridController, ImpedanceController
+from .control.interaction import AdmittanceController, ForceController, HybridController, ImpedanceController
 
 def __getattr__(name):
     # simulate_batch loads Numba, which takes a second to import: only on first use.
@@ -67,6 +67,7 @@ __all__ = [
     "OperationalSpacePDController",
     "JointPDController",
     "ImpedanceController",
+    "AdmittanceController",
     "ForceController",
     "HybridController",
     "Wall",

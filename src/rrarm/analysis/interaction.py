@@ -8,6 +8,9 @@
   = h_e with it. The residual of that equation is evaluated at every sample from the plant's own accelerations
   (its forward dynamics under the applied torque and the walls' force), never from the controller's output, and
   held to 1e-9 of the equation's largest term.
+- Admittance control's inner loop makes the tip's error from the compliant frame, e = x_t - x, obey
+  e'' + K_D e' + K_P e = 0 (residual from the plant's accelerations, to 1e-9), and it rests on the walls where
+  compliance control with K_Pt would.
 - Hybrid force/motion control makes the wall's elastic force error e_f = f_d - k delta obey
   e_f'' + k_Df e_f' + k_Pf e_f = 0 where the reference lies beyond the wall, the tangential error
   e_t'' + K_D e_t' + K_P e_t = 0 there and the whole error e'' + K_D e' + K_P e = 0 elsewhere: both residuals
@@ -25,6 +28,7 @@ from .verdict import Check
 
 __all__ = ["compliance_steady_state", "compliance_checks", "impedance_residual", "impedance_checks", "force_control_checks",
            "controlled_wall", "hybrid_residuals", "hybrid_checks", "predicted_release", "hybrid_force_in_closed_form",
+           "admittance_inner_residual", "admittance_checks",
            "STEADY_POSITION_TOLERANCE", "STEADY_FORCE_TOLERANCE", "REST_SPEED", "IMPEDANCE_RESIDUAL_TOLERANCE",
            "RELEASE_TIME_TOLERANCE"]
 
@@ -84,7 +88,8 @@ def _rest_premise(result: SimulationResult, controller, model_reason: str) -> st
         if speed > REST_SPEED else "")  # fmt: skip
 
 
-def compliance_checks(result: SimulationResult, controller, *, exact_model: bool) -> list[Check]:
+def compliance_checks(result: SimulationResult, controller, *, exact_model: bool,
+                      model_premise: str = "its gravity compensation, the premise of x_inf, is not exact") -> list[Check]:
     """The steady state of compliance control against its closed form: position and force at the run's end.
 
     Parameters
@@ -95,6 +100,8 @@ def compliance_checks(result: SimulationResult, controller, *, exact_model: bool
         Its ``kp`` and fixed reference.
     exact_model : bool
         Whether the controller's model is the plant (its gravity compensation exact, the premise of x_inf).
+    model_premise : str
+        What a wrong model breaks, for the reason of the rows not evaluated.
 
     Returns
     -------
@@ -106,8 +113,7 @@ def compliance_checks(result: SimulationResult, controller, *, exact_model: bool
                 STEADY_POSITION_TOLERANCE)  # fmt: skip
     force = ("steady_force", "|h(T) - h_inf| / max(1 N, |h_inf|), h_inf = K (x_inf - x_r)", "", STEADY_FORCE_TOLERANCE)
     x_d = np.asarray(controller.reference(result.t[-1])[0], dtype=float)
-    reason = _rest_premise(result, controller, "" if exact_model else (
-        "the controller's model is not the plant: its gravity compensation, the premise of x_inf, is not exact"))
+    reason = _rest_premise(result, controller, "" if exact_model else f"the controller's model is not the plant: {model_premise}")
     if reason:
         return [Check(name, doc, None, tol, unit, None, reason) for name, doc, unit, tol in (position, force)]
     walls = log.environment.walls
@@ -470,3 +476,68 @@ def hybrid_force_in_closed_form(result: SimulationResult, controller) -> np.ndar
     pd = -depth_rate[:, None] * n + (result.pd @ tangent)[:, None] * tangent
     in_contact = (depth > 0.0) & (wall.normal_force_law(p, pd) > 0.0)
     return -wall.force_on_tip(p, pd, in_contact)
+
+
+def admittance_inner_residual(result: SimulationResult, plant: RRArm, controller) -> tuple[np.ndarray, np.ndarray]:
+    """The inner loop's residual e'' + K_D e' + K_P e, e = x_t - x, at every sample [m/s^2], and its scale.
+
+    x_t and x_t' are the integrated compliant frame (``result.controller_state``), x_t'' the admittance's
+    acceleration at the sample (from the frame and the sensed force), x'' the plant's (its forward dynamics under the
+    applied torque and the walls' force).
+
+    Parameters
+    ----------
+    result : SimulationResult
+    plant : RRArm
+    controller : AdmittanceController
+
+    Returns
+    -------
+    residual : ndarray, shape (N,)
+        |e'' + K_D e' + K_P e| [m/s^2].
+    scale : ndarray, shape (N,)
+        The largest of |x_t''|, |x''|, |K_D e'| and |K_P e| [m/s^2].
+    """
+    frame = result.controller_state
+    h_e = result.contact.exerted_force if result.contact is not None else np.zeros((result.t.size, 2))
+    frame_acceleration = np.array([controller.frame_acceleration(t, z, h) for t, z, h in zip(result.t, frame, h_e)])
+    xdd = _plant_task_acceleration(result, plant)
+    kp, kd = controller.inner_gains
+    terms = [frame_acceleration, -xdd, kd * (frame[:, 2:] - result.pd), kp * (frame[:, :2] - result.p)]
+    residual = sum(terms)
+    return np.hypot(residual[:, 0], residual[:, 1]), np.max([np.hypot(v[:, 0], v[:, 1]) for v in terms], axis=0)
+
+
+def admittance_checks(result: SimulationResult, plant: RRArm, controller, *, exact_model: bool,
+                      saturated: bool) -> list[Check]:  # fmt: skip
+    """Admittance control against its theory: the inner loop's equation along the run, and the rest on the walls.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    plant : RRArm
+    controller : AdmittanceController
+    exact_model : bool
+        Whether the controller's model is the plant (the inner loop's decoupling).
+    saturated : bool
+        Whether a torque limit clipped the law's torque.
+
+    Returns
+    -------
+    list of Check
+        ``inner_loop_dynamics`` (max residual / largest term <= 1e-9), then compliance control's
+        ``steady_position`` and ``steady_force`` with K_Pt.
+    """
+    name, doc = "inner_loop_dynamics", "max |e'' + K_D e' + K_P e| / its largest term, e = x_t - x (tip to compliant frame)"
+    reason = _stopped_early(result) or (
+        "the controller's model is not the plant (an exact-model check)" if not exact_model else
+        "saturation clipped the law's torque" if saturated else "")  # fmt: skip
+    if reason:
+        inner = Check(name, doc, None, IMPEDANCE_RESIDUAL_TOLERANCE, "", None, reason)
+    else:
+        residual, scale = admittance_inner_residual(result, plant, controller)
+        relative = float(np.max(residual) / max(float(np.max(scale)), 1e-300))
+        inner = Check(name, doc, relative, IMPEDANCE_RESIDUAL_TOLERANCE, "", relative <= IMPEDANCE_RESIDUAL_TOLERANCE)
+    rest = compliance_checks(result, controller, exact_model=exact_model,
+                             model_premise="the inner loop's decoupling, the premise of x_inf, is not exact")
+    return [inner, *rest]

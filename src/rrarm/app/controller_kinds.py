@@ -18,7 +18,9 @@ A kind's theory, in brief (each check says when it applies):
 - sliding mode: the reaching condition outside the boundary layer and the error bound inside it;
 - interaction control against ``[environment]``'s walls: compliance control's steady state on the walls
   (x_inf, h_inf in closed form), impedance control's equation M_d x~'' + K_D x~' + K_P x~ = h_e (or
-  M_d B_A^-1 h_e without force measurement) at every sample (:mod:`rrarm.analysis.interaction`).
+  M_d B_A^-1 h_e without force measurement) at every sample, admittance control's inner loop at every sample and
+  its rest, direct force control's Routh-Hurwitz limit and rest, hybrid control's force and motion error equations
+  at every sample and its release from the wall (:mod:`rrarm.analysis.interaction`).
 """
 
 from __future__ import annotations
@@ -32,11 +34,11 @@ import numpy as np
 from ..analysis.adaptive import EnergyBalance, balance_applies, dissipation_integrand, energy_balance
 from ..analysis.forced_error import FORCED_ERROR_CHECK, ForcedErrorCompanion, forced_error_check
 from ..analysis.interaction import (compliance_checks, compliance_steady_state, controlled_wall, force_control_checks,
-                                   hybrid_checks, hybrid_force_in_closed_form, impedance_checks,
+                                   admittance_checks, hybrid_checks, hybrid_force_in_closed_form, impedance_checks,
                                    impedance_residual)  # fmt: skip
 from ..analysis.sliding_mode import sliding_mode_checks
 from ..analysis.verdict import Check
-from ..control.interaction import ForceController, HybridController, ImpedanceController
+from ..control.interaction import AdmittanceController, ForceController, HybridController, ImpedanceController
 from ..control.adaptive import AdaptiveController, DEFAULT_ADAPTATION_GAIN, DEFAULT_ADAPTIVE_KD, DEFAULT_SLIDING_GAIN
 from ..control.controllers import (DEFAULT_DAMPING_RATIO, DEFAULT_NATURAL_FREQUENCY, JointComputedTorqueController,
                                    JointPDController, OperationalSpaceController, OperationalSpacePDController,
@@ -52,7 +54,7 @@ from .kinds import ALL_PATHS, BATCH_COMMAND, RUN_COMMAND, KernelForm, Kind, Regi
 __all__ = ["CONTROLLERS", "ControllerSettings", "Theory", "LOOP_KEYS", "OperationalSpaceSettings",
            "JointComputedTorqueSettings", "OperationalPDSettings", "JointPDSettings", "AdaptiveOperationalSettings",
            "AdaptiveJointSettings", "SlidingModeSettings", "ComplianceSettings", "ImpedanceSettings", "ForceSettings",
-           "HybridSettings",
+           "HybridSettings", "AdmittanceSettings",
            "ENERGY_BALANCE_TOLERANCE", "adaptive_checks"]  # fmt: skip
 
 #: The controller kinds, by ``[controller].type``; a table without ``type`` is the exercise's law.
@@ -330,6 +332,27 @@ class ForceSettings:
             value = getattr(self, name)
             if not (math.isfinite(value) and (value > 0.0 if strict else value >= 0.0)):
                 raise FieldError(name, f"must be {'>' if strict else '>='} 0 {unit}, got {value!r}")
+            _set(self, name, float(value))
+
+
+@dataclass(frozen=True)
+class AdmittanceSettings:
+    """Admittance control: the compliant frame's mass mt [kg], damping kdt [N s/m], stiffness kpt [N/m], and the
+    inner motion loop's natural frequency wn [rad/s] and damping ratio zeta."""
+
+    mt: tuple = (1.0, 1.0)
+    kdt: tuple = (100.0, 100.0)
+    kpt: tuple = (500.0, 500.0)
+    wn: float = 30.0
+    zeta: float = 1.0
+
+    def __post_init__(self):
+        for name, unit in (("mt", "kg"), ("kdt", "N s/m"), ("kpt", "N/m")):
+            _set(self, name, _pair(getattr(self, name), name, unit))
+        for name, unit in (("wn", "rad/s"), ("zeta", "")):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
+                raise FieldError(name, f"must be > 0{' ' + unit if unit else ''}, got {value!r}")
             _set(self, name, float(value))
 
 
@@ -723,6 +746,20 @@ def _force_premise(law, environment):
     return None
 
 
+def _admittance_checks(scenario, controller, result) -> Theory:
+    return Theory(checks=tuple(admittance_checks(result, scenario.plant, controller, exact_model=_exact_model(scenario),
+                                                 saturated=_saturated(scenario, result))))  # fmt: skip
+
+
+def _admittance_design(ctrl, wall) -> dict:
+    """Along the wall's normal in contact the tip follows the frame, M_t x'' + K_Dt x' + (K_Pt + k) x = ...:
+    its natural frequency and damping ratio in contact, and the inner loop's."""
+    mt, kdt, kpt = (_normal_gain(g, wall.normal) for g in (ctrl.mt, ctrl.kdt, ctrl.kpt))
+    stiffness = kpt + wall.stiffness
+    return {"wn_contact_rad_s": math.sqrt(stiffness / mt), "zeta_contact": kdt / (2.0 * math.sqrt(mt * stiffness)),
+            "inner_loop": {"wn_rad_s": ctrl.wn, "zeta": ctrl.zeta}}  # fmt: skip
+
+
 def _bound_hybrid(controller, result):
     """The hybrid law bound to the run's wall with its normal, as the simulation bound it."""
     return controller.with_environment(result.contact.environment) if result.contact is not None else controller
@@ -995,6 +1032,37 @@ CONTROLLERS.add(Kind(
     describe=lambda c: {"md_kg": list(c.md), "kd_n_s_m": list(c.kd), "kp_n_m": list(c.kp),
                         "force_measurement": c.force_measurement},
     tracking=False, noun="the impedance controller", contact_theory=_impedance_theory, contact_design=_impedance_design,
+))  # fmt: skip
+CONTROLLERS.add(Kind(
+    name="admittance", title="admittance control (compliant frame + inner motion loop)",
+    doc="M_t x~'' + K_Dt x~' + K_Pt x~ = h_e, x~ = x_d - x_t, moves a compliant frame x_t; tau = B J^-1 (a - "
+        "J' q') + C q' + N + J^T h_e with a = x_t'' + K_D (x_t' - x') + K_P (x_t - x) tracks it (sec. 9.3): "
+        "e = x_t - x obeys e'' + K_D e' + K_P e = 0, and on elastic walls the tip rests at "
+        "(K_Pt + K)^-1 (K_Pt x_d + K x_r).",
+    settings=AdmittanceSettings,
+    keys=(Key("mt", "pair_or_number", "diagonal of the compliant frame's mass M_t", "kg", default=1.0, what="kg"),
+          Key("kdt", "pair_or_number", "diagonal of the compliant frame's damping K_Dt", "N s/m", default=100.0,
+              what="N s/m"),
+          Key("kpt", "pair_or_number", "diagonal of the compliant frame's stiffness K_Pt", "N/m", default=500.0,
+              what="N/m"),
+          Key("wn", "number", "the inner motion loop's natural frequency (K_P = wn^2)", "rad/s", default=30.0,
+              what="rad/s, > 0"),
+          Key("zeta", "number", "the inner motion loop's damping ratio (K_D = 2 zeta wn)", "", default=1.0,
+              what="> 0")),
+    build=lambda s, *, arm_hat, reference: AdmittanceController(arm_hat, reference, s.law.mt, s.law.kdt, s.law.kpt,
+                                                                s.law.wn, s.law.zeta),
+    paths=frozenset({RUN_COMMAND}),
+    features=lambda law: {"per_axis_gains"} if len({*law.mt}) > 1 or len({*law.kdt}) > 1 or len({*law.kpt}) > 1
+    else set(),
+    theory="the inner loop's equation at every sample to 1e-9 of its largest term (exact model); at rest on the walls "
+           "x(T) = x_inf to 1 um and h(T) = h_inf to 1e-6, compliance control's closed form with K_Pt",
+    checks=_admittance_checks,
+    caption=lambda c: (f"M_t = {_pair_text(c.mt)} kg, K_Dt = {_pair_text(c.kdt)} N s/m, K_Pt = {_pair_text(c.kpt)} "
+                       f"N/m; inner loop wn = {c.wn:g} rad/s, zeta = {c.zeta:g}"),
+    describe=lambda c: {"mt_kg": list(c.mt), "kdt_n_s_m": list(c.kdt), "kpt_n_m": list(c.kpt), "wn_rad_s": c.wn,
+                        "zeta": c.zeta},
+    tracking=False, sampled_control=False, noun="the admittance controller", contact_theory=_compliance_theory,
+    contact_design=_admittance_design,
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
     name="force_control", title="direct force control (inner position loop, PI on the force)",

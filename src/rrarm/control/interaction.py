@@ -26,7 +26,7 @@ from ..model.arm import RRArm
 from ..model.linalg2 import solve_2x2
 from .controllers import _check_model_and_reference, gains_from_natural_frequency, positive_diagonal
 
-__all__ = ["ImpedanceController", "ForceController", "HybridController"]
+__all__ = ["ImpedanceController", "AdmittanceController", "ForceController", "HybridController"]
 
 
 @dataclass(frozen=True)
@@ -108,6 +108,109 @@ class ImpedanceController:
         task_acceleration = xdd_d + (kd * error_rate + kp * error - h_e) / md - arm.jacobian_dot(q, qd) @ qd
         y = solve_2x2(jac, task_acceleration)
         return arm.inverse_dynamics(q, qd, y) + jac.T @ h_e
+
+
+@dataclass(frozen=True)
+class AdmittanceController:
+    """Admittance control: a compliant frame driven by the force, tracked by an inner motion loop (sec. 9.3).
+
+    The compliant frame x_t is the law's state: it obeys the admittance M_t x~'' + K_Dt x~' + K_Pt x~ = h_e,
+    x~ = x_d - x_t, driven by the sensor's h_e (the force the tip exerts). The inner loop is inverse dynamics in the
+    task space with the force compensated, tau = B J^-1 (a - J' q') + C q' + N + J^T h_e,
+    a = x_t'' + K_D (x_t' - x') + K_P (x_t - x), so the tip's error from the frame, e = x_t - x, obeys
+    e'' + K_D e' + K_P e = 0 whatever the contact: a stiff inner loop gives position accuracy in free space, the
+    admittance the compliance in contact. At rest on elastic walls x = x_t and
+    x_inf = (K_Pt + K)^-1 (K_Pt x_d + K x_r), compliance control's rest with K_Pt as the stiffness.
+
+    Parameters
+    ----------
+    arm_hat : RRArm
+        The controller's model.
+    reference : callable
+        ``reference(t) -> (x_d, x_d', x_d'')`` [m], [m/s], [m/s^2].
+    mt, kdt, kpt : tuple of float, shape (2,)
+        Diagonals of the admittance's mass M_t [kg], damping K_Dt [N s/m] and stiffness K_Pt [N/m], > 0.
+    wn, zeta : float
+        The inner loop's natural frequency [rad/s] and damping ratio: K_P = wn^2, K_D = 2 zeta wn.
+    sensor : callable or None
+        ``sensor(q, qd) -> h_e`` [N]; bound by the simulation (:meth:`with_force_sensor`), 0 without one.
+    """
+
+    arm_hat: RRArm
+    reference: Callable
+    mt: tuple[float, float] = (1.0, 1.0)
+    kdt: tuple[float, float] = (100.0, 100.0)
+    kpt: tuple[float, float] = (500.0, 500.0)
+    wn: float = 30.0
+    zeta: float = 1.0
+    sensor: Callable | None = None
+    #: The compliant frame's position and velocity: the law's state, integrated with the arm (CSV columns).
+    state_names = ("xt", "yt", "xt_rate", "yt_rate")
+
+    def __post_init__(self):
+        _check_model_and_reference(self.arm_hat, self.reference)
+        object.__setattr__(self, "mt", positive_diagonal(self.mt, "mt", "kg"))
+        object.__setattr__(self, "kdt", positive_diagonal(self.kdt, "kdt", "N s/m"))
+        object.__setattr__(self, "kpt", positive_diagonal(self.kpt, "kpt", "N/m"))
+        for name, unit in (("wn", "rad/s"), ("zeta", "")):
+            value = float(getattr(self, name))
+            if not (np.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name} must be a finite number > 0{' ' + unit if unit else ''}, "
+                                 f"got {getattr(self, name)!r}")  # fmt: skip
+            object.__setattr__(self, name, value)
+
+    @property
+    def inner_gains(self) -> tuple[float, float]:
+        """(K_P [1/s^2], K_D [1/s]) of the inner motion loop."""
+        kp, kd = gains_from_natural_frequency(self.wn, self.zeta)
+        return float(kp[0]), float(kd[0])
+
+    @property
+    def kp(self) -> tuple[float, float]:
+        """K_Pt [N/m]: the stiffness the tip shows the walls at rest (the rest's closed form reads it)."""
+        return self.kpt
+
+    def with_force_sensor(self, sensor: Callable) -> "AdmittanceController":
+        """This law reading ``sensor``."""
+        return dataclasses.replace(self, sensor=sensor)
+
+    def initial_state(self) -> np.ndarray:
+        """The compliant frame at t = 0 without the arm's state: on the reference, moving with it, shape (4,)."""
+        x_d, xd_d, _ = (np.asarray(v, dtype=float) for v in self.reference(0.0))
+        return np.concatenate([x_d, xd_d])
+
+    def initial_state_at(self, q0, qd0) -> np.ndarray:
+        """The compliant frame at t = 0: at the tip, moving with it (by the model's kinematics), shape (4,).
+
+        The frame then moves to the reference by the admittance's own dynamics, and the inner loop starts at rest
+        on it: no initial error for a stiff inner loop to close at once.
+        """
+        arm = self.arm_hat
+        return np.concatenate([arm.tip_position(np.asarray(q0, dtype=float)), arm.tip_velocity(q0, qd0)])
+
+    def frame_acceleration(self, t, frame, h_e) -> np.ndarray:
+        """x_t'' [m/s^2], shape (2,), of the admittance, from the frame's state (4,) and the force h_e [N]."""
+        x_d, xd_d, xdd_d = (np.asarray(v, dtype=float) for v in self.reference(t))
+        mt, kdt, kpt = (np.asarray(v) for v in (self.mt, self.kdt, self.kpt))
+        return xdd_d - (h_e - kdt * (xd_d - frame[2:]) - kpt * (x_d - frame[:2])) / mt
+
+    def torque_and_rate(self, t, q, qd, state):
+        """Joint torques [N m], shape (2,), and the compliant frame's rate (x_t', x_t''), shape (4,)."""
+        arm = self.arm_hat
+        q, qd, state = np.asarray(q, dtype=float), np.asarray(qd, dtype=float), np.asarray(state, dtype=float)
+        h_e = np.asarray(self.sensor(q, qd), dtype=float) if self.sensor is not None else np.zeros(2)
+        frame_acceleration = self.frame_acceleration(t, state, h_e)
+        kp, kd = self.inner_gains
+        jac = arm.jacobian(q)
+        a = frame_acceleration + kd * (state[2:] - jac @ qd) + kp * (state[:2] - arm.tip_position(q))
+        y = solve_2x2(jac, a - arm.jacobian_dot(q, qd) @ qd)
+        return arm.inverse_dynamics(q, qd, y) + jac.T @ h_e, np.concatenate([state[2:], frame_acceleration])
+
+    def __call__(self, t, q, qd):
+        """Joint torques [N m] with the frame on the reference at ``t`` (the simulation integrates the frame:
+        :meth:`torque_and_rate`)."""
+        x_d, xd_d, _ = (np.asarray(v, dtype=float) for v in self.reference(t))
+        return self.torque_and_rate(t, q, qd, np.concatenate([x_d, xd_d]))[0]
 
 
 @dataclass(frozen=True)

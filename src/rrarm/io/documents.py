@@ -9,6 +9,7 @@ import numpy as np
 
 from ..app.controller_kinds import CONTROLLERS
 from ..app.experiment import ScenarioRun
+from ..control.adaptive import AdaptiveController
 from ..app.reference_kinds import reference_kind
 from ..analysis.metrics import METRIC_COLUMNS
 from ..model.arm import ARM_PARAMETERS
@@ -81,8 +82,10 @@ def scenario_summary(run: ScenarioRun) -> dict:
     }
     if c.kind.describe is not None:
         controller.update(c.kind.describe(ctrl))
-    if run.result.controller_state is not None:  # a law with state: its estimates' first and last values
-        controller["estimates"] = {name: {"initial": float(first), "final": float(last)} for name, first, last
+    if run.result.controller_state is not None:  # a law with state: its first and last values (an adaptive law's
+        # estimates, a force loop's integral, an admittance's compliant frame)
+        key = "estimates" if isinstance(ctrl, AdaptiveController) else "state"
+        controller[key] = {name: {"initial": float(first), "final": float(last)} for name, first, last
                                    in zip(run.result.controller_state_names, run.result.controller_state[0],
                                           run.result.controller_state[-1])}  # fmt: skip
     noise = None

@@ -13,6 +13,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from ..app.experiment import ScenarioRun
+from ..control.adaptive import AdaptiveController
 from ..app.reference_kinds import reference_kind
 from ..viz.animation import frame_count, render_animation
 from ..viz.contact_figures import plot_contact, plot_manipulability
@@ -52,7 +53,8 @@ FIGURE_FUNCTIONS = {
 }
 #: The figures only some runs write: file stem -> (whether the run has it, function(run) returning a Figure).
 OPTIONAL_FIGURE_FUNCTIONS = {
-    "adaptation": (lambda run: run.result.controller_state is not None,
+    # The adaptive laws' estimates (another law's state, a force integral or a compliant frame, is no estimate).
+    "adaptation": (lambda run: isinstance(run.controller, AdaptiveController),
                    lambda run: plot_adaptation(run.result, run.energy)),
     "contact": (lambda run: run.result.contact is not None, lambda run: plot_contact(run.result, _contact_theory(run))),
     "manipulability": (lambda run: run.result.contact is not None,

@@ -63,9 +63,17 @@ def has_state(controller) -> bool:
     return hasattr(controller, "initial_state") and hasattr(controller, "torque_and_rate")
 
 
-def initial_controller_state(controller) -> np.ndarray:
-    """z(0), shape (nz,); empty for a stateless controller."""
-    return np.asarray(controller.initial_state(), dtype=float).reshape(-1) if has_state(controller) else np.empty(0)
+def initial_controller_state(controller, q0=None, qd0=None) -> np.ndarray:
+    """z(0), shape (nz,); empty for a stateless controller.
+
+    A law whose state starts from the arm's (an admittance's compliant frame at the tip) has
+    ``initial_state_at(q0, qd0)``, called when the initial state is given.
+    """
+    if not has_state(controller):
+        return np.empty(0)
+    if q0 is not None and hasattr(controller, "initial_state_at"):
+        return np.asarray(controller.initial_state_at(q0, qd0), dtype=float).reshape(-1)
+    return np.asarray(controller.initial_state(), dtype=float).reshape(-1)
 
 
 def closed_loop_rhs(controller, forward_dynamics, limit, integrand=None):

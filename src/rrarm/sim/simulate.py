@@ -272,7 +272,7 @@ def simulate(
     forward_dynamics = arm.forward_dynamics if plant_dynamics is None else plant_dynamics
     n_samples = sample_count(duration, output_rate)
     t_eval = np.arange(n_samples) / output_rate
-    y0 = np.concatenate([q0, qd0, initial_controller_state(controller)])
+    y0 = np.concatenate([q0, qd0, initial_controller_state(controller, q0, qd0)])
     n_loop = y0.size
     if integrand is not None:
         y0 = np.concatenate([y0, integrand_initial(integrand, controller, y0, limit)])
