@@ -555,3 +555,26 @@ def test_only_the_adaptive_laws_draw_an_adaptation_figure(tmp_path):
 
     controller = json.loads((out / "metrics.json").read_text())["scenario"]["controller"]
     assert "estimates" not in controller and "force_error_integral" in controller["state"]
+
+
+def test_with_the_inner_velocity_loop_p_only_holds_the_commanded_force():
+    # Sec. 9.4.2: without position feedback along n, m_d x_n'' + k_D x_n' = -k_P k_F e_f; at rest e_f = 0 with P only
+    # (the position loop's P-only rest keeps an error: half of f_d in the test above).
+    # Free space, the tip approaches at k_P k_F f_d / k_D = 1.5 cm/s: it starts 1 cm from the wall.
+    scenario = _force_scenario(inner_loop="velocity", kf=1e-4, ki=0.0)
+    q0 = ARM.inverse_kinematics(np.array([1.29, 0.8]))
+    scenario = dataclasses.replace(scenario, q0=tuple(float(v) for v in q0))
+    run = rrarm.run_scenario(scenario)
+    checks = {c.name: c for c in run.verdict.checks}
+    assert run.verdict.passed and checks["force_loop_stable"].measured == 0.0
+    assert run.controller.pressing_force(run.result.contact.exerted_force[-1]) == pytest.approx(10.0, rel=1e-9)
+    assert run.result.p[-1] == pytest.approx([1.3 + 10.0 / 1e4, 0.8], abs=1e-9)
+    # PI on the velocity loop: stable iff k_D k_F > m_d k_I, i.e. k_I < 6e-3 m/(N s) here.
+    pi = rrarm.run_scenario(dataclasses.replace(_force_scenario(inner_loop="velocity", kf=1e-4, ki=3e-3),
+                                                q0=scenario.q0))
+    assert pi.verdict.passed and {c.name: c for c in pi.verdict.checks}["steady_force"].measured < 1e-9
+    with pytest.raises(rrarm.ScenarioError, match=r"\[controller\]\.ki: .*k_D k_F k = 60 > m_d k_I k = 80; lower ki "
+                                                  r"below 0\.006"):
+        _force_scenario(inner_loop="velocity", kf=1e-4, ki=8e-3)
+    with pytest.raises(rrarm.ScenarioError, match=r"\[controller\]\.kf: must be > 0 m/N with the inner velocity loop"):
+        _force_scenario(inner_loop="velocity", kf=0.0)

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..control.interaction import force_loop_routh
 from ..model.arm import RRArm
 from ..sim.result import SimulationResult
 from .verdict import Check
@@ -219,15 +220,19 @@ def force_control_checks(result: SimulationResult, controller, *, exact_model: b
         f_inf) <= 1e-6, f_inf = f_d with an integral) and ``steady_position`` (|x(T) - x_inf| <= 1 um).
     """
     wall = controlled_wall(result.contact.environment if result.contact is not None else None, controller.normal)
-    stable_doc = "m_d k_I k / (k_D (1 + k_F k)): the force loop's Routh-Hurwitz ratio, stable below 1"
-    force_doc = "|f(T) - f_inf| / max(1 N, f_inf), f_inf = f_d (PI) or k (n'(x_r - x_d) + k_F f_d) / (1 + k k_F) (P)"
+    stable_doc = ("m_d k_I k / (k_D k_F k): the force loop's Routh-Hurwitz ratio, stable below 1" if
+                  controller.inner_loop == "velocity" else
+                  "m_d k_I k / (k_D (1 + k_F k)): the force loop's Routh-Hurwitz ratio, stable below 1")  # fmt: skip
+    force_doc = ("|f(T) - f_inf| / max(1 N, f_inf), f_inf = f_d (PI, or the velocity loop) or "
+                 "k (n'(x_r - x_d) + k_F f_d) / (1 + k k_F) (P on the position loop)")
     position_doc = "|x(T) - x_inf|, x_inf: f_inf / k inside the wall, at x_d along it"
     if wall is None:
         why = "no wall has the law's normal"
         return [Check(name, doc, None, tol, unit, None, why) for name, doc, tol, unit in
                 (("force_loop_stable", stable_doc, 1.0, ""), ("steady_force", force_doc, STEADY_FORCE_TOLERANCE, ""),
                  ("steady_position", position_doc, STEADY_POSITION_TOLERANCE, "m"))]  # fmt: skip
-    ratio = controller.md * controller.ki * wall.stiffness / (controller.kd * (1.0 + controller.kf * wall.stiffness))
+    stable, unstable = controller_routh(controller, wall.stiffness)
+    ratio = unstable / stable if stable > 0.0 else np.inf
     checks = [Check("force_loop_stable", stable_doc, ratio, 1.0, "", ratio < 1.0)]
     reason = _rest_premise(result, controller, "" if exact_model else (
         "the controller's model is not the plant (the inner loop's decoupling, the rest's premise)"))
@@ -541,3 +546,8 @@ def admittance_checks(result: SimulationResult, plant: RRArm, controller, *, exa
     rest = compliance_checks(result, controller, exact_model=exact_model,
                              model_premise="the inner loop's decoupling, the premise of x_inf, is not exact")
     return [inner, *rest]
+
+
+def controller_routh(controller, stiffness: float) -> tuple[float, float]:
+    """(stable side, unstable side) of a force controller's Routh-Hurwitz condition on a wall of ``stiffness``."""
+    return force_loop_routh(controller.md, controller.kd, controller.kf, controller.ki, stiffness, controller.inner_loop)

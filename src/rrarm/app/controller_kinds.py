@@ -38,7 +38,8 @@ from ..analysis.interaction import (compliance_checks, compliance_steady_state, 
                                    impedance_residual)  # fmt: skip
 from ..analysis.sliding_mode import sliding_mode_checks
 from ..analysis.verdict import Check
-from ..control.interaction import AdmittanceController, ForceController, HybridController, ImpedanceController
+from ..control.interaction import (INNER_LOOPS, AdmittanceController, ForceController, HybridController,
+                                   ImpedanceController, force_loop_routh)  # fmt: skip
 from ..control.adaptive import AdaptiveController, DEFAULT_ADAPTATION_GAIN, DEFAULT_ADAPTIVE_KD, DEFAULT_SLIDING_GAIN
 from ..control.controllers import (DEFAULT_DAMPING_RATIO, DEFAULT_NATURAL_FREQUENCY, JointComputedTorqueController,
                                    JointPDController, OperationalSpaceController, OperationalSpacePDController,
@@ -318,6 +319,7 @@ class ForceSettings:
     kf: float = 0.0
     ki: float = 1e-3
     allow_unstable: bool = False
+    inner_loop: str = "position"
 
     def __post_init__(self):
         normal = _pair(self.normal, "normal", "", positive=False)
@@ -333,6 +335,12 @@ class ForceSettings:
             if not (math.isfinite(value) and (value > 0.0 if strict else value >= 0.0)):
                 raise FieldError(name, f"must be {'>' if strict else '>='} 0 {unit}, got {value!r}")
             _set(self, name, float(value))
+        if self.inner_loop not in INNER_LOOPS:
+            raise FieldError("inner_loop", f"must be one of {', '.join(repr(v) for v in INNER_LOOPS)}, got "
+                                           f"{self.inner_loop!r}")  # fmt: skip
+        if self.inner_loop == "velocity" and self.kf == 0.0:
+            raise FieldError("kf", "must be > 0 m/N with the inner velocity loop: without position feedback only k_F "
+                                   "holds the force (k_D k_F > m_d k_I)")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -716,9 +724,9 @@ def _force_design(ctrl, wall) -> dict:
     """The force loop on the wall: its Routh-Hurwitz ratio, the largest stable k_I, the rest it comes to."""
     if not np.allclose(wall.normal, ctrl.normal, rtol=0.0, atol=1e-12):
         return {"note": "not the wall the force is controlled on"}
-    stable = ctrl.kd * (1.0 + ctrl.kf * wall.stiffness)
+    stable, unstable = force_loop_routh(ctrl.md, ctrl.kd, ctrl.kf, ctrl.ki, wall.stiffness, ctrl.inner_loop)
     x_inf, f_inf = ctrl.steady_state(wall)
-    return {"routh_ratio": ctrl.md * ctrl.ki * wall.stiffness / stable, "ki_limit_m_n_s": stable / (ctrl.md * wall.stiffness),
+    return {"routh_ratio": unstable / stable, "ki_limit_m_n_s": stable / (ctrl.md * wall.stiffness),
             "steady_force_n": f_inf, "steady_position_m": [float(v) for v in x_inf]}  # fmt: skip
 
 
@@ -736,13 +744,13 @@ def _force_premise(law, environment):
     if missing is not None:
         return missing
     wall = controlled_wall(environment, law.normal)
-    margin = law.kd * (1.0 + law.kf * wall.stiffness) - law.md * law.ki * wall.stiffness
-    if margin <= 0.0 and not law.allow_unstable:
-        limit = law.kd * (1.0 + law.kf * wall.stiffness) / (law.md * wall.stiffness)
+    stable, unstable = force_loop_routh(law.md, law.kd, law.kf, law.ki, wall.stiffness, law.inner_loop)
+    if stable <= unstable and not law.allow_unstable:
+        limit = stable / (law.md * wall.stiffness)
+        side = "k_D k_F k" if law.inner_loop == "velocity" else "k_D (1 + k_F k)"
         return "ki", (f"the force loop is beyond its stability limit on the wall (k = {wall.stiffness:g} N/m): "
-                      f"Routh-Hurwitz needs k_D (1 + k_F k) = {law.kd * (1 + law.kf * wall.stiffness):.4g} > m_d k_I k"
-                      f" = {law.md * law.ki * wall.stiffness:.4g}; lower ki below {limit:.3g} m/(N s), or set "
-                      "allow_unstable = true to run it anyway")  # fmt: skip
+                      f"Routh-Hurwitz needs {side} = {stable:.4g} > m_d k_I k = {unstable:.4g}; lower ki below "
+                      f"{limit:.3g} m/(N s), or set allow_unstable = true to run it anyway")  # fmt: skip
     return None
 
 
@@ -1081,17 +1089,22 @@ CONTROLLERS.add(Kind(
           Key("ki", "number", "k_I, the force loop's integral gain (0: P only)", "m/(N s)", default=1e-3,
               what="m/(N s), >= 0"),
           Key("allow_unstable", "boolean", "run a force loop beyond its Routh-Hurwitz limit anyway", default=False,
-              what="true or false")),
+              what="true or false"),
+          Key("inner_loop", "string", "the inner loop along the normal: a position loop the force moves the target "
+              "of (sec. 9.4.1), or a velocity loop, the position feedback removed (sec. 9.4.2)", default="position",
+              choices=INNER_LOOPS, what="the inner loop")),
     build=lambda s, *, arm_hat, reference: ForceController(arm_hat, reference, s.law.normal, s.law.force,
-                                                           s.law.md, s.law.kd, s.law.kp, s.law.kf, s.law.ki),
+                                                           s.law.md, s.law.kd, s.law.kp, s.law.kf, s.law.ki,
+                                                           inner_loop=s.law.inner_loop),
     paths=frozenset({RUN_COMMAND}),
     theory="the force loop's Routh-Hurwitz ratio below 1; at rest f(T) = f_inf (f_d with an integral) to 1e-6 "
            "and x(T) = x_inf to 1 um",
     checks=_force_checks,
-    caption=lambda c: (f"f_d = {c.force:g} N, k_F = {c.kf:g} m/N, k_I = {c.ki:g} m/(N s); inner M_d = {c.md:g} kg, "
+    caption=lambda c: (f"f_d = {c.force:g} N, k_F = {c.kf:g} m/N, k_I = {c.ki:g} m/(N s); inner {c.inner_loop} loop "
+                       f"M_d = {c.md:g} kg, "
                        f"K_D = {c.kd:g} N s/m, K_P = {c.kp:g} N/m"),
     describe=lambda c: {"normal": list(c.normal), "force_n": c.force, "md_kg": c.md, "kd_n_s_m": c.kd,
-                        "kp_n_m": c.kp, "kf_m_n": c.kf, "ki_m_n_s": c.ki},
+                        "kp_n_m": c.kp, "kf_m_n": c.kf, "ki_m_n_s": c.ki, "inner_loop": c.inner_loop},
     tracking=False, sampled_control=False, noun="the force controller", contact_theory=_force_theory,
     premise=_force_premise, contact_design=_force_design,
 ))  # fmt: skip

@@ -26,7 +26,8 @@ from ..model.arm import RRArm
 from ..model.linalg2 import solve_2x2
 from .controllers import _check_model_and_reference, gains_from_natural_frequency, positive_diagonal
 
-__all__ = ["ImpedanceController", "AdmittanceController", "ForceController", "HybridController"]
+__all__ = ["ImpedanceController", "AdmittanceController", "ForceController", "HybridController", "force_loop_routh",
+           "INNER_LOOPS"]
 
 
 @dataclass(frozen=True)
@@ -213,9 +214,41 @@ class AdmittanceController:
         return self.torque_and_rate(t, q, qd, np.concatenate([x_d, xd_d]))[0]
 
 
+#: The inner loops of direct force control: a position loop the force moves the target of, or a velocity loop.
+INNER_LOOPS = ("position", "velocity")
+
+
+def force_loop_routh(md: float, kd: float, kf: float, ki: float, stiffness: float, inner_loop: str = "position"):
+    """Both sides of the force loop's Routh-Hurwitz condition on an elastic wall: stable iff the first is larger.
+
+    Along the normal the loop's characteristic polynomial is m_d s^3 + k_D s^2 + k_P (1 + k_F k) s + k_P k_I k with
+    the inner position loop, m_d s^3 + k_D s^2 + k_P k_F k s + k_P k_I k with the inner velocity loop (its
+    position feedback removed), so the conditions are k_D (1 + k_F k) > m_d k_I k and k_D k_F k > m_d k_I k.
+    With k_I = 0 the first is always met; the second needs k_F > 0 (else nothing holds the force).
+
+    Parameters
+    ----------
+    md, kd : float
+        The inner loop's apparent mass [kg] and damping [N s/m].
+    kf, ki : float
+        The force loop's proportional [m/N] and integral [m/(N s)] gains.
+    stiffness : float
+        k [N/m].
+    inner_loop : {"position", "velocity"}
+
+    Returns
+    -------
+    (float, float)
+        (stable side, unstable side) [N s/m].
+    """
+    if inner_loop == "velocity":
+        return kd * kf * stiffness, md * ki * stiffness
+    return kd * (1.0 + kf * stiffness), md * ki * stiffness
+
+
 @dataclass(frozen=True)
 class ForceController:
-    """Direct force control with an inner position loop (Siciliano et al., sec. 9.4.1), along a wall's normal.
+    """Direct force control with an inner position or velocity loop (Siciliano et al., sec. 9.4), along a wall's normal.
 
     An outer loop on the force error e_f = f_d - f, f = -n . h_e the force the tip presses along -n with, moves the
     inner loop's target into the wall: x_F = x_d - (k_F e_f + k_I integral of e_f) n. The inner loop,
@@ -223,7 +256,8 @@ class ForceController:
     tip a mass-spring-damper driven by x_F whatever the contact force (the sensor's reading is compensated). On an
     elastic wall of stiffness k the normal axis obeys m_d s^3 + k_D s^2 + k_P (1 + k_F k) s + k_P k_I k = 0,
     stable (Routh-Hurwitz) if and only if k_D (1 + k_F k) > m_d k_I k; at rest f = f_d (k_I > 0) and the tip sits
-    f_d / k inside the wall, at x_d along it.
+    f_d / k inside the wall, at x_d along it. The inner velocity loop (``inner_loop="velocity"``) is described with
+    the parameter.
 
     Parameters
     ----------
@@ -241,9 +275,14 @@ class ForceController:
     kf : float
         Proportional gain of the force loop [m/N], >= 0.
     ki : float
-        Integral gain of the force loop [m/(N s)], >= 0 (0: P only, a steady force error in closed form).
+        Integral gain of the force loop [m/(N s)], >= 0 (0: P only, a steady force error in closed form with the
+        position loop, none with the velocity loop).
     sensor : callable or None
         ``sensor(q, qd) -> h_e`` [N]; bound by the simulation (:meth:`with_force_sensor`), 0 without one.
+    inner_loop : {"position", "velocity"}
+        "velocity" (sec. 9.4.2): along the normal the position feedback is removed and the force loop's output
+        drives the tip through the damping alone, m_d x_n'' = -k_D x_n' - k_P (k_F e_f + k_I integral e_f):
+        at rest f = f_d even with P only; stable iff k_D k_F > m_d k_I. Along the wall the position loop stays.
     """
 
     arm_hat: RRArm
@@ -256,6 +295,7 @@ class ForceController:
     kf: float = 0.0
     ki: float = 1e-3
     sensor: Callable | None = None
+    inner_loop: str = "position"
     #: The integral of the force error [N s]: the law's state, integrated with the arm (a CSV column).
     state_names = ("force_error_integral",)
 
@@ -273,6 +313,8 @@ class ForceController:
                 raise ValueError(f"{name} must be a finite number {'>' if strict else '>='} 0 {unit}, "
                                  f"got {getattr(self, name)!r}")  # fmt: skip
             object.__setattr__(self, name, value)
+        if self.inner_loop not in INNER_LOOPS:
+            raise ValueError(f"inner_loop must be one of {', '.join(INNER_LOOPS)}, got {self.inner_loop!r}")
 
     def with_force_sensor(self, sensor: Callable) -> "ForceController":
         """This law reading ``sensor``."""
@@ -293,9 +335,18 @@ class ForceController:
         h_e = np.asarray(self.sensor(q, qd), dtype=float) if self.sensor is not None else np.zeros(2)
         force_error = self.force - self.pressing_force(h_e)
         x_d, xd_d, xdd_d = (np.asarray(v, dtype=float) for v in self.reference(t))
-        target = x_d - (self.kf * force_error + self.ki * float(state[0])) * np.asarray(self.normal)
+        n = np.asarray(self.normal)
+        push = self.kf * force_error + self.ki * float(state[0])  # [m]: how far into the wall the loop asks
         jac = arm.jacobian(q)
-        acceleration = xdd_d + (self.kd * (xd_d - jac @ qd) + self.kp * (target - arm.tip_position(q))) / self.md
+        xd = jac @ qd
+        if self.inner_loop == "velocity":
+            # Along the wall the position loop on x_d; along n only the damping, driven by the force loop.
+            along = xdd_d + (self.kd * (xd_d - xd) + self.kp * (x_d - arm.tip_position(q))) / self.md
+            normal = (-self.kd * float(n @ xd) - self.kp * push) / self.md
+            acceleration = along - float(n @ along) * n + normal * n
+        else:
+            target = x_d - push * n
+            acceleration = xdd_d + (self.kd * (xd_d - xd) + self.kp * (target - arm.tip_position(q))) / self.md
         y = solve_2x2(jac, acceleration - arm.jacobian_dot(q, qd) @ qd)
         return arm.inverse_dynamics(q, qd, y) + jac.T @ h_e, np.array([force_error])
 
@@ -304,20 +355,24 @@ class ForceController:
         return self.torque_and_rate(t, q, qd, np.zeros(1))[0]
 
     def routh_margin(self, stiffness: float) -> float:
-        """k_D (1 + k_F k) - m_d k_I k [N s/m] on a wall of stiffness k [N/m]: > 0 exactly where the loop is stable."""
-        return self.kd * (1.0 + self.kf * stiffness) - self.md * self.ki * stiffness
+        """The Routh-Hurwitz margin [N s/m] on a wall of stiffness k [N/m] (:func:`force_loop_routh`): > 0 exactly
+        where the loop is stable; k_D (1 + k_F k) - m_d k_I k with the position loop."""
+        stable, unstable = force_loop_routh(self.md, self.kd, self.kf, self.ki, stiffness, self.inner_loop)
+        return stable - unstable
 
     def steady_state(self, wall) -> tuple[np.ndarray, float]:
         """The rest on ``wall`` (its normal the law's): tip position x_inf [m], shape (2,), and force f_inf [N].
 
-        With k_I > 0, f_inf = f_d; with P only, f_inf = k (n . (x_r - x_d) + k_F f_d) / (1 + k k_F). The tip rests
-        f_inf / k inside the wall, at x_d's place along it.
+        With k_I > 0 or the velocity loop, f_inf = f_d; with P only on the position loop,
+        f_inf = k (n . (x_r - x_d) + k_F f_d) / (1 + k k_F). The tip rests f_inf / k inside the wall, at x_d's place
+        along it.
         """
         n = np.asarray(self.normal)
         x_d = np.asarray(self.reference(0.0)[0], dtype=float)
         k = wall.stiffness
         gap = float(n @ (np.asarray(wall.point) - x_d))  # > 0: x_d lies outside the wall by this much
-        force = self.force if self.ki > 0.0 else k * (gap + self.kf * self.force) / (1.0 + k * self.kf)
+        integral = self.ki > 0.0 or self.inner_loop == "velocity"
+        force = self.force if integral else k * (gap + self.kf * self.force) / (1.0 + k * self.kf)
         normal_coordinate = float(n @ np.asarray(wall.point)) - force / k
         return x_d + (normal_coordinate - float(n @ x_d)) * n, force
 
