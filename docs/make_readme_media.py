@@ -9,7 +9,9 @@ error norms of scenarios/studies/mass_error.toml) and docs/report.png (the
 top of the vertical case's report in headless Chromium), docs/sweep_gains.png
 (the settling-time heat map of scenarios/sweeps/gains.toml) and
 docs/compare_model_learning.png (the error norms of
-scenarios/studies/model_learning.toml: a minute of simulated time each).
+scenarios/studies/model_learning.toml: a minute of simulated time each) and
+docs/sweep_force_loop_stability.png (scenarios/sweeps/force_loop_stability.toml's
+map: 30 runs with a wall, about 45 s on two cores).
 """
 
 from dataclasses import replace
@@ -91,9 +93,19 @@ def sweep_figure():
     plot_sweep_heatmap(result, "settling_time_s").savefig(HERE / "sweep_gains.png", dpi=80)
 
 
+def force_sweep_figure():
+    """docs/sweep_force_loop_stability.png: the force loop's runs over the Routh-Hurwitz boundary."""
+    from rrarm.app.sweep import load_sweep, run_sweep
+    from rrarm.viz.force_sweep_figures import plot_force_stability_map
+
+    result = run_sweep(load_sweep(HERE.parent / "scenarios" / "sweeps" / "force_loop_stability.toml"), workers=2)
+    plot_force_stability_map(result).savefig(HERE / "sweep_force_loop_stability.png", dpi=70)
+
+
 if __name__ == "__main__":
     main()
     comparison_figure()
     report_screenshot()
     sweep_figure()
     model_learning_figure()
+    force_sweep_figure()

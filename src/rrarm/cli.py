@@ -251,6 +251,34 @@ def _whole_number_at_least_one(text: str) -> int:
     return value
 
 
+def _sweep_on_reference_path(sweep, args, out: Path) -> int:
+    """A sweep of a base with walls: each run as `rrarm run` runs it, in worker processes (or on a Dask cluster)."""
+    from .app.cluster import dask_client
+    from .app.reference_sweep import reference_seconds
+    from .app.sweep import run_sweep
+    from .io.cases import worker_count
+    from .io.folders import write_sweep
+    from .io.progress import ProgressBoard
+    from .sim.limits import duration_text
+
+    workers = worker_count(sweep.n_runs, args.workers)
+    where = f"on the Dask cluster at {args.dask}" if args.dask else (
+        f"in {workers} process{'es' if workers > 1 else ''}")  # fmt: skip
+    print(f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s with walls, each on the "
+          f"reference path (the simulation and verdict of `rrarm run`), {where}: about "
+          f"{duration_text(reference_seconds(sweep.base, sweep.n_runs, workers))}")  # fmt: skip
+    board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done", unit="run")
+    with dask_client(address=args.dask) as client:
+        result = run_sweep(sweep, progress=lambda done, total: board.update(sweep.name, done, total), client=client,
+                           workers=workers)  # fmt: skip
+    _write(out, lambda: write_sweep(result, out))
+    verdicts = ", ".join(f"{count} {label}" for label, count in result.summary()["verdicts"].items())
+    print(f"{sweep.name}: {sweep.n_runs} runs ({sweep.kind}), {result.summary()['succeeded']} completed; "
+          f"verdicts: {verdicts}")  # fmt: skip
+    print(f"  files in {out}/")
+    return 0
+
+
 def _cmd_sweep(args) -> int:
     from .app.cluster import dask_client
     from .app.sweep import fallback_notice, load_sweep, run_sweep
@@ -261,6 +289,8 @@ def _cmd_sweep(args) -> int:
     sweep = load_sweep(args.sweep)
     out = Path(args.out) if args.out else Path("out") / f"sweep-{sweep.name}"
     _refuse_a_file_as_folder(out)
+    if sweep.kernel == "reference":
+        return _sweep_on_reference_path(sweep, args, out)
     notice = fallback_notice(sweep)
     if notice is not None:
         print(f"rrarm: note: {notice}", file=sys.stderr)

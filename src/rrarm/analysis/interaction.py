@@ -29,7 +29,7 @@ from .verdict import Check
 
 __all__ = ["compliance_steady_state", "compliance_checks", "impedance_residual", "impedance_checks", "force_control_checks",
            "controlled_wall", "hybrid_residuals", "hybrid_checks", "predicted_release", "hybrid_force_in_closed_form",
-           "admittance_inner_residual", "admittance_checks",
+           "admittance_inner_residual", "admittance_checks", "force_error_growth_rate",
            "STEADY_POSITION_TOLERANCE", "STEADY_FORCE_TOLERANCE", "REST_SPEED", "IMPEDANCE_RESIDUAL_TOLERANCE",
            "RELEASE_TIME_TOLERANCE"]
 
@@ -39,6 +39,9 @@ STEADY_POSITION_TOLERANCE = 1e-6
 STEADY_FORCE_TOLERANCE = 1e-6
 #: Tip speed [m/s] below which a run's end counts as at rest (a steady-state check applies).
 REST_SPEED = 1e-6
+#: And the walls' force must change by less than this fraction of itself (at least 1 N) per second: on a stiff
+#: wall a force still settling moves the tip by nanometres (delta' = f' / k), slower than REST_SPEED.
+REST_FORCE_RATE = 1e-6
 #: Largest residual of the impedance equation relative to its largest term.
 IMPEDANCE_RESIDUAL_TOLERANCE = 1e-9
 #: |t_loss - t_loss predicted| [s] that passes: the contact ends where the two loops' closed forms say.
@@ -83,10 +86,20 @@ def _rest_premise(result: SimulationResult, controller, model_reason: str) -> st
     x_d, xd_d, _ = (np.asarray(v, dtype=float) for v in controller.reference(result.t[-1]))
     moving = np.any(xd_d != 0.0) or np.any(x_d != np.asarray(controller.reference(0.0)[0], dtype=float))
     speed = float(np.hypot(*result.pd[-1]))
+    force_rate, force = _final_force_rate(result), float(np.hypot(*result.contact.exerted_force[-1]))
     return _stopped_early(result) or model_reason or (
         "the reference moves: the rest is a fixed reference's" if moving else
         f"the tip is still moving at the end (|p'| = {speed:.2g} m/s > {REST_SPEED:g} m/s): lengthen the run"
-        if speed > REST_SPEED else "")  # fmt: skip
+        if speed > REST_SPEED else
+        f"the force on the walls still changes at the end ({force_rate:.2g} N/s, more than {REST_FORCE_RATE:g} of "
+        f"it per second): lengthen the run" if force_rate > REST_FORCE_RATE * max(1.0, force) else "")  # fmt: skip
+
+
+def _final_force_rate(result: SimulationResult) -> float:
+    """How fast the walls in contact change their force at the run's end, k |n' p'| summed [N/s]."""
+    log = result.contact
+    return float(sum(w.stiffness * abs(float(np.asarray(w.normal) @ result.pd[-1]))
+                     for w, touching in zip(log.environment.walls, log.contact[-1]) if touching))  # fmt: skip
 
 
 def compliance_checks(result: SimulationResult, controller, *, exact_model: bool,
@@ -551,3 +564,53 @@ def admittance_checks(result: SimulationResult, plant: RRArm, controller, *, exa
 def controller_routh(controller, stiffness: float) -> tuple[float, float]:
     """(stable side, unstable side) of a force controller's Routh-Hurwitz condition on a wall of ``stiffness``."""
     return force_loop_routh(controller.md, controller.kd, controller.kf, controller.ki, stiffness, controller.inner_loop)
+
+
+def force_error_growth_rate(result: SimulationResult, controller, *, window: float = 0.1) -> float:
+    """How fast a force law's error grows (> 0) or decays (< 0) while the tip stays on the wall, measured [1/s].
+
+    Over the run's longest stretch of contact (an unstable loop ends its stretch by bouncing off the wall, where
+    e_f = f_d stops growing; a tip may bounce at its first touch; a stable one rests to the end), past its first
+    fifth: the least-squares slope of ln max |e_f| over consecutive windows of ``window`` seconds (the envelope of
+    an oscillating error), counting the windows whose maximum lies between 1e-9 f_d (the integrator's floor) and
+    0.9 f_d (still in contact). The force loop's dominant root predicts it
+    (:meth:`rrarm.control.interaction.ForceController.dominant_rate`).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run with walls.
+    controller : ForceController
+        Its ``force`` f_d and ``pressing_force``.
+    window : float
+        The envelope's window [s]; about a period of the loop's oscillation or more.
+
+    Returns
+    -------
+    float
+        NaN with fewer than three such windows.
+    """
+    t = result.t
+    error = np.abs(controller.force - np.array([controller.pressing_force(h) for h in result.contact.exerted_force]))
+    touching = np.concatenate([[False], np.any(result.contact.contact, axis=1), [False]])
+    edges = np.flatnonzero(np.diff(touching.astype(int)))
+    if edges.size == 0:
+        return float("nan")
+    starts, stops = edges[::2], edges[1::2]
+    longest = int(np.argmax(stops - starts))
+    start, stop = int(starts[longest]), int(stops[longest])
+    first = t[start] + 0.2 * (t[stop - 1] - t[start])
+    bins = np.floor((t[start:stop] - first) / window)
+    centres, peaks = [], []
+    f_d = max(1.0, controller.force)
+    for b in np.unique(bins[bins >= 0]):
+        inside = start + np.flatnonzero(bins == b)
+        if inside.size < 3:
+            continue
+        peak = float(np.max(error[inside]))
+        if 1e-9 * f_d < peak < 0.9 * controller.force:
+            centres.append(float(np.mean(t[inside])))
+            peaks.append(peak)
+    if len(peaks) < 3:
+        return float("nan")
+    return float(np.polyfit(centres, np.log(peaks), 1)[0])

@@ -727,6 +727,7 @@ def _force_design(ctrl, wall) -> dict:
     stable, unstable = force_loop_routh(ctrl.md, ctrl.kd, ctrl.kf, ctrl.ki, wall.stiffness, ctrl.inner_loop)
     x_inf, f_inf = ctrl.steady_state(wall)
     return {"routh_ratio": unstable / stable, "ki_limit_m_n_s": stable / (ctrl.md * wall.stiffness),
+            "dominant_rate_1_s": ctrl.dominant_rate(wall),
             "steady_force_n": f_inf, "steady_position_m": [float(v) for v in x_inf]}  # fmt: skip
 
 

@@ -32,7 +32,11 @@ of arm parameter ``<p>``, friction included (e.g. ``model_m2 = [-0.2, 0.0,
 0.2]``). Each value is checked as a scenario file giving it would be. The
 base scenario may use only what the batch path runs
 (:data:`rrarm.app.paths.BATCH`: every kind, with any of the loop's
-conditions); anything else is refused naming its key.
+conditions); anything else is refused naming its key. A base with walls
+(``[[environment.walls]]``) runs on the reference path instead, each run the
+simulation and verdict of ``rrarm run`` (:mod:`rrarm.app.reference_sweep`),
+and may also vary its one wall's ``wall_stiffness``, ``wall_damping`` and
+``wall_friction``.
 
 Runs are split into chunks of ``chunk_size``; each chunk is one
 :func:`simulate_batch` call, locally or as a task on a Dask cluster. Every run
@@ -54,13 +58,15 @@ import numpy as np
 
 from ..analysis.metrics import METRIC_COLUMNS
 from ..control.references import reference_workspace_problem
-from ..sim.limits import batch_seconds, sample_count
+from ..sim.limits import batch_seconds, duration_text, sample_count
 from .batch_runs import DEFAULT_BATCH_STEP, batch_kernel, batch_spec, kind_variation_keys, vary_kinds
 from .config import FieldError, Table, read_toml
 from .identification_sweep import IDENTIFY_KEYS, IdentifySettings, identification_spread, identify_runs
 from .sweep_format import (ARM_VARIATION_PARAMETERS, GRID_KEY_NAMES, GRID_KEYS, MONTE_CARLO_KEYS, RELATIVE_KEYS,
-                           SWEEP_KEYS, UNIFORM_KEYS, VARIATION_KEYS)  # fmt: skip
+                           SWEEP_KEYS, UNIFORM_KEYS, VARIATION_KEYS, WALL_VARIATION_KEYS)  # fmt: skip
 from .paths import BATCH, require_path
+from .reference_sweep import (MAX_REFERENCE_RUNS, check_points, reference_seconds, run_points, runs_on_reference_path,
+                              wall_problem)  # fmt: skip
 from .scenario import Scenario, ScenarioError, load_scenario
 
 __all__ = ["Sweep", "SweepResult", "load_sweep", "sweep_parameters", "run_sweep", "MAX_SWEEP_RUNS",
@@ -102,8 +108,9 @@ class Sweep:
 
     @property
     def kernel(self) -> str:
-        """The compiled kernel its runs take ("vectorized" or "rows", :func:`rrarm.app.batch_runs.batch_kernel`)."""
-        return batch_kernel(self.base)
+        """The compiled kernel its runs take ("vectorized" or "rows", :func:`rrarm.app.batch_runs.batch_kernel`),
+        or "reference" for a base with walls (:mod:`rrarm.app.reference_sweep`)."""
+        return "reference" if runs_on_reference_path(self.base) else batch_kernel(self.base)
 
     @property
     def n_runs(self) -> int:
@@ -140,7 +147,7 @@ def _relative_table(table: Table, base: Scenario, which: str) -> dict:
 
 def _uniform_table(table: Table, base: Scenario, origin) -> dict:
     """A [monte_carlo.uniform] table: key = [low, high], each end a value the base can take."""
-    own = (*VARIATION_KEYS, *kind_variation_keys(base))
+    own = (*VARIATION_KEYS, *kind_variation_keys(base), *(WALL_VARIATION_KEYS if base.environment is not None else ()))
     table.allowed = tuple(k for k in own if k != "noise_seed")
     for key in table.data:
         if key not in table.allowed:
@@ -178,6 +185,11 @@ def _check_grid_value(origin, base: Scenario, key: str, value: float):
     if key in kind_variation_keys(base):
         _check_kind_value(origin, base, key, value)
         return
+    if key in WALL_VARIATION_KEYS:
+        problem = wall_problem(base, key, value)
+        if problem:
+            _fail(origin, where, problem)
+        return
     if key == "torque_limit" and not value > 0.0:
         _fail(origin, where, f"every value must be > 0 (N m), got {value!r}")
     if key in ("noise_q_std_deg", "noise_qd_std_deg_s", "noise_seed") and not value >= 0.0:
@@ -201,6 +213,10 @@ def _check_grid_value(origin, base: Scenario, key: str, value: float):
 def _check_size(origin, sweep_key, base: Scenario, n_runs: int, step: float):
     """Refuse, with the estimate, a sweep too big to keep or to run."""
     samples = sample_count(base.simulation.duration, base.simulation.output_rate)
+    if runs_on_reference_path(base) and n_runs > MAX_REFERENCE_RUNS:
+        _fail(origin, sweep_key, f"{n_runs:,} runs with walls, each on the reference path (about "
+                                 f"{duration_text(reference_seconds(base, n_runs, 2))} on two cores); a sweep of a "
+                                 f"base with walls has at most {MAX_REFERENCE_RUNS:,}: fewer values or draws")  # fmt: skip
     steps = base.simulation.duration / step
     if n_runs > MAX_SWEEP_RUNS:
         _fail(origin, sweep_key, f"{n_runs:.3g} runs (about {batch_seconds(n_runs, steps, kernel=batch_kernel(base))} "
@@ -229,14 +245,16 @@ def load_sweep(path) -> Sweep:
     if "base" not in options:
         top.fail("base", "missing value: the path of the base scenario file (relative to this file)")
     base = load_scenario(path.parent / options["base"])
-    require_path(base, BATCH)
+    reference_path = runs_on_reference_path(base)  # walls: each run as `rrarm run` runs it
+    if not reference_path:
+        require_path(base, BATCH)
     name = options.get("name", path.stem)
     if not name or not all(ch.isalnum() or ch in "-_." for ch in name):
         top.fail("name", f"must be letters, digits, '-', '_' or '.', got {name!r}")
     step = options.get("step", DEFAULT_BATCH_STEP)
     if not step > 0:
         top.fail("step", f"must be a number > 0 s, got {step!r}")
-    for what, period in (("the base's duration", base.simulation.duration),
+    for what, period in () if reference_path else (("the base's duration", base.simulation.duration),
                          ("the base's output period 1/output_rate", 1.0 / base.simulation.output_rate),
                          *((("the base's control period 1/rate", 1.0 / base.controller.rate),)
                            if base.controller.rate else ())):  # fmt: skip
@@ -252,12 +270,15 @@ def load_sweep(path) -> Sweep:
     if top.has("grid"):
         table = top.sub("grid")
         own = kind_variation_keys(base)
-        table.allowed = (*VARIATION_KEYS, *own, "model_<p>", "plant_<p>")
+        walls = tuple(WALL_VARIATION_KEYS) if reference_path else ()
+        table.allowed = (*VARIATION_KEYS, *own, *walls, "model_<p>", "plant_<p>")
         if not table.data:
             table.fail(None, "must be a table of key = [values]")
         for key in table.data:
+            if key in WALL_VARIATION_KEYS and not reference_path:
+                table.fail(key, "the base has no [[environment.walls]]: wall_* keys vary a base's wall")
             if key in GRID_KEY_NAMES and not key.startswith(("model_", "plant_")) and key not in VARIATION_KEYS \
-                    and key not in own:
+                    and key not in own and key not in walls:
                 kinds = f"the base's {base.controller.type} controller and {type(base.reference).__name__} reference"
                 table.fail(key, f"not a key of {kinds}; this base's keys: {', '.join(table.allowed)}")
             if key not in GRID_KEY_NAMES:
@@ -289,6 +310,9 @@ def load_sweep(path) -> Sweep:
             mc.fail(None, "missing value: model_relative, plant_relative, uniform or noise_seed_per_draw says what "
                           "to draw")  # fmt: skip
     identify = None
+    if top.has("identify") and reference_path:
+        top.fail("identify", "identification reads a sampled controller log, and a base with walls runs under "
+                             "continuous control: drop [identify] or the walls")  # fmt: skip
     if top.has("identify"):
         table = top.sub("identify")
         table.allowed = tuple(k.name for k in IDENTIFY_KEYS)
@@ -300,9 +324,18 @@ def load_sweep(path) -> Sweep:
             table.fail("cutoff_hz", f"must be > 0 Hz, got {settings['cutoff_hz']!r}")
         identify = IdentifySettings(**settings)
     top.finish()
-    return Sweep(name=name, base=base, grid=grid, draws=draws, seed=seed, model_relative=model_rel,
-                 plant_relative=plant_rel, noise_seed_per_draw=per_draw, uniform=uniform, step=float(step),
-                 chunk_size=chunk, source=origin, identify=identify)  # fmt: skip
+    sweep = Sweep(name=name, base=base, grid=grid, draws=draws, seed=seed, model_relative=model_rel,
+                  plant_relative=plant_rel, noise_seed_per_draw=per_draw, uniform=uniform, step=float(step),
+                  chunk_size=chunk, source=origin, identify=identify)  # fmt: skip
+    if reference_path:  # every combination's scenario, as its kind reads it (a Routh-Hurwitz limit, say)
+        check_points(origin, base, _points(sweep_parameters(sweep)), "[grid]" if grid else "[monte_carlo]")
+    return sweep
+
+
+def _points(params: dict) -> list[dict]:
+    """The per-run values of a sweep's parameters, one dict per run."""
+    n = len(next(iter(params.values())))
+    return [{k: float(v[i]) for k, v in params.items()} for i in range(n)]
 
 
 def sweep_parameters(sweep: Sweep) -> dict[str, np.ndarray]:
@@ -386,6 +419,10 @@ class SweepResult:
         """Counts and quantiles of each metric (finite values), JSON-ready."""
         out = {"name": self.sweep.name, "kind": self.sweep.kind, "runs": self.n_runs,
                "succeeded": int(np.sum(self.metrics["success"])), "parameters": list(self.parameters)}  # fmt: skip
+        if "verdict" in self.metrics:  # a reference-path sweep: how many runs each verdict
+            labels = [str(v) for v in self.metrics["verdict"]]
+            out["path"] = "reference"
+            out["verdicts"] = {label: labels.count(label) for label in sorted(set(labels))}
         if self.sweep.identify is not None:
             from ..model.regressor import base_parameters
 
@@ -393,7 +430,7 @@ class SweepResult:
             out["identification"] = identification_spread(self.metrics, base_parameters(self.sweep.base.plant)
                                                            if constant else None)  # fmt: skip
         for key, values in self.metrics.items():
-            if key in ("success", "status", "identified", "friction_model", "identification_problem"):
+            if key in ("success", "status", "verdict", "identified", "friction_model", "identification_problem"):
                 continue
             finite = np.asarray(values, dtype=float)
             finite = finite[np.isfinite(finite)]
@@ -416,7 +453,7 @@ def fallback_notice(sweep: Sweep, *, compiled: bool | None = None) -> str | None
     """
     from ..sim.jit import NUMBA_AVAILABLE, NUMBA_PROBLEM
 
-    if NUMBA_AVAILABLE if compiled is None else compiled:
+    if (NUMBA_AVAILABLE if compiled is None else compiled) or runs_on_reference_path(sweep.base):
         return None
     steps = sweep.base.simulation.duration / sweep.step
     slow, fast = (batch_seconds(sweep.n_runs, steps, compiled=c, kernel=sweep.kernel) for c in (False, True))
@@ -425,7 +462,7 @@ def fallback_notice(sweep: Sweep, *, compiled: bool | None = None) -> str | None
             "(pip install numba) to run at full speed")  # fmt: skip
 
 
-def run_sweep(sweep: Sweep, *, progress=None, client=None) -> SweepResult:
+def run_sweep(sweep: Sweep, *, progress=None, client=None, workers: int = 1) -> SweepResult:
     """Run every run of a sweep, in chunks, locally or on a Dask cluster.
 
     Parameters
@@ -435,6 +472,9 @@ def run_sweep(sweep: Sweep, *, progress=None, client=None) -> SweepResult:
         ``progress(runs_done, runs_total)`` after each chunk.
     client : dask.distributed.Client, optional
         Run the chunks as tasks on this cluster; the result is identical.
+    workers : int
+        Worker processes for a base with walls, without a client (its runs are one each; a batch base's chunks
+        use a client's workers).
 
     Returns
     -------
@@ -442,6 +482,8 @@ def run_sweep(sweep: Sweep, *, progress=None, client=None) -> SweepResult:
     """
     params = sweep_parameters(sweep)
     n = len(next(iter(params.values())))
+    if runs_on_reference_path(sweep.base):
+        return _run_on_reference_path(sweep, params, progress=progress, client=client, workers=workers)
     bounds = [(a, min(a + sweep.chunk_size, n)) for a in range(0, n, sweep.chunk_size)]
     chunks = [{k: v[a:b] for k, v in params.items()} for a, b in bounds]
     outcomes = []
@@ -467,3 +509,17 @@ def run_sweep(sweep: Sweep, *, progress=None, client=None) -> SweepResult:
     metrics = {k: np.concatenate([o[0][k] for o in outcomes]) for k in outcomes[0][0]}
     errors = np.concatenate([o[1] for o in outcomes])
     return SweepResult(sweep=sweep, parameters=params, metrics=metrics, t=outcomes[0][2], error_norm=errors)
+
+
+def _run_on_reference_path(sweep: Sweep, params: dict, *, progress, client, workers) -> SweepResult:
+    """A base with walls: each run as ``rrarm run`` runs its scenario (:mod:`rrarm.app.reference_sweep`)."""
+    outcomes = run_points(sweep.base, _points(params), progress=progress, client=client, workers=workers)
+    names = list(dict.fromkeys(name for metrics, _ in outcomes for name in metrics))
+    metrics = {}
+    for name in names:
+        values = [m.get(name, math.nan) for m, _ in outcomes]
+        metrics[name] = np.asarray(values, dtype=object if name in ("status", "verdict") else None)
+    base = sweep.base.simulation
+    t = np.arange(outcomes[0][1].size) / base.output_rate
+    return SweepResult(sweep=sweep, parameters=params, metrics=metrics, t=t,
+                       error_norm=np.stack([e for _, e in outcomes]))

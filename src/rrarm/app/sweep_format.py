@@ -18,7 +18,7 @@ from .config import Key
 from .controller_kinds import CONTROLLERS
 from .reference_kinds import REFERENCES
 
-__all__ = ["VARIATION_KEYS", "GRID_KEYS", "GRID_KEY_NAMES", "SWEEP_KEYS", "MONTE_CARLO_KEYS", "RELATIVE_KEYS",
+__all__ = ["VARIATION_KEYS", "WALL_VARIATION_KEYS", "GRID_KEYS", "GRID_KEY_NAMES", "SWEEP_KEYS", "MONTE_CARLO_KEYS", "RELATIVE_KEYS",
            "UNIFORM_KEYS", "ARM_VARIATION_PARAMETERS", "GRIDDABLE_TYPES", "kind_grid_keys", "sweepable_keys"]
 
 #: What a sweep may vary per run of the loop itself, with its doc and unit (the kinds' keys and ``model_<p>``,
@@ -28,6 +28,13 @@ VARIATION_KEYS = {
     "noise_q_std_deg": ("standard deviation of the measured angles (the base needs a rate)", "deg"),
     "noise_qd_std_deg_s": ("standard deviation of the measured rates", "deg/s"),
     "noise_seed": ("seed of the measurement noise", ""),
+}
+#: What a sweep may vary of the base's wall (a base with one [[environment.walls]]): key -> (doc, unit, Wall field).
+#: Such a base runs on the reference path, each run the simulation of ``rrarm run``.
+WALL_VARIATION_KEYS = {
+    "wall_stiffness": ("the wall's stiffness k (a base with one wall)", "N/m", "stiffness"),
+    "wall_damping": ("the wall's damping c (a base with one wall)", "N s/m", "damping"),
+    "wall_friction": ("the wall's friction coefficient mu (a base with one wall)", "", "friction"),
 }
 #: The arm parameters a sweep may vary by a relative error (``model_<p>``, ``plant_<p>``): all, friction included.
 ARM_VARIATION_PARAMETERS = ARM_PARAMETERS
@@ -64,6 +71,8 @@ def kind_grid_keys() -> tuple[Key, ...]:
 
 #: [grid]: every key a sweep may vary, each a list of values.
 GRID_KEYS = (*(Key(name, "list_of_numbers", doc, unit, what="values") for name, (doc, unit) in VARIATION_KEYS.items()),
+             *(Key(name, "list_of_numbers", doc, unit, what="values")
+               for name, (doc, unit, _) in WALL_VARIATION_KEYS.items()),
              *kind_grid_keys(),
              *(Key(f"{w}_{p}", "list_of_numbers", f"relative error of the {'controller model' if w == 'model' else 'plant'}"
                    f"'s {p} (0.2 = 20 % more)", what="values") for w in ("model", "plant")

@@ -27,7 +27,7 @@ from ..model.linalg2 import solve_2x2
 from .controllers import _check_model_and_reference, gains_from_natural_frequency, positive_diagonal
 
 __all__ = ["ImpedanceController", "AdmittanceController", "ForceController", "HybridController", "force_loop_routh",
-           "INNER_LOOPS"]
+           "force_loop_polynomial", "INNER_LOOPS"]
 
 
 @dataclass(frozen=True)
@@ -246,6 +246,37 @@ def force_loop_routh(md: float, kd: float, kf: float, ki: float, stiffness: floa
     return kd * (1.0 + kf * stiffness), md * ki * stiffness
 
 
+def force_loop_polynomial(md: float, kd: float, kp: float, kf: float, ki: float, stiffness: float, damping: float,
+                          inner_loop: str = "position") -> np.ndarray:
+    """The force loop's characteristic polynomial along the normal on a Kelvin-Voigt wall, highest power first.
+
+    With the penetration xi, the wall's force f = k xi + c xi' and e_f = f_d - f, the inner position loop gives
+    m_d s^3 + (k_D + k_P k_F c) s^2 + k_P (1 + k_F k + k_I c) s + k_P k_I k, the velocity loop the same without
+    the 1; with k_I = 0 the loop is second order (the integral's root at 0 removed). With c = 0 the Routh-Hurwitz
+    condition is :func:`force_loop_routh`'s; the wall's damping only adds to the left side, so that condition is
+    the conservative one.
+
+    Parameters
+    ----------
+    md, kd, kp : float
+        The inner loop's apparent mass [kg], damping [N s/m] and stiffness [N/m].
+    kf, ki : float
+        The force loop's gains [m/N], [m/(N s)].
+    stiffness, damping : float
+        The wall's k [N/m] and c [N s/m].
+    inner_loop : {"position", "velocity"}
+
+    Returns
+    -------
+    ndarray, shape (4,) or (3,)
+        Coefficients for ``numpy.roots``.
+    """
+    position = 1.0 if inner_loop == "position" else 0.0
+    if ki == 0.0:
+        return np.array([md, kd + kp * kf * damping, kp * (position + kf * stiffness)])
+    return np.array([md, kd + kp * kf * damping, kp * (position + kf * stiffness + ki * damping), kp * ki * stiffness])
+
+
 @dataclass(frozen=True)
 class ForceController:
     """Direct force control with an inner position or velocity loop (Siciliano et al., sec. 9.4), along a wall's normal.
@@ -359,6 +390,13 @@ class ForceController:
         where the loop is stable; k_D (1 + k_F k) - m_d k_I k with the position loop."""
         stable, unstable = force_loop_routh(self.md, self.kd, self.kf, self.ki, stiffness, self.inner_loop)
         return stable - unstable
+
+    def dominant_rate(self, wall) -> float:
+        """The largest real part of the force loop's roots on ``wall`` [1/s] (:func:`force_loop_polynomial`, the
+        wall's damping included): < 0 where the force error decays, its envelope's rate."""
+        roots = np.roots(force_loop_polynomial(self.md, self.kd, self.kp, self.kf, self.ki, wall.stiffness,
+                                               wall.damping, self.inner_loop))  # fmt: skip
+        return float(np.max(roots.real))
 
     def steady_state(self, wall) -> tuple[np.ndarray, float]:
         """The rest on ``wall`` (its normal the law's): tip position x_inf [m], shape (2,), and force f_inf [N].

@@ -250,6 +250,19 @@ def _write_parquet(header, rows, path) -> bool:
     return True
 
 
+def _reference_sweep_figures(result) -> dict:
+    """A sweep of a base with walls: the force loop's stability map where it applies, else the peak force."""
+    from ..viz.force_sweep_figures import draws_force_stability, plot_force_stability_map
+
+    if draws_force_stability(result):
+        return {"force_loop_stability": plot_force_stability_map(result)}
+    if len(result.sweep.grid) == 2:
+        return {"heatmap_peak_normal_force": plot_sweep_heatmap(result, "peak_normal_force_n")}
+    if len(result.sweep.grid) == 1:
+        return {"peak_normal_force": plot_sweep_line(result, "peak_normal_force_n")}
+    return {}
+
+
 def write_sweep(result, out_dir) -> list[Path]:
     """Write a sweep's per-run table (runs.csv), summary.json and figures, all or nothing.
 
@@ -280,7 +293,9 @@ def write_sweep(result, out_dir) -> list[Path]:
             from ..viz.identification_figures import plot_identification_spread
 
             figures["identification"] = plot_identification_spread(result)
-        if result.sweep.kind == "monte_carlo" and reference_kind(result.sweep.base.reference).tracking:
+        if result.sweep.kernel == "reference":  # a base with walls: no tracking metrics, the contact's instead
+            figures = _reference_sweep_figures(result)
+        elif result.sweep.kind == "monte_carlo" and reference_kind(result.sweep.base.reference).tracking:
             figures["error_envelope"] = plot_sweep_envelope(result)
         elif len(result.sweep.grid) == 2:
             figures["heatmap_settling_time"] = plot_sweep_heatmap(result, "settling_time_s")

@@ -430,6 +430,7 @@ _METRIC_LABELS = {
     "peak_torque1_n_m": "peak |tau1| [N m]",
     "peak_torque2_n_m": "peak |tau2| [N m]",
     "peak_torque_n_m": "peak |tau| of either joint [N m]",
+    "peak_normal_force_n": "peak normal force on the walls [N]",
 }
 
 
