@@ -190,17 +190,16 @@ WALL_TOML = '[initial]\nq_deg = [-20.0, 110.0]\n[controller]\ntype = "compliance
      "[environment.walls[0]].damping: damping must be"),
     ('point = [1.3, 0.0]\nstiffness = 1e4', "", "[environment.walls[0]]: missing value: a wall needs normal"),
     ('point = [1.3, 0.0]\nnormal = [-1.0, 0.0]\nstiffness = 1e4\nspring = 3.0', "", "[environment.walls[0]].spring: unknown"),
-    ('point = [1.3, 0.0]\nnormal = [-1.0, 0.0]\nstiffness = 1e4', "[controller]\nrate = 500.0\n", None),
+    ('point = [1.3, 0.0]\nnormal = [-1.0, 0.0]\nstiffness = 1e4', '[simulation]\nmethod = "RK4"\n', None),
 ])  # fmt: skip
 def test_bad_walls_are_refused_naming_the_key_and_nothing_is_written(tmp_path, wall, extra, message):
     text = WALL_TOML + f"\n[[environment.walls]]\n{wall}\n"
-    if extra:
-        text = text.replace('[controller]\ntype = "compliance"\n', "") + extra + 'type = "compliance"\n'
+    text += extra
     path = tmp_path / "wall.toml"
     path.write_text(text)
     result = rrarm_cli("run", path, "--out", tmp_path / "out", "--no-animation")
     assert result.returncode == 2 and "Traceback" not in result.stderr
-    assert (message or "[controller].rate: walls run under continuous control") in result.stderr
+    assert (message or "[simulation].method: walls need an adaptive method") in result.stderr
     assert not (tmp_path / "out").exists()
 
 
@@ -578,3 +577,59 @@ def test_with_the_inner_velocity_loop_p_only_holds_the_commanded_force():
         _force_scenario(inner_loop="velocity", kf=1e-4, ki=8e-3)
     with pytest.raises(rrarm.ScenarioError, match=r"\[controller\]\.kf: must be > 0 m/N with the inner velocity loop"):
         _force_scenario(inner_loop="velocity", kf=0.0)
+
+
+# ---------------------------------------------------------------- sampled-data control and a noisy force sensor
+
+
+def _sampled(name, duration=3.0, **extra):
+    data = tomllib.loads((INTERACTION / name).read_text())
+    data["controller"]["rate"] = 200.0
+    data["simulation"] = {"duration": duration}
+    data.update(extra)
+    return rrarm.run_scenario(rrarm.parse_scenario(data, origin=name))
+
+
+def test_sampled_control_against_a_wall_holds_the_torque_and_still_stops_at_each_contact():
+    run = _sampled("press_compliance.toml")
+    result = run.result
+    assert result.settings.method == "zero-order hold + DOP853 between ticks" and result.control.t.size == 600
+    # The held torque at each sample is the last tick's; the contact's onset is an event between ticks.
+    i = np.searchsorted(result.t, 1.0)
+    tick = np.searchsorted(result.control.t, result.t[i], side="right") - 1
+    assert np.array_equal(result.tau[i], result.control.tau[tick])
+    (onset,) = [e for e in result.contact.events if e.kind == "onset"]
+    assert onset.t * 200.0 % 1.0 != 0.0  # not at a tick: located by the solver
+    # A held torque rests where the continuous law does (the same equilibrium), so its closed form still applies.
+    checks = {c.name: c for c in run.verdict.checks}
+    assert run.verdict.passed and checks["steady_force"].measured < 1e-6 and checks["steady_position"].passed
+
+
+def test_the_force_sensor_noise_is_its_own_stream_and_the_law_reads_it():
+    noise = {"force_std": 0.5, "seed": 4}
+    quiet, noisy = _sampled("press_compliance.toml", 1.0), _sampled("press_compliance.toml", 1.0, noise=noise)
+    # Compliance control reads the joints only: the same run, its log's force differing by the sensor's noise.
+    assert np.array_equal(quiet.result.q, noisy.result.q)
+    deviation = noisy.result.control.h_measured - quiet.result.control.h_measured
+    expected = rrarm.MeasurementNoise(force_std=0.5, seed=4).force_deviations(200)
+    assert deviation == pytest.approx(expected, abs=1e-12) and 0.4 < float(np.std(expected)) < 0.6
+    assert np.array_equal(rrarm.MeasurementNoise(q_std=1e-3, seed=4).deviations(5),
+                          rrarm.MeasurementNoise(q_std=1e-3, force_std=0.5, seed=4).deviations(5))  # fmt: skip
+    # Impedance control with the sensor reads it: its torque moves with the noise, and its equation (the
+    # continuous law's) is not held against a held, noisy torque.
+    run = _sampled("circle_impedance.toml", 6.0, noise=noise)
+    checks = {c.name: c for c in run.verdict.checks}
+    assert checks["matches_impedance"].passed is None and "sampled-data control" in checks["matches_impedance"].reason
+    assert run.result.control.h_measured.shape == (1200, 2)
+
+
+def test_a_force_sensor_without_walls_or_a_rate_is_refused(tmp_path):
+    data = tomllib.loads((REPO / "scenarios" / "vertical.toml").read_text())
+    data["controller"]["rate"] = 500.0
+    data["noise"] = {"force_std": 0.1}
+    with pytest.raises(rrarm.ScenarioError, match=r"\[noise\]\.force_std: the force sensor reads the walls' force"):
+        rrarm.parse_scenario(data)
+    data = tomllib.loads((INTERACTION / "press_compliance.toml").read_text())
+    data["noise"] = {"force_std": 0.1}
+    with pytest.raises(rrarm.ScenarioError, match=r"\[noise\]: measurement noise needs sampled-data control"):
+        rrarm.parse_scenario(data)

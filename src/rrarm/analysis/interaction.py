@@ -44,6 +44,9 @@ REST_SPEED = 1e-6
 REST_FORCE_RATE = 1e-6
 #: Largest residual of the impedance equation relative to its largest term.
 IMPEDANCE_RESIDUAL_TOLERANCE = 1e-9
+#: Why an equation of the continuous law is not checked on a sampled or noisy run.
+SAMPLED_REASON = ("sampled-data control or noisy sensors: the equation is the continuous law's, which a held torque "
+                  "only approaches")
 #: |t_loss - t_loss predicted| [s] that passes: the contact ends where the two loops' closed forms say.
 RELEASE_TIME_TOLERANCE = 1e-6
 
@@ -103,7 +106,8 @@ def _final_force_rate(result: SimulationResult) -> float:
 
 
 def compliance_checks(result: SimulationResult, controller, *, exact_model: bool,
-                      model_premise: str = "its gravity compensation, the premise of x_inf, is not exact") -> list[Check]:
+                      model_premise: str = "its gravity compensation, the premise of x_inf, is not exact",
+                      noisy: bool = False) -> list[Check]:  # fmt: skip
     """The steady state of compliance control against its closed form: position and force at the run's end.
 
     Parameters
@@ -116,6 +120,8 @@ def compliance_checks(result: SimulationResult, controller, *, exact_model: bool
         Whether the controller's model is the plant (its gravity compensation exact, the premise of x_inf).
     model_premise : str
         What a wrong model breaks, for the reason of the rows not evaluated.
+    noisy : bool
+        Whether the sensors are noisy (the rest is the noise-free law's; a held torque without noise rests there).
 
     Returns
     -------
@@ -127,7 +133,9 @@ def compliance_checks(result: SimulationResult, controller, *, exact_model: bool
                 STEADY_POSITION_TOLERANCE)  # fmt: skip
     force = ("steady_force", "|h(T) - h_inf| / max(1 N, |h_inf|), h_inf = K (x_inf - x_r)", "", STEADY_FORCE_TOLERANCE)
     x_d = np.asarray(controller.reference(result.t[-1])[0], dtype=float)
-    reason = _rest_premise(result, controller, "" if exact_model else f"the controller's model is not the plant: {model_premise}")
+    model_reason = "" if exact_model else f"the controller's model is not the plant: {model_premise}"
+    reason = _rest_premise(result, controller, model_reason) or (
+        "noisy sensors: the rest is the noise-free law's" if noisy else "")
     if reason:
         return [Check(name, doc, None, tol, unit, None, reason) for name, doc, unit, tol in (position, force)]
     walls = log.environment.walls
@@ -178,7 +186,7 @@ def impedance_residual(result: SimulationResult, plant: RRArm, controller) -> tu
 
 
 def impedance_checks(result: SimulationResult, plant: RRArm, controller, *, exact_model: bool,
-                     saturated: bool) -> list[Check]:  # fmt: skip
+                     saturated: bool, continuous: bool = True) -> list[Check]:  # fmt: skip
     """The impedance equation's residual along the run, relative to its largest term, as a verdict row.
 
     Parameters
@@ -190,6 +198,8 @@ def impedance_checks(result: SimulationResult, plant: RRArm, controller, *, exac
         Whether the controller's model is the plant (the equation's premise).
     saturated : bool
         Whether a torque limit clipped the demand (the law's torque was then not applied).
+    continuous : bool
+        Whether the law ran at every instant on the true state and force (not sampled-data control, no noise).
 
     Returns
     -------
@@ -200,6 +210,7 @@ def impedance_checks(result: SimulationResult, plant: RRArm, controller, *, exac
     name, doc = "matches_impedance", f"max |M_d x~'' + K_D x~' + K_P x~ - {equation}| / its largest term"
     reason = _stopped_early(result) or (
         "the controller's model is not the plant (an exact-model check)" if not exact_model else
+        SAMPLED_REASON if not continuous else
         "saturation clipped the law's torque" if saturated else "")  # fmt: skip
     if reason:
         return [Check(name, doc, None, IMPEDANCE_RESIDUAL_TOLERANCE, "", None, reason)]

@@ -432,8 +432,10 @@ class ControllerSettings:
                             f"got {type(self.law).__name__}")  # fmt: skip
         if self.rate is not None:
             if not kind.sampled_control:
-                raise FieldError("rate", f"an {self.type} controller runs under continuous control here (its "
-                                         "estimates are integrated with the arm); remove rate")  # fmt: skip
+                noun = kind.noun or f"the {kind.title}"
+                raise FieldError("rate", f"{noun} runs under continuous control only (its state, an adaptive law's "
+                                         "estimates or a force loop's integral, is integrated with the arm, or its law "
+                                         "switches where the integrator restarts); remove rate")  # fmt: skip
             if not (math.isfinite(self.rate) and self.rate > 0.0):
                 raise FieldError("rate", f"must be > 0 Hz, got {self.rate!r}")
             _set(self, "rate", float(self.rate))
@@ -667,12 +669,17 @@ def _saturated(scenario, result) -> bool:
 
 
 def _compliance_checks(scenario, controller, result) -> Theory:
-    return Theory(checks=tuple(compliance_checks(result, controller, exact_model=_exact_model(scenario))))
+    # The law reads the joints only: the force sensor's noise leaves its rest where it was.
+    noise = scenario.noise
+    noisy = noise is not None and (any(noise.q_std) or any(noise.qd_std))
+    return Theory(checks=tuple(compliance_checks(result, controller, exact_model=_exact_model(scenario),
+                                                 noisy=noisy)))  # fmt: skip
 
 
 def _impedance_checks(scenario, controller, result) -> Theory:
     return Theory(checks=tuple(impedance_checks(result, scenario.plant, controller, exact_model=_exact_model(scenario),
-                                                saturated=_saturated(scenario, result))))  # fmt: skip
+                                                saturated=_saturated(scenario, result),
+                                                continuous=_continuous(scenario))))  # fmt: skip
 
 
 def _compliance_theory(scenario, controller, result):

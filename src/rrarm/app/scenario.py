@@ -253,7 +253,7 @@ def _read_controller(table: Table, nominal: RRArm):
 
 def _read_noise(table: Table):
     params = table.read_keys(NOISE_KEYS)
-    for field in ("q_std", "qd_std"):
+    for field in ("q_std", "qd_std", "force_std"):
         if field in params and min(params[field]) < 0.0:
             name = _key_for(table, NOISE_KEYS, field)
             table.fail(name, f"must be >= 0, got {table.data[name]!r}")
@@ -361,6 +361,9 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
         raise ScenarioError(f"{origin}: [controller].{problem[0]}: {problem[1]}")
     if noise is not None and controller.rate is None:
         raise ScenarioError(f"{origin}: [noise]: measurement noise needs sampled-data control; set [controller].rate (Hz)")
+    if noise is not None and any(noise.force_std) and environment is None:
+        raise ScenarioError(f"{origin}: [noise].force_std: the force sensor reads the walls' force: the scenario has no "
+                            "[[environment.walls]]")  # fmt: skip
 
     size = run_size_problem(_estimate(simulation, controller))
     if size is not None:
@@ -398,11 +401,8 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
 
 
 def _refuse_with_walls(origin: str, controller: ControllerSettings, simulation: SimulationSettings) -> None:
-    """What a run with walls cannot do yet: sampled-data control and fixed-step integration (contact events are
-    located by the adaptive solvers)."""
-    if controller.rate is not None:
-        raise ScenarioError(f"{origin}: [controller].rate: walls run under continuous control (the adaptive solver "
-                            "stops at each contact onset and loss); remove rate")  # fmt: skip
+    """What a run with walls cannot do: fixed-step integration (contact events are located by the adaptive
+    solvers, which integrate the plant between the ticks of sampled-data control too)."""
     if simulation.method == "RK4":
         raise ScenarioError(f"{origin}: [simulation].method: walls need an adaptive method (DOP853, RK45, ...), "
                             "which locates each contact onset and loss; RK4 would step over them")  # fmt: skip

@@ -78,6 +78,8 @@ NOISE_KEYS = (
         what="standard deviation per joint"),
     Key("seed", "integer", "seed of the noise generator, 0 to 2^64 - 1", default=0,
         what="seed of the noise generator, >= 0"),
+    Key("force_std", "pair_or_number", "standard deviation of the tip's force sensor per axis (a run with walls)",
+        "N", default=0.0, what="standard deviation per axis, N"),
 )  # fmt: skip
 PAYLOAD_KEYS = (
     Key("mass", "number", "a point mass at the tip of the plant", "kg", default=0.0, what="kg, a point mass at the tip"),

@@ -61,7 +61,7 @@ class _BudgetExceeded(Exception):
 
 
 def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval, limit, threshold, *, method, rtol,
-                         atol, max_step, integrand=None, contact=None, segments=None):  # fmt: skip
+                         atol, max_step, integrand=None, contact=None, segments=None, on_segment=None):  # fmt: skip
     """Integrate the loop under continuous control into a :class:`~rrarm.sim.trajectory.Trajectory`.
 
     y = (q, q', z, I) holds the controller's state z after the arm's, if it has one, and the integrals I of
@@ -71,22 +71,31 @@ def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval
     restarted there, so no step straddles the change of force law; the events are the trajectory's ``events``.
     With ``segments`` (``[(start, end, law), ...]`` covering [0, duration], a law that switches at known
     instants: :meth:`rrarm.control.interaction.HybridController.segments`) each segment is integrated with its
-    own law and the solver restarted at its start, so no step straddles a switch either.
+    own law and the solver restarted at its start, so no step straddles a switch either. With ``on_segment``
+    (``on_segment(k, t, y) -> law``, sampled-data control: :mod:`rrarm.sim.sampled_contact`) segment k's law is
+    made at its start from the state there, the torque the controller holds until the next tick.
     """
     budget = evaluation_budget(duration)
+    if on_segment is not None:  # a solver started at every tick: about 13 evaluations each, whatever the rate
+        budget += 20 * len(segments)
     evaluations = 0
     if segments is None:
         segments = [(0.0, float(duration), controller)]
-    loops = [closed_loop_rhs(law, forward_dynamics, limit, integrand) for _, _, law in segments]
     ends = np.array([end for _, end, _ in segments])
     segment = 0
+
+    def law_loop(k, t, y):
+        law = segments[k][2] if on_segment is None else on_segment(k, t, y)
+        return closed_loop_rhs(law, forward_dynamics, limit, integrand)
+
+    loop = law_loop(0, 0.0, np.asarray(y0, dtype=float))
 
     def rhs(t, y):
         nonlocal evaluations
         evaluations += 1
         if evaluations > budget:
             raise _BudgetExceeded
-        return loops[segment](t, y)
+        return loop(t, y)
 
     def margin(y):
         # > 0 while clear of the singularity threshold; the run stops where it reaches 0.
@@ -99,7 +108,11 @@ def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval
     events = []
 
     def start(t0, state):
-        return solver_class(method)(rhs, t0, state, float(ends[segment]), rtol=rtol, atol=atol, max_step=max_step)
+        end = float(ends[segment])
+        # A held torque's segment (a tick) is smooth: its first step tries the whole tick, not the solver's guess
+        # (two more evaluations and a cautious step at every one of thousands of ticks).
+        first = {"first_step": min(end - t0, max_step)} if on_segment is not None and end > t0 else {}
+        return solver_class(method)(rhs, t0, state, end, rtol=rtol, atol=atol, max_step=max_step, **first)
 
     try:
         solver = start(0.0, np.asarray(y0, dtype=float))
@@ -108,6 +121,7 @@ def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval
         while solver.status == "running" or (solver.status == "finished" and segment + 1 < len(segments)):
             if solver.status == "finished":  # the end of a segment: the next one's law from here
                 segment += 1
+                loop = law_loop(segment, solver.t, solver.y)
                 solver = start(solver.t, solver.y)
                 continue
             reason = solver.step()
@@ -120,7 +134,7 @@ def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval
             if stop == "diverged":
                 status, message = stop, stop_message(stop, t, y, threshold)
                 break
-            sol = solver.dense_output()
+            sol = _LazyDense(solver)
             if contact is not None:
                 walls_new = contact.event_values(y)
                 changed = contact.crossed(walls, walls_new)
@@ -176,6 +190,20 @@ def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval
                    f"{duration:g} s: its step shrank towards zero (stiff or non-physical parameters or gains)")  # fmt: skip
     return Trajectory(np.concatenate(ts), np.concatenate(ys), status, message, evaluations=evaluations,
                       events=tuple(events))
+
+
+class _LazyDense:
+    """The step's dense output, computed on first use: a step with no sample, no event and no crossing in it (most
+    steps of a sampled run at a high rate) never pays DOP853's three extra evaluations for it."""
+
+    def __init__(self, solver):
+        self._solver = solver
+        self._sol = None
+
+    def __call__(self, t):
+        if self._sol is None:
+            self._sol = self._solver.dense_output()
+        return self._sol(t)
 
 
 def _first_change(contact, sol, changed, t_old: float, t_new: float) -> tuple[float, int]:

@@ -18,12 +18,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["MeasurementNoise", "standard_normals", "NORMALS_PER_TICK", "MAX_SEED"]
+__all__ = ["MeasurementNoise", "standard_normals", "NORMALS_PER_TICK", "MAX_SEED", "FORCE_COUNTER_OFFSET"]
 
 #: Normal deviates drawn per control tick: q1, q2, q1', q2'.
 NORMALS_PER_TICK = 4
 #: Seeds are 64-bit: at most 2^64 - 1.
 MAX_SEED = 2**64 - 1
+#: The force sensor's deviates come from counters 2^62 + 2k, 2^62 + 2k + 1 of the run's stream: past any joint
+#: counter a run can reach (4 per tick), so adding a force sensor changes none of the joints' noise.
+FORCE_COUNTER_OFFSET = 2**62
 
 # SplitMix64's increment and output mix (Steele, Lea, Flood, OOPSLA 2014).
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
@@ -81,6 +84,10 @@ class MeasurementNoise:
         Standard deviation per joint angle [rad], >= 0.
     qd_std : tuple of float, shape (2,)
         Standard deviation per joint rate [rad/s], >= 0.
+    force_std : tuple of float, shape (2,)
+        Standard deviation of the tip's force sensor per axis [N], >= 0 (a run with walls; drawn from the same
+        seed's stream at counters from :data:`FORCE_COUNTER_OFFSET`, so the joints' noise is the same with or
+        without it).
     seed : int
         Seed of the run's own stream (0 to 2^64 - 1), so a run is reproducible.
 
@@ -93,9 +100,10 @@ class MeasurementNoise:
     q_std: tuple[float, float] = (0.0, 0.0)
     qd_std: tuple[float, float] = (0.0, 0.0)
     seed: int = 0
+    force_std: tuple[float, float] = (0.0, 0.0)
 
     def __post_init__(self):
-        for name in ("q_std", "qd_std"):
+        for name in ("q_std", "qd_std", "force_std"):
             value = np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (2,))
             if not np.all(np.isfinite(value)) or np.any(value < 0.0):
                 raise ValueError(f"{name} must be two finite numbers >= 0, got {getattr(self, name)!r}")
@@ -119,3 +127,18 @@ class MeasurementNoise:
         counters = np.arange(NORMALS_PER_TICK * n_ticks, dtype=np.uint64)
         z = standard_normals(np.uint64(self.seed), counters).reshape(n_ticks, NORMALS_PER_TICK)
         return z * np.array([*self.q_std, *self.qd_std])
+
+    def force_deviations(self, n_ticks: int) -> np.ndarray:
+        """The force sensor's noise at ticks 0 .. n_ticks - 1, shape (n_ticks, 2) [N].
+
+        Parameters
+        ----------
+        n_ticks : int
+
+        Returns
+        -------
+        ndarray, shape (n_ticks, 2)
+        """
+        counters = np.uint64(FORCE_COUNTER_OFFSET) + np.arange(2 * n_ticks, dtype=np.uint64)
+        z = standard_normals(np.uint64(self.seed), counters).reshape(n_ticks, 2)
+        return z * np.array(self.force_std)

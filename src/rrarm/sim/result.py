@@ -279,6 +279,8 @@ class ControlLog:
         The torque held until the next tick, after saturation [N m].
     p, p_ref : ndarray, shape (K, 2)
         True tip position and reference at the tick [m].
+    h_measured : ndarray, shape (K, 2), or None
+        What the force sensor read at the tick (the walls' force plus its noise) [N]; None without walls.
     """
 
     t: np.ndarray
@@ -290,6 +292,7 @@ class ControlLog:
     tau: np.ndarray
     p: np.ndarray
     p_ref: np.ndarray
+    h_measured: np.ndarray | None = None
 
     @property
     def e(self) -> np.ndarray:
@@ -301,16 +304,20 @@ class ControlLog:
                    "tau1_demand", "tau2_demand", "tau1", "tau2", "x", "y", "x_ref", "y_ref", "ex", "ey")  # fmt: skip
 
     def to_csv(self, path) -> None:
-        """Write the controller's grid as CSV with the header :attr:`CSV_COLUMNS`.
+        """Write the controller's grid as CSV with the header :attr:`CSV_COLUMNS` (then ``hx_measured``,
+        ``hy_measured`` with walls).
 
         Parameters
         ----------
         path : str or path-like
             The file to write (replaced if it exists).
         """
-        table = np.column_stack([self.t, self.q, self.qd, self.q_measured, self.qd_measured, self.tau_demand,
-                                 self.tau, self.p, self.p_ref, self.e])  # fmt: skip
-        _write_csv(path, self.CSV_COLUMNS, table)
+        parts = [self.t, self.q, self.qd, self.q_measured, self.qd_measured, self.tau_demand, self.tau, self.p,
+                 self.p_ref, self.e]  # fmt: skip
+        header = self.CSV_COLUMNS
+        if self.h_measured is not None:  # a run with walls: the force sensor's reading too
+            parts, header = [*parts, self.h_measured], (*header, "hx_measured", "hy_measured")
+        _write_csv(path, header, np.column_stack(parts))
 
 
 def _write_csv(path, header, table: np.ndarray, *, rows_per_write: int = 4096) -> None:

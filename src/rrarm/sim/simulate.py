@@ -12,6 +12,7 @@ controller's J^-1 is meaningless.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -26,6 +27,7 @@ from .loop import (DEFAULT_FIXED_STEP, DEFAULT_OUTPUT_RATE, DEFAULT_SINGULARITY_
                    initial_controller_state, integrand_initial, saturate)
 from .noise import MeasurementNoise
 from .result import RunSettings, SimulationResult
+from .sampled_contact import SampledContactLoop
 
 __all__ = ["SimulationSettings", "simulate", "DEFAULT_SINGULARITY_THRESHOLD", "INTEGRATION_METHODS"]
 
@@ -246,19 +248,27 @@ def simulate(
 
     fixed_step = control_rate is not None or method == "RK4"
     contact = None
+    sampled = None
     if environment is not None:
-        if fixed_step or plant_dynamics is not None:
-            raise ValueError("walls run under continuous control with an adaptive method and rrarm's plant: drop "
-                             "control_rate, method='RK4' or plant_dynamics")  # fmt: skip
+        if method == "RK4" or plant_dynamics is not None:
+            raise ValueError("walls run with an adaptive method and rrarm's plant: drop method='RK4' or "
+                             "plant_dynamics")  # fmt: skip
+        if noise is not None and any(noise.force_std) and control_rate is None:
+            raise ValueError("force-sensor noise needs sampled-data control: set control_rate")
+        fixed_step = False  # sampled-data control too: the adaptive solver between the ticks, stopping at contacts
         p0, pd0 = arm.tip_position(q0), arm.tip_velocity(q0, qd0)
         contact = ContactPlant(arm, environment, environment.initial_contact(p0, pd0))
         initial_contact = contact.contact
         plant_dynamics = contact.forward_dynamics
         if hasattr(controller, "with_environment"):  # a law holding a model of the walls (hybrid control)
             controller = controller.with_environment(environment)
-        if hasattr(controller, "with_force_sensor"):
+        if hasattr(controller, "with_force_sensor") and control_rate is None:
             controller = controller.with_force_sensor(contact.exerted_force)
-    if control_rate is not None:
+        if control_rate is not None:
+            sampled = SampledContactLoop(controller, contact, duration, control_rate, limit, noise)
+    if sampled is not None:
+        step = None
+    elif control_rate is not None:
         step = float(plant_step)
     elif method == "RK4":
         step = DEFAULT_RK4_STEP if not math.isfinite(max_step) else float(max_step)
@@ -281,6 +291,14 @@ def simulate(
             controller, forward_dynamics, arm, reference, y0, duration, t_eval, limit, singularity_threshold,
             control_rate=control_rate, noise=noise, step=step, integrand=integrand,
         )  # fmt: skip
+    elif sampled is not None:
+        trajectory = integrate_continuous(
+            controller, forward_dynamics, arm, y0, duration, t_eval, limit, singularity_threshold,
+            method=method, rtol=rtol, atol=atol, max_step=max_step, contact=contact,
+            segments=sampled.segments, on_segment=sampled.law_at,
+        )  # fmt: skip
+        trajectory = dataclasses.replace(trajectory, tau_demand=sampled.demand_at_samples(trajectory.t),
+                                         control=sampled.control_log(arm, reference))  # fmt: skip
     else:
         trajectory = integrate_continuous(
             controller, forward_dynamics, arm, y0, duration, t_eval, limit, singularity_threshold,
@@ -293,7 +311,8 @@ def simulate(
         duration_s=float(duration),
         output_rate_hz=float(output_rate),
         singularity_threshold_m2=float(singularity_threshold),
-        method=("zero-order hold + RK4" if control_rate is not None else "RK4") if fixed_step else method,
+        method=("zero-order hold + RK4" if control_rate is not None else "RK4") if fixed_step else
+        f"zero-order hold + {method} between ticks" if sampled is not None else method,
         step_s=step,
         rtol=None if fixed_step else float(rtol),
         atol=None if fixed_step else float(atol),
