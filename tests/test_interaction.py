@@ -203,15 +203,18 @@ def test_bad_walls_are_refused_naming_the_key_and_nothing_is_written(tmp_path, w
     assert not (tmp_path / "out").exists()
 
 
-def test_the_batch_and_the_explorer_refuse_walls_naming_the_key(tmp_path):
+def test_the_explorer_refuses_walls_naming_the_key_and_the_sweep_runs_them_as_run_does(tmp_path):
     scenario = tmp_path / "free_law.toml"
     scenario.write_text('[initial]\nq_deg = [-60.0, 120.0]\n[[environment.walls]]\npoint = [1.4, 0.0]\n'
                         'normal = [-1.0, 0.0]\nstiffness = 5000.0\n')  # fmt: skip
     sweep = tmp_path / "sweep.toml"
     sweep.write_text(f'base = "{scenario.name}"\n[grid]\nwn = [3.0, 5.0]\n')
-    for args in (("sweep", sweep, "--out", tmp_path / "s"), ("explore", scenario, "--no-browser", "--out", tmp_path / "e.html")):
-        result = rrarm_cli(*args)
-        assert result.returncode == 2 and "[[environment.walls]]: a Kelvin-Voigt wall is not run by" in result.stderr
+    result = rrarm_cli("explore", scenario, "--no-browser", "--out", tmp_path / "e.html")
+    assert result.returncode == 2 and "[[environment.walls]]: a Kelvin-Voigt wall is not run by" in result.stderr
+    # The compiled batch does not run walls either: a sweep runs each point as `rrarm run` does
+    # (tests/test_reference_sweep.py), saying so before it starts.
+    result = rrarm_cli("sweep", sweep, "--out", tmp_path / "s")
+    assert result.returncode == 0 and "each on the reference path" in result.stdout
 
 
 def test_mujoco_presses_the_exported_wall_to_the_same_force_and_position():

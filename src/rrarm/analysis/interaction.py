@@ -89,7 +89,8 @@ def _rest_premise(result: SimulationResult, controller, model_reason: str) -> st
     x_d, xd_d, _ = (np.asarray(v, dtype=float) for v in controller.reference(result.t[-1]))
     moving = np.any(xd_d != 0.0) or np.any(x_d != np.asarray(controller.reference(0.0)[0], dtype=float))
     speed = float(np.hypot(*result.pd[-1]))
-    force_rate, force = _final_force_rate(result), float(np.hypot(*result.contact.exerted_force[-1]))
+    force_rate = _final_force_rate(result)
+    force = float(np.hypot(*result.contact.exerted_force[-1])) if result.contact is not None else 0.0
     return _stopped_early(result) or model_reason or (
         "the reference moves: the rest is a fixed reference's" if moving else
         f"the tip is still moving at the end (|p'| = {speed:.2g} m/s > {REST_SPEED:g} m/s): lengthen the run"
@@ -101,6 +102,8 @@ def _rest_premise(result: SimulationResult, controller, model_reason: str) -> st
 def _final_force_rate(result: SimulationResult) -> float:
     """How fast the walls in contact change their force at the run's end, k |n' p'| summed [N/s]."""
     log = result.contact
+    if log is None:
+        return 0.0
     return float(sum(w.stiffness * abs(float(np.asarray(w.normal) @ result.pd[-1]))
                      for w, touching in zip(log.environment.walls, log.contact[-1]) if touching))  # fmt: skip
 
@@ -138,11 +141,11 @@ def compliance_checks(result: SimulationResult, controller, *, exact_model: bool
         "noisy sensors: the rest is the noise-free law's" if noisy else "")
     if reason:
         return [Check(name, doc, None, tol, unit, None, reason) for name, doc, unit, tol in (position, force)]
-    walls = log.environment.walls
-    touching = [w for w, c in zip(walls, log.contact[-1]) if c]
+    touching = [] if log is None else [w for w, c in zip(log.environment.walls, log.contact[-1]) if c]
     x_inf, h_inf = compliance_steady_state(controller.kp, x_d, touching)
     position_error = float(np.hypot(*(result.p[-1] - x_inf)))
-    force_error = float(np.hypot(*(log.exerted_force[-1] - h_inf)) / max(1.0, float(np.hypot(*h_inf))))
+    exerted = np.zeros(2) if log is None else log.exerted_force[-1]
+    force_error = float(np.hypot(*(exerted - h_inf)) / max(1.0, float(np.hypot(*h_inf))))
     return [Check(position[0], position[1], position_error, position[3], "m", position_error <= position[3]),
             Check(force[0], force[1], force_error, force[3], "", force_error <= force[3])]
 
