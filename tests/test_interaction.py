@@ -636,3 +636,21 @@ def test_a_force_sensor_without_walls_or_a_rate_is_refused(tmp_path):
     data["noise"] = {"force_std": 0.1}
     with pytest.raises(rrarm.ScenarioError, match=r"\[noise\]: measurement noise needs sampled-data control"):
         rrarm.parse_scenario(data)
+
+
+def test_a_graze_within_one_step_is_an_onset_and_a_loss():
+    # The exercise's circle (from its top) touches x = 1.5 m at t = 3 pi / 2; a wall 0.1 um inside that: the tip
+    # is in it for 2 acos(1 - 2e-7) / omega = 1.26 ms, within one of the solver's steps.
+    arm = rrarm.RRArm(g=9.81)
+    reference = rrarm.Circle(phase=np.pi / 2)
+    q0 = arm.inverse_kinematics(np.array([1.0, 1.5]))
+    wall = Environment((Wall(point=(1.5 - 1e-7, 0.0), normal=(-1.0, 0.0), stiffness=5000.0),))
+    result = rrarm.simulate(arm, rrarm.OperationalSpaceController(arm, reference), q0,
+                            np.linalg.solve(arm.jacobian(q0), reference(0.0)[1]), 5.0, environment=wall)  # fmt: skip
+    onset, loss = result.contact.events
+    half = np.arccos(1.0 - 2e-7)
+    assert (onset.kind, loss.kind) == ("onset", "loss")
+    assert onset.t == pytest.approx(1.5 * np.pi - half, abs=1e-6) and loss.t - onset.t == pytest.approx(2 * half, rel=1e-2)
+    # DOP853's steps (12 evaluations each, about 25 ms here) are over ten times the graze: both ends of the step
+    # lie outside the wall, and the turn of the approach inside it is what shows the contact.
+    assert 12 * 5.0 / result.settings.function_evaluations > 10 * (loss.t - onset.t)

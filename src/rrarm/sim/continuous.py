@@ -114,6 +114,7 @@ def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval
         first = {"first_step": min(end - t0, max_step)} if on_segment is not None and end > t0 else {}
         return solver_class(method)(rhs, t0, state, end, rtol=rtol, atol=atol, max_step=max_step, **first)
 
+    y_previous = np.asarray(y0, dtype=float)  # the state at each step's start
     try:
         solver = start(0.0, np.asarray(y0, dtype=float))
         g = margin(y0)
@@ -129,7 +130,9 @@ def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval
                 status = "integrator failure"
                 message = f"integrator failed at t = {solver.t:g} s: {reason}"
                 break
+            step_start = y_previous
             t_old, t, y = solver.t_old, solver.t, solver.y
+            y_previous = y
             stop = stop_status(y, arm.l1, arm.l2, -1.0)  # divergence only; the crossing is found below
             if stop == "diverged":
                 status, message = stop, stop_message(stop, t, y, threshold)
@@ -138,8 +141,10 @@ def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval
             if contact is not None:
                 walls_new = contact.event_values(y)
                 changed = contact.crossed(walls, walls_new)
-                if changed:
-                    t, wall = _first_change(contact, sol, changed, t_old, t)
+                # Both ends on one side, but the tip may have turned back within the step (a graze, a brief loss).
+                grazed = None if changed else _graze(contact, sol, step_start, y, t_old, t)
+                if changed or grazed is not None:
+                    t, wall = _first_change(contact, sol, changed, t_old, t) if changed else grazed
                     y = sol(t)
                     if margin(y) > 0.0:  # a singular stop inside the same step comes first: found below
                         last = np.searchsorted(t_eval, t, side="right")
@@ -161,6 +166,7 @@ def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval
                         # method landed: the next crossing is one out of the new phase, even an immediate one.
                         walls[wall] = np.inf if contact.contact[wall] else -np.inf
                         solver = start(t, y)
+                        y_previous = y
                         continue
                 walls = walls_new
             g_new = margin(y)
@@ -232,6 +238,44 @@ def _first_change(contact, sol, changed, t_old: float, t_new: float) -> tuple[fl
         times[wall] = brentq(value, grid[cross - 1], grid[cross], xtol=4 * _EPS, rtol=4 * _EPS)
     wall = min(times, key=times.get)
     return times[wall], wall
+
+
+def _graze(contact, sol, y_old, y_new, t_old: float, t_new: float):
+    """A phase change inside a step whose ends are both on one side: (t, wall) of the first, or None.
+
+    Out of contact, the tip can only have entered and left a wall within the step if its approach turned back
+    (the penetration's rate delta' = -n'p' from > 0 to < 0); in contact, only if its retreat did (< 0 to > 0).
+    Where it did, Brent's method finds that turn on the dense output, and where the event value there is on the
+    other side of 0, the crossing before it: a graze of a tenth of a micrometre for a millisecond is an onset
+    and a loss, not a step over the wall. Not seen: a Kelvin-Voigt wall's force vanishing and returning within
+    one step while the tip still retreats inside it (its damping term dips, the penetration does not turn).
+    """
+    from scipy.optimize import brentq  # loaded already with scipy.integrate's solvers
+
+    arm, found = contact.arm, []
+    for wall, w in enumerate(contact.environment.walls):
+        n = np.asarray(w.normal)
+
+        def rate(s, n=n):  # delta' = -n' J q'
+            state = sol(s)
+            return -float(n @ arm.tip_velocity(state[:2], state[2:4]))
+
+        r0, r1 = (-float(n @ arm.tip_velocity(v[:2], v[2:4])) for v in (y_old, y_new))
+        inside = contact.contact[wall]
+        if not ((r0 > 0.0 > r1) if not inside else (r0 < 0.0 < r1)):
+            continue
+
+        def value(s, wall=wall):
+            return contact.event_values(sol(s))[wall]
+
+        try:
+            turn = brentq(rate, t_old, t_new, xtol=4 * _EPS, rtol=4 * _EPS)
+            if (value(turn) > 0.0) == inside:  # it turned back on its own side: no change
+                continue
+            found.append((brentq(value, t_old, turn, xtol=4 * _EPS, rtol=4 * _EPS), wall))
+        except ValueError:  # the dense output's ends differ from the states' by rounding: no bracket, no turn
+            continue
+    return min(found) if found else None
 
 
 #: Points of the dense output a step is scanned on for a contact's phase change.
