@@ -172,7 +172,17 @@ class AdmittanceController:
         return self.kpt
 
     def with_force_sensor(self, sensor: Callable) -> "AdmittanceController":
-        """This law reading ``sensor``."""
+        """This law reading ``sensor``.
+
+        Parameters
+        ----------
+        sensor : callable
+            ``sensor(q, qd) -> h_e`` [N], shape (2,).
+
+        Returns
+        -------
+        AdmittanceController
+        """
         return dataclasses.replace(self, sensor=sensor)
 
     def initial_state(self) -> np.ndarray:
@@ -181,22 +191,64 @@ class AdmittanceController:
         return np.concatenate([x_d, xd_d])
 
     def initial_state_at(self, q0, qd0) -> np.ndarray:
-        """The compliant frame at t = 0: at the tip, moving with it (by the model's kinematics), shape (4,).
+        """The compliant frame at t = 0: at the tip, moving with it (by the model's kinematics).
 
         The frame then moves to the reference by the admittance's own dynamics, and the inner loop starts at rest
         on it: no initial error for a stiff inner loop to close at once.
+
+        Parameters
+        ----------
+        q0, qd0 : array_like, shape (2,)
+            The arm's initial joint angles [rad] and rates [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (4,)
+            (x_t, x_t') [m], [m/s].
         """
         arm = self.arm_hat
         return np.concatenate([arm.tip_position(np.asarray(q0, dtype=float)), arm.tip_velocity(q0, qd0)])
 
     def frame_acceleration(self, t, frame, h_e) -> np.ndarray:
-        """x_t'' [m/s^2], shape (2,), of the admittance, from the frame's state (4,) and the force h_e [N]."""
+        """The compliant frame's acceleration x_t'' by the admittance.
+
+        Parameters
+        ----------
+        t : float
+            Time [s] (the reference's).
+        frame : array_like, shape (4,)
+            (x_t, x_t') [m], [m/s].
+        h_e : array_like, shape (2,)
+            The sensed force [N].
+
+        Returns
+        -------
+        ndarray, shape (2,)
+            x_t'' [m/s^2].
+        """
         x_d, xd_d, xdd_d = (np.asarray(v, dtype=float) for v in self.reference(t))
         mt, kdt, kpt = (np.asarray(v) for v in (self.mt, self.kdt, self.kpt))
         return xdd_d - (h_e - kdt * (xd_d - frame[2:]) - kpt * (x_d - frame[:2])) / mt
 
     def torque_and_rate(self, t, q, qd, state):
-        """Joint torques [N m], shape (2,), and the compliant frame's rate (x_t', x_t''), shape (4,)."""
+        """Joint torques and the compliant frame's rate.
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+        q, qd : array_like, shape (2,)
+            Measured joint angles [rad] and rates [rad/s].
+        state : array_like, shape (4,)
+            The compliant frame (x_t, x_t') [m], [m/s].
+
+        Returns
+        -------
+        tau : ndarray, shape (2,)
+            [N m].
+        rate : ndarray, shape (4,)
+            (x_t', x_t'').
+        """
         arm = self.arm_hat
         q, qd, state = np.asarray(q, dtype=float), np.asarray(qd, dtype=float), np.asarray(state, dtype=float)
         h_e = np.asarray(self.sensor(q, qd), dtype=float) if self.sensor is not None else np.zeros(2)
@@ -348,7 +400,17 @@ class ForceController:
             raise ValueError(f"inner_loop must be one of {', '.join(INNER_LOOPS)}, got {self.inner_loop!r}")
 
     def with_force_sensor(self, sensor: Callable) -> "ForceController":
-        """This law reading ``sensor``."""
+        """This law reading ``sensor``.
+
+        Parameters
+        ----------
+        sensor : callable
+            ``sensor(q, qd) -> h_e`` [N], shape (2,).
+
+        Returns
+        -------
+        ForceController
+        """
         return dataclasses.replace(self, sensor=sensor)
 
     def initial_state(self) -> np.ndarray:
@@ -356,11 +418,38 @@ class ForceController:
         return np.zeros(1)
 
     def pressing_force(self, h_e) -> float:
-        """f = -n . h_e [N]: how hard the tip presses along -n (into the wall)."""
+        """f = -n . h_e [N]: how hard the tip presses along -n (into the wall).
+
+        Parameters
+        ----------
+        h_e : array_like, shape (2,)
+            The force the tip exerts [N].
+
+        Returns
+        -------
+        float
+        """
         return -float(h_e[0] * self.normal[0] + h_e[1] * self.normal[1])
 
     def torque_and_rate(self, t, q, qd, state):
-        """Joint torques [N m], shape (2,), and the rate of the force error's integral (e_f [N]), shape (1,)."""
+        """Joint torques and the rate of the force error's integral.
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+        q, qd : array_like, shape (2,)
+            Measured joint angles [rad] and rates [rad/s].
+        state : array_like, shape (1,)
+            The force error's integral [N s].
+
+        Returns
+        -------
+        tau : ndarray, shape (2,)
+            [N m].
+        rate : ndarray, shape (1,)
+            e_f [N].
+        """
         arm = self.arm_hat
         q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
         h_e = np.asarray(self.sensor(q, qd), dtype=float) if self.sensor is not None else np.zeros(2)
@@ -386,14 +475,34 @@ class ForceController:
         return self.torque_and_rate(t, q, qd, np.zeros(1))[0]
 
     def routh_margin(self, stiffness: float) -> float:
-        """The Routh-Hurwitz margin [N s/m] on a wall of stiffness k [N/m] (:func:`force_loop_routh`): > 0 exactly
-        where the loop is stable; k_D (1 + k_F k) - m_d k_I k with the position loop."""
+        """The Routh-Hurwitz margin on an elastic wall (:func:`rrarm.control.interaction.force_loop_routh`).
+
+        Parameters
+        ----------
+        stiffness : float
+            k [N/m].
+
+        Returns
+        -------
+        float
+            [N s/m], > 0 exactly where the loop is stable: k_D (1 + k_F k) - m_d k_I k with the position loop.
+        """
         stable, unstable = force_loop_routh(self.md, self.kd, self.kf, self.ki, stiffness, self.inner_loop)
         return stable - unstable
 
     def dominant_rate(self, wall) -> float:
-        """The largest real part of the force loop's roots on ``wall`` [1/s] (:func:`force_loop_polynomial`, the
-        wall's damping included): < 0 where the force error decays, its envelope's rate."""
+        """The largest real part of the force loop's roots on ``wall``, the wall's damping included
+        (:func:`rrarm.control.interaction.force_loop_polynomial`).
+
+        Parameters
+        ----------
+        wall : Wall
+
+        Returns
+        -------
+        float
+            [1/s], < 0 where the force error decays: its envelope's rate.
+        """
         roots = np.roots(force_loop_polynomial(self.md, self.kd, self.kp, self.kf, self.ki, wall.stiffness,
                                                wall.damping, self.inner_loop))  # fmt: skip
         return float(np.max(roots.real))
@@ -404,6 +513,18 @@ class ForceController:
         With k_I > 0 or the velocity loop, f_inf = f_d; with P only on the position loop,
         f_inf = k (n . (x_r - x_d) + k_F f_d) / (1 + k k_F). The tip rests f_inf / k inside the wall, at x_d's place
         along it.
+
+        Parameters
+        ----------
+        wall : Wall
+            The pressed wall (its normal the law's).
+
+        Returns
+        -------
+        x_inf : ndarray, shape (2,)
+            [m].
+        f_inf : float
+            [N].
         """
         n = np.asarray(self.normal)
         x_d = np.asarray(self.reference(0.0)[0], dtype=float)
@@ -510,31 +631,81 @@ class HybridController:
         return float(kp[0]), float(kd[0])
 
     def with_force_sensor(self, sensor: Callable) -> "HybridController":
-        """This law reading ``sensor``."""
+        """This law reading ``sensor``.
+
+        Parameters
+        ----------
+        sensor : callable
+            ``sensor(q, qd) -> h_e`` [N], shape (2,).
+
+        Returns
+        -------
+        HybridController
+        """
         return dataclasses.replace(self, sensor=sensor)
 
     def with_environment(self, environment) -> "HybridController":
-        """This law with its model of the environment's wall whose normal is the law's (unchanged if none is)."""
+        """This law with its model of the environment's wall whose normal is the law's (unchanged if none is).
+
+        Parameters
+        ----------
+        environment : Environment
+
+        Returns
+        -------
+        HybridController
+        """
         wall = next((w for w in environment.walls if np.allclose(w.normal, self.normal, rtol=0.0, atol=1e-12)), None)
         return dataclasses.replace(self, wall=wall) if wall is not None else self
 
     def reference_gap(self, x_d) -> np.ndarray:
-        """s = n'(x_d - x_r) [m], shape (...): how far the reference lies outside the wall (< 0: beyond it)."""
+        """s = n'(x_d - x_r): how far the reference lies outside the wall (< 0: beyond it).
+
+        Parameters
+        ----------
+        x_d : array_like, shape (..., 2)
+            Reference positions [m].
+
+        Returns
+        -------
+        ndarray, shape (...)
+            [m]; +inf without a wall.
+        """
         if self.wall is None:
             return np.full(np.shape(x_d)[:-1], np.inf)
         return (np.asarray(x_d, dtype=float) - np.asarray(self.wall.point)) @ np.asarray(self.normal)
 
     def on_wall(self, t) -> np.ndarray:
-        """Whether force control runs along n at time(s) ``t`` [s] (the reference beyond the surface), bool."""
+        """Whether force control runs along n (the reference beyond the surface, or the segment's fixed phase).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time(s) [s].
+
+        Returns
+        -------
+        ndarray of bool, shape of ``t``
+        """
         if self.phase is not None:
             return np.full(np.shape(t), self.phase == "force")
         return self.reference_gap(np.asarray(self.reference(t)[0], dtype=float).reshape(*np.shape(t), 2)) < 0.0
 
     def switch_times(self, duration: float) -> np.ndarray:
-        """The instants in (0, duration) [s] where the reference crosses the wall's surface, shape (m,).
+        """The instants in (0, duration) where the reference crosses the wall's surface.
 
         Searched on a 1 ms grid of the reference and refined by Brent's method to a few ulps: a crossing and
         its return within one millisecond are not seen (the law then stays in one phase across them).
+
+        Parameters
+        ----------
+        duration : float
+            [s].
+
+        Returns
+        -------
+        ndarray, shape (m,)
+            [s], increasing.
         """
         from scipy.optimize import brentq
 
@@ -553,7 +724,18 @@ class HybridController:
         return np.array([t for t in times if 0.0 < t < duration])
 
     def segments(self, duration: float) -> list[tuple[float, float, "HybridController"]]:
-        """The run cut where the law switches: ``(start, end, law)`` with the law's phase fixed over each [s]."""
+        """The run cut where the law switches, the law's phase fixed over each piece.
+
+        Parameters
+        ----------
+        duration : float
+            [s].
+
+        Returns
+        -------
+        list of (float, float, HybridController)
+            ``(start, end, law)`` [s], covering [0, duration].
+        """
         edges = [0.0, *self.switch_times(duration), float(duration)]
         out = []
         for start, end in zip(edges[:-1], edges[1:]):
@@ -562,7 +744,20 @@ class HybridController:
         return out
 
     def task_acceleration(self, t, q, qd) -> np.ndarray:
-        """a [m/s^2], shape (2,): the acceleration the law gives the tip at ``t``, measured ``q``, ``qd``."""
+        """The acceleration a the law gives the tip.
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+        q, qd : array_like, shape (2,)
+            Measured joint angles [rad] and rates [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (2,)
+            a [m/s^2].
+        """
         arm = self.arm_hat
         x_d, xd_d, xdd_d = (np.asarray(v, dtype=float) for v in self.reference(t))
         x, xd = arm.tip_position(q), arm.tip_velocity(q, qd)

@@ -86,7 +86,7 @@ class MeasurementNoise:
         Standard deviation per joint rate [rad/s], >= 0.
     force_std : tuple of float, shape (2,)
         Standard deviation of the tip's force sensor per axis [N], >= 0 (a run with walls; drawn from the same
-        seed's stream at counters from :data:`FORCE_COUNTER_OFFSET`, so the joints' noise is the same with or
+        seed's stream at counters from :data:`rrarm.sim.noise.FORCE_COUNTER_OFFSET`, so the joints' noise is the same with or
         without it).
     seed : int
         Seed of the run's own stream (0 to 2^64 - 1), so a run is reproducible.
