@@ -85,7 +85,7 @@ def test_python_construction_obeys_the_rules_a_file_does():
         OperationalSpaceSettings(kp=25.0, wn=5.0)
     with pytest.raises(FieldError, match="needs damping"):
         OperationalSpaceSettings(singularity_policy="damped")
-    with pytest.raises(FieldError, match="rate: an adaptive_joint controller runs under continuous control"):
+    with pytest.raises(FieldError, match="rate: the joint-space adaptive controller runs under continuous control only"):
         ControllerSettings(type="adaptive_joint", rate=100.0)
     with pytest.raises(FieldError, match="type: must be one of 'operational_space'"):
         ControllerSettings(type="lqr")
