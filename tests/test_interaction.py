@@ -654,3 +654,14 @@ def test_a_graze_within_one_step_is_an_onset_and_a_loss():
     # DOP853's steps (12 evaluations each, about 25 ms here) are over ten times the graze: both ends of the step
     # lie outside the wall, and the turn of the approach inside it is what shows the contact.
     assert 12 * 5.0 / result.settings.function_evaluations > 10 * (loss.t - onset.t)
+
+
+def test_a_comparison_with_walls_tabulates_the_contact_force(press):
+    from rrarm.io.documents import COMPARISON_COLUMNS, comparison_columns, comparison_markdown, comparison_rows
+
+    free = rrarm.run_scenario(rrarm.load_scenario(REPO / "scenarios" / "horizontal.toml"))
+    assert comparison_columns([free]) is COMPARISON_COLUMNS  # free space only: the tracking table as it was
+    rows = comparison_rows([press, free])
+    assert rows[0]["final_normal_force_n"] == pytest.approx(10.0, rel=1e-9) and rows[1]["final_normal_force_n"] is None
+    table = comparison_markdown([press, free]).splitlines()
+    assert "final normal force [N]" in table[0] and table[3].split(" | ")[-2] == "-"

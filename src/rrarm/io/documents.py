@@ -25,7 +25,7 @@ def package_version() -> str:
         return "0+unknown"
 
 __all__ = ["package_version", "scenario_summary", "case_label", "metrics_document", "comparison_rows", "comparison_markdown",
-           "COMPARISON_COLUMNS", "CONTROLLER_TITLES"]
+           "COMPARISON_COLUMNS", "CONTACT_COLUMNS", "comparison_columns", "CONTROLLER_TITLES"]
 
 
 def _deg(values):
@@ -198,14 +198,34 @@ COMPARISON_COLUMNS = (
 )
 
 
+#: A comparison of runs with walls adds the contact's force (interaction laws are judged by it, not by tracking).
+CONTACT_COLUMNS = (
+    ("peak_normal_force_n", "peak normal force [N]"),
+    ("final_normal_force_n", "final normal force [N]"),
+)
+
+
+def comparison_columns(runs) -> tuple:
+    """The comparison's columns for ``runs``: :data:`COMPARISON_COLUMNS`, and :data:`CONTACT_COLUMNS` before
+    ``status`` when any run has walls."""
+    if not any(run.result.contact is not None for run in runs):
+        return COMPARISON_COLUMNS
+    return (*COMPARISON_COLUMNS[:-1], *CONTACT_COLUMNS, COMPARISON_COLUMNS[-1])
+
+
 def comparison_rows(runs) -> list[dict]:
-    """One row of :data:`COMPARISON_COLUMNS` per run: numbers in SI units, fractions as fractions, None where a
-    metric does not apply (no torque limit, no damped policy), as a sweep's ``runs.csv`` has them."""
+    """One row of :func:`comparison_columns` per run: numbers in SI units, fractions as fractions, None where a
+    metric does not apply (no torque limit, no damped policy, no walls), as a sweep's ``runs.csv`` has them."""
+    contact = comparison_columns(runs) is not COMPARISON_COLUMNS
     rows = []
     for run in runs:
         row = {"name": run.scenario.name, "controller": run.scenario.controller.type,
                "verdict": run.verdict.label, "failed_checks": " ".join(run.verdict.failed_checks)}  # fmt: skip
         row.update({name: METRIC_COLUMNS[name].of(run.verdict.loop) for name in _COMPARED_METRICS})
+        if contact:
+            log = run.result.contact
+            row["peak_normal_force_n"] = None if log is None else float(np.max(np.sum(log.normal_force, axis=1)))
+            row["final_normal_force_n"] = None if log is None else float(np.sum(log.normal_force[-1]))
         row["status"] = run.result.status
         rows.append(row)
     return rows
@@ -221,14 +241,17 @@ def _cell(value) -> str:
 
 def comparison_markdown(runs) -> str:
     """The comparison table as GitHub-flavoured Markdown."""
-    rows = comparison_rows(runs)
+    rows, columns = comparison_rows(runs), comparison_columns(runs)
     # Pipes inside a cell (|e|) are escaped so they do not split the column.
-    lines = ["| " + " | ".join(h.replace("|", "\\|") for _, h in COMPARISON_COLUMNS) + " |",
-             "|" + "|".join("---" for _ in COMPARISON_COLUMNS) + "|"]  # fmt: skip
+    lines = ["| " + " | ".join(h.replace("|", "\\|") for _, h in columns) + " |",
+             "|" + "|".join("---" for _ in columns) + "|"]  # fmt: skip
     for row in rows:
         cells = []
-        for key, _ in COMPARISON_COLUMNS:
+        for key, _ in columns:
             value = row[key]
+            if value is None and key in dict(CONTACT_COLUMNS):
+                cells.append("-")  # a run without walls in a comparison of runs with them
+                continue
             column = METRIC_COLUMNS.get(key)
             if column is not None and column.percent:  # for people, a fraction in %; "-" where it does not apply
                 value = "-" if value is None else 100.0 * value

@@ -32,7 +32,7 @@ from ..viz.figures import (
     plot_tracking_error,
 )
 from .atomic import atomic_directory, write_text_atomically
-from .documents import case_label, comparison_markdown, comparison_rows, metrics_document, COMPARISON_COLUMNS
+from .documents import case_label, comparison_columns, comparison_markdown, comparison_rows, metrics_document
 
 __all__ = ["write_run", "write_index", "write_comparison", "write_sweep", "animation_problem", "ANIMATION_FORMATS",
            "FIGURE_FUNCTIONS", "MAX_ANIMATION_FRAMES"]
@@ -208,7 +208,7 @@ def write_comparison_files(runs, folder) -> list[str]:
     rows = comparison_rows(runs)
     with open(folder / "metrics.csv", "w", newline="") as f:
         writer = csv.writer(f)
-        writer.writerow([k for k, _ in COMPARISON_COLUMNS])
+        writer.writerow([k for k, _ in comparison_columns(runs)])
         writer.writerows([[repr(v) if isinstance(v, float) else v for v in row.values()] for row in rows])
     (folder / "metrics.md").write_text(comparison_markdown(runs))
     with open(folder / "runs.json", "w") as f:
