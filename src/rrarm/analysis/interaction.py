@@ -83,6 +83,15 @@ def _stopped_early(result: SimulationResult) -> str:
     return "" if result.success else f"the run stopped early ({result.status})"
 
 
+def _equation_premise(result: SimulationResult, exact_model: bool, saturated: bool, continuous: bool = True) -> str:
+    """Why a law's equation along the run does not apply to it ("" when it does): it stopped early, the model is
+    wrong (the decoupling's premise), it ran sampled or on noisy sensors, or saturation clipped its torque."""
+    return _stopped_early(result) or (
+        "the controller's model is not the plant (an exact-model check)" if not exact_model else
+        SAMPLED_REASON if not continuous else
+        "saturation clipped the law's torque" if saturated else "")  # fmt: skip
+
+
 def _rest_premise(result: SimulationResult, controller, model_reason: str) -> str:
     """Why a closed-form rest does not apply to the run ("" when it does): it stopped early, the model is wrong
     (``model_reason``), the reference moves, or the tip has not come to rest."""
@@ -211,10 +220,7 @@ def impedance_checks(result: SimulationResult, plant: RRArm, controller, *, exac
     """
     equation = "h_e" if controller.force_measurement else "M_d B_A^-1 h_e"
     name, doc = "matches_impedance", f"max |M_d x~'' + K_D x~' + K_P x~ - {equation}| / its largest term"
-    reason = _stopped_early(result) or (
-        "the controller's model is not the plant (an exact-model check)" if not exact_model else
-        SAMPLED_REASON if not continuous else
-        "saturation clipped the law's torque" if saturated else "")  # fmt: skip
+    reason = _equation_premise(result, exact_model, saturated, continuous)
     if reason:
         return [Check(name, doc, None, IMPEDANCE_RESIDUAL_TOLERANCE, "", None, reason)]
     residual, scale = impedance_residual(result, plant, controller)
@@ -420,10 +426,8 @@ def hybrid_checks(result: SimulationResult, plant: RRArm, controller, *, exact_m
     rows = (("force_error_dynamics", force_doc, IMPEDANCE_RESIDUAL_TOLERANCE, ""),
             ("motion_error_dynamics", motion_doc, IMPEDANCE_RESIDUAL_TOLERANCE, ""),
             ("leaves_with_reference", release_doc, RELEASE_TIME_TOLERANCE, "s"))
-    reason = _stopped_early(result) or (
-        "no wall has the law's normal" if controller.wall is None else
-        "the controller's model is not the plant (an exact-model check)" if not exact_model else
-        "saturation clipped the law's torque" if saturated else "")  # fmt: skip
+    reason = ("no wall has the law's normal" if controller.wall is None and result.success else
+              _equation_premise(result, exact_model, saturated))  # fmt: skip
     if reason:
         return [Check(name, doc, None, tol, unit, None, reason) for name, doc, tol, unit in rows]
     res = hybrid_residuals(result, plant, controller)
@@ -561,9 +565,7 @@ def admittance_checks(result: SimulationResult, plant: RRArm, controller, *, exa
         ``steady_position`` and ``steady_force`` with K_Pt.
     """
     name, doc = "inner_loop_dynamics", "max |e'' + K_D e' + K_P e| / its largest term, e = x_t - x (tip to compliant frame)"
-    reason = _stopped_early(result) or (
-        "the controller's model is not the plant (an exact-model check)" if not exact_model else
-        "saturation clipped the law's torque" if saturated else "")  # fmt: skip
+    reason = _equation_premise(result, exact_model, saturated)
     if reason:
         inner = Check(name, doc, None, IMPEDANCE_RESIDUAL_TOLERANCE, "", None, reason)
     else:

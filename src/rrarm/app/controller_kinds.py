@@ -307,6 +307,17 @@ class ImpedanceSettings:
             raise FieldError("force_measurement", f"must be true or false, got {self.force_measurement!r}")
 
 
+def _check_normal_and_force(settings):
+    """A force law's ``normal`` (normalized in place) and ``force`` f_d >= 0 (pressing, never pulling)."""
+    normal = _pair(settings.normal, "normal", "", positive=False)
+    if not math.hypot(*normal) > 0.0:
+        raise FieldError("normal", f"must be a non-zero direction, got {list(settings.normal)}")
+    _set(settings, "normal", tuple(v / math.hypot(*normal) for v in normal))
+    if not (math.isfinite(settings.force) and settings.force >= 0.0):
+        raise FieldError("force", f"must be >= 0 N: the tip presses on the wall, it cannot pull it (got "
+                                  f"{settings.force!r})")  # fmt: skip
+
+
 @dataclass(frozen=True)
 class ForceSettings:
     """Direct force control: the force f_d [N] along the wall's normal, the inner loop and the force loop's gains."""
@@ -322,13 +333,7 @@ class ForceSettings:
     inner_loop: str = "position"
 
     def __post_init__(self):
-        normal = _pair(self.normal, "normal", "", positive=False)
-        if not math.hypot(*normal) > 0.0:
-            raise FieldError("normal", f"must be a non-zero direction, got {list(self.normal)}")
-        _set(self, "normal", tuple(v / math.hypot(*normal) for v in normal))
-        if not (math.isfinite(self.force) and self.force >= 0.0):
-            raise FieldError("force", f"must be >= 0 N: the tip presses on the wall, it cannot pull it (got "
-                                      f"{self.force!r})")  # fmt: skip
+        _check_normal_and_force(self)
         for name, unit, strict in (("md", "kg", True), ("kd", "N s/m", True), ("kp", "N/m", True),
                                    ("kf", "m/N", False), ("ki", "m/(N s)", False)):
             value = getattr(self, name)
@@ -376,13 +381,7 @@ class HybridSettings:
     force_zeta: float = 1.0
 
     def __post_init__(self):
-        normal = _pair(self.normal, "normal", "", positive=False)
-        if not math.hypot(*normal) > 0.0:
-            raise FieldError("normal", f"must be a non-zero direction, got {list(self.normal)}")
-        _set(self, "normal", tuple(v / math.hypot(*normal) for v in normal))
-        if not (math.isfinite(self.force) and self.force >= 0.0):
-            raise FieldError("force", f"must be >= 0 N: the tip presses on the wall, it cannot pull it (got "
-                                      f"{self.force!r})")  # fmt: skip
+        _check_normal_and_force(self)
         for name, unit in (("wn", "rad/s"), ("zeta", ""), ("force_wn", "rad/s"), ("force_zeta", "")):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
