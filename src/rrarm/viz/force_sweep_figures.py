@@ -6,6 +6,8 @@ import numpy as np
 from matplotlib.colors import TwoSlopeNorm
 from matplotlib.figure import Figure
 
+from ..control.interaction import force_loop_routh
+
 __all__ = ["plot_force_stability_map", "draws_force_stability"]
 
 _GROWTH = "force_error_growth_rate_1_s"
@@ -63,7 +65,7 @@ def plot_force_stability_map(result, *, axes=None):
         if v != "PASS":
             ax.annotate(v.lower(), (x, y), xytext=(0, -15), textcoords="offset points", ha="center", fontsize=7)
     k = np.geomspace(stiffness.min() / 1.5, stiffness.max() * 1.5, 200)
-    stable_side = law.kd * law.kf * k if law.inner_loop == "velocity" else law.kd * (1.0 + law.kf * k)
+    stable_side, _ = force_loop_routh(law.md, law.kd, law.kf, 0.0, k, law.inner_loop)  # the k_I where the sides meet
     ax.plot(k, stable_side / (law.md * k), color="black", linewidth=1.8,
             label="Routh-Hurwitz: k_I = k_D (1 + k_F k) / (m_d k)" if law.inner_loop == "position"
             else "Routh-Hurwitz: k_I = k_D k_F / m_d")  # fmt: skip
