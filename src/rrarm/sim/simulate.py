@@ -188,10 +188,13 @@ def simulate(
     environment : Environment, optional
         Walls the tip may touch (:mod:`rrarm.model.environment`): the plant becomes
         B q'' + C q' + N = tau - J^T h_e, h_e the force the tip exerts on them, and each contact onset and
-        loss is located by the adaptive integrator and restarted from (continuous control, an adaptive
-        method). A controller with a ``with_environment(environment)`` method is given the walls (its model of
-        them), one with a ``with_force_sensor(sensor)`` method the sensor ``sensor(q, qd) -> h_e`` [N], and one
-        with ``segments(duration)`` is integrated segment by segment (a law switching at known instants). ``result.contact`` logs the events, forces and penetrations.
+        loss is located by the adaptive integrator and restarted from (an adaptive method; under sampled-data
+        control the plant between the ticks too, :mod:`rrarm.sim.sampled_contact`). A controller with a
+        ``with_environment(environment)`` method is given the walls (its model of them), one with a
+        ``with_force_sensor(sensor)`` method the sensor ``sensor(q, qd) -> h_e`` [N] (at each tick, plus
+        ``noise.force_std``, under sampled-data control), and one with ``segments(duration)`` is integrated
+        segment by segment (a law switching at known instants). ``result.contact`` logs the events, forces and
+        penetrations.
 
     Returns
     -------
