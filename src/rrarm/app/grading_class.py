@@ -24,6 +24,7 @@ from pathlib import Path
 from .grading import GradeReport, SubmissionError, grade_submission, unread_report
 from .grading_catalogue import MISTAKES, PARTS
 from .grading_config import GradingConfig
+from .parallel import run_each
 
 __all__ = ["Submission", "find_submissions", "grade_class", "class_summary", "CONFIG_NAME", "CLASS_FILES",
            "SECONDS_PER_SUBMISSION"]
@@ -169,30 +170,7 @@ def grade_class(submissions, config: GradingConfig, *, workers: int = 1, client=
     """
     if config.seed is None:
         config = dataclasses.replace(config, seed=secrets.randbelow(2**31))
-    progress = progress or (lambda done, total: None)
-    total = len(submissions)
-    if client is not None:
-        from dask.distributed import as_completed
-
-        futures = client.map(_grade_one, submissions, config=config, pure=False)
-        for done, _ in enumerate(as_completed(futures), 1):
-            progress(done, total)
-        return client.gather(futures)
-    if workers <= 1 or total <= 1:
-        reports = []
-        for submission in submissions:
-            reports.append(_grade_one(submission, config))
-            progress(len(reports), total)
-        return reports
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    # spawn: a fresh interpreter per worker, not a fork of this one (its threads, open files and BLAS state).
-    with ProcessPoolExecutor(max_workers=min(workers, total), mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = [pool.submit(_grade_one, s, config) for s in submissions]
-        for done, _ in enumerate(as_completed(futures), 1):
-            progress(done, total)
-        return [f.result() for f in futures]
+    return run_each(_grade_one, submissions, workers=workers, client=client, progress=progress, config=config)
 
 
 def class_summary(submissions, reports) -> dict:

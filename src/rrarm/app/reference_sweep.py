@@ -23,6 +23,7 @@ from ..analysis.interaction import force_error_growth_rate
 from ..sim.continuous import EVALUATIONS_PER_SECOND
 from .batch_runs import kind_variation_keys, vary_kinds
 from .config import FieldError
+from .parallel import run_each
 from .scenario import Scenario, ScenarioError
 from .sweep_format import ARM_VARIATION_PARAMETERS, WALL_VARIATION_KEYS
 
@@ -175,30 +176,12 @@ def run_points(base: Scenario, points: list[dict], *, progress=None, client=None
     list of (dict, ndarray)
         :func:`run_point`'s outcomes, in the order of ``points``.
     """
-    total = len(points)
-    report = progress or (lambda done, total: None)
-    if client is not None:
-        from dask.distributed import as_completed
+    return run_each(_run_values, points, workers=workers, client=client, progress=progress, base=base)
 
-        futures = [client.submit(run_point, base, p, pure=False) for p in points]
-        for done, _ in enumerate(as_completed(futures), 1):
-            report(done, total)
-        return client.gather(futures)
-    if workers <= 1 or total <= 1:
-        outcomes = []
-        for point in points:
-            outcomes.append(run_point(base, point))
-            report(len(outcomes), total)
-        return outcomes
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    # spawn: a fresh interpreter per worker, not a fork of this one (its threads and BLAS state).
-    with ProcessPoolExecutor(max_workers=min(workers, total), mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = [pool.submit(run_point, base, p) for p in points]
-        for done, _ in enumerate(as_completed(futures), 1):
-            report(done, total)
-        return [f.result() for f in futures]
+def _run_values(values: dict, *, base: Scenario):
+    """:func:`run_point` with the point first, as :func:`rrarm.app.parallel.run_each` calls it."""
+    return run_point(base, values)
 
 
 def check_points(origin: str, base: Scenario, points: list[dict], where: str) -> None:
