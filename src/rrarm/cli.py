@@ -73,7 +73,9 @@ def _sweep_epilog() -> str:
             "A grid varies the keys of the base's own controller and reference kinds; kp, kd take the unit of "
             "the base's kind.\n"
             "The base scenario may use what the batch runs (its kinds' rows say which); a feature it does not run "
-            "is refused, naming the key. Too big a sweep is refused with its estimate.\n"
+            "is refused, naming the key. A base with [[environment.walls]] runs each point as `rrarm run` runs "
+            "it (the reference path, in --workers processes or on --dask), and wall_* vary its one wall. Too big "
+            "a sweep is refused with its estimate.\n"
             "Exit status: 0 written, 1 a write error, 2 bad input (nothing written).")
 
 
@@ -677,7 +679,8 @@ def build_parser() -> argparse.ArgumentParser:
     where = sweep.add_mutually_exclusive_group()
     where.add_argument("--dask", metavar="ADDRESS", help="scheduler address of a running Dask cluster")
     where.add_argument("--workers", type=_whole_number_at_least_one, metavar="N",
-                       help="start a local Dask cluster of N worker processes")  # fmt: skip
+                       help="start a local Dask cluster of N worker processes (a base with walls: N processes, "
+                            "default one per core)")  # fmt: skip
     sweep.set_defaults(handler=_cmd_sweep)
 
     explore = sub.add_parser(
