@@ -24,6 +24,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Ellipse, Rectangle
 
 from ..model.arm import RRArm
+from .clock import GlyphClock
 from .figures import draw_plane, draw_walls
 from ..sim.result import SimulationResult
 
@@ -158,6 +159,7 @@ class ArmAnimator:
         ax.legend(loc="lower left", fontsize=8, framealpha=0.9)
         self.canvas.draw()
         self.background = self.canvas.copy_from_bbox(self.fig.bbox)
+        self._clock_glyphs = GlyphClock(self.canvas, self.clock, self.background)
         self.width_px, self.height_px = self.canvas.get_width_height()
         if (self.width_px, self.height_px) != (width_px, height_px):  # float rounding of figsize * dpi
             raise RuntimeError(f"canvas is {self.width_px}x{self.height_px} px, asked for {width_px}x{height_px}")
@@ -184,7 +186,7 @@ class ArmAnimator:
         self.joints.set_data([0.0, elbow[0]], [0.0, elbow[1]])
         self.tip.set_data([tip[0]], [tip[1]])
         self.target.set_data([target[0]], [target[1]])
-        self.clock.set_text(f"      {t:6.2f}\n      {error:7.1e}")
+        self.clock.set_text(_clock_text(t, error))
         moving = [self.links, self.joints, self.target, self.tip, self.clock]
         if self.ellipses:
             semi, angle = self.arm.velocity_ellipse(q)
@@ -210,10 +212,20 @@ class ArmAnimator:
         memoryview, shape (height_px, width_px, 4), uint8
             RGBA pixels of the canvas (valid until the next frame).
         """
+        # The clock's glyphs are rendered (on the background) before the frame is begun.
+        self._clock_glyphs.prepare([_clock_text(t, self._state_at(t)[2])])
         self.canvas.restore_region(self.background)
         for artist in self.update_artists(t):
-            self.ax.draw_artist(artist)
+            if artist is self.clock:
+                self._clock_glyphs.draw(self.clock.get_text())
+            else:
+                self.ax.draw_artist(artist)
         return self.canvas.buffer_rgba()
+
+
+def _clock_text(t: float, error: float) -> str:
+    """The clock's digits at time ``t`` [s] with tracking error ``error`` [m] (the labels are in the background)."""
+    return f"      {t:6.2f}\n      {error:7.1e}"
 
 
 def ffmpeg_command(fmt: str, path, *, width_px: int, height_px: int, fps: int) -> list[str]:
