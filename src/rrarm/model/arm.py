@@ -38,6 +38,16 @@ def _pair(x, name):
     return a
 
 
+def _pairs(x, y, names):
+    """``x`` and ``y`` as float arrays of shape (..., 2), broadcast against each other.
+
+    Arrays of one shape (one state in an integrator's right-hand side) skip
+    ``np.broadcast_arrays``, which costs more than the dynamics of one state.
+    """
+    a, b = _pair(x, names[0]), _pair(y, names[1])
+    return (a, b) if a.shape == b.shape else np.broadcast_arrays(a, b)
+
+
 @dataclass(frozen=True)
 class RRArm:
     """Physical parameters of a planar RR arm with two homogeneous links.
@@ -137,19 +147,20 @@ class RRArm:
                                  "in SI units")  # fmt: skip
 
     # ------------------------------------------------------------------
-    # Lumped dynamic parameters
+    # Lumped dynamic parameters (cached: the dynamics of one state in an integrator's right-hand side ask for
+    # them several times per call, and their formulas cost more than the arithmetic that uses them)
     # ------------------------------------------------------------------
-    @property
+    @functools.cached_property
     def alpha(self) -> float:
         """alpha = Iz1 + Iz2 + m1 r1^2 + m2 (l1^2 + r2^2) [kg m^2]."""
         return self.iz1 + self.iz2 + self.m1 * self.r1**2 + self.m2 * (self.l1**2 + self.r2**2)
 
-    @property
+    @functools.cached_property
     def beta(self) -> float:
         """beta = m2 l1 r2 [kg m^2]."""
         return self.m2 * self.l1 * self.r2
 
-    @property
+    @functools.cached_property
     def delta(self) -> float:
         """delta = Iz2 + m2 r2^2 [kg m^2]."""
         return self.iz2 + self.m2 * self.r2**2
@@ -255,7 +266,7 @@ class RRArm:
         ndarray, shape (..., 2, 2)
             J' [m/(rad s)].
         """
-        q, qd = np.broadcast_arrays(_pair(q, "q"), _pair(qd, "qd"))
+        q, qd = _pairs(q, qd, ("q", "qd"))
         q1, q12 = q[..., 0], q[..., 0] + q[..., 1]
         w1, w12 = qd[..., 0], qd[..., 0] + qd[..., 1]
         s1, c1 = np.sin(q1), np.cos(q1)
@@ -424,7 +435,7 @@ class RRArm:
         ndarray, shape (..., 2, 2)
             C [kg m^2/s].
         """
-        q, qd = np.broadcast_arrays(_pair(q, "q"), _pair(qd, "qd"))
+        q, qd = _pairs(q, qd, ("q", "qd"))
         h = -self.beta * np.sin(q[..., 1])
         c = np.empty(q.shape[:-1] + (2, 2))
         c[..., 0, 0] = h * qd[..., 1]
@@ -465,7 +476,7 @@ class RRArm:
         ndarray, shape (..., 2)
             [N m].
         """
-        q, qd = np.broadcast_arrays(_pair(q, "q"), _pair(qd, "qd"))
+        q, qd = _pairs(q, qd, ("q", "qd"))
         # C q' written out: with h = -beta sin q2,
         # (C q')_1 = h (2 q1' q2' + q2'^2), (C q')_2 = -h q1'^2.
         h = -self.beta * np.sin(q[..., 1])
@@ -503,7 +514,7 @@ class RRArm:
         ndarray, shape (..., 2)
             Joint torques [N m].
         """
-        q, qdd = np.broadcast_arrays(_pair(q, "q"), _pair(qdd, "qdd"))
+        q, qdd = _pairs(q, qdd, ("q", "qdd"))
         c2 = np.cos(q[..., 1])
         b11, b12 = self.alpha + 2.0 * self.beta * c2, self.delta + self.beta * c2
         b_qdd = pack2(b11 * qdd[..., 0] + b12 * qdd[..., 1], b12 * qdd[..., 0] + self.delta * qdd[..., 1])
