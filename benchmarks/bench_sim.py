@@ -15,7 +15,12 @@ initial angles perturbed uniformly by up to 0.1 rad. Printed (medians):
 * MuJoCo stepping the exported arm with its RK4 integrator, the controller
   computed once per step (so compared with simulate_batch holding the torque
   for one step), on a subset of the runs;
-* one 10 s run with the same fixed step, after warm-up;
+* one 10 s run with the same fixed step, after warm-up, against the C loop's
+  time per run scaled to 10 s;
+* the processor, and the doubles one core multiplies per second in scalar,
+  128-bit and 256-bit instructions (benchmarks/simd_throughput.c): their
+  ratio times the cores bounds what any SIMD loop gains over a scalar loop
+  of the same arithmetic on this machine;
 
 and the largest difference of the final states between the implementations.
 """
@@ -88,6 +93,35 @@ def c_loop_runs(arm, q0, duration, h, repeat):
     return statistics.median(times), finals
 
 
+def multiply_throughput():
+    """Gflop/s of scalar, 128-bit and 256-bit multiplies on one core (benchmarks/simd_throughput.c), or None."""
+    compiler = shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        return None
+    with tempfile.TemporaryDirectory() as tmp:
+        exe = Path(tmp) / "simd_throughput"
+        source = Path(__file__).with_name("simd_throughput.c")
+        if subprocess.run([compiler, "-O2", "-mavx", "-o", str(exe), str(source)], capture_output=True).returncode:
+            return None  # not an x86 machine with AVX
+        return [float(x) for x in subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split()]
+
+
+def cpu_description() -> str:
+    """The processor's name, family and model, and its widest vector extension (what bounds the SIMD gain)."""
+    try:
+        info = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return "unknown (no /proc/cpuinfo)"
+    fields = dict(line.split(":", 1) for line in info.splitlines()[:30] if ":" in line)
+    fields = {k.strip(): v.strip() for k, v in fields.items()}
+    flags = set(fields.get("flags", "").split())
+    widest = "AVX-512" if "avx512f" in flags else "AVX2" if "avx2" in flags else "AVX" if "avx" in flags else "SSE"
+    # AMD family 23 models below 0x30 (Zen 1, Zen+) execute each 256-bit AVX instruction as two 128-bit halves.
+    halves = fields.get("vendor_id") == "AuthenticAMD" and fields.get("cpu family") == "23" and int(fields.get("model", "0")) < 0x30
+    return (f"{fields.get('model name', '?')}, family {fields.get('cpu family', '?')} model {fields.get('model', '?')}, "
+            f"{widest}{' (256-bit instructions as two 128-bit halves)' if halves else ''}")
+
+
 def median_time(fn, repeat):
     times = []
     for _ in range(repeat):
@@ -124,10 +158,19 @@ def main():
     held = rrarm.simulate_batch(arm, q0[:m], [0, 0], duration, step=h, control_rate=1 / h)
     rrarm.simulate_batch(arm, q0[0], [0, 0], 10.0, step=h)
     t_single, _ = median_time(lambda: rrarm.simulate_batch(arm, q0[0], [0, 0], 10.0, step=h), 21)
+    flops = multiply_throughput()
 
     ours, numpy_rate, mj_rate = args.runs / t_batch, args.runs / t_numpy, m / t_mj
     print(f"job: {args.runs} runs x {duration:g} s, RK4 at {h * 1e3:g} ms, controller every stage, vertical plane; "
           f"{threads} Numba threads")  # fmt: skip
+    print(f"machine: {cpu_description()}")
+    if flops is not None:
+        # The batch's ceiling over a scalar loop doing the same arithmetic: the doubles a core multiplies per
+        # second in vectors over those in scalars, times the cores.
+        gain = max(flops[1:]) / flops[0]
+        print(f"  multiplies, one core: scalar {flops[0]:.2f}, 128-bit {flops[1]:.2f}, 256-bit {flops[2]:.2f} Gflop/s: "
+              f"vectors {gain:.2f} x scalar, so at most {gain:.2f} x {threads} cores = {gain * threads:.1f} x a scalar "
+              "loop of the same arithmetic")  # fmt: skip
     print(f"  rrarm.simulate_batch      : {ours:10.0f} runs/s  ({t_batch:.3f} s, median of {args.repeat})")
     print(f"  the same on 1 thread      : {args.runs / t_one:10.0f} runs/s  ({t_one:.3f} s)    "
           f"{threads} threads / 1 = {t_one / t_batch:6.2f} x")  # fmt: skip
@@ -138,7 +181,12 @@ def main():
         print("  plain C loop              : skipped (no C compiler)")
     print(f"  NumPy over the batch      : {numpy_rate:10.0f} runs/s  ({t_numpy:.3f} s)   rrarm / NumPy  = {ours / numpy_rate:6.1f} x")
     print(f"  MuJoCo mj_step RK4 loop   : {mj_rate:10.0f} runs/s  ({m} runs)      rrarm / MuJoCo = {ours / mj_rate:6.1f} x")
-    print(f"  one 10 s run (10,000 steps): {t_single * 1e3:.2f} ms after warm-up (median of 21)")
+    if c_loop is not None:
+        c_single = c_loop[0] / args.runs * (10.0 / duration)  # the C loop's time per run, scaled to 10 s
+        print(f"  one 10 s run (10,000 steps): {t_single * 1e3:.2f} ms after warm-up (median of 21); the C loop's "
+              f"{c_single * 1e3:.2f} ms per 10 s run: rrarm / C = {t_single / c_single:.2f} x (target <= 1.2)")  # fmt: skip
+    else:
+        print(f"  one 10 s run (10,000 steps): {t_single * 1e3:.2f} ms after warm-up (median of 21)")
     assert np.array_equal(one.q_final, batch.q_final), "results depend on the number of threads"
     dev_np = max(np.max(np.abs(batch.q_final - q_np)), np.max(np.abs(batch.qd_final - qd_np)))
     dev_mj = np.max(np.abs(np.column_stack([held.q_final, held.qd_final]) - mj_final))
