@@ -50,41 +50,27 @@ static double scalar_seconds(double m, double *sink) {
 #undef SUM
 }
 
-static double xmm_seconds(double m, double *sink) {
-#define DECLARE(k) __m128d a##k = _mm_set1_pd(1.0 + k);
-#define STEP(k) a##k = _mm_mul_pd(a##k, f);
-#define SUM(k) + _mm_cvtsd_f64(a##k)
-    __m128d f = _mm_set1_pd(m);
-    TWELVE(DECLARE)
-    double t = now();
-    for (long i = 0; i < N; i++) {
-        TWELVE(STEP)
+/* One vector width: twelve chains of VTYPE multiplies by SET1(m), the chains' lines named after NAME. */
+#define VECTOR_SECONDS(NAME, VTYPE, SET1)                                                   \
+    static double NAME(double m, double *sink) {                                                     \
+        VTYPE f = SET1(m);                                                                           \
+        TWELVE(DECLARE_##NAME)                                                                       \
+        double t = now();                                                                            \
+        for (long i = 0; i < N; i++) {                                                               \
+            TWELVE(STEP_##NAME)                                                                      \
+        }                                                                                            \
+        t = now() - t;                                                                               \
+        *sink += 0.0 TWELVE(SUM_##NAME);                                                             \
+        return t;                                                                                    \
     }
-    t = now() - t;
-    *sink += 0.0 TWELVE(SUM);
-    return t;
-#undef DECLARE
-#undef STEP
-#undef SUM
-}
-
-static double ymm_seconds(double m, double *sink) {
-#define DECLARE(k) __m256d a##k = _mm256_set1_pd(1.0 + k);
-#define STEP(k) a##k = _mm256_mul_pd(a##k, f);
-#define SUM(k) + _mm256_cvtsd_f64(a##k)
-    __m256d f = _mm256_set1_pd(m);
-    TWELVE(DECLARE)
-    double t = now();
-    for (long i = 0; i < N; i++) {
-        TWELVE(STEP)
-    }
-    t = now() - t;
-    *sink += 0.0 TWELVE(SUM);
-    return t;
-#undef DECLARE
-#undef STEP
-#undef SUM
-}
+#define DECLARE_xmm_seconds(k) __m128d a##k = _mm_set1_pd(1.0 + k);
+#define STEP_xmm_seconds(k) a##k = _mm_mul_pd(a##k, f);
+#define SUM_xmm_seconds(k) + _mm_cvtsd_f64(a##k)
+#define DECLARE_ymm_seconds(k) __m256d a##k = _mm256_set1_pd(1.0 + k);
+#define STEP_ymm_seconds(k) a##k = _mm256_mul_pd(a##k, f);
+#define SUM_ymm_seconds(k) + _mm256_cvtsd_f64(a##k)
+VECTOR_SECONDS(xmm_seconds, __m128d, _mm_set1_pd)
+VECTOR_SECONDS(ymm_seconds, __m256d, _mm256_set1_pd)
 
 int main(int argc, char **argv) {
     double m = argc > 1 ? atof(argv[1]) : 0.9999999, sink = 0.0; /* a factor the compiler cannot know */
