@@ -212,10 +212,11 @@ class ArmAnimator:
         memoryview, shape (height_px, width_px, 4), uint8
             RGBA pixels of the canvas (valid until the next frame).
         """
-        # The clock's glyphs are rendered (on the background) before the frame is begun.
-        self._clock_glyphs.prepare([_clock_text(t, self._state_at(t)[2])])
+        artists = self.update_artists(t)
+        # Glyphs the clock has not shown yet are rendered (on the background) before the frame is begun.
+        self._clock_glyphs.prepare([self.clock.get_text()])
         self.canvas.restore_region(self.background)
-        for artist in self.update_artists(t):
+        for artist in artists:
             if artist is self.clock:
                 self._clock_glyphs.draw(self.clock.get_text())
             else:

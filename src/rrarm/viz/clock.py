@@ -82,13 +82,18 @@ class GlyphClock:
         return self._masks[key]
 
     def prepare(self, strings) -> None:
-        """Render ahead the glyphs of ``strings`` (call before the frames: it overwrites the canvas)."""
+        """Render ahead the glyphs of ``strings`` (call before a frame: it overwrites the canvas).
+
+        The text artist keeps the string it had.
+        """
+        shown = self.text.get_text()
         for string in strings:
             lines = string.split("\n")
             for line, text in enumerate(lines):
                 for column, char in enumerate(text):
                     if char != " ":
                         self._mask(len(lines), line, column, char)
+        self.text.set_text(shown)
 
     def draw(self, string: str) -> None:
         """Blend ``string`` into the canvas as the text artist would draw it.
