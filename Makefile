@@ -17,9 +17,10 @@ demo: $(BIN)/python
 	$(BIN)/python -m pip install --quiet .
 	$(BIN)/rrarm demo
 
+# One worker per core (pytest-xdist); each test module stays on one worker, so a module's shared run is made once.
 test: $(BIN)/python
 	$(BIN)/python -m pip install --quiet ".[test]"
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto --dist loadscope
 
 bench: $(BIN)/python
 	$(BIN)/python -m pip install --quiet ".[test]"
