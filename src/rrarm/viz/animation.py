@@ -145,8 +145,10 @@ class ArmAnimator:
         if arm.g > 0.0:
             ax.annotate("", xy=(0.93, 0.80), xytext=(0.93, 0.95), xycoords="axes fraction",
                         arrowprops=dict(arrowstyle="-|>", color="0.2", linewidth=1.6))  # fmt: skip
+            # With walls, on a white ground: a wall's hatching may lie under it.
+            ground = dict(facecolor="white", edgecolor="none", alpha=0.85, pad=1.5) if contact is not None else None
             ax.text(0.905, 0.875, f"g = {arm.g:g} m/s$^2$", transform=ax.transAxes, ha="right", va="center",
-                    fontsize=9)  # fmt: skip
+                    fontsize=9, bbox=ground)  # fmt: skip
         # The clock's box and its labels are static, drawn once with the
         # background; per frame only the digits are drawn, since glyph
         # rendering is the costliest part of a frame. A monospace font keeps
