@@ -152,8 +152,6 @@ def test_the_page_honours_a_torque_limit_and_a_model_mismatch(tmp_path, browser)
     ({"simulation": {"duration": 600.0}}, r"\[simulation\]\.duration: 600 s is 600,000 RK4 steps"),
 ])  # fmt: skip
 def test_explore_refuses_what_it_cannot_run_naming_the_key(tmp_path, sections, message):
-    import tomllib  # noqa: F401  (the file below is TOML)
-
     lines = ['[initial]', 'q_deg = [-60, 120]']
     for section, table in sections.items():
         lines.append(f"[{section}]")
