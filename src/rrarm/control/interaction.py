@@ -30,8 +30,44 @@ __all__ = ["ImpedanceController", "AdmittanceController", "ForceController", "Hy
            "force_loop_polynomial", "INNER_LOOPS"]
 
 
+class _ForceSensing:
+    """What a law that reads the tip's force sensor shares: binding the sensor, and reading it.
+
+    The simulation binds ``sensor(q, qd) -> h_e`` [N] (the force the tip exerts on the walls) through
+    :meth:`with_force_sensor`; a law not yet bound reads zero.
+    """
+
+    def with_force_sensor(self, sensor: Callable):
+        """This law reading ``sensor``.
+
+        Parameters
+        ----------
+        sensor : callable
+            ``sensor(q, qd) -> h_e`` [N], shape (2,).
+
+        Returns
+        -------
+        the same type as this law
+        """
+        return dataclasses.replace(self, sensor=sensor)
+
+    def measured_force(self, q, qd) -> np.ndarray:
+        """The sensor's h_e [N]; zeros without a sensor.
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (2,)
+            Joint angles [rad] and rates [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (2,)
+        """
+        return np.zeros(2) if self.sensor is None else np.asarray(self.sensor(q, qd), dtype=float)
+
+
 @dataclass(frozen=True)
-class ImpedanceController:
+class ImpedanceController(_ForceSensing):
     """Impedance control in the operational space, with or without a force sensor at the tip.
 
     Parameters
@@ -93,9 +129,7 @@ class ImpedanceController:
         -------
         ndarray, shape (2,)
         """
-        if not self.force_measurement or self.sensor is None:
-            return np.zeros(2)
-        return np.asarray(self.sensor(q, qd), dtype=float)
+        return super().measured_force(q, qd) if self.force_measurement else np.zeros(2)
 
     def __call__(self, t, q, qd):
         """Joint torques [N m], shape (2,), for measured q [rad], qd [rad/s]."""
@@ -112,7 +146,7 @@ class ImpedanceController:
 
 
 @dataclass(frozen=True)
-class AdmittanceController:
+class AdmittanceController(_ForceSensing):
     """Admittance control: a compliant frame driven by the force, tracked by an inner motion loop (sec. 9.3).
 
     The compliant frame x_t is the law's state: it obeys the admittance M_t x~'' + K_Dt x~' + K_Pt x~ = h_e,
@@ -170,20 +204,6 @@ class AdmittanceController:
     def kp(self) -> tuple[float, float]:
         """K_Pt [N/m]: the stiffness the tip shows the walls at rest (the rest's closed form reads it)."""
         return self.kpt
-
-    def with_force_sensor(self, sensor: Callable) -> "AdmittanceController":
-        """This law reading ``sensor``.
-
-        Parameters
-        ----------
-        sensor : callable
-            ``sensor(q, qd) -> h_e`` [N], shape (2,).
-
-        Returns
-        -------
-        AdmittanceController
-        """
-        return dataclasses.replace(self, sensor=sensor)
 
     def initial_state(self) -> np.ndarray:
         """The compliant frame at t = 0 without the arm's state: on the reference, moving with it, shape (4,)."""
@@ -251,7 +271,7 @@ class AdmittanceController:
         """
         arm = self.arm_hat
         q, qd, state = np.asarray(q, dtype=float), np.asarray(qd, dtype=float), np.asarray(state, dtype=float)
-        h_e = np.asarray(self.sensor(q, qd), dtype=float) if self.sensor is not None else np.zeros(2)
+        h_e = self.measured_force(q, qd)
         frame_acceleration = self.frame_acceleration(t, state, h_e)
         kp, kd = self.inner_gains
         jac = arm.jacobian(q)
@@ -330,7 +350,7 @@ def force_loop_polynomial(md: float, kd: float, kp: float, kf: float, ki: float,
 
 
 @dataclass(frozen=True)
-class ForceController:
+class ForceController(_ForceSensing):
     """Direct force control with an inner position or velocity loop (Siciliano et al., sec. 9.4), along a wall's normal.
 
     An outer loop on the force error e_f = f_d - f, f = -n . h_e the force the tip presses along -n with, moves the
@@ -399,20 +419,6 @@ class ForceController:
         if self.inner_loop not in INNER_LOOPS:
             raise ValueError(f"inner_loop must be one of {', '.join(INNER_LOOPS)}, got {self.inner_loop!r}")
 
-    def with_force_sensor(self, sensor: Callable) -> "ForceController":
-        """This law reading ``sensor``.
-
-        Parameters
-        ----------
-        sensor : callable
-            ``sensor(q, qd) -> h_e`` [N], shape (2,).
-
-        Returns
-        -------
-        ForceController
-        """
-        return dataclasses.replace(self, sensor=sensor)
-
     def initial_state(self) -> np.ndarray:
         """The force error's integral at t = 0: zero, shape (1,)."""
         return np.zeros(1)
@@ -452,7 +458,7 @@ class ForceController:
         """
         arm = self.arm_hat
         q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
-        h_e = np.asarray(self.sensor(q, qd), dtype=float) if self.sensor is not None else np.zeros(2)
+        h_e = self.measured_force(q, qd)
         force_error = self.force - self.pressing_force(h_e)
         x_d, xd_d, xdd_d = (np.asarray(v, dtype=float) for v in self.reference(t))
         n = np.asarray(self.normal)
@@ -541,7 +547,7 @@ _SWITCH_SCAN_RATE = 1000.0
 
 
 @dataclass(frozen=True)
-class HybridController:
+class HybridController(_ForceSensing):
     """Hybrid force/motion control on a compliant wall (Siciliano et al., sec. 9.7), the selection along its normal.
 
     With n the wall's outward normal and t = (-n_y, n_x) its tangent, the law is inverse dynamics in the task
@@ -629,20 +635,6 @@ class HybridController:
         """(k_Pf [1/s^2], k_Df [1/s]) of the force loop."""
         kp, kd = gains_from_natural_frequency(self.force_wn, self.force_zeta)
         return float(kp[0]), float(kd[0])
-
-    def with_force_sensor(self, sensor: Callable) -> "HybridController":
-        """This law reading ``sensor``.
-
-        Parameters
-        ----------
-        sensor : callable
-            ``sensor(q, qd) -> h_e`` [N], shape (2,).
-
-        Returns
-        -------
-        HybridController
-        """
-        return dataclasses.replace(self, sensor=sensor)
 
     def with_environment(self, environment) -> "HybridController":
         """This law with its model of the environment's wall whose normal is the law's (unchanged if none is).
@@ -776,7 +768,7 @@ class HybridController:
         """Joint torques [N m], shape (2,), for measured q [rad], qd [rad/s]."""
         arm = self.arm_hat
         q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
-        h_e = np.asarray(self.sensor(q, qd), dtype=float) if self.sensor is not None else np.zeros(2)
+        h_e = self.measured_force(q, qd)
         jac = arm.jacobian(q)
         y = solve_2x2(jac, self.task_acceleration(t, q, qd) - arm.jacobian_dot(q, qd) @ qd)
         return arm.inverse_dynamics(q, qd, y) + jac.T @ h_e
