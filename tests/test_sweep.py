@@ -12,6 +12,7 @@ from helpers import rrarm_cli
 
 import rrarm
 from rrarm.app.sweep import fallback_notice, load_sweep, run_sweep, sweep_parameters
+from rrarm.sim.kernel_folder import KERNEL_DIRECTORY_VARIABLE
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -184,10 +185,11 @@ def test_a_one_point_sweep_gives_the_single_runs_answer(tmp_path, extra, scheme_
         assert swept.metrics[key][0] == pytest.approx(expected, rel=1e-9, abs=1e-13), key
 
 
-def test_without_the_compiled_batch_a_sweep_says_so_with_its_estimate():
+def test_without_the_compiled_batch_a_sweep_says_so_with_its_estimate(tmp_path, monkeypatch):
+    monkeypatch.setenv(KERNEL_DIRECTORY_VARIABLE, str(tmp_path))  # no rate of this machine's recorded yet
     sweep = load_sweep(REPO / "scenarios" / "sweeps" / "mass_monte_carlo.toml")
     assert fallback_notice(sweep, compiled=True) is None
     notice = fallback_notice(sweep, compiled=False)
     # 10,000 runs of 10 s at 1 ms: 1e8 RK4 steps, hours in plain Python against seconds compiled.
-    assert "10,000 runs" in notice and "about 2.78 h" in notice and "compiled: about 5 s" in notice, notice
+    assert "10,000 runs" in notice and "about 2.78 h" in notice and "compiled: about 17 s" in notice, notice
     assert "pip install numba" in notice and "\n" not in notice

@@ -4,7 +4,8 @@
 (RK4, zero-order hold), ``loop`` (rules every path shares), ``noise``,
 ``result`` (SimulationResult, ControlLog), ``batch`` and ``kernel``
 (simulate_batch, compiled with Numba), ``trig`` and ``jit`` (what the
-kernel is compiled with). Imports :mod:`rrarm.model` and :mod:`rrarm.control`.
+kernel is compiled with), ``throughput`` (the rate the compiled batch
+reached on this machine, for the time estimates of ``limits``). Imports :mod:`rrarm.model` and :mod:`rrarm.control`.
 """
 
 __all__: list[str] = []

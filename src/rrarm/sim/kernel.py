@@ -23,6 +23,9 @@ lambda_max^2 (1 - (sigma_min / eps)^2) inside the band eps, an infinite band
 for constant damping). The variant is a constant inside the compiled code,
 so the exercise's loop carries no trace of the damped solve.
 
+Each call times its loop, the compile or the load from the cache apart,
+and records the rate for the time estimates (:mod:`rrarm.sim.throughput`).
+
 The formulas are the closed forms of :class:`rrarm.RRArm` and
 :class:`rrarm.OperationalSpaceController` on scalars; the conformance tests
 check the runs against :func:`rrarm.simulate` one by one.
@@ -31,12 +34,14 @@ check the runs against :func:`rrarm.simulate` one by one.
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
-from .jit import njit, num_threads
+from .jit import NUMBA_AVAILABLE, njit, num_threads
 from .loop import ANGLE_LIMIT, STATUSES
 from .noise import NORMALS_PER_TICK
+from .throughput import record_steps_per_second
 from .trig import SINCOS_MAX_ARGUMENT, sincos
 
 __all__ = ["KERNEL_ROWS", "run_kernel", "STATUS_NAMES", "LANES"]
@@ -490,8 +495,15 @@ def run_kernel(K, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, *,
     errors = np.empty((padded, n_out))
     demands, trig_q2 = np.empty((2, padded, n_out)), np.empty((2, padded, n_out))
     angles, rates = (np.empty((padded, n_out, 2) if keep else (1, 1, 2)) for _ in range(2))
-    _spread_over_threads(_blocks_damped if damped else _blocks_exact, padded // LANES,
-                         (K, Y0, noise, n_steps, h, max(hold_every, 1), stride, threshold, keep, hold_every > 0),
-                         (final_state, stats, errors, demands, trig_q2, angles, rates))  # fmt: skip
+    run = _blocks_damped if damped else _blocks_exact
+    arguments = (K, Y0, noise, n_steps, h, max(hold_every, 1), stride, threshold, keep, hold_every > 0)
+    outputs = (final_state, stats, errors, demands, trig_q2, angles, rates)
+    # No blocks: compiles the variant, or loads it from the cache, so that the timing below is the loop's alone.
+    run(*arguments[:3], 0, 0, *arguments[3:], *outputs)
+    start = time.perf_counter()
+    _spread_over_threads(run, padded // LANES, arguments, outputs)
+    if NUMBA_AVAILABLE:
+        record_steps_per_second("vectorized", min(num_threads(), padded // LANES), float(n) * n_steps,
+                                time.perf_counter() - start)  # fmt: skip
     kept = slice(None, n) if keep else slice(None)
     return final_state[:n], stats[:n], errors[:n], demands[:, :n], trig_q2[:, :n], angles[kept], rates[kept]

@@ -21,45 +21,22 @@ import hashlib
 import importlib.util
 import os
 import sys
-import tempfile
+import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
 from .jit import NUMBA_AVAILABLE, num_threads
+from .kernel_folder import KERNEL_DIRECTORY_VARIABLE, kernel_directory
+from .throughput import record_steps_per_second
 
 __all__ = ["assemble", "run_rows", "kernel_directory", "KERNEL_DIRECTORY_VARIABLE"]
-
-#: Where the assembled module and its compiled cache go when set; else the user's cache folder.
-KERNEL_DIRECTORY_VARIABLE = "RRARM_KERNEL_DIR"
 
 _HERE = Path(__file__).resolve().parent
 # The sources the assembled module compiles from: a change to any of them is a new module.
 _SOURCES = ("row_loop.py", "kernel_arm.py", "kernel_laws.py", "kernel_references.py", "jit.py", "loop.py", "noise.py")
 _loaded: dict = {}
-
-
-def kernel_directory() -> Path:
-    """The folder of the assembled kernels: ``$RRARM_KERNEL_DIR``, else ``~/.cache/rrarm/kernels``.
-
-    Falls back to a folder in the system's temporary directory where the cache folder cannot be written.
-    """
-    chosen = os.environ.get(KERNEL_DIRECTORY_VARIABLE)
-    if chosen:
-        candidates = [Path(chosen)]
-    else:
-        cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-        candidates = [cache / "rrarm" / "kernels", Path(tempfile.gettempdir()) / f"rrarm-kernels-{os.getuid()}"]
-    for folder in candidates:
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-            if os.access(folder, os.W_OK):
-                return folder
-        except OSError:
-            continue
-    raise OSError(f"no writable folder for the compiled batch's kernels (tried {', '.join(map(str, candidates))}); "
-                  f"set {KERNEL_DIRECTORY_VARIABLE} to one")  # fmt: skip
 
 
 def _dispatcher(name: str, signature: str, forms: list, what: str) -> list[str]:
@@ -164,6 +141,9 @@ def run_rows(module, law: int, path: int, states: int, C, R, P, M, LIM, Y0, nois
     arguments = (law, path, states, *(np.ascontiguousarray(a, dtype=float) for a in (C, R, P, M, LIM, Y0)), noise,
                  n_steps, float(h), max(hold_every, 1), stride, float(threshold), bool(keep), hold_every > 0)
     outputs = (final_state, stats, errors, demands, trig_q2, angles, rates, z)
+    # No runs: compiles the loop, or loads it from the cache, so that the timing below is the loop's alone.
+    module.run_range(0, 0, *arguments, *outputs)
+    start = time.perf_counter()
     threads = min(num_threads(), n)
     if threads <= 1:
         module.run_range(0, n, *arguments, *outputs)
@@ -175,4 +155,6 @@ def run_rows(module, law: int, path: int, states: int, C, R, P, M, LIM, Y0, nois
                        for a in range(0, n, size)]  # fmt: skip
             for future in futures:
                 future.result()
+    if NUMBA_AVAILABLE:
+        record_steps_per_second("rows", threads, float(n) * n_steps, time.perf_counter() - start)
     return final_state, stats, errors, demands, trig_q2, angles, rates, z[..., :states]

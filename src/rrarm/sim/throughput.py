@@ -1,0 +1,90 @@
+"""How fast the compiled batch ran on this machine: measured by its calls, read back for the time estimates.
+
+A sweep quotes its time before it starts ("10,000 runs of 10 s, about 16 s").
+A constant rate measured on one machine is off by a factor of three or more on
+another (an AVX-512 core against a Zen 1 core that splits each 256-bit
+instruction in two), so every batch call long enough to time well records the
+rate it reached, RK4 steps of all its runs per second, beside the compiled
+kernels (:func:`rrarm.sim.kernel_folder.kernel_directory`); the next estimate
+uses the median of the last few. A call that compiled or loaded its kernel
+first is not recorded: its time is mostly the compiler's.
+
+A missing, unreadable or unwritable file changes nothing but the estimate,
+which then falls back to the constants of :mod:`rrarm.sim.limits`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import statistics
+
+from .kernel_folder import kernel_directory
+
+__all__ = ["measured_steps_per_second", "record_steps_per_second", "THROUGHPUT_FILE", "MIN_TIMED_SECONDS"]
+
+#: The file, in the kernels' folder, that holds the measured rates.
+THROUGHPUT_FILE = "throughput.json"
+#: Calls shorter than this [s] are not recorded: timer resolution and start-up would dominate.
+MIN_TIMED_SECONDS = 0.2
+#: Measurements kept per kernel and thread count; the estimate uses their median.
+_KEPT = 5
+
+
+def _key(kernel: str, threads: int) -> str:
+    return f"{kernel}/{threads}"
+
+
+def _path():
+    return kernel_directory() / THROUGHPUT_FILE
+
+
+def _read() -> dict:
+    try:
+        with open(_path()) as f:
+            table = json.load(f)
+    except (OSError, ValueError):
+        return {}
+    return table if isinstance(table, dict) else {}
+
+
+def measured_steps_per_second(kernel: str, threads: int) -> float | None:
+    """The median rate the last calls of ``kernel`` on ``threads`` threads reached here, or None if none recorded.
+
+    Parameters
+    ----------
+    kernel : {"vectorized", "rows"}
+    threads : int
+
+    Returns
+    -------
+    float or None
+        RK4 steps per second, summed over a call's runs.
+    """
+    rates = _read().get(_key(kernel, threads))
+    if not isinstance(rates, list):
+        return None
+    rates = [r for r in rates if isinstance(r, (int, float)) and math.isfinite(r) and r > 0]
+    return statistics.median(rates) if rates else None
+
+
+def record_steps_per_second(kernel: str, threads: int, steps: float, seconds: float) -> None:
+    """Add one call's rate, ``steps`` RK4 steps (over all its runs) in ``seconds``, if it was long enough to time.
+
+    The file is replaced whole (written beside it, then renamed), so a concurrent process reads the old
+    table or the new one, never half of one; a failure to write is ignored: it only costs an estimate.
+    """
+    if not (seconds >= MIN_TIMED_SECONDS and steps > 0):
+        return
+    try:
+        path = _path()
+        table = _read()
+        rates = table.get(_key(kernel, threads))
+        rates = rates if isinstance(rates, list) else []
+        table[_key(kernel, threads)] = (rates + [steps / seconds])[-_KEPT:]
+        partial = path.with_suffix(f".{os.getpid()}.tmp")
+        partial.write_text(json.dumps(table, indent=1) + "\n")
+        os.replace(partial, path)
+    except OSError:
+        pass

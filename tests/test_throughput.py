@@ -1,0 +1,73 @@
+"""The batch's time estimates come from the rates this machine's own calls reached, recorded beside the kernels."""
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from rrarm.sim import kernel_folder, limits, throughput
+from rrarm.sim.jit import NUMBA_AVAILABLE, num_threads
+
+
+@pytest.fixture
+def kernels_folder(tmp_path, monkeypatch):
+    """An empty kernels' folder: no rate recorded yet."""
+    monkeypatch.setenv(kernel_folder.KERNEL_DIRECTORY_VARIABLE, str(tmp_path))
+    return tmp_path
+
+
+def test_the_estimate_uses_the_median_of_the_last_recorded_rates(kernels_folder):
+    threads = num_threads()
+    assert throughput.measured_steps_per_second("vectorized", threads) is None
+    # None recorded: the project machine's constant (1e8 steps at 6e6 steps/s).
+    assert limits.batch_seconds(10_000, 10_000) == "17 s"
+    for rate in (1e6, 9e6, 2e6, 4e6, 3e6, 5e6):  # the first falls out: five are kept
+        throughput.record_steps_per_second("vectorized", threads, rate, 1.0)
+    assert throughput.measured_steps_per_second("vectorized", threads) == 4e6
+    assert limits.batch_seconds(10_000, 10_000) == "25 s"
+    # Another kernel, another thread count, and the fallback keep their own rates.
+    assert throughput.measured_steps_per_second("rows", threads) is None
+    assert throughput.measured_steps_per_second("vectorized", threads + 1) is None
+    assert limits.batch_seconds(10_000, 10_000, compiled=False) == "2.78 h"
+
+
+def test_a_call_too_short_to_time_is_not_recorded(kernels_folder):
+    throughput.record_steps_per_second("rows", 2, 1e5, 0.9 * throughput.MIN_TIMED_SECONDS)
+    throughput.record_steps_per_second("rows", 2, 0.0, 1.0)
+    assert not (kernels_folder / throughput.THROUGHPUT_FILE).exists()
+
+
+@pytest.mark.parametrize("content", ["{not json", "[1, 2]", '{"rows/2": "fast"}', '{"rows/2": [-1, NaN, "x"]}'])
+def test_a_damaged_file_costs_only_the_estimate(kernels_folder, content):
+    (kernels_folder / throughput.THROUGHPUT_FILE).write_text(content)
+    assert throughput.measured_steps_per_second("rows", 2) is None
+    assert limits.batch_steps_per_second("rows") == limits.ROWS_STEPS_PER_SECOND
+    throughput.record_steps_per_second("rows", 2, 3e6, 1.0)  # and is replaced by a sound one
+    assert throughput.measured_steps_per_second("rows", 2) == 3e6
+    assert not list(kernels_folder.glob("*.tmp"))
+
+
+def test_an_unwritable_folder_costs_only_the_estimate(tmp_path, monkeypatch):
+    monkeypatch.setenv(kernel_folder.KERNEL_DIRECTORY_VARIABLE, str(tmp_path / "a file, not a folder"))
+    (tmp_path / "a file, not a folder").write_text("")
+    throughput.record_steps_per_second("rows", 2, 3e6, 1.0)  # no error
+    assert throughput.measured_steps_per_second("rows", 2) is None
+    assert limits.batch_steps_per_second("rows") == limits.ROWS_STEPS_PER_SECOND
+
+
+@pytest.mark.skipif(not NUMBA_AVAILABLE, reason="the compiled batch records its rate; the fallback does not")
+def test_a_batch_call_records_the_loops_rate_without_the_compilers_time(tmp_path):
+    # A fresh interpreter loads the kernel (from the cache, or compiling it) in its first call: about a second,
+    # against about a millisecond for the 8,000 steps themselves. Timed with the load, the rate would be below
+    # 1e5 steps/s.
+    code = ("import rrarm.sim.throughput as t; t.MIN_TIMED_SECONDS = 0.0\n"
+            "import numpy as np, rrarm\n"
+            "rrarm.simulate_batch(rrarm.RRArm(g=9.81), np.tile([-1.0, 2.0], (8, 1)), [0.0, 0.0], 1.0)\n")  # fmt: skip
+    env = {**os.environ, kernel_folder.KERNEL_DIRECTORY_VARIABLE: str(tmp_path)}
+    subprocess.run([sys.executable, "-c", code], check=True, env=env, timeout=300)
+    table = json.loads((tmp_path / throughput.THROUGHPUT_FILE).read_text())
+    (key, rates), = table.items()
+    assert key.startswith("vectorized/") and len(rates) == 1
+    assert rates[0] > 1e5, table
