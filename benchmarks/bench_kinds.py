@@ -22,6 +22,7 @@ import time
 import rrarm
 from rrarm.app.batch_runs import batch_spec
 from rrarm.app.controller_kinds import CONTROLLERS
+from rrarm.app.paths import BATCH
 
 _FIRST_CALL = """
 import time
@@ -69,6 +70,9 @@ def main(argv=None) -> int:
           f"median of {args.repeat}")
     print(f"  {'exercise, vectorized kernel':<34}: {exercise:10.3g} steps/s")
     for kind in CONTROLLERS:
+        if BATCH.command not in kind.paths:  # the interaction laws: walls run on the reference path only
+            print(f"  {kind.name:<34}: not run by the batch ({', '.join(sorted(kind.paths))} only)")
+            continue
         rate = steps_per_second(kind.name, args.runs, args.repeat)
         print(f"  {kind.name:<34}: {rate:10.3g} steps/s   vectorized / this = {exercise / rate:5.1f} x")
     first, cached = first_and_cached_call()
