@@ -30,7 +30,7 @@ def one_line_refusal(proc, *fragments):
     ({"output_rate = 100.0": "output_rate = 1e9"}, ["[simulation].output_rate", "1e+10 output samples"]),
     ({"m1 = 1.0": "m1 = 1e308"}, ["[arm]", "dynamic parameters overflow", "(m1 r1 + m2 l1) g = inf"]),
     ({"duration = 10.0": "duration = 5e4", "output_rate = 100.0": "output_rate = 1.0"},
-     ["[simulation].duration", "2.25e+07 integrator evaluations", "(about 56.2 min)"]),
+     ["[simulation].duration", "2.25e+07 integrator evaluations", "(about 2.19 h)"]),
 ])  # fmt: skip
 def test_extreme_scenarios_are_refused_up_front_with_an_estimate(tmp_path, edits, fragments):
     # Each of these used to end in a MemoryError traceback or run past 90 s without end.
@@ -143,3 +143,16 @@ def test_a_write_killed_between_the_two_renames_gets_its_earlier_result_back(tmp
             raise RuntimeError("this write fails: the earlier result must be back and untouched")
     assert (tmp_path / "result" / "metrics.json").read_text() == "earlier"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["page.html", "result"]
+
+
+def test_a_comparison_is_estimated_as_its_runs_and_folders_share_the_workers():
+    from rrarm.app.scenario import load_scenarios, scenario_estimate
+    from rrarm.io.cases import COMPARISON_SECONDS, FOLDER_SECONDS, compare_seconds
+
+    scenarios = load_scenarios(REPO / "scenarios" / "studies" / "mass_error.toml")  # three runs alike
+    each = scenario_estimate(scenarios[0]).seconds + FOLDER_SECONDS
+    assert each > FOLDER_SECONDS  # the run itself is counted, at the project machine's rate
+    # Two workers: two rounds; three: one; one: all three in turn. Then the comparison's own figures.
+    assert compare_seconds(scenarios, 2) == pytest.approx(2 * each + COMPARISON_SECONDS)
+    assert compare_seconds(scenarios, 3) == pytest.approx(each + COMPARISON_SECONDS)
+    assert compare_seconds(scenarios, 1) == pytest.approx(3 * each + COMPARISON_SECONDS)

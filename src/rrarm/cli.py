@@ -212,8 +212,8 @@ def _write(what: Path, write):
 
 
 def _cmd_compare(args) -> int:
-    from .app.scenario import load_scenarios, scenario_estimate
-    from .io.cases import COMPARISON_FILES, compare_and_write, worker_count
+    from .app.scenario import load_scenarios
+    from .io.cases import COMPARISON_FILES, compare_and_write, compare_seconds, worker_count
     from .io.progress import ProgressBoard
     from .sim.limits import duration_text
     from .io.documents import comparison_markdown
@@ -229,9 +229,8 @@ def _cmd_compare(args) -> int:
     out = Path(args.out) if args.out else Path("out") / f"compare-{Path(args.scenarios[0]).stem}"
     _refuse_a_file_as_folder(out)
     workers = worker_count(len(scenarios), args.workers)
-    seconds = sum(scenario_estimate(s).seconds for s in scenarios) / workers
     print(f"running {len(scenarios)} scenarios in {workers} process{'es' if workers > 1 else ''}: {', '.join(names)}; "
-          f"about {duration_text(seconds)} of simulation, plus their figures", file=sys.stderr)  # fmt: skip
+          f"about {duration_text(compare_seconds(scenarios, workers))} with their figures", file=sys.stderr)  # fmt: skip
     board = ProgressBoard(["scenarios"], doing="running", done="all scenarios run and written", unit="scenario")
     count = iter(range(1, len(scenarios) + 1))
     runs = _write(out, lambda: compare_and_write(scenarios, out, workers=workers, command=args.command_line,

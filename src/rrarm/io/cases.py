@@ -13,10 +13,12 @@ import os
 from pathlib import Path
 
 from ..app.experiment import ScenarioRun, run_scenario
+from ..app.scenario import scenario_estimate
 from .atomic import atomic_directory
 from .folders import ANIMATION_FORMATS, COMPARISON_FIGURES, write_comparison_files, write_index, write_run
 
-__all__ = ["run_and_write", "run_and_write_all", "compare_and_write", "worker_count", "COMPARISON_FILES"]
+__all__ = ["run_and_write", "run_and_write_all", "compare_and_write", "compare_seconds", "worker_count",
+           "COMPARISON_FILES"]
 
 
 def run_and_write(scenario, out_dir, formats, progress, command: str = "") -> tuple[ScenarioRun, str | None]:
@@ -120,6 +122,28 @@ def run_and_write_all(jobs, formats, progress, command: str = "", *, workers: in
 #: What a comparison's folder holds beside one folder per scenario (no scenario may take one of these names).
 COMPARISON_FILES = ("metrics.csv", "metrics.md", "runs.json", "index.html",
                     *(f"{stem}.png" for stem in COMPARISON_FIGURES))  # fmt: skip
+
+
+#: Seconds one run's folder takes to write without an animation, on the project machine (seven figures, the
+#: report, the time series; the vertical exercise: 4.1-4.4 s).
+FOLDER_SECONDS = 4.0
+#: Seconds a comparison's own files take on the project machine (the overlaid figures and the tables;
+#: studies/mass_error.toml's three runs: 3.2 s).
+COMPARISON_SECONDS = 3.0
+
+
+def compare_seconds(scenarios, workers: int) -> float:
+    """Rough wall time [s] of :func:`compare_and_write`: each scenario's run and folder, longest first, to the
+    worker free soonest; then the comparison's own files.
+
+    Each run is taken at the exercise's rate of integrator evaluations (:func:`rrarm.app.scenario.scenario_estimate`):
+    a stiffer loop takes longer (studies/model_learning.toml, smooth Coulomb friction and adaptive laws over 60 s:
+    quoted 30 s, run in 161 s).
+    """
+    loads = [0.0] * max(1, workers)
+    for seconds in sorted((scenario_estimate(s).seconds + FOLDER_SECONDS for s in scenarios), reverse=True):
+        loads[loads.index(min(loads))] += seconds
+    return max(loads) + COMPARISON_SECONDS
 
 
 def compare_and_write(scenarios, out_dir, *, workers: int | None = None, command: str = "",

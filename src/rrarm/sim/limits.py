@@ -38,9 +38,9 @@ __all__ = [
 
 #: Output samples one run may keep (about 1 KB each with the integrator's and the verdict's copies).
 MAX_SAMPLES_PER_RUN = 1_000_000
-#: Fixed RK4 steps one single run may take (up to 0.5 ms each in Python: some 30 minutes).
+#: Fixed RK4 steps one single run may take (about 1.4 ms each in Python on the project machine: some 80 minutes).
 MAX_FIXED_STEPS = 3_600_000
-#: Right-hand side evaluations an adaptive run is expected to need, at most (about 0.15 ms each: some 30 minutes).
+#: Right-hand side evaluations an adaptive run is expected to need, at most (about 0.35 ms each: some 70 minutes).
 MAX_EXPECTED_EVALUATIONS = 12_000_000
 #: Memory one simulate_batch call may use for its samples [bytes].
 MAX_BATCH_BYTES = 2_000_000_000
@@ -62,8 +62,10 @@ ROWS_STEPS_PER_SECOND = 8.0e5
 COMPILE_SECONDS = {"vectorized": 14.0, "rows": 26.0}
 
 _BYTES_PER_SAMPLE = 1000
-_SECONDS_PER_FIXED_STEP = 500e-6  # four controller and plant evaluations in NumPy
-_SECONDS_PER_EVALUATION = 150e-6
+# Measured on the project machine (2 Zen 1 cores), the vertical exercise: DOP853's 4,385 evaluations in 1.3-2.0 s;
+# RK4 at the plant step, 10,000 steps of four controller and plant evaluations each, in 14.3 s.
+_SECONDS_PER_FIXED_STEP = 1.4e-3
+_SECONDS_PER_EVALUATION = 350e-6
 
 
 def _size(n_bytes: float) -> str:
