@@ -115,7 +115,7 @@ class ImpedanceController(_ForceSensing):
         -------
         ImpedanceController
         """
-        return dataclasses.replace(self, sensor=sensor) if self.force_measurement else self
+        return super().with_force_sensor(sensor) if self.force_measurement else self
 
     def measured_force(self, q, qd) -> np.ndarray:
         """The sensor's h_e [N]; zeros without force measurement or without a sensor.

@@ -139,6 +139,16 @@ def compare_seconds(scenarios, workers: int) -> float:
     Each run is taken at the exercise's rate of integrator evaluations (:func:`rrarm.app.scenario.scenario_estimate`):
     a stiffer loop takes longer (studies/model_learning.toml, smooth Coulomb friction and adaptive laws over 60 s:
     quoted 30 s, run in 161 s).
+
+    Parameters
+    ----------
+    scenarios : list of Scenario
+    workers : int
+        Worker processes (:func:`worker_count`).
+
+    Returns
+    -------
+    float
     """
     loads = [0.0] * max(1, workers)
     for seconds in sorted((scenario_estimate(s).seconds + FOLDER_SECONDS for s in scenarios), reverse=True):

@@ -13,7 +13,8 @@ KERNEL_DIRECTORY_VARIABLE = "RRARM_KERNEL_DIR"
 
 
 def kernel_directory() -> Path:
-    """The folder of the assembled kernels: ``$RRARM_KERNEL_DIR``, else ``~/.cache/rrarm/kernels``.
+    """The folder of the assembled kernels and the measured rates: ``$RRARM_KERNEL_DIR``, else
+    ``~/.cache/rrarm/kernels``.
 
     Falls back to a folder in the system's temporary directory where the cache folder cannot be written.
     """
