@@ -71,3 +71,14 @@ def test_a_batch_call_records_the_loops_rate_without_the_compilers_time(tmp_path
     (key, rates), = table.items()
     assert key.startswith("vectorized/") and len(rates) == 1
     assert rates[0] > 1e5, table
+
+
+def test_the_kernel_run_as_python_records_nothing(tmp_path):
+    # NUMBA_DISABLE_JIT=1 runs the same code as plain Python, about 2,000 times slower: not the compiled rate.
+    code = ("import rrarm.sim.throughput as t; t.MIN_TIMED_SECONDS = 0.0\n"
+            "import numpy as np, rrarm\n"
+            "from rrarm.sim.jit import COMPILING; assert not COMPILING\n"
+            "rrarm.simulate_batch(rrarm.RRArm(g=9.81), np.tile([-1.0, 2.0], (8, 1)), [0.0, 0.0], 0.05)\n")  # fmt: skip
+    env = {**os.environ, kernel_folder.KERNEL_DIRECTORY_VARIABLE: str(tmp_path), "NUMBA_DISABLE_JIT": "1"}
+    subprocess.run([sys.executable, "-c", code], check=True, env=env, timeout=300)
+    assert not (tmp_path / throughput.THROUGHPUT_FILE).exists()

@@ -38,7 +38,7 @@ import time
 
 import numpy as np
 
-from .jit import NUMBA_AVAILABLE, njit, num_threads
+from .jit import COMPILING, njit, num_threads
 from .loop import ANGLE_LIMIT, STATUSES
 from .noise import NORMALS_PER_TICK
 from .throughput import record_steps_per_second
@@ -502,7 +502,7 @@ def run_kernel(K, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, *,
     run(*arguments[:3], 0, 0, *arguments[3:], *outputs)
     start = time.perf_counter()
     _spread_over_threads(run, padded // LANES, arguments, outputs)
-    if NUMBA_AVAILABLE:
+    if COMPILING:  # the plain-Python stand-ins' rate is not the compiled batch's
         record_steps_per_second("vectorized", min(num_threads(), padded // LANES), float(n) * n_steps,
                                 time.perf_counter() - start)  # fmt: skip
     kept = slice(None, n) if keep else slice(None)

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .jit import NUMBA_AVAILABLE, num_threads
+from .jit import COMPILING, NUMBA_AVAILABLE, num_threads
 from .kernel_folder import KERNEL_DIRECTORY_VARIABLE, kernel_directory
 from .throughput import record_steps_per_second
 
@@ -155,6 +155,6 @@ def run_rows(module, law: int, path: int, states: int, C, R, P, M, LIM, Y0, nois
                        for a in range(0, n, size)]  # fmt: skip
             for future in futures:
                 future.result()
-    if NUMBA_AVAILABLE:
+    if COMPILING:  # the plain-Python stand-ins' rate is not the compiled batch's
         record_steps_per_second("rows", threads, float(n) * n_steps, time.perf_counter() - start)
     return final_state, stats, errors, demands, trig_q2, angles, rates, z[..., :states]
