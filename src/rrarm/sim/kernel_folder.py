@@ -6,7 +6,7 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["kernel_directory", "KERNEL_DIRECTORY_VARIABLE"]
+__all__ = ["kernel_directory", "replace_file", "KERNEL_DIRECTORY_VARIABLE"]
 
 #: Where the assembled module and its compiled cache go when set; else the user's cache folder.
 KERNEL_DIRECTORY_VARIABLE = "RRARM_KERNEL_DIR"
@@ -33,3 +33,11 @@ def kernel_directory() -> Path:
             continue
     raise OSError(f"no writable folder for the compiled batch's kernels (tried {', '.join(map(str, candidates))}); "
                   f"set {KERNEL_DIRECTORY_VARIABLE} to one")  # fmt: skip
+
+
+def replace_file(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` whole: beside it first, then renamed, so a concurrent process reads the old
+    file or the new one, never half of one."""
+    partial = path.with_suffix(f".{os.getpid()}.tmp")
+    partial.write_text(text)
+    os.replace(partial, path)

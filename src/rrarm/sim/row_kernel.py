@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import hashlib
 import importlib.util
-import os
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -28,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from .jit import COMPILING, NUMBA_AVAILABLE, num_threads
-from .kernel_folder import KERNEL_DIRECTORY_VARIABLE, kernel_directory
+from .kernel_folder import KERNEL_DIRECTORY_VARIABLE, kernel_directory, replace_file
 from .throughput import record_steps_per_second
 
 __all__ = ["assemble", "run_rows", "kernel_directory", "KERNEL_DIRECTORY_VARIABLE"]
@@ -90,9 +89,7 @@ def assemble(laws: list[str], references: list[str]):
     if not path.exists() or path.read_text() != source:
         # Written whole, then renamed: a concurrent process never imports half a file; an unchanged file keeps
         # its time stamp, which Numba's cache checks.
-        partial = path.with_suffix(f".{os.getpid()}.tmp")
-        partial.write_text(source)
-        os.replace(partial, path)
+        replace_file(path, source)
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module

@@ -6,8 +6,8 @@ another (an AVX-512 core against a Zen 1 core that splits each 256-bit
 instruction in two), so every batch call long enough to time well records the
 rate it reached, RK4 steps of all its runs per second, beside the compiled
 kernels (:func:`rrarm.sim.kernel_folder.kernel_directory`); the next estimate
-uses the median of the last few. A call that compiled or loaded its kernel
-first is not recorded: its time is mostly the compiler's.
+uses the median of the last few. Compiling the kernel, or loading it from the
+cache, is timed apart (a call over no runs first), so the rate is the loop's.
 
 A missing, unreadable or unwritable file changes nothing but the estimate,
 which then falls back to the constants of :mod:`rrarm.sim.limits`.
@@ -17,10 +17,9 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import statistics
 
-from .kernel_folder import kernel_directory
+from .kernel_folder import kernel_directory, replace_file
 
 __all__ = ["measured_steps_per_second", "record_steps_per_second", "THROUGHPUT_FILE", "MIN_TIMED_SECONDS"]
 
@@ -83,8 +82,6 @@ def record_steps_per_second(kernel: str, threads: int, steps: float, seconds: fl
         rates = table.get(_key(kernel, threads))
         rates = rates if isinstance(rates, list) else []
         table[_key(kernel, threads)] = (rates + [steps / seconds])[-_KEPT:]
-        partial = path.with_suffix(f".{os.getpid()}.tmp")
-        partial.write_text(json.dumps(table, indent=1) + "\n")
-        os.replace(partial, path)
+        replace_file(path, json.dumps(table, indent=1) + "\n")
     except OSError:
         pass
