@@ -6,7 +6,9 @@ prints a summary; no numerics, process pools or cluster lifecycles live here
 (:mod:`rrarm.io.cases`, :mod:`rrarm.app.cluster`).
 
 Exit codes: 0 every case PASS; 1 a case ran but FAILed its verdict, or
-writing failed; 2 bad input (arguments or scenario), with nothing written.
+writing failed; 2 bad input (arguments or scenario), with nothing written;
+3 an internal error (a bug in rrarm): one line on standard error naming the
+file that holds the traceback, and nothing half-written.
 A handler raises; :func:`main` maps each exception to its status in one place
 (:data:`EXIT_STATUSES`).
 """
@@ -25,7 +27,7 @@ from .app.cluster import ClusterError
 from .app.scenario import ScenarioError, load_scenario
 from .app.shipped import EXERCISE_SCENARIOS, exercise_scenario_path
 
-EXIT_PASS, EXIT_FAIL, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_PASS, EXIT_FAIL, EXIT_BAD_INPUT, EXIT_INTERNAL_ERROR = 0, 1, 2, 3
 
 
 class BadInput(Exception):
@@ -51,7 +53,8 @@ def _run_epilog() -> str:
 
     return (help_text() + "\n\nWrites into DIR: timeseries.csv, metrics.json, the figures, animation.mp4/.gif, and "
             "report.html, one self-contained page with all of them.\n"
-            "Exit status: 0 PASS, 1 FAIL (or a write error), 2 bad input (nothing written).")
+            "Exit status: 0 PASS, 1 FAIL (or a write error), 2 bad input (nothing written), 3 an internal error (a bug "
+            "in rrarm; the message names the file holding its traceback).")
 
 
 def _sweep_epilog() -> str:
@@ -826,3 +829,32 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("rrarm: interrupted; no partial results were left in place", file=sys.stderr)
         return 130
+    except Exception as exc:  # anything else is rrarm's own bug: never a verdict, never a bare traceback
+        print(f"rrarm: internal error (a bug in rrarm, not in your input): {_one_line(exc)}; nothing was "
+              f"half-written; the traceback is in {_save_traceback(exc, argv)}, please report it",
+              file=sys.stderr)  # fmt: skip
+        return EXIT_INTERNAL_ERROR
+
+
+def _one_line(exc: BaseException) -> str:
+    """The exception's type and the first line of its message."""
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[0]}" if text else type(exc).__name__
+
+
+def _save_traceback(exc: BaseException, argv) -> str:
+    """Write the command and the traceback to a new file in the temporary folder; returns its path."""
+    import tempfile
+    import traceback
+
+    from .io.documents import package_version
+
+    text = (f"rrarm {package_version()}, Python {sys.version.split()[0]}\ncommand: {shlex.join(['rrarm', *argv])}\n\n"
+            + "".join(traceback.format_exception(exc)))  # fmt: skip
+    try:
+        fd, path = tempfile.mkstemp(prefix="rrarm-traceback-", suffix=".txt")
+        with open(fd, "w", encoding="utf-8") as file:
+            file.write(text)
+    except OSError:
+        return "(no file: the temporary folder is not writable)"
+    return path

@@ -811,7 +811,9 @@ def _pair_text(values) -> str:
 
 
 def _design_caption(ctrl) -> str:
-    return f"wn = {_pair_text(ctrl.natural_frequency)} rad/s, zeta = {_pair_text(ctrl.damping_ratio)}"
+    # Through the law's ErrorDesign, which every feedback-linearizing law declares (task or joint space).
+    design = ctrl.design
+    return f"wn = {_pair_text(design.natural_frequency)} rad/s, zeta = {_pair_text(design.damping_ratio)}"
 
 
 def _gains_caption(ctrl) -> str:
@@ -819,8 +821,9 @@ def _gains_caption(ctrl) -> str:
 
 
 def _design_description(ctrl) -> dict:
-    out = {"natural_frequency_rad_s": list(ctrl.natural_frequency), "damping_ratio": list(ctrl.damping_ratio)}
-    return {**out, "elbow": ctrl.elbow} if hasattr(ctrl, "elbow") else out
+    design = ctrl.design
+    out = {"natural_frequency_rad_s": list(design.natural_frequency), "damping_ratio": list(design.damping_ratio)}
+    return {**out, "elbow": ctrl.elbow} if design.space == "joint" else out
 
 
 def _adaptive_caption(ctrl) -> str:
@@ -864,6 +867,7 @@ def _adaptive_law(name: str) -> KernelForm:
 # ---------------------------------------------------------------- the rows
 
 CONTROLLERS.add(Kind(
+    example={"wn": 5.0, "zeta": 1.0, "singularity_policy": "damped", "damping": 0.05, "damping_band": 0.1},
     name="operational_space", title="operational-space feedback linearization",
     doc="The exercise's law (Siciliano et al., sec. 8.6.2): tau = B J^-1 (p_ref'' + K_D e' + K_P e - J' q') + "
         "C q' + N, so that e'' + K_D e' + K_P e = 0 with the exact model.",
@@ -890,6 +894,7 @@ CONTROLLERS.add(Kind(
     batch=lambda s: {"kp": s.law.kp, "kd": s.law.kd, "damping": s.policy.damping, "damping_band": s.policy.band},
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
+    example={"kp": [25.0, 36.0], "kd": [10.0, 12.0], "elbow": "up"},
     name="joint_computed_torque", title="joint-space computed torque",
     doc="Feedback linearization in joint space on the joint reference from inverse kinematics (sec. 8.5.2): "
         "e_q'' + K_D e_q' + K_P e_q = 0 with the exact model.",
@@ -905,6 +910,7 @@ CONTROLLERS.add(Kind(
     kernel=_law("joint_computed_torque", lambda c: (*c.kp, *c.kd, _elbow_sign(c))),
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
+    example={"kp": [400.0, 400.0], "kd": [80.0, 80.0]},
     name="operational_pd", title="Jacobian-transpose PD + gravity compensation",
     doc="tau = N + J^T (K_P e + K_D e') (sec. 8.6.1): no dynamics cancelled, so no closed-form error dynamics.",
     settings=OperationalPDSettings,
@@ -919,6 +925,7 @@ CONTROLLERS.add(Kind(
     kernel=_law("operational_pd", lambda c: (*c.kp, *c.kd)),
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
+    example={"kp": [200.0, 100.0], "kd": [40.0, 20.0], "elbow": "up"},
     name="joint_pd", title="joint PD + gravity compensation",
     doc="tau = N + K_P e_q + K_D e_q' on the joint reference (sec. 8.4): no closed-form error dynamics.",
     settings=JointPDSettings,
@@ -963,6 +970,7 @@ def _adaptive_integrand(scenario, controller):
 
 
 CONTROLLERS.add(Kind(
+    example={"kd": 10.0, "sliding_gain": 5.0, "adaptation_gain": 1.0, "projection": True},
     name="adaptive_operational", title="Slotine-Li adaptive control, operational space",
     doc="Slotine-Li adaptive control with q_r' = J^-1 (p_ref' + Lambda e): the estimates of the nine base "
         "parameters are the controller's state, integrated with the arm.",
@@ -973,6 +981,7 @@ CONTROLLERS.add(Kind(
     noun="the operational-space adaptive controller", sampled_control=False, integrand=_adaptive_integrand,
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
+    example={"kd": 10.0, "sliding_gain": 5.0, "adaptation_gain": [1.0, 1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5, 0.5], "projection": False, "elbow": "up"},
     name="adaptive_joint", title="Slotine-Li adaptive control, joint space",
     doc="Slotine-Li adaptive control on the joint reference from inverse kinematics.",
     settings=AdaptiveJointSettings, keys=(*_ADAPTIVE_KEYS, _ELBOW), build=_adaptive_build("joint"),
@@ -982,6 +991,7 @@ CONTROLLERS.add(Kind(
     noun="the joint-space adaptive controller", sampled_control=False, integrand=_adaptive_integrand,
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
+    example={"sliding_gain": 5.0, "disturbance_bound": 3.0, "reaching_rate": 0.5, "boundary_layer": 0.05},
     name="sliding_mode", title="sliding-mode control (boundary layer)",
     doc="Robust control (sec. 8.5.3) on s = e' + Lambda e: tau = B_hat J^-1 (p_ref'' + Lambda e' + (rho + eta) "
         "sat(s / phi) - J' q') + n_hat, for model errors at the tip within rho.",
@@ -1012,6 +1022,7 @@ CONTROLLERS.add(Kind(
 # ---------------------------------------------------------------- interaction control (Siciliano et al., ch. 9)
 
 CONTROLLERS.add(Kind(
+    example={"kp": 400.0, "kd": 80.0},
     name="compliance", title="compliance control (PD + gravity compensation)",
     doc="tau = N + J^T (K_P x~ - K_D x') on a fixed x_d (sec. 9.2.1): against elastic walls it rests at "
         "x_inf = (K_P + K)^-1 (K_P x_d + K x_r), exerting h_inf = K (K_P + K)^-1 K_P (x_d - x_r).",
@@ -1026,6 +1037,7 @@ CONTROLLERS.add(Kind(
     noun="the compliance controller", contact_theory=_compliance_theory,
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
+    example={"md": 1.0, "kd": 40.0, "kp": 400.0, "force_measurement": True},
     name="impedance", title="impedance control",
     doc="tau = B y + n (+ J^T h_e with force measurement), y = J^-1 M_d^-1 (M_d x_d'' + K_D x~' + K_P x~ - "
         "M_d J' q' (- h_e)) (sec. 9.3): M_d x~'' + K_D x~' + K_P x~ = M_d B_A^-1 h_e, or = h_e with the sensor.",
@@ -1049,6 +1061,7 @@ CONTROLLERS.add(Kind(
     tracking=False, noun="the impedance controller", contact_theory=_impedance_theory, contact_design=_impedance_design,
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
+    example={"mt": 1.0, "kdt": 100.0, "kpt": 500.0, "wn": 30.0, "zeta": 1.0},
     name="admittance", title="admittance control (compliant frame + inner motion loop)",
     doc="M_t x~'' + K_Dt x~' + K_Pt x~ = h_e, x~ = x_d - x_t, moves a compliant frame x_t; tau = B J^-1 (a - "
         "J' q') + C q' + N + J^T h_e with a = x_t'' + K_D (x_t' - x') + K_P (x_t - x) tracks it (sec. 9.3): "
@@ -1080,6 +1093,7 @@ CONTROLLERS.add(Kind(
     contact_design=_admittance_design,
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
+    example={"normal": [-1.0, 0.0], "force": 10.0, "md": 1.0, "kd": 60.0, "kp": 900.0, "kf": 0.0, "ki": 1e-3, "allow_unstable": False, "inner_loop": "position"},
     name="force_control", title="direct force control (inner position loop, PI on the force)",
     doc="x_F = x_d - (k_F e_f + k_I integral e_f) n, e_f = f_d - f; tau = B y + n + J^T h_e, y = J^-1 (x_d'' + "
         "M_d^-1 (K_D (x_d' - x') + K_P (x_F - x)) - J' q') (sec. 9.4.1): at rest f = f_d, the tip f_d / k inside "
@@ -1116,6 +1130,7 @@ CONTROLLERS.add(Kind(
     premise=_force_premise, contact_design=_force_design,
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
+    example={"normal": [-1.0, 0.0], "force": 10.0, "wn": 5.0, "zeta": 1.0, "force_wn": 30.0, "force_zeta": 1.0},
     name="hybrid", title="hybrid force/motion control",
     doc="tau = B J^-1 (a - J' q') + C q' + N + J^T h_e; where the reference lies beyond the wall, t'a tracks it "
         "along the wall and n'a = (k_Df f' - k_Pf (f_d - f)) / k drives the elastic force f = k delta to f_d, "

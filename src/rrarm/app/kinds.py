@@ -17,6 +17,7 @@ call; nothing else compares against its name.
 from __future__ import annotations
 
 from collections.abc import Callable
+import dataclasses
 from dataclasses import dataclass
 
 from .config import Key
@@ -119,6 +120,10 @@ class Kind:
     premise : callable or None
         ``premise(settings, environment) -> (key, message) or None``: why a scenario of this kind cannot run as
         given (a force loop beyond its stability limit), checked before anything runs.
+    example : dict
+        The kind's documented example: keys of its table beside ``type``, as TOML values, every one of its
+        own keys that can be given together. The manual prints it, and a test runs every row's example
+        through ``rrarm run`` and the library (``tests/test_every_kind.py``).
     """
 
     name: str
@@ -147,6 +152,7 @@ class Kind:
     contact_theory: Callable | None = None
     contact_design: Callable | None = None
     premise: Callable | None = None
+    example: dict = dataclasses.field(default_factory=dict)
 
     def implied_features(self, settings) -> set[str]:
         """The features a kind's settings imply beyond the kind itself."""

@@ -82,6 +82,7 @@ def _clockwise(params: dict) -> dict:
 
 
 REFERENCES.add(Kind(
+    example={"center": [1.0, 1.0], "radius": 0.5, "omega": 1.0, "phase_deg": 0.0, "direction": "counterclockwise"},
     name="circle", title="circle",
     doc="The exercise's target: p_ref = c + r (cos(s omega t + phi), sin(s omega t + phi)), s = +1 counterclockwise.",
     settings=Circle, build=_build,
@@ -94,6 +95,7 @@ REFERENCES.add(Kind(
     kernel=_kernel("circle", lambda c: (*c.center, c.radius, c.signed_omega, c.phase)),
 ))  # fmt: skip
 REFERENCES.add(Kind(
+    example={"point": [1.0, 1.0]},
     name="point", title="fixed point", doc="A fixed target: regulation to a point.",
     settings=FixedPoint, build=_build,
     keys=(Key("point", "pair", "target (x, y)", "m", default=(1.0, 1.0), what="target (x, y) in m"),),
@@ -104,6 +106,7 @@ REFERENCES.add(Kind(
     kernel=_kernel("point", lambda p: p.point),
 ))  # fmt: skip
 REFERENCES.add(Kind(
+    example={"start": [1.0, 0.0], "end": [1.0, 1.0], "travel_time": 2.0, "start_time": 0.0},
     name="segment", title="straight segment",
     doc="A rest-to-rest straight line with a quintic time law (zero speed and acceleration at both ends).",
     settings=Segment, build=_build,
@@ -115,6 +118,7 @@ REFERENCES.add(Kind(
     kernel=_kernel("segment", lambda s: (*s.start, *s.end, s.duration, s.t0)),
 ))  # fmt: skip
 REFERENCES.add(Kind(
+    example={"center": [1.0, 1.0], "semi_axes": [0.6, 0.3], "omega": 1.0, "phase_deg": 0.0, "rotation_deg": 30.0, "direction": "clockwise"},
     name="ellipse", title="ellipse", doc="An ellipse at constant parameter speed, its axes rotated.",
     settings=Ellipse, build=_build,
     keys=(_center((1.0, 1.0)), Key("semi_axes", "pair", "semi-axes (a, b)", "m", default=(0.6, 0.3),
@@ -130,6 +134,7 @@ REFERENCES.add(Kind(
                                          e.rotation)),
 ))  # fmt: skip
 REFERENCES.add(Kind(
+    example={"center": [1.2, 0.6], "half_width": 0.5, "half_height": 0.6, "omega": 0.8, "phase_deg": 0.0},
     name="lemniscate", title="lemniscate (figure eight)", doc="A figure eight of Gerono at constant parameter speed.",
     settings=Lemniscate, build=_build,
     keys=(_center((1.2, 0.6)), Key("half_width", "number", "half the width", "m", default=0.5),
@@ -145,6 +150,7 @@ def _build_excitation(settings: dict, *, arm, **_):
 
 
 REFERENCES.add(Kind(
+    example={"period": 4.0, "offset_rad": [-0.2, 1.9], "sine_rad_s": [[0.3], [0.2]], "cosine_rad_s": [[0.2], [-0.4]], "rate_limit_rad_s": 2.0},
     name="excitation", title="excitation trajectory for identification",
     doc="A Fourier series per joint (Swevers et al. 1997) followed by the tip, designed by `rrarm excitation` "
         "for a well-conditioned regressor; its run is data for `rrarm identify`, not a tracking task.",

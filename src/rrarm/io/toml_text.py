@@ -1,7 +1,7 @@
 """TOML text from plain data (the standard library reads TOML but does not write it).
 
 Enough for rrarm's own documents: strings, booleans, numbers, lists of them
-(nested lists too) and tables of those, written so that ``tomllib`` reads back
+(nested lists too), tables of those and arrays of tables, written so that ``tomllib`` reads back
 the same data (floats as their repr, which reads back as the same double).
 """
 
@@ -37,7 +37,8 @@ def toml_text(document: dict, *, header: str = "", schema=None, relative_to=None
     Parameters
     ----------
     document : dict
-        str keys; values str, bool, int, float, lists of those, or dicts of the same.
+        str keys; values str, bool, int, float, lists of those, dicts of the same, or non-empty lists of
+        dicts (an array of tables, ``[[environment.walls]]``).
     header : str
         Free text, each line written as a ``#`` comment.
     schema : path, optional
@@ -58,15 +59,21 @@ def toml_text(document: dict, *, header: str = "", schema=None, relative_to=None
             pass
         lines.insert(0, f"#:schema {target.as_posix()}")
 
-    def table(data: dict, path: tuple):
-        plain = {k: v for k, v in data.items() if not isinstance(v, dict)}
+    def array_of_tables(value) -> bool:
+        return isinstance(value, (list, tuple)) and bool(value) and all(isinstance(v, dict) for v in value)
+
+    def table(data: dict, path: tuple, header: str = "[{}]"):
+        plain = {k: v for k, v in data.items() if not isinstance(v, dict) and not array_of_tables(v)}
         if path:
             lines.append("")
-            lines.append("[" + ".".join(path) + "]")
+            lines.append(header.format(".".join(path)))
         lines.extend(f"{k} = {_value(v)}" for k, v in plain.items())
         for k, v in data.items():
             if isinstance(v, dict):
                 table(v, path + (k,))
+            elif array_of_tables(v):  # [[environment.walls]]: one table per item
+                for item in v:
+                    table(item, path + (k,), "[[{}]]")
 
     table(document, ())
     return "\n".join(lines).lstrip("\n") + "\n"
