@@ -1,29 +1,42 @@
 # Quick start:  make demo   (set up .venv, install rrarm, solve the exercise into out/)
-#               make test   (set up .venv with the test extras, run the test suite)
+#               make test   (set up .venv with the test extras, run the test suite: minutes)
+#               make test-all (the same, with the slow end-to-end and cross-check tests too: what CI runs)
 #               make bench  (every benchmark under benchmarks/; prints the README's figures)
 #               make docs   (the manual into docs/_build/html, every warning an error; then its browser check)
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 
-.PHONY: demo test bench docs clean
+.PHONY: demo test test-all bench docs clean
 
 $(BIN)/python:
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "rrarm needs Python 3.11 or newer; run: make PYTHON=python3.11 ...")'
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
-demo: $(BIN)/python
-	$(BIN)/python -m pip install --quiet .
+# rrarm is installed editable, once per change of pyproject.toml (the stamp files): the checkout's sources are
+# live, so a second `make test` reinstalls nothing and the compiled kernels' Numba cache beside them survives.
+$(VENV)/.installed: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e .
+	touch $@
+
+$(VENV)/.installed-test: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e ".[test]"
+	touch $@ $(VENV)/.installed
+
+demo: $(VENV)/.installed
 	$(BIN)/rrarm demo
 
 # One worker per core (pytest-xdist); each test module stays on one worker, so a module's shared run is made once.
-test: $(BIN)/python
-	$(BIN)/python -m pip install --quiet ".[test]"
+# make test leaves out the tests marked slow (installs, the demo, the conformance matrix, notebooks, Dask, ...);
+# make test-all runs every test, and CI runs both.
+test: $(VENV)/.installed-test
+	$(BIN)/python -m pytest -n auto --dist loadscope -m "not slow"
+
+test-all: $(VENV)/.installed-test
 	$(BIN)/python -m pytest -n auto --dist loadscope
 
-bench: $(BIN)/python
-	$(BIN)/python -m pip install --quiet ".[test]"
+bench: $(VENV)/.installed-test
 	$(BIN)/python benchmarks/bench_demo.py
 	$(BIN)/python benchmarks/bench_accuracy.py
 	$(BIN)/python benchmarks/bench_sim.py

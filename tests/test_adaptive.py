@@ -109,6 +109,7 @@ def test_the_estimates_are_in_the_csv_and_the_report(tmp_path):
     assert "Adaptive control: the estimates" in (tmp_path / "out" / "report.html").read_text()
 
 
+@pytest.mark.slow
 def test_an_adaptation_gain_of_zero_freezes_a_parameter_and_the_balance_still_closes():
     base = rrarm.load_scenario(EXCITATION)
     plant = base.plant
@@ -136,6 +137,7 @@ def test_an_adaptation_gain_of_zero_freezes_a_parameter_and_the_balance_still_cl
                               "controller": {"type": "adaptive_joint", "adaptation_gain": -1.0}})  # fmt: skip
 
 
+@pytest.mark.slow
 def test_the_default_adaptive_gains_beat_plain_feedback_linearization_on_a_20_percent_mass_error():
     # The issue: the former defaults tracked worse (35 mm) with a 501 N m peak against 43 mm and 116 N m.
     def loop(kind):
@@ -148,6 +150,7 @@ def test_the_default_adaptive_gains_beat_plain_feedback_linearization_on_a_20_pe
     assert max(adaptive.peak_torque_n_m) < max(plain.peak_torque_n_m)
 
 
+@pytest.mark.slow
 def test_the_projection_keeps_the_estimates_physical_and_the_balance_counts_what_it_took():
     from rrarm.app.experiment import build_controller
     from rrarm.model.regressor import mass_matrix_margin

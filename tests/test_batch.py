@@ -113,6 +113,7 @@ def test_without_numba_the_same_code_gives_the_same_numbers(tmp_path):
     np.testing.assert_allclose(np.load(out), expected, rtol=0, atol=1e-13)
 
 
+@pytest.mark.slow
 def test_the_kernels_hot_loop_compiles_to_packed_simd_instructions():
     # A guard on structure, not on time: a library call or a branch in the loop over runs makes LLVM
     # leave it scalar (about 4x slower). Packed divides appear only if the right-hand side vectorized.

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+import pytest
 from helpers import rrarm_cli
 
 import rrarm
@@ -14,6 +15,7 @@ import rrarm
 REPO = Path(__file__).resolve().parents[1]
 
 
+@pytest.mark.slow
 def test_derive_prints_every_quantity_symbolically():
     proc = rrarm_cli("derive")
     assert proc.returncode == 0, proc.stderr

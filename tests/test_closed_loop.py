@@ -137,5 +137,10 @@ def test_verdict_passes_the_exercise_and_fails_a_wrong_model():
     res_wrong = rrarm.simulate(arm, wrong, EXERCISE_Q0, [0, 0], 10.0)
     verdict_wrong = rrarm.verify(res_wrong, wrong.kp, wrong.kd)
     assert not verdict_wrong.passed
-    assert "matches_error_dynamics" in verdict_wrong.failed_checks
-    assert verdict_wrong.design.max_deviation_from_closed_form_m > 1e-3
+    # Judged by what the run claims: not the ideal closed form (an exact-model check), but the forced error
+    # equation of its model's mismatch, which the run meets; tracking then fails it.
+    checks = {c.name: c for c in verdict_wrong.checks}
+    assert checks["matches_error_dynamics"].passed is None and "not the plant" in checks["matches_error_dynamics"].reason
+    assert checks["matches_forced_error_dynamics"].passed
+    assert {"final_error", "steady_state_rms"} <= set(verdict_wrong.failed_checks)
+    assert verdict_wrong.loop.steady_state_rms_error_m > 1e-3

@@ -113,8 +113,13 @@ def test_joint_computed_torque_gives_exact_joint_error_dynamics():
     e_q, ed_q = wrap_angle(q_ref - res.q), qd_ref - res.qd
     e_pred, _ = rrarm.predicted_error(res.t, e_q[0], ed_q[0], ctrl.kp, ctrl.kd)
     assert np.max(np.abs(e_q - e_pred)) < 1e-8
-    verdict = rrarm.verify(res, ctrl.kp, ctrl.kd, joint_error=(e_q, ed_q))
+    # The run's record says the law is joint computed torque on the exact model: verify holds it to the joint
+    # closed form by itself (the joint error given by hand is the record's to decide, and refused).
+    verdict = rrarm.verify(res)
     assert verdict.passed, verdict.failed_checks
+    assert verdict.design.space == "joint" and verdict.design.max_deviation_from_closed_form_rad < 1e-8
+    with pytest.raises(ValueError, match="joint_error: the run's record decides these"):
+        rrarm.verify(res, ctrl.kp, ctrl.kd, joint_error=(e_q, ed_q))
 
 
 def test_joint_reference_is_consistent_with_the_task_reference():

@@ -11,6 +11,9 @@ from pathlib import Path
 
 import pytest
 
+#: The conformance matrix: every path against the reference path (make test-all).
+pytestmark = pytest.mark.slow
+
 from rrarm.app.paths import BATCH, EXPLORER, FEATURES, RUN, scenario_features
 
 # Imported as a module from its folder (not run as a file): its worker processes find its functions by name.

@@ -4,7 +4,8 @@ Each row of the controller and reference registries carries an ``example`` (the 
 Here each example becomes a scenario file on a base that suits the kind (the vertical exercise for free motion,
 the first shipped interaction scenario of the kind for a law that needs a wall), and the test asks what a user
 would see: `rrarm run` exits 0 (PASS) or 1 (FAIL), never with a traceback, and writes its folder; the verdict
-in metrics.json is the one the library gives for the same file, check by check. An internal error exits 3 with
+in metrics.json is the one the library gives for the same file, check by check, as a user writes it
+(``rrarm.simulate`` of the law, then ``rrarm.verify`` of the result alone). An internal error exits 3 with
 one line naming the file that holds its traceback. Short runs (0.3 s): the point is that every row runs on
 every path, not what a long run of it measures.
 """
@@ -19,6 +20,7 @@ from helpers import REPO, rrarm_cli
 
 import rrarm
 from rrarm.app.controller_kinds import CONTROLLERS
+from rrarm.app.experiment import build_controller
 from rrarm.app.reference_kinds import REFERENCES
 from rrarm.io.toml_text import toml_text
 
@@ -72,9 +74,17 @@ def _run_both_ways(tmp_path: Path, scenario_path: Path):
     assert command.returncode in (0, 1), (command.returncode, command.stderr)
     metrics = json.loads((out / "metrics.json").read_text())
     assert (out / "report.html").is_file() and (out / "timeseries.csv").is_file()
-    run = rrarm.run_scenario(rrarm.load_scenario(scenario_path))
-    assert command.returncode == (0 if run.verdict.passed else 1)
-    return command, metrics, run
+    scenario = rrarm.load_scenario(scenario_path)
+    # The library as a user calls it: the law simulated by rrarm.simulate, then rrarm.verify of the result alone.
+    options = {**scenario.simulation.options(), "singularity_threshold": scenario.singularity_threshold}
+    alone = rrarm.simulate(scenario.plant, build_controller(scenario), scenario.q0, scenario.qd0,
+                           scenario.simulation.duration, torque_limit=scenario.controller.torque_limit,
+                           control_rate=scenario.controller.rate, noise=scenario.noise,
+                           environment=scenario.environment, **options)  # fmt: skip
+    library = rrarm.verify(alone, settings=scenario.verification)
+    assert command.returncode == (0 if library.passed else 1)
+    assert _checks(library.to_dict()) == _checks(metrics), "rrarm.verify and rrarm run disagree"
+    return command, metrics, library
 
 
 @pytest.mark.parametrize("kind", list(CONTROLLERS), ids=CONTROLLERS.names)
@@ -82,19 +92,17 @@ def test_every_controller_kind_runs_its_example_through_rrarm_run_and_the_librar
     assert kind.example, f"the {kind.name} row documents no example"
     assert set(kind.example) <= set(kind.key_names), "an example key the kind does not declare"
     path = _scenario_file(tmp_path, controller_example(kind), f"example-{kind.name}")
-    _, metrics, run = _run_both_ways(tmp_path, path)
+    _, metrics, verdict = _run_both_ways(tmp_path, path)
     assert metrics["scenario"]["controller"]["type"] == kind.name
-    assert metrics["verdict"] == run.verdict.label
-    assert _checks(metrics) == _checks(run.verdict.to_dict())
+    assert metrics["verdict"] == verdict.label
 
 
 @pytest.mark.parametrize("kind", list(REFERENCES), ids=REFERENCES.names)
 def test_every_reference_kind_runs_its_example_through_rrarm_run_and_the_library(tmp_path, kind):
     assert kind.example and set(kind.example) <= set(kind.key_names)
     path = _scenario_file(tmp_path, reference_example(kind), f"example-{kind.name}")
-    _, metrics, run = _run_both_ways(tmp_path, path)
+    _, metrics, _ = _run_both_ways(tmp_path, path)
     assert metrics["scenario"]["reference"]["type"] == kind.name
-    assert _checks(metrics) == _checks(run.verdict.to_dict())
 
 
 def test_the_joint_computed_torque_law_writes_its_design_into_metrics_json(tmp_path):
@@ -126,3 +134,35 @@ def test_an_internal_error_exits_3_with_one_line_naming_its_traceback_and_writes
     assert "Traceback (most recent call last)" in text and "rrarm run" in text and "broken" in text
     saved.unlink()
     assert not out.exists() and not list(tmp_path.glob(".out*"))
+
+
+#: The free-motion laws on a model 20 % off in m2, each with the rows of its own theory that the record must carry.
+MISMATCH_ROWS = {"operational_space": "matches_forced_error_dynamics", "joint_computed_torque":
+                 "matches_forced_error_dynamics", "adaptive_operational": "energy_balance",
+                 "adaptive_joint": "lyapunov_non_increasing", "sliding_mode": "reaching_condition"}  # fmt: skip
+
+
+@pytest.mark.parametrize("name", list(MISMATCH_ROWS))
+def test_on_a_mismatched_model_rrarm_verify_judges_as_rrarm_run_does(name):
+    # The finding of f5130ac: from the library the kinds' own rows were missing (no forced equation, no balance,
+    # no reaching condition). An arm that ships nowhere, a model 20 % heavy in m2.
+    document = {**_shipped("vertical.toml"), "controller": {"type": name, "model": {"relative_error": {"m2": 0.2}}},
+                "arm": {"plane": "vertical", "l1": 0.9, "l2": 0.7, "m1": 1.4, "m2": 0.8, "iz1": 0.3, "iz2": 0.2,
+                        "r1": 0.4, "r2": 0.3}, "simulation": {"duration": 0.4},
+                "reference": {"type": "circle", "center": [0.9, 0.6], "radius": 0.3}}  # fmt: skip
+    scenario = rrarm.parse_scenario(document)
+    run = rrarm.run_scenario(scenario)
+    result = rrarm.simulate(scenario.plant, build_controller(scenario), scenario.q0, scenario.qd0, 0.4)
+    library = rrarm.verify(result, settings=scenario.verification)
+    assert _checks(library.to_dict()) == _checks(run.verdict.to_dict())
+    row = next(c for c in library.checks if c.name == MISMATCH_ROWS[name])
+    assert row.passed is not None, row.summary  # evaluated, not left out
+
+
+def test_verify_refuses_gains_that_are_not_the_laws_own():
+    plant = rrarm.RRArm(g=9.81)
+    law = rrarm.OperationalSpaceController(plant, rrarm.Circle(), kp=25.0, kd=10.0)
+    result = rrarm.simulate(plant, law, [-1.0471975511965976, 2.0943951023931953], [0.0, 0.0], 0.3)
+    assert rrarm.verify(result, 25.0, 10.0).checks == rrarm.verify(result).checks
+    with pytest.raises(ValueError, match=r"kp = 16.0 is not the OperationalSpaceController's own \(\[25.0, 25.0\]\)"):
+        rrarm.verify(result, 16.0, 8.0)

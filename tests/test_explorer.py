@@ -125,6 +125,7 @@ def test_the_pages_metrics_are_pythons_on_the_same_samples(explorer_file, browse
     page.close()
 
 
+@pytest.mark.slow
 def test_the_page_honours_a_torque_limit_and_a_model_mismatch(tmp_path, browser):
     # The issue this page had: a scenario's torque limit and model were silently dropped.
     scenario = rrarm.parse_scenario({

@@ -212,6 +212,7 @@ def test_a_forbidden_import_zeroes_the_parts_using_it_by_reading_and_at_import_t
     assert allowed["mass_matrix: values"].passed  # the teacher's list: empty allows rrarm
 
 
+@pytest.mark.slow
 def test_grading_on_a_dask_cluster_gives_the_local_reports(tmp_path):
     from dask.distributed import Client, LocalCluster
 

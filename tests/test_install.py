@@ -13,6 +13,9 @@ from pathlib import Path
 
 import pytest
 
+#: Builds the checkout into fresh environments (make test-all).
+pytestmark = pytest.mark.slow
+
 REPO = Path(__file__).resolve().parents[1]
 
 

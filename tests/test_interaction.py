@@ -217,6 +217,7 @@ def test_the_explorer_refuses_walls_naming_the_key_and_the_sweep_runs_them_as_ru
     assert result.returncode == 0 and "each on the reference path" in result.stdout
 
 
+@pytest.mark.slow
 def test_mujoco_presses_the_exported_wall_to_the_same_force_and_position():
     # validation/crosscheck_contact.py: the scenario's arm and wall exported to MJCF (a plate on a slide joint),
     # pressed on by the same controller in MuJoCo.
@@ -391,6 +392,7 @@ def _power_balance(output_rate: float):
     return arm_balance, max(contacts)
 
 
+@pytest.mark.slow
 def test_the_power_balance_of_the_arm_and_the_walls_closes():
     # The motors' work = the arm's energy + the work into the walls, and, over each contact, the work into a
     # Kelvin-Voigt wall = its spring's energy + the friction's dissipation, by the trapezoid rule on the samples.
@@ -488,6 +490,7 @@ def test_a_hybrid_scenario_that_cannot_run_is_refused_naming_the_key(controller,
     assert f"wipe_hybrid.toml: {key}: {message}" in str(caught.value)
 
 
+@pytest.mark.slow
 def test_in_the_rigid_wall_limit_the_hybrid_force_is_pinocchios_constraint_force():
     # validation/crosscheck_rigid_wall.py: the wipe on a 1e6 N/m frictionless wall; at each settled sample the state
     # and rrarm's torque go to Pinocchio's constrained forward dynamics (one bilateral constraint along n).

@@ -3,7 +3,8 @@
 Read from the source with ``ast``, so an import anywhere in a module counts,
 also one inside a function (a lazy import is still a dependency). The one
 exception is the display hooks of result objects (``_repr_html_``,
-``animate``), which may reach the display layer (``../shared/STYLE.md``).
+``animate``), which may reach the display layer and the verdict they show
+(``rrarm.app.verdicts``; ``../shared/STYLE.md``).
 """
 
 import ast
@@ -87,7 +88,8 @@ def direction_violations(imports):
             if source is None or target == "rrarm":
                 continue
             wanted = layer_of(target)
-            if in_hook and wanted == "viz":
+            # A result's display hook draws (viz) and shows the one verdict, rrarm.verify's (app.verdicts).
+            if in_hook and (wanted == "viz" or target == "rrarm.app.verdicts"):
                 continue
             if LAYERS.index(wanted) > LAYERS.index(source):
                 against.append(f"{module}:{line} ({source}) imports {target} ({wanted})")

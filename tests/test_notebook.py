@@ -3,6 +3,7 @@
 from pathlib import Path
 
 import nbformat
+import pytest
 import numpy as np
 from helpers import EXERCISE_Q0
 from nbclient import NotebookClient
@@ -38,6 +39,7 @@ def test_scenario_run_displays_itself():
     assert "ScenarioRun scenario" in run._repr_html_() and "Verdict: PASS" in run._repr_html_()
 
 
+@pytest.mark.slow
 def test_example_notebook_runs_without_error():
     notebook = nbformat.read(REPO / "examples" / "exercise.ipynb", as_version=4)
     NotebookClient(notebook, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(REPO)}}).execute()

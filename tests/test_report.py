@@ -31,6 +31,7 @@ def verdict_cells(page):
     )
 
 
+@pytest.mark.slow
 def test_report_is_self_contained_and_loads_everything(tmp_path, browser):
     scenario = tmp_path / "short.toml"
     scenario.write_text(SHORT)
@@ -70,6 +71,7 @@ def test_a_failing_run_shows_its_failed_checks(tmp_path, browser):
     page.close()
 
 
+@pytest.mark.slow
 def test_demo_index_links_both_reports(demo_run, browser):
     proc, out = demo_run
     assert proc.returncode == 0, proc.stderr

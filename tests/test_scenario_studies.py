@@ -217,6 +217,7 @@ def test_run_writes_a_study_variant_with_every_figure(tmp_path):
     assert np.max(np.abs(log[:, 11])) <= 200.0 < np.max(np.abs(log[:, 9]))  # applied vs demanded tau1
 
 
+@pytest.mark.slow
 def test_compare_gives_the_same_table_on_one_worker_or_several(tmp_path):
     study = tmp_path / "short.toml"
     study.write_text('[initial]\nq_deg = [-60.0, 120.0]\n[simulation]\nduration = 2.0\n'

@@ -28,6 +28,7 @@ def test_with_the_exact_model_the_sliding_variable_obeys_its_law():
     assert checks["boundary_layer_bound"].passed
 
 
+@pytest.mark.slow
 def test_a_model_error_within_rho_keeps_the_reaching_condition_and_the_layers_bound():
     model = dataclasses.replace(VERTICAL, m1=1.2, m2=1.2)
     law = SlidingModeController(model, rrarm.Circle())
@@ -69,6 +70,7 @@ def test_the_law_refuses_bad_gains_naming_them():
         SlidingModeController(VERTICAL, rrarm.Circle(), disturbance_bound=(1.0, -1.0))
 
 
+@pytest.mark.slow
 def test_rrarm_run_of_a_sliding_mode_scenario(tmp_path):
     scenario = tmp_path / "smc.toml"
     scenario.write_text('[initial]\nq_deg = [-60.0, 120.0]\n[arm]\nplane = "vertical"\n[controller]\n'

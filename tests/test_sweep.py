@@ -50,6 +50,7 @@ def test_monte_carlo_is_reproducible_and_seeded(tmp_path):
     assert np.all(a.metrics["steady_state_rms_error_m"] > 1e-6)
 
 
+@pytest.mark.slow
 def test_dask_path_equals_the_local_path_to_the_last_bit(tmp_path):
     from dask.distributed import Client, LocalCluster
 

@@ -37,9 +37,14 @@ from .sim.result import ControlLog, SimulationResult
 from .sim.simulate import SimulationSettings, simulate
 from .model.uncertainty import perturbed_arm, with_payload, with_relative_errors
 from .io.documents import package_version
-from .analysis.verdict import Check, Verdict, VerificationSettings, verify
+from .analysis.verdict import Check, Verdict, VerificationSettings
+from .app.verdicts import verify
 from .model.environment import Environment, Wall
-from .control.interaction import AdmittanceController, ForceController, HybridController, ImpedanceController
+from .control.interaction import (AdmittanceController, ComplianceController, ForceController, HybridController,
+                                  ImpedanceController)  # fmt: skip
+from .control.adaptive import AdaptiveController
+from .control.sliding_mode import SlidingModeController
+from .control.law import Law
 
 def __getattr__(name):
     # simulate_batch loads Numba, which takes a second to import: only on first use.
@@ -66,10 +71,14 @@ __all__ = [
     "JointComputedTorqueController",
     "OperationalSpacePDController",
     "JointPDController",
+    "AdaptiveController",
+    "SlidingModeController",
+    "ComplianceController",
     "ImpedanceController",
     "AdmittanceController",
     "ForceController",
     "HybridController",
+    "Law",
     "Wall",
     "Environment",
     "gains_from_natural_frequency",

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..control.adaptive import _frozen_error, dissipation_integrand
 from ..model.regressor import base_parameters, slotine_li_regressor
 from ..sim.result import SimulationResult
 
@@ -86,42 +87,6 @@ def estimate_errors(result: SimulationResult) -> dict:
     truth = base_parameters(result.arm)
     final = result.controller_state[-1]
     return {name: float((e - v) / abs(v)) for name, e, v in zip(BASE_PARAMETERS, final, truth) if v != 0.0}
-
-
-def _frozen_error(plant, controller) -> np.ndarray:
-    """pi_err of the frozen parameters (0 elsewhere), shape (9,): constant, as they are not adapted."""
-    return np.where(controller.frozen, base_parameters(controller.arm_hat) - base_parameters(plant), 0.0)
-
-
-def dissipation_integrand(plant, controller):
-    """integrand(t, y, tau, tau_demand) -> (1,): the balance's dissipation rate [W] for :func:`rrarm.simulate`.
-
-    sigma^T K_D sigma + sigma^T (F(q_r') - F(q')) + sigma^T (tau - tau_demand) + sigma^T Y_f pi_err_f, F the
-    plant's friction and Y_f pi_err_f what the frozen parameters' errors (adaptation gain 0) add to the torque.
-    """
-    kd = np.asarray(controller.kd)
-    frozen_error = _frozen_error(plant, controller)
-    frozen = bool(np.any(frozen_error != 0.0))
-
-    truth = base_parameters(plant)
-    gain = np.asarray(controller.adaptation_gain)
-
-    def integrand(t, y, tau, tau_demand):
-        q, qd = y[:2], y[2:4]
-        qrd, qrdd, sigma = controller.sliding(t, q, qd)
-        friction = plant.friction_torque(qrd) - plant.friction_torque(qd)
-        power = sigma @ (kd * sigma) + sigma @ friction + sigma @ (tau - tau_demand)
-        if frozen:
-            power += sigma @ (slotine_li_regressor(q, qd, qrd, qrdd, coulomb_velocity=controller.arm_hat.coulomb_velocity)
-                              @ frozen_error)  # fmt: skip
-        if controller.projection:
-            # What the projection took from the rate: pi_err' Gamma^-1 (raw - projected) leaves V with it.
-            _, raw, projected = controller.torque_and_rates(t, q, qd, y[4:])
-            adapted = gain > 0
-            power += float(np.sum(((y[4:] - truth) * (raw - projected) / np.where(adapted, gain, 1.0))[adapted]))
-        return np.array([power])
-
-    return integrand
 
 
 def _cumulative_simpson(t, f):

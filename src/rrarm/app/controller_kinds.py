@@ -31,19 +31,20 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from ..analysis.adaptive import EnergyBalance, balance_applies, dissipation_integrand, energy_balance
-from ..analysis.forced_error import FORCED_ERROR_CHECK, ForcedErrorCompanion, forced_error_check
+from ..analysis.adaptive import EnergyBalance, balance_applies, energy_balance
+from ..analysis.forced_error import FORCED_ERROR_CHECK, forced_error_check
 from ..analysis.interaction import (compliance_checks, compliance_steady_state, controlled_wall, force_control_checks,
                                    admittance_checks, hybrid_checks, hybrid_force_in_closed_form, impedance_checks,
                                    impedance_residual)  # fmt: skip
 from ..analysis.sliding_mode import sliding_mode_checks
 from ..analysis.verdict import Check
-from ..control.interaction import (INNER_LOOPS, AdmittanceController, ForceController, HybridController,
+from ..control.interaction import (INNER_LOOPS, AdmittanceController, ComplianceController, ForceController,
+                                   HybridController,
                                    ImpedanceController, force_loop_routh)  # fmt: skip
 from ..control.adaptive import AdaptiveController, DEFAULT_ADAPTATION_GAIN, DEFAULT_ADAPTIVE_KD, DEFAULT_SLIDING_GAIN
 from ..control.controllers import (DEFAULT_DAMPING_RATIO, DEFAULT_NATURAL_FREQUENCY, JointComputedTorqueController,
                                    JointPDController, OperationalSpaceController, OperationalSpacePDController,
-                                   gains_from_natural_frequency, wrap_angle)  # fmt: skip
+                                   forced_premise, gains_from_natural_frequency, wrap_angle)  # fmt: skip
 from ..control.singularity import DEFAULT_DAMPING_BAND, SINGULARITY_POLICIES, SingularityPolicy
 from ..control.sliding_mode import (DEFAULT_BOUNDARY_LAYER, DEFAULT_DISTURBANCE_BOUND, DEFAULT_REACHING_RATE,
                                     DEFAULT_SLIDING_MODE_GAIN, SlidingModeController)  # fmt: skip
@@ -563,22 +564,22 @@ class Theory:
     energy: EnergyBalance | None = None
 
 
-def _exact_model(scenario) -> bool:
-    return scenario.arm_hat == scenario.plant
+def _exact_model(record) -> bool:
+    return record.arm_hat == record.plant
 
 
-def _continuous(scenario) -> bool:
-    return scenario.controller.rate is None and scenario.noise is None
+def _continuous(record) -> bool:
+    return record.rate is None and record.noise is None
 
 
-def _forced_premise(scenario, space: str) -> str:
+def _forced_premise(record, space: str) -> str:
     """"" when the forced error equation applies to a mismatched run, else why not."""
-    if not _continuous(scenario):
+    if not _continuous(record):
         return "sampled-data control or noisy measurements: the forced equation is the continuous law's"
-    model, plant = scenario.arm_hat, scenario.plant
-    if space == "task" and (model.l1, model.l2) != (plant.l1, plant.l2):
-        return "the model's link lengths differ from the plant's, so its J and p are not the plant's"
-    return ""
+    if not record.theory_integrals:
+        return ("the run's integrals are not the law's forced error equation (simulate was given another "
+                "integrand)")  # fmt: skip
+    return forced_premise(record.arm_hat, record.plant, space)
 
 
 def _joint_errors(controller, result):
@@ -586,43 +587,22 @@ def _joint_errors(controller, result):
     return wrap_angle(q_ref - result.q), np.asarray(qd_ref) - result.qd
 
 
-def _forced_integrand(space: str):
-    """integrand(scenario, controller): the forced error equation's companion, on a mismatched run it applies to."""
-
-    def integrand(scenario, controller):
-        if _exact_model(scenario) or _forced_premise(scenario, space):
-            return None
-        q0, qd0 = np.asarray(scenario.q0), np.asarray(scenario.qd0)
-        if space == "task":
-            plant = scenario.plant
-            p_ref, pd_ref, _ = controller.reference(0.0)
-            e0, ed0 = np.asarray(p_ref) - plant.tip_position(q0), np.asarray(pd_ref) - plant.tip_velocity(q0, qd0)
-        else:
-            q_ref, qd_ref, _ = controller.joint_reference(0.0)
-            e0, ed0 = wrap_angle(np.asarray(q_ref) - q0), np.asarray(qd_ref) - qd0
-        limit = scenario.controller.torque_limit
-        return ForcedErrorCompanion(scenario.plant, controller, space, e0, ed0,
-                                    None if limit is None else np.asarray(limit))  # fmt: skip
-
-    return integrand
-
-
 def _linearizing_checks(space: str):
-    def checks(scenario, controller, result) -> Theory:
+    def checks(record, controller, result) -> Theory:
         joint_error = _joint_errors(controller, result) if space == "joint" else None
-        if _exact_model(scenario):
-            if not _continuous(scenario):
+        if _exact_model(record):
+            if not _continuous(record):
                 return Theory(design_reason="sampled-data control or noisy measurements: the closed form is the "
                                             "continuous law's on the exact state")  # fmt: skip
             return Theory(kp=controller.kp, kd=controller.kd, joint_error=joint_error)
         reason = "the controller's model is not the plant (an exact-model check); the forced equation applies"
-        premise = _forced_premise(scenario, space)
+        premise = _forced_premise(record, space)
         description = "largest |e_sim - e_pred| against the forced error equation (the model is not the plant)"
         if premise:
             row = Check(FORCED_ERROR_CHECK, description, None, None, "m" if space == "task" else "rad", None, premise)
         else:
             errors = (result.e, result.ed) if space == "task" else joint_error
-            row = forced_error_check(result, errors, scenario.verification.accuracy, space)
+            row = forced_error_check(result, errors, record.verification.accuracy, space)
         return Theory(checks=(row,), design_reason=reason)
 
     return checks
@@ -648,40 +628,40 @@ def adaptive_checks(result, balance: EnergyBalance | None) -> list[Check]:
     return checks
 
 
-def _adaptive_checks(scenario, controller, result) -> Theory:
+def _adaptive_checks(record, controller, result) -> Theory:
     energy = energy_balance(result, controller) if balance_applies(result, controller) else None
     return Theory(checks=tuple(adaptive_checks(result, energy)), energy=energy)
 
 
-def _tracking_only(scenario, controller, result) -> Theory:
+def _tracking_only(record, controller, result) -> Theory:
     return Theory()
 
 
-def _sliding_checks(scenario, controller, result) -> Theory:
-    return Theory(checks=tuple(sliding_mode_checks(result, scenario.plant, controller, scenario.verification.accuracy,
-                                                   continuous=_continuous(scenario))))  # fmt: skip
+def _sliding_checks(record, controller, result) -> Theory:
+    return Theory(checks=tuple(sliding_mode_checks(result, record.plant, controller, record.verification.accuracy,
+                                                   continuous=_continuous(record))))  # fmt: skip
 
 
-def _saturated(scenario, result) -> bool:
-    limit = scenario.controller.torque_limit
+def _saturated(record, result) -> bool:
+    limit = record.torque_limit
     return limit is not None and bool(np.any(np.abs(result.tau_demand) > np.asarray(limit)))
 
 
-def _compliance_checks(scenario, controller, result) -> Theory:
+def _compliance_checks(record, controller, result) -> Theory:
     # The law reads the joints only: the force sensor's noise leaves its rest where it was.
-    noise = scenario.noise
+    noise = record.noise
     noisy = noise is not None and (any(noise.q_std) or any(noise.qd_std))
-    return Theory(checks=tuple(compliance_checks(result, controller, exact_model=_exact_model(scenario),
+    return Theory(checks=tuple(compliance_checks(result, controller, exact_model=_exact_model(record),
                                                  noisy=noisy)))  # fmt: skip
 
 
-def _impedance_checks(scenario, controller, result) -> Theory:
-    return Theory(checks=tuple(impedance_checks(result, scenario.plant, controller, exact_model=_exact_model(scenario),
-                                                saturated=_saturated(scenario, result),
-                                                continuous=_continuous(scenario))))  # fmt: skip
+def _impedance_checks(record, controller, result) -> Theory:
+    return Theory(checks=tuple(impedance_checks(result, record.plant, controller, exact_model=_exact_model(record),
+                                                saturated=_saturated(record, result),
+                                                continuous=_continuous(record))))  # fmt: skip
 
 
-def _compliance_theory(scenario, controller, result):
+def _compliance_theory(record, controller, result):
     """h_inf on the walls in contact at the end, at every sample (a fixed reference)."""
     log = result.contact
     touching = [w for w, c in zip(log.environment.walls, log.contact[-1]) if c]
@@ -689,19 +669,19 @@ def _compliance_theory(scenario, controller, result):
     return "h_inf in closed form", np.tile(h_inf, (result.t.size, 1))
 
 
-def _impedance_theory(scenario, controller, result):
+def _impedance_theory(record, controller, result):
     """The impedance equation's left side M_d x~'' + K_D x~' + K_P x~, which equals h_e with the sensor."""
-    residual, _ = impedance_residual(result, scenario.plant, controller)
+    residual, _ = impedance_residual(result, record.plant, controller)
     if not controller.force_measurement:
         return None  # the equation's right side is M_d B_A^-1 h_e, not the force itself
     return "M_d x~'' + K_D x~' + K_P x~", result.contact.exerted_force + residual
 
 
-def _force_checks(scenario, controller, result) -> Theory:
-    return Theory(checks=tuple(force_control_checks(result, controller, exact_model=_exact_model(scenario))))
+def _force_checks(record, controller, result) -> Theory:
+    return Theory(checks=tuple(force_control_checks(result, controller, exact_model=_exact_model(record))))
 
 
-def _force_theory(scenario, controller, result):
+def _force_theory(record, controller, result):
     """f_inf along -n (h_e = f_inf (-n) at rest): what the force loop brings the pressing force to."""
     wall = controlled_wall(result.contact.environment, controller.normal)
     if wall is None:
@@ -761,9 +741,9 @@ def _force_premise(law, environment):
     return None
 
 
-def _admittance_checks(scenario, controller, result) -> Theory:
-    return Theory(checks=tuple(admittance_checks(result, scenario.plant, controller, exact_model=_exact_model(scenario),
-                                                 saturated=_saturated(scenario, result))))  # fmt: skip
+def _admittance_checks(record, controller, result) -> Theory:
+    return Theory(checks=tuple(admittance_checks(result, record.plant, controller, exact_model=_exact_model(record),
+                                                 saturated=_saturated(record, result))))  # fmt: skip
 
 
 def _admittance_design(ctrl, wall) -> dict:
@@ -780,16 +760,16 @@ def _bound_hybrid(controller, result):
     return controller.with_environment(result.contact.environment) if result.contact is not None else controller
 
 
-def _hybrid_checks(scenario, controller, result) -> Theory:
-    return Theory(checks=tuple(hybrid_checks(result, scenario.plant, _bound_hybrid(controller, result),
-                                             exact_model=_exact_model(scenario),
-                                             saturated=_saturated(scenario, result))))  # fmt: skip
+def _hybrid_checks(record, controller, result) -> Theory:
+    return Theory(checks=tuple(hybrid_checks(result, record.plant, _bound_hybrid(controller, result),
+                                             exact_model=_exact_model(record),
+                                             saturated=_saturated(record, result))))  # fmt: skip
 
 
-def _hybrid_theory(scenario, controller, result):
+def _hybrid_theory(record, controller, result):
     """The force the two loops' closed forms give, segment by segment (exact model: the decoupling's premise)."""
     law = _bound_hybrid(controller, result)
-    if law.wall is None or not _exact_model(scenario):
+    if law.wall is None or not _exact_model(record):
         return None
     return "closed form of e_f / e_n", hybrid_force_in_closed_form(result, law)
 
@@ -868,6 +848,7 @@ def _adaptive_law(name: str) -> KernelForm:
 
 CONTROLLERS.add(Kind(
     example={"wn": 5.0, "zeta": 1.0, "singularity_policy": "damped", "damping": 0.05, "damping_band": 0.1},
+    builds=OperationalSpaceController,
     name="operational_space", title="operational-space feedback linearization",
     doc="The exercise's law (Siciliano et al., sec. 8.6.2): tau = B J^-1 (p_ref'' + K_D e' + K_P e - J' q') + "
         "C q' + N, so that e'' + K_D e' + K_P e = 0 with the exact model.",
@@ -888,13 +869,14 @@ CONTROLLERS.add(Kind(
            "equation e'' + K_D e' + K_P e = J B^-1 [(B - B_hat) y + (n - n_hat)] to the accuracy; then tracking",
     checks=_linearizing_checks("task"),
     caption=_design_caption, describe=_design_description,
-    noun="the operational-space controller", integrand=_forced_integrand("task"),
+    noun="the operational-space controller",
     kernel=_law("operational_space", lambda c: (*c.kp, *c.kd, c.damping, c.damping_band)),
     # The exercise's own law also has the vectorized kernel (rrarm.sim.kernel): its arguments.
     batch=lambda s: {"kp": s.law.kp, "kd": s.law.kd, "damping": s.policy.damping, "damping_band": s.policy.band},
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
     example={"kp": [25.0, 36.0], "kd": [10.0, 12.0], "elbow": "up"},
+    builds=JointComputedTorqueController,
     name="joint_computed_torque", title="joint-space computed torque",
     doc="Feedback linearization in joint space on the joint reference from inverse kinematics (sec. 8.5.2): "
         "e_q'' + K_D e_q' + K_P e_q = 0 with the exact model.",
@@ -906,11 +888,12 @@ CONTROLLERS.add(Kind(
     theory="exact model: the joint closed form; a model mismatch: the joint forced equation, then tracking",
     checks=_linearizing_checks("joint"),
     caption=_design_caption, describe=_design_description,
-    noun="the joint computed-torque controller", integrand=_forced_integrand("joint"),
+    noun="the joint computed-torque controller",
     kernel=_law("joint_computed_torque", lambda c: (*c.kp, *c.kd, _elbow_sign(c))),
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
     example={"kp": [400.0, 400.0], "kd": [80.0, 80.0]},
+    builds=OperationalSpacePDController,
     name="operational_pd", title="Jacobian-transpose PD + gravity compensation",
     doc="tau = N + J^T (K_P e + K_D e') (sec. 8.6.1): no dynamics cancelled, so no closed-form error dynamics.",
     settings=OperationalPDSettings,
@@ -926,6 +909,7 @@ CONTROLLERS.add(Kind(
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
     example={"kp": [200.0, 100.0], "kd": [40.0, 20.0], "elbow": "up"},
+    builds=JointPDController,
     name="joint_pd", title="joint PD + gravity compensation",
     doc="tau = N + K_P e_q + K_D e_q' on the joint reference (sec. 8.4): no closed-form error dynamics.",
     settings=JointPDSettings,
@@ -964,13 +948,9 @@ def _adaptive_build(space):
     return build
 
 
-def _adaptive_integrand(scenario, controller):
-    # The law's theory's dissipated energy, integrated with the loop (the energy balance's right-hand side).
-    return dissipation_integrand(scenario.plant, controller)
-
-
 CONTROLLERS.add(Kind(
     example={"kd": 10.0, "sliding_gain": 5.0, "adaptation_gain": 1.0, "projection": True},
+    builds=AdaptiveController, recognizes=lambda c: c.space == "task",
     name="adaptive_operational", title="Slotine-Li adaptive control, operational space",
     doc="Slotine-Li adaptive control with q_r' = J^-1 (p_ref' + Lambda e): the estimates of the nine base "
         "parameters are the controller's state, integrated with the arm.",
@@ -978,20 +958,22 @@ CONTROLLERS.add(Kind(
     paths=_RUN_AND_BATCH, kernel=_adaptive_law("adaptive_operational"),
     theory="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks,
     caption=_adaptive_caption, describe=_adaptive_description,
-    noun="the operational-space adaptive controller", sampled_control=False, integrand=_adaptive_integrand,
+    noun="the operational-space adaptive controller", sampled_control=False,
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
     example={"kd": 10.0, "sliding_gain": 5.0, "adaptation_gain": [1.0, 1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5, 0.5], "projection": False, "elbow": "up"},
+    builds=AdaptiveController, recognizes=lambda c: c.space == "joint",
     name="adaptive_joint", title="Slotine-Li adaptive control, joint space",
     doc="Slotine-Li adaptive control on the joint reference from inverse kinematics.",
     settings=AdaptiveJointSettings, keys=(*_ADAPTIVE_KEYS, _ELBOW), build=_adaptive_build("joint"),
     paths=_RUN_AND_BATCH, kernel=_adaptive_law("adaptive_joint"),
     theory="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks,
     caption=_adaptive_caption, describe=_adaptive_description,
-    noun="the joint-space adaptive controller", sampled_control=False, integrand=_adaptive_integrand,
+    noun="the joint-space adaptive controller", sampled_control=False,
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
     example={"sliding_gain": 5.0, "disturbance_bound": 3.0, "reaching_rate": 0.5, "boundary_layer": 0.05},
+    builds=SlidingModeController,
     name="sliding_mode", title="sliding-mode control (boundary layer)",
     doc="Robust control (sec. 8.5.3) on s = e' + Lambda e: tau = B_hat J^-1 (p_ref'' + Lambda e' + (rho + eta) "
         "sat(s / phi) - J' q') + n_hat, for model errors at the tip within rho.",
@@ -1023,14 +1005,15 @@ CONTROLLERS.add(Kind(
 
 CONTROLLERS.add(Kind(
     example={"kp": 400.0, "kd": 80.0},
+    builds=ComplianceController,
     name="compliance", title="compliance control (PD + gravity compensation)",
     doc="tau = N + J^T (K_P x~ - K_D x') on a fixed x_d (sec. 9.2.1): against elastic walls it rests at "
         "x_inf = (K_P + K)^-1 (K_P x_d + K x_r), exerting h_inf = K (K_P + K)^-1 K_P (x_d - x_r).",
     settings=ComplianceSettings,
     keys=(_kp("N/m", f"task stiffness K_P (default {_law_default(OperationalSpacePDController, 'kp')[0]:g})"),
           _kd("N s/m", f"task damping K_D (default {_law_default(OperationalSpacePDController, 'kd')[0]:g})")),
-    build=lambda s, *, arm_hat, reference: OperationalSpacePDController(arm_hat, reference,
-                                                                        **_given(kp=s.law.kp, kd=s.law.kd)),
+    build=lambda s, *, arm_hat, reference: ComplianceController(arm_hat, reference,
+                                                                **_given(kp=s.law.kp, kd=s.law.kd)),
     paths=frozenset({RUN_COMMAND}), features=_gain_features,
     theory="at rest on the walls: x(T) = x_inf to 1 um and h(T) = h_inf to 1e-6, in closed form",
     checks=_compliance_checks, caption=_gains_caption, describe=None, tracking=False,
@@ -1038,6 +1021,7 @@ CONTROLLERS.add(Kind(
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
     example={"md": 1.0, "kd": 40.0, "kp": 400.0, "force_measurement": True},
+    builds=ImpedanceController,
     name="impedance", title="impedance control",
     doc="tau = B y + n (+ J^T h_e with force measurement), y = J^-1 M_d^-1 (M_d x_d'' + K_D x~' + K_P x~ - "
         "M_d J' q' (- h_e)) (sec. 9.3): M_d x~'' + K_D x~' + K_P x~ = M_d B_A^-1 h_e, or = h_e with the sensor.",
@@ -1062,6 +1046,7 @@ CONTROLLERS.add(Kind(
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
     example={"mt": 1.0, "kdt": 100.0, "kpt": 500.0, "wn": 30.0, "zeta": 1.0},
+    builds=AdmittanceController,
     name="admittance", title="admittance control (compliant frame + inner motion loop)",
     doc="M_t x~'' + K_Dt x~' + K_Pt x~ = h_e, x~ = x_d - x_t, moves a compliant frame x_t; tau = B J^-1 (a - "
         "J' q') + C q' + N + J^T h_e with a = x_t'' + K_D (x_t' - x') + K_P (x_t - x) tracks it (sec. 9.3): "
@@ -1094,6 +1079,7 @@ CONTROLLERS.add(Kind(
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
     example={"normal": [-1.0, 0.0], "force": 10.0, "md": 1.0, "kd": 60.0, "kp": 900.0, "kf": 0.0, "ki": 1e-3, "allow_unstable": False, "inner_loop": "position"},
+    builds=ForceController,
     name="force_control", title="direct force control (inner position loop, PI on the force)",
     doc="x_F = x_d - (k_F e_f + k_I integral e_f) n, e_f = f_d - f; tau = B y + n + J^T h_e, y = J^-1 (x_d'' + "
         "M_d^-1 (K_D (x_d' - x') + K_P (x_F - x)) - J' q') (sec. 9.4.1): at rest f = f_d, the tip f_d / k inside "
@@ -1131,6 +1117,7 @@ CONTROLLERS.add(Kind(
 ))  # fmt: skip
 CONTROLLERS.add(Kind(
     example={"normal": [-1.0, 0.0], "force": 10.0, "wn": 5.0, "zeta": 1.0, "force_wn": 30.0, "force_zeta": 1.0},
+    builds=HybridController,
     name="hybrid", title="hybrid force/motion control",
     doc="tau = B J^-1 (a - J' q') + C q' + N + J^T h_e; where the reference lies beyond the wall, t'a tracks it "
         "along the wall and n'a = (k_Df f' - k_Pf (f_d - f)) / k drives the elastic force f = k delta to f_d, "

@@ -4,25 +4,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
-from .controller_kinds import ENERGY_BALANCE_TOLERANCE, Theory, adaptive_checks
-from .reference_kinds import reference_kind
+from .controller_kinds import ENERGY_BALANCE_TOLERANCE, adaptive_checks
 from .scenario import Scenario
+from .verdicts import judge
 from ..sim.result import SimulationResult
 from ..sim.simulate import simulate
 from ..analysis.adaptive import EnergyBalance
-from ..analysis.verdict import Verdict, verify
+from ..analysis.verdict import Verdict
 
 __all__ = ["ScenarioRun", "run_scenario", "build_controller", "judge_run", "ENERGY_BALANCE_TOLERANCE",
            "adaptive_checks"]  # fmt: skip
-
-#: Why tracking is not judged under interaction control: the reference may lie inside a wall by design.
-INTERACTION_REASON = ("interaction control: the law's contact checks judge the run; the reference may lie inside a "
-                      "wall by design, so tracking it is not the specification")  # fmt: skip
-#: Why tracking is not judged on an identification data run.
-DATA_RUN_REASON = "an identification data run: its specification is its data (for `rrarm identify`), not tracking"
-
 
 @dataclass(frozen=True, eq=False)
 class ScenarioRun:
@@ -73,13 +64,14 @@ def build_controller(scenario: Scenario):
 
 
 def judge_run(scenario: Scenario, controller, result: SimulationResult) -> tuple[Verdict, EnergyBalance | None]:
-    """The verdict on a run: the checks its controller's and its reference's theory support, each where it applies.
+    """The verdict on a scenario's run: :func:`rrarm.verify`'s, from the run's own record.
 
     Parameters
     ----------
     scenario : Scenario
+        Gives the thresholds (``[verification]``); everything else the checks read is the run's record.
     controller : object
-        As :func:`build_controller` made it.
+        As :func:`build_controller` made it (the run records it too).
     result : SimulationResult
 
     Returns
@@ -88,34 +80,9 @@ def judge_run(scenario: Scenario, controller, result: SimulationResult) -> tuple
     energy : EnergyBalance or None
         The adaptive law's balance.
     """
-    kind = scenario.controller.kind
-    theory = kind.checks(scenario, controller, result)
-    reference = reference_kind(scenario.reference)
-    reference_checks = tuple(reference.checks(scenario, result)) if reference.checks is not None else ()
-    tracking_reason = "" if reference.tracking else DATA_RUN_REASON
-    touched = _first_contact(result)
-    if touched is not None and kind.tracking:
-        # A free-motion law's theory (its closed form, its forced equation, its balance) has no contact force in it.
-        why = f"the tip touched wall {touched[1] + 1} at t = {touched[0]:.4g} s: the law's theory is free motion's"
-        theory = Theory(checks=tuple(c if c.passed is None else c.not_evaluated(why) for c in theory.checks),
-                        design_reason=why, energy=theory.energy)  # fmt: skip
-    elif not kind.tracking and not tracking_reason:
-        tracking_reason = INTERACTION_REASON
-    verdict = verify(result, theory.kp, theory.kd, scenario.verification, joint_error=theory.joint_error,
-                     extra_checks=(*theory.checks, *reference_checks), design_reason=theory.design_reason,
-                     tracking_reason=tracking_reason)  # fmt: skip
-    return verdict, theory.energy
-
-
-def _first_contact(result: SimulationResult) -> tuple[float, int] | None:
-    """(t, wall) of the run's first contact (at t = 0 if it starts in contact), or None for free motion."""
-    log = result.contact
-    if log is None or not log.contact.any():
-        return None
-    if log.contact[0].any():
-        return 0.0, int(np.argmax(log.contact[0]))
-    first = next(e for e in log.events if e.kind == "onset")
-    return first.t, first.wall
+    if result.controller is not controller:
+        raise ValueError("the result is not a run of this controller")
+    return judge(result, scenario.verification)
 
 
 def run_scenario(scenario: Scenario) -> ScenarioRun:
@@ -142,10 +109,6 @@ def run_scenario(scenario: Scenario) -> ScenarioRun:
     settings = scenario.simulation
     options = settings.options()
     options["singularity_threshold"] = scenario.singularity_threshold
-    integrand = scenario.controller.kind.integrand
-    companion = integrand(scenario, controller) if integrand is not None else None
-    if companion is not None:  # what the kind's theory integrates beside the motion
-        options["integrand"] = companion
     result = simulate(
         scenario.plant, controller, scenario.q0, scenario.qd0, settings.duration,
         torque_limit=scenario.controller.torque_limit, control_rate=scenario.controller.rate,

@@ -81,7 +81,9 @@ class Kind:
     theory : str
         The checks its theory supports, in a sentence (documentation; the checks themselves are ``checks``).
     checks : callable or None
-        The kind's verdict rows, as its registry defines the call (:mod:`rrarm.app.controller_kinds`).
+        The kind's verdict rows, as its registry defines the call (:mod:`rrarm.app.controller_kinds`), from the
+        run's own record (:class:`rrarm.app.verdicts.RunRecord`): what the law's theory integrated beside the
+        motion is the law's own (:meth:`rrarm.control.law.Law.theory_integrand`).
     caption : callable or None
         ``caption(built) -> str``: the law's gains in a line, for figure captions (e.g. "wn = 5 rad/s, zeta = 1").
     describe : callable or None
@@ -89,11 +91,10 @@ class Kind:
         ``metrics.json``'s ``scenario.controller``.
     builds : type or None
         The class of what ``build`` returns when it is not ``settings`` itself (tells a built object's kind).
+    recognizes : callable or None
+        ``recognizes(built) -> bool`` where two kinds build one class (the adaptive laws' ``space``).
     noun : str
         What a refusal calls the kind ("the sliding-mode controller"); default "the TITLE SECTION".
-    integrand : callable or None
-        ``integrand(scenario, built) -> integrand or None``: what the kind's theory integrates beside the motion
-        (the forced error equation, the adaptive law's dissipation), for :func:`rrarm.simulate`.
     sampled_control : bool
         Whether the kind runs under sampled-data control (a ``rate``); False for laws with integrated state.
     tracking : bool
@@ -139,8 +140,8 @@ class Kind:
     caption: Callable | None = None
     describe: Callable | None = None
     builds: type | None = None
+    recognizes: Callable | None = None
     noun: str = ""
-    integrand: Callable | None = None
     sampled_control: bool = True
     tracking: bool = True
     convert: Callable | None = None
@@ -160,7 +161,7 @@ class Kind:
 
     def made(self, obj) -> bool:
         """True if ``obj`` is what this kind's builder makes."""
-        return type(obj) is (self.builds or self.settings)
+        return type(obj) is (self.builds or self.settings) and (self.recognizes is None or self.recognizes(obj))
 
     def key(self, name: str) -> Key | None:
         """The kind's key declaration called ``name``, or None."""

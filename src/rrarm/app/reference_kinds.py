@@ -5,7 +5,7 @@ A reference's settings are the reference itself (a frozen dataclass of
 excitation, whose link lengths come from the arm. Each row says whether
 tracking is the run's specification (``tracking``; an
 identification data run is judged on its data instead), adds the checks its
-theory supports (``checks(scenario, result) -> list of Check``), and how the
+theory supports (``checks(record, result) -> list of Check``, the run's :class:`~rrarm.app.verdicts.RunRecord`), and how the
 batch and the explorer take it (``kernel``: its compiled function and the
 row it reads, ``batch``: the exercise's vectorized kernel's arguments,
 ``explorer``: the page's configuration).
@@ -166,7 +166,7 @@ REFERENCES.add(Kind(
     paths=_ALL,
     theory=f"data quality, not tracking: cond(Y) of the run at most the design's (+{CONDITION_ALLOWANCE:.0%}), the "
            "design's rate bound kept, no torque saturation",
-    checks=lambda scenario, result: excitation_checks(result, scenario.reference, scenario.plant),
+    checks=lambda record, result: excitation_checks(result, record.reference, record.plant),
     builds=FourierExcitation,
     noun="an excitation trajectory", tracking=False, required=("period", "offset_rad", "sine_rad_s", "cosine_rad_s"),
     required_hint="(`rrarm excitation` designs them)",

@@ -45,9 +45,10 @@ from ..model.arm import RRArm
 from ..model.linalg2 import matvec_2x2, solve_2x2
 from ..model.regressor import BASE_PARAMETERS, N_BASE, base_parameters, slotine_li_regressor
 from .controllers import joint_reference, wrap_angle
+from .law import Law
 
 __all__ = ["AdaptiveController", "ADAPTIVE_SPACES", "DEFAULT_SLIDING_GAIN", "DEFAULT_ADAPTIVE_KD",
-           "DEFAULT_ADAPTATION_GAIN", "project_rate", "PROJECTION_MARGIN"]  # fmt: skip
+           "DEFAULT_ADAPTATION_GAIN", "project_rate", "PROJECTION_MARGIN", "dissipation_integrand"]  # fmt: skip
 
 #: The two constructions of the reference velocity.
 ADAPTIVE_SPACES = ("joint", "task")
@@ -119,7 +120,7 @@ def _positive(value, n, name, unit, *, zero_ok=False):
 
 
 @dataclass(frozen=True)
-class AdaptiveController:
+class AdaptiveController(Law):
     """The Slotine-Li adaptive controller, in joint or operational space; see the module docstring.
 
     Parameters
@@ -175,6 +176,23 @@ class AdaptiveController:
 
     #: Names of the controller's state, one per base parameter.
     state_names = tuple(f"{name}_hat" for name in BASE_PARAMETERS)
+
+    def theory_integrand(self, plant, q0, qd0, torque_limit):
+        """The energy balance's dissipation rate, integrated with the loop: :func:`dissipation_integrand`.
+
+        Parameters
+        ----------
+        plant : RRArm
+        q0, qd0 : ndarray, shape (2,)
+            Unused: the balance starts at V(0) of the run.
+        torque_limit : ndarray, shape (2,), or None
+            Unused: the integrand reads the applied and demanded torques.
+
+        Returns
+        -------
+        callable
+        """
+        return dissipation_integrand(plant, self)
 
     def initial_state(self) -> np.ndarray:
         """pi_hat(0): the base parameters of ``arm_hat``, shape (9,)."""
@@ -244,3 +262,39 @@ class AdaptiveController:
     def __call__(self, t, q, qd):
         raise TypeError("an AdaptiveController has state (its estimates): call torque_and_rate(t, q, qd, pi_hat); "
                         "rrarm.simulate integrates the estimates with the arm")  # fmt: skip
+
+
+def _frozen_error(plant, controller) -> np.ndarray:
+    """pi_err of the frozen parameters (0 elsewhere), shape (9,): constant, as they are not adapted."""
+    return np.where(controller.frozen, base_parameters(controller.arm_hat) - base_parameters(plant), 0.0)
+
+
+def dissipation_integrand(plant, controller):
+    """integrand(t, y, tau, tau_demand) -> (1,): the balance's dissipation rate [W] for :func:`rrarm.simulate`.
+
+    sigma^T K_D sigma + sigma^T (F(q_r') - F(q')) + sigma^T (tau - tau_demand) + sigma^T Y_f pi_err_f, F the
+    plant's friction and Y_f pi_err_f what the frozen parameters' errors (adaptation gain 0) add to the torque.
+    """
+    kd = np.asarray(controller.kd)
+    frozen_error = _frozen_error(plant, controller)
+    frozen = bool(np.any(frozen_error != 0.0))
+
+    truth = base_parameters(plant)
+    gain = np.asarray(controller.adaptation_gain)
+
+    def integrand(t, y, tau, tau_demand):
+        q, qd = y[:2], y[2:4]
+        qrd, qrdd, sigma = controller.sliding(t, q, qd)
+        friction = plant.friction_torque(qrd) - plant.friction_torque(qd)
+        power = sigma @ (kd * sigma) + sigma @ friction + sigma @ (tau - tau_demand)
+        if frozen:
+            power += sigma @ (slotine_li_regressor(q, qd, qrd, qrdd, coulomb_velocity=controller.arm_hat.coulomb_velocity)
+                              @ frozen_error)  # fmt: skip
+        if controller.projection:
+            # What the projection took from the rate: pi_err' Gamma^-1 (raw - projected) leaves V with it.
+            _, raw, projected = controller.torque_and_rates(t, q, qd, y[4:])
+            adapted = gain > 0
+            power += float(np.sum(((y[4:] - truth) * (raw - projected) / np.where(adapted, gain, 1.0))[adapted]))
+        return np.array([power])
+
+    return integrand

@@ -31,7 +31,10 @@ import numpy as np
 
 from ..model.arm import RRArm
 from ..model.linalg2 import matvec_2x2, solve_2x2
+from .angles import wrap_angle
 from .error_dynamics import ErrorDesign
+from .forced_error import ForcedErrorCompanion
+from .law import Law
 from .singularity import SingularityPolicy, damped_inverse_apply, smallest_singular_value
 
 __all__ = [
@@ -41,6 +44,7 @@ __all__ = [
     "JointPDController",
     "joint_reference",
     "wrap_angle",
+    "forced_premise",
     "gains_from_natural_frequency",
     "positive_diagonal",
     "DEFAULT_NATURAL_FREQUENCY",
@@ -101,11 +105,6 @@ def _check_model_and_reference(arm_hat, reference):
         raise TypeError("reference must be callable as reference(t) -> (p_ref, pd_ref, pdd_ref)")
 
 
-def wrap_angle(angle):
-    """Angles wrapped to [-pi, pi) [rad], for joint errors across the +-pi seam."""
-    return (np.asarray(angle, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
-
-
 def joint_reference(arm: RRArm, reference, t, *, elbow: str = "up"):
     """The task reference mapped to joint references by inverse kinematics.
 
@@ -149,8 +148,19 @@ def positive_diagonal(value, name, unit):
     return tuple(float(k) for k in gain)
 
 
+def forced_premise(arm_hat: RRArm, plant: RRArm, space: str) -> str:
+    """"" where the forced error equation holds for a law with model ``arm_hat`` on ``plant``, else why not.
+
+    In task space the law's J and p are its model's: with other link lengths than the plant's they are not the
+    plant's, and the equation (written with the plant's J) does not describe the run.
+    """
+    if space == "task" and (arm_hat.l1, arm_hat.l2) != (plant.l1, plant.l2):
+        return "the model's link lengths differ from the plant's, so its J and p are not the plant's"
+    return ""
+
+
 @dataclass(frozen=True)
-class OperationalSpaceController:
+class OperationalSpaceController(Law):
     """Task-space feedback linearization with p_ref'' feed-forward and the J' q' term.
 
     Parameters
@@ -224,6 +234,32 @@ class OperationalSpaceController:
         """zeta = K_D / (2 sqrt(K_P)) per axis."""
         return tuple(d / (2.0 * math.sqrt(p)) for p, d in zip(self.kp, self.kd))
 
+    def theory_integrand(self, plant, q0, qd0, torque_limit):
+        """The forced error equation's companion on a mismatched model (:mod:`rrarm.control.forced_error`).
+
+        None with the exact model (the closed form of e'' + K_D e' + K_P e = 0 needs no integral), and where
+        the model's link lengths differ from the plant's (its J and p are then not the plant's, so the equation
+        does not hold).
+
+        Parameters
+        ----------
+        plant : RRArm
+        q0, qd0 : ndarray, shape (2,)
+            [rad], [rad/s].
+        torque_limit : ndarray, shape (2,), or None
+            [N m].
+
+        Returns
+        -------
+        ForcedErrorCompanion or None
+        """
+        if self.arm_hat == plant or forced_premise(self.arm_hat, plant, "task"):
+            return None
+        p_ref, pd_ref, _ = self.reference(0.0)
+        q0, qd0 = np.asarray(q0, dtype=float), np.asarray(qd0, dtype=float)
+        return ForcedErrorCompanion(plant, self, "task", np.asarray(p_ref) - plant.tip_position(q0),
+                                    np.asarray(pd_ref) - plant.tip_velocity(q0, qd0), torque_limit)  # fmt: skip
+
     def commanded_acceleration(self, t, q, qd):
         """The resolved joint acceleration v that feedback linearization imposes.
 
@@ -281,7 +317,7 @@ def _check_elbow(elbow):
 
 
 @dataclass(frozen=True)
-class JointComputedTorqueController:
+class JointComputedTorqueController(Law):
     """Computed torque in joint space on joint references from inverse kinematics.
 
     tau = B(q) (q_ref'' + K_D (q_ref' - q') + K_P wrap(q_ref - q)) + C(q, q') q' + N(q),
@@ -317,6 +353,28 @@ class JointComputedTorqueController:
         """The error dynamics this law imposes with a perfect model: joint space, K_P, K_D."""
         return ErrorDesign("joint", self.kp, self.kd)
 
+    def theory_integrand(self, plant, q0, qd0, torque_limit):
+        """The joint forced error equation's companion on a mismatched model; None with the exact one.
+
+        Parameters
+        ----------
+        plant : RRArm
+        q0, qd0 : ndarray, shape (2,)
+            [rad], [rad/s].
+        torque_limit : ndarray, shape (2,), or None
+            [N m].
+
+        Returns
+        -------
+        ForcedErrorCompanion or None
+        """
+        if self.arm_hat == plant:
+            return None
+        q_ref, qd_ref, _ = self.joint_reference(0.0)
+        q0, qd0 = np.asarray(q0, dtype=float), np.asarray(qd0, dtype=float)
+        return ForcedErrorCompanion(plant, self, "joint", wrap_angle(np.asarray(q_ref) - q0),
+                                    np.asarray(qd_ref) - qd0, torque_limit)  # fmt: skip
+
     def joint_reference(self, t):
         """The joint reference the law tracks, from the task reference by inverse kinematics of its model.
 
@@ -341,7 +399,7 @@ class JointComputedTorqueController:
 
 
 @dataclass(frozen=True)
-class OperationalSpacePDController:
+class OperationalSpacePDController(Law):
     """Task-space PD with gravity compensation through the Jacobian transpose.
 
     tau = N(q) + J^T(q) (K_P e + K_D e'), e = p_ref - p, e' = p_ref' - J q'
@@ -382,7 +440,7 @@ class OperationalSpacePDController:
 
 
 @dataclass(frozen=True)
-class JointPDController:
+class JointPDController(Law):
     """Joint-space PD with gravity compensation on joint references from inverse kinematics.
 
     tau = N(q) + K_P wrap(q_ref - q) + K_D (q_ref' - q') (Siciliano et al., sec. 8.4).

@@ -24,18 +24,22 @@ import numpy as np
 
 from ..model.arm import RRArm
 from ..model.linalg2 import solve_2x2
-from .controllers import _check_model_and_reference, gains_from_natural_frequency, positive_diagonal
+from .controllers import (OperationalSpacePDController, _check_model_and_reference, gains_from_natural_frequency,
+                          positive_diagonal)  # fmt: skip
+from .law import Law
 
-__all__ = ["ImpedanceController", "AdmittanceController", "ForceController", "HybridController", "force_loop_routh",
+__all__ = ["ComplianceController", "ImpedanceController", "AdmittanceController", "ForceController", "HybridController", "force_loop_routh",
            "force_loop_polynomial", "INNER_LOOPS"]
 
 
-class _ForceSensing:
+class _ForceSensing(Law):
     """What a law that reads the tip's force sensor shares: binding the sensor, and reading it.
 
     The simulation binds ``sensor(q, qd) -> h_e`` [N] (the force the tip exerts on the walls) through
     :meth:`with_force_sensor`; a law not yet bound reads zero.
     """
+
+    senses_force = True
 
     def with_force_sensor(self, sensor: Callable):
         """This law reading ``sensor``.
@@ -64,6 +68,28 @@ class _ForceSensing:
         ndarray, shape (2,)
         """
         return np.zeros(2) if self.sensor is None else np.asarray(self.sensor(q, qd), dtype=float)
+
+
+@dataclass(frozen=True)
+class ComplianceController(OperationalSpacePDController):
+    """Compliance control (Siciliano et al., sec. 9.2.1): the Jacobian-transpose PD with gravity compensation,
+    tau = N + J^T (K_P x~ - K_D x'), on a fixed x_d, against elastic walls.
+
+    The same law as :class:`~rrarm.control.controllers.OperationalSpacePDController`; its own class says what
+    its run claims: not tracking, but the rest x_inf = (K_P + K)^-1 (K_P x_d + K x_r) on the walls, where it
+    exerts h_inf = K (K_P + K)^-1 K_P (x_d - x_r) (:func:`rrarm.analysis.interaction.compliance_checks`).
+
+    Parameters
+    ----------
+    arm_hat : RRArm
+        The controller's model (only N and J are used).
+    reference : callable
+        The target x_d (a fixed point).
+    kp : float or tuple of float, shape (2,)
+        Task stiffness K_P [N/m], > 0.
+    kd : float or tuple of float, shape (2,)
+        Task damping K_D [N s/m], > 0.
+    """
 
 
 @dataclass(frozen=True)

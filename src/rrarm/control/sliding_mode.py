@@ -35,6 +35,7 @@ import numpy as np
 from ..model.arm import RRArm
 from ..model.linalg2 import matvec_2x2, solve_2x2
 from .controllers import positive_diagonal
+from .law import Law
 
 __all__ = ["SlidingModeController", "DEFAULT_SLIDING_MODE_GAIN", "DEFAULT_DISTURBANCE_BOUND", "DEFAULT_REACHING_RATE",
            "DEFAULT_BOUNDARY_LAYER"]  # fmt: skip
@@ -53,7 +54,7 @@ DEFAULT_BOUNDARY_LAYER = (0.02, 0.02)
 
 
 @dataclass(frozen=True)
-class SlidingModeController:
+class SlidingModeController(Law):
     """Operational-space sliding-mode control with a boundary layer; see the module docstring.
 
     Parameters

@@ -63,6 +63,9 @@ class RunSettings:
         The controller's policy, if it declares one.
     model : RRArm or None
         The controller's model of the arm, if it declares one.
+    theory_integrals : bool
+        Whether ``integrals`` are what the controller's theory integrates (its ``theory_integrand``), not an
+        integrand the caller passed.
     plant_dynamics : str
         What gave q'': ``RRArm.forward_dynamics`` or another engine's.
     """
@@ -82,6 +85,7 @@ class RunSettings:
     design: ErrorDesign | None = None
     singularity_policy: SingularityPolicy | None = None
     model: RRArm | None = None
+    theory_integrals: bool = False
     plant_dynamics: str = "RRArm.forward_dynamics"
 
 
@@ -132,6 +136,9 @@ class SimulationResult:
     contact : ContactLog or None
         What the walls did (a run with an environment): the contact events, and at each sample the force the tip
         exerts, each wall's penetration, force and phase; also the CSV's last columns.
+    controller : callable or None
+        The control law as it was given to :func:`rrarm.simulate` (before binding it to walls or a sensor):
+        with ``arm``, ``reference`` and ``settings``, what :func:`rrarm.verify` judges the run by.
     """
 
     t: np.ndarray
@@ -156,13 +163,16 @@ class SimulationResult:
     controller_state_names: tuple = ()
     integrals: np.ndarray | None = None
     contact: object = None
+    controller: object = None
 
     # Display hooks for notebooks. They import the display layer lazily: the
     # numerics never load matplotlib unless a result is actually shown.
     def _repr_html_(self) -> str:
+        # The verdict shown is rrarm.verify's, the one `rrarm run` writes (a display hook may reach up lazily).
+        from ..app.verdicts import verify
         from ..viz.notebook import result_html
 
-        return result_html(self)
+        return result_html(self, verify(self))
 
     def animate(self, **options):
         """An animation of the run that plays inline in a notebook.

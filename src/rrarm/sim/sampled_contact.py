@@ -59,7 +59,7 @@ class SampledContactLoop:
         self.ticks = np.arange(n_ticks) / control_rate
         self.joint_noise = noise.deviations(n_ticks) if noise is not None else np.zeros((n_ticks, 4))
         self.force_noise = noise.force_deviations(n_ticks) if noise is not None else np.zeros((n_ticks, 2))
-        self.senses_force = hasattr(controller, "with_force_sensor")
+        self.senses_force = controller.senses_force
         self._log = {k: [] for k in ("t", "y", "measured", "h_measured", "tau_demand", "tau")}
         ends = [*self.ticks[1:], float(duration)]
         self.segments = [(float(t0), float(t1), None) for t0, t1 in zip(self.ticks, ends) if t1 > t0]

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..control.law import as_law
 from ..model.arm import RRArm
 from .contact import ContactEvent, ContactLog, ContactPlant
 from .continuous import EVALUATIONS_PER_SECOND, integrate_continuous
@@ -184,7 +185,11 @@ def simulate(
         ``result.integrals`` (continuous control only). An energy balance's
         dissipation, say, without quadrature error. An integrand with an ``initial``
         state is a companion ODE, called with its own state as a fifth argument
-        (the forced error equation, :mod:`rrarm.analysis.forced_error`).
+        (the forced error equation, :mod:`rrarm.control.forced_error`). Without one,
+        under continuous control, the law's own ``theory_integrand`` is integrated
+        (:class:`rrarm.control.law.Law`: the forced error equation of a linearizing law
+        on a mismatched model, the adaptive law's dissipation), so that
+        :func:`rrarm.verify` judges the run from its record alone.
     environment : Environment, optional
         Walls the tip may touch (:mod:`rrarm.model.environment`): the plant becomes
         B q'' + C q' + N = tau - J^T h_e, h_e the force the tip exerts on them, and each contact onset and
@@ -215,6 +220,8 @@ def simulate(
         raise TypeError(f"arm must be an RRArm, got {type(arm).__name__}")
     if not callable(controller):
         raise TypeError("controller must be callable as controller(t, q, qd) -> tau")
+    given = controller  # the result records the law as the caller gave it; the loop asks it through the protocol
+    controller = as_law(controller)
     if has_state(controller) and control_rate is not None:
         raise ValueError("a controller with state (an adaptive law's estimates) runs under continuous control "
                          "only: drop control_rate")  # fmt: skip
@@ -263,9 +270,8 @@ def simulate(
         contact = ContactPlant(arm, environment, environment.initial_contact(p0, pd0))
         initial_contact = contact.contact
         plant_dynamics = contact.forward_dynamics
-        if hasattr(controller, "with_environment"):  # a law holding a model of the walls (hybrid control)
-            controller = controller.with_environment(environment)
-        if hasattr(controller, "with_force_sensor") and control_rate is None:
+        controller = controller.with_environment(environment)  # a law's model of the walls (hybrid control)
+        if control_rate is None:  # under sampled-data control the loop reads the sensor at each tick
             controller = controller.with_force_sensor(contact.exerted_force)
         if control_rate is not None:
             sampled = SampledContactLoop(controller, contact, duration, control_rate, limit, noise)
@@ -282,6 +288,12 @@ def simulate(
     if problem is not None:
         raise ValueError(problem[1])
 
+    theory_integrals = False
+    if integrand is None and control_rate is None:
+        # What the law's theory integrates beside the motion (a mismatched model's forced error equation, the
+        # adaptive law's dissipation), so that the run's own record is enough to judge it (rrarm.verify).
+        integrand = controller.theory_integrand(arm, q0, qd0, limit)
+        theory_integrals = integrand is not None
     forward_dynamics = arm.forward_dynamics if plant_dynamics is None else plant_dynamics
     n_samples = sample_count(duration, output_rate)
     t_eval = np.arange(n_samples) / output_rate
@@ -306,7 +318,7 @@ def simulate(
         trajectory = integrate_continuous(
             controller, forward_dynamics, arm, y0, duration, t_eval, limit, singularity_threshold,
             method=method, rtol=rtol, atol=atol, max_step=max_step, integrand=integrand, contact=contact,
-            segments=controller.segments(duration) if hasattr(controller, "segments") else None,
+            segments=controller.segments(duration),
         )  # fmt: skip
     t, y, status, message = trajectory.t, trajectory.y, trajectory.status, trajectory.message
     tau_demand = trajectory.tau_demand
@@ -329,6 +341,7 @@ def simulate(
         design=getattr(controller, "design", None),
         singularity_policy=getattr(controller, "policy", None),
         model=getattr(controller, "arm_hat", None),
+        theory_integrals=theory_integrals,
         plant_dynamics=("RRArm.forward_dynamics" if plant_dynamics is None else
                         "RRArm.forward_dynamics with the walls' force" if contact is not None else repr(plant_dynamics)),
     )  # fmt: skip
@@ -373,5 +386,6 @@ def simulate(
         integrals=y[:, n_loop:] if integrand is not None else None,
         controller_state_names=tuple(getattr(controller, "state_names", ())) if has_state(controller) else (),
         contact=contact_log,
+        controller=given,
     )
 

@@ -49,15 +49,18 @@ def _html(result, verdict, title) -> str:
             f'<img style="max-width:560px" src="data:image/png;base64,{figure}"></div></div>')  # fmt: skip
 
 
-def result_html(result) -> str:
-    """HTML of a SimulationResult: its verdict (from the controller's declared design, if any) and tracking figure."""
-    from ..analysis.verdict import verify
+def result_html(result, verdict) -> str:
+    """HTML of a SimulationResult: its verdict (:func:`rrarm.verify`'s) and tracking figure.
 
-    design = result.settings.design
-    if design is not None and design.space == "task":
-        verdict = verify(result, design.kp, design.kd)
-    else:
-        verdict = verify(result)
+    Parameters
+    ----------
+    result : SimulationResult
+    verdict : Verdict
+
+    Returns
+    -------
+    str
+    """
     return _html(result, verdict, "SimulationResult")
 
 
