@@ -66,6 +66,16 @@ def _checks(document: dict) -> list[tuple]:
     return [(c["name"], c["status"], c["reason"]) for c in document["checks"]]
 
 
+def library_verdict(scenario):
+    """The library as a user calls it: the law simulated by rrarm.simulate, then rrarm.verify of the result alone."""
+    options = {**scenario.simulation.options(), "singularity_threshold": scenario.singularity_threshold}
+    alone = rrarm.simulate(scenario.plant, build_controller(scenario), scenario.q0, scenario.qd0,
+                           scenario.simulation.duration, torque_limit=scenario.controller.torque_limit,
+                           control_rate=scenario.controller.rate, noise=scenario.noise,
+                           environment=scenario.environment, **options)  # fmt: skip
+    return rrarm.verify(alone, settings=scenario.verification)
+
+
 def _run_both_ways(tmp_path: Path, scenario_path: Path):
     """`rrarm run` of the file, and the library's run of the same file: (command result, metrics.json, run)."""
     out = tmp_path / "out"
@@ -74,14 +84,7 @@ def _run_both_ways(tmp_path: Path, scenario_path: Path):
     assert command.returncode in (0, 1), (command.returncode, command.stderr)
     metrics = json.loads((out / "metrics.json").read_text())
     assert (out / "report.html").is_file() and (out / "timeseries.csv").is_file()
-    scenario = rrarm.load_scenario(scenario_path)
-    # The library as a user calls it: the law simulated by rrarm.simulate, then rrarm.verify of the result alone.
-    options = {**scenario.simulation.options(), "singularity_threshold": scenario.singularity_threshold}
-    alone = rrarm.simulate(scenario.plant, build_controller(scenario), scenario.q0, scenario.qd0,
-                           scenario.simulation.duration, torque_limit=scenario.controller.torque_limit,
-                           control_rate=scenario.controller.rate, noise=scenario.noise,
-                           environment=scenario.environment, **options)  # fmt: skip
-    library = rrarm.verify(alone, settings=scenario.verification)
+    library = library_verdict(rrarm.load_scenario(scenario_path))
     assert command.returncode == (0 if library.passed else 1)
     assert _checks(library.to_dict()) == _checks(metrics), "rrarm.verify and rrarm run disagree"
     return command, metrics, library
@@ -97,6 +100,19 @@ def test_every_controller_kind_runs_its_example_through_rrarm_run_and_the_librar
     assert metrics["verdict"] == verdict.label
 
 
+@pytest.mark.parametrize("kind", list(REFERENCES), ids=REFERENCES.names)
+def test_every_reference_kind_is_judged_alike_by_the_library_and_a_scenario_run(kind):
+    # The fast tier's walk of the references (the circle and the point also run through `rrarm run` above):
+    # the scenario path and rrarm.verify of the library's run give the same rows.
+    assert kind.example and set(kind.example) <= set(kind.key_names)
+    document = reference_example(kind)
+    scenario = rrarm.parse_scenario({**document, "simulation": {**document.get("simulation", {}),
+                                                                 "duration": DURATION_S}})  # fmt: skip
+    run = rrarm.run_scenario(scenario)
+    assert _checks(library_verdict(scenario).to_dict()) == _checks(run.verdict.to_dict())
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", list(REFERENCES), ids=REFERENCES.names)
 def test_every_reference_kind_runs_its_example_through_rrarm_run_and_the_library(tmp_path, kind):
     assert kind.example and set(kind.example) <= set(kind.key_names)

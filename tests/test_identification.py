@@ -127,6 +127,7 @@ def identified(tmp_path_factory):
     return root, result
 
 
+@pytest.mark.slow
 def test_the_shipped_excitation_run_is_judged_as_data_and_passes(identified):
     root, _ = identified
     document = json.loads((root / "run" / "metrics.json").read_text())
@@ -138,6 +139,7 @@ def test_the_shipped_excitation_run_is_judged_as_data_and_passes(identified):
         assert "identification data run" in next(c["reason"] for c in document["checks"] if c["name"] == name)
 
 
+@pytest.mark.slow
 def test_identify_recovers_the_simulated_plant_within_its_stated_uncertainty(identified):
     root, result = identified
     assert result.returncode == 0, result.stderr
@@ -153,6 +155,7 @@ def test_identify_recovers_the_simulated_plant_within_its_stated_uncertainty(ide
         assert (root / "identified" / name).stat().st_size > 500
 
 
+@pytest.mark.slow
 def test_identified_table_pastes_into_a_scenario_and_is_the_studys(identified):
     root, _ = identified
     table = tomllib.loads((root / "identified" / "controller_model.toml").read_text())["controller"]["model"]
