@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 import rrarm
-from rrarm.app.shipped import exercise_scenario_path
+from rrarm.config.shipped import exercise_scenario_path
 
 LADDER = [(1e-6, 1e-8), (1e-8, 1e-10), (1e-10, 1e-12), (1e-11, 1e-12), (1e-12, 1e-14)]
 

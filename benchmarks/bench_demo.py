@@ -31,7 +31,7 @@ from matplotlib.animation import FFMpegWriter, FuncAnimation
 
 import rrarm
 from rrarm.viz.animation import ArmAnimator, frame_times, render_animation
-from rrarm.app.shipped import exercise_scenario_path
+from rrarm.config.shipped import exercise_scenario_path
 
 
 def time_demo(out: Path) -> float:

@@ -20,14 +20,14 @@ import tempfile
 import time
 
 import rrarm
-from rrarm.app.batch_runs import batch_spec
-from rrarm.app.controller_kinds import CONTROLLERS
-from rrarm.app.paths import BATCH
+from rrarm.studies.batch_runs import batch_spec
+from rrarm.kinds.controllers import CONTROLLERS
+from rrarm.studies.paths import BATCH
 
 _FIRST_CALL = """
 import time
 import rrarm
-from rrarm.app.batch_runs import batch_spec
+from rrarm.studies.batch_runs import batch_spec
 scenario = rrarm.parse_scenario({"arm": {"plane": "vertical"}, "initial": {"q_deg": [-60.0, 120.0]},
                                  "controller": {"type": "joint_pd"}, "simulation": {"duration": 0.01}}, origin="x.toml")
 t0 = time.perf_counter()

@@ -40,7 +40,7 @@ def main():
 def comparison_figure():
     """docs/compare_mass_error.png: the error norms of scenarios/studies/mass_error.toml."""
     from rrarm.viz.figures import plot_comparison_errors
-    from rrarm.app.scenario import load_scenarios
+    from rrarm.config.scenario import load_scenarios
 
     runs = [rrarm.run_scenario(s) for s in load_scenarios(HERE.parent / "scenarios" / "studies" / "mass_error.toml")]
     fig = plot_comparison_errors(runs)
@@ -53,7 +53,7 @@ def model_learning_figure():
     from concurrent.futures import ProcessPoolExecutor
 
     from rrarm.viz.figures import plot_comparison_errors
-    from rrarm.app.scenario import load_scenarios
+    from rrarm.config.scenario import load_scenarios
 
     with ProcessPoolExecutor(2) as pool:
         runs = list(pool.map(rrarm.run_scenario, load_scenarios(HERE.parent / "scenarios" / "studies" / "model_learning.toml")))
@@ -87,7 +87,7 @@ def report_screenshot():
 def sweep_figure():
     """docs/sweep_gains.png: the settling-time heat map of scenarios/sweeps/gains.toml."""
     from rrarm.viz.figures import plot_sweep_heatmap
-    from rrarm.app.sweep import load_sweep, run_sweep
+    from rrarm.studies.sweep import load_sweep, run_sweep
 
     result = run_sweep(load_sweep(HERE.parent / "scenarios" / "sweeps" / "gains.toml"))
     plot_sweep_heatmap(result, "settling_time_s").savefig(HERE / "sweep_gains.png", dpi=80)
@@ -95,7 +95,7 @@ def sweep_figure():
 
 def force_sweep_figure():
     """docs/sweep_force_loop_stability.png: the force loop's runs over the Routh-Hurwitz boundary."""
-    from rrarm.app.sweep import load_sweep, run_sweep
+    from rrarm.studies.sweep import load_sweep, run_sweep
     from rrarm.viz.force_sweep_figures import plot_force_stability_map
 
     result = run_sweep(load_sweep(HERE.parent / "scenarios" / "sweeps" / "force_loop_stability.toml"), workers=2)

@@ -9,7 +9,7 @@ docs/_ext/rrarm_generated.py).
 
 from pathlib import Path
 
-from rrarm.app.schema import SCHEMA_FILES, schema_json
+from rrarm.cli.schemas import SCHEMA_FILES, schema_json
 
 REPO = Path(__file__).resolve().parents[1]
 

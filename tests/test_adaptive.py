@@ -15,9 +15,9 @@ import pytest
 from helpers import EXERCISE_Q0, rrarm_cli
 
 import rrarm
-from rrarm.app.controller_kinds import AdaptiveOperationalSettings, ControllerSettings
+from rrarm.kinds.controllers import AdaptiveOperationalSettings, ControllerSettings
 from rrarm.analysis.adaptive import dissipation_integrand, energy_balance
-from rrarm.app.experiment import ENERGY_BALANCE_TOLERANCE
+from rrarm.studies.experiment import ENERGY_BALANCE_TOLERANCE
 from rrarm.control.adaptive import AdaptiveController
 from rrarm.model.regressor import base_parameters
 from rrarm.sim.result import SimulationResult
@@ -152,7 +152,7 @@ def test_the_default_adaptive_gains_beat_plain_feedback_linearization_on_a_20_pe
 
 @pytest.mark.slow
 def test_the_projection_keeps_the_estimates_physical_and_the_balance_counts_what_it_took():
-    from rrarm.app.experiment import build_controller
+    from rrarm.studies.experiment import build_controller
     from rrarm.model.regressor import mass_matrix_margin
 
     # 3 s: the textbook law has driven a friction estimate to -0.14 N m by then (-0.19 at 10 s).

@@ -15,10 +15,10 @@ from helpers import rrarm_cli
 
 import rrarm
 from rrarm.analysis.identification import identify_parameters
-from rrarm.app.controller_kinds import CONTROLLERS
-from rrarm.app.kinds import BATCH_COMMAND
-from rrarm.app.reference_kinds import REFERENCES
-from rrarm.app.sweep import load_sweep, run_sweep
+from rrarm.kinds.controllers import CONTROLLERS
+from rrarm.kinds.registry import BATCH_COMMAND
+from rrarm.kinds.references import REFERENCES
+from rrarm.studies.sweep import load_sweep, run_sweep
 from rrarm.control.adaptive import PROJECTION_MARGIN
 from rrarm.sim import kernel_laws, row_kernel
 
@@ -123,7 +123,7 @@ def test_identify_needs_the_controller_log_of_a_rate(tmp_path):
 
 def test_the_loop_of_every_kind_runs_the_exercise_as_the_vectorized_kernel_does():
     scenario = rrarm.load_scenario(REPO / "scenarios" / "vertical.toml")
-    from rrarm.app.batch_runs import _kernel_kinds, batch_spec
+    from rrarm.studies.batch_runs import _kernel_kinds, batch_spec
 
     vectorized = batch_spec(scenario, {}, 3).simulate()
     rows = dataclasses.replace(batch_spec(scenario, {}, 3), kinds=_kernel_kinds([scenario], np.zeros(3, dtype=int)),
@@ -135,7 +135,7 @@ def test_the_loop_of_every_kind_runs_the_exercise_as_the_vectorized_kernel_does(
 
 
 def test_monte_carlo_draws_a_kinds_key_uniformly_after_the_relative_errors_it_leaves_alone(tmp_path):
-    from rrarm.app.sweep import sweep_parameters
+    from rrarm.studies.sweep import sweep_parameters
 
     base = tmp_path / "base.toml"
     base.write_text(ADAPTIVE_BASE.format(extra=""))

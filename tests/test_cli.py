@@ -220,7 +220,7 @@ def test_exceptions_map_to_exit_statuses_in_one_place(tmp_path):
     from rrarm.cli import EXIT_STATUSES, BadInput, WriteFailed
 
     assert dict(EXIT_STATUSES)[BadInput] == 2 and dict(EXIT_STATUSES)[WriteFailed] == 1
-    source = (Path(rrarm.__file__).parent / "cli.py").read_text()
+    source = "".join(path.read_text() for path in (Path(rrarm.__file__).parent / "cli").glob("*.py"))
     # Handlers raise; only main prints an error and picks the status.
     assert source.count('print(f"rrarm: error: {exc}"') == 1
     # A write that fails is exit 1 with one line, no traceback: a folder where the schema file should go.

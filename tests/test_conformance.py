@@ -14,7 +14,7 @@ import pytest
 #: The conformance matrix: every path against the reference path (make test-all).
 pytestmark = pytest.mark.slow
 
-from rrarm.app.paths import BATCH, EXPLORER, FEATURES, RUN, scenario_features
+from rrarm.studies.paths import BATCH, EXPLORER, FEATURES, RUN, scenario_features
 
 # Imported as a module from its folder (not run as a file): its worker processes find its functions by name.
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation"))

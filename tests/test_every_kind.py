@@ -19,9 +19,9 @@ import pytest
 from helpers import REPO, rrarm_cli
 
 import rrarm
-from rrarm.app.controller_kinds import CONTROLLERS
-from rrarm.app.experiment import build_controller
-from rrarm.app.reference_kinds import REFERENCES
+from rrarm.kinds.controllers import CONTROLLERS
+from rrarm.studies.experiment import build_controller
+from rrarm.kinds.references import REFERENCES
 from rrarm.io.toml_text import toml_text
 
 #: The run's length: long enough to leave the first samples, short enough to walk every row in seconds.
@@ -133,7 +133,7 @@ def test_the_joint_computed_torque_law_writes_its_design_into_metrics_json(tmp_p
 
 
 def test_an_internal_error_exits_3_with_one_line_naming_its_traceback_and_writes_nothing(tmp_path, monkeypatch):
-    from rrarm.app import experiment
+    from rrarm.studies import experiment
 
     def broken(scenario):
         raise ZeroDivisionError("a bug planted by the test")

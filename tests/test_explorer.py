@@ -9,7 +9,7 @@ from helpers import rrarm_cli
 
 import rrarm
 from rrarm.analysis.metrics import sample_metrics
-from rrarm.app.shipped import exercise_scenario_path
+from rrarm.config.shipped import exercise_scenario_path
 from rrarm.io.explorer import explorer_html
 
 

@@ -14,9 +14,9 @@ from pathlib import Path
 import pytest
 from helpers import rrarm_cli
 
-from rrarm.app.grading import grade_submission, read_submission, SubmissionError
-from rrarm.app.grading_config import GradingConfig
-from rrarm.app.grading_sandbox import Limits
+from rrarm.grading.grade import grade_submission, read_submission, SubmissionError
+from rrarm.grading.config import GradingConfig
+from rrarm.grading.sandbox import Limits
 
 CORRECT = Path(__file__).parent / "grading" / "correct.py"
 SOURCE = CORRECT.read_text()
@@ -96,7 +96,7 @@ CONTROLLER_MISTAKES = {
 
 
 def test_controller_mistakes_are_named_and_show_in_the_closed_loop(tmp_path):
-    from rrarm.app.grading_catalogue import MISTAKES
+    from rrarm.grading.catalogue import MISTAKES
 
     found = {m.name: m.found for m in MISTAKES}
     for name, change in CONTROLLER_MISTAKES.items():
@@ -169,9 +169,9 @@ def test_the_sandbox_says_in_one_line_what_a_kernel_without_landlock_or_seccomp_
     import subprocess
     import sys
 
-    from rrarm.app import grading_child
+    from rrarm.grading import child as grading_child
 
-    probe = ("import sys; sys.path.insert(0, sys.argv[1]); import grading_child as c\n"
+    probe = ("import sys; sys.path.insert(0, sys.argv[1]); import child as c\n"
              "c._SYS_LANDLOCK_CREATE_RULESET = 100000; c._SECCOMP_MODE_FILTER = 99\n"
              "print(c._landlock(['/usr'], ['.'])); print(c._seccomp())")  # fmt: skip
     done = subprocess.run([sys.executable, "-c", probe, str(Path(grading_child.__file__).parent)], capture_output=True,
@@ -219,8 +219,8 @@ def test_every_catalogued_mistake_is_recognised_and_none_is_mistaken_for_another
     # earlier one and not "correct", at the grader's own random states (no child process needed).
     import numpy as np
 
-    from rrarm.app.grading import _Case, _states, _values_test
-    from rrarm.app.grading_catalogue import MISTAKES, random_arm
+    from rrarm.grading.grade import _Case, _states, _values_test
+    from rrarm.grading.catalogue import MISTAKES, random_arm
 
     rng = np.random.default_rng(5)
     arms = [random_arm(rng) for _ in range(3)]

@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 from helpers import rrarm_cli
 
-from rrarm.app.grading import grade_submission
-from rrarm.app.grading_class import find_submissions
-from rrarm.app.grading_config import GradingConfig
-from rrarm.app.grading_sandbox import Limits
-from rrarm.io.grading_output import feedback_markdown, gradescope_json
+from rrarm.grading.grade import grade_submission
+from rrarm.grading.class_grading import find_submissions
+from rrarm.grading.config import GradingConfig
+from rrarm.grading.sandbox import Limits
+from rrarm.grading.output import feedback_markdown, gradescope_json
 
 CORRECT = Path(__file__).parent / "grading" / "correct.py"
 SOURCE = CORRECT.read_text()
@@ -163,8 +163,8 @@ def test_gradescope_gets_each_tests_visibility_and_no_seed_by_default():
 
 
 def test_the_grader_model_in_the_students_convention_is_rrarms():
-    from rrarm.app import grading_reference as reference
-    from rrarm.app.grading_catalogue import correct_value, params_of, random_arm
+    from rrarm.grading import reference as reference
+    from rrarm.grading.catalogue import correct_value, params_of, random_arm
 
     rng = np.random.default_rng(4)
     for _ in range(5):
@@ -216,7 +216,7 @@ def test_a_forbidden_import_zeroes_the_parts_using_it_by_reading_and_at_import_t
 def test_grading_on_a_dask_cluster_gives_the_local_reports(tmp_path):
     from dask.distributed import Client, LocalCluster
 
-    from rrarm.app.grading_class import grade_class
+    from rrarm.grading.class_grading import grade_class
 
     submissions = find_submissions([made(tmp_path / "a.py"), made(tmp_path / "b.py", B11, NO_JDOT)])
     local = grade_class(submissions, QUICK)

@@ -40,7 +40,7 @@ def pip_install(python: Path, *args):
 def test_both_install_modes_find_the_shipped_scenarios(tmp_path, mode):
     python = fresh_environment(tmp_path / "venv")
     pip_install(python, *(["-e"] if mode == "editable" else []), str(REPO))
-    where = subprocess.run([str(python), "-c", "import rrarm, rrarm.app.shipped as s; print(rrarm.__file__); "
+    where = subprocess.run([str(python), "-c", "import rrarm, rrarm.config.shipped as s; print(rrarm.__file__); "
                                                 "print(s.shipped_scenarios_folder())"],
                            capture_output=True, text=True, cwd=tmp_path, check=True).stdout.split()  # fmt: skip
     package, scenarios = Path(where[0]), Path(where[1])

@@ -6,13 +6,13 @@ import json
 import pytest
 
 import rrarm
-from rrarm.app.config import FieldError
-from rrarm.app.controller_kinds import (CONTROLLERS, LOOP_KEYS, ControllerSettings, OperationalSpaceSettings,
-                                        SlidingModeSettings)  # fmt: skip
-from rrarm.app.kinds import ALL_PATHS, Kind
-from rrarm.app.paths import FEATURES, PATHS, scenario_features
-from rrarm.app.reference_kinds import REFERENCES
-from rrarm.app.scenario_format import help_text, keys_markdown
+from rrarm.kinds.keys import FieldError
+from rrarm.kinds.controllers import (CONTROLLERS, LOOP_KEYS, ControllerSettings, OperationalSpaceSettings,
+                                     SlidingModeSettings)
+from rrarm.kinds.registry import ALL_PATHS, Kind
+from rrarm.studies.paths import FEATURES, PATHS, scenario_features
+from rrarm.kinds.references import REFERENCES
+from rrarm.config.scenario_format import help_text, keys_markdown
 from rrarm.io.documents import CONTROLLER_TITLES
 
 

@@ -4,7 +4,7 @@ Read from the source with ``ast``, so an import anywhere in a module counts,
 also one inside a function (a lazy import is still a dependency). The one
 exception is the display hooks of result objects (``_repr_html_``,
 ``animate``), which may reach the display layer and the verdict they show
-(``rrarm.app.verdicts``; ``../shared/STYLE.md``).
+(``rrarm.kinds.verdicts``; ``../shared/STYLE.md``).
 """
 
 import ast
@@ -16,7 +16,7 @@ import rrarm
 PACKAGE = Path(rrarm.__file__).resolve().parent
 
 #: Lowest first; a module may import its own layer and the ones before it.
-LAYERS = ("model", "control", "sim", "analysis", "viz", "app", "io", "cli")
+LAYERS = ("model", "control", "sim", "analysis", "kinds", "config", "studies", "viz", "io", "grading", "cli", "app")
 #: Methods of result objects that may import the display layer lazily.
 DISPLAY_HOOKS = {"_repr_html_", "animate"}
 
@@ -88,8 +88,8 @@ def direction_violations(imports):
             if source is None or target == "rrarm":
                 continue
             wanted = layer_of(target)
-            # A result's display hook draws (viz) and shows the one verdict, rrarm.verify's (app.verdicts).
-            if in_hook and (wanted == "viz" or target == "rrarm.app.verdicts"):
+            # A result's display hook draws (viz) and shows the one verdict, rrarm.verify's (kinds.verdicts).
+            if in_hook and (wanted == "viz" or target == "rrarm.kinds.verdicts"):
                 continue
             if LAYERS.index(wanted) > LAYERS.index(source):
                 against.append(f"{module}:{line} ({source}) imports {target} ({wanted})")
@@ -136,11 +136,11 @@ def test_the_checks_catch_an_upward_import_and_a_loop():
         "rrarm.sim.result": [("rrarm.viz.notebook", 1, False)],
         "rrarm.viz.notebook": [("rrarm.viz.figures", 1, False)],
         "rrarm.viz.figures": [("rrarm.sim.result", 1, False)],
-        "rrarm.app.experiment": [("rrarm.viz.notebook", 9, True), ("rrarm", 3, False)],
+        "rrarm.studies.experiment": [("rrarm.viz.notebook", 9, True), ("rrarm", 3, False)],
     }
     assert direction_violations(imports) == [
         "rrarm.sim.result:1 (sim) imports rrarm.viz.notebook (viz)",
-        "rrarm.app.experiment:3 imports the package's face (rrarm) from inside",
+        "rrarm.studies.experiment:3 imports the package's face (rrarm) from inside",
     ]
     assert import_cycles(imports, set(imports)) == [["rrarm.sim.result", "rrarm.viz.notebook", "rrarm.viz.figures",
                                                       "rrarm.sim.result"]]  # fmt: skip
@@ -148,3 +148,20 @@ def test_the_checks_catch_an_upward_import_and_a_loop():
     imports["rrarm.sim.result"] = [("rrarm.viz.notebook", 1, True)]
     assert direction_violations(imports)[:1] != ["rrarm.sim.result:1 (sim) imports rrarm.viz.notebook (viz)"]
     assert import_cycles(imports, set(imports)) == []
+
+
+def test_nothing_inside_rrarm_imports_the_old_names():
+    # rrarm.app only keeps the moved modules' old names importable for users; the package itself uses the new ones.
+    _, imports = graph()
+    users = [f"{module}:{line}" for module, targets in imports.items() if not module.startswith("rrarm.app")
+             for target, line, _ in targets if target == "rrarm.app" or target.startswith("rrarm.app.")]
+    assert users == []
+
+
+def test_the_old_module_names_still_import_the_moved_modules():
+    import rrarm.config.scenario
+    import rrarm.kinds.controllers
+    from rrarm.app.controller_kinds import CONTROLLERS
+    from rrarm.app.scenario import load_scenario
+
+    assert CONTROLLERS is rrarm.kinds.controllers.CONTROLLERS and load_scenario is rrarm.config.scenario.load_scenario

@@ -146,7 +146,7 @@ def test_a_write_killed_between_the_two_renames_gets_its_earlier_result_back(tmp
 
 
 def test_a_comparison_is_estimated_as_its_runs_and_folders_share_the_workers():
-    from rrarm.app.scenario import load_scenarios, scenario_estimate
+    from rrarm.config.scenario import load_scenarios, scenario_estimate
     from rrarm.io.cases import COMPARISON_SECONDS, FOLDER_SECONDS, compare_seconds
 
     scenarios = load_scenarios(REPO / "scenarios" / "studies" / "mass_error.toml")  # three runs alike

@@ -9,13 +9,13 @@ import re
 from pathlib import Path
 
 import rrarm
-from rrarm.app.config import Key
-from rrarm.app.format_tables import grading_keys_markdown, sweep_keys_markdown
-from rrarm.app.grading_config import GRADING_KEYS, LIMITS_KEYS
-from rrarm.app.identification_sweep import IDENTIFY_KEYS
-from rrarm.app.paths import path_table_markdown
-from rrarm.app.scenario_format import SECTIONS, keys_markdown
-from rrarm.app.sweep_format import GRID_KEYS, MONTE_CARLO_KEYS, SWEEP_KEYS, UNIFORM_KEYS
+from rrarm.kinds.keys import Key
+from rrarm.cli.format_tables import grading_keys_markdown, sweep_keys_markdown
+from rrarm.grading.config import GRADING_KEYS, LIMITS_KEYS
+from rrarm.studies.identification_sweep import IDENTIFY_KEYS
+from rrarm.studies.paths import path_table_markdown
+from rrarm.config.scenario_format import SECTIONS, keys_markdown
+from rrarm.config.sweep_format import GRID_KEYS, MONTE_CARLO_KEYS, SWEEP_KEYS, UNIFORM_KEYS
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 

@@ -9,8 +9,8 @@ import pytest
 from helpers import REPO, rrarm_cli
 
 import rrarm
-from rrarm.app.reference_sweep import run_point, scenario_at
-from rrarm.app.sweep import load_sweep
+from rrarm.studies.reference_sweep import run_point, scenario_at
+from rrarm.studies.sweep import load_sweep
 
 BASE = REPO / "scenarios" / "interaction" / "force_loop_base.toml"
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import rrarm
-from rrarm.app.shipped import exercise_scenario_path
+from rrarm.config.shipped import exercise_scenario_path
 
 REPO = Path(__file__).resolve().parents[1]
 

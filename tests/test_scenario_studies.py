@@ -9,8 +9,8 @@ import pytest
 from helpers import rrarm_cli
 
 import rrarm
-from rrarm.app.experiment import build_controller
-from rrarm.app.scenario import load_scenarios
+from rrarm.studies.experiment import build_controller
+from rrarm.config.scenario import load_scenarios
 
 REPO = Path(__file__).resolve().parents[1]
 STUDIES = sorted((REPO / "scenarios" / "studies").glob("*.toml"))

@@ -6,13 +6,13 @@ import tomllib
 import jsonschema
 import pytest
 
-from rrarm.app.controller_kinds import CONTROLLERS, LOOP_KEYS
-from rrarm.app.grading_config import GRADING_KEYS
-from rrarm.app.reference_kinds import REFERENCES
-from rrarm.app.schema import SCHEMA_FILES, schema, schema_json
-from rrarm.app.scenario_format import SECTIONS, TOP_KEYS
-from rrarm.app.shipped import shipped_schema_path
-from rrarm.app.sweep_format import GRID_KEYS, SWEEP_KEYS
+from rrarm.kinds.controllers import CONTROLLERS, LOOP_KEYS
+from rrarm.grading.config import GRADING_KEYS
+from rrarm.kinds.references import REFERENCES
+from rrarm.cli.schemas import SCHEMA_FILES, schema, schema_json
+from rrarm.config.scenario_format import SECTIONS, TOP_KEYS
+from rrarm.config.shipped import shipped_schema_path
+from rrarm.config.sweep_format import GRID_KEYS, SWEEP_KEYS
 
 from helpers import REPO, rrarm_cli
 

@@ -7,7 +7,7 @@ import pytest
 
 import rrarm
 from rrarm.analysis.sliding_mode import sliding_mode_checks, sliding_surface
-from rrarm.app.scenario import parse_scenario
+from rrarm.config.scenario import parse_scenario
 from rrarm.control.sliding_mode import SlidingModeController
 
 from helpers import EXERCISE_Q0, rrarm_cli

@@ -11,7 +11,7 @@ import pytest
 from helpers import rrarm_cli
 
 import rrarm
-from rrarm.app.sweep import fallback_notice, load_sweep, run_sweep, sweep_parameters
+from rrarm.studies.sweep import fallback_notice, load_sweep, run_sweep, sweep_parameters
 from rrarm.sim.kernel_folder import KERNEL_DIRECTORY_VARIABLE
 
 REPO = Path(__file__).resolve().parents[1]

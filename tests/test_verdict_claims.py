@@ -7,7 +7,7 @@ import pytest
 
 import rrarm
 from rrarm.analysis.forced_error import ForcedErrorCompanion, forced_error_check
-from rrarm.app.scenario import parse_scenario
+from rrarm.config.scenario import parse_scenario
 
 from helpers import EXERCISE_Q0
 

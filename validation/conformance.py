@@ -2,14 +2,14 @@
 
 Run:  .venv/bin/python validation/conformance.py     (needs the test extras and Debian's chromium for the page)
 
-The matrix below has a row for every feature of :data:`rrarm.app.paths.FEATURES` (alone, and a few
+The matrix below has a row for every feature of :data:`rrarm.studies.paths.FEATURES` (alone, and a few
 combined). Each row runs
 
 * ``run``: :func:`rrarm.run_scenario`, the reference (DOP853 under continuous control, RK4 restarted at
   every tick under sampled control);
 * ``run-rk4``: the same with method "RK4", the fixed-step scheme the batch and the page use, which
   separates integration error from implementation error under continuous control;
-* ``batch``: the row alone through the compiled batch (:func:`rrarm.app.batch_runs.run_in_batch`): the
+* ``batch``: the row alone through the compiled batch (:func:`rrarm.studies.batch_runs.run_in_batch`): the
   vectorized kernel for the exercise's law on a circle or a point, the loop assembled from the rows for
   every other kind;
 * ``explorer``: the page's JavaScript in headless Chromium, as the page starts;
@@ -33,9 +33,9 @@ from pathlib import Path
 import numpy as np
 
 import rrarm
-from rrarm.app.batch_runs import run_in_batch
-from rrarm.app.paths import BATCH, EXPLORER, scenario_features
-from rrarm.app.scenario import ScenarioError
+from rrarm.studies.batch_runs import run_in_batch
+from rrarm.studies.paths import BATCH, EXPLORER, scenario_features
+from rrarm.config.scenario import ScenarioError
 from rrarm.io.explorer import explorer_html
 
 #: The conformance matrix: name -> scenario sections (over a 2 s vertical-plane exercise).

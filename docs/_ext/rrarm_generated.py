@@ -33,9 +33,9 @@ def _cli_markdown() -> str:
 
 def generated_files() -> dict[str, str]:
     """Every generated file's name and text."""
-    from rrarm.app.format_tables import grading_keys_markdown, sweep_keys_markdown
-    from rrarm.app.paths import path_table_markdown
-    from rrarm.app.scenario_format import keys_markdown
+    from rrarm.cli.format_tables import grading_keys_markdown, sweep_keys_markdown
+    from rrarm.studies.paths import path_table_markdown
+    from rrarm.config.scenario_format import keys_markdown
 
     return {"scenario_keys.md": keys_markdown(), "sweep_keys.md": sweep_keys_markdown(),
             "grading_keys.md": grading_keys_markdown(), "paths.md": path_table_markdown(),

@@ -10,7 +10,7 @@ and the tracking error against the closed-form solution of e'' + K_D e' + K_P e 
 import matplotlib.pyplot as plt
 
 import rrarm
-from rrarm.app.shipped import exercise_scenario_path
+from rrarm.config.shipped import exercise_scenario_path
 from rrarm.viz.figures import plot_tracking_error
 
 scenario = rrarm.load_scenario(exercise_scenario_path("vertical"))

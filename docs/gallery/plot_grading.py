@@ -16,9 +16,9 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 
-from rrarm.app.grading import grade_submission
-from rrarm.app.grading_config import GradingConfig
-from rrarm.io.grading_output import report_text
+from rrarm.grading.grade import grade_submission
+from rrarm.grading.config import GradingConfig
+from rrarm.grading.output import report_text
 
 # A correct solution written from the exercise's equations: the test suite's, which scores full marks.
 try:

@@ -24,21 +24,21 @@ from .control.controllers import (
 )
 from .control.error_dynamics import predicted_error, predicted_settling_time
 from .analysis.metrics import LoopMetrics, loop_metrics, settling_time
-from .app.experiment import ScenarioRun, run_scenario
+from .studies.experiment import ScenarioRun, run_scenario
 from .control.controllers import (
     JointComputedTorqueController,
     JointPDController,
     OperationalSpacePDController,
 )
 from .control.references import Circle, Ellipse, FixedPoint, Lemniscate, Segment, circle_workspace_problem, reference_workspace_problem
-from .app.scenario import AnimationSettings, Scenario, ScenarioError, load_scenario, parse_scenario
+from .config.scenario import AnimationSettings, Scenario, ScenarioError, load_scenario, parse_scenario
 from .sim.noise import MeasurementNoise
 from .sim.result import ControlLog, SimulationResult
 from .sim.simulate import SimulationSettings, simulate
 from .model.uncertainty import perturbed_arm, with_payload, with_relative_errors
 from .io.documents import package_version
 from .analysis.verdict import Check, Verdict, VerificationSettings
-from .app.verdicts import verify
+from .kinds.verdicts import verify
 from .model.environment import Environment, Wall
 from .control.interaction import (AdmittanceController, ComplianceController, ForceController, HybridController,
                                   ImpedanceController)  # fmt: skip

@@ -166,7 +166,7 @@ def simulate_batch(arm: RRArm, q0, qd0, duration: float, *, tolerance: float = D
         [Hz]; ``singularity_threshold`` [m^2]; ``keep_samples`` (also keep q');
         ``kinds`` (a :class:`rrarm.sim.batch.KernelKinds`: any controller and reference kind on the loop
         assembled from the kinds' rows, joint friction allowed in ``plant`` and ``model``; what
-        ``rrarm sweep`` builds from a scenario with :func:`rrarm.app.batch_runs.batch_spec`).
+        ``rrarm sweep`` builds from a scenario with :func:`rrarm.studies.batch_runs.batch_spec`).
 
     Returns
     -------

@@ -4,7 +4,7 @@ The exercise's specification (spec file, "Controller") is that with a perfect
 model the task error follows the designed linear dynamics, so e -> 0 with the
 transient fixed by K_P and K_D. Every run gets the rows below; each kind of
 controller and reference adds the checks its theory supports
-(:mod:`rrarm.app.controller_kinds`, :mod:`rrarm.app.reference_kinds`), and a
+(:mod:`rrarm.kinds.controllers`, :mod:`rrarm.kinds.references`), and a
 row that does not fit the run reads "not evaluated" with the reason (a
 closed form on a wrong model, tracking on a data run, anything on a run that
 stopped early). A run passes when no row fails and one was evaluated:

@@ -12,8 +12,8 @@ import os
 
 from pathlib import Path
 
-from ..app.experiment import ScenarioRun, run_scenario
-from ..app.scenario import scenario_estimate
+from ..studies.experiment import ScenarioRun, run_scenario
+from ..config.scenario import scenario_estimate
 from .atomic import atomic_directory
 from .folders import ANIMATION_FORMATS, COMPARISON_FIGURES, write_comparison_files, write_index, write_run
 
@@ -136,7 +136,7 @@ def compare_seconds(scenarios, workers: int) -> float:
     """Rough wall time [s] of :func:`compare_and_write`: each scenario's run and folder, longest first, to the
     worker free soonest; then the comparison's own files.
 
-    Each run is taken at the exercise's rate of integrator evaluations (:func:`rrarm.app.scenario.scenario_estimate`):
+    Each run is taken at the exercise's rate of integrator evaluations (:func:`rrarm.config.scenario.scenario_estimate`):
     a stiffer loop takes longer (studies/model_learning.toml, smooth Coulomb friction and adaptive laws over 60 s:
     quoted 30 s, run in 161 s).
 

@@ -7,10 +7,10 @@ import platform
 
 import numpy as np
 
-from ..app.controller_kinds import CONTROLLERS
-from ..app.experiment import ScenarioRun
+from ..kinds.controllers import CONTROLLERS
+from ..studies.experiment import ScenarioRun
 from ..control.adaptive import AdaptiveController
-from ..app.reference_kinds import reference_kind
+from ..kinds.references import reference_kind
 from ..analysis.metrics import METRIC_COLUMNS
 from ..model.arm import ARM_PARAMETERS
 

@@ -4,7 +4,7 @@ Sliders set the natural frequency, the damping ratio, the mass error of the
 controller's model and the controller's rate; each change re-simulates the
 closed loop in the page's JavaScript and redraws the arm, the tip path and
 the error in a few milliseconds. The page runs the scenario as the library
-does, feature for feature (:data:`rrarm.app.paths.EXPLORER`): the plant with
+does, feature for feature (:data:`rrarm.studies.paths.EXPLORER`): the plant with
 its payload and the controller with its own model, torque limits, the
 singularity policy, the stop rules, sampled-data control with zero-order
 hold; and it measures the run with a mirror of :mod:`rrarm.analysis.metrics`.
@@ -27,9 +27,9 @@ import json
 import math
 from importlib.resources import files
 
-from ..app.paths import EXPLORER, require_path
-from ..app.scenario import Scenario, ScenarioError
-from ..app.reference_kinds import reference_kind
+from ..studies.paths import EXPLORER, require_path
+from ..config.scenario import Scenario, ScenarioError
+from ..kinds.references import reference_kind
 from ..model.arm import RIGID_BODY_PARAMETERS
 
 __all__ = ["explorer_html", "explorer_config", "ExplorerError", "EXPLORER_RATES", "MAX_EXPLORER_STEPS"]

@@ -12,9 +12,9 @@ import textwrap
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from ..app.experiment import ScenarioRun
+from ..studies.experiment import ScenarioRun
 from ..control.adaptive import AdaptiveController
-from ..app.reference_kinds import reference_kind
+from ..kinds.references import reference_kind
 from ..viz.animation import frame_count, render_animation
 from ..viz.contact_figures import plot_contact, plot_manipulability
 from ..viz.figures import (

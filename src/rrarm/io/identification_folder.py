@@ -13,7 +13,7 @@ import json
 from pathlib import Path
 
 from ..analysis.identification import IdentifiedModel
-from ..app.identification_input import IdentificationSamples
+from ..config.identification_input import IdentificationSamples
 from ..model.arm import ARM_PARAMETERS, RRArm
 from ..model.regressor import BASE_PARAMETERS, BASE_UNITS, base_parameters
 from .atomic import atomic_directory
@@ -55,7 +55,7 @@ def _document(model: IdentifiedModel, samples: IdentificationSamples, arm, why_n
 
 
 def identification_spread_table(spread: dict) -> str:
-    """An identification Monte Carlo's spread per parameter (:func:`rrarm.app.identification_sweep.identification_spread`),
+    """An identification Monte Carlo's spread per parameter (:func:`rrarm.studies.identification_sweep.identification_spread`),
     as a text table: the estimates' mean and spread against the standard errors the fits report."""
     lines = [f"{'parameter':<10}{'true':>10}{'mean':>11}{'spread':>10}{'mean se':>10}{'spread/se':>10}"
              f"{'z mean':>8}{'z std':>7}{'|z|<2':>7}"]  # fmt: skip

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..app.reference_kinds import reference_kind
+from ..kinds.references import reference_kind
 
 __all__ = ["render_report", "render_index", "FIGURE_CAPTIONS"]
 

@@ -8,7 +8,7 @@ Each law is ``law(y, tr, rate, ref, c, model) -> (tau1, tau2)``:
   the law and the plant: the sines and cosines are most of a stage's cost);
 * ``rate``: where a law with state writes that state's derivative, shape (nz,);
 * ``ref``: the task reference at this instant, p_ref, p_ref', p_ref'' (x, y each) [m, m/s, m/s^2];
-* ``c``: the law's parameters, the row its kind packs (:attr:`rrarm.app.kinds.KernelForm.parameters`);
+* ``c``: the law's parameters, the row its kind packs (:attr:`rrarm.kinds.registry.KernelForm.parameters`);
 * ``model``: the controller's model of the arm, a row of :data:`rrarm.sim.kernel_arm.ARM_ROW`.
 
 They are the NumPy laws of :mod:`rrarm.control` written out, formula for

@@ -2,7 +2,7 @@
 
 Each reference is ``reference(t, r, out)``: the task reference at time ``t`` [s]
 written into ``out`` = (p_x, p_y, p_x', p_y', p_x'', p_y'') [m, m/s, m/s^2],
-from its kind's parameter row ``r`` (:attr:`rrarm.app.kinds.KernelForm.parameters`).
+from its kind's parameter row ``r`` (:attr:`rrarm.kinds.registry.KernelForm.parameters`).
 They are the references of :mod:`rrarm.control.references` and
 :class:`rrarm.control.excitation.FourierExcitation` written out. Not imported by ``import rrarm``.
 """

@@ -169,7 +169,7 @@ class SimulationResult:
     # numerics never load matplotlib unless a result is actually shown.
     def _repr_html_(self) -> str:
         # The verdict shown is rrarm.verify's, the one `rrarm run` writes (a display hook may reach up lazily).
-        from ..app.verdicts import verify
+        from ..kinds.verdicts import verify
         from ..viz.notebook import result_html
 
         return result_html(self, verify(self))

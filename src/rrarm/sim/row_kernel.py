@@ -1,7 +1,7 @@
 """The compiled batch for every kind: the loop of :mod:`rrarm.sim.row_loop` with dispatchers assembled from the rows.
 
 Every controller and reference kind's row names its compiled function
-(:attr:`rrarm.app.kinds.Kind.kernel`, a :class:`rrarm.app.kinds.KernelForm`);
+(:attr:`rrarm.kinds.registry.Kind.kernel`, a :class:`rrarm.kinds.registry.KernelForm`);
 :func:`assemble` writes the loop's source followed by two dispatchers that
 call them by index, one branch per row, into a module on disk, and Numba
 compiles it once and caches it beside that file. The module's name is a hash

@@ -105,7 +105,7 @@ def plot_identification_spread(result) -> Figure:
     Parameters
     ----------
     result : SweepResult
-        A sweep with ``[identify]`` (:mod:`rrarm.app.identification_sweep`): ``<p>_estimate``, ``<p>_z``.
+        A sweep with ``[identify]`` (:mod:`rrarm.studies.identification_sweep`): ``<p>_estimate``, ``<p>_z``.
 
     Returns
     -------

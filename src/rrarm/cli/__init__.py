@@ -1,0 +1,71 @@
+"""Command line: ``rrarm demo``, ``run``, ``compare``, ``sweep``, ``explore``, ``derive``, ``export``,
+``excitation``, ``identify`` and ``grade``.
+
+Each subcommand parses, calls one library function per case, writes, and
+prints a summary; no numerics, process pools or cluster lifecycles live here
+(:mod:`rrarm.io.cases`, :mod:`rrarm.studies.cluster`).
+
+Exit codes: 0 every case PASS; 1 a case ran but FAILed its verdict, or
+writing failed; 2 bad input (arguments or scenario), with nothing written;
+3 an internal error (a bug in rrarm): one line on standard error naming the
+file that holds the traceback, and nothing half-written.
+A handler raises; :func:`main` maps each exception to its status in one place
+(:data:`EXIT_STATUSES`).
+"""
+
+from __future__ import annotations
+
+import shlex
+import sys
+
+from .errors import (EXIT_BAD_INPUT, EXIT_FAIL, EXIT_INTERNAL_ERROR, EXIT_PASS, EXIT_STATUSES, BadInput,
+                     WriteFailed)  # fmt: skip
+from .parser import build_parser
+
+__all__ = ["main", "build_parser", "EXIT_PASS", "EXIT_FAIL", "EXIT_BAD_INPUT", "EXIT_INTERNAL_ERROR", "BadInput",
+           "WriteFailed", "EXIT_STATUSES"]  # fmt: skip
+
+
+def main(argv=None) -> int:
+    """Entry point of ``rrarm`` and ``python -m rrarm``; returns the exit status."""
+    argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
+    args = build_parser().parse_args(argv)
+    # What the report and metrics.json record as the command that made them.
+    args.command_line = shlex.join(["rrarm", *argv])
+    try:
+        return args.handler(args)
+    except tuple(error for error, _ in EXIT_STATUSES) as exc:
+        print(f"rrarm: error: {exc}", file=sys.stderr)
+        return next(status for error, status in EXIT_STATUSES if isinstance(exc, error))
+    except KeyboardInterrupt:
+        print("rrarm: interrupted; no partial results were left in place", file=sys.stderr)
+        return 130
+    except Exception as exc:  # anything else is rrarm's own bug: never a verdict, never a bare traceback
+        print(f"rrarm: internal error (a bug in rrarm, not in your input): {_one_line(exc)}; nothing was "
+              f"half-written; the traceback is in {_save_traceback(exc, argv)}, please report it",
+              file=sys.stderr)  # fmt: skip
+        return EXIT_INTERNAL_ERROR
+
+
+def _one_line(exc: BaseException) -> str:
+    """The exception's type and the first line of its message."""
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[0]}" if text else type(exc).__name__
+
+
+def _save_traceback(exc: BaseException, argv) -> str:
+    """Write the command and the traceback to a new file in the temporary folder; returns its path."""
+    import tempfile
+    import traceback
+
+    from ..io.documents import package_version
+
+    text = (f"rrarm {package_version()}, Python {sys.version.split()[0]}\ncommand: {shlex.join(['rrarm', *argv])}\n\n"
+            + "".join(traceback.format_exception(exc)))  # fmt: skip
+    try:
+        fd, path = tempfile.mkstemp(prefix="rrarm-traceback-", suffix=".txt")
+        with open(fd, "w", encoding="utf-8") as file:
+            file.write(text)
+    except OSError:
+        return "(no file: the temporary folder is not writable)"
+    return path

@@ -1,0 +1,478 @@
+"""The commands' handlers: each parses nothing, calls one library function per case, writes, and prints.
+
+:mod:`rrarm.cli.parser` binds each subcommand to its ``cmd_NAME(args) -> exit status``; an error is raised as
+:class:`~rrarm.cli.errors.BadInput` or :class:`~rrarm.cli.errors.WriteFailed` and mapped to its status by
+:func:`rrarm.cli.main`.
+"""
+
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+import sys
+from pathlib import Path
+
+from ..config.scenario import load_scenario
+from ..config.shipped import EXERCISE_SCENARIOS, exercise_scenario_path
+
+from ..io.summaries import run_summary
+from .errors import EXIT_FAIL, EXIT_PASS, BadInput, WriteFailed
+
+__all__ = ["cmd_run", "cmd_demo", "cmd_compare", "cmd_sweep", "cmd_explore", "cmd_derive", "cmd_export", "cmd_schema",
+           "cmd_excitation", "cmd_identify", "cmd_grade"]  # fmt: skip
+
+
+def _refuse_a_file_as_folder(out: Path) -> None:
+    """An output folder asked for that is an existing file is bad input (a file is never replaced)."""
+    if out.exists() and not out.is_dir():
+        raise BadInput(f"--out {out} exists and is not a folder; choose another output folder")
+
+
+def _run_cases(scenario_paths, out_dirs, *, formats, command, index_root=None, ellipses=False) -> int:
+    from ..io.cases import run_and_write_all
+    from ..io.progress import ProgressBoard
+
+    # Validate every scenario before running or writing anything.
+    scenarios = [load_scenario(p) for p in scenario_paths]
+    if ellipses:  # --ellipses: as the scenario's [animation] ellipses = true
+        scenarios = [dataclasses.replace(s, animation=dataclasses.replace(s.animation, ellipses=True))
+                     for s in scenarios]  # fmt: skip
+    if formats:
+        from ..io.folders import animation_problem
+
+        for scenario in scenarios:
+            problem = animation_problem(scenario)
+            if problem is not None:
+                raise BadInput(problem)
+    jobs = list(zip(scenarios, out_dirs(scenarios)))
+    for _, out_dir in jobs:
+        _refuse_a_file_as_folder(out_dir)
+    board = ProgressBoard([s.name for s in scenarios])
+    status = EXIT_PASS
+    written = []
+    for (_, out_dir), (run, error) in zip(jobs, run_and_write_all(jobs, formats, board.update, command)):
+        if error is not None:
+            print(f"rrarm: error: {error}", file=sys.stderr)  # one case's folder; the others are still reported
+            status = max(status, EXIT_FAIL)
+            continue
+        written.append(run)
+        print(run_summary(run, out_dir))
+        if not run.verdict.passed:
+            status = max(status, EXIT_FAIL)
+    if index_root is not None and len(written) == len(jobs):
+        from ..io.folders import write_index
+
+        print(f"reports side by side: {write_index(index_root, written)}")
+    return status
+
+
+def cmd_run(args) -> int:
+    fmt = None if args.no_animation else args.format
+    return _run_cases(
+        [args.scenario],
+        lambda scenarios: [Path(args.out) if args.out else Path("out") / scenarios[0].name],
+        formats=fmt,
+        command=args.command_line,
+        ellipses=args.ellipses,
+    )
+
+
+def cmd_demo(args) -> int:
+    fmt = None if args.no_animation else args.format
+    root = Path(args.out)
+    paths = [exercise_scenario_path(name) for name in EXERCISE_SCENARIOS]
+    return _run_cases(
+        paths,
+        lambda scenarios: [root / s.name for s in scenarios],
+        formats=fmt,
+        command=args.command_line,
+        index_root=root,
+    )
+
+
+def _write(what: Path, write):
+    """Call ``write()``, turning an OSError into WriteFailed naming ``what``."""
+    try:
+        return write()
+    except OSError as exc:
+        raise WriteFailed(f"writing {what} failed, earlier results there are untouched: {exc}") from None
+
+
+def cmd_compare(args) -> int:
+    from ..config.scenario import load_scenarios
+    from ..io.cases import COMPARISON_FILES, compare_and_write, compare_seconds, worker_count
+    from ..io.progress import ProgressBoard
+    from ..sim.limits import duration_text
+    from ..io.documents import comparison_markdown
+
+    scenarios = [s for path in args.scenarios for s in load_scenarios(path)]
+    names = [s.name for s in scenarios]
+    duplicates = sorted({n for n in names if names.count(n) > 1})
+    if duplicates:
+        raise BadInput(f"scenario names must differ to be compared; repeated: {', '.join(duplicates)}")
+    taken = sorted(set(names) & set(COMPARISON_FILES))
+    if taken:  # each scenario's folder sits beside the comparison's own files
+        raise BadInput(f"a scenario named {taken[0]!r} would overwrite the comparison's file of that name; rename it")
+    out = Path(args.out) if args.out else Path("out") / f"compare-{Path(args.scenarios[0]).stem}"
+    _refuse_a_file_as_folder(out)
+    workers = worker_count(len(scenarios), args.workers)
+    print(f"running {len(scenarios)} scenarios in {workers} process{'es' if workers > 1 else ''}: {', '.join(names)}; "
+          f"about {duration_text(compare_seconds(scenarios, workers))} with their figures", file=sys.stderr)  # fmt: skip
+    board = ProgressBoard(["scenarios"], doing="running", done="all scenarios run and written", unit="scenario")
+    count = iter(range(1, len(scenarios) + 1))
+    runs = _write(out, lambda: compare_and_write(scenarios, out, workers=workers, command=args.command_line,
+                                                 finished=lambda name: board.update("scenarios", next(count),
+                                                                                    len(scenarios))))  # fmt: skip
+    print(comparison_markdown(runs), end="")
+    print(f"files in {out}/ (each scenario's own report in {out}/NAME/, all of them linked from {out}/index.html)")
+    return EXIT_PASS
+
+
+def _sweep_on_reference_path(sweep, args, out: Path) -> int:
+    """A sweep of a base with walls: each run as `rrarm run` runs it, in worker processes (or on a Dask cluster)."""
+    from ..studies.cluster import dask_client
+    from ..studies.reference_sweep import reference_seconds
+    from ..studies.sweep import run_sweep
+    from ..io.cases import worker_count
+    from ..io.folders import write_sweep
+    from ..io.progress import ProgressBoard
+    from ..sim.limits import duration_text
+
+    workers = worker_count(sweep.n_runs, args.workers)
+    where = f"on the Dask cluster at {args.dask}" if args.dask else (
+        f"in {workers} process{'es' if workers > 1 else ''}")  # fmt: skip
+    print(f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s with walls, each on the "
+          f"reference path (the simulation and verdict of `rrarm run`), {where}: about "
+          f"{duration_text(reference_seconds(sweep.base, sweep.n_runs, workers))}")  # fmt: skip
+    board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done", unit="run")
+    with dask_client(address=args.dask) as client:
+        result = run_sweep(sweep, progress=lambda done, total: board.update(sweep.name, done, total), client=client,
+                           workers=workers)  # fmt: skip
+    _write(out, lambda: write_sweep(result, out))
+    verdicts = ", ".join(f"{count} {label}" for label, count in result.summary()["verdicts"].items())
+    print(f"{sweep.name}: {sweep.n_runs} runs ({sweep.kind}), {result.summary()['succeeded']} completed; "
+          f"verdicts: {verdicts}")  # fmt: skip
+    print(f"  files in {out}/")
+    return 0
+
+
+def cmd_sweep(args) -> int:
+    from ..studies.cluster import dask_client
+    from ..studies.sweep import fallback_notice, load_sweep, run_sweep
+    from ..sim.limits import COMPILE_SECONDS, batch_seconds
+    from ..io.folders import write_sweep
+    from ..io.progress import ProgressBoard
+
+    sweep = load_sweep(args.sweep)
+    out = Path(args.out) if args.out else Path("out") / f"sweep-{sweep.name}"
+    _refuse_a_file_as_folder(out)
+    if sweep.kernel == "reference":
+        return _sweep_on_reference_path(sweep, args, out)
+    notice = fallback_notice(sweep)
+    if notice is not None:
+        print(f"rrarm: note: {notice}", file=sys.stderr)
+    else:
+        steps = sweep.base.simulation.duration / sweep.step
+        # On standard output: standard error keeps to one line when the runs are refused.
+        print(f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s, about "
+              f"{batch_seconds(sweep.n_runs, steps, kernel=sweep.kernel)} (plus about "
+              f"{COMPILE_SECONDS[sweep.kernel]:.0f} s to compile the kernel on this machine's first use; it is then "
+              "cached)")  # fmt: skip
+    board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done", unit="run")
+    with dask_client(address=args.dask, workers=args.workers) as client:
+        try:
+            result = run_sweep(sweep, progress=lambda done, total: board.update(sweep.name, done, total),
+                               client=client)  # fmt: skip
+        except ValueError as exc:  # a combination of values that simulate_batch refuses (nothing written yet)
+            raise BadInput(f"{args.sweep}: {exc}") from None
+    _write(out, lambda: write_sweep(result, out))
+    summary = result.summary()
+    settle, rms = summary["settling_time_s"], summary["steady_state_rms_error_m"]
+    tol = sweep.base.verification.tolerance
+    settled = summary["runs"] - summary["never_settled"]
+    line = f"{sweep.name}: {summary['runs']} runs ({sweep.kind}), {summary['succeeded']} completed, {settled} settled below {tol:g} m"
+    if settle:
+        line += f" (settling time median {settle['median']:.3f} s, p95 {settle['p95']:.3f} s)"
+    if rms:
+        line += f"; steady-state RMS |e| median {rms['median']:.2e} m, p95 {rms['p95']:.2e} m"
+    from ..kinds.references import reference_kind
+
+    if not reference_kind(sweep.base.reference).tracking:  # a data run: tracking is not its specification
+        line = (f"{sweep.name}: {summary['runs']} runs ({sweep.kind}), {summary['succeeded']} completed; data "
+                "runs (the reference is not a tracking task): add [identify] to identify each one")  # fmt: skip
+    if "identification" in summary:  # a data run: what was identified, not how well it tracked
+        from ..io.identification_folder import identification_spread_table
+
+        line = (f"{sweep.name}: {summary['runs']} runs ({sweep.kind}), {summary['succeeded']} completed, "
+                f"{summary['identification']['runs_identified']} identified\n"
+                + identification_spread_table(summary["identification"]))  # fmt: skip
+    print(line)
+    print(f"files in {out}/")
+    return EXIT_PASS
+
+
+def cmd_explore(args) -> int:
+    from ..io.atomic import write_text_atomically
+    from ..io.explorer import explorer_html
+
+    scenario = load_scenario(args.scenario or exercise_scenario_path("vertical"))
+    page = explorer_html(scenario)  # an ExplorerError is a ScenarioError: bad input
+    out = Path(args.out) if args.out else Path("out") / f"explore-{scenario.name}.html"
+
+    def write():
+        out.parent.mkdir(parents=True, exist_ok=True)
+        write_text_atomically(out, page)
+
+    _write(out, write)
+    print(f"explorer written to {out}; open it in a browser: {out.resolve().as_uri()}")
+    if not args.no_browser:
+        import webbrowser
+
+        webbrowser.open(out.resolve().as_uri())
+    return EXIT_PASS
+
+
+def cmd_derive(args) -> int:
+    if args.scenario and not args.substitute:  # checked before the derivation, which takes seconds
+        raise BadInput("a scenario is used only with --substitute; add --substitute or drop the file")
+    scenario = load_scenario(args.scenario or exercise_scenario_path("vertical")) if args.substitute else None
+    try:
+        from ..model.symbolic import derive, render
+    except ImportError:
+        raise BadInput("rrarm derive needs SymPy; install it with: pip install 'rrarm[symbolic]'") from None
+    model = derive()
+    header = "Planar RR arm derived by Euler-Lagrange (rrarm.model.symbolic)"
+    if scenario is not None:
+        model = model.substitute(scenario.arm)
+        header += f", with the numbers of {args.scenario or 'the vertical exercise (scenarios/vertical.toml)'}"
+    comment = "% " if args.latex else "# "
+    sys.stdout.write(comment + header + "\n\n" + render(model, latex=args.latex))
+    return EXIT_PASS
+
+
+def cmd_export(args) -> int:
+    from ..io.atomic import write_text_atomically
+
+    scenario = load_scenario(args.scenario)
+    if scenario.environment is not None and args.format == "urdf":
+        raise BadInput(f"{args.scenario}: [environment]: URDF has no contact model, so the walls cannot go with the "
+                       "arm: export with --format mjcf")  # fmt: skip
+    try:
+        text = (scenario.arm.to_mjcf(name=scenario.name, environment=scenario.environment) if args.format == "mjcf"
+                else scenario.arm.to_urdf(name=scenario.name))  # fmt: skip
+    except ValueError as exc:
+        raise BadInput(f"{args.scenario}: cannot export to {args.format}: {exc}") from None
+    if args.output is None:
+        sys.stdout.write(text)
+        return EXIT_PASS
+    _write(Path(args.output), lambda: write_text_atomically(args.output, text))
+    print(f"wrote {args.output} ({args.format.upper()}, {scenario.plane} plane, g = {scenario.arm.g:g} m/s^2)")
+    return EXIT_PASS
+
+
+def cmd_schema(args) -> int:
+    from .schemas import schema_json
+    from ..io.atomic import write_text_atomically
+
+    text = schema_json(args.format)
+    if args.output is None:
+        sys.stdout.write(text)
+    else:
+        _write(Path(args.output), lambda: write_text_atomically(Path(args.output), text))
+    return EXIT_PASS
+
+
+def cmd_excitation(args) -> int:
+    from ..studies.excitation_scenario import excitation_scenario
+    from ..control.excitation import SECONDS_PER_START, design_excitation
+    from ..io.progress import ProgressBoard
+    from ..sim.limits import duration_text
+    from ..config.shipped import shipped_schema_path
+    from ..io.atomic import write_text_atomically
+    from ..io.toml_text import toml_text
+
+    # Options left out are not set here: excitation_scenario holds the defaults.
+    given = {k: getattr(args, k) for k in ("period", "harmonics", "torque_limit", "periods", "seed", "starts")
+             if hasattr(args, k)}  # fmt: skip
+    starts = given.get("starts", inspect.signature(design_excitation).parameters["starts"].default)
+    print(f"designing the excitation: {starts} random starts, about {duration_text(starts * SECONDS_PER_START)}",
+          file=sys.stderr)  # fmt: skip
+    board = ProgressBoard(["excitation"], doing="designing", done="excitation designed", unit="start")
+    document, design = excitation_scenario(args.scenario, progress=lambda done, total: board.update("excitation", done,
+                                                                                                   total), **given)
+    out = Path(args.output) if args.output else Path(args.scenario).with_name(f"{document['name']}.toml")
+    text = toml_text(document, header=f"Written by `{args.command_line}`.", schema=shipped_schema_path("scenario"),
+                     relative_to=out.parent)  # fmt: skip
+    _write(out, lambda: write_text_atomically(out, text))
+    e = design.excitation
+    print(f"excitation: {e.harmonics} harmonics of a {e.period:g} s period; cond(Y) {design.condition_number:.3g} "
+          f"(best random start {design.starting_condition_number:.3g}); min |sin q2| {design.min_abs_sin_q2:.2f}; "
+          f"peak model torque {design.peak_torque_n_m[0]:.1f}, {design.peak_torque_n_m[1]:.1f} N m; peak rate "
+          f"{max(design.peak_rate_rad_s):.2f} rad/s")  # fmt: skip
+    print(f"scenario written to {out}; run it with `rrarm run {out}`, then `rrarm identify` its folder")
+    return EXIT_PASS
+
+
+def cmd_identify(args) -> int:
+    from ..analysis.identification import identify_parameters
+    from ..config.identification_input import load_identification_samples, parse_column_mapping
+    from ..io.identification_folder import identification_summary, write_identification
+
+    try:
+        columns = parse_column_mapping(args.columns) if args.columns else None
+        samples = load_identification_samples(args.samples, scenario=args.scenario, columns=columns)
+        model = identify_parameters(samples.t, samples.q, samples.tau, l1=samples.known_arm.l1, g=samples.known_arm.g,
+                                    coulomb_velocity=args.coulomb_velocity or samples.known_arm.coulomb_velocity,
+                                    cutoff_hz=args.cutoff, zero_order_hold=samples.zero_order_hold,
+                                    friction=None if args.friction == "auto" else args.friction)  # fmt: skip
+    except ValueError as exc:
+        raise BadInput(str(exc)) from None
+    out = Path(args.out) if args.out else Path("out") / f"identify-{samples.name}"
+    files = _write(out, lambda: write_identification(model, samples, out, command=args.command_line))
+    print(identification_summary(model, samples))
+    if out / "controller_model.toml" in files:
+        print(f"files in {out}/; the identified model as a scenario table: {out / 'controller_model.toml'}")
+    else:
+        print(f"files in {out}/; no physical arm has these estimates, so no controller_model.toml")
+    return EXIT_PASS if model.physically_consistent else EXIT_FAIL
+
+
+def _grading_config(args, paths):
+    """The grading file: --config, else a grading.toml in the class folder or beside the single file; and its path.
+
+    A student's own folder inside a class is not looked in: a submission cannot set its own grading.
+    """
+    from ..grading.class_grading import CONFIG_NAME
+    from ..grading.config import GradingConfig, load_grading_config
+
+    found = Path(args.config) if args.config else None
+    if found is None:
+        folders = [p if p.is_dir() else p.parent for p in map(Path, paths)]
+        found = next((f / CONFIG_NAME for f in folders if (f / CONFIG_NAME).is_file()), None)
+    config = load_grading_config(found) if found else GradingConfig()
+    if args.seed is not None:
+        import dataclasses
+
+        config = dataclasses.replace(config, seed=args.seed)
+    return config, found
+
+
+def cmd_grade(args) -> int:
+    import json
+
+    from ..grading.grade import SubmissionError, grade_submission
+    from ..io.atomic import write_text_atomically
+    from ..grading.output import gradescope_json, report_json, report_text, write_templates
+
+    paths = args.submission
+    if args.gradescope_bundle:
+        return _gradescope_bundle(args, paths)
+    if args.template:
+        if paths:
+            raise BadInput("give a submission to grade or --template DIR, not both")
+        try:
+            files = write_templates(args.template)
+        except OSError as exc:  # FileExistsError included: a template never overwrites
+            raise BadInput(str(exc)) from None
+        print("wrote " + ", ".join(str(f) for f in files) + "; a student runs `rrarm grade submission.py`; "
+              "pushed as a GitHub Classroom template, the workflow grades each push")  # fmt: skip
+        return EXIT_PASS
+    if not paths:
+        raise BadInput("give the submission to grade (a .py file or a notebook, or folders of them), or --template DIR")
+    if len(paths) > 1 or Path(paths[0]).is_dir() or args.out or args.workers or args.dask:
+        return _grade_class(args, paths)
+    if not Path(paths[0]).exists():
+        raise BadInput(f"{paths[0]}: no such file")
+    config, found = _grading_config(args, paths)
+    if found:
+        print(f"grading with {found}")
+    try:
+        report = grade_submission(paths[0], config)
+    except (ValueError, SubmissionError) as exc:
+        raise BadInput(str(exc)) from None
+    sys.stdout.write(report_text(report))
+
+    def write():
+        for path, document in ((args.json, report_json), (args.gradescope, lambda r: gradescope_json(r, config))):
+            if path:
+                Path(path).parent.mkdir(parents=True, exist_ok=True)
+                write_text_atomically(path, json.dumps(document(report), indent=2) + "\n")
+        if args.classroom:  # appended, as GitHub's step outputs are ($GITHUB_OUTPUT)
+            from ..grading.platforms import classroom_output_line
+
+            with open(args.classroom, "a", encoding="utf-8") as f:
+                f.write(classroom_output_line(report))
+
+    _write(Path(args.json or args.gradescope or args.classroom or "."), write)
+    return EXIT_PASS
+
+
+def _gradescope_bundle(args, paths) -> int:
+    """``rrarm grade --gradescope-bundle DIR``: Gradescope's autograder files, with the teacher's grading file."""
+    from ..grading.output import grading_toml
+    from ..grading.platforms import default_install_spec, write_gradescope_bundle
+
+    if paths or args.template:
+        raise BadInput("--gradescope-bundle DIR writes the autograder; give it alone (with --config and --install)")
+    if args.config:
+        from ..grading.config import load_grading_config
+
+        load_grading_config(args.config)  # refused here, not on Gradescope, when it cannot be read
+        text = Path(args.config).read_text(encoding="utf-8")
+    else:
+        text = grading_toml()
+    install = args.install or default_install_spec()
+    try:
+        files = write_gradescope_bundle(args.gradescope_bundle, text, install)
+    except FileExistsError as exc:
+        raise BadInput(str(exc)) from None
+    print(f"wrote {', '.join(str(f) for f in files)}: upload autograder.zip as the assignment's autograder "
+          f"(Ubuntu 24.04 base image); its setup.sh installs {install}")  # fmt: skip
+    return EXIT_PASS
+
+
+def _grade_class(args, paths) -> int:
+    """``rrarm grade PATH...``: every submission under the paths, into a gradebook and a class summary."""
+    from ..studies.cluster import dask_client
+    from ..grading.grade import SubmissionError
+    from ..grading.class_grading import SECONDS_PER_SUBMISSION, find_submissions, grade_class
+    from ..io.cases import worker_count
+    from ..grading.class_output import write_class
+    from ..io.progress import ProgressBoard
+    from ..sim.limits import duration_text
+
+    if args.json or args.gradescope or args.classroom:
+        raise BadInput("--json, --gradescope and --classroom are for one submission; a class's files go into --out DIR, one "
+                       "folder per submission (result.json, results.json, feedback.md)")  # fmt: skip
+    if args.workers and args.dask:
+        raise BadInput("give --workers N (this machine) or --dask ADDRESS (a cluster), not both")
+    try:
+        submissions = find_submissions(paths)
+    except SubmissionError as exc:
+        raise BadInput(str(exc)) from None
+    out = Path(args.out) if args.out else Path("out") / f"grade-{Path(paths[0]).resolve().name}"
+    _refuse_a_file_as_folder(out)
+    inside = [p for p in paths if Path(p).resolve() == out.resolve() or out.resolve() in Path(p).resolve().parents]
+    if inside:  # the class's folder is replaced whole when written: never over the submissions
+        raise BadInput(f"--out {out} would replace {inside[0]}, which is being graded; choose another folder")
+    config, found = _grading_config(args, paths)
+    workers = worker_count(len(submissions), args.workers)
+    # SECONDS_PER_SUBMISSION is the default grading's (three closed loops); each loop is about a fifth of it.
+    per = SECONDS_PER_SUBMISSION * (0.4 + 0.2 * len(config.cases))
+    print(f"grading {len(submissions)} submission(s) " + (f"with {found}" if found else "with the default grading")
+          + (f" on the Dask cluster at {args.dask}" if args.dask else
+             f" on {workers} worker(s), about {duration_text(per * len(submissions) / workers)}"))  # fmt: skip
+    board = ProgressBoard(["class"], doing="grading", done="all submissions graded", unit="submission")
+    with dask_client(address=args.dask) as client:
+        reports = grade_class(submissions, config, workers=workers, client=client,
+                              progress=lambda done, total: board.update("class", done, total))  # fmt: skip
+    summary = _write(out, lambda: write_class(submissions, reports, out, config))
+    top = ", ".join(f"{m['part']}: {m['name']} ({m['count']})" for m in summary["mistakes"][:3]) or "none"
+    print(f"{summary['submissions']} graded (seed {summary['seed']}): mean {summary['mean']:.1f} / "
+          f"{summary['max_score']:g}, median {summary['median']:.1f}, full marks: {summary['full_marks']}; "
+          f"most frequent mistakes: {top}")  # fmt: skip
+    for name, why in summary["not_graded"].items():
+        print(f"  {name}: not graded: {why}")
+    print(f"files in {out}/ (gradebook.csv, class_summary.json, class_summary.png, one folder per submission)")
+    return EXIT_PASS

@@ -1,0 +1,496 @@
+"""Scenario files: TOML mapped onto frozen, validated dataclasses.
+
+A scenario says everything one run needs: the arm, the plane, the initial
+state, the reference, the controller and its loop, the integration, the
+verdict's thresholds and how to animate. Its keys are declared once, in
+:mod:`rrarm.config.scenario_format` and in the rows of the controller and
+reference kinds (:mod:`rrarm.kinds.controllers`,
+:mod:`rrarm.kinds.references`); this module reads through them, and
+``rrarm run --help``, the manual's table and ``rrarm schema`` are generated
+from the same rows. A key left out takes its declared default.
+
+Any problem (a TOML syntax error, an unknown key, a wrong type, a missing
+value, a non-physical parameter, a circle the arm cannot follow) raises
+:class:`ScenarioError`, whose one-line message names the file, the key and
+what is allowed. A study file adds ``[[variants]]``: each a ``name`` and any
+tables, merged over the base key by key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..model.arm import ARM_PARAMETERS, STANDARD_GRAVITY, RRArm
+from ..control.references import reference_workspace_problem
+from ..sim.noise import MeasurementNoise
+from ..sim.continuous import EVALUATIONS_PER_SECOND
+from ..sim.limits import RunEstimate, estimate_run, run_size_problem
+from ..sim.simulate import DEFAULT_PLANT_STEP, SimulationSettings
+from ..model.uncertainty import with_payload, with_relative_errors
+from ..analysis.verdict import VerificationSettings
+from .toml import ConfigError, Table, merged, read_toml
+from ..kinds.keys import FieldError, Key
+from ..model.environment import Environment
+from ..kinds.controllers import CONTROLLERS, LOOP_KEYS, ControllerSettings
+from ..kinds.walls import WALL_TYPE_KEY, WALLS
+from ..kinds.registry import Kind, Registry
+from ..kinds.references import REFERENCES
+from .scenario_format import (ANIMATION_KEYS, ARM_KEYS, INITIAL_KEYS, MODEL_KEYS, NOISE_KEYS, PAYLOAD_KEYS, PLANES,
+                              RELATIVE_ERROR_KEYS, SECTIONS, SIMULATION_KEYS, TOP_KEYS, VERIFICATION_KEYS,
+                              AnimationSettings)
+
+__all__ = [
+    "Scenario",
+    "AnimationSettings",
+    "ScenarioError",
+    "load_scenario",
+    "load_scenarios",
+    "parse_scenario",
+    "ControllerSettings",
+    "scenario_estimate",
+]
+
+
+class ScenarioError(ConfigError):
+    """A scenario that cannot be run; the message is one line naming the key."""
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One run, fully specified.
+
+    Attributes
+    ----------
+    name : str
+        Short name; the output folder's name.
+    arm : RRArm
+        The plant's nominal arm (before any payload).
+    plane : str
+        "horizontal" or "vertical".
+    q0, qd0 : tuple of float, shape (2,)
+        Initial joint angles [rad] and rates [rad/s].
+    reference : callable
+        A reference of :mod:`rrarm.control.references`.
+    controller : ControllerSettings
+    simulation : SimulationSettings
+    verification : VerificationSettings
+    animation : AnimationSettings
+    noise : MeasurementNoise or None
+    payload_mass : float
+        Point mass at the tip of the plant [kg].
+    payload_known : bool
+        Whether the controller's model includes the payload.
+    description : str
+    source : str or None
+        The file it was read from.
+    environment : Environment or None
+        The walls the tip may touch ([environment]); None: free space.
+    """
+
+    name: str
+    arm: RRArm
+    plane: str
+    q0: tuple[float, float]
+    qd0: tuple[float, float]
+    reference: object
+    controller: ControllerSettings = ControllerSettings()
+    simulation: SimulationSettings = SimulationSettings()
+    verification: VerificationSettings = VerificationSettings()
+    animation: AnimationSettings = AnimationSettings()
+    noise: MeasurementNoise | None = None
+    payload_mass: float = 0.0
+    payload_known: bool = False
+    description: str = ""
+    source: str | None = None
+    environment: Environment | None = None
+
+    @property
+    def kp(self):
+        """The controller's K_P diagonal (None: the controller's default)."""
+        return self.controller.kp
+
+    @property
+    def kd(self):
+        """The controller's K_D diagonal (None: the controller's default)."""
+        return self.controller.kd
+
+    @property
+    def plant(self) -> RRArm:
+        """The simulated arm: the nominal arm carrying the payload."""
+        return with_payload(self.arm, self.payload_mass)
+
+    @property
+    def arm_hat(self) -> RRArm:
+        """The controller's model: [controller.model] or the nominal arm, with the payload if known."""
+        model = self.controller.model if self.controller.model is not None else self.arm
+        return with_payload(model, self.payload_mass) if self.payload_known else model
+
+    @property
+    def singularity_threshold(self) -> float:
+        """The |det J| at which the run stops [m^2]; 0 under the damped policies, which pass through."""
+        return self.simulation.singularity_threshold if self.controller.policy.stops else 0.0
+
+
+def _table(data, where: str, origin: str, keys=()) -> Table:
+    table = Table(data, where, origin, ScenarioError)
+    table.allowed = tuple(k.name for k in keys)
+    return table
+
+
+def _key_for(table: Table, keys, field: str | None) -> str | None:
+    """The key of ``keys`` that set ``field`` (the one present, else the first declared), or None."""
+    if field is None:
+        return None
+    candidates = [k.name for k in keys if k.target == field]
+    present = [name for name in candidates if table.has(name)]
+    return (present or candidates or [field])[0]
+
+
+def _build(table: Table, factory, params: dict, keys=()):
+    """Construct validated settings, turning their error into a ScenarioError naming the key that set the field."""
+    try:
+        return factory(**params)
+    except FieldError as exc:
+        table.fail(_key_for(table, keys, exc.field), exc.message)
+    except (ValueError, TypeError) as exc:
+        # A class of the model layer names the field as its message's first word ("m1 must be > 0 kg").
+        first, _, rest = str(exc).partition(" ")
+        key = _key_for(table, keys, first) if any(k.target == first for k in keys) else first
+        table.fail(key if key in table.data or first in params else None, f"{key} {rest}" if rest else str(exc))
+
+
+def _read_arm(table: Table):
+    plane = table.read(ARM_KEYS[0]) if table.has("plane") else PLANES[0]
+    params = table.read_keys(ARM_KEYS, skip=("plane",))
+    if "g" in params:
+        if plane == "horizontal" and params["g"] != 0.0:
+            table.fail("g", "gravity acts only in the vertical plane; set plane = 'vertical' or remove g")
+    elif plane == "vertical":
+        params["g"] = STANDARD_GRAVITY
+    table.finish()
+    return _build(table, RRArm, params, ARM_KEYS), plane
+
+
+def _read_initial(table: Table):
+    table.one_of(("q_deg", "q_rad"), required=True)
+    params = table.read_keys(INITIAL_KEYS)
+    table.finish()
+    return params["q"], params.get("qd", (0.0, 0.0))
+
+
+def _kind_of(table: Table, registry: Registry, type_key: Key) -> Kind:
+    name = table.read(type_key) if table.has("type") else registry.default
+    try:
+        return registry[name]
+    except ValueError as exc:
+        table.fail("type", str(exc).removeprefix("type "))
+
+
+def _refuse_foreign_keys(table: Table, registry: Registry, kind: Kind, shared=()):
+    """A key another kind takes gets a message saying which kinds do; any other key is unknown."""
+    own = {k.name for k in (*shared, *kind.keys)}
+    for key in table.data:
+        if key in own:
+            continue
+        takers = registry.kinds_with_key(key)
+        if takers:
+            doc = next(k for other in registry for k in other.keys if k.name == key).doc
+            article = "an" if kind.name[0] in "aeiou" else "a"
+            table.fail(key, f"{article} {kind.name} {registry.section} does not take {key} ({doc}, used by "
+                            f"{', '.join(takers)}); allowed keys: {', '.join(table.allowed)}")  # fmt: skip
+
+
+def _read_reference(table: Table, arm: RRArm):
+    type_key = SECTIONS[2].keys[0]
+    kind = _kind_of(table, REFERENCES, type_key)
+    table.allowed = ("type", *kind.key_names)
+    _refuse_foreign_keys(table, REFERENCES, kind, (type_key,))
+    required = kind.required
+    missing = [k for k in required if not table.has(k)]
+    if missing:
+        table.fail(None, f"missing value: {'an' if kind.name[0] in 'aeiou' else 'a'} {kind.name} needs "
+                         f"{', '.join(required)} {kind.required_hint}".rstrip())  # fmt: skip
+    params = table.read_keys(kind.keys)
+    convert = kind.convert
+    if convert is not None:
+        params = convert(params)
+    table.finish()
+    return _build(table, lambda **p: kind.build(kind.settings(**p) if kind.settings is not dict else p, arm=arm),
+                  params, kind.keys)
+
+
+def _read_model(table: Table, nominal: RRArm):
+    table.allowed = tuple(k.name for k in MODEL_KEYS)
+    explicit = table.read_keys(MODEL_KEYS)
+    errors = {}
+    if table.has("relative_error"):
+        sub = table.sub("relative_error")
+        sub.allowed = ARM_PARAMETERS
+        for key in ARM_PARAMETERS:
+            if sub.has(key) and key in explicit:
+                sub.fail(key, "is also given explicitly in [controller.model]; give one or the other")
+        errors = sub.read_keys(RELATIVE_ERROR_KEYS)
+        sub.finish()  # names the first unknown key
+    table.finish()
+    base = _build(table, lambda **kw: dataclasses.replace(nominal, **kw), explicit, MODEL_KEYS) if explicit else nominal
+    try:
+        return with_relative_errors(base, errors)
+    except ValueError as exc:
+        raise ScenarioError(f"{table.origin}: [{table.where}.relative_error]: {exc}") from None
+
+
+def _read_controller(table: Table, nominal: RRArm):
+    kind = _kind_of(table, CONTROLLERS, LOOP_KEYS[0])
+    table.allowed = (*(k.name for k in LOOP_KEYS), *kind.key_names)
+    _refuse_foreign_keys(table, CONTROLLERS, kind, LOOP_KEYS)
+    law = _build(table, kind.settings, table.read_keys(kind.keys), kind.keys)
+    loop = table.read_keys(LOOP_KEYS, skip=("type",))
+    model = _read_model(table.sub("model"), nominal) if table.has("model") else None
+    table.finish()
+    return _build(table, ControllerSettings, {"type": kind.name, "law": law, **loop, "model": model}, LOOP_KEYS)
+
+
+def _read_noise(table: Table):
+    params = table.read_keys(NOISE_KEYS)
+    for field in ("q_std", "qd_std", "force_std"):
+        if field in params and min(params[field]) < 0.0:
+            name = _key_for(table, NOISE_KEYS, field)
+            table.fail(name, f"must be >= 0, got {table.data[name]!r}")
+    table.finish()
+    return _build(table, MeasurementNoise, params, NOISE_KEYS)
+
+
+def _read_payload(table: Table):
+    params = table.read_keys(PAYLOAD_KEYS)
+    mass = params.get("mass", 0.0)
+    if mass < 0.0:
+        table.fail("mass", f"must be >= 0 kg, got {mass!r}")
+    table.finish()
+    return mass, params.get("known", False)
+
+
+def _read_walls(table: Table, arm: RRArm) -> Environment:
+    """[environment] and its [[environment.walls]] tables, each through its wall kind's row."""
+    table.allowed = ("walls",)
+    entries = table.take("walls") if table.has("walls") else None
+    if not isinstance(entries, list) or not entries or not all(isinstance(w, dict) for w in entries):
+        table.fail("walls", "must be one or more [[environment.walls]] tables, each with point, normal and stiffness")
+    table.finish()
+    walls = []
+    for i, entry in enumerate(entries):
+        wall = Table(entry, f"environment.walls[{i}]", table.origin, ScenarioError)
+        kind = _kind_of(wall, WALLS, WALL_TYPE_KEY)
+        wall.allowed = ("type", *kind.key_names)
+        _refuse_foreign_keys(wall, WALLS, kind, (WALL_TYPE_KEY,))
+        missing = [k for k in kind.required if not wall.has(k)]
+        if missing:
+            wall.fail(None, f"missing value: a wall needs {', '.join(missing)} {kind.required_hint}")
+        params = wall.read_keys(kind.keys)
+        wall.finish()
+        walls.append(_build(wall, lambda **p: kind.build(p), params, kind.keys))
+    environment = Environment(tuple(walls))
+    problem = environment.problem(arm.l1 + arm.l2)
+    if problem is not None:
+        index, _, message = problem.partition(": ")
+        raise ScenarioError(f"{table.origin}: [environment.{index}]: {message}")
+    return environment
+
+
+def _read_settings(table: Table, cls, keys):
+    """Read a flat table of a settings dataclass through its declared keys."""
+    params = table.read_keys(keys)
+    table.finish()
+    return _build(table, cls, params, keys)
+
+
+_TOP_LEVEL = (*(k.name for k in TOP_KEYS), *(s.name for s in SECTIONS if "." not in s.name))
+
+
+def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = "scenario") -> Scenario:
+    """Validate a scenario given as a dict (parsed TOML).
+
+    Parameters
+    ----------
+    data : dict
+        The TOML document.
+    origin : str
+        What to call it in messages (usually the file name).
+    default_name : str
+        The name if the document gives none.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ScenarioError
+        With a one-line message naming the key and what is allowed.
+    """
+    top = _table(data, "", origin)
+    top.allowed = _TOP_LEVEL
+    name = top.read(TOP_KEYS[0]) if top.has("name") else default_name
+    if not name or not all(ch.isalnum() or ch in "-_.+%" for ch in name) or name.startswith("."):
+        top.fail("name", f"must be letters, digits, '-', '_', '.', '+' or '%', as it names a folder, got {name!r}")
+    description = top.read(TOP_KEYS[1]) if top.has("description") else ""
+
+    def section(key, keys=()):
+        table = top.sub(key)
+        table.allowed = tuple(k.name for k in keys)
+        return table
+
+    if "initial" not in data:
+        top.fail(None, "missing value: [initial] with q_deg or q_rad (the initial joint angles) is required")
+    arm, plane = _read_arm(section("arm", ARM_KEYS))
+    q0, qd0 = _read_initial(section("initial", INITIAL_KEYS))
+    reference = _read_reference(section("reference"), arm)
+    controller = _read_controller(section("controller"), arm)
+    noise = _read_noise(section("noise", NOISE_KEYS)) if "noise" in data else None
+    payload_mass, payload_known = _read_payload(section("payload", PAYLOAD_KEYS))
+    simulation = _read_settings(section("simulation", SIMULATION_KEYS), SimulationSettings, SIMULATION_KEYS)
+    verification = _read_settings(section("verification", VERIFICATION_KEYS), VerificationSettings, VERIFICATION_KEYS)
+    animation = _read_settings(section("animation", ANIMATION_KEYS), AnimationSettings, ANIMATION_KEYS)
+    environment = _read_walls(top.sub("environment"), arm) if "environment" in data else None
+    top.finish()
+    if environment is not None:
+        _refuse_with_walls(origin, controller, simulation)
+    premise = controller.kind.premise
+    problem = premise(controller.law, environment) if premise is not None else None
+    if problem is not None:
+        raise ScenarioError(f"{origin}: [controller].{problem[0]}: {problem[1]}")
+    if noise is not None and controller.rate is None:
+        raise ScenarioError(f"{origin}: [noise]: measurement noise needs sampled-data control; set [controller].rate (Hz)")
+    if noise is not None and any(noise.force_std) and environment is None:
+        raise ScenarioError(f"{origin}: [noise].force_std: the force sensor reads the walls' force: the scenario has no "
+                            "[[environment.walls]]")  # fmt: skip
+
+    size = run_size_problem(_estimate(simulation, controller))
+    if size is not None:
+        too_fast = size[0] == "output_rate" and simulation.output_rate > SimulationSettings().output_rate
+        raise ScenarioError(f"{origin}: [simulation].{'output_rate' if too_fast else 'duration'}: {size[1]}")
+    threshold = simulation.singularity_threshold if controller.policy.stops else 0.0
+    problem = reference_workspace_problem(arm, reference, simulation.duration, threshold)
+    if problem is not None:
+        raise ScenarioError(f"{origin}: [reference]: {problem}")
+    det0 = abs(float(arm.jacobian_det(q0)))
+    if det0 <= max(threshold, 1e-12):
+        key = "[initial].q_deg" if "q_deg" in data["initial"] else "[initial].q_rad"
+        raise ScenarioError(
+            f"{origin}: {key}: the initial configuration is singular (|det J| = {det0:.3g} m^2 <= "
+            f"{threshold:g}); move q2 away from 0 and 180 deg"
+        )
+    return Scenario(
+        name=name,
+        arm=arm,
+        plane=plane,
+        q0=q0,
+        qd0=qd0,
+        reference=reference,
+        controller=controller,
+        noise=noise,
+        payload_mass=payload_mass,
+        payload_known=payload_known,
+        simulation=simulation,
+        verification=verification,
+        animation=animation,
+        description=description,
+        source=origin,
+        environment=environment,
+    )
+
+
+def _refuse_with_walls(origin: str, controller: ControllerSettings, simulation: SimulationSettings) -> None:
+    """What a run with walls cannot do: fixed-step integration (contact events are located by the adaptive
+    solvers, which integrate the plant between the ticks of sampled-data control too)."""
+    if simulation.method == "RK4":
+        raise ScenarioError(f"{origin}: [simulation].method: walls need an adaptive method (DOP853, RK45, ...), "
+                            "which locates each contact onset and loss; RK4 would step over them")  # fmt: skip
+
+
+def _estimate(simulation: SimulationSettings, controller: ControllerSettings) -> RunEstimate:
+    adaptive = controller.rate is None and simulation.method != "RK4"
+    return estimate_run(simulation.duration, simulation.output_rate, adaptive=adaptive, step=DEFAULT_PLANT_STEP,
+                        evaluations_per_second=EVALUATIONS_PER_SECOND)  # fmt: skip
+
+
+def scenario_estimate(scenario: Scenario) -> RunEstimate:
+    """What one run of ``scenario`` will cost before it runs: samples, memory, integrator work, rough seconds.
+
+    Rough: an adaptive integrator's work is taken at the exercise's rate of evaluations (a stiff law, such as
+    sliding mode with a thin boundary layer, takes more).
+    """
+    return _estimate(scenario.simulation, scenario.controller)
+
+
+def _read_toml(path: Path) -> dict:
+    return read_toml(path, ScenarioError)
+
+
+
+def load_scenarios(path) -> list[Scenario]:
+    """Read a scenario file, expanding its ``[[variants]]`` into one scenario each.
+
+    A variant is a table with a ``name`` and any sections of the scenario
+    format; each is the base document with the variant's tables merged over
+    it key by key. A file without variants gives one scenario.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    list of Scenario
+
+    Raises
+    ------
+    ScenarioError
+        As :func:`load_scenario`, naming the variant in which a key is wrong.
+    """
+    path = Path(path)
+    data = _read_toml(path)
+    variants = data.pop("variants", None)
+    if variants is None:
+        return [parse_scenario(data, origin=str(path), default_name=path.stem)]
+    if not isinstance(variants, list) or not variants or not all(isinstance(v, dict) for v in variants):
+        raise ScenarioError(f"{path}: variants: must be one or more [[variants]] tables")
+    scenarios, names = [], set()
+    for k, variant in enumerate(variants):
+        variant = dict(variant)
+        name = variant.pop("name", None)
+        if not isinstance(name, str):
+            raise ScenarioError(f"{path}: [[variants]] number {k + 1}: missing value: name (a string)")
+        if name in names:
+            raise ScenarioError(f"{path}: [[variants]] {name!r}: the name is used twice")
+        names.add(name)
+        document = merged(data, variant)
+        document["name"] = name
+        scenarios.append(parse_scenario(document, origin=f"{path} [[variants]] {name!r}", default_name=name))
+    return scenarios
+
+
+def load_scenario(path) -> Scenario:
+    """Read and validate a scenario TOML file without variants.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    Scenario
+        Its name defaults to the file's stem.
+
+    Raises
+    ------
+    ScenarioError
+        If the file is missing, unreadable, not TOML, has variants (use
+        :func:`rrarm.config.scenario.load_scenarios`) or is not a valid scenario.
+    """
+    path = Path(path)
+    data = _read_toml(path)
+    if "variants" in data:
+        raise ScenarioError(f"{path}: variants: this file has [[variants]]; run it with `rrarm compare {path}`")
+    return parse_scenario(data, origin=str(path), default_name=path.stem)

@@ -1,0 +1,171 @@
+"""What ``rrarm grade`` writes: the terminal report, a JSON result, Gradescope's ``results.json``, and the templates.
+
+Gradescope's autograder reads ``results.json`` with a total ``score`` and one entry per test
+(``name``, ``score``, ``max_score``, ``output``); ``rrarm grade --gradescope
+/autograder/results/results.json`` writes it.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from .grade import GradeReport
+from .catalogue import PARAMETER_KEYS
+from .config import DEFAULT_POINTS, GRADING_KEYS, LIMITS_KEYS, VISIBILITIES, GradingConfig
+from ..config.schema import schema_text
+from .config import grading_schema
+from ..io.atomic import write_text_atomically
+
+__all__ = ["report_text", "report_json", "gradescope_json", "feedback_markdown", "write_templates", "STARTER", "grading_toml"]
+
+
+def report_text(report: GradeReport) -> str:
+    """The report for the terminal: score, then one line per test with what was found."""
+    lines = [f"{report.submission}: {report.score:g} / {report.max_score:g} points (seed {report.seed})"]
+    lines += [f"  note: {note}" for note in report.notes]
+    part = None
+    for test in report.tests:
+        if test.part != part:
+            part = test.part
+            lines.append(f"{part}:")
+        mark = "ok  " if test.passed else "FAIL"
+        lines.append(f"  {mark} {test.score:g}/{test.max_score:g}  {test.name.split(': ', 1)[1]}: {test.output}")
+    return "\n".join(lines) + "\n"
+
+
+def report_json(report: GradeReport) -> dict:
+    """The report as JSON data."""
+    return {"submission": report.submission, "score": report.score, "max_score": report.max_score, "seed": report.seed,
+            "tests": [{"name": t.name, "part": t.part, "score": t.score, "max_score": t.max_score, "passed": t.passed,
+                       "output": t.output} for t in report.tests]}  # fmt: skip
+
+
+def gradescope_json(report: GradeReport, config: GradingConfig = GradingConfig()) -> dict:
+    """Gradescope's autograder ``results.json``: each test with its visibility; the seed only if ``show_seed``."""
+    output = f"graded by rrarm (seed {report.seed})" if config.show_seed else "graded by rrarm"
+    output += "".join(f"\n{note}" for note in report.notes)
+    return {"score": report.score, "output": output,
+            "tests": [{"name": t.name, "score": t.score, "max_score": t.max_score, "output": t.output,
+                       "visibility": config.visibility.get(t.name, "visible")} for t in report.tests]}  # fmt: skip
+
+
+def feedback_markdown(report: GradeReport, config: GradingConfig = GradingConfig()) -> str:
+    """What the student reads: the tests visible now, with the points of the others counted but not shown."""
+    shown = [t for t in report.tests if config.visibility.get(t.name, "visible") == "visible"]
+    held = [t for t in report.tests if t not in shown]
+    seed = f" (seed {report.seed})" if config.show_seed else ""
+    lines = [f"# {Path(report.submission).name}: {sum(t.score for t in shown):g} / {sum(t.max_score for t in shown):g} "
+             f"points in the tests shown{seed}", ""]  # fmt: skip
+    lines += [f"> {note}" for note in report.notes] + ([""] if report.notes else [])
+    lines += ["| test | points | what was found |", "|---|---|---|"]
+    lines += [f"| {'ok' if t.passed else '**FAIL**'} {t.name} | {t.score:g} / {t.max_score:g} | "
+              f"{t.output.replace('|', '/')} |" for t in shown]  # fmt: skip
+    if held:
+        lines += ["", f"{len(held)} more test(s) ({sum(t.max_score for t in held):g} points) count in your score; your "
+                      "teacher shows them later."]  # fmt: skip
+    return "\n".join(lines) + "\n"
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (list, tuple)):
+        return json.dumps(list(value))
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+def grading_toml(config: GradingConfig = GradingConfig()) -> str:
+    """A grading file with every key at its value in ``config`` (the defaults), each with its declared doc."""
+    lines = ["#:schema grading.schema.json",
+             "# rrarm grade --config grading.toml SUBMISSION: every key is optional (these are the defaults).",
+             "# seed = 12345          # fix the random arms and states (omit: a new seed each time; it is reported)"]
+    for key in GRADING_KEYS:
+        if key.type == "table" or key.name == "seed":
+            continue
+        unit = f" [{key.unit}]" if key.unit else ""
+        lines.append(f"{key.name} = {_toml_value(getattr(config, key.name))}    # {key.doc}{unit}")
+    lines += ["", "[points]                # " + next(k.doc for k in GRADING_KEYS if k.name == "points")]
+    lines += [f"{json.dumps(name)} = {_toml_value(config.points[name])}" for name in DEFAULT_POINTS]
+    lines += ["", "[limits]                # per part; each part runs in its own process"]
+    lines += [f"{k.name} = {_toml_value(getattr(config.limits, k.name))}    # {k.doc} [{k.unit}]" for k in LIMITS_KEYS]
+    lines += ["", f"[visibility]            # per test, in Gradescope: {', '.join(VISIBILITIES)}"]
+    lines += [f"{json.dumps(name)} = {json.dumps(config.visibility[name])}" for name in DEFAULT_POINTS]
+    return "\n".join(lines) + "\n"
+
+
+STARTER = f'''"""The planar RR arm of Siciliano et al.: model and operational-space controller.
+
+Fill in each function; `rrarm grade THIS_FILE` grades it (each part on its own). Parameters arrive as a
+mapping ``params`` with the keys {", ".join(PARAMETER_KEYS)} (SI units; gravity g acts along -y);
+angles in radians; return NumPy arrays (or nested lists).
+"""
+
+import numpy as np
+
+
+def mass_matrix(q, params):
+    """B(q), the 2 x 2 inertia matrix [kg m^2]."""
+    raise NotImplementedError
+
+
+def coriolis_matrix(q, qd, params):
+    """C(q, q'), 2 x 2, from the Christoffel symbols of B [kg m^2/s]."""
+    raise NotImplementedError
+
+
+def gravity_torque(q, params):
+    """N(q) = dU/dq, length 2 [N m]."""
+    raise NotImplementedError
+
+
+def tip_position(q, params):
+    """p(q), the tip's (x, y) [m]."""
+    raise NotImplementedError
+
+
+def jacobian(q, params):
+    """J(q) = dp/dq, 2 x 2: rows x, y; columns q1, q2 [m/rad]."""
+    raise NotImplementedError
+
+
+def jacobian_dot(q, qd, params):
+    """J'(q, q') = dJ/dt, 2 x 2 [m/(rad s)]."""
+    raise NotImplementedError
+
+
+def control_torque(t, q, qd, params, reference, kp, kd):
+    """The operational-space feedback-linearizing law: joint torques u, length 2 [N m].
+
+    reference(t) returns (p_d, p_d', p_d''); kp and kd are the diagonals of K_P [1/s^2] and K_D [1/s].
+    With a perfect model the task error e = p_d - p must obey e'' + K_D e' + K_P e = 0.
+    """
+    raise NotImplementedError
+'''
+
+
+def write_templates(folder) -> list[Path]:
+    """Write ``submission.py`` (the starter), ``grading.toml`` (every key at its default), its schema and
+    ``.github/workflows/classroom.yml`` (GitHub Classroom's autograding) into ``folder``.
+
+    Raises
+    ------
+    FileExistsError
+        If either file is there already (nothing is overwritten).
+    """
+    from .platforms import classroom_workflow, default_install_spec
+
+    folder = Path(folder)
+    workflow = folder / ".github" / "workflows" / "classroom.yml"
+    targets = [folder / "submission.py", folder / "grading.toml", folder / "grading.schema.json", workflow]
+    for target in targets:
+        if target.exists():
+            raise FileExistsError(f"{target} exists; rrarm grade --template does not overwrite, choose another folder")
+    workflow.parent.mkdir(parents=True, exist_ok=True)
+    write_text_atomically(targets[0], STARTER)
+    write_text_atomically(targets[1], grading_toml())
+    # The schema the file's first line names, so an editor completes and checks the teacher's keys.
+    write_text_atomically(targets[2], schema_text(grading_schema()))
+    # GitHub Classroom: a template repository with this file grades every push of every student's copy.
+    write_text_atomically(workflow, classroom_workflow(default_install_spec()))
+    return targets

@@ -1,0 +1,81 @@
+"""The terminal's summary of a finished run: its verdict in a line, the figures that explain it, its folder.
+
+The command line prints it after ``rrarm run`` and ``rrarm demo``; it holds no numerics (the verdict and the
+metrics are the run's), only how they read.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+__all__ = ["run_summary"]
+
+
+def run_summary(run, out_dir: Path) -> str:
+    """What the terminal shows of one finished run: the verdict, the figures that explain it, where its files are.
+
+    Parameters
+    ----------
+    run : ScenarioRun
+    out_dir : Path
+        Its folder.
+
+    Returns
+    -------
+    str
+        A few lines.
+    """
+    from ..analysis.adaptive import estimate_errors
+    from ..analysis.verdict import COMMON_CHECKS
+
+    m, d = run.verdict.loop, run.verdict.design
+    tol = run.verdict.settings.tolerance
+    verdict = "PASS" if run.verdict.passed else f"FAIL: {run.verdict.reason}"
+    if run.verdict.not_evaluated_checks:
+        n = len(run.verdict.not_evaluated_checks)
+        verdict += f" ({n} check{'s' if n != 1 else ''} not evaluated: see metrics.json)"
+    peak = m.peak_torque_n_m
+    checks = {c.name: c for c in run.verdict.checks}
+    if checks["settles"].passed is None:
+        settling = f"tracking not judged: {checks['settles'].reason}"
+    elif m.settled:
+        settling = f"settled below {tol:g} m at {m.settling_time_s:.3f} s"
+    else:
+        settling = f"never settled below {tol:g} m"
+    if math.isfinite(d.predicted_settling_time_s):
+        settling += f" (predicted {d.predicted_settling_time_s:.3f} s)"
+    theory = [c for c in run.verdict.checks if c.name not in COMMON_CHECKS and c.passed is not None]
+    closed_form = checks.get("matches_error_dynamics")
+    unjudged = f" (not judged: {closed_form.reason})" if closed_form is not None and closed_form.passed is None else ""
+    if d.space == "task":
+        design = f"largest deviation from e'' + K_D e' + K_P e = 0: {d.max_deviation_from_closed_form_m:.1e} m{unjudged}"
+    elif d.space == "joint":
+        design = (f"largest deviation of the joint error from its closed form: {d.max_deviation_from_closed_form_rad:.1e} "
+                  f"rad{unjudged}")  # fmt: skip
+    elif run.energy is not None:
+        design = (f"energy balance of V to {run.energy.relative_residual:.1e} V(0), V from {run.energy.lyapunov_j[0]:.3g} "
+                  f"to {run.energy.lyapunov_j[-1]:.3g} J")  # fmt: skip
+        errors = estimate_errors(run.result)
+        if errors:
+            worst = max(errors, key=lambda k: abs(errors[k]))
+            rigid = [abs(v) for k, v in errors.items() if k in ("alpha", "beta", "delta", "gamma1", "gamma2")]
+            design += (f"; final estimates within {100 * max(rigid):.1f} % of the plant's rigid-body parameters, "
+                       f"worst {worst} {100 * errors[worst]:+.1f} %")  # fmt: skip
+    elif theory:
+        design = "; ".join(f"{c.name} {c.measured:.3g}{' ' + c.unit if c.unit else ''} ({c.status})" for c in theory)
+    else:
+        design = "no designed error dynamics: tracking checks only"
+    lines = [
+        f"{run.scenario.name}: {verdict}",
+        f"  final |e| {m.final_error_m:.2e} m, {settling}",
+        f"  {design}; peak |tau| {peak[0]:.1f}, {peak[1]:.1f} N m; min |det J| {m.min_abs_det_j_m2:.3f} m^2",
+    ]
+    if m.saturation_fraction is not None:
+        sat, limit = m.saturation_fraction, m.torque_limit_n_m
+        lines.append(f"  saturated {100 * sat[0]:.1f} % / {100 * sat[1]:.1f} % of the time at {limit[0]:g}, "
+                     f"{limit[1]:g} N m")  # fmt: skip
+    if not run.result.success and run.result.message not in run.verdict.reason:
+        lines.append(f"  simulation {run.result.message}")
+    lines.append(f"  files in {out_dir}/")
+    return "\n".join(lines)

@@ -1,0 +1,118 @@
+"""Run a scenario: build the controller its row describes, simulate, and judge the run by its kinds' theory."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..kinds.controllers import ENERGY_BALANCE_TOLERANCE, adaptive_checks
+from ..config.scenario import Scenario
+from ..kinds.verdicts import judge
+from ..sim.result import SimulationResult
+from ..sim.simulate import simulate
+from ..analysis.adaptive import EnergyBalance
+from ..analysis.verdict import Verdict
+
+__all__ = ["ScenarioRun", "run_scenario", "build_controller", "judge_run", "ENERGY_BALANCE_TOLERANCE",
+           "adaptive_checks"]  # fmt: skip
+
+@dataclass(frozen=True, eq=False)
+class ScenarioRun:
+    """A scenario with the controller built for it, the run it produced and the verdict on it.
+
+    Attributes
+    ----------
+    scenario : Scenario
+        What was run.
+    controller : object
+        The controller :func:`run_scenario` built from the scenario, with the scenario's model of the arm.
+    result : SimulationResult
+        The run.
+    verdict : Verdict
+        The checks the controller's and the reference's theory support, each measured on the run.
+    energy : EnergyBalance or None
+        The adaptive law's Lyapunov function V(t) and its dissipation along the run, for an adaptive controller
+        whose plant lies in its regressor's span; None otherwise.
+    """
+
+    scenario: Scenario
+    controller: object
+    result: SimulationResult
+    verdict: Verdict
+    energy: EnergyBalance | None = None
+
+    def _repr_html_(self) -> str:
+        # Display hook for notebooks; the display layer is imported only when shown.
+        from ..viz.notebook import run_html
+
+        return run_html(self)
+
+
+def build_controller(scenario: Scenario):
+    """The controller a scenario describes, with the scenario's model of the arm.
+
+    Parameters
+    ----------
+    scenario : Scenario
+
+    Returns
+    -------
+    callable
+        ``controller(t, q, qd) -> tau`` (or, for a law with state, an object the simulation integrates).
+    """
+    c = scenario.controller
+    return c.kind.build(c, arm_hat=scenario.arm_hat, reference=scenario.reference)
+
+
+def judge_run(scenario: Scenario, controller, result: SimulationResult) -> tuple[Verdict, EnergyBalance | None]:
+    """The verdict on a scenario's run: :func:`rrarm.verify`'s, from the run's own record.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Gives the thresholds (``[verification]``); everything else the checks read is the run's record.
+    controller : object
+        As :func:`build_controller` made it (the run records it too).
+    result : SimulationResult
+
+    Returns
+    -------
+    verdict : Verdict
+    energy : EnergyBalance or None
+        The adaptive law's balance.
+    """
+    if result.controller is not controller:
+        raise ValueError("the result is not a run of this controller")
+    return judge(result, scenario.verification)
+
+
+def run_scenario(scenario: Scenario) -> ScenarioRun:
+    """Simulate a scenario and judge the run by what its kinds' theory supports.
+
+    The plant is the scenario's arm with its payload; the controller uses the
+    scenario's model of the arm (the plant itself unless the scenario says
+    otherwise). Feedback-linearizing controllers with the exact model are held
+    to their closed-form error dynamics (task space, or joint space for
+    computed torque), with a wrong model to the forced error equation
+    integrated beside the run; the PD laws to tracking alone; the adaptive
+    laws to their energy balance; sliding mode to its reaching condition and
+    boundary layer; an excitation run to the quality of its data.
+
+    Parameters
+    ----------
+    scenario : Scenario
+
+    Returns
+    -------
+    ScenarioRun
+    """
+    controller = build_controller(scenario)
+    settings = scenario.simulation
+    options = settings.options()
+    options["singularity_threshold"] = scenario.singularity_threshold
+    result = simulate(
+        scenario.plant, controller, scenario.q0, scenario.qd0, settings.duration,
+        torque_limit=scenario.controller.torque_limit, control_rate=scenario.controller.rate,
+        noise=scenario.noise, environment=scenario.environment, **options,
+    )  # fmt: skip
+    verdict, energy = judge_run(scenario, controller, result)
+    return ScenarioRun(scenario=scenario, controller=controller, result=result, verdict=verdict, energy=energy)

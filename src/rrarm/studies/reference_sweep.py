@@ -1,0 +1,198 @@
+"""Sweeps of scenarios with walls: every run on the reference path, the simulation of ``rrarm run``.
+
+The compiled batch has no contact (its fixed-step RK4 cannot stop at an onset), so a sweep whose base has
+``[[environment.walls]]`` runs each of its points as ``rrarm run`` would run that scenario: the same scenario
+object, the same adaptive integrator with its contact events, the same verdict. One answer per scenario by
+construction, at the reference path's speed (about a second per simulated second and core, stated before it
+starts); the runs go to worker processes, or to a Dask cluster.
+
+Per run the table holds the verdict, each of its checks' measured values (``check_<name>``), the contact's peak
+and final normal force, and what the law's gains make of the wall (``design_<name>``: a force loop's Routh-Hurwitz
+ratio, say), so a map of the force loop's gains against the wall's stiffness can be drawn beside its closed-form
+boundary.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ..analysis.interaction import force_error_growth_rate
+from ..sim.continuous import EVALUATIONS_PER_SECOND
+from .batch_runs import kind_variation_keys, vary_kinds
+from ..kinds.keys import FieldError
+from .parallel import run_each
+from ..config.scenario import Scenario, ScenarioError
+from ..config.sweep_format import ARM_VARIATION_PARAMETERS, WALL_VARIATION_KEYS
+
+__all__ = ["runs_on_reference_path", "scenario_at", "run_point", "run_points", "reference_seconds",
+           "MAX_REFERENCE_RUNS", "SECONDS_PER_EVALUATION", "wall_problem"]
+
+#: Most runs a sweep on the reference path may have (about 2 hours at a second a run on two cores).
+MAX_REFERENCE_RUNS = 10_000
+#: Seconds of one right-hand side evaluation of a run with walls, with its share of the verdict and the samples'
+#: torques (press_force.toml: 3.8 s for 2,740 evaluations on this 2-core machine).
+SECONDS_PER_EVALUATION = 1.4e-3
+
+
+def runs_on_reference_path(base: Scenario) -> bool:
+    """Whether a sweep of ``base`` runs on the reference path: a base with walls."""
+    return base.environment is not None
+
+
+def reference_seconds(base: Scenario, n_runs: int, workers: int = 1) -> float:
+    """About how long ``n_runs`` runs of ``base`` take on the reference path, on ``workers`` processes [s]."""
+    per_run = EVALUATIONS_PER_SECOND * base.simulation.duration * SECONDS_PER_EVALUATION
+    return per_run * math.ceil(n_runs / max(1, workers))
+
+
+def wall_problem(base: Scenario, key: str, value: float) -> str | None:
+    """Why ``key`` = ``value`` cannot vary ``base``'s wall (no wall, several, or a value the wall refuses)."""
+    if base.environment is None:
+        return "the base has no [[environment.walls]]: wall_* keys vary a base's wall"
+    if len(base.environment.walls) != 1:
+        return (f"the base has {len(base.environment.walls)} walls: wall_* keys vary a base with one wall")
+    field = WALL_VARIATION_KEYS[key][2]
+    try:
+        dataclasses.replace(base.environment.walls[0], **{field: float(value)})
+    except ValueError as exc:
+        return f"{value!r}: {exc}"
+    return None
+
+
+def scenario_at(base: Scenario, values: dict) -> Scenario:
+    """The base with one run's values: its kinds' keys, the wall's, a torque limit, relative arm errors.
+
+    Parameters
+    ----------
+    base : Scenario
+    values : dict of str to float
+        Keys of the sweep's grid or draws, one value each.
+
+    Returns
+    -------
+    Scenario
+        What a scenario file with those values would read as, ``rrarm run``'s input.
+
+    Raises
+    ------
+    FieldError
+        A value a kind refuses, naming the key.
+    """
+    kinds = kind_variation_keys(base)
+    out = vary_kinds(base, {k: v for k, v in values.items() if k in kinds})
+    walls = {WALL_VARIATION_KEYS[k][2]: float(v) for k, v in values.items() if k in WALL_VARIATION_KEYS}
+    if walls:
+        environment = dataclasses.replace(out.environment, walls=(dataclasses.replace(out.environment.walls[0],
+                                                                                      **walls),))  # fmt: skip
+        out = dataclasses.replace(out, environment=environment)
+    if "torque_limit" in values:
+        out = dataclasses.replace(out, controller=dataclasses.replace(out.controller,
+                                                                      torque_limit=(float(values["torque_limit"]),) * 2))
+    plant = {p: getattr(base.arm, p) * (1.0 + values[f"plant_{p}"]) for p in ARM_VARIATION_PARAMETERS
+             if f"plant_{p}" in values}  # fmt: skip
+    model = {p: getattr(base.arm_hat, p) * (1.0 + values[f"model_{p}"]) for p in ARM_VARIATION_PARAMETERS
+             if f"model_{p}" in values}  # fmt: skip
+    if plant or model:
+        # Parameters not varied in the model stay the controller's nominal model, not the varied plant.
+        controller = dataclasses.replace(out.controller, model=dataclasses.replace(base.arm_hat, **model))
+        out = dataclasses.replace(out, arm=dataclasses.replace(base.arm, **plant), controller=controller)
+    return out
+
+
+def premise_problem(scenario: Scenario) -> tuple[str, str] | None:
+    """The kind's premise on the varied scenario (a force loop beyond its Routh-Hurwitz limit), as (key, message)."""
+    premise = scenario.controller.kind.premise
+    return premise(scenario.controller.law, scenario.environment) if premise is not None else None
+
+
+def _scalars(prefix: str, mapping: dict) -> dict:
+    """The numeric entries of a JSON-ready dict, flat, prefixed (nested dicts and lists left out)."""
+    return {f"{prefix}{k}": float(v) for k, v in mapping.items()
+            if isinstance(v, (int, float)) and not isinstance(v, bool)}  # fmt: skip
+
+
+def run_point(base: Scenario, values: dict) -> tuple[dict, np.ndarray]:
+    """One run of a reference-path sweep: ``rrarm run``'s run of the varied scenario, and its |e| samples.
+
+    Parameters
+    ----------
+    base : Scenario
+    values : dict of str to float
+
+    Returns
+    -------
+    metrics : dict
+        ``success``, ``status``, ``verdict``; ``check_<name>`` (NaN where not evaluated) for every check;
+        ``peak_normal_force_n``, ``final_normal_force_n``, ``peak_torque_n_m``, ``late_contact_losses`` (losses in
+        the run's second half: a limit cycle); a force law's ``force_error_growth_rate_1_s``
+        (:func:`rrarm.analysis.interaction.force_error_growth_rate`); ``design_<name>`` of the law on the wall.
+    error_norm : ndarray, shape (N,)
+        |e| at the base's samples, NaN after an early stop.
+    """
+    from .experiment import run_scenario
+
+    scenario = scenario_at(base, values)
+    run = run_scenario(scenario)
+    result, log = run.result, run.result.contact
+    metrics = {"success": bool(result.success), "status": result.status, "verdict": run.verdict.label}
+    for check in run.verdict.checks:
+        metrics[f"check_{check.name}"] = float(check.measured) if check.measured is not None else math.nan
+    metrics["peak_normal_force_n"] = float(np.max(np.sum(log.normal_force, axis=1)))
+    metrics["final_normal_force_n"] = float(np.sum(log.normal_force[-1]))
+    metrics["peak_torque_n_m"] = float(np.max(np.abs(result.tau)))
+    if hasattr(run.controller, "pressing_force") and result.t.size > 10:  # a force law: the error's envelope
+        metrics["force_error_growth_rate_1_s"] = force_error_growth_rate(result, run.controller)
+    # Losses of contact in the run's second half: a tip still bouncing off the wall there is in a limit cycle.
+    half = 0.5 * base.simulation.duration
+    metrics["late_contact_losses"] = sum(1 for e in log.events if e.kind == "loss" and e.t > half)
+    design = scenario.controller.kind.contact_design
+    if design is not None:
+        metrics.update(_scalars("design_", design(run.controller, scenario.environment.walls[0])))
+    n = round(base.simulation.duration * base.simulation.output_rate) + 1
+    error = np.full(n, math.nan)
+    error[:min(n, result.t.size)] = result.error_norm[:n]
+    return metrics, error
+
+
+def run_points(base: Scenario, points: list[dict], *, progress=None, client=None, workers: int = 1):
+    """Every point of a reference-path sweep, in this process, in worker processes or on a Dask cluster.
+
+    Parameters
+    ----------
+    base : Scenario
+    points : list of dict
+        One run's values each.
+    progress : callable, optional
+        ``progress(runs_done, runs_total)`` after each run.
+    client : dask.distributed.Client, optional
+    workers : int
+        Worker processes when there is no client (1: here, one after another).
+
+    Returns
+    -------
+    list of (dict, ndarray)
+        :func:`run_point`'s outcomes, in the order of ``points``.
+    """
+    return run_each(_run_values, points, workers=workers, client=client, progress=progress, base=base)
+
+
+def _run_values(values: dict, *, base: Scenario):
+    """:func:`run_point` with the point first, as :func:`rrarm.studies.parallel.run_each` calls it."""
+    return run_point(base, values)
+
+
+def check_points(origin: str, base: Scenario, points: list[dict], where: str) -> None:
+    """Refuse, naming the key, a point whose varied scenario its kind refuses or cannot run (before any run)."""
+    for point in points:
+        try:
+            scenario = scenario_at(base, point)
+        except FieldError as exc:
+            raise ScenarioError(f"{origin}: {where}.{exc.field or next(iter(point))}: {exc.message}") from None
+        problem = premise_problem(scenario)
+        if problem is not None:
+            key, message = problem
+            varied = ", ".join(f"{k} = {v:g}" for k, v in point.items())
+            raise ScenarioError(f"{origin}: {where}: at {varied}: [controller].{key}: {message}")
