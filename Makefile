@@ -48,7 +48,8 @@ bench: $(VENV)/.installed-test
 
 # -W: a warning (a broken reference, an undocumented public name, an example that raises) fails the build.
 docs: $(BIN)/python
-	$(BIN)/python -m pip install --quiet ".[docs]"
+	$(BIN)/python -m pip install --quiet -e ".[docs]"
+	touch $(VENV)/.installed
 	$(BIN)/python -m sphinx -W --keep-going -q -b html docs docs/_build/html
 	$(BIN)/python -m pytest -q -p no:cacheprovider docs/tests
 

@@ -182,3 +182,15 @@ def test_verify_refuses_gains_that_are_not_the_laws_own():
     assert rrarm.verify(result, 25.0, 10.0).checks == rrarm.verify(result).checks
     with pytest.raises(ValueError, match=r"kp = 16.0 is not the OperationalSpaceController's own \(\[25.0, 25.0\]\)"):
         rrarm.verify(result, 16.0, 8.0)
+
+
+def test_a_run_without_its_theorys_integrand_says_its_forced_check_was_not_evaluated():
+    plant = rrarm.RRArm(g=9.81)
+    law = rrarm.OperationalSpaceController(rrarm.with_relative_errors(plant, {"m2": 0.2}), rrarm.Circle())
+    q0 = [-1.0471975511965976, 2.0943951023931953]
+    skipped = rrarm.simulate(plant, law, q0, [0.0, 0.0], 0.3, theory_integrand=False)
+    assert skipped.integrals is None and not skipped.settings.theory_integrals
+    row = next(c for c in rrarm.verify(skipped).checks if c.name == "matches_forced_error_dynamics")
+    assert row.passed is None and "theory_integrand=False" in row.reason
+    full = rrarm.simulate(plant, law, q0, [0.0, 0.0], 0.3)
+    assert next(c for c in rrarm.verify(full).checks if c.name == "matches_forced_error_dynamics").passed

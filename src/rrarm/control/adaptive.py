@@ -141,7 +141,7 @@ class AdaptiveController(Law):
     elbow : {"up", "down"}
         Inverse-kinematics branch (joint space).
     projection : bool
-        Keep the estimates physical (:func:`project_rate`): friction >= 0 and B(q) positive definite for every
+        Keep the estimates physical (:func:`rrarm.control.adaptive.project_rate`): friction >= 0 and B(q) positive definite for every
         q (delta > 0, delta (alpha - delta) > beta^2), by removing from the adaptation's rate, on the boundary,
         the part that points out. Off by default (the textbook law).
 
@@ -178,7 +178,7 @@ class AdaptiveController(Law):
     state_names = tuple(f"{name}_hat" for name in BASE_PARAMETERS)
 
     def theory_integrand(self, plant, q0, qd0, torque_limit):
-        """The energy balance's dissipation rate, integrated with the loop: :func:`dissipation_integrand`.
+        """The energy balance's dissipation rate, integrated with the loop (:func:`rrarm.control.adaptive.dissipation_integrand`).
 
         Parameters
         ----------
@@ -204,7 +204,20 @@ class AdaptiveController(Law):
         return np.asarray(self.adaptation_gain) == 0.0
 
     def sliding(self, t, q, qd):
-        """(q_r', q_r'', sigma) at one state or a batch; each shape (..., 2) [rad/s], [rad/s^2], [rad/s]."""
+        """The reference velocity and acceleration and the sliding variable, at one state or a batch.
+
+        Parameters
+        ----------
+        t : float or array_like, shape (...)
+            Time [s].
+        q, qd : array_like, shape (..., 2)
+            Joint angles [rad] and rates [rad/s].
+
+        Returns
+        -------
+        qrd, qrdd, sigma : ndarray, shape (..., 2)
+            q_r' [rad/s], q_r'' [rad/s^2] and sigma = q_r' - q' [rad/s].
+        """
         q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
         lam = np.asarray(self.sliding_gain)
         arm = self.arm_hat
@@ -245,6 +258,15 @@ class AdaptiveController(Law):
 
     def torque_and_rates(self, t, q, qd, pi_hat):
         """The torque, the adaptation's rate Gamma Y^T sigma, and that rate after the projection (the same without).
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+        q, qd : array_like, shape (2,)
+            Joint angles [rad] and rates [rad/s].
+        pi_hat : array_like, shape (9,)
+            The estimates of the base parameters.
 
         Returns
         -------

@@ -107,7 +107,20 @@ class SlidingModeController(Law):
         return tuple(p / lam for p, lam in zip(self.boundary_layer, self.sliding_gain))
 
     def sliding_variable(self, t, q, qd):
-        """(s, e, e') at one state or a batch, each shape (..., 2) [m/s], [m], [m/s], with the model's kinematics."""
+        """The sliding variable s = e' + Lambda e and the task error, with the model's kinematics.
+
+        Parameters
+        ----------
+        t : float or array_like, shape (...)
+            Time [s].
+        q, qd : array_like, shape (..., 2)
+            Measured joint angles [rad] and rates [rad/s].
+
+        Returns
+        -------
+        s, e, ed : ndarray, shape (..., 2)
+            [m/s], [m], [m/s].
+        """
         arm = self.arm_hat
         p_ref, pd_ref, _ = self.reference(t)
         q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
@@ -116,7 +129,20 @@ class SlidingModeController(Law):
         return ed + np.asarray(self.sliding_gain) * e, e, ed
 
     def commanded_acceleration(self, t, q, qd):
-        """y = J^-1 a, shape (..., 2) [rad/s^2], for measured q [rad], qd [rad/s]."""
+        """The commanded joint acceleration y = J^-1 a of the law.
+
+        Parameters
+        ----------
+        t : float or array_like, shape (...)
+            Time [s].
+        q, qd : array_like, shape (..., 2)
+            Measured joint angles [rad] and rates [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            y [rad/s^2].
+        """
         arm = self.arm_hat
         _, _, pdd_ref = self.reference(t)
         q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)

@@ -141,8 +141,8 @@ def _forced_premise(record, space: str) -> str:
     if not continuous(record):
         return "sampled-data control or noisy measurements: the forced equation is the continuous law's"
     if not record.theory_integrals:
-        return ("the run's integrals are not the law's forced error equation (simulate was given another "
-                "integrand)")  # fmt: skip
+        return ("the run did not integrate the law's forced error equation (simulate was given another integrand, "
+                "or theory_integrand=False)")  # fmt: skip
     return forced_premise(record.arm_hat, record.plant, space)
 
 

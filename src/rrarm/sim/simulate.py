@@ -120,6 +120,7 @@ def simulate(
     plant_step: float = DEFAULT_PLANT_STEP,
     integrand=None,
     environment=None,
+    theory_integrand: bool = True,
 ) -> SimulationResult:
     """Simulate the closed loop B(q) q'' + C(q, q') q' + N(q) = tau.
 
@@ -190,6 +191,9 @@ def simulate(
         (:class:`rrarm.control.law.Law`: the forced error equation of a linearizing law
         on a mismatched model, the adaptive law's dissipation), so that
         :func:`rrarm.verify` judges the run from its record alone.
+    theory_integrand : bool
+        False skips the law's ``theory_integrand`` (a wrong model's forced equation costs about as much
+        as the run again); :func:`rrarm.verify` then says its check was not evaluated, and why.
     environment : Environment, optional
         Walls the tip may touch (:mod:`rrarm.model.environment`): the plant becomes
         B q'' + C q' + N = tau - J^T h_e, h_e the force the tip exerts on them, and each contact onset and
@@ -289,7 +293,7 @@ def simulate(
         raise ValueError(problem[1])
 
     theory_integrals = False
-    if integrand is None and control_rate is None:
+    if integrand is None and control_rate is None and theory_integrand:
         # What the law's theory integrates beside the motion (a mismatched model's forced error equation, the
         # adaptive law's dissipation), so that the run's own record is enough to judge it (rrarm.verify).
         integrand = controller.theory_integrand(arm, q0, qd0, limit)
