@@ -175,6 +175,8 @@ class AdaptiveController(Law):
                                                               zero_ok=True))  # fmt: skip
 
     #: Names of the controller's state, one per base parameter.
+    has_state = True
+    estimates_parameters = True
     state_names = tuple(f"{name}_hat" for name in BASE_PARAMETERS)
 
     def theory_integrand(self, plant, q0, qd0, torque_limit):

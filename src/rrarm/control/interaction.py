@@ -206,6 +206,7 @@ class AdmittanceController(_ForceSensing):
     zeta: float = 1.0
     sensor: Callable | None = None
     #: The compliant frame's position and velocity: the law's state, integrated with the arm (CSV columns).
+    has_state = True
     state_names = ("xt", "yt", "xt_rate", "yt_rate")
 
     def __post_init__(self):
@@ -426,6 +427,7 @@ class ForceController(_ForceSensing):
     sensor: Callable | None = None
     inner_loop: str = "position"
     #: The integral of the force error [N s]: the law's state, integrated with the arm (a CSV column).
+    has_state = True
     state_names = ("force_error_integral",)
 
     def __post_init__(self):

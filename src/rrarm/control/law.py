@@ -8,6 +8,13 @@ subclasses or ``gymnasium.Env`` do), so the loop never probes a law with
 ==========================  ===========================================  ================================
 method                      what the loop asks                           default
 ==========================  ===========================================  ================================
+``has_state``               whether it has a state the loop integrates   False
+                            with the arm (an adaptive law's estimates,
+                            a force loop's integral), through
+                            ``torque_and_rate(t, q, qd, z)``
+``initial_state_at(q0,      z(0) from the run's start (an admittance's   ``initial_state()``
+qd0)``                      frame at the tip)
+``state_names``             a name per state column (``alpha_hat``)      ()
 ``with_environment(env)``   the law holding its model of the walls       the law itself
 ``senses_force``            whether it reads the tip's force sensor      False
 ``with_force_sensor(s)``    the law reading ``s(q, qd) -> h_e`` [N]      the law itself
@@ -18,13 +25,17 @@ method                      what the loop asks                           default
                             dissipation), for its verdict
 ==========================  ===========================================  ================================
 
-A plain callable (a student's function, a lambda) is given these defaults by
-:func:`as_law`, which :func:`rrarm.simulate` calls once on entry.
+A plain callable (a student's function, a lambda, an object of one's own with
+``initial_state`` and ``torque_and_rate``) is given these defaults by
+:func:`as_law`, which :func:`rrarm.simulate` calls once on entry: the one place
+that looks at what a foreign object has.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+
+import numpy as np
 
 __all__ = ["Law", "FunctionLaw", "as_law"]
 
@@ -34,6 +45,37 @@ class Law:
 
     #: Whether the law reads the tip's force sensor (the interaction laws that measure h_e).
     senses_force: bool = False
+    #: Whether the loop integrates a state of the law's own: then ``torque_and_rate(t, q, qd, z) -> (tau, z')``.
+    has_state: bool = False
+    #: A name per column of the law's state (the CSV's extra columns); () for a stateless law.
+    state_names: tuple = ()
+    #: Whether the law's state is its estimates of the arm's base parameters (an adaptive law), not a state of
+    #: another kind (a force loop's integral, a compliant frame): its run then shows and reports them as such.
+    estimates_parameters: bool = False
+
+    def initial_state(self) -> np.ndarray:
+        """z(0) of the law's own state, shape (nz,); empty for a stateless law.
+
+        Returns
+        -------
+        ndarray, shape (nz,)
+        """
+        return np.empty(0)
+
+    def initial_state_at(self, q0, qd0) -> np.ndarray:
+        """z(0) from the run's initial state, where the law's state starts from the arm's; by default
+        :meth:`initial_state`.
+
+        Parameters
+        ----------
+        q0, qd0 : ndarray, shape (2,)
+            [rad], [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (nz,)
+        """
+        return self.initial_state()
 
     def with_environment(self, environment) -> "Law":
         """This law as it runs against ``environment``'s walls (its model of them); by default itself.
@@ -105,6 +147,26 @@ class FunctionLaw(Law):
 
     def __init__(self, function: Callable):
         self.function = function
+
+    @property
+    def has_state(self) -> bool:
+        """True for a callable object that also has ``initial_state`` and ``torque_and_rate``."""
+        return hasattr(self.function, "initial_state") and hasattr(self.function, "torque_and_rate")
+
+    @property
+    def state_names(self) -> tuple:
+        """The object's own ``state_names``, if it has any."""
+        return tuple(getattr(self.function, "state_names", ()))
+
+    def initial_state(self) -> np.ndarray:
+        """The object's own z(0), where it has state; else empty."""
+        return np.asarray(self.function.initial_state(), dtype=float) if self.has_state else np.empty(0)
+
+    def initial_state_at(self, q0, qd0) -> np.ndarray:
+        """The object's own ``initial_state_at(q0, qd0)`` if it has one, else :meth:`initial_state`."""
+        if self.has_state and hasattr(self.function, "initial_state_at"):
+            return np.asarray(self.function.initial_state_at(q0, qd0), dtype=float)
+        return self.initial_state()
 
     def __call__(self, t, q, qd):
         return self.function(t, q, qd)

@@ -9,7 +9,6 @@ import numpy as np
 
 from ..kinds.controllers import CONTROLLERS
 from ..studies.experiment import ScenarioRun
-from ..control.adaptive import AdaptiveController
 from ..kinds.references import reference_kind
 from ..analysis.metrics import METRIC_COLUMNS
 from ..model.arm import ARM_PARAMETERS
@@ -84,7 +83,7 @@ def scenario_summary(run: ScenarioRun) -> dict:
         controller.update(c.kind.describe(ctrl))
     if run.result.controller_state is not None:  # a law with state: its first and last values (an adaptive law's
         # estimates, a force loop's integral, an admittance's compliant frame)
-        key = "estimates" if isinstance(ctrl, AdaptiveController) else "state"
+        key = "estimates" if ctrl.estimates_parameters else "state"
         controller[key] = {name: {"initial": float(first), "final": float(last)} for name, first, last
                                    in zip(run.result.controller_state_names, run.result.controller_state[0],
                                           run.result.controller_state[-1])}  # fmt: skip

@@ -13,7 +13,6 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from ..studies.experiment import ScenarioRun
-from ..control.adaptive import AdaptiveController
 from ..kinds.references import reference_kind
 from ..viz.animation import frame_count, render_animation
 from ..viz.contact_figures import plot_contact, plot_manipulability
@@ -54,7 +53,7 @@ FIGURE_FUNCTIONS = {
 #: The figures only some runs write: file stem -> (whether the run has it, function(run) returning a Figure).
 OPTIONAL_FIGURE_FUNCTIONS = {
     # The adaptive laws' estimates (another law's state, a force integral or a compliant frame, is no estimate).
-    "adaptation": (lambda run: isinstance(run.controller, AdaptiveController),
+    "adaptation": (lambda run: run.controller.estimates_parameters,
                    lambda run: plot_adaptation(run.result, run.energy)),
     "contact": (lambda run: run.result.contact is not None, lambda run: plot_contact(run.result, _contact_theory(run))),
     "manipulability": (lambda run: run.result.contact is not None,

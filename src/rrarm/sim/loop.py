@@ -55,23 +55,23 @@ def saturate(tau, limit):
     return tau if limit is None else np.clip(tau, -limit, limit)
 
 
-# A controller is ``controller(t, q, qd) -> tau``, or, when it has state (an adaptive law's estimates), an
-# object with ``initial_state() -> z`` and ``torque_and_rate(t, q, qd, z) -> (tau, z')``: the loop's state is
-# then y = (q, q', z), integrated together.
+# A controller is a rrarm.control.law.Law (simulate wraps a plain callable once, as_law): ``law(t, q, qd) -> tau``,
+# or, when it has state (an adaptive law's estimates), ``torque_and_rate(t, q, qd, z) -> (tau, z')`` from
+# ``initial_state()``: the loop's state is then y = (q, q', z), integrated together.
 def has_state(controller) -> bool:
-    """True for a controller whose state the simulation integrates (it has ``initial_state``)."""
-    return hasattr(controller, "initial_state") and hasattr(controller, "torque_and_rate")
+    """True for a law whose state the simulation integrates (:attr:`rrarm.control.law.Law.has_state`)."""
+    return controller.has_state
 
 
 def initial_controller_state(controller, q0=None, qd0=None) -> np.ndarray:
-    """z(0), shape (nz,); empty for a stateless controller.
+    """z(0), shape (nz,); empty for a stateless law.
 
-    A law whose state starts from the arm's (an admittance's compliant frame at the tip) has
+    A law whose state starts from the arm's (an admittance's compliant frame at the tip) says so in
     ``initial_state_at(q0, qd0)``, called when the initial state is given.
     """
-    if not has_state(controller):
+    if not controller.has_state:
         return np.empty(0)
-    if q0 is not None and hasattr(controller, "initial_state_at"):
+    if q0 is not None:
         return np.asarray(controller.initial_state_at(q0, qd0), dtype=float).reshape(-1)
     return np.asarray(controller.initial_state(), dtype=float).reshape(-1)
 

@@ -14,6 +14,8 @@ import dataclasses
 
 import numpy as np
 
+from ..control.law import Law
+
 from .limits import sample_count
 from .loop import saturate
 from .result import ControlLog
@@ -22,7 +24,7 @@ __all__ = ["HeldTorque", "SampledContactLoop"]
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class HeldTorque:
+class HeldTorque(Law):
     """The torque a sampled controller holds between two ticks: ``law(t, q, qd) -> tau``, constant [N m]."""
 
     tau: np.ndarray

@@ -226,7 +226,7 @@ def simulate(
         raise TypeError("controller must be callable as controller(t, q, qd) -> tau")
     given = controller  # the result records the law as the caller gave it; the loop asks it through the protocol
     controller = as_law(controller)
-    if has_state(controller) and control_rate is not None:
+    if controller.has_state and control_rate is not None:
         raise ValueError("a controller with state (an adaptive law's estimates) runs under continuous control "
                          "only: drop control_rate")  # fmt: skip
     if integrand is not None and control_rate is not None:
@@ -388,7 +388,7 @@ def simulate(
         reference=reference,
         controller_state=y[:, 4:n_loop] if has_state(controller) else None,
         integrals=y[:, n_loop:] if integrand is not None else None,
-        controller_state_names=tuple(getattr(controller, "state_names", ())) if has_state(controller) else (),
+        controller_state_names=tuple(controller.state_names) if has_state(controller) else (),
         contact=contact_log,
         controller=given,
     )
