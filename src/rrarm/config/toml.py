@@ -15,12 +15,14 @@ from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 from ..kinds.keys import KEY_TYPES, FieldError, Key
 
 # Key and FieldError are declared with the kinds (rrarm.kinds.keys) and read here; named here as before.
-__all__ = ["ConfigError", "FieldError", "Key", "KEY_TYPES", "Table", "read_toml", "merged", "key_schema", "keys_schema", "SCHEMA_DIALECT"]
+__all__ = ["ConfigError", "FieldError", "Key", "KEY_TYPES", "VALUE_TYPES", "ValueType", "Table", "read_toml", "merged", "key_schema", "keys_schema", "SCHEMA_DIALECT"]
 
 #: The JSON Schema dialect of every schema rrarm writes.
 SCHEMA_DIALECT = "https://json-schema.org/draft/2020-12/schema"
@@ -153,35 +155,15 @@ class Table:
         return tuple(tuple(float(v) for v in row) for row in value)
 
     def read(self, key: Key):
-        """The value of a declared key, typed as its declaration says and converted to the field's unit."""
-        what = key.describe()
-        if key.type == "number":
-            value = self.number(key.name, what)
-        elif key.type == "integer":
-            value = self.integer(key.name, what)
-        elif key.type == "boolean":
-            value = self.boolean(key.name, what)
-        elif key.type == "string":
-            value = self.string(key.name, what, key.choices)
-        elif key.type == "pair":
-            value = self.pair(key.name, what)
-        elif key.type == "pair_or_number":
-            value = self.pair(key.name, what, scalar_ok=True)
-        elif key.type == "numbers_or_number":
-            value = self.numbers(key.name, what, key.length, scalar_ok=True)
-        elif key.type == "list_of_numbers":
-            value = self.number_list(key.name, what)
-        elif key.type == "rows":
-            value = self.rows(key.name, what)
-        elif key.type == "strings":
-            value = self.strings(key.name, what, key.choices)
-        elif key.type == "names":
-            value = self.names(key.name, what)
-        else:
-            value = self.take(key.name)
-            if not isinstance(value, dict):
-                self.fail(key.name, f"must be a table ([{self.where}.{key.name}]), got {type(value).__name__}")
-        return key.to_si(value)
+        """The value of a declared key, typed as its declaration says (:data:`VALUE_TYPES`), in the field's unit."""
+        return key.to_si(VALUE_TYPES[key.type].read(self, key, key.describe()))
+
+    def table(self, key, what):
+        """A sub-table's raw value (read through its own keys by whoever declared it)."""
+        value = self.take(key)
+        if not isinstance(value, dict):
+            self.fail(key, f"must be a table ([{self.where}.{key}]), got {type(value).__name__}")
+        return value
 
     def read_keys(self, keys, *, skip=()) -> dict:
         """Every declared key present (but those in ``skip``), by target field; two keys of one field refused.
@@ -241,33 +223,62 @@ def merged(base: dict, override: dict) -> dict:
 _NUMBER = {"type": "number"}
 
 
+def _numbers_schema(n: int) -> dict:
+    return {"oneOf": [_NUMBER, {"type": "array", "items": _NUMBER, "minItems": n, "maxItems": n}]}
+
+
+@dataclass(frozen=True)
+class ValueType:
+    """One type a key's value may have (:data:`rrarm.kinds.keys.KEY_TYPES`): how a table reads it, and its schema.
+
+    Attributes
+    ----------
+    name : str
+        The type a :class:`~rrarm.kinds.keys.Key` declares, e.g. ``"pair_or_number"``.
+    read : callable
+        ``read(table, key, what) -> value``: the value of ``key`` in ``table``, checked, or the table's error
+        naming the key and ``what`` the value is.
+    schema : callable
+        ``schema(key) -> dict``: the JSON Schema of the value (its documentation is added by :func:`key_schema`).
+    """
+
+    name: str
+    read: Callable
+    schema: Callable
+
+
+#: Every value type, by the name a key declares: the reader and the schema come from the same row.
+VALUE_TYPES = {row.name: row for row in (
+    ValueType("number", lambda t, k, what: t.number(k.name, what), lambda k: dict(_NUMBER)),
+    ValueType("integer", lambda t, k, what: t.integer(k.name, what), lambda k: {"type": "integer"}),
+    ValueType("boolean", lambda t, k, what: t.boolean(k.name, what), lambda k: {"type": "boolean"}),
+    ValueType("string", lambda t, k, what: t.string(k.name, what, k.choices),
+              lambda k: {"type": "string", **({"enum": list(k.choices)} if k.choices else {})}),
+    ValueType("pair", lambda t, k, what: t.pair(k.name, what),
+              lambda k: {"type": "array", "items": _NUMBER, "minItems": 2, "maxItems": 2}),
+    ValueType("pair_or_number", lambda t, k, what: t.pair(k.name, what, scalar_ok=True), lambda k: _numbers_schema(2)),
+    ValueType("numbers_or_number", lambda t, k, what: t.numbers(k.name, what, k.length, scalar_ok=True),
+              lambda k: _numbers_schema(k.length)),
+    ValueType("list_of_numbers", lambda t, k, what: t.number_list(k.name, what),
+              lambda k: {"type": "array", "items": _NUMBER, "minItems": 1}),
+    ValueType("rows", lambda t, k, what: t.rows(k.name, what),
+              lambda k: {"type": "array", "minItems": 2, "maxItems": 2,
+                         "items": {"type": "array", "items": _NUMBER, "minItems": 1}}),
+    ValueType("strings", lambda t, k, what: t.strings(k.name, what, k.choices),
+              lambda k: {"type": "array", "items": {"type": "string", "enum": list(k.choices)}, "minItems": 1,
+                         "uniqueItems": True}),
+    ValueType("names", lambda t, k, what: t.names(k.name, what),
+              lambda k: {"type": "array", "items": {"type": "string", "pattern": "^[A-Za-z_][A-Za-z0-9_]*$"},
+                         "uniqueItems": True}),
+    ValueType("table", lambda t, k, what: t.table(k.name, what), lambda k: {"type": "object"}),
+)}  # fmt: skip
+if set(VALUE_TYPES) != set(KEY_TYPES):  # a type a key may declare must be read and described here
+    raise RuntimeError(f"the value types {sorted(VALUE_TYPES)} are not the keys' types {sorted(KEY_TYPES)}")
+
+
 def key_schema(key: Key) -> dict:
     """The JSON Schema of one key's value, with its documentation, unit and default."""
-    if key.type == "number":
-        schema = dict(_NUMBER)
-    elif key.type == "integer":
-        schema = {"type": "integer"}
-    elif key.type == "boolean":
-        schema = {"type": "boolean"}
-    elif key.type == "string":
-        schema = {"type": "string", **({"enum": list(key.choices)} if key.choices else {})}
-    elif key.type == "pair":
-        schema = {"type": "array", "items": _NUMBER, "minItems": 2, "maxItems": 2}
-    elif key.type in ("pair_or_number", "numbers_or_number"):
-        n = 2 if key.type == "pair_or_number" else key.length
-        schema = {"oneOf": [_NUMBER, {"type": "array", "items": _NUMBER, "minItems": n, "maxItems": n}]}
-    elif key.type == "list_of_numbers":
-        schema = {"type": "array", "items": _NUMBER, "minItems": 1}
-    elif key.type == "strings":
-        schema = {"type": "array", "items": {"type": "string", "enum": list(key.choices)}, "minItems": 1,
-                  "uniqueItems": True}  # fmt: skip
-    elif key.type == "names":
-        schema = {"type": "array", "items": {"type": "string", "pattern": "^[A-Za-z_][A-Za-z0-9_]*$"}, "uniqueItems": True}
-    elif key.type == "rows":
-        schema = {"type": "array", "minItems": 2, "maxItems": 2,
-                  "items": {"type": "array", "items": _NUMBER, "minItems": 1}}  # fmt: skip
-    else:
-        schema = {"type": "object"}
+    schema = VALUE_TYPES[key.type].schema(key)
     unit = f" [{key.unit}]" if key.unit else ""
     schema["description"] = f"{key.doc}{unit}"
     if key.default is not None:
