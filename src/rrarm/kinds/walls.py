@@ -8,7 +8,7 @@ come from these rows, as for the controllers and references.
 
 from __future__ import annotations
 
-from ..model.environment import DEFAULT_FRICTION_VELOCITY, Wall
+from ..model.environment import DEFAULT_FRICTION_VELOCITY, WALL_LAW_ROWS, Wall
 from .keys import Key
 from .registry import RUN_COMMAND, Kind, Registry
 
@@ -35,9 +35,9 @@ def wall_keys(damping_unit: str) -> tuple[Key, ...]:
     )  # fmt: skip
 
 
-def _wall_kind(name: str, title: str, doc: str, damping_unit: str) -> Kind:
-    """A wall kind's row: the keys every wall takes (its damping in the law's unit), built into a Wall of its law."""
-    return Kind(name=name, title=title, doc=doc, settings=dict, keys=wall_keys(damping_unit),
+def _wall_kind(name: str, title: str, doc: str) -> Kind:
+    """A wall kind's row: the keys every wall takes (its damping in its law's unit), built into a Wall of its law."""
+    return Kind(name=name, title=title, doc=doc, settings=dict, keys=wall_keys(WALL_LAW_ROWS[name].damping_unit),
                 build=lambda params, **_: Wall(**params, law=name), paths=frozenset({RUN_COMMAND}),
                 required=("point", "normal", "stiffness"), required_hint="(the wall's surface, its normal and k)",
                 noun=f"a {title}")  # fmt: skip
@@ -46,8 +46,8 @@ def _wall_kind(name: str, title: str, doc: str, damping_unit: str) -> Kind:
 WALLS.add(_wall_kind(
     "kelvin_voigt", "Kelvin-Voigt wall",
     "A spring and damper in parallel: f_n = max(0, k delta + c delta'), never pulling; contact ends where f_n "
-    "reaches 0.", "N s/m"))
+    "reaches 0."))
 WALLS.add(_wall_kind(
     "hunt_crossley", "Hunt-Crossley wall",
     "Damping that grows with the penetration, f_n = max(0, k delta + c delta delta'): no force jump at impact, and "
-    "no pull at release.", "N s/m^2"))
+    "no pull at release."))

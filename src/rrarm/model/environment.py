@@ -25,10 +25,38 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Wall", "Environment", "WALL_LAWS", "DEFAULT_FRICTION_VELOCITY"]
+__all__ = ["Wall", "Environment", "WallLaw", "WALL_LAW_ROWS", "WALL_LAWS", "DEFAULT_FRICTION_VELOCITY"]
 
-#: The wall's normal force laws, as ``[[environment.walls]] law`` names them.
-WALL_LAWS = ("kelvin_voigt", "hunt_crossley")
+
+@dataclass(frozen=True)
+class WallLaw:
+    """A wall's normal force law, one row: its force in the penetration and its rate, and what it supports.
+
+    Attributes
+    ----------
+    name : str
+        As ``[[environment.walls]] type`` and :attr:`Wall.law` name it.
+    normal_force : callable
+        ``normal_force(k, c, delta, delta_rate) -> f_n`` [N], unclipped (arrays broadcast).
+    damping_unit : str
+        The unit of c in this law ("N s/m" for Kelvin-Voigt).
+    mjcf : bool
+        Whether the MJCF export reproduces it (a plate on a slide joint: a spring and a damper in parallel).
+    """
+
+    name: str
+    normal_force: object
+    damping_unit: str
+    mjcf: bool
+
+
+#: The wall's normal force laws, by name; the scenario's wall kinds (:mod:`rrarm.kinds.walls`) take their units.
+WALL_LAW_ROWS = {law.name: law for law in (
+    WallLaw("kelvin_voigt", lambda k, c, delta, rate: k * delta + c * rate, "N s/m", mjcf=True),
+    WallLaw("hunt_crossley", lambda k, c, delta, rate: k * delta + c * delta * rate, "N s/m^2", mjcf=False),
+)}  # fmt: skip
+#: Their names, as ``[[environment.walls]] type`` gives them.
+WALL_LAWS = tuple(WALL_LAW_ROWS)
 #: Sliding speed v_s [m/s] at which the smoothed Coulomb friction reaches tanh(1) = 76 % of mu f_n.
 DEFAULT_FRICTION_VELOCITY = 1e-3
 
@@ -140,10 +168,8 @@ class Wall:
         -------
         ndarray, shape (...)
         """
-        delta, rate = self.penetration(p), self.penetration_rate(pd)
-        if self.law == "hunt_crossley":
-            return self.stiffness * delta + self.damping * delta * rate
-        return self.stiffness * delta + self.damping * rate
+        return WALL_LAW_ROWS[self.law].normal_force(self.stiffness, self.damping, self.penetration(p),
+                                                    self.penetration_rate(pd))  # fmt: skip
 
     def force_on_tip(self, p, pd, in_contact) -> np.ndarray:
         """The wall's force on the tip, f_n n + f_t t [N], shape (..., 2); zero where ``in_contact`` is False.

@@ -27,6 +27,8 @@ from __future__ import annotations
 
 from xml.sax.saxutils import quoteattr
 
+from .environment import WALL_LAW_ROWS
+
 __all__ = ["to_mjcf", "to_urdf"]
 
 
@@ -59,7 +61,7 @@ def _walls_mjcf(environment) -> str:
 
     bodies = []
     for i, wall in enumerate(environment.walls):
-        if wall.law != "kelvin_voigt":
+        if not WALL_LAW_ROWS[wall.law].mjcf:
             raise ValueError(f"walls[{i}]: only Kelvin-Voigt walls have an MJCF form (a spring and damper on a "
                              f"slide joint); this one is {wall.law}")  # fmt: skip
         nx, ny = wall.normal
