@@ -20,19 +20,11 @@ import numpy as np
 from ..control.controllers import OperationalSpaceController
 from ..model.arm import RRArm
 
-__all__ = ["PARTS", "PARAMETER_KEYS", "Mistake", "MISTAKES", "correct_value", "random_arm", "params_of",
+__all__ = ["Part", "PART_ROWS", "PART", "PARTS", "PARAMETER_KEYS", "Mistake", "MISTAKES", "correct_value", "random_arm", "params_of",
            "combined_mistakes", "LAW_TERMS", "law_terms", "SYMBOLS"]
 
-#: The functions a submission defines, in grading order, with their arguments after ``params``.
-PARTS = ("mass_matrix", "coriolis_matrix", "gravity_torque", "tip_position", "jacobian", "jacobian_dot",
-         "control_torque")  # fmt: skip
 #: The keys of the ``params`` mapping a submission receives (SI units).
 PARAMETER_KEYS = ("l1", "l2", "r1", "r2", "m1", "m2", "iz1", "iz2", "g")
-#: Each part's symbol, as the student is told about it.
-SYMBOLS = {"mass_matrix": "B(q)", "coriolis_matrix": "C(q, q')", "gravity_torque": "N(q)", "tip_position": "p(q)",
-           "jacobian": "J(q)", "jacobian_dot": "J'(q, q')", "control_torque": "u"}  # fmt: skip
-
-
 def params_of(arm: RRArm) -> dict:
     """The mapping a submission's functions receive."""
     return {k: getattr(arm, k) for k in PARAMETER_KEYS}
@@ -52,27 +44,69 @@ def _circle_reference(spec: dict):
     return Circle(center=tuple(spec["center"]), radius=spec["radius"], omega=spec["omega"], phase=spec["phase"])
 
 
+def _control_torque(arm: RRArm, args: tuple) -> np.ndarray:
+    t, q, qd, spec, kp, kd = args
+    return OperationalSpaceController(arm, _circle_reference(spec), kp=tuple(kp), kd=tuple(kd))(t, q, qd)
+
+
+@dataclass(frozen=True)
+class Part:
+    """One graded function of a submission: its name, its symbol, the shape of its answer and rrarm's answer.
+
+    Attributes
+    ----------
+    name : str
+        The function the submission defines, e.g. ``"mass_matrix"``.
+    symbol : str
+        What the student is told it is, e.g. ``"B(q)"``.
+    shape : tuple of int
+        The shape of its value (a 2-vector may come as any 2 numbers).
+    value : callable
+        ``value(arm, args) -> ndarray``: rrarm's answer at the submission's arguments (``params`` excluded).
+    """
+
+    name: str
+    symbol: str
+    shape: tuple
+    value: object
+
+
+#: The graded functions, in grading order, each one row; control_torque's arguments are (t, q, qd, spec, kp, kd).
+PART_ROWS = (
+    Part("mass_matrix", "B(q)", (2, 2), lambda arm, args: arm.mass_matrix(args[0])),
+    Part("coriolis_matrix", "C(q, q')", (2, 2), lambda arm, args: arm.coriolis_matrix(*args)),
+    Part("gravity_torque", "N(q)", (2,), lambda arm, args: arm.gravity_torque(args[0])),
+    Part("tip_position", "p(q)", (2,), lambda arm, args: arm.tip_position(args[0])),
+    Part("jacobian", "J(q)", (2, 2), lambda arm, args: arm.jacobian(args[0])),
+    Part("jacobian_dot", "J'(q, q')", (2, 2), lambda arm, args: arm.jacobian_dot(*args)),
+    Part("control_torque", "u", (2,), _control_torque),
+)
+#: The rows by name.
+PART = {part.name: part for part in PART_ROWS}
+#: The functions a submission defines, in grading order.
+PARTS = tuple(PART)
+#: Each part's symbol, as the student is told about it.
+SYMBOLS = {part.name: part.symbol for part in PART_ROWS}
+
+
 def correct_value(part: str, arm: RRArm, args: tuple) -> np.ndarray:
     """rrarm's answer for ``part`` at ``args`` (the submission's arguments, without ``params``).
 
-    ``control_torque``'s args are (t, q, qd, reference_spec, kp, kd).
+    Parameters
+    ----------
+    part : str
+        A name of :data:`PARTS`.
+    arm : RRArm
+    args : tuple
+        ``control_torque``'s are (t, q, qd, reference_spec, kp, kd).
+
+    Returns
+    -------
+    ndarray
     """
-    if part == "mass_matrix":
-        return arm.mass_matrix(args[0])
-    if part == "coriolis_matrix":
-        return arm.coriolis_matrix(*args)
-    if part == "gravity_torque":
-        return arm.gravity_torque(args[0])
-    if part == "tip_position":
-        return arm.tip_position(args[0])
-    if part == "jacobian":
-        return arm.jacobian(args[0])
-    if part == "jacobian_dot":
-        return arm.jacobian_dot(*args)
-    if part == "control_torque":
-        t, q, qd, spec, kp, kd = args
-        return OperationalSpaceController(arm, _circle_reference(spec), kp=tuple(kp), kd=tuple(kd))(t, q, qd)
-    raise ValueError(f"unknown part {part!r}")
+    if part not in PART:
+        raise ValueError(f"unknown part {part!r}")
+    return PART[part].value(arm, args)
 
 
 @dataclass(frozen=True)

@@ -36,7 +36,7 @@ from ..control.references import Circle
 from ..model.arm import RRArm
 from ..sim.simulate import simulate
 from ..analysis.verdict import verify
-from .catalogue import (LAW_TERMS, MISTAKES, PARTS, SYMBOLS, combined_mistakes, correct_value, law_terms, params_of,
+from .catalogue import (LAW_TERMS, MISTAKES, PART, PARTS, SYMBOLS, combined_mistakes, correct_value, law_terms, params_of,
                         random_arm)
 from .config import GradingConfig
 from .imports import forbidden_message, forbidden_uses
@@ -145,8 +145,6 @@ def read_submission(path) -> str:
 # ----------------------------------------------------------------------------------------------------------
 # Checking answers
 # ----------------------------------------------------------------------------------------------------------
-_SHAPES = {"mass_matrix": (2, 2), "coriolis_matrix": (2, 2), "gravity_torque": (2,), "tip_position": (2,),
-           "jacobian": (2, 2), "jacobian_dot": (2, 2), "control_torque": (2,)}  # fmt: skip
 
 
 class _Wrong(Exception):
@@ -167,7 +165,7 @@ def _as_array(answer: dict, part: str) -> np.ndarray:
     if "not_finite" in answer:
         raise _Wrong(f"it returned NaN or infinity ({answer['not_finite']})")
     value = np.asarray(answer["value"], dtype=float)
-    shape = _SHAPES[part]
+    shape = PART[part].shape
     if value.shape != shape and not (len(shape) == 1 and value.size == 2):
         raise _Wrong(f"it returned shape {tuple(value.shape)}, not {shape}")
     return value.reshape(shape)
