@@ -63,8 +63,15 @@ def _point_in_batch(point: FixedPoint) -> dict:
     return {"center": point.point, "radius": 0.0, "omega": 0.0, "phase": 0.0}
 
 
+def _compiled_references():
+    """The batch's scalar references, :mod:`rrarm.sim.kernel_references` (imported when a batch runs)."""
+    from ..sim import kernel_references
+
+    return kernel_references
+
+
 def _kernel(name: str, parameters) -> KernelForm:
-    return KernelForm(f"rrarm.sim.kernel_references:{name}", parameters)
+    return KernelForm(lambda: getattr(_compiled_references(), name), parameters)
 
 
 _ALL = frozenset({RUN_COMMAND, BATCH_COMMAND})

@@ -35,9 +35,10 @@ class KernelForm:
 
     Attributes
     ----------
-    function : str
-        ``"module:function"`` of the kind's compiled scalar function: a law of :mod:`rrarm.sim.kernel_laws`
-        or a reference of :mod:`rrarm.sim.kernel_references`, whose docstring gives the row it reads.
+    scalar : callable
+        ``scalar() -> function``: the kind's compiled scalar function, a law of :mod:`rrarm.sim.kernel_laws` or a
+        reference of :mod:`rrarm.sim.kernel_references` (whose docstring gives the row it reads), imported when
+        a batch is assembled (they load Numba, which ``import rrarm`` does not).
     parameters : callable
         ``parameters(built) -> sequence of float``: that row, from the built controller or reference.
     states : int
@@ -47,10 +48,17 @@ class KernelForm:
         (N, 9), for a law with state.
     """
 
-    function: str
+    scalar: Callable
     parameters: Callable
     states: int = 0
     initial_state: Callable | None = None
+
+    @property
+    def function(self) -> str:
+        """``"module:function"`` of the scalar function, as the assembled batch imports it."""
+        function = self.scalar()
+        plain = getattr(function, "py_func", function)  # a Numba dispatcher's Python function
+        return f"{plain.__module__}:{plain.__name__}"
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ from ..control.controllers import (DEFAULT_DAMPING_RATIO, DEFAULT_NATURAL_FREQUE
 from .keys import FieldError, Key
 from .registry import BATCH_COMMAND, RUN_COMMAND, KernelForm
 
-__all__ = ['positive_pair', 'set_field', 'check_elbow', 'kp_key', 'kd_key', 'WN_KEY', 'ZETA_KEY', 'ELBOW_KEY', 'law_default', 'gain_features', 'Theory', 'exact_model', 'continuous', 'saturated', 'pair_text', 'given', 'RUN_AND_BATCH', 'elbow_sign', 'kernel_law', 'gains_caption', 'normal_gain']
+__all__ = ["compiled_laws", 'positive_pair', 'set_field', 'check_elbow', 'kp_key', 'kd_key', 'WN_KEY', 'ZETA_KEY', 'ELBOW_KEY', 'law_default', 'gain_features', 'Theory', 'exact_model', 'continuous', 'saturated', 'pair_text', 'given', 'RUN_AND_BATCH', 'elbow_sign', 'kernel_law', 'gains_caption', 'normal_gain']
 
 
 def positive_pair(value, name, unit, *, positive=True):
@@ -120,9 +120,16 @@ def elbow_sign(ctrl) -> float:
     return 1.0 if ctrl.elbow == "up" else -1.0
 
 
+def compiled_laws():
+    """The batch's scalar laws, :mod:`rrarm.sim.kernel_laws` (they load Numba: imported when a batch runs)."""
+    from ..sim import kernel_laws
+
+    return kernel_laws
+
+
 def kernel_law(name: str, parameters, **options) -> KernelForm:
     """The kind's law in the compiled batch: :mod:`rrarm.sim.kernel_laws`'s ``name`` reading ``parameters(built)``."""
-    return KernelForm(f"rrarm.sim.kernel_laws:{name}", parameters, **options)
+    return KernelForm(lambda: getattr(compiled_laws(), name), parameters, **options)
 
 
 def gains_caption(ctrl) -> str:
