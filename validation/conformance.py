@@ -34,6 +34,7 @@ import numpy as np
 
 import rrarm
 from rrarm.studies.batch_runs import run_in_batch
+from rrarm.studies.parallel import run_each
 from rrarm.studies.paths import BATCH, EXPLORER, scenario_features
 from rrarm.config.scenario import ScenarioError
 from rrarm.io.explorer import explorer_html
@@ -243,7 +244,8 @@ def run_matrix(page=None, names=None, workers=None):
             compared.append((name, BATCH in claimed, EXPLORER in claimed))
     # The Python runs (the reference and RK4 runs, the batch) are the matrix's cost and independent: one
     # process per core. The page stays in this process, with the browser.
-    runs = _in_processes(_python_paths, [(name, batch) for name, batch, _ in compared], workers)
+    items = [(name, batch) for name, batch, _ in compared]
+    runs = run_each(_python_paths, items, workers=min(len(items), workers or os.cpu_count() or 1))
     with tempfile.TemporaryDirectory() as tmp:
         for (name, _, explorer), (rk4, pairs) in zip(compared, runs):
             if explorer and page is not None:
@@ -253,8 +255,9 @@ def run_matrix(page=None, names=None, workers=None):
     return rows, refusals
 
 
-def _python_paths(name: str, batch: bool):
-    """Row ``name`` along the Python paths: (its RK4 run's samples, the pairs compared so far)."""
+def _python_paths(item: tuple):
+    """Row ``item = (name, batch)`` along the Python paths: (its RK4 run's samples, the pairs compared so far)."""
+    name, batch = item
     scenario = scenario_of(name)
     reference = _from_run(rrarm.run_scenario(scenario))
     rk4 = _from_run(rrarm.run_scenario(_as_rk4(scenario)))
@@ -262,18 +265,6 @@ def _python_paths(name: str, batch: bool):
     if batch:
         pairs["batch vs run-rk4"] = compare(_from_batch(run_in_batch(scenario)), rk4)
     return rk4, pairs
-
-
-def _in_processes(function, arguments, workers):
-    """[function(*a) for a in arguments], on ``workers`` processes (one per core by default; 1: here)."""
-    workers = min(len(arguments), workers or os.cpu_count() or 1)
-    if workers <= 1:
-        return [function(*a) for a in arguments]
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
-    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        return list(pool.map(function, *zip(*arguments)))
 
 
 def tolerance_of(pair: str) -> dict:
