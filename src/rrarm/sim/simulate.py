@@ -30,7 +30,7 @@ from .noise import MeasurementNoise
 from .result import RunSettings, SimulationResult
 from .sampled_contact import SampledContactLoop
 
-__all__ = ["SimulationSettings", "simulate", "DEFAULT_SINGULARITY_THRESHOLD", "INTEGRATION_METHODS"]
+__all__ = ["SimulationSettings", "simulate", "DEFAULT_SINGULARITY_THRESHOLD", "INTEGRATION_METHODS", "PATHS", "Path"]
 
 
 #: Integrator defaults: they keep the exercise's task error within about
@@ -220,19 +220,65 @@ def simulate(
         memory or to finish in minutes (the message gives the estimate;
         :mod:`rrarm.sim.limits`).
     """
+    run = _checked_request(arm, controller, q0, qd0, duration, reference=reference, output_rate=output_rate,
+                           rtol=rtol, atol=atol, method=method, max_step=max_step,
+                           singularity_threshold=singularity_threshold, plant_dynamics=plant_dynamics,
+                           torque_limit=torque_limit, control_rate=control_rate, noise=noise, plant_step=plant_step,
+                           integrand=integrand, environment=environment, theory_integrand=theory_integrand)  # fmt: skip
+    path = next(p for p in PATHS if p.applies(run))
+    step = _fixed_step_size(run, path)
+    # Refused before anything of the run's size is allocated (a year-long run, say), with the estimate.
+    problem = run_size_problem(estimate_run(run.duration, run.output_rate, adaptive=not path.fixed_step,
+                                            step=step or 1.0, evaluations_per_second=EVALUATIONS_PER_SECOND))
+    if problem is not None:
+        raise ValueError(problem[1])
+    loop = _prepared_loop(run, step)
+    return _assembled(run, path, loop, path.integrate(run, loop))
+
+
+@dataclass(frozen=True, eq=False)
+class _Request:
+    """A run's inputs, checked: what every path reads (:func:`_checked_request`)."""
+
+    arm: RRArm
+    law: object  # the controller as a Law (rrarm.control.law.as_law)
+    given: object  # the controller as the caller gave it, which the result records
+    reference: object
+    q0: np.ndarray
+    qd0: np.ndarray
+    duration: float
+    output_rate: float
+    rtol: float
+    atol: float
+    method: str
+    max_step: float
+    threshold: float
+    plant_dynamics: object
+    limit: np.ndarray | None
+    control_rate: float | None
+    noise: MeasurementNoise | None
+    plant_step: float
+    integrand: object
+    environment: object
+    theory_integrand: bool
+
+
+def _checked_request(arm, controller, q0, qd0, duration, *, reference, output_rate, rtol, atol, method, max_step,
+                     singularity_threshold, plant_dynamics, torque_limit, control_rate, noise, plant_step, integrand,
+                     environment, theory_integrand) -> _Request:  # fmt: skip
+    """The inputs of :func:`simulate`, each checked, or the error naming the argument and how to fix it."""
     if not isinstance(arm, RRArm):
         raise TypeError(f"arm must be an RRArm, got {type(arm).__name__}")
     if not callable(controller):
         raise TypeError("controller must be callable as controller(t, q, qd) -> tau")
-    given = controller  # the result records the law as the caller gave it; the loop asks it through the protocol
-    controller = as_law(controller)
-    if controller.has_state and control_rate is not None:
+    law = as_law(controller)
+    if law.has_state and control_rate is not None:
         raise ValueError("a controller with state (an adaptive law's estimates) runs under continuous control "
                          "only: drop control_rate")  # fmt: skip
     if integrand is not None and control_rate is not None:
         raise ValueError("an integrand is integrated under continuous control only: drop control_rate")
     if reference is None:
-        reference = getattr(controller, "reference", None)
+        reference = getattr(law, "reference", None)
         if reference is None:
             raise ValueError("controller has no .reference; pass reference=callable(t) -> (p_ref, pd_ref, pdd_ref)")
     q0, qd0 = _as_state(q0, "q0"), _as_state(qd0, "qd0")
@@ -259,137 +305,211 @@ def simulate(
             f"initial configuration q0 = {q0.tolist()} rad is singular: |det J| = {abs(det0):.3g} m^2 "
             f"<= threshold {singularity_threshold:g}; move q2 away from 0 and pi"
         )
-
-    fixed_step = control_rate is not None or method == "RK4"
-    contact = None
-    sampled = None
     if environment is not None:
         if method == "RK4" or plant_dynamics is not None:
             raise ValueError("walls run with an adaptive method and rrarm's plant: drop method='RK4' or "
                              "plant_dynamics")  # fmt: skip
         if noise is not None and any(noise.force_std) and control_rate is None:
             raise ValueError("force-sensor noise needs sampled-data control: set control_rate")
-        fixed_step = False  # sampled-data control too: the adaptive solver between the ticks, stopping at contacts
-        p0, pd0 = arm.tip_position(q0), arm.tip_velocity(q0, qd0)
-        contact = ContactPlant(arm, environment, environment.initial_contact(p0, pd0))
+    return _Request(arm=arm, law=law, given=controller, reference=reference, q0=q0, qd0=qd0, duration=float(duration),
+                    output_rate=float(output_rate), rtol=rtol, atol=atol, method=method, max_step=max_step,
+                    threshold=singularity_threshold, plant_dynamics=plant_dynamics, limit=limit,
+                    control_rate=control_rate, noise=noise, plant_step=plant_step, integrand=integrand,
+                    environment=environment, theory_integrand=theory_integrand)  # fmt: skip
+
+
+@dataclass(eq=False)
+class _Loop:
+    """What a path integrates: the law as bound to the walls, the plant's dynamics, the initial state."""
+
+    law: object
+    forward_dynamics: object
+    y0: np.ndarray
+    n_loop: int
+    t_eval: np.ndarray
+    step: float | None
+    integrand: object = None
+    theory_integrals: bool = False
+    contact: ContactPlant | None = None
+    initial_contact: tuple = ()
+    sampled: SampledContactLoop | None = None
+
+
+@dataclass(frozen=True)
+class Path:
+    """One way a run is integrated, one row of :data:`PATHS`.
+
+    Attributes
+    ----------
+    name : str
+    applies : callable
+        ``applies(request) -> bool``: whether the run's options choose it (the first row that applies does).
+    fixed_step : bool
+        Whether it steps the plant by fixed-step RK4 (else an adaptive ``solve_ivp`` method).
+    integrate : callable
+        ``integrate(request, loop) -> Trajectory``.
+    method : callable
+        ``method(request) -> str``: what :attr:`rrarm.sim.result.RunSettings.method` records.
+    """
+
+    name: str
+    applies: object
+    fixed_step: bool
+    integrate: object
+    method: object
+
+
+def _fixed_step(run: _Request, loop: _Loop):
+    return integrate_fixed_step(
+        loop.law, loop.forward_dynamics, run.arm, run.reference, loop.y0, run.duration, loop.t_eval, run.limit,
+        run.threshold, control_rate=run.control_rate, noise=run.noise, step=loop.step, integrand=loop.integrand,
+    )  # fmt: skip
+
+
+def _sampled_against_walls(run: _Request, loop: _Loop):
+    trajectory = integrate_continuous(
+        loop.law, loop.forward_dynamics, run.arm, loop.y0, run.duration, loop.t_eval, run.limit, run.threshold,
+        method=run.method, rtol=run.rtol, atol=run.atol, max_step=run.max_step, contact=loop.contact,
+        segments=loop.sampled.segments, on_segment=loop.sampled.law_at,
+    )  # fmt: skip
+    return dataclasses.replace(trajectory, tau_demand=loop.sampled.demand_at_samples(trajectory.t),
+                               control=loop.sampled.control_log(run.arm, run.reference))  # fmt: skip
+
+
+def _adaptive(run: _Request, loop: _Loop):
+    return integrate_continuous(
+        loop.law, loop.forward_dynamics, run.arm, loop.y0, run.duration, loop.t_eval, run.limit, run.threshold,
+        method=run.method, rtol=run.rtol, atol=run.atol, max_step=run.max_step, integrand=loop.integrand,
+        contact=loop.contact, segments=loop.law.segments(run.duration),
+    )  # fmt: skip
+
+
+#: The paths a run can take, in the order they are asked; the last applies to every run.
+PATHS = (
+    # Walls under sampled-data control: the torque held between ticks, the plant and its contacts integrated by
+    # the adaptive solver restarted at each tick (rrarm.sim.sampled_contact).
+    Path("sampled against walls", lambda run: run.environment is not None and run.control_rate is not None,
+         fixed_step=False, integrate=_sampled_against_walls,
+         method=lambda run: f"zero-order hold + {run.method} between ticks"),
+    # Sampled-data control, or the controller at every stage of fixed-step RK4 (rrarm.sim.fixed_step).
+    Path("fixed step", lambda run: run.environment is None and (run.control_rate is not None or run.method == "RK4"),
+         fixed_step=True, integrate=_fixed_step,
+         method=lambda run: "zero-order hold + RK4" if run.control_rate is not None else "RK4"),
+    # Continuous control by one of solve_ivp's methods, stopping at each contact onset and loss
+    # (rrarm.sim.continuous).
+    Path("adaptive", lambda run: True, fixed_step=False, integrate=_adaptive, method=lambda run: run.method),
+)  # fmt: skip
+
+
+def _fixed_step_size(run: _Request, path: Path) -> float | None:
+    """The fixed RK4 step [s] of a fixed-step path (the largest between ticks under sampled control); None else."""
+    if not path.fixed_step:
+        return None
+    if run.control_rate is not None:
+        return float(run.plant_step)
+    return DEFAULT_RK4_STEP if not math.isfinite(run.max_step) else float(run.max_step)
+
+
+def _prepared_loop(run: _Request, step: float | None) -> _Loop:
+    """The law bound to the walls and the sensor, the plant's dynamics, the integrand and the initial state."""
+    law, plant_dynamics = run.law, run.plant_dynamics
+    contact = sampled = None
+    initial_contact = ()
+    if run.environment is not None:
+        p0, pd0 = run.arm.tip_position(run.q0), run.arm.tip_velocity(run.q0, run.qd0)
+        contact = ContactPlant(run.arm, run.environment, run.environment.initial_contact(p0, pd0))
         initial_contact = contact.contact
         plant_dynamics = contact.forward_dynamics
-        controller = controller.with_environment(environment)  # a law's model of the walls (hybrid control)
-        if control_rate is None:  # under sampled-data control the loop reads the sensor at each tick
-            controller = controller.with_force_sensor(contact.exerted_force)
-        if control_rate is not None:
-            sampled = SampledContactLoop(controller, contact, duration, control_rate, limit, noise)
-    if sampled is not None:
-        step = None
-    elif control_rate is not None:
-        step = float(plant_step)
-    elif method == "RK4":
-        step = DEFAULT_RK4_STEP if not math.isfinite(max_step) else float(max_step)
-    else:
-        step = None
-    problem = run_size_problem(estimate_run(duration, output_rate, adaptive=not fixed_step, step=step or 1.0,
-                                            evaluations_per_second=EVALUATIONS_PER_SECOND))  # fmt: skip
-    if problem is not None:
-        raise ValueError(problem[1])
-
-    theory_integrals = False
-    if integrand is None and control_rate is None and theory_integrand:
+        law = law.with_environment(run.environment)  # a law's model of the walls (hybrid control)
+        if run.control_rate is None:  # under sampled-data control the loop reads the sensor at each tick
+            law = law.with_force_sensor(contact.exerted_force)
+        else:
+            sampled = SampledContactLoop(law, contact, run.duration, run.control_rate, run.limit, run.noise)
+    integrand, theory_integrals = run.integrand, False
+    if integrand is None and run.control_rate is None and run.theory_integrand:
         # What the law's theory integrates beside the motion (a mismatched model's forced error equation, the
         # adaptive law's dissipation), so that the run's own record is enough to judge it (rrarm.verify).
-        integrand = controller.theory_integrand(arm, q0, qd0, limit)
+        integrand = law.theory_integrand(run.arm, run.q0, run.qd0, run.limit)
         theory_integrals = integrand is not None
-    forward_dynamics = arm.forward_dynamics if plant_dynamics is None else plant_dynamics
-    n_samples = sample_count(duration, output_rate)
-    t_eval = np.arange(n_samples) / output_rate
-    y0 = np.concatenate([q0, qd0, initial_controller_state(controller, q0, qd0)])
+    y0 = np.concatenate([run.q0, run.qd0, initial_controller_state(law, run.q0, run.qd0)])
     n_loop = y0.size
     if integrand is not None:
-        y0 = np.concatenate([y0, integrand_initial(integrand, controller, y0, limit)])
-    if fixed_step:
-        trajectory = integrate_fixed_step(
-            controller, forward_dynamics, arm, reference, y0, duration, t_eval, limit, singularity_threshold,
-            control_rate=control_rate, noise=noise, step=step, integrand=integrand,
-        )  # fmt: skip
-    elif sampled is not None:
-        trajectory = integrate_continuous(
-            controller, forward_dynamics, arm, y0, duration, t_eval, limit, singularity_threshold,
-            method=method, rtol=rtol, atol=atol, max_step=max_step, contact=contact,
-            segments=sampled.segments, on_segment=sampled.law_at,
-        )  # fmt: skip
-        trajectory = dataclasses.replace(trajectory, tau_demand=sampled.demand_at_samples(trajectory.t),
-                                         control=sampled.control_log(arm, reference))  # fmt: skip
-    else:
-        trajectory = integrate_continuous(
-            controller, forward_dynamics, arm, y0, duration, t_eval, limit, singularity_threshold,
-            method=method, rtol=rtol, atol=atol, max_step=max_step, integrand=integrand, contact=contact,
-            segments=controller.segments(duration),
-        )  # fmt: skip
-    t, y, status, message = trajectory.t, trajectory.y, trajectory.status, trajectory.message
-    tau_demand = trajectory.tau_demand
+        y0 = np.concatenate([y0, integrand_initial(integrand, law, y0, run.limit)])
+    return _Loop(law=law, forward_dynamics=run.arm.forward_dynamics if plant_dynamics is None else plant_dynamics,
+                 y0=y0, n_loop=n_loop, t_eval=np.arange(sample_count(run.duration, run.output_rate)) / run.output_rate,
+                 step=step, integrand=integrand, theory_integrals=theory_integrals, contact=contact,
+                 initial_contact=initial_contact, sampled=sampled)  # fmt: skip
+
+
+def _assembled(run: _Request, path: Path, loop: _Loop, trajectory) -> SimulationResult:
+    """The result: the samples, the torques at them, the settings that made them, the contact log."""
+    arm, law, n_loop = run.arm, loop.law, loop.n_loop
+    t, y = trajectory.t, trajectory.y
+    adaptive = not path.fixed_step
     settings = RunSettings(
-        duration_s=float(duration),
-        output_rate_hz=float(output_rate),
-        singularity_threshold_m2=float(singularity_threshold),
-        method=("zero-order hold + RK4" if control_rate is not None else "RK4") if fixed_step else
-        f"zero-order hold + {method} between ticks" if sampled is not None else method,
-        step_s=step,
-        rtol=None if fixed_step else float(rtol),
-        atol=None if fixed_step else float(atol),
-        max_step_s=None if fixed_step else float(max_step),
+        duration_s=run.duration,
+        output_rate_hz=run.output_rate,
+        singularity_threshold_m2=float(run.threshold),
+        method=path.method(run),
+        step_s=loop.step,
+        rtol=float(run.rtol) if adaptive else None,
+        atol=float(run.atol) if adaptive else None,
+        max_step_s=float(run.max_step) if adaptive else None,
         function_evaluations=trajectory.evaluations,
-        torque_limit_n_m=None if limit is None else tuple(float(v) for v in limit),
-        control_rate_hz=None if control_rate is None else float(control_rate),
-        noise=noise,
+        torque_limit_n_m=None if run.limit is None else tuple(float(v) for v in run.limit),
+        control_rate_hz=None if run.control_rate is None else float(run.control_rate),
+        noise=run.noise,
         # What the controller declares of itself (OperationalSpaceController.design, .policy, .arm_hat), so a
         # result can verify itself and its metrics know the singularity policy.
-        design=getattr(controller, "design", None),
-        singularity_policy=getattr(controller, "policy", None),
-        model=getattr(controller, "arm_hat", None),
-        theory_integrals=theory_integrals,
-        plant_dynamics=("RRArm.forward_dynamics" if plant_dynamics is None else
-                        "RRArm.forward_dynamics with the walls' force" if contact is not None else repr(plant_dynamics)),
+        design=getattr(law, "design", None),
+        singularity_policy=getattr(law, "policy", None),
+        model=getattr(law, "arm_hat", None),
+        theory_integrals=loop.theory_integrals,
+        plant_dynamics=("RRArm.forward_dynamics" if run.plant_dynamics is None and loop.contact is None else
+                        "RRArm.forward_dynamics with the walls' force" if loop.contact is not None
+                        else repr(run.plant_dynamics)),
     )  # fmt: skip
     q, qd = y[:, :2], y[:, 2:4]
     contact_log = None
-    if contact is not None:
+    if loop.contact is not None:
         events = tuple(ContactEvent(t_e, wall, kind) for t_e, wall, kind in trajectory.events)
-        contact_log = ContactLog.at_samples(environment, initial_contact, events, t, arm.tip_position(q),
+        contact_log = ContactLog.at_samples(run.environment, loop.initial_contact, events, t, arm.tip_position(q),
                                             arm.tip_velocity(q, qd))  # fmt: skip
+    tau_demand = trajectory.tau_demand
     if tau_demand is None and contact_log is not None:
         # A controller sensing the force reads it in the phase of each sample, as it did while integrating.
         tau_demand = np.empty((t.size, 2))
         for i in range(t.size):
-            contact.contact = tuple(contact_log.contact[i])
-            tau_demand[i] = demanded_torque(controller, t[i:i + 1], y[i:i + 1, :n_loop])[0]
+            loop.contact.contact = tuple(contact_log.contact[i])
+            tau_demand[i] = demanded_torque(law, t[i:i + 1], y[i:i + 1, :n_loop])[0]
     elif tau_demand is None:
         # Controller at every instant: the integrators do not return the torque, so the
         # controller gives it again at each sample (from its state there, if it has one).
-        tau_demand = demanded_torque(controller, t, y[:, :n_loop])
-    tau = saturate(tau_demand, limit)
-    p_ref, pd_ref, pdd_ref = (np.asarray(a, dtype=float).reshape(-1, 2) for a in reference(t))
+        tau_demand = demanded_torque(law, t, y[:, :n_loop])
+    p_ref, pd_ref, pdd_ref = (np.asarray(a, dtype=float).reshape(-1, 2) for a in run.reference(t))
+    stateful = has_state(law)
     return SimulationResult(
         t=t,
         q=q,
         qd=qd,
-        tau=tau,
+        tau=saturate(tau_demand, run.limit),
         p=arm.tip_position(q),
         pd=arm.tip_velocity(q, qd),
         p_ref=p_ref,
         pd_ref=pd_ref,
         pdd_ref=pdd_ref,
         det_j=arm.jacobian_det(q),
-        success=status == "completed",
-        status=status,
-        message=message,
+        success=trajectory.status == "completed",
+        status=trajectory.status,
+        message=trajectory.message,
         settings=settings,
         tau_demand=tau_demand,
         control=trajectory.control,
         arm=arm,
-        reference=reference,
-        controller_state=y[:, 4:n_loop] if has_state(controller) else None,
-        integrals=y[:, n_loop:] if integrand is not None else None,
-        controller_state_names=tuple(controller.state_names) if has_state(controller) else (),
+        reference=run.reference,
+        controller_state=y[:, 4:n_loop] if stateful else None,
+        integrals=y[:, n_loop:] if loop.integrand is not None else None,
+        controller_state_names=tuple(law.state_names) if stateful else (),
         contact=contact_log,
-        controller=given,
+        controller=run.given,
     )
-
