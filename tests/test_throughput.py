@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from rrarm.sim import kernel_folder, limits, throughput
+from rrarm.sim import kernel_folder, throughput
 from rrarm.sim.jit import NUMBA_AVAILABLE, num_threads
 
 
@@ -22,15 +22,15 @@ def test_the_estimate_uses_the_median_of_the_last_recorded_rates(kernels_folder)
     threads = num_threads()
     assert throughput.measured_steps_per_second("vectorized", threads) is None
     # None recorded: the project machine's constant (1e8 steps at 6e6 steps/s).
-    assert limits.batch_seconds(10_000, 10_000) == "17 s"
+    assert throughput.batch_seconds(10_000, 10_000) == "17 s"
     for rate in (1e6, 9e6, 2e6, 4e6, 3e6, 5e6):  # the first falls out: five are kept
         throughput.record_steps_per_second("vectorized", threads, rate, 1.0)
     assert throughput.measured_steps_per_second("vectorized", threads) == 4e6
-    assert limits.batch_seconds(10_000, 10_000) == "25 s"
+    assert throughput.batch_seconds(10_000, 10_000) == "25 s"
     # Another kernel, another thread count, and the fallback keep their own rates.
     assert throughput.measured_steps_per_second("rows", threads) is None
     assert throughput.measured_steps_per_second("vectorized", threads + 1) is None
-    assert limits.batch_seconds(10_000, 10_000, compiled=False) == "2.78 h"
+    assert throughput.batch_seconds(10_000, 10_000, compiled=False) == "2.78 h"
 
 
 def test_a_call_too_short_to_time_is_not_recorded(kernels_folder):
@@ -43,7 +43,7 @@ def test_a_call_too_short_to_time_is_not_recorded(kernels_folder):
 def test_a_damaged_file_costs_only_the_estimate(kernels_folder, content):
     (kernels_folder / throughput.THROUGHPUT_FILE).write_text(content)
     assert throughput.measured_steps_per_second("rows", 2) is None
-    assert limits.batch_steps_per_second("rows") == limits.ROWS_STEPS_PER_SECOND
+    assert throughput.batch_steps_per_second("rows") == throughput.ROWS_STEPS_PER_SECOND
     throughput.record_steps_per_second("rows", 2, 3e6, 1.0)  # and is replaced by a sound one
     assert throughput.measured_steps_per_second("rows", 2) == 3e6
     assert not list(kernels_folder.glob("*.tmp"))
@@ -54,7 +54,7 @@ def test_an_unwritable_folder_costs_only_the_estimate(tmp_path, monkeypatch):
     (tmp_path / "a file, not a folder").write_text("")
     throughput.record_steps_per_second("rows", 2, 3e6, 1.0)  # no error
     assert throughput.measured_steps_per_second("rows", 2) is None
-    assert limits.batch_steps_per_second("rows") == limits.ROWS_STEPS_PER_SECOND
+    assert throughput.batch_steps_per_second("rows") == throughput.ROWS_STEPS_PER_SECOND
 
 
 @pytest.mark.skipif(not NUMBA_AVAILABLE, reason="the compiled batch records its rate; the fallback does not")

@@ -24,16 +24,11 @@ __all__ = [
     "sample_count",
     "batch_size_problem",
     "duration_text",
-    "batch_seconds",
-    "batch_steps_per_second",
     "MAX_SAMPLES_PER_RUN",
     "MAX_FIXED_STEPS",
     "MAX_EXPECTED_EVALUATIONS",
     "MAX_BATCH_BYTES",
     "BATCH_BYTES_PER_SAMPLE",
-    "BATCH_STEPS_PER_SECOND",
-    "ROWS_STEPS_PER_SECOND",
-    "COMPILE_SECONDS",
 ]
 
 #: Output samples one run may keep (about 1 KB each with the integrator's and the verdict's copies).
@@ -46,20 +41,6 @@ MAX_EXPECTED_EVALUATIONS = 12_000_000
 MAX_BATCH_BYTES = 2_000_000_000
 #: What one output sample of one run costs a batch: |e|, the demand and q recorded, and the metrics' work arrays.
 BATCH_BYTES_PER_SAMPLE = 200
-#: RK4 steps per second the compiled batch makes over all runs on the project's two Zen 1 cores, for the
-#: estimates of a machine that has recorded none of its own (rrarm.sim.throughput). Measured: 6.4e6 in
-#: benchmarks/bench_sim.py (10,000 runs of 1 s), 5.3e6 in benchmarks/bench_kinds.py (400 runs of 10 s); the
-#: previous machine's AVX-512 cores made 2.0e7.
-BATCH_STEPS_PER_SECOND = 6.0e6
-#: The same loop in plain Python, where Numba cannot load (measured: 8,400-10,100 run-steps/s, 8-32 runs of 1 s).
-FALLBACK_STEPS_PER_SECOND = 1.0e4
-#: RK4 steps per second of the loop of every kind (rrarm.sim.row_kernel), one run per thread, on two cores
-#: (benchmarks/bench_kinds.py: 0.64-1.09e6 over the kinds, 400 runs of 10 s, on the Zen 1 cores; 0.74-1.12e6
-#: on the previous machine's).
-ROWS_STEPS_PER_SECOND = 8.0e5
-#: Seconds the first use of each compiled kernel takes on a new machine (then cached on disk;
-#: benchmarks/bench_compile.py).
-COMPILE_SECONDS = {"vectorized": 14.0, "rows": 26.0}
 
 _BYTES_PER_SAMPLE = 1000
 # Measured on the project machine (2 Zen 1 cores), the vertical exercise: DOP853's 4,385 evaluations in 1.3-2.0 s;
@@ -203,27 +184,3 @@ def batch_size_problem(n_runs: int, n_samples: int, *, noise_per_run: int = 0) -
     return None
 
 
-def batch_seconds(n_runs: float, n_steps: float, *, compiled: bool = True, kernel: str = "vectorized") -> str:
-    """Rough wall time of ``n_runs`` runs of ``n_steps`` RK4 steps each in the batch, as text.
-
-    ``compiled`` False: the plain-Python fallback; ``kernel``: "vectorized" (the exercise's law) or "rows"
-    (every other kind). Compiled, the rate is the one this machine's last calls of that kernel reached
-    (:mod:`rrarm.sim.throughput`), where any were recorded; else the project machine's
-    (:data:`BATCH_STEPS_PER_SECOND`, :data:`ROWS_STEPS_PER_SECOND`).
-    """
-    if kernel not in COMPILE_SECONDS:
-        raise ValueError(f"kernel must be one of {', '.join(COMPILE_SECONDS)}, got {kernel!r}")
-    return _duration(float(n_runs) * n_steps / batch_steps_per_second(kernel, compiled=compiled))
-
-
-def batch_steps_per_second(kernel: str, *, compiled: bool = True) -> float:
-    """RK4 steps per second, over all runs, that :func:`batch_seconds` assumes for ``kernel``."""
-    if not compiled:
-        return FALLBACK_STEPS_PER_SECOND
-    from .jit import num_threads  # here, not above: importing rrarm loads no Numba
-    from .throughput import measured_steps_per_second
-
-    measured = measured_steps_per_second(kernel, num_threads())
-    if measured is not None:
-        return measured
-    return BATCH_STEPS_PER_SECOND if kernel == "vectorized" else ROWS_STEPS_PER_SECOND
