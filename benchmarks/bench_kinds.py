@@ -1,4 +1,4 @@
-"""Benchmark: the compiled batch's loop for every kind (rrarm.sim.row_kernel), kind by kind, and its compile cache.
+"""Benchmark: the compiled batch's loop for every kind (rrarm.compiled.row_kernel), kind by kind, and its compile cache.
 
 Run:  .venv/bin/python benchmarks/bench_kinds.py [--runs 400] [--repeat 3]
 

@@ -8,7 +8,7 @@ import pytest
 from helpers import EXERCISE_Q0
 
 import rrarm
-from rrarm.sim.batch import ARM_FIELDS
+from rrarm.compiled.batch import ARM_FIELDS
 
 
 def single(arm, arm_hat, kp, kd, reference, q0, qd0, duration, **options):
@@ -96,7 +96,7 @@ def test_without_numba_the_same_code_gives_the_same_numbers(tmp_path):
         "import sys\n"
         "sys.modules['numba'] = None\n"
         "import numpy as np, rrarm\n"
-        "from rrarm.sim import batch\n"
+        "from rrarm.compiled import batch\n"
         "assert not batch.NUMBA_AVAILABLE\n"
         "r = rrarm.simulate_batch(rrarm.RRArm(g=9.81), [[-1.0, 2.0], [-1.1, 2.1]], [0, 0], 0.2, kp=[25.0, 36.0],\n"
         "                         torque_limit=[np.inf, 60.0], keep_samples=True)\n"
@@ -107,7 +107,7 @@ def test_without_numba_the_same_code_gives_the_same_numbers(tmp_path):
     subprocess.run([sys.executable, str(script), str(out)], check=True, timeout=600)
     compiled = rrarm.simulate_batch(rrarm.RRArm(g=9.81), [[-1.0, 2.0], [-1.1, 2.1]], [0, 0], 0.2, kp=[25.0, 36.0],
                                     torque_limit=[np.inf, 60.0], keep_samples=True)  # fmt: skip
-    assert rrarm.sim.batch.NUMBA_AVAILABLE
+    assert rrarm.compiled.batch.NUMBA_AVAILABLE
     expected = np.concatenate([compiled.q.ravel(), compiled.qd.ravel(), compiled.error_norm.ravel(),
                                compiled.peak_torque.ravel()])  # fmt: skip
     np.testing.assert_allclose(np.load(out), expected, rtol=0, atol=1e-13)
@@ -121,7 +121,7 @@ def test_the_kernels_hot_loop_compiles_to_packed_simd_instructions():
 
     from numba import njit
 
-    from rrarm.sim import kernel as batch_kernel
+    from rrarm.compiled import kernel as batch_kernel
 
     @njit(error_model="numpy")
     def one_stage(value):

@@ -20,7 +20,7 @@ from rrarm.kinds.registry import BATCH_COMMAND
 from rrarm.kinds.references import REFERENCES
 from rrarm.studies.sweep import load_sweep, run_sweep
 from rrarm.control.adaptive import PROJECTION_MARGIN
-from rrarm.sim import kernel_laws, row_kernel
+from rrarm.compiled import kernel_laws, row_kernel
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -16,7 +16,7 @@ import rrarm
 PACKAGE = Path(rrarm.__file__).resolve().parent
 
 #: Lowest first; a module may import its own layer and the ones before it.
-LAYERS = ("model", "control", "sim", "analysis", "kinds", "config", "studies", "viz", "io", "grading", "cli", "app")
+LAYERS = ("model", "control", "sim", "compiled", "analysis", "kinds", "config", "studies", "viz", "io", "grading", "cli", "app")
 #: Methods of result objects that may import the display layer lazily.
 DISPLAY_HOOKS = {"_repr_html_", "animate"}
 

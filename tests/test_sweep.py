@@ -12,7 +12,7 @@ from helpers import rrarm_cli
 
 import rrarm
 from rrarm.studies.sweep import fallback_notice, load_sweep, run_sweep, sweep_parameters
-from rrarm.sim.kernel_folder import KERNEL_DIRECTORY_VARIABLE
+from rrarm.compiled.kernel_folder import KERNEL_DIRECTORY_VARIABLE
 
 REPO = Path(__file__).resolve().parents[1]
 

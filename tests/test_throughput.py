@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from rrarm.sim import kernel_folder, throughput
+from rrarm.compiled import kernel_folder, throughput
 from rrarm.sim.jit import NUMBA_AVAILABLE, num_threads
 
 
@@ -62,7 +62,7 @@ def test_a_batch_call_records_the_loops_rate_without_the_compilers_time(tmp_path
     # A fresh interpreter loads the kernel (from the cache, or compiling it) in its first call: about a second,
     # against about a millisecond for the 8,000 steps themselves. Timed with the load, the rate would be below
     # 1e5 steps/s.
-    code = ("import rrarm.sim.throughput as t; t.MIN_TIMED_SECONDS = 0.0\n"
+    code = ("import rrarm.compiled.throughput as t; t.MIN_TIMED_SECONDS = 0.0\n"
             "import numpy as np, rrarm\n"
             "rrarm.simulate_batch(rrarm.RRArm(g=9.81), np.tile([-1.0, 2.0], (8, 1)), [0.0, 0.0], 1.0)\n")  # fmt: skip
     env = {**os.environ, kernel_folder.KERNEL_DIRECTORY_VARIABLE: str(tmp_path)}
@@ -75,7 +75,7 @@ def test_a_batch_call_records_the_loops_rate_without_the_compilers_time(tmp_path
 
 def test_the_kernel_run_as_python_records_nothing(tmp_path):
     # NUMBA_DISABLE_JIT=1 runs the same code as plain Python, about 2,000 times slower: not the compiled rate.
-    code = ("import rrarm.sim.throughput as t; t.MIN_TIMED_SECONDS = 0.0\n"
+    code = ("import rrarm.compiled.throughput as t; t.MIN_TIMED_SECONDS = 0.0\n"
             "import numpy as np, rrarm\n"
             "from rrarm.sim.jit import COMPILING; assert not COMPILING\n"
             "rrarm.simulate_batch(rrarm.RRArm(g=9.81), np.tile([-1.0, 2.0], (8, 1)), [0.0, 0.0], 0.05)\n")  # fmt: skip

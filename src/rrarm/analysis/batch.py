@@ -1,4 +1,4 @@
-"""``simulate_batch``: the batch path's runs (:mod:`rrarm.sim.batch`) measured by the one metrics module.
+"""``simulate_batch``: the batch path's runs (:mod:`rrarm.compiled.batch`) measured by the one metrics module.
 
 The compiled kernel records every run's output samples; :func:`sample_metrics`
 turns them into the same metrics a single run gets from
@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.arm import RRArm
-from ..sim.batch import BatchSamples, run_batch
+from ..compiled.batch import BatchSamples, run_batch
 from .metrics import DEFAULT_STEADY_STATE_WINDOW, DEFAULT_TOLERANCE, BatchMetrics, sample_metrics
 
 __all__ = ["simulate_batch", "BatchResult", "measure_batch"]
@@ -164,7 +164,7 @@ def simulate_batch(arm: RRArm, q0, qd0, duration: float, *, tolerance: float = D
         ``qd_std`` (measurement noise per joint [rad], [rad/s], needs
         ``control_rate``) and ``noise_seed`` (per run); ``output_rate``
         [Hz]; ``singularity_threshold`` [m^2]; ``keep_samples`` (also keep q');
-        ``kinds`` (a :class:`rrarm.sim.batch.KernelKinds`: any controller and reference kind on the loop
+        ``kinds`` (a :class:`rrarm.compiled.batch.KernelKinds`: any controller and reference kind on the loop
         assembled from the kinds' rows, joint friction allowed in ``plant`` and ``model``; what
         ``rrarm sweep`` builds from a scenario with :func:`rrarm.studies.batch_runs.batch_spec`).
 

@@ -160,7 +160,7 @@ def _sweep_on_reference_path(sweep, args, out: Path) -> int:
 def cmd_sweep(args) -> int:
     from ..studies.cluster import dask_client
     from ..studies.sweep import fallback_notice, load_sweep, run_sweep
-    from ..sim.throughput import COMPILE_SECONDS, batch_seconds
+    from ..compiled.throughput import COMPILE_SECONDS, batch_seconds
     from ..io.folders import write_sweep
     from ..io.progress import ProgressBoard
 

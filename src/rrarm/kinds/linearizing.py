@@ -211,7 +211,7 @@ ROWS = (
         caption=_design_caption, describe=_design_description,
         noun="the operational-space controller",
         kernel=kernel_law("operational_space", lambda c: (*c.kp, *c.kd, c.damping, c.damping_band)),
-        # The exercise's own law also has the vectorized kernel (rrarm.sim.kernel): its arguments.
+        # The exercise's own law also has the vectorized kernel (rrarm.compiled.kernel): its arguments.
         batch=lambda s: {"kp": s.law.kp, "kd": s.law.kd, "damping": s.policy.damping, "damping_band": s.policy.band},
     ),
     Kind(

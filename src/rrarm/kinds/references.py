@@ -64,8 +64,8 @@ def _point_in_batch(point: FixedPoint) -> dict:
 
 
 def _compiled_references():
-    """The batch's scalar references, :mod:`rrarm.sim.kernel_references` (imported when a batch runs)."""
-    from ..sim import kernel_references
+    """The batch's scalar references, :mod:`rrarm.compiled.kernel_references` (imported when a batch runs)."""
+    from ..compiled import kernel_references
 
     return kernel_references
 

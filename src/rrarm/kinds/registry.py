@@ -31,13 +31,13 @@ ALL_PATHS = frozenset({RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND})
 
 @dataclass(frozen=True)
 class KernelForm:
-    """A kind's part of the compiled batch's loop for every kind (:mod:`rrarm.sim.row_kernel`).
+    """A kind's part of the compiled batch's loop for every kind (:mod:`rrarm.compiled.row_kernel`).
 
     Attributes
     ----------
     scalar : callable
-        ``scalar() -> function``: the kind's compiled scalar function, a law of :mod:`rrarm.sim.kernel_laws` or a
-        reference of :mod:`rrarm.sim.kernel_references` (whose docstring gives the row it reads), imported when
+        ``scalar() -> function``: the kind's compiled scalar function, a law of :mod:`rrarm.compiled.kernel_laws` or a
+        reference of :mod:`rrarm.compiled.kernel_references` (whose docstring gives the row it reads), imported when
         a batch is assembled (they load Numba, which ``import rrarm`` does not).
     parameters : callable
         ``parameters(built) -> sequence of float``: that row, from the built controller or reference.
@@ -113,7 +113,7 @@ class Kind:
         Keys a file must give (no defaults), and ``required_hint`` says where they come from.
     required_hint : str
     batch : callable or None
-        The vectorized exercise kernel's arguments (:mod:`rrarm.sim.kernel`) for a kind it runs:
+        The vectorized exercise kernel's arguments (:mod:`rrarm.compiled.kernel`) for a kind it runs:
         ``batch(controller_settings) -> dict`` (the exercise's law) or ``batch(reference) -> dict`` (a circle, a
         fixed point). A scenario whose kinds both have it, without friction, runs there; any other on ``kernel``.
     explorer : callable or None

@@ -121,14 +121,14 @@ def elbow_sign(ctrl) -> float:
 
 
 def compiled_laws():
-    """The batch's scalar laws, :mod:`rrarm.sim.kernel_laws` (they load Numba: imported when a batch runs)."""
-    from ..sim import kernel_laws
+    """The batch's scalar laws, :mod:`rrarm.compiled.kernel_laws` (they load Numba: imported when a batch runs)."""
+    from ..compiled import kernel_laws
 
     return kernel_laws
 
 
 def kernel_law(name: str, parameters, **options) -> KernelForm:
-    """The kind's law in the compiled batch: :mod:`rrarm.sim.kernel_laws`'s ``name`` reading ``parameters(built)``."""
+    """The kind's law in the compiled batch: :mod:`rrarm.compiled.kernel_laws`'s ``name`` reading ``parameters(built)``."""
     return KernelForm(lambda: getattr(compiled_laws(), name), parameters, **options)
 
 

@@ -9,7 +9,7 @@ class (24 GiB, 2 cores): a single run keeps up to a million output samples
 The per-unit costs are measured on the project's 2-core machine and only
 turn counts into the time quoted in a message; the limits are on counts.
 The compiled batch's rate is this machine's own once one of its calls has
-been timed (:mod:`rrarm.sim.throughput`).
+been timed (:mod:`rrarm.compiled.throughput`).
 """
 
 from __future__ import annotations

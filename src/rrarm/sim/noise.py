@@ -7,7 +7,7 @@ outputs 4k .. 4k + 3 of a SplitMix64 generator seeded with the run's seed
 (Steele, Lea and Flood 2014, the generator of Java's SplittableRandom).
 So a single run and the same run inside a batch, whichever block or thread
 computes it, see the same noise: :func:`standard_normals` is compiled as it
-is for the batch kernel (:mod:`rrarm.sim.kernel`) and runs on NumPy arrays
+is for the batch kernel (:mod:`rrarm.compiled.kernel`) and runs on NumPy arrays
 here.
 """
 

@@ -26,7 +26,7 @@ from ..analysis.metrics import DEFAULT_STEADY_STATE_WINDOW, DEFAULT_TOLERANCE
 from ..control.controllers import DEFAULT_KD, DEFAULT_KP
 from ..control.references import Circle
 from ..model.arm import RIGID_BODY_PARAMETERS, RRArm
-from ..sim.batch import DEFAULT_BATCH_STEP, KernelKinds
+from ..compiled.batch import DEFAULT_BATCH_STEP, KernelKinds
 from ..sim.loop import DEFAULT_OUTPUT_RATE, DEFAULT_SINGULARITY_THRESHOLD
 from ..kinds.keys import FieldError, Key
 from ..kinds.controllers import CONTROLLERS

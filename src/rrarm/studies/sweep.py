@@ -59,7 +59,7 @@ import numpy as np
 from ..analysis.metrics import METRIC_COLUMNS
 from ..control.references import reference_workspace_problem
 from ..sim.limits import duration_text, sample_count
-from ..sim.throughput import batch_seconds
+from ..compiled.throughput import batch_seconds
 from .batch_runs import DEFAULT_BATCH_STEP, batch_kernel, batch_spec, kind_variation_keys, vary_kinds
 from ..kinds.keys import FieldError
 from ..config.toml import Table, read_toml

@@ -24,7 +24,7 @@ for constant damping). The variant is a constant inside the compiled code,
 so the exercise's loop carries no trace of the damped solve.
 
 Each call times its loop, the compile or the load from the cache apart,
-and records the rate for the time estimates (:mod:`rrarm.sim.throughput`).
+and records the rate for the time estimates (:mod:`rrarm.compiled.throughput`).
 
 The formulas are the closed forms of :class:`rrarm.RRArm` and
 :class:`rrarm.OperationalSpaceController` on scalars; the conformance tests
@@ -38,11 +38,11 @@ import time
 
 import numpy as np
 
-from .jit import COMPILING, njit, num_threads
-from .loop import ANGLE_LIMIT, STATUSES
-from .noise import NORMALS_PER_TICK
+from ..sim.jit import COMPILING, njit, num_threads
+from ..sim.loop import ANGLE_LIMIT, STATUSES
+from ..sim.noise import NORMALS_PER_TICK
 from .throughput import record_steps_per_second
-from .trig import SINCOS_MAX_ARGUMENT, sincos
+from ..sim.trig import SINCOS_MAX_ARGUMENT, sincos
 
 __all__ = ["KERNEL_ROWS", "run_kernel", "STATUS_NAMES", "LANES"]
 

@@ -1,4 +1,4 @@
-"""The compiled batch for every kind: the loop of :mod:`rrarm.sim.row_loop` with dispatchers assembled from the rows.
+"""The compiled batch for every kind: the loop of :mod:`rrarm.compiled.row_loop` with dispatchers assembled from the rows.
 
 Every controller and reference kind's row names its compiled function
 (:attr:`rrarm.kinds.registry.Kind.kernel`, a :class:`rrarm.kinds.registry.KernelForm`);
@@ -11,7 +11,7 @@ served from a stale cache: a second process, or a second ``rrarm sweep``,
 loads the compiled code from disk in well under a second.
 
 The exercise's own law on a circle or a fixed point, without friction, runs
-on the vectorized kernel (:mod:`rrarm.sim.kernel`, four runs per instruction);
+on the vectorized kernel (:mod:`rrarm.compiled.kernel`, four runs per instruction);
 every other kind runs here, one run at a time per thread.
 """
 
@@ -26,15 +26,17 @@ from pathlib import Path
 
 import numpy as np
 
-from .jit import COMPILING, NUMBA_AVAILABLE, num_threads
+from ..sim.jit import COMPILING, NUMBA_AVAILABLE, num_threads
 from .kernel_folder import KERNEL_DIRECTORY_VARIABLE, kernel_directory, replace_file
 from .throughput import record_steps_per_second
 
 __all__ = ["assemble", "run_rows", "kernel_directory", "KERNEL_DIRECTORY_VARIABLE"]
 
 _HERE = Path(__file__).resolve().parent
+_SIM = _HERE.parent / "sim"
 # The sources the assembled module compiles from: a change to any of them is a new module.
-_SOURCES = ("row_loop.py", "kernel_arm.py", "kernel_laws.py", "kernel_references.py", "jit.py", "loop.py", "noise.py")
+_SOURCES = (_HERE / "row_loop.py", _HERE / "kernel_arm.py", _HERE / "kernel_laws.py", _HERE / "kernel_references.py",
+            _SIM / "jit.py", _SIM / "loop.py", _SIM / "noise.py")  # fmt: skip
 _loaded: dict = {}
 
 
@@ -51,7 +53,7 @@ def _dispatcher(name: str, signature: str, forms: list, what: str) -> list[str]:
 
 def _source(laws: list[str], references: list[str]) -> str:
     """The assembled module's source: the loop, then imports of the rows' functions and the two dispatchers."""
-    lines = [(_HERE / "row_loop.py").read_text(), "", "# ---- assembled from the kinds' rows by rrarm.sim.row_kernel"]
+    lines = [(_HERE / "row_loop.py").read_text(), "", "# ---- assembled from the kinds' rows by rrarm.compiled.row_kernel"]
     for name, functions in (("law_at", laws), ("reference_at", references)):
         for i, target in enumerate(functions):
             module, function = target.split(":")
@@ -72,12 +74,12 @@ def assemble(laws: list[str], references: list[str]):
     Returns
     -------
     module
-        With ``run_range`` (:mod:`rrarm.sim.row_loop`).
+        With ``run_range`` (:mod:`rrarm.compiled.row_loop`).
     """
     source = _source(laws, references)
     digest = hashlib.sha256(source.encode())
-    for name in _SOURCES[1:]:
-        digest.update((_HERE / name).read_bytes())
+    for source_file in _SOURCES[1:]:
+        digest.update(source_file.read_bytes())
     if NUMBA_AVAILABLE:
         import numba
 
@@ -113,19 +115,19 @@ def run_rows(module, law: int, path: int, states: int, C, R, P, M, LIM, Y0, nois
     C, R : ndarray, shape (N, wc), (N, wr)
         The law's and the reference's parameter rows.
     P, M : ndarray, shape (N, 12)
-        Plant and model (:data:`rrarm.sim.kernel_arm.ARM_ROW`).
+        Plant and model (:data:`rrarm.compiled.kernel_arm.ARM_ROW`).
     LIM : ndarray, shape (N, 6)
         Torque limits [N m] (inf for none), then the noise deviations of q1, q2 [rad], q1', q2' [rad/s].
     Y0 : ndarray, shape (N, 4 + states)
         Initial state, with the law's.
     noise : ndarray, shape (N, NORMALS_PER_TICK * ticks), or None
     n_steps, h, hold_every, stride, threshold, keep
-        As :func:`rrarm.sim.kernel.run_kernel`.
+        As :func:`rrarm.compiled.kernel.run_kernel`.
 
     Returns
     -------
     tuple
-        As :func:`rrarm.sim.kernel.run_kernel`, then the law's state at the samples, shape (N, K_out + 1, states)
+        As :func:`rrarm.compiled.kernel.run_kernel`, then the law's state at the samples, shape (N, K_out + 1, states)
         (or (1, 1, states) unless ``keep``).
     """
     n = C.shape[0]

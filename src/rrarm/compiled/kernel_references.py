@@ -1,4 +1,4 @@
-"""Every reference kind on scalars, for the compiled loop of every kind (:mod:`rrarm.sim.row_kernel`).
+"""Every reference kind on scalars, for the compiled loop of every kind (:mod:`rrarm.compiled.row_kernel`).
 
 Each reference is ``reference(t, r, out)``: the task reference at time ``t`` [s]
 written into ``out`` = (p_x, p_y, p_x', p_y', p_x'', p_y'') [m, m/s, m/s^2],
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from .jit import njit
+from ..sim.jit import njit
 
 __all__ = ["circle", "point", "segment", "ellipse", "lemniscate", "excitation"]
 

@@ -1,14 +1,14 @@
 """The loop of the compiled batch for every kind: fixed-step RK4, one run at a time, threads over the runs.
 
-This file is the loop's source, not a module to import: :mod:`rrarm.sim.row_kernel`
+This file is the loop's source, not a module to import: :mod:`rrarm.compiled.row_kernel`
 appends to it the two dispatchers assembled from the kinds' rows
-(``law_at`` calls the controller kind's law of :mod:`rrarm.sim.kernel_laws`,
-``reference_at`` the reference kind's function of :mod:`rrarm.sim.kernel_references`)
+(``law_at`` calls the controller kind's law of :mod:`rrarm.compiled.kernel_laws`,
+``reference_at`` the reference kind's function of :mod:`rrarm.compiled.kernel_references`)
 and compiles the whole as one module, cached on disk. The placeholders below
 keep this file valid Python for the linters; the assembled module replaces them.
 
 The loop is the single-run fixed-step loop of :mod:`rrarm.sim.fixed_step`, rule
-for rule, as the exercise's vectorized kernel (:mod:`rrarm.sim.kernel`) is: the
+for rule, as the exercise's vectorized kernel (:mod:`rrarm.compiled.kernel`) is: the
 controller at every RK4 stage (its state, if it has one, integrated with the
 arm), or at the ticks on the measured state (true state plus the run's standard
 normals times its noise deviations) with its saturated demand held; after every
@@ -23,7 +23,7 @@ import math
 import numpy as np
 
 from rrarm.sim.jit import njit
-from rrarm.sim.kernel_arm import L1, L2, forward_dynamics, tip, trig
+from rrarm.compiled.kernel_arm import L1, L2, forward_dynamics, tip, trig
 from rrarm.sim.loop import ANGLE_LIMIT
 from rrarm.sim.noise import NORMALS_PER_TICK
 
@@ -32,12 +32,12 @@ __all__ = ["run_range"]
 
 def law_at(index, y, tr, rate, ref, c, model):  # pragma: no cover - replaced by the assembled dispatcher
     """The law of controller kind ``index``: (tau1, tau2) demanded at state ``y`` (trig ``tr``), its state's rate into ``rate``."""
-    raise NotImplementedError("row_loop.py is compiled by rrarm.sim.row_kernel, which assembles law_at from the rows")
+    raise NotImplementedError("row_loop.py is compiled by rrarm.compiled.row_kernel, which assembles law_at from the rows")
 
 
 def reference_at(index, t, r, out):  # pragma: no cover - replaced by the assembled dispatcher
     """The reference of reference kind ``index`` at ``t`` into ``out`` (p, p', p'')."""
-    raise NotImplementedError("row_loop.py is compiled by rrarm.sim.row_kernel, which assembles reference_at")
+    raise NotImplementedError("row_loop.py is compiled by rrarm.compiled.row_kernel, which assembles reference_at")
 
 
 @njit(error_model="numpy")
@@ -146,7 +146,7 @@ def _run(run, law, path, nz, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every,
 @njit(cache=True, nogil=True, error_model="numpy")
 def run_range(first, last, law, path, nz, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride, threshold, keep,
               held, final_state, stats, errors, demands, trig_q2, angles, rates, states):  # fmt: skip
-    """Runs ``first .. last - 1``; the arguments are :func:`rrarm.sim.row_kernel.run_rows`'s."""
+    """Runs ``first .. last - 1``; the arguments are :func:`rrarm.compiled.row_kernel.run_rows`'s."""
     for run in range(first, last):
         _run(run, law, path, nz, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, held,
              final_state, stats, errors, demands, trig_q2, angles, rates, states)  # fmt: skip

@@ -5,7 +5,7 @@ A constant rate measured on one machine is off by a factor of three or more on
 another (an AVX-512 core against a Zen 1 core that splits each 256-bit
 instruction in two), so every batch call long enough to time well records the
 rate it reached, RK4 steps of all its runs per second, beside the compiled
-kernels (:func:`rrarm.sim.kernel_folder.kernel_directory`); the next estimate
+kernels (:func:`rrarm.compiled.kernel_folder.kernel_directory`); the next estimate
 uses the median of the last few. Compiling the kernel, or loading it from the
 cache, is timed apart (a call over no runs first), so the rate is the loop's.
 
@@ -20,7 +20,7 @@ import math
 import statistics
 
 from .kernel_folder import kernel_directory, replace_file
-from .limits import duration_text
+from ..sim.limits import duration_text
 
 __all__ = ["measured_steps_per_second", "record_steps_per_second", "THROUGHPUT_FILE", "MIN_TIMED_SECONDS",
            "batch_seconds", "batch_steps_per_second", "BATCH_STEPS_PER_SECOND", "ROWS_STEPS_PER_SECOND",
@@ -93,7 +93,7 @@ def record_steps_per_second(kernel: str, threads: int, steps: float, seconds: fl
 # ---------------------------------------------------------------- what a batch will take
 
 #: RK4 steps per second the compiled batch makes over all runs on the project's two Zen 1 cores, for the
-#: estimates of a machine that has recorded none of its own (rrarm.sim.throughput). Measured: 6.4e6 in
+#: estimates of a machine that has recorded none of its own (rrarm.compiled.throughput). Measured: 6.4e6 in
 #: benchmarks/bench_sim.py (10,000 runs of 1 s), 5.3e6 in benchmarks/bench_kinds.py (400 runs of 10 s); the
 #: previous machine's AVX-512 cores made 2.0e7.
 BATCH_STEPS_PER_SECOND = 6.0e6
@@ -101,7 +101,7 @@ BATCH_STEPS_PER_SECOND = 6.0e6
 #: The same loop in plain Python, where Numba cannot load (measured: 8,400-10,100 run-steps/s, 8-32 runs of 1 s).
 FALLBACK_STEPS_PER_SECOND = 1.0e4
 
-#: RK4 steps per second of the loop of every kind (rrarm.sim.row_kernel), one run per thread, on two cores
+#: RK4 steps per second of the loop of every kind (rrarm.compiled.row_kernel), one run per thread, on two cores
 #: (benchmarks/bench_kinds.py: 0.64-1.09e6 over the kinds, 400 runs of 10 s, on the Zen 1 cores; 0.74-1.12e6
 #: on the previous machine's).
 ROWS_STEPS_PER_SECOND = 8.0e5
@@ -128,7 +128,7 @@ def batch_steps_per_second(kernel: str, *, compiled: bool = True) -> float:
     """RK4 steps per second, over all runs, that :func:`batch_seconds` assumes for ``kernel``."""
     if not compiled:
         return FALLBACK_STEPS_PER_SECOND
-    from .jit import num_threads  # here, not above: importing rrarm loads no Numba
+    from ..sim.jit import num_threads  # here, not above: importing rrarm loads no Numba
 
     measured = measured_steps_per_second(kernel, num_threads())
     if measured is not None:

@@ -8,7 +8,7 @@ noise, and any singularity policy. Every parameter may differ per run:
 pass arrays of length N, or scalars that apply to all. With ``kinds``
 (:class:`KernelKinds`) the runs are any registered controller and reference
 kind instead, joint friction included, on the loop assembled from the kinds'
-rows (:mod:`rrarm.sim.row_kernel`).
+rows (:mod:`rrarm.compiled.row_kernel`).
 
 The integration is classical RK4 with a fixed step ``step``; the controller
 is evaluated at every RK4 stage (continuous control) or, with
@@ -20,7 +20,7 @@ run by run.
 
 This module checks the arguments, packs them into the kernel's parameter
 matrix and returns the runs' samples (:class:`BatchSamples`); the loop
-itself is :mod:`rrarm.sim.kernel`, compiled by Numba (SIMD across runs,
+itself is :mod:`rrarm.compiled.kernel`, compiled by Numba (SIMD across runs,
 parallel over blocks of runs, cached on disk so later processes do not
 recompile). Without Numba the same code runs in plain Python: correct, and
 much slower. :func:`rrarm.simulate_batch` measures the samples with the
@@ -37,12 +37,12 @@ import numpy as np
 from ..control.controllers import DEFAULT_KD, DEFAULT_KP
 from ..control.references import Circle
 from ..model.arm import ARM_PARAMETERS, FRICTION_PARAMETERS, RIGID_BODY_PARAMETERS, RRArm
-from .jit import NUMBA_AVAILABLE
+from ..sim.jit import NUMBA_AVAILABLE
 from .kernel import KERNEL_ROWS, STATUS_NAMES, run_kernel
-from .limits import batch_size_problem
-from .loop import DEFAULT_FIXED_STEP, DEFAULT_OUTPUT_RATE, DEFAULT_SINGULARITY_THRESHOLD
-from .noise import MAX_SEED, NORMALS_PER_TICK, standard_normals
-from .trig import SINCOS_MAX_ARGUMENT
+from ..sim.limits import batch_size_problem
+from ..sim.loop import DEFAULT_FIXED_STEP, DEFAULT_OUTPUT_RATE, DEFAULT_SINGULARITY_THRESHOLD
+from ..sim.noise import MAX_SEED, NORMALS_PER_TICK, standard_normals
+from ..sim.trig import SINCOS_MAX_ARGUMENT
 
 __all__ = ["run_batch", "BatchSamples", "KernelKinds", "NUMBA_AVAILABLE", "ARM_FIELDS", "KINDS_ARM_FIELDS",
            "DEFAULT_BATCH_STEP"]

@@ -1,4 +1,4 @@
-"""The arm on scalars, for the compiled loop of every kind (:mod:`rrarm.sim.row_kernel`).
+"""The arm on scalars, for the compiled loop of every kind (:mod:`rrarm.compiled.row_kernel`).
 
 An arm is one row of :data:`ARM_ROW` values: its link lengths, its base
 parameters (:data:`rrarm.model.regressor.BASE_PARAMETERS`, the only
@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from .jit import njit
+from ..sim.jit import njit
 
 __all__ = ["ARM_ROW", "arm_rows", "trig", "tip", "jacobian", "jacobian_dot_times", "inverse_dynamics",
            "forward_dynamics", "gravity", "inverse_kinematics", "joint_reference", "wrap", "solve"]  # fmt: skip

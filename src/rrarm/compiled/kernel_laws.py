@@ -1,15 +1,15 @@
-"""Every controller kind's law on scalars, for the compiled loop of every kind (:mod:`rrarm.sim.row_kernel`).
+"""Every controller kind's law on scalars, for the compiled loop of every kind (:mod:`rrarm.compiled.row_kernel`).
 
 Each law is ``law(y, tr, rate, ref, c, model) -> (tau1, tau2)``:
 
 * ``y``: the measured state, shape (4 + nz,): q1, q2 [rad], q1', q2' [rad/s], then the law's own state
   (an adaptive law's estimates);
-* ``tr``: :func:`rrarm.sim.kernel_arm.trig` of the measured q1, q2 (the loop computes it once per stage for
+* ``tr``: :func:`rrarm.compiled.kernel_arm.trig` of the measured q1, q2 (the loop computes it once per stage for
   the law and the plant: the sines and cosines are most of a stage's cost);
 * ``rate``: where a law with state writes that state's derivative, shape (nz,);
 * ``ref``: the task reference at this instant, p_ref, p_ref', p_ref'' (x, y each) [m, m/s, m/s^2];
 * ``c``: the law's parameters, the row its kind packs (:attr:`rrarm.kinds.registry.KernelForm.parameters`);
-* ``model``: the controller's model of the arm, a row of :data:`rrarm.sim.kernel_arm.ARM_ROW`.
+* ``model``: the controller's model of the arm, a row of :data:`rrarm.compiled.kernel_arm.ARM_ROW`.
 
 They are the NumPy laws of :mod:`rrarm.control` written out, formula for
 formula; a kind's row names its function here, and the loop is assembled
@@ -22,9 +22,8 @@ from __future__ import annotations
 
 import math
 
-from .jit import njit
-from .kernel_arm import (VC, gravity, inverse_dynamics, jacobian, jacobian_dot_times, joint_reference, solve, tip,
-                         wrap)  # fmt: skip
+from ..sim.jit import njit
+from .kernel_arm import VC, gravity, inverse_dynamics, jacobian, jacobian_dot_times, joint_reference, solve, tip, wrap
 
 __all__ = ["operational_space", "joint_computed_torque", "operational_pd", "joint_pd", "adaptive_operational",
            "adaptive_joint", "sliding_mode", "PROJECTION_MARGIN"]  # fmt: skip
