@@ -42,11 +42,11 @@ steady_state_window = 0.5
 
 
 def test_the_assembled_loop_has_one_branch_per_row_and_its_name_hashes_what_it_compiles(tmp_path, monkeypatch):
-    laws = [k.kernel.function for k in CONTROLLERS if k.kernel is not None]
-    references = [k.kernel.function for k in REFERENCES if k.kernel is not None]
+    laws = [k.backends.rows.function for k in CONTROLLERS if k.backends.rows is not None]
+    references = [k.backends.rows.function for k in REFERENCES if k.backends.rows is not None]
     # Every kind the batch runs has its compiled form, and only those (the interaction laws run on `rrarm run`).
     for registry in (CONTROLLERS, REFERENCES):
-        assert all((k.kernel is not None) == (BATCH_COMMAND in k.paths) for k in registry)
+        assert all((k.backends.rows is not None) == (BATCH_COMMAND in k.paths) for k in registry)
     source = row_kernel._source(laws, references)
     for i, target in enumerate(laws):
         module, function = target.split(":")

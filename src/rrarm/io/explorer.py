@@ -75,7 +75,7 @@ def explorer_config(scenario: Scenario) -> dict:
                             f"{steps:,.0f} RK4 steps of 1 ms on every slider move; the page takes at most "
                             f"{MAX_EXPLORER_STEPS:,} ({MAX_EXPLORER_STEPS / 1000:g} s): shorten the run")  # fmt: skip
     # The kind's row says how the page takes it (require_path has refused the kinds the page does not run).
-    ref = reference_kind(scenario.reference).explorer(scenario.reference)
+    ref = reference_kind(scenario.reference).backends.explorer(scenario.reference)
     kp, kd = scenario.kp[0], scenario.kd[0]
     wn = math.sqrt(kp)
     c = scenario.controller

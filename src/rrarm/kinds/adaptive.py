@@ -12,7 +12,7 @@ from ..analysis.verdict import Check
 from ..control.adaptive import AdaptiveController, DEFAULT_ADAPTATION_GAIN, DEFAULT_ADAPTIVE_KD, DEFAULT_SLIDING_GAIN
 from ..model.regressor import BASE_PARAMETERS
 from .keys import FieldError, Key
-from .registry import KernelForm, Kind
+from .registry import Backends, KernelForm, Kind
 from .shared import (ELBOW_KEY, RUN_AND_BATCH, Theory, check_elbow, elbow_sign, given, kd_key, kernel_law, pair_text, positive_pair, set_field)  # fmt: skip
 
 __all__ = ['AdaptiveOperationalSettings', 'AdaptiveJointSettings', 'ENERGY_BALANCE_TOLERANCE', 'adaptive_checks', 'ROWS']
@@ -140,10 +140,11 @@ ROWS = (
         doc="Slotine-Li adaptive control with q_r' = J^-1 (p_ref' + Lambda e): the estimates of the nine base "
             "parameters are the controller's state, integrated with the arm.",
         settings=AdaptiveOperationalSettings, keys=_ADAPTIVE_KEYS, build=_adaptive_build("task"),
-        paths=RUN_AND_BATCH, kernel=_adaptive_law("adaptive_operational"),
+        paths=RUN_AND_BATCH, 
         theory="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks,
         caption=_adaptive_caption, describe=_adaptive_description,
         noun="the operational-space adaptive controller", sampled_control=False,
+        backends=Backends(rows=_adaptive_law("adaptive_operational")),
     ),
     Kind(
         example={"kd": 10.0, "sliding_gain": 5.0, "adaptation_gain": [1.0, 1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5, 0.5], "projection": False, "elbow": "up"},
@@ -151,9 +152,10 @@ ROWS = (
         name="adaptive_joint", title="Slotine-Li adaptive control, joint space",
         doc="Slotine-Li adaptive control on the joint reference from inverse kinematics.",
         settings=AdaptiveJointSettings, keys=(*_ADAPTIVE_KEYS, ELBOW_KEY), build=_adaptive_build("joint"),
-        paths=RUN_AND_BATCH, kernel=_adaptive_law("adaptive_joint"),
+        paths=RUN_AND_BATCH, 
         theory="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks,
         caption=_adaptive_caption, describe=_adaptive_description,
         noun="the joint-space adaptive controller", sampled_control=False,
+        backends=Backends(rows=_adaptive_law("adaptive_joint")),
     ),
 )  # fmt: skip

@@ -19,7 +19,7 @@ from ..control.controllers import (DEFAULT_DAMPING_RATIO, DEFAULT_NATURAL_FREQUE
                                    OperationalSpaceController, forced_premise, gains_from_natural_frequency, wrap_angle)  # fmt: skip
 from ..control.singularity import DEFAULT_DAMPING_BAND, SINGULARITY_POLICIES, SingularityPolicy
 from .keys import FieldError, Key
-from .registry import ALL_PATHS, Kind
+from .registry import Backends, ALL_PATHS, Kind
 from .shared import (ELBOW_KEY, RUN_AND_BATCH, Theory, WN_KEY, ZETA_KEY, check_elbow, continuous, elbow_sign, exact_model, gain_features, kd_key, kernel_law, kp_key, pair_text, positive_pair, set_field)  # fmt: skip
 
 __all__ = ['OperationalSpaceSettings', 'JointComputedTorqueSettings', 'ROWS']
@@ -210,9 +210,12 @@ ROWS = (
         checks=_linearizing_checks("task"),
         caption=_design_caption, describe=_design_description,
         noun="the operational-space controller",
-        kernel=kernel_law("operational_space", lambda c: (*c.kp, *c.kd, c.damping, c.damping_band)),
-        # The exercise's own law also has the vectorized kernel (rrarm.compiled.kernel): its arguments.
-        batch=lambda s: {"kp": s.law.kp, "kd": s.law.kd, "damping": s.policy.damping, "damping_band": s.policy.band},
+        
+        
+        # The exercise's own law also runs on the vectorized kernel (rrarm.compiled.kernel): its arguments.
+        backends=Backends(rows=kernel_law("operational_space", lambda c: (*c.kp, *c.kd, c.damping, c.damping_band)),
+                          vectorized=lambda s: {"kp": s.law.kp, "kd": s.law.kd, "damping": s.policy.damping,
+                                                "damping_band": s.policy.band}),
     ),
     Kind(
         example={"kp": [25.0, 36.0], "kd": [10.0, 12.0], "elbow": "up"},
@@ -229,6 +232,7 @@ ROWS = (
         checks=_linearizing_checks("joint"),
         caption=_design_caption, describe=_design_description,
         noun="the joint computed-torque controller",
-        kernel=kernel_law("joint_computed_torque", lambda c: (*c.kp, *c.kd, elbow_sign(c))),
+        
+        backends=Backends(rows=kernel_law("joint_computed_torque", lambda c: (*c.kp, *c.kd, elbow_sign(c)))),
     ),
 )  # fmt: skip

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 
 from ..control.controllers import (JointPDController, OperationalSpacePDController)  # fmt: skip
-from .registry import Kind
+from .registry import Backends, Kind
 from .shared import (ELBOW_KEY, RUN_AND_BATCH, Theory, check_elbow, elbow_sign, gain_features, gains_caption, given, kd_key, kernel_law, kp_key, law_default, pair_text, positive_pair, set_field)  # fmt: skip
 
 __all__ = ['OperationalPDSettings', 'JointPDSettings', 'ROWS']
@@ -60,7 +60,8 @@ ROWS = (
         theory="tracking only", checks=_tracking_only,
         caption=gains_caption, describe=None,
         noun="the Jacobian-transpose PD controller",
-        kernel=kernel_law("operational_pd", lambda c: (*c.kp, *c.kd)),
+        
+        backends=Backends(rows=kernel_law("operational_pd", lambda c: (*c.kp, *c.kd))),
     ),
     Kind(
         example={"kp": [200.0, 100.0], "kd": [40.0, 20.0], "elbow": "up"},
@@ -77,6 +78,7 @@ ROWS = (
         theory="tracking only", checks=_tracking_only,
         caption=gains_caption, describe=lambda ctrl: {"elbow": ctrl.elbow},
         noun="the joint PD controller",
-        kernel=kernel_law("joint_pd", lambda c: (*c.kp, *c.kd, elbow_sign(c))),
+        
+        backends=Backends(rows=kernel_law("joint_pd", lambda c: (*c.kp, *c.kd, elbow_sign(c)))),
     ),
 )  # fmt: skip

@@ -21,7 +21,7 @@ from ..analysis.data_quality import CONDITION_ALLOWANCE, excitation_checks
 from ..control.excitation import FourierExcitation
 from ..control.references import Circle, Ellipse, FixedPoint, Lemniscate, Segment
 from .keys import Key
-from .registry import BATCH_COMMAND, EXPLORER_COMMAND, RUN_COMMAND, KernelForm, Kind, Registry
+from .registry import Backends, BATCH_COMMAND, EXPLORER_COMMAND, RUN_COMMAND, KernelForm, Kind, Registry
 
 __all__ = ["REFERENCES", "reference_kind", "DIRECTIONS"]
 
@@ -97,9 +97,11 @@ REFERENCES.add(Kind(
           Key("omega", "number", "angular speed, > 0", "rad/s", default=1.0), *_phase(), _direction()),
     paths=frozenset({RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND}),
     theory="tracking: the verdict's settling, final and steady-state error",
-    noun="a circle reference", tracking=True, convert=_clockwise, batch=_circle_in_batch,
-    explorer=_circle_on_page,
-    kernel=_kernel("circle", lambda c: (*c.center, c.radius, c.signed_omega, c.phase)),
+    noun="a circle reference", tracking=True, convert=_clockwise, 
+    
+    
+        backends=Backends(vectorized=_circle_in_batch, explorer=_circle_on_page,
+                          rows=_kernel("circle", lambda c: (*c.center, c.radius, c.signed_omega, c.phase))),
 ))  # fmt: skip
 REFERENCES.add(Kind(
     example={"point": [1.0, 1.0]},
@@ -108,9 +110,11 @@ REFERENCES.add(Kind(
     keys=(Key("point", "pair", "target (x, y)", "m", default=(1.0, 1.0), what="target (x, y) in m"),),
     paths=frozenset({RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND}),
     theory="tracking (regulation)",
-    noun="a fixed-point reference", tracking=True, batch=_point_in_batch,
-    explorer=lambda point: {"type": "point", "point": list(point.point)},
-    kernel=_kernel("point", lambda p: p.point),
+    noun="a fixed-point reference", tracking=True, 
+    
+    
+        backends=Backends(vectorized=_point_in_batch, explorer=lambda point: {"type": "point", "point": list(point.point)},
+                          rows=_kernel("point", lambda p: p.point)),
 ))  # fmt: skip
 REFERENCES.add(Kind(
     example={"start": [1.0, 0.0], "end": [1.0, 1.0], "travel_time": 2.0, "start_time": 0.0},
@@ -122,7 +126,8 @@ REFERENCES.add(Kind(
           Key("travel_time", "number", "time from start to end", "s", default=2.0, field="duration"),
           Key("start_time", "number", "when the motion starts", "s", default=0.0, field="t0")),
     paths=_ALL, theory="tracking", noun="a segment reference", tracking=True,
-    kernel=_kernel("segment", lambda s: (*s.start, *s.end, s.duration, s.t0)),
+    
+        backends=Backends(rows=_kernel("segment", lambda s: (*s.start, *s.end, s.duration, s.t0))),
 ))  # fmt: skip
 REFERENCES.add(Kind(
     example={"center": [1.0, 1.0], "semi_axes": [0.6, 0.3], "omega": 1.0, "phase_deg": 0.0, "rotation_deg": 30.0, "direction": "clockwise"},
@@ -137,8 +142,9 @@ REFERENCES.add(Kind(
               field="rotation", what="angle of the ellipse's axis, rad"),
           _direction()),
     paths=_ALL, theory="tracking", noun="an ellipse reference", tracking=True, convert=_clockwise,
-    kernel=_kernel("ellipse", lambda e: (*e.center, *e.semi_axes, -e.omega if e.clockwise else e.omega, e.phase,
-                                         e.rotation)),
+    
+        backends=Backends(rows=_kernel("ellipse", lambda e: (*e.center, *e.semi_axes, -e.omega if e.clockwise else e.omega, e.phase,
+                                         e.rotation))),
 ))  # fmt: skip
 REFERENCES.add(Kind(
     example={"center": [1.2, 0.6], "half_width": 0.5, "half_height": 0.6, "omega": 0.8, "phase_deg": 0.0},
@@ -148,7 +154,8 @@ REFERENCES.add(Kind(
           Key("half_height", "number", "half the height", "m", default=0.6),
           Key("omega", "number", "parameter speed, > 0", "rad/s", default=0.8), *_phase()),
     paths=_ALL, theory="tracking", noun="a lemniscate reference", tracking=True,
-    kernel=_kernel("lemniscate", lambda m: (*m.center, m.half_width, m.half_height, m.omega, m.phase)),
+    
+        backends=Backends(rows=_kernel("lemniscate", lambda m: (*m.center, m.half_width, m.half_height, m.omega, m.phase))),
 ))  # fmt: skip
 
 
@@ -177,8 +184,9 @@ REFERENCES.add(Kind(
     builds=FourierExcitation,
     noun="an excitation trajectory", tracking=False, required=("period", "offset_rad", "sine_rad_s", "cosine_rad_s"),
     required_hint="(`rrarm excitation` designs them)",
-    kernel=_kernel("excitation", lambda e: (e.l1, e.l2, e.period, *e.offset, e.harmonics, *np.ravel(e.sine),
-                                            *np.ravel(e.cosine))),
+    
+        backends=Backends(rows=_kernel("excitation", lambda e: (e.l1, e.l2, e.period, *e.offset, e.harmonics, *np.ravel(e.sine),
+                                            *np.ravel(e.cosine)))),
 ))  # fmt: skip
 
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 from .keys import Key
 
-__all__ = ["Kind", "KernelForm", "Registry", "RUN_COMMAND", "BATCH_COMMAND", "EXPLORER_COMMAND", "ALL_PATHS"]
+__all__ = ["Kind", "Backends", "KernelForm", "Registry", "RUN_COMMAND", "BATCH_COMMAND", "EXPLORER_COMMAND", "ALL_PATHS"]
 
 #: The commands of the three execution paths (:mod:`rrarm.studies.paths`).
 RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND = "rrarm run", "rrarm sweep", "rrarm explore"
@@ -59,6 +59,29 @@ class KernelForm:
         function = self.scalar()
         plain = getattr(function, "py_func", function)  # a Numba dispatcher's Python function
         return f"{plain.__module__}:{plain.__name__}"
+
+
+@dataclass(frozen=True)
+class Backends:
+    """The back-ends that run a kind besides ``rrarm run``'s reference path, each by the name of what it is.
+
+    Attributes
+    ----------
+    vectorized : callable or None
+        The exercise's vectorized kernel (:mod:`rrarm.compiled.kernel`, four runs per instruction), for a kind
+        it runs: ``vectorized(controller_settings) -> dict`` of its arguments (the exercise's law), or
+        ``vectorized(reference) -> dict`` (a circle, a fixed point). A scenario whose kinds both have it, without
+        friction, runs there; any other batch runs on ``rows``.
+    rows : KernelForm or None
+        The kind in the compiled loop of every kind (:mod:`rrarm.compiled.row_kernel`); a kind with one is run
+        by ``rrarm sweep``.
+    explorer : callable or None
+        ``explorer(built) -> dict``: the explorer page's configuration of the kind, where the page runs it.
+    """
+
+    vectorized: Callable | None = None
+    rows: KernelForm | None = None
+    explorer: Callable | None = None
 
 
 @dataclass(frozen=True)
@@ -112,14 +135,8 @@ class Kind:
     required : tuple of str
         Keys a file must give (no defaults), and ``required_hint`` says where they come from.
     required_hint : str
-    batch : callable or None
-        The vectorized exercise kernel's arguments (:mod:`rrarm.compiled.kernel`) for a kind it runs:
-        ``batch(controller_settings) -> dict`` (the exercise's law) or ``batch(reference) -> dict`` (a circle, a
-        fixed point). A scenario whose kinds both have it, without friction, runs there; any other on ``kernel``.
-    explorer : callable or None
-        ``explorer(built) -> dict``: the explorer page's configuration of the kind, where it runs it.
-    kernel : KernelForm or None
-        The kind in the compiled batch's loop for every kind; a kind with one is run by ``rrarm sweep``.
+    backends : Backends
+        Where the kind runs besides ``rrarm run``'s reference path, each back-end by name (none by default).
     contact_theory : callable or None
         ``contact_theory(scenario, built, result) -> (label, values (N, 2)) or None``: what an interaction law's
         theory says the tip's force on the walls is at each sample, drawn against the measured one.
@@ -155,12 +172,10 @@ class Kind:
     convert: Callable | None = None
     required: tuple = ()
     required_hint: str = ""
-    batch: Callable | None = None
-    explorer: Callable | None = None
-    kernel: KernelForm | None = None
     contact_theory: Callable | None = None
     contact_design: Callable | None = None
     premise: Callable | None = None
+    backends: "Backends" = dataclasses.field(default_factory=lambda: Backends())
     example: dict = dataclasses.field(default_factory=dict)
 
     def implied_features(self, settings) -> set[str]:

@@ -10,7 +10,7 @@ from ..analysis.sliding_mode import sliding_mode_checks
 from ..control.sliding_mode import (DEFAULT_BOUNDARY_LAYER, DEFAULT_DISTURBANCE_BOUND, DEFAULT_REACHING_RATE,
                                     DEFAULT_SLIDING_MODE_GAIN, SlidingModeController)  # fmt: skip
 from .keys import Key
-from .registry import Kind
+from .registry import Backends, Kind
 from .shared import (RUN_AND_BATCH, Theory, continuous, kernel_law, pair_text, positive_pair, set_field)  # fmt: skip
 
 __all__ = ['SlidingModeSettings', 'ROWS']
@@ -56,7 +56,7 @@ ROWS = (
         build=lambda s, *, arm_hat, reference: SlidingModeController(
             arm_hat, reference, s.law.sliding_gain, s.law.disturbance_bound, s.law.reaching_rate, s.law.boundary_layer),
         paths=RUN_AND_BATCH,
-        kernel=kernel_law("sliding_mode", lambda c: (*c.sliding_gain, *c.switching_gain, *c.boundary_layer)),
+        
         theory="outside the boundary layer the reaching condition s s' <= -eta |s| at every sample; inside it "
                "|e_i| within the bound phi / Lambda implies; then tracking",
         checks=_sliding_checks,
@@ -66,5 +66,6 @@ ROWS = (
                             "reaching_rate_m_s2": list(c.reaching_rate), "boundary_layer_m_s": list(c.boundary_layer),
                             "error_bound_m": list(c.error_bound_m)},
         noun="the sliding-mode controller",
+        backends=Backends(rows=kernel_law("sliding_mode", lambda c: (*c.sliding_gain, *c.switching_gain, *c.boundary_layer))),
     ),
 )  # fmt: skip

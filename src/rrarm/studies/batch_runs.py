@@ -203,7 +203,7 @@ def _stack(rows, index) -> np.ndarray:
 
 def _vectorized_arguments(scenarios, index) -> dict:
     """The vectorized kernel's gains, circle and singularity policy per run, from each distinct scenario's kinds."""
-    built = [(s.controller.kind.batch(s.controller), reference_kind(s.reference).batch(s.reference)) for s in scenarios]
+    built = [(s.controller.kind.backends.vectorized(s.controller), reference_kind(s.reference).backends.vectorized(s.reference)) for s in scenarios]
     law = {k: _stack([np.atleast_1d(b[0][k]) for b in built], index) for k in built[0][0]}
     path = {k: _stack([np.atleast_1d(b[1][k]) for b in built], index) for k in built[0][1]}
     return {"kp": law["kp"], "kd": law["kd"], "damping": law["damping"][:, 0], "damping_band": law["damping_band"][:, 0],
@@ -220,14 +220,14 @@ def _kernel_kinds(scenarios, index) -> KernelKinds:
     controllers = [build_controller(s) for s in scenarios]
     policies = [s.controller.policy for s in scenarios]
     # The loop's branches: the kinds with a compiled form (the batch runs exactly those), in their rows' order.
-    laws = [k for k in CONTROLLERS if k.kernel is not None]
-    references = [k for k in REFERENCES if k.kernel is not None]
+    laws = [k for k in CONTROLLERS if k.backends.rows is not None]
+    references = [k for k in REFERENCES if k.backends.rows is not None]
     return KernelKinds(
-        laws=tuple(k.kernel.function for k in laws), references=tuple(k.kernel.function for k in references),
+        laws=tuple(k.backends.rows.function for k in laws), references=tuple(k.backends.rows.function for k in references),
         law=laws.index(law_kind), reference=references.index(reference),
-        law_parameters=_stack([law_kind.kernel.parameters(c) for c in controllers], index),
-        reference_parameters=_stack([reference.kernel.parameters(s.reference) for s in scenarios], index),
-        states=law_kind.kernel.states, initial_state=law_kind.kernel.initial_state,
+        law_parameters=_stack([law_kind.backends.rows.parameters(c) for c in controllers], index),
+        reference_parameters=_stack([reference.backends.rows.parameters(s.reference) for s in scenarios], index),
+        states=law_kind.backends.rows.states, initial_state=law_kind.backends.rows.initial_state,
         damping=_stack([[p.damping] for p in policies], index)[:, 0],
         damping_band=_stack([[p.band] for p in policies], index)[:, 0],
     )  # fmt: skip
@@ -236,7 +236,7 @@ def _kernel_kinds(scenarios, index) -> KernelKinds:
 def batch_kernel(scenario: Scenario) -> str:
     """Which compiled kernel runs the scenario: "vectorized" (the exercise's law on a circle or a fixed point,
     no friction: both kinds' rows have ``batch``) or "rows" (the loop assembled from the rows, every kind)."""
-    vectorized = (scenario.controller.kind.batch is not None and reference_kind(scenario.reference).batch is not None
+    vectorized = (scenario.controller.kind.backends.vectorized is not None and reference_kind(scenario.reference).backends.vectorized is not None
                   and not scenario.plant.has_friction and not scenario.arm_hat.has_friction)  # fmt: skip
     return "vectorized" if vectorized else "rows"
 
