@@ -39,7 +39,7 @@ exclude_patterns = ["_build", "tests", "gallery", "reference/_generated", "auto_
 nitpicky = True
 # The reference documents the public API (rrarm.__all__); a docstring naming an internal module or function
 # (rrarm.sim.limits, rrarm.studies.batch_runs.batch_spec) points the next engineer at the source and renders as code.
-nitpick_ignore_regex = [(r"py:(mod|func|class|data|attr|meth)", r"rrarm\.(analysis|app|cli|config|control|grading|io|kinds|model|sim|studies|viz)(\..+)?")]
+nitpick_ignore_regex = [(r"py:(mod|func|class|data|attr|meth)", r"rrarm\.(analysis|app|cli|compiled|config|control|grading|io|kinds|model|sim|studies|viz)(\..+)?")]
 # The spec copy and the guides link to repository files (scenarios/, examples/) by relative path: those are
 # links into the checkout, not pages of the site.
 myst_heading_anchors = 3
