@@ -147,7 +147,8 @@ BODY = '''    a, b, d = _lumped(params)
     return np.array([[a + 2 * b * c2, d + b * c2], [d + b * c2, d]])'''
 
 
-@pytest.mark.parametrize("case", list(HOSTILE))
+# The endless loop waits out its wall-clock limit: the slow tier's; the other hostile acts are refused at once.
+@pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.slow) if c == "loops forever" else c for c in HOSTILE])
 def test_hostile_code_costs_its_part_with_a_clear_message_and_nothing_else(tmp_path, monkeypatch, case):
     body, message = HOSTILE[case]
     (tmp_path / "answers.csv").write_text("1,0\n0,1\n")  # beside the grader, not the submission
@@ -182,7 +183,7 @@ def test_the_sandbox_says_in_one_line_what_a_kernel_without_landlock_or_seccomp_
 
 
 @pytest.mark.parametrize("text, message", [
-    ("while True:\n    pass\n", "no answer within 2 s while loading your file"),
+    pytest.param("while True:\n    pass\n", "no answer within 2 s while loading your file", marks=pytest.mark.slow),
     ("import os\nos._exit(1)\n", "exited with status 1"),
     ("import sys\nsys.exit(0)\n", "called sys.exit(0) while it was loading"),
     ("def mass_matrix(q, params:\n", "does not compile"),

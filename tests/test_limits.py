@@ -83,7 +83,7 @@ def test_a_batch_too_big_for_memory_is_refused_with_its_size():
         rrarm.simulate(arm, rrarm.OperationalSpaceController(arm, rrarm.Circle()), EXERCISE_Q0, [0, 0], 1e9)
 
 
-@pytest.mark.parametrize("method", ["DOP853", "RK4"])
+@pytest.mark.parametrize("method", [pytest.param("DOP853", marks=pytest.mark.slow), "RK4"])
 def test_a_diverging_run_stops_with_status_diverged_and_says_when(method):
     # Gains far too high for the 1 ms step (RK4), or a plant whose model is off by orders of magnitude (DOP853).
     arm = rrarm.RRArm(g=9.81)

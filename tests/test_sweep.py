@@ -163,8 +163,10 @@ def test_shipped_sweeps_load(name):
 
 @pytest.mark.parametrize("extra, scheme_is_the_same", [
     ('[controller]\nrate = 200.0\n[noise]\nq_std_deg = 0.2\nseed = 5\n', True),
-    ('[controller]\nsingularity_policy = "damped_constant"\ndamping = 0.05\n', False),
-    ('[controller]\nsingularity_policy = "damped"\ndamping = 0.05\n', False),
+    # The damped policies compile kernels of their own (14 s each on a new machine): the slow tier's, as the
+    # conformance matrix's rows of both policies are.
+    pytest.param('[controller]\nsingularity_policy = "damped_constant"\ndamping = 0.05\n', False, marks=pytest.mark.slow),
+    pytest.param('[controller]\nsingularity_policy = "damped"\ndamping = 0.05\n', False, marks=pytest.mark.slow),
     ('[controller]\ntorque_limit = 60.0\nkp = [16.0, 36.0]\nkd = [8.0, 12.0]\n[payload]\nmass = 0.4\n', False),
 ])  # fmt: skip
 def test_a_one_point_sweep_gives_the_single_runs_answer(tmp_path, extra, scheme_is_the_same):

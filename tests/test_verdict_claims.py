@@ -99,7 +99,7 @@ def test_metrics_json_says_what_was_not_evaluated_and_why(tmp_path):
     assert document["reason"] == "" and document["verdict"] == "PASS"
 
 
-@pytest.mark.parametrize("name", ["horizontal", "vertical", "identification/plant"])
+@pytest.mark.parametrize("name", ["horizontal", "vertical", pytest.param("identification/plant", marks=pytest.mark.slow)])
 def test_shipped_plain_scenarios_pass(name):
     from helpers import REPO
 
