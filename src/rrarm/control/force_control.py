@@ -135,6 +135,7 @@ class ForceController(ForceSensing):
     inner_loop: str = "position"
     #: The integral of the force error [N s]: the law's state, integrated with the arm (a CSV column).
     has_state = True
+    controls_force = True
     state_names = ("force_error_integral",)
 
     def __post_init__(self):

@@ -52,6 +52,9 @@ class Law:
     #: Whether the law's state is its estimates of the arm's base parameters (an adaptive law), not a state of
     #: another kind (a force loop's integral, a compliant frame): its run then shows and reports them as such.
     estimates_parameters: bool = False
+    #: Whether the law closes a loop on the pressing force (direct force control): ``pressing_force(h_e)`` then
+    #: gives the force along its normal [N], whose error's growth a wall sweep measures.
+    controls_force: bool = False
 
     def initial_state(self) -> np.ndarray:
         """z(0) of the law's own state, shape (nz,); empty for a stateless law.

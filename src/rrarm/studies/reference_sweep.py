@@ -143,7 +143,7 @@ def run_point(base: Scenario, values: dict) -> tuple[dict, np.ndarray]:
     metrics["peak_normal_force_n"] = float(np.max(np.sum(log.normal_force, axis=1)))
     metrics["final_normal_force_n"] = float(np.sum(log.normal_force[-1]))
     metrics["peak_torque_n_m"] = float(np.max(np.abs(result.tau)))
-    if hasattr(run.controller, "pressing_force") and result.t.size > 10:  # a force law: the error's envelope
+    if run.controller.controls_force and result.t.size > 10:  # a force law: the error's envelope
         metrics["force_error_growth_rate_1_s"] = force_error_growth_rate(result, run.controller)
     # Losses of contact in the run's second half: a tip still bouncing off the wall there is in a limit cycle.
     half = 0.5 * base.simulation.duration
