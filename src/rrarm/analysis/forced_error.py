@@ -1,25 +1,12 @@
-"""Feedback linearization with a wrong model: the forced error equation, integrated beside the run and checked.
+"""Feedback linearization with a wrong model: the verdict's check of the forced error equation on a run.
 
-With a perfect model the operational-space law gives e'' + K_D e' + K_P e = 0.
-With a model (B_hat, n_hat) other than the plant (B, n), where n = C q' + N + F
-collects the Coriolis, gravity and friction terms, the plant's acceleration is
-q'' = B^-1 (B_hat y + n_hat - n) for the commanded joint acceleration y, and so
-
-    e'' + K_D e' + K_P e = J B^-1 [ (B - B_hat) y + (n - n_hat) ]                 (task space)
-    e_q'' + K_D e_q' + K_P e_q = B^-1 [ (B - B_hat) y + (n - n_hat) ]             (joint computed torque)
-
-plus, where the torque saturates, J B^-1 (u_d - sat(u_d)) of the demand u_d the
-law computes, and, under a damped singularity policy, the residual a - J y of
-the damped inverse (a the desired tip acceleration of eq. 8.116).
-
-:class:`ForcedErrorCompanion` evaluates the right-hand side from the theory,
-at the simulated state, with its own y (never the controller's output) and
-integrates e_pred from e(0), e'(0) with the loop to the integrator's tolerance
-(:func:`rrarm.simulate`'s ``integrand``). The run then meets the equation
-when max_t |e_sim - e_pred| is within the verdict's ``accuracy``: a check that
-holds for any mismatch, and fails when the law, the plant or the integration
-depart from the theory. Whether the controller is good enough is then the
-tracking specification's call.
+The equation and its companion ODE, :class:`~rrarm.control.forced_error.ForcedErrorCompanion`, are the law's
+(:mod:`rrarm.control.forced_error`): a linearizing law on a mismatched model hands it to :func:`rrarm.simulate`
+as its ``theory_integrand``, which integrates e_pred from e(0), e'(0) with the loop to the integrator's
+tolerance. The run then meets the equation when max_t |e_sim - e_pred| is within the verdict's ``accuracy``
+(:func:`forced_error_check`): a check that holds for any mismatch, and fails when the law, the plant or the
+integration depart from the theory. Whether the controller is good enough is then the tracking specification's
+call.
 """
 
 from __future__ import annotations
