@@ -70,8 +70,8 @@ def main(argv=None) -> int:
           f"median of {args.repeat}")
     print(f"  {'exercise, vectorized kernel':<34}: {exercise:10.3g} steps/s")
     for kind in CONTROLLERS:
-        if BATCH.command not in kind.paths:  # the interaction laws: walls run on the reference path only
-            print(f"  {kind.name:<34}: not run by the batch ({', '.join(sorted(kind.paths))} only)")
+        if BATCH.command not in kind.backends.paths:  # the interaction laws: walls run on the reference path only
+            print(f"  {kind.name:<34}: not run by the batch ({', '.join(sorted(kind.backends.paths))} only)")
             continue
         rate = steps_per_second(kind.name, args.runs, args.repeat)
         print(f"  {kind.name:<34}: {rate:10.3g} steps/s   vectorized / this = {exercise / rate:5.1f} x")

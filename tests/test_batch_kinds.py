@@ -46,7 +46,7 @@ def test_the_assembled_loop_has_one_branch_per_row_and_its_name_hashes_what_it_c
     references = [k.backends.rows.function for k in REFERENCES if k.backends.rows is not None]
     # Every kind the batch runs has its compiled form, and only those (the interaction laws run on `rrarm run`).
     for registry in (CONTROLLERS, REFERENCES):
-        assert all((k.backends.rows is not None) == (BATCH_COMMAND in k.paths) for k in registry)
+        assert all((k.backends.rows is not None) == (BATCH_COMMAND in k.backends.paths) for k in registry)
     source = row_kernel._source(laws, references)
     for i, target in enumerate(laws):
         module, function = target.split(":")

@@ -53,13 +53,13 @@ def _scenario_file(tmp_path: Path, document: dict, name: str) -> Path:
 def controller_example(kind) -> dict:
     """The scenario of a controller kind's documented example, on the base that suits it."""
     base = _interaction_base(kind.name) or _shipped("vertical.toml")
-    return {**base, "controller": {"type": kind.name, **kind.example}}
+    return {**base, "controller": {"type": kind.name, **kind.file.example}}
 
 
 def reference_example(kind) -> dict:
     """The scenario of a reference kind's documented example under the exercise's law."""
     base = _shipped("identification/excitation.toml" if kind.name == "excitation" else "vertical.toml")
-    return {**base, "reference": {"type": kind.name, **kind.example}}
+    return {**base, "reference": {"type": kind.name, **kind.file.example}}
 
 
 def _checks(document: dict) -> list[tuple]:
@@ -92,8 +92,8 @@ def _run_both_ways(tmp_path: Path, scenario_path: Path):
 
 @pytest.mark.parametrize("kind", list(CONTROLLERS), ids=CONTROLLERS.names)
 def test_every_controller_kind_runs_its_example_through_rrarm_run_and_the_library(tmp_path, kind):
-    assert kind.example, f"the {kind.name} row documents no example"
-    assert set(kind.example) <= set(kind.key_names), "an example key the kind does not declare"
+    assert kind.file.example, f"the {kind.name} row documents no example"
+    assert set(kind.file.example) <= set(kind.key_names), "an example key the kind does not declare"
     path = _scenario_file(tmp_path, controller_example(kind), f"example-{kind.name}")
     _, metrics, verdict = _run_both_ways(tmp_path, path)
     assert metrics["scenario"]["controller"]["type"] == kind.name
@@ -104,7 +104,7 @@ def test_every_controller_kind_runs_its_example_through_rrarm_run_and_the_librar
 def test_every_reference_kind_is_judged_alike_by_the_library_and_a_scenario_run(kind):
     # The fast tier's walk of the references (the circle and the point also run through `rrarm run` above):
     # the scenario path and rrarm.verify of the library's run give the same rows.
-    assert kind.example and set(kind.example) <= set(kind.key_names)
+    assert kind.file.example and set(kind.file.example) <= set(kind.key_names)
     document = reference_example(kind)
     scenario = rrarm.parse_scenario({**document, "simulation": {**document.get("simulation", {}),
                                                                  "duration": DURATION_S}})  # fmt: skip
@@ -115,7 +115,7 @@ def test_every_reference_kind_is_judged_alike_by_the_library_and_a_scenario_run(
 @pytest.mark.slow
 @pytest.mark.parametrize("kind", list(REFERENCES), ids=REFERENCES.names)
 def test_every_reference_kind_runs_its_example_through_rrarm_run_and_the_library(tmp_path, kind):
-    assert kind.example and set(kind.example) <= set(kind.key_names)
+    assert kind.file.example and set(kind.file.example) <= set(kind.key_names)
     path = _scenario_file(tmp_path, reference_example(kind), f"example-{kind.name}")
     _, metrics, _ = _run_both_ways(tmp_path, path)
     assert metrics["scenario"]["reference"]["type"] == kind.name

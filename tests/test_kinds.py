@@ -29,9 +29,9 @@ def example_value(key):
 @pytest.mark.parametrize("registry", [CONTROLLERS, REFERENCES], ids=["controller", "reference"])
 def test_every_kind_is_a_complete_row(registry):
     for kind in registry:
-        assert isinstance(kind, Kind) and kind.title and kind.doc and kind.theory
-        assert dataclasses.is_dataclass(kind.settings) or kind.settings is dict
-        assert kind.paths <= ALL_PATHS and "rrarm run" in kind.paths  # the reference path runs every kind
+        assert isinstance(kind, Kind) and kind.title and kind.doc and kind.theory.summary
+        assert dataclasses.is_dataclass(kind.file.settings) or kind.file.settings is dict
+        assert kind.backends.paths <= ALL_PATHS and "rrarm run" in kind.backends.paths  # the reference path runs every kind
         assert f"{registry.section}:{kind.name}" in FEATURES
         assert all(k.doc for k in kind.keys)
 
@@ -51,7 +51,7 @@ def test_an_unknown_feature_name_raises_rather_than_being_dropped(monkeypatch):
     scenario = rrarm.parse_scenario(BASE)
     row = CONTROLLERS["operational_space"]
     # A row naming a feature no path declares (a typo, or a new feature not added to the path table).
-    broken = dataclasses.replace(row, features=lambda law: {"per_axis_gainz"})
+    broken = dataclasses.replace(row, builder=dataclasses.replace(row.builder, features=lambda law: {"per_axis_gainz"}))
     monkeypatch.setitem(CONTROLLERS._kinds, "operational_space", broken)
     with pytest.raises(ValueError, match="unknown feature 'per_axis_gainz'"):
         scenario_features(scenario)
@@ -61,7 +61,7 @@ def test_a_path_runs_exactly_the_kinds_whose_rows_name_it():
     for command, path in PATHS.items():
         for registry in (CONTROLLERS, REFERENCES):
             for kind in registry:
-                assert (f"{registry.section}:{kind.name}" in path.runs) == (command in kind.paths)
+                assert (f"{registry.section}:{kind.name}" in path.runs) == (command in kind.backends.paths)
 
 
 @pytest.mark.parametrize("registry, section", [(CONTROLLERS, "controller"), (REFERENCES, "reference")])

@@ -198,7 +198,7 @@ def cmd_sweep(args) -> int:
         line += f"; steady-state RMS |e| median {rms['median']:.2e} m, p95 {rms['p95']:.2e} m"
     from ..kinds.references import reference_kind
 
-    if not reference_kind(sweep.base.reference).tracking:  # a data run: tracking is not its specification
+    if not reference_kind(sweep.base.reference).theory.tracking:  # a data run: tracking is not its specification
         line = (f"{sweep.name}: {summary['runs']} runs ({sweep.kind}), {summary['succeeded']} completed; data "
                 "runs (the reference is not a tracking task): add [identify] to identify each one")  # fmt: skip
     if "identification" in summary:  # a data run: what was identified, not how well it tracked

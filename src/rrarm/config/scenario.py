@@ -207,17 +207,17 @@ def _read_reference(table: Table, arm: RRArm):
     kind = _kind_of(table, REFERENCES, type_key)
     table.allowed = ("type", *kind.key_names)
     _refuse_foreign_keys(table, REFERENCES, kind, (type_key,))
-    required = kind.required
+    required = kind.file.required
     missing = [k for k in required if not table.has(k)]
     if missing:
         table.fail(None, f"missing value: {'an' if kind.name[0] in 'aeiou' else 'a'} {kind.name} needs "
-                         f"{', '.join(required)} {kind.required_hint}".rstrip())  # fmt: skip
+                         f"{', '.join(required)} {kind.file.required_hint}".rstrip())  # fmt: skip
     params = table.read_keys(kind.keys)
-    convert = kind.convert
+    convert = kind.file.convert
     if convert is not None:
         params = convert(params)
     table.finish()
-    return _build(table, lambda **p: kind.build(kind.settings(**p) if kind.settings is not dict else p, arm=arm),
+    return _build(table, lambda **p: kind.builder.build(kind.file.settings(**p) if kind.file.settings is not dict else p, arm=arm),
                   params, kind.keys)
 
 
@@ -245,7 +245,7 @@ def _read_controller(table: Table, nominal: RRArm):
     kind = _kind_of(table, CONTROLLERS, LOOP_KEYS[0])
     table.allowed = (*(k.name for k in LOOP_KEYS), *kind.key_names)
     _refuse_foreign_keys(table, CONTROLLERS, kind, LOOP_KEYS)
-    law = _build(table, kind.settings, table.read_keys(kind.keys), kind.keys)
+    law = _build(table, kind.file.settings, table.read_keys(kind.keys), kind.keys)
     loop = table.read_keys(LOOP_KEYS, skip=("type",))
     model = _read_model(table.sub("model"), nominal) if table.has("model") else None
     table.finish()
@@ -284,12 +284,12 @@ def _read_walls(table: Table, arm: RRArm) -> Environment:
         kind = _kind_of(wall, WALLS, WALL_TYPE_KEY)
         wall.allowed = ("type", *kind.key_names)
         _refuse_foreign_keys(wall, WALLS, kind, (WALL_TYPE_KEY,))
-        missing = [k for k in kind.required if not wall.has(k)]
+        missing = [k for k in kind.file.required if not wall.has(k)]
         if missing:
-            wall.fail(None, f"missing value: a wall needs {', '.join(missing)} {kind.required_hint}")
+            wall.fail(None, f"missing value: a wall needs {', '.join(missing)} {kind.file.required_hint}")
         params = wall.read_keys(kind.keys)
         wall.finish()
-        walls.append(_build(wall, lambda **p: kind.build(p), params, kind.keys))
+        walls.append(_build(wall, lambda **p: kind.builder.build(p), params, kind.keys))
     environment = Environment(tuple(walls))
     problem = environment.problem(arm.l1 + arm.l2)
     if problem is not None:
@@ -356,7 +356,7 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
     top.finish()
     if environment is not None:
         _refuse_with_walls(origin, controller, simulation)
-    premise = controller.kind.premise
+    premise = controller.kind.theory.premise
     problem = premise(controller.law, environment) if premise is not None else None
     if problem is not None:
         raise ScenarioError(f"{origin}: [controller].{problem[0]}: {problem[1]}")

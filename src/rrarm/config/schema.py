@@ -40,7 +40,7 @@ def _kinds_schema(doc: str, shared: tuple, registry: Registry, subtables: dict |
         if kind.name != registry.default:  # without a type the table is the default kind
             condition["required"] = ["type"]
         then = keys_schema(kind.keys, doc=f"{kind.title}: {kind.doc}", closed=False)
-        required = kind.required
+        required = kind.file.required
         if required:
             then["required"] = list(required)
         branches.append({"if": condition, "then": then})

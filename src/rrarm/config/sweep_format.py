@@ -47,7 +47,7 @@ GRIDDABLE_TYPES = ("number", "pair_or_number", "numbers_or_number")
 def sweepable_keys(kind) -> tuple[Key, ...]:
     """The keys of a kind's row a sweep may vary, one number per run: its numeric keys, none of a kind whose
     settings are not a dataclass of their own (the excitation, designed as a whole)."""
-    if not dataclasses.is_dataclass(kind.settings):
+    if not dataclasses.is_dataclass(kind.file.settings):
         return ()
     return tuple(key for key in kind.keys if key.type in GRIDDABLE_TYPES)
 

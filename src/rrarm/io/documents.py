@@ -79,8 +79,8 @@ def scenario_summary(run: ScenarioRun) -> dict:
         "model": _arm_dict(s.arm_hat),
         "model_is_plant": s.arm_hat == s.plant,
     }
-    if c.kind.describe is not None:
-        controller.update(c.kind.describe(ctrl))
+    if c.kind.report.describe is not None:
+        controller.update(c.kind.report.describe(ctrl))
     if run.result.controller_state is not None:  # a law with state: its first and last values (an adaptive law's
         # estimates, a force loop's integral, an admittance's compliant frame)
         key = "estimates" if ctrl.estimates_parameters else "state"
@@ -119,7 +119,7 @@ def contact_summary(run: ScenarioRun) -> dict | None:
     log = run.result.contact
     if log is None:
         return None
-    design = run.scenario.controller.kind.contact_design
+    design = run.scenario.controller.kind.theory.contact_design
     return {
         "design_per_wall": None if design is None else [design(run.controller, w) for w in log.environment.walls],
         "events": [e.to_dict() for e in log.events],
@@ -136,7 +136,7 @@ def case_label(run: ScenarioRun) -> str:
     s = run.scenario
     gravity = f", g = {s.arm.g:g} m/s^2" if s.arm.g > 0 else ", no gravity"
     kind = s.controller.kind
-    gains = kind.caption(run.controller) if kind.caption is not None else ""
+    gains = kind.report.caption(run.controller) if kind.report.caption is not None else ""
     loop = []
     if s.controller.rate is not None:
         loop.append(f"{s.controller.rate:g} Hz")

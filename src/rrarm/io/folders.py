@@ -63,7 +63,7 @@ OPTIONAL_FIGURE_FUNCTIONS = {
 
 def _contact_theory(run: ScenarioRun):
     """The kind's theory of the contact force on this run, where it has one and the run completed."""
-    theory = run.scenario.controller.kind.contact_theory
+    theory = run.scenario.controller.kind.theory.contact_force
     if theory is None or not run.result.success:
         return None
     return theory(run.scenario, run.controller, run.result)
@@ -294,7 +294,7 @@ def write_sweep(result, out_dir) -> list[Path]:
             figures["identification"] = plot_identification_spread(result)
         if result.sweep.kernel == "reference":  # a base with walls: no tracking metrics, the contact's instead
             figures = _reference_sweep_figures(result)
-        elif result.sweep.kind == "monte_carlo" and reference_kind(result.sweep.base.reference).tracking:
+        elif result.sweep.kind == "monte_carlo" and reference_kind(result.sweep.base.reference).theory.tracking:
             figures["error_envelope"] = plot_sweep_envelope(result)
         elif len(result.sweep.grid) == 2:
             figures["heatmap_settling_time"] = plot_sweep_heatmap(result, "settling_time_s")

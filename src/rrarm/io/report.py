@@ -148,7 +148,7 @@ def _judged_by(run) -> str:
     """What the run is and what its kinds' rows say it is judged by, in a sentence."""
     controller = run.scenario.controller.kind
     reference = reference_kind(run.scenario.reference)
-    theory = reference.theory if not reference.tracking else controller.theory
+    theory = reference.theory.summary if not reference.theory.tracking else controller.theory.summary
     noun = reference.noun or reference.title
     return f"{controller.title[0].upper()}{controller.title[1:]} of a planar RR arm on {noun}, judged by {theory}."
 

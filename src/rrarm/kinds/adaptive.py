@@ -9,13 +9,31 @@ import numpy as np
 
 from ..analysis.adaptive import EnergyBalance, balance_applies, energy_balance
 from ..analysis.verdict import Check
-from ..control.adaptive import AdaptiveController, DEFAULT_ADAPTATION_GAIN, DEFAULT_ADAPTIVE_KD, DEFAULT_SLIDING_GAIN
+from ..control.adaptive import DEFAULT_ADAPTATION_GAIN, DEFAULT_ADAPTIVE_KD, DEFAULT_SLIDING_GAIN, AdaptiveController
 from ..model.regressor import BASE_PARAMETERS
 from .keys import FieldError, Key
-from .registry import Backends, KernelForm, Kind
-from .shared import (ELBOW_KEY, RUN_AND_BATCH, Theory, check_elbow, elbow_sign, given, kd_key, kernel_law, pair_text, positive_pair, set_field)  # fmt: skip
+from .registry import Backends, Builder, FileForm, KernelForm, Kind, Report, Theory
+from .shared import (
+    ELBOW_KEY,
+    RUN_AND_BATCH,
+    Findings,
+    check_elbow,
+    elbow_sign,
+    given,
+    kd_key,
+    kernel_law,
+    pair_text,
+    positive_pair,
+    set_field,
+)
 
-__all__ = ['AdaptiveOperationalSettings', 'AdaptiveJointSettings', 'ENERGY_BALANCE_TOLERANCE', 'adaptive_checks', 'ROWS']
+__all__ = [
+    "AdaptiveOperationalSettings",
+    "AdaptiveJointSettings",
+    "ENERGY_BALANCE_TOLERANCE",
+    "adaptive_checks",
+    "ROWS",
+]
 
 
 #: How far V(t) - V(0) + dissipated(t) may stray, relative to V(0): the integrator's tolerance bounds it.
@@ -47,9 +65,12 @@ class AdaptiveOperationalSettings:
             if gain.size == 1:
                 gain = np.repeat(gain, len(BASE_PARAMETERS))
             if gain.shape != (len(BASE_PARAMETERS),) or not np.all(np.isfinite(gain)) or np.any(gain < 0.0):
-                raise FieldError("adaptation_gain", "must be one number >= 0 or nine, one per base parameter ("
-                                                    f"{', '.join(BASE_PARAMETERS)}), got {value!r}; 0 freezes a "
-                                                    "parameter at the model's value")  # fmt: skip
+                raise FieldError(
+                    "adaptation_gain",
+                    "must be one number >= 0 or nine, one per base parameter ("
+                    f"{', '.join(BASE_PARAMETERS)}), got {value!r}; 0 freezes a "
+                    "parameter at the model's value",
+                )
             set_field(self, "adaptation_gain", tuple(float(v) for v in gain))
 
 
@@ -67,26 +88,53 @@ class AdaptiveJointSettings(AdaptiveOperationalSettings):
 def adaptive_checks(result, balance: EnergyBalance | None) -> list[Check]:
     """The adaptive law's own theory on a run: V non-increasing and the energy balance, as verdict checks."""
     if balance is None:
-        return [Check("energy_balance", "the energy balance of V", None, None, "", None,
-                      "the plant's Coulomb smoothing v_c differs from the model's, so its friction is outside the "
-                      "regressor")]  # fmt: skip
+        return [
+            Check(
+                "energy_balance",
+                "the energy balance of V",
+                None,
+                None,
+                "",
+                None,
+                "the plant's Coulomb smoothing v_c differs from the model's, so its friction is outside the regressor",
+            )
+        ]
     tol = ENERGY_BALANCE_TOLERANCE
-    checks = [Check("energy_balance", "max |V(t) - V(0) + integral of sigma' K_D sigma + friction + saturation| / V(0)",
-                    balance.relative_residual, tol, "", balance.relative_residual <= tol)]  # fmt: skip
+    checks = [
+        Check(
+            "energy_balance",
+            "max |V(t) - V(0) + integral of sigma' K_D sigma + friction + saturation| / V(0)",
+            balance.relative_residual,
+            tol,
+            "",
+            balance.relative_residual <= tol,
+        )
+    ]
     description = "largest rise of V between samples, / V(0)"
     if balance.saturated or balance.frozen_mismatch:
-        why = ("saturation changed the demand" if balance.saturated else "a frozen parameter (adaptation gain 0) "
-               "differs from the plant's") + ": its work can raise V, and the energy balance accounts for it"
+        why = (
+            "saturation changed the demand"
+            if balance.saturated
+            else "a frozen parameter (adaptation gain 0) differs from the plant's"
+        ) + ": its work can raise V, and the energy balance accounts for it"
         checks.append(Check("lyapunov_non_increasing", description, None, None, "", None, why))
     else:
-        checks.append(Check("lyapunov_non_increasing", description, balance.max_relative_increase, tol, "",
-                            balance.max_relative_increase <= tol))  # fmt: skip
+        checks.append(
+            Check(
+                "lyapunov_non_increasing",
+                description,
+                balance.max_relative_increase,
+                tol,
+                "",
+                balance.max_relative_increase <= tol,
+            )
+        )
     return checks
 
 
-def _adaptive_checks(record, controller, result) -> Theory:
+def _adaptive_checks(record, controller, result) -> Findings:
     energy = energy_balance(result, controller) if balance_applies(result, controller) else None
-    return Theory(checks=tuple(adaptive_checks(result, energy)), energy=energy)
+    return Findings(checks=tuple(adaptive_checks(result, energy)), energy=energy)
 
 
 def _adaptive_caption(ctrl) -> str:
@@ -94,8 +142,11 @@ def _adaptive_caption(ctrl) -> str:
 
 
 def _adaptive_description(ctrl) -> dict:
-    out = {"sliding_gain_1_s": list(ctrl.sliding_gain), "adaptation_gain": list(ctrl.adaptation_gain),
-           "projection": ctrl.projection}
+    out = {
+        "sliding_gain_1_s": list(ctrl.sliding_gain),
+        "adaptation_gain": list(ctrl.adaptation_gain),
+        "projection": ctrl.projection,
+    }
     return {**out, "elbow": ctrl.elbow} if ctrl.space == "joint" else out
 
 
@@ -110,23 +161,42 @@ def _adaptive_law(name: str) -> KernelForm:
 
 _ADAPTIVE_KEYS = (
     kd_key("N m s/rad", f"K_D on the sliding variable (default {DEFAULT_ADAPTIVE_KD[0]:g})"),
-    Key("sliding_gain", "pair_or_number", f"Lambda of q_r' (default {DEFAULT_SLIDING_GAIN[0]:g})", "1/s",
-        what="diagonal in 1/s"),
-    Key("adaptation_gain", "numbers_or_number", "Gamma's diagonal, one per base parameter ("
+    Key(
+        "sliding_gain",
+        "pair_or_number",
+        f"Lambda of q_r' (default {DEFAULT_SLIDING_GAIN[0]:g})",
+        "1/s",
+        what="diagonal in 1/s",
+    ),
+    Key(
+        "adaptation_gain",
+        "numbers_or_number",
+        "Gamma's diagonal, one per base parameter ("
         f"{', '.join(BASE_PARAMETERS)}) or one for all, >= 0 (0 freezes it; default {DEFAULT_ADAPTATION_GAIN})",
         length=9,
-        what="Gamma: one number, or one per base parameter (" + ", ".join(BASE_PARAMETERS) + ")"),
-    Key("projection", "boolean", "keep the estimates physical: friction >= 0, B(q) positive definite", default=False,
-        what="true or false"),
-)  # fmt: skip
+        what="Gamma: one number, or one per base parameter (" + ", ".join(BASE_PARAMETERS) + ")",
+    ),
+    Key(
+        "projection",
+        "boolean",
+        "keep the estimates physical: friction >= 0, B(q) positive definite",
+        default=False,
+        what="true or false",
+    ),
+)
 
 
 def _adaptive_build(space):
     def build(s, *, arm_hat, reference):
         law = s.law
-        return AdaptiveController(arm_hat, reference, space=space, elbow=s.elbow, projection=law.projection,
-                                  **given(kd=law.kd, sliding_gain=law.sliding_gain,
-                                           adaptation_gain=law.adaptation_gain))  # fmt: skip
+        return AdaptiveController(
+            arm_hat,
+            reference,
+            space=space,
+            elbow=s.elbow,
+            projection=law.projection,
+            **given(kd=law.kd, sliding_gain=law.sliding_gain, adaptation_gain=law.adaptation_gain),
+        )
 
     return build
 
@@ -134,28 +204,54 @@ def _adaptive_build(space):
 #: This family's rows, in the order the registry lists them (:mod:`rrarm.kinds.controllers`).
 ROWS = (
     Kind(
-        example={"kd": 10.0, "sliding_gain": 5.0, "adaptation_gain": 1.0, "projection": True},
-        builds=AdaptiveController, recognizes=lambda c: c.space == "task",
-        name="adaptive_operational", title="Slotine-Li adaptive control, operational space",
+        name="adaptive_operational",
+        title="Slotine-Li adaptive control, operational space",
         doc="Slotine-Li adaptive control with q_r' = J^-1 (p_ref' + Lambda e): the estimates of the nine base "
-            "parameters are the controller's state, integrated with the arm.",
-        settings=AdaptiveOperationalSettings, keys=_ADAPTIVE_KEYS, build=_adaptive_build("task"),
-        paths=RUN_AND_BATCH, 
-        theory="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks,
-        caption=_adaptive_caption, describe=_adaptive_description,
-        noun="the operational-space adaptive controller", sampled_control=False,
-        backends=Backends(rows=_adaptive_law("adaptive_operational")),
+        "parameters are the controller's state, integrated with the arm.",
+        noun="the operational-space adaptive controller",
+        file=FileForm(
+            settings=AdaptiveOperationalSettings,
+            keys=_ADAPTIVE_KEYS,
+            example={"kd": 10.0, "sliding_gain": 5.0, "adaptation_gain": 1.0, "projection": True},
+        ),
+        builder=Builder(
+            build=_adaptive_build("task"),
+            builds=AdaptiveController,
+            recognizes=lambda c: c.space == "task",
+            sampled_control=False,
+        ),
+        theory=Theory(
+            summary="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks
+        ),
+        report=Report(caption=_adaptive_caption, describe=_adaptive_description),
+        backends=Backends(paths=RUN_AND_BATCH, rows=_adaptive_law("adaptive_operational")),
     ),
     Kind(
-        example={"kd": 10.0, "sliding_gain": 5.0, "adaptation_gain": [1.0, 1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5, 0.5], "projection": False, "elbow": "up"},
-        builds=AdaptiveController, recognizes=lambda c: c.space == "joint",
-        name="adaptive_joint", title="Slotine-Li adaptive control, joint space",
+        name="adaptive_joint",
+        title="Slotine-Li adaptive control, joint space",
         doc="Slotine-Li adaptive control on the joint reference from inverse kinematics.",
-        settings=AdaptiveJointSettings, keys=(*_ADAPTIVE_KEYS, ELBOW_KEY), build=_adaptive_build("joint"),
-        paths=RUN_AND_BATCH, 
-        theory="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks,
-        caption=_adaptive_caption, describe=_adaptive_description,
-        noun="the joint-space adaptive controller", sampled_control=False,
-        backends=Backends(rows=_adaptive_law("adaptive_joint")),
+        noun="the joint-space adaptive controller",
+        file=FileForm(
+            settings=AdaptiveJointSettings,
+            keys=(*_ADAPTIVE_KEYS, ELBOW_KEY),
+            example={
+                "kd": 10.0,
+                "sliding_gain": 5.0,
+                "adaptation_gain": [1.0, 1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5, 0.5],
+                "projection": False,
+                "elbow": "up",
+            },
+        ),
+        builder=Builder(
+            build=_adaptive_build("joint"),
+            builds=AdaptiveController,
+            recognizes=lambda c: c.space == "joint",
+            sampled_control=False,
+        ),
+        theory=Theory(
+            summary="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks
+        ),
+        report=Report(caption=_adaptive_caption, describe=_adaptive_description),
+        backends=Backends(paths=RUN_AND_BATCH, rows=_adaptive_law("adaptive_joint")),
     ),
-)  # fmt: skip
+)

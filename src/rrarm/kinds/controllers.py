@@ -11,7 +11,7 @@ Each row carries the kind's settings (a frozen dataclass that validates
 itself, so Python construction obeys the rules a scenario file does), its
 keys, its builder, the features it implies, the paths that run it, and
 ``checks``: the verdict rows its theory supports on a run, as a
-:class:`Theory`. The loop's own options, shared by every kind (``rate``,
+:class:`Findings`. The loop's own options, shared by every kind (``rate``,
 ``torque_limit``, ``[controller.model]``), are :class:`ControllerSettings`.
 
 A kind's theory, in brief (each check says when it applies):
@@ -40,20 +40,36 @@ import numpy as np
 from ..control.singularity import DEFAULT_DAMPING_BAND, SingularityPolicy
 from ..model.arm import RRArm
 from . import adaptive, interaction, linearizing, pd, sliding_mode
-from .adaptive import (ENERGY_BALANCE_TOLERANCE, AdaptiveJointSettings, AdaptiveOperationalSettings,
-                       adaptive_checks)  # fmt: skip
+from .adaptive import ENERGY_BALANCE_TOLERANCE, AdaptiveJointSettings, AdaptiveOperationalSettings, adaptive_checks
 from .interaction import AdmittanceSettings, ComplianceSettings, ForceSettings, HybridSettings, ImpedanceSettings
 from .keys import FieldError, Key
 from .linearizing import JointComputedTorqueSettings, OperationalSpaceSettings
 from .pd import JointPDSettings, OperationalPDSettings
 from .registry import Kind, Registry
-from .shared import Theory, set_field
+from .shared import Findings, set_field
 from .sliding_mode import SlidingModeSettings
 
-__all__ = ["CONTROLLERS", "FAMILIES", "ControllerSettings", "Theory", "LOOP_KEYS", "OperationalSpaceSettings",
-           "JointComputedTorqueSettings", "OperationalPDSettings", "JointPDSettings", "AdaptiveOperationalSettings",
-           "AdaptiveJointSettings", "SlidingModeSettings", "ComplianceSettings", "ImpedanceSettings", "ForceSettings",
-           "HybridSettings", "AdmittanceSettings", "ENERGY_BALANCE_TOLERANCE", "adaptive_checks"]  # fmt: skip
+__all__ = [
+    "CONTROLLERS",
+    "FAMILIES",
+    "ControllerSettings",
+    "Findings",
+    "LOOP_KEYS",
+    "OperationalSpaceSettings",
+    "JointComputedTorqueSettings",
+    "OperationalPDSettings",
+    "JointPDSettings",
+    "AdaptiveOperationalSettings",
+    "AdaptiveJointSettings",
+    "SlidingModeSettings",
+    "ComplianceSettings",
+    "ImpedanceSettings",
+    "ForceSettings",
+    "HybridSettings",
+    "AdmittanceSettings",
+    "ENERGY_BALANCE_TOLERANCE",
+    "adaptive_checks",
+]
 
 #: The families of controller kinds, in the order their rows are listed (help, the manual, the schema).
 FAMILIES = (linearizing, pd, adaptive, sliding_mode, interaction)
@@ -94,20 +110,25 @@ class ControllerSettings:
 
     def __post_init__(self):
         if self.type not in CONTROLLERS:
-            raise FieldError("type", f"must be one of {', '.join(repr(n) for n in CONTROLLERS.names)}, "
-                                     f"got {self.type!r}")  # fmt: skip
+            raise FieldError(
+                "type", f"must be one of {', '.join(repr(n) for n in CONTROLLERS.names)}, got {self.type!r}"
+            )
         kind = CONTROLLERS[self.type]
         if self.law is None:
-            set_field(self, "law", kind.settings())
-        elif type(self.law) is not kind.settings:
-            raise TypeError(f"law must be {kind.settings.__name__} for a {self.type} controller, "
-                            f"got {type(self.law).__name__}")  # fmt: skip
+            set_field(self, "law", kind.file.settings())
+        elif type(self.law) is not kind.file.settings:
+            raise TypeError(
+                f"law must be {kind.file.settings.__name__} for a {self.type} controller, got {type(self.law).__name__}"
+            )
         if self.rate is not None:
-            if not kind.sampled_control:
+            if not kind.builder.sampled_control:
                 noun = kind.noun or f"the {kind.title}"
-                raise FieldError("rate", f"{noun} runs under continuous control only (its state, an adaptive law's "
-                                         "estimates or a force loop's integral, is integrated with the arm, or its law "
-                                         "switches where the integrator restarts); remove rate")  # fmt: skip
+                raise FieldError(
+                    "rate",
+                    f"{noun} runs under continuous control only (its state, an adaptive law's "
+                    "estimates or a force loop's integral, is integrated with the arm, or its law "
+                    "switches where the integrator restarts); remove rate",
+                )
             if not (math.isfinite(self.rate) and self.rate > 0.0):
                 raise FieldError("rate", f"must be > 0 Hz, got {self.rate!r}")
             set_field(self, "rate", float(self.rate))
@@ -151,7 +172,7 @@ class ControllerSettings:
 
     @property
     def singularity_policy(self) -> str:
-        """"stop", "damped" or "damped_constant" (only the operational-space law damps)."""
+        """ "stop", "damped" or "damped_constant" (only the operational-space law damps)."""
         return getattr(self.law, "singularity_policy", "stop")
 
     @property
@@ -173,11 +194,16 @@ class ControllerSettings:
 #: The keys of ``[controller]`` shared by every kind (the kind's own keys follow its row).
 LOOP_KEYS = (
     Key("type", "string", "the control law", default=CONTROLLERS.default, what="the controller"),
-    Key("rate", "number", "controller rate, sampled-data control with zero-order hold (default: continuous)", "Hz",
-        what="controller rate in Hz, sampled-data control"),
+    Key(
+        "rate",
+        "number",
+        "controller rate, sampled-data control with zero-order hold (default: continuous)",
+        "Hz",
+        what="controller rate in Hz, sampled-data control",
+    ),
     Key("torque_limit", "pair_or_number", "saturation per joint (default: none)", "N m", what="N m per joint"),
     Key("model", "table", "the controller's model of the arm: [controller.model] (default: the plant's nominal arm)"),
-)  # fmt: skip
+)
 
 
 for _family in FAMILIES:

@@ -13,8 +13,20 @@ __all__ = ["Key", "FieldError", "KEY_TYPES"]
 
 
 #: The value types a key may have, as TOML writes them.
-KEY_TYPES = ("number", "integer", "boolean", "string", "pair", "pair_or_number", "rows", "numbers_or_number", "table",
-             "list_of_numbers", "strings", "names")  # fmt: skip
+KEY_TYPES = (
+    "number",
+    "integer",
+    "boolean",
+    "string",
+    "pair",
+    "pair_or_number",
+    "rows",
+    "numbers_or_number",
+    "table",
+    "list_of_numbers",
+    "strings",
+    "names",
+)
 
 
 class FieldError(ValueError):

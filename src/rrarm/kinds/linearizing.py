@@ -15,14 +15,38 @@ import numpy as np
 
 from ..analysis.forced_error import FORCED_ERROR_CHECK, forced_error_check
 from ..analysis.verdict import Check
-from ..control.controllers import (DEFAULT_DAMPING_RATIO, DEFAULT_NATURAL_FREQUENCY, JointComputedTorqueController,
-                                   OperationalSpaceController, forced_premise, gains_from_natural_frequency, wrap_angle)  # fmt: skip
+from ..control.controllers import (
+    DEFAULT_DAMPING_RATIO,
+    DEFAULT_NATURAL_FREQUENCY,
+    JointComputedTorqueController,
+    OperationalSpaceController,
+    forced_premise,
+    gains_from_natural_frequency,
+    wrap_angle,
+)
 from ..control.singularity import DEFAULT_DAMPING_BAND, SINGULARITY_POLICIES, SingularityPolicy
 from .keys import FieldError, Key
-from .registry import Backends, ALL_PATHS, Kind
-from .shared import (ELBOW_KEY, RUN_AND_BATCH, Theory, WN_KEY, ZETA_KEY, check_elbow, continuous, elbow_sign, exact_model, gain_features, kd_key, kernel_law, kp_key, pair_text, positive_pair, set_field)  # fmt: skip
+from .registry import ALL_PATHS, Backends, Builder, FileForm, Kind, Report, Theory
+from .shared import (
+    ELBOW_KEY,
+    RUN_AND_BATCH,
+    WN_KEY,
+    ZETA_KEY,
+    Findings,
+    check_elbow,
+    continuous,
+    elbow_sign,
+    exact_model,
+    gain_features,
+    kd_key,
+    kernel_law,
+    kp_key,
+    pair_text,
+    positive_pair,
+    set_field,
+)
 
-__all__ = ['OperationalSpaceSettings', 'JointComputedTorqueSettings', 'ROWS']
+__all__ = ["OperationalSpaceSettings", "JointComputedTorqueSettings", "ROWS"]
 
 
 @dataclass(frozen=True)
@@ -92,8 +116,9 @@ class OperationalSpaceSettings(_LinearizingGains):
         super().__post_init__()
         policy = self.singularity_policy
         if policy not in SINGULARITY_POLICIES:
-            raise FieldError("singularity_policy", f"must be one of {', '.join(map(repr, SINGULARITY_POLICIES))}, "
-                                                   f"got {policy!r}")  # fmt: skip
+            raise FieldError(
+                "singularity_policy", f"must be one of {', '.join(map(repr, SINGULARITY_POLICIES))}, got {policy!r}"
+            )
         if policy == "stop":
             if self.damping is not None:
                 raise FieldError("damping", "is used only with singularity_policy = 'damped' or 'damped_constant'")
@@ -103,8 +128,9 @@ class OperationalSpaceSettings(_LinearizingGains):
             raise FieldError("damping", f"must be > 0 m, got {self.damping!r}")
         if self.damping_band is not None:
             if policy != "damped":
-                raise FieldError("damping_band", "is used only with singularity_policy = 'damped' (the band where "
-                                                 "damping acts)")  # fmt: skip
+                raise FieldError(
+                    "damping_band", "is used only with singularity_policy = 'damped' (the band where damping acts)"
+                )
             if not (math.isfinite(self.damping_band) and self.damping_band > 0.0):
                 raise FieldError("damping_band", f"must be > 0 m, got {self.damping_band!r}")
 
@@ -118,8 +144,9 @@ class OperationalSpaceSettings(_LinearizingGains):
     def policy(self) -> SingularityPolicy:
         """The singularity policy with its parameters."""
         if self.singularity_policy == "damped":
-            return SingularityPolicy.damped(self.damping, DEFAULT_DAMPING_BAND if self.damping_band is None
-                                            else self.damping_band)  # fmt: skip
+            return SingularityPolicy.damped(
+                self.damping, DEFAULT_DAMPING_BAND if self.damping_band is None else self.damping_band
+            )
         if self.singularity_policy == "damped_constant":
             return SingularityPolicy.constant(self.damping)
         return SingularityPolicy()
@@ -137,12 +164,14 @@ class JointComputedTorqueSettings(_LinearizingGains):
 
 
 def _forced_premise(record, space: str) -> str:
-    """"" when the forced error equation applies to a mismatched run, else why not."""
+    """ "" when the forced error equation applies to a mismatched run, else why not."""
     if not continuous(record):
         return "sampled-data control or noisy measurements: the forced equation is the continuous law's"
     if not record.theory_integrals:
-        return ("the run did not integrate the law's forced error equation (simulate was given another integrand, "
-                "or theory_integrand=False)")  # fmt: skip
+        return (
+            "the run did not integrate the law's forced error equation (simulate was given another integrand, "
+            "or theory_integrand=False)"
+        )
     return forced_premise(record.arm_hat, record.plant, space)
 
 
@@ -152,13 +181,15 @@ def _joint_errors(controller, result):
 
 
 def _linearizing_checks(space: str):
-    def checks(record, controller, result) -> Theory:
+    def checks(record, controller, result) -> Findings:
         joint_error = _joint_errors(controller, result) if space == "joint" else None
         if exact_model(record):
             if not continuous(record):
-                return Theory(design_reason="sampled-data control or noisy measurements: the closed form is the "
-                                            "continuous law's on the exact state")  # fmt: skip
-            return Theory(kp=controller.kp, kd=controller.kd, joint_error=joint_error)
+                return Findings(
+                    design_reason="sampled-data control or noisy measurements: the closed form is the "
+                    "continuous law's on the exact state"
+                )
+            return Findings(kp=controller.kp, kd=controller.kd, joint_error=joint_error)
         reason = "the controller's model is not the plant (an exact-model check); the forced equation applies"
         premise = _forced_premise(record, space)
         description = "largest |e_sim - e_pred| against the forced error equation (the model is not the plant)"
@@ -167,7 +198,7 @@ def _linearizing_checks(space: str):
         else:
             errors = (result.e, result.ed) if space == "task" else joint_error
             row = forced_error_check(result, errors, record.verification.accuracy, space)
-        return Theory(checks=(row,), design_reason=reason)
+        return Findings(checks=(row,), design_reason=reason)
 
     return checks
 
@@ -187,52 +218,96 @@ def _design_description(ctrl) -> dict:
 #: This family's rows, in the order the registry lists them (:mod:`rrarm.kinds.controllers`).
 ROWS = (
     Kind(
-        example={"wn": 5.0, "zeta": 1.0, "singularity_policy": "damped", "damping": 0.05, "damping_band": 0.1},
-        builds=OperationalSpaceController,
-        name="operational_space", title="operational-space feedback linearization",
+        name="operational_space",
+        title="operational-space feedback linearization",
         doc="The exercise's law (Siciliano et al., sec. 8.6.2): tau = B J^-1 (p_ref'' + K_D e' + K_P e - J' q') + "
-            "C q' + N, so that e'' + K_D e' + K_P e = 0 with the exact model.",
-        settings=OperationalSpaceSettings,
-        keys=(WN_KEY, ZETA_KEY, kp_key("1/s^2"), kd_key("1/s"),
-              Key("singularity_policy", "string", "what to do near det J = 0: stop, damp J^-1 in a band or everywhere",
-                  default="stop", choices=SINGULARITY_POLICIES, what="what to do near det J = 0"),
-              Key("damping", "number", "damped least-squares lambda_max (a damped policy)", "m",
-                  what="damped least-squares lambda in m"),
-              Key("damping_band", "number", "smallest singular value of J below which \"damped\" acts", "m",
-                  default=DEFAULT_DAMPING_BAND, what="m, the smallest singular value below which damping acts")),
-        build=lambda s, *, arm_hat, reference: OperationalSpaceController(
-            arm_hat, reference, s.law.kp, s.law.kd, damping=s.policy.damping, damping_band=s.policy.band),
-        paths=ALL_PATHS,
-        features=lambda law: gain_features(law) | ({f"singularity:{law.singularity_policy}"}
-                                                    if law.singularity_policy != "stop" else set()),
-        theory="exact model: the closed form of e'' + K_D e' + K_P e = 0 to the accuracy; a model mismatch: the forced "
-               "equation e'' + K_D e' + K_P e = J B^-1 [(B - B_hat) y + (n - n_hat)] to the accuracy; then tracking",
-        checks=_linearizing_checks("task"),
-        caption=_design_caption, describe=_design_description,
+        "C q' + N, so that e'' + K_D e' + K_P e = 0 with the exact model.",
         noun="the operational-space controller",
-        
-        
-        # The exercise's own law also runs on the vectorized kernel (rrarm.compiled.kernel): its arguments.
-        backends=Backends(rows=kernel_law("operational_space", lambda c: (*c.kp, *c.kd, c.damping, c.damping_band)),
-                          vectorized=lambda s: {"kp": s.law.kp, "kd": s.law.kd, "damping": s.policy.damping,
-                                                "damping_band": s.policy.band}),
+        file=FileForm(
+            settings=OperationalSpaceSettings,
+            keys=(
+                WN_KEY,
+                ZETA_KEY,
+                kp_key("1/s^2"),
+                kd_key("1/s"),
+                Key(
+                    "singularity_policy",
+                    "string",
+                    "what to do near det J = 0: stop, damp J^-1 in a band or everywhere",
+                    default="stop",
+                    choices=SINGULARITY_POLICIES,
+                    what="what to do near det J = 0",
+                ),
+                Key(
+                    "damping",
+                    "number",
+                    "damped least-squares lambda_max (a damped policy)",
+                    "m",
+                    what="damped least-squares lambda in m",
+                ),
+                Key(
+                    "damping_band",
+                    "number",
+                    'smallest singular value of J below which "damped" acts',
+                    "m",
+                    default=DEFAULT_DAMPING_BAND,
+                    what="m, the smallest singular value below which damping acts",
+                ),
+            ),
+            example={"wn": 5.0, "zeta": 1.0, "singularity_policy": "damped", "damping": 0.05, "damping_band": 0.1},
+        ),
+        builder=Builder(
+            build=lambda s, *, arm_hat, reference: OperationalSpaceController(
+                arm_hat, reference, s.law.kp, s.law.kd, damping=s.policy.damping, damping_band=s.policy.band
+            ),
+            builds=OperationalSpaceController,
+            features=lambda law: (
+                gain_features(law)
+                | ({f"singularity:{law.singularity_policy}"} if law.singularity_policy != "stop" else set())
+            ),
+        ),
+        theory=Theory(
+            summary="exact model: the closed form of e'' + K_D e' + K_P e = 0 to the accuracy; a model mismatch: the forced "
+            "equation e'' + K_D e' + K_P e = J B^-1 [(B - B_hat) y + (n - n_hat)] to the accuracy; then tracking",
+            checks=_linearizing_checks("task"),
+        ),
+        report=Report(caption=_design_caption, describe=_design_description),
+        backends=Backends(
+            paths=ALL_PATHS,
+            rows=kernel_law("operational_space", lambda c: (*c.kp, *c.kd, c.damping, c.damping_band)),
+            vectorized=lambda s: {
+                "kp": s.law.kp,
+                "kd": s.law.kd,
+                "damping": s.policy.damping,
+                "damping_band": s.policy.band,
+            },
+        ),
     ),
     Kind(
-        example={"kp": [25.0, 36.0], "kd": [10.0, 12.0], "elbow": "up"},
-        builds=JointComputedTorqueController,
-        name="joint_computed_torque", title="joint-space computed torque",
+        name="joint_computed_torque",
+        title="joint-space computed torque",
         doc="Feedback linearization in joint space on the joint reference from inverse kinematics (sec. 8.5.2): "
-            "e_q'' + K_D e_q' + K_P e_q = 0 with the exact model.",
-        settings=JointComputedTorqueSettings,
-        keys=(WN_KEY, ZETA_KEY, kp_key("1/s^2"), kd_key("1/s"), ELBOW_KEY),
-        build=lambda s, *, arm_hat, reference: JointComputedTorqueController(arm_hat, reference, s.law.kp, s.law.kd,
-                                                                             elbow=s.law.elbow),
-        paths=RUN_AND_BATCH, features=gain_features,
-        theory="exact model: the joint closed form; a model mismatch: the joint forced equation, then tracking",
-        checks=_linearizing_checks("joint"),
-        caption=_design_caption, describe=_design_description,
+        "e_q'' + K_D e_q' + K_P e_q = 0 with the exact model.",
         noun="the joint computed-torque controller",
-        
-        backends=Backends(rows=kernel_law("joint_computed_torque", lambda c: (*c.kp, *c.kd, elbow_sign(c)))),
+        file=FileForm(
+            settings=JointComputedTorqueSettings,
+            keys=(WN_KEY, ZETA_KEY, kp_key("1/s^2"), kd_key("1/s"), ELBOW_KEY),
+            example={"kp": [25.0, 36.0], "kd": [10.0, 12.0], "elbow": "up"},
+        ),
+        builder=Builder(
+            build=lambda s, *, arm_hat, reference: JointComputedTorqueController(
+                arm_hat, reference, s.law.kp, s.law.kd, elbow=s.law.elbow
+            ),
+            builds=JointComputedTorqueController,
+            features=gain_features,
+        ),
+        theory=Theory(
+            summary="exact model: the joint closed form; a model mismatch: the joint forced equation, then tracking",
+            checks=_linearizing_checks("joint"),
+        ),
+        report=Report(caption=_design_caption, describe=_design_description),
+        backends=Backends(
+            paths=RUN_AND_BATCH, rows=kernel_law("joint_computed_torque", lambda c: (*c.kp, *c.kd, elbow_sign(c)))
+        ),
     ),
-)  # fmt: skip
+)

@@ -5,12 +5,27 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..control.controllers import JointPDController, OperationalSpacePDController
+from .registry import Backends, Builder, FileForm, Kind, Report, Theory
+from .shared import (
+    ELBOW_KEY,
+    RUN_AND_BATCH,
+    Findings,
+    check_elbow,
+    elbow_sign,
+    gain_features,
+    gains_caption,
+    given,
+    kd_key,
+    kernel_law,
+    kp_key,
+    law_default,
+    pair_text,
+    positive_pair,
+    set_field,
+)
 
-from ..control.controllers import (JointPDController, OperationalSpacePDController)  # fmt: skip
-from .registry import Backends, Kind
-from .shared import (ELBOW_KEY, RUN_AND_BATCH, Theory, check_elbow, elbow_sign, gain_features, gains_caption, given, kd_key, kernel_law, kp_key, law_default, pair_text, positive_pair, set_field)  # fmt: skip
-
-__all__ = ['OperationalPDSettings', 'JointPDSettings', 'ROWS']
+__all__ = ["OperationalPDSettings", "JointPDSettings", "ROWS"]
 
 
 @dataclass(frozen=True)
@@ -40,45 +55,59 @@ class JointPDSettings(OperationalPDSettings):
         check_elbow(self.elbow)
 
 
-def _tracking_only(record, controller, result) -> Theory:
-    return Theory()
+def _tracking_only(record, controller, result) -> Findings:
+    return Findings()
 
 
 #: This family's rows, in the order the registry lists them (:mod:`rrarm.kinds.controllers`).
 ROWS = (
     Kind(
-        example={"kp": [400.0, 400.0], "kd": [80.0, 80.0]},
-        builds=OperationalSpacePDController,
-        name="operational_pd", title="Jacobian-transpose PD + gravity compensation",
+        name="operational_pd",
+        title="Jacobian-transpose PD + gravity compensation",
         doc="tau = N + J^T (K_P e + K_D e') (sec. 8.6.1): no dynamics cancelled, so no closed-form error dynamics.",
-        settings=OperationalPDSettings,
-        keys=(kp_key("N/m", f"task stiffness (default {law_default(OperationalSpacePDController, 'kp')[0]:g})"),
-              kd_key("N s/m", f"task damping (default {law_default(OperationalSpacePDController, 'kd')[0]:g})")),
-        build=lambda s, *, arm_hat, reference: OperationalSpacePDController(arm_hat, reference,
-                                                                            **given(kp=s.law.kp, kd=s.law.kd)),
-        paths=RUN_AND_BATCH, features=gain_features,
-        theory="tracking only", checks=_tracking_only,
-        caption=gains_caption, describe=None,
         noun="the Jacobian-transpose PD controller",
-        
-        backends=Backends(rows=kernel_law("operational_pd", lambda c: (*c.kp, *c.kd))),
+        file=FileForm(
+            settings=OperationalPDSettings,
+            keys=(
+                kp_key("N/m", f"task stiffness (default {law_default(OperationalSpacePDController, 'kp')[0]:g})"),
+                kd_key("N s/m", f"task damping (default {law_default(OperationalSpacePDController, 'kd')[0]:g})"),
+            ),
+            example={"kp": [400.0, 400.0], "kd": [80.0, 80.0]},
+        ),
+        builder=Builder(
+            build=lambda s, *, arm_hat, reference: OperationalSpacePDController(
+                arm_hat, reference, **given(kp=s.law.kp, kd=s.law.kd)
+            ),
+            builds=OperationalSpacePDController,
+            features=gain_features,
+        ),
+        theory=Theory(summary="tracking only", checks=_tracking_only),
+        report=Report(caption=gains_caption, describe=None),
+        backends=Backends(paths=RUN_AND_BATCH, rows=kernel_law("operational_pd", lambda c: (*c.kp, *c.kd))),
     ),
     Kind(
-        example={"kp": [200.0, 100.0], "kd": [40.0, 20.0], "elbow": "up"},
-        builds=JointPDController,
-        name="joint_pd", title="joint PD + gravity compensation",
+        name="joint_pd",
+        title="joint PD + gravity compensation",
         doc="tau = N + K_P e_q + K_D e_q' on the joint reference (sec. 8.4): no closed-form error dynamics.",
-        settings=JointPDSettings,
-        keys=(kp_key("N m/rad", f"joint stiffness (default {pair_text(law_default(JointPDController, 'kp'))})"),
-              kd_key("N m s/rad", f"joint damping (default {pair_text(law_default(JointPDController, 'kd'))})"),
-              ELBOW_KEY),
-        build=lambda s, *, arm_hat, reference: JointPDController(arm_hat, reference, elbow=s.law.elbow,
-                                                                 **given(kp=s.law.kp, kd=s.law.kd)),
-        paths=RUN_AND_BATCH, features=gain_features,
-        theory="tracking only", checks=_tracking_only,
-        caption=gains_caption, describe=lambda ctrl: {"elbow": ctrl.elbow},
         noun="the joint PD controller",
-        
-        backends=Backends(rows=kernel_law("joint_pd", lambda c: (*c.kp, *c.kd, elbow_sign(c)))),
+        file=FileForm(
+            settings=JointPDSettings,
+            keys=(
+                kp_key("N m/rad", f"joint stiffness (default {pair_text(law_default(JointPDController, 'kp'))})"),
+                kd_key("N m s/rad", f"joint damping (default {pair_text(law_default(JointPDController, 'kd'))})"),
+                ELBOW_KEY,
+            ),
+            example={"kp": [200.0, 100.0], "kd": [40.0, 20.0], "elbow": "up"},
+        ),
+        builder=Builder(
+            build=lambda s, *, arm_hat, reference: JointPDController(
+                arm_hat, reference, elbow=s.law.elbow, **given(kp=s.law.kp, kd=s.law.kd)
+            ),
+            builds=JointPDController,
+            features=gain_features,
+        ),
+        theory=Theory(summary="tracking only", checks=_tracking_only),
+        report=Report(caption=gains_caption, describe=lambda ctrl: {"elbow": ctrl.elbow}),
+        backends=Backends(paths=RUN_AND_BATCH, rows=kernel_law("joint_pd", lambda c: (*c.kp, *c.kd, elbow_sign(c)))),
     ),
-)  # fmt: skip
+)

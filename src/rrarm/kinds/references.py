@@ -21,7 +21,18 @@ from ..analysis.data_quality import CONDITION_ALLOWANCE, excitation_checks
 from ..control.excitation import FourierExcitation
 from ..control.references import Circle, Ellipse, FixedPoint, Lemniscate, Segment
 from .keys import Key
-from .registry import Backends, BATCH_COMMAND, EXPLORER_COMMAND, RUN_COMMAND, KernelForm, Kind, Registry
+from .registry import (
+    BATCH_COMMAND,
+    EXPLORER_COMMAND,
+    RUN_COMMAND,
+    Backends,
+    Builder,
+    FileForm,
+    KernelForm,
+    Kind,
+    Registry,
+    Theory,
+)
 
 __all__ = ["REFERENCES", "reference_kind", "DIRECTIONS"]
 
@@ -34,15 +45,38 @@ _DEG = math.pi / 180.0
 
 def _direction(field_default: bool = False):
     # "direction" sets the boolean field ``clockwise``; the reader maps the string (see _CONVERSIONS).
-    return Key("direction", "string", "direction of travel", default="clockwise" if field_default else
-               "counterclockwise", choices=DIRECTIONS, field="clockwise", what="direction of travel")  # fmt: skip
+    return Key(
+        "direction",
+        "string",
+        "direction of travel",
+        default="clockwise" if field_default else "counterclockwise",
+        choices=DIRECTIONS,
+        field="clockwise",
+        what="direction of travel",
+    )
 
 
 def _phase():
-    return (Key("phase_deg", "number", "angle of the point at t = 0", "deg", default=0.0, field="phase", scale=_DEG,
-                what="angle at t = 0, deg"),
-            Key("phase_rad", "number", "angle of the point at t = 0 (instead of phase_deg)", "rad", field="phase",
-                what="angle at t = 0, rad"))  # fmt: skip
+    return (
+        Key(
+            "phase_deg",
+            "number",
+            "angle of the point at t = 0",
+            "deg",
+            default=0.0,
+            field="phase",
+            scale=_DEG,
+            what="angle at t = 0, deg",
+        ),
+        Key(
+            "phase_rad",
+            "number",
+            "angle of the point at t = 0 (instead of phase_deg)",
+            "rad",
+            field="phase",
+            what="angle at t = 0, rad",
+        ),
+    )
 
 
 def _center(default):
@@ -78,8 +112,14 @@ _ALL = frozenset({RUN_COMMAND, BATCH_COMMAND})
 
 
 def _circle_on_page(circle: Circle) -> dict:
-    return {"type": "circle", "center": list(circle.center), "radius": circle.radius, "omega": circle.omega,
-            "phase": circle.phase, "clockwise": circle.clockwise}  # fmt: skip
+    return {
+        "type": "circle",
+        "center": list(circle.center),
+        "radius": circle.radius,
+        "omega": circle.omega,
+        "phase": circle.phase,
+        "clockwise": circle.clockwise,
+    }
 
 
 def _clockwise(params: dict) -> dict:
@@ -88,106 +128,229 @@ def _clockwise(params: dict) -> dict:
     return params
 
 
-REFERENCES.add(Kind(
-    example={"center": [1.0, 1.0], "radius": 0.5, "omega": 1.0, "phase_deg": 0.0, "direction": "counterclockwise"},
-    name="circle", title="circle",
-    doc="The exercise's target: p_ref = c + r (cos(s omega t + phi), sin(s omega t + phi)), s = +1 counterclockwise.",
-    settings=Circle, build=_build,
-    keys=(_center((1.0, 1.0)), Key("radius", "number", "radius", "m", default=0.5),
-          Key("omega", "number", "angular speed, > 0", "rad/s", default=1.0), *_phase(), _direction()),
-    paths=frozenset({RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND}),
-    theory="tracking: the verdict's settling, final and steady-state error",
-    noun="a circle reference", tracking=True, convert=_clockwise, 
-    
-    
-        backends=Backends(vectorized=_circle_in_batch, explorer=_circle_on_page,
-                          rows=_kernel("circle", lambda c: (*c.center, c.radius, c.signed_omega, c.phase))),
-))  # fmt: skip
-REFERENCES.add(Kind(
-    example={"point": [1.0, 1.0]},
-    name="point", title="fixed point", doc="A fixed target: regulation to a point.",
-    settings=FixedPoint, build=_build,
-    keys=(Key("point", "pair", "target (x, y)", "m", default=(1.0, 1.0), what="target (x, y) in m"),),
-    paths=frozenset({RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND}),
-    theory="tracking (regulation)",
-    noun="a fixed-point reference", tracking=True, 
-    
-    
-        backends=Backends(vectorized=_point_in_batch, explorer=lambda point: {"type": "point", "point": list(point.point)},
-                          rows=_kernel("point", lambda p: p.point)),
-))  # fmt: skip
-REFERENCES.add(Kind(
-    example={"start": [1.0, 0.0], "end": [1.0, 1.0], "travel_time": 2.0, "start_time": 0.0},
-    name="segment", title="straight segment",
-    doc="A rest-to-rest straight line with a quintic time law (zero speed and acceleration at both ends).",
-    settings=Segment, build=_build,
-    keys=(Key("start", "pair", "start point (x, y)", "m", default=(1.0, 0.0), what="start point (x, y) in m"),
-          Key("end", "pair", "end point (x, y)", "m", default=(1.0, 1.0), what="end point (x, y) in m"),
-          Key("travel_time", "number", "time from start to end", "s", default=2.0, field="duration"),
-          Key("start_time", "number", "when the motion starts", "s", default=0.0, field="t0")),
-    paths=_ALL, theory="tracking", noun="a segment reference", tracking=True,
-    
-        backends=Backends(rows=_kernel("segment", lambda s: (*s.start, *s.end, s.duration, s.t0))),
-))  # fmt: skip
-REFERENCES.add(Kind(
-    example={"center": [1.0, 1.0], "semi_axes": [0.6, 0.3], "omega": 1.0, "phase_deg": 0.0, "rotation_deg": 30.0, "direction": "clockwise"},
-    name="ellipse", title="ellipse", doc="An ellipse at constant parameter speed, its axes rotated.",
-    settings=Ellipse, build=_build,
-    keys=(_center((1.0, 1.0)), Key("semi_axes", "pair", "semi-axes (a, b)", "m", default=(0.6, 0.3),
-                                   what="semi-axes (a, b) in m"),
-          Key("omega", "number", "parameter speed, > 0", "rad/s", default=1.0), *_phase(),
-          Key("rotation_deg", "number", "angle of the first axis from x", "deg", default=0.0, field="rotation",
-              scale=_DEG, what="angle of the ellipse's axis, deg"),
-          Key("rotation_rad", "number", "angle of the first axis from x (instead of rotation_deg)", "rad",
-              field="rotation", what="angle of the ellipse's axis, rad"),
-          _direction()),
-    paths=_ALL, theory="tracking", noun="an ellipse reference", tracking=True, convert=_clockwise,
-    
-        backends=Backends(rows=_kernel("ellipse", lambda e: (*e.center, *e.semi_axes, -e.omega if e.clockwise else e.omega, e.phase,
-                                         e.rotation))),
-))  # fmt: skip
-REFERENCES.add(Kind(
-    example={"center": [1.2, 0.6], "half_width": 0.5, "half_height": 0.6, "omega": 0.8, "phase_deg": 0.0},
-    name="lemniscate", title="lemniscate (figure eight)", doc="A figure eight of Gerono at constant parameter speed.",
-    settings=Lemniscate, build=_build,
-    keys=(_center((1.2, 0.6)), Key("half_width", "number", "half the width", "m", default=0.5),
-          Key("half_height", "number", "half the height", "m", default=0.6),
-          Key("omega", "number", "parameter speed, > 0", "rad/s", default=0.8), *_phase()),
-    paths=_ALL, theory="tracking", noun="a lemniscate reference", tracking=True,
-    
-        backends=Backends(rows=_kernel("lemniscate", lambda m: (*m.center, m.half_width, m.half_height, m.omega, m.phase))),
-))  # fmt: skip
+REFERENCES.add(
+    Kind(
+        name="circle",
+        title="circle",
+        doc="The exercise's target: p_ref = c + r (cos(s omega t + phi), sin(s omega t + phi)), s = +1 counterclockwise.",
+        noun="a circle reference",
+        file=FileForm(
+            settings=Circle,
+            keys=(
+                _center((1.0, 1.0)),
+                Key("radius", "number", "radius", "m", default=0.5),
+                Key("omega", "number", "angular speed, > 0", "rad/s", default=1.0),
+                *_phase(),
+                _direction(),
+            ),
+            convert=_clockwise,
+            example={
+                "center": [1.0, 1.0],
+                "radius": 0.5,
+                "omega": 1.0,
+                "phase_deg": 0.0,
+                "direction": "counterclockwise",
+            },
+        ),
+        builder=Builder(build=_build),
+        theory=Theory(summary="tracking: the verdict's settling, final and steady-state error", tracking=True),
+        backends=Backends(
+            paths=frozenset({RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND}),
+            vectorized=_circle_in_batch,
+            explorer=_circle_on_page,
+            rows=_kernel("circle", lambda c: (*c.center, c.radius, c.signed_omega, c.phase)),
+        ),
+    )
+)
+REFERENCES.add(
+    Kind(
+        name="point",
+        title="fixed point",
+        doc="A fixed target: regulation to a point.",
+        noun="a fixed-point reference",
+        file=FileForm(
+            settings=FixedPoint,
+            keys=(Key("point", "pair", "target (x, y)", "m", default=(1.0, 1.0), what="target (x, y) in m"),),
+            example={"point": [1.0, 1.0]},
+        ),
+        builder=Builder(build=_build),
+        theory=Theory(summary="tracking (regulation)", tracking=True),
+        backends=Backends(
+            paths=frozenset({RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND}),
+            vectorized=_point_in_batch,
+            explorer=lambda point: {"type": "point", "point": list(point.point)},
+            rows=_kernel("point", lambda p: p.point),
+        ),
+    )
+)
+REFERENCES.add(
+    Kind(
+        name="segment",
+        title="straight segment",
+        doc="A rest-to-rest straight line with a quintic time law (zero speed and acceleration at both ends).",
+        noun="a segment reference",
+        file=FileForm(
+            settings=Segment,
+            keys=(
+                Key("start", "pair", "start point (x, y)", "m", default=(1.0, 0.0), what="start point (x, y) in m"),
+                Key("end", "pair", "end point (x, y)", "m", default=(1.0, 1.0), what="end point (x, y) in m"),
+                Key("travel_time", "number", "time from start to end", "s", default=2.0, field="duration"),
+                Key("start_time", "number", "when the motion starts", "s", default=0.0, field="t0"),
+            ),
+            example={"start": [1.0, 0.0], "end": [1.0, 1.0], "travel_time": 2.0, "start_time": 0.0},
+        ),
+        builder=Builder(build=_build),
+        theory=Theory(summary="tracking", tracking=True),
+        backends=Backends(paths=_ALL, rows=_kernel("segment", lambda s: (*s.start, *s.end, s.duration, s.t0))),
+    )
+)
+REFERENCES.add(
+    Kind(
+        name="ellipse",
+        title="ellipse",
+        doc="An ellipse at constant parameter speed, its axes rotated.",
+        noun="an ellipse reference",
+        file=FileForm(
+            settings=Ellipse,
+            keys=(
+                _center((1.0, 1.0)),
+                Key("semi_axes", "pair", "semi-axes (a, b)", "m", default=(0.6, 0.3), what="semi-axes (a, b) in m"),
+                Key("omega", "number", "parameter speed, > 0", "rad/s", default=1.0),
+                *_phase(),
+                Key(
+                    "rotation_deg",
+                    "number",
+                    "angle of the first axis from x",
+                    "deg",
+                    default=0.0,
+                    field="rotation",
+                    scale=_DEG,
+                    what="angle of the ellipse's axis, deg",
+                ),
+                Key(
+                    "rotation_rad",
+                    "number",
+                    "angle of the first axis from x (instead of rotation_deg)",
+                    "rad",
+                    field="rotation",
+                    what="angle of the ellipse's axis, rad",
+                ),
+                _direction(),
+            ),
+            convert=_clockwise,
+            example={
+                "center": [1.0, 1.0],
+                "semi_axes": [0.6, 0.3],
+                "omega": 1.0,
+                "phase_deg": 0.0,
+                "rotation_deg": 30.0,
+                "direction": "clockwise",
+            },
+        ),
+        builder=Builder(build=_build),
+        theory=Theory(summary="tracking", tracking=True),
+        backends=Backends(
+            paths=_ALL,
+            rows=_kernel(
+                "ellipse",
+                lambda e: (*e.center, *e.semi_axes, -e.omega if e.clockwise else e.omega, e.phase, e.rotation),
+            ),
+        ),
+    )
+)
+REFERENCES.add(
+    Kind(
+        name="lemniscate",
+        title="lemniscate (figure eight)",
+        doc="A figure eight of Gerono at constant parameter speed.",
+        noun="a lemniscate reference",
+        file=FileForm(
+            settings=Lemniscate,
+            keys=(
+                _center((1.2, 0.6)),
+                Key("half_width", "number", "half the width", "m", default=0.5),
+                Key("half_height", "number", "half the height", "m", default=0.6),
+                Key("omega", "number", "parameter speed, > 0", "rad/s", default=0.8),
+                *_phase(),
+            ),
+            example={"center": [1.2, 0.6], "half_width": 0.5, "half_height": 0.6, "omega": 0.8, "phase_deg": 0.0},
+        ),
+        builder=Builder(build=_build),
+        theory=Theory(summary="tracking", tracking=True),
+        backends=Backends(
+            paths=_ALL, rows=_kernel("lemniscate", lambda m: (*m.center, m.half_width, m.half_height, m.omega, m.phase))
+        ),
+    )
+)
 
 
 def _build_excitation(settings: dict, *, arm, **_):
     return FourierExcitation(arm.l1, arm.l2, **settings)
 
 
-REFERENCES.add(Kind(
-    example={"period": 4.0, "offset_rad": [-0.2, 1.9], "sine_rad_s": [[0.3], [0.2]], "cosine_rad_s": [[0.2], [-0.4]], "rate_limit_rad_s": 2.0},
-    name="excitation", title="excitation trajectory for identification",
-    doc="A Fourier series per joint (Swevers et al. 1997) followed by the tip, designed by `rrarm excitation` "
+REFERENCES.add(
+    Kind(
+        name="excitation",
+        title="excitation trajectory for identification",
+        doc="A Fourier series per joint (Swevers et al. 1997) followed by the tip, designed by `rrarm excitation` "
         "for a well-conditioned regressor; its run is data for `rrarm identify`, not a tracking task.",
-    settings=dict, build=_build_excitation,
-    keys=(Key("period", "number", "base period T", "s", what="base period in s"),
-          Key("offset_rad", "pair", "q_i0, the joint offsets", "rad", field="offset", what="q_i0 in rad"),
-          Key("sine_rad_s", "rows", "a_ik, amplitudes of q_i' (one row per joint)", "rad/s", field="sine",
-              what="a_ik, amplitudes of q_i' in rad/s"),
-          Key("cosine_rad_s", "rows", "b_ik, amplitudes of q_i' (one row per joint)", "rad/s", field="cosine",
-              what="b_ik, amplitudes of q_i' in rad/s"),
-          Key("rate_limit_rad_s", "number", "the bound on |q_i'| the design kept (the data run is checked "
-              "against it)", "rad/s", field="rate_limit", what="rad/s, > 0")),
-    paths=_ALL,
-    theory=f"data quality, not tracking: cond(Y) of the run at most the design's (+{CONDITION_ALLOWANCE:.0%}), the "
-           "design's rate bound kept, no torque saturation",
-    checks=lambda record, result: excitation_checks(result, record.reference, record.plant),
-    builds=FourierExcitation,
-    noun="an excitation trajectory", tracking=False, required=("period", "offset_rad", "sine_rad_s", "cosine_rad_s"),
-    required_hint="(`rrarm excitation` designs them)",
-    
-        backends=Backends(rows=_kernel("excitation", lambda e: (e.l1, e.l2, e.period, *e.offset, e.harmonics, *np.ravel(e.sine),
-                                            *np.ravel(e.cosine)))),
-))  # fmt: skip
+        noun="an excitation trajectory",
+        file=FileForm(
+            settings=dict,
+            keys=(
+                Key("period", "number", "base period T", "s", what="base period in s"),
+                Key("offset_rad", "pair", "q_i0, the joint offsets", "rad", field="offset", what="q_i0 in rad"),
+                Key(
+                    "sine_rad_s",
+                    "rows",
+                    "a_ik, amplitudes of q_i' (one row per joint)",
+                    "rad/s",
+                    field="sine",
+                    what="a_ik, amplitudes of q_i' in rad/s",
+                ),
+                Key(
+                    "cosine_rad_s",
+                    "rows",
+                    "b_ik, amplitudes of q_i' (one row per joint)",
+                    "rad/s",
+                    field="cosine",
+                    what="b_ik, amplitudes of q_i' in rad/s",
+                ),
+                Key(
+                    "rate_limit_rad_s",
+                    "number",
+                    "the bound on |q_i'| the design kept (the data run is checked against it)",
+                    "rad/s",
+                    field="rate_limit",
+                    what="rad/s, > 0",
+                ),
+            ),
+            required=("period", "offset_rad", "sine_rad_s", "cosine_rad_s"),
+            required_hint="(`rrarm excitation` designs them)",
+            example={
+                "period": 4.0,
+                "offset_rad": [-0.2, 1.9],
+                "sine_rad_s": [[0.3], [0.2]],
+                "cosine_rad_s": [[0.2], [-0.4]],
+                "rate_limit_rad_s": 2.0,
+            },
+        ),
+        builder=Builder(build=_build_excitation, builds=FourierExcitation),
+        theory=Theory(
+            summary=f"data quality, not tracking: cond(Y) of the run at most the design's (+{CONDITION_ALLOWANCE:.0%}), the "
+            "design's rate bound kept, no torque saturation",
+            checks=lambda record, result: excitation_checks(result, record.reference, record.plant),
+            tracking=False,
+        ),
+        backends=Backends(
+            paths=_ALL,
+            rows=_kernel(
+                "excitation",
+                lambda e: (e.l1, e.l2, e.period, *e.offset, e.harmonics, *np.ravel(e.sine), *np.ravel(e.cosine)),
+            ),
+        ),
+    )
+)
 
 
 def reference_kind(reference) -> Kind:
@@ -195,5 +358,7 @@ def reference_kind(reference) -> Kind:
     for kind in REFERENCES:
         if kind.made(reference):
             return kind
-    raise ValueError(f"no reference kind is registered for {type(reference).__name__}; register a row in "
-                     "rrarm.kinds.references.REFERENCES")  # fmt: skip
+    raise ValueError(
+        f"no reference kind is registered for {type(reference).__name__}; register a row in "
+        "rrarm.kinds.references.REFERENCES"
+    )

@@ -1,11 +1,14 @@
 """Kinds as rows: every controller, reference (and, later, environment) kind declared once, in one registry.
 
-A :class:`Kind` holds everything that varies by kind: its name and title,
-a frozen settings dataclass that validates itself, the keys a scenario file
-gives it (with units and one-line docs), the builder that turns settings
-into the object the simulation calls, the features it implies, the
-execution paths that run it and the checks its theory supports. The
-scenario reader, the builders, the verdict, the report's titles, the
+A :class:`Kind` holds everything that varies by kind: its name, title and
+doc, then five sub-records named for what each is for: :class:`FileForm`
+(the settings dataclass that validates itself, the keys a scenario file
+gives it with units and one-line docs, its documented example),
+:class:`Builder` (what the settings become and the features they imply),
+:class:`Theory` (its checks, what it refuses up front, its contact closed
+forms), :class:`Report` (its caption and ``metrics.json`` entry) and
+:class:`Backends` (the commands that run it, the batch and explorer forms).
+The scenario reader, the builders, the verdict, the report's titles, the
 ``--help`` text, the manual's table of keys, the JSON Schema, feature
 detection and the path table are all derived from the rows
 (:mod:`rrarm.kinds.controllers`, :mod:`rrarm.kinds.references`).
@@ -16,13 +19,26 @@ call; nothing else compares against its name.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from .keys import Key
 
-__all__ = ["Kind", "Backends", "KernelForm", "Registry", "RUN_COMMAND", "BATCH_COMMAND", "EXPLORER_COMMAND", "ALL_PATHS"]
+__all__ = [
+    "Kind",
+    "FileForm",
+    "Builder",
+    "Theory",
+    "Report",
+    "Backends",
+    "KernelForm",
+    "Registry",
+    "RUN_COMMAND",
+    "BATCH_COMMAND",
+    "EXPLORER_COMMAND",
+    "ALL_PATHS",
+]
 
 #: The commands of the three execution paths (:mod:`rrarm.studies.paths`).
 RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND = "rrarm run", "rrarm sweep", "rrarm explore"
@@ -62,11 +78,120 @@ class KernelForm:
 
 
 @dataclass(frozen=True)
-class Backends:
-    """The back-ends that run a kind besides ``rrarm run``'s reference path, each by the name of what it is.
+class FileForm:
+    """How a scenario file writes a kind: the settings its table fills and what the reader does with them.
 
     Attributes
     ----------
+    settings : type
+        A frozen dataclass of the kind's options that validates itself in ``__post_init__`` (Python construction
+        obeys the same rules as a file), or ``dict`` for a kind whose builder takes the keys as they are.
+    keys : tuple of Key
+        The keys of the kind in its scenario table (beside ``type``), each setting a field of ``settings``.
+    convert : callable or None
+        ``convert(params) -> params``: the file's values to the settings' (a "direction" string to a flag).
+    required : tuple of str
+        Keys a file must give (no defaults); ``required_hint`` says where they come from.
+    required_hint : str
+    example : dict
+        The kind's documented example: keys of its table beside ``type``, as TOML values, every one of its own keys
+        that can be given together. The manual prints it, and a test runs every row's example through
+        ``rrarm run`` and the library (``tests/test_every_kind.py``).
+    """
+
+    settings: type
+    keys: tuple[Key, ...] = ()
+    convert: Callable | None = None
+    required: tuple[str, ...] = ()
+    required_hint: str = ""
+    example: dict = dataclasses.field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Builder:
+    """How a kind's settings become the object the simulation calls.
+
+    Attributes
+    ----------
+    build : callable
+        ``build(settings, **context) -> object``: the controller (``arm_hat``, ``reference``) or the reference
+        (``arm``) the simulation calls.
+    builds : type or None
+        The class of what ``build`` returns when it is not ``settings`` itself (tells a built object's kind).
+    recognizes : callable or None
+        ``recognizes(built) -> bool`` where two kinds build one class (the adaptive laws' ``space``).
+    features : callable or None
+        ``features(settings) -> set of str``: the loop features the settings imply beyond the kind itself
+        (per-axis gains, a damped singularity policy), names of :data:`rrarm.studies.paths.FEATURES`.
+    sampled_control : bool
+        Whether the kind runs under sampled-data control (a ``rate``); False for laws with integrated state.
+    """
+
+    build: Callable
+    builds: type | None = None
+    recognizes: Callable | None = None
+    features: Callable | None = None
+    sampled_control: bool = True
+
+
+@dataclass(frozen=True)
+class Theory:
+    """What a kind's theory says of a run, and what it refuses before one.
+
+    Attributes
+    ----------
+    summary : str
+        The checks its theory supports, in a sentence (documentation; the checks themselves are ``checks``).
+    checks : callable or None
+        The kind's verdict rows, as its registry defines the call (:mod:`rrarm.kinds.controllers`), from the run's
+        own record (:class:`rrarm.kinds.verdicts.RunRecord`): what the law's theory integrated beside the motion
+        is the law's own (:meth:`rrarm.control.law.Law.theory_integrand`).
+    tracking : bool
+        Whether tracking is the run's specification (False: an identification data run, an interaction task).
+    premise : callable or None
+        ``premise(settings, environment) -> (key, message) or None``: why a scenario of this kind cannot run as
+        given (a force loop beyond its stability limit), checked before anything runs.
+    contact_force : callable or None
+        ``contact_force(scenario, built, result) -> (label, values (N, 2)) or None``: what an interaction law's
+        theory says the tip's force on the walls is at each sample, drawn against the measured one.
+    contact_design : callable or None
+        ``contact_design(built, wall) -> dict``: what the law's gains make of the contact with ``wall`` (its natural
+        frequency and damping in contact, a force loop's Routh-Hurwitz margin), JSON-ready, for ``metrics.json``.
+    """
+
+    summary: str = ""
+    checks: Callable | None = None
+    tracking: bool = True
+    premise: Callable | None = None
+    contact_force: Callable | None = None
+    contact_design: Callable | None = None
+
+
+@dataclass(frozen=True)
+class Report:
+    """How a built kind describes itself in figures and ``metrics.json``.
+
+    Attributes
+    ----------
+    caption : callable or None
+        ``caption(built) -> str``: the law's gains in a line, for figure captions (e.g. "wn = 5 rad/s, zeta = 1").
+    describe : callable or None
+        ``describe(built) -> dict``: the law's own settings, JSON-ready with units in the keys, for
+        ``metrics.json``'s ``scenario.controller``.
+    """
+
+    caption: Callable | None = None
+    describe: Callable | None = None
+
+
+@dataclass(frozen=True)
+class Backends:
+    """Where a kind runs: the commands whose path runs it exactly, and the back-ends besides ``rrarm run``'s.
+
+    Attributes
+    ----------
+    paths : frozenset of str
+        The commands whose execution path runs the kind exactly (:data:`ALL_PATHS` for every path).
     vectorized : callable or None
         The exercise's vectorized kernel (:mod:`rrarm.compiled.kernel`, four runs per instruction), for a kind
         it runs: ``vectorized(controller_settings) -> dict`` of its arguments (the exercise's law), or
@@ -79,6 +204,7 @@ class Backends:
         ``explorer(built) -> dict``: the explorer page's configuration of the kind, where the page runs it.
     """
 
+    paths: frozenset = ALL_PATHS
     vectorized: Callable | None = None
     rows: KernelForm | None = None
     explorer: Callable | None = None
@@ -86,7 +212,7 @@ class Backends:
 
 @dataclass(frozen=True)
 class Kind:
-    """One kind of a registry: a row with everything that varies by kind.
+    """One kind of a registry: a row with everything that varies by kind, in five sub-records.
 
     Attributes
     ----------
@@ -96,104 +222,55 @@ class Kind:
         What reports and captions call it.
     doc : str
         One or two sentences: the law or the curve, with the textbook's section.
-    settings : type
-        A frozen dataclass of the kind's options that validates itself in ``__post_init__``
-        (Python construction obeys the same rules as a file).
-    keys : tuple of Key
-        The keys of the kind in its scenario table (beside ``type``), each setting a field of ``settings``.
-    build : callable
-        ``build(settings, **context) -> object``: the controller (``arm_hat``, ``reference``) or the
-        reference (``arm``) the simulation calls.
-    paths : frozenset of str
-        The commands whose execution path runs the kind exactly (:data:`ALL_PATHS` for every path).
-    features : callable or None
-        ``features(settings) -> set of str``: the loop features the settings imply beyond the kind itself
-        (per-axis gains, a damped singularity policy), names of :data:`rrarm.studies.paths.FEATURES`.
-    theory : str
-        The checks its theory supports, in a sentence (documentation; the checks themselves are ``checks``).
-    checks : callable or None
-        The kind's verdict rows, as its registry defines the call (:mod:`rrarm.kinds.controllers`), from the
-        run's own record (:class:`rrarm.kinds.verdicts.RunRecord`): what the law's theory integrated beside the
-        motion is the law's own (:meth:`rrarm.control.law.Law.theory_integrand`).
-    caption : callable or None
-        ``caption(built) -> str``: the law's gains in a line, for figure captions (e.g. "wn = 5 rad/s, zeta = 1").
-    describe : callable or None
-        ``describe(built) -> dict``: the law's own settings, JSON-ready with units in the keys, for
-        ``metrics.json``'s ``scenario.controller``.
-    builds : type or None
-        The class of what ``build`` returns when it is not ``settings`` itself (tells a built object's kind).
-    recognizes : callable or None
-        ``recognizes(built) -> bool`` where two kinds build one class (the adaptive laws' ``space``).
     noun : str
         What a refusal calls the kind ("the sliding-mode controller"); default "the TITLE SECTION".
-    sampled_control : bool
-        Whether the kind runs under sampled-data control (a ``rate``); False for laws with integrated state.
-    tracking : bool
-        Whether tracking is the run's specification (False: an identification data run).
-    convert : callable or None
-        ``convert(params) -> params``: the file's values to the settings' (a "direction" string to a flag).
-    required : tuple of str
-        Keys a file must give (no defaults), and ``required_hint`` says where they come from.
-    required_hint : str
+    file : FileForm
+        How a scenario file writes it: settings, keys, required keys, the documented example.
+    builder : Builder
+        How the settings become the object the simulation calls, and the features they imply.
+    theory : Theory
+        Its checks, whether tracking is its specification, what it refuses up front, its contact closed forms.
+    report : Report
+        How a built one describes itself in captions and ``metrics.json``.
     backends : Backends
-        Where the kind runs besides ``rrarm run``'s reference path, each back-end by name (none by default).
-    contact_theory : callable or None
-        ``contact_theory(scenario, built, result) -> (label, values (N, 2)) or None``: what an interaction law's
-        theory says the tip's force on the walls is at each sample, drawn against the measured one.
-    contact_design : callable or None
-        ``contact_design(built, wall) -> dict``: what the law's gains make of the contact with ``wall`` (its natural
-        frequency and damping in contact, a force loop's Routh-Hurwitz margin), JSON-ready, for ``metrics.json``.
-    premise : callable or None
-        ``premise(settings, environment) -> (key, message) or None``: why a scenario of this kind cannot run as
-        given (a force loop beyond its stability limit), checked before anything runs.
-    example : dict
-        The kind's documented example: keys of its table beside ``type``, as TOML values, every one of its
-        own keys that can be given together. The manual prints it, and a test runs every row's example
-        through ``rrarm run`` and the library (``tests/test_every_kind.py``).
+        The commands that run it and the batch and explorer back-ends, each by name.
     """
 
     name: str
     title: str
     doc: str
-    settings: type
-    keys: tuple[Key, ...]
-    build: Callable
-    paths: frozenset = ALL_PATHS
-    features: Callable | None = None
-    theory: str = ""
-    checks: Callable | None = None
-    caption: Callable | None = None
-    describe: Callable | None = None
-    builds: type | None = None
-    recognizes: Callable | None = None
+    file: FileForm
+    builder: Builder
     noun: str = ""
-    sampled_control: bool = True
-    tracking: bool = True
-    convert: Callable | None = None
-    required: tuple = ()
-    required_hint: str = ""
-    contact_theory: Callable | None = None
-    contact_design: Callable | None = None
-    premise: Callable | None = None
-    backends: "Backends" = dataclasses.field(default_factory=lambda: Backends())
-    example: dict = dataclasses.field(default_factory=dict)
+    theory: Theory = dataclasses.field(default_factory=Theory)
+    report: Report = dataclasses.field(default_factory=Report)
+    backends: Backends = dataclasses.field(default_factory=Backends)
 
     def implied_features(self, settings) -> set[str]:
         """The features a kind's settings imply beyond the kind itself."""
-        return set(self.features(settings)) if self.features is not None else set()
+        features = self.builder.features
+        return set(features(settings)) if features is not None else set()
 
     def made(self, obj) -> bool:
         """True if ``obj`` is what this kind's builder makes."""
-        return type(obj) is (self.builds or self.settings) and (self.recognizes is None or self.recognizes(obj))
+        builder = self.builder
+        return type(obj) is (builder.builds or self.file.settings) and (
+            builder.recognizes is None or builder.recognizes(obj)
+        )
 
     def key(self, name: str) -> Key | None:
         """The kind's key declaration called ``name``, or None."""
-        return next((k for k in self.keys if k.name == name), None)
+        return next((k for k in self.file.keys if k.name == name), None)
+
+    @property
+    def keys(self) -> tuple[Key, ...]:
+        """The kind's key declarations (:attr:`FileForm.keys`), as every table of keys reads them."""
+        return self.file.keys
 
     @property
     def key_names(self) -> tuple[str, ...]:
         """The kind's keys as a file writes them, in declaration order."""
-        return tuple(k.name for k in self.keys)
+        return tuple(k.name for k in self.file.keys)
 
 
 class Registry:

@@ -8,11 +8,34 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from ..analysis.adaptive import EnergyBalance
-from ..control.controllers import (DEFAULT_DAMPING_RATIO, DEFAULT_NATURAL_FREQUENCY)  # fmt: skip
+from ..control.controllers import DEFAULT_DAMPING_RATIO, DEFAULT_NATURAL_FREQUENCY
 from .keys import FieldError, Key
 from .registry import BATCH_COMMAND, RUN_COMMAND, KernelForm
 
-__all__ = ["compiled_laws", 'positive_pair', 'set_field', 'check_elbow', 'kp_key', 'kd_key', 'WN_KEY', 'ZETA_KEY', 'ELBOW_KEY', 'law_default', 'gain_features', 'Theory', 'exact_model', 'continuous', 'saturated', 'pair_text', 'given', 'RUN_AND_BATCH', 'elbow_sign', 'kernel_law', 'gains_caption', 'normal_gain']
+__all__ = [
+    "compiled_laws",
+    "positive_pair",
+    "set_field",
+    "check_elbow",
+    "kp_key",
+    "kd_key",
+    "WN_KEY",
+    "ZETA_KEY",
+    "ELBOW_KEY",
+    "law_default",
+    "gain_features",
+    "Findings",
+    "exact_model",
+    "continuous",
+    "saturated",
+    "pair_text",
+    "given",
+    "RUN_AND_BATCH",
+    "elbow_sign",
+    "kernel_law",
+    "gains_caption",
+    "normal_gain",
+]
 
 
 def positive_pair(value, name, unit, *, positive=True):
@@ -43,16 +66,34 @@ def kd_key(unit, doc="diagonal of K_D"):
     return Key("kd", "pair_or_number", doc, unit, what=f"diagonal of K_D in {unit}")
 
 
-WN_KEY = Key("wn", "pair_or_number", "natural frequency of each error axis (instead of kp, kd)", "rad/s",
-          default=DEFAULT_NATURAL_FREQUENCY, what="natural frequency in rad/s")  # fmt: skip
+WN_KEY = Key(
+    "wn",
+    "pair_or_number",
+    "natural frequency of each error axis (instead of kp, kd)",
+    "rad/s",
+    default=DEFAULT_NATURAL_FREQUENCY,
+    what="natural frequency in rad/s",
+)
 
 
-ZETA_KEY = Key("zeta", "pair_or_number", "damping ratio of each error axis (with wn)", "", default=DEFAULT_DAMPING_RATIO,
-            what="damping ratio")  # fmt: skip
+ZETA_KEY = Key(
+    "zeta",
+    "pair_or_number",
+    "damping ratio of each error axis (with wn)",
+    "",
+    default=DEFAULT_DAMPING_RATIO,
+    what="damping ratio",
+)
 
 
-ELBOW_KEY = Key("elbow", "string", "inverse-kinematics branch of the joint reference", default="up", choices=("up", "down"),
-             what="inverse-kinematics branch")  # fmt: skip
+ELBOW_KEY = Key(
+    "elbow",
+    "string",
+    "inverse-kinematics branch of the joint reference",
+    default="up",
+    choices=("up", "down"),
+    what="inverse-kinematics branch",
+)
 
 
 def law_default(cls, name):
@@ -65,7 +106,7 @@ def gain_features(settings) -> set[str]:
 
 
 @dataclass(frozen=True, eq=False)
-class Theory:
+class Findings:
     """What a kind's theory says of one run, for :func:`rrarm.analysis.verdict.verify`.
 
     Attributes

@@ -27,14 +27,16 @@ from ..analysis.verdict import verify as verdict_of_checks
 from ..model.arm import RRArm
 from ..sim.noise import MeasurementNoise
 from ..sim.result import SimulationResult
-from .controllers import CONTROLLERS, Theory
+from .controllers import CONTROLLERS, Findings
 from .references import REFERENCES
 
 __all__ = ["RunRecord", "verify", "judge", "controller_kind_of", "INTERACTION_REASON", "DATA_RUN_REASON"]
 
 #: Why tracking is not judged under interaction control: the reference may lie inside a wall by design.
-INTERACTION_REASON = ("interaction control: the law's contact checks judge the run; the reference may lie inside a "
-                      "wall by design, so tracking it is not the specification")  # fmt: skip
+INTERACTION_REASON = (
+    "interaction control: the law's contact checks judge the run; the reference may lie inside a "
+    "wall by design, so tracking it is not the specification"
+)
 #: Why tracking is not judged on an identification data run.
 DATA_RUN_REASON = "an identification data run: its specification is its data (for `rrarm identify`), not tracking"
 
@@ -75,23 +77,30 @@ class RunRecord:
     def of(cls, result: SimulationResult, settings: VerificationSettings) -> "RunRecord":
         """The record of ``result``, judged with ``settings``."""
         run = result.settings
-        return cls(plant=result.arm, arm_hat=run.model if run.model is not None else result.arm,
-                   rate=run.control_rate_hz, torque_limit=run.torque_limit_n_m, noise=run.noise,
-                   reference=result.reference, theory_integrals=run.theory_integrals,
-                   verification=settings)  # fmt: skip
+        return cls(
+            plant=result.arm,
+            arm_hat=run.model if run.model is not None else result.arm,
+            rate=run.control_rate_hz,
+            torque_limit=run.torque_limit_n_m,
+            noise=run.noise,
+            reference=result.reference,
+            theory_integrals=run.theory_integrals,
+            verification=settings,
+        )
 
 
 def controller_kind_of(controller):
     """The row of :data:`CONTROLLERS` whose builder makes ``controller``, or None (a plain function)."""
-    return next((kind for kind in CONTROLLERS if kind.builds is not None and kind.made(controller)), None)
+    return next((kind for kind in CONTROLLERS if kind.builder.builds is not None and kind.made(controller)), None)
 
 
 def _reference_kind_of(reference):
     return next((kind for kind in REFERENCES if kind.made(reference)), None)
 
 
-def judge(result: SimulationResult, settings: VerificationSettings = VerificationSettings()
-          ) -> tuple[Verdict, EnergyBalance | None]:  # fmt: skip
+def judge(
+    result: SimulationResult, settings: VerificationSettings = VerificationSettings()
+) -> tuple[Verdict, EnergyBalance | None]:
     """The verdict on a run of a registered law, and the adaptive law's energy balance (None for the others).
 
     Parameters
@@ -113,27 +122,39 @@ def judge(result: SimulationResult, settings: VerificationSettings = Verificatio
     controller = result.controller
     kind = controller_kind_of(controller)
     if kind is None:
-        raise ValueError(f"no controller kind is registered for {type(controller).__name__}: judge it with "
-                         "rrarm.verify(result, kp, kd), or register a row in rrarm.kinds.controllers")  # fmt: skip
+        raise ValueError(
+            f"no controller kind is registered for {type(controller).__name__}: judge it with "
+            "rrarm.verify(result, kp, kd), or register a row in rrarm.kinds.controllers"
+        )
     record = RunRecord.of(result, settings)
-    theory = kind.checks(record, controller, result)
+    theory = kind.theory.checks(record, controller, result)
     reference = _reference_kind_of(result.reference)
     reference_checks = ()
     tracking_reason = ""
     if reference is not None:
-        reference_checks = tuple(reference.checks(record, result)) if reference.checks is not None else ()
-        tracking_reason = "" if reference.tracking else DATA_RUN_REASON
+        reference_checks = tuple(reference.theory.checks(record, result)) if reference.theory.checks is not None else ()
+        tracking_reason = "" if reference.theory.tracking else DATA_RUN_REASON
     touched = _first_contact(result)
-    if touched is not None and kind.tracking:
+    if touched is not None and kind.theory.tracking:
         # A free-motion law's theory (its closed form, its forced equation, its balance) has no contact force in it.
         why = f"the tip touched wall {touched[1] + 1} at t = {touched[0]:.4g} s: the law's theory is free motion's"
-        theory = Theory(checks=tuple(c if c.passed is None else c.not_evaluated(why) for c in theory.checks),
-                        design_reason=why, energy=theory.energy)  # fmt: skip
-    elif not kind.tracking and not tracking_reason:
+        theory = Findings(
+            checks=tuple(c if c.passed is None else c.not_evaluated(why) for c in theory.checks),
+            design_reason=why,
+            energy=theory.energy,
+        )
+    elif not kind.theory.tracking and not tracking_reason:
         tracking_reason = INTERACTION_REASON
-    verdict = verdict_of_checks(result, theory.kp, theory.kd, settings, joint_error=theory.joint_error,
-                                extra_checks=(*theory.checks, *reference_checks), design_reason=theory.design_reason,
-                                tracking_reason=tracking_reason)  # fmt: skip
+    verdict = verdict_of_checks(
+        result,
+        theory.kp,
+        theory.kd,
+        settings,
+        joint_error=theory.joint_error,
+        extra_checks=(*theory.checks, *reference_checks),
+        design_reason=theory.design_reason,
+        tracking_reason=tracking_reason,
+    )
     return verdict, theory.energy
 
 
@@ -148,8 +169,9 @@ def _first_contact(result: SimulationResult) -> tuple[float, int] | None:
     return first.t, first.wall
 
 
-def verify(result: SimulationResult, kp=None, kd=None, settings: VerificationSettings = VerificationSettings(),
-           **options) -> Verdict:  # fmt: skip
+def verify(
+    result: SimulationResult, kp=None, kd=None, settings: VerificationSettings = VerificationSettings(), **options
+) -> Verdict:
     """Judge a run by what its controller's and its reference's theory support, each check where it applies.
 
     The same verdict ``rrarm run`` writes into ``metrics.json`` for the same run: with the exact model, a
@@ -197,14 +219,19 @@ def verify(result: SimulationResult, kp=None, kd=None, settings: VerificationSet
     if controller is None or controller_kind_of(controller) is None:
         return verdict_of_checks(result, kp, kd, settings, **options)
     if options:
-        raise ValueError(f"{', '.join(sorted(options))}: the run's record decides these for a "
-                         f"{type(controller).__name__}; call rrarm.verify(result)")  # fmt: skip
+        raise ValueError(
+            f"{', '.join(sorted(options))}: the run's record decides these for a "
+            f"{type(controller).__name__}; call rrarm.verify(result)"
+        )
     design = getattr(controller, "design", None)
     for name, given in (("kp", kp), ("kd", kd)):
         own = None if design is None else getattr(design, name)
-        if given is not None and (own is None or not np.allclose(np.broadcast_to(given, (2,)), own, rtol=1e-12,
-                                                                   atol=0.0)):  # fmt: skip
-            raise ValueError(f"{name} = {given!r} is not the {type(controller).__name__}'s own "
-                             f"({'no closed form' if own is None else list(own)}): its run is judged by its own "
-                             "theory; call rrarm.verify(result)")  # fmt: skip
+        if given is not None and (
+            own is None or not np.allclose(np.broadcast_to(given, (2,)), own, rtol=1e-12, atol=0.0)
+        ):
+            raise ValueError(
+                f"{name} = {given!r} is not the {type(controller).__name__}'s own "
+                f"({'no closed form' if own is None else list(own)}): its run is judged by its own "
+                "theory; call rrarm.verify(result)"
+            )
     return judge(result, settings)[0]

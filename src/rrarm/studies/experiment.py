@@ -60,7 +60,7 @@ def build_controller(scenario: Scenario):
         ``controller(t, q, qd) -> tau`` (or, for a law with state, an object the simulation integrates).
     """
     c = scenario.controller
-    return c.kind.build(c, arm_hat=scenario.arm_hat, reference=scenario.reference)
+    return c.kind.builder.build(c, arm_hat=scenario.arm_hat, reference=scenario.reference)
 
 
 def judge_run(scenario: Scenario, controller, result: SimulationResult) -> tuple[Verdict, EnergyBalance | None]:

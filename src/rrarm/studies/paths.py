@@ -144,7 +144,7 @@ def _friction_key(scenario: Scenario) -> str | None:
 def _runs(command: str, loop: set) -> frozenset:
     """The features a path runs: the kinds whose rows name its command, and the loop features it declares."""
     kinds = {f"{r.section}:{kind.name}" for r in (CONTROLLERS, REFERENCES, WALLS) for kind in r
-             if command in kind.paths}  # fmt: skip
+             if command in kind.backends.paths}  # fmt: skip
     return frozenset(kinds | loop)
 
 

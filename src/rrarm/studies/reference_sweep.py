@@ -104,7 +104,7 @@ def scenario_at(base: Scenario, values: dict) -> Scenario:
 
 def premise_problem(scenario: Scenario) -> tuple[str, str] | None:
     """The kind's premise on the varied scenario (a force loop beyond its Routh-Hurwitz limit), as (key, message)."""
-    premise = scenario.controller.kind.premise
+    premise = scenario.controller.kind.theory.premise
     return premise(scenario.controller.law, scenario.environment) if premise is not None else None
 
 
@@ -148,7 +148,7 @@ def run_point(base: Scenario, values: dict) -> tuple[dict, np.ndarray]:
     # Losses of contact in the run's second half: a tip still bouncing off the wall there is in a limit cycle.
     half = 0.5 * base.simulation.duration
     metrics["late_contact_losses"] = sum(1 for e in log.events if e.kind == "loss" and e.t > half)
-    design = scenario.controller.kind.contact_design
+    design = scenario.controller.kind.theory.contact_design
     if design is not None:
         metrics.update(_scalars("design_", design(run.controller, scenario.environment.walls[0])))
     n = round(base.simulation.duration * base.simulation.output_rate) + 1
