@@ -2,12 +2,13 @@
 #               make test   (set up .venv with the test extras, run the test suite: minutes)
 #               make test-all (the same, with the slow end-to-end and cross-check tests too: what CI runs)
 #               make bench  (every benchmark under benchmarks/; prints the README's figures)
+#               make format (src/ as the formatter writes it; tests/test_format.py checks it)
 #               make docs   (the manual into docs/_build/html, every warning an error; then its browser check)
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 
-.PHONY: demo test test-all bench docs clean
+.PHONY: demo test test-all bench docs format clean
 
 $(BIN)/python:
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "rrarm needs Python 3.11 or newer; run: make PYTHON=python3.11 ...")'
@@ -52,6 +53,9 @@ docs: $(BIN)/python
 	touch $(VENV)/.installed
 	$(BIN)/python -m sphinx -W --keep-going -q -b html docs docs/_build/html
 	$(BIN)/python -m pytest -q -p no:cacheprovider docs/tests
+
+format: $(VENV)/.installed-test
+	$(BIN)/ruff format src
 
 clean:
 	rm -rf $(VENV) out build dist docs/_build docs/auto_examples docs/reference/_generated docs/sg_execution_times.rst

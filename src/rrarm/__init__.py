@@ -30,7 +30,15 @@ from .control.controllers import (
     JointPDController,
     OperationalSpacePDController,
 )
-from .control.references import Circle, Ellipse, FixedPoint, Lemniscate, Segment, circle_workspace_problem, reference_workspace_problem
+from .control.references import (
+    Circle,
+    Ellipse,
+    FixedPoint,
+    Lemniscate,
+    Segment,
+    circle_workspace_problem,
+    reference_workspace_problem,
+)
 from .config.scenario import AnimationSettings, Scenario, ScenarioError, load_scenario, parse_scenario
 from .sim.noise import MeasurementNoise
 from .sim.result import ControlLog, SimulationResult
@@ -40,11 +48,17 @@ from .io.documents import package_version
 from .analysis.verdict import Check, Verdict, VerificationSettings
 from .kinds.verdicts import verify
 from .model.environment import Environment, Wall
-from .control.interaction import (AdmittanceController, ComplianceController, ForceController, HybridController,
-                                  ImpedanceController)  # fmt: skip
+from .control.interaction import (
+    AdmittanceController,
+    ComplianceController,
+    ForceController,
+    HybridController,
+    ImpedanceController,
+)
 from .control.adaptive import AdaptiveController
 from .control.sliding_mode import SlidingModeController
 from .control.law import Law
+
 
 def __getattr__(name):
     # simulate_batch loads Numba, which takes a second to import: only on first use.

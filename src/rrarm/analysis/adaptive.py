@@ -133,12 +133,17 @@ def energy_balance(result: SimulationResult, controller) -> EnergyBalance:
     if result.integrals is not None:
         dissipated = result.integrals[:, 0]
     elif controller.projection:
-        raise ValueError("a projected adaptive run's balance needs its integral: simulate it with "
-                         "integrand=dissipation_integrand(plant, controller)")
+        raise ValueError(
+            "a projected adaptive run's balance needs its integral: simulate it with "
+            "integrand=dissipation_integrand(plant, controller)"
+        )
     else:
         kd = np.asarray(controller.kd)
-        power = (np.sum(kd * sigma**2, axis=1) + np.sum(sigma * taken, axis=1)
-                 + np.sum(sigma * (plant.friction_torque(qrd) - plant.friction_torque(qd)), axis=1))  # fmt: skip
+        power = (
+            np.sum(kd * sigma**2, axis=1)
+            + np.sum(sigma * taken, axis=1)
+            + np.sum(sigma * (plant.friction_torque(qrd) - plant.friction_torque(qd)), axis=1)
+        )
         frozen_error = _frozen_error(plant, controller)
         if np.any(frozen_error != 0.0):
             _, qrdd, _ = controller.sliding(t, q, qd)

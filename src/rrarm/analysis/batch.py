@@ -71,7 +71,7 @@ class BatchResult:
 
     @property
     def status(self) -> np.ndarray:
-        """"completed", "singularity" or "diverged", shape (N,)."""
+        """ "completed", "singularity" or "diverged", shape (N,)."""
         return self.samples.status
 
     @property
@@ -105,8 +105,12 @@ class BatchResult:
         return self.samples.settings
 
 
-def measure_batch(samples: BatchSamples, *, tolerance: float = DEFAULT_TOLERANCE,
-                  steady_state_window: float = DEFAULT_STEADY_STATE_WINDOW) -> BatchMetrics:  # fmt: skip
+def measure_batch(
+    samples: BatchSamples,
+    *,
+    tolerance: float = DEFAULT_TOLERANCE,
+    steady_state_window: float = DEFAULT_STEADY_STATE_WINDOW,
+) -> BatchMetrics:
     """The metrics of a batch's runs from their samples (:func:`rrarm.analysis.metrics.sample_metrics`).
 
     Parameters
@@ -123,16 +127,31 @@ def measure_batch(samples: BatchSamples, *, tolerance: float = DEFAULT_TOLERANCE
     """
     damped = samples.damping > 0.0
     return sample_metrics(
-        samples.t, samples.error_norm, samples.tau_demand, *samples.trig_q2, plant_lengths=samples.plant_lengths,
-        duration=samples.settings["duration"], torque_limit=samples.torque_limit, model_lengths=samples.model_lengths,
+        samples.t,
+        samples.error_norm,
+        samples.tau_demand,
+        *samples.trig_q2,
+        plant_lengths=samples.plant_lengths,
+        duration=samples.settings["duration"],
+        torque_limit=samples.torque_limit,
+        model_lengths=samples.model_lengths,
         damping=np.where(damped, samples.damping, 0.0) if np.any(damped) else None,
         damping_band=samples.damping_band if np.any(damped) else None,
-        tolerance=tolerance, window=steady_state_window,
-    )  # fmt: skip
+        tolerance=tolerance,
+        window=steady_state_window,
+    )
 
 
-def simulate_batch(arm: RRArm, q0, qd0, duration: float, *, tolerance: float = DEFAULT_TOLERANCE,
-                   steady_state_window: float = DEFAULT_STEADY_STATE_WINDOW, **options) -> BatchResult:  # fmt: skip
+def simulate_batch(
+    arm: RRArm,
+    q0,
+    qd0,
+    duration: float,
+    *,
+    tolerance: float = DEFAULT_TOLERANCE,
+    steady_state_window: float = DEFAULT_STEADY_STATE_WINDOW,
+    **options,
+) -> BatchResult:
     """Simulate N runs of the operational-space loop, each with its own parameters, and measure them.
 
     Parameters

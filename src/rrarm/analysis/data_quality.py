@@ -58,15 +58,37 @@ def excitation_checks(result: SimulationResult, excitation: FourierExcitation, p
     design = regressor_condition_number(plant, excitation)
     bound = design * (1.0 + CONDITION_ALLOWANCE)
     measured = data_condition_number(result, plant)
-    checks = [Check("data_condition", f"cond(Y) of the run's motion, at most the design's {design:.3g} plus "
-                    f"{CONDITION_ALLOWANCE:.0%}", measured, bound, "", measured <= bound)]  # fmt: skip
+    checks = [
+        Check(
+            "data_condition",
+            f"cond(Y) of the run's motion, at most the design's {design:.3g} plus {CONDITION_ALLOWANCE:.0%}",
+            measured,
+            bound,
+            "",
+            measured <= bound,
+        )
+    ]
     peak_rate = float(np.max(np.abs(result.qd)))
     if np.isfinite(excitation.rate_limit):
-        checks.append(Check("rates_within_limit", "largest |q_i'|, within the design's rate bound", peak_rate,
-                            excitation.rate_limit, "rad/s", peak_rate <= excitation.rate_limit))  # fmt: skip
+        checks.append(
+            Check(
+                "rates_within_limit",
+                "largest |q_i'|, within the design's rate bound",
+                peak_rate,
+                excitation.rate_limit,
+                "rad/s",
+                peak_rate <= excitation.rate_limit,
+            )
+        )
     else:
-        checks.append(not_evaluated("rates_within_limit", "largest |q_i'|, within the design's rate bound",
-                                    "the excitation declares no rate_limit_rad_s", "rad/s"))  # fmt: skip
+        checks.append(
+            not_evaluated(
+                "rates_within_limit",
+                "largest |q_i'|, within the design's rate bound",
+                "the excitation declares no rate_limit_rad_s",
+                "rad/s",
+            )
+        )
     limit = result.settings.torque_limit_n_m
     description = "share of samples at which the demanded torque exceeded the limit"
     if limit is None:

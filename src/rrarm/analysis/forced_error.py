@@ -44,7 +44,12 @@ def forced_error_check(result: SimulationResult, errors, accuracy: float, space:
     deviation = float(np.max(np.linalg.norm(np.asarray(errors[0]) - e_pred, axis=-1)))
     unit = "m" if space == "task" else "rad"
     rhs = "J B^-1 [(B - B_hat) y + (n - n_hat)]" if space == "task" else "B^-1 [(B - B_hat) y + (n - n_hat)]"
-    return Check(FORCED_ERROR_CHECK,
-                 f"largest |e_sim - e_pred| of the {space}-space error against e'' + K_D e' + K_P e = {rhs}, "
-                 "integrated with the run (the model is not the plant)", deviation, accuracy, unit,
-                 deviation <= accuracy)  # fmt: skip
+    return Check(
+        FORCED_ERROR_CHECK,
+        f"largest |e_sim - e_pred| of the {space}-space error against e'' + K_D e' + K_P e = {rhs}, "
+        "integrated with the run (the model is not the plant)",
+        deviation,
+        accuracy,
+        unit,
+        deviation <= accuracy,
+    )

@@ -33,10 +33,24 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.arm import DEFAULT_COULOMB_VELOCITY, RRArm
-from ..model.regressor import BASE_PARAMETERS, BASE_UNITS, N_BASE, arm_from_base_parameters, mass_matrix_margin, regressor
+from ..model.regressor import (
+    BASE_PARAMETERS,
+    BASE_UNITS,
+    N_BASE,
+    arm_from_base_parameters,
+    mass_matrix_margin,
+    regressor,
+)
 
-__all__ = ["FRICTION_MODELS", "IdentifiedModel", "identify_parameters", "filtered_motion", "FilteredMotion",
-           "DEFAULT_CUTOFF_HZ", "MIN_SAMPLES"]  # fmt: skip
+__all__ = [
+    "FRICTION_MODELS",
+    "IdentifiedModel",
+    "identify_parameters",
+    "filtered_motion",
+    "FilteredMotion",
+    "DEFAULT_CUTOFF_HZ",
+    "MIN_SAMPLES",
+]
 
 #: Cut-off of the zero-phase low-pass filter [Hz], ten times the designed excitation's highest harmonic. A
 #: trade-off: higher lets less of the Coulomb term's fast turn at a velocity reversal be smeared (noise-free,
@@ -74,8 +88,9 @@ class FilteredMotion:
     decimation: int = 1
 
 
-def filtered_motion(t, q, tau, *, cutoff_hz: float = DEFAULT_CUTOFF_HZ, order: int = 4,
-                    zero_order_hold: bool = False) -> FilteredMotion:  # fmt: skip
+def filtered_motion(
+    t, q, tau, *, cutoff_hz: float = DEFAULT_CUTOFF_HZ, order: int = 4, zero_order_hold: bool = False
+) -> FilteredMotion:
     """Zero-phase filter q and tau, differentiate q twice, trim the ends and decimate.
 
     Parameters
@@ -120,9 +135,11 @@ def filtered_motion(t, q, tau, *, cutoff_hz: float = DEFAULT_CUTOFF_HZ, order: i
     edge = int(math.ceil(3.0 / cutoff_hz / step))  # three filter time constants from each end
     every = max(1, int(nyquist / (1.25 * cutoff_hz)))  # keep ~2.5 f_c samples per second
     if t.size <= 2 * edge + MIN_SAMPLES * N_BASE * every // 2:
-        raise ValueError(f"{t.size} samples over {t[-1] - t[0]:.3g} s are too few to identify {N_BASE} parameters "
-                         f"with a {cutoff_hz:g} Hz filter; record at least "
-                         f"{(2 * edge + MIN_SAMPLES * N_BASE * every // 2) * step:.3g} s")  # fmt: skip
+        raise ValueError(
+            f"{t.size} samples over {t[-1] - t[0]:.3g} s are too few to identify {N_BASE} parameters "
+            f"with a {cutoff_hz:g} Hz filter; record at least "
+            f"{(2 * edge + MIN_SAMPLES * N_BASE * every // 2) * step:.3g} s"
+        )
     q_f = filtfilt(b, a, q, axis=0)
     tau_f = filtfilt(b, a, tau, axis=0)
     if zero_order_hold:
@@ -130,8 +147,9 @@ def filtered_motion(t, q, tau, *, cutoff_hz: float = DEFAULT_CUTOFF_HZ, order: i
     qd = np.gradient(q_f, step, axis=0)
     qdd = np.gradient(qd, step, axis=0)
     keep = slice(edge, t.size - edge, every)
-    return FilteredMotion(t[keep], q_f[keep], qd[keep], qdd[keep], tau_f[keep], source_samples=int(t.size),
-                          decimation=every)  # fmt: skip
+    return FilteredMotion(
+        t[keep], q_f[keep], qd[keep], qdd[keep], tau_f[keep], source_samples=int(t.size), decimation=every
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -190,16 +208,19 @@ class IdentifiedModel:
         """What makes the estimate physically inconsistent, one sentence each (empty when it is not)."""
         out = []
         if self.mass_matrix_margin_kg_m2 <= 0.0:
-            out.append(f"B(q) is not positive definite for every q (least eigenvalue "
-                       f"{self.mass_matrix_margin_kg_m2:.3g} kg m^2): the motion did not excite the inertias")  # fmt: skip
+            out.append(
+                f"B(q) is not positive definite for every q (least eigenvalue "
+                f"{self.mass_matrix_margin_kg_m2:.3g} kg m^2): the motion did not excite the inertias"
+            )
         return out
 
     def as_dict(self) -> dict:
         """JSON-ready: every estimate with its unit and standard error, and the checks."""
         return {
-            "parameters": {name: {"estimate": float(v), "standard_error": float(s), "unit": unit}
-                           for name, unit, v, s in zip(BASE_PARAMETERS, BASE_UNITS, self.estimate,
-                                                       self.standard_error)},  # fmt: skip
+            "parameters": {
+                name: {"estimate": float(v), "standard_error": float(s), "unit": unit}
+                for name, unit, v, s in zip(BASE_PARAMETERS, BASE_UNITS, self.estimate, self.standard_error)
+            },
             "condition_number": self.condition_number,
             "residual_rms_n_m": self.residual_rms_n_m.tolist(),
             "samples": int(self.motion.t.size),
@@ -250,7 +271,7 @@ def _weighted_fit(y, tau, free):
     pi0[columns] = solve(y[:, :, columns].reshape(-1, columns.size), tau.reshape(-1))
     sigma = np.sqrt(np.sum((tau - y @ pi0) ** 2, axis=0) / (m - columns.size / 2.0))
     sigma = np.maximum(sigma, 1e-15 * max(1.0, float(np.max(np.abs(tau)))))
-    w = (y / sigma[None, :, None])
+    w = y / sigma[None, :, None]
     pi = np.zeros(N_BASE)
     pi[columns] = solve(w[:, :, columns].reshape(-1, columns.size), (tau / sigma).reshape(-1))
     # A friction parameter the bound holds at 0 is fixed there: the covariance is the free columns'.
@@ -264,9 +285,18 @@ def _weighted_fit(y, tau, free):
     return pi, covariance, residual, at_bound
 
 
-def identify_parameters(t, q, tau, *, l1: float, g: float, coulomb_velocity: float = DEFAULT_COULOMB_VELOCITY,
-                        cutoff_hz: float = DEFAULT_CUTOFF_HZ, zero_order_hold: bool = False,
-                        friction: str | None = None) -> IdentifiedModel:  # fmt: skip
+def identify_parameters(
+    t,
+    q,
+    tau,
+    *,
+    l1: float,
+    g: float,
+    coulomb_velocity: float = DEFAULT_COULOMB_VELOCITY,
+    cutoff_hz: float = DEFAULT_CUTOFF_HZ,
+    zero_order_hold: bool = False,
+    friction: str | None = None,
+) -> IdentifiedModel:
     """Identify the base parameters from sampled angles and torques; see the module docstring.
 
     Parameters
@@ -304,12 +334,17 @@ def identify_parameters(t, q, tau, *, l1: float, g: float, coulomb_velocity: flo
     m = motion.t.size
     condition = float(np.linalg.cond(y.reshape(-1, N_BASE)))
     if not condition < 1e10:
-        raise ValueError(f"the motion does not excite every parameter (cond(Y) = {condition:.3g}); record a richer "
-                         "motion, e.g. the designed excitation (`rrarm excitation`)")  # fmt: skip
+        raise ValueError(
+            f"the motion does not excite every parameter (cond(Y) = {condition:.3g}); record a richer "
+            "motion, e.g. the designed excitation (`rrarm excitation`)"
+        )
     if friction is not None and friction not in FRICTION_MODELS:
         raise ValueError(f"friction must be one of {', '.join(FRICTION_MODELS)}, got {friction!r}")
-    fits = {name: _weighted_fit(y, motion.tau, free) for name, free in FRICTION_MODELS.items()
-            if friction is None or name == friction}  # fmt: skip
+    fits = {
+        name: _weighted_fit(y, motion.tau, free)
+        for name, free in FRICTION_MODELS.items()
+        if friction is None or name == friction
+    }
 
     def bic(name):
         # Gaussian residuals with a variance per joint: -2 log L = sum_j M ln(RSS_j / M), plus k ln(2M).

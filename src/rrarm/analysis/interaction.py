@@ -27,11 +27,26 @@ from ..model.arm import RRArm
 from ..sim.result import SimulationResult
 from .verdict import Check
 
-__all__ = ["compliance_steady_state", "compliance_checks", "impedance_residual", "impedance_checks", "force_control_checks",
-           "controlled_wall", "hybrid_residuals", "hybrid_checks", "predicted_release", "hybrid_force_in_closed_form",
-           "admittance_inner_residual", "admittance_checks", "force_error_growth_rate",
-           "STEADY_POSITION_TOLERANCE", "STEADY_FORCE_TOLERANCE", "REST_SPEED", "IMPEDANCE_RESIDUAL_TOLERANCE",
-           "RELEASE_TIME_TOLERANCE"]
+__all__ = [
+    "compliance_steady_state",
+    "compliance_checks",
+    "impedance_residual",
+    "impedance_checks",
+    "force_control_checks",
+    "controlled_wall",
+    "hybrid_residuals",
+    "hybrid_checks",
+    "predicted_release",
+    "hybrid_force_in_closed_form",
+    "admittance_inner_residual",
+    "admittance_checks",
+    "force_error_growth_rate",
+    "STEADY_POSITION_TOLERANCE",
+    "STEADY_FORCE_TOLERANCE",
+    "REST_SPEED",
+    "IMPEDANCE_RESIDUAL_TOLERANCE",
+    "RELEASE_TIME_TOLERANCE",
+]
 
 #: |x(T) - x_inf| [m] that passes: the run has come to its steady state to a micrometre.
 STEADY_POSITION_TOLERANCE = 1e-6
@@ -45,8 +60,9 @@ REST_FORCE_RATE = 1e-6
 #: Largest residual of the impedance equation relative to its largest term.
 IMPEDANCE_RESIDUAL_TOLERANCE = 1e-9
 #: Why an equation of the continuous law is not checked on a sampled or noisy run.
-SAMPLED_REASON = ("sampled-data control or noisy sensors: the equation is the continuous law's, which a held torque "
-                  "only approaches")
+SAMPLED_REASON = (
+    "sampled-data control or noisy sensors: the equation is the continuous law's, which a held torque only approaches"
+)
 #: |t_loss - t_loss predicted| [s] that passes: the contact ends where the two loops' closed forms say.
 RELEASE_TIME_TOLERANCE = 1e-6
 
@@ -72,8 +88,9 @@ def compliance_steady_state(kp, x_d, walls) -> tuple[np.ndarray, np.ndarray]:
     """
     kp_matrix = np.diag(np.asarray(kp, dtype=float))
     stiffness = sum((w.stiffness_matrix() for w in walls), np.zeros((2, 2)))
-    pull = kp_matrix @ np.asarray(x_d, dtype=float) + sum((w.stiffness_matrix() @ np.asarray(w.point) for w in walls),
-                                                           np.zeros(2))  # fmt: skip
+    pull = kp_matrix @ np.asarray(x_d, dtype=float) + sum(
+        (w.stiffness_matrix() @ np.asarray(w.point) for w in walls), np.zeros(2)
+    )
     x_inf = np.linalg.solve(kp_matrix + stiffness, pull)
     h_inf = sum((w.stiffness_matrix() @ (x_inf - np.asarray(w.point)) for w in walls), np.zeros(2))
     return x_inf, h_inf
@@ -87,9 +104,14 @@ def _equation_premise(result: SimulationResult, exact_model: bool, saturated: bo
     """Why a law's equation along the run does not apply to it ("" when it does): it stopped early, the model is
     wrong (the decoupling's premise), it ran sampled or on noisy sensors, or saturation clipped its torque."""
     return _stopped_early(result) or (
-        "the controller's model is not the plant (an exact-model check)" if not exact_model else
-        SAMPLED_REASON if not continuous else
-        "saturation clipped the law's torque" if saturated else "")  # fmt: skip
+        "the controller's model is not the plant (an exact-model check)"
+        if not exact_model
+        else SAMPLED_REASON
+        if not continuous
+        else "saturation clipped the law's torque"
+        if saturated
+        else ""
+    )
 
 
 def _rest_premise(result: SimulationResult, controller, model_reason: str) -> str:
@@ -100,12 +122,20 @@ def _rest_premise(result: SimulationResult, controller, model_reason: str) -> st
     speed = float(np.hypot(*result.pd[-1]))
     force_rate = _final_force_rate(result)
     force = float(np.hypot(*result.contact.exerted_force[-1])) if result.contact is not None else 0.0
-    return _stopped_early(result) or model_reason or (
-        "the reference moves: the rest is a fixed reference's" if moving else
-        f"the tip is still moving at the end (|p'| = {speed:.2g} m/s > {REST_SPEED:g} m/s): lengthen the run"
-        if speed > REST_SPEED else
-        f"the force on the walls still changes at the end ({force_rate:.2g} N/s, more than {REST_FORCE_RATE:g} of "
-        f"it per second): lengthen the run" if force_rate > REST_FORCE_RATE * max(1.0, force) else "")  # fmt: skip
+    return (
+        _stopped_early(result)
+        or model_reason
+        or (
+            "the reference moves: the rest is a fixed reference's"
+            if moving
+            else f"the tip is still moving at the end (|p'| = {speed:.2g} m/s > {REST_SPEED:g} m/s): lengthen the run"
+            if speed > REST_SPEED
+            else f"the force on the walls still changes at the end ({force_rate:.2g} N/s, more than {REST_FORCE_RATE:g} of "
+            f"it per second): lengthen the run"
+            if force_rate > REST_FORCE_RATE * max(1.0, force)
+            else ""
+        )
+    )
 
 
 def _final_force_rate(result: SimulationResult) -> float:
@@ -113,13 +143,23 @@ def _final_force_rate(result: SimulationResult) -> float:
     log = result.contact
     if log is None:
         return 0.0
-    return float(sum(w.stiffness * abs(float(np.asarray(w.normal) @ result.pd[-1]))
-                     for w, touching in zip(log.environment.walls, log.contact[-1]) if touching))  # fmt: skip
+    return float(
+        sum(
+            w.stiffness * abs(float(np.asarray(w.normal) @ result.pd[-1]))
+            for w, touching in zip(log.environment.walls, log.contact[-1])
+            if touching
+        )
+    )
 
 
-def compliance_checks(result: SimulationResult, controller, *, exact_model: bool,
-                      model_premise: str = "its gravity compensation, the premise of x_inf, is not exact",
-                      noisy: bool = False) -> list[Check]:  # fmt: skip
+def compliance_checks(
+    result: SimulationResult,
+    controller,
+    *,
+    exact_model: bool,
+    model_premise: str = "its gravity compensation, the premise of x_inf, is not exact",
+    noisy: bool = False,
+) -> list[Check]:
     """The steady state of compliance control against its closed form: position and force at the run's end.
 
     Parameters
@@ -141,13 +181,18 @@ def compliance_checks(result: SimulationResult, controller, *, exact_model: bool
         ``steady_position`` and ``steady_force``, or the same rows not evaluated with the reason.
     """
     log = result.contact
-    position = ("steady_position", "|x(T) - x_inf|, x_inf = (K_P + K)^-1 (K_P x_d + K x_r) (rest on the walls)", "m",
-                STEADY_POSITION_TOLERANCE)  # fmt: skip
+    position = (
+        "steady_position",
+        "|x(T) - x_inf|, x_inf = (K_P + K)^-1 (K_P x_d + K x_r) (rest on the walls)",
+        "m",
+        STEADY_POSITION_TOLERANCE,
+    )
     force = ("steady_force", "|h(T) - h_inf| / max(1 N, |h_inf|), h_inf = K (x_inf - x_r)", "", STEADY_FORCE_TOLERANCE)
     x_d = np.asarray(controller.reference(result.t[-1])[0], dtype=float)
     model_reason = "" if exact_model else f"the controller's model is not the plant: {model_premise}"
     reason = _rest_premise(result, controller, model_reason) or (
-        "noisy sensors: the rest is the noise-free law's" if noisy else "")
+        "noisy sensors: the rest is the noise-free law's" if noisy else ""
+    )
     if reason:
         return [Check(name, doc, None, tol, unit, None, reason) for name, doc, unit, tol in (position, force)]
     touching = [] if log is None else [w for w, c in zip(log.environment.walls, log.contact[-1]) if c]
@@ -155,8 +200,10 @@ def compliance_checks(result: SimulationResult, controller, *, exact_model: bool
     position_error = float(np.hypot(*(result.p[-1] - x_inf)))
     exerted = np.zeros(2) if log is None else log.exerted_force[-1]
     force_error = float(np.hypot(*(exerted - h_inf)) / max(1.0, float(np.hypot(*h_inf))))
-    return [Check(position[0], position[1], position_error, position[3], "m", position_error <= position[3]),
-            Check(force[0], force[1], force_error, force[3], "", force_error <= force[3])]
+    return [
+        Check(position[0], position[1], position_error, position[3], "m", position_error <= position[3]),
+        Check(force[0], force[1], force_error, force[3], "", force_error <= force[3]),
+    ]
 
 
 def impedance_residual(result: SimulationResult, plant: RRArm, controller) -> tuple[np.ndarray, np.ndarray]:
@@ -197,8 +244,9 @@ def impedance_residual(result: SimulationResult, plant: RRArm, controller) -> tu
     return residual, scale
 
 
-def impedance_checks(result: SimulationResult, plant: RRArm, controller, *, exact_model: bool,
-                     saturated: bool, continuous: bool = True) -> list[Check]:  # fmt: skip
+def impedance_checks(
+    result: SimulationResult, plant: RRArm, controller, *, exact_model: bool, saturated: bool, continuous: bool = True
+) -> list[Check]:
     """The impedance equation's residual along the run, relative to its largest term, as a verdict row.
 
     Parameters
@@ -253,34 +301,58 @@ def force_control_checks(result: SimulationResult, controller, *, exact_model: b
         f_inf) <= 1e-6, f_inf = f_d with an integral) and ``steady_position`` (|x(T) - x_inf| <= 1 um).
     """
     wall = controlled_wall(result.contact.environment if result.contact is not None else None, controller.normal)
-    stable_doc = ("m_d k_I k / (k_D k_F k): the force loop's Routh-Hurwitz ratio, stable below 1" if
-                  controller.inner_loop == "velocity" else
-                  "m_d k_I k / (k_D (1 + k_F k)): the force loop's Routh-Hurwitz ratio, stable below 1")  # fmt: skip
-    force_doc = ("|f(T) - f_inf| / max(1 N, f_inf), f_inf = f_d (PI, or the velocity loop) or "
-                 "k (n'(x_r - x_d) + k_F f_d) / (1 + k k_F) (P on the position loop)")
+    stable_doc = (
+        "m_d k_I k / (k_D k_F k): the force loop's Routh-Hurwitz ratio, stable below 1"
+        if controller.inner_loop == "velocity"
+        else "m_d k_I k / (k_D (1 + k_F k)): the force loop's Routh-Hurwitz ratio, stable below 1"
+    )
+    force_doc = (
+        "|f(T) - f_inf| / max(1 N, f_inf), f_inf = f_d (PI, or the velocity loop) or "
+        "k (n'(x_r - x_d) + k_F f_d) / (1 + k k_F) (P on the position loop)"
+    )
     position_doc = "|x(T) - x_inf|, x_inf: f_inf / k inside the wall, at x_d along it"
     if wall is None:
         why = "no wall has the law's normal"
-        return [Check(name, doc, None, tol, unit, None, why) for name, doc, tol, unit in
-                (("force_loop_stable", stable_doc, 1.0, ""), ("steady_force", force_doc, STEADY_FORCE_TOLERANCE, ""),
-                 ("steady_position", position_doc, STEADY_POSITION_TOLERANCE, "m"))]  # fmt: skip
+        return [
+            Check(name, doc, None, tol, unit, None, why)
+            for name, doc, tol, unit in (
+                ("force_loop_stable", stable_doc, 1.0, ""),
+                ("steady_force", force_doc, STEADY_FORCE_TOLERANCE, ""),
+                ("steady_position", position_doc, STEADY_POSITION_TOLERANCE, "m"),
+            )
+        ]
     stable, unstable = controller_routh(controller, wall.stiffness)
     ratio = unstable / stable if stable > 0.0 else np.inf
     checks = [Check("force_loop_stable", stable_doc, ratio, 1.0, "", ratio < 1.0)]
-    reason = _rest_premise(result, controller, "" if exact_model else (
-        "the controller's model is not the plant (the inner loop's decoupling, the rest's premise)"))
+    reason = _rest_premise(
+        result,
+        controller,
+        ""
+        if exact_model
+        else ("the controller's model is not the plant (the inner loop's decoupling, the rest's premise)"),
+    )
     if reason:
-        return checks + [Check("steady_force", force_doc, None, STEADY_FORCE_TOLERANCE, "", None, reason),
-                         Check("steady_position", position_doc, None, STEADY_POSITION_TOLERANCE, "m", None, reason)]
+        return checks + [
+            Check("steady_force", force_doc, None, STEADY_FORCE_TOLERANCE, "", None, reason),
+            Check("steady_position", position_doc, None, STEADY_POSITION_TOLERANCE, "m", None, reason),
+        ]
     x_inf, f_inf = controller.steady_state(wall)
     force = controller.pressing_force(result.contact.exerted_force[-1])
     force_error = abs(force - f_inf) / max(1.0, f_inf)
     position_error = float(np.hypot(*(result.p[-1] - x_inf)))
     return checks + [
-        Check("steady_force", force_doc, force_error, STEADY_FORCE_TOLERANCE, "", force_error <= STEADY_FORCE_TOLERANCE),
-        Check("steady_position", position_doc, position_error, STEADY_POSITION_TOLERANCE, "m",
-              position_error <= STEADY_POSITION_TOLERANCE),
-    ]  # fmt: skip
+        Check(
+            "steady_force", force_doc, force_error, STEADY_FORCE_TOLERANCE, "", force_error <= STEADY_FORCE_TOLERANCE
+        ),
+        Check(
+            "steady_position",
+            position_doc,
+            position_error,
+            STEADY_POSITION_TOLERANCE,
+            "m",
+            position_error <= STEADY_POSITION_TOLERANCE,
+        ),
+    ]
 
 
 def _plant_task_acceleration(result: SimulationResult, plant: RRArm) -> np.ndarray:
@@ -331,8 +403,13 @@ def hybrid_residuals(result: SimulationResult, plant: RRArm, controller) -> dict
     force_terms = [k * (xdd @ n), kdf * k * (result.pd @ n), kpf * force_error]
     force = np.where(on_wall, sum(force_terms), 0.0)
     force_scale = np.where(on_wall, np.max(np.abs(force_terms), axis=0), 0.0)
-    return {"on_wall": on_wall, "force": force, "force_scale": force_scale, "motion": motion,
-            "motion_scale": np.max(motion_terms, axis=0)}
+    return {
+        "on_wall": on_wall,
+        "force": force,
+        "force_scale": force_scale,
+        "motion": motion,
+        "motion_scale": np.max(motion_terms, axis=0),
+    }
 
 
 def _companion(kp: float, kd: float) -> np.ndarray:
@@ -374,7 +451,8 @@ def predicted_release(result: SimulationResult, controller, exit_time: float) ->
     k = wall.stiffness
     force_error = controller.force - k * float(n @ (np.asarray(wall.point) - result.p[i]))
     z = expm(_companion(*controller.force_gains) * (exit_time - result.t[i])) @ np.array(
-        [force_error, k * float(n @ result.pd[i])])
+        [force_error, k * float(n @ result.pd[i])]
+    )
     delta, delta_rate = (controller.force - z[0]) / k, -z[1] / k
     gap_rate_at_exit = float(n @ np.asarray(controller.reference(exit_time)[1], dtype=float))
     w0 = np.array([delta, gap_rate_at_exit + delta_rate])  # s(t_e) = 0
@@ -399,8 +477,9 @@ def predicted_release(result: SimulationResult, controller, exit_time: float) ->
     return float(brentq(event_value, low, grid[j], xtol=4 * eps, rtol=4 * eps))
 
 
-def hybrid_checks(result: SimulationResult, plant: RRArm, controller, *, exact_model: bool,
-                  saturated: bool) -> list[Check]:  # fmt: skip
+def hybrid_checks(
+    result: SimulationResult, plant: RRArm, controller, *, exact_model: bool, saturated: bool
+) -> list[Check]:
     """Hybrid force/motion control against its theory: both error equations along the run, and the release.
 
     Parameters
@@ -423,11 +502,16 @@ def hybrid_checks(result: SimulationResult, plant: RRArm, controller, *, exact_m
     force_doc = "max |e_f'' + k_Df e_f' + k_Pf e_f| / its largest term, e_f = f_d - k delta (on the wall)"
     motion_doc = "max |t'(e'' + K_D e' + K_P e)| on the wall, |e'' + K_D e' + K_P e| off it, / its largest term"
     release_doc = "max |t_loss - t_loss in closed form| where the reference leaves the wall"
-    rows = (("force_error_dynamics", force_doc, IMPEDANCE_RESIDUAL_TOLERANCE, ""),
-            ("motion_error_dynamics", motion_doc, IMPEDANCE_RESIDUAL_TOLERANCE, ""),
-            ("leaves_with_reference", release_doc, RELEASE_TIME_TOLERANCE, "s"))
-    reason = ("no wall has the law's normal" if controller.wall is None and result.success else
-              _equation_premise(result, exact_model, saturated))  # fmt: skip
+    rows = (
+        ("force_error_dynamics", force_doc, IMPEDANCE_RESIDUAL_TOLERANCE, ""),
+        ("motion_error_dynamics", motion_doc, IMPEDANCE_RESIDUAL_TOLERANCE, ""),
+        ("leaves_with_reference", release_doc, RELEASE_TIME_TOLERANCE, "s"),
+    )
+    reason = (
+        "no wall has the law's normal"
+        if controller.wall is None and result.success
+        else _equation_premise(result, exact_model, saturated)
+    )
     if reason:
         return [Check(name, doc, None, tol, unit, None, reason) for name, doc, tol, unit in rows]
     res = hybrid_residuals(result, plant, controller)
@@ -453,9 +537,16 @@ def _release_check(result: SimulationResult, controller, row) -> Check:
         predicted = predicted_release(result, controller, exit_time)
         measured = next((t for t in losses if t >= exit_time), None)
         if predicted is None or measured is None:
-            return Check(name, doc, None, tol, unit, None,
-                         f"the reference leaves the wall at t = {exit_time:.4g} s but the run "
-                         f"{'has no loss of contact after it' if measured is None else 'has no release in closed form'}")  # fmt: skip
+            return Check(
+                name,
+                doc,
+                None,
+                tol,
+                unit,
+                None,
+                f"the reference leaves the wall at t = {exit_time:.4g} s but the run "
+                f"{'has no loss of contact after it' if measured is None else 'has no release in closed form'}",
+            )
         misses.append(abs(measured - predicted))
     if not misses:
         return Check(name, doc, None, tol, unit, None, "the reference does not leave the wall during the run")
@@ -497,10 +588,17 @@ def hybrid_force_in_closed_form(result: SimulationResult, controller) -> np.ndar
         first = inside[0]
         if law.phase == "force":
             gains = controller.force_gains
-            z0 = np.array([controller.force - k * float(n @ (point - result.p[first])), k * float(n @ result.pd[first])])
+            z0 = np.array(
+                [controller.force - k * float(n @ (point - result.p[first])), k * float(n @ result.pd[first])]
+            )
         else:
             gains = controller.motion_gains
-            z0 = np.array([float(n @ (result.p_ref[first] - result.p[first])), float(n @ (result.pd_ref[first] - result.pd[first]))])
+            z0 = np.array(
+                [
+                    float(n @ (result.p_ref[first] - result.p[first])),
+                    float(n @ (result.pd_ref[first] - result.pd[first])),
+                ]
+            )
         a = _companion(*gains)
         z = np.array([expm(a * (t - result.t[first])) @ z0 for t in result.t[inside]])
         if law.phase == "force":
@@ -544,8 +642,9 @@ def admittance_inner_residual(result: SimulationResult, plant: RRArm, controller
     return np.hypot(residual[:, 0], residual[:, 1]), np.max([np.hypot(v[:, 0], v[:, 1]) for v in terms], axis=0)
 
 
-def admittance_checks(result: SimulationResult, plant: RRArm, controller, *, exact_model: bool,
-                      saturated: bool) -> list[Check]:  # fmt: skip
+def admittance_checks(
+    result: SimulationResult, plant: RRArm, controller, *, exact_model: bool, saturated: bool
+) -> list[Check]:
     """Admittance control against its theory: the inner loop's equation along the run, and the rest on the walls.
 
     Parameters
@@ -564,7 +663,10 @@ def admittance_checks(result: SimulationResult, plant: RRArm, controller, *, exa
         ``inner_loop_dynamics`` (max residual / largest term <= 1e-9), then compliance control's
         ``steady_position`` and ``steady_force`` with K_Pt.
     """
-    name, doc = "inner_loop_dynamics", "max |e'' + K_D e' + K_P e| / its largest term, e = x_t - x (tip to compliant frame)"
+    name, doc = (
+        "inner_loop_dynamics",
+        "max |e'' + K_D e' + K_P e| / its largest term, e = x_t - x (tip to compliant frame)",
+    )
     reason = _equation_premise(result, exact_model, saturated)
     if reason:
         inner = Check(name, doc, None, IMPEDANCE_RESIDUAL_TOLERANCE, "", None, reason)
@@ -572,14 +674,20 @@ def admittance_checks(result: SimulationResult, plant: RRArm, controller, *, exa
         residual, scale = admittance_inner_residual(result, plant, controller)
         relative = float(np.max(residual) / max(float(np.max(scale)), 1e-300))
         inner = Check(name, doc, relative, IMPEDANCE_RESIDUAL_TOLERANCE, "", relative <= IMPEDANCE_RESIDUAL_TOLERANCE)
-    rest = compliance_checks(result, controller, exact_model=exact_model,
-                             model_premise="the inner loop's decoupling, the premise of x_inf, is not exact")
+    rest = compliance_checks(
+        result,
+        controller,
+        exact_model=exact_model,
+        model_premise="the inner loop's decoupling, the premise of x_inf, is not exact",
+    )
     return [inner, *rest]
 
 
 def controller_routh(controller, stiffness: float) -> tuple[float, float]:
     """(stable side, unstable side) of a force controller's Routh-Hurwitz condition on a wall of ``stiffness``."""
-    return force_loop_routh(controller.md, controller.kd, controller.kf, controller.ki, stiffness, controller.inner_loop)
+    return force_loop_routh(
+        controller.md, controller.kd, controller.kf, controller.ki, stiffness, controller.inner_loop
+    )
 
 
 def force_error_growth_rate(result: SimulationResult, controller, *, window: float = 0.1) -> float:

@@ -109,21 +109,24 @@ class MetricColumn:
 
 
 #: Every column a table of runs may show, defined once; each table picks its columns by name.
-METRIC_COLUMNS = {c.name: c for c in (
-    MetricColumn("settling_time_s", "settling_time_s", None, "settling time [s]"),
-    MetricColumn("steady_state_rms_error_m", "steady_state_rms_error_m", None, "steady RMS |e| [m]"),
-    MetricColumn("final_error_m", "final_error_m", None, "final |e| [m]"),
-    MetricColumn("max_error_m", "max_error_m", None, "max |e| [m]"),
-    MetricColumn("peak_torque1_n_m", "peak_torque_n_m", 0, "peak |tau1| [N m]"),
-    MetricColumn("peak_torque2_n_m", "peak_torque_n_m", 1, "peak |tau2| [N m]"),
-    MetricColumn("steady_peak_torque1_n_m", "steady_state_peak_torque_n_m", 0, "steady peak |tau1| [N m]"),
-    MetricColumn("steady_peak_torque2_n_m", "steady_state_peak_torque_n_m", 1, "steady peak |tau2| [N m]"),
-    MetricColumn("saturation1", "saturation_fraction", 0, "saturated tau1 [%]", percent=True),
-    MetricColumn("saturation2", "saturation_fraction", 1, "saturated tau2 [%]", percent=True),
-    MetricColumn("min_abs_det_j_m2", "min_abs_det_j_m2", None, "min |det J| [m^2]"),
-    MetricColumn("min_singular_value_m", "min_singular_value_m", None, "min sigma(J) [m]"),
-    MetricColumn("damping_active_fraction", "damping_active_fraction", None, "damping active [%]", percent=True),
-)}  # fmt: skip
+METRIC_COLUMNS = {
+    c.name: c
+    for c in (
+        MetricColumn("settling_time_s", "settling_time_s", None, "settling time [s]"),
+        MetricColumn("steady_state_rms_error_m", "steady_state_rms_error_m", None, "steady RMS |e| [m]"),
+        MetricColumn("final_error_m", "final_error_m", None, "final |e| [m]"),
+        MetricColumn("max_error_m", "max_error_m", None, "max |e| [m]"),
+        MetricColumn("peak_torque1_n_m", "peak_torque_n_m", 0, "peak |tau1| [N m]"),
+        MetricColumn("peak_torque2_n_m", "peak_torque_n_m", 1, "peak |tau2| [N m]"),
+        MetricColumn("steady_peak_torque1_n_m", "steady_state_peak_torque_n_m", 0, "steady peak |tau1| [N m]"),
+        MetricColumn("steady_peak_torque2_n_m", "steady_state_peak_torque_n_m", 1, "steady peak |tau2| [N m]"),
+        MetricColumn("saturation1", "saturation_fraction", 0, "saturated tau1 [%]", percent=True),
+        MetricColumn("saturation2", "saturation_fraction", 1, "saturated tau2 [%]", percent=True),
+        MetricColumn("min_abs_det_j_m2", "min_abs_det_j_m2", None, "min |det J| [m^2]"),
+        MetricColumn("min_singular_value_m", "min_singular_value_m", None, "min sigma(J) [m]"),
+        MetricColumn("damping_active_fraction", "damping_active_fraction", None, "damping active [%]", percent=True),
+    )
+}
 
 
 @dataclass(frozen=True)
@@ -289,13 +292,28 @@ def settling_time(t, error_norm, tolerance):
     t = np.asarray(t, dtype=float)[None, :]
     err = np.asarray(error_norm, dtype=float)[None, :]
     with np.errstate(invalid="ignore", divide="ignore"):
-        value = float(_settling_times(t, err, np.ones_like(err, dtype=bool), np.array([t.size - 1]), float(tolerance))[0])
+        value = float(
+            _settling_times(t, err, np.ones_like(err, dtype=bool), np.array([t.size - 1]), float(tolerance))[0]
+        )
     return None if math.isinf(value) else value
 
 
-def sample_metrics(t, error_norm, tau_demand, sin_q2, cos_q2, *, plant_lengths, duration, torque_limit=None, model_lengths=None,
-                   damping=None, damping_band=None, tolerance=DEFAULT_TOLERANCE,
-                   window=DEFAULT_STEADY_STATE_WINDOW) -> BatchMetrics:  # fmt: skip
+def sample_metrics(
+    t,
+    error_norm,
+    tau_demand,
+    sin_q2,
+    cos_q2,
+    *,
+    plant_lengths,
+    duration,
+    torque_limit=None,
+    model_lengths=None,
+    damping=None,
+    damping_band=None,
+    tolerance=DEFAULT_TOLERANCE,
+    window=DEFAULT_STEADY_STATE_WINDOW,
+) -> BatchMetrics:
     """The metrics of N runs from their output samples: the one definition every path uses.
 
     Parameters
@@ -425,8 +443,12 @@ def _closest_approach(sin_q2, cos_q2, lengths):
     return min_det, np.min(_arm_smallest_singular_value(sin_ends, ends, lengths), axis=1)
 
 
-def loop_metrics(result: SimulationResult, *, tolerance: float = DEFAULT_TOLERANCE,
-                 steady_state_window: float = DEFAULT_STEADY_STATE_WINDOW) -> LoopMetrics:  # fmt: skip
+def loop_metrics(
+    result: SimulationResult,
+    *,
+    tolerance: float = DEFAULT_TOLERANCE,
+    steady_state_window: float = DEFAULT_STEADY_STATE_WINDOW,
+) -> LoopMetrics:
     """The metrics of one run, from its samples (:func:`rrarm.analysis.metrics.sample_metrics` with N = 1).
 
     Parameters
@@ -450,12 +472,18 @@ def loop_metrics(result: SimulationResult, *, tolerance: float = DEFAULT_TOLERAN
     demand = result.tau_demand if result.tau_demand is not None else result.tau
     q2 = result.q[None, :, 1]
     metrics = sample_metrics(
-        result.t[None, :], result.error_norm[None, :], demand.T[:, None, :], np.sin(q2), np.cos(q2),
-        plant_lengths=np.array([[arm.l1, arm.l2]]), duration=s.duration_s, torque_limit=limit,
+        result.t[None, :],
+        result.error_norm[None, :],
+        demand.T[:, None, :],
+        np.sin(q2),
+        np.cos(q2),
+        plant_lengths=np.array([[arm.l1, arm.l2]]),
+        duration=s.duration_s,
+        torque_limit=limit,
         model_lengths=np.array([[model.l1, model.l2]]),
         damping=np.array([policy.damping]) if damped else None,
         damping_band=np.array([policy.band]) if damped else None,
-        tolerance=tolerance, window=steady_state_window,
-    )  # fmt: skip
+        tolerance=tolerance,
+        window=steady_state_window,
+    )
     return metrics.run(0)
-

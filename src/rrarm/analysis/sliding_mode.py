@@ -36,8 +36,9 @@ def sliding_surface(result: SimulationResult, plant: RRArm, sliding_gain):
     return result.ed + lam * result.e, edd + lam * result.ed
 
 
-def sliding_mode_checks(result: SimulationResult, plant: RRArm, controller, accuracy: float, *,
-                        continuous: bool) -> list[Check]:  # fmt: skip
+def sliding_mode_checks(
+    result: SimulationResult, plant: RRArm, controller, accuracy: float, *, continuous: bool
+) -> list[Check]:
     """The sliding-mode law's verdict rows on a run.
 
     Parameters
@@ -56,12 +57,16 @@ def sliding_mode_checks(result: SimulationResult, plant: RRArm, controller, accu
     list of Check
     """
     reaching = "largest d|s_i|/dt + eta_i outside the boundary layer (reaching condition s s' <= -eta |s|)"
-    layer = ("largest excess of |e_i| over the bound the layer implies, |e_i(t_in)| exp(-Lambda (t - t_in)) + "
-             "phi / Lambda (1 - exp(-Lambda (t - t_in))), once inside it")  # fmt: skip
+    layer = (
+        "largest excess of |e_i| over the bound the layer implies, |e_i(t_in)| exp(-Lambda (t - t_in)) + "
+        "phi / Lambda (1 - exp(-Lambda (t - t_in))), once inside it"
+    )
     if not continuous:
         reason = "sampled-data control or noisy measurements: the reaching condition is a continuous-time law's"
-        return [not_evaluated("reaching_condition", reaching, reason, "m/s^2"),
-                not_evaluated("boundary_layer_bound", layer, reason, "m")]  # fmt: skip
+        return [
+            not_evaluated("reaching_condition", reaching, reason, "m/s^2"),
+            not_evaluated("boundary_layer_bound", layer, reason, "m"),
+        ]
     lam, eta = np.asarray(controller.sliding_gain), np.asarray(controller.reaching_rate)
     phi = np.asarray(controller.boundary_layer)
     s, sd = sliding_surface(result, plant, lam)
@@ -85,9 +90,9 @@ def sliding_mode_checks(result: SimulationResult, plant: RRArm, controller, accu
         if k + 1 >= t.size:
             continue
         # From the sample after the entry: at the entry itself the bound is |e| by construction.
-        decay = np.exp(-lam[i] * (t[k + 1:] - t[k]))
+        decay = np.exp(-lam[i] * (t[k + 1 :] - t[k]))
         bound = np.abs(result.e[k, i]) * decay + phi[i] / lam[i] * (1.0 - decay)
-        excess = max(excess, float(np.max(np.abs(result.e[k + 1:, i]) - bound)))
+        excess = max(excess, float(np.max(np.abs(result.e[k + 1 :, i]) - bound)))
     if entered:
         checks.append(Check("boundary_layer_bound", layer, excess, accuracy, "m", excess <= accuracy))
     else:

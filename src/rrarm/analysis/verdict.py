@@ -43,8 +43,16 @@ from ..control.error_dynamics import ErrorDesign, predicted_error, predicted_set
 from ..sim.result import SimulationResult
 from .metrics import DEFAULT_STEADY_STATE_WINDOW, DEFAULT_TOLERANCE, LoopMetrics, loop_metrics
 
-__all__ = ["VerificationSettings", "Check", "DesignMetrics", "Verdict", "verify", "not_evaluated",
-           "METRICS_SCHEMA_VERSION", "COMMON_CHECKS"]
+__all__ = [
+    "VerificationSettings",
+    "Check",
+    "DesignMetrics",
+    "Verdict",
+    "verify",
+    "not_evaluated",
+    "METRICS_SCHEMA_VERSION",
+    "COMMON_CHECKS",
+]
 
 #: Version of the ``metrics.json`` layout. 2: the keys of version 1 (unversioned) kept, plus
 #: ``steady_state_window_s``, ``damping_band_m`` and ``min_singular_value_m`` for every run.
@@ -115,7 +123,7 @@ class Check:
 
     @property
     def status(self) -> str:
-        """"PASS", "FAIL" or "not evaluated"."""
+        """ "PASS", "FAIL" or "not evaluated"."""
         return "not evaluated" if self.passed is None else ("PASS" if self.passed else "FAIL")
 
     @property
@@ -159,8 +167,14 @@ class Check:
 
 
 #: The rows every verdict has, in order; any others are the checks of a kind's own theory.
-COMMON_CHECKS = ("completed", "matches_error_dynamics", "settles", "final_error", "steady_state_rms",
-                 "clear_of_singularity")  # fmt: skip
+COMMON_CHECKS = (
+    "completed",
+    "matches_error_dynamics",
+    "settles",
+    "final_error",
+    "steady_state_rms",
+    "clear_of_singularity",
+)
 
 
 def not_evaluated(name: str, description: str, reason: str, unit: str = "") -> Check:
@@ -201,7 +215,7 @@ class DesignMetrics:
 
     @property
     def space(self) -> str | None:
-        """"task", "joint" or None."""
+        """ "task", "joint" or None."""
         return None if self.design is None else self.design.space
 
     @property
@@ -269,7 +283,7 @@ class Verdict:
 
     @property
     def label(self) -> str:
-        """"PASS" or "FAIL"."""
+        """ "PASS" or "FAIL"."""
         return "PASS" if self.passed else "FAIL"
 
     @property
@@ -282,39 +296,42 @@ class Verdict:
         """The figures as ``metrics.json``'s ``metrics`` table (its keys since version 1, SI units in the names)."""
         d, m = self.design, self.loop
         design = d.design
-        return {k: _json_number(v) for k, v in {
-            "kp": None if design is None else design.kp,
-            "kd": None if design is None else design.kd,
-            "natural_frequency_rad_s": None if design is None else design.natural_frequency,
-            "damping_ratio": None if design is None else design.damping_ratio,
-            "error_dynamics_space": d.space,
-            "initial_error_m": d.initial_error_m,
-            "initial_error_rate_m_s": d.initial_error_rate_m_s,
-            "predicted_settling_time_s": d.predicted_settling_time_s,
-            "measured_settling_time_s": m.settling_time_s,
-            "final_error_m": m.final_error_m,
-            "steady_state_rms_error_m": m.steady_state_rms_error_m,
-            "steady_state_window_s": m.steady_state_window_s,
-            "max_error_m": m.max_error_m,
-            "max_deviation_from_closed_form_m": d.max_deviation_from_closed_form_m,
-            "max_deviation_from_closed_form_rad": d.max_deviation_from_closed_form_rad,
-            "peak_torque_n_m": m.peak_torque_n_m,
-            "steady_state_peak_torque_n_m": m.steady_state_peak_torque_n_m,
-            "min_abs_det_j_m2": m.min_abs_det_j_m2,
-            "torque_limit_n_m": m.torque_limit_n_m,
-            "saturation_fraction": m.saturation_fraction,
-            "max_torque_excess_n_m": m.max_torque_excess_n_m,
-            "control_rate_hz": self.control_rate_hz,
-            "duration_s": self.duration_s,
-            "simulated_until_s": m.simulated_until_s,
-            "status": self.status,
-            "message": self.message,
-            "singularity_policy": self.singularity_policy,
-            "damping_m": self.damping_m,
-            "damping_band_m": self.damping_band_m,
-            "min_singular_value_m": m.min_singular_value_m,
-            "damping_active_fraction": m.damping_active_fraction,
-        }.items()}  # fmt: skip
+        return {
+            k: _json_number(v)
+            for k, v in {
+                "kp": None if design is None else design.kp,
+                "kd": None if design is None else design.kd,
+                "natural_frequency_rad_s": None if design is None else design.natural_frequency,
+                "damping_ratio": None if design is None else design.damping_ratio,
+                "error_dynamics_space": d.space,
+                "initial_error_m": d.initial_error_m,
+                "initial_error_rate_m_s": d.initial_error_rate_m_s,
+                "predicted_settling_time_s": d.predicted_settling_time_s,
+                "measured_settling_time_s": m.settling_time_s,
+                "final_error_m": m.final_error_m,
+                "steady_state_rms_error_m": m.steady_state_rms_error_m,
+                "steady_state_window_s": m.steady_state_window_s,
+                "max_error_m": m.max_error_m,
+                "max_deviation_from_closed_form_m": d.max_deviation_from_closed_form_m,
+                "max_deviation_from_closed_form_rad": d.max_deviation_from_closed_form_rad,
+                "peak_torque_n_m": m.peak_torque_n_m,
+                "steady_state_peak_torque_n_m": m.steady_state_peak_torque_n_m,
+                "min_abs_det_j_m2": m.min_abs_det_j_m2,
+                "torque_limit_n_m": m.torque_limit_n_m,
+                "saturation_fraction": m.saturation_fraction,
+                "max_torque_excess_n_m": m.max_torque_excess_n_m,
+                "control_rate_hz": self.control_rate_hz,
+                "duration_s": self.duration_s,
+                "simulated_until_s": m.simulated_until_s,
+                "status": self.status,
+                "message": self.message,
+                "singularity_policy": self.singularity_policy,
+                "damping_m": self.damping_m,
+                "damping_band_m": self.damping_band_m,
+                "min_singular_value_m": m.min_singular_value_m,
+                "damping_active_fraction": m.damping_active_fraction,
+            }.items()
+        }
 
     def to_dict(self) -> dict:
         """JSON-ready form: schema version, verdict, failed checks, each check, metrics, thresholds."""
@@ -410,8 +427,9 @@ def verify(
     if design is not None and design.space == "task":
         # A bracketing grid of a twentieth of the fastest damped period, at most 1 ms.
         resolution = min(1e-3, min(2.0 * math.pi / w for w in design.natural_frequency) / 20.0)
-        predicted = predicted_settling_time(result.e[0], result.ed[0], design.kp, design.kd, tol, duration,
-                                            resolution=resolution)  # fmt: skip
+        predicted = predicted_settling_time(
+            result.e[0], result.ed[0], design.kp, design.kd, tol, duration, resolution=resolution
+        )
         t_pred = math.inf if predicted is None else predicted
     design_metrics = DesignMetrics(
         design=design,
@@ -429,34 +447,70 @@ def verify(
     t_meas = metrics.settling_time_s
     space = design.space if design is not None else "task"
     unit = "rad" if space == "joint" else "m"
-    completed = f"the run reached its duration ({result.message})" if result.success else \
-        f"the run stopped early: {result.message}"  # fmt: skip
+    completed = (
+        f"the run reached its duration ({result.message})"
+        if result.success
+        else f"the run stopped early: {result.message}"
+    )
     checks = [Check("completed", completed, t[-1], duration, "s", result.success)]
-    design_text = ("largest |e_sim - e_pred| of the {space}-space error against the closed-form solution of "
-                   "e'' + K_D e' + K_P e = 0")  # fmt: skip
+    design_text = (
+        "largest |e_sim - e_pred| of the {space}-space error against the closed-form solution of "
+        "e'' + K_D e' + K_P e = 0"
+    )
     if design is not None:
-        checks.append(Check("matches_error_dynamics", design_text.format(space=space), deviation, settings.accuracy,
-                            unit, deviation <= settings.accuracy))  # fmt: skip
+        checks.append(
+            Check(
+                "matches_error_dynamics",
+                design_text.format(space=space),
+                deviation,
+                settings.accuracy,
+                unit,
+                deviation <= settings.accuracy,
+            )
+        )
     elif design_reason:
-        checks.append(not_evaluated("matches_error_dynamics", "largest |e_sim - e_pred| against the closed-form "
-                                    "solution of e'' + K_D e' + K_P e = 0", design_reason))  # fmt: skip
+        checks.append(
+            not_evaluated(
+                "matches_error_dynamics",
+                "largest |e_sim - e_pred| against the closed-form solution of e'' + K_D e' + K_P e = 0",
+                design_reason,
+            )
+        )
     tracking = [
-        Check("settles", f"time after which |e| stays below {tol:g} m, {settle_text}", t_meas, settle_limit, "s",
-              t_meas <= settle_limit),
-        Check("final_error", "|e| at the end of the run", metrics.final_error_m, tol, "m",
-              metrics.final_error_m <= tol),
-        Check("steady_state_rms", f"RMS of |e| over the last {metrics.steady_state_window_s:g} s",
-              metrics.steady_state_rms_error_m, tol, "m", metrics.steady_state_rms_error_m <= tol),
-    ]  # fmt: skip
+        Check(
+            "settles",
+            f"time after which |e| stays below {tol:g} m, {settle_text}",
+            t_meas,
+            settle_limit,
+            "s",
+            t_meas <= settle_limit,
+        ),
+        Check(
+            "final_error", "|e| at the end of the run", metrics.final_error_m, tol, "m", metrics.final_error_m <= tol
+        ),
+        Check(
+            "steady_state_rms",
+            f"RMS of |e| over the last {metrics.steady_state_window_s:g} s",
+            metrics.steady_state_rms_error_m,
+            tol,
+            "m",
+            metrics.steady_state_rms_error_m <= tol,
+        ),
+    ]
     if tracking_reason:
         tracking = [c.not_evaluated(tracking_reason) for c in tracking]
     checks += [
         *tracking,
-        Check("clear_of_singularity", "smallest |det J| = l1 l2 |sin q2| met, above the simulation's stop threshold",
-              metrics.min_abs_det_j_m2, run.singularity_threshold_m2, "m^2",
-              metrics.min_abs_det_j_m2 > run.singularity_threshold_m2),
+        Check(
+            "clear_of_singularity",
+            "smallest |det J| = l1 l2 |sin q2| met, above the simulation's stop threshold",
+            metrics.min_abs_det_j_m2,
+            run.singularity_threshold_m2,
+            "m^2",
+            metrics.min_abs_det_j_m2 > run.singularity_threshold_m2,
+        ),
         *extra_checks,
-    ]  # fmt: skip
+    ]
     if not result.success:
         stopped = f"stopped at t = {float(t[-1]):.4g} s ({result.status})"
         checks = [checks[0]] + [c if c.passed is None else c.not_evaluated(stopped) for c in checks[1:]]

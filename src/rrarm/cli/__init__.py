@@ -18,12 +18,20 @@ from __future__ import annotations
 import shlex
 import sys
 
-from .errors import (EXIT_BAD_INPUT, EXIT_FAIL, EXIT_INTERNAL_ERROR, EXIT_PASS, EXIT_STATUSES, BadInput,
-                     WriteFailed)  # fmt: skip
+from .errors import EXIT_BAD_INPUT, EXIT_FAIL, EXIT_INTERNAL_ERROR, EXIT_PASS, EXIT_STATUSES, BadInput, WriteFailed
 from .parser import build_parser
 
-__all__ = ["main", "build_parser", "EXIT_PASS", "EXIT_FAIL", "EXIT_BAD_INPUT", "EXIT_INTERNAL_ERROR", "BadInput",
-           "WriteFailed", "EXIT_STATUSES"]  # fmt: skip
+__all__ = [
+    "main",
+    "build_parser",
+    "EXIT_PASS",
+    "EXIT_FAIL",
+    "EXIT_BAD_INPUT",
+    "EXIT_INTERNAL_ERROR",
+    "BadInput",
+    "WriteFailed",
+    "EXIT_STATUSES",
+]
 
 
 def main(argv=None) -> int:
@@ -41,9 +49,11 @@ def main(argv=None) -> int:
         print("rrarm: interrupted; no partial results were left in place", file=sys.stderr)
         return 130
     except Exception as exc:  # anything else is rrarm's own bug: never a verdict, never a bare traceback
-        print(f"rrarm: internal error (a bug in rrarm, not in your input): {_one_line(exc)}; nothing was "
-              f"half-written; the traceback is in {_save_traceback(exc, argv)}, please report it",
-              file=sys.stderr)  # fmt: skip
+        print(
+            f"rrarm: internal error (a bug in rrarm, not in your input): {_one_line(exc)}; nothing was "
+            f"half-written; the traceback is in {_save_traceback(exc, argv)}, please report it",
+            file=sys.stderr,
+        )
         return EXIT_INTERNAL_ERROR
 
 
@@ -60,8 +70,10 @@ def _save_traceback(exc: BaseException, argv) -> str:
 
     from ..io.documents import package_version
 
-    text = (f"rrarm {package_version()}, Python {sys.version.split()[0]}\ncommand: {shlex.join(['rrarm', *argv])}\n\n"
-            + "".join(traceback.format_exception(exc)))  # fmt: skip
+    text = (
+        f"rrarm {package_version()}, Python {sys.version.split()[0]}\ncommand: {shlex.join(['rrarm', *argv])}\n\n"
+        + "".join(traceback.format_exception(exc))
+    )
     try:
         fd, path = tempfile.mkstemp(prefix="rrarm-traceback-", suffix=".txt")
         with open(fd, "w", encoding="utf-8") as file:

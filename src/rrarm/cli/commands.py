@@ -5,7 +5,6 @@
 :func:`rrarm.cli.main`.
 """
 
-
 from __future__ import annotations
 
 import dataclasses
@@ -19,8 +18,19 @@ from ..config.shipped import EXERCISE_SCENARIOS, exercise_scenario_path
 from ..io.summaries import run_summary
 from .errors import EXIT_FAIL, EXIT_PASS, BadInput, WriteFailed
 
-__all__ = ["cmd_run", "cmd_demo", "cmd_compare", "cmd_sweep", "cmd_explore", "cmd_derive", "cmd_export", "cmd_schema",
-           "cmd_excitation", "cmd_identify", "cmd_grade"]  # fmt: skip
+__all__ = [
+    "cmd_run",
+    "cmd_demo",
+    "cmd_compare",
+    "cmd_sweep",
+    "cmd_explore",
+    "cmd_derive",
+    "cmd_export",
+    "cmd_schema",
+    "cmd_excitation",
+    "cmd_identify",
+    "cmd_grade",
+]
 
 
 def _refuse_a_file_as_folder(out: Path) -> None:
@@ -36,8 +46,9 @@ def _run_cases(scenario_paths, out_dirs, *, formats, command, index_root=None, e
     # Validate every scenario before running or writing anything.
     scenarios = [load_scenario(p) for p in scenario_paths]
     if ellipses:  # --ellipses: as the scenario's [animation] ellipses = true
-        scenarios = [dataclasses.replace(s, animation=dataclasses.replace(s.animation, ellipses=True))
-                     for s in scenarios]  # fmt: skip
+        scenarios = [
+            dataclasses.replace(s, animation=dataclasses.replace(s.animation, ellipses=True)) for s in scenarios
+        ]
     if formats:
         from ..io.folders import animation_problem
 
@@ -117,13 +128,23 @@ def cmd_compare(args) -> int:
     out = Path(args.out) if args.out else Path("out") / f"compare-{Path(args.scenarios[0]).stem}"
     _refuse_a_file_as_folder(out)
     workers = worker_count(len(scenarios), args.workers)
-    print(f"running {len(scenarios)} scenarios in {workers} process{'es' if workers > 1 else ''}: {', '.join(names)}; "
-          f"about {duration_text(compare_seconds(scenarios, workers))} with their figures", file=sys.stderr)  # fmt: skip
+    print(
+        f"running {len(scenarios)} scenarios in {workers} process{'es' if workers > 1 else ''}: {', '.join(names)}; "
+        f"about {duration_text(compare_seconds(scenarios, workers))} with their figures",
+        file=sys.stderr,
+    )
     board = ProgressBoard(["scenarios"], doing="running", done="all scenarios run and written", unit="scenario")
     count = iter(range(1, len(scenarios) + 1))
-    runs = _write(out, lambda: compare_and_write(scenarios, out, workers=workers, command=args.command_line,
-                                                 finished=lambda name: board.update("scenarios", next(count),
-                                                                                    len(scenarios))))  # fmt: skip
+    runs = _write(
+        out,
+        lambda: compare_and_write(
+            scenarios,
+            out,
+            workers=workers,
+            command=args.command_line,
+            finished=lambda name: board.update("scenarios", next(count), len(scenarios)),
+        ),
+    )
     print(comparison_markdown(runs), end="")
     print(f"files in {out}/ (each scenario's own report in {out}/NAME/, all of them linked from {out}/index.html)")
     return EXIT_PASS
@@ -140,19 +161,25 @@ def _sweep_on_reference_path(sweep, args, out: Path) -> int:
     from ..sim.limits import duration_text
 
     workers = worker_count(sweep.n_runs, args.workers)
-    where = f"on the Dask cluster at {args.dask}" if args.dask else (
-        f"in {workers} process{'es' if workers > 1 else ''}")  # fmt: skip
-    print(f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s with walls, each on the "
-          f"reference path (the simulation and verdict of `rrarm run`), {where}: about "
-          f"{duration_text(reference_seconds(sweep.base, sweep.n_runs, workers))}")  # fmt: skip
+    where = (
+        f"on the Dask cluster at {args.dask}" if args.dask else (f"in {workers} process{'es' if workers > 1 else ''}")
+    )
+    print(
+        f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s with walls, each on the "
+        f"reference path (the simulation and verdict of `rrarm run`), {where}: about "
+        f"{duration_text(reference_seconds(sweep.base, sweep.n_runs, workers))}"
+    )
     board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done", unit="run")
     with dask_client(address=args.dask) as client:
-        result = run_sweep(sweep, progress=lambda done, total: board.update(sweep.name, done, total), client=client,
-                           workers=workers)  # fmt: skip
+        result = run_sweep(
+            sweep, progress=lambda done, total: board.update(sweep.name, done, total), client=client, workers=workers
+        )
     _write(out, lambda: write_sweep(result, out))
     verdicts = ", ".join(f"{count} {label}" for label, count in result.summary()["verdicts"].items())
-    print(f"{sweep.name}: {sweep.n_runs} runs ({sweep.kind}), {result.summary()['succeeded']} completed; "
-          f"verdicts: {verdicts}")  # fmt: skip
+    print(
+        f"{sweep.name}: {sweep.n_runs} runs ({sweep.kind}), {result.summary()['succeeded']} completed; "
+        f"verdicts: {verdicts}"
+    )
     print(f"  files in {out}/")
     return 0
 
@@ -175,15 +202,16 @@ def cmd_sweep(args) -> int:
     else:
         steps = sweep.base.simulation.duration / sweep.step
         # On standard output: standard error keeps to one line when the runs are refused.
-        print(f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s, about "
-              f"{batch_seconds(sweep.n_runs, steps, kernel=sweep.kernel)} (plus about "
-              f"{COMPILE_SECONDS[sweep.kernel]:.0f} s to compile the kernel on this machine's first use; it is then "
-              "cached)")  # fmt: skip
+        print(
+            f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s, about "
+            f"{batch_seconds(sweep.n_runs, steps, kernel=sweep.kernel)} (plus about "
+            f"{COMPILE_SECONDS[sweep.kernel]:.0f} s to compile the kernel on this machine's first use; it is then "
+            "cached)"
+        )
     board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done", unit="run")
     with dask_client(address=args.dask, workers=args.workers) as client:
         try:
-            result = run_sweep(sweep, progress=lambda done, total: board.update(sweep.name, done, total),
-                               client=client)  # fmt: skip
+            result = run_sweep(sweep, progress=lambda done, total: board.update(sweep.name, done, total), client=client)
         except ValueError as exc:  # a combination of values that simulate_batch refuses (nothing written yet)
             raise BadInput(f"{args.sweep}: {exc}") from None
     _write(out, lambda: write_sweep(result, out))
@@ -199,14 +227,18 @@ def cmd_sweep(args) -> int:
     from ..kinds.references import reference_kind
 
     if not reference_kind(sweep.base.reference).theory.tracking:  # a data run: tracking is not its specification
-        line = (f"{sweep.name}: {summary['runs']} runs ({sweep.kind}), {summary['succeeded']} completed; data "
-                "runs (the reference is not a tracking task): add [identify] to identify each one")  # fmt: skip
+        line = (
+            f"{sweep.name}: {summary['runs']} runs ({sweep.kind}), {summary['succeeded']} completed; data "
+            "runs (the reference is not a tracking task): add [identify] to identify each one"
+        )
     if "identification" in summary:  # a data run: what was identified, not how well it tracked
         from ..io.identification_folder import identification_spread_table
 
-        line = (f"{sweep.name}: {summary['runs']} runs ({sweep.kind}), {summary['succeeded']} completed, "
-                f"{summary['identification']['runs_identified']} identified\n"
-                + identification_spread_table(summary["identification"]))  # fmt: skip
+        line = (
+            f"{sweep.name}: {summary['runs']} runs ({sweep.kind}), {summary['succeeded']} completed, "
+            f"{summary['identification']['runs_identified']} identified\n"
+            + identification_spread_table(summary["identification"])
+        )
     print(line)
     print(f"files in {out}/")
     return EXIT_PASS
@@ -256,11 +288,16 @@ def cmd_export(args) -> int:
 
     scenario = load_scenario(args.scenario)
     if scenario.environment is not None and args.format == "urdf":
-        raise BadInput(f"{args.scenario}: [environment]: URDF has no contact model, so the walls cannot go with the "
-                       "arm: export with --format mjcf")  # fmt: skip
+        raise BadInput(
+            f"{args.scenario}: [environment]: URDF has no contact model, so the walls cannot go with the "
+            "arm: export with --format mjcf"
+        )
     try:
-        text = (scenario.arm.to_mjcf(name=scenario.name, environment=scenario.environment) if args.format == "mjcf"
-                else scenario.arm.to_urdf(name=scenario.name))  # fmt: skip
+        text = (
+            scenario.arm.to_mjcf(name=scenario.name, environment=scenario.environment)
+            if args.format == "mjcf"
+            else scenario.arm.to_urdf(name=scenario.name)
+        )
     except ValueError as exc:
         raise BadInput(f"{args.scenario}: cannot export to {args.format}: {exc}") from None
     if args.output is None:
@@ -293,23 +330,35 @@ def cmd_excitation(args) -> int:
     from ..io.toml_text import toml_text
 
     # Options left out are not set here: excitation_scenario holds the defaults.
-    given = {k: getattr(args, k) for k in ("period", "harmonics", "torque_limit", "periods", "seed", "starts")
-             if hasattr(args, k)}  # fmt: skip
+    given = {
+        k: getattr(args, k)
+        for k in ("period", "harmonics", "torque_limit", "periods", "seed", "starts")
+        if hasattr(args, k)
+    }
     starts = given.get("starts", inspect.signature(design_excitation).parameters["starts"].default)
-    print(f"designing the excitation: {starts} random starts, about {duration_text(starts * SECONDS_PER_START)}",
-          file=sys.stderr)  # fmt: skip
+    print(
+        f"designing the excitation: {starts} random starts, about {duration_text(starts * SECONDS_PER_START)}",
+        file=sys.stderr,
+    )
     board = ProgressBoard(["excitation"], doing="designing", done="excitation designed", unit="start")
-    document, design = excitation_scenario(args.scenario, progress=lambda done, total: board.update("excitation", done,
-                                                                                                   total), **given)
+    document, design = excitation_scenario(
+        args.scenario, progress=lambda done, total: board.update("excitation", done, total), **given
+    )
     out = Path(args.output) if args.output else Path(args.scenario).with_name(f"{document['name']}.toml")
-    text = toml_text(document, header=f"Written by `{args.command_line}`.", schema=shipped_schema_path("scenario"),
-                     relative_to=out.parent)  # fmt: skip
+    text = toml_text(
+        document,
+        header=f"Written by `{args.command_line}`.",
+        schema=shipped_schema_path("scenario"),
+        relative_to=out.parent,
+    )
     _write(out, lambda: write_text_atomically(out, text))
     e = design.excitation
-    print(f"excitation: {e.harmonics} harmonics of a {e.period:g} s period; cond(Y) {design.condition_number:.3g} "
-          f"(best random start {design.starting_condition_number:.3g}); min |sin q2| {design.min_abs_sin_q2:.2f}; "
-          f"peak model torque {design.peak_torque_n_m[0]:.1f}, {design.peak_torque_n_m[1]:.1f} N m; peak rate "
-          f"{max(design.peak_rate_rad_s):.2f} rad/s")  # fmt: skip
+    print(
+        f"excitation: {e.harmonics} harmonics of a {e.period:g} s period; cond(Y) {design.condition_number:.3g} "
+        f"(best random start {design.starting_condition_number:.3g}); min |sin q2| {design.min_abs_sin_q2:.2f}; "
+        f"peak model torque {design.peak_torque_n_m[0]:.1f}, {design.peak_torque_n_m[1]:.1f} N m; peak rate "
+        f"{max(design.peak_rate_rad_s):.2f} rad/s"
+    )
     print(f"scenario written to {out}; run it with `rrarm run {out}`, then `rrarm identify` its folder")
     return EXIT_PASS
 
@@ -322,10 +371,17 @@ def cmd_identify(args) -> int:
     try:
         columns = parse_column_mapping(args.columns) if args.columns else None
         samples = load_identification_samples(args.samples, scenario=args.scenario, columns=columns)
-        model = identify_parameters(samples.t, samples.q, samples.tau, l1=samples.known_arm.l1, g=samples.known_arm.g,
-                                    coulomb_velocity=args.coulomb_velocity or samples.known_arm.coulomb_velocity,
-                                    cutoff_hz=args.cutoff, zero_order_hold=samples.zero_order_hold,
-                                    friction=None if args.friction == "auto" else args.friction)  # fmt: skip
+        model = identify_parameters(
+            samples.t,
+            samples.q,
+            samples.tau,
+            l1=samples.known_arm.l1,
+            g=samples.known_arm.g,
+            coulomb_velocity=args.coulomb_velocity or samples.known_arm.coulomb_velocity,
+            cutoff_hz=args.cutoff,
+            zero_order_hold=samples.zero_order_hold,
+            friction=None if args.friction == "auto" else args.friction,
+        )
     except ValueError as exc:
         raise BadInput(str(exc)) from None
     out = Path(args.out) if args.out else Path("out") / f"identify-{samples.name}"
@@ -375,8 +431,10 @@ def cmd_grade(args) -> int:
             files = write_templates(args.template)
         except OSError as exc:  # FileExistsError included: a template never overwrites
             raise BadInput(str(exc)) from None
-        print("wrote " + ", ".join(str(f) for f in files) + "; a student runs `rrarm grade submission.py`; "
-              "pushed as a GitHub Classroom template, the workflow grades each push")  # fmt: skip
+        print(
+            "wrote " + ", ".join(str(f) for f in files) + "; a student runs `rrarm grade submission.py`; "
+            "pushed as a GitHub Classroom template, the workflow grades each push"
+        )
         return EXIT_PASS
     if not paths:
         raise BadInput("give the submission to grade (a .py file or a notebook, or folders of them), or --template DIR")
@@ -427,8 +485,10 @@ def _gradescope_bundle(args, paths) -> int:
         files = write_gradescope_bundle(args.gradescope_bundle, text, install)
     except FileExistsError as exc:
         raise BadInput(str(exc)) from None
-    print(f"wrote {', '.join(str(f) for f in files)}: upload autograder.zip as the assignment's autograder "
-          f"(Ubuntu 24.04 base image); its setup.sh installs {install}")  # fmt: skip
+    print(
+        f"wrote {', '.join(str(f) for f in files)}: upload autograder.zip as the assignment's autograder "
+        f"(Ubuntu 24.04 base image); its setup.sh installs {install}"
+    )
     return EXIT_PASS
 
 
@@ -443,8 +503,10 @@ def _grade_class(args, paths) -> int:
     from ..sim.limits import duration_text
 
     if args.json or args.gradescope or args.classroom:
-        raise BadInput("--json, --gradescope and --classroom are for one submission; a class's files go into --out DIR, one "
-                       "folder per submission (result.json, results.json, feedback.md)")  # fmt: skip
+        raise BadInput(
+            "--json, --gradescope and --classroom are for one submission; a class's files go into --out DIR, one "
+            "folder per submission (result.json, results.json, feedback.md)"
+        )
     if args.workers and args.dask:
         raise BadInput("give --workers N (this machine) or --dask ADDRESS (a cluster), not both")
     try:
@@ -460,18 +522,31 @@ def _grade_class(args, paths) -> int:
     workers = worker_count(len(submissions), args.workers)
     # SECONDS_PER_SUBMISSION is the default grading's (three closed loops); each loop is about a fifth of it.
     per = SECONDS_PER_SUBMISSION * (0.4 + 0.2 * len(config.cases))
-    print(f"grading {len(submissions)} submission(s) " + (f"with {found}" if found else "with the default grading")
-          + (f" on the Dask cluster at {args.dask}" if args.dask else
-             f" on {workers} worker(s), about {duration_text(per * len(submissions) / workers)}"))  # fmt: skip
+    print(
+        f"grading {len(submissions)} submission(s) "
+        + (f"with {found}" if found else "with the default grading")
+        + (
+            f" on the Dask cluster at {args.dask}"
+            if args.dask
+            else f" on {workers} worker(s), about {duration_text(per * len(submissions) / workers)}"
+        )
+    )
     board = ProgressBoard(["class"], doing="grading", done="all submissions graded", unit="submission")
     with dask_client(address=args.dask) as client:
-        reports = grade_class(submissions, config, workers=workers, client=client,
-                              progress=lambda done, total: board.update("class", done, total))  # fmt: skip
+        reports = grade_class(
+            submissions,
+            config,
+            workers=workers,
+            client=client,
+            progress=lambda done, total: board.update("class", done, total),
+        )
     summary = _write(out, lambda: write_class(submissions, reports, out, config))
     top = ", ".join(f"{m['part']}: {m['name']} ({m['count']})" for m in summary["mistakes"][:3]) or "none"
-    print(f"{summary['submissions']} graded (seed {summary['seed']}): mean {summary['mean']:.1f} / "
-          f"{summary['max_score']:g}, median {summary['median']:.1f}, full marks: {summary['full_marks']}; "
-          f"most frequent mistakes: {top}")  # fmt: skip
+    print(
+        f"{summary['submissions']} graded (seed {summary['seed']}): mean {summary['mean']:.1f} / "
+        f"{summary['max_score']:g}, median {summary['median']:.1f}, full marks: {summary['full_marks']}; "
+        f"most frequent mistakes: {top}"
+    )
     for name, why in summary["not_graded"].items():
         print(f"  {name}: not graded: {why}")
     print(f"files in {out}/ (gradebook.csv, class_summary.json, class_summary.png, one folder per submission)")

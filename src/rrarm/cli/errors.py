@@ -10,8 +10,15 @@ from __future__ import annotations
 from ..config.scenario import ScenarioError
 from ..studies.cluster import ClusterError
 
-__all__ = ["EXIT_PASS", "EXIT_FAIL", "EXIT_BAD_INPUT", "EXIT_INTERNAL_ERROR", "BadInput", "WriteFailed",
-           "EXIT_STATUSES"]  # fmt: skip
+__all__ = [
+    "EXIT_PASS",
+    "EXIT_FAIL",
+    "EXIT_BAD_INPUT",
+    "EXIT_INTERNAL_ERROR",
+    "BadInput",
+    "WriteFailed",
+    "EXIT_STATUSES",
+]
 
 EXIT_PASS, EXIT_FAIL, EXIT_BAD_INPUT, EXIT_INTERNAL_ERROR = 0, 1, 2, 3
 
@@ -25,5 +32,9 @@ class WriteFailed(Exception):
 
 
 #: Which exception ends a command with which exit status, and the only place that prints it.
-EXIT_STATUSES = ((BadInput, EXIT_BAD_INPUT), (ScenarioError, EXIT_BAD_INPUT), (ClusterError, EXIT_BAD_INPUT),
-                 (WriteFailed, EXIT_FAIL))  # fmt: skip
+EXIT_STATUSES = (
+    (BadInput, EXIT_BAD_INPUT),
+    (ScenarioError, EXIT_BAD_INPUT),
+    (ClusterError, EXIT_BAD_INPUT),
+    (WriteFailed, EXIT_FAIL),
+)

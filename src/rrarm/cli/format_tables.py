@@ -46,22 +46,26 @@ def _doc(keys: tuple[Key, ...], name: str) -> str:
 
 def sweep_keys_markdown() -> str:
     """The sweep file's keys: its own, ``[grid]``, ``[monte_carlo]`` and its sub-tables, ``[identify]``."""
-    return tables_markdown((
-        (None, "", SWEEP_KEYS),
-        ("grid", _doc(SWEEP_KEYS, "grid"), GRID_KEYS),
-        ("monte_carlo", _doc(SWEEP_KEYS, "monte_carlo"), MONTE_CARLO_KEYS),
-        ("monte_carlo.model_relative", _doc(MONTE_CARLO_KEYS, "model_relative"), RELATIVE_KEYS),
-        ("monte_carlo.plant_relative", _doc(MONTE_CARLO_KEYS, "plant_relative"), RELATIVE_KEYS),
-        ("monte_carlo.uniform", _doc(MONTE_CARLO_KEYS, "uniform"), UNIFORM_KEYS),
-        ("identify", _doc(SWEEP_KEYS, "identify"), IDENTIFY_KEYS),
-    ))  # fmt: skip
+    return tables_markdown(
+        (
+            (None, "", SWEEP_KEYS),
+            ("grid", _doc(SWEEP_KEYS, "grid"), GRID_KEYS),
+            ("monte_carlo", _doc(SWEEP_KEYS, "monte_carlo"), MONTE_CARLO_KEYS),
+            ("monte_carlo.model_relative", _doc(MONTE_CARLO_KEYS, "model_relative"), RELATIVE_KEYS),
+            ("monte_carlo.plant_relative", _doc(MONTE_CARLO_KEYS, "plant_relative"), RELATIVE_KEYS),
+            ("monte_carlo.uniform", _doc(MONTE_CARLO_KEYS, "uniform"), UNIFORM_KEYS),
+            ("identify", _doc(SWEEP_KEYS, "identify"), IDENTIFY_KEYS),
+        )
+    )
 
 
 def grading_keys_markdown() -> str:
     """The grading file's keys: its own, ``[points]``, ``[limits]`` and ``[visibility]``."""
-    return tables_markdown((
-        (None, "", GRADING_KEYS),
-        ("points", _doc(GRADING_KEYS, "points"), POINTS_KEYS),
-        ("limits", _doc(GRADING_KEYS, "limits"), LIMITS_KEYS),
-        ("visibility", _doc(GRADING_KEYS, "visibility"), VISIBILITY_KEYS),
-    ))  # fmt: skip
+    return tables_markdown(
+        (
+            (None, "", GRADING_KEYS),
+            ("points", _doc(GRADING_KEYS, "points"), POINTS_KEYS),
+            ("limits", _doc(GRADING_KEYS, "limits"), LIMITS_KEYS),
+            ("visibility", _doc(GRADING_KEYS, "visibility"), VISIBILITY_KEYS),
+        )
+    )

@@ -24,10 +24,12 @@ def _run_epilog() -> str:
     # The format comes from the kinds' rows and the declared keys (rrarm.config.scenario_format), never written here.
     from ..config.scenario_format import help_text
 
-    return (help_text() + "\n\nWrites into DIR: timeseries.csv, metrics.json, the figures, animation.mp4/.gif, and "
-            "report.html, one self-contained page with all of them.\n"
-            "Exit status: 0 PASS, 1 FAIL (or a write error), 2 bad input (nothing written), 3 an internal error (a bug "
-            "in rrarm; the message names the file holding its traceback).")
+    return (
+        help_text() + "\n\nWrites into DIR: timeseries.csv, metrics.json, the figures, animation.mp4/.gif, and "
+        "report.html, one self-contained page with all of them.\n"
+        "Exit status: 0 PASS, 1 FAIL (or a write error), 2 bad input (nothing written), 3 an internal error (a bug "
+        "in rrarm; the message names the file holding its traceback)."
+    )
 
 
 def _sweep_epilog() -> str:
@@ -38,21 +40,23 @@ def _sweep_epilog() -> str:
         return ", ".join(k.name + (f" ({k.unit})" if k.unit else "") for k in keys if k.type != "table")
 
     grid = [k for k in GRID_KEYS if not k.name.startswith(("model_", "plant_"))]
-    return ("A sweep file (`rrarm schema sweep` prints its JSON Schema):\n"
-            f"  top level        {names(SWEEP_KEYS)}; base is required\n"
-            f"  [grid]           lists of values of {names(grid)}, model_<p>, plant_<p> (relative errors)\n"
-            f"  [monte_carlo]    {names(MONTE_CARLO_KEYS)}; [monte_carlo.model_relative] and .plant_relative: "
-            "p = half-width x draws uniformly in [1 - x, 1 + x] times nominal; [monte_carlo.uniform]: key = "
-            "[low, high] draws a key of the base's kinds uniformly\n"
-            f"  [identify]       {names(IDENTIFY_KEYS)}: identify each run from its controller log (estimates, "
-            "standard errors, z-scores)\n"
-            "A grid varies the keys of the base's own controller and reference kinds; kp, kd take the unit of "
-            "the base's kind.\n"
-            "The base scenario may use what the batch runs (its kinds' rows say which); a feature it does not run "
-            "is refused, naming the key. A base with [[environment.walls]] runs each point as `rrarm run` runs "
-            "it (the reference path, in --workers processes or on --dask), and wall_* vary its one wall. Too big "
-            "a sweep is refused with its estimate.\n"
-            "Exit status: 0 written, 1 a write error, 2 bad input (nothing written).")
+    return (
+        "A sweep file (`rrarm schema sweep` prints its JSON Schema):\n"
+        f"  top level        {names(SWEEP_KEYS)}; base is required\n"
+        f"  [grid]           lists of values of {names(grid)}, model_<p>, plant_<p> (relative errors)\n"
+        f"  [monte_carlo]    {names(MONTE_CARLO_KEYS)}; [monte_carlo.model_relative] and .plant_relative: "
+        "p = half-width x draws uniformly in [1 - x, 1 + x] times nominal; [monte_carlo.uniform]: key = "
+        "[low, high] draws a key of the base's kinds uniformly\n"
+        f"  [identify]       {names(IDENTIFY_KEYS)}: identify each run from its controller log (estimates, "
+        "standard errors, z-scores)\n"
+        "A grid varies the keys of the base's own controller and reference kinds; kp, kd take the unit of "
+        "the base's kind.\n"
+        "The base scenario may use what the batch runs (its kinds' rows say which); a feature it does not run "
+        "is refused, naming the key. A base with [[environment.walls]] runs each point as `rrarm run` runs "
+        "it (the reference path, in --workers processes or on --dask), and wall_* vary its one wall. Too big "
+        "a sweep is refused with its estimate.\n"
+        "Exit status: 0 written, 1 a write error, 2 bad input (nothing written)."
+    )
 
 
 def _whole_number_at_least_one(text: str) -> int:
@@ -79,8 +83,9 @@ def _positive_float(text: str) -> float:
 def _add_output_options(parser, out_help):
     parser.add_argument("--out", metavar="DIR", help=out_help)
     parser.add_argument("--no-animation", action="store_true", help="skip the animation (figures and data only)")
-    parser.add_argument("--format", choices=("mp4", "gif", "both"), default="both",
-                        help="animation format(s) to write (default: both)")  # fmt: skip
+    parser.add_argument(
+        "--format", choices=("mp4", "gif", "both"), default="both", help="animation format(s) to write (default: both)"
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -88,127 +93,172 @@ def build_parser() -> argparse.ArgumentParser:
     from ..analysis.identification import DEFAULT_CUTOFF_HZ
     from ..io.documents import package_version
 
-    parser = argparse.ArgumentParser(prog="rrarm", description=_DESCRIPTION,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
+    parser = argparse.ArgumentParser(
+        prog="rrarm", description=_DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--version", action="version", version=f"rrarm {package_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
     demo = sub.add_parser(
-        "demo", help="solve the exercise: both planes, all figures and animations",
+        "demo",
+        help="solve the exercise: both planes, all figures and animations",
         description="Run the exercise's two cases (scenarios/horizontal.toml and scenarios/vertical.toml) "
         "and write DIR/horizontal/ and DIR/vertical/, each with timeseries.csv, metrics.json, figures, "
         "animations and a self-contained report.html, and DIR/index.html linking both. Exit status: 0 both PASS, 1 a case "
         "FAILed (its files are still written) or a write failed, 2 bad input (nothing written).",
-    )  # fmt: skip
+    )
     _add_output_options(demo, "parent folder of horizontal/ and vertical/ (default: out)")
     demo.set_defaults(handler=commands.cmd_demo, out="out")
 
     run = sub.add_parser(
-        "run", help="run one scenario file", description="Run one scenario TOML file and write its results.",
-        epilog=_run_epilog(), formatter_class=argparse.RawDescriptionHelpFormatter,
-    )  # fmt: skip
+        "run",
+        help="run one scenario file",
+        description="Run one scenario TOML file and write its results.",
+        epilog=_run_epilog(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     run.add_argument("scenario", metavar="SCENARIO.toml", help="scenario file")
     _add_output_options(run, "output folder (default: out/NAME, NAME the scenario's name)")
-    run.add_argument("--ellipses", action="store_true",
-                     help="draw the velocity and force manipulability ellipses at the tip in the animation "
-                          "(as [animation] ellipses = true)")  # fmt: skip
+    run.add_argument(
+        "--ellipses",
+        action="store_true",
+        help="draw the velocity and force manipulability ellipses at the tip in the animation "
+        "(as [animation] ellipses = true)",
+    )
     run.set_defaults(handler=commands.cmd_run)
 
     compare = sub.add_parser(
-        "compare", help="run several scenarios (or a file's [[variants]]) and compare them",
+        "compare",
+        help="run several scenarios (or a file's [[variants]]) and compare them",
         description="Run every scenario given, each file's [[variants]] expanded, and write overlaid figures "
         "(tip paths, error norms on a log scale, torques) and a metrics table (metrics.csv, metrics.md, "
         "runs.json) into DIR, each scenario's own folder (figures, data, report; no animation) as DIR/NAME and "
         "DIR/index.html linking them. Prints the table. Exit status 0 when every run completed its comparison, "
         "whatever the verdicts; 2 for bad input.",
-    )  # fmt: skip
+    )
     compare.add_argument("scenarios", nargs="+", metavar="SCENARIO.toml", help="scenario files")
-    compare.add_argument("--out", metavar="DIR", help="output folder (default: out/compare-STEM, STEM the first file's)")
-    compare.add_argument("--workers", type=_whole_number_at_least_one, metavar="N", default=None,
-                         help="scenarios run side by side in N processes (default: one per core)")  # fmt: skip
+    compare.add_argument(
+        "--out", metavar="DIR", help="output folder (default: out/compare-STEM, STEM the first file's)"
+    )
+    compare.add_argument(
+        "--workers",
+        type=_whole_number_at_least_one,
+        metavar="N",
+        default=None,
+        help="scenarios run side by side in N processes (default: one per core)",
+    )
     compare.set_defaults(handler=commands.cmd_compare)
 
     sweep = sub.add_parser(
-        "sweep", help="run a grid or Monte Carlo sweep of a scenario in batches",
+        "sweep",
+        help="run a grid or Monte Carlo sweep of a scenario in batches",
         description="Run a sweep file: a base scenario (any controller and reference kind, with friction, noise, "
         "torque limits, sampled control) and a [grid] or seeded [monte_carlo] draws, in batches of fixed-step RK4 runs (rrarm.simulate_batch). Writes "
         "runs.csv (one row per run; also runs.parquet when pyarrow is installed), summary.json and figures (heat maps for a 2-D grid, the error envelope "
         "for Monte Carlo) into DIR. With --workers N or --dask ADDRESS the batches run on a Dask cluster, with "
         "the same results to the last bit.",
-    )  # fmt: skip
+    )
     sweep.epilog = _sweep_epilog()
     sweep.formatter_class = argparse.RawDescriptionHelpFormatter
     sweep.add_argument("sweep", metavar="SWEEP.toml", help="sweep file")
     sweep.add_argument("--out", metavar="DIR", help="output folder (default: out/sweep-NAME)")
     where = sweep.add_mutually_exclusive_group()
     where.add_argument("--dask", metavar="ADDRESS", help="scheduler address of a running Dask cluster")
-    where.add_argument("--workers", type=_whole_number_at_least_one, metavar="N",
-                       help="start a local Dask cluster of N worker processes (a base with walls: N processes, "
-                            "default one per core)")  # fmt: skip
+    where.add_argument(
+        "--workers",
+        type=_whole_number_at_least_one,
+        metavar="N",
+        help="start a local Dask cluster of N worker processes (a base with walls: N processes, default one per core)",
+    )
     sweep.set_defaults(handler=commands.cmd_sweep)
 
     explore = sub.add_parser(
-        "explore", help="open an interactive page: sliders for wn, zeta, mass error, controller rate",
+        "explore",
+        help="open an interactive page: sliders for wn, zeta, mass error, controller rate",
         description="Write a self-contained web page that simulates the scenario in the browser (default: the "
         "vertical exercise) and open it. Sliders set the natural frequency, damping ratio, the mass error of "
         "the controller's model and the controller rate; every change re-simulates and redraws the arm, tip "
         "path and error at once. No server runs: the page is the whole program. Exit status: 0 written, 1 a write "
         "error, 2 a scenario the page does not run or cannot read (nothing written).",
-    )  # fmt: skip
-    explore.add_argument("scenario", nargs="?", metavar="SCENARIO.toml",
-                         help="scenario (operational_space on a circle or point; no noise, one gain per axis)")
+    )
+    explore.add_argument(
+        "scenario",
+        nargs="?",
+        metavar="SCENARIO.toml",
+        help="scenario (operational_space on a circle or point; no noise, one gain per axis)",
+    )
     explore.add_argument("--out", metavar="FILE", help="page to write (default: out/explore-NAME.html)")
     explore.add_argument("--no-browser", action="store_true", help="write the page without opening a browser")
     explore.set_defaults(handler=commands.cmd_explore)
 
     derive = sub.add_parser(
-        "derive", help="print B, C, N, p, J, J' derived symbolically (needs rrarm[symbolic])",
+        "derive",
+        help="print B, C, N, p, J, J' derived symbolically (needs rrarm[symbolic])",
         description="Derive the arm's model by Euler-Lagrange with SymPy and print alpha, beta, delta, B(q), "
         "C(q, q') (Christoffel symbols), N(q), p(q), J(q) and J'(q, q'), to check a hand derivation line by "
         "line. Symbolic by default; with --substitute, with a scenario's numbers (default: the vertical "
         "exercise). Needs SymPy: pip install 'rrarm[symbolic]'. Exit status: 0 printed, 2 bad input or SymPy missing.",
-    )  # fmt: skip
+    )
     derive.add_argument("scenario", nargs="?", metavar="SCENARIO.toml", help="scenario whose numbers --substitute uses")
     derive.add_argument("--latex", action="store_true", help="print LaTeX display equations instead of plain text")
     derive.add_argument("--substitute", action="store_true", help="substitute the scenario's parameters")
     derive.set_defaults(handler=commands.cmd_derive)
 
     export = sub.add_parser(
-        "export", help="write the scenario's arm as MuJoCo MJCF or URDF",
+        "export",
+        help="write the scenario's arm as MuJoCo MJCF or URDF",
         description="Write the scenario's arm as a MuJoCo MJCF model or a URDF (links, centres of mass at r_i, "
         "barycentric inertias Iz_i, joints about z, a tip frame, joint friction as MuJoCo damping/frictionloss "
         "and URDF <dynamics>; no armature or contacts). "
         "MJCF states gravity along -y; URDF has no gravity element, so its comment says what to set. Exit status: 0 "
         "written, 1 a write error, 2 bad input.",
-    )  # fmt: skip
+    )
     export.add_argument("scenario", metavar="SCENARIO.toml", help="scenario file")
     export.add_argument("--format", choices=("mjcf", "urdf"), required=True, help="model format")
     export.add_argument("-o", "--output", metavar="FILE", help="file to write (default: standard output)")
     export.set_defaults(handler=commands.cmd_export)
 
     excitation = sub.add_parser(
-        "excitation", help="design an excitation trajectory for identification and write its scenario",
+        "excitation",
+        help="design an excitation trajectory for identification and write its scenario",
         description="Design a finite Fourier series per joint (Swevers et al. 1997) that minimises the condition "
         "number of the regressor tau = Y pi over one period, starting at rest, with |sin q2| >= 0.3 and the "
         "model's torques within a limit, for the scenario's controller model; write the scenario with the "
         "excitation as its reference and its start as the initial state. Takes a few seconds per start. Exit status: "
         "0 written, 1 a write error, 2 bad input or no design within the limits.",
-    )  # fmt: skip
+    )
     excitation.add_argument("scenario", metavar="SCENARIO.toml", help="base scenario (arm, controller, noise, loop)")
-    excitation.add_argument("-o", "--output", metavar="FILE", help="scenario to write (default: NAME-excitation.toml "
-                            "beside the base)")  # fmt: skip
-    excitation.add_argument("--period", type=_positive_float, default=argparse.SUPPRESS, help="base period in s (default 10)")
-    excitation.add_argument("--harmonics", type=_whole_number_at_least_one, default=argparse.SUPPRESS, help="harmonics per joint, "
-                            ">= 2 (default 5)")  # fmt: skip
-    excitation.add_argument("--periods", type=_whole_number_at_least_one, default=argparse.SUPPRESS, help="periods to run (default 3)")
-    excitation.add_argument("--torque-limit", type=_positive_float, default=argparse.SUPPRESS, metavar="N_M",
-                            help="largest model torque in N m (default: 80 %% of the scenario's limit, else 20)")  # fmt: skip
+    excitation.add_argument(
+        "-o", "--output", metavar="FILE", help="scenario to write (default: NAME-excitation.toml beside the base)"
+    )
+    excitation.add_argument(
+        "--period", type=_positive_float, default=argparse.SUPPRESS, help="base period in s (default 10)"
+    )
+    excitation.add_argument(
+        "--harmonics",
+        type=_whole_number_at_least_one,
+        default=argparse.SUPPRESS,
+        help="harmonics per joint, >= 2 (default 5)",
+    )
+    excitation.add_argument(
+        "--periods", type=_whole_number_at_least_one, default=argparse.SUPPRESS, help="periods to run (default 3)"
+    )
+    excitation.add_argument(
+        "--torque-limit",
+        type=_positive_float,
+        default=argparse.SUPPRESS,
+        metavar="N_M",
+        help="largest model torque in N m (default: 80 %% of the scenario's limit, else 20)",
+    )
     excitation.add_argument("--seed", type=int, default=argparse.SUPPRESS, help="seed of the random starts (default 0)")
-    excitation.add_argument("--starts", type=_whole_number_at_least_one, default=argparse.SUPPRESS, help="random starts (default 8)")
+    excitation.add_argument(
+        "--starts", type=_whole_number_at_least_one, default=argparse.SUPPRESS, help="random starts (default 8)"
+    )
     excitation.set_defaults(handler=commands.cmd_excitation)
 
     identify = sub.add_parser(
-        "identify", help="identify the arm's base parameters from a run or a CSV of t, q, tau",
+        "identify",
+        help="identify the arm's base parameters from a run or a CSV of t, q, tau",
         description="Least-squares identification of alpha, beta, delta, gamma1, gamma2 and the joint friction "
         "from sampled angles and torques: zero-phase filtering, differentiation, weighted least squares, "
         "standard errors, the condition number and a physical-consistency check (B(q) positive definite). "
@@ -216,24 +266,46 @@ def build_parser() -> argparse.ArgumentParser:
         "or a CSV with columns t, q1, q2, tau1, tau2 and --scenario for the arm's geometry and plane. Writes "
         "identification.json, controller_model.toml (a [controller.model] table to paste into a scenario) and "
         "figures. Exit status: 0 identified, 1 physically inconsistent estimates, 2 bad input.",
-    )  # fmt: skip
+    )
     identify.add_argument("samples", metavar="RUN_DIR_OR_CSV", help="a run's folder, or a CSV file")
     identify.add_argument("--out", metavar="DIR", help="folder to write (default: out/identify-NAME)")
-    identify.add_argument("--scenario", metavar="SCENARIO.toml", help="the arm's known geometry and gravity (its "
-                          "controller model); required for a CSV")  # fmt: skip
-    identify.add_argument("--cutoff", type=_positive_float, default=DEFAULT_CUTOFF_HZ, metavar="HZ",
-                          help=f"low-pass cut-off in Hz (default {DEFAULT_CUTOFF_HZ:g})")  # fmt: skip
-    identify.add_argument("--coulomb-velocity", type=_positive_float, default=None, metavar="RAD_S",
-                          help="v_c of the Coulomb model (default: the known arm's)")  # fmt: skip
-    identify.add_argument("--friction", choices=("auto", "none", "viscous", "coulomb", "both"), default="auto",
-                          help="the friction model to fit (default auto: the one the data support, by BIC); "
-                               "friction is kept >= 0 either way")  # fmt: skip
-    identify.add_argument("--columns", metavar="MAP", help="a CSV's header names for t, q1, q2, tau1, tau2, e.g. "
-                          "t=time,q1=joint1,q2=joint2,tau1=torque1,tau2=torque2 (unmapped keep their names)")  # fmt: skip
+    identify.add_argument(
+        "--scenario",
+        metavar="SCENARIO.toml",
+        help="the arm's known geometry and gravity (its controller model); required for a CSV",
+    )
+    identify.add_argument(
+        "--cutoff",
+        type=_positive_float,
+        default=DEFAULT_CUTOFF_HZ,
+        metavar="HZ",
+        help=f"low-pass cut-off in Hz (default {DEFAULT_CUTOFF_HZ:g})",
+    )
+    identify.add_argument(
+        "--coulomb-velocity",
+        type=_positive_float,
+        default=None,
+        metavar="RAD_S",
+        help="v_c of the Coulomb model (default: the known arm's)",
+    )
+    identify.add_argument(
+        "--friction",
+        choices=("auto", "none", "viscous", "coulomb", "both"),
+        default="auto",
+        help="the friction model to fit (default auto: the one the data support, by BIC); "
+        "friction is kept >= 0 either way",
+    )
+    identify.add_argument(
+        "--columns",
+        metavar="MAP",
+        help="a CSV's header names for t, q1, q2, tau1, tau2, e.g. "
+        "t=time,q1=joint1,q2=joint2,tau1=torque1,tau2=torque2 (unmapped keep their names)",
+    )
     identify.set_defaults(handler=commands.cmd_identify)
 
     grade = sub.add_parser(
-        "grade", help="grade a student's model and controller for this exercise, naming the mistakes",
+        "grade",
+        help="grade a student's model and controller for this exercise, naming the mistakes",
         description="Check each function of a submission (a .py file, or a notebook whose code cells define "
         "them: mass_matrix, coriolis_matrix, gravity_torque, tip_position, jacobian, jacobian_dot, control_torque) "
         "against rrarm's model at random states of random arms, check B symmetric positive definite, B' - 2C "
@@ -241,22 +313,50 @@ def build_parser() -> argparse.ArgumentParser:
         "exercise's two cases and a hidden one. A wrong part is matched against a catalogue of classic mistakes. "
         "Each part runs in its own limited process. Exit status: 0 graded (whatever the score), 2 the submission "
         "(or the grading file) cannot be read.",
-    )  # fmt: skip
-    grade.add_argument("submission", nargs="*", metavar="PATH", help="a student's .py or .ipynb, or a folder of "
-                       "them or of one folder per student (GitHub Classroom, Gradescope exports): a class")  # fmt: skip
-    grade.add_argument("--config", metavar="GRADING.toml", help="points, tolerances, cases and limits (rrarm grade "
-                       "--template writes one; default: a grading.toml in the class folder, or beside the file)")  # fmt: skip
-    grade.add_argument("--out", metavar="DIR", help="a class's folder: gradebook.csv, class_summary.json and .png, "
-                       "one folder per submission (default out/grade-<first path>)")  # fmt: skip
-    grade.add_argument("--workers", type=_whole_number_at_least_one, default=None, metavar="N",
-                       help="grade N submissions at a time (default: one per core)")  # fmt: skip
+    )
+    grade.add_argument(
+        "submission",
+        nargs="*",
+        metavar="PATH",
+        help="a student's .py or .ipynb, or a folder of "
+        "them or of one folder per student (GitHub Classroom, Gradescope exports): a class",
+    )
+    grade.add_argument(
+        "--config",
+        metavar="GRADING.toml",
+        help="points, tolerances, cases and limits (rrarm grade "
+        "--template writes one; default: a grading.toml in the class folder, or beside the file)",
+    )
+    grade.add_argument(
+        "--out",
+        metavar="DIR",
+        help="a class's folder: gradebook.csv, class_summary.json and .png, "
+        "one folder per submission (default out/grade-<first path>)",
+    )
+    grade.add_argument(
+        "--workers",
+        type=_whole_number_at_least_one,
+        default=None,
+        metavar="N",
+        help="grade N submissions at a time (default: one per core)",
+    )
     grade.add_argument("--dask", metavar="ADDRESS", help="grade on the Dask cluster at ADDRESS (needs rrarm[dask])")
-    grade.add_argument("--classroom", metavar="FILE", help="append GitHub Classroom's runner result to FILE "
-                       "($GITHUB_OUTPUT in the template's workflow)")  # fmt: skip
-    grade.add_argument("--gradescope-bundle", metavar="DIR", help="write Gradescope's autograder (setup.sh, "
-                       "run_autograder, grading.toml, autograder.zip) into DIR")  # fmt: skip
-    grade.add_argument("--install", metavar="SPEC", help="what the bundle's setup.sh installs with pip (default: "
-                       "this rrarm's version; a git URL or a wheel also works)")  # fmt: skip
+    grade.add_argument(
+        "--classroom",
+        metavar="FILE",
+        help="append GitHub Classroom's runner result to FILE ($GITHUB_OUTPUT in the template's workflow)",
+    )
+    grade.add_argument(
+        "--gradescope-bundle",
+        metavar="DIR",
+        help="write Gradescope's autograder (setup.sh, run_autograder, grading.toml, autograder.zip) into DIR",
+    )
+    grade.add_argument(
+        "--install",
+        metavar="SPEC",
+        help="what the bundle's setup.sh installs with pip (default: "
+        "this rrarm's version; a git URL or a wheel also works)",
+    )
     grade.add_argument("--json", metavar="FILE", help="also write the result as JSON")
     grade.add_argument("--gradescope", metavar="FILE", help="also write Gradescope's results.json")
     grade.add_argument("--seed", type=int, default=None, help="fix the random arms and states (default: a new seed)")
@@ -264,14 +364,20 @@ def build_parser() -> argparse.ArgumentParser:
     grade.set_defaults(handler=commands.cmd_grade)
 
     schema = sub.add_parser(
-        "schema", help="print the JSON Schema of the scenario, sweep or grading files (for editors)",
+        "schema",
+        help="print the JSON Schema of the scenario, sweep or grading files (for editors)",
         description="Print the JSON Schema (draft 2020-12) of a file format, generated from the same declarations "
         "the readers use. An editor that reads TOML files' `#:schema` lines (VS Code's Even Better TOML, Taplo) "
         "validates and completes keys with it; the shipped scenarios name the copy the package ships. "
         "Exit status: 0.",
-    )  # fmt: skip
-    schema.add_argument("format", nargs="?", default="scenario", choices=("scenario", "sweep", "grading"),
-                        help="which format (default: scenario)")  # fmt: skip
+    )
+    schema.add_argument(
+        "format",
+        nargs="?",
+        default="scenario",
+        choices=("scenario", "sweep", "grading"),
+        help="which format (default: scenario)",
+    )
     schema.add_argument("-o", "--output", metavar="FILE", help="file to write (default: standard output)")
     schema.set_defaults(handler=commands.cmd_schema)
     return parser

@@ -44,8 +44,15 @@ from ..sim.loop import DEFAULT_FIXED_STEP, DEFAULT_OUTPUT_RATE, DEFAULT_SINGULAR
 from ..sim.noise import MAX_SEED, NORMALS_PER_TICK, standard_normals
 from ..sim.trig import SINCOS_MAX_ARGUMENT
 
-__all__ = ["run_batch", "BatchSamples", "KernelKinds", "NUMBA_AVAILABLE", "ARM_FIELDS", "KINDS_ARM_FIELDS",
-           "DEFAULT_BATCH_STEP"]
+__all__ = [
+    "run_batch",
+    "BatchSamples",
+    "KernelKinds",
+    "NUMBA_AVAILABLE",
+    "ARM_FIELDS",
+    "KINDS_ARM_FIELDS",
+    "DEFAULT_BATCH_STEP",
+]
 
 #: The batch's RK4 step unless a sweep says otherwise [s].
 DEFAULT_BATCH_STEP = DEFAULT_FIXED_STEP
@@ -154,8 +161,10 @@ def _param_rows(arm: RRArm, overrides: dict, n: int, what: str, names=ARM_FIELDS
     rows = np.empty((n, len(names)))
     friction = sorted(set(overrides) & set(FRICTION_PARAMETERS) - set(names))
     if friction:
-        raise ValueError(f"{what}: joint friction ({friction[0]}) is not run by the vectorized kernel of the "
-                         "exercise's law; pass kinds= (the loop of every kind) to run it")  # fmt: skip
+        raise ValueError(
+            f"{what}: joint friction ({friction[0]}) is not run by the vectorized kernel of the "
+            "exercise's law; pass kinds= (the loop of every kind) to run it"
+        )
     unknown = sorted(set(overrides) - set(names))
     if unknown:
         raise ValueError(f"{what}: unknown arm parameter {unknown[0]!r}; choose from {', '.join(names)}")
@@ -198,8 +207,15 @@ def _column(value, n, name, width=None):
 def _lumped(rows: np.ndarray) -> np.ndarray:
     """alpha, beta, delta, (m1 r1 + m2 l1) g, m2 r2 g of parameter rows (N, 9) -> shape (5, N)."""
     l1, _, r1, r2, m1, m2, iz1, iz2, g = rows.T  # the order of ARM_FIELDS
-    return np.stack([iz1 + iz2 + m1 * r1 * r1 + m2 * (l1 * l1 + r2 * r2), m2 * l1 * r2, iz2 + m2 * r2 * r2,
-                     (m1 * r1 + m2 * l1) * g, m2 * r2 * g])  # fmt: skip
+    return np.stack(
+        [
+            iz1 + iz2 + m1 * r1 * r1 + m2 * (l1 * l1 + r2 * r2),
+            m2 * l1 * r2,
+            iz2 + m2 * r2 * r2,
+            (m1 * r1 + m2 * l1) * g,
+            m2 * r2 * g,
+        ]
+    )
 
 
 def _kernel_parameters(P, M, G, R, L, D, S, step):
@@ -208,10 +224,13 @@ def _kernel_parameters(P, M, G, R, L, D, S, step):
         lumped = {"plant": _lumped(P), "model": _lumped(M)}
     for what, values in lumped.items():
         if not np.isfinite(values).all():
-            raise ValueError(f"{what}: the dynamic parameters (alpha, beta, delta, gravity terms) overflow for some run")
+            raise ValueError(
+                f"{what}: the dynamic parameters (alpha, beta, delta, gravity terms) overflow for some run"
+            )
     half = 0.5 * step * R[:, 3]
-    K = np.vstack([P[:, :2].T, lumped["plant"], M[:, :2].T, lumped["model"], G.T, R.T, L.T, D.T, S.T, np.cos(half),
-                   np.sin(half)])  # fmt: skip
+    K = np.vstack(
+        [P[:, :2].T, lumped["plant"], M[:, :2].T, lumped["model"], G.T, R.T, L.T, D.T, S.T, np.cos(half), np.sin(half)]
+    )
     assert K.shape[0] == len(KERNEL_ROWS)
     return np.ascontiguousarray(K)
 
@@ -283,16 +302,21 @@ def run_batch(
         raise ValueError(f"duration ({duration!r} s) and step ({step!r} s) must be > 0")
     n_steps = _whole_steps(duration, step, f"duration ({duration!r} s)")
     stride = _whole_steps(1.0 / output_rate, step, f"the output period 1/{output_rate:g} s")
-    hold_every = 0 if control_rate is None else _whole_steps(1.0 / control_rate, step,
-                                                             f"the control period 1/{control_rate:g} s")  # fmt: skip
+    hold_every = (
+        0
+        if control_rate is None
+        else _whole_steps(1.0 / control_rate, step, f"the control period 1/{control_rate:g} s")
+    )
     ticks = n_steps // hold_every + 1 if hold_every else 0
     problem = batch_size_problem(n, n_steps // stride + 2, noise_per_run=NORMALS_PER_TICK * ticks)
     if problem is not None:
         raise ValueError(problem)
 
     if kinds is None and arm.has_friction:
-        raise ValueError("the arm has joint friction (fv1, fv2, fc1, fc2), which the vectorized kernel of the "
-                         "exercise's law does not run; pass kinds= (the loop of every kind) to run it")  # fmt: skip
+        raise ValueError(
+            "the arm has joint friction (fv1, fv2, fc1, fc2), which the vectorized kernel of the "
+            "exercise's law does not run; pass kinds= (the loop of every kind) to run it"
+        )
     names = ARM_FIELDS if kinds is None else KINDS_ARM_FIELDS
     P = _param_rows(arm, plant or {}, n, "plant", names)
     M = _param_rows(arm, model or {}, n, "model", names)
@@ -311,8 +335,9 @@ def run_batch(
     if seeds.dtype.kind not in "iu" or (seeds.dtype.kind == "i" and np.any(seeds < 0)):
         raise ValueError(f"noise_seed must be whole numbers from 0 to {MAX_SEED}, got {noise_seed!r}")
     if np.any(np.abs(Y0[:, :2]) >= 1e3):
-        raise ValueError("|q0| must stay below 1000 rad (the kernel's sine and cosine are accurate to 1 ulp only "
-                         "there)")  # fmt: skip
+        raise ValueError(
+            "|q0| must stay below 1000 rad (the kernel's sine and cosine are accurate to 1 ulp only there)"
+        )
     noise = None
     if noisy:
         # The same standard normals a single run draws from its seed (rrarm.sim.noise), scaled in the kernel.
@@ -323,43 +348,78 @@ def run_batch(
         G = np.column_stack([_column(kp, n, "kp", 2), _column(kd, n, "kd", 2)])
         if np.any(G <= 0) or not np.all(np.isfinite(G)):
             raise ValueError("kp and kd must be finite and > 0 for every run")
-        R = np.column_stack([_column(center, n, "center", 2), _column(radius, n, "radius"),
-                             _column(omega, n, "omega"), _column(phase, n, "phase")])  # fmt: skip
+        R = np.column_stack(
+            [
+                _column(center, n, "center", 2),
+                _column(radius, n, "radius"),
+                _column(omega, n, "omega"),
+                _column(phase, n, "phase"),
+            ]
+        )
         if not np.all(np.isfinite(R)) or np.any(R[:, 2] < 0):
             raise ValueError("center, omega and phase must be finite, radius finite and >= 0 (0: a fixed point)")
         D = np.column_stack([_column(damping, n, "damping"), _column(damping_band, n, "damping_band")])
         if not np.all(np.isfinite(D[:, 0])) or np.any(D[:, 0] < 0) or not np.all(D[:, 1] > 0):
             raise ValueError("damping must be finite and >= 0 m, damping_band > 0 m (inf: damping everywhere)")
         if np.any(np.abs(R[:, 3]) * duration + np.abs(R[:, 4]) >= SINCOS_MAX_ARGUMENT):
-            raise ValueError(f"|omega| * duration + |phase| must stay below {SINCOS_MAX_ARGUMENT:g} rad (the kernel's"
-                             " sine and cosine are accurate to 1 ulp only there)")  # fmt: skip
+            raise ValueError(
+                f"|omega| * duration + |phase| must stay below {SINCOS_MAX_ARGUMENT:g} rad (the kernel's"
+                " sine and cosine are accurate to 1 ulp only there)"
+            )
         K = _kernel_parameters(P, M, G, R, L, D, S, step)
         final_state, stats, errors, demands, trig_q2, angles, rates = run_kernel(
-            K, np.ascontiguousarray(Y0.T), noise, n_steps, float(step), hold_every, stride,
-            float(singularity_threshold), keep_samples, damped=bool(np.any(D[:, 0] > 0)),
-        )  # fmt: skip
+            K,
+            np.ascontiguousarray(Y0.T),
+            noise,
+            n_steps,
+            float(step),
+            hold_every,
+            stride,
+            float(singularity_threshold),
+            keep_samples,
+            damped=bool(np.any(D[:, 0] > 0)),
+        )
         damping_rows = D
     else:
         from .kernel_arm import BASE, arm_rows
         from .row_kernel import assemble, run_rows
 
         if kinds.states and control_rate is not None:
-            raise ValueError("a law with state (an adaptive law's estimates) runs under continuous control only: "
-                             "drop control_rate")  # fmt: skip
+            raise ValueError(
+                "a law with state (an adaptive law's estimates) runs under continuous control only: drop control_rate"
+            )
         plant_rows, model_rows = arm_rows(P), arm_rows(M)
         if not (np.isfinite(plant_rows).all() and np.isfinite(model_rows).all()):
-            raise ValueError("plant or model: the dynamic parameters (alpha, beta, delta, gravity terms) overflow "
-                             "for some run")  # fmt: skip
-        z0 = kinds.initial_state(model_rows[:, BASE:BASE + 9]) if kinds.states else np.empty((n, 0))
+            raise ValueError(
+                "plant or model: the dynamic parameters (alpha, beta, delta, gravity terms) overflow for some run"
+            )
+        z0 = kinds.initial_state(model_rows[:, BASE : BASE + 9]) if kinds.states else np.empty((n, 0))
         module = assemble(list(kinds.laws), list(kinds.references))
         final_state, stats, errors, demands, trig_q2, angles, rates, z = run_rows(
-            module, kinds.law, kinds.reference, kinds.states, _rows(kinds.law_parameters, n),
-            _rows(kinds.reference_parameters, n), plant_rows, model_rows, np.column_stack([L, S]),
-            np.column_stack([Y0, z0]), noise, n_steps, step, hold_every, stride, singularity_threshold, keep_samples,
-        )  # fmt: skip
-        damping_rows = np.column_stack([
-            np.zeros(n) if kinds.damping is None else _column(kinds.damping, n, "damping"),
-            np.full(n, np.inf) if kinds.damping_band is None else _column(kinds.damping_band, n, "damping_band")])
+            module,
+            kinds.law,
+            kinds.reference,
+            kinds.states,
+            _rows(kinds.law_parameters, n),
+            _rows(kinds.reference_parameters, n),
+            plant_rows,
+            model_rows,
+            np.column_stack([L, S]),
+            np.column_stack([Y0, z0]),
+            noise,
+            n_steps,
+            step,
+            hold_every,
+            stride,
+            singularity_threshold,
+            keep_samples,
+        )
+        damping_rows = np.column_stack(
+            [
+                np.zeros(n) if kinds.damping is None else _column(kinds.damping, n, "damping"),
+                np.full(n, np.inf) if kinds.damping_band is None else _column(kinds.damping_band, n, "damping_band"),
+            ]
+        )
     n_samples = stats[:, 1].astype(int)
     status = np.array(STATUS_NAMES)[stats[:, 0].astype(int)]
     t_stop = stats[:, 2].copy()
@@ -385,8 +445,14 @@ def run_batch(
         torque_limit=L,
         damping=damping_rows[:, 0].copy(),
         damping_band=damping_rows[:, 1].copy(),
-        settings={"n_runs": n, "step": step, "duration": duration, "control_rate": control_rate,
-                  "output_rate": output_rate, "compiled": NUMBA_AVAILABLE,
-                  "kernel": "vectorized" if kinds is None else "rows"},  # fmt: skip
+        settings={
+            "n_runs": n,
+            "step": step,
+            "duration": duration,
+            "control_rate": control_rate,
+            "output_rate": output_rate,
+            "compiled": NUMBA_AVAILABLE,
+            "kernel": "vectorized" if kinds is None else "rows",
+        },
         controller_state=z if keep_samples and z is not None and z.shape[-1] > 0 else None,
     )

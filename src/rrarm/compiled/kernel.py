@@ -57,11 +57,41 @@ LANES = 4
 #: radius, signed omega, phase: a fixed point has radius 0); torque limits;
 #: the damped policy (lambda_max [m], band eps [m], inf for constant
 #: damping); noise standard deviations; then cos and sin of omega h / 2.
-KERNEL_ROWS = ("l1", "l2", "alpha", "beta", "delta", "g1", "g2",
-               "model_l1", "model_l2", "model_alpha", "model_beta", "model_delta", "model_g1", "model_g2",
-               "kp1", "kp2", "kd1", "kd2", "cx", "cy", "radius", "omega", "phase", "limit1", "limit2",
-               "damping", "band", "q_std1", "q_std2", "qd_std1", "qd_std2",
-               "cos_half_step", "sin_half_step")  # fmt: skip
+KERNEL_ROWS = (
+    "l1",
+    "l2",
+    "alpha",
+    "beta",
+    "delta",
+    "g1",
+    "g2",
+    "model_l1",
+    "model_l2",
+    "model_alpha",
+    "model_beta",
+    "model_delta",
+    "model_g1",
+    "model_g2",
+    "kp1",
+    "kp2",
+    "kd1",
+    "kd2",
+    "cx",
+    "cy",
+    "radius",
+    "omega",
+    "phase",
+    "limit1",
+    "limit2",
+    "damping",
+    "band",
+    "q_std1",
+    "q_std2",
+    "qd_std1",
+    "qd_std2",
+    "cos_half_step",
+    "sin_half_step",
+)
 
 #: Stop reasons, indexed by the status code the kernel writes (the first three of the loop's statuses).
 STATUS_NAMES = STATUSES[:3]
@@ -73,24 +103,118 @@ assert ANGLE_LIMIT <= SINCOS_MAX_ARGUMENT  # every angle the kernel meets is in 
 # angle at the step's start, middle and end, what a sample records), then its parameter rows
 # (KERNEL_ROWS). One array whose rows lie at distances fixed at compile time lets LLVM prove that the
 # loops over runs carry no dependence, so they vectorize with no run-time overlap checks.
-(_Q1, _Q2, _W1, _W2, _ALIVE, _STATUS, _N_OUT, _T_STOP, _JUST_STOPPED, _RECORD_NOW, _HELD1, _HELD2, _DEMAND1, _DEMAND2,
- _K1, _K2, _K3, _K4, _SUM1, _SUM2, _SUM3, _SUM4, _CA0, _SA0, _CA1, _SA1, _CA2, _SA2, _ERROR,
- _REC1, _REC2, _NOISE1, _NOISE2, _NOISE3, _NOISE4, _SIN_Q2, _COS_Q2) = range(37)  # fmt: skip
+(
+    _Q1,
+    _Q2,
+    _W1,
+    _W2,
+    _ALIVE,
+    _STATUS,
+    _N_OUT,
+    _T_STOP,
+    _JUST_STOPPED,
+    _RECORD_NOW,
+    _HELD1,
+    _HELD2,
+    _DEMAND1,
+    _DEMAND2,
+    _K1,
+    _K2,
+    _K3,
+    _K4,
+    _SUM1,
+    _SUM2,
+    _SUM3,
+    _SUM4,
+    _CA0,
+    _SA0,
+    _CA1,
+    _SA1,
+    _CA2,
+    _SA2,
+    _ERROR,
+    _REC1,
+    _REC2,
+    _NOISE1,
+    _NOISE2,
+    _NOISE3,
+    _NOISE4,
+    _SIN_Q2,
+    _COS_Q2,
+) = range(37)
 _PARAMETERS = 37  # first parameter row
-(_L1, _L2, _CX, _CY, _RADIUS, _OMEGA, _PHASE, _LIMIT1, _LIMIT2, _Q_STD1, _Q_STD2, _QD_STD1, _QD_STD2, _COS_HALF,
- _SIN_HALF) = (_PARAMETERS + KERNEL_ROWS.index(name)
-               for name in ("l1", "l2", "cx", "cy", "radius", "omega", "phase", "limit1", "limit2", "q_std1",
-                            "q_std2", "qd_std1", "qd_std2", "cos_half_step", "sin_half_step"))  # fmt: skip
+(
+    _L1,
+    _L2,
+    _CX,
+    _CY,
+    _RADIUS,
+    _OMEGA,
+    _PHASE,
+    _LIMIT1,
+    _LIMIT2,
+    _Q_STD1,
+    _Q_STD2,
+    _QD_STD1,
+    _QD_STD2,
+    _COS_HALF,
+    _SIN_HALF,
+) = (
+    _PARAMETERS + KERNEL_ROWS.index(name)
+    for name in (
+        "l1",
+        "l2",
+        "cx",
+        "cy",
+        "radius",
+        "omega",
+        "phase",
+        "limit1",
+        "limit2",
+        "q_std1",
+        "q_std2",
+        "qd_std1",
+        "qd_std2",
+        "cos_half_step",
+        "sin_half_step",
+    )
+)
 _BLOCK_ROWS = _PARAMETERS + len(KERNEL_ROWS)
+
 
 @njit(inline="always")
 def _lane_parameters(X, j):
     """The control law's and the plant's parameters of run ``j`` of block ``X`` (KERNEL_ROWS up to the band)."""
     P = _PARAMETERS
-    return (X[P, j], X[P + 1, j], X[P + 2, j], X[P + 3, j], X[P + 4, j], X[P + 5, j], X[P + 6, j], X[P + 7, j],
-            X[P + 8, j], X[P + 9, j], X[P + 10, j], X[P + 11, j], X[P + 12, j], X[P + 13, j], X[P + 14, j],
-            X[P + 15, j], X[P + 16, j], X[P + 17, j], X[P + 18, j], X[P + 19, j], X[P + 20, j], X[P + 21, j],
-            X[P + 22, j], X[P + 23, j], X[P + 24, j], X[P + 25, j], X[P + 26, j])  # fmt: skip
+    return (
+        X[P, j],
+        X[P + 1, j],
+        X[P + 2, j],
+        X[P + 3, j],
+        X[P + 4, j],
+        X[P + 5, j],
+        X[P + 6, j],
+        X[P + 7, j],
+        X[P + 8, j],
+        X[P + 9, j],
+        X[P + 10, j],
+        X[P + 11, j],
+        X[P + 12, j],
+        X[P + 13, j],
+        X[P + 14, j],
+        X[P + 15, j],
+        X[P + 16, j],
+        X[P + 17, j],
+        X[P + 18, j],
+        X[P + 19, j],
+        X[P + 20, j],
+        X[P + 21, j],
+        X[P + 22, j],
+        X[P + 23, j],
+        X[P + 24, j],
+        X[P + 25, j],
+        X[P + 26, j],
+    )
 
 
 @njit(inline="always", error_model="numpy")
@@ -111,8 +235,35 @@ def _law(p, ca, sa, trig, w1, w2, damped):
     tau = B_hat v + C_hat q' + N_hat, J v = p_ref'' + K_D e' + K_P e - J' q', v by J^-1 or, where
     ``damped`` and lambda^2 > 0, by J^T (J J^T + lambda^2 I)^-1.
     """
-    (_, _, _, _, _, _, _, ml1, ml2, m_alpha, m_beta, m_delta, m_g1, m_g2,
-     kp1, kp2, kd1, kd2, cx, cy, radius, omega, _, _, _, damping, band) = p  # fmt: skip
+    (
+        _,
+        _,
+        _,
+        _,
+        _,
+        _,
+        _,
+        ml1,
+        ml2,
+        m_alpha,
+        m_beta,
+        m_delta,
+        m_g1,
+        m_g2,
+        kp1,
+        kp2,
+        kd1,
+        kd2,
+        cx,
+        cy,
+        radius,
+        omega,
+        _,
+        _,
+        _,
+        damping,
+        band,
+    ) = p
     s1, c1, s2, c2, s12, c12 = trig
     rw = radius * omega
     w12 = w1 + w2
@@ -120,10 +271,18 @@ def _law(p, ca, sa, trig, w1, w2, damped):
     j21, j22 = ml1 * c1 + ml2 * c12, ml2 * c12
     jdx = (-ml1 * c1 * w1 - ml2 * c12 * w12) * w1 + (-ml2 * c12 * w12) * w2
     jdy = (-ml1 * s1 * w1 - ml2 * s12 * w12) * w1 + (-ml2 * s12 * w12) * w2
-    a1 = (-rw * omega * ca + kd1 * (-rw * sa - (j11 * w1 + j12 * w2))
-          + kp1 * (cx + radius * ca - (ml1 * c1 + ml2 * c12)) - jdx)  # fmt: skip
-    a2 = (-rw * omega * sa + kd2 * (rw * ca - (j21 * w1 + j22 * w2))
-          + kp2 * (cy + radius * sa - (ml1 * s1 + ml2 * s12)) - jdy)  # fmt: skip
+    a1 = (
+        -rw * omega * ca
+        + kd1 * (-rw * sa - (j11 * w1 + j12 * w2))
+        + kp1 * (cx + radius * ca - (ml1 * c1 + ml2 * c12))
+        - jdx
+    )
+    a2 = (
+        -rw * omega * sa
+        + kd2 * (rw * ca - (j21 * w1 + j22 * w2))
+        + kp2 * (cy + radius * sa - (ml1 * s1 + ml2 * s12))
+        - jdy
+    )
     det = j11 * j22 - j12 * j21
     v1 = (j22 * a1 - j12 * a2) / det
     v2 = (j11 * a2 - j21 * a1) / det
@@ -236,8 +395,9 @@ def _law_on(X, damped):
     """
     for j in range(X.shape[1]):
         trig = _trig(X[_NOISE1, j], X[_NOISE2, j])
-        X[_REC1, j], X[_REC2, j] = _control_law_at_sample(_lane_parameters(X, j), X[_CA0, j], X[_SA0, j], trig,
-                                                          X[_NOISE3, j], X[_NOISE4, j], damped)  # fmt: skip
+        X[_REC1, j], X[_REC2, j] = _control_law_at_sample(
+            _lane_parameters(X, j), X[_CA0, j], X[_SA0, j], trig, X[_NOISE3, j], X[_NOISE4, j], damped
+        )
 
 
 @njit(inline="always", error_model="numpy")
@@ -336,8 +496,27 @@ def _record_demand(X, held, start, demands):
 
 
 @njit(error_model="numpy")
-def _block(K, Y0, noise, start, n_steps, h, hold_every, stride, threshold, keep, held, damped,
-           final_state, stats, errors, demands, trig_q2, angles, rates):  # fmt: skip
+def _block(
+    K,
+    Y0,
+    noise,
+    start,
+    n_steps,
+    h,
+    hold_every,
+    stride,
+    threshold,
+    keep,
+    held,
+    damped,
+    final_state,
+    stats,
+    errors,
+    demands,
+    trig_q2,
+    angles,
+    rates,
+):
     """Runs ``start .. start + LANES - 1``, side by side, writing their rows of the outputs."""
     lanes = LANES
     X = np.zeros((_BLOCK_ROWS, lanes))
@@ -407,19 +586,95 @@ def _block(K, Y0, noise, start, n_steps, h, hold_every, stride, threshold, keep,
 # spreads the blocks over threads. (Numba's prange did the same, but its parallel driver cost 4 s more
 # of first compile per variant.)
 @njit(cache=True, nogil=True)
-def _blocks_exact(K, Y0, noise, first, last, n_steps, h, hold_every, stride, threshold, keep, held,
-                  final_state, stats, errors, demands, trig_q2, angles, rates):  # fmt: skip
+def _blocks_exact(
+    K,
+    Y0,
+    noise,
+    first,
+    last,
+    n_steps,
+    h,
+    hold_every,
+    stride,
+    threshold,
+    keep,
+    held,
+    final_state,
+    stats,
+    errors,
+    demands,
+    trig_q2,
+    angles,
+    rates,
+):
     for b in range(first, last):
-        _block(K, Y0, noise, b * LANES, n_steps, h, hold_every, stride, threshold, keep, held, False, final_state,
-               stats, errors, demands, trig_q2, angles, rates)  # fmt: skip
+        _block(
+            K,
+            Y0,
+            noise,
+            b * LANES,
+            n_steps,
+            h,
+            hold_every,
+            stride,
+            threshold,
+            keep,
+            held,
+            False,
+            final_state,
+            stats,
+            errors,
+            demands,
+            trig_q2,
+            angles,
+            rates,
+        )
 
 
 @njit(cache=True, nogil=True)
-def _blocks_damped(K, Y0, noise, first, last, n_steps, h, hold_every, stride, threshold, keep, held,
-                   final_state, stats, errors, demands, trig_q2, angles, rates):  # fmt: skip
+def _blocks_damped(
+    K,
+    Y0,
+    noise,
+    first,
+    last,
+    n_steps,
+    h,
+    hold_every,
+    stride,
+    threshold,
+    keep,
+    held,
+    final_state,
+    stats,
+    errors,
+    demands,
+    trig_q2,
+    angles,
+    rates,
+):
     for b in range(first, last):
-        _block(K, Y0, noise, b * LANES, n_steps, h, hold_every, stride, threshold, keep, held, True, final_state,
-               stats, errors, demands, trig_q2, angles, rates)  # fmt: skip
+        _block(
+            K,
+            Y0,
+            noise,
+            b * LANES,
+            n_steps,
+            h,
+            hold_every,
+            stride,
+            threshold,
+            keep,
+            held,
+            True,
+            final_state,
+            stats,
+            errors,
+            demands,
+            trig_q2,
+            angles,
+            rates,
+        )
 
 
 def _spread_over_threads(run, n_blocks, arguments, outputs):
@@ -503,7 +758,8 @@ def run_kernel(K, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, *,
     start = time.perf_counter()
     _spread_over_threads(run, padded // LANES, arguments, outputs)
     if COMPILING:  # the plain-Python stand-ins' rate is not the compiled batch's
-        record_steps_per_second("vectorized", min(num_threads(), padded // LANES), float(n) * n_steps,
-                                time.perf_counter() - start)  # fmt: skip
+        record_steps_per_second(
+            "vectorized", min(num_threads(), padded // LANES), float(n) * n_steps, time.perf_counter() - start
+        )
     kept = slice(None, n) if keep else slice(None)
     return final_state[:n], stats[:n], errors[:n], demands[:, :n], trig_q2[:, :n], angles[kept], rates[kept]

@@ -19,8 +19,21 @@ import numpy as np
 
 from ..sim.jit import njit
 
-__all__ = ["ARM_ROW", "arm_rows", "trig", "tip", "jacobian", "jacobian_dot_times", "inverse_dynamics",
-           "forward_dynamics", "gravity", "inverse_kinematics", "joint_reference", "wrap", "solve"]  # fmt: skip
+__all__ = [
+    "ARM_ROW",
+    "arm_rows",
+    "trig",
+    "tip",
+    "jacobian",
+    "jacobian_dot_times",
+    "inverse_dynamics",
+    "forward_dynamics",
+    "gravity",
+    "inverse_kinematics",
+    "joint_reference",
+    "wrap",
+    "solve",
+]
 
 #: One arm, as the compiled laws read it: lengths [m], base parameters, v_c [rad/s].
 ARM_ROW = ("l1", "l2", "alpha", "beta", "delta", "gamma1", "gamma2", "fv1", "fv2", "fc1", "fc2", "coulomb_velocity")
@@ -44,8 +57,22 @@ def arm_rows(parameters: np.ndarray) -> np.ndarray:
     """
     l1, l2, r1, r2, m1, m2, iz1, iz2, g, fv1, fv2, fc1, fc2, vc = parameters.T
     # As RRArm.alpha, .beta, .delta and the gravity torque group them.
-    return np.column_stack([l1, l2, iz1 + iz2 + m1 * r1 * r1 + m2 * (l1 * l1 + r2 * r2), m2 * l1 * r2,
-                            iz2 + m2 * r2 * r2, (m1 * r1 + m2 * l1) * g, m2 * r2 * g, fv1, fv2, fc1, fc2, vc])
+    return np.column_stack(
+        [
+            l1,
+            l2,
+            iz1 + iz2 + m1 * r1 * r1 + m2 * (l1 * l1 + r2 * r2),
+            m2 * l1 * r2,
+            iz2 + m2 * r2 * r2,
+            (m1 * r1 + m2 * l1) * g,
+            m2 * r2 * g,
+            fv1,
+            fv2,
+            fc1,
+            fc2,
+            vc,
+        ]
+    )
 
 
 @njit(inline="always", error_model="numpy")

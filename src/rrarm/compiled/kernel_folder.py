@@ -31,8 +31,10 @@ def kernel_directory() -> Path:
                 return folder
         except OSError:
             continue
-    raise OSError(f"no writable folder for the compiled batch's kernels (tried {', '.join(map(str, candidates))}); "
-                  f"set {KERNEL_DIRECTORY_VARIABLE} to one")  # fmt: skip
+    raise OSError(
+        f"no writable folder for the compiled batch's kernels (tried {', '.join(map(str, candidates))}); "
+        f"set {KERNEL_DIRECTORY_VARIABLE} to one"
+    )
 
 
 def replace_file(path: Path, text: str) -> None:

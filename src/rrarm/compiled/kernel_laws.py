@@ -25,8 +25,16 @@ import math
 from ..sim.jit import njit
 from .kernel_arm import VC, gravity, inverse_dynamics, jacobian, jacobian_dot_times, joint_reference, solve, tip, wrap
 
-__all__ = ["operational_space", "joint_computed_torque", "operational_pd", "joint_pd", "adaptive_operational",
-           "adaptive_joint", "sliding_mode", "PROJECTION_MARGIN"]  # fmt: skip
+__all__ = [
+    "operational_space",
+    "joint_computed_torque",
+    "operational_pd",
+    "joint_pd",
+    "adaptive_operational",
+    "adaptive_joint",
+    "sliding_mode",
+    "PROJECTION_MARGIN",
+]
 
 #: :data:`rrarm.control.adaptive.PROJECTION_MARGIN`, repeated as a literal so the compiled code needs no import of
 #: the control package (a test holds the two equal).
@@ -38,8 +46,16 @@ def _task_errors(y, ref, model, tr):
     """(e, e') in the task space [m], [m/s] at the measured state, with the model's kinematics."""
     j11, j12, j21, j22 = jacobian(model, tr)
     px, py = tip(model, tr)
-    return (ref[0] - px, ref[1] - py, ref[2] - (j11 * y[2] + j12 * y[3]), ref[3] - (j21 * y[2] + j22 * y[3]),
-            j11, j12, j21, j22)  # fmt: skip
+    return (
+        ref[0] - px,
+        ref[1] - py,
+        ref[2] - (j11 * y[2] + j12 * y[3]),
+        ref[3] - (j21 * y[2] + j22 * y[3]),
+        j11,
+        j12,
+        j21,
+        j22,
+    )
 
 
 @njit(inline="always", error_model="numpy")
@@ -105,8 +121,7 @@ def joint_pd(y, tr, rate, ref, c, model):
     """
     q1r, q2r, v1r, v2r, _, _ = joint_reference(model, ref, c[4])
     n1, n2 = gravity(model, tr)
-    return (n1 + c[0] * wrap(q1r - y[0]) + c[2] * (v1r - y[2]),
-            n2 + c[1] * wrap(q2r - y[1]) + c[3] * (v2r - y[3]))  # fmt: skip
+    return (n1 + c[0] * wrap(q1r - y[0]) + c[2] * (v1r - y[2]), n2 + c[1] * wrap(q2r - y[1]) + c[3] * (v2r - y[3]))
 
 
 @njit(inline="always", error_model="numpy")
@@ -121,8 +136,15 @@ def _adaptive_torque(y, rate, c, model, tr, r1, r2, a1, a2):
     w1, w2 = y[2], y[3]
     vc = model[VC]
     # The regressor's nonzero entries, row 1 then row 2.
-    y11, y12, y13, y14, y15, y16, y18 = (a1, c2 * (2.0 * a1 + a2) - s2 * (w2 * r1 + (w1 + w2) * r2), a2, c1, c12, r1,
-                                         math.tanh(r1 / vc))  # fmt: skip
+    y11, y12, y13, y14, y15, y16, y18 = (
+        a1,
+        c2 * (2.0 * a1 + a2) - s2 * (w2 * r1 + (w1 + w2) * r2),
+        a2,
+        c1,
+        c12,
+        r1,
+        math.tanh(r1 / vc),
+    )
     y22, y23, y25, y27, y29 = c2 * a1 + s2 * w1 * r1, a1 + a2, c12, r2, math.tanh(r2 / vc)
     p = y[4:13]
     sigma1, sigma2 = r1 - w1, r2 - w2
@@ -198,4 +220,3 @@ def sliding_mode(y, tr, rate, ref, c, model):
     d1, d2 = jacobian_dot_times(model, tr, y[2], y[3], y[2], y[3])
     v1, v2 = solve(j11, j12, j21, j22, ref[4] + c[0] * edx + k1 - d1, ref[5] + c[1] * edy + k2 - d2)
     return inverse_dynamics(model, tr, y[2], y[3], v1, v2)
-

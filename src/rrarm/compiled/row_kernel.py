@@ -35,16 +35,28 @@ __all__ = ["assemble", "run_rows", "kernel_directory", "KERNEL_DIRECTORY_VARIABL
 _HERE = Path(__file__).resolve().parent
 _SIM = _HERE.parent / "sim"
 # The sources the assembled module compiles from: a change to any of them is a new module.
-_SOURCES = (_HERE / "row_loop.py", _HERE / "kernel_arm.py", _HERE / "kernel_laws.py", _HERE / "kernel_references.py",
-            _SIM / "jit.py", _SIM / "loop.py", _SIM / "noise.py")  # fmt: skip
+_SOURCES = (
+    _HERE / "row_loop.py",
+    _HERE / "kernel_arm.py",
+    _HERE / "kernel_laws.py",
+    _HERE / "kernel_references.py",
+    _SIM / "jit.py",
+    _SIM / "loop.py",
+    _SIM / "noise.py",
+)
 _loaded: dict = {}
 
 
 def _dispatcher(name: str, signature: str, forms: list, what: str) -> list[str]:
     """Source lines of ``name(index, ...)``: one branch per row, calling each row's function."""
     arguments = signature.split(", ", 1)[1]
-    lines = ["", "", '@njit(error_model="numpy")', f"def {name}({signature}):",
-             f'    """{what}, assembled from the rows: index i calls row i\'s function."""']  # fmt: skip
+    lines = [
+        "",
+        "",
+        '@njit(error_model="numpy")',
+        f"def {name}({signature}):",
+        f'    """{what}, assembled from the rows: index i calls row i\'s function."""',
+    ]
     for i, _ in enumerate(forms):
         lines += [f"    if index == {i}:", f"        return _{name}_{i}({arguments})"]
     lines.append("    return " + ("math.nan, math.nan" if name == "law_at" else "None"))
@@ -53,7 +65,11 @@ def _dispatcher(name: str, signature: str, forms: list, what: str) -> list[str]:
 
 def _source(laws: list[str], references: list[str]) -> str:
     """The assembled module's source: the loop, then imports of the rows' functions and the two dispatchers."""
-    lines = [(_HERE / "row_loop.py").read_text(), "", "# ---- assembled from the kinds' rows by rrarm.compiled.row_kernel"]
+    lines = [
+        (_HERE / "row_loop.py").read_text(),
+        "",
+        "# ---- assembled from the kinds' rows by rrarm.compiled.row_kernel",
+    ]
     for name, functions in (("law_at", laws), ("reference_at", references)):
         for i, target in enumerate(functions):
             module, function = target.split(":")
@@ -100,8 +116,25 @@ def assemble(laws: list[str], references: list[str]):
     return module
 
 
-def run_rows(module, law: int, path: int, states: int, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride,
-             threshold, keep):  # fmt: skip
+def run_rows(
+    module,
+    law: int,
+    path: int,
+    states: int,
+    C,
+    R,
+    P,
+    M,
+    LIM,
+    Y0,
+    noise,
+    n_steps,
+    h,
+    hold_every,
+    stride,
+    threshold,
+    keep,
+):
     """Every run through the assembled loop; returns (final_state, stats, errors, demands, trig_q2, angles, rates, states).
 
     Parameters
@@ -137,8 +170,20 @@ def run_rows(module, law: int, path: int, states: int, C, R, P, M, LIM, Y0, nois
     errors, demands, trig_q2 = np.empty((n, n_out)), np.empty((2, n, n_out)), np.empty((2, n, n_out))
     shape = (n, n_out) if keep else (1, 1)
     angles, rates, z = np.empty((*shape, 2)), np.empty((*shape, 2)), np.empty((*shape, max(states, 1)))
-    arguments = (law, path, states, *(np.ascontiguousarray(a, dtype=float) for a in (C, R, P, M, LIM, Y0)), noise,
-                 n_steps, float(h), max(hold_every, 1), stride, float(threshold), bool(keep), hold_every > 0)
+    arguments = (
+        law,
+        path,
+        states,
+        *(np.ascontiguousarray(a, dtype=float) for a in (C, R, P, M, LIM, Y0)),
+        noise,
+        n_steps,
+        float(h),
+        max(hold_every, 1),
+        stride,
+        float(threshold),
+        bool(keep),
+        hold_every > 0,
+    )
     outputs = (final_state, stats, errors, demands, trig_q2, angles, rates, z)
     # No runs: compiles the loop, or loads it from the cache, so that the timing below is the loop's alone.
     module.run_range(0, 0, *arguments, *outputs)
@@ -150,8 +195,9 @@ def run_rows(module, law: int, path: int, states: int, C, R, P, M, LIM, Y0, nois
         # Chunks of a few runs per thread, so a thread whose runs stop early takes more.
         size = max(1, -(-n // (4 * threads)))
         with ThreadPoolExecutor(max_workers=threads) as pool:
-            futures = [pool.submit(module.run_range, a, min(a + size, n), *arguments, *outputs)
-                       for a in range(0, n, size)]  # fmt: skip
+            futures = [
+                pool.submit(module.run_range, a, min(a + size, n), *arguments, *outputs) for a in range(0, n, size)
+            ]
             for future in futures:
                 future.result()
     if COMPILING:  # the plain-Python stand-ins' rate is not the compiled batch's

@@ -32,7 +32,9 @@ __all__ = ["run_range"]
 
 def law_at(index, y, tr, rate, ref, c, model):  # pragma: no cover - replaced by the assembled dispatcher
     """The law of controller kind ``index``: (tau1, tau2) demanded at state ``y`` (trig ``tr``), its state's rate into ``rate``."""
-    raise NotImplementedError("row_loop.py is compiled by rrarm.compiled.row_kernel, which assembles law_at from the rows")
+    raise NotImplementedError(
+        "row_loop.py is compiled by rrarm.compiled.row_kernel, which assembles law_at from the rows"
+    )
 
 
 def reference_at(index, t, r, out):  # pragma: no cover - replaced by the assembled dispatcher
@@ -57,8 +59,31 @@ def _derivative(law, path, t, y, dy, ref, c, r, plant, model, limit1, limit2, he
 
 
 @njit(error_model="numpy")
-def _record(i, t, y, run, path, law, r, c, plant, model, ref, scratch, held, demand1, demand2, keep, nz,
-            errors, demands, trig_q2, angles, rates, states):  # fmt: skip
+def _record(
+    i,
+    t,
+    y,
+    run,
+    path,
+    law,
+    r,
+    c,
+    plant,
+    model,
+    ref,
+    scratch,
+    held,
+    demand1,
+    demand2,
+    keep,
+    nz,
+    errors,
+    demands,
+    trig_q2,
+    angles,
+    rates,
+    states,
+):
     """Sample ``i`` of run ``run`` at (t, y): |e|, the demand in force, sin q2, cos q2 (and the state if ``keep``)."""
     reference_at(path, t, r, ref)
     tr = trig(y[0], y[1])
@@ -76,8 +101,34 @@ def _record(i, t, y, run, path, law, r, c, plant, model, ref, scratch, held, dem
 
 
 @njit(error_model="numpy")
-def _run(run, law, path, nz, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, held,
-         final_state, stats, errors, demands, trig_q2, angles, rates, states):  # fmt: skip
+def _run(
+    run,
+    law,
+    path,
+    nz,
+    C,
+    R,
+    P,
+    M,
+    LIM,
+    Y0,
+    noise,
+    n_steps,
+    h,
+    hold_every,
+    stride,
+    threshold,
+    keep,
+    held,
+    final_state,
+    stats,
+    errors,
+    demands,
+    trig_q2,
+    angles,
+    rates,
+    states,
+):
     """One run, writing its rows of the outputs (NaN after its last sample)."""
     n = 4 + nz
     y = Y0[run].copy()
@@ -101,8 +152,31 @@ def _run(run, law, path, nz, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every,
             demand1, demand2 = law_at(law, measured, trig(measured[0], measured[1]), scratch, ref, c, model)
             held1, held2 = min(max(demand1, -limit1), limit1), min(max(demand2, -limit2), limit2)
         if k % stride == 0:
-            _record(n_out, t, y, run, path, law, r, c, plant, model, ref, scratch, held, demand1, demand2, keep, nz,
-                    errors, demands, trig_q2, angles, rates, states)  # fmt: skip
+            _record(
+                n_out,
+                t,
+                y,
+                run,
+                path,
+                law,
+                r,
+                c,
+                plant,
+                model,
+                ref,
+                scratch,
+                held,
+                demand1,
+                demand2,
+                keep,
+                nz,
+                errors,
+                demands,
+                trig_q2,
+                angles,
+                rates,
+                states,
+            )
             n_out += 1
         if k == n_steps:
             break
@@ -118,8 +192,12 @@ def _run(run, law, path, nz, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every,
         _derivative(law, path, t + h, stage, k4, ref, c, r, plant, model, limit1, limit2, held, held1, held2, nz)
         for j in range(n):
             stage[j] = y[j] + (h / 6.0) * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
-        bounded = (abs(stage[0]) < ANGLE_LIMIT and abs(stage[1]) < ANGLE_LIMIT and abs(stage[2]) < math.inf
-                   and abs(stage[3]) < math.inf)  # fmt: skip
+        bounded = (
+            abs(stage[0]) < ANGLE_LIMIT
+            and abs(stage[1]) < ANGLE_LIMIT
+            and abs(stage[2]) < math.inf
+            and abs(stage[3]) < math.inf
+        )
         if not bounded:  # a diverged run keeps its last good state, and no sample of the bad one
             status, t_stop = 2.0, (k + 1) * h
             break
@@ -127,8 +205,31 @@ def _run(run, law, path, nz, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every,
             y[j] = stage[j]
         if abs(plant[L1] * plant[L2] * math.sin(y[1])) <= threshold:  # the state where it stopped is a sample
             status, t_stop = 1.0, (k + 1) * h
-            _record(n_out, t_stop, y, run, path, law, r, c, plant, model, ref, scratch, held, demand1, demand2, keep,
-                    nz, errors, demands, trig_q2, angles, rates, states)  # fmt: skip
+            _record(
+                n_out,
+                t_stop,
+                y,
+                run,
+                path,
+                law,
+                r,
+                c,
+                plant,
+                model,
+                ref,
+                scratch,
+                held,
+                demand1,
+                demand2,
+                keep,
+                nz,
+                errors,
+                demands,
+                trig_q2,
+                angles,
+                rates,
+                states,
+            )
             n_out += 1
             break
     for j in range(4):
@@ -144,9 +245,62 @@ def _run(run, law, path, nz, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every,
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def run_range(first, last, law, path, nz, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride, threshold, keep,
-              held, final_state, stats, errors, demands, trig_q2, angles, rates, states):  # fmt: skip
+def run_range(
+    first,
+    last,
+    law,
+    path,
+    nz,
+    C,
+    R,
+    P,
+    M,
+    LIM,
+    Y0,
+    noise,
+    n_steps,
+    h,
+    hold_every,
+    stride,
+    threshold,
+    keep,
+    held,
+    final_state,
+    stats,
+    errors,
+    demands,
+    trig_q2,
+    angles,
+    rates,
+    states,
+):
     """Runs ``first .. last - 1``; the arguments are :func:`rrarm.compiled.row_kernel.run_rows`'s."""
     for run in range(first, last):
-        _run(run, law, path, nz, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, held,
-             final_state, stats, errors, demands, trig_q2, angles, rates, states)  # fmt: skip
+        _run(
+            run,
+            law,
+            path,
+            nz,
+            C,
+            R,
+            P,
+            M,
+            LIM,
+            Y0,
+            noise,
+            n_steps,
+            h,
+            hold_every,
+            stride,
+            threshold,
+            keep,
+            held,
+            final_state,
+            stats,
+            errors,
+            demands,
+            trig_q2,
+            angles,
+            rates,
+            states,
+        )

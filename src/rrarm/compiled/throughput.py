@@ -22,9 +22,18 @@ import statistics
 from .kernel_folder import kernel_directory, replace_file
 from ..sim.limits import duration_text
 
-__all__ = ["measured_steps_per_second", "record_steps_per_second", "THROUGHPUT_FILE", "MIN_TIMED_SECONDS",
-           "batch_seconds", "batch_steps_per_second", "BATCH_STEPS_PER_SECOND", "ROWS_STEPS_PER_SECOND",
-           "FALLBACK_STEPS_PER_SECOND", "COMPILE_SECONDS"]  # fmt: skip
+__all__ = [
+    "measured_steps_per_second",
+    "record_steps_per_second",
+    "THROUGHPUT_FILE",
+    "MIN_TIMED_SECONDS",
+    "batch_seconds",
+    "batch_steps_per_second",
+    "BATCH_STEPS_PER_SECOND",
+    "ROWS_STEPS_PER_SECOND",
+    "FALLBACK_STEPS_PER_SECOND",
+    "COMPILE_SECONDS",
+]
 
 #: The file, in the kernels' folder, that holds the measured rates.
 THROUGHPUT_FILE = "throughput.json"

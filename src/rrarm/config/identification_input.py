@@ -24,8 +24,14 @@ import numpy as np
 from ..model.arm import ARM_PARAMETERS, RRArm
 from .scenario import ScenarioError, load_scenario
 
-__all__ = ["CSV_COLUMNS", "parse_column_mapping", "IdentificationSamples", "load_identification_samples",
-           "IdentificationInputError", "MAX_CSV_BYTES"]
+__all__ = [
+    "CSV_COLUMNS",
+    "parse_column_mapping",
+    "IdentificationSamples",
+    "load_identification_samples",
+    "IdentificationInputError",
+    "MAX_CSV_BYTES",
+]
 
 #: Largest CSV identify reads into memory (1 GB is ~10 million rows: hours of a 1 kHz log).
 MAX_CSV_BYTES = 1_000_000_000
@@ -69,16 +75,20 @@ class IdentificationSamples:
 
 def _read_columns(path: Path, columns) -> dict:
     if path.stat().st_size > MAX_CSV_BYTES:
-        raise IdentificationInputError(f"{path}: {path.stat().st_size / 1e9:.1f} GB is more than identify reads "
-                                       f"({MAX_CSV_BYTES / 1e9:.0f} GB); decimate the log first")  # fmt: skip
+        raise IdentificationInputError(
+            f"{path}: {path.stat().st_size / 1e9:.1f} GB is more than identify reads "
+            f"({MAX_CSV_BYTES / 1e9:.0f} GB); decimate the log first"
+        )
     with open(path, newline="") as f:
         header = next(csv.reader(f), None)
     if header is None:
         raise IdentificationInputError(f"{path}: the file is empty; it needs a header with {', '.join(columns)}")
     missing = [c for c in columns if c not in header]
     if missing:
-        raise IdentificationInputError(f"{path}: no column {missing[0]!r}; the header must name "
-                                       f"{', '.join(columns)} (SI units, radians), it has {', '.join(header)}")  # fmt: skip
+        raise IdentificationInputError(
+            f"{path}: no column {missing[0]!r}; the header must name "
+            f"{', '.join(columns)} (SI units, radians), it has {', '.join(header)}"
+        )
     try:
         table = np.loadtxt(path, delimiter=",", skiprows=1, usecols=[header.index(c) for c in columns], ndmin=2)
     except ValueError as exc:
@@ -118,8 +128,9 @@ def parse_column_mapping(text: str) -> dict:
         if not sep or not ours or not theirs:
             raise IdentificationInputError(f"--columns: {pair!r} is not NAME=HEADER (e.g. t=time,q1=joint1)")
         if ours not in CSV_COLUMNS:
-            raise IdentificationInputError(f"--columns: {ours!r} is not a column identify reads; give any of "
-                                           f"{', '.join(CSV_COLUMNS)}")  # fmt: skip
+            raise IdentificationInputError(
+                f"--columns: {ours!r} is not a column identify reads; give any of {', '.join(CSV_COLUMNS)}"
+            )
         if ours in mapping:
             raise IdentificationInputError(f"--columns: {ours!r} is given twice")
         mapping[ours] = theirs
@@ -152,12 +163,15 @@ def load_identification_samples(path, *, scenario=None, columns: dict | None = N
     path = Path(path)
     if path.is_dir():
         if columns:
-            raise IdentificationInputError(f"{path}: --columns maps a CSV's header; a run folder's files have rrarm's "
-                                           "own names (drop --columns)")  # fmt: skip
+            raise IdentificationInputError(
+                f"{path}: --columns maps a CSV's header; a run folder's files have rrarm's own names (drop --columns)"
+            )
         metrics_path = path / "metrics.json"
         if not metrics_path.is_file():
-            raise IdentificationInputError(f"{path}: not an rrarm run folder (no metrics.json); give the folder "
-                                           "`rrarm run` wrote, or a CSV with --scenario")  # fmt: skip
+            raise IdentificationInputError(
+                f"{path}: not an rrarm run folder (no metrics.json); give the folder "
+                "`rrarm run` wrote, or a CSV with --scenario"
+            )
         try:
             document = json.loads(metrics_path.read_text())
         except (OSError, ValueError) as exc:
@@ -179,8 +193,10 @@ def load_identification_samples(path, *, scenario=None, columns: dict | None = N
         name = path.resolve().name
     elif path.is_file():
         if scenario is None:
-            raise IdentificationInputError(f"{path}: a CSV says nothing of the arm's geometry and plane; give "
-                                           "--scenario FILE.toml whose [arm] (or [controller.model]) is your arm")  # fmt: skip
+            raise IdentificationInputError(
+                f"{path}: a CSV says nothing of the arm's geometry and plane; give "
+                "--scenario FILE.toml whose [arm] (or [controller.model]) is your arm"
+            )
         headers = {ours: (columns or {}).get(ours, ours) for ours in CSV_COLUMNS}
         raw = _read_columns(path, tuple(headers.values()))
         data = {ours: raw[theirs] for ours, theirs in headers.items()}
@@ -190,6 +206,13 @@ def load_identification_samples(path, *, scenario=None, columns: dict | None = N
         raise IdentificationInputError(f"{path}: no such file or folder")
     if scenario is not None:
         known = load_scenario(scenario).arm_hat
-    return IdentificationSamples(t=data["t"], q=q, tau=np.column_stack([data["tau1"], data["tau2"]]),
-                                 zero_order_hold=hold, source=source, known_arm=known, true_arm=true_arm,
-                                 name=name)  # fmt: skip
+    return IdentificationSamples(
+        t=data["t"],
+        q=q,
+        tau=np.column_stack([data["tau1"], data["tau2"]]),
+        zero_order_hold=hold,
+        source=source,
+        known_arm=known,
+        true_arm=true_arm,
+        name=name,
+    )

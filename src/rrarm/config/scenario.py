@@ -37,9 +37,21 @@ from ..kinds.controllers import CONTROLLERS, LOOP_KEYS, ControllerSettings
 from ..kinds.walls import WALL_TYPE_KEY, WALLS
 from ..kinds.registry import Kind, Registry
 from ..kinds.references import REFERENCES
-from .scenario_format import (ANIMATION_KEYS, ARM_KEYS, INITIAL_KEYS, MODEL_KEYS, NOISE_KEYS, PAYLOAD_KEYS, PLANES,
-                              RELATIVE_ERROR_KEYS, SECTIONS, SIMULATION_KEYS, TOP_KEYS, VERIFICATION_KEYS,
-                              AnimationSettings)
+from .scenario_format import (
+    ANIMATION_KEYS,
+    ARM_KEYS,
+    INITIAL_KEYS,
+    MODEL_KEYS,
+    NOISE_KEYS,
+    PAYLOAD_KEYS,
+    PLANES,
+    RELATIVE_ERROR_KEYS,
+    SECTIONS,
+    SIMULATION_KEYS,
+    TOP_KEYS,
+    VERIFICATION_KEYS,
+    AnimationSettings,
+)
 
 __all__ = [
     "Scenario",
@@ -198,8 +210,11 @@ def _refuse_foreign_keys(table: Table, registry: Registry, kind: Kind, shared=()
         if takers:
             doc = next(k for other in registry for k in other.keys if k.name == key).doc
             article = "an" if kind.name[0] in "aeiou" else "a"
-            table.fail(key, f"{article} {kind.name} {registry.section} does not take {key} ({doc}, used by "
-                            f"{', '.join(takers)}); allowed keys: {', '.join(table.allowed)}")  # fmt: skip
+            table.fail(
+                key,
+                f"{article} {kind.name} {registry.section} does not take {key} ({doc}, used by "
+                f"{', '.join(takers)}); allowed keys: {', '.join(table.allowed)}",
+            )
 
 
 def _read_reference(table: Table, arm: RRArm):
@@ -210,15 +225,22 @@ def _read_reference(table: Table, arm: RRArm):
     required = kind.file.required
     missing = [k for k in required if not table.has(k)]
     if missing:
-        table.fail(None, f"missing value: {'an' if kind.name[0] in 'aeiou' else 'a'} {kind.name} needs "
-                         f"{', '.join(required)} {kind.file.required_hint}".rstrip())  # fmt: skip
+        table.fail(
+            None,
+            f"missing value: {'an' if kind.name[0] in 'aeiou' else 'a'} {kind.name} needs "
+            f"{', '.join(required)} {kind.file.required_hint}".rstrip(),
+        )
     params = table.read_keys(kind.keys)
     convert = kind.file.convert
     if convert is not None:
         params = convert(params)
     table.finish()
-    return _build(table, lambda **p: kind.builder.build(kind.file.settings(**p) if kind.file.settings is not dict else p, arm=arm),
-                  params, kind.keys)
+    return _build(
+        table,
+        lambda **p: kind.builder.build(kind.file.settings(**p) if kind.file.settings is not dict else p, arm=arm),
+        params,
+        kind.keys,
+    )
 
 
 def _read_model(table: Table, nominal: RRArm):
@@ -361,10 +383,14 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
     if problem is not None:
         raise ScenarioError(f"{origin}: [controller].{problem[0]}: {problem[1]}")
     if noise is not None and controller.rate is None:
-        raise ScenarioError(f"{origin}: [noise]: measurement noise needs sampled-data control; set [controller].rate (Hz)")
+        raise ScenarioError(
+            f"{origin}: [noise]: measurement noise needs sampled-data control; set [controller].rate (Hz)"
+        )
     if noise is not None and any(noise.force_std) and environment is None:
-        raise ScenarioError(f"{origin}: [noise].force_std: the force sensor reads the walls' force: the scenario has no "
-                            "[[environment.walls]]")  # fmt: skip
+        raise ScenarioError(
+            f"{origin}: [noise].force_std: the force sensor reads the walls' force: the scenario has no "
+            "[[environment.walls]]"
+        )
 
     size = run_size_problem(_estimate(simulation, controller))
     if size is not None:
@@ -405,14 +431,21 @@ def _refuse_with_walls(origin: str, controller: ControllerSettings, simulation: 
     """What a run with walls cannot do: fixed-step integration (contact events are located by the adaptive
     solvers, which integrate the plant between the ticks of sampled-data control too)."""
     if simulation.method == "RK4":
-        raise ScenarioError(f"{origin}: [simulation].method: walls need an adaptive method (DOP853, RK45, ...), "
-                            "which locates each contact onset and loss; RK4 would step over them")  # fmt: skip
+        raise ScenarioError(
+            f"{origin}: [simulation].method: walls need an adaptive method (DOP853, RK45, ...), "
+            "which locates each contact onset and loss; RK4 would step over them"
+        )
 
 
 def _estimate(simulation: SimulationSettings, controller: ControllerSettings) -> RunEstimate:
     adaptive = controller.rate is None and simulation.method != "RK4"
-    return estimate_run(simulation.duration, simulation.output_rate, adaptive=adaptive, step=DEFAULT_PLANT_STEP,
-                        evaluations_per_second=EVALUATIONS_PER_SECOND)  # fmt: skip
+    return estimate_run(
+        simulation.duration,
+        simulation.output_rate,
+        adaptive=adaptive,
+        step=DEFAULT_PLANT_STEP,
+        evaluations_per_second=EVALUATIONS_PER_SECOND,
+    )
 
 
 def scenario_estimate(scenario: Scenario) -> RunEstimate:
@@ -426,7 +459,6 @@ def scenario_estimate(scenario: Scenario) -> RunEstimate:
 
 def _read_toml(path: Path) -> dict:
     return read_toml(path, ScenarioError)
-
 
 
 def load_scenarios(path) -> list[Scenario]:

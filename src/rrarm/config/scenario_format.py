@@ -23,22 +23,41 @@ from ..kinds.walls import WALL_TYPE_KEY, WALLS
 from ..kinds.registry import Registry
 from ..kinds.references import REFERENCES
 
-__all__ = ["Section", "SECTIONS", "TOP_KEYS", "PLANES", "ARM_KEYS", "MODEL_KEYS", "REGISTRIES", "keys_markdown", "key_row",
-           "help_text", "AnimationSettings", "DEFAULT_ANIMATION"]  # fmt: skip
+__all__ = [
+    "Section",
+    "SECTIONS",
+    "TOP_KEYS",
+    "PLANES",
+    "ARM_KEYS",
+    "MODEL_KEYS",
+    "REGISTRIES",
+    "keys_markdown",
+    "key_row",
+    "help_text",
+    "AnimationSettings",
+    "DEFAULT_ANIMATION",
+]
 
 PLANES = ("horizontal", "vertical")
 _DEG = math.pi / 180.0
 _ARM = RRArm()
 
-_ARM_UNITS = {"l1": ("length of link 1", "m"), "l2": ("length of link 2", "m"),
-              "r1": ("joint 1 to the centre of mass of link 1", "m"), "r2": ("joint 2 to the centre of mass of link 2", "m"),
-              "m1": ("mass of link 1", "kg"), "m2": ("mass of link 2", "kg"),
-              "iz1": ("barycentric inertia of link 1 about z", "kg m^2"), "iz2": ("barycentric inertia of link 2", "kg m^2"),
-              "g": (f"gravity along -y (vertical plane; default {STANDARD_GRAVITY:g} there)", "m/s^2"),
-              "fv1": ("viscous friction of joint 1", "N m s/rad"), "fv2": ("viscous friction of joint 2", "N m s/rad"),
-              "fc1": ("Coulomb friction of joint 1, fc tanh(q'/coulomb_velocity)", "N m"),
-              "fc2": ("Coulomb friction of joint 2", "N m"),
-              "coulomb_velocity": ("smoothing v_c of the Coulomb term", "rad/s")}  # fmt: skip
+_ARM_UNITS = {
+    "l1": ("length of link 1", "m"),
+    "l2": ("length of link 2", "m"),
+    "r1": ("joint 1 to the centre of mass of link 1", "m"),
+    "r2": ("joint 2 to the centre of mass of link 2", "m"),
+    "m1": ("mass of link 1", "kg"),
+    "m2": ("mass of link 2", "kg"),
+    "iz1": ("barycentric inertia of link 1 about z", "kg m^2"),
+    "iz2": ("barycentric inertia of link 2", "kg m^2"),
+    "g": (f"gravity along -y (vertical plane; default {STANDARD_GRAVITY:g} there)", "m/s^2"),
+    "fv1": ("viscous friction of joint 1", "N m s/rad"),
+    "fv2": ("viscous friction of joint 2", "N m s/rad"),
+    "fc1": ("Coulomb friction of joint 1, fc tanh(q'/coulomb_velocity)", "N m"),
+    "fc2": ("Coulomb friction of joint 2", "N m"),
+    "coulomb_velocity": ("smoothing v_c of the Coulomb term", "rad/s"),
+}
 if set(_ARM_UNITS) != set(ARM_PARAMETERS):  # a new RRArm field must be documented here
     raise RuntimeError(f"scenario_format documents {sorted(_ARM_UNITS)}, RRArm has {sorted(ARM_PARAMETERS)}")
 
@@ -48,44 +67,120 @@ def _arm_key(name: str, *, default=True) -> Key:
     return Key(name, "number", doc, unit, default=getattr(_ARM, name) if default else None)
 
 
-ARM_KEYS = (Key("plane", "string", "plane of motion (vertical: gravity along -y)", default=PLANES[0], choices=PLANES,
-                what="the plane of motion"),
-            _arm_key("g", default=False), *(_arm_key(name) for name in ARM_PARAMETERS if name != "g"))  # fmt: skip
+ARM_KEYS = (
+    Key(
+        "plane",
+        "string",
+        "plane of motion (vertical: gravity along -y)",
+        default=PLANES[0],
+        choices=PLANES,
+        what="the plane of motion",
+    ),
+    _arm_key("g", default=False),
+    *(_arm_key(name) for name in ARM_PARAMETERS if name != "g"),
+)
 #: [controller.model]: explicit parameters of the controller's arm (default: the plant's), and relative errors.
-MODEL_KEYS = (*(Key(k.name, "number", f"the controller's {k.doc}", k.unit, what="the controller's value, SI units")
-                for k in ARM_KEYS if k.name != "plane"),
-              Key("relative_error", "table", "[controller.model.relative_error]: p = 0.2 makes the model's p 20 % "
-                                             "larger"))  # fmt: skip
-RELATIVE_ERROR_KEYS = tuple(Key(name, "number", f"relative error of the model's {name}", "",
-                                what="relative error, 0.2 = 20 % more") for name in ARM_PARAMETERS)  # fmt: skip
+MODEL_KEYS = (
+    *(
+        Key(k.name, "number", f"the controller's {k.doc}", k.unit, what="the controller's value, SI units")
+        for k in ARM_KEYS
+        if k.name != "plane"
+    ),
+    Key("relative_error", "table", "[controller.model.relative_error]: p = 0.2 makes the model's p 20 % larger"),
+)
+RELATIVE_ERROR_KEYS = tuple(
+    Key(name, "number", f"relative error of the model's {name}", "", what="relative error, 0.2 = 20 % more")
+    for name in ARM_PARAMETERS
+)
 
 INITIAL_KEYS = (
-    Key("q_deg", "pair", "initial joint angles (q1 from x, q2 relative to link 1)", "deg", field="q", scale=_DEG,
-        what="initial joint angles, deg"),
+    Key(
+        "q_deg",
+        "pair",
+        "initial joint angles (q1 from x, q2 relative to link 1)",
+        "deg",
+        field="q",
+        scale=_DEG,
+        what="initial joint angles, deg",
+    ),
     Key("q_rad", "pair", "initial joint angles (instead of q_deg)", "rad", field="q", what="initial joint angles, rad"),
-    Key("qd_deg_s", "pair", "initial joint rates (default at rest)", "deg/s", default=(0.0, 0.0), field="qd",
-        scale=_DEG, what="initial joint rates, deg/s"),
-    Key("qd_rad_s", "pair", "initial joint rates (instead of qd_deg_s)", "rad/s", field="qd",
-        what="initial joint rates, rad/s"),
-)  # fmt: skip
+    Key(
+        "qd_deg_s",
+        "pair",
+        "initial joint rates (default at rest)",
+        "deg/s",
+        default=(0.0, 0.0),
+        field="qd",
+        scale=_DEG,
+        what="initial joint rates, deg/s",
+    ),
+    Key(
+        "qd_rad_s",
+        "pair",
+        "initial joint rates (instead of qd_deg_s)",
+        "rad/s",
+        field="qd",
+        what="initial joint rates, rad/s",
+    ),
+)
 NOISE_KEYS = (
-    Key("q_std_deg", "pair_or_number", "standard deviation of the measured joint angles", "deg", default=0.0,
-        field="q_std", scale=_DEG, what="standard deviation per joint"),
+    Key(
+        "q_std_deg",
+        "pair_or_number",
+        "standard deviation of the measured joint angles",
+        "deg",
+        default=0.0,
+        field="q_std",
+        scale=_DEG,
+        what="standard deviation per joint",
+    ),
     Key("q_std_rad", "pair_or_number", "as q_std_deg", "rad", field="q_std", what="standard deviation per joint"),
-    Key("qd_std_deg_s", "pair_or_number", "standard deviation of the measured joint rates", "deg/s", default=0.0,
-        field="qd_std", scale=_DEG, what="standard deviation per joint"),
-    Key("qd_std_rad_s", "pair_or_number", "as qd_std_deg_s", "rad/s", field="qd_std",
-        what="standard deviation per joint"),
-    Key("seed", "integer", "seed of the noise generator, 0 to 2^64 - 1", default=0,
-        what="seed of the noise generator, >= 0"),
-    Key("force_std", "pair_or_number", "standard deviation of the tip's force sensor per axis (a run with walls)",
-        "N", default=0.0, what="standard deviation per axis, N"),
-)  # fmt: skip
+    Key(
+        "qd_std_deg_s",
+        "pair_or_number",
+        "standard deviation of the measured joint rates",
+        "deg/s",
+        default=0.0,
+        field="qd_std",
+        scale=_DEG,
+        what="standard deviation per joint",
+    ),
+    Key(
+        "qd_std_rad_s",
+        "pair_or_number",
+        "as qd_std_deg_s",
+        "rad/s",
+        field="qd_std",
+        what="standard deviation per joint",
+    ),
+    Key(
+        "seed",
+        "integer",
+        "seed of the noise generator, 0 to 2^64 - 1",
+        default=0,
+        what="seed of the noise generator, >= 0",
+    ),
+    Key(
+        "force_std",
+        "pair_or_number",
+        "standard deviation of the tip's force sensor per axis (a run with walls)",
+        "N",
+        default=0.0,
+        what="standard deviation per axis, N",
+    ),
+)
 PAYLOAD_KEYS = (
-    Key("mass", "number", "a point mass at the tip of the plant", "kg", default=0.0, what="kg, a point mass at the tip"),
-    Key("known", "boolean", "whether the controller's model includes it", default=False,
-        what="whether the controller's model includes it"),
-)  # fmt: skip
+    Key(
+        "mass", "number", "a point mass at the tip of the plant", "kg", default=0.0, what="kg, a point mass at the tip"
+    ),
+    Key(
+        "known",
+        "boolean",
+        "whether the controller's model includes it",
+        default=False,
+        what="whether the controller's model includes it",
+    ),
+)
 _SIM = {f.name: f.default for f in fields(SimulationSettings)}
 _VER = {f.name: f.default for f in fields(VerificationSettings)}
 SIMULATION_KEYS = (
@@ -93,21 +188,57 @@ SIMULATION_KEYS = (
     Key("output_rate", "number", "samples per second of the result", "Hz", default=_SIM["output_rate"], what="Hz, > 0"),
     Key("rtol", "number", "solve_ivp's relative tolerance (continuous control)", default=_SIM["rtol"], what="> 0"),
     Key("atol", "number", "solve_ivp's absolute tolerance", default=_SIM["atol"], what="> 0"),
-    Key("method", "string", "solve_ivp's method, or RK4 (fixed step, the batch's integrator)", default=_SIM["method"],
-        choices=INTEGRATION_METHODS, what="a solve_ivp method"),
-    Key("singularity_threshold", "number", "|det J| at which a run stops", "m^2", default=_SIM["singularity_threshold"],
-        what="m^2, >= 0"),
-)  # fmt: skip
+    Key(
+        "method",
+        "string",
+        "solve_ivp's method, or RK4 (fixed step, the batch's integrator)",
+        default=_SIM["method"],
+        choices=INTEGRATION_METHODS,
+        what="a solve_ivp method",
+    ),
+    Key(
+        "singularity_threshold",
+        "number",
+        "|det J| at which a run stops",
+        "m^2",
+        default=_SIM["singularity_threshold"],
+        what="m^2, >= 0",
+    ),
+)
 VERIFICATION_KEYS = (
-    Key("tolerance", "number", "error band of settling, final and steady-state error", "m", default=_VER["tolerance"],
-        what="m, > 0"),
-    Key("accuracy", "number", "largest deviation from the theory's error equation", "m", default=_VER["accuracy"],
-        what="m, > 0"),
-    Key("settling_margin", "number", "allowed lateness of settling over the prediction", "s", default=_VER["settling_margin"],
-        what="s, >= 0"),
-    Key("steady_state_window", "number", "final stretch of the steady-state RMS (at most half the run)", "s",
-        default=_VER["steady_state_window"], what="s, > 0"),
-)  # fmt: skip
+    Key(
+        "tolerance",
+        "number",
+        "error band of settling, final and steady-state error",
+        "m",
+        default=_VER["tolerance"],
+        what="m, > 0",
+    ),
+    Key(
+        "accuracy",
+        "number",
+        "largest deviation from the theory's error equation",
+        "m",
+        default=_VER["accuracy"],
+        what="m, > 0",
+    ),
+    Key(
+        "settling_margin",
+        "number",
+        "allowed lateness of settling over the prediction",
+        "s",
+        default=_VER["settling_margin"],
+        what="s, >= 0",
+    ),
+    Key(
+        "steady_state_window",
+        "number",
+        "final stretch of the steady-state RMS (at most half the run)",
+        "s",
+        default=_VER["steady_state_window"],
+        what="s, > 0",
+    ),
+)
 
 
 @dataclass(frozen=True)
@@ -149,23 +280,51 @@ class AnimationSettings:
 DEFAULT_ANIMATION = AnimationSettings()
 ANIMATION_KEYS = (
     Key("fps", "integer", "frames per second, 1 to 60", default=DEFAULT_ANIMATION.fps, what="frames per second"),
-    Key("speed", "number", "simulated seconds per second of video", default=DEFAULT_ANIMATION.speed,
-        what="simulated s per video s"),
-    Key("width_px", "integer", "frame width, even, 160 to 1920", "pixels", default=DEFAULT_ANIMATION.width_px,
-        what="pixels"),
-    Key("height_px", "integer", "frame height, even, 160 to 1920", "pixels", default=DEFAULT_ANIMATION.height_px,
-        what="pixels"),
-    Key("trace", "boolean", "draw the path the tip has travelled", default=DEFAULT_ANIMATION.trace,
-        what="draw the tip's path"),
-    Key("ellipses", "boolean", "draw the velocity and force manipulability ellipses at the tip",
-        default=DEFAULT_ANIMATION.ellipses, what="true or false"),
-)  # fmt: skip
+    Key(
+        "speed",
+        "number",
+        "simulated seconds per second of video",
+        default=DEFAULT_ANIMATION.speed,
+        what="simulated s per video s",
+    ),
+    Key(
+        "width_px",
+        "integer",
+        "frame width, even, 160 to 1920",
+        "pixels",
+        default=DEFAULT_ANIMATION.width_px,
+        what="pixels",
+    ),
+    Key(
+        "height_px",
+        "integer",
+        "frame height, even, 160 to 1920",
+        "pixels",
+        default=DEFAULT_ANIMATION.height_px,
+        what="pixels",
+    ),
+    Key(
+        "trace",
+        "boolean",
+        "draw the path the tip has travelled",
+        default=DEFAULT_ANIMATION.trace,
+        what="draw the tip's path",
+    ),
+    Key(
+        "ellipses",
+        "boolean",
+        "draw the velocity and force manipulability ellipses at the tip",
+        default=DEFAULT_ANIMATION.ellipses,
+        what="true or false",
+    ),
+)
 
 TOP_KEYS = (
-    Key("name", "string", "short name; names the output folder (letters, digits, - _ . + %)",
-        what="the scenario's name"),
+    Key(
+        "name", "string", "short name; names the output folder (letters, digits, - _ . + %)", what="the scenario's name"
+    ),
     Key("description", "string", "free text", default="", what="free text"),
-)  # fmt: skip
+)
 
 
 @dataclass(frozen=True)
@@ -194,23 +353,43 @@ class Section:
 SECTIONS = (
     Section("arm", "the plant: SI units; defaults are the exercise's arm", ARM_KEYS),
     Section("initial", "the initial state (required): q_deg or q_rad", INITIAL_KEYS, required=True),
-    Section("reference", "the task reference; type picks the kind (default: the exercise's circle)",
-            (Key("type", "string", "the kind of reference", default=REFERENCES.default, choices=REFERENCES.names,
-                 what="the kind of reference"),), registry=REFERENCES),
+    Section(
+        "reference",
+        "the task reference; type picks the kind (default: the exercise's circle)",
+        (
+            Key(
+                "type",
+                "string",
+                "the kind of reference",
+                default=REFERENCES.default,
+                choices=REFERENCES.names,
+                what="the kind of reference",
+            ),
+        ),
+        registry=REFERENCES,
+    ),
     Section("controller", "the control law (type picks the kind) and its loop", LOOP_KEYS, registry=CONTROLLERS),
     Section("controller.model", "the controller's model of the arm (default: the plant's nominal arm)", MODEL_KEYS),
     Section("controller.model.relative_error", "relative errors of the model's parameters", RELATIVE_ERROR_KEYS),
-    Section("noise", "Gaussian noise on the measured q and q', once per control tick (needs [controller].rate)",
-            NOISE_KEYS),
+    Section(
+        "noise", "Gaussian noise on the measured q and q', once per control tick (needs [controller].rate)", NOISE_KEYS
+    ),
     Section("payload", "a point mass at the tip", PAYLOAD_KEYS),
     Section("simulation", "the run's length and the integrator", SIMULATION_KEYS),
     Section("verification", "the verdict's thresholds", VERIFICATION_KEYS),
     Section("animation", "how the animation is rendered", ANIMATION_KEYS),
-    Section("environment", "walls the tip may touch (rrarm run): one [[environment.walls]] table per wall",
-            (Key("walls", "table", "[[environment.walls]]: the walls, one table each"),)),
-    Section("environment.walls", "one wall: its surface, normal, stiffness, damping, friction; type picks its "
-            "normal force law", (WALL_TYPE_KEY,), registry=WALLS),
-)  # fmt: skip
+    Section(
+        "environment",
+        "walls the tip may touch (rrarm run): one [[environment.walls]] table per wall",
+        (Key("walls", "table", "[[environment.walls]]: the walls, one table each"),),
+    ),
+    Section(
+        "environment.walls",
+        "one wall: its surface, normal, stiffness, damping, friction; type picks its normal force law",
+        (WALL_TYPE_KEY,),
+        registry=WALLS,
+    ),
+)
 #: The registries whose rows pick a table's keys, by table.
 REGISTRIES = {s.name: s.registry for s in SECTIONS if s.registry is not None}
 
@@ -248,7 +427,7 @@ def keys_markdown() -> str:
         lines += [key_row(k) for k in section.keys if k.type != "table"]
         if section.registry is not None:
             for kind in section.registry:
-                lines.append(f"| *type = \"{kind.name}\"* | | | {_cell(kind.title)}: {_cell(kind.doc)} |")
+                lines.append(f'| *type = "{kind.name}"* | | | {_cell(kind.title)}: {_cell(kind.doc)} |')
                 lines += [key_row(k) for k in kind.keys]
     return "\n".join(lines) + "\n"
 
@@ -274,9 +453,11 @@ def _wrap(items, width: int, first: str, rest: str) -> str:
 
 def help_text(width: int = 110) -> str:
     """The scenario format in a screenful, for ``rrarm run --help``."""
-    lines = ["A scenario is a TOML file (scenarios/horizontal.toml and vertical.toml are the exercise).",
-             "Every key, by table, with its unit and default (`rrarm schema` prints them as a JSON Schema):",
-             "  " + ", ".join(_help_line(k) for k in TOP_KEYS)]  # fmt: skip
+    lines = [
+        "A scenario is a TOML file (scenarios/horizontal.toml and vertical.toml are the exercise).",
+        "Every key, by table, with its unit and default (`rrarm schema` prints them as a JSON Schema):",
+        "  " + ", ".join(_help_line(k) for k in TOP_KEYS),
+    ]
     for section in SECTIONS:
         keys = [k for k in section.keys if k.type != "table" and k.name != "type"]
         label = f"  [{section.name}]"

@@ -25,15 +25,20 @@ from .sweep_format import GRID_KEYS, IDENTIFY_KEYS, MONTE_CARLO_KEYS, RELATIVE_K
 __all__ = ["SCHEMA_FILES", "scenario_schema", "sweep_schema", "schema_document", "schema_text"]
 
 #: Where the package ships each schema, relative to the package's data (and the repository's root).
-SCHEMA_FILES = {"scenario": "schemas/scenario.schema.json", "sweep": "schemas/sweep.schema.json",
-                "grading": "schemas/grading.schema.json"}  # fmt: skip
+SCHEMA_FILES = {
+    "scenario": "schemas/scenario.schema.json",
+    "sweep": "schemas/sweep.schema.json",
+    "grading": "schemas/grading.schema.json",
+}
 
 
 def _kinds_schema(doc: str, shared: tuple, registry: Registry, subtables: dict | None = None) -> dict:
     """A table whose ``type`` picks a kind: the shared keys, then each kind's keys where its type is given."""
     shared_schema = keys_schema(shared, doc=doc, closed=False, subtables=subtables)
-    shared_schema["properties"]["type"] = {**key_schema(next(k for k in shared if k.name == "type")),
-                                           "enum": list(registry.names)}  # fmt: skip
+    shared_schema["properties"]["type"] = {
+        **key_schema(next(k for k in shared if k.name == "type")),
+        "enum": list(registry.names),
+    }
     branches = []
     for kind in registry:
         condition = {"properties": {"type": {"const": kind.name}}}
@@ -51,19 +56,30 @@ def _kinds_schema(doc: str, shared: tuple, registry: Registry, subtables: dict |
 
 def _section_schemas() -> dict:
     by_name = {s.name: s for s in SECTIONS}
-    relative = keys_schema(by_name["controller.model.relative_error"].keys,
-                           doc=by_name["controller.model.relative_error"].doc)  # fmt: skip
-    model = keys_schema(by_name["controller.model"].keys, doc=by_name["controller.model"].doc,
-                        subtables={"relative_error": relative})  # fmt: skip
+    relative = keys_schema(
+        by_name["controller.model.relative_error"].keys, doc=by_name["controller.model.relative_error"].doc
+    )
+    model = keys_schema(
+        by_name["controller.model"].keys, doc=by_name["controller.model"].doc, subtables={"relative_error": relative}
+    )
     walls = by_name["environment.walls"]
     out = {}
     for section in SECTIONS:
         if "." in section.name:
             continue
         if section.name == "environment":  # its walls are an array of tables, each picking its kind by type
-            out[section.name] = keys_schema((), doc=section.doc, subtables={"walls": {
-                "type": "array", "minItems": 1, "description": section.keys[0].doc,
-                "items": _kinds_schema(walls.doc, walls.keys, walls.registry)}})  # fmt: skip
+            out[section.name] = keys_schema(
+                (),
+                doc=section.doc,
+                subtables={
+                    "walls": {
+                        "type": "array",
+                        "minItems": 1,
+                        "description": section.keys[0].doc,
+                        "items": _kinds_schema(walls.doc, walls.keys, walls.registry),
+                    }
+                },
+            )
             out[section.name]["required"] = ["walls"]
         elif section.registry is not None:
             subtables = {"model": model} if section.name == "controller" else None
@@ -83,20 +99,36 @@ def scenario_schema() -> dict:
     """The scenario (and study) file's schema: every table, every kind, and ``[[variants]]``."""
     definitions = _section_schemas()
     sections = {name: {"$ref": f"#/$defs/{name}"} for name in definitions}
-    variant = {"type": "object", "description": "a variant of the study: a name and any tables, merged over the base",
-               "properties": {"name": {"type": "string", "description": "the variant's name; names its folder"},
-                              "description": key_schema(TOP_KEYS[1]), **sections},
-               "required": ["name"], "additionalProperties": False}  # fmt: skip
+    variant = {
+        "type": "object",
+        "description": "a variant of the study: a name and any tables, merged over the base",
+        "properties": {
+            "name": {"type": "string", "description": "the variant's name; names its folder"},
+            "description": key_schema(TOP_KEYS[1]),
+            **sections,
+        },
+        "required": ["name"],
+        "additionalProperties": False,
+    }
     properties = {k.name: key_schema(k) for k in TOP_KEYS}
     properties.update(sections)
-    properties["variants"] = {"type": "array", "minItems": 1, "items": variant,
-                              "description": "[[variants]]: the study's variants (rrarm compare)"}  # fmt: skip
-    return schema_document("rrarm scenario", {
-        "description": "A scenario for `rrarm run` (or, with [[variants]], a study for `rrarm compare`).",
-        "type": "object", "properties": properties, "additionalProperties": False,
-        "anyOf": [{"required": ["initial"]}, {"required": ["variants"]}],
-        "$defs": definitions,
-    })  # fmt: skip
+    properties["variants"] = {
+        "type": "array",
+        "minItems": 1,
+        "items": variant,
+        "description": "[[variants]]: the study's variants (rrarm compare)",
+    }
+    return schema_document(
+        "rrarm scenario",
+        {
+            "description": "A scenario for `rrarm run` (or, with [[variants]], a study for `rrarm compare`).",
+            "type": "object",
+            "properties": properties,
+            "additionalProperties": False,
+            "anyOf": [{"required": ["initial"]}, {"required": ["variants"]}],
+            "$defs": definitions,
+        },
+    )
 
 
 def sweep_schema() -> dict:
@@ -104,19 +136,25 @@ def sweep_schema() -> dict:
     relative = keys_schema(RELATIVE_KEYS, doc="parameter = half-width of the relative draw, in [0, 1)")
     mc_keys = tuple(k for k in MONTE_CARLO_KEYS if k.type != "table")
     uniform = keys_schema(UNIFORM_KEYS, doc="key = [low, high] of a key of the base's kinds")
-    monte_carlo = keys_schema(mc_keys, doc="seeded random draws",
-                              subtables={"model_relative": relative, "plant_relative": relative,
-                                         "uniform": uniform})  # fmt: skip
+    monte_carlo = keys_schema(
+        mc_keys,
+        doc="seeded random draws",
+        subtables={"model_relative": relative, "plant_relative": relative, "uniform": uniform},
+    )
     monte_carlo["required"] = ["draws"]
     grid = keys_schema(GRID_KEYS, doc="every combination of the lists")
     grid["minProperties"] = 1
     identify = keys_schema(IDENTIFY_KEYS, doc="identify each run from its controller log")
-    body = keys_schema(tuple(k for k in SWEEP_KEYS if k.type != "table"),
-                       subtables={"grid": grid, "monte_carlo": monte_carlo, "identify": identify})  # fmt: skip
+    body = keys_schema(
+        tuple(k for k in SWEEP_KEYS if k.type != "table"),
+        subtables={"grid": grid, "monte_carlo": monte_carlo, "identify": identify},
+    )
     body["required"] = ["base"]
     body["oneOf"] = [{"required": ["grid"]}, {"required": ["monte_carlo"]}]
-    return schema_document("rrarm sweep", {"description": "A sweep for `rrarm sweep`: a base scenario, then a grid or "
-                                                    "Monte Carlo draws.", **body})  # fmt: skip
+    return schema_document(
+        "rrarm sweep",
+        {"description": "A sweep for `rrarm sweep`: a base scenario, then a grid or Monte Carlo draws.", **body},
+    )
 
 
 def schema_text(document: dict) -> str:

@@ -57,8 +57,10 @@ def shipped_scenarios_folder() -> Path:
         if all((folder / f"{name}.toml").is_file() for name in EXERCISE_SCENARIOS):
             return folder
     looked = " and ".join(str(c) for c in candidates)
-    raise ScenarioError(f"rrarm's shipped scenarios are missing from this installation (looked in {looked}); "
-                        "reinstall it with `pip install rrarm` or `pip install -e .` in a checkout")  # fmt: skip
+    raise ScenarioError(
+        f"rrarm's shipped scenarios are missing from this installation (looked in {looked}); "
+        "reinstall it with `pip install rrarm` or `pip install -e .` in a checkout"
+    )
 
 
 def exercise_scenario_path(name: str) -> Path:

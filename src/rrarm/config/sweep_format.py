@@ -20,8 +20,23 @@ from ..kinds.keys import Key
 from ..kinds.controllers import CONTROLLERS
 from ..kinds.references import REFERENCES
 
-__all__ = ["IDENTIFY_KEYS", "IdentifySettings", "IDENTIFY_FRICTION", "VARIATION_KEYS", "WALL_VARIATION_KEYS", "GRID_KEYS", "GRID_KEY_NAMES", "SWEEP_KEYS", "MONTE_CARLO_KEYS", "RELATIVE_KEYS",
-           "UNIFORM_KEYS", "ARM_VARIATION_PARAMETERS", "GRIDDABLE_TYPES", "kind_grid_keys", "sweepable_keys"]
+__all__ = [
+    "IDENTIFY_KEYS",
+    "IdentifySettings",
+    "IDENTIFY_FRICTION",
+    "VARIATION_KEYS",
+    "WALL_VARIATION_KEYS",
+    "GRID_KEYS",
+    "GRID_KEY_NAMES",
+    "SWEEP_KEYS",
+    "MONTE_CARLO_KEYS",
+    "RELATIVE_KEYS",
+    "UNIFORM_KEYS",
+    "ARM_VARIATION_PARAMETERS",
+    "GRIDDABLE_TYPES",
+    "kind_grid_keys",
+    "sweepable_keys",
+]
 
 #: What a sweep may vary per run of the loop itself, with its doc and unit (the kinds' keys and ``model_<p>``,
 #: ``plant_<p>`` beside them).
@@ -62,8 +77,11 @@ def kind_grid_keys() -> tuple[Key, ...]:
     out = []
     for name, declared in owners.items():
         key = declared[0][0]
-        both = " (one value for both axes)" if key.type == "pair_or_number" else (
-            " (one value for every entry)" if key.type == "numbers_or_number" else "")  # fmt: skip
+        both = (
+            " (one value for both axes)"
+            if key.type == "pair_or_number"
+            else (" (one value for every entry)" if key.type == "numbers_or_number" else "")
+        )
         units = {k.unit for k, _ in declared}
         unit = key.unit if len(units) == 1 else ""  # e.g. kp: 1/s^2 for a linearizing law, N/m for a PD
         where = ", ".join(f"{owner}{f' [{k.unit}]' if not unit and k.unit else ''}" for k, owner in declared)
@@ -72,13 +90,21 @@ def kind_grid_keys() -> tuple[Key, ...]:
 
 
 #: [grid]: every key a sweep may vary, each a list of values.
-GRID_KEYS = (*(Key(name, "list_of_numbers", doc, unit, what="values") for name, (doc, unit) in VARIATION_KEYS.items()),
-             *(Key(name, "list_of_numbers", doc, unit, what="values")
-               for name, (doc, unit, _) in WALL_VARIATION_KEYS.items()),
-             *kind_grid_keys(),
-             *(Key(f"{w}_{p}", "list_of_numbers", f"relative error of the {'controller model' if w == 'model' else 'plant'}"
-                   f"'s {p} (0.2 = 20 % more)", what="values") for w in ("model", "plant")
-               for p in ARM_VARIATION_PARAMETERS))  # fmt: skip
+GRID_KEYS = (
+    *(Key(name, "list_of_numbers", doc, unit, what="values") for name, (doc, unit) in VARIATION_KEYS.items()),
+    *(Key(name, "list_of_numbers", doc, unit, what="values") for name, (doc, unit, _) in WALL_VARIATION_KEYS.items()),
+    *kind_grid_keys(),
+    *(
+        Key(
+            f"{w}_{p}",
+            "list_of_numbers",
+            f"relative error of the {'controller model' if w == 'model' else 'plant'}'s {p} (0.2 = 20 % more)",
+            what="values",
+        )
+        for w in ("model", "plant")
+        for p in ARM_VARIATION_PARAMETERS
+    ),
+)
 GRID_KEY_NAMES = tuple(k.name for k in GRID_KEYS)
 #: The sweep file's own keys.
 SWEEP_KEYS = (
@@ -88,27 +114,48 @@ SWEEP_KEYS = (
     Key("chunk_size", "integer", "runs per batch (and per Dask task)", default=2000, what="a whole number >= 1"),
     Key("grid", "table", "[grid]: every combination of the lists"),
     Key("monte_carlo", "table", "[monte_carlo]: seeded random draws"),
-    Key("identify", "table", "[identify]: identify the base parameters from each run's controller log (the base "
-                             "needs a controller rate): estimates, standard errors and z-scores per run"),
-)  # fmt: skip
+    Key(
+        "identify",
+        "table",
+        "[identify]: identify the base parameters from each run's controller log (the base "
+        "needs a controller rate): estimates, standard errors and z-scores per run",
+    ),
+)
 #: [monte_carlo].
 MONTE_CARLO_KEYS = (
     Key("draws", "integer", "number of runs", what="a whole number >= 1"),
     Key("seed", "integer", "seed of the draws", default=0, what="a whole number >= 0"),
-    Key("model_relative", "table", "[monte_carlo.model_relative]: p = x draws the model's p uniformly in "
-                                   "[1 - x, 1 + x] times nominal"),
+    Key(
+        "model_relative",
+        "table",
+        "[monte_carlo.model_relative]: p = x draws the model's p uniformly in [1 - x, 1 + x] times nominal",
+    ),
     Key("plant_relative", "table", "[monte_carlo.plant_relative]: the plant's parameters, the same way"),
-    Key("noise_seed_per_draw", "boolean", "draw i measures with noise seed (base seed + i)", default=False,
-        what="true or false"),
-    Key("uniform", "table", "[monte_carlo.uniform]: key = [low, high] draws a key of the base's kinds (or "
-                            "torque_limit, a noise deviation) uniformly in [low, high]"),
-)  # fmt: skip
+    Key(
+        "noise_seed_per_draw",
+        "boolean",
+        "draw i measures with noise seed (base seed + i)",
+        default=False,
+        what="true or false",
+    ),
+    Key(
+        "uniform",
+        "table",
+        "[monte_carlo.uniform]: key = [low, high] draws a key of the base's kinds (or "
+        "torque_limit, a noise deviation) uniformly in [low, high]",
+    ),
+)
 #: [monte_carlo.uniform]: the grid's keys but the relative errors, each as [low, high].
-UNIFORM_KEYS = tuple(Key(k.name, "pair", f"[low, high] of: {k.doc}", k.unit, what="[low, high]")
-                     for k in GRID_KEYS if not k.name.startswith(("model_", "plant_")) and k.name != "noise_seed")
+UNIFORM_KEYS = tuple(
+    Key(k.name, "pair", f"[low, high] of: {k.doc}", k.unit, what="[low, high]")
+    for k in GRID_KEYS
+    if not k.name.startswith(("model_", "plant_")) and k.name != "noise_seed"
+)
 #: [monte_carlo.model_relative] and [monte_carlo.plant_relative].
-RELATIVE_KEYS = tuple(Key(p, "number", f"half-width of the relative draw of {p}", what="a number in [0, 1)")
-                      for p in ARM_VARIATION_PARAMETERS)  # fmt: skip
+RELATIVE_KEYS = tuple(
+    Key(p, "number", f"half-width of the relative draw of {p}", what="a number in [0, 1)")
+    for p in ARM_VARIATION_PARAMETERS
+)
 
 
 # ---------------------------------------------------------------- [identify]: each run identified from its log
@@ -117,10 +164,16 @@ RELATIVE_KEYS = tuple(Key(p, "number", f"half-width of the relative draw of {p}"
 IDENTIFY_FRICTION = ("auto", *FRICTION_MODELS)
 #: The keys of ``[identify]``.
 IDENTIFY_KEYS = (
-    Key("friction", "string", "the friction model to fit (auto: the one the data support)", default="auto",
-        choices=IDENTIFY_FRICTION, what="the friction model"),
+    Key(
+        "friction",
+        "string",
+        "the friction model to fit (auto: the one the data support)",
+        default="auto",
+        choices=IDENTIFY_FRICTION,
+        what="the friction model",
+    ),
     Key("cutoff_hz", "number", "the low-pass filter's cut-off", "Hz", default=DEFAULT_CUTOFF_HZ, what="Hz, > 0"),
-)  # fmt: skip
+)
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,20 @@ from pathlib import Path
 from ..kinds.keys import KEY_TYPES, FieldError, Key
 
 # Key and FieldError are declared with the kinds (rrarm.kinds.keys) and read here; named here as before.
-__all__ = ["ConfigError", "FieldError", "Key", "KEY_TYPES", "VALUE_TYPES", "ValueType", "Table", "read_toml", "merged", "key_schema", "keys_schema", "SCHEMA_DIALECT"]
+__all__ = [
+    "ConfigError",
+    "FieldError",
+    "Key",
+    "KEY_TYPES",
+    "VALUE_TYPES",
+    "ValueType",
+    "Table",
+    "read_toml",
+    "merged",
+    "key_schema",
+    "keys_schema",
+    "SCHEMA_DIALECT",
+]
 
 #: The JSON Schema dialect of every schema rrarm writes.
 SCHEMA_DIALECT = "https://json-schema.org/draft/2020-12/schema"
@@ -129,8 +142,12 @@ class Table:
     def strings(self, key, what, choices):
         """A non-empty list of distinct strings, each one of ``choices``; a tuple."""
         value = self.take(key)
-        ok = (isinstance(value, list) and value and all(isinstance(v, str) and v in choices for v in value)
-              and len(set(value)) == len(value))  # fmt: skip
+        ok = (
+            isinstance(value, list)
+            and value
+            and all(isinstance(v, str) and v in choices for v in value)
+            and len(set(value)) == len(value)
+        )
         if not ok:
             self.fail(key, f"must be a list of distinct names from {', '.join(choices)} ({what}), got {value!r}")
         return tuple(value)
@@ -138,18 +155,24 @@ class Table:
     def names(self, key, what):
         """A list (possibly empty) of distinct Python identifiers, such as package names; a tuple."""
         value = self.take(key)
-        ok = (isinstance(value, list) and all(isinstance(v, str) and v.isidentifier() for v in value)
-              and len(set(value)) == len(value))  # fmt: skip
+        ok = (
+            isinstance(value, list)
+            and all(isinstance(v, str) and v.isidentifier() for v in value)
+            and len(set(value)) == len(value)
+        )
         if not ok:
-            self.fail(key, f"must be a list of distinct names ({what}), e.g. [\"rrarm\", \"pinocchio\"], got {value!r}")
+            self.fail(key, f'must be a list of distinct names ({what}), e.g. ["rrarm", "pinocchio"], got {value!r}')
         return tuple(value)
 
     def rows(self, key, what):
         """Two rows of equal length K >= 1, one per joint, of finite numbers."""
         value = self.take(key)
-        ok = (isinstance(value, list) and len(value) == 2
-              and all(isinstance(row, list) and len(row) == len(value[0]) and len(row) >= 1 for row in value)
-              and all(_is_number(v) for row in value for v in row))  # fmt: skip
+        ok = (
+            isinstance(value, list)
+            and len(value) == 2
+            and all(isinstance(row, list) and len(row) == len(value[0]) and len(row) >= 1 for row in value)
+            and all(_is_number(v) for row in value for v in row)
+        )
         if not ok:
             self.fail(key, f"must be two lists of the same length, one per joint ({what}), got {value!r}")
         return tuple(tuple(float(v) for v in row) for row in value)
@@ -248,30 +271,67 @@ class ValueType:
 
 
 #: Every value type, by the name a key declares: the reader and the schema come from the same row.
-VALUE_TYPES = {row.name: row for row in (
-    ValueType("number", lambda t, k, what: t.number(k.name, what), lambda k: dict(_NUMBER)),
-    ValueType("integer", lambda t, k, what: t.integer(k.name, what), lambda k: {"type": "integer"}),
-    ValueType("boolean", lambda t, k, what: t.boolean(k.name, what), lambda k: {"type": "boolean"}),
-    ValueType("string", lambda t, k, what: t.string(k.name, what, k.choices),
-              lambda k: {"type": "string", **({"enum": list(k.choices)} if k.choices else {})}),
-    ValueType("pair", lambda t, k, what: t.pair(k.name, what),
-              lambda k: {"type": "array", "items": _NUMBER, "minItems": 2, "maxItems": 2}),
-    ValueType("pair_or_number", lambda t, k, what: t.pair(k.name, what, scalar_ok=True), lambda k: _numbers_schema(2)),
-    ValueType("numbers_or_number", lambda t, k, what: t.numbers(k.name, what, k.length, scalar_ok=True),
-              lambda k: _numbers_schema(k.length)),
-    ValueType("list_of_numbers", lambda t, k, what: t.number_list(k.name, what),
-              lambda k: {"type": "array", "items": _NUMBER, "minItems": 1}),
-    ValueType("rows", lambda t, k, what: t.rows(k.name, what),
-              lambda k: {"type": "array", "minItems": 2, "maxItems": 2,
-                         "items": {"type": "array", "items": _NUMBER, "minItems": 1}}),
-    ValueType("strings", lambda t, k, what: t.strings(k.name, what, k.choices),
-              lambda k: {"type": "array", "items": {"type": "string", "enum": list(k.choices)}, "minItems": 1,
-                         "uniqueItems": True}),
-    ValueType("names", lambda t, k, what: t.names(k.name, what),
-              lambda k: {"type": "array", "items": {"type": "string", "pattern": "^[A-Za-z_][A-Za-z0-9_]*$"},
-                         "uniqueItems": True}),
-    ValueType("table", lambda t, k, what: t.table(k.name, what), lambda k: {"type": "object"}),
-)}  # fmt: skip
+VALUE_TYPES = {
+    row.name: row
+    for row in (
+        ValueType("number", lambda t, k, what: t.number(k.name, what), lambda k: dict(_NUMBER)),
+        ValueType("integer", lambda t, k, what: t.integer(k.name, what), lambda k: {"type": "integer"}),
+        ValueType("boolean", lambda t, k, what: t.boolean(k.name, what), lambda k: {"type": "boolean"}),
+        ValueType(
+            "string",
+            lambda t, k, what: t.string(k.name, what, k.choices),
+            lambda k: {"type": "string", **({"enum": list(k.choices)} if k.choices else {})},
+        ),
+        ValueType(
+            "pair",
+            lambda t, k, what: t.pair(k.name, what),
+            lambda k: {"type": "array", "items": _NUMBER, "minItems": 2, "maxItems": 2},
+        ),
+        ValueType(
+            "pair_or_number", lambda t, k, what: t.pair(k.name, what, scalar_ok=True), lambda k: _numbers_schema(2)
+        ),
+        ValueType(
+            "numbers_or_number",
+            lambda t, k, what: t.numbers(k.name, what, k.length, scalar_ok=True),
+            lambda k: _numbers_schema(k.length),
+        ),
+        ValueType(
+            "list_of_numbers",
+            lambda t, k, what: t.number_list(k.name, what),
+            lambda k: {"type": "array", "items": _NUMBER, "minItems": 1},
+        ),
+        ValueType(
+            "rows",
+            lambda t, k, what: t.rows(k.name, what),
+            lambda k: {
+                "type": "array",
+                "minItems": 2,
+                "maxItems": 2,
+                "items": {"type": "array", "items": _NUMBER, "minItems": 1},
+            },
+        ),
+        ValueType(
+            "strings",
+            lambda t, k, what: t.strings(k.name, what, k.choices),
+            lambda k: {
+                "type": "array",
+                "items": {"type": "string", "enum": list(k.choices)},
+                "minItems": 1,
+                "uniqueItems": True,
+            },
+        ),
+        ValueType(
+            "names",
+            lambda t, k, what: t.names(k.name, what),
+            lambda k: {
+                "type": "array",
+                "items": {"type": "string", "pattern": "^[A-Za-z_][A-Za-z0-9_]*$"},
+                "uniqueItems": True,
+            },
+        ),
+        ValueType("table", lambda t, k, what: t.table(k.name, what), lambda k: {"type": "object"}),
+    )
+}
 if set(VALUE_TYPES) != set(KEY_TYPES):  # a type a key may declare must be read and described here
     raise RuntimeError(f"the value types {sorted(VALUE_TYPES)} are not the keys' types {sorted(KEY_TYPES)}")
 

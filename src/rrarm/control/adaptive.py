@@ -47,8 +47,16 @@ from ..model.regressor import BASE_PARAMETERS, N_BASE, base_parameters, slotine_
 from .controllers import joint_reference, wrap_angle
 from .law import Law
 
-__all__ = ["AdaptiveController", "ADAPTIVE_SPACES", "DEFAULT_SLIDING_GAIN", "DEFAULT_ADAPTIVE_KD",
-           "DEFAULT_ADAPTATION_GAIN", "project_rate", "PROJECTION_MARGIN", "dissipation_integrand"]  # fmt: skip
+__all__ = [
+    "AdaptiveController",
+    "ADAPTIVE_SPACES",
+    "DEFAULT_SLIDING_GAIN",
+    "DEFAULT_ADAPTIVE_KD",
+    "DEFAULT_ADAPTATION_GAIN",
+    "project_rate",
+    "PROJECTION_MARGIN",
+    "dissipation_integrand",
+]
 
 #: The two constructions of the reference velocity.
 ADAPTIVE_SPACES = ("joint", "task")
@@ -115,7 +123,9 @@ def _positive(value, n, name, unit, *, zero_ok=False):
         gain = np.array([np.nan])
     if not np.all(np.isfinite(gain)) or np.any(gain < 0.0 if zero_ok else gain <= 0.0):
         bound = ">= 0 (0 freezes that parameter)" if zero_ok else "> 0"
-        raise ValueError(f"{name} must be one number or {n} finite numbers {bound} {unit}, got {value!r}".replace("  ", " "))
+        raise ValueError(
+            f"{name} must be one number or {n} finite numbers {bound} {unit}, got {value!r}".replace("  ", " ")
+        )
     return tuple(float(v) for v in gain)
 
 
@@ -171,8 +181,9 @@ class AdaptiveController(Law):
             raise ValueError(f"elbow must be 'up' or 'down', got {self.elbow!r}")
         object.__setattr__(self, "sliding_gain", _positive(self.sliding_gain, 2, "sliding_gain", "1/s"))
         object.__setattr__(self, "kd", _positive(self.kd, 2, "kd", "N m s/rad"))
-        object.__setattr__(self, "adaptation_gain", _positive(self.adaptation_gain, N_BASE, "adaptation_gain", "",
-                                                              zero_ok=True))  # fmt: skip
+        object.__setattr__(
+            self, "adaptation_gain", _positive(self.adaptation_gain, N_BASE, "adaptation_gain", "", zero_ok=True)
+        )
 
     #: Names of the controller's state, one per base parameter.
     has_state = True
@@ -284,8 +295,10 @@ class AdaptiveController(Law):
         return tau, raw, (project_rate(pi_hat, raw, np.asarray(self.adaptation_gain)) if self.projection else raw)
 
     def __call__(self, t, q, qd):
-        raise TypeError("an AdaptiveController has state (its estimates): call torque_and_rate(t, q, qd, pi_hat); "
-                        "rrarm.simulate integrates the estimates with the arm")  # fmt: skip
+        raise TypeError(
+            "an AdaptiveController has state (its estimates): call torque_and_rate(t, q, qd, pi_hat); "
+            "rrarm.simulate integrates the estimates with the arm"
+        )
 
 
 def _frozen_error(plant, controller) -> np.ndarray:
@@ -312,8 +325,10 @@ def dissipation_integrand(plant, controller):
         friction = plant.friction_torque(qrd) - plant.friction_torque(qd)
         power = sigma @ (kd * sigma) + sigma @ friction + sigma @ (tau - tau_demand)
         if frozen:
-            power += sigma @ (slotine_li_regressor(q, qd, qrd, qrdd, coulomb_velocity=controller.arm_hat.coulomb_velocity)
-                              @ frozen_error)  # fmt: skip
+            power += sigma @ (
+                slotine_li_regressor(q, qd, qrd, qrdd, coulomb_velocity=controller.arm_hat.coulomb_velocity)
+                @ frozen_error
+            )
         if controller.projection:
             # What the projection took from the rate: pi_err' Gamma^-1 (raw - projected) leaves V with it.
             _, raw, projected = controller.torque_and_rates(t, q, qd, y[4:])

@@ -149,7 +149,7 @@ def positive_diagonal(value, name, unit):
 
 
 def forced_premise(arm_hat: RRArm, plant: RRArm, space: str) -> str:
-    """"" where the forced error equation holds for a law with model ``arm_hat`` on ``plant``, else why not.
+    """ "" where the forced error equation holds for a law with model ``arm_hat`` on ``plant``, else why not.
 
     In task space the law's J and p are its model's: with other link lengths than the plant's they are not the
     plant's, and the equation (written with the plant's J) does not describe the run.
@@ -257,8 +257,14 @@ class OperationalSpaceController(Law):
             return None
         p_ref, pd_ref, _ = self.reference(0.0)
         q0, qd0 = np.asarray(q0, dtype=float), np.asarray(qd0, dtype=float)
-        return ForcedErrorCompanion(plant, self, "task", np.asarray(p_ref) - plant.tip_position(q0),
-                                    np.asarray(pd_ref) - plant.tip_velocity(q0, qd0), torque_limit)  # fmt: skip
+        return ForcedErrorCompanion(
+            plant,
+            self,
+            "task",
+            np.asarray(p_ref) - plant.tip_position(q0),
+            np.asarray(pd_ref) - plant.tip_velocity(q0, qd0),
+            torque_limit,
+        )
 
     def commanded_acceleration(self, t, q, qd):
         """The resolved joint acceleration v that feedback linearization imposes.
@@ -372,8 +378,9 @@ class JointComputedTorqueController(Law):
             return None
         q_ref, qd_ref, _ = self.joint_reference(0.0)
         q0, qd0 = np.asarray(q0, dtype=float), np.asarray(qd0, dtype=float)
-        return ForcedErrorCompanion(plant, self, "joint", wrap_angle(np.asarray(q_ref) - q0),
-                                    np.asarray(qd_ref) - qd0, torque_limit)  # fmt: skip
+        return ForcedErrorCompanion(
+            plant, self, "joint", wrap_angle(np.asarray(q_ref) - q0), np.asarray(qd_ref) - qd0, torque_limit
+        )
 
     def joint_reference(self, t):
         """The joint reference the law tracks, from the task reference by inverse kinematics of its model.
@@ -435,7 +442,9 @@ class OperationalSpacePDController(Law):
         p_ref, pd_ref, _ = self.reference(t)
         q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
         jac = arm.jacobian(q)
-        force = np.asarray(self.kp) * (p_ref - arm.tip_position(q)) + np.asarray(self.kd) * (pd_ref - matvec_2x2(jac, qd))
+        force = np.asarray(self.kp) * (p_ref - arm.tip_position(q)) + np.asarray(self.kd) * (
+            pd_ref - matvec_2x2(jac, qd)
+        )
         return arm.gravity_torque(q) + matvec_2x2(np.swapaxes(jac, -1, -2), force)
 
 
@@ -473,5 +482,8 @@ class JointPDController(Law):
         """Joint torques [N m], shape (..., 2), for measured q [rad], qd [rad/s]."""
         q_ref, qd_ref, _ = joint_reference(self.arm_hat, self.reference, t, elbow=self.elbow)
         q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
-        return (self.arm_hat.gravity_torque(q) + np.asarray(self.kp) * wrap_angle(q_ref - q)
-                + np.asarray(self.kd) * (qd_ref - qd))  # fmt: skip
+        return (
+            self.arm_hat.gravity_torque(q)
+            + np.asarray(self.kp) * wrap_angle(q_ref - q)
+            + np.asarray(self.kd) * (qd_ref - qd)
+        )

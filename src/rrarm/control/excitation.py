@@ -172,8 +172,8 @@ class ExcitationDesign:
 def _coefficients(x, k):
     """(offset, a, b) from the free variables; a_i1 and b_i1 make q'(0) = 0 and q''(0) = 0."""
     offset = x[:2]
-    a_rest = x[2:2 + 2 * (k - 1)].reshape(2, k - 1)
-    b_rest = x[2 + 2 * (k - 1):].reshape(2, k - 1)
+    a_rest = x[2 : 2 + 2 * (k - 1)].reshape(2, k - 1)
+    b_rest = x[2 + 2 * (k - 1) :].reshape(2, k - 1)
     orders = np.arange(2, k + 1)
     a = np.column_stack([-a_rest.sum(axis=1), a_rest])
     b = np.column_stack([-(b_rest * orders).sum(axis=1), b_rest])
@@ -184,9 +184,20 @@ def _coefficients(x, k):
 SECONDS_PER_START = 3.6
 
 
-def design_excitation(arm: RRArm, *, period: float = 10.0, harmonics: int = 5, torque_limit=20.0,
-                      rate_limit: float = 2.0, min_abs_sin_q2: float = 0.3, n_samples: int = 256, starts: int = 8,
-                      seed: int = 0, max_iterations: int = 300, progress=None) -> ExcitationDesign:  # fmt: skip
+def design_excitation(
+    arm: RRArm,
+    *,
+    period: float = 10.0,
+    harmonics: int = 5,
+    torque_limit=20.0,
+    rate_limit: float = 2.0,
+    min_abs_sin_q2: float = 0.3,
+    n_samples: int = 256,
+    starts: int = 8,
+    seed: int = 0,
+    max_iterations: int = 300,
+    progress=None,
+) -> ExcitationDesign:
     """Fourier coefficients that make the regressor well conditioned, within the arm's limits.
 
     Minimises log cond(Y) over one period with quadratic penalties on leaving
@@ -246,11 +257,14 @@ def design_excitation(arm: RRArm, *, period: float = 10.0, harmonics: int = 5, t
         return FourierExcitation(arm.l1, arm.l2, period, offset, a, b, rate_limit)
 
     def violations(q, qd, tau):
-        return np.concatenate([
-            np.maximum(q2_low - q[:, 1], 0.0), np.maximum(q[:, 1] - q2_high, 0.0),
-            (np.maximum(np.abs(tau) - limit, 0.0) / limit).ravel(),
-            np.maximum(np.abs(qd) - rate_limit, 0.0).ravel() / rate_limit,
-        ])  # fmt: skip
+        return np.concatenate(
+            [
+                np.maximum(q2_low - q[:, 1], 0.0),
+                np.maximum(q[:, 1] - q2_high, 0.0),
+                (np.maximum(np.abs(tau) - limit, 0.0) / limit).ravel(),
+                np.maximum(np.abs(qd) - rate_limit, 0.0).ravel() / rate_limit,
+            ]
+        )
 
     def cost(x):
         q, qd, qdd = trajectory(x).joint(t)
@@ -264,8 +278,9 @@ def design_excitation(arm: RRArm, *, period: float = 10.0, harmonics: int = 5, t
     for done in range(starts):
         if progress is not None:
             progress(done, starts)
-        x0 = np.concatenate([[rng.uniform(-1.0, 1.0), 0.5 * (q2_low + q2_high)],
-                             rng.normal(0.0, 0.2 * rate_limit / k, 4 * (k - 1))])  # fmt: skip
+        x0 = np.concatenate(
+            [[rng.uniform(-1.0, 1.0), 0.5 * (q2_low + q2_high)], rng.normal(0.0, 0.2 * rate_limit / k, 4 * (k - 1))]
+        )
         best_start = min(best_start, math.exp(min(cost(x0), 700.0)))
         found = minimize(cost, x0, method="L-BFGS-B", options={"maxiter": max_iterations})
         q, qd, qdd = trajectory(found.x).joint(t)
@@ -275,8 +290,10 @@ def design_excitation(arm: RRArm, *, period: float = 10.0, harmonics: int = 5, t
     if progress is not None:
         progress(starts, starts)
     if best is None:
-        raise ValueError(f"no excitation met the limits (|sin q2| >= {min_abs_sin_q2}, |tau| <= {list(limit)} N m, "
-                         f"|q'| <= {rate_limit} rad/s) from {starts} starts; loosen a limit or add starts")  # fmt: skip
+        raise ValueError(
+            f"no excitation met the limits (|sin q2| >= {min_abs_sin_q2}, |tau| <= {list(limit)} N m, "
+            f"|q'| <= {rate_limit} rad/s) from {starts} starts; loosen a limit or add starts"
+        )
     excitation = trajectory(best.x)
     q, qd, qdd = excitation.joint(t)
     tau = arm.inverse_dynamics(q, qd, qdd)

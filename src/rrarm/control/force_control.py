@@ -14,7 +14,7 @@ import numpy as np
 
 from ..model.arm import RRArm
 from ..model.linalg2 import solve_2x2
-from .controllers import (_check_model_and_reference)  # fmt: skip
+from .controllers import _check_model_and_reference
 from .force_sensing import ForceSensing
 
 __all__ = ["ForceController", "force_loop_routh", "force_loop_polynomial", "INNER_LOOPS"]
@@ -52,8 +52,16 @@ def force_loop_routh(md: float, kd: float, kf: float, ki: float, stiffness: floa
     return kd * (1.0 + kf * stiffness), md * ki * stiffness
 
 
-def force_loop_polynomial(md: float, kd: float, kp: float, kf: float, ki: float, stiffness: float, damping: float,
-                          inner_loop: str = "position") -> np.ndarray:
+def force_loop_polynomial(
+    md: float,
+    kd: float,
+    kp: float,
+    kf: float,
+    ki: float,
+    stiffness: float,
+    damping: float,
+    inner_loop: str = "position",
+) -> np.ndarray:
     """The force loop's characteristic polynomial along the normal on a Kelvin-Voigt wall, highest power first.
 
     With the penetration xi, the wall's force f = k xi + c xi' and e_f = f_d - f, the inner position loop gives
@@ -145,12 +153,19 @@ class ForceController(ForceSensing):
         if not (np.all(np.isfinite(normal)) and length > 0.0):
             raise ValueError(f"normal must be a non-zero direction, got {self.normal!r}")
         object.__setattr__(self, "normal", tuple(float(v) for v in normal / length))
-        for name, unit, strict in (("md", "kg", True), ("kd", "N s/m", True), ("kp", "N/m", True),
-                                   ("kf", "m/N", False), ("ki", "m/(N s)", False), ("force", "N", False)):
+        for name, unit, strict in (
+            ("md", "kg", True),
+            ("kd", "N s/m", True),
+            ("kp", "N/m", True),
+            ("kf", "m/N", False),
+            ("ki", "m/(N s)", False),
+            ("force", "N", False),
+        ):
             value = float(getattr(self, name))
             if not (np.isfinite(value) and (value > 0.0 if strict else value >= 0.0)):
-                raise ValueError(f"{name} must be a finite number {'>' if strict else '>='} 0 {unit}, "
-                                 f"got {getattr(self, name)!r}")  # fmt: skip
+                raise ValueError(
+                    f"{name} must be a finite number {'>' if strict else '>='} 0 {unit}, got {getattr(self, name)!r}"
+                )
             object.__setattr__(self, name, value)
         if self.inner_loop not in INNER_LOOPS:
             raise ValueError(f"inner_loop must be one of {', '.join(INNER_LOOPS)}, got {self.inner_loop!r}")
@@ -245,8 +260,11 @@ class ForceController(ForceSensing):
         float
             [1/s], < 0 where the force error decays: its envelope's rate.
         """
-        roots = np.roots(force_loop_polynomial(self.md, self.kd, self.kp, self.kf, self.ki, wall.stiffness,
-                                               wall.damping, self.inner_loop))  # fmt: skip
+        roots = np.roots(
+            force_loop_polynomial(
+                self.md, self.kd, self.kp, self.kf, self.ki, wall.stiffness, wall.damping, self.inner_loop
+            )
+        )
         return float(np.max(roots.real))
 
     def steady_state(self, wall) -> tuple[np.ndarray, float]:

@@ -72,22 +72,35 @@ class ForcedErrorCompanion:
         if self.space == "task":
             p_ref, pd_ref, pdd_ref = c.reference(t)
             jac = model.jacobian(q)
-            a = (pdd_ref + kd * (pd_ref - matvec_2x2(jac, qd)) + kp * (p_ref - model.tip_position(q))
-                 - matvec_2x2(model.jacobian_dot(q, qd), qd))  # fmt: skip
+            a = (
+                pdd_ref
+                + kd * (pd_ref - matvec_2x2(jac, qd))
+                + kp * (p_ref - model.tip_position(q))
+                - matvec_2x2(model.jacobian_dot(q, qd), qd)
+            )
             policy = c.policy
-            y = solve_2x2(jac, a) if policy.stops else damped_inverse_apply(
-                jac, a, policy.damping_squared(smallest_singular_value(jac)))  # fmt: skip
+            y = (
+                solve_2x2(jac, a)
+                if policy.stops
+                else damped_inverse_apply(jac, a, policy.damping_squared(smallest_singular_value(jac)))
+            )
             residual = a - matvec_2x2(jac, y)
         else:
             q_ref, qd_ref, qdd_ref = c.joint_reference(t)
             y = qdd_ref + kd * (qd_ref - qd) + kp * wrap_angle(q_ref - q)
             residual = np.zeros(2)
         demand = model.inverse_dynamics(q, qd, y)
-        saturation = demand - np.clip(demand, -self.torque_limit, self.torque_limit) if self.torque_limit is not None \
-            else 0.0  # fmt: skip
-        mismatch = (matvec_2x2(plant.mass_matrix(q) - model.mass_matrix(q), y)
-                    + plant.bias_torque(q, qd) + plant.friction_torque(qd)
-                    - model.bias_torque(q, qd) - model.friction_torque(qd) + saturation)  # fmt: skip
+        saturation = (
+            demand - np.clip(demand, -self.torque_limit, self.torque_limit) if self.torque_limit is not None else 0.0
+        )
+        mismatch = (
+            matvec_2x2(plant.mass_matrix(q) - model.mass_matrix(q), y)
+            + plant.bias_torque(q, qd)
+            + plant.friction_torque(qd)
+            - model.bias_torque(q, qd)
+            - model.friction_torque(qd)
+            + saturation
+        )
         joint = solve_2x2(plant.mass_matrix(q), mismatch)
         return residual + (matvec_2x2(plant.jacobian(q), joint) if self.space == "task" else joint)
 

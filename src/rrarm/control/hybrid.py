@@ -16,7 +16,7 @@ import numpy as np
 
 from ..model.arm import RRArm
 from ..model.linalg2 import solve_2x2
-from .controllers import (_check_model_and_reference, gains_from_natural_frequency)  # fmt: skip
+from .controllers import _check_model_and_reference, gains_from_natural_frequency
 from .force_sensing import ForceSensing
 
 __all__ = ["HybridController"]
@@ -89,12 +89,19 @@ class HybridController(ForceSensing):
         if not (np.all(np.isfinite(normal)) and length > 0.0):
             raise ValueError(f"normal must be a non-zero direction, got {self.normal!r}")
         object.__setattr__(self, "normal", tuple(float(v) for v in normal / length))
-        for name, unit, strict in (("force", "N", False), ("wn", "rad/s", True), ("zeta", "", True),
-                                   ("force_wn", "rad/s", True), ("force_zeta", "", True)):
+        for name, unit, strict in (
+            ("force", "N", False),
+            ("wn", "rad/s", True),
+            ("zeta", "", True),
+            ("force_wn", "rad/s", True),
+            ("force_zeta", "", True),
+        ):
             value = float(getattr(self, name))
             if not (np.isfinite(value) and (value > 0.0 if strict else value >= 0.0)):
-                raise ValueError(f"{name} must be a finite number {'>' if strict else '>='} 0"
-                                 f"{' ' + unit if unit else ''}, got {getattr(self, name)!r}")
+                raise ValueError(
+                    f"{name} must be a finite number {'>' if strict else '>='} 0"
+                    f"{' ' + unit if unit else ''}, got {getattr(self, name)!r}"
+                )
             object.__setattr__(self, name, value)
         if self.phase not in (None, "motion", "force"):
             raise ValueError(f"phase must be None, 'motion' or 'force', got {self.phase!r}")
@@ -191,8 +198,12 @@ class HybridController(ForceSensing):
             return float(self.reference_gap(np.asarray(self.reference(s)[0], dtype=float)))
 
         eps = float(np.finfo(float).eps)
-        times = [brentq(gap_at, grid[i], grid[i + 1], xtol=4 * eps, rtol=4 * eps) if gap[i] * gap[i + 1] < 0.0
-                 else grid[i + 1] for i in changes]  # fmt: skip
+        times = [
+            brentq(gap_at, grid[i], grid[i + 1], xtol=4 * eps, rtol=4 * eps)
+            if gap[i] * gap[i + 1] < 0.0
+            else grid[i + 1]
+            for i in changes
+        ]
         return np.array([t for t in times if 0.0 < t < duration])
 
     def segments(self, duration: float) -> list[tuple[float, float, "HybridController"]]:

@@ -26,15 +26,28 @@ import numpy as np
 
 from ..model.arm import RRArm
 from ..model.linalg2 import solve_2x2
-from .controllers import (OperationalSpacePDController, _check_model_and_reference, gains_from_natural_frequency,
-                          positive_diagonal)  # fmt: skip
+from .controllers import (
+    OperationalSpacePDController,
+    _check_model_and_reference,
+    gains_from_natural_frequency,
+    positive_diagonal,
+)
 from .force_control import INNER_LOOPS, ForceController, force_loop_polynomial, force_loop_routh
 from .force_sensing import ForceSensing
 from .hybrid import HybridController
 
 # The force and hybrid laws are named here too: every interaction law imports from one place.
-__all__ = ["ComplianceController", "ImpedanceController", "AdmittanceController", "ForceController", "HybridController",
-           "force_loop_routh", "force_loop_polynomial", "INNER_LOOPS", "ForceSensing"]  # fmt: skip
+__all__ = [
+    "ComplianceController",
+    "ImpedanceController",
+    "AdmittanceController",
+    "ForceController",
+    "HybridController",
+    "force_loop_routh",
+    "force_loop_polynomial",
+    "INNER_LOOPS",
+    "ForceSensing",
+]
 
 
 @dataclass(frozen=True)
@@ -184,8 +197,9 @@ class AdmittanceController(ForceSensing):
         for name, unit in (("wn", "rad/s"), ("zeta", "")):
             value = float(getattr(self, name))
             if not (np.isfinite(value) and value > 0.0):
-                raise ValueError(f"{name} must be a finite number > 0{' ' + unit if unit else ''}, "
-                                 f"got {getattr(self, name)!r}")  # fmt: skip
+                raise ValueError(
+                    f"{name} must be a finite number > 0{' ' + unit if unit else ''}, got {getattr(self, name)!r}"
+                )
             object.__setattr__(self, name, value)
 
     @property

@@ -244,8 +244,11 @@ class Ellipse:
         th = w * np.asarray(t, dtype=float) + self.phase
         a, b = self.semi_axes
         cr, sr = math.cos(self.rotation), math.sin(self.rotation)
-        local = [(a * np.cos(th), b * np.sin(th)), (-a * w * np.sin(th), b * w * np.cos(th)),
-                 (-a * w * w * np.cos(th), -b * w * w * np.sin(th))]  # fmt: skip
+        local = [
+            (a * np.cos(th), b * np.sin(th)),
+            (-a * w * np.sin(th), b * w * np.cos(th)),
+            (-a * w * w * np.cos(th), -b * w * w * np.sin(th)),
+        ]
         out = [pack2(cr * u - sr * v, sr * u + cr * v) for u, v in local]
         out[0] = out[0] + np.asarray(self.center)
         return tuple(out)

@@ -37,8 +37,13 @@ from ..model.linalg2 import matvec_2x2, solve_2x2
 from .controllers import positive_diagonal
 from .law import Law
 
-__all__ = ["SlidingModeController", "DEFAULT_SLIDING_MODE_GAIN", "DEFAULT_DISTURBANCE_BOUND", "DEFAULT_REACHING_RATE",
-           "DEFAULT_BOUNDARY_LAYER"]  # fmt: skip
+__all__ = [
+    "SlidingModeController",
+    "DEFAULT_SLIDING_MODE_GAIN",
+    "DEFAULT_DISTURBANCE_BOUND",
+    "DEFAULT_REACHING_RATE",
+    "DEFAULT_BOUNDARY_LAYER",
+]
 
 #: Lambda [1/s]: on the surface s = 0 the error decays as exp(-Lambda t), a time constant of 0.1 s.
 DEFAULT_SLIDING_MODE_GAIN = (10.0, 10.0)
@@ -92,8 +97,12 @@ class SlidingModeController(Law):
             raise TypeError(f"arm_hat must be an RRArm, got {type(self.arm_hat).__name__}")
         if not callable(self.reference):
             raise TypeError("reference must be callable as reference(t) -> (p_ref, pd_ref, pdd_ref)")
-        for name, unit in (("sliding_gain", "1/s"), ("disturbance_bound", "m/s^2"), ("reaching_rate", "m/s^2"),
-                           ("boundary_layer", "m/s")):  # fmt: skip
+        for name, unit in (
+            ("sliding_gain", "1/s"),
+            ("disturbance_bound", "m/s^2"),
+            ("reaching_rate", "m/s^2"),
+            ("boundary_layer", "m/s"),
+        ):
             object.__setattr__(self, name, positive_diagonal(getattr(self, name), name, unit))
 
     @property

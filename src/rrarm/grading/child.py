@@ -52,9 +52,11 @@ def _circle(spec):
 
     def reference(t):
         a = w * t + phase
-        return (np.array([cx + r * math.cos(a), cy + r * math.sin(a)]),
-                np.array([-r * w * math.sin(a), r * w * math.cos(a)]),
-                np.array([-r * w * w * math.cos(a), -r * w * w * math.sin(a)]))
+        return (
+            np.array([cx + r * math.cos(a), cy + r * math.sin(a)]),
+            np.array([-r * w * math.sin(a), r * w * math.cos(a)]),
+            np.array([-r * w * w * math.cos(a), -r * w * w * math.sin(a)]),
+        )
 
     return reference
 
@@ -133,7 +135,9 @@ def _landlock(read_paths, write_paths):
     libc.syscall.restype = ctypes.c_long
     abi = libc.syscall(_SYS_LANDLOCK_CREATE_RULESET, None, ctypes.c_size_t(0), ctypes.c_uint32(1))
     if abi < 1:
-        return f"this kernel has no Landlock ({os.strerror(ctypes.get_errno())}): files outside the folder stay readable"
+        return (
+            f"this kernel has no Landlock ({os.strerror(ctypes.get_errno())}): files outside the folder stay readable"
+        )
     fs = _FS_RIGHTS[min(abi, 5)]
 
     class Ruleset(ctypes.Structure):
@@ -158,7 +162,9 @@ def _landlock(read_paths, write_paths):
                 continue  # a path this machine does not have
             allowed = rights & (fs if os.path.isdir(path) else file_rights)
             rule = PathBeneath(allowed, fd)
-            libc.syscall(_SYS_LANDLOCK_ADD_RULE, ctypes.c_int(ruleset), ctypes.c_int(1), ctypes.byref(rule), ctypes.c_uint32(0))
+            libc.syscall(
+                _SYS_LANDLOCK_ADD_RULE, ctypes.c_int(ruleset), ctypes.c_int(1), ctypes.byref(rule), ctypes.c_uint32(0)
+            )
             os.close(fd)
     libc.prctl(_PR_SET_NO_NEW_PRIVS, 1, 0, 0, 0)
     if libc.syscall(_SYS_LANDLOCK_RESTRICT_SELF, ctypes.c_int(ruleset), ctypes.c_uint32(0)) != 0:
@@ -180,8 +186,14 @@ def _seccomp():
     # x86_64 system call numbers: socket 41, execve 59, ptrace 101, process_vm_readv/writev 310/311,
     # execveat 322, io_uring_setup 425.
     refused = {41: _NO_NETWORK_ERRNO, 59: _EPERM, 101: _EPERM, 310: _EPERM, 311: _EPERM, 322: _EPERM, 425: _EPERM}
-    program = [(ld_w_abs, 0, 0, 4), (jeq_k, 1, 0, 0xC000003E), (ret_k, 0, 0, errno | _EPERM),  # another ABI: nothing
-               (ld_w_abs, 0, 0, 0), (jge_k, 0, 1, 0x40000000), (ret_k, 0, 0, errno | _EPERM)]  # x32 calls: nothing
+    program = [
+        (ld_w_abs, 0, 0, 4),
+        (jeq_k, 1, 0, 0xC000003E),
+        (ret_k, 0, 0, errno | _EPERM),  # another ABI: nothing
+        (ld_w_abs, 0, 0, 0),
+        (jge_k, 0, 1, 0x40000000),
+        (ret_k, 0, 0, errno | _EPERM),
+    ]  # x32 calls: nothing
     for number, code in refused.items():
         program += [(jeq_k, 0, 1, number), (ret_k, 0, 0, errno | code)]
     program.append((ret_k, 0, 0, allow))
@@ -206,9 +218,22 @@ def _confine():
     import site
     import sysconfig
 
-    reads = {sys.prefix, sys.base_prefix, sys.exec_prefix, os.path.dirname(os.path.realpath(sys.executable)),
-             *sysconfig.get_paths().values(), *site.getsitepackages(), *(p for p in sys.path if p),
-             "/usr", "/lib", "/lib64", "/etc/ld.so.cache", "/etc/localtime", "/dev/null", "/dev/urandom"}  # fmt: skip
+    reads = {
+        sys.prefix,
+        sys.base_prefix,
+        sys.exec_prefix,
+        os.path.dirname(os.path.realpath(sys.executable)),
+        *sysconfig.get_paths().values(),
+        *site.getsitepackages(),
+        *(p for p in sys.path if p),
+        "/usr",
+        "/lib",
+        "/lib64",
+        "/etc/ld.so.cache",
+        "/etc/localtime",
+        "/dev/null",
+        "/dev/urandom",
+    }
     reads = {os.path.realpath(p) for p in reads}
     writes = {os.getcwd(), "/dev/null"}
     return [why for why in (_landlock(sorted(reads), sorted(writes)), _seccomp()) if why]
@@ -221,8 +246,10 @@ def _refusal(exc):
     if isinstance(exc, PermissionError) and exc.errno == _EPERM and exc.filename is not None:
         return f"starting programs is not allowed while grading (it tried {exc.filename})"
     if isinstance(exc, PermissionError) and exc.filename is not None:
-        return (f"opening {exc.filename} is not allowed while grading (a submission may read the Python installation "
-                "and read or write its own folder only)")  # fmt: skip
+        return (
+            f"opening {exc.filename} is not allowed while grading (a submission may read the Python installation "
+            "and read or write its own folder only)"
+        )
     if isinstance(exc, PermissionError) and exc.errno == _EPERM:
         return "acting on other processes (signals, tracing) is not allowed while grading"
     return None
@@ -302,8 +329,14 @@ def main():
                 return
             first = next((line.strip() for line in source.splitlines() if line.strip()), "")
             skipped.append({"cell": cell, "first_line": first[:80], "error": error[:300]})
-    send({"loaded": True, "names": sorted(k for k, v in namespace.items() if callable(v)), "skipped_cells": skipped,
-          "unconfined": unconfined})
+    send(
+        {
+            "loaded": True,
+            "names": sorted(k for k, v in namespace.items() if callable(v)),
+            "skipped_cells": skipped,
+            "unconfined": unconfined,
+        }
+    )
     import numpy as np
 
     for line in iter(incoming.readline, b""):

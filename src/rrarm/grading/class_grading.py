@@ -26,8 +26,15 @@ from .catalogue import MISTAKES, PARTS
 from .config import GradingConfig
 from ..studies.parallel import run_each
 
-__all__ = ["Submission", "find_submissions", "grade_class", "class_summary", "CONFIG_NAME", "CLASS_FILES",
-           "SECONDS_PER_SUBMISSION"]
+__all__ = [
+    "Submission",
+    "find_submissions",
+    "grade_class",
+    "class_summary",
+    "CONFIG_NAME",
+    "CLASS_FILES",
+    "SECONDS_PER_SUBMISSION",
+]
 
 #: The teacher's grading file, looked for beside a submission or in the class folder.
 CONFIG_NAME = "grading.toml"
@@ -73,8 +80,11 @@ def _defined_parts(path: Path) -> int:
 
 def _student_file(folder: Path) -> tuple[Path | None, str]:
     """The submission in one student's folder, or (None, why)."""
-    candidates = sorted(p for p in folder.rglob("*") if _is_submission_file(p)
-                        and not (set(p.relative_to(folder).parts[:-1]) & _SKIPPED))  # fmt: skip
+    candidates = sorted(
+        p
+        for p in folder.rglob("*")
+        if _is_submission_file(p) and not (set(p.relative_to(folder).parts[:-1]) & _SKIPPED)
+    )
     if not candidates:
         return None, "no .py or .ipynb file in the folder"
     if len(candidates) == 1:
@@ -83,7 +93,10 @@ def _student_file(folder: Path) -> tuple[Path | None, str]:
     best = max(counts.values())
     chosen = [p for p, n in counts.items() if n == best]
     if best == 0:
-        return None, f"none of its {len(candidates)} files defines the exercise's functions ({', '.join(PARTS[:2])}, ...)"
+        return (
+            None,
+            f"none of its {len(candidates)} files defines the exercise's functions ({', '.join(PARTS[:2])}, ...)",
+        )
     if len(chosen) > 1:
         named = [p for p in chosen if p.stem in ("submission", "solution")]
         if len(named) == 1:
@@ -116,8 +129,12 @@ def find_submissions(paths) -> list[Submission]:
             for entry in sorted(given.iterdir(), key=lambda p: p.name.lower()):
                 if _is_submission_file(entry):
                     found.append(Submission(entry.stem, entry))
-                elif entry.is_dir() and entry.name not in _SKIPPED and not entry.name.startswith(".") \
-                        and not _is_grading_output(entry):  # fmt: skip
+                elif (
+                    entry.is_dir()
+                    and entry.name not in _SKIPPED
+                    and not entry.name.startswith(".")
+                    and not _is_grading_output(entry)
+                ):
                     found.append(Submission(entry.name, *_student_file(entry)))
         else:
             raise SubmissionError(f"{given}: no such file or folder")
@@ -153,7 +170,9 @@ def _grade_one(submission: Submission, config: GradingConfig) -> GradeReport:
         return unread_report(str(submission.path), config.seed, config, str(exc))
 
 
-def grade_class(submissions, config: GradingConfig, *, workers: int = 1, client=None, progress=None) -> list[GradeReport]:
+def grade_class(
+    submissions, config: GradingConfig, *, workers: int = 1, client=None, progress=None
+) -> list[GradeReport]:
     """Grade every submission with one seed; reports in the order of ``submissions``.
 
     Parameters
@@ -191,8 +210,16 @@ def class_summary(submissions, reports) -> dict:
         for test in report.tests:
             for mistake in test.mistakes:
                 seen.setdefault((test.part, mistake), []).append(submission.name)
-    mistakes = [{"name": name, "part": part, "description": described.get((part, name), name), "count": len(names),
-                 "submissions": names} for (part, name), names in seen.items()]  # fmt: skip
+    mistakes = [
+        {
+            "name": name,
+            "part": part,
+            "description": described.get((part, name), name),
+            "count": len(names),
+            "submissions": names,
+        }
+        for (part, name), names in seen.items()
+    ]
     mistakes.sort(key=lambda m: (-m["count"], m["part"], m["name"]))
     scores = [r.score for r in reports]
     tests: dict = {}
@@ -202,14 +229,17 @@ def class_summary(submissions, reports) -> dict:
             tests[test.name] = (passed + test.passed, graded + 1)
     max_score = max((r.max_score for r in reports), default=0.0)
     return {
-        "submissions": len(reports), "max_score": max_score, "scores": dict(zip((s.name for s in submissions), scores)),
-        "mean": float(np.mean(scores)) if scores else 0.0, "median": float(np.median(scores)) if scores else 0.0,
+        "submissions": len(reports),
+        "max_score": max_score,
+        "scores": dict(zip((s.name for s in submissions), scores)),
+        "mean": float(np.mean(scores)) if scores else 0.0,
+        "median": float(np.median(scores)) if scores else 0.0,
         "full_marks": sum(r.score == r.max_score for r in reports),
         "tests": {name: {"passed": p, "graded": g} for name, (p, g) in tests.items()},
         "mistakes": mistakes,
         "not_graded": {s.name: r.notes[0] for s, r in zip(submissions, reports) if _unread(r)},
         "seed": reports[0].seed if reports else None,
-    }  # fmt: skip
+    }
 
 
 def _unread(report: GradeReport) -> bool:

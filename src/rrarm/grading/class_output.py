@@ -41,15 +41,23 @@ def write_class(submissions, reports, out_dir, config: GradingConfig) -> dict:
             writer.writerow(["submission", "score", "max_score", *names])
             for submission, report in zip(submissions, reports):
                 scores = {t.name: t.score for t in report.tests}
-                writer.writerow([submission.name, f"{report.score:g}", f"{report.max_score:g}",
-                                 *(f"{scores[n]:g}" if n in scores else "" for n in names)])  # fmt: skip
+                writer.writerow(
+                    [
+                        submission.name,
+                        f"{report.score:g}",
+                        f"{report.max_score:g}",
+                        *(f"{scores[n]:g}" if n in scores else "" for n in names),
+                    ]
+                )
         for submission, report in zip(submissions, reports):
             own = folder / submission.name
             own.mkdir()
             document = report_json(report)
             document["file"] = str(submission.path) if submission.path else None
             (own / "result.json").write_text(json.dumps(document, indent=2) + "\n", encoding="utf-8")
-            (own / "results.json").write_text(json.dumps(gradescope_json(report, config), indent=2) + "\n", encoding="utf-8")
+            (own / "results.json").write_text(
+                json.dumps(gradescope_json(report, config), indent=2) + "\n", encoding="utf-8"
+            )
             (own / "feedback.md").write_text(feedback_markdown(report, config), encoding="utf-8")
         (folder / "class_summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
         figure = plot_class_summary(summary)

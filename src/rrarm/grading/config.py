@@ -37,30 +37,48 @@ from .imports import DEFAULT_FORBIDDEN
 from .sandbox import Limits
 from ..config.scenario import ScenarioError
 
-__all__ = ["grading_schema", "GradingConfig", "DEFAULT_POINTS", "CASES", "load_grading_config", "GRADING_KEYS", "POINTS_KEYS", "LIMITS_KEYS",
-           "VISIBILITIES", "DEFAULT_VISIBILITY", "VISIBILITY_KEYS"]
+__all__ = [
+    "grading_schema",
+    "GradingConfig",
+    "DEFAULT_POINTS",
+    "CASES",
+    "load_grading_config",
+    "GRADING_KEYS",
+    "POINTS_KEYS",
+    "LIMITS_KEYS",
+    "VISIBILITIES",
+    "DEFAULT_VISIBILITY",
+    "VISIBILITY_KEYS",
+]
 
 #: The closed-loop cases: the exercise's two and one on an arm, circle and gains drawn at grading time.
 CASES = ("horizontal", "vertical", "hidden")
 
 #: Points per test, in report order.
 DEFAULT_POINTS = {
-    "mass_matrix: values": 6, "mass_matrix: symmetric positive definite": 2,
-    "coriolis_matrix: values": 6, "coriolis_matrix: B' - 2C skew-symmetric": 2,
+    "mass_matrix: values": 6,
+    "mass_matrix: symmetric positive definite": 2,
+    "coriolis_matrix: values": 6,
+    "coriolis_matrix: B' - 2C skew-symmetric": 2,
     "gravity_torque: values": 5,
     "tip_position: values": 3,
-    "jacobian: values": 3, "jacobian: J = dp/dq": 2,
-    "jacobian_dot: values": 3, "jacobian_dot: J' = dJ/dt": 2,
+    "jacobian: values": 3,
+    "jacobian: J = dp/dq": 2,
+    "jacobian_dot: values": 3,
+    "jacobian_dot: J' = dJ/dt": 2,
     "control_torque: values": 6,
-    "control_torque: closed loop, horizontal": 6, "control_torque: closed loop, vertical": 6,
+    "control_torque: closed loop, horizontal": 6,
+    "control_torque: closed loop, vertical": 6,
     "control_torque: closed loop, hidden": 6,
-}  # fmt: skip
+}
 
 
 #: Gradescope's visibilities of a test: shown at once, after the due date, once the grades are published, never.
 VISIBILITIES = ("visible", "after_due_date", "after_published", "hidden")
 #: Each test's default visibility: the hidden case's arm and result only once the grades are published.
-DEFAULT_VISIBILITY = {name: "after_published" if name.endswith("closed loop, hidden") else "visible" for name in DEFAULT_POINTS}
+DEFAULT_VISIBILITY = {
+    name: "after_published" if name.endswith("closed loop, hidden") else "visible" for name in DEFAULT_POINTS
+}
 
 
 @dataclass(frozen=True)
@@ -88,7 +106,11 @@ class GradingConfig:
                 raise ValueError(f"{name} must be a whole number from 1 to {top}, got {value!r}")
         for name in ("tolerance", "property_tolerance", "closed_loop_accuracy"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0):
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not (math.isfinite(value) and value > 0)
+            ):
                 raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
         unknown = [c for c in self.cases if c not in CASES]
         if unknown or len(set(self.cases)) != len(self.cases):
@@ -99,8 +121,10 @@ class GradingConfig:
         wrong = {k: v for k, v in self.visibility.items() if k not in DEFAULT_POINTS or v not in VISIBILITIES}
         if wrong:
             name, value = next(iter(wrong.items()))
-            raise ValueError(f"visibility {name!r} = {value!r}: tests are {', '.join(DEFAULT_POINTS)}; "
-                             f"visibilities {', '.join(VISIBILITIES)}")  # fmt: skip
+            raise ValueError(
+                f"visibility {name!r} = {value!r}: tests are {', '.join(DEFAULT_POINTS)}; "
+                f"visibilities {', '.join(VISIBILITIES)}"
+            )
         if self.seed is not None and (isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0):
             raise ValueError(f"seed must be a whole number >= 0, got {self.seed!r}")
 
@@ -108,41 +132,90 @@ class GradingConfig:
 _G = {f.name: f.default for f in fields(GradingConfig)}
 #: The grading file's keys, declared once (the reader, the template and ``rrarm schema grading`` use them).
 GRADING_KEYS = (
-    Key("seed", "integer", "seed of the random arms and states (omit for a new seed at every grading)",
-        what="a whole number >= 0"),
-    Key("arms", "integer", "random physical arms the model parts are checked on, 1 to 20", default=_G["arms"],
-        what="a whole number from 1 to 20"),
-    Key("states", "integer", "random states per arm, 1 to 50", default=_G["states"], what="a whole number from 1 to 50"),
-    Key("tolerance", "number", "largest |yours - expected| / max(1, |expected|) that passes", default=_G["tolerance"],
-        what="a number > 0"),
-    Key("property_tolerance", "number", "tolerance of the property tests (B symmetric, B' - 2C skew, J = dp/dq)",
-        default=_G["property_tolerance"], what="a number > 0"),
-    Key("closed_loop_accuracy", "number", "largest deviation from e'' + K_D e' + K_P e = 0 in the closed loops", "m",
-        default=_G["closed_loop_accuracy"], what="m, > 0"),
+    Key(
+        "seed",
+        "integer",
+        "seed of the random arms and states (omit for a new seed at every grading)",
+        what="a whole number >= 0",
+    ),
+    Key(
+        "arms",
+        "integer",
+        "random physical arms the model parts are checked on, 1 to 20",
+        default=_G["arms"],
+        what="a whole number from 1 to 20",
+    ),
+    Key(
+        "states", "integer", "random states per arm, 1 to 50", default=_G["states"], what="a whole number from 1 to 50"
+    ),
+    Key(
+        "tolerance",
+        "number",
+        "largest |yours - expected| / max(1, |expected|) that passes",
+        default=_G["tolerance"],
+        what="a number > 0",
+    ),
+    Key(
+        "property_tolerance",
+        "number",
+        "tolerance of the property tests (B symmetric, B' - 2C skew, J = dp/dq)",
+        default=_G["property_tolerance"],
+        what="a number > 0",
+    ),
+    Key(
+        "closed_loop_accuracy",
+        "number",
+        "largest deviation from e'' + K_D e' + K_P e = 0 in the closed loops",
+        "m",
+        default=_G["closed_loop_accuracy"],
+        what="m, > 0",
+    ),
     Key("cases", "strings", "the closed-loop cases run", default=_G["cases"], choices=CASES, what="closed-loop cases"),
     Key("parts", "strings", "the functions graded", default=_G["parts"], choices=PARTS, what="functions graded"),
-    Key("forbidden_imports", "names", "packages a submission may not import (a part using one scores zero, named)",
-        default=_G["forbidden_imports"], what="top-level package names"),
-    Key("show_seed", "boolean", "show the seed to students (Gradescope's output, the feedback)",
-        default=_G["show_seed"], what="true or false"),
+    Key(
+        "forbidden_imports",
+        "names",
+        "packages a submission may not import (a part using one scores zero, named)",
+        default=_G["forbidden_imports"],
+        what="top-level package names",
+    ),
+    Key(
+        "show_seed",
+        "boolean",
+        "show the seed to students (Gradescope's output, the feedback)",
+        default=_G["show_seed"],
+        what="true or false",
+    ),
     Key("points", "table", "points per test; a test not listed keeps its default"),
     Key("limits", "table", "what one child process may use"),
     Key("visibility", "table", "Gradescope visibility per test; a test not listed keeps its default"),
-)  # fmt: skip
+)
 #: [visibility]: one key per test.
-VISIBILITY_KEYS = tuple(Key(name, "string", f"who sees the test {name!r}, and when", default=value, choices=VISIBILITIES,
-                            what="a visibility") for name, value in DEFAULT_VISIBILITY.items())  # fmt: skip
+VISIBILITY_KEYS = tuple(
+    Key(
+        name,
+        "string",
+        f"who sees the test {name!r}, and when",
+        default=value,
+        choices=VISIBILITIES,
+        what="a visibility",
+    )
+    for name, value in DEFAULT_VISIBILITY.items()
+)
 #: [points]: one key per test.
-POINTS_KEYS = tuple(Key(name, "number", f"points of the test {name!r}", default=value, what="points, >= 0")
-                    for name, value in DEFAULT_POINTS.items())  # fmt: skip
+POINTS_KEYS = tuple(
+    Key(name, "number", f"points of the test {name!r}", default=value, what="points, >= 0")
+    for name, value in DEFAULT_POINTS.items()
+)
 #: [limits]: the sandbox's limits.
 LIMITS_KEYS = (
     Key("cpu_seconds", "number", "CPU time per child", "s", default=Limits().cpu_seconds, what="s, > 0"),
     Key("wall_seconds", "number", "longest wait for one reply", "s", default=Limits().wall_seconds, what="s, > 0"),
-    Key("memory_mb", "integer", "address space per child (at least 256)", "MiB", default=Limits().memory_mb,
-        what="MiB"),
+    Key(
+        "memory_mb", "integer", "address space per child (at least 256)", "MiB", default=Limits().memory_mb, what="MiB"
+    ),
     Key("output_kb", "integer", "largest stdout + stderr file", "KiB", default=Limits().output_kb, what="KiB"),
-)  # fmt: skip
+)
 
 
 def load_grading_config(path) -> GradingConfig:
@@ -199,6 +272,8 @@ def grading_schema() -> dict:
     points = keys_schema(POINTS_KEYS, doc="points per test")
     limits = keys_schema(LIMITS_KEYS, doc="what one child process may use")
     visibility = keys_schema(VISIBILITY_KEYS, doc="Gradescope visibility per test")
-    body = keys_schema(tuple(k for k in GRADING_KEYS if k.type != "table"),
-                       subtables={"points": points, "limits": limits, "visibility": visibility})  # fmt: skip
+    body = keys_schema(
+        tuple(k for k in GRADING_KEYS if k.type != "table"),
+        subtables={"points": points, "limits": limits, "visibility": visibility},
+    )
     return schema_document("rrarm grading", {"description": "A teacher's grading file for `rrarm grade`.", **body})

@@ -32,8 +32,13 @@ def plot_class_summary(summary: dict) -> Figure:
     top = float(summary["max_score"]) or 1.0
     edges = np.linspace(0.0, top, min(20, max(5, int(top))) + 1)
     left.hist(np.clip(scores, 0.0, top), bins=edges, color="tab:blue", edgecolor="white")
-    left.axvline(summary["mean"], color="black", linestyle=(0, (4, 2)), linewidth=1.0,
-                 label=f"mean {summary['mean']:.1f}, median {summary['median']:.1f}")  # fmt: skip
+    left.axvline(
+        summary["mean"],
+        color="black",
+        linestyle=(0, (4, 2)),
+        linewidth=1.0,
+        label=f"mean {summary['mean']:.1f}, median {summary['median']:.1f}",
+    )
     left.set_xlim(0.0, top * 1.02)
     left.set_xlabel(f"score [points of {top:g}]")
     left.set_ylabel("submissions")
@@ -52,7 +57,9 @@ def plot_class_summary(summary: dict) -> Figure:
         right.set_xlim(0, max(counts) * 1.15 + 0.5)
         right.xaxis.get_major_locator().set_params(integer=True)
         right.set_xlabel("submissions making it")
-        shown = "" if len(summary["mistakes"]) <= _MOST else f" (the {_MOST} most frequent of {len(summary['mistakes'])})"
+        shown = (
+            "" if len(summary["mistakes"]) <= _MOST else f" (the {_MOST} most frequent of {len(summary['mistakes'])})"
+        )
         right.set_title("Mistakes the grader recognised" + shown)
         right.grid(True, axis="x", alpha=0.3)
     else:

@@ -36,8 +36,18 @@ from ..control.references import Circle
 from ..model.arm import RRArm
 from ..sim.simulate import simulate
 from ..analysis.verdict import verify
-from .catalogue import (LAW_TERMS, MISTAKES, PART, PARTS, SYMBOLS, combined_mistakes, correct_value, law_terms, params_of,
-                        random_arm)
+from .catalogue import (
+    LAW_TERMS,
+    MISTAKES,
+    PART,
+    PARTS,
+    SYMBOLS,
+    combined_mistakes,
+    correct_value,
+    law_terms,
+    params_of,
+    random_arm,
+)
 from .config import GradingConfig
 from .imports import forbidden_message, forbidden_uses
 from .sandbox import LoadError, Sandbox, SandboxError
@@ -129,12 +139,17 @@ def read_cells(path) -> list[tuple[int, str]]:
         return [(0, text)]
     try:
         cells = json.loads(text)["cells"]
-        sources = [(k, "".join(c["source"]) if isinstance(c["source"], list) else c["source"])
-                   for k, c in enumerate(cells, 1) if c.get("cell_type") == "code"]  # fmt: skip
+        sources = [
+            (k, "".join(c["source"]) if isinstance(c["source"], list) else c["source"])
+            for k, c in enumerate(cells, 1)
+            if c.get("cell_type") == "code"
+        ]
     except (ValueError, KeyError, TypeError):
         raise SubmissionError(f"{path}: not a Jupyter notebook (no cells)") from None
-    return [(k, "\n".join(line for line in s.splitlines() if not line.lstrip().startswith(("%", "!"))) + "\n")
-            for k, s in sources]  # fmt: skip
+    return [
+        (k, "\n".join(line for line in s.splitlines() if not line.lstrip().startswith(("%", "!"))) + "\n")
+        for k, s in sources
+    ]
 
 
 def read_submission(path) -> str:
@@ -159,7 +174,11 @@ def _as_array(answer: dict, part: str) -> np.ndarray:
             raise _Wrong("it printed more than the output limit allows")
         if "MemoryError" in answer["error"]:
             raise _Wrong("it ran out of memory (MemoryError: the grader limits each part's memory)")
-        raise _Wrong(f"it raised {answer['error']}" if not answer["error"].startswith("called") else answer["error"].replace("called", "it called", 1))
+        raise _Wrong(
+            f"it raised {answer['error']}"
+            if not answer["error"].startswith("called")
+            else answer["error"].replace("called", "it called", 1)
+        )
     if "not_numeric" in answer:
         raise _Wrong(f"it returned a {answer['not_numeric']} ({answer['repr']}), not numbers")
     if "not_finite" in answer:
@@ -189,11 +208,16 @@ class _Case:
 
     def where(self) -> str:
         names = ("t", "q", "q'") if len(self.args) > 3 else ("q", "q'")
-        shown = [f"{n} = {_fmt(v) if np.ndim(v) else f'{v:.4g}'}" for n, v in zip(names, self.args)
-                 if not isinstance(v, dict)]  # fmt: skip
+        shown = [
+            f"{n} = {_fmt(v) if np.ndim(v) else f'{v:.4g}'}"
+            for n, v in zip(names, self.args)
+            if not isinstance(v, dict)
+        ]
         a = self.arm
-        return (", ".join(shown) + f" (arm l1 = {a.l1:.3g}, l2 = {a.l2:.3g}, m1 = {a.m1:.3g}, m2 = {a.m2:.3g}, "
-                f"g = {a.g:.3g})")  # fmt: skip
+        return (
+            ", ".join(shown) + f" (arm l1 = {a.l1:.3g}, l2 = {a.l2:.3g}, m1 = {a.m1:.3g}, m2 = {a.m2:.3g}, "
+            f"g = {a.g:.3g})"
+        )
 
 
 def _values_test(name, part, points, values, cases, tolerance, *, pattern=True) -> GradeTest:
@@ -205,8 +229,14 @@ def _values_test(name, part, points, values, cases, tolerance, *, pattern=True) 
     worst = max(range(len(cases)), key=lambda k: _deviation(values[k], expected[k]))
     deviation = _deviation(values[worst], expected[worst])
     if deviation <= tolerance:
-        return GradeTest(name, part, points, points, f"correct at all {len(cases)} states of {_arms(cases)} random arms "
-                                                      f"(largest relative deviation {deviation:.1e})")  # fmt: skip
+        return GradeTest(
+            name,
+            part,
+            points,
+            points,
+            f"correct at all {len(cases)} states of {_arms(cases)} random arms "
+            f"(largest relative deviation {deviation:.1e})",
+        )
 
     def matches(value):
         return all(_deviation(v, value(c.arm, *c.args)) <= tolerance for v, c in zip(values, cases))
@@ -216,9 +246,13 @@ def _values_test(name, part, points, values, cases, tolerance, *, pattern=True) 
         if matches(value):
             found = "; and ".join(m.found for m in group)
             shows = "; ".join(m.shows for m in group)
-            return GradeTest(name, part, 0.0, points, f"{found}. In the closed loop: {shows}.", tuple(m.name for m in group))
-    output = (f"wrong: largest deviation {deviation:.3g} (relative) at {cases[worst].where()}: yours "
-              f"{_fmt(values[worst])}, expected {_fmt(expected[worst])}")  # fmt: skip
+            return GradeTest(
+                name, part, 0.0, points, f"{found}. In the closed loop: {shows}.", tuple(m.name for m in group)
+            )
+    output = (
+        f"wrong: largest deviation {deviation:.3g} (relative) at {cases[worst].where()}: yours "
+        f"{_fmt(values[worst])}, expected {_fmt(expected[worst])}"
+    )
     if part == "control_torque" and pattern:
         output += ". " + _law_pattern(values, expected, cases)
     return GradeTest(name, part, 0.0, points, output)
@@ -232,8 +266,10 @@ def _law_pattern(values, expected, cases) -> str:
     factors, *_ = np.linalg.lstsq(columns * scale[:, None], deviation * scale, rcond=None)
     unexplained = float(np.max(np.abs((columns @ factors - deviation) * scale)))
     if unexplained > 1e-3 * float(np.max(np.abs(deviation * scale))):
-        return (f"It is not the law with some of its terms rescaled ({', '.join(LAW_TERMS)}): check the law's "
-                "structure, term by term")  # fmt: skip
+        return (
+            f"It is not the law with some of its terms rescaled ({', '.join(LAW_TERMS)}): check the law's "
+            "structure, term by term"
+        )
     off = [f"{term} times {1.0 + f:.3g}" for term, f in zip(LAW_TERMS, factors) if abs(f) > 1e-3]
     return "It looks like the law with " + ", ".join(off) + " (each should appear once, times 1)"
 
@@ -285,8 +321,11 @@ def _states(rng, arms, n, *, with_rate):
 
 
 def _zero_tests(part, config, why) -> list:
-    return [GradeTest(name, part, 0.0, points, why) for name, points in config.points.items()
-            if name.startswith(part + ":") and (", " not in name or name.rsplit(", ", 1)[1] in config.cases)]  # fmt: skip
+    return [
+        GradeTest(name, part, 0.0, points, why)
+        for name, points in config.points.items()
+        if name.startswith(part + ":") and (", " not in name or name.rsplit(", ", 1)[1] in config.cases)
+    ]
 
 
 def unread_report(name: str, seed, config: GradingConfig, why: str) -> GradeReport:
@@ -430,12 +469,24 @@ def _property_tests(part, sandbox, states, values, own, config, values_passed) -
     h = _H
     if part == "mass_matrix":
         # B at q -+ h q', kept for the C property.
-        own["B_shifted"], own["B_whose"] = _shifted_values(sandbox, part, _shifted_cases(part, states), values_passed, "B")
+        own["B_shifted"], own["B_whose"] = _shifted_values(
+            sandbox, part, _shifted_cases(part, states), values_passed, "B"
+        )
         name = "mass_matrix: symmetric positive definite"
         for b, c in zip(values, states):
-            if np.max(np.abs(b - b.T)) > tol * max(1.0, np.max(np.abs(b))) or np.min(np.linalg.eigvalsh(0.5 * (b + b.T))) <= 0:
-                return [GradeTest(name, part, 0.0, points[name], f"your B is not symmetric positive definite at {c.where()}: "
-                                                                 f"{_fmt(b)}")]  # fmt: skip
+            if (
+                np.max(np.abs(b - b.T)) > tol * max(1.0, np.max(np.abs(b)))
+                or np.min(np.linalg.eigvalsh(0.5 * (b + b.T))) <= 0
+            ):
+                return [
+                    GradeTest(
+                        name,
+                        part,
+                        0.0,
+                        points[name],
+                        f"your B is not symmetric positive definite at {c.where()}: {_fmt(b)}",
+                    )
+                ]
         return [GradeTest(name, part, points[name], points[name], "symmetric positive definite at every state")]
     if part == "coriolis_matrix":
         name = "coriolis_matrix: B' - 2C skew-symmetric"
@@ -443,35 +494,76 @@ def _property_tests(part, sandbox, states, values, own, config, values_passed) -
         for k, (cm, c) in enumerate(zip(values, states)):
             b_dot = (own["B_shifted"][2 * k] - own["B_shifted"][2 * k + 1]) / (2 * h)
             n = b_dot - 2.0 * cm
-            if np.max(np.abs(n + n.T)) > 1e3 * tol * max(1.0, np.max(np.abs(b_dot))):  # a difference quotient's accuracy
-                return [GradeTest(name, part, 0.0, points[name], f"with {own['B_whose']}, B' - 2C is not skew-symmetric at "
-                                                                 f"{c.where()}: B' - 2C = {_fmt(n)}")]  # fmt: skip
-        return [GradeTest(name, part, points[name], points[name],
-                          f"B' - 2C (B' from {own['B_whose']}) is skew-symmetric at every state")]  # fmt: skip
+            if np.max(np.abs(n + n.T)) > 1e3 * tol * max(
+                1.0, np.max(np.abs(b_dot))
+            ):  # a difference quotient's accuracy
+                return [
+                    GradeTest(
+                        name,
+                        part,
+                        0.0,
+                        points[name],
+                        f"with {own['B_whose']}, B' - 2C is not skew-symmetric at {c.where()}: B' - 2C = {_fmt(n)}",
+                    )
+                ]
+        return [
+            GradeTest(
+                name,
+                part,
+                points[name],
+                points[name],
+                f"B' - 2C (B' from {own['B_whose']}) is skew-symmetric at every state",
+            )
+        ]
     if part == "tip_position":
-        own["p_shifted"], own["p_whose"] = _shifted_values(sandbox, part, _shifted_cases(part, states), values_passed, "p")
+        own["p_shifted"], own["p_whose"] = _shifted_values(
+            sandbox, part, _shifted_cases(part, states), values_passed, "p"
+        )
         return []
     if part == "jacobian":
         name = "jacobian: J = dp/dq"
-        own["J_shifted"], own["J_whose"] = _shifted_values(sandbox, part, _shifted_cases(part, states), values_passed, "J")
+        own["J_shifted"], own["J_whose"] = _shifted_values(
+            sandbox, part, _shifted_cases(part, states), values_passed, "J"
+        )
         _stand_in(own, "p", "tip_position", states)
         for k, (jac, c) in enumerate(zip(values, states)):
-            p = own["p_shifted"][4 * k:4 * k + 4]
+            p = own["p_shifted"][4 * k : 4 * k + 4]
             fd = np.column_stack([(p[0] - p[1]) / (2 * h), (p[2] - p[3]) / (2 * h)])
             if _deviation(jac, fd) > 1e3 * tol:
-                return [GradeTest(name, part, 0.0, points[name], f"your J is not the derivative of {own['p_whose']} at "
-                                                                 f"{c.where()}: J {_fmt(jac)}, dp/dq {_fmt(fd)}")]  # fmt: skip
-        return [GradeTest(name, part, points[name], points[name], f"J equals the finite differences of {own['p_whose']}")]
+                return [
+                    GradeTest(
+                        name,
+                        part,
+                        0.0,
+                        points[name],
+                        f"your J is not the derivative of {own['p_whose']} at "
+                        f"{c.where()}: J {_fmt(jac)}, dp/dq {_fmt(fd)}",
+                    )
+                ]
+        return [
+            GradeTest(name, part, points[name], points[name], f"J equals the finite differences of {own['p_whose']}")
+        ]
     if part == "jacobian_dot":
         name = "jacobian_dot: J' = dJ/dt"
         _stand_in(own, "J", "jacobian", states)
         for k, (jd, c) in enumerate(zip(values, states)):
             fd = (own["J_shifted"][2 * k] - own["J_shifted"][2 * k + 1]) / (2 * h)
             if _deviation(jd, fd) > 1e3 * tol:
-                return [GradeTest(name, part, 0.0, points[name], f"your J' is not dJ/dt of {own['J_whose']} along q' at "
-                                                                 f"{c.where()}: J' {_fmt(jd)}, dJ/dt {_fmt(fd)}")]  # fmt: skip
-        return [GradeTest(name, part, points[name], points[name],
-                          f"J' equals the finite differences of {own['J_whose']} along q'")]  # fmt: skip
+                return [
+                    GradeTest(
+                        name,
+                        part,
+                        0.0,
+                        points[name],
+                        f"your J' is not dJ/dt of {own['J_whose']} along q' at "
+                        f"{c.where()}: J' {_fmt(jd)}, dJ/dt {_fmt(fd)}",
+                    )
+                ]
+        return [
+            GradeTest(
+                name, part, points[name], points[name], f"J' equals the finite differences of {own['J_whose']} along q'"
+            )
+        ]
     return []
 
 
@@ -492,8 +584,12 @@ def _hidden_case(rng):
         if distance > 0:
             break
     angle = rng.uniform(-math.pi, math.pi)
-    circle = Circle(center=(distance * math.cos(angle), distance * math.sin(angle)), radius=radius,
-                    omega=rng.uniform(0.5, 1.5), phase=rng.uniform(-math.pi, math.pi))  # fmt: skip
+    circle = Circle(
+        center=(distance * math.cos(angle), distance * math.sin(angle)),
+        radius=radius,
+        omega=rng.uniform(0.5, 1.5),
+        phase=rng.uniform(-math.pi, math.pi),
+    )
     start = circle(0.0)[0] + rng.uniform(-0.3, 0.3, 2) * radius
     q0 = arm.inverse_kinematics(start)
     kp, kd = gains_from_natural_frequency(rng.uniform(3.0, 8.0), rng.uniform(0.7, 1.3))
@@ -530,9 +626,13 @@ def _grade_controller(sandbox, source, states, rng, config, replaced=()) -> list
     cases = []
     for c in states:
         # The law at one state: a circle near the tip (reachable or not, the formula is the same) and random gains.
-        circle = Circle(center=tuple(c.arm.tip_position(c.args[0]) + 0.1), radius=0.2, omega=float(rng.uniform(0.5, 2.0)))
+        circle = Circle(
+            center=tuple(c.arm.tip_position(c.args[0]) + 0.1), radius=0.2, omega=float(rng.uniform(0.5, 2.0))
+        )
         kp, kd = gains_from_natural_frequency(float(rng.uniform(3.0, 8.0)), float(rng.uniform(0.7, 1.3)))
-        cases.append(_Case(c.arm, (float(rng.uniform(0.0, 5.0)), c.args[0], c.args[1], _spec(circle), list(kp), list(kd))))
+        cases.append(
+            _Case(c.arm, (float(rng.uniform(0.0, 5.0)), c.args[0], c.args[1], _spec(circle), list(kp), list(kd)))
+        )
     name = "control_torque: values"
     # With the student's own failed parts in it, the law's terms (rrarm's) cannot explain the deviation: no pattern.
     own = _controller_values_test(sandbox, cases, points[name], tol, pattern=not replaced)
@@ -541,8 +641,11 @@ def _grade_controller(sandbox, source, states, rng, config, replaced=()) -> list
     if substituted:
         sandbox.substitute(_reference_source(), substituted)
         ours = _controller_values_test(sandbox, cases, points[name], tol)
-        values = dataclasses.replace(ours, output=f"{_with_ours(substituted)}: {ours.output.rstrip('.')}. With your own "
-                                                  f"{', '.join(SYMBOLS[p] for p in substituted)}: {own.output}")
+        values = dataclasses.replace(
+            ours,
+            output=f"{_with_ours(substituted)}: {ours.output.rstrip('.')}. With your own "
+            f"{', '.join(SYMBOLS[p] for p in substituted)}: {own.output}",
+        )
     tests = [values]
     for case_name in config.cases:  # each case in a fresh child: its own CPU budget, and a crash costs that case alone
         case = _hidden_case(rng) if case_name == "hidden" else _exercise_case(case_name)
@@ -572,8 +675,9 @@ def _controller_values_test(sandbox, cases, points, tolerance, *, pattern=True) 
     answers = []
     for case in cases:
         t, q, qd, spec, kp, kd = case.args
-        answers += sandbox.call("control_torque", [[t, q.tolist(), qd.tolist(), params_of(case.arm), kp, kd]],
-                                reference=spec)  # fmt: skip
+        answers += sandbox.call(
+            "control_torque", [[t, q.tolist(), qd.tolist(), params_of(case.arm), kp, kd]], reference=spec
+        )
     try:
         values = _arrays(answers, cases, "control_torque")
     except _Wrong as exc:
@@ -586,23 +690,45 @@ def _closed_loop_test(sandbox, name, case, config) -> GradeTest:
     points = config.points[test]
     arm, circle, q0, kp, kd = case
     # The exercise's case names its own arm (the values test's states are on random arms); the hidden one does not.
-    where = ("an arm, circle and gains you have not seen" if name == "hidden"
-             else f"the exercise's {name} case (arm l1 = {arm.l1:.3g}, l2 = {arm.l2:.3g}, m1 = {arm.m1:.3g}, "
-                  f"m2 = {arm.m2:.3g}, g = {arm.g:.3g})")  # fmt: skip
+    where = (
+        "an arm, circle and gains you have not seen"
+        if name == "hidden"
+        else f"the exercise's {name} case (arm l1 = {arm.l1:.3g}, l2 = {arm.l2:.3g}, m1 = {arm.m1:.3g}, "
+        f"m2 = {arm.m2:.3g}, g = {arm.g:.3g})"
+    )
     rtol, atol = _closed_loop_tolerances(config.closed_loop_accuracy)
     try:
         # 50 Hz samples: the verdict's deviation is checked on them, and each is one more call of the submission.
-        result = simulate(arm, _Proxy(sandbox, arm, circle, kp, kd), q0, [0.0, 0.0], 10.0, reference=circle,
-                          output_rate=50.0, rtol=rtol, atol=atol)  # fmt: skip
+        result = simulate(
+            arm,
+            _Proxy(sandbox, arm, circle, kp, kd),
+            q0,
+            [0.0, 0.0],
+            10.0,
+            reference=circle,
+            output_rate=50.0,
+            rtol=rtol,
+            atol=atol,
+        )
     except _Wrong as exc:
         return GradeTest(test, "control_torque", 0.0, points, f"on {where} your controller failed: {exc}")
     verdict = verify(result, kp, kd)
     deviation = verdict.design.max_deviation_from_closed_form_m
     if result.success and deviation <= config.closed_loop_accuracy:
-        return GradeTest(test, "control_torque", points, points,
-                         f"on {where} the tip error follows e'' + K_D e' + K_P e = 0 to {deviation:.1e} m "
-                         f"(settled below 1 mm at {verdict.loop.settling_time_s:.3f} s)")  # fmt: skip
+        return GradeTest(
+            test,
+            "control_torque",
+            points,
+            points,
+            f"on {where} the tip error follows e'' + K_D e' + K_P e = 0 to {deviation:.1e} m "
+            f"(settled below 1 mm at {verdict.loop.settling_time_s:.3f} s)",
+        )
     why = result.message if not result.success else f"the error departs from the designed dynamics by {deviation:.3g} m"
-    return GradeTest(test, "control_torque", 0.0, points,
-                     f"on {where}: {why}; final |e| {verdict.loop.final_error_m:.3g} m (the controller's values test "
-                     "names the mistake)")  # fmt: skip
+    return GradeTest(
+        test,
+        "control_torque",
+        0.0,
+        points,
+        f"on {where}: {why}; final |e| {verdict.loop.final_error_m:.3g} m (the controller's values test "
+        "names the mistake)",
+    )

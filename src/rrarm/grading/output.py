@@ -17,7 +17,15 @@ from ..config.schema import schema_text
 from .config import grading_schema
 from ..io.atomic import write_text_atomically
 
-__all__ = ["report_text", "report_json", "gradescope_json", "feedback_markdown", "write_templates", "STARTER", "grading_toml"]
+__all__ = [
+    "report_text",
+    "report_json",
+    "gradescope_json",
+    "feedback_markdown",
+    "write_templates",
+    "STARTER",
+    "grading_toml",
+]
 
 
 def report_text(report: GradeReport) -> str:
@@ -36,18 +44,43 @@ def report_text(report: GradeReport) -> str:
 
 def report_json(report: GradeReport) -> dict:
     """The report as JSON data."""
-    return {"submission": report.submission, "score": report.score, "max_score": report.max_score, "seed": report.seed,
-            "tests": [{"name": t.name, "part": t.part, "score": t.score, "max_score": t.max_score, "passed": t.passed,
-                       "output": t.output} for t in report.tests]}  # fmt: skip
+    return {
+        "submission": report.submission,
+        "score": report.score,
+        "max_score": report.max_score,
+        "seed": report.seed,
+        "tests": [
+            {
+                "name": t.name,
+                "part": t.part,
+                "score": t.score,
+                "max_score": t.max_score,
+                "passed": t.passed,
+                "output": t.output,
+            }
+            for t in report.tests
+        ],
+    }
 
 
 def gradescope_json(report: GradeReport, config: GradingConfig = GradingConfig()) -> dict:
     """Gradescope's autograder ``results.json``: each test with its visibility; the seed only if ``show_seed``."""
     output = f"graded by rrarm (seed {report.seed})" if config.show_seed else "graded by rrarm"
     output += "".join(f"\n{note}" for note in report.notes)
-    return {"score": report.score, "output": output,
-            "tests": [{"name": t.name, "score": t.score, "max_score": t.max_score, "output": t.output,
-                       "visibility": config.visibility.get(t.name, "visible")} for t in report.tests]}  # fmt: skip
+    return {
+        "score": report.score,
+        "output": output,
+        "tests": [
+            {
+                "name": t.name,
+                "score": t.score,
+                "max_score": t.max_score,
+                "output": t.output,
+                "visibility": config.visibility.get(t.name, "visible"),
+            }
+            for t in report.tests
+        ],
+    }
 
 
 def feedback_markdown(report: GradeReport, config: GradingConfig = GradingConfig()) -> str:
@@ -55,15 +88,24 @@ def feedback_markdown(report: GradeReport, config: GradingConfig = GradingConfig
     shown = [t for t in report.tests if config.visibility.get(t.name, "visible") == "visible"]
     held = [t for t in report.tests if t not in shown]
     seed = f" (seed {report.seed})" if config.show_seed else ""
-    lines = [f"# {Path(report.submission).name}: {sum(t.score for t in shown):g} / {sum(t.max_score for t in shown):g} "
-             f"points in the tests shown{seed}", ""]  # fmt: skip
+    lines = [
+        f"# {Path(report.submission).name}: {sum(t.score for t in shown):g} / {sum(t.max_score for t in shown):g} "
+        f"points in the tests shown{seed}",
+        "",
+    ]
     lines += [f"> {note}" for note in report.notes] + ([""] if report.notes else [])
     lines += ["| test | points | what was found |", "|---|---|---|"]
-    lines += [f"| {'ok' if t.passed else '**FAIL**'} {t.name} | {t.score:g} / {t.max_score:g} | "
-              f"{t.output.replace('|', '/')} |" for t in shown]  # fmt: skip
+    lines += [
+        f"| {'ok' if t.passed else '**FAIL**'} {t.name} | {t.score:g} / {t.max_score:g} | "
+        f"{t.output.replace('|', '/')} |"
+        for t in shown
+    ]
     if held:
-        lines += ["", f"{len(held)} more test(s) ({sum(t.max_score for t in held):g} points) count in your score; your "
-                      "teacher shows them later."]  # fmt: skip
+        lines += [
+            "",
+            f"{len(held)} more test(s) ({sum(t.max_score for t in held):g} points) count in your score; your "
+            "teacher shows them later.",
+        ]
     return "\n".join(lines) + "\n"
 
 
@@ -77,9 +119,11 @@ def _toml_value(value) -> str:
 
 def grading_toml(config: GradingConfig = GradingConfig()) -> str:
     """A grading file with every key at its value in ``config`` (the defaults), each with its declared doc."""
-    lines = ["#:schema grading.schema.json",
-             "# rrarm grade --config grading.toml SUBMISSION: every key is optional (these are the defaults).",
-             "# seed = 12345          # fix the random arms and states (omit: a new seed each time; it is reported)"]
+    lines = [
+        "#:schema grading.schema.json",
+        "# rrarm grade --config grading.toml SUBMISSION: every key is optional (these are the defaults).",
+        "# seed = 12345          # fix the random arms and states (omit: a new seed each time; it is reported)",
+    ]
     for key in GRADING_KEYS:
         if key.type == "table" or key.name == "seed":
             continue

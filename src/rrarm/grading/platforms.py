@@ -20,8 +20,14 @@ from pathlib import Path
 from .grade import GradeReport
 from ..io.atomic import atomic_directory
 
-__all__ = ["classroom_result", "classroom_output_line", "write_gradescope_bundle", "classroom_workflow",
-           "default_install_spec", "BUNDLE_FILES"]  # fmt: skip
+__all__ = [
+    "classroom_result",
+    "classroom_output_line",
+    "write_gradescope_bundle",
+    "classroom_workflow",
+    "default_install_spec",
+    "BUNDLE_FILES",
+]
 
 #: What --gradescope-bundle writes.
 BUNDLE_FILES = ("setup.sh", "run_autograder", "grading.toml", "autograder.zip")
@@ -36,11 +42,23 @@ def default_install_spec() -> str:
 
 def classroom_result(report: GradeReport) -> dict:
     """The runner result GitHub Classroom's autograding reporter reads (its ``<RUNNER>_RESULTS``, decoded)."""
-    return {"version": 1, "status": "pass" if report.score == report.max_score else "fail",
-            "max_score": report.max_score,
-            "tests": [{"name": t.name, "status": "pass" if t.passed else "fail", "score": t.score,
-                       "max_score": t.max_score, "message": t.output, "line_no": 0, "execution_time": "0s"}
-                      for t in report.tests]}  # fmt: skip
+    return {
+        "version": 1,
+        "status": "pass" if report.score == report.max_score else "fail",
+        "max_score": report.max_score,
+        "tests": [
+            {
+                "name": t.name,
+                "status": "pass" if t.passed else "fail",
+                "score": t.score,
+                "max_score": t.max_score,
+                "message": t.output,
+                "line_no": 0,
+                "execution_time": "0s",
+            }
+            for t in report.tests
+        ],
+    }
 
 
 def classroom_output_line(report: GradeReport) -> str:
@@ -131,10 +149,15 @@ def write_gradescope_bundle(folder, grading_toml_text: str, install: str) -> lis
     """
     folder = Path(folder)
     if folder.is_dir() and {p.name for p in folder.iterdir()} - set(BUNDLE_FILES):
-        raise FileExistsError(f"{folder} holds files other than a bundle's; --gradescope-bundle replaces the folder "
-                              "it writes, so choose a new one")  # fmt: skip
-    texts = {"setup.sh": _SETUP.format(install=shlex.quote(install)), "run_autograder": _RUN,
-             "grading.toml": grading_toml_text}  # fmt: skip
+        raise FileExistsError(
+            f"{folder} holds files other than a bundle's; --gradescope-bundle replaces the folder "
+            "it writes, so choose a new one"
+        )
+    texts = {
+        "setup.sh": _SETUP.format(install=shlex.quote(install)),
+        "run_autograder": _RUN,
+        "grading.toml": grading_toml_text,
+    }
     with atomic_directory(folder) as tmp:
         for name, text in texts.items():
             (tmp / name).write_text(text, encoding="utf-8")

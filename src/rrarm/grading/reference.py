@@ -63,5 +63,6 @@ def jacobian_dot(q, qd, params):
     l1, l2 = params["l1"], params["l2"]
     w1, w12 = qd[0], qd[0] + qd[1]
     s1, c1, s12, c12 = np.sin(q[0]), np.cos(q[0]), np.sin(q[0] + q[1]), np.cos(q[0] + q[1])
-    return np.array([[-l1 * c1 * w1 - l2 * c12 * w12, -l2 * c12 * w12],
-                     [-l1 * s1 * w1 - l2 * s12 * w12, -l2 * s12 * w12]])  # fmt: skip
+    return np.array(
+        [[-l1 * c1 * w1 - l2 * c12 * w12, -l2 * c12 * w12], [-l1 * s1 * w1 - l2 * s12 * w12, -l2 * s12 * w12]]
+    )

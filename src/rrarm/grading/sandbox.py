@@ -45,7 +45,6 @@ __all__ = ["Limits", "Sandbox", "SandboxError", "LoadError", "ClosedLoopChannel"
 _CHILD = Path(__file__).with_name("child.py")
 
 
-
 @dataclass(frozen=True)
 class Limits:
     """What one child may use.
@@ -106,8 +105,15 @@ class Sandbox:
         self._from_child, from_child_w = os.pipe()
         cwd = Path(self._folder.name) / "work"
         cwd.mkdir()
-        env = {"PATH": os.environ.get("PATH", "/usr/bin:/bin"), "HOME": str(cwd), "LANG": "C.UTF-8", "PYTHONUNBUFFERED": "1",
-               "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}  # fmt: skip
+        env = {
+            "PATH": os.environ.get("PATH", "/usr/bin:/bin"),
+            "HOME": str(cwd),
+            "LANG": "C.UTF-8",
+            "PYTHONUNBUFFERED": "1",
+            "OPENBLAS_NUM_THREADS": "1",
+            "OMP_NUM_THREADS": "1",
+            "MKL_NUM_THREADS": "1",
+        }
 
         def limit_child():  # runs in the child between fork and exec
             cpu = int(limits.cpu_seconds) + 1
@@ -120,10 +126,16 @@ class Sandbox:
 
         self._closed = False
         self._process = subprocess.Popen(
-            [sys.executable, "-I", str(_CHILD), str(to_child_r), str(from_child_w)], cwd=cwd, env=env,
-            stdin=subprocess.DEVNULL, stdout=self._output, stderr=subprocess.STDOUT, preexec_fn=limit_child,
-            pass_fds=(to_child_r, from_child_w), start_new_session=True,
-        )  # fmt: skip
+            [sys.executable, "-I", str(_CHILD), str(to_child_r), str(from_child_w)],
+            cwd=cwd,
+            env=env,
+            stdin=subprocess.DEVNULL,
+            stdout=self._output,
+            stderr=subprocess.STDOUT,
+            preexec_fn=limit_child,
+            pass_fds=(to_child_r, from_child_w),
+            start_new_session=True,
+        )
         os.close(to_child_r)
         os.close(from_child_w)
         self._buffer = b""
@@ -257,8 +269,17 @@ class Sandbox:
         kp, kd : array_like, shape (2,)
             Gain diagonals [1/s^2], [1/s].
         """
-        self._send({"function": "control_torque", "closed_loop": {"params": params, "reference": reference,
-                                                                  "kp": list(map(float, kp)), "kd": list(map(float, kd))}})  # fmt: skip
+        self._send(
+            {
+                "function": "control_torque",
+                "closed_loop": {
+                    "params": params,
+                    "reference": reference,
+                    "kp": list(map(float, kp)),
+                    "kd": list(map(float, kd)),
+                },
+            }
+        )
         return ClosedLoopChannel(self)
 
     def close(self) -> None:

@@ -9,16 +9,21 @@ the workers through a queue to one callback.
 from __future__ import annotations
 
 import os
-
 from pathlib import Path
 
-from ..studies.experiment import ScenarioRun, run_scenario
 from ..config.scenario import scenario_estimate
+from ..studies.experiment import ScenarioRun, run_scenario
 from .atomic import atomic_directory
 from .folders import ANIMATION_FORMATS, COMPARISON_FIGURES, write_comparison_files, write_index, write_run
 
-__all__ = ["run_and_write", "run_and_write_all", "compare_and_write", "compare_seconds", "worker_count",
-           "COMPARISON_FILES"]
+__all__ = [
+    "run_and_write",
+    "run_and_write_all",
+    "compare_and_write",
+    "compare_seconds",
+    "worker_count",
+    "COMPARISON_FILES",
+]
 
 
 def run_and_write(scenario, out_dir, formats, progress, command: str = "") -> tuple[ScenarioRun, str | None]:
@@ -37,8 +42,13 @@ def run_and_write(scenario, out_dir, formats, progress, command: str = "") -> tu
     """
     run = run_scenario(scenario)
     try:
-        write_run(run, out_dir, animation_formats=ANIMATION_FORMATS[formats] if formats else (), progress=progress,
-                  command=command)  # fmt: skip
+        write_run(
+            run,
+            out_dir,
+            animation_formats=ANIMATION_FORMATS[formats] if formats else (),
+            progress=progress,
+            command=command,
+        )
     except (OSError, RuntimeError) as exc:
         return run, f"writing {out_dir} failed, earlier results there are untouched: {exc}"
     return run, None
@@ -65,8 +75,9 @@ def worker_count(n_jobs: int, workers: int | None = None) -> int:
     return min(n_jobs, workers if workers is not None else (os.cpu_count() or 1))
 
 
-def run_and_write_all(jobs, formats, progress, command: str = "", *, workers: int | None = None,
-                      finished=None) -> list[tuple[ScenarioRun, str | None]]:  # fmt: skip
+def run_and_write_all(
+    jobs, formats, progress, command: str = "", *, workers: int | None = None, finished=None
+) -> list[tuple[ScenarioRun, str | None]]:
     """:func:`run_and_write` for every (scenario, folder) job, in worker processes when there are several cores.
 
     Parameters
@@ -91,8 +102,9 @@ def run_and_write_all(jobs, formats, progress, command: str = "", *, workers: in
     if workers <= 1:
         outcomes = []
         for s, d in jobs:
-            outcomes.append(run_and_write(s, d, formats, lambda done, total, n=s.name: progress(n, done, total),
-                                          command))  # fmt: skip
+            outcomes.append(
+                run_and_write(s, d, formats, lambda done, total, n=s.name: progress(n, done, total), command)
+            )
             finished(s.name)
         return outcomes
     import multiprocessing
@@ -120,8 +132,13 @@ def run_and_write_all(jobs, formats, progress, command: str = "", *, workers: in
 
 
 #: What a comparison's folder holds beside one folder per scenario (no scenario may take one of these names).
-COMPARISON_FILES = ("metrics.csv", "metrics.md", "runs.json", "index.html",
-                    *(f"{stem}.png" for stem in COMPARISON_FIGURES))  # fmt: skip
+COMPARISON_FILES = (
+    "metrics.csv",
+    "metrics.md",
+    "runs.json",
+    "index.html",
+    *(f"{stem}.png" for stem in COMPARISON_FIGURES),
+)
 
 
 #: Seconds one run's folder takes to write without an animation, on the project machine (seven figures, the
@@ -156,8 +173,9 @@ def compare_seconds(scenarios, workers: int) -> float:
     return max(loads) + COMPARISON_SECONDS
 
 
-def compare_and_write(scenarios, out_dir, *, workers: int | None = None, command: str = "",
-                      finished=None) -> list[ScenarioRun]:  # fmt: skip
+def compare_and_write(
+    scenarios, out_dir, *, workers: int | None = None, command: str = "", finished=None
+) -> list[ScenarioRun]:
     """Run the scenarios of a comparison and write it, all or nothing, into ``out_dir``.
 
     ``out_dir`` holds the overlaid figures and the tables (:func:`rrarm.io.folders.write_comparison_files`),
@@ -177,8 +195,9 @@ def compare_and_write(scenarios, out_dir, *, workers: int | None = None, command
     """
     out_dir = Path(out_dir)
     with atomic_directory(out_dir) as tmp:
-        outcomes = run_and_write_all([(s, tmp / s.name) for s in scenarios], None, lambda *_: None, command,
-                                     workers=workers, finished=finished)  # fmt: skip
+        outcomes = run_and_write_all(
+            [(s, tmp / s.name) for s in scenarios], None, lambda *_: None, command, workers=workers, finished=finished
+        )
         errors = [error for _, error in outcomes if error is not None]
         if errors:
             raise OSError(errors[0])

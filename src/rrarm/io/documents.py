@@ -23,8 +23,19 @@ def package_version() -> str:
     except PackageNotFoundError:
         return "0+unknown"
 
-__all__ = ["package_version", "scenario_summary", "case_label", "metrics_document", "comparison_rows", "comparison_markdown",
-           "COMPARISON_COLUMNS", "CONTACT_COLUMNS", "comparison_columns", "CONTROLLER_TITLES"]
+
+__all__ = [
+    "package_version",
+    "scenario_summary",
+    "case_label",
+    "metrics_document",
+    "comparison_rows",
+    "comparison_markdown",
+    "COMPARISON_COLUMNS",
+    "CONTACT_COLUMNS",
+    "comparison_columns",
+    "CONTROLLER_TITLES",
+]
 
 
 def _deg(values):
@@ -84,9 +95,12 @@ def scenario_summary(run: ScenarioRun) -> dict:
     if run.result.controller_state is not None:  # a law with state: its first and last values (an adaptive law's
         # estimates, a force loop's integral, an admittance's compliant frame)
         key = "estimates" if ctrl.estimates_parameters else "state"
-        controller[key] = {name: {"initial": float(first), "final": float(last)} for name, first, last
-                                   in zip(run.result.controller_state_names, run.result.controller_state[0],
-                                          run.result.controller_state[-1])}  # fmt: skip
+        controller[key] = {
+            name: {"initial": float(first), "final": float(last)}
+            for name, first, last in zip(
+                run.result.controller_state_names, run.result.controller_state[0], run.result.controller_state[-1]
+            )
+        }
     noise = None
     if s.noise is not None:
         noise = {"q_std_rad": list(s.noise.q_std), "qd_std_rad_s": list(s.noise.qd_std), "seed": s.noise.seed}
@@ -102,15 +116,25 @@ def scenario_summary(run: ScenarioRun) -> dict:
         "reference": _reference_dict(s.reference),
         "controller": controller,
         "noise": noise,
-        "simulation": {"duration_s": s.simulation.duration, **s.simulation.options(),
-                       "singularity_threshold": s.singularity_threshold},  # fmt: skip
+        "simulation": {
+            "duration_s": s.simulation.duration,
+            **s.simulation.options(),
+            "singularity_threshold": s.singularity_threshold,
+        },
         "environment": None if s.environment is None else {"walls": [_wall_dict(w) for w in s.environment.walls]},
     }
 
 
 def _wall_dict(wall) -> dict:
-    return {"type": wall.law, "point_m": list(wall.point), "normal": list(wall.normal), "stiffness_n_m": wall.stiffness,
-            "damping": wall.damping, "friction": wall.friction, "friction_velocity_m_s": wall.friction_velocity}
+    return {
+        "type": wall.law,
+        "point_m": list(wall.point),
+        "normal": list(wall.normal),
+        "stiffness_n_m": wall.stiffness,
+        "damping": wall.damping,
+        "friction": wall.friction,
+        "friction_velocity_m_s": wall.friction_velocity,
+    }
 
 
 def contact_summary(run: ScenarioRun) -> dict | None:
@@ -180,11 +204,21 @@ def metrics_document(run: ScenarioRun) -> dict:
     }
 
 
-
 #: The metrics the comparison table shows, by their one definition (:data:`rrarm.analysis.metrics.METRIC_COLUMNS`).
-_COMPARED_METRICS = ("settling_time_s", "steady_state_rms_error_m", "final_error_m", "max_error_m", "peak_torque1_n_m",
-                     "peak_torque2_n_m", "steady_peak_torque1_n_m", "steady_peak_torque2_n_m", "saturation1",
-                     "saturation2", "min_abs_det_j_m2", "damping_active_fraction")  # fmt: skip
+_COMPARED_METRICS = (
+    "settling_time_s",
+    "steady_state_rms_error_m",
+    "final_error_m",
+    "max_error_m",
+    "peak_torque1_n_m",
+    "peak_torque2_n_m",
+    "steady_peak_torque1_n_m",
+    "steady_peak_torque2_n_m",
+    "saturation1",
+    "saturation2",
+    "min_abs_det_j_m2",
+    "damping_active_fraction",
+)
 
 #: Columns of the comparison table, with their headers.
 COMPARISON_COLUMNS = (
@@ -218,8 +252,12 @@ def comparison_rows(runs) -> list[dict]:
     contact = comparison_columns(runs) is not COMPARISON_COLUMNS
     rows = []
     for run in runs:
-        row = {"name": run.scenario.name, "controller": run.scenario.controller.type,
-               "verdict": run.verdict.label, "failed_checks": " ".join(run.verdict.failed_checks)}  # fmt: skip
+        row = {
+            "name": run.scenario.name,
+            "controller": run.scenario.controller.type,
+            "verdict": run.verdict.label,
+            "failed_checks": " ".join(run.verdict.failed_checks),
+        }
         row.update({name: METRIC_COLUMNS[name].of(run.verdict.loop) for name in _COMPARED_METRICS})
         if contact:
             log = run.result.contact
@@ -242,8 +280,10 @@ def comparison_markdown(runs) -> str:
     """The comparison table as GitHub-flavoured Markdown."""
     rows, columns = comparison_rows(runs), comparison_columns(runs)
     # Pipes inside a cell (|e|) are escaped so they do not split the column.
-    lines = ["| " + " | ".join(h.replace("|", "\\|") for _, h in columns) + " |",
-             "|" + "|".join("---" for _ in columns) + "|"]  # fmt: skip
+    lines = [
+        "| " + " | ".join(h.replace("|", "\\|") for _, h in columns) + " |",
+        "|" + "|".join("---" for _ in columns) + "|",
+    ]
     for row in rows:
         cells = []
         for key, _ in columns:
@@ -257,4 +297,3 @@ def comparison_markdown(runs) -> str:
             cells.append(_cell(value))
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
-

@@ -27,10 +27,10 @@ import json
 import math
 from importlib.resources import files
 
-from ..studies.paths import EXPLORER, require_path
 from ..config.scenario import Scenario, ScenarioError
 from ..kinds.references import reference_kind
 from ..model.arm import RIGID_BODY_PARAMETERS
+from ..studies.paths import EXPLORER, require_path
 
 __all__ = ["explorer_html", "explorer_config", "ExplorerError", "EXPLORER_RATES", "MAX_EXPLORER_STEPS"]
 
@@ -71,9 +71,11 @@ def explorer_config(scenario: Scenario) -> dict:
     origin = scenario.source or scenario.name
     steps = scenario.simulation.duration / 1e-3
     if steps > MAX_EXPLORER_STEPS:
-        raise ExplorerError(f"{origin}: [simulation].duration: {scenario.simulation.duration:g} s is "
-                            f"{steps:,.0f} RK4 steps of 1 ms on every slider move; the page takes at most "
-                            f"{MAX_EXPLORER_STEPS:,} ({MAX_EXPLORER_STEPS / 1000:g} s): shorten the run")  # fmt: skip
+        raise ExplorerError(
+            f"{origin}: [simulation].duration: {scenario.simulation.duration:g} s is "
+            f"{steps:,.0f} RK4 steps of 1 ms on every slider move; the page takes at most "
+            f"{MAX_EXPLORER_STEPS:,} ({MAX_EXPLORER_STEPS / 1000:g} s): shorten the run"
+        )
     # The kind's row says how the page takes it (require_path has refused the kinds the page does not run).
     ref = reference_kind(scenario.reference).backends.explorer(scenario.reference)
     kp, kd = scenario.kp[0], scenario.kd[0]

@@ -12,8 +12,8 @@ import textwrap
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from ..studies.experiment import ScenarioRun
 from ..kinds.references import reference_kind
+from ..studies.experiment import ScenarioRun
 from ..viz.animation import frame_count, render_animation
 from ..viz.contact_figures import plot_contact, plot_manipulability
 from ..viz.figures import (
@@ -33,8 +33,16 @@ from ..viz.figures import (
 from .atomic import atomic_directory, write_text_atomically
 from .documents import case_label, comparison_columns, comparison_markdown, comparison_rows, metrics_document
 
-__all__ = ["write_run", "write_index", "write_comparison", "write_sweep", "animation_problem", "ANIMATION_FORMATS",
-           "FIGURE_FUNCTIONS", "MAX_ANIMATION_FRAMES"]
+__all__ = [
+    "write_run",
+    "write_index",
+    "write_comparison",
+    "write_sweep",
+    "animation_problem",
+    "ANIMATION_FORMATS",
+    "FIGURE_FUNCTIONS",
+    "MAX_ANIMATION_FRAMES",
+]
 
 #: Formats accepted by ``--format``, and what each writes.
 ANIMATION_FORMATS = {"mp4": ("mp4",), "gif": ("gif",), "both": ("mp4", "gif")}
@@ -53,11 +61,15 @@ FIGURE_FUNCTIONS = {
 #: The figures only some runs write: file stem -> (whether the run has it, function(run) returning a Figure).
 OPTIONAL_FIGURE_FUNCTIONS = {
     # The adaptive laws' estimates (another law's state, a force integral or a compliant frame, is no estimate).
-    "adaptation": (lambda run: run.controller.estimates_parameters,
-                   lambda run: plot_adaptation(run.result, run.energy)),
+    "adaptation": (
+        lambda run: run.controller.estimates_parameters,
+        lambda run: plot_adaptation(run.result, run.energy),
+    ),
     "contact": (lambda run: run.result.contact is not None, lambda run: plot_contact(run.result, _contact_theory(run))),
-    "manipulability": (lambda run: run.result.contact is not None,
-                       lambda run: plot_manipulability(run.result, run.scenario.plant)),
+    "manipulability": (
+        lambda run: run.result.contact is not None,
+        lambda run: plot_manipulability(run.result, run.scenario.plant),
+    ),
 }
 
 
@@ -67,7 +79,6 @@ def _contact_theory(run: ScenarioRun):
     if theory is None or not run.result.success:
         return None
     return theory(run.scenario, run.controller, run.result)
-
 
 
 #: Most frames one animation may have: 12 minutes of video at 25 fps (rendered at about 100 frames/s).
@@ -89,9 +100,11 @@ def animation_problem(scenario) -> str | None:
     frames = frame_count(scenario.simulation.duration, fps=a.fps, speed=a.speed)
     if frames <= MAX_ANIMATION_FRAMES:
         return None
-    return (f"{scenario.source or scenario.name}: [animation].speed: {scenario.simulation.duration:g} s at {a.fps} fps "
-            f"and speed {a.speed:g} is {frames:,} frames (about {frames / 100 / 60:.0f} min to render); an animation "
-            f"has at most {MAX_ANIMATION_FRAMES:,}: raise speed (simulated s per video s), or run with --no-animation")
+    return (
+        f"{scenario.source or scenario.name}: [animation].speed: {scenario.simulation.duration:g} s at {a.fps} fps "
+        f"and speed {a.speed:g} is {frames:,} frames (about {frames / 100 / 60:.0f} min to render); an animation "
+        f"has at most {MAX_ANIMATION_FRAMES:,}: raise speed (simulated s per video s), or run with --no-animation"
+    )
 
 
 def write_run(
@@ -141,8 +154,10 @@ def write_run(
             f.write("\n")
         names.append("metrics.json")
         label = case_label(run)
-        figures = {**FIGURE_FUNCTIONS, **{stem: make for stem, (applies, make) in OPTIONAL_FIGURE_FUNCTIONS.items()
-                                          if applies(run)}}  # fmt: skip
+        figures = {
+            **FIGURE_FUNCTIONS,
+            **{stem: make for stem, (applies, make) in OPTIONAL_FIGURE_FUNCTIONS.items() if applies(run)},
+        }
         for stem, make_figure in figures.items():
             fig = make_figure(run)
             # "; " splits the caption in two lines, and a line longer than the figure wraps, so none is clipped.
@@ -156,10 +171,19 @@ def write_run(
             outputs = [(fmt, tmp / f"animation.{fmt}") for fmt in animation_formats]
             title = label
             render_animation(
-                run.result, run.scenario.arm, run.scenario.reference, outputs, fps=a.fps, speed=a.speed,
-                width_px=a.width_px, height_px=a.height_px, trace=a.trace, ellipses=a.ellipses, title=title,
+                run.result,
+                run.scenario.arm,
+                run.scenario.reference,
+                outputs,
+                fps=a.fps,
+                speed=a.speed,
+                width_px=a.width_px,
+                height_px=a.height_px,
+                trace=a.trace,
+                ellipses=a.ellipses,
+                title=title,
                 progress=progress,
-            )  # fmt: skip
+            )
             names.extend(f"animation.{fmt}" for fmt in animation_formats)
         # json round trip: the report shows exactly what metrics.json says.
         report = render_report(run, tmp, command=command, document=json.loads(json.dumps(document)))
@@ -185,9 +209,16 @@ def write_index(root, runs, *, title: str | None = None) -> Path:
     from .report import render_index
 
     root = Path(root)
-    entries = [{"name": run.scenario.name, "href": f"{run.scenario.name}/report.html",
-                "verdict": "PASS" if run.verdict.passed else "FAIL", "description": run.scenario.description,
-                "thumbnail": root / run.scenario.name / "tracking_error.png"} for run in runs]  # fmt: skip
+    entries = [
+        {
+            "name": run.scenario.name,
+            "href": f"{run.scenario.name}/report.html",
+            "verdict": "PASS" if run.verdict.passed else "FAIL",
+            "description": run.scenario.description,
+            "thumbnail": root / run.scenario.name / "tracking_error.png",
+        }
+        for run in runs
+    ]
     path = root / "index.html"
     write_text_atomically(path, render_index(entries) if title is None else render_index(entries, title=title))
     return path
@@ -272,7 +303,6 @@ def write_sweep(result, out_dir) -> list[Path]:
     the key for a 1-D grid, the error-norm envelope for Monte Carlo.
     """
     import csv
-
 
     out_dir = Path(out_dir)
     names = ["runs.csv", "summary.json"]

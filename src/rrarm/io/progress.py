@@ -40,8 +40,16 @@ class ProgressBoard:
         bar = self._bars.get(name)
         if bar is None:
             # disable=None: no bar when the stream is not a terminal (a log, a pipe, CI).
-            bar = tqdm(total=total, desc=f"{self.doing} {name}", unit=self.unit, file=self.stream,
-                       position=self.names.index(name), leave=True, disable=None, dynamic_ncols=True)  # fmt: skip
+            bar = tqdm(
+                total=total,
+                desc=f"{self.doing} {name}",
+                unit=self.unit,
+                file=self.stream,
+                position=self.names.index(name),
+                leave=True,
+                disable=None,
+                dynamic_ncols=True,
+            )
             self._bars[name] = bar
         elif total and bar.total != total:
             bar.total = total

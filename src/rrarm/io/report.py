@@ -114,24 +114,32 @@ def _scenario_section(summary: dict, verdict) -> str:
     c = summary["controller"]
     gain_rows = [["type", _e(c["type"])], ["K_P diagonal", _num(c["kp"])], ["K_D diagonal", _num(c["kd"])]]
     if "natural_frequency_rad_s" in c:
-        gain_rows += [["natural frequency wn [rad/s]", _num(c["natural_frequency_rad_s"])],
-                      ["damping ratio zeta", _num(c["damping_ratio"])],
-                      ["predicted settling time to the tolerance [s]", _num(verdict.design.predicted_settling_time_s)]]  # fmt: skip
+        gain_rows += [
+            ["natural frequency wn [rad/s]", _num(c["natural_frequency_rad_s"])],
+            ["damping ratio zeta", _num(c["damping_ratio"])],
+            ["predicted settling time to the tolerance [s]", _num(verdict.design.predicted_settling_time_s)],
+        ]
     gain_rows += [
         ["controller's model is the plant", "yes" if c["model_is_plant"] else "no (model mismatch)"],
         ["rate [Hz]", "continuous" if c["rate_hz"] is None else _num(c["rate_hz"])],
         ["torque limit [N m]", "none" if c["torque_limit_n_m"] is None else _num(c["torque_limit_n_m"])],
-        ["singularity policy", _e(c["singularity_policy"]) + (f", lambda = {_num(c['damping_m'])} m"
-                                                              if c["damping_m"] is not None else "")
-         + (f" below sigma_min = {_num(c['damping_band_m'])} m" if c["damping_band_m"] is not None else "")],
-    ]  # fmt: skip
+        [
+            "singularity policy",
+            _e(c["singularity_policy"])
+            + (f", lambda = {_num(c['damping_m'])} m" if c["damping_m"] is not None else "")
+            + (f" below sigma_min = {_num(c['damping_band_m'])} m" if c["damping_band_m"] is not None else ""),
+        ],
+    ]
     ref_rows = [[_e(k), _num(v)] for k, v in summary["reference"].items()]
     init = summary["initial"]
     other_rows = [
         ["plane", _e(summary["plane"])],
         ["initial q [deg]", _num(init["q_deg"])],
         ["initial q' [rad/s]", _num(init["qd_rad_s"])],
-        ["payload [kg]", _num(summary["payload"]["mass_kg"]) + (" (known)" if summary["payload"]["known_to_controller"] else "")],
+        [
+            "payload [kg]",
+            _num(summary["payload"]["mass_kg"]) + (" (known)" if summary["payload"]["known_to_controller"] else ""),
+        ],
         ["duration [s]", _num(summary["simulation"]["duration_s"])],
         ["integrator", _e(summary["simulation"]["method"]) + f", rtol {_num(summary['simulation']['rtol'])}"],
     ]
@@ -187,18 +195,29 @@ def _verdict_section(verdict) -> str:
 def _prediction_section(run, times=(0.0, 0.25, 0.5, 1.0, 2.0, 5.0)) -> str:
     result, verdict = run.result, run.verdict
     if verdict.design.space != "task":
-        return ('<h2 id="prediction">Closed-form prediction</h2><p class="muted">This design has no task-space '
-                "closed-form error to compare with; see the verdict.</p>")  # fmt: skip
+        return (
+            '<h2 id="prediction">Closed-form prediction</h2><p class="muted">This design has no task-space '
+            "closed-form error to compare with; see the verdict.</p>"
+        )
     rows = []
     for t in times:
         if t > result.t[-1]:
             continue
         k = int(np.argmin(np.abs(result.t - t)))
         e_sim, e_pred = result.e[k], verdict.e_pred[k]
-        rows.append([f'<span class="num">{result.t[k]:.2f}</span>'] + [f'<span class="num">{v:.6e}</span>' for v in
-                    (*e_sim, *e_pred)] + [f'<span class="num">{np.linalg.norm(e_sim - e_pred):.2e}</span>'])  # fmt: skip
-    header = ["t [s]", "e_x simulated [m]", "e_y simulated [m]", "e_x closed form [m]", "e_y closed form [m]",
-              "|difference| [m]"]  # fmt: skip
+        rows.append(
+            [f'<span class="num">{result.t[k]:.2f}</span>']
+            + [f'<span class="num">{v:.6e}</span>' for v in (*e_sim, *e_pred)]
+            + [f'<span class="num">{np.linalg.norm(e_sim - e_pred):.2e}</span>']
+        )
+    header = [
+        "t [s]",
+        "e_x simulated [m]",
+        "e_y simulated [m]",
+        "e_x closed form [m]",
+        "e_y closed form [m]",
+        "|difference| [m]",
+    ]
     return (
         '<h2 id="prediction">Closed-form prediction against the simulation</h2>'
         "<p>With a perfect model the task error obeys e'' + K_D e' + K_P e = 0; its closed-form solution from the "
@@ -238,9 +257,11 @@ def render_report(run, folder, *, command: str = "", versions: dict | None = Non
         if (folder / f"{stem}.png").exists()
     )
     if (folder / "animation.mp4").exists():
-        media = (f'<video id="animation" controls muted loop playsinline preload="auto" '
-                 f'src="{_data_uri(folder / "animation.mp4", "video/mp4")}"></video>'
-                 '<p class="print-only muted">The animation plays in the HTML version of this report.</p>')  # fmt: skip
+        media = (
+            f'<video id="animation" controls muted loop playsinline preload="auto" '
+            f'src="{_data_uri(folder / "animation.mp4", "video/mp4")}"></video>'
+            '<p class="print-only muted">The animation plays in the HTML version of this report.</p>'
+        )
     elif (folder / "animation.gif").exists():
         media = f'<img id="animation" src="{_data_uri(folder / "animation.gif", "image/gif")}" alt="animation">'
     else:
@@ -254,9 +275,9 @@ def render_report(run, folder, *, command: str = "", versions: dict | None = Non
 <style>{_STYLE}</style></head>
 <body>
 <header>
-<h1>{_e(run.scenario.name)} <span id="overall-verdict" class="badge {'pass' if passed else 'fail'}">{document['verdict']}</span></h1>
+<h1>{_e(run.scenario.name)} <span id="overall-verdict" class="badge {"pass" if passed else "fail"}">{document["verdict"]}</span></h1>
 <p class="caption">{label}</p>
-<p class="muted">{_e(_judged_by(run))} Simulation: {_e(sim['message'])}.</p>
+<p class="muted">{_e(_judged_by(run))} Simulation: {_e(sim["message"])}.</p>
 </header>
 {_verdict_section(run.verdict)}
 {_scenario_section(summary, run.verdict)}
@@ -266,7 +287,7 @@ def render_report(run, folder, *, command: str = "", versions: dict | None = Non
 {media}
 {_prediction_section(run)}
 <h2 id="provenance">Software and command</h2>
-{_table(versions_rows, ['package', 'version'])}
+{_table(versions_rows, ["package", "version"])}
 <pre>{_e(command)}</pre>
 </body></html>
 """
@@ -299,5 +320,5 @@ def render_index(entries, *, title: str = "rrarm demo: the exercise, both cases"
 <html lang="en"><head><meta charset="utf-8"><title>{_e(title)}</title><style>{_STYLE}</style></head>
 <body><h1>{_e(title)}</h1>
 <p class="muted">Each case's full report (scenario, verdict, figures and, where rendered, the animation) opens from its title.</p>
-<div class="grid">{''.join(cards)}</div></body></html>
+<div class="grid">{"".join(cards)}</div></body></html>
 """

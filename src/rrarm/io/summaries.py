@@ -49,19 +49,27 @@ def run_summary(run, out_dir: Path) -> str:
     closed_form = checks.get("matches_error_dynamics")
     unjudged = f" (not judged: {closed_form.reason})" if closed_form is not None and closed_form.passed is None else ""
     if d.space == "task":
-        design = f"largest deviation from e'' + K_D e' + K_P e = 0: {d.max_deviation_from_closed_form_m:.1e} m{unjudged}"
+        design = (
+            f"largest deviation from e'' + K_D e' + K_P e = 0: {d.max_deviation_from_closed_form_m:.1e} m{unjudged}"
+        )
     elif d.space == "joint":
-        design = (f"largest deviation of the joint error from its closed form: {d.max_deviation_from_closed_form_rad:.1e} "
-                  f"rad{unjudged}")  # fmt: skip
+        design = (
+            f"largest deviation of the joint error from its closed form: {d.max_deviation_from_closed_form_rad:.1e} "
+            f"rad{unjudged}"
+        )
     elif run.energy is not None:
-        design = (f"energy balance of V to {run.energy.relative_residual:.1e} V(0), V from {run.energy.lyapunov_j[0]:.3g} "
-                  f"to {run.energy.lyapunov_j[-1]:.3g} J")  # fmt: skip
+        design = (
+            f"energy balance of V to {run.energy.relative_residual:.1e} V(0), V from {run.energy.lyapunov_j[0]:.3g} "
+            f"to {run.energy.lyapunov_j[-1]:.3g} J"
+        )
         errors = estimate_errors(run.result)
         if errors:
             worst = max(errors, key=lambda k: abs(errors[k]))
             rigid = [abs(v) for k, v in errors.items() if k in ("alpha", "beta", "delta", "gamma1", "gamma2")]
-            design += (f"; final estimates within {100 * max(rigid):.1f} % of the plant's rigid-body parameters, "
-                       f"worst {worst} {100 * errors[worst]:+.1f} %")  # fmt: skip
+            design += (
+                f"; final estimates within {100 * max(rigid):.1f} % of the plant's rigid-body parameters, "
+                f"worst {worst} {100 * errors[worst]:+.1f} %"
+            )
     elif theory:
         design = "; ".join(f"{c.name} {c.measured:.3g}{' ' + c.unit if c.unit else ''} ({c.status})" for c in theory)
     else:
@@ -73,8 +81,9 @@ def run_summary(run, out_dir: Path) -> str:
     ]
     if m.saturation_fraction is not None:
         sat, limit = m.saturation_fraction, m.torque_limit_n_m
-        lines.append(f"  saturated {100 * sat[0]:.1f} % / {100 * sat[1]:.1f} % of the time at {limit[0]:g}, "
-                     f"{limit[1]:g} N m")  # fmt: skip
+        lines.append(
+            f"  saturated {100 * sat[0]:.1f} % / {100 * sat[1]:.1f} % of the time at {limit[0]:g}, {limit[1]:g} N m"
+        )
     if not run.result.success and run.result.message not in run.verdict.reason:
         lines.append(f"  simulation {run.result.message}")
     lines.append(f"  files in {out_dir}/")

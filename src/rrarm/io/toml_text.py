@@ -8,9 +8,9 @@ the same data (floats as their repr, which reads back as the same double).
 from __future__ import annotations
 
 import json
+import math
 import os
 from pathlib import Path
-import math
 
 __all__ = ["toml_text"]
 

@@ -20,8 +20,14 @@ import numpy as np
 
 from .linalg2 import matvec_2x2, pack2, solve_2x2
 
-__all__ = ["RRArm", "STANDARD_GRAVITY", "ARM_PARAMETERS", "RIGID_BODY_PARAMETERS", "FRICTION_PARAMETERS",
-           "DEFAULT_COULOMB_VELOCITY"]
+__all__ = [
+    "RRArm",
+    "STANDARD_GRAVITY",
+    "ARM_PARAMETERS",
+    "RIGID_BODY_PARAMETERS",
+    "FRICTION_PARAMETERS",
+    "DEFAULT_COULOMB_VELOCITY",
+]
 
 #: Joint speed [rad/s] over which the smooth Coulomb friction fc tanh(q'/v) reaches 76 % of fc.
 DEFAULT_COULOMB_VELOCITY = 0.01
@@ -126,9 +132,7 @@ class RRArm:
         for r_name, l_name in (("r1", "l1"), ("r2", "l2")):
             r, length = getattr(self, r_name), getattr(self, l_name)
             if not 0.0 <= r <= length:
-                raise ValueError(
-                    f"{r_name} must lie on the link, 0 <= {r_name} <= {l_name} = {length!r} m, got {r!r}"
-                )
+                raise ValueError(f"{r_name} must lie on the link, 0 <= {r_name} <= {l_name} = {length!r} m, got {r!r}")
         if self.g < 0.0:
             raise ValueError(f"g must be >= 0 m/s^2 (it acts along -y), got {self.g!r}")
         for name, unit in (("fv1", "N m s/rad"), ("fv2", "N m s/rad"), ("fc1", "N m"), ("fc2", "N m")):
@@ -138,13 +142,18 @@ class RRArm:
             raise ValueError(f"coulomb_velocity must be > 0 rad/s, got {self.coulomb_velocity!r}")
         # Each value may be finite while the dynamics they make are not (m1 = 1e308 kg: (m1 r1 + m2 l1) g = inf).
         with np.errstate(over="ignore"):
-            lumped = {"alpha": self.alpha, "beta": self.beta, "delta": self.delta,
-                      "(m1 r1 + m2 l1) g": (self.m1 * self.r1 + self.m2 * self.l1) * self.g,
-                      "alpha + 2 beta": self.alpha + 2.0 * self.beta}  # fmt: skip
+            lumped = {
+                "alpha": self.alpha,
+                "beta": self.beta,
+                "delta": self.delta,
+                "(m1 r1 + m2 l1) g": (self.m1 * self.r1 + self.m2 * self.l1) * self.g,
+                "alpha + 2 beta": self.alpha + 2.0 * self.beta,
+            }
         for name, value in lumped.items():
             if not math.isfinite(value):
-                raise ValueError(f"the arm's dynamic parameters overflow ({name} = {value}); give physical values "
-                                 "in SI units")  # fmt: skip
+                raise ValueError(
+                    f"the arm's dynamic parameters overflow ({name} = {value}); give physical values in SI units"
+                )
 
     # ------------------------------------------------------------------
     # Lumped dynamic parameters (cached: the dynamics of one state in an integrator's right-hand side ask for

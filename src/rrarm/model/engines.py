@@ -87,7 +87,9 @@ class PinocchioArm:
         self.data = self.model.createData()
         self.tip = self.model.getFrameId("tip")
         if (self.model.nq, self.model.nv) != (4, 2):
-            raise RuntimeError(f"expected two continuous joints (nq 4, nv 2), got nq {self.model.nq}, nv {self.model.nv}")
+            raise RuntimeError(
+                f"expected two continuous joints (nq 4, nv 2), got nq {self.model.nq}, nv {self.model.nv}"
+            )
 
     def quantities(self, q, qd, tau):
         """Every quantity of :data:`QUANTITIES` at one state, q, qd, tau shape (2,)."""

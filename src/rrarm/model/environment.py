@@ -51,10 +51,13 @@ class WallLaw:
 
 
 #: The wall's normal force laws, by name; the scenario's wall kinds (:mod:`rrarm.kinds.walls`) take their units.
-WALL_LAW_ROWS = {law.name: law for law in (
-    WallLaw("kelvin_voigt", lambda k, c, delta, rate: k * delta + c * rate, "N s/m", mjcf=True),
-    WallLaw("hunt_crossley", lambda k, c, delta, rate: k * delta + c * delta * rate, "N s/m^2", mjcf=False),
-)}  # fmt: skip
+WALL_LAW_ROWS = {
+    law.name: law
+    for law in (
+        WallLaw("kelvin_voigt", lambda k, c, delta, rate: k * delta + c * rate, "N s/m", mjcf=True),
+        WallLaw("hunt_crossley", lambda k, c, delta, rate: k * delta + c * delta * rate, "N s/m^2", mjcf=False),
+    )
+}
 #: Their names, as ``[[environment.walls]] type`` gives them.
 WALL_LAWS = tuple(WALL_LAW_ROWS)
 #: Sliding speed v_s [m/s] at which the smoothed Coulomb friction reaches tanh(1) = 76 % of mu f_n.
@@ -111,12 +114,18 @@ class Wall:
             raise ValueError(f"normal must be a non-zero direction, got {self.normal!r}")
         object.__setattr__(self, "point", point)
         object.__setattr__(self, "normal", tuple(float(v) for v in normal / length))
-        for name, low, strict, unit in (("stiffness", 0.0, True, "N/m"), ("damping", 0.0, False, "N s/m"),
-                                        ("friction", 0.0, False, ""), ("friction_velocity", 0.0, True, "m/s")):
+        for name, low, strict, unit in (
+            ("stiffness", 0.0, True, "N/m"),
+            ("damping", 0.0, False, "N s/m"),
+            ("friction", 0.0, False, ""),
+            ("friction_velocity", 0.0, True, "m/s"),
+        ):
             value = float(getattr(self, name))
             if not (math.isfinite(value) and (value > low if strict else value >= low)):
-                raise ValueError(f"{name} must be a finite number {'>' if strict else '>='} {low:g}"
-                                 f"{' ' + unit if unit else ''}, got {getattr(self, name)!r}")
+                raise ValueError(
+                    f"{name} must be a finite number {'>' if strict else '>='} {low:g}"
+                    f"{' ' + unit if unit else ''}, got {getattr(self, name)!r}"
+                )
             object.__setattr__(self, name, value)
         if self.law not in WALL_LAWS:
             raise ValueError(f"law must be one of {', '.join(WALL_LAWS)}, got {self.law!r}")
@@ -168,8 +177,9 @@ class Wall:
         -------
         ndarray, shape (...)
         """
-        return WALL_LAW_ROWS[self.law].normal_force(self.stiffness, self.damping, self.penetration(p),
-                                                    self.penetration_rate(pd))  # fmt: skip
+        return WALL_LAW_ROWS[self.law].normal_force(
+            self.stiffness, self.damping, self.penetration(p), self.penetration_rate(pd)
+        )
 
     def force_on_tip(self, p, pd, in_contact) -> np.ndarray:
         """The wall's force on the tip, f_n n + f_t t [N], shape (..., 2); zero where ``in_contact`` is False.
@@ -292,9 +302,13 @@ class Environment:
         for i, wall in enumerate(self.walls):
             base_depth = float(wall.penetration(np.zeros(2)))
             if base_depth >= 0.0:
-                return (f"walls[{i}]: the wall's half-plane holds the arm's base (the base is {base_depth:.3g} m "
-                        "inside it): move point or turn normal so that the base is on the free side")
+                return (
+                    f"walls[{i}]: the wall's half-plane holds the arm's base (the base is {base_depth:.3g} m "
+                    "inside it): move point or turn normal so that the base is on the free side"
+                )
             if -base_depth >= reach:
-                return (f"walls[{i}]: the wall is {-base_depth:.3g} m from the base, beyond the arm's reach of "
-                        f"{reach:g} m: the tip could never touch it")
+                return (
+                    f"walls[{i}]: the wall is {-base_depth:.3g} m from the base, beyond the arm's reach of "
+                    f"{reach:g} m: the tip could never touch it"
+                )
         return None

@@ -62,14 +62,16 @@ def _walls_mjcf(environment) -> str:
     bodies = []
     for i, wall in enumerate(environment.walls):
         if not WALL_LAW_ROWS[wall.law].mjcf:
-            raise ValueError(f"walls[{i}]: only Kelvin-Voigt walls have an MJCF form (a spring and damper on a "
-                             f"slide joint); this one is {wall.law}")  # fmt: skip
+            raise ValueError(
+                f"walls[{i}]: only Kelvin-Voigt walls have an MJCF form (a spring and damper on a "
+                f"slide joint); this one is {wall.law}"
+            )
         nx, ny = wall.normal
         # The plate's face lies TIP_RADIUS behind the surface, so the sphere's centre (the tip) touches it at the
         # surface itself; the plate's body sits on its face, its box behind it.
         x, y = wall.point[0] - TIP_RADIUS * nx, wall.point[1] - TIP_RADIUS * ny
         half = PLATE_THICKNESS / 2
-        inertia = _num(PLATE_MASS * PLATE_HALF_LENGTH ** 2 / 3)
+        inertia = _num(PLATE_MASS * PLATE_HALF_LENGTH**2 / 3)
         bodies.append(f"""    <body name="wall{i + 1}" pos="{_num(x)} {_num(y)} 0" gravcomp="1">
       <joint name="wall{i + 1}" type="slide" axis="{_num(nx)} {_num(ny)} 0" stiffness="{_num(wall.stiffness)}"
              damping="{_num(wall.damping)}" springref="0" armature="0" limited="false"/>
@@ -119,9 +121,15 @@ def to_mjcf(arm, *, name: str = "rrarm", timestep: float = 1e-3, environment=Non
     iz1, iz2 = _num(arm.iz1), _num(arm.iz2)
     walls = _walls_mjcf(environment) if environment is not None else ""
     contact, integrator = ("enable", "RK4") if walls else ("disable", "RK4")
-    tip_geom = (f'\n        <geom name="tip" type="sphere" size="{_num(TIP_RADIUS)}" pos="{_num(arm.l2)} 0 0" '
-                f'contype="1" conaffinity="1" condim="1" friction="0 0 0" mass="0" solref="{_solref}" '
-                f'solimp="{_solimp}"/>') if walls else ""  # MuJoCo takes the larger friction: the wall's
+    tip_geom = (
+        (
+            f'\n        <geom name="tip" type="sphere" size="{_num(TIP_RADIUS)}" pos="{_num(arm.l2)} 0 0" '
+            f'contype="1" conaffinity="1" condim="1" friction="0 0 0" mass="0" solref="{_solref}" '
+            f'solimp="{_solimp}"/>'
+        )
+        if walls
+        else ""
+    )  # MuJoCo takes the larger friction: the wall's
     return f"""<mujoco model={quoteattr(name)}>
   <!-- Planar RR arm exported by rrarm: the {{x, y}} plane, joints about z, gravity along -y.
        alpha = {_num(arm.alpha)}, beta = {_num(arm.beta)}, delta = {_num(arm.delta)} kg m^2. -->

@@ -29,8 +29,16 @@ import numpy as np
 
 from .arm import DEFAULT_COULOMB_VELOCITY, RRArm
 
-__all__ = ["BASE_PARAMETERS", "BASE_UNITS", "base_parameters", "regressor", "slotine_li_regressor",
-           "mass_matrix_margin", "arm_from_base_parameters", "N_BASE"]  # fmt: skip
+__all__ = [
+    "BASE_PARAMETERS",
+    "BASE_UNITS",
+    "base_parameters",
+    "regressor",
+    "slotine_li_regressor",
+    "mass_matrix_margin",
+    "arm_from_base_parameters",
+    "N_BASE",
+]
 
 #: Names of the base parameters, in the column order of Y.
 BASE_PARAMETERS = ("alpha", "beta", "delta", "gamma1", "gamma2", "fv1", "fv2", "fc1", "fc2")
@@ -53,8 +61,19 @@ def base_parameters(arm: RRArm) -> np.ndarray:
         alpha, beta, delta [kg m^2]; gamma1 = (m1 r1 + m2 l1) g, gamma2 = m2 r2 g [N m];
         fv1, fv2 [N m s/rad]; fc1, fc2 [N m].
     """
-    return np.array([arm.alpha, arm.beta, arm.delta, (arm.m1 * arm.r1 + arm.m2 * arm.l1) * arm.g,
-                     arm.m2 * arm.r2 * arm.g, arm.fv1, arm.fv2, arm.fc1, arm.fc2])  # fmt: skip
+    return np.array(
+        [
+            arm.alpha,
+            arm.beta,
+            arm.delta,
+            (arm.m1 * arm.r1 + arm.m2 * arm.l1) * arm.g,
+            arm.m2 * arm.r2 * arm.g,
+            arm.fv1,
+            arm.fv2,
+            arm.fc1,
+            arm.fc2,
+        ]
+    )
 
 
 def slotine_li_regressor(q, qd, qrd, qrdd, *, coulomb_velocity: float = DEFAULT_COULOMB_VELOCITY):
@@ -194,10 +213,26 @@ def arm_from_base_parameters(pi, nominal: RRArm, *, beta_weight: float = 0.5) ->
     m1 = max(nominal.m1, m1r1 / l1)
     iz1 = alpha - delta - m1r1 * m1r1 / m1 - m2 * l1 * l1
     if iz1 < 0.0:
-        raise ValueError(f"Iz1 = alpha - delta - m1 r1^2 - m2 l1^2 = {iz1:.3g} kg m^2 must be >= 0: no physical arm "
-                         "has these parameters")  # fmt: skip
+        raise ValueError(
+            f"Iz1 = alpha - delta - m1 r1^2 - m2 l1^2 = {iz1:.3g} kg m^2 must be >= 0: no physical arm "
+            "has these parameters"
+        )
     for name, value in (("fv1", fv1), ("fv2", fv2), ("fc1", fc1), ("fc2", fc2)):
         if value < 0.0:
             raise ValueError(f"{name} = {value:.3g} must be >= 0: friction that feeds energy in is not physical")
-    return RRArm(l1=l1, l2=l2, r1=m1r1 / m1, r2=u / m2, m1=m1, m2=m2, iz1=iz1, iz2=delta - u * u / m2, g=g,
-                 fv1=fv1, fv2=fv2, fc1=fc1, fc2=fc2, coulomb_velocity=nominal.coulomb_velocity)  # fmt: skip
+    return RRArm(
+        l1=l1,
+        l2=l2,
+        r1=m1r1 / m1,
+        r2=u / m2,
+        m1=m1,
+        m2=m2,
+        iz1=iz1,
+        iz2=delta - u * u / m2,
+        g=g,
+        fv1=fv1,
+        fv2=fv2,
+        fc1=fc1,
+        fc2=fc2,
+        coulomb_velocity=nominal.coulomb_velocity,
+    )

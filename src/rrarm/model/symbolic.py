@@ -117,8 +117,9 @@ class SymbolicModel:
             Expressions in q and q' only; decimals become exact rationals
             (9.81 -> 981/100), so nothing is rounded.
         """
-        values = {self.params[k]: sp.nsimplify(getattr(arm, k), rational=True)
-                  for k in PARAMETER_SYMBOLS + FRICTION_SYMBOLS}  # fmt: skip
+        values = {
+            self.params[k]: sp.nsimplify(getattr(arm, k), rational=True) for k in PARAMETER_SYMBOLS + FRICTION_SYMBOLS
+        }
 
         def sub(expr):
             return sp.simplify(expr.subs(values))
@@ -272,8 +273,14 @@ def _regressor(B, C, N, F, q, qd, qdd, params, alpha, beta, delta):
     already linear in fv_i, fc_i. Y is the Jacobian of the rewritten tau with respect to pi.
     """
     l1, r1, r2, m1, m2, iz1, iz2, g = (params[k] for k in ("l1", "r1", "r2", "m1", "m2", "iz1", "iz2", "g"))
-    base = {"alpha": alpha, "beta": beta, "delta": delta, "gamma1": (m1 * r1 + m2 * l1) * g, "gamma2": m2 * r2 * g,
-            **{k: params[k] for k in ("fv1", "fv2", "fc1", "fc2")}}  # fmt: skip
+    base = {
+        "alpha": alpha,
+        "beta": beta,
+        "delta": delta,
+        "gamma1": (m1 * r1 + m2 * l1) * g,
+        "gamma2": m2 * r2 * g,
+        **{k: params[k] for k in ("fv1", "fv2", "fc1", "fc2")},
+    }
     a, b, d, g1, g2 = sp.symbols("alpha beta delta gamma1 gamma2", real=True)
     symbols = (a, b, d, g1, g2, *(params[k] for k in ("fv1", "fv2", "fc1", "fc2")))
     iz1_of_pi = sp.solve(sp.Eq(alpha, a), iz1)[0]
@@ -303,8 +310,19 @@ _TITLES = {
     "Y": "Y(q, q', q''), regressor: tau = Y pi, pi = (alpha, beta, delta, gamma1, gamma2, fv1, fv2, fc1, fc2)",
 }
 
-_LATEX_NAMES = {"alpha": r"\alpha", "beta": r"\beta", "delta": r"\delta", "B": "B(q)", "C": r"C(q, \dot q)",
-                "N": "N(q)", "F": r"F(\dot q)", "Y": r"Y(q, \dot q, \ddot q)", "p": "p(q)", "J": "J(q)", "Jd": r"\dot J(q, \dot q)"}  # fmt: skip
+_LATEX_NAMES = {
+    "alpha": r"\alpha",
+    "beta": r"\beta",
+    "delta": r"\delta",
+    "B": "B(q)",
+    "C": r"C(q, \dot q)",
+    "N": "N(q)",
+    "F": r"F(\dot q)",
+    "Y": r"Y(q, \dot q, \ddot q)",
+    "p": "p(q)",
+    "J": "J(q)",
+    "Jd": r"\dot J(q, \dot q)",
+}
 
 
 def render(model: SymbolicModel, *, latex: bool = False) -> str:
@@ -334,7 +352,9 @@ def render(model: SymbolicModel, *, latex: bool = False) -> str:
                 if expr.cols == 1:
                     entries = [f"  [{i + 1}] = {expr[i, 0]}" for i in range(expr.rows)]
                 else:
-                    entries = [f"  [{i + 1},{j + 1}] = {expr[i, j]}" for i in range(expr.rows) for j in range(expr.cols)]
+                    entries = [
+                        f"  [{i + 1},{j + 1}] = {expr[i, j]}" for i in range(expr.rows) for j in range(expr.cols)
+                    ]
                 lines.append(f"{_TITLES[key]}:\n" + "\n".join(entries))
             else:
                 lines.append(f"{_TITLES[key]} = {expr}")

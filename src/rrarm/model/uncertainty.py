@@ -83,8 +83,7 @@ def with_relative_errors(arm: RRArm, errors: dict) -> RRArm:
     return dataclasses.replace(arm, **changes)
 
 
-def perturbed_arm(arm: RRArm, rng: np.random.Generator, *, relative: float = 0.2,
-                  parameters=MASS_PARAMETERS) -> RRArm:  # fmt: skip
+def perturbed_arm(arm: RRArm, rng: np.random.Generator, *, relative: float = 0.2, parameters=MASS_PARAMETERS) -> RRArm:
     """A random arm with each named parameter scaled by a uniform factor in [1 - relative, 1 + relative].
 
     Parameters

@@ -80,13 +80,21 @@ class ContactPlant:
         arm = self.arm
         q, qd = y[:2], y[2:4]
         p, pd = arm.tip_position(q), arm.tip_velocity(q, qd)
-        return np.array([min(float(w.penetration(p)), float(w.normal_force_law(p, pd)) / w.stiffness)
-                         for w in self.environment.walls], dtype=float)  # fmt: skip
+        return np.array(
+            [
+                min(float(w.penetration(p)), float(w.normal_force_law(p, pd)) / w.stiffness)
+                for w in self.environment.walls
+            ],
+            dtype=float,
+        )
 
     def crossed(self, before: np.ndarray, after: np.ndarray) -> list[int]:
         """Walls whose phase changes between two states: out of contact and rose through 0, or in and fell."""
-        return [i for i, c in enumerate(self.contact)
-                if (not c and before[i] <= 0.0 < after[i]) or (c and before[i] > 0.0 >= after[i])]  # fmt: skip
+        return [
+            i
+            for i, c in enumerate(self.contact)
+            if (not c and before[i] <= 0.0 < after[i]) or (c and before[i] > 0.0 >= after[i])
+        ]
 
     def switch(self, wall: int) -> str:
         """Toggle ``wall``'s phase; returns "onset" or "loss"."""
@@ -132,14 +140,18 @@ class ContactLog:
         walls = environment.walls
         penetration = np.column_stack([w.penetration(p) for w in walls])
         normal = np.column_stack([np.where(contact[:, i], w.normal_force_law(p, pd), 0.0) for i, w in enumerate(walls)])
-        return ContactLog(environment, tuple(events), contact, penetration, normal,
-                          environment.exerted_force(p, pd, contact))  # fmt: skip
+        return ContactLog(
+            environment, tuple(events), contact, penetration, normal, environment.exerted_force(p, pd, contact)
+        )
 
     @property
     def column_names(self) -> tuple[str, ...]:
         """The CSV's contact columns: the exerted force, then per wall its penetration, force and phase."""
-        per_wall = [f"{what}_{i + 1}" for i in range(len(self.environment.walls))
-                    for what in ("penetration", "force_n", "contact")]  # fmt: skip
+        per_wall = [
+            f"{what}_{i + 1}"
+            for i in range(len(self.environment.walls))
+            for what in ("penetration", "force_n", "contact")
+        ]
         return ("hx", "hy", *per_wall)
 
     def table(self) -> np.ndarray:

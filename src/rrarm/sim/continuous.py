@@ -35,6 +35,7 @@ def solver_class(method: str):
 
     return getattr(scipy.integrate, method)
 
+
 #: Right-hand side evaluations per simulated second the exercise takes at the
 #: default tolerances (4,388 for its 10 s in DOP853), the base of the budget.
 EVALUATIONS_PER_SECOND = 450.0
@@ -60,8 +61,25 @@ class _BudgetExceeded(Exception):
     pass
 
 
-def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval, limit, threshold, *, method, rtol,
-                         atol, max_step, integrand=None, contact=None, segments=None, on_segment=None):  # fmt: skip
+def integrate_continuous(
+    controller,
+    forward_dynamics,
+    arm,
+    y0,
+    duration,
+    t_eval,
+    limit,
+    threshold,
+    *,
+    method,
+    rtol,
+    atol,
+    max_step,
+    integrand=None,
+    contact=None,
+    segments=None,
+    on_segment=None,
+):
     """Integrate the loop under continuous control into a :class:`~rrarm.sim.trajectory.Trajectory`.
 
     y = (q, q', z, I) holds the controller's state z after the arm's, if it has one, and the integrals I of
@@ -155,9 +173,11 @@ def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval
                         events.append((float(t), wall, contact.switch(wall)))
                         if _chatters(events):
                             status = "integrator failure"
-                            message = (f"the contact with wall {wall + 1} chatters at t = {t:.6g} s: onset and loss "
-                                       f"{CHATTER_EVENTS} times at one instant (the law and the wall hold the force "
-                                       "at 0, a sliding contact this integrator does not resolve)")  # fmt: skip
+                            message = (
+                                f"the contact with wall {wall + 1} chatters at t = {t:.6g} s: onset and loss "
+                                f"{CHATTER_EVENTS} times at one instant (the law and the wall hold the force "
+                                "at 0, a sliding contact this integrator does not resolve)"
+                            )
                             ts.append(np.array([t]))
                             ys.append(y[None, :])
                             break
@@ -192,10 +212,13 @@ def integrate_continuous(controller, forward_dynamics, arm, y0, duration, t_eval
     except _BudgetExceeded:
         reached = ts[-1][-1]
         status = "integrator failure"
-        message = (f"integrator stopped after {budget:,} right-hand side evaluations, at t = {reached:.4g} s of "
-                   f"{duration:g} s: its step shrank towards zero (stiff or non-physical parameters or gains)")  # fmt: skip
-    return Trajectory(np.concatenate(ts), np.concatenate(ys), status, message, evaluations=evaluations,
-                      events=tuple(events))
+        message = (
+            f"integrator stopped after {budget:,} right-hand side evaluations, at t = {reached:.4g} s of "
+            f"{duration:g} s: its step shrank towards zero (stiff or non-physical parameters or gains)"
+        )
+    return Trajectory(
+        np.concatenate(ts), np.concatenate(ys), status, message, evaluations=evaluations, events=tuple(events)
+    )
 
 
 class _LazyDense:
@@ -225,6 +248,7 @@ def _first_change(contact, sol, changed, t_old: float, t_new: float) -> tuple[fl
     times = {}
     grid = np.linspace(t_old, t_new, _SCAN_POINTS)
     for wall in changed:
+
         def value(s, wall=wall):
             return contact.event_values(sol(s))[wall]
 

@@ -31,8 +31,22 @@ def rk4_step(rhs, t, y, h):
     return y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
-def integrate_fixed_step(controller, forward_dynamics, arm, reference, y0, duration, t_eval, limit, threshold, *,
-                         control_rate, noise, step, integrand=None):  # fmt: skip
+def integrate_fixed_step(
+    controller,
+    forward_dynamics,
+    arm,
+    reference,
+    y0,
+    duration,
+    t_eval,
+    limit,
+    threshold,
+    *,
+    control_rate,
+    noise,
+    step,
+    integrand=None,
+):
     """Integrate the loop by fixed-step RK4 into a :class:`~rrarm.sim.trajectory.Trajectory`.
 
     ``control_rate`` None: no ticks, the controller runs at every RK4 stage
@@ -69,8 +83,14 @@ def integrate_fixed_step(controller, forward_dynamics, arm, reference, y0, durat
             q_meas, qd_meas = measured[:2], measured[2:]
             tau_demand = np.asarray(controller(t, q_meas, qd_meas), dtype=float).reshape(2)
             tau = saturate(tau_demand, limit)
-            for key, value in (("t", t), ("q_measured", q_meas), ("qd_measured", qd_meas),
-                               ("tau_demand", tau_demand), ("tau", tau), ("y", y.copy())):  # fmt: skip
+            for key, value in (
+                ("t", t),
+                ("q_measured", q_meas),
+                ("qd_measured", qd_meas),
+                ("tau_demand", tau_demand),
+                ("tau", tau),
+                ("y", y.copy()),
+            ):
                 log[key].append(value)
             next_tick += 1
         if is_output[i]:

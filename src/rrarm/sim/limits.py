@@ -98,8 +98,9 @@ class RunEstimate:
     seconds: float
 
 
-def estimate_run(duration: float, output_rate: float, *, adaptive: bool, step: float,
-                 evaluations_per_second: float) -> RunEstimate:  # fmt: skip
+def estimate_run(
+    duration: float, output_rate: float, *, adaptive: bool, step: float, evaluations_per_second: float
+) -> RunEstimate:
     """Estimate a single run of ``duration`` [s] sampled at ``output_rate`` [Hz].
 
     Parameters
@@ -178,9 +179,9 @@ def batch_size_problem(n_runs: int, n_samples: int, *, noise_per_run: int = 0) -
     """
     n_bytes = float(n_runs) * (n_samples * BATCH_BYTES_PER_SAMPLE + 8.0 * noise_per_run)
     if n_bytes > MAX_BATCH_BYTES:
-        return (f"{n_runs:.3g} runs x {n_samples} samples would need about {_size(n_bytes)} of memory; a batch may use "
-                f"{_size(MAX_BATCH_BYTES)}: run fewer at once (a sweep's chunk_size), fewer samples (output_rate) or a "
-                "shorter duration")  # fmt: skip
+        return (
+            f"{n_runs:.3g} runs x {n_samples} samples would need about {_size(n_bytes)} of memory; a batch may use "
+            f"{_size(MAX_BATCH_BYTES)}: run fewer at once (a sweep's chunk_size), fewer samples (output_rate) or a "
+            "shorter duration"
+        )
     return None
-
-

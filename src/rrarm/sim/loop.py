@@ -87,6 +87,7 @@ def closed_loop_rhs(controller, forward_dynamics, limit, integrand=None):
     """
     stateful = has_state(controller)
     if not stateful and integrand is None:  # the common loop, kept to the fewest array operations per call
+
         def rhs(t, y):
             q, qd = y[:2], y[2:4]
             return np.concatenate([qd, forward_dynamics(q, qd, saturate(controller(t, q, qd), limit))])
@@ -123,7 +124,9 @@ def integrand_initial(integrand, controller, y0, limit) -> np.ndarray:
 def demanded_torque(controller, t, y) -> np.ndarray:
     """What the controller asks for at samples ``t`` (N,) of the loop state ``y`` (N, 4 + nz); shape (N, 2)."""
     if has_state(controller):
-        return np.array([controller.torque_and_rate(ti, yi[:2], yi[2:4], yi[4:])[0] for ti, yi in zip(t, y)]).reshape(-1, 2)
+        return np.array([controller.torque_and_rate(ti, yi[:2], yi[2:4], yi[4:])[0] for ti, yi in zip(t, y)]).reshape(
+            -1, 2
+        )
     return np.array([controller(ti, yi[:2], yi[2:4]) for ti, yi in zip(t, y)]).reshape(-1, 2)
 
 
@@ -154,6 +157,8 @@ def stop_message(status: str, t_stop: float, y, threshold: float) -> str:
             f"q = ({q_deg[0]:.2f}, {q_deg[1]:.2f}) deg, near a singular configuration (q2 = 0 or 180 deg)"
         )
     if status == "diverged":
-        return (f"diverged at t = {t_stop:.4f} s: the state became non-finite or a joint passed {ANGLE_LIMIT:g} rad "
-                "(unstable gains, or a step too long for them)")  # fmt: skip
+        return (
+            f"diverged at t = {t_stop:.4f} s: the state became non-finite or a joint passed {ANGLE_LIMIT:g} rad "
+            "(unstable gains, or a step too long for them)"
+        )
     raise ValueError(f"no stop message for status {status!r}")

@@ -108,7 +108,11 @@ class MeasurementNoise:
             if not np.all(np.isfinite(value)) or np.any(value < 0.0):
                 raise ValueError(f"{name} must be two finite numbers >= 0, got {getattr(self, name)!r}")
             object.__setattr__(self, name, tuple(float(v) for v in value))
-        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or not 0 <= self.seed <= MAX_SEED:
+        if (
+            isinstance(self.seed, bool)
+            or not isinstance(self.seed, (int, np.integer))
+            or not 0 <= self.seed <= MAX_SEED
+        ):
             raise ValueError(f"seed must be a whole number from 0 to 2^64 - 1, got {self.seed!r}")
         object.__setattr__(self, "seed", int(self.seed))
 

@@ -23,9 +23,24 @@ __all__ = ["SimulationResult", "RunSettings", "ControlLog", "CSV_COLUMNS"]
 
 #: Columns of the time-series CSV, in order (SI units, radians).
 CSV_COLUMNS = (
-    "t", "q1", "q2", "qd1", "qd2", "tau1", "tau2",
-    "x", "y", "x_ref", "y_ref", "xd", "yd", "xd_ref", "yd_ref", "ex", "ey",
-)  # fmt: skip
+    "t",
+    "q1",
+    "q2",
+    "qd1",
+    "qd2",
+    "tau1",
+    "tau2",
+    "x",
+    "y",
+    "x_ref",
+    "y_ref",
+    "xd",
+    "yd",
+    "xd_ref",
+    "yd_ref",
+    "ex",
+    "ey",
+)
 
 
 #: What may follow :data:`CSV_COLUMNS`: a controller's state (``alpha_hat``) and a run's contact columns
@@ -263,12 +278,13 @@ class SimulationResult:
         data = np.loadtxt(Path(path), delimiter=",", skiprows=1, ndmin=2)
         with open(path, newline="") as f:
             header = next(csv.reader(f))
-        extra = header[len(CSV_COLUMNS):]
-        if tuple(header[:len(CSV_COLUMNS)]) != CSV_COLUMNS or not all(_EXTRA_COLUMN.fullmatch(name) for name in extra):
-            raise ValueError(f"{path}: header {header} is not the rrarm time-series header {list(CSV_COLUMNS)} "
-                             "(then any controller state, *_hat, and contact columns)")  # fmt: skip
+        extra = header[len(CSV_COLUMNS) :]
+        if tuple(header[: len(CSV_COLUMNS)]) != CSV_COLUMNS or not all(_EXTRA_COLUMN.fullmatch(name) for name in extra):
+            raise ValueError(
+                f"{path}: header {header} is not the rrarm time-series header {list(CSV_COLUMNS)} "
+                "(then any controller state, *_hat, and contact columns)"
+            )
         return {name: data[:, i] for i, name in enumerate(header)}
-
 
 
 @dataclass(frozen=True, eq=False)
@@ -310,8 +326,27 @@ class ControlLog:
         return self.p_ref - self.p
 
     #: Columns of :meth:`to_csv`, in order (SI units, radians).
-    CSV_COLUMNS = ("t", "q1", "q2", "qd1", "qd2", "q1_measured", "q2_measured", "qd1_measured", "qd2_measured",
-                   "tau1_demand", "tau2_demand", "tau1", "tau2", "x", "y", "x_ref", "y_ref", "ex", "ey")  # fmt: skip
+    CSV_COLUMNS = (
+        "t",
+        "q1",
+        "q2",
+        "qd1",
+        "qd2",
+        "q1_measured",
+        "q2_measured",
+        "qd1_measured",
+        "qd2_measured",
+        "tau1_demand",
+        "tau2_demand",
+        "tau1",
+        "tau2",
+        "x",
+        "y",
+        "x_ref",
+        "y_ref",
+        "ex",
+        "ey",
+    )
 
     def to_csv(self, path) -> None:
         """Write the controller's grid as CSV with the header :attr:`CSV_COLUMNS` (then ``hx_measured``,
@@ -322,8 +357,18 @@ class ControlLog:
         path : str or path-like
             The file to write (replaced if it exists).
         """
-        parts = [self.t, self.q, self.qd, self.q_measured, self.qd_measured, self.tau_demand, self.tau, self.p,
-                 self.p_ref, self.e]  # fmt: skip
+        parts = [
+            self.t,
+            self.q,
+            self.qd,
+            self.q_measured,
+            self.qd_measured,
+            self.tau_demand,
+            self.tau,
+            self.p,
+            self.p_ref,
+            self.e,
+        ]
         header = self.CSV_COLUMNS
         if self.h_measured is not None:  # a run with walls: the force sensor's reading too
             parts, header = [*parts, self.h_measured], (*header, "hx_measured", "hy_measured")
@@ -336,4 +381,4 @@ def _write_csv(path, header, table: np.ndarray, *, rows_per_write: int = 4096) -
         writer = csv.writer(f)
         writer.writerow(header)
         for start in range(0, table.shape[0], rows_per_write):
-            writer.writerows([[repr(v) for v in row] for row in table[start:start + rows_per_write].tolist()])
+            writer.writerows([[repr(v) for v in row] for row in table[start : start + rows_per_write].tolist()])

@@ -76,8 +76,14 @@ class SampledContactLoop:
             law = law.with_force_sensor(lambda q, qd, h=h_measured: h)
         tau_demand = np.asarray(law(t, measured[:2], measured[2:4]), dtype=float).reshape(2)
         tau = saturate(tau_demand, self.limit)
-        for key, value in (("t", t), ("y", y[:4].copy()), ("measured", measured), ("h_measured", h_measured),
-                           ("tau_demand", tau_demand), ("tau", tau)):  # fmt: skip
+        for key, value in (
+            ("t", t),
+            ("y", y[:4].copy()),
+            ("measured", measured),
+            ("h_measured", h_measured),
+            ("tau_demand", tau_demand),
+            ("tau", tau),
+        ):
             self._log[key].append(value)
         return HeldTorque(tau)
 
@@ -92,8 +98,15 @@ class SampledContactLoop:
         y = np.asarray(self._log["y"]).reshape(-1, 4)
         measured = np.asarray(self._log["measured"]).reshape(-1, 4)
         t = np.asarray(self._log["t"])
-        return ControlLog(t=t, q=y[:, :2], qd=y[:, 2:], q_measured=measured[:, :2], qd_measured=measured[:, 2:],
-                          tau_demand=np.asarray(self._log["tau_demand"]).reshape(-1, 2),
-                          tau=np.asarray(self._log["tau"]).reshape(-1, 2), p=arm.tip_position(y[:, :2]),
-                          p_ref=np.asarray(reference(t)[0], dtype=float).reshape(-1, 2),
-                          h_measured=np.asarray(self._log["h_measured"]).reshape(-1, 2))  # fmt: skip
+        return ControlLog(
+            t=t,
+            q=y[:, :2],
+            qd=y[:, 2:],
+            q_measured=measured[:, :2],
+            qd_measured=measured[:, 2:],
+            tau_demand=np.asarray(self._log["tau_demand"]).reshape(-1, 2),
+            tau=np.asarray(self._log["tau"]).reshape(-1, 2),
+            p=arm.tip_position(y[:, :2]),
+            p_ref=np.asarray(reference(t)[0], dtype=float).reshape(-1, 2),
+            h_measured=np.asarray(self._log["h_measured"]).reshape(-1, 2),
+        )

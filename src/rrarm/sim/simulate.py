@@ -24,8 +24,16 @@ from .contact import ContactEvent, ContactLog, ContactPlant
 from .continuous import EVALUATIONS_PER_SECOND, integrate_continuous
 from .fixed_step import integrate_fixed_step
 from .limits import estimate_run, sample_count, run_size_problem
-from .loop import (DEFAULT_FIXED_STEP, DEFAULT_OUTPUT_RATE, DEFAULT_SINGULARITY_THRESHOLD, demanded_torque, has_state,
-                   initial_controller_state, integrand_initial, saturate)
+from .loop import (
+    DEFAULT_FIXED_STEP,
+    DEFAULT_OUTPUT_RATE,
+    DEFAULT_SINGULARITY_THRESHOLD,
+    demanded_torque,
+    has_state,
+    initial_controller_state,
+    integrand_initial,
+    saturate,
+)
 from .noise import MeasurementNoise
 from .result import RunSettings, SimulationResult
 from .sampled_contact import SampledContactLoop
@@ -79,7 +87,9 @@ class SimulationSettings:
         if self.method not in INTEGRATION_METHODS:
             raise ValueError(f"method must be one of {', '.join(INTEGRATION_METHODS)}, got {self.method!r}")
         if not (math.isfinite(self.singularity_threshold) and self.singularity_threshold >= 0.0):
-            raise ValueError(f"singularity_threshold must be a finite number >= 0 m^2, got {self.singularity_threshold!r}")
+            raise ValueError(
+                f"singularity_threshold must be a finite number >= 0 m^2, got {self.singularity_threshold!r}"
+            )
 
     def options(self) -> dict:
         """Keyword options of :func:`simulate` (everything but ``duration``)."""
@@ -220,16 +230,40 @@ def simulate(
         memory or to finish in minutes (the message gives the estimate;
         :mod:`rrarm.sim.limits`).
     """
-    run = _checked_request(arm, controller, q0, qd0, duration, reference=reference, output_rate=output_rate,
-                           rtol=rtol, atol=atol, method=method, max_step=max_step,
-                           singularity_threshold=singularity_threshold, plant_dynamics=plant_dynamics,
-                           torque_limit=torque_limit, control_rate=control_rate, noise=noise, plant_step=plant_step,
-                           integrand=integrand, environment=environment, theory_integrand=theory_integrand)  # fmt: skip
+    run = _checked_request(
+        arm,
+        controller,
+        q0,
+        qd0,
+        duration,
+        reference=reference,
+        output_rate=output_rate,
+        rtol=rtol,
+        atol=atol,
+        method=method,
+        max_step=max_step,
+        singularity_threshold=singularity_threshold,
+        plant_dynamics=plant_dynamics,
+        torque_limit=torque_limit,
+        control_rate=control_rate,
+        noise=noise,
+        plant_step=plant_step,
+        integrand=integrand,
+        environment=environment,
+        theory_integrand=theory_integrand,
+    )
     path = next(p for p in PATHS if p.applies(run))
     step = _fixed_step_size(run, path)
     # Refused before anything of the run's size is allocated (a year-long run, say), with the estimate.
-    problem = run_size_problem(estimate_run(run.duration, run.output_rate, adaptive=not path.fixed_step,
-                                            step=step or 1.0, evaluations_per_second=EVALUATIONS_PER_SECOND))
+    problem = run_size_problem(
+        estimate_run(
+            run.duration,
+            run.output_rate,
+            adaptive=not path.fixed_step,
+            step=step or 1.0,
+            evaluations_per_second=EVALUATIONS_PER_SECOND,
+        )
+    )
     if problem is not None:
         raise ValueError(problem[1])
     loop = _prepared_loop(run, step)
@@ -263,9 +297,29 @@ class _Request:
     theory_integrand: bool
 
 
-def _checked_request(arm, controller, q0, qd0, duration, *, reference, output_rate, rtol, atol, method, max_step,
-                     singularity_threshold, plant_dynamics, torque_limit, control_rate, noise, plant_step, integrand,
-                     environment, theory_integrand) -> _Request:  # fmt: skip
+def _checked_request(
+    arm,
+    controller,
+    q0,
+    qd0,
+    duration,
+    *,
+    reference,
+    output_rate,
+    rtol,
+    atol,
+    method,
+    max_step,
+    singularity_threshold,
+    plant_dynamics,
+    torque_limit,
+    control_rate,
+    noise,
+    plant_step,
+    integrand,
+    environment,
+    theory_integrand,
+) -> _Request:
     """The inputs of :func:`simulate`, each checked, or the error naming the argument and how to fix it."""
     if not isinstance(arm, RRArm):
         raise TypeError(f"arm must be an RRArm, got {type(arm).__name__}")
@@ -273,8 +327,10 @@ def _checked_request(arm, controller, q0, qd0, duration, *, reference, output_ra
         raise TypeError("controller must be callable as controller(t, q, qd) -> tau")
     law = as_law(controller)
     if law.has_state and control_rate is not None:
-        raise ValueError("a controller with state (an adaptive law's estimates) runs under continuous control "
-                         "only: drop control_rate")  # fmt: skip
+        raise ValueError(
+            "a controller with state (an adaptive law's estimates) runs under continuous control "
+            "only: drop control_rate"
+        )
     if integrand is not None and control_rate is not None:
         raise ValueError("an integrand is integrated under continuous control only: drop control_rate")
     if reference is None:
@@ -307,15 +363,32 @@ def _checked_request(arm, controller, q0, qd0, duration, *, reference, output_ra
         )
     if environment is not None:
         if method == "RK4" or plant_dynamics is not None:
-            raise ValueError("walls run with an adaptive method and rrarm's plant: drop method='RK4' or "
-                             "plant_dynamics")  # fmt: skip
+            raise ValueError("walls run with an adaptive method and rrarm's plant: drop method='RK4' or plant_dynamics")
         if noise is not None and any(noise.force_std) and control_rate is None:
             raise ValueError("force-sensor noise needs sampled-data control: set control_rate")
-    return _Request(arm=arm, law=law, given=controller, reference=reference, q0=q0, qd0=qd0, duration=float(duration),
-                    output_rate=float(output_rate), rtol=rtol, atol=atol, method=method, max_step=max_step,
-                    threshold=singularity_threshold, plant_dynamics=plant_dynamics, limit=limit,
-                    control_rate=control_rate, noise=noise, plant_step=plant_step, integrand=integrand,
-                    environment=environment, theory_integrand=theory_integrand)  # fmt: skip
+    return _Request(
+        arm=arm,
+        law=law,
+        given=controller,
+        reference=reference,
+        q0=q0,
+        qd0=qd0,
+        duration=float(duration),
+        output_rate=float(output_rate),
+        rtol=rtol,
+        atol=atol,
+        method=method,
+        max_step=max_step,
+        threshold=singularity_threshold,
+        plant_dynamics=plant_dynamics,
+        limit=limit,
+        control_rate=control_rate,
+        noise=noise,
+        plant_step=plant_step,
+        integrand=integrand,
+        environment=environment,
+        theory_integrand=theory_integrand,
+    )
 
 
 @dataclass(eq=False)
@@ -361,44 +434,90 @@ class Path:
 
 def _fixed_step(run: _Request, loop: _Loop):
     return integrate_fixed_step(
-        loop.law, loop.forward_dynamics, run.arm, run.reference, loop.y0, run.duration, loop.t_eval, run.limit,
-        run.threshold, control_rate=run.control_rate, noise=run.noise, step=loop.step, integrand=loop.integrand,
-    )  # fmt: skip
+        loop.law,
+        loop.forward_dynamics,
+        run.arm,
+        run.reference,
+        loop.y0,
+        run.duration,
+        loop.t_eval,
+        run.limit,
+        run.threshold,
+        control_rate=run.control_rate,
+        noise=run.noise,
+        step=loop.step,
+        integrand=loop.integrand,
+    )
 
 
 def _sampled_against_walls(run: _Request, loop: _Loop):
     trajectory = integrate_continuous(
-        loop.law, loop.forward_dynamics, run.arm, loop.y0, run.duration, loop.t_eval, run.limit, run.threshold,
-        method=run.method, rtol=run.rtol, atol=run.atol, max_step=run.max_step, contact=loop.contact,
-        segments=loop.sampled.segments, on_segment=loop.sampled.law_at,
-    )  # fmt: skip
-    return dataclasses.replace(trajectory, tau_demand=loop.sampled.demand_at_samples(trajectory.t),
-                               control=loop.sampled.control_log(run.arm, run.reference))  # fmt: skip
+        loop.law,
+        loop.forward_dynamics,
+        run.arm,
+        loop.y0,
+        run.duration,
+        loop.t_eval,
+        run.limit,
+        run.threshold,
+        method=run.method,
+        rtol=run.rtol,
+        atol=run.atol,
+        max_step=run.max_step,
+        contact=loop.contact,
+        segments=loop.sampled.segments,
+        on_segment=loop.sampled.law_at,
+    )
+    return dataclasses.replace(
+        trajectory,
+        tau_demand=loop.sampled.demand_at_samples(trajectory.t),
+        control=loop.sampled.control_log(run.arm, run.reference),
+    )
 
 
 def _adaptive(run: _Request, loop: _Loop):
     return integrate_continuous(
-        loop.law, loop.forward_dynamics, run.arm, loop.y0, run.duration, loop.t_eval, run.limit, run.threshold,
-        method=run.method, rtol=run.rtol, atol=run.atol, max_step=run.max_step, integrand=loop.integrand,
-        contact=loop.contact, segments=loop.law.segments(run.duration),
-    )  # fmt: skip
+        loop.law,
+        loop.forward_dynamics,
+        run.arm,
+        loop.y0,
+        run.duration,
+        loop.t_eval,
+        run.limit,
+        run.threshold,
+        method=run.method,
+        rtol=run.rtol,
+        atol=run.atol,
+        max_step=run.max_step,
+        integrand=loop.integrand,
+        contact=loop.contact,
+        segments=loop.law.segments(run.duration),
+    )
 
 
 #: The paths a run can take, in the order they are asked; the last applies to every run.
 PATHS = (
     # Walls under sampled-data control: the torque held between ticks, the plant and its contacts integrated by
     # the adaptive solver restarted at each tick (rrarm.sim.sampled_contact).
-    Path("sampled against walls", lambda run: run.environment is not None and run.control_rate is not None,
-         fixed_step=False, integrate=_sampled_against_walls,
-         method=lambda run: f"zero-order hold + {run.method} between ticks"),
+    Path(
+        "sampled against walls",
+        lambda run: run.environment is not None and run.control_rate is not None,
+        fixed_step=False,
+        integrate=_sampled_against_walls,
+        method=lambda run: f"zero-order hold + {run.method} between ticks",
+    ),
     # Sampled-data control, or the controller at every stage of fixed-step RK4 (rrarm.sim.fixed_step).
-    Path("fixed step", lambda run: run.environment is None and (run.control_rate is not None or run.method == "RK4"),
-         fixed_step=True, integrate=_fixed_step,
-         method=lambda run: "zero-order hold + RK4" if run.control_rate is not None else "RK4"),
+    Path(
+        "fixed step",
+        lambda run: run.environment is None and (run.control_rate is not None or run.method == "RK4"),
+        fixed_step=True,
+        integrate=_fixed_step,
+        method=lambda run: "zero-order hold + RK4" if run.control_rate is not None else "RK4",
+    ),
     # Continuous control by one of solve_ivp's methods, stopping at each contact onset and loss
     # (rrarm.sim.continuous).
     Path("adaptive", lambda run: True, fixed_step=False, integrate=_adaptive, method=lambda run: run.method),
-)  # fmt: skip
+)
 
 
 def _fixed_step_size(run: _Request, path: Path) -> float | None:
@@ -435,10 +554,19 @@ def _prepared_loop(run: _Request, step: float | None) -> _Loop:
     n_loop = y0.size
     if integrand is not None:
         y0 = np.concatenate([y0, integrand_initial(integrand, law, y0, run.limit)])
-    return _Loop(law=law, forward_dynamics=run.arm.forward_dynamics if plant_dynamics is None else plant_dynamics,
-                 y0=y0, n_loop=n_loop, t_eval=np.arange(sample_count(run.duration, run.output_rate)) / run.output_rate,
-                 step=step, integrand=integrand, theory_integrals=theory_integrals, contact=contact,
-                 initial_contact=initial_contact, sampled=sampled)  # fmt: skip
+    return _Loop(
+        law=law,
+        forward_dynamics=run.arm.forward_dynamics if plant_dynamics is None else plant_dynamics,
+        y0=y0,
+        n_loop=n_loop,
+        t_eval=np.arange(sample_count(run.duration, run.output_rate)) / run.output_rate,
+        step=step,
+        integrand=integrand,
+        theory_integrals=theory_integrals,
+        contact=contact,
+        initial_contact=initial_contact,
+        sampled=sampled,
+    )
 
 
 def _assembled(run: _Request, path: Path, loop: _Loop, trajectory) -> SimulationResult:
@@ -465,23 +593,28 @@ def _assembled(run: _Request, path: Path, loop: _Loop, trajectory) -> Simulation
         singularity_policy=getattr(law, "policy", None),
         model=getattr(law, "arm_hat", None),
         theory_integrals=loop.theory_integrals,
-        plant_dynamics=("RRArm.forward_dynamics" if run.plant_dynamics is None and loop.contact is None else
-                        "RRArm.forward_dynamics with the walls' force" if loop.contact is not None
-                        else repr(run.plant_dynamics)),
-    )  # fmt: skip
+        plant_dynamics=(
+            "RRArm.forward_dynamics"
+            if run.plant_dynamics is None and loop.contact is None
+            else "RRArm.forward_dynamics with the walls' force"
+            if loop.contact is not None
+            else repr(run.plant_dynamics)
+        ),
+    )
     q, qd = y[:, :2], y[:, 2:4]
     contact_log = None
     if loop.contact is not None:
         events = tuple(ContactEvent(t_e, wall, kind) for t_e, wall, kind in trajectory.events)
-        contact_log = ContactLog.at_samples(run.environment, loop.initial_contact, events, t, arm.tip_position(q),
-                                            arm.tip_velocity(q, qd))  # fmt: skip
+        contact_log = ContactLog.at_samples(
+            run.environment, loop.initial_contact, events, t, arm.tip_position(q), arm.tip_velocity(q, qd)
+        )
     tau_demand = trajectory.tau_demand
     if tau_demand is None and contact_log is not None:
         # A controller sensing the force reads it in the phase of each sample, as it did while integrating.
         tau_demand = np.empty((t.size, 2))
         for i in range(t.size):
             loop.contact.contact = tuple(contact_log.contact[i])
-            tau_demand[i] = demanded_torque(law, t[i:i + 1], y[i:i + 1, :n_loop])[0]
+            tau_demand[i] = demanded_torque(law, t[i : i + 1], y[i : i + 1, :n_loop])[0]
     elif tau_demand is None:
         # Controller at every instant: the integrators do not return the torque, so the
         # controller gives it again at each sample (from its state there, if it has one).

@@ -35,8 +35,15 @@ from ..kinds.references import REFERENCES, reference_kind
 from ..config.scenario import Scenario, ScenarioError
 from ..config.sweep_format import ARM_VARIATION_PARAMETERS, sweepable_keys
 
-__all__ = ["BatchSpec", "batch_spec", "run_in_batch", "DEFAULT_BATCH_STEP", "kind_variation_keys", "vary_kinds",
-           "batch_kernel"]
+__all__ = [
+    "BatchSpec",
+    "batch_spec",
+    "run_in_batch",
+    "DEFAULT_BATCH_STEP",
+    "kind_variation_keys",
+    "vary_kinds",
+    "batch_kernel",
+]
 
 
 def kind_variation_keys(scenario: Scenario) -> dict[str, tuple[str, Key]]:
@@ -85,8 +92,11 @@ def vary_kinds(scenario: Scenario, values: dict) -> Scenario:
     try:
         if changes["controller"]:
             law = scenario.controller.law
-            law = law.varied(**changes["controller"]) if hasattr(law, "varied") else dataclasses.replace(
-                law, **changes["controller"])  # fmt: skip
+            law = (
+                law.varied(**changes["controller"])
+                if hasattr(law, "varied")
+                else dataclasses.replace(law, **changes["controller"])
+            )
             out = dataclasses.replace(out, controller=dataclasses.replace(scenario.controller, law=law))
         if changes["reference"]:
             out = dataclasses.replace(out, reference=dataclasses.replace(scenario.reference, **changes["reference"]))
@@ -175,8 +185,9 @@ class BatchSpec:
 
     def simulate(self) -> BatchResult:
         """The batch's runs and their metrics."""
-        options = {f.name: getattr(self, f.name) for f in fields(self)
-                   if f.name not in ("arm", "q0", "qd0", "duration")}  # fmt: skip
+        options = {
+            f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("arm", "q0", "qd0", "duration")
+        }
         return simulate_batch(self.arm, self.q0, self.qd0, self.duration, **options)
 
 
@@ -203,12 +214,25 @@ def _stack(rows, index) -> np.ndarray:
 
 def _vectorized_arguments(scenarios, index) -> dict:
     """The vectorized kernel's gains, circle and singularity policy per run, from each distinct scenario's kinds."""
-    built = [(s.controller.kind.backends.vectorized(s.controller), reference_kind(s.reference).backends.vectorized(s.reference)) for s in scenarios]
+    built = [
+        (
+            s.controller.kind.backends.vectorized(s.controller),
+            reference_kind(s.reference).backends.vectorized(s.reference),
+        )
+        for s in scenarios
+    ]
     law = {k: _stack([np.atleast_1d(b[0][k]) for b in built], index) for k in built[0][0]}
     path = {k: _stack([np.atleast_1d(b[1][k]) for b in built], index) for k in built[0][1]}
-    return {"kp": law["kp"], "kd": law["kd"], "damping": law["damping"][:, 0], "damping_band": law["damping_band"][:, 0],
-            "center": path["center"], "radius": path["radius"][:, 0], "omega": path["omega"][:, 0],
-            "phase": path["phase"][:, 0]}  # fmt: skip
+    return {
+        "kp": law["kp"],
+        "kd": law["kd"],
+        "damping": law["damping"][:, 0],
+        "damping_band": law["damping_band"][:, 0],
+        "center": path["center"],
+        "radius": path["radius"][:, 0],
+        "omega": path["omega"][:, 0],
+        "phase": path["phase"][:, 0],
+    }
 
 
 def _kernel_kinds(scenarios, index) -> KernelKinds:
@@ -223,26 +247,34 @@ def _kernel_kinds(scenarios, index) -> KernelKinds:
     laws = [k for k in CONTROLLERS if k.backends.rows is not None]
     references = [k for k in REFERENCES if k.backends.rows is not None]
     return KernelKinds(
-        laws=tuple(k.backends.rows.function for k in laws), references=tuple(k.backends.rows.function for k in references),
-        law=laws.index(law_kind), reference=references.index(reference),
+        laws=tuple(k.backends.rows.function for k in laws),
+        references=tuple(k.backends.rows.function for k in references),
+        law=laws.index(law_kind),
+        reference=references.index(reference),
         law_parameters=_stack([law_kind.backends.rows.parameters(c) for c in controllers], index),
         reference_parameters=_stack([reference.backends.rows.parameters(s.reference) for s in scenarios], index),
-        states=law_kind.backends.rows.states, initial_state=law_kind.backends.rows.initial_state,
+        states=law_kind.backends.rows.states,
+        initial_state=law_kind.backends.rows.initial_state,
         damping=_stack([[p.damping] for p in policies], index)[:, 0],
         damping_band=_stack([[p.band] for p in policies], index)[:, 0],
-    )  # fmt: skip
+    )
 
 
 def batch_kernel(scenario: Scenario) -> str:
     """Which compiled kernel runs the scenario: "vectorized" (the exercise's law on a circle or a fixed point,
     no friction: both kinds' rows have ``batch``) or "rows" (the loop assembled from the rows, every kind)."""
-    vectorized = (scenario.controller.kind.backends.vectorized is not None and reference_kind(scenario.reference).backends.vectorized is not None
-                  and not scenario.plant.has_friction and not scenario.arm_hat.has_friction)  # fmt: skip
+    vectorized = (
+        scenario.controller.kind.backends.vectorized is not None
+        and reference_kind(scenario.reference).backends.vectorized is not None
+        and not scenario.plant.has_friction
+        and not scenario.arm_hat.has_friction
+    )
     return "vectorized" if vectorized else "rows"
 
 
-def batch_spec(scenario: Scenario, variations: dict | None = None, n: int = 1, *,
-               step: float = DEFAULT_BATCH_STEP) -> BatchSpec:  # fmt: skip
+def batch_spec(
+    scenario: Scenario, variations: dict | None = None, n: int = 1, *, step: float = DEFAULT_BATCH_STEP
+) -> BatchSpec:
     """The batch of ``n`` runs of ``scenario``, some values varied per run.
 
     Parameters
@@ -270,11 +302,18 @@ def batch_spec(scenario: Scenario, variations: dict | None = None, n: int = 1, *
     require_path(scenario, BATCH)
     variations = variations or {}
     plant_nominal, model_nominal = scenario.plant, scenario.arm_hat
-    plant = {p: getattr(plant_nominal, p) * (1.0 + variations[f"plant_{p}"]) for p in ARM_VARIATION_PARAMETERS
-             if f"plant_{p}" in variations}  # fmt: skip
+    plant = {
+        p: getattr(plant_nominal, p) * (1.0 + variations[f"plant_{p}"])
+        for p in ARM_VARIATION_PARAMETERS
+        if f"plant_{p}" in variations
+    }
     # Parameters not varied in the model follow the controller's nominal model, not the varied plant.
-    model = {p: getattr(model_nominal, p) * (1.0 + variations[f"model_{p}"]) if f"model_{p}" in variations
-             else getattr(model_nominal, p) for p in ARM_VARIATION_PARAMETERS}  # fmt: skip
+    model = {
+        p: getattr(model_nominal, p) * (1.0 + variations[f"model_{p}"])
+        if f"model_{p}" in variations
+        else getattr(model_nominal, p)
+        for p in ARM_VARIATION_PARAMETERS
+    }
     c = scenario.controller
     limit = np.inf if c.torque_limit is None else np.asarray(c.torque_limit, dtype=float)
     noise = scenario.noise

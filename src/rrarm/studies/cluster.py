@@ -47,8 +47,10 @@ def dask_client(*, address: str | None = None, workers: int | None = None):
         try:
             client = Client(address, timeout=10)
         except (OSError, ValueError, TypeError) as exc:
-            raise ClusterError(f"--dask {address}: cannot reach a Dask scheduler there ({exc}); give the address it "
-                               "prints, e.g. tcp://host:8786") from None  # fmt: skip
+            raise ClusterError(
+                f"--dask {address}: cannot reach a Dask scheduler there ({exc}); give the address it "
+                "prints, e.g. tcp://host:8786"
+            ) from None
     else:
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
         client = Client(cluster)

@@ -22,8 +22,9 @@ __all__ = ["excitation_scenario", "DEFAULT_PERIODS"]
 DEFAULT_PERIODS = 3
 
 
-def excitation_scenario(base_path, *, torque_limit=None, periods: int = DEFAULT_PERIODS,
-                        **design_options) -> tuple[dict, ExcitationDesign]:  # fmt: skip
+def excitation_scenario(
+    base_path, *, torque_limit=None, periods: int = DEFAULT_PERIODS, **design_options
+) -> tuple[dict, ExcitationDesign]:
     """The scenario document running an excitation designed for ``base_path``'s controller model.
 
     Parameters
@@ -65,12 +66,19 @@ def excitation_scenario(base_path, *, torque_limit=None, periods: int = DEFAULT_
     document.pop("variants", None)
     e = design.excitation
     document["name"] = f"{base.name}-excitation"
-    document["description"] = (f"Excitation for identification designed from {Path(base_path).name}: {e.harmonics} "
-                               f"harmonics of {e.period:g} s, cond(Y) = {design.condition_number:.3g}")  # fmt: skip
+    document["description"] = (
+        f"Excitation for identification designed from {Path(base_path).name}: {e.harmonics} "
+        f"harmonics of {e.period:g} s, cond(Y) = {design.condition_number:.3g}"
+    )
     document["initial"] = {"q_rad": list(e.start())}
-    document["reference"] = {"type": "excitation", "period": e.period, "offset_rad": list(e.offset),
-                             "sine_rad_s": [list(r) for r in e.sine], "cosine_rad_s": [list(r) for r in e.cosine],
-                             "rate_limit_rad_s": e.rate_limit}  # fmt: skip
+    document["reference"] = {
+        "type": "excitation",
+        "period": e.period,
+        "offset_rad": list(e.offset),
+        "sine_rad_s": [list(r) for r in e.sine],
+        "cosine_rad_s": [list(r) for r in e.cosine],
+        "rate_limit_rad_s": e.rate_limit,
+    }
     document.setdefault("simulation", {})["duration"] = periods * e.period
     parse_scenario(document, origin=f"{base_path} (with the excitation)")  # what we write must load
     return document, design

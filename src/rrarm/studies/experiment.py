@@ -12,8 +12,15 @@ from ..sim.simulate import simulate
 from ..analysis.adaptive import EnergyBalance
 from ..analysis.verdict import Verdict
 
-__all__ = ["ScenarioRun", "run_scenario", "build_controller", "judge_run", "ENERGY_BALANCE_TOLERANCE",
-           "adaptive_checks"]  # fmt: skip
+__all__ = [
+    "ScenarioRun",
+    "run_scenario",
+    "build_controller",
+    "judge_run",
+    "ENERGY_BALANCE_TOLERANCE",
+    "adaptive_checks",
+]
+
 
 @dataclass(frozen=True, eq=False)
 class ScenarioRun:
@@ -110,9 +117,16 @@ def run_scenario(scenario: Scenario) -> ScenarioRun:
     options = settings.options()
     options["singularity_threshold"] = scenario.singularity_threshold
     result = simulate(
-        scenario.plant, controller, scenario.q0, scenario.qd0, settings.duration,
-        torque_limit=scenario.controller.torque_limit, control_rate=scenario.controller.rate,
-        noise=scenario.noise, environment=scenario.environment, **options,
-    )  # fmt: skip
+        scenario.plant,
+        controller,
+        scenario.q0,
+        scenario.qd0,
+        settings.duration,
+        torque_limit=scenario.controller.torque_limit,
+        control_rate=scenario.controller.rate,
+        noise=scenario.noise,
+        environment=scenario.environment,
+        **options,
+    )
     verdict, energy = judge_run(scenario, controller, result)
     return ScenarioRun(scenario=scenario, controller=controller, result=result, verdict=verdict, energy=energy)

@@ -25,6 +25,7 @@ from ..config.sweep_format import IDENTIFY_FRICTION, IDENTIFY_KEYS, IdentifySett
 
 __all__ = ["IDENTIFY_KEYS", "IdentifySettings", "identify_runs", "identification_spread", "IDENTIFY_FRICTION"]
 
+
 def _column_names() -> list[str]:
     return [f"{p}_{what}" for p in BASE_PARAMETERS for what in ("estimate", "se", "z")]
 
@@ -69,11 +70,21 @@ def identify_runs(batch, spec, base, settings: IdentifySettings) -> dict[str, np
             noise = dataclasses.replace(base.noise, seed=int(seeds[i]))
             q = q + noise.deviations(t.size)[:, :2]
         tau = np.clip(s.tau_demand[:, i, keep].T, -limit[i], limit[i])
-        plant = dataclasses.replace(base.plant, **{p: float(np.broadcast_to(v, (n,))[i]) for p, v in spec.plant.items()})
+        plant = dataclasses.replace(
+            base.plant, **{p: float(np.broadcast_to(v, (n,))[i]) for p, v in spec.plant.items()}
+        )
         try:
-            model = identify_parameters(t, q, tau, l1=known.l1, g=known.g, coulomb_velocity=known.coulomb_velocity,
-                                        cutoff_hz=settings.cutoff_hz, zero_order_hold=True,
-                                        friction=None if settings.friction == "auto" else settings.friction)  # fmt: skip
+            model = identify_parameters(
+                t,
+                q,
+                tau,
+                l1=known.l1,
+                g=known.g,
+                coulomb_velocity=known.coulomb_velocity,
+                cutoff_hz=settings.cutoff_hz,
+                zero_order_hold=True,
+                friction=None if settings.friction == "auto" else settings.friction,
+            )
         except ValueError as exc:
             out["identification_problem"][i] = str(exc)
             continue
@@ -116,10 +127,14 @@ def identification_spread(metrics: dict, truth: np.ndarray | None) -> dict:
         spread = float(np.std(est[finite], ddof=1)) if finite.sum() > 1 else math.nan
         mean_se = float(np.mean(se[finite]))
         out["parameters"][p] = {
-            "estimated": True, "true": None if truth is None else float(truth[j]), "mean": float(np.mean(est[finite])),
-            "spread": spread, "mean_standard_error": mean_se,
+            "estimated": True,
+            "true": None if truth is None else float(truth[j]),
+            "mean": float(np.mean(est[finite])),
+            "spread": spread,
+            "mean_standard_error": mean_se,
             "spread_over_standard_error": spread / mean_se if mean_se > 0 else None,
-            "z_mean": float(np.mean(z[finite])), "z_std": float(np.std(z[finite], ddof=1)) if finite.sum() > 1 else None,
+            "z_mean": float(np.mean(z[finite])),
+            "z_std": float(np.std(z[finite], ddof=1)) if finite.sum() > 1 else None,
             "within_2_se": float(np.mean(np.abs(z[finite]) < 2.0)),
-        }  # fmt: skip
+        }
     return out

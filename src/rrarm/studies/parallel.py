@@ -11,8 +11,7 @@ from collections.abc import Callable, Sequence
 __all__ = ["run_each"]
 
 
-def run_each(function: Callable, items: Sequence, *, workers: int = 1, client=None, progress=None,
-             **keywords) -> list:  # fmt: skip
+def run_each(function: Callable, items: Sequence, *, workers: int = 1, client=None, progress=None, **keywords) -> list:
     """``[function(item, **keywords) for item in items]``, side by side.
 
     Parameters

@@ -22,8 +22,19 @@ from ..kinds.registry import BATCH_COMMAND, EXPLORER_COMMAND, RUN_COMMAND
 from ..kinds.references import REFERENCES, reference_kind
 from ..config.scenario import Scenario, ScenarioError
 
-__all__ = ["Feature", "ExecutionPath", "FEATURES", "LOOP_FEATURES", "RUN", "BATCH", "EXPLORER", "PATHS",
-           "scenario_features", "require_path", "path_table_markdown"]  # fmt: skip
+__all__ = [
+    "Feature",
+    "ExecutionPath",
+    "FEATURES",
+    "LOOP_FEATURES",
+    "RUN",
+    "BATCH",
+    "EXPLORER",
+    "PATHS",
+    "scenario_features",
+    "require_path",
+    "path_table_markdown",
+]
 
 
 @dataclass(frozen=True)
@@ -46,8 +57,14 @@ class Feature:
 
 
 def _kind_features(registry, key: str | None = None) -> tuple:
-    return tuple(Feature(f"{registry.section}:{kind.name}", key or f"[{registry.section}].type",
-                         kind.noun or f"the {kind.title} {registry.section}") for kind in registry)  # fmt: skip
+    return tuple(
+        Feature(
+            f"{registry.section}:{kind.name}",
+            key or f"[{registry.section}].type",
+            kind.noun or f"the {kind.title} {registry.section}",
+        )
+        for kind in registry
+    )
 
 
 #: What a scenario's loop can ask for beside its kinds.
@@ -62,15 +79,18 @@ LOOP_FEATURES = (
     Feature("singularity:damped", "[controller].singularity_policy", "the damped singularity policy"),
     Feature("singularity:damped_constant", "[controller].singularity_policy", "constant damping"),
     Feature("friction", "[arm].fv1", "joint friction"),
-)  # fmt: skip
+)
 
 #: Every feature, by name: one per controller and reference kind (from their rows), then the loop's.
-FEATURES = {f.name: f for f in (
-    *_kind_features(CONTROLLERS),
-    *_kind_features(REFERENCES),
-    *_kind_features(WALLS, "[[environment.walls]]"),
-    *LOOP_FEATURES,
-)}  # fmt: skip
+FEATURES = {
+    f.name: f
+    for f in (
+        *_kind_features(CONTROLLERS),
+        *_kind_features(REFERENCES),
+        *_kind_features(WALLS, "[[environment.walls]]"),
+        *LOOP_FEATURES,
+    )
+}
 
 
 @dataclass(frozen=True)
@@ -143,24 +163,48 @@ def _friction_key(scenario: Scenario) -> str | None:
 
 def _runs(command: str, loop: set) -> frozenset:
     """The features a path runs: the kinds whose rows name its command, and the loop features it declares."""
-    kinds = {f"{r.section}:{kind.name}" for r in (CONTROLLERS, REFERENCES, WALLS) for kind in r
-             if command in kind.backends.paths}  # fmt: skip
+    kinds = {
+        f"{r.section}:{kind.name}"
+        for r in (CONTROLLERS, REFERENCES, WALLS)
+        for kind in r
+        if command in kind.backends.paths
+    }
     return frozenset(kinds | loop)
 
 
 _LOOP = {f.name for f in LOOP_FEATURES}
-_CORE_LOOP = {"per_axis_gains", "initial_rates", "sampled_control", "torque_limit", "model_mismatch", "payload",
-              "singularity:damped", "singularity:damped_constant"}  # fmt: skip
+_CORE_LOOP = {
+    "per_axis_gains",
+    "initial_rates",
+    "sampled_control",
+    "torque_limit",
+    "model_mismatch",
+    "payload",
+    "singularity:damped",
+    "singularity:damped_constant",
+}
 
 #: The reference path: every feature, continuous control by an adaptive solver, sampled control by fixed-step RK4.
-RUN = ExecutionPath("a single run", RUN_COMMAND, _runs(RUN_COMMAND, _LOOP),
-                    "solve_ivp (DOP853 by default) or, with a controller rate, RK4 restarted at every tick")
+RUN = ExecutionPath(
+    "a single run",
+    RUN_COMMAND,
+    _runs(RUN_COMMAND, _LOOP),
+    "solve_ivp (DOP853 by default) or, with a controller rate, RK4 restarted at every tick",
+)
 #: The compiled batch behind sweeps: the kinds whose rows name it, fixed-step RK4.
-BATCH = ExecutionPath("the compiled batch", BATCH_COMMAND, _runs(BATCH_COMMAND, _CORE_LOOP | {"noise", "friction"}),
-                      "fixed-step RK4 at the sweep's step, the controller at every stage or held at the ticks")
+BATCH = ExecutionPath(
+    "the compiled batch",
+    BATCH_COMMAND,
+    _runs(BATCH_COMMAND, _CORE_LOOP | {"noise", "friction"}),
+    "fixed-step RK4 at the sweep's step, the controller at every stage or held at the ticks",
+)
 #: The explorer page: the same loop in the browser's JavaScript, fixed-step RK4 at 1 ms; no noise, one gain per axis.
-EXPLORER = ExecutionPath("the explorer page", EXPLORER_COMMAND, _runs(EXPLORER_COMMAND, _CORE_LOOP - {"per_axis_gains"}),
-                         "fixed-step RK4 at 1 ms restarted at every sample and tick, in JavaScript")
+EXPLORER = ExecutionPath(
+    "the explorer page",
+    EXPLORER_COMMAND,
+    _runs(EXPLORER_COMMAND, _CORE_LOOP - {"per_axis_gains"}),
+    "fixed-step RK4 at 1 ms restarted at every sample and tick, in JavaScript",
+)
 #: Every path, by command.
 PATHS = {p.command: p for p in (RUN, BATCH, EXPLORER)}
 
@@ -187,12 +231,13 @@ def require_path(scenario: Scenario, path: ExecutionPath) -> None:
             )
 
 
-
 def path_table_markdown() -> str:
     """The manual's table of which path runs which feature, generated from the kinds' rows and :data:`PATHS`."""
     paths = list(PATHS.values())
-    lines = ["| feature (scenario key) | " + " | ".join(f"`{p.command}`" for p in paths) + " |",
-             "|---|" + "---|" * len(paths)]  # fmt: skip
+    lines = [
+        "| feature (scenario key) | " + " | ".join(f"`{p.command}`" for p in paths) + " |",
+        "|---|" + "---|" * len(paths),
+    ]
     for feature in FEATURES.values():
         cells = ["runs" if feature.name in p.runs else "refused" for p in paths]
         lines.append(f"| {feature.description} (`{feature.key}`) | " + " | ".join(cells) + " |")

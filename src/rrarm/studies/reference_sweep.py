@@ -27,8 +27,16 @@ from .parallel import run_each
 from ..config.scenario import Scenario, ScenarioError
 from ..config.sweep_format import ARM_VARIATION_PARAMETERS, WALL_VARIATION_KEYS
 
-__all__ = ["runs_on_reference_path", "scenario_at", "run_point", "run_points", "reference_seconds",
-           "MAX_REFERENCE_RUNS", "SECONDS_PER_EVALUATION", "wall_problem"]
+__all__ = [
+    "runs_on_reference_path",
+    "scenario_at",
+    "run_point",
+    "run_points",
+    "reference_seconds",
+    "MAX_REFERENCE_RUNS",
+    "SECONDS_PER_EVALUATION",
+    "wall_problem",
+]
 
 #: Most runs a sweep on the reference path may have (about 2 hours at a second a run on two cores).
 MAX_REFERENCE_RUNS = 10_000
@@ -53,7 +61,7 @@ def wall_problem(base: Scenario, key: str, value: float) -> str | None:
     if base.environment is None:
         return "the base has no [[environment.walls]]: wall_* keys vary a base's wall"
     if len(base.environment.walls) != 1:
-        return (f"the base has {len(base.environment.walls)} walls: wall_* keys vary a base with one wall")
+        return f"the base has {len(base.environment.walls)} walls: wall_* keys vary a base with one wall"
     field = WALL_VARIATION_KEYS[key][2]
     try:
         dataclasses.replace(base.environment.walls[0], **{field: float(value)})
@@ -85,16 +93,24 @@ def scenario_at(base: Scenario, values: dict) -> Scenario:
     out = vary_kinds(base, {k: v for k, v in values.items() if k in kinds})
     walls = {WALL_VARIATION_KEYS[k][2]: float(v) for k, v in values.items() if k in WALL_VARIATION_KEYS}
     if walls:
-        environment = dataclasses.replace(out.environment, walls=(dataclasses.replace(out.environment.walls[0],
-                                                                                      **walls),))  # fmt: skip
+        environment = dataclasses.replace(
+            out.environment, walls=(dataclasses.replace(out.environment.walls[0], **walls),)
+        )
         out = dataclasses.replace(out, environment=environment)
     if "torque_limit" in values:
-        out = dataclasses.replace(out, controller=dataclasses.replace(out.controller,
-                                                                      torque_limit=(float(values["torque_limit"]),) * 2))
-    plant = {p: getattr(base.arm, p) * (1.0 + values[f"plant_{p}"]) for p in ARM_VARIATION_PARAMETERS
-             if f"plant_{p}" in values}  # fmt: skip
-    model = {p: getattr(base.arm_hat, p) * (1.0 + values[f"model_{p}"]) for p in ARM_VARIATION_PARAMETERS
-             if f"model_{p}" in values}  # fmt: skip
+        out = dataclasses.replace(
+            out, controller=dataclasses.replace(out.controller, torque_limit=(float(values["torque_limit"]),) * 2)
+        )
+    plant = {
+        p: getattr(base.arm, p) * (1.0 + values[f"plant_{p}"])
+        for p in ARM_VARIATION_PARAMETERS
+        if f"plant_{p}" in values
+    }
+    model = {
+        p: getattr(base.arm_hat, p) * (1.0 + values[f"model_{p}"])
+        for p in ARM_VARIATION_PARAMETERS
+        if f"model_{p}" in values
+    }
     if plant or model:
         # Parameters not varied in the model stay the controller's nominal model, not the varied plant.
         controller = dataclasses.replace(out.controller, model=dataclasses.replace(base.arm_hat, **model))
@@ -110,8 +126,9 @@ def premise_problem(scenario: Scenario) -> tuple[str, str] | None:
 
 def _scalars(prefix: str, mapping: dict) -> dict:
     """The numeric entries of a JSON-ready dict, flat, prefixed (nested dicts and lists left out)."""
-    return {f"{prefix}{k}": float(v) for k, v in mapping.items()
-            if isinstance(v, (int, float)) and not isinstance(v, bool)}  # fmt: skip
+    return {
+        f"{prefix}{k}": float(v) for k, v in mapping.items() if isinstance(v, (int, float)) and not isinstance(v, bool)
+    }
 
 
 def run_point(base: Scenario, values: dict) -> tuple[dict, np.ndarray]:
@@ -153,7 +170,7 @@ def run_point(base: Scenario, values: dict) -> tuple[dict, np.ndarray]:
         metrics.update(_scalars("design_", design(run.controller, scenario.environment.walls[0])))
     n = round(base.simulation.duration * base.simulation.output_rate) + 1
     error = np.full(n, math.nan)
-    error[:min(n, result.t.size)] = result.error_norm[:n]
+    error[: min(n, result.t.size)] = result.error_norm[:n]
     return metrics, error
 
 

@@ -64,25 +64,63 @@ from .batch_runs import DEFAULT_BATCH_STEP, batch_kernel, batch_spec, kind_varia
 from ..kinds.keys import FieldError
 from ..config.toml import Table, read_toml
 from .identification_sweep import IDENTIFY_KEYS, IdentifySettings, identification_spread, identify_runs
-from ..config.sweep_format import (ARM_VARIATION_PARAMETERS, GRID_KEY_NAMES, GRID_KEYS, MONTE_CARLO_KEYS,
-                                   RELATIVE_KEYS, SWEEP_KEYS, UNIFORM_KEYS, VARIATION_KEYS, WALL_VARIATION_KEYS)
+from ..config.sweep_format import (
+    ARM_VARIATION_PARAMETERS,
+    GRID_KEY_NAMES,
+    GRID_KEYS,
+    MONTE_CARLO_KEYS,
+    RELATIVE_KEYS,
+    SWEEP_KEYS,
+    UNIFORM_KEYS,
+    VARIATION_KEYS,
+    WALL_VARIATION_KEYS,
+)
 from .paths import BATCH, require_path
-from .reference_sweep import (MAX_REFERENCE_RUNS, check_points, reference_seconds, run_points,
-                              runs_on_reference_path, wall_problem)
+from .reference_sweep import (
+    MAX_REFERENCE_RUNS,
+    check_points,
+    reference_seconds,
+    run_points,
+    runs_on_reference_path,
+    wall_problem,
+)
 from ..config.scenario import Scenario, ScenarioError, load_scenario
 
-__all__ = ["Sweep", "SweepResult", "load_sweep", "sweep_parameters", "run_sweep", "MAX_SWEEP_RUNS",
-           "MAX_KEPT_ERROR_SAMPLES", "SWEEP_METRICS", "fallback_notice"]
+__all__ = [
+    "Sweep",
+    "SweepResult",
+    "load_sweep",
+    "sweep_parameters",
+    "run_sweep",
+    "MAX_SWEEP_RUNS",
+    "MAX_KEPT_ERROR_SAMPLES",
+    "SWEEP_METRICS",
+    "fallback_notice",
+]
 
 #: Most runs one sweep may have (10 s runs at 1 ms take about 80 minutes on two cores at this many).
 MAX_SWEEP_RUNS = 1_000_000
 #: Most |e| samples a sweep keeps for its error envelope (8 bytes each: 2 GB).
 MAX_KEPT_ERROR_SAMPLES = 250_000_000
 #: The per-run metrics a sweep's table gives, as columns (:data:`rrarm.analysis.metrics.METRIC_COLUMNS`).
-SWEEP_METRICS = {name: METRIC_COLUMNS[name] for name in (
-    "settling_time_s", "final_error_m", "steady_state_rms_error_m", "max_error_m", "peak_torque1_n_m",
-    "peak_torque2_n_m", "steady_peak_torque1_n_m", "steady_peak_torque2_n_m", "saturation1", "saturation2",
-    "min_abs_det_j_m2", "min_singular_value_m", "damping_active_fraction")}  # fmt: skip
+SWEEP_METRICS = {
+    name: METRIC_COLUMNS[name]
+    for name in (
+        "settling_time_s",
+        "final_error_m",
+        "steady_state_rms_error_m",
+        "max_error_m",
+        "peak_torque1_n_m",
+        "peak_torque2_n_m",
+        "steady_peak_torque1_n_m",
+        "steady_peak_torque2_n_m",
+        "saturation1",
+        "saturation2",
+        "min_abs_det_j_m2",
+        "min_singular_value_m",
+        "damping_active_fraction",
+    )
+}
 
 
 @dataclass(frozen=True)
@@ -105,7 +143,7 @@ class Sweep:
 
     @property
     def kind(self) -> str:
-        """"grid" or "monte_carlo"."""
+        """ "grid" or "monte_carlo"."""
         return "grid" if self.grid else "monte_carlo"
 
     @property
@@ -175,8 +213,9 @@ def _check_kind_value(origin, base: Scenario, key: str, value: float):
     except FieldError as exc:  # the kind's own message, with the value where it does not quote it
         _fail(origin, where, exc.message if "got" in exc.message else f"{value!r}: {exc.message}")
     if varied.reference is not base.reference:
-        problem = reference_workspace_problem(base.plant, varied.reference, base.simulation.duration,
-                                              base.singularity_threshold)  # fmt: skip
+        problem = reference_workspace_problem(
+            base.plant, varied.reference, base.simulation.duration, base.singularity_threshold
+        )
         if problem:
             _fail(origin, where, f"{value!r}: {problem}")
 
@@ -216,19 +255,31 @@ def _check_size(origin, sweep_key, base: Scenario, n_runs: int, step: float):
     """Refuse, with the estimate, a sweep too big to keep or to run."""
     samples = sample_count(base.simulation.duration, base.simulation.output_rate)
     if runs_on_reference_path(base) and n_runs > MAX_REFERENCE_RUNS:
-        _fail(origin, sweep_key, f"{n_runs:,} runs with walls, each on the reference path (about "
-                                 f"{duration_text(reference_seconds(base, n_runs, 2))} on two cores); a sweep of a "
-                                 f"base with walls has at most {MAX_REFERENCE_RUNS:,}: fewer values or draws")  # fmt: skip
+        _fail(
+            origin,
+            sweep_key,
+            f"{n_runs:,} runs with walls, each on the reference path (about "
+            f"{duration_text(reference_seconds(base, n_runs, 2))} on two cores); a sweep of a "
+            f"base with walls has at most {MAX_REFERENCE_RUNS:,}: fewer values or draws",
+        )
     steps = base.simulation.duration / step
     if n_runs > MAX_SWEEP_RUNS:
-        _fail(origin, sweep_key, f"{n_runs:.3g} runs (about {batch_seconds(n_runs, steps, kernel=batch_kernel(base))} "
-                                 "on two cores); a sweep has "
-                                 f"at most {MAX_SWEEP_RUNS:,}: fewer values or draws")  # fmt: skip
+        _fail(
+            origin,
+            sweep_key,
+            f"{n_runs:.3g} runs (about {batch_seconds(n_runs, steps, kernel=batch_kernel(base))} "
+            "on two cores); a sweep has "
+            f"at most {MAX_SWEEP_RUNS:,}: fewer values or draws",
+        )
     if float(n_runs) * samples > MAX_KEPT_ERROR_SAMPLES:
-        _fail(origin, sweep_key, f"{n_runs:,} runs x {samples:,} samples of |e| would keep "
-                                 f"{8.0 * n_runs * samples / 1e9:.3g} GB for the error envelope; at most "
-                                 f"{8 * MAX_KEPT_ERROR_SAMPLES / 1e9:g} GB: fewer runs, or a lower output_rate or "
-                                 "a shorter duration in the base")  # fmt: skip
+        _fail(
+            origin,
+            sweep_key,
+            f"{n_runs:,} runs x {samples:,} samples of |e| would keep "
+            f"{8.0 * n_runs * samples / 1e9:.3g} GB for the error envelope; at most "
+            f"{8 * MAX_KEPT_ERROR_SAMPLES / 1e9:g} GB: fewer runs, or a lower output_rate or "
+            "a shorter duration in the base",
+        )
 
 
 def load_sweep(path) -> Sweep:
@@ -256,10 +307,15 @@ def load_sweep(path) -> Sweep:
     step = options.get("step", DEFAULT_BATCH_STEP)
     if not step > 0:
         top.fail("step", f"must be a number > 0 s, got {step!r}")
-    for what, period in () if reference_path else (("the base's duration", base.simulation.duration),
-                         ("the base's output period 1/output_rate", 1.0 / base.simulation.output_rate),
-                         *((("the base's control period 1/rate", 1.0 / base.controller.rate),)
-                           if base.controller.rate else ())):  # fmt: skip
+    for what, period in (
+        ()
+        if reference_path
+        else (
+            ("the base's duration", base.simulation.duration),
+            ("the base's output period 1/output_rate", 1.0 / base.simulation.output_rate),
+            *((("the base's control period 1/rate", 1.0 / base.controller.rate),) if base.controller.rate else ()),
+        )
+    ):
         count = round(period / step)
         if count < 1 or abs(count * step - period) > 1e-9 * max(1.0, period):
             top.fail("step", f"{what} ({period:g} s) must be a whole number of steps of {step:g} s")
@@ -279,8 +335,13 @@ def load_sweep(path) -> Sweep:
         for key in table.data:
             if key in WALL_VARIATION_KEYS and not reference_path:
                 table.fail(key, "the base has no [[environment.walls]]: wall_* keys vary a base's wall")
-            if key in GRID_KEY_NAMES and not key.startswith(("model_", "plant_")) and key not in VARIATION_KEYS \
-                    and key not in own and key not in walls:
+            if (
+                key in GRID_KEY_NAMES
+                and not key.startswith(("model_", "plant_"))
+                and key not in VARIATION_KEYS
+                and key not in own
+                and key not in walls
+            ):
                 kinds = f"the base's {base.controller.type} controller and {type(base.reference).__name__} reference"
                 table.fail(key, f"not a key of {kinds}; this base's keys: {', '.join(table.allowed)}")
             if key not in GRID_KEY_NAMES:
@@ -309,12 +370,16 @@ def load_sweep(path) -> Sweep:
         uniform = _uniform_table(mc.sub("uniform"), base, origin) if mc.has("uniform") else {}
         mc.finish()
         if not model_rel and not plant_rel and not per_draw and not uniform:
-            mc.fail(None, "missing value: model_relative, plant_relative, uniform or noise_seed_per_draw says what "
-                          "to draw")  # fmt: skip
+            mc.fail(
+                None, "missing value: model_relative, plant_relative, uniform or noise_seed_per_draw says what to draw"
+            )
     identify = None
     if top.has("identify") and reference_path:
-        top.fail("identify", "identification reads a sampled controller log, and a base with walls runs under "
-                             "continuous control: drop [identify] or the walls")  # fmt: skip
+        top.fail(
+            "identify",
+            "identification reads a sampled controller log, and a base with walls runs under "
+            "continuous control: drop [identify] or the walls",
+        )
     if top.has("identify"):
         table = top.sub("identify")
         table.allowed = tuple(k.name for k in IDENTIFY_KEYS)
@@ -326,9 +391,21 @@ def load_sweep(path) -> Sweep:
             table.fail("cutoff_hz", f"must be > 0 Hz, got {settings['cutoff_hz']!r}")
         identify = IdentifySettings(**settings)
     top.finish()
-    sweep = Sweep(name=name, base=base, grid=grid, draws=draws, seed=seed, model_relative=model_rel,
-                  plant_relative=plant_rel, noise_seed_per_draw=per_draw, uniform=uniform, step=float(step),
-                  chunk_size=chunk, source=origin, identify=identify)  # fmt: skip
+    sweep = Sweep(
+        name=name,
+        base=base,
+        grid=grid,
+        draws=draws,
+        seed=seed,
+        model_relative=model_rel,
+        plant_relative=plant_rel,
+        noise_seed_per_draw=per_draw,
+        uniform=uniform,
+        step=float(step),
+        chunk_size=chunk,
+        source=origin,
+        identify=identify,
+    )
     if reference_path:  # every combination's scenario, as its kind reads it (a Routh-Hurwitz limit, say)
         check_points(origin, base, _points(sweep_parameters(sweep)), "[grid]" if grid else "[monte_carlo]")
     return sweep
@@ -413,14 +490,21 @@ class SweepResult:
     def table(self) -> tuple[list[str], list[list]]:
         """Header and rows of the per-run table: run index, parameters, metrics."""
         header = ["run", *self.parameters, *self.metrics]
-        columns = [v.tolist() for v in self.parameters.values()] + [np.asarray(m).tolist() for m in self.metrics.values()]
+        columns = [v.tolist() for v in self.parameters.values()] + [
+            np.asarray(m).tolist() for m in self.metrics.values()
+        ]
         rows = [[i, *(column[i] for column in columns)] for i in range(self.n_runs)]
         return header, rows
 
     def summary(self) -> dict:
         """Counts and quantiles of each metric (finite values), JSON-ready."""
-        out = {"name": self.sweep.name, "kind": self.sweep.kind, "runs": self.n_runs,
-               "succeeded": int(np.sum(self.metrics["success"])), "parameters": list(self.parameters)}  # fmt: skip
+        out = {
+            "name": self.sweep.name,
+            "kind": self.sweep.kind,
+            "runs": self.n_runs,
+            "succeeded": int(np.sum(self.metrics["success"])),
+            "parameters": list(self.parameters),
+        }
         if "verdict" in self.metrics:  # a reference-path sweep: how many runs each verdict
             labels = [str(v) for v in self.metrics["verdict"]]
             out["path"] = "reference"
@@ -429,16 +513,22 @@ class SweepResult:
             from ..model.regressor import base_parameters
 
             constant = not any(k.startswith("plant_") for k in self.parameters)
-            out["identification"] = identification_spread(self.metrics, base_parameters(self.sweep.base.plant)
-                                                           if constant else None)  # fmt: skip
+            out["identification"] = identification_spread(
+                self.metrics, base_parameters(self.sweep.base.plant) if constant else None
+            )
         for key, values in self.metrics.items():
             if key in ("success", "status", "verdict", "identified", "friction_model", "identification_problem"):
                 continue
             finite = np.asarray(values, dtype=float)
             finite = finite[np.isfinite(finite)]
-            out[key] = None if finite.size == 0 else {
-                q: float(np.quantile(finite, p)) for q, p in (("min", 0), ("p05", 0.05), ("median", 0.5),
-                                                               ("p95", 0.95), ("max", 1))}  # fmt: skip
+            out[key] = (
+                None
+                if finite.size == 0
+                else {
+                    q: float(np.quantile(finite, p))
+                    for q, p in (("min", 0), ("p05", 0.05), ("median", 0.5), ("p95", 0.95), ("max", 1))
+                }
+            )
             if key == "settling_time_s":
                 out["never_settled"] = int(np.sum(~np.isfinite(np.asarray(values, dtype=float))))
         return out
@@ -459,9 +549,11 @@ def fallback_notice(sweep: Sweep, *, compiled: bool | None = None) -> str | None
         return None
     steps = sweep.base.simulation.duration / sweep.step
     slow, fast = (batch_seconds(sweep.n_runs, steps, compiled=c, kernel=sweep.kernel) for c in (False, True))
-    return (f"the compiled batch is not available ({NUMBA_PROBLEM or 'numba could not be loaded'}); its plain-Python "
-            f"fallback runs these {sweep.n_runs:,} runs in about {slow} (compiled: about {fast}): install numba "
-            "(pip install numba) to run at full speed")  # fmt: skip
+    return (
+        f"the compiled batch is not available ({NUMBA_PROBLEM or 'numba could not be loaded'}); its plain-Python "
+        f"fallback runs these {sweep.n_runs:,} runs in about {slow} (compiled: about {fast}): install numba "
+        "(pip install numba) to run at full speed"
+    )
 
 
 def run_sweep(sweep: Sweep, *, progress=None, client=None, workers: int = 1) -> SweepResult:
@@ -497,8 +589,9 @@ def run_sweep(sweep: Sweep, *, progress=None, client=None, workers: int = 1) -> 
     else:
         from dask.distributed import as_completed
 
-        futures = [client.submit(_run_chunk, sweep.base, chunk, sweep.step, sweep.identify, pure=False)
-                   for chunk in chunks]  # fmt: skip
+        futures = [
+            client.submit(_run_chunk, sweep.base, chunk, sweep.step, sweep.identify, pure=False) for chunk in chunks
+        ]
         index = {f.key: i for i, f in enumerate(futures)}
         results, done = [None] * len(futures), 0
         for future in as_completed(futures):
@@ -523,5 +616,6 @@ def _run_on_reference_path(sweep: Sweep, params: dict, *, progress, client, work
         metrics[name] = np.asarray(values, dtype=object if name in ("status", "verdict") else None)
     base = sweep.base.simulation
     t = np.arange(outcomes[0][1].size) / base.output_rate
-    return SweepResult(sweep=sweep, parameters=params, metrics=metrics, t=t,
-                       error_norm=np.stack([e for _, e in outcomes]))
+    return SweepResult(
+        sweep=sweep, parameters=params, metrics=metrics, t=t, error_norm=np.stack([e for _, e in outcomes])
+    )

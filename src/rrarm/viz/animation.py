@@ -88,8 +88,18 @@ class ArmAnimator:
         Shown above the plot.
     """
 
-    def __init__(self, result: SimulationResult, arm: RRArm, reference, *, width_px=640, height_px=640,
-                 trace=True, ellipses=False, title=""):  # fmt: skip
+    def __init__(
+        self,
+        result: SimulationResult,
+        arm: RRArm,
+        reference,
+        *,
+        width_px=640,
+        height_px=640,
+        trace=True,
+        ellipses=False,
+        title="",
+    ):
         self.result = result
         self.arm = arm
         self.trace = trace
@@ -112,15 +122,25 @@ class ArmAnimator:
             lines = [textwrap.fill(line, width) for line in title.split("; ")]
             self.fig.suptitle("\n".join(lines), fontsize=10 if len(lines) <= 2 else 8.5, y=0.985, va="top")
         # Moving artists: animated=True keeps them out of the background render.
-        (self.trace_line,) = ax.plot([], [], color="tab:blue", linewidth=1.5, alpha=0.8, label="tip trace",
-                                     animated=True)  # fmt: skip
-        (self.links,) = ax.plot([], [], color="0.25", linewidth=5, solid_capstyle="round", animated=True,
-                                label="links")  # fmt: skip
-        (self.joints,) = ax.plot([], [], "o", color="white", markeredgecolor="0.1", markersize=8,
-                                 markeredgewidth=1.6, animated=True)  # fmt: skip
+        (self.trace_line,) = ax.plot(
+            [], [], color="tab:blue", linewidth=1.5, alpha=0.8, label="tip trace", animated=True
+        )
+        (self.links,) = ax.plot([], [], color="0.25", linewidth=5, solid_capstyle="round", animated=True, label="links")
+        (self.joints,) = ax.plot(
+            [], [], "o", color="white", markeredgecolor="0.1", markersize=8, markeredgewidth=1.6, animated=True
+        )
         # The target is an open ring, so the tip stays visible inside it once tracking.
-        (self.target,) = ax.plot([], [], "o", markersize=15, markerfacecolor="none", markeredgecolor="tab:red",
-                                 markeredgewidth=2.4, animated=True, label="target p_ref(t)")  # fmt: skip
+        (self.target,) = ax.plot(
+            [],
+            [],
+            "o",
+            markersize=15,
+            markerfacecolor="none",
+            markeredgecolor="tab:red",
+            markeredgewidth=2.4,
+            animated=True,
+            label="target p_ref(t)",
+        )
         (self.tip,) = ax.plot([], [], "o", color="tab:blue", markersize=7, animated=True, label="tip p(t)")
         if ellipses:
             # Scaled so the run's largest semi-axis of each is 15 % of the reach.
@@ -128,10 +148,29 @@ class ArmAnimator:
             self._velocity_scale = 0.15 * arm.reach[1] / float(np.max(velocity))
             force = 1.0 / velocity[velocity[:, 1] > 0.0]
             self._force_scale = 0.15 * arm.reach[1] / float(np.max(force)) if force.size else 0.0
-            self.velocity_ellipse = Ellipse((0.0, 0.0), 0.0, 0.0, fill=False, color="tab:green", linewidth=1.6,
-                                            animated=True, zorder=6, label="velocity ellipse (scaled)")  # fmt: skip
-            self.force_ellipse = Ellipse((0.0, 0.0), 0.0, 0.0, fill=False, color="tab:brown", linewidth=1.6,
-                                         linestyle="--", animated=True, zorder=6, label="force ellipse (scaled)")  # fmt: skip
+            self.velocity_ellipse = Ellipse(
+                (0.0, 0.0),
+                0.0,
+                0.0,
+                fill=False,
+                color="tab:green",
+                linewidth=1.6,
+                animated=True,
+                zorder=6,
+                label="velocity ellipse (scaled)",
+            )
+            self.force_ellipse = Ellipse(
+                (0.0, 0.0),
+                0.0,
+                0.0,
+                fill=False,
+                color="tab:brown",
+                linewidth=1.6,
+                linestyle="--",
+                animated=True,
+                zorder=6,
+                label="force ellipse (scaled)",
+            )
             ax.add_patch(self.velocity_ellipse)
             ax.add_patch(self.force_ellipse)
         # The walls' force on the tip, an arrow of FORCE_ARROW_M per newton of the run's largest force (30 % of
@@ -139,22 +178,56 @@ class ArmAnimator:
         self.force_arrow = None
         if contact is not None and float(np.max(np.hypot(*contact.exerted_force.T))) > 0.0:
             self.force_scale = 0.3 * arm.reach[1] / float(np.max(np.hypot(*contact.exerted_force.T)))
-            self.force_arrow = ax.quiver([0.0], [0.0], [0.0], [0.0], angles="xy", scale_units="xy", scale=1.0,
-                                         color="tab:purple", width=0.008, zorder=6, animated=True,
-                                         label=f"wall's force on the tip (peak {0.3 * arm.reach[1] / self.force_scale:.3g} N)")  # fmt: skip
+            self.force_arrow = ax.quiver(
+                [0.0],
+                [0.0],
+                [0.0],
+                [0.0],
+                angles="xy",
+                scale_units="xy",
+                scale=1.0,
+                color="tab:purple",
+                width=0.008,
+                zorder=6,
+                animated=True,
+                label=f"wall's force on the tip (peak {0.3 * arm.reach[1] / self.force_scale:.3g} N)",
+            )
         if arm.g > 0.0:
-            ax.annotate("", xy=(0.93, 0.80), xytext=(0.93, 0.95), xycoords="axes fraction",
-                        arrowprops=dict(arrowstyle="-|>", color="0.2", linewidth=1.6))  # fmt: skip
+            ax.annotate(
+                "",
+                xy=(0.93, 0.80),
+                xytext=(0.93, 0.95),
+                xycoords="axes fraction",
+                arrowprops=dict(arrowstyle="-|>", color="0.2", linewidth=1.6),
+            )
             # With walls, on a white ground: a wall's hatching may lie under it.
             ground = dict(facecolor="white", edgecolor="none", alpha=0.85, pad=1.5) if contact is not None else None
-            ax.text(0.905, 0.875, f"g = {arm.g:g} m/s$^2$", transform=ax.transAxes, ha="right", va="center",
-                    fontsize=9, bbox=ground)  # fmt: skip
+            ax.text(
+                0.905,
+                0.875,
+                f"g = {arm.g:g} m/s$^2$",
+                transform=ax.transAxes,
+                ha="right",
+                va="center",
+                fontsize=9,
+                bbox=ground,
+            )
         # The clock's box and its labels are static, drawn once with the
         # background; per frame only the digits are drawn, since glyph
         # rendering is the costliest part of a frame. A monospace font keeps
         # the columns aligned.
-        ax.add_patch(Rectangle((0.015, 0.885), 0.36, 0.10, transform=ax.transAxes, facecolor="white",
-                               edgecolor="0.75", alpha=0.9, zorder=4))  # fmt: skip
+        ax.add_patch(
+            Rectangle(
+                (0.015, 0.885),
+                0.36,
+                0.10,
+                transform=ax.transAxes,
+                facecolor="white",
+                edgecolor="0.75",
+                alpha=0.9,
+                zorder=4,
+            )
+        )
         clock_style = dict(transform=ax.transAxes, ha="left", va="top", fontsize=11, family="monospace", zorder=5)
         ax.text(0.03, 0.975, "t   =        s\n|e| =         m", **clock_style)
         self.clock = ax.text(0.03, 0.975, "", animated=True, **clock_style)
@@ -181,8 +254,9 @@ class ArmAnimator:
         artists = []
         if self.trace:
             shown = self.result.t <= t
-            self.trace_line.set_data(np.append(self.result.p[shown, 0], tip[0]),
-                                     np.append(self.result.p[shown, 1], tip[1]))  # fmt: skip
+            self.trace_line.set_data(
+                np.append(self.result.p[shown, 0], tip[0]), np.append(self.result.p[shown, 1], tip[1])
+            )
             artists.append(self.trace_line)
         self.links.set_data([0.0, elbow[0], tip[0]], [0.0, elbow[1], tip[1]])
         self.joints.set_data([0.0, elbow[0]], [0.0, elbow[1]])
@@ -192,8 +266,10 @@ class ArmAnimator:
         moving = [self.links, self.joints, self.target, self.tip, self.clock]
         if self.ellipses:
             semi, angle = self.arm.velocity_ellipse(q)
-            for patch, axes, scale in ((self.velocity_ellipse, semi, self._velocity_scale),
-                                       (self.force_ellipse, 1.0 / semi if semi[1] > 0 else semi * 0, self._force_scale)):
+            for patch, axes, scale in (
+                (self.velocity_ellipse, semi, self._velocity_scale),
+                (self.force_ellipse, 1.0 / semi if semi[1] > 0 else semi * 0, self._force_scale),
+            ):
                 patch.set_center(tip)
                 patch.width, patch.height = 2.0 * scale * axes[0], 2.0 * scale * axes[1]
                 patch.angle = float(np.degrees(angle))
@@ -246,11 +322,39 @@ def ffmpeg_command(fmt: str, path, *, width_px: int, height_px: int, fps: int) -
     """
     import imageio_ffmpeg
 
-    head = [imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-loglevel", "error", "-y",
-            "-f", "rawvideo", "-pix_fmt", "rgba", "-s", f"{width_px}x{height_px}", "-r", str(fps), "-i", "-"]  # fmt: skip
+    head = [
+        imageio_ffmpeg.get_ffmpeg_exe(),
+        "-hide_banner",
+        "-loglevel",
+        "error",
+        "-y",
+        "-f",
+        "rawvideo",
+        "-pix_fmt",
+        "rgba",
+        "-s",
+        f"{width_px}x{height_px}",
+        "-r",
+        str(fps),
+        "-i",
+        "-",
+    ]
     if fmt == "mp4":
-        return head + ["-c:v", "libx264", "-preset", "veryfast", "-crf", "23", "-pix_fmt", "yuv420p",
-                       "-movflags", "+faststart", "-f", "mp4", str(path)]  # fmt: skip
+        return head + [
+            "-c:v",
+            "libx264",
+            "-preset",
+            "veryfast",
+            "-crf",
+            "23",
+            "-pix_fmt",
+            "yuv420p",
+            "-movflags",
+            "+faststart",
+            "-f",
+            "mp4",
+            str(path),
+        ]
     if fmt == "gif":
         palette = "split[a][b];[a]palettegen=max_colors=64:stats_mode=diff[p];[b][p]paletteuse=dither=bayer:bayer_scale=4:diff_mode=rectangle"
         return head + ["-vf", palette, "-loop", "0", "-f", "gif", str(path)]
@@ -296,15 +400,18 @@ def render_animation(
     RuntimeError
         If an encoder fails; its error output is in the message.
     """
-    animator = ArmAnimator(result, arm, reference, width_px=width_px, height_px=height_px, trace=trace,
-                           ellipses=ellipses, title=title)  # fmt: skip
+    animator = ArmAnimator(
+        result, arm, reference, width_px=width_px, height_px=height_px, trace=trace, ellipses=ellipses, title=title
+    )
     times = frame_times(result, fps=fps, speed=speed)
     encoders = []
     try:
         for fmt, path in outputs:
             log = tempfile.TemporaryFile()
             cmd = ffmpeg_command(fmt, path, width_px=animator.width_px, height_px=animator.height_px, fps=fps)
-            encoders.append((fmt, subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=log), log))
+            encoders.append(
+                (fmt, subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=log), log)
+            )
         for k, t in enumerate(times):
             pixels = animator.frame(float(t))
             for fmt, proc, log in encoders:

@@ -117,5 +117,5 @@ class GlyphClock:
             if piece is None:
                 continue
             r0, c0, alpha = piece
-            region = pixels[r0:r0 + alpha.shape[0], c0:c0 + alpha.shape[1], :3]
+            region = pixels[r0 : r0 + alpha.shape[0], c0 : c0 + alpha.shape[1], :3]
             region[...] = np.rint(region + alpha * (self.color - region))

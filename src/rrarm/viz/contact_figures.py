@@ -45,8 +45,12 @@ def plot_contact(result: SimulationResult, theory=None, *, axes=None):
     for i, name in enumerate(("x", "y")):
         ax.plot(t, log.exerted_force[:, i], color=f"C{i}", linewidth=1.6, label=f"h_{name} measured")
         if theory is not None:
-            ax.plot(t, theory[1][:, i], **{**_THEORY_STYLE, "color": ("tab:red", "tab:purple")[i]},
-                    label=f"h_{name}: {theory[0]}")
+            ax.plot(
+                t,
+                theory[1][:, i],
+                **{**_THEORY_STYLE, "color": ("tab:red", "tab:purple")[i]},
+                label=f"h_{name}: {theory[0]}",
+            )
     for event in log.events:
         ax.axvline(event.t, color="0.5", linewidth=0.8, linestyle=":")
     for w in range(log.contact.shape[1]):
@@ -55,8 +59,11 @@ def plot_contact(result: SimulationResult, theory=None, *, axes=None):
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=8)
     onsets = sum(e.kind == "onset" for e in log.events)
-    ax.set_title(f"Contact force against the law's theory ({onsets} onset{'s' if onsets != 1 else ''}; "
-                 "shaded: in contact, dotted: events)", fontsize=10)  # fmt: skip
+    ax.set_title(
+        f"Contact force against the law's theory ({onsets} onset{'s' if onsets != 1 else ''}; "
+        "shaded: in contact, dotted: events)",
+        fontsize=10,
+    )
     ax = axes[1]
     for w in range(log.contact.shape[1]):
         ax.plot(t, 1e3 * log.penetration[:, w], color=f"C{w + 2}", linewidth=1.4, label=f"wall {w + 1}")
@@ -92,13 +99,20 @@ def plot_manipulability(result: SimulationResult, arm, *, ax=None):
     semi, _ = arm.velocity_ellipse(result.q)
     ax.plot(result.t, arm.manipulability(result.q), color="black", linewidth=1.8, label="w = l1 l2 |sin q2| [m^2]")
     ax.plot(result.t, semi[:, 0], color="tab:green", linewidth=1.4, label="sigma_1: velocity ellipse's major [m/rad]")
-    ax.plot(result.t, semi[:, 1], color="tab:green", linewidth=1.4, linestyle="--",
-            label="sigma_2: its minor; the force ellipse's major is 1 / sigma_2")  # fmt: skip
+    ax.plot(
+        result.t,
+        semi[:, 1],
+        color="tab:green",
+        linewidth=1.4,
+        linestyle="--",
+        label="sigma_2: its minor; the force ellipse's major is 1 / sigma_2",
+    )
     ax.set_ylim(0.0, 1.1 * float(np.max(semi[:, 0])))
     ax.set_xlabel("t [s]")
     ax.set_ylabel("manipulability")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncols=2, fontsize=8)  # below: the curves fill the axes
-    ax.set_title("Manipulability along the run: velocity ellipse semi-axes sigma_i, force ellipse 1 / sigma_i",
-                 fontsize=10)  # fmt: skip
+    ax.set_title(
+        "Manipulability along the run: velocity ellipse semi-axes sigma_i, force ellipse 1 / sigma_i", fontsize=10
+    )
     return fig

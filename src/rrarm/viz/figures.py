@@ -62,9 +62,19 @@ def draw_workspace(ax, arm: RRArm, *, color="0.93", edgecolor="0.7"):
     """Shade the reachable annulus |l1 - l2| <= |p| <= l1 + l2 on ``ax``."""
     inner, outer = arm.reach
     ax.add_patch(
-        Wedge((0.0, 0.0), outer, 0.0, 360.0, width=outer - inner, facecolor=color, edgecolor=edgecolor,
-              linewidth=0.8, label="reachable workspace", zorder=0)
-    )  # fmt: skip
+        Wedge(
+            (0.0, 0.0),
+            outer,
+            0.0,
+            360.0,
+            width=outer - inner,
+            facecolor=color,
+            edgecolor=edgecolor,
+            linewidth=0.8,
+            label="reachable workspace",
+            zorder=0,
+        )
+    )
 
 
 def reference_path(reference, duration: float):
@@ -79,8 +89,9 @@ def reference_path(reference, duration: float):
     if isinstance(reference, Circle):
         angle = np.linspace(0.0, 2.0 * np.pi, 361)
         cx, cy = reference.center
-        return np.column_stack([cx + reference.radius * np.cos(angle), cy + reference.radius * np.sin(angle)]), \
-            "reference circle"  # fmt: skip
+        return np.column_stack(
+            [cx + reference.radius * np.cos(angle), cy + reference.radius * np.sin(angle)]
+        ), "reference circle"
     t = np.linspace(0.0, duration, 2001)
     return np.asarray(reference(t)[0], dtype=float).reshape(-1, 2), "reference path"
 
@@ -134,9 +145,18 @@ def draw_walls(ax, environment, extent: float):
         point, normal, tangent = (np.asarray(v) for v in (wall.point, wall.normal, wall.tangent))
         span = 4.0 * extent  # long enough to cross the plotted square from any point of it
         a, b = point - span * tangent, point + span * tangent
-        ax.add_patch(Polygon([a, b, b - span * normal, a - span * normal], closed=True, facecolor="0.55",
-                             edgecolor="none", alpha=0.22, hatch="///", zorder=1.5,
-                             label="wall" if i == 0 else None))  # fmt: skip
+        ax.add_patch(
+            Polygon(
+                [a, b, b - span * normal, a - span * normal],
+                closed=True,
+                facecolor="0.55",
+                edgecolor="none",
+                alpha=0.22,
+                hatch="///",
+                zorder=1.5,
+                label="wall" if i == 0 else None,
+            )
+        )
         ax.plot([a[0], b[0]], [a[1], b[1]], color="0.25", linewidth=1.6, zorder=1.6)
 
 
@@ -161,8 +181,15 @@ def plot_tip_path(result: SimulationResult, arm: RRArm, reference, *, ax=None):
     if result.contact is not None:
         draw_walls(ax, result.contact.environment, arm.reach[1] * 1.08)
     elbow = arm.elbow_position(result.q[0])
-    ax.plot([0.0, elbow[0], result.p[0, 0]], [0.0, elbow[1], result.p[0, 1]], color="0.45", linewidth=3,
-            solid_capstyle="round", label="arm at t = 0", zorder=2)  # fmt: skip
+    ax.plot(
+        [0.0, elbow[0], result.p[0, 0]],
+        [0.0, elbow[1], result.p[0, 1]],
+        color="0.45",
+        linewidth=3,
+        solid_capstyle="round",
+        label="arm at t = 0",
+        zorder=2,
+    )
     ax.plot(result.p[:, 0], result.p[:, 1], color="tab:blue", linewidth=1.8, label="tip path", zorder=3)
     ax.plot(*result.p[0], "o", color="tab:green", markersize=8, label="tip start", zorder=4)
     ax.plot(*result.p_ref[0], "s", color="tab:red", markersize=7, label="target at t = 0", zorder=4)
@@ -178,8 +205,14 @@ def plot_tip_coordinates(result: SimulationResult, *, ax=None):
         ax.plot(result.t, result.p[:, i], color=_AXIS_COLORS[i], linewidth=2.4, label=f"{name}")
     # References on top, dark and dashed, so they stay visible where tracking is exact.
     for i, name in enumerate("xy"):
-        ax.plot(result.t, result.p_ref[:, i], color="black", linestyle=(0, (4, 3)) if i == 0 else (0, (1, 2)),
-                linewidth=1.1, label=f"{name}_ref")  # fmt: skip
+        ax.plot(
+            result.t,
+            result.p_ref[:, i],
+            color="black",
+            linestyle=(0, (4, 3)) if i == 0 else (0, (1, 2)),
+            linewidth=1.1,
+            label=f"{name}_ref",
+        )
     ax.set_xlabel("t [s]")
     ax.set_ylabel("tip position [m]")
     ax.set_xlim(result.t[0], result.t[-1])
@@ -217,20 +250,33 @@ def plot_tracking_error(result: SimulationResult, verdict: Verdict, *, axes=None
     t = result.t
     tol = verdict.settings.tolerance
     for i, name in enumerate("xy"):
-        ax.semilogy(t, np.maximum(np.abs(result.e[:, i]), floor), color=_AXIS_COLORS[i], linewidth=1.0,
-                    alpha=0.8, label=f"|e_{name}|")  # fmt: skip
+        ax.semilogy(
+            t,
+            np.maximum(np.abs(result.e[:, i]), floor),
+            color=_AXIS_COLORS[i],
+            linewidth=1.0,
+            alpha=0.8,
+            label=f"|e_{name}|",
+        )
     ax.semilogy(t, np.maximum(result.error_norm, floor), color="black", linewidth=1.8, label="|e| simulated")
     task_design = verdict.design.space == "task"
     if task_design:
         pred_norm = np.linalg.norm(verdict.e_pred, axis=-1)
-        ax.semilogy(t, np.maximum(pred_norm, floor), color="tab:red", linestyle="--", linewidth=1.6,
-                    label="|e| closed form")  # fmt: skip
+        ax.semilogy(
+            t, np.maximum(pred_norm, floor), color="tab:red", linestyle="--", linewidth=1.6, label="|e| closed form"
+        )
     ax.axhline(tol, color="tab:green", linewidth=1.0, linestyle=":", label=f"tolerance {tol:g} m")
     t_pred = verdict.design.predicted_settling_time_s
     if np.isfinite(t_pred):
         ax.axvline(t_pred, color="tab:green", linewidth=1.0, alpha=0.6)
-        ax.annotate(f"predicted settling {t_pred:.3f} s", (t_pred, tol), xytext=(6, 8),
-                    textcoords="offset points", fontsize=8, color="tab:green")  # fmt: skip
+        ax.annotate(
+            f"predicted settling {t_pred:.3f} s",
+            (t_pred, tol),
+            xytext=(6, 8),
+            textcoords="offset points",
+            fontsize=8,
+            color="tab:green",
+        )
     ax.set_ylim(floor, max(2.0, float(np.max(result.error_norm)) * 2.0))
     ax.set_ylabel("task error [m]")
     ax.grid(True, which="major", alpha=0.3)
@@ -242,7 +288,9 @@ def plot_tracking_error(result: SimulationResult, verdict: Verdict, *, axes=None
     checks = {c.name: c for c in verdict.checks}
     forced = checks.get(FORCED_ERROR_CHECK)
     # The forced error equation's prediction travels in result.integrals (a task-space companion of the run).
-    forced_task = forced is not None and forced.passed is not None and forced.unit == "m" and result.integrals is not None
+    forced_task = (
+        forced is not None and forced.passed is not None and forced.unit == "m" and result.integrals is not None
+    )
     if task_design or forced_task:
         reference = verdict.e_pred if task_design else result.integrals[:, :2]
         deviation = np.linalg.norm(result.e - reference, axis=-1)
@@ -260,7 +308,8 @@ def plot_tracking_error(result: SimulationResult, verdict: Verdict, *, axes=None
         elif theory:
             note = "this law's own checks:\n" + "\n".join(
                 f"{c.name}: {c.status} ({c.measured:.3g} {c.unit} against {c.threshold:g})".replace(" ()", "")
-                for c in theory)  # fmt: skip
+                for c in theory
+            )
         else:
             note = "this controller has no designed error dynamics to compare with"
         ax_dev.text(0.5, 0.5, note, transform=ax_dev.transAxes, ha="center", va="center", fontsize=9, color="0.3")
@@ -303,8 +352,14 @@ def plot_joint_torques(result: SimulationResult, *, ax=None):
     limit = result.settings.torque_limit_n_m
     if limit is not None and result.tau_demand is not None:
         for i in range(2):
-            ax.plot(result.t, result.tau_demand[:, i], color=_AXIS_COLORS[i], linestyle=":", linewidth=1.0,
-                    label=f"tau{i + 1} demanded")  # fmt: skip
+            ax.plot(
+                result.t,
+                result.tau_demand[:, i],
+                color=_AXIS_COLORS[i],
+                linestyle=":",
+                linewidth=1.0,
+                label=f"tau{i + 1} demanded",
+            )
             ax.axhline(limit[i], color=_AXIS_COLORS[i], linestyle="--", linewidth=0.8, alpha=0.6)
             ax.axhline(-limit[i], color=_AXIS_COLORS[i], linestyle="--", linewidth=0.8, alpha=0.6)
         ax.legend(loc="upper right", fontsize=8, ncols=2)
@@ -321,8 +376,14 @@ def plot_jacobian_determinant(result: SimulationResult, arm: RRArm, *, ax=None):
     threshold = result.settings.singularity_threshold_m2
     ax.axhline(threshold, color="tab:red", linestyle=":", linewidth=1.2, label=f"singularity stop {threshold:g} m^2")
     k = int(np.argmin(np.abs(result.det_j)))
-    ax.plot(result.t[k], abs(result.det_j[k]), "v", color="tab:red", markersize=7,
-            label=f"smallest {abs(result.det_j[k]):.3f} m^2 at t = {result.t[k]:.2f} s")  # fmt: skip
+    ax.plot(
+        result.t[k],
+        abs(result.det_j[k]),
+        "v",
+        color="tab:red",
+        markersize=7,
+        label=f"smallest {abs(result.det_j[k]):.3f} m^2 at t = {result.t[k]:.2f} s",
+    )
     ax.set_ylim(0.0, arm.l1 * arm.l2 * 1.12)
     ax.set_xlim(result.t[0], result.t[-1])
     ax.set_xlabel("t [s]")
@@ -358,8 +419,15 @@ def plot_comparison_paths(runs, *, ax=None):
     draw_plane(ax, first.scenario.arm, first.scenario.reference, duration=duration)
     for run, color in zip(runs, _run_colors(len(runs))):
         ax.plot(run.result.p[:, 0], run.result.p[:, 1], color=color, linewidth=1.5, label=run.scenario.name, zorder=3)
-    ax.plot(*first.result.p[0], "o", markerfacecolor="white", markeredgecolor="black", markersize=8,
-            label="tip start", zorder=6)  # fmt: skip
+    ax.plot(
+        *first.result.p[0],
+        "o",
+        markerfacecolor="white",
+        markeredgecolor="black",
+        markersize=8,
+        label="tip start",
+        zorder=6,
+    )
     # Zoom on what moved (paths and reference) with a margin, keeping the base in view.
     p_ref, _ = reference_path(first.scenario.reference, duration)
     points = np.vstack([p_ref, *(run.result.p for run in runs), [[0.0, 0.0]]])
@@ -378,8 +446,13 @@ def plot_comparison_errors(runs, *, ax=None):
     floor = 1e-16
     for run, color in zip(runs, _run_colors(len(runs))):
         verdict = "PASS" if run.verdict.passed else "FAIL"
-        ax.semilogy(run.result.t, np.maximum(run.result.error_norm, floor), color=color, linewidth=1.5,
-                    label=f"{run.scenario.name} ({verdict})")  # fmt: skip
+        ax.semilogy(
+            run.result.t,
+            np.maximum(run.result.error_norm, floor),
+            color=color,
+            linewidth=1.5,
+            label=f"{run.scenario.name} ({verdict})",
+        )
     tol = runs[0].verdict.settings.tolerance
     ax.axhline(tol, color="tab:green", linestyle=":", linewidth=1.0, label=f"tolerance {tol:g} m")
     # Down to a decade below the smallest error met (and the tolerance), so runs that stay near a millimetre
@@ -460,10 +533,14 @@ def plot_sweep_heatmap(result, metric: str = "settling_time_s", *, ax=None):
     fig, ax = _axes(ax, size=(7.0, 5.2))
     masked = np.ma.masked_invalid(values)
     # Errors span many decades: a log colour scale; times and torques: linear.
-    norm = LogNorm(vmin=max(float(masked.min()), 1e-16), vmax=float(masked.max())) \
-        if metric.endswith("_m") and masked.count() and masked.max() > 0 else None  # fmt: skip
-    mesh = ax.pcolormesh(np.arange(len(xs) + 1) - 0.5, np.arange(len(ys) + 1) - 0.5, masked, cmap="viridis",
-                         shading="flat", norm=norm)  # fmt: skip
+    norm = (
+        LogNorm(vmin=max(float(masked.min()), 1e-16), vmax=float(masked.max()))
+        if metric.endswith("_m") and masked.count() and masked.max() > 0
+        else None
+    )
+    mesh = ax.pcolormesh(
+        np.arange(len(xs) + 1) - 0.5, np.arange(len(ys) + 1) - 0.5, masked, cmap="viridis", shading="flat", norm=norm
+    )
     ax.set_facecolor("0.85")
     stopped_text = {"singularity": "singular", "diverged": "diverged"}
     for i in range(len(xs)):
@@ -480,7 +557,9 @@ def plot_sweep_heatmap(result, metric: str = "settling_time_s", *, ax=None):
         fig.colorbar(mesh, ax=ax, label=_METRIC_LABELS.get(metric, metric))
         note = "grey: never settled, or the run stopped (singular or diverged)"
     else:  # a colour scale of nothing would only mislead
-        note = f"no run has a value: none settled to {result.sweep.base.verification.tolerance:g} m, or every run stopped"
+        note = (
+            f"no run has a value: none settled to {result.sweep.base.verification.tolerance:g} m, or every run stopped"
+        )
     ax.set_title(f"{_METRIC_LABELS.get(metric, metric)}, {result.n_runs} runs\n{note}")
     return fig
 
@@ -558,8 +637,14 @@ def plot_adaptation(result: SimulationResult, energy=None, *, axes=None):
     if energy is not None:
         ax = axes[1]
         ax.plot(energy.t, energy.lyapunov_j, color="tab:blue", linewidth=2.2, alpha=0.6, label="V(t)")
-        ax.plot(energy.t, energy.lyapunov_j[0] - energy.dissipated_j, color="black", linewidth=0.9,
-                linestyle=(0, (4, 2)), label="V(0) - dissipated energy")  # fmt: skip
+        ax.plot(
+            energy.t,
+            energy.lyapunov_j[0] - energy.dissipated_j,
+            color="black",
+            linewidth=0.9,
+            linestyle=(0, (4, 2)),
+            label="V(0) - dissipated energy",
+        )
         ax.set_yscale("log")
         ax.set_ylabel("V [J]")
         ax.grid(True, alpha=0.3)

@@ -53,22 +53,56 @@ def plot_force_stability_map(result, *, axes=None):
     measured = np.isfinite(growth)
     bouncing = ~measured & (np.asarray(result.metrics["late_contact_losses"], dtype=float) > 0)
     unmeasured = ~measured & ~bouncing
-    points = ax.scatter(stiffness[measured], ki[measured], c=growth[measured], cmap="RdBu_r", norm=norm, s=150,
-                        edgecolors="black", linewidths=0.6, zorder=3, label="on the wall: the error's measured rate")
+    points = ax.scatter(
+        stiffness[measured],
+        ki[measured],
+        c=growth[measured],
+        cmap="RdBu_r",
+        norm=norm,
+        s=150,
+        edgecolors="black",
+        linewidths=0.6,
+        zorder=3,
+        label="on the wall: the error's measured rate",
+    )
     if np.any(bouncing):
-        ax.scatter(stiffness[bouncing], ki[bouncing], marker="X", s=170, color="tab:red", edgecolors="black",
-                   linewidths=0.6, zorder=3, label="still bouncing off the wall in the run's second half")
+        ax.scatter(
+            stiffness[bouncing],
+            ki[bouncing],
+            marker="X",
+            s=170,
+            color="tab:red",
+            edgecolors="black",
+            linewidths=0.6,
+            zorder=3,
+            label="still bouncing off the wall in the run's second half",
+        )
     if np.any(unmeasured):
-        ax.scatter(stiffness[unmeasured], ki[unmeasured], marker="o", s=150, color="0.75", edgecolors="black",
-                   linewidths=0.6, zorder=3, label="no rate measurable (settled below 1e-9 f_d, or no contact)")
+        ax.scatter(
+            stiffness[unmeasured],
+            ki[unmeasured],
+            marker="o",
+            s=150,
+            color="0.75",
+            edgecolors="black",
+            linewidths=0.6,
+            zorder=3,
+            label="no rate measurable (settled below 1e-9 f_d, or no contact)",
+        )
     for x, y, v in zip(stiffness, ki, verdicts):
         if v != "PASS":
             ax.annotate(v.lower(), (x, y), xytext=(0, -15), textcoords="offset points", ha="center", fontsize=7)
     k = np.geomspace(stiffness.min() / 1.5, stiffness.max() * 1.5, 200)
     stable_side, _ = force_loop_routh(law.md, law.kd, law.kf, 0.0, k, law.inner_loop)  # the k_I where the sides meet
-    ax.plot(k, stable_side / (law.md * k), color="black", linewidth=1.8,
-            label="Routh-Hurwitz: k_I = k_D (1 + k_F k) / (m_d k)" if law.inner_loop == "position"
-            else "Routh-Hurwitz: k_I = k_D k_F / m_d")  # fmt: skip
+    ax.plot(
+        k,
+        stable_side / (law.md * k),
+        color="black",
+        linewidth=1.8,
+        label="Routh-Hurwitz: k_I = k_D (1 + k_F k) / (m_d k)"
+        if law.inner_loop == "position"
+        else "Routh-Hurwitz: k_I = k_D k_F / m_d",
+    )
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlim(k[0], k[-1])
@@ -83,19 +117,37 @@ def plot_force_stability_map(result, *, axes=None):
     ax.grid(True, which="both", alpha=0.25)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncols=2, fontsize=7.5)  # below: the runs fill it
     fig.colorbar(points, ax=ax, label="measured growth rate of |f_d - f| [1/s]")
-    ax.set_title(f"Force loop over k_I and the wall's stiffness ({result.n_runs} runs): unstable above the line\n"
-                 "labels: the run's verdict where not PASS", fontsize=10)  # fmt: skip
+    ax.set_title(
+        f"Force loop over k_I and the wall's stiffness ({result.n_runs} runs): unstable above the line\n"
+        "labels: the run's verdict where not PASS",
+        fontsize=10,
+    )
 
     ax = axes[1]
     both = np.isfinite(growth) & np.isfinite(predicted)
-    ax.scatter(predicted[both], growth[both], c=growth[both], cmap="RdBu_r", norm=norm, s=50, edgecolors="black",
-               linewidths=0.5, zorder=3)  # fmt: skip
+    ax.scatter(
+        predicted[both],
+        growth[both],
+        c=growth[both],
+        cmap="RdBu_r",
+        norm=norm,
+        s=50,
+        edgecolors="black",
+        linewidths=0.5,
+        zorder=3,
+    )
     if np.any(both):
         low = min(float(np.min(predicted[both])), float(np.min(growth[both])))
         high = max(float(np.max(predicted[both])), float(np.max(growth[both])))
         pad = 0.05 * (high - low or 1.0)
-        ax.plot([low - pad, high + pad], [low - pad, high + pad], color="0.4", linestyle="--", linewidth=1.0,
-                label="measured = predicted")  # fmt: skip
+        ax.plot(
+            [low - pad, high + pad],
+            [low - pad, high + pad],
+            color="0.4",
+            linestyle="--",
+            linewidth=1.0,
+            label="measured = predicted",
+        )
     ax.axhline(0.0, color="0.6", linewidth=0.8)
     ax.axvline(0.0, color="0.6", linewidth=0.8)
     ax.set_xlabel("dominant root's real part [1/s]")

@@ -25,8 +25,14 @@ def plot_torque_fit(model: IdentifiedModel) -> Figure:
     m = model.motion
     for i, ax in enumerate(axes):
         ax.plot(m.t, m.tau[:, i], color=_COLORS[i], linewidth=2.2, alpha=0.45, label=f"tau{i + 1} measured")
-        ax.plot(m.t, model.tau_predicted[:, i], color="black", linewidth=0.9, linestyle=(0, (4, 2)),
-                label=f"Y pi-hat (RMS residual {model.residual_rms_n_m[i]:.2g} N m)")  # fmt: skip
+        ax.plot(
+            m.t,
+            model.tau_predicted[:, i],
+            color="black",
+            linewidth=0.9,
+            linestyle=(0, (4, 2)),
+            label=f"Y pi-hat (RMS residual {model.residual_rms_n_m[i]:.2g} N m)",
+        )
         ax.set_ylabel(f"tau{i + 1} [N m]")
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize=8)
@@ -86,10 +92,21 @@ def plot_estimates(models, truth=None, *, labels=None) -> Figure:
         error = 100.0 * (model.estimate - reference) / scale
         bar = 200.0 * model.standard_error / scale
         label = labels[j] if labels is not None and len(models) <= 8 else None
-        ax.errorbar(error, y + offset, xerr=bar, fmt="o", markersize=3.5, capsize=2.5, linewidth=1.0,
-                    color=f"C{j % 10}" if len(models) <= 10 else "tab:blue", alpha=1.0 if len(models) <= 10 else 0.4,
-                    label=label)  # fmt: skip
-    ax.axvline(0.0, color="tab:red", linewidth=1.2, linestyle=(0, (4, 3)), label="true value" if truth is not None else None)
+        ax.errorbar(
+            error,
+            y + offset,
+            xerr=bar,
+            fmt="o",
+            markersize=3.5,
+            capsize=2.5,
+            linewidth=1.0,
+            color=f"C{j % 10}" if len(models) <= 10 else "tab:blue",
+            alpha=1.0 if len(models) <= 10 else 0.4,
+            label=label,
+        )
+    ax.axvline(
+        0.0, color="tab:red", linewidth=1.2, linestyle=(0, (4, 3)), label="true value" if truth is not None else None
+    )
     ax.set_yticks(y, [f"{n} [{u}]" for n, u in zip(BASE_PARAMETERS, BASE_UNITS)])
     ax.set_xlabel("estimate - true value [% of the true value]" if truth is not None else "estimate - first [%]")
     ax.grid(True, axis="x", alpha=0.3)

@@ -33,20 +33,26 @@ def _verdict_table(verdict) -> str:
             measured = f"{c.measured:.4g} {html.escape(c.unit)}"
         threshold = "-" if c.threshold is None else f"{c.threshold:.4g} {html.escape(c.unit)}"
         status = c.status if c.passed is not None else f"not evaluated: {html.escape(c.reason)}"
-        rows.append(f"<tr><td><code>{html.escape(c.name)}</code></td><td>{threshold}</td><td>{measured}</td>"
-                    f'<td style="color:white;background:{colour};font-weight:600">{status}</td></tr>')  # fmt: skip
+        rows.append(
+            f"<tr><td><code>{html.escape(c.name)}</code></td><td>{threshold}</td><td>{measured}</td>"
+            f'<td style="color:white;background:{colour};font-weight:600">{status}</td></tr>'
+        )
     badge = "PASS" if verdict.passed else "FAIL"
-    return (f"<p><b>Verdict: {badge}</b></p><table><tr><th>check</th><th>threshold</th><th>measured</th>"
-            f"<th>result</th></tr>{''.join(rows)}</table>")  # fmt: skip
+    return (
+        f"<p><b>Verdict: {badge}</b></p><table><tr><th>check</th><th>threshold</th><th>measured</th>"
+        f"<th>result</th></tr>{''.join(rows)}</table>"
+    )
 
 
 def _html(result, verdict, title) -> str:
     from .figures import plot_tracking_error
 
     figure = _figure_png(plot_tracking_error(result, verdict))
-    return (f"<div><p>{html.escape(title)}: {html.escape(result.message)}, {result.t.size} samples</p>"
-            f'<div style="display:flex;gap:1em;flex-wrap:wrap;align-items:flex-start">{_verdict_table(verdict)}'
-            f'<img style="max-width:560px" src="data:image/png;base64,{figure}"></div></div>')  # fmt: skip
+    return (
+        f"<div><p>{html.escape(title)}: {html.escape(result.message)}, {result.t.size} samples</p>"
+        f'<div style="display:flex;gap:1em;flex-wrap:wrap;align-items:flex-start">{_verdict_table(verdict)}'
+        f'<img style="max-width:560px" src="data:image/png;base64,{figure}"></div></div>'
+    )
 
 
 def result_html(result, verdict) -> str:
@@ -98,5 +104,7 @@ class InlineAnimation:
 
     def _repr_html_(self) -> str:
         encoded = base64.b64encode(self.data).decode("ascii")
-        return (f'<video controls loop muted playsinline style="max-width:100%" '
-                f'src="data:video/mp4;base64,{encoded}"></video>')  # fmt: skip
+        return (
+            f'<video controls loop muted playsinline style="max-width:100%" '
+            f'src="data:video/mp4;base64,{encoded}"></video>'
+        )
