@@ -7,11 +7,11 @@ import platform
 
 import numpy as np
 
-from ..kinds.controllers import CONTROLLERS
-from ..studies.experiment import ScenarioRun
-from ..kinds.references import reference_kind
 from ..analysis.metrics import METRIC_COLUMNS
+from ..kinds.controllers import CONTROLLERS
+from ..kinds.references import reference_kind
 from ..model.arm import ARM_PARAMETERS
+from ..studies.experiment import ScenarioRun
 
 
 def package_version() -> str:
@@ -67,6 +67,11 @@ def _reference_dict(reference) -> dict:
     return out
 
 
+def _per_axis(gain) -> list[float] | None:
+    """A diagonal gain per axis (an isotropic law's one number is both axes'), or None."""
+    return None if gain is None else [float(v) for v in np.broadcast_to(gain, (2,))]
+
+
 #: What reports call each controller kind, from the kinds' rows.
 CONTROLLER_TITLES = {kind.name: kind.title for kind in CONTROLLERS}
 
@@ -76,12 +81,13 @@ def scenario_summary(run: ScenarioRun) -> dict:
     s = run.scenario
     ctrl = run.controller
     c = s.controller
+    kp, kd = c.kind.report.gains(ctrl) if c.kind.report.gains is not None else (None, None)
     controller = {
         "type": c.type,
         "title": c.kind.title,
         # A diagonal gain per axis (an isotropic law's one number is both axes').
-        "kp": [float(v) for v in np.broadcast_to(ctrl.kp, (2,))] if hasattr(ctrl, "kp") else None,
-        "kd": [float(v) for v in np.broadcast_to(ctrl.kd, (2,))] if hasattr(ctrl, "kd") else None,
+        "kp": _per_axis(kp),
+        "kd": _per_axis(kd),
         "singularity_policy": c.singularity_policy,
         "damping_m": c.policy.damping if not c.policy.stops else None,
         "damping_band_m": c.policy.band if c.singularity_policy == "damped" else None,

@@ -223,7 +223,7 @@ ROWS = (
         theory=Theory(
             summary="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks
         ),
-        report=Report(caption=_adaptive_caption, describe=_adaptive_description),
+        report=Report(caption=_adaptive_caption, describe=_adaptive_description, gains=lambda c: (None, c.kd)),
         backends=Backends(paths=RUN_AND_BATCH, rows=_adaptive_law("adaptive_operational")),
     ),
     Kind(
@@ -251,7 +251,7 @@ ROWS = (
         theory=Theory(
             summary="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks
         ),
-        report=Report(caption=_adaptive_caption, describe=_adaptive_description),
+        report=Report(caption=_adaptive_caption, describe=_adaptive_description, gains=lambda c: (None, c.kd)),
         backends=Backends(paths=RUN_AND_BATCH, rows=_adaptive_law("adaptive_joint")),
     ),
 )

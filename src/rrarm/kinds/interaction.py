@@ -50,6 +50,7 @@ from .shared import (
     law_default,
     normal_gain,
     pair_text,
+    pd_gains,
     positive_pair,
     saturated,
     set_field,
@@ -373,7 +374,7 @@ ROWS = (
             tracking=False,
             contact_force=_compliance_theory,
         ),
-        report=Report(caption=gains_caption, describe=None),
+        report=Report(caption=gains_caption, gains=pd_gains),
         backends=Backends(paths=frozenset({RUN_COMMAND})),
     ),
     Kind(
@@ -415,6 +416,7 @@ ROWS = (
             contact_design=_impedance_design,
         ),
         report=Report(
+            gains=pd_gains,
             caption=lambda c: (
                 f"M_d = {pair_text(c.md)} kg, K_D = {pair_text(c.kd)} N s/m, K_P = {pair_text(c.kp)} N/m, "
                 f"{'with' if c.force_measurement else 'without'} force measurement"
@@ -494,6 +496,7 @@ ROWS = (
             contact_design=_admittance_design,
         ),
         report=Report(
+            gains=lambda c: (c.kp, None),
             caption=lambda c: (
                 f"M_t = {pair_text(c.mt)} kg, K_Dt = {pair_text(c.kdt)} N s/m, K_Pt = {pair_text(c.kpt)} "
                 f"N/m; inner loop wn = {c.wn:g} rad/s, zeta = {c.zeta:g}"
@@ -601,6 +604,7 @@ ROWS = (
             contact_design=_force_design,
         ),
         report=Report(
+            gains=pd_gains,
             caption=lambda c: (
                 f"f_d = {c.force:g} N, k_F = {c.kf:g} m/N, k_I = {c.ki:g} m/(N s); inner {c.inner_loop} loop "
                 f"M_d = {c.md:g} kg, "

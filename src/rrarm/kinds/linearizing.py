@@ -42,6 +42,7 @@ from .shared import (
     kernel_law,
     kp_key,
     pair_text,
+    pd_gains,
     positive_pair,
     set_field,
 )
@@ -255,6 +256,7 @@ ROWS = (
                 ),
             ),
             example={"wn": 5.0, "zeta": 1.0, "singularity_policy": "damped", "damping": 0.05, "damping_band": 0.1},
+            vary=OperationalSpaceSettings.varied,
         ),
         builder=Builder(
             build=lambda s, *, arm_hat, reference: OperationalSpaceController(
@@ -271,7 +273,7 @@ ROWS = (
             "equation e'' + K_D e' + K_P e = J B^-1 [(B - B_hat) y + (n - n_hat)] to the accuracy; then tracking",
             checks=_linearizing_checks("task"),
         ),
-        report=Report(caption=_design_caption, describe=_design_description),
+        report=Report(caption=_design_caption, describe=_design_description, gains=pd_gains),
         backends=Backends(
             paths=ALL_PATHS,
             rows=kernel_law("operational_space", lambda c: (*c.kp, *c.kd, c.damping, c.damping_band)),
@@ -293,6 +295,7 @@ ROWS = (
             settings=JointComputedTorqueSettings,
             keys=(WN_KEY, ZETA_KEY, kp_key("1/s^2"), kd_key("1/s"), ELBOW_KEY),
             example={"kp": [25.0, 36.0], "kd": [10.0, 12.0], "elbow": "up"},
+            vary=JointComputedTorqueSettings.varied,
         ),
         builder=Builder(
             build=lambda s, *, arm_hat, reference: JointComputedTorqueController(
@@ -305,7 +308,7 @@ ROWS = (
             summary="exact model: the joint closed form; a model mismatch: the joint forced equation, then tracking",
             checks=_linearizing_checks("joint"),
         ),
-        report=Report(caption=_design_caption, describe=_design_description),
+        report=Report(caption=_design_caption, describe=_design_description, gains=pd_gains),
         backends=Backends(
             paths=RUN_AND_BATCH, rows=kernel_law("joint_computed_torque", lambda c: (*c.kp, *c.kd, elbow_sign(c)))
         ),

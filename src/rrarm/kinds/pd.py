@@ -21,6 +21,7 @@ from .shared import (
     kp_key,
     law_default,
     pair_text,
+    pd_gains,
     positive_pair,
     set_field,
 )
@@ -82,7 +83,7 @@ ROWS = (
             features=gain_features,
         ),
         theory=Theory(summary="tracking only", checks=_tracking_only),
-        report=Report(caption=gains_caption, describe=None),
+        report=Report(caption=gains_caption, gains=pd_gains),
         backends=Backends(paths=RUN_AND_BATCH, rows=kernel_law("operational_pd", lambda c: (*c.kp, *c.kd))),
     ),
     Kind(
@@ -107,7 +108,7 @@ ROWS = (
             features=gain_features,
         ),
         theory=Theory(summary="tracking only", checks=_tracking_only),
-        report=Report(caption=gains_caption, describe=lambda ctrl: {"elbow": ctrl.elbow}),
+        report=Report(caption=gains_caption, describe=lambda ctrl: {"elbow": ctrl.elbow}, gains=pd_gains),
         backends=Backends(paths=RUN_AND_BATCH, rows=kernel_law("joint_pd", lambda c: (*c.kp, *c.kd, elbow_sign(c)))),
     ),
 )

@@ -97,6 +97,10 @@ class FileForm:
         The kind's documented example: keys of its table beside ``type``, as TOML values, every one of its own keys
         that can be given together. The manual prints it, and a test runs every row's example through
         ``rrarm run`` and the library (``tests/test_every_kind.py``).
+    vary : callable
+        ``vary(settings, **changes) -> settings``: the settings with some keys' values changed, as a sweep varies
+        them (by default :func:`dataclasses.replace`; a law given by ``wn`` and ``zeta`` keeps each axis's other
+        gain).
     """
 
     settings: type
@@ -105,6 +109,7 @@ class FileForm:
     required: tuple[str, ...] = ()
     required_hint: str = ""
     example: dict = dataclasses.field(default_factory=dict)
+    vary: Callable = dataclasses.replace
 
 
 @dataclass(frozen=True)
@@ -178,10 +183,14 @@ class Report:
     describe : callable or None
         ``describe(built) -> dict``: the law's own settings, JSON-ready with units in the keys, for
         ``metrics.json``'s ``scenario.controller``.
+    gains : callable or None
+        ``gains(built) -> (kp, kd)``: the law's diagonal K_P and K_D (a number or one per axis, None where the law
+        has none), for ``metrics.json``'s ``kp`` and ``kd``; None for a law with neither.
     """
 
     caption: Callable | None = None
     describe: Callable | None = None
+    gains: Callable | None = None
 
 
 @dataclass(frozen=True)

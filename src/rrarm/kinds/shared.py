@@ -34,6 +34,7 @@ __all__ = [
     "elbow_sign",
     "kernel_law",
     "gains_caption",
+    "pd_gains",
     "normal_gain",
 ]
 
@@ -94,6 +95,11 @@ ELBOW_KEY = Key(
     choices=("up", "down"),
     what="inverse-kinematics branch",
 )
+
+
+def pd_gains(ctrl) -> tuple:
+    """(K_P, K_D) of a built law that has both, for :attr:`rrarm.kinds.registry.Report.gains`."""
+    return ctrl.kp, ctrl.kd
 
 
 def law_default(cls, name):

@@ -9,6 +9,8 @@ every accepted step, locating the singular crossing on its dense output.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
 import math
 
 import numpy as np
@@ -26,6 +28,8 @@ __all__ = [
     "initial_controller_state",
     "closed_loop_rhs",
     "demanded_torque",
+    "Integrand",
+    "as_integrand",
     "integrand_initial",
 ]
 
@@ -80,11 +84,12 @@ def closed_loop_rhs(controller, forward_dynamics, limit, integrand=None):
     """rhs(t, y) of the loop with the controller at every instant.
 
     y = (q, q', z, I): the arm's state, the controller's (nz values, if it has state) and, with an
-    ``integrand(t, y_loop, tau, tau_demand) -> (m,)``, the m integrals of it, which the integrator
-    then computes to its own tolerance beside the motion. An integrand with an ``initial`` state (a
-    companion ODE, such as the forced error equation) is called as ``integrand(t, y_loop, tau, tau_demand, I)``
-    and starts from it (:func:`integrand_initial`).
+    ``integrand`` (an :class:`Integrand`, or what :func:`as_integrand` reads as one), the m integrals of it,
+    which the integrator then computes to its own tolerance beside the motion: a quadrature of
+    ``integrand(t, y_loop, tau, tau_demand) -> (m,)`` from zero, or a companion ODE (the forced error equation)
+    from its ``initial`` state (:func:`integrand_initial`).
     """
+    integrand = as_integrand(integrand)
     stateful = has_state(controller)
     if not stateful and integrand is None:  # the common loop, kept to the fewest array operations per call
 
@@ -94,7 +99,6 @@ def closed_loop_rhs(controller, forward_dynamics, limit, integrand=None):
 
         return rhs
     n_loop = 4 + (initial_controller_state(controller).size if stateful else 0)
-    companion = integrand is not None and hasattr(integrand, "initial")
 
     def rhs(t, y):
         q, qd = y[:2], y[2:4]
@@ -104,21 +108,60 @@ def closed_loop_rhs(controller, forward_dynamics, limit, integrand=None):
             demand, z_rate = np.asarray(controller(t, q, qd), dtype=float), np.empty(0)
         tau = saturate(demand, limit)
         parts = [qd, forward_dynamics(q, qd, tau), z_rate]
-        if companion:
+        if integrand is not None:
             parts.append(integrand(t, y[:n_loop], tau, demand, y[n_loop:]))
-        elif integrand is not None:
-            parts.append(integrand(t, y[:n_loop], tau, demand))
         return np.concatenate(parts)
 
     return rhs
 
 
-def integrand_initial(integrand, controller, y0, limit) -> np.ndarray:
+@dataclass(frozen=True, eq=False)
+class Integrand:
+    """What a run integrates beside the motion, in one form whatever the caller gave.
+
+    Attributes
+    ----------
+    function : callable
+        ``function(t, y, tau, tau_demand) -> ndarray (m,)`` of the loop state y = (q, q', z) [SI units], or, for a
+        companion ODE, ``function(t, y, tau, tau_demand, I) -> I'`` of its own state I.
+    initial : ndarray, shape (m,), or None
+        I(0) of a companion ODE (the forced error equation starts from e(0), e'(0)); None for a plain quadrature,
+        whose integrals start from zero.
+    """
+
+    function: Callable
+    initial: np.ndarray | None = None
+
+    @property
+    def companion(self) -> bool:
+        """True for a companion ODE, whose rate reads its own state."""
+        return self.initial is not None
+
+    def __call__(self, t, y, tau, tau_demand, integrals) -> np.ndarray:
+        """The integrals' rate at one instant; ``integrals`` is the integrand's own part of the state."""
+        if self.companion:
+            return self.function(t, y, tau, tau_demand, integrals)
+        return self.function(t, y, tau, tau_demand)
+
+
+def as_integrand(integrand) -> Integrand | None:
+    """An :class:`Integrand` from what :func:`rrarm.simulate` was given, read once at the boundary.
+
+    A callable with an ``initial`` attribute is a companion ODE (the documented form of ``simulate``'s
+    ``integrand``, which the laws' own ``theory_integrand`` also returns); any other callable a quadrature.
+    """
+    if integrand is None or isinstance(integrand, Integrand):
+        return integrand
+    initial = getattr(integrand, "initial", None)
+    return Integrand(integrand, None if initial is None else np.asarray(initial, dtype=float).reshape(-1))
+
+
+def integrand_initial(integrand: Integrand, controller, y0, limit) -> np.ndarray:
     """I(0) of an integrand: its ``initial`` state for a companion ODE, else zeros of its size."""
-    if hasattr(integrand, "initial"):
-        return np.asarray(integrand.initial, dtype=float).reshape(-1)
+    if integrand.companion:
+        return integrand.initial
     demand0 = demanded_torque(controller, [0.0], y0[None, :])[0]
-    return np.zeros(np.asarray(integrand(0.0, y0, saturate(demand0, limit), demand0), dtype=float).size)
+    return np.zeros(np.asarray(integrand.function(0.0, y0, saturate(demand0, limit), demand0), dtype=float).size)
 
 
 def demanded_torque(controller, t, y) -> np.ndarray:

@@ -31,6 +31,7 @@ from .loop import (
     demanded_torque,
     has_state,
     initial_controller_state,
+    as_integrand,
     integrand_initial,
     saturate,
 )
@@ -544,11 +545,11 @@ def _prepared_loop(run: _Request, step: float | None) -> _Loop:
             law = law.with_force_sensor(contact.exerted_force)
         else:
             sampled = SampledContactLoop(law, contact, run.duration, run.control_rate, run.limit, run.noise)
-    integrand, theory_integrals = run.integrand, False
+    integrand, theory_integrals = as_integrand(run.integrand), False
     if integrand is None and run.control_rate is None and run.theory_integrand:
         # What the law's theory integrates beside the motion (a mismatched model's forced error equation, the
         # adaptive law's dissipation), so that the run's own record is enough to judge it (rrarm.verify).
-        integrand = law.theory_integrand(run.arm, run.q0, run.qd0, run.limit)
+        integrand = as_integrand(law.theory_integrand(run.arm, run.q0, run.qd0, run.limit))
         theory_integrals = integrand is not None
     y0 = np.concatenate([run.q0, run.qd0, initial_controller_state(law, run.q0, run.qd0)])
     n_loop = y0.size

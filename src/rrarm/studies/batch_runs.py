@@ -91,12 +91,7 @@ def vary_kinds(scenario: Scenario, values: dict) -> Scenario:
     out = scenario
     try:
         if changes["controller"]:
-            law = scenario.controller.law
-            law = (
-                law.varied(**changes["controller"])
-                if hasattr(law, "varied")
-                else dataclasses.replace(law, **changes["controller"])
-            )
+            law = scenario.controller.kind.file.vary(scenario.controller.law, **changes["controller"])
             out = dataclasses.replace(out, controller=dataclasses.replace(scenario.controller, law=law))
         if changes["reference"]:
             out = dataclasses.replace(out, reference=dataclasses.replace(scenario.reference, **changes["reference"]))
