@@ -10,9 +10,8 @@ that both beat feedback linearization on both.
 
 from __future__ import annotations
 
-from concurrent.futures import ProcessPoolExecutor
-
 import rrarm
+from rrarm.studies.parallel import run_each
 
 LAWS = ("operational_space", "adaptive_operational", "joint_computed_torque", "adaptive_joint")
 
@@ -25,9 +24,8 @@ def run(kind: str):
 
 
 def main():
-    with ProcessPoolExecutor(2) as pool:
-        for kind, rms, peak in pool.map(run, LAWS):
-            print(f"{kind:<24} steady RMS |e| {1e3 * rms:7.2f} mm   peak |tau| {peak:6.1f} N m")
+    for kind, rms, peak in run_each(run, LAWS, workers=2):
+        print(f"{kind:<24} steady RMS |e| {1e3 * rms:7.2f} mm   peak |tau| {peak:6.1f} N m")
 
 
 if __name__ == "__main__":

@@ -3,7 +3,8 @@
 ``rrarm run``, ``demo`` and ``compare`` run whole scenarios; each case is
 independent, so on two cores two cases take the time of one. The command
 line calls these and prints; the progress of the animations comes back from
-the workers through a queue to one callback.
+the workers as messages to one callback (:func:`rrarm.studies.parallel.run_each`,
+the one process-pool helper).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from pathlib import Path
 
 from ..config.scenario import scenario_estimate
 from ..studies.experiment import ScenarioRun, run_scenario
+from ..studies.parallel import run_each
 from .atomic import atomic_directory
 from .folders import ANIMATION_FORMATS, COMPARISON_FIGURES, write_comparison_files, write_index, write_run
 
@@ -54,18 +56,13 @@ def run_and_write(scenario, out_dir, formats, progress, command: str = "") -> tu
     return run, None
 
 
-_worker_queue = None
+def _case_job(job, *, send, formats, command) -> tuple[ScenarioRun, str | None]:
+    """:func:`run_and_write` of one (scenario, folder) job, its animation's progress sent as (name, done, total)."""
+    scenario, out_dir = job
 
-
-def _init_worker(queue):
-    global _worker_queue
-    _worker_queue = queue
-
-
-def _worker_job(scenario, out_dir, formats, command):
     def progress(done, total):
         if done == total or done % 5 == 0:
-            _worker_queue.put((scenario.name, done, total))
+            send((scenario.name, done, total))
 
     return run_and_write(scenario, out_dir, formats, progress, command)
 
@@ -97,38 +94,19 @@ def run_and_write_all(
     list of (ScenarioRun, str or None)
         In the order of ``jobs``.
     """
-    workers = worker_count(len(jobs), workers)
     finished = finished or (lambda name: None)
-    if workers <= 1:
-        outcomes = []
-        for s, d in jobs:
-            outcomes.append(
-                run_and_write(s, d, formats, lambda done, total, n=s.name: progress(n, done, total), command)
-            )
-            finished(s.name)
-        return outcomes
-    import multiprocessing
-    import threading
-    from concurrent.futures import ProcessPoolExecutor
-
-    queue = multiprocessing.Queue()
-
-    def drain():
-        while (item := queue.get()) is not None:
-            progress(*item)
-
-    drainer = threading.Thread(target=drain, daemon=True)
-    drainer.start()
-    try:
-        with ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(queue,)) as pool:
-            futures = [pool.submit(_worker_job, s, d, formats, command) for s, d in jobs]
-            for (s, _), future in zip(jobs, futures):
-                future.add_done_callback(lambda _, name=s.name: finished(name))
-            outcomes = [f.result() for f in futures]
-    finally:
-        queue.put(None)
-        drainer.join(timeout=5)
-    return outcomes
+    return run_each(
+        _case_job,
+        list(jobs),
+        workers=worker_count(len(jobs), workers),
+        finished=lambda index: finished(jobs[index][0].name),
+        messages=lambda message: progress(*message),
+        # A copy of this process starts at once, where a fresh one imports rrarm and Matplotlib first (about 1 s
+        # of the demo's 7); the parent's one other thread only reads the progress messages, which a copy writes.
+        start="fork",
+        formats=formats,
+        command=command,
+    )
 
 
 #: What a comparison's folder holds beside one folder per scenario (no scenario may take one of these names).
