@@ -69,3 +69,22 @@ def test_workspace_check_of_any_reference():
 def test_bad_reference_parameters_are_named(factory, message):
     with pytest.raises(ValueError, match=message):
         factory()
+
+
+def test_a_circle_is_drawn_whole_and_any_other_reference_along_the_run():
+    from rrarm.viz.figures import reference_path
+
+    circle = rrarm.Circle(center=(1.0, 0.5), radius=0.3, omega=1.0)
+    points, label = reference_path(circle, duration=1.0)  # a sixth of a turn run, the whole turn drawn
+    assert label == "reference circle" and points.shape == (361, 2)
+    np.testing.assert_allclose(np.hypot(points[:, 0] - 1.0, points[:, 1] - 0.5), 0.3, rtol=1e-12)
+    np.testing.assert_allclose(points[0], points[-1], atol=1e-12)
+
+    def mine(t):  # a user's own callable: no row, so the path the run covers
+        t = np.asarray(t, dtype=float)
+        p = np.stack([1.0 + 0.1 * t, np.full_like(t, 0.5)], axis=-1)
+        return p, np.zeros_like(p), np.zeros_like(p)
+
+    points, label = reference_path(mine, duration=2.0)
+    assert label == "reference path"
+    np.testing.assert_allclose(points[[0, -1], 0], [1.0, 1.2])

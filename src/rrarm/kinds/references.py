@@ -31,10 +31,11 @@ from .registry import (
     KernelForm,
     Kind,
     Registry,
+    Report,
     Theory,
 )
 
-__all__ = ["REFERENCES", "reference_kind", "DIRECTIONS"]
+__all__ = ["REFERENCES", "reference_kind", "find_reference_kind", "DIRECTIONS"]
 
 #: The reference kinds, by ``[reference].type``; a table without ``type`` is a circle.
 REFERENCES = Registry("reference", default="circle")
@@ -111,6 +112,13 @@ def _kernel(name: str, parameters) -> KernelForm:
 _ALL = frozenset({RUN_COMMAND, BATCH_COMMAND})
 
 
+def _whole_circle(circle: Circle) -> tuple[np.ndarray, str]:
+    """The circle's full turn (361 points) [m], whatever part of it the run covers."""
+    angle = np.linspace(0.0, 2.0 * np.pi, 361)
+    cx, cy = circle.center
+    return np.column_stack([cx + circle.radius * np.cos(angle), cy + circle.radius * np.sin(angle)]), "reference circle"
+
+
 def _circle_on_page(circle: Circle) -> dict:
     return {
         "type": "circle",
@@ -154,6 +162,7 @@ REFERENCES.add(
         ),
         builder=Builder(build=_build),
         theory=Theory(summary="tracking: the verdict's settling, final and steady-state error", tracking=True),
+        report=Report(path=_whole_circle),
         backends=Backends(
             paths=frozenset({RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND}),
             vectorized=_circle_in_batch,
@@ -351,6 +360,11 @@ REFERENCES.add(
         ),
     )
 )
+
+
+def find_reference_kind(reference) -> Kind | None:
+    """The row of a built reference object, or None for one no row makes (a user's callable)."""
+    return next((kind for kind in REFERENCES if kind.made(reference)), None)
 
 
 def reference_kind(reference) -> Kind:

@@ -183,6 +183,9 @@ class Report:
     describe : callable or None
         ``describe(built) -> dict``: the law's own settings, JSON-ready with units in the keys, for
         ``metrics.json``'s ``scenario.controller``.
+    path : callable or None
+        ``path(built) -> (points (M, 2) [m], label)``: the whole curve a reference's figures draw (a circle's
+        full turn); None draws the path over the run.
     gains : callable or None
         ``gains(built) -> (kp, kd)``: the law's diagonal K_P and K_D (a number or one per axis, None where the law
         has none), for ``metrics.json``'s ``kp`` and ``kd``; None for a law with neither.
@@ -191,6 +194,7 @@ class Report:
     caption: Callable | None = None
     describe: Callable | None = None
     gains: Callable | None = None
+    path: Callable | None = None
 
 
 @dataclass(frozen=True)

@@ -28,7 +28,7 @@ from ..model.arm import RRArm
 from ..sim.noise import MeasurementNoise
 from ..sim.result import SimulationResult
 from .controllers import CONTROLLERS, Findings
-from .references import REFERENCES
+from .references import find_reference_kind
 
 __all__ = ["RunRecord", "verify", "judge", "controller_kind_of", "INTERACTION_REASON", "DATA_RUN_REASON"]
 
@@ -94,10 +94,6 @@ def controller_kind_of(controller):
     return next((kind for kind in CONTROLLERS if kind.builder.builds is not None and kind.made(controller)), None)
 
 
-def _reference_kind_of(reference):
-    return next((kind for kind in REFERENCES if kind.made(reference)), None)
-
-
 def judge(
     result: SimulationResult, settings: VerificationSettings = VerificationSettings()
 ) -> tuple[Verdict, EnergyBalance | None]:
@@ -128,7 +124,7 @@ def judge(
         )
     record = RunRecord.of(result, settings)
     theory = kind.theory.checks(record, controller, result)
-    reference = _reference_kind_of(result.reference)
+    reference = find_reference_kind(result.reference)
     reference_checks = ()
     tracking_reason = ""
     if reference is not None:

@@ -12,10 +12,10 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Wedge
 
 from ..model.arm import RRArm
-from ..control.references import Circle
 from ..sim.result import SimulationResult
 from ..analysis.forced_error import FORCED_ERROR_CHECK
 from ..analysis.verdict import COMMON_CHECKS, Verdict
+from ..kinds.references import find_reference_kind
 
 __all__ = [
     "draw_walls",
@@ -86,12 +86,9 @@ def reference_path(reference, duration: float):
         [m]
     label : str
     """
-    if isinstance(reference, Circle):
-        angle = np.linspace(0.0, 2.0 * np.pi, 361)
-        cx, cy = reference.center
-        return np.column_stack(
-            [cx + reference.radius * np.cos(angle), cy + reference.radius * np.sin(angle)]
-        ), "reference circle"
+    kind = find_reference_kind(reference)  # None for a user's own callable
+    if kind is not None and kind.report.path is not None:
+        return kind.report.path(reference)
     t = np.linspace(0.0, duration, 2001)
     return np.asarray(reference(t)[0], dtype=float).reshape(-1, 2), "reference path"
 
