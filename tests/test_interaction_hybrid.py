@@ -67,7 +67,7 @@ def test_hybrid_control_wipes_at_the_commanded_force_and_leaves_where_the_theory
 
 @pytest.mark.slow
 def test_the_hybrid_force_in_closed_form_is_the_measured_one(hybrid):
-    from rrarm.analysis.interaction import hybrid_force_in_closed_form
+    from rrarm.analysis.hybrid import hybrid_force_in_closed_form
 
     law = hybrid.controller.with_environment(hybrid.result.contact.environment)
     theory = hybrid_force_in_closed_form(hybrid.result, law)
@@ -76,7 +76,7 @@ def test_the_hybrid_force_in_closed_form_is_the_measured_one(hybrid):
 
 
 def test_a_hybrid_law_that_does_not_compensate_the_contact_force_fails_its_force_check():
-    from rrarm.analysis.interaction import hybrid_checks
+    from rrarm.analysis.hybrid import hybrid_checks
     from rrarm.control.interaction import HybridController
 
     class Uncompensated(HybridController):

@@ -165,3 +165,11 @@ def test_the_old_module_names_still_import_the_moved_modules():
     from rrarm.app.scenario import load_scenario
 
     assert CONTROLLERS is rrarm.kinds.controllers.CONTROLLERS and load_scenario is rrarm.config.scenario.load_scenario
+
+
+def test_the_hybrid_checks_still_import_from_where_they_were():
+    import rrarm.analysis.hybrid
+    from rrarm.analysis.interaction import RELEASE_TIME_TOLERANCE, hybrid_checks
+
+    assert hybrid_checks is rrarm.analysis.hybrid.hybrid_checks
+    assert RELEASE_TIME_TOLERANCE == rrarm.analysis.hybrid.RELEASE_TIME_TOLERANCE

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model.arm import RRArm
 from ..compiled.batch import BatchSamples, run_batch
+from ..model.arm import RRArm
 from .metrics import DEFAULT_STEADY_STATE_WINDOW, DEFAULT_TOLERANCE, BatchMetrics, sample_metrics
 
 __all__ = ["simulate_batch", "BatchResult", "measure_batch"]
