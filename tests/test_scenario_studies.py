@@ -109,7 +109,7 @@ BAD = [
     ({"reference": {"type": "segment", "end": [2.5, 0.0]}}, r"\[reference\]: reference leaves the reachable workspace"),
     ({"controller": {"type": "lqr"}}, r"\[controller\]\.type: must be one of 'operational_space'"),
     ({"controller": {"type": "joint_pd", "wn": 5.0}}, r"\[controller\]\.wn: a joint_pd controller does not take wn \(natural frequency"),
-    ({"controller": {"elbow": "down"}}, r"\[controller\]\.elbow: an operational_space controller does not take elbow \(inverse-kinematics branch of the joint reference, used by joint_computed_torque, joint_pd, adaptive_joint\)"),
+    ({"controller": {"elbow": "down"}}, r"\[controller\]\.elbow: an operational_space controller does not take elbow \(inverse-kinematics branch of the joint reference, used by joint_computed_torque, joint_pd, adaptive_joint, joint_robust\)"),
     ({"controller": {"singularity_policy": "damped"}}, r"\[controller\]: missing value: singularity_policy = 'damped' needs damping"),
     ({"controller": {"damping": 0.1}}, r"\[controller\]\.damping: is used only with singularity_policy = 'damped'"),
     ({"controller": {"singularity_policy": "damped_constant", "damping": 0.1, "damping_band": 0.2}},

@@ -76,6 +76,8 @@ MATRIX = {
     "adaptive-operational": {"controller": {"type": "adaptive_operational", "model": {"relative_error": {"m2": 0.2}}}},
     "adaptive-joint": {"controller": {"type": "adaptive_joint", "model": {"relative_error": {"m2": 0.2}}}},
     "sliding-mode": {"controller": {"type": "sliding_mode", "model": {"relative_error": {"m2": 0.2}}}},
+    "joint-robust": {"controller": {"type": "joint_robust", "boundary_layer": 0.05,
+                                    "model": {"relative_error": {"m1": 0.2, "m2": 0.2}}}},
     "friction-compensated": {"arm": {"fv1": 0.5, "fv2": 0.2, "fc1": 0.3, "fc2": 0.2, "coulomb_velocity": 0.05}},
     "friction-unknown": {"arm": {"fv1": 0.5, "fv2": 0.2, "fc1": 0.3, "fc2": 0.2, "coulomb_velocity": 0.05},
                          "controller": {"model": {"fv1": 0.0, "fv2": 0.0, "fc1": 0.0, "fc2": 0.0}}},
@@ -116,7 +118,7 @@ _KIND = {
 #: Rows run for 1 s instead of 2 s: the kinds beyond the exercise's law, whose single RK4 runs (with their
 #: theory's integrands) cost the most in Python; a second is 1,000 steps of every term of each law.
 SHORT_ROWS = ("joint-computed-torque", "operational-pd", "joint-pd", "segment", "ellipse", "lemniscate", "excitation",
-              "adaptive-operational", "adaptive-joint", "sliding-mode", "friction-compensated", "friction-unknown",
+              "adaptive-operational", "adaptive-joint", "sliding-mode", "joint-robust", "friction-compensated", "friction-unknown",
               "kinds-combined", "adaptive-projection-friction", "sliding-mode-segment-limited")  # fmt: skip
 
 

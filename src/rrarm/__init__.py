@@ -57,6 +57,7 @@ from .control.interaction import (
 )
 from .control.adaptive import AdaptiveController
 from .control.sliding_mode import SlidingModeController
+from .control.robust import JointRobustController
 from .control.law import Law
 
 
@@ -87,6 +88,7 @@ __all__ = [
     "JointPDController",
     "AdaptiveController",
     "SlidingModeController",
+    "JointRobustController",
     "ComplianceController",
     "ImpedanceController",
     "AdmittanceController",

@@ -33,6 +33,7 @@ __all__ = [
     "adaptive_operational",
     "adaptive_joint",
     "sliding_mode",
+    "joint_robust",
     "PROJECTION_MARGIN",
 ]
 
@@ -219,4 +220,20 @@ def sliding_mode(y, tr, rate, ref, c, model):
     k2 = c[3] * min(max(s2 / c[5], -1.0), 1.0)
     d1, d2 = jacobian_dot_times(model, tr, y[2], y[3], y[2], y[3])
     v1, v2 = solve(j11, j12, j21, j22, ref[4] + c[0] * edx + k1 - d1, ref[5] + c[1] * edy + k2 - d2)
+    return inverse_dynamics(model, tr, y[2], y[3], v1, v2)
+
+
+@njit(inline="always", error_model="numpy")
+def joint_robust(y, tr, rate, ref, c, model):
+    """Joint-space robust control by Lyapunov redesign (:class:`rrarm.control.robust.JointRobustController`).
+
+    ``c``: kp1, kp2 [1/s^2], kd1, kd2 [1/s], rho [rad/s^2], epsilon [rad], elbow (+1 up, -1 down).
+    """
+    q1r, q2r, v1r, v2r, a1r, a2r = joint_reference(model, ref, c[6])
+    e1, e2 = wrap(q1r - y[0]), wrap(q2r - y[1])
+    ed1, ed2 = v1r - y[2], v2r - y[3]
+    z1, z2 = 0.5 * e1 + ed1 / c[2], 0.5 * e2 + ed2 / c[3]
+    scale = c[4] / max(math.sqrt(z1 * z1 + z2 * z2), c[5])
+    v1 = a1r + c[2] * ed1 + c[0] * e1 + scale * z1
+    v2 = a2r + c[3] * ed2 + c[1] * e2 + scale * z2
     return inverse_dynamics(model, tr, y[2], y[3], v1, v2)

@@ -1,7 +1,7 @@
 """The controller kinds of ``[controller]``: one row each, in :data:`CONTROLLERS`, gathered from their families.
 
 Each family is a module of its own beside this one (:mod:`.linearizing`, :mod:`.pd`, :mod:`.adaptive`,
-:mod:`.sliding_mode`, :mod:`.compliance`, :mod:`.force`) holding its kinds' settings, their theory on a run and their rows
+:mod:`.sliding_mode`, :mod:`.robust`, :mod:`.compliance`, :mod:`.force`) holding its kinds' settings, their theory on a run and their rows
 (``ROWS``); this module lists the families in the registry's order, and holds what every kind shares: the
 loop's own settings and keys. A new law is its own module in ``rrarm.control``, its family module here (or a row
 in one) and one entry in :data:`FAMILIES`.
@@ -39,7 +39,7 @@ import numpy as np
 
 from ..control.singularity import DEFAULT_DAMPING_BAND, SingularityPolicy
 from ..model.arm import RRArm
-from . import adaptive, compliance, force, linearizing, pd, sliding_mode
+from . import adaptive, compliance, force, linearizing, pd, robust, sliding_mode
 from .adaptive import ENERGY_BALANCE_TOLERANCE, AdaptiveJointSettings, AdaptiveOperationalSettings, adaptive_checks
 from .compliance import AdmittanceSettings, ComplianceSettings, ImpedanceSettings
 from .force import ForceSettings, HybridSettings
@@ -73,7 +73,7 @@ __all__ = [
 ]
 
 #: The families of controller kinds, in the order their rows are listed (help, the manual, the schema).
-FAMILIES = (linearizing, pd, adaptive, sliding_mode, compliance, force)
+FAMILIES = (linearizing, pd, adaptive, sliding_mode, robust, compliance, force)
 
 #: The controller kinds, by ``[controller].type``; a table without ``type`` is the exercise's law.
 CONTROLLERS = Registry("controller", default="operational_space")

@@ -7,7 +7,6 @@ under sampled-data control or noisy measurements neither holds sample by sample,
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -16,18 +15,16 @@ import numpy as np
 from ..analysis.forced_error import FORCED_ERROR_CHECK, forced_error_check
 from ..analysis.verdict import Check
 from ..control.controllers import (
-    DEFAULT_DAMPING_RATIO,
-    DEFAULT_NATURAL_FREQUENCY,
     JointComputedTorqueController,
     OperationalSpaceController,
     forced_premise,
-    gains_from_natural_frequency,
     wrap_angle,
 )
 from ..control.singularity import DEFAULT_DAMPING_BAND, SINGULARITY_POLICIES, SingularityPolicy
 from .keys import FieldError, Key
 from .registry import ALL_PATHS, Backends, Builder, FileForm, Kind, Report, Theory
 from .shared import (
+    DesignedGains,
     ELBOW_KEY,
     RUN_AND_BATCH,
     WN_KEY,
@@ -43,59 +40,13 @@ from .shared import (
     kp_key,
     pair_text,
     pd_gains,
-    positive_pair,
-    set_field,
 )
 
 __all__ = ["OperationalSpaceSettings", "JointComputedTorqueSettings", "ROWS"]
 
 
 @dataclass(frozen=True)
-class _LinearizingGains:
-    """K_P and K_D of a feedback-linearizing law, given as gains or as wn and zeta (not both)."""
-
-    kp: tuple | None = None
-    kd: tuple | None = None
-    wn: tuple | None = None
-    zeta: tuple | None = None
-
-    def __post_init__(self):
-        uses_gains = self.kp is not None or self.kd is not None
-        uses_design = self.wn is not None or self.zeta is not None
-        if uses_gains and uses_design:
-            raise FieldError("kp" if self.kp is not None else "kd", "give either kp and kd, or wn and zeta, not both")
-        if uses_gains:
-            for key, other in (("kp", "kd"), ("kd", "kp")):
-                if getattr(self, key) is None:
-                    raise FieldError(None, f"missing value: {other} is given, so give {key} too")
-            set_field(self, "kp", positive_pair(self.kp, "kp", "1/s^2"))
-            set_field(self, "kd", positive_pair(self.kd, "kd", "1/s"))
-            return
-        wn = DEFAULT_NATURAL_FREQUENCY if self.wn is None else self.wn
-        zeta = DEFAULT_DAMPING_RATIO if self.zeta is None else self.zeta
-        for key, value in (("wn", wn), ("zeta", zeta)):
-            if min(np.atleast_1d(np.asarray(value, dtype=float))) <= 0.0:
-                raise FieldError(key, f"must be > 0, got {value!r}")
-        kp, kd = gains_from_natural_frequency(wn, zeta)
-        set_field(self, "kp", kp)
-        set_field(self, "kd", kd)
-
-    def varied(self, **changes):
-        """These gains with some fields changed, as a sweep varies them.
-
-        A varied ``wn`` or ``zeta`` sets both axes and keeps each axis's value of the other (from K_P, K_D
-        however the gains were given); a varied ``kp`` or ``kd`` keeps the other gain.
-        """
-        kp, kd = np.asarray(self.kp), np.asarray(self.kd)
-        if "wn" in changes or "zeta" in changes:
-            wn = changes.pop("wn", tuple(np.sqrt(kp)))
-            zeta = changes.pop("zeta", tuple(kd / (2.0 * np.sqrt(kp))))
-            return dataclasses.replace(self, kp=None, kd=None, wn=wn, zeta=zeta, **changes)
-        return dataclasses.replace(self, wn=None, zeta=None, **{"kp": self.kp, "kd": self.kd, **changes})
-
-
-@dataclass(frozen=True)
-class OperationalSpaceSettings(_LinearizingGains):
+class OperationalSpaceSettings(DesignedGains):
     """The exercise's law: gains, and what it does near det J = 0.
 
     Parameters
@@ -136,7 +87,7 @@ class OperationalSpaceSettings(_LinearizingGains):
                 raise FieldError("damping_band", f"must be > 0 m, got {self.damping_band!r}")
 
     def varied(self, **changes):
-        """As :meth:`_LinearizingGains.varied`; a varied ``damping`` on the "stop" policy means the damped one."""
+        """As :meth:`DesignedGains.varied`; a varied ``damping`` on the "stop" policy means the damped one."""
         if "damping" in changes and self.singularity_policy == "stop":
             changes.setdefault("singularity_policy", "damped")
         return super().varied(**changes)
@@ -154,7 +105,7 @@ class OperationalSpaceSettings(_LinearizingGains):
 
 
 @dataclass(frozen=True)
-class JointComputedTorqueSettings(_LinearizingGains):
+class JointComputedTorqueSettings(DesignedGains):
     """Joint computed torque: joint gains (or wn, zeta) and the inverse-kinematics branch."""
 
     elbow: str = "up"

@@ -3,16 +3,18 @@ the premises its checks read from a run's record (:class:`rrarm.kinds.verdicts.R
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, fields
 
 import numpy as np
 
 from ..analysis.adaptive import EnergyBalance
-from ..control.controllers import DEFAULT_DAMPING_RATIO, DEFAULT_NATURAL_FREQUENCY
+from ..control.controllers import DEFAULT_DAMPING_RATIO, DEFAULT_NATURAL_FREQUENCY, gains_from_natural_frequency
 from .keys import FieldError, Key
 from .registry import BATCH_COMMAND, RUN_COMMAND, KernelForm
 
 __all__ = [
+    "DesignedGains",
     "compiled_laws",
     "positive_pair",
     "set_field",
@@ -186,3 +188,56 @@ def gains_caption(ctrl) -> str:
 def normal_gain(diagonal, normal) -> float:
     """n' diag(g) n: a diagonal gain along a wall's normal."""
     return float(diagonal[0] * normal[0] ** 2 + diagonal[1] * normal[1] ** 2)
+
+
+@dataclass(frozen=True)
+class DesignedGains:
+    """K_P and K_D of a law whose linear part is designed as e'' + K_D e' + K_P e = 0: given as the gains, or as
+    wn [rad/s] and zeta (not both; default 5 rad/s, 1).
+
+    Attributes
+    ----------
+    kp, kd : tuple of float, shape (2,)
+        K_P [1/s^2] and K_D [1/s] after construction, whichever way they were given.
+    wn, zeta : tuple of float or None
+        As given (None when the gains were).
+    """
+
+    kp: tuple | None = None
+    kd: tuple | None = None
+    wn: tuple | None = None
+    zeta: tuple | None = None
+
+    def __post_init__(self):
+        uses_gains = self.kp is not None or self.kd is not None
+        uses_design = self.wn is not None or self.zeta is not None
+        if uses_gains and uses_design:
+            raise FieldError("kp" if self.kp is not None else "kd", "give either kp and kd, or wn and zeta, not both")
+        if uses_gains:
+            for key, other in (("kp", "kd"), ("kd", "kp")):
+                if getattr(self, key) is None:
+                    raise FieldError(None, f"missing value: {other} is given, so give {key} too")
+            set_field(self, "kp", positive_pair(self.kp, "kp", "1/s^2"))
+            set_field(self, "kd", positive_pair(self.kd, "kd", "1/s"))
+            return
+        wn = DEFAULT_NATURAL_FREQUENCY if self.wn is None else self.wn
+        zeta = DEFAULT_DAMPING_RATIO if self.zeta is None else self.zeta
+        for key, value in (("wn", wn), ("zeta", zeta)):
+            if min(np.atleast_1d(np.asarray(value, dtype=float))) <= 0.0:
+                raise FieldError(key, f"must be > 0, got {value!r}")
+        kp, kd = gains_from_natural_frequency(wn, zeta)
+        set_field(self, "kp", kp)
+        set_field(self, "kd", kd)
+
+    def varied(self, **changes):
+        """These gains with some fields changed, as a sweep varies them.
+
+        A varied ``wn`` or ``zeta`` sets both axes and keeps each axis's value of the other (from K_P, K_D
+        however the gains were given); a varied ``kp`` or ``kd`` keeps the other gain.
+        """
+        kp, kd = np.asarray(self.kp), np.asarray(self.kd)
+        if "wn" in changes or "zeta" in changes:
+            wn = changes.pop("wn", tuple(np.sqrt(kp)))
+            zeta = changes.pop("zeta", tuple(kd / (2.0 * np.sqrt(kp))))
+            return dataclasses.replace(self, kp=None, kd=None, wn=wn, zeta=zeta, **changes)
+        return dataclasses.replace(self, wn=None, zeta=None, **{"kp": self.kp, "kd": self.kd, **changes})
