@@ -155,7 +155,20 @@ class JointRobustController(Law):
         return float(np.sqrt(self.ultimate_bound / np.min(kd / 4.0 + kp / kd)))
 
     def joint_errors(self, t, q, qd):
-        """q~ = wrap(q_d - q) [rad], q~' [rad/s] and q_d'' [rad/s^2], each shape (..., 2)."""
+        """The joint error against the joint reference from inverse kinematics, at one state or a batch.
+
+        Parameters
+        ----------
+        t : float or array_like, shape (...)
+            Time [s].
+        q, qd : array_like, shape (..., 2)
+            Measured joint angles [rad] and rates [rad/s].
+
+        Returns
+        -------
+        error, error_rate, qdd_d : ndarray, shape (..., 2)
+            q~ = wrap(q_d - q) [rad], q~' = q_d' - q' [rad/s] and q_d'' [rad/s^2].
+        """
         q_d, qd_d, qdd_d = joint_reference(self.arm_hat, self.reference, t, elbow=self.elbow)
         return wrap_angle(q_d - np.asarray(q, dtype=float)), qd_d - np.asarray(qd, dtype=float), qdd_d
 
@@ -177,7 +190,20 @@ class JointRobustController(Law):
         return self.robust_gain * z / np.maximum(size, self.boundary_layer), z
 
     def commanded_acceleration(self, t, q, qd):
-        """y = q_d'' + K_D q~' + K_P q~ + w [rad/s^2], shape (..., 2)."""
+        """The commanded joint acceleration y = q_d'' + K_D q~' + K_P q~ + w.
+
+        Parameters
+        ----------
+        t : float or array_like, shape (...)
+            Time [s].
+        q, qd : array_like, shape (..., 2)
+            Measured joint angles [rad] and rates [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            y [rad/s^2].
+        """
         error, error_rate, qdd_d = self.joint_errors(t, q, qd)
         w, _ = self.robust_term(error, error_rate)
         return qdd_d + np.asarray(self.kd) * error_rate + np.asarray(self.kp) * error + w
