@@ -103,7 +103,7 @@ def test_a_kinds_keys_are_refused_by_the_kinds_that_do_not_take_them():
     allowed = {k.name for k in LOOP_KEYS} | set(CONTROLLERS["sliding_mode"].key_names)
     with pytest.raises(rrarm.ScenarioError) as info:
         rrarm.parse_scenario({**BASE, "controller": {"type": "sliding_mode", "boundary_layr": 0.01}})
-    assert "unknown key; allowed keys: " in str(info.value)
+    assert "unknown key (did you mean 'boundary_layer'?); allowed keys: " in str(info.value)
     assert set(str(info.value).split("allowed keys: ")[1].split(", ")) == allowed
 
 

@@ -104,6 +104,25 @@ def test_each_mistake_gets_a_message_naming_the_key(sections, message):
     assert "\n" not in str(info.value)
 
 
+@pytest.mark.parametrize("sections, suggestion", [
+    ({"simulation": {"duraton": 5.0}}, r"\[simulation\]\.duraton: unknown key \(did you mean 'duration'\?\); allowed keys"),
+    ({"controler": {"wn": 5.0}}, r"controler: unknown key \(did you mean 'controller'\?\)"),
+    ({"controller": {"type": "sliding_mod"}}, r"\[controller\]\.type: must be one of .*, got 'sliding_mod' \(did you "
+                                             r"mean 'sliding_mode'\?\)"),
+    ({"arm": {"plane": "vertcal"}}, r"\[arm\]\.plane: must be one of 'horizontal', 'vertical', got 'vertcal' \(did "
+                                   r"you mean 'vertical'\?\)"),
+])  # fmt: skip
+def test_a_misspelt_key_type_or_choice_is_told_the_close_match(sections, suggestion):
+    with pytest.raises(rrarm.ScenarioError, match=suggestion):
+        rrarm.parse_scenario(minimal(**sections))
+
+
+def test_a_word_close_to_nothing_gets_no_suggestion():
+    with pytest.raises(rrarm.ScenarioError) as info:
+        rrarm.parse_scenario(minimal(simulation={"zzzzzz": 1.0}))
+    assert "did you mean" not in str(info.value)
+
+
 def test_initial_state_is_required_and_checked():
     with pytest.raises(rrarm.ScenarioError, match=r"missing value: \[initial\]"):
         rrarm.parse_scenario({})

@@ -19,7 +19,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..kinds.keys import KEY_TYPES, FieldError, Key
+from ..kinds.keys import KEY_TYPES, FieldError, Key, did_you_mean
 
 # Key and FieldError are declared with the kinds (rrarm.kinds.keys) and read here; named here as before.
 __all__ = [
@@ -115,7 +115,10 @@ class Table:
         if not isinstance(value, str):
             self.fail(key, f"must be a string ({what}), got {value!r}")
         if choices and value not in choices:
-            self.fail(key, f"must be one of {', '.join(repr(c) for c in choices)}, got {value!r}")
+            self.fail(
+                key,
+                f"must be one of {', '.join(repr(c) for c in choices)}, got {value!r}{did_you_mean(value, choices)}",
+            )
         return value
 
     def numbers(self, key, what, n, *, scalar_ok=False):
@@ -217,7 +220,7 @@ class Table:
         unknown = sorted(set(self.data) - self.used)
         if unknown:
             hint = f"; allowed keys: {', '.join(self.allowed)}" if self.allowed else ""
-            self.fail(unknown[0], f"unknown key{hint}")
+            self.fail(unknown[0], f"unknown key{did_you_mean(unknown[0], self.allowed)}{hint}")
 
 
 def read_toml(path: Path, error: type = ConfigError, *, what: str = "a scenario .toml file") -> dict:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Key", "FieldError", "KEY_TYPES"]
+__all__ = ["Key", "FieldError", "KEY_TYPES", "did_you_mean"]
 
 
 #: The value types a key may have, as TOML writes them.
@@ -105,3 +105,21 @@ class Key:
         if isinstance(value, tuple):
             return tuple(v * self.scale for v in value)
         return value * self.scale
+
+
+def did_you_mean(word, choices) -> str:
+    """`` (did you mean 'x'?)`` for the closest of ``choices`` to a misspelt ``word``, or "" when none is close.
+
+    Parameters
+    ----------
+    word : object
+        What a file wrote (a key, a type, a choice); anything but a string gets no suggestion.
+    choices : iterable of str
+        What it may be.
+    """
+    import difflib
+
+    if not isinstance(word, str):
+        return ""
+    match = difflib.get_close_matches(word, [str(c) for c in choices], n=1, cutoff=0.6)
+    return f" (did you mean {match[0]!r}?)" if match else ""

@@ -23,7 +23,7 @@ import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from .keys import Key
+from .keys import Key, did_you_mean
 
 __all__ = [
     "Kind",
@@ -313,7 +313,10 @@ class Registry:
         try:
             return self._kinds[name]
         except KeyError:
-            raise ValueError(f"type must be one of {', '.join(repr(n) for n in self._kinds)}, got {name!r}") from None
+            raise ValueError(
+                f"type must be one of {', '.join(repr(n) for n in self._kinds)}, got {name!r}"
+                f"{did_you_mean(name, self._kinds)}"
+            ) from None
 
     def __contains__(self, name) -> bool:
         return name in self._kinds

@@ -61,7 +61,7 @@ from ..control.references import reference_workspace_problem
 from ..sim.limits import duration_text, sample_count
 from ..compiled.throughput import batch_seconds
 from .batch_runs import DEFAULT_BATCH_STEP, batch_kernel, batch_spec, kind_variation_keys, vary_kinds
-from ..kinds.keys import FieldError
+from ..kinds.keys import FieldError, did_you_mean
 from ..config.toml import Table, read_toml
 from .identification_sweep import IDENTIFY_KEYS, IdentifySettings, identification_spread, identify_runs
 from ..config.sweep_format import (
@@ -191,7 +191,11 @@ def _uniform_table(table: Table, base: Scenario, origin) -> dict:
     table.allowed = tuple(k for k in own if k != "noise_seed")
     for key in table.data:
         if key not in table.allowed:
-            table.fail(key, f"not a key of the base's kinds or the loop; this base's keys: {', '.join(table.allowed)}")
+            table.fail(
+                key,
+                f"not a key of the base's kinds or the loop{did_you_mean(key, table.allowed)}; this base's keys: "
+                f"{', '.join(table.allowed)}",
+            )
     out = table.read_keys(tuple(k for k in UNIFORM_KEYS if k.name in table.allowed))
     table.finish()
     for key, (low, high) in out.items():
@@ -343,9 +347,15 @@ def load_sweep(path) -> Sweep:
                 and key not in walls
             ):
                 kinds = f"the base's {base.controller.type} controller and {type(base.reference).__name__} reference"
-                table.fail(key, f"not a key of {kinds}; this base's keys: {', '.join(table.allowed)}")
+                table.fail(
+                    key,
+                    f"not a key of {kinds}{did_you_mean(key, table.allowed)}; this base's keys: "
+                    f"{', '.join(table.allowed)}",
+                )
             if key not in GRID_KEY_NAMES:
-                table.fail(key, f"unknown key; allowed keys: {', '.join(table.allowed)}")
+                table.fail(
+                    key, f"unknown key{did_you_mean(key, table.allowed)}; allowed keys: {', '.join(table.allowed)}"
+                )
         values = table.read_keys(GRID_KEYS)
         _check_size(origin, "[grid]", base, math.prod(len(v) for v in values.values()), step)
         for key in table.data:  # the file's order: the last key varies fastest
