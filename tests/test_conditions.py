@@ -187,6 +187,9 @@ def test_relative_errors_and_seeded_perturbations():
     assert heavier.m2 == pytest.approx(1.2) and heavier.iz1 == pytest.approx(0.9) and heavier.m1 == 1.0
     with pytest.raises(ValueError, match="unknown arm parameter 'mass'"):
         with_relative_errors(ARM_V, {"mass": 0.1})
+    assert with_relative_errors(ARM_V, m2=0.2, iz1=-0.1) == heavier  # the same errors as keywords
+    with pytest.raises(ValueError, match="relative error of m2 given twice"):
+        with_relative_errors(ARM_V, {"m2": 0.2}, m2=0.3)
     with pytest.raises(ValueError, match="r2 must lie on the link"):
         with_relative_errors(ARM_V, {"r2": 2.0})
     a = perturbed_arm(ARM_V, np.random.default_rng(5))

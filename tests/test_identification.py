@@ -123,7 +123,10 @@ def identified(tmp_path_factory):
     (root / "run").mkdir()
     (root / "run" / "metrics.json").write_text(json.dumps(metrics_document(run)))
     run.result.control.to_csv(root / "run" / "control_log.csv")
-    result = rrarm_cli("identify", str(root / "run"), "--out", str(root / "identified"))
+    # Without --out, from another folder: the identification is written beside the run, as identify-RUN.
+    elsewhere = tmp_path_factory.mktemp("elsewhere")
+    result = rrarm_cli("identify", str(root / "run"), cwd=elsewhere)
+    assert not any(elsewhere.iterdir()), "identify wrote into the current folder"
     return root, result
 
 
@@ -144,7 +147,7 @@ def test_identify_recovers_the_simulated_plant_within_its_stated_uncertainty(ide
     root, result = identified
     assert result.returncode == 0, result.stderr
     assert "physically consistent: yes" in result.stdout
-    document = json.loads((root / "identified" / "identification.json").read_text())
+    document = json.loads((root / "identify-run" / "identification.json").read_text())
     truth = document["true_values"]
     assert set(truth) == set(BASE_PARAMETERS)
     for name, row in truth.items():
@@ -152,16 +155,16 @@ def test_identify_recovers_the_simulated_plant_within_its_stated_uncertainty(ide
         assert abs(row["error"]) < 0.02 * abs(row["value"]), (name, row)  # and within 2 % of the plant
     assert document["zero_order_hold"] and "control_log.csv" in document["source"]
     for name in ("torque_fit.png", "residuals.png", "estimates.png", "controller_model.toml"):
-        assert (root / "identified" / name).stat().st_size > 500
+        assert (root / "identify-run" / name).stat().st_size > 500
 
 
 @pytest.mark.slow
 def test_identified_table_pastes_into_a_scenario_and_is_the_studys(identified):
     root, _ = identified
-    table = tomllib.loads((root / "identified" / "controller_model.toml").read_text())["controller"]["model"]
+    table = tomllib.loads((root / "identify-run" / "controller_model.toml").read_text())["controller"]["model"]
     scenario = rrarm.parse_scenario({"arm": {"plane": "vertical"}, "initial": {"q_deg": [-60.0, 120.0]},
                                      "controller": {"model": table}})  # fmt: skip
-    document = json.loads((root / "identified" / "identification.json").read_text())
+    document = json.loads((root / "identify-run" / "identification.json").read_text())
     estimate = np.array([document["parameters"][n]["estimate"] for n in BASE_PARAMETERS])
     se = np.array([document["parameters"][n]["standard_error"] for n in BASE_PARAMETERS])
     realized = base_parameters(scenario.arm_hat)
@@ -244,6 +247,17 @@ def test_identify_maps_a_foreign_csvs_columns_and_states_the_decimation(tmp_path
                          ("t=time,t=clock", "'t' is given twice"), ("t=clock", "no column 'clock'")):  # fmt: skip
         refused = rrarm_cli("identify", csv, "--scenario", plant, "--columns", bad, "--out", tmp_path / "bad")
         assert refused.returncode == 2 and message in refused.stderr and not (tmp_path / "bad").exists(), refused.stderr
+
+
+def test_a_written_scenario_names_no_schema_inside_an_environments_site_packages(monkeypatch):
+    from rrarm.config import shipped
+
+    installed = Path("/venv/lib/python3.11/site-packages/rrarm/schemas/scenario.schema.json")
+    monkeypatch.setattr(shipped, "shipped_schema_path", lambda name: installed)
+    assert shipped.checkout_schema_path("scenario") is None
+    checkout = Path("/work/rrarm/schemas/scenario.schema.json")
+    monkeypatch.setattr(shipped, "shipped_schema_path", lambda name: checkout)
+    assert shipped.checkout_schema_path("scenario") == checkout
 
 
 def test_excitation_command_writes_a_scenario_that_runs_the_design(tmp_path):

@@ -113,6 +113,9 @@ def test_monte_carlo_command_writes_the_envelope(tmp_path):
     [
         ("[grid]\nwn = [1.0]\n[monte_carlo]\ndraws = 3\n", "give exactly one of the two"),
         ("[grid]\ngain = [1.0]\n", r"\[grid\]\.gain: unknown key"),
+        ("[grid]\nradiuss = [0.5]\n", r"\[grid\]\.radiuss: unknown key \(did you mean 'radius'\?\); allowed keys"),
+        ("[monte_carlo]\ndraws = 5\n[monte_carlo.uniform]\nzetta = [0.5, 1.0]\n",
+         r"uniform\]\.zetta: not a key of the base's kinds or the loop \(did you mean 'zeta'\?\)"),
         ("[grid]\nwn = []\n", r"\[grid\]\.wn: must be a non-empty list of numbers"),
         ("[monte_carlo]\ndraws = 0\n[monte_carlo.model_relative]\nm1 = 0.1\n", r"\[monte_carlo\]\.draws"),
         ("[monte_carlo]\ndraws = 5\n[monte_carlo.model_relative]\nm9 = 0.1\n", r"model_relative\]\.m9: unknown key"),
@@ -196,3 +199,17 @@ def test_without_the_compiled_batch_a_sweep_says_so_with_its_estimate(tmp_path, 
     # 10,000 runs of 10 s at 1 ms: 1e8 RK4 steps, hours in plain Python against seconds compiled.
     assert "10,000 runs" in notice and "about 2.78 h" in notice and "compiled: about 17 s" in notice, notice
     assert "pip install numba" in notice and "\n" not in notice
+
+
+def test_workers_without_dask_name_the_extra_before_any_estimate(tmp_path, monkeypatch, capsys):
+    import importlib.util
+
+    from rrarm.cli import main
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name.startswith("dask") else real(name, *a))
+    path = write_sweep(tmp_path, "[grid]\nwn = [4.0, 5.0]\n")
+    status = main(["sweep", str(path), "--out", str(tmp_path / "o"), "--workers", "2"])
+    out, err = capsys.readouterr()
+    assert status == 2 and not (tmp_path / "o").exists()
+    assert out == "" and err.strip() == "rrarm: error: --dask and --workers need Dask, which is not installed: pip install 'rrarm[dask]'"

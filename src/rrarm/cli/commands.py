@@ -185,7 +185,7 @@ def _sweep_on_reference_path(sweep, args, out: Path) -> int:
 
 
 def cmd_sweep(args) -> int:
-    from ..studies.cluster import dask_client
+    from ..studies.cluster import dask_client, require_dask
     from ..studies.sweep import fallback_notice, load_sweep, run_sweep
     from ..compiled.throughput import COMPILE_SECONDS, batch_seconds
     from ..io.folders import write_sweep
@@ -196,6 +196,7 @@ def cmd_sweep(args) -> int:
     _refuse_a_file_as_folder(out)
     if sweep.kernel == "reference":
         return _sweep_on_reference_path(sweep, args, out)
+    require_dask(address=args.dask, workers=args.workers)  # before the estimate: nothing said of a run not to be
     notice = fallback_notice(sweep)
     if notice is not None:
         print(f"rrarm: note: {notice}", file=sys.stderr)
@@ -325,7 +326,7 @@ def cmd_excitation(args) -> int:
     from ..control.excitation import SECONDS_PER_START, design_excitation
     from ..io.progress import ProgressBoard
     from ..sim.limits import duration_text
-    from ..config.shipped import shipped_schema_path
+    from ..config.shipped import checkout_schema_path
     from ..io.atomic import write_text_atomically
     from ..io.toml_text import toml_text
 
@@ -345,12 +346,11 @@ def cmd_excitation(args) -> int:
         args.scenario, progress=lambda done, total: board.update("excitation", done, total), **given
     )
     out = Path(args.output) if args.output else Path(args.scenario).with_name(f"{document['name']}.toml")
-    text = toml_text(
-        document,
-        header=f"Written by `{args.command_line}`.",
-        schema=shipped_schema_path("scenario"),
-        relative_to=out.parent,
-    )
+    schema = checkout_schema_path("scenario")
+    header = f"Written by `{args.command_line}`."
+    if schema is None:  # an installed rrarm: no path to name that the next reader of the file would have
+        header += "\nFor an editor's completion: `rrarm schema -o scenario.schema.json`, then `#:schema scenario.schema.json`."
+    text = toml_text(document, header=header, schema=schema, relative_to=out.parent)
     _write(out, lambda: write_text_atomically(out, text))
     e = design.excitation
     print(
@@ -384,7 +384,8 @@ def cmd_identify(args) -> int:
         )
     except ValueError as exc:
         raise BadInput(str(exc)) from None
-    out = Path(args.out) if args.out else Path("out") / f"identify-{samples.name}"
+    # Beside what was identified (a run's folder, a CSV), not under the current folder.
+    out = Path(args.out) if args.out else Path(args.samples).parent / f"identify-{samples.name}"
     files = _write(out, lambda: write_identification(model, samples, out, command=args.command_line))
     print(identification_summary(model, samples))
     if out / "controller_model.toml" in files:

@@ -355,7 +355,11 @@ def command_table() -> tuple[Command, ...]:
             "figures. Exit status: 0 identified, 1 physically inconsistent estimates, 2 bad input.",
             options=(
                 Option("samples", metavar="RUN_DIR_OR_CSV", help="a run's folder, or a CSV file"),
-                Option("--out", metavar="DIR", help="folder to write (default: out/identify-NAME)"),
+                Option(
+                    "--out",
+                    metavar="DIR",
+                    help="folder to write (default: identify-NAME beside the run's folder or the CSV)",
+                ),
                 Option(
                     "--scenario",
                     metavar="SCENARIO.toml",

@@ -15,7 +15,13 @@ from pathlib import Path
 
 from .scenario import ScenarioError
 
-__all__ = ["EXERCISE_SCENARIOS", "shipped_scenarios_folder", "exercise_scenario_path", "shipped_schema_path"]
+__all__ = [
+    "EXERCISE_SCENARIOS",
+    "shipped_scenarios_folder",
+    "exercise_scenario_path",
+    "shipped_schema_path",
+    "checkout_schema_path",
+]
 
 #: The exercise's two cases, in the order ``rrarm demo`` runs them.
 EXERCISE_SCENARIOS = ("horizontal", "vertical")
@@ -38,6 +44,18 @@ def shipped_schema_path(name: str) -> Path | None:
         if path.is_file():
             return path
     return None
+
+
+def checkout_schema_path(name: str) -> Path | None:
+    """The JSON Schema of a format in a source checkout (an editable install), or None for an installed wheel.
+
+    What a file rrarm writes may name on its ``#:schema`` line: a path into an environment's site-packages would
+    change with the environment and mean nothing to the next reader of the file.
+    """
+    path = shipped_schema_path(name)
+    if path is None or any(part in ("site-packages", "dist-packages") for part in path.parts):
+        return None
+    return path
 
 
 def shipped_scenarios_folder() -> Path:

@@ -54,14 +54,16 @@ def with_payload(arm: RRArm, mass: float) -> RRArm:
     return dataclasses.replace(arm, m2=m2, r2=r2, iz2=iz2)
 
 
-def with_relative_errors(arm: RRArm, errors: dict) -> RRArm:
-    """The arm with some parameters scaled by (1 + error): ``{"m2": 0.2}`` is 20 % heavier.
+def with_relative_errors(arm: RRArm, errors: dict | None = None, /, **by_name: float) -> RRArm:
+    """The arm with some parameters scaled by (1 + error): ``{"m2": 0.2}`` (or ``m2=0.2``) is 20 % heavier.
 
     Parameters
     ----------
     arm : RRArm
-    errors : dict of str to float
+    errors : dict of str to float, optional
         Relative error per parameter name (of :data:`rrarm.model.arm.ARM_PARAMETERS`), > -1.
+    **by_name : float
+        The same as keywords, ``with_relative_errors(arm, m1=0.2, m2=0.2)``; a name given both ways is refused.
 
     Returns
     -------
@@ -71,7 +73,18 @@ def with_relative_errors(arm: RRArm, errors: dict) -> RRArm:
     ------
     ValueError
         For an unknown parameter name or an error that makes the arm non-physical.
+
+    Examples
+    --------
+    >>> from rrarm import RRArm
+    >>> with_relative_errors(RRArm(), m2=0.2).m2 == with_relative_errors(RRArm(), {"m2": 0.2}).m2 == 1.2
+    True
     """
+    errors = dict(errors or {})
+    twice = sorted(set(errors) & set(by_name))
+    if twice:
+        raise ValueError(f"relative error of {twice[0]} given twice (in the dict and as a keyword)")
+    errors.update(by_name)
     changes = {}
     for name, error in errors.items():
         if name not in ARM_PARAMETERS:

@@ -8,11 +8,37 @@ from __future__ import annotations
 
 from contextlib import contextmanager
 
-__all__ = ["ClusterError", "dask_client"]
+__all__ = ["ClusterError", "dask_client", "require_dask", "DASK_MISSING"]
+
+#: What a command that needs Dask says when it is not installed: the extra that installs it.
+DASK_MISSING = "--dask and --workers need Dask, which is not installed: pip install 'rrarm[dask]'"
 
 
 class ClusterError(ValueError):
     """A cluster that cannot be had (Dask missing, no scheduler at the address); one line naming the option."""
+
+
+def require_dask(*, address: str | None = None, workers: int | None = None) -> None:
+    """Refuse, before anything is printed or run, a request for a cluster where Dask is not installed.
+
+    Parameters
+    ----------
+    address : str, optional
+        The scheduler of ``--dask``.
+    workers : int, optional
+        The local cluster's size of ``--workers``.
+
+    Raises
+    ------
+    ClusterError
+        ``address`` or ``workers`` given and ``dask.distributed`` not importable.
+    """
+    if not address and not workers:
+        return
+    import importlib.util
+
+    if importlib.util.find_spec("dask") is None or importlib.util.find_spec("dask.distributed") is None:
+        raise ClusterError(DASK_MISSING)
 
 
 @contextmanager
@@ -41,7 +67,7 @@ def dask_client(*, address: str | None = None, workers: int | None = None):
     try:
         from dask.distributed import Client, LocalCluster
     except ImportError:
-        raise ClusterError("--dask and --workers need dask.distributed: pip install 'dask[distributed]'") from None
+        raise ClusterError(DASK_MISSING) from None
     cluster = None
     if address:
         try:
