@@ -107,3 +107,17 @@ def test_with_the_inner_velocity_loop_p_only_holds_the_commanded_force():
         _force_scenario(inner_loop="velocity", kf=1e-4, ki=8e-3)
     with pytest.raises(rrarm.ScenarioError, match=r"\[controller\]\.kf: must be > 0 m/N with the inner velocity loop"):
         _force_scenario(inner_loop="velocity", kf=0.0)
+
+
+def test_a_force_loop_bouncing_off_the_wall_is_named_a_limit_cycle_not_a_run_too_short():
+    # Beyond the Routh-Hurwitz limit on a stiff wall (k_I = 8e-3 against 1.2e-3): the tip hits and leaves the wall
+    # over and over; a longer run would not bring it to rest, and the rest's checks say so.
+    data = tomllib.loads((REPO / "scenarios" / "interaction" / "force_loop_base.toml").read_text())
+    data["controller"]["ki"] = 8.0e-3
+    data["environment"]["walls"][0]["stiffness"] = 5.0e4
+    data["simulation"]["duration"] = 2.0
+    run = rrarm.run_scenario(rrarm.parse_scenario(data))
+    rows = {c.name: c for c in run.verdict.checks}
+    assert rows["force_loop_stable"].passed is False
+    assert rows["steady_force"].passed is None and "a limit cycle" in rows["steady_force"].reason
+    assert "lengthen the run" not in rows["steady_force"].reason

@@ -84,3 +84,18 @@ def test_demo_index_links_both_reports(demo_run, browser):
     assert page.url.endswith("vertical/report.html")
     assert page.inner_text("#overall-verdict") == "PASS"
     page.close()
+
+
+def test_a_theory_checks_figure_prints_with_its_meaning():
+    from rrarm.analysis.verdict import Check
+    from rrarm.io.summaries import _with_margin
+
+    held = Check("reaching_condition", "margin", -2.27, 0.0, "m/s^2", True)
+    broken = Check("reaching_condition", "margin", 1.2, 0.0, "m/s^2", False)
+    assert _with_margin(held) == "reaching_condition -2.27 against 0 m/s^2 (PASS, 2.27 to spare)"
+    assert _with_margin(broken) == "reaching_condition 1.2 against 0 m/s^2 (FAIL, 1.2 over)"
+    # A figure that is a lower bound's says only its status, never a spare or an excess read the wrong way.
+    clear = Check("clear_of_singularity", "det", 0.5, 0.01, "m^2", True)
+    near = Check("clear_of_singularity", "det", 0.005, 0.01, "m^2", False)
+    assert _with_margin(clear) == "clear_of_singularity 0.5 against 0.01 m^2 (PASS)"
+    assert _with_margin(near) == "clear_of_singularity 0.005 against 0.01 m^2 (FAIL)"

@@ -77,6 +77,7 @@ def test_a_rho_below_the_model_error_breaks_the_robustness_condition_and_the_ver
     rows = {c.name: c for c in run.verdict.checks}
     assert rows["robustness_condition"].passed is False and rows["robustness_condition"].measured > 5.0
     assert not run.verdict.passed and "robustness_condition" in run.verdict.failed_checks
+    assert run.verdict.reason.startswith("robustness_condition: FAIL")  # the premise broken, before its effects
 
 
 def test_under_sampled_control_its_continuous_checks_are_not_evaluated():

@@ -52,6 +52,9 @@ def test_a_rho_below_the_model_error_breaks_the_reaching_condition_and_the_verdi
     rows = {c.name: c for c in run.verdict.checks}
     assert rows["reaching_condition"].passed is False and rows["reaching_condition"].measured > 0.0
     assert not run.verdict.passed
+    # The telling check first, in full, then every other that failed with it, by name.
+    assert run.verdict.reason.startswith("reaching_condition: FAIL")
+    assert run.verdict.reason.endswith("also FAILed: boundary_layer_bound, settles, final_error, steady_state_rms")
 
 
 def test_under_sampled_control_its_continuous_checks_are_not_evaluated():
@@ -78,7 +81,7 @@ def test_rrarm_run_of_a_sliding_mode_scenario(tmp_path):
                         '[simulation]\nduration = 6.0\n')  # fmt: skip
     result = rrarm_cli("run", scenario, "--out", tmp_path / "out", "--no-animation")
     assert result.returncode == 0, result.stdout + result.stderr
-    assert "reaching_condition" in result.stdout and "(PASS)" in result.stdout
+    assert "reaching_condition" in result.stdout and "to spare)" in result.stdout  # the margin with its meaning
     assert (tmp_path / "out" / "tracking_error.png").is_file()
     bad = tmp_path / "bad.toml"
     bad.write_text('[initial]\nq_deg = [-60.0, 120.0]\n[controller]\ntype = "sliding_mode"\nwn = 5.0\n')

@@ -39,6 +39,8 @@ __all__ = [
     "admittance_inner_residual",
     "admittance_checks",
     "force_error_growth_rate",
+    "late_contact_losses",
+    "LIMIT_CYCLE_LOSSES",
     "STEADY_POSITION_TOLERANCE",
     "STEADY_FORCE_TOLERANCE",
     "REST_SPEED",
@@ -55,7 +57,9 @@ REST_SPEED = 1e-6
 #: wall a force still settling moves the tip by nanometres (delta' = f' / k), slower than REST_SPEED.
 REST_FORCE_RATE = 1e-6
 
-#: Why an equation of the continuous law is not checked on a sampled or noisy run.
+#: Losses of contact in a run's second half from which a tip that has not come to rest is in a limit cycle
+#: (bouncing off the wall for good) rather than still settling.
+LIMIT_CYCLE_LOSSES = 3
 
 
 def compliance_steady_state(kp, x_d, walls) -> tuple[np.ndarray, np.ndarray]:
@@ -95,12 +99,16 @@ def _rest_premise(result: SimulationResult, controller, model_reason: str) -> st
     speed = float(np.hypot(*result.pd[-1]))
     force_rate = _final_force_rate(result)
     force = float(np.hypot(*result.contact.exerted_force[-1])) if result.contact is not None else 0.0
+    bounces = late_contact_losses(result)
     return (
         stopped_early(result)
         or model_reason
         or (
             "the reference moves: the rest is a fixed reference's"
             if moving
+            else f"the tip keeps hitting and leaving the wall ({bounces} losses of contact in the run's second half): "
+            "a limit cycle, which no longer run would bring to rest"
+            if bounces >= LIMIT_CYCLE_LOSSES
             else f"the tip is still moving at the end (|p'| = {speed:.2g} m/s > {REST_SPEED:g} m/s): lengthen the run"
             if speed > REST_SPEED
             else f"the force on the walls still changes at the end ({force_rate:.2g} N/s, more than {REST_FORCE_RATE:g} of "
@@ -109,6 +117,14 @@ def _rest_premise(result: SimulationResult, controller, model_reason: str) -> st
             else ""
         )
     )
+
+
+def late_contact_losses(result: SimulationResult) -> int:
+    """How many times the tip left a wall in the run's second half (0 for a run without walls)."""
+    if result.contact is None:
+        return 0
+    half = 0.5 * float(result.t[-1])
+    return sum(1 for event in result.contact.events if event.kind == "loss" and event.t > half)
 
 
 def _final_force_rate(result: SimulationResult) -> float:

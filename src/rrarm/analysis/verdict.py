@@ -177,6 +177,19 @@ COMMON_CHECKS = (
 )
 
 
+#: The rows of a verdict that follow from the others, in the order a reason names them after the kind's own.
+_CONSEQUENCES = ("matches_error_dynamics", "settles", "final_error", "steady_state_rms", "clear_of_singularity")
+
+
+def _telling_order(check: "Check") -> int:
+    """Where a failed check comes in a reason: completed, the kind's own theory, then what follows from it."""
+    if check.name == "completed":
+        return 0
+    if check.name not in _CONSEQUENCES:
+        return 1
+    return 2 + _CONSEQUENCES.index(check.name)
+
+
 def not_evaluated(name: str, description: str, reason: str, unit: str = "") -> Check:
     """A verdict row that does not apply to the run, with the reason."""
     return Check(name, description, None, None, unit, None, reason)
@@ -288,9 +301,17 @@ class Verdict:
 
     @property
     def reason(self) -> str:
-        """Why the run FAILed, in one line (the first failed check); "" for a PASS."""
-        failed = [c for c in self.checks if c.passed is False]
-        return failed[0].summary if failed else ""
+        """Why the run FAILed, in one line: the telling failed check in full, then the names of the others.
+
+        The telling one is the first of: ``completed`` (a run that stopped early), a check of the kind's own
+        theory (a reaching condition broken explains the tracking that follows from it), the closed form, the
+        tracking rows, the singularity's. "" for a PASS.
+        """
+        failed = sorted((c for c in self.checks if c.passed is False), key=_telling_order)
+        if not failed:
+            return ""
+        others = f"; also FAILed: {', '.join(c.name for c in failed[1:])}" if len(failed) > 1 else ""
+        return failed[0].summary + others
 
     def metrics_dict(self) -> dict:
         """The figures as ``metrics.json``'s ``metrics`` table (its keys since version 1, SI units in the names)."""

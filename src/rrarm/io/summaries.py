@@ -71,7 +71,7 @@ def run_summary(run, out_dir: Path) -> str:
                 f"worst {worst} {100 * errors[worst]:+.1f} %"
             )
     elif theory:
-        design = "; ".join(f"{c.name} {c.measured:.3g}{' ' + c.unit if c.unit else ''} ({c.status})" for c in theory)
+        design = "; ".join(_with_margin(c) for c in theory)
     else:
         design = "no designed error dynamics: tracking checks only"
     lines = [
@@ -88,3 +88,19 @@ def run_summary(run, out_dir: Path) -> str:
         lines.append(f"  simulation {run.result.message}")
     lines.append(f"  files in {out_dir}/")
     return "\n".join(lines)
+
+
+def _with_margin(check) -> str:
+    """A check of the kind's own theory with what its figure means: "reaching_condition -2.27 against 0 m/s^2
+    (PASS, 2.27 to spare)"; a check whose figure is not an upper bound's prints as measured."""
+    unit = f" {check.unit}" if check.unit else ""
+    if check.measured is None or check.threshold is None:
+        return f"{check.name} ({check.status})"
+    margin = check.threshold - check.measured
+    if check.passed and margin >= 0:
+        meaning = f"PASS, {margin:.3g} to spare"
+    elif not check.passed and margin < 0:
+        meaning = f"FAIL, {-margin:.3g} over"
+    else:
+        meaning = check.status
+    return f"{check.name} {check.measured:.3g} against {check.threshold:.3g}{unit} ({meaning})"

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from ..analysis.interaction import force_error_growth_rate
+from ..analysis.interaction import force_error_growth_rate, late_contact_losses
 from ..sim.continuous import EVALUATIONS_PER_SECOND
 from .batch_runs import kind_variation_keys, vary_kinds
 from ..kinds.keys import FieldError
@@ -163,8 +163,7 @@ def run_point(base: Scenario, values: dict) -> tuple[dict, np.ndarray]:
     if run.controller.controls_force and result.t.size > 10:  # a force law: the error's envelope
         metrics["force_error_growth_rate_1_s"] = force_error_growth_rate(result, run.controller)
     # Losses of contact in the run's second half: a tip still bouncing off the wall there is in a limit cycle.
-    half = 0.5 * base.simulation.duration
-    metrics["late_contact_losses"] = sum(1 for e in log.events if e.kind == "loss" and e.t > half)
+    metrics["late_contact_losses"] = late_contact_losses(result)
     design = scenario.controller.kind.theory.contact_design
     if design is not None:
         metrics.update(_scalars("design_", design(run.controller, scenario.environment.walls[0])))
