@@ -123,10 +123,40 @@ def test_a_word_close_to_nothing_gets_no_suggestion():
     assert "did you mean" not in str(info.value)
 
 
+@pytest.mark.parametrize("elbow", ["up", "down"])
+def test_the_start_can_be_the_tips_position_or_the_references_start(elbow):
+    arm = rrarm.RRArm(l1=1.2, l2=0.7)
+    data = {"arm": {"l1": 1.2, "l2": 0.7}, "reference": {"type": "point", "point": [1.1, 0.9]}}
+    by_tip = rrarm.parse_scenario({**data, "initial": {"tip": [0.9, 0.4], "elbow": elbow}})
+    np.testing.assert_allclose(arm.tip_position(np.asarray(by_tip.q0)), [0.9, 0.4], atol=1e-12)
+    assert (by_tip.q0[1] > 0) == (elbow == "up")  # the branch asked for
+    on_reference = rrarm.parse_scenario({**data, "initial": {"on_reference": True, "elbow": elbow}})
+    np.testing.assert_allclose(arm.tip_position(np.asarray(on_reference.q0)), [1.1, 0.9], atol=1e-12)
+    # The exercise's circle starts at (1.5, 1.0) m: a run from there starts with no position error (the tip at
+    # rest, the reference moving at 0.5 m/s, so the error then grows to 3.7 cm before the law closes it).
+    run = rrarm.run_scenario(rrarm.parse_scenario({"initial": {"on_reference": True},
+                                                   "simulation": {"duration": 0.5}}))  # fmt: skip
+    assert run.result.error_norm[0] < 1e-12 and 0.03 < np.max(run.result.error_norm) < 0.04
+
+
+@pytest.mark.parametrize("initial, message", [
+    ({"tip": [2.5, 0.0]}, r"\[initial\]\.tip: the tip \(2\.5, 0\) m is 2\.5 m from the base, outside the arm's reach "
+                          r"\[0, 2\] m"),
+    ({"tip": [1.0, 1.0], "q_deg": [0.0, 90.0]}, r"\[initial\]\.(q_deg|tip): give only one of q_deg, q_rad, tip, "
+                                               r"on_reference"),
+    ({"q_deg": [0.0, 90.0], "elbow": "down"}, r"\[initial\]\.elbow: is the branch of tip or on_reference; q_deg gives"),
+    ({"on_reference": False}, r"\[initial\]\.on_reference: must be true where given"),
+    ({"tip": [2.0, 0.0]}, r"\[initial\]\.tip: the initial configuration is singular .* stretches or folds the arm"),
+])  # fmt: skip
+def test_a_start_by_the_tip_is_refused_naming_the_key(initial, message):
+    with pytest.raises(rrarm.ScenarioError, match=message):
+        rrarm.parse_scenario({"initial": initial, "reference": {"type": "point", "point": [1.0, 1.0]}})
+
+
 def test_initial_state_is_required_and_checked():
     with pytest.raises(rrarm.ScenarioError, match=r"missing value: \[initial\]"):
         rrarm.parse_scenario({})
-    with pytest.raises(rrarm.ScenarioError, match=r"\[initial\]: missing value: give q_deg or q_rad"):
+    with pytest.raises(rrarm.ScenarioError, match=r"\[initial\]: missing value: give q_deg or q_rad or tip or on_"):
         rrarm.parse_scenario({"initial": {}})
     with pytest.raises(rrarm.ScenarioError, match=r"\[initial\]\.q_rad: give only one of q_deg, q_rad"):
         rrarm.parse_scenario({"initial": {"q_deg": [0, 90], "q_rad": [0, 1.5]}})

@@ -22,6 +22,8 @@ import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from ..model.arm import ARM_PARAMETERS, STANDARD_GRAVITY, RRArm
 from ..control.references import reference_workspace_problem
 from ..sim.noise import MeasurementNoise
@@ -185,11 +187,39 @@ def _read_arm(table: Table):
     return _build(table, RRArm, params, ARM_KEYS), plane
 
 
-def _read_initial(table: Table):
-    table.one_of(("q_deg", "q_rad"), required=True)
+#: The ways ``[initial]`` may give the start: the angles, or where the tip is (by inverse kinematics).
+INITIAL_POSITIONS = ("q_deg", "q_rad", "tip", "on_reference")
+
+
+def _read_initial(table: Table, arm: RRArm, reference) -> tuple[tuple, tuple, str]:
+    """(q0, qd0, the key that gave q0): the angles as given, or by inverse kinematics of the arm from ``tip`` or
+    from the reference's start ``on_reference``, on the ``elbow`` branch."""
+    given = table.one_of(INITIAL_POSITIONS, required=True)
     params = table.read_keys(INITIAL_KEYS)
+    qd = params.get("qd", (0.0, 0.0))
+    if given in ("q_deg", "q_rad"):
+        if table.has("elbow"):
+            table.fail("elbow", f"is the branch of tip or on_reference; {given} gives the angles themselves")
+        table.finish()
+        return params["q"], qd, given
+    if given == "on_reference":
+        if not params["on_reference"]:
+            table.fail("on_reference", "must be true where given (or give q_deg, q_rad or tip instead)")
+        tip = np.asarray(reference(0.0)[0], dtype=float).reshape(2)
+        where = "the reference's start"
+    else:
+        tip = np.asarray(params["tip"], dtype=float)
+        where = "the tip"
+    inner, outer = arm.reach
+    if not inner - 1e-12 <= float(np.hypot(*tip)) <= outer + 1e-12:
+        table.fail(
+            given,
+            f"{where} ({tip[0]:.4g}, {tip[1]:.4g}) m is {np.hypot(*tip):.4g} m from the base, outside the arm's "
+            f"reach [{inner:.4g}, {outer:.4g}] m",
+        )
     table.finish()
-    return params["q"], params.get("qd", (0.0, 0.0))
+    q = arm.inverse_kinematics(tip, elbow=params.get("elbow", "up"))
+    return (float(q[0]), float(q[1])), qd, given
 
 
 def _kind_of(table: Table, registry: Registry, type_key: Key) -> Kind:
@@ -364,10 +394,13 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
         return table
 
     if "initial" not in data:
-        top.fail(None, "missing value: [initial] with q_deg or q_rad (the initial joint angles) is required")
+        top.fail(
+            None,
+            "missing value: [initial] with q_deg or q_rad (the initial joint angles), tip or on_reference is required",
+        )
     arm, plane = _read_arm(section("arm", ARM_KEYS))
-    q0, qd0 = _read_initial(section("initial", INITIAL_KEYS))
     reference = _read_reference(section("reference"), arm)
+    q0, qd0, initial_key = _read_initial(section("initial", INITIAL_KEYS), arm, reference)
     controller = _read_controller(section("controller"), arm)
     noise = _read_noise(section("noise", NOISE_KEYS)) if "noise" in data else None
     payload_mass, payload_known = _read_payload(section("payload", PAYLOAD_KEYS))
@@ -402,10 +435,14 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
         raise ScenarioError(f"{origin}: [reference]: {problem}")
     det0 = abs(float(arm.jacobian_det(q0)))
     if det0 <= max(threshold, 1e-12):
-        key = "[initial].q_deg" if "q_deg" in data["initial"] else "[initial].q_rad"
         raise ScenarioError(
-            f"{origin}: {key}: the initial configuration is singular (|det J| = {det0:.3g} m^2 <= "
+            f"{origin}: [initial].{initial_key}: the initial configuration is singular (|det J| = {det0:.3g} m^2 <= "
             f"{threshold:g}); move q2 away from 0 and 180 deg"
+            + (
+                ""
+                if initial_key in ("q_deg", "q_rad")
+                else " (a tip at the edge of the reach stretches or folds the arm)"
+            )
         )
     return Scenario(
         name=name,

@@ -105,6 +105,27 @@ INITIAL_KEYS = (
     ),
     Key("q_rad", "pair", "initial joint angles (instead of q_deg)", "rad", field="q", what="initial joint angles, rad"),
     Key(
+        "tip",
+        "pair",
+        "the tip's initial position (instead of q_deg): the angles by inverse kinematics of the arm",
+        "m",
+        what="the tip's initial (x, y) in m",
+    ),
+    Key(
+        "on_reference",
+        "boolean",
+        "start with the tip where the reference starts, p_ref(0) (instead of q_deg; at rest unless qd is given)",
+        what="true",
+    ),
+    Key(
+        "elbow",
+        "string",
+        "the inverse-kinematics branch of tip or on_reference (up: q2 in [0, 180] deg)",
+        default="up",
+        choices=("up", "down"),
+        what="the branch of the initial angles",
+    ),
+    Key(
         "qd_deg_s",
         "pair",
         "initial joint rates (default at rest)",
@@ -352,7 +373,7 @@ class Section:
 
 SECTIONS = (
     Section("arm", "the plant: SI units; defaults are the exercise's arm", ARM_KEYS),
-    Section("initial", "the initial state (required): q_deg or q_rad", INITIAL_KEYS, required=True),
+    Section("initial", "the initial state (required): q_deg, q_rad, tip or on_reference", INITIAL_KEYS, required=True),
     Section(
         "reference",
         "the task reference; type picks the kind (default: the exercise's circle)",
