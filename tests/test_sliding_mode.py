@@ -78,7 +78,9 @@ def test_rrarm_run_of_a_sliding_mode_scenario(tmp_path):
     scenario = tmp_path / "smc.toml"
     scenario.write_text('[initial]\nq_deg = [-60.0, 120.0]\n[arm]\nplane = "vertical"\n[controller]\n'
                         'type = "sliding_mode"\n[controller.model.relative_error]\nm2 = 0.2\n'
-                        '[simulation]\nduration = 6.0\n')  # fmt: skip
+                        '[simulation]\nduration = 8.0\n')  # fmt: skip
+    # 8 s: the error enters the 1 mm band at 3.1 s and must then hold it for the last 4 s (the steady-state
+    # window, half the run) to count as settled.
     result = rrarm_cli("run", scenario, "--out", tmp_path / "out", "--no-animation")
     assert result.returncode == 0, result.stdout + result.stderr
     assert "reaching_condition" in result.stdout and "to spare)" in result.stdout  # the margin with its meaning

@@ -213,3 +213,23 @@ def test_workers_without_dask_name_the_extra_before_any_estimate(tmp_path, monke
     out, err = capsys.readouterr()
     assert status == 2 and not (tmp_path / "o").exists()
     assert out == "" and err.strip() == "rrarm: error: --dask and --workers need Dask, which is not installed: pip install 'rrarm[dask]'"
+
+
+def test_a_sweep_counts_settled_runs_as_their_single_runs_verdicts_do(tmp_path):
+    # wn = 1.2 rad/s reaches the 1 mm band only after 5 s of the 10 s run, less than the 5 s window before the
+    # end: neither its single run's `settles` nor the sweep's count calls it settled; wn = 5 settles at 1.9 s.
+    from rrarm.analysis.metrics import settling_counts
+
+    assert settling_counts(1.9, 10.0, 5.0) and not settling_counts(9.738, 10.0, 5.0)
+    assert not settling_counts(math.inf, 10.0, 5.0)
+    result = run_sweep(load_sweep(write_sweep(tmp_path, "[grid]\nwn = [1.2, 5.0]\n")))
+    times = np.asarray(result.metrics["settling_time_s"])
+    assert 5.0 < times[0] < 10.0 and times[1] < 2.0
+    assert result.summary()["settled"] == 1 and list(result.settled()) == [False, True]
+    for wn, counted in zip((1.2, 5.0), result.settled()):
+        base = result.sweep.base
+        scenario = rrarm.parse_scenario({"initial": {"q_deg": [-60.0, 120.0]}, "arm": {"plane": "vertical"},
+                                         "controller": {"wn": wn}})  # fmt: skip
+        assert scenario.arm == base.arm
+        settles = next(c for c in rrarm.run_scenario(scenario).verdict.checks if c.name == "settles")
+        assert settles.passed is bool(counted), (wn, settles.summary)

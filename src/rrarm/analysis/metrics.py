@@ -169,8 +169,9 @@ class LoopMetrics:
 
     @property
     def settled(self) -> bool:
-        """True if |e| ended inside the tolerance band and stayed there."""
-        return math.isfinite(self.settling_time_s)
+        """True if |e| entered the tolerance band and stayed in it for at least the steady-state window before the
+        run's end: an error that only dips into the band in the run's last moments has not settled."""
+        return settling_counts(self.settling_time_s, self.simulated_until_s, self.steady_state_window_s)
 
 
 @dataclass(frozen=True, eq=False)
@@ -264,6 +265,26 @@ def _settling_times(t, err, valid, last, tolerance):
     frac = (np.log(e_a) - math.log(tolerance)) / (np.log(e_a) - np.log(e_b))
     crossing = t_a + frac * (t_b - t_a)
     return np.where(~any_outside, 0.0, np.where(last_out >= last, np.inf, crossing))
+
+
+def settling_counts(settling_time_s, simulated_until_s, steady_state_window_s):
+    """Whether a settling time counts as settled: the band held for at least the steady-state window to the end.
+
+    Parameters
+    ----------
+    settling_time_s : float or ndarray
+        [s], inf for never.
+    simulated_until_s : float or ndarray
+        The run's end [s].
+    steady_state_window_s : float or ndarray
+        [s].
+
+    Returns
+    -------
+    bool or ndarray of bool
+    """
+    held = np.asarray(settling_time_s, dtype=float) <= np.asarray(simulated_until_s) - np.asarray(steady_state_window_s)
+    return bool(held) if held.ndim == 0 else held
 
 
 def settling_time(t, error_norm, tolerance):

@@ -459,12 +459,24 @@ def verify(
         predicted_settling_time_s=t_pred,
         max_deviation_from_closed_form=deviation,
     )
-    if math.isfinite(t_pred):
+    # The band must hold for the steady-state window at least: an error that dips into it in the run's last
+    # moments has not settled (the same rule as LoopMetrics.settled and a sweep's count of settled runs).
+    held_by = duration - metrics.steady_state_window_s
+    if math.isfinite(t_pred) and t_pred + settings.settling_margin <= held_by:
         settle_limit = t_pred + settings.settling_margin
         settle_text = f"at most the predicted one plus {settings.settling_margin:g} s"
+    elif math.isfinite(t_pred):
+        settle_limit = held_by
+        settle_text = (
+            f"at most {held_by:g} s, the band then held for the last {metrics.steady_state_window_s:g} s "
+            f"(the prediction, {t_pred:.3g} s, is later)"
+        )
     else:
-        settle_limit = duration
-        settle_text = "within the run (no closed-form prediction)"
+        settle_limit = held_by
+        settle_text = (
+            f"at most {held_by:g} s, the band then held for the last {metrics.steady_state_window_s:g} s "
+            "(no closed-form prediction)"
+        )
     t_meas = metrics.settling_time_s
     space = design.space if design is not None else "task"
     unit = "rad" if space == "joint" else "m"

@@ -217,12 +217,19 @@ def cmd_sweep(args) -> int:
             raise BadInput(f"{args.sweep}: {exc}") from None
     _write(out, lambda: write_sweep(result, out))
     summary = result.summary()
-    settle, rms = summary["settling_time_s"], summary["steady_state_rms_error_m"]
+    rms = summary["steady_state_rms_error_m"]
     tol = sweep.base.verification.tolerance
-    settled = summary["runs"] - summary["never_settled"]
-    line = f"{sweep.name}: {summary['runs']} runs ({sweep.kind}), {summary['succeeded']} completed, {settled} settled below {tol:g} m"
-    if settle:
-        line += f" (settling time median {settle['median']:.3f} s, p95 {settle['p95']:.3f} s)"
+    # Settled as a single run counts it: the band held from at most the run's end less its steady-state window.
+    settled = summary.get("settled", 0)
+    line = (
+        f"{sweep.name}: {summary['runs']} runs ({sweep.kind}), {summary['succeeded']} completed, {settled} settled "
+        f"below {tol:g} m by {result.settled_by:g} s"
+    )
+    if settled:
+        import numpy as np
+
+        times = np.asarray(result.metrics["settling_time_s"], dtype=float)[result.settled()]
+        line += f" (their settling time median {np.median(times):.3f} s, p95 {np.quantile(times, 0.95):.3f} s)"
     if rms:
         line += f"; steady-state RMS |e| median {rms['median']:.2e} m, p95 {rms['p95']:.2e} m"
     from ..kinds.references import reference_kind

@@ -41,6 +41,11 @@ def run_summary(run, out_dir: Path) -> str:
         settling = f"tracking not judged: {checks['settles'].reason}"
     elif m.settled:
         settling = f"settled below {tol:g} m at {m.settling_time_s:.3f} s"
+    elif math.isfinite(m.settling_time_s):  # in the band only for the run's last moments
+        settling = (
+            f"not settled: below {tol:g} m only from {m.settling_time_s:.3f} s, less than the "
+            f"{m.steady_state_window_s:g} s window before the end"
+        )
     else:
         settling = f"never settled below {tol:g} m"
     if math.isfinite(d.predicted_settling_time_s):
