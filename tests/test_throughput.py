@@ -4,6 +4,7 @@ import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -82,3 +83,46 @@ def test_the_kernel_run_as_python_records_nothing(tmp_path):
     env = {**os.environ, kernel_folder.KERNEL_DIRECTORY_VARIABLE: str(tmp_path), "NUMBA_DISABLE_JIT": "1"}
     subprocess.run([sys.executable, "-c", code], check=True, env=env, timeout=300)
     assert not (tmp_path / throughput.THROUGHPUT_FILE).exists()
+
+
+@pytest.mark.skipif(not NUMBA_AVAILABLE, reason="the compiled batch needs Numba")
+def test_a_kernel_compiled_here_is_told_apart_from_one_that_is_not(tmp_path):
+    import numba
+
+    import rrarm
+    from rrarm.compiled import kernel
+
+    rrarm.simulate_batch(rrarm.RRArm(), (-1.0, 2.0), (0.0, 0.0), 0.01, n_runs=1)  # compiles it, or loads it
+    assert throughput.compiled_on_disk(kernel._blocks_exact) is True
+    # A function compiled with no cache on disk: nothing to find.
+    uncached = numba.njit(lambda x: x + 1.0)
+    uncached(1.0)
+    assert throughput.compiled_on_disk(uncached) is None
+    # A cached function never compiled: its index is empty.
+    module = tmp_path / "fresh_kernel_probe.py"
+    module.write_text("from numba import njit\n\n@njit(cache=True)\ndef f(x):\n    return 2.0 * x\n")
+    sys.path.insert(0, str(tmp_path))
+    try:
+        import fresh_kernel_probe
+
+        assert throughput.compiled_on_disk(fresh_kernel_probe.f) is False
+        fresh_kernel_probe.f(1.0)
+        assert throughput.compiled_on_disk(fresh_kernel_probe.f) is True
+    finally:
+        sys.path.remove(str(tmp_path))
+        sys.modules.pop("fresh_kernel_probe", None)
+
+
+@pytest.mark.parametrize("compiled, note", [(True, None), (False, "plus about 14 s to compile"),
+                                            (None, "plus up to about 14 s if this machine has not compiled")])  # fmt: skip
+def test_a_sweep_mentions_the_compile_only_when_one_will_happen(tmp_path, monkeypatch, capsys, compiled, note):
+    from rrarm.cli import main
+    from rrarm.studies import batch_runs
+
+    monkeypatch.setattr(batch_runs, "kernel_compiled_here", lambda scenario: compiled)
+    base = (Path(__file__).resolve().parents[1] / "scenarios" / "vertical.toml").as_posix()
+    sweep = tmp_path / "s.toml"
+    sweep.write_text(f'base = "{base}"\n[grid]\nwn = [4.0, 5.0]\n')
+    assert main(["sweep", str(sweep), "--out", str(tmp_path / "o")]) in (0, 1)
+    first = capsys.readouterr().out.splitlines()[0]
+    assert ("compile" not in first) if note is None else (note in first), first

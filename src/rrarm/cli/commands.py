@@ -189,6 +189,7 @@ def cmd_sweep(args) -> int:
     from ..studies.sweep import fallback_notice, load_sweep, run_sweep
     from ..compiled.throughput import COMPILE_SECONDS, batch_seconds
     from ..io.folders import write_sweep
+    from ..studies.batch_runs import kernel_compiled_here
     from ..io.progress import ProgressBoard
 
     sweep = load_sweep(args.sweep)
@@ -203,11 +204,19 @@ def cmd_sweep(args) -> int:
     else:
         steps = sweep.base.simulation.duration / sweep.step
         # On standard output: standard error keeps to one line when the runs are refused.
+        compiled = kernel_compiled_here(sweep.base)
+        compile_seconds = COMPILE_SECONDS[sweep.kernel]
+        compile_note = (
+            ""
+            if compiled
+            else f" (plus about {compile_seconds:.0f} s to compile the kernel on this machine's first use; it is then "
+            "cached)"
+            if compiled is False
+            else f" (plus up to about {compile_seconds:.0f} s if this machine has not compiled the kernel yet)"
+        )
         print(
             f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s, about "
-            f"{batch_seconds(sweep.n_runs, steps, kernel=sweep.kernel)} (plus about "
-            f"{COMPILE_SECONDS[sweep.kernel]:.0f} s to compile the kernel on this machine's first use; it is then "
-            "cached)"
+            f"{batch_seconds(sweep.n_runs, steps, kernel=sweep.kernel)}{compile_note}"
         )
     board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done", unit="run")
     with dask_client(address=args.dask, workers=args.workers) as client:

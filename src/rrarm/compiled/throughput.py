@@ -33,6 +33,7 @@ __all__ = [
     "ROWS_STEPS_PER_SECOND",
     "FALLBACK_STEPS_PER_SECOND",
     "COMPILE_SECONDS",
+    "compiled_on_disk",
 ]
 
 #: The file, in the kernels' folder, that holds the measured rates.
@@ -143,3 +144,30 @@ def batch_steps_per_second(kernel: str, *, compiled: bool = True) -> float:
     if measured is not None:
         return measured
     return BATCH_STEPS_PER_SECOND if kernel == "vectorized" else ROWS_STEPS_PER_SECOND
+
+
+def compiled_on_disk(dispatcher) -> bool | None:
+    """Whether Numba's cache on disk holds ``dispatcher`` compiled for this machine's processor.
+
+    Read from the cache's index as Numba itself reads it (its source stamp checked, so an edited source counts
+    as not compiled), and matched against this machine's target, so that a command says "plus about 26 s to
+    compile" only when it will compile. None when it cannot tell (no cache, a Numba whose cache is laid out
+    otherwise): the caller then says the compile may happen.
+
+    Parameters
+    ----------
+    dispatcher : numba dispatcher
+        A function compiled with ``cache=True``.
+
+    Returns
+    -------
+    bool or None
+    """
+    import pickle
+
+    try:
+        index = dispatcher._cache._cache_file._load_index()
+        here = dispatcher.targetctx.codegen().magic_tuple()
+    except (AttributeError, OSError, EOFError, pickle.UnpicklingError, TypeError, ValueError):
+        return None
+    return any(isinstance(key, tuple) and len(key) > 1 and key[1] == here for key in index)

@@ -43,6 +43,7 @@ __all__ = [
     "kind_variation_keys",
     "vary_kinds",
     "batch_kernel",
+    "kernel_compiled_here",
 ]
 
 
@@ -230,6 +231,15 @@ def _vectorized_arguments(scenarios, index) -> dict:
     }
 
 
+def _loop_branches() -> tuple[list, list]:
+    """The loop's branches: the controller and reference kinds with a compiled form (the batch runs exactly
+    those), in their rows' order."""
+    return (
+        [k for k in CONTROLLERS if k.backends.rows is not None],
+        [k for k in REFERENCES if k.backends.rows is not None],
+    )
+
+
 def _kernel_kinds(scenarios, index) -> KernelKinds:
     """The controller and reference kinds for the loop assembled from the rows, their rows of parameters per run."""
     from .experiment import build_controller
@@ -238,9 +248,7 @@ def _kernel_kinds(scenarios, index) -> KernelKinds:
     law_kind, reference = first.controller.kind, reference_kind(first.reference)
     controllers = [build_controller(s) for s in scenarios]
     policies = [s.controller.policy for s in scenarios]
-    # The loop's branches: the kinds with a compiled form (the batch runs exactly those), in their rows' order.
-    laws = [k for k in CONTROLLERS if k.backends.rows is not None]
-    references = [k for k in REFERENCES if k.backends.rows is not None]
+    laws, references = _loop_branches()
     return KernelKinds(
         laws=tuple(k.backends.rows.function for k in laws),
         references=tuple(k.backends.rows.function for k in references),
@@ -253,6 +261,28 @@ def _kernel_kinds(scenarios, index) -> KernelKinds:
         damping=_stack([[p.damping] for p in policies], index)[:, 0],
         damping_band=_stack([[p.band] for p in policies], index)[:, 0],
     )
+
+
+def kernel_compiled_here(scenario: Scenario) -> bool | None:
+    """Whether the compiled kernel the scenario's batch takes is already in this machine's cache on disk.
+
+    None when it cannot be told (:func:`rrarm.compiled.throughput.compiled_on_disk`) or Numba does not load.
+    """
+    from ..sim.jit import NUMBA_AVAILABLE
+
+    if not NUMBA_AVAILABLE:
+        return None
+    from ..compiled.throughput import compiled_on_disk
+
+    if batch_kernel(scenario) == "vectorized":
+        from ..compiled import kernel
+
+        return compiled_on_disk(kernel._blocks_exact if scenario.controller.policy.stops else kernel._blocks_damped)
+    from ..compiled.row_kernel import assemble
+
+    laws, references = _loop_branches()
+    loop = assemble([k.backends.rows.function for k in laws], [k.backends.rows.function for k in references])
+    return compiled_on_disk(loop.run_range)
 
 
 def batch_kernel(scenario: Scenario) -> str:
