@@ -121,3 +121,24 @@ def test_a_force_loop_bouncing_off_the_wall_is_named_a_limit_cycle_not_a_run_too
     assert rows["force_loop_stable"].passed is False
     assert rows["steady_force"].passed is None and "a limit cycle" in rows["steady_force"].reason
     assert "lengthen the run" not in rows["steady_force"].reason
+
+
+def test_the_contact_figure_draws_each_walls_normal_force_against_the_set_point_and_friction_against_mu_f_n():
+    from rrarm.io.folders import _contact_theory
+    from rrarm.viz.contact_figures import plot_contact
+
+    data = tomllib.loads((REPO / "scenarios" / "interaction" / "press_force.toml").read_text())
+    data["simulation"]["duration"] = 1.0
+    data["environment"]["walls"][0]["friction"] = 0.25
+    run = rrarm.run_scenario(rrarm.parse_scenario(data))
+    theory = _contact_theory(run)
+    assert theory.set_point == 10.0
+    fig = plot_contact(run.result, theory)
+    lines = {line.get_label(): line for line in fig.axes[0].get_lines()}
+    assert "f_d = 10 N, the set-point" in lines
+    assert "wall: f_n as f_inf, the rest the force loop comes to" in lines
+    normal = lines["wall: normal force f_n"].get_ydata()
+    np.testing.assert_allclose(normal, run.result.contact.normal_force[:, 0])
+    bound = lines["wall: mu f_n = 0.25 f_n, friction's bound"].get_ydata()
+    friction = lines["wall: friction |f_t| along it"].get_ydata()
+    assert np.all(friction <= bound + 1e-12) and np.max(bound) > 0.0  # Coulomb's law, mu f_n tanh(...)

@@ -27,7 +27,7 @@ from ..control.interaction import (
 )
 from .keys import FieldError, Key
 from .pd import OperationalPDSettings
-from .registry import RUN_COMMAND, Backends, Builder, FileForm, Kind, Report, Theory
+from .registry import RUN_COMMAND, Backends, Builder, ContactForce, FileForm, Kind, Report, Theory
 from .shared import (
     Findings,
     continuous,
@@ -118,7 +118,7 @@ def _compliance_theory(record, controller, result):
     log = result.contact
     touching = [w for w, c in zip(log.environment.walls, log.contact[-1]) if c]
     _, h_inf = compliance_steady_state(controller.kp, controller.reference(result.t[-1])[0], touching)
-    return "h_inf in closed form", np.tile(h_inf, (result.t.size, 1))
+    return ContactForce("h_inf, the rest in closed form", np.tile(h_inf, (result.t.size, 1)))
 
 
 def _impedance_theory(record, controller, result):
@@ -126,7 +126,9 @@ def _impedance_theory(record, controller, result):
     residual, _ = impedance_residual(result, record.plant, controller)
     if not controller.force_measurement:
         return None  # the equation's right side is M_d B_A^-1 h_e, not the force itself
-    return "M_d x~'' + K_D x~' + K_P x~", result.contact.exerted_force + residual
+    return ContactForce(
+        "the impedance equation's left side, M_d x~'' + K_D x~' + K_P x~", result.contact.exerted_force + residual
+    )
 
 
 def _impedance_design(ctrl, wall) -> dict:

@@ -21,7 +21,7 @@ from ..control.interaction import (
     force_loop_routh,
 )
 from .keys import FieldError, Key
-from .registry import RUN_COMMAND, Backends, Builder, FileForm, Kind, Report, Theory
+from .registry import RUN_COMMAND, Backends, Builder, ContactForce, FileForm, Kind, Report, Theory
 from .shared import (
     Findings,
     exact_model,
@@ -115,7 +115,11 @@ def _force_theory(record, controller, result):
     if wall is None:
         return None
     _, force = controller.steady_state(wall)
-    return "f_inf in closed form", np.tile(-force * np.asarray(controller.normal), (result.t.size, 1))
+    return ContactForce(
+        "f_inf, the rest the force loop comes to",
+        np.tile(-force * np.asarray(controller.normal), (result.t.size, 1)),
+        set_point=controller.force,
+    )
 
 
 def _force_design(ctrl, wall) -> dict:
@@ -185,7 +189,9 @@ def _hybrid_theory(record, controller, result):
     law = _bound_hybrid(controller, result)
     if law.wall is None or not exact_model(record):
         return None
-    return "closed form of e_f / e_n", hybrid_force_in_closed_form(result, law)
+    return ContactForce(
+        "the force and motion loops' closed forms", hybrid_force_in_closed_form(result, law), set_point=law.force
+    )
 
 
 def _hybrid_design(ctrl, wall) -> dict:

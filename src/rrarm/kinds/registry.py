@@ -30,6 +30,7 @@ __all__ = [
     "FileForm",
     "Builder",
     "Theory",
+    "ContactForce",
     "Report",
     "Backends",
     "KernelForm",
@@ -157,8 +158,8 @@ class Theory:
         ``premise(settings, environment) -> (key, message) or None``: why a scenario of this kind cannot run as
         given (a force loop beyond its stability limit), checked before anything runs.
     contact_force : callable or None
-        ``contact_force(scenario, built, result) -> (label, values (N, 2)) or None``: what an interaction law's
-        theory says the tip's force on the walls is at each sample, drawn against the measured one.
+        ``contact_force(scenario, built, result) -> ContactForce or None``: what an interaction law's theory says
+        the tip's force on the walls is at each sample (and its set-point), drawn against the measured one.
     contact_design : callable or None
         ``contact_design(built, wall) -> dict``: what the law's gains make of the contact with ``wall`` (its natural
         frequency and damping in contact, a force loop's Routh-Hurwitz margin), JSON-ready, for ``metrics.json``.
@@ -170,6 +171,25 @@ class Theory:
     premise: Callable | None = None
     contact_force: Callable | None = None
     contact_design: Callable | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class ContactForce:
+    """What an interaction law's theory says the tip's force on the walls is along a run, for its figure.
+
+    Attributes
+    ----------
+    label : str
+        The closed form in words ("f_inf, the rest the force loop comes to").
+    values : ndarray, shape (N, 2)
+        The force h_e [N] at every sample, as the measured one is.
+    set_point : float or None
+        f_d [N], the normal force the law is told to press with; None for a law without one.
+    """
+
+    label: str
+    values: object
+    set_point: float | None = None
 
 
 @dataclass(frozen=True)

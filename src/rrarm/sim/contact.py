@@ -130,6 +130,22 @@ class ContactLog:
     normal_force: np.ndarray
     exerted_force: np.ndarray
 
+    def friction_force(self, pd) -> np.ndarray:
+        """Each wall's friction on the tip along its tangent, f_t = -mu f_n tanh(v_t / v_s) [N], shape (N, n_walls).
+
+        Parameters
+        ----------
+        pd : array_like, shape (N, 2)
+            The tip's velocity at the log's samples [m/s].
+        """
+        pd = np.asarray(pd, dtype=float)
+        columns = []
+        for w, wall in enumerate(self.environment.walls):
+            tx, ty = wall.tangent
+            v_t = pd[:, 0] * tx + pd[:, 1] * ty
+            columns.append(-wall.friction * self.normal_force[:, w] * np.tanh(v_t / wall.friction_velocity))
+        return np.column_stack(columns)
+
     @staticmethod
     def at_samples(environment: Environment, initial: tuple, events: tuple, t, p, pd) -> "ContactLog":
         """The log of a run's samples ``t`` (N,), tip ``p``, ``pd`` (N, 2), from its initial phase and events."""
