@@ -75,10 +75,22 @@ def plot_contact(result: SimulationResult, theory=None, *, axes=None):
             along = -np.asarray(values) @ np.asarray(wall.normal)
             ax.plot(t, along, **_THEORY_STYLE, label=f"{name}: f_n as {label}")
         if wall.friction > 0.0:
-            ax.plot(t, np.abs(friction[:, w]), color=color, linewidth=1.1, alpha=0.8,
-                    label=f"{name}: friction |f_t| along it")  # fmt: skip
-            ax.plot(t, wall.friction * log.normal_force[:, w], color=color, linewidth=1.0, linestyle=":",
-                    label=f"{name}: mu f_n = {wall.friction:g} f_n, friction's bound")  # fmt: skip
+            ax.plot(
+                t,
+                np.abs(friction[:, w]),
+                color=color,
+                linewidth=1.1,
+                alpha=0.8,
+                label=f"{name}: friction |f_t| along it",
+            )
+            ax.plot(
+                t,
+                wall.friction * log.normal_force[:, w],
+                color=color,
+                linewidth=1.0,
+                linestyle=":",
+                label=f"{name}: mu f_n = {wall.friction:g} f_n, friction's bound",
+            )
     if values is not None and not alone and touched:
         ax.plot(t, np.hypot(*log.exerted_force.T), color="black", linewidth=1.2, label="|h_e|, all walls together")
         ax.plot(t, np.hypot(*np.asarray(values).T), **_THEORY_STYLE, label=f"|h_e| as {label}")
