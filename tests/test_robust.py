@@ -56,6 +56,7 @@ def test_with_the_exact_model_eta_is_zero_and_v_stays_inside_its_envelope():
     np.testing.assert_allclose(np.gradient(v, result.t)[5:-5], v_rate[5:-5], rtol=2e-3, atol=1e-6 * v[0])
 
 
+@pytest.mark.slow
 def test_a_model_error_within_rho_keeps_the_condition_and_the_envelope_where_computed_torque_fails():
     run = rrarm.run_scenario(_scenario({"model": {"relative_error": {"m1": 0.2, "m2": 0.2}}}, 4.0))
     rows = {c.name: c for c in run.verdict.checks}
