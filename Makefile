@@ -17,12 +17,14 @@ $(BIN)/python:
 
 # rrarm is installed editable, once per change of pyproject.toml (the stamp files): the checkout's sources are
 # live, so a second `make test` reinstalls nothing and the compiled kernels' Numba cache beside them survives.
+# --no-compile: pip leaves the dependencies' bytecode to their first import, which compiles only what is used
+# (installing the test extras: 38 s against 70 s with every .pyc written up front, on this 2-core machine).
 $(VENV)/.installed: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e .
+	$(BIN)/python -m pip install --quiet --no-compile -e .
 	touch $@
 
 $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e ".[test]"
+	$(BIN)/python -m pip install --quiet --no-compile -e ".[test]"
 	touch $@ $(VENV)/.installed
 
 demo: $(VENV)/.installed
@@ -49,7 +51,7 @@ bench: $(VENV)/.installed-test
 
 # -W: a warning (a broken reference, an undocumented public name, an example that raises) fails the build.
 docs: $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e ".[docs]"
+	$(BIN)/python -m pip install --quiet --no-compile -e ".[docs]"
 	touch $(VENV)/.installed
 	$(BIN)/python -m sphinx -W --keep-going -q -b html docs docs/_build/html
 	$(BIN)/python -m pytest -q -p no:cacheprovider docs/tests

@@ -59,7 +59,9 @@ def test_unknown_keywords_are_rejected():
         rrarm.OperationalSpaceController(arm, rrarm.Circle(), gain=1.0)
 
 
-@pytest.mark.parametrize("module", MODULES, ids=lambda m: m.__name__)
+# rrarm.model.symbolic's examples derive the model with SymPy (7 s): slow tier, as the other SymPy cross-checks.
+@pytest.mark.parametrize("module", [pytest.param(m, marks=pytest.mark.slow) if m.__name__ == "rrarm.model.symbolic"
+                                    else m for m in MODULES], ids=lambda m: m.__name__)  # fmt: skip
 def test_docstring_examples_run(module):
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     assert result.failed == 0

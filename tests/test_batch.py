@@ -16,7 +16,10 @@ def single(arm, arm_hat, kp, kd, reference, q0, qd0, duration, **options):
     return rrarm.simulate(arm, ctrl, q0, qd0, duration, **options)
 
 
-@pytest.mark.parametrize("control_rate", [None, 200.0], ids=["every-stage", "zoh-200Hz"])
+# The every-stage case (12 s here) is in the slow tier: the fast one keeps the sampled case, and every sweep test
+# runs the batch at every stage.
+@pytest.mark.parametrize("control_rate", [pytest.param(None, id="every-stage", marks=pytest.mark.slow),
+                                          pytest.param(200.0, id="zoh-200Hz")])  # fmt: skip
 def test_batch_runs_equal_single_runs_with_mixed_parameters(rng, control_rate):
     n = 40
     nominal = rrarm.RRArm(g=9.81)

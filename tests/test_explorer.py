@@ -39,6 +39,7 @@ def page_result(page):
                          "final: r.final_error_m, params: r.params, elapsed: r.elapsed_ms}; }")  # fmt: skip
 
 
+@pytest.mark.slow  # 7 s; the page still runs in Chromium in the fast tier (its metrics against Python, a torque limit)
 def test_moving_sliders_changes_the_error_as_the_library_predicts(explorer_file, browser, tmp_path):
     page = browser.open(explorer_file.as_uri())
     page.wait_for_function("window.rrarmExplorer && window.rrarmExplorer.updates >= 1")

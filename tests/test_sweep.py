@@ -170,7 +170,8 @@ def test_shipped_sweeps_load(name):
     # conformance matrix's rows of both policies are.
     pytest.param('[controller]\nsingularity_policy = "damped_constant"\ndamping = 0.05\n', False, marks=pytest.mark.slow),
     pytest.param('[controller]\nsingularity_policy = "damped"\ndamping = 0.05\n', False, marks=pytest.mark.slow),
-    ('[controller]\ntorque_limit = 60.0\nkp = [16.0, 36.0]\nkd = [8.0, 12.0]\n[payload]\nmass = 0.4\n', False),
+    pytest.param('[controller]\ntorque_limit = 60.0\nkp = [16.0, 36.0]\nkd = [8.0, 12.0]\n[payload]\nmass = 0.4\n', False,
+                 marks=pytest.mark.slow),  # 6-8 s: a torque limit and a payload, each also in the conformance matrix
 ])  # fmt: skip
 def test_a_one_point_sweep_gives_the_single_runs_answer(tmp_path, extra, scheme_is_the_same):
     # Each of these a sweep used to drop silently (noise, the damped policy, the y axis's gains).
