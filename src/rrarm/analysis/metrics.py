@@ -61,6 +61,8 @@ __all__ = [
     "sample_metrics",
     "loop_metrics",
     "settling_time",
+    "settled_by",
+    "settling_counts",
     "steady_state_window",
     "DEFAULT_TOLERANCE",
     "DEFAULT_STEADY_STATE_WINDOW",
@@ -267,8 +269,20 @@ def _settling_times(t, err, valid, last, tolerance):
     return np.where(~any_outside, 0.0, np.where(last_out >= last, np.inf, crossing))
 
 
+def settled_by(simulated_until_s, steady_state_window_s):
+    """The latest settling time [s] that counts as settled: the run's end less its steady-state window, so that the
+    band held for that window at least (an error that dips into it in the run's last moments has not settled).
+
+    Parameters
+    ----------
+    simulated_until_s, steady_state_window_s : float or ndarray
+        The run's end [s] and its steady-state window [s].
+    """
+    return np.asarray(simulated_until_s, dtype=float) - np.asarray(steady_state_window_s, dtype=float)
+
+
 def settling_counts(settling_time_s, simulated_until_s, steady_state_window_s):
-    """Whether a settling time counts as settled: the band held for at least the steady-state window to the end.
+    """Whether a settling time counts as settled: at most :func:`settled_by`.
 
     Parameters
     ----------
@@ -283,7 +297,7 @@ def settling_counts(settling_time_s, simulated_until_s, steady_state_window_s):
     -------
     bool or ndarray of bool
     """
-    held = np.asarray(settling_time_s, dtype=float) <= np.asarray(simulated_until_s) - np.asarray(steady_state_window_s)
+    held = np.asarray(settling_time_s, dtype=float) <= settled_by(simulated_until_s, steady_state_window_s)
     return bool(held) if held.ndim == 0 else held
 
 

@@ -22,6 +22,7 @@ import numpy as np
 from ..control.robust import lyapunov_matrices
 from ..model.arm import RRArm
 from ..sim.result import SimulationResult
+from .interaction_premises import stopped_early
 from .verdict import Check, not_evaluated
 
 __all__ = ["robust_checks", "robust_error_dynamics", "lyapunov_function", "ENVELOPE_TOLERANCE"]
@@ -85,11 +86,12 @@ def robust_checks(result: SimulationResult, plant: RRArm, controller, *, continu
         "largest excess of V = xi^T Q xi over V(0) exp(-mu t) + rho epsilon / (2 mu) (1 - exp(-mu t)), "
         "relative to the larger of V(0) and that bound"
     )
-    reason = ""
-    if not result.success:
-        reason = f"the run stopped early ({result.status})"
-    elif not continuous:
-        reason = "sampled-data control or noisy measurements: the redesign's statements are a continuous-time law's"
+    # A stopped run's samples may hold non-finite values: its rows are not evaluated (as the verdict says of them).
+    reason = stopped_early(result) or (
+        ""
+        if continuous
+        else "sampled-data control or noisy measurements: the redesign's statements are a continuous-time law's"
+    )
     if reason:
         return [
             not_evaluated("robustness_condition", condition, reason, "rad/s^2"),

@@ -41,7 +41,7 @@ import numpy as np
 
 from ..control.error_dynamics import ErrorDesign, predicted_error, predicted_settling_time
 from ..sim.result import SimulationResult
-from .metrics import DEFAULT_STEADY_STATE_WINDOW, DEFAULT_TOLERANCE, LoopMetrics, loop_metrics
+from .metrics import DEFAULT_STEADY_STATE_WINDOW, DEFAULT_TOLERANCE, LoopMetrics, loop_metrics, settled_by
 
 __all__ = [
     "VerificationSettings",
@@ -178,7 +178,7 @@ COMMON_CHECKS = (
 
 
 #: The rows of a verdict that follow from the others, in the order a reason names them after the kind's own.
-_CONSEQUENCES = ("matches_error_dynamics", "settles", "final_error", "steady_state_rms", "clear_of_singularity")
+_CONSEQUENCES = COMMON_CHECKS[1:]
 
 
 def _telling_order(check: "Check") -> int:
@@ -461,7 +461,7 @@ def verify(
     )
     # The band must hold for the steady-state window at least: an error that dips into it in the run's last
     # moments has not settled (the same rule as LoopMetrics.settled and a sweep's count of settled runs).
-    held_by = duration - metrics.steady_state_window_s
+    held_by = float(settled_by(duration, metrics.steady_state_window_s))
     if math.isfinite(t_pred) and t_pred + settings.settling_margin <= held_by:
         settle_limit = t_pred + settings.settling_margin
         settle_text = f"at most the predicted one plus {settings.settling_margin:g} s"

@@ -204,16 +204,14 @@ def cmd_sweep(args) -> int:
     else:
         steps = sweep.base.simulation.duration / sweep.step
         # On standard output: standard error keeps to one line when the runs are refused.
-        compiled = kernel_compiled_here(sweep.base)
-        compile_seconds = COMPILE_SECONDS[sweep.kernel]
-        compile_note = (
-            ""
-            if compiled
-            else f" (plus about {compile_seconds:.0f} s to compile the kernel on this machine's first use; it is then "
-            "cached)"
-            if compiled is False
-            else f" (plus up to about {compile_seconds:.0f} s if this machine has not compiled the kernel yet)"
-        )
+        compiled, compile_seconds = kernel_compiled_here(sweep.base), COMPILE_SECONDS[sweep.kernel]
+        compile_note = ""
+        if compiled is False:
+            compile_note = f" (plus about {compile_seconds:.0f} s to compile the kernel on this machine's first use; it is then cached)"
+        elif compiled is None:
+            compile_note = (
+                f" (plus up to about {compile_seconds:.0f} s if this machine has not compiled the kernel yet)"
+            )
         print(
             f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s, about "
             f"{batch_seconds(sweep.n_runs, steps, kernel=sweep.kernel)}{compile_note}"
@@ -234,11 +232,9 @@ def cmd_sweep(args) -> int:
         f"{sweep.name}: {summary['runs']} runs ({sweep.kind}), {summary['succeeded']} completed, {settled} settled "
         f"below {tol:g} m by {result.settled_by:g} s"
     )
-    if settled:
-        import numpy as np
-
-        times = np.asarray(result.metrics["settling_time_s"], dtype=float)[result.settled()]
-        line += f" (their settling time median {np.median(times):.3f} s, p95 {np.quantile(times, 0.95):.3f} s)"
+    if summary.get("settled_settling_time_s"):
+        times = summary["settled_settling_time_s"]
+        line += f" (their settling time median {times['median']:.3f} s, p95 {times['p95']:.3f} s)"
     if rms:
         line += f"; steady-state RMS |e| median {rms['median']:.2e} m, p95 {rms['p95']:.2e} m"
     from ..kinds.references import reference_kind

@@ -210,15 +210,16 @@ def _read_initial(table: Table, arm: RRArm, reference) -> tuple[tuple, tuple, st
     else:
         tip = np.asarray(params["tip"], dtype=float)
         where = "the tip"
-    inner, outer = arm.reach
-    if not inner - 1e-12 <= float(np.hypot(*tip)) <= outer + 1e-12:
+    try:  # the inverse kinematics' own refusal of a point out of reach, told with the figures
+        q = arm.inverse_kinematics(tip, elbow=params.get("elbow", "up"))
+    except ValueError:
+        inner, outer = arm.reach
         table.fail(
             given,
             f"{where} ({tip[0]:.4g}, {tip[1]:.4g}) m is {np.hypot(*tip):.4g} m from the base, outside the arm's "
             f"reach [{inner:.4g}, {outer:.4g}] m",
         )
     table.finish()
-    q = arm.inverse_kinematics(tip, elbow=params.get("elbow", "up"))
     return (float(q[0]), float(q[1])), qd, given
 
 

@@ -56,7 +56,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.metrics import METRIC_COLUMNS, settling_counts, steady_state_window
+from ..analysis.metrics import METRIC_COLUMNS, settled_by, steady_state_window
 from ..control.references import reference_workspace_problem
 from ..sim.limits import duration_text, sample_count
 from ..compiled.throughput import batch_seconds
@@ -508,20 +508,17 @@ class SweepResult:
 
     @property
     def settled_by(self) -> float:
-        """The latest settling time [s] that counts as settled: the run's end less its steady-state window."""
+        """The latest settling time [s] that counts as settled (:func:`rrarm.analysis.metrics.settled_by`)."""
         base = self.sweep.base
         duration = base.simulation.duration
-        return duration - steady_state_window(duration, base.verification.steady_state_window)
+        return float(settled_by(duration, steady_state_window(duration, base.verification.steady_state_window)))
 
     def settled(self) -> np.ndarray:
         """Which runs settled as a single run's verdict counts it (:attr:`LoopMetrics.settled`), shape (N,)."""
         if "settling_time_s" not in self.metrics:
             return np.zeros(self.n_runs, dtype=bool)
-        base = self.sweep.base
-        duration = base.simulation.duration
-        window = steady_state_window(duration, base.verification.steady_state_window)
         completed = np.asarray(self.metrics["success"], dtype=bool)
-        return completed & settling_counts(np.asarray(self.metrics["settling_time_s"], dtype=float), duration, window)
+        return completed & (np.asarray(self.metrics["settling_time_s"], dtype=float) <= self.settled_by)
 
     def summary(self) -> dict:
         """Counts and quantiles of each metric (finite values), JSON-ready."""
@@ -562,7 +559,9 @@ class SweepResult:
                 out["settled"] = int(np.sum(settled))
                 out["settled_rule"] = f"|e| within the tolerance from at most {self.settled_by:g} s to the end"
                 times = np.asarray(values, dtype=float)[settled]
-                out["settled_median_s"] = float(np.median(times)) if times.size else None
+                out["settled_settling_time_s"] = (
+                    {"median": float(np.median(times)), "p95": float(np.quantile(times, 0.95))} if times.size else None
+                )
         return out
 
 
