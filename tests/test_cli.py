@@ -33,9 +33,10 @@ def test_run_writes_every_file(tmp_path):
     proc = rrarm_cli("run", scenario, "--out", out)
     assert proc.returncode == 0, proc.stderr
     assert "short: PASS" in proc.stdout and str(out) in proc.stdout
-    expected = {"timeseries.csv", "metrics.json", "animation.mp4", "animation.gif", "report.html"} | {
+    expected = {"timeseries.csv", "metrics.json", "animation.mp4", "animation.gif", "report.html",
+                "timeseries.columns.json", "result.npz", "scenario.toml", "provenance.json"} | {
         f + ".png" for f in FIGURES
-    }
+    }  # fmt: skip
     assert {p.name for p in out.iterdir()} == expected
     # No temporary folders are left beside the result.
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []

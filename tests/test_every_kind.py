@@ -87,7 +87,24 @@ def _run_both_ways(tmp_path: Path, scenario_path: Path):
     library = library_verdict(rrarm.load_scenario(scenario_path))
     assert command.returncode == (0 if library.passed else 1)
     assert _checks(library.to_dict()) == _checks(metrics), "rrarm.verify and rrarm run disagree"
+    _assert_the_folder_loads_back(out, metrics)
     return command, metrics, library
+
+
+def _assert_the_folder_loads_back(out: Path, metrics: dict) -> None:
+    """The folder read back by rrarm.load_run is the run: judged again, the same verdict, check by check, and
+    rrarm.verify of the loaded result alone agrees; every column of its tables has a meaning in its data
+    dictionary."""
+    loaded = rrarm.load_run(out)
+    assert loaded.recorded.differences(loaded.verdict) == []
+    assert _checks(rrarm.verify(loaded.result, settings=loaded.scenario.verification).to_dict()) == _checks(metrics)
+    assert loaded.provenance["folder"] == "run" and loaded.provenance["command"].startswith("rrarm run")
+    for table in ("timeseries", "control_log"):
+        if (out / f"{table}.csv").is_file():
+            dictionary = json.loads((out / f"{table}.columns.json").read_text())
+            header = (out / f"{table}.csv").read_text().split("\n", 1)[0].split(",")
+            assert [c["name"] for c in dictionary["columns"]] == header
+            assert not [c["name"] for c in dictionary["columns"] if c.get("described_by_suffix")]
 
 
 @pytest.mark.parametrize("kind", list(CONTROLLERS), ids=CONTROLLERS.names)

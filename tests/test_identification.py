@@ -276,3 +276,71 @@ def test_excitation_command_writes_a_scenario_that_runs_the_design(tmp_path):
     assert refused.returncode == 2 and "an excitation trajectory is not run by `rrarm explore`" in refused.stderr
     bad = rrarm_cli("excitation", str(REPO / "scenarios" / "vertical.toml"), "--harmonics", "0")
     assert bad.returncode == 2
+
+
+#: A lab's own arm, not a shipped one: its model 20 % heavy and frictionless, the plant with friction, encoder
+#: noise, sampled control. With the default wn = 5 the run tracks the design about 4 cm off and its data check
+#: FAILs (cond(Y) 4.22 against 3.76); rrarm excitation must write gains whose run passes.
+LAB_PLANT = """
+name = "lab"
+[arm]
+plane = "vertical"
+l1 = 0.8
+l2 = 0.6
+r1 = 0.35
+r2 = 0.25
+m1 = 3.0
+m2 = 1.5
+iz1 = 0.2
+iz2 = 0.06
+fv1 = 0.5
+fv2 = 0.3
+fc1 = 0.4
+fc2 = 0.25
+[initial]
+q_deg = [-40.0, 100.0]
+[reference]
+type = "circle"
+center = [0.7, 0.3]
+radius = 0.2
+[controller]
+rate = 1000.0
+torque_limit = 60.0
+[controller.model]
+fv1 = 0.0
+fv2 = 0.0
+fc1 = 0.0
+fc2 = 0.0
+[controller.model.relative_error]
+m1 = 0.2
+m2 = 0.2
+[noise]
+q_std_deg = 0.01
+seed = 3
+[verification]
+tolerance = 0.1
+"""
+
+
+@pytest.mark.slow
+def test_the_chain_excitation_run_identify_run_with_the_model_goes_through_on_a_lab_arm(tmp_path):
+    plant = tmp_path / "lab.toml"
+    plant.write_text(LAB_PLANT)
+    designed = rrarm_cli("excitation", plant, "--starts", "3", "--periods", "2")
+    assert designed.returncode == 0, designed.stderr
+    assert "gains: raised the controller's wn from 5 to" in designed.stdout
+    excitation = tmp_path / "lab-excitation.toml"
+    provenance = json.loads((tmp_path / "lab-excitation.provenance.json").read_text())
+    assert provenance["folder"] == "excitation" and provenance["inputs"][0]["text"] == LAB_PLANT
+    run = rrarm_cli("run", excitation, "--no-animation", "--out", tmp_path / "data")
+    assert run.returncode == 0, run.stdout  # the data check passes with the gains it wrote
+    identified = rrarm_cli("identify", tmp_path / "data")
+    assert identified.returncode == 0, identified.stdout
+    model = tmp_path / "identify-data" / "controller_model.toml"
+    assert json.loads((tmp_path / "identify-data" / "provenance.json").read_text())["folder"] == "identify"
+    before = rrarm_cli("run", plant, "--no-animation", "--out", tmp_path / "before")
+    after = rrarm_cli("run", plant, "--model", model, "--no-animation", "--out", tmp_path / "after")
+    assert before.returncode == 1 and after.returncode == 0, after.stdout
+    rms = [json.loads((tmp_path / f / "metrics.json").read_text())["metrics"]["steady_state_rms_error_m"]
+           for f in ("before", "after")]  # fmt: skip
+    assert rms[1] < rms[0] / 100  # the identified model tracks a hundred times closer

@@ -174,7 +174,8 @@ def test_compare_writes_figures_and_tables_and_shows_the_lesson(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert {p.name for p in out.iterdir()} == {"metrics.csv", "metrics.md", "runs.json", "compare_tip_paths.png",
                                                "compare_error_norms.png", "compare_torques.png", "index.html",
-                                               "exact-model", "masses+20%", "masses-20%"}  # fmt: skip
+                                               "exact-model", "masses+20%", "masses-20%", "metrics.columns.json",
+                                               "provenance.json"}  # fmt: skip
     # Each variant's own folder: its figures, data and report, as `rrarm run` writes them (no animation).
     for variant in ("exact-model", "masses+20%", "masses-20%"):
         assert {"report.html", "metrics.json", "timeseries.csv", "tracking_error.png"} <= {

@@ -71,7 +71,8 @@ def test_sweep_command_writes_table_summary_and_figures(tmp_path):
     proc = rrarm_cli("sweep", path, "--out", out)
     assert proc.returncode == 0, proc.stderr
     assert {p.name for p in out.iterdir()} == {"runs.csv", "runs.parquet", "summary.json", "heatmap_settling_time.png",
-                                               "heatmap_steady_state_rms.png", "heatmap_peak_torque.png"}  # fmt: skip
+                                               "heatmap_steady_state_rms.png", "heatmap_peak_torque.png",
+                                               "runs.columns.json", "provenance.json"}  # fmt: skip
     with open(out / "runs.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == 6 and rows[0]["wn"] == "4.0" and rows[2]["zeta"] == "1.3"

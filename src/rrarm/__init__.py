@@ -59,6 +59,7 @@ from .control.adaptive import AdaptiveController
 from .control.sliding_mode import SlidingModeController
 from .control.robust import JointRobustController
 from .control.law import Law
+from .io.loading import FolderError, LoadedSweep, load_run, load_sweep
 
 
 def __getattr__(name):
@@ -121,6 +122,10 @@ __all__ = [
     "AnimationSettings",
     "ScenarioError",
     "load_scenario",
+    "load_run",
+    "load_sweep",
+    "LoadedSweep",
+    "FolderError",
     "parse_scenario",
     "ScenarioRun",
     "run_scenario",

@@ -48,6 +48,7 @@ __all__ = [
     "Check",
     "DesignMetrics",
     "Verdict",
+    "RecordedVerdict",
     "verify",
     "not_evaluated",
     "METRICS_SCHEMA_VERSION",
@@ -371,6 +372,111 @@ class Verdict:
                 "steady_state_window_s": self.settings.steady_state_window,
             },
         }
+
+
+@dataclass(frozen=True)
+class RecordedVerdict:
+    """A verdict as a run's ``metrics.json`` recorded it: what the code of its day concluded, to compare with now.
+
+    Attributes
+    ----------
+    label : str
+        "PASS" or "FAIL".
+    reason : str
+        Why it FAILed, one line ("" for a PASS).
+    checks : tuple of Check
+        Every check, in the recorded order.
+    metrics : dict
+        The recorded figures (``metrics.json``'s ``metrics``).
+    schema_version : int
+        The layout of the document it was read from (:data:`METRICS_SCHEMA_VERSION` of its day).
+    """
+
+    label: str
+    reason: str
+    checks: tuple
+    metrics: dict
+    schema_version: int
+
+    @property
+    def passed(self) -> bool:
+        """True for PASS."""
+        return self.label == "PASS"
+
+    @staticmethod
+    def from_dict(document: dict) -> "RecordedVerdict":
+        """Read the verdict of a ``metrics.json`` document (as :meth:`Verdict.to_dict` wrote it).
+
+        Parameters
+        ----------
+        document : dict
+
+        Returns
+        -------
+        RecordedVerdict
+        """
+        nan = math.nan
+        checks = tuple(
+            Check(
+                name=c["name"],
+                description=c["description"],
+                # JSON has no infinity: a recorded null stands for a figure that was not finite (or none).
+                measured=nan if c["measured"] is None and c["passed"] is not None else c["measured"],
+                threshold=c["threshold"],
+                unit=c["unit"],
+                passed=c["passed"],
+                reason=c.get("reason", ""),
+            )
+            for c in document["checks"]
+        )
+        return RecordedVerdict(
+            label=document["verdict"],
+            reason=document.get("reason", ""),
+            checks=checks,
+            metrics=dict(document.get("metrics", {})),
+            schema_version=int(document.get("schema_version", 1)),
+        )
+
+    def differences(self, verdict, *, rtol: float = 1e-9) -> list[str]:
+        """How ``verdict`` (the run judged again, by today's code) differs from this record, one line each.
+
+        Parameters
+        ----------
+        verdict : Verdict or RecordedVerdict
+        rtol : float
+            Relative difference of a measured figure still taken as the same.
+
+        Returns
+        -------
+        list of str
+            Empty when they agree: the same label, the same checks in the same order, each with the same
+            status and the same figure.
+        """
+        out = []
+        if verdict.label != self.label:
+            out.append(f"verdict: recorded {self.label}, now {verdict.label}")
+        recorded = {c.name: c for c in self.checks}
+        now = {c.name: c for c in verdict.checks}
+        for name in recorded.keys() - now.keys():
+            out.append(f"{name}: recorded, no longer checked")
+        for name in now.keys() - recorded.keys():
+            out.append(f"{name}: checked now, not recorded")
+        for name in recorded.keys() & now.keys():
+            old, new = recorded[name], now[name]
+            if old.status != new.status:
+                out.append(f"{name}: recorded {old.status}, now {new.status}")
+            elif not _same_figure(old.measured, new.measured, rtol):
+                out.append(f"{name}: measured {old.measured!r} recorded, {new.measured!r} now")
+        return sorted(out)
+
+
+def _same_figure(a, b, rtol: float) -> bool:
+    """Whether two measured figures agree (None or non-finite as JSON records them: the same)."""
+    finite_a = a is not None and math.isfinite(a)
+    finite_b = b is not None and math.isfinite(b)
+    if not (finite_a and finite_b):
+        return finite_a == finite_b
+    return abs(a - b) <= rtol * max(abs(a), abs(b), 1e-300)
 
 
 def _json_number(value):

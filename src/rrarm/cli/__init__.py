@@ -40,6 +40,9 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     # What the report and metrics.json record as the command that made them.
     args.command_line = shlex.join(["rrarm", *argv])
+    from ..io.provenance import begin_command, end_command
+
+    begin_command(args.command_line)  # every folder the command writes records it and its start
     try:
         return args.handler(args)
     except tuple(error for error, _ in EXIT_STATUSES) as exc:
@@ -55,6 +58,8 @@ def main(argv=None) -> int:
             file=sys.stderr,
         )
         return EXIT_INTERNAL_ERROR
+    finally:
+        end_command()  # a caller in the same process (a notebook, the tests) writes under its own name
 
 
 def _one_line(exc: BaseException) -> str:

@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import inspect
 import sys
 from pathlib import Path
@@ -39,12 +40,35 @@ def _refuse_a_file_as_folder(out: Path) -> None:
         raise BadInput(f"--out {out} exists and is not a folder; choose another output folder")
 
 
-def _run_cases(scenario_paths, out_dirs, *, formats, command, index_root=None, ellipses=False) -> int:
+def _with_model(scenario, model_path):
+    """``scenario`` with its controller's model the ``[controller.model]`` table of ``model_path`` (``--model``)."""
+    import copy
+
+    from ..config.scenario import ScenarioError, parse_scenario
+    from ..config.toml import read_toml
+
+    table = read_toml(Path(model_path), ScenarioError, what="a TOML file with a [controller.model] table")
+    model = table.get("controller", {}).get("model") if isinstance(table.get("controller"), dict) else None
+    if not isinstance(model, dict):
+        raise BadInput(
+            f"--model {model_path}: no [controller.model] table; give the controller_model.toml `rrarm identify` "
+            "wrote, or a file with that table"
+        )
+    document = copy.deepcopy(scenario.document)
+    document.setdefault("controller", {})["model"] = model
+    # Messages name both files; the run's record names the scenario's (the model is in its scenario.toml).
+    with_model = parse_scenario(document, origin=f"{scenario.source} with --model {model_path}")
+    return dataclasses.replace(with_model, source=scenario.source)
+
+
+def _run_cases(scenario_paths, out_dirs, *, formats, command, index_root=None, ellipses=False, model=None) -> int:
     from ..io.cases import run_and_write_all
     from ..io.progress import ProgressBoard
 
     # Validate every scenario before running or writing anything.
     scenarios = [load_scenario(p) for p in scenario_paths]
+    if model is not None:
+        scenarios = [_with_model(s, model) for s in scenarios]
     if ellipses:  # --ellipses: as the scenario's [animation] ellipses = true
         scenarios = [
             dataclasses.replace(s, animation=dataclasses.replace(s.animation, ellipses=True)) for s in scenarios
@@ -86,6 +110,7 @@ def cmd_run(args) -> int:
         formats=fmt,
         command=args.command_line,
         ellipses=args.ellipses,
+        model=args.model,
     )
 
 
@@ -334,7 +359,13 @@ def cmd_schema(args) -> int:
 
 
 def cmd_excitation(args) -> int:
-    from ..studies.excitation_scenario import excitation_scenario
+    from ..studies.excitation_scenario import (
+        MAX_GAIN_STEPS,
+        TRIAL_SECONDS_PER_SIMULATED_SECOND,
+        choose_tracking_gains,
+        excitation_scenario,
+    )
+    from ..io.identification_folder import excitation_provenance
     from ..control.excitation import SECONDS_PER_START, design_excitation
     from ..io.progress import ProgressBoard
     from ..sim.limits import duration_text
@@ -357,13 +388,28 @@ def cmd_excitation(args) -> int:
     document, design = excitation_scenario(
         args.scenario, progress=lambda done, total: board.update("excitation", done, total), **given
     )
+    period = design.excitation.period
+    print(
+        f"checking that the controller tracks it: up to {MAX_GAIN_STEPS + 1} runs of one {period:g} s period, "
+        f"about {duration_text(TRIAL_SECONDS_PER_SIMULATED_SECOND * period)} each",
+        file=sys.stderr,
+    )
+    trials = ProgressBoard(["gains"], doing="trying gains", done="gains chosen", unit="run")
+    document, choice = choose_tracking_gains(
+        document, period, progress=lambda done, total: trials.update("gains", done, total)
+    )
     out = Path(args.output) if args.output else Path(args.scenario).with_name(f"{document['name']}.toml")
     schema = checkout_schema_path("scenario")
     header = f"Written by `{args.command_line}`."
     if schema is None:  # an installed rrarm: no path to name that the next reader of the file would have
         header += "\nFor an editor's completion: `rrarm schema -o scenario.schema.json`, then `#:schema scenario.schema.json`."
+    if choice.changed:
+        header += f"\n{choice.note[0].upper()}{choice.note[1:]}."
     text = toml_text(document, header=header, schema=schema, relative_to=out.parent)
+    provenance_path = out.with_name(f"{out.stem}.provenance.json")
+    provenance = excitation_provenance(args.scenario, out, text, seed=given.get("seed"))
     _write(out, lambda: write_text_atomically(out, text))
+    _write(provenance_path, lambda: write_text_atomically(provenance_path, json.dumps(provenance, indent=2) + "\n"))
     e = design.excitation
     print(
         f"excitation: {e.harmonics} harmonics of a {e.period:g} s period; cond(Y) {design.condition_number:.3g} "
@@ -371,14 +417,18 @@ def cmd_excitation(args) -> int:
         f"peak model torque {design.peak_torque_n_m[0]:.1f}, {design.peak_torque_n_m[1]:.1f} N m; peak rate "
         f"{max(design.peak_rate_rad_s):.2f} rad/s"
     )
-    print(f"scenario written to {out}; run it with `rrarm run {out}`, then `rrarm identify` its folder")
+    print(("gains: " if choice.passes else "rrarm: warning: ") + choice.note)
+    print(
+        f"scenario written to {out} (its provenance in {provenance_path.name}); run it with `rrarm run {out}`, "
+        "then `rrarm identify` its folder"
+    )
     return EXIT_PASS
 
 
 def cmd_identify(args) -> int:
     from ..analysis.identification import identify_parameters
     from ..config.identification_input import load_identification_samples, parse_column_mapping
-    from ..io.identification_folder import identification_summary, write_identification
+    from ..io.identification_folder import identification_provenance, identification_summary, write_identification
 
     try:
         columns = parse_column_mapping(args.columns) if args.columns else None
@@ -398,7 +448,10 @@ def cmd_identify(args) -> int:
         raise BadInput(str(exc)) from None
     # Beside what was identified (a run's folder, a CSV), not under the current folder.
     out = Path(args.out) if args.out else Path(args.samples).parent / f"identify-{samples.name}"
-    files = _write(out, lambda: write_identification(model, samples, out, command=args.command_line))
+    provenance = identification_provenance(args.samples, args.scenario)
+    files = _write(
+        out, lambda: write_identification(model, samples, out, command=args.command_line, provenance=provenance)
+    )
     print(identification_summary(model, samples))
     if out / "controller_model.toml" in files:
         print(f"files in {out}/; the identified model as a scenario table: {out / 'controller_model.toml'}")
@@ -505,6 +558,16 @@ def _gradescope_bundle(args, paths) -> int:
     return EXIT_PASS
 
 
+def _grading_provenance(submissions, reports, config_path) -> dict:
+    """A class folder's ``provenance.json``: the grading file, every submission graded, the grading's seed."""
+    from ..io.provenance import input_file, provenance_document
+
+    inputs = [] if config_path is None else [input_file("grading file", config_path)]
+    inputs += [input_file(f"submission {s.name}", s.path) for s in submissions if s.path is not None]
+    # The seed the hidden case was drawn with (the grading file's, else one drawn for this grading).
+    return provenance_document("grade", inputs=inputs, seeds={"grading": reports[0].seed if reports else None})
+
+
 def _grade_class(args, paths) -> int:
     """``rrarm grade PATH...``: every submission under the paths, into a gradebook and a class summary."""
     from ..studies.cluster import dask_client
@@ -553,7 +616,12 @@ def _grade_class(args, paths) -> int:
             client=client,
             progress=lambda done, total: board.update("class", done, total),
         )
-    summary = _write(out, lambda: write_class(submissions, reports, out, config))
+    summary = _write(
+        out,
+        lambda: write_class(
+            submissions, reports, out, config, provenance=_grading_provenance(submissions, reports, found)
+        ),
+    )
     top = ", ".join(f"{m['part']}: {m['name']} ({m['count']})" for m in summary["mistakes"][:3]) or "none"
     print(
         f"{summary['submissions']} graded (seed {summary['seed']}): mean {summary['mean']:.1f} / "

@@ -197,6 +197,12 @@ def command_table() -> tuple[Command, ...]:
                     help="draw the velocity and force manipulability ellipses at the tip in the animation "
                     "(as [animation] ellipses = true)",
                 ),
+                Option(
+                    "--model",
+                    metavar="MODEL.toml",
+                    help="the controller's model from this file's [controller.model] table, in place of the "
+                    "scenario's (the controller_model.toml `rrarm identify` writes)",
+                ),
             ),
         ),
         Command(

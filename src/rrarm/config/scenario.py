@@ -18,8 +18,9 @@ tables, merged over the base key by key.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -101,6 +102,10 @@ class Scenario:
         The file it was read from.
     environment : Environment or None
         The walls the tip may touch ([environment]); None: free space.
+    document : dict or None
+        The TOML document it was parsed from (a variant's merged over its base, with its name), which a run's
+        folder keeps as ``scenario.toml``; None for a scenario built in Python. Not compared: two scenarios
+        are equal when they run the same, however they were written.
     """
 
     name: str
@@ -119,6 +124,7 @@ class Scenario:
     description: str = ""
     source: str | None = None
     environment: Environment | None = None
+    document: dict | None = field(default=None, compare=False, repr=False)
 
     @property
     def kp(self):
@@ -462,6 +468,7 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
         description=description,
         source=origin,
         environment=environment,
+        document=copy.deepcopy({**data, "name": name}),
     )
 
 

@@ -39,7 +39,7 @@ __all__ = [
 #: The teacher's grading file, looked for beside a submission or in the class folder.
 CONFIG_NAME = "grading.toml"
 #: The class's own files beside the submissions' folders: no submission is named like one.
-CLASS_FILES = ("gradebook.csv", "class_summary.json", "class_summary.png")
+CLASS_FILES = ("gradebook.csv", "class_summary.json", "class_summary.png", "gradebook.columns.json", "provenance.json")
 #: Wall time of one submission with the default grading per worker, for the up-front estimate [s]
 #: (benchmarks/bench_grade_class.py: 100 submissions in 225 s on two workers of a 2-core machine).
 SECONDS_PER_SUBMISSION = 4.5

@@ -13,6 +13,8 @@ import json
 from .class_grading import CLASS_FILES, class_summary
 from .config import DEFAULT_POINTS, GradingConfig
 from ..io.atomic import atomic_directory
+from ..io.columns import write_columns
+from ..io.provenance import write_provenance
 from .output import feedback_markdown, gradescope_json, report_json
 
 __all__ = ["write_class", "GRADEBOOK", "SUMMARY_FILES", "SUBMISSION_FILES"]
@@ -23,8 +25,18 @@ SUMMARY_FILES = tuple(_summary)
 SUBMISSION_FILES = ("result.json", "results.json", "feedback.md")
 
 
-def write_class(submissions, reports, out_dir, config: GradingConfig) -> dict:
+def write_class(submissions, reports, out_dir, config: GradingConfig, *, provenance: dict | None = None) -> dict:
     """Write the class's files into ``out_dir`` (replacing an earlier grading there only when all are written).
+
+    Parameters
+    ----------
+    submissions : sequence of Submission
+    reports : sequence of GradeReport
+        One per submission, in the same order.
+    out_dir : str or Path
+    config : GradingConfig
+    provenance : dict, optional
+        The folder's ``provenance.json`` (:func:`rrarm.io.provenance.provenance_document`); None writes none.
 
     Returns
     -------
@@ -62,4 +74,17 @@ def write_class(submissions, reports, out_dir, config: GradingConfig) -> dict:
         (folder / "class_summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
         figure = plot_class_summary(summary)
         figure.savefig(folder / "class_summary.png", dpi=110)
+        write_columns(
+            folder, GRADEBOOK, ["submission", "score", "max_score", *names], descriptions=_test_columns(config)
+        )
+        if provenance is not None:
+            write_provenance(folder, provenance)
     return summary
+
+
+def _test_columns(config: GradingConfig) -> dict:
+    """The gradebook's test columns: name -> (unit, meaning), with each test's points."""
+    return {
+        name: ("points", f"points scored on the test {name!r}, of {config.points.get(name, points):g}")
+        for name, points in DEFAULT_POINTS.items()
+    }

@@ -115,6 +115,8 @@ COMPARISON_FILES = (
     "metrics.md",
     "runs.json",
     "index.html",
+    "metrics.columns.json",
+    "provenance.json",
     *(f"{stem}.png" for stem in COMPARISON_FIGURES),
 )
 

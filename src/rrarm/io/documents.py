@@ -14,20 +14,19 @@ from ..model.arm import ARM_PARAMETERS
 from ..studies.experiment import ScenarioRun
 
 
-def package_version() -> str:
-    """rrarm's installed version, or "0+unknown" in a source tree that was not installed."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("rrarm")
-    except PackageNotFoundError:
-        return "0+unknown"
+from .provenance import package_version
 
 
 __all__ = [
     "package_version",
+    "scenario_text",
+    "run_provenance",
     "scenario_summary",
     "case_label",
+    "scenario_label",
+    "sweep_label",
+    "sweep_provenance",
+    "comparison_provenance",
     "metrics_document",
     "comparison_rows",
     "comparison_markdown",
@@ -161,12 +160,159 @@ def contact_summary(run: ScenarioRun) -> dict | None:
     }
 
 
+def scenario_text(scenario) -> str | None:
+    """The scenario as a TOML file that reads back as the same scenario, or None where there is none.
+
+    The document it was parsed from (a variant merged over its base), written again; None for a scenario built
+    in Python, or one changed after it was read (``dataclasses.replace``), whose document no longer says what
+    runs.
+
+    Parameters
+    ----------
+    scenario : Scenario
+
+    Returns
+    -------
+    str or None
+    """
+    import dataclasses
+    import tomllib
+
+    from ..config.scenario import ScenarioError, parse_scenario
+    from .toml_text import toml_text
+
+    if scenario.document is None:
+        return None
+    header = f"The scenario as it ran{f', read from {scenario.source}' if scenario.source else ''}."
+    try:
+        text = toml_text(scenario.document, header=header)
+        again = parse_scenario(tomllib.loads(text), origin=scenario.source or "scenario")
+    except (ValueError, TypeError, ScenarioError):
+        return None
+    return text if dataclasses.replace(again, source=scenario.source) == scenario else None
+
+
+def run_provenance(run: ScenarioRun, *, command: str | None = None, scenario_toml=None) -> dict:
+    """A run folder's ``provenance.json``: the scenario's file and the document that ran, the seeds, the times.
+
+    Parameters
+    ----------
+    run : ScenarioRun
+    command : str, optional
+        The command line (default: the one this process records, :func:`rrarm.io.provenance.begin_command`).
+    scenario_toml : str, optional
+        The scenario as the folder keeps it (:func:`scenario_text`).
+
+    Returns
+    -------
+    dict
+    """
+    from pathlib import Path
+
+    from .provenance import input_file, input_text, provenance_document
+
+    s = run.scenario
+    inputs = []
+    if s.source is not None:
+        path = s.source.split(" [[variants]]")[0]  # a variant's origin names its file, then the variant
+        if Path(path).is_file():
+            inputs.append(input_file("scenario file", path))
+    if scenario_toml is not None:
+        inputs.append(input_text("scenario as run", scenario_toml, path="scenario.toml"))
+    seeds = {} if s.noise is None else {"noise": s.noise.seed}
+    return provenance_document(
+        "run", inputs=inputs, seeds=seeds, started=run.started, finished=run.finished, command=command or None
+    )
+
+
+def comparison_provenance(runs) -> dict:
+    """A comparison folder's ``provenance.json``: every scenario file once, each run's noise seed, the times.
+
+    Parameters
+    ----------
+    runs : sequence of ScenarioRun
+
+    Returns
+    -------
+    dict
+    """
+    from pathlib import Path
+
+    from .provenance import input_file, provenance_document
+
+    files = dict.fromkeys(r.scenario.source.split(" [[variants]]")[0] for r in runs if r.scenario.source is not None)
+    seeds = {r.scenario.name: {"noise": r.scenario.noise.seed} for r in runs if r.scenario.noise is not None}
+    starts = [r.started for r in runs if r.started is not None]
+    return provenance_document(
+        "compare",
+        inputs=[input_file("scenario file", path) for path in files if Path(path).is_file()],
+        seeds=seeds,
+        started=min(starts) if starts else None,
+    )
+
+
+def sweep_provenance(result) -> dict:
+    """A sweep folder's ``provenance.json``: the sweep file and its base, the seeds, the times.
+
+    Parameters
+    ----------
+    result : SweepResult
+
+    Returns
+    -------
+    dict
+    """
+    from pathlib import Path
+
+    from .provenance import input_file, provenance_document
+
+    sweep = result.sweep
+    inputs = []
+    for role, source in (("sweep file", sweep.source), ("base scenario file", sweep.base.source)):
+        path = None if source is None else source.split(" [[variants]]")[0]
+        if path is not None and Path(path).is_file():
+            inputs.append(input_file(role, path))
+    seeds = {}
+    if sweep.kind == "monte_carlo":
+        seeds["draws"] = sweep.seed
+    if sweep.base.noise is not None:
+        seeds["noise"] = (
+            f"{sweep.base.noise.seed} + the draw's index" if sweep.noise_seed_per_draw else sweep.base.noise.seed
+        )
+    return provenance_document("sweep", inputs=inputs, seeds=seeds, started=result.started, finished=result.finished)
+
+
 def case_label(run: ScenarioRun) -> str:
     """A one-line caption naming the case, e.g. "vertical: vertical plane, g = 9.81 m/s^2; ..., wn = 5 rad/s, zeta = 1"."""
-    s = run.scenario
+    return scenario_label(run.scenario, run.controller)
+
+
+def sweep_label(result) -> str:
+    """A sweep's figure caption: its name, runs and kind, then its base's caption (as a single run's figures).
+
+    Parameters
+    ----------
+    result : SweepResult
+
+    Returns
+    -------
+    str
+    """
+    from ..studies.experiment import build_controller
+
+    sweep = result.sweep
+    varied = ", ".join(result.parameters) or "nothing"
+    return (
+        f"sweep {sweep.name}: {result.n_runs:,} runs ({sweep.kind.replace('_', ' ')}) varying {varied}; base "
+        + scenario_label(sweep.base, build_controller(sweep.base))
+    )
+
+
+def scenario_label(s, controller) -> str:
+    """:func:`case_label` of a scenario and the controller built for it."""
     gravity = f", g = {s.arm.g:g} m/s^2" if s.arm.g > 0 else ", no gravity"
     kind = s.controller.kind
-    gains = kind.report.caption(run.controller) if kind.report.caption is not None else ""
+    gains = kind.report.caption(controller) if kind.report.caption is not None else ""
     loop = []
     if s.controller.rate is not None:
         loop.append(f"{s.controller.rate:g} Hz")

@@ -12,6 +12,8 @@ import textwrap
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+import numpy as np
+
 from ..kinds.references import reference_kind
 from ..studies.experiment import ScenarioRun
 from ..viz.animation import frame_count, render_animation
@@ -31,7 +33,20 @@ from ..viz.figures import (
     plot_tracking_error,
 )
 from .atomic import atomic_directory, write_text_atomically
-from .documents import case_label, comparison_columns, comparison_markdown, comparison_rows, metrics_document
+from .columns import write_columns
+from .documents import (
+    case_label,
+    comparison_columns,
+    comparison_provenance,
+    comparison_markdown,
+    comparison_rows,
+    metrics_document,
+    run_provenance,
+    scenario_text,
+    sweep_label,
+    sweep_provenance,
+)
+from .provenance import PROVENANCE_FILE, write_provenance
 
 __all__ = [
     "write_run",
@@ -81,6 +96,14 @@ def _contact_theory(run: ScenarioRun):
     return theory(run.scenario, run.controller, run.result)
 
 
+def _caption(fig, label: str) -> None:
+    """Head ``fig`` with the case's caption, as every figure of a folder is headed."""
+    # "; " splits the caption in lines, and a line longer than the figure wraps, so none is clipped.
+    width = int(fig.get_figwidth() * 15)  # characters of 8.5 pt that fit across the figure
+    lines = [textwrap.fill(part, width) for part in label.split("; ")]
+    fig.suptitle("\n".join(lines), fontsize=8.5, color="0.35", x=0.01, ha="left")
+
+
 #: Most frames one animation may have: 12 minutes of video at 25 fps (rendered at about 100 frames/s).
 MAX_ANIMATION_FRAMES = 18_000
 
@@ -118,7 +141,10 @@ def write_run(
     """Write every file of a run into ``out_dir``, replacing it only when all are written.
 
     Files: ``timeseries.csv``, ``control_log.csv`` (sampled-data control
-    only: the controller's grid), ``metrics.json``, one PNG per entry of
+    only: the controller's grid), each with its data dictionary
+    (``timeseries.columns.json``), ``metrics.json``, ``result.npz`` (every
+    array bit for bit), ``scenario.toml`` (the scenario as it ran, where it
+    was read from a file), ``provenance.json``, one PNG per entry of
     :data:`FIGURE_FUNCTIONS`, ``animation.<fmt>`` for each of
     ``animation_formats`` (none if empty), and ``report.html``, which
     embeds all of them.
@@ -153,6 +179,18 @@ def write_run(
             json.dump(document, f, indent=2, allow_nan=False)
             f.write("\n")
         names.append("metrics.json")
+        names.append(write_columns(tmp, "timeseries.csv", run.result.columns))
+        if run.result.control is not None:
+            names.append(write_columns(tmp, "control_log.csv", run.result.control.columns))
+        # Every array bit for bit, and the scenario that ran: what rrarm.load_run reads the run back from.
+        run.result.to_npz(tmp / "result.npz")
+        names.append("result.npz")
+        text = scenario_text(run.scenario)
+        if text is not None:
+            (tmp / "scenario.toml").write_text(text, encoding="utf-8")
+            names.append("scenario.toml")
+        write_provenance(tmp, run_provenance(run, command=command or None, scenario_toml=text))
+        names.append(PROVENANCE_FILE)
         label = case_label(run)
         figures = {
             **FIGURE_FUNCTIONS,
@@ -160,10 +198,7 @@ def write_run(
         }
         for stem, make_figure in figures.items():
             fig = make_figure(run)
-            # "; " splits the caption in two lines, and a line longer than the figure wraps, so none is clipped.
-            width = int(fig.get_figwidth() * 15)  # characters of 8.5 pt that fit across the figure
-            lines = [textwrap.fill(part, width) for part in label.split("; ")]
-            fig.suptitle("\n".join(lines), fontsize=8.5, color="0.35", x=0.01, ha="left")
+            _caption(fig, label)
             fig.savefig(tmp / f"{stem}.png", dpi=100)
             names.append(f"{stem}.png")
         if animation_formats:
@@ -245,6 +280,9 @@ def write_comparison_files(runs, folder) -> list[str]:
         json.dump([metrics_document(run) for run in runs], f, indent=2, allow_nan=False)
         f.write("\n")
     names = ["metrics.csv", "metrics.md", "runs.json"]
+    names.append(write_columns(folder, "metrics.csv", [k for k, _ in comparison_columns(runs)]))
+    write_provenance(folder, comparison_provenance(runs))
+    names.append(PROVENANCE_FILE)
     for stem, make_figure in COMPARISON_FIGURES.items():
         make_figure(runs).savefig(folder / f"{stem}.png", dpi=100)
         names.append(f"{stem}.png")
@@ -312,6 +350,16 @@ def write_sweep(result, out_dir) -> list[Path]:
             writer = csv.writer(f)
             writer.writerow(header)
             writer.writerows([[repr(v) if isinstance(v, float) else v for v in row] for row in rows])
+        names.append(write_columns(tmp, "runs.csv", header))
+        write_provenance(tmp, sweep_provenance(result))
+        names.append(PROVENANCE_FILE)
+        if _draws_envelope(result):  # its quantile curves as data, beside the figure that draws them
+            envelope = result.error_envelope()
+            with open(tmp / "error_envelope.csv", "w", newline="") as f:
+                writer = csv.writer(f)
+                writer.writerow(list(envelope))
+                writer.writerows([[repr(v) for v in row] for row in np.column_stack(list(envelope.values())).tolist()])
+            names += ["error_envelope.csv", write_columns(tmp, "error_envelope.csv", list(envelope))]
         if _write_parquet(header, rows, tmp / "runs.parquet"):
             names.append("runs.parquet")
         with open(tmp / "summary.json", "w") as f:
@@ -324,7 +372,7 @@ def write_sweep(result, out_dir) -> list[Path]:
             figures["identification"] = plot_identification_spread(result)
         if result.sweep.kernel == "reference":  # a base with walls: no tracking metrics, the contact's instead
             figures = _reference_sweep_figures(result)
-        elif result.sweep.kind == "monte_carlo" and reference_kind(result.sweep.base.reference).theory.tracking:
+        elif _draws_envelope(result):
             figures["error_envelope"] = plot_sweep_envelope(result)
         elif len(result.sweep.grid) == 2:
             figures["heatmap_settling_time"] = plot_sweep_heatmap(result, "settling_time_s")
@@ -332,7 +380,18 @@ def write_sweep(result, out_dir) -> list[Path]:
             figures["heatmap_peak_torque"] = plot_sweep_heatmap(result, "peak_torque_n_m")
         elif len(result.sweep.grid) == 1:
             figures["settling_time"] = plot_sweep_line(result, "settling_time_s")
+        label = sweep_label(result)
         for stem, fig in figures.items():
+            _caption(fig, label)
             fig.savefig(tmp / f"{stem}.png", dpi=100)
             names.append(f"{stem}.png")
     return [out_dir / name for name in names]
+
+
+def _draws_envelope(result) -> bool:
+    """Whether a sweep has an error envelope: a batch Monte Carlo of a reference that is a tracking task."""
+    return (
+        result.sweep.kernel != "reference"
+        and result.sweep.kind == "monte_carlo"
+        and reference_kind(result.sweep.base.reference).theory.tracking
+    )

@@ -17,6 +17,7 @@ from ..config.identification_input import IdentificationSamples
 from ..model.arm import ARM_PARAMETERS, RRArm
 from ..model.regressor import BASE_PARAMETERS, BASE_UNITS, base_parameters
 from .atomic import atomic_directory
+from .provenance import PROVENANCE_FILE, write_provenance
 
 __all__ = [
     "identification_spread_table",
@@ -24,6 +25,8 @@ __all__ = [
     "identification_summary",
     "controller_model_toml",
     "realized_arm",
+    "identification_provenance",
+    "excitation_provenance",
 ]
 
 
@@ -124,8 +127,39 @@ def identification_summary(model: IdentifiedModel, samples: IdentificationSample
     return "\n".join(lines)
 
 
+def identification_provenance(samples_path, scenario_path=None) -> dict:
+    """An identification folder's ``provenance.json``: the files the samples and the known arm came from.
+
+    Parameters
+    ----------
+    samples_path : str or Path
+        A run's folder (its ``metrics.json`` and the log identified from) or a CSV.
+    scenario_path : str or Path, optional
+        The scenario naming the known arm (``--scenario``).
+
+    Returns
+    -------
+    dict
+    """
+    from .provenance import input_file, provenance_document
+
+    samples_path = Path(samples_path)
+    inputs = []
+    if samples_path.is_dir():
+        for name in ("metrics.json", "control_log.csv", "timeseries.csv", "provenance.json"):
+            if (samples_path / name).is_file():
+                inputs.append(input_file(f"run folder: {name}", samples_path / name))
+                if name == "control_log.csv":  # identified from the controller's grid, not the time series
+                    break
+    else:
+        inputs.append(input_file("samples", samples_path))
+    if scenario_path is not None:
+        inputs.append(input_file("scenario file (the known arm)", scenario_path))
+    return provenance_document("identify", inputs=inputs)
+
+
 def write_identification(
-    model: IdentifiedModel, samples: IdentificationSamples, out_dir, *, command: str
+    model: IdentifiedModel, samples: IdentificationSamples, out_dir, *, command: str, provenance: dict | None = None
 ) -> list[Path]:
     """Write every file of an identification into ``out_dir``, replacing it only when all are written.
 
@@ -136,6 +170,8 @@ def write_identification(
     out_dir : str or Path
     command : str
         The command line, quoted in the files.
+    provenance : dict, optional
+        The folder's ``provenance.json`` (:func:`identification_provenance`); None writes none.
 
     Returns
     -------
@@ -150,6 +186,9 @@ def write_identification(
     with atomic_directory(out_dir) as tmp:
         document = {"command": command, **_document(model, samples, arm, why_not)}
         (tmp / "identification.json").write_text(json.dumps(document, indent=2, allow_nan=False) + "\n")
+        if provenance is not None:
+            write_provenance(tmp, provenance)
+            names.append(PROVENANCE_FILE)
         if arm is not None:
             (tmp / "controller_model.toml").write_text(controller_model_toml(arm, model, command))
             names.append("controller_model.toml")
@@ -163,3 +202,35 @@ def write_identification(
             fig.savefig(tmp / f"{stem}.png", dpi=100)
             names.append(f"{stem}.png")
     return [out_dir / n for n in names]
+
+
+def excitation_provenance(base_path, out, text: str, *, seed=None) -> dict:
+    """The provenance written beside an excitation's scenario (``NAME.provenance.json``).
+
+    Parameters
+    ----------
+    base_path : str or Path
+        The base scenario the design is for.
+    out : str or Path
+        Where the scenario is written.
+    text : str
+        The scenario written.
+    seed : int, optional
+        The design's seed (default: :func:`rrarm.control.excitation.design_excitation`'s).
+
+    Returns
+    -------
+    dict
+    """
+    import inspect
+
+    from ..control.excitation import design_excitation
+    from .provenance import input_file, input_text, provenance_document
+
+    if seed is None:
+        seed = inspect.signature(design_excitation).parameters["seed"].default
+    return provenance_document(
+        "excitation",
+        inputs=[input_file("base scenario file", base_path), input_text("scenario written", text, path=str(out))],
+        seeds={"design": seed},
+    )

@@ -8,6 +8,8 @@ import the display layer lazily, so the numerics never load matplotlib).
 from __future__ import annotations
 
 import csv
+import dataclasses
+import json
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,7 +21,42 @@ from ..control.singularity import SingularityPolicy
 from ..model.arm import RRArm
 from .noise import MeasurementNoise
 
-__all__ = ["SimulationResult", "RunSettings", "ControlLog", "CSV_COLUMNS"]
+__all__ = ["SimulationResult", "RunSettings", "ControlLog", "CSV_COLUMNS", "RESULT_ARCHIVE_SCHEMA"]
+
+#: The schema of :meth:`SimulationResult.to_npz`'s archive.
+RESULT_ARCHIVE_SCHEMA = "rrarm.result/1"
+#: The result's arrays an archive holds (each may be absent where the result has None).
+_ARRAYS = (
+    "t",
+    "q",
+    "qd",
+    "tau",
+    "p",
+    "pd",
+    "p_ref",
+    "pd_ref",
+    "pdd_ref",
+    "det_j",
+    "tau_demand",
+    "controller_state",
+    "integrals",
+)
+#: RunSettings' fields that are plain numbers or strings (the others are objects the loader rebuilds).
+_PLAIN_SETTINGS = (
+    "duration_s",
+    "output_rate_hz",
+    "singularity_threshold_m2",
+    "method",
+    "step_s",
+    "rtol",
+    "atol",
+    "max_step_s",
+    "function_evaluations",
+    "torque_limit_n_m",
+    "control_rate_hz",
+    "theory_integrals",
+    "plant_dynamics",
+)
 
 #: Columns of the time-series CSV, in order (SI units, radians).
 CSV_COLUMNS = (
@@ -43,9 +80,10 @@ CSV_COLUMNS = (
 )
 
 
-#: What may follow :data:`CSV_COLUMNS`: a controller's state (``alpha_hat``) and a run's contact columns
+#: What may follow :data:`CSV_COLUMNS`: a controller's state (``alpha_hat``, the admittance's ``xt``) and a
+#: run's contact columns
 #: (:attr:`rrarm.sim.contact.ContactLog.column_names`).
-_EXTRA_COLUMN = re.compile(r"\w+_hat|force_error_integral|hx|hy|(penetration|force_n|contact)_\d+")
+_EXTRA_COLUMN = re.compile(r"\w+_hat|force_error_integral|[xy]t|[xy]t_rate|hx|hy|(penetration|force_n|contact)_\d+")
 
 
 @dataclass(frozen=True)
@@ -286,6 +324,122 @@ class SimulationResult:
             )
         return {name: data[:, i] for i, name in enumerate(header)}
 
+    def to_npz(self, path) -> None:
+        """Write every array of the run, bit for bit, with its outcome and plain settings, as a NumPy archive.
+
+        What the CSV rounds or leaves out (the reference's acceleration, det J, the torque demanded before
+        saturation, the theory's integrals, the controller's grid, the contact events) is kept, so
+        :meth:`from_npz` gives back a run that verifies as this one did. The objects a run refers to (arm,
+        reference, controller, walls, noise) are not stored: the loader rebuilds them from the scenario.
+
+        Parameters
+        ----------
+        path : str or path-like
+            The file to write, conventionally ``result.npz``.
+        """
+        arrays = {name: getattr(self, name) for name in _ARRAYS if getattr(self, name) is not None}
+        if self.control is not None:
+            for f in dataclasses.fields(self.control):
+                value = getattr(self.control, f.name)
+                if value is not None:
+                    arrays[f"control_{f.name}"] = value
+        if self.contact is not None:
+            log = self.contact
+            for name in ("contact", "penetration", "normal_force", "exerted_force"):
+                arrays[f"contact_{name}"] = getattr(log, name)
+            arrays["contact_event_t"] = np.array([e.t for e in log.events], dtype=float)
+            arrays["contact_event_wall"] = np.array([e.wall for e in log.events], dtype=np.int64)
+            arrays["contact_event_onset"] = np.array([e.kind == "onset" for e in log.events], dtype=bool)
+        record = {
+            "schema": RESULT_ARCHIVE_SCHEMA,
+            "success": bool(self.success),
+            "status": self.status,
+            "message": self.message,
+            "controller_state_names": list(self.controller_state_names),
+            "settings": {name: getattr(self.settings, name) for name in _PLAIN_SETTINGS},
+        }
+        np.savez_compressed(path, record=np.array(json.dumps(record)), **arrays)
+
+    @staticmethod
+    def from_npz(path, *, arm, reference, controller, environment=None, noise=None) -> "SimulationResult":
+        """Read a run written by :meth:`to_npz`, joined again to the objects it refers to.
+
+        Parameters
+        ----------
+        path : str or path-like
+            A ``result.npz``.
+        arm : RRArm
+            The plant that was simulated (a scenario's ``plant``).
+        reference : callable
+            The reference that was tracked.
+        controller : callable
+            The control law as :func:`rrarm.simulate` was given it, rebuilt from the scenario; its declared
+            ``design``, ``policy`` and ``arm_hat`` complete the settings, as :func:`rrarm.simulate` records them.
+        environment : Environment, optional
+            The walls (a run with contact).
+        noise : MeasurementNoise, optional
+            The sensors' noise.
+
+        Returns
+        -------
+        SimulationResult
+
+        Raises
+        ------
+        ValueError
+            Not an archive of this schema, or one of a run with walls read without them.
+        """
+        from .contact import ContactEvent, ContactLog
+
+        with np.load(Path(path), allow_pickle=False) as archive:
+            arrays = {name: archive[name] for name in archive.files}
+        record = json.loads(str(arrays.pop("record")))
+        if record.get("schema") != RESULT_ARCHIVE_SCHEMA:
+            raise ValueError(
+                f"{path}: not a run archive of schema {RESULT_ARCHIVE_SCHEMA} (got {record.get('schema')!r})"
+            )
+        plain = dict(record["settings"])
+        if plain["torque_limit_n_m"] is not None:
+            plain["torque_limit_n_m"] = tuple(plain["torque_limit_n_m"])
+        settings = RunSettings(
+            **plain,
+            noise=noise,
+            design=getattr(controller, "design", None),
+            singularity_policy=getattr(controller, "policy", None),
+            model=getattr(controller, "arm_hat", None),
+        )
+        control = None
+        if "control_t" in arrays:
+            names = [f.name for f in dataclasses.fields(ControlLog)]
+            control = ControlLog(**{n: arrays.pop(f"control_{n}") for n in names if f"control_{n}" in arrays})
+        contact = None
+        if "contact_contact" in arrays:
+            if environment is None:
+                raise ValueError(f"{path}: the run had walls; give its environment to read it")
+            kinds = np.where(arrays.pop("contact_event_onset"), "onset", "loss")
+            events = tuple(
+                ContactEvent(float(t), int(w), str(k))
+                for t, w, k in zip(arrays.pop("contact_event_t"), arrays.pop("contact_event_wall"), kinds)
+            )
+            contact = ContactLog(
+                environment,
+                events,
+                *(arrays.pop(f"contact_{n}") for n in ("contact", "penetration", "normal_force", "exerted_force")),
+            )
+        return SimulationResult(
+            **{name: arrays.get(name) for name in _ARRAYS},
+            success=record["success"],
+            status=record["status"],
+            message=record["message"],
+            settings=settings,
+            control=control,
+            arm=arm,
+            reference=reference,
+            controller_state_names=tuple(record["controller_state_names"]),
+            contact=contact,
+            controller=controller,
+        )
+
 
 @dataclass(frozen=True, eq=False)
 class ControlLog:
@@ -348,6 +502,11 @@ class ControlLog:
         "ey",
     )
 
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """The CSV's columns: :attr:`CSV_COLUMNS`, then ``hx_measured``, ``hy_measured`` with walls."""
+        return self.CSV_COLUMNS + (() if self.h_measured is None else ("hx_measured", "hy_measured"))
+
     def to_csv(self, path) -> None:
         """Write the controller's grid as CSV with the header :attr:`CSV_COLUMNS` (then ``hx_measured``,
         ``hy_measured`` with walls).
@@ -369,10 +528,9 @@ class ControlLog:
             self.p_ref,
             self.e,
         ]
-        header = self.CSV_COLUMNS
         if self.h_measured is not None:  # a run with walls: the force sensor's reading too
-            parts, header = [*parts, self.h_measured], (*header, "hx_measured", "hy_measured")
-        _write_csv(path, header, np.column_stack(parts))
+            parts = [*parts, self.h_measured]
+        _write_csv(path, self.columns, np.column_stack(parts))
 
 
 def _write_csv(path, header, table: np.ndarray, *, rows_per_write: int = 4096) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from datetime import datetime, timezone
 
 from ..kinds.controllers import ENERGY_BALANCE_TOLERANCE, adaptive_checks
 from ..config.scenario import Scenario
@@ -10,7 +11,7 @@ from ..kinds.verdicts import judge
 from ..sim.result import SimulationResult
 from ..sim.simulate import simulate
 from ..analysis.adaptive import EnergyBalance
-from ..analysis.verdict import Verdict
+from ..analysis.verdict import RecordedVerdict, Verdict
 
 __all__ = [
     "ScenarioRun",
@@ -39,6 +40,13 @@ class ScenarioRun:
     energy : EnergyBalance or None
         The adaptive law's Lyapunov function V(t) and its dissipation along the run, for an adaptive controller
         whose plant lies in its regressor's span; None otherwise.
+    started, finished : datetime or None
+        When the run started and was judged (UTC), for its folder's provenance; None where unknown.
+    recorded : RecordedVerdict or None
+        A run read back from its folder (:func:`rrarm.load_run`): the verdict its ``metrics.json`` recorded,
+        beside ``verdict``, the run judged again by the code that read it.
+    provenance : dict or None
+        A run read back: its folder's ``provenance.json``.
     """
 
     scenario: Scenario
@@ -46,6 +54,10 @@ class ScenarioRun:
     result: SimulationResult
     verdict: Verdict
     energy: EnergyBalance | None = None
+    started: datetime | None = None
+    finished: datetime | None = None
+    recorded: RecordedVerdict | None = None
+    provenance: dict | None = None
 
     def _repr_html_(self) -> str:
         # Display hook for notebooks; the display layer is imported only when shown.
@@ -112,6 +124,7 @@ def run_scenario(scenario: Scenario) -> ScenarioRun:
     -------
     ScenarioRun
     """
+    started = datetime.now(timezone.utc)
     controller = build_controller(scenario)
     settings = scenario.simulation
     options = settings.options()
@@ -129,4 +142,12 @@ def run_scenario(scenario: Scenario) -> ScenarioRun:
         **options,
     )
     verdict, energy = judge_run(scenario, controller, result)
-    return ScenarioRun(scenario=scenario, controller=controller, result=result, verdict=verdict, energy=energy)
+    return ScenarioRun(
+        scenario=scenario,
+        controller=controller,
+        result=result,
+        verdict=verdict,
+        energy=energy,
+        started=started,
+        finished=datetime.now(timezone.utc),
+    )

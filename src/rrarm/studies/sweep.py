@@ -52,6 +52,7 @@ import dataclasses
 import itertools
 import math
 from dataclasses import dataclass, field
+from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
@@ -477,20 +478,52 @@ def _run_chunk(base: Scenario, params: dict, step: float, identify: IdentifySett
     return metrics, batch.error_norm, batch.t
 
 
+#: The error envelope's quantiles: column name -> percentile of |e| over the runs at each sample.
+ENVELOPE_QUANTILES = {"p05_m": 5, "p25_m": 25, "median_m": 50, "p75_m": 75, "p95_m": 95}
+
+
 @dataclass(frozen=True, eq=False)
 class SweepResult:
-    """Every run's varied parameters and metrics, and the error norms over time."""
+    """Every run's varied parameters and metrics, and the error norms over time.
+
+    Attributes
+    ----------
+    sweep : Sweep
+    parameters : dict of str to ndarray, shape (N,)
+    metrics : dict of str to ndarray, shape (N,)
+    t : ndarray, shape (K,)
+        The samples of ``error_norm`` [s].
+    error_norm : ndarray, shape (N, K)
+        |e| of each run at each sample [m]; NaN after a run stopped.
+    started, finished : datetime or None
+        When the runs started and finished (UTC), for the folder's provenance.
+    """
 
     sweep: Sweep
     parameters: dict
     metrics: dict
     t: np.ndarray
     error_norm: np.ndarray
+    started: datetime | None = None
+    finished: datetime | None = None
+
+    def error_envelope(self) -> dict[str, np.ndarray]:
+        """The error norm's quantiles over the runs at each sample: what the envelope figure draws.
+
+        Returns
+        -------
+        dict of str to ndarray, shape (K,)
+            ``t_s``, then :data:`ENVELOPE_QUANTILES` (|e| [m], floored at 1e-16 for a log axis; the runs that
+            stopped leave the quantiles of those still running).
+        """
+        errors = np.maximum(self.error_norm, 1e-16)
+        bands = np.nanpercentile(errors, list(ENVELOPE_QUANTILES.values()), axis=0)
+        return {"t_s": np.asarray(self.t, dtype=float), **dict(zip(ENVELOPE_QUANTILES, bands))}
 
     @property
     def kernel(self) -> str:
-        """The compiled kernel its runs take ("vectorized" or "rows", :func:`rrarm.studies.batch_runs.batch_kernel`)."""
-        return batch_kernel(self.base)
+        """The path its runs took: "vectorized", "rows" or "reference" (:attr:`Sweep.kernel`)."""
+        return self.sweep.kernel
 
     @property
     def n_runs(self) -> int:
@@ -528,6 +561,13 @@ class SweepResult:
             "runs": self.n_runs,
             "succeeded": int(np.sum(self.metrics["success"])),
             "parameters": list(self.parameters),
+            # Read with the data dictionary (runs.columns.json): model_m1 = 0.2 is a model 20 % heavy, not 0.2 kg.
+            "relative_error_parameters": [k for k in self.parameters if k.startswith(("model_", "plant_"))],
+            "base": self.sweep.base.name,
+            "base_source": self.sweep.base.source,
+            "step_s": self.sweep.step if self.kernel != "reference" else None,
+            "seed": self.sweep.seed if self.sweep.kind == "monte_carlo" else None,
+            "provenance": "provenance.json",
         }
         if "verdict" in self.metrics:  # a reference-path sweep: how many runs each verdict
             labels = [str(v) for v in self.metrics["verdict"]]
@@ -605,10 +645,12 @@ def run_sweep(sweep: Sweep, *, progress=None, client=None, workers: int = 1) -> 
     -------
     SweepResult
     """
+    started = datetime.now(timezone.utc)
     params = sweep_parameters(sweep)
     n = len(next(iter(params.values())))
     if runs_on_reference_path(sweep.base):
-        return _run_on_reference_path(sweep, params, progress=progress, client=client, workers=workers)
+        result = _run_on_reference_path(sweep, params, progress=progress, client=client, workers=workers)
+        return dataclasses.replace(result, started=started, finished=datetime.now(timezone.utc))
     bounds = [(a, min(a + sweep.chunk_size, n)) for a in range(0, n, sweep.chunk_size)]
     chunks = [{k: v[a:b] for k, v in params.items()} for a, b in bounds]
     outcomes = []
@@ -634,7 +676,15 @@ def run_sweep(sweep: Sweep, *, progress=None, client=None, workers: int = 1) -> 
         outcomes = results
     metrics = {k: np.concatenate([o[0][k] for o in outcomes]) for k in outcomes[0][0]}
     errors = np.concatenate([o[1] for o in outcomes])
-    return SweepResult(sweep=sweep, parameters=params, metrics=metrics, t=outcomes[0][2], error_norm=errors)
+    return SweepResult(
+        sweep=sweep,
+        parameters=params,
+        metrics=metrics,
+        t=outcomes[0][2],
+        error_norm=errors,
+        started=started,
+        finished=datetime.now(timezone.utc),
+    )
 
 
 def _run_on_reference_path(sweep: Sweep, params: dict, *, progress, client, workers) -> SweepResult:

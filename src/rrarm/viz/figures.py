@@ -564,8 +564,8 @@ def plot_sweep_heatmap(result, metric: str = "settling_time_s", *, ax=None):
 def plot_sweep_envelope(result, *, ax=None):
     """Error-norm envelope of a Monte Carlo sweep: median and 5-95 % and 25-75 % bands over time."""
     fig, ax = _axes(ax, size=(7.4, 4.4))
-    errors = np.maximum(result.error_norm, 1e-16)
-    bands = np.nanpercentile(errors, [5, 25, 50, 75, 95], axis=0)
+    envelope = result.error_envelope()  # what the sweep's error_envelope.csv holds
+    bands = [envelope[name] for name in ("p05_m", "p25_m", "median_m", "p75_m", "p95_m")]
     ax.fill_between(result.t, bands[0], bands[4], color="tab:blue", alpha=0.2, label="5-95 %")
     ax.fill_between(result.t, bands[1], bands[3], color="tab:blue", alpha=0.4, label="25-75 %")
     ax.semilogy(result.t, bands[2], color="tab:blue", linewidth=1.8, label="median")
