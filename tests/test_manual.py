@@ -86,3 +86,15 @@ def test_every_page_is_in_the_table_of_contents():
                  DOCS / "checks.md", DOCS / "exercise.md"]:  # fmt: skip
         entry = page.relative_to(DOCS).with_suffix("").as_posix()
         assert f"\n{entry}\n" in index, f"{entry} is not in docs/index.md's table of contents"
+
+
+def test_every_guide_opens_with_how_do_i_recipes_whose_files_exist():
+    repo = DOCS.parent
+    for guide in sorted((DOCS / "guides").glob("*.md")):
+        text = guide.read_text()
+        first = re.search(r"^## .*$", text, flags=re.M)
+        assert first is not None and first.group(0).startswith("## How do I"), f"{guide.name} opens with {first}"
+        # Every shipped file a guide names is in the repository (a recipe that cannot be typed is worse than none).
+        named = set(re.findall(r"\b((?:scenarios|benchmarks)/[\w/.-]+\.(?:toml|py))", text))
+        for path in named - {"scenarios/studies/NAME.toml"}:  # a placeholder, not a file
+            assert (repo / path).is_file(), f"{guide.name} names {path}, which is not in the repository"

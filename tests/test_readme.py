@@ -4,6 +4,8 @@ import re
 import tomllib
 from pathlib import Path
 
+import pytest
+
 import rrarm
 
 REPO = Path(__file__).resolve().parents[1]
@@ -39,11 +41,27 @@ def test_the_readme_example_runs(capsys, monkeypatch):
 
 def test_the_library_guide_example_runs(capsys):
     guide = (REPO / "docs" / "guides" / "library.md").read_text()
-    (code,) = blocks(guide, "python")
+    code = blocks(guide, "python")[0]  # the first recipe; the slow tier runs them all
     exec(compile(code, "docs/guides/library.md", "exec"), {})
     out = capsys.readouterr().out.splitlines()
     assert out[0] == "True reached t = 10 s"
     assert out[1].startswith("PASS ")
+
+
+@pytest.mark.slow
+def test_every_recipe_of_the_library_guide_runs_and_says_what_the_page_says(capsys, tmp_path, monkeypatch):
+    # From a folder holding the checkout's scenarios, as from its top: the recipes write under out/.
+    (tmp_path / "scenarios").symlink_to(REPO / "scenarios")
+    monkeypatch.chdir(tmp_path)
+    guide = (REPO / "docs" / "guides" / "library.md").read_text()
+    namespace = {}
+    for k, code in enumerate(blocks(guide, "python")):
+        exec(compile(code, f"docs/guides/library.md, recipe {k + 1}", "exec"), namespace)
+    out = capsys.readouterr().out
+    assert "PASS []" in out  # a run loaded back: the same verdict, no difference check by check
+    assert "sliding mode: PASS" in out and "matches_forced_error_dynamics PASS" in out
+    assert "PASS 10.000 N at the end" in out
+    assert "1 (relative: 0.2 = 20 % more than nominal) |" in out
 
 
 def test_the_scenario_guide_block_is_the_vertical_exercise():
