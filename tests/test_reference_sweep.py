@@ -67,6 +67,10 @@ def test_a_sweep_with_walls_runs_each_point_on_the_reference_path(stability):
     path, out, rows, stdout = stability
     assert "each on the reference path" in stdout and "in 2 processes" in stdout
     assert {p.name for p in out.iterdir()} >= {"runs.csv", "summary.json", "force_loop_stability.png"}
+    # Every column has its meaning, each check's figure its check's unit (none read off a name alone).
+    columns = {c["name"]: c for c in json.loads((out / "runs.columns.json").read_text())["columns"]}
+    assert list(columns) == list(rows[0]) and not [c for c in columns.values() if c.get("described_by_suffix")]
+    assert columns["check_final_error"]["unit"] == "m" and columns["wall_stiffness"]["unit"] == "N/m"
     summary = json.loads((out / "summary.json").read_text())
     assert summary["path"] == "reference" and summary["runs"] == 4
     # The Routh-Hurwitz limit k_D / (m_d k): 0.012 on the soft wall, 0.0012 on the stiff one.
@@ -146,5 +150,6 @@ def test_run_point_varies_the_plant_and_keeps_the_model(tmp_path):
     varied = scenario_at(base, {"plant_m2": 0.2, "wall_damping": 30.0})
     assert varied.plant.m2 == pytest.approx(1.2 * base.plant.m2) and varied.arm_hat.m2 == base.arm_hat.m2
     assert varied.environment.walls[0].damping == 30.0 and base.environment.walls[0].damping == 0.0
-    metrics, error = run_point(base, {"ki": 1e-3})
+    metrics, error, units = run_point(base, {"ki": 1e-3})
     assert metrics["verdict"] in ("PASS", "FAIL") and error.shape == (round(base.simulation.duration * 1000) + 1,)
+    assert {f"check_{name}" for name in units} <= set(metrics) and units["completed"] == "s"

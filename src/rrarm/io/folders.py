@@ -350,7 +350,7 @@ def write_sweep(result, out_dir) -> list[Path]:
             writer = csv.writer(f)
             writer.writerow(header)
             writer.writerows([[repr(v) if isinstance(v, float) else v for v in row] for row in rows])
-        names.append(write_columns(tmp, "runs.csv", header))
+        names.append(write_columns(tmp, "runs.csv", header, check_units=result.check_units))
         write_provenance(tmp, sweep_provenance(result))
         names.append(PROVENANCE_FILE)
         if _draws_envelope(result):  # its quantile curves as data, beside the figure that draws them

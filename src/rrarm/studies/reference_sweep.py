@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -31,6 +32,7 @@ __all__ = [
     "runs_on_reference_path",
     "scenario_at",
     "run_point",
+    "PointOutcome",
     "run_points",
     "reference_seconds",
     "MAX_REFERENCE_RUNS",
@@ -131,7 +133,15 @@ def _scalars(prefix: str, mapping: dict) -> dict:
     }
 
 
-def run_point(base: Scenario, values: dict) -> tuple[dict, np.ndarray]:
+class PointOutcome(NamedTuple):
+    """One run of a reference-path sweep: its table row, its |e| samples, and the unit of each check it made."""
+
+    metrics: dict
+    error_norm: np.ndarray
+    check_units: dict
+
+
+def run_point(base: Scenario, values: dict) -> PointOutcome:
     """One run of a reference-path sweep: ``rrarm run``'s run of the varied scenario, and its |e| samples.
 
     Parameters
@@ -141,13 +151,14 @@ def run_point(base: Scenario, values: dict) -> tuple[dict, np.ndarray]:
 
     Returns
     -------
-    metrics : dict
-        ``success``, ``status``, ``verdict``; ``check_<name>`` (NaN where not evaluated) for every check;
+    PointOutcome
+        Its ``metrics`` (a dict), ``error_norm`` and ``check_units`` (each check's name to its unit).
+
+    The metrics: ``success``, ``status``, ``verdict``; ``check_<name>`` (NaN where not evaluated) for every check;
         ``peak_normal_force_n``, ``final_normal_force_n``, ``peak_torque_n_m``, ``late_contact_losses`` (losses in
         the run's second half: a limit cycle); a force law's ``force_error_growth_rate_1_s``
-        (:func:`rrarm.analysis.interaction.force_error_growth_rate`); ``design_<name>`` of the law on the wall.
-    error_norm : ndarray, shape (N,)
-        |e| at the base's samples, NaN after an early stop.
+    (:func:`rrarm.analysis.interaction.force_error_growth_rate`); ``design_<name>`` of the law on the wall. The
+    error norm: |e| at the base's samples, shape (N,), NaN after an early stop.
     """
     from .experiment import run_scenario
 
@@ -170,7 +181,7 @@ def run_point(base: Scenario, values: dict) -> tuple[dict, np.ndarray]:
     n = round(base.simulation.duration * base.simulation.output_rate) + 1
     error = np.full(n, math.nan)
     error[: min(n, result.t.size)] = result.error_norm[:n]
-    return metrics, error
+    return PointOutcome(metrics, error, {check.name: check.unit for check in run.verdict.checks})
 
 
 def run_points(base: Scenario, points: list[dict], *, progress=None, client=None, workers: int = 1):
@@ -189,7 +200,7 @@ def run_points(base: Scenario, points: list[dict], *, progress=None, client=None
 
     Returns
     -------
-    list of (dict, ndarray)
+    list of PointOutcome
         :func:`run_point`'s outcomes, in the order of ``points``.
     """
     return run_each(_run_values, points, workers=workers, client=client, progress=progress, base=base)

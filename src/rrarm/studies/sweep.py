@@ -497,6 +497,8 @@ class SweepResult:
         |e| of each run at each sample [m]; NaN after a run stopped.
     started, finished : datetime or None
         When the runs started and finished (UTC), for the folder's provenance.
+    check_units : dict
+        A base with walls: each check's unit (its ``check_<name>`` column's), for the data dictionary.
     """
 
     sweep: Sweep
@@ -506,6 +508,7 @@ class SweepResult:
     error_norm: np.ndarray
     started: datetime | None = None
     finished: datetime | None = None
+    check_units: dict = field(default_factory=dict)
 
     def error_envelope(self) -> dict[str, np.ndarray]:
         """The error norm's quantiles over the runs at each sample: what the envelope figure draws.
@@ -690,13 +693,18 @@ def run_sweep(sweep: Sweep, *, progress=None, client=None, workers: int = 1) -> 
 def _run_on_reference_path(sweep: Sweep, params: dict, *, progress, client, workers) -> SweepResult:
     """A base with walls: each run as ``rrarm run`` runs its scenario (:mod:`rrarm.studies.reference_sweep`)."""
     outcomes = run_points(sweep.base, _points(params), progress=progress, client=client, workers=workers)
-    names = list(dict.fromkeys(name for metrics, _ in outcomes for name in metrics))
+    names = list(dict.fromkeys(name for o in outcomes for name in o.metrics))
     metrics = {}
     for name in names:
-        values = [m.get(name, math.nan) for m, _ in outcomes]
+        values = [o.metrics.get(name, math.nan) for o in outcomes]
         metrics[name] = np.asarray(values, dtype=object if name in ("status", "verdict") else None)
     base = sweep.base.simulation
-    t = np.arange(outcomes[0][1].size) / base.output_rate
+    t = np.arange(outcomes[0].error_norm.size) / base.output_rate
     return SweepResult(
-        sweep=sweep, parameters=params, metrics=metrics, t=t, error_norm=np.stack([e for _, e in outcomes])
+        sweep=sweep,
+        parameters=params,
+        metrics=metrics,
+        t=t,
+        error_norm=np.stack([o.error_norm for o in outcomes]),
+        check_units={name: unit for o in outcomes for name, unit in o.check_units.items()},
     )
