@@ -181,6 +181,11 @@ def test_compare_writes_figures_and_tables_and_shows_the_lesson(tmp_path):
         assert {"report.html", "metrics.json", "timeseries.csv", "tracking_error.png"} <= {
             p.name for p in (out / variant).iterdir()}
         assert not (out / variant / "animation.mp4").exists()
+    # A variant's folder loads back as its run: the variant's scenario, the verdict it recorded.
+    heavy = rrarm.load_run(out / "masses+20%")
+    assert heavy.scenario.name == "masses+20%" and heavy.recorded.differences(heavy.verdict) == []
+    provenance = json.loads((out / "provenance.json").read_text())
+    assert provenance["folder"] == "compare" and provenance["inputs"][0]["path"].endswith("mass_error.toml")
     rows = (out / "metrics.csv").read_text().splitlines()
     assert len(rows) == 4 and rows[0].startswith("name,controller,verdict")
     runs = json.loads((out / "runs.json").read_text())

@@ -289,8 +289,35 @@ def render_report(run, folder, *, command: str = "", versions: dict | None = Non
 <h2 id="provenance">Software and command</h2>
 {_table(versions_rows, ["package", "version"])}
 <pre>{_e(command)}</pre>
+{_provenance_table(folder)}
 </body></html>
 """
+
+
+def _provenance_table(folder: Path) -> str:
+    """Where the run came from, as the folder's provenance.json records it ("" for a folder without one)."""
+    import json
+
+    path = folder / "provenance.json"
+    if not path.is_file():
+        return ""
+    record = json.loads(path.read_text(encoding="utf-8"))
+    source = record["software"].get("rrarm_source")
+    machine = record["machine"]
+    rows = [
+        [
+            "rrarm source",
+            "an installed copy" if source is None else source["commit"] + (" (modified)" if source["modified"] else ""),
+        ],
+        ["machine", f"{machine['cpu']}, {machine['usable_cores']} of {machine['cores']} cores, {machine['platform']}"],
+        ["ran", f"{record['started']} to {record['finished']}"],
+        *(
+            [f"input: {i['role']}", f"{i.get('path')} (SHA-256 {i.get('sha256', '?')[:16]}...)"]
+            for i in record["inputs"]
+        ),
+        *([f"seed: {k}", str(v)] for k, v in record["seeds"].items()),
+    ]
+    return _table([[_e(a), _e(b)] for a, b in rows], ["provenance.json", ""])
 
 
 def render_index(entries, *, title: str = "rrarm demo: the exercise, both cases") -> str:
