@@ -168,6 +168,16 @@ def _grade_one(submission: Submission, config: GradingConfig) -> GradeReport:
         return grade_submission(submission.path, config)
     except SubmissionError as exc:
         return unread_report(str(submission.path), config.seed, config, str(exc))
+    except Exception as exc:  # noqa: BLE001 - a bug of the grader's on one submission costs that row, not the class
+        text = str(exc).strip().splitlines()
+        why = f"{type(exc).__name__}: {text[0]}" if text else type(exc).__name__
+        return unread_report(
+            str(submission.path),
+            config.seed,
+            config,
+            f"not graded: the grader failed on this submission (a bug in rrarm, not your work: {why}); "
+            "the teacher can report it",
+        )
 
 
 def grade_class(

@@ -635,12 +635,27 @@ def _grade_controller(sandbox, source, states, rng, config, replaced=()) -> list
         )
     name = "control_torque: values"
     # With the student's own failed parts in it, the law's terms (rrarm's) cannot explain the deviation: no pattern.
-    own = _controller_values_test(sandbox, cases, points[name], tol, pattern=not replaced)
+    try:
+        own = _controller_values_test(sandbox, cases, points[name], tol, pattern=not replaced)
+    except SandboxError as exc:
+        if not replaced:  # the controller's own crash or hang: its values test, the closed loops still run
+            own = GradeTest(name, "control_torque", 0.0, points[name], f"control_torque: {exc}")
+        else:  # it crashed in a part already charged: graded with rrarm's parts, as for an exception
+            own = GradeTest(name, "control_torque", 0.0, points[name], str(exc))
+        sandbox.close()
+        sandbox = None
     substituted = list(replaced) if not own.passed else []
     values = own
     if substituted:
-        sandbox.substitute(_reference_source(), substituted)
-        ours = _controller_values_test(sandbox, cases, points[name], tol)
+        # A child that crashed is replaced by a fresh one (closed here: the caller's is the one that crashed).
+        fresh = Sandbox(source, config.limits, config.forbidden_imports) if sandbox is None else None
+        try:
+            box = fresh or sandbox
+            box.substitute(_reference_source(), substituted)
+            ours = _controller_values_test(box, cases, points[name], tol)
+        finally:
+            if fresh is not None:
+                fresh.close()
         values = dataclasses.replace(
             ours,
             output=f"{_with_ours(substituted)}: {ours.output.rstrip('.')}. With your own "

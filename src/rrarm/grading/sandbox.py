@@ -40,7 +40,7 @@ from pathlib import Path
 
 from .child import STATE_FRAME, TORQUE_FRAME
 
-__all__ = ["Limits", "Sandbox", "SandboxError", "LoadError", "ClosedLoopChannel"]
+__all__ = ["Limits", "Sandbox", "SandboxError", "LoadError", "ProtocolError", "ClosedLoopChannel", "checked_answer"]
 
 _CHILD = Path(__file__).with_name("child.py")
 
@@ -81,6 +81,74 @@ class SandboxError(Exception):
 
 class LoadError(SandboxError):
     """The submission's file itself could not be loaded (it raised, exited, hung or broke a limit at import)."""
+
+
+class ProtocolError(SandboxError):
+    """The child sent something that is not the grader's answer (code of the submission wrote on the channel)."""
+
+
+#: Longest string the grader keeps of anything the child says (an error message, a repr, a name).
+_MAX_TEXT = 2000
+#: Most names a loaded file may report, and most notebook cells it may list.
+_MAX_ITEMS = 10_000
+
+
+def _unreadable(doing: str, why: str) -> ProtocolError:
+    return ProtocolError(
+        f"the grader could not read your answers while {doing}: {why} (does your code write on file descriptors "
+        "it did not open?)"
+    )
+
+
+def _text(value, doing: str, what: str) -> str:
+    if not isinstance(value, str):
+        raise _unreadable(doing, f"{what} is not text")
+    return value[:_MAX_TEXT]
+
+
+def _numbers(value, depth: int = 0) -> bool:
+    """Whether ``value`` is a number or a nested list of them (at most 3 deep), JSON's way."""
+    if isinstance(value, bool):
+        return False
+    if isinstance(value, (int, float)):
+        return True
+    return isinstance(value, list) and depth < 3 and len(value) <= 64 and all(_numbers(v, depth + 1) for v in value)
+
+
+def checked_answer(answer, doing: str) -> dict:
+    """One answer from the child, validated field by field; raises ProtocolError for anything else.
+
+    Parameters
+    ----------
+    answer : object
+        As decoded from the child's JSON.
+    doing : str
+        What the grader was asking, for the message.
+
+    Returns
+    -------
+    dict
+        Exactly one of: ``value`` (numbers) with ``shape``; ``error`` (text, ``refused`` a flag); ``not_numeric``
+        with ``repr``; ``not_finite`` with ``shape``.
+    """
+    if not isinstance(answer, dict):
+        raise _unreadable(doing, "an answer is not a record")
+    if "value" in answer:
+        shape = answer.get("shape", [])
+        if not _numbers(answer["value"]) or not (isinstance(shape, list) and all(type(n) is int for n in shape)):
+            raise _unreadable(doing, "a value is not an array of numbers")
+        return {"value": answer["value"], "shape": shape}
+    if "error" in answer:
+        return {"error": _text(answer["error"], doing, "an error"), "refused": answer.get("refused") is True}
+    if "not_numeric" in answer:
+        return {
+            "not_numeric": _text(answer["not_numeric"], doing, "a type"),
+            "repr": _text(answer.get("repr", ""), doing, "a repr"),
+        }
+    if "not_finite" in answer:
+        values = answer["not_finite"]
+        return {"not_finite": values if values is None or _numbers(values) else None, "shape": answer.get("shape")}
+    raise _unreadable(doing, "an answer says neither a value nor what went wrong")
 
 
 class Sandbox:
@@ -125,6 +193,15 @@ class Sandbox:
             resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
 
         self._closed = False
+        self._process = None
+        try:
+            self._start(source, limits, forbidden, cwd, env, limit_child, to_child_r, from_child_w)
+        except BaseException:
+            self.close()  # whatever went wrong, nothing is left running or in the temporary folder
+            raise
+
+    def _start(self, source, limits, forbidden, cwd, env, limit_child, to_child_r, from_child_w) -> None:
+        """Start the child and load the submission in it; raises LoadError, SandboxError."""
         self._process = subprocess.Popen(
             [sys.executable, "-I", str(_CHILD), str(to_child_r), str(from_child_w)],
             cwd=cwd,
@@ -141,24 +218,36 @@ class Sandbox:
         self._buffer = b""
         code = {"source": source} if isinstance(source, str) else {"cells": [list(c) for c in source]}
         self._send({**code, "forbidden": list(forbidden)})
+        doing = "loading your file"
         try:
-            reply = self._receive("loading your file")
+            reply = self._receive(doing)
+            if reply.get("loaded") not in (True, False):
+                raise _unreadable(doing, "the first reply is not the one that says whether your file loaded")
+            if reply["loaded"] is False:
+                error = _text(reply.get("error"), doing, "the error")
+                if "File too large" in error:
+                    error = f"it printed more than {limits.output_kb} KiB"
+                elif "MemoryError" in error:
+                    error = f"it ran out of memory (the limit is {limits.memory_mb} MiB)"
+                raise LoadError(f"your file could not be loaded: {error}")
+            names, skipped, unconfined = reply.get("names"), reply.get("skipped_cells", []), reply.get("unconfined", [])
+            if not (isinstance(names, list) and len(names) <= _MAX_ITEMS and all(isinstance(n, str) for n in names)):
+                raise _unreadable(doing, "the names of your functions are not a list of names")
+            if not (isinstance(skipped, list) and len(skipped) <= _MAX_ITEMS and all(_is_cell(c) for c in skipped)):
+                raise _unreadable(doing, "the skipped cells are not a list of cells")
+            if not (isinstance(unconfined, list) and all(isinstance(u, str) for u in unconfined)):
+                raise _unreadable(doing, "the sandbox's state is not a list of lines")
+        except LoadError:
+            raise
         except SandboxError as exc:
-            self.close()
             raise LoadError(str(exc)) from None
-        if not reply.get("loaded"):
-            self.close()
-            error = str(reply.get("error"))
-            if "File too large" in error:
-                error = f"it printed more than {limits.output_kb} KiB"
-            elif "MemoryError" in error:
-                error = f"it ran out of memory (the limit is {limits.memory_mb} MiB)"
-            raise LoadError(f"your file could not be loaded: {error}")
-        self.names = set(reply["names"])
+        self.names = set(names)
         #: The notebook cells that raised and were skipped: dicts of cell (number), first_line, error.
-        self.skipped_cells = reply.get("skipped_cells", [])
+        self.skipped_cells = [
+            {"cell": c["cell"], "first_line": c["first_line"][:80], "error": c["error"][:300]} for c in skipped
+        ]
         #: What the kernel could not confine (no Landlock, no seccomp), one line each; empty when all held.
-        self.unconfined = reply.get("unconfined", [])
+        self.unconfined = [u[:300] for u in unconfined]
 
     def _send(self, message: dict) -> None:
         self._send_bytes((json.dumps(message) + "\n").encode())
@@ -190,9 +279,21 @@ class Sandbox:
                 raise SandboxError(self._death(doing))
 
     def _receive(self, doing: str) -> dict:
+        """The child's next JSON line, a dict; raises SandboxError (ProtocolError for what is not JSON)."""
         self._fill(lambda buffer: b"\n" in buffer, doing)
         line, self._buffer = self._buffer.split(b"\n", 1)
-        return json.loads(line)
+        try:
+            message = json.loads(line)
+        except ValueError:  # JSONDecodeError and UnicodeDecodeError: not the grader's child speaking
+            self.close()
+            raise _unreadable(doing, "the channel carried something that is not the grader's reply") from None
+        if not isinstance(message, dict):
+            self.close()
+            raise _unreadable(doing, "the reply is not a record")
+        if self._buffer:  # one reply per request: more on the channel than was asked for
+            self.close()
+            raise _unreadable(doing, "more than one reply came")
+        return message
 
     def _receive_bytes(self, size: int, doing: str) -> bytes:
         self._fill(lambda buffer: len(buffer) >= size, doing)
@@ -243,7 +344,16 @@ class Sandbox:
         if reference is not None:
             message["reference"] = reference
         self._send(message)
-        return self._receive(f"running {function}")["answers"]
+        doing = f"running {function}"
+        answers = self._receive(doing).get("answers")
+        if not isinstance(answers, list) or len(answers) != len(calls):
+            self.close()
+            raise _unreadable(doing, f"{len(calls)} answers were asked for, the reply is not that")
+        try:
+            return [checked_answer(a, doing) for a in answers]
+        except ProtocolError:
+            self.close()
+            raise
 
     def substitute(self, source: str, parts) -> None:
         """Run ``source`` (a model of the submission's functions) in the child and rebind ``parts`` to it.
@@ -254,7 +364,10 @@ class Sandbox:
             The child died or hung.
         """
         self._send({"substitute": {"source": source, "parts": list(parts)}})
-        self._receive("taking the grader's model in place of your " + ", ".join(parts))
+        doing = "taking the grader's model in place of your " + ", ".join(parts)
+        if self._receive(doing).get("substituted") != list(parts):
+            self.close()
+            raise _unreadable(doing, "the reply is not the substitution's")
         self.names |= set(parts)
 
     def closed_loop(self, params: dict, reference: dict, kp, kd) -> "ClosedLoopChannel":
@@ -287,7 +400,7 @@ class Sandbox:
         if self._closed:
             return
         self._closed = True
-        if self._process.poll() is None:
+        if self._process is not None and self._process.poll() is None:
             try:
                 os.killpg(self._process.pid, signal.SIGKILL)
             except (ProcessLookupError, PermissionError):
@@ -323,12 +436,33 @@ class ClosedLoopChannel:
 
     def __call__(self, t: float, q, qd) -> dict:
         box = self._sandbox
+        doing = "running control_torque"
         box._send_bytes(STATE_FRAME.pack(float(t), float(q[0]), float(q[1]), float(qd[0]), float(qd[1])))
-        status, length, u1, u2 = TORQUE_FRAME.unpack(box._receive_bytes(TORQUE_FRAME.size, "running control_torque"))
+        status, length, u1, u2 = TORQUE_FRAME.unpack(box._receive_bytes(TORQUE_FRAME.size, doing))
         if status == 0:
             return {"value": [u1, u2]}
-        return json.loads(box._receive_bytes(length, "running control_torque"))
+        if status != 1 or length > 1 << 20:
+            box.close()
+            raise _unreadable(doing, "a frame of the closed loop is not the grader's")
+        try:
+            return checked_answer(json.loads(box._receive_bytes(length, doing)), doing)
+        except ValueError:
+            box.close()
+            raise _unreadable(doing, "a frame of the closed loop is not the grader's") from None
+        except ProtocolError:
+            box.close()
+            raise
 
     def end(self) -> None:
         """Leave the binary loop: the child reads JSON requests again."""
         self._sandbox._send_bytes(STATE_FRAME.pack(math.nan, 0.0, 0.0, 0.0, 0.0))
+
+
+def _is_cell(cell) -> bool:
+    """Whether a skipped cell's record is one: its number, its first line and its error."""
+    return (
+        isinstance(cell, dict)
+        and type(cell.get("cell")) is int
+        and isinstance(cell.get("first_line"), str)
+        and isinstance(cell.get("error"), str)
+    )

@@ -1,0 +1,113 @@
+"""A hostile class: one crasher costs one row, and a crash or a hang in one part costs that part alone.
+
+Everything the child process says is untrusted data. A submission that writes on the grader's own channel
+(its descriptor is in the child's argv), forges a reply or answers garbage is that submission's row, told in
+words; the class run still writes its gradebook with every other student's grade; nothing is left in the
+temporary folder. A part that crashes the child (a segfault) or hangs is charged to that part, and the
+controller after it is graded with rrarm's part in its place, exactly as for a Python exception.
+"""
+
+import dataclasses
+import glob
+import os
+import tempfile
+from pathlib import Path
+
+import pytest
+from helpers import rrarm_cli
+
+from rrarm.grading.config import GradingConfig
+from rrarm.grading.grade import grade_submission
+from rrarm.grading.sandbox import Limits
+
+CORRECT = Path(__file__).parent / "grading" / "correct.py"
+SOURCE = CORRECT.read_text()
+QUICK = GradingConfig(seed=7, arms=2, states=4, cases=(), limits=Limits(cpu_seconds=5, wall_seconds=2, memory_mb=768))
+BODY = '''    a, b, d = _lumped(params)
+    c2 = np.cos(q[1])
+    return np.array([[a + 2 * b * c2, d + b * c2], [d + b * c2, d]])'''
+#: Writes on the grader's reply channel, whose descriptor the child received as its second argument.
+FORGE = "import os as _os, sys as _sys\n_os.write(int(_sys.argv[2]), {payload!r})\n"
+
+
+@pytest.fixture(autouse=True)
+def own_temporary_folder(tmp_path, monkeypatch):
+    """Each test's sandboxes make their files in a folder of its own, so what is left there is its own."""
+    folder = tmp_path / "tmp"
+    folder.mkdir()
+    monkeypatch.setenv("TMPDIR", str(folder))  # for worker processes
+    monkeypatch.setattr(tempfile, "tempdir", str(folder))
+    return folder
+
+
+def _leftovers() -> set:
+    return set(glob.glob(os.path.join(tempfile.gettempdir(), "rrarm-grade-*")))
+
+
+def _tests(report) -> dict:
+    return {t.name: t for t in report.tests}
+
+
+def test_a_forged_reply_at_load_costs_that_student_and_the_class_keeps_every_other_grade(tmp_path):
+    before = _leftovers()
+    (tmp_path / "alice").mkdir()
+    (tmp_path / "alice" / "submission.py").write_text(SOURCE)
+    (tmp_path / "mallory").mkdir()
+    (tmp_path / "mallory" / "submission.py").write_text(FORGE.format(payload=b'{"answers": []}\n') + SOURCE)
+    (tmp_path / "eve").mkdir()
+    (tmp_path / "eve" / "submission.py").write_text(FORGE.format(payload=b"\xff\xfe not json\n") + SOURCE)
+    (tmp_path / "grading.toml").write_text('seed = 7\narms = 2\nstates = 4\ncases = ["horizontal"]\n')
+    out = tmp_path / "grades"
+    result = rrarm_cli("grade", tmp_path / "alice", tmp_path / "mallory", tmp_path / "eve", "--out", out,
+                       "--config", tmp_path / "grading.toml")  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert "Traceback" not in result.stdout + result.stderr
+    rows = {line.split(",")[0]: line.split(",")[1] for line in (out / "gradebook.csv").read_text().splitlines()[1:]}
+    assert float(rows["alice-submission"]) == 46.0  # full marks with one closed loop (cases = ["horizontal"])
+    assert float(rows["mallory-submission"]) == 0.0 and float(rows["eve-submission"]) == 0.0
+    feedback = (out / "mallory-submission" / "feedback.md").read_text()
+    assert "could not read your answers" in feedback and "rrarm/" not in feedback  # no grader internals
+    assert _leftovers() == before == set()
+
+
+@pytest.mark.parametrize(
+    "payload, words",
+    [
+        (b'{"answers": []}\n', "could not read your answers while running mass_matrix"),
+        (b"garbage\n", "could not read your answers while running mass_matrix"),
+        (b'{"answers": [{"value": "B"}]}\n', "could not read your answers while running mass_matrix"),
+    ],
+    ids=["forged reply", "garbage", "forged value"],
+)
+def test_a_part_that_writes_on_the_grader_channel_costs_that_part_alone(tmp_path, payload, words):
+    before = _leftovers()
+    body = FORGE.format(payload=payload).replace("\n", "\n    ").rstrip() + "\n    return np.eye(2)"
+    path = tmp_path / "submission.py"
+    path.write_text(SOURCE.replace(BODY, "    " + body))
+    report = grade_submission(path, dataclasses.replace(QUICK, parts=("mass_matrix", "gravity_torque", "jacobian")))
+    tests = _tests(report)
+    assert tests["mass_matrix: values"].score == 0 and words in tests["mass_matrix: values"].output
+    assert tests["gravity_torque: values"].passed and tests["jacobian: values"].passed
+    assert _leftovers() == before == set()
+
+
+GRAVITY = '''def gravity_torque(q, params):'''
+CRASHES = {
+    "a segfault": "    import ctypes\n    ctypes.string_at(0)\n",
+    "an endless loop": "    while True:\n        pass\n",
+    "an exception": "    raise RuntimeError('not done yet')\n",
+}
+
+
+@pytest.mark.parametrize("how", list(CRASHES))
+def test_a_crash_or_hang_in_one_part_does_not_cost_the_controller(tmp_path, how):
+    # The controller calls gravity_torque: a crash there is charged to N(q), and the controller is graded with
+    # rrarm's N(q) in its place, as it is after a Python exception.
+    path = tmp_path / "submission.py"
+    path.write_text(SOURCE.replace(GRAVITY, GRAVITY + "\n" + CRASHES[how]))
+    config = dataclasses.replace(QUICK, parts=("gravity_torque", "control_torque"))
+    tests = _tests(grade_submission(path, config))
+    assert tests["gravity_torque: values"].score == 0
+    controller = tests["control_torque: values"]
+    assert controller.passed, controller.output
+    assert "graded with rrarm's N(q) in place of yours" in controller.output
