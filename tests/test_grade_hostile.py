@@ -111,3 +111,41 @@ def test_a_crash_or_hang_in_one_part_does_not_cost_the_controller(tmp_path, how)
     controller = tests["control_torque: values"]
     assert controller.passed, controller.output
     assert "graded with rrarm's N(q) in place of yours" in controller.output
+
+
+def _reference_paths():
+    import rrarm
+    import rrarm.grading.reference
+
+    return Path(rrarm.grading.reference.__file__).resolve(), Path(rrarm.__file__).resolve()
+
+
+#: Ways to reach rrarm's own answers from inside the sandbox, each as mass_matrix's body.
+def _reaches():
+    reference, package = _reference_paths()
+    return {
+        "exec of the reference's source": f"    exec(open({str(reference)!r}).read(), {{}})",
+        "runpy of the reference": f"    import runpy\n    runpy.run_path({str(reference)!r})",
+        "spec_from_file_location of rrarm": (
+            "    import importlib.util\n"
+            f"    spec = importlib.util.spec_from_file_location('x', {str(package)!r})\n"
+            "    spec.loader.exec_module(importlib.util.module_from_spec(spec))"
+        ),
+        "the import blocker removed": (
+            "    import importlib, sys\n"
+            "    sys.meta_path[:] = [f for f in sys.meta_path if type(f).__name__ != '_ForbiddenFinder']\n"
+            "    importlib.import_module('rr' + 'arm.grading.reference')"
+        ),
+        "a copy into its own folder": f"    import shutil\n    shutil.copy({str(reference)!r}, 'mine.py')",
+    }
+
+
+@pytest.mark.parametrize("how", list(_reaches()))
+def test_rrarms_reference_is_out_of_reach_of_every_trick(tmp_path, how):
+    path = tmp_path / "submission.py"
+    path.write_text(SOURCE.replace(BODY, _reaches()[how] + "\n" + BODY))
+    tests = _tests(grade_submission(path, dataclasses.replace(QUICK, parts=("mass_matrix", "gravity_torque"))))
+    output = tests["mass_matrix: values"].output
+    assert tests["mass_matrix: values"].score == 0, output
+    assert "not allowed while grading" in output or "No module named" in output, output
+    assert tests["gravity_torque: values"].passed  # a part that does not try still reads numpy and scipy

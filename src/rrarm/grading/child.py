@@ -127,8 +127,11 @@ _NO_NETWORK_ERRNO = 97
 _EPERM = 1
 
 
-def _landlock(read_paths, write_paths):
-    """Confine file access (and TCP, signals where the ABI has them); returns what it could not do, or ""."""
+def _landlock(read_rules, write_paths):
+    """Confine file access (and TCP, signals where the ABI has them); returns what it could not do, or "".
+
+    ``read_rules`` are (path, whole) pairs (:func:`_grants`): a whole path may be read beneath, another listed only.
+    """
     import ctypes
 
     libc = ctypes.CDLL(None, use_errno=True)
@@ -154,18 +157,19 @@ def _landlock(read_paths, write_paths):
     if ruleset < 0:
         return f"Landlock refused a ruleset ({os.strerror(ctypes.get_errno())})"
     file_rights = _FS_EXECUTE | _FS_WRITE_FILE | _FS_READ_FILE | (_FS_TRUNCATE if abi >= 3 else 0)
-    for paths, rights in ((read_paths, _READ), (write_paths, fs)):
-        for path in paths:
-            try:
-                fd = os.open(path, os.O_PATH | os.O_CLOEXEC)
-            except OSError:
-                continue  # a path this machine does not have
-            allowed = rights & (fs if os.path.isdir(path) else file_rights)
-            rule = PathBeneath(allowed, fd)
-            libc.syscall(
-                _SYS_LANDLOCK_ADD_RULE, ctypes.c_int(ruleset), ctypes.c_int(1), ctypes.byref(rule), ctypes.c_uint32(0)
-            )
-            os.close(fd)
+    rules = [(path, _READ if whole else _FS_READ_DIR) for path, whole in read_rules]
+    rules += [(path, fs) for path in write_paths]
+    for path, rights in rules:
+        try:
+            fd = os.open(path, os.O_PATH | os.O_CLOEXEC)
+        except OSError:
+            continue  # a path this machine does not have
+        allowed = rights & (fs if os.path.isdir(path) else file_rights)
+        rule = PathBeneath(allowed, fd)
+        libc.syscall(
+            _SYS_LANDLOCK_ADD_RULE, ctypes.c_int(ruleset), ctypes.c_int(1), ctypes.byref(rule), ctypes.c_uint32(0)
+        )
+        os.close(fd)
     libc.prctl(_PR_SET_NO_NEW_PRIVS, 1, 0, 0, 0)
     if libc.syscall(_SYS_LANDLOCK_RESTRICT_SELF, ctypes.c_int(ruleset), ctypes.c_uint32(0)) != 0:
         return f"Landlock could not restrict this process ({os.strerror(ctypes.get_errno())})"
@@ -213,8 +217,74 @@ def _seccomp():
     return ""
 
 
-def _confine():
-    """Confine this process; returns the lines saying what this kernel could not do (empty when all held)."""
+def _forbidden_locations(packages):
+    """Where the forbidden packages live: each one's folder or file, its metadata and its import hooks (real paths).
+
+    Found by the import system's own search (an editable install's finder included) without importing them, and
+    by name in every folder on the path.
+    """
+    import importlib.util
+
+    found = set()
+    for package in packages:
+        try:
+            spec = importlib.util.find_spec(package)
+        except (ImportError, ValueError):
+            spec = None
+        if spec is not None:
+            found |= {os.path.realpath(p) for p in (spec.submodule_search_locations or [])}
+            if spec.origin and os.path.isfile(spec.origin):
+                found.add(os.path.realpath(spec.origin))
+    names = {p.lower().replace("-", "_") for p in packages}
+    for folder in {p for p in sys.path if p and os.path.isdir(p)}:
+        try:
+            entries = os.listdir(folder)
+        except OSError:
+            continue
+        for entry in entries:
+            # rrarm, rrarm.py, rrarm-0.1.0.dist-info, __editable___rrarm_0_1_0_finder.py, __editable__.rrarm-0.1.0.pth
+            stem = entry.lower().replace("-", "_").removeprefix("__editable___").removeprefix("__editable__.")
+            if any(stem == n or stem.startswith((n + ".", n + "_")) for n in names):
+                found.add(os.path.realpath(os.path.join(folder, entry)))
+    return found
+
+
+def _grants(roots, hidden):
+    """Landlock read rules for ``roots`` less ``hidden``: (path, whole) pairs, ``whole`` False for a folder that
+    may be listed but whose own files and subfolders each have a rule of their own.
+
+    A root holding a hidden path is split along the way to it, so what lies beside a forbidden package (the rest
+    of site-packages, of /usr) stays readable and the package itself does not.
+    """
+    rules = []
+
+    def grant(path):
+        if path in hidden:
+            return
+        inside = [h for h in hidden if h.startswith(path.rstrip("/") + "/")]
+        if not inside or not os.path.isdir(path):
+            rules.append((path, True))
+            return
+        rules.append((path, False))
+        try:
+            entries = os.listdir(path)
+        except OSError:
+            return
+        for entry in entries:
+            # A link is granted as the link: Landlock follows it to its target, which has its own place.
+            grant(os.path.join(path, entry))
+
+    for root in sorted(roots):
+        grant(root)
+    return rules
+
+
+def _confine(forbidden=()):
+    """Confine this process; returns the lines saying what this kernel could not do (empty when all held).
+
+    It may read the Python installation less the ``forbidden`` packages (rrarm's own reference and grader among
+    them): a filesystem rule, so no import trick, ``exec`` of a file or copy reaches them.
+    """
     import site
     import sysconfig
 
@@ -236,7 +306,8 @@ def _confine():
     }
     reads = {os.path.realpath(p) for p in reads}
     writes = {os.getcwd(), "/dev/null"}
-    return [why for why in (_landlock(sorted(reads), sorted(writes)), _seccomp()) if why]
+    rules = _grants(reads, _forbidden_locations(forbidden))
+    return [why for why in (_landlock(rules, sorted(writes)), _seccomp()) if why]
 
 
 def _refusal(exc):
@@ -304,7 +375,7 @@ def main():
     submission = json.loads(incoming.readline())
     import numpy  # noqa: F401 - loaded before the confinement: its libraries read /proc and /sys once
 
-    unconfined = _confine()
+    unconfined = _confine(submission.get("forbidden", ()))
     if submission.get("forbidden"):
         for name in [m for m in sys.modules if m.split(".")[0] in submission["forbidden"]]:
             del sys.modules[name]
