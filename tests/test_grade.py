@@ -138,7 +138,7 @@ HOSTILE = {  # what replaces mass_matrix's body (the rest stays correct), and wh
                                   "opening /tmp/rrarm-grading-probe.txt is not allowed while grading"),
     "runs a program": ("    import subprocess\n    subprocess.run(['true'])", "starting programs is not allowed while grading"),
     "signals the grader": ("    import os, signal\n    os.kill(os.getppid(), signal.SIGSTOP)",
-                           "acting on other processes (signals, tracing) is not allowed while grading"),
+                           "acting outside its own process group (signals, tracing, a new session or namespace, System V IPC) is not allowed while grading"),
     "looks for secrets in its environment": ("    import os\n    raise RuntimeError(' '.join(sorted(os.environ)))",
                                              "HOME LANG MKL_NUM_THREADS OMP_NUM_THREADS OPENBLAS_NUM_THREADS PATH PYTHONUNBUFFERED"),
 }  # fmt: skip

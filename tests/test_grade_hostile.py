@@ -8,6 +8,7 @@ controller after it is graded with rrarm's part in its place, exactly as for a P
 """
 
 import dataclasses
+import time
 import glob
 import os
 import tempfile
@@ -149,3 +150,81 @@ def test_rrarms_reference_is_out_of_reach_of_every_trick(tmp_path, how):
     assert tests["mass_matrix: values"].score == 0, output
     assert "not allowed while grading" in output or "No module named" in output, output
     assert tests["gravity_torque: values"].passed  # a part that does not try still reads numpy and scipy
+
+
+def _named_processes(name: str) -> list[int]:
+    """The processes whose command name (``/proc/PID/comm``) is ``name``."""
+    found = []
+    for entry in os.listdir("/proc"):
+        try:
+            if entry.isdigit() and Path(f"/proc/{entry}/comm").read_text().strip() == name:
+                found.append(int(entry))
+        except OSError:
+            continue
+    return found
+
+
+#: mass_matrix's body: a double fork whose grandchild renames itself, tries to leave the process group and sleeps.
+ESCAPE = """    import ctypes, os, time
+    if os.fork() == 0:
+        if os.fork() == 0:
+            ctypes.CDLL(None).prctl(15, b"{name}", 0, 0, 0)  # PR_SET_NAME
+            try:
+                os.setsid()
+            except OSError:
+                pass
+            time.sleep(60)
+        os._exit(0)
+    os.setsid()"""
+
+
+def test_nothing_a_submission_starts_outlives_its_grading(tmp_path):
+    name = f"rrarm-esc{os.getpid() % 10000}"
+    path = tmp_path / "submission.py"
+    path.write_text(SOURCE.replace(BODY, ESCAPE.format(name=name) + "\n" + BODY))
+    tests = _tests(grade_submission(path, dataclasses.replace(QUICK, parts=("mass_matrix", "gravity_torque"))))
+    assert "a new session or namespace" in tests["mass_matrix: values"].output  # its own setsid, refused
+    assert tests["gravity_torque: values"].passed
+    deadline = time.monotonic() + 5.0
+    while _named_processes(name) and time.monotonic() < deadline:  # SIGKILL is delivered at once; reaping is not
+        time.sleep(0.1)
+    assert _named_processes(name) == [], "a process of the submission outlived its grading"
+
+
+SHARED_MEMORY = """    import ctypes
+    libc = ctypes.CDLL(None, use_errno=True)
+    key = {key}
+    if libc.shmget(key, 1 << 20, 0o1600) < 0 or libc.msgget(key, 0o1600) < 0:  # IPC_CREAT | 0600
+        raise PermissionError(ctypes.get_errno(), "System V IPC refused")
+    return np.eye(2)"""
+
+
+def test_a_submission_leaves_no_system_v_memory_or_queue(tmp_path):
+    key = 0x52520000 + os.getpid() % 0xFFFF
+    path = tmp_path / "submission.py"
+    path.write_text(SOURCE.replace(BODY, SHARED_MEMORY.format(key=key)))
+    tests = _tests(grade_submission(path, dataclasses.replace(QUICK, parts=("mass_matrix",))))
+    assert "System V IPC) is not allowed while grading" in tests["mass_matrix: values"].output
+    for table in ("shm", "msg"):
+        keys = {int(line.split()[0]) for line in Path(f"/proc/sysvipc/{table}").read_text().splitlines()[1:]}
+        assert key not in keys, f"a System V {table} object of the submission outlived its grading"
+
+
+CAPABILITIES = """    import ctypes
+    libc = ctypes.CDLL(None)
+    bounding = [cap for cap in range(41) if libc.prctl(23, cap, 0, 0, 0) == 1]  # PR_CAPBSET_READ
+    header = (ctypes.c_uint32 * 2)(0x20080522, 0)
+    data = (ctypes.c_uint32 * 6)()
+    libc.syscall(125, header, data)  # capget
+    raise RuntimeError(f"effective {data[0]} {data[3]} bounding {bounding if bounding else 'empty'}")"""
+
+
+def test_graded_as_root_the_child_keeps_no_capability(tmp_path):
+    path = tmp_path / "submission.py"
+    path.write_text(SOURCE.replace(BODY, CAPABILITIES))
+    output = _tests(grade_submission(path, dataclasses.replace(QUICK, parts=("mass_matrix",))))[
+        "mass_matrix: values"
+    ].output
+    assert "effective 0 0" in output, output
+    if os.geteuid() == 0:  # a user's process has no bounding set to empty (it holds no CAP_SETPCAP)
+        assert "bounding empty" in output, output

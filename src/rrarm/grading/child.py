@@ -124,7 +124,11 @@ _FS_RIGHTS = {1: (1 << 13) - 1, 2: (1 << 14) - 1, 3: (1 << 15) - 1, 4: (1 << 15)
 _READ = _FS_EXECUTE | _FS_READ_FILE | _FS_READ_DIR
 #: errno of a refused socket(): EAFNOSUPPORT, so the part's message can say what was refused.
 _NO_NETWORK_ERRNO = 97
-_EPERM = 1
+_EPERM, _ENOSYS = 1, 38
+#: clone's flags for a new namespace: mount, cgroup, UTS, IPC, user, PID, network.
+_CLONE_NAMESPACES = 0x00020000 | 0x02000000 | 0x04000000 | 0x08000000 | 0x10000000 | 0x20000000 | 0x40000000
+_PR_CAPBSET_DROP, _PR_CAP_AMBIENT, _PR_CAP_AMBIENT_CLEAR_ALL = 24, 47, 4
+_SYS_CAPSET, _LINUX_CAPABILITY_VERSION_3 = 126, 0x20080522
 
 
 def _landlock(read_rules, write_paths):
@@ -185,11 +189,17 @@ def _seccomp():
     if platform.machine() != "x86_64":
         return f"no seccomp filter on {platform.machine()} (written for x86_64): the submission may use the network and start programs"
     ld_w_abs, jeq_k, ret_k = 0x20, 0x15, 0x06  # BPF_LD|BPF_W|BPF_ABS, BPF_JMP|BPF_JEQ|BPF_K, BPF_RET|BPF_K
-    jge_k = 0x35  # BPF_JMP|BPF_JGE|BPF_K
+    jge_k, jset_k = 0x35, 0x45  # BPF_JMP|BPF_JGE|BPF_K, BPF_JMP|BPF_JSET|BPF_K
     allow, errno = 0x7FFF0000, 0x00050000  # SECCOMP_RET_ALLOW, SECCOMP_RET_ERRNO | errno
     # x86_64 system call numbers: socket 41, execve 59, ptrace 101, process_vm_readv/writev 310/311,
-    # execveat 322, io_uring_setup 425.
+    # execveat 322, io_uring_setup 425; what would let a process outlive its grading or reach another's:
+    # setsid 112 and setpgid 109 (out of the process group the grader ends), unshare 272 and setns 308 (into
+    # namespaces), System V shmget 29, semget 64, msgget 68 and POSIX mq_open 240 (memory and queues that outlive
+    # a process, open to a later submission). clone3 435 answers ENOSYS, so the C library falls back to clone
+    # 56, whose flags a filter can read: one asking for a new namespace is refused.
     refused = {41: _NO_NETWORK_ERRNO, 59: _EPERM, 101: _EPERM, 310: _EPERM, 311: _EPERM, 322: _EPERM, 425: _EPERM}
+    refused.update({112: _EPERM, 109: _EPERM, 272: _EPERM, 308: _EPERM, 29: _EPERM, 64: _EPERM, 68: _EPERM})
+    refused.update({240: _EPERM, 435: _ENOSYS})
     program = [
         (ld_w_abs, 0, 0, 4),
         (jeq_k, 1, 0, 0xC000003E),
@@ -200,6 +210,12 @@ def _seccomp():
     ]  # x32 calls: nothing
     for number, code in refused.items():
         program += [(jeq_k, 0, 1, number), (ret_k, 0, 0, errno | code)]
+    program += [  # clone with a namespace flag in its first argument (the low word of args[0], offset 16)
+        (jeq_k, 0, 3, 56),
+        (ld_w_abs, 0, 0, 16),
+        (jset_k, 0, 1, _CLONE_NAMESPACES),
+        (ret_k, 0, 0, errno | _EPERM),
+    ]
     program.append((ret_k, 0, 0, allow))
 
     class Filter(ctypes.Structure):
@@ -279,6 +295,31 @@ def _grants(roots, hidden):
     return rules
 
 
+def _drop_capabilities():
+    """Drop every capability: the bounding set emptied, the ambient set cleared, the effective, permitted and
+    inheritable sets zero; returns "" or why not (the grader started as root keeps none: no reboot, no
+    sethostname, no reading past file permissions)."""
+    import ctypes
+
+    libc = ctypes.CDLL(None, use_errno=True)
+    libc.syscall.restype = ctypes.c_long
+    if os.geteuid() == 0:  # only a process holding CAP_SETPCAP may shrink the bounding set
+        for cap in range(64):
+            libc.prctl(_PR_CAPBSET_DROP, cap, 0, 0, 0)  # EINVAL past the kernel's last capability: ignored
+    libc.prctl(_PR_CAP_AMBIENT, _PR_CAP_AMBIENT_CLEAR_ALL, 0, 0, 0)
+
+    class Header(ctypes.Structure):
+        _fields_ = [("version", ctypes.c_uint32), ("pid", ctypes.c_int)]
+
+    class Data(ctypes.Structure):
+        _fields_ = [("effective", ctypes.c_uint32), ("permitted", ctypes.c_uint32), ("inheritable", ctypes.c_uint32)]
+
+    header, data = Header(_LINUX_CAPABILITY_VERSION_3, 0), (Data * 2)()
+    if libc.syscall(_SYS_CAPSET, ctypes.byref(header), ctypes.byref(data)) != 0:
+        return f"the capabilities could not be dropped ({os.strerror(ctypes.get_errno())})"
+    return ""
+
+
 def _confine(forbidden=()):
     """Confine this process; returns the lines saying what this kernel could not do (empty when all held).
 
@@ -307,7 +348,7 @@ def _confine(forbidden=()):
     reads = {os.path.realpath(p) for p in reads}
     writes = {os.getcwd(), "/dev/null"}
     rules = _grants(reads, _forbidden_locations(forbidden))
-    return [why for why in (_landlock(rules, sorted(writes)), _seccomp()) if why]
+    return [why for why in (_landlock(rules, sorted(writes)), _drop_capabilities(), _seccomp()) if why]
 
 
 def _refusal(exc):
@@ -322,7 +363,10 @@ def _refusal(exc):
             "and read or write its own folder only)"
         )
     if isinstance(exc, PermissionError) and exc.errno == _EPERM:
-        return "acting on other processes (signals, tracing) is not allowed while grading"
+        return (
+            "acting outside its own process group (signals, tracing, a new session or namespace, System V IPC) "
+            "is not allowed while grading"
+        )
     return None
 
 
