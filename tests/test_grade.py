@@ -136,7 +136,7 @@ HOSTILE = {  # what replaces mass_matrix's body (the rest stays correct), and wh
     "reads /etc/passwd": ("    return open('/etc/passwd').read()", "opening /etc/passwd is not allowed while grading"),
     "writes outside its folder": ("    open('/tmp/rrarm-grading-probe.txt', 'w').write('x')",
                                   "opening /tmp/rrarm-grading-probe.txt is not allowed while grading"),
-    "runs a program": ("    import subprocess\n    subprocess.run(['true'])", "starting programs is not allowed while grading"),
+    "runs a program": ("    import subprocess\n    subprocess.run(['true'])", "starting processes is not allowed while grading"),
     "signals the grader": ("    import os, signal\n    os.kill(os.getppid(), signal.SIGSTOP)",
                            "acting outside its own process group (signals, tracing, a new session or namespace, System V IPC) is not allowed while grading"),
     "looks for secrets in its environment": ("    import os\n    raise RuntimeError(' '.join(sorted(os.environ)))",

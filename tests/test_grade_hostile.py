@@ -178,11 +178,22 @@ ESCAPE = """    import ctypes, os, time
     os.setsid()"""
 
 
+def test_by_default_a_submission_starts_no_process(tmp_path):
+    path = tmp_path / "submission.py"
+    path.write_text(SOURCE.replace(BODY, ESCAPE.format(name="rrarm-nofork") + "\n" + BODY))
+    tests = _tests(grade_submission(path, dataclasses.replace(QUICK, parts=("mass_matrix", "gravity_torque"))))
+    assert "starting processes is not allowed while grading" in tests["mass_matrix: values"].output
+    assert tests["gravity_torque: values"].passed and _named_processes("rrarm-nofork") == []
+
+
 def test_nothing_a_submission_starts_outlives_its_grading(tmp_path):
+    # Processes allowed (limits.processes = 4): the double fork runs, its setsid is refused, the grader ends all.
     name = f"rrarm-esc{os.getpid() % 10000}"
     path = tmp_path / "submission.py"
     path.write_text(SOURCE.replace(BODY, ESCAPE.format(name=name) + "\n" + BODY))
-    tests = _tests(grade_submission(path, dataclasses.replace(QUICK, parts=("mass_matrix", "gravity_torque"))))
+    config = dataclasses.replace(QUICK, parts=("mass_matrix", "gravity_torque"),
+                                 limits=dataclasses.replace(QUICK.limits, processes=4))  # fmt: skip
+    tests = _tests(grade_submission(path, config))
     assert "a new session or namespace" in tests["mass_matrix: values"].output  # its own setsid, refused
     assert tests["gravity_torque: values"].passed
     deadline = time.monotonic() + 5.0
@@ -228,3 +239,37 @@ def test_graded_as_root_the_child_keeps_no_capability(tmp_path):
     assert "effective 0 0" in output, output
     if os.geteuid() == 0:  # a user's process has no bounding set to empty (it holds no CAP_SETPCAP)
         assert "bounding empty" in output, output
+
+
+def test_with_processes_allowed_a_program_is_still_refused(tmp_path):
+    path = tmp_path / "submission.py"
+    path.write_text(SOURCE.replace(BODY, "    import subprocess\n    subprocess.run(['true'])\n" + BODY))
+    config = dataclasses.replace(QUICK, parts=("mass_matrix",), limits=dataclasses.replace(QUICK.limits, processes=2))
+    output = _tests(grade_submission(path, config))["mass_matrix: values"].output
+    assert "starting programs is not allowed while grading (it tried true)" in output, output
+
+
+SLEEPER = "    import time\n    time.sleep(0.9)\n"
+
+
+def test_a_submission_that_sleeps_under_each_limit_is_stopped_at_its_budget(tmp_path):
+    # Each reply within wall_seconds (2 s), but the whole grading past submission_seconds: the rest scores 0.
+    path = tmp_path / "submission.py"
+    path.write_text(SOURCE.replace(BODY, SLEEPER + BODY).replace(GRAVITY, GRAVITY + "\n" + SLEEPER))
+    config = dataclasses.replace(QUICK, limits=dataclasses.replace(QUICK.limits, submission_seconds=4.0))
+    start = time.monotonic()
+    report = grade_submission(path, config)
+    assert time.monotonic() - start < 12
+    spent = [t for t in report.tests if "time budget of 4 s" in t.output]
+    assert spent and all(t.score == 0 for t in spent)
+
+
+def test_a_submission_that_fills_its_folder_is_stopped(tmp_path):
+    fill = "    for k in range(40):\n        open(f'f{k}', 'wb').write(b'x' * 200_000)\n"
+    path = tmp_path / "submission.py"
+    path.write_text(SOURCE.replace(BODY, fill + BODY))
+    config = dataclasses.replace(QUICK, parts=("mass_matrix", "gravity_torque"),
+                                 limits=dataclasses.replace(QUICK.limits, disk_mb=5.0))  # fmt: skip
+    tests = _tests(grade_submission(path, config))
+    assert "MiB of files" in tests["mass_matrix: values"].output and "at most 5 MiB" in tests["mass_matrix: values"].output
+    assert tests["gravity_torque: values"].passed

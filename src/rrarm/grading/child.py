@@ -124,7 +124,8 @@ _FS_RIGHTS = {1: (1 << 13) - 1, 2: (1 << 14) - 1, 3: (1 << 15) - 1, 4: (1 << 15)
 _READ = _FS_EXECUTE | _FS_READ_FILE | _FS_READ_DIR
 #: errno of a refused socket(): EAFNOSUPPORT, so the part's message can say what was refused.
 _NO_NETWORK_ERRNO = 97
-_EPERM, _ENOSYS = 1, 38
+_EPERM, _EAGAIN, _ENOSYS = 1, 11, 38
+_CLONE_THREAD = 0x00010000
 #: clone's flags for a new namespace: mount, cgroup, UTS, IPC, user, PID, network.
 _CLONE_NAMESPACES = 0x00020000 | 0x02000000 | 0x04000000 | 0x08000000 | 0x10000000 | 0x20000000 | 0x40000000
 _PR_CAPBSET_DROP, _PR_CAP_AMBIENT, _PR_CAP_AMBIENT_CLEAR_ALL = 24, 47, 4
@@ -181,8 +182,9 @@ def _landlock(read_rules, write_paths):
     return ""
 
 
-def _seccomp():
-    """Refuse socket() (EAFNOSUPPORT), execve/execveat, ptrace, process_vm_* and io_uring (EPERM); returns "" or why not."""
+def _seccomp(allow_fork=False):
+    """Refuse socket() (EAFNOSUPPORT), execve/execveat, ptrace, process_vm_* and io_uring (EPERM), and without
+    ``allow_fork`` a new process (EAGAIN; threads stay allowed); returns "" or why not."""
     import ctypes
     import platform
 
@@ -200,6 +202,8 @@ def _seccomp():
     refused = {41: _NO_NETWORK_ERRNO, 59: _EPERM, 101: _EPERM, 310: _EPERM, 311: _EPERM, 322: _EPERM, 425: _EPERM}
     refused.update({112: _EPERM, 109: _EPERM, 272: _EPERM, 308: _EPERM, 29: _EPERM, 64: _EPERM, 68: _EPERM})
     refused.update({240: _EPERM, 435: _ENOSYS})
+    if not allow_fork:  # fork 57, vfork 58; clone without CLONE_THREAD below
+        refused.update({57: _EAGAIN, 58: _EAGAIN})
     program = [
         (ld_w_abs, 0, 0, 4),
         (jeq_k, 1, 0, 0xC000003E),
@@ -210,13 +214,12 @@ def _seccomp():
     ]  # x32 calls: nothing
     for number, code in refused.items():
         program += [(jeq_k, 0, 1, number), (ret_k, 0, 0, errno | code)]
-    program += [  # clone with a namespace flag in its first argument (the low word of args[0], offset 16)
-        (jeq_k, 0, 3, 56),
-        (ld_w_abs, 0, 0, 16),
-        (jset_k, 0, 1, _CLONE_NAMESPACES),
-        (ret_k, 0, 0, errno | _EPERM),
-    ]
-    program.append((ret_k, 0, 0, allow))
+    # clone with a namespace flag in its first argument (the low word of args[0], offset 16); without
+    # allow_fork, a clone that is not a thread (CLONE_THREAD) too.
+    clone = [(ld_w_abs, 0, 0, 16), (jset_k, 0, 1, _CLONE_NAMESPACES), (ret_k, 0, 0, errno | _EPERM)]
+    if not allow_fork:
+        clone += [(jset_k, 1, 0, _CLONE_THREAD), (ret_k, 0, 0, errno | _EAGAIN)]
+    program += [(jeq_k, 0, len(clone), 56), *clone, (ret_k, 0, 0, allow)]
 
     class Filter(ctypes.Structure):
         _fields_ = [("code", ctypes.c_uint16), ("jt", ctypes.c_uint8), ("jf", ctypes.c_uint8), ("k", ctypes.c_uint32)]
@@ -320,7 +323,7 @@ def _drop_capabilities():
     return ""
 
 
-def _confine(forbidden=()):
+def _confine(forbidden=(), processes=0):
     """Confine this process; returns the lines saying what this kernel could not do (empty when all held).
 
     It may read the Python installation less the ``forbidden`` packages (rrarm's own reference and grader among
@@ -348,13 +351,15 @@ def _confine(forbidden=()):
     reads = {os.path.realpath(p) for p in reads}
     writes = {os.getcwd(), "/dev/null"}
     rules = _grants(reads, _forbidden_locations(forbidden))
-    return [why for why in (_landlock(rules, sorted(writes)), _drop_capabilities(), _seccomp()) if why]
+    return [why for why in (_landlock(rules, sorted(writes)), _drop_capabilities(), _seccomp(processes > 0)) if why]
 
 
 def _refusal(exc):
     """The act a confined process was refused, in words, or None."""
     if isinstance(exc, OSError) and exc.errno == _NO_NETWORK_ERRNO:
         return "network access is not allowed while grading"
+    if isinstance(exc, OSError) and exc.errno == _EAGAIN and exc.filename is None:
+        return "starting processes is not allowed while grading (the grading file's limits.processes is 0)"
     if isinstance(exc, PermissionError) and exc.errno == _EPERM and exc.filename is not None:
         return f"starting programs is not allowed while grading (it tried {exc.filename})"
     if isinstance(exc, PermissionError) and exc.filename is not None:
@@ -419,7 +424,7 @@ def main():
     submission = json.loads(incoming.readline())
     import numpy  # noqa: F401 - loaded before the confinement: its libraries read /proc and /sys once
 
-    unconfined = _confine(submission.get("forbidden", ()))
+    unconfined = _confine(submission.get("forbidden", ()), submission.get("processes", 0))
     if submission.get("forbidden"):
         for name in [m for m in sys.modules if m.split(".")[0] in submission["forbidden"]]:
             del sys.modules[name]

@@ -215,6 +215,22 @@ LIMITS_KEYS = (
         "memory_mb", "integer", "address space per child (at least 256)", "MiB", default=Limits().memory_mb, what="MiB"
     ),
     Key("output_kb", "integer", "largest stdout + stderr file", "KiB", default=Limits().output_kb, what="KiB"),
+    Key(
+        "submission_seconds",
+        "number",
+        "wall time of one submission's whole grading (every part and closed loop)",
+        "s",
+        default=Limits().submission_seconds,
+        what="s, > 0",
+    ),
+    Key(
+        "processes",
+        "integer",
+        "processes a submission may start (0: fork refused)",
+        default=Limits().processes,
+        what="a whole number >= 0",
+    ),
+    Key("disk_mb", "number", "most a submission's folder may hold", "MiB", default=Limits().disk_mb, what="MiB, > 0"),
 )
 
 

@@ -26,6 +26,7 @@ import functools
 import json
 import math
 import secrets
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -368,6 +369,9 @@ def grade_submission(path, config: GradingConfig = GradingConfig()) -> GradeRepo
             return unread_report(str(path), seed, config, f"your file does not compile: {exc.msg} (line {exc.lineno})")
     states = _states(rng, arms, config.states, with_rate=True)
     parts = [p for p in PARTS if p in config.parts]
+    # Every child of this submission (one per part that crashes, one per closed loop) shares one time budget.
+    deadline = time.monotonic() + config.limits.submission_seconds
+    open_sandbox = functools.partial(Sandbox, source, config.limits, config.forbidden_imports, deadline=deadline)
     # One child serves the parts in turn while they answer; one that hangs, dies or breaks a limit is
     # replaced by a fresh child for the next part, so it costs its own part alone.
     sandbox = None
@@ -375,12 +379,12 @@ def grade_submission(path, config: GradingConfig = GradingConfig()) -> GradeRepo
         for k, part in enumerate(parts):
             try:
                 if sandbox is None:
-                    sandbox = Sandbox(source, config.limits, config.forbidden_imports)
+                    sandbox = open_sandbox()
                     if not notes:
                         notes += [_skipped_cell(cell) for cell in sandbox.skipped_cells]
                         notes += [f"the sandbox: {why}; graded anyway" for why in sandbox.unconfined]
                 own["replaced"] = _replaced_parts(tests)
-                tests += _grade_part(part, sandbox, source, states, own, rng, config)
+                tests += _grade_part(part, sandbox, open_sandbox, states, own, rng, config)
             except LoadError as exc:  # the file itself fails: every part left fails the same way, at once
                 left = tuple(t for p in parts[k:] for t in _zero_tests(p, config, str(exc)))
                 return GradeReport(str(path), seed, tuple(tests) + left, (*notes, str(exc)))
@@ -398,7 +402,7 @@ def _skipped_cell(cell: dict) -> str:
     return f"cell {cell['cell']} ({cell['first_line']!r}) raised {cell['error']}: skipped, the other cells still graded"
 
 
-def _grade_part(part, sandbox, source, states, own, rng, config) -> list:
+def _grade_part(part, sandbox, open_sandbox, states, own, rng, config) -> list:
     points, tol = config.points, config.tolerance
     if part in own["forbidden"]:
         return _zero_tests(part, config, f"{part} {forbidden_message(own['forbidden'][part])}")
@@ -406,7 +410,7 @@ def _grade_part(part, sandbox, source, states, own, rng, config) -> list:
         return _zero_tests(part, config, f"{part} is not defined in your file: it scores zero")
     try:
         if part == "control_torque":
-            return _grade_controller(sandbox, source, states, rng, config, own.get("replaced", []))
+            return _grade_controller(sandbox, open_sandbox, states, rng, config, own.get("replaced", []))
         cases = _part_cases(part, states)
         values = _call_part(sandbox, part, cases)
         tests = [_values_test(f"{part}: values", part, points[f"{part}: values"], values, cases, tol)]
@@ -614,7 +618,7 @@ class _Proxy:
             raise _Wrong(f"{exc} at t = {t:.4g} s, q = {_fmt(q)}, q' = {_fmt(qd)}") from None
 
 
-def _grade_controller(sandbox, source, states, rng, config, replaced=()) -> list:
+def _grade_controller(sandbox, open_sandbox, states, rng, config, replaced=()) -> list:
     """The controller's values at random states, then its closed loops.
 
     When its values are wrong and some model parts failed their own tests (``replaced``), it is graded
@@ -648,7 +652,7 @@ def _grade_controller(sandbox, source, states, rng, config, replaced=()) -> list
     values = own
     if substituted:
         # A child that crashed is replaced by a fresh one (closed here: the caller's is the one that crashed).
-        fresh = Sandbox(source, config.limits, config.forbidden_imports) if sandbox is None else None
+        fresh = open_sandbox() if sandbox is None else None
         try:
             box = fresh or sandbox
             box.substitute(_reference_source(), substituted)
@@ -666,7 +670,7 @@ def _grade_controller(sandbox, source, states, rng, config, replaced=()) -> list
         case = _hidden_case(rng) if case_name == "hidden" else _exercise_case(case_name)
         test = f"control_torque: closed loop, {case_name}"
         try:
-            with Sandbox(source, config.limits, config.forbidden_imports) as fresh:
+            with open_sandbox() as fresh:
                 if substituted:
                     fresh.substitute(_reference_source(), substituted)
                 graded = _closed_loop_test(fresh, case_name, case, config)

@@ -131,8 +131,11 @@ def grading_toml(config: GradingConfig = GradingConfig()) -> str:
         lines.append(f"{key.name} = {_toml_value(getattr(config, key.name))}    # {key.doc}{unit}")
     lines += ["", "[points]                # " + next(k.doc for k in GRADING_KEYS if k.name == "points")]
     lines += [f"{json.dumps(name)} = {_toml_value(config.points[name])}" for name in DEFAULT_POINTS]
-    lines += ["", "[limits]                # per part; each part runs in its own process"]
-    lines += [f"{k.name} = {_toml_value(getattr(config.limits, k.name))}    # {k.doc} [{k.unit}]" for k in LIMITS_KEYS]
+    lines += ["", "[limits]                # each part runs in its own process; the budgets hold per submission"]
+    lines += [
+        f"{k.name} = {_toml_value(getattr(config.limits, k.name))}    # {k.doc}{f' [{k.unit}]' if k.unit else ''}"
+        for k in LIMITS_KEYS
+    ]
     lines += ["", f"[visibility]            # per test, in Gradescope: {', '.join(VISIBILITIES)}"]
     lines += [f"{json.dumps(name)} = {json.dumps(config.visibility[name])}" for name in DEFAULT_POINTS]
     return "\n".join(lines) + "\n"

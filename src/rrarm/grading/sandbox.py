@@ -40,7 +40,16 @@ from pathlib import Path
 
 from .child import STATE_FRAME, TORQUE_FRAME
 
-__all__ = ["Limits", "Sandbox", "SandboxError", "LoadError", "ProtocolError", "ClosedLoopChannel", "checked_answer"]
+__all__ = [
+    "Limits",
+    "Sandbox",
+    "SandboxError",
+    "LoadError",
+    "ProtocolError",
+    "BudgetSpent",
+    "ClosedLoopChannel",
+    "checked_answer",
+]
 
 _CHILD = Path(__file__).with_name("child.py")
 
@@ -58,19 +67,32 @@ class Limits:
     memory_mb : int
         Address space [MiB] (NumPy needs about 300).
     output_kb : int
-        Largest stdout + stderr file [KiB].
+        Largest stdout + stderr file [KiB], and largest file it writes in its folder.
+    submission_seconds : float
+        Wall time of one submission's whole grading, every part and closed loop [s]: a file that sleeps just
+        under ``wall_seconds`` in every reply is stopped at this budget, the parts left scoring zero.
+    processes : int
+        Processes the child may start (0: ``fork`` is refused; more: allowed, and, graded as a user, the
+        kernel's per-user process limit holds it to that many more than run now).
+    disk_mb : float
+        Most its folder may hold [MiB], checked after every reply.
     """
 
     cpu_seconds: float = 20.0
     wall_seconds: float = 20.0
     memory_mb: int = 1024
     output_kb: int = 256
+    submission_seconds: float = 300.0
+    processes: int = 0
+    disk_mb: float = 50.0
 
     def __post_init__(self):
-        for name in ("cpu_seconds", "wall_seconds", "memory_mb", "output_kb"):
+        for name in ("cpu_seconds", "wall_seconds", "memory_mb", "output_kb", "submission_seconds", "disk_mb"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
                 raise ValueError(f"limits.{name} must be a number > 0, got {value!r}")
+        if isinstance(self.processes, bool) or not isinstance(self.processes, int) or self.processes < 0:
+            raise ValueError(f"limits.processes must be a whole number >= 0, got {self.processes!r}")
         if self.memory_mb < 256:
             raise ValueError(f"limits.memory_mb must be at least 256 (Python and NumPy need it), got {self.memory_mb}")
 
@@ -81,6 +103,10 @@ class SandboxError(Exception):
 
 class LoadError(SandboxError):
     """The submission's file itself could not be loaded (it raised, exited, hung or broke a limit at import)."""
+
+
+class BudgetSpent(SandboxError):
+    """The submission's whole grading ran past ``limits.submission_seconds``: the parts left are not graded."""
 
 
 class ProtocolError(SandboxError):
@@ -161,12 +187,16 @@ class Sandbox:
         runs on its own, and one that raises is skipped and listed in :attr:`skipped_cells`.
     limits : Limits
     forbidden : sequence of str
-        Packages the child imports as names that raise when used (:mod:`rrarm.grading.imports`).
-    limits : Limits
+        Packages the child imports as names that raise when used (:mod:`rrarm.grading.imports`), and may not
+        read a file of.
+    deadline : float, optional
+        When the submission's whole grading must end (``time.monotonic()``): no reply is waited for past it
+        (:class:`BudgetSpent`).
     """
 
-    def __init__(self, source, limits: Limits, forbidden=()):
+    def __init__(self, source, limits: Limits, forbidden=(), *, deadline: float | None = None):
         self.limits = limits
+        self.deadline = deadline
         self._folder = tempfile.TemporaryDirectory(prefix="rrarm-grade-")
         self._output = tempfile.NamedTemporaryFile(prefix="rrarm-grade-output-", delete=False)
         to_child_r, self._to_child = os.pipe()
@@ -183,6 +213,11 @@ class Sandbox:
             "MKL_NUM_THREADS": "1",
         }
 
+        # The kernel counts a user's processes (not root's): allowed ones are this many more than run now.
+        processes = None
+        if limits.processes and os.geteuid() != 0:
+            processes = _user_processes() + limits.processes + 1
+
         def limit_child():  # runs in the child between fork and exec
             cpu = int(limits.cpu_seconds) + 1
             resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 1))
@@ -191,6 +226,8 @@ class Sandbox:
             size = int(limits.output_kb) * 1024
             resource.setrlimit(resource.RLIMIT_FSIZE, (size, size))
             resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
+            if processes is not None:
+                resource.setrlimit(resource.RLIMIT_NPROC, (processes, processes))
 
         self._closed = False
         self._process = None
@@ -217,7 +254,7 @@ class Sandbox:
         os.close(from_child_w)
         self._buffer = b""
         code = {"source": source} if isinstance(source, str) else {"cells": [list(c) for c in source]}
-        self._send({**code, "forbidden": list(forbidden)})
+        self._send({**code, "forbidden": list(forbidden), "processes": limits.processes})
         doing = "loading your file"
         try:
             reply = self._receive(doing)
@@ -261,10 +298,18 @@ class Sandbox:
     def _fill(self, enough, doing: str) -> None:
         """Read from the child until ``enough(buffer)``, within the wall-time limit; raises SandboxError."""
         deadline = time.monotonic() + self.limits.wall_seconds
+        budget = self.deadline is not None and self.deadline < deadline
+        if budget:
+            deadline = self.deadline
         while not enough(self._buffer):
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 self.close()
+                if budget:
+                    raise BudgetSpent(
+                        f"the grading's time budget of {self.limits.submission_seconds:g} s for one submission "
+                        f"ran out while {doing}"
+                    )
                 raise SandboxError(f"no answer within {self.limits.wall_seconds:g} s while {doing} (an endless loop?)")
             ready, _, _ = select.select([self._from_child], [], [], min(remaining, 0.5))
             if ready:
@@ -293,7 +338,24 @@ class Sandbox:
         if self._buffer:  # one reply per request: more on the channel than was asked for
             self.close()
             raise _unreadable(doing, "more than one reply came")
+        self._check_disk(doing)
         return message
+
+    def _check_disk(self, doing: str) -> None:
+        """Raise SandboxError when the child's folder holds more than ``limits.disk_mb``."""
+        total = 0
+        for root, _, files in os.walk(self._folder.name):
+            for name in files:
+                try:
+                    total += os.lstat(os.path.join(root, name)).st_size
+                except OSError:
+                    pass
+        if total > self.limits.disk_mb * 1024 * 1024:
+            self.close()
+            raise SandboxError(
+                f"it wrote {total / 2**20:.0f} MiB of files while {doing}; a submission may keep at most "
+                f"{self.limits.disk_mb:g} MiB"
+            )
 
     def _receive_bytes(self, size: int, doing: str) -> bytes:
         self._fill(lambda buffer: len(buffer) >= size, doing)
@@ -466,3 +528,15 @@ def _is_cell(cell) -> bool:
         and isinstance(cell.get("first_line"), str)
         and isinstance(cell.get("error"), str)
     )
+
+
+def _user_processes() -> int:
+    """How many processes this user runs now (the kernel's per-user count that RLIMIT_NPROC holds)."""
+    uid, count = os.getuid(), 0
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                count += os.stat(f"/proc/{entry}").st_uid == uid
+            except OSError:
+                pass
+    return count
