@@ -535,7 +535,7 @@ def cmd_grade(args) -> int:
 def _gradescope_bundle(args, paths) -> int:
     """``rrarm grade --gradescope-bundle DIR``: Gradescope's autograder files, with the teacher's grading file."""
     from ..grading.output import grading_toml
-    from ..grading.platforms import default_install_spec, write_gradescope_bundle
+    from ..grading.platforms import write_gradescope_bundle
 
     if paths or args.template:
         raise BadInput("--gradescope-bundle DIR writes the autograder; give it alone (with --config and --install)")
@@ -546,14 +546,14 @@ def _gradescope_bundle(args, paths) -> int:
         text = Path(args.config).read_text(encoding="utf-8")
     else:
         text = grading_toml()
-    install = args.install or default_install_spec()
     try:
-        files = write_gradescope_bundle(args.gradescope_bundle, text, install)
+        files = write_gradescope_bundle(args.gradescope_bundle, text, args.install)
     except FileExistsError as exc:
         raise BadInput(str(exc)) from None
+    installs = args.install or f"the rrarm that wrote it ({files[-1].name}, inside autograder.zip)"
     print(
         f"wrote {', '.join(str(f) for f in files)}: upload autograder.zip as the assignment's autograder "
-        f"(Ubuntu 24.04 base image); its setup.sh installs {install}"
+        f"(Ubuntu 24.04 base image); its setup.sh installs {installs}"
     )
     return EXIT_PASS
 
@@ -623,8 +623,10 @@ def _grade_class(args, paths) -> int:
         ),
     )
     top = ", ".join(f"{m['part']}: {m['name']} ({m['count']})" for m in summary["mistakes"][:3]) or "none"
+    unread = len(summary["not_graded"])
+    counted = f"{summary['submissions'] - unread} graded" + (f", {unread} not graded (0 points)" if unread else "")
     print(
-        f"{summary['submissions']} graded (seed {summary['seed']}): mean {summary['mean']:.1f} / "
+        f"{counted} (seed {summary['seed']}): mean {summary['mean']:.1f} / "
         f"{summary['max_score']:g}, median {summary['median']:.1f}, full marks: {summary['full_marks']}; "
         f"most frequent mistakes: {top}"
     )

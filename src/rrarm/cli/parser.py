@@ -452,8 +452,8 @@ def command_table() -> tuple[Command, ...]:
                 Option(
                     "--install",
                     metavar="SPEC",
-                    help="what the bundle's setup.sh installs with pip (default: "
-                    "this rrarm's version; a git URL or a wheel also works)",
+                    help="what the bundle's setup.sh installs with pip (default: a wheel of this rrarm, "
+                    "inside the bundle; a version on an index or a git URL also works)",
                 ),
                 Option("--json", metavar="FILE", help="also write the result as JSON"),
                 Option("--gradescope", metavar="FILE", help="also write Gradescope's results.json"),

@@ -429,6 +429,7 @@ def main():
         for name in [m for m in sys.modules if m.split(".")[0] in submission["forbidden"]]:
             del sys.modules[name]
         sys.meta_path.insert(0, _ForbiddenFinder(submission["forbidden"]))
+    sys.path.insert(0, os.getcwd())  # the student's own helper modules, copied beside it (python -I leaves it out)
     namespace = {"__name__": "submission"}
     skipped = []
     # A .py file is one piece that loads or fails; a notebook's cells run one by one, and one that

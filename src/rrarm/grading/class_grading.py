@@ -21,7 +21,7 @@ from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
-from .grade import GradeReport, SubmissionError, grade_submission, unread_report
+from .grade import GradeReport, SubmissionError, grade_submission, helper_modules, unread_report
 from .catalogue import MISTAKES, PARTS
 from .config import GradingConfig
 from ..studies.parallel import run_each
@@ -58,11 +58,18 @@ class Submission:
         The file graded; None when the student's folder holds none (``problem`` says why).
     problem : str
         Why it cannot be graded, or "".
+    own_folder : bool
+        It is the file of a student's own folder, whose other modules it imports are the student's
+        (:func:`rrarm.grading.grade.helper_modules`); False for a file among other students' files.
+    note : str
+        How it was chosen among several candidates ("" where there was one), for the report.
     """
 
     name: str
     path: Path | None
     problem: str = ""
+    own_folder: bool = False
+    note: str = ""
 
 
 def _is_submission_file(path: Path) -> bool:
@@ -78,17 +85,28 @@ def _defined_parts(path: Path) -> int:
     return sum(bool(re.search(rf"def\s+{part}\s*\(", text)) for part in PARTS)
 
 
-def _student_file(folder: Path) -> tuple[Path | None, str]:
-    """The submission in one student's folder, or (None, why)."""
+def _imported_helpers(path: Path) -> dict:
+    """The helper modules ``path`` imports from its folder ({} for a file that cannot be read)."""
+    try:
+        return helper_modules(path)
+    except SubmissionError:
+        return {}
+
+
+def _student_file(folder: Path) -> tuple[Path | None, str, str]:
+    """The submission in one student's folder, or (None, why); and how it was chosen ("" for the only one)."""
     candidates = sorted(
         p
         for p in folder.rglob("*")
         if _is_submission_file(p) and not (set(p.relative_to(folder).parts[:-1]) & _SKIPPED)
     )
     if not candidates:
-        return None, "no .py or .ipynb file in the folder"
+        return None, "no .py or .ipynb file in the folder", ""
+    # A module another candidate imports is a helper of the solution, not a solution of its own.
+    helpers = {c.parent / name for c in candidates for name in _imported_helpers(c)}
+    candidates = [c for c in candidates if c not in helpers] or candidates
     if len(candidates) == 1:
-        return candidates[0], ""
+        return candidates[0], "", ""
     counts = {p: _defined_parts(p) for p in candidates}
     best = max(counts.values())
     chosen = [p for p, n in counts.items() if n == best]
@@ -96,14 +114,29 @@ def _student_file(folder: Path) -> tuple[Path | None, str]:
         return (
             None,
             f"none of its {len(candidates)} files defines the exercise's functions ({', '.join(PARTS[:2])}, ...)",
+            "",
         )
+    files = ", ".join(str(p.relative_to(folder)) for p in chosen)
     if len(chosen) > 1:
         named = [p for p in chosen if p.stem in ("submission", "solution")]
         if len(named) == 1:
-            return named[0], ""
-        files = ", ".join(str(p.relative_to(folder)) for p in chosen)
-        return None, f"several files define the exercise's functions ({files}): keep one"
-    return chosen[0], ""
+            return (
+                named[0],
+                "",
+                (
+                    f"a tie: {files} each define {best} of the exercise's functions; graded {named[0].name} by its "
+                    "name (keep one file, or name the one to grade submission.py)"
+                ),
+            )
+        return None, f"several files define the exercise's functions ({files}): keep one", ""
+    if len(candidates) > 1:
+        others = ", ".join(str(p.relative_to(folder)) for p in candidates if p != chosen[0])
+        return (
+            chosen[0],
+            "",
+            f"graded {chosen[0].name}, the file defining most of the exercise's functions (also: {others})",
+        )
+    return chosen[0], "", ""
 
 
 def _is_grading_output(folder: Path) -> bool:
@@ -135,7 +168,8 @@ def find_submissions(paths) -> list[Submission]:
                     and not entry.name.startswith(".")
                     and not _is_grading_output(entry)
                 ):
-                    found.append(Submission(entry.name, *_student_file(entry)))
+                    path, problem, note = _student_file(entry)
+                    found.append(Submission(entry.name, path, problem, own_folder=True, note=note))
         else:
             raise SubmissionError(f"{given}: no such file or folder")
     if not found:
@@ -165,7 +199,8 @@ def _grade_one(submission: Submission, config: GradingConfig) -> GradeReport:
     if submission.path is None:
         return unread_report(submission.name, config.seed, config, submission.problem)
     try:
-        return grade_submission(submission.path, config)
+        report = grade_submission(submission.path, config, helpers=submission.own_folder)
+        return dataclasses.replace(report, notes=(submission.note, *report.notes)) if submission.note else report
     except SubmissionError as exc:
         return unread_report(str(submission.path), config.seed, config, str(exc))
     except Exception as exc:  # noqa: BLE001 - a bug of the grader's on one submission costs that row, not the class
@@ -247,7 +282,7 @@ def class_summary(submissions, reports) -> dict:
         "full_marks": sum(r.score == r.max_score for r in reports),
         "tests": {name: {"passed": p, "graded": g} for name, (p, g) in tests.items()},
         "mistakes": mistakes,
-        "not_graded": {s.name: r.notes[0] for s, r in zip(submissions, reports) if _unread(r)},
+        "not_graded": {s.name: r.notes[-1] for s, r in zip(submissions, reports) if _unread(r)},
         "seed": reports[0].seed if reports else None,
     }
 

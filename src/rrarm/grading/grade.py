@@ -55,7 +55,15 @@ from .sandbox import LoadError, Sandbox, SandboxError
 from ..config.scenario import load_scenario
 from ..config.shipped import exercise_scenario_path
 
-__all__ = ["GradeTest", "GradeReport", "grade_submission", "read_submission", "SubmissionError", "unread_report"]
+__all__ = [
+    "GradeTest",
+    "GradeReport",
+    "grade_submission",
+    "read_submission",
+    "helper_modules",
+    "SubmissionError",
+    "unread_report",
+]
 
 #: Finite-difference step of the property checks [rad or s].
 _H = 1e-6
@@ -151,6 +159,52 @@ def read_cells(path) -> list[tuple[int, str]]:
         (k, "\n".join(line for line in s.splitlines() if not line.lstrip().startswith(("%", "!"))) + "\n")
         for k, s in sources
     ]
+
+
+#: Most helper modules a submission brings, and the largest one [bytes].
+MAX_HELPERS, MAX_HELPER_BYTES = 20, 256 * 1024
+
+
+def helper_modules(path) -> dict[str, str]:
+    """The modules of a student's own that the submission imports from its folder: ``{file name: source}``.
+
+    A submission split into ``submission.py`` and ``helpers.py`` is graded with its helpers wherever it is
+    graded (alone, in a class, on Gradescope): each module the file (or a helper, in turn) imports by a plain
+    ``import name`` or ``from name import ...`` whose ``name.py`` lies beside it travels into the child's folder.
+    Nothing else of the folder does: a class's flat folder holds other students' files.
+
+    Parameters
+    ----------
+    path : str or Path
+        The submission (a ``.py`` file or a notebook).
+
+    Returns
+    -------
+    dict of str to str
+    """
+    import ast
+
+    path = Path(path)
+    folder, found, pending = path.parent, {}, [s for _, s in read_cells(path)]
+    while pending and len(found) < MAX_HELPERS:
+        try:
+            tree = ast.parse(pending.pop())
+        except SyntaxError:
+            continue
+        for node in ast.walk(tree):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else []
+            if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                names = [node.module]
+            for name in names:
+                file = folder / f"{name.split('.')[0]}.py"
+                if file.name in found or file == path or not file.is_file() or file.stat().st_size > MAX_HELPER_BYTES:
+                    continue
+                try:
+                    found[file.name] = file.read_text(encoding="utf-8")
+                except (OSError, UnicodeDecodeError):
+                    continue
+                pending.append(found[file.name])
+    return found
 
 
 def read_submission(path) -> str:
@@ -335,7 +389,7 @@ def unread_report(name: str, seed, config: GradingConfig, why: str) -> GradeRepo
     return GradeReport(name, seed, tests, (why,))
 
 
-def grade_submission(path, config: GradingConfig = GradingConfig()) -> GradeReport:
+def grade_submission(path, config: GradingConfig = GradingConfig(), *, helpers: bool = True) -> GradeReport:
     """Grade a submission file; see the module docstring.
 
     Parameters
@@ -343,6 +397,9 @@ def grade_submission(path, config: GradingConfig = GradingConfig()) -> GradeRepo
     path : str or Path
         A ``.py`` file or a ``.ipynb`` notebook.
     config : GradingConfig
+    helpers : bool
+        Bring the student's own modules it imports from its folder (:func:`helper_modules`); False for a file in
+        a folder shared with other students.
 
     Returns
     -------
@@ -371,7 +428,10 @@ def grade_submission(path, config: GradingConfig = GradingConfig()) -> GradeRepo
     parts = [p for p in PARTS if p in config.parts]
     # Every child of this submission (one per part that crashes, one per closed loop) shares one time budget.
     deadline = time.monotonic() + config.limits.submission_seconds
-    open_sandbox = functools.partial(Sandbox, source, config.limits, config.forbidden_imports, deadline=deadline)
+    modules = helper_modules(path) if helpers else {}
+    open_sandbox = functools.partial(
+        Sandbox, source, config.limits, config.forbidden_imports, deadline=deadline, modules=modules
+    )
     # One child serves the parts in turn while they answer; one that hangs, dies or breaks a limit is
     # replaced by a fresh child for the next part, so it costs its own part alone.
     sandbox = None

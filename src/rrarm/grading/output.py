@@ -83,21 +83,55 @@ def gradescope_json(report: GradeReport, config: GradingConfig = GradingConfig()
     }
 
 
+#: Characters with a meaning in Markdown or HTML, written as HTML entities in what a student's code said.
+_MARKDOWN_ENTITIES = {
+    "&": "&amp;",
+    "<": "&lt;",
+    ">": "&gt;",
+    "|": "&#124;",
+    "`": "&#96;",
+    "*": "&#42;",
+    "[": "&#91;",
+    "]": "&#93;",
+    "#": "&#35;",
+    "\\": "&#92;",
+}
+
+
+def markdown_text(text: str) -> str:
+    """``text`` as it reads, in one line of a Markdown table: nothing in it is markup (|e| stays |e|).
+
+    Every character Markdown or HTML gives a meaning is written as its HTML entity, so a student's exception
+    message can neither break the table, nor format, link or run anything (``<script>`` is text). Underscores
+    stay: inside a word (``mass_matrix``) GitHub's Markdown gives them none.
+
+    Parameters
+    ----------
+    text : str
+
+    Returns
+    -------
+    str
+    """
+    one_line = " ".join(str(text).split())
+    return "".join(_MARKDOWN_ENTITIES.get(ch, ch) for ch in one_line)
+
+
 def feedback_markdown(report: GradeReport, config: GradingConfig = GradingConfig()) -> str:
     """What the student reads: the tests visible now, with the points of the others counted but not shown."""
     shown = [t for t in report.tests if config.visibility.get(t.name, "visible") == "visible"]
     held = [t for t in report.tests if t not in shown]
     seed = f" (seed {report.seed})" if config.show_seed else ""
     lines = [
-        f"# {Path(report.submission).name}: {sum(t.score for t in shown):g} / {sum(t.max_score for t in shown):g} "
+        f"# {markdown_text(Path(report.submission).name)}: {sum(t.score for t in shown):g} / {sum(t.max_score for t in shown):g} "
         f"points in the tests shown{seed}",
         "",
     ]
-    lines += [f"> {note}" for note in report.notes] + ([""] if report.notes else [])
+    lines += [f"> {markdown_text(note)}" for note in report.notes] + ([""] if report.notes else [])
     lines += ["| test | points | what was found |", "|---|---|---|"]
     lines += [
-        f"| {'ok' if t.passed else '**FAIL**'} {t.name} | {t.score:g} / {t.max_score:g} | "
-        f"{t.output.replace('|', '/')} |"
+        f"| {'ok' if t.passed else '**FAIL**'} {markdown_text(t.name)} | {t.score:g} / {t.max_score:g} | "
+        f"{markdown_text(t.output)} |"
         for t in shown
     ]
     if held:
@@ -192,19 +226,21 @@ def control_torque(t, q, qd, params, reference, kp, kd):
 
 
 def write_templates(folder) -> list[Path]:
-    """Write ``submission.py`` (the starter), ``grading.toml`` (every key at its default), its schema and
-    ``.github/workflows/classroom.yml`` (GitHub Classroom's autograding) into ``folder``.
+    """Write ``submission.py`` (the starter), ``grading.toml`` (every key at its default), its schema,
+    ``.github/workflows/classroom.yml`` (GitHub Classroom's autograding) and the wheel of this rrarm the workflow
+    installs into ``folder``.
 
     Raises
     ------
     FileExistsError
         If either file is there already (nothing is overwritten).
     """
-    from .platforms import classroom_workflow, default_install_spec
+    from .platforms import classroom_workflow, rrarm_wheel
 
     folder = Path(folder)
     workflow = folder / ".github" / "workflows" / "classroom.yml"
     targets = [folder / "submission.py", folder / "grading.toml", folder / "grading.schema.json", workflow]
+    targets += [p for p in folder.glob("rrarm-*.whl")]
     for target in targets:
         if target.exists():
             raise FileExistsError(f"{target} exists; rrarm grade --template does not overwrite, choose another folder")
@@ -213,6 +249,9 @@ def write_templates(folder) -> list[Path]:
     write_text_atomically(targets[1], grading_toml())
     # The schema the file's first line names, so an editor completes and checks the teacher's keys.
     write_text_atomically(targets[2], schema_text(grading_schema()))
-    # GitHub Classroom: a template repository with this file grades every push of every student's copy.
-    write_text_atomically(workflow, classroom_workflow(default_install_spec()))
-    return targets
+    # GitHub Classroom: a template repository with this file grades every push of every student's copy, with
+    # the rrarm that wrote it (a wheel committed beside it: a version number may not be on the package index).
+    folder.mkdir(parents=True, exist_ok=True)
+    wheel = rrarm_wheel(folder)
+    write_text_atomically(workflow, classroom_workflow(f"./{wheel.name}"))
+    return [*targets, wheel]

@@ -34,10 +34,60 @@ BUNDLE_FILES = ("setup.sh", "run_autograder", "grading.toml", "autograder.zip")
 
 
 def default_install_spec() -> str:
-    """What the course's machines install: this rrarm's version."""
+    """What the course's machines install when no wheel travels with the files: this rrarm's version."""
     from ..io.documents import package_version
 
     return f"rrarm=={package_version()}"
+
+
+def rrarm_wheel(folder) -> Path:
+    """Write a wheel of the rrarm that is running into ``folder``: the course's machines install exactly it.
+
+    Assembled from the installed package itself (every file of its folder but bytecode) and its metadata, so it
+    needs no build tool and no network, and works for an editable install as for one from an index; the wheel's
+    name and version are this rrarm's.
+
+    Parameters
+    ----------
+    folder : str or Path
+
+    Returns
+    -------
+    Path
+        ``folder/rrarm-VERSION-py3-none-any.whl``.
+    """
+    import hashlib
+    from importlib.metadata import distribution
+
+    from ..io.documents import package_version
+
+    version = package_version()
+    dist_info = f"rrarm-{version}.dist-info"
+    package = Path(__file__).resolve().parents[1]
+    entries = {}
+    for path in sorted(package.rglob("*")):
+        if path.is_file() and "__pycache__" not in path.parts and path.suffix not in (".pyc", ".pyo"):
+            entries[f"rrarm/{path.relative_to(package).as_posix()}"] = path.read_bytes()
+    installed = distribution("rrarm")
+    entries[f"{dist_info}/METADATA"] = (
+        installed.read_text("METADATA") or f"Name: rrarm\nVersion: {version}\n"
+    ).encode()
+    entries[f"{dist_info}/entry_points.txt"] = (installed.read_text("entry_points.txt") or "").encode()
+    entries[f"{dist_info}/WHEEL"] = (
+        b"Wheel-Version: 1.0\nGenerator: rrarm grade\nRoot-Is-Purelib: true\nTag: py3-none-any\n"
+    )
+
+    def digest(data: bytes) -> str:
+        return "sha256=" + base64.urlsafe_b64encode(hashlib.sha256(data).digest()).rstrip(b"=").decode()
+
+    record = "".join(f"{name},{digest(data)},{len(data)}\n" for name, data in entries.items())
+    record += f"{dist_info}/RECORD,,\n"
+    wheel = Path(folder) / f"rrarm-{version}-py3-none-any.whl"
+    with zipfile.ZipFile(wheel, "w", zipfile.ZIP_DEFLATED) as archive:
+        for name, data in entries.items():
+            archive.writestr(name, data)
+        archive.writestr(f"{dist_info}/RECORD", record)
+    return wheel
 
 
 def classroom_result(report: GradeReport) -> dict:
@@ -136,7 +186,7 @@ exit 0
 """
 
 
-def write_gradescope_bundle(folder, grading_toml_text: str, install: str) -> list[Path]:
+def write_gradescope_bundle(folder, grading_toml_text: str, install: str | None = None) -> list[Path]:
     """Write Gradescope's autograder files into ``folder`` (all of them, or none).
 
     Parameters
@@ -144,21 +194,29 @@ def write_gradescope_bundle(folder, grading_toml_text: str, install: str) -> lis
     folder : path
     grading_toml_text : str
         The teacher's grading file, copied into the bundle.
-    install : str
-        What ``setup.sh`` installs with pip (``rrarm==VERSION``, a git URL, a wheel's path).
+    install : str, optional
+        What ``setup.sh`` installs with pip (``rrarm==VERSION``, a git URL, a wheel's path). Default: a wheel of
+        the running rrarm (:func:`rrarm_wheel`) in the bundle, so the image installs the rrarm that made it.
+
+    Returns
+    -------
+    list of Path
     """
     folder = Path(folder)
-    if folder.is_dir() and {p.name for p in folder.iterdir()} - set(BUNDLE_FILES):
+    if folder.is_dir() and {p.name for p in folder.iterdir() if not p.name.endswith(".whl")} - set(BUNDLE_FILES):
         raise FileExistsError(
             f"{folder} holds files other than a bundle's; --gradescope-bundle replaces the folder "
             "it writes, so choose a new one"
         )
-    texts = {
-        "setup.sh": _SETUP.format(install=shlex.quote(install)),
-        "run_autograder": _RUN,
-        "grading.toml": grading_toml_text,
-    }
     with atomic_directory(folder) as tmp:
+        wheel = rrarm_wheel(tmp) if install is None else None
+        # Gradescope unzips the bundle into setup.sh's folder: the wheel is installed from beside it.
+        spec = f'"$(dirname "$0")/{wheel.name}"' if wheel is not None else shlex.quote(install)
+        texts = {
+            "setup.sh": _SETUP.format(install=spec),
+            "run_autograder": _RUN,
+            "grading.toml": grading_toml_text,
+        }
         for name, text in texts.items():
             (tmp / name).write_text(text, encoding="utf-8")
             if name != "grading.toml":
@@ -169,4 +227,6 @@ def write_gradescope_bundle(folder, grading_toml_text: str, install: str) -> lis
                 info.external_attr = (0o100755 if name != "grading.toml" else 0o100644) << 16
                 info.compress_type = zipfile.ZIP_DEFLATED
                 bundle.writestr(info, text)
-    return [folder / name for name in BUNDLE_FILES]
+            if wheel is not None:
+                bundle.write(wheel, wheel.name)
+    return [folder / name for name in BUNDLE_FILES] + ([folder / wheel.name] if wheel is not None else [])

@@ -192,9 +192,12 @@ class Sandbox:
     deadline : float, optional
         When the submission's whole grading must end (``time.monotonic()``): no reply is waited for past it
         (:class:`BudgetSpent`).
+    modules : dict of str to str, optional
+        The student's helper modules (file name to source), written into the child's folder, which is first on
+        its import path.
     """
 
-    def __init__(self, source, limits: Limits, forbidden=(), *, deadline: float | None = None):
+    def __init__(self, source, limits: Limits, forbidden=(), *, deadline: float | None = None, modules=None):
         self.limits = limits
         self.deadline = deadline
         self._folder = tempfile.TemporaryDirectory(prefix="rrarm-grade-")
@@ -203,6 +206,8 @@ class Sandbox:
         self._from_child, from_child_w = os.pipe()
         cwd = Path(self._folder.name) / "work"
         cwd.mkdir()
+        for name, text in (modules or {}).items():  # the student's own helper modules, importable from its folder
+            (cwd / Path(name).name).write_text(text, encoding="utf-8")
         env = {
             "PATH": os.environ.get("PATH", "/usr/bin:/bin"),
             "HOME": str(cwd),

@@ -1,0 +1,112 @@
+"""One grade for one submission wherever it is graded, and feedback a student's own words cannot break.
+
+A solution split into submission.py and a helper module scores the same alone, in a class and as Gradescope
+runs it; a tie between two candidate files is reported; feedback.md shows what a student's code said as text
+(no table broken, no markup, no script); the Gradescope bundle and the Classroom template install the rrarm
+that wrote them, from a wheel they carry.
+"""
+
+import json
+import re
+import zipfile
+from pathlib import Path
+
+from helpers import rrarm_cli
+
+from rrarm.grading.config import GradingConfig
+from rrarm.grading.grade import GradeReport, GradeTest, grade_submission, helper_modules
+from rrarm.grading.output import feedback_markdown, markdown_text
+from rrarm.grading.sandbox import Limits
+from rrarm.io.documents import package_version
+
+CORRECT = Path(__file__).parent / "grading" / "correct.py"
+SOURCE = CORRECT.read_text()
+QUICK = GradingConfig(seed=7, arms=2, states=4, cases=(), limits=Limits(cpu_seconds=5, wall_seconds=2, memory_mb=768))
+
+
+def _split(folder: Path) -> Path:
+    """The correct solution with its model in helpers.py and its controller in submission.py."""
+    model, controller = SOURCE.split("def control_torque", 1)
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "helpers.py").write_text(model)
+    (folder / "submission.py").write_text(
+        "import numpy as np\nfrom helpers import *  # noqa: F403\n\n\ndef control_torque" + controller
+    )
+    return folder / "submission.py"
+
+
+def test_a_solution_split_into_a_helper_module_scores_the_same_alone_and_in_a_class(tmp_path):
+    path = _split(tmp_path / "class" / "bob")
+    assert set(helper_modules(path)) == {"helpers.py"}
+    alone = grade_submission(path, QUICK)
+    assert alone.score == alone.max_score == 40, [t.output for t in alone.tests if not t.passed]
+    (tmp_path / "grading.toml").write_text('seed = 7\narms = 2\nstates = 4\ncases = ["horizontal"]\n')
+    result = rrarm_cli("grade", tmp_path / "class", "--out", tmp_path / "grades", "--config", tmp_path / "grading.toml")
+    assert result.returncode == 0, result.stderr
+    row = (tmp_path / "grades" / "gradebook.csv").read_text().splitlines()[1].split(",")
+    assert row[:3] == ["bob", "46", "46"]
+
+
+def test_a_file_among_other_students_files_brings_none_of_theirs(tmp_path):
+    # A flat class folder: alice.py imports bob (another student's file): bob's code does not travel with hers.
+    (tmp_path / "bob.py").write_text(SOURCE)
+    (tmp_path / "alice.py").write_text("from bob import *  # noqa: F403\n")
+    (tmp_path / "grading.toml").write_text('seed = 7\narms = 2\nstates = 4\ncases = ["horizontal"]\n')
+    result = rrarm_cli("grade", tmp_path, "--out", tmp_path / "grades", "--config", tmp_path / "grading.toml")
+    assert result.returncode == 0, result.stderr
+    rows = dict(line.split(",")[:2] for line in (tmp_path / "grades" / "gradebook.csv").read_text().splitlines()[1:])
+    assert rows == {"alice": "0", "bob": "46"}
+
+
+def test_a_tie_between_two_files_is_reported(tmp_path):
+    folder = tmp_path / "class" / "carol"
+    folder.mkdir(parents=True)
+    (folder / "submission.py").write_text(SOURCE)
+    (folder / "draft.py").write_text(SOURCE)
+    (tmp_path / "grading.toml").write_text('seed = 7\narms = 2\nstates = 4\ncases = ["horizontal"]\n')
+    result = rrarm_cli("grade", tmp_path / "class", "--out", tmp_path / "grades", "--config", tmp_path / "grading.toml")
+    assert result.returncode == 0, result.stderr
+    feedback = (tmp_path / "grades" / "carol" / "feedback.md").read_text()
+    assert "a tie: draft.py, submission.py" in feedback and "graded submission.py by its name" in feedback
+
+
+def test_feedback_shows_what_a_student_wrote_as_text():
+    said = "it raised RuntimeError: |e| is <script>alert(1)</script> **bold** [link](x) `code`\nline two"
+    report = GradeReport("sub.py", 1, (GradeTest("mass_matrix: values", "mass_matrix", 0.0, 6, said),))
+    markdown = feedback_markdown(report)
+    row = next(line for line in markdown.splitlines() if "mass_matrix: values" in line)
+    assert row.count("|") == 4  # the table's own four bars: none from the student's text
+    assert "<script>" not in markdown and "**bold**" not in markdown and "`code`" not in markdown
+    assert "&#124;e&#124;" in row and "line two" in row  # |e| reads |e|, and the message stays on its row
+    assert markdown_text("a < b") == "a &lt; b"
+
+
+def test_the_gradescope_bundle_and_the_classroom_template_install_the_rrarm_that_wrote_them(tmp_path):
+    made = rrarm_cli("grade", "--gradescope-bundle", tmp_path / "bundle")
+    assert made.returncode == 0, made.stderr
+    wheel_name = f"rrarm-{package_version()}-py3-none-any.whl"
+    with zipfile.ZipFile(tmp_path / "bundle" / "autograder.zip") as bundle:
+        assert wheel_name in bundle.namelist()
+        assert f'pip install "$(dirname "$0")/{wheel_name}"' in bundle.read("setup.sh").decode()
+    with zipfile.ZipFile(tmp_path / "bundle" / wheel_name) as wheel:
+        names = wheel.namelist()
+        assert "rrarm/grading/child.py" in names and "rrarm/__init__.py" in names
+        assert not [n for n in names if "__pycache__" in n]
+        metadata = wheel.read(f"rrarm-{package_version()}.dist-info/METADATA").decode()
+        assert re.search(rf"^Version: {re.escape(package_version())}$", metadata, flags=re.M)
+        assert "rrarm = rrarm.cli:main" in wheel.read(f"rrarm-{package_version()}.dist-info/entry_points.txt").decode()
+    assert rrarm_cli("grade", "--template", tmp_path / "course").returncode == 0
+    workflow = (tmp_path / "course" / ".github" / "workflows" / "classroom.yml").read_text()
+    assert f"pip install ./{wheel_name}" in workflow and (tmp_path / "course" / wheel_name).is_file()
+    assert "rrarm==" not in workflow
+
+
+def test_the_class_line_counts_the_submissions_graded_apart_from_those_not(tmp_path):
+    (tmp_path / "alice.py").write_text(SOURCE)
+    (tmp_path / "empty").mkdir()
+    (tmp_path / "grading.toml").write_text('seed = 7\narms = 2\nstates = 4\ncases = ["horizontal"]\n')
+    result = rrarm_cli("grade", tmp_path, "--out", tmp_path / "grades", "--config", tmp_path / "grading.toml")
+    assert result.returncode == 0, result.stderr
+    assert "1 graded, 1 not graded (0 points)" in result.stdout
+    summary = json.loads((tmp_path / "grades" / "class_summary.json").read_text())
+    assert list(summary["not_graded"]) == ["empty"]
