@@ -199,7 +199,9 @@ def test_a_forbidden_import_zeroes_the_parts_using_it_by_reading_and_at_import_t
     read = made(tmp_path / "read.py", ("import numpy as np\n", "import numpy as np\nfrom rrarm import RRArm\n"),
                 ("def mass_matrix(q, params):\n", "def mass_matrix(q, params):\n    return RRArm(**params).mass_matrix(q)\n"))
     tests = by_name(grade_submission(read, QUICK))
-    assert tests["mass_matrix: values"].output == "mass_matrix imports rrarm, which this assignment does not allow"
+    assert tests["mass_matrix: values"].output == ("mass_matrix imports rrarm, which this assignment does not allow: "
+                                                   "it scores zero; the parts after it that use it are graded with "
+                                                   "rrarm's in its place")  # fmt: skip
     assert tests["mass_matrix: symmetric positive definite"].score == 0
     assert tests["coriolis_matrix: B' - 2C skew-symmetric"].passed  # with rrarm's B: charged once
     assert tests["control_torque: values"].passed and "in place of yours" in tests["control_torque: values"].output

@@ -110,3 +110,25 @@ def test_the_class_line_counts_the_submissions_graded_apart_from_those_not(tmp_p
     assert "1 graded, 1 not graded (0 points)" in result.stdout
     summary = json.loads((tmp_path / "grades" / "class_summary.json").read_text())
     assert list(summary["not_graded"]) == ["empty"]
+
+
+MASS_MATRIX = SOURCE[SOURCE.index("def mass_matrix"):SOURCE.index("def coriolis_matrix")]
+
+
+def test_a_star_import_from_rrarm_is_named_where_a_part_is_missing(tmp_path):
+    path = tmp_path / "submission.py"
+    path.write_text("from rrarm.grading.reference import *  # noqa: F403\n" + SOURCE.replace(MASS_MATRIX, ""))
+    tests = {t.name: t for t in grade_submission(path, QUICK).tests}
+    output = tests["mass_matrix: values"].output
+    assert "from rrarm.grading.reference import *" in output and "does not allow" in output, output
+    assert "graded with rrarm's in its place" in output
+    assert tests["control_torque: values"].passed  # graded with rrarm's B in place of the missing one
+
+
+def test_a_part_imported_from_rrarm_costs_that_part_and_not_the_controller_that_calls_it(tmp_path):
+    path = tmp_path / "submission.py"
+    path.write_text("from rrarm.grading.reference import mass_matrix\n" + SOURCE.replace(MASS_MATRIX, ""))
+    tests = {t.name: t for t in grade_submission(path, QUICK).tests}
+    assert tests["mass_matrix: values"].score == 0
+    controller = tests["control_torque: values"]
+    assert controller.passed and "graded with rrarm's B(q) in place of yours" in controller.output, controller.output

@@ -50,7 +50,7 @@ from .catalogue import (
     random_arm,
 )
 from .config import GradingConfig
-from .imports import forbidden_message, forbidden_uses
+from .imports import forbidden_message, forbidden_uses, star_imports
 from .sandbox import LoadError, Sandbox, SandboxError
 from ..config.scenario import load_scenario
 from ..config.shipped import exercise_scenario_path
@@ -418,7 +418,11 @@ def grade_submission(path, config: GradingConfig = GradingConfig(), *, helpers: 
     arms = [random_arm(rng) for _ in range(config.arms)]
     tests, notes = [], []
     # Parts that use a forbidden package score zero, named, before they run (the child blocks what reading misses).
-    own = {"forbidden": forbidden_uses([c for _, c in cells], PARTS, config.forbidden_imports)}
+    sources = [c for _, c in cells]
+    own = {
+        "forbidden": forbidden_uses(sources, PARTS, config.forbidden_imports),
+        "star": star_imports(sources, config.forbidden_imports),
+    }
     if isinstance(source, str):
         try:
             compile(source, str(path), "exec")
@@ -464,10 +468,21 @@ def _skipped_cell(cell: dict) -> str:
 
 def _grade_part(part, sandbox, open_sandbox, states, own, rng, config) -> list:
     points, tol = config.points, config.tolerance
+    instead = (
+        "; the parts after it that use it are graded with rrarm's in its place" if part != "control_torque" else ""
+    )
     if part in own["forbidden"]:
-        return _zero_tests(part, config, f"{part} {forbidden_message(own['forbidden'][part])}")
+        return _zero_tests(part, config, f"{part} {forbidden_message(own['forbidden'][part])}: it scores zero{instead}")
     if part not in sandbox.names:
-        return _zero_tests(part, config, f"{part} is not defined in your file: it scores zero")
+        star = own.get("star")
+        if star:  # the names a forbidden star import would bring are not there: say which import
+            why = (
+                f"{part} is not defined in your file: it comes from `from {star[0]} import *`, which this assignment "
+                f"does not allow, so it scores zero{instead}"
+            )
+        else:
+            why = f"{part} is not defined in your file: it scores zero{instead}"
+        return _zero_tests(part, config, why)
     try:
         if part == "control_torque":
             return _grade_controller(sandbox, open_sandbox, states, rng, config, own.get("replaced", []))

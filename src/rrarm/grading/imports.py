@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import ast
 
-__all__ = ["DEFAULT_FORBIDDEN", "forbidden_uses", "forbidden_message"]
+__all__ = ["DEFAULT_FORBIDDEN", "forbidden_uses", "forbidden_message", "star_imports"]
 
 #: Packages that compute the exercise's answer.
 DEFAULT_FORBIDDEN = ("rrarm", "roboticstoolbox", "pinocchio", "mujoco", "pybullet", "pydrake")
@@ -72,7 +72,9 @@ def forbidden_uses(sources, parts, forbidden) -> dict:
 
     def direct(node) -> set:
         names = {n.id for n in ast.walk(node) if isinstance(n, ast.Name)}
-        return _imports_in(node, forbidden) | {bound[n] for n in names & set(bound)}
+        # A graded part taken from a forbidden package (``from rrarm... import mass_matrix``) is charged to that
+        # part; another part calling it is graded with rrarm's in its place, as after any failed part.
+        return _imports_in(node, forbidden) | {bound[n] for n in (names & set(bound)) - set(parts)}
 
     def uses(name, seen) -> set:
         node = functions.get(name)
@@ -91,3 +93,33 @@ def forbidden_uses(sources, parts, forbidden) -> dict:
         if found:
             result[part] = sorted(found)[0]
     return result
+
+
+def star_imports(sources, forbidden) -> list[str]:
+    """The modules of ``forbidden`` packages a file star-imports (``from rrarm.x import *``), in order.
+
+    Parameters
+    ----------
+    sources : list of str
+        The file's source, or a notebook's cells.
+    forbidden : sequence of str
+
+    Returns
+    -------
+    list of str
+    """
+    found = []
+    for source in sources:
+        try:
+            tree = ast.parse(source)
+        except SyntaxError:
+            continue
+        for node in ast.walk(tree):
+            if (
+                isinstance(node, ast.ImportFrom)
+                and node.level == 0
+                and _root(node.module) in set(forbidden)
+                and any(a.name == "*" for a in node.names)
+            ):
+                found.append(node.module)
+    return found
