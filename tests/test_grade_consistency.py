@@ -132,3 +132,18 @@ def test_a_part_imported_from_rrarm_costs_that_part_and_not_the_controller_that_
     assert tests["mass_matrix: values"].score == 0
     controller = tests["control_torque: values"]
     assert controller.passed and "graded with rrarm's B(q) in place of yours" in controller.output, controller.output
+
+
+def test_j_with_cos_and_sin_swapped_is_named_and_counted_in_the_class_summary(tmp_path):
+    swapped = SOURCE.replace("s1, c1, s12, c12 = np.sin(q[0]), np.cos(q[0]), np.sin(q[0] + q[1]), np.cos(q[0] + q[1])\n"
+                             "    return np.array([[-l1 * s1",
+                             "c1, s1, c12, s12 = np.sin(q[0]), np.cos(q[0]), np.sin(q[0] + q[1]), np.cos(q[0] + q[1])\n"
+                             "    return np.array([[-l1 * s1", 1)  # fmt: skip
+    assert swapped != SOURCE
+    (tmp_path / "dave.py").write_text(swapped)
+    (tmp_path / "grading.toml").write_text('seed = 7\narms = 2\nstates = 4\ncases = ["horizontal"]\n')
+    result = rrarm_cli("grade", tmp_path, "--out", tmp_path / "grades", "--config", tmp_path / "grading.toml")
+    assert result.returncode == 0, result.stderr
+    assert "cos and sin swapped" in (tmp_path / "grades" / "dave" / "feedback.md").read_text()
+    summary = json.loads((tmp_path / "grades" / "class_summary.json").read_text())
+    assert [m["name"] for m in summary["mistakes"]] == ["J cos and sin swapped"]

@@ -52,6 +52,11 @@ def test_the_reference_pages_include_what_the_generator_writes_from_the_code():
         assert f"```{{include}} _generated/{name}" in formats
     assert "```{include} _generated/paths.md" in (DOCS / "reference" / "paths.md").read_text()
     assert "```{include} _generated/cli.md" in (DOCS / "reference" / "cli.md").read_text()
+    # The teaching guide's table of what each catalogued mistake costs, one row per mistake of the catalogue.
+    from rrarm.grading.catalogue import MISTAKES
+
+    assert "```{include} ../reference/_generated/mistakes.md" in (DOCS / "guides" / "teaching.md").read_text()
+    assert len(files["mistakes.md"].splitlines()) == 2 + len(MISTAKES)
 
 
 def test_every_key_of_every_format_has_its_row_with_unit_and_default():

@@ -5,7 +5,8 @@ Into ``docs/reference/_generated/`` (not in git), each file included by a page o
 - ``scenario_keys.md``, ``sweep_keys.md``, ``grading_keys.md``: the file formats' tables, from the declared keys and
   the kinds' rows (the same declarations the readers read through and ``rrarm schema`` prints);
 - ``paths.md``: which way of running a scenario runs which feature, from the kinds' rows;
-- ``cli.md``: every command's ``--help``, from the argument parser the ``rrarm`` command builds.
+- ``cli.md``: every command's ``--help``, from the argument parser the ``rrarm`` command builds;
+- ``mistakes.md``: every catalogued mistake of ``rrarm grade``, what the student reads and what it costs.
 
 A file is rewritten only when its text changed, so an unchanged build stays incremental.
 """
@@ -34,12 +35,13 @@ def _cli_markdown() -> str:
 def generated_files() -> dict[str, str]:
     """Every generated file's name and text."""
     from rrarm.cli.format_tables import grading_keys_markdown, sweep_keys_markdown
+    from rrarm.grading.output import mistakes_markdown
     from rrarm.studies.paths import path_table_markdown
     from rrarm.config.scenario_format import keys_markdown
 
     return {"scenario_keys.md": keys_markdown(), "sweep_keys.md": sweep_keys_markdown(),
             "grading_keys.md": grading_keys_markdown(), "paths.md": path_table_markdown(),
-            "cli.md": _cli_markdown()}  # fmt: skip
+            "cli.md": _cli_markdown(), "mistakes.md": mistakes_markdown()}  # fmt: skip
 
 
 def write_generated(app=None) -> None:

@@ -180,6 +180,13 @@ def _n(arm, q, *, trig=math.cos, second_angle=None, sign=1.0, first_mass=None):
     return sign * np.array([first * arm.g * trig(q[0]) + n2, n2])
 
 
+def _jacobian_swapped(arm, q) -> np.ndarray:
+    """J(q) with every cos written as sin and every sin as cos (signs kept)."""
+    c1, c12 = math.cos(q[0]), math.cos(q[0] + q[1])
+    s1, s12 = math.sin(q[0]), math.sin(q[0] + q[1])
+    return np.array([[-arm.l1 * c1 - arm.l2 * c12, -arm.l2 * c12], [arm.l1 * s1 + arm.l2 * s12, arm.l2 * s12]])
+
+
 def _deg(q):
     return np.degrees(np.asarray(q, dtype=float))
 
@@ -392,6 +399,13 @@ MISTAKES = (
         lambda arm, q: (
             arm.jacobian(q) - np.array([[-arm.l2 * math.sin(q[0] + q[1]), 0.0], [arm.l2 * math.cos(q[0] + q[1]), 0.0]])
         ),
+    ),
+    Mistake(
+        "jacobian",
+        "J cos and sin swapped",
+        "your J(q) has cos and sin swapped: x = l1 cos q1 + l2 cos(q1 + q2) differentiates to sines, y to cosines",
+        "the task-space law inverts the wrong matrix: the loop does not track",
+        lambda arm, q: _jacobian_swapped(arm, q),
     ),
     Mistake(
         "jacobian",

@@ -616,7 +616,7 @@ def _property_tests(part, sandbox, states, values, own, config, values_passed) -
                         0.0,
                         points[name],
                         f"your J is not the derivative of {own['p_whose']} at "
-                        f"{c.where()}: J {_fmt(jac)}, dp/dq {_fmt(fd)}",
+                        f"{_Case(c.arm, c.args[:1]).where()}: J {_fmt(jac)}, dp/dq {_fmt(fd)}",  # J(q) has no rate
                     )
                 ]
         return [

@@ -255,3 +255,35 @@ def write_templates(folder) -> list[Path]:
     wheel = rrarm_wheel(folder)
     write_text_atomically(workflow, classroom_workflow(f"./{wheel.name}"))
     return [*targets, wheel]
+
+
+def mistakes_markdown(config: GradingConfig = GradingConfig()) -> str:
+    """Every catalogued mistake, what the student reads and what it costs by the grading's rules, as Markdown.
+
+    A model part's mistake costs that part's values test (the parts after it are graded with rrarm's in its
+    place, so it costs nothing more); a controller mistake costs the controller's values test and every
+    closed-loop case in which it shows (its "in the closed loop" column says where).
+
+    Parameters
+    ----------
+    config : GradingConfig
+        Its points (the defaults: the template's).
+
+    Returns
+    -------
+    str
+    """
+    from .catalogue import MISTAKES
+
+    loops = [name for name in config.points if name.startswith("control_torque: closed loop")]
+    total = sum(config.points.values())
+    lines = ["| part | mistake | the student reads | costs | in the closed loop |", "|---|---|---|---|---|"]
+    for m in MISTAKES:
+        values = config.points[f"{m.part}: values"]
+        if m.part == "control_torque":
+            most = values + sum(config.points[name] for name in loops)
+            cost = f"{values:g}, up to {most:g} of {total:g} (each case it shows in)"
+        else:
+            cost = f"{values:g} of {total:g}"
+        lines.append(f"| `{m.part}` | {m.name} | {markdown_text(m.found)} | {cost} | {markdown_text(m.shows)} |")
+    return "\n".join(lines) + "\n"
