@@ -7,6 +7,7 @@ that wrote them, from a wheel they carry.
 """
 
 import json
+import os
 import re
 import zipfile
 from pathlib import Path
@@ -147,3 +148,40 @@ def test_j_with_cos_and_sin_swapped_is_named_and_counted_in_the_class_summary(tm
     assert "cos and sin swapped" in (tmp_path / "grades" / "dave" / "feedback.md").read_text()
     summary = json.loads((tmp_path / "grades" / "class_summary.json").read_text())
     assert [m["name"] for m in summary["mistakes"]] == ["J cos and sin swapped"]
+
+
+def _commit(folder: Path, when: str) -> None:
+    import subprocess
+
+    env = {**os.environ, "GIT_AUTHOR_DATE": when, "GIT_COMMITTER_DATE": when, "GIT_AUTHOR_NAME": "s",
+           "GIT_AUTHOR_EMAIL": "s@example.org", "GIT_COMMITTER_NAME": "s", "GIT_COMMITTER_EMAIL": "s@example.org"}  # fmt: skip
+    for command in (["init", "-q"], ["add", "."], ["commit", "-q", "-m", "hand in"]):
+        subprocess.run(["git", "-C", str(folder), *command], check=True, env=env, capture_output=True)
+
+
+def test_a_deadline_adds_each_students_lateness_and_login_from_the_classroom_names(tmp_path):
+    for login, when in (("alice", "2026-12-01T20:00:00+00:00"), ("bob", "2026-12-03T09:00:00+00:00")):
+        folder = tmp_path / "class" / f"hw1-{login}"
+        folder.mkdir(parents=True)
+        (folder / "submission.py").write_text(SOURCE)
+        _commit(folder, when)
+    (tmp_path / "grading.toml").write_text(
+        'seed = 7\narms = 2\nstates = 4\ncases = ["horizontal"]\ndeadline = "2026-12-01T23:59:00+00:00"\n'
+        "late_penalty_per_day = 0.25\n"
+    )
+    result = rrarm_cli("grade", tmp_path / "class", "--out", tmp_path / "grades", "--config", tmp_path / "grading.toml")
+    assert result.returncode == 0, result.stderr
+    import csv
+
+    with open(tmp_path / "grades" / "gradebook.csv", newline="") as f:
+        rows = {r["submission"]: r for r in csv.DictReader(f)}
+    assert rows["hw1-alice"]["login"] == "alice" and rows["hw1-bob"]["login"] == "bob"
+    assert rows["hw1-alice"]["days_late"] == "0" and rows["hw1-alice"]["final_score"] == "46"
+    assert rows["hw1-bob"]["handed_in_by"] == "last commit" and rows["hw1-bob"]["handed_in"] == "2026-12-03T09:00:00+00:00"
+    assert rows["hw1-bob"]["days_late"] == "2" and rows["hw1-bob"]["final_score"] == "23"  # 46 less 2 x 25 %
+    columns = {c["name"]: c for c in json.loads((tmp_path / "grades" / "gradebook.columns.json").read_text())["columns"]}
+    assert columns["final_score"]["unit"] == "points" and not [c for c in columns.values() if c.get("described_by_suffix")]
+    bad = tmp_path / "bad.toml"
+    bad.write_text('deadline = "2026-12-01 23:59"\n')
+    refused = rrarm_cli("grade", tmp_path / "class", "--out", tmp_path / "no", "--config", bad)
+    assert refused.returncode == 2 and "has no time zone" in refused.stderr and not (tmp_path / "no").exists()

@@ -15,6 +15,7 @@ from .config import DEFAULT_POINTS, GradingConfig
 from ..io.atomic import atomic_directory
 from ..io.columns import write_columns
 from ..io.provenance import write_provenance
+from .lateness import hand_in, late_score, logins, parse_deadline
 from .output import feedback_markdown, gradescope_json, report_json
 
 __all__ = ["write_class", "GRADEBOOK", "SUMMARY_FILES", "SUBMISSION_FILES"]
@@ -47,11 +48,14 @@ def write_class(submissions, reports, out_dir, config: GradingConfig, *, provena
 
     summary = class_summary(submissions, reports)
     names = [n for n in DEFAULT_POINTS if any(t.name == n for r in reports for t in r.tests)]
+    late = _lateness(submissions, reports, config)
+    header = ["submission", "score", "max_score", *names, "login", *(LATE_COLUMNS if late else ())]
+    rows = zip(submissions, reports, logins([s.name for s in submissions]))
     with atomic_directory(out_dir) as folder:
         with open(folder / GRADEBOOK, "w", newline="", encoding="utf-8") as f:
             writer = csv.writer(f)
-            writer.writerow(["submission", "score", "max_score", *names])
-            for submission, report in zip(submissions, reports):
+            writer.writerow(header)
+            for k, (submission, report, login) in enumerate(rows):
                 scores = {t.name: t.score for t in report.tests}
                 writer.writerow(
                     [
@@ -59,6 +63,8 @@ def write_class(submissions, reports, out_dir, config: GradingConfig, *, provena
                         f"{report.score:g}",
                         f"{report.max_score:g}",
                         *(f"{scores[n]:g}" if n in scores else "" for n in names),
+                        login,
+                        *(late[k] if late else ()),
                     ]
                 )
         for submission, report in zip(submissions, reports):
@@ -74,17 +80,45 @@ def write_class(submissions, reports, out_dir, config: GradingConfig, *, provena
         (folder / "class_summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
         figure = plot_class_summary(summary)
         figure.savefig(folder / "class_summary.png", dpi=110)
-        write_columns(
-            folder, GRADEBOOK, ["submission", "score", "max_score", *names], descriptions=_test_columns(config)
-        )
+        write_columns(folder, GRADEBOOK, header, descriptions=_test_columns(config))
         if provenance is not None:
             write_provenance(folder, provenance)
     return summary
 
 
 def _test_columns(config: GradingConfig) -> dict:
-    """The gradebook's test columns: name -> (unit, meaning), with each test's points."""
+    """The gradebook's test columns and its own: name -> (unit, meaning)."""
+    per_day = f"{100 * config.late_penalty_per_day:g} %"
     return {
-        name: ("points", f"points scored on the test {name!r}, of {config.points.get(name, points):g}")
-        for name, points in DEFAULT_POINTS.items()
+        **{
+            name: ("points", f"points scored on the test {name!r}, of {config.points.get(name, points):g}")
+            for name, points in DEFAULT_POINTS.items()
+        },
+        "login": ("", "the student's login: the submission's name less the prefix all share (ASSIGNMENT-LOGIN)"),
+        "handed_in": ("", "when it was handed in (ISO 8601, UTC)"),
+        "handed_in_by": ("", "what says so: its last commit, or its file's time"),
+        "days_late": ("1", f"days begun after the deadline {config.deadline}"),
+        "final_score": ("points", f"score less {per_day} of it per day late"),
     }
+
+
+#: The gradebook's columns of a grading with a deadline.
+LATE_COLUMNS = ("handed_in", "handed_in_by", "days_late", "final_score")
+
+
+def _lateness(submissions, reports, config: GradingConfig) -> list | None:
+    """Each row's LATE_COLUMNS under the grading's deadline, or None without one."""
+    if config.deadline is None:
+        return None
+    deadline = parse_deadline(config.deadline)
+    rows = []
+    for submission, report in zip(submissions, reports):
+        # A student's own folder was handed in as a whole (its repository's last commit); a lone file as itself.
+        where = submission.path.parent if submission.own_folder and submission.path else submission.path
+        handed = hand_in(where) if where is not None else None
+        if handed is None:
+            rows.append(("", "", "", f"{report.score:g}"))
+            continue
+        days, final = late_score(report.score, handed.time, deadline, config.late_penalty_per_day)
+        rows.append((handed.time.isoformat(timespec="seconds"), handed.source, str(days), f"{final:g}"))
+    return rows

@@ -98,6 +98,8 @@ class GradingConfig:
     visibility: dict = field(default_factory=lambda: dict(DEFAULT_VISIBILITY))
     show_seed: bool = False
     forbidden_imports: tuple = DEFAULT_FORBIDDEN
+    deadline: str | None = None
+    late_penalty_per_day: float = 0.1
 
     def __post_init__(self):
         for name, top in (("arms", 20), ("states", 50)):
@@ -127,6 +129,13 @@ class GradingConfig:
             )
         if self.seed is not None and (isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0):
             raise ValueError(f"seed must be a whole number >= 0, got {self.seed!r}")
+        if self.deadline is not None:
+            from .lateness import parse_deadline
+
+            parse_deadline(self.deadline)  # refused here, naming the key, not when the class is written
+        rate = self.late_penalty_per_day
+        if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not 0.0 <= rate <= 1.0:
+            raise ValueError(f"late_penalty_per_day must be a fraction from 0 to 1, got {rate!r}")
 
 
 _G = {f.name: f.default for f in fields(GradingConfig)}
@@ -185,6 +194,20 @@ GRADING_KEYS = (
         "show the seed to students (Gradescope's output, the feedback)",
         default=_G["show_seed"],
         what="true or false",
+    ),
+    Key(
+        "deadline",
+        "string",
+        "hand-in deadline, ISO 8601 with its zone (2026-12-01T23:59:00+01:00): a class's gradebook adds each "
+        "submission's lateness (its last commit, else its file's time) and its score after the penalty",
+        what="a time such as 2026-12-01T23:59:00+01:00",
+    ),
+    Key(
+        "late_penalty_per_day",
+        "number",
+        "fraction of the score lost per day begun after the deadline (down to zero)",
+        default=_G["late_penalty_per_day"],
+        what="a fraction from 0 to 1",
     ),
     Key("points", "table", "points per test; a test not listed keeps its default"),
     Key("limits", "table", "what one child process may use"),

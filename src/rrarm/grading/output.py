@@ -158,8 +158,11 @@ def grading_toml(config: GradingConfig = GradingConfig()) -> str:
         "# rrarm grade --config grading.toml SUBMISSION: every key is optional (these are the defaults).",
         "# seed = 12345          # fix the random arms and states (omit: a new seed each time; it is reported)",
     ]
+    lines.append(
+        '# deadline = "2026-12-01T23:59:00+01:00"    # ' + next(k.doc for k in GRADING_KEYS if k.name == "deadline")
+    )
     for key in GRADING_KEYS:
-        if key.type == "table" or key.name == "seed":
+        if key.type == "table" or key.name in ("seed", "deadline"):
             continue
         unit = f" [{key.unit}]" if key.unit else ""
         lines.append(f"{key.name} = {_toml_value(getattr(config, key.name))}    # {key.doc}{unit}")
