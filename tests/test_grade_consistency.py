@@ -185,3 +185,27 @@ def test_a_deadline_adds_each_students_lateness_and_login_from_the_classroom_nam
     bad.write_text('deadline = "2026-12-01 23:59"\n')
     refused = rrarm_cli("grade", tmp_path / "class", "--out", tmp_path / "no", "--config", bad)
     assert refused.returncode == 2 and "has no time zone" in refused.stderr and not (tmp_path / "no").exists()
+
+
+def test_one_student_is_regraded_into_the_existing_gradebook_with_the_class_seed(tmp_path):
+    for name in ("alice", "bob"):
+        (tmp_path / "class" / name).mkdir(parents=True)
+        (tmp_path / "class" / name / "submission.py").write_text(SOURCE)
+    wrong = SOURCE.replace("beta = p[\"m2\"] * p[\"l1\"] * p[\"r2\"]", "beta = p[\"m2\"] * p[\"l2\"] * p[\"r2\"]")
+    assert wrong != SOURCE
+    (tmp_path / "class" / "bob" / "submission.py").write_text(wrong)
+    (tmp_path / "grading.toml").write_text('arms = 2\nstates = 4\ncases = ["horizontal"]\n')  # no seed: one is drawn
+    common = ("--out", tmp_path / "grades", "--config", tmp_path / "grading.toml")
+    assert rrarm_cli("grade", tmp_path / "class", *common).returncode == 0
+    before = (tmp_path / "grades" / "gradebook.csv").read_text().splitlines()
+    seed = json.loads((tmp_path / "grades" / "class_summary.json").read_text())["seed"]
+    (tmp_path / "class" / "bob" / "submission.py").write_text(SOURCE)  # bob's fix, after the deadline of a regrade
+    again = rrarm_cli("grade", tmp_path / "class", *common, "--regrade", "bob")
+    assert again.returncode == 0, again.stderr
+    assert "grading 1 submission(s)" in again.stdout
+    after = (tmp_path / "grades" / "gradebook.csv").read_text().splitlines()
+    assert after[1] == before[1]  # alice's row as it was
+    assert float(before[2].split(",")[1]) < 46 and after[2].split(",")[1] == "46"  # bob's, graded again
+    assert json.loads((tmp_path / "grades" / "class_summary.json").read_text())["seed"] == seed
+    refused = rrarm_cli("grade", tmp_path / "class", *common, "--regrade", "bobb")
+    assert refused.returncode == 2 and "did you mean 'bob'" in refused.stderr

@@ -504,7 +504,7 @@ def cmd_grade(args) -> int:
         return EXIT_PASS
     if not paths:
         raise BadInput("give the submission to grade (a .py file or a notebook, or folders of them), or --template DIR")
-    if len(paths) > 1 or Path(paths[0]).is_dir() or args.out or args.workers or args.dask:
+    if len(paths) > 1 or Path(paths[0]).is_dir() or args.out or args.workers or args.dask or args.regrade:
         return _grade_class(args, paths)
     if not Path(paths[0]).exists():
         raise BadInput(f"{paths[0]}: no such file")
@@ -568,6 +568,39 @@ def _grading_provenance(submissions, reports, config_path) -> dict:
     return provenance_document("grade", inputs=inputs, seeds={"grading": reports[0].seed if reports else None})
 
 
+def _regrade_plan(args, out: Path, submissions, config):
+    """What ``--regrade NAME...`` grades: (the config with the class's seed, the kept reports by name, the
+    submissions to grade); refuses, naming what is wrong, a folder that holds no earlier grading of this class."""
+    import dataclasses
+    import json
+
+    from ..grading.output import report_from_json
+    from ..kinds.keys import did_you_mean
+
+    summary_path = out / "class_summary.json"
+    if not (out / "gradebook.csv").is_file() or not summary_path.is_file():
+        raise BadInput(f"--regrade: {out} holds no earlier grading of a class (no gradebook.csv); grade it whole first")
+    seed = json.loads(summary_path.read_text(encoding="utf-8")).get("seed")
+    if args.seed is not None and args.seed != seed:
+        raise BadInput(f"--regrade grades with the class's seed {seed}, so that every row is graded alike; drop --seed")
+    names = {s.name for s in submissions}
+    for name in args.regrade:
+        if name not in names:
+            raise BadInput(
+                f"--regrade {name}: no such submission in {', '.join(map(str, args.submission))}{did_you_mean(name, names)}"
+            )
+    kept = {}
+    for s in submissions:
+        if s.name in args.regrade:
+            continue
+        path = out / s.name / "result.json"
+        try:
+            kept[s.name] = report_from_json(json.loads(path.read_text(encoding="utf-8")))
+        except (OSError, ValueError) as exc:
+            raise BadInput(f"--regrade: {path} cannot be read ({exc}); grade the whole class again") from None
+    return dataclasses.replace(config, seed=seed), kept, [s for s in submissions if s.name in args.regrade]
+
+
 def _grade_class(args, paths) -> int:
     """``rrarm grade PATH...``: every submission under the paths, into a gradebook and a class summary."""
     from ..studies.cluster import dask_client
@@ -595,6 +628,9 @@ def _grade_class(args, paths) -> int:
     if inside:  # the class's folder is replaced whole when written: never over the submissions
         raise BadInput(f"--out {out} would replace {inside[0]}, which is being graded; choose another folder")
     config, found = _grading_config(args, paths)
+    everyone, kept = submissions, {}
+    if args.regrade:
+        config, kept, submissions = _regrade_plan(args, out, everyone, config)
     workers = worker_count(len(submissions), args.workers)
     # SECONDS_PER_SUBMISSION is the default grading's (three closed loops); each loop is about a fifth of it.
     per = SECONDS_PER_SUBMISSION * (0.4 + 0.2 * len(config.cases))
@@ -616,6 +652,9 @@ def _grade_class(args, paths) -> int:
             client=client,
             progress=lambda done, total: board.update("class", done, total),
         )
+    if args.regrade:  # the rows graded again in their places, every other as the earlier grading left it
+        fresh = dict(zip((s.name for s in submissions), reports))
+        submissions, reports = everyone, [fresh.get(s.name) or kept[s.name] for s in everyone]
     summary = _write(
         out,
         lambda: write_class(

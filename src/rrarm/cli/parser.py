@@ -440,6 +440,13 @@ def command_table() -> tuple[Command, ...]:
                 ),
                 Option("--dask", metavar="ADDRESS", help="grade on the Dask cluster at ADDRESS (needs rrarm[dask])"),
                 Option(
+                    "--regrade",
+                    nargs="+",
+                    metavar="NAME",
+                    help="grade again only these submissions of the class (names as in the gradebook), into the "
+                    "existing --out folder, with the class's seed; every other row is kept as it was",
+                ),
+                Option(
                     "--classroom",
                     metavar="FILE",
                     help="append GitHub Classroom's runner result to FILE ($GITHUB_OUTPUT in the template's workflow)",

@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from .grade import GradeReport
+from .grade import GradeReport, GradeTest
 from .catalogue import PARAMETER_KEYS
 from .config import DEFAULT_POINTS, GRADING_KEYS, LIMITS_KEYS, VISIBILITIES, GradingConfig
 from ..config.schema import schema_text
@@ -18,6 +18,7 @@ from .config import grading_schema
 from ..io.atomic import write_text_atomically
 
 __all__ = [
+    "report_from_json",
     "report_text",
     "report_json",
     "gradescope_json",
@@ -49,6 +50,7 @@ def report_json(report: GradeReport) -> dict:
         "score": report.score,
         "max_score": report.max_score,
         "seed": report.seed,
+        "notes": list(report.notes),
         "tests": [
             {
                 "name": t.name,
@@ -57,10 +59,37 @@ def report_json(report: GradeReport) -> dict:
                 "max_score": t.max_score,
                 "passed": t.passed,
                 "output": t.output,
+                "mistakes": list(t.mistakes),
             }
             for t in report.tests
         ],
     }
+
+
+def report_from_json(document: dict) -> GradeReport:
+    """A report as :func:`report_json` wrote it (a class's ``NAME/result.json``), for a regrade of others.
+
+    Parameters
+    ----------
+    document : dict
+
+    Returns
+    -------
+    GradeReport
+
+    Raises
+    ------
+    ValueError
+        Not such a document (one written before it kept the notes and the mistakes included).
+    """
+    try:
+        tests = tuple(
+            GradeTest(t["name"], t["part"], float(t["score"]), float(t["max_score"]), t["output"], tuple(t["mistakes"]))
+            for t in document["tests"]
+        )
+        return GradeReport(document["submission"], document["seed"], tests, tuple(document["notes"]))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ValueError(f"not a result.json of this rrarm ({type(exc).__name__}: {exc})") from None
 
 
 def gradescope_json(report: GradeReport, config: GradingConfig = GradingConfig()) -> dict:
