@@ -12,6 +12,7 @@ import re
 import zipfile
 from pathlib import Path
 
+import pytest
 from helpers import rrarm_cli
 
 from rrarm.grading.config import GradingConfig
@@ -102,6 +103,7 @@ def test_the_gradescope_bundle_and_the_classroom_template_install_the_rrarm_that
     assert "rrarm==" not in workflow
 
 
+@pytest.mark.slow
 def test_the_class_line_counts_the_submissions_graded_apart_from_those_not(tmp_path):
     (tmp_path / "alice.py").write_text(SOURCE)
     (tmp_path / "empty").mkdir()
@@ -159,6 +161,7 @@ def _commit(folder: Path, when: str) -> None:
         subprocess.run(["git", "-C", str(folder), *command], check=True, env=env, capture_output=True)
 
 
+@pytest.mark.slow
 def test_a_deadline_adds_each_students_lateness_and_login_from_the_classroom_names(tmp_path):
     for login, when in (("alice", "2026-12-01T20:00:00+00:00"), ("bob", "2026-12-03T09:00:00+00:00")):
         folder = tmp_path / "class" / f"hw1-{login}"
@@ -187,6 +190,7 @@ def test_a_deadline_adds_each_students_lateness_and_login_from_the_classroom_nam
     assert refused.returncode == 2 and "has no time zone" in refused.stderr and not (tmp_path / "no").exists()
 
 
+@pytest.mark.slow
 def test_one_student_is_regraded_into_the_existing_gradebook_with_the_class_seed(tmp_path):
     for name in ("alice", "bob"):
         (tmp_path / "class" / name).mkdir(parents=True)

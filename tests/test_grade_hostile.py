@@ -100,7 +100,8 @@ CRASHES = {
 }
 
 
-@pytest.mark.parametrize("how", list(CRASHES))
+# The endless loop waits out its wall-clock limit twice (its part, then the controller's own values): slow tier.
+@pytest.mark.parametrize("how", [pytest.param(h, marks=pytest.mark.slow) if h == "an endless loop" else h for h in CRASHES])
 def test_a_crash_or_hang_in_one_part_does_not_cost_the_controller(tmp_path, how):
     # The controller calls gravity_torque: a crash there is charged to N(q), and the controller is graded with
     # rrarm's N(q) in its place, as it is after a Python exception.
@@ -252,6 +253,7 @@ def test_with_processes_allowed_a_program_is_still_refused(tmp_path):
 SLEEPER = "    import time\n    time.sleep(0.9)\n"
 
 
+@pytest.mark.slow
 def test_a_submission_that_sleeps_under_each_limit_is_stopped_at_its_budget(tmp_path):
     # Each reply within wall_seconds (2 s), but the whole grading past submission_seconds: the rest scores 0.
     path = tmp_path / "submission.py"
