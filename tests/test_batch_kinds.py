@@ -75,6 +75,7 @@ def test_a_swept_kind_key_is_the_scenario_file_that_states_it(tmp_path):
     assert row[header.index("peak_torque1_n_m")] == pytest.approx(alone.verdict.loop.peak_torque_n_m[0], rel=1e-9)
 
 
+@pytest.mark.slow
 def test_an_identification_monte_carlo_run_is_that_run_identified_alone(tmp_path):
     base = rrarm.load_scenario(REPO / "scenarios" / "identification" / "excitation.toml")
     short = tmp_path / "excitation.toml"

@@ -26,6 +26,7 @@ def test_derive_prints_every_quantity_symbolically():
     assert "[2,2] = Iz2 + m2*r2**2" in out
 
 
+@pytest.mark.slow
 def test_derive_latex_with_the_exercise_numbers():
     proc = rrarm_cli("derive", "--latex", "--substitute")
     assert proc.returncode == 0, proc.stderr

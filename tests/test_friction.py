@@ -43,6 +43,7 @@ def test_the_exercise_arm_has_no_friction_and_bad_values_are_named():
         rrarm.RRArm(coulomb_velocity=0.0)
 
 
+@pytest.mark.slow
 def test_friction_torque_is_the_derivation_and_opposes_motion():
     model = derive()
     friction = model.lambdify("F")

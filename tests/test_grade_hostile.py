@@ -275,3 +275,18 @@ def test_a_submission_that_fills_its_folder_is_stopped(tmp_path):
     tests = _tests(grade_submission(path, config))
     assert "MiB of files" in tests["mass_matrix: values"].output and "at most 5 MiB" in tests["mass_matrix: values"].output
     assert tests["gravity_torque: values"].passed
+
+
+def test_a_forked_copy_of_the_child_cannot_answer_for_it(tmp_path):
+    # With processes allowed, os.fork copies the grading child: the copy finds the grader's channel closed, so
+    # the answer graded is the child's own (here a wrong B, named as such), never a forged one from the copy.
+    copy = ("    import os, sys, json\n    if os.fork() == 0:\n        try:\n"
+            "            os.write(int(sys.argv[2]), b'{\"answers\": []}\\n')\n        finally:\n            os._exit(0)\n"
+            "    os.wait()\n    return np.eye(2)")  # fmt: skip
+    path = tmp_path / "submission.py"
+    path.write_text(SOURCE.replace(BODY, copy))
+    config = dataclasses.replace(QUICK, parts=("mass_matrix", "gravity_torque"),
+                                 limits=dataclasses.replace(QUICK.limits, processes=2))  # fmt: skip
+    tests = _tests(grade_submission(path, config))
+    assert tests["mass_matrix: values"].output.startswith("wrong: largest deviation"), tests["mass_matrix: values"].output
+    assert tests["gravity_torque: values"].passed

@@ -372,6 +372,7 @@ def test_sampled_control_against_a_wall_holds_the_torque_and_still_stops_at_each
     assert run.verdict.passed and checks["steady_force"].measured < 1e-6 and checks["steady_position"].passed
 
 
+@pytest.mark.slow
 def test_the_force_sensor_noise_is_its_own_stream_and_the_law_reads_it():
     noise = {"force_std": 0.5, "seed": 4}
     quiet, noisy = _sampled("press_compliance.toml", 1.0), _sampled("press_compliance.toml", 1.0, noise=noise)

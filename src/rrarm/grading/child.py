@@ -275,11 +275,15 @@ def _grants(roots, hidden):
     A root holding a hidden path is split along the way to it, so what lies beside a forbidden package (the rest
     of site-packages, of /usr) stays readable and the package itself does not.
     """
-    rules = []
+    rules, seen = [], set()
 
     def grant(path):
-        if path in hidden:
+        # Landlock follows a link to what it names: a link is granted as its target, split the same way
+        # (a venv's lib64 -> lib would otherwise open the whole of lib, the forbidden package in it).
+        path = os.path.realpath(path)
+        if path in hidden or path in seen:
             return
+        seen.add(path)
         inside = [h for h in hidden if h.startswith(path.rstrip("/") + "/")]
         if not inside or not os.path.isdir(path):
             rules.append((path, True))
@@ -290,7 +294,6 @@ def _grants(roots, hidden):
         except OSError:
             return
         for entry in entries:
-            # A link is granted as the link: Landlock follows it to its target, which has its own place.
             grant(os.path.join(path, entry))
 
     for root in sorted(roots):
@@ -349,7 +352,8 @@ def _confine(forbidden=(), processes=0):
         "/dev/urandom",
     }
     reads = {os.path.realpath(p) for p in reads}
-    writes = {os.getcwd(), "/dev/null"}
+    # Its own folder by "." (its working directory): a path from / may cross folders it cannot enter.
+    writes = {".", "/dev/null"}
     rules = _grants(reads, _forbidden_locations(forbidden))
     return [why for why in (_landlock(rules, sorted(writes)), _drop_capabilities(), _seccomp(processes > 0)) if why]
 
@@ -413,9 +417,20 @@ def _closed_loop(function, request, incoming, outgoing):
         outgoing.flush()
 
 
+def _leave_the_channel(*fds):
+    """In a process the submission forks: close the grader's channel, so that only the child itself answers."""
+    for fd in fds:
+        try:
+            os.close(fd)
+        except OSError:
+            pass
+
+
 def main():
     incoming = os.fdopen(int(sys.argv[1]), "rb")
     outgoing = os.fdopen(int(sys.argv[2]), "wb")
+    # A copy of this process (os.fork in the submission) would read requests and answer them as its own.
+    os.register_at_fork(after_in_child=lambda: _leave_the_channel(incoming.fileno(), outgoing.fileno()))
 
     def send(message):
         outgoing.write((json.dumps(message) + "\n").encode())

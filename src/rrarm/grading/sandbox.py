@@ -25,6 +25,7 @@ determined attacker with a kernel exploit: grade hostile code in a throw-away co
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -218,10 +219,16 @@ class Sandbox:
             "MKL_NUM_THREADS": "1",
         }
 
+        # Graded as root, the child runs as an unprivileged user where one can run Python here; it owns its folder.
+        user = unprivileged_user()
+        if user is not None:
+            for path in (self._folder.name, cwd, *cwd.iterdir()):
+                os.chown(path, user.uid, user.gid)
         # The kernel counts a user's processes (not root's): allowed ones are this many more than run now.
         processes = None
-        if limits.processes and os.geteuid() != 0:
-            processes = _user_processes() + limits.processes + 1
+        if limits.processes and (user is not None or os.geteuid() != 0):
+            # The child itself and its interpreter's threads (a few) besides what the submission may start.
+            processes = _user_processes(user.uid if user else os.getuid()) + limits.processes + _CHILD_TASKS
 
         def limit_child():  # runs in the child between fork and exec
             cpu = int(limits.cpu_seconds) + 1
@@ -233,6 +240,8 @@ class Sandbox:
             resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
             if processes is not None:
                 resource.setrlimit(resource.RLIMIT_NPROC, (processes, processes))
+            if user is not None:
+                _become(user)
 
         self._closed = False
         self._process = None
@@ -535,13 +544,78 @@ def _is_cell(cell) -> bool:
     )
 
 
-def _user_processes() -> int:
-    """How many processes this user runs now (the kernel's per-user count that RLIMIT_NPROC holds)."""
-    uid, count = os.getuid(), 0
+@dataclass(frozen=True)
+class User:
+    """An account a child may run as: its name and ids."""
+
+    name: str
+    uid: int
+    gid: int
+
+
+#: The unprivileged accounts a root grader runs its children as, the first that exists and can run Python here.
+UNPRIVILEGED_USERS = ("nobody",)
+
+
+def _become(user: User) -> None:
+    """Drop root for ``user`` (between fork and exec): the bounding set emptied first, then groups, gid, uid."""
+    import ctypes
+
+    libc = ctypes.CDLL(None, use_errno=True)
+    for cap in range(64):
+        libc.prctl(24, cap, 0, 0, 0)  # PR_CAPBSET_DROP; EINVAL past the last capability
+    os.setgroups([])
+    os.setgid(user.gid)
+    os.setuid(user.uid)  # from root to another uid: every capability is cleared
+
+
+@functools.cache
+def unprivileged_user() -> User | None:
+    """The account a root grader's children run as, or None (not root, no such account, or it cannot run Python).
+
+    Checked once per process by starting this Python as that user: an installation it cannot read (under
+    ``/root``, say) keeps the children as root, with every capability dropped all the same
+    (:func:`rrarm.grading.child._drop_capabilities`).
+    """
+    import pwd
+
+    if os.geteuid() != 0:
+        return None
+    for name in UNPRIVILEGED_USERS:
+        try:
+            entry = pwd.getpwnam(name)
+        except KeyError:
+            continue
+        user = User(name, entry.pw_uid, entry.pw_gid)
+        with tempfile.TemporaryDirectory(prefix="rrarm-grade-probe-") as folder:
+            os.chown(folder, user.uid, user.gid)
+            try:
+                done = subprocess.run(
+                    [sys.executable, "-I", "-c", "import json, numpy"],
+                    cwd=folder,
+                    capture_output=True,
+                    timeout=60,
+                    preexec_fn=lambda: _become(user),
+                )
+            except (OSError, subprocess.SubprocessError):
+                continue
+        if done.returncode == 0:
+            return user
+    return None
+
+
+#: Tasks the child runs before the submission's first line (its main thread, and a margin for a library's).
+_CHILD_TASKS = 4
+
+
+def _user_processes(uid: int) -> int:
+    """How many tasks ``uid`` runs now, threads included: the kernel's per-user count that RLIMIT_NPROC holds."""
+    count = 0
     for entry in os.listdir("/proc"):
         if entry.isdigit():
             try:
-                count += os.stat(f"/proc/{entry}").st_uid == uid
+                if os.stat(f"/proc/{entry}").st_uid == uid:
+                    count += len(os.listdir(f"/proc/{entry}/task"))
             except OSError:
                 pass
     return count
