@@ -63,6 +63,7 @@ def stability(tmp_path_factory):
     return path, out, rows, result.stdout
 
 
+@pytest.mark.slow
 def test_a_sweep_with_walls_runs_each_point_on_the_reference_path(stability):
     path, out, rows, stdout = stability
     assert "each on the reference path" in stdout and "in 2 processes" in stdout
@@ -83,6 +84,7 @@ def test_a_sweep_with_walls_runs_each_point_on_the_reference_path(stability):
     assert int(outcome[(50000.0, 8e-3)]["late_contact_losses"]) > 0
 
 
+@pytest.mark.slow
 def test_each_point_is_the_run_rrarm_run_gives_its_scenario(stability):
     path, _, rows, _ = stability
     sweep = load_sweep(path)
@@ -94,6 +96,7 @@ def test_each_point_is_the_run_rrarm_run_gives_its_scenario(stability):
     assert float(row["peak_normal_force_n"]) == float(np.max(single.result.contact.normal_force))
 
 
+@pytest.mark.slow
 def test_the_measured_decay_of_the_force_error_is_the_dominant_roots(stability):
     _, _, rows, _ = stability
     measured = [(float(r["force_error_growth_rate_1_s"]), float(r["design_dominant_rate_1_s"])) for r in rows
