@@ -71,6 +71,7 @@ def test_run_writes_every_file(tmp_path):
         assert gif.info["duration"] == 100  # ms per frame
 
 
+@pytest.mark.slow  # the fast tier: test_records.py's Monte Carlo, test_run_writes_every_file's animations
 def test_format_and_no_animation_options(tmp_path):
     scenario = write(tmp_path, SHORT)
     assert rrarm_cli("run", scenario, "--out", tmp_path / "gif", "--format", "gif").returncode == 0

@@ -101,6 +101,7 @@ def test_without_pyarrow_the_sweep_writes_csv_only(tmp_path, monkeypatch):
     assert "runs.csv" in names and "runs.parquet" not in names and not (tmp_path / "out" / "runs.parquet").exists()
 
 
+@pytest.mark.slow  # the fast tier: test_records.py's Monte Carlo, test_run_writes_every_file's animations
 def test_monte_carlo_command_writes_the_envelope(tmp_path):
     path = write_sweep(tmp_path, "[monte_carlo]\ndraws = 8\n[monte_carlo.model_relative]\nm1 = 0.1\n")
     out = tmp_path / "out"
