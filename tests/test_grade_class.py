@@ -70,6 +70,7 @@ def graded_class(tmp_path_factory):
     return root, out, result
 
 
+@pytest.mark.slow
 def test_a_class_folder_becomes_a_gradebook_a_summary_and_a_folder_per_submission(graded_class):
     root, out, result = graded_class
     assert result.returncode == 0, result.stderr
@@ -97,6 +98,7 @@ def test_a_class_folder_becomes_a_gradebook_a_summary_and_a_folder_per_submissio
     assert erin["score"] == 46
 
 
+@pytest.mark.slow
 def test_a_score_in_the_gradebook_is_the_score_graded_alone(graded_class):
     root, out, _ = graded_class
     config = GradingConfig(seed=21, arms=2, states=4, cases=("vertical",))

@@ -75,6 +75,7 @@ def test_with_the_reference_off_the_wall_it_is_parallel_force_position_control()
     assert run.controller.pressing_force(run.result.contact.exerted_force[-1]) == pytest.approx(10.0, rel=1e-9)
 
 
+@pytest.mark.slow
 def test_only_the_adaptive_laws_draw_an_adaptation_figure(tmp_path):
     out = tmp_path / "force"
     result = rrarm_cli("run", INTERACTION / "press_force.toml", "--out", out, "--no-animation")
