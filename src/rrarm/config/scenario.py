@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -63,6 +63,7 @@ __all__ = [
     "load_scenario",
     "load_scenarios",
     "parse_scenario",
+    "source_file",
     "ControllerSettings",
     "scenario_estimate",
 ]
@@ -124,7 +125,7 @@ class Scenario:
     description: str = ""
     source: str | None = None
     environment: Environment | None = None
-    document: dict | None = field(default=None, compare=False, repr=False)
+    document: dict | None = dataclasses.field(default=None, compare=False, repr=False)
 
     @property
     def kp(self):
@@ -506,6 +507,29 @@ def _read_toml(path: Path) -> dict:
     return read_toml(path, ScenarioError)
 
 
+#: How a variant's origin names it after its file (``load_scenarios``); :func:`source_file` reads it back.
+_VARIANT_ORIGIN = "{path} [[variants]] {name!r}"
+
+
+def source_file(origin: str | None) -> Path | None:
+    """The file a scenario was read from, given its ``source`` (a variant's names the file first), or None.
+
+    Parameters
+    ----------
+    origin : str or None
+        A scenario's ``source``.
+
+    Returns
+    -------
+    Path or None
+        None where there is no such file (a scenario built in Python, a file since removed).
+    """
+    if origin is None:
+        return None
+    path = Path(origin.split(" [[variants]] ")[0])
+    return path if path.is_file() else None
+
+
 def load_scenarios(path) -> list[Scenario]:
     """Read a scenario file, expanding its ``[[variants]]`` into one scenario each.
 
@@ -544,7 +568,8 @@ def load_scenarios(path) -> list[Scenario]:
         names.add(name)
         document = merged(data, variant)
         document["name"] = name
-        scenarios.append(parse_scenario(document, origin=f"{path} [[variants]] {name!r}", default_name=name))
+        origin = _VARIANT_ORIGIN.format(path=path, name=name)
+        scenarios.append(parse_scenario(document, origin=origin, default_name=name))
     return scenarios
 
 

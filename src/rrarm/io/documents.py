@@ -8,6 +8,7 @@ import platform
 import numpy as np
 
 from ..analysis.metrics import METRIC_COLUMNS
+from ..config.scenario import source_file
 from ..kinds.controllers import CONTROLLERS
 from ..kinds.references import reference_kind
 from ..model.arm import ARM_PARAMETERS
@@ -207,16 +208,12 @@ def run_provenance(run: ScenarioRun, *, command: str | None = None, scenario_tom
     -------
     dict
     """
-    from pathlib import Path
 
     from .provenance import input_file, input_text, provenance_document
 
     s = run.scenario
-    inputs = []
-    if s.source is not None:
-        path = s.source.split(" [[variants]]")[0]  # a variant's origin names its file, then the variant
-        if Path(path).is_file():
-            inputs.append(input_file("scenario file", path))
+    path = source_file(s.source)
+    inputs = [] if path is None else [input_file("scenario file", path)]
     if scenario_toml is not None:
         inputs.append(input_text("scenario as run", scenario_toml, path="scenario.toml"))
     seeds = {} if s.noise is None else {"noise": s.noise.seed}
@@ -236,16 +233,15 @@ def comparison_provenance(runs) -> dict:
     -------
     dict
     """
-    from pathlib import Path
 
     from .provenance import input_file, provenance_document
 
-    files = dict.fromkeys(r.scenario.source.split(" [[variants]]")[0] for r in runs if r.scenario.source is not None)
+    files = dict.fromkeys(p for p in (source_file(r.scenario.source) for r in runs) if p is not None)
     seeds = {r.scenario.name: {"noise": r.scenario.noise.seed} for r in runs if r.scenario.noise is not None}
     starts = [r.started for r in runs if r.started is not None]
     return provenance_document(
         "compare",
-        inputs=[input_file("scenario file", path) for path in files if Path(path).is_file()],
+        inputs=[input_file("scenario file", path) for path in files],
         seeds=seeds,
         started=min(starts) if starts else None,
     )
@@ -262,15 +258,14 @@ def sweep_provenance(result) -> dict:
     -------
     dict
     """
-    from pathlib import Path
 
     from .provenance import input_file, provenance_document
 
     sweep = result.sweep
     inputs = []
     for role, source in (("sweep file", sweep.source), ("base scenario file", sweep.base.source)):
-        path = None if source is None else source.split(" [[variants]]")[0]
-        if path is not None and Path(path).is_file():
+        path = source_file(source)
+        if path is not None:
             inputs.append(input_file(role, path))
     seeds = {}
     if sweep.kind == "monte_carlo":
