@@ -105,7 +105,7 @@ def _cumulative_simpson(t, f):
     return out
 
 
-def energy_balance(result: SimulationResult, controller) -> EnergyBalance:
+def energy_balance(result: SimulationResult, controller, *, dissipation: bool = True) -> EnergyBalance:
     """Evaluate V and the dissipation along an adaptive run; see the module docstring.
 
     Parameters
@@ -114,6 +114,9 @@ def energy_balance(result: SimulationResult, controller) -> EnergyBalance:
         A run of ``controller`` (its ``controller_state`` holds pi_hat), made with
         ``integrand=dissipation_integrand(plant, controller)`` for an exact integral.
     controller : rrarm.control.adaptive.AdaptiveController
+    dissipation : bool
+        False: V alone, without its dissipation (``dissipated_j`` and ``relative_residual`` NaN), for a run whose
+        samples are too coarse to integrate it to the balance's tolerance and that carries no integral of it.
 
     Returns
     -------
@@ -130,7 +133,9 @@ def energy_balance(result: SimulationResult, controller) -> EnergyBalance:
     adaptation = 0.5 * np.sum(np.where(gain > 0, pi_err**2 / np.where(gain > 0, gain, 1.0), 0.0), axis=1)
     lyapunov = kinetic + adaptation
     taken = result.tau - result.tau_demand  # what saturation changed (0 without a limit)
-    if result.integrals is not None:
+    if not dissipation:
+        dissipated = np.full(t.shape, np.nan)
+    elif result.integrals is not None:
         dissipated = result.integrals[:, 0]
     elif controller.projection:
         raise ValueError(
@@ -155,7 +160,7 @@ def energy_balance(result: SimulationResult, controller) -> EnergyBalance:
         t=t,
         lyapunov_j=lyapunov,
         dissipated_j=dissipated,
-        relative_residual=float(np.max(np.abs(lyapunov - lyapunov[0] + dissipated)) / scale),
+        relative_residual=float(np.max(np.abs(lyapunov - lyapunov[0] + dissipated)) / scale) if dissipation else np.nan,
         max_relative_increase=float(max(0.0, np.max(np.diff(lyapunov), initial=0.0)) / scale),
         saturated=bool(np.any(taken != 0.0)),
         frozen_mismatch=bool(np.any(_frozen_error(plant, controller) != 0.0)),

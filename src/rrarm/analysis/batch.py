@@ -14,6 +14,10 @@ import numpy as np
 
 from ..compiled.batch import BatchSamples, run_batch
 from ..model.arm import RRArm
+from ..sim.assembly import assembled_result, reference_at
+from ..sim.loop import stop_message
+from ..sim.result import BATCH_SIMULATOR, RunSettings, SimulationResult
+from ..sim.trajectory import Trajectory
 from .metrics import DEFAULT_STEADY_STATE_WINDOW, DEFAULT_TOLERANCE, BatchMetrics, sample_metrics
 
 __all__ = ["simulate_batch", "BatchResult", "measure_batch"]
@@ -103,6 +107,128 @@ class BatchResult:
     def settings(self) -> dict:
         """The batch's step, duration, rates, and whether the kernel was compiled."""
         return self.samples.settings
+
+    def run_result(
+        self,
+        i: int,
+        *,
+        arm: RRArm,
+        controller,
+        reference,
+        limit=None,
+        noise=None,
+        singularity_threshold: float,
+        every: int = 1,
+        kinematics: tuple | None = None,
+    ) -> SimulationResult:
+        """Run ``i`` of the batch as the record :func:`rrarm.simulate` makes, for :func:`rrarm.verify` to judge.
+
+        The batch must have been simulated with ``keep_samples``. The arrays derived from the states (tip,
+        reference, det J, the torque after saturation) are computed as a single run's are
+        (:func:`rrarm.sim.assembly.assembled_result`); the settings say the compiled batch made it
+        (``simulated_by``), so a check whose premise is what only :func:`rrarm.simulate` integrates beside the
+        motion (a mismatched model's forced error equation) says it is not evaluated in the batch.
+
+        Parameters
+        ----------
+        i : int
+            The run.
+        arm : RRArm
+            Run i's plant.
+        controller : callable
+            Run i's control law, as :func:`rrarm.simulate` would be given it (its ``design``, ``policy`` and
+            ``arm_hat`` complete the settings).
+        reference : callable
+            Run i's reference.
+        limit : array_like, shape (2,), or None
+            Run i's saturation [N m].
+        noise : MeasurementNoise or None
+            Run i's measurement noise.
+        singularity_threshold : float
+            |det J| at which the runs stopped [m^2].
+        every : int
+            Keep every ``every``-th sample (and the last): the run at a lower output rate than the batch's.
+        kinematics : tuple of ndarray, optional
+            Run i's row of :meth:`kinematics` (computed for many runs at once); default: computed here.
+
+        Returns
+        -------
+        SimulationResult
+
+        Raises
+        ------
+        ValueError
+            If the batch kept no states.
+        """
+        s = self.samples
+        if s.q is None:
+            raise ValueError("the batch kept no states: simulate it with keep_samples=True to read a run back")
+        k = int(np.sum(np.isfinite(s.t[i])))
+        # A slice where it ends on the last sample (views, no copies), else the indices with the last appended.
+        kept = slice(0, k, every) if (k - 1) % every == 0 else np.append(np.arange(0, k, every), k - 1)
+        states = [s.q[i, kept], s.qd[i, kept]]
+        names = ()
+        if s.controller_state is not None:
+            states.append(s.controller_state[i, kept])
+            names = tuple(getattr(controller, "state_names", ()))
+        y = np.concatenate(states, axis=1)
+        status = str(s.status[i])
+        duration = s.settings["duration"]
+        if status == "completed":
+            message = f"reached t = {duration:g} s"
+        else:
+            t_end = float(s.t_stop[i]) if np.isfinite(s.t_stop[i]) else float(s.t[i, k - 1])
+            message = stop_message(status, t_end, y[-1], singularity_threshold)
+        rate = s.settings["control_rate"]
+        settings = RunSettings(
+            duration_s=float(duration),
+            output_rate_hz=float(s.settings["output_rate"]) / every,
+            singularity_threshold_m2=float(singularity_threshold),
+            method="RK4" if rate is None else "zero-order hold + RK4",
+            step_s=float(s.settings["step"]),
+            torque_limit_n_m=None if limit is None else tuple(float(v) for v in np.broadcast_to(limit, (2,))),
+            control_rate_hz=None if rate is None else float(rate),
+            noise=noise,
+            design=getattr(controller, "design", None),
+            singularity_policy=getattr(controller, "policy", None),
+            model=getattr(controller, "arm_hat", None),
+            simulated_by=BATCH_SIMULATOR,
+        )
+        return assembled_result(
+            arm,
+            Trajectory(s.t[i, kept], y, status, message),
+            settings,
+            given=controller,
+            reference=reference,
+            tau_demand=np.ascontiguousarray(s.tau_demand[:, i, kept].T),
+            limit=None if limit is None else np.broadcast_to(np.asarray(limit, dtype=float), (2,)),
+            state_names=names,
+            n_loop=y.shape[1],
+            kinematics=None if kinematics is None else tuple(a[kept] for a in kinematics),
+        )
+
+    def kinematics(self, runs, arm: RRArm, reference) -> tuple:
+        """The tip and the reference at the samples of several runs of one plant and reference, at once.
+
+        Parameters
+        ----------
+        runs : array_like of int, shape (G,)
+        arm : RRArm
+            Their plant.
+        reference : callable
+            Their reference.
+
+        Returns
+        -------
+        tuple of ndarray
+            (p, p', det J, p_ref, p_ref', p_ref''), shapes (G, K, 2) and (G, K) for det J [m], [m/s], [m^2],
+            [m/s^2]; what :func:`rrarm.sim.assembly.assembled_result` computes for one run, for :meth:`run_result`.
+        """
+        s = self.samples
+        q, qd = s.q[runs], s.qd[runs]
+        # A run's columns after its last sample are NaN; any time will do there (they are never read).
+        t = np.nan_to_num(s.t[runs], nan=0.0)
+        return (arm.tip_position(q), arm.tip_velocity(q, qd), arm.jacobian_det(q), *reference_at(reference, t))
 
 
 def measure_batch(

@@ -500,6 +500,7 @@ def verify(
     extra_checks=(),
     design_reason: str = "",
     tracking_reason: str = "",
+    metrics: LoopMetrics | None = None,
 ) -> Verdict:
     """Check a run against the designed error dynamics e'' + K_D e' + K_P e = 0.
 
@@ -526,6 +527,10 @@ def verify(
     tracking_reason : str
         Why tracking is not the run's specification (an identification data run): the rows ``settles``,
         ``final_error`` and ``steady_state_rms`` then read "not evaluated" with it.
+    metrics : LoopMetrics, optional
+        The run's metrics where they are already measured with ``settings``' tolerance and window: a batch's
+        (:func:`rrarm.analysis.metrics.sample_metrics` over every run, the function :func:`loop_metrics` calls
+        with one). Default: measured here.
 
     Notes
     -----
@@ -541,7 +546,8 @@ def verify(
     t = result.t
     run = result.settings
     duration = run.duration_s
-    metrics = loop_metrics(result, tolerance=tol, steady_state_window=settings.steady_state_window)
+    if metrics is None:
+        metrics = loop_metrics(result, tolerance=tol, steady_state_window=settings.steady_state_window)
     design = None if kp is None else ErrorDesign("task" if joint_error is None else "joint", kp, kd)
     if design is not None:
         e_sim, ed_sim = (result.e, result.ed) if joint_error is None else joint_error

@@ -142,10 +142,13 @@ def positive_diagonal(value, name, unit):
     >>> positive_diagonal(5.0, "kp", "1/s^2")
     (5.0, 5.0)
     """
-    gain = np.broadcast_to(np.asarray(value, dtype=float), (2,))
-    if not np.all(np.isfinite(gain)) or np.any(gain <= 0.0):
+    if isinstance(value, tuple) and len(value) == 2 and all(type(k) is float for k in value):
+        gain = value  # already two plain floats (a law rebuilt from checked settings): only the bounds to check
+    else:
+        gain = tuple(float(k) for k in np.broadcast_to(np.asarray(value, dtype=float), (2,)))
+    if not all(math.isfinite(k) and k > 0.0 for k in gain):
         raise ValueError(f"{name} must be two finite numbers > 0 {unit} (a positive-definite diagonal), got {value!r}")
-    return tuple(float(k) for k in gain)
+    return gain
 
 
 def forced_premise(arm_hat: RRArm, plant: RRArm, space: str) -> str:

@@ -20,7 +20,6 @@ from pathlib import Path
 from ..analysis.metrics import METRIC_COLUMNS
 from ..config.sweep_format import GRID_KEYS
 from ..model.regressor import BASE_PARAMETERS, BASE_UNITS
-from ..sim.result import CSV_COLUMNS, ControlLog
 
 __all__ = ["COLUMNS_SCHEMA", "describe_column", "columns_document", "write_columns", "columns_file_name"]
 

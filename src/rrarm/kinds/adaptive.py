@@ -11,6 +11,7 @@ from ..analysis.adaptive import EnergyBalance, balance_applies, energy_balance
 from ..analysis.verdict import Check
 from ..control.adaptive import DEFAULT_ADAPTATION_GAIN, DEFAULT_ADAPTIVE_KD, DEFAULT_SLIDING_GAIN, AdaptiveController
 from ..model.regressor import BASE_PARAMETERS
+from ..sim.result import BATCH_SIMULATOR
 from .keys import FieldError, Key
 from .registry import Backends, Builder, FileForm, KernelForm, Kind, Report, Theory
 from .shared import (
@@ -85,31 +86,41 @@ class AdaptiveJointSettings(AdaptiveOperationalSettings):
         check_elbow(self.elbow)
 
 
-def adaptive_checks(result, balance: EnergyBalance | None) -> list[Check]:
-    """The adaptive law's own theory on a run: V non-increasing and the energy balance, as verdict checks."""
+#: Why the energy balance is not checked on a run out of the compiled batch.
+BATCH_DISSIPATION_REASON = (
+    "not evaluated in the batch: its compiled loop does not integrate the dissipation beside the motion, and a "
+    "quadrature over the output samples is not accurate to the balance's tolerance (rrarm run of the same "
+    "scenario integrates it)"
+)
+#: Why the balance is not checked when the plant's friction lies outside the law's regressor.
+OUTSIDE_REGRESSOR = (
+    "the plant's Coulomb smoothing v_c differs from the model's, so its friction is outside the regressor"
+)
+
+
+def adaptive_checks(result, balance: EnergyBalance | None, reason: str = OUTSIDE_REGRESSOR) -> list[Check]:
+    """The adaptive law's own theory on a run: V non-increasing and the energy balance, as verdict checks.
+
+    ``reason`` says why there is no ``balance``, or no dissipation in it (the energy balance's row is then "not
+    evaluated" with it).
+    """
     if balance is None:
-        return [
+        return [Check("energy_balance", "the energy balance of V", None, None, "", None, reason)]
+    tol = ENERGY_BALANCE_TOLERANCE
+    description = "max |V(t) - V(0) + integral of sigma' K_D sigma + friction + saturation| / V(0)"
+    if np.isnan(balance.relative_residual):  # V without its dissipation (a run out of the batch)
+        checks = [Check("energy_balance", description, None, None, "", None, reason)]
+    else:
+        checks = [
             Check(
                 "energy_balance",
-                "the energy balance of V",
-                None,
-                None,
+                description,
+                balance.relative_residual,
+                tol,
                 "",
-                None,
-                "the plant's Coulomb smoothing v_c differs from the model's, so its friction is outside the regressor",
+                balance.relative_residual <= tol,
             )
         ]
-    tol = ENERGY_BALANCE_TOLERANCE
-    checks = [
-        Check(
-            "energy_balance",
-            "max |V(t) - V(0) + integral of sigma' K_D sigma + friction + saturation| / V(0)",
-            balance.relative_residual,
-            tol,
-            "",
-            balance.relative_residual <= tol,
-        )
-    ]
     description = "largest rise of V between samples, / V(0)"
     if balance.saturated or balance.frozen_mismatch:
         why = (
@@ -133,7 +144,14 @@ def adaptive_checks(result, balance: EnergyBalance | None) -> list[Check]:
 
 
 def _adaptive_checks(record, controller, result) -> Findings:
-    energy = energy_balance(result, controller) if balance_applies(result, controller) else None
+    if not balance_applies(result, controller):
+        return Findings(checks=tuple(adaptive_checks(result, None)))
+    if result.integrals is None and record.simulated_by == BATCH_SIMULATOR:
+        # The balance holds to 1e-6 of V(0); a quadrature of the dissipation over the output samples misses it
+        # by about 7e-4 (the joint-space law's documented example, 3 s), so only V's own growth is judged here.
+        energy = energy_balance(result, controller, dissipation=False)
+        return Findings(checks=tuple(adaptive_checks(result, energy, BATCH_DISSIPATION_REASON)), energy=energy)
+    energy = energy_balance(result, controller)
     return Findings(checks=tuple(adaptive_checks(result, energy)), energy=energy)
 
 

@@ -21,6 +21,7 @@ from ..control.controllers import (
     wrap_angle,
 )
 from ..control.singularity import DEFAULT_DAMPING_BAND, SINGULARITY_POLICIES, SingularityPolicy
+from ..sim.result import BATCH_SIMULATOR
 from .keys import FieldError, Key
 from .registry import ALL_PATHS, Backends, Builder, FileForm, Kind, Report, Theory
 from .shared import (
@@ -119,6 +120,11 @@ def _forced_premise(record, space: str) -> str:
     """ "" when the forced error equation applies to a mismatched run, else why not."""
     if not continuous(record):
         return "sampled-data control or noisy measurements: the forced equation is the continuous law's"
+    if not record.theory_integrals and record.simulated_by == BATCH_SIMULATOR:
+        return (
+            "not evaluated in the batch: its compiled loop integrates the motion only, not the law's forced "
+            "error equation beside it (rrarm run of the same scenario does)"
+        )
     if not record.theory_integrals:
         return (
             "the run did not integrate the law's forced error equation (simulate was given another integrand, "

@@ -62,6 +62,9 @@ class RunRecord:
         Whether the run's integrals are its law's theory's (:meth:`rrarm.control.law.Law.theory_integrand`).
     verification : VerificationSettings
         The thresholds the run is judged by.
+    simulated_by : str
+        What made the run (:attr:`rrarm.sim.result.RunSettings.simulated_by`): a run out of a compiled batch
+        integrated the loop only, so a check of what a law's theory integrates beside it cannot be made on it.
     """
 
     plant: RRArm
@@ -72,6 +75,7 @@ class RunRecord:
     reference: object
     theory_integrals: bool
     verification: VerificationSettings
+    simulated_by: str = "rrarm.simulate"
 
     @classmethod
     def of(cls, result: SimulationResult, settings: VerificationSettings) -> "RunRecord":
@@ -86,6 +90,7 @@ class RunRecord:
             reference=result.reference,
             theory_integrals=run.theory_integrals,
             verification=settings,
+            simulated_by=run.simulated_by,
         )
 
 
@@ -95,7 +100,7 @@ def controller_kind_of(controller):
 
 
 def judge(
-    result: SimulationResult, settings: VerificationSettings = VerificationSettings()
+    result: SimulationResult, settings: VerificationSettings = VerificationSettings(), *, metrics=None
 ) -> tuple[Verdict, EnergyBalance | None]:
     """The verdict on a run of a registered law, and the adaptive law's energy balance (None for the others).
 
@@ -104,6 +109,8 @@ def judge(
     result : SimulationResult
         A run whose ``controller`` a row of :data:`CONTROLLERS` makes.
     settings : VerificationSettings
+    metrics : LoopMetrics, optional
+        The run's metrics, already measured (a batch's run): see :func:`rrarm.analysis.verdict.verify`.
 
     Returns
     -------
@@ -150,6 +157,7 @@ def judge(
         extra_checks=(*theory.checks, *reference_checks),
         design_reason=theory.design_reason,
         tracking_reason=tracking_reason,
+        metrics=metrics,
     )
     return verdict, theory.energy
 

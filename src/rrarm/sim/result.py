@@ -21,7 +21,10 @@ from ..control.singularity import SingularityPolicy
 from ..model.arm import RRArm
 from .noise import MeasurementNoise
 
-__all__ = ["SimulationResult", "RunSettings", "ControlLog", "CSV_COLUMNS", "RESULT_ARCHIVE_SCHEMA"]
+__all__ = ["SimulationResult", "RunSettings", "ControlLog", "CSV_COLUMNS", "RESULT_ARCHIVE_SCHEMA", "BATCH_SIMULATOR"]
+
+#: :attr:`RunSettings.simulated_by` of a run read out of a compiled batch (:func:`rrarm.simulate_batch`).
+BATCH_SIMULATOR = "rrarm.simulate_batch"
 
 #: The schema of :meth:`SimulationResult.to_npz`'s archive.
 RESULT_ARCHIVE_SCHEMA = "rrarm.result/1"
@@ -56,6 +59,7 @@ _PLAIN_SETTINGS = (
     "control_rate_hz",
     "theory_integrals",
     "plant_dynamics",
+    "simulated_by",
 )
 
 #: Columns of the time-series CSV, in order (SI units, radians).
@@ -121,6 +125,9 @@ class RunSettings:
         integrand the caller passed.
     plant_dynamics : str
         What gave q'': ``RRArm.forward_dynamics`` or another engine's.
+    simulated_by : str
+        What made the run: ``rrarm.simulate``, or :data:`BATCH_SIMULATOR` for a run read out of a compiled batch
+        (which integrates the loop only, nothing a law's theory integrates beside it).
     """
 
     duration_s: float
@@ -140,6 +147,7 @@ class RunSettings:
     model: RRArm | None = None
     theory_integrals: bool = False
     plant_dynamics: str = "RRArm.forward_dynamics"
+    simulated_by: str = "rrarm.simulate"
 
 
 @dataclass(frozen=True, eq=False)

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..control.law import as_law
 from ..model.arm import RRArm
+from .assembly import assembled_result
 from .contact import ContactEvent, ContactLog, ContactPlant
 from .continuous import EVALUATIONS_PER_SECOND, integrate_continuous
 from .fixed_step import integrate_fixed_step
@@ -33,7 +34,6 @@ from .loop import (
     initial_controller_state,
     as_integrand,
     integrand_initial,
-    saturate,
 )
 from .noise import MeasurementNoise
 from .result import RunSettings, SimulationResult
@@ -620,30 +620,16 @@ def _assembled(run: _Request, path: Path, loop: _Loop, trajectory) -> Simulation
         # Controller at every instant: the integrators do not return the torque, so the
         # controller gives it again at each sample (from its state there, if it has one).
         tau_demand = demanded_torque(law, t, y[:, :n_loop])
-    p_ref, pd_ref, pdd_ref = (np.asarray(a, dtype=float).reshape(-1, 2) for a in run.reference(t))
-    stateful = has_state(law)
-    return SimulationResult(
-        t=t,
-        q=q,
-        qd=qd,
-        tau=saturate(tau_demand, run.limit),
-        p=arm.tip_position(q),
-        pd=arm.tip_velocity(q, qd),
-        p_ref=p_ref,
-        pd_ref=pd_ref,
-        pdd_ref=pdd_ref,
-        det_j=arm.jacobian_det(q),
-        success=trajectory.status == "completed",
-        status=trajectory.status,
-        message=trajectory.message,
-        settings=settings,
-        tau_demand=tau_demand,
-        control=trajectory.control,
-        arm=arm,
+    return assembled_result(
+        arm,
+        trajectory,
+        settings,
+        given=run.given,
         reference=run.reference,
-        controller_state=y[:, 4:n_loop] if stateful else None,
+        tau_demand=tau_demand,
+        limit=run.limit,
+        state_names=tuple(law.state_names) if has_state(law) else (),
+        n_loop=n_loop,
         integrals=y[:, n_loop:] if loop.integrand is not None else None,
-        controller_state_names=tuple(law.state_names) if stateful else (),
         contact=contact_log,
-        controller=run.given,
     )

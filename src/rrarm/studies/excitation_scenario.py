@@ -19,7 +19,6 @@ says in one line what to change instead.
 from __future__ import annotations
 
 import copy
-import dataclasses
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
