@@ -153,6 +153,9 @@ def test_run_point_varies_the_plant_and_keeps_the_model(tmp_path):
     varied = scenario_at(base, {"plant_m2": 0.2, "wall_damping": 30.0})
     assert varied.plant.m2 == pytest.approx(1.2 * base.plant.m2) and varied.arm_hat.m2 == base.arm_hat.m2
     assert varied.environment.walls[0].damping == 30.0 and base.environment.walls[0].damping == 0.0
-    metrics, error, units = run_point(base, {"ki": 1e-3})
+    outcome = run_point(base, {"ki": 1e-3})
+    metrics, error, units = outcome.metrics, outcome.error_norm, outcome.check_units
     assert metrics["verdict"] in ("PASS", "FAIL") and error.shape == (round(base.simulation.duration * 1000) + 1,)
     assert {f"check_{name}" for name in units} <= set(metrics) and units["completed"] == "s"
+    # Each check's status travels with its unit, for the summary's counts; a PASS has no reason to give.
+    assert outcome.checks["completed"] == ("PASS", "s", "")

@@ -228,7 +228,11 @@ class BatchResult:
         q, qd = s.q[runs], s.qd[runs]
         # A run's columns after its last sample are NaN; any time will do there (they are never read).
         t = np.nan_to_num(s.t[runs], nan=0.0)
-        return (arm.tip_position(q), arm.tip_velocity(q, qd), arm.jacobian_det(q), *reference_at(reference, t))
+        if np.all(t == t[:1]):  # the runs share their samples (none stopped early): the reference once for all
+            path = tuple(np.broadcast_to(a, q.shape) for a in reference_at(reference, t[0]))
+        else:
+            path = reference_at(reference, t)
+        return (arm.tip_position(q), arm.tip_velocity(q, qd), arm.jacobian_det(q), *path)
 
 
 def measure_batch(

@@ -16,7 +16,7 @@ from pathlib import Path
 from ..config.scenario import load_scenario
 from ..config.shipped import EXERCISE_SCENARIOS, exercise_scenario_path
 
-from ..io.summaries import run_summary
+from ..io.summaries import run_summary, sweep_verdict_line
 from .errors import EXIT_FAIL, EXIT_PASS, BadInput, WriteFailed
 
 __all__ = [
@@ -200,19 +200,18 @@ def _sweep_on_reference_path(sweep, args, out: Path) -> int:
             sweep, progress=lambda done, total: board.update(sweep.name, done, total), client=client, workers=workers
         )
     _write(out, lambda: write_sweep(result, out))
-    verdicts = ", ".join(f"{count} {label}" for label, count in result.summary()["verdicts"].items())
-    print(
-        f"{sweep.name}: {sweep.n_runs} runs ({sweep.kind}), {result.summary()['succeeded']} completed; "
-        f"verdicts: {verdicts}"
-    )
+    summary = result.summary()
+    print(f"{sweep.name}: {sweep.n_runs} runs ({sweep.kind}), {summary['succeeded']} completed")
+    print(sweep_verdict_line(summary))
     print(f"  files in {out}/")
     return 0
 
 
 def cmd_sweep(args) -> int:
     from ..studies.cluster import dask_client, require_dask
-    from ..studies.sweep import fallback_notice, load_sweep, run_sweep
-    from ..compiled.throughput import COMPILE_SECONDS, batch_seconds
+    from ..studies.sweep import fallback_notice, judging_seconds, load_sweep, run_sweep
+    from ..compiled.throughput import COMPILE_SECONDS, batch_steps_per_second
+    from ..sim.limits import duration_text
     from ..io.folders import write_sweep
     from ..studies.batch_runs import kernel_compiled_here
     from ..io.progress import ProgressBoard
@@ -237,9 +236,12 @@ def cmd_sweep(args) -> int:
             compile_note = (
                 f" (plus up to about {compile_seconds:.0f} s if this machine has not compiled the kernel yet)"
             )
+        simulating = sweep.n_runs * steps / batch_steps_per_second(sweep.kernel)
+        judging = judging_seconds(sweep)
         print(
             f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s, about "
-            f"{batch_seconds(sweep.n_runs, steps, kernel=sweep.kernel)}{compile_note}"
+            f"{duration_text(simulating + judging)} ({duration_text(simulating)} simulating, "
+            f"{duration_text(judging)} judging each run){compile_note}"
         )
     board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done", unit="run")
     with dask_client(address=args.dask, workers=args.workers) as client:
@@ -278,6 +280,9 @@ def cmd_sweep(args) -> int:
             + identification_spread_table(summary["identification"])
         )
     print(line)
+    verdicts = sweep_verdict_line(summary)
+    if verdicts:
+        print(verdicts)
     print(f"files in {out}/")
     return EXIT_PASS
 

@@ -25,6 +25,8 @@ from datetime import datetime, timezone
 from functools import cache
 from pathlib import Path
 
+from ..sim.limits import usable_cores
+
 __all__ = [
     "PROVENANCE_SCHEMA",
     "PROVENANCE_FILE",
@@ -205,10 +207,7 @@ def _cpu_model() -> str:
 
 def machine_description() -> dict:
     """The machine: operating system, CPU model, cores it has and cores this process may use."""
-    try:
-        usable = len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):  # not on Linux
-        usable = os.cpu_count()
+    usable = usable_cores()
     return {
         "platform": platform.platform(),
         "machine": platform.machine(),

@@ -1,6 +1,6 @@
 """The terminal's summary of a finished run: its verdict in a line, the figures that explain it, its folder.
 
-The command line prints it after ``rrarm run`` and ``rrarm demo``; it holds no numerics (the verdict and the
+The command line prints it after ``rrarm run`` and ``rrarm demo`` (and a sweep's verdicts after ``rrarm sweep``); it holds no numerics (the verdict and the
 metrics are the run's), only how they read.
 """
 
@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-__all__ = ["run_summary"]
+__all__ = ["run_summary", "sweep_verdict_line"]
 
 
 def run_summary(run, out_dir: Path) -> str:
@@ -109,3 +109,36 @@ def _with_margin(check) -> str:
     else:
         meaning = check.status
     return f"{check.name} {check.measured:.3g} against {check.threshold:.3g}{unit} ({meaning})"
+
+
+def sweep_verdict_line(summary: dict) -> str:
+    """One line of a sweep's verdicts: how many runs PASSed, the checks that FAILed most, those not evaluated.
+
+    Parameters
+    ----------
+    summary : dict
+        A sweep's ``summary.json`` (:meth:`rrarm.studies.sweep.SweepResult.summary`), with ``verdicts`` and
+        ``checks``.
+
+    Returns
+    -------
+    str
+        "" when the summary holds no verdicts.
+    """
+    verdicts, checks = summary.get("verdicts"), summary.get("checks", {})
+    if not verdicts:
+        return ""
+    line = "verdicts (each run judged as `rrarm run` judges it): " + ", ".join(
+        f"{n:,} {label}" for label, n in sorted(verdicts.items(), key=lambda item: item[0] != "PASS")
+    )
+    failed = sorted(((c["FAIL"], name) for name, c in checks.items() if c["FAIL"]), reverse=True)
+    if failed:
+        line += "; FAILed most: " + ", ".join(f"{name} {n:,}" for n, name in failed[:3])
+    batch_only = [
+        name
+        for name, c in checks.items()
+        if any(reason.startswith("not evaluated in the batch") for reason in c["not_evaluated_because"])
+    ]
+    if batch_only:
+        line += f"; not evaluated in the batch (rrarm run of a point makes it): {', '.join(batch_only)}"
+    return line

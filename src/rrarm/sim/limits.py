@@ -15,9 +15,11 @@ been timed (:mod:`rrarm.compiled.throughput`).
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 
 __all__ = [
+    "usable_cores",
     "RunEstimate",
     "estimate_run",
     "run_size_problem",
@@ -54,6 +56,14 @@ def _size(n_bytes: float) -> str:
         if n_bytes >= scale:
             return f"{n_bytes / scale:.3g} {unit}"
     return f"{n_bytes / 1e3:.3g} kB"
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (its CPU affinity where the system tells it, else every core)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # not on Linux
+        return os.cpu_count() or 1
 
 
 def duration_text(seconds: float) -> str:

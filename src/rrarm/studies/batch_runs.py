@@ -84,6 +84,8 @@ def vary_kinds(scenario: Scenario, values: dict) -> Scenario:
     FieldError
         A value the kind refuses, naming the key.
     """
+    if not values:
+        return scenario
     keys = kind_variation_keys(scenario)
     changes = {"controller": {}, "reference": {}}
     for name, value in values.items():

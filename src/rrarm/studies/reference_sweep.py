@@ -21,12 +21,13 @@ from typing import NamedTuple
 import numpy as np
 
 from ..analysis.interaction import force_error_growth_rate, late_contact_losses
+from ..analysis.verdict_table import check_outcomes, verdict_row
 from ..sim.continuous import EVALUATIONS_PER_SECOND
-from .batch_runs import kind_variation_keys, vary_kinds
+from .points import scenario_at
 from ..kinds.keys import FieldError
 from .parallel import run_each
 from ..config.scenario import Scenario, ScenarioError
-from ..config.sweep_format import ARM_VARIATION_PARAMETERS, WALL_VARIATION_KEYS
+from ..config.sweep_format import WALL_VARIATION_KEYS
 
 __all__ = [
     "runs_on_reference_path",
@@ -72,54 +73,6 @@ def wall_problem(base: Scenario, key: str, value: float) -> str | None:
     return None
 
 
-def scenario_at(base: Scenario, values: dict) -> Scenario:
-    """The base with one run's values: its kinds' keys, the wall's, a torque limit, relative arm errors.
-
-    Parameters
-    ----------
-    base : Scenario
-    values : dict of str to float
-        Keys of the sweep's grid or draws, one value each.
-
-    Returns
-    -------
-    Scenario
-        What a scenario file with those values would read as, ``rrarm run``'s input.
-
-    Raises
-    ------
-    FieldError
-        A value a kind refuses, naming the key.
-    """
-    kinds = kind_variation_keys(base)
-    out = vary_kinds(base, {k: v for k, v in values.items() if k in kinds})
-    walls = {WALL_VARIATION_KEYS[k][2]: float(v) for k, v in values.items() if k in WALL_VARIATION_KEYS}
-    if walls:
-        environment = dataclasses.replace(
-            out.environment, walls=(dataclasses.replace(out.environment.walls[0], **walls),)
-        )
-        out = dataclasses.replace(out, environment=environment)
-    if "torque_limit" in values:
-        out = dataclasses.replace(
-            out, controller=dataclasses.replace(out.controller, torque_limit=(float(values["torque_limit"]),) * 2)
-        )
-    plant = {
-        p: getattr(base.arm, p) * (1.0 + values[f"plant_{p}"])
-        for p in ARM_VARIATION_PARAMETERS
-        if f"plant_{p}" in values
-    }
-    model = {
-        p: getattr(base.arm_hat, p) * (1.0 + values[f"model_{p}"])
-        for p in ARM_VARIATION_PARAMETERS
-        if f"model_{p}" in values
-    }
-    if plant or model:
-        # Parameters not varied in the model stay the controller's nominal model, not the varied plant.
-        controller = dataclasses.replace(out.controller, model=dataclasses.replace(base.arm_hat, **model))
-        out = dataclasses.replace(out, arm=dataclasses.replace(base.arm, **plant), controller=controller)
-    return out
-
-
 def premise_problem(scenario: Scenario) -> tuple[str, str] | None:
     """The kind's premise on the varied scenario (a force loop beyond its Routh-Hurwitz limit), as (key, message)."""
     premise = scenario.controller.kind.theory.premise
@@ -134,11 +87,20 @@ def _scalars(prefix: str, mapping: dict) -> dict:
 
 
 class PointOutcome(NamedTuple):
-    """One run of a reference-path sweep: its table row, its |e| samples, and the unit of each check it made."""
+    """One run of a reference-path sweep: its table row, its |e| samples, and each check's outcome.
+
+    ``checks`` is :func:`rrarm.analysis.verdict_table.check_outcomes` of its verdict: name -> (status, unit,
+    reason), what the sweep's summary counts.
+    """
 
     metrics: dict
     error_norm: np.ndarray
-    check_units: dict
+    checks: dict
+
+    @property
+    def check_units(self) -> dict:
+        """Each check's unit, by name."""
+        return {name: unit for name, (_, unit, _) in self.checks.items()}
 
 
 def run_point(base: Scenario, values: dict) -> PointOutcome:
@@ -154,7 +116,8 @@ def run_point(base: Scenario, values: dict) -> PointOutcome:
     PointOutcome
         Its ``metrics`` (a dict), ``error_norm`` and ``check_units`` (each check's name to its unit).
 
-    The metrics: ``success``, ``status``, ``verdict``; ``check_<name>`` (NaN where not evaluated) for every check;
+    The metrics: ``success``, ``status``, then :func:`rrarm.analysis.verdict_table.verdict_row` (``verdict``,
+        ``failed_checks``, ``check_<name>``, NaN where not evaluated, for every check);
         ``peak_normal_force_n``, ``final_normal_force_n``, ``peak_torque_n_m``, ``late_contact_losses`` (losses in
         the run's second half: a limit cycle); a force law's ``force_error_growth_rate_1_s``
     (:func:`rrarm.analysis.interaction.force_error_growth_rate`); ``design_<name>`` of the law on the wall. The
@@ -165,9 +128,7 @@ def run_point(base: Scenario, values: dict) -> PointOutcome:
     scenario = scenario_at(base, values)
     run = run_scenario(scenario)
     result, log = run.result, run.result.contact
-    metrics = {"success": bool(result.success), "status": result.status, "verdict": run.verdict.label}
-    for check in run.verdict.checks:
-        metrics[f"check_{check.name}"] = float(check.measured) if check.measured is not None else math.nan
+    metrics = {"success": bool(result.success), "status": result.status, **verdict_row(run.verdict)}
     metrics["peak_normal_force_n"] = float(np.max(np.sum(log.normal_force, axis=1)))
     metrics["final_normal_force_n"] = float(np.sum(log.normal_force[-1]))
     metrics["peak_torque_n_m"] = float(np.max(np.abs(result.tau)))
@@ -181,7 +142,7 @@ def run_point(base: Scenario, values: dict) -> PointOutcome:
     n = round(base.simulation.duration * base.simulation.output_rate) + 1
     error = np.full(n, math.nan)
     error[: min(n, result.t.size)] = result.error_norm[:n]
-    return PointOutcome(metrics, error, {check.name: check.unit for check in run.verdict.checks})
+    return PointOutcome(metrics, error, check_outcomes(run.verdict))
 
 
 def run_points(base: Scenario, points: list[dict], *, progress=None, client=None, workers: int = 1):

@@ -54,13 +54,16 @@ import math
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from ..analysis.metrics import METRIC_COLUMNS, settled_by, steady_state_window
+from ..analysis.verdict_table import CheckTally, verdict_columns
 from ..control.references import reference_workspace_problem
-from ..sim.limits import duration_text, sample_count
+from ..sim.limits import duration_text, sample_count, usable_cores
 from ..compiled.throughput import batch_seconds
+from .batch_verdicts import judge_batch
 from .batch_runs import DEFAULT_BATCH_STEP, batch_kernel, batch_spec, kind_variation_keys, vary_kinds
 from ..kinds.keys import FieldError, did_you_mean
 from ..config.toml import Table, read_toml
@@ -97,6 +100,7 @@ __all__ = [
     "MAX_KEPT_ERROR_SAMPLES",
     "SWEEP_METRICS",
     "fallback_notice",
+    "judging_seconds",
 ]
 
 #: Most runs one sweep may have (10 s runs at 1 ms take about 80 minutes on two cores at this many).
@@ -458,28 +462,92 @@ def sweep_parameters(sweep: Sweep) -> dict[str, np.ndarray]:
     return params
 
 
-def _run_chunk(base: Scenario, params: dict, step: float, identify: IdentifySettings | None = None):
-    """One chunk of runs; returns (metrics dict of arrays, error norms (n, K), t)."""
+class ChunkOutcome(NamedTuple):
+    """One chunk of a batch sweep: its table columns, its runs' verdicts and |e| over time."""
+
+    metrics: dict
+    verdicts: list
+    tally: CheckTally
+    error_norm: np.ndarray
+    t: np.ndarray
+
+
+class SimulatedChunk(NamedTuple):
+    """A chunk's runs as the compiled batch left them, before they are measured and judged."""
+
+    batch: object
+    spec: object
+    every: int
+
+
+def _simulate_chunk(base: Scenario, params: dict, step: float, identify: IdentifySettings | None) -> SimulatedChunk:
+    """One chunk of runs simulated in one batch, its states kept for the verdicts (freed with the chunk)."""
     n = len(next(iter(params.values())))
-    spec = batch_spec(base, params, n, step=step)
-    if identify is not None:  # one sample per tick, the angles kept: each run's controller log
-        spec = dataclasses.replace(spec, output_rate=base.controller.rate, keep_samples=True)
-    batch = spec.simulate()
+    spec = dataclasses.replace(batch_spec(base, params, n, step=step), keep_samples=True)
+    every = 1
+    if identify is not None:  # one sample per tick: each run's controller log
+        spec = dataclasses.replace(spec, output_rate=base.controller.rate)
+        every = max(1, round(base.controller.rate / base.simulation.output_rate))
+    return SimulatedChunk(spec.simulate(), spec, every)
+
+
+def _judge_chunk(base: Scenario, params: dict, simulated: SimulatedChunk, identify: IdentifySettings | None):
+    """A simulated chunk's table columns, each run identified (an [identify] sweep) and judged as ``rrarm run``
+    judges its point."""
+    batch, every = simulated.batch, simulated.every
     metrics = {"success": batch.success, "status": batch.status}
     for name, column in SWEEP_METRICS.items():
         metrics[name] = column.of(batch.metrics)
     # The larger joint's: what a torque budget is set by, one number per run for the maps.
     metrics["peak_torque_n_m"] = np.fmax(metrics["peak_torque1_n_m"], metrics["peak_torque2_n_m"])
     if identify is not None:
-        metrics.update(identify_runs(batch, spec, base, identify))
-        # The error envelope at the base's own output rate, not the controller's.
-        every = max(1, round(base.controller.rate / base.simulation.output_rate))
-        return metrics, batch.error_norm[:, ::every], batch.t[::every]
-    return metrics, batch.error_norm, batch.t
+        metrics.update(identify_runs(batch, simulated.spec, base, identify))
+    # Judged at the base's own output rate (an identification sweep samples each tick), as rrarm run samples it.
+    verdicts, tally = judge_batch(base, params, batch, every=every)
+    return ChunkOutcome(metrics, verdicts, tally, batch.error_norm[:, ::every], batch.t[::every])
+
+
+def _run_chunk(base: Scenario, params: dict, step: float, identify: IdentifySettings | None = None) -> ChunkOutcome:
+    """One chunk of runs: simulated in one batch, measured, and each judged (a Dask task)."""
+    return _judge_chunk(base, params, _simulate_chunk(base, params, step, identify), identify)
+
+
+def _run_chunks_here(sweep: Sweep, chunks: list, bounds: list, progress) -> list:
+    """Every chunk in this process, the next one simulated while the last is judged.
+
+    The compiled loop runs on its own threads without the GIL while this thread judges the chunk before it in
+    Python: the two overlap, where one after the other the verdicts would add their time to the simulation's.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    base, n, outcomes = sweep.base, bounds[-1][1], []
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="rrarm-sweep") as simulator:
+        pending = simulator.submit(_simulate_chunk, base, chunks[0], sweep.step, sweep.identify)
+        for k, ((_, b), chunk) in enumerate(zip(bounds, chunks)):
+            simulated = pending.result()
+            if k + 1 < len(chunks):
+                pending = simulator.submit(_simulate_chunk, base, chunks[k + 1], sweep.step, sweep.identify)
+            outcomes.append(_judge_chunk(base, chunk, simulated, sweep.identify))
+            del simulated  # its states: at most two chunks' are held at once
+            if progress is not None:
+                progress(b, n)
+    return outcomes
 
 
 #: The error envelope's quantiles: column name -> percentile of |e| over the runs at each sample.
 ENVELOPE_QUANTILES = {"p05_m": 5, "p25_m": 25, "median_m": 50, "p75_m": 75, "p95_m": 95}
+
+
+#: The columns of a sweep's table that are not figures (the summary gives no quantiles of them).
+_TEXT_COLUMNS = (
+    "success",
+    "status",
+    "verdict",
+    "failed_checks",
+    "identified",
+    "friction_model",
+    "identification_problem",
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -498,7 +566,9 @@ class SweepResult:
     started, finished : datetime or None
         When the runs started and finished (UTC), for the folder's provenance.
     check_units : dict
-        A base with walls: each check's unit (its ``check_<name>`` column's), for the data dictionary.
+        Each check's unit (its ``check_<name>`` column's), for the data dictionary.
+    checks : dict
+        How many runs each verdict and each check gave (:meth:`rrarm.analysis.verdict_table.CheckTally.summary`).
     """
 
     sweep: Sweep
@@ -509,6 +579,7 @@ class SweepResult:
     started: datetime | None = None
     finished: datetime | None = None
     check_units: dict = field(default_factory=dict)
+    checks: dict = field(default_factory=dict)
 
     def error_envelope(self) -> dict[str, np.ndarray]:
         """The error norm's quantiles over the runs at each sample: what the envelope figure draws.
@@ -572,10 +643,10 @@ class SweepResult:
             "seed": self.sweep.seed if self.sweep.kind == "monte_carlo" else None,
             "provenance": "provenance.json",
         }
-        if "verdict" in self.metrics:  # a reference-path sweep: how many runs each verdict
-            labels = [str(v) for v in self.metrics["verdict"]]
+        if self.kernel == "reference":
             out["path"] = "reference"
-            out["verdicts"] = {label: labels.count(label) for label in sorted(set(labels))}
+        # How many runs passed, and how many each check passed, failed or could not judge (and why).
+        out.update(self.checks)
         if self.sweep.identify is not None:
             from ..model.regressor import base_parameters
 
@@ -584,7 +655,7 @@ class SweepResult:
                 self.metrics, base_parameters(self.sweep.base.plant) if constant else None
             )
         for key, values in self.metrics.items():
-            if key in ("success", "status", "verdict", "identified", "friction_model", "identification_problem"):
+            if key in _TEXT_COLUMNS:
                 continue
             finite = np.asarray(values, dtype=float)
             finite = finite[np.isfinite(finite)]
@@ -606,6 +677,15 @@ class SweepResult:
                     {"median": float(np.median(times)), "p95": float(np.quantile(times, 0.95))} if times.size else None
                 )
         return out
+
+
+def judging_seconds(sweep: Sweep) -> float:
+    """About how long judging a batch sweep's runs adds to its simulation, on this machine's cores [s]."""
+    from .batch_verdicts import judging_seconds as seconds
+
+    base = sweep.base.simulation
+    chunks = math.ceil(sweep.n_runs / sweep.chunk_size)
+    return seconds(sweep.n_runs, sample_count(base.duration, base.output_rate), chunks, usable_cores())
 
 
 def fallback_notice(sweep: Sweep, *, compiled: bool | None = None) -> str | None:
@@ -656,12 +736,8 @@ def run_sweep(sweep: Sweep, *, progress=None, client=None, workers: int = 1) -> 
         return dataclasses.replace(result, started=started, finished=datetime.now(timezone.utc))
     bounds = [(a, min(a + sweep.chunk_size, n)) for a in range(0, n, sweep.chunk_size)]
     chunks = [{k: v[a:b] for k, v in params.items()} for a, b in bounds]
-    outcomes = []
     if client is None:
-        for (a, b), chunk in zip(bounds, chunks):
-            outcomes.append(_run_chunk(sweep.base, chunk, sweep.step, sweep.identify))
-            if progress is not None:
-                progress(b, n)
+        outcomes = _run_chunks_here(sweep, chunks, bounds, progress)
     else:
         from dask.distributed import as_completed
 
@@ -677,16 +753,21 @@ def run_sweep(sweep: Sweep, *, progress=None, client=None, workers: int = 1) -> 
             if progress is not None:
                 progress(done, n)
         outcomes = results
-    metrics = {k: np.concatenate([o[0][k] for o in outcomes]) for k in outcomes[0][0]}
-    errors = np.concatenate([o[1] for o in outcomes])
+    metrics = {k: np.concatenate([o.metrics[k] for o in outcomes]) for k in outcomes[0].metrics}
+    metrics.update(verdict_columns([row for o in outcomes for row in o.verdicts]))
+    tally = CheckTally()
+    for o in outcomes:
+        tally.merge(o.tally)
     return SweepResult(
         sweep=sweep,
         parameters=params,
         metrics=metrics,
-        t=outcomes[0][2],
-        error_norm=errors,
+        t=outcomes[0].t,
+        error_norm=np.concatenate([o.error_norm for o in outcomes]),
         started=started,
         finished=datetime.now(timezone.utc),
+        check_units=tally.units,
+        checks=tally.summary(),
     )
 
 
@@ -697,7 +778,10 @@ def _run_on_reference_path(sweep: Sweep, params: dict, *, progress, client, work
     metrics = {}
     for name in names:
         values = [o.metrics.get(name, math.nan) for o in outcomes]
-        metrics[name] = np.asarray(values, dtype=object if name in ("status", "verdict") else None)
+        metrics[name] = np.asarray(values, dtype=object if name in ("status", "verdict", "failed_checks") else None)
+    tally = CheckTally()
+    for o in outcomes:
+        tally.add(o.metrics["verdict"], o.checks)
     base = sweep.base.simulation
     t = np.arange(outcomes[0].error_norm.size) / base.output_rate
     return SweepResult(
@@ -706,5 +790,6 @@ def _run_on_reference_path(sweep: Sweep, params: dict, *, progress, client, work
         metrics=metrics,
         t=t,
         error_norm=np.stack([o.error_norm for o in outcomes]),
-        check_units={name: unit for o in outcomes for name, unit in o.check_units.items()},
+        check_units=tally.units,
+        checks=tally.summary(),
     )

@@ -1,0 +1,123 @@
+"""Each run of a batch sweep judged by its own kinds, with the verdict ``rrarm run`` gives the same point.
+
+The compiled batch integrates the runs; this module reads each run back as the record :func:`rrarm.simulate`
+makes (:meth:`rrarm.analysis.batch.BatchResult.run_result`) and judges it with :func:`rrarm.kinds.verdicts.judge`,
+the function behind ``rrarm run``, the report and :func:`rrarm.verify`, against the scenario the point describes
+(:func:`rrarm.studies.points.scenario_at`). So a batch sweep's ``verdict`` and ``check_<name>`` columns are the
+single run's, check by check, with the kind's own rows (the reaching condition, the boundary layer's bound, V's
+growth, a data run's condition number, the closed form); where the batch cannot make a check (what only
+:func:`rrarm.simulate` integrates beside the motion: a mismatched model's forced error equation, an adaptive law's
+dissipation) the row says "not evaluated in the batch: ..." with the reason, and ``rrarm run`` of the point makes
+it.
+
+Judging costs about a millisecond per run in this process, beside the microseconds the compiled loop takes to
+simulate it (``benchmarks/bench_commands.py`` times the whole sweep).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..analysis.batch import BatchResult
+from ..analysis.verdict_table import CheckTally, check_outcomes, verdict_row
+from ..config.scenario import Scenario
+from ..kinds.verdicts import judge
+from .experiment import build_controller
+from .points import scenario_at
+
+__all__ = ["judge_batch", "judging_seconds", "JUDGE_SECONDS_PER_RUN", "JUDGE_SECONDS_PER_SAMPLE"]
+
+
+#: Seconds of judging one run, fixed and per output sample judged (this 2-core machine, the exercise's
+#: Monte Carlo: 0.43 to 0.67 ms per run of 1,001 samples; the kinds' own checks add to it).
+JUDGE_SECONDS_PER_RUN = 3.5e-4
+JUDGE_SECONDS_PER_SAMPLE = 2.5e-7
+
+
+def judging_seconds(n_runs: int, samples: int, chunks: int, cores: int = 2) -> float:
+    """About how long judging ``n_runs`` runs of ``samples`` judged samples each adds to a sweep [s].
+
+    While one chunk is judged the next is simulated (:func:`rrarm.studies.sweep.run_sweep`): both then share the
+    cores, so beyond the last chunk's (judged alone) the judging adds its share of the cores' time.
+    """
+    per_run = JUDGE_SECONDS_PER_RUN + JUDGE_SECONDS_PER_SAMPLE * samples
+    alone = n_runs / max(1, chunks)
+    return per_run * (alone + (n_runs - alone) / max(1, cores))
+
+
+#: Runs whose tip and reference are computed together (a block's arrays stay a few tens of MB).
+KINEMATICS_BLOCK = 256
+
+
+def _point(params: dict, i: int) -> dict:
+    return {key: values[i].item() if hasattr(values[i], "item") else values[i] for key, values in params.items()}
+
+
+def _shared(scenarios: list) -> dict:
+    """Runs by their (plant, reference): the runs whose tip and reference arrays one call computes."""
+    groups = {}
+    for i, scenario in enumerate(scenarios):
+        try:
+            groups.setdefault((scenario.plant, scenario.reference), []).append(i)
+        except TypeError:  # a reference that cannot be compared: a group of its own
+            groups[("run", i)] = [i]
+    return groups
+
+
+def judge_batch(base: Scenario, params: dict, batch: BatchResult, *, every: int = 1) -> tuple[list[dict], CheckTally]:
+    """Every run of a batch judged as ``rrarm run`` judges its point.
+
+    Parameters
+    ----------
+    base : Scenario
+        The sweep's base.
+    params : dict of str to ndarray, shape (N,)
+        Each run's varied values (the sweep's grid points or draws).
+    batch : BatchResult
+        The runs, simulated with ``keep_samples`` and measured with the base's tolerance and window.
+    every : int
+        Judge every ``every``-th sample: the runs at the base's output rate when the batch sampled them faster.
+
+    Returns
+    -------
+    rows : list of dict
+        Each run's :func:`rrarm.analysis.verdict_table.verdict_row`.
+    tally : CheckTally
+        How many runs each check passed.
+    """
+    n = batch.samples.status.size
+    scenarios = [scenario_at(base, _point(params, i)) for i in range(n)]
+    rows, outcomes = [None] * n, [None] * n
+    for runs in _shared(scenarios).values():
+        for start in range(0, len(runs), KINEMATICS_BLOCK):
+            block = runs[start : start + KINEMATICS_BLOCK]
+            first = scenarios[block[0]]
+            kinematics = batch.kinematics(block, first.plant, first.reference)
+            for j, i in enumerate(block):
+                verdict = _judge_run(scenarios[i], batch, i, every, tuple(a[j] for a in kinematics))
+                rows[i], outcomes[i] = verdict_row(verdict), check_outcomes(verdict)
+    tally = CheckTally()
+    for row, checks in zip(rows, outcomes):  # in the runs' order, so the checks are listed as a run lists them
+        tally.add(row["verdict"], checks)
+    return rows, tally
+
+
+def _judge_run(scenario: Scenario, batch: BatchResult, i: int, every: int, kinematics: tuple):
+    controller = build_controller(scenario)
+    limit = scenario.controller.torque_limit
+    result = batch.run_result(
+        i,
+        arm=scenario.plant,
+        controller=controller,
+        reference=scenario.reference,
+        limit=None if limit is None else np.asarray(limit),
+        noise=scenario.noise,
+        singularity_threshold=scenario.singularity_threshold,
+        every=every,
+        kinematics=kinematics,
+    )
+    # The batch measured every run with the base's tolerance and window (the same sample_metrics a single run's
+    # loop_metrics calls); at a coarser judging rate they are measured again on the samples judged.
+    metrics = batch.metrics.run(i) if every == 1 else None
+    verdict, _ = judge(result, scenario.verification, metrics=metrics)
+    return verdict
