@@ -31,8 +31,9 @@ BATCH_CONTROLLERS = [k for k in CONTROLLERS if k.backends.rows is not None]
 BATCH_REFERENCES = [k for k in REFERENCES if k.backends.rows is not None]
 #: What the batch may leave to `rrarm run` (each says so in its reason).
 IN_THE_BATCH = "not evaluated in the batch"
-#: The fast tier's kinds: the exercise's law, one with a kind's own checks on samples, one with a state.
-FAST = {"operational_space", "sliding_mode", "adaptive_joint"}
+#: The fast tier's kind: one with its own checks on the samples (the exercise's law is below with its own
+#: integrator, an adaptive law in the summary's test; every kind runs in the slow tier).
+FAST = {"sliding_mode"}
 
 
 def _sweep_file(tmp_path: Path, document: dict, *, method: str | None = "RK4", draws: int = 3) -> Path:

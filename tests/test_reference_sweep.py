@@ -92,7 +92,11 @@ def test_each_point_is_the_run_rrarm_run_gives_its_scenario(stability):
     single = rrarm.run_scenario(scenario_at(sweep.base, {"wall_stiffness": 5000.0, "ki": 8e-3}))
     for check in single.verdict.checks:
         measured = float(row[f"check_{check.name}"])
-        assert (np.isnan(measured) and check.measured is None) or measured == check.measured, check.name
+        # A check not evaluated has no figure in the table (tracking under interaction control, say).
+        if check.passed is None or check.measured is None:
+            assert np.isnan(measured), check.name
+        else:
+            assert measured == check.measured, check.name
     assert float(row["peak_normal_force_n"]) == float(np.max(single.result.contact.normal_force))
 
 
