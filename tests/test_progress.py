@@ -2,7 +2,9 @@
 
 import io
 
-from rrarm.io.progress import ProgressBoard
+import numpy as np
+
+from rrarm.io.progress import SIMULATED_TIME, ProgressBoard
 
 
 class Terminal(io.StringIO):
@@ -26,3 +28,45 @@ def test_on_a_terminal_each_case_has_a_bar_that_reaches_its_total():
     text = run_board(Terminal())
     assert "rendering horizontal" in text and "rendering vertical" in text and "5/5" in text
     assert text.endswith("  all done\n") and text.count("all done") == 1
+
+
+def test_a_simulation_reports_the_time_it_reached_a_few_times_a_second_and_its_end(monkeypatch):
+    import numpy as np
+
+    import rrarm
+    from rrarm.sim import progress
+
+    monkeypatch.setattr(progress, "REPORT_INTERVAL_S", 0.0)  # every step, so that a short run reports
+    plant = rrarm.RRArm(g=9.81)
+    controller = rrarm.OperationalSpaceController(plant, rrarm.Circle())
+    for options in ({}, {"method": "RK4"}, {"control_rate": 200.0}):
+        reports = []
+        rrarm.simulate(plant, controller, [-np.pi / 3, 2 * np.pi / 3], [0.0, 0.0], 0.5,
+                       progress=lambda t, duration: reports.append((t, duration)), **options)  # fmt: skip
+        times = [t for t, _ in reports]
+        assert len(times) > 10 and times == sorted(times) and 0.0 <= times[0], options
+        assert reports[-1] == (0.5, 0.5) and all(d == 0.5 for _, d in reports)
+
+
+def test_a_simulated_time_is_passed_on_at_most_every_interval():
+    from rrarm.sim.progress import SimulatedTime
+
+    reports = []
+    clock = SimulatedTime(lambda t, duration: reports.append(t), 10.0)
+    for t in np.linspace(0.0, 10.0, 10_000):
+        clock(t)
+    clock.finish()
+    # A loop of 10,000 steps in well under a second: at most a report or two, then the end.
+    assert reports[-1] == 10.0 and len(reports) <= 4
+
+
+def test_a_simulation_board_writes_no_closing_line_and_a_bar_of_simulated_seconds():
+    board = ProgressBoard(["vertical"], stream=Terminal(), doing="simulating", done=None, unit="s",
+                          bar_format=SIMULATED_TIME)
+    for t in (0.0, 2.5, 5.0, 10.0):
+        board.update("vertical", t, 10.0)
+    text = board.stream.getvalue()
+    assert "simulating vertical" in text and "10.0/10.0 s simulated" in text and "done" not in text
+    quiet = ProgressBoard(["vertical"], stream=io.StringIO(), doing="simulating", done=None, unit="s")
+    quiet.update("vertical", 10.0, 10.0)
+    assert quiet.stream.getvalue() == ""

@@ -63,7 +63,7 @@ def _with_model(scenario, model_path):
 
 def _run_cases(scenario_paths, out_dirs, *, formats, command, index_root=None, ellipses=False, model=None) -> int:
     from ..io.cases import run_and_write_all
-    from ..io.progress import ProgressBoard
+    from ..io.progress import SIMULATED_TIME, ProgressBoard
 
     # Validate every scenario before running or writing anything.
     scenarios = [load_scenario(p) for p in scenario_paths]
@@ -83,10 +83,15 @@ def _run_cases(scenario_paths, out_dirs, *, formats, command, index_root=None, e
     jobs = list(zip(scenarios, out_dirs(scenarios)))
     for _, out_dir in jobs:
         _refuse_a_file_as_folder(out_dir)
-    board = ProgressBoard([s.name for s in scenarios])
+    names = [s.name for s in scenarios]
+    # The simulated time of each case above its animation's frames (no closing line: the frames' or the verdict
+    # follows).
+    simulation = ProgressBoard(names, doing="simulating", done=None, unit="s", bar_format=SIMULATED_TIME)
+    board = ProgressBoard(names, first_line=len(names))
     status = EXIT_PASS
     written = []
-    for (_, out_dir), (run, error) in zip(jobs, run_and_write_all(jobs, formats, board.update, command)):
+    outcomes = run_and_write_all(jobs, formats, board.update, command, simulating=simulation.update)
+    for (_, out_dir), (run, error) in zip(jobs, outcomes):
         if error is not None:
             print(f"rrarm: error: {error}", file=sys.stderr)  # one case's folder; the others are still reported
             status = max(status, EXIT_FAIL)
@@ -138,7 +143,7 @@ def _write(what: Path, write):
 def cmd_compare(args) -> int:
     from ..config.scenario import load_scenarios
     from ..io.cases import COMPARISON_FILES, compare_and_write, compare_seconds, worker_count
-    from ..io.progress import ProgressBoard
+    from ..io.progress import SIMULATED_TIME, ProgressBoard
     from ..sim.limits import duration_text
     from ..io.documents import comparison_markdown
 
@@ -158,7 +163,10 @@ def cmd_compare(args) -> int:
         f"about {duration_text(compare_seconds(scenarios, workers))} with their figures",
         file=sys.stderr,
     )
-    board = ProgressBoard(["scenarios"], doing="running", done="all scenarios run and written", unit="scenario")
+    simulation = ProgressBoard(names, doing="simulating", done=None, unit="s", bar_format=SIMULATED_TIME)
+    board = ProgressBoard(
+        ["scenarios"], doing="running", done="all scenarios run and written", unit="scenario", first_line=len(names)
+    )
     count = iter(range(1, len(scenarios) + 1))
     runs = _write(
         out,
@@ -168,6 +176,7 @@ def cmd_compare(args) -> int:
             workers=workers,
             command=args.command_line,
             finished=lambda name: board.update("scenarios", next(count), len(scenarios)),
+            simulating=simulation.update,
         ),
     )
     print(comparison_markdown(runs), end="")

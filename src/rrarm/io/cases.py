@@ -28,7 +28,9 @@ __all__ = [
 ]
 
 
-def run_and_write(scenario, out_dir, formats, progress, command: str = "") -> tuple[ScenarioRun, str | None]:
+def run_and_write(
+    scenario, out_dir, formats, progress, command: str = "", *, simulating=None
+) -> tuple[ScenarioRun, str | None]:
     """Run one scenario and write its folder; returns (run, the write error's message or None).
 
     Parameters
@@ -41,8 +43,10 @@ def run_and_write(scenario, out_dir, formats, progress, command: str = "") -> tu
         ``progress(frames_done, frames_total)`` while the animation renders.
     command : str
         The command line the folder records.
+    simulating : callable, optional
+        ``simulating(t, duration)`` while the run is simulated [s].
     """
-    run = run_scenario(scenario)
+    run = run_scenario(scenario, progress=simulating)
     try:
         write_run(
             run,
@@ -57,14 +61,18 @@ def run_and_write(scenario, out_dir, formats, progress, command: str = "") -> tu
 
 
 def _case_job(job, *, send, formats, command) -> tuple[ScenarioRun, str | None]:
-    """:func:`run_and_write` of one (scenario, folder) job, its animation's progress sent as (name, done, total)."""
+    """:func:`run_and_write` of one (scenario, folder) job, its progress sent as (stage, name, done, total): the
+    simulated time ("simulating", a few times a second) and the animation's frames ("rendering")."""
     scenario, out_dir = job
 
     def progress(done, total):
         if done == total or done % 5 == 0:
-            send((scenario.name, done, total))
+            send(("rendering", scenario.name, done, total))
 
-    return run_and_write(scenario, out_dir, formats, progress, command)
+    def simulating(t, duration):
+        send(("simulating", scenario.name, t, duration))
+
+    return run_and_write(scenario, out_dir, formats, progress, command, simulating=simulating)
 
 
 def worker_count(n_jobs: int, workers: int | None = None) -> int:
@@ -73,7 +81,7 @@ def worker_count(n_jobs: int, workers: int | None = None) -> int:
 
 
 def run_and_write_all(
-    jobs, formats, progress, command: str = "", *, workers: int | None = None, finished=None
+    jobs, formats, progress, command: str = "", *, workers: int | None = None, finished=None, simulating=None
 ) -> list[tuple[ScenarioRun, str | None]]:
     """:func:`run_and_write` for every (scenario, folder) job, in worker processes when there are several cores.
 
@@ -88,6 +96,8 @@ def run_and_write_all(
         Worker processes (default: one per core, at most one per job); 1 runs them here, one after another.
     finished : callable, optional
         ``finished(case_name)`` when a case's run and folder are done, in this process.
+    simulating : callable, optional
+        ``simulating(case_name, t, duration)`` while a case is simulated [s], in this process.
 
     Returns
     -------
@@ -95,12 +105,18 @@ def run_and_write_all(
         In the order of ``jobs``.
     """
     finished = finished or (lambda name: None)
+    simulating = simulating or (lambda name, t, duration: None)
+
+    def message(stage_and_figures):
+        stage, *figures = stage_and_figures
+        (simulating if stage == "simulating" else progress)(*figures)
+
     return run_each(
         _case_job,
         list(jobs),
         workers=worker_count(len(jobs), workers),
         finished=lambda index: finished(jobs[index][0].name),
-        messages=lambda message: progress(*message),
+        messages=message,
         # A copy of this process starts at once, where a fresh one imports rrarm and Matplotlib first (about 1 s
         # of the demo's 7); the parent's one other thread only reads the progress messages, which a copy writes.
         start="fork",
@@ -154,14 +170,14 @@ def compare_seconds(scenarios, workers: int) -> float:
 
 
 def compare_and_write(
-    scenarios, out_dir, *, workers: int | None = None, command: str = "", finished=None
+    scenarios, out_dir, *, workers: int | None = None, command: str = "", finished=None, simulating=None
 ) -> list[ScenarioRun]:
     """Run the scenarios of a comparison and write it, all or nothing, into ``out_dir``.
 
     ``out_dir`` holds the overlaid figures and the tables (:func:`rrarm.io.folders.write_comparison_files`),
     one folder per scenario with its own figures, data and report (no animation), and ``index.html``
     linking them. The scenarios run side by side in ``workers`` processes, each writing its own folder;
-    ``finished(name)`` is called as each is done.
+    ``finished(name)`` is called as each is done, ``simulating(name, t, duration)`` as each is simulated.
 
     Returns
     -------
@@ -176,7 +192,13 @@ def compare_and_write(
     out_dir = Path(out_dir)
     with atomic_directory(out_dir) as tmp:
         outcomes = run_and_write_all(
-            [(s, tmp / s.name) for s in scenarios], None, lambda *_: None, command, workers=workers, finished=finished
+            [(s, tmp / s.name) for s in scenarios],
+            None,
+            lambda *_: None,
+            command,
+            workers=workers,
+            finished=finished,
+            simulating=simulating,
         )
         errors = [error for _, error in outcomes if error is not None]
         if errors:

@@ -8,7 +8,10 @@ from __future__ import annotations
 
 import sys
 
-__all__ = ["ProgressBoard"]
+__all__ = ["ProgressBoard", "SIMULATED_TIME"]
+
+#: A bar of simulated seconds: how far the run is, and the time left at the rate so far.
+SIMULATED_TIME = "{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s simulated [{elapsed}<{remaining}]"
 
 
 class ProgressBoard:
@@ -23,11 +26,28 @@ class ProgressBoard:
     doing, done : str
         What the bars say they are doing, and the line written once every case is done.
     unit : str
-        What a step is ("frame", "run", "start").
+        What a step is ("frame", "run", "start", "s" of simulated time).
+    first_line : int
+        The terminal line of the first bar (another board's bars above it keep theirs).
+    bar_format : str, optional
+        tqdm's ``bar_format`` (:data:`SIMULATED_TIME` for seconds of simulated time); default tqdm's own.
+
+    ``done`` None writes no closing line (a stage whose end the next stage's output shows).
     """
 
-    def __init__(self, names, stream=None, *, doing="rendering", done="animations rendered", unit="frame"):
-        self.doing, self.done, self.unit = doing, done, unit
+    def __init__(
+        self,
+        names,
+        stream=None,
+        *,
+        doing="rendering",
+        done="animations rendered",
+        unit="frame",
+        first_line=0,
+        bar_format=None,
+    ):
+        self.doing, self.done, self.unit, self.first_line = doing, done, unit, first_line
+        self.bar_format = bar_format
         self.stream = stream or sys.stderr
         self.names = list(names)
         self.state = {name: (0, 0) for name in self.names}
@@ -45,10 +65,11 @@ class ProgressBoard:
                 desc=f"{self.doing} {name}",
                 unit=self.unit,
                 file=self.stream,
-                position=self.names.index(name),
+                position=self.first_line + self.names.index(name),
                 leave=True,
                 disable=None,
                 dynamic_ncols=True,
+                bar_format=self.bar_format,
             )
             self._bars[name] = bar
         elif total and bar.total != total:
@@ -64,5 +85,6 @@ class ProgressBoard:
             self._closed = True
             for bar in self._bars.values():
                 bar.close()
-            self.stream.write(f"  {self.done}\n")
-            self.stream.flush()
+            if self.done is not None:
+                self.stream.write(f"  {self.done}\n")
+                self.stream.flush()

@@ -79,6 +79,7 @@ def integrate_continuous(
     contact=None,
     segments=None,
     on_segment=None,
+    on_time=None,
 ):
     """Integrate the loop under continuous control into a :class:`~rrarm.sim.trajectory.Trajectory`.
 
@@ -91,7 +92,8 @@ def integrate_continuous(
     instants: :meth:`rrarm.control.interaction.HybridController.segments`) each segment is integrated with its
     own law and the solver restarted at its start, so no step straddles a switch either. With ``on_segment``
     (``on_segment(k, t, y) -> law``, sampled-data control: :mod:`rrarm.sim.sampled_contact`) segment k's law is
-    made at its start from the state there, the torque the controller holds until the next tick.
+    made at its start from the state there, the torque the controller holds until the next tick. With
+    ``on_time`` (``on_time(t)``, a :class:`rrarm.sim.progress.SimulatedTime`) the time reached after every step.
     """
     budget = evaluation_budget(duration)
     if on_segment is not None:  # a solver started at every tick: about 13 evaluations each, whatever the rate
@@ -150,6 +152,8 @@ def integrate_continuous(
                 break
             step_start = y_previous
             t_old, t, y = solver.t_old, solver.t, solver.y
+            if on_time is not None:
+                on_time(t)
             y_previous = y
             stop = stop_status(y, arm.l1, arm.l2, -1.0)  # divergence only; the crossing is found below
             if stop == "diverged":

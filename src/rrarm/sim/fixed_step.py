@@ -46,6 +46,7 @@ def integrate_fixed_step(
     noise,
     step,
     integrand=None,
+    on_time=None,
 ):
     """Integrate the loop by fixed-step RK4 into a :class:`~rrarm.sim.trajectory.Trajectory`.
 
@@ -53,7 +54,8 @@ def integrate_fixed_step(
     and the demand is not recorded (the caller evaluates it at the samples).
     Else the controller runs at the ticks on the measured state (plus
     ``noise``, one draw per tick), and its demand is held, saturated, until
-    the next tick.
+    the next tick. ``on_time(t)`` (a :class:`rrarm.sim.progress.SimulatedTime`), if given, hears the time
+    reached at every tick and output sample.
     """
     n_ticks = 0 if control_rate is None else sample_count(duration, control_rate)
     ticks = np.arange(n_ticks) / control_rate if n_ticks else np.empty(0)
@@ -78,6 +80,8 @@ def integrate_fixed_step(
     next_tick = 0
     status, message = "completed", f"reached t = {duration:g} s"
     for i, t in enumerate(grid):
+        if on_time is not None:
+            on_time(t)
         if next_tick < n_ticks and tick_index[next_tick] == i:
             measured = y.copy() if deviations is None else y + deviations[next_tick]
             q_meas, qd_meas = measured[:2], measured[2:]

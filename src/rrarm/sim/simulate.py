@@ -36,6 +36,7 @@ from .loop import (
     integrand_initial,
 )
 from .noise import MeasurementNoise
+from .progress import SimulatedTime
 from .result import RunSettings, SimulationResult
 from .sampled_contact import SampledContactLoop
 
@@ -132,6 +133,7 @@ def simulate(
     integrand=None,
     environment=None,
     theory_integrand: bool = True,
+    progress=None,
 ) -> SimulationResult:
     """Simulate the closed loop B(q) q'' + C(q, q') q' + N(q) = tau.
 
@@ -215,6 +217,9 @@ def simulate(
         ``noise.force_std``, under sampled-data control), and one with ``segments(duration)`` is integrated
         segment by segment (a law switching at known instants). ``result.contact`` logs the events, forces and
         penetrations.
+    progress : callable, optional
+        ``progress(t, duration)`` as the run advances, ``t`` the simulated time reached [s], a few times a
+        second of wall time (:mod:`rrarm.sim.progress`) and once at the end: for a progress bar.
 
     Returns
     -------
@@ -268,7 +273,12 @@ def simulate(
     if problem is not None:
         raise ValueError(problem[1])
     loop = _prepared_loop(run, step)
-    return _assembled(run, path, loop, path.integrate(run, loop))
+    if progress is not None:
+        run = dataclasses.replace(run, progress=SimulatedTime(progress, run.duration))
+    trajectory = path.integrate(run, loop)
+    if run.progress is not None:
+        run.progress.finish()
+    return _assembled(run, path, loop, trajectory)
 
 
 @dataclass(frozen=True, eq=False)
@@ -296,6 +306,7 @@ class _Request:
     integrand: object
     environment: object
     theory_integrand: bool
+    progress: object = None  # a SimulatedTime, or None
 
 
 def _checked_request(
@@ -448,6 +459,7 @@ def _fixed_step(run: _Request, loop: _Loop):
         noise=run.noise,
         step=loop.step,
         integrand=loop.integrand,
+        on_time=run.progress,
     )
 
 
@@ -468,6 +480,7 @@ def _sampled_against_walls(run: _Request, loop: _Loop):
         contact=loop.contact,
         segments=loop.sampled.segments,
         on_segment=loop.sampled.law_at,
+        on_time=run.progress,
     )
     return dataclasses.replace(
         trajectory,
@@ -493,6 +506,7 @@ def _adaptive(run: _Request, loop: _Loop):
         integrand=loop.integrand,
         contact=loop.contact,
         segments=loop.law.segments(run.duration),
+        on_time=run.progress,
     )
 
 

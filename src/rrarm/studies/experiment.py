@@ -104,7 +104,7 @@ def judge_run(scenario: Scenario, controller, result: SimulationResult) -> tuple
     return judge(result, scenario.verification)
 
 
-def run_scenario(scenario: Scenario) -> ScenarioRun:
+def run_scenario(scenario: Scenario, *, progress=None) -> ScenarioRun:
     """Simulate a scenario and judge the run by what its kinds' theory supports.
 
     The plant is the scenario's arm with its payload; the controller uses the
@@ -119,6 +119,8 @@ def run_scenario(scenario: Scenario) -> ScenarioRun:
     Parameters
     ----------
     scenario : Scenario
+    progress : callable, optional
+        ``progress(t, duration)`` while it simulates (:func:`rrarm.simulate`'s): for a progress bar.
 
     Returns
     -------
@@ -139,6 +141,7 @@ def run_scenario(scenario: Scenario) -> ScenarioRun:
         control_rate=scenario.controller.rate,
         noise=scenario.noise,
         environment=scenario.environment,
+        progress=progress,
         **options,
     )
     verdict, energy = judge_run(scenario, controller, result)
