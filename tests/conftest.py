@@ -1,13 +1,20 @@
 """Shared fixtures: a seeded generator, the exercise's and random arms, a browser, and one run of `rrarm demo`."""
 
+import os
 import subprocess
 import sys
+import tempfile
 
 import numpy as np
 import pytest
 from helpers import random_arm
 
 import rrarm
+from rrarm.sim.measured_rates import RATES_FILE_VARIABLE
+
+# The rates the suite's runs reach (odd variants, cold imports) stay out of this machine's table, which the
+# commands' quoted times read: each test process, and the commands it starts, records into a file of its own.
+os.environ[RATES_FILE_VARIABLE] = os.path.join(tempfile.mkdtemp(prefix="rrarm-test-rates-"), "rates.json")
 
 
 @pytest.fixture

@@ -12,7 +12,7 @@ from helpers import rrarm_cli
 
 import rrarm
 from rrarm.studies.sweep import fallback_notice, load_sweep, run_sweep, sweep_parameters
-from rrarm.compiled.kernel_folder import KERNEL_DIRECTORY_VARIABLE
+from rrarm.sim.measured_rates import RATES_FILE_VARIABLE
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -195,12 +195,12 @@ def test_a_one_point_sweep_gives_the_single_runs_answer(tmp_path, extra, scheme_
 
 
 def test_without_the_compiled_batch_a_sweep_says_so_with_its_estimate(tmp_path, monkeypatch):
-    monkeypatch.setenv(KERNEL_DIRECTORY_VARIABLE, str(tmp_path))  # no rate of this machine's recorded yet
+    monkeypatch.setenv(RATES_FILE_VARIABLE, str(tmp_path / "rates.json"))  # no rate of this machine's recorded yet
     sweep = load_sweep(REPO / "scenarios" / "sweeps" / "mass_monte_carlo.toml")
     assert fallback_notice(sweep, compiled=True) is None
     notice = fallback_notice(sweep, compiled=False)
     # 10,000 runs of 10 s at 1 ms: 1e8 RK4 steps, hours in plain Python against seconds compiled.
-    assert "10,000 runs" in notice and "about 2.78 h" in notice and "compiled: about 17 s" in notice, notice
+    assert "10,000 runs" in notice and "about 2.78 h" in notice and "compiled: about 3.8 s" in notice, notice
     assert "pip install numba" in notice and "\n" not in notice
 
 

@@ -10,20 +10,25 @@ import pytest
 
 from rrarm.compiled import kernel_folder, throughput
 from rrarm.sim.jit import NUMBA_AVAILABLE, num_threads
+from rrarm.sim.measured_rates import RATES_FILE_VARIABLE
+
+#: The environment of a fresh process whose rates go beside its kernels (the suite's own file left out).
+_BESIDE_THE_KERNELS = {k: v for k, v in os.environ.items() if k != RATES_FILE_VARIABLE}
 
 
 @pytest.fixture
 def kernels_folder(tmp_path, monkeypatch):
     """An empty kernels' folder: no rate recorded yet."""
     monkeypatch.setenv(kernel_folder.KERNEL_DIRECTORY_VARIABLE, str(tmp_path))
+    monkeypatch.delenv(RATES_FILE_VARIABLE, raising=False)
     return tmp_path
 
 
 def test_the_estimate_uses_the_median_of_the_last_recorded_rates(kernels_folder):
     threads = num_threads()
     assert throughput.measured_steps_per_second("vectorized", threads) is None
-    # None recorded: the project machine's constant (1e8 steps at 6e6 steps/s).
-    assert throughput.batch_seconds(10_000, 10_000) == "17 s"
+    # None recorded: the project machine's constant (1e8 steps at 2.6e7 steps/s).
+    assert throughput.batch_seconds(10_000, 10_000) == "3.8 s"
     for rate in (1e6, 9e6, 2e6, 4e6, 3e6, 5e6):  # the first falls out: five are kept
         throughput.record_steps_per_second("vectorized", threads, rate, 1.0)
     assert throughput.measured_steps_per_second("vectorized", threads) == 4e6
@@ -52,6 +57,7 @@ def test_a_damaged_file_costs_only_the_estimate(kernels_folder, content):
 
 def test_an_unwritable_folder_costs_only_the_estimate(tmp_path, monkeypatch):
     monkeypatch.setenv(kernel_folder.KERNEL_DIRECTORY_VARIABLE, str(tmp_path / "a file, not a folder"))
+    monkeypatch.delenv(RATES_FILE_VARIABLE, raising=False)
     (tmp_path / "a file, not a folder").write_text("")
     throughput.record_steps_per_second("rows", 2, 3e6, 1.0)  # no error
     assert throughput.measured_steps_per_second("rows", 2) is None
@@ -63,10 +69,10 @@ def test_a_batch_call_records_the_loops_rate_without_the_compilers_time(tmp_path
     # A fresh interpreter loads the kernel (from the cache, or compiling it) in its first call: about a second,
     # against about a millisecond for the 8,000 steps themselves. Timed with the load, the rate would be below
     # 1e5 steps/s.
-    code = ("import rrarm.compiled.throughput as t; t.MIN_TIMED_SECONDS = 0.0\n"
+    code = ("import rrarm.sim.measured_rates as t; t.MIN_TIMED_SECONDS = 0.0\n"
             "import numpy as np, rrarm\n"
             "rrarm.simulate_batch(rrarm.RRArm(g=9.81), np.tile([-1.0, 2.0], (8, 1)), [0.0, 0.0], 1.0)\n")  # fmt: skip
-    env = {**os.environ, kernel_folder.KERNEL_DIRECTORY_VARIABLE: str(tmp_path)}
+    env = {**_BESIDE_THE_KERNELS, kernel_folder.KERNEL_DIRECTORY_VARIABLE: str(tmp_path)}
     subprocess.run([sys.executable, "-c", code], check=True, env=env, timeout=300)
     table = json.loads((tmp_path / throughput.THROUGHPUT_FILE).read_text())
     (key, rates), = table.items()
@@ -76,11 +82,11 @@ def test_a_batch_call_records_the_loops_rate_without_the_compilers_time(tmp_path
 
 def test_the_kernel_run_as_python_records_nothing(tmp_path):
     # NUMBA_DISABLE_JIT=1 runs the same code as plain Python, about 2,000 times slower: not the compiled rate.
-    code = ("import rrarm.compiled.throughput as t; t.MIN_TIMED_SECONDS = 0.0\n"
+    code = ("import rrarm.sim.measured_rates as t; t.MIN_TIMED_SECONDS = 0.0\n"
             "import numpy as np, rrarm\n"
             "from rrarm.sim.jit import COMPILING; assert not COMPILING\n"
             "rrarm.simulate_batch(rrarm.RRArm(g=9.81), np.tile([-1.0, 2.0], (8, 1)), [0.0, 0.0], 0.05)\n")  # fmt: skip
-    env = {**os.environ, kernel_folder.KERNEL_DIRECTORY_VARIABLE: str(tmp_path), "NUMBA_DISABLE_JIT": "1"}
+    env = {**_BESIDE_THE_KERNELS, kernel_folder.KERNEL_DIRECTORY_VARIABLE: str(tmp_path), "NUMBA_DISABLE_JIT": "1"}
     subprocess.run([sys.executable, "-c", code], check=True, env=env, timeout=300)
     assert not (tmp_path / throughput.THROUGHPUT_FILE).exists()
 

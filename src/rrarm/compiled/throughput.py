@@ -15,18 +15,15 @@ which then falls back to the constants of :mod:`rrarm.sim.limits`.
 
 from __future__ import annotations
 
-import json
-import math
-import statistics
-
-from .kernel_folder import kernel_directory, replace_file
 from ..sim.limits import duration_text
+from ..sim.measured_rates import KEPT, MIN_TIMED_SECONDS, RATES_FILE, measured_rate, record_rate
 
 __all__ = [
     "measured_steps_per_second",
     "record_steps_per_second",
     "THROUGHPUT_FILE",
     "MIN_TIMED_SECONDS",
+    "KEPT",
     "batch_seconds",
     "batch_steps_per_second",
     "BATCH_STEPS_PER_SECOND",
@@ -36,29 +33,12 @@ __all__ = [
     "compiled_on_disk",
 ]
 
-#: The file, in the kernels' folder, that holds the measured rates.
-THROUGHPUT_FILE = "throughput.json"
-#: Calls shorter than this [s] are not recorded: timer resolution and start-up would dominate.
-MIN_TIMED_SECONDS = 0.2
-#: Measurements kept per kernel and thread count; the estimate uses their median.
-_KEPT = 5
+#: The file, in the kernels' folder, that holds the measured rates (those of every other long command too).
+THROUGHPUT_FILE = RATES_FILE
 
 
 def _key(kernel: str, threads: int) -> str:
     return f"{kernel}/{threads}"
-
-
-def _path():
-    return kernel_directory() / THROUGHPUT_FILE
-
-
-def _read() -> dict:
-    try:
-        with open(_path()) as f:
-            table = json.load(f)
-    except (OSError, ValueError):
-        return {}
-    return table if isinstance(table, dict) else {}
 
 
 def measured_steps_per_second(kernel: str, threads: int) -> float | None:
@@ -74,47 +54,29 @@ def measured_steps_per_second(kernel: str, threads: int) -> float | None:
     float or None
         RK4 steps per second, summed over a call's runs.
     """
-    rates = _read().get(_key(kernel, threads))
-    if not isinstance(rates, list):
-        return None
-    rates = [r for r in rates if isinstance(r, (int, float)) and math.isfinite(r) and r > 0]
-    return statistics.median(rates) if rates else None
+    return measured_rate(_key(kernel, threads))
 
 
 def record_steps_per_second(kernel: str, threads: int, steps: float, seconds: float) -> None:
-    """Add one call's rate, ``steps`` RK4 steps (over all its runs) in ``seconds``, if it was long enough to time.
-
-    The file is replaced whole (written beside it, then renamed), so a concurrent process reads the old
-    table or the new one, never half of one; a failure to write is ignored: it only costs an estimate.
-    """
-    if not (seconds >= MIN_TIMED_SECONDS and steps > 0):
-        return
-    try:
-        path = _path()
-        table = _read()
-        rates = table.get(_key(kernel, threads))
-        rates = rates if isinstance(rates, list) else []
-        table[_key(kernel, threads)] = (rates + [steps / seconds])[-_KEPT:]
-        replace_file(path, json.dumps(table, indent=1) + "\n")
-    except OSError:
-        pass
+    """Add one call's rate, ``steps`` RK4 steps (over all its runs) in ``seconds``, if it was long enough to time
+    (:func:`rrarm.sim.measured_rates.record_rate`)."""
+    record_rate(_key(kernel, threads), steps, seconds)
 
 
 # ---------------------------------------------------------------- what a batch will take
 
-#: RK4 steps per second the compiled batch makes over all runs on the project's two Zen 1 cores, for the
-#: estimates of a machine that has recorded none of its own (rrarm.compiled.throughput). Measured: 6.4e6 in
-#: benchmarks/bench_sim.py (10,000 runs of 1 s), 5.3e6 in benchmarks/bench_kinds.py (400 runs of 10 s); the
-#: previous machine's AVX-512 cores made 2.0e7.
-BATCH_STEPS_PER_SECOND = 6.0e6
+#: RK4 steps per second the compiled batch makes over all runs on the project's machine, for the estimates of a
+#: machine that has recorded none of its own (rrarm.compiled.throughput). Measured on the two AVX-512 cores of
+#: 2026-12: 2.6e7 in benchmarks/bench_sim.py (10,000 runs of 1 s); the earlier Zen 1 cores made 6.4e6.
+BATCH_STEPS_PER_SECOND = 2.6e7
 
 #: The same loop in plain Python, where Numba cannot load (measured: 8,400-10,100 run-steps/s, 8-32 runs of 1 s).
 FALLBACK_STEPS_PER_SECOND = 1.0e4
 
 #: RK4 steps per second of the loop of every kind (rrarm.compiled.row_kernel), one run per thread, on two cores
-#: (benchmarks/bench_kinds.py: 0.64-1.09e6 over the kinds, 400 runs of 10 s, on the Zen 1 cores; 0.74-1.12e6
-#: on the previous machine's).
-ROWS_STEPS_PER_SECOND = 8.0e5
+#: (the sweeps of the adaptive law and of sliding mode on the AVX-512 cores: 1.1-1.8e6; benchmarks/bench_kinds.py
+#: on the Zen 1 cores: 0.64-1.09e6 over the kinds, 400 runs of 10 s).
+ROWS_STEPS_PER_SECOND = 1.4e6
 
 #: Seconds the first use of each compiled kernel takes on a new machine (then cached on disk;
 #: benchmarks/bench_compile.py).
