@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+from rrarm.sim.measured_rates import RATES_FILE_VARIABLE
 from helpers import EXERCISE_Q0, rrarm_cli
 
 import rrarm
@@ -145,14 +147,36 @@ def test_a_write_killed_between_the_two_renames_gets_its_earlier_result_back(tmp
     assert sorted(p.name for p in tmp_path.iterdir()) == ["page.html", "result"]
 
 
-def test_a_comparison_is_estimated_as_its_runs_and_folders_share_the_workers():
-    from rrarm.config.scenario import load_scenarios, scenario_estimate
-    from rrarm.io.cases import COMPARISON_SECONDS, FOLDER_SECONDS, compare_seconds
+def test_a_comparison_is_estimated_as_its_runs_and_folders_share_the_workers(monkeypatch, tmp_path):
+    from rrarm.config.scenario import load_scenarios
+    from rrarm.config.run_time import START_SECONDS
+    from rrarm.io.case_time import FOLDER_SECONDS
+    from rrarm.io.cases import COMPARISON_SECONDS, compare_seconds
 
+    monkeypatch.setenv(RATES_FILE_VARIABLE, str(tmp_path / "rates.json"))  # a machine that has measured nothing
     scenarios = load_scenarios(REPO / "scenarios" / "studies" / "mass_error.toml")  # three runs alike
-    each = scenario_estimate(scenarios[0]).seconds + FOLDER_SECONDS
-    assert each > FOLDER_SECONDS  # the run itself is counted, at the project machine's rate
+    row = scenarios[0].controller.kind.backends.run_seconds_per_second
+    each = row * scenarios[0].simulation.duration + FOLDER_SECONDS  # the kind's recorded rate, then the folder
     # Two workers: two rounds; three: one; one: all three in turn. Then the comparison's own figures.
-    assert compare_seconds(scenarios, 2) == pytest.approx(2 * each + COMPARISON_SECONDS)
-    assert compare_seconds(scenarios, 3) == pytest.approx(each + COMPARISON_SECONDS)
-    assert compare_seconds(scenarios, 1) == pytest.approx(3 * each + COMPARISON_SECONDS)
+    assert compare_seconds(scenarios, 2) == pytest.approx(START_SECONDS + 2 * each + COMPARISON_SECONDS)
+    assert compare_seconds(scenarios, 3) == pytest.approx(START_SECONDS + each + COMPARISON_SECONDS)
+    assert compare_seconds(scenarios, 1) == pytest.approx(START_SECONDS + 3 * each + COMPARISON_SECONDS)
+
+
+def test_a_run_is_then_estimated_at_the_rate_this_machine_measured_for_its_kind(monkeypatch, tmp_path):
+    from rrarm.config.run_time import record_run, run_key, run_seconds
+    from rrarm.config.scenario import load_scenarios
+
+    monkeypatch.setenv(RATES_FILE_VARIABLE, str(tmp_path / "rates.json"))
+    scenarios = load_scenarios(REPO / "scenarios" / "studies" / "robust_control.toml")
+    exact, sliding = (next(s for s in scenarios if s.controller.kind.name == k) for k in ("operational_space", "sliding_mode"))
+    before = run_seconds(sliding)
+    for seconds in (3.0, 9.0, 4.0):  # three runs of 10 s measured: their median rate, 10 s per 4 s
+        record_run(sliding, 10.0, seconds)
+    assert run_seconds(sliding) == pytest.approx(4.0 * sliding.simulation.duration / 10.0) != before
+    assert run_key(sliding) == "run/sliding_mode/continuous" != run_key(exact)
+    assert run_seconds(exact) == pytest.approx(
+        exact.controller.kind.backends.run_seconds_per_second * exact.simulation.duration
+    )  # another kind keeps the project machine's rate
+    record_run(sliding, 10.0, 0.01)  # too short to time: not recorded
+    assert run_seconds(sliding) == pytest.approx(4.0 * sliding.simulation.duration / 10.0)

@@ -61,6 +61,23 @@ def _with_model(scenario, model_path):
     return dataclasses.replace(with_model, source=scenario.source)
 
 
+#: A run or demo expected to take at least this long [s] says so before it starts (the demo, about 3 s, does not).
+QUOTED_SECONDS = 5.0
+
+
+def _quote_cases(scenarios, formats) -> None:
+    """Say how long the runs of ``scenarios`` and their folders will take, if long (on standard error)."""
+    from ..io.case_time import command_seconds
+    from ..io.cases import worker_count
+    from ..io.folders import ANIMATION_FORMATS
+    from ..sim.limits import duration_text
+
+    seconds = command_seconds(scenarios, ANIMATION_FORMATS[formats] if formats else (), worker_count(len(scenarios)))
+    if seconds >= QUOTED_SECONDS:
+        simulated = ", ".join(f"{s.name} ({s.simulation.duration:g} s simulated)" for s in scenarios)
+        print(f"running {simulated}: about {duration_text(seconds)} in all", file=sys.stderr)
+
+
 def _run_cases(scenario_paths, out_dirs, *, formats, command, index_root=None, ellipses=False, model=None) -> int:
     from ..io.cases import run_and_write_all
     from ..io.progress import SIMULATED_TIME, ProgressBoard
@@ -84,6 +101,7 @@ def _run_cases(scenario_paths, out_dirs, *, formats, command, index_root=None, e
     for _, out_dir in jobs:
         _refuse_a_file_as_folder(out_dir)
     names = [s.name for s in scenarios]
+    _quote_cases(scenarios, formats)
     # The simulated time of each case above its animation's frames (no closing line: the frames' or the verdict
     # follows).
     simulation = ProgressBoard(names, doing="simulating", done=None, unit="s", bar_format=SIMULATED_TIME)
@@ -187,7 +205,7 @@ def cmd_compare(args) -> int:
 def _sweep_on_reference_path(sweep, args, out: Path) -> int:
     """A sweep of a base with walls: each run as `rrarm run` runs it, in worker processes (or on a Dask cluster)."""
     from ..studies.cluster import dask_client
-    from ..studies.reference_sweep import reference_seconds
+    from ..studies.sweep_time import reference_sweep_seconds
     from ..studies.sweep import run_sweep
     from ..io.cases import worker_count
     from ..io.folders import write_sweep
@@ -201,7 +219,7 @@ def _sweep_on_reference_path(sweep, args, out: Path) -> int:
     print(
         f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s with walls, each on the "
         f"reference path (the simulation and verdict of `rrarm run`), {where}: about "
-        f"{duration_text(reference_seconds(sweep.base, sweep.n_runs, workers))}"
+        f"{duration_text(reference_sweep_seconds(sweep.base, sweep.n_runs, workers))}"
     )
     board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done", unit="run")
     with dask_client(address=args.dask) as client:
@@ -218,9 +236,9 @@ def _sweep_on_reference_path(sweep, args, out: Path) -> int:
 
 def cmd_sweep(args) -> int:
     from ..studies.cluster import dask_client, require_dask
-    from ..studies.sweep import fallback_notice, judging_seconds, load_sweep, run_sweep
+    from ..studies.sweep import fallback_notice, load_sweep, run_sweep
+    from ..studies.sweep_time import batch_sweep_time
     from ..compiled.throughput import COMPILE_SECONDS, batch_steps_per_second
-    from ..sim.limits import duration_text
     from ..io.folders import write_sweep
     from ..studies.batch_runs import kernel_compiled_here
     from ..io.progress import ProgressBoard
@@ -235,7 +253,6 @@ def cmd_sweep(args) -> int:
     if notice is not None:
         print(f"rrarm: note: {notice}", file=sys.stderr)
     else:
-        steps = sweep.base.simulation.duration / sweep.step
         # On standard output: standard error keeps to one line when the runs are refused.
         compiled, compile_seconds = kernel_compiled_here(sweep.base), COMPILE_SECONDS[sweep.kernel]
         compile_note = ""
@@ -245,13 +262,8 @@ def cmd_sweep(args) -> int:
             compile_note = (
                 f" (plus up to about {compile_seconds:.0f} s if this machine has not compiled the kernel yet)"
             )
-        simulating = sweep.n_runs * steps / batch_steps_per_second(sweep.kernel)
-        judging = judging_seconds(sweep)
-        print(
-            f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s, about "
-            f"{duration_text(simulating + judging)} ({duration_text(simulating)} simulating, "
-            f"{duration_text(judging)} judging each run){compile_note}"
-        )
+        quote = batch_sweep_time(sweep, batch_steps_per_second(sweep.kernel)).text()
+        print(f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s, {quote}{compile_note}")
     board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done", unit="run")
     with dask_client(address=args.dask, workers=args.workers) as client:
         try:
@@ -375,12 +387,13 @@ def cmd_schema(args) -> int:
 def cmd_excitation(args) -> int:
     from ..studies.excitation_scenario import (
         MAX_GAIN_STEPS,
-        TRIAL_SECONDS_PER_SIMULATED_SECOND,
+        excitation_seconds,
+        trial_seconds,
         choose_tracking_gains,
         excitation_scenario,
     )
     from ..io.identification_folder import excitation_provenance
-    from ..control.excitation import SECONDS_PER_START, design_excitation
+    from ..control.excitation import design_excitation
     from ..io.progress import ProgressBoard
     from ..sim.limits import duration_text
     from ..config.shipped import checkout_schema_path
@@ -395,7 +408,8 @@ def cmd_excitation(args) -> int:
     }
     starts = given.get("starts", inspect.signature(design_excitation).parameters["starts"].default)
     print(
-        f"designing the excitation: {starts} random starts, about {duration_text(starts * SECONDS_PER_START)}",
+        f"designing the excitation: {starts} random starts, then a run of one period to check the controller's "
+        f"gains: about {duration_text(excitation_seconds(args.scenario, **given))} in all",
         file=sys.stderr,
     )
     board = ProgressBoard(["excitation"], doing="designing", done="excitation designed", unit="start")
@@ -405,7 +419,7 @@ def cmd_excitation(args) -> int:
     period = design.excitation.period
     print(
         f"checking that the controller tracks it: up to {MAX_GAIN_STEPS + 1} runs of one {period:g} s period, "
-        f"about {duration_text(TRIAL_SECONDS_PER_SIMULATED_SECOND * period)} each",
+        f"about {duration_text(trial_seconds(args.scenario, period))} each",
         file=sys.stderr,
     )
     trials = ProgressBoard(["gains"], doing="trying gains", done="gains chosen", unit="run")
@@ -619,7 +633,7 @@ def _grade_class(args, paths) -> int:
     """``rrarm grade PATH...``: every submission under the paths, into a gradebook and a class summary."""
     from ..studies.cluster import dask_client
     from ..grading.grade import SubmissionError
-    from ..grading.class_grading import SECONDS_PER_SUBMISSION, find_submissions, grade_class
+    from ..grading.class_grading import find_submissions, grade_class, grading_seconds
     from ..io.cases import worker_count
     from ..grading.class_output import write_class
     from ..io.progress import ProgressBoard
@@ -646,15 +660,13 @@ def _grade_class(args, paths) -> int:
     if args.regrade:
         config, kept, submissions = _regrade_plan(args, out, everyone, config)
     workers = worker_count(len(submissions), args.workers)
-    # SECONDS_PER_SUBMISSION is the default grading's (three closed loops); each loop is about a fifth of it.
-    per = SECONDS_PER_SUBMISSION * (0.4 + 0.2 * len(config.cases))
     print(
         f"grading {len(submissions)} submission(s) "
         + (f"with {found}" if found else "with the default grading")
         + (
             f" on the Dask cluster at {args.dask}"
             if args.dask
-            else f" on {workers} worker(s), about {duration_text(per * len(submissions) / workers)}"
+            else f" on {workers} worker(s), about {duration_text(grading_seconds(len(submissions), config, workers))}"
         )
     )
     board = ProgressBoard(["class"], doing="grading", done="all submissions graded", unit="submission")

@@ -32,6 +32,7 @@ from ..sim.continuous import EVALUATIONS_PER_SECOND
 from ..sim.limits import RunEstimate, estimate_run, run_size_problem
 from ..sim.simulate import DEFAULT_PLANT_STEP, SimulationSettings
 from ..model.uncertainty import with_payload, with_relative_errors
+from .run_time import run_seconds
 from ..analysis.verdict import VerificationSettings
 from .toml import ConfigError, Table, merged, read_toml
 from ..kinds.keys import FieldError, Key
@@ -497,10 +498,11 @@ def _estimate(simulation: SimulationSettings, controller: ControllerSettings) ->
 def scenario_estimate(scenario: Scenario) -> RunEstimate:
     """What one run of ``scenario`` will cost before it runs: samples, memory, integrator work, rough seconds.
 
-    Rough: an adaptive integrator's work is taken at the exercise's rate of evaluations (a stiff law, such as
-    sliding mode with a thin boundary layer, takes more).
+    The integrator's work is taken at the exercise's rate of evaluations (a stiff law, such as sliding mode with
+    a thin boundary layer, takes more); the seconds are :func:`rrarm.config.run_time.run_seconds`: this machine's
+    own rate for runs like it, where it recorded any, else the project machine's for the controller kind.
     """
-    return _estimate(scenario.simulation, scenario.controller)
+    return dataclasses.replace(_estimate(scenario.simulation, scenario.controller), seconds=run_seconds(scenario))
 
 
 def _read_toml(path: Path) -> dict:

@@ -180,8 +180,10 @@ def _coefficients(x, k):
     return offset, a, b
 
 
-#: Wall time of one start of the design [s] on this project's machine (8 starts of the shipped design: 29 s).
-SECONDS_PER_START = 3.6
+#: Wall time of one start of the default design [s] on the project's machine, for a machine that has measured
+#: none of its own (rrarm.studies.excitation_scenario.excitation_seconds; 8 starts of the shipped design: 13.6 s
+#: on the AVX-512 machine of 2026-12, 29 s on the Zen 1 machine before).
+SECONDS_PER_START = 1.7
 
 
 def design_excitation(

@@ -16,7 +16,9 @@ from __future__ import annotations
 
 import dataclasses
 import re
+import math
 import secrets
+import time
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +26,7 @@ from pathlib import Path
 from .grade import GradeReport, SubmissionError, grade_submission, helper_modules, unread_report
 from .catalogue import MISTAKES, PARTS
 from .config import GradingConfig
+from ..sim.measured_rates import rate_or, record_rate
 from ..studies.parallel import run_each
 
 __all__ = [
@@ -34,15 +37,17 @@ __all__ = [
     "CONFIG_NAME",
     "CLASS_FILES",
     "SECONDS_PER_SUBMISSION",
+    "grading_seconds",
 ]
 
 #: The teacher's grading file, looked for beside a submission or in the class folder.
 CONFIG_NAME = "grading.toml"
 #: The class's own files beside the submissions' folders: no submission is named like one.
 CLASS_FILES = ("gradebook.csv", "class_summary.json", "class_summary.png", "gradebook.columns.json", "provenance.json")
-#: Wall time of one submission with the default grading per worker, for the up-front estimate [s]
-#: (benchmarks/bench_grade_class.py: 100 submissions in 225 s on two workers of a 2-core machine).
-SECONDS_PER_SUBMISSION = 4.5
+#: Wall time of one submission with the default grading per worker, for the up-front estimate of a machine that
+#: has graded none [s] (benchmarks/bench_grade_class.py: 100 submissions in 225 s on two workers of the Zen 1
+#: machine; benchmarks/bench_estimates.py, ten in 1.1 s each on the AVX-512 machine of 2026-12).
+SECONDS_PER_SUBMISSION = 1.1
 _SKIPPED = {"__pycache__", ".ipynb_checkpoints", ".git", ".github", "node_modules", ".venv"}
 
 
@@ -234,7 +239,27 @@ def grade_class(
     """
     if config.seed is None:
         config = dataclasses.replace(config, seed=secrets.randbelow(2**31))
-    return run_each(_grade_one, submissions, workers=workers, client=client, progress=progress, config=config)
+    clock = time.perf_counter()
+    reports = run_each(_grade_one, submissions, workers=workers, client=client, progress=progress, config=config)
+    if client is None and submissions:  # a cluster's rate is not this machine's
+        per_worker = len(submissions) / max(1, min(workers, len(submissions)))
+        record_rate(_grading_key(config), per_worker, time.perf_counter() - clock)  # for the next quote
+    return reports
+
+
+def _grading_key(config: GradingConfig) -> str:
+    return f"grade submission/{len(config.cases)} closed loops"
+
+
+def grading_seconds(n_submissions: int, config: GradingConfig, workers: int) -> float:
+    """About how long :func:`grade_class` of ``n_submissions`` takes on ``workers`` local processes [s].
+
+    At this machine's last rate for a grading of as many closed loops, else the project machine's
+    (:data:`SECONDS_PER_SUBMISSION` for the default grading's three; each loop is about a fifth of it).
+    """
+    fallback = SECONDS_PER_SUBMISSION * (0.4 + 0.2 * len(config.cases))
+    rounds = math.ceil(n_submissions / max(1, workers))
+    return rounds / rate_or(_grading_key(config), 1.0 / fallback)
 
 
 def class_summary(submissions, reports) -> dict:

@@ -12,10 +12,11 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from ..config.scenario import scenario_estimate
+from ..sim.measured_rates import rate_or, timed
 from ..studies.experiment import ScenarioRun, run_scenario
 from ..studies.parallel import run_each
 from .atomic import atomic_directory
+from .case_time import command_seconds
 from .folders import ANIMATION_FORMATS, COMPARISON_FIGURES, write_comparison_files, write_index, write_run
 
 __all__ = [
@@ -137,21 +138,18 @@ COMPARISON_FILES = (
 )
 
 
-#: Seconds one run's folder takes to write without an animation, on the project machine (seven figures, the
-#: report, the time series; the vertical exercise: 4.1-4.4 s).
-FOLDER_SECONDS = 4.0
-#: Seconds a comparison's own files take on the project machine (the overlaid figures and the tables;
-#: studies/mass_error.toml's three runs: 3.2 s).
-COMPARISON_SECONDS = 3.0
+#: Seconds a comparison's own files take on the project machine, for a machine that has written none (the
+#: overlaid figures and the tables; studies/robust_control.toml's four runs: 1.4 s).
+COMPARISON_SECONDS = 1.5
 
 
 def compare_seconds(scenarios, workers: int) -> float:
-    """Rough wall time [s] of :func:`compare_and_write`: each scenario's run and folder, longest first, to the
-    worker free soonest; then the comparison's own files.
+    """About how long :func:`compare_and_write` takes in a fresh process [s]: each scenario's run and folder,
+    longest first, to the worker free soonest (:func:`rrarm.io.case_time.command_seconds`); then the comparison's
+    own files.
 
-    Each run is taken at the exercise's rate of integrator evaluations (:func:`rrarm.config.scenario.scenario_estimate`):
-    a stiffer loop takes longer (studies/model_learning.toml, smooth Coulomb friction and adaptive laws over 60 s:
-    quoted 30 s, run in 161 s).
+    Each part at the rate this machine's last ones reached, where it recorded any (a run's by its controller kind,
+    integrator and walls), else the project machine's (:mod:`rrarm.io.case_time`).
 
     Parameters
     ----------
@@ -163,10 +161,7 @@ def compare_seconds(scenarios, workers: int) -> float:
     -------
     float
     """
-    loads = [0.0] * max(1, workers)
-    for seconds in sorted((scenario_estimate(s).seconds + FOLDER_SECONDS for s in scenarios), reverse=True):
-        loads[loads.index(min(loads))] += seconds
-    return max(loads) + COMPARISON_SECONDS
+    return command_seconds(scenarios, (), workers) + 1.0 / rate_or("comparison", 1.0 / COMPARISON_SECONDS)
 
 
 def compare_and_write(
@@ -204,6 +199,7 @@ def compare_and_write(
         if errors:
             raise OSError(errors[0])
         runs = [run for run, _ in outcomes]
-        write_comparison_files(runs, tmp)
+        with timed("comparison", 1.0):
+            write_comparison_files(runs, tmp)
         write_index(tmp, runs, title=f"rrarm compare: {', '.join(s.name for s in scenarios)}")
     return runs

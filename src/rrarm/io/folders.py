@@ -8,6 +8,7 @@ write never leaves a half-overwritten result: the earlier folder stays as it was
 from __future__ import annotations
 
 import json
+import time
 import textwrap
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -33,6 +34,7 @@ from ..viz.figures import (
     plot_tracking_error,
 )
 from .atomic import atomic_directory, write_text_atomically
+from .case_time import record_animation, record_folder
 from .columns import write_columns
 from .documents import (
     case_label,
@@ -168,6 +170,7 @@ def write_run(
 
     out_dir = Path(out_dir)
     names = []
+    clock, animating = time.perf_counter(), 0.0
     with atomic_directory(out_dir) as tmp:
         run.result.to_csv(tmp / "timeseries.csv")
         names.append("timeseries.csv")
@@ -203,6 +206,7 @@ def write_run(
             names.append(f"{stem}.png")
         if animation_formats:
             a = run.scenario.animation
+            animation_clock = time.perf_counter()
             outputs = [(fmt, tmp / f"animation.{fmt}") for fmt in animation_formats]
             title = label
             render_animation(
@@ -219,11 +223,15 @@ def write_run(
                 title=title,
                 progress=progress,
             )
+            animating = time.perf_counter() - animation_clock
+            frames = frame_count(run.scenario.simulation.duration, fps=a.fps, speed=a.speed)
+            record_animation(animation_formats, frames, animating)  # for the next quoted time
             names.extend(f"animation.{fmt}" for fmt in animation_formats)
         # json round trip: the report shows exactly what metrics.json says.
         report = render_report(run, tmp, command=command, document=json.loads(json.dumps(document)))
         (tmp / "report.html").write_text(report, encoding="utf-8")
         names.append("report.html")
+    record_folder(time.perf_counter() - clock - animating)
     return [out_dir / name for name in names]
 
 

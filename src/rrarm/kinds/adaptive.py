@@ -242,7 +242,7 @@ ROWS = (
             summary="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks
         ),
         report=Report(caption=_adaptive_caption, describe=_adaptive_description, gains=lambda c: (None, c.kd)),
-        backends=Backends(paths=RUN_AND_BATCH, rows=_adaptive_law("adaptive_operational")),
+        backends=Backends(run_seconds_per_second=0.27, paths=RUN_AND_BATCH, rows=_adaptive_law("adaptive_operational")),
     ),
     Kind(
         name="adaptive_joint",
@@ -270,6 +270,6 @@ ROWS = (
             summary="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks
         ),
         report=Report(caption=_adaptive_caption, describe=_adaptive_description, gains=lambda c: (None, c.kd)),
-        backends=Backends(paths=RUN_AND_BATCH, rows=_adaptive_law("adaptive_joint")),
+        backends=Backends(run_seconds_per_second=0.22, paths=RUN_AND_BATCH, rows=_adaptive_law("adaptive_joint")),
     ),
 )

@@ -199,7 +199,7 @@ ROWS = (
             contact_force=_compliance_theory,
         ),
         report=Report(caption=gains_caption, gains=pd_gains),
-        backends=Backends(paths=frozenset({RUN_COMMAND})),
+        backends=Backends(run_seconds_per_second=0.065, paths=frozenset({RUN_COMMAND})),
     ),
     Kind(
         name="impedance",
@@ -252,7 +252,7 @@ ROWS = (
                 "force_measurement": c.force_measurement,
             },
         ),
-        backends=Backends(paths=frozenset({RUN_COMMAND})),
+        backends=Backends(run_seconds_per_second=0.1, paths=frozenset({RUN_COMMAND})),
     ),
     Kind(
         name="admittance",
@@ -333,6 +333,6 @@ ROWS = (
                 "zeta": c.zeta,
             },
         ),
-        backends=Backends(paths=frozenset({RUN_COMMAND})),
+        backends=Backends(run_seconds_per_second=0.09, paths=frozenset({RUN_COMMAND})),
     ),
 )

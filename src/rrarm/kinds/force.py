@@ -320,7 +320,7 @@ ROWS = (
                 "inner_loop": c.inner_loop,
             },
         ),
-        backends=Backends(paths=frozenset({RUN_COMMAND})),
+        backends=Backends(run_seconds_per_second=0.085, paths=frozenset({RUN_COMMAND})),
     ),
     Kind(
         name="hybrid",
@@ -414,6 +414,6 @@ ROWS = (
                 "force_zeta": c.force_zeta,
             },
         ),
-        backends=Backends(paths=frozenset({RUN_COMMAND})),
+        backends=Backends(run_seconds_per_second=0.13, paths=frozenset({RUN_COMMAND})),
     ),
 )

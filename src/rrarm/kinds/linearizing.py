@@ -232,6 +232,7 @@ ROWS = (
         ),
         report=Report(caption=_design_caption, describe=_design_description, gains=pd_gains),
         backends=Backends(
+            run_seconds_per_second=0.05,
             paths=ALL_PATHS,
             rows=kernel_law("operational_space", lambda c: (*c.kp, *c.kd, c.damping, c.damping_band)),
             vectorized=lambda s: {
@@ -267,7 +268,9 @@ ROWS = (
         ),
         report=Report(caption=_design_caption, describe=_design_description, gains=pd_gains),
         backends=Backends(
-            paths=RUN_AND_BATCH, rows=kernel_law("joint_computed_torque", lambda c: (*c.kp, *c.kd, elbow_sign(c)))
+            run_seconds_per_second=0.05,
+            paths=RUN_AND_BATCH,
+            rows=kernel_law("joint_computed_torque", lambda c: (*c.kp, *c.kd, elbow_sign(c))),
         ),
     ),
 )

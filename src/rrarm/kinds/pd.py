@@ -84,7 +84,9 @@ ROWS = (
         ),
         theory=Theory(summary="tracking only", checks=_tracking_only),
         report=Report(caption=gains_caption, gains=pd_gains),
-        backends=Backends(paths=RUN_AND_BATCH, rows=kernel_law("operational_pd", lambda c: (*c.kp, *c.kd))),
+        backends=Backends(
+            run_seconds_per_second=0.1, paths=RUN_AND_BATCH, rows=kernel_law("operational_pd", lambda c: (*c.kp, *c.kd))
+        ),
     ),
     Kind(
         name="joint_pd",
@@ -109,6 +111,10 @@ ROWS = (
         ),
         theory=Theory(summary="tracking only", checks=_tracking_only),
         report=Report(caption=gains_caption, describe=lambda ctrl: {"elbow": ctrl.elbow}, gains=pd_gains),
-        backends=Backends(paths=RUN_AND_BATCH, rows=kernel_law("joint_pd", lambda c: (*c.kp, *c.kd, elbow_sign(c)))),
+        backends=Backends(
+            run_seconds_per_second=0.06,
+            paths=RUN_AND_BATCH,
+            rows=kernel_law("joint_pd", lambda c: (*c.kp, *c.kd, elbow_sign(c))),
+        ),
     ),
 )

@@ -235,12 +235,18 @@ class Backends:
         by ``rrarm sweep``.
     explorer : callable or None
         ``explorer(built) -> dict``: the explorer page's configuration of the kind, where the page runs it.
+    run_seconds_per_second : float
+        A controller kind's cost in ``rrarm run`` [wall s per simulated s]: the simulation under continuous
+        control in the default adaptive integrator, with its verdict, on the project's machine, for the time a
+        command quotes where this machine has not yet run the kind (:mod:`rrarm.config.run_time`; measured by
+        ``benchmarks/bench_estimates.py --rates`` over the kind's shipped scenarios).
     """
 
     paths: frozenset = ALL_PATHS
     vectorized: Callable | None = None
     rows: KernelForm | None = None
     explorer: Callable | None = None
+    run_seconds_per_second: float = 0.06
 
 
 @dataclass(frozen=True)

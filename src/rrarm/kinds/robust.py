@@ -128,6 +128,7 @@ ROWS = (
         ),
         report=Report(caption=_caption, describe=_description, gains=pd_gains),
         backends=Backends(
+            run_seconds_per_second=0.26,
             paths=RUN_AND_BATCH,
             rows=kernel_law(
                 "joint_robust",

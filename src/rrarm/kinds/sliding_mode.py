@@ -125,6 +125,7 @@ ROWS = (
             },
         ),
         backends=Backends(
+            run_seconds_per_second=0.18,
             paths=RUN_AND_BATCH,
             rows=kernel_law("sliding_mode", lambda c: (*c.sliding_gain, *c.switching_gain, *c.boundary_layer)),
         ),

@@ -46,8 +46,9 @@ BATCH_BYTES_PER_SAMPLE = 200
 
 _BYTES_PER_SAMPLE = 1000
 # Measured on the project machine (2 Zen 1 cores), the vertical exercise: DOP853's 4,385 evaluations in 1.3-2.0 s;
-# RK4 at the plant step, 10,000 steps of four controller and plant evaluations each, in 14.3 s.
-_SECONDS_PER_FIXED_STEP = 1.4e-3
+# RK4 at the plant step, 10,000 steps of four controller and plant evaluations each: 14.3 s there, 1.95 s on the
+# AVX-512 machine of 2026-12 (rrarm.config.run_time holds the rates the quoted times use).
+_SECONDS_PER_FIXED_STEP = 2.0e-4
 _SECONDS_PER_EVALUATION = 350e-6
 
 

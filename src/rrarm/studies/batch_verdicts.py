@@ -25,24 +25,7 @@ from ..kinds.verdicts import judge
 from .experiment import build_controller
 from .points import scenario_at
 
-__all__ = ["judge_batch", "judging_seconds", "JUDGE_SECONDS_PER_RUN", "JUDGE_SECONDS_PER_SAMPLE"]
-
-
-#: Seconds of judging one run, fixed and per output sample judged (this 2-core machine, the exercise's
-#: Monte Carlo: 0.43 to 0.67 ms per run of 1,001 samples; the kinds' own checks add to it).
-JUDGE_SECONDS_PER_RUN = 3.5e-4
-JUDGE_SECONDS_PER_SAMPLE = 2.5e-7
-
-
-def judging_seconds(n_runs: int, samples: int, chunks: int, cores: int = 2) -> float:
-    """About how long judging ``n_runs`` runs of ``samples`` judged samples each adds to a sweep [s].
-
-    While one chunk is judged the next is simulated (:func:`rrarm.studies.sweep.run_sweep`): both then share the
-    cores, so beyond the last chunk's (judged alone) the judging adds its share of the cores' time.
-    """
-    per_run = JUDGE_SECONDS_PER_RUN + JUDGE_SECONDS_PER_SAMPLE * samples
-    alone = n_runs / max(1, chunks)
-    return per_run * (alone + (n_runs - alone) / max(1, cores))
+__all__ = ["judge_batch"]
 
 
 #: Runs whose tip and reference are computed together (a block's arrays stay a few tens of MB).

@@ -19,11 +19,14 @@ says in one line what to change instead.
 from __future__ import annotations
 
 import copy
+import inspect
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..control.excitation import ExcitationDesign, design_excitation
+from ..control.excitation import SECONDS_PER_START, ExcitationDesign, design_excitation
+from ..config.run_time import run_seconds
+from ..sim.measured_rates import rate_or, timed
 from ..config.scenario import ScenarioError, load_scenario, parse_scenario
 
 __all__ = [
@@ -34,7 +37,8 @@ __all__ = [
     "GAIN_STEP",
     "MAX_GAIN_STEPS",
     "DATA_MARGIN",
-    "TRIAL_SECONDS_PER_SIMULATED_SECOND",
+    "excitation_seconds",
+    "trial_seconds",
 ]
 
 #: Periods of the excitation a designed scenario runs.
@@ -46,8 +50,6 @@ MAX_GAIN_STEPS = 5
 #: Share of the data check's allowance a one-period trial may use: the written run is longer, and its cond(Y)
 #: moves with the noise and the motion's start, so the trial keeps half the allowance in hand.
 DATA_MARGIN = 0.5
-#: Wall seconds a trial takes per simulated second (sampled control at 1 kHz, the shipped plant: 10 s in 4.5 s).
-TRIAL_SECONDS_PER_SIMULATED_SECOND = 0.45
 #: The data rows of an excitation run's verdict (:func:`rrarm.analysis.data_quality.excitation_checks`).
 DATA_CHECKS = ("data_condition", "rates_within_limit", "no_saturation")
 
@@ -72,6 +74,52 @@ class GainChoice:
     passes: bool
     note: str
     trials: int
+
+
+def _design_option(options: dict, name: str):
+    """``options[name]``, else :func:`design_excitation`'s default."""
+    return options.get(name, inspect.signature(design_excitation).parameters[name].default)
+
+
+def _design_key(options: dict) -> str:
+    """The measured rate's key of a design: its random starts' cost grows with the harmonics and the samples."""
+    return (
+        f"excitation start/{_design_option(options, 'harmonics')} harmonics/"
+        f"{_design_option(options, 'n_samples')} samples"
+    )
+
+
+def excitation_seconds(base_path, **design_options) -> float:
+    """About how long :func:`excitation_scenario` and the first trial of :func:`choose_tracking_gains` take [s].
+
+    The random starts at this machine's last rate for a design of as many harmonics and samples, else at the
+    project machine's (:data:`rrarm.control.excitation.SECONDS_PER_START` for the default design, scaled with the
+    harmonics squared and the samples: each L-BFGS-B iteration differences every coefficient over every sample);
+    the trial run of one period at this machine's rate for runs like the base's (:mod:`rrarm.config.run_time`).
+    Further trials, where the base's gains do not pass, are said when they start.
+
+    Parameters
+    ----------
+    base_path : str or Path
+        The base scenario (already read without error: :func:`load_scenario` is not guarded here).
+    **design_options
+        As :func:`excitation_scenario`'s.
+
+    Returns
+    -------
+    float
+    """
+    harmonics, samples = _design_option(design_options, "harmonics"), _design_option(design_options, "n_samples")
+    default_harmonics, default_samples = _design_option({}, "harmonics"), _design_option({}, "n_samples")
+    per_start = SECONDS_PER_START * (harmonics / default_harmonics) ** 2 * samples / default_samples
+    design = _design_option(design_options, "starts") / rate_or(_design_key(design_options), 1.0 / per_start)
+    return design + trial_seconds(base_path, _design_option(design_options, "period"))
+
+
+def trial_seconds(base_path, period: float) -> float:
+    """About how long one trial of :func:`choose_tracking_gains` takes [s]: a run like the base's of ``period`` s."""
+    base = load_scenario(base_path)
+    return run_seconds(base) * period / base.simulation.duration
 
 
 def excitation_scenario(
@@ -110,7 +158,8 @@ def excitation_scenario(
     if torque_limit is not None:
         design_options["torque_limit"] = torque_limit
     try:
-        design = design_excitation(base.arm_hat, **design_options)
+        with timed(_design_key(design_options), _design_option(design_options, "starts")):  # for the next quote
+            design = design_excitation(base.arm_hat, **design_options)
     except (ValueError, TypeError) as exc:
         raise ScenarioError(f"{base_path}: {exc}") from None
     with open(base_path, "rb") as f:

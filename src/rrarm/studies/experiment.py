@@ -4,8 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from datetime import datetime, timezone
+import time
 
 from ..kinds.controllers import ENERGY_BALANCE_TOLERANCE, adaptive_checks
+from ..config.run_time import record_run
 from ..config.scenario import Scenario
 from ..kinds.verdicts import judge
 from ..sim.result import SimulationResult
@@ -127,6 +129,9 @@ def run_scenario(scenario: Scenario, *, progress=None) -> ScenarioRun:
     ScenarioRun
     """
     started = datetime.now(timezone.utc)
+    import scipy.integrate  # noqa: F401  (the integrator's first import, once a process: not the run's rate)
+
+    clock = time.perf_counter()
     controller = build_controller(scenario)
     settings = scenario.simulation
     options = settings.options()
@@ -145,6 +150,7 @@ def run_scenario(scenario: Scenario, *, progress=None) -> ScenarioRun:
         **options,
     )
     verdict, energy = judge_run(scenario, controller, result)
+    record_run(scenario, float(result.t[-1]), time.perf_counter() - clock)  # for the next quoted time
     return ScenarioRun(
         scenario=scenario,
         controller=controller,

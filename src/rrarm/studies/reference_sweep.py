@@ -22,7 +22,6 @@ import numpy as np
 
 from ..analysis.interaction import force_error_growth_rate, late_contact_losses
 from ..analysis.verdict_table import check_outcomes, verdict_row
-from ..sim.continuous import EVALUATIONS_PER_SECOND
 from .points import scenario_at
 from ..kinds.keys import FieldError
 from .parallel import run_each
@@ -35,28 +34,17 @@ __all__ = [
     "run_point",
     "PointOutcome",
     "run_points",
-    "reference_seconds",
     "MAX_REFERENCE_RUNS",
-    "SECONDS_PER_EVALUATION",
     "wall_problem",
 ]
 
 #: Most runs a sweep on the reference path may have (about 2 hours at a second a run on two cores).
 MAX_REFERENCE_RUNS = 10_000
-#: Seconds of one right-hand side evaluation of a run with walls, with its share of the verdict and the samples'
-#: torques (press_force.toml: 3.8 s for 2,740 evaluations on this 2-core machine).
-SECONDS_PER_EVALUATION = 1.4e-3
 
 
 def runs_on_reference_path(base: Scenario) -> bool:
     """Whether a sweep of ``base`` runs on the reference path: a base with walls."""
     return base.environment is not None
-
-
-def reference_seconds(base: Scenario, n_runs: int, workers: int = 1) -> float:
-    """About how long ``n_runs`` runs of ``base`` take on the reference path, on ``workers`` processes [s]."""
-    per_run = EVALUATIONS_PER_SECOND * base.simulation.duration * SECONDS_PER_EVALUATION
-    return per_run * math.ceil(n_runs / max(1, workers))
 
 
 def wall_problem(base: Scenario, key: str, value: float) -> str | None:

@@ -61,12 +61,13 @@ import numpy as np
 from ..analysis.metrics import METRIC_COLUMNS, settled_by, steady_state_window
 from ..analysis.verdict_table import CheckTally, verdict_columns
 from ..control.references import reference_workspace_problem
-from ..sim.limits import duration_text, sample_count, usable_cores
+from ..sim.limits import duration_text, sample_count
 from ..compiled.throughput import batch_seconds
 from .batch_verdicts import judge_batch
 from .batch_runs import DEFAULT_BATCH_STEP, batch_kernel, batch_spec, kind_variation_keys, vary_kinds
 from ..kinds.keys import FieldError, did_you_mean
 from ..config.toml import Table, read_toml
+from .sweep_time import identified, judged, reference_points_timed, reference_sweep_seconds
 from .identification_sweep import IDENTIFY_KEYS, IdentifySettings, identification_spread, identify_runs
 from ..config.sweep_format import (
     ARM_VARIATION_PARAMETERS,
@@ -83,7 +84,6 @@ from .paths import BATCH, require_path
 from .reference_sweep import (
     MAX_REFERENCE_RUNS,
     check_points,
-    reference_seconds,
     run_points,
     runs_on_reference_path,
     wall_problem,
@@ -100,7 +100,6 @@ __all__ = [
     "MAX_KEPT_ERROR_SAMPLES",
     "SWEEP_METRICS",
     "fallback_notice",
-    "judging_seconds",
 ]
 
 #: Most runs one sweep may have (10 s runs at 1 ms take about 80 minutes on two cores at this many).
@@ -268,7 +267,7 @@ def _check_size(origin, sweep_key, base: Scenario, n_runs: int, step: float):
             origin,
             sweep_key,
             f"{n_runs:,} runs with walls, each on the reference path (about "
-            f"{duration_text(reference_seconds(base, n_runs, 2))} on two cores); a sweep of a "
+            f"{duration_text(reference_sweep_seconds(base, n_runs, 2))} on two cores); a sweep of a "
             f"base with walls has at most {MAX_REFERENCE_RUNS:,}: fewer values or draws",
         )
     steps = base.simulation.duration / step
@@ -500,10 +499,13 @@ def _judge_chunk(base: Scenario, params: dict, simulated: SimulatedChunk, identi
         metrics[name] = column.of(batch.metrics)
     # The larger joint's: what a torque budget is set by, one number per run for the maps.
     metrics["peak_torque_n_m"] = np.fmax(metrics["peak_torque1_n_m"], metrics["peak_torque2_n_m"])
+    n_runs = len(batch.success)
     if identify is not None:
-        metrics.update(identify_runs(batch, simulated.spec, base, identify))
+        with identified(base, n_runs):  # timed, for the next sweep's quote
+            metrics.update(identify_runs(batch, simulated.spec, base, identify))
     # Judged at the base's own output rate (an identification sweep samples each tick), as rrarm run samples it.
-    verdicts, tally = judge_batch(base, params, batch, every=every)
+    with judged(base, n_runs):
+        verdicts, tally = judge_batch(base, params, batch, every=every)
     return ChunkOutcome(metrics, verdicts, tally, batch.error_norm[:, ::every], batch.t[::every])
 
 
@@ -679,15 +681,6 @@ class SweepResult:
         return out
 
 
-def judging_seconds(sweep: Sweep) -> float:
-    """About how long judging a batch sweep's runs adds to its simulation, on this machine's cores [s]."""
-    from .batch_verdicts import judging_seconds as seconds
-
-    base = sweep.base.simulation
-    chunks = math.ceil(sweep.n_runs / sweep.chunk_size)
-    return seconds(sweep.n_runs, sample_count(base.duration, base.output_rate), chunks, usable_cores())
-
-
 def fallback_notice(sweep: Sweep, *, compiled: bool | None = None) -> str | None:
     """One line for a sweep about to run without the compiled batch: why, and how long it will take; else None.
 
@@ -773,7 +766,9 @@ def run_sweep(sweep: Sweep, *, progress=None, client=None, workers: int = 1) -> 
 
 def _run_on_reference_path(sweep: Sweep, params: dict, *, progress, client, workers) -> SweepResult:
     """A base with walls: each run as ``rrarm run`` runs its scenario (:mod:`rrarm.studies.reference_sweep`)."""
-    outcomes = run_points(sweep.base, _points(params), progress=progress, client=client, workers=workers)
+    points = _points(params)
+    with reference_points_timed(sweep.base, len(points), workers, on_cluster=client is not None):
+        outcomes = run_points(sweep.base, points, progress=progress, client=client, workers=workers)
     names = list(dict.fromkeys(name for o in outcomes for name in o.metrics))
     metrics = {}
     for name in names:

@@ -1,0 +1,192 @@
+"""How long a sweep will take, quoted before it starts: its parts, each at this machine's own last rate.
+
+A batch sweep simulates its runs in the compiled kernel (RK4 steps per second), judges each run as ``rrarm run``
+would (and identifies it, in an ``[identify]`` sweep) in Python while the next chunk is simulated, then writes its
+folder; a sweep on the reference path runs each point as ``rrarm run`` does, on worker processes. Each part's
+rate is the one this machine reached the last few times it did the same work (:mod:`rrarm.sim.measured_rates`:
+the kernels record theirs, :func:`judged` and :func:`identified` wrap a chunk's judging and identification, a
+run records its own), else the project machine's constants.
+"""
+
+from __future__ import annotations
+
+import math
+from contextlib import contextmanager
+from dataclasses import dataclass
+
+from ..config.run_time import run_seconds
+from ..sim.limits import duration_text, sample_count, usable_cores
+from ..sim.measured_rates import measured_rate, rate_or, timed
+
+__all__ = [
+    "SweepTime",
+    "batch_sweep_time",
+    "reference_sweep_seconds",
+    "reference_points_timed",
+    "judged",
+    "identified",
+    "JUDGE_SECONDS_PER_RUN",
+    "JUDGE_SECONDS_PER_SAMPLE",
+    "IDENTIFY_SECONDS_PER_SAMPLE",
+    "KERNEL_START_SECONDS",
+    "WRITE_SECONDS",
+    "WRITE_SECONDS_PER_RUN",
+    "REFERENCE_RUN_SECONDS",
+    "MIN_TIMED_RUNS",
+    "REFERENCE_POINT_FACTOR",
+    "WORKER_START_SECONDS",
+]
+
+#: Seconds of judging one run, fixed and per output sample judged, on the project machine (the exercise's Monte
+#: Carlo: 0.43 to 0.67 ms per run of 1,001 samples; the kinds' own checks add to it).
+JUDGE_SECONDS_PER_RUN = 3.5e-4
+JUDGE_SECONDS_PER_SAMPLE = 2.5e-7
+#: Seconds of identifying one run per sample of its controller log (the identification Monte Carlo: 100 runs of
+#: 30,001 ticks identified in about 2.6 s).
+IDENTIFY_SECONDS_PER_SAMPLE = 8.7e-7
+#: Seconds a batch sweep spends before its first chunk runs: the compiled kernel loaded from its cache and its
+#: first call (the 64 runs of sweeps/gains.toml: 0.86 s in all, 0.15 s of it the runs).
+KERNEL_START_SECONDS = 0.7
+#: Seconds a sweep's folder takes to write: fixed (its figures, summary and data dictionary) and per run (the
+#: rows of runs.csv and runs.parquet; the 10,000 runs of sweeps/mass_monte_carlo.toml: 0.93 s).
+WRITE_SECONDS = 0.4
+WRITE_SECONDS_PER_RUN = 5e-5
+#: Fewest runs whose judging is timed for the next quote: a smaller chunk's time is mostly the first call's
+#: imports, once a process.
+MIN_TIMED_RUNS = 200
+#: Seconds one point of a sweep on the reference path adds to its run: building its scenario, its row of the
+#: table, the worker's message.
+REFERENCE_RUN_SECONDS = 0.02
+#: A point of a sweep on the reference path against its base's run, where this machine has swept none of the
+#: kind: a grid reaches stiffer walls and gains nearer the edge of stability than its base (sweeps/
+#: force_loop_stability.toml: its 30 points 0.51 s each on average, its base's run 0.33 s).
+REFERENCE_POINT_FACTOR = 1.5
+#: Seconds a worker process takes to start and import what a run needs, where this machine has swept none.
+WORKER_START_SECONDS = 1.0
+
+
+@dataclass(frozen=True)
+class SweepTime:
+    """What a batch sweep's time is made of [s], on this machine.
+
+    Attributes
+    ----------
+    simulating : float
+        The compiled kernel's runs.
+    judging : float
+        The verdicts (and identifications) beyond what the simulation of the next chunk hides.
+    overhead : float
+        Loading the kernel and writing the folder.
+    """
+
+    simulating: float
+    judging: float
+    overhead: float
+
+    @property
+    def total(self) -> float:
+        """All of it [s]."""
+        return self.simulating + self.judging + self.overhead
+
+    def text(self) -> str:
+        """``"about 12 s (7 s simulating, 4 s judging each run, 1 s loading and writing)"``."""
+        return (
+            f"about {duration_text(self.total)} ({duration_text(self.simulating)} simulating, "
+            f"{duration_text(self.judging)} judging each run, {duration_text(self.overhead)} loading and writing)"
+        )
+
+
+def _judge_key(base) -> str:
+    samples = sample_count(base.simulation.duration, base.simulation.output_rate)
+    return f"judge/{base.controller.kind.name}/{samples} samples"
+
+
+def _identify_key(base) -> str:
+    return f"identify/{sample_count(base.simulation.duration, base.controller.rate)} ticks"
+
+
+@contextmanager
+def judged(base, n_runs: int):
+    """Time the ``with`` block as the judging of ``n_runs`` runs of ``base``'s sweep, for the next quote."""
+    if n_runs < MIN_TIMED_RUNS:
+        yield
+        return
+    with timed(_judge_key(base), float(n_runs)):
+        yield
+
+
+@contextmanager
+def identified(base, n_runs: int):
+    """Time the ``with`` block as the identification of ``n_runs`` runs of ``base``'s sweep (each run's least
+    squares takes milliseconds: a chunk of a few is timed well)."""
+    with timed(_identify_key(base), float(n_runs)):
+        yield
+
+
+def _per_run_judging(base, identify: bool) -> float:
+    """Seconds of Python per run after its simulation: its verdict, and its identification in an identify sweep."""
+    samples = sample_count(base.simulation.duration, base.simulation.output_rate)
+    seconds = 1.0 / rate_or(_judge_key(base), 1.0 / (JUDGE_SECONDS_PER_RUN + JUDGE_SECONDS_PER_SAMPLE * samples))
+    if identify:
+        ticks = sample_count(base.simulation.duration, base.controller.rate)
+        seconds += 1.0 / rate_or(_identify_key(base), 1.0 / (IDENTIFY_SECONDS_PER_SAMPLE * ticks))
+    return seconds
+
+
+def batch_sweep_time(sweep, steps_per_second: float, cores: int | None = None) -> SweepTime:
+    """About how long ``rrarm sweep`` of a batch ``sweep`` takes once started, without a compile [s].
+
+    While one chunk is judged the next is simulated (:func:`rrarm.studies.sweep.run_sweep`): both then share the
+    cores, so beyond the last chunk's runs (judged alone) the judging adds its share of the cores' time.
+
+    Parameters
+    ----------
+    sweep : Sweep
+    steps_per_second : float
+        The compiled kernel's rate over all runs (:func:`rrarm.compiled.throughput.batch_steps_per_second`).
+    cores : int, optional
+        Default: the cores this process may use.
+
+    Returns
+    -------
+    SweepTime
+    """
+    cores = usable_cores() if cores is None else cores
+    n = sweep.n_runs
+    simulating = n * (sweep.base.simulation.duration / sweep.step) / steps_per_second
+    chunks = math.ceil(n / sweep.chunk_size)
+    alone = n / max(1, chunks)
+    judging = _per_run_judging(sweep.base, sweep.identify is not None) * (alone + (n - alone) / max(1, cores))
+    overhead = KERNEL_START_SECONDS + WRITE_SECONDS + WRITE_SECONDS_PER_RUN * n
+    return SweepTime(simulating, judging, overhead)
+
+
+def _reference_key(base) -> str:
+    return f"reference sweep/{base.controller.kind.name}"
+
+
+@contextmanager
+def reference_points_timed(base, n_runs: int, workers: int, *, on_cluster: bool = False):
+    """Time the ``with`` block as ``n_runs`` points of a sweep of ``base`` on the reference path, on ``workers``
+    local processes: simulated seconds per wall second of one worker (a cluster's is not this machine's)."""
+    if on_cluster:
+        yield
+        return
+    with timed(_reference_key(base), n_runs * base.simulation.duration / max(1, min(workers, n_runs))):
+        yield
+
+
+def reference_sweep_seconds(base, n_runs: int, workers: int = 1) -> float:
+    """About how long ``n_runs`` runs of ``base`` take on the reference path, on ``workers`` processes [s].
+
+    At this machine's rate for sweeps of the same controller kind on the reference path (their points' walls and
+    gains, as they vary, cost more or less than the base's run), else per run at its rate for runs like
+    ``base``'s (:func:`rrarm.config.run_time.run_seconds`).
+    """
+    rounds = math.ceil(n_runs / max(1, workers))
+    measured = measured_rate(_reference_key(base))
+    if measured is not None:  # the worker's start is in the rate it measured
+        running = rounds * base.simulation.duration / measured
+    else:
+        running = rounds * (REFERENCE_POINT_FACTOR * run_seconds(base) + REFERENCE_RUN_SECONDS) + WORKER_START_SECONDS
+    return running + WRITE_SECONDS + WRITE_SECONDS_PER_RUN * n_runs
