@@ -119,8 +119,11 @@ def test_a_kernel_compiled_here_is_told_apart_from_one_that_is_not(tmp_path):
         sys.modules.pop("fresh_kernel_probe", None)
 
 
-@pytest.mark.parametrize("compiled, note", [(True, None), (False, "plus about 14 s to compile"),
-                                            (None, "plus up to about 14 s if this machine has not compiled")])  # fmt: skip
+_COMPILE = f"{throughput.COMPILE_SECONDS['vectorized']:.0f} s"
+
+
+@pytest.mark.parametrize("compiled, note", [(True, None), (False, f"plus about {_COMPILE} to compile"),
+                                            (None, f"plus up to about {_COMPILE} if this machine has not compiled")])  # fmt: skip
 def test_a_sweep_mentions_the_compile_only_when_one_will_happen(tmp_path, monkeypatch, capsys, compiled, note):
     from rrarm.cli import main
     from rrarm.studies import batch_runs

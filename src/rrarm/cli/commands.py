@@ -329,21 +329,37 @@ def cmd_explore(args) -> int:
     return EXIT_PASS
 
 
+#: Seconds `rrarm derive` takes where this machine has timed none (SymPy's import, the derivation, the printing:
+#: 2.8 s in all, 3.7 s with --substitute, on the 2-core machine of 2026-12).
+DERIVE_SECONDS = 2.5
+
+
 def cmd_derive(args) -> int:
     if args.scenario and not args.substitute:  # checked before the derivation, which takes seconds
         raise BadInput("a scenario is used only with --substitute; add --substitute or drop the file")
     scenario = load_scenario(args.scenario or exercise_scenario_path("vertical")) if args.substitute else None
-    try:
-        from ..model.symbolic import derive, render
-    except ImportError:
-        raise BadInput("rrarm derive needs SymPy; install it with: pip install 'rrarm[symbolic]'") from None
-    model = derive()
-    header = "Planar RR arm derived by Euler-Lagrange (rrarm.model.symbolic)"
-    if scenario is not None:
-        model = model.substitute(scenario.arm)
-        header += f", with the numbers of {args.scenario or 'the vertical exercise (scenarios/vertical.toml)'}"
-    comment = "% " if args.latex else "# "
-    sys.stdout.write(comment + header + "\n\n" + render(model, latex=args.latex))
+    from ..sim.limits import duration_text
+    from ..sim.measured_rates import rate_or, timed
+
+    # On standard error: standard output is the model, for a file or a pipe.
+    key = "derive" + (" with numbers" if scenario is not None else "")
+    seconds = 1.0 / rate_or(key, 1.0 / DERIVE_SECONDS)
+    print(
+        f"deriving B, C, N, p, J and J' by Euler-Lagrange with SymPy: about {duration_text(seconds)}", file=sys.stderr
+    )
+    with timed(key, 1.0):  # SymPy's import too: it is most of the first second
+        try:
+            from ..model.symbolic import derive, render
+        except ImportError:
+            raise BadInput("rrarm derive needs SymPy; install it with: pip install 'rrarm[symbolic]'") from None
+        model = derive()
+        header = "Planar RR arm derived by Euler-Lagrange (rrarm.model.symbolic)"
+        if scenario is not None:
+            model = model.substitute(scenario.arm)
+            header += f", with the numbers of {args.scenario or 'the vertical exercise (scenarios/vertical.toml)'}"
+        comment = "% " if args.latex else "# "
+        text = comment + header + "\n\n" + render(model, latex=args.latex)
+    sys.stdout.write(text)
     return EXIT_PASS
 
 

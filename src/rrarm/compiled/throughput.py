@@ -78,9 +78,10 @@ FALLBACK_STEPS_PER_SECOND = 1.0e4
 #: on the Zen 1 cores: 0.64-1.09e6 over the kinds, 400 runs of 10 s).
 ROWS_STEPS_PER_SECOND = 1.4e6
 
-#: Seconds the first use of each compiled kernel takes on a new machine (then cached on disk;
-#: benchmarks/bench_compile.py).
-COMPILE_SECONDS = {"vectorized": 14.0, "rows": 26.0}
+#: Seconds the first use of each compiled kernel takes on a new machine (then cached on disk): on the AVX-512
+#: cores of 2026-12, 7.2 s (benchmarks/bench_compile.py) and about 10 s (a first sweep of
+#: sweeps/adaptation_gains.toml, 12.3 s against 2.5 s cached); 14 s and 26 s on the Zen 3 cores before.
+COMPILE_SECONDS = {"vectorized": 7.5, "rows": 10.0}
 
 
 def batch_seconds(n_runs: float, n_steps: float, *, compiled: bool = True, kernel: str = "vectorized") -> str:
@@ -112,7 +113,7 @@ def compiled_on_disk(dispatcher) -> bool | None:
     """Whether Numba's cache on disk holds ``dispatcher`` compiled for this machine's processor.
 
     Read from the cache's index as Numba itself reads it (its source stamp checked, so an edited source counts
-    as not compiled), and matched against this machine's target, so that a command says "plus about 26 s to
+    as not compiled), and matched against this machine's target, so that a command says "plus about 10 s to
     compile" only when it will compile. None when it cannot tell (no cache, a Numba whose cache is laid out
     otherwise): the caller then says the compile may happen.
 

@@ -44,12 +44,13 @@ JUDGE_SECONDS_PER_SAMPLE = 2.5e-7
 #: Seconds of identifying one run per sample of its controller log (the identification Monte Carlo: 100 runs of
 #: 30,001 ticks identified in about 2.6 s).
 IDENTIFY_SECONDS_PER_SAMPLE = 8.7e-7
-#: Seconds a batch sweep spends before its first chunk runs: the compiled kernel loaded from its cache and its
-#: first call (the 64 runs of sweeps/gains.toml: 0.86 s in all, 0.15 s of it the runs).
-KERNEL_START_SECONDS = 0.7
+#: Seconds a batch sweep spends before its first chunk runs: the compiled kernel loaded from its cache, its first
+#: call, the verdicts' first imports (the 64 runs of sweeps/gains.toml: 1.6 to 2.0 s from its quote to its end,
+#: 0.04 s of it the runs and their verdicts).
+KERNEL_START_SECONDS = 0.9
 #: Seconds a sweep's folder takes to write: fixed (its figures, summary and data dictionary) and per run (the
 #: rows of runs.csv and runs.parquet; the 10,000 runs of sweeps/mass_monte_carlo.toml: 0.93 s).
-WRITE_SECONDS = 0.4
+WRITE_SECONDS = 0.5
 WRITE_SECONDS_PER_RUN = 5e-5
 #: Fewest runs whose judging is timed for the next quote: a smaller chunk's time is mostly the first call's
 #: imports, once a process.
