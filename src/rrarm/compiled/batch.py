@@ -394,11 +394,13 @@ def run_batch(
                 "plant or model: the dynamic parameters (alpha, beta, delta, gravity terms) overflow for some run"
             )
         z0 = kinds.initial_state(model_rows[:, BASE : BASE + 9]) if kinds.states else np.empty((n, 0))
-        module = assemble(list(kinds.laws), list(kinds.references))
+        # The module of this combination of kinds: its law and reference inlined into the loop, no branch over
+        # the others (compiled once per combination, then cached on disk: rrarm.compiled.row_kernel).
+        module = assemble([kinds.laws[kinds.law]], [kinds.references[kinds.reference]])
         final_state, stats, errors, demands, trig_q2, angles, rates, z = run_rows(
             module,
-            kinds.law,
-            kinds.reference,
+            0,
+            0,
             kinds.states,
             _rows(kinds.law_parameters, n),
             _rows(kinds.reference_parameters, n),

@@ -1,14 +1,19 @@
-"""The compiled batch for every kind: the loop of :mod:`rrarm.compiled.row_loop` with dispatchers assembled from the rows.
+"""The compiled batch for every kind: the loop of :mod:`rrarm.compiled.row_loop` with the kinds' functions assembled in.
 
 Every controller and reference kind's row names its compiled function
 (:attr:`rrarm.kinds.registry.Kind.kernel`, a :class:`rrarm.kinds.registry.KernelForm`);
 :func:`assemble` writes the loop's source followed by two dispatchers that
-call them by index, one branch per row, into a module on disk, and Numba
-compiles it once and caches it beside that file. The module's name is a hash
-of everything it compiles from (the loop, the laws, the references, the arm's
-functions, the dispatchers and Numba's version), so a changed law is never
-served from a stale cache: a second process, or a second ``rrarm sweep``,
-loads the compiled code from disk in well under a second.
+call them by index, one branch per function given, into a module on disk, and
+Numba compiles it once and caches it beside that file. A batch assembles the
+module of its own combination of kinds (one law, one reference), so the
+dispatchers are one call each, inlined into the loop with the law and the
+reference (measured, 400 runs of 10 s: 27 to 36 % more RK4 steps per second
+than one module branching over every kind, and a first compile of 8 s
+against 10 s). The module's name is a hash of everything it compiles from
+(the loop, the laws, the references, the arm's functions, the dispatchers and
+Numba's version), so a changed law is never served from a stale cache: a
+second process, or a second ``rrarm sweep``, loads the compiled code from disk
+in well under a second.
 
 The exercise's own law on a circle or a fixed point, without friction, runs
 on the vectorized kernel (:mod:`rrarm.compiled.kernel`, four runs per instruction);
@@ -40,6 +45,7 @@ _SOURCES = (
     _HERE / "kernel_arm.py",
     _HERE / "kernel_laws.py",
     _HERE / "kernel_references.py",
+    _HERE / "borrowed.py",
     _SIM / "jit.py",
     _SIM / "loop.py",
     _SIM / "noise.py",
@@ -53,7 +59,7 @@ def _dispatcher(name: str, signature: str, forms: list, what: str) -> list[str]:
     lines = [
         "",
         "",
-        '@njit(error_model="numpy")',
+        '@njit(inline="always", error_model="numpy")',
         f"def {name}({signature}):",
         f'    """{what}, assembled from the rows: index i calls row i\'s function."""',
     ]

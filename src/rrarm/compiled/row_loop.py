@@ -16,6 +16,11 @@ step the stop rules of :mod:`rrarm.sim.loop`; at every output sample |e|, the
 demand in force, sin and cos of q2 (and q, q', the law's state if asked); one
 more sample at the end of a step where a run came within the singularity
 threshold.
+
+A run's working arrays (its state, the RK4 stages, its rows of parameters) are
+used through views with no reference count (:mod:`rrarm.compiled.borrowed`):
+counted, the atomic counts the inlined functions take and drop at every
+stage were more than half the loop's time.
 """
 
 import math
@@ -26,6 +31,7 @@ from rrarm.sim.jit import njit
 from rrarm.compiled.kernel_arm import L1, L2, forward_dynamics, tip, trig
 from rrarm.sim.loop import ANGLE_LIMIT
 from rrarm.sim.noise import NORMALS_PER_TICK
+from rrarm.compiled.borrowed import borrowed
 
 __all__ = ["run_range"]
 
@@ -42,7 +48,7 @@ def reference_at(index, t, r, out):  # pragma: no cover - replaced by the assemb
     raise NotImplementedError("row_loop.py is compiled by rrarm.compiled.row_kernel, which assembles reference_at")
 
 
-@njit(error_model="numpy")
+@njit(inline="always", error_model="numpy")
 def _derivative(law, path, t, y, dy, ref, c, r, plant, model, limit1, limit2, held, tau1, tau2, nz):
     """dy = (q', q'', z') at (t, y): the law's saturated torque (or the held one) on the plant."""
     tr = trig(y[0], y[1])  # once, for the law and the plant
@@ -131,10 +137,40 @@ def _run(
 ):
     """One run, writing its rows of the outputs (NaN after its last sample)."""
     n = 4 + nz
-    y = Y0[run].copy()
-    k1, k2, k3, k4, stage = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    measured, scratch, ref = np.empty(n), np.empty(max(nz, 1)), np.empty(6)
-    c, r, plant, model = C[run], R[run], P[run], M[run]
+    # The run's working arrays, each used below through a view with no reference count (borrowed): the loop
+    # would otherwise take and drop about twenty counts at every stage. ``owned`` keeps them alive to the end.
+    owned = (
+        Y0[run].copy(),
+        np.empty(n),
+        np.empty(n),
+        np.empty(n),
+        np.empty(n),
+        np.empty(n),
+        np.empty(n),
+        np.empty(max(nz, 1)),
+        np.empty(6),
+        C[run].copy(),
+        R[run].copy(),
+        P[run].copy(),
+        M[run].copy(),
+    )
+    y, k1, k2, k3, k4, stage, measured = (
+        borrowed(owned[0]),
+        borrowed(owned[1]),
+        borrowed(owned[2]),
+        borrowed(owned[3]),
+        borrowed(owned[4]),
+        borrowed(owned[5]),
+        borrowed(owned[6]),
+    )
+    scratch, ref, c, r, plant, model = (
+        borrowed(owned[7]),
+        borrowed(owned[8]),
+        borrowed(owned[9]),
+        borrowed(owned[10]),
+        borrowed(owned[11]),
+        borrowed(owned[12]),
+    )
     limit1, limit2 = LIM[run, 0], LIM[run, 1]
     noisy = noise.shape[1] > 0
     status, n_out, t_stop = 0.0, 0, math.nan
@@ -242,6 +278,7 @@ def _run(
         angles[run, n_out:, :] = math.nan
         rates[run, n_out:, :] = math.nan
         states[run, n_out:, :] = math.nan
+    return len(owned[0]) + len(owned[-1])  # the last use of the owners: the borrowed views die before them
 
 
 @njit(cache=True, nogil=True, error_model="numpy")

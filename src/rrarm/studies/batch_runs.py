@@ -282,8 +282,11 @@ def kernel_compiled_here(scenario: Scenario) -> bool | None:
         return compiled_on_disk(kernel._blocks_exact if scenario.controller.policy.stops else kernel._blocks_damped)
     from ..compiled.row_kernel import assemble
 
-    laws, references = _loop_branches()
-    loop = assemble([k.backends.rows.function for k in laws], [k.backends.rows.function for k in references])
+    # The module of this scenario's combination of kinds (rrarm.compiled.batch assembles one per combination).
+    law, reference = scenario.controller.kind, reference_kind(scenario.reference)
+    if law.backends.rows is None or reference.backends.rows is None:  # not a batch's kinds: nothing to compile
+        return None
+    loop = assemble([law.backends.rows.function], [reference.backends.rows.function])
     return compiled_on_disk(loop.run_range)
 
 
