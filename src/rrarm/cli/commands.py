@@ -240,7 +240,7 @@ def cmd_sweep(args) -> int:
     from ..studies.sweep_time import batch_sweep_time
     from ..compiled.throughput import COMPILE_SECONDS, batch_steps_per_second
     from ..io.folders import write_sweep
-    from ..studies.batch_runs import kernel_compiled_here
+    from ..studies.batch_runs import kernel_compiled_here, rows_loop
     from ..io.progress import ProgressBoard
 
     sweep = load_sweep(args.sweep)
@@ -262,7 +262,9 @@ def cmd_sweep(args) -> int:
             compile_note = (
                 f" (plus up to about {compile_seconds:.0f} s if this machine has not compiled the kernel yet)"
             )
-        quote = batch_sweep_time(sweep, batch_steps_per_second(sweep.kernel)).text()
+        loop = rows_loop(sweep.base) if sweep.kernel == "rows" else None
+        rate = batch_steps_per_second(sweep.kernel, module=None if loop is None else loop.__name__)
+        quote = batch_sweep_time(sweep, rate).text()
         print(f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s, {quote}{compile_note}")
     board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done", unit="run")
     with dask_client(address=args.dask, workers=args.workers) as client:

@@ -207,5 +207,8 @@ def run_rows(
             for future in futures:
                 future.result()
     if COMPILING:  # the plain-Python stand-ins' rate is not the compiled batch's
-        record_steps_per_second("rows", threads, float(n) * n_steps, time.perf_counter() - start)
+        elapsed = time.perf_counter() - start
+        # Under the loop's own name too (its combination of kinds, its version), which the next estimate prefers.
+        for key in ("rows", module.__name__):
+            record_steps_per_second(key, threads, float(n) * n_steps, elapsed)
     return final_state, stats, errors, demands, trig_q2, angles, rates, z[..., :states]

@@ -74,9 +74,9 @@ BATCH_STEPS_PER_SECOND = 2.6e7
 FALLBACK_STEPS_PER_SECOND = 1.0e4
 
 #: RK4 steps per second of the loop of every kind (rrarm.compiled.row_kernel), one run per thread, on two cores
-#: (the sweeps of the adaptive law and of sliding mode on the AVX-512 cores: 1.1-1.8e6; benchmarks/bench_kinds.py
-#: on the Zen 1 cores: 0.64-1.09e6 over the kinds, 400 runs of 10 s).
-ROWS_STEPS_PER_SECOND = 1.4e6
+#: (benchmarks/bench_kinds.py, 400 runs of 10 s, on the AVX-512 cores: 3.2-3.7e6 for the joint-space laws,
+#: 5.3-7.0e6 for the task-space ones; 0.64-1.09e6 on the Zen 1 cores before its arrays went uncounted).
+ROWS_STEPS_PER_SECOND = 4.5e6
 
 #: Seconds the first use of each compiled kernel takes on a new machine (then cached on disk): on the AVX-512
 #: cores of 2026-12, 7.2 s (benchmarks/bench_compile.py) and about 10 s (a first sweep of
@@ -97,15 +97,22 @@ def batch_seconds(n_runs: float, n_steps: float, *, compiled: bool = True, kerne
     return duration_text(float(n_runs) * n_steps / batch_steps_per_second(kernel, compiled=compiled))
 
 
-def batch_steps_per_second(kernel: str, *, compiled: bool = True) -> float:
-    """RK4 steps per second, over all runs, that :func:`batch_seconds` assumes for ``kernel``."""
+def batch_steps_per_second(kernel: str, *, compiled: bool = True, module: str | None = None) -> float:
+    """RK4 steps per second, over all runs, that :func:`batch_seconds` assumes for ``kernel``.
+
+    ``module``: the name of the loop of every kind assembled for a batch's combination of kinds
+    (:func:`rrarm.compiled.row_kernel.assemble`), whose own rate is taken where this machine measured it: the
+    kinds' laws differ (a joint-space law's inverse kinematics at every stage halves the rate), and a changed
+    loop is a new name, so a rate measured before it is not taken for it.
+    """
     if not compiled:
         return FALLBACK_STEPS_PER_SECOND
     from ..sim.jit import num_threads  # here, not above: importing rrarm loads no Numba
 
-    measured = measured_steps_per_second(kernel, num_threads())
-    if measured is not None:
-        return measured
+    for key in ([module] if module else []) + [kernel]:
+        measured = measured_steps_per_second(key, num_threads())
+        if measured is not None:
+            return measured
     return BATCH_STEPS_PER_SECOND if kernel == "vectorized" else ROWS_STEPS_PER_SECOND
 
 

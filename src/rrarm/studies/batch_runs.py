@@ -280,14 +280,19 @@ def kernel_compiled_here(scenario: Scenario) -> bool | None:
         from ..compiled import kernel
 
         return compiled_on_disk(kernel._blocks_exact if scenario.controller.policy.stops else kernel._blocks_damped)
+    loop = rows_loop(scenario)
+    return None if loop is None else compiled_on_disk(loop.run_range)
+
+
+def rows_loop(scenario: Scenario):
+    """The loop of every kind assembled for ``scenario``'s combination of kinds (as its batch assembles it), or
+    None where a kind has no compiled form."""
     from ..compiled.row_kernel import assemble
 
-    # The module of this scenario's combination of kinds (rrarm.compiled.batch assembles one per combination).
     law, reference = scenario.controller.kind, reference_kind(scenario.reference)
     if law.backends.rows is None or reference.backends.rows is None:  # not a batch's kinds: nothing to compile
         return None
-    loop = assemble([law.backends.rows.function], [reference.backends.rows.function])
-    return compiled_on_disk(loop.run_range)
+    return assemble([law.backends.rows.function], [reference.backends.rows.function])
 
 
 def batch_kernel(scenario: Scenario) -> str:
