@@ -200,7 +200,7 @@ def test_without_the_compiled_batch_a_sweep_says_so_with_its_estimate(tmp_path, 
     assert fallback_notice(sweep, compiled=True) is None
     notice = fallback_notice(sweep, compiled=False)
     # 10,000 runs of 10 s at 1 ms: 1e8 RK4 steps, hours in plain Python against seconds compiled.
-    assert "10,000 runs" in notice and "about 2.78 h" in notice and "compiled: about 3.8 s" in notice, notice
+    assert "10,000 runs" in notice and "about 2.78 h" in notice and "compiled: about 3.3 s" in notice, notice
     assert "pip install numba" in notice and "\n" not in notice
 
 

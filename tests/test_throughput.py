@@ -27,8 +27,8 @@ def kernels_folder(tmp_path, monkeypatch):
 def test_the_estimate_uses_the_median_of_the_last_recorded_rates(kernels_folder):
     threads = num_threads()
     assert throughput.measured_steps_per_second("vectorized", threads) is None
-    # None recorded: the project machine's constant (1e8 steps at 2.6e7 steps/s).
-    assert throughput.batch_seconds(10_000, 10_000) == "3.8 s"
+    # None recorded: the project machine's constant (1e8 steps at 3e7 steps/s).
+    assert throughput.batch_seconds(10_000, 10_000) == "3.3 s"
     for rate in (1e6, 9e6, 2e6, 4e6, 3e6, 5e6):  # the first falls out: five are kept
         throughput.record_steps_per_second("vectorized", threads, rate, 1.0)
     assert throughput.measured_steps_per_second("vectorized", threads) == 4e6

@@ -67,8 +67,9 @@ def record_steps_per_second(kernel: str, threads: int, steps: float, seconds: fl
 
 #: RK4 steps per second the compiled batch makes over all runs on the project's machine, for the estimates of a
 #: machine that has recorded none of its own (rrarm.compiled.throughput). Measured on the two AVX-512 cores of
-#: 2026-12: 2.6e7 in benchmarks/bench_sim.py (10,000 runs of 1 s); the earlier Zen 1 cores made 6.4e6.
-BATCH_STEPS_PER_SECOND = 2.6e7
+#: 2026-12: 2.6e7 in benchmarks/bench_sim.py (10,000 runs of 1 s), 3.3e7 in benchmarks/bench_kinds.py (400 runs
+#: of 10 s, as a sweep's chunks run); the earlier Zen 1 cores made 6.4e6.
+BATCH_STEPS_PER_SECOND = 3.0e7
 
 #: The same loop in plain Python, where Numba cannot load (measured: 8,400-10,100 run-steps/s, 8-32 runs of 1 s).
 FALLBACK_STEPS_PER_SECOND = 1.0e4
