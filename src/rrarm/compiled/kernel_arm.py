@@ -20,6 +20,8 @@ import numpy as np
 from ..sim.jit import njit
 
 __all__ = [
+    "REFERENCE_SIZE",
+    "REFERENCE_TIME",
     "ARM_ROW",
     "arm_rows",
     "trig",
@@ -73,6 +75,13 @@ def arm_rows(parameters: np.ndarray) -> np.ndarray:
             vc,
         ]
     )
+
+
+#: Slots of the reference array the loop hands its laws: the task reference (p, p', p''), then the joint
+#: reference's cache (:func:`joint_reference`: the task reference it was computed for, and its result), then the
+#: time the task reference is for (rrarm.compiled.row_loop evaluates it once per time).
+REFERENCE_SIZE = 19
+REFERENCE_TIME = 18
 
 
 @njit(inline="always", error_model="numpy")
@@ -177,17 +186,30 @@ def inverse_kinematics(arm, x, y, elbow):
     return math.atan2(y, x) - math.atan2(l2 * s2, l1 + l2 * c2), math.atan2(s2, c2)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")  # a call: inlined at each of its six sites, the loop compiled for 3.8 s more
 def joint_reference(arm, ref, elbow):
     """(q_ref1, q_ref2, qd_ref1, qd_ref2, qdd_ref1, qdd_ref2) from a task reference (p, p', p'') by inverse kinematics.
 
     q_ref = IK(p_ref), q_ref' = J^-1 p_ref', q_ref'' = J^-1 (p_ref'' - J' q_ref')
     (:func:`rrarm.control.controllers.joint_reference`).
+
+    ``ref`` has :data:`REFERENCE_SIZE` slots: after the task reference, the task reference the last call was
+    given and what it returned. A call given the same task reference again (an RK4 step's two middle stages
+    share their time, and its last stage's is the next step's first) returns that, for the same run's arm and
+    elbow: the inverse kinematics (three atan2, three sine-cosine pairs) was most of a joint-space law's stage.
     """
+    same = True
+    for i in range(6):
+        same = same and ref[i] == ref[6 + i]  # NaN never matches: a fresh cache is recomputed
+    if same:
+        return ref[12], ref[13], ref[14], ref[15], ref[16], ref[17]
     q1, q2 = inverse_kinematics(arm, ref[0], ref[1], elbow)
     tr = trig(q1, q2)
     j11, j12, j21, j22 = jacobian(arm, tr)
     v1, v2 = solve(j11, j12, j21, j22, ref[2], ref[3])
     d1, d2 = jacobian_dot_times(arm, tr, v1, v2, v1, v2)
     a1, a2 = solve(j11, j12, j21, j22, ref[4] - d1, ref[5] - d2)
+    for i in range(6):
+        ref[6 + i] = ref[i]
+    ref[12], ref[13], ref[14], ref[15], ref[16], ref[17] = q1, q2, v1, v2, a1, a2
     return q1, q2, v1, v2, a1, a2

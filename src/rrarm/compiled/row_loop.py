@@ -28,7 +28,7 @@ import math
 import numpy as np
 
 from rrarm.sim.jit import njit
-from rrarm.compiled.kernel_arm import L1, L2, forward_dynamics, tip, trig
+from rrarm.compiled.kernel_arm import L1, L2, REFERENCE_SIZE, REFERENCE_TIME, forward_dynamics, tip, trig
 from rrarm.sim.loop import ANGLE_LIMIT
 from rrarm.sim.noise import NORMALS_PER_TICK
 from rrarm.compiled.borrowed import borrowed
@@ -49,6 +49,16 @@ def reference_at(index, t, r, out):  # pragma: no cover - replaced by the assemb
 
 
 @njit(inline="always", error_model="numpy")
+def _reference(path, t, r, ref):
+    """The reference at ``t`` into ``ref`` (p, p', p''), unless ``ref`` holds it already: its slot
+    :data:`REFERENCE_TIME` says for which time (an RK4 step's two middle stages share theirs, and its last
+    stage's is the next step's first, so each step evaluates it twice, not four times)."""
+    if ref[REFERENCE_TIME] != t:  # NaN at the start: never a match
+        reference_at(path, t, r, ref)
+        ref[REFERENCE_TIME] = t
+
+
+@njit(inline="always", error_model="numpy")
 def _derivative(law, path, t, y, dy, ref, c, r, plant, model, limit1, limit2, held, tau1, tau2, nz):
     """dy = (q', q'', z') at (t, y): the law's saturated torque (or the held one) on the plant."""
     tr = trig(y[0], y[1])  # once, for the law and the plant
@@ -56,7 +66,7 @@ def _derivative(law, path, t, y, dy, ref, c, r, plant, model, limit1, limit2, he
         for i in range(nz):  # a law with state runs under continuous control only
             dy[4 + i] = 0.0
     else:
-        reference_at(path, t, r, ref)
+        _reference(path, t, r, ref)
         demand1, demand2 = law_at(law, y, tr, dy[4:], ref, c, model)
         tau1 = min(max(demand1, -limit1), limit1)
         tau2 = min(max(demand2, -limit2), limit2)
@@ -91,7 +101,7 @@ def _record(
     states,
 ):
     """Sample ``i`` of run ``run`` at (t, y): |e|, the demand in force, sin q2, cos q2 (and the state if ``keep``)."""
-    reference_at(path, t, r, ref)
+    _reference(path, t, r, ref)
     tr = trig(y[0], y[1])
     px, py = tip(plant, tr)
     errors[run, i] = math.sqrt((ref[0] - px) ** 2 + (ref[1] - py) ** 2)
@@ -148,7 +158,7 @@ def _run(
         np.empty(n),
         np.empty(n),
         np.empty(max(nz, 1)),
-        np.empty(6),
+        np.full(REFERENCE_SIZE, math.nan),  # the task reference, then the joint reference's cache
         C[run].copy(),
         R[run].copy(),
         P[run].copy(),
@@ -184,7 +194,7 @@ def _run(
             if noisy:
                 for j in range(4):
                     measured[j] += noise[run, base + j] * LIM[run, 2 + j]
-            reference_at(path, t, r, ref)
+            _reference(path, t, r, ref)
             demand1, demand2 = law_at(law, measured, trig(measured[0], measured[1]), scratch, ref, c, model)
             held1, held2 = min(max(demand1, -limit1), limit1), min(max(demand2, -limit2), limit2)
         if k % stride == 0:
