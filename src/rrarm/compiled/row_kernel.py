@@ -8,7 +8,7 @@ Numba compiles it once and caches it beside that file. A batch assembles the
 module of its own combination of kinds (one law, one reference), so the
 dispatchers are one call each, inlined into the loop with the law and the
 reference (measured, 400 runs of 10 s: 27 to 36 % more RK4 steps per second
-than one module branching over every kind, and a first compile of 8 s
+than one module branching over every kind, and a first compile of 7 to 9 s
 against 10 s). The module's name is a hash of everything it compiles from
 (the loop, the laws, the references, the arm's functions, the dispatchers and
 Numba's version), so a changed law is never served from a stale cache: a

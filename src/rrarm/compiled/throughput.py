@@ -75,14 +75,14 @@ BATCH_STEPS_PER_SECOND = 3.0e7
 FALLBACK_STEPS_PER_SECOND = 1.0e4
 
 #: RK4 steps per second of the loop of every kind (rrarm.compiled.row_kernel), one run per thread, on two cores
-#: (benchmarks/bench_kinds.py, 400 runs of 10 s, on the AVX-512 cores: 3.2-3.7e6 for the joint-space laws,
-#: 5.3-7.0e6 for the task-space ones; 0.64-1.09e6 on the Zen 1 cores before its arrays went uncounted).
-ROWS_STEPS_PER_SECOND = 4.5e6
+#: (benchmarks/bench_kinds.py, 400 runs of 10 s, on the AVX-512 cores: 4.0-4.4e6 for the joint-space laws,
+#: 5.5-7.4e6 for the task-space ones; 0.64-1.09e6 on the Zen 1 cores before its arrays went uncounted).
+ROWS_STEPS_PER_SECOND = 5.0e6
 
 #: Seconds the first use of each compiled kernel takes on a new machine (then cached on disk): on the AVX-512
-#: cores of 2026-12, 7.2 s (benchmarks/bench_compile.py) and about 10 s (a first sweep of
-#: sweeps/adaptation_gains.toml, 12.3 s against 2.5 s cached); 14 s and 26 s on the Zen 3 cores before.
-COMPILE_SECONDS = {"vectorized": 7.5, "rows": 10.0}
+#: cores of 2026-12, 7.2 s (benchmarks/bench_compile.py) and 7.3 s for a combination of kinds on the loop of
+#: every kind (benchmarks/bench_kinds.py); 14 s and 26 s on the Zen 3 cores before.
+COMPILE_SECONDS = {"vectorized": 7.5, "rows": 7.5}
 
 
 def batch_seconds(n_runs: float, n_steps: float, *, compiled: bool = True, kernel: str = "vectorized") -> str:
@@ -121,7 +121,7 @@ def compiled_on_disk(dispatcher) -> bool | None:
     """Whether Numba's cache on disk holds ``dispatcher`` compiled for this machine's processor.
 
     Read from the cache's index as Numba itself reads it (its source stamp checked, so an edited source counts
-    as not compiled), and matched against this machine's target, so that a command says "plus about 10 s to
+    as not compiled), and matched against this machine's target, so that a command says "plus about 8 s to
     compile" only when it will compile. None when it cannot tell (no cache, a Numba whose cache is laid out
     otherwise): the caller then says the compile may happen.
 
