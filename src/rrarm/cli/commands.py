@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import inspect
 import sys
 from pathlib import Path
 
@@ -405,13 +404,13 @@ def cmd_schema(args) -> int:
 def cmd_excitation(args) -> int:
     from ..studies.excitation_scenario import (
         MAX_GAIN_STEPS,
+        design_option,
         excitation_seconds,
         trial_seconds,
         choose_tracking_gains,
         excitation_scenario,
     )
     from ..io.identification_folder import excitation_provenance
-    from ..control.excitation import design_excitation
     from ..io.progress import ProgressBoard
     from ..sim.limits import duration_text
     from ..config.shipped import checkout_schema_path
@@ -424,7 +423,7 @@ def cmd_excitation(args) -> int:
         for k in ("period", "harmonics", "torque_limit", "periods", "seed", "starts")
         if hasattr(args, k)
     }
-    starts = given.get("starts", inspect.signature(design_excitation).parameters["starts"].default)
+    starts = design_option(given, "starts")
     print(
         f"designing the excitation: {starts} random starts, then a run of one period to check the controller's "
         f"gains: about {duration_text(excitation_seconds(args.scenario, **given))} in all",

@@ -38,6 +38,7 @@ __all__ = [
     "MAX_GAIN_STEPS",
     "DATA_MARGIN",
     "excitation_seconds",
+    "design_option",
     "trial_seconds",
 ]
 
@@ -76,16 +77,22 @@ class GainChoice:
     trials: int
 
 
-def _design_option(options: dict, name: str):
-    """``options[name]``, else :func:`design_excitation`'s default."""
+def design_option(options: dict, name: str):
+    """``options[name]``, else :func:`rrarm.control.excitation.design_excitation`'s default for it.
+
+    Examples
+    --------
+    >>> design_option({"starts": 3}, "starts"), design_option({}, "starts")
+    (3, 8)
+    """
     return options.get(name, inspect.signature(design_excitation).parameters[name].default)
 
 
 def _design_key(options: dict) -> str:
     """The measured rate's key of a design: its random starts' cost grows with the harmonics and the samples."""
     return (
-        f"excitation start/{_design_option(options, 'harmonics')} harmonics/"
-        f"{_design_option(options, 'n_samples')} samples"
+        f"excitation start/{design_option(options, 'harmonics')} harmonics/"
+        f"{design_option(options, 'n_samples')} samples"
     )
 
 
@@ -109,11 +116,11 @@ def excitation_seconds(base_path, **design_options) -> float:
     -------
     float
     """
-    harmonics, samples = _design_option(design_options, "harmonics"), _design_option(design_options, "n_samples")
-    default_harmonics, default_samples = _design_option({}, "harmonics"), _design_option({}, "n_samples")
+    harmonics, samples = design_option(design_options, "harmonics"), design_option(design_options, "n_samples")
+    default_harmonics, default_samples = design_option({}, "harmonics"), design_option({}, "n_samples")
     per_start = SECONDS_PER_START * (harmonics / default_harmonics) ** 2 * samples / default_samples
-    design = _design_option(design_options, "starts") / rate_or(_design_key(design_options), 1.0 / per_start)
-    return design + trial_seconds(base_path, _design_option(design_options, "period"))
+    design = design_option(design_options, "starts") / rate_or(_design_key(design_options), 1.0 / per_start)
+    return design + trial_seconds(base_path, design_option(design_options, "period"))
 
 
 def trial_seconds(base_path, period: float) -> float:
@@ -158,7 +165,7 @@ def excitation_scenario(
     if torque_limit is not None:
         design_options["torque_limit"] = torque_limit
     try:
-        with timed(_design_key(design_options), _design_option(design_options, "starts")):  # for the next quote
+        with timed(_design_key(design_options), design_option(design_options, "starts")):  # for the next quote
             design = design_excitation(base.arm_hat, **design_options)
     except (ValueError, TypeError) as exc:
         raise ScenarioError(f"{base_path}: {exc}") from None
