@@ -30,41 +30,23 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from bench_grade_class import make_class  # noqa: E402  (the benchmark's own class of students)
+from bench_commands import COMMANDS as TIMED_COMMANDS  # after the path: the commands the guides quote a time for
+from bench_grade_class import make_class  # the benchmark's own class of students
 
-#: name -> the command's arguments after ``rrarm``; "{out}" is a fresh output folder, "{class}" a made class.
+#: name -> the command's arguments after ``rrarm``; "{out}" is a fresh output folder, "{class}" a made class:
+#: bench_commands.py's, and the other long commands.
 COMMANDS = {
-    "run vertical": ["run", "scenarios/vertical.toml", "--out", "{out}/run"],
-    "run vertical, no animation": ["run", "scenarios/vertical.toml", "--no-animation", "--out", "{out}/run"],
-    "run adaptive excitation": [
-        "run",
-        "scenarios/identification/adaptive_excitation.toml",
-        "--no-animation",
-        "--out",
-        "{out}/run",
-    ],
-    "demo": ["demo", "--no-animation", "--out", "{out}/demo"],
-    "compare robust control": ["compare", "scenarios/studies/robust_control.toml", "--out", "{out}/compare"],
-    "compare model learning": ["compare", "scenarios/studies/model_learning.toml", "--out", "{out}/compare"],
-    "compare soft and stiff": ["compare", "scenarios/interaction/soft_and_stiff.toml", "--out", "{out}/compare"],
-    "excitation of the lab plant": [
-        "excitation",
-        "scenarios/identification/plant.toml",
-        "-o",
-        "{out}/plant-excitation.toml",
-    ],
-    "sweep gains": ["sweep", "scenarios/sweeps/gains.toml", "--out", "{out}/sweep"],
-    "sweep mass Monte Carlo": ["sweep", "scenarios/sweeps/mass_monte_carlo.toml", "--out", "{out}/sweep"],
-    "sweep adaptation gains": ["sweep", "scenarios/sweeps/adaptation_gains.toml", "--out", "{out}/sweep"],
-    "sweep identification Monte Carlo": [
-        "sweep",
-        "scenarios/sweeps/identification_monte_carlo.toml",
-        "--out",
-        "{out}/sweep",
-    ],
-    "sweep force loop stability": ["sweep", "scenarios/sweeps/force_loop_stability.toml", "--out", "{out}/sweep"],
-    "grade a class of ten": ["grade", "{class}", "--out", "{out}/grades", "--seed", "1"],
-}
+    **TIMED_COMMANDS,
+    "run vertical with its animation": ["run", "scenarios/vertical.toml", "--out", "{out}"],
+    "run adaptive excitation": ["run", "scenarios/identification/adaptive_excitation.toml", "--no-animation", "--out", "{out}"],
+    "demo": ["demo", "--no-animation", "--out", "{out}"],
+    "compare robust control": ["compare", "scenarios/studies/robust_control.toml", "--out", "{out}"],
+    "compare model learning": ["compare", "scenarios/studies/model_learning.toml", "--out", "{out}"],
+    "compare soft and stiff": ["compare", "scenarios/interaction/soft_and_stiff.toml", "--out", "{out}"],
+    "sweep adaptation gains": ["sweep", "scenarios/sweeps/adaptation_gains.toml", "--out", "{out}"],
+    "sweep identification Monte Carlo": ["sweep", "scenarios/sweeps/identification_monte_carlo.toml", "--out", "{out}"],
+    "grade a class of ten": ["grade", "{class}", "--out", "{out}", "--seed", "1"],
+}  # fmt: skip
 
 _QUOTE = re.compile(r"about ([0-9.]+(?:e[+-]?[0-9]+)?) (s|min|h|days|years)\b")
 _SCALE = {"s": 1.0, "min": 60.0, "h": 3600.0, "days": 86400.0, "years": 3.15e7}
