@@ -14,22 +14,19 @@ from __future__ import annotations
 
 import math
 
+from ..sim.limits import SECONDS_PER_FIXED_STEP
 from ..sim.measured_rates import rate_or, record_rate
 
 __all__ = [
     "run_key",
     "run_seconds",
     "record_run",
-    "SECONDS_PER_FIXED_STEP",
     "SAMPLED_SECONDS_PER_SECOND",
     "SECONDS_PER_TICK",
     "WALL_FACTOR",
     "START_SECONDS",
 ]
 
-#: Wall seconds of one RK4 step of a single run at the plant step, controller at every stage, with its share
-#: of the verdict (the vertical exercise with method = "RK4": 10,000 steps in 1.95 s).
-SECONDS_PER_FIXED_STEP = 2.0e-4
 #: Sampled-data control, wall s per simulated s: the plant between the ticks (DOP853 restarted at each) and the
 #: law at every tick (studies/control_rate.toml: 0.056 s/s at 100 Hz, 0.09 s/s at 1 kHz; the identification
 #: plant 0.11 s/s at 1 kHz).

@@ -19,6 +19,7 @@ import os
 from dataclasses import dataclass
 
 __all__ = [
+    "SECONDS_PER_FIXED_STEP",
     "usable_cores",
     "RunEstimate",
     "estimate_run",
@@ -45,10 +46,11 @@ MAX_BATCH_BYTES = 2_000_000_000
 BATCH_BYTES_PER_SAMPLE = 200
 
 _BYTES_PER_SAMPLE = 1000
-# Measured on the project machine (2 Zen 1 cores), the vertical exercise: DOP853's 4,385 evaluations in 1.3-2.0 s;
-# RK4 at the plant step, 10,000 steps of four controller and plant evaluations each: 14.3 s there, 1.95 s on the
-# AVX-512 machine of 2026-12 (rrarm.config.run_time holds the rates the quoted times use).
-_SECONDS_PER_FIXED_STEP = 2.0e-4
+#: Wall seconds of one RK4 step of a single run at the plant step, controller at every stage, with its share of
+#: the verdict (the vertical exercise with method = "RK4": 10,000 steps in 1.95 s on the AVX-512 machine of
+#: 2026-12, 14.3 s on the Zen 1 machine before); rrarm.config.run_time quotes fixed-step runs with it.
+SECONDS_PER_FIXED_STEP = 2.0e-4
+# Measured on the project machine (2 Zen 1 cores), the vertical exercise: DOP853's 4,385 evaluations in 1.3-2.0 s.
 _SECONDS_PER_EVALUATION = 350e-6
 
 
@@ -131,7 +133,7 @@ def estimate_run(
     samples = float(sample_count(duration, output_rate))
     fixed = 0.0 if adaptive else math.ceil(duration / step)
     evaluations = evaluations_per_second * duration if adaptive else 0.0
-    seconds = fixed * _SECONDS_PER_FIXED_STEP + evaluations * _SECONDS_PER_EVALUATION
+    seconds = fixed * SECONDS_PER_FIXED_STEP + evaluations * _SECONDS_PER_EVALUATION
     return RunEstimate(samples, samples * _BYTES_PER_SAMPLE, fixed, evaluations, seconds)
 
 
