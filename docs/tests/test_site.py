@@ -62,7 +62,12 @@ def test_a_page_loads_with_every_image_and_no_error(browser, name):
 
 def test_the_search_page_answers(browser):
     page = _open(browser, "search.html", query="?q=settling+time")
-    page.wait_for_selector("#search-results ul.search li", timeout=15000)
+    # Sphinx lists the results one by one, 5 ms apart, then says it has finished: read them all, not the first.
+    page.wait_for_function(
+        "() => (document.querySelector('#search-results .search-summary') || {}).innerText"
+        "?.startsWith('Search finished')",
+        timeout=15000,
+    )
     titles = page.eval_on_selector_all("#search-results ul.search li a", "links => links.map(a => a.textContent)")
     assert any("predicted_settling_time" in t for t in titles), titles
     assert any("verdict" in t.lower() for t in titles), titles
