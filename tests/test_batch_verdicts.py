@@ -5,7 +5,8 @@ A sweep on the batch path judges each of its runs with the function `rrarm run` 
 compared, check by check, with `rrarm run` of the scenario its point describes (rrarm.studies.points.scenario_at):
 the same rows in the same order, the same status, the same figure. The runs use the batch's integrator
 (method = "RK4"), so that a figure differs only where the two paths round differently; one test holds the
-exercise's sweep to the default adaptive integrator too. What only `rrarm run` integrates beside the motion (a
+exercise's sweep to the default adaptive integrator too, and the interaction laws, against their walls, are held to
+it (`rrarm run` integrates walls by DOP853 only). What only `rrarm run` integrates beside the motion (a
 mismatched model's forced error equation, the adaptive law's dissipation) the batch must say it did not evaluate.
 """
 
@@ -96,7 +97,14 @@ def _assert_each_drawn_run_is_rrarm_runs(sweep_path: Path, runs=(0, 2), rtol=1e-
     ids=[k.name for k in BATCH_CONTROLLERS],
 )
 def test_every_controller_kinds_swept_runs_are_judged_as_rrarm_run_judges_their_points(tmp_path, kind):
-    _assert_each_drawn_run_is_rrarm_runs(_sweep_file(tmp_path, controller_example(kind)))
+    document = controller_example(kind)
+    if "environment" in document:
+        # An interaction law against its walls: `rrarm run` integrates walls by DOP853 only, stopping at each
+        # contact event, so the figures agree to the two integrations (tests/test_conformance.py holds the loop
+        # with walls to its contacts' tolerances).
+        _assert_each_drawn_run_is_rrarm_runs(_sweep_file(tmp_path, document, method=None), rtol=1e-6)
+    else:
+        _assert_each_drawn_run_is_rrarm_runs(_sweep_file(tmp_path, document))
 
 
 @pytest.mark.slow

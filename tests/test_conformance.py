@@ -31,21 +31,32 @@ def matrix(browser):
 
 def test_every_feature_a_path_claims_has_a_row_and_every_other_is_refused():
     covered = {path.command: set() for path in (RUN, BATCH, EXPLORER)}
-    for name in CONFORMANCE["MATRIX"]:
-        features = {f.name for f in scenario_features(CONFORMANCE["scenario_of"](name))}
+    rows = [CONFORMANCE["scenario_of"](name) for name in CONFORMANCE["MATRIX"]]
+    rows += [CONFORMANCE["wall_scenario_of"](name) for name in CONFORMANCE["WALL_MATRIX"]]
+    for scenario in rows:
+        features = {f.name for f in scenario_features(scenario)}
         for path in (RUN, BATCH, EXPLORER):
             if features <= path.runs:
                 covered[path.command] |= features
-    # A feature only the reference path runs has no other path to agree with: its theory checks it, in its own
-    # tests (the interaction laws and the walls: tests/test_interaction.py). Naming them here keeps a new one a
-    # decision, not an omission.
-    only_reference = RUN.runs - BATCH.runs - EXPLORER.runs
-    assert only_reference == {"controller:compliance", "controller:impedance", "controller:force_control",
-                              "controller:hybrid", "controller:admittance", "environment.walls:kelvin_voigt", "environment.walls:hunt_crossley"}  # fmt: skip
+    # Every feature runs on at least one path beside the reference, which a row compares with it.
+    assert RUN.runs - BATCH.runs - EXPLORER.runs == set()
     for path in (RUN, BATCH, EXPLORER):
-        claimed = path.runs - only_reference
-        assert claimed <= covered[path.command], f"{path.command}: no row runs {sorted(claimed - covered[path.command])}"
+        assert path.runs <= covered[path.command], (
+            f"{path.command}: no row runs {sorted(path.runs - covered[path.command])}"
+        )
     assert set(RUN.runs) == set(FEATURES)  # the reference path runs everything
+
+
+def test_the_batch_against_walls_meets_rrarm_run_to_the_contacts_tolerances():
+    # The loop with walls (each onset and loss located inside its step) against DOP853 stopping at each event:
+    # every event's time within 1e-6 s, the tip within 1e-7 m and the normal force within 1e-6 of its scale at
+    # every sample, the same verdict.
+    rows = CONFORMANCE["run_wall_matrix"]()
+    tolerance = CONFORMANCE["WALL_TOLERANCES"]
+    assert len(rows) >= 10
+    failures = [f"{name}: {kind} {value:.2e} > {tolerance[kind]:g}" for name, row in rows.items()
+                for kind, value in row.items() if not value <= tolerance[kind]]  # fmt: skip
+    assert failures == [], "\n".join(failures)
 
 
 @pytest.mark.parametrize("pair", ["batch vs run-rk4", "explorer vs run-rk4", "run-rk4 vs run"])

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 import rrarm
-from rrarm.studies.batch_runs import run_in_batch
+from rrarm.studies.batch_runs import batch_spec, run_in_batch
 from rrarm.studies.parallel import run_each
 from rrarm.studies.paths import BATCH, EXPLORER, scenario_features
 from rrarm.config.scenario import ScenarioError
@@ -97,6 +97,46 @@ MATRIX = {
                                     "controller": {"type": "sliding_mode", "torque_limit": 50.0}},
 }  # fmt: skip
 
+#: The rows with walls: shipped interaction scenarios (path under scenarios/) and sections over them. `rrarm run`
+#: integrates walls by DOP853 only (stopping at each onset and loss), so the batch's loop with walls is compared
+#: with it directly ("batch vs run"), at :data:`WALL_STEP`, to the issue's tolerances below.
+WALL_MATRIX = {
+    "walls-force-position-loop": ("interaction/press_force.toml", {}),
+    "walls-force-velocity-loop": ("interaction/press_force.toml", {"controller": {"inner_loop": "velocity", "kf": 1e-3}}),
+    "walls-compliance": ("interaction/press_compliance.toml", {}),
+    "walls-compliance-sampled-noisy": ("interaction/press_compliance.toml",
+                                       {"controller": {"rate": 500.0, "torque_limit": 60.0},
+                                        "noise": {"q_std_deg": 0.01, "qd_std_deg_s": 0.05, "force_std": 0.2, "seed": 4}}),
+    "walls-impedance-sensor-friction": ("interaction/circle_impedance.toml", {}),
+    "walls-impedance-hunt-crossley": ("interaction/circle_impedance.toml",
+                                      {"controller": {"force_measurement": False},
+                                       "environment": {"walls": [{"type": "hunt_crossley", "point": [1.4, 0.0],
+                                                                  "normal": [-1.0, 0.0], "stiffness": 5000.0,
+                                                                  "damping": 2000.0, "friction": 0.3}]}}),
+    "walls-admittance": ("interaction/press_admittance.toml", {}),
+    "walls-hybrid": ("interaction/wipe_hybrid.toml", {}),
+    "walls-corner-compliance": ("interaction/press_compliance.toml",
+                                {"reference": {"point": [1.321, 0.921]},
+                                 "environment": {"walls": [{"point": [1.3, 0.0], "normal": [-1.0, 0.0], "stiffness": 1e4,
+                                                            "damping": 50.0},
+                                                           {"point": [0.0, 0.9], "normal": [0.0, -1.0], "stiffness": 5e3,
+                                                            "damping": 20.0, "friction": 0.1}]}}),
+    "walls-exercise-law-model-mismatch": ("interaction/circle_impedance.toml",
+                                          {"controller": {"type": "operational_space", "md": None, "kd": None, "kp": None,
+                                                          "force_measurement": None,
+                                                          "model": {"relative_error": {"m2": 0.1}}}}),
+}  # fmt: skip
+
+#: The batch's step for the wall rows [s]: a stiff wall's impact is the loop's fastest motion (a 1e4 N/m wall
+#: under the corner row's compliance law: its normal force 4.8e-6 of the peak from DOP853's at 1 ms, 3.7e-7 at
+#: 0.5 ms, RK4's fourth order).
+WALL_STEP = 5e-4
+
+#: The walls' tolerances, batch against `rrarm run` (the issue's): each contact event's time [s], the tip's
+#: position [m] at every sample, the walls' normal force at every sample relative to max(f_d, its peak).
+WALL_TOLERANCES = {"status": 0.0, "events": 0.0, "contact_time": 1e-6, "position": 1e-7, "force": 1e-6,
+                   "verdict": 0.0}  # fmt: skip
+
 #: Tolerances per pair and quantity: "same scheme" pairs agree to rounding, run-rk4 vs run to the integrator.
 #: Units: m for |e| along the run and the error metrics, s for times, m^2 and m for the singularity metrics;
 #: torques relative to max(1 N m, |torque|); fractions of the samples.
@@ -130,6 +170,59 @@ def scenario_of(name: str) -> rrarm.Scenario:
     for section, table in MATRIX[name].items():
         data[section] = {**data.get(section, {}), **table}
     return rrarm.parse_scenario(data, origin=f"{name}.toml", default_name=name)
+
+
+def wall_scenario_of(name: str) -> rrarm.Scenario:
+    """The wall row ``name`` as a scenario: its shipped file with the row's sections over it (None drops a key)."""
+    import tomllib
+
+    path, sections = WALL_MATRIX[name]
+    data = tomllib.loads((Path(__file__).resolve().parents[1] / "scenarios" / path).read_text())
+    for section, table in sections.items():
+        merged = {**data.get(section, {}), **table}
+        data[section] = {k: v for k, v in merged.items() if v is not None}
+    return rrarm.parse_scenario(data, origin=f"{name}.toml", default_name=name)
+
+
+def compare_walls(batch, run) -> dict:
+    """The batch's run against `rrarm run`'s, in :data:`WALL_TOLERANCES`' quantities (inf where they disagree in
+    kind: status, the events' number or kinds, the samples, the verdict)."""
+    s, result = batch.samples, run.result
+    out = {"status": 0.0 if str(s.status[0]) == result.status else math.inf}
+    if out["status"] or np.sum(np.isfinite(s.t[0])) != result.t.size:
+        return {**out, "events": math.inf}
+    events = s.contact.events(0)
+    expected = [(e.t, e.wall, e.kind) for e in result.contact.events]
+    same = len(events) == len(expected) and all(a[1:] == b[1:] for a, b in zip(events, expected))
+    out["events"] = 0.0 if same else math.inf
+    out["contact_time"] = max((abs(a[0] - b[0]) for a, b in zip(events, expected)), default=0.0) if same else math.inf
+    q = np.stack([s.q[0, : result.t.size, 0], s.q[0, : result.t.size, 1]], axis=1)
+    out["position"] = float(np.max(np.linalg.norm(result.arm.tip_position(q) - result.p, axis=1)))
+    read_back = batch.run_result(0, arm=result.arm, controller=run.controller, reference=result.reference,
+                                 singularity_threshold=result.settings.singularity_threshold_m2,
+                                 environment=result.contact.environment)  # fmt: skip
+    force, reference = read_back.contact.normal_force, result.contact.normal_force
+    scale = max(float(getattr(run.controller, "force", 0.0)), float(np.max(np.abs(reference))), 1e-12)
+    out["force"] = float(np.max(np.abs(force - reference))) / scale
+    from rrarm.kinds.verdicts import judge
+
+    verdict, _ = judge(read_back, run.scenario.verification)
+    out["verdict"] = 0.0 if verdict.label == run.verdict.label else math.inf
+    return out
+
+
+def run_wall_matrix(names=None, workers=None) -> dict:
+    """Every wall row, batch against `rrarm run`: row -> deviations by quantity (:data:`WALL_TOLERANCES`)."""
+    names = list(names or WALL_MATRIX)
+    runs = run_each(_wall_paths, names, workers=min(len(names), workers or os.cpu_count() or 1))
+    return dict(zip(names, runs))
+
+
+def _wall_paths(name: str) -> dict:
+    scenario = wall_scenario_of(name)
+    run = rrarm.run_scenario(scenario)
+    batch = dataclasses.replace(batch_spec(scenario, step=WALL_STEP), keep_samples=True).simulate()
+    return compare_walls(batch, run)
 
 
 def _as_rk4(scenario):
@@ -293,9 +386,15 @@ def main(argv=None) -> int:
         count = sum(pair in r for r in rows.values())
         tol = tolerance_of(pair)
         print(f"{pair} ({count} rows): " + ", ".join(f"{k} {worst[k]:.1e} (<= {tol.get(k, 0.0):g})" for k in kinds))
+    walls = run_wall_matrix()
+    worst = {k: max(r.get(k, 0.0) for r in walls.values()) for k in WALL_TOLERANCES}
+    print(f"batch vs run, walls ({len(walls)} rows): "
+          + ", ".join(f"{k} {worst[k]:.1e} (<= {WALL_TOLERANCES[k]:g})" for k in WALL_TOLERANCES))  # fmt: skip
     for name, paths in refusals.items():
-        print(f"{name}: refused by {', '.join(p for p, ok in paths.items() if ok)}"
-              + ("" if all(paths.values()) else f"; NOT refused by {', '.join(p for p, ok in paths.items() if not ok)}"))
+        print(
+            f"{name}: refused by {', '.join(p for p, ok in paths.items() if ok)}"
+            + ("" if all(paths.values()) else f"; NOT refused by {', '.join(p for p, ok in paths.items() if not ok)}")
+        )
     return 0
 
 

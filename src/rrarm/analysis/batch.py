@@ -15,6 +15,7 @@ import numpy as np
 from ..compiled.batch import BatchSamples, run_batch
 from ..model.arm import RRArm
 from ..sim.assembly import assembled_result, reference_at
+from ..sim.contact import ContactEvent, ContactLog
 from ..sim.loop import stop_message
 from ..sim.result import BATCH_SIMULATOR, RunSettings, SimulationResult
 from ..sim.trajectory import Trajectory
@@ -120,6 +121,7 @@ class BatchResult:
         singularity_threshold: float,
         every: int = 1,
         kinematics: tuple | None = None,
+        environment=None,
     ) -> SimulationResult:
         """Run ``i`` of the batch as the record :func:`rrarm.simulate` makes, for :func:`rrarm.verify` to judge.
 
@@ -150,6 +152,9 @@ class BatchResult:
             Keep every ``every``-th sample (and the last): the run at a lower output rate than the batch's.
         kinematics : tuple of ndarray, optional
             Run i's row of :meth:`kinematics` (computed for many runs at once); default: computed here.
+        environment : Environment, optional
+            Run i's walls, for a batch that ran against walls: the result's contact log is theirs, from the
+            batch's events (:meth:`rrarm.sim.contact.ContactLog.at_samples`, as a single run's).
 
         Returns
         -------
@@ -176,6 +181,9 @@ class BatchResult:
         duration = s.settings["duration"]
         if status == "completed":
             message = f"reached t = {duration:g} s"
+        elif status == "integrator failure":  # only against walls: the loop with walls says why
+            t_end = float(s.t_stop[i])
+            message = f"stopped at t = {t_end:.6g} s: {s.contact.failure[i]}"
         else:
             t_end = float(s.t_stop[i]) if np.isfinite(s.t_stop[i]) else float(s.t[i, k - 1])
             message = stop_message(status, t_end, y[-1], singularity_threshold)
@@ -193,10 +201,28 @@ class BatchResult:
             singularity_policy=getattr(controller, "policy", None),
             model=getattr(controller, "arm_hat", None),
             simulated_by=BATCH_SIMULATOR,
+            plant_dynamics="RRArm.forward_dynamics"
+            if s.contact is None
+            else "RRArm.forward_dynamics with the walls' force",
         )
+        t = s.t[i, kept]
+        if kinematics is not None:
+            kinematics = tuple(a[kept] for a in kinematics)
+        contact = None
+        if s.contact is not None:
+            if environment is None:
+                raise ValueError("the batch ran against walls: pass the run's environment to read it back")
+            q, qd = y[:, :2], y[:, 2:4]
+            p, pd = (
+                (kinematics[0], kinematics[1])
+                if kinematics is not None
+                else (arm.tip_position(q), arm.tip_velocity(q, qd))
+            )
+            events = tuple(ContactEvent(*event) for event in s.contact.events(i))
+            contact = ContactLog.at_samples(environment, tuple(s.contact.initial[i]), events, t, p, pd)
         return assembled_result(
             arm,
-            Trajectory(s.t[i, kept], y, status, message),
+            Trajectory(t, y, status, message),
             settings,
             given=controller,
             reference=reference,
@@ -204,7 +230,8 @@ class BatchResult:
             limit=None if limit is None else np.broadcast_to(np.asarray(limit, dtype=float), (2,)),
             state_names=names,
             n_loop=y.shape[1],
-            kinematics=None if kinematics is None else tuple(a[kept] for a in kinematics),
+            contact=contact,
+            kinematics=kinematics,
         )
 
     def kinematics(self, runs, arm: RRArm, reference) -> tuple:
@@ -315,7 +342,9 @@ def simulate_batch(
         [Hz]; ``singularity_threshold`` [m^2]; ``keep_samples`` (also keep q');
         ``kinds`` (a :class:`rrarm.compiled.batch.KernelKinds`: any controller and reference kind on the loop
         assembled from the kinds' rows, joint friction allowed in ``plant`` and ``model``; what
-        ``rrarm sweep`` builds from a scenario with :func:`rrarm.studies.batch_runs.batch_spec`).
+        ``rrarm sweep`` builds from a scenario with :func:`rrarm.studies.batch_runs.batch_spec`); ``walls`` (a
+        :class:`rrarm.compiled.batch.BatchWalls`, with ``kinds``: each run's walls, every contact onset and loss
+        located inside its step).
 
     Returns
     -------

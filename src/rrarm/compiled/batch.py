@@ -38,10 +38,10 @@ from ..control.controllers import DEFAULT_KD, DEFAULT_KP
 from ..control.references import Circle
 from ..model.arm import ARM_PARAMETERS, FRICTION_PARAMETERS, RIGID_BODY_PARAMETERS, RRArm
 from ..sim.jit import NUMBA_AVAILABLE
-from .kernel import KERNEL_ROWS, STATUS_NAMES, run_kernel
+from .kernel import KERNEL_ROWS, run_kernel
 from ..sim.limits import batch_size_problem
-from ..sim.loop import DEFAULT_FIXED_STEP, DEFAULT_OUTPUT_RATE, DEFAULT_SINGULARITY_THRESHOLD
-from ..sim.noise import MAX_SEED, NORMALS_PER_TICK, standard_normals
+from ..sim.loop import DEFAULT_FIXED_STEP, DEFAULT_OUTPUT_RATE, DEFAULT_SINGULARITY_THRESHOLD, STATUSES
+from ..sim.noise import FORCE_COUNTER_OFFSET, MAX_SEED, NORMALS_PER_TICK, standard_normals
 from ..sim.trig import SINCOS_MAX_ARGUMENT
 
 __all__ = [
@@ -52,6 +52,9 @@ __all__ = [
     "ARM_FIELDS",
     "KINDS_ARM_FIELDS",
     "DEFAULT_BATCH_STEP",
+    "BatchWalls",
+    "BatchContact",
+    "initial_contact",
 ]
 
 #: The batch's RK4 step unless a sweep says otherwise [s].
@@ -81,7 +84,7 @@ class KernelKinds:
     states : int
         The law's state size (0: stateless).
     initial_state : callable or None
-        ``initial_state(model_base_parameters (N, 9)) -> (N, states)``.
+        ``initial_state(model_rows (N, 12), y0 (N, 4)) -> (N, states)`` (:class:`rrarm.kinds.registry.KernelForm`).
     damping, damping_band : ndarray, shape (N,)
         Each run's singularity policy (lambda_max 0: none), for the metrics.
     """
@@ -96,6 +99,71 @@ class KernelKinds:
     initial_state: Callable | None = None
     damping: np.ndarray | None = None
     damping_band: np.ndarray | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class BatchWalls:
+    """A batch's walls, for the loop with walls (:mod:`rrarm.compiled.contact_loop`).
+
+    Attributes
+    ----------
+    rows : ndarray, shape (N, n_walls * WALL_WIDTH)
+        Each run's walls (:func:`rrarm.compiled.kernel_walls.wall_rows`).
+    switches : ndarray, shape (N, m), or None
+        The instants each run's law switches at [s] (hybrid control's segments), +inf past a run's last.
+    phases : ndarray, shape (N, m + 1), or None
+        The law's phase before the first switch and after each (1: force control along the wall's normal).
+    force_std : ndarray, shape (2,) or (N, 2)
+        The force sensor's noise deviations [N] (x, y), under sampled-data control.
+    capacity : int
+        Contact events recorded per run; a run with more stops as an integrator failure, saying so.
+    """
+
+    rows: np.ndarray
+    switches: np.ndarray | None = None
+    phases: np.ndarray | None = None
+    force_std: object = 0.0
+    capacity: int = 256
+
+
+# Which of run_contact_rows's outputs hold the runs on their second axis (the demands, sin and cos q2: (2, N, K)),
+# and which are the states at the samples, (1, 1, .) unless kept; the others hold them on their first.
+_RUNS_SECOND, _SAMPLE_STATES = (3, 4), (5, 6, 7)
+#: Contact events a run's record may grow to (a run with more is run again with a longer record, up to this).
+MAX_EVENT_CAPACITY = 2**20
+#: Contact events a batch records per run unless told otherwise.
+DEFAULT_EVENT_CAPACITY = BatchWalls.__dataclass_fields__["capacity"].default
+
+
+def initial_contact(walls: np.ndarray, P: np.ndarray, Y0: np.ndarray) -> np.ndarray:
+    """Each run's walls holding the tip at t = 0, 1 or 0, shape (N, n_walls)
+    (:meth:`rrarm.model.environment.Environment.initial_contact`, on each run's plant).
+
+    Parameters
+    ----------
+    walls : ndarray, shape (N, n_walls * WALL_WIDTH)
+    P : ndarray, shape (N, >= 2)
+        The plants' rows (l1, l2 first) [m].
+    Y0 : ndarray, shape (N, >= 4)
+        The initial states (q, q') [rad], [rad/s].
+    """
+    from .kernel_walls import WALL_WIDTH
+
+    l1, l2 = P[:, 0], P[:, 1]
+    q1, q2, w1, w2 = Y0[:, 0], Y0[:, 1], Y0[:, 2], Y0[:, 3]
+    px = l1 * np.cos(q1) + l2 * np.cos(q1 + q2)
+    py = l1 * np.sin(q1) + l2 * np.sin(q1 + q2)
+    vx = (-l1 * np.sin(q1) - l2 * np.sin(q1 + q2)) * w1 - l2 * np.sin(q1 + q2) * w2
+    vy = (l1 * np.cos(q1) + l2 * np.cos(q1 + q2)) * w1 + l2 * np.cos(q1 + q2) * w2
+    n_walls = walls.shape[1] // WALL_WIDTH
+    out = np.zeros((walls.shape[0], n_walls))
+    for i in range(n_walls):
+        x, y, nx, ny, k, c, _, _, hunt = walls[:, i * WALL_WIDTH : (i + 1) * WALL_WIDTH].T
+        delta = (x - px) * nx + (y - py) * ny
+        rate = -(vx * nx + vy * ny)
+        force = np.where(hunt > 0.5, k * delta + c * delta * rate, k * delta + c * rate)
+        out[:, i] = (delta > 0.0) & (force > 0.0)
+    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -152,6 +220,38 @@ class BatchSamples:
     damping_band: np.ndarray
     settings: dict
     controller_state: np.ndarray | None = None
+    contact: "BatchContact | None" = None
+
+
+@dataclass(frozen=True, eq=False)
+class BatchContact:
+    """What the walls did in a batch's runs: each run's initial phase and its contact events.
+
+    Attributes
+    ----------
+    initial : ndarray of bool, shape (N, n_walls)
+        Each wall's phase at t = 0.
+    event_times : ndarray, shape (N, capacity)
+        Each onset and loss [s], in time order; NaN after a run's last.
+    event_codes : ndarray, shape (N, capacity)
+        +(wall + 1) for an onset, -(wall + 1) for a loss; 0 after a run's last.
+    failure : ndarray of str, shape (N,)
+        Why a run stopped as an integrator failure ("" for none).
+    """
+
+    initial: np.ndarray
+    event_times: np.ndarray
+    event_codes: np.ndarray
+    failure: np.ndarray
+
+    def events(self, i: int) -> list[tuple[float, int, str]]:
+        """Run ``i``'s events as (t [s], wall, "onset" or "loss"), as a single run's trajectory lists them."""
+        codes = self.event_codes[i]
+        count = int(np.count_nonzero(codes))
+        return [
+            (float(self.event_times[i, e]), int(abs(codes[e])) - 1, "onset" if codes[e] > 0 else "loss")
+            for e in range(count)
+        ]
 
 
 def _param_rows(arm: RRArm, overrides: dict, n: int, what: str, names=ARM_FIELDS) -> np.ndarray:
@@ -277,12 +377,15 @@ def run_batch(
     singularity_threshold: float = DEFAULT_SINGULARITY_THRESHOLD,
     keep_samples: bool = False,
     kinds: KernelKinds | None = None,
+    walls: BatchWalls | None = None,
 ) -> BatchSamples:
     """Simulate N runs of the operational-space loop, each with its own parameters; see :func:`rrarm.simulate_batch`.
 
     With ``kinds``, the runs' controller and reference are those kinds' (any registered kind, the law's
     state integrated with the arm, joint friction in ``plant`` and ``model``) on the loop assembled from the
-    rows, and ``kp`` to ``phase``, ``damping`` and ``damping_band`` are not used.
+    rows, and ``kp`` to ``phase``, ``damping`` and ``damping_band`` are not used. With ``walls`` as well
+    (:class:`BatchWalls`), the plant is pressed by each run's walls, every contact onset and loss located inside
+    its step (:mod:`rrarm.compiled.contact_loop`), and ``BatchSamples.contact`` has the events.
 
     Returns
     -------
@@ -312,6 +415,9 @@ def run_batch(
     if problem is not None:
         raise ValueError(problem)
 
+    if walls is not None and kinds is None:
+        raise ValueError("walls run on the loop of every kind: pass kinds= as well")
+    contact_record = None
     if kinds is None and arm.has_friction:
         raise ValueError(
             "the arm has joint friction (fv1, fv2, fc1, fc2), which the vectorized kernel of the "
@@ -381,7 +487,7 @@ def run_batch(
         )
         damping_rows = D
     else:
-        from .kernel_arm import BASE, arm_rows
+        from .kernel_arm import arm_rows
         from .row_kernel import assemble, run_rows
 
         if kinds.states and control_rate is not None:
@@ -393,11 +499,13 @@ def run_batch(
             raise ValueError(
                 "plant or model: the dynamic parameters (alpha, beta, delta, gravity terms) overflow for some run"
             )
-        z0 = kinds.initial_state(model_rows[:, BASE : BASE + 9]) if kinds.states else np.empty((n, 0))
+        z0 = kinds.initial_state(model_rows, Y0) if kinds.states else np.empty((n, 0))
         # The module of this combination of kinds: its law and reference inlined into the loop, no branch over
         # the others (compiled once per combination, then cached on disk: rrarm.compiled.row_kernel).
-        module = assemble([kinds.laws[kinds.law]], [kinds.references[kinds.reference]])
-        final_state, stats, errors, demands, trig_q2, angles, rates, z = run_rows(
+        module = assemble(
+            [kinds.laws[kinds.law]], [kinds.references[kinds.reference]], "rows" if walls is None else "contact"
+        )
+        common = (
             module,
             0,
             0,
@@ -406,16 +514,17 @@ def run_batch(
             _rows(kinds.reference_parameters, n),
             plant_rows,
             model_rows,
-            np.column_stack([L, S]),
-            np.column_stack([Y0, z0]),
-            noise,
-            n_steps,
-            step,
-            hold_every,
-            stride,
-            singularity_threshold,
-            keep_samples,
         )
+        loop = (np.column_stack([Y0, z0]), noise, n_steps, step, hold_every, stride, singularity_threshold)
+        if walls is None:
+            final_state, stats, errors, demands, trig_q2, angles, rates, z = run_rows(
+                *common, np.column_stack([L, S]), *loop, keep_samples
+            )
+        else:
+            stats, contact_record, outputs = _run_against_walls(
+                walls, common, loop, L, S, P, Y0, seeds, control_rate, n, n_steps, hold_every, keep_samples
+            )
+            final_state, errors, demands, trig_q2, angles, rates, z = outputs
         damping_rows = np.column_stack(
             [
                 np.zeros(n) if kinds.damping is None else _column(kinds.damping, n, "damping"),
@@ -423,7 +532,7 @@ def run_batch(
             ]
         )
     n_samples = stats[:, 1].astype(int)
-    status = np.array(STATUS_NAMES)[stats[:, 0].astype(int)]
+    status = np.array(STATUSES)[stats[:, 0].astype(int)]
     t_stop = stats[:, 2].copy()
     columns = np.arange(errors.shape[1])
     grid = columns * (stride * step)
@@ -454,7 +563,70 @@ def run_batch(
             "control_rate": control_rate,
             "output_rate": output_rate,
             "compiled": NUMBA_AVAILABLE,
-            "kernel": "vectorized" if kinds is None else "rows",
+            "kernel": "vectorized" if kinds is None else ("rows" if walls is None else "contact"),
         },
         controller_state=z if keep_samples and z is not None and z.shape[-1] > 0 else None,
+        contact=contact_record,
     )
+
+
+def _run_against_walls(walls, common, loop, L, S, P, Y0, seeds, control_rate, n, n_steps, hold_every, keep):
+    """The runs on the loop with walls: (stats, BatchContact, the outputs :func:`run_rows` returns but stats)."""
+    from .contact_loop import FAILURE_CHATTER, FAILURE_EVENTS
+    from .kernel_walls import WALL_WIDTH
+    from .row_kernel import run_contact_rows
+
+    rows = _rows(walls.rows, n)
+    if rows.shape[1] == 0 or rows.shape[1] % WALL_WIDTH:
+        raise ValueError(f"walls.rows must hold {WALL_WIDTH} numbers per wall, got {rows.shape[1]}")
+    force_std = _column(walls.force_std, n, "force_std", 2)
+    if not np.all(np.isfinite(force_std)) or np.any(force_std < 0):
+        raise ValueError("force_std must be finite and >= 0 N")
+    force_noise = None
+    if np.any(force_std > 0):
+        if control_rate is None:
+            raise ValueError("force sensor noise needs sampled-data control: set control_rate (one draw per tick)")
+        ticks = n_steps // hold_every + 1
+        counters = np.uint64(FORCE_COUNTER_OFFSET) + np.arange(2 * ticks, dtype=np.uint64)
+        force_noise = np.stack([standard_normals(np.uint64(int(s)), counters) for s in seeds])
+    switches = np.full((n, 1), np.inf) if walls.switches is None else _rows(walls.switches, n)
+    phases = np.zeros((n, switches.shape[1] + 1)) if walls.phases is None else _rows(walls.phases, n)
+    if phases.shape[1] != switches.shape[1] + 1:
+        raise ValueError("walls.phases must have one more column than walls.switches")
+    initial = initial_contact(rows, P, Y0)
+    lim = np.column_stack([L, S, force_std])
+    module, law, path, states, C, R, P_rows, M_rows = common
+    Y0z, noise, *settings = loop
+    per_run = [C, R, P_rows, M_rows, lim, Y0z, noise, rows, initial, force_noise, switches, phases]
+
+    def run(runs, capacity):
+        a = [None if v is None else np.ascontiguousarray(v[runs]) for v in per_run]
+        return run_contact_rows(module, law, path, states, *a[:6], a[6], *settings, keep, *a[7:], capacity)
+
+    capacity = int(walls.capacity)
+    outputs = list(run(slice(None), capacity))
+    # A run with more events than the record holds is run again with a longer one (a tip bouncing for a long
+    # run), so that no run stops on the batch's account where `rrarm run` goes on; past the longest, it says so.
+    while capacity < MAX_EVENT_CAPACITY:
+        over = np.flatnonzero(outputs[1][:, 4] == FAILURE_EVENTS)
+        if over.size == 0:
+            break
+        capacity = min(16 * capacity, MAX_EVENT_CAPACITY)
+        again = run(over, capacity)
+        for k in (8, 9):  # the events' times and codes, widened to the new length
+            wide = np.full((n, capacity), np.nan if k == 8 else 0.0)
+            wide[:, : outputs[k].shape[1]] = outputs[k]
+            outputs[k] = wide
+        for k, value in enumerate(again):
+            if k in _RUNS_SECOND:
+                outputs[k][:, over] = value
+            elif k not in _SAMPLE_STATES or keep:
+                outputs[k][over] = value
+    final_state, stats, errors, demands, trig_q2, angles, rates, z, times, codes = outputs
+    reasons = {
+        FAILURE_CHATTER: "a wall's contact chatters: onset and loss many times at one instant",
+        FAILURE_EVENTS: f"more than {capacity:,} contact events in one run",
+    }
+    failure = np.array([reasons.get(float(r), "") for r in stats[:, 4]])
+    record = BatchContact(initial.astype(bool), times, codes, failure)
+    return stats, record, (final_state, errors, demands, trig_q2, angles, rates, z)

@@ -1,6 +1,6 @@
 """Every controller kind's law on scalars, for the compiled loop of every kind (:mod:`rrarm.compiled.row_kernel`).
 
-Each law is ``law(y, tr, rate, ref, c, model) -> (tau1, tau2)``:
+Each law is ``law(y, tr, rate, ref, c, model, sensed) -> (tau1, tau2)``:
 
 * ``y``: the measured state, shape (4 + nz,): q1, q2 [rad], q1', q2' [rad/s], then the law's own state
   (an adaptive law's estimates);
@@ -9,7 +9,11 @@ Each law is ``law(y, tr, rate, ref, c, model) -> (tau1, tau2)``:
 * ``rate``: where a law with state writes that state's derivative, shape (nz,);
 * ``ref``: the task reference at this instant, p_ref, p_ref', p_ref'' (x, y each) [m, m/s, m/s^2];
 * ``c``: the law's parameters, the row its kind packs (:attr:`rrarm.kinds.registry.KernelForm.parameters`);
-* ``model``: the controller's model of the arm, a row of :data:`rrarm.compiled.kernel_arm.ARM_ROW`.
+* ``model``: the controller's model of the arm, a row of :data:`rrarm.compiled.kernel_arm.ARM_ROW`;
+* ``sensed``: what the loop reads for the law beside the state, :data:`SENSED_SIZE` numbers: the force
+  sensor's h_e [N] (x, y; 0 without walls) and the phase of a law that switches at known instants (1 where
+  hybrid control runs force control along the wall's normal, 0 motion control). The laws of the exercise's
+  chapter 8 read none of it.
 
 They are the NumPy laws of :mod:`rrarm.control` written out, formula for
 formula; a kind's row names its function here, and the loop is assembled
@@ -35,11 +39,14 @@ __all__ = [
     "sliding_mode",
     "joint_robust",
     "PROJECTION_MARGIN",
+    "SENSED_SIZE",
 ]
 
 #: :data:`rrarm.control.adaptive.PROJECTION_MARGIN`, repeated as a literal so the compiled code needs no import of
 #: the control package (a test holds the two equal).
 PROJECTION_MARGIN = 1e-3
+#: The length of a law's ``sensed`` argument: h_e (x, y) [N], then the switching law's phase.
+SENSED_SIZE = 3
 
 
 @njit(inline="always", error_model="numpy")
@@ -60,7 +67,7 @@ def _task_errors(y, ref, model, tr):
 
 
 @njit(inline="always", error_model="numpy")
-def operational_space(y, tr, rate, ref, c, model):
+def operational_space(y, tr, rate, ref, c, model, sensed):
     """Feedback linearization in the task space (:class:`rrarm.OperationalSpaceController`).
 
     ``c``: kp1, kp2 [1/s^2], kd1, kd2 [1/s], lambda_max [m] (0: the exact J^-1), band eps [m] (inf: everywhere).
@@ -91,7 +98,7 @@ def operational_space(y, tr, rate, ref, c, model):
 
 
 @njit(inline="always", error_model="numpy")
-def joint_computed_torque(y, tr, rate, ref, c, model):
+def joint_computed_torque(y, tr, rate, ref, c, model, sensed):
     """Computed torque in joint space (:class:`rrarm.JointComputedTorqueController`).
 
     ``c``: kp1, kp2 [1/s^2], kd1, kd2 [1/s], elbow (+1 up, -1 down).
@@ -103,7 +110,7 @@ def joint_computed_torque(y, tr, rate, ref, c, model):
 
 
 @njit(inline="always", error_model="numpy")
-def operational_pd(y, tr, rate, ref, c, model):
+def operational_pd(y, tr, rate, ref, c, model, sensed):
     """Jacobian-transpose PD with gravity compensation (:class:`rrarm.OperationalSpacePDController`).
 
     ``c``: kp1, kp2 [N/m], kd1, kd2 [N s/m].
@@ -115,7 +122,7 @@ def operational_pd(y, tr, rate, ref, c, model):
 
 
 @njit(inline="always", error_model="numpy")
-def joint_pd(y, tr, rate, ref, c, model):
+def joint_pd(y, tr, rate, ref, c, model, sensed):
     """Joint PD with gravity compensation (:class:`rrarm.JointPDController`).
 
     ``c``: kp1, kp2 [N m/rad], kd1, kd2 [N m s/rad], elbow (+1 up, -1 down).
@@ -188,7 +195,7 @@ def _project(p, rate, g):
 
 
 @njit(inline="always", error_model="numpy")
-def adaptive_operational(y, tr, rate, ref, c, model):
+def adaptive_operational(y, tr, rate, ref, c, model, sensed):
     """Slotine-Li adaptive control, q_r' = J^-1 (p_ref' + Lambda e) (:class:`rrarm.AdaptiveController`, task)."""
     ex, ey, edx, edy, j11, j12, j21, j22 = _task_errors(y, ref, model, tr)
     r1, r2 = solve(j11, j12, j21, j22, ref[2] + c[0] * ex, ref[3] + c[1] * ey)
@@ -198,7 +205,7 @@ def adaptive_operational(y, tr, rate, ref, c, model):
 
 
 @njit(inline="always", error_model="numpy")
-def adaptive_joint(y, tr, rate, ref, c, model):
+def adaptive_joint(y, tr, rate, ref, c, model, sensed):
     """Slotine-Li adaptive control on the joint reference (:class:`rrarm.AdaptiveController`, joint)."""
     q1r, q2r, v1r, v2r, a1r, a2r = joint_reference(model, ref, c[14])
     r1 = v1r + c[0] * wrap(q1r - y[0])
@@ -209,7 +216,7 @@ def adaptive_joint(y, tr, rate, ref, c, model):
 
 
 @njit(inline="always", error_model="numpy")
-def sliding_mode(y, tr, rate, ref, c, model):
+def sliding_mode(y, tr, rate, ref, c, model, sensed):
     """Sliding-mode control with a boundary layer (:class:`rrarm.SlidingModeController`).
 
     ``c``: lambda1, lambda2 [1/s], K = rho + eta per axis [m/s^2], phi1, phi2 [m/s].
@@ -224,7 +231,7 @@ def sliding_mode(y, tr, rate, ref, c, model):
 
 
 @njit(inline="always", error_model="numpy")
-def joint_robust(y, tr, rate, ref, c, model):
+def joint_robust(y, tr, rate, ref, c, model, sensed):
     """Joint-space robust control by Lyapunov redesign (:class:`rrarm.control.robust.JointRobustController`).
 
     ``c``: kp1, kp2 [1/s^2], kd1, kd2 [1/s], rho [rad/s^2], epsilon [rad], elbow (+1 up, -1 down).

@@ -35,16 +35,19 @@ from ..sim.jit import COMPILING, NUMBA_AVAILABLE, num_threads
 from .kernel_folder import KERNEL_DIRECTORY_VARIABLE, kernel_directory, replace_file
 from .throughput import record_steps_per_second
 
-__all__ = ["assemble", "run_rows", "kernel_directory", "KERNEL_DIRECTORY_VARIABLE"]
+__all__ = ["assemble", "run_rows", "run_contact_rows", "LOOPS", "kernel_directory", "KERNEL_DIRECTORY_VARIABLE"]
 
 _HERE = Path(__file__).resolve().parent
 _SIM = _HERE.parent / "sim"
-# The sources the assembled module compiles from: a change to any of them is a new module.
+#: The loops a module is assembled from: without walls, and with them (:mod:`rrarm.compiled.contact_loop`).
+LOOPS = {"rows": _HERE / "row_loop.py", "contact": _HERE / "contact_loop.py"}
+# The sources the assembled module compiles from beside its loop: a change to any of them is a new module.
 _SOURCES = (
-    _HERE / "row_loop.py",
     _HERE / "kernel_arm.py",
     _HERE / "kernel_laws.py",
+    _HERE / "kernel_interaction.py",
     _HERE / "kernel_references.py",
+    _HERE / "kernel_walls.py",
     _HERE / "borrowed.py",
     _SIM / "jit.py",
     _SIM / "loop.py",
@@ -69,10 +72,10 @@ def _dispatcher(name: str, signature: str, forms: list, what: str) -> list[str]:
     return lines
 
 
-def _source(laws: list[str], references: list[str]) -> str:
+def _source(laws: list[str], references: list[str], loop: str = "rows") -> str:
     """The assembled module's source: the loop, then imports of the rows' functions and the two dispatchers."""
     lines = [
-        (_HERE / "row_loop.py").read_text(),
+        LOOPS[loop].read_text(),
         "",
         "# ---- assembled from the kinds' rows by rrarm.compiled.row_kernel",
     ]
@@ -80,33 +83,37 @@ def _source(laws: list[str], references: list[str]) -> str:
         for i, target in enumerate(functions):
             module, function = target.split(":")
             lines.append(f"from {module} import {function} as _{name}_{i}  # noqa: E402")
-    lines += _dispatcher("law_at", "index, y, tr, rate, ref, c, model", laws, "The law of controller kind ``index``")
+    lines += _dispatcher(
+        "law_at", "index, y, tr, rate, ref, c, model, sensed", laws, "The law of controller kind ``index``"
+    )
     lines += _dispatcher("reference_at", "index, t, r, out", references, "The reference of reference kind ``index``")
     return "\n".join(lines) + "\n"
 
 
-def assemble(laws: list[str], references: list[str]):
+def assemble(laws: list[str], references: list[str], loop: str = "rows"):
     """The compiled module running ``laws[i]`` and ``references[j]`` by index, written and imported once.
 
     Parameters
     ----------
     laws, references : list of str
         ``"module:function"`` of each controller and reference kind, in registry order.
+    loop : {"rows", "contact"}
+        The loop without walls (:mod:`rrarm.compiled.row_loop`) or with them (:mod:`rrarm.compiled.contact_loop`).
 
     Returns
     -------
     module
-        With ``run_range`` (:mod:`rrarm.compiled.row_loop`).
+        With ``run_range``.
     """
-    source = _source(laws, references)
+    source = _source(laws, references, loop)
     digest = hashlib.sha256(source.encode())
-    for source_file in _SOURCES[1:]:
+    for source_file in _SOURCES:
         digest.update(source_file.read_bytes())
     if NUMBA_AVAILABLE:
         import numba
 
         digest.update(numba.__version__.encode())
-    name = f"rrarm_rows_{digest.hexdigest()[:16]}"
+    name = f"rrarm_{loop}_{digest.hexdigest()[:16]}"
     if name in _loaded:
         return _loaded[name]
     path = kernel_directory() / f"{name}.py"
@@ -191,6 +198,12 @@ def run_rows(
         hold_every > 0,
     )
     outputs = (final_state, stats, errors, demands, trig_q2, angles, rates, z)
+    _run_threaded(module, n, n_steps, arguments, outputs)
+    return final_state, stats, errors, demands, trig_q2, angles, rates, z[..., :states]
+
+
+def _run_threaded(module, n: int, n_steps: int, arguments: tuple, outputs: tuple) -> None:
+    """``module.run_range`` over runs 0 .. n - 1 on the threads, and the loop's rate recorded for the next quote."""
     # No runs: compiles the loop, or loads it from the cache, so that the timing below is the loop's alone.
     module.run_range(0, 0, *arguments, *outputs)
     start = time.perf_counter()
@@ -209,6 +222,92 @@ def run_rows(
     if COMPILING:  # the plain-Python stand-ins' rate is not the compiled batch's
         elapsed = time.perf_counter() - start
         # Under the loop's own name too (its combination of kinds, its version), which the next estimate prefers.
-        for key in ("rows", module.__name__):
+        kernel = "contact" if module.__name__.startswith("rrarm_contact_") else "rows"
+        for key in (kernel, module.__name__):
             record_steps_per_second(key, threads, float(n) * n_steps, elapsed)
-    return final_state, stats, errors, demands, trig_q2, angles, rates, z[..., :states]
+
+
+def run_contact_rows(
+    module,
+    law: int,
+    path: int,
+    states: int,
+    C,
+    R,
+    P,
+    M,
+    LIM,
+    Y0,
+    noise,
+    n_steps,
+    h,
+    hold_every,
+    stride,
+    threshold,
+    keep,
+    walls,
+    initial_contact,
+    force_noise,
+    switches,
+    phases,
+    capacity: int,
+):
+    """Every run through the assembled loop with walls (:mod:`rrarm.compiled.contact_loop`).
+
+    Parameters
+    ----------
+    module
+        From :func:`assemble` with ``loop="contact"``.
+    law, path, states, C, R, P, M, Y0, noise, n_steps, h, hold_every, stride, threshold, keep
+        As :func:`run_rows`.
+    LIM : ndarray, shape (N, 8)
+        As :func:`run_rows`'s, then the force sensor's noise deviations [N] (x, y).
+    walls : ndarray, shape (N, n_walls * WALL_WIDTH)
+        Each run's walls (:func:`rrarm.compiled.kernel_walls.wall_rows`).
+    initial_contact : ndarray, shape (N, n_walls)
+        1 where a wall holds the tip at t = 0.
+    force_noise : ndarray, shape (N, 2 * ticks), or None
+        The force sensor's standard normals per tick (x, y).
+    switches : ndarray, shape (N, m)
+        The instants a law switches at [s], increasing, +inf past a run's last (m >= 1).
+    phases : ndarray, shape (N, m + 1)
+        The law's phase before the first switch and after each.
+    capacity : int
+        Contact events recorded per run; a run with more stops as an integrator failure.
+
+    Returns
+    -------
+    tuple
+        As :func:`run_rows` (``stats`` then has the number of events and the failure's reason,
+        :data:`rrarm.compiled.contact_loop.FAILURE_CHATTER`, as columns 3 and 4), then the events' times [s]
+        and codes (+(wall + 1) onset, -(wall + 1) loss), each shape (N, capacity), NaN and 0 after a run's last.
+    """
+    n = C.shape[0]
+    n_out = n_steps // stride + 2
+    noise = np.zeros((n, 0)) if noise is None else np.ascontiguousarray(noise, dtype=float)
+    force_noise = np.zeros((n, 0)) if force_noise is None else np.ascontiguousarray(force_noise, dtype=float)
+    final_state, stats = np.empty((n, 4)), np.empty((n, 5))
+    errors, demands, trig_q2 = np.empty((n, n_out)), np.empty((2, n, n_out)), np.empty((2, n, n_out))
+    shape = (n, n_out) if keep else (1, 1)
+    angles, rates, z = np.empty((*shape, 2)), np.empty((*shape, 2)), np.empty((*shape, max(states, 1)))
+    event_times, event_codes = np.empty((n, capacity)), np.empty((n, capacity))
+    arguments = (
+        law,
+        path,
+        states,
+        *(np.ascontiguousarray(a, dtype=float) for a in (C, R, P, M, LIM, Y0)),
+        noise,
+        n_steps,
+        float(h),
+        max(hold_every, 1),
+        stride,
+        float(threshold),
+        bool(keep),
+        hold_every > 0,
+        *(np.ascontiguousarray(a, dtype=float) for a in (walls, initial_contact)),
+        force_noise,
+        *(np.ascontiguousarray(a, dtype=float) for a in (switches, phases)),
+    )
+    outputs = (final_state, stats, errors, demands, trig_q2, angles, rates, z, event_times, event_codes)
+    _run_threaded(module, n, n_steps, arguments, outputs)
+    return final_state, stats, errors, demands, trig_q2, angles, rates, z[..., :states], event_times, event_codes

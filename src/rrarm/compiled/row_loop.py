@@ -29,6 +29,7 @@ import numpy as np
 
 from rrarm.sim.jit import njit
 from rrarm.compiled.kernel_arm import L1, L2, REFERENCE_SIZE, REFERENCE_TIME, forward_dynamics, tip, trig
+from rrarm.compiled.kernel_laws import SENSED_SIZE
 from rrarm.sim.loop import ANGLE_LIMIT
 from rrarm.sim.noise import NORMALS_PER_TICK
 from rrarm.compiled.borrowed import borrowed
@@ -36,7 +37,7 @@ from rrarm.compiled.borrowed import borrowed
 __all__ = ["run_range"]
 
 
-def law_at(index, y, tr, rate, ref, c, model):  # pragma: no cover - replaced by the assembled dispatcher
+def law_at(index, y, tr, rate, ref, c, model, sensed):  # pragma: no cover - replaced by the assembled dispatcher
     """The law of controller kind ``index``: (tau1, tau2) demanded at state ``y`` (trig ``tr``), its state's rate into ``rate``."""
     raise NotImplementedError(
         "row_loop.py is compiled by rrarm.compiled.row_kernel, which assembles law_at from the rows"
@@ -59,7 +60,7 @@ def _reference(path, t, r, ref):
 
 
 @njit(inline="always", error_model="numpy")
-def _derivative(law, path, t, y, dy, ref, c, r, plant, model, limit1, limit2, held, tau1, tau2, nz):
+def _derivative(law, path, t, y, dy, ref, c, r, plant, model, limit1, limit2, held, tau1, tau2, nz, sensed):
     """dy = (q', q'', z') at (t, y): the law's saturated torque (or the held one) on the plant."""
     tr = trig(y[0], y[1])  # once, for the law and the plant
     if held:
@@ -67,7 +68,7 @@ def _derivative(law, path, t, y, dy, ref, c, r, plant, model, limit1, limit2, he
             dy[4 + i] = 0.0
     else:
         _reference(path, t, r, ref)
-        demand1, demand2 = law_at(law, y, tr, dy[4:], ref, c, model)
+        demand1, demand2 = law_at(law, y, tr, dy[4:], ref, c, model, sensed)
         tau1 = min(max(demand1, -limit1), limit1)
         tau2 = min(max(demand2, -limit2), limit2)
     a1, a2 = forward_dynamics(plant, tr, y[2], y[3], tau1, tau2)
@@ -88,6 +89,7 @@ def _record(
     model,
     ref,
     scratch,
+    sensed,
     held,
     demand1,
     demand2,
@@ -106,7 +108,7 @@ def _record(
     px, py = tip(plant, tr)
     errors[run, i] = math.sqrt((ref[0] - px) ** 2 + (ref[1] - py) ** 2)
     if not held:  # the law at this state, as a single run evaluates it at its samples
-        demand1, demand2 = law_at(law, y, tr, scratch, ref, c, model)
+        demand1, demand2 = law_at(law, y, tr, scratch, ref, c, model, sensed)
     demands[0, run, i], demands[1, run, i] = demand1, demand2
     trig_q2[0, run, i], trig_q2[1, run, i] = math.sin(y[1]), math.cos(y[1])
     if keep:
@@ -163,6 +165,7 @@ def _run(
         R[run].copy(),
         P[run].copy(),
         M[run].copy(),
+        np.zeros(SENSED_SIZE),  # no walls: the sensor reads 0, and no law switches
     )
     y, k1, k2, k3, k4, stage, measured = (
         borrowed(owned[0]),
@@ -181,6 +184,7 @@ def _run(
         borrowed(owned[11]),
         borrowed(owned[12]),
     )
+    sensed = borrowed(owned[13])
     limit1, limit2 = LIM[run, 0], LIM[run, 1]
     noisy = noise.shape[1] > 0
     status, n_out, t_stop = 0.0, 0, math.nan
@@ -195,7 +199,7 @@ def _run(
                 for j in range(4):
                     measured[j] += noise[run, base + j] * LIM[run, 2 + j]
             _reference(path, t, r, ref)
-            demand1, demand2 = law_at(law, measured, trig(measured[0], measured[1]), scratch, ref, c, model)
+            demand1, demand2 = law_at(law, measured, trig(measured[0], measured[1]), scratch, ref, c, model, sensed)
             held1, held2 = min(max(demand1, -limit1), limit1), min(max(demand2, -limit2), limit2)
         if k % stride == 0:
             _record(
@@ -211,6 +215,7 @@ def _run(
                 model,
                 ref,
                 scratch,
+                sensed,
                 held,
                 demand1,
                 demand2,
@@ -226,16 +231,22 @@ def _run(
             n_out += 1
         if k == n_steps:
             break
-        _derivative(law, path, t, y, k1, ref, c, r, plant, model, limit1, limit2, held, held1, held2, nz)
+        _derivative(law, path, t, y, k1, ref, c, r, plant, model, limit1, limit2, held, held1, held2, nz, sensed)
         for j in range(n):
             stage[j] = y[j] + 0.5 * h * k1[j]
-        _derivative(law, path, t + 0.5 * h, stage, k2, ref, c, r, plant, model, limit1, limit2, held, held1, held2, nz)
+        _derivative(
+            law, path, t + 0.5 * h, stage, k2, ref, c, r, plant, model, limit1, limit2, held, held1, held2, nz, sensed
+        )
         for j in range(n):
             stage[j] = y[j] + 0.5 * h * k2[j]
-        _derivative(law, path, t + 0.5 * h, stage, k3, ref, c, r, plant, model, limit1, limit2, held, held1, held2, nz)
+        _derivative(
+            law, path, t + 0.5 * h, stage, k3, ref, c, r, plant, model, limit1, limit2, held, held1, held2, nz, sensed
+        )
         for j in range(n):
             stage[j] = y[j] + h * k3[j]
-        _derivative(law, path, t + h, stage, k4, ref, c, r, plant, model, limit1, limit2, held, held1, held2, nz)
+        _derivative(
+            law, path, t + h, stage, k4, ref, c, r, plant, model, limit1, limit2, held, held1, held2, nz, sensed
+        )
         for j in range(n):
             stage[j] = y[j] + (h / 6.0) * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
         bounded = (
@@ -264,6 +275,7 @@ def _run(
                 model,
                 ref,
                 scratch,
+                sensed,
                 held,
                 demand1,
                 demand2,

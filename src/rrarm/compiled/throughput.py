@@ -30,6 +30,7 @@ __all__ = [
     "ROWS_STEPS_PER_SECOND",
     "FALLBACK_STEPS_PER_SECOND",
     "COMPILE_SECONDS",
+    "CONTACT_STEPS_PER_SECOND",
     "compiled_on_disk",
 ]
 
@@ -46,7 +47,7 @@ def measured_steps_per_second(kernel: str, threads: int) -> float | None:
 
     Parameters
     ----------
-    kernel : {"vectorized", "rows"}
+    kernel : {"vectorized", "rows", "contact"}
     threads : int
 
     Returns
@@ -82,14 +83,19 @@ ROWS_STEPS_PER_SECOND = 5.0e6
 #: Seconds the first use of each compiled kernel takes on a new machine (then cached on disk): on the AVX-512
 #: cores of 2026-12, 7.2 s (benchmarks/bench_compile.py) and 7.3 s for a combination of kinds on the loop of
 #: every kind (benchmarks/bench_kinds.py); 14 s and 26 s on the Zen 3 cores before.
-COMPILE_SECONDS = {"vectorized": 7.5, "rows": 7.5}
+COMPILE_SECONDS = {"vectorized": 7.5, "rows": 7.5, "contact": 12.0}
+
+#: RK4 steps per second of the loop with walls (rrarm.compiled.contact_loop), on two cores: 3.8e6 for direct
+#: force control pressing on a wall (benchmarks/bench_kinds.py --walls, 400 runs of 3 s, the AVX-512 cores), its
+#: first compile 12 s.
+CONTACT_STEPS_PER_SECOND = 3.8e6
 
 
 def batch_seconds(n_runs: float, n_steps: float, *, compiled: bool = True, kernel: str = "vectorized") -> str:
     """Rough wall time of ``n_runs`` runs of ``n_steps`` RK4 steps each in the batch, as text.
 
-    ``compiled`` False: the plain-Python fallback; ``kernel``: "vectorized" (the exercise's law) or "rows"
-    (every other kind). Compiled, the rate is the one this machine's last calls of that kernel reached
+    ``compiled`` False: the plain-Python fallback; ``kernel``: "vectorized" (the exercise's law), "rows"
+    (every other kind) or "contact" (against walls). Compiled, the rate is the one this machine's last calls of that kernel reached
     (this module), where any were recorded; else the project machine's
     (:data:`BATCH_STEPS_PER_SECOND`, :data:`ROWS_STEPS_PER_SECOND`).
     """
@@ -114,7 +120,9 @@ def batch_steps_per_second(kernel: str, *, compiled: bool = True, module: str | 
         measured = measured_steps_per_second(key, num_threads())
         if measured is not None:
             return measured
-    return BATCH_STEPS_PER_SECOND if kernel == "vectorized" else ROWS_STEPS_PER_SECOND
+    return {"vectorized": BATCH_STEPS_PER_SECOND, "contact": CONTACT_STEPS_PER_SECOND}.get(
+        kernel, ROWS_STEPS_PER_SECOND
+    )
 
 
 def compiled_on_disk(dispatcher) -> bool | None:

@@ -168,13 +168,20 @@ def _adaptive_description(ctrl) -> dict:
     return {**out, "elbow": ctrl.elbow} if ctrl.space == "joint" else out
 
 
+def _initial_estimates(model_rows, y0):
+    """The estimates at t = 0: the model's base parameters (the columns of ``ARM_ROW`` from ``BASE``)."""
+    from ..compiled.kernel_arm import BASE
+
+    return model_rows[:, BASE : BASE + len(BASE_PARAMETERS)]
+
+
 def _adaptive_parameters(ctrl) -> tuple:
     return (*ctrl.sliding_gain, *ctrl.kd, *ctrl.adaptation_gain, 1.0 if ctrl.projection else 0.0, elbow_sign(ctrl))
 
 
 def _adaptive_law(name: str) -> KernelForm:
     # The estimates start at the controller's model: its base parameters.
-    return kernel_law(name, _adaptive_parameters, states=len(BASE_PARAMETERS), initial_state=lambda base: base)
+    return kernel_law(name, _adaptive_parameters, states=len(BASE_PARAMETERS), initial_state=_initial_estimates)
 
 
 _ADAPTIVE_KEYS = (

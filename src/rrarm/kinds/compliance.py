@@ -27,15 +27,18 @@ from ..control.interaction import (
 )
 from .keys import FieldError, Key
 from .pd import OperationalPDSettings
-from .registry import RUN_COMMAND, Backends, Builder, ContactForce, FileForm, Kind, Report, Theory
+from .registry import Backends, Builder, ContactForce, FileForm, Kind, Report, Theory
 from .shared import (
+    RUN_AND_BATCH,
     Findings,
     continuous,
     exact_model,
     gain_features,
     gains_caption,
     given,
+    interaction_law,
     kd_key,
+    kernel_law,
     kp_key,
     law_default,
     normal_gain,
@@ -47,6 +50,22 @@ from .shared import (
 )
 
 __all__ = ["ComplianceSettings", "ImpedanceSettings", "AdmittanceSettings", "ROWS"]
+
+
+def _compliant_frame_at_tip(model_rows, y0) -> np.ndarray:
+    """The compliant frame at t = 0 at the tip, moving with it, by each run's model
+    (:meth:`AdmittanceController.initial_state_at`), shape (N, 4): x_t [m], x_t' [m/s]."""
+    l1, l2 = model_rows[:, 0], model_rows[:, 1]
+    q1, q12, w1, w2 = y0[:, 0], y0[:, 0] + y0[:, 1], y0[:, 2], y0[:, 3]
+    s1, c1, s12, c12 = np.sin(q1), np.cos(q1), np.sin(q12), np.cos(q12)
+    return np.column_stack(
+        [
+            l1 * c1 + l2 * c12,
+            l1 * s1 + l2 * s12,
+            (-l1 * s1 - l2 * s12) * w1 + (-l2 * s12) * w2,
+            (l1 * c1 + l2 * c12) * w1 + (l2 * c12) * w2,
+        ]
+    )
 
 
 @dataclass(frozen=True)
@@ -199,7 +218,11 @@ ROWS = (
             contact_force=_compliance_theory,
         ),
         report=Report(caption=gains_caption, gains=pd_gains),
-        backends=Backends(run_seconds_per_second=0.065, paths=frozenset({RUN_COMMAND})),
+        backends=Backends(
+            run_seconds_per_second=0.065,
+            paths=RUN_AND_BATCH,
+            rows=kernel_law("operational_pd", lambda c: (*c.kp, *c.kd)),
+        ),
     ),
     Kind(
         name="impedance",
@@ -252,7 +275,11 @@ ROWS = (
                 "force_measurement": c.force_measurement,
             },
         ),
-        backends=Backends(run_seconds_per_second=0.1, paths=frozenset({RUN_COMMAND})),
+        backends=Backends(
+            run_seconds_per_second=0.1,
+            paths=RUN_AND_BATCH,
+            rows=interaction_law("impedance", lambda c: (*c.md, *c.kd, *c.kp, 1.0 if c.force_measurement else 0.0)),
+        ),
     ),
     Kind(
         name="admittance",
@@ -333,6 +360,15 @@ ROWS = (
                 "zeta": c.zeta,
             },
         ),
-        backends=Backends(run_seconds_per_second=0.09, paths=frozenset({RUN_COMMAND})),
+        backends=Backends(
+            run_seconds_per_second=0.09,
+            paths=RUN_AND_BATCH,
+            rows=interaction_law(
+                "admittance",
+                lambda c: (*c.mt, *c.kdt, *c.kpt, *c.inner_gains),
+                states=4,
+                initial_state=_compliant_frame_at_tip,
+            ),
+        ),
     ),
 )

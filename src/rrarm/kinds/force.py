@@ -21,10 +21,12 @@ from ..control.interaction import (
     force_loop_routh,
 )
 from .keys import FieldError, Key
-from .registry import RUN_COMMAND, Backends, Builder, ContactForce, FileForm, Kind, Report, Theory
+from .registry import Backends, Builder, ContactForce, FileForm, Kind, Report, Theory
 from .shared import (
+    RUN_AND_BATCH,
     Findings,
     exact_model,
+    interaction_law,
     pd_gains,
     positive_pair,
     saturated,
@@ -32,6 +34,21 @@ from .shared import (
 )
 
 __all__ = ["ForceSettings", "HybridSettings", "ROWS"]
+
+
+def _hybrid_row(ctrl) -> tuple:
+    """Hybrid control's row in the batch: its gains, f_d, normal, and its model of the wall (none: k = 0)."""
+    point, stiffness = (ctrl.wall.point, ctrl.wall.stiffness) if ctrl.wall is not None else ((0.0, 0.0), 0.0)
+    return (*ctrl.motion_gains, *ctrl.force_gains, ctrl.force, *ctrl.normal, *point, stiffness)
+
+
+def _hybrid_switches(ctrl, duration: float) -> tuple:
+    """Where hybrid control switches between motion and force control, and each segment's phase (1: force)."""
+    segments = ctrl.segments(duration)
+    return (
+        np.array([start for start, _, _ in segments[1:]]),
+        np.array([1.0 if law.phase == "force" else 0.0 for _, _, law in segments]),
+    )
 
 
 def _check_normal_and_force(settings):
@@ -320,7 +337,25 @@ ROWS = (
                 "inner_loop": c.inner_loop,
             },
         ),
-        backends=Backends(run_seconds_per_second=0.085, paths=frozenset({RUN_COMMAND})),
+        backends=Backends(
+            run_seconds_per_second=0.085,
+            paths=RUN_AND_BATCH,
+            rows=interaction_law(
+                "force_control",
+                lambda c: (
+                    c.force,
+                    c.md,
+                    c.kd,
+                    c.kp,
+                    c.kf,
+                    c.ki,
+                    *c.normal,
+                    1.0 if c.inner_loop == "velocity" else 0.0,
+                ),
+                states=1,
+                initial_state=lambda model_rows, y0: np.zeros((model_rows.shape[0], 1)),
+            ),
+        ),
     ),
     Kind(
         name="hybrid",
@@ -414,6 +449,10 @@ ROWS = (
                 "force_zeta": c.force_zeta,
             },
         ),
-        backends=Backends(run_seconds_per_second=0.13, paths=frozenset({RUN_COMMAND})),
+        backends=Backends(
+            run_seconds_per_second=0.13,
+            paths=RUN_AND_BATCH,
+            rows=interaction_law("hybrid", _hybrid_row, switches=_hybrid_switches, models_walls=True),
+        ),
     ),
 )

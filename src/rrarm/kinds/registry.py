@@ -61,14 +61,22 @@ class KernelForm:
     states : int
         A law's state size (an adaptive law's nine estimates); 0 for a stateless law or a reference.
     initial_state : callable or None
-        ``initial_state(model_base_parameters) -> ndarray (N, states)`` from the models' base parameters
-        (N, 9), for a law with state.
+        ``initial_state(model_rows, y0) -> ndarray (N, states)`` for a law with state, from the models' rows
+        (N, 12, :data:`rrarm.compiled.kernel_arm.ARM_ROW`) and the arm's initial states (N, 4) [rad], [rad/s].
+    switches : callable or None
+        ``switches(built, duration) -> (times (m,), phases (m + 1,))`` for a law that switches at known instants
+        (hybrid control's segments), from the controller bound to the run's walls.
+    models_walls : bool
+        Whether the law's row holds its model of the walls (built from the controller bound to each run's
+        walls): a sweep of a wall's values then builds the law per run.
     """
 
     scalar: Callable
     parameters: Callable
     states: int = 0
     initial_state: Callable | None = None
+    switches: Callable | None = None
+    models_walls: bool = False
 
     @property
     def function(self) -> str:

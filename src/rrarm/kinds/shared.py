@@ -181,6 +181,18 @@ def kernel_law(name: str, parameters, **options) -> KernelForm:
     return KernelForm(lambda: getattr(compiled_laws(), name), parameters, **options)
 
 
+def interaction_law(name: str, parameters, **options) -> KernelForm:
+    """An interaction law in the compiled batch: :mod:`rrarm.compiled.kernel_interaction`'s ``name`` reading
+    ``parameters(built)`` (run on the loop with walls, :mod:`rrarm.compiled.contact_loop`)."""
+
+    def scalar():
+        from ..compiled import kernel_interaction
+
+        return getattr(kernel_interaction, name)
+
+    return KernelForm(scalar, parameters, **options)
+
+
 def gains_caption(ctrl) -> str:
     return f"kp = ({ctrl.kp[0]:g}, {ctrl.kp[1]:g}), kd = ({ctrl.kd[0]:g}, {ctrl.kd[1]:g})"
 

@@ -1,7 +1,7 @@
 """One verdict everywhere: a run judged from its own record by its kinds' theory.
 
 :func:`verify` is ``rrarm.verify``, and it is what ``rrarm run``, the report
-and a sweep's reference path call (through :func:`judge`): the controller
+and a sweep call (through :func:`judge`): the controller
 the run recorded picks its row of :data:`~rrarm.kinds.controllers.CONTROLLERS`,
 the reference its row of :data:`~rrarm.kinds.references.REFERENCES`,
 and each row's checks read the conditions the run was made under from the

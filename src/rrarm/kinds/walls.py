@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from ..model.environment import DEFAULT_FRICTION_VELOCITY, WALL_LAW_ROWS, Wall
 from .keys import Key
-from .registry import RUN_COMMAND, Backends, Builder, FileForm, Kind, Registry
+from .registry import BATCH_COMMAND, RUN_COMMAND, Backends, Builder, FileForm, Kind, Registry
 
 __all__ = ["WALLS", "WALL_TYPE_KEY", "wall_keys"]
 
@@ -66,7 +66,9 @@ def _wall_kind(name: str, title: str, doc: str) -> Kind:
             required_hint="(the wall's surface, its normal and k)",
         ),
         builder=Builder(build=lambda params, **_: Wall(**params, law=name)),
-        backends=Backends(paths=frozenset({RUN_COMMAND})),
+        # Run by `rrarm run` (its adaptive integrator stopping at each onset and loss) and by the compiled batch
+        # (the loop with walls, each onset and loss located inside its fixed step: rrarm.compiled.contact_loop).
+        backends=Backends(paths=frozenset({RUN_COMMAND, BATCH_COMMAND})),
     )
 
 

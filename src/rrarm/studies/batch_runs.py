@@ -26,14 +26,14 @@ from ..analysis.metrics import DEFAULT_STEADY_STATE_WINDOW, DEFAULT_TOLERANCE
 from ..control.controllers import DEFAULT_KD, DEFAULT_KP
 from ..control.references import Circle
 from ..model.arm import RIGID_BODY_PARAMETERS, RRArm
-from ..compiled.batch import DEFAULT_BATCH_STEP, KernelKinds
+from ..compiled.batch import DEFAULT_BATCH_STEP, BatchWalls, KernelKinds
 from ..sim.loop import DEFAULT_OUTPUT_RATE, DEFAULT_SINGULARITY_THRESHOLD
 from ..kinds.keys import FieldError, Key
 from ..kinds.controllers import CONTROLLERS
 from .paths import BATCH, require_path
 from ..kinds.references import REFERENCES, reference_kind
 from ..config.scenario import Scenario, ScenarioError
-from ..config.sweep_format import ARM_VARIATION_PARAMETERS, sweepable_keys
+from ..config.sweep_format import ARM_VARIATION_PARAMETERS, WALL_VARIATION_KEYS, sweepable_keys
 
 __all__ = [
     "BatchSpec",
@@ -149,6 +149,8 @@ class BatchSpec:
     kinds : KernelKinds or None
         The controller and reference kinds on the loop assembled from the rows; None for the exercise's law on a
         circle or a fixed point (the vectorized kernel, from ``kp`` to ``damping_band``).
+    walls : BatchWalls or None
+        Each run's walls, on the loop with walls (:mod:`rrarm.compiled.contact_loop`); None for none.
     keep_samples : bool
         Keep q and q' (and a law's state) at the samples.
     """
@@ -179,6 +181,7 @@ class BatchSpec:
     tolerance: float = DEFAULT_TOLERANCE
     steady_state_window: float = DEFAULT_STEADY_STATE_WINDOW
     kinds: KernelKinds | None = None
+    walls: BatchWalls | None = None
     keep_samples: bool = False
 
     def simulate(self) -> BatchResult:
@@ -242,13 +245,16 @@ def _loop_branches() -> tuple[list, list]:
     )
 
 
-def _kernel_kinds(scenarios, index) -> KernelKinds:
-    """The controller and reference kinds for the loop assembled from the rows, their rows of parameters per run."""
+def _kernel_kinds(scenarios, index, controllers=None) -> KernelKinds:
+    """The controller and reference kinds for the loop assembled from the rows, their rows of parameters per run.
+
+    ``controllers``: each distinct scenario's built controller (default: built here, without walls).
+    """
     from .experiment import build_controller
 
     first = scenarios[0]
     law_kind, reference = first.controller.kind, reference_kind(first.reference)
-    controllers = [build_controller(s) for s in scenarios]
+    controllers = [build_controller(s) for s in scenarios] if controllers is None else controllers
     policies = [s.controller.policy for s in scenarios]
     laws, references = _loop_branches()
     return KernelKinds(
@@ -263,6 +269,63 @@ def _kernel_kinds(scenarios, index) -> KernelKinds:
         damping=_stack([[p.damping] for p in policies], index)[:, 0],
         damping_band=_stack([[p.band] for p in policies], index)[:, 0],
     )
+
+
+def _with_walls(scenario: Scenario, variations: dict, scenarios: list, index: np.ndarray, n: int):
+    """The batch's walls and its kinds for a scenario with ``[[environment.walls]]``: (BatchWalls, KernelKinds).
+
+    Each run's walls are the base's with the wall keys of ``variations`` (a base with one wall), its controller
+    bound to them as :func:`rrarm.simulate` binds it (its model of the walls, for hybrid control). A law whose
+    row models the walls is built once per distinct (kinds, walls) pair; any other once per distinct kinds.
+    """
+    from ..compiled.kernel_walls import WALL_ROW, wall_rows
+    from .experiment import build_controller
+
+    rows = np.tile(wall_rows(scenario.environment), (n, 1))
+    for key, (_, _, name) in WALL_VARIATION_KEYS.items():
+        if key in variations:
+            rows[:, WALL_ROW.index(name)] = np.broadcast_to(np.asarray(variations[key], dtype=float), (n,))
+    form = scenario.controller.kind.backends.rows
+    if form.models_walls:
+        # One build per distinct (kinds, walls): the scenario of each, as a file with those values reads.
+        keys = np.column_stack([index, rows])
+        unique, index = np.unique(keys, axis=0, return_inverse=True)
+        index = index.reshape(-1)
+        scenarios = [_walls_at(scenarios[int(row[0])], row[1:]) for row in unique]
+    controllers = [build_controller(s).with_environment(s.environment) for s in scenarios]
+    kinds = _kernel_kinds(scenarios, index, controllers)
+    switches = phases = None
+    if form.switches is not None:
+        pieces = [form.switches(c, s.simulation.duration) for c, s in zip(controllers, scenarios)]
+        width = max(1, max(times.size for times, _ in pieces))
+        switches = np.full((len(pieces), width), np.inf)
+        phases = np.zeros((len(pieces), width + 1))
+        for j, (times, segment_phases) in enumerate(pieces):
+            switches[j, : times.size] = times
+            phases[j, : segment_phases.size] = segment_phases
+            phases[j, segment_phases.size :] = segment_phases[-1]
+        switches, phases = switches[index], phases[index]
+    noise = scenario.noise
+    force_std = np.zeros(2) if noise is None else np.asarray(noise.force_std, dtype=float)
+    return BatchWalls(rows=rows, switches=switches, phases=phases, force_std=force_std), kinds
+
+
+def _walls_at(scenario: Scenario, row: np.ndarray) -> Scenario:
+    """``scenario`` with its walls' numbers set from a batch's row of them (:func:`rrarm.compiled.kernel_walls.wall_rows`)."""
+    from ..compiled.kernel_walls import WALL_ROW, WALL_WIDTH
+
+    walls = []
+    for i, wall in enumerate(scenario.environment.walls):
+        values = dict(zip(WALL_ROW, row[i * WALL_WIDTH : (i + 1) * WALL_WIDTH]))
+        walls.append(
+            dataclasses.replace(
+                wall,
+                stiffness=float(values["stiffness"]),
+                damping=float(values["damping"]),
+                friction=float(values["friction"]),
+            )
+        )
+    return dataclasses.replace(scenario, environment=dataclasses.replace(scenario.environment, walls=tuple(walls)))
 
 
 def kernel_compiled_here(scenario: Scenario) -> bool | None:
@@ -292,14 +355,19 @@ def rows_loop(scenario: Scenario):
     law, reference = scenario.controller.kind, reference_kind(scenario.reference)
     if law.backends.rows is None or reference.backends.rows is None:  # not a batch's kinds: nothing to compile
         return None
-    return assemble([law.backends.rows.function], [reference.backends.rows.function])
+    loop = "rows" if scenario.environment is None else "contact"
+    return assemble([law.backends.rows.function], [reference.backends.rows.function], loop)
 
 
 def batch_kernel(scenario: Scenario) -> str:
     """Which compiled kernel runs the scenario: "vectorized" (the exercise's law on a circle or a fixed point,
-    no friction: both kinds' rows have ``batch``) or "rows" (the loop assembled from the rows, every kind)."""
+    no friction: both kinds' rows have ``batch``), "rows" (the loop assembled from the rows, every kind) or
+    "contact" (the same against walls, :mod:`rrarm.compiled.contact_loop`)."""
+    if scenario.environment is not None:
+        return "contact"
     vectorized = (
-        scenario.controller.kind.backends.vectorized is not None
+        scenario.environment is None
+        and scenario.controller.kind.backends.vectorized is not None
         and reference_kind(scenario.reference).backends.vectorized is not None
         and not scenario.plant.has_friction
         and not scenario.arm_hat.has_friction
@@ -358,6 +426,9 @@ def batch_spec(
     if batch_kernel(scenario) == "vectorized":
         kinds = _vectorized_arguments(scenarios, index)
         model = {p: v for p, v in model.items() if p in RIGID_BODY_PARAMETERS}
+    elif scenario.environment is not None:
+        walls, kernel_kinds = _with_walls(scenario, variations, scenarios, index, n)
+        kinds = {"kinds": kernel_kinds, "walls": walls}
     else:
         kinds = {"kinds": _kernel_kinds(scenarios, index)}
     arguments = {

@@ -24,6 +24,7 @@ from ..config.scenario import Scenario
 from ..kinds.verdicts import judge
 from .experiment import build_controller
 from .points import scenario_at
+from .wall_sweeps import contact_metrics
 
 __all__ = ["judge_batch"]
 
@@ -64,7 +65,8 @@ def judge_batch(base: Scenario, params: dict, batch: BatchResult, *, every: int 
     Returns
     -------
     rows : list of dict
-        Each run's :func:`rrarm.analysis.verdict_table.verdict_row`.
+        Each run's :func:`rrarm.analysis.verdict_table.verdict_row`; against walls, then what a sweep of walls
+        records of it (:func:`rrarm.studies.wall_sweeps.contact_metrics`).
     tally : CheckTally
         How many runs each check passed.
     """
@@ -77,8 +79,8 @@ def judge_batch(base: Scenario, params: dict, batch: BatchResult, *, every: int 
             first = scenarios[block[0]]
             kinematics = batch.kinematics(block, first.plant, first.reference)
             for j, i in enumerate(block):
-                verdict = _judge_run(scenarios[i], batch, i, every, tuple(a[j] for a in kinematics))
-                rows[i], outcomes[i] = verdict_row(verdict), check_outcomes(verdict)
+                verdict, contact = _judge_run(scenarios[i], batch, i, every, tuple(a[j] for a in kinematics))
+                rows[i], outcomes[i] = {**verdict_row(verdict), **contact}, check_outcomes(verdict)
     tally = CheckTally()
     for row, checks in zip(rows, outcomes):  # in the runs' order, so the checks are listed as a run lists them
         tally.add(row["verdict"], checks)
@@ -98,9 +100,11 @@ def _judge_run(scenario: Scenario, batch: BatchResult, i: int, every: int, kinem
         singularity_threshold=scenario.singularity_threshold,
         every=every,
         kinematics=kinematics,
+        environment=scenario.environment,
     )
     # The batch measured every run with the base's tolerance and window (the same sample_metrics a single run's
     # loop_metrics calls); at a coarser judging rate they are measured again on the samples judged.
     metrics = batch.metrics.run(i) if every == 1 else None
     verdict, _ = judge(result, scenario.verification, metrics=metrics)
-    return verdict
+    contact = {} if scenario.environment is None else contact_metrics(scenario, result, controller)
+    return verdict, contact

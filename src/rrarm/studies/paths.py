@@ -196,7 +196,8 @@ BATCH = ExecutionPath(
     "the compiled batch",
     BATCH_COMMAND,
     _runs(BATCH_COMMAND, _CORE_LOOP | {"noise", "friction"}),
-    "fixed-step RK4 at the sweep's step, the controller at every stage or held at the ticks",
+    "fixed-step RK4 at the sweep's step, the controller at every stage or held at the ticks, each contact onset and "
+    "loss located inside its step",
 )
 #: The explorer page: the same loop in the browser's JavaScript, fixed-step RK4 at 1 ms; no noise, one gain per axis.
 EXPLORER = ExecutionPath(
