@@ -1,6 +1,7 @@
 """Interaction control against compliant walls: the environment, the events, and each law against its closed form."""
 
 import dataclasses
+import json
 import tomllib
 
 import numpy as np
@@ -203,7 +204,7 @@ def test_bad_walls_are_refused_naming_the_key_and_nothing_is_written(tmp_path, w
     assert not (tmp_path / "out").exists()
 
 
-def test_the_explorer_refuses_walls_naming_the_key_and_the_sweep_runs_them_as_run_does(tmp_path):
+def test_the_explorer_refuses_walls_naming_the_key_and_the_sweep_runs_them_on_the_loop_with_walls(tmp_path):
     scenario = tmp_path / "free_law.toml"
     scenario.write_text('[initial]\nq_deg = [-60.0, 120.0]\n[[environment.walls]]\npoint = [1.4, 0.0]\n'
                         'normal = [-1.0, 0.0]\nstiffness = 5000.0\n')  # fmt: skip
@@ -211,10 +212,11 @@ def test_the_explorer_refuses_walls_naming_the_key_and_the_sweep_runs_them_as_ru
     sweep.write_text(f'base = "{scenario.name}"\n[grid]\nwn = [3.0, 5.0]\n')
     result = rrarm_cli("explore", scenario, "--no-browser", "--out", tmp_path / "e.html")
     assert result.returncode == 2 and "[[environment.walls]]: a Kelvin-Voigt wall is not run by" in result.stderr
-    # The compiled batch does not run walls either: a sweep runs each point as `rrarm run` does
-    # (tests/test_reference_sweep.py), saying so before it starts.
+    # The compiled batch runs them, each contact located inside its step (tests/test_wall_sweeps.py), each run
+    # judged as `rrarm run` judges it.
     result = rrarm_cli("sweep", sweep, "--out", tmp_path / "s")
-    assert result.returncode == 0 and "each on the reference path" in result.stdout
+    assert result.returncode == 0 and "2 runs (grid), 2 completed" in result.stdout, result.stdout + result.stderr
+    assert json.loads((tmp_path / "s" / "summary.json").read_text())["kernel"] == "contact"
 
 
 @pytest.mark.slow

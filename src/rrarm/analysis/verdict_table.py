@@ -1,8 +1,8 @@
 """Many runs' verdicts as a table: one row of columns per run, and how many runs each check passed.
 
 A sweep judges each of its runs with :func:`rrarm.verify` (through the kinds' :func:`rrarm.kinds.verdicts.judge`),
-on the batch path and on the reference path alike; this module turns each :class:`Verdict` into what its table
-and its summary keep of it, so both paths write the same columns with the same names as a run's
+as ``rrarm run`` judges its point; this module turns each :class:`Verdict` into what its table
+and its summary keep of it, so a sweep writes the same columns with the same names as a run's
 ``metrics.json``:
 
 - :func:`verdict_row`: ``verdict`` (PASS or FAIL), ``failed_checks`` (space-separated) and ``check_<name>``, the

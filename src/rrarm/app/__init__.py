@@ -32,7 +32,7 @@ MOVED = {
     "experiment": "rrarm.studies.experiment",
     "batch_runs": "rrarm.studies.batch_runs",
     "sweep": "rrarm.studies.sweep",
-    "reference_sweep": "rrarm.studies.reference_sweep",
+    "wall_sweeps": "rrarm.studies.wall_sweeps",
     "identification_sweep": "rrarm.studies.identification_sweep",
     "excitation_scenario": "rrarm.studies.excitation_scenario",
     "paths": "rrarm.studies.paths",

@@ -201,38 +201,6 @@ def cmd_compare(args) -> int:
     return EXIT_PASS
 
 
-def _sweep_on_reference_path(sweep, args, out: Path) -> int:
-    """A sweep of a base with walls: each run as `rrarm run` runs it, in worker processes (or on a Dask cluster)."""
-    from ..studies.cluster import dask_client
-    from ..studies.sweep_time import reference_sweep_seconds
-    from ..studies.sweep import run_sweep
-    from ..io.cases import worker_count
-    from ..io.folders import write_sweep
-    from ..io.progress import ProgressBoard
-    from ..sim.limits import duration_text
-
-    workers = worker_count(sweep.n_runs, args.workers)
-    where = (
-        f"on the Dask cluster at {args.dask}" if args.dask else (f"in {workers} process{'es' if workers > 1 else ''}")
-    )
-    print(
-        f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s with walls, each on the "
-        f"reference path (the simulation and verdict of `rrarm run`), {where}: about "
-        f"{duration_text(reference_sweep_seconds(sweep.base, sweep.n_runs, workers))}"
-    )
-    board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done", unit="run")
-    with dask_client(address=args.dask) as client:
-        result = run_sweep(
-            sweep, progress=lambda done, total: board.update(sweep.name, done, total), client=client, workers=workers
-        )
-    _write(out, lambda: write_sweep(result, out))
-    summary = result.summary()
-    print(f"{sweep.name}: {sweep.n_runs} runs ({sweep.kind}), {summary['succeeded']} completed")
-    print(sweep_verdict_line(summary))
-    print(f"  files in {out}/")
-    return 0
-
-
 def cmd_sweep(args) -> int:
     from ..studies.cluster import dask_client, require_dask
     from ..studies.sweep import fallback_notice, load_sweep, run_sweep
@@ -245,8 +213,6 @@ def cmd_sweep(args) -> int:
     sweep = load_sweep(args.sweep)
     out = Path(args.out) if args.out else Path("out") / f"sweep-{sweep.name}"
     _refuse_a_file_as_folder(out)
-    if sweep.kernel == "reference":
-        return _sweep_on_reference_path(sweep, args, out)
     require_dask(address=args.dask, workers=args.workers)  # before the estimate: nothing said of a run not to be
     notice = fallback_notice(sweep)
     if notice is not None:
@@ -261,7 +227,7 @@ def cmd_sweep(args) -> int:
             compile_note = (
                 f" (plus up to about {compile_seconds:.0f} s if this machine has not compiled the kernel yet)"
             )
-        loop = rows_loop(sweep.base) if sweep.kernel == "rows" else None
+        loop = rows_loop(sweep.base) if sweep.kernel in ("rows", "contact") else None
         rate = batch_steps_per_second(sweep.kernel, module=None if loop is None else loop.__name__)
         quote = batch_sweep_time(sweep, rate).text()
         print(f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s, {quote}{compile_note}")
@@ -273,6 +239,11 @@ def cmd_sweep(args) -> int:
             raise BadInput(f"{args.sweep}: {exc}") from None
     _write(out, lambda: write_sweep(result, out))
     summary = result.summary()
+    if sweep.base.environment is not None:  # against walls: the contact's verdicts, no tracking figures
+        print(f"{sweep.name}: {summary['runs']} runs ({sweep.kind}), {summary['succeeded']} completed")
+        print(sweep_verdict_line(summary))
+        print(f"files in {out}/")
+        return EXIT_PASS
     rms = summary["steady_state_rms_error_m"]
     tol = sweep.base.verification.tolerance
     # Settled as a single run counts it: the band held from at most the run's end less its steady-state window.

@@ -57,9 +57,9 @@ def _sweep_epilog() -> str:
         "A grid varies the keys of the base's own controller and reference kinds; kp, kd take the unit of "
         "the base's kind.\n"
         "The base scenario may use what the batch runs (its kinds' rows say which); a feature it does not run "
-        "is refused, naming the key. A base with [[environment.walls]] runs each point as `rrarm run` runs "
-        "it (the reference path, in --workers processes or on --dask), and wall_* vary its one wall. Too big "
-        "a sweep is refused with its estimate.\n"
+        "is refused, naming the key. A base with [[environment.walls]] runs on the batch's loop with walls "
+        "(each contact onset and loss located inside its step), each run judged as `rrarm run` judges it, and "
+        "wall_* vary its one wall. Too big a sweep is refused with its estimate.\n"
         "Exit status: 0 written, 1 a write error, 2 bad input (nothing written)."
     )
 
@@ -231,7 +231,7 @@ def command_table() -> tuple[Command, ...]:
             handler=commands.cmd_sweep,
             help="run a grid or Monte Carlo sweep of a scenario in batches",
             description="Run a sweep file: a base scenario (any controller and reference kind, with friction, noise, "
-            "torque limits, sampled control) and a [grid] or seeded [monte_carlo] draws, in batches of fixed-step RK4 runs (rrarm.simulate_batch). Writes "
+            "torque limits, sampled control, walls) and a [grid] or seeded [monte_carlo] draws, in batches of fixed-step RK4 runs (rrarm.simulate_batch). Writes "
             "runs.csv (one row per run; also runs.parquet when pyarrow is installed), summary.json and figures (heat maps for a 2-D grid, the error envelope "
             "for Monte Carlo) into DIR. With --workers N or --dask ADDRESS the batches run on a Dask cluster, with "
             "the same results to the last bit.",
@@ -246,7 +246,7 @@ def command_table() -> tuple[Command, ...]:
                         "--workers",
                         type=_whole_number_at_least_one,
                         metavar="N",
-                        help="start a local Dask cluster of N worker processes (a base with walls: N processes, default one per core)",
+                        help="start a local Dask cluster of N worker processes",
                     ),
                 ),
             ),

@@ -1,6 +1,6 @@
 """How long one scenario's run takes as ``rrarm run`` runs it: its simulation with the verdict.
 
-The estimate a command quotes before it starts (``rrarm run``, ``compare``, a sweep on the reference path)
+The estimate a command quotes before it starts (``rrarm run``, ``compare``)
 counts its runs so, and their folders by :mod:`rrarm.io.case_time`. The rate of a run is the one this machine's
 own last runs of the same kind reached (:mod:`rrarm.sim.measured_rates`; :func:`record_run` records each), else
 the project machine's, measured by ``benchmarks/bench_estimates.py --rates``: a controller kind's simulated

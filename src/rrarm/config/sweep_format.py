@@ -47,7 +47,7 @@ VARIATION_KEYS = {
     "noise_seed": ("seed of the measurement noise", ""),
 }
 #: What a sweep may vary of the base's wall (a base with one [[environment.walls]]): key -> (doc, unit, Wall field).
-#: Such a base runs on the reference path, each run the simulation of ``rrarm run``.
+#: Such a base runs on the compiled batch's loop with walls (:mod:`rrarm.compiled.contact_loop`).
 WALL_VARIATION_KEYS = {
     "wall_stiffness": ("the wall's stiffness k (a base with one wall)", "N/m", "stiffness"),
     "wall_damping": ("the wall's damping c (a base with one wall)", "N s/m", "damping"),

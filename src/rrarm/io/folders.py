@@ -326,12 +326,16 @@ def _write_parquet(header, rows, path) -> bool:
     return True
 
 
-def _reference_sweep_figures(result) -> dict:
-    """A sweep of a base with walls: the force loop's stability map where it applies, else the peak force."""
+def _wall_sweep_figures(result) -> dict:
+    """A sweep of a base with walls: the force loop's stability map where it applies, a Monte Carlo's contact
+    forces, else the peak force over the grid."""
     from ..viz.force_sweep_figures import draws_force_stability, plot_force_stability_map
+    from ..viz.wall_sweep_figures import draws_wall_monte_carlo, plot_wall_monte_carlo
 
     if draws_force_stability(result):
         return {"force_loop_stability": plot_force_stability_map(result)}
+    if draws_wall_monte_carlo(result):
+        return {"contact_forces": plot_wall_monte_carlo(result)}
     if len(result.sweep.grid) == 2:
         return {"heatmap_peak_normal_force": plot_sweep_heatmap(result, "peak_normal_force_n")}
     if len(result.sweep.grid) == 1:
@@ -378,8 +382,8 @@ def write_sweep(result, out_dir) -> list[Path]:
             from ..viz.identification_figures import plot_identification_spread
 
             figures["identification"] = plot_identification_spread(result)
-        if result.sweep.kernel == "reference":  # a base with walls: no tracking metrics, the contact's instead
-            figures = _reference_sweep_figures(result)
+        if result.sweep.base.environment is not None:  # a base with walls: no tracking metrics, the contact's
+            figures = _wall_sweep_figures(result)
         elif _draws_envelope(result):
             figures["error_envelope"] = plot_sweep_envelope(result)
         elif len(result.sweep.grid) == 2:
@@ -399,7 +403,7 @@ def write_sweep(result, out_dir) -> list[Path]:
 def _draws_envelope(result) -> bool:
     """Whether a sweep has an error envelope: a batch Monte Carlo of a reference that is a tracking task."""
     return (
-        result.sweep.kernel != "reference"
+        result.sweep.base.environment is None
         and result.sweep.kind == "monte_carlo"
         and reference_kind(result.sweep.base.reference).theory.tracking
     )

@@ -1,7 +1,7 @@
 """Independent jobs side by side: here, in worker processes, or on a Dask cluster, results in the jobs' order.
 
-The one process-pool helper of rrarm: a class's submissions (:mod:`rrarm.grading.class_grading`), a wall sweep's
-points (:mod:`rrarm.studies.reference_sweep`), the cases of ``rrarm demo`` and ``rrarm compare``
+The one process-pool helper of rrarm: a class's submissions (:mod:`rrarm.grading.class_grading`), the cases of
+``rrarm demo`` and ``rrarm compare``
 (:mod:`rrarm.io.cases`) and the conformance matrix's runs are each one call of a picklable function on one item.
 """
 

@@ -1,8 +1,8 @@
 """The scenario one point of a sweep describes: the base with that point's values, as a file giving them reads.
 
-Both of a sweep's paths hold a point to this scenario: the reference path runs it as ``rrarm run`` does
-(:mod:`rrarm.studies.reference_sweep`), and the batch path judges its run of the point by it
-(:mod:`rrarm.studies.batch_verdicts`), so a sweep's row and ``rrarm run`` of the point are one scenario.
+A sweep holds each point to this scenario: the batch judges its run of the point by it
+(:mod:`rrarm.studies.batch_verdicts`) and checks it before any run (:mod:`rrarm.studies.wall_sweeps`), so a
+sweep's row and ``rrarm run`` of the point are one scenario.
 """
 
 from __future__ import annotations

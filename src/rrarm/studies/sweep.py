@@ -32,11 +32,12 @@ of arm parameter ``<p>``, friction included (e.g. ``model_m2 = [-0.2, 0.0,
 0.2]``). Each value is checked as a scenario file giving it would be. The
 base scenario may use only what the batch path runs
 (:data:`rrarm.studies.paths.BATCH`: every kind, with any of the loop's
-conditions); anything else is refused naming its key. A base with walls
-(``[[environment.walls]]``) runs on the reference path instead, each run the
-simulation and verdict of ``rrarm run`` (:mod:`rrarm.studies.reference_sweep`),
-and may also vary its one wall's ``wall_stiffness``, ``wall_damping`` and
-``wall_friction``.
+conditions, walls and the interaction laws); anything else is refused naming
+its key. A base with walls (``[[environment.walls]]``) runs on the loop with
+walls (:mod:`rrarm.compiled.contact_loop`, each onset and loss located inside
+its step), records what a sweep of walls records of each run
+(:func:`rrarm.studies.wall_sweeps.contact_metrics`) and may also vary its
+one wall's ``wall_stiffness``, ``wall_damping`` and ``wall_friction``.
 
 Runs are split into chunks of ``chunk_size``; each chunk is one
 :func:`simulate_batch` call, locally or as a task on a Dask cluster. Every run
@@ -61,13 +62,13 @@ import numpy as np
 from ..analysis.metrics import METRIC_COLUMNS, settled_by, steady_state_window
 from ..analysis.verdict_table import CheckTally, verdict_columns
 from ..control.references import reference_workspace_problem
-from ..sim.limits import duration_text, sample_count
+from ..sim.limits import sample_count
 from ..compiled.throughput import batch_seconds
 from .batch_verdicts import judge_batch
 from .batch_runs import DEFAULT_BATCH_STEP, batch_kernel, batch_spec, kind_variation_keys, vary_kinds
 from ..kinds.keys import FieldError, did_you_mean
 from ..config.toml import Table, read_toml
-from .sweep_time import identified, judged, reference_points_timed, reference_sweep_seconds
+from .sweep_time import identified, judged
 from .identification_sweep import IDENTIFY_KEYS, IdentifySettings, identification_spread, identify_runs
 from ..config.sweep_format import (
     ARM_VARIATION_PARAMETERS,
@@ -81,13 +82,7 @@ from ..config.sweep_format import (
     WALL_VARIATION_KEYS,
 )
 from .paths import BATCH, require_path
-from .reference_sweep import (
-    MAX_REFERENCE_RUNS,
-    check_points,
-    run_points,
-    runs_on_reference_path,
-    wall_problem,
-)
+from .wall_sweeps import check_points, wall_problem
 from ..config.scenario import Scenario, ScenarioError, load_scenario
 
 __all__ = [
@@ -152,9 +147,9 @@ class Sweep:
 
     @property
     def kernel(self) -> str:
-        """The compiled kernel its runs take ("vectorized" or "rows", :func:`rrarm.studies.batch_runs.batch_kernel`),
-        or "reference" for a base with walls (:mod:`rrarm.studies.reference_sweep`)."""
-        return "reference" if runs_on_reference_path(self.base) else batch_kernel(self.base)
+        """The compiled kernel its runs take ("vectorized", "rows" or "contact",
+        :func:`rrarm.studies.batch_runs.batch_kernel`)."""
+        return batch_kernel(self.base)
 
     @property
     def n_runs(self) -> int:
@@ -262,14 +257,6 @@ def _check_grid_value(origin, base: Scenario, key: str, value: float):
 def _check_size(origin, sweep_key, base: Scenario, n_runs: int, step: float):
     """Refuse, with the estimate, a sweep too big to keep or to run."""
     samples = sample_count(base.simulation.duration, base.simulation.output_rate)
-    if runs_on_reference_path(base) and n_runs > MAX_REFERENCE_RUNS:
-        _fail(
-            origin,
-            sweep_key,
-            f"{n_runs:,} runs with walls, each on the reference path (about "
-            f"{duration_text(reference_sweep_seconds(base, n_runs, 2))} on two cores); a sweep of a "
-            f"base with walls has at most {MAX_REFERENCE_RUNS:,}: fewer values or draws",
-        )
     steps = base.simulation.duration / step
     if n_runs > MAX_SWEEP_RUNS:
         _fail(
@@ -306,9 +293,7 @@ def load_sweep(path) -> Sweep:
     if "base" not in options:
         top.fail("base", "missing value: the path of the base scenario file (relative to this file)")
     base = load_scenario(path.parent / options["base"])
-    reference_path = runs_on_reference_path(base)  # walls: each run as `rrarm run` runs it
-    if not reference_path:
-        require_path(base, BATCH)
+    require_path(base, BATCH)
     name = options.get("name", path.stem)
     if not name or not all(ch.isalnum() or ch in "-_." for ch in name):
         top.fail("name", f"must be letters, digits, '-', '_' or '.', got {name!r}")
@@ -316,13 +301,9 @@ def load_sweep(path) -> Sweep:
     if not step > 0:
         top.fail("step", f"must be a number > 0 s, got {step!r}")
     for what, period in (
-        ()
-        if reference_path
-        else (
-            ("the base's duration", base.simulation.duration),
-            ("the base's output period 1/output_rate", 1.0 / base.simulation.output_rate),
-            *((("the base's control period 1/rate", 1.0 / base.controller.rate),) if base.controller.rate else ()),
-        )
+        ("the base's duration", base.simulation.duration),
+        ("the base's output period 1/output_rate", 1.0 / base.simulation.output_rate),
+        *((("the base's control period 1/rate", 1.0 / base.controller.rate),) if base.controller.rate else ()),
     ):
         count = round(period / step)
         if count < 1 or abs(count * step - period) > 1e-9 * max(1.0, period):
@@ -336,12 +317,12 @@ def load_sweep(path) -> Sweep:
     if top.has("grid"):
         table = top.sub("grid")
         own = kind_variation_keys(base)
-        walls = tuple(WALL_VARIATION_KEYS) if reference_path else ()
+        walls = tuple(WALL_VARIATION_KEYS) if base.environment is not None else ()
         table.allowed = (*VARIATION_KEYS, *own, *walls, "model_<p>", "plant_<p>")
         if not table.data:
             table.fail(None, "must be a table of key = [values]")
         for key in table.data:
-            if key in WALL_VARIATION_KEYS and not reference_path:
+            if key in WALL_VARIATION_KEYS and base.environment is None:
                 table.fail(key, "the base has no [[environment.walls]]: wall_* keys vary a base's wall")
             if (
                 key in GRID_KEY_NAMES
@@ -388,11 +369,10 @@ def load_sweep(path) -> Sweep:
                 None, "missing value: model_relative, plant_relative, uniform or noise_seed_per_draw says what to draw"
             )
     identify = None
-    if top.has("identify") and reference_path:
+    if top.has("identify") and base.environment is not None:
         top.fail(
             "identify",
-            "identification reads a sampled controller log, and a base with walls runs under "
-            "continuous control: drop [identify] or the walls",
+            "identification's model has no term for the walls' force on the tip: drop [identify] or the walls",
         )
     if top.has("identify"):
         table = top.sub("identify")
@@ -420,7 +400,7 @@ def load_sweep(path) -> Sweep:
         source=origin,
         identify=identify,
     )
-    if reference_path:  # every combination's scenario, as its kind reads it (a Routh-Hurwitz limit, say)
+    if base.environment is not None:  # every combination's scenario, as its kind reads it (a Routh-Hurwitz limit)
         check_points(origin, base, _points(sweep_parameters(sweep)), "[grid]" if grid else "[monte_carlo]")
     return sweep
 
@@ -495,10 +475,11 @@ def _judge_chunk(base: Scenario, params: dict, simulated: SimulatedChunk, identi
     judges its point."""
     batch, every = simulated.batch, simulated.every
     metrics = {"success": batch.success, "status": batch.status}
-    for name, column in SWEEP_METRICS.items():
-        metrics[name] = column.of(batch.metrics)
-    # The larger joint's: what a torque budget is set by, one number per run for the maps.
-    metrics["peak_torque_n_m"] = np.fmax(metrics["peak_torque1_n_m"], metrics["peak_torque2_n_m"])
+    if base.environment is None:  # against walls the verdict's rows bring the contact's instead (as rrarm run's)
+        for name, column in SWEEP_METRICS.items():
+            metrics[name] = column.of(batch.metrics)
+        # The larger joint's: what a torque budget is set by, one number per run for the maps.
+        metrics["peak_torque_n_m"] = np.fmax(metrics["peak_torque1_n_m"], metrics["peak_torque2_n_m"])
     n_runs = len(batch.success)
     if identify is not None:
         with identified(base, n_runs):  # timed, for the next sweep's quote
@@ -598,7 +579,7 @@ class SweepResult:
 
     @property
     def kernel(self) -> str:
-        """The path its runs took: "vectorized", "rows" or "reference" (:attr:`Sweep.kernel`)."""
+        """The compiled kernel its runs took: "vectorized", "rows" or "contact" (:attr:`Sweep.kernel`)."""
         return self.sweep.kernel
 
     @property
@@ -641,12 +622,11 @@ class SweepResult:
             "relative_error_parameters": [k for k in self.parameters if k.startswith(("model_", "plant_"))],
             "base": self.sweep.base.name,
             "base_source": self.sweep.base.source,
-            "step_s": self.sweep.step if self.kernel != "reference" else None,
+            "step_s": self.sweep.step,
             "seed": self.sweep.seed if self.sweep.kind == "monte_carlo" else None,
             "provenance": "provenance.json",
         }
-        if self.kernel == "reference":
-            out["path"] = "reference"
+        out["kernel"] = self.kernel
         # How many runs passed, and how many each check passed, failed or could not judge (and why).
         out.update(self.checks)
         if self.sweep.identify is not None:
@@ -692,7 +672,7 @@ def fallback_notice(sweep: Sweep, *, compiled: bool | None = None) -> str | None
     """
     from ..sim.jit import NUMBA_AVAILABLE, NUMBA_PROBLEM
 
-    if (NUMBA_AVAILABLE if compiled is None else compiled) or runs_on_reference_path(sweep.base):
+    if NUMBA_AVAILABLE if compiled is None else compiled:
         return None
     steps = sweep.base.simulation.duration / sweep.step
     slow, fast = (batch_seconds(sweep.n_runs, steps, compiled=c, kernel=sweep.kernel) for c in (False, True))
@@ -703,7 +683,7 @@ def fallback_notice(sweep: Sweep, *, compiled: bool | None = None) -> str | None
     )
 
 
-def run_sweep(sweep: Sweep, *, progress=None, client=None, workers: int = 1) -> SweepResult:
+def run_sweep(sweep: Sweep, *, progress=None, client=None) -> SweepResult:
     """Run every run of a sweep, in chunks, locally or on a Dask cluster.
 
     Parameters
@@ -713,9 +693,6 @@ def run_sweep(sweep: Sweep, *, progress=None, client=None, workers: int = 1) -> 
         ``progress(runs_done, runs_total)`` after each chunk.
     client : dask.distributed.Client, optional
         Run the chunks as tasks on this cluster; the result is identical.
-    workers : int
-        Worker processes for a base with walls, without a client (its runs are one each; a batch base's chunks
-        use a client's workers).
 
     Returns
     -------
@@ -724,9 +701,6 @@ def run_sweep(sweep: Sweep, *, progress=None, client=None, workers: int = 1) -> 
     started = datetime.now(timezone.utc)
     params = sweep_parameters(sweep)
     n = len(next(iter(params.values())))
-    if runs_on_reference_path(sweep.base):
-        result = _run_on_reference_path(sweep, params, progress=progress, client=client, workers=workers)
-        return dataclasses.replace(result, started=started, finished=datetime.now(timezone.utc))
     bounds = [(a, min(a + sweep.chunk_size, n)) for a in range(0, n, sweep.chunk_size)]
     chunks = [{k: v[a:b] for k, v in params.items()} for a, b in bounds]
     if client is None:
@@ -759,32 +733,6 @@ def run_sweep(sweep: Sweep, *, progress=None, client=None, workers: int = 1) -> 
         error_norm=np.concatenate([o.error_norm for o in outcomes]),
         started=started,
         finished=datetime.now(timezone.utc),
-        check_units=tally.units,
-        checks=tally.summary(),
-    )
-
-
-def _run_on_reference_path(sweep: Sweep, params: dict, *, progress, client, workers) -> SweepResult:
-    """A base with walls: each run as ``rrarm run`` runs its scenario (:mod:`rrarm.studies.reference_sweep`)."""
-    points = _points(params)
-    with reference_points_timed(sweep.base, len(points), workers, on_cluster=client is not None):
-        outcomes = run_points(sweep.base, points, progress=progress, client=client, workers=workers)
-    names = list(dict.fromkeys(name for o in outcomes for name in o.metrics))
-    metrics = {}
-    for name in names:
-        values = [o.metrics.get(name, math.nan) for o in outcomes]
-        metrics[name] = np.asarray(values, dtype=object if name in ("status", "verdict", "failed_checks") else None)
-    tally = CheckTally()
-    for o in outcomes:
-        tally.add(o.metrics["verdict"], o.checks)
-    base = sweep.base.simulation
-    t = np.arange(outcomes[0].error_norm.size) / base.output_rate
-    return SweepResult(
-        sweep=sweep,
-        parameters=params,
-        metrics=metrics,
-        t=t,
-        error_norm=np.stack([o.error_norm for o in outcomes]),
         check_units=tally.units,
         checks=tally.summary(),
     )

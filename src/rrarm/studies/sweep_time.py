@@ -2,8 +2,7 @@
 
 A batch sweep simulates its runs in the compiled kernel (RK4 steps per second), judges each run as ``rrarm run``
 would (and identifies it, in an ``[identify]`` sweep) in Python while the next chunk is simulated, then writes its
-folder; a sweep on the reference path runs each point as ``rrarm run`` does, on worker processes. Each part's
-rate is the one this machine reached the last few times it did the same work (:mod:`rrarm.sim.measured_rates`:
+folder (a base with walls alike, on the loop with walls). Each part's rate is the one this machine reached the last few times it did the same work (:mod:`rrarm.sim.measured_rates`:
 the kernels record theirs, :func:`judged` and :func:`identified` wrap a chunk's judging and identification, a
 run records its own), else the project machine's constants.
 """
@@ -14,15 +13,12 @@ import math
 from contextlib import contextmanager
 from dataclasses import dataclass
 
-from ..config.run_time import run_seconds
 from ..sim.limits import duration_text, sample_count, usable_cores
-from ..sim.measured_rates import measured_rate, rate_or, timed
+from ..sim.measured_rates import rate_or, timed
 
 __all__ = [
     "SweepTime",
     "batch_sweep_time",
-    "reference_sweep_seconds",
-    "reference_points_timed",
     "judged",
     "identified",
     "JUDGE_SECONDS_PER_RUN",
@@ -31,10 +27,7 @@ __all__ = [
     "KERNEL_START_SECONDS",
     "WRITE_SECONDS",
     "WRITE_SECONDS_PER_RUN",
-    "REFERENCE_RUN_SECONDS",
     "MIN_TIMED_RUNS",
-    "REFERENCE_POINT_FACTOR",
-    "WORKER_START_SECONDS",
 ]
 
 #: Seconds of judging one run, fixed and per output sample judged, on the project machine (the exercise's Monte
@@ -55,15 +48,6 @@ WRITE_SECONDS_PER_RUN = 5e-5
 #: Fewest runs whose judging is timed for the next quote: a smaller chunk's time is mostly the first call's
 #: imports, once a process.
 MIN_TIMED_RUNS = 200
-#: Seconds one point of a sweep on the reference path adds to its run: building its scenario, its row of the
-#: table, the worker's message.
-REFERENCE_RUN_SECONDS = 0.02
-#: A point of a sweep on the reference path against its base's run, where this machine has swept none of the
-#: kind: a grid reaches stiffer walls and gains nearer the edge of stability than its base (sweeps/
-#: force_loop_stability.toml: its 30 points 0.51 s each on average, its base's run 0.33 s).
-REFERENCE_POINT_FACTOR = 1.5
-#: Seconds a worker process takes to start and import what a run needs, where this machine has swept none.
-WORKER_START_SECONDS = 1.0
 
 
 @dataclass(frozen=True)
@@ -160,34 +144,3 @@ def batch_sweep_time(sweep, steps_per_second: float, cores: int | None = None) -
     judging = _per_run_judging(sweep.base, sweep.identify is not None) * (alone + (n - alone) / max(1, cores))
     overhead = KERNEL_START_SECONDS + WRITE_SECONDS + WRITE_SECONDS_PER_RUN * n
     return SweepTime(simulating, judging, overhead)
-
-
-def _reference_key(base) -> str:
-    return f"reference sweep/{base.controller.kind.name}"
-
-
-@contextmanager
-def reference_points_timed(base, n_runs: int, workers: int, *, on_cluster: bool = False):
-    """Time the ``with`` block as ``n_runs`` points of a sweep of ``base`` on the reference path, on ``workers``
-    local processes: simulated seconds per wall second of one worker (a cluster's is not this machine's)."""
-    if on_cluster:
-        yield
-        return
-    with timed(_reference_key(base), n_runs * base.simulation.duration / max(1, min(workers, n_runs))):
-        yield
-
-
-def reference_sweep_seconds(base, n_runs: int, workers: int = 1) -> float:
-    """About how long ``n_runs`` runs of ``base`` take on the reference path, on ``workers`` processes [s].
-
-    At this machine's rate for sweeps of the same controller kind on the reference path (their points' walls and
-    gains, as they vary, cost more or less than the base's run), else per run at its rate for runs like
-    ``base``'s (:func:`rrarm.config.run_time.run_seconds`).
-    """
-    rounds = math.ceil(n_runs / max(1, workers))
-    measured = measured_rate(_reference_key(base))
-    if measured is not None:  # the worker's start is in the rate it measured
-        running = rounds * base.simulation.duration / measured
-    else:
-        running = rounds * (REFERENCE_POINT_FACTOR * run_seconds(base) + REFERENCE_RUN_SECONDS) + WORKER_START_SECONDS
-    return running + WRITE_SECONDS + WRITE_SECONDS_PER_RUN * n_runs

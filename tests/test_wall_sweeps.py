@@ -1,4 +1,5 @@
-"""Sweeps of bases with walls: each run as `rrarm run` runs it, the force loop's stability against Routh-Hurwitz."""
+"""Sweeps of bases with walls on the batch's loop with walls: each run judged as `rrarm run` judges it, the force
+loop's stability against Routh-Hurwitz."""
 
 import csv
 import json
@@ -9,7 +10,7 @@ import pytest
 from helpers import REPO, rrarm_cli
 
 import rrarm
-from rrarm.studies.reference_sweep import run_point, scenario_at
+from rrarm.studies.points import scenario_at
 from rrarm.studies.sweep import load_sweep
 
 BASE = REPO / "scenarios" / "interaction" / "force_loop_base.toml"
@@ -52,28 +53,29 @@ def _write_sweep(tmp_path, grid: str, base=None, extra: str = "") -> object:
 
 @pytest.fixture(scope="module")
 def stability(tmp_path_factory):
-    """A 2 x 2 grid across the Routh-Hurwitz boundary, through the command line (2 s runs, 2 processes)."""
+    """A 2 x 2 grid across the Routh-Hurwitz boundary, through the command line (2 s runs)."""
     tmp = tmp_path_factory.mktemp("stability")
     path = _write_sweep(tmp, "wall_stiffness = [5000.0, 50000.0]\nki = [1.0e-3, 8.0e-3]\n")
     out = tmp / "out"
-    result = rrarm_cli("sweep", path, "--out", out, "--workers", "2")
+    result = rrarm_cli("sweep", path, "--out", out)
     assert result.returncode == 0, result.stderr
     with open(out / "runs.csv") as f:
         rows = list(csv.DictReader(f))
     return path, out, rows, result.stdout
 
 
-@pytest.mark.slow
-def test_a_sweep_with_walls_runs_each_point_on_the_reference_path(stability):
+def test_a_sweep_with_walls_runs_on_the_loop_with_walls_and_judges_each_run(stability):
     path, out, rows, stdout = stability
-    assert "each on the reference path" in stdout and "in 2 processes" in stdout
+    assert "4 runs (grid), 4 completed" in stdout and "verdicts (each run judged as `rrarm run` judges it)" in stdout
     assert {p.name for p in out.iterdir()} >= {"runs.csv", "summary.json", "force_loop_stability.png"}
     # Every column has its meaning, each check's figure its check's unit (none read off a name alone).
     columns = {c["name"]: c for c in json.loads((out / "runs.columns.json").read_text())["columns"]}
     assert list(columns) == list(rows[0]) and not [c for c in columns.values() if c.get("described_by_suffix")]
     assert columns["check_final_error"]["unit"] == "m" and columns["wall_stiffness"]["unit"] == "N/m"
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["path"] == "reference" and summary["runs"] == 4
+    assert summary["kernel"] == "contact" and summary["runs"] == 4 and summary["step_s"] == 1e-3
+    # The contact's columns, not the tracking ones: the reference lies inside the wall by design.
+    assert "peak_normal_force_n" in columns and "settling_time_s" not in columns
     # The Routh-Hurwitz limit k_D / (m_d k): 0.012 on the soft wall, 0.0012 on the stiff one.
     outcome = {(float(r["wall_stiffness"]), float(r["ki"])): r for r in rows}
     for (k, ki), row in outcome.items():
@@ -81,30 +83,38 @@ def test_a_sweep_with_walls_runs_each_point_on_the_reference_path(stability):
         assert float(row["check_force_loop_stable"]) == pytest.approx(ki * k / 60.0, rel=1e-12)
         assert (row["verdict"] == "PASS") is stable, (k, ki, row["verdict"])
     # The unstable one on the stiff wall ends in a limit cycle, bouncing off the wall.
-    assert int(outcome[(50000.0, 8e-3)]["late_contact_losses"]) > 0
+    assert int(float(outcome[(50000.0, 8e-3)]["late_contact_losses"])) > 0
 
 
 @pytest.mark.slow
-def test_each_point_is_the_run_rrarm_run_gives_its_scenario(stability):
+def test_each_point_is_judged_as_rrarm_run_judges_its_scenario(stability):
+    # rrarm run integrates the point by DOP853, stopping at each contact event; the batch by RK4 at 1 ms, each
+    # event located inside its step: their checks agree to the integrators' accuracy, their verdicts exactly.
     path, _, rows, _ = stability
     sweep = load_sweep(path)
-    row = next(r for r in rows if float(r["wall_stiffness"]) == 5000.0 and float(r["ki"]) == 8e-3)
-    single = rrarm.run_scenario(scenario_at(sweep.base, {"wall_stiffness": 5000.0, "ki": 8e-3}))
-    for check in single.verdict.checks:
-        measured = float(row[f"check_{check.name}"])
-        # A check not evaluated has no figure in the table (tracking under interaction control, say).
-        if check.passed is None or check.measured is None:
-            assert np.isnan(measured), check.name
-        else:
-            assert measured == check.measured, check.name
-    assert float(row["peak_normal_force_n"]) == float(np.max(single.result.contact.normal_force))
+    for values in ({"wall_stiffness": 5000.0, "ki": 8e-3}, {"wall_stiffness": 5000.0, "ki": 1e-3}):
+        row = next(r for r in rows if all(float(r[k]) == v for k, v in values.items()))
+        single = rrarm.run_scenario(scenario_at(sweep.base, values))
+        assert row["verdict"] == single.verdict.label
+        for check in single.verdict.checks:
+            measured = float(row[f"check_{check.name}"])
+            # A check not evaluated has no figure in the table (tracking under interaction control, say).
+            if check.passed is None or check.measured is None:
+                assert np.isnan(measured), check.name
+            else:
+                assert measured == pytest.approx(check.measured, rel=1e-6, abs=1e-9), check.name
+        peak = float(np.max(single.result.contact.normal_force))
+        assert float(row["peak_normal_force_n"]) == pytest.approx(peak, rel=1e-6)
 
 
 @pytest.mark.slow
 def test_the_measured_decay_of_the_force_error_is_the_dominant_roots(stability):
     _, _, rows, _ = stability
-    measured = [(float(r["force_error_growth_rate_1_s"]), float(r["design_dominant_rate_1_s"])) for r in rows
-                if r["verdict"] == "PASS"]
+    measured = [
+        (float(r["force_error_growth_rate_1_s"]), float(r["design_dominant_rate_1_s"]))
+        for r in rows
+        if r["verdict"] == "PASS"
+    ]
     assert len(measured) == 3
     for growth, predicted in measured:
         assert predicted < 0.0 and growth == pytest.approx(predicted, rel=0.05)
@@ -138,28 +148,17 @@ def test_a_wall_sweep_that_cannot_run_is_refused_naming_the_key(tmp_path, grid, 
     assert "Traceback" not in result.stderr and not (tmp_path / "out").exists()
 
 
-def test_a_wall_sweep_too_long_is_refused_with_its_estimate(tmp_path):
-    values = ", ".join(f"{1000.0 + i:.1f}" for i in range(200))
-    path = _write_sweep(tmp_path, f"wall_stiffness = [{values}]\nki = [{', '.join(['1e-4'] * 60)}]\n")
-    result = rrarm_cli("sweep", path, "--out", tmp_path / "out")
-    assert result.returncode == 2 and "12,000 runs with walls" in result.stderr and "at most 10,000" in result.stderr
-
-
 def test_identification_is_refused_on_a_base_with_walls(tmp_path):
     path = _write_sweep(tmp_path, "ki = [1.0e-3]\n", extra="")
     path.write_text(path.read_text() + "[identify]\n")
     result = rrarm_cli("sweep", path, "--out", tmp_path / "out")
-    assert result.returncode == 2 and "identify: identification reads a sampled controller log" in result.stderr
+    assert (
+        result.returncode == 2 and "identify: identification's model has no term for the walls' force" in result.stderr
+    )
 
 
-def test_run_point_varies_the_plant_and_keeps_the_model(tmp_path):
+def test_a_point_varies_the_plant_and_keeps_the_model():
     base = rrarm.load_scenario(BASE)
     varied = scenario_at(base, {"plant_m2": 0.2, "wall_damping": 30.0})
     assert varied.plant.m2 == pytest.approx(1.2 * base.plant.m2) and varied.arm_hat.m2 == base.arm_hat.m2
     assert varied.environment.walls[0].damping == 30.0 and base.environment.walls[0].damping == 0.0
-    outcome = run_point(base, {"ki": 1e-3})
-    metrics, error, units = outcome.metrics, outcome.error_norm, outcome.check_units
-    assert metrics["verdict"] in ("PASS", "FAIL") and error.shape == (round(base.simulation.duration * 1000) + 1,)
-    assert {f"check_{name}" for name in units} <= set(metrics) and units["completed"] == "s"
-    # Each check's status travels with its unit, for the summary's counts; a PASS has no reason to give.
-    assert outcome.checks["completed"] == ("PASS", "s", "")
