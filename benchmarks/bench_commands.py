@@ -27,6 +27,8 @@ COMMANDS = {
     "sweep gains": ["sweep", "scenarios/sweeps/gains.toml", "--out", "{out}"],
     "sweep mass Monte Carlo": ["sweep", "scenarios/sweeps/mass_monte_carlo.toml", "--out", "{out}"],
     "sweep force loop stability": ["sweep", "scenarios/sweeps/force_loop_stability.toml", "--out", "{out}"],
+    "sweep wall MC, force control": ["sweep", "scenarios/sweeps/wall_monte_carlo_force.toml", "--out", "{out}"],
+    "sweep wall MC, impedance": ["sweep", "scenarios/sweeps/wall_monte_carlo_impedance.toml", "--out", "{out}"],
     "excitation of the lab plant": [
         "excitation",
         "scenarios/identification/plant.toml",

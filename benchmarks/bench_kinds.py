@@ -4,9 +4,11 @@ Run:  .venv/bin/python benchmarks/bench_kinds.py [--runs 400] [--repeat 3]
 
 Printed: for each controller kind, RK4 steps per second over all runs (N runs of the vertical exercise,
 10 s at 1 ms, two cores), the median of --repeat calls after a warm-up, beside the exercise's own law on the
-vectorized kernel measured in the same process; then, in fresh interpreters with the kernels' folder new
+vectorized kernel measured in the same process; each interaction law on the loop with walls
+(rrarm.compiled.contact_loop), N runs of its first shipped scenario in scenarios/interaction/ (10 s, its walls,
+each contact onset and loss located inside its step); then, in fresh interpreters with the kernels' folder new
 and empty (RRARM_KERNEL_DIR, NUMBA_CACHE_DIR), the first batch call (which compiles the loop) and the same
-call in the next process (which loads it from the cache).
+call in the next process (which loads it from the cache), for the loop and for the loop with walls.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
 
 import rrarm
 from rrarm.studies.batch_runs import batch_spec
@@ -25,15 +28,19 @@ from rrarm.kinds.controllers import CONTROLLERS
 from rrarm.studies.paths import BATCH
 
 _FIRST_CALL = """
-import time
+import sys, time
 import rrarm
 from rrarm.studies.batch_runs import batch_spec
-scenario = rrarm.parse_scenario({"arm": {"plane": "vertical"}, "initial": {"q_deg": [-60.0, 120.0]},
-                                 "controller": {"type": "joint_pd"}, "simulation": {"duration": 0.01}}, origin="x.toml")
+if sys.argv[1] == "walls":
+    scenario = rrarm.load_scenario("scenarios/interaction/press_force.toml")
+else:
+    scenario = rrarm.parse_scenario({"arm": {"plane": "vertical"}, "initial": {"q_deg": [-60.0, 120.0]},
+                                     "controller": {"type": "joint_pd"}, "simulation": {"duration": 0.01}}, origin="x.toml")
 t0 = time.perf_counter()
 batch_spec(scenario, {}, 2).simulate()
 print(time.perf_counter() - t0)
 """
+REPO = Path(__file__).resolve().parents[1]
 
 
 def steps_per_second(kind: str, runs: int, repeat: int, *, friction: bool = True) -> float:
@@ -51,12 +58,36 @@ def steps_per_second(kind: str, runs: int, repeat: int, *, friction: bool = True
     return runs * 10_000 / statistics.median(times)
 
 
-def first_and_cached_call() -> tuple[float, float]:
+def against_walls(kind: str, runs: int, repeat: int) -> tuple[float, str] | None:
+    """Median RK4 steps per second over ``runs`` runs of 10 s of interaction law ``kind`` on its first shipped
+    scenario, and that scenario's name; None for a kind no shipped interaction scenario uses."""
+    import dataclasses
+    import tomllib
+
+    for path in sorted((REPO / "scenarios" / "interaction").glob("*.toml")):
+        document = tomllib.loads(path.read_text())
+        if document.get("controller", {}).get("type") == kind and "variants" not in document:
+            break
+    else:
+        return None
+    scenario = rrarm.load_scenario(path)
+    scenario = dataclasses.replace(scenario, simulation=dataclasses.replace(scenario.simulation, duration=10.0))
+    spec = batch_spec(scenario, {}, runs)
+    spec.simulate()
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        spec.simulate()
+        times.append(time.perf_counter() - t0)
+    return runs * 10_000 / statistics.median(times), path.name
+
+
+def first_and_cached_call(loop: str = "rows") -> tuple[float, float]:
     """Seconds of the first batch call in a new install, and of the same call in the next process."""
     with tempfile.TemporaryDirectory() as folder:
         env = {**os.environ, "RRARM_KERNEL_DIR": folder, "NUMBA_CACHE_DIR": folder}
-        run = [subprocess.run([sys.executable, "-c", _FIRST_CALL], env=env, capture_output=True, text=True,
-                              check=True) for _ in range(2)]  # fmt: skip
+        run = [subprocess.run([sys.executable, "-c", _FIRST_CALL, loop], env=env, capture_output=True, text=True,
+                              check=True, cwd=REPO) for _ in range(2)]  # fmt: skip
         return float(run[0].stdout), float(run[1].stdout)
 
 
@@ -70,13 +101,20 @@ def main(argv=None) -> int:
           f"median of {args.repeat}")
     print(f"  {'exercise, vectorized kernel':<34}: {exercise:10.3g} steps/s")
     for kind in CONTROLLERS:
-        if BATCH.command not in kind.backends.paths:  # the interaction laws: walls run on the reference path only
+        if BATCH.command not in kind.backends.paths:
             print(f"  {kind.name:<34}: not run by the batch ({', '.join(sorted(kind.backends.paths))} only)")
+            continue
+        walls = against_walls(kind.name, args.runs, args.repeat)
+        if walls is not None:
+            rate, where = walls
+            print(f"  {kind.name:<34}: {rate:10.3g} steps/s   vectorized / this = {exercise / rate:5.1f} x"
+                  f"   against walls ({where})")  # fmt: skip
             continue
         rate = steps_per_second(kind.name, args.runs, args.repeat)
         print(f"  {kind.name:<34}: {rate:10.3g} steps/s   vectorized / this = {exercise / rate:5.1f} x")
-    first, cached = first_and_cached_call()
-    print(f"the loop of every kind: first call in a new install {first:.1f} s, the next process {cached:.2f} s")
+    for loop, what in (("rows", "the loop of every kind"), ("walls", "the loop with walls (force control)")):
+        first, cached = first_and_cached_call(loop)
+        print(f"{what}: first call in a new install {first:.1f} s, the next process {cached:.2f} s")
     return 0
 
 
