@@ -83,11 +83,19 @@ def _walls_force(plant, tr, y, walls, n_walls, contact):
     return fx, fy, j11, j12, j21, j22
 
 
+# A run's loop, as the functions below take it: one tuple of what stays the same along the run (the kinds'
+# indices and the law's state size, the run's working arrays, its limits, its walls and their phases), so that a
+# function's arguments are what changes from call to call.
+#   (law, path, nz, ref, c, r, plant, model, limit1, limit2, held, walls, n_walls, contact, sensed)
+
+
 @njit(error_model="numpy")  # a call: inlined at its five sites the loop compiled for 21 s, not 12, and ran 5 % faster
 def _derivative(
-    law, path, t, y, dy, ref, c, r, plant, model, limit1, limit2, held, tau1, tau2, nz, walls, n_walls, contact, sensed
+    t, y, dy, tau1, tau2, law, path, nz, ref, c, r, plant, model, limit1, limit2, held, walls, n_walls, contact, sensed
 ):
-    """dy = (q', q'', z') at (t, y) in the current contact phase: the law's torque on the plant pressed by the walls.
+    """dy = (q', q'', z') at (t, y) in the current contact phase: the law's torque (or the held one, ``tau1``,
+    ``tau2``) on the plant pressed by the walls; the rest is the run's ``loop``, unpacked (a call's arguments:
+    passed as one tuple, the runs were 10 to 20 % slower).
 
     The plant is B q'' + C q' + N = tau - J^T h_e with h_e = -F, F the walls' force on the tip; a law under
     continuous control reads h_e (its sensor, on the true state) in ``sensed``.
@@ -108,130 +116,21 @@ def _derivative(
 
 
 @njit(inline="always", error_model="numpy")
-def _rk4(
-    law,
-    path,
-    t,
-    y,
-    h,
-    out,
-    k1,
-    k2,
-    k3,
-    k4,
-    stage,
-    n,
-    ref,
-    c,
-    r,
-    plant,
-    model,
-    limit1,
-    limit2,
-    held,
-    held1,
-    held2,
-    nz,
-    walls,
-    n_walls,
-    contact,
-    sensed,
-):
-    """One RK4 step of size ``h`` from (t, y) in the current phase into ``out``; ``k1`` keeps y' at its start."""
-    _derivative(
-        law,
-        path,
-        t,
-        y,
-        k1,
-        ref,
-        c,
-        r,
-        plant,
-        model,
-        limit1,
-        limit2,
-        held,
-        held1,
-        held2,
-        nz,
-        walls,
-        n_walls,
-        contact,
-        sensed,
-    )
+def _rk4(loop, stages, t, y, h, out, tau1, tau2):
+    """One RK4 step of size ``h`` from (t, y) in the current phase into ``out``; ``stages`` = (k1, k2, k3, k4,
+    stage), k1 keeping y' at the step's start."""
+    k1, k2, k3, k4, stage = stages
+    n = y.shape[0]
+    _derivative(t, y, k1, tau1, tau2, *loop)
     for j in range(n):
         stage[j] = y[j] + 0.5 * h * k1[j]
-    _derivative(
-        law,
-        path,
-        t + 0.5 * h,
-        stage,
-        k2,
-        ref,
-        c,
-        r,
-        plant,
-        model,
-        limit1,
-        limit2,
-        held,
-        held1,
-        held2,
-        nz,
-        walls,
-        n_walls,
-        contact,
-        sensed,
-    )
+    _derivative(t + 0.5 * h, stage, k2, tau1, tau2, *loop)
     for j in range(n):
         stage[j] = y[j] + 0.5 * h * k2[j]
-    _derivative(
-        law,
-        path,
-        t + 0.5 * h,
-        stage,
-        k3,
-        ref,
-        c,
-        r,
-        plant,
-        model,
-        limit1,
-        limit2,
-        held,
-        held1,
-        held2,
-        nz,
-        walls,
-        n_walls,
-        contact,
-        sensed,
-    )
+    _derivative(t + 0.5 * h, stage, k3, tau1, tau2, *loop)
     for j in range(n):
         stage[j] = y[j] + h * k3[j]
-    _derivative(
-        law,
-        path,
-        t + h,
-        stage,
-        k4,
-        ref,
-        c,
-        r,
-        plant,
-        model,
-        limit1,
-        limit2,
-        held,
-        held1,
-        held2,
-        nz,
-        walls,
-        n_walls,
-        contact,
-        sensed,
-    )
+    _derivative(t + h, stage, k4, tau1, tau2, *loop)
     for j in range(n):
         out[j] = y[j] + (h / 6.0) * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
@@ -298,36 +197,11 @@ def _crossing(plant, walls, wall, inside, y0, f0, y1, f1, h):
 
 
 @njit(error_model="numpy")
-def _record(
-    i,
-    t,
-    y,
-    run,
-    path,
-    law,
-    r,
-    c,
-    plant,
-    model,
-    ref,
-    scratch,
-    held,
-    demand1,
-    demand2,
-    keep,
-    nz,
-    walls,
-    n_walls,
-    contact,
-    sensed,
-    errors,
-    demands,
-    trig_q2,
-    angles,
-    rates,
-    states,
-):
-    """Sample ``i`` of run ``run`` at (t, y): |e|, the demand in force, sin q2, cos q2 (and the state if ``keep``)."""
+def _record(loop, outputs, i, run, t, y, scratch, demand1, demand2, keep):
+    """Sample ``i`` of run ``run`` at (t, y): |e|, the demand in force, sin q2, cos q2 (and the state if ``keep``)
+    into ``outputs`` = (errors, demands, trig_q2, angles, rates, states)."""
+    law, path, nz, ref, c, r, plant, model, _, _, held, walls, n_walls, contact, sensed = loop
+    errors, demands, trig_q2, angles, rates, states = outputs
     _reference(path, t, r, ref)
     tr = trig(y[0], y[1])
     px, py = tip(plant, tr)
@@ -437,6 +311,9 @@ def _run(
         borrowed(owned[19]),
     )
     limit1, limit2 = LIM[run, 0], LIM[run, 1]
+    loop = (law, path, nz, ref, c, r, plant, model, limit1, limit2, held, walls, n_walls, contact, sensed)
+    stages = (k1, k2, k3, k4, stage)
+    outputs = (errors, demands, trig_q2, angles, rates, states)
     noisy = noise.shape[1] > 0
     force_noisy = FORCE_NOISE.shape[1] > 0
     n_switches = SWITCHES.shape[1]
@@ -469,35 +346,7 @@ def _run(
             demand1, demand2 = law_at(law, measured, trig(measured[0], measured[1]), scratch, ref, c, model, sensed)
             held1, held2 = min(max(demand1, -limit1), limit1), min(max(demand2, -limit2), limit2)
         if k % stride == 0:
-            _record(
-                n_out,
-                t,
-                y,
-                run,
-                path,
-                law,
-                r,
-                c,
-                plant,
-                model,
-                ref,
-                scratch,
-                held,
-                demand1,
-                demand2,
-                keep,
-                nz,
-                walls,
-                n_walls,
-                contact,
-                sensed,
-                errors,
-                demands,
-                trig_q2,
-                angles,
-                rates,
-                states,
-            )
+            _record(loop, outputs, n_out, run, t, y, scratch, demand1, demand2, keep)
             n_out += 1
         if k == n_steps:
             break
@@ -510,35 +359,7 @@ def _run(
             if next_switch < n_switches and SWITCHES[run, next_switch] < t_end:
                 t_b = SWITCHES[run, next_switch]  # the law switches here: no step straddles it
             step = t_b - t_a
-            _rk4(
-                law,
-                path,
-                t_a,
-                y,
-                step,
-                trial,
-                k1,
-                k2,
-                k3,
-                k4,
-                stage,
-                n,
-                ref,
-                c,
-                r,
-                plant,
-                model,
-                limit1,
-                limit2,
-                held,
-                held1,
-                held2,
-                nz,
-                walls,
-                n_walls,
-                contact,
-                sensed,
-            )
+            _rk4(loop, stages, t_a, y, step, trial, held1, held2)
             bounded = (
                 abs(trial[0]) < ANGLE_LIMIT
                 and abs(trial[1]) < ANGLE_LIMIT
@@ -554,28 +375,7 @@ def _run(
                 inside = contact[i] > 0.5
                 if (not inside and g[i] <= 0.0 < g_trial[i]) or (inside and g[i] > 0.0 >= g_trial[i]):
                     if first_wall < 0:  # y' at the step's end, in this phase: the interpolant's last piece
-                        _derivative(
-                            law,
-                            path,
-                            t_b,
-                            trial,
-                            end_rate,
-                            ref,
-                            c,
-                            r,
-                            plant,
-                            model,
-                            limit1,
-                            limit2,
-                            held,
-                            held1,
-                            held2,
-                            nz,
-                            walls,
-                            n_walls,
-                            contact,
-                            sensed,
-                        )
+                        _derivative(t_b, trial, end_rate, held1, held2, *loop)
                     theta = _crossing(plant, walls, i, inside, y, k1, trial, end_rate, step)
                     if theta < first:
                         first_wall, first = i, theta
@@ -593,35 +393,7 @@ def _run(
                         y[j] = trial[j]
                     t_a = t_b
                 elif split > 0.0:
-                    _rk4(
-                        law,
-                        path,
-                        t_a,
-                        y,
-                        split,
-                        trial,
-                        k1,
-                        k2,
-                        k3,
-                        k4,
-                        stage,
-                        n,
-                        ref,
-                        c,
-                        r,
-                        plant,
-                        model,
-                        limit1,
-                        limit2,
-                        held,
-                        held1,
-                        held2,
-                        nz,
-                        walls,
-                        n_walls,
-                        contact,
-                        sensed,
-                    )
+                    _rk4(loop, stages, t_a, y, split, trial, held1, held2)
                     for j in range(n):
                         y[j] = trial[j]
                     t_a = t_a + split
@@ -646,48 +418,14 @@ def _run(
                 g[first_wall] = math.inf if onset else -math.inf
             if abs(plant[L1] * plant[L2] * math.sin(y[1])) <= threshold:  # the state where it stopped is a sample
                 status, t_stop, stopped = 1.0, t_a, True
-                _record(
-                    n_out,
-                    t_stop,
-                    y,
-                    run,
-                    path,
-                    law,
-                    r,
-                    c,
-                    plant,
-                    model,
-                    ref,
-                    scratch,
-                    held,
-                    demand1,
-                    demand2,
-                    keep,
-                    nz,
-                    walls,
-                    n_walls,
-                    contact,
-                    sensed,
-                    errors,
-                    demands,
-                    trig_q2,
-                    angles,
-                    rates,
-                    states,
-                )
+                _record(loop, outputs, n_out, run, t_stop, y, scratch, demand1, demand2, keep)
                 n_out += 1
                 break
         if stopped:
             break
     for j in range(4):
         final_state[run, j] = y[j]
-    stats[run, 0], stats[run, 1], stats[run, 2], stats[run, 3], stats[run, 4] = (
-        status,
-        n_out,
-        t_stop,
-        n_events,
-        failure,
-    )
+    stats[run, 0], stats[run, 1], stats[run, 2], stats[run, 3], stats[run, 4] = status, n_out, t_stop, n_events, failure
     errors[run, n_out:] = math.nan
     demands[:, run, n_out:] = math.nan
     trig_q2[:, run, n_out:] = math.nan
@@ -701,76 +439,8 @@ def _run(
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def run_range(
-    first,
-    last,
-    law,
-    path,
-    nz,
-    C,
-    R,
-    P,
-    M,
-    LIM,
-    Y0,
-    noise,
-    n_steps,
-    h,
-    hold_every,
-    stride,
-    threshold,
-    keep,
-    held,
-    W,
-    CONTACT0,
-    FORCE_NOISE,
-    SWITCHES,
-    PHASES,
-    final_state,
-    stats,
-    errors,
-    demands,
-    trig_q2,
-    angles,
-    rates,
-    states,
-    event_times,
-    event_codes,
-):
-    """Runs ``first .. last - 1``; the arguments are :func:`rrarm.compiled.row_kernel.run_contact_rows`'s."""
+def run_range(first, last, *arguments):
+    """Runs ``first .. last - 1``; ``arguments`` are :func:`_run`'s after the run, as
+    :func:`rrarm.compiled.row_kernel.run_contact_rows` passes them."""
     for run in range(first, last):
-        _run(
-            run,
-            law,
-            path,
-            nz,
-            C,
-            R,
-            P,
-            M,
-            LIM,
-            Y0,
-            noise,
-            n_steps,
-            h,
-            hold_every,
-            stride,
-            threshold,
-            keep,
-            held,
-            W,
-            CONTACT0,
-            FORCE_NOISE,
-            SWITCHES,
-            PHASES,
-            final_state,
-            stats,
-            errors,
-            demands,
-            trig_q2,
-            angles,
-            rates,
-            states,
-            event_times,
-            event_codes,
-        )
+        _run(run, *arguments)
