@@ -16,6 +16,7 @@ Examples
 """
 
 from .model.arm import STANDARD_GRAVITY, RRArm
+from .model.planar import Link, PlanarArm
 from .control.controllers import (
     DEFAULT_DAMPING_RATIO,
     DEFAULT_NATURAL_FREQUENCY,
@@ -75,6 +76,8 @@ __version__ = package_version()
 
 __all__ = [
     "RRArm",
+    "PlanarArm",
+    "Link",
     "STANDARD_GRAVITY",
     "Circle",
     "FixedPoint",

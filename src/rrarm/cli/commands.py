@@ -306,7 +306,44 @@ def cmd_explore(args) -> int:
 DERIVE_SECONDS = 2.5
 
 
+#: Seconds `rrarm derive --links N` takes where this machine has timed none (measured on the 2-core machine of
+#: 2026-12: 6.6 s for three links, 42 s for four; five take minutes, so N stops at four).
+DERIVE_PLANAR_SECONDS = {3: 7.0, 4: 45.0}
+
+
+def _derive_planar(args) -> int:
+    """`rrarm derive --links N`, N = 3 or 4: the planar arm's model in link symbols."""
+    if args.substitute or args.scenario or args.latex:
+        raise BadInput("--links derives in symbols, as plain text: drop --substitute, the scenario and --latex")
+    from ..sim.limits import duration_text
+    from ..sim.measured_rates import rate_or, timed
+
+    key = f"derive {args.links} links"
+    seconds = 1.0 / rate_or(key, 1.0 / DERIVE_PLANAR_SECONDS[args.links])
+    print(
+        f"deriving B, C, N, p, J and J' of {args.links} links by Euler-Lagrange with SymPy: about "
+        f"{duration_text(seconds)}",
+        file=sys.stderr,
+    )
+    with timed(key, 1.0):
+        try:
+            from ..model.symbolic_planar import derive_planar, render_planar
+        except ImportError:
+            raise BadInput("rrarm derive needs SymPy; install it with: pip install 'rrarm[symbolic]'") from None
+        text = (
+            f"# Planar arm of {args.links} links derived by Euler-Lagrange (rrarm.model.symbolic_planar): link i "
+            "of length l_i, centre of mass r_i along it, mass m_i, inertia iz_i\n\n"
+            + render_planar(derive_planar(args.links))
+        )
+    sys.stdout.write(text)
+    return EXIT_PASS
+
+
 def cmd_derive(args) -> int:
+    if not 2 <= args.links <= 4:
+        raise BadInput(f"--links must be 2 to 4, got {args.links} (5 links or more take SymPy minutes)")
+    if args.links > 2:
+        return _derive_planar(args)
     if args.scenario and not args.substitute:  # checked before the derivation, which takes seconds
         raise BadInput("a scenario is used only with --substitute; add --substitute or drop the file")
     scenario = load_scenario(args.scenario or exercise_scenario_path("vertical")) if args.substitute else None
@@ -337,7 +374,23 @@ def cmd_derive(args) -> int:
 
 def cmd_export(args) -> int:
     from ..io.atomic import write_text_atomically
+    from ..config.scenario import load_arm
+    from ..model.planar import PlanarArm
 
+    arm, plane, name, has_walls = load_arm(args.scenario)
+    if isinstance(arm, PlanarArm) and arm.n > 2:  # modelled, not yet simulated: the arm alone
+        if has_walls:
+            raise BadInput(f"{args.scenario}: [environment]: walls are exported with a two-link arm only; drop them")
+        try:
+            text = arm.to_mjcf(name=name) if args.format == "mjcf" else arm.to_urdf(name=name)
+        except ValueError as exc:
+            raise BadInput(f"{args.scenario}: cannot export to {args.format}: {exc}") from None
+        if args.output is None:
+            sys.stdout.write(text)
+            return EXIT_PASS
+        _write(Path(args.output), lambda: write_text_atomically(args.output, text))
+        print(f"wrote {args.output} ({args.format.upper()}, {arm.n} links, {plane} plane, g = {arm.g:g} m/s^2)")
+        return EXIT_PASS
     scenario = load_scenario(args.scenario)
     if scenario.environment is not None and args.format == "urdf":
         raise BadInput(

@@ -283,6 +283,14 @@ def command_table() -> tuple[Command, ...]:
                 Option("scenario", nargs="?", metavar="SCENARIO.toml", help="scenario whose numbers --substitute uses"),
                 Option("--latex", action="store_true", help="print LaTeX display equations instead of plain text"),
                 Option("--substitute", action="store_true", help="substitute the scenario's parameters"),
+                Option(
+                    "--links",
+                    type=int,
+                    default=2,
+                    metavar="N",
+                    help="derive a planar arm of N links, 2 to 4 (B, C, N, p, J, J' in link symbols; 3: about "
+                    "7 s, 4: about 45 s)",
+                ),
             ),
         ),
         Command(

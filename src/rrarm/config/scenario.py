@@ -25,7 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..model.arm import ARM_PARAMETERS, STANDARD_GRAVITY, RRArm
+from ..model.arm import ARM_PARAMETERS, DEFAULT_COULOMB_VELOCITY, STANDARD_GRAVITY, RRArm
+from ..model.planar import MAX_LINKS, MIN_LINKS, Link, PlanarArm, preset
 from ..control.references import reference_workspace_problem
 from ..sim.noise import MeasurementNoise
 from ..sim.continuous import EVALUATIONS_PER_SECOND
@@ -42,6 +43,7 @@ from ..kinds.walls import WALL_TYPE_KEY, WALLS
 from ..kinds.registry import Kind, Registry
 from ..kinds.references import REFERENCES
 from .scenario_format import (
+    LINK_KEYS,
     ANIMATION_KEYS,
     ARM_KEYS,
     INITIAL_KEYS,
@@ -58,6 +60,7 @@ from .scenario_format import (
 )
 
 __all__ = [
+    "load_arm",
     "Scenario",
     "AnimationSettings",
     "ScenarioError",
@@ -184,15 +187,82 @@ def _build(table: Table, factory, params: dict, keys=()):
 
 
 def _read_arm(table: Table):
+    """[arm] as the plant: an RRArm (the two-link keys, a preset of two links or two [[arm.links]]), and its plane.
+
+    An arm of 3 or more links is read and checked (:func:`read_planar_arm`), then refused naming
+    ``[arm].links``: nothing simulates it yet."""
+    arm, plane = read_planar_arm(table)
+    if isinstance(arm, RRArm):
+        return arm, plane
+    if arm.n == 2:
+        return arm.two_link(), plane
+    key = "links" if table.has("links") else "preset"
+    table.fail(
+        key,
+        f"an arm of {arm.n} links is modelled (rrarm.PlanarArm; `rrarm export` writes it for MuJoCo and "
+        f"Pinocchio, `rrarm derive --links {arm.n}` derives it) but no controller runs it yet: give two links "
+        "to simulate",
+    )
+
+
+def read_planar_arm(table: Table):
+    """[arm] as written: an RRArm from the two-link keys, or a PlanarArm from ``preset`` or ``[[arm.links]]``.
+
+    Parameters
+    ----------
+    table : Table
+        The ``[arm]`` table.
+
+    Returns
+    -------
+    arm : RRArm or PlanarArm
+    plane : str
+
+    Raises
+    ------
+    ScenarioError
+        Naming the key: a two-link key beside ``links`` or ``preset``, a link list of the wrong length, a value
+        out of range (``[arm.links[i]].mass``).
+    """
     plane = table.read(ARM_KEYS[0]) if table.has("plane") else PLANES[0]
-    params = table.read_keys(ARM_KEYS, skip=("plane",))
+    params = table.read_keys(ARM_KEYS, skip=("plane", "preset", "links"))
     if "g" in params:
         if plane == "horizontal" and params["g"] != 0.0:
             table.fail("g", "gravity acts only in the vertical plane; set plane = 'vertical' or remove g")
     elif plane == "vertical":
         params["g"] = STANDARD_GRAVITY
+    given = [k for k in ("preset", "links") if table.has(k)]
+    if not given:
+        table.finish()
+        return _build(table, RRArm, params, ARM_KEYS), plane
+    if len(given) == 2:
+        table.fail("links", "give the arm as a preset or as [[arm.links]], not both")
+    two_link = [k for k in params if k not in ("g", "coulomb_velocity")]
+    if two_link:
+        table.fail(two_link[0], f"the arm is given by {given[0]}: drop the two-link keys (l1 .. fc2) or {given[0]}")
+    gravity, smoothing = params.get("g", 0.0), params.get("coulomb_velocity", DEFAULT_COULOMB_VELOCITY)
+    if given[0] == "preset":
+        name = table.read(next(k for k in ARM_KEYS if k.name == "preset"))
+        table.finish()
+        base = preset(name)
+        return _build(table, PlanarArm, {"links": base.links, "g": gravity, "coulomb_velocity": smoothing}), plane
+    entries = table.take("links")
+    if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
+        table.fail("links", "must be [[arm.links]] tables, one per link, each with length, com, mass and inertia")
+    if not MIN_LINKS <= len(entries) <= MAX_LINKS:
+        table.fail("links", f"an arm has {MIN_LINKS} to {MAX_LINKS} links, got {len(entries)}")
     table.finish()
-    return _build(table, RRArm, params, ARM_KEYS), plane
+    links = []
+    for i, entry in enumerate(entries):
+        link = Table(entry, f"arm.links[{i}]", table.origin, ScenarioError)
+        link.allowed = tuple(k.name for k in LINK_KEYS)
+        missing = [k.name for k in LINK_KEYS if k.default is None and not link.has(k.name)]
+        if missing:
+            link.fail(None, f"missing value: a link needs {', '.join(missing)}")
+        values = link.read_keys(LINK_KEYS)
+        link.finish()
+        links.append(_build(link, Link, values, LINK_KEYS))
+    return PlanarArm(tuple(links), g=gravity, coulomb_velocity=smoothing), plane
 
 
 #: The ways ``[initial]`` may give the start: the angles, or where the tip is (by inverse kinematics).
@@ -257,7 +327,7 @@ def _refuse_foreign_keys(table: Table, registry: Registry, kind: Kind, shared=()
 
 
 def _read_reference(table: Table, arm: RRArm):
-    type_key = SECTIONS[2].keys[0]
+    type_key = next(s for s in SECTIONS if s.name == "reference").keys[0]
     kind = _kind_of(table, REFERENCES, type_key)
     table.allowed = ("type", *kind.key_names)
     _refuse_foreign_keys(table, REFERENCES, kind, (type_key,))
@@ -573,6 +643,42 @@ def load_scenarios(path) -> list[Scenario]:
         origin = _VARIANT_ORIGIN.format(path=path, name=name)
         scenarios.append(parse_scenario(document, origin=origin, default_name=name))
     return scenarios
+
+
+def load_arm(path) -> tuple:
+    """The arm of a scenario file alone: its ``[arm]``, read and checked as a scenario reads it.
+
+    What ``rrarm export`` writes of an arm of 3 or more links, which no controller runs yet, so that a scenario
+    reading it whole would refuse it (:func:`read_planar_arm`).
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    arm : RRArm or PlanarArm
+    plane : str
+    name : str
+        The file's ``name``, else its stem.
+    has_walls : bool
+        Whether the file has ``[environment]``.
+
+    Raises
+    ------
+    ScenarioError
+        A wrong ``[arm]``, naming the key.
+    """
+    path = Path(path)
+    data = _read_toml(path)
+    if "variants" in data:
+        raise ScenarioError(f"{path}: variants: this file has [[variants]]; export one scenario file")
+    top = Table(data, "", str(path), ScenarioError)
+    arm_table = top.sub("arm")
+    arm_table.allowed = tuple(k.name for k in ARM_KEYS)
+    arm, plane = read_planar_arm(arm_table)
+    name = data.get("name", path.stem)
+    return arm, plane, name if isinstance(name, str) and name else path.stem, "environment" in data
 
 
 def load_scenario(path) -> Scenario:

@@ -16,6 +16,7 @@ from dataclasses import fields
 
 from ..analysis.verdict import VerificationSettings
 from ..model.arm import ARM_PARAMETERS, STANDARD_GRAVITY, RRArm
+from ..model.planar import PRESETS
 from ..sim.simulate import INTEGRATION_METHODS, SimulationSettings
 from ..kinds.keys import Key
 from ..kinds.controllers import CONTROLLERS, LOOP_KEYS
@@ -29,6 +30,7 @@ __all__ = [
     "TOP_KEYS",
     "PLANES",
     "ARM_KEYS",
+    "LINK_KEYS",
     "MODEL_KEYS",
     "REGISTRIES",
     "keys_markdown",
@@ -78,13 +80,38 @@ ARM_KEYS = (
     ),
     _arm_key("g", default=False),
     *(_arm_key(name) for name in ARM_PARAMETERS if name != "g"),
+    Key(
+        "preset",
+        "string",
+        "a shipped arm instead of the two-link keys: the exercise's, or the planar 3R arm of Siciliano et al. "
+        "sec. 3.7.5 (three links of 0.5 m)",
+        choices=tuple(PRESETS),
+        what="a shipped arm",
+    ),
+    Key("links", "table", "[[arm.links]]: the arm's links from the base out, 2 to 7 tables (instead of l1 .. fc2)"),
+)
+#: [[arm.links]]: one link of a planar arm of n links (rrarm.PlanarArm).
+LINK_KEYS = (
+    Key("length", "number", "the link's length", "m", what="m, > 0"),
+    Key("com", "number", "its centre of mass's distance from its joint, along it", "m", what="m, 0 .. length"),
+    Key("mass", "number", "its mass", "kg", what="kg, > 0"),
+    Key("inertia", "number", "its barycentric moment of inertia about z", "kg m^2", what="kg m^2, >= 0"),
+    Key("fv", "number", "its joint's viscous friction", "N m s/rad", default=0.0, what="N m s/rad, >= 0"),
+    Key(
+        "fc",
+        "number",
+        "its joint's Coulomb friction, fc tanh(q'/coulomb_velocity)",
+        "N m",
+        default=0.0,
+        what="N m, >= 0",
+    ),
 )
 #: [controller.model]: explicit parameters of the controller's arm (default: the plant's), and relative errors.
 MODEL_KEYS = (
     *(
         Key(k.name, "number", f"the controller's {k.doc}", k.unit, what="the controller's value, SI units")
         for k in ARM_KEYS
-        if k.name != "plane"
+        if k.name not in ("plane", "preset", "links")  # the model of a two-link plant: its two-link keys
     ),
     Key("relative_error", "table", "[controller.model.relative_error]: p = 0.2 makes the model's p 20 % larger"),
 )
@@ -373,6 +400,7 @@ class Section:
 
 SECTIONS = (
     Section("arm", "the plant: SI units; defaults are the exercise's arm", ARM_KEYS),
+    Section("arm.links", "one link of an arm of n links, from the base out (instead of l1 .. fc2)", LINK_KEYS),
     Section("initial", "the initial state (required): q_deg, q_rad, tip or on_reference", INITIAL_KEYS, required=True),
     Section(
         "reference",

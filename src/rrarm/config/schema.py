@@ -19,6 +19,7 @@ import json
 from .toml import SCHEMA_DIALECT, key_schema, keys_schema
 from ..kinds.controllers import LOOP_KEYS
 from ..kinds.registry import Registry
+from ..model.planar import MAX_LINKS, MIN_LINKS
 from .scenario_format import SECTIONS, TOP_KEYS
 from .sweep_format import GRID_KEYS, IDENTIFY_KEYS, MONTE_CARLO_KEYS, RELATIVE_KEYS, SWEEP_KEYS, UNIFORM_KEYS
 
@@ -81,6 +82,24 @@ def _section_schemas() -> dict:
                 },
             )
             out[section.name]["required"] = ["walls"]
+        elif section.name == "arm":  # its links are an array of tables, from the base out
+            links = by_name["arm.links"]
+            out[section.name] = keys_schema(
+                section.keys,
+                doc=section.doc,
+                subtables={
+                    "links": {
+                        "type": "array",
+                        "minItems": MIN_LINKS,
+                        "maxItems": MAX_LINKS,
+                        "description": next(k for k in section.keys if k.name == "links").doc,
+                        "items": {
+                            **keys_schema(links.keys, doc=links.doc),
+                            "required": [k.name for k in links.keys if k.default is None],
+                        },
+                    }
+                },
+            )
         elif section.registry is not None:
             subtables = {"model": model} if section.name == "controller" else None
             keys = LOOP_KEYS if section.name == "controller" else section.keys

@@ -3,7 +3,7 @@
 Thin adapters used to cross-check rrarm's closed-form model (the test suite
 and ``validation/crosscheck_engines.py``) and handy for users who want the
 same arm in those engines. Each loads :meth:`RRArm.to_mjcf` or
-:meth:`RRArm.to_urdf` and answers, at one state, with the engine's own
+:meth:`RRArm.to_urdf` (or a :class:`rrarm.PlanarArm`'s, n links) and answers, at one state, with the engine's own
 algorithms: MuJoCo's ``mj_forward``, ``mj_fullM``, ``mj_jacSite`` and
 ``mj_jacDot``; Pinocchio's ABA, CRBA, RNEA and frame kinematics. Needs the
 test extras (``pip install 'rrarm[test]'``): ``mujoco`` and ``pin``.
@@ -25,8 +25,8 @@ class MujocoArm:
 
     Parameters
     ----------
-    arm : RRArm
-        Exported with :meth:`RRArm.to_mjcf`.
+    arm : RRArm or PlanarArm
+        Exported with its ``to_mjcf``.
     """
 
     def __init__(self, arm):
@@ -47,13 +47,18 @@ class MujocoArm:
         """MuJoCo's q'' for one state; shapes (2,) in and out. Usable as ``simulate(..., plant_dynamics=)``."""
         return self._forward(q, qd, tau).qacc.copy()
 
+    @property
+    def n(self) -> int:
+        """The number of joints."""
+        return self.model.nv
+
     def quantities(self, q, qd, tau):
-        """Every quantity of :data:`QUANTITIES` at one state, q, qd, tau shape (2,)."""
-        mujoco = self._mujoco
+        """Every quantity of :data:`QUANTITIES` at one state, q, qd, tau shape (n,)."""
+        mujoco, n = self._mujoco, self.n
         d = self._forward(q, qd, tau)
-        mass = np.zeros((2, 2))
+        mass = np.zeros((n, n))
         mujoco.mj_fullM(self.model, d, mass)
-        jac, jac_dot = np.zeros((3, 2)), np.zeros((3, 2))
+        jac, jac_dot = np.zeros((3, n)), np.zeros((3, n))
         mujoco.mj_jacSite(self.model, d, jac, None, self.tip)
         mujoco.mj_jacDot(self.model, d, jac_dot, None, d.site_xpos[self.tip], self.model.site_bodyid[self.tip])
         return {
@@ -74,33 +79,35 @@ class PinocchioArm:
 
     Parameters
     ----------
-    arm : RRArm
-        Exported with :meth:`RRArm.to_urdf`.
+    arm : RRArm or PlanarArm
+        Exported with its ``to_urdf`` (without joint limits: continuous joints).
     """
 
     def __init__(self, arm):
         import pinocchio as pin
 
         self._pin = pin
+        self.n = getattr(arm, "n", 2)
         self.model = pin.buildModelFromXML(arm.to_urdf())
         self.model.gravity.linear = np.array([0.0, -arm.g, 0.0])
         self.data = self.model.createData()
         self.tip = self.model.getFrameId("tip")
-        if (self.model.nq, self.model.nv) != (4, 2):
+        if (self.model.nq, self.model.nv) != (2 * self.n, self.n):
             raise RuntimeError(
-                f"expected two continuous joints (nq 4, nv 2), got nq {self.model.nq}, nv {self.model.nv}"
+                f"expected {self.n} continuous joints (nq {2 * self.n}, nv {self.n}), got nq {self.model.nq}, "
+                f"nv {self.model.nv}"
             )
 
     def quantities(self, q, qd, tau):
-        """Every quantity of :data:`QUANTITIES` at one state, q, qd, tau shape (2,)."""
+        """Every quantity of :data:`QUANTITIES` at one state, q, qd, tau shape (n,)."""
         pin = self._pin
         m, d = self.model, self.data
-        qp = np.array([np.cos(q[0]), np.sin(q[0]), np.cos(q[1]), np.sin(q[1])])
+        qp = np.column_stack([np.cos(q), np.sin(q)]).reshape(-1)  # (cos q1, sin q1, cos q2, ...)
         mass = pin.crba(m, d, qp)
         mass = np.triu(mass) + np.triu(mass, 1).T  # crba fills the upper triangle
         qdd = pin.aba(m, d, qp, qd, tau).copy()
         bias = pin.nonLinearEffects(m, d, qp, qd).copy()
-        pin.forwardKinematics(m, d, qp, qd, np.zeros(2))
+        pin.forwardKinematics(m, d, qp, qd, np.zeros(self.n))
         pin.updateFramePlacements(m, d)
         frame = pin.LOCAL_WORLD_ALIGNED
         jac = pin.computeFrameJacobian(m, d, qp, self.tip, frame)
@@ -135,7 +142,7 @@ def worst_differences(engine, arm, rng, n_states: int = 1000) -> dict:
     ----------
     engine : MujocoArm or PinocchioArm
         Built from ``arm``.
-    arm : RRArm
+    arm : RRArm or PlanarArm
     rng : numpy.random.Generator
         Draws q in [-pi, pi] rad, q' in [-5, 5] rad/s, tau in [-50, 50] N m.
     n_states : int
@@ -145,9 +152,9 @@ def worst_differences(engine, arm, rng, n_states: int = 1000) -> dict:
     dict of str to float
         Keyed by :data:`QUANTITIES`, in the quantity's SI unit.
     """
-    worst = dict.fromkeys(QUANTITIES, 0.0)
+    worst, n = dict.fromkeys(QUANTITIES, 0.0), getattr(arm, "n", 2)
     for _ in range(n_states):
-        q, qd, tau = rng.uniform(-np.pi, np.pi, 2), rng.uniform(-5, 5, 2), rng.uniform(-50, 50, 2)
+        q, qd, tau = rng.uniform(-np.pi, np.pi, n), rng.uniform(-5, 5, n), rng.uniform(-50, 50, n)
         ours, theirs = closed_form_quantities(arm, q, qd, tau), engine.quantities(q, qd, tau)
         for key in QUANTITIES:
             worst[key] = max(worst[key], float(np.max(np.abs(ours[key] - theirs[key]))))

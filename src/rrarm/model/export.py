@@ -29,7 +29,7 @@ from xml.sax.saxutils import quoteattr
 
 from .environment import WALL_LAW_ROWS
 
-__all__ = ["to_mjcf", "to_urdf"]
+__all__ = ["to_mjcf", "to_urdf", "planar_to_mjcf", "planar_to_urdf"]
 
 
 def _num(x: float) -> str:
@@ -221,5 +221,142 @@ def to_urdf(arm, *, name: str = "rrarm") -> str:
     <child link="tip"/>
     <origin xyz="{_num(arm.l2)} 0 0" rpy="0 0 0"/>
   </joint>
+</robot>
+"""
+
+
+# ---------------------------------------------------------------- planar arms of n links (rrarm.PlanarArm)
+
+
+def _mjcf_chain(arm, depth: int = 0) -> str:
+    """Links ``depth`` .. n - 1 of a PlanarArm as nested MJCF bodies, the ``tip`` site on the last."""
+    link, k = arm.links[depth], depth + 1
+    indent = "    " + "  " * depth
+    at = "0" if depth == 0 else _num(arm.links[depth - 1].length)
+    inner = (
+        _mjcf_chain(arm, depth + 1)
+        if k < arm.n
+        else f'{indent}  <site name="tip" pos="{_num(link.length)} 0 0" size="0.02"/>\n'
+    )
+    iz = _num(link.inertia)
+    return (
+        f'{indent}<body name="link{k}" pos="{at} 0 0">\n'
+        f'{indent}  <joint name="q{k}" damping="{_num(link.fv)}" frictionloss="{_num(link.fc)}"{_mjcf_range(arm, depth)}/>\n'
+        f'{indent}  <inertial pos="{_num(link.com)} 0 0" mass="{_num(link.mass)}" diaginertia="{iz} {iz} {iz}"/>\n'
+        f'{indent}  <geom name="link{k}" fromto="0 0 0 {_num(link.length)} 0 0"/>\n'
+        f"{inner}{indent}</body>\n"
+    )
+
+
+def _mjcf_range(arm, joint: int) -> str:
+    if arm.joint_limits is None:
+        return ""
+    low, high = arm.joint_limits[joint]
+    return f' limited="true" range="{_num(low)} {_num(high)}"'
+
+
+def planar_to_mjcf(arm, *, name: str = "rrarm", timestep: float = 1e-3) -> str:
+    """A planar arm of n links as a MuJoCo MJCF document, in the two-link export's frame and names.
+
+    Parameters
+    ----------
+    arm : PlanarArm
+    name : str
+        The model's name.
+    timestep : float
+        MuJoCo's integration step [s] (RK4).
+
+    Returns
+    -------
+    str
+        XML with hinge joints ``q1`` .. ``qn`` about z (each with its range where the arm has joint limits: MuJoCo
+        then enforces them as constraints, which rrarm's model does not), motors ``tau1`` .. ``taun`` and a
+        site ``tip`` at the end of the last link.
+
+    Raises
+    ------
+    ValueError
+        An inertia of zero (MuJoCo requires a positive inertia for every moving body).
+    """
+    _check_name(name)
+    for i, link in enumerate(arm.links):
+        if link.inertia <= 0.0:
+            raise ValueError(f"links[{i}].inertia must be > 0 kg m^2 for MuJoCo, which rejects a zero inertia")
+    motors = "".join(
+        f'    <motor name="tau{k}" joint="q{k}" gear="1" ctrllimited="false"/>\n' for k in range(1, arm.n + 1)
+    )
+    return f"""<mujoco model={quoteattr(name)}>
+  <!-- Planar arm of {arm.n} links exported by rrarm: the {{x, y}} plane, joints about z, gravity along -y. -->
+  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
+  <option gravity="0 {_num(-arm.g)} 0" timestep="{_num(timestep)}" integrator="RK4">
+    <flag contact="disable" energy="enable"/>
+  </option>
+  <default>
+    <joint type="hinge" axis="0 0 1" damping="0" armature="0" frictionloss="0" limited="false"/>
+    <geom type="capsule" size="0.03" contype="0" conaffinity="0" mass="0" rgba="0.3 0.3 0.35 1"/>
+  </default>
+  <worldbody>
+{_mjcf_chain(arm)}  </worldbody>
+  <actuator>
+{motors}  </actuator>
+</mujoco>
+"""
+
+
+def planar_to_urdf(arm, *, name: str = "rrarm") -> str:
+    """A planar arm of n links as a URDF document, in the two-link export's frame and names.
+
+    Parameters
+    ----------
+    arm : PlanarArm
+    name : str
+        The robot's name.
+
+    Returns
+    -------
+    str
+        XML with links ``base``, ``link1`` .. ``linkn``, ``tip``; joints ``q1`` .. ``qn`` about z (continuous, or
+        revolute with their limits where the arm has joint limits); a fixed joint placing ``tip`` at the end of
+        the last link.
+    """
+    _check_name(name)
+    parts = ['  <link name="base"/>']
+    for k, link in enumerate(arm.links, start=1):
+        iz = _num(link.inertia)
+        parts.append(f"""  <link name="link{k}">
+    <inertial>
+      <origin xyz="{_num(link.com)} 0 0" rpy="0 0 0"/>
+      <mass value="{_num(link.mass)}"/>
+      <inertia ixx="{iz}" ixy="0" ixz="0" iyy="{iz}" iyz="0" izz="{iz}"/>
+    </inertial>
+  </link>""")
+    parts.append('  <link name="tip"/>')
+    for k, link in enumerate(arm.links, start=1):
+        parent = "base" if k == 1 else f"link{k - 1}"
+        at = "0" if k == 1 else _num(arm.links[k - 2].length)
+        kind, limit = "continuous", ""
+        if arm.joint_limits is not None:
+            low, high = arm.joint_limits[k - 1]
+            kind = "revolute"
+            limit = f'\n    <limit lower="{_num(low)}" upper="{_num(high)}" effort="1e9" velocity="1e9"/>'
+        parts.append(f"""  <joint name="q{k}" type="{kind}">
+    <parent link="{parent}"/>
+    <child link="link{k}"/>
+    <origin xyz="{at} 0 0" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>{limit}
+    <dynamics damping="{_num(link.fv)}" friction="{_num(link.fc)}"/>
+  </joint>""")
+    parts.append(f"""  <joint name="tip_joint" type="fixed">
+    <parent link="link{arm.n}"/>
+    <child link="tip"/>
+    <origin xyz="{_num(arm.links[-1].length)} 0 0" rpy="0 0 0"/>
+  </joint>""")
+    body = "\n".join(parts)
+    return f"""<?xml version="1.0"?>
+<robot name={quoteattr(name)}>
+  <!-- Planar arm of {arm.n} links exported by rrarm: the {{x, y}} plane, joints about z.
+       URDF has no gravity element: set gravity to (0, {_num(-arm.g)}, 0) m/s^2 in the simulator
+       (Pinocchio: model.gravity.linear = [0, {_num(-arm.g)}, 0]). -->
+{body}
 </robot>
 """

@@ -1,0 +1,561 @@
+"""The planar n-link arm, n = 2 to 7: one formulation of its kinematics and dynamics, in closed-form sums.
+
+Every joint turns about z; q_j is joint j's angle relative to link j - 1 (q_1 from the x axis), so link a points
+along theta_a = q_1 + ... + q_a, u_a = (cos theta_a, sin theta_a), and joint j moves every link a >= j
+(D[j, a] = 1 where j <= a). Link i's centre of mass lies r_i along it:
+
+* c_i = sum_a L[i, a] u_a with L[i, a] = l_a for a < i, r_i for a = i, 0 beyond; the tip p = sum_a l_a u_a;
+* J = dp/dq, J[:, j] = sum_a l_a D[j, a] u_a^perp (u^perp = (-sin, cos)); J' q' = -sum_a l_a theta_a'^2 u_a;
+* B = sum_i m_i J_ci^T J_ci + Iz_i w_i w_i^T (w_i[j] = D[j, i]), written as
+  B_jk = sum_{a, b} M[a, b, j, k] cos(theta_a - theta_b) + I_jk with constant M and I, so that
+  dB_jk/dq_l = -sum_{a, b} M[a, b, j, k] sin(theta_a - theta_b) (D[l, a] - D[l, b]) in the same sums;
+* C_ij = sum_k c_ijk q_k' with the Christoffel symbols c_ijk = 1/2 (dB_ij/dq_k + dB_ik/dq_j - dB_jk/dq_i),
+  so B' - 2C is skew-symmetric (Siciliano et al., sec. 7.2-7.3);
+* N = dU/dq with U = g sum_i m_i (c_i)_y, gravity along -y: N_j = g sum_a G_a D[j, a] cos theta_a,
+  G_a = sum_i m_i L[i, a];
+* joint friction fv_j q_j' + fc_j tanh(q_j' / v_c), as the two-link arm's.
+
+Every method broadcasts over leading axes as :class:`rrarm.RRArm`'s do: ``q`` of shape (..., n). Two links are
+the same arm as :class:`rrarm.RRArm` (:meth:`PlanarArm.two_link`, :meth:`PlanarArm.from_two_link`), which keeps
+its own closed forms and speed; the tests hold the two to 1e-12, and this one to MuJoCo, Pinocchio and a SymPy
+Euler-Lagrange derivation for 3, 5 and 7 links.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .arm import DEFAULT_COULOMB_VELOCITY, RRArm
+
+__all__ = ["Link", "PlanarArm", "MIN_LINKS", "MAX_LINKS", "PRESETS", "preset"]
+
+#: The planar arms rrarm models: 2 to 7 links.
+MIN_LINKS, MAX_LINKS = 2, 7
+
+
+@dataclass(frozen=True)
+class Link:
+    """One link of a planar arm and the joint that turns it.
+
+    Parameters
+    ----------
+    length : float
+        l [m], > 0.
+    com : float
+        r, the centre of mass's distance from the link's joint along it [m], in [0, l].
+    mass : float
+        m [kg], > 0.
+    inertia : float
+        Iz, the barycentric moment of inertia about z [kg m^2], >= 0.
+    fv : float
+        The joint's viscous friction [N m s/rad], >= 0.
+    fc : float
+        The joint's Coulomb friction level [N m], >= 0.
+    """
+
+    length: float
+    com: float
+    mass: float
+    inertia: float
+    fv: float = 0.0
+    fc: float = 0.0
+
+    def __post_init__(self):
+        for name in ("length", "com", "mass", "inertia", "fv", "fc"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+                raise ValueError(f"{name} must be a real number, got {value!r}")
+            if not math.isfinite(value):
+                raise ValueError(f"{name} must be finite, got {value!r}")
+            object.__setattr__(self, name, float(value))
+        for name, unit in (("length", "m"), ("mass", "kg")):
+            if getattr(self, name) <= 0.0:
+                raise ValueError(f"{name} must be > 0 {unit}, got {getattr(self, name)!r}")
+        if not 0.0 <= self.com <= self.length:
+            raise ValueError(f"com must lie on the link, 0 <= com <= length = {self.length!r} m, got {self.com!r}")
+        for name, unit in (("inertia", "kg m^2"), ("fv", "N m s/rad"), ("fc", "N m")):
+            if getattr(self, name) < 0.0:
+                raise ValueError(f"{name} must be >= 0 {unit}, got {getattr(self, name)!r}")
+
+
+def _angles(x, n: int, name: str) -> np.ndarray:
+    a = np.asarray(x, dtype=float)
+    if a.ndim == 0 or a.shape[-1] != n:
+        raise ValueError(f"{name} must have shape (..., {n}), got shape {a.shape}")
+    return a
+
+
+@dataclass(frozen=True)
+class PlanarArm:
+    """A planar arm of 2 to 7 revolute joints about z, gravity along -y.
+
+    Parameters
+    ----------
+    links : tuple of Link
+        From the base out.
+    g : float
+        Gravity along -y [m/s^2], >= 0; 0 for the horizontal plane.
+    coulomb_velocity : float
+        v_c of the smoothed Coulomb friction fc tanh(q'/v_c) [rad/s], > 0.
+    joint_limits : tuple of (float, float) or None
+        Each joint's range (low, high) [rad], low < high; None for none.
+
+    Raises
+    ------
+    ValueError
+        A link list of the wrong length, a value out of range; the message names ``links[i].<field>``.
+
+    Examples
+    --------
+    >>> arm = preset("siciliano_3r")
+    >>> arm.n, arm.reach
+    (3, 1.5)
+    >>> arm.tip_position([0.0, 0.0, 0.0]).tolist()
+    [1.5, 0.0]
+    """
+
+    links: tuple
+    g: float = 0.0
+    coulomb_velocity: float = DEFAULT_COULOMB_VELOCITY
+    joint_limits: tuple | None = None
+
+    def __post_init__(self):
+        links = tuple(self.links)
+        if not MIN_LINKS <= len(links) <= MAX_LINKS:
+            raise ValueError(f"links must be {MIN_LINKS} to {MAX_LINKS} links, got {len(links)}")
+        checked = []
+        for i, link in enumerate(links):
+            try:
+                checked.append(link if isinstance(link, Link) else Link(**link))
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"links[{i}].{exc}") from None
+        object.__setattr__(self, "links", tuple(checked))
+        for name, unit, strict in (("g", "m/s^2", False), ("coulomb_velocity", "rad/s", True)):
+            value = float(getattr(self, name))
+            if not (math.isfinite(value) and (value > 0.0 if strict else value >= 0.0)):
+                raise ValueError(f"{name} must be a finite number {'>' if strict else '>='} 0 {unit}, got {value!r}")
+            object.__setattr__(self, name, value)
+        if self.joint_limits is not None:
+            limits = tuple((float(low), float(high)) for low, high in self.joint_limits)
+            if len(limits) != len(checked):
+                raise ValueError(f"joint_limits must give one (low, high) per joint, {len(checked)}, got {len(limits)}")
+            for j, (low, high) in enumerate(limits):
+                if not (math.isfinite(low) and math.isfinite(high) and low < high):
+                    raise ValueError(f"joint_limits[{j}] must be finite with low < high, got {(low, high)!r}")
+            object.__setattr__(self, "joint_limits", limits)
+        # The dynamics' sums are constant tensors of the parameters: overflowing ones are refused here.
+        if not (np.all(np.isfinite(self._inertia_sums[0])) and np.all(np.isfinite(self._gravity_sums))):
+            raise ValueError("the arm's dynamic parameters overflow; give physical values in SI units")
+
+    # ------------------------------------------------------------------ parameters
+    @property
+    def n(self) -> int:
+        """The number of links and joints."""
+        return len(self.links)
+
+    @property
+    def reach(self) -> float:
+        """The arm's reach, sum of the lengths [m]."""
+        return float(sum(link.length for link in self.links))
+
+    @functools.cached_property
+    def has_friction(self) -> bool:
+        """True when a joint has viscous or Coulomb friction."""
+        return any(link.fv != 0.0 or link.fc != 0.0 for link in self.links)
+
+    @functools.cached_property
+    def _lengths(self) -> np.ndarray:
+        return np.array([link.length for link in self.links])
+
+    @functools.cached_property
+    def _moves(self) -> np.ndarray:
+        """D[j, a] = 1 where joint j moves link a (j <= a), shape (n, n)."""
+        return np.triu(np.ones((self.n, self.n)))
+
+    @functools.cached_property
+    def _com_lever(self) -> np.ndarray:
+        """L[i, a]: c_i = sum_a L[i, a] u_a, shape (n, n)."""
+        n = self.n
+        lever = np.tril(np.tile(self._lengths, (n, 1)), -1)
+        lever[np.arange(n), np.arange(n)] = [link.com for link in self.links]
+        return lever
+
+    @functools.cached_property
+    def _inertia_sums(self) -> tuple[np.ndarray, np.ndarray]:
+        """(M, I): B_jk = sum_ab M[a, b, j, k] cos(theta_a - theta_b) + I_jk, shapes (n, n, n, n) and (n, n)."""
+        mass = np.array([link.mass for link in self.links])
+        inertia = np.array([link.inertia for link in self.links])
+        # A[i, a, j] = L[i, a] D[j, a]: the lever of link a's direction in c_i's motion by joint j.
+        lever = self._com_lever[:, :, None] * self._moves.T[None, :, :]
+        with np.errstate(over="ignore", invalid="ignore"):
+            m = np.einsum("i,iaj,ibk->abjk", mass, lever, lever)
+            rotation = np.einsum("i,ji,ki->jk", inertia, self._moves, self._moves)
+        return m, rotation
+
+    @functools.cached_property
+    def _gravity_sums(self) -> np.ndarray:
+        """G_a = g sum_i m_i L[i, a] [N m]: N_j = sum_a G_a D[j, a] cos theta_a."""
+        mass = np.array([link.mass for link in self.links])
+        with np.errstate(over="ignore", invalid="ignore"):
+            return self.g * (mass @ self._com_lever)
+
+    @functools.cached_property
+    def _friction(self) -> tuple[np.ndarray, np.ndarray]:
+        return np.array([link.fv for link in self.links]), np.array([link.fc for link in self.links])
+
+    # ------------------------------------------------------------------ kinematics
+    def _theta(self, q) -> np.ndarray:
+        return np.cumsum(_angles(q, self.n, "q"), axis=-1)
+
+    def joint_positions(self, q):
+        """Every joint's position, the base first, and the tip last.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., n)
+            Joint angles [rad].
+
+        Returns
+        -------
+        ndarray, shape (..., n + 1, 2)
+            (x, y) [m]: row 0 the base (the origin), row a + 1 the end of link a, row n the tip.
+        """
+        theta = self._theta(q)
+        points = np.cumsum(np.stack([np.cos(theta), np.sin(theta)], axis=-1) * self._lengths[:, None], axis=-2)
+        return np.concatenate([np.zeros(points.shape[:-2] + (1, 2)), points], axis=-2)
+
+    def tip_position(self, q):
+        """The tip p(q) = sum_a l_a u_a.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., n)
+            Joint angles [rad].
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            [m].
+        """
+        theta = self._theta(q)
+        return np.stack([np.cos(theta) @ self._lengths, np.sin(theta) @ self._lengths], axis=-1)
+
+    def jacobian(self, q):
+        """The tip's Jacobian J = dp/dq.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., n)
+            Joint angles [rad].
+
+        Returns
+        -------
+        ndarray, shape (..., 2, n)
+            Rows (x, y), a column per joint [m/rad].
+        """
+        theta = self._theta(q)
+        weighted = self._lengths * self._moves  # (j, a): l_a where joint j moves link a
+        return np.stack([-np.sin(theta) @ weighted.T, np.cos(theta) @ weighted.T], axis=-2)
+
+    def tip_velocity(self, q, qd):
+        """p' = J(q) q' [m/s], shape (..., 2).
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (..., n)
+            Joint angles [rad] and rates [rad/s].
+        """
+        return np.einsum("...dj,...j->...d", self.jacobian(q), _angles(qd, self.n, "qd"))
+
+    def jacobian_dot(self, q, qd):
+        """J'(q, q') [m/(rad s)], shape (..., 2, n).
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (..., n)
+            Joint angles [rad] and rates [rad/s].
+        """
+        theta, rate = self._theta(q), np.cumsum(_angles(qd, self.n, "qd"), axis=-1)
+        weighted = self._lengths * self._moves
+        return np.stack(
+            [
+                np.einsum("...a,ja->...j", -np.cos(theta) * rate, weighted),
+                np.einsum("...a,ja->...j", -np.sin(theta) * rate, weighted),
+            ],
+            axis=-2,
+        )
+
+    def jacobian_dot_times_qd(self, q, qd):
+        """J'(q, q') q' = -sum_a l_a theta_a'^2 u_a [m/s^2], shape (..., 2).
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (..., n)
+            Joint angles [rad] and rates [rad/s].
+        """
+        theta, rate = self._theta(q), np.cumsum(_angles(qd, self.n, "qd"), axis=-1)
+        square = self._lengths * rate * rate
+        return -np.stack([np.sum(square * np.cos(theta), axis=-1), np.sum(square * np.sin(theta), axis=-1)], axis=-1)
+
+    def manipulability(self, q):
+        """Yoshikawa's index sqrt(det(J J^T)) [m^2], shape (...).
+
+        Parameters
+        ----------
+        q : array_like, shape (..., n)
+            Joint angles [rad].
+        """
+        jac = self.jacobian(q)
+        return np.sqrt(np.maximum(np.linalg.det(jac @ np.swapaxes(jac, -1, -2)), 0.0))
+
+    # ------------------------------------------------------------------ dynamics
+    def _differences(self, q):
+        theta = self._theta(q)
+        gap = theta[..., :, None] - theta[..., None, :]
+        return np.cos(gap), np.sin(gap)
+
+    def mass_matrix(self, q):
+        """B(q), symmetric positive definite [kg m^2], shape (..., n, n).
+
+        Parameters
+        ----------
+        q : array_like, shape (..., n)
+            Joint angles [rad].
+        """
+        cos_gap, _ = self._differences(q)
+        m, rotation = self._inertia_sums
+        return np.einsum("abjk,...ab->...jk", m, cos_gap) + rotation
+
+    def mass_matrix_derivatives(self, q):
+        """dB/dq: ``out[..., j, k, l]`` = dB_jk / dq_l [kg m^2/rad], shape (..., n, n, n).
+
+        Parameters
+        ----------
+        q : array_like, shape (..., n)
+            Joint angles [rad].
+        """
+        _, sin_gap = self._differences(q)
+        m, _ = self._inertia_sums
+        moves = self._moves
+        turn = moves[:, :, None] - moves[:, None, :]  # (l, a, b): d(theta_a - theta_b)/dq_l
+        return -np.einsum("abjk,...ab,lab->...jkl", m, sin_gap, turn)
+
+    def coriolis_matrix(self, q, qd):
+        """C(q, q') from the Christoffel symbols, so that B' - 2C is skew-symmetric [kg m^2/s], shape (..., n, n).
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (..., n)
+            Joint angles [rad] and rates [rad/s].
+        """
+        db = self.mass_matrix_derivatives(q)  # [i, j, k] = dB_ij/dq_k
+        # c_ijk from [i, j, k] = dB_ij/dq_k, [i, k, j] = dB_ik/dq_j and [j, k, i] = dB_jk/dq_i.
+        christoffel = 0.5 * (db + np.swapaxes(db, -1, -2) - np.moveaxis(db, -1, -3))
+        return np.einsum("...ijk,...k->...ij", christoffel, _angles(qd, self.n, "qd"))
+
+    def gravity_torque(self, q):
+        """N(q) = dU/dq [N m], shape (..., n); zero in the horizontal plane.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., n)
+            Joint angles [rad].
+        """
+        theta = self._theta(q)
+        return (np.cos(theta) * self._gravity_sums) @ self._moves.T
+
+    def friction_torque(self, qd):
+        """fv q' + fc tanh(q' / v_c) [N m], shape (..., n).
+
+        Parameters
+        ----------
+        qd : array_like, shape (..., n)
+            Joint rates [rad/s].
+        """
+        qd = _angles(qd, self.n, "qd")
+        fv, fc = self._friction
+        return fv * qd + fc * np.tanh(qd / self.coulomb_velocity)
+
+    def bias_torque(self, q, qd):
+        """C(q, q') q' + N(q) [N m], shape (..., n) (friction apart, as :meth:`rrarm.RRArm.bias_torque`).
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (..., n)
+            Joint angles [rad] and rates [rad/s].
+        """
+        qd = _angles(qd, self.n, "qd")
+        return np.einsum("...ij,...j->...i", self.coriolis_matrix(q, qd), qd) + self.gravity_torque(q)
+
+    def _passive(self, q, qd):
+        """C q' + N + F(q'): what the torque works against."""
+        passive = self.bias_torque(q, qd)
+        return passive + self.friction_torque(qd) if self.has_friction else passive
+
+    def inverse_dynamics(self, q, qd, qdd):
+        """tau = B q'' + C q' + F(q') + N [N m], shape (..., n).
+
+        Parameters
+        ----------
+        q, qd, qdd : array_like, shape (..., n)
+            Joint angles [rad], rates [rad/s], accelerations [rad/s^2].
+        """
+        qdd = _angles(qdd, self.n, "qdd")
+        return np.einsum("...ij,...j->...i", self.mass_matrix(q), qdd) + self._passive(q, qd)
+
+    def forward_dynamics(self, q, qd, tau):
+        """q'' = B^-1 (tau - C q' - F(q') - N) [rad/s^2], shape (..., n).
+
+        Parameters
+        ----------
+        q, qd, tau : array_like, shape (..., n)
+            Joint angles [rad], rates [rad/s], torques [N m].
+        """
+        rhs = _angles(tau, self.n, "tau") - self._passive(q, qd)
+        return np.linalg.solve(self.mass_matrix(q), rhs[..., None])[..., 0]
+
+    def kinetic_energy(self, q, qd):
+        """T = 1/2 q'^T B q' [J], shape (...).
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (..., n)
+            Joint angles [rad] and rates [rad/s].
+        """
+        qd = _angles(qd, self.n, "qd")
+        return 0.5 * np.einsum("...i,...ij,...j->...", qd, self.mass_matrix(q), qd)
+
+    def potential_energy(self, q):
+        """U = g sum_i m_i (c_i)_y [J], zero at y = 0, shape (...).
+
+        Parameters
+        ----------
+        q : array_like, shape (..., n)
+            Joint angles [rad].
+        """
+        return np.sin(self._theta(q)) @ self._gravity_sums
+
+    # ------------------------------------------------------------------ the two-link arm and export
+    def two_link(self) -> RRArm:
+        """The same arm as :class:`rrarm.RRArm`, for two links (its closed forms and the whole toolkit).
+
+        Returns
+        -------
+        RRArm
+
+        Raises
+        ------
+        ValueError
+            With another number of links.
+        """
+        if self.n != 2:
+            raise ValueError(f"an arm of {self.n} links is not a two-link RRArm")
+        a, b = self.links
+        return RRArm(
+            l1=a.length,
+            l2=b.length,
+            r1=a.com,
+            r2=b.com,
+            m1=a.mass,
+            m2=b.mass,
+            iz1=a.inertia,
+            iz2=b.inertia,
+            g=self.g,
+            fv1=a.fv,
+            fv2=b.fv,
+            fc1=a.fc,
+            fc2=b.fc,
+            coulomb_velocity=self.coulomb_velocity,
+        )
+
+    @classmethod
+    def from_two_link(cls, arm: RRArm) -> "PlanarArm":
+        """A two-link :class:`rrarm.RRArm` in this formulation.
+
+        Parameters
+        ----------
+        arm : RRArm
+
+        Returns
+        -------
+        PlanarArm
+        """
+        links = (
+            Link(arm.l1, arm.r1, arm.m1, arm.iz1, arm.fv1, arm.fc1),
+            Link(arm.l2, arm.r2, arm.m2, arm.iz2, arm.fv2, arm.fc2),
+        )
+        return cls(links, g=arm.g, coulomb_velocity=arm.coulomb_velocity)
+
+    def to_mjcf(self, *, name: str = "rrarm", timestep: float = 1e-3) -> str:
+        """This arm as a MuJoCo MJCF document (:func:`rrarm.model.export.planar_to_mjcf`).
+
+        Parameters
+        ----------
+        name : str
+        timestep : float
+            [s].
+
+        Returns
+        -------
+        str
+        """
+        from .export import planar_to_mjcf
+
+        return planar_to_mjcf(self, name=name, timestep=timestep)
+
+    def to_urdf(self, *, name: str = "rrarm") -> str:
+        """This arm as a URDF document (:func:`rrarm.model.export.planar_to_urdf`).
+
+        Parameters
+        ----------
+        name : str
+
+        Returns
+        -------
+        str
+        """
+        from .export import planar_to_urdf
+
+        return planar_to_urdf(self, name=name)
+
+
+def _homogeneous_links(n: int, length: float, mass: float) -> tuple:
+    """n uniform rods of ``length`` and ``mass``: the centre of mass halfway, Iz = m l^2 / 12."""
+    return tuple(Link(length, length / 2.0, mass, mass * length * length / 12.0) for _ in range(n))
+
+
+#: The shipped arms, by name: what ``[arm] preset`` names (the plane sets g).
+PRESETS = {
+    "exercise": lambda: PlanarArm.from_two_link(RRArm()),
+    "siciliano_3r": lambda: PlanarArm(_homogeneous_links(3, 0.5, 1.0)),
+}
+
+
+def preset(name: str, *, g: float = 0.0) -> PlanarArm:
+    """A shipped arm: "exercise" (the exercise's two links) or "siciliano_3r" (three links of 0.5 m, the planar
+    3R arm of Siciliano et al., sec. 3.7.5; uniform rods of 1 kg).
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`PRESETS`.
+    g : float
+        Gravity along -y [m/s^2].
+
+    Returns
+    -------
+    PlanarArm
+
+    Raises
+    ------
+    ValueError
+        An unknown name.
+    """
+    if name not in PRESETS:
+        raise ValueError(f"preset must be one of {', '.join(PRESETS)}, got {name!r}")
+    arm = PRESETS[name]()
+    return PlanarArm(arm.links, g=g, coulomb_velocity=arm.coulomb_velocity)

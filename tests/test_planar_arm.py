@@ -1,0 +1,170 @@
+"""The planar arm of n links (rrarm.PlanarArm) against the two-link closed forms, MuJoCo, Pinocchio and SymPy.
+
+One formulation (closed-form sums over the links, rrarm/model/planar.py) for 2 to 7 links: for two it is the
+exercise's arm to 1e-12; for 3, 5 and 7 random arms its B, C q' + N, q'', p, J and J' q' are MuJoCo's and
+Pinocchio's, from the exported MJCF and URDF, at random states; its three-link B, C, N, p, J, J' are a SymPy
+Euler-Lagrange derivation's; B' - 2C is skew-symmetric.
+"""
+
+import numpy as np
+import pytest
+from helpers import REPO, rrarm_cli
+
+import rrarm
+from rrarm.model.planar import Link, PlanarArm, preset
+
+
+def random_arm(rng, n: int, *, g: float = 9.81, friction: bool = False) -> PlanarArm:
+    links = []
+    for _ in range(n):
+        length = rng.uniform(0.3, 1.2)
+        links.append(Link(length, rng.uniform(0.0, length), rng.uniform(0.2, 3.0), rng.uniform(0.01, 0.5),
+                          *(rng.uniform(0.0, 0.5, 2) if friction else (0.0, 0.0))))  # fmt: skip
+    return PlanarArm(tuple(links), g=g)
+
+
+def test_two_links_are_the_exercises_closed_forms_to_1e_12():
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        arm = rrarm.RRArm(l1=rng.uniform(0.5, 1.5), l2=rng.uniform(0.5, 1.5), r1=0.3, r2=0.4, m1=rng.uniform(0.5, 2),
+                          m2=rng.uniform(0.5, 2), iz1=0.2, iz2=0.3, g=9.81, fv1=0.1, fc2=0.2)  # fmt: skip
+        planar = PlanarArm.from_two_link(arm)
+        assert planar.two_link() == arm
+        q, qd, tau = rng.normal(size=(3, 40, 2))
+        for name, args in (("tip_position", (q,)), ("jacobian", (q,)), ("jacobian_dot", (q, qd)),
+                           ("mass_matrix", (q,)), ("coriolis_matrix", (q, qd)), ("gravity_torque", (q,)),
+                           ("friction_torque", (qd,)), ("bias_torque", (q, qd)), ("inverse_dynamics", (q, qd, tau)),
+                           ("forward_dynamics", (q, qd, tau)), ("kinetic_energy", (q, qd)),
+                           ("potential_energy", (q,))):  # fmt: skip
+            assert np.max(np.abs(getattr(planar, name)(*args) - getattr(arm, name)(*args))) < 1e-12, name
+        jd_qd = np.einsum("...ij,...j->...i", arm.jacobian_dot(q, qd), qd)
+        assert np.max(np.abs(planar.jacobian_dot_times_qd(q, qd) - jd_qd)) < 1e-12
+        joints = planar.joint_positions(q)
+        assert np.array_equal(joints[:, 0], np.zeros((40, 2)))
+        assert np.max(np.abs(joints[:, 1] - arm.elbow_position(q))) < 1e-15
+        assert np.max(np.abs(joints[:, 2] - arm.tip_position(q))) < 1e-15
+
+
+@pytest.mark.parametrize("n", [3, 5, 7])
+def test_the_n_link_model_is_mujocos_and_pinocchios(n):
+    from rrarm.model.engines import MujocoArm, PinocchioArm, worst_differences
+
+    rng = np.random.default_rng(n)
+    arm = random_arm(rng, n)
+    bounds = {"qdd": 1e-9, "B": 1e-12, "bias": 1e-11, "p": 1e-13, "J": 1e-13, "Jd_qd": 1e-11}
+    for engine in (MujocoArm(arm), PinocchioArm(arm)):
+        worst = worst_differences(engine, arm, rng, 200)
+        assert all(worst[k] < bounds[k] for k in bounds), (type(engine).__name__, worst)
+
+
+@pytest.mark.parametrize("n", [3, 6])
+def test_b_dot_minus_two_c_is_skew_symmetric_and_the_energy_is_conserved(n):
+    rng = np.random.default_rng(10 + n)
+    arm = random_arm(rng, n)
+    q, qd = rng.uniform(-np.pi, np.pi, (20, n)), rng.uniform(-3, 3, (20, n))
+    b_dot = np.einsum("...jkl,...l->...jk", arm.mass_matrix_derivatives(q), qd)
+    n_matrix = b_dot - 2.0 * arm.coriolis_matrix(q, qd)
+    assert np.max(np.abs(n_matrix + np.swapaxes(n_matrix, -1, -2))) < 1e-12
+    # dB/dq against central differences of B
+    h = 1e-6
+    for j in range(n):
+        step = np.zeros(n)
+        step[j] = h
+        numeric = (arm.mass_matrix(q + step) - arm.mass_matrix(q - step)) / (2 * h)
+        assert np.max(np.abs(numeric - arm.mass_matrix_derivatives(q)[..., j])) < 1e-7
+    # Unforced and frictionless, T + U stays what it was (a fine RK4).
+    state = np.concatenate([q[0], qd[0]])
+
+    def rate(y):
+        return np.concatenate([y[n:], arm.forward_dynamics(y[:n], y[n:], np.zeros(n))])
+
+    energy = arm.kinetic_energy(state[:n], state[n:]) + arm.potential_energy(state[:n])
+    dt = 1e-4
+    for _ in range(2000):
+        k1 = rate(state)
+        k2 = rate(state + dt / 2 * k1)
+        k3 = rate(state + dt / 2 * k2)
+        k4 = rate(state + dt * k3)
+        state = state + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    after = arm.kinetic_energy(state[:n], state[n:]) + arm.potential_energy(state[:n])
+    assert abs(after - energy) < 1e-8 * max(1.0, abs(energy))
+
+
+@pytest.mark.slow
+def test_three_links_are_the_sympy_euler_lagrange_derivation():
+    from rrarm.model.symbolic_planar import derive_planar
+
+    model = derive_planar(3)
+    rng = np.random.default_rng(3)
+    arm = random_arm(rng, 3)
+    parameters = [[getattr(link, field) for link in arm.links] for field in ("length", "com", "mass", "inertia")]
+    functions = {name: model.lambdify(name) for name in model.matrices()}
+    for _ in range(100):
+        q, qd = rng.uniform(-np.pi, np.pi, 3), rng.uniform(-5, 5, 3)
+        ours = {"B": arm.mass_matrix(q), "C": arm.coriolis_matrix(q, qd), "N": arm.gravity_torque(q),
+                "p": arm.tip_position(q), "J": arm.jacobian(q), "Jd": arm.jacobian_dot(q, qd)}  # fmt: skip
+        for name, function in functions.items():
+            theirs = np.asarray(function(q, qd, *parameters, arm.g), dtype=float).reshape(np.shape(ours[name]))
+            assert np.max(np.abs(theirs - ours[name])) < 1e-12 * max(1.0, np.max(np.abs(theirs))), name
+
+
+def test_the_presets_and_the_refusals_name_the_field():
+    arm = preset("siciliano_3r", g=9.81)
+    assert (arm.n, arm.reach, arm.g) == (3, 1.5, 9.81)
+    assert preset("exercise").two_link() == rrarm.RRArm()
+    with pytest.raises(ValueError, match=r"links must be 2 to 7 links, got 8"):
+        PlanarArm(arm.links * 2 + arm.links[:2])
+    with pytest.raises(ValueError, match=r"links\[1\]\.com must lie on the link"):
+        PlanarArm((arm.links[0], {"length": 0.5, "com": 0.7, "mass": 1.0, "inertia": 0.1}))
+    with pytest.raises(ValueError, match=r"links\[0\]\.length must be > 0 m"):
+        PlanarArm(({"length": 0.0, "com": 0.0, "mass": 1.0, "inertia": 0.1}, arm.links[1]))
+    with pytest.raises(ValueError, match=r"joint_limits\[1\] must be finite with low < high"):
+        PlanarArm(arm.links, joint_limits=((-1.0, 1.0), (1.0, -1.0), (-1.0, 1.0)))
+    with pytest.raises(ValueError, match=r"q must have shape \(\.\.\., 3\)"):
+        arm.tip_position([0.0, 0.0])
+
+
+LINK = 'length = {length}\ncom = {com}\nmass = 1.0\ninertia = 0.02\n'
+
+
+def _links_file(tmp_path, lengths, extra=""):
+    links = "".join("[[arm.links]]\n" + LINK.format(length=l, com=l / 2) for l in lengths)
+    path = tmp_path / "arm.toml"
+    path.write_text(f'name = "arm"\n[arm]\nplane = "vertical"\n{extra}{links}[initial]\nq_deg = [-60.0, 120.0]\n')
+    return path
+
+
+def test_two_links_given_as_links_are_the_two_link_arm(tmp_path):
+    scenario = rrarm.load_scenario(_links_file(tmp_path, [1.0, 1.0]))
+    assert scenario.plant == rrarm.RRArm(iz1=0.02, iz2=0.02, g=9.81)
+
+
+@pytest.mark.parametrize("lengths, extra, fragment", [
+    ([0.5] * 3, "", "[arm].links: an arm of 3 links is modelled"),
+    ([0.5], "", "[arm].links: an arm has 2 to 7 links, got 1"),
+    ([0.5] * 8, "", "[arm].links: an arm has 2 to 7 links, got 8"),
+    ([1.0, 1.0], "l1 = 1.0\n", "[arm].l1: the arm is given by links"),
+    ([1.0, 1.0], 'preset = "exercise"\n', "[arm].links: give the arm as a preset or as [[arm.links]], not both"),
+    ([1.0, -1.0], "", "[arm.links[1]].length: length must be > 0 m"),
+])  # fmt: skip
+def test_a_wrong_link_list_is_refused_in_one_line_naming_the_key(tmp_path, lengths, extra, fragment):
+    path = _links_file(tmp_path, lengths, extra)
+    out = rrarm_cli("run", path, "--out", tmp_path / "out")
+    assert out.returncode == 2 and fragment in out.stderr and out.stderr.count("\n") == 1, out.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_an_arm_of_n_links_exports_to_mjcf_and_urdf_that_the_engines_load(tmp_path):
+    import mujoco
+    import pinocchio
+
+    path = _links_file(tmp_path, [0.5, 0.4, 0.3, 0.2])
+    for fmt in ("mjcf", "urdf"):
+        out = rrarm_cli("export", path, "--format", fmt, "-o", tmp_path / f"arm.{fmt}")
+        assert out.returncode == 0 and "4 links" in out.stdout, out.stderr
+    model = mujoco.MjModel.from_xml_path(str(tmp_path / "arm.mjcf"))
+    assert (model.nq, model.nu) == (4, 4)
+    robot = pinocchio.buildModelFromXML((tmp_path / "arm.urdf").read_text())
+    assert (robot.nq, robot.nv) == (8, 4)
+    shipped = rrarm_cli("export", REPO / "scenarios" / "vertical.toml", "--format", "mjcf")
+    assert shipped.returncode == 0 and '<joint name="q2"' in shipped.stdout
