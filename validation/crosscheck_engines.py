@@ -64,6 +64,19 @@ def main():
                 worst_rel = max(worst_rel, float(np.max(np.abs(value - theirs))) / scale)
     print(f"SymPy derivation, {len(test_arms)} arms x 200 states, B C N p J J': largest relative difference {worst_rel:.1e}")
 
+    # Planar arms of n links (rrarm.PlanarArm), random, in the vertical plane: the same engines, 1000 states each.
+    from rrarm.model.planar import Link, PlanarArm
+
+    rng = np.random.default_rng(21)
+    print("planar arms of n links, random, g = 9.81, 1000 states each; largest |rrarm - engine|:")
+    for n in (3, 5, 7):
+        lengths = rng.uniform(0.3, 1.2, n)
+        links = [Link(l, rng.uniform(0.0, l), rng.uniform(0.2, 3.0), rng.uniform(0.01, 0.5)) for l in lengths]
+        arm = PlanarArm(tuple(links), g=9.81)
+        for name, engine in (("MuJoCo", MujocoArm), ("Pinocchio", PinocchioArm)):
+            worst = worst_differences(engine(arm), arm, np.random.default_rng(n))
+            print(f"  n = {n} {name:<9} " + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()))
+
     q0 = np.array([-np.pi / 3, 2 * np.pi / 3])
     for g in (0.0, 9.81):
         arm = rrarm.RRArm(g=g)
