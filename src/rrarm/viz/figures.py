@@ -504,6 +504,25 @@ _METRIC_LABELS = {
 }
 
 
+def _swept_key_label(result, key: str) -> str:
+    """A swept key with its unit, as the file states it: "wall_stiffness [N/m]", "model_m2 (relative error)"."""
+    from ..config.sweep_format import VARIATION_KEYS, WALL_VARIATION_KEYS
+    from ..studies.batch_runs import kind_variation_keys
+
+    if key.startswith(("model_", "plant_")):
+        return f"{key} (relative error)"
+    unit = ""
+    if key in WALL_VARIATION_KEYS or key in VARIATION_KEYS:
+        unit = (WALL_VARIATION_KEYS.get(key) or VARIATION_KEYS[key])[1]
+    elif key in (kinds := kind_variation_keys(result.sweep.base)):
+        unit = kinds[key][1].unit
+    if key == "wall_damping":  # its unit is the wall's law's
+        from ..model.environment import WALL_LAW_ROWS
+
+        unit = WALL_LAW_ROWS[result.sweep.base.environment.walls[0].law].damping_unit
+    return f"{key} [{unit}]" if unit else key
+
+
 def plot_sweep_heatmap(result, metric: str = "settling_time_s", *, ax=None):
     """A metric over a 2-D grid sweep, one cell per run; runs that never settle are hatched grey.
 
@@ -548,8 +567,8 @@ def plot_sweep_heatmap(result, metric: str = "settling_time_s", *, ax=None):
             ax.text(i, j, text, ha="center", va="center", fontsize=7, color="white" if light else "black")
     ax.set_xticks(range(len(xs)), [f"{x:g}" for x in xs])
     ax.set_yticks(range(len(ys)), [f"{y:g}" for y in ys])
-    ax.set_xlabel(keys[0])
-    ax.set_ylabel(keys[1])
+    ax.set_xlabel(_swept_key_label(result, keys[0]))
+    ax.set_ylabel(_swept_key_label(result, keys[1]))
     if masked.count():
         fig.colorbar(mesh, ax=ax, label=_METRIC_LABELS.get(metric, metric))
         note = "grey: never settled, or the run stopped (singular or diverged)"
@@ -587,7 +606,7 @@ def plot_sweep_line(result, metric: str = "settling_time_s", *, ax=None):
     (key,) = list(result.sweep.grid)
     fig, ax = _axes(ax)
     ax.plot(result.parameters[key], result.metrics[metric], "o-", color="tab:blue")
-    ax.set_xlabel(key)
+    ax.set_xlabel(_swept_key_label(result, key))
     ax.set_ylabel(_METRIC_LABELS.get(metric, metric))
     ax.grid(True, alpha=0.3)
     ax.set_title(f"{_METRIC_LABELS.get(metric, metric)} against {key}")

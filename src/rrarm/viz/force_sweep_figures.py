@@ -152,6 +152,9 @@ def plot_force_stability_map(result, *, axes=None):
     ax.axvline(0.0, color="0.6", linewidth=0.8)
     ax.set_xlabel("dominant root's real part [1/s]")
     ax.set_ylabel("measured growth rate of |f_d - f| [1/s]")
+    # On the right: on the left it stood beside the map's colour bar, whose label is the same words.
+    ax.yaxis.set_label_position("right")
+    ax.yaxis.tick_right()
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left", fontsize=8)
     ax.set_title(f"Measured against closed form ({int(np.sum(both))} runs)", fontsize=10)
