@@ -98,7 +98,7 @@ def force_sweep_figure():
     from rrarm.studies.sweep import load_sweep, run_sweep
     from rrarm.viz.force_sweep_figures import plot_force_stability_map
 
-    result = run_sweep(load_sweep(HERE.parent / "scenarios" / "sweeps" / "force_loop_stability.toml"), workers=2)
+    result = run_sweep(load_sweep(HERE.parent / "scenarios" / "sweeps" / "force_loop_stability.toml"))
     plot_force_stability_map(result).savefig(HERE / "sweep_force_loop_stability.png", dpi=70)
 
 
