@@ -87,3 +87,22 @@ def test_the_batch_refuses_what_its_walls_cannot_take_naming_the_argument():
         dataclasses.replace(spec, walls=BatchWalls(rows=spec.walls.rows, force_std=0.1)).simulate()
     with pytest.raises(ValueError, match="numbers per wall"):
         dataclasses.replace(spec, walls=BatchWalls(rows=spec.walls.rows[:, :5])).simulate()
+
+
+@pytest.mark.parametrize("depth", [1e-10, 2e-9])
+def test_a_graze_within_one_step_is_an_onset_and_a_loss_on_both_paths(depth):
+    # The exercise's circle reaches x = 1.5 m once; a wall `depth` inside it is touched for 30 to 95 us. The batch
+    # finds it where the penetration's rate turns inside one step; `rrarm run` used to take the short contact for
+    # a phase that ended where it began, and stopped as chattering.
+    doc = {"arm": {"plane": "vertical"}, "initial": {"on_reference": True},
+           "reference": {"type": "circle", "phase_deg": 90.0}, "simulation": {"duration": 5.0},
+           "environment": {"walls": [{"point": [1.5 - depth, 0.0], "normal": [-1.0, 0.0], "stiffness": 5000.0,
+                                      "damping": 10.0}]}}  # fmt: skip
+    scenario = rrarm.parse_scenario(doc, origin="graze.toml")
+    run, batch = rrarm.run_scenario(scenario), _batch(scenario)
+    assert run.result.status == batch.samples.status[0] == "completed", run.result.message
+    expected = [(e.t, e.wall, e.kind) for e in run.result.contact.events]
+    events = batch.samples.contact.events(0)
+    assert [e[2] for e in events] == [e[2] for e in expected] == ["onset", "loss"]
+    assert max(abs(a[0] - b[0]) for a, b in zip(events, expected)) < 1e-7
+    assert 2e-5 < events[1][0] - events[0][0] < 1e-3  # inside one 1 ms step

@@ -121,6 +121,15 @@ WALL_MATRIX = {
                                                             "damping": 50.0},
                                                            {"point": [0.0, 0.9], "normal": [0.0, -1.0], "stiffness": 5e3,
                                                             "damping": 20.0, "friction": 0.1}]}}),
+    # The exercise's circle touching a wall 0.1 nm inside its rightmost point: onset and loss 31 us apart, both
+    # inside one step (found where the penetration's rate turns).
+    "walls-graze": ("interaction/circle_impedance.toml",
+                    {"controller": {"type": "operational_space", "md": None, "kd": None, "kp": None,
+                                    "force_measurement": None},
+                     "initial": {"q_deg": None, "on_reference": True}, "reference": {"phase_deg": 90.0},
+                     "simulation": {"duration": 5.0},
+                     "environment": {"walls": [{"point": [1.5 - 1e-10, 0.0], "normal": [-1.0, 0.0],
+                                                "stiffness": 5000.0, "damping": 10.0}]}}),
     "walls-exercise-law-model-mismatch": ("interaction/circle_impedance.toml",
                                           {"controller": {"type": "operational_space", "md": None, "kd": None, "kp": None,
                                                           "force_measurement": None,

@@ -36,15 +36,18 @@ import numpy as np
 from rrarm.sim.jit import njit
 from rrarm.compiled.kernel_arm import L1, L2, REFERENCE_SIZE, REFERENCE_TIME, forward_dynamics, jacobian, tip, trig
 from rrarm.compiled.kernel_laws import SENSED_SIZE
-from rrarm.compiled.kernel_walls import event_value, force_on_tip
+from rrarm.compiled.kernel_walls import WALL_WIDTH, event_value, force_on_tip
 from rrarm.sim.loop import ANGLE_LIMIT
 from rrarm.sim.noise import NORMALS_PER_TICK
 from rrarm.compiled.borrowed import borrowed
 
-__all__ = ["run_range", "SCAN_POINTS", "CHATTER_EVENTS", "FAILURE_CHATTER", "FAILURE_EVENTS"]
+__all__ = ["run_range", "SCAN_POINTS", "SCAN_ZOOMS", "CHATTER_EVENTS", "FAILURE_CHATTER", "FAILURE_EVENTS"]
 
 #: Points of a step's interpolant scanned for a contact's phase change (:data:`rrarm.sim.continuous._SCAN_POINTS`).
 SCAN_POINTS = 33
+#: Times the scan's first interval is scanned again where no point lay on the phase's side
+#: (:data:`rrarm.sim.continuous._SCAN_ZOOMS`).
+SCAN_ZOOMS = 8
 #: Events of one wall at one instant after which a run stops (:data:`rrarm.sim.continuous.CHATTER_EVENTS`).
 CHATTER_EVENTS = 8
 #: Why a run stopped as an integrator failure (``stats[:, 4]``): its contact chattered, or it had more events
@@ -136,19 +139,23 @@ def _rk4(loop, stages, t, y, h, out, tau1, tau2):
 
 
 @njit(inline="always", error_model="numpy")
-def _event_values(plant, walls, n_walls, y, g):
-    """Each wall's min(delta, f_n / k) at state ``y`` into ``g`` (:meth:`rrarm.sim.contact.ContactPlant.event_values`)."""
+def _event_values(plant, walls, n_walls, y, g, rates):
+    """Each wall's min(delta, f_n / k) at state ``y`` into ``g`` (:meth:`rrarm.sim.contact.ContactPlant.event_values`),
+    and its penetration's rate delta' = -n . p' into ``rates`` (where it turns, the tip may have grazed it)."""
     tr = trig(y[0], y[1])
     px, py = tip(plant, tr)
     j11, j12, j21, j22 = jacobian(plant, tr)
     vx, vy = j11 * y[2] + j12 * y[3], j21 * y[2] + j22 * y[3]
     for i in range(n_walls):
         g[i] = event_value(walls, i, px, py, vx, vy)
+        b = i * WALL_WIDTH
+        rates[i] = -(vx * walls[b + 2] + vy * walls[b + 3])
 
 
 @njit(error_model="numpy")
-def _interpolated_value(plant, walls, wall, y0, f0, y1, f1, h, theta):
-    """Wall ``wall``'s event value at fraction ``theta`` of a step of size ``h`` on its cubic Hermite interpolant."""
+def _interpolated_tip(plant, y0, f0, y1, f1, h, theta):
+    """The tip's position and velocity (px, py, vx, vy) at fraction ``theta`` of a step of size ``h``, on the
+    cubic Hermite interpolant of (q, q') through the step's ends and their derivatives."""
     t2 = theta * theta
     t3 = t2 * theta
     h00, h10, h01, h11 = 2.0 * t3 - 3.0 * t2 + 1.0, t3 - 2.0 * t2 + theta, -2.0 * t3 + 3.0 * t2, t3 - t2
@@ -159,41 +166,109 @@ def _interpolated_value(plant, walls, wall, y0, f0, y1, f1, h, theta):
     tr = trig(q1, q2)
     px, py = tip(plant, tr)
     j11, j12, j21, j22 = jacobian(plant, tr)
-    return event_value(walls, wall, px, py, j11 * w1 + j12 * w2, j21 * w1 + j22 * w2)
+    return px, py, j11 * w1 + j12 * w2, j21 * w1 + j22 * w2
+
+
+@njit(error_model="numpy")
+def _interpolated_value(plant, walls, wall, y0, f0, y1, f1, h, theta):
+    """Wall ``wall``'s event value at fraction ``theta`` of a step of size ``h`` on its cubic Hermite interpolant."""
+    px, py, vx, vy = _interpolated_tip(plant, y0, f0, y1, f1, h, theta)
+    return event_value(walls, wall, px, py, vx, vy)
+
+
+@njit(error_model="numpy")
+def _interpolated_rate(plant, walls, wall, y0, f0, y1, f1, h, theta):
+    """Wall ``wall``'s penetration rate delta' = -n . p' at fraction ``theta`` of the step, on its interpolant."""
+    _, _, vx, vy = _interpolated_tip(plant, y0, f0, y1, f1, h, theta)
+    b = wall * WALL_WIDTH
+    return -(vx * walls[b + 2] + vy * walls[b + 3])
+
+
+@njit(error_model="numpy")
+def _graze(plant, walls, wall, inside, y0, f0, y1, f1, h):
+    """The fraction of a step whose ends are both on wall ``wall``'s phase side at which the phase changed within
+    it, or 2.0 for none (:func:`rrarm.sim.continuous._graze`).
+
+    Out of contact, the tip can have entered and left the wall within the step only if its approach turned back
+    (delta' from > 0 to < 0); in contact, only if its retreat did (< 0 to > 0). Where it did, the turn is found
+    by bisection on the interpolant, and where the event value there is on the other side of 0, the crossing
+    before it: a graze of a tenth of a micrometre for a fraction of a step is an onset and a loss, not a step
+    over the wall.
+    """
+    r0 = _interpolated_rate(plant, walls, wall, y0, f0, y1, f1, h, 0.0)
+    r1 = _interpolated_rate(plant, walls, wall, y0, f0, y1, f1, h, 1.0)
+    if not ((r0 > 0.0 > r1) if not inside else (r0 < 0.0 < r1)):
+        return 2.0
+    low, high = 0.0, 1.0  # rate(low) has r0's sign, rate(high) r1's
+    for _ in range(64):
+        middle = 0.5 * (low + high)
+        if middle <= low or middle >= high:
+            break
+        if (_interpolated_rate(plant, walls, wall, y0, f0, y1, f1, h, middle) > 0.0) == (r0 > 0.0):
+            low = middle
+        else:
+            high = middle
+    turn = low
+    if (_interpolated_value(plant, walls, wall, y0, f0, y1, f1, h, turn) > 0.0) == inside:
+        return 2.0  # it turned back on its own side: no change
+    low, high = 0.0, turn  # on the phase's side at low, across at high
+    for _ in range(64):
+        middle = 0.5 * (low + high)
+        if middle <= low or middle >= high:
+            break
+        if (_interpolated_value(plant, walls, wall, y0, f0, y1, f1, h, middle) > 0.0) == inside:
+            low = middle
+        else:
+            high = middle
+    return high
+
+
+@njit(error_model="numpy")
+def _side(plant, walls, wall, inside, y0, f0, y1, f1, h, theta):
+    """Whether wall ``wall``'s event value at fraction ``theta`` of the step lies on the phase's side."""
+    return (_interpolated_value(plant, walls, wall, y0, f0, y1, f1, h, theta) > 0.0) == inside
 
 
 @njit(error_model="numpy")
 def _crossing(plant, walls, wall, inside, y0, f0, y1, f1, h):
     """The fraction of the step at which wall ``wall`` leaves its phase (``inside``: in contact), in [0, 1].
 
-    The interpolant is scanned for its first point on the phase's side, then for the first point after it
-    on the other side, and that bracket bisected to its last bit; the fraction returned is the bracket's end on
-    the new phase's side. Never on the phase's side before the end: 0 (the phase ends where the step began,
-    as :func:`rrarm.sim.continuous._first_change` decides).
+    The interpolant is scanned for its first point on the phase's side (the scan's first interval scanned again,
+    finer, up to :data:`SCAN_ZOOMS` times, while none is: a graze of a fraction of the step), then from there for
+    the first point on the other side, and that bracket bisected to its last bit; the fraction returned is the
+    bracket's end on the new phase's side. Never on the phase's side before the end: 0 (the phase ends where the
+    step began, as :func:`rrarm.sim.continuous._first_change` decides).
     """
-    on_phase = False
-    previous = 0.0
-    for j in range(SCAN_POINTS):
-        theta = j / (SCAN_POINTS - 1.0)
-        side = (_interpolated_value(plant, walls, wall, y0, f0, y1, f1, h, theta) > 0.0) == inside
-        if not on_phase:
-            if side and j < SCAN_POINTS - 1:
-                on_phase = True
-            previous = theta
-            continue
-        if not side:
+    low, high, start = 0.0, 1.0, -1.0
+    for _ in range(SCAN_ZOOMS):
+        for j in range(SCAN_POINTS - 1):
+            theta = low + (high - low) * (j / (SCAN_POINTS - 1.0))
+            if _side(plant, walls, wall, inside, y0, f0, y1, f1, h, theta):
+                start = theta
+                break
+        if start >= 0.0:
+            break
+        high = low + (high - low) / (SCAN_POINTS - 1.0)
+        if high <= low:
+            break
+    if start < 0.0:
+        return 0.0
+    previous = start
+    for j in range(1, SCAN_POINTS):
+        theta = start + (1.0 - start) * (j / (SCAN_POINTS - 1.0))
+        if not _side(plant, walls, wall, inside, y0, f0, y1, f1, h, theta):
             low, high = previous, theta
             for _ in range(64):
                 middle = 0.5 * (low + high)
                 if middle <= low or middle >= high:
                     break
-                if (_interpolated_value(plant, walls, wall, y0, f0, y1, f1, h, middle) > 0.0) == inside:
+                if _side(plant, walls, wall, inside, y0, f0, y1, f1, h, middle):
                     low = middle
                 else:
                     high = middle
             return high
         previous = theta
-    return 0.0 if not on_phase else 1.0
+    return 1.0
 
 
 @njit(error_model="numpy")
@@ -283,6 +358,8 @@ def _run(
         np.empty(max(n_walls, 1)),  # event values at the current state
         np.empty(max(n_walls, 1)),  # at the trial step's end
         np.zeros(SENSED_SIZE),
+        np.empty(max(n_walls, 1)),  # penetration rates at the current state
+        np.empty(max(n_walls, 1)),  # at the trial step's end
     )
     y, k1, k2, k3, k4, stage, measured = (
         borrowed(owned[0]),
@@ -310,6 +387,7 @@ def _run(
         borrowed(owned[18]),
         borrowed(owned[19]),
     )
+    d_now, d_trial = borrowed(owned[20]), borrowed(owned[21])
     limit1, limit2 = LIM[run, 0], LIM[run, 1]
     loop = (law, path, nz, ref, c, r, plant, model, limit1, limit2, held, walls, n_walls, contact, sensed)
     stages = (k1, k2, k3, k4, stage)
@@ -321,7 +399,7 @@ def _run(
     sensed[2] = PHASES[run, 0]
     status, n_out, t_stop, n_events, failure = 0.0, 0, math.nan, 0, 0.0
     demand1 = demand2 = held1 = held2 = math.nan
-    _event_values(plant, walls, n_walls, y, g)
+    _event_values(plant, walls, n_walls, y, g, d_now)
     stopped = False
     for k in range(n_steps + 1):
         t = k * h
@@ -369,21 +447,34 @@ def _run(
             if not bounded:  # a diverged run keeps its last good state, and no sample of the bad one
                 status, t_stop, stopped = 2.0, t_b, True
                 break
-            _event_values(plant, walls, n_walls, trial, g_trial)
-            first_wall, first = -1, 2.0
+            _event_values(plant, walls, n_walls, trial, g_trial, d_trial)
+            first_wall, first, end_known = -1, 2.0, False
             for i in range(n_walls):
                 inside = contact[i] > 0.5
                 if (not inside and g[i] <= 0.0 < g_trial[i]) or (inside and g[i] > 0.0 >= g_trial[i]):
-                    if first_wall < 0:  # y' at the step's end, in this phase: the interpolant's last piece
+                    if not end_known:  # y' at the step's end, in this phase: the interpolant's last piece
                         _derivative(t_b, trial, end_rate, held1, held2, *loop)
+                        end_known = True
                     theta = _crossing(plant, walls, i, inside, y, k1, trial, end_rate, step)
                     if theta < first:
                         first_wall, first = i, theta
             if first_wall < 0:
+                # Both ends on their phases' sides: the tip may still have touched a wall and left it (or left
+                # and come back) within the step, where its penetration's rate turned.
+                for i in range(n_walls):
+                    inside = contact[i] > 0.5
+                    if (d_now[i] > 0.0 > d_trial[i]) if not inside else (d_now[i] < 0.0 < d_trial[i]):
+                        if not end_known:
+                            _derivative(t_b, trial, end_rate, held1, held2, *loop)
+                            end_known = True
+                        theta = _graze(plant, walls, i, inside, y, k1, trial, end_rate, step)
+                        if theta < first:
+                            first_wall, first = i, theta
+            if first_wall < 0:
                 for j in range(n):
                     y[j] = trial[j]
                 for i in range(n_walls):
-                    g[i] = g_trial[i]
+                    g[i], d_now[i] = g_trial[i], d_trial[i]
                 t_a = t_b
             else:
                 # The step again, from its start to the crossing; the phase switches there.
@@ -413,7 +504,7 @@ def _run(
                     if same and span <= 4.0 * _EPS * max(1.0, t_a):
                         status, t_stop, failure, stopped = 3.0, t_a, FAILURE_CHATTER, True
                         break
-                _event_values(plant, walls, n_walls, y, g)
+                _event_values(plant, walls, n_walls, y, g, d_now)
                 # The switched wall starts on its new phase's side, whichever side of 0 the split landed.
                 g[first_wall] = math.inf if onset else -math.inf
             if abs(plant[L1] * plant[L2] * math.sin(y[1])) <= threshold:  # the state where it stopped is a sample

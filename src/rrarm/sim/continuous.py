@@ -250,19 +250,31 @@ def _first_change(contact, sol, changed, t_old: float, t_new: float) -> tuple[fl
     from scipy.optimize import brentq  # loaded already with scipy.integrate's solvers
 
     times = {}
-    grid = np.linspace(t_old, t_new, _SCAN_POINTS)
     for wall in changed:
 
         def value(s, wall=wall):
             return contact.event_values(sol(s))[wall]
 
         inside = contact.contact[wall]
-        on_phase_side = [(v > 0.0) == inside for v in (value(s) for s in grid)]
+        # Scanned, then the scan's first interval again, finer, while no point lies on the phase's side: a graze
+        # shorter than a 32nd of the step (a tip touching a wall by nanometres) is found, not taken for a phase
+        # that ended where it began (which, switched back and forth at one instant, stopped the run as chattering).
+        low, high = t_old, t_new
+        for _ in range(_SCAN_ZOOMS):
+            grid = np.linspace(low, high, _SCAN_POINTS)
+            on_phase_side = [(v > 0.0) == inside for v in (value(s) for s in grid)]
+            if any(on_phase_side[:-1]) or grid[1] <= grid[0]:
+                break
+            high = grid[1]
         if not any(on_phase_side[:-1]):  # across for the whole step: the phase ends where it began
             times[wall] = t_old
             continue
         first = on_phase_side.index(True)
-        cross = next(j for j in range(first + 1, len(grid)) if not on_phase_side[j])
+        cross = next((j for j in range(first + 1, len(grid)) if not on_phase_side[j]), None)
+        if cross is None:  # on the phase's side to the zoomed interval's end: the crossing lies in the step beyond
+            grid = np.linspace(grid[first], t_new, _SCAN_POINTS)
+            on_phase_side = [(v > 0.0) == inside for v in (value(s) for s in grid)]
+            cross = next(j for j in range(1, len(grid)) if not on_phase_side[j])
         times[wall] = brentq(value, grid[cross - 1], grid[cross], xtol=4 * _EPS, rtol=4 * _EPS)
     wall = min(times, key=times.get)
     return times[wall], wall
@@ -308,6 +320,9 @@ def _graze(contact, sol, y_old, y_new, t_old: float, t_new: float):
 
 #: Points of the dense output a step is scanned on for a contact's phase change.
 _SCAN_POINTS = 33
+#: Times the scan's first interval is scanned again where no point lay on the phase's side (32^8: a 1e-12 of the
+#: step).
+_SCAN_ZOOMS = 8
 
 
 #: Events of one wall at one instant after which a run stops as chattering.
