@@ -2,7 +2,7 @@
 
 `rrarm run` integrates a scenario with walls by DOP853, stopping at each contact onset and loss; the batch by
 fixed-step RK4, each onset and loss located inside its step and the step split there. The conformance matrix
-(tests/test_conformance.py, make test-all) holds ten rows to the contacts' tolerances; these are the fast tier's
+(tests/test_conformance.py, make test-all) holds eleven rows to the contacts' tolerances; these are the fast tier's
 checks of the same loop, and of what the batch does around it.
 """
 
