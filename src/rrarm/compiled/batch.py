@@ -131,6 +131,8 @@ class BatchWalls:
 _RUNS_SECOND, _SAMPLE_STATES = (3, 4), (5, 6, 7)
 #: Contact events a run's record may grow to (a run with more is run again with a longer record, up to this).
 MAX_EVENT_CAPACITY = 2**20
+#: Events the records of the runs taken again hold together (16 bytes each): the chunk they are run in.
+MAX_EVENT_ENTRIES = 2**22
 #: Contact events a batch records per run unless told otherwise.
 DEFAULT_EVENT_CAPACITY = BatchWalls.__dataclass_fields__["capacity"].default
 
@@ -231,26 +233,24 @@ class BatchContact:
     ----------
     initial : ndarray of bool, shape (N, n_walls)
         Each wall's phase at t = 0.
-    event_times : ndarray, shape (N, capacity)
-        Each onset and loss [s], in time order; NaN after a run's last.
-    event_codes : ndarray, shape (N, capacity)
-        +(wall + 1) for an onset, -(wall + 1) for a loss; 0 after a run's last.
+    event_times : tuple of ndarray
+        Run by run, each onset and loss [s], in time order (an array of the run's own length).
+    event_codes : tuple of ndarray
+        Run by run, +(wall + 1) for an onset, -(wall + 1) for a loss.
     failure : ndarray of str, shape (N,)
         Why a run stopped as an integrator failure ("" for none).
     """
 
     initial: np.ndarray
-    event_times: np.ndarray
-    event_codes: np.ndarray
+    event_times: tuple
+    event_codes: tuple
     failure: np.ndarray
 
     def events(self, i: int) -> list[tuple[float, int, str]]:
         """Run ``i``'s events as (t [s], wall, "onset" or "loss"), as a single run's trajectory lists them."""
-        codes = self.event_codes[i]
-        count = int(np.count_nonzero(codes))
         return [
-            (float(self.event_times[i, e]), int(abs(codes[e])) - 1, "onset" if codes[e] > 0 else "loss")
-            for e in range(count)
+            (float(t), int(abs(code)) - 1, "onset" if code > 0 else "loss")
+            for t, code in zip(self.event_times[i], self.event_codes[i])
         ]
 
 
@@ -605,23 +605,29 @@ def _run_against_walls(walls, common, loop, L, S, P, Y0, seeds, control_rate, n,
 
     capacity = int(walls.capacity)
     outputs = list(run(slice(None), capacity))
+    stats = outputs[1]
+    times = [row[: int(count)] for row, count in zip(outputs[8], stats[:, 3])]
+    codes = [row[: int(count)] for row, count in zip(outputs[9], stats[:, 3])]
     # A run with more events than the record holds is run again with a longer one (a tip bouncing for a long
     # run), so that no run stops on the batch's account where `rrarm run` goes on; past the longest, it says so.
+    # The runs again are taken in chunks whose records hold at most MAX_EVENT_ENTRIES events together.
     while capacity < MAX_EVENT_CAPACITY:
-        over = np.flatnonzero(outputs[1][:, 4] == FAILURE_EVENTS)
+        over = np.flatnonzero(stats[:, 4] == FAILURE_EVENTS)
         if over.size == 0:
             break
         capacity = min(16 * capacity, MAX_EVENT_CAPACITY)
-        again = run(over, capacity)
-        for k in (8, 9):  # the events' times and codes, widened to the new length
-            wide = np.full((n, capacity), np.nan if k == 8 else 0.0)
-            wide[:, : outputs[k].shape[1]] = outputs[k]
-            outputs[k] = wide
-        for k, value in enumerate(again):
-            if k in _RUNS_SECOND:
-                outputs[k][:, over] = value
-            elif k not in _SAMPLE_STATES or keep:
-                outputs[k][over] = value
+        size = max(1, MAX_EVENT_ENTRIES // capacity)
+        for chunk in (over[a : a + size] for a in range(0, over.size, size)):
+            again = run(chunk, capacity)
+            for k, value in enumerate(again[:8]):
+                if k in _RUNS_SECOND:
+                    outputs[k][:, chunk] = value
+                elif k not in _SAMPLE_STATES or keep:
+                    outputs[k][chunk] = value
+            for j, i in enumerate(chunk):
+                count = int(again[1][j, 3])
+                times[i], codes[i] = again[8][j, :count].copy(), again[9][j, :count].copy()
+    outputs[8], outputs[9] = tuple(times), tuple(codes)
     final_state, stats, errors, demands, trig_q2, angles, rates, z, times, codes = outputs
     reasons = {
         FAILURE_CHATTER: "a wall's contact chatters: onset and loss many times at one instant",
