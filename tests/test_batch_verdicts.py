@@ -175,3 +175,19 @@ def test_a_swept_runs_scenario_is_the_file_that_states_its_noise(tmp_path):
     varied = scenario_at(base, {"noise_q_std_deg": 0.1, "noise_seed": 7})
     assert varied.noise.q_std == pytest.approx((math.radians(0.1),) * 2) and varied.noise.seed == 7
     assert scenario_at(base, {}) is base
+
+
+def test_the_sweeps_line_says_which_checks_some_runs_could_not_judge():
+    from rrarm.io.summaries import sweep_verdict_line
+
+    summary = {"verdicts": {"PASS": 9, "FAIL": 1}, "checks": {
+        "steady_force": {"PASS": 3, "FAIL": 1, "not evaluated": 6,
+                         "not_evaluated_because": {"the tip is still moving at the end: lengthen the run": 6}},
+        "settles": {"PASS": 0, "FAIL": 0, "not evaluated": 10, "not_evaluated_because": {"interaction control": 10}},
+    }}  # fmt: skip
+    line = sweep_verdict_line(summary)
+    assert line.startswith("verdicts (each run judged as `rrarm run` judges it): 9 PASS, 1 FAIL")
+    # A check no run is judged by (tracking under interaction control) is the kind's design, not news; one that
+    # some runs could not judge is: their PASS claims less.
+    assert "not evaluated in some runs: steady_force in 6 (the tip is still moving at the end: lengthen the run)" in line
+    assert "settles" not in line

@@ -141,4 +141,25 @@ def sweep_verdict_line(summary: dict) -> str:
     ]
     if batch_only:
         line += f"; not evaluated in the batch (rrarm run of a point makes it): {', '.join(batch_only)}"
+    # A check judged in some runs and not in others (a rest check where the tip still moves at the end): a PASS
+    # then claims less in those runs, which the line says, with the commonest reason.
+    runs = sum(verdicts.values())
+    partial = sorted(
+        (
+            (c["not evaluated"], name, c)
+            for name, c in checks.items()
+            if 0 < c["not evaluated"] < runs and name not in batch_only
+        ),
+        key=lambda item: (-item[0], item[1]),
+    )
+    if partial:
+        parts = []
+        for n, name, c in partial[:3]:
+            reason = (
+                max(c["not_evaluated_because"].items(), key=lambda item: item[1])[0]
+                if c["not_evaluated_because"]
+                else ""
+            )
+            parts.append(f"{name} in {n:,}" + (f" ({reason})" if reason else ""))
+        line += "; not evaluated in some runs: " + ", ".join(parts)
     return line
