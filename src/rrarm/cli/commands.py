@@ -381,35 +381,27 @@ def cmd_export(args) -> int:
     if isinstance(arm, PlanarArm) and arm.n > 2:  # modelled, not yet simulated: the arm alone
         if has_walls:
             raise BadInput(f"{args.scenario}: [environment]: walls are exported with a two-link arm only; drop them")
-        try:
-            text = arm.to_mjcf(name=name) if args.format == "mjcf" else arm.to_urdf(name=name)
-        except ValueError as exc:
-            raise BadInput(f"{args.scenario}: cannot export to {args.format}: {exc}") from None
-        if args.output is None:
-            sys.stdout.write(text)
-            return EXIT_PASS
-        _write(Path(args.output), lambda: write_text_atomically(args.output, text))
-        print(f"wrote {args.output} ({args.format.upper()}, {arm.n} links, {plane} plane, g = {arm.g:g} m/s^2)")
-        return EXIT_PASS
-    scenario = load_scenario(args.scenario)
-    if scenario.environment is not None and args.format == "urdf":
-        raise BadInput(
-            f"{args.scenario}: [environment]: URDF has no contact model, so the walls cannot go with the "
-            "arm: export with --format mjcf"
-        )
+        environment, what = None, f"{arm.n} links, {plane} plane"
+    else:
+        scenario = load_scenario(args.scenario)
+        if scenario.environment is not None and args.format == "urdf":
+            raise BadInput(
+                f"{args.scenario}: [environment]: URDF has no contact model, so the walls cannot go with the "
+                "arm: export with --format mjcf"
+            )
+        arm, name, environment, what = scenario.arm, scenario.name, scenario.environment, f"{scenario.plane} plane"
     try:
-        text = (
-            scenario.arm.to_mjcf(name=scenario.name, environment=scenario.environment)
-            if args.format == "mjcf"
-            else scenario.arm.to_urdf(name=scenario.name)
-        )
+        if args.format == "urdf":
+            text = arm.to_urdf(name=name)
+        else:
+            text = arm.to_mjcf(name=name) if environment is None else arm.to_mjcf(name=name, environment=environment)
     except ValueError as exc:
         raise BadInput(f"{args.scenario}: cannot export to {args.format}: {exc}") from None
     if args.output is None:
         sys.stdout.write(text)
         return EXIT_PASS
     _write(Path(args.output), lambda: write_text_atomically(args.output, text))
-    print(f"wrote {args.output} ({args.format.upper()}, {scenario.plane} plane, g = {scenario.arm.g:g} m/s^2)")
+    print(f"wrote {args.output} ({args.format.upper()}, {what}, g = {arm.g:g} m/s^2)")
     return EXIT_PASS
 
 

@@ -176,13 +176,31 @@ def run_rows(
         As :func:`rrarm.compiled.kernel.run_kernel`, then the law's state at the samples, shape (N, K_out + 1, states)
         (or (1, 1, states) unless ``keep``).
     """
+    arguments, outputs = _loop_call(
+        law, path, states, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, 3
+    )
+    _run_threaded(module, C.shape[0], n_steps, arguments, outputs)
+    final_state, stats, errors, demands, trig_q2, angles, rates, z = outputs
+    return final_state, stats, errors, demands, trig_q2, angles, rates, z[..., :states]
+
+
+def _loop_call(law, path, states, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, stats):
+    """The arguments both loops' ``run_range`` take after the run range, and the outputs they fill:
+    (final state, stats with ``stats`` columns, |e|, demands, sin/cos q2, q, q', the law's state)."""
     n = C.shape[0]
     n_out = n_steps // stride + 2
     noise = np.zeros((n, 0)) if noise is None else np.ascontiguousarray(noise, dtype=float)
-    final_state, stats = np.empty((n, 4)), np.empty((n, 3))
-    errors, demands, trig_q2 = np.empty((n, n_out)), np.empty((2, n, n_out)), np.empty((2, n, n_out))
     shape = (n, n_out) if keep else (1, 1)
-    angles, rates, z = np.empty((*shape, 2)), np.empty((*shape, 2)), np.empty((*shape, max(states, 1)))
+    outputs = (
+        np.empty((n, 4)),
+        np.empty((n, stats)),
+        np.empty((n, n_out)),
+        np.empty((2, n, n_out)),
+        np.empty((2, n, n_out)),
+        np.empty((*shape, 2)),
+        np.empty((*shape, 2)),
+        np.empty((*shape, max(states, 1))),
+    )
     arguments = (
         law,
         path,
@@ -197,9 +215,7 @@ def run_rows(
         bool(keep),
         hold_every > 0,
     )
-    outputs = (final_state, stats, errors, demands, trig_q2, angles, rates, z)
-    _run_threaded(module, n, n_steps, arguments, outputs)
-    return final_state, stats, errors, demands, trig_q2, angles, rates, z[..., :states]
+    return arguments, outputs
 
 
 def _run_threaded(module, n: int, n_steps: int, arguments: tuple, outputs: tuple) -> None:
@@ -283,31 +299,16 @@ def run_contact_rows(
         and codes (+(wall + 1) onset, -(wall + 1) loss), each shape (N, capacity), NaN and 0 after a run's last.
     """
     n = C.shape[0]
-    n_out = n_steps // stride + 2
-    noise = np.zeros((n, 0)) if noise is None else np.ascontiguousarray(noise, dtype=float)
+    arguments, outputs = _loop_call(
+        law, path, states, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, 5
+    )
     force_noise = np.zeros((n, 0)) if force_noise is None else np.ascontiguousarray(force_noise, dtype=float)
-    final_state, stats = np.empty((n, 4)), np.empty((n, 5))
-    errors, demands, trig_q2 = np.empty((n, n_out)), np.empty((2, n, n_out)), np.empty((2, n, n_out))
-    shape = (n, n_out) if keep else (1, 1)
-    angles, rates, z = np.empty((*shape, 2)), np.empty((*shape, 2)), np.empty((*shape, max(states, 1)))
-    event_times, event_codes = np.empty((n, capacity)), np.empty((n, capacity))
-    arguments = (
-        law,
-        path,
-        states,
-        *(np.ascontiguousarray(a, dtype=float) for a in (C, R, P, M, LIM, Y0)),
-        noise,
-        n_steps,
-        float(h),
-        max(hold_every, 1),
-        stride,
-        float(threshold),
-        bool(keep),
-        hold_every > 0,
+    arguments += (
         *(np.ascontiguousarray(a, dtype=float) for a in (walls, initial_contact)),
         force_noise,
         *(np.ascontiguousarray(a, dtype=float) for a in (switches, phases)),
     )
-    outputs = (final_state, stats, errors, demands, trig_q2, angles, rates, z, event_times, event_codes)
+    outputs += (np.empty((n, capacity)), np.empty((n, capacity)))
     _run_threaded(module, n, n_steps, arguments, outputs)
+    final_state, stats, errors, demands, trig_q2, angles, rates, z, event_times, event_codes = outputs
     return final_state, stats, errors, demands, trig_q2, angles, rates, z[..., :states], event_times, event_codes

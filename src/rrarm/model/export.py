@@ -118,9 +118,7 @@ def to_mjcf(arm, *, name: str = "rrarm", timestep: float = 1e-3, environment=Non
     for key in ("iz1", "iz2"):
         if getattr(arm, key) <= 0.0:
             raise ValueError(f"{key} must be > 0 kg m^2 for MuJoCo, which rejects a zero inertia")
-    iz1, iz2 = _num(arm.iz1), _num(arm.iz2)
     walls = _walls_mjcf(environment) if environment is not None else ""
-    contact, integrator = ("enable", "RK4") if walls else ("disable", "RK4")
     tip_geom = (
         (
             f'\n        <geom name="tip" type="sphere" size="{_num(TIP_RADIUS)}" pos="{_num(arm.l2)} 0 0" '
@@ -130,36 +128,23 @@ def to_mjcf(arm, *, name: str = "rrarm", timestep: float = 1e-3, environment=Non
         if walls
         else ""
     )  # MuJoCo takes the larger friction: the wall's
-    return f"""<mujoco model={quoteattr(name)}>
-  <!-- Planar RR arm exported by rrarm: the {{x, y}} plane, joints about z, gravity along -y.
-       alpha = {_num(arm.alpha)}, beta = {_num(arm.beta)}, delta = {_num(arm.delta)} kg m^2. -->
-  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
-  <option gravity="0 {_num(-arm.g)} 0" timestep="{_num(timestep)}" integrator="{integrator}">
-    <flag contact="{contact}" energy="enable"/>
-  </option>
-  <default>
-    <joint type="hinge" axis="0 0 1" damping="0" armature="0" frictionloss="0" limited="false"/>
-    <geom type="capsule" size="0.03" contype="0" conaffinity="0" mass="0" rgba="0.3 0.3 0.35 1"/>
-  </default>
-  <worldbody>
-    <body name="link1" pos="0 0 0">
-      <joint name="q1" damping="{_num(arm.fv1)}" frictionloss="{_num(arm.fc1)}"/>
-      <inertial pos="{_num(arm.r1)} 0 0" mass="{_num(arm.m1)}" diaginertia="{iz1} {iz1} {iz1}"/>
-      <geom name="link1" fromto="0 0 0 {_num(arm.l1)} 0 0"/>
-      <body name="link2" pos="{_num(arm.l1)} 0 0">
-        <joint name="q2" damping="{_num(arm.fv2)}" frictionloss="{_num(arm.fc2)}"/>
-        <inertial pos="{_num(arm.r2)} 0 0" mass="{_num(arm.m2)}" diaginertia="{iz2} {iz2} {iz2}"/>
-        <geom name="link2" fromto="0 0 0 {_num(arm.l2)} 0 0"/>
-        <site name="tip" pos="{_num(arm.l2)} 0 0" size="0.02"/>{tip_geom}
-      </body>
-    </body>
-{walls}  </worldbody>
-  <actuator>
-    <motor name="tau1" joint="q1" gear="1" ctrllimited="false"/>
-    <motor name="tau2" joint="q2" gear="1" ctrllimited="false"/>
-  </actuator>
-</mujoco>
-"""
+    return _mjcf_document(
+        _two_link_chain(arm),
+        name=name,
+        timestep=timestep,
+        title="Planar RR arm",
+        note=f"alpha = {_num(arm.alpha)}, beta = {_num(arm.beta)}, delta = {_num(arm.delta)} kg m^2.",
+        contact=bool(walls),
+        tip=tip_geom,
+        walls=walls,
+    )
+
+
+def _two_link_chain(arm):
+    """A two-link RRArm as the n-link writers take it (imported here: planar imports this module lazily)."""
+    from .planar import PlanarArm
+
+    return PlanarArm.from_two_link(arm)
 
 
 def to_urdf(arm, *, name: str = "rrarm") -> str:
@@ -178,65 +163,27 @@ def to_urdf(arm, *, name: str = "rrarm") -> str:
         (unlimited revolute) joints ``q1``, ``q2`` about z; and a fixed joint
         placing the ``tip`` frame at the end of link 2.
     """
-    _check_name(name)
-    iz1, iz2 = _num(arm.iz1), _num(arm.iz2)
-    return f"""<?xml version="1.0"?>
-<robot name={quoteattr(name)}>
-  <!-- Planar RR arm exported by rrarm: the {{x, y}} plane, joints about z.
-       URDF has no gravity element: set gravity to (0, {_num(-arm.g)}, 0) m/s^2 in the simulator
-       (Pinocchio: model.gravity.linear = [0, {_num(-arm.g)}, 0]).
-       alpha = {_num(arm.alpha)}, beta = {_num(arm.beta)}, delta = {_num(arm.delta)} kg m^2. -->
-  <link name="base"/>
-  <link name="link1">
-    <inertial>
-      <origin xyz="{_num(arm.r1)} 0 0" rpy="0 0 0"/>
-      <mass value="{_num(arm.m1)}"/>
-      <inertia ixx="{iz1}" ixy="0" ixz="0" iyy="{iz1}" iyz="0" izz="{iz1}"/>
-    </inertial>
-  </link>
-  <link name="link2">
-    <inertial>
-      <origin xyz="{_num(arm.r2)} 0 0" rpy="0 0 0"/>
-      <mass value="{_num(arm.m2)}"/>
-      <inertia ixx="{iz2}" ixy="0" ixz="0" iyy="{iz2}" iyz="0" izz="{iz2}"/>
-    </inertial>
-  </link>
-  <link name="tip"/>
-  <joint name="q1" type="continuous">
-    <parent link="base"/>
-    <child link="link1"/>
-    <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <dynamics damping="{_num(arm.fv1)}" friction="{_num(arm.fc1)}"/>
-  </joint>
-  <joint name="q2" type="continuous">
-    <parent link="link1"/>
-    <child link="link2"/>
-    <origin xyz="{_num(arm.l1)} 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <dynamics damping="{_num(arm.fv2)}" friction="{_num(arm.fc2)}"/>
-  </joint>
-  <joint name="tip_joint" type="fixed">
-    <parent link="link2"/>
-    <child link="tip"/>
-    <origin xyz="{_num(arm.l2)} 0 0" rpy="0 0 0"/>
-  </joint>
-</robot>
-"""
+    return planar_to_urdf(
+        _two_link_chain(arm),
+        name=name,
+        title="Planar RR arm",
+        note=f"alpha = {_num(arm.alpha)}, beta = {_num(arm.beta)}, delta = {_num(arm.delta)} kg m^2.",
+    )
 
 
 # ---------------------------------------------------------------- planar arms of n links (rrarm.PlanarArm)
 
 
-def _mjcf_chain(arm, depth: int = 0) -> str:
-    """Links ``depth`` .. n - 1 of a PlanarArm as nested MJCF bodies, the ``tip`` site on the last."""
+def _mjcf_chain(arm, depth: int = 0, tip: str = "") -> str:
+    """Links ``depth`` .. n - 1 of a PlanarArm as nested MJCF bodies, the ``tip`` site on the last (``tip``: XML
+    after it on its line, the two-link export's contact sphere)."""
     link, k = arm.links[depth], depth + 1
     indent = "    " + "  " * depth
     at = "0" if depth == 0 else _num(arm.links[depth - 1].length)
     inner = (
-        _mjcf_chain(arm, depth + 1)
+        _mjcf_chain(arm, depth + 1, tip)
         if k < arm.n
-        else f'{indent}  <site name="tip" pos="{_num(link.length)} 0 0" size="0.02"/>\n'
+        else f'{indent}  <site name="tip" pos="{_num(link.length)} 0 0" size="0.02"/>{tip}\n'
     )
     iz = _num(link.inertia)
     return (
@@ -278,32 +225,41 @@ def planar_to_mjcf(arm, *, name: str = "rrarm", timestep: float = 1e-3) -> str:
     ValueError
         An inertia of zero (MuJoCo requires a positive inertia for every moving body).
     """
+    return _mjcf_document(arm, name=name, timestep=timestep, title=f"Planar arm of {arm.n} links")
+
+
+def _mjcf_document(arm, *, name, timestep, title, note="", contact=False, tip="", walls=""):
+    """The MJCF document of a PlanarArm: its chain, motors, and a two-link arm's walls and contact sphere."""
     _check_name(name)
     for i, link in enumerate(arm.links):
         if link.inertia <= 0.0:
-            raise ValueError(f"links[{i}].inertia must be > 0 kg m^2 for MuJoCo, which rejects a zero inertia")
+            key = f"iz{i + 1}" if note else f"links[{i}].inertia"  # as the two-link arm names it
+            raise ValueError(f"{key} must be > 0 kg m^2 for MuJoCo, which rejects a zero inertia")
     motors = "".join(
         f'    <motor name="tau{k}" joint="q{k}" gear="1" ctrllimited="false"/>\n' for k in range(1, arm.n + 1)
     )
+    comment = f"{title} exported by rrarm: the {{x, y}} plane, joints about z, gravity along -y."
+    if note:
+        comment += f"\n       {note}"
     return f"""<mujoco model={quoteattr(name)}>
-  <!-- Planar arm of {arm.n} links exported by rrarm: the {{x, y}} plane, joints about z, gravity along -y. -->
+  <!-- {comment} -->
   <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
   <option gravity="0 {_num(-arm.g)} 0" timestep="{_num(timestep)}" integrator="RK4">
-    <flag contact="disable" energy="enable"/>
+    <flag contact="{"enable" if contact else "disable"}" energy="enable"/>
   </option>
   <default>
     <joint type="hinge" axis="0 0 1" damping="0" armature="0" frictionloss="0" limited="false"/>
     <geom type="capsule" size="0.03" contype="0" conaffinity="0" mass="0" rgba="0.3 0.3 0.35 1"/>
   </default>
   <worldbody>
-{_mjcf_chain(arm)}  </worldbody>
+{_mjcf_chain(arm, 0, tip)}{walls}  </worldbody>
   <actuator>
 {motors}  </actuator>
 </mujoco>
 """
 
 
-def planar_to_urdf(arm, *, name: str = "rrarm") -> str:
+def planar_to_urdf(arm, *, name: str = "rrarm", title: str = "", note: str = "") -> str:
     """A planar arm of n links as a URDF document, in the two-link export's frame and names.
 
     Parameters
@@ -311,6 +267,9 @@ def planar_to_urdf(arm, *, name: str = "rrarm") -> str:
     arm : PlanarArm
     name : str
         The robot's name.
+    title, note : str
+        The header comment's first words (default "Planar arm of n links") and a last line (the two-link
+        export's lumped parameters).
 
     Returns
     -------
@@ -352,11 +311,16 @@ def planar_to_urdf(arm, *, name: str = "rrarm") -> str:
     <origin xyz="{_num(arm.links[-1].length)} 0 0" rpy="0 0 0"/>
   </joint>""")
     body = "\n".join(parts)
+    comment = (
+        f"{title or f'Planar arm of {arm.n} links'} exported by rrarm: the {{x, y}} plane, joints about z.\n"
+        f"       URDF has no gravity element: set gravity to (0, {_num(-arm.g)}, 0) m/s^2 in the simulator\n"
+        f"       (Pinocchio: model.gravity.linear = [0, {_num(-arm.g)}, 0])."
+    )
+    if note:
+        comment += f"\n       {note}"
     return f"""<?xml version="1.0"?>
 <robot name={quoteattr(name)}>
-  <!-- Planar arm of {arm.n} links exported by rrarm: the {{x, y}} plane, joints about z.
-       URDF has no gravity element: set gravity to (0, {_num(-arm.g)}, 0) m/s^2 in the simulator
-       (Pinocchio: model.gravity.linear = [0, {_num(-arm.g)}, 0]). -->
+  <!-- {comment} -->
 {body}
 </robot>
 """
