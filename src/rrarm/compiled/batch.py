@@ -149,6 +149,7 @@ def initial_contact(walls: np.ndarray, P: np.ndarray, Y0: np.ndarray) -> np.ndar
     Y0 : ndarray, shape (N, >= 4)
         The initial states (q, q') [rad], [rad/s].
     """
+    from ..model.environment import WALL_LAW_ROWS
     from .kernel_walls import WALL_WIDTH
 
     l1, l2 = P[:, 0], P[:, 1]
@@ -163,7 +164,12 @@ def initial_contact(walls: np.ndarray, P: np.ndarray, Y0: np.ndarray) -> np.ndar
         x, y, nx, ny, k, c, _, _, hunt = walls[:, i * WALL_WIDTH : (i + 1) * WALL_WIDTH].T
         delta = (x - px) * nx + (y - py) * ny
         rate = -(vx * nx + vy * ny)
-        force = np.where(hunt > 0.5, k * delta + c * delta * rate, k * delta + c * rate)
+        # Each wall's own force law (rrarm.model.environment.WALL_LAW_ROWS), as Wall.starts_in_contact reads it.
+        force = np.where(
+            hunt > 0.5,
+            WALL_LAW_ROWS["hunt_crossley"].normal_force(k, c, delta, rate),
+            WALL_LAW_ROWS["kelvin_voigt"].normal_force(k, c, delta, rate),
+        )
         out[:, i] = (delta > 0.0) & (force > 0.0)
     return out
 

@@ -25,6 +25,7 @@ Pinocchio ``model.gravity.linear = [0, -g, 0]``.
 
 from __future__ import annotations
 
+from typing import NamedTuple
 from xml.sax.saxutils import quoteattr
 
 from .environment import WALL_LAW_ROWS
@@ -140,11 +141,38 @@ def to_mjcf(arm, *, name: str = "rrarm", timestep: float = 1e-3, environment=Non
     )
 
 
-def _two_link_chain(arm):
-    """A two-link RRArm as the n-link writers take it (imported here: planar imports this module lazily)."""
-    from .planar import PlanarArm
+class _Link(NamedTuple):
+    """What the writers read of a link (:class:`rrarm.model.planar.Link`'s fields)."""
 
-    return PlanarArm.from_two_link(arm)
+    length: float
+    com: float
+    mass: float
+    inertia: float
+    fv: float
+    fc: float
+
+
+class _Chain(NamedTuple):
+    """What the writers read of an arm (a :class:`rrarm.PlanarArm` is one): its links, gravity and limits."""
+
+    links: tuple
+    g: float
+    joint_limits: tuple | None = None
+
+    @property
+    def n(self) -> int:
+        return len(self.links)
+
+
+def _two_link_chain(arm) -> _Chain:
+    """A two-link RRArm as the n-link writers read an arm."""
+    return _Chain(
+        (
+            _Link(arm.l1, arm.r1, arm.m1, arm.iz1, arm.fv1, arm.fc1),
+            _Link(arm.l2, arm.r2, arm.m2, arm.iz2, arm.fv2, arm.fc2),
+        ),
+        arm.g,
+    )
 
 
 def to_urdf(arm, *, name: str = "rrarm") -> str:
