@@ -11,6 +11,7 @@ import pytest
 from helpers import REPO, rrarm_cli
 
 import rrarm
+from rrarm.config.scenario import load_arm
 from rrarm.model.planar import Link, PlanarArm, preset
 
 
@@ -127,8 +128,13 @@ def test_the_presets_and_the_refusals_name_the_field():
 LINK = 'length = {length}\ncom = {com}\nmass = 1.0\ninertia = 0.02\n'
 
 
-def _links_file(tmp_path, lengths, extra=""):
-    links = "".join("[[arm.links]]\n" + LINK.format(length=l, com=l / 2) for l in lengths)
+def _links_file(tmp_path, lengths, extra="", limits=None):
+    """A scenario of links of ``lengths`` [m]; ``limits`` (low, high) [deg] per link, or None for none."""
+    links = "".join(
+        "[[arm.links]]\n" + LINK.format(length=l, com=l / 2)
+        + ("" if limits is None or limits[i] is None else f"limits_deg = {list(limits[i])}\n")
+        for i, l in enumerate(lengths)
+    )  # fmt: skip
     path = tmp_path / "arm.toml"
     path.write_text(f'name = "arm"\n[arm]\nplane = "vertical"\n{extra}{links}[initial]\nq_deg = [-60.0, 120.0]\n')
     return path
@@ -146,9 +152,12 @@ def test_two_links_given_as_links_are_the_two_link_arm(tmp_path):
     ([1.0, 1.0], "l1 = 1.0\n", "[arm].l1: the arm is given by links"),
     ([1.0, 1.0], 'preset = "exercise"\n', "[arm].links: give the arm as a preset or as [[arm.links]], not both"),
     ([1.0, -1.0], "", "[arm.links[1]].length: length must be > 0 m"),
+    ([1.0, 1.0], None, "[arm].links: limits_deg: joint limits are modelled and exported (rrarm export) but no "
+                       "simulation enforces them yet"),
 ])  # fmt: skip
 def test_a_wrong_link_list_is_refused_in_one_line_naming_the_key(tmp_path, lengths, extra, fragment):
-    path = _links_file(tmp_path, lengths, extra)
+    # extra None: the two links with joint limits, which no simulation enforces (run refuses, export writes them)
+    path = _links_file(tmp_path, lengths, extra or "", None if extra is not None else [(-170, 170)] * len(lengths))
     out = rrarm_cli("run", path, "--out", tmp_path / "out")
     assert out.returncode == 2 and fragment in out.stderr and out.stderr.count("\n") == 1, out.stderr
     assert not (tmp_path / "out").exists()
@@ -168,3 +177,39 @@ def test_an_arm_of_n_links_exports_to_mjcf_and_urdf_that_the_engines_load(tmp_pa
     assert (robot.nq, robot.nv) == (8, 4)
     shipped = rrarm_cli("export", REPO / "scenarios" / "vertical.toml", "--format", "mjcf")
     assert shipped.returncode == 0 and '<joint name="q2"' in shipped.stdout
+
+
+def test_joint_limits_in_the_file_are_every_links_or_none_and_go_into_the_exports(tmp_path):
+    import mujoco
+    import pinocchio
+
+    limits = [(-170.0, 170.0), (-150.0, 150.0), (-90.0, 120.0)]
+    path = _links_file(tmp_path, [0.5, 0.5, 0.5], limits=limits)
+    arm, _, _, _ = load_arm(path)
+    np.testing.assert_allclose(arm.joint_limits, np.radians(limits), rtol=0, atol=1e-15)
+    for fmt in ("mjcf", "urdf"):
+        out = rrarm_cli("export", path, "--format", fmt, "-o", tmp_path / f"arm.{fmt}")
+        assert out.returncode == 0 and "3 links, joint limits" in out.stdout, out.stderr
+    model = mujoco.MjModel.from_xml_path(str(tmp_path / "arm.mjcf"))
+    np.testing.assert_allclose(model.jnt_range, np.radians(limits), rtol=0, atol=1e-12)
+    assert model.jnt_limited.all()
+    robot = pinocchio.buildModelFromXML((tmp_path / "arm.urdf").read_text())
+    np.testing.assert_allclose(robot.lowerPositionLimit, np.radians(limits)[:, 0], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(robot.upperPositionLimit, np.radians(limits)[:, 1], rtol=0, atol=1e-12)
+    # Two links with limits: exported as the file gives them, not simulated without them.
+    two = _links_file(tmp_path, [1.0, 1.0], limits=limits[:2])
+    out = rrarm_cli("export", two, "--format", "urdf")
+    assert out.returncode == 0 and out.stdout.count("<limit ") == 2, out.stderr
+
+
+@pytest.mark.parametrize("limits, fragment", [
+    ([(-90, 90), None, (-90, 90)], "[arm.links[1]]: give limits_deg in every link or in none: missing value"),
+    ([None, (-90, 90), None], "[arm.links[1]].limits_deg: give limits_deg in every link or in none"),
+    ([(-90, 90), (90, -90), (-90, 90)], "[arm.links[1]].limits_deg: must be [low, high] with low < high deg"),
+    ([(-90, 90), (-90,), (-90, 90)], "[arm.links[1]].limits_deg"),
+])  # fmt: skip
+def test_wrong_joint_limits_are_refused_naming_the_link_and_nothing_is_written(tmp_path, limits, fragment):
+    path = _links_file(tmp_path, [0.5, 0.5, 0.5], limits=limits)
+    out = rrarm_cli("export", path, "--format", "mjcf", "-o", tmp_path / "arm.mjcf")
+    assert out.returncode == 2 and fragment in out.stderr and out.stderr.count("\n") == 1, out.stderr
+    assert not (tmp_path / "arm.mjcf").exists()

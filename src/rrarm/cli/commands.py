@@ -378,10 +378,15 @@ def cmd_export(args) -> int:
     from ..model.planar import PlanarArm
 
     arm, plane, name, has_walls = load_arm(args.scenario)
-    if isinstance(arm, PlanarArm) and arm.n > 2:  # modelled, not yet simulated: the arm alone
+    if isinstance(arm, PlanarArm) and (arm.n > 2 or arm.joint_limits is not None):
+        # Modelled, not yet simulated (3+ links, or joint limits): the arm alone, as the file gives it.
         if has_walls:
-            raise BadInput(f"{args.scenario}: [environment]: walls are exported with a two-link arm only; drop them")
-        environment, what = None, f"{arm.n} links, {plane} plane"
+            raise BadInput(
+                f"{args.scenario}: [environment]: walls are exported with an arm the simulation runs (two links, "
+                "no joint limits) only; drop them"
+            )
+        limited = ", joint limits" if arm.joint_limits is not None else ""
+        environment, what = None, f"{arm.n} links{limited}, {plane} plane"
     else:
         scenario = load_scenario(args.scenario)
         if scenario.environment is not None and args.format == "urdf":

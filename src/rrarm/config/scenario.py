@@ -44,6 +44,7 @@ from ..kinds.registry import Kind, Registry
 from ..kinds.references import REFERENCES
 from .scenario_format import (
     LINK_KEYS,
+    REQUIRED_LINK_KEYS,
     ANIMATION_KEYS,
     ARM_KEYS,
     INITIAL_KEYS,
@@ -194,6 +195,13 @@ def _read_arm(table: Table):
     arm, plane = read_planar_arm(table)
     if isinstance(arm, RRArm):
         return arm, plane
+    if arm.n == 2 and arm.joint_limits is not None:
+        # RRArm has no limits and no path enforces them: simulating the arm without them would drop a key.
+        table.fail(
+            "links",
+            "limits_deg: joint limits are modelled and exported (rrarm export) but no simulation enforces them "
+            "yet: drop limits_deg from [[arm.links]] to simulate",
+        )
     if arm.n == 2:
         return arm.two_link(), plane
     key = "links" if table.has("links") else "preset"
@@ -252,17 +260,30 @@ def read_planar_arm(table: Table):
     if not MIN_LINKS <= len(entries) <= MAX_LINKS:
         table.fail("links", f"an arm has {MIN_LINKS} to {MAX_LINKS} links, got {len(entries)}")
     table.finish()
-    links = []
+    links, limits = [], []
     for i, entry in enumerate(entries):
         link = Table(entry, f"arm.links[{i}]", table.origin, ScenarioError)
         link.allowed = tuple(k.name for k in LINK_KEYS)
-        missing = [k.name for k in LINK_KEYS if k.default is None and not link.has(k.name)]
+        missing = [name for name in REQUIRED_LINK_KEYS if not link.has(name)]
         if missing:
             link.fail(None, f"missing value: a link needs {', '.join(missing)}")
         values = link.read_keys(LINK_KEYS)
         link.finish()
+        limits.append(values.pop("limits", None))
+        if (limits[-1] is None) != (limits[0] is None):  # an arm's joint limits are every joint's or none
+            link.fail(
+                "limits_deg" if limits[0] is None else None,
+                "give limits_deg in every link or in none"
+                + ("" if limits[0] is None else ": missing value: limits_deg, as [arm.links[0]] gives it"),
+            )
+        if limits[-1] is not None and not limits[-1][0] < limits[-1][1]:
+            link.fail(
+                "limits_deg",
+                f"must be [low, high] with low < high deg, got {entry['limits_deg']}",
+            )
         links.append(_build(link, Link, values, LINK_KEYS))
-    return PlanarArm(tuple(links), g=gravity, coulomb_velocity=smoothing), plane
+    joint_limits = None if limits[0] is None else tuple(limits)
+    return PlanarArm(tuple(links), g=gravity, coulomb_velocity=smoothing, joint_limits=joint_limits), plane
 
 
 #: The ways ``[initial]`` may give the start: the angles, or where the tip is (by inverse kinematics).

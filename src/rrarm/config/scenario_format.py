@@ -31,6 +31,7 @@ __all__ = [
     "PLANES",
     "ARM_KEYS",
     "LINK_KEYS",
+    "REQUIRED_LINK_KEYS",
     "MODEL_KEYS",
     "REGISTRIES",
     "keys_markdown",
@@ -105,7 +106,18 @@ LINK_KEYS = (
         default=0.0,
         what="N m, >= 0",
     ),
+    Key(
+        "limits_deg",
+        "pair",
+        "its joint's range [low, high], every link's or none (exported; no simulation enforces it yet)",
+        "deg",
+        field="limits",
+        scale=math.pi / 180.0,
+        what="deg, low < high",
+    ),
 )
+#: The keys a link must give: the rest have defaults, or (limits_deg) may be left out for an arm without limits.
+REQUIRED_LINK_KEYS = tuple(k.name for k in LINK_KEYS if k.default is None and k.name != "limits_deg")
 #: [controller.model]: explicit parameters of the controller's arm (default: the plant's), and relative errors.
 MODEL_KEYS = (
     *(

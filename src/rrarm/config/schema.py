@@ -20,7 +20,7 @@ from .toml import SCHEMA_DIALECT, key_schema, keys_schema
 from ..kinds.controllers import LOOP_KEYS
 from ..kinds.registry import Registry
 from ..model.planar import MAX_LINKS, MIN_LINKS
-from .scenario_format import SECTIONS, TOP_KEYS
+from .scenario_format import REQUIRED_LINK_KEYS, SECTIONS, TOP_KEYS
 from .sweep_format import GRID_KEYS, IDENTIFY_KEYS, MONTE_CARLO_KEYS, RELATIVE_KEYS, SWEEP_KEYS, UNIFORM_KEYS
 
 __all__ = ["SCHEMA_FILES", "scenario_schema", "sweep_schema", "schema_document", "schema_text"]
@@ -95,7 +95,7 @@ def _section_schemas() -> dict:
                         "description": next(k for k in section.keys if k.name == "links").doc,
                         "items": {
                             **keys_schema(links.keys, doc=links.doc),
-                            "required": [k.name for k in links.keys if k.default is None],
+                            "required": list(REQUIRED_LINK_KEYS),
                         },
                     }
                 },
