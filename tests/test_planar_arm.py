@@ -213,3 +213,60 @@ def test_wrong_joint_limits_are_refused_naming_the_link_and_nothing_is_written(t
     out = rrarm_cli("export", path, "--format", "mjcf", "-o", tmp_path / "arm.mjcf")
     assert out.returncode == 2 and fragment in out.stderr and out.stderr.count("\n") == 1, out.stderr
     assert not (tmp_path / "arm.mjcf").exists()
+
+
+@pytest.mark.parametrize("n", [3, 5, 7])
+def test_the_task_space_quantities_obey_their_theory_on_a_redundant_arm(n):
+    # Khatib's dynamically consistent inverse and torque null space, Siciliano et al. sec. 3.5, 7.8.
+    rng = np.random.default_rng(n)
+    arm = random_arm(rng, n)
+    q, qd = rng.uniform(-np.pi, np.pi, (50, n)), rng.uniform(-2.0, 2.0, (50, n))
+    jac, b = arm.jacobian(q), arm.mass_matrix(q)
+    jac_bar, null, lam = arm.dynamically_consistent_inverse(q), arm.null_space_projector(q), arm.task_inertia(q)
+    np.testing.assert_allclose(jac @ jac_bar, np.broadcast_to(np.eye(2), (50, 2, 2)), atol=1e-9)
+    np.testing.assert_allclose(null @ null, null, atol=1e-9)  # a projector
+    b_inv_jt = np.linalg.solve(b, np.swapaxes(jac, -1, -2))
+    leak = np.swapaxes(b_inv_jt, -1, -2) @ null  # J B^-1 (I - J^T J_bar^T) = 0
+    assert np.max(np.abs(leak)) <= 1e-9 * np.max(np.abs(b_inv_jt))
+    np.testing.assert_allclose(lam, np.swapaxes(lam, -1, -2), atol=1e-9)
+    assert np.all(np.linalg.eigvalsh(lam) > 0.0)
+    # A null-space torque leaves the tip's acceleration as it was, through the arm's own forward dynamics.
+    tau, tau_0 = rng.normal(size=(50, n)), rng.normal(scale=10.0, size=(50, n))
+    tip_acceleration = [
+        np.einsum("...ij,...j->...i", jac, arm.forward_dynamics(q, qd, t)) + arm.jacobian_dot_times_qd(q, qd)
+        for t in (tau, tau + np.einsum("...ij,...j->...i", null, tau_0))
+    ]
+    np.testing.assert_allclose(tip_acceleration[1], tip_acceleration[0], rtol=0, atol=1e-8)
+    # J_bar p' is the least kinetic energy joint velocity for p', whose energy is p'^T Lambda p' / 2.
+    p_dot = rng.normal(size=(50, 2))
+    best = np.einsum("...ij,...j->...i", jac_bar, p_dot)
+    np.testing.assert_allclose(arm.kinetic_energy(q, best), 0.5 * np.einsum("...i,...ij,...j->...", p_dot, lam, p_dot),
+                               rtol=1e-9)  # fmt: skip
+    self_motion = np.eye(n) - arm.pseudo_inverse(q) @ jac
+    for _ in range(5):
+        other = best + np.einsum("...ij,...j->...i", self_motion, rng.normal(size=(50, n)))
+        np.testing.assert_allclose(np.einsum("...ij,...j->...i", jac, other), p_dot, atol=1e-9)
+        assert np.all(arm.kinetic_energy(q, other) >= arm.kinetic_energy(q, best) - 1e-12)
+
+
+def test_the_task_space_quantities_of_two_links_are_the_square_inverse():
+    arm = preset("exercise")
+    q = np.array([[-0.9, 1.7], [0.3, -2.2]])
+    jac_inv = np.linalg.inv(arm.jacobian(q))
+    np.testing.assert_allclose(arm.dynamically_consistent_inverse(q), jac_inv, rtol=1e-12)
+    np.testing.assert_allclose(arm.pseudo_inverse(q), jac_inv, rtol=1e-12)
+    np.testing.assert_allclose(arm.null_space_projector(q), 0.0, atol=1e-12)
+    two = arm.two_link()
+    square = np.swapaxes(jac_inv, -1, -2) @ two.mass_matrix(q) @ jac_inv
+    np.testing.assert_allclose(arm.task_inertia(q), square, rtol=1e-11)
+
+
+def test_the_damped_pseudo_inverse_is_the_damped_least_squares_solution():
+    arm = preset("siciliano_3r")
+    q = np.array([0.2, 0.0, 0.0])  # outstretched: J J^T singular
+    damped = arm.pseudo_inverse(q, damping=0.1)
+    jac = arm.jacobian(q)
+    np.testing.assert_allclose(damped, np.linalg.solve(jac.T @ jac + 0.01 * np.eye(3), jac.T), atol=1e-12)
+    np.testing.assert_allclose(arm.pseudo_inverse(q + 0.3), np.linalg.pinv(arm.jacobian(q + 0.3)), atol=1e-12)
+    with pytest.raises(ValueError, match=r"damping must be a finite number >= 0 m"):
+        arm.pseudo_inverse(q, damping=-1.0)

@@ -312,6 +312,78 @@ class PlanarArm:
         jac = self.jacobian(q)
         return np.sqrt(np.maximum(np.linalg.det(jac @ np.swapaxes(jac, -1, -2)), 0.0))
 
+    def pseudo_inverse(self, q, damping: float = 0.0):
+        """J^T (J J^T + lambda^2 I)^-1 [rad/m], shape (..., n, 2): the pseudo-inverse of J, damped by ``damping``.
+
+        The least-norm joint velocity q' = J^+ p' for a tip velocity p' (Siciliano et al., sec. 3.5.1); with
+        lambda > 0 the damped least-squares inverse (sec. 3.7.3), defined at singular configurations too.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., n)
+            Joint angles [rad].
+        damping : float
+            lambda [m], >= 0.
+
+        Raises
+        ------
+        ValueError
+            A negative or non-finite ``damping``.
+        """
+        damping = float(damping)
+        if not (math.isfinite(damping) and damping >= 0.0):
+            raise ValueError(f"damping must be a finite number >= 0 m, got {damping!r}")
+        jac = self.jacobian(q)
+        jac_t = np.swapaxes(jac, -1, -2)
+        return jac_t @ np.linalg.inv(jac @ jac_t + damping * damping * np.eye(2))
+
+    def task_inertia(self, q):
+        """Lambda = (J B^-1 J^T)^-1 [kg], shape (..., 2, 2): the tip's inertia for a 2-D task (sec. 7.8).
+
+        For a redundant arm (n > 2) this is the inertia the tip task feels with the spare joints free (the
+        minimum-kinetic-energy motion), not the square arm's J^-T B J^-1, which needs n = 2.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., n)
+            Joint angles [rad].
+        """
+        return np.linalg.inv(self._task_mobility(q))
+
+    def dynamically_consistent_inverse(self, q):
+        """J_bar = B^-1 J^T Lambda [rad/m], shape (..., n, 2): the inverse of J weighted by B (Khatib 1987).
+
+        J J_bar = I; q' = J_bar p' is the joint velocity of least kinetic energy for the tip velocity p', and a
+        torque (I - J^T J_bar^T) tau_0 gives no tip acceleration (:meth:`null_space_projector`).
+
+        Parameters
+        ----------
+        q : array_like, shape (..., n)
+            Joint angles [rad].
+        """
+        jac = self.jacobian(q)
+        b_inv_jt = np.linalg.solve(self.mass_matrix(q), np.swapaxes(jac, -1, -2))
+        return b_inv_jt @ np.linalg.inv(jac @ b_inv_jt)
+
+    def null_space_projector(self, q):
+        """I - J^T J_bar^T, shape (..., n, n): the torques that move the joints but not the tip.
+
+        J B^-1 (I - J^T J_bar^T) = 0, so a secondary torque tau_0 added as (I - J^T J_bar^T) tau_0 leaves the tip's
+        acceleration unchanged (dynamic consistency); for n = 2 (no redundancy) it is 0 away from singularities.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., n)
+            Joint angles [rad].
+        """
+        jac_bar = self.dynamically_consistent_inverse(q)
+        return np.eye(self.n) - np.swapaxes(self.jacobian(q), -1, -2) @ np.swapaxes(jac_bar, -1, -2)
+
+    def _task_mobility(self, q):
+        """J B^-1 J^T [1/kg], shape (..., 2, 2)."""
+        jac = self.jacobian(q)
+        return jac @ np.linalg.solve(self.mass_matrix(q), np.swapaxes(jac, -1, -2))
+
     # ------------------------------------------------------------------ dynamics
     def _differences(self, q):
         theta = self._theta(q)
