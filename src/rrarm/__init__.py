@@ -17,6 +17,7 @@ Examples
 
 from .model.arm import STANDARD_GRAVITY, RRArm
 from .model.planar import Link, PlanarArm
+from .control.clik import ClikPath, ClikSettings, closed_loop_inverse_kinematics
 from .control.controllers import (
     DEFAULT_DAMPING_RATIO,
     DEFAULT_NATURAL_FREQUENCY,
@@ -78,6 +79,9 @@ __all__ = [
     "RRArm",
     "PlanarArm",
     "Link",
+    "closed_loop_inverse_kinematics",
+    "ClikSettings",
+    "ClikPath",
     "STANDARD_GRAVITY",
     "Circle",
     "FixedPoint",
