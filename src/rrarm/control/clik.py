@@ -122,6 +122,12 @@ class ClikPath:
     settings: ClikSettings
 
 
+def _joint_ranges(arm) -> tuple[np.ndarray, np.ndarray]:
+    """Each joint's mid-range and span [rad], shape (n,) each, from the arm's joint limits."""
+    low, high = np.asarray(arm.joint_limits).T
+    return 0.5 * (low + high), high - low
+
+
 def secondary_objective(arm, q, settings: ClikSettings):
     """w(q) of ``settings.secondary``, shape (...).
 
@@ -136,8 +142,8 @@ def secondary_objective(arm, q, settings: ClikSettings):
     if settings.secondary == "manipulability":
         return arm.manipulability(q)
     if settings.secondary == "joint_range":
-        low, high = np.asarray(arm.joint_limits).T
-        return -np.sum(((q - 0.5 * (low + high)) / (high - low)) ** 2, axis=-1) / (2 * arm.n)
+        middle, span = _joint_ranges(arm)
+        return -np.sum(((q - middle) / span) ** 2, axis=-1) / (2 * arm.n)
     if settings.secondary == "posture":
         return -0.5 * np.sum((q - np.asarray(settings.posture)) ** 2, axis=-1)
     return np.full(q.shape[:-1], np.nan)
@@ -156,8 +162,8 @@ def secondary_gradient(arm, q, settings: ClikSettings):
     """
     q = np.asarray(q, dtype=float)
     if settings.secondary == "joint_range":
-        low, high = np.asarray(arm.joint_limits).T
-        return -(q - 0.5 * (low + high)) / ((high - low) ** 2 * arm.n)
+        middle, span = _joint_ranges(arm)
+        return -(q - middle) / (span**2 * arm.n)
     if settings.secondary == "posture":
         return -(q - np.asarray(settings.posture))
     if settings.secondary == "manipulability":
