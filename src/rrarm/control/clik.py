@@ -213,7 +213,8 @@ def closed_loop_inverse_kinematics(arm, reference, q0, duration: float, *, step:
     ------
     ValueError
         Naming the setting: a secondary objective on an arm with no spare joint (n = 2), the joint range on an
-        arm without joint limits, a posture of the wrong length, a path of more than :data:`MAX_CLIK_STEPS`.
+        arm without joint limits, a posture of the wrong length, a path of more than
+        ``rrarm.control.clik.MAX_CLIK_STEPS`` steps.
     """
     settings = ClikSettings() if settings is None else settings
     q = np.asarray(q0, dtype=float).copy()
