@@ -54,6 +54,30 @@ def _pairs(x, y, names):
     return (a, b) if a.shape == b.shape else np.broadcast_arrays(a, b)
 
 
+def store_finite_floats(instance, names) -> None:
+    """Check that each field of the frozen dataclass ``instance`` in ``names`` is a finite real number, and store it
+    as a plain float, so that equality, hashing and repr are predictable.
+
+    Parameters
+    ----------
+    instance : dataclass instance (frozen)
+    names : iterable of str
+        Its fields to check.
+
+    Raises
+    ------
+    ValueError
+        Naming the field first ("m1 must be finite, ..."), as the scenario reader expects.
+    """
+    for name in names:
+        value = getattr(instance, name)
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+            raise ValueError(f"{name} must be a real number, got {value!r}")
+        if not math.isfinite(value):
+            raise ValueError(f"{name} must be finite, got {value!r}")
+        object.__setattr__(instance, name, float(value))
+
+
 @dataclass(frozen=True)
 class RRArm:
     """Physical parameters of a planar RR arm with two homogeneous links.
@@ -115,14 +139,7 @@ class RRArm:
     coulomb_velocity: float = DEFAULT_COULOMB_VELOCITY
 
     def __post_init__(self):
-        for name in ARM_PARAMETERS:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-                raise ValueError(f"{name} must be a real number, got {value!r}")
-            if not math.isfinite(value):
-                raise ValueError(f"{name} must be finite, got {value!r}")
-            # Store plain floats so equality, hashing and repr are predictable.
-            object.__setattr__(self, name, float(value))
+        store_finite_floats(self, ARM_PARAMETERS)
         for name, unit in (("l1", "m"), ("l2", "m"), ("m1", "kg"), ("m2", "kg")):
             if getattr(self, name) <= 0.0:
                 raise ValueError(f"{name} must be > 0 {unit}, got {getattr(self, name)!r}")

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .arm import DEFAULT_COULOMB_VELOCITY, RRArm
+from .arm import DEFAULT_COULOMB_VELOCITY, RRArm, store_finite_floats
 
 __all__ = ["Link", "PlanarArm", "MIN_LINKS", "MAX_LINKS", "PRESETS", "preset"]
 
@@ -65,13 +65,7 @@ class Link:
     fc: float = 0.0
 
     def __post_init__(self):
-        for name in ("length", "com", "mass", "inertia", "fv", "fc"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-                raise ValueError(f"{name} must be a real number, got {value!r}")
-            if not math.isfinite(value):
-                raise ValueError(f"{name} must be finite, got {value!r}")
-            object.__setattr__(self, name, float(value))
+        store_finite_floats(self, ("length", "com", "mass", "inertia", "fv", "fc"))
         for name, unit in (("length", "m"), ("mass", "kg")):
             if getattr(self, name) <= 0.0:
                 raise ValueError(f"{name} must be > 0 {unit}, got {getattr(self, name)!r}")
