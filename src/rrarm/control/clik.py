@@ -179,13 +179,15 @@ def _joint_velocity(arm, reference, settings: ClikSettings, t: float, q: np.ndar
     p_d, pd_d, _ = reference(t)
     error = np.asarray(p_d) - arm.tip_position(q)
     jac = arm.jacobian(q)
+    spare = settings.secondary is not None and settings.k0 > 0.0
+    # The undamped pseudo-inverse, where the law or the null space needs it: computed once.
+    pseudo = arm.pseudo_inverse(q) if spare or settings.inverse == "pseudo_inverse" else None
     if settings.inverse == "transpose":
         qd = jac.T @ (settings.gain * error)
     else:
-        inverse = arm.pseudo_inverse(q, damping=settings.damping)
+        inverse = pseudo if settings.inverse == "pseudo_inverse" else arm.pseudo_inverse(q, damping=settings.damping)
         qd = inverse @ (np.asarray(pd_d) + settings.gain * error)
-    if settings.secondary is not None and settings.k0 > 0.0:
-        pseudo = arm.pseudo_inverse(q)
+    if spare:
         qd = qd + (np.eye(arm.n) - pseudo @ jac) @ (settings.k0 * secondary_gradient(arm, q, settings))
     return qd, error
 
