@@ -22,6 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .objectives import SECONDARY_OBJECTIVES, checked_objective, objective_gradient, objective_problem, objective_value
+
 __all__ = [
     "ClikSettings",
     "ClikPath",
@@ -35,14 +37,10 @@ __all__ = [
 
 #: The Jacobian inverses the loop may use.
 INVERSES = ("pseudo_inverse", "damped", "transpose")
-#: The secondary objectives its null-space velocity may climb.
-SECONDARY_OBJECTIVES = ("manipulability", "joint_range", "posture")
 #: The most RK4 steps one call takes; longer paths are refused up front with an estimate.
 MAX_CLIK_STEPS = 1_000_000
 # Seconds per RK4 step of the loop here (3 links: 2,000 steps in 0.77 s), for that estimate.
 _SECONDS_PER_STEP = 4e-4
-# Central-difference step of the manipulability's gradient [rad] (its error ~1e-12 relative: w is smooth).
-_GRADIENT_STEP = 1e-6
 
 
 @dataclass(frozen=True)
@@ -83,17 +81,7 @@ class ClikSettings:
             raise ValueError(
                 "damping must be > 0 m exactly when inverse is 'damped' (the damped least-squares inverse)"
             )
-        if self.secondary is not None and self.secondary not in SECONDARY_OBJECTIVES:
-            raise ValueError(
-                f"secondary must be one of {', '.join(SECONDARY_OBJECTIVES)} or None, got {self.secondary!r}"
-            )
-        if (self.secondary == "posture") != (self.posture is not None):
-            raise ValueError("posture must be given exactly when secondary is 'posture'")
-        if self.posture is not None:
-            posture = tuple(float(v) for v in self.posture)
-            if not all(math.isfinite(v) for v in posture):
-                raise ValueError(f"posture must be finite angles [rad], got {posture!r}")
-            object.__setattr__(self, "posture", posture)
+        object.__setattr__(self, "posture", checked_objective(self.secondary, self.posture))
 
 
 @dataclass(frozen=True)
@@ -122,14 +110,8 @@ class ClikPath:
     settings: ClikSettings
 
 
-def _joint_ranges(arm) -> tuple[np.ndarray, np.ndarray]:
-    """Each joint's mid-range and span [rad], shape (n,) each, from the arm's joint limits."""
-    low, high = np.asarray(arm.joint_limits).T
-    return 0.5 * (low + high), high - low
-
-
 def secondary_objective(arm, q, settings: ClikSettings):
-    """w(q) of ``settings.secondary``, shape (...).
+    """w(q) of ``settings.secondary``, shape (...) (:func:`rrarm.control.objectives.objective_value`).
 
     Parameters
     ----------
@@ -138,20 +120,11 @@ def secondary_objective(arm, q, settings: ClikSettings):
         Joint angles [rad].
     settings : ClikSettings
     """
-    q = np.asarray(q, dtype=float)
-    if settings.secondary == "manipulability":
-        return arm.manipulability(q)
-    if settings.secondary == "joint_range":
-        middle, span = _joint_ranges(arm)
-        return -np.sum(((q - middle) / span) ** 2, axis=-1) / (2 * arm.n)
-    if settings.secondary == "posture":
-        return -0.5 * np.sum((q - np.asarray(settings.posture)) ** 2, axis=-1)
-    return np.full(q.shape[:-1], np.nan)
+    return objective_value(arm, q, settings.secondary, settings.posture)
 
 
 def secondary_gradient(arm, q, settings: ClikSettings):
-    """grad w(q), shape (..., n): in closed form for the joint range and the posture, by central differences
-    (step 1e-6 rad) for the manipulability.
+    """grad w(q) of ``settings.secondary``, shape (..., n) (:func:`rrarm.control.objectives.objective_gradient`).
 
     Parameters
     ----------
@@ -160,18 +133,7 @@ def secondary_gradient(arm, q, settings: ClikSettings):
         Joint angles [rad].
     settings : ClikSettings
     """
-    q = np.asarray(q, dtype=float)
-    if settings.secondary == "joint_range":
-        middle, span = _joint_ranges(arm)
-        return -(q - middle) / (span**2 * arm.n)
-    if settings.secondary == "posture":
-        return -(q - np.asarray(settings.posture))
-    if settings.secondary == "manipulability":
-        shift = _GRADIENT_STEP * np.eye(arm.n)
-        ahead = secondary_objective(arm, q[..., None, :] + shift, settings)
-        behind = secondary_objective(arm, q[..., None, :] - shift, settings)
-        return (ahead - behind) / (2.0 * _GRADIENT_STEP)
-    return np.zeros_like(q)
+    return objective_gradient(arm, q, settings.secondary, settings.posture)
 
 
 def _joint_velocity(arm, reference, settings: ClikSettings, t: float, q: np.ndarray):
@@ -222,15 +184,9 @@ def closed_loop_inverse_kinematics(arm, reference, q0, duration: float, *, step:
     q = np.asarray(q0, dtype=float).copy()
     if q.shape != (arm.n,) or not np.all(np.isfinite(q)):
         raise ValueError(f"q0 must be {arm.n} finite joint angles [rad], got shape {q.shape}")
-    if settings.secondary is not None and arm.n <= 2:
-        raise ValueError(
-            f"secondary: an arm of {arm.n} links has no spare joint for a secondary objective (the tip task takes "
-            "both); drop secondary or give 3 or more links"
-        )
-    if settings.secondary == "joint_range" and arm.joint_limits is None:
-        raise ValueError("secondary: 'joint_range' needs the arm's joint limits (PlanarArm(joint_limits=...))")
-    if settings.posture is not None and len(settings.posture) != arm.n:
-        raise ValueError(f"posture must give {arm.n} angles, one per joint, got {len(settings.posture)}")
+    problem = objective_problem(arm, settings.secondary, settings.posture)
+    if problem:
+        raise ValueError(problem)
     duration, step = float(duration), float(step)
     if not (math.isfinite(duration) and duration > 0.0 and math.isfinite(step) and 0.0 < step <= duration):
         raise ValueError(f"duration and step must be finite, 0 < step <= duration [s], got {duration!r}, {step!r}")
