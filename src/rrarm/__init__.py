@@ -18,6 +18,9 @@ Examples
 from .model.arm import STANDARD_GRAVITY, RRArm
 from .model.planar import Link, PlanarArm
 from .control.clik import ClikPath, ClikSettings, closed_loop_inverse_kinematics
+from .control.redundant import RedundantTaskController
+from .sim.planar_run import PlanarRun, simulate_planar
+from .analysis.redundant import RedundancyProfile, redundancy_profile, verify_redundant
 from .control.controllers import (
     DEFAULT_DAMPING_RATIO,
     DEFAULT_NATURAL_FREQUENCY,
@@ -82,6 +85,12 @@ __all__ = [
     "closed_loop_inverse_kinematics",
     "ClikSettings",
     "ClikPath",
+    "RedundantTaskController",
+    "simulate_planar",
+    "PlanarRun",
+    "verify_redundant",
+    "redundancy_profile",
+    "RedundancyProfile",
     "STANDARD_GRAVITY",
     "Circle",
     "FixedPoint",

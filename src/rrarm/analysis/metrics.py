@@ -348,6 +348,7 @@ def sample_metrics(
     damping_band=None,
     tolerance=DEFAULT_TOLERANCE,
     window=DEFAULT_STEADY_STATE_WINDOW,
+    closest_approach=None,
 ) -> BatchMetrics:
     """The metrics of N runs from their output samples: the one definition every path uses.
 
@@ -358,9 +359,10 @@ def sample_metrics(
     error_norm : ndarray, shape (N, K)
         |e| [m]; NaN where ``t`` is.
     tau_demand : ndarray, shape (2, N, K)
-        The controller's demand in force at each sample (before saturation), per joint [N m].
-    sin_q2, cos_q2 : ndarray, shape (N, K)
-        The trigonometry of q2, from which |det J| and sigma_min of J follow.
+        The controller's demand in force at each sample (before saturation), per joint [N m]; (n, N, K) for an
+        arm of n joints (with ``closest_approach``; then no torque limit).
+    sin_q2, cos_q2 : ndarray, shape (N, K), or None
+        The trigonometry of q2, from which |det J| and sigma_min of J follow; None with ``closest_approach``.
     plant_lengths : ndarray, shape (N, 2)
         The plant's l1, l2 [m].
     duration : float
@@ -375,6 +377,9 @@ def sample_metrics(
         Band [m].
     window : float
         Longest steady-state window [s].
+    closest_approach : tuple of ndarray, shape (N,) each, optional
+        The smallest |det J| [m^2] (sqrt(det J J^T) for n links) and sigma_min of J [m] each run met, for an arm
+        other than the two-link one, whose q2 does not give them; then ``damping`` must be None.
 
     Returns
     -------
@@ -409,10 +414,13 @@ def sample_metrics(
             max_excess = np.where(capped, np.maximum(np.fmax.reduce(excess, axis=2), 0.0).T, np.nan)
         peak = np.fmax.reduce(abs_applied, axis=2).T
         steady_peak = np.max(abs_applied, axis=2, where=in_window, initial=0.0).T
-        sin_q2, cos_q2 = np.asarray(sin_q2, dtype=float), np.asarray(cos_q2, dtype=float)
-        plant = np.asarray(plant_lengths, dtype=float)
-        min_det, min_sigma = _closest_approach(sin_q2, cos_q2, plant)
         damping_fraction = np.full(n, np.nan)
+        plant = np.asarray(plant_lengths, dtype=float)
+        if closest_approach is not None:
+            min_det, min_sigma = (np.asarray(part, dtype=float) for part in closest_approach)
+        else:
+            sin_q2, cos_q2 = np.asarray(sin_q2, dtype=float), np.asarray(cos_q2, dtype=float)
+            min_det, min_sigma = _closest_approach(sin_q2, cos_q2, plant)
         if damping is not None:
             damping = np.broadcast_to(np.asarray(damping, float), (n,))
             band = np.broadcast_to(np.asarray(damping_band if damping_band is not None else np.inf, float), (n,))

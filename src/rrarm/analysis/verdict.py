@@ -648,7 +648,8 @@ def verify(
         *tracking,
         Check(
             "clear_of_singularity",
-            "smallest |det J| = l1 l2 |sin q2| met, above the simulation's stop threshold",
+            "smallest |det J| met (l1 l2 |sin q2| on two links, sqrt(det J J^T) on more), above the simulation's stop "
+            "threshold",
             metrics.min_abs_det_j_m2,
             run.singularity_threshold_m2,
             "m^2",

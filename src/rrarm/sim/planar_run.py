@@ -1,0 +1,215 @@
+"""One closed-loop run of a planar n-link arm (:class:`rrarm.PlanarArm`) under ``controller(t, q, qd) -> tau``.
+
+The plant is ``arm.forward_dynamics``, integrated by classical RK4 at a fixed step with the controller evaluated at
+every stage (continuous control), as the two-link arm's method "RK4". Beside q and q' the integrator carries the
+work the torques do on the joints, W = int q'^T tau dt, what friction takes, int q'^T F(q') dt, and
+int |q'^T tau| dt (the scale of the energy balance), so the plant's energy balance
+T + U - (T + U)(0) = W - W_friction holds to the integrator's order, a check of the model's B, C and N together
+(B' - 2C skew-symmetric, N = dU/dq), not of a quadrature.
+
+A run stops early, as the two-link arm's do, where the tip Jacobian loses rank (Yoshikawa's manipulability
+sqrt(det J J^T) below the singularity threshold: the task inertia (J B^-1 J^T)^-1 no longer exists) or where the
+state stops being finite.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .loop import ANGLE_LIMIT, DEFAULT_SINGULARITY_THRESHOLD
+
+__all__ = ["PlanarRun", "simulate_planar", "MAX_PLANAR_STEPS"]
+
+#: The most RK4 steps one run takes; longer runs are refused up front with an estimate.
+MAX_PLANAR_STEPS = 1_000_000
+# Wall seconds per RK4 step here (3 links, the redundant task law at every stage: 2,000 steps in 1.1 s), for that
+# estimate.
+_SECONDS_PER_STEP = 5.5e-4
+
+
+@dataclass(frozen=True, eq=False)
+class PlanarRun:
+    """A run of a planar n-link arm, sampled at every step; failure as data.
+
+    Attributes
+    ----------
+    t : ndarray, shape (K,)
+        Time [s].
+    q, qd : ndarray, shape (K, n)
+        Joint angles [rad] and rates [rad/s].
+    tau : ndarray, shape (K, n)
+        The controller's torque at each sample [N m].
+    work, friction_work, absolute_work : ndarray, shape (K,)
+        int q'^T tau dt, int q'^T F(q') dt and int |q'^T tau| dt from the start [J].
+    arm : rrarm.PlanarArm
+        The plant.
+    controller : callable
+        The law that drove it.
+    step : float
+        The RK4 step [s].
+    singularity_threshold : float
+        sqrt(det J J^T) [m^2] below which the run was to stop.
+    duration : float
+        The run's intended length [s].
+    status : {"completed", "singular", "diverged"}
+    message : str
+        How the run ended, in a line.
+    """
+
+    t: np.ndarray = field(repr=False)
+    q: np.ndarray = field(repr=False)
+    qd: np.ndarray = field(repr=False)
+    tau: np.ndarray = field(repr=False)
+    work: np.ndarray = field(repr=False)
+    friction_work: np.ndarray = field(repr=False)
+    absolute_work: np.ndarray = field(repr=False)
+    arm: object
+    controller: object
+    step: float
+    singularity_threshold: float
+    duration: float
+    status: str
+    message: str
+
+    @property
+    def completed(self) -> bool:
+        """Whether the run reached its intended duration."""
+        return self.status == "completed"
+
+    @property
+    def tip(self) -> np.ndarray:
+        """p(q) [m], shape (K, 2)."""
+        return self.arm.tip_position(self.q)
+
+    @property
+    def tip_velocity(self) -> np.ndarray:
+        """J(q) q' [m/s], shape (K, 2)."""
+        return self.arm.tip_velocity(self.q, self.qd)
+
+    @property
+    def energy(self) -> np.ndarray:
+        """T + U of the plant [J], shape (K,)."""
+        return self.arm.kinetic_energy(self.q, self.qd) + self.arm.potential_energy(self.q)
+
+
+def _derivative(arm, controller, t: float, y: np.ndarray, n: int):
+    """y' of y = (q, q', W, W_friction, W_abs), and the torque at (t, y)."""
+    q, qd = y[:n], y[n : 2 * n]
+    tau = np.asarray(controller(t, q, qd), dtype=float)
+    power, friction_power = float(qd @ tau), float(qd @ arm.friction_torque(qd))
+    rate = np.concatenate([qd, arm.forward_dynamics(q, qd, tau), [power, friction_power, abs(power)]])
+    return rate, tau
+
+
+def _stop_reason(arm, y: np.ndarray, n: int, threshold: float) -> tuple[str, str]:
+    """("singular" or "diverged", why) where the run must stop at state y, else ("", "")."""
+    if not (np.all(np.isfinite(y)) and np.all(np.abs(y[:n]) < ANGLE_LIMIT)):
+        return "diverged", "the state stopped being finite (the arm diverged)"
+    manipulability = float(arm.manipulability(y[:n]))
+    if manipulability < threshold:
+        return "singular", (
+            f"the tip Jacobian lost rank: sqrt(det J J^T) = {manipulability:.3g} m^2 < {threshold:g} m^2 (the "
+            "singularity threshold), where the task inertia no longer exists"
+        )
+    return "", ""
+
+
+def simulate_planar(
+    arm, controller, q0, qd0, duration: float, *, step: float = 1e-3, singularity_threshold=None
+) -> PlanarRun:
+    """Run ``arm`` under ``controller`` for ``duration`` seconds from (q0, qd0).
+
+    Parameters
+    ----------
+    arm : rrarm.PlanarArm
+        The plant.
+    controller : callable
+        ``controller(t, q, qd) -> tau`` on n joints [N m] (a :class:`rrarm.RedundantTaskController` or one's own).
+    q0, qd0 : array_like, shape (n,)
+        The start [rad], [rad/s].
+    duration, step : float
+        [s], 0 < step <= duration; the run is sampled at every step.
+    singularity_threshold : float, optional
+        sqrt(det J J^T) [m^2] below which the run stops; default the two-link arm's |det J| threshold, 1e-2.
+
+    Returns
+    -------
+    PlanarRun
+        Also when the run stopped early (``status`` and ``message`` say why).
+
+    Raises
+    ------
+    ValueError
+        A start of the wrong shape or not finite, a bad duration or step, more than
+        ``rrarm.sim.planar_run.MAX_PLANAR_STEPS`` steps (with the time it would take).
+    """
+    n = arm.n
+    start = []
+    for name, value in (("q0", q0), ("qd0", qd0)):
+        value = np.asarray(value, dtype=float)
+        if value.shape != (n,) or not np.all(np.isfinite(value)):
+            raise ValueError(f"{name} must be {n} finite numbers, one per joint, got shape {value.shape}")
+        start.append(value)
+    duration, step = float(duration), float(step)
+    if not (math.isfinite(duration) and duration > 0.0 and math.isfinite(step) and 0.0 < step <= duration):
+        raise ValueError(f"duration and step must be finite, 0 < step <= duration [s], got {duration!r}, {step!r}")
+    threshold = DEFAULT_SINGULARITY_THRESHOLD if singularity_threshold is None else float(singularity_threshold)
+    if not (math.isfinite(threshold) and threshold >= 0.0):
+        raise ValueError(f"singularity_threshold must be a finite number >= 0 m^2, got {singularity_threshold!r}")
+    n_steps = int(round(duration / step))
+    if n_steps > MAX_PLANAR_STEPS:
+        raise ValueError(
+            f"duration / step = {n_steps:,} RK4 steps, more than {MAX_PLANAR_STEPS:,} (about "
+            f"{n_steps * _SECONDS_PER_STEP:,.0f} s here): lengthen step or shorten duration"
+        )
+    y = np.concatenate([start[0], start[1], np.zeros(3)])
+    states, torques = np.empty((n_steps + 1, y.size)), np.empty((n_steps + 1, n))
+    status, message = _stop_reason(arm, y, n, threshold)
+    kept = 0
+    for k in range(n_steps + 1):
+        if status:
+            break
+        t = k * step
+        rate, torques[k] = _derivative(arm, controller, t, y, n)
+        states[k] = y
+        kept = k + 1
+        if k == n_steps:
+            break
+        # Classical RK4; each stage's state is checked too, since near a singularity the arm can cross the
+        # threshold between two samples (the task inertia's torques grow without bound there).
+        stages = [rate]
+        for fraction in (0.5, 0.5, 1.0):
+            stage = y + fraction * step * stages[-1]
+            status, message = _stop_reason(arm, stage, n, threshold)
+            if status:
+                message = f"stopped at t = {t:.3f} s (the next step's RK4 stages reach it): {message}"
+                break
+            stages.append(_derivative(arm, controller, t + fraction * step, stage, n)[0])
+        if status:
+            break
+        y = y + (step / 6.0) * (stages[0] + 2.0 * stages[1] + 2.0 * stages[2] + stages[3])
+        status, message = _stop_reason(arm, y, n, threshold)
+        if status:
+            message = f"stopped at t = {(k + 1) * step:.3f} s: {message}"
+    if not status:
+        status, message = "completed", f"completed {duration:g} s in {n_steps:,} RK4 steps of {step:g} s"
+    states, torques = states[:kept], torques[:kept]
+    return PlanarRun(
+        t=np.arange(kept) * step,
+        q=states[:, :n],
+        qd=states[:, n : 2 * n],
+        tau=torques,
+        work=states[:, 2 * n],
+        friction_work=states[:, 2 * n + 1],
+        absolute_work=states[:, 2 * n + 2],
+        arm=arm,
+        controller=controller,
+        step=step,
+        singularity_threshold=threshold,
+        duration=duration,
+        status=status,
+        message=message,
+    )

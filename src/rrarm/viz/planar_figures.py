@@ -1,0 +1,172 @@
+"""Figures of a redundant planar arm's run (:func:`rrarm.simulate_planar` under a
+:class:`rrarm.RedundantTaskController`): the arm with every link drawn, the tip error against its closed form,
+the joints and their limits, the self-motion, the manipulability and the secondary objective."""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..analysis.redundant import RedundancyProfile, redundancy_profile
+from ..analysis.verdict import Verdict
+from .figures import reference_path
+
+__all__ = ["plot_redundant_run", "draw_planar_arm"]
+
+_REF_STYLE = dict(color="tab:red", linestyle=(0, (4, 3)), linewidth=1.3)
+# The log axes' floor, below double-precision noise.
+_FLOOR = 1e-16
+_SNAPSHOTS = 6
+
+
+def draw_planar_arm(ax, arm, q, *, color="tab:blue", alpha=1.0, label=None):
+    """Draw the arm at joint angles ``q``: every link as a line from joint to joint, the joints as dots.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    arm : rrarm.PlanarArm
+    q : array_like, shape (n,)
+        Joint angles [rad].
+    color : str
+    alpha : float
+    label : str, optional
+        Legend label of the links.
+    """
+    points = arm.joint_positions(np.asarray(q, dtype=float))  # (n + 1, 2): the base, each joint, the tip
+    ax.plot(points[:, 0], points[:, 1], "-", color=color, alpha=alpha, linewidth=2.2, label=label, zorder=4)
+    ax.plot(points[:-1, 0], points[:-1, 1], "o", color=color, alpha=alpha, markersize=4, zorder=4.2)
+
+
+def _plot_plane(ax, run, verdict: Verdict):
+    arm, law = run.arm, run.controller
+    points, label = reference_path(law.reference, run.t[-1] if run.t.size else run.duration)
+    reach = arm.reach
+    circle = np.linspace(0.0, 2.0 * np.pi, 361)
+    ax.plot(reach * np.cos(circle), reach * np.sin(circle), color="0.75", linewidth=0.8, label=f"reach {reach:g} m")
+    ax.plot(points[:, 0], points[:, 1], label=label, zorder=3.5, **_REF_STYLE)
+    if len(points) and np.allclose(points, points[0]):
+        ax.plot(*points[0], "x", color=_REF_STYLE["color"], markersize=9, zorder=3.5)
+    tip = run.tip
+    ax.plot(tip[:, 0], tip[:, 1], color="black", linewidth=1.0, label="tip path", zorder=3)
+    picks = np.unique(np.linspace(0, run.t.size - 1, _SNAPSHOTS).round().astype(int))
+    for rank, k in enumerate(picks):
+        last = rank == len(picks) - 1
+        fade = 0.25 + 0.75 * rank / max(len(picks) - 1, 1)
+        draw_planar_arm(ax, arm, run.q[k], alpha=fade, label="the arm (paler: earlier)" if last else None)
+    ax.plot(0.0, 0.0, "k^", markersize=9, label="base", zorder=5)
+    # Framed on what moved (the arm's joints, the path, the base), square, within the reach.
+    seen = np.concatenate([arm.joint_positions(run.q[picks]).reshape(-1, 2), points, tip, np.zeros((1, 2))])
+    low, high = seen.min(axis=0), seen.max(axis=0)
+    middle, half = 0.5 * (low + high), min(0.58 * float(np.max(high - low)) + 0.05 * reach, 1.08 * reach)
+    ax.set_xlim(middle[0] - half, middle[0] + half)
+    ax.set_ylim(middle[1] - half, middle[1] + half)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=7)
+    times = ", ".join(f"{run.t[k]:.3g}" for k in picks)
+    ax.set_title(f"{arm.n} links, {law.compensation}: the arm at t = {times} s", fontsize=9)
+
+
+def _plot_error(ax, run, verdict: Verdict, profile: RedundancyProfile):
+    norm = np.linalg.norm(profile.error, axis=-1)
+    ax.semilogy(run.t, np.maximum(norm, _FLOOR), color="black", linewidth=1.6, label="|e| simulated")
+    if verdict.design.design is not None:
+        predicted = np.linalg.norm(verdict.e_pred, axis=-1)
+        ax.semilogy(run.t, np.maximum(predicted, _FLOOR), color="tab:red", linestyle="--", label="|e| closed form")
+        deviation = np.linalg.norm(profile.error - verdict.e_pred, axis=-1)
+        ax.semilogy(
+            run.t, np.maximum(deviation, _FLOOR), color="tab:purple", linewidth=0.9, label="|e - e closed form|"
+        )
+    tolerance = verdict.settings.tolerance
+    ax.axhline(tolerance, color="tab:green", linestyle=":", label=f"tolerance {tolerance:g} m")
+    ax.set_ylim(_FLOOR, max(2.0, 2.0 * float(np.max(norm))))
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("tip error [m]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper right", fontsize=7)
+    ax.set_title(f"tip error against e'' + K_D e' + K_P e = 0 ({verdict.label})", fontsize=9)
+
+
+def _plot_joints(ax, run):
+    colors = [f"C{j}" for j in range(run.arm.n)]
+    for j, color in enumerate(colors):
+        ax.plot(run.t, run.q[:, j], color=color, linewidth=1.2, label=f"q{j + 1}")
+    if run.arm.joint_limits is not None:
+        for j, (low, high) in enumerate(run.arm.joint_limits):
+            for bound in (low, high):
+                ax.axhline(bound, color=colors[j], linestyle=":", linewidth=1.0)
+        ax.plot([], [], color="0.4", linestyle=":", label="joint limits")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("joint angle [rad]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=7, ncols=2)
+    ax.set_title("joint angles", fontsize=9)
+
+
+def _plot_self_motion(ax, run, profile: RedundancyProfile):
+    ax.plot(run.t, profile.self_motion_energy, color="tab:brown", linewidth=1.2)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("self-motion kinetic energy [J]")
+    ax.grid(True, alpha=0.3)
+    ax.set_title(r"self-motion: $\dot q^T B \dot q / 2 - \dot p^T \Lambda \dot p / 2$", fontsize=9)
+
+
+def _plot_manipulability(ax, run, profile: RedundancyProfile):
+    ax.plot(run.t, profile.manipulability, color="tab:cyan", linewidth=1.2, label=r"$\sqrt{\det J J^T}$")
+    ax.axhline(run.singularity_threshold, color="tab:red", linestyle=":", label="stop threshold")
+    ax.set_ylim(bottom=0.0)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("manipulability [m^2]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=7)
+    ax.set_title("manipulability along the path", fontsize=9)
+
+
+def _plot_objective(ax, run, profile: RedundancyProfile):
+    law = run.controller
+    if law.secondary is None:
+        ax.text(0.5, 0.5, "no secondary objective", ha="center", va="center", transform=ax.transAxes, color="0.4")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title("secondary objective", fontsize=9)
+        return
+    ax.plot(run.t, profile.objective, color="tab:olive", linewidth=1.2)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel({"manipulability": "w [m^2]", "posture": "w [rad^2]"}.get(law.secondary, "w"))
+    ax.grid(True, alpha=0.3)
+    ax.set_title(f"secondary objective w: {law.secondary} (k0 = {law.k0:g})", fontsize=9)
+
+
+def plot_redundant_run(run, verdict: Verdict, *, profile: RedundancyProfile | None = None) -> Figure:
+    """Six panels of a redundant arm's run: the plane with the arm drawn at six instants (every link), the tip
+    error on a log scale against its closed form, the joint angles with their limits, the self-motion's
+    kinetic energy, the manipulability with the stop threshold, the secondary objective.
+
+    Parameters
+    ----------
+    run : rrarm.PlanarRun
+        Made with a :class:`rrarm.RedundantTaskController`.
+    verdict : Verdict
+        Its :func:`rrarm.verify_redundant`: the closed form and the tolerance.
+    profile : RedundancyProfile, optional
+        Its :func:`rrarm.redundancy_profile`, if already computed.
+
+    Returns
+    -------
+    Figure
+    """
+    profile = redundancy_profile(run) if profile is None else profile
+    fig = Figure(figsize=(13.0, 8.0), layout="constrained")
+    axes = fig.subplots(2, 3)
+    _plot_plane(axes[0, 0], run, verdict)
+    _plot_error(axes[0, 1], run, verdict, profile)
+    _plot_joints(axes[0, 2], run)
+    _plot_self_motion(axes[1, 0], run, profile)
+    _plot_manipulability(axes[1, 1], run, profile)
+    _plot_objective(axes[1, 2], run, profile)
+    status = "" if run.completed else f"  [{run.status}]"
+    fig.suptitle(f"Redundant task law on {run.arm.n} links: {verdict.label}{status}", fontsize=11)
+    return fig
