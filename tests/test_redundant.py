@@ -212,3 +212,19 @@ def test_the_figure_draws_every_link_the_closed_form_the_limits_and_the_objectiv
     assert "joint limits" in [t.get_text() for t in joints.get_legend().get_texts()]
     assert "joint_range" in objective.get_title() and energy.get_ylabel().endswith("[J]")
     fig.savefig(io.BytesIO(), format="png")
+
+
+def test_the_animation_draws_every_link_moving_and_encodes_gif_and_mp4(tmp_path):
+    from rrarm.viz.planar_animation import PlanarArmAnimator, render_planar_animation
+
+    arm = PlanarArm([Link(0.3, 0.15, 1.0, 0.0075)] * 7, g=9.81)
+    law = RedundantTaskController(arm, CIRCLE, secondary="manipulability", k0=3.0, null_damping=1.0)
+    run = simulate_planar(arm, law, [0.5, 0.4, 0.3, 0.3, 0.3, 0.2, 0.2], np.zeros(7), 1.0, step=2e-3)
+    animator = PlanarArmAnimator(run, width_px=320, height_px=320)
+    first = np.asarray(animator.frame(0.0)).copy()
+    assert len(animator.links.get_xdata()) == 8  # the base, six joints and the tip: every link drawn
+    later = np.asarray(animator.frame(0.5))
+    assert first.shape == (320, 320, 4) and np.mean(np.any(first != later, axis=-1)) > 0.003  # the arm moved
+    outputs = [("gif", tmp_path / "arm.gif"), ("mp4", tmp_path / "arm.mp4")]
+    assert render_planar_animation(run, outputs, fps=10, width_px=320, height_px=320) == 10
+    assert all(path.stat().st_size > 2000 for _, path in outputs)

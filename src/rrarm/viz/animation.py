@@ -28,7 +28,7 @@ from .clock import GlyphClock
 from .figures import draw_plane, draw_walls
 from ..sim.result import SimulationResult
 
-__all__ = ["frame_times", "frame_count", "ArmAnimator", "render_animation", "ffmpeg_command"]
+__all__ = ["frame_times", "frame_count", "ArmAnimator", "render_animation", "encode_frames", "ffmpeg_command"]
 
 _PAGE_WIDTH_IN = 6.4
 
@@ -403,7 +403,36 @@ def render_animation(
     animator = ArmAnimator(
         result, arm, reference, width_px=width_px, height_px=height_px, trace=trace, ellipses=ellipses, title=title
     )
-    times = frame_times(result, fps=fps, speed=speed)
+    return encode_frames(animator, frame_times(result, fps=fps, speed=speed), outputs, fps=fps, progress=progress)
+
+
+def encode_frames(animator, times, outputs: Sequence[tuple[str, Path]], *, fps: int, progress=None) -> int:
+    """Render ``animator``'s frame at each of ``times`` and stream it to one ffmpeg encoder per output at once.
+
+    Parameters
+    ----------
+    animator : object
+        With ``frame(t) -> RGBA pixels`` and its ``width_px``, ``height_px`` (:class:`ArmAnimator` or the
+        n-link arm's).
+    times : ndarray, shape (F,)
+        The simulated time of each frame [s].
+    outputs : sequence of (format, path)
+        Each format "mp4" or "gif".
+    fps : int
+        Video frames per second.
+    progress : callable, optional
+        Called as ``progress(frames_done, frames_total)`` after each frame.
+
+    Returns
+    -------
+    int
+        The number of frames written.
+
+    Raises
+    ------
+    RuntimeError
+        If an encoder fails; its error output is in the message.
+    """
     encoders = []
     try:
         for fmt, path in outputs:

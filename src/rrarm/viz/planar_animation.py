@@ -1,0 +1,201 @@
+"""Animation of a planar n-link arm's run (:class:`rrarm.PlanarRun`): every link drawn, by blitting.
+
+As the two-link arm's (:mod:`.animation`): the static parts (the reach, the reference's path, the base, the
+labels, the clock's box) are drawn once; each frame restores them and draws only the links, the joints, the tip,
+its trace, the target and the clock's digits, streamed to one ffmpeg encoder per format.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.patches import Rectangle
+
+from .animation import encode_frames, frame_count
+from .clock import GlyphClock
+from .figures import reference_path
+
+__all__ = ["PlanarArmAnimator", "render_planar_animation", "planar_frame_times"]
+
+_PAGE_WIDTH_IN = 6.4
+
+
+def planar_frame_times(run, *, fps: int, speed: float) -> np.ndarray:
+    """Simulated times of the frames of a video of ``run`` at ``fps`` and ``speed`` (as the two-link arm's).
+
+    Parameters
+    ----------
+    run : rrarm.PlanarRun
+    fps : int
+        Video frames per second.
+    speed : float
+        Simulated seconds per video second.
+
+    Returns
+    -------
+    ndarray, shape (F,)
+        [s] from 0, step ``speed / fps``.
+    """
+    return np.arange(frame_count(float(run.t[-1]), fps=fps, speed=speed)) * (speed / fps)
+
+
+class PlanarArmAnimator:
+    """Draws frames of an n-link arm following its target, one frame at a time, by blitting.
+
+    Parameters
+    ----------
+    run : rrarm.PlanarRun
+        Made with a controller that has a ``reference`` (a :class:`rrarm.RedundantTaskController`).
+    width_px, height_px : int
+        Frame size [pixels].
+    title : str
+        Shown above the plot.
+    """
+
+    def __init__(self, run, *, width_px: int = 640, height_px: int = 640, title: str = ""):
+        self.run = run
+        arm, reference = run.arm, run.controller.reference
+        self._tips = run.tip
+        self._targets = np.asarray(reference(run.t)[0], dtype=float).reshape(-1, 2)
+        self._errors = np.linalg.norm(self._targets - self._tips, axis=-1)
+        dpi = width_px / _PAGE_WIDTH_IN
+        self.fig = Figure(figsize=(_PAGE_WIDTH_IN, height_px / dpi), dpi=dpi)
+        self.canvas = FigureCanvasAgg(self.fig)
+        ax = self.ax = self.fig.add_axes((0.11, 0.08, 0.85, 0.80))
+        reach = arm.reach
+        circle = np.linspace(0.0, 2.0 * math.pi, 361)
+        ax.fill(reach * np.cos(circle), reach * np.sin(circle), color="0.95", zorder=0)
+        ax.plot(reach * np.cos(circle), reach * np.sin(circle), color="0.7", linewidth=0.8, label=f"reach {reach:g} m")
+        points, label = reference_path(reference, float(run.t[-1]))
+        ax.plot(points[:, 0], points[:, 1], color="tab:red", linestyle=(0, (4, 3)), linewidth=1.3, label=label)
+        ax.plot(0.0, 0.0, "k^", markersize=11, label="base", zorder=5)
+        ax.set_xlim(-1.08 * reach, 1.08 * reach)
+        ax.set_ylim(-1.08 * reach, 1.08 * reach)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.grid(True, alpha=0.3)
+        if title:
+            self.fig.suptitle(title, fontsize=10, y=0.985, va="top")
+        if arm.g > 0.0:
+            ax.text(0.97, 0.95, f"g = {arm.g:g} m/s$^2$ (down)", transform=ax.transAxes, ha="right", fontsize=9)
+        (self.trace,) = ax.plot([], [], color="tab:blue", linewidth=1.5, alpha=0.8, label="tip trace", animated=True)
+        (self.links,) = ax.plot(
+            [], [], color="0.25", linewidth=5, solid_capstyle="round", animated=True, label=f"{arm.n} links"
+        )
+        (self.joints,) = ax.plot(
+            [], [], "o", color="white", markeredgecolor="0.1", markersize=7, markeredgewidth=1.4, animated=True
+        )
+        (self.target,) = ax.plot(
+            [],
+            [],
+            "o",
+            markersize=15,
+            markerfacecolor="none",
+            markeredgecolor="tab:red",
+            markeredgewidth=2.4,
+            animated=True,
+            label="target p_d(t)",
+        )
+        (self.tip,) = ax.plot([], [], "o", color="tab:blue", markersize=7, animated=True, label="tip p(t)")
+        ax.add_patch(
+            Rectangle(
+                (0.015, 0.885),
+                0.36,
+                0.10,
+                transform=ax.transAxes,
+                facecolor="white",
+                edgecolor="0.75",
+                alpha=0.9,
+                zorder=4,
+            )
+        )
+        clock_style = dict(transform=ax.transAxes, ha="left", va="top", fontsize=11, family="monospace", zorder=5)
+        ax.text(0.03, 0.975, "t   =        s\n|e| =         m", **clock_style)
+        self.clock = ax.text(0.03, 0.975, "", animated=True, **clock_style)
+        ax.legend(loc="lower left", fontsize=8, framealpha=0.9)
+        self.canvas.draw()
+        self.background = self.canvas.copy_from_bbox(self.fig.bbox)
+        self._clock_glyphs = GlyphClock(self.canvas, self.clock, self.background)
+        self.width_px, self.height_px = self.canvas.get_width_height()
+        if (self.width_px, self.height_px) != (width_px, height_px):
+            raise RuntimeError(f"canvas is {self.width_px}x{self.height_px} px, asked for {width_px}x{height_px}")
+
+    def frame(self, t: float):
+        """Render the frame showing simulated time ``t`` [s].
+
+        Parameters
+        ----------
+        t : float
+            [s], within the run.
+
+        Returns
+        -------
+        memoryview, shape (height_px, width_px, 4), uint8
+            RGBA pixels of the canvas (valid until the next frame).
+        """
+        run = self.run
+        q = np.array([np.interp(t, run.t, run.q[:, j]) for j in range(run.arm.n)])
+        points = run.arm.joint_positions(q)
+        shown = run.t <= t
+        self.trace.set_data(
+            np.append(self._tips[shown, 0], points[-1, 0]), np.append(self._tips[shown, 1], points[-1, 1])
+        )
+        self.links.set_data(points[:, 0], points[:, 1])
+        self.joints.set_data(points[:-1, 0], points[:-1, 1])
+        self.tip.set_data([points[-1, 0]], [points[-1, 1]])
+        self.target.set_data([np.interp(t, run.t, self._targets[:, 0])], [np.interp(t, run.t, self._targets[:, 1])])
+        self.clock.set_text(f"      {t:6.2f}\n      {float(np.interp(t, run.t, self._errors)):7.1e}")
+        self._clock_glyphs.prepare([self.clock.get_text()])
+        self.canvas.restore_region(self.background)
+        for artist in (self.trace, self.links, self.joints, self.target, self.tip):
+            self.ax.draw_artist(artist)
+        self._clock_glyphs.draw(self.clock.get_text())
+        return self.canvas.buffer_rgba()
+
+
+def render_planar_animation(
+    run,
+    outputs: Sequence[tuple[str, Path]],
+    *,
+    fps: int = 25,
+    speed: float = 1.0,
+    width_px: int = 640,
+    height_px: int = 640,
+    title: str = "",
+    progress: Callable[[int, int], None] | None = None,
+) -> int:
+    """Render an n-link run once and encode it to every requested file at the same time.
+
+    Parameters
+    ----------
+    run : rrarm.PlanarRun
+    outputs : sequence of (format, path)
+        Each format "mp4" or "gif".
+    fps, speed : int, float
+        Video frames per second; simulated seconds per video second.
+    width_px, height_px : int
+        Frame size [pixels].
+    title : str
+        Shown above the plot.
+    progress : callable, optional
+        Called as ``progress(frames_done, frames_total)`` after each frame.
+
+    Returns
+    -------
+    int
+        The number of frames written.
+
+    Raises
+    ------
+    RuntimeError
+        If an encoder fails; its error output is in the message.
+    """
+    animator = PlanarArmAnimator(run, width_px=width_px, height_px=height_px, title=title)
+    times = planar_frame_times(run, fps=fps, speed=speed)
+    return encode_frames(animator, times, outputs, fps=fps, progress=progress)
