@@ -228,3 +228,32 @@ def test_the_animation_draws_every_link_moving_and_encodes_gif_and_mp4(tmp_path)
     outputs = [("gif", tmp_path / "arm.gif"), ("mp4", tmp_path / "arm.mp4")]
     assert render_planar_animation(run, outputs, fps=10, width_px=320, height_px=320) == 10
     assert all(path.stat().st_size > 2000 for _, path in outputs)
+
+
+def test_the_study_finds_the_joint_limit_that_only_the_joint_range_objective_keeps():
+    from rrarm.studies.redundancy import STRATEGIES, run_redundancy_study, study_cases
+
+    siciliano = study_cases()[0]
+    chosen = [s for s in STRATEGIES if s.name in ("joint-space + damping", "joint-space + joint range")]
+    plain, kept = run_redundancy_study([siciliano], strategies=chosen, duration=6.0)
+    assert plain.verdict.reason.startswith("within_joint_limits: FAIL")  # q3 passes -1.9 rad near 5.5 s
+    assert kept.verdict.passed and kept.summary()["min_joint_limit_margin_rad"] > 0.05  # measured 0.089 rad
+    # Both still track the circle exactly: the strategies differ in the null space only.
+    for item in (plain, kept):
+        assert item.summary()["max_deviation_from_closed_form_m"] < 1e-9
+
+
+@pytest.mark.slow
+def test_the_shipped_study_writes_its_tables_figures_and_animation(tmp_path):
+    import subprocess
+    import sys
+
+    from helpers import REPO
+
+    subprocess.run([sys.executable, str(REPO / "examples" / "redundancy_study.py"), "--out", str(tmp_path),
+                    "--duration", "1.5"], check=True, capture_output=True)  # fmt: skip
+    document = (tmp_path / "study.md").read_text()
+    assert document.count("| strategy | verdict |") == 3
+    assert all((tmp_path / f"{name}.png").stat().st_size > 20_000 for name in ("siciliano_3r", "exercise_circle",
+                                                                                "seven_links"))  # fmt: skip
+    assert (tmp_path / "seven_links.gif").stat().st_size > 10_000
