@@ -26,18 +26,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..control.objectives import objective_value
-from ..sim.result import RunSettings
-from .metrics import LoopMetrics, sample_metrics
-from .verdict import Check, VerificationSettings, Verdict, not_evaluated, verify
+from .planar_verdict import joint_limits_row, limit_margin, plant_energy_row, verify_planar_run
+from .verdict import Check, VerificationSettings, Verdict, not_evaluated
 
 __all__ = ["RedundancyProfile", "redundancy_profile", "verify_redundant", "REDUNDANT_CHECKS"]
 
 #: The rows a redundant task law's verdict adds to the common ones, in order.
 REDUNDANT_CHECKS = ("null_space_inert", "plant_energy_balance", "self_motion_lyapunov", "within_joint_limits")
-# Bounds of the theory's rows: J B^-1 tau_null vanishes to round-off (measured 2e-15 relative), the energy
-# balance to RK4's error (measured 1e-10 of the work at 1 ms; it grows as step^4).
+# J B^-1 tau_null vanishes to round-off (measured 2e-16 to 4e-16 relative).
 _NULL_SPACE_BOUND = 1e-9
-_ENERGY_BOUND = 1e-6
 # |e| below which the tip counts as settled on its target for the self-motion's Lyapunov row [m]: there the task's
 # residue in V' (about q'^T J^+ K_P e) is far below the round-off of V's differences.
 _SETTLED_ERROR = 1e-9
@@ -111,11 +108,6 @@ def redundancy_profile(run) -> RedundancyProfile:
         leak = np.where(scale > 0.0, leak / scale, 0.0)
     tip_velocity = arm.tip_velocity(run.q, run.qd)
     task_energy = 0.5 * np.einsum("...i,...ij,...j->...", tip_velocity, arm.task_inertia(run.q), tip_velocity)
-    if arm.joint_limits is None:
-        margin = np.full(run.t.shape, np.nan)
-    else:
-        low, high = np.asarray(arm.joint_limits).T
-        margin = np.min(np.minimum(run.q - low, high - run.q), axis=-1)
     energy = run.energy
     return RedundancyProfile(
         t=run.t,
@@ -126,22 +118,9 @@ def redundancy_profile(run) -> RedundancyProfile:
         self_motion_energy=np.maximum(arm.kinetic_energy(run.q, run.qd) - task_energy, 0.0),
         objective=objective_value(law.arm_hat, run.q, law.secondary, law.posture),
         energy_residual=energy - energy[0] - (run.work - run.friction_work),
-        limit_margin=margin,
+        limit_margin=limit_margin(arm, run.q),
         manipulability=arm.manipulability(run.q),
     )
-
-
-@dataclass(frozen=True)
-class _TaskRun:
-    """The part of a run :func:`verify` reads: its samples' tip error and how it ended."""
-
-    t: np.ndarray
-    e: np.ndarray
-    ed: np.ndarray
-    success: bool
-    status: str
-    message: str
-    settings: RunSettings
 
 
 def _null_space_row(run, profile: RedundancyProfile, exact: bool) -> Check:
@@ -156,19 +135,6 @@ def _null_space_row(run, profile: RedundancyProfile, exact: bool) -> Check:
         )
     leak = float(np.max(profile.null_space_leak))
     return Check("null_space_inert", description, leak, _NULL_SPACE_BOUND, "", leak <= _NULL_SPACE_BOUND)
-
-
-def _energy_row(run, profile: RedundancyProfile) -> Check:
-    scale = max(float(run.absolute_work[-1]), float(np.max(np.abs(run.energy - run.energy[0]))), 1e-300)
-    residual = float(np.max(np.abs(profile.energy_residual))) / scale
-    return Check(
-        "plant_energy_balance",
-        "largest |T + U - (T + U)(0) - int q'^T (tau - F) dt| relative to int |q'^T tau| dt",
-        residual,
-        _ENERGY_BOUND,
-        "",
-        residual <= _ENERGY_BOUND,
-    )
 
 
 def _lyapunov_row(run, profile: RedundancyProfile) -> Check:
@@ -205,32 +171,6 @@ def _lyapunov_row(run, profile: RedundancyProfile) -> Check:
     return Check("self_motion_lyapunov", description, rise, _LYAPUNOV_ROUNDOFF, "", rise <= _LYAPUNOV_ROUNDOFF)
 
 
-def _limits_row(run, profile: RedundancyProfile) -> Check:
-    description = "smallest distance of any joint from its nearest limit along the run"
-    if run.arm.joint_limits is None:
-        return not_evaluated("within_joint_limits", description, "the arm has no joint limits", "rad")
-    margin = float(np.min(profile.limit_margin))
-    return Check("within_joint_limits", description, margin, 0.0, "rad", margin >= 0.0)
-
-
-def _loop_metrics(run, profile: RedundancyProfile, settings: VerificationSettings) -> LoopMetrics:
-    """The common metrics of an n-link run: :func:`sample_metrics`, with the closest approach measured here."""
-    sigma_min = np.linalg.svd(run.arm.jacobian(run.q), compute_uv=False)[:, -1]
-    metrics = sample_metrics(
-        run.t[None, :],
-        np.linalg.norm(profile.error, axis=-1)[None, :],
-        run.tau.T[:, None, :],
-        None,
-        None,
-        plant_lengths=np.array([[link.length for link in run.arm.links]]),
-        duration=run.duration,
-        tolerance=settings.tolerance,
-        window=settings.steady_state_window,
-        closest_approach=(np.array([np.min(profile.manipulability)]), np.array([np.min(sigma_min)])),
-    )
-    return metrics.run(0)
-
-
 def verify_redundant(run, settings: VerificationSettings = VerificationSettings()) -> Verdict:
     """The verdict of a run of a :class:`rrarm.RedundantTaskController`: the common rows and its theory's.
 
@@ -250,33 +190,18 @@ def verify_redundant(run, settings: VerificationSettings = VerificationSettings(
     law = run.controller
     profile = redundancy_profile(run)
     exact = law.arm_hat == run.arm
-    task_run = _TaskRun(
-        t=run.t,
-        e=profile.error,
-        ed=profile.error_rate,
-        success=run.completed,
-        status=run.status,
-        message=run.message,
-        settings=RunSettings(
-            duration_s=run.duration,
-            output_rate_hz=1.0 / run.step,
-            singularity_threshold_m2=run.singularity_threshold,
-            method="RK4",
-            step_s=run.step,
-            design=law.design,
-        ),
-    )
-    return verify(
-        task_run,
-        law.kp if exact else None,
-        law.kd if exact else None,
-        settings,
+    return verify_planar_run(
+        run,
+        profile.error,
+        profile.error_rate,
+        kp=law.kp if exact else None,
+        kd=law.kd if exact else None,
+        design_reason="" if exact else "the law's model is not the plant, so the closed form does not describe it",
         extra_checks=[
             _null_space_row(run, profile, exact),
-            _energy_row(run, profile),
+            plant_energy_row(run),
             _lyapunov_row(run, profile),
-            _limits_row(run, profile),
+            joint_limits_row(run),
         ],
-        design_reason="" if exact else "the law's model is not the plant, so the closed form does not describe it",
-        metrics=_loop_metrics(run, profile, settings),
+        settings=settings,
     )
