@@ -93,14 +93,14 @@ def predicted_error(t, e0, ed0, kp, kd):
     ----------
     t : array_like, shape (N,)
         Times since the start [s], >= 0.
-    e0, ed0 : array_like, shape (2,)
-        Initial error [m] and error rate [m/s].
-    kp, kd : array_like, shape (2,)
-        Diagonals of K_P [1/s^2] and K_D [1/s], > 0.
+    e0, ed0 : array_like, shape (2,) or (n,)
+        Initial error [m] and error rate [m/s] (or, for n joints, [rad] and [rad/s]).
+    kp, kd : array_like, shape (2,) or (n,)
+        Diagonals of K_P [1/s^2] and K_D [1/s], > 0 (one number: every axis).
 
     Returns
     -------
-    e, ed : ndarray, shape (N, 2)
+    e, ed : ndarray, shape (N, 2) or (N, n)
         Predicted error [m] and error rate [m/s].
 
     Examples
@@ -112,11 +112,12 @@ def predicted_error(t, e0, ed0, kp, kd):
     True
     """
     t = np.asarray(t, dtype=float).reshape(-1)
-    e0, ed0 = np.asarray(e0, dtype=float), np.asarray(ed0, dtype=float)
-    kp, kd = np.broadcast_to(np.asarray(kp, float), (2,)), np.broadcast_to(np.asarray(kd, float), (2,))
-    e = np.empty((t.size, 2))
-    ed = np.empty((t.size, 2))
-    for axis in range(2):
+    e0, ed0 = np.asarray(e0, dtype=float).reshape(-1), np.asarray(ed0, dtype=float).reshape(-1)
+    axes = e0.size  # two for the tip, n for the joints of an n-link arm
+    kp, kd = np.broadcast_to(np.asarray(kp, float), (axes,)), np.broadcast_to(np.asarray(kd, float), (axes,))
+    e = np.empty((t.size, axes))
+    ed = np.empty((t.size, axes))
+    for axis in range(axes):
         h, g = _impulse_response(t, float(kp[axis]), float(kd[axis]))
         sigma = 0.5 * kd[axis]
         e[:, axis] = e0[axis] * (g + sigma * h) + ed0[axis] * h
