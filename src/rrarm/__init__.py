@@ -21,6 +21,8 @@ from .control.clik import ClikPath, ClikSettings, closed_loop_inverse_kinematics
 from .control.redundant import RedundantTaskController
 from .sim.planar_run import PlanarRun, simulate_planar
 from .analysis.redundant import RedundancyProfile, redundancy_profile, verify_redundant
+from .control.planar_joint import JointPath, PlanarJointComputedTorque, PlanarJointPDGravity
+from .analysis.planar_joint import verify_joint_tracking, verify_posture_regulation
 from .control.controllers import (
     DEFAULT_DAMPING_RATIO,
     DEFAULT_NATURAL_FREQUENCY,
@@ -91,6 +93,11 @@ __all__ = [
     "verify_redundant",
     "redundancy_profile",
     "RedundancyProfile",
+    "JointPath",
+    "PlanarJointComputedTorque",
+    "PlanarJointPDGravity",
+    "verify_joint_tracking",
+    "verify_posture_regulation",
     "STANDARD_GRAVITY",
     "Circle",
     "FixedPoint",
