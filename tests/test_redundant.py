@@ -194,6 +194,8 @@ def test_a_run_too_long_or_badly_started_is_refused_up_front_with_an_estimate():
         simulate_planar(arm, law, Q0[:2], np.zeros(3), 1.0)
     with pytest.raises(ValueError, match="qd0 must be 3 finite numbers"):
         simulate_planar(arm, law, Q0, [0.0, np.nan, 0.0], 1.0)
+    with pytest.raises(ValueError, match=r"q0 = \[0.0, 0.0, 0.0\] rad is where the tip Jacobian lost rank"):
+        simulate_planar(arm, law, [0.0, 0.0, 0.0], np.zeros(3), 1.0)  # outstretched
 
 
 def test_the_figure_draws_every_link_the_closed_form_the_limits_and_the_objective():
@@ -257,3 +259,14 @@ def test_the_shipped_study_writes_its_tables_figures_and_animation(tmp_path):
     assert all((tmp_path / f"{name}.png").stat().st_size > 20_000 for name in ("siciliano_3r", "exercise_circle",
                                                                                 "seven_links"))  # fmt: skip
     assert (tmp_path / "seven_links.gif").stat().st_size > 10_000
+
+
+def test_an_rrarm_is_taken_as_its_two_links_and_anything_else_is_refused_naming_the_argument():
+    two = rrarm.RRArm(g=9.81)
+    law = RedundantTaskController(two, CIRCLE)
+    run = simulate_planar(two, law, [-0.9, 2.0], [0.0, 0.0], 0.5, step=2e-3)
+    assert law.arm_hat == run.arm == PlanarArm.from_two_link(two) and run.completed
+    with pytest.raises(TypeError, match="arm_hat must be an rrarm.PlanarArm"):
+        RedundantTaskController("3R", CIRCLE)
+    with pytest.raises(TypeError, match="arm must be an rrarm.PlanarArm"):
+        simulate_planar(None, law, [0.0, 1.0], [0.0, 0.0], 1.0)

@@ -191,7 +191,7 @@ def _read_arm(table: Table):
     """[arm] as the plant: an RRArm (the two-link keys, a preset of two links or two [[arm.links]]), and its plane.
 
     An arm of 3 or more links is read and checked (:func:`read_planar_arm`), then refused naming
-    ``[arm].links``: nothing simulates it yet."""
+    ``[arm].links``: only the library simulates it yet (:func:`rrarm.simulate_planar`)."""
     arm, plane = read_planar_arm(table)
     if isinstance(arm, RRArm):
         return arm, plane
@@ -208,8 +208,8 @@ def _read_arm(table: Table):
     table.fail(
         key,
         f"an arm of {arm.n} links is modelled (rrarm.PlanarArm; `rrarm export` writes it for MuJoCo and "
-        f"Pinocchio, `rrarm derive --links {arm.n}` derives it) but no controller runs it yet: give two links "
-        "to simulate",
+        f"Pinocchio, `rrarm derive --links {arm.n}` derives it) and its controllers run in the library "
+        "(rrarm.simulate_planar; the library guide), but no scenario file runs it yet: give two links to simulate",
     )
 
 
@@ -669,8 +669,8 @@ def load_scenarios(path) -> list[Scenario]:
 def load_arm(path) -> tuple:
     """The arm of a scenario file alone: its ``[arm]``, read and checked as a scenario reads it.
 
-    What ``rrarm export`` writes of an arm of 3 or more links, which no controller runs yet, so that a scenario
-    reading it whole would refuse it (:func:`read_planar_arm`).
+    What ``rrarm export`` writes of an arm of 3 or more links, which no scenario runs yet (only the library does),
+    so that a scenario reading it whole would refuse it (:func:`read_planar_arm`).
 
     Parameters
     ----------

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..model.planar import as_planar_arm
+
 __all__ = ["JointPath", "PlanarJointComputedTorque", "PlanarJointPDGravity"]
 
 
@@ -143,6 +145,7 @@ class PlanarJointComputedTorque:
     kd: tuple = 20.0
 
     def __post_init__(self):
+        object.__setattr__(self, "arm_hat", as_planar_arm(self.arm_hat, "arm_hat"))
         if not callable(self.reference):
             raise TypeError("reference must be callable as reference(t) -> (q_d, qd_d, qdd_d)")
         n = self.arm_hat.n
@@ -185,6 +188,7 @@ class PlanarJointPDGravity:
     kd: tuple = 10.0
 
     def __post_init__(self):
+        object.__setattr__(self, "arm_hat", as_planar_arm(self.arm_hat, "arm_hat"))
         n = self.arm_hat.n
         target = tuple(float(v) for v in np.ravel(self.target))
         if len(target) != n or not all(math.isfinite(v) for v in target):

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..model.planar import as_planar_arm
 from .controllers import DEFAULT_KD, DEFAULT_KP, positive_diagonal
 from .error_dynamics import ErrorDesign
 from .objectives import checked_objective, objective_gradient, objective_problem
@@ -58,13 +59,17 @@ class RedundantTaskController:
     Parameters
     ----------
     arm_hat : rrarm.PlanarArm
-        The controller's model of the arm; with the plant's, the tip error obeys e'' + K_D e' + K_P e = 0 exactly.
+        The controller's model of the arm (an :class:`rrarm.RRArm` is taken as its two links); with the plant's,
+        the tip error obeys e'' + K_D e' + K_P e = 0 exactly.
     reference : callable
         ``reference(t) -> (p_d, p_d', p_d'')``, each shape (..., 2) [m], [m/s], [m/s^2].
     kp, kd : float or tuple of float, shape (2,)
         Diagonals of K_P [1/s^2] and K_D [1/s], > 0; default 25 and 10 (wn = 5 rad/s, zeta = 1).
     compensation : {"joint_space", "khatib", "pseudo_inverse"}
-        How the task is resolved on the joints and what the null space feels (the module's docstring).
+        How the task is resolved on the joints, with h = C q' + N + F and u the secondary command:
+        ``"khatib"`` tau = J^T (Lambda (a* - J'q') + J_bar^T h) + (I - J^T J_bar^T) u (the null space feels
+        gravity and Coriolis), ``"joint_space"`` tau = J^T Lambda (a* - J'q') + h + (I - J^T J_bar^T) u,
+        ``"pseudo_inverse"`` tau = B (J^+ (a* - J'q') + (I - J^+ J) u) + h (u an acceleration).
     secondary : {"manipulability", "joint_range", "posture"} or None
         The objective w the spare joints climb; only on a redundant arm (n > 2).
     k0 : float
@@ -103,6 +108,7 @@ class RedundantTaskController:
     posture: tuple | None = None
 
     def __post_init__(self):
+        object.__setattr__(self, "arm_hat", as_planar_arm(self.arm_hat, "arm_hat"))
         if not callable(self.reference):
             raise TypeError("reference must be callable as reference(t) -> (p_d, pd_d, pdd_d)")
         object.__setattr__(self, "kp", positive_diagonal(self.kp, "kp", "1/s^2"))

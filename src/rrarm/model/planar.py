@@ -31,7 +31,7 @@ import numpy as np
 
 from .arm import DEFAULT_COULOMB_VELOCITY, RRArm, store_finite_floats
 
-__all__ = ["Link", "PlanarArm", "MIN_LINKS", "MAX_LINKS", "PRESETS", "preset"]
+__all__ = ["Link", "PlanarArm", "MIN_LINKS", "MAX_LINKS", "PRESETS", "preset", "as_planar_arm"]
 
 #: The planar arms rrarm models: 2 to 7 links.
 MIN_LINKS, MAX_LINKS = 2, 7
@@ -587,6 +587,27 @@ class PlanarArm:
         from .export import planar_to_urdf
 
         return planar_to_urdf(self, name=name)
+
+
+def as_planar_arm(arm, name: str = "arm") -> PlanarArm:
+    """``arm`` as a :class:`PlanarArm`: itself, or an :class:`rrarm.RRArm` as the same two links.
+
+    Parameters
+    ----------
+    arm : PlanarArm or RRArm
+    name : str
+        What to call it in the error.
+
+    Raises
+    ------
+    TypeError
+        Anything else.
+    """
+    if isinstance(arm, PlanarArm):
+        return arm
+    if isinstance(arm, RRArm):
+        return PlanarArm.from_two_link(arm)
+    raise TypeError(f"{name} must be an rrarm.PlanarArm (or an RRArm, its two links), got {type(arm).__name__}")
 
 
 def _homogeneous_links(n: int, length: float, mass: float) -> tuple:

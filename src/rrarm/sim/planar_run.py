@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..model.planar import as_planar_arm
 from .loop import ANGLE_LIMIT, DEFAULT_SINGULARITY_THRESHOLD
 
 __all__ = ["PlanarRun", "simulate_planar", "MAX_PLANAR_STEPS"]
@@ -45,7 +46,7 @@ class PlanarRun:
     work, friction_work, absolute_work : ndarray, shape (K,)
         int q'^T tau dt, int q'^T F(q') dt and int |q'^T tau| dt from the start [J].
     arm : rrarm.PlanarArm
-        The plant.
+        The plant (an :class:`rrarm.RRArm` is taken as its two links).
     controller : callable
         The law that drove it.
     step : float
@@ -125,7 +126,7 @@ def simulate_planar(
     Parameters
     ----------
     arm : rrarm.PlanarArm
-        The plant.
+        The plant (an :class:`rrarm.RRArm` is taken as its two links).
     controller : callable
         ``controller(t, q, qd) -> tau`` on n joints [N m] (a :class:`rrarm.RedundantTaskController` or one's own).
     q0, qd0 : array_like, shape (n,)
@@ -142,10 +143,14 @@ def simulate_planar(
 
     Raises
     ------
+    TypeError
+        An arm that is neither.
     ValueError
-        A start of the wrong shape or not finite, a bad duration or step, more than
+        A start of the wrong shape, not finite or singular (sqrt(det J J^T) below the threshold), a bad duration
+        or step, more than
         ``rrarm.sim.planar_run.MAX_PLANAR_STEPS`` steps (with the time it would take).
     """
+    arm = as_planar_arm(arm)
     n = arm.n
     start = []
     for name, value in (("q0", q0), ("qd0", qd0)):
@@ -168,6 +173,8 @@ def simulate_planar(
     y = np.concatenate([start[0], start[1], np.zeros(3)])
     states, torques = np.empty((n_steps + 1, y.size)), np.empty((n_steps + 1, n))
     status, message = _stop_reason(arm, y, n, threshold)
+    if status:  # a run must start where it can go on: a singular start is bad input, not a run
+        raise ValueError(f"q0 = {np.round(start[0], 6).tolist()} rad is where {message}; start away from it")
     kept = 0
     for k in range(n_steps + 1):
         if status:
