@@ -270,3 +270,23 @@ def test_an_rrarm_is_taken_as_its_two_links_and_anything_else_is_refused_naming_
         RedundantTaskController("3R", CIRCLE)
     with pytest.raises(TypeError, match="arm must be an rrarm.PlanarArm"):
         simulate_planar(None, law, [0.0, 1.0], [0.0, 0.0], 1.0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n", [3, 5, 7])
+def test_the_closed_loop_on_mujocos_and_pinocchios_dynamics_is_rrarms_to_round_off(n):
+    from rrarm.model.engines import MujocoArm, PinocchioArm
+
+    rng = np.random.default_rng(20 + n)
+    arm = _random_arm(rng, n)
+    reach = arm.reach
+    circle = rrarm.Circle(center=(0.35 * reach, 0.35 * reach), radius=0.1 * reach, omega=1.5)
+    q0 = np.full(n, 1.2 / n)  # a gentle curl, off the circle
+    for compensation in COMPENSATIONS:
+        law = RedundantTaskController(arm, circle, compensation=compensation, secondary="manipulability",
+                                      k0=2.0, null_damping=1.0)  # fmt: skip
+        ours = simulate_planar(arm, law, q0, np.zeros(n), 2.0, step=2e-3)
+        assert ours.completed, ours.message
+        for engine in (MujocoArm(arm), PinocchioArm(arm)):
+            theirs = simulate_planar(arm, law, q0, np.zeros(n), 2.0, step=2e-3, plant_dynamics=engine.forward_dynamics)
+            assert np.max(np.abs(theirs.tip - ours.tip)) < 1e-12, (compensation, type(engine).__name__)

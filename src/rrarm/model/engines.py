@@ -98,11 +98,20 @@ class PinocchioArm:
                 f"nv {self.model.nv}"
             )
 
+    def _configuration(self, q):
+        """Pinocchio's configuration of continuous joints: (cos q1, sin q1, cos q2, ...)."""
+        return np.column_stack([np.cos(q), np.sin(q)]).reshape(-1)
+
+    def forward_dynamics(self, q, qd, tau):
+        """Pinocchio's q'' (ABA) for one state; shapes (n,) in and out. Usable as ``simulate_planar(...,
+        plant_dynamics=)``."""
+        return self._pin.aba(self.model, self.data, self._configuration(q), qd, tau).copy()
+
     def quantities(self, q, qd, tau):
         """Every quantity of :data:`QUANTITIES` at one state, q, qd, tau shape (n,)."""
         pin = self._pin
         m, d = self.model, self.data
-        qp = np.column_stack([np.cos(q), np.sin(q)]).reshape(-1)  # (cos q1, sin q1, cos q2, ...)
+        qp = self._configuration(q)
         mass = pin.crba(m, d, qp)
         mass = np.triu(mass) + np.triu(mass, 1).T  # crba fills the upper triangle
         qdd = pin.aba(m, d, qp, qd, tau).copy()

@@ -96,12 +96,12 @@ class PlanarRun:
         return self.arm.kinetic_energy(self.q, self.qd) + self.arm.potential_energy(self.q)
 
 
-def _derivative(arm, controller, t: float, y: np.ndarray, n: int):
+def _derivative(arm, controller, dynamics, t: float, y: np.ndarray, n: int):
     """y' of y = (q, q', W, W_friction, W_abs), and the torque at (t, y)."""
     q, qd = y[:n], y[n : 2 * n]
     tau = np.asarray(controller(t, q, qd), dtype=float)
     power, friction_power = float(qd @ tau), float(qd @ arm.friction_torque(qd))
-    rate = np.concatenate([qd, arm.forward_dynamics(q, qd, tau), [power, friction_power, abs(power)]])
+    rate = np.concatenate([qd, np.asarray(dynamics(q, qd, tau), dtype=float), [power, friction_power, abs(power)]])
     return rate, tau
 
 
@@ -119,7 +119,7 @@ def _stop_reason(arm, y: np.ndarray, n: int, threshold: float) -> tuple[str, str
 
 
 def simulate_planar(
-    arm, controller, q0, qd0, duration: float, *, step: float = 1e-3, singularity_threshold=None
+    arm, controller, q0, qd0, duration: float, *, step: float = 1e-3, singularity_threshold=None, plant_dynamics=None
 ) -> PlanarRun:
     """Run ``arm`` under ``controller`` for ``duration`` seconds from (q0, qd0).
 
@@ -135,6 +135,10 @@ def simulate_planar(
         [s], 0 < step <= duration; the run is sampled at every step.
     singularity_threshold : float, optional
         sqrt(det J J^T) [m^2] below which the run stops; default the two-link arm's |det J| threshold, 1e-2.
+    plant_dynamics : callable, optional
+        ``plant_dynamics(q, qd, tau) -> qdd`` [rad/s^2] to integrate instead of ``arm.forward_dynamics``: another
+        engine's for the same arm (``rrarm.model.engines.MujocoArm(arm).forward_dynamics``), to cross-check a
+        closed loop; ``arm`` still gives the kinematics, the energies and the friction's work.
 
     Returns
     -------
@@ -151,6 +155,9 @@ def simulate_planar(
         ``rrarm.sim.planar_run.MAX_PLANAR_STEPS`` steps (with the time it would take).
     """
     arm = as_planar_arm(arm)
+    dynamics = arm.forward_dynamics if plant_dynamics is None else plant_dynamics
+    if not callable(dynamics):
+        raise TypeError("plant_dynamics must be callable as plant_dynamics(q, qd, tau) -> qdd")
     n = arm.n
     start = []
     for name, value in (("q0", q0), ("qd0", qd0)):
@@ -180,7 +187,7 @@ def simulate_planar(
         if status:
             break
         t = k * step
-        rate, torques[k] = _derivative(arm, controller, t, y, n)
+        rate, torques[k] = _derivative(arm, controller, dynamics, t, y, n)
         states[k] = y
         kept = k + 1
         if k == n_steps:
@@ -194,7 +201,7 @@ def simulate_planar(
             if status:
                 message = f"stopped at t = {t:.3f} s (the next step's RK4 stages reach it): {message}"
                 break
-            stages.append(_derivative(arm, controller, t + fraction * step, stage, n)[0])
+            stages.append(_derivative(arm, controller, dynamics, t + fraction * step, stage, n)[0])
         if status:
             break
         y = y + (step / 6.0) * (stages[0] + 2.0 * stages[1] + 2.0 * stages[2] + stages[3])
