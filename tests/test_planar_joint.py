@@ -92,3 +92,17 @@ def test_pd_with_a_wrong_gravity_settles_off_the_posture_and_says_why_v_is_not_j
 def test_bad_gains_and_targets_are_refused_naming_them(law, arguments, fragment):
     with pytest.raises(ValueError, match=fragment):
         law(preset("siciliano_3r"), **arguments)
+
+
+def test_a_run_writes_its_samples_as_csv_that_read_back_exactly_and_each_verdict_judges_its_own_law(tmp_path):
+    arm = _rough_arm()
+    run = rrarm.simulate_planar(arm, PlanarJointPDGravity(arm, (0.0, 1.0, 1.0)), Q0, np.zeros(3), 0.05)
+    run.to_csv(tmp_path / "run.csv")
+    header = (tmp_path / "run.csv").read_text().splitlines()[0].split(",")
+    assert header == list(run.columns) and header[:4] == ["t", "q1", "q2", "q3"] and header[-3] == "work"
+    back = np.loadtxt(tmp_path / "run.csv", delimiter=",", skiprows=1)
+    assert np.array_equal(back, run.table()) and back.shape == (51, 3 * 3 + 6)
+    with pytest.raises(TypeError, match="verify_joint_tracking judges runs of a PlanarJointComputedTorque"):
+        verify_joint_tracking(run)
+    with pytest.raises(TypeError, match="verify_redundant judges runs of a RedundantTaskController"):
+        rrarm.verify_redundant(run)

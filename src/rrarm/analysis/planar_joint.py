@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..control.error_dynamics import predicted_error
-from ..control.planar_joint import JointPath
+from ..control.planar_joint import JointPath, PlanarJointComputedTorque, PlanarJointPDGravity
 from .planar_verdict import joint_limits_row, plant_energy_row, verify_planar_run
 from .verdict import Check, VerificationSettings, Verdict, not_evaluated
 
@@ -25,6 +25,11 @@ __all__ = ["verify_joint_tracking", "verify_posture_regulation"]
 # A rise of V between samples that is round-off, relative to V(0).
 _LYAPUNOV_ROUNDOFF = 1e-9
 _JOINT_DESIGN = "the law designs the joints' error dynamics (matches_joint_error_dynamics), not the tip's"
+
+
+def _require(law, kind, function: str) -> None:
+    if not isinstance(law, kind):
+        raise TypeError(f"{function} judges runs of a {kind.__name__}, got {type(law).__name__}'s")
 
 
 def verify_joint_tracking(
@@ -44,8 +49,14 @@ def verify_joint_tracking(
     Returns
     -------
     Verdict
+
+    Raises
+    ------
+    TypeError
+        A run of another controller.
     """
     law, arm = run.controller, run.arm
+    _require(law, PlanarJointComputedTorque, "verify_joint_tracking")
     q_d, qd_d, _ = law.reference(run.t)
     if tip_reference is None and isinstance(law.reference, JointPath):
         tip_reference = law.reference.tip_reference
@@ -94,8 +105,14 @@ def verify_posture_regulation(run, settings: VerificationSettings = Verification
     Returns
     -------
     Verdict
+
+    Raises
+    ------
+    TypeError
+        A run of another controller.
     """
     law, arm = run.controller, run.arm
+    _require(law, PlanarJointPDGravity, "verify_posture_regulation")
     target = np.asarray(law.target)
     description = "largest rise of V = T + e_q^T K_P e_q / 2 between samples, relative to V(0)"
     if np.array_equal(law.arm_hat.gravity_torque(run.q), arm.gravity_torque(run.q)):

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..control.objectives import objective_value
+from ..control.redundant import RedundantTaskController
 from .planar_verdict import joint_limits_row, limit_margin, plant_energy_row, verify_planar_run
 from .verdict import Check, VerificationSettings, Verdict, not_evaluated
 
@@ -186,8 +187,15 @@ def verify_redundant(run, settings: VerificationSettings = VerificationSettings(
     Verdict
         The closed-form row is evaluated with the exact model only (the law's ``arm_hat`` the plant), and reads
         "not evaluated" otherwise.
+
+    Raises
+    ------
+    TypeError
+        A run of another controller.
     """
     law = run.controller
+    if not isinstance(law, RedundantTaskController):
+        raise TypeError(f"verify_redundant judges runs of a RedundantTaskController, got {type(law).__name__}'s")
     profile = redundancy_profile(run)
     exact = law.arm_hat == run.arm
     return verify_planar_run(

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..model.planar import as_planar_arm
 from .loop import ANGLE_LIMIT, DEFAULT_SINGULARITY_THRESHOLD
+from .result import write_csv
 
 __all__ = ["PlanarRun", "simulate_planar", "MAX_PLANAR_STEPS"]
 
@@ -94,6 +95,37 @@ class PlanarRun:
     def energy(self) -> np.ndarray:
         """T + U of the plant [J], shape (K,)."""
         return self.arm.kinetic_energy(self.q, self.qd) + self.arm.potential_energy(self.q)
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """The CSV's columns: t, q1..qn, qd1..qdn, tau1..taun, the tip x, y and the three works (SI units)."""
+        joints = range(1, self.arm.n + 1)
+        return (
+            "t",
+            *(f"q{j}" for j in joints),
+            *(f"qd{j}" for j in joints),
+            *(f"tau{j}" for j in joints),
+            "x",
+            "y",
+            "work",
+            "friction_work",
+            "absolute_work",
+        )
+
+    def table(self) -> np.ndarray:
+        """The samples as one array whose columns are :attr:`columns`, shape (K, 3n + 6)."""
+        works = (self.work, self.friction_work, self.absolute_work)
+        return np.column_stack([self.t, self.q, self.qd, self.tau, self.tip, *works])
+
+    def to_csv(self, path) -> None:
+        """Write the samples as CSV with the header :attr:`columns`, each value as its repr (reads back exactly).
+
+        Parameters
+        ----------
+        path : str or path-like
+            The file to write (replaced if it exists).
+        """
+        write_csv(path, self.columns, self.table())
 
 
 def _derivative(arm, controller, dynamics, t: float, y: np.ndarray, n: int):

@@ -21,7 +21,15 @@ from ..control.singularity import SingularityPolicy
 from ..model.arm import RRArm
 from .noise import MeasurementNoise
 
-__all__ = ["SimulationResult", "RunSettings", "ControlLog", "CSV_COLUMNS", "RESULT_ARCHIVE_SCHEMA", "BATCH_SIMULATOR"]
+__all__ = [
+    "SimulationResult",
+    "RunSettings",
+    "ControlLog",
+    "CSV_COLUMNS",
+    "RESULT_ARCHIVE_SCHEMA",
+    "BATCH_SIMULATOR",
+    "write_csv",
+]
 
 #: :attr:`RunSettings.simulated_by` of a run read out of a compiled batch (:func:`rrarm.simulate_batch`).
 BATCH_SIMULATOR = "rrarm.simulate_batch"
@@ -300,7 +308,7 @@ class SimulationResult:
         path : str or path-like
             The file to write (replaced if it exists).
         """
-        _write_csv(path, self.columns, self.table())
+        write_csv(path, self.columns, self.table())
 
     @staticmethod
     def read_csv(path) -> dict[str, np.ndarray]:
@@ -538,10 +546,10 @@ class ControlLog:
         ]
         if self.h_measured is not None:  # a run with walls: the force sensor's reading too
             parts = [*parts, self.h_measured]
-        _write_csv(path, self.columns, np.column_stack(parts))
+        write_csv(path, self.columns, np.column_stack(parts))
 
 
-def _write_csv(path, header, table: np.ndarray, *, rows_per_write: int = 4096) -> None:
+def write_csv(path, header, table: np.ndarray, *, rows_per_write: int = 4096) -> None:
     """Write ``table`` under ``header``, each value as its repr (reads back as the same double), a block at a time."""
     with open(path, "w", newline="") as f:
         writer = csv.writer(f)
