@@ -106,3 +106,19 @@ def test_a_run_writes_its_samples_as_csv_that_read_back_exactly_and_each_verdict
         verify_joint_tracking(run)
     with pytest.raises(TypeError, match="verify_redundant judges runs of a RedundantTaskController"):
         rrarm.verify_redundant(run)
+
+
+def test_verify_planar_judges_each_law_by_its_own_verdict_and_a_notebook_shows_it():
+    arm = _rough_arm()
+    pd_run = rrarm.simulate_planar(arm, PlanarJointPDGravity(arm, (0.0, 1.0, 1.0), kp=20.0, kd=2.0), Q0,
+                                   np.zeros(3), 0.5)  # fmt: skip
+    assert [c.name for c in rrarm.verify_planar(pd_run).checks] == [
+        c.name for c in verify_posture_regulation(pd_run).checks
+    ]
+    html = pd_run._repr_html_()
+    assert "lyapunov_non_increasing" in html and "PlanarJointPDGravity" in html
+    own = rrarm.simulate_planar(arm, lambda t, q, qd: arm.gravity_torque(q), Q0, np.zeros(3), 0.1)
+    with pytest.raises(TypeError, match="a run of function has no verdict: rrarm judges the runs of"):
+        rrarm.verify_planar(own)
+    assert "has no verdict" in own._repr_html_()
+    assert pd_run.animate(fps=10, width_px=240, height_px=240).frames == 5

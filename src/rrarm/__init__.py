@@ -23,6 +23,7 @@ from .sim.planar_run import PlanarRun, simulate_planar
 from .analysis.redundant import RedundancyProfile, redundancy_profile, verify_redundant
 from .control.planar_joint import JointPath, PlanarJointComputedTorque, PlanarJointPDGravity
 from .analysis.planar_joint import verify_joint_tracking, verify_posture_regulation
+from .analysis.planar_verdicts import verify_planar
 from .control.controllers import (
     DEFAULT_DAMPING_RATIO,
     DEFAULT_NATURAL_FREQUENCY,
@@ -98,6 +99,7 @@ __all__ = [
     "PlanarJointPDGravity",
     "verify_joint_tracking",
     "verify_posture_regulation",
+    "verify_planar",
     "STANDARD_GRAVITY",
     "Circle",
     "FixedPoint",

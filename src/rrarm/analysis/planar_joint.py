@@ -59,7 +59,7 @@ def verify_joint_tracking(
     _require(law, PlanarJointComputedTorque, "verify_joint_tracking")
     q_d, qd_d, _ = law.reference(run.t)
     if tip_reference is None and isinstance(law.reference, JointPath):
-        tip_reference = law.reference.tip_reference
+        tip_reference = law.reference.tip_reference  # as rrarm.analysis.planar_verdicts.tip_reference_of
     if tip_reference is not None:
         p_d, pd_d, _ = (np.asarray(part, dtype=float) for part in tip_reference(run.t))
     else:

@@ -117,6 +117,30 @@ class PlanarRun:
         works = (self.work, self.friction_work, self.absolute_work)
         return np.column_stack([self.t, self.q, self.qd, self.tau, self.tip, *works])
 
+    def _repr_html_(self) -> str:
+        # The verdict shown is rrarm.verify_planar's, the library's (a display hook may reach up lazily).
+        from ..viz.notebook import planar_run_html
+
+        return planar_run_html(self)
+
+    def animate(self, **options):
+        """An animation of the run, every link drawn, that plays inline in a notebook.
+
+        Parameters
+        ----------
+        **options
+            ``fps``, ``speed``, ``width_px``, ``height_px``, ``title`` as in
+            :func:`rrarm.viz.planar_animation.render_planar_animation`.
+
+        Returns
+        -------
+        rrarm.viz.notebook.InlineAnimation
+            Displays as an HTML5 video; ``.save(path)`` writes the MP4.
+        """
+        from ..viz.notebook import InlineAnimation
+
+        return InlineAnimation(self, **options)
+
     def to_csv(self, path) -> None:
         """Write the samples as CSV with the header :attr:`columns`, each value as its repr (reads back exactly).
 

@@ -1,7 +1,7 @@
 """Rich display in Jupyter: results as a verdict table with the tracking figure, animations as video.
 
 ``SimulationResult._repr_html_`` and ``SimulationResult.animate`` delegate
-here; so does ``ScenarioRun._repr_html_``.
+here; so do ``ScenarioRun._repr_html_`` and an n-link run's (``PlanarRun``).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import io
 import tempfile
 from pathlib import Path
 
-__all__ = ["result_html", "run_html", "InlineAnimation"]
+__all__ = ["result_html", "run_html", "planar_run_html", "InlineAnimation"]
 
 
 def _figure_png(fig) -> str:
@@ -75,26 +75,56 @@ def run_html(run) -> str:
     return _html(run.result, run.verdict, f"ScenarioRun {run.scenario.name}")
 
 
+def planar_run_html(run) -> str:
+    """HTML of an n-link run (:class:`rrarm.PlanarRun`): its verdict (:func:`rrarm.verify_planar`'s) and, for the
+    redundant task law, its figure; a law of one's own has no verdict, and the HTML says so."""
+    from ..analysis.planar_verdicts import verify_planar
+    from ..control.redundant import RedundantTaskController
+    from .planar_figures import plot_redundant_run
+
+    title = f"PlanarRun, {run.arm.n} links, {type(run.controller).__name__}: {html.escape(run.message)}"
+    try:
+        verdict = verify_planar(run)
+    except TypeError as exc:
+        return f"<div><p>{title}, {run.t.size} samples</p><p>{html.escape(str(exc))}</p></div>"
+    figure = ""
+    if isinstance(run.controller, RedundantTaskController):
+        figure = (
+            f'<img style="max-width:760px" src="data:image/png;base64,{_figure_png(plot_redundant_run(run, verdict))}">'
+        )
+    return (
+        f"<div><p>{title}, {run.t.size} samples</p>"
+        f'<div style="display:flex;gap:1em;flex-wrap:wrap;align-items:flex-start">{_verdict_table(verdict)}'
+        f"{figure}</div></div>"
+    )
+
+
 class InlineAnimation:
     """An animation rendered to MP4 in memory, shown in a notebook as an HTML5 video.
 
     Parameters
     ----------
-    result : SimulationResult
-        Must carry its ``arm`` and ``reference`` (as :func:`rrarm.simulate` records them).
+    result : SimulationResult or PlanarRun
+        A two-link result must carry its ``arm`` and ``reference`` (as :func:`rrarm.simulate` records them).
     **options
-        Passed to :func:`rrarm.viz.animation.render_animation`; defaults to 480 x 480 px at 25 fps.
+        Passed to :func:`rrarm.viz.animation.render_animation` (an n-link run's to
+        :func:`rrarm.viz.planar_animation.render_planar_animation`); defaults to 480 x 480 px at 25 fps.
     """
 
     def __init__(self, result, **options):
+        from ..sim.planar_run import PlanarRun
         from .animation import render_animation
+        from .planar_animation import render_planar_animation
 
-        if result.arm is None or result.reference is None:
-            raise ValueError("this result does not record its arm and reference; simulate it with rrarm.simulate")
         options = {"fps": 25, "width_px": 480, "height_px": 480, **options}
         with tempfile.TemporaryDirectory() as tmp:
             path = Path(tmp) / "animation.mp4"
-            self.frames = render_animation(result, result.arm, result.reference, [("mp4", path)], **options)
+            if isinstance(result, PlanarRun):  # the n-link run draws every link
+                self.frames = render_planar_animation(result, [("mp4", path)], **options)
+            elif result.arm is None or result.reference is None:
+                raise ValueError("this result does not record its arm and reference; simulate it with rrarm.simulate")
+            else:
+                self.frames = render_animation(result, result.arm, result.reference, [("mp4", path)], **options)
             self.data = path.read_bytes()
         self.fps = options["fps"]
 

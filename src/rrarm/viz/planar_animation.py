@@ -16,6 +16,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
+from ..analysis.planar_verdicts import tip_reference_of
 from .animation import encode_frames, frame_count
 from .clock import GlyphClock
 from .figures import reference_path
@@ -50,7 +51,8 @@ class PlanarArmAnimator:
     Parameters
     ----------
     run : rrarm.PlanarRun
-        Made with a controller that has a ``reference`` (a :class:`rrarm.RedundantTaskController`).
+        The target drawn is the tip path its law is judged against
+        (:func:`rrarm.analysis.planar_verdicts.tip_reference_of`); none for a law of one's own.
     width_px, height_px : int
         Frame size [pixels].
     title : str
@@ -59,9 +61,11 @@ class PlanarArmAnimator:
 
     def __init__(self, run, *, width_px: int = 640, height_px: int = 640, title: str = ""):
         self.run = run
-        arm, reference = run.arm, run.controller.reference
+        arm, reference = run.arm, tip_reference_of(run)
         self._tips = run.tip
-        self._targets = np.asarray(reference(run.t)[0], dtype=float).reshape(-1, 2)
+        # Without a tip path (a law of one's own) no target is drawn and the clock's error reads NaN.
+        targets = np.full_like(self._tips, np.nan) if reference is None else reference(run.t)[0]
+        self._targets = np.asarray(targets, dtype=float).reshape(-1, 2)
         self._errors = np.linalg.norm(self._targets - self._tips, axis=-1)
         dpi = width_px / _PAGE_WIDTH_IN
         self.fig = Figure(figsize=(_PAGE_WIDTH_IN, height_px / dpi), dpi=dpi)
@@ -71,8 +75,9 @@ class PlanarArmAnimator:
         circle = np.linspace(0.0, 2.0 * math.pi, 361)
         ax.fill(reach * np.cos(circle), reach * np.sin(circle), color="0.95", zorder=0)
         ax.plot(reach * np.cos(circle), reach * np.sin(circle), color="0.7", linewidth=0.8, label=f"reach {reach:g} m")
-        points, label = reference_path(reference, float(run.t[-1]))
-        ax.plot(points[:, 0], points[:, 1], color="tab:red", linestyle=(0, (4, 3)), linewidth=1.3, label=label)
+        if reference is not None:
+            points, label = reference_path(reference, float(run.t[-1]))
+            ax.plot(points[:, 0], points[:, 1], color="tab:red", linestyle=(0, (4, 3)), linewidth=1.3, label=label)
         ax.plot(0.0, 0.0, "k^", markersize=11, label="base", zorder=5)
         ax.set_xlim(-1.08 * reach, 1.08 * reach)
         ax.set_ylim(-1.08 * reach, 1.08 * reach)

@@ -1,0 +1,70 @@
+"""The verdict of any n-link run, by its law: the one function :meth:`rrarm.PlanarRun._repr_html_` and the
+library call (:func:`rrarm.verify_planar`), and the tip path a run is judged and drawn against.
+
+Each n-link law has its verdict (:data:`PLANAR_VERDICTS`): the redundant task law's
+(:func:`rrarm.verify_redundant`), joint computed torque's (:func:`rrarm.verify_joint_tracking`) and PD with gravity
+compensation's (:func:`rrarm.verify_posture_regulation`). A law of one's own has none, and is refused naming them.
+"""
+
+from __future__ import annotations
+
+from ..control.planar_joint import JointPath, PlanarJointComputedTorque, PlanarJointPDGravity
+from ..control.redundant import RedundantTaskController
+from ..control.references import FixedPoint
+from .planar_joint import verify_joint_tracking, verify_posture_regulation
+from .redundant import verify_redundant
+from .verdict import VerificationSettings, Verdict
+
+__all__ = ["PLANAR_VERDICTS", "verify_planar", "tip_reference_of"]
+
+#: Each n-link law's verdict, by the law's class.
+PLANAR_VERDICTS = {
+    RedundantTaskController: verify_redundant,
+    PlanarJointComputedTorque: verify_joint_tracking,
+    PlanarJointPDGravity: verify_posture_regulation,
+}
+
+
+def verify_planar(run, settings: VerificationSettings = VerificationSettings()) -> Verdict:
+    """The verdict of an n-link run, by its law (:data:`PLANAR_VERDICTS`).
+
+    Parameters
+    ----------
+    run : rrarm.PlanarRun
+    settings : VerificationSettings
+        Thresholds of the common rows.
+
+    Returns
+    -------
+    Verdict
+
+    Raises
+    ------
+    TypeError
+        A run of a law that has no verdict (one's own function): its theory is unknown.
+    """
+    judge = PLANAR_VERDICTS.get(type(run.controller))
+    if judge is None:
+        names = ", ".join(kind.__name__ for kind in PLANAR_VERDICTS)
+        raise TypeError(f"a run of {type(run.controller).__name__} has no verdict: rrarm judges the runs of {names}")
+    return judge(run, settings)
+
+
+def tip_reference_of(run):
+    """The tip path ``run`` is judged and drawn against, ``reference(t) -> (p_d, p_d', p_d'')``, or None.
+
+    The redundant task law's reference; a joint path's ``tip_reference`` (else None); the posture's tip, fixed,
+    for PD with gravity compensation; None for a law of one's own.
+
+    Parameters
+    ----------
+    run : rrarm.PlanarRun
+    """
+    law = run.controller
+    if isinstance(law, RedundantTaskController):
+        return law.reference
+    if isinstance(law, PlanarJointComputedTorque) and isinstance(law.reference, JointPath):
+        return law.reference.tip_reference
+    if isinstance(law, PlanarJointPDGravity):
+        return FixedPoint(tuple(float(v) for v in run.arm.tip_position(law.target)))
+    return None
