@@ -26,7 +26,7 @@ PLANAR_VERDICTS = {
 
 
 def verify_planar(run, settings: VerificationSettings = VerificationSettings()) -> Verdict:
-    """The verdict of an n-link run, by its law (:data:`PLANAR_VERDICTS`).
+    """The verdict of an n-link run, by its law (``rrarm.analysis.planar_verdicts.PLANAR_VERDICTS``).
 
     Parameters
     ----------
