@@ -18,7 +18,7 @@ from ..sim.result import RunSettings
 from .metrics import LoopMetrics, sample_metrics
 from .verdict import Check, VerificationSettings, Verdict, not_evaluated, verify
 
-__all__ = ["verify_planar_run", "plant_energy_row", "joint_limits_row", "limit_margin"]
+__all__ = ["verify_planar_run", "plant_energy_row", "joint_limits_row", "limit_margin", "energy_residual"]
 
 # The energy balance's bound, relative to the work: RK4's error at the steps a run uses (1 ms: 1e-10).
 _ENERGY_BOUND = 1e-6
@@ -37,6 +37,18 @@ class _TaskRun:
     settings: RunSettings
 
 
+def energy_residual(run) -> np.ndarray:
+    """T + U - (T + U)(0) - (int q'^T tau dt - int q'^T F(q') dt) along ``run`` [J], shape (K,): zero but for the
+    integrator's error when the plant's B, C and N agree.
+
+    Parameters
+    ----------
+    run : rrarm.PlanarRun
+    """
+    energy = run.energy
+    return energy - energy[0] - (run.work - run.friction_work)
+
+
 def plant_energy_row(run) -> Check:
     """``plant_energy_balance``: T + U - (T + U)(0) against the work on the joints less friction's, along ``run``.
 
@@ -49,7 +61,7 @@ def plant_energy_row(run) -> Check:
     Check
     """
     energy = run.energy
-    residual = np.max(np.abs(energy - energy[0] - (run.work - run.friction_work)))
+    residual = np.max(np.abs(energy_residual(run)))
     scale = max(float(run.absolute_work[-1]), float(np.max(np.abs(energy - energy[0]))), 1e-300)
     relative = float(residual) / scale
     return Check(

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..control.objectives import objective_value
 from ..control.redundant import RedundantTaskController
-from .planar_verdict import joint_limits_row, limit_margin, plant_energy_row, verify_planar_run
+from .planar_verdict import energy_residual, joint_limits_row, limit_margin, plant_energy_row, verify_planar_run
 from .verdict import Check, VerificationSettings, Verdict, not_evaluated
 
 __all__ = ["RedundancyProfile", "redundancy_profile", "verify_redundant", "REDUNDANT_CHECKS"]
@@ -109,7 +109,6 @@ def redundancy_profile(run) -> RedundancyProfile:
         leak = np.where(scale > 0.0, leak / scale, 0.0)
     tip_velocity = arm.tip_velocity(run.q, run.qd)
     task_energy = 0.5 * np.einsum("...i,...ij,...j->...", tip_velocity, arm.task_inertia(run.q), tip_velocity)
-    energy = run.energy
     return RedundancyProfile(
         t=run.t,
         error=p_d - run.tip,
@@ -118,7 +117,7 @@ def redundancy_profile(run) -> RedundancyProfile:
         null_space_leak=leak,
         self_motion_energy=np.maximum(arm.kinetic_energy(run.q, run.qd) - task_energy, 0.0),
         objective=objective_value(law.arm_hat, run.q, law.secondary, law.posture),
-        energy_residual=energy - energy[0] - (run.work - run.friction_work),
+        energy_residual=energy_residual(run),
         limit_margin=limit_margin(arm, run.q),
         manipulability=arm.manipulability(run.q),
     )
