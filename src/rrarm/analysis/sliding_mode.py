@@ -24,7 +24,13 @@ from ..model.linalg2 import matvec_2x2
 from ..sim.result import SimulationResult
 from .verdict import Check, not_evaluated
 
-__all__ = ["sliding_mode_checks", "sliding_surface"]
+__all__ = ["sliding_mode_checks", "sliding_surface", "sliding_rows"]
+
+_REACHING = "largest d|s_i|/dt + eta_i outside the boundary layer (reaching condition s s' <= -eta |s|)"
+_LAYER = (
+    "largest excess of |e_i| over the bound the layer implies, |e_i(t_in)| exp(-Lambda (t - t_in)) + "
+    "phi / Lambda (1 - exp(-Lambda (t - t_in))), once inside it"
+)
 
 
 def sliding_surface(result: SimulationResult, plant: RRArm, sliding_gain):
@@ -56,20 +62,41 @@ def sliding_mode_checks(
     -------
     list of Check
     """
-    reaching = "largest d|s_i|/dt + eta_i outside the boundary layer (reaching condition s s' <= -eta |s|)"
-    layer = (
-        "largest excess of |e_i| over the bound the layer implies, |e_i(t_in)| exp(-Lambda (t - t_in)) + "
-        "phi / Lambda (1 - exp(-Lambda (t - t_in))), once inside it"
-    )
+    reaching, layer = _REACHING, _LAYER
     if not continuous:
         reason = "sampled-data control or noisy measurements: the reaching condition is a continuous-time law's"
         return [
             not_evaluated("reaching_condition", reaching, reason, "m/s^2"),
             not_evaluated("boundary_layer_bound", layer, reason, "m"),
         ]
+    lam = np.asarray(controller.sliding_gain)
+    s, sd = sliding_surface(result, plant, lam)
+    return sliding_rows(result.t, result.e, s, sd, controller, accuracy)
+
+
+def sliding_rows(t, e, s, sd, controller, accuracy: float) -> list[Check]:
+    """The rows ``reaching_condition`` and ``boundary_layer_bound`` from a run's samples, for any arm.
+
+    Parameters
+    ----------
+    t : ndarray, shape (N,)
+        [s].
+    e : ndarray, shape (N, 2)
+        The plant's task error [m].
+    s, sd : ndarray, shape (N, 2)
+        s = e' + Lambda e [m/s] and s' [m/s^2] from the plant's accelerations.
+    controller : object
+        With ``sliding_gain``, ``reaching_rate`` and ``boundary_layer`` (a sliding-mode law, two or n links).
+    accuracy : float
+        [m]: how far |e_i| may exceed the layer's bound.
+
+    Returns
+    -------
+    list of Check
+    """
+    reaching, layer = _REACHING, _LAYER
     lam, eta = np.asarray(controller.sliding_gain), np.asarray(controller.reaching_rate)
     phi = np.asarray(controller.boundary_layer)
-    s, sd = sliding_surface(result, plant, lam)
     outside = np.abs(s) > phi
     checks = []
     if np.any(outside):
@@ -78,7 +105,6 @@ def sliding_mode_checks(
         checks.append(Check("reaching_condition", reaching, worst, 0.0, "m/s^2", worst <= 0.0))
     else:
         checks.append(not_evaluated("reaching_condition", reaching, "the run never left the boundary layer", "m/s^2"))
-    t = result.t
     excess = -np.inf
     entered = False
     for i in range(2):
@@ -91,8 +117,8 @@ def sliding_mode_checks(
             continue
         # From the sample after the entry: at the entry itself the bound is |e| by construction.
         decay = np.exp(-lam[i] * (t[k + 1 :] - t[k]))
-        bound = np.abs(result.e[k, i]) * decay + phi[i] / lam[i] * (1.0 - decay)
-        excess = max(excess, float(np.max(np.abs(result.e[k + 1 :, i]) - bound)))
+        bound = np.abs(e[k, i]) * decay + phi[i] / lam[i] * (1.0 - decay)
+        excess = max(excess, float(np.max(np.abs(e[k + 1 :, i]) - bound)))
     if entered:
         checks.append(Check("boundary_layer_bound", layer, excess, accuracy, "m", excess <= accuracy))
     else:

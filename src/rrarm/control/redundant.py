@@ -179,12 +179,34 @@ class RedundantTaskController:
         arm = self.arm_hat
         q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
         p_d, pd_d, pdd_d = (np.asarray(part, dtype=float) for part in self.reference(t))
-        jac, mass = arm.jacobian(q), arm.mass_matrix(q)
         kp, kd = np.asarray(self.kp), np.asarray(self.kd)
         # a* - J'q': the tip acceleration the task demands, less what the joints' rates already give it.
         demand = (
-            pdd_d + kd * (pd_d - _matvec(jac, qd)) + kp * (p_d - arm.tip_position(q)) - arm.jacobian_dot_times_qd(q, qd)
+            pdd_d
+            + kd * (pd_d - arm.tip_velocity(q, qd))
+            + kp * (p_d - arm.tip_position(q))
+            - arm.jacobian_dot_times_qd(q, qd)
         )
+        return self.resolve(q, qd, demand)
+
+    def resolve(self, q, qd, demand):
+        """The torque that gives the tip the acceleration ``demand`` + J'q', and the secondary command's part.
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (..., n)
+            Measured joint angles [rad] and rates [rad/s].
+        demand : array_like, shape (..., 2)
+            The tip acceleration demanded less J'q' [m/s^2].
+
+        Returns
+        -------
+        tau, tau_null : ndarray, shape (..., n)
+            As :meth:`torques` [N m].
+        """
+        arm = self.arm_hat
+        q, qd, demand = (np.asarray(v, dtype=float) for v in (q, qd, demand))
+        jac, mass = arm.jacobian(q), arm.mass_matrix(q)
         bias = arm.bias_torque(q, qd) + arm.friction_torque(qd)
         command = self.secondary_command(q, qd)
         if self.resolves_accelerations:
