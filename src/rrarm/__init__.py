@@ -19,11 +19,13 @@ from .model.arm import STANDARD_GRAVITY, RRArm
 from .model.planar import Link, PlanarArm
 from .control.clik import ClikPath, ClikSettings, closed_loop_inverse_kinematics
 from .control.redundant import RedundantTaskController
+from .control.redundant_sliding import RedundantSlidingModeController
 from .sim.planar_run import PlanarRun, simulate_planar
 from .analysis.redundant import RedundancyProfile, redundancy_profile, verify_redundant
 from .control.planar_joint import JointPath, PlanarJointComputedTorque, PlanarJointPDGravity
 from .analysis.planar_joint import verify_joint_tracking, verify_posture_regulation
 from .analysis.planar_verdicts import verify_planar
+from .analysis.redundant_sliding import verify_redundant_sliding
 from .control.controllers import (
     DEFAULT_DAMPING_RATIO,
     DEFAULT_NATURAL_FREQUENCY,
@@ -89,6 +91,8 @@ __all__ = [
     "ClikSettings",
     "ClikPath",
     "RedundantTaskController",
+    "RedundantSlidingModeController",
+    "verify_redundant_sliding",
     "simulate_planar",
     "PlanarRun",
     "verify_redundant",

@@ -2,7 +2,7 @@
 library call (:func:`rrarm.verify_planar`), and the tip path a run is judged and drawn against.
 
 Each n-link law has its verdict (:data:`PLANAR_VERDICTS`): the redundant task law's
-(:func:`rrarm.verify_redundant`), joint computed torque's (:func:`rrarm.verify_joint_tracking`) and PD with gravity
+(:func:`rrarm.verify_redundant`), the n-link sliding mode's (:func:`rrarm.verify_redundant_sliding`), joint computed torque's (:func:`rrarm.verify_joint_tracking`) and PD with gravity
 compensation's (:func:`rrarm.verify_posture_regulation`). A law of one's own has none, and is refused naming them.
 """
 
@@ -10,9 +10,11 @@ from __future__ import annotations
 
 from ..control.planar_joint import JointPath, PlanarJointComputedTorque, PlanarJointPDGravity
 from ..control.redundant import RedundantTaskController
+from ..control.redundant_sliding import RedundantSlidingModeController
 from ..control.references import FixedPoint
 from .planar_joint import verify_joint_tracking, verify_posture_regulation
 from .redundant import verify_redundant
+from .redundant_sliding import verify_redundant_sliding
 from .verdict import VerificationSettings, Verdict
 
 __all__ = ["PLANAR_VERDICTS", "verify_planar", "tip_reference_of"]
@@ -20,6 +22,7 @@ __all__ = ["PLANAR_VERDICTS", "verify_planar", "tip_reference_of"]
 #: Each n-link law's verdict, by the law's class.
 PLANAR_VERDICTS = {
     RedundantTaskController: verify_redundant,
+    RedundantSlidingModeController: verify_redundant_sliding,
     PlanarJointComputedTorque: verify_joint_tracking,
     PlanarJointPDGravity: verify_posture_regulation,
 }
@@ -61,7 +64,7 @@ def tip_reference_of(run):
     run : rrarm.PlanarRun
     """
     law = run.controller
-    if isinstance(law, RedundantTaskController):
+    if isinstance(law, (RedundantTaskController, RedundantSlidingModeController)):
         return law.reference
     if isinstance(law, PlanarJointComputedTorque) and isinstance(law.reference, JointPath):
         return law.reference.tip_reference
