@@ -28,7 +28,15 @@ from .clock import GlyphClock
 from .figures import draw_plane, draw_walls
 from ..sim.result import SimulationResult
 
-__all__ = ["frame_times", "frame_count", "ArmAnimator", "render_animation", "encode_frames", "ffmpeg_command"]
+__all__ = [
+    "frame_times",
+    "frame_count",
+    "ArmAnimator",
+    "render_animation",
+    "encode_frames",
+    "ffmpeg_command",
+    "finish_background",
+]
 
 _PAGE_WIDTH_IN = 6.4
 
@@ -65,6 +73,36 @@ def frame_count(duration: float, *, fps: int, speed: float) -> int:
     250
     """
     return max(1, int(math.floor(duration / (speed / fps) + 1e-9)))
+
+
+def finish_background(animator, ax, width_px: int, height_px: int) -> None:
+    """Add the clock and the legend, draw the static background once and keep it on ``animator``.
+
+    The clock's box and its labels are static, drawn once with the background; per frame only the digits are
+    drawn (``animator.clock`` through ``animator._clock_glyphs``), since glyph rendering is the costliest part of a
+    frame. A monospace font keeps the columns aligned. Sets ``clock``, ``background``, ``_clock_glyphs``,
+    ``width_px`` and ``height_px`` on ``animator`` (which has ``fig`` and ``canvas``).
+
+    Raises
+    ------
+    RuntimeError
+        A canvas of another size than asked (float rounding of figsize * dpi).
+    """
+    ax.add_patch(
+        Rectangle(
+            (0.015, 0.885), 0.36, 0.10, transform=ax.transAxes, facecolor="white", edgecolor="0.75", alpha=0.9, zorder=4
+        )
+    )
+    clock_style = dict(transform=ax.transAxes, ha="left", va="top", fontsize=11, family="monospace", zorder=5)
+    ax.text(0.03, 0.975, "t   =        s\n|e| =         m", **clock_style)
+    animator.clock = ax.text(0.03, 0.975, "", animated=True, **clock_style)
+    ax.legend(loc="lower left", fontsize=8, framealpha=0.9)
+    animator.canvas.draw()
+    animator.background = animator.canvas.copy_from_bbox(animator.fig.bbox)
+    animator._clock_glyphs = GlyphClock(animator.canvas, animator.clock, animator.background)
+    animator.width_px, animator.height_px = animator.canvas.get_width_height()
+    if (animator.width_px, animator.height_px) != (width_px, height_px):
+        raise RuntimeError(f"canvas is {animator.width_px}x{animator.height_px} px, asked for {width_px}x{height_px}")
 
 
 class ArmAnimator:
@@ -212,32 +250,7 @@ class ArmAnimator:
                 fontsize=9,
                 bbox=ground,
             )
-        # The clock's box and its labels are static, drawn once with the
-        # background; per frame only the digits are drawn, since glyph
-        # rendering is the costliest part of a frame. A monospace font keeps
-        # the columns aligned.
-        ax.add_patch(
-            Rectangle(
-                (0.015, 0.885),
-                0.36,
-                0.10,
-                transform=ax.transAxes,
-                facecolor="white",
-                edgecolor="0.75",
-                alpha=0.9,
-                zorder=4,
-            )
-        )
-        clock_style = dict(transform=ax.transAxes, ha="left", va="top", fontsize=11, family="monospace", zorder=5)
-        ax.text(0.03, 0.975, "t   =        s\n|e| =         m", **clock_style)
-        self.clock = ax.text(0.03, 0.975, "", animated=True, **clock_style)
-        ax.legend(loc="lower left", fontsize=8, framealpha=0.9)
-        self.canvas.draw()
-        self.background = self.canvas.copy_from_bbox(self.fig.bbox)
-        self._clock_glyphs = GlyphClock(self.canvas, self.clock, self.background)
-        self.width_px, self.height_px = self.canvas.get_width_height()
-        if (self.width_px, self.height_px) != (width_px, height_px):  # float rounding of figsize * dpi
-            raise RuntimeError(f"canvas is {self.width_px}x{self.height_px} px, asked for {width_px}x{height_px}")
+        finish_background(self, ax, width_px, height_px)
 
     def _state_at(self, t):
         r = self.result

@@ -14,11 +14,9 @@ from pathlib import Path
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from matplotlib.patches import Rectangle
 
 from ..analysis.planar_verdicts import tip_reference_of
-from .animation import encode_frames, frame_count
-from .clock import GlyphClock
+from .animation import encode_frames, finish_background, frame_count
 from .figures import reference_path
 
 __all__ = ["PlanarArmAnimator", "render_planar_animation", "planar_frame_times"]
@@ -108,28 +106,7 @@ class PlanarArmAnimator:
             label="target p_d(t)",
         )
         (self.tip,) = ax.plot([], [], "o", color="tab:blue", markersize=7, animated=True, label="tip p(t)")
-        ax.add_patch(
-            Rectangle(
-                (0.015, 0.885),
-                0.36,
-                0.10,
-                transform=ax.transAxes,
-                facecolor="white",
-                edgecolor="0.75",
-                alpha=0.9,
-                zorder=4,
-            )
-        )
-        clock_style = dict(transform=ax.transAxes, ha="left", va="top", fontsize=11, family="monospace", zorder=5)
-        ax.text(0.03, 0.975, "t   =        s\n|e| =         m", **clock_style)
-        self.clock = ax.text(0.03, 0.975, "", animated=True, **clock_style)
-        ax.legend(loc="lower left", fontsize=8, framealpha=0.9)
-        self.canvas.draw()
-        self.background = self.canvas.copy_from_bbox(self.fig.bbox)
-        self._clock_glyphs = GlyphClock(self.canvas, self.clock, self.background)
-        self.width_px, self.height_px = self.canvas.get_width_height()
-        if (self.width_px, self.height_px) != (width_px, height_px):
-            raise RuntimeError(f"canvas is {self.width_px}x{self.height_px} px, asked for {width_px}x{height_px}")
+        finish_background(self, ax, width_px, height_px)
 
     def frame(self, t: float):
         """Render the frame showing simulated time ``t`` [s].
