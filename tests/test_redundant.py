@@ -102,7 +102,7 @@ def test_each_resolution_settles_the_spare_joint_where_its_theory_says():
     ends = {}
     for compensation in COMPENSATIONS:
         law = _posture_law(arm, TARGET, compensation)
-        run = simulate_planar(arm, law, Q0, np.zeros(3), 6.0)
+        run = simulate_planar(arm, law, Q0, np.zeros(3), 6.0, step=2e-3)
         verdict = verify_redundant(run)
         assert verdict.passed, (compensation, verdict.reason)
         ends[compensation] = q = run.q[-1]
@@ -237,7 +237,7 @@ def test_the_study_finds_the_joint_limit_that_only_the_joint_range_objective_kee
 
     siciliano = study_cases()[0]
     chosen = [s for s in STRATEGIES if s.name in ("joint-space + damping", "joint-space + joint range")]
-    plain, kept = run_redundancy_study([siciliano], strategies=chosen, duration=6.0)
+    plain, kept = run_redundancy_study([siciliano], strategies=chosen, duration=6.0, step=2e-3)
     assert plain.verdict.reason.startswith("within_joint_limits: FAIL")  # q3 passes -1.9 rad near 5.5 s
     assert kept.verdict.passed and kept.summary()["min_joint_limit_margin_rad"] > 0.05  # measured 0.089 rad
     # Both still track the circle exactly: the strategies differ in the null space only.
