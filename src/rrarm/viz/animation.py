@@ -36,6 +36,7 @@ __all__ = [
     "encode_frames",
     "ffmpeg_command",
     "finish_background",
+    "moving_artists",
 ]
 
 _PAGE_WIDTH_IN = 6.4
@@ -73,6 +74,51 @@ def frame_count(duration: float, *, fps: int, speed: float) -> int:
     250
     """
     return max(1, int(math.floor(duration / (speed / fps) + 1e-9)))
+
+
+def moving_artists(ax, *, links_label: str, target_label: str, joint_size: float = 8.0, joint_edge: float = 1.6):
+    """The artists every frame moves: the tip's trace, the links, the joints, the target and the tip.
+
+    animated=True keeps them out of the background render. The target is an open ring, so the tip stays visible
+    inside it once tracking.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    links_label, target_label : str
+        Their legend labels.
+    joint_size, joint_edge : float
+        The joints' marker size and edge width [points] (smaller for many joints).
+
+    Returns
+    -------
+    trace, links, joints, target, tip : matplotlib Line2D
+    """
+    (trace,) = ax.plot([], [], color="tab:blue", linewidth=1.5, alpha=0.8, label="tip trace", animated=True)
+    (links,) = ax.plot([], [], color="0.25", linewidth=5, solid_capstyle="round", animated=True, label=links_label)
+    (joints,) = ax.plot(
+        [],
+        [],
+        "o",
+        color="white",
+        markeredgecolor="0.1",
+        markersize=joint_size,
+        markeredgewidth=joint_edge,
+        animated=True,
+    )
+    (target,) = ax.plot(
+        [],
+        [],
+        "o",
+        markersize=15,
+        markerfacecolor="none",
+        markeredgecolor="tab:red",
+        markeredgewidth=2.4,
+        animated=True,
+        label=target_label,
+    )
+    (tip,) = ax.plot([], [], "o", color="tab:blue", markersize=7, animated=True, label="tip p(t)")
+    return trace, links, joints, target, tip
 
 
 def finish_background(animator, ax, width_px: int, height_px: int) -> None:
@@ -159,27 +205,9 @@ class ArmAnimator:
             width = max(20, int(width_px / 8.4))
             lines = [textwrap.fill(line, width) for line in title.split("; ")]
             self.fig.suptitle("\n".join(lines), fontsize=10 if len(lines) <= 2 else 8.5, y=0.985, va="top")
-        # Moving artists: animated=True keeps them out of the background render.
-        (self.trace_line,) = ax.plot(
-            [], [], color="tab:blue", linewidth=1.5, alpha=0.8, label="tip trace", animated=True
+        self.trace_line, self.links, self.joints, self.target, self.tip = moving_artists(
+            ax, links_label="links", target_label="target p_ref(t)"
         )
-        (self.links,) = ax.plot([], [], color="0.25", linewidth=5, solid_capstyle="round", animated=True, label="links")
-        (self.joints,) = ax.plot(
-            [], [], "o", color="white", markeredgecolor="0.1", markersize=8, markeredgewidth=1.6, animated=True
-        )
-        # The target is an open ring, so the tip stays visible inside it once tracking.
-        (self.target,) = ax.plot(
-            [],
-            [],
-            "o",
-            markersize=15,
-            markerfacecolor="none",
-            markeredgecolor="tab:red",
-            markeredgewidth=2.4,
-            animated=True,
-            label="target p_ref(t)",
-        )
-        (self.tip,) = ax.plot([], [], "o", color="tab:blue", markersize=7, animated=True, label="tip p(t)")
         if ellipses:
             # Scaled so the run's largest semi-axis of each is 15 % of the reach.
             velocity, _ = arm.velocity_ellipse(result.q)

@@ -16,7 +16,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..analysis.planar_verdicts import tip_reference_of
-from .animation import encode_frames, finish_background, frame_count
+from .animation import encode_frames, finish_background, frame_count, moving_artists
 from .figures import reference_path
 
 __all__ = ["PlanarArmAnimator", "render_planar_animation", "planar_frame_times"]
@@ -87,25 +87,9 @@ class PlanarArmAnimator:
             self.fig.suptitle(title, fontsize=10, y=0.985, va="top")
         if arm.g > 0.0:
             ax.text(0.97, 0.95, f"g = {arm.g:g} m/s$^2$ (down)", transform=ax.transAxes, ha="right", fontsize=9)
-        (self.trace,) = ax.plot([], [], color="tab:blue", linewidth=1.5, alpha=0.8, label="tip trace", animated=True)
-        (self.links,) = ax.plot(
-            [], [], color="0.25", linewidth=5, solid_capstyle="round", animated=True, label=f"{arm.n} links"
+        self.trace, self.links, self.joints, self.target, self.tip = moving_artists(
+            ax, links_label=f"{arm.n} links", target_label="target p_d(t)", joint_size=7.0, joint_edge=1.4
         )
-        (self.joints,) = ax.plot(
-            [], [], "o", color="white", markeredgecolor="0.1", markersize=7, markeredgewidth=1.4, animated=True
-        )
-        (self.target,) = ax.plot(
-            [],
-            [],
-            "o",
-            markersize=15,
-            markerfacecolor="none",
-            markeredgecolor="tab:red",
-            markeredgewidth=2.4,
-            animated=True,
-            label="target p_d(t)",
-        )
-        (self.tip,) = ax.plot([], [], "o", color="tab:blue", markersize=7, animated=True, label="tip p(t)")
         finish_background(self, ax, width_px, height_px)
 
     def frame(self, t: float):
