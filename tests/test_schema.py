@@ -92,6 +92,8 @@ def test_the_schemas_keys_are_the_readers_keys():
         assert branches == {kind.name: set(kind.key_names) for kind in registry}
     model = defs["controller"]["properties"]["model"]
     assert _properties(model) == {k.name for k in next(s for s in SECTIONS if s.name == "controller.model").keys}
+    redundancy = defs["controller"]["properties"]["redundancy"]
+    assert _properties(redundancy) == {k.name for k in next(s for s in SECTIONS if s.name == "controller.redundancy").keys}
     sweep = schema("sweep")
     assert _properties(sweep) == {k.name for k in SWEEP_KEYS}
     assert _properties(sweep["properties"]["grid"]) == {k.name for k in GRID_KEYS}

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model.arm import ARM_PARAMETERS, RRArm
-from .scenario import ScenarioError, load_scenario
+from .scenario import ScenarioError, load_two_link_scenario
 
 __all__ = [
     "CSV_COLUMNS",
@@ -205,7 +205,7 @@ def load_identification_samples(path, *, scenario=None, columns: dict | None = N
     else:
         raise IdentificationInputError(f"{path}: no such file or folder")
     if scenario is not None:
-        known = load_scenario(scenario).arm_hat
+        known = load_two_link_scenario(scenario, "rrarm identify --scenario").arm_hat
     return IdentificationSamples(
         t=data["t"],
         q=q,

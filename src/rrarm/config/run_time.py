@@ -15,6 +15,8 @@ from __future__ import annotations
 import math
 
 from ..sim.limits import SECONDS_PER_FIXED_STEP
+from ..sim.planar_run import planar_run_seconds
+from .planar_scenario import PlanarScenario
 from ..sim.measured_rates import rate_or, record_rate
 
 __all__ = [
@@ -63,11 +65,15 @@ def run_key(scenario) -> str:
     >>> run_key(load_scenario(exercise_scenario_path("vertical")))
     'run/operational_space/continuous'
     """
+    if isinstance(scenario, PlanarScenario):  # RK4 at every step, its cost growing with the links
+        return f"run/{scenario.controller.kind.name}/{scenario.arm.n} links"
     return f"run/{scenario.controller.kind.name}/{_mode(scenario)}"
 
 
 def _project_seconds_per_second(scenario) -> float:
     """Wall s per simulated s of ``scenario``'s run on the project machine."""
+    if isinstance(scenario, PlanarScenario):
+        return planar_run_seconds(1.0, scenario.step, scenario.arm.n)
     rate = scenario.controller.rate
     if scenario.simulation.method == "RK4":
         from ..sim.simulate import DEFAULT_PLANT_STEP  # here: the cost model needs no simulator at import

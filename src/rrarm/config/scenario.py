@@ -34,6 +34,7 @@ from ..sim.limits import RunEstimate, estimate_run, run_size_problem
 from ..sim.simulate import DEFAULT_PLANT_STEP, SimulationSettings
 from ..model.uncertainty import with_payload, with_relative_errors
 from .run_time import run_seconds
+from .planar_scenario import PlanarScenario, parse_planar_scenario
 from ..analysis.verdict import VerificationSettings
 from .toml import ConfigError, Table, merged, read_toml
 from ..kinds.keys import FieldError, Key
@@ -63,6 +64,7 @@ from .scenario_format import (
 __all__ = [
     "load_arm",
     "Scenario",
+    "PlanarScenario",
     "AnimationSettings",
     "ScenarioError",
     "load_scenario",
@@ -71,6 +73,8 @@ __all__ = [
     "source_file",
     "ControllerSettings",
     "scenario_estimate",
+    "two_link_only",
+    "load_two_link_scenario",
 ]
 
 
@@ -188,29 +192,19 @@ def _build(table: Table, factory, params: dict, keys=()):
 
 
 def _read_arm(table: Table):
-    """[arm] as the plant: an RRArm (the two-link keys, a preset of two links or two [[arm.links]]), and its plane.
-
-    An arm of 3 or more links is read and checked (:func:`read_planar_arm`), then refused naming
-    ``[arm].links``: only the library simulates it yet (:func:`rrarm.simulate_planar`)."""
+    """[arm] as the plant: an RRArm (the two-link keys, a preset of two links or two [[arm.links]]) or a PlanarArm
+    of 3 to 7 links (:mod:`rrarm.config.planar_scenario` reads the rest of its scenario), and its plane."""
     arm, plane = read_planar_arm(table)
-    if isinstance(arm, RRArm):
+    if isinstance(arm, RRArm) or arm.n > 2:
         return arm, plane
-    if arm.n == 2 and arm.joint_limits is not None:
-        # RRArm has no limits and no path enforces them: simulating the arm without them would drop a key.
+    if arm.joint_limits is not None:
+        # RRArm has no limits and the two-link paths do not check them: simulating the arm without would drop a key.
         table.fail(
             "links",
-            "limits_deg: joint limits are modelled and exported (rrarm export) but no simulation enforces them "
-            "yet: drop limits_deg from [[arm.links]] to simulate",
+            "limits_deg: joint limits are checked on arms of 3 or more links; a two-link arm's runs do not check "
+            "them yet: drop limits_deg from [[arm.links]] to simulate",
         )
-    if arm.n == 2:
-        return arm.two_link(), plane
-    key = "links" if table.has("links") else "preset"
-    table.fail(
-        key,
-        f"an arm of {arm.n} links is modelled (rrarm.PlanarArm; `rrarm export` writes it for MuJoCo and "
-        f"Pinocchio, `rrarm derive --links {arm.n}` derives it) and its controllers run in the library "
-        "(rrarm.simulate_planar; the library guide), but no scenario file runs it yet: give two links to simulate",
-    )
+    return arm.two_link(), plane
 
 
 def read_planar_arm(table: Table):
@@ -395,6 +389,12 @@ def _read_model(table: Table, nominal: RRArm):
 
 def _read_controller(table: Table, nominal: RRArm):
     kind = _kind_of(table, CONTROLLERS, LOOP_KEYS[0])
+    if table.has("redundancy"):
+        table.fail(
+            "redundancy",
+            "an arm of 2 links has no spare joint (the tip task takes both): [controller.redundancy] is for arms of "
+            "3 or more links ([[arm.links]] or preset); drop it",
+        )
     table.allowed = (*(k.name for k in LOOP_KEYS), *kind.key_names)
     _refuse_foreign_keys(table, CONTROLLERS, kind, LOOP_KEYS)
     law = _build(table, kind.file.settings, table.read_keys(kind.keys), kind.keys)
@@ -499,6 +499,15 @@ def parse_scenario(data: dict, *, origin: str = "scenario", default_name: str = 
             "missing value: [initial] with q_deg or q_rad (the initial joint angles), tip or on_reference is required",
         )
     arm, plane = _read_arm(section("arm", ARM_KEYS))
+    if isinstance(arm, PlanarArm):
+        helpers = {
+            "kind_of": _kind_of,
+            "refuse_foreign_keys": _refuse_foreign_keys,
+            "build": _build,
+            "read_settings": _read_settings,
+            "read_reference": _read_reference,
+        }
+        return parse_planar_scenario(top, data, arm, plane, name=name, description=description, helpers=helpers)
     reference = _read_reference(section("reference"), arm)
     q0, qd0, initial_key = _read_initial(section("initial", INITIAL_KEYS), arm, reference)
     controller = _read_controller(section("controller"), arm)
@@ -702,7 +711,7 @@ def load_arm(path) -> tuple:
     return arm, plane, name if isinstance(name, str) and name else path.stem, "environment" in data
 
 
-def load_scenario(path) -> Scenario:
+def load_scenario(path) -> Scenario | PlanarScenario:
     """Read and validate a scenario TOML file without variants.
 
     Parameters
@@ -711,8 +720,8 @@ def load_scenario(path) -> Scenario:
 
     Returns
     -------
-    Scenario
-        Its name defaults to the file's stem.
+    Scenario or PlanarScenario
+        Its name defaults to the file's stem; a PlanarScenario for an arm of 3 to 7 links.
 
     Raises
     ------
@@ -725,3 +734,41 @@ def load_scenario(path) -> Scenario:
     if "variants" in data:
         raise ScenarioError(f"{path}: variants: this file has [[variants]]; run it with `rrarm compare {path}`")
     return parse_scenario(data, origin=str(path), default_name=path.stem)
+
+
+def two_link_only(scenario, what: str) -> Scenario:
+    """``scenario`` itself if its arm has two links, else :class:`ScenarioError` naming ``[arm]`` and ``what``.
+
+    Parameters
+    ----------
+    scenario : Scenario or PlanarScenario
+    what : str
+        The command or function that runs two-link arms only ("rrarm sweep").
+
+    Returns
+    -------
+    Scenario
+    """
+    if isinstance(scenario, PlanarScenario):
+        key = "links" if "links" in (scenario.document or {}).get("arm", {}) else "preset"
+        raise ScenarioError(
+            f"{scenario.source or scenario.name}: [arm].{key}: {what} runs arms of two links; this arm of "
+            f"{scenario.arm.n} links runs with `rrarm run` (rrarm.run_scenario)"
+        )
+    return scenario
+
+
+def load_two_link_scenario(path, what: str) -> Scenario:
+    """:func:`load_scenario` of a file whose arm must have two links (:func:`two_link_only`).
+
+    Parameters
+    ----------
+    path : str or Path
+    what : str
+        The command or function that runs two-link arms only.
+
+    Returns
+    -------
+    Scenario
+    """
+    return two_link_only(load_scenario(path), what)

@@ -20,6 +20,7 @@ from ..model.planar import PRESETS
 from ..sim.simulate import INTEGRATION_METHODS, SimulationSettings
 from ..kinds.keys import Key
 from ..kinds.controllers import CONTROLLERS, LOOP_KEYS
+from ..kinds.redundancy import REDUNDANCY_KEYS
 from ..kinds.walls import WALL_TYPE_KEY, WALLS
 from ..kinds.registry import Registry
 from ..kinds.references import REFERENCES
@@ -109,7 +110,8 @@ LINK_KEYS = (
     Key(
         "limits_deg",
         "pair",
-        "its joint's range [low, high], every link's or none (exported; no simulation enforces it yet)",
+        "its joint's range [low, high], every link's or none: checked by an n-link run's verdict and climbed "
+        "from by the joint_range objective (no simulation stops a joint at it)",
         "deg",
         field="limits",
         scale=math.pi / 180.0,
@@ -135,14 +137,21 @@ RELATIVE_ERROR_KEYS = tuple(
 INITIAL_KEYS = (
     Key(
         "q_deg",
-        "pair",
-        "initial joint angles (q1 from x, q2 relative to link 1)",
+        "joint_values",
+        "initial joint angles, one per joint (q1 from x, each next relative to the link before)",
         "deg",
         field="q",
         scale=_DEG,
         what="initial joint angles, deg",
     ),
-    Key("q_rad", "pair", "initial joint angles (instead of q_deg)", "rad", field="q", what="initial joint angles, rad"),
+    Key(
+        "q_rad",
+        "joint_values",
+        "initial joint angles (instead of q_deg)",
+        "rad",
+        field="q",
+        what="initial joint angles, rad",
+    ),
     Key(
         "tip",
         "pair",
@@ -166,7 +175,7 @@ INITIAL_KEYS = (
     ),
     Key(
         "qd_deg_s",
-        "pair",
+        "joint_values",
         "initial joint rates (default at rest)",
         "deg/s",
         default=(0.0, 0.0),
@@ -176,7 +185,7 @@ INITIAL_KEYS = (
     ),
     Key(
         "qd_rad_s",
-        "pair",
+        "joint_values",
         "initial joint rates (instead of qd_deg_s)",
         "rad/s",
         field="qd",
@@ -413,7 +422,12 @@ class Section:
 SECTIONS = (
     Section("arm", "the plant: SI units; defaults are the exercise's arm", ARM_KEYS),
     Section("arm.links", "one link of an arm of n links, from the base out (instead of l1 .. fc2)", LINK_KEYS),
-    Section("initial", "the initial state (required): q_deg, q_rad, tip or on_reference", INITIAL_KEYS, required=True),
+    Section(
+        "initial",
+        "the initial state (required): q_deg, q_rad, tip or on_reference (an arm of 3 or more links: q_deg or q_rad)",
+        INITIAL_KEYS,
+        required=True,
+    ),
     Section(
         "reference",
         "the task reference; type picks the kind (default: the exercise's circle)",
@@ -430,6 +444,12 @@ SECTIONS = (
         registry=REFERENCES,
     ),
     Section("controller", "the control law (type picks the kind) and its loop", LOOP_KEYS, registry=CONTROLLERS),
+    Section(
+        "controller.redundancy",
+        "an arm of 3 to 7 links: what its spare joints do (the task law's resolution and null-space command, or a "
+        "joint-space law's inverse kinematics)",
+        REDUNDANCY_KEYS,
+    ),
     Section("controller.model", "the controller's model of the arm (default: the plant's nominal arm)", MODEL_KEYS),
     Section("controller.model.relative_error", "relative errors of the model's parameters", RELATIVE_ERROR_KEYS),
     Section(

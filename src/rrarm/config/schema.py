@@ -101,7 +101,12 @@ def _section_schemas() -> dict:
                 },
             )
         elif section.registry is not None:
-            subtables = {"model": model} if section.name == "controller" else None
+            redundancy = by_name["controller.redundancy"]
+            subtables = (
+                {"model": model, "redundancy": keys_schema(redundancy.keys, doc=redundancy.doc)}
+                if section.name == "controller"
+                else None
+            )
             keys = LOOP_KEYS if section.name == "controller" else section.keys
             out[section.name] = _kinds_schema(section.doc, keys, section.registry, subtables)
         else:

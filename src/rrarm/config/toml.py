@@ -19,6 +19,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..model.planar import MAX_LINKS, MIN_LINKS
 from ..kinds.keys import KEY_TYPES, FieldError, Key, did_you_mean
 
 # Key and FieldError are declared with the kinds (rrarm.kinds.keys) and read here; named here as before.
@@ -69,6 +70,7 @@ class Table:
         self.origin = origin
         self.error = error
         self.allowed: tuple = ()
+        self.joints = 2  # how many numbers a "joint_values" key takes: the arm's joints, once known
         if not isinstance(data, dict):
             self.fail(None, f"must be a table ([{where}]), got {type(data).__name__}")
         self.data = data
@@ -289,6 +291,11 @@ VALUE_TYPES = {
             "pair",
             lambda t, k, what: t.pair(k.name, what),
             lambda k: {"type": "array", "items": _NUMBER, "minItems": 2, "maxItems": 2},
+        ),
+        ValueType(
+            "joint_values",
+            lambda t, k, what: t.numbers(k.name, what, t.joints),
+            lambda k: {"type": "array", "items": _NUMBER, "minItems": MIN_LINKS, "maxItems": MAX_LINKS},
         ),
         ValueType(
             "pair_or_number", lambda t, k, what: t.pair(k.name, what, scalar_ok=True), lambda k: _numbers_schema(2)

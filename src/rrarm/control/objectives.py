@@ -69,7 +69,10 @@ def objective_problem(arm, objective: str | None, posture) -> str:
             "both); drop secondary or give 3 or more links"
         )
     if objective == "joint_range" and arm.joint_limits is None:
-        return "secondary: 'joint_range' needs the arm's joint limits (PlanarArm(joint_limits=...))"
+        return (
+            "secondary: 'joint_range' needs the arm's joint limits (limits_deg in every [[arm.links]] of a "
+            "scenario, PlanarArm(joint_limits=...) in Python)"
+        )
     if posture is not None and len(posture) != arm.n:
         return f"posture must give {arm.n} angles, one per joint, got {len(posture)}"
     return ""

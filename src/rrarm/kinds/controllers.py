@@ -204,6 +204,7 @@ LOOP_KEYS = (
     ),
     Key("torque_limit", "pair_or_number", "saturation per joint (default: none)", "N m", what="N m per joint"),
     Key("model", "table", "the controller's model of the arm: [controller.model] (default: the plant's nominal arm)"),
+    Key("redundancy", "table", "an arm of 3 to 7 links: what its spare joints do, [controller.redundancy]"),
 )
 
 

@@ -23,6 +23,7 @@ from ..control.controllers import (
 from ..control.singularity import DEFAULT_DAMPING_BAND, SINGULARITY_POLICIES, SingularityPolicy
 from ..sim.result import BATCH_SIMULATOR
 from .keys import FieldError, Key
+from .redundancy import JOINT_LAW, TASK_LAW
 from .registry import ALL_PATHS, Backends, Builder, FileForm, Kind, Report, Theory
 from .shared import (
     DesignedGains,
@@ -220,6 +221,7 @@ ROWS = (
                 arm_hat, reference, s.law.kp, s.law.kd, damping=s.policy.damping, damping_band=s.policy.band
             ),
             builds=OperationalSpaceController,
+            planar=TASK_LAW,
             features=lambda law: (
                 gain_features(law)
                 | ({f"singularity:{law.singularity_policy}"} if law.singularity_policy != "stop" else set())
@@ -260,6 +262,7 @@ ROWS = (
                 arm_hat, reference, s.law.kp, s.law.kd, elbow=s.law.elbow
             ),
             builds=JointComputedTorqueController,
+            planar=JOINT_LAW,
             features=gain_features,
         ),
         theory=Theory(

@@ -34,6 +34,7 @@ __all__ = [
     "Report",
     "Backends",
     "KernelForm",
+    "PlanarForm",
     "Registry",
     "RUN_COMMAND",
     "BATCH_COMMAND",
@@ -122,6 +123,28 @@ class FileForm:
 
 
 @dataclass(frozen=True)
+class PlanarForm:
+    """A controller kind's law on an arm of 3 to 7 links (:mod:`rrarm.kinds.redundancy`), for ``rrarm run``.
+
+    Attributes
+    ----------
+    build : callable
+        ``build(settings, redundancy, *, arm_hat, reference, q0, duration, step) -> law``: the n-link law of
+        :mod:`rrarm.control` (``settings`` the kind's, ``redundancy`` a
+        :class:`~rrarm.kinds.redundancy.RedundancySettings`, ``arm_hat`` a :class:`rrarm.PlanarArm`, ``reference``
+        the tip's, ``q0`` the start [rad], ``duration`` and ``step`` the run's [s]), whose verdict is
+        :func:`rrarm.verify_planar`'s.
+    check : callable
+        ``check(settings, redundancy, *, arm_hat, reference) -> None``: what ``build`` would refuse, told before
+        anything runs, by raising :class:`~rrarm.kinds.keys.FieldError` or ``ValueError`` whose message's first
+        word is the field (a law built from a path is checked without computing the path).
+    """
+
+    build: Callable
+    check: Callable
+
+
+@dataclass(frozen=True)
 class Builder:
     """How a kind's settings become the object the simulation calls.
 
@@ -139,6 +162,9 @@ class Builder:
         (per-axis gains, a damped singularity policy), names of :data:`rrarm.studies.paths.FEATURES`.
     sampled_control : bool
         Whether the kind runs under sampled-data control (a ``rate``); False for laws with integrated state.
+    planar : PlanarForm or None
+        The kind's law on an arm of 3 to 7 links; None: the kind runs on two links only, and a scenario of more
+        is refused naming ``[controller].type``.
     """
 
     build: Callable
@@ -146,6 +172,7 @@ class Builder:
     recognizes: Callable | None = None
     features: Callable | None = None
     sampled_control: bool = True
+    planar: PlanarForm | None = None
 
 
 @dataclass(frozen=True)

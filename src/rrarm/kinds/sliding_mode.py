@@ -16,6 +16,7 @@ from ..control.sliding_mode import (
 from .keys import Key
 from .registry import Backends, Builder, FileForm, Kind, Report, Theory
 from .shared import RUN_AND_BATCH, Findings, continuous, kernel_law, pair_text, positive_pair, set_field
+from .redundancy import SLIDING_LAW
 
 __all__ = ["SlidingModeSettings", "ROWS"]
 
@@ -105,6 +106,7 @@ ROWS = (
                 s.law.boundary_layer,
             ),
             builds=SlidingModeController,
+            planar=SLIDING_LAW,
         ),
         theory=Theory(
             summary="outside the boundary layer the reaching condition s s' <= -eta |s| at every sample; inside it "
