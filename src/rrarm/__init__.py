@@ -35,6 +35,7 @@ from .control.controllers import (
 from .control.error_dynamics import predicted_error, predicted_settling_time
 from .analysis.metrics import LoopMetrics, loop_metrics, settling_time
 from .studies.experiment import ScenarioRun, run_scenario
+from .studies.planar_experiment import PlanarScenarioRun
 from .control.controllers import (
     JointComputedTorqueController,
     JointPDController,
@@ -49,7 +50,7 @@ from .control.references import (
     circle_workspace_problem,
     reference_workspace_problem,
 )
-from .config.scenario import AnimationSettings, Scenario, ScenarioError, load_scenario, parse_scenario
+from .config.scenario import AnimationSettings, PlanarScenario, Scenario, ScenarioError, load_scenario, parse_scenario
 from .sim.noise import MeasurementNoise
 from .sim.result import ControlLog, SimulationResult
 from .sim.simulate import SimulationSettings, simulate
@@ -157,6 +158,8 @@ __all__ = [
     "FolderError",
     "parse_scenario",
     "ScenarioRun",
+    "PlanarScenario",
+    "PlanarScenarioRun",
     "run_scenario",
     "simulate_batch",
     "BatchResult",

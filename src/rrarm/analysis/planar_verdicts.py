@@ -8,10 +8,10 @@ compensation's (:func:`rrarm.verify_posture_regulation`). A law of one's own has
 
 from __future__ import annotations
 
-from ..control.planar_joint import JointPath, PlanarJointComputedTorque, PlanarJointPDGravity
+from ..control.planar_joint import PlanarJointComputedTorque, PlanarJointPDGravity
 from ..control.redundant import RedundantTaskController
 from ..control.redundant_sliding import RedundantSlidingModeController
-from ..control.references import FixedPoint
+from .planar_reference import tip_reference_of
 from .planar_joint import verify_joint_tracking, verify_posture_regulation
 from .redundant import verify_redundant
 from .redundant_sliding import verify_redundant_sliding
@@ -51,23 +51,3 @@ def verify_planar(run, settings: VerificationSettings = VerificationSettings()) 
         names = ", ".join(kind.__name__ for kind in PLANAR_VERDICTS)
         raise TypeError(f"a run of {type(run.controller).__name__} has no verdict: rrarm judges the runs of {names}")
     return judge(run, settings)
-
-
-def tip_reference_of(run):
-    """The tip path ``run`` is judged and drawn against, ``reference(t) -> (p_d, p_d', p_d'')``, or None.
-
-    The redundant task law's reference; a joint path's ``tip_reference`` (else None); the posture's tip, fixed,
-    for PD with gravity compensation; None for a law of one's own.
-
-    Parameters
-    ----------
-    run : rrarm.PlanarRun
-    """
-    law = run.controller
-    if isinstance(law, (RedundantTaskController, RedundantSlidingModeController)):
-        return law.reference
-    if isinstance(law, PlanarJointComputedTorque) and isinstance(law.reference, JointPath):
-        return law.reference.tip_reference
-    if isinstance(law, PlanarJointPDGravity):
-        return FixedPoint(tuple(float(v) for v in run.arm.tip_position(law.target)))
-    return None

@@ -27,6 +27,7 @@ import numpy as np
 
 from ..control.objectives import objective_value
 from ..control.redundant import RedundantTaskController
+from .planar_reference import secondary_objective_of, tip_reference_of
 from .planar_verdict import energy_residual, joint_limits_row, limit_margin, plant_energy_row, verify_planar_run
 from .verdict import Check, VerificationSettings, Verdict, not_evaluated
 
@@ -84,29 +85,44 @@ class RedundancyProfile:
 
 
 def redundancy_profile(run) -> RedundancyProfile:
-    """The profile of a run of a :class:`rrarm.RedundantTaskController` (``run.controller``).
+    """What the spare joints did along an n-link run, at every sample.
 
     Parameters
     ----------
     run : rrarm.PlanarRun
+        Of a :class:`rrarm.RedundantTaskController` (``run.controller``), an n-link sliding-mode law or joint
+        computed torque (their null-space torque is none: ``tau_null`` and ``null_space_leak`` are 0, and a
+        joint law's objective is its path's, not the law's: NaN).
 
     Returns
     -------
     RedundancyProfile
+
+    Raises
+    ------
+    TypeError
+        A law of one's own, whose tip path is unknown.
     """
     arm, law = run.arm, run.controller
-    p_d, pd_d, _ = (np.asarray(part, dtype=float) for part in law.reference(run.t))
-    _, tau_null = law.torques(run.t, run.q, run.qd)
+    reference = tip_reference_of(run)
+    if reference is None:
+        raise TypeError(f"a run of {type(law).__name__} has no tip path to profile against")
+    p_d, pd_d, _ = (np.asarray(part, dtype=float) for part in reference(run.t))
     jac, mass = arm.jacobian(run.q), arm.mass_matrix(run.q)
-    mobility = np.swapaxes(np.linalg.solve(mass, np.swapaxes(jac, -1, -2)), -1, -2)  # J B^-1
-    leak = np.linalg.norm(np.einsum("...ij,...j->...i", mobility, tau_null), axis=-1)
-    # Relative to the torque before projection (u, or B u for an acceleration), whose size sets the round-off.
-    commanded = law.secondary_command(run.q, run.qd)
-    if law.resolves_accelerations:
-        commanded = np.einsum("...ij,...j->...i", mass, commanded)
-    scale = np.linalg.norm(mobility, axis=(-2, -1)) * np.linalg.norm(commanded, axis=-1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        leak = np.where(scale > 0.0, leak / scale, 0.0)
+    if hasattr(law, "torques"):  # the task-level laws, whose null-space torque is their own
+        _, tau_null = law.torques(run.t, run.q, run.qd)
+        mobility = np.swapaxes(np.linalg.solve(mass, np.swapaxes(jac, -1, -2)), -1, -2)  # J B^-1
+        leak = np.linalg.norm(np.einsum("...ij,...j->...i", mobility, tau_null), axis=-1)
+        # Relative to the torque before projection (u, or B u for an acceleration), whose size sets the round-off.
+        commanded = law.secondary_command(run.q, run.qd)
+        if law.resolves_accelerations:
+            commanded = np.einsum("...ij,...j->...i", mass, commanded)
+        scale = np.linalg.norm(mobility, axis=(-2, -1)) * np.linalg.norm(commanded, axis=-1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            leak = np.where(scale > 0.0, leak / scale, 0.0)
+    else:
+        tau_null, leak = np.zeros_like(run.q), np.zeros(run.t.shape)
+    secondary, posture, _, _ = secondary_objective_of(law)
     tip_velocity = arm.tip_velocity(run.q, run.qd)
     task_energy = 0.5 * np.einsum("...i,...ij,...j->...", tip_velocity, arm.task_inertia(run.q), tip_velocity)
     return RedundancyProfile(
@@ -116,7 +132,7 @@ def redundancy_profile(run) -> RedundancyProfile:
         tau_null=tau_null,
         null_space_leak=leak,
         self_motion_energy=np.maximum(arm.kinetic_energy(run.q, run.qd) - task_energy, 0.0),
-        objective=objective_value(law.arm_hat, run.q, law.secondary, law.posture),
+        objective=objective_value(getattr(law, "arm_hat", arm), run.q, secondary, posture),
         energy_residual=energy_residual(run),
         limit_margin=limit_margin(arm, run.q),
         manipulability=arm.manipulability(run.q),

@@ -12,7 +12,7 @@ import json
 import sys
 from pathlib import Path
 
-from ..config.scenario import load_scenario
+from ..config.scenario import PlanarScenario, load_scenario, load_two_link_scenario, two_link_only
 from ..config.shipped import EXERCISE_SCENARIOS, exercise_scenario_path
 
 from ..io.summaries import run_summary, sweep_verdict_line
@@ -86,6 +86,12 @@ def _run_cases(scenario_paths, out_dirs, *, formats, command, index_root=None, e
     if model is not None:
         scenarios = [_with_model(s, model) for s in scenarios]
     if ellipses:  # --ellipses: as the scenario's [animation] ellipses = true
+        for s in scenarios:
+            if isinstance(s, PlanarScenario):
+                raise BadInput(
+                    f"{s.source}: --ellipses: the manipulability ellipses are drawn on two-link arms only; run this "
+                    f"arm of {s.arm.n} links without --ellipses"
+                )
         scenarios = [
             dataclasses.replace(s, animation=dataclasses.replace(s.animation, ellipses=True)) for s in scenarios
         ]
@@ -164,7 +170,7 @@ def cmd_compare(args) -> int:
     from ..sim.limits import duration_text
     from ..io.documents import comparison_markdown
 
-    scenarios = [s for path in args.scenarios for s in load_scenarios(path)]
+    scenarios = [two_link_only(s, "rrarm compare") for path in args.scenarios for s in load_scenarios(path)]
     names = [s.name for s in scenarios]
     duplicates = sorted({n for n in names if names.count(n) > 1})
     if duplicates:
@@ -284,7 +290,7 @@ def cmd_explore(args) -> int:
     from ..io.atomic import write_text_atomically
     from ..io.explorer import explorer_html
 
-    scenario = load_scenario(args.scenario or exercise_scenario_path("vertical"))
+    scenario = load_two_link_scenario(args.scenario or exercise_scenario_path("vertical"), "rrarm explore")
     page = explorer_html(scenario)  # an ExplorerError is a ScenarioError: bad input
     out = Path(args.out) if args.out else Path("out") / f"explore-{scenario.name}.html"
 
@@ -346,7 +352,11 @@ def cmd_derive(args) -> int:
         return _derive_planar(args)
     if args.scenario and not args.substitute:  # checked before the derivation, which takes seconds
         raise BadInput("a scenario is used only with --substitute; add --substitute or drop the file")
-    scenario = load_scenario(args.scenario or exercise_scenario_path("vertical")) if args.substitute else None
+    scenario = (
+        load_two_link_scenario(args.scenario or exercise_scenario_path("vertical"), "rrarm derive --substitute")
+        if args.substitute
+        else None
+    )
     from ..sim.limits import duration_text
     from ..sim.measured_rates import rate_or, timed
 

@@ -44,6 +44,8 @@ class JointPath:
     tip_reference : callable, optional
         The tip path the joint path was made for, ``reference(t) -> (p_d, p_d', p_d'')``: a run tracking this
         path is judged on the tip against it.
+    settings : rrarm.ClikSettings, optional
+        The inverse kinematics that made the path (its secondary objective is drawn along a run tracking it).
 
     Raises
     ------
@@ -55,6 +57,7 @@ class JointPath:
     q: np.ndarray
     qd: np.ndarray
     tip_reference: Callable | None = None
+    settings: object = None
 
     def __post_init__(self):
         t, q, qd = (np.asarray(v, dtype=float) for v in (self.t, self.q, self.qd))
@@ -83,7 +86,7 @@ class JointPath:
         -------
         JointPath
         """
-        return cls(path.t, path.q, path.qd, tip_reference)
+        return cls(path.t, path.q, path.qd, tip_reference, path.settings)
 
     @property
     def end(self) -> float:

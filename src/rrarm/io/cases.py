@@ -15,6 +15,8 @@ from pathlib import Path
 from ..sim.measured_rates import rate_or, timed
 from ..studies.experiment import ScenarioRun, run_scenario
 from ..studies.parallel import run_each
+from ..studies.planar_experiment import PlanarScenarioRun
+from .planar_folder import write_planar_run
 from .atomic import atomic_directory
 from .case_time import command_seconds
 from .folders import ANIMATION_FORMATS, COMPARISON_FIGURES, write_comparison_files, write_index, write_run
@@ -48,8 +50,9 @@ def run_and_write(
         ``simulating(t, duration)`` while the run is simulated [s].
     """
     run = run_scenario(scenario, progress=simulating)
+    write = write_planar_run if isinstance(run, PlanarScenarioRun) else write_run
     try:
-        write_run(
+        write(
             run,
             out_dir,
             animation_formats=ANIMATION_FORMATS[formats] if formats else (),

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-__all__ = ["run_summary", "sweep_verdict_line"]
+__all__ = ["run_summary", "planar_run_summary", "sweep_verdict_line"]
 
 
 def run_summary(run, out_dir: Path) -> str:
@@ -28,7 +28,10 @@ def run_summary(run, out_dir: Path) -> str:
     """
     from ..analysis.adaptive import estimate_errors
     from ..analysis.verdict import COMMON_CHECKS
+    from ..studies.planar_experiment import PlanarScenarioRun
 
+    if isinstance(run, PlanarScenarioRun):
+        return planar_run_summary(run, out_dir)
     m, d = run.verdict.loop, run.verdict.design
     tol = run.verdict.settings.tolerance
     verdict = "PASS" if run.verdict.passed else f"FAIL: {run.verdict.reason}"
@@ -90,6 +93,52 @@ def run_summary(run, out_dir: Path) -> str:
             f"  saturated {100 * sat[0]:.1f} % / {100 * sat[1]:.1f} % of the time at {limit[0]:g}, {limit[1]:g} N m"
         )
     if not run.result.success and run.result.message not in run.verdict.reason:
+        lines.append(f"  simulation {run.result.message}")
+    lines.append(f"  files in {out_dir}/")
+    return "\n".join(lines)
+
+
+def _verdict_text(verdict) -> str:
+    text = "PASS" if verdict.passed else f"FAIL: {verdict.reason}"
+    if verdict.not_evaluated_checks:
+        n = len(verdict.not_evaluated_checks)
+        text += f" ({n} check{'s' if n != 1 else ''} not evaluated: see metrics.json)"
+    return text
+
+
+def planar_run_summary(run, out_dir: Path) -> str:
+    """:func:`run_summary` of an n-link run: the verdict, the tip's settling, its law's checks, its folder.
+
+    Parameters
+    ----------
+    run : PlanarScenarioRun
+    out_dir : Path
+
+    Returns
+    -------
+    str
+    """
+    from ..analysis.verdict import COMMON_CHECKS
+
+    verdict = run.verdict
+    m, d, tol = verdict.loop, verdict.design, verdict.settings.tolerance
+    if m.settled:
+        settling = f"settled below {tol:g} m at {m.settling_time_s:.3f} s"
+    else:
+        settling = f"not settled below {tol:g} m for the last {m.steady_state_window_s:g} s"
+    if math.isfinite(d.predicted_settling_time_s):
+        settling += f" (predicted {d.predicted_settling_time_s:.3f} s)"
+    theory = [c for c in verdict.checks if c.name not in COMMON_CHECKS and c.passed is not None]
+    closed_form = [c for c in verdict.checks if c.name.startswith("matches_") and c.passed is not None]
+    judged = "; ".join(_with_margin(c) for c in (*closed_form, *(c for c in theory if c not in closed_form)))
+    peak = ", ".join(f"{v:.1f}" for v in m.peak_torque_n_m)
+    lines = [
+        f"{run.scenario.name}: {_verdict_text(verdict)}",
+        f"  {run.scenario.arm.n} links; final |e| {m.final_error_m:.2e} m, {settling}",
+        f"  {judged or 'tracking checks only'}",
+        f"  peak |tau| {peak} N m; min sqrt(det J J^T) {m.min_abs_det_j_m2:.3f} m^2",
+    ]
+    if not run.result.completed and run.result.message not in verdict.reason:
         lines.append(f"  simulation {run.result.message}")
     lines.append(f"  files in {out_dir}/")
     return "\n".join(lines)

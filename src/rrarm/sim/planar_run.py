@@ -23,13 +23,26 @@ from ..model.planar import as_planar_arm
 from .loop import ANGLE_LIMIT, DEFAULT_SINGULARITY_THRESHOLD
 from .result import write_csv
 
-__all__ = ["PlanarRun", "simulate_planar", "MAX_PLANAR_STEPS"]
+__all__ = ["PlanarRun", "simulate_planar", "MAX_PLANAR_STEPS", "planar_run_seconds"]
 
 #: The most RK4 steps one run takes; longer runs are refused up front with an estimate.
 MAX_PLANAR_STEPS = 1_000_000
-# Wall seconds per RK4 step here (3 links, the redundant task law at every stage: 2,000 steps in 1.1 s), for that
-# estimate.
-_SECONDS_PER_STEP = 5.5e-4
+# Wall seconds per RK4 step here with the redundant task law at every stage and its verdict, a + b n for n links
+# (`rrarm run` of scenarios/redundant/: 3 links 8,000 steps in 5.5 s, 7 links 10,000 in 12 s), for the estimates.
+_SECONDS_PER_STEP, _SECONDS_PER_STEP_PER_LINK = 2.5e-4, 1.35e-4
+
+
+def planar_run_seconds(duration: float, step: float, links: int = 3) -> float:
+    """Roughly how long :func:`simulate_planar` and the verdict take here for ``duration`` at ``step`` [s].
+
+    Parameters
+    ----------
+    duration, step : float
+        The run's length and RK4 step [s].
+    links : int
+        The arm's links (the task law's cost grows with them).
+    """
+    return round(duration / step) * (_SECONDS_PER_STEP + _SECONDS_PER_STEP_PER_LINK * links)
 
 
 @dataclass(frozen=True, eq=False)
@@ -175,7 +188,16 @@ def _stop_reason(arm, y: np.ndarray, n: int, threshold: float) -> tuple[str, str
 
 
 def simulate_planar(
-    arm, controller, q0, qd0, duration: float, *, step: float = 1e-3, singularity_threshold=None, plant_dynamics=None
+    arm,
+    controller,
+    q0,
+    qd0,
+    duration: float,
+    *,
+    step: float = 1e-3,
+    singularity_threshold=None,
+    plant_dynamics=None,
+    progress=None,
 ) -> PlanarRun:
     """Run ``arm`` under ``controller`` for ``duration`` seconds from (q0, qd0).
 
@@ -195,6 +217,8 @@ def simulate_planar(
         ``plant_dynamics(q, qd, tau) -> qdd`` [rad/s^2] to integrate instead of ``arm.forward_dynamics``: another
         engine's for the same arm (``rrarm.model.engines.MujocoArm(arm).forward_dynamics``), to cross-check a
         closed loop; ``arm`` still gives the kinematics, the energies and the friction's work.
+    progress : callable, optional
+        ``progress(t, duration)`` [s], about a hundred times along the run and once at its end: for a progress bar.
 
     Returns
     -------
@@ -231,7 +255,7 @@ def simulate_planar(
     if n_steps > MAX_PLANAR_STEPS:
         raise ValueError(
             f"duration / step = {n_steps:,} RK4 steps, more than {MAX_PLANAR_STEPS:,} (about "
-            f"{n_steps * _SECONDS_PER_STEP:,.0f} s here): lengthen step or shorten duration"
+            f"{planar_run_seconds(duration, step, n):,.0f} s here): lengthen step or shorten duration"
         )
     y = np.concatenate([start[0], start[1], np.zeros(3)])
     states, torques = np.empty((n_steps + 1, y.size)), np.empty((n_steps + 1, n))
@@ -239,10 +263,13 @@ def simulate_planar(
     if status:  # a run must start where it can go on: a singular start is bad input, not a run
         raise ValueError(f"q0 = {np.round(start[0], 6).tolist()} rad is where {message}; start away from it")
     kept = 0
+    report_every = max(1, n_steps // 100)
     for k in range(n_steps + 1):
         if status:
             break
         t = k * step
+        if progress is not None and k % report_every == 0:
+            progress(t, duration)
         rate, torques[k] = _derivative(arm, controller, dynamics, t, y, n)
         states[k] = y
         kept = k + 1
@@ -266,6 +293,8 @@ def simulate_planar(
             message = f"stopped at t = {(k + 1) * step:.3f} s: {message}"
     if not status:
         status, message = "completed", f"completed {duration:g} s in {n_steps:,} RK4 steps of {step:g} s"
+    if progress is not None:
+        progress((kept - 1) * step, duration)
     states, torques = states[:kept], torques[:kept]
     return PlanarRun(
         t=np.arange(kept) * step,

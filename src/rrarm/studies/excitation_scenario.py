@@ -27,7 +27,7 @@ from pathlib import Path
 from ..control.excitation import SECONDS_PER_START, ExcitationDesign, design_excitation
 from ..config.run_time import run_seconds
 from ..sim.measured_rates import rate_or, timed
-from ..config.scenario import ScenarioError, load_scenario, parse_scenario
+from ..config.scenario import ScenarioError, load_two_link_scenario, parse_scenario
 
 __all__ = [
     "excitation_scenario",
@@ -125,7 +125,7 @@ def excitation_seconds(base_path, **design_options) -> float:
 
 def trial_seconds(base_path, period: float) -> float:
     """About how long one trial of :func:`choose_tracking_gains` takes [s]: a run like the base's of ``period`` s."""
-    base = load_scenario(base_path)
+    base = load_two_link_scenario(base_path, "rrarm excitation")
     return run_seconds(base) * period / base.simulation.duration
 
 
@@ -157,7 +157,7 @@ def excitation_scenario(
     ScenarioError
         A bad base scenario, bad design settings, or no design within the limits.
     """
-    base = load_scenario(base_path)
+    base = load_two_link_scenario(base_path, "rrarm excitation")
     if not (isinstance(periods, int) and periods >= 1):
         raise ScenarioError(f"periods must be a whole number >= 1, got {periods!r}")
     if torque_limit is None and base.controller.torque_limit is not None:

@@ -8,12 +8,14 @@ import time
 
 from ..kinds.controllers import ENERGY_BALANCE_TOLERANCE, adaptive_checks
 from ..config.run_time import record_run
+from ..config.planar_scenario import PlanarScenario
 from ..config.scenario import Scenario
 from ..kinds.verdicts import judge
 from ..sim.result import SimulationResult
 from ..sim.simulate import simulate
 from ..analysis.adaptive import EnergyBalance
 from ..analysis.verdict import RecordedVerdict, Verdict
+from .planar_experiment import PlanarScenarioRun, run_planar_scenario
 
 __all__ = [
     "ScenarioRun",
@@ -106,7 +108,7 @@ def judge_run(scenario: Scenario, controller, result: SimulationResult) -> tuple
     return judge(result, scenario.verification)
 
 
-def run_scenario(scenario: Scenario, *, progress=None) -> ScenarioRun:
+def run_scenario(scenario: Scenario | PlanarScenario, *, progress=None) -> ScenarioRun | PlanarScenarioRun:
     """Simulate a scenario and judge the run by what its kinds' theory supports.
 
     The plant is the scenario's arm with its payload; the controller uses the
@@ -116,18 +118,21 @@ def run_scenario(scenario: Scenario, *, progress=None) -> ScenarioRun:
     computed torque), with a wrong model to the forced error equation
     integrated beside the run; the PD laws to tracking alone; the adaptive
     laws to their energy balance; sliding mode to its reaching condition and
-    boundary layer; an excitation run to the quality of its data.
+    boundary layer; an excitation run to the quality of its data. An arm of 3 to 7 links runs its n-link law
+    (:func:`rrarm.studies.planar_experiment.run_planar_scenario`), judged by :func:`rrarm.verify_planar`.
 
     Parameters
     ----------
-    scenario : Scenario
+    scenario : Scenario or PlanarScenario
     progress : callable, optional
         ``progress(t, duration)`` while it simulates (:func:`rrarm.simulate`'s): for a progress bar.
 
     Returns
     -------
-    ScenarioRun
+    ScenarioRun or PlanarScenarioRun
     """
+    if isinstance(scenario, PlanarScenario):
+        return run_planar_scenario(scenario, progress=progress)
     started = datetime.now(timezone.utc)
     import scipy.integrate  # noqa: F401  (the integrator's first import, once a process: not the run's rate)
 

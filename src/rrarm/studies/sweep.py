@@ -83,7 +83,7 @@ from ..config.sweep_format import (
 )
 from .paths import BATCH, require_path
 from .wall_sweeps import check_points, wall_problem
-from ..config.scenario import Scenario, ScenarioError, load_scenario
+from ..config.scenario import Scenario, ScenarioError, load_two_link_scenario
 
 __all__ = [
     "Sweep",
@@ -292,7 +292,7 @@ def load_sweep(path) -> Sweep:
     options = top.read_keys(SWEEP_KEYS)
     if "base" not in options:
         top.fail("base", "missing value: the path of the base scenario file (relative to this file)")
-    base = load_scenario(path.parent / options["base"])
+    base = load_two_link_scenario(path.parent / options["base"], "rrarm sweep")
     require_path(base, BATCH)
     name = options.get("name", path.stem)
     if not name or not all(ch.isalnum() or ch in "-_." for ch in name):

@@ -55,10 +55,13 @@ class PlanarArmAnimator:
         Frame size [pixels].
     title : str
         Shown above the plot.
+    trace : bool
+        Draw the path the tip has travelled.
     """
 
-    def __init__(self, run, *, width_px: int = 640, height_px: int = 640, title: str = ""):
+    def __init__(self, run, *, width_px: int = 640, height_px: int = 640, title: str = "", trace: bool = True):
         self.run = run
+        self._draws_trace = trace
         arm, reference = run.arm, tip_reference_of(run)
         self._tips = run.tip
         # Without a tip path (a law of one's own) no target is drawn and the clock's error reads NaN.
@@ -108,10 +111,11 @@ class PlanarArmAnimator:
         run = self.run
         q = np.array([np.interp(t, run.t, run.q[:, j]) for j in range(run.arm.n)])
         points = run.arm.joint_positions(q)
-        shown = run.t <= t
-        self.trace.set_data(
-            np.append(self._tips[shown, 0], points[-1, 0]), np.append(self._tips[shown, 1], points[-1, 1])
-        )
+        if self._draws_trace:
+            shown = run.t <= t
+            self.trace.set_data(
+                np.append(self._tips[shown, 0], points[-1, 0]), np.append(self._tips[shown, 1], points[-1, 1])
+            )
         self.links.set_data(points[:, 0], points[:, 1])
         self.joints.set_data(points[:-1, 0], points[:-1, 1])
         self.tip.set_data([points[-1, 0]], [points[-1, 1]])
@@ -134,6 +138,7 @@ def render_planar_animation(
     width_px: int = 640,
     height_px: int = 640,
     title: str = "",
+    trace: bool = True,
     progress: Callable[[int, int], None] | None = None,
 ) -> int:
     """Render an n-link run once and encode it to every requested file at the same time.
@@ -149,6 +154,8 @@ def render_planar_animation(
         Frame size [pixels].
     title : str
         Shown above the plot.
+    trace : bool
+        Draw the path the tip has travelled.
     progress : callable, optional
         Called as ``progress(frames_done, frames_total)`` after each frame.
 
@@ -162,6 +169,6 @@ def render_planar_animation(
     RuntimeError
         If an encoder fails; its error output is in the message.
     """
-    animator = PlanarArmAnimator(run, width_px=width_px, height_px=height_px, title=title)
+    animator = PlanarArmAnimator(run, width_px=width_px, height_px=height_px, title=title, trace=trace)
     times = planar_frame_times(run, fps=fps, speed=speed)
     return encode_frames(animator, times, outputs, fps=fps, progress=progress)

@@ -1,12 +1,13 @@
-"""Figures of a redundant planar arm's run (:func:`rrarm.simulate_planar` under a
-:class:`rrarm.RedundantTaskController`): the arm with every link drawn, the tip error against its closed form,
-the joints and their limits, the self-motion, the manipulability and the secondary objective."""
+"""Figures of a redundant planar arm's run (:func:`rrarm.simulate_planar` under an n-link law: the task law, sliding
+mode, joint computed torque): the arm with every link drawn, the tip error against its closed form, the joints
+and their limits, the self-motion, the manipulability and the secondary objective."""
 
 from __future__ import annotations
 
 import numpy as np
 from matplotlib.figure import Figure
 
+from ..analysis.planar_reference import secondary_objective_of, tip_reference_of
 from ..analysis.redundant import RedundancyProfile, redundancy_profile
 from ..analysis.verdict import Verdict
 from .figures import reference_path
@@ -40,7 +41,7 @@ def draw_planar_arm(ax, arm, q, *, color="tab:blue", alpha=1.0, label=None):
 
 def _plot_plane(ax, run, verdict: Verdict):
     arm, law = run.arm, run.controller
-    points, label = reference_path(law.reference, run.t[-1] if run.t.size else run.duration)
+    points, label = reference_path(tip_reference_of(run), run.t[-1] if run.t.size else run.duration)
     reach = arm.reach
     circle = np.linspace(0.0, 2.0 * np.pi, 361)
     ax.plot(reach * np.cos(circle), reach * np.sin(circle), color="0.75", linewidth=0.8, label=f"reach {reach:g} m")
@@ -67,13 +68,16 @@ def _plot_plane(ax, run, verdict: Verdict):
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=7)
     times = ", ".join(f"{run.t[k]:.3g}" for k in picks)
-    ax.set_title(f"{arm.n} links, {law.compensation}: the arm at t = {times} s", fontsize=9)
+    resolution = getattr(law, "compensation", "joint space")
+    ax.set_title(f"{arm.n} links, {resolution}: the arm at t = {times} s", fontsize=9)
 
 
 def _plot_error(ax, run, verdict: Verdict, profile: RedundancyProfile):
     norm = np.linalg.norm(profile.error, axis=-1)
     ax.semilogy(run.t, np.maximum(norm, _FLOOR), color="black", linewidth=1.6, label="|e| simulated")
-    if verdict.design.design is not None:
+    design = verdict.design.design
+    task_form = design is not None and design.space == "task"  # a joint law's closed form is the joints'
+    if task_form:
         predicted = np.linalg.norm(verdict.e_pred, axis=-1)
         ax.semilogy(run.t, np.maximum(predicted, _FLOOR), color="tab:red", linestyle="--", label="|e| closed form")
         deviation = np.linalg.norm(profile.error - verdict.e_pred, axis=-1)
@@ -87,7 +91,8 @@ def _plot_error(ax, run, verdict: Verdict, profile: RedundancyProfile):
     ax.set_ylabel("tip error [m]")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper right", fontsize=7)
-    ax.set_title(f"tip error against e'' + K_D e' + K_P e = 0 ({verdict.label})", fontsize=9)
+    against = "against e'' + K_D e' + K_P e = 0 " if task_form else ""
+    ax.set_title(f"tip error {against}({verdict.label})", fontsize=9)
 
 
 def _plot_joints(ax, run):
@@ -126,8 +131,8 @@ def _plot_manipulability(ax, run, profile: RedundancyProfile):
 
 
 def _plot_objective(ax, run, profile: RedundancyProfile):
-    law = run.controller
-    if law.secondary is None:
+    secondary, _, k0, where = secondary_objective_of(run.controller)
+    if secondary is None:
         ax.text(0.5, 0.5, "no secondary objective", ha="center", va="center", transform=ax.transAxes, color="0.4")
         ax.set_xticks([])
         ax.set_yticks([])
@@ -135,12 +140,15 @@ def _plot_objective(ax, run, profile: RedundancyProfile):
         return
     ax.plot(run.t, profile.objective, color="tab:olive", linewidth=1.2)
     ax.set_xlabel("t [s]")
-    ax.set_ylabel({"manipulability": "w [m^2]", "posture": "w [rad^2]"}.get(law.secondary, "w"))
+    ax.set_ylabel({"manipulability": "w [m^2]", "posture": "w [rad^2]"}.get(secondary, "w"))
     ax.grid(True, alpha=0.3)
-    ax.set_title(f"secondary objective w: {law.secondary} (k0 = {law.k0:g})", fontsize=9)
+    of = "" if where == "the law" else " of the joint path"
+    ax.set_title(f"secondary objective w{of}: {secondary} (k0 = {k0:g})", fontsize=9)
 
 
-def plot_redundant_run(run, verdict: Verdict, *, profile: RedundancyProfile | None = None) -> Figure:
+def plot_redundant_run(
+    run, verdict: Verdict, *, profile: RedundancyProfile | None = None, title: str = "Redundant task law"
+) -> Figure:
     """Six panels of a redundant arm's run: the plane with the arm drawn at six instants (every link), the tip
     error on a log scale against its closed form, the joint angles with their limits, the self-motion's
     kinetic energy, the manipulability with the stop threshold, the secondary objective.
@@ -148,11 +156,13 @@ def plot_redundant_run(run, verdict: Verdict, *, profile: RedundancyProfile | No
     Parameters
     ----------
     run : rrarm.PlanarRun
-        Made with a :class:`rrarm.RedundantTaskController`.
+        Made with a :class:`rrarm.RedundantTaskController` (or another n-link law with a tip path).
     verdict : Verdict
-        Its :func:`rrarm.verify_redundant`: the closed form and the tolerance.
+        Its :func:`rrarm.verify_planar`: the closed form and the tolerance.
     profile : RedundancyProfile, optional
         Its :func:`rrarm.redundancy_profile`, if already computed.
+    title : str
+        The law, as the figure's title names it.
 
     Returns
     -------
@@ -168,7 +178,7 @@ def plot_redundant_run(run, verdict: Verdict, *, profile: RedundancyProfile | No
     _plot_manipulability(axes[1, 1], run, profile)
     _plot_objective(axes[1, 2], run, profile)
     status = "" if run.completed else f"  [{run.status}]"
-    fig.suptitle(f"Redundant task law on {run.arm.n} links: {verdict.label}{status}", fontsize=11)
+    fig.suptitle(f"{title} on {run.arm.n} links: {verdict.label}{status}", fontsize=11)
     return fig
 
 
