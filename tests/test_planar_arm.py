@@ -146,17 +146,17 @@ def test_two_links_given_as_links_are_the_two_link_arm(tmp_path):
 
 
 @pytest.mark.parametrize("lengths, extra, fragment", [
-    ([0.5] * 3, "", "[arm].links: an arm of 3 links is modelled"),
+    ([0.5] * 3, "", "[initial].q_deg: must be a list of 3 numbers"),  # the arm runs: the start names its joints
     ([0.5], "", "[arm].links: an arm has 2 to 7 links, got 1"),
     ([0.5] * 8, "", "[arm].links: an arm has 2 to 7 links, got 8"),
     ([1.0, 1.0], "l1 = 1.0\n", "[arm].l1: the arm is given by links"),
     ([1.0, 1.0], 'preset = "exercise"\n', "[arm].links: give the arm as a preset or as [[arm.links]], not both"),
     ([1.0, -1.0], "", "[arm.links[1]].length: length must be > 0 m"),
-    ([1.0, 1.0], None, "[arm].links: limits_deg: joint limits are modelled and exported (rrarm export) but no "
-                       "simulation enforces them yet"),
+    ([1.0, 1.0], None, "[arm].links: limits_deg: joint limits are checked on arms of 3 or more links; a "
+                       "two-link arm's runs do not check them yet"),
 ])  # fmt: skip
 def test_a_wrong_link_list_is_refused_in_one_line_naming_the_key(tmp_path, lengths, extra, fragment):
-    # extra None: the two links with joint limits, which no simulation enforces (run refuses, export writes them)
+    # extra None: the two links with joint limits, which no two-link path checks (run refuses, export writes them)
     path = _links_file(tmp_path, lengths, extra or "", None if extra is not None else [(-170, 170)] * len(lengths))
     out = rrarm_cli("run", path, "--out", tmp_path / "out")
     assert out.returncode == 2 and fragment in out.stderr and out.stderr.count("\n") == 1, out.stderr

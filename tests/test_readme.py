@@ -66,7 +66,9 @@ def test_every_recipe_of_the_library_guide_runs_and_says_what_the_page_says(caps
 
 def test_the_scenario_guide_block_is_the_vertical_exercise():
     guide = (REPO / "docs" / "guides" / "scenarios.md").read_text()
-    (text,) = blocks(guide, "toml")
+    text, redundancy = blocks(guide, "toml")
+    shipped = tomllib.loads((REPO / "scenarios" / "redundant" / "siciliano_3r_joint_range.toml").read_text())
+    assert tomllib.loads(redundancy)["controller"]["redundancy"] == shipped["controller"]["redundancy"]
     s = rrarm.parse_scenario(tomllib.loads(text))
     shipped = rrarm.load_scenario(REPO / "scenarios" / "vertical.toml")
     assert s.arm == shipped.arm and s.q0 == shipped.q0 and s.reference == shipped.reference

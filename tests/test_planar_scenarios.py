@@ -1,0 +1,241 @@
+"""Scenario files of arms of 3 to 7 links: `rrarm run` and the library run them as the n-link library does.
+
+A scenario of [[arm.links]] (or a preset of more than two links) runs its controller kind's n-link law
+(the row's ``Builder.planar``) through `rrarm.simulate_planar`, judged by `rrarm.verify_planar`. Here each
+such kind is run from a file and, independently, built by hand from the library's classes with the same
+numbers: the two runs agree bit for bit and their verdicts check by check, and each kind's theory rows pass
+(the closed form against the simulation, the null space, the plant's energy balance). Every way a file can
+ask for what this path does not model is refused in one line naming the key, before anything is written;
+the commands that run two-link arms only refuse naming [arm].
+"""
+
+import dataclasses
+import json
+import math
+import tomllib
+
+import numpy as np
+import pytest
+
+from helpers import REPO, rrarm_cli
+
+import rrarm
+from rrarm.config.planar_scenario import PlanarScenario
+from rrarm.control.clik import ClikSettings, closed_loop_inverse_kinematics
+from rrarm.io.toml_text import toml_text
+from rrarm.kinds.controllers import CONTROLLERS
+from rrarm.model.planar import preset
+
+SHIPPED = sorted((REPO / "scenarios" / "redundant").glob("*.toml"))
+#: The vertical 3R arm of sec. 3.7.5 on a circle it reaches, 0.1 m off its start: a run of a few seconds.
+BASE = {
+    "arm": {"preset": "siciliano_3r", "plane": "vertical"},
+    "initial": {"q_deg": [30.0, 60.0, -45.0]},
+    "reference": {"type": "circle", "center": [0.8, 0.3], "radius": 0.2},
+    "simulation": {"duration": 2.0},
+}
+Q0 = np.radians([30.0, 60.0, -45.0])
+CIRCLE = rrarm.Circle(center=(0.8, 0.3), radius=0.2)
+
+
+def _file(tmp_path, document, name="planar"):
+    path = tmp_path / f"{name}.toml"
+    path.write_text(toml_text({"name": name, **document}))
+    return path
+
+
+def _with(**tables):
+    return {**BASE, **tables}
+
+
+def _by_hand(kind: str, arm):
+    """The law a file of ``kind`` describes, built from the library's classes alone (not from the rows)."""
+    if kind == "operational_space":
+        return rrarm.RedundantTaskController(
+            arm, CIRCLE, compensation="khatib", secondary="posture", k0=20.0, null_damping=5.0, posture=tuple(Q0)
+        )
+    if kind == "sliding_mode":
+        return rrarm.RedundantSlidingModeController(arm, CIRCLE, null_damping=2.0)
+    clik = closed_loop_inverse_kinematics(
+        arm, CIRCLE, Q0, 2.0, settings=ClikSettings(gain=10.0, secondary="manipulability", k0=1.0)
+    )
+    return rrarm.PlanarJointComputedTorque(arm, rrarm.JointPath.from_clik(clik, CIRCLE), 100.0, 20.0)
+
+
+#: Each n-link kind's [controller] and [controller.redundancy], as _by_hand builds it.
+KIND_TABLES = {
+    "operational_space": {
+        "type": "operational_space",
+        "redundancy": {
+            "compensation": "khatib",
+            "secondary": "posture",
+            "k0": 20.0,
+            "null_damping": 5.0,
+            "posture_deg": [30.0, 60.0, -45.0],
+        },
+    },
+    "sliding_mode": {"type": "sliding_mode", "redundancy": {"null_damping": 2.0}},
+    "joint_computed_torque": {
+        "type": "joint_computed_torque",
+        "kp": 100.0,
+        "kd": 20.0,
+        "redundancy": {"clik_gain": 10.0, "secondary": "manipulability", "k0": 1.0},
+    },
+}
+#: The rows of the theory each kind's verdict must pass (beside completed and the energy balance).
+THEORY = {
+    "operational_space": ("matches_error_dynamics", "null_space_inert"),
+    "sliding_mode": ("reaching_condition", "boundary_layer_bound"),
+    "joint_computed_torque": ("matches_joint_error_dynamics",),
+}
+
+
+def test_every_controller_row_either_runs_on_n_links_or_is_refused_naming_the_type(tmp_path):
+    runs = {k.name for k in CONTROLLERS if k.builder.planar is not None}
+    assert runs == set(KIND_TABLES)
+    for kind in CONTROLLERS:
+        if kind.builder.planar is None:
+            path = _file(tmp_path, _with(controller={"type": kind.name}), kind.name)
+            with pytest.raises(rrarm.ScenarioError, match=r"\[controller\]\.type: .* runs on two-link arms only"):
+                rrarm.load_scenario(path)
+
+
+@pytest.mark.parametrize("kind", sorted(KIND_TABLES))
+def test_a_file_runs_as_the_library_built_by_hand_bit_for_bit_and_passes_its_theory(tmp_path, kind):
+    path = _file(tmp_path, _with(controller=KIND_TABLES[kind]), kind)
+    scenario = rrarm.load_scenario(path)
+    assert isinstance(scenario, PlanarScenario) and scenario.arm.n == 3
+    run = rrarm.run_scenario(scenario)
+    arm = preset("siciliano_3r", g=9.81)
+    assert scenario.arm == arm
+    by_hand = rrarm.simulate_planar(arm, _by_hand(kind, arm), Q0, np.zeros(3), 2.0)
+    assert np.array_equal(run.result.table(), by_hand.table())
+    verdict = rrarm.verify_planar(by_hand)
+    assert run.verdict.to_dict() == verdict.to_dict()
+    checks = {c.name: c for c in run.verdict.checks}
+    for name in ("completed", "plant_energy_balance", *THEORY[kind]):
+        assert checks[name].passed, (name, checks[name])
+
+
+def test_rrarm_run_writes_the_folder_whose_verdict_and_samples_are_the_librarys(tmp_path):
+    path = _file(tmp_path, _with(controller=KIND_TABLES["operational_space"]), "task")
+    out = rrarm_cli("run", path, "--out", tmp_path / "out", "--format", "gif")
+    folder = tmp_path / "out"
+    assert out.returncode in (0, 1) and "Traceback" not in out.stderr, out.stderr
+    names = {p.name for p in folder.iterdir()}
+    assert names == {
+        "timeseries.csv",
+        "timeseries.columns.json",
+        "metrics.json",
+        "scenario.toml",
+        "provenance.json",
+        "redundant_run.png",
+        "animation.gif",
+        "report.html",
+    }
+    run = rrarm.run_scenario(rrarm.load_scenario(path))
+    metrics = json.loads((folder / "metrics.json").read_text())
+    assert metrics["verdict"] == run.verdict.label and out.returncode == (0 if run.verdict.passed else 1)
+    assert [c["name"] for c in metrics["checks"]] == [c.name for c in run.verdict.checks]
+    table = np.genfromtxt(folder / "timeseries.csv", delimiter=",", names=True)
+    assert np.array_equal(np.column_stack([table[c] for c in run.result.columns]), run.result.table())
+    columns = json.loads((folder / "timeseries.columns.json").read_text())["columns"]
+    assert all(c["unit"] and "described_by_suffix" not in c for c in columns), columns
+    # The folder's scenario.toml runs again as the same scenario.
+    again = rrarm.load_scenario(folder / "scenario.toml")
+    assert dataclasses.replace(again, source=str(path)) == rrarm.load_scenario(path)
+    assert "the null-space torque" in (folder / "report.html").read_text()
+    assert f"files in {folder}/" in out.stdout and "null_space_inert" in out.stdout
+
+
+@pytest.mark.parametrize("tables, fragment", [
+    ({"initial": {"q_deg": [30.0, 60.0]}}, "[initial].q_deg: must be a list of 3 numbers"),
+    ({"initial": {"tip": [0.8, 0.5]}}, "[initial].tip: an arm of 3 links reaches a point in a continuum"),
+    ({"initial": {"q_deg": [0.0, 0.0, 0.0]}}, "[initial].q_deg: the initial configuration is singular"),
+    ({"controller": {"type": "adaptive_joint"}}, "[controller].type: the joint-space adaptive controller runs on two-link arms only"),
+    ({"controller": {"rate": 100.0}}, "[controller].rate: sampled-data control is simulated on two-link arms only"),
+    ({"controller": {"torque_limit": 10.0}}, "[controller].torque_limit: torque saturation is simulated"),
+    ({"controller": {"model": {"m1": 2.0}}}, "[controller].model: a controller model other than the plant"),
+    ({"controller": {"singularity_policy": "damped", "damping": 0.1}}, "[controller].singularity_policy: on an arm of 3"),
+    ({"controller": {"redundancy": {"secondary": "joint_range", "k0": 1.0}}}, "[controller.redundancy].secondary: 'joint_range' needs the arm's joint limits (limits_deg"),
+    ({"controller": {"redundancy": {"secondary": "posture", "k0": 1.0}}}, "[controller.redundancy].posture_deg: must be given exactly when"),
+    ({"controller": {"redundancy": {"secondary": "posture", "k0": 1.0, "posture_deg": [1.0, 2.0]}}}, "[controller.redundancy].posture_deg: must be a list of 3 numbers"),
+    ({"controller": {"redundancy": {"k0": 1.0}}}, "[controller.redundancy].k0: must be > 0 exactly when"),
+    ({"controller": {"redundancy": {"compensation": "khatibb"}}}, "(did you mean 'khatib'?)"),
+    ({"controller": {"redundancy": {"clik_gain": 10.0}}}, "[controller.redundancy].clik_gain: is a joint-space law's inverse kinematics"),
+    ({"controller": {"redundancy": {"speed": 1.0}}}, "[controller.redundancy].speed: unknown key"),
+    ({"controller": {"type": "joint_computed_torque", "redundancy": {"null_damping": 1.0}}}, "[controller.redundancy].null_damping: is the torque-level resolution"),
+    ({"controller": {"type": "joint_computed_torque", "kp": [25.0, 36.0], "kd": [10.0, 12.0]}}, "[controller].kp: on an arm of 3 or more links give one number"),
+    ({"controller": {"type": "joint_computed_torque", "elbow": "down"}}, "[controller].elbow: is the two-link inverse kinematics' branch"),
+    ({"controller": {"type": "joint_computed_torque", "redundancy": {"inverse": "damped"}}}, "[controller.redundancy].clik_damping: must be > 0"),
+    ({"simulation": {"duration": 2.0, "method": "DOP853"}}, "[simulation].method: an arm of 3 or more links is integrated by RK4"),
+    ({"simulation": {"duration": 2.0, "output_rate": 50.0}}, "[simulation].output_rate: is the two-link arm's"),
+    ({"simulation": {"duration": 1e7}}, "RK4 steps of 0.001 s, more than 1,000,000 (about"),
+    ({"payload": {"mass": 1.0}}, "[payload]: a payload at the tip is simulated on two-link arms only"),
+    ({"noise": {"q_std_deg": 0.1}}, "[noise]: measurement noise"),
+    ({"animation": {"ellipses": True}}, "[animation].ellipses: the manipulability ellipses are drawn on two-link arms only"),
+    ({"reference": {"type": "circle", "center": [1.4, 0.3], "radius": 0.2}}, "[reference]: reference leaves the reachable workspace"),
+    ({"reference": {"type": "excitation"}}, "[reference].type: an excitation trajectory is the two-link arm's identification data"),
+])  # fmt: skip
+def test_what_the_n_link_path_does_not_model_is_refused_in_one_line_naming_the_key(tmp_path, tables, fragment):
+    path = _file(tmp_path, _with(**tables))
+    out = rrarm_cli("run", path, "--out", tmp_path / "out")
+    assert out.returncode == 2 and fragment in out.stderr and out.stderr.count("\n") == 1, out.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_secondary_task_on_two_links_is_refused_naming_the_table(tmp_path):
+    document = {"initial": {"q_deg": [-60.0, 120.0]}, "controller": {"redundancy": {"k0": 1.0}}}
+    out = rrarm_cli("run", _file(tmp_path, document), "--out", tmp_path / "out")
+    assert out.returncode == 2 and "[controller].redundancy: an arm of 2 links has no spare joint" in out.stderr
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("command, fragment", [
+    (("compare", "{path}", "--out", "{out}"), "[arm].preset: rrarm compare runs arms of two links"),
+    (("explore", "{path}", "--no-browser", "--out", "{out}"), "[arm].preset: rrarm explore runs arms of two links"),
+    (("run", "{path}", "--ellipses", "--out", "{out}"), "--ellipses: the manipulability ellipses are drawn on two-link"),
+    (("derive", "--substitute", "{path}"), "rrarm derive --substitute runs arms of two links"),
+    (("sweep", "{sweep}", "--out", "{out}"), "[arm].preset: rrarm sweep runs arms of two links"),
+])  # fmt: skip
+def test_the_commands_of_two_link_arms_refuse_an_arm_of_more_naming_it(tmp_path, command, fragment):
+    path = _file(tmp_path, BASE)
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(f'base = "{path.name}"\nkind = "grid"\n[grid]\n"controller.wn" = [4.0, 5.0]\n')
+    out = rrarm_cli(*(part.format(path=path, sweep=sweep, out=tmp_path / "out") for part in command))
+    assert out.returncode == 2 and fragment in out.stderr and out.stderr.count("\n") == 1, out.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_library_refuses_a_sweep_of_an_n_link_base_the_same_way(tmp_path):
+    path = _file(tmp_path, BASE)
+    with pytest.raises(rrarm.ScenarioError, match=r"\[arm\]\.preset: rrarm sweep runs arms of two links"):
+        rrarm.config.scenario.load_two_link_scenario(path, "rrarm sweep")
+
+
+def test_joint_limits_are_read_in_degrees_and_judged(tmp_path):
+    limits = [[0.0, 90.0], [0.0, 120.0], [-100.0, 0.0]]
+    links = [{"length": 0.5, "com": 0.25, "mass": 1.0, "inertia": 0.5 / 24, "limits_deg": lim} for lim in limits]
+    document = {**BASE, "arm": {"plane": "vertical", "links": links}, "simulation": {"duration": 0.5}}
+    scenario = rrarm.load_scenario(_file(tmp_path, document))
+    assert np.allclose(scenario.arm.joint_limits, np.radians(limits), rtol=0, atol=1e-15)
+    run = rrarm.run_scenario(scenario)
+    row = next(c for c in run.verdict.checks if c.name == "within_joint_limits")
+    low, high = np.radians(limits).T
+    expected = float(np.min(np.minimum(run.result.q - low, high - run.result.q)))
+    assert row.passed is not None and math.isclose(row.measured, expected, rel_tol=1e-12)
+    document["initial"] = {"q_deg": [30.0, 60.0, 10.0]}
+    out = rrarm_cli("run", _file(tmp_path, document), "--out", tmp_path / "out")
+    message = "[initial].q_deg: joint 3 starts at 10 deg, outside its limits [-100, 0] deg"
+    assert out.returncode == 2 and message in out.stderr and out.stderr.count("\n") == 1, out.stderr
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
+def test_every_shipped_n_link_scenario_passes_through_rrarm_run(tmp_path, path):
+    out = rrarm_cli("run", path, "--out", tmp_path / "out", "--no-animation")
+    assert out.returncode == 0, out.stdout + out.stderr
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert metrics["verdict"] == "PASS"
+    document = tomllib.loads(path.read_text())
+    assert metrics["simulation"]["links"] == len(document["arm"].get("links", [None] * 3))
