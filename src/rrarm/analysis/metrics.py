@@ -54,6 +54,8 @@ from ..model.arm import RRArm
 from ..sim.result import SimulationResult
 
 __all__ = [
+    "ENVELOPE_QUANTILES",
+    "error_envelope",
     "MetricColumn",
     "METRIC_COLUMNS",
     "LoopMetrics",
@@ -530,3 +532,28 @@ def loop_metrics(
         window=steady_state_window,
     )
     return metrics.run(0)
+
+
+#: The error envelope's quantiles: column name -> percentile of |e| over the runs at each sample.
+ENVELOPE_QUANTILES = {"p05_m": 5, "p25_m": 25, "median_m": 50, "p75_m": 75, "p95_m": 95}
+
+
+def error_envelope(t, error_norm) -> dict:
+    """The error norm's quantiles over many runs at each sample: what a sweep's envelope figure draws.
+
+    Parameters
+    ----------
+    t : array_like, shape (K,)
+        The samples [s].
+    error_norm : array_like, shape (N, K)
+        |e| of each run [m]; NaN after a run stopped.
+
+    Returns
+    -------
+    dict of str to ndarray, shape (K,)
+        ``t_s``, then ``ENVELOPE_QUANTILES`` (|e| [m], floored at 1e-16 for a log axis; the runs that stopped
+        leave the quantiles of those still running).
+    """
+    errors = np.maximum(np.asarray(error_norm, dtype=float), 1e-16)
+    bands = np.nanpercentile(errors, list(ENVELOPE_QUANTILES.values()), axis=0)
+    return {"t_s": np.asarray(t, dtype=float), **dict(zip(ENVELOPE_QUANTILES, bands))}

@@ -59,7 +59,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..analysis.metrics import METRIC_COLUMNS, settled_by, steady_state_window
+from ..analysis.metrics import METRIC_COLUMNS, error_envelope, settled_by, steady_state_window
 from ..analysis.verdict_table import CheckTally, verdict_columns
 from ..control.references import reference_workspace_problem
 from ..sim.limits import sample_count
@@ -83,7 +83,9 @@ from ..config.sweep_format import (
 )
 from .paths import BATCH, require_path
 from .wall_sweeps import check_points, wall_problem
-from ..config.scenario import Scenario, ScenarioError, load_two_link_scenario
+from ..config.planar_scenario import PlanarScenario
+from ..config.scenario import Scenario, ScenarioError, load_scenario
+from .planar_sweep import PlanarSweep, load_planar_sweep
 
 __all__ = [
     "Sweep",
@@ -277,8 +279,9 @@ def _check_size(origin, sweep_key, base: Scenario, n_runs: int, step: float):
         )
 
 
-def load_sweep(path) -> Sweep:
-    """Read and validate a sweep file through :data:`SWEEP_KEYS`; see the module docstring.
+def load_sweep(path) -> Sweep | PlanarSweep:
+    """Read and validate a sweep file through :data:`SWEEP_KEYS`; see the module docstring (a base of 3 to 7
+    links: :func:`rrarm.studies.planar_sweep.load_planar_sweep`).
 
     Raises
     ------
@@ -292,11 +295,13 @@ def load_sweep(path) -> Sweep:
     options = top.read_keys(SWEEP_KEYS)
     if "base" not in options:
         top.fail("base", "missing value: the path of the base scenario file (relative to this file)")
-    base = load_two_link_scenario(path.parent / options["base"], "rrarm sweep")
-    require_path(base, BATCH)
+    base = load_scenario(path.parent / options["base"])
     name = options.get("name", path.stem)
     if not name or not all(ch.isalnum() or ch in "-_." for ch in name):
         top.fail("name", f"must be letters, digits, '-', '_' or '.', got {name!r}")
+    if isinstance(base, PlanarScenario):  # a grid of whole runs, each as rrarm run runs it
+        return load_planar_sweep(path, top, base, name)
+    require_path(base, BATCH)
     step = options.get("step", DEFAULT_BATCH_STEP)
     if not step > 0:
         top.fail("step", f"must be a number > 0 s, got {step!r}")
@@ -517,10 +522,6 @@ def _run_chunks_here(sweep: Sweep, chunks: list, bounds: list, progress) -> list
     return outcomes
 
 
-#: The error envelope's quantiles: column name -> percentile of |e| over the runs at each sample.
-ENVELOPE_QUANTILES = {"p05_m": 5, "p25_m": 25, "median_m": 50, "p75_m": 75, "p95_m": 95}
-
-
 #: The columns of a sweep's table that are not figures (the summary gives no quantiles of them).
 _TEXT_COLUMNS = (
     "success",
@@ -570,12 +571,9 @@ class SweepResult:
         Returns
         -------
         dict of str to ndarray, shape (K,)
-            ``t_s``, then :data:`ENVELOPE_QUANTILES` (|e| [m], floored at 1e-16 for a log axis; the runs that
-            stopped leave the quantiles of those still running).
+            As :func:`rrarm.analysis.metrics.error_envelope`.
         """
-        errors = np.maximum(self.error_norm, 1e-16)
-        bands = np.nanpercentile(errors, list(ENVELOPE_QUANTILES.values()), axis=0)
-        return {"t_s": np.asarray(self.t, dtype=float), **dict(zip(ENVELOPE_QUANTILES, bands))}
+        return error_envelope(self.t, self.error_norm)
 
     @property
     def kernel(self) -> str:
