@@ -209,6 +209,7 @@ def cmd_compare(args) -> int:
 
 def cmd_sweep(args) -> int:
     from ..studies.cluster import dask_client, require_dask
+    from ..studies.planar_sweep import PlanarSweep
     from ..studies.sweep import fallback_notice, load_sweep, run_sweep
     from ..studies.sweep_time import batch_sweep_time
     from ..compiled.throughput import COMPILE_SECONDS, batch_steps_per_second
@@ -219,6 +220,8 @@ def cmd_sweep(args) -> int:
     sweep = load_sweep(args.sweep)
     out = Path(args.out) if args.out else Path("out") / f"sweep-{sweep.name}"
     _refuse_a_file_as_folder(out)
+    if isinstance(sweep, PlanarSweep):
+        return _planar_sweep(args, sweep, out)
     require_dask(address=args.dask, workers=args.workers)  # before the estimate: nothing said of a run not to be
     notice = fallback_notice(sweep)
     if notice is not None:
@@ -282,6 +285,37 @@ def cmd_sweep(args) -> int:
     verdicts = sweep_verdict_line(summary)
     if verdicts:
         print(verdicts)
+    print(f"files in {out}/")
+    return EXIT_PASS
+
+
+def _planar_sweep(args, sweep, out: Path) -> int:
+    """``rrarm sweep`` of a grid over an n-link base: its points side by side, each as ``rrarm run`` runs it."""
+    from ..io.cases import worker_count
+    from ..io.planar_sweep_folder import write_planar_sweep
+    from ..io.progress import ProgressBoard
+    from ..sim.limits import duration_text
+    from ..studies.planar_sweep import run_planar_sweep
+
+    if args.dask or args.workers:
+        raise BadInput(
+            f"{args.sweep}: --dask and --workers place the two-link batch's chunks; a grid over an arm of "
+            f"{sweep.base.arm.n} links runs its points on this machine's cores: drop them"
+        )
+    workers = worker_count(sweep.n_runs)
+    base = sweep.base
+    print(
+        f"{sweep.name}: {sweep.n_runs:,} runs of {base.simulation.duration:g} s on {base.arm.n} links, each as "
+        f"`rrarm run` runs it, {workers} at a time: about {duration_text(sweep.seconds(workers))}"
+    )
+    board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done", unit="run")
+    result = run_planar_sweep(
+        sweep, workers=workers, progress=lambda done, total: board.update(sweep.name, done, total)
+    )
+    _write(out, lambda: write_planar_sweep(result, out))
+    summary = result.summary()
+    print(f"{sweep.name}: {summary['runs']} runs ({sweep.kind}), {summary['succeeded']} completed")
+    print(sweep_verdict_line(summary))
     print(f"files in {out}/")
     return EXIT_PASS
 

@@ -18,6 +18,7 @@ from ..model.arm import ARM_PARAMETERS
 from ..sim.loop import DEFAULT_FIXED_STEP as DEFAULT_BATCH_STEP
 from ..kinds.keys import Key
 from ..kinds.controllers import CONTROLLERS
+from ..kinds.redundancy import REDUNDANCY_KEYS
 from ..kinds.references import REFERENCES
 
 __all__ = [
@@ -94,6 +95,17 @@ GRID_KEYS = (
     *(Key(name, "list_of_numbers", doc, unit, what="values") for name, (doc, unit) in VARIATION_KEYS.items()),
     *(Key(name, "list_of_numbers", doc, unit, what="values") for name, (doc, unit, _) in WALL_VARIATION_KEYS.items()),
     *kind_grid_keys(),
+    *(
+        Key(
+            k.name,
+            "list_of_numbers",
+            f"{k.doc}; a key of [controller.redundancy] (3 to 7 links)",
+            k.unit,
+            what="values",
+        )
+        for k in REDUNDANCY_KEYS
+        if k.type == "number"
+    ),
     *(
         Key(
             f"{w}_{p}",

@@ -104,6 +104,7 @@ RUN_TABLE_COLUMNS = {
     "success": ("1", "True if the run reached its duration"),
     "status": ("", "how the run ended: completed, singularity or integrator failure"),
     "peak_torque_n_m": ("N m", "peak |tau| over both joints"),
+    "peak_torque_any_n_m": ("N m", "peak |tau| over every joint of an arm of n links"),
     "peak_normal_force_n": ("N", "peak of the walls' total normal force"),
     "final_normal_force_n": ("N", "the walls' total normal force at the end"),
     "late_contact_losses": ("1", "losses of contact in the run's second half (3 or more: a limit cycle)"),

@@ -1,0 +1,375 @@
+"""Grid sweeps of a scenario of 3 to 7 links: every point a whole scenario, run and judged as ``rrarm run`` does.
+
+A sweep file whose ``base`` is an n-link scenario (:class:`rrarm.PlanarScenario`) varies, in ``[grid]``, the
+numeric keys of the base's controller kind (``wn``, ``kp``, ``sliding_gain``, ...), of its
+``[controller.redundancy]`` (``k0``, ``null_damping``, ``clik_gain``, ``clik_damping``) and of its reference kind
+(``radius``, ``omega``, ...). Each point is the base's document with its values laid over it and read as a
+scenario file giving them would be (so a value the file would refuse is refused up front, naming the point and
+the key), then run by :func:`rrarm.studies.planar_experiment.run_planar_scenario` in worker processes, one point
+a call: its verdict is :func:`rrarm.verify_planar`'s, the function ``rrarm run`` calls, and ``runs.csv`` has
+``verdict`` and one ``check_<name>`` column per check, ``summary.json`` how many runs each check passed.
+
+What the two-link batch varies beside the kinds' keys (``model_<p>``, ``plant_<p>``, noise, torque limits,
+walls) and ``[monte_carlo]`` are refused naming the key: an n-link run has none of them yet. The points run
+at the single run's speed (:func:`rrarm.sim.planar_run.planar_run_seconds`), not the compiled batch's.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+
+import numpy as np
+
+from ..analysis.metrics import error_envelope
+from ..analysis.verdict_table import CheckTally, check_outcomes, verdict_row
+from ..config.planar_scenario import PlanarScenario
+from ..config.scenario import ScenarioError, parse_scenario
+from ..config.sweep_format import sweepable_keys
+from ..config.toml import Table, merged
+from ..kinds.keys import did_you_mean
+from ..kinds.redundancy import REDUNDANCY_KEYS
+from ..kinds.references import reference_kind
+from ..sim.limits import duration_text
+from ..sim.planar_run import planar_run_seconds
+from .parallel import run_each
+from .planar_experiment import run_planar_scenario
+
+__all__ = [
+    "PlanarSweep",
+    "PlanarSweepResult",
+    "load_planar_sweep",
+    "run_planar_sweep",
+    "planar_grid_keys",
+    "MAX_PLANAR_SWEEP_SECONDS",
+    "ERROR_NORM_RATE",
+]
+
+#: The longest n-link sweep taken [s of this machine's time, on its cores]; a longer one is refused up front.
+MAX_PLANAR_SWEEP_SECONDS = 4 * 3600.0
+#: Samples per second of each run's |e| that the sweep keeps for its figure [Hz].
+ERROR_NORM_RATE = 100.0
+#: The sweep file's keys an n-link sweep reads (the others are the two-link batch's).
+_OWN_KEYS = ("name", "base", "grid")
+_REDUNDANCY_NUMBERS = tuple(k for k in REDUNDANCY_KEYS if k.type == "number")
+
+
+def planar_grid_keys(base: PlanarScenario) -> dict:
+    """The keys a grid may vary on ``base``, each with the table its value is laid into.
+
+    Parameters
+    ----------
+    base : PlanarScenario
+
+    Returns
+    -------
+    dict of str to str
+        ``key -> table`` ("controller", "controller.redundancy" or "reference").
+    """
+    keys = {key.name: "controller" for key in sweepable_keys(base.controller.kind)}
+    keys |= {key.name: "controller.redundancy" for key in _REDUNDANCY_NUMBERS}
+    keys |= {key.name: "reference" for key in sweepable_keys(reference_kind(base.reference))}
+    return keys
+
+
+@dataclass(frozen=True, eq=False)
+class PlanarSweep:
+    """A validated grid over an n-link base: every point read as its own scenario.
+
+    Attributes
+    ----------
+    name : str
+    base : PlanarScenario
+    grid : dict of str to tuple of float
+        Each varied key's values, in the file's order.
+    points : tuple of PlanarScenario
+        Every combination, the last key varying fastest.
+    source : str or None
+        The sweep file.
+    """
+
+    name: str
+    base: PlanarScenario
+    grid: dict
+    points: tuple
+    source: str | None = None
+
+    @property
+    def kind(self) -> str:
+        """ "grid"."""
+        return "grid"
+
+    @property
+    def n_runs(self) -> int:
+        """How many runs the sweep has."""
+        return len(self.points)
+
+    def unit_of(self, key: str) -> str:
+        """The unit of a varied key, as its declaration states it ("" for none).
+
+        Parameters
+        ----------
+        key : str
+            A key of :attr:`grid`.
+        """
+        kinds = (self.base.controller.kind, reference_kind(self.base.reference))
+        declared = [*(k for kind in kinds for k in kind.keys), *_REDUNDANCY_NUMBERS]
+        return next((k.unit for k in declared if k.name == key), "")
+
+    def seconds(self, workers: int) -> float:
+        """About how long the sweep takes here on ``workers`` processes [s].
+
+        Parameters
+        ----------
+        workers : int
+        """
+        base = self.base
+        each = planar_run_seconds(base.simulation.duration, base.step, base.arm.n)
+        return each * math.ceil(self.n_runs / max(workers, 1))
+
+
+def _table_path(dotted: str) -> tuple[dict, dict]:
+    """A fresh nesting for a dotted table name (``{"controller": {"redundancy": {}}}``), and its innermost table."""
+    out: dict = {}
+    inner = out
+    for part in dotted.split("."):
+        inner = inner.setdefault(part, {})
+    return out, inner
+
+
+def load_planar_sweep(path, top: Table, base: PlanarScenario, name: str) -> PlanarSweep:
+    """The grid of a sweep file whose base has 3 to 7 links, every point read and checked as a scenario.
+
+    Parameters
+    ----------
+    path : str or Path
+        The sweep file.
+    top : Table
+        Its top level, ``base`` and ``name`` already read.
+    base : PlanarScenario
+    name : str
+
+    Returns
+    -------
+    PlanarSweep
+
+    Raises
+    ------
+    ScenarioError
+        One line naming the key: a key of the two-link batch, ``[monte_carlo]``, a key the base's kinds do not
+        take, a point its scenario would refuse (naming the point), a sweep too long to take.
+    """
+    origin = str(path)
+    for key in top.data:
+        if key not in _OWN_KEYS:
+            top.fail(
+                key,
+                f"is the two-link batch's; a sweep of an arm of {base.arm.n} links is a [grid] of whole runs, "
+                "each as `rrarm run` runs it: remove it",
+            )
+    if not top.has("grid"):
+        top.fail(None, "missing value: [grid] (a sweep of an arm of 3 or more links is a grid of key = [values])")
+    table = top.sub("grid")
+    allowed = planar_grid_keys(base)
+    table.allowed = tuple(allowed)
+    if not table.data:
+        table.fail(None, "must be a table of key = [values]")
+    grid = {}
+    for key in list(table.data):
+        if key not in allowed:
+            table.fail(
+                key,
+                f"not a key this base's {base.controller.type} controller, [controller.redundancy] or "
+                f"{reference_kind(base.reference).name} reference takes{did_you_mean(key, allowed)}; "
+                f"this base's keys: {', '.join(allowed)}",
+            )
+        grid[key] = table.number_list(key, "values")
+    table.finish()
+    n_runs = math.prod(len(v) for v in grid.values())
+    seconds = n_runs * planar_run_seconds(base.simulation.duration, base.step, base.arm.n)
+    if seconds > MAX_PLANAR_SWEEP_SECONDS:
+        table.fail(
+            None,
+            f"{n_runs:,} runs of {base.simulation.duration:g} s on {base.arm.n} links would take about "
+            f"{duration_text(seconds)} on one core here (each as `rrarm run` runs it); at most "
+            f"{duration_text(MAX_PLANAR_SWEEP_SECONDS)}: fewer values, or a shorter base",
+        )
+    points = []
+    for values in itertools.product(*grid.values()):
+        assignment = dict(zip(grid, values))
+        document = base.document
+        for key, value in assignment.items():
+            layer, inner = _table_path(allowed[key])
+            inner[key] = value
+            document = merged(document, layer)
+        said = ", ".join(f"{k} = {v:g}" for k, v in assignment.items())
+        where = f"{origin} [grid] point {len(points) + 1} ({said})"
+        try:
+            point = parse_scenario(document, origin=where, default_name=base.name)
+        except ScenarioError as exc:
+            raise ScenarioError(str(exc)) from None
+        points.append(point)
+    return PlanarSweep(name=name, base=base, grid=grid, points=tuple(points), source=origin)
+
+
+def _run_point(scenario: PlanarScenario) -> dict:
+    """One point's record: what the table, the summary and the figure keep of its run (not the run itself)."""
+    run = run_planar_scenario(scenario)
+    verdict, result = run.verdict, run.result
+    m = verdict.loop
+    every = max(1, round(1.0 / (ERROR_NORM_RATE * scenario.step)))
+    error = np.linalg.norm(_tip_error(run), axis=-1)
+    return {
+        "verdict": verdict_row(verdict),
+        "outcomes": check_outcomes(verdict),
+        "metrics": {
+            "success": bool(result.completed),
+            "status": result.status,
+            "final_error_m": m.final_error_m,
+            "max_error_m": m.max_error_m,
+            "settling_time_s": m.settling_time_s,
+            "steady_state_rms_error_m": m.steady_state_rms_error_m,
+            "peak_torque_any_n_m": float(max(m.peak_torque_n_m)),
+            "min_abs_det_j_m2": m.min_abs_det_j_m2,
+        },
+        "t": result.t[::every],
+        "error_norm": error[::every],
+    }
+
+
+def _tip_error(run) -> np.ndarray:
+    """p_d - p [m] of an n-link run at every sample, against the tip path it is judged by."""
+    from ..analysis.planar_reference import tip_reference_of
+
+    p_d = np.asarray(tip_reference_of(run.result)(run.result.t)[0], dtype=float)
+    return p_d - run.result.tip
+
+
+@dataclass(frozen=True, eq=False)
+class PlanarSweepResult:
+    """Every point's varied values, verdict and metrics, and |e| over time.
+
+    Attributes
+    ----------
+    sweep : PlanarSweep
+    parameters : dict of str to ndarray, shape (N,)
+    metrics : dict of str to ndarray, shape (N,)
+        ``verdict``, ``failed_checks``, each ``check_<name>``, then the tracking metrics.
+    t : ndarray, shape (K,)
+        The samples of ``error_norm`` [s].
+    error_norm : ndarray, shape (N, K)
+        |e| of each run [m]; NaN after a run stopped.
+    tally : CheckTally
+        How many runs each verdict and each check gave.
+    started, finished : datetime or None
+    """
+
+    sweep: PlanarSweep
+    parameters: dict
+    metrics: dict
+    t: np.ndarray
+    error_norm: np.ndarray
+    tally: CheckTally = field(default_factory=CheckTally)
+    started: datetime | None = None
+    finished: datetime | None = None
+
+    @property
+    def n_runs(self) -> int:
+        """N."""
+        return self.error_norm.shape[0]
+
+    def table(self) -> tuple[list[str], list[list]]:
+        """Header and rows of ``runs.csv``: run index, varied values, verdict, checks, metrics."""
+        header = ["run", *self.parameters, *self.metrics]
+        columns = [np.asarray(v).tolist() for v in (*self.parameters.values(), *self.metrics.values())]
+        return header, [[i, *(column[i] for column in columns)] for i in range(self.n_runs)]
+
+    def error_envelope(self) -> dict:
+        """The error norm's quantiles over the runs at each sample (the envelope figure's curves).
+
+        Returns
+        -------
+        dict of str to ndarray, shape (K,)
+            As :func:`rrarm.analysis.metrics.error_envelope`.
+        """
+        return error_envelope(self.t, self.error_norm)
+
+    def summary(self) -> dict:
+        """``summary.json``: the sweep, how many runs passed each check, and the metrics' quantiles."""
+        base = self.sweep.base
+        out = {
+            "name": self.sweep.name,
+            "kind": self.sweep.kind,
+            "runs": self.n_runs,
+            "succeeded": int(np.sum(self.metrics["success"])),
+            "parameters": list(self.parameters),
+            "base": base.name,
+            "base_source": base.source,
+            "links": base.arm.n,
+            "step_s": base.step,
+            "provenance": "provenance.json",
+            **self.tally.summary(),
+        }
+        for key, values in self.metrics.items():
+            if key in ("verdict", "failed_checks", "status", "success") or key.startswith("check_"):
+                continue
+            finite = np.asarray(values, dtype=float)
+            finite = finite[np.isfinite(finite)]
+            out[key] = (
+                None
+                if finite.size == 0
+                else {q: float(np.quantile(finite, p)) for q, p in (("min", 0), ("median", 0.5), ("max", 1))}
+            )
+        return out
+
+
+def run_planar_sweep(sweep: PlanarSweep, *, workers: int = 1, progress=None) -> PlanarSweepResult:
+    """Run every point of an n-link sweep, side by side in worker processes.
+
+    Parameters
+    ----------
+    sweep : PlanarSweep
+    workers : int
+        Processes (1: here, one after another).
+    progress : callable, optional
+        ``progress(runs_done, runs_total)`` as points finish.
+
+    Returns
+    -------
+    PlanarSweepResult
+        The same to the last bit whatever ``workers`` is: every point depends on its own values only.
+    """
+    started = datetime.now(timezone.utc)
+    records = run_each(_run_point, list(sweep.points), workers=workers, progress=progress)
+    tally = CheckTally()
+    for record in records:
+        tally.add(record["verdict"]["verdict"], record["outcomes"])
+    names = list(dict.fromkeys(name for record in records for name in record["verdict"]))
+    metrics = {
+        name: np.asarray(
+            [record["verdict"].get(name, math.nan) for record in records],
+            dtype=object if name in ("verdict", "failed_checks") else float,
+        )
+        for name in names
+    }
+    for name in records[0]["metrics"]:
+        values = [record["metrics"][name] for record in records]
+        metrics[name] = np.asarray(values, dtype=object if name == "status" else None)
+    t = max((record["t"] for record in records), key=len)
+    error_norm = np.full((len(records), t.size), np.nan)
+    for k, record in enumerate(records):
+        error_norm[k, : record["error_norm"].size] = record["error_norm"]
+    values = list(itertools.product(*sweep.grid.values()))
+    parameters = {key: np.asarray([v[i] for v in values], dtype=float) for i, key in enumerate(sweep.grid)}
+    return PlanarSweepResult(
+        sweep=sweep,
+        parameters=parameters,
+        metrics=metrics,
+        t=t,
+        error_norm=error_norm,
+        tally=tally,
+        started=started,
+        finished=datetime.now(timezone.utc),
+    )
