@@ -9,6 +9,7 @@ ask for what this path does not model is refused in one line naming the key, bef
 the commands that run two-link arms only refuse naming [arm].
 """
 
+import csv
 import dataclasses
 import json
 import math
@@ -196,21 +197,12 @@ def test_a_secondary_task_on_two_links_is_refused_naming_the_table(tmp_path):
     (("explore", "{path}", "--no-browser", "--out", "{out}"), "[arm].preset: rrarm explore runs arms of two links"),
     (("run", "{path}", "--ellipses", "--out", "{out}"), "--ellipses: the manipulability ellipses are drawn on two-link"),
     (("derive", "--substitute", "{path}"), "rrarm derive --substitute runs arms of two links"),
-    (("sweep", "{sweep}", "--out", "{out}"), "[arm].preset: rrarm sweep runs arms of two links"),
 ])  # fmt: skip
 def test_the_commands_of_two_link_arms_refuse_an_arm_of_more_naming_it(tmp_path, command, fragment):
     path = _file(tmp_path, BASE)
-    sweep = tmp_path / "sweep.toml"
-    sweep.write_text(f'base = "{path.name}"\nkind = "grid"\n[grid]\n"controller.wn" = [4.0, 5.0]\n')
-    out = rrarm_cli(*(part.format(path=path, sweep=sweep, out=tmp_path / "out") for part in command))
+    out = rrarm_cli(*(part.format(path=path, out=tmp_path / "out") for part in command))
     assert out.returncode == 2 and fragment in out.stderr and out.stderr.count("\n") == 1, out.stderr
     assert not (tmp_path / "out").exists()
-
-
-def test_the_library_refuses_a_sweep_of_an_n_link_base_the_same_way(tmp_path):
-    path = _file(tmp_path, BASE)
-    with pytest.raises(rrarm.ScenarioError, match=r"\[arm\]\.preset: rrarm sweep runs arms of two links"):
-        rrarm.config.scenario.load_two_link_scenario(path, "rrarm sweep")
 
 
 def test_joint_limits_are_read_in_degrees_and_judged(tmp_path):
@@ -239,3 +231,70 @@ def test_every_shipped_n_link_scenario_passes_through_rrarm_run(tmp_path, path):
     assert metrics["verdict"] == "PASS"
     document = tomllib.loads(path.read_text())
     assert metrics["simulation"]["links"] == len(document["arm"].get("links", [None] * 3))
+
+
+def _sweep(tmp_path, grid: str, extra: str = "", base=None):
+    base_path = _file(tmp_path, base or _with(controller=KIND_TABLES["operational_space"], simulation={"duration": 1.0}), "base")
+    path = tmp_path / "sweep.toml"
+    path.write_text(f'name = "grid"\nbase = "{base_path.name}"\n{extra}[grid]\n{grid}\n')
+    return path
+
+
+def test_a_grid_over_an_n_link_base_judges_each_point_as_rrarm_run_does(tmp_path):
+    path = _sweep(tmp_path, "k0 = [10.0, 40.0]\nwn = [4.0, 6.0]")
+    out = rrarm_cli("sweep", path, "--out", tmp_path / "out")
+    assert out.returncode == 0 and "4 runs (grid), 4 completed" in out.stdout, out.stdout + out.stderr
+    assert "verdicts (each run judged as `rrarm run` judges it)" in out.stdout
+    folder = tmp_path / "out"
+    with (folder / "runs.csv").open() as table:
+        rows = list(csv.DictReader(table))
+    assert [(float(r["k0"]), float(r["wn"])) for r in rows] == [(10.0, 4.0), (10.0, 6.0), (40.0, 4.0), (40.0, 6.0)]
+    summary = json.loads((folder / "summary.json").read_text())
+    # The point k0 = 40, wn = 6, run by itself: every check's figure and verdict are the sweep's row.
+    point = _with(controller=KIND_TABLES["operational_space"], simulation={"duration": 1.0})
+    point["controller"] = {**point["controller"], "wn": 6.0, "redundancy": {**point["controller"]["redundancy"], "k0": 40.0}}
+    alone = rrarm_cli("run", _file(tmp_path, point, "alone"), "--out", tmp_path / "alone", "--no-animation")
+    metrics = json.loads((tmp_path / "alone" / "metrics.json").read_text())
+    row = rows[3]
+    assert row["verdict"] == metrics["verdict"] and alone.returncode == (0 if metrics["verdict"] == "PASS" else 1)
+    for check in metrics["checks"]:
+        value = float(row[f"check_{check['name']}"])
+        if check["passed"] is None:  # not evaluated: NaN, as verdict_row writes
+            assert math.isnan(value)
+        elif check["measured"] is None:  # metrics.json writes an infinite figure (never settled) as null
+            assert math.isinf(value), check["name"]
+        else:  # the same function on the same run; a worker process's arrays may round a sum differently
+            assert math.isclose(value, check["measured"], rel_tol=1e-5, abs_tol=1e-15), check["name"]
+        assert summary["checks"][check["name"]]["unit"] == check["unit"]
+    assert sum(summary["verdicts"].values()) == 4
+    columns = json.loads((folder / "runs.columns.json").read_text())["columns"]
+    assert all("described_by_suffix" not in c for c in columns), [c["name"] for c in columns if "described_by_suffix" in c]
+    assert {p.name for p in folder.glob("*.png")} == {
+        "error_envelope.png", "heatmap_settling_time.png", "heatmap_peak_torque.png"
+    }
+
+
+@pytest.mark.parametrize("grid, extra, fragment", [
+    ("model_m1 = [0.1]", "", "[grid].model_m1: not a key this base's operational_space controller"),
+    ("kk0 = [1.0]", "", "(did you mean 'k0'?)"),
+    ("k0 = [0.0]", "", "[grid] point 1 (k0 = 0): [controller.redundancy].k0: must be > 0 exactly when"),
+    ("k0 = [1.0]", "step = 0.002\n", "step: is the two-link batch's; a sweep of an arm of 3 links is a [grid]"),
+    ("k0 = [1.0]", "[monte_carlo]\ndraws = 3\n", "monte_carlo: is the two-link batch's"),
+    ("k0 = " + str([float(v + 1) for v in range(400)]) + "\nwn = " + str([float(v + 1) for v in range(100)]), "", "would take about"),
+])  # fmt: skip
+def test_a_grid_over_an_n_link_base_refuses_what_it_cannot_run_naming_the_key(tmp_path, grid, extra, fragment):
+    out = rrarm_cli("sweep", _sweep(tmp_path, grid, extra), "--out", tmp_path / "out")
+    assert out.returncode == 2 and fragment in out.stderr and out.stderr.count("\n") == 1, out.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_shipped_n_link_sweep_reads_every_point_as_a_scenario():
+    sweep = rrarm.studies.sweep.load_sweep(REPO / "scenarios" / "sweeps" / "redundancy_joint_range.toml")
+    assert sweep.n_runs == 12 and all(isinstance(p, PlanarScenario) for p in sweep.points)
+    assert [p.redundancy.k0 for p in sweep.points[:3]] == [50.0] * 3
+    assert [p.redundancy.null_damping for p in sweep.points[:3]] == [0.5, 2.0, 8.0]
+
+
+def test_the_sweep_places_its_points_itself(tmp_path):
+    out = rrarm_cli("sweep", _sweep(tmp_path, "k0 = [10.0]"), "--out", tmp_path / "out", "--workers", "2")
+    assert out.returncode == 2 and "--dask and --workers place the two-link batch's chunks" in out.stderr

@@ -501,6 +501,8 @@ _METRIC_LABELS = {
     "peak_torque2_n_m": "peak |tau2| [N m]",
     "peak_torque_n_m": "peak |tau| of either joint [N m]",
     "peak_normal_force_n": "peak normal force on the walls [N]",
+    "peak_torque_any_n_m": "peak |tau| of any joint [N m]",
+    "check_within_joint_limits": "smallest distance from a joint limit [rad]",
 }
 
 
@@ -511,6 +513,9 @@ def _swept_key_label(result, key: str) -> str:
 
     if key.startswith(("model_", "plant_")):
         return f"{key} (relative error)"
+    if hasattr(result.sweep, "unit_of"):  # a grid over an n-link base (rrarm.studies.planar_sweep)
+        unit = result.sweep.unit_of(key)
+        return f"{key} [{unit}]" if unit else key
     unit = ""
     if key in WALL_VARIATION_KEYS or key in VARIATION_KEYS:
         unit = (WALL_VARIATION_KEYS.get(key) or VARIATION_KEYS[key])[1]
@@ -548,12 +553,18 @@ def plot_sweep_heatmap(result, metric: str = "settling_time_s", *, ax=None):
     values = np.where(status == "completed", values, np.nan)  # a stopped run has no meaningful metric
     fig, ax = _axes(ax, size=(7.0, 5.2))
     masked = np.ma.masked_invalid(values)
-    # Errors span many decades: a log colour scale; times and torques: linear.
+    # Errors [m] span many decades: a log colour scale; times and torques [N m]: linear.
     norm = (
         LogNorm(vmin=max(float(masked.min()), 1e-16), vmax=float(masked.max()))
-        if metric.endswith("_m") and masked.count() and masked.max() > 0
+        if metric.endswith("_m") and not metric.endswith("_n_m") and masked.count() and masked.max() > 0
         else None
     )
+    same = masked.count() and float(masked.max() - masked.min()) <= 1e-9 * max(float(abs(masked).max()), 1e-300)
+    if same:  # one value everywhere (a key the metric does not depend on): one colour, not a scale of round-off
+        from matplotlib.colors import Normalize
+
+        middle = float(masked.mean())
+        norm = Normalize(vmin=middle - max(abs(middle), 1.0), vmax=middle + max(abs(middle), 1.0))
     mesh = ax.pcolormesh(
         np.arange(len(xs) + 1) - 0.5, np.arange(len(ys) + 1) - 0.5, masked, cmap="viridis", shading="flat", norm=norm
     )
@@ -569,8 +580,12 @@ def plot_sweep_heatmap(result, metric: str = "settling_time_s", *, ax=None):
     ax.set_yticks(range(len(ys)), [f"{y:g}" for y in ys])
     ax.set_xlabel(_swept_key_label(result, keys[0]))
     ax.set_ylabel(_swept_key_label(result, keys[1]))
-    if masked.count():
-        fig.colorbar(mesh, ax=ax, label=_METRIC_LABELS.get(metric, metric))
+    if same:
+        note = f"every run the same, {float(masked.mean()):.6g}: this metric does not depend on the keys varied"
+    elif masked.count():
+        bar = fig.colorbar(mesh, ax=ax, label=_METRIC_LABELS.get(metric, metric))
+        if norm is None:
+            bar.formatter.set_useOffset(False)  # the values themselves, not an offset and their differences
         note = "grey: never settled, or the run stopped (singular or diverged)"
     else:  # a colour scale of nothing would only mislead
         note = (
@@ -597,7 +612,8 @@ def plot_sweep_envelope(result, *, ax=None):
     ax.set_ylabel("|e| [m]")
     ax.grid(True, which="major", alpha=0.3)
     ax.legend(loc="upper right", fontsize=8)
-    ax.set_title(f"Tracking error over {result.n_runs} Monte Carlo runs")
+    runs = "Monte Carlo runs" if result.sweep.kind == "monte_carlo" else "runs of the grid"
+    ax.set_title(f"Tracking error over {result.n_runs} {runs}")
     return fig
 
 
