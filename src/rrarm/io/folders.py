@@ -55,6 +55,7 @@ __all__ = [
     "write_index",
     "write_comparison",
     "write_sweep",
+    "write_runs_table",
     "animation_problem",
     "ANIMATION_FORMATS",
     "FIGURE_FUNCTIONS",
@@ -343,6 +344,24 @@ def _wall_sweep_figures(result) -> dict:
     return {}
 
 
+def write_runs_table(path, header, rows) -> None:
+    """Write a table of runs as CSV: the header, then each row, floats as their repr (they read back exactly).
+
+    Parameters
+    ----------
+    path : str or Path
+    header : sequence of str
+    rows : sequence of sequence
+        One per run, in the header's order.
+    """
+    import csv
+
+    with open(path, "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(header)
+        writer.writerows([[repr(v) if isinstance(v, float) else v for v in row] for row in rows])
+
+
 def write_sweep(result, out_dir) -> list[Path]:
     """Write a sweep's per-run table (runs.csv), summary.json and figures, all or nothing.
 
@@ -358,10 +377,7 @@ def write_sweep(result, out_dir) -> list[Path]:
     names = ["runs.csv", "summary.json"]
     with atomic_directory(out_dir) as tmp:
         header, rows = result.table()
-        with open(tmp / "runs.csv", "w", newline="") as f:
-            writer = csv.writer(f)
-            writer.writerow(header)
-            writer.writerows([[repr(v) if isinstance(v, float) else v for v in row] for row in rows])
+        write_runs_table(tmp / "runs.csv", header, rows)
         names.append(write_columns(tmp, "runs.csv", header, check_units=result.check_units))
         write_provenance(tmp, sweep_provenance(result))
         names.append(PROVENANCE_FILE)

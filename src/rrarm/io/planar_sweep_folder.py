@@ -8,7 +8,6 @@ or two keys, the settling time against the key or as a heat map.
 
 from __future__ import annotations
 
-import csv
 import json
 from pathlib import Path
 
@@ -16,7 +15,7 @@ import numpy as np
 
 from .atomic import atomic_directory
 from .columns import write_columns
-from .folders import _caption
+from .folders import _caption, write_runs_table
 from .provenance import PROVENANCE_FILE, input_file, provenance_document, write_provenance
 
 __all__ = ["write_planar_sweep"]
@@ -52,10 +51,7 @@ def write_planar_sweep(result, out_dir) -> list[Path]:
     names = ["runs.csv", "summary.json"]
     with atomic_directory(out_dir) as tmp:
         header, rows = result.table()
-        with open(tmp / "runs.csv", "w", newline="") as f:
-            writer = csv.writer(f)
-            writer.writerow(header)
-            writer.writerows([[repr(v) if isinstance(v, float) else v for v in row] for row in rows])
+        write_runs_table(tmp / "runs.csv", header, rows)
         names.append(write_columns(tmp, "runs.csv", header, check_units=result.tally.units))
         with open(tmp / "summary.json", "w") as f:
             json.dump(result.summary(), f, indent=2, allow_nan=False)
