@@ -26,6 +26,7 @@ from rrarm.control.clik import ClikSettings, closed_loop_inverse_kinematics
 from rrarm.io.toml_text import toml_text
 from rrarm.kinds.controllers import CONTROLLERS
 from rrarm.model.planar import preset
+from rrarm.model.uncertainty import with_link_errors
 
 SHIPPED = sorted((REPO / "scenarios" / "redundant").glob("*.toml"))
 #: The vertical 3R arm of sec. 3.7.5 on a circle it reaches, 0.1 m off its start: a run of a few seconds.
@@ -156,7 +157,11 @@ def test_rrarm_run_writes_the_folder_whose_verdict_and_samples_are_the_librarys(
     ({"controller": {"type": "adaptive_joint"}}, "[controller].type: the joint-space adaptive controller runs on two-link arms only"),
     ({"controller": {"rate": 100.0}}, "[controller].rate: sampled-data control is simulated on two-link arms only"),
     ({"controller": {"torque_limit": 10.0}}, "[controller].torque_limit: torque saturation is simulated"),
-    ({"controller": {"model": {"m1": 2.0}}}, "[controller].model: a controller model other than the plant"),
+    ({"controller": {"model": {"m1": 2.0}}}, "[controller.model].m1: an arm of 3 links takes its model as [controller.model.relative_error]"),
+    ({"controller": {"model": {"relative_error": {"m1": 0.2}}}}, "[controller.model.relative_error].m1: unknown key"),
+    ({"controller": {"model": {"relative_error": {"mass": [0.2, 0.1]}}}}, "[controller.model.relative_error].mass: must be a number or a list of 3 numbers"),
+    ({"controller": {"model": {"relative_error": {"com": [0.0, 2.0, 0.0]}}}}, "[controller.model.relative_error].com: must lie on the link"),
+    ({"controller": {"model": {"relative_error": {"mass": -1.0}}}}, "[controller.model.relative_error].mass: relative errors must be > -1"),
     ({"controller": {"singularity_policy": "damped", "damping": 0.1}}, "[controller].singularity_policy: on an arm of 3"),
     ({"controller": {"redundancy": {"secondary": "joint_range", "k0": 1.0}}}, "[controller.redundancy].secondary: 'joint_range' needs the arm's joint limits (limits_deg"),
     ({"controller": {"redundancy": {"secondary": "posture", "k0": 1.0}}}, "[controller.redundancy].posture_deg: must be given exactly when"),
@@ -183,6 +188,27 @@ def test_what_the_n_link_path_does_not_model_is_refused_in_one_line_naming_the_k
     out = rrarm_cli("run", path, "--out", tmp_path / "out")
     assert out.returncode == 2 and fragment in out.stderr and out.stderr.count("\n") == 1, out.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_a_wrong_model_is_the_law_built_on_it_and_the_exact_model_checks_say_they_do_not_apply(tmp_path):
+    tables = {"controller": {"type": "sliding_mode", "redundancy": {"null_damping": 2.0}}}
+    tables["controller"]["model"] = {"relative_error": {"mass": 0.2, "inertia": [0.2, 0.0, -0.1]}}
+    scenario = rrarm.load_scenario(_file(tmp_path, _with(**tables)))
+    plant = preset("siciliano_3r", g=9.81)
+    model = with_link_errors(plant, {"mass": (0.2, 0.2, 0.2), "inertia": (0.2, 0.0, -0.1)})
+    assert scenario.plant == plant and scenario.arm_hat == model
+    assert [link.mass for link in model.links] == [1.2, 1.2, 1.2]
+    run = rrarm.run_scenario(scenario)
+    by_hand = rrarm.simulate_planar(
+        plant, rrarm.RedundantSlidingModeController(model, CIRCLE, null_damping=2.0), Q0, np.zeros(3), 2.0
+    )
+    assert np.array_equal(run.result.table(), by_hand.table())
+    checks = {c.name: c for c in run.verdict.checks}
+    assert checks["reaching_condition"].passed is not None  # measured on the plant's own accelerations
+    task = rrarm.load_scenario(_file(tmp_path, _with(controller={**KIND_TABLES["operational_space"], "model": tables["controller"]["model"]}), "task"))
+    checks = {c.name: c for c in rrarm.run_scenario(task).verdict.checks}
+    assert checks["matches_error_dynamics"].passed is None and "model is not the plant" in checks["matches_error_dynamics"].reason
+    assert checks["null_space_inert"].passed is None
 
 
 def test_a_secondary_task_on_two_links_is_refused_naming_the_table(tmp_path):

@@ -5,8 +5,9 @@ gives n angles, ``[controller]`` a kind whose row has an n-link form
 (:attr:`rrarm.kinds.registry.Builder.planar`), with ``[controller.redundancy]`` for the spare joints
 (:mod:`rrarm.kinds.redundancy`). The run is :func:`rrarm.simulate_planar`'s (RK4 at 1 ms, the controller at
 every stage) and its verdict :func:`rrarm.verify_planar`'s. What that path does not model (sampled-data control,
-torque limits, a controller model other than the plant, noise, a payload, walls, an integrator other than RK4)
-is refused naming the key, before anything runs: never dropped.
+torque limits, noise, a payload, walls, an integrator other than RK4)
+is refused naming the key, before anything runs: never dropped. The controller's model may differ from the plant
+by its links' relative errors (``[controller.model.relative_error]``: com, mass, inertia, fv, fc).
 """
 
 from __future__ import annotations
@@ -24,12 +25,14 @@ from ..kinds.keys import FieldError
 from ..kinds.redundancy import REDUNDANCY_KEYS, RedundancySettings
 from ..kinds.references import REFERENCES
 from ..model.planar import PlanarArm
+from ..model.uncertainty import LINK_ERROR_PARAMETERS, with_link_errors
 from ..sim.planar_run import MAX_PLANAR_STEPS, planar_run_seconds
 from ..sim.limits import duration_text
 from ..sim.simulate import DEFAULT_PLANT_STEP, SimulationSettings
 from .scenario_format import (
     ANIMATION_KEYS,
     INITIAL_KEYS,
+    LINK_RELATIVE_ERROR_KEYS,
     SIMULATION_KEYS,
     VERIFICATION_KEYS,
     AnimationSettings,
@@ -69,9 +72,11 @@ class PlanarScenario:
     reference : callable
         The tip's reference, ``reference(t) -> (p_d, p_d', p_d'')``.
     controller : ControllerSettings
-        The kind and its law's settings (no rate, torque limit or model: refused on n links).
+        The kind and its law's settings (no rate or torque limit: refused on n links).
     redundancy : RedundancySettings
         ``[controller.redundancy]``.
+    model : rrarm.PlanarArm or None
+        The controller's model of the arm, ``[controller.model.relative_error]`` of its links; None: the plant.
     simulation : SimulationSettings
         The run's ``duration`` and ``singularity_threshold`` (sqrt(det J J^T) [m^2]); RK4 at ``PLANAR_STEP`` (1 ms).
     verification : VerificationSettings
@@ -91,6 +96,7 @@ class PlanarScenario:
     reference: object
     controller: ControllerSettings
     redundancy: RedundancySettings = RedundancySettings()
+    model: PlanarArm | None = None
     simulation: SimulationSettings = SimulationSettings()
     verification: VerificationSettings = VerificationSettings()
     animation: AnimationSettings = AnimationSettings()
@@ -110,8 +116,8 @@ class PlanarScenario:
 
     @property
     def arm_hat(self) -> PlanarArm:
-        """The controller's model: the plant ([controller.model] is refused on n links)."""
-        return self.arm
+        """The controller's model: ``model``, else the plant."""
+        return self.arm if self.model is None else self.model
 
     @property
     def singularity_threshold(self) -> float:
@@ -193,14 +199,10 @@ def _read_controller(table: Table, arm: PlanarArm, reference, kind_of, refuse_fo
             f"{kind.noun or kind.name} runs on two-link arms only; on an arm of {arm.n} links the kinds are "
             f"{', '.join(_RUNS_ON_N_LINKS)}",
         )
-    for key, what in (
-        ("rate", "sampled-data control"),
-        ("torque_limit", "torque saturation"),
-        ("model", "a controller model other than the plant"),
-    ):
+    for key, what in (("rate", "sampled-data control"), ("torque_limit", "torque saturation")):
         if table.has(key):
             table.fail(key, f"{what} is simulated on two-link arms only; remove {key} to run this arm of {arm.n} links")
-    table.allowed = ("type", *kind.key_names, "redundancy")
+    table.allowed = ("type", *kind.key_names, "redundancy", "model")
     refuse_foreign_keys(table, CONTROLLERS, kind, LOOP_KEYS)
     law = build(table, kind.file.settings, table.read_keys(kind.keys), kind.keys)
     redundancy = table.sub("redundancy")
@@ -208,13 +210,38 @@ def _read_controller(table: Table, arm: PlanarArm, reference, kind_of, refuse_fo
     redundancy.joints = arm.n
     params = redundancy.read_keys(REDUNDANCY_KEYS)
     redundancy.finish()
+    model = _read_model(table.sub("model"), arm) if "model" in table.data else None
     table.finish()
     settings = build(redundancy, RedundancySettings, params, REDUNDANCY_KEYS)
     try:
-        form.check(law, settings, arm_hat=arm, reference=reference)
+        form.check(law, settings, arm_hat=arm if model is None else model, reference=reference)
     except (FieldError, ValueError) as exc:
         _fail_on(table, redundancy, exc)
-    return ControllerSettings(type=kind.name, law=law), settings
+    return ControllerSettings(type=kind.name, law=law), settings, model
+
+
+def _read_model(table: Table, arm: PlanarArm) -> PlanarArm:
+    """[controller.model] of an n-link arm: its links' relative errors ([controller.model.relative_error])."""
+    table.allowed = ("relative_error",)
+    for key in table.data:
+        if key != "relative_error":
+            table.fail(
+                key,
+                f"an arm of {arm.n} links takes its model as [controller.model.relative_error] of its links' "
+                f"{', '.join(LINK_ERROR_PARAMETERS)} (explicit values are the two-link arm's keys)",
+            )
+    errors_table = table.sub("relative_error")
+    errors_table.allowed = LINK_ERROR_PARAMETERS
+    errors_table.joints = arm.n
+    errors = errors_table.read_keys(LINK_RELATIVE_ERROR_KEYS)
+    errors_table.finish()
+    table.finish()
+    try:
+        return with_link_errors(arm, errors)
+    except ValueError as exc:  # names the parameter first: "com must lie on the link, ..."
+        first, _, rest = str(exc).partition(" ")
+        name = first.rstrip(":")
+        errors_table.fail(name if name in errors else None, rest if name in errors else str(exc))
 
 
 def _read_simulation(table: Table, read_settings, links: int) -> SimulationSettings:
@@ -304,7 +331,7 @@ def parse_planar_scenario(top: Table, data: dict, arm: PlanarArm, plane: str, *,
         )
     reference = helpers["read_reference"](reference_table, arm)
     q0, qd0, initial_key = _read_initial(section("initial", INITIAL_KEYS), arm)
-    controller, redundancy = _read_controller(
+    controller, redundancy, model = _read_controller(
         section("controller"), arm, reference, helpers["kind_of"], helpers["refuse_foreign_keys"], helpers["build"]
     )
     simulation = _read_simulation(section("simulation", SIMULATION_KEYS), helpers["read_settings"], arm.n)
@@ -345,6 +372,7 @@ def parse_planar_scenario(top: Table, data: dict, arm: PlanarArm, plane: str, *,
         reference=reference,
         controller=controller,
         redundancy=redundancy,
+        model=model,
         simulation=simulation,
         verification=verification,
         animation=animation,

@@ -16,6 +16,7 @@ from dataclasses import fields
 
 from ..analysis.verdict import VerificationSettings
 from ..model.arm import ARM_PARAMETERS, STANDARD_GRAVITY, RRArm
+from ..model.uncertainty import LINK_ERROR_PARAMETERS
 from ..model.planar import PRESETS
 from ..sim.simulate import INTEGRATION_METHODS, SimulationSettings
 from ..kinds.keys import Key
@@ -34,6 +35,7 @@ __all__ = [
     "LINK_KEYS",
     "REQUIRED_LINK_KEYS",
     "MODEL_KEYS",
+    "LINK_RELATIVE_ERROR_KEYS",
     "REGISTRIES",
     "keys_markdown",
     "key_row",
@@ -132,6 +134,17 @@ MODEL_KEYS = (
 RELATIVE_ERROR_KEYS = tuple(
     Key(name, "number", f"relative error of the model's {name}", "", what="relative error, 0.2 = 20 % more")
     for name in ARM_PARAMETERS
+)
+#: [controller.model.relative_error] of an arm of 3 to 7 links: each link parameter's error, for every link or per link.
+LINK_RELATIVE_ERROR_KEYS = tuple(
+    Key(
+        name,
+        "link_values",
+        f"an arm of 3 or more links: relative error of the model's link {name}, one for every link or one per link",
+        "",
+        what="relative error, 0.2 = 20 % more",
+    )
+    for name in LINK_ERROR_PARAMETERS
 )
 
 INITIAL_KEYS = (
@@ -451,7 +464,11 @@ SECTIONS = (
         REDUNDANCY_KEYS,
     ),
     Section("controller.model", "the controller's model of the arm (default: the plant's nominal arm)", MODEL_KEYS),
-    Section("controller.model.relative_error", "relative errors of the model's parameters", RELATIVE_ERROR_KEYS),
+    Section(
+        "controller.model.relative_error",
+        "relative errors of the model's parameters (an arm of 3 or more links: its links' com, mass, inertia, fv, fc)",
+        (*RELATIVE_ERROR_KEYS, *LINK_RELATIVE_ERROR_KEYS),
+    ),
     Section(
         "noise", "Gaussian noise on the measured q and q', once per control tick (needs [controller].rate)", NOISE_KEYS
     ),

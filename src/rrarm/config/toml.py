@@ -298,6 +298,13 @@ VALUE_TYPES = {
             lambda k: {"type": "array", "items": _NUMBER, "minItems": MIN_LINKS, "maxItems": MAX_LINKS},
         ),
         ValueType(
+            "link_values",
+            lambda t, k, what: t.numbers(k.name, what, t.joints, scalar_ok=True),
+            lambda k: {
+                "oneOf": [_NUMBER, {"type": "array", "items": _NUMBER, "minItems": MIN_LINKS, "maxItems": MAX_LINKS}]
+            },
+        ),
+        ValueType(
             "pair_or_number", lambda t, k, what: t.pair(k.name, what, scalar_ok=True), lambda k: _numbers_schema(2)
         ),
         ValueType(

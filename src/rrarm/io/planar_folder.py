@@ -84,7 +84,9 @@ def _law_summary(run) -> dict:
     redundancy["posture_deg"] = None if s.redundancy.posture is None else _deg(s.redundancy.posture)
     redundancy.pop("posture")
     out["redundancy"] = redundancy
-    out["model_is_plant"] = True
+    out["model_is_plant"] = s.model is None
+    if s.model is not None:  # [controller.model.relative_error]: the model's links as the law used them
+        out["model_links"] = [dataclasses.asdict(link) for link in s.model.links]
     return out
 
 

@@ -20,6 +20,7 @@ KEY_TYPES = (
     "string",
     "pair",
     "joint_values",
+    "link_values",
     "pair_or_number",
     "rows",
     "numbers_or_number",
@@ -53,7 +54,7 @@ class Key:
         The key as written in the file, e.g. ``"phase_deg"``.
     type : str
         One of :data:`KEY_TYPES`: ``"pair"`` two numbers, ``"joint_values"`` one number per joint of the arm (two, or 3 to 7 for an arm of
-        ``[[arm.links]]``), ``"pair_or_number"`` one number for both or two,
+        ``[[arm.links]]``), ``"link_values"`` one number for every link or one per link, ``"pair_or_number"`` one number for both or two,
         ``"rows"`` two equal-length lists of numbers (one per joint), ``"numbers_or_number"`` one number or
         ``length`` numbers, ``"list_of_numbers"`` a non-empty list, ``"strings"`` a list of distinct strings
         from ``choices``, ``"names"`` a list (maybe empty) of distinct identifiers, ``"table"`` a sub-table.

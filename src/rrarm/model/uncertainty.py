@@ -12,7 +12,19 @@ import numpy as np
 
 from .arm import ARM_PARAMETERS, RRArm
 
-__all__ = ["with_payload", "with_relative_errors", "perturbed_arm", "MASS_PARAMETERS", "ARM_PARAMETERS"]
+__all__ = [
+    "with_payload",
+    "with_relative_errors",
+    "with_link_errors",
+    "LINK_ERROR_PARAMETERS",
+    "perturbed_arm",
+    "MASS_PARAMETERS",
+    "ARM_PARAMETERS",
+]
+
+#: The link parameters of a planar arm of n links a model may get wrong (its kinematics, the lengths, it may not:
+#: the task is the tip's).
+LINK_ERROR_PARAMETERS = ("com", "mass", "inertia", "fv", "fc")
 
 #: The parameters that scale the dynamics (not the geometry).
 MASS_PARAMETERS = ("m1", "m2", "iz1", "iz2")
@@ -123,3 +135,37 @@ def perturbed_arm(arm: RRArm, rng: np.random.Generator, *, relative: float = 0.2
         raise ValueError(f"relative must be in [0, 1), got {relative!r}")
     draws = rng.uniform(-relative, relative, size=len(parameters))
     return with_relative_errors(arm, dict(zip(parameters, draws)))
+
+
+def with_link_errors(arm, errors: dict):
+    """A planar arm of n links with link parameters scaled by (1 + error), one error per link.
+
+    Parameters
+    ----------
+    arm : rrarm.PlanarArm
+    errors : dict of str to sequence of float
+        ``{"mass": (0.2, 0.2, 0.2)}`` makes every link 20 % heavier: a name of :data:`LINK_ERROR_PARAMETERS`, and
+        one relative error per link, each > -1.
+
+    Returns
+    -------
+    rrarm.PlanarArm
+        With the same gravity, friction smoothing and joint limits.
+
+    Raises
+    ------
+    ValueError
+        An unknown name, the wrong number of errors, or an arm that is no longer physical (a centre of mass off
+        its link), naming the parameter.
+    """
+    links = list(arm.links)
+    for name, values in errors.items():
+        if name not in LINK_ERROR_PARAMETERS:
+            raise ValueError(f"{name}: a link's {', '.join(LINK_ERROR_PARAMETERS)} may be wrong in a model, not {name}")
+        values = tuple(float(v) for v in values)
+        if len(values) != len(links):
+            raise ValueError(f"{name} must give {len(links)} relative errors, one per link, got {len(values)}")
+        if not all(np.isfinite(v) and v > -1.0 for v in values):
+            raise ValueError(f"{name} relative errors must be > -1 (-1 would make it 0), got {list(values)}")
+        links = [dataclasses.replace(link, **{name: getattr(link, name) * (1.0 + v)}) for link, v in zip(links, values)]
+    return dataclasses.replace(arm, links=tuple(links))
