@@ -162,6 +162,7 @@ def test_rrarm_run_writes_the_folder_whose_verdict_and_samples_are_the_librarys(
     ({"controller": {"model": {"relative_error": {"mass": [0.2, 0.1]}}}}, "[controller.model.relative_error].mass: must be a number or a list of 3 numbers"),
     ({"controller": {"model": {"relative_error": {"com": [0.0, 2.0, 0.0]}}}}, "[controller.model.relative_error].com: must lie on the link"),
     ({"controller": {"model": {"relative_error": {"mass": -1.0}}}}, "[controller.model.relative_error].mass: relative errors must be > -1"),
+    ({"controller": {"model": {"relative_error": {"fv": 0.5}}}}, "[controller.model.relative_error].fv: link 1's fv is 0, so a relative error"),
     ({"controller": {"singularity_policy": "damped", "damping": 0.1}}, "[controller].singularity_policy: on an arm of 3"),
     ({"controller": {"redundancy": {"secondary": "joint_range", "k0": 1.0}}}, "[controller.redundancy].secondary: 'joint_range' needs the arm's joint limits (limits_deg"),
     ({"controller": {"redundancy": {"secondary": "posture", "k0": 1.0}}}, "[controller.redundancy].posture_deg: must be given exactly when"),
@@ -319,6 +320,20 @@ def test_the_shipped_n_link_sweep_reads_every_point_as_a_scenario():
     assert sweep.n_runs == 12 and all(isinstance(p, PlanarScenario) for p in sweep.points)
     assert [p.redundancy.k0 for p in sweep.points[:3]] == [50.0] * 3
     assert [p.redundancy.null_damping for p in sweep.points[:3]] == [0.5, 2.0, 8.0]
+
+
+def test_a_grid_varies_the_model_s_link_errors_on_every_link(tmp_path):
+    sweep = rrarm.studies.sweep.load_sweep(_sweep(tmp_path, "model_mass = [0.0, 0.25]\nmodel_inertia = [0.5]"))
+    assert [[link.mass for link in p.arm_hat.links] for p in sweep.points] == [[1.0] * 3, [1.25] * 3]
+    assert all(p.plant == preset("siciliano_3r", g=9.81) for p in sweep.points)
+    assert sweep.unit_of("model_mass") == ""
+
+
+def test_a_two_link_grid_refuses_an_n_link_model_error(tmp_path):
+    path = tmp_path / "sweep.toml"
+    path.write_text(f'base = "{REPO / "scenarios" / "vertical.toml"}"\n[grid]\nmodel_mass = [0.1]\n')
+    out = rrarm_cli("sweep", path, "--out", tmp_path / "out")
+    assert out.returncode == 2 and "[grid].model_mass: varies a link parameter of an arm of 3 or more links" in out.stderr
 
 
 def test_the_sweep_places_its_points_itself(tmp_path):

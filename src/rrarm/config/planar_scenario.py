@@ -236,6 +236,14 @@ def _read_model(table: Table, arm: PlanarArm) -> PlanarArm:
     errors = errors_table.read_keys(LINK_RELATIVE_ERROR_KEYS)
     errors_table.finish()
     table.finish()
+    for name, values in errors.items():
+        for j, (link, error) in enumerate(zip(arm.links, values)):
+            if getattr(link, name) == 0.0 and error != 0.0:  # a silent no-op would read as a robustness result
+                errors_table.fail(
+                    name,
+                    f"link {j + 1}'s {name} is 0, so a relative error of it is 0 too; give the link a {name} in "
+                    "[[arm.links]], or an error of 0 for that link",
+                )
     try:
         return with_link_errors(arm, errors)
     except ValueError as exc:  # names the parameter first: "com must lie on the link, ..."

@@ -19,6 +19,7 @@ from ..sim.loop import DEFAULT_FIXED_STEP as DEFAULT_BATCH_STEP
 from ..kinds.keys import Key
 from ..kinds.controllers import CONTROLLERS
 from ..kinds.redundancy import REDUNDANCY_KEYS
+from ..model.uncertainty import LINK_ERROR_PARAMETERS
 from ..kinds.references import REFERENCES
 
 __all__ = [
@@ -115,6 +116,15 @@ GRID_KEYS = (
         )
         for w in ("model", "plant")
         for p in ARM_VARIATION_PARAMETERS
+    ),
+    *(
+        Key(
+            f"model_{p}",
+            "list_of_numbers",
+            f"an arm of 3 or more links: relative error of the controller model's link {p}, every link (0.2 = 20 % more)",
+            what="values",
+        )
+        for p in LINK_ERROR_PARAMETERS
     ),
 )
 GRID_KEY_NAMES = tuple(k.name for k in GRID_KEYS)

@@ -3,14 +3,15 @@
 A sweep file whose ``base`` is an n-link scenario (:class:`rrarm.PlanarScenario`) varies, in ``[grid]``, the
 numeric keys of the base's controller kind (``wn``, ``kp``, ``sliding_gain``, ...), of its
 ``[controller.redundancy]`` (``k0``, ``null_damping``, ``clik_gain``, ``clik_damping``) and of its reference kind
-(``radius``, ``omega``, ...). Each point is the base's document with its values laid over it and read as a
+(``radius``, ``omega``, ...), and the controller model's link errors ``model_<p>`` (``model_mass = [0.0, 0.2]``:
+every link's mass that much wrong, for p in com, mass, inertia, fv, fc). Each point is the base's document with its values laid over it and read as a
 scenario file giving them would be (so a value the file would refuse is refused up front, naming the point and
 the key), then run by :func:`rrarm.studies.planar_experiment.run_planar_scenario` in worker processes, one point
 a call: its verdict is :func:`rrarm.verify_planar`'s, the function ``rrarm run`` calls, and ``runs.csv`` has
 ``verdict`` and one ``check_<name>`` column per check, ``summary.json`` how many runs each check passed.
 
-What the two-link batch varies beside the kinds' keys (``model_<p>``, ``plant_<p>``, noise, torque limits,
-walls) and ``[monte_carlo]`` are refused naming the key: an n-link run has none of them yet. The points run
+What the two-link batch varies beside the kinds' keys (its ``model_<p>`` of m1 .. fc2, ``plant_<p>``, noise,
+torque limits, walls) and ``[monte_carlo]`` are refused naming the key: an n-link run has none of them yet. The points run
 at the single run's speed (:func:`rrarm.sim.planar_run.planar_run_seconds`), not the compiled batch's.
 """
 
@@ -32,6 +33,7 @@ from ..config.toml import Table, merged
 from ..kinds.keys import did_you_mean
 from ..kinds.redundancy import REDUNDANCY_KEYS
 from ..kinds.references import reference_kind
+from ..model.uncertainty import LINK_ERROR_PARAMETERS
 from ..sim.limits import duration_text
 from ..sim.planar_run import planar_run_seconds
 from .parallel import run_each
@@ -66,11 +68,14 @@ def planar_grid_keys(base: PlanarScenario) -> dict:
     Returns
     -------
     dict of str to str
-        ``key -> table`` ("controller", "controller.redundancy" or "reference").
+        ``key -> table`` ("controller", "controller.redundancy", "reference", or
+        "controller.model.relative_error" for ``model_<p>``: the model's link parameter p wrong by that relative
+        error on every link).
     """
     keys = {key.name: "controller" for key in sweepable_keys(base.controller.kind)}
     keys |= {key.name: "controller.redundancy" for key in _REDUNDANCY_NUMBERS}
     keys |= {key.name: "reference" for key in sweepable_keys(reference_kind(base.reference))}
+    keys |= {f"model_{name}": "controller.model.relative_error" for name in LINK_ERROR_PARAMETERS}
     return keys
 
 
@@ -106,7 +111,7 @@ class PlanarSweep:
         """How many runs the sweep has."""
         return len(self.points)
 
-    def unit_of(self, key: str) -> str:
+    def unit_of(self, key: str) -> str:  # a relative error (model_<p>) has none
         """The unit of a varied key, as its declaration states it ("" for none).
 
         Parameters
@@ -202,7 +207,7 @@ def load_planar_sweep(path, top: Table, base: PlanarScenario, name: str) -> Plan
         document = base.document
         for key, value in assignment.items():
             layer, inner = _table_path(allowed[key])
-            inner[key] = value
+            inner[key.removeprefix("model_")] = value
             document = merged(document, layer)
         said = ", ".join(f"{k} = {v:g}" for k, v in assignment.items())
         where = f"{origin} [grid] point {len(points) + 1} ({said})"

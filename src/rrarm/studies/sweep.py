@@ -346,6 +346,12 @@ def load_sweep(path) -> Sweep | PlanarSweep:
                 table.fail(
                     key, f"unknown key{did_you_mean(key, table.allowed)}; allowed keys: {', '.join(table.allowed)}"
                 )
+            if key.startswith(("model_", "plant_")) and key.partition("_")[2] not in ARM_VARIATION_PARAMETERS:
+                table.fail(  # model_mass and the like: the link errors of an arm of 3 or more links
+                    key,
+                    f"varies a link parameter of an arm of 3 or more links; this two-link base's model_<p> and "
+                    f"plant_<p> take p in {', '.join(ARM_VARIATION_PARAMETERS)}",
+                )
         values = table.read_keys(GRID_KEYS)
         _check_size(origin, "[grid]", base, math.prod(len(v) for v in values.values()), step)
         for key in table.data:  # the file's order: the last key varies fastest
