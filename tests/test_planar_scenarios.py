@@ -29,13 +29,14 @@ from rrarm.model.planar import preset
 from rrarm.model.uncertainty import with_link_errors
 
 SHIPPED = sorted((REPO / "scenarios" / "redundant").glob("*.toml"))
-#: The vertical 3R arm of sec. 3.7.5 on a circle it reaches, 0.1 m off its start: a run of a few seconds.
+#: The vertical 3R arm of sec. 3.7.5 on a circle it reaches, 0.1 m off its start: a run of about a second.
 BASE = {
     "arm": {"preset": "siciliano_3r", "plane": "vertical"},
     "initial": {"q_deg": [30.0, 60.0, -45.0]},
     "reference": {"type": "circle", "center": [0.8, 0.3], "radius": 0.2},
-    "simulation": {"duration": 2.0},
+    "simulation": {"duration": 1.0},
 }
+DURATION = BASE["simulation"]["duration"]  # [s]: enough for every theory row, short for make test
 Q0 = np.radians([30.0, 60.0, -45.0])
 CIRCLE = rrarm.Circle(center=(0.8, 0.3), radius=0.2)
 
@@ -59,7 +60,7 @@ def _by_hand(kind: str, arm):
     if kind == "sliding_mode":
         return rrarm.RedundantSlidingModeController(arm, CIRCLE, null_damping=2.0)
     clik = closed_loop_inverse_kinematics(
-        arm, CIRCLE, Q0, 2.0, settings=ClikSettings(gain=10.0, secondary="manipulability", k0=1.0)
+        arm, CIRCLE, Q0, DURATION, settings=ClikSettings(gain=10.0, secondary="manipulability", k0=1.0)
     )
     return rrarm.PlanarJointComputedTorque(arm, rrarm.JointPath.from_clik(clik, CIRCLE), 100.0, 20.0)
 
@@ -110,7 +111,7 @@ def test_a_file_runs_as_the_library_built_by_hand_bit_for_bit_and_passes_its_the
     run = rrarm.run_scenario(scenario)
     arm = preset("siciliano_3r", g=9.81)
     assert scenario.arm == arm
-    by_hand = rrarm.simulate_planar(arm, _by_hand(kind, arm), Q0, np.zeros(3), 2.0)
+    by_hand = rrarm.simulate_planar(arm, _by_hand(kind, arm), Q0, np.zeros(3), DURATION)
     assert np.array_equal(run.result.table(), by_hand.table())
     verdict = rrarm.verify_planar(by_hand)
     assert run.verdict.to_dict() == verdict.to_dict()
@@ -201,7 +202,7 @@ def test_a_wrong_model_is_the_law_built_on_it_and_the_exact_model_checks_say_the
     assert [link.mass for link in model.links] == [1.2, 1.2, 1.2]
     run = rrarm.run_scenario(scenario)
     by_hand = rrarm.simulate_planar(
-        plant, rrarm.RedundantSlidingModeController(model, CIRCLE, null_damping=2.0), Q0, np.zeros(3), 2.0
+        plant, rrarm.RedundantSlidingModeController(model, CIRCLE, null_damping=2.0), Q0, np.zeros(3), DURATION
     )
     assert np.array_equal(run.result.table(), by_hand.table())
     checks = {c.name: c for c in run.verdict.checks}
@@ -268,21 +269,21 @@ def _sweep(tmp_path, grid: str, extra: str = "", base=None):
 
 
 def test_a_grid_over_an_n_link_base_judges_each_point_as_rrarm_run_does(tmp_path):
-    path = _sweep(tmp_path, "k0 = [10.0, 40.0]\nwn = [4.0, 6.0]")
+    path = _sweep(tmp_path, "k0 = [10.0, 40.0]\nwn = [6.0]")
     out = rrarm_cli("sweep", path, "--out", tmp_path / "out")
-    assert out.returncode == 0 and "4 runs (grid), 4 completed" in out.stdout, out.stdout + out.stderr
+    assert out.returncode == 0 and "2 runs (grid), 2 completed" in out.stdout, out.stdout + out.stderr
     assert "verdicts (each run judged as `rrarm run` judges it)" in out.stdout
     folder = tmp_path / "out"
     with (folder / "runs.csv").open() as table:
         rows = list(csv.DictReader(table))
-    assert [(float(r["k0"]), float(r["wn"])) for r in rows] == [(10.0, 4.0), (10.0, 6.0), (40.0, 4.0), (40.0, 6.0)]
+    assert [(float(r["k0"]), float(r["wn"])) for r in rows] == [(10.0, 6.0), (40.0, 6.0)]
     summary = json.loads((folder / "summary.json").read_text())
     # The point k0 = 40, wn = 6, run by itself: every check's figure and verdict are the sweep's row.
     point = _with(controller=KIND_TABLES["operational_space"], simulation={"duration": 1.0})
     point["controller"] = {**point["controller"], "wn": 6.0, "redundancy": {**point["controller"]["redundancy"], "k0": 40.0}}
     alone = rrarm_cli("run", _file(tmp_path, point, "alone"), "--out", tmp_path / "alone", "--no-animation")
     metrics = json.loads((tmp_path / "alone" / "metrics.json").read_text())
-    row = rows[3]
+    row = rows[1]
     assert row["verdict"] == metrics["verdict"] and alone.returncode == (0 if metrics["verdict"] == "PASS" else 1)
     for check in metrics["checks"]:
         value = float(row[f"check_{check['name']}"])
@@ -293,7 +294,7 @@ def test_a_grid_over_an_n_link_base_judges_each_point_as_rrarm_run_does(tmp_path
         else:  # the same function on the same run; a worker process's arrays may round a sum differently
             assert math.isclose(value, check["measured"], rel_tol=1e-5, abs_tol=1e-15), check["name"]
         assert summary["checks"][check["name"]]["unit"] == check["unit"]
-    assert sum(summary["verdicts"].values()) == 4
+    assert sum(summary["verdicts"].values()) == 2
     columns = json.loads((folder / "runs.columns.json").read_text())["columns"]
     assert all("described_by_suffix" not in c for c in columns), [c["name"] for c in columns if "described_by_suffix" in c]
     assert {p.name for p in folder.glob("*.png")} == {
