@@ -213,6 +213,35 @@ def test_a_wrong_model_is_the_law_built_on_it_and_the_exact_model_checks_say_the
     assert checks["null_space_inert"].passed is None
 
 
+def test_compare_of_n_link_variants_tabulates_each_variant_s_own_verdict(tmp_path):
+    document = _with(controller={"type": "operational_space"})
+    document["variants"] = [
+        {"name": "damped", "controller": {"redundancy": {"null_damping": 2.0}}},
+        {"name": "khatib", "controller": {"redundancy": {"compensation": "khatib", "null_damping": 2.0}}},
+    ]
+    out = rrarm_cli("compare", _file(tmp_path, document), "--out", tmp_path / "out")
+    assert out.returncode == 0, out.stderr
+    folder = tmp_path / "out"
+    assert {"metrics.csv", "metrics.md", "runs.json", "metrics.columns.json", "provenance.json", "index.html",
+            "compare_redundancy.png", "damped", "khatib"} == {p.name for p in folder.iterdir()}  # fmt: skip
+    with (folder / "metrics.csv").open() as table:
+        rows = {row["name"]: row for row in csv.DictReader(table)}
+    for name in ("damped", "khatib"):
+        own = json.loads((folder / name / "metrics.json").read_text())
+        assert rows[name]["verdict"] == own["verdict"] and rows[name]["failed_checks"] == " ".join(own["failed_checks"])
+    assert rows["khatib"]["compensation"] == "khatib" and "| khatib | operational_space | khatib |" in out.stdout
+    columns = json.loads((folder / "metrics.columns.json").read_text())["columns"]
+    assert all("described_by_suffix" not in c for c in columns)
+
+
+def test_compare_refuses_two_link_and_n_link_scenarios_together(tmp_path):
+    two = tmp_path / "two.toml"
+    two.write_text('name = "two"\n[initial]\nq_deg = [-60.0, 120.0]\n')
+    out = rrarm_cli("compare", two, _file(tmp_path, BASE), "--out", tmp_path / "out")
+    assert out.returncode == 2 and "a comparison's scenarios are all of two links or all of 3 to 7 links" in out.stderr
+    assert not (tmp_path / "out").exists()
+
+
 def test_a_secondary_task_on_two_links_is_refused_naming_the_table(tmp_path):
     document = {"initial": {"q_deg": [-60.0, 120.0]}, "controller": {"redundancy": {"k0": 1.0}}}
     out = rrarm_cli("run", _file(tmp_path, document), "--out", tmp_path / "out")
@@ -221,7 +250,6 @@ def test_a_secondary_task_on_two_links_is_refused_naming_the_table(tmp_path):
 
 
 @pytest.mark.parametrize("command, fragment", [
-    (("compare", "{path}", "--out", "{out}"), "[arm].preset: rrarm compare runs arms of two links"),
     (("explore", "{path}", "--no-browser", "--out", "{out}"), "[arm].preset: rrarm explore runs arms of two links"),
     (("run", "{path}", "--ellipses", "--out", "{out}"), "--ellipses: the manipulability ellipses are drawn on two-link"),
     (("derive", "--substitute", "{path}"), "rrarm derive --substitute runs arms of two links"),

@@ -12,7 +12,7 @@ import json
 import sys
 from pathlib import Path
 
-from ..config.scenario import PlanarScenario, load_scenario, load_two_link_scenario, two_link_only
+from ..config.scenario import PlanarScenario, load_scenario, load_two_link_scenario
 from ..config.shipped import EXERCISE_SCENARIOS, exercise_scenario_path
 
 from ..io.summaries import run_summary, sweep_verdict_line
@@ -169,8 +169,16 @@ def cmd_compare(args) -> int:
     from ..io.progress import SIMULATED_TIME, ProgressBoard
     from ..sim.limits import duration_text
     from ..io.documents import comparison_markdown
+    from ..io.planar_comparison import planar_comparison_markdown
 
-    scenarios = [two_link_only(s, "rrarm compare") for path in args.scenarios for s in load_scenarios(path)]
+    scenarios = [s for path in args.scenarios for s in load_scenarios(path)]
+    planar = [isinstance(s, PlanarScenario) for s in scenarios]
+    if any(planar) and not all(planar):
+        odd = scenarios[planar.index(not planar[0])]
+        raise BadInput(
+            f"{odd.source}: [arm]: a comparison's scenarios are all of two links or all of 3 to 7 links (their "
+            f"tables differ); {scenarios[0].name} and {odd.name} are not: compare them apart"
+        )
     names = [s.name for s in scenarios]
     duplicates = sorted({n for n in names if names.count(n) > 1})
     if duplicates:
@@ -202,7 +210,7 @@ def cmd_compare(args) -> int:
             simulating=simulation.update,
         ),
     )
-    print(comparison_markdown(runs), end="")
+    print((planar_comparison_markdown if all(planar) else comparison_markdown)(runs), end="")
     print(f"files in {out}/ (each scenario's own report in {out}/NAME/, all of them linked from {out}/index.html)")
     return EXIT_PASS
 

@@ -16,6 +16,7 @@ from ..sim.measured_rates import rate_or, timed
 from ..studies.experiment import ScenarioRun, run_scenario
 from ..studies.parallel import run_each
 from ..studies.planar_experiment import PlanarScenarioRun
+from .planar_comparison import write_planar_comparison_files
 from .planar_folder import write_planar_run
 from .atomic import atomic_directory
 from .case_time import command_seconds
@@ -202,7 +203,8 @@ def compare_and_write(
         if errors:
             raise OSError(errors[0])
         runs = [run for run, _ in outcomes]
+        planar = all(isinstance(run, PlanarScenarioRun) for run in runs)
         with timed("comparison", 1.0):
-            write_comparison_files(runs, tmp)
+            (write_planar_comparison_files if planar else write_comparison_files)(runs, tmp)
         write_index(tmp, runs, title=f"rrarm compare: {', '.join(s.name for s in scenarios)}")
     return runs

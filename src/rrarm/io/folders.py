@@ -236,6 +236,12 @@ def write_run(
     return [out_dir / name for name in names]
 
 
+def _thumbnail(folder: Path) -> Path:
+    """A run folder's figure for an index: a two-link run's tracking error, else an n-link run's figure."""
+    tracking = folder / "tracking_error.png"
+    return tracking if tracking.exists() else folder / "redundant_run.png"
+
+
 def write_index(root, runs, *, title: str | None = None) -> Path:
     """Write ``root/index.html`` linking the reports of runs written to ``root/<name>/``.
 
@@ -259,7 +265,7 @@ def write_index(root, runs, *, title: str | None = None) -> Path:
             "href": f"{run.scenario.name}/report.html",
             "verdict": "PASS" if run.verdict.passed else "FAIL",
             "description": run.scenario.description,
-            "thumbnail": root / run.scenario.name / "tracking_error.png",
+            "thumbnail": _thumbnail(root / run.scenario.name),
         }
         for run in runs
     ]

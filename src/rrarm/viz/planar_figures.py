@@ -12,7 +12,7 @@ from ..analysis.redundant import RedundancyProfile, redundancy_profile
 from ..analysis.verdict import Verdict
 from .figures import reference_path
 
-__all__ = ["plot_redundant_run", "draw_planar_arm", "plot_redundancy_comparison"]
+__all__ = ["plot_redundant_run", "draw_planar_arm", "plot_redundancy_comparison", "plot_planar_comparison"]
 
 _REF_STYLE = dict(color="tab:red", linestyle=(0, (4, 3)), linewidth=1.3)
 # The log axes' floor, below double-precision noise.
@@ -183,9 +183,7 @@ def plot_redundant_run(
 
 
 def plot_redundancy_comparison(study_runs) -> Figure:
-    """Four panels comparing strategies on one task: the tip error, the self-motion's kinetic energy, the
-    manipulability, and the joints' smallest distance from their limits (or, on an arm without limits, the largest
-    joint torque), one line per strategy, its verdict in the legend.
+    """Four panels comparing strategies on one task (:func:`plot_planar_comparison`), one line per strategy.
 
     Parameters
     ----------
@@ -196,12 +194,33 @@ def plot_redundancy_comparison(study_runs) -> Figure:
     -------
     Figure
     """
+    case = study_runs[0].case
+    entries = [(item.strategy.name, item.run, item.verdict, item.profile) for item in study_runs]
+    return plot_planar_comparison(entries, f"Redundancy strategies, {case.name}: {case.description}")
+
+
+def plot_planar_comparison(entries, title: str) -> Figure:
+    """Four panels comparing n-link runs: the tip error, the self-motion's kinetic energy, the manipulability,
+    and the joints' smallest distance from their limits (or, on an arm without limits, the largest joint torque),
+    one line per run, its verdict in the legend.
+
+    Parameters
+    ----------
+    entries : sequence of (str, rrarm.PlanarRun, Verdict, RedundancyProfile)
+        Each run's name, the run, its verdict and its :func:`rrarm.redundancy_profile`.
+    title : str
+        The figure's title.
+
+    Returns
+    -------
+    Figure
+    """
     fig = Figure(figsize=(12.0, 8.0), layout="constrained")
     (error, energy), (manipulability, last) = fig.subplots(2, 2, sharex=True)
-    limited = study_runs[0].run.arm.joint_limits is not None
-    for k, item in enumerate(study_runs):
-        run, profile, color = item.run, item.profile, f"C{k}"
-        label = f"{item.strategy.name}: {item.verdict.label}" + ("" if run.completed else f" (stopped, {run.status})")
+    limited = any(run.arm.joint_limits is not None for _, run, _, _ in entries)
+    for k, (name, run, verdict, profile) in enumerate(entries):
+        color = f"C{k}"
+        label = f"{name}: {verdict.label}" + ("" if run.completed else f" (stopped, {run.status})")
         norm = np.linalg.norm(profile.error, axis=-1)
         error.semilogy(run.t, np.maximum(norm, _FLOOR), color=color, linewidth=1.1, label=label)
         energy.semilogy(run.t, np.maximum(profile.self_motion_energy, 1e-5), color=color, linewidth=1.1)
@@ -210,16 +229,16 @@ def plot_redundancy_comparison(study_runs) -> Figure:
             last.plot(run.t, profile.limit_margin, color=color, linewidth=1.1)
         else:
             last.semilogy(run.t, np.max(np.abs(run.tau), axis=-1), color=color, linewidth=1.1)
-    case = study_runs[0].case
-    error.axhline(study_runs[0].verdict.settings.tolerance, color="0.3", linestyle=":", label="tolerance")
+    first_run, first_verdict = entries[0][1], entries[0][2]
+    error.axhline(first_verdict.settings.tolerance, color="0.3", linestyle=":", label="tolerance")
     error.set_ylabel("tip error |e| [m]")
     error.set_ylim(_FLOOR, None)
     error.legend(loc="upper right", fontsize=7)
-    error.set_title("tip error: the same closed form under every strategy", fontsize=9)
+    error.set_title("tip error (the same closed form under every resolution, with the exact model)", fontsize=9)
     energy.set_ylabel("self-motion kinetic energy [J]")
     energy.set_ylim(1e-4, None)  # its dips to 0 where the self-motion turns would hide the levels
     energy.set_title(r"self-motion: $\dot q^T B \dot q / 2 - \dot p^T \Lambda \dot p / 2$", fontsize=9)
-    manipulability.axhline(study_runs[0].run.singularity_threshold, color="tab:red", linestyle=":", label="stop")
+    manipulability.axhline(first_run.singularity_threshold, color="tab:red", linestyle=":", label="stop")
     manipulability.set_ylabel(r"manipulability $\sqrt{\det J J^T}$ [m$^2$]")
     manipulability.set_ylim(bottom=0.0)
     manipulability.legend(loc="best", fontsize=7)
@@ -236,5 +255,5 @@ def plot_redundancy_comparison(study_runs) -> Figure:
         ax.grid(True, alpha=0.3)
     for ax in (manipulability, last):
         ax.set_xlabel("t [s]")
-    fig.suptitle(f"Redundancy strategies, {case.name}: {case.description}", fontsize=11)
+    fig.suptitle(title, fontsize=11)
     return fig
