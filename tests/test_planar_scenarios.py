@@ -95,7 +95,7 @@ THEORY = {
 
 def test_every_controller_row_either_runs_on_n_links_or_is_refused_naming_the_type(tmp_path):
     runs = {k.name for k in CONTROLLERS if k.builder.planar is not None}
-    assert runs == set(KIND_TABLES)
+    assert runs == set(KIND_TABLES) | {"joint_pd"}  # PD + gravity: its own test, on a fixed point
     for kind in CONTROLLERS:
         if kind.builder.planar is None:
             path = _file(tmp_path, _with(controller={"type": kind.name}), kind.name)
@@ -118,6 +118,28 @@ def test_a_file_runs_as_the_library_built_by_hand_bit_for_bit_and_passes_its_the
     checks = {c.name: c for c in run.verdict.checks}
     for name in ("completed", "plant_energy_balance", *THEORY[kind]):
         assert checks[name].passed, (name, checks[name])
+
+
+def test_joint_pd_regulates_to_the_posture_the_inverse_kinematics_reaches_the_point_in(tmp_path):
+    tables = {
+        "reference": {"type": "point", "point": [0.6, 0.7]},
+        "controller": {"type": "joint_pd", "kp": 20.0, "kd": 4.0, "redundancy": {"secondary": "manipulability", "k0": 1.0}},
+    }
+    scenario = rrarm.load_scenario(_file(tmp_path, _with(**tables)))
+    run = rrarm.run_scenario(scenario)
+    arm, point = preset("siciliano_3r", g=9.81), rrarm.FixedPoint((0.6, 0.7))
+    clik = closed_loop_inverse_kinematics(arm, point, Q0, DURATION, settings=ClikSettings(secondary="manipulability"))
+    law = rrarm.PlanarJointPDGravity(arm, tuple(clik.q[-1]), 20.0, 4.0)
+    assert run.controller == law
+    by_hand = rrarm.simulate_planar(arm, law, Q0, np.zeros(3), DURATION)
+    assert np.array_equal(run.result.table(), by_hand.table())
+    checks = {c.name: c for c in run.verdict.checks}
+    assert checks["lyapunov_non_increasing"].passed and checks["plant_energy_balance"].passed
+    assert np.linalg.norm(arm.tip_position(law.target) - (0.6, 0.7)) < 1e-9  # the posture puts the tip on the point
+    moving = _with(controller=tables["controller"])
+    out = rrarm_cli("run", _file(tmp_path, moving, "moving"), "--out", tmp_path / "out")
+    fragment = "[reference].type: the joint PD controller regulates an arm of 3 links to a fixed posture"
+    assert out.returncode == 2 and fragment in out.stderr and not (tmp_path / "out").exists()
 
 
 def test_rrarm_run_writes_the_folder_whose_verdict_and_samples_are_the_librarys(tmp_path):

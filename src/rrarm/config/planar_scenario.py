@@ -23,6 +23,7 @@ from ..analysis.verdict import VerificationSettings
 from ..kinds.controllers import CONTROLLERS, LOOP_KEYS, ControllerSettings
 from ..kinds.keys import FieldError
 from ..kinds.redundancy import REDUNDANCY_KEYS, RedundancySettings
+from ..control.references import FixedPoint
 from ..kinds.references import REFERENCES
 from ..model.planar import PlanarArm
 from ..model.uncertainty import LINK_ERROR_PARAMETERS, with_link_errors
@@ -213,6 +214,11 @@ def _read_controller(table: Table, arm: PlanarArm, reference, kind_of, refuse_fo
     model = _read_model(table.sub("model"), arm) if "model" in table.data else None
     table.finish()
     settings = build(redundancy, RedundancySettings, params, REDUNDANCY_KEYS)
+    if form.fixed_target and not isinstance(reference, FixedPoint):
+        raise table.error(
+            f"{table.origin}: [reference].type: {kind.noun or kind.name} regulates an arm of {arm.n} links to a fixed "
+            "posture (the one the inverse kinematics reaches the point in): give a point reference"
+        )
     try:
         form.check(law, settings, arm_hat=arm if model is None else model, reference=reference)
     except (FieldError, ValueError) as exc:

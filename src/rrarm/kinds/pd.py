@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 from ..control.controllers import JointPDController, OperationalSpacePDController
 from .registry import Backends, Builder, FileForm, Kind, Report, Theory
+from .redundancy import PD_GRAVITY_LAW
 from .shared import (
     ELBOW_KEY,
     RUN_AND_BATCH,
@@ -107,6 +108,7 @@ ROWS = (
                 arm_hat, reference, elbow=s.law.elbow, **given(kp=s.law.kp, kd=s.law.kd)
             ),
             builds=JointPDController,
+            planar=PD_GRAVITY_LAW,
             features=gain_features,
         ),
         theory=Theory(summary="tracking only", checks=_tracking_only),

@@ -29,6 +29,7 @@ __all__ = [
     "TASK_LAW",
     "SLIDING_LAW",
     "JOINT_LAW",
+    "PD_GRAVITY_LAW",
 ]
 
 _DEG = math.pi / 180.0
@@ -293,6 +294,30 @@ def _joint_law(settings, redundancy, *, arm_hat, reference, q0, duration, step):
     return PlanarJointComputedTorque(arm_hat, path, _one_gain(settings.kp, "kp"), _one_gain(settings.kd, "kd"))
 
 
+def _pd_gains(settings) -> dict:
+    """The n-link PD law's K_P and K_D: one number for every joint, or the library's defaults."""
+    return {
+        name: _one_gain(getattr(settings, name), name) for name in ("kp", "kd") if getattr(settings, name) is not None
+    }
+
+
+def _check_pd_law(settings, redundancy, *, arm_hat, reference, **_):
+    _check_joint_law(settings, redundancy, arm_hat=arm_hat, reference=reference)
+    _pd_gains(settings)
+
+
+def _pd_law(settings, redundancy, *, arm_hat, reference, q0, duration, step):
+    from ..control.clik import closed_loop_inverse_kinematics
+    from ..control.planar_joint import PlanarJointPDGravity
+
+    _check_pd_law(settings, redundancy, arm_hat=arm_hat, reference=reference)
+    # The posture the inverse kinematics settles in on the way to the point: PD + gravity regulates to it.
+    clik = closed_loop_inverse_kinematics(
+        arm_hat, reference, q0, duration, step=step, settings=_path_settings(settings, redundancy)
+    )
+    return PlanarJointPDGravity(arm_hat, tuple(clik.q[-1]), **_pd_gains(settings))
+
+
 def _check_by_building(build):
     """A law built from its settings alone is checked by building it."""
 
@@ -302,7 +327,9 @@ def _check_by_building(build):
     return check
 
 
-#: The n-link forms of the task law, sliding mode and joint computed torque (their rows' ``Builder.planar``).
+#: The n-link forms of the task law, sliding mode, joint computed torque and PD + gravity (their rows'
+#: ``Builder.planar``).
 TASK_LAW = PlanarForm(build=_task_law, check=_check_by_building(_task_law))
 SLIDING_LAW = PlanarForm(build=_sliding_law, check=_check_by_building(_sliding_law))
 JOINT_LAW = PlanarForm(build=_joint_law, check=_check_joint_law)
+PD_GRAVITY_LAW = PlanarForm(build=_pd_law, check=_check_pd_law, fixed_target=True)

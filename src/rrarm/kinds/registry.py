@@ -138,10 +138,14 @@ class PlanarForm:
         ``check(settings, redundancy, *, arm_hat, reference) -> None``: what ``build`` would refuse, told before
         anything runs, by raising :class:`~rrarm.kinds.keys.FieldError` or ``ValueError`` whose message's first
         word is the field (a law built from a path is checked without computing the path).
+    fixed_target : bool
+        Whether the law regulates to a fixed target only (PD with gravity compensation): a scenario whose reference
+        moves is refused naming ``[reference].type``.
     """
 
     build: Callable
     check: Callable
+    fixed_target: bool = False
 
 
 @dataclass(frozen=True)
