@@ -172,18 +172,14 @@ def _read_initial(table: Table, arm: PlanarArm):
     return q0, qd0, "q_deg" if table.has("q_deg") else "q_rad"
 
 
-def _fail_on(table: Table, redundancy: Table, exc: Exception) -> None:
-    """Raise the error of a law's check on the key that set its field, in [controller] or [controller.redundancy]."""
+def _fail_on(table: Table, redundancy: Table, kind, exc: Exception) -> None:
+    """Raise the error of ``kind``'s check on the key that set its field, in [controller] or [controller.redundancy]."""
     if isinstance(exc, FieldError):
         field, message = exc.field, exc.message
     else:
         first, _, rest = str(exc).partition(" ")
         field, message = first.rstrip(":"), rest
-    keys = (
-        REDUNDANCY_KEYS
-        if field in _REDUNDANCY_FIELDS
-        else CONTROLLERS[table.data.get("type", CONTROLLERS.default)].keys
-    )
+    keys = REDUNDANCY_KEYS if field in _REDUNDANCY_FIELDS else kind.keys
     where = redundancy if field in _REDUNDANCY_FIELDS else table
     candidates = [k.name for k in keys if k.target == field]
     present = [name for name in candidates if where.has(name)]
@@ -222,7 +218,7 @@ def _read_controller(table: Table, arm: PlanarArm, reference, kind_of, refuse_fo
     try:
         form.check(law, settings, arm_hat=arm if model is None else model, reference=reference)
     except (FieldError, ValueError) as exc:
-        _fail_on(table, redundancy, exc)
+        _fail_on(table, redundancy, kind, exc)
     return ControllerSettings(type=kind.name, law=law), settings, model
 
 
