@@ -16,7 +16,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..control.error_dynamics import predicted_error
-from ..control.planar_joint import JointPath, PlanarJointComputedTorque, PlanarJointPDGravity
+from ..control.planar_joint import PlanarJointComputedTorque, PlanarJointPDGravity
+from .planar_reference import tip_reference_of
 from .planar_verdict import joint_limits_row, plant_energy_row, verify_planar_run
 from .verdict import Check, VerificationSettings, Verdict, not_evaluated
 
@@ -43,7 +44,7 @@ def verify_joint_tracking(
     settings : VerificationSettings
         Thresholds; ``accuracy`` bounds the joint error's deviation from its closed form [rad].
     tip_reference : callable, optional
-        The tip path the run is judged against; default the law's :class:`JointPath`'s ``tip_reference``, else
+        The tip path the run is judged against; default the law's :class:`rrarm.JointPath`'s ``tip_reference``, else
         the tip of q_d(t).
 
     Returns
@@ -58,8 +59,7 @@ def verify_joint_tracking(
     law, arm = run.controller, run.arm
     _require(law, PlanarJointComputedTorque, "verify_joint_tracking")
     q_d, qd_d, _ = law.reference(run.t)
-    if tip_reference is None and isinstance(law.reference, JointPath):
-        tip_reference = law.reference.tip_reference  # as rrarm.analysis.planar_verdicts.tip_reference_of
+    tip_reference = tip_reference_of(run) if tip_reference is None else tip_reference
     if tip_reference is not None:
         p_d, pd_d, _ = (np.asarray(part, dtype=float) for part in tip_reference(run.t))
     else:

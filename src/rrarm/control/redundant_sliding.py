@@ -25,6 +25,7 @@ from ..model.planar import as_planar_arm
 from .controllers import positive_diagonal
 from .redundant import RedundantTaskController
 from .sliding_mode import (
+    BoundaryLayerGains,
     DEFAULT_BOUNDARY_LAYER,
     DEFAULT_DISTURBANCE_BOUND,
     DEFAULT_REACHING_RATE,
@@ -35,7 +36,7 @@ __all__ = ["RedundantSlidingModeController"]
 
 
 @dataclass(frozen=True)
-class RedundantSlidingModeController:
+class RedundantSlidingModeController(BoundaryLayerGains):
     """Task-space sliding-mode control on n links with a boundary layer; see the module's docstring.
 
     Parameters
@@ -89,16 +90,6 @@ class RedundantSlidingModeController:
         object.__setattr__(self, "_resolver", resolver)
         for name in ("k0", "null_damping", "posture"):
             object.__setattr__(self, name, getattr(resolver, name))
-
-    @property
-    def switching_gain(self) -> tuple[float, float]:
-        """K = rho + eta per axis [m/s^2]."""
-        return tuple(r + e for r, e in zip(self.disturbance_bound, self.reaching_rate))
-
-    @property
-    def error_bound_m(self) -> tuple[float, float]:
-        """phi / Lambda per axis [m]: the error the layer allows once the transient inside it has decayed."""
-        return tuple(p / lam for p, lam in zip(self.boundary_layer, self.sliding_gain))
 
     @property
     def acts_in_null_space(self) -> bool:

@@ -39,6 +39,7 @@ from .law import Law
 
 __all__ = [
     "SlidingModeController",
+    "BoundaryLayerGains",
     "DEFAULT_SLIDING_MODE_GAIN",
     "DEFAULT_DISTURBANCE_BOUND",
     "DEFAULT_REACHING_RATE",
@@ -58,8 +59,23 @@ DEFAULT_REACHING_RATE = (1.0, 1.0)
 DEFAULT_BOUNDARY_LAYER = (0.02, 0.02)
 
 
+class BoundaryLayerGains:
+    """What a boundary-layer sliding-mode law's gains make (its ``sliding_gain`` Lambda, ``disturbance_bound``
+    rho, ``reaching_rate`` eta and ``boundary_layer`` phi, per axis), for the two-link law and the n-link one."""
+
+    @property
+    def switching_gain(self) -> tuple[float, float]:
+        """K = rho + eta per axis [m/s^2]."""
+        return tuple(r + e for r, e in zip(self.disturbance_bound, self.reaching_rate))
+
+    @property
+    def error_bound_m(self) -> tuple[float, float]:
+        """phi / Lambda per axis [m]: the error the layer allows once the transient inside it has decayed."""
+        return tuple(p / lam for p, lam in zip(self.boundary_layer, self.sliding_gain))
+
+
 @dataclass(frozen=True)
-class SlidingModeController(Law):
+class SlidingModeController(BoundaryLayerGains, Law):
     """Operational-space sliding-mode control with a boundary layer; see the module docstring.
 
     Parameters
@@ -104,16 +120,6 @@ class SlidingModeController(Law):
             ("boundary_layer", "m/s"),
         ):
             object.__setattr__(self, name, positive_diagonal(getattr(self, name), name, unit))
-
-    @property
-    def switching_gain(self) -> tuple[float, float]:
-        """K = rho + eta per axis [m/s^2]."""
-        return tuple(r + e for r, e in zip(self.disturbance_bound, self.reaching_rate))
-
-    @property
-    def error_bound_m(self) -> tuple[float, float]:
-        """phi / Lambda per axis [m]: the error the layer allows once the transient inside it has decayed."""
-        return tuple(p / lam for p, lam in zip(self.boundary_layer, self.sliding_gain))
 
     def sliding_variable(self, t, q, qd):
         """The sliding variable s = e' + Lambda e and the task error, with the model's kinematics.

@@ -111,8 +111,8 @@ class PlanarSweep:
         """How many runs the sweep has."""
         return len(self.points)
 
-    def unit_of(self, key: str) -> str:  # a relative error (model_<p>) has none
-        """The unit of a varied key, as its declaration states it ("" for none).
+    def unit_of(self, key: str) -> str:
+        """The unit of a varied key, as its declaration states it ("" for none, or a relative error).
 
         Parameters
         ----------

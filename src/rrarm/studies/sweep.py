@@ -158,6 +158,26 @@ class Sweep:
         """How many runs the sweep has."""
         return math.prod(len(v) for v in self.grid.values()) if self.grid else self.draws
 
+    def unit_of(self, key: str) -> str:
+        """The unit of a varied key, as its declaration states it ("" for none, or a relative error).
+
+        Parameters
+        ----------
+        key : str
+            A key of :attr:`grid` (or a Monte Carlo's uniform draw).
+        """
+        if key in WALL_VARIATION_KEYS or key in VARIATION_KEYS:
+            unit = (WALL_VARIATION_KEYS.get(key) or VARIATION_KEYS[key])[1]
+        elif key in (kinds := kind_variation_keys(self.base)):
+            unit = kinds[key][1].unit
+        else:
+            unit = ""
+        if key == "wall_damping":  # its unit is the wall's law's
+            from ..model.environment import WALL_LAW_ROWS
+
+            unit = WALL_LAW_ROWS[self.base.environment.walls[0].law].damping_unit
+        return unit
+
 
 def _fail(origin, key, message):
     raise ScenarioError(f"{origin}: {key}: {message}")

@@ -508,23 +508,9 @@ _METRIC_LABELS = {
 
 def _swept_key_label(result, key: str) -> str:
     """A swept key with its unit, as the file states it: "wall_stiffness [N/m]", "model_m2 (relative error)"."""
-    from ..config.sweep_format import VARIATION_KEYS, WALL_VARIATION_KEYS
-    from ..studies.batch_runs import kind_variation_keys
-
     if key.startswith(("model_", "plant_")):
         return f"{key} (relative error)"
-    if hasattr(result.sweep, "unit_of"):  # a grid over an n-link base (rrarm.studies.planar_sweep)
-        unit = result.sweep.unit_of(key)
-        return f"{key} [{unit}]" if unit else key
-    unit = ""
-    if key in WALL_VARIATION_KEYS or key in VARIATION_KEYS:
-        unit = (WALL_VARIATION_KEYS.get(key) or VARIATION_KEYS[key])[1]
-    elif key in (kinds := kind_variation_keys(result.sweep.base)):
-        unit = kinds[key][1].unit
-    if key == "wall_damping":  # its unit is the wall's law's
-        from ..model.environment import WALL_LAW_ROWS
-
-        unit = WALL_LAW_ROWS[result.sweep.base.environment.walls[0].law].damping_unit
+    unit = result.sweep.unit_of(key)
     return f"{key} [{unit}]" if unit else key
 
 
