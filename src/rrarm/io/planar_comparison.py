@@ -16,7 +16,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.redundant import redundancy_profile
 from .columns import write_columns
 from .planar_folder import planar_metrics_document
 from .provenance import PROVENANCE_FILE, input_file, provenance_document, write_provenance
@@ -63,7 +62,7 @@ def planar_comparison_rows(runs) -> list[dict]:
     """
     rows = []
     for run in runs:
-        profile, m = redundancy_profile(run.result), run.verdict.loop
+        profile, m = run.profile, run.verdict.loop
         limited = run.result.arm.joint_limits is not None
         rows.append(
             {
@@ -148,7 +147,7 @@ def write_planar_comparison_files(runs, folder) -> list[str]:
     )
     write_provenance(folder, document)
     names.append(PROVENANCE_FILE)
-    entries = [(run.scenario.name, run.result, run.verdict, redundancy_profile(run.result)) for run in runs]
+    entries = [(run.scenario.name, run.result, run.verdict, run.profile) for run in runs]
     arms = {run.scenario.arm.n for run in runs}
     title = f"rrarm compare: {len(runs)} runs of {'/'.join(map(str, sorted(arms)))} links"
     plot_planar_comparison(entries, title).savefig(folder / "compare_redundancy.png", dpi=100)

@@ -18,7 +18,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.redundant import redundancy_profile
 from .atomic import atomic_directory
 from .columns import write_columns
 from .documents import _reference_dict, package_version, scenario_text
@@ -297,7 +296,7 @@ def write_planar_run(run, out_dir, *, animation_formats=("mp4", "gif"), progress
         write_provenance(tmp, _provenance(run, command or None, text))
         names.append(PROVENANCE_FILE)
         title = f"{run.scenario.name}: {run.scenario.controller.kind.title}"
-        fig = plot_redundant_run(run.result, run.verdict, profile=redundancy_profile(run.result), title=title)
+        fig = plot_redundant_run(run.result, run.verdict, profile=run.profile, title=title)
         fig.savefig(tmp / f"{PLANAR_FIGURE[0]}.png", dpi=100)
         names.append(f"{PLANAR_FIGURE[0]}.png")
         if animation_formats:

@@ -5,8 +5,10 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from datetime import datetime, timezone
+from functools import cached_property
 
 from ..analysis.planar_verdicts import verify_planar
+from ..analysis.redundant import RedundancyProfile, redundancy_profile
 from ..analysis.verdict import Verdict
 from ..config.planar_scenario import PlanarScenario
 from ..config.run_time import record_run
@@ -39,6 +41,12 @@ class PlanarScenarioRun:
     verdict: Verdict
     started: datetime | None = None
     finished: datetime | None = None
+
+    @cached_property
+    def profile(self) -> RedundancyProfile:
+        """What the spare joints did along the run (:func:`rrarm.redundancy_profile`), computed once: the folder's
+        figure and a comparison's table and figure all read it."""
+        return redundancy_profile(self.result)
 
     def _repr_html_(self) -> str:
         return self.result._repr_html_()
