@@ -5,7 +5,9 @@ Run:  .venv/bin/python benchmarks/bench_planar.py [--repeat 5] [--duration 2]
 Prints the median wall time and RK4 steps per second of ``rrarm.simulate_planar`` at 1 ms under the redundant
 task law (joint-space compensation, the manipulability in the null space) on 2, 3, 5 and 7 links in the vertical
 plane, and of ``rrarm.simulate(..., method="RK4")`` for the exercise's vertical case (its two-link closed forms),
-the yardstick measured alongside: both are NumPy loops with the controller at every RK4 stage.
+the yardstick measured alongside: both are NumPy loops with the controller at every RK4 stage. A last row: the
+n-link Slotine-Li law (``rrarm.PlanarAdaptiveController``) on 3 links, tracking a joint path, its 12 estimates
+and the energy balance's dissipation integrated with the arm.
 """
 
 from __future__ import annotations
@@ -54,6 +56,15 @@ def main(argv=None):
             f"rrarm.simulate_planar, {n} links          {seconds:7.3f} s  {steps / seconds:9.0f} steps/s "
             f"({seconds / yardstick:.2f} x the yardstick's time)"
         )
+    arm = rrarm.PlanarArm([rrarm.Link(0.7, 0.35, 1.0, 0.7**2 / 12)] * 3, g=9.81)
+    q0 = np.radians([-5.889, 42.274, 33.529])  # on the exercise's circle
+    clik = rrarm.closed_loop_inverse_kinematics(arm, rrarm.Circle(), q0, args.duration)
+    law = rrarm.PlanarAdaptiveController(arm, rrarm.JointPath.from_clik(clik, rrarm.Circle()))
+    seconds = _median_seconds(lambda: rrarm.simulate_planar(arm, law, q0, np.zeros(3), args.duration), args.repeat)
+    print(
+        f"simulate_planar, adaptive, 3 links      {seconds:7.3f} s  {steps / seconds:9.0f} steps/s "
+        f"({seconds / yardstick:.2f} x the yardstick's time)"
+    )
 
 
 if __name__ == "__main__":

@@ -72,6 +72,10 @@ class PlanarRun:
     status : {"completed", "singular", "diverged"}
     message : str
         How the run ended, in a line.
+    controller_state : ndarray, shape (K, m), or None
+        A law with state's state at each sample (an adaptive law's estimates); None for a law without.
+    dissipated : ndarray, shape (K,), or None
+        The integral of the law's ``theory_integrand`` from the start [J] (a law with state that has one).
     """
 
     t: np.ndarray = field(repr=False)
@@ -88,6 +92,8 @@ class PlanarRun:
     duration: float
     status: str
     message: str
+    controller_state: np.ndarray | None = field(default=None, repr=False)
+    dissipated: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def completed(self) -> bool:
@@ -111,8 +117,10 @@ class PlanarRun:
 
     @property
     def columns(self) -> tuple[str, ...]:
-        """The CSV's columns: t, q1..qn, qd1..qdn, tau1..taun, the tip x, y and the three works (SI units)."""
+        """The CSV's columns: t, q1..qn, qd1..qdn, tau1..taun, the tip x, y, the three works (SI units), then a
+        law with state's state (its ``state_names``) and ``dissipated``."""
         joints = range(1, self.arm.n + 1)
+        state = () if self.controller_state is None else tuple(self.controller.state_names)
         return (
             "t",
             *(f"q{j}" for j in joints),
@@ -123,12 +131,15 @@ class PlanarRun:
             "work",
             "friction_work",
             "absolute_work",
+            *state,
+            *(() if self.dissipated is None else ("dissipated",)),
         )
 
     def table(self) -> np.ndarray:
-        """The samples as one array whose columns are :attr:`columns`, shape (K, 3n + 6)."""
+        """The samples as one array whose columns are :attr:`columns`, shape (K, 3n + 6 [+ m + 1])."""
         works = (self.work, self.friction_work, self.absolute_work)
-        return np.column_stack([self.t, self.q, self.qd, self.tau, self.tip, *works])
+        law = () if self.controller_state is None else (self.controller_state, self.dissipated)
+        return np.column_stack([self.t, self.q, self.qd, self.tau, self.tip, *works, *law])
 
     def _repr_html_(self) -> str:
         # The verdict shown is rrarm.verify_planar's, the library's (a display hook may reach up lazily).
@@ -165,12 +176,23 @@ class PlanarRun:
         write_csv(path, self.columns, self.table())
 
 
-def _derivative(arm, controller, dynamics, t: float, y: np.ndarray, n: int):
-    """y' of y = (q, q', W, W_friction, W_abs), and the torque at (t, y)."""
+def _derivative(arm, controller, dynamics, t: float, y: np.ndarray, n: int, theory=None):
+    """y' of y = (q, q', W, W_friction, W_abs[, s, D]), and the torque at (t, y).
+
+    ``theory`` is a law with state's ``theory_integrand(arm)``: y then carries the law's state s and the integral D
+    of that integrand.
+    """
     q, qd = y[:n], y[n : 2 * n]
-    tau = np.asarray(controller(t, q, qd), dtype=float)
+    if theory is None:
+        tau = np.asarray(controller(t, q, qd), dtype=float)
+    else:
+        state = y[2 * n + 3 : -1]
+        tau, state_rate = controller.torque_and_rate(t, q, qd, state)
+        tau = np.asarray(tau, dtype=float)
     power, friction_power = float(qd @ tau), float(qd @ arm.friction_torque(qd))
     rate = np.concatenate([qd, np.asarray(dynamics(q, qd, tau), dtype=float), [power, friction_power, abs(power)]])
+    if theory is not None:
+        rate = np.concatenate([rate, state_rate, [theory(t, q, qd, state)]])
     return rate, tau
 
 
@@ -206,7 +228,10 @@ def simulate_planar(
     arm : rrarm.PlanarArm
         The plant (an :class:`rrarm.RRArm` is taken as its two links).
     controller : callable
-        ``controller(t, q, qd) -> tau`` on n joints [N m] (a :class:`rrarm.RedundantTaskController` or one's own).
+        ``controller(t, q, qd) -> tau`` on n joints [N m] (a :class:`rrarm.RedundantTaskController` or one's own),
+        or a law with state (``has_state`` true, as :class:`rrarm.PlanarAdaptiveController`): its
+        ``initial_state()``, ``torque_and_rate(t, q, qd, s) -> (tau, s')`` and ``theory_integrand(arm)`` are then
+        integrated with the arm (the run's ``controller_state`` and ``dissipated``).
     q0, qd0 : array_like, shape (n,)
         The start [rad], [rad/s].
     duration, step : float
@@ -258,6 +283,10 @@ def simulate_planar(
             f"{planar_run_seconds(duration, step, n):,.0f} s here): lengthen step or shorten duration"
         )
     y = np.concatenate([start[0], start[1], np.zeros(3)])
+    theory = None
+    if getattr(controller, "has_state", False):  # the law's state and its theory's integral ride along
+        theory = controller.theory_integrand(arm)
+        y = np.concatenate([y, np.asarray(controller.initial_state(), dtype=float), [0.0]])
     states, torques = np.empty((n_steps + 1, y.size)), np.empty((n_steps + 1, n))
     status, message = _stop_reason(arm, y, n, threshold)
     if status:  # a run must start where it can go on: a singular start is bad input, not a run
@@ -270,7 +299,7 @@ def simulate_planar(
         t = k * step
         if progress is not None and k % report_every == 0:
             progress(t, duration)
-        rate, torques[k] = _derivative(arm, controller, dynamics, t, y, n)
+        rate, torques[k] = _derivative(arm, controller, dynamics, t, y, n, theory)
         states[k] = y
         kept = k + 1
         if k == n_steps:
@@ -284,7 +313,7 @@ def simulate_planar(
             if status:
                 message = f"stopped at t = {t:.3f} s (the next step's RK4 stages reach it): {message}"
                 break
-            stages.append(_derivative(arm, controller, dynamics, t + fraction * step, stage, n)[0])
+            stages.append(_derivative(arm, controller, dynamics, t + fraction * step, stage, n, theory)[0])
         if status:
             break
         y = y + (step / 6.0) * (stages[0] + 2.0 * stages[1] + 2.0 * stages[2] + stages[3])
@@ -311,4 +340,6 @@ def simulate_planar(
         duration=duration,
         status=status,
         message=message,
+        controller_state=None if theory is None else states[:, 2 * n + 3 : -1],
+        dissipated=None if theory is None else states[:, -1],
     )
