@@ -51,6 +51,12 @@ def _with(**tables):
     return {**BASE, **tables}
 
 
+#: A start on the circle for the adaptive law (its sigma(0) = q_d'(0) - q'(0) drives the start: from BASE's start,
+#: 0.1 m off, the joint path sets off at 19 rad/s and the arm at rest meets it with 3,700 N m).
+ON_CIRCLE_DEG = [-45.53, 113.341, -45.0]
+KIND_START = {"adaptive_joint": ON_CIRCLE_DEG}
+
+
 def _by_hand(kind: str, arm):
     """The law a file of ``kind`` describes, built from the library's classes alone (not from the rows)."""
     if kind == "operational_space":
@@ -59,10 +65,14 @@ def _by_hand(kind: str, arm):
         )
     if kind == "sliding_mode":
         return rrarm.RedundantSlidingModeController(arm, CIRCLE, null_damping=2.0)
+    q0 = np.radians(KIND_START[kind]) if kind in KIND_START else Q0
     clik = closed_loop_inverse_kinematics(
-        arm, CIRCLE, Q0, DURATION, settings=ClikSettings(gain=10.0, secondary="manipulability", k0=1.0)
+        arm, CIRCLE, q0, DURATION, settings=ClikSettings(gain=10.0, secondary="manipulability", k0=1.0)
     )
-    return rrarm.PlanarJointComputedTorque(arm, rrarm.JointPath.from_clik(clik, CIRCLE), 100.0, 20.0)
+    path = rrarm.JointPath.from_clik(clik, CIRCLE)
+    if kind == "adaptive_joint":
+        return rrarm.PlanarAdaptiveController(arm, path, sliding_gain=10.0, kd=2.0, adaptation_gain=2.0)
+    return rrarm.PlanarJointComputedTorque(arm, path, 100.0, 20.0)
 
 
 #: Each n-link kind's [controller] and [controller.redundancy], as _by_hand builds it.
@@ -84,12 +94,20 @@ KIND_TABLES = {
         "kd": 20.0,
         "redundancy": {"clik_gain": 10.0, "secondary": "manipulability", "k0": 1.0},
     },
+    "adaptive_joint": {
+        "type": "adaptive_joint",
+        "sliding_gain": 10.0,
+        "kd": 2.0,
+        "adaptation_gain": 2.0,
+        "redundancy": {"clik_gain": 10.0, "secondary": "manipulability", "k0": 1.0},
+    },
 }
 #: The rows of the theory each kind's verdict must pass (beside completed and the energy balance).
 THEORY = {
     "operational_space": ("matches_error_dynamics", "null_space_inert"),
     "sliding_mode": ("reaching_condition", "boundary_layer_bound"),
     "joint_computed_torque": ("matches_joint_error_dynamics",),
+    "adaptive_joint": ("energy_balance", "lyapunov_non_increasing"),
 }
 
 
@@ -105,13 +123,15 @@ def test_every_controller_row_either_runs_on_n_links_or_is_refused_naming_the_ty
 
 @pytest.mark.parametrize("kind", sorted(KIND_TABLES))
 def test_a_file_runs_as_the_library_built_by_hand_bit_for_bit_and_passes_its_theory(tmp_path, kind):
-    path = _file(tmp_path, _with(controller=KIND_TABLES[kind]), kind)
+    start = {"initial": {"q_deg": KIND_START[kind]}} if kind in KIND_START else {}
+    path = _file(tmp_path, _with(controller=KIND_TABLES[kind], **start), kind)
     scenario = rrarm.load_scenario(path)
     assert isinstance(scenario, PlanarScenario) and scenario.arm.n == 3
     run = rrarm.run_scenario(scenario)
     arm = preset("siciliano_3r", g=9.81)
     assert scenario.arm == arm
-    by_hand = rrarm.simulate_planar(arm, _by_hand(kind, arm), Q0, np.zeros(3), DURATION)
+    q0 = np.radians(KIND_START[kind]) if kind in KIND_START else Q0
+    by_hand = rrarm.simulate_planar(arm, _by_hand(kind, arm), q0, np.zeros(3), DURATION)
     assert np.array_equal(run.result.table(), by_hand.table())
     verdict = rrarm.verify_planar(by_hand)
     assert run.verdict.to_dict() == verdict.to_dict()
@@ -177,7 +197,7 @@ def test_rrarm_run_writes_the_folder_whose_verdict_and_samples_are_the_librarys(
     ({"initial": {"q_deg": [30.0, 60.0]}}, "[initial].q_deg: must be a list of 3 numbers"),
     ({"initial": {"tip": [0.8, 0.5]}}, "[initial].tip: an arm of 3 links reaches a point in a continuum"),
     ({"initial": {"q_deg": [0.0, 0.0, 0.0]}}, "[initial].q_deg: the initial configuration is singular"),
-    ({"controller": {"type": "adaptive_joint"}}, "[controller].type: the joint-space adaptive controller runs on two-link arms only"),
+    ({"controller": {"type": "adaptive_operational"}}, "[controller].type: the operational-space adaptive controller runs on two-link arms only"),
     ({"controller": {"rate": 100.0}}, "[controller].rate: sampled-data control is simulated on two-link arms only"),
     ({"controller": {"torque_limit": 10.0}}, "[controller].torque_limit: torque saturation is simulated"),
     ({"controller": {"model": {"m1": 2.0}}}, "[controller.model].m1: an arm of 3 links takes its model as [controller.model.relative_error]"),

@@ -24,6 +24,8 @@ from .sim.planar_run import PlanarRun, simulate_planar
 from .analysis.redundant import RedundancyProfile, redundancy_profile, verify_redundant
 from .control.planar_joint import JointPath, PlanarJointComputedTorque, PlanarJointPDGravity
 from .analysis.planar_joint import verify_joint_tracking, verify_posture_regulation
+from .control.planar_adaptive import PlanarAdaptiveController
+from .analysis.planar_adaptive import verify_planar_adaptive
 from .analysis.planar_verdicts import verify_planar
 from .analysis.redundant_sliding import verify_redundant_sliding
 from .control.controllers import (
@@ -104,6 +106,8 @@ __all__ = [
     "PlanarJointPDGravity",
     "verify_joint_tracking",
     "verify_posture_regulation",
+    "PlanarAdaptiveController",
+    "verify_planar_adaptive",
     "verify_planar",
     "STANDARD_GRAVITY",
     "Circle",

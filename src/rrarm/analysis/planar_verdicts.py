@@ -2,15 +2,18 @@
 library call (:func:`rrarm.verify_planar`), and the tip path a run is judged and drawn against.
 
 Each n-link law has its verdict (:data:`PLANAR_VERDICTS`): the redundant task law's
-(:func:`rrarm.verify_redundant`), the n-link sliding mode's (:func:`rrarm.verify_redundant_sliding`), joint computed torque's (:func:`rrarm.verify_joint_tracking`) and PD with gravity
-compensation's (:func:`rrarm.verify_posture_regulation`). A law of one's own has none, and is refused naming them.
+(:func:`rrarm.verify_redundant`), the n-link sliding mode's (:func:`rrarm.verify_redundant_sliding`), joint computed torque's (:func:`rrarm.verify_joint_tracking`), PD with gravity
+compensation's (:func:`rrarm.verify_posture_regulation`) and the n-link adaptive law's
+(:func:`rrarm.verify_planar_adaptive`). A law of one's own has none, and is refused naming them.
 """
 
 from __future__ import annotations
 
+from ..control.planar_adaptive import PlanarAdaptiveController
 from ..control.planar_joint import PlanarJointComputedTorque, PlanarJointPDGravity
 from ..control.redundant import RedundantTaskController
 from ..control.redundant_sliding import RedundantSlidingModeController
+from .planar_adaptive import verify_planar_adaptive
 from .planar_reference import tip_reference_of
 from .planar_joint import verify_joint_tracking, verify_posture_regulation
 from .redundant import verify_redundant
@@ -25,6 +28,7 @@ PLANAR_VERDICTS = {
     RedundantSlidingModeController: verify_redundant_sliding,
     PlanarJointComputedTorque: verify_joint_tracking,
     PlanarJointPDGravity: verify_posture_regulation,
+    PlanarAdaptiveController: verify_planar_adaptive,
 }
 
 

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..model.planar_regressor import planar_base_parameter_names, planar_base_parameter_units
 from .atomic import atomic_directory
 from .columns import write_columns
 from .documents import _reference_dict, package_version, scenario_text
@@ -38,13 +39,16 @@ def _deg(angles) -> list[float]:
     return [round(math.degrees(v), 12) for v in angles]
 
 
-def planar_columns(n: int) -> dict:
+def planar_columns(n: int, *, estimates: bool = False) -> dict:
     """``name -> (unit, meaning)`` of every column of an n-link run's ``timeseries.csv``, for its data dictionary.
 
     Parameters
     ----------
     n : int
         The arm's joints.
+    estimates : bool
+        Whether the run's law is adaptive: its estimates of the 4n base parameters and the dissipation's integral
+        follow the works (:class:`rrarm.PlanarAdaptiveController`).
     """
     described = {"t": ("s", "time of the sample (every RK4 step)")}
     for symbol, unit, meaning in (
@@ -53,12 +57,32 @@ def planar_columns(n: int) -> dict:
         ("tau", "N m", "the law's torque at joint {j}"),
     ):
         described |= {f"{symbol}{j}": (unit, meaning.format(j=j, i=j - 1)) for j in range(1, n + 1)}
+    return (
+        described
+        | {
+            "x": ("m", "tip position, x"),
+            "y": ("m", "tip position, y"),
+            "work": ("J", "int q'^T tau dt from the start: the work of the joint torques"),
+            "friction_work": ("J", "int q'^T F(q') dt from the start: the work friction takes"),
+            "absolute_work": ("J", "int |q'^T tau| dt from the start: the energy balance's scale"),
+        }
+        | (_estimate_columns(n) if estimates else {})
+    )
+
+
+def _estimate_columns(n: int) -> dict:
+    """The adaptive law's columns: pi_hat, one per base parameter, and the integral of its dissipation."""
+    names, units = planar_base_parameter_names(n), planar_base_parameter_units(n)
+    described = {
+        f"{name}_hat": (unit, f"the adaptive law's estimate of the base parameter {name}")
+        for name, unit in zip(names, units)
+    }
     return described | {
-        "x": ("m", "tip position, x"),
-        "y": ("m", "tip position, y"),
-        "work": ("J", "int q'^T tau dt from the start: the work of the joint torques"),
-        "friction_work": ("J", "int q'^T F(q') dt from the start: the work friction takes"),
-        "absolute_work": ("J", "int |q'^T tau| dt from the start: the energy balance's scale"),
+        "dissipated": (
+            "J",
+            "int sigma^T K_D sigma + sigma^T (F(q_r') - F(q')) + frozen parameters' work dt from the start: what V "
+            "has lost, by the theory",
+        )
     }
 
 
@@ -76,9 +100,10 @@ def _law_summary(run) -> dict:
         ("disturbance_bound", "m_s2"),
         ("reaching_rate", "m_s2"),
         ("boundary_layer", "m_s"),
+        ("adaptation_gain", ""),
     ):
         if hasattr(law, name):
-            out[f"{name}_{unit}"] = list(getattr(law, name))
+            out[f"{name}_{unit}" if unit else name] = list(getattr(law, name))
     redundancy = dataclasses.asdict(s.redundancy)
     redundancy["posture_deg"] = None if s.redundancy.posture is None else _deg(s.redundancy.posture)
     redundancy.pop("posture")
@@ -237,8 +262,8 @@ def planar_report(run, folder, document: dict, *, command: str = "") -> str:
 <h1>{_e(s.name)} <span id="overall-verdict" class="badge {"pass" if passed else "fail"}">{document["verdict"]}</span></h1>
 <p class="caption">{html.escape(s.description or s.name)}</p>
 <p class="muted">{_e(s.controller.kind.title[0].upper() + s.controller.kind.title[1:])} of a planar arm of {s.arm.n}
-links, judged by rrarm.verify_planar (the law's closed form, the null space, the plant's energy balance, the joint
-limits). Simulation: {_e(document["simulation"]["message"])}.</p>
+links, judged by rrarm.verify_planar: its law's theory, the plant's energy balance, the joint limits and the tip's
+tracking. Simulation: {_e(document["simulation"]["message"])}.</p>
 </header>
 {_verdict_section(run.verdict)}
 <h2 id="scenario">Scenario</h2>
@@ -280,9 +305,10 @@ def write_planar_run(run, out_dir, *, animation_formats=("mp4", "gif"), progress
     out_dir, names = Path(out_dir), []
     with atomic_directory(out_dir) as tmp:
         run.result.to_csv(tmp / "timeseries.csv")
+        columns = planar_columns(run.result.arm.n, estimates=run.result.controller_state is not None)
         names += [
             "timeseries.csv",
-            write_columns(tmp, "timeseries.csv", run.result.columns, descriptions=planar_columns(run.result.arm.n)),
+            write_columns(tmp, "timeseries.csv", run.result.columns, descriptions=columns),
         ]
         document = planar_metrics_document(run)
         with open(tmp / "metrics.json", "w") as f:

@@ -13,6 +13,7 @@ from ..control.adaptive import DEFAULT_ADAPTATION_GAIN, DEFAULT_ADAPTIVE_KD, DEF
 from ..model.regressor import BASE_PARAMETERS
 from ..sim.result import BATCH_SIMULATOR
 from .keys import FieldError, Key
+from .redundancy import ADAPTIVE_JOINT_LAW
 from .registry import Backends, Builder, FileForm, KernelForm, Kind, Report, Theory
 from .shared import (
     ELBOW_KEY,
@@ -272,6 +273,7 @@ ROWS = (
             builds=AdaptiveController,
             recognizes=lambda c: c.space == "joint",
             sampled_control=False,
+            planar=ADAPTIVE_JOINT_LAW,
         ),
         theory=Theory(
             summary="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks

@@ -30,6 +30,7 @@ __all__ = [
     "SLIDING_LAW",
     "JOINT_LAW",
     "PD_GRAVITY_LAW",
+    "ADAPTIVE_JOINT_LAW",
 ]
 
 _DEG = math.pi / 180.0
@@ -270,16 +271,21 @@ def _path_settings(settings, redundancy):
         raise FieldError({"gain": "clik_gain", "damping": "clik_damping"}.get(first, first), rest) from None
 
 
-def _check_joint_law(settings, redundancy, *, arm_hat, reference, **_):
+def _check_joint_law_path(settings, redundancy, *, arm_hat) -> None:
+    """What a joint-space law's inverse kinematics would refuse, told before it runs."""
     from ..control.objectives import objective_problem
 
     clik = _path_settings(settings, redundancy)
     if (clik.secondary is not None) != (redundancy.k0 > 0.0):
         raise FieldError("k0", "must be > 0 exactly when a secondary objective is given (its gain, rad/s per unit)")
-    _one_gain(settings.kp, "kp"), _one_gain(settings.kd, "kd")
     problem = objective_problem(arm_hat, clik.secondary, clik.posture)
     if problem:
         raise ValueError(problem)
+
+
+def _check_joint_law(settings, redundancy, *, arm_hat, reference, **_):
+    _check_joint_law_path(settings, redundancy, arm_hat=arm_hat)
+    _one_gain(settings.kp, "kp"), _one_gain(settings.kd, "kd")
 
 
 def _joint_law(settings, redundancy, *, arm_hat, reference, q0, duration, step):
@@ -318,6 +324,45 @@ def _pd_law(settings, redundancy, *, arm_hat, reference, q0, duration, step):
     return PlanarJointPDGravity(arm_hat, tuple(clik.q[-1]), **_pd_gains(settings))
 
 
+def _adaptive_gains(settings) -> dict:
+    """The n-link adaptive law's Lambda, K_D and Gamma: one number each for every joint (parameter), or defaults."""
+    gains = {
+        name: _one_gain(getattr(settings, name), name) for name in ("sliding_gain", "kd") if getattr(settings, name)
+    }
+    if settings.adaptation_gain is not None:
+        if len(set(settings.adaptation_gain)) != 1:
+            raise FieldError(
+                "adaptation_gain",
+                "on an arm of 3 or more links give one number, Gamma of every one of its 4n base parameters (J, h, "
+                f"fv, fc of each link), got {list(settings.adaptation_gain)}",
+            )
+        gains["adaptation_gain"] = settings.adaptation_gain[0]
+    return gains
+
+
+def _check_adaptive_law(settings, redundancy, *, arm_hat, reference, **_):
+    refuse_non_default(
+        settings,
+        ("projection",),
+        "keeps the two-link estimates in their physical set; the n-link estimates have no closed-form set to be "
+        "kept in: remove projection",
+    )
+    _check_joint_law_path(settings, redundancy, arm_hat=arm_hat)
+    _adaptive_gains(settings)
+
+
+def _adaptive_law(settings, redundancy, *, arm_hat, reference, q0, duration, step):
+    from ..control.clik import closed_loop_inverse_kinematics
+    from ..control.planar_adaptive import PlanarAdaptiveController
+    from ..control.planar_joint import JointPath
+
+    _check_adaptive_law(settings, redundancy, arm_hat=arm_hat, reference=reference)
+    clik = closed_loop_inverse_kinematics(
+        arm_hat, reference, q0, duration, step=step, settings=_path_settings(settings, redundancy)
+    )
+    return PlanarAdaptiveController(arm_hat, JointPath.from_clik(clik, reference), **_adaptive_gains(settings))
+
+
 def _check_by_building(build):
     """A law built from its settings alone is checked by building it."""
 
@@ -327,9 +372,10 @@ def _check_by_building(build):
     return check
 
 
-#: The n-link forms of the task law, sliding mode, joint computed torque and PD + gravity (their rows'
-#: ``Builder.planar``).
+#: The n-link forms of the task law, sliding mode, joint computed torque, PD + gravity and the joint-space adaptive
+#: law (their rows' ``Builder.planar``).
 TASK_LAW = PlanarForm(build=_task_law, check=_check_by_building(_task_law))
 SLIDING_LAW = PlanarForm(build=_sliding_law, check=_check_by_building(_sliding_law))
 JOINT_LAW = PlanarForm(build=_joint_law, check=_check_joint_law)
 PD_GRAVITY_LAW = PlanarForm(build=_pd_law, check=_check_pd_law, fixed_target=True)
+ADAPTIVE_JOINT_LAW = PlanarForm(build=_adaptive_law, check=_check_adaptive_law)

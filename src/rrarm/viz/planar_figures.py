@@ -7,9 +7,12 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
+from ..analysis.planar_adaptive import PLANAR_BALANCE_TOLERANCE, outside_regressor, planar_energy_balance
 from ..analysis.planar_reference import secondary_objective_of, tip_reference_of
 from ..analysis.redundant import RedundancyProfile, redundancy_profile
 from ..analysis.verdict import Verdict
+from ..control.planar_adaptive import PlanarAdaptiveController
+from ..model.planar_regressor import planar_base_parameter_names, planar_base_parameters
 from .figures import reference_path
 
 __all__ = ["plot_redundant_run", "draw_planar_arm", "plot_redundancy_comparison", "plot_planar_comparison"]
@@ -86,7 +89,10 @@ def _plot_error(ax, run, verdict: Verdict, profile: RedundancyProfile):
         )
     tolerance = verdict.settings.tolerance
     ax.axhline(tolerance, color="tab:green", linestyle=":", label=f"tolerance {tolerance:g} m")
-    ax.set_ylim(_FLOOR, max(2.0, 2.0 * float(np.max(norm))))
+    # Down to round-off where a closed form is compared; else a decade under the error's least (and the band).
+    seen = norm[norm > 0.0]
+    floor = _FLOOR if task_form or not seen.size else max(_FLOOR, 0.1 * min(float(np.min(seen)), tolerance))
+    ax.set_ylim(floor, max(2.0, 2.0 * float(np.max(norm))))
     ax.set_xlabel("t [s]")
     ax.set_ylabel("tip error [m]")
     ax.grid(True, alpha=0.3)
@@ -146,12 +152,58 @@ def _plot_objective(ax, run, profile: RedundancyProfile):
     ax.set_title(f"secondary objective w{of}: {secondary} (k0 = {k0:g})", fontsize=9)
 
 
+def _plot_lyapunov(ax, balance):
+    v0 = float(balance.lyapunov_j[0])
+    ax.plot(balance.t, balance.lyapunov_j, color="tab:blue", linewidth=1.6, label="V(t) simulated")
+    ax.plot(
+        balance.t, v0 - balance.dissipated_j, color="tab:red", linestyle="--", linewidth=1.2, label="V(0) - dissipated"
+    )
+    ax.set_ylim(bottom=0.0)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("V [J]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper right", fontsize=7)
+    ax.set_title(r"$V = \sigma^T B \sigma / 2 + \tilde\pi^T \Gamma^{-1} \tilde\pi / 2$ never grows", fontsize=9)
+
+
+def _plot_balance(ax, balance):
+    v0 = max(float(balance.lyapunov_j[0]), 1e-300)
+    residual = np.abs(balance.lyapunov_j - balance.lyapunov_j[0] + balance.dissipated_j) / v0
+    ax.semilogy(balance.t, np.maximum(residual, _FLOOR), color="black", linewidth=1.2, label="|V - V(0) + D| / V(0)")
+    ax.axhline(PLANAR_BALANCE_TOLERANCE, color="tab:green", linestyle=":", label=f"bound {PLANAR_BALANCE_TOLERANCE:g}")
+    ax.set_ylim(_FLOOR, 1.0)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("relative residual")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper right", fontsize=7)
+    ax.set_title("energy balance of V: the law, the regressor and the plant agree", fontsize=9)
+
+
+def _plot_estimates(ax, run):
+    truth = planar_base_parameters(run.arm)
+    names = planar_base_parameter_names(run.arm.n)
+    n = run.arm.n
+    for group, style in (("J", "-"), ("h", "--")):  # the rigid-body parameters; friction is the plant's 0 or not
+        for a in range(n):
+            k = names.index(f"{group}{a + 1}")
+            if truth[k] != 0.0:
+                ratio = run.controller_state[:, k] / truth[k]
+                ax.plot(run.t, ratio, linestyle=style, color=f"C{a}", linewidth=1.1, label=f"{group}{a + 1}")
+    ax.axhline(1.0, color="0.3", linewidth=0.8)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("estimate / plant's value")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=7, ncols=2)
+    ax.set_title("estimates J (solid), h (dashed) over the plant's", fontsize=9)
+
+
 def plot_redundant_run(
     run, verdict: Verdict, *, profile: RedundancyProfile | None = None, title: str = "Redundant task law"
 ) -> Figure:
     """Six panels of a redundant arm's run: the plane with the arm drawn at six instants (every link), the tip
     error on a log scale against its closed form, the joint angles with their limits, the self-motion's
-    kinetic energy, the manipulability with the stop threshold, the secondary objective.
+    kinetic energy, the manipulability with the stop threshold, the secondary objective; for the adaptive law
+    three more: V against V(0) less the dissipation, the balance's residual against its bound, the estimates.
 
     Parameters
     ----------
@@ -169,14 +221,20 @@ def plot_redundant_run(
     Figure
     """
     profile = redundancy_profile(run) if profile is None else profile
-    fig = Figure(figsize=(13.0, 8.0), layout="constrained")
-    axes = fig.subplots(2, 3)
+    adaptive = isinstance(run.controller, PlanarAdaptiveController) and not outside_regressor(run)
+    fig = Figure(figsize=(13.0, 11.5 if adaptive else 8.0), layout="constrained")
+    axes = fig.subplots(3 if adaptive else 2, 3)
     _plot_plane(axes[0, 0], run, verdict)
     _plot_error(axes[0, 1], run, verdict, profile)
     _plot_joints(axes[0, 2], run)
     _plot_self_motion(axes[1, 0], run, profile)
     _plot_manipulability(axes[1, 1], run, profile)
     _plot_objective(axes[1, 2], run, profile)
+    if adaptive:  # the law's own theory: V, its balance, and what it learnt
+        balance = planar_energy_balance(run)
+        _plot_lyapunov(axes[2, 0], balance)
+        _plot_balance(axes[2, 1], balance)
+        _plot_estimates(axes[2, 2], run)
     status = "" if run.completed else f"  [{run.status}]"
     fig.suptitle(f"{title} on {run.arm.n} links: {verdict.label}{status}", fontsize=11)
     return fig
