@@ -121,6 +121,21 @@ def test_every_controller_row_either_runs_on_n_links_or_is_refused_naming_the_ty
                 rrarm.load_scenario(path)
 
 
+N_LINK_KINDS = sorted(k.name for k in CONTROLLERS if k.builder.planar is not None)
+
+
+@pytest.mark.parametrize("kind", N_LINK_KINDS)
+def test_every_n_link_kind_runs_through_rrarm_run_with_nothing_but_its_type(tmp_path, kind):
+    # Each law's own defaults (no gain given): a verdict, exit 0 or 1, never an internal error.
+    form = next(k for k in CONTROLLERS if k.name == kind).builder.planar
+    point = {"reference": {"type": "point", "point": [0.6, 0.7]}} if form.fixed_target else {}
+    start = {"initial": {"q_deg": KIND_START[kind]}} if kind in KIND_START else {}
+    document = _with(controller={"type": kind}, simulation={"duration": 0.2}, **point, **start)
+    out = rrarm_cli("run", _file(tmp_path, document, kind), "--out", tmp_path / "out", "--no-animation")
+    assert out.returncode in (0, 1) and "verdict" not in out.stderr, out.stdout + out.stderr
+    assert json.loads((tmp_path / "out" / "metrics.json").read_text())["verdict"] in ("PASS", "FAIL")
+
+
 @pytest.mark.parametrize("kind", sorted(KIND_TABLES))
 def test_a_file_runs_as_the_library_built_by_hand_bit_for_bit_and_passes_its_theory(tmp_path, kind):
     start = {"initial": {"q_deg": KIND_START[kind]}} if kind in KIND_START else {}

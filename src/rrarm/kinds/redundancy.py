@@ -285,7 +285,9 @@ def _check_joint_law_path(settings, redundancy, *, arm_hat) -> None:
 
 def _check_joint_law(settings, redundancy, *, arm_hat, reference, **_):
     _check_joint_law_path(settings, redundancy, arm_hat=arm_hat)
-    _one_gain(settings.kp, "kp"), _one_gain(settings.kd, "kd")
+    for name in ("kp", "kd"):  # PD + gravity may leave them to the library's defaults
+        if getattr(settings, name) is not None:
+            _one_gain(getattr(settings, name), name)
 
 
 def _joint_law(settings, redundancy, *, arm_hat, reference, q0, duration, step):
