@@ -48,6 +48,7 @@ COMMANDS = {
     "grade a class of ten": ["grade", "{class}", "--out", "{out}", "--seed", "1"],
     "run seven links with its animation": ["run", "scenarios/redundant/seven_links_manipulability.toml", "--out", "{out}"],
     "sweep a redundant arm's grid": ["sweep", "scenarios/sweeps/redundancy_joint_range.toml", "--out", "{out}"],
+    "run three links adaptive": ["run", "scenarios/redundant/three_links_adaptive.toml", "--out", "{out}"],
 }  # fmt: skip
 
 _QUOTE = re.compile(r"about ([0-9.]+(?:e[+-]?[0-9]+)?) (s|min|h|days|years)\b")

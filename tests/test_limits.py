@@ -179,4 +179,6 @@ def test_a_run_is_then_estimated_at_the_rate_this_machine_measured_for_its_kind(
         exact.controller.kind.backends.run_seconds_per_second * exact.simulation.duration
     )  # another kind keeps the project machine's rate
     record_run(sliding, 10.0, 0.01)  # too short to time: not recorded
+    record_run(sliding, 0.2, 1.5)  # too short a run: its time is the process's first calls, not its rate
+    record_run(sliding, 0.2, 1.5)
     assert run_seconds(sliding) == pytest.approx(4.0 * sliding.simulation.duration / 10.0)

@@ -27,6 +27,7 @@ __all__ = [
     "SECONDS_PER_TICK",
     "WALL_FACTOR",
     "START_SECONDS",
+    "MIN_RECORDED_SIMULATED",
 ]
 
 #: Sampled-data control, wall s per simulated s: the plant between the ticks (DOP853 restarted at each) and the
@@ -41,6 +42,8 @@ WALL_FACTOR = 2.0
 #: Matplotlib, the first figure's fonts (``rrarm run scenarios/vertical.toml --no-animation``: 2.7 s in all,
 #: of which 1.05 s the run and its folder).
 START_SECONDS = 1.5
+#: The shortest run whose rate is recorded for the next quote [simulated s].
+MIN_RECORDED_SIMULATED = 1.0
 
 
 def _mode(scenario) -> str:
@@ -105,6 +108,11 @@ def run_seconds(scenario) -> float:
 
 
 def record_run(scenario, simulated: float, seconds: float) -> None:
-    """Record that a run of ``scenario`` simulated ``simulated`` s (with its verdict) in ``seconds`` of wall time."""
-    if math.isfinite(simulated):
+    """Record that a run of ``scenario`` simulated ``simulated`` s (with its verdict) in ``seconds`` of wall time.
+
+    A run shorter than ``MIN_RECORDED_SIMULATED`` is not recorded: its time is mostly the process's first calls
+    (an n-link joint law's first spline loads SciPy's interpolation: 0.2 s runs took 1.5 s and pulled the quote of
+    the next 10 s run to twice what it took).
+    """
+    if math.isfinite(simulated) and simulated >= MIN_RECORDED_SIMULATED:
         record_rate(run_key(scenario), simulated, seconds)

@@ -35,7 +35,7 @@ from ..kinds.redundancy import REDUNDANCY_KEYS
 from ..kinds.references import reference_kind
 from ..model.uncertainty import LINK_ERROR_PARAMETERS
 from ..sim.limits import duration_text
-from ..sim.planar_run import planar_run_seconds
+from ..config.run_time import run_seconds
 from .parallel import run_each
 from .planar_experiment import run_planar_scenario
 
@@ -51,6 +51,12 @@ __all__ = [
 
 #: The longest n-link sweep taken [s of this machine's time, on its cores]; a longer one is refused up front.
 MAX_PLANAR_SWEEP_SECONDS = 4 * 3600.0
+#: Seconds a spawned worker takes before its first point: a fresh interpreter importing rrarm, NumPy and SciPy's
+#: spline, and its first run's first calls (a 4-point grid of 0.5 s runs on 2 workers: 1.5 s over its runs).
+WORKER_START_SECONDS = 1.5
+#: Seconds the sweep's folder takes: runs.csv and its data dictionary, summary.json and three figures (the
+#: 12-point redundancy_joint_range grid: 1.2 s).
+PLANAR_SWEEP_WRITE_SECONDS = 1.2
 #: Samples per second of each run's |e| that the sweep keeps for its figure [Hz].
 ERROR_NORM_RATE = 100.0
 #: The sweep file's keys an n-link sweep reads (the others are the two-link batch's).
@@ -130,9 +136,10 @@ class PlanarSweep:
         ----------
         workers : int
         """
-        base = self.base
-        each = planar_run_seconds(base.simulation.duration, base.step, base.arm.n)
-        return each * math.ceil(self.n_runs / max(workers, 1))
+        # Each point as `rrarm run` runs it, at the rate this machine's runs of the kind on this many links reached.
+        each = run_seconds(self.base)
+        start = WORKER_START_SECONDS if workers > 1 else 0.0
+        return start + each * math.ceil(self.n_runs / max(workers, 1)) + PLANAR_SWEEP_WRITE_SECONDS
 
 
 def _table_path(dotted: str) -> tuple[dict, dict]:
@@ -193,7 +200,7 @@ def load_planar_sweep(path, top: Table, base: PlanarScenario, name: str) -> Plan
         grid[key] = table.number_list(key, "values")
     table.finish()
     n_runs = math.prod(len(v) for v in grid.values())
-    seconds = n_runs * planar_run_seconds(base.simulation.duration, base.step, base.arm.n)
+    seconds = n_runs * run_seconds(base)
     if seconds > MAX_PLANAR_SWEEP_SECONDS:
         table.fail(
             None,
