@@ -229,3 +229,20 @@ def test_exceptions_map_to_exit_statuses_in_one_place(tmp_path):
     (tmp_path / "taken").mkdir()
     result = rrarm_cli("schema", "-o", tmp_path / "taken")
     assert result.returncode == 1 and "Traceback" not in result.stderr and result.stderr.count("\n") == 1
+
+
+def test_a_reader_that_stops_reading_does_not_turn_a_run_into_an_internal_error(tmp_path):
+    # `rrarm run ... | head -1`: the pipe closes before the summary is printed; the run still writes its folder
+    # and its exit status is its verdict's, with nothing on standard error but the progress.
+    scenario = tmp_path / "short.toml"
+    scenario.write_text(SHORT_SCENARIO)
+    process = subprocess.Popen(
+        [sys.executable, "-m", "rrarm", "run", scenario, "--out", tmp_path / "out", "--no-animation"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    process.stdout.close()  # the reader is gone before the first line
+    with process.stderr:
+        stderr = process.stderr.read()
+    assert process.wait(timeout=120) in (0, 1), stderr
+    assert "internal error" not in stderr and "Traceback" not in stderr and "BrokenPipe" not in stderr, stderr
+    assert (tmp_path / "out" / "metrics.json").exists()

@@ -43,6 +43,7 @@ def main(argv=None) -> int:
     from ..io.provenance import begin_command, end_command
 
     begin_command(args.command_line)  # every folder the command writes records it and its start
+    stdout, sys.stdout = sys.stdout, _PipeTolerant(sys.stdout)
     try:
         return args.handler(args)
     except tuple(error for error, _ in EXIT_STATUSES) as exc:
@@ -59,7 +60,42 @@ def main(argv=None) -> int:
         )
         return EXIT_INTERNAL_ERROR
     finally:
+        sys.stdout = stdout
         end_command()  # a caller in the same process (a notebook, the tests) writes under its own name
+
+
+class _PipeTolerant:
+    """Standard output that a reader may stop reading (``rrarm run ... | head -1``): the command still finishes
+    its work and its exit status says how it went; what it would have printed after the reader left is dropped.
+    """
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def write(self, text: str) -> int:
+        try:
+            return self._stream.write(text)
+        except BrokenPipeError:
+            self._drop()
+            return len(text)
+
+    def flush(self) -> None:
+        try:
+            self._stream.flush()
+        except BrokenPipeError:
+            self._drop()
+
+    def _drop(self) -> None:
+        # Point the descriptor at the null device, so the interpreter's own last flush has nowhere to fail either.
+        import os
+
+        try:
+            os.dup2(os.open(os.devnull, os.O_WRONLY), self._stream.fileno())
+        except (OSError, ValueError, AttributeError):
+            pass
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
 
 
 def _one_line(exc: BaseException) -> str:
