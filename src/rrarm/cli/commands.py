@@ -303,6 +303,7 @@ def _planar_sweep(args, sweep, out: Path) -> int:
     from ..io.planar_sweep_folder import write_planar_sweep
     from ..io.progress import ProgressBoard
     from ..sim.limits import duration_text
+    from ..studies.planar_points import BATCH_COMPILE_SECONDS, runs_in_batch
     from ..studies.planar_sweep import run_planar_sweep
 
     if args.dask or args.workers:
@@ -312,9 +313,18 @@ def _planar_sweep(args, sweep, out: Path) -> int:
         )
     workers = worker_count(sweep.n_runs)
     base = sweep.base
+    if runs_in_batch(base):
+        from ..compiled.planar_kernel import planar_task_loop
+        from ..compiled.throughput import compiled_on_disk
+
+        how = "in the compiled n-link batch, each judged as `rrarm run` judges it"
+        if not compiled_on_disk(planar_task_loop):
+            how += f" (plus about {BATCH_COMPILE_SECONDS:.0f} s to compile the batch once; it is then cached on disk)"
+    else:
+        how = f"each as `rrarm run` runs it, {workers} at a time"
     print(
-        f"{sweep.name}: {sweep.n_runs:,} runs of {base.simulation.duration:g} s on {base.arm.n} links, each as "
-        f"`rrarm run` runs it, {workers} at a time: about {duration_text(sweep.seconds(workers))}"
+        f"{sweep.name}: {sweep.n_runs:,} runs of {base.simulation.duration:g} s on {base.arm.n} links, {how}: "
+        f"about {duration_text(sweep.seconds(workers))}"
     )
     board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done", unit="run")
     result = run_planar_sweep(

@@ -196,16 +196,37 @@ def _derivative(arm, controller, dynamics, t: float, y: np.ndarray, n: int, theo
     return rate, tau
 
 
+#: Why a run stopped where its state stopped being finite.
+DIVERGED_MESSAGE = "the state stopped being finite (the arm diverged)"
+
+
+def singular_message(manipulability: float, threshold: float) -> str:
+    """Why a run stopped where its tip Jacobian lost rank (sqrt(det J J^T) [m^2] below ``threshold``)."""
+    return (
+        f"the tip Jacobian lost rank: sqrt(det J J^T) = {manipulability:.3g} m^2 < {threshold:g} m^2 (the "
+        "singularity threshold), where the task inertia no longer exists"
+    )
+
+
+def stopped_message(t: float, reason: str, *, at_stage: bool) -> str:
+    """How a run that stopped early ended: at the sample after the step from ``t`` [s], or at one of its stages."""
+    if at_stage:
+        return f"stopped at t = {t:.3f} s (the next step's RK4 stages reach it): {reason}"
+    return f"stopped at t = {t:.3f} s: {reason}"
+
+
+def completed_message(duration: float, n_steps: int, step: float) -> str:
+    """How a run that reached its duration ended."""
+    return f"completed {duration:g} s in {n_steps:,} RK4 steps of {step:g} s"
+
+
 def _stop_reason(arm, y: np.ndarray, n: int, threshold: float) -> tuple[str, str]:
     """("singular" or "diverged", why) where the run must stop at state y, else ("", "")."""
     if not (np.all(np.isfinite(y)) and np.all(np.abs(y[:n]) < ANGLE_LIMIT)):
-        return "diverged", "the state stopped being finite (the arm diverged)"
+        return "diverged", DIVERGED_MESSAGE
     manipulability = float(arm.manipulability(y[:n]))
     if manipulability < threshold:
-        return "singular", (
-            f"the tip Jacobian lost rank: sqrt(det J J^T) = {manipulability:.3g} m^2 < {threshold:g} m^2 (the "
-            "singularity threshold), where the task inertia no longer exists"
-        )
+        return "singular", singular_message(manipulability, threshold)
     return "", ""
 
 
@@ -311,7 +332,7 @@ def simulate_planar(
             stage = y + fraction * step * stages[-1]
             status, message = _stop_reason(arm, stage, n, threshold)
             if status:
-                message = f"stopped at t = {t:.3f} s (the next step's RK4 stages reach it): {message}"
+                message = stopped_message(t, message, at_stage=True)
                 break
             stages.append(_derivative(arm, controller, dynamics, t + fraction * step, stage, n, theory)[0])
         if status:
@@ -319,9 +340,9 @@ def simulate_planar(
         y = y + (step / 6.0) * (stages[0] + 2.0 * stages[1] + 2.0 * stages[2] + stages[3])
         status, message = _stop_reason(arm, y, n, threshold)
         if status:
-            message = f"stopped at t = {(k + 1) * step:.3f} s: {message}"
+            message = stopped_message((k + 1) * step, message, at_stage=False)
     if not status:
-        status, message = "completed", f"completed {duration:g} s in {n_steps:,} RK4 steps of {step:g} s"
+        status, message = "completed", completed_message(duration, n_steps, step)
     if progress is not None:
         progress((kept - 1) * step, duration)
     states, torques = states[:kept], torques[:kept]

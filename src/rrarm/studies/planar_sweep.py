@@ -6,13 +6,14 @@ numeric keys of the base's controller kind (``wn``, ``kp``, ``sliding_gain``, ..
 (``radius``, ``omega``, ...), and the controller model's link errors ``model_<p>`` (``model_mass = [0.0, 0.2]``:
 every link's mass that much wrong, for p in com, mass, inertia, fv, fc). Each point is the base's document with its values laid over it and read as a
 scenario file giving them would be (so a value the file would refuse is refused up front, naming the point and
-the key), then run by :func:`rrarm.studies.planar_experiment.run_planar_scenario` in worker processes, one point
-a call: its verdict is :func:`rrarm.verify_planar`'s, the function ``rrarm run`` calls, and ``runs.csv`` has
-``verdict`` and one ``check_<name>`` column per check, ``summary.json`` how many runs each check passed.
+the key), then run (:mod:`rrarm.studies.planar_points`): the redundant task law's points in the compiled n-link
+batch, many at once, every other kind's by :func:`rrarm.studies.planar_experiment.run_planar_scenario` in worker
+processes, one point a call. Each run's verdict is :func:`rrarm.verify_planar`'s, the function ``rrarm run``
+calls, and ``runs.csv`` has ``verdict`` and one ``check_<name>`` column per check, ``summary.json`` how many runs
+each check passed.
 
 What the two-link batch varies beside the kinds' keys (its ``model_<p>`` of m1 .. fc2, ``plant_<p>``, noise,
-torque limits, walls) and ``[monte_carlo]`` are refused naming the key: an n-link run has none of them yet. The points run
-at the single run's speed (:func:`rrarm.sim.planar_run.planar_run_seconds`), not the compiled batch's.
+torque limits, walls) and ``[monte_carlo]`` are refused naming the key: an n-link run has none of them yet.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from datetime import datetime, timezone
 import numpy as np
 
 from ..analysis.metrics import error_envelope
-from ..analysis.verdict_table import CheckTally, check_outcomes, verdict_row
+from ..analysis.verdict_table import CheckTally
 from ..config.planar_scenario import PlanarScenario
 from ..config.scenario import ScenarioError, parse_scenario
 from ..config.sweep_format import sweepable_keys
@@ -36,8 +37,7 @@ from ..kinds.references import reference_kind
 from ..model.uncertainty import LINK_ERROR_PARAMETERS
 from ..sim.limits import duration_text
 from ..config.run_time import run_seconds
-from .parallel import run_each
-from .planar_experiment import run_planar_scenario
+from .planar_points import ERROR_NORM_RATE, batch_seconds, run_points, runs_in_batch
 
 __all__ = [
     "PlanarSweep",
@@ -57,8 +57,6 @@ WORKER_START_SECONDS = 1.5
 #: Seconds the sweep's folder takes: runs.csv and its data dictionary, summary.json and three figures (the
 #: 12-point redundancy_joint_range grid: 1.2 s).
 PLANAR_SWEEP_WRITE_SECONDS = 1.2
-#: Samples per second of each run's |e| that the sweep keeps for its figure [Hz].
-ERROR_NORM_RATE = 100.0
 #: The sweep file's keys an n-link sweep reads (the others are the two-link batch's).
 _OWN_KEYS = ("name", "base", "grid")
 _REDUNDANCY_NUMBERS = tuple(k for k in REDUNDANCY_KEYS if k.type == "number")
@@ -136,6 +134,8 @@ class PlanarSweep:
         ----------
         workers : int
         """
+        if runs_in_batch(self.base):  # the compiled batch's loop and each run's verdict (a compile apart)
+            return batch_seconds(self.base, self.n_runs) + PLANAR_SWEEP_WRITE_SECONDS
         # Each point as `rrarm run` runs it, at the rate this machine's runs of the kind on this many links reached.
         each = run_seconds(self.base)
         start = WORKER_START_SECONDS if workers > 1 else 0.0
@@ -200,13 +200,15 @@ def load_planar_sweep(path, top: Table, base: PlanarScenario, name: str) -> Plan
         grid[key] = table.number_list(key, "values")
     table.finish()
     n_runs = math.prod(len(v) for v in grid.values())
-    seconds = n_runs * run_seconds(base)
+    batched = runs_in_batch(base)
+    seconds = batch_seconds(base, n_runs) if batched else n_runs * run_seconds(base)
     if seconds > MAX_PLANAR_SWEEP_SECONDS:
+        how = "in the compiled n-link batch" if batched else "on one core here (each as `rrarm run` runs it)"
         table.fail(
             None,
             f"{n_runs:,} runs of {base.simulation.duration:g} s on {base.arm.n} links would take about "
-            f"{duration_text(seconds)} on one core here (each as `rrarm run` runs it); at most "
-            f"{duration_text(MAX_PLANAR_SWEEP_SECONDS)}: fewer values, or a shorter base",
+            f"{duration_text(seconds)} {how}; at most {duration_text(MAX_PLANAR_SWEEP_SECONDS)}: fewer values, or a "
+            "shorter base",
         )
     points = []
     for values in itertools.product(*grid.values()):
@@ -224,39 +226,6 @@ def load_planar_sweep(path, top: Table, base: PlanarScenario, name: str) -> Plan
             raise ScenarioError(str(exc)) from None
         points.append(point)
     return PlanarSweep(name=name, base=base, grid=grid, points=tuple(points), source=origin)
-
-
-def _run_point(scenario: PlanarScenario) -> dict:
-    """One point's record: what the table, the summary and the figure keep of its run (not the run itself)."""
-    run = run_planar_scenario(scenario)
-    verdict, result = run.verdict, run.result
-    m = verdict.loop
-    every = max(1, round(1.0 / (ERROR_NORM_RATE * scenario.step)))
-    error = np.linalg.norm(_tip_error(run), axis=-1)
-    return {
-        "verdict": verdict_row(verdict),
-        "outcomes": check_outcomes(verdict),
-        "metrics": {
-            "success": bool(result.completed),
-            "status": result.status,
-            "final_error_m": m.final_error_m,
-            "max_error_m": m.max_error_m,
-            "settling_time_s": m.settling_time_s,
-            "steady_state_rms_error_m": m.steady_state_rms_error_m,
-            "peak_torque_any_n_m": float(max(m.peak_torque_n_m)),
-            "min_abs_det_j_m2": m.min_abs_det_j_m2,
-        },
-        "t": result.t[::every],
-        "error_norm": error[::every],
-    }
-
-
-def _tip_error(run) -> np.ndarray:
-    """p_d - p [m] of an n-link run at every sample, against the tip path it is judged by."""
-    from ..analysis.planar_reference import tip_reference_of
-
-    p_d = np.asarray(tip_reference_of(run.result)(run.result.t)[0], dtype=float)
-    return p_d - run.result.tip
 
 
 @dataclass(frozen=True, eq=False)
@@ -338,7 +307,7 @@ class PlanarSweepResult:
 
 
 def run_planar_sweep(sweep: PlanarSweep, *, workers: int = 1, progress=None) -> PlanarSweepResult:
-    """Run every point of an n-link sweep, side by side in worker processes.
+    """Run every point of an n-link sweep: in the compiled n-link batch, or side by side in worker processes.
 
     Parameters
     ----------
@@ -354,7 +323,7 @@ def run_planar_sweep(sweep: PlanarSweep, *, workers: int = 1, progress=None) -> 
         The same to the last bit whatever ``workers`` is: every point depends on its own values only.
     """
     started = datetime.now(timezone.utc)
-    records = run_each(_run_point, list(sweep.points), workers=workers, progress=progress)
+    records = run_points(sweep.points, workers=workers, progress=progress)
     tally = CheckTally()
     for record in records:
         tally.add(record["verdict"]["verdict"], record["outcomes"])
