@@ -8,9 +8,13 @@ along theta_a = q_1 + ... + q_a, u_a = (cos theta_a, sin theta_a), and joint j m
 * J = dp/dq, J[:, j] = sum_a l_a D[j, a] u_a^perp (u^perp = (-sin, cos)); J' q' = -sum_a l_a theta_a'^2 u_a;
 * B = sum_i m_i J_ci^T J_ci + Iz_i w_i w_i^T (w_i[j] = D[j, i]), written as
   B_jk = sum_{a, b} M[a, b, j, k] cos(theta_a - theta_b) + I_jk with constant M and I, so that
-  dB_jk/dq_l = -sum_{a, b} M[a, b, j, k] sin(theta_a - theta_b) (D[l, a] - D[l, b]) in the same sums;
+  dB_jk/dq_l = -sum_{a, b} M[a, b, j, k] sin(theta_a - theta_b) (D[l, a] - D[l, b]) in the same sums; evaluated
+  as B = D B_theta D^T, B_theta = diag(J) + K cos(theta_a - theta_b) in the links' absolute angles (each link's
+  inertia J_a about its joint and K_ab = l_min(a, b) h_max(a, b) from its first moment h_a, the links beyond it a
+  point mass at its end: O(n^2) per state where M takes O(n^4));
 * C_ij = sum_k c_ijk q_k' with the Christoffel symbols c_ijk = 1/2 (dB_ij/dq_k + dB_ik/dq_j - dB_jk/dq_i),
-  so B' - 2C is skew-symmetric (Siciliano et al., sec. 7.2-7.3);
+  so B' - 2C is skew-symmetric (Siciliano et al., sec. 7.2-7.3); in the absolute angles the symbols give
+  C_theta[a, b] = K_ab sin(theta_a - theta_b) theta_b', and C = D C_theta D^T;
 * N = dU/dq with U = g sum_i m_i (c_i)_y, gravity along -y: N_j = g sum_a G_a D[j, a] cos theta_a,
   G_a = sum_i m_i L[i, a];
 * joint friction fv_j q_j' + fc_j tanh(q_j' / v_c), as the two-link arm's.
@@ -189,6 +193,25 @@ class PlanarArm:
             m = np.einsum("i,iaj,ibk->abjk", mass, lever, lever)
             rotation = np.einsum("i,ji,ki->jk", inertia, self._moves, self._moves)
         return m, rotation
+
+    @functools.cached_property
+    def _absolute_form(self) -> tuple[np.ndarray, np.ndarray]:
+        """(J, K): B_theta = diag(J) + K cos(theta_a - theta_b) in the links' absolute angles, shapes (n,), (n, n).
+
+        J_a = Iz_a + m_a r_a^2 + l_a^2 M_a and h_a = m_a r_a + l_a M_a, M_a the mass beyond link a, and
+        K_ab = l_min(a, b) h_max(a, b) off the diagonal (:mod:`rrarm.model.planar_regressor`): B = D B_theta D^T
+        in O(n^2) per state where the tensor M of :attr:`_inertia_sums` takes O(n^4).
+        """
+        mass = np.array([link.mass for link in self.links])
+        com = np.array([link.com for link in self.links])
+        beyond = np.concatenate([np.cumsum(mass[::-1])[::-1][1:], [0.0]])
+        with np.errstate(over="ignore", invalid="ignore"):
+            inertia = np.array([link.inertia for link in self.links]) + mass * com**2 + self._lengths**2 * beyond
+            moment = mass * com + self._lengths * beyond
+            index = np.arange(self.n)
+            inner, outer = np.minimum.outer(index, index), np.maximum.outer(index, index)
+            lever = np.where(inner == outer, 0.0, self._lengths[inner] * moment[outer])
+        return inertia, lever
 
     @functools.cached_property
     def _gravity_sums(self) -> np.ndarray:
@@ -393,8 +416,8 @@ class PlanarArm:
             Joint angles [rad].
         """
         cos_gap, _ = self._differences(q)
-        m, rotation = self._inertia_sums
-        return np.einsum("abjk,...ab->...jk", m, cos_gap) + rotation
+        inertia, lever = self._absolute_form
+        return _joint_sums(lever * cos_gap + np.diag(inertia))
 
     def mass_matrix_derivatives(self, q):
         """dB/dq: ``out[..., j, k, l]`` = dB_jk / dq_l [kg m^2/rad], shape (..., n, n, n).
@@ -418,10 +441,12 @@ class PlanarArm:
         q, qd : array_like, shape (..., n)
             Joint angles [rad] and rates [rad/s].
         """
-        db = self.mass_matrix_derivatives(q)  # [i, j, k] = dB_ij/dq_k
-        # c_ijk from [i, j, k] = dB_ij/dq_k, [i, k, j] = dB_ik/dq_j and [j, k, i] = dB_jk/dq_i.
-        christoffel = 0.5 * (db + np.swapaxes(db, -1, -2) - np.moveaxis(db, -1, -3))
-        return np.einsum("...ijk,...k->...ij", christoffel, _angles(qd, self.n, "qd"))
+        # The Christoffel symbols of B_theta give C_theta[a, b] = K_ab sin(theta_a - theta_b) theta_b', and C = D C_theta
+        # D^T (the symbols of a linear change of coordinates transform as a tensor); the tests hold it to the
+        # symbols of dB/dq (mass_matrix_derivatives), B' - 2C skew-symmetric.
+        _, sin_gap = self._differences(q)
+        rate = np.cumsum(_angles(qd, self.n, "qd"), axis=-1)
+        return _joint_sums(self._absolute_form[1] * sin_gap * rate[..., None, :])
 
     def gravity_torque(self, q):
         """N(q) = dU/dq [N m], shape (..., n); zero in the horizontal plane.
@@ -454,8 +479,11 @@ class PlanarArm:
         q, qd : array_like, shape (..., n)
             Joint angles [rad] and rates [rad/s].
         """
-        qd = _angles(qd, self.n, "qd")
-        return np.einsum("...ij,...j->...i", self.coriolis_matrix(q, qd), qd) + self.gravity_torque(q)
+        # C q' = D C_theta theta': row a of C_theta theta' is sum_b K_ab sin(theta_a - theta_b) theta_b'^2.
+        _, sin_gap = self._differences(q)
+        rate = np.cumsum(_angles(qd, self.n, "qd"), axis=-1)
+        absolute = np.einsum("ab,...ab,...b->...a", self._absolute_form[1], sin_gap, rate * rate)
+        return np.flip(np.cumsum(np.flip(absolute, -1), axis=-1), -1) + self.gravity_torque(q)
 
     def _passive(self, q, qd):
         """C q' + N + F(q'): what the torque works against."""
@@ -587,6 +615,13 @@ class PlanarArm:
         from .export import planar_to_urdf
 
         return planar_to_urdf(self, name=name)
+
+
+def _joint_sums(absolute):
+    """D X D^T of a matrix X over the links' absolute angles, shape (..., n, n): entry (j, k) the sum of X[a, b]
+    over a >= j and b >= k (joint j turns every link from j on)."""
+    rows = np.flip(np.cumsum(np.flip(absolute, -2), axis=-2), -2)
+    return np.flip(np.cumsum(np.flip(rows, -1), axis=-1), -1)
 
 
 def as_planar_arm(arm, name: str = "arm") -> PlanarArm:

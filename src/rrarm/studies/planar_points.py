@@ -42,9 +42,9 @@ ERROR_NORM_RATE = 100.0
 #: 7; 3e5 on the 3R arm's joint range).
 BATCH_STEPS_PER_SECOND = 1.5e5
 #: Samples a second :func:`rrarm.verify_planar` judges of the task law's runs, in this process (the closed form,
-#: the null space, the energy balance at every sample): 3.4e4 on 3 links, 1.1e4 on 7; the verdicts, not the loop,
+#: the null space, the energy balance at every sample): 4.2e4 on 3 links, 2.7e4 on 7; the verdicts, not the loop,
 #: are most of a batch sweep's time.
-BATCH_JUDGED_SAMPLES_PER_SECOND = 3e4
+BATCH_JUDGED_SAMPLES_PER_SECOND = 4e4
 #: Seconds the compiled n-link loop takes to compile on its first use (then cached on disk): 17.7 s here.
 BATCH_COMPILE_SECONDS = 18.0
 #: How many points the batch runs at a time: their samples, every RK4 step's, are held until they are judged.
