@@ -81,3 +81,14 @@ def test_paths_refuse_what_they_do_not_run_in_one_line(matrix):
         features = {f.name for f in scenario_features(CONFORMANCE["scenario_of"](name))}
         assert ("rrarm sweep" in paths) == (not features <= BATCH.runs)
         assert ("rrarm explore" in paths) == (not features <= EXPLORER.runs)
+
+
+def test_the_n_link_batch_meets_rrarm_run_to_rounding_row_by_row():
+    # The compiled n-link batch (the sweeps' path for the redundant task law) against simulate_planar, the
+    # same RK4: every sample to round-off, the same end and message, the same verdict check by check.
+    rows = CONFORMANCE["run_planar_matrix"]()
+    tolerance = CONFORMANCE["PLANAR_TOLERANCES"]
+    assert len(rows) >= 8
+    failures = [f"{name}: {kind} {value:.2e} > {tolerance[kind]:g}" for name, row in rows.items()
+                for kind, value in row.items() if not value <= tolerance[kind]]  # fmt: skip
+    assert failures == [], "\n".join(failures)

@@ -15,7 +15,9 @@ combined). Each row runs
 * ``explorer``: the page's JavaScript in headless Chromium, as the page starts;
 
 and compares each path with its pair: batch and explorer against ``run-rk4`` (the same scheme: they
-must agree to rounding), ``run-rk4`` against ``run`` (the integrator: they agree to its accuracy).
+must agree to rounding), ``run-rk4`` against ``run`` (the integrator: they agree to its accuracy). The n-link
+rows (:data:`PLANAR_MATRIX`) run along ``rrarm run``'s path (:func:`rrarm.simulate_planar`) and the compiled
+n-link batch, the same RK4: every sample must agree to rounding, each run end the same way with the same verdict.
 A path that does not claim a row's feature must refuse it, naming the key. Printed: the largest
 deviation of each pair over the matrix, per quantity, beside the tolerance ``tests/test_conformance.py``
 enforces.
@@ -234,6 +236,88 @@ def _wall_paths(name: str) -> dict:
     return compare_walls(batch, run)
 
 
+#: The n-link rows: name -> sections over the vertical 3R arm of sec. 3.7.5 on a circle, 1 s (the kinds whose
+#: n-link law runs in the compiled n-link batch: the redundant task law), each run by `rrarm run`'s path and by
+#: the batch the sweeps use.
+PLANAR_MATRIX = {
+    "3r-joint-space": {},
+    "3r-khatib-posture": {"controller": {"redundancy": {"compensation": "khatib", "secondary": "posture", "k0": 20.0,
+                                                        "null_damping": 5.0, "posture_deg": [30.0, 60.0, -45.0]}}},
+    "3r-pseudo-inverse-manipulability": {"controller": {"redundancy": {"compensation": "pseudo_inverse",
+                                                                       "secondary": "manipulability", "k0": 5.0,
+                                                                       "null_damping": 2.0}}},
+    "3r-joint-range": {"arm": {"links": [{"length": 0.5, "com": 0.25, "mass": 1.0, "inertia": 0.0208333333333,
+                                          "limits_deg": limits} for limits in ([-180, 180], [-150, 150], [-110, 20])]},
+                       "controller": {"redundancy": {"secondary": "joint_range", "k0": 3.0}}},
+    "3r-model-mismatch": {"controller": {"model": {"relative_error": {"mass": [0.2, -0.1, 0.3], "com": 0.1}},
+                                         "redundancy": {"null_damping": 1.0}}},
+    "3r-segment": {"reference": {"type": "segment", "start": [1.0, 0.3], "end": [0.6, 0.6], "travel_time": 0.5}},
+    "3r-singular-stop": {"reference": {"type": "point", "point": [1.49, 0.0]},  # the arm stretching out
+                         "simulation": {"duration": 1.0, "singularity_threshold": 0.25}},
+    "7-links-manipulability": {"arm": {"links": [{"length": 0.3, "com": 0.15, "mass": 1.0, "inertia": 0.0075}] * 7},
+                               "initial": {"q_deg": [12.0] * 7},
+                               "reference": {"center": [1.2, 0.8], "radius": 0.3},
+                               "controller": {"redundancy": {"secondary": "manipulability", "k0": 2.0,
+                                                             "null_damping": 1.0}}},
+}  # fmt: skip
+#: How far the batch's n-link runs may stray from `rrarm run`'s: every sample relative to 1 + |value| (round-off,
+#: grown by the manipulability's central differences of step 1e-6), and each check's figure relative to its bound.
+PLANAR_TOLERANCES = {"samples": 1e-7, "checks": 1e-6, "status": 0.0, "verdict": 0.0}
+
+
+def planar_scenario_of(name: str):
+    """The n-link row ``name`` as a scenario."""
+    data = {"arm": {"preset": "siciliano_3r", "plane": "vertical"}, "initial": {"q_deg": [30.0, 60.0, -45.0]},
+            "reference": {"type": "circle", "center": [0.8, 0.3], "radius": 0.2},
+            "controller": {"type": "operational_space"}, "simulation": {"duration": 1.0}}  # fmt: skip
+    for section, table in PLANAR_MATRIX[name].items():
+        replaced = section == "reference" and "type" in table  # another kind's keys, not the circle's
+        data[section] = {**({} if replaced else data.get(section, {})), **table}
+    if "links" in data["arm"]:
+        data["arm"].pop("preset", None)
+    return rrarm.parse_scenario(data, origin=f"{name}.toml", default_name=name)
+
+
+def compare_planar(batch, run) -> dict:
+    """The batch's n-link run against `rrarm run`'s, in :data:`PLANAR_TOLERANCES`' quantities."""
+    alone = run.result
+    out = {"status": 0.0 if (batch.status, batch.message) == (alone.status, alone.message) else math.inf}
+    if out["status"] or batch.t.size != alone.t.size:
+        return {**out, "samples": math.inf}
+    out["samples"] = float(np.max(np.abs(batch.table() - alone.table()) / (1.0 + np.abs(alone.table()))))
+    verdict = rrarm.verify_planar(batch, run.scenario.verification)
+    same = verdict.label == run.verdict.label and [(c.name, c.passed) for c in verdict.checks] == [
+        (c.name, c.passed) for c in run.verdict.checks
+    ]
+    out["verdict"] = 0.0 if same else math.inf
+    worst = 0.0
+    for a, b in zip(verdict.checks, run.verdict.checks):
+        if b.measured is not None and np.isfinite(b.measured) and np.isfinite(a.measured):
+            bound = b.threshold if isinstance(b.threshold, float) and b.threshold > 0 else abs(b.measured)
+            worst = max(worst, abs(a.measured - b.measured) / max(bound, abs(b.measured), 1e-12))
+    out["checks"] = worst
+    return out
+
+
+def run_planar_matrix(names=None) -> dict:
+    """Every n-link row, the compiled n-link batch against `rrarm run`: row -> deviations (:data:`PLANAR_TOLERANCES`)."""
+    from rrarm.compiled.planar_batch import simulate_planar_task_batch
+    from rrarm.studies.planar_points import _reference_row, runs_in_batch
+
+    rows = {}
+    for name in names or PLANAR_MATRIX:
+        scenario = planar_scenario_of(name)
+        assert runs_in_batch(scenario), name
+        run = rrarm.run_scenario(scenario)
+        law = scenario.build_controller()
+        [batch] = simulate_planar_task_batch(
+            [scenario.plant], [law], [_reference_row(law.reference)], [scenario.q0], [scenario.qd0],
+            scenario.simulation.duration, step=scenario.step, singularity_threshold=scenario.singularity_threshold,
+        )  # fmt: skip
+        rows[name] = compare_planar(batch, run)
+    return rows
+
+
 def _as_rk4(scenario):
     return dataclasses.replace(scenario, simulation=dataclasses.replace(scenario.simulation, method="RK4"))
 
@@ -399,6 +483,10 @@ def main(argv=None) -> int:
     worst = {k: max(r.get(k, 0.0) for r in walls.values()) for k in WALL_TOLERANCES}
     print(f"batch vs run, walls ({len(walls)} rows): "
           + ", ".join(f"{k} {worst[k]:.1e} (<= {WALL_TOLERANCES[k]:g})" for k in WALL_TOLERANCES))  # fmt: skip
+    planar = run_planar_matrix()
+    worst = {k: max(r.get(k, 0.0) for r in planar.values()) for k in PLANAR_TOLERANCES}
+    print(f"n-link batch vs run ({len(planar)} rows): "
+          + ", ".join(f"{k} {worst[k]:.1e} (<= {PLANAR_TOLERANCES[k]:g})" for k in PLANAR_TOLERANCES))  # fmt: skip
     for name, paths in refusals.items():
         print(
             f"{name}: refused by {', '.join(p for p, ok in paths.items() if ok)}"
