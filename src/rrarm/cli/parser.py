@@ -61,8 +61,10 @@ def _sweep_epilog() -> str:
         "(each contact onset and loss located inside its step), each run judged as `rrarm run` judges it, and "
         "wall_* vary its one wall. A base of 3 to 7 links ([[arm.links]]) takes a [grid] of its kinds' keys and of "
         "[controller.redundancy]'s numbers (k0, null_damping, clik_gain, clik_damping) and of the model's link errors "
-        "(model_mass, model_inertia, ...: every link), each point a whole run as "
-        "`rrarm run` runs it, side by side on the cores. Too big a sweep is refused with its estimate.\n"
+        "(model_mass, model_inertia, ...: every link), or [monte_carlo] draws (model_relative: mass, inertia, com, "
+        "fv, fc, each link drawn on its own; uniform: those keys), each point a whole run judged as `rrarm run` "
+        "judges it: the task law's in the compiled n-link batch, the others' side by side on the cores. Too big a "
+        "sweep is refused with its estimate.\n"
         "Exit status: 0 written, 1 a write error, 2 bad input (nothing written)."
     )
 

@@ -21,7 +21,15 @@ from ..kinds.controllers import LOOP_KEYS
 from ..kinds.registry import Registry
 from ..model.planar import MAX_LINKS, MIN_LINKS
 from .scenario_format import REQUIRED_LINK_KEYS, SECTIONS, TOP_KEYS
-from .sweep_format import GRID_KEYS, IDENTIFY_KEYS, MONTE_CARLO_KEYS, RELATIVE_KEYS, SWEEP_KEYS, UNIFORM_KEYS
+from .sweep_format import (
+    GRID_KEYS,
+    IDENTIFY_KEYS,
+    LINK_RELATIVE_KEYS,
+    MONTE_CARLO_KEYS,
+    RELATIVE_KEYS,
+    SWEEP_KEYS,
+    UNIFORM_KEYS,
+)
 
 __all__ = ["SCHEMA_FILES", "scenario_schema", "sweep_schema", "schema_document", "schema_text"]
 
@@ -158,12 +166,14 @@ def scenario_schema() -> dict:
 def sweep_schema() -> dict:
     """The sweep file's schema."""
     relative = keys_schema(RELATIVE_KEYS, doc="parameter = half-width of the relative draw, in [0, 1)")
+    # The model's may also be an n-link base's link parameters (mass, com, ...: each link drawn on its own).
+    model = keys_schema((*RELATIVE_KEYS, *LINK_RELATIVE_KEYS), doc="parameter = half-width of the relative draw")
     mc_keys = tuple(k for k in MONTE_CARLO_KEYS if k.type != "table")
     uniform = keys_schema(UNIFORM_KEYS, doc="key = [low, high] of a key of the base's kinds")
     monte_carlo = keys_schema(
         mc_keys,
         doc="seeded random draws",
-        subtables={"model_relative": relative, "plant_relative": relative, "uniform": uniform},
+        subtables={"model_relative": model, "plant_relative": relative, "uniform": uniform},
     )
     monte_carlo["required"] = ["draws"]
     grid = keys_schema(GRID_KEYS, doc="every combination of the lists")

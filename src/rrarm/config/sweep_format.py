@@ -33,6 +33,7 @@ __all__ = [
     "SWEEP_KEYS",
     "MONTE_CARLO_KEYS",
     "RELATIVE_KEYS",
+    "LINK_RELATIVE_KEYS",
     "UNIFORM_KEYS",
     "ARM_VARIATION_PARAMETERS",
     "GRIDDABLE_TYPES",
@@ -177,6 +178,11 @@ UNIFORM_KEYS = tuple(
 RELATIVE_KEYS = tuple(
     Key(p, "number", f"half-width of the relative draw of {p}", what="a number in [0, 1)")
     for p in ARM_VARIATION_PARAMETERS
+)
+#: [monte_carlo.model_relative] over a base of 3 to 7 links: each link's parameter drawn on its own.
+LINK_RELATIVE_KEYS = tuple(
+    Key(p, "number", f"half-width of the relative draw of each link's {p} (an arm of 3 to 7 links)", what="[0, 1)")
+    for p in LINK_ERROR_PARAMETERS
 )
 
 

@@ -19,6 +19,7 @@ from pathlib import Path
 
 from ..analysis.metrics import METRIC_COLUMNS
 from ..config.sweep_format import GRID_KEYS
+from ..model.uncertainty import LINK_ERROR_PARAMETERS
 from ..model.regressor import BASE_PARAMETERS, BASE_UNITS
 
 __all__ = ["COLUMNS_SCHEMA", "describe_column", "columns_document", "write_columns", "columns_file_name"]
@@ -209,6 +210,11 @@ def _run_table_column(name: str, check_units: dict):
         relative = name.startswith(("model_", "plant_"))
         unit = "1 (relative: 0.2 = 20 % more than nominal)" if relative else key.unit
         return unit, f"varied by the sweep: {key.doc}", relative
+    link_error = re.fullmatch(rf"model_({'|'.join(LINK_ERROR_PARAMETERS)})_(\d+)", name)
+    if link_error is not None:  # an n-link Monte Carlo's draw of one link's model error
+        parameter, link = link_error.groups()
+        meaning = f"drawn by the sweep: the relative error of the model's {parameter} of link {link}"
+        return "1 (relative: 0.2 = 20 % more than the plant's)", meaning, True
     if name.startswith("check_"):
         check = name[len("check_") :]
         unit = check_units.get(check, "as the check's unit in a run's metrics.json")

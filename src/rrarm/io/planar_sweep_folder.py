@@ -72,9 +72,16 @@ def write_planar_sweep(result, out_dir) -> list[Path]:
             elif len(grid) == 1:
                 figures[stem] = plot_sweep_line(result, metric)
         base = result.sweep.base
+        drawn = result.sweep.draws
+        varying = (
+            f"{result.n_runs} runs varying {', '.join(grid)}"
+            if drawn is None
+            else f"{result.n_runs} Monte Carlo draws (seed {result.sweep.seed}) of "
+            + ", ".join(sorted({k.rsplit("_", 1)[0] if k.startswith("model_") else k for k in drawn}))
+        )
         label = (
-            f"sweep {result.sweep.name}: {result.n_runs} runs varying {', '.join(grid)}; base {base.name}: "
-            f"{base.arm.n} links, {base.plane} plane, {base.controller.kind.title}"
+            f"sweep {result.sweep.name}: {varying}; base {base.name}: {base.arm.n} links, {base.plane} plane, "
+            f"{base.controller.kind.title}"
         )
         for stem, fig in figures.items():
             _caption(fig, label)

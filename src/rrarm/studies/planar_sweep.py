@@ -58,7 +58,11 @@ WORKER_START_SECONDS = 1.5
 #: 12-point redundancy_joint_range grid: 1.2 s).
 PLANAR_SWEEP_WRITE_SECONDS = 1.2
 #: The sweep file's keys an n-link sweep reads (the others are the two-link batch's).
-_OWN_KEYS = ("name", "base", "grid")
+_OWN_KEYS = ("name", "base", "grid", "monte_carlo")
+#: [monte_carlo]'s keys on an n-link base.
+_MONTE_CARLO_KEYS = ("draws", "seed", "model_relative", "uniform")
+#: The most draws an n-link Monte Carlo takes (each is a whole scenario read and run).
+MAX_PLANAR_DRAWS = 100_000
 _REDUNDANCY_NUMBERS = tuple(k for k in REDUNDANCY_KEYS if k.type == "number")
 
 
@@ -85,18 +89,22 @@ def planar_grid_keys(base: PlanarScenario) -> dict:
 
 @dataclass(frozen=True, eq=False)
 class PlanarSweep:
-    """A validated grid over an n-link base: every point read as its own scenario.
+    """A validated grid or Monte Carlo over an n-link base: every point read as its own scenario.
 
     Attributes
     ----------
     name : str
     base : PlanarScenario
     grid : dict of str to tuple of float
-        Each varied key's values, in the file's order.
+        Each varied key's values, in the file's order (empty for a Monte Carlo).
     points : tuple of PlanarScenario
-        Every combination, the last key varying fastest.
+        Every combination, the last key varying fastest, or every draw in order.
     source : str or None
         The sweep file.
+    draws : dict of str to tuple of float, or None
+        A Monte Carlo's drawn values per run, by column (:meth:`columns`).
+    seed : int or None
+        A Monte Carlo's seed.
     """
 
     name: str
@@ -104,11 +112,21 @@ class PlanarSweep:
     grid: dict
     points: tuple
     source: str | None = None
+    draws: dict | None = None
+    seed: int | None = None
 
     @property
     def kind(self) -> str:
-        """ "grid"."""
-        return "grid"
+        """ "grid", or "monte_carlo" for seeded draws."""
+        return "grid" if self.draws is None else "monte_carlo"
+
+    def columns(self) -> dict:
+        """Each run's varied values, by column: a grid's keys over every combination (the last varying fastest),
+        or a Monte Carlo's draws (``model_<p>_<link>`` per link and each uniform key), shape (N,) each."""
+        if self.draws is not None:
+            return {key: np.asarray(values, dtype=float) for key, values in self.draws.items()}
+        values = list(itertools.product(*self.grid.values()))
+        return {key: np.asarray([v[i] for v in values], dtype=float) for i, key in enumerate(self.grid)}
 
     @property
     def n_runs(self) -> int:
@@ -181,8 +199,14 @@ def load_planar_sweep(path, top: Table, base: PlanarScenario, name: str) -> Plan
                 f"is the two-link batch's; a sweep of an arm of {base.arm.n} links is a [grid] of whole runs, "
                 "each as `rrarm run` runs it: remove it",
             )
-    if not top.has("grid"):
-        top.fail(None, "missing value: [grid] (a sweep of an arm of 3 or more links is a grid of key = [values])")
+    if top.has("grid") == top.has("monte_carlo"):
+        top.fail(
+            None,
+            "give [grid] (key = [values]) or [monte_carlo] (seeded draws), one of the two: a sweep of an arm of 3 "
+            "or more links is one or the other",
+        )
+    if top.has("monte_carlo"):
+        return _load_planar_monte_carlo(path, top.sub("monte_carlo"), base, name)
     table = top.sub("grid")
     allowed = planar_grid_keys(base)
     table.allowed = tuple(allowed)
@@ -199,7 +223,14 @@ def load_planar_sweep(path, top: Table, base: PlanarScenario, name: str) -> Plan
             )
         grid[key] = table.number_list(key, "values")
     table.finish()
-    n_runs = math.prod(len(v) for v in grid.values())
+    _refuse_too_long(table, base, math.prod(len(v) for v in grid.values()), "fewer values")
+    assignments = [dict(zip(grid, values)) for values in itertools.product(*grid.values())]
+    points = _points(origin, "[grid] point", base, allowed, assignments)
+    return PlanarSweep(name=name, base=base, grid=grid, points=points, source=origin)
+
+
+def _refuse_too_long(table: Table, base: PlanarScenario, n_runs: int, fewer: str) -> None:
+    """Refuse, up front and with the estimate, a sweep longer than ``MAX_PLANAR_SWEEP_SECONDS``."""
     batched = runs_in_batch(base)
     seconds = batch_seconds(base, n_runs) if batched else n_runs * run_seconds(base)
     if seconds > MAX_PLANAR_SWEEP_SECONDS:
@@ -207,25 +238,96 @@ def load_planar_sweep(path, top: Table, base: PlanarScenario, name: str) -> Plan
         table.fail(
             None,
             f"{n_runs:,} runs of {base.simulation.duration:g} s on {base.arm.n} links would take about "
-            f"{duration_text(seconds)} {how}; at most {duration_text(MAX_PLANAR_SWEEP_SECONDS)}: fewer values, or a "
+            f"{duration_text(seconds)} {how}; at most {duration_text(MAX_PLANAR_SWEEP_SECONDS)}: {fewer}, or a "
             "shorter base",
         )
+
+
+def _points(origin: str, what: str, base: PlanarScenario, allowed: dict, assignments) -> tuple:
+    """Each assignment laid over the base's document and read as a scenario (refused naming the point)."""
     points = []
-    for values in itertools.product(*grid.values()):
-        assignment = dict(zip(grid, values))
+    for assignment in assignments:
         document = base.document
         for key, value in assignment.items():
             layer, inner = _table_path(allowed[key])
-            inner[key.removeprefix("model_")] = value
+            inner[key.removeprefix("model_")] = list(value) if isinstance(value, tuple) else value
             document = merged(document, layer)
-        said = ", ".join(f"{k} = {v:g}" for k, v in assignment.items())
-        where = f"{origin} [grid] point {len(points) + 1} ({said})"
+        said = ", ".join(
+            f"{k} = {v:g}" if isinstance(v, float) else f"{k} = [{', '.join(f'{x:.4g}' for x in v)}]"
+            for k, v in assignment.items()
+        )
+        where = f"{origin} {what} {len(points) + 1} ({said})"
         try:
-            point = parse_scenario(document, origin=where, default_name=base.name)
+            points.append(parse_scenario(document, origin=where, default_name=base.name))
         except ScenarioError as exc:
             raise ScenarioError(str(exc)) from None
-        points.append(point)
-    return PlanarSweep(name=name, base=base, grid=grid, points=tuple(points), source=origin)
+    return tuple(points)
+
+
+def _load_planar_monte_carlo(path, table: Table, base: PlanarScenario, name: str) -> PlanarSweep:
+    """``[monte_carlo]`` over an n-link base: ``draws`` seeded runs, the model's link errors drawn per link
+    (``[monte_carlo.model_relative]``) and the base's numeric keys drawn uniformly (``[monte_carlo.uniform]``)."""
+    origin = str(path)
+    for key in list(table.data):
+        if key not in _MONTE_CARLO_KEYS:
+            why = {
+                "plant_relative": "an n-link plant is the file's [[arm.links]]; draw the model's errors "
+                "([monte_carlo.model_relative]) or sweep the links' values in files of their own",
+                "noise_seed_per_draw": "an arm of 3 or more links runs without measurement noise",
+            }.get(
+                key, f"not a key of [monte_carlo] on an arm of {base.arm.n} links{did_you_mean(key, _MONTE_CARLO_KEYS)}"
+            )
+            table.fail(key, f"{why}; it takes {', '.join(_MONTE_CARLO_KEYS)}")
+    if not table.has("draws"):
+        table.fail(None, "missing value: draws (how many seeded runs)")
+    draws = table.integer("draws", "a whole number >= 1")
+    if not 1 <= draws <= MAX_PLANAR_DRAWS:
+        table.fail("draws", f"must be a whole number from 1 to {MAX_PLANAR_DRAWS:,}, got {draws!r}")
+    seed = table.integer("seed", "a whole number >= 0") if table.has("seed") else 0
+    if seed < 0:
+        table.fail("seed", f"must be a whole number >= 0, got {seed!r}")
+    relative = table.sub("model_relative") if table.has("model_relative") else None
+    uniform = table.sub("uniform") if table.has("uniform") else None
+    if relative is None and uniform is None:
+        table.fail(None, "missing value: [monte_carlo.model_relative] or [monte_carlo.uniform] says what to draw")
+    rng = np.random.default_rng(seed)
+    n, columns, values = base.arm.n, {}, {}
+    if relative is not None:
+        given = base.document.get("controller", {}).get("model", {}).get("relative_error", {})
+        for key in list(relative.data):
+            if key not in LINK_ERROR_PARAMETERS:
+                relative.fail(key, f"not a link parameter: give one of {', '.join(LINK_ERROR_PARAMETERS)}")
+            half = relative.number(key, "a number in [0, 1)")
+            if not 0.0 <= half < 1.0:
+                relative.fail(key, f"must be a number in [0, 1): the half-width of the relative error, got {half!r}")
+            if key in given:
+                relative.fail(key, f"the base already sets [controller.model.relative_error].{key}; remove one")
+            drawn = rng.uniform(-half, half, size=(draws, n))  # every link's error on its own
+            values[f"model_{key}"] = drawn
+            columns |= {f"model_{key}_{a + 1}": drawn[:, a] for a in range(n)}
+    allowed = planar_grid_keys(base)
+    if uniform is not None:
+        for key in list(uniform.data):
+            if key not in allowed or key.startswith("model_"):
+                choices = [k for k in allowed if not k.startswith("model_")]
+                uniform.fail(
+                    key, f"not a number this base's kinds take{did_you_mean(key, choices)}: {', '.join(choices)}"
+                )
+            low, high = uniform.pair(key, "[low, high]")
+            if not low <= high:
+                uniform.fail(key, f"must be [low, high] with low <= high, got [{low:g}, {high:g}]")
+            values[key] = columns[key] = rng.uniform(low, high, size=draws)
+    _refuse_too_long(table, base, draws, "fewer draws")
+    assignments = [
+        {
+            key: (tuple(float(v) for v in drawn[k]) if drawn.ndim == 2 else float(drawn[k]))
+            for key, drawn in values.items()
+        }
+        for k in range(draws)
+    ]
+    points = _points(origin, "[monte_carlo] draw", base, allowed, assignments)
+    draws_out = {key: tuple(float(v) for v in column) for key, column in columns.items()}
+    return PlanarSweep(name=name, base=base, grid={}, points=points, source=origin, draws=draws_out, seed=seed)
 
 
 @dataclass(frozen=True, eq=False)
@@ -291,6 +393,7 @@ class PlanarSweepResult:
             "links": base.arm.n,
             "step_s": base.step,
             "provenance": "provenance.json",
+            **({} if self.sweep.draws is None else {"seed": self.sweep.seed}),
             **self.tally.summary(),
         }
         for key, values in self.metrics.items():
@@ -342,8 +445,7 @@ def run_planar_sweep(sweep: PlanarSweep, *, workers: int = 1, progress=None) -> 
     error_norm = np.full((len(records), t.size), np.nan)
     for k, record in enumerate(records):
         error_norm[k, : record["error_norm"].size] = record["error_norm"]
-    values = list(itertools.product(*sweep.grid.values()))
-    parameters = {key: np.asarray([v[i] for v in values], dtype=float) for i, key in enumerate(sweep.grid)}
+    parameters = sweep.columns()
     return PlanarSweepResult(
         sweep=sweep,
         parameters=parameters,

@@ -592,7 +592,8 @@ def plot_sweep_envelope(result, *, ax=None):
     tol = result.sweep.base.verification.tolerance
     ax.axhline(tol, color="tab:green", linestyle=":", linewidth=1.0, label=f"tolerance {tol:g} m")
     # Down to a decade below the lowest band (and the tolerance), not to double-precision noise.
-    ax.set_ylim(max(1e-16, min(float(np.nanmin(bands[0])), tol) / 10.0), 5.0)
+    # (its 1st percentile over time: a run that starts on the reference has |e(0)| = 0, which is no level).
+    ax.set_ylim(max(1e-16, min(float(np.nanpercentile(bands[0], 1.0)), tol) / 10.0), 5.0)
     ax.set_xlim(result.t[0], result.t[-1])
     ax.set_xlabel("t [s]")
     ax.set_ylabel("|e| [m]")
