@@ -392,7 +392,7 @@ def test_a_grid_over_an_n_link_base_judges_each_point_as_rrarm_run_does(tmp_path
     ("kk0 = [1.0]", "", "(did you mean 'k0'?)"),
     ("k0 = [0.0]", "", "[grid] point 1 (k0 = 0): [controller.redundancy].k0: must be > 0 exactly when"),
     ("k0 = [1.0]", "step = 0.002\n", "step: is the two-link batch's; a sweep of an arm of 3 links is a [grid]"),
-    ("k0 = [1.0]", "[monte_carlo]\ndraws = 3\n", "monte_carlo: is the two-link batch's"),
+    ("k0 = [1.0]", "[monte_carlo]\ndraws = 3\n", "give [grid] (key = [values]) or [monte_carlo] (seeded draws), one of the two"),
     ("k0 = " + str([float(v + 1) for v in range(1500)]) + "\nwn = " + str([float(v + 1) for v in range(1500)]), "", "would take about"),
 ])  # fmt: skip
 def test_a_grid_over_an_n_link_base_refuses_what_it_cannot_run_naming_the_key(tmp_path, grid, extra, fragment):

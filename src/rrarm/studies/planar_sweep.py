@@ -12,8 +12,13 @@ processes, one point a call. Each run's verdict is :func:`rrarm.verify_planar`'s
 calls, and ``runs.csv`` has ``verdict`` and one ``check_<name>`` column per check, ``summary.json`` how many runs
 each check passed.
 
+Or ``[monte_carlo]``: ``draws`` seeded runs (``seed``), each link's model error drawn on its own uniformly within
+``[monte_carlo.model_relative]``'s half-widths (mass, inertia, com, fv, fc) and the keys above uniformly within
+``[monte_carlo.uniform]``'s ``[low, high]``; each draw is read and run as a grid's point is.
+
 What the two-link batch varies beside the kinds' keys (its ``model_<p>`` of m1 .. fc2, ``plant_<p>``, noise,
-torque limits, walls) and ``[monte_carlo]`` are refused naming the key: an n-link run has none of them yet.
+torque limits, walls, ``plant_relative``, ``noise_seed_per_draw``) is refused naming the key: an n-link run has
+none of them yet.
 """
 
 from __future__ import annotations
@@ -170,7 +175,8 @@ def _table_path(dotted: str) -> tuple[dict, dict]:
 
 
 def load_planar_sweep(path, top: Table, base: PlanarScenario, name: str) -> PlanarSweep:
-    """The grid of a sweep file whose base has 3 to 7 links, every point read and checked as a scenario.
+    """The grid or Monte Carlo of a sweep file whose base has 3 to 7 links, every point read and checked as a
+    scenario.
 
     Parameters
     ----------
@@ -188,16 +194,17 @@ def load_planar_sweep(path, top: Table, base: PlanarScenario, name: str) -> Plan
     Raises
     ------
     ScenarioError
-        One line naming the key: a key of the two-link batch, ``[monte_carlo]``, a key the base's kinds do not
-        take, a point its scenario would refuse (naming the point), a sweep too long to take.
+        One line naming the key: a key of the two-link batch, both or neither of ``[grid]`` and ``[monte_carlo]``,
+        a key the base's kinds do not take, a point its scenario would refuse (naming the point or draw), a sweep
+        too long to take.
     """
     origin = str(path)
     for key in top.data:
         if key not in _OWN_KEYS:
             top.fail(
                 key,
-                f"is the two-link batch's; a sweep of an arm of {base.arm.n} links is a [grid] of whole runs, "
-                "each as `rrarm run` runs it: remove it",
+                f"is the two-link batch's; a sweep of an arm of {base.arm.n} links is a [grid] or [monte_carlo] of "
+                "whole runs, each judged as `rrarm run` judges it: remove it",
             )
     if top.has("grid") == top.has("monte_carlo"):
         top.fail(
