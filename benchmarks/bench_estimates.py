@@ -49,6 +49,7 @@ COMMANDS = {
     "run seven links with its animation": ["run", "scenarios/redundant/seven_links_manipulability.toml", "--out", "{out}"],
     "sweep a redundant arm's grid": ["sweep", "scenarios/sweeps/redundancy_joint_range.toml", "--out", "{out}"],
     "run three links adaptive": ["run", "scenarios/redundant/three_links_adaptive.toml", "--out", "{out}"],
+    "sweep a redundant arm's Monte Carlo": ["sweep", "scenarios/sweeps/redundancy_model_monte_carlo.toml", "--out", "{out}"],
 }  # fmt: skip
 
 _QUOTE = re.compile(r"about ([0-9.]+(?:e[+-]?[0-9]+)?) (s|min|h|days|years)\b")

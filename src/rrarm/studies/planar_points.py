@@ -35,6 +35,7 @@ __all__ = [
     "BATCH_STEPS_PER_SECOND",
     "BATCH_JUDGED_SAMPLES_PER_SECOND",
     "BATCH_COMPILE_SECONDS",
+    "BATCH_START_SECONDS",
 ]
 
 #: Samples per second of each run's |e| that the sweep keeps for its figure [Hz].
@@ -49,6 +50,9 @@ BATCH_STEPS_PER_SECOND = 1.5e5
 BATCH_JUDGED_SAMPLES_PER_SECOND = 8e4
 #: Seconds the compiled n-link loop takes to compile on its first use (then cached on disk): 17.7 s here.
 BATCH_COMPILE_SECONDS = 18.0
+#: Seconds the batch spends before its first chunk: Numba imported, the loop loaded from its cache and its first
+#: call (the 12-point redundancy_joint_range grid: 1.0 s of its 3.4 s from the quote to the end).
+BATCH_START_SECONDS = 1.0
 #: How many points the batch runs at a time: their samples, every RK4 step's, are held until they are judged.
 _CHUNK_BYTES = 256 * 2**20
 
@@ -59,15 +63,21 @@ def runs_in_batch(base: PlanarScenario) -> bool:
 
 
 def _rate_key(what: str, base: PlanarScenario) -> str:
+    # A wrong model's verdict skips the exact model's rows (the closed form, the null space): judged about twice
+    # as fast, so its rate is its own.
+    if what == "judged":
+        return f"planar-batch/{what}/{base.arm.n} links/{'exact' if base.model is None else 'wrong'} model"
     return f"planar-batch/{what}/{base.arm.n} links"
 
 
 def batch_seconds(base: PlanarScenario, n_runs: int) -> float:
-    """About how long the batch takes for ``n_runs`` points like ``base`` once compiled [s]: the loop and the
-    verdicts, at this machine's recorded rates."""
+    """About how long the batch takes for ``n_runs`` points like ``base`` (a sweep's first point) once compiled
+    [s]: the loop and the verdicts, at this machine's recorded rates."""
     steps = n_runs * (round(base.simulation.duration / base.step) + 1)
-    return steps / rate_or(_rate_key("steps", base), BATCH_STEPS_PER_SECOND) + steps / rate_or(
-        _rate_key("judged", base), BATCH_JUDGED_SAMPLES_PER_SECOND
+    return (
+        BATCH_START_SECONDS
+        + steps / rate_or(_rate_key("steps", base), BATCH_STEPS_PER_SECOND)
+        + steps / rate_or(_rate_key("judged", base), BATCH_JUDGED_SAMPLES_PER_SECOND)
     )
 
 

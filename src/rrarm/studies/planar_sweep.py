@@ -158,7 +158,7 @@ class PlanarSweep:
         workers : int
         """
         if runs_in_batch(self.base):  # the compiled batch's loop and each run's verdict (a compile apart)
-            return batch_seconds(self.base, self.n_runs) + PLANAR_SWEEP_WRITE_SECONDS
+            return batch_seconds(self.points[0], self.n_runs) + PLANAR_SWEEP_WRITE_SECONDS
         # Each point as `rrarm run` runs it, at the rate this machine's runs of the kind on this many links reached.
         each = run_seconds(self.base)
         start = WORKER_START_SECONDS if workers > 1 else 0.0
