@@ -90,13 +90,27 @@ def test_a_run_that_meets_a_singularity_stops_where_and_as_the_library_s_does():
     _agree(alone, batch, 1e-9)
 
 
-def test_a_grid_of_the_task_law_runs_in_the_batch_and_says_so(tmp_path):
+def test_a_grid_of_the_task_law_runs_in_the_batch_and_says_so_and_a_joint_law_s_one_run_per_process(tmp_path):
     from helpers import rrarm_cli
 
     from test_planar_scenarios import KIND_TABLES, _sweep, _with
 
     out = rrarm_cli("sweep", _sweep(tmp_path, "k0 = [10.0, 40.0]"), "--out", tmp_path / "out")
     assert out.returncode == 0 and "in the compiled n-link batch, each judged as `rrarm run` judges it" in out.stdout
-    other = _with(controller=KIND_TABLES["sliding_mode"], simulation={"duration": 0.5})
-    out = rrarm_cli("sweep", _sweep(tmp_path, "null_damping = [1.0, 2.0]", base=other), "--out", tmp_path / "other")
+    other = _with(controller=KIND_TABLES["joint_computed_torque"], simulation={"duration": 0.5})
+    out = rrarm_cli("sweep", _sweep(tmp_path, "clik_gain = [10.0, 20.0]", base=other), "--out", tmp_path / "other")
     assert out.returncode == 0 and "each as `rrarm run` runs it" in out.stdout, out.stdout + out.stderr
+
+
+@pytest.mark.parametrize("compensation", ["joint_space", "khatib", "pseudo_inverse"])
+def test_sliding_mode_runs_in_the_batch_as_the_library_runs_it(compensation):
+    # Its demand p_d'' + Lambda e' + K sat(s / phi) resolved as the task law's: exact and 20 % heavier models,
+    # the boundary layer thin enough that the saturation switches along the run.
+    model = with_link_errors(ARM, {"mass": [0.2] * 3, "inertia": [0.2] * 3})
+    laws = [
+        rrarm.RedundantSlidingModeController(arm, CIRCLE, sliding_gain=5.0, disturbance_bound=2.0, reaching_rate=0.5,
+                                             boundary_layer=0.005, compensation=compensation, null_damping=2.0)
+        for arm in (ARM, model)
+    ]  # fmt: skip
+    for alone, batch in _both(ARM, laws, Q0):
+        _agree(alone, batch, 1e-9)

@@ -75,7 +75,7 @@ def test_the_seed_fixes_the_draws(tmp_path):
 
 
 def test_a_kind_outside_the_batch_draws_the_same_way_one_run_per_process(tmp_path):
-    base = _with(controller=KIND_TABLES["sliding_mode"], simulation={"duration": 0.3})
+    base = _with(controller=KIND_TABLES["joint_computed_torque"], simulation={"duration": 0.3})
     body = "[monte_carlo]\ndraws = 2\n[monte_carlo.model_relative]\ninertia = 0.1\n"
     out = rrarm_cli("sweep", _monte_carlo(tmp_path, body, base), "--out", tmp_path / "out")
     assert out.returncode == 0 and "each as `rrarm run` runs it" in out.stdout, out.stdout + out.stderr

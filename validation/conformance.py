@@ -237,8 +237,8 @@ def _wall_paths(name: str) -> dict:
 
 
 #: The n-link rows: name -> sections over the vertical 3R arm of sec. 3.7.5 on a circle, 1 s (the kinds whose
-#: n-link law runs in the compiled n-link batch: the redundant task law), each run by `rrarm run`'s path and by
-#: the batch the sweeps use.
+#: n-link law runs in the compiled n-link batch: the redundant task law and sliding mode), each run by `rrarm
+#: run`'s path and by the batch the sweeps use.
 PLANAR_MATRIX = {
     "3r-joint-space": {},
     "3r-khatib-posture": {"controller": {"redundancy": {"compensation": "khatib", "secondary": "posture", "k0": 20.0,
@@ -254,6 +254,12 @@ PLANAR_MATRIX = {
     "3r-segment": {"reference": {"type": "segment", "start": [1.0, 0.3], "end": [0.6, 0.6], "travel_time": 0.5}},
     "3r-singular-stop": {"reference": {"type": "point", "point": [1.49, 0.0]},  # the arm stretching out
                          "simulation": {"duration": 1.0, "singularity_threshold": 0.25}},
+    "3r-sliding-mode-heavy-model": {"controller": {"type": "sliding_mode", "sliding_gain": 5.0, "disturbance_bound": 2.0,
+                                                   "reaching_rate": 0.5, "boundary_layer": 0.005,
+                                                   "model": {"relative_error": {"mass": 0.2, "inertia": 0.2}},
+                                                   "redundancy": {"null_damping": 2.0}}},
+    "3r-sliding-mode-khatib": {"controller": {"type": "sliding_mode", "redundancy": {"compensation": "khatib",
+                                                                                     "null_damping": 1.0}}},
     "7-links-manipulability": {"arm": {"links": [{"length": 0.3, "com": 0.15, "mass": 1.0, "inertia": 0.0075}] * 7},
                                "initial": {"q_deg": [12.0] * 7},
                                "reference": {"center": [1.2, 0.8], "radius": 0.3},

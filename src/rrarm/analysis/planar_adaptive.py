@@ -23,7 +23,7 @@ import numpy as np
 from ..control.planar_adaptive import PlanarAdaptiveController
 from ..model.planar_regressor import planar_base_parameters
 from .adaptive import EnergyBalance
-from .planar_reference import tip_reference_of
+from .planar_joint import joint_path_tip_error
 from .planar_verdict import joint_limits_row, plant_energy_row, verify_planar_run
 from .verdict import Check, VerificationSettings, Verdict, not_evaluated
 
@@ -133,19 +133,12 @@ def verify_planar_adaptive(run, settings: VerificationSettings = VerificationSet
     TypeError
         A run of another controller.
     """
-    law, arm = run.controller, run.arm
+    law = run.controller
     if not isinstance(law, PlanarAdaptiveController):
         raise TypeError(f"verify_planar_adaptive judges runs of a PlanarAdaptiveController, got {type(law).__name__}'s")
-    tip_reference = tip_reference_of(run)
-    if tip_reference is not None:
-        p_d, pd_d, _ = (np.asarray(part, dtype=float) for part in tip_reference(run.t))
-    else:
-        q_d, qd_d, _ = law.reference(run.t)
-        p_d, pd_d = arm.tip_position(q_d), arm.tip_velocity(q_d, qd_d)
     return verify_planar_run(
         run,
-        p_d - run.tip,
-        pd_d - run.tip_velocity,
+        *joint_path_tip_error(run),
         design_reason="the adaptive law designs no closed-form error dynamics: V never grows and sigma -> 0",
         extra_checks=[*_theory_rows(run), plant_energy_row(run), joint_limits_row(run)],
         settings=settings,

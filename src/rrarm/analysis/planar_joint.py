@@ -21,11 +21,33 @@ from .planar_reference import tip_reference_of
 from .planar_verdict import joint_limits_row, plant_energy_row, verify_planar_run
 from .verdict import Check, VerificationSettings, Verdict, not_evaluated
 
-__all__ = ["verify_joint_tracking", "verify_posture_regulation"]
+__all__ = ["verify_joint_tracking", "verify_posture_regulation", "joint_path_tip_error"]
 
 # A rise of V between samples that is round-off, relative to V(0).
 _LYAPUNOV_ROUNDOFF = 1e-9
 _JOINT_DESIGN = "the law designs the joints' error dynamics (matches_joint_error_dynamics), not the tip's"
+
+
+def joint_path_tip_error(run, tip_reference=None) -> tuple[np.ndarray, np.ndarray]:
+    """p_d - p [m] and its rate [m/s] along a run of a law tracking a joint path, shape (K, 2) each.
+
+    Against ``tip_reference``, else the tip path the joint path was made for
+    (:func:`rrarm.analysis.planar_reference.tip_reference_of`), else the tip of q_d(t).
+
+    Parameters
+    ----------
+    run : rrarm.PlanarRun
+        A run of a joint-space law whose ``reference`` is a joint path ``reference(t) -> (q_d, q_d', q_d'')``.
+    tip_reference : callable, optional
+        ``reference(t) -> (p_d, p_d', p_d'')``.
+    """
+    tip_reference = tip_reference_of(run) if tip_reference is None else tip_reference
+    if tip_reference is not None:
+        p_d, pd_d, _ = (np.asarray(part, dtype=float) for part in tip_reference(run.t))
+    else:
+        q_d, qd_d, _ = run.controller.reference(run.t)
+        p_d, pd_d = run.arm.tip_position(q_d), run.arm.tip_velocity(q_d, qd_d)
+    return p_d - run.tip, pd_d - run.tip_velocity
 
 
 def _require(law, kind, function: str) -> None:
@@ -56,14 +78,9 @@ def verify_joint_tracking(
     TypeError
         A run of another controller.
     """
-    law, arm = run.controller, run.arm
+    law = run.controller
     _require(law, PlanarJointComputedTorque, "verify_joint_tracking")
     q_d, qd_d, _ = law.reference(run.t)
-    tip_reference = tip_reference_of(run) if tip_reference is None else tip_reference
-    if tip_reference is not None:
-        p_d, pd_d, _ = (np.asarray(part, dtype=float) for part in tip_reference(run.t))
-    else:
-        p_d, pd_d = arm.tip_position(q_d), arm.tip_velocity(q_d, qd_d)
     description = (
         "largest |e_q - e_q,pred| of the joint error against the closed-form solution of e_q'' + K_D e_q' + K_P e_q = 0"
     )
@@ -85,8 +102,7 @@ def verify_joint_tracking(
         )
     return verify_planar_run(
         run,
-        p_d - run.tip,
-        pd_d - run.tip_velocity,
+        *joint_path_tip_error(run, tip_reference),
         design_reason=_JOINT_DESIGN,
         extra_checks=[design_row, plant_energy_row(run), joint_limits_row(run)],
         settings=settings,

@@ -63,7 +63,7 @@ def _sweep_epilog() -> str:
         "[controller.redundancy]'s numbers (k0, null_damping, clik_gain, clik_damping) and of the model's link errors "
         "(model_mass, model_inertia, ...: every link), or [monte_carlo] draws (model_relative: mass, inertia, com, "
         "fv, fc, each link drawn on its own; uniform: those keys), each point a whole run judged as `rrarm run` "
-        "judges it: the task law's in the compiled n-link batch, the others' side by side on the cores. Too big a "
+        "judges it: the task law's and sliding mode's in the compiled n-link batch, the others' side by side on the cores. Too big a "
         "sweep is refused with its estimate.\n"
         "Exit status: 0 written, 1 a write error, 2 bad input (nothing written)."
     )

@@ -1,4 +1,4 @@
-"""Many n-link runs under the redundant task law at once: :mod:`rrarm.compiled.planar_kernel`'s loop, its rows
+"""Many n-link runs under the redundant task law or sliding mode at once: :mod:`rrarm.compiled.planar_kernel`'s loop, its rows
 packed from the library's objects and its samples returned as the :class:`rrarm.PlanarRun` each run would be.
 
 A run here is :func:`rrarm.simulate_planar`'s of the same arm, law and start, to round-off (the loop writes the
@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from ..control.objectives import _joint_ranges
-from ..control.redundant import RedundantTaskController
+from ..control.redundant_sliding import RedundantSlidingModeController
 from ..model.planar_regressor import planar_base_parameters
 from ..sim.planar_run import (
     DIVERGED_MESSAGE,
@@ -24,7 +24,15 @@ from ..sim.planar_run import (
     singular_message,
     stopped_message,
 )
-from .planar_kernel import COMPENSATION_CODES, COMPLETED, OBJECTIVE_CODES, REFERENCE_CODES, SINGULAR, planar_task_loop
+from .planar_kernel import (
+    COMPENSATION_CODES,
+    COMPLETED,
+    FORM_CODES,
+    OBJECTIVE_CODES,
+    REFERENCE_CODES,
+    SINGULAR,
+    planar_task_loop,
+)
 
 __all__ = ["simulate_planar_task_batch", "arm_row", "law_row"]
 
@@ -37,13 +45,19 @@ def arm_row(arm) -> np.ndarray:
     return np.concatenate([lengths, base[:n], base[n : 2 * n], base[2 * n :], [arm.g, arm.coulomb_velocity]])
 
 
-def law_row(law: RedundantTaskController) -> np.ndarray:
-    """The loop's row of a redundant task law: kp, kd, its codes, k0, k_N, the posture, the joints' ranges."""
-    arm, n = law.arm_hat, law.arm_hat.n
-    posture = np.zeros(n) if law.posture is None else np.asarray(law.posture, dtype=float)
+def law_row(law) -> np.ndarray:
+    """The loop's row of a redundant task law or of sliding mode on n links: kp, kd, the resolution's codes, k0,
+    k_N, the posture, the joints' ranges, then the tip law's form and sliding mode's Lambda, K and phi."""
+    if isinstance(law, RedundantSlidingModeController):
+        resolver = law._resolver  # the task law whose resolution and null space sliding mode uses
+        form = [FORM_CODES["sliding_mode"], *law.sliding_gain, *law.switching_gain, *law.boundary_layer]
+    else:
+        resolver, form = law, [FORM_CODES["task"], 0.0, 0.0, 0.0, 0.0, 1.0, 1.0]
+    arm, n = resolver.arm_hat, resolver.arm_hat.n
+    posture = np.zeros(n) if resolver.posture is None else np.asarray(resolver.posture, dtype=float)
     middle, span = _joint_ranges(arm) if arm.joint_limits is not None else (np.zeros(n), np.ones(n))
-    head = [*law.kp, *law.kd, COMPENSATION_CODES[law.compensation], OBJECTIVE_CODES[law.secondary]]
-    return np.concatenate([head, [law.k0, law.null_damping], posture, middle, span])
+    head = [*resolver.kp, *resolver.kd, COMPENSATION_CODES[resolver.compensation], OBJECTIVE_CODES[resolver.secondary]]
+    return np.concatenate([head, [resolver.k0, resolver.null_damping], posture, middle, span, form])
 
 
 def _message(record, step: float, duration: float, n_steps: int, threshold: float) -> tuple[str, str]:
@@ -61,13 +75,13 @@ def _message(record, step: float, duration: float, n_steps: int, threshold: floa
 def simulate_planar_task_batch(
     plants, laws, references, q0, qd0, duration: float, *, step: float = 1e-3, singularity_threshold: float = 1e-2
 ) -> list[PlanarRun]:
-    """Run each plant under its redundant task law from its start, all at once on Numba's threads.
+    """Run each plant under its redundant task law (or sliding mode) from its start, all at once on Numba's threads.
 
     Parameters
     ----------
     plants : sequence of rrarm.PlanarArm
         One per run, all of n links.
-    laws : sequence of rrarm.RedundantTaskController
+    laws : sequence of rrarm.RedundantTaskController or rrarm.RedundantSlidingModeController
         One per run (its ``arm_hat`` the law's model).
     references : sequence of (str, sequence of float)
         Each law's reference as the loop's: the name of its scalar function in

@@ -1,12 +1,14 @@
-"""The compiled loop of n-link runs under the redundant task law: :func:`rrarm.simulate_planar`'s RK4, many runs
-at once, one run per thread (:mod:`rrarm.compiled.planar_batch` packs and reads it).
+"""The compiled loop of n-link runs under the redundant task law or sliding mode on n links:
+:func:`rrarm.simulate_planar`'s RK4, many runs at once, one run per thread (:mod:`rrarm.compiled.planar_batch`
+packs and reads it).
 
 The arm is written in its base parameters (:mod:`rrarm.model.planar_regressor`): in the links' absolute angles
 theta = D^T q, B_theta[a, a] = J_a, B_theta[a, b] = l_min(a, b) h_max(a, b) cos(theta_a - theta_b), the bias
 C q' + N in theta is sum_b K_ab sin(theta_a - theta_b) theta_b'^2 + g h_a cos theta_a, and B = D B_theta D^T,
-C q' + N = D (...): O(n^2) sums, where :class:`rrarm.PlanarArm` uses its O(n^4) constant tensors (the two agree
-to round-off: ``tests/test_planar_batch.py``). The law is :class:`rrarm.RedundantTaskController`'s, each of its
-three resolutions and three secondary objectives written out on scalars, with Cholesky solves where it calls
+C q' + N = D (...): the O(n^2) sums :class:`rrarm.PlanarArm` evaluates with NumPy, here on scalars (the two
+agree to round-off: ``tests/test_planar_batch.py``). The law is :class:`rrarm.RedundantTaskController`'s, each of its
+three resolutions and three secondary objectives written out on scalars (or
+:class:`rrarm.RedundantSlidingModeController`'s, its demand resolved the same way), with Cholesky solves where it calls
 ``numpy.linalg``; the reference is one of :mod:`rrarm.compiled.kernel_references`. A run stops, as
 ``simulate_planar``'s does, where the tip Jacobian loses rank or the state stops being finite, at a sample or at an
 RK4 stage. Not imported by ``import rrarm`` (it loads Numba).
@@ -32,6 +34,7 @@ __all__ = [
     "REFERENCE_CODES",
     "COMPENSATION_CODES",
     "OBJECTIVE_CODES",
+    "FORM_CODES",
     "ARM_COLUMNS",
     "LAW_COLUMNS",
     "COMPLETED",
@@ -46,8 +49,12 @@ COMPENSATION_CODES = {"joint_space": 0, "khatib": 1, "pseudo_inverse": 2}
 OBJECTIVE_CODES = {None: 0, "manipulability": 1, "joint_range": 2, "posture": 3}
 #: An arm's row: for each link (n columns each) its length, J, h, fv, fc; then g and v_c.
 ARM_COLUMNS = ("length", "J", "h", "fv", "fc")
-#: A law's row: kp (2), kd (2), compensation, objective, k0, k_N, then n posture angles, n mid-ranges, n spans.
+#: A law's row: kp (2), kd (2), compensation, objective, k0, k_N, then n posture angles, n mid-ranges, n spans,
+#: then the tip law's form (:data:`FORM_CODES`) and sliding mode's Lambda (2), K = rho + eta (2) and phi (2).
 LAW_COLUMNS = ("kp_x", "kp_y", "kd_x", "kd_y", "compensation", "objective", "k0", "null_damping")
+#: How the tip's demanded acceleration is made: the task law's PD (K_P, K_D), or sliding mode's
+#: p_d'' + Lambda e' + K sat(s / phi), s = e' + Lambda e (RedundantSlidingModeController).
+FORM_CODES = {"task": 0, "sliding_mode": 1}
 #: How a run ended (the status codes of its record).
 COMPLETED, SINGULAR, DIVERGED = 0, 1, 2
 # Central differences of the manipulability's gradient: objectives.py's step.
@@ -207,8 +214,18 @@ def _task_torque(t, q, qd, model, law, reference_code, reference, n, tau):
         velocity[0] += jac[0, j] * qd[j]
         velocity[1] += jac[1, j] * qd[j]
     demand = np.empty(2)
+    form = 8 + 3 * n  # where the tip law's form and sliding mode's gains start
     for d in range(2):
-        demand[d] = target[4 + d] + law[2 + d] * (target[2 + d] - velocity[d]) + law[d] * (target[d] - tip[d]) - jdqd[d]
+        if law[form] == 0.0:
+            demand[d] = (
+                target[4 + d] + law[2 + d] * (target[2 + d] - velocity[d]) + law[d] * (target[d] - tip[d]) - jdqd[d]
+            )
+        else:  # sliding mode: s = e' + Lambda e, the switching term K sat(s / phi)
+            lam, gain, layer = law[form + 1 + d], law[form + 3 + d], law[form + 5 + d]
+            rate_error = target[2 + d] - velocity[d]
+            surface = rate_error + lam * (target[d] - tip[d])
+            switching = gain * min(max(surface / layer, -1.0), 1.0)
+            demand[d] = target[4 + d] + lam * rate_error + switching - jdqd[d]
     mass, bias = np.empty((n, n)), np.empty(n)
     _dynamics(theta, rate, qd, model, n, mass, bias)
     compensation, objective = int(law[4]), int(law[5])
@@ -331,8 +348,9 @@ def planar_task_loop(
         Each run's start (q, q', and the three works at 0).
     plants, models : ndarray, shape (N, 5n + 2)
         The plant's and the law's model's rows (:data:`ARM_COLUMNS`, then g and v_c).
-    laws : ndarray, shape (N, 8 + 3n)
-        The laws' rows (:data:`LAW_COLUMNS`, then the posture, the joints' mid-ranges and spans).
+    laws : ndarray, shape (N, 15 + 3n)
+        The laws' rows (:data:`LAW_COLUMNS`, then the posture, the joints' mid-ranges and spans, then the form and
+        sliding mode's gains).
     reference_codes : ndarray of int64, shape (N,)
         :data:`REFERENCE_CODES`.
     references : ndarray, shape (N, R)

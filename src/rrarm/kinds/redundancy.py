@@ -377,7 +377,7 @@ def _check_by_building(build):
 #: The n-link forms of the task law, sliding mode, joint computed torque, PD + gravity and the joint-space adaptive
 #: law (their rows' ``Builder.planar``).
 TASK_LAW = PlanarForm(build=_task_law, check=_check_by_building(_task_law), batch=True)
-SLIDING_LAW = PlanarForm(build=_sliding_law, check=_check_by_building(_sliding_law))
+SLIDING_LAW = PlanarForm(build=_sliding_law, check=_check_by_building(_sliding_law), batch=True)
 JOINT_LAW = PlanarForm(build=_joint_law, check=_check_joint_law)
 PD_GRAVITY_LAW = PlanarForm(build=_pd_law, check=_check_pd_law, fixed_target=True)
 ADAPTIVE_JOINT_LAW = PlanarForm(build=_adaptive_law, check=_check_adaptive_law)

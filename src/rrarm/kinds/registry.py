@@ -142,8 +142,8 @@ class PlanarForm:
         Whether the law regulates to a fixed target only (PD with gravity compensation): a scenario whose reference
         moves is refused naming ``[reference].type``.
     batch : bool
-        Whether the law runs in the compiled n-link batch (:mod:`rrarm.compiled.planar_batch`, the redundant task
-        law's loop): a sweep's points then run there, many at once, instead of one per worker process.
+        Whether the law runs in the compiled n-link batch (:mod:`rrarm.compiled.planar_batch`: the redundant task
+        law and sliding mode): a sweep's points then run there, many at once, instead of one per worker process.
     """
 
     build: Callable

@@ -1,7 +1,7 @@
 """How the points of an n-link sweep run, and what the sweep keeps of each.
 
 Two ways, one answer: a point of a kind whose n-link law runs in the compiled n-link batch (its row's
-``PlanarForm.batch``: the redundant task law) runs there, many points at once on Numba's threads
+``PlanarForm.batch``: the redundant task law and sliding mode) runs there, many points at once on Numba's threads
 (:func:`rrarm.compiled.planar_batch.simulate_planar_task_batch`); every other point runs as ``rrarm run`` runs it
 (:func:`rrarm.studies.planar_experiment.run_planar_scenario`), one per worker process. Either way the run is
 judged by :func:`rrarm.verify_planar` with the point's own verification settings, the function ``rrarm run``
@@ -48,7 +48,7 @@ BATCH_STEPS_PER_SECOND = 1.5e5
 #: null space, the energy balance at every sample): 4.2e4 on 3 links, 2.7e4 on 7 on one, 2.2x that on two; the
 #: verdicts, not the loop, are most of a batch sweep's time.
 BATCH_JUDGED_SAMPLES_PER_SECOND = 8e4
-#: Seconds the compiled n-link loop takes to compile on its first use (then cached on disk): 17.7 s here.
+#: Seconds the compiled n-link loop takes to compile on its first use (then cached on disk): 17.3 s here.
 BATCH_COMPILE_SECONDS = 18.0
 #: Seconds the batch spends before its first chunk: Numba imported, the loop loaded from its cache and its first
 #: call (the 12-point redundancy_joint_range grid: 1.0 s of its 3.4 s from the quote to the end).
@@ -133,7 +133,8 @@ def _reference_row(reference) -> tuple[str, tuple]:
 
 
 def _run_in_batch(points, progress) -> list[dict]:
-    """Points of the task law in the compiled n-link batch, chunk by chunk, each judged as ``rrarm run`` does."""
+    """Points of a batch kind (the task law, sliding mode) in the compiled n-link batch, chunk by chunk, each judged
+    as ``rrarm run`` does."""
     from ..compiled.planar_batch import simulate_planar_task_batch  # loads Numba: only when a batch runs
 
     base = points[0]

@@ -6,7 +6,7 @@ numeric keys of the base's controller kind (``wn``, ``kp``, ``sliding_gain``, ..
 (``radius``, ``omega``, ...), and the controller model's link errors ``model_<p>`` (``model_mass = [0.0, 0.2]``:
 every link's mass that much wrong, for p in com, mass, inertia, fv, fc). Each point is the base's document with its values laid over it and read as a
 scenario file giving them would be (so a value the file would refuse is refused up front, naming the point and
-the key), then run (:mod:`rrarm.studies.planar_points`): the redundant task law's points in the compiled n-link
+the key), then run (:mod:`rrarm.studies.planar_points`): the redundant task law's and sliding mode's points in the compiled n-link
 batch, many at once, every other kind's by :func:`rrarm.studies.planar_experiment.run_planar_scenario` in worker
 processes, one point a call. Each run's verdict is :func:`rrarm.verify_planar`'s, the function ``rrarm run``
 calls, and ``runs.csv`` has ``verdict`` and one ``check_<name>`` column per check, ``summary.json`` how many runs
