@@ -203,6 +203,7 @@ def test_rrarm_run_writes_the_estimates_and_the_dissipation_with_their_units(tmp
     assert math.isclose(table["J1_hat"][0], planar_base_parameters(arm)[0], rel_tol=1e-15)
 
 
+@pytest.mark.slow
 def test_a_grid_over_an_adaptive_base_judges_each_point_by_the_law_s_own_balance(tmp_path):
     base = _adaptive_file(tmp_path)
     sweep = tmp_path / "sweep.toml"

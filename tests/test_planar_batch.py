@@ -46,7 +46,13 @@ def _agree(alone, batch, tolerance):
             assert abs(a.measured - b.measured) <= 1e-6 * max(bound, abs(b.measured), 1e-12), a.name
 
 
-@pytest.mark.parametrize("compensation", ["joint_space", "khatib", "pseudo_inverse"])
+# joint_space in the fast tier; the other resolutions, sliding mode's and the other cases in make test-all (and the
+# conformance matrix's n-link rows).
+SLOW = pytest.mark.slow
+
+
+@pytest.mark.parametrize("compensation", ["joint_space", pytest.param("khatib", marks=SLOW),
+                                          pytest.param("pseudo_inverse", marks=SLOW)])  # fmt: skip
 def test_every_resolution_and_objective_runs_in_the_batch_as_the_library_runs_it(compensation):
     laws = [
         rrarm.RedundantTaskController(ARM, CIRCLE, compensation=compensation),
@@ -63,6 +69,7 @@ def test_every_resolution_and_objective_runs_in_the_batch_as_the_library_runs_it
         _agree(alone, batch, 1e-7 if law.secondary == "manipulability" else 1e-11)
 
 
+@SLOW
 def test_every_reference_kind_and_seven_links_and_a_wrong_model():
     references = [
         CIRCLE,
@@ -102,7 +109,8 @@ def test_a_grid_of_the_task_law_runs_in_the_batch_and_says_so_and_a_joint_law_s_
     assert out.returncode == 0 and "each as `rrarm run` runs it" in out.stdout, out.stdout + out.stderr
 
 
-@pytest.mark.parametrize("compensation", ["joint_space", "khatib", "pseudo_inverse"])
+@pytest.mark.parametrize("compensation", ["joint_space", pytest.param("khatib", marks=SLOW),
+                                          pytest.param("pseudo_inverse", marks=SLOW)])  # fmt: skip
 def test_sliding_mode_runs_in_the_batch_as_the_library_runs_it(compensation):
     # Its demand p_d'' + Lambda e' + K sat(s / phi) resolved as the task law's: exact and 20 % heavier models,
     # the boundary layer thin enough that the saturation switches along the run.

@@ -74,6 +74,7 @@ def test_the_seed_fixes_the_draws(tmp_path):
     assert drawn["a"] == drawn["b"] != drawn["c"]
 
 
+@pytest.mark.slow
 def test_a_kind_outside_the_batch_draws_the_same_way_one_run_per_process(tmp_path):
     base = _with(controller=KIND_TABLES["joint_computed_torque"], simulation={"duration": 0.3})
     body = "[monte_carlo]\ndraws = 2\n[monte_carlo.model_relative]\ninertia = 0.1\n"
