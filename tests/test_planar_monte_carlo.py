@@ -124,3 +124,14 @@ def test_the_shipped_n_link_monte_carlo_reads_every_draw_as_a_scenario():
     mass = [link.mass for link in point.arm_hat.links]
     expected = [link.mass * (1.0 + columns[f"model_mass_{a + 1}"][7]) for a, link in enumerate(point.arm.links)]
     assert np.allclose(mass, expected, rtol=1e-15)
+
+
+def test_a_two_link_monte_carlo_names_its_own_keys_for_an_n_link_parameter(tmp_path):
+    from helpers import REPO
+
+    path = tmp_path / "sweep.toml"
+    path.write_text(f'base = "{REPO / "scenarios" / "vertical.toml"}"\n[monte_carlo]\ndraws = 2\n'
+                    "[monte_carlo.model_relative]\ninertia = 0.1\n")  # fmt: skip
+    out = rrarm_cli("sweep", path, "--out", tmp_path / "out")
+    message = "[monte_carlo.model_relative].inertia: is a link parameter of an arm of 3 or more links; on this two-link arm give iz1, iz2"
+    assert out.returncode == 2 and message in out.stderr and out.stderr.count("\n") == 1, out.stderr

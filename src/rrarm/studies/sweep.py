@@ -84,6 +84,7 @@ from ..config.sweep_format import (
 from .paths import BATCH, require_path
 from .wall_sweeps import check_points, wall_problem
 from ..config.planar_scenario import PlanarScenario
+from ..model.uncertainty import LINK_ERROR_PARAMETERS
 from ..config.scenario import Scenario, ScenarioError, load_scenario
 from .planar_sweep import PlanarSweep, load_planar_sweep
 
@@ -194,6 +195,14 @@ def _zero_parameter(base: Scenario, which: str, name: str) -> str | None:
 
 def _relative_table(table: Table, base: Scenario, which: str) -> dict:
     """A [monte_carlo.*_relative] table: parameter = half-width in [0, 1)."""
+    two_link = {"com": "r1, r2", "mass": "m1, m2", "inertia": "iz1, iz2", "fv": "fv1, fv2", "fc": "fc1, fc2"}
+    for key in table.data:
+        if key in LINK_ERROR_PARAMETERS:  # an n-link base's link parameter, on a two-link one
+            table.fail(
+                key,
+                f"is a link parameter of an arm of 3 or more links; on this two-link arm give {two_link[key]} "
+                f"(its keys: {', '.join(ARM_VARIATION_PARAMETERS)})",
+            )
     table.allowed = ARM_VARIATION_PARAMETERS
     out = table.read_keys(RELATIVE_KEYS)
     for key, value in out.items():
