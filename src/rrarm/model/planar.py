@@ -195,12 +195,11 @@ class PlanarArm:
         return m, rotation
 
     @functools.cached_property
-    def _absolute_form(self) -> tuple[np.ndarray, np.ndarray]:
-        """(J, K): B_theta = diag(J) + K cos(theta_a - theta_b) in the links' absolute angles, shapes (n,), (n, n).
-
-        J_a = Iz_a + m_a r_a^2 + l_a^2 M_a and h_a = m_a r_a + l_a M_a, M_a the mass beyond link a, and
-        K_ab = l_min(a, b) h_max(a, b) off the diagonal (:mod:`rrarm.model.planar_regressor`): B = D B_theta D^T
-        in O(n^2) per state where the tensor M of :attr:`_inertia_sums` takes O(n^4).
+    def lumped_links(self) -> tuple[np.ndarray, np.ndarray]:
+        """(J, h): each link's inertia about its joint [kg m^2] and first moment [kg m], shapes (n,), (n,), with the
+        links beyond it lumped as a point mass at its end: J_a = Iz_a + m_a r_a^2 + l_a^2 M_a and
+        h_a = m_a r_a + l_a M_a, M_a the mass beyond link a. The dynamics depend on the masses, centres and
+        inertias only through these (the base parameters of :mod:`rrarm.model.planar_regressor`).
         """
         mass = np.array([link.mass for link in self.links])
         com = np.array([link.com for link in self.links])
@@ -208,8 +207,19 @@ class PlanarArm:
         with np.errstate(over="ignore", invalid="ignore"):
             inertia = np.array([link.inertia for link in self.links]) + mass * com**2 + self._lengths**2 * beyond
             moment = mass * com + self._lengths * beyond
-            index = np.arange(self.n)
-            inner, outer = np.minimum.outer(index, index), np.maximum.outer(index, index)
+        return inertia, moment
+
+    @functools.cached_property
+    def _absolute_form(self) -> tuple[np.ndarray, np.ndarray]:
+        """(J, K): B_theta = diag(J) + K cos(theta_a - theta_b) in the links' absolute angles, shapes (n,), (n, n).
+
+        J from :attr:`lumped_links`, K_ab = l_min(a, b) h_max(a, b) off the diagonal: B = D B_theta D^T in O(n^2)
+        per state where the tensor M of :attr:`_inertia_sums` takes O(n^4).
+        """
+        inertia, moment = self.lumped_links
+        index = np.arange(self.n)
+        inner, outer = np.minimum.outer(index, index), np.maximum.outer(index, index)
+        with np.errstate(over="ignore", invalid="ignore"):
             lever = np.where(inner == outer, 0.0, self._lengths[inner] * moment[outer])
         return inertia, lever
 

@@ -79,12 +79,7 @@ def planar_base_parameters(arm) -> np.ndarray:
         J_1..J_n [kg m^2], h_1..h_n [kg m], fv_1..fv_n [N m s/rad], fc_1..fc_n [N m].
     """
     arm = as_planar_arm(arm)
-    mass = np.array([link.mass for link in arm.links])
-    com = np.array([link.com for link in arm.links])
-    length = np.array([link.length for link in arm.links])
-    beyond = np.concatenate([np.cumsum(mass[::-1])[::-1][1:], [0.0]])  # M_a = m_(a+1) + ... + m_n
-    inertia = np.array([link.inertia for link in arm.links]) + mass * com**2 + length**2 * beyond
-    first_moment = mass * com + length * beyond
+    inertia, first_moment = arm.lumped_links
     fv, fc = (np.array([getattr(link, name) for link in arm.links]) for name in ("fv", "fc"))
     return np.concatenate([inertia, first_moment, fv, fc])
 
