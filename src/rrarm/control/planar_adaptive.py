@@ -29,6 +29,7 @@ import numpy as np
 
 from ..model.planar import as_planar_arm
 from ..model.planar_regressor import planar_base_parameter_names, planar_base_parameters, planar_slotine_li_regressor
+from .planar_joint import per_joint_gains
 
 __all__ = [
     "PlanarAdaptiveController",
@@ -49,14 +50,6 @@ DEFAULT_PLANAR_ADAPTIVE_KD = 5.0
 #: Gamma's diagonal by group of base parameters (J [kg m^2], h [kg m], fv, fc) where none is given. h's columns
 #: carry g (about 10 times J's): the two-link defaults' gamma_i = g h_i with Gamma 100 is h's Gamma of about 1.
 DEFAULT_PLANAR_ADAPTATION_GAIN = {"J": 10.0, "h": 1.0, "fv": 10.0, "fc": 10.0}
-
-
-def _per_joint(value, n: int, name: str, unit: str) -> tuple:
-    """One finite number > 0 per joint (one number: every joint)."""
-    gains = np.broadcast_to(np.asarray(value, dtype=float), (n,)) if np.ndim(value) == 0 else np.asarray(value, float)
-    if gains.shape != (n,) or not np.all(np.isfinite(gains)) or np.any(gains <= 0.0):
-        raise ValueError(f"{name} must be one finite number > 0 {unit} or one per joint ({n}), got {value!r}")
-    return tuple(float(k) for k in gains)
 
 
 def _adaptation_gains(value, n: int) -> tuple:
@@ -125,8 +118,8 @@ class PlanarAdaptiveController:
         if not callable(self.reference):
             raise TypeError("reference must be callable as reference(t) -> (q_d, qd_d, qdd_d)")
         n = self.arm_hat.n
-        object.__setattr__(self, "sliding_gain", _per_joint(self.sliding_gain, n, "sliding_gain", "1/s"))
-        object.__setattr__(self, "kd", _per_joint(self.kd, n, "kd", "N m s/rad"))
+        object.__setattr__(self, "sliding_gain", per_joint_gains(self.sliding_gain, n, "sliding_gain", "1/s"))
+        object.__setattr__(self, "kd", per_joint_gains(self.kd, n, "kd", "N m s/rad"))
         object.__setattr__(self, "adaptation_gain", _adaptation_gains(self.adaptation_gain, n))
 
     @property

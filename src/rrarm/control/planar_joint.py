@@ -20,11 +20,21 @@ import numpy as np
 
 from ..model.planar import as_planar_arm
 
-__all__ = ["JointPath", "PlanarJointComputedTorque", "PlanarJointPDGravity"]
+__all__ = ["JointPath", "PlanarJointComputedTorque", "PlanarJointPDGravity", "per_joint_gains"]
 
 
-def _gains(value, n: int, name: str, unit: str) -> tuple:
-    """One positive number per joint (one number: every joint)."""
+def per_joint_gains(value, n: int, name: str, unit: str) -> tuple:
+    """One finite number > 0 per joint (one number: every joint), or ValueError naming ``name``.
+
+    Parameters
+    ----------
+    value : float or sequence of float
+        One gain or ``n``.
+    n : int
+        The joints.
+    name, unit : str
+        The gain's name and unit, for the message.
+    """
     gains = np.broadcast_to(np.asarray(value, dtype=float), (n,)) if np.ndim(value) == 0 else np.asarray(value, float)
     if gains.shape != (n,) or not np.all(np.isfinite(gains)) or np.any(gains <= 0.0):
         raise ValueError(f"{name} must be one finite number > 0 {unit} or one per joint ({n}), got {value!r}")
@@ -152,8 +162,8 @@ class PlanarJointComputedTorque:
         if not callable(self.reference):
             raise TypeError("reference must be callable as reference(t) -> (q_d, qd_d, qdd_d)")
         n = self.arm_hat.n
-        object.__setattr__(self, "kp", _gains(self.kp, n, "kp", "1/s^2"))
-        object.__setattr__(self, "kd", _gains(self.kd, n, "kd", "1/s"))
+        object.__setattr__(self, "kp", per_joint_gains(self.kp, n, "kp", "1/s^2"))
+        object.__setattr__(self, "kd", per_joint_gains(self.kd, n, "kd", "1/s"))
 
     def __call__(self, t, q, qd):
         """Joint torques tau [N m], shape (..., n).
@@ -197,8 +207,8 @@ class PlanarJointPDGravity:
         if len(target) != n or not all(math.isfinite(v) for v in target):
             raise ValueError(f"target must be {n} finite joint angles [rad], got {self.target!r}")
         object.__setattr__(self, "target", target)
-        object.__setattr__(self, "kp", _gains(self.kp, n, "kp", "N m/rad"))
-        object.__setattr__(self, "kd", _gains(self.kd, n, "kd", "N m s/rad"))
+        object.__setattr__(self, "kp", per_joint_gains(self.kp, n, "kp", "N m/rad"))
+        object.__setattr__(self, "kd", per_joint_gains(self.kd, n, "kd", "N m s/rad"))
 
     def __call__(self, t, q, qd):
         """Joint torques tau [N m], shape (..., n).
