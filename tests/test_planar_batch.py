@@ -16,7 +16,7 @@ from rrarm.compiled.planar_batch import simulate_planar_task_batch
 from rrarm.kinds.references import reference_kind
 from rrarm.model.planar import Link, PlanarArm, preset
 from rrarm.model.uncertainty import with_link_errors
-from rrarm.studies.planar_points import _reference_row
+from rrarm.studies.planar_points import reference_row
 
 ARM = preset("siciliano_3r", g=9.81)
 Q0 = np.radians([30.0, 60.0, -45.0])
@@ -26,7 +26,7 @@ DURATION = 0.5  # [s]
 
 def _both(plant, laws, q0, duration=DURATION):
     batch = simulate_planar_task_batch(
-        [plant] * len(laws), laws, [_reference_row(law.reference) for law in laws], [q0] * len(laws),
+        [plant] * len(laws), laws, [reference_row(law.reference) for law in laws], [q0] * len(laws),
         np.zeros((len(laws), plant.n)), duration,
     )  # fmt: skip
     return [(rrarm.simulate_planar(plant, law, q0, np.zeros(plant.n), duration), run) for law, run in zip(laws, batch)]

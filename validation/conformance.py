@@ -308,7 +308,7 @@ def compare_planar(batch, run) -> dict:
 def run_planar_matrix(names=None) -> dict:
     """Every n-link row, the compiled n-link batch against `rrarm run`: row -> deviations (:data:`PLANAR_TOLERANCES`)."""
     from rrarm.compiled.planar_batch import simulate_planar_task_batch
-    from rrarm.studies.planar_points import _reference_row, runs_in_batch
+    from rrarm.studies.planar_points import reference_row, runs_in_batch
 
     rows = {}
     for name in names or PLANAR_MATRIX:
@@ -317,7 +317,7 @@ def run_planar_matrix(names=None) -> dict:
         run = rrarm.run_scenario(scenario)
         law = scenario.build_controller()
         [batch] = simulate_planar_task_batch(
-            [scenario.plant], [law], [_reference_row(law.reference)], [scenario.q0], [scenario.qd0],
+            [scenario.plant], [law], [reference_row(law.reference)], [scenario.q0], [scenario.qd0],
             scenario.simulation.duration, step=scenario.step, singularity_threshold=scenario.singularity_threshold,
         )  # fmt: skip
         rows[name] = compare_planar(batch, run)

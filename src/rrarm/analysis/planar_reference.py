@@ -3,8 +3,7 @@ path's tip path, the fixed tip of a regulated posture."""
 
 from __future__ import annotations
 
-from ..control.planar_adaptive import PlanarAdaptiveController
-from ..control.planar_joint import JointPath, PlanarJointComputedTorque, PlanarJointPDGravity
+from ..control.planar_joint import JointPath, PlanarJointPDGravity
 from ..control.redundant import RedundantTaskController
 from ..control.redundant_sliding import RedundantSlidingModeController
 from ..control.references import FixedPoint
@@ -25,7 +24,7 @@ def tip_reference_of(run):
     law = run.controller
     if isinstance(law, (RedundantTaskController, RedundantSlidingModeController)):
         return law.reference
-    if isinstance(law, (PlanarJointComputedTorque, PlanarAdaptiveController)) and isinstance(law.reference, JointPath):
+    if isinstance(getattr(law, "reference", None), JointPath):  # any joint-space law tracking a joint path
         return law.reference.tip_reference
     if isinstance(law, PlanarJointPDGravity):
         return FixedPoint(tuple(float(v) for v in run.arm.tip_position(law.target)))

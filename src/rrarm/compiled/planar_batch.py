@@ -49,7 +49,7 @@ def law_row(law) -> np.ndarray:
     """The loop's row of a redundant task law or of sliding mode on n links: kp, kd, the resolution's codes, k0,
     k_N, the posture, the joints' ranges, then the tip law's form and sliding mode's Lambda, K and phi."""
     if isinstance(law, RedundantSlidingModeController):
-        resolver = law._resolver  # the task law whose resolution and null space sliding mode uses
+        resolver = law.resolver  # the task law whose resolution and null space sliding mode uses
         form = [FORM_CODES["sliding_mode"], *law.sliding_gain, *law.switching_gain, *law.boundary_layer]
     else:
         resolver, form = law, [FORM_CODES["task"], 0.0, 0.0, 0.0, 0.0, 1.0, 1.0]

@@ -92,6 +92,11 @@ class RedundantSlidingModeController(BoundaryLayerGains):
             object.__setattr__(self, name, getattr(resolver, name))
 
     @property
+    def resolver(self) -> RedundantTaskController:
+        """The redundant task law whose resolution and null-space command this law uses for its demand."""
+        return self._resolver
+
+    @property
     def acts_in_null_space(self) -> bool:
         """Whether the law commands any null-space motion."""
         return self._resolver.acts_in_null_space

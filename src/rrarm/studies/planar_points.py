@@ -29,6 +29,7 @@ from .planar_experiment import run_planar_scenario
 __all__ = [
     "ERROR_NORM_RATE",
     "point_record",
+    "reference_row",
     "run_points",
     "runs_in_batch",
     "batch_seconds",
@@ -126,7 +127,7 @@ def _judged(point: PlanarScenario, run) -> dict:
     return point_record(point, run, verify_planar(run, point.verification))
 
 
-def _reference_row(reference) -> tuple[str, tuple]:
+def reference_row(reference) -> tuple[str, tuple]:
     """The batch loop's reference: its scalar function's name and its parameter row (the kind's KernelForm)."""
     form = reference_kind(reference).backends.rows
     return form.function.rpartition(":")[2], tuple(form.parameters(reference))
@@ -145,7 +146,7 @@ def _run_in_batch(points, progress) -> list[dict]:
         return simulate_planar_task_batch(
             [point.plant for point in part],
             laws,
-            [_reference_row(law.reference) for law in laws],
+            [reference_row(law.reference) for law in laws],
             [point.q0 for point in part],
             [point.qd0 for point in part],
             duration,
