@@ -4,7 +4,7 @@ Run:  .venv/bin/python benchmarks/bench_kinds.py [--runs 400] [--repeat 3]
 
 Printed: for each controller kind, RK4 steps per second over all runs (N runs of the vertical exercise,
 10 s at 1 ms, two cores), the median of --repeat calls after a warm-up, beside the exercise's own law on the
-vectorized kernel measured in the same process; each interaction law on the loop with walls
+vectorized kernel measured in the same process; the exercise's law on every other reference kind; each interaction law on the loop with walls
 (rrarm.compiled.contact_loop), N runs of its first shipped scenario in scenarios/interaction/ (10 s, its walls,
 each contact onset and loss located inside its step); then, in fresh interpreters with the kernels' folder new
 and empty (RRARM_KERNEL_DIR, NUMBA_CACHE_DIR), the first batch call (which compiles the loop) and the same
@@ -25,6 +25,7 @@ from pathlib import Path
 import rrarm
 from rrarm.studies.batch_runs import batch_spec
 from rrarm.kinds.controllers import CONTROLLERS
+from rrarm.kinds.references import REFERENCES
 from rrarm.studies.paths import BATCH
 
 _FIRST_CALL = """
@@ -41,13 +42,19 @@ batch_spec(scenario, {}, 2).simulate()
 print(time.perf_counter() - t0)
 """
 REPO = Path(__file__).resolve().parents[1]
+#: Where a reference kind's documented example leaves the default arm's workspace (2 m), a smaller one.
+_INSIDE = {"ellipse": {"center": [1.0, 0.5], "semi_axes": [0.4, 0.2]}}
 
 
-def steps_per_second(kind: str, runs: int, repeat: int, *, friction: bool = True) -> float:
-    """Median RK4 steps per second over ``runs`` runs of 10 s of controller ``kind``."""
+def steps_per_second(kind: str, runs: int, repeat: int, *, friction: bool = True, reference: str = "circle") -> float:
+    """Median RK4 steps per second over ``runs`` runs of 10 s of controller ``kind`` on reference kind
+    ``reference`` (its documented example; the circle: the exercise's)."""
     arm = {"plane": "vertical", **({"fv1": 0.1} if friction else {})}
-    scenario = rrarm.parse_scenario({"arm": arm, "initial": {"q_deg": [-60.0, 120.0]}, "controller": {"type": kind},
-                                     "simulation": {"duration": 10.0}}, origin=f"{kind}.toml")  # fmt: skip
+    document = {"arm": arm, "initial": {"q_deg": [-60.0, 120.0]}, "controller": {"type": kind},
+                "simulation": {"duration": 10.0}}  # fmt: skip
+    if reference != "circle":
+        document["reference"] = {"type": reference, **REFERENCES[reference].file.example, **_INSIDE.get(reference, {})}
+    scenario = rrarm.parse_scenario(document, origin=f"{kind}.toml")
     spec = batch_spec(scenario, {}, runs)
     spec.simulate()  # compile or load, and warm up
     times = []
@@ -112,6 +119,12 @@ def main(argv=None) -> int:
             continue
         rate = steps_per_second(kind.name, args.runs, args.repeat)
         print(f"  {kind.name:<34}: {rate:10.3g} steps/s   vectorized / this = {exercise / rate:5.1f} x")
+    for reference in REFERENCES:
+        if reference.name == "circle" or reference.backends.rows is None:
+            continue
+        rate = steps_per_second("operational_space", args.runs, args.repeat, reference=reference.name)
+        print(f"  {'operational_space on ' + reference.name:<34}: {rate:10.3g} steps/s   "
+              f"vectorized / this = {exercise / rate:5.1f} x")  # fmt: skip
     for loop, what in (("rows", "the loop of every kind"), ("walls", "the loop with walls (force control)")):
         first, cached = first_and_cached_call(loop)
         print(f"{what}: first call in a new install {first:.1f} s, the next process {cached:.2f} s")

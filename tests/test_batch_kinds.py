@@ -41,16 +41,23 @@ steady_state_window = 0.5
 """
 
 
-def test_the_assembled_loop_has_one_branch_per_row_and_its_name_hashes_what_it_compiles(tmp_path, monkeypatch):
-    laws = [k.backends.rows.function for k in CONTROLLERS if k.backends.rows is not None]
-    references = [k.backends.rows.function for k in REFERENCES if k.backends.rows is not None]
+def test_the_assembled_loop_compiles_the_batchs_own_kinds_in_place_of_the_placeholders(tmp_path, monkeypatch):
     # Every kind the batch runs has its compiled form, and only those (the interaction laws run on `rrarm run`).
     for registry in (CONTROLLERS, REFERENCES):
         assert all((k.backends.rows is not None) == (BATCH_COMMAND in k.backends.paths) for k in registry)
-    source = row_kernel._source(laws, references)
-    for i, target in enumerate(laws):
-        module, function = target.split(":")
-        assert f"from {module} import {function} as _law_at_{i}" in source and f"if index == {i}:" in source
+    for kind in (k for k in CONTROLLERS if k.backends.rows is not None):
+        rows = kind.backends.rows
+        circle = REFERENCES["circle"].backends.rows.function
+        kinds = row_kernel.LoopKinds(rows.function, circle, rows.states, rows.elbow, 7, 5)
+        source = row_kernel._source(kinds)
+        module, function = rows.function.split(":")
+        assert f"from {module} import {function} as law_at" in source
+        assert f"STATES = {rows.states}\n" in source and "LAW_ROW_WIDTH = 7\n" in source
+        assert "NotImplementedError" not in source  # no placeholder left
+        assert ("joint_reference(arm, task, elbow)" in source) == (rows.elbow is not None)
+        # the loop with walls: a dispatcher that writes the law's rate into the loop's array
+        contact = row_kernel._source(kinds, "contact")
+        assert contact.count("as _kind_law  # noqa") == 1 and contact.count("    rate[") == rows.states
     monkeypatch.setenv(row_kernel.KERNEL_DIRECTORY_VARIABLE, str(tmp_path))
     assert row_kernel.kernel_directory() == tmp_path
     # The compiled law repeats the projection's margin as a literal; it must be the control package's.
@@ -161,3 +168,26 @@ def test_a_sweep_of_data_runs_says_so_instead_of_judging_their_tracking(tmp_path
     out = rrarm_cli("sweep", str(sweep), "--out", str(tmp_path / "out"))
     assert out.returncode == 0 and "data runs (the reference is not a tracking task)" in out.stdout, out.stderr
     assert "settled below" not in out.stdout and not (tmp_path / "out" / "error_envelope.png").exists()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("law", ["operational_space", "joint_pd"])
+def test_the_lane_loops_stages_and_references_compile_to_packed_simd_instructions(tmp_path, monkeypatch, law):
+    # A guard on structure, not on time: a library call, a branch or a row at a distance known only at run time
+    # in the loop over a block's runs leaves it scalar (measured: 2 to 4 times slower).
+    import re
+
+    monkeypatch.setenv(row_kernel.KERNEL_DIRECTORY_VARIABLE, str(tmp_path))  # compiled here: its code inspectable
+    rows = CONTROLLERS[law].backends.rows
+    kinds = row_kernel.LoopKinds(
+        rows.function, REFERENCES["circle"].backends.rows.function, rows.states, rows.elbow, 5, 5, True, True
+    )
+    module = row_kernel.assemble(kinds)
+    X = np.zeros(module._BLOCK_ROWS * module.LANES)
+    module._evaluate(X, 1, 1e-3, False)
+    module._references(X, 0.1, 1)
+    # Packed divides appear only if the law's solves vectorized; the circle's reference has none, but packed products.
+    for function, packed in ((module._evaluate, "divpd"), (module._references, "divpd" if rows.elbow else "mulpd")):
+        asm = "\n".join(function.inspect_asm().values())
+        assert re.search(rf"\bv{packed}\b[^\n]*ymm", asm), f"{function.__name__} of {law} is no longer vectorized"
+        assert not re.search(r"call\w*\s+\S*\b(sin|cos|tanh|atan2|fmod|exp)\b", asm)

@@ -75,27 +75,30 @@ class KernelKinds:
 
     Attributes
     ----------
-    laws, references : tuple of str
-        ``"module:function"`` of every controller and reference kind, in registry order (the assembled module).
-    law, reference : int
-        This batch's kinds, as indices into them.
+    law, reference : str
+        ``"module:function"`` of this batch's law and reference (:attr:`rrarm.kinds.registry.KernelForm.function`).
     law_parameters, reference_parameters : ndarray, shape (N, wc), (N, wr)
         Each run's rows of the two functions.
     states : int
         The law's state size (0: stateless).
+    elbow : int or None
+        The law's row entry holding its elbow, for a law on the joint reference
+        (:attr:`rrarm.kinds.registry.KernelForm.elbow`).
+    reads_coulomb_velocity : bool
+        :attr:`rrarm.kinds.registry.KernelForm.reads_coulomb_velocity`.
     initial_state : callable or None
         ``initial_state(model_rows (N, 12), y0 (N, 4)) -> (N, states)`` (:class:`rrarm.kinds.registry.KernelForm`).
     damping, damping_band : ndarray, shape (N,)
         Each run's singularity policy (lambda_max 0: none), for the metrics.
     """
 
-    laws: tuple
-    references: tuple
-    law: int
-    reference: int
+    law: str
+    reference: str
     law_parameters: np.ndarray
     reference_parameters: np.ndarray
     states: int = 0
+    elbow: int | None = None
+    reads_coulomb_velocity: bool = False
     initial_state: Callable | None = None
     damping: np.ndarray | None = None
     damping_band: np.ndarray | None = None
@@ -493,8 +496,8 @@ def run_batch(
         )
         damping_rows = D
     else:
-        from .kernel_arm import arm_rows
-        from .row_kernel import assemble, run_rows
+        from .kernel_arm import FC1, FC2, arm_rows
+        from .row_kernel import LoopKinds, assemble, run_rows
 
         if kinds.states and control_rate is not None:
             raise ValueError(
@@ -506,27 +509,31 @@ def run_batch(
                 "plant or model: the dynamic parameters (alpha, beta, delta, gravity terms) overflow for some run"
             )
         z0 = kinds.initial_state(model_rows, Y0) if kinds.states else np.empty((n, 0))
-        # The module of this combination of kinds: its law and reference inlined into the loop, no branch over
-        # the others (compiled once per combination, then cached on disk: rrarm.compiled.row_kernel).
+        C, R = _rows(kinds.law_parameters, n), _rows(kinds.reference_parameters, n)
+        # The module of this combination of kinds: its law and reference inlined into the loop (compiled once per
+        # combination, then cached on disk: rrarm.compiled.row_kernel).
+        plant_coulomb = bool(np.any(plant_rows[:, FC1 : FC2 + 1] != 0.0))
+        model_coulomb = kinds.reads_coulomb_velocity or bool(np.any(model_rows[:, FC1 : FC2 + 1] != 0.0))
         module = assemble(
-            [kinds.laws[kinds.law]], [kinds.references[kinds.reference]], "rows" if walls is None else "contact"
-        )
-        common = (
-            module,
-            0,
-            0,
-            kinds.states,
-            _rows(kinds.law_parameters, n),
-            _rows(kinds.reference_parameters, n),
-            plant_rows,
-            model_rows,
+            LoopKinds(
+                kinds.law,
+                kinds.reference,
+                kinds.states,
+                kinds.elbow,
+                C.shape[1],
+                R.shape[1],
+                plant_coulomb,
+                model_coulomb,
+            ),
+            "rows" if walls is None else "contact",
         )
         loop = (np.column_stack([Y0, z0]), noise, n_steps, step, hold_every, stride, singularity_threshold)
         if walls is None:
             final_state, stats, errors, demands, trig_q2, angles, rates, z = run_rows(
-                *common, np.column_stack([L, S]), *loop, keep_samples
+                module, kinds.states, C, R, plant_rows, model_rows, np.column_stack([L, S]), *loop, keep_samples
             )
         else:
+            common = (module, 0, 0, kinds.states, C, R, plant_rows, model_rows)
             stats, contact_record, outputs = _run_against_walls(
                 walls, common, loop, L, S, P, Y0, seeds, control_rate, n, n_steps, hold_every, keep_samples
             )

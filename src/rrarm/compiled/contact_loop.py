@@ -1,9 +1,10 @@
 """The loop of the compiled batch against walls: fixed-step RK4 with each contact onset and loss located in its step.
 
 This file is the loop's source, not a module to import: :mod:`rrarm.compiled.row_kernel`
-appends to it the dispatchers assembled from the kinds' rows, as it does to
-:mod:`rrarm.compiled.row_loop` (the loop without walls, which this one follows
-rule for rule), and compiles the whole as one module, cached on disk. The
+appends to it two dispatchers for the batch's kinds (``law_at`` writes the law's
+rate and its joint reference into this loop's arrays), follows the rules of
+:mod:`rrarm.compiled.lane_loop` (the loop without walls) rule for rule, one run
+at a time, and compiles the whole as one module, cached on disk. The
 placeholders below keep this file valid Python for the linters.
 
 What the walls add, as :func:`rrarm.simulate` runs them (:mod:`rrarm.sim.contact`):
@@ -71,7 +72,8 @@ def reference_at(index, t, r, out):  # pragma: no cover - replaced by the assemb
 
 @njit(inline="always", error_model="numpy")
 def _reference(path, t, r, ref):
-    """The reference at ``t`` into ``ref``, unless it holds it already (:func:`rrarm.compiled.row_loop._reference`)."""
+    """The task reference at ``t`` into ``ref``, unless it holds it already (the slot REFERENCE_TIME says for which
+    time: an RK4 step's two middle stages share theirs, and its last stage's is the next step's first)."""
     if ref[REFERENCE_TIME] != t:
         reference_at(path, t, r, ref)
         ref[REFERENCE_TIME] = t

@@ -17,9 +17,12 @@ import math
 
 import numpy as np
 
+from ..sim.branchless import atan2, tanh
 from ..sim.jit import njit
+from ..sim.trig import sincos
 
 __all__ = [
+    "REFERENCE_WIDTH",
     "REFERENCE_SIZE",
     "REFERENCE_TIME",
     "ARM_ROW",
@@ -33,6 +36,7 @@ __all__ = [
     "gravity",
     "inverse_kinematics",
     "joint_reference",
+    "cached_joint_reference",
     "wrap",
     "solve",
 ]
@@ -77,9 +81,13 @@ def arm_rows(parameters: np.ndarray) -> np.ndarray:
     )
 
 
-#: Slots of the reference array the loop hands its laws: the task reference (p, p', p''), then the joint
-#: reference's cache (:func:`joint_reference`: the task reference it was computed for, and its result), then the
-#: time the task reference is for (rrarm.compiled.row_loop evaluates it once per time).
+#: The reference a law reads: the task reference (p, p', p'') [m, m/s, m/s^2], then the joint reference
+#: (q_ref, q_ref', q_ref'') [rad, rad/s, rad/s^2] for a law whose row names its elbow
+#: (:attr:`rrarm.kinds.registry.KernelForm.elbow`; NaN for the others).
+REFERENCE_WIDTH = 12
+#: Slots of the reference array of the loop with walls (:mod:`rrarm.compiled.contact_loop`): the
+#: :data:`REFERENCE_WIDTH` a law reads, then the task reference the joint reference was computed for
+#: (:func:`cached_joint_reference`), then the time the task reference is for (evaluated once per time).
 REFERENCE_SIZE = 19
 REFERENCE_TIME = 18
 
@@ -139,11 +147,15 @@ def _passive(arm, tr, w1, w2):
     n1, n2 = gravity(arm, tr)
     p1 = h * (2.0 * w1 * w2 + w2 * w2) + n1
     p2 = -h * w1 * w1 + n2
-    if arm[FV1] != 0.0 or arm[FV2] != 0.0 or arm[FC1] != 0.0 or arm[FC2] != 0.0:  # as RRArm, no tanh without friction
-        vc = arm[VC]
-        p1 += arm[FV1] * w1 + arm[FC1] * math.tanh(w1 / vc)
-        p2 += arm[FV2] * w2 + arm[FC2] * math.tanh(w2 / vc)
-    return p1, p2
+    # Viscous friction, and Coulomb's smoothed by tanh (:mod:`rrarm.sim.branchless`: no library call, so a loop
+    # over runs stays vectorizable). Where the arm has none they add exact zeros, as RRArm adds nothing. A row that
+    # stops before v_c (a tuple: its length is known when compiling) has no Coulomb friction, and the tanh is
+    # then compiled out.
+    coulomb = len(arm) == len(ARM_ROW)
+    vc = arm[-1]
+    c1 = arm[FC1] * tanh(w1 / vc) if coulomb else 0.0
+    c2 = arm[FC2] * tanh(w2 / vc) if coulomb else 0.0
+    return p1 + (arm[FV1] * w1 + c1), p2 + (arm[FV2] * w2 + c2)
 
 
 @njit(inline="always", error_model="numpy")
@@ -164,10 +176,20 @@ def forward_dynamics(arm, tr, w1, w2, tau1, tau2):
     return solve(b11, b12, b12, arm[DELTA], tau1 - p1, tau2 - p2)
 
 
+_INVERSE_TWO_PI = 1.0 / (2.0 * math.pi)
+
+
 @njit(inline="always", error_model="numpy")
 def wrap(angle):
-    """An angle wrapped to [-pi, pi) [rad] (:func:`rrarm.control.controllers.wrap_angle`)."""
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+    """An angle wrapped to [-pi, pi) [rad] (:func:`rrarm.control.angles.wrap_angle`).
+
+    By floor, not ``%`` (a library call to ``fmod``, which stops the loop over runs vectorizing): the same double
+    as ``%`` for |angle| < 3 pi (x + pi - 2 pi k is then rounded once, as ``%`` rounds it), except within an ulp
+    of the seam, where (angle + pi) / 2 pi (here times its reciprocal: a division costs a vector unit 8 cycles)
+    may round onto the next whole number.
+    """
+    shifted = angle + math.pi
+    return shifted - (2.0 * math.pi) * np.floor(shifted * _INVERSE_TWO_PI) - math.pi
 
 
 @njit(inline="always", error_model="numpy")
@@ -175,41 +197,51 @@ def inverse_kinematics(arm, x, y, elbow):
     """Joint angles (q1, q2) [rad] placing the tip at (x, y) [m]; ``elbow`` +1 up, -1 down.
 
     A point outside the annulus gives NaN (the run then stops as diverged), where
-    :meth:`rrarm.RRArm.inverse_kinematics` raises; the scenario checks keep references inside it.
+    :meth:`rrarm.RRArm.inverse_kinematics` raises; the scenario checks keep references inside it. No branch and
+    no library call (:func:`rrarm.sim.branchless.atan2`): it runs in the loop over runs.
     """
     l1, l2 = arm[L1], arm[L2]
     c2 = (x * x + y * y - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
-    if abs(c2) > 1.0 + 1e-12:
-        return math.nan, math.nan
+    reachable = abs(c2) <= 1.0 + 1e-12
     c2 = min(max(c2, -1.0), 1.0)
     s2 = math.sqrt(1.0 - c2 * c2) * elbow
-    return math.atan2(y, x) - math.atan2(l2 * s2, l1 + l2 * c2), math.atan2(s2, c2)
+    q1 = atan2(y, x) - atan2(l2 * s2, l1 + l2 * c2)
+    q2 = atan2(s2, c2)
+    return (q1 if reachable else math.nan), (q2 if reachable else math.nan)
 
 
-@njit(error_model="numpy")  # a call: inlined at each of its six sites, the loop compiled for 3.8 s more
-def joint_reference(arm, ref, elbow):
+@njit(inline="always", error_model="numpy")
+def joint_reference(arm, task, elbow):
     """(q_ref1, q_ref2, qd_ref1, qd_ref2, qdd_ref1, qdd_ref2) from a task reference (p, p', p'') by inverse kinematics.
 
     q_ref = IK(p_ref), q_ref' = J^-1 p_ref', q_ref'' = J^-1 (p_ref'' - J' q_ref')
-    (:func:`rrarm.control.controllers.joint_reference`).
+    (:func:`rrarm.control.controllers.joint_reference`). ``task``: its first six entries are p, p', p''.
+    """
+    q1, q2 = inverse_kinematics(arm, task[0], task[1], elbow)
+    s1, c1 = sincos(q1)
+    s2, c2 = sincos(q2)
+    s12, c12 = sincos(q1 + q2)
+    tr = (s1, c1, s2, c2, s12, c12)
+    j11, j12, j21, j22 = jacobian(arm, tr)
+    v1, v2 = solve(j11, j12, j21, j22, task[2], task[3])
+    d1, d2 = jacobian_dot_times(arm, tr, v1, v2, v1, v2)
+    a1, a2 = solve(j11, j12, j21, j22, task[4] - d1, task[5] - d2)
+    return q1, q2, v1, v2, a1, a2
 
-    ``ref`` has :data:`REFERENCE_SIZE` slots: after the task reference, the task reference the last call was
-    given and what it returned. A call given the same task reference again (an RK4 step's two middle stages
-    share their time, and its last stage's is the next step's first) returns that, for the same run's arm and
-    elbow: the inverse kinematics (three atan2, three sine-cosine pairs) was most of a joint-space law's stage.
+
+@njit(error_model="numpy")  # a call: inlined at each of its sites in the loop with walls, compiled for seconds more
+def cached_joint_reference(arm, ref, elbow):
+    """The joint reference of the task reference in ``ref[0:6]`` into ``ref[6:12]``, unless it is there already.
+
+    ``ref`` has :data:`REFERENCE_SIZE` slots: ``ref[12:18]`` holds the task reference the joint reference was
+    computed for. A call given the same task reference again (an RK4 step's two middle stages share their time,
+    and its last stage's is the next step's first) leaves it, for the same run's arm and elbow: the inverse
+    kinematics was most of a joint-space law's stage.
     """
     same = True
     for i in range(6):
-        same = same and ref[i] == ref[6 + i]  # NaN never matches: a fresh cache is recomputed
-    if same:
-        return ref[12], ref[13], ref[14], ref[15], ref[16], ref[17]
-    q1, q2 = inverse_kinematics(arm, ref[0], ref[1], elbow)
-    tr = trig(q1, q2)
-    j11, j12, j21, j22 = jacobian(arm, tr)
-    v1, v2 = solve(j11, j12, j21, j22, ref[2], ref[3])
-    d1, d2 = jacobian_dot_times(arm, tr, v1, v2, v1, v2)
-    a1, a2 = solve(j11, j12, j21, j22, ref[4] - d1, ref[5] - d2)
-    for i in range(6):
-        ref[6 + i] = ref[i]
-    ref[12], ref[13], ref[14], ref[15], ref[16], ref[17] = q1, q2, v1, v2, a1, a2
-    return q1, q2, v1, v2, a1, a2
+        same = same and ref[i] == ref[12 + i]  # NaN never matches: a fresh cache is computed
+    if not same:
+        ref[6], ref[7], ref[8], ref[9], ref[10], ref[11] = joint_reference(arm, ref, elbow)
+        for i in range(6):
+            ref[12 + i] = ref[i]

@@ -1,7 +1,7 @@
 """The interaction laws of chapter 9 on scalars, for the compiled loop with walls (:mod:`rrarm.compiled.contact_loop`).
 
 Each is a law of :mod:`rrarm.compiled.kernel_laws`'s form,
-``law(y, tr, rate, ref, c, model, sensed) -> (tau1, tau2)``, reading the force sensor's h_e (the force the tip
+``law(y, tr, ref, c, model, sensed) -> (tau1, tau2)``, reading the force sensor's h_e (the force the tip
 exerts on the walls, ``sensed[0:2]``) where the NumPy law reads its sensor, and hybrid control its phase
 (``sensed[2]``). They are the laws of :mod:`rrarm.control.interaction`, :mod:`rrarm.control.force_control`
 and :mod:`rrarm.control.hybrid` written out, formula for formula. Compliance control is the Jacobian-transpose
@@ -27,6 +27,12 @@ def _with_force(model, tr, y, j11, j12, j21, j22, a1, a2, hx, hy):
 
 
 @njit(inline="always", error_model="numpy")
+def _stateless(torque):
+    """A law's (tau1, tau2, rate) from its torque, for a law with no state."""
+    return torque[0], torque[1], ()
+
+
+@njit(inline="always", error_model="numpy")
 def _tip_motion(model, tr, y, j11, j12, j21, j22):
     """The tip's position and velocity by the model, p [m] and J q' [m/s] (x, y each)."""
     px, py = tip(model, tr)
@@ -34,7 +40,7 @@ def _tip_motion(model, tr, y, j11, j12, j21, j22):
 
 
 @njit(inline="always", error_model="numpy")
-def impedance(y, tr, rate, ref, c, model, sensed):
+def impedance(y, tr, ref, c, model, sensed):
     """Impedance control (:class:`rrarm.control.interaction.ImpedanceController`).
 
     ``c``: md1, md2 [kg], kd1, kd2 [N s/m], kp1, kp2 [N/m], force measurement (1 or 0).
@@ -43,11 +49,11 @@ def impedance(y, tr, rate, ref, c, model, sensed):
     hx, hy = (sensed[0], sensed[1]) if c[6] > 0.5 else (0.0, 0.0)
     a1 = ref[4] + (c[2] * edx + c[4] * ex - hx) / c[0]
     a2 = ref[5] + (c[3] * edy + c[5] * ey - hy) / c[1]
-    return _with_force(model, tr, y, j11, j12, j21, j22, a1, a2, hx, hy)
+    return _stateless(_with_force(model, tr, y, j11, j12, j21, j22, a1, a2, hx, hy))
 
 
 @njit(inline="always", error_model="numpy")
-def admittance(y, tr, rate, ref, c, model, sensed):
+def admittance(y, tr, ref, c, model, sensed):
     """Admittance control (:class:`rrarm.control.interaction.AdmittanceController`); its state is the compliant
     frame (x_t, y_t, x_t', y_t'), its rate (x_t', x_t'').
 
@@ -60,12 +66,12 @@ def admittance(y, tr, rate, ref, c, model, sensed):
     px, py, vx, vy = _tip_motion(model, tr, y, j11, j12, j21, j22)
     a1 = f1 + c[7] * (y[6] - vx) + c[6] * (y[4] - px)
     a2 = f2 + c[7] * (y[7] - vy) + c[6] * (y[5] - py)
-    rate[0], rate[1], rate[2], rate[3] = y[6], y[7], f1, f2
-    return _with_force(model, tr, y, j11, j12, j21, j22, a1, a2, hx, hy)
+    tau1, tau2 = _with_force(model, tr, y, j11, j12, j21, j22, a1, a2, hx, hy)
+    return tau1, tau2, (y[6], y[7], f1, f2)
 
 
 @njit(inline="always", error_model="numpy")
-def force_control(y, tr, rate, ref, c, model, sensed):
+def force_control(y, tr, ref, c, model, sensed):
     """Direct force control (:class:`rrarm.control.force_control.ForceController`); its state is the integral of the
     force error [N s], its rate the error e_f [N].
 
@@ -90,12 +96,12 @@ def force_control(y, tr, rate, ref, c, model, sensed):
         # The inner position loop's target x_F = x_d - push n.
         a1 = ref[4] + (c[2] * (ref[2] - vx) + c[3] * ((ref[0] - push * nx) - px)) / c[1]
         a2 = ref[5] + (c[2] * (ref[3] - vy) + c[3] * ((ref[1] - push * ny) - py)) / c[1]
-    rate[0] = force_error
-    return _with_force(model, tr, y, j11, j12, j21, j22, a1, a2, hx, hy)
+    tau1, tau2 = _with_force(model, tr, y, j11, j12, j21, j22, a1, a2, hx, hy)
+    return tau1, tau2, (force_error,)
 
 
 @njit(inline="always", error_model="numpy")
-def hybrid(y, tr, rate, ref, c, model, sensed):
+def hybrid(y, tr, ref, c, model, sensed):
     """Hybrid force/motion control (:class:`rrarm.control.hybrid.HybridController`), in the phase ``sensed[2]``.
 
     ``c``: the motion loop's K_P [1/s^2] and K_D [1/s], the force loop's k_Pf [1/s^2] and k_Df [1/s], f_d [N],
@@ -116,4 +122,4 @@ def hybrid(y, tr, rate, ref, c, model, sensed):
         along = tx * m1 + ty * m2
         a1 = along * tx + normal * nx
         a2 = along * ty + normal * ny
-    return _with_force(model, tr, y, j11, j12, j21, j22, a1, a2, sensed[0], sensed[1])
+    return _stateless(_with_force(model, tr, y, j11, j12, j21, j22, a1, a2, sensed[0], sensed[1]))

@@ -1,10 +1,11 @@
 """Every reference kind on scalars, for the compiled loop of every kind (:mod:`rrarm.compiled.row_kernel`).
 
-Each reference is ``reference(t, r, out)``: the task reference at time ``t`` [s]
-written into ``out`` = (p_x, p_y, p_x', p_y', p_x'', p_y'') [m, m/s, m/s^2],
-from its kind's parameter row ``r`` (:attr:`rrarm.kinds.registry.KernelForm.parameters`).
+Each reference is ``reference(t, r) -> (p_x, p_y, p_x', p_y', p_x'', p_y'')``: the task reference at time
+``t`` [s] [m, m/s, m/s^2], from its kind's parameter row ``r`` (:attr:`rrarm.kinds.registry.KernelForm.parameters`).
 They are the references of :mod:`rrarm.control.references` and
-:class:`rrarm.control.excitation.FourierExcitation` written out. Not imported by ``import rrarm``.
+:class:`rrarm.control.excitation.FourierExcitation` written out, with no branch and no library call (angles
+through :func:`rrarm.sim.trig.sincos`), so the loop over runs evaluates them vectorized. Not imported by
+``import rrarm``.
 """
 
 from __future__ import annotations
@@ -12,72 +13,78 @@ from __future__ import annotations
 import math
 
 from ..sim.jit import njit
+from ..sim.trig import sincos
 
 __all__ = ["circle", "point", "segment", "ellipse", "lemniscate", "excitation"]
 
 
 @njit(inline="always", error_model="numpy")
-def circle(t, r, out):
+def circle(t, r):
     """``r``: centre x, y [m], radius [m], signed omega [rad/s] (< 0 clockwise), phase [rad]."""
     w, radius = r[3], r[2]
-    angle = w * t + r[4]
-    cos, sin = math.cos(angle), math.sin(angle)
-    out[0], out[1] = r[0] + radius * cos, r[1] + radius * sin
-    out[2], out[3] = -radius * w * sin, radius * w * cos
-    out[4], out[5] = -radius * w * w * cos, -radius * w * w * sin
+    sin, cos = sincos(w * t + r[4])
+    return (
+        r[0] + radius * cos,
+        r[1] + radius * sin,
+        -radius * w * sin,
+        radius * w * cos,
+        -radius * w * w * cos,
+        -radius * w * w * sin,
+    )
 
 
 @njit(inline="always", error_model="numpy")
-def point(t, r, out):
+def point(t, r):
     """``r``: the point x, y [m]."""
-    out[0], out[1] = r[0], r[1]
-    out[2] = out[3] = out[4] = out[5] = 0.0
+    return r[0], r[1], 0.0, 0.0, 0.0, 0.0
 
 
 @njit(inline="always", error_model="numpy")
-def segment(t, r, out):
+def segment(t, r):
     """``r``: start x, y, end x, y [m], travel time T [s], start time t0 [s]; a quintic time law."""
     T, t0 = r[4], r[5]
     tau = min(max((t - t0) / T, 0.0), 1.0)
     moving = t > t0 and t < t0 + T
-    s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
-    sd = 30.0 * tau**2 * (1.0 - tau) ** 2 / T if moving else 0.0
-    sdd = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / T**2 if moving else 0.0
+    tau2, rest = tau * tau, 1.0 - tau  # products, not **: a power is a library call
+    s = tau2 * tau * (10.0 - 15.0 * tau + 6.0 * tau2)
+    sd = 30.0 * tau2 * (rest * rest) / T if moving else 0.0
+    sdd = 60.0 * tau * rest * (1.0 - 2.0 * tau) / (T * T) if moving else 0.0
     dx, dy = r[2] - r[0], r[3] - r[1]
-    out[0], out[1] = r[0] + s * dx, r[1] + s * dy
-    out[2], out[3] = sd * dx, sd * dy
-    out[4], out[5] = sdd * dx, sdd * dy
+    return r[0] + s * dx, r[1] + s * dy, sd * dx, sd * dy, sdd * dx, sdd * dy
 
 
 @njit(inline="always", error_model="numpy")
-def ellipse(t, r, out):
+def ellipse(t, r):
     """``r``: centre x, y [m], semi-axes a, b [m], signed omega [rad/s], phase [rad], rotation [rad]."""
     a, b, w = r[2], r[3], r[4]
     th = w * t + r[5]
-    cr, sr = math.cos(r[6]), math.sin(r[6])
-    cth, sth = math.cos(th), math.sin(th)
+    sr, cr = sincos(r[6])
+    sth, cth = sincos(th)
     u0, v0 = a * cth, b * sth
     u1, v1 = -a * w * sth, b * w * cth
     u2, v2 = -a * w * w * cth, -b * w * w * sth
-    out[0], out[1] = cr * u0 - sr * v0 + r[0], sr * u0 + cr * v0 + r[1]
-    out[2], out[3] = cr * u1 - sr * v1, sr * u1 + cr * v1
-    out[4], out[5] = cr * u2 - sr * v2, sr * u2 + cr * v2
+    return (
+        cr * u0 - sr * v0 + r[0],
+        sr * u0 + cr * v0 + r[1],
+        cr * u1 - sr * v1,
+        sr * u1 + cr * v1,
+        cr * u2 - sr * v2,
+        sr * u2 + cr * v2,
+    )
 
 
 @njit(inline="always", error_model="numpy")
-def lemniscate(t, r, out):
+def lemniscate(t, r):
     """``r``: centre x, y [m], half-width a [m], half-height b [m], omega [rad/s], phase [rad]."""
     a, b, w = r[2], r[3], r[4]
     th = w * t + r[5]
-    s, c = math.sin(th), math.cos(th)
-    s2, c2 = math.sin(2.0 * th), math.cos(2.0 * th)
-    out[0], out[1] = r[0] + a * s, r[1] + 0.5 * b * s2
-    out[2], out[3] = a * w * c, b * w * c2
-    out[4], out[5] = -a * w * w * s, -2.0 * b * w * w * s2
+    s, c = sincos(th)
+    s2, c2 = sincos(2.0 * th)
+    return r[0] + a * s, r[1] + 0.5 * b * s2, a * w * c, b * w * c2, -a * w * w * s, -2.0 * b * w * w * s2
 
 
 @njit(inline="always", error_model="numpy")
-def excitation(t, r, out):
+def excitation(t, r):
     """``r``: l1, l2 [m], period T [s], offsets q10, q20 [rad], K, then a_1k, a_2k, b_1k, b_2k (K each) [rad/s].
 
     q_i = q_i0 + sum_k a_ik / (k w) sin(k w t) - b_ik / (k w) cos(k w t), w = 2 pi / T, followed by the tip.
@@ -88,7 +95,7 @@ def excitation(t, r, out):
     q1, q2, v1, v2, acc1, acc2 = r[3], r[4], 0.0, 0.0, 0.0, 0.0
     for k in range(k_count):
         kw = (k + 1) * w
-        sin, cos = math.sin(t * kw), math.cos(t * kw)
+        sin, cos = sincos(t * kw)
         a1, a2 = r[6 + k], r[6 + k_count + k]
         b1, b2 = r[6 + 2 * k_count + k], r[6 + 3 * k_count + k]
         q1 += a1 / kw * sin - b1 / kw * cos
@@ -97,12 +104,17 @@ def excitation(t, r, out):
         v2 += cos * a2 + sin * b2
         acc1 += -sin * kw * a1 + cos * kw * b1
         acc2 += -sin * kw * a2 + cos * kw * b2
-    s1, c1 = math.sin(q1), math.cos(q1)
-    s12, c12 = math.sin(q1 + q2), math.cos(q1 + q2)
+    s1, c1 = sincos(q1)
+    s12, c12 = sincos(q1 + q2)
     j11, j12, j21, j22 = -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12
     w12 = v1 + v2
     d1 = (-l1 * c1 * v1 - l2 * c12 * w12) * v1 + (-l2 * c12 * w12) * v2
     d2 = (-l1 * s1 * v1 - l2 * s12 * w12) * v1 + (-l2 * s12 * w12) * v2
-    out[0], out[1] = l1 * c1 + l2 * c12, l1 * s1 + l2 * s12
-    out[2], out[3] = j11 * v1 + j12 * v2, j21 * v1 + j22 * v2
-    out[4], out[5] = j11 * acc1 + j12 * acc2 + d1, j21 * acc1 + j22 * acc2 + d2
+    return (
+        l1 * c1 + l2 * c12,
+        l1 * s1 + l2 * s12,
+        j11 * v1 + j12 * v2,
+        j21 * v1 + j22 * v2,
+        j11 * acc1 + j12 * acc2 + d1,
+        j21 * acc1 + j22 * acc2 + d2,
+    )

@@ -1,23 +1,27 @@
-"""The compiled batch for every kind: the loop of :mod:`rrarm.compiled.row_loop` with the kinds' functions assembled in.
+"""The compiled batch for every kind: a loop with the batch's own kinds assembled in, compiled once, cached on disk.
 
 Every controller and reference kind's row names its compiled function
-(:attr:`rrarm.kinds.registry.Kind.kernel`, a :class:`rrarm.kinds.registry.KernelForm`);
-:func:`assemble` writes the loop's source followed by two dispatchers that
-call them by index, one branch per function given, into a module on disk, and
-Numba compiles it once and caches it beside that file. A batch assembles the
-module of its own combination of kinds (one law, one reference), so the
-dispatchers are one call each, inlined into the loop with the law and the
-reference (measured, 400 runs of 10 s: 27 to 36 % more RK4 steps per second
-than one module branching over every kind, and a first compile of 7 to 9 s
-against 10 s). The module's name is a hash of everything it compiles from
-(the loop, the laws, the references, the arm's functions, the dispatchers and
-Numba's version), so a changed law is never served from a stale cache: a
-second process, or a second ``rrarm sweep``, loads the compiled code from disk
-in well under a second.
+(:attr:`rrarm.kinds.registry.Kind.kernel`, a :class:`rrarm.kinds.registry.KernelForm`). A batch
+assembles the module of its own combination (:class:`LoopKinds`: one law, one
+reference, the law's state size and rows' widths, whether the arms have Coulomb
+friction): :func:`assemble` writes the loop's source with that combination in it
+into a module on disk, and Numba compiles it once and caches it beside that file.
 
-The exercise's own law on a circle or a fixed point, without friction, runs
-on the vectorized kernel (:mod:`rrarm.compiled.kernel`, four runs per instruction);
-every other kind runs here, one run at a time per thread.
+* Without walls, the loop is :mod:`rrarm.compiled.lane_loop`: its block of kinds is
+  replaced by the law and reference imported under the loop's names, the widths
+  as constants, and generated functions that load one run's numbers from the
+  block as tuples of known length (so that the stages vectorize across runs).
+* Against walls, :mod:`rrarm.compiled.contact_loop` (one run at a time) gets two
+  dispatchers appended that adapt the pure laws to its arrays.
+
+The module's name is a hash of everything it compiles from (the loop, the laws,
+the references, the arm's functions, the generated code and Numba's version),
+so a changed law is never served from a stale cache: a second process, or a
+second ``rrarm sweep``, loads the compiled code from disk in about a second.
+
+The exercise's own law on a circle or a fixed point, without friction, still
+runs on its hand-written vectorized kernel (:mod:`rrarm.compiled.kernel`) through
+:func:`rrarm.simulate_batch`'s own arguments; every other kind runs here.
 """
 
 from __future__ import annotations
@@ -27,85 +31,204 @@ import importlib.util
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ..sim.jit import COMPILING, NUMBA_AVAILABLE, num_threads
+from .kernel_arm import ARM_ROW
 from .kernel_folder import KERNEL_DIRECTORY_VARIABLE, kernel_directory, replace_file
 from .throughput import record_steps_per_second
 
-__all__ = ["assemble", "run_rows", "run_contact_rows", "LOOPS", "kernel_directory", "KERNEL_DIRECTORY_VARIABLE"]
+__all__ = [
+    "LoopKinds",
+    "assemble",
+    "run_rows",
+    "run_contact_rows",
+    "LOOPS",
+    "kernel_directory",
+    "KERNEL_DIRECTORY_VARIABLE",
+]
 
 _HERE = Path(__file__).resolve().parent
 _SIM = _HERE.parent / "sim"
-#: The loops a module is assembled from: without walls, and with them (:mod:`rrarm.compiled.contact_loop`).
-LOOPS = {"rows": _HERE / "row_loop.py", "contact": _HERE / "contact_loop.py"}
+#: The loops a module is assembled from: without walls (:mod:`rrarm.compiled.lane_loop`, runs side by side in
+#: blocks) and with them (:mod:`rrarm.compiled.contact_loop`, one run at a time).
+LOOPS = {"rows": _HERE / "lane_loop.py", "contact": _HERE / "contact_loop.py"}
 # The sources the assembled module compiles from beside its loop: a change to any of them is a new module.
 _SOURCES = (
+    _HERE / "kernel.py",
     _HERE / "kernel_arm.py",
     _HERE / "kernel_laws.py",
     _HERE / "kernel_interaction.py",
     _HERE / "kernel_references.py",
     _HERE / "kernel_walls.py",
     _HERE / "borrowed.py",
+    _SIM / "branchless.py",
     _SIM / "jit.py",
     _SIM / "loop.py",
     _SIM / "noise.py",
+    _SIM / "trig.py",
 )
+#: The lines of the lane loop between which its kinds go.
+_KINDS_START = "# ---- the kinds: replaced by rrarm.compiled.row_kernel when it assembles the loop"
+_KINDS_END = "# ---- the kinds end"
 _loaded: dict = {}
 
 
-def _dispatcher(name: str, signature: str, forms: list, what: str) -> list[str]:
-    """Source lines of ``name(index, ...)``: one branch per row, calling each row's function."""
-    arguments = signature.split(", ", 1)[1]
-    lines = [
-        "",
-        "",
-        '@njit(inline="always", error_model="numpy")',
-        f"def {name}({signature}):",
-        f'    """{what}, assembled from the rows: index i calls row i\'s function."""',
-    ]
-    for i, _ in enumerate(forms):
-        lines += [f"    if index == {i}:", f"        return _{name}_{i}({arguments})"]
-    lines.append("    return " + ("math.nan, math.nan" if name == "law_at" else "None"))
+@dataclass(frozen=True)
+class LoopKinds:
+    """What an assembled loop is compiled for: its controller and reference kind.
+
+    Attributes
+    ----------
+    law, reference : str
+        ``"module:function"`` of the law and the reference (:attr:`rrarm.kinds.registry.KernelForm.function`).
+    states : int
+        The law's state size (0: stateless).
+    elbow : int or None
+        The law's row entry holding its elbow, for a law that reads the joint reference
+        (:attr:`rrarm.kinds.registry.KernelForm.elbow`).
+    law_width, reference_width : int
+        The widths of the two rows of parameters (the lane loop loads them as tuples of that many numbers).
+    plant_coulomb, model_coulomb : bool
+        Whether the plant (the model) of some run has Coulomb friction, or the law reads the model's v_c
+        (:attr:`rrarm.kinds.registry.KernelForm.reads_coulomb_velocity`): without, the lane loop hands on arm rows
+        that stop before v_c, and the compiled code leaves the friction's tanh out
+        (:func:`rrarm.compiled.kernel_arm.forward_dynamics`).
+    """
+
+    law: str
+    reference: str
+    states: int = 0
+    elbow: int | None = None
+    law_width: int = 0
+    reference_width: int = 0
+    plant_coulomb: bool = True
+    model_coulomb: bool = True
+
+
+def _imports(kinds: LoopKinds, law_name: str, reference_name: str) -> list[str]:
+    lines = []
+    for target, name in ((kinds.law, law_name), (kinds.reference, reference_name)):
+        module, function = target.split(":")
+        lines.append(f"from {module} import {function} as {name}  # noqa: E402")
     return lines
 
 
-def _source(laws: list[str], references: list[str], loop: str = "rows") -> str:
-    """The assembled module's source: the loop, then imports of the rows' functions and the two dispatchers."""
+def _numbers(expression: str, count: int) -> str:
+    """A tuple display of ``expression.format(i)`` for i < count (a 1-tuple keeps its comma)."""
+    items = [expression.format(i) for i in range(count)]
+    return "(" + ", ".join(items) + ("," if count == 1 else "") + ")"
+
+
+def _function(signature: str, doc: str, body: list[str]) -> list[str]:
+    return ["", "", '@njit(inline="always", error_model="numpy")', f"def {signature}:", f'    """{doc}"""', *body]
+
+
+def _lane_kinds(kinds: LoopKinds) -> list[str]:
+    """The lane loop's block of kinds: the law and reference, the widths, and the loaders of one run's numbers."""
+    n = 4 + kinds.states
     lines = [
-        LOOPS[loop].read_text(),
-        "",
-        "# ---- assembled from the kinds' rows by rrarm.compiled.row_kernel",
+        "# ---- the kinds: the batch's own, assembled by rrarm.compiled.row_kernel",
+        *_imports(kinds, "law_at", "reference_at"),
+        f"STATES = {kinds.states}",
+        f"LAW_ROW_WIDTH = {kinds.law_width}",
+        f"REFERENCE_ROW_WIDTH = {kinds.reference_width}",
+        f"ELBOW = {-1 if kinds.elbow is None else kinds.elbow}",
     ]
-    for name, functions in (("law_at", laws), ("reference_at", references)):
-        for i, target in enumerate(functions):
-            module, function = target.split(":")
-            lines.append(f"from {module} import {function} as _{name}_{i}  # noqa: E402")
-    lines += _dispatcher(
-        "law_at", "index, y, tr, rate, ref, c, model, sensed", laws, "The law of controller kind ``index``"
+    lines += _function(
+        "lane_stage_state(X, j, scale)",
+        "Run ``j``'s state at an RK4 stage.",
+        [f"    return {_numbers('X[(_Y + {0}) * LANES + j] + scale * X[(_K + {0}) * LANES + j]', n)}"],
     )
-    lines += _dispatcher("reference_at", "index, t, r, out", references, "The reference of reference kind ``index``")
-    return "\n".join(lines) + "\n"
+    if kinds.elbow is None:  # no inverse kinematics compiled for a law that reads no joint reference
+        joint = ["    return math.nan, math.nan, math.nan, math.nan, math.nan, math.nan"]
+    else:
+        lines.insert(1, "from rrarm.compiled.kernel_arm import joint_reference  # noqa: E402")
+        joint = ["    return joint_reference(arm, task, elbow)"]
+    lines += _function("joint_reference_at(arm, task, elbow)", "The joint reference of ``task``.", joint)
+    for name, rows, coulomb in (("plant", "_PLANT", kinds.plant_coulomb), ("model", "_MODEL", kinds.model_coulomb)):
+        width = len(ARM_ROW) if coulomb else ARM_ROW.index("coulomb_velocity")
+        loads = _numbers(f"X[({rows} + {{0}}) * LANES + j]", width)
+        lines += _function(f"lane_{name}(X, j)", f"Run ``j``'s {name}.", [f"    return {loads}"])
+    lines += _function(
+        "lane_law_row(X, j)",
+        "Run ``j``'s law row.",
+        [f"    return {_numbers('X[(_C + {0}) * LANES + j]', kinds.law_width)}"],
+    )
+    lines += _function(
+        "lane_reference_row(X, j)",
+        "Run ``j``'s reference row.",
+        [f"    return {_numbers('X[(_R + {0}) * LANES + j]', kinds.reference_width)}"],
+    )
+    body = [f"    s{i} = X[(_SUM + {4 + i}) * LANES + j]" for i in range(kinds.states)]  # every load first
+    for i in range(kinds.states):
+        body += [
+            f"    r{i} = 0.0 if held else rate[{i}]",
+            f"    X[(_K + {4 + i}) * LANES + j] = r{i}",
+            f"    X[(_SUM + {4 + i}) * LANES + j] = (0.0 if first else s{i}) + weight * r{i}",
+        ]
+    lines += _function(
+        "store_law_rate(X, j, rate, first, weight, held)",
+        "The law state's rate into the K and SUM rows.",
+        body or ["    return None"],
+    )
+    return lines + ["", "", ""]
 
 
-def assemble(laws: list[str], references: list[str], loop: str = "rows"):
-    """The compiled module running ``laws[i]`` and ``references[j]`` by index, written and imported once.
+def _contact_kinds(kinds: LoopKinds) -> list[str]:
+    """The loop with walls' dispatchers, ``law_at(index, ...)`` and ``reference_at(index, ...)`` on arrays."""
+    lines = ["", "", "# ---- assembled from the kinds' rows by rrarm.compiled.row_kernel"]
+    lines += ["from rrarm.compiled.kernel_arm import cached_joint_reference  # noqa: E402"]
+    lines += _imports(kinds, "_kind_law", "_kind_reference")
+    body = []
+    if kinds.elbow is not None:
+        body.append(f"    cached_joint_reference(model, ref, c[{kinds.elbow}])")
+    body.append("    tau1, tau2, z = _kind_law(y, tr, ref, c, model, sensed)")
+    body += [f"    rate[{i}] = z[{i}]" for i in range(kinds.states)]
+    body.append("    return tau1, tau2")
+    lines += _function(
+        "law_at(index, y, tr, rate, ref, c, model, sensed)",
+        "The law at ``y``: (tau1, tau2), its state's rate into ``rate``, the joint reference into ``ref``.",
+        body,
+    )
+    lines += _function(
+        "reference_at(index, t, r, out)",
+        "The task reference at ``t`` into ``out[0:6]``.",
+        ["    out[0], out[1], out[2], out[3], out[4], out[5] = _kind_reference(t, r)"],
+    )
+    return lines
+
+
+def _source(kinds: LoopKinds, loop: str = "rows") -> str:
+    """The assembled module's source: the loop with the batch's kinds in it."""
+    text = LOOPS[loop].read_text()
+    if loop == "contact":
+        return text + "\n".join(_contact_kinds(kinds)) + "\n"
+    head, rest = text.split(_KINDS_START, 1)
+    _, tail = rest.split(_KINDS_END, 1)
+    return head + "\n".join(_lane_kinds(kinds)) + tail.lstrip("\n")
+
+
+def assemble(kinds: LoopKinds, loop: str = "rows"):
+    """The compiled module running ``kinds``' law and reference, written and imported once.
 
     Parameters
     ----------
-    laws, references : list of str
-        ``"module:function"`` of each controller and reference kind, in registry order.
+    kinds : LoopKinds
     loop : {"rows", "contact"}
-        The loop without walls (:mod:`rrarm.compiled.row_loop`) or with them (:mod:`rrarm.compiled.contact_loop`).
+        The loop without walls (:mod:`rrarm.compiled.lane_loop`) or with them (:mod:`rrarm.compiled.contact_loop`).
 
     Returns
     -------
     module
-        With ``run_range``.
+        With ``run_blocks`` (``"rows"``) or ``run_range`` (``"contact"``).
     """
-    source = _source(laws, references, loop)
+    if loop == "contact":  # one run at a time on arrays: the rows' widths and friction are not compiled in
+        kinds = LoopKinds(kinds.law, kinds.reference, kinds.states, kinds.elbow)
+    source = _source(kinds, loop)
     digest = hashlib.sha256(source.encode())
     for source_file in _SOURCES:
         digest.update(source_file.read_bytes())
@@ -129,33 +252,13 @@ def assemble(laws: list[str], references: list[str], loop: str = "rows"):
     return module
 
 
-def run_rows(
-    module,
-    law: int,
-    path: int,
-    states: int,
-    C,
-    R,
-    P,
-    M,
-    LIM,
-    Y0,
-    noise,
-    n_steps,
-    h,
-    hold_every,
-    stride,
-    threshold,
-    keep,
-):
-    """Every run through the assembled loop; returns (final_state, stats, errors, demands, trig_q2, angles, rates, states).
+def run_rows(module, states: int, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride, threshold, keep):
+    """Every run through the assembled lane loop; returns (final_state, stats, errors, demands, trig_q2, angles, rates, states).
 
     Parameters
     ----------
     module
-        From :func:`assemble`.
-    law, path : int
-        The controller and reference kinds' indices.
+        From :func:`assemble` with ``loop="rows"``.
     states : int
         nz, the law's state size (0 for a stateless law).
     C, R : ndarray, shape (N, wc), (N, wr)
@@ -176,12 +279,52 @@ def run_rows(
         As :func:`rrarm.compiled.kernel.run_kernel`, then the law's state at the samples, shape (N, K_out + 1, states)
         (or (1, 1, states) unless ``keep``).
     """
-    arguments, outputs = _loop_call(
-        law, path, states, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, 3
+    from .kernel import LANES
+
+    n = C.shape[0]
+    padded = -(-n // LANES) * LANES  # whole blocks, filled up with copies of the last run
+
+    def pad(a):
+        a = np.ascontiguousarray(a, dtype=float)
+        return a if padded == n else np.ascontiguousarray(np.concatenate([a, np.repeat(a[-1:], padded - n, axis=0)]))
+
+    noise = np.zeros((padded, 0)) if noise is None else pad(noise)
+    n_out = n_steps // stride + 2
+    shape = (padded, n_out) if keep else (1, 1)
+    outputs = (
+        np.empty((padded, 4)),
+        np.empty((padded, 3)),
+        np.empty((padded, n_out)),
+        np.empty((2, padded, n_out)),
+        np.empty((2, padded, n_out)),
+        np.empty((*shape, 2)),
+        np.empty((*shape, 2)),
+        np.empty((*shape, max(states, 1))),
     )
-    _run_threaded(module, C.shape[0], n_steps, arguments, outputs)
+    arguments = (
+        *(pad(a) for a in (C, R, P, M, LIM, Y0)),
+        noise,
+        n_steps,
+        float(h),
+        max(hold_every, 1),
+        stride,
+        float(threshold),
+        bool(keep),
+        hold_every > 0,
+    )
+    _run_threaded(module.run_blocks, module.__name__, padded // LANES, n * n_steps, arguments, outputs)
     final_state, stats, errors, demands, trig_q2, angles, rates, z = outputs
-    return final_state, stats, errors, demands, trig_q2, angles, rates, z[..., :states]
+    kept = slice(None, n) if keep else slice(None)
+    return (
+        final_state[:n],
+        stats[:n],
+        errors[:n],
+        demands[:, :n],
+        trig_q2[:, :n],
+        angles[kept],
+        rates[kept],
+        z[kept][..., :states],
+    )
 
 
 def _loop_call(law, path, states, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, stats):
@@ -218,29 +361,28 @@ def _loop_call(law, path, states, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_e
     return arguments, outputs
 
 
-def _run_threaded(module, n: int, n_steps: int, arguments: tuple, outputs: tuple) -> None:
-    """``module.run_range`` over runs 0 .. n - 1 on the threads, and the loop's rate recorded for the next quote."""
-    # No runs: compiles the loop, or loads it from the cache, so that the timing below is the loop's alone.
-    module.run_range(0, 0, *arguments, *outputs)
+def _run_threaded(run, name: str, n: int, steps: int, arguments: tuple, outputs: tuple) -> None:
+    """``run(first, last, ...)`` over items 0 .. n - 1 (runs or blocks of them) on the threads, and the loop's rate
+    (``steps`` RK4 steps in all) recorded for the next quote."""
+    # Nothing to run: compiles the loop, or loads it from the cache, so that the timing below is the loop's alone.
+    run(0, 0, *arguments, *outputs)
     start = time.perf_counter()
     threads = min(num_threads(), n)
     if threads <= 1:
-        module.run_range(0, n, *arguments, *outputs)
+        run(0, n, *arguments, *outputs)
     else:
-        # Chunks of a few runs per thread, so a thread whose runs stop early takes more.
+        # Chunks of a few per thread, so a thread whose runs stop early takes more.
         size = max(1, -(-n // (4 * threads)))
         with ThreadPoolExecutor(max_workers=threads) as pool:
-            futures = [
-                pool.submit(module.run_range, a, min(a + size, n), *arguments, *outputs) for a in range(0, n, size)
-            ]
+            futures = [pool.submit(run, a, min(a + size, n), *arguments, *outputs) for a in range(0, n, size)]
             for future in futures:
                 future.result()
     if COMPILING:  # the plain-Python stand-ins' rate is not the compiled batch's
         elapsed = time.perf_counter() - start
         # Under the loop's own name too (its combination of kinds, its version), which the next estimate prefers.
-        kernel = "contact" if module.__name__.startswith("rrarm_contact_") else "rows"
-        for key in (kernel, module.__name__):
-            record_steps_per_second(key, threads, float(n) * n_steps, elapsed)
+        kernel = "contact" if name.startswith("rrarm_contact_") else "rows"
+        for key in (kernel, name):
+            record_steps_per_second(key, threads, float(steps), elapsed)
 
 
 def run_contact_rows(
@@ -309,6 +451,6 @@ def run_contact_rows(
         *(np.ascontiguousarray(a, dtype=float) for a in (switches, phases)),
     )
     outputs += (np.empty((n, capacity)), np.empty((n, capacity)))
-    _run_threaded(module, n, n_steps, arguments, outputs)
+    _run_threaded(module.run_range, module.__name__, n, n * n_steps, arguments, outputs)
     final_state, stats, errors, demands, trig_q2, angles, rates, z, event_times, event_codes = outputs
     return final_state, stats, errors, demands, trig_q2, angles, rates, z[..., :states], event_times, event_codes

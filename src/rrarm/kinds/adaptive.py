@@ -180,9 +180,20 @@ def _adaptive_parameters(ctrl) -> tuple:
     return (*ctrl.sliding_gain, *ctrl.kd, *ctrl.adaptation_gain, 1.0 if ctrl.projection else 0.0, elbow_sign(ctrl))
 
 
-def _adaptive_law(name: str) -> KernelForm:
+#: Where the elbow sits in the adaptive laws' row (_adaptive_parameters).
+_ELBOW_ENTRY = 4 + len(BASE_PARAMETERS) + 1
+
+
+def _adaptive_law(name: str, *, joint: bool) -> KernelForm:
     # The estimates start at the controller's model: its base parameters.
-    return kernel_law(name, _adaptive_parameters, states=len(BASE_PARAMETERS), initial_state=_initial_estimates)
+    return kernel_law(
+        name,
+        _adaptive_parameters,
+        states=len(BASE_PARAMETERS),
+        initial_state=_initial_estimates,
+        elbow=_ELBOW_ENTRY if joint else None,
+        reads_coulomb_velocity=True,
+    )
 
 
 _ADAPTIVE_KEYS = (
@@ -250,7 +261,9 @@ ROWS = (
             summary="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks
         ),
         report=Report(caption=_adaptive_caption, describe=_adaptive_description, gains=lambda c: (None, c.kd)),
-        backends=Backends(run_seconds_per_second=0.27, paths=RUN_AND_BATCH, rows=_adaptive_law("adaptive_operational")),
+        backends=Backends(
+            run_seconds_per_second=0.27, paths=RUN_AND_BATCH, rows=_adaptive_law("adaptive_operational", joint=False)
+        ),
     ),
     Kind(
         name="adaptive_joint",
@@ -279,6 +292,8 @@ ROWS = (
             summary="the energy balance of V to 1e-6 of V(0), V non-increasing, then tracking", checks=_adaptive_checks
         ),
         report=Report(caption=_adaptive_caption, describe=_adaptive_description, gains=lambda c: (None, c.kd)),
-        backends=Backends(run_seconds_per_second=0.22, paths=RUN_AND_BATCH, rows=_adaptive_law("adaptive_joint")),
+        backends=Backends(
+            run_seconds_per_second=0.22, paths=RUN_AND_BATCH, rows=_adaptive_law("adaptive_joint", joint=True)
+        ),
     ),
 )

@@ -236,7 +236,11 @@ ROWS = (
         backends=Backends(
             run_seconds_per_second=0.05,
             paths=ALL_PATHS,
-            rows=kernel_law("operational_space", lambda c: (*c.kp, *c.kd, c.damping, c.damping_band)),
+            rows=kernel_law(
+                "operational_space",
+                lambda c: (*c.kp, *c.kd, c.damping, c.damping_band),
+                variant=lambda rows: "operational_space_damped" if np.any(rows[:, 4] > 0) else "operational_space",
+            ),
             vectorized=lambda s: {
                 "kp": s.law.kp,
                 "kd": s.law.kd,
@@ -273,7 +277,7 @@ ROWS = (
         backends=Backends(
             run_seconds_per_second=0.05,
             paths=RUN_AND_BATCH,
-            rows=kernel_law("joint_computed_torque", lambda c: (*c.kp, *c.kd, elbow_sign(c))),
+            rows=kernel_law("joint_computed_torque", lambda c: (*c.kp, *c.kd, elbow_sign(c)), elbow=4),
         ),
     ),
 )

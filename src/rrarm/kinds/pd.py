@@ -116,7 +116,7 @@ ROWS = (
         backends=Backends(
             run_seconds_per_second=0.06,
             paths=RUN_AND_BATCH,
-            rows=kernel_law("joint_pd", lambda c: (*c.kp, *c.kd, elbow_sign(c))),
+            rows=kernel_law("joint_pd", lambda c: (*c.kp, *c.kd, elbow_sign(c)), elbow=4),
         ),
     ),
 )

@@ -70,6 +70,17 @@ class KernelForm:
     models_walls : bool
         Whether the law's row holds its model of the walls (built from the controller bound to each run's
         walls): a sweep of a wall's values then builds the law per run.
+    elbow : int or None
+        For a law on the joint reference: the entry of its row holding the elbow (+1 up, -1 down). The loop then
+        computes the joint reference (inverse kinematics of the task reference) once per instant for the law to
+        read beside the task reference (:data:`rrarm.compiled.kernel_arm.REFERENCE_WIDTH`).
+    reads_coulomb_velocity : bool
+        Whether the law reads the model's v_c whatever the arms' friction (an adaptive law's regressor has
+        Coulomb terms): the loop then always hands it whole arm rows.
+    variant : callable or None
+        ``variant(rows) -> str``: for a law compiled in variants, the name of the function (beside ``scalar``'s)
+        that a batch with these rows of parameters (N, width) runs: the exact inverse where no run is damped,
+        as the vectorized kernel compiles it. None: ``scalar`` always.
     """
 
     scalar: Callable
@@ -78,6 +89,9 @@ class KernelForm:
     initial_state: Callable | None = None
     switches: Callable | None = None
     models_walls: bool = False
+    elbow: int | None = None
+    reads_coulomb_velocity: bool = False
+    variant: Callable | None = None
 
     @property
     def function(self) -> str:
@@ -85,6 +99,12 @@ class KernelForm:
         function = self.scalar()
         plain = getattr(function, "py_func", function)  # a Numba dispatcher's Python function
         return f"{plain.__module__}:{plain.__name__}"
+
+    def function_for(self, rows) -> str:
+        """``"module:function"`` that a batch with these rows of parameters, shape (N, width), runs."""
+        if self.variant is None:
+            return self.function
+        return f"{self.function.split(':')[0]}:{self.variant(rows)}"
 
 
 @dataclass(frozen=True)

@@ -133,6 +133,7 @@ ROWS = (
             rows=kernel_law(
                 "joint_robust",
                 lambda c: (*c.kp, *c.kd, c.robust_gain, c.boundary_layer, elbow_sign(c)),
+                elbow=6,
             ),
         ),
     ),

@@ -29,9 +29,8 @@ from ..model.arm import RIGID_BODY_PARAMETERS, RRArm
 from ..compiled.batch import DEFAULT_BATCH_STEP, BatchWalls, KernelKinds
 from ..sim.loop import DEFAULT_OUTPUT_RATE, DEFAULT_SINGULARITY_THRESHOLD
 from ..kinds.keys import FieldError, Key
-from ..kinds.controllers import CONTROLLERS
 from .paths import BATCH, require_path
-from ..kinds.references import REFERENCES, reference_kind
+from ..kinds.references import reference_kind
 from ..config.scenario import Scenario, ScenarioError
 from ..config.sweep_format import ARM_VARIATION_PARAMETERS, WALL_VARIATION_KEYS, sweepable_keys
 
@@ -236,15 +235,6 @@ def _vectorized_arguments(scenarios, index) -> dict:
     }
 
 
-def _loop_branches() -> tuple[list, list]:
-    """The loop's branches: the controller and reference kinds with a compiled form (the batch runs exactly
-    those), in their rows' order."""
-    return (
-        [k for k in CONTROLLERS if k.backends.rows is not None],
-        [k for k in REFERENCES if k.backends.rows is not None],
-    )
-
-
 def _kernel_kinds(scenarios, index, controllers=None) -> KernelKinds:
     """The controller and reference kinds for the loop assembled from the rows, their rows of parameters per run.
 
@@ -256,15 +246,15 @@ def _kernel_kinds(scenarios, index, controllers=None) -> KernelKinds:
     law_kind, reference = first.controller.kind, reference_kind(first.reference)
     controllers = [build_controller(s) for s in scenarios] if controllers is None else controllers
     policies = [s.controller.policy for s in scenarios]
-    laws, references = _loop_branches()
+    law_rows = _stack([law_kind.backends.rows.parameters(c) for c in controllers], index)
     return KernelKinds(
-        laws=tuple(k.backends.rows.function for k in laws),
-        references=tuple(k.backends.rows.function for k in references),
-        law=laws.index(law_kind),
-        reference=references.index(reference),
-        law_parameters=_stack([law_kind.backends.rows.parameters(c) for c in controllers], index),
+        law=law_kind.backends.rows.function_for(law_rows),
+        reference=reference.backends.rows.function,
+        law_parameters=law_rows,
         reference_parameters=_stack([reference.backends.rows.parameters(s.reference) for s in scenarios], index),
         states=law_kind.backends.rows.states,
+        elbow=law_kind.backends.rows.elbow,
+        reads_coulomb_velocity=law_kind.backends.rows.reads_coulomb_velocity,
         initial_state=law_kind.backends.rows.initial_state,
         damping=_stack([[p.damping] for p in policies], index)[:, 0],
         damping_band=_stack([[p.band] for p in policies], index)[:, 0],
@@ -344,19 +334,31 @@ def kernel_compiled_here(scenario: Scenario) -> bool | None:
 
         return compiled_on_disk(kernel._blocks_exact if scenario.controller.policy.stops else kernel._blocks_damped)
     loop = rows_loop(scenario)
-    return None if loop is None else compiled_on_disk(loop.run_range)
+    if loop is None:
+        return None
+    return compiled_on_disk(loop.run_range if scenario.environment is not None else loop.run_blocks)
 
 
 def rows_loop(scenario: Scenario):
     """The loop of every kind assembled for ``scenario``'s combination of kinds (as its batch assembles it), or
     None where a kind has no compiled form."""
-    from ..compiled.row_kernel import assemble
+    from ..compiled.row_kernel import LoopKinds, assemble
+    from .experiment import build_controller
 
     law, reference = scenario.controller.kind, reference_kind(scenario.reference)
     if law.backends.rows is None or reference.backends.rows is None:  # not a batch's kinds: nothing to compile
         return None
-    loop = "rows" if scenario.environment is None else "contact"
-    return assemble([law.backends.rows.function], [reference.backends.rows.function], loop)
+    rows, path = law.backends.rows, reference.backends.rows
+    law_row = np.array([rows.parameters(build_controller(scenario))], dtype=float)
+    if scenario.environment is not None:  # one run at a time: the rows' widths are not compiled in
+        return assemble(LoopKinds(rows.function_for(law_row), path.function, rows.states, rows.elbow), "contact")
+    widths = law_row.shape[1], len(path.parameters(scenario.reference))
+    plant_coulomb = scenario.plant.fc1 != 0 or scenario.plant.fc2 != 0
+    model_coulomb = rows.reads_coulomb_velocity or scenario.arm_hat.fc1 != 0 or scenario.arm_hat.fc2 != 0
+    kinds = LoopKinds(
+        rows.function_for(law_row), path.function, rows.states, rows.elbow, *widths, plant_coulomb, model_coulomb
+    )
+    return assemble(kinds, "rows")
 
 
 def batch_kernel(scenario: Scenario) -> str:
