@@ -150,8 +150,9 @@ def _passive(arm, tr, w1, w2):
     # Viscous friction, and Coulomb's smoothed by tanh (:mod:`rrarm.sim.branchless`: no library call, so a loop
     # over runs stays vectorizable). Where the arm has none they add exact zeros, as RRArm adds nothing. A row that
     # stops before v_c (a tuple: its length is known when compiling) has no Coulomb friction, and the tanh is
-    # then compiled out.
-    coulomb = len(arm) == len(ARM_ROW)
+    # then compiled out; a row with it takes the tanh only where fc is not 0 (a branch one run at a time, a select
+    # across runs).
+    coulomb = len(arm) == len(ARM_ROW) and (arm[FC1] != 0.0 or arm[FC2] != 0.0)
     vc = arm[-1]
     c1 = arm[FC1] * tanh(w1 / vc) if coulomb else 0.0
     c2 = arm[FC2] * tanh(w2 / vc) if coulomb else 0.0
