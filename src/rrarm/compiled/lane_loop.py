@@ -10,7 +10,7 @@ disk. The placeholders below keep this file valid Python for the linters.
 
 The loop is the exercise's vectorized kernel (:mod:`rrarm.compiled.kernel`)
 with any kind's law and reference in it: runs go in blocks of
-:data:`rrarm.compiled.kernel.LANES`, side by side in one matrix whose rows lie
+:data:`rrarm.compiled.kernel.LANES`, side by side in one array whose rows lie
 at distances fixed when compiling (the state, the RK4 sums, the reference at
 the step's three instants, bookkeeping, then the parameters); every RK4 stage
 is one loop over the block's runs whose body loads one run's numbers into
@@ -103,16 +103,20 @@ def lane_model(X, j):  # pragma: no cover - replaced when assembled
 # ---- the kinds end
 #: The state's size: q1, q2, q1', q2', then the law's own.
 N_STATE = 4 + STATES
-# A block's rows. Working rows: the state at the step's start, the last stage's derivative, the RK4 sums, the
-# state the law is evaluated at off the stages (a tick's measurement, a sample), the reference (the law's
-# REFERENCE_WIDTH numbers) at the step's start, middle and end, then bookkeeping; then the parameter rows.
+# A block is one flat array, row r of run j at X[r * LANES + j]: its rows lie at distances known when compiling,
+# even in the functions the block is passed to (a 2-D argument's row length is known only at run time, and LLVM
+# then needs overlap checks between the rows and leaves the loops over runs scalar). Working rows: the state at
+# the step's start, the last stage's derivative, the RK4 sums, the state the law is evaluated at off the stages
+# (a tick's measurement, a sample), the reference (the law's REFERENCE_WIDTH numbers) at the step's start, middle
+# and end, then the current stage's (where _references writes and _evaluate reads), the rows kept aside while the
+# law runs off the stages, bookkeeping; then the parameter rows.
 _Y = 0
 _K = _Y + N_STATE
 _SUM = _K + N_STATE
 _MEASURED = _SUM + N_STATE
 _REF = _MEASURED + N_STATE
-_NEW_REF = _REF + 3 * REFERENCE_WIDTH  # where _references writes (rows at constant distances vectorize)
-_SAVED = _NEW_REF + REFERENCE_WIDTH  # the state, K and sums, kept while the law runs off the stages
+_NEW_REF = _REF + 3 * REFERENCE_WIDTH
+_SAVED = _NEW_REF + REFERENCE_WIDTH
 _BOOK = _SAVED + 3 * N_STATE
 (
     _ALIVE,

@@ -289,18 +289,7 @@ def run_rows(module, states: int, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_e
         return a if padded == n else np.ascontiguousarray(np.concatenate([a, np.repeat(a[-1:], padded - n, axis=0)]))
 
     noise = np.zeros((padded, 0)) if noise is None else pad(noise)
-    n_out = n_steps // stride + 2
-    shape = (padded, n_out) if keep else (1, 1)
-    outputs = (
-        np.empty((padded, 4)),
-        np.empty((padded, 3)),
-        np.empty((padded, n_out)),
-        np.empty((2, padded, n_out)),
-        np.empty((2, padded, n_out)),
-        np.empty((*shape, 2)),
-        np.empty((*shape, 2)),
-        np.empty((*shape, max(states, 1))),
-    )
+    outputs = _outputs(padded, n_steps // stride + 2, keep, states, 3)
     arguments = (
         *(pad(a) for a in (C, R, P, M, LIM, Y0)),
         noise,
@@ -327,14 +316,11 @@ def run_rows(module, states: int, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_e
     )
 
 
-def _loop_call(law, path, states, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, stats):
-    """The arguments both loops' ``run_range`` take after the run range, and the outputs they fill:
-    (final state, stats with ``stats`` columns, |e|, demands, sin/cos q2, q, q', the law's state)."""
-    n = C.shape[0]
-    n_out = n_steps // stride + 2
-    noise = np.zeros((n, 0)) if noise is None else np.ascontiguousarray(noise, dtype=float)
+def _outputs(n: int, n_out: int, keep: bool, states: int, stats: int) -> tuple:
+    """The arrays a loop fills, allocated empty for ``n`` runs of ``n_out`` samples: (final state, stats with
+    ``stats`` columns, |e|, demands, sin/cos q2, q, q', the law's state; the last three (1, 1, .) unless ``keep``)."""
     shape = (n, n_out) if keep else (1, 1)
-    outputs = (
+    return (
         np.empty((n, 4)),
         np.empty((n, stats)),
         np.empty((n, n_out)),
@@ -344,6 +330,14 @@ def _loop_call(law, path, states, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_e
         np.empty((*shape, 2)),
         np.empty((*shape, max(states, 1))),
     )
+
+
+def _loop_call(law, path, states, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, stats):
+    """The arguments the loop with walls' ``run_range`` takes after the run range, and the outputs it fills
+    (:func:`_outputs`)."""
+    n = C.shape[0]
+    noise = np.zeros((n, 0)) if noise is None else np.ascontiguousarray(noise, dtype=float)
+    outputs = _outputs(n, n_steps // stride + 2, keep, states, stats)
     arguments = (
         law,
         path,
