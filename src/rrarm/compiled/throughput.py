@@ -75,15 +75,16 @@ BATCH_STEPS_PER_SECOND = 3.0e7
 #: The same loop in plain Python, where Numba cannot load (measured: 8,400-10,100 run-steps/s, 8-32 runs of 1 s).
 FALLBACK_STEPS_PER_SECOND = 1.0e4
 
-#: RK4 steps per second of the loop of every kind (rrarm.compiled.row_kernel), one run per thread, on two cores
-#: (benchmarks/bench_kinds.py, 400 runs of 10 s, on the AVX-512 cores: 4.0-4.4e6 for the joint-space laws,
-#: 5.5-7.4e6 for the task-space ones; 0.64-1.09e6 on the Zen 1 cores before its arrays went uncounted).
-ROWS_STEPS_PER_SECOND = 5.0e6
+#: RK4 steps per second of the loop of every kind (rrarm.compiled.lane_loop, four runs per instruction), on two
+#: cores, before this machine has recorded its own (benchmarks/bench_kinds.py, 400 runs of 10 s, 2026-12-24:
+#: 1.7-2.0e7 for the task-space laws, 1.2-1.4e7 sliding mode, 0.9-1.4e7 the joint-space laws, 0.7-1.0e7 the
+#: adaptive ones; 4.0-7.4e6 one run at a time before).
+ROWS_STEPS_PER_SECOND = 1.2e7
 
-#: Seconds the first use of each compiled kernel takes on a new machine (then cached on disk): on the AVX-512
-#: cores of 2026-12, 7.2 s (benchmarks/bench_compile.py) and 7.3 s for a combination of kinds on the loop of
-#: every kind (benchmarks/bench_kinds.py); 14 s and 26 s on the Zen 3 cores before.
-COMPILE_SECONDS = {"vectorized": 7.5, "rows": 7.5, "contact": 12.0}
+#: Seconds the first use of each compiled kernel takes on a new machine (then cached on disk), 2026-12-24: 7.2 s
+#: (benchmarks/bench_compile.py), 16-21 s for a combination of kinds on the loop of every kind and 25-30 s on the
+#: loop with walls (benchmarks/bench_kinds.py).
+COMPILE_SECONDS = {"vectorized": 7.5, "rows": 18.0, "contact": 25.0}
 
 #: RK4 steps per second of the loop with walls (rrarm.compiled.contact_loop), on two cores: 3.8e6 for direct
 #: force control pressing on a wall (benchmarks/bench_kinds.py --walls, 400 runs of 3 s, the AVX-512 cores), its
