@@ -62,17 +62,22 @@ _GRADIENT_STEP = 1e-6
 
 
 @njit(inline="always", error_model="numpy")
-def _reference(code, t, row, out):
+def _task_reference(code, t, row):
     if code == 0:
-        refs.circle(t, row, out)
-    elif code == 1:
-        refs.point(t, row, out)
-    elif code == 2:
-        refs.segment(t, row, out)
-    elif code == 3:
-        refs.ellipse(t, row, out)
-    else:
-        refs.lemniscate(t, row, out)
+        return refs.circle(t, row)
+    if code == 1:
+        return refs.point(t, row)
+    if code == 2:
+        return refs.segment(t, row)
+    if code == 3:
+        return refs.ellipse(t, row)
+    return refs.lemniscate(t, row)
+
+
+@njit(inline="always", error_model="numpy")
+def _reference(code, t, row, out):
+    """The task reference (p, p', p'') of reference kind ``code`` at ``t`` into ``out``."""
+    out[0], out[1], out[2], out[3], out[4], out[5] = _task_reference(code, t, row)
 
 
 @njit(error_model="numpy")
