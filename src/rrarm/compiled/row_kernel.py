@@ -293,13 +293,7 @@ def run_rows(module, states: int, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_e
     arguments = (
         *(pad(a) for a in (C, R, P, M, LIM, Y0)),
         noise,
-        n_steps,
-        float(h),
-        max(hold_every, 1),
-        stride,
-        float(threshold),
-        bool(keep),
-        hold_every > 0,
+        *_schedule(n_steps, h, hold_every, stride, threshold, keep),
     )
     _run_threaded(module.run_blocks, module.__name__, padded // LANES, n * n_steps, arguments, outputs)
     final_state, stats, errors, demands, trig_q2, angles, rates, z = outputs
@@ -314,6 +308,12 @@ def run_rows(module, states: int, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_e
         rates[kept],
         z[kept][..., :states],
     )
+
+
+def _schedule(n_steps, h, hold_every, stride, threshold, keep) -> tuple:
+    """The arguments both loops take after their inputs: steps, step [s], steps per tick (at least 1), steps per
+    sample, the singularity threshold [m^2], whether to keep the states, and whether torques are held."""
+    return n_steps, float(h), max(hold_every, 1), stride, float(threshold), bool(keep), hold_every > 0
 
 
 def _outputs(n: int, n_out: int, keep: bool, states: int, stats: int) -> tuple:
@@ -338,20 +338,8 @@ def _loop_call(law, path, states, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_e
     n = C.shape[0]
     noise = np.zeros((n, 0)) if noise is None else np.ascontiguousarray(noise, dtype=float)
     outputs = _outputs(n, n_steps // stride + 2, keep, states, stats)
-    arguments = (
-        law,
-        path,
-        states,
-        *(np.ascontiguousarray(a, dtype=float) for a in (C, R, P, M, LIM, Y0)),
-        noise,
-        n_steps,
-        float(h),
-        max(hold_every, 1),
-        stride,
-        float(threshold),
-        bool(keep),
-        hold_every > 0,
-    )
+    rows = (np.ascontiguousarray(a, dtype=float) for a in (C, R, P, M, LIM, Y0))
+    arguments = (law, path, states, *rows, noise, *_schedule(n_steps, h, hold_every, stride, threshold, keep))
     return arguments, outputs
 
 
