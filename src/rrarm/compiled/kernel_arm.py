@@ -19,7 +19,6 @@ import numpy as np
 
 from ..sim.branchless import atan2, tanh
 from ..sim.jit import njit
-from ..sim.trig import sincos
 
 __all__ = [
     "REFERENCE_WIDTH",
@@ -194,6 +193,17 @@ def wrap(angle):
 
 
 @njit(inline="always", error_model="numpy")
+def _elbow_triangle(arm, x, y, elbow):
+    """cos q2, sin q2 placing the tip at (x, y) [m], ``elbow`` +1 up, -1 down, and whether (x, y) is reachable
+    (:meth:`rrarm.RRArm.inverse_kinematics`'s law of cosines, as it rounds it)."""
+    l1, l2 = arm[L1], arm[L2]
+    c2 = (x * x + y * y - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
+    reachable = abs(c2) <= 1.0 + 1e-12
+    c2 = min(max(c2, -1.0), 1.0)
+    return c2, math.sqrt(1.0 - c2 * c2) * elbow, reachable
+
+
+@njit(inline="always", error_model="numpy")
 def inverse_kinematics(arm, x, y, elbow):
     """Joint angles (q1, q2) [rad] placing the tip at (x, y) [m]; ``elbow`` +1 up, -1 down.
 
@@ -202,10 +212,7 @@ def inverse_kinematics(arm, x, y, elbow):
     no library call (:func:`rrarm.sim.branchless.atan2`): it runs in the loop over runs.
     """
     l1, l2 = arm[L1], arm[L2]
-    c2 = (x * x + y * y - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
-    reachable = abs(c2) <= 1.0 + 1e-12
-    c2 = min(max(c2, -1.0), 1.0)
-    s2 = math.sqrt(1.0 - c2 * c2) * elbow
+    c2, s2, reachable = _elbow_triangle(arm, x, y, elbow)
     q1 = atan2(y, x) - atan2(l2 * s2, l1 + l2 * c2)
     q2 = atan2(s2, c2)
     return (q1 if reachable else math.nan), (q2 if reachable else math.nan)
@@ -217,17 +224,42 @@ def joint_reference(arm, task, elbow):
 
     q_ref = IK(p_ref), q_ref' = J^-1 p_ref', q_ref'' = J^-1 (p_ref'' - J' q_ref')
     (:func:`rrarm.control.controllers.joint_reference`). ``task``: its first six entries are p, p', p''.
+
+    Two atan2, no sincos and seven divisions, where the textbook's order of operations takes three atan2,
+    three sincos and fourteen divisions (a vector unit's slowest instructions: this runs twice per step, and it
+    was most of a joint-space law's cost). The sines and cosines come from the triangle itself: q1 is the tip's direction turned back by
+    the elbow's angle atan2(k2, k1), k = (l1 + l2 c2, l2 s2), so (c1, s1) = (x k1 + y k2, y k1 - x k2) / |p|^2
+    and q1 = atan2 of that pair, which is the textbook's atan2(y, x) - atan2(k2, k1) wrapped into [-pi, pi]
+    (the laws read q_ref only through a wrapped error). J^-1 is applied twice by one reciprocal of det J. Each
+    number so differs from the NumPy law's by rounding only, which the conformance matrix bounds.
     """
-    q1, q2 = inverse_kinematics(arm, task[0], task[1], elbow)
-    s1, c1 = sincos(q1)
-    s2, c2 = sincos(q2)
-    s12, c12 = sincos(q1 + q2)
-    tr = (s1, c1, s2, c2, s12, c12)
+    x, y = task[0], task[1]
+    l1, l2 = arm[L1], arm[L2]
+    c2, s2, reachable = _elbow_triangle(arm, x, y, elbow)
+    k1, k2 = l1 + l2 * c2, l2 * s2
+    cos_numerator, sin_numerator = x * k1 + y * k2, y * k1 - x * k2
+    q1 = atan2(sin_numerator, cos_numerator)
+    q2 = atan2(s2, c2)
+    to_unit = 1.0 / (x * x + y * y)
+    c1, s1 = cos_numerator * to_unit, sin_numerator * to_unit
+    tr = (s1, c1, s2, c2, s1 * c2 + c1 * s2, c1 * c2 - s1 * s2)
     j11, j12, j21, j22 = jacobian(arm, tr)
-    v1, v2 = solve(j11, j12, j21, j22, task[2], task[3])
+    inverse_det = 1.0 / (j11 * j22 - j12 * j21)
+    b1, b2 = task[2], task[3]
+    v1, v2 = (j22 * b1 - j12 * b2) * inverse_det, (j11 * b2 - j21 * b1) * inverse_det
     d1, d2 = jacobian_dot_times(arm, tr, v1, v2, v1, v2)
-    a1, a2 = solve(j11, j12, j21, j22, task[4] - d1, task[5] - d2)
-    return q1, q2, v1, v2, a1, a2
+    b1, b2 = task[4] - d1, task[5] - d2
+    a1, a2 = (j22 * b1 - j12 * b2) * inverse_det, (j11 * b2 - j21 * b1) * inverse_det
+    # A point outside the annulus gives NaN (the run then stops as diverged): selects, not a branch.
+    nan = math.nan
+    return (
+        q1 if reachable else nan,
+        q2 if reachable else nan,
+        v1 if reachable else nan,
+        v2 if reachable else nan,
+        a1 if reachable else nan,
+        a2 if reachable else nan,
+    )
 
 
 @njit(error_model="numpy")  # a call: inlined at each of its sites in the loop with walls, compiled for seconds more

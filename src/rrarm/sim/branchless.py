@@ -55,15 +55,19 @@ _MOREBITS = 6.123233995736765886130e-17  # pi/2 - _PIO2
 
 
 @njit(inline="always", error_model="numpy")
-def _exp_near_zero_to_sixty(x):
-    """exp(x) for 0 <= x <= 2 * TANH_SATURATION, the power of two built by selects (no ldexp call)."""
+def _exp_parts(x):
+    """exp(x) for 0 <= x <= 2 * TANH_SATURATION as (q + p) / (q - p) * 2^n: the three parts, undivided.
+
+    Cephes's exp(r) = 1 + 2 r P / (Q - r P) on the reduced argument |r| <= ln 2 / 2 is (Q + r P) / (Q - r P);
+    the caller folds that quotient into its own, so tanh costs one division (a vector unit's slowest
+    instruction) instead of three. The power of two is built by selects (no ldexp call).
+    """
     n = np.floor(_LOG2E * x + 0.5)
     r = x - n * _LN2_HI
     r = r - n * _LN2_LO
     rr = r * r
     p = r * ((_EXP_P[0] * rr + _EXP_P[1]) * rr + _EXP_P[2])
     q = ((_EXP_Q[0] * rr + _EXP_Q[1]) * rr + _EXP_Q[2]) * rr + _EXP_Q[3]
-    e = 1.0 + 2.0 * (p / (q - p))
     # 2^n for 0 <= n < 64 from n's six bits, each an exact multiplication.
     scale = 1.0
     bits = n
@@ -73,12 +77,12 @@ def _exp_near_zero_to_sixty(x):
         scale = scale * power if bits - 2.0 * half == 1.0 else scale
         bits = half
         power = power * power
-    return e * scale
+    return q + p, q - p, scale
 
 
 @njit(inline="always", error_model="numpy")
 def tanh(x):
-    """tanh(x) of one float, with no library call and no branch.
+    """tanh(x) of one float, with no library call, no branch and one division.
 
     Parameters
     ----------
@@ -91,11 +95,15 @@ def tanh(x):
     """
     a = min(abs(x), TANH_SATURATION)
     z = a * a
-    small = a + a * z * (
-        ((_TANH_P[0] * z + _TANH_P[1]) * z + _TANH_P[2]) / (((z + _TANH_Q[0]) * z + _TANH_Q[1]) * z + _TANH_Q[2])
-    )
-    large = 1.0 - 2.0 / (_exp_near_zero_to_sixty(2.0 * a) + 1.0)
-    t = small if a < 0.625 else large
+    small = a < 0.625
+    # Below 0.625: a + a z P(z) / Q(z). Above: 1 - 2 / (exp(2a) + 1), exp(2a) = (q + p) / (q - p) 2^n, i.e.
+    # 1 - 2 (q - p) / ((q + p) 2^n + (q - p)). Both numerators and denominators are computed, one is chosen,
+    # and the one quotient taken.
+    plus, minus, scale = _exp_parts(2.0 * a)
+    numerator = a * z * ((_TANH_P[0] * z + _TANH_P[1]) * z + _TANH_P[2]) if small else 2.0 * minus
+    denominator = (((z + _TANH_Q[0]) * z + _TANH_Q[1]) * z + _TANH_Q[2]) if small else plus * scale + minus
+    quotient = numerator / denominator
+    t = a + quotient if small else 1.0 - quotient
     t = x if x != x else t  # NaN stays NaN (min would drop it)
     return math.copysign(t, x)
 
@@ -112,15 +120,17 @@ def atan2(y, x):
     Returns
     -------
     float
-        Within 2 ulp of atan2(y, x).
+        Within 2 ulp of atan2(y, x). Two divisions.
     """
     ax, ay = abs(x), abs(y)
     steep = ay > ax
-    big = max(ax, ay)
-    t = min(ax, ay) / big if big > 0.0 else 0.0  # in [0, 1]
-    # atan(t), t reduced to |u| <= 0.2 around pi/4 where t > 0.66 (Cephes's middle range).
-    middle = t > 0.66
-    u = (t - 1.0) / (t + 1.0) if middle else t
+    low, high = min(ax, ay), max(ax, ay)
+    # atan(t) of t = low / high in [0, 1], reduced to u = (t - 1) / (t + 1), |u| <= 0.2, around pi/4 where
+    # t > 0.66 (Cephes's middle range); u is taken as (low - high) / (low + high), one division, not two.
+    middle = low > 0.66 * high
+    numerator = low - high if middle else low
+    denominator = (low + high if middle else high) if high > 0.0 else 1.0  # (0, 0): u = 0
+    u = numerator / denominator
     zz = u * u
     num = (((_ATAN_P[0] * zz + _ATAN_P[1]) * zz + _ATAN_P[2]) * zz + _ATAN_P[3]) * zz + _ATAN_P[4]
     den = ((((zz + _ATAN_Q[0]) * zz + _ATAN_Q[1]) * zz + _ATAN_Q[2]) * zz + _ATAN_Q[3]) * zz + _ATAN_Q[4]
