@@ -19,7 +19,8 @@ derivative back. With no library call and no branch in that body (angles by
 :func:`rrarm.sim.trig.sincos`, tanh and atan2 by :mod:`rrarm.sim.branchless`,
 choices as selects) LLVM compiles it to packed AVX instructions, four runs per
 instruction. The reference and, for a joint-space law, its inverse kinematics
-are evaluated once per instant for the whole block (twice per step).
+are evaluated once per instant for the whole block (twice per step: a step's start is the last one's end),
+and each stage loads the three instants' and selects its own.
 
 Rule for rule it is the single-run fixed-step loop of :mod:`rrarm.sim.fixed_step`:
 the controller at every RK4 stage (its state, if it has one, integrated with the
@@ -108,8 +109,8 @@ N_STATE = 4 + STATES
 # then needs overlap checks between the rows and leaves the loops over runs scalar). Working rows: the state at
 # the step's start, the last stage's derivative, the RK4 sums, the state the law is evaluated at off the stages
 # (a tick's measurement, a sample), the reference (the law's REFERENCE_WIDTH numbers) at the step's start, middle
-# and end, then the current stage's (where _references writes and _evaluate reads), the rows kept aside while the
-# law runs off the stages, bookkeeping; then the parameter rows.
+# and end, then the one just computed (where _references writes), the rows kept aside while the law runs off the
+# stages, bookkeeping; then the parameter rows.
 _Y = 0
 _K = _Y + N_STATE
 _SUM = _K + N_STATE
@@ -146,22 +147,30 @@ _NOTHING_SENSED = (0.0, 0.0, 0.0)
 
 
 @njit(inline="always", error_model="numpy")
-def _lane_reference(X, j, base):
-    """Run ``j``'s reference (REFERENCE_WIDTH numbers) from rows ``base`` onwards."""
+def _lane_reference(X, j, slot):
+    """Run ``j``'s reference (REFERENCE_WIDTH numbers) in reference slot ``slot`` (0: the step's start, 1: its
+    middle, 2: its end). All three slots are loaded and one chosen by selects: a load at a row known only at run
+    time would leave LLVM unable to tell it from the rows the stage stores, and the loop over runs scalar."""
+    w = REFERENCE_WIDTH
     return (
-        X[(base) * LANES + j],
-        X[(base + 1) * LANES + j],
-        X[(base + 2) * LANES + j],
-        X[(base + 3) * LANES + j],
-        X[(base + 4) * LANES + j],
-        X[(base + 5) * LANES + j],
-        X[(base + 6) * LANES + j],
-        X[(base + 7) * LANES + j],
-        X[(base + 8) * LANES + j],
-        X[(base + 9) * LANES + j],
-        X[(base + 10) * LANES + j],
-        X[(base + 11) * LANES + j],
+        _select(slot, X[(_REF) * LANES + j], X[(_REF + w) * LANES + j], X[(_REF + 2 * w) * LANES + j]),
+        _select(slot, X[(_REF + 1) * LANES + j], X[(_REF + w + 1) * LANES + j], X[(_REF + 2 * w + 1) * LANES + j]),
+        _select(slot, X[(_REF + 2) * LANES + j], X[(_REF + w + 2) * LANES + j], X[(_REF + 2 * w + 2) * LANES + j]),
+        _select(slot, X[(_REF + 3) * LANES + j], X[(_REF + w + 3) * LANES + j], X[(_REF + 2 * w + 3) * LANES + j]),
+        _select(slot, X[(_REF + 4) * LANES + j], X[(_REF + w + 4) * LANES + j], X[(_REF + 2 * w + 4) * LANES + j]),
+        _select(slot, X[(_REF + 5) * LANES + j], X[(_REF + w + 5) * LANES + j], X[(_REF + 2 * w + 5) * LANES + j]),
+        _select(slot, X[(_REF + 6) * LANES + j], X[(_REF + w + 6) * LANES + j], X[(_REF + 2 * w + 6) * LANES + j]),
+        _select(slot, X[(_REF + 7) * LANES + j], X[(_REF + w + 7) * LANES + j], X[(_REF + 2 * w + 7) * LANES + j]),
+        _select(slot, X[(_REF + 8) * LANES + j], X[(_REF + w + 8) * LANES + j], X[(_REF + 2 * w + 8) * LANES + j]),
+        _select(slot, X[(_REF + 9) * LANES + j], X[(_REF + w + 9) * LANES + j], X[(_REF + 2 * w + 9) * LANES + j]),
+        _select(slot, X[(_REF + 10) * LANES + j], X[(_REF + w + 10) * LANES + j], X[(_REF + 2 * w + 10) * LANES + j]),
+        _select(slot, X[(_REF + 11) * LANES + j], X[(_REF + w + 11) * LANES + j], X[(_REF + 2 * w + 11) * LANES + j]),
     )
+
+
+@njit(inline="always", error_model="numpy")
+def _select(slot, start, middle, end):
+    return start if slot == 0 else (middle if slot == 1 else end)
 
 
 @njit(inline="always", error_model="numpy")
@@ -185,8 +194,12 @@ def _copy_slot(X, source, target):
 @njit(error_model="numpy")  # a call: one compiled copy for its three sites (each inlined copy costs seconds)
 def _references(X, t, slot):
     """Every run's reference at ``t`` into reference slot ``slot`` (0: the step's start, 1: middle, 2: end): the
-    task reference, then the joint reference by inverse kinematics for a law that reads one."""
-    for j in range(LANES):  # into the NEW_REF rows, at distances known when compiling: vectorized
+    task reference, then the joint reference by inverse kinematics for a law that reads one.
+
+    Written into the NEW_REF rows, then copied: rows at distances known when compiling. (A helper returning the
+    twelve numbers, or stores at a row given by an argument, left this loop scalar: 1.5 times slower.)
+    """
+    for j in range(LANES):
         task = reference_at(t, lane_reference_row(X, j))
         q1, q2, v1, v2, a1, a2 = joint_reference_at(lane_model(X, j), task, X[(_C + max(ELBOW, 0)) * LANES + j])
         X[_NEW_REF * LANES + j], X[(_NEW_REF + 1) * LANES + j] = task[0], task[1]
@@ -207,14 +220,15 @@ def _evaluate(X, stage, h, held):
     The stage's state is the step's start plus (0, h/2, h/2, h) times the previous stage's derivative; its
     derivative goes into the K rows and, weighted (1, 2, 2, 1), into the sums. ``held``: the torques held since
     the last tick apply; else the law's, saturated, at this stage. The first stage's demand goes into the REC rows.
-    The stage's reference is in the NEW_REF rows (:func:`_stage`).
+    The stage's reference is slot 0, 1 or 2 (the step's start, middle, end) by the stage.
     """
     scale = 0.0 if stage == 0 else (0.5 * h if stage < 3 else h)
     weight = 2.0 if stage == 1 or stage == 2 else 1.0
     first = stage == 0
+    slot = 0 if stage == 0 else (1 if stage < 3 else 2)
     for j in range(LANES):
         # Every load first, then selects: a load under a condition would stop the vectorizer.
-        ref = _lane_reference(X, j, _NEW_REF)  # the stage's reference, put there by _stage
+        ref = _lane_reference(X, j, slot)
         sum1, sum2 = X[_SUM * LANES + j], X[(_SUM + 1) * LANES + j]
         sum3, sum4 = X[(_SUM + 2) * LANES + j], X[(_SUM + 3) * LANES + j]
         held1, held2 = X[_HELD1 * LANES + j], X[_HELD2 * LANES + j]
@@ -239,14 +253,6 @@ def _evaluate(X, stage, h, held):
 
 
 @njit(inline="always", error_model="numpy")
-def _stage(X, stage, h, held):
-    """RK4 stage ``stage`` of every run of a block, its reference (the step's start, middle or end) first put
-    where :func:`_evaluate` reads it."""
-    _copy_slot(X, np.int64(0 if stage == 0 else (1 if stage < 3 else 2)), np.int64(3))
-    _evaluate(X, stage, h, held)
-
-
-@njit(inline="always", error_model="numpy")
 def _law_on_measured(X, held):
     """The law's demand, into the REC rows, at the state in the MEASURED rows and the step start's reference.
 
@@ -261,7 +267,7 @@ def _law_on_measured(X, held):
             X[(_SAVED + 2 * N_STATE + i) * LANES + j] = X[(_SUM + i) * LANES + j]
             X[(_Y + i) * LANES + j] = X[(_MEASURED + i) * LANES + j]
             X[(_K + i) * LANES + j] = 0.0
-    _stage(X, np.int64(0), 0.0, held)
+    _evaluate(X, np.int64(0), 0.0, held)
     for i in range(N_STATE):
         for j in range(LANES):
             X[(_Y + i) * LANES + j] = X[(_SAVED + i) * LANES + j]
@@ -445,13 +451,13 @@ def _block(
         _references(X, t + 0.5 * h, np.int64(1))
         _references(X, t + h, np.int64(2))
         for stage in range(4):
-            _stage(X, stage, h, held)
+            _evaluate(X, stage, h, held)
         if sample:
             _record_demand(X, held, start, demands)
         t_next = (k + 1) * h
         _finish_step(X, h, t_next, threshold)
         if t_next == t + h:  # the next step's start is this one's end
-            _copy_slot(X, 2, 0)
+            _copy_slot(X, np.int64(2), np.int64(0))
             start_time = t_next
         stopped = 0.0
         for j in range(lanes):
