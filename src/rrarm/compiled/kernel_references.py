@@ -10,8 +10,6 @@ through :func:`rrarm.sim.trig.sincos`), so the loop over runs evaluates them vec
 
 from __future__ import annotations
 
-import math
-
 from ..sim.jit import njit
 from ..sim.trig import sincos
 
@@ -85,25 +83,31 @@ def lemniscate(t, r):
 
 @njit(inline="always", error_model="numpy")
 def excitation(t, r):
-    """``r``: l1, l2 [m], period T [s], offsets q10, q20 [rad], K, then a_1k, a_2k, b_1k, b_2k (K each) [rad/s].
+    """``r``: l1, l2 [m], w = 2 pi / T [rad/s], offsets q10, q20 [rad], 1 / w [s], then the harmonics k = 1..K,
+    each as a_1k, a_2k, b_1k, b_2k [rad/s].
 
-    q_i = q_i0 + sum_k a_ik / (k w) sin(k w t) - b_ik / (k w) cos(k w t), w = 2 pi / T, followed by the tip.
+    q_i = q_i0 + sum_k a_ik / (k w) sin(k w t) - b_ik / (k w) cos(k w t), followed by the tip.
+
+    K is the row's length, known when compiling (every run of a batch has the same), so the loop over the
+    harmonics is unrolled and the loop over runs around it stays vectorized (a count read from the row left it
+    scalar). sin and cos of k w t come from those of w t by angle addition, one sincos in all (each step of the
+    recurrence rounds once more: K ulp after K harmonics), and 1 / (k w) from 1 / w: no division.
     """
-    l1, l2 = r[0], r[1]
-    w = 2.0 * math.pi / r[2]
-    k_count = int(r[5])
+    l1, l2, w, inverse_w = r[0], r[1], r[2], r[5]
+    harmonics = (len(r) - 6) // 4
     q1, q2, v1, v2, acc1, acc2 = r[3], r[4], 0.0, 0.0, 0.0, 0.0
-    for k in range(k_count):
-        kw = (k + 1) * w
-        sin, cos = sincos(t * kw)
-        a1, a2 = r[6 + k], r[6 + k_count + k]
-        b1, b2 = r[6 + 2 * k_count + k], r[6 + 3 * k_count + k]
-        q1 += a1 / kw * sin - b1 / kw * cos
-        q2 += a2 / kw * sin - b2 / kw * cos
+    sin_1, cos_1 = sincos(w * t)
+    sin, cos = sin_1, cos_1
+    for k in range(harmonics):
+        kw, inverse_kw = (k + 1) * w, inverse_w * (1.0 / (k + 1))
+        a1, a2, b1, b2 = r[6 + 4 * k], r[7 + 4 * k], r[8 + 4 * k], r[9 + 4 * k]
+        q1 += (a1 * sin - b1 * cos) * inverse_kw
+        q2 += (a2 * sin - b2 * cos) * inverse_kw
         v1 += cos * a1 + sin * b1
         v2 += cos * a2 + sin * b2
-        acc1 += -sin * kw * a1 + cos * kw * b1
-        acc2 += -sin * kw * a2 + cos * kw * b2
+        acc1 += (-sin * a1 + cos * b1) * kw
+        acc2 += (-sin * a2 + cos * b2) * kw
+        sin, cos = sin * cos_1 + cos * sin_1, cos * cos_1 - sin * sin_1  # the next harmonic's angle
     s1, c1 = sincos(q1)
     s12, c12 = sincos(q1 + q2)
     j11, j12, j21, j22 = -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12

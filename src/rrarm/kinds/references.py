@@ -355,7 +355,15 @@ REFERENCES.add(
             paths=_ALL,
             rows=_kernel(
                 "excitation",
-                lambda e: (e.l1, e.l2, e.period, *e.offset, e.harmonics, *np.ravel(e.sine), *np.ravel(e.cosine)),
+                # Harmonic by harmonic (a_1k, a_2k, b_1k, b_2k), with w and 1 / w: the compiled reference's row.
+                lambda e: (
+                    e.l1,
+                    e.l2,
+                    2.0 * np.pi / e.period,
+                    *e.offset,
+                    e.period / (2.0 * np.pi),
+                    *np.column_stack([e.sine[0], e.sine[1], e.cosine[0], e.cosine[1]]).ravel(),
+                ),
             ),
         ),
     )
