@@ -38,6 +38,8 @@ __all__ = [
     "cached_joint_reference",
     "wrap",
     "solve",
+    "solve_scaled",
+    "reciprocal_determinant",
 ]
 
 #: One arm, as the compiled laws read it: lengths [m], base parameters, v_c [rad/s].
@@ -131,6 +133,22 @@ def solve(a11, a12, a21, a22, b1, b2):
 
 
 @njit(inline="always", error_model="numpy")
+def reciprocal_determinant(a11, a12, a21, a22):
+    """1 / det A: one division for every solve with A (:func:`solve_scaled`)."""
+    return 1.0 / (a11 * a22 - a12 * a21)
+
+
+@njit(inline="always", error_model="numpy")
+def solve_scaled(a11, a12, a21, a22, inverse_det, b1, b2):
+    """x with A x = b by Cramer's rule, given :func:`reciprocal_determinant` of A: products only.
+
+    Where one A is solved for twice it saves two of :func:`solve`'s four divisions (a vector unit's slowest
+    instruction); x differs from :func:`solve`'s by rounding only.
+    """
+    return (a22 * b1 - a12 * b2) * inverse_det, (a11 * b2 - a21 * b1) * inverse_det
+
+
+@njit(inline="always", error_model="numpy")
 def gravity(arm, tr):
     """N(q) [N m]."""
     _, c1, _, _, _, c12 = tr
@@ -152,9 +170,9 @@ def _passive(arm, tr, w1, w2):
     # then compiled out; a row with it takes the tanh only where fc is not 0 (a branch one run at a time, a select
     # across runs).
     coulomb = len(arm) == len(ARM_ROW) and (arm[FC1] != 0.0 or arm[FC2] != 0.0)
-    vc = arm[-1]
-    c1 = arm[FC1] * tanh(w1 / vc) if coulomb else 0.0
-    c2 = arm[FC2] * tanh(w2 / vc) if coulomb else 0.0
+    to_smoothed = 1.0 / arm[-1]  # 1 / v_c: one division for both joints
+    c1 = arm[FC1] * tanh(w1 * to_smoothed) if coulomb else 0.0
+    c2 = arm[FC2] * tanh(w2 * to_smoothed) if coulomb else 0.0
     return p1 + (arm[FV1] * w1 + c1), p2 + (arm[FV2] * w2 + c2)
 
 
@@ -244,12 +262,10 @@ def joint_reference(arm, task, elbow):
     c1, s1 = cos_numerator * to_unit, sin_numerator * to_unit
     tr = (s1, c1, s2, c2, s1 * c2 + c1 * s2, c1 * c2 - s1 * s2)
     j11, j12, j21, j22 = jacobian(arm, tr)
-    inverse_det = 1.0 / (j11 * j22 - j12 * j21)
-    b1, b2 = task[2], task[3]
-    v1, v2 = (j22 * b1 - j12 * b2) * inverse_det, (j11 * b2 - j21 * b1) * inverse_det
+    inverse_det = reciprocal_determinant(j11, j12, j21, j22)
+    v1, v2 = solve_scaled(j11, j12, j21, j22, inverse_det, task[2], task[3])
     d1, d2 = jacobian_dot_times(arm, tr, v1, v2, v1, v2)
-    b1, b2 = task[4] - d1, task[5] - d2
-    a1, a2 = (j22 * b1 - j12 * b2) * inverse_det, (j11 * b2 - j21 * b1) * inverse_det
+    a1, a2 = solve_scaled(j11, j12, j21, j22, inverse_det, task[4] - d1, task[5] - d2)
     # A point outside the annulus gives NaN (the run then stops as diverged): selects, not a branch.
     nan = math.nan
     return (

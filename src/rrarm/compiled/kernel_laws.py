@@ -34,7 +34,18 @@ import math
 
 from ..sim.jit import njit
 from ..sim.branchless import tanh
-from .kernel_arm import VC, gravity, inverse_dynamics, jacobian, jacobian_dot_times, solve, tip, wrap
+from .kernel_arm import (
+    VC,
+    gravity,
+    inverse_dynamics,
+    jacobian,
+    jacobian_dot_times,
+    reciprocal_determinant,
+    solve,
+    solve_scaled,
+    tip,
+    wrap,
+)
 
 __all__ = [
     "operational_space",
@@ -174,7 +185,7 @@ def _adaptive_torque(y, c, model, tr, r1, r2, a1, a2):
     """
     _, c1, s2, c2, _, c12 = tr
     w1, w2 = y[2], y[3]
-    vc = model[VC]
+    to_smoothed = 1.0 / model[VC]  # 1 / v_c: one division for both columns
     # The regressor's nonzero entries, row 1 then row 2.
     y11, y12, y13, y14, y15, y16, y18 = (
         a1,
@@ -183,9 +194,9 @@ def _adaptive_torque(y, c, model, tr, r1, r2, a1, a2):
         c1,
         c12,
         r1,
-        tanh(r1 / vc),
+        tanh(r1 * to_smoothed),
     )
-    y22, y23, y25, y27, y29 = c2 * a1 + s2 * w1 * r1, a1 + a2, c12, r2, tanh(r2 / vc)
+    y22, y23, y25, y27, y29 = c2 * a1 + s2 * w1 * r1, a1 + a2, c12, r2, tanh(r2 * to_smoothed)
     p = y[4:13]
     sigma1, sigma2 = r1 - w1, r2 - w2
     tau1 = y11 * p[0] + y12 * p[1] + y13 * p[2] + y14 * p[3] + y15 * p[4] + y16 * p[5] + y18 * p[7] + c[2] * sigma1
@@ -242,9 +253,10 @@ def _projected(p, rate, g, project):
 def adaptive_operational(y, tr, ref, c, model, sensed):
     """Slotine-Li adaptive control, q_r' = J^-1 (p_ref' + Lambda e) (:class:`rrarm.AdaptiveController`, task)."""
     ex, ey, edx, edy, j11, j12, j21, j22 = _task_errors(y, ref, model, tr)
-    r1, r2 = solve(j11, j12, j21, j22, ref[2] + c[0] * ex, ref[3] + c[1] * ey)
+    inverse_det = reciprocal_determinant(j11, j12, j21, j22)  # one division for the two solves
+    r1, r2 = solve_scaled(j11, j12, j21, j22, inverse_det, ref[2] + c[0] * ex, ref[3] + c[1] * ey)
     d1, d2 = jacobian_dot_times(model, tr, y[2], y[3], r1, r2)
-    a1, a2 = solve(j11, j12, j21, j22, ref[4] + c[0] * edx - d1, ref[5] + c[1] * edy - d2)
+    a1, a2 = solve_scaled(j11, j12, j21, j22, inverse_det, ref[4] + c[0] * edx - d1, ref[5] + c[1] * edy - d2)
     return _adaptive_torque(y, c, model, tr, r1, r2, a1, a2)
 
 
@@ -263,12 +275,13 @@ def adaptive_joint(y, tr, ref, c, model, sensed):
 def sliding_mode(y, tr, ref, c, model, sensed):
     """Sliding-mode control with a boundary layer (:class:`rrarm.SlidingModeController`).
 
-    ``c``: lambda1, lambda2 [1/s], K = rho + eta per axis [m/s^2], phi1, phi2 [m/s].
+    ``c``: lambda1, lambda2 [1/s], K = rho + eta per axis [m/s^2], 1 / phi1, 1 / phi2 [s/m] (s / phi as a
+    product: it differs from the quotient by rounding only).
     """
     ex, ey, edx, edy, j11, j12, j21, j22 = _task_errors(y, ref, model, tr)
     s1, s2 = edx + c[0] * ex, edy + c[1] * ey
-    k1 = c[2] * min(max(s1 / c[4], -1.0), 1.0)
-    k2 = c[3] * min(max(s2 / c[5], -1.0), 1.0)
+    k1 = c[2] * min(max(s1 * c[4], -1.0), 1.0)
+    k2 = c[3] * min(max(s2 * c[5], -1.0), 1.0)
     d1, d2 = jacobian_dot_times(model, tr, y[2], y[3], y[2], y[3])
     v1, v2 = solve(j11, j12, j21, j22, ref[4] + c[0] * edx + k1 - d1, ref[5] + c[1] * edy + k2 - d2)
     tau1, tau2 = inverse_dynamics(model, tr, y[2], y[3], v1, v2)
@@ -279,12 +292,13 @@ def sliding_mode(y, tr, ref, c, model, sensed):
 def joint_robust(y, tr, ref, c, model, sensed):
     """Joint-space robust control by Lyapunov redesign (:class:`rrarm.control.robust.JointRobustController`).
 
-    ``c``: kp1, kp2 [1/s^2], kd1, kd2 [1/s], rho [rad/s^2], epsilon [rad], elbow (+1 up, -1 down).
+    ``c``: kp1, kp2 [1/s^2], kd1, kd2 [1/s], rho [rad/s^2], epsilon [rad], elbow (+1 up, -1 down), 1 / kd1,
+    1 / kd2 [s].
     """
     q1r, q2r, v1r, v2r, a1r, a2r = ref[6], ref[7], ref[8], ref[9], ref[10], ref[11]
     e1, e2 = wrap(q1r - y[0]), wrap(q2r - y[1])
     ed1, ed2 = v1r - y[2], v2r - y[3]
-    z1, z2 = 0.5 * e1 + ed1 / c[2], 0.5 * e2 + ed2 / c[3]
+    z1, z2 = 0.5 * e1 + ed1 * c[7], 0.5 * e2 + ed2 * c[8]
     scale = c[4] / max(math.sqrt(z1 * z1 + z2 * z2), c[5])
     v1 = a1r + c[2] * ed1 + c[0] * e1 + scale * z1
     v2 = a2r + c[3] * ed2 + c[1] * e2 + scale * z2

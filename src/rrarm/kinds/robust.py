@@ -6,6 +6,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..analysis.robust import robust_checks
 from ..control.robust import DEFAULT_ROBUST_GAIN, DEFAULT_ROBUST_LAYER, JointRobustController
 from .keys import FieldError, Key
@@ -132,7 +134,15 @@ ROWS = (
             paths=RUN_AND_BATCH,
             rows=kernel_law(
                 "joint_robust",
-                lambda c: (*c.kp, *c.kd, c.robust_gain, c.boundary_layer, elbow_sign(c)),
+                # 1 / K_D after the elbow: the compiled law multiplies by it rather than divide.
+                lambda c: (
+                    *c.kp,
+                    *c.kd,
+                    c.robust_gain,
+                    c.boundary_layer,
+                    elbow_sign(c),
+                    *(1.0 / np.asarray(c.kd, dtype=float)),
+                ),
                 elbow=6,
             ),
         ),

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..analysis.sliding_mode import sliding_mode_checks
 from ..control.sliding_mode import (
     DEFAULT_BOUNDARY_LAYER,
@@ -129,7 +131,11 @@ ROWS = (
         backends=Backends(
             run_seconds_per_second=0.18,
             paths=RUN_AND_BATCH,
-            rows=kernel_law("sliding_mode", lambda c: (*c.sliding_gain, *c.switching_gain, *c.boundary_layer)),
+            rows=kernel_law(
+                "sliding_mode",
+                # 1 / phi, not phi: the compiled law multiplies (a division is a vector unit's slowest instruction).
+                lambda c: (*c.sliding_gain, *c.switching_gain, *(1.0 / np.asarray(c.boundary_layer, dtype=float))),
+            ),
         ),
     ),
 )
