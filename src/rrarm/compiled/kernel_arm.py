@@ -4,9 +4,12 @@ An arm is one row of :data:`ARM_ROW` values: its link lengths, its base
 parameters (:data:`rrarm.model.regressor.BASE_PARAMETERS`, the only
 combinations of mass and inertia that act on the motion) and its Coulomb
 smoothing speed. The functions are :class:`rrarm.RRArm`'s closed forms
-written out on scalars, in the same order of operations where it matters,
-so a kind's compiled law rounds as its NumPy law does; the conformance matrix
-(``validation/conformance.py``) holds them to each other.
+written out on scalars, in the same order of operations where it matters;
+where a division would be repeated (a vector unit's slowest instruction) it is
+one reciprocal and products, and the joint reference is computed from the
+elbow's triangle (:func:`joint_reference`), which differ from the NumPy law by
+rounding only. The conformance matrix (``validation/conformance.py``) holds
+the two to each other.
 
 Not imported by ``import rrarm``: only the batch loads it (it loads Numba).
 """

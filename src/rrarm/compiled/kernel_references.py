@@ -39,14 +39,15 @@ def point(t, r):
 
 @njit(inline="always", error_model="numpy")
 def segment(t, r):
-    """``r``: start x, y, end x, y [m], travel time T [s], start time t0 [s]; a quintic time law."""
-    T, t0 = r[4], r[5]
-    tau = min(max((t - t0) / T, 0.0), 1.0)
+    """``r``: start x, y, end x, y [m], travel time T [s], start time t0 [s], 1 / T [1/s]; a quintic time law
+    (1 / T from the row: products, where three divisions cost more than the rest of the reference)."""
+    T, t0, per_T = r[4], r[5], r[6]
+    tau = min(max((t - t0) * per_T, 0.0), 1.0)
     moving = t > t0 and t < t0 + T
     tau2, rest = tau * tau, 1.0 - tau  # products, not **: a power is a library call
     s = tau2 * tau * (10.0 - 15.0 * tau + 6.0 * tau2)
-    sd = 30.0 * tau2 * (rest * rest) / T if moving else 0.0
-    sdd = 60.0 * tau * rest * (1.0 - 2.0 * tau) / (T * T) if moving else 0.0
+    sd = 30.0 * tau2 * (rest * rest) * per_T if moving else 0.0
+    sdd = 60.0 * tau * rest * (1.0 - 2.0 * tau) * (per_T * per_T) if moving else 0.0
     dx, dy = r[2] - r[0], r[3] - r[1]
     return r[0] + s * dx, r[1] + s * dy, sd * dx, sd * dy, sdd * dx, sdd * dy
 
