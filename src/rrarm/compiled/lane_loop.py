@@ -19,8 +19,9 @@ derivative back. With no library call and no branch in that body (angles by
 :func:`rrarm.sim.trig.sincos`, tanh and atan2 by :mod:`rrarm.sim.branchless`,
 choices as selects) LLVM compiles it to packed AVX instructions, four runs per
 instruction. The reference and, for a joint-space law, its inverse kinematics
-are evaluated once per instant for the whole block (twice per step: a step's start is the last one's end),
-and each stage loads the three instants' and selects its own.
+are evaluated for the whole block at the step's middle and end together (its
+start is the last step's end), and each stage loads the three instants' and
+selects its own.
 
 Rule for rule it is the single-run fixed-step loop of :mod:`rrarm.sim.fixed_step`:
 the controller at every RK4 stage (its state, if it has one, integrated with the
@@ -109,15 +110,13 @@ N_STATE = 4 + STATES
 # then needs overlap checks between the rows and leaves the loops over runs scalar). Working rows: the state at
 # the step's start, the last stage's derivative, the RK4 sums, the state the law is evaluated at off the stages
 # (a tick's measurement, a sample), the reference (the law's REFERENCE_WIDTH numbers) at the step's start, middle
-# and end, then the one just computed (where _references writes), the rows kept aside while the law runs off the
-# stages, bookkeeping; then the parameter rows.
+# and end, the rows kept aside while the law runs off the stages, bookkeeping; then the parameter rows.
 _Y = 0
 _K = _Y + N_STATE
 _SUM = _K + N_STATE
 _MEASURED = _SUM + N_STATE
 _REF = _MEASURED + N_STATE
-_NEW_REF = _REF + 3 * REFERENCE_WIDTH
-_SAVED = _NEW_REF + REFERENCE_WIDTH
+_SAVED = _REF + 3 * REFERENCE_WIDTH
 _BOOK = _SAVED + 3 * N_STATE
 (
     _ALIVE,
@@ -183,32 +182,55 @@ def _trig(q1, q2):
 
 
 @njit(inline="always", error_model="numpy")
-def _copy_slot(X, source, target):
-    """Reference slot ``source`` into slot ``target`` (3: the NEW_REF rows; the step's end is the next step's
-    start)."""
+def _end_to_start(X):
+    """The step's end (reference slot 2) into slot 0: the next step's start."""
     for i in range(REFERENCE_WIDTH):
         for j in range(LANES):
-            X[(_REF + target * REFERENCE_WIDTH + i) * LANES + j] = X[(_REF + source * REFERENCE_WIDTH + i) * LANES + j]
+            X[(_REF + i) * LANES + j] = X[(_REF + 2 * REFERENCE_WIDTH + i) * LANES + j]
 
 
-@njit(error_model="numpy")  # a call: one compiled copy for its three sites (each inlined copy costs seconds)
-def _references(X, t, slot):
-    """Every run's reference at ``t`` into reference slot ``slot`` (0: the step's start, 1: middle, 2: end): the
-    task reference, then the joint reference by inverse kinematics for a law that reads one.
+@njit(inline="always", error_model="numpy")
+def _store_reference(X, j, base, task, joint):
+    """A task reference (6 numbers) and its joint reference (6) into run ``j``'s rows ``base`` onwards.
 
-    Written into the NEW_REF rows, then copied: rows at distances known when compiling. (A helper returning the
-    twelve numbers, or stores at a row given by an argument, left this loop scalar: 1.5 times slower.)
+    ``base`` must be a constant where this is inlined: rows at distances known when compiling. (A helper that
+    returned the twelve numbers as one tuple left the loops over runs below scalar, 1.5 times slower.)
     """
+    X[base * LANES + j], X[(base + 1) * LANES + j] = task[0], task[1]
+    X[(base + 2) * LANES + j], X[(base + 3) * LANES + j] = task[2], task[3]
+    X[(base + 4) * LANES + j], X[(base + 5) * LANES + j] = task[4], task[5]
+    X[(base + 6) * LANES + j], X[(base + 7) * LANES + j] = joint[0], joint[1]
+    X[(base + 8) * LANES + j], X[(base + 9) * LANES + j] = joint[2], joint[3]
+    X[(base + 10) * LANES + j], X[(base + 11) * LANES + j] = joint[4], joint[5]
+
+
+@njit(error_model="numpy")  # a call: one compiled copy of the reference for its two sites
+def _reference_at_start(X, t):
+    """Every run's reference at ``t`` into slot 0, the step's start: the task reference, then the joint reference
+    by inverse kinematics for a law that reads one (NaN for one that does not). At the first step and after a
+    stop; every other step starts where the last one ended."""
     for j in range(LANES):
         task = reference_at(t, lane_reference_row(X, j))
-        q1, q2, v1, v2, a1, a2 = joint_reference_at(lane_model(X, j), task, X[(_C + max(ELBOW, 0)) * LANES + j])
-        X[_NEW_REF * LANES + j], X[(_NEW_REF + 1) * LANES + j] = task[0], task[1]
-        X[(_NEW_REF + 2) * LANES + j], X[(_NEW_REF + 3) * LANES + j] = task[2], task[3]
-        X[(_NEW_REF + 4) * LANES + j], X[(_NEW_REF + 5) * LANES + j] = task[4], task[5]
-        X[(_NEW_REF + 6) * LANES + j], X[(_NEW_REF + 7) * LANES + j] = q1, q2
-        X[(_NEW_REF + 8) * LANES + j], X[(_NEW_REF + 9) * LANES + j] = v1, v2
-        X[(_NEW_REF + 10) * LANES + j], X[(_NEW_REF + 11) * LANES + j] = a1, a2
-    _copy_slot(X, np.int64(3), slot)
+        joint = joint_reference_at(lane_model(X, j), task, X[(_C + max(ELBOW, 0)) * LANES + j])
+        _store_reference(X, j, _REF, task, joint)
+
+
+@njit(error_model="numpy")
+def _references_ahead(X, t_middle, t_end):
+    """Every run's reference at the step's middle and end into slots 1 and 2, as :func:`_reference_at_start`.
+
+    Both instants in one loop body: each is a chain of dependent divisions and square roots (a joint-space law's
+    inverse kinematics; the circle's sincos), and two independent chains overlap in the pipeline. Measured in
+    pairs against the vectorized kernel: joint_pd 0.68 -> 0.74 of it, operational_space 0.86 -> 0.93.
+    """
+    for j in range(LANES):
+        elbow = X[(_C + max(ELBOW, 0)) * LANES + j]
+        middle = reference_at(t_middle, lane_reference_row(X, j))
+        end = reference_at(t_end, lane_reference_row(X, j))
+        joint_middle = joint_reference_at(lane_model(X, j), middle, elbow)
+        joint_end = joint_reference_at(lane_model(X, j), end, elbow)
+        _store_reference(X, j, _REF + REFERENCE_WIDTH, middle, joint_middle)
+        _store_reference(X, j, _REF + 2 * REFERENCE_WIDTH, end, joint_end)
 
 
 # A call, not inlined: the law, the plant and the friction's tanh are compiled once, here, for the four RK4
@@ -428,7 +450,7 @@ def _block(
     for k in range(n_steps + 1):
         t = k * h
         if start_time != t:
-            _references(X, t, np.int64(0))
+            _reference_at_start(X, t)
             start_time = t
         if held and k % hold_every == 0:
             _tick(X, noise, start, k // hold_every, held)
@@ -448,8 +470,7 @@ def _block(
             alive += X[_ALIVE * LANES + j]
         if alive == 0.0:
             break
-        _references(X, t + 0.5 * h, np.int64(1))
-        _references(X, t + h, np.int64(2))
+        _references_ahead(X, t + 0.5 * h, t + h)
         for stage in range(4):
             _evaluate(X, stage, h, held)
         if sample:
@@ -457,7 +478,7 @@ def _block(
         t_next = (k + 1) * h
         _finish_step(X, h, t_next, threshold)
         if t_next == t + h:  # the next step's start is this one's end
-            _copy_slot(X, np.int64(2), np.int64(0))
+            _end_to_start(X)
             start_time = t_next
         stopped = 0.0
         for j in range(lanes):
@@ -467,7 +488,7 @@ def _block(
                 X[_RECORD_NOW * LANES + j] = X[_JUST_STOPPED * LANES + j]
                 X[_JUST_STOPPED * LANES + j] = 0.0
             if start_time != t_next:
-                _references(X, t_next, np.int64(0))
+                _reference_at_start(X, t_next)
                 start_time = t_next
             _record(X, start, keep, errors, trig_q2, angles, rates, states)
             if not held:

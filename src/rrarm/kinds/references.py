@@ -210,7 +210,9 @@ REFERENCES.add(
         ),
         builder=Builder(build=_build),
         theory=Theory(summary="tracking", tracking=True),
-        backends=Backends(paths=_ALL, rows=_kernel("segment", lambda s: (*s.start, *s.end, s.duration, s.t0, 1.0 / s.duration))),
+        backends=Backends(
+            paths=_ALL, rows=_kernel("segment", lambda s: (*s.start, *s.end, s.duration, s.t0, 1.0 / s.duration))
+        ),
     )
 )
 REFERENCES.add(
