@@ -186,11 +186,9 @@ def test_the_lane_loops_stages_and_references_compile_to_packed_simd_instruction
     X = np.zeros(module._BLOCK_ROWS * module.LANES)
     module._evaluate(X, 1, 1e-3, False)
     module._references_ahead(X, 0.1, 0.2)
-    module._reference_at_start(X, 0.0)
     # Packed divides appear only if the law's solves vectorized; the circle's reference has none, but packed products.
     references = "divpd" if rows.elbow else "mulpd"
-    for function, packed in ((module._evaluate, "divpd"), (module._references_ahead, references),
-                             (module._reference_at_start, references)):  # fmt: skip
+    for function, packed in ((module._evaluate, "divpd"), (module._references_ahead, references)):
         asm = "\n".join(function.inspect_asm().values())
         assert re.search(rf"\bv{packed}\b[^\n]*ymm", asm), f"{function.__name__} of {law} is no longer vectorized"
         assert not re.search(r"call\w*\s+\S*\b(sin|cos|tanh|atan2|fmod|exp)\b", asm)

@@ -204,24 +204,14 @@ def _store_reference(X, j, base, task, joint):
     X[(base + 10) * LANES + j], X[(base + 11) * LANES + j] = joint[4], joint[5]
 
 
-@njit(error_model="numpy")  # a call: one compiled copy of the reference for its two sites
-def _reference_at_start(X, t):
-    """Every run's reference at ``t`` into slot 0, the step's start: the task reference, then the joint reference
-    by inverse kinematics for a law that reads one (NaN for one that does not). At the first step and after a
-    stop; every other step starts where the last one ended."""
-    for j in range(LANES):
-        task = reference_at(t, lane_reference_row(X, j))
-        joint = joint_reference_at(lane_model(X, j), task, X[(_C + max(ELBOW, 0)) * LANES + j])
-        _store_reference(X, j, _REF, task, joint)
-
-
 @njit(error_model="numpy")
 def _references_ahead(X, t_middle, t_end):
-    """Every run's reference at the step's middle and end into slots 1 and 2, as :func:`_reference_at_start`.
+    """Every run's reference at the step's middle and end into slots 1 and 2: the task reference, then the joint
+    reference by inverse kinematics for a law that reads one (NaN for one that does not).
 
     Both instants in one loop body: each is a chain of dependent divisions and square roots (a joint-space law's
     inverse kinematics; the circle's sincos), and two independent chains overlap in the pipeline. Measured in
-    pairs against the vectorized kernel: joint_pd 0.68 -> 0.74 of it, operational_space 0.86 -> 0.93.
+    pairs against the vectorized kernel: joint_pd 0.68 -> 0.78 of it, operational_space 0.86 -> 0.93.
     """
     for j in range(LANES):
         elbow = X[(_C + max(ELBOW, 0)) * LANES + j]
@@ -231,6 +221,16 @@ def _references_ahead(X, t_middle, t_end):
         joint_end = joint_reference_at(lane_model(X, j), end, elbow)
         _store_reference(X, j, _REF + REFERENCE_WIDTH, middle, joint_middle)
         _store_reference(X, j, _REF + 2 * REFERENCE_WIDTH, end, joint_end)
+
+
+@njit(inline="always", error_model="numpy")
+def _reference_at_start(X, t):
+    """Every run's reference at ``t`` into slot 0, the step's start (at the first step, and after a stop; every
+    other step starts where the last one ended): :func:`_references_ahead` at ``t`` twice, its end copied. One
+    evaluation wasted, where a function of its own compiled a third copy of the reference (the inverse
+    kinematics: 10 s more of a joint-space law's first compile)."""
+    _references_ahead(X, t, t)
+    _end_to_start(X)
 
 
 # A call, not inlined: the law, the plant and the friction's tanh are compiled once, here, for the four RK4
