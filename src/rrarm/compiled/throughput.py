@@ -76,15 +76,16 @@ BATCH_STEPS_PER_SECOND = 3.0e7
 FALLBACK_STEPS_PER_SECOND = 1.0e4
 
 #: RK4 steps per second of the loop of every kind (rrarm.compiled.lane_loop, four runs per instruction), on two
-#: cores, before this machine has recorded its own (benchmarks/bench_kinds.py, 400 runs of 10 s, 2026-12-24:
-#: 1.7-2.0e7 for the task-space laws, 1.2-1.4e7 sliding mode, 0.9-1.4e7 the joint-space laws, 0.7-1.0e7 the
-#: adaptive ones; 4.0-7.4e6 one run at a time before).
-ROWS_STEPS_PER_SECOND = 1.2e7
+#: cores, before this machine has recorded its own (benchmarks/bench_kinds.py --repeat 5, 400 runs of 10 s,
+#: 2026-12-25: 1.6-1.8e7 for the task-space laws and sliding mode, 1.5-1.6e7 the joint-space laws, 1.0-1.1e7 the
+#: adaptive ones; the kernel 1.95e7): within a factor 1.5 of every law.
+ROWS_STEPS_PER_SECOND = 1.4e7
 
-#: Seconds the first use of each compiled kernel takes on a new machine (then cached on disk), 2026-12-24: 7.2 s
-#: (benchmarks/bench_compile.py), 16-21 s for a combination of kinds on the loop of every kind and 25-30 s on the
-#: loop with walls (benchmarks/bench_kinds.py).
-COMPILE_SECONDS = {"vectorized": 7.5, "rows": 18.0, "contact": 25.0}
+#: Seconds the first use of each compiled kernel takes on a new machine (then cached on disk): 7.2 s
+#: (benchmarks/bench_compile.py), 24-26 s for a combination of kinds on the loop of every kind (a joint-space law)
+#: and 31-48 s on the loop with walls (benchmarks/bench_kinds.py, 2026-12-25, the host loaded: the same code
+#: measured 31 and 48 s).
+COMPILE_SECONDS = {"vectorized": 7.5, "rows": 25.0, "contact": 35.0}
 
 #: RK4 steps per second of the loop with walls (rrarm.compiled.contact_loop), on two cores: 3.8e6 for direct
 #: force control pressing on a wall (benchmarks/bench_kinds.py --walls, 400 runs of 3 s, the AVX-512 cores), its
