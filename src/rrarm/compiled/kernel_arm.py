@@ -36,7 +36,6 @@ __all__ = [
     "inverse_dynamics",
     "forward_dynamics",
     "gravity",
-    "inverse_kinematics",
     "joint_reference",
     "cached_joint_reference",
     "wrap",
@@ -225,21 +224,6 @@ def _elbow_triangle(arm, x, y, elbow):
 
 
 @njit(inline="always", error_model="numpy")
-def inverse_kinematics(arm, x, y, elbow):
-    """Joint angles (q1, q2) [rad] placing the tip at (x, y) [m]; ``elbow`` +1 up, -1 down.
-
-    A point outside the annulus gives NaN (the run then stops as diverged), where
-    :meth:`rrarm.RRArm.inverse_kinematics` raises; the scenario checks keep references inside it. No branch and
-    no library call (:func:`rrarm.sim.branchless.atan2`): it runs in the loop over runs.
-    """
-    l1, l2 = arm[L1], arm[L2]
-    c2, s2, reachable = _elbow_triangle(arm, x, y, elbow)
-    q1 = atan2(y, x) - atan2(l2 * s2, l1 + l2 * c2)
-    q2 = atan2(s2, c2)
-    return (q1 if reachable else math.nan), (q2 if reachable else math.nan)
-
-
-@njit(inline="always", error_model="numpy")
 def joint_reference(arm, task, elbow):
     """(q_ref1, q_ref2, qd_ref1, qd_ref2, qdd_ref1, qdd_ref2) from a task reference (p, p', p'') by inverse kinematics.
 
@@ -248,11 +232,13 @@ def joint_reference(arm, task, elbow):
 
     Two atan2, no sincos and seven divisions, where the textbook's order of operations takes three atan2,
     three sincos and fourteen divisions (a vector unit's slowest instructions: this runs twice per step, and it
-    was most of a joint-space law's cost). The sines and cosines come from the triangle itself: q1 is the tip's direction turned back by
-    the elbow's angle atan2(k2, k1), k = (l1 + l2 c2, l2 s2), so (c1, s1) = (x k1 + y k2, y k1 - x k2) / |p|^2
-    and q1 = atan2 of that pair, which is the textbook's atan2(y, x) - atan2(k2, k1) wrapped into [-pi, pi]
-    (the laws read q_ref only through a wrapped error). J^-1 is applied twice by one reciprocal of det J. Each
-    number so differs from the NumPy law's by rounding only, which the conformance matrix bounds.
+    was most of a joint-space law's cost). The sines and cosines come from the triangle itself: q1 is the tip's
+    direction turned back by the elbow's angle atan2(k2, k1), k = (l1 + l2 c2, l2 s2), so
+    (c1, s1) = (x k1 + y k2, y k1 - x k2) / |p|^2 and q1 = atan2 of that pair, which is the textbook's
+    atan2(y, x) - atan2(k2, k1) wrapped into [-pi, pi] (the laws read q_ref only through a wrapped error).
+    J^-1 is applied twice by one reciprocal of det J. Each number so differs from the NumPy law's by rounding
+    only, which the conformance matrix bounds. A point outside the annulus gives NaN (the run then stops as
+    diverged), where :meth:`rrarm.RRArm.inverse_kinematics` raises; the scenario checks keep references inside it.
     """
     x, y = task[0], task[1]
     l1, l2 = arm[L1], arm[L2]
