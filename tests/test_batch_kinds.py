@@ -55,9 +55,13 @@ def test_the_assembled_loop_compiles_the_batchs_own_kinds_in_place_of_the_placeh
         assert f"STATES = {rows.states}\n" in source and "LAW_ROW_WIDTH = 7\n" in source
         assert "NotImplementedError" not in source  # no placeholder left
         assert ("joint_reference(arm, task, elbow)" in source) == (rows.elbow is not None)
-        # the loop with walls: a dispatcher that writes the law's rate into the loop's array
-        contact = row_kernel._source(kinds, "contact")
-        assert contact.count("as _kind_law  # noqa") == 1 and contact.count("    rate[") == rows.states
+        # the loop with walls: the same kinds, the lane loop's references, each wall written out, and the law
+        # on one run's arrays writing its rate into them
+        contact = row_kernel._source(dataclasses.replace(kinds, walls=2), "contact")
+        assert f"from {module} import {function} as law_at" in contact and "WALLS = 2\n" in contact
+        assert "NotImplementedError" not in contact and contact.count("def _references_ahead(") == 1
+        assert "_lane_wall(X, j, 1)" in contact and "_lane_wall(X, j, 2)" not in contact
+        assert contact.count("    rate[") == rows.states
     monkeypatch.setenv(row_kernel.KERNEL_DIRECTORY_VARIABLE, str(tmp_path))
     assert row_kernel.kernel_directory() == tmp_path
     # The compiled law repeats the projection's margin as a literal; it must be the control package's.

@@ -497,6 +497,7 @@ def run_batch(
         damping_rows = D
     else:
         from .kernel_arm import FC1, FC2, arm_rows
+        from .kernel_walls import WALL_WIDTH
         from .row_kernel import LoopKinds, assemble, run_rows
 
         if kinds.states and control_rate is not None:
@@ -524,6 +525,7 @@ def run_batch(
                 R.shape[1],
                 plant_coulomb,
                 model_coulomb,
+                0 if walls is None else _rows(walls.rows, n).shape[1] // WALL_WIDTH,
             ),
             "rows" if walls is None else "contact",
         )
@@ -533,7 +535,7 @@ def run_batch(
                 module, kinds.states, C, R, plant_rows, model_rows, np.column_stack([L, S]), *loop, keep_samples
             )
         else:
-            common = (module, 0, 0, kinds.states, C, R, plant_rows, model_rows)
+            common = (module, kinds.states, C, R, plant_rows, model_rows)
             stats, contact_record, outputs = _run_against_walls(
                 walls, common, loop, L, S, P, Y0, seeds, control_rate, n, n_steps, hold_every, keep_samples
             )
@@ -608,13 +610,13 @@ def _run_against_walls(walls, common, loop, L, S, P, Y0, seeds, control_rate, n,
         raise ValueError("walls.phases must have one more column than walls.switches")
     initial = initial_contact(rows, P, Y0)
     lim = np.column_stack([L, S, force_std])
-    module, law, path, states, C, R, P_rows, M_rows = common
+    module, states, C, R, P_rows, M_rows = common
     Y0z, noise, *settings = loop
     per_run = [C, R, P_rows, M_rows, lim, Y0z, noise, rows, initial, force_noise, switches, phases]
 
     def run(runs, capacity):
         a = [None if v is None else np.ascontiguousarray(v[runs]) for v in per_run]
-        return run_contact_rows(module, law, path, states, *a[:6], a[6], *settings, keep, *a[7:], capacity)
+        return run_contact_rows(module, states, *a[:6], a[6], *settings, keep, *a[7:], capacity)
 
     capacity = int(walls.capacity)
     outputs = list(run(slice(None), capacity))

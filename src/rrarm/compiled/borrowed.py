@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from ..sim.jit import COMPILING
 
-__all__ = ["borrowed"]
+__all__ = ["borrowed", "borrowed_row"]
 
 
 def borrowed(a):
@@ -32,7 +32,25 @@ def borrowed(a):
     return a
 
 
+def borrowed_row(a, i):
+    """Row ``i`` of the 2-D float array ``a`` as :func:`borrowed` views it (in plain Python, ``a[i]``).
+
+    Parameters
+    ----------
+    a : ndarray, shape (m, n), float64, C-contiguous
+    i : int
+        0 <= i < m (not checked: a view past the end reads other memory).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The same memory; it must not outlive ``a``.
+    """
+    return a[i]
+
+
 if COMPILING:
+    import numpy as np
     from numba import carray, types
     from numba.extending import intrinsic, overload
 
@@ -50,5 +68,14 @@ if COMPILING:
     def _borrowed(a):
         def view(a):
             return carray(_pointer(a.ctypes.data), a.size)
+
+        return view
+
+    @overload(borrowed_row, inline="always")
+    def _borrowed_row(a, i):
+        def view(a, i):
+            width = a.shape[1]
+            # The offset as an unsigned integer: uintp + int64 would be a float in Numba's typing.
+            return carray(_pointer(a.ctypes.data + np.uintp(i * width * 8)), width)
 
         return view

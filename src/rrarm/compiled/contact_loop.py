@@ -1,13 +1,18 @@
 """The loop of the compiled batch against walls: fixed-step RK4 with each contact onset and loss located in its step.
 
-This file is the loop's source, not a module to import: :mod:`rrarm.compiled.row_kernel`
-appends to it two dispatchers for the batch's kinds (``law_at`` writes the law's
-rate and its joint reference into this loop's arrays), follows the rules of
-:mod:`rrarm.compiled.lane_loop` (the loop without walls) rule for rule, one run
-at a time, and compiles the whole as one module, cached on disk. The
-placeholders below keep this file valid Python for the linters.
+This file is the loop's source, not a module to import for its loop: :mod:`rrarm.compiled.row_kernel`
+replaces its block of kinds with the batch's own (as for :mod:`rrarm.compiled.lane_loop`, the loop
+without walls, plus the number of walls and the law on arrays for a run's steps alone) and its block
+of the lanes' references with the lane loop's, and compiles the whole as one module, cached on disk.
+The placeholders below keep this file valid Python for the linters.
 
-What the walls add, as :func:`rrarm.simulate` runs them (:mod:`rrarm.sim.contact`):
+Runs go in blocks of :data:`rrarm.compiled.kernel.LANES`, side by side, as in the loop without walls.
+Every step is first taken by the whole block together, each run in its own contact phase: the four
+RK4 stages and, at the step's end, each wall's event value and penetration rate, vectorized across
+runs (walls, phases and the law's choices as selects). A run whose step crosses no event keeps it.
+A run whose step may have one (an event value across 0, a penetration rate that turned, a switch of
+its law inside the step, a step that diverged) takes that step again alone, as :func:`rrarm.simulate`
+runs walls (:mod:`rrarm.sim.contact`):
 
 * each wall is in contact or not, and that phase is part of the run's state: within a phase the
   right-hand side is smooth, the plant is B q'' + C q' + N = tau - J^T h_e with h_e the force the tip
@@ -25,6 +30,10 @@ What the walls add, as :func:`rrarm.simulate` runs them (:mod:`rrarm.sim.contact
 * under sampled-data control the held torque's tick reads the measured joints and the force sensor (the
   walls' force on the true state in that instant's phase, plus its noise).
 
+The block's step and the step alone compute the same numbers but for rounding (the block's sines and
+tanh are :mod:`rrarm.sim.trig`'s and :mod:`rrarm.sim.branchless`'s, the run's alone the C library's
+sines), so which of the two takes a step does not change a run beyond its last digits.
+
 The run stops as an integrator failure where one wall's phase changes :data:`CHATTER_EVENTS` times at one
 instant (a contact the law holds at zero force, as the single run stops) or where its events would
 overflow the batch's record of them.
@@ -34,15 +43,33 @@ import math
 
 import numpy as np
 
-from rrarm.sim.jit import njit
-from rrarm.compiled.kernel_arm import L1, L2, REFERENCE_SIZE, REFERENCE_TIME, forward_dynamics, jacobian, tip, trig
+from rrarm.compiled.borrowed import borrowed_row
+from rrarm.compiled.kernel import LANES
+from rrarm.compiled.kernel_arm import (
+    L1,
+    L2,
+    REFERENCE_SIZE,
+    REFERENCE_TIME,
+    REFERENCE_WIDTH,
+    forward_dynamics,
+    jacobian,
+    tip,
+    trig,
+)
 from rrarm.compiled.kernel_laws import SENSED_SIZE
-from rrarm.compiled.kernel_walls import WALL_WIDTH, event_value, force_on_tip
+from rrarm.compiled.kernel_walls import (
+    WALL_WIDTH,
+    event_value,
+    force_on_tip,
+    penetration_rate,
+    wall_of,
+)
+from rrarm.sim.jit import njit
 from rrarm.sim.loop import ANGLE_LIMIT
 from rrarm.sim.noise import NORMALS_PER_TICK
-from rrarm.compiled.borrowed import borrowed
+from rrarm.sim.trig import sincos  # noqa: F401 - the lanes' references (assembled in) use it
 
-__all__ = ["run_range", "SCAN_POINTS", "SCAN_ZOOMS", "CHATTER_EVENTS", "FAILURE_CHATTER", "FAILURE_EVENTS"]
+__all__ = ["run_blocks", "SCAN_POINTS", "SCAN_ZOOMS", "CHATTER_EVENTS", "FAILURE_CHATTER", "FAILURE_EVENTS"]
 
 #: Points of a step's interpolant scanned for a contact's phase change (:data:`rrarm.sim.continuous._SCAN_POINTS`).
 SCAN_POINTS = 33
@@ -57,25 +84,257 @@ FAILURE_CHATTER = 1.0
 FAILURE_EVENTS = 2.0
 _EPS = 2.220446049250313e-16
 
+# ---- the kinds: replaced by rrarm.compiled.row_kernel when it assembles the loop
+#: The law's state size, the widths of its and the reference's rows, its elbow's entry (as the lane loop's).
+STATES = 0
+LAW_ROW_WIDTH = 1
+REFERENCE_ROW_WIDTH = 1
+ELBOW = -1
+#: The batch's number of walls.
+WALLS = 1
 
-def law_at(index, y, tr, rate, ref, c, model, sensed):  # pragma: no cover - replaced by the assembled dispatcher
-    """The law of controller kind ``index``: (tau1, tau2) at state ``y``, its state's rate into ``rate``."""
-    raise NotImplementedError(
-        "contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles law_at from the rows"
-    )
+
+def law_at(y, tr, ref, c, model, sensed):  # pragma: no cover - replaced when assembled
+    """The law: (tau1, tau2, rate) at state ``y`` (:mod:`rrarm.compiled.kernel_laws`)."""
+    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
 
 
-def reference_at(index, t, r, out):  # pragma: no cover - replaced by the assembled dispatcher
-    """The reference of reference kind ``index`` at ``t`` into ``out`` (p, p', p'')."""
-    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles reference_at")
+def reference_at(t, r):  # pragma: no cover - replaced when assembled
+    """The task reference (p, p', p'') at ``t`` (:mod:`rrarm.compiled.kernel_references`)."""
+    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
+
+
+def lane_stage_state(X, j, scale):  # pragma: no cover - replaced when assembled
+    """Run ``j``'s state at an RK4 stage, the step's start plus ``scale`` times the K rows, as a tuple."""
+    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
+
+
+def lane_law_row(X, j):  # pragma: no cover - replaced when assembled
+    """Run ``j``'s law parameters, as a tuple."""
+    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
+
+
+def lane_reference_row(X, j):  # pragma: no cover - replaced when assembled
+    """Run ``j``'s reference parameters, as a tuple."""
+    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
+
+
+def store_law_rate(X, j, rate, first, weight, held):  # pragma: no cover - replaced when assembled
+    """The law state's rate into run ``j``'s K rows and, weighted, its RK4 sums (0 under held torques)."""
+    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
+
+
+def joint_reference_at(arm, task, elbow):  # pragma: no cover - replaced when assembled
+    """The joint reference of ``task``, or NaN for a law that reads none."""
+    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
+
+
+def lane_plant(X, j):  # pragma: no cover - replaced when assembled
+    """Run ``j``'s plant, a row of :data:`rrarm.compiled.kernel_arm.ARM_ROW` (without v_c: no Coulomb friction)."""
+    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
+
+
+def lane_model(X, j):  # pragma: no cover - replaced when assembled
+    """Run ``j``'s model of the arm, as :func:`lane_plant`."""
+    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
+
+
+def lane_walls_force(X, j, px, py, vx, vy):  # pragma: no cover - replaced when assembled
+    """The force on run ``j``'s tip of its walls in contact [N] (x, y), each wall's computed and those out of
+    contact left out by a select (a branch would stop the vectorizer)."""
+    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
+
+
+def lane_walls_at_end(X, j, px, py, vx, vy):  # pragma: no cover - replaced when assembled
+    """Each of run ``j``'s walls' event value (:func:`rrarm.compiled.kernel_walls.event_value`) and penetration rate
+    at the step's end, tip at (px, py), (vx, vy), into the G_END and D_END rows."""
+    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
+
+
+def law_on_arrays(y, tr, rate, ref, c, model, sensed):  # pragma: no cover - replaced when assembled
+    """The law at ``y`` on one run's arrays: (tau1, tau2), its state's rate into ``rate``, the joint reference
+    into ``ref``."""
+    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
+
+
+def reference_on_arrays(t, r, out):  # pragma: no cover - replaced when assembled
+    """The task reference at ``t`` into ``out[0:6]``."""
+    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
+
+
+# ---- the kinds end
+#: The state's size: q1, q2, q1', q2', then the law's own.
+N_STATE = 4 + STATES
+# The block, as the lane loop's: row r of run j at X[r * LANES + j]. Working rows: the state at the step's start,
+# the last stage's derivative, the RK4 sums, the step's end, the reference at the step's start, middle and end,
+# bookkeeping (held torques, limits, the law's phase, whether the end is bounded and regular, a sample), each wall's
+# phase, its event value and penetration rate at the step's end; then the parameter rows.
+_Y = 0
+_K = _Y + N_STATE
+_SUM = _K + N_STATE
+_TRIAL = _SUM + N_STATE
+_REF = _TRIAL + N_STATE
+_BOOK = _REF + 3 * REFERENCE_WIDTH
+(_HELD1, _HELD2, _LIMIT1, _LIMIT2, _PHASE, _BOUNDED, _REGULAR, _REC1, _REC2, _ERROR, _SIN_Q2, _COS_Q2) = range(
+    _BOOK, _BOOK + 12
+)
+_CONTACT = _BOOK + 12
+_G_END = _CONTACT + WALLS
+_D_END = _G_END + WALLS
+_C = _D_END + WALLS
+_R = _C + LAW_ROW_WIDTH
+_PLANT = _R + REFERENCE_ROW_WIDTH
+_MODEL = _PLANT + 12
+_WALLS = _MODEL + 12
+_BLOCK_ROWS = _WALLS + WALLS * WALL_WIDTH
+# A run's own numbers for its steps alone, one row per run of the block (``counters``).
+_STATUS, _N_OUT, _T_STOP, _N_EVENTS, _FAILURE, _STOPPED, _NEXT_SWITCH, _DEMAND1, _DEMAND2, _HELD_1, _HELD_2 = range(11)
+_COUNTERS = 11
+
+# ---- the lanes' references: replaced by the lane loop's when assembled
+
+
+def _lane_reference(X, j, slot):  # pragma: no cover - replaced when assembled
+    """Run ``j``'s reference in slot ``slot`` (0: the step's start, 1: its middle, 2: its end), as a tuple."""
+    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel")
+
+
+def _trig(q1, q2):  # pragma: no cover - replaced when assembled
+    """(s1, c1, s2, c2, s12, c12) with no library call."""
+    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel")
+
+
+def _end_to_start(X):  # pragma: no cover - replaced when assembled
+    """The step's end (reference slot 2) into slot 0."""
+    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel")
+
+
+def _references_ahead(X, t_middle, t_end):  # pragma: no cover - replaced when assembled
+    """Every run's reference at the step's middle and end into slots 1 and 2."""
+    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel")
+
+
+def _reference_at_start(X, t):  # pragma: no cover - replaced when assembled
+    """Every run's reference at ``t`` into slot 0."""
+    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel")
+
+
+# ---- the lanes' references end
 
 
 @njit(inline="always", error_model="numpy")
-def _reference(path, t, r, ref):
+def _lane_wall(X, j, i):
+    """Run ``j``'s wall ``i`` (a row of :data:`rrarm.compiled.kernel_walls.WALL_ROW`), as a tuple."""
+    b = _WALLS + i * WALL_WIDTH
+    return (
+        X[b * LANES + j],
+        X[(b + 1) * LANES + j],
+        X[(b + 2) * LANES + j],
+        X[(b + 3) * LANES + j],
+        X[(b + 4) * LANES + j],
+        X[(b + 5) * LANES + j],
+        X[(b + 6) * LANES + j],
+        X[(b + 7) * LANES + j],
+        X[(b + 8) * LANES + j],
+    )
+
+
+# A call, not inlined, as the lane loop's: the law and the plant compiled once for the block's four stages.
+@njit(error_model="numpy")
+def _evaluate(X, stage, h, held):
+    """Stage ``stage`` (0..3) of classical RK4 for every run of a block, each in its contact phase: as
+    :func:`rrarm.compiled.lane_loop._evaluate`, the plant pressed by the walls and the law reading their force
+    (h_e = -F, its sensor) and the run's phase."""
+    scale = 0.0 if stage == 0 else (0.5 * h if stage < 3 else h)
+    weight = 2.0 if stage == 1 or stage == 2 else 1.0
+    first = stage == 0
+    slot = 0 if stage == 0 else (1 if stage < 3 else 2)
+    for j in range(LANES):
+        # Every load first, then selects: a load under a condition would stop the vectorizer.
+        ref = _lane_reference(X, j, slot)
+        sum1, sum2 = X[_SUM * LANES + j], X[(_SUM + 1) * LANES + j]
+        sum3, sum4 = X[(_SUM + 2) * LANES + j], X[(_SUM + 3) * LANES + j]
+        held1, held2 = X[_HELD1 * LANES + j], X[_HELD2 * LANES + j]
+        limit1, limit2 = X[_LIMIT1 * LANES + j], X[_LIMIT2 * LANES + j]
+        phase = X[_PHASE * LANES + j]
+        rec1, rec2 = X[_REC1 * LANES + j], X[_REC2 * LANES + j]
+        y = lane_stage_state(X, j, scale)
+        tr = _trig(y[0], y[1])
+        plant = lane_plant(X, j)
+        px, py = tip(plant, tr)
+        j11, j12, j21, j22 = jacobian(plant, tr)
+        fx, fy = lane_walls_force(X, j, px, py, j11 * y[2] + j12 * y[3], j21 * y[2] + j22 * y[3])
+        demand1, demand2, rate = law_at(y, tr, ref, lane_law_row(X, j), lane_model(X, j), (-fx, -fy, phase))
+        tau1 = held1 if held else min(max(demand1, -limit1), limit1)
+        tau2 = held2 if held else min(max(demand2, -limit2), limit2)
+        a1, a2 = forward_dynamics(plant, tr, y[2], y[3], tau1 + (j11 * fx + j21 * fy), tau2 + (j12 * fx + j22 * fy))
+        # The first stage's demand is the law at the step's start, reading the sensor in its phase: a sample's.
+        X[_REC1 * LANES + j] = demand1 if first else rec1
+        X[_REC2 * LANES + j] = demand2 if first else rec2
+        X[_K * LANES + j], X[(_K + 1) * LANES + j] = y[2], y[3]
+        X[(_K + 2) * LANES + j], X[(_K + 3) * LANES + j] = a1, a2
+        X[_SUM * LANES + j] = (0.0 if first else sum1) + weight * y[2]
+        X[(_SUM + 1) * LANES + j] = (0.0 if first else sum2) + weight * y[3]
+        X[(_SUM + 2) * LANES + j] = (0.0 if first else sum3) + weight * a1
+        X[(_SUM + 3) * LANES + j] = (0.0 if first else sum4) + weight * a2
+        store_law_rate(X, j, rate, first, weight, held)
+
+
+@njit(error_model="numpy")
+def _step_end(X, h, threshold):
+    """Every run's step end into the TRIAL rows, with whether it is bounded and regular (|det J| > threshold) and
+    each wall's event value and penetration rate there (:func:`_event_values`), into their rows."""
+    for i in range(N_STATE):
+        for j in range(LANES):
+            X[(_TRIAL + i) * LANES + j] = X[(_Y + i) * LANES + j] + h / 6.0 * X[(_SUM + i) * LANES + j]
+    for j in range(LANES):
+        q1, q2 = X[_TRIAL * LANES + j], X[(_TRIAL + 1) * LANES + j]
+        w1, w2 = X[(_TRIAL + 2) * LANES + j], X[(_TRIAL + 3) * LANES + j]
+        bounded = abs(q1) < ANGLE_LIMIT and abs(q2) < ANGLE_LIMIT and abs(w1) < math.inf and abs(w2) < math.inf
+        tr = _trig(q1, q2)
+        plant = lane_plant(X, j)
+        px, py = tip(plant, tr)
+        j11, j12, j21, j22 = jacobian(plant, tr)
+        vx, vy = j11 * w1 + j12 * w2, j21 * w1 + j22 * w2
+        X[_BOUNDED * LANES + j] = 1.0 if bounded else 0.0
+        X[_REGULAR * LANES + j] = 1.0 if abs(plant[L1] * plant[L2] * tr[2]) > threshold else 0.0
+        lane_walls_at_end(X, j, px, py, vx, vy)
+
+
+@njit(error_model="numpy")
+def _sample(X, start, counters, held, keep, outputs):
+    """Sample ``counters[j, _N_OUT]`` of every run of the block still going, at the step's start: |e| (the
+    reference in slot 0), the demand in force (the held one, or the first stage's), sin and cos q2 (and the state
+    if ``keep``) into ``outputs`` = (errors, demands, trig_q2, angles, rates, states)."""
+    errors, demands, trig_q2, angles, rates, states = outputs
+    for j in range(LANES):  # every run, into the block: vectorized
+        tr = _trig(X[_Y * LANES + j], X[(_Y + 1) * LANES + j])
+        px, py = tip(lane_plant(X, j), tr)
+        ex, ey = X[_REF * LANES + j] - px, X[(_REF + 1) * LANES + j] - py
+        X[_ERROR * LANES + j] = math.sqrt(ex * ex + ey * ey)
+        X[_SIN_Q2 * LANES + j], X[_COS_Q2 * LANES + j] = tr[2], tr[3]
+    for j in range(LANES):  # the ones going, out
+        if counters[j, _STOPPED] > 0.5:
+            continue
+        run, i = start + j, int(counters[j, _N_OUT])
+        errors[run, i] = X[_ERROR * LANES + j]
+        demands[0, run, i] = counters[j, _DEMAND1] if held else X[_REC1 * LANES + j]
+        demands[1, run, i] = counters[j, _DEMAND2] if held else X[_REC2 * LANES + j]
+        trig_q2[0, run, i], trig_q2[1, run, i] = X[_SIN_Q2 * LANES + j], X[_COS_Q2 * LANES + j]
+        if keep:
+            angles[run, i, 0], angles[run, i, 1] = X[_Y * LANES + j], X[(_Y + 1) * LANES + j]
+            rates[run, i, 0], rates[run, i, 1] = X[(_Y + 2) * LANES + j], X[(_Y + 3) * LANES + j]
+            for s in range(STATES):
+                states[run, i, s] = X[(_Y + 4 + s) * LANES + j]
+        counters[j, _N_OUT] += 1.0
+
+
+@njit(inline="always", error_model="numpy")
+def _reference(t, r, ref):
     """The task reference at ``t`` into ``ref``, unless it holds it already (the slot REFERENCE_TIME says for which
     time: an RK4 step's two middle stages share theirs, and its last stage's is the next step's first)."""
     if ref[REFERENCE_TIME] != t:
-        reference_at(path, t, r, ref)
+        reference_on_arrays(t, r, ref)
         ref[REFERENCE_TIME] = t
 
 
@@ -88,15 +347,15 @@ def _walls_force(plant, tr, y, walls, n_walls, contact):
     return fx, fy, j11, j12, j21, j22
 
 
-# A run's loop, as the functions below take it: one tuple of what stays the same along the run (the kinds'
-# indices and the law's state size, the run's working arrays, its limits, its walls and their phases), so that a
-# function's arguments are what changes from call to call.
-#   (law, path, nz, ref, c, r, plant, model, limit1, limit2, held, walls, n_walls, contact, sensed)
+# A run's loop for its steps alone, as the functions below take it: one tuple of what stays the same along the
+# step (the law's state size, the run's arrays, its limits, its walls and their phases), so that a function's
+# arguments are what changes from call to call.
+#   (nz, ref, c, r, plant, model, limit1, limit2, held, walls, n_walls, contact, sensed)
 
 
 @njit(error_model="numpy")  # a call: inlined at its five sites the loop compiled for 21 s, not 12, and ran 5 % faster
 def _derivative(
-    t, y, dy, tau1, tau2, law, path, nz, ref, c, r, plant, model, limit1, limit2, held, walls, n_walls, contact, sensed
+    t, y, dy, tau1, tau2, nz, ref, c, r, plant, model, limit1, limit2, held, walls, n_walls, contact, sensed
 ):
     """dy = (q', q'', z') at (t, y) in the current contact phase: the law's torque (or the held one, ``tau1``,
     ``tau2``) on the plant pressed by the walls; the rest is the run's ``loop``, unpacked (a call's arguments:
@@ -112,8 +371,8 @@ def _derivative(
             dy[4 + i] = 0.0
     else:
         sensed[0], sensed[1] = -fx, -fy
-        _reference(path, t, r, ref)
-        demand1, demand2 = law_at(law, y, tr, dy[4:], ref, c, model, sensed)
+        _reference(t, r, ref)
+        demand1, demand2 = law_on_arrays(y, tr, dy[4:], ref, c, model, sensed)
         tau1 = min(max(demand1, -limit1), limit1)
         tau2 = min(max(demand2, -limit2), limit2)
     a1, a2 = forward_dynamics(plant, tr, y[2], y[3], tau1 + (j11 * fx + j21 * fy), tau2 + (j12 * fx + j22 * fy))
@@ -149,9 +408,9 @@ def _event_values(plant, walls, n_walls, y, g, rates):
     j11, j12, j21, j22 = jacobian(plant, tr)
     vx, vy = j11 * y[2] + j12 * y[3], j21 * y[2] + j22 * y[3]
     for i in range(n_walls):
-        g[i] = event_value(walls, i, px, py, vx, vy)
-        b = i * WALL_WIDTH
-        rates[i] = -(vx * walls[b + 2] + vy * walls[b + 3])
+        wall = wall_of(walls, i)
+        g[i] = event_value(wall, px, py, vx, vy)
+        rates[i] = penetration_rate(wall, vx, vy)
 
 
 @njit(error_model="numpy")
@@ -175,15 +434,14 @@ def _interpolated_tip(plant, y0, f0, y1, f1, h, theta):
 def _interpolated_value(plant, walls, wall, y0, f0, y1, f1, h, theta):
     """Wall ``wall``'s event value at fraction ``theta`` of a step of size ``h`` on its cubic Hermite interpolant."""
     px, py, vx, vy = _interpolated_tip(plant, y0, f0, y1, f1, h, theta)
-    return event_value(walls, wall, px, py, vx, vy)
+    return event_value(wall_of(walls, wall), px, py, vx, vy)
 
 
 @njit(error_model="numpy")
 def _interpolated_rate(plant, walls, wall, y0, f0, y1, f1, h, theta):
     """Wall ``wall``'s penetration rate delta' = -n . p' at fraction ``theta`` of the step, on its interpolant."""
     _, _, vx, vy = _interpolated_tip(plant, y0, f0, y1, f1, h, theta)
-    b = wall * WALL_WIDTH
-    return -(vx * walls[b + 2] + vy * walls[b + 3])
+    return penetration_rate(wall_of(walls, wall), vx, vy)
 
 
 @njit(error_model="numpy")
@@ -277,16 +535,16 @@ def _crossing(plant, walls, wall, inside, y0, f0, y1, f1, h):
 def _record(loop, outputs, i, run, t, y, scratch, demand1, demand2, keep):
     """Sample ``i`` of run ``run`` at (t, y): |e|, the demand in force, sin q2, cos q2 (and the state if ``keep``)
     into ``outputs`` = (errors, demands, trig_q2, angles, rates, states)."""
-    law, path, nz, ref, c, r, plant, model, _, _, held, walls, n_walls, contact, sensed = loop
+    nz, ref, c, r, plant, model, _, _, held, walls, n_walls, contact, sensed = loop
     errors, demands, trig_q2, angles, rates, states = outputs
-    _reference(path, t, r, ref)
+    _reference(t, r, ref)
     tr = trig(y[0], y[1])
     px, py = tip(plant, tr)
     errors[run, i] = math.sqrt((ref[0] - px) ** 2 + (ref[1] - py) ** 2)
     if not held:  # the law at this state, reading the sensor in this instant's phase, as a single run does
         fx, fy, _, _, _, _ = _walls_force(plant, tr, y, walls, n_walls, contact)
         sensed[0], sensed[1] = -fx, -fy
-        demand1, demand2 = law_at(law, y, tr, scratch, ref, c, model, sensed)
+        demand1, demand2 = law_on_arrays(y, tr, scratch, ref, c, model, sensed)
     demands[0, run, i], demands[1, run, i] = demand1, demand2
     trig_q2[0, run, i], trig_q2[1, run, i] = math.sin(y[1]), math.cos(y[1])
     if keep:
@@ -297,10 +555,187 @@ def _record(loop, outputs, i, run, t, y, scratch, demand1, demand2, keep):
 
 
 @njit(error_model="numpy")
-def _run(
-    run,
-    law,
-    path,
+def _before_step(
+    loop, s, y, work, run, k, t, noise, FORCE_NOISE, LIM, SWITCHES, PHASES, hold_every, sample, keep, outputs
+):
+    """What comes at instant ``t`` of step ``k`` before the step, for one run: the law's switches up to ``t``, the
+    controller's tick (its demand on the measured state and the force sensor, held), and the sample if ``sample``
+    (the block's step gives the other samples, :func:`_sample`).
+
+    ``s`` is the run's counters (``_STATUS`` ...), ``work`` = (measured, scratch).
+    """
+    nz, ref, c, r, plant, model, limit1, limit2, held, walls, n_walls, contact, sensed = loop
+    measured, scratch = work
+    n = 4 + nz
+    n_switches = SWITCHES.shape[1]
+    next_switch = int(s[_NEXT_SWITCH])
+    while next_switch < n_switches and SWITCHES[run, next_switch] <= t:
+        next_switch += 1
+        sensed[2] = PHASES[run, next_switch]
+    s[_NEXT_SWITCH] = next_switch
+    if held and k % hold_every == 0:
+        tick = k // hold_every
+        base = NORMALS_PER_TICK * tick
+        for j in range(n):
+            measured[j] = y[j]
+        if noise.shape[1] > 0:
+            for j in range(4):
+                measured[j] += noise[run, base + j] * LIM[run, 2 + j]
+        tr = trig(y[0], y[1])
+        fx, fy, _, _, _, _ = _walls_force(plant, tr, y, walls, n_walls, contact)  # on the true state
+        sensed[0], sensed[1] = -fx, -fy
+        if FORCE_NOISE.shape[1] > 0:
+            sensed[0] += FORCE_NOISE[run, 2 * tick] * LIM[run, 6]
+            sensed[1] += FORCE_NOISE[run, 2 * tick + 1] * LIM[run, 7]
+        _reference(t, r, ref)
+        demand1, demand2 = law_on_arrays(measured, trig(measured[0], measured[1]), scratch, ref, c, model, sensed)
+        s[_DEMAND1], s[_DEMAND2] = demand1, demand2
+        s[_HELD_1], s[_HELD_2] = min(max(demand1, -limit1), limit1), min(max(demand2, -limit2), limit2)
+    if sample:
+        _record(loop, outputs, int(s[_N_OUT]), run, t, y, scratch, s[_DEMAND1], s[_DEMAND2], keep)
+        s[_N_OUT] += 1
+
+
+@njit(error_model="numpy")
+def _step_alone(loop, stages, work, s, run, t, t_end, y, g, d_now, SWITCHES, PHASES, threshold, keep, outputs, events):
+    """One run's step from ``t`` to ``t_end`` alone: split at its law's switches and at each contact event inside
+    it (located on the step's interpolant), the events recorded into ``events`` = (times, codes); the run's
+    counters ``s`` say where it stopped, if it did. ``work`` = (trial, end_rate, g_trial, d_trial, scratch)."""
+    nz, ref, c, r, plant, model, limit1, limit2, held, walls, n_walls, contact, sensed = loop
+    trial, end_rate, g_trial, d_trial, scratch = work
+    event_times, event_codes = events
+    n = 4 + nz
+    capacity = event_times.shape[1]
+    n_switches = SWITCHES.shape[1]
+    next_switch = int(s[_NEXT_SWITCH])
+    held1, held2 = s[_HELD_1], s[_HELD_2]
+    n_events = int(s[_N_EVENTS])
+    t_a = t
+    while t_a < t_end:
+        while next_switch < n_switches and SWITCHES[run, next_switch] <= t_a:
+            next_switch += 1
+            sensed[2] = PHASES[run, next_switch]
+        t_b = t_end
+        if next_switch < n_switches and SWITCHES[run, next_switch] < t_end:
+            t_b = SWITCHES[run, next_switch]  # the law switches here: no step straddles it
+        step = t_b - t_a
+        _rk4(loop, stages, t_a, y, step, trial, held1, held2)
+        bounded = (
+            abs(trial[0]) < ANGLE_LIMIT
+            and abs(trial[1]) < ANGLE_LIMIT
+            and abs(trial[2]) < math.inf
+            and abs(trial[3]) < math.inf
+        )
+        if not bounded:  # a diverged run keeps its last good state, and no sample of the bad one
+            s[_STATUS], s[_T_STOP], s[_STOPPED] = 2.0, t_b, 1.0
+            break
+        _event_values(plant, walls, n_walls, trial, g_trial, d_trial)
+        first_wall, first, end_known = -1, 2.0, False
+        for i in range(n_walls):
+            inside = contact[i] > 0.5
+            if (not inside and g[i] <= 0.0 < g_trial[i]) or (inside and g[i] > 0.0 >= g_trial[i]):
+                if not end_known:  # y' at the step's end, in this phase: the interpolant's last piece
+                    _derivative(t_b, trial, end_rate, held1, held2, *loop)
+                    end_known = True
+                theta = _crossing(plant, walls, i, inside, y, stages[0], trial, end_rate, step)
+                if theta < first:
+                    first_wall, first = i, theta
+        if first_wall < 0:
+            # Both ends on their phases' sides: the tip may still have touched a wall and left it (or left
+            # and come back) within the step, where its penetration's rate turned.
+            for i in range(n_walls):
+                inside = contact[i] > 0.5
+                if (d_now[i] > 0.0 > d_trial[i]) if not inside else (d_now[i] < 0.0 < d_trial[i]):
+                    if not end_known:
+                        _derivative(t_b, trial, end_rate, held1, held2, *loop)
+                        end_known = True
+                    theta = _graze(plant, walls, i, inside, y, stages[0], trial, end_rate, step)
+                    if theta < first:
+                        first_wall, first = i, theta
+        if first_wall < 0:
+            for j in range(n):
+                y[j] = trial[j]
+            for i in range(n_walls):
+                g[i], d_now[i] = g_trial[i], d_trial[i]
+            t_a = t_b
+        else:
+            # The step again, from its start to the crossing; the phase switches there.
+            split = first * step
+            if first >= 1.0:
+                for j in range(n):
+                    y[j] = trial[j]
+                t_a = t_b
+            elif split > 0.0:
+                _rk4(loop, stages, t_a, y, split, trial, held1, held2)
+                for j in range(n):
+                    y[j] = trial[j]
+                t_a = t_a + split
+            onset = contact[first_wall] < 0.5
+            contact[first_wall] = 1.0 if onset else 0.0
+            if n_events == capacity:
+                s[_STATUS], s[_T_STOP], s[_FAILURE], s[_STOPPED] = 3.0, t_a, FAILURE_EVENTS, 1.0
+                break
+            event_times[run, n_events] = t_a
+            event_codes[run, n_events] = (first_wall + 1.0) if onset else -(first_wall + 1.0)
+            n_events += 1
+            if n_events >= CHATTER_EVENTS:
+                same = True
+                for e in range(n_events - CHATTER_EVENTS, n_events):
+                    same = same and abs(event_codes[run, e]) == first_wall + 1.0
+                span = event_times[run, n_events - 1] - event_times[run, n_events - CHATTER_EVENTS]
+                if same and span <= 4.0 * _EPS * max(1.0, t_a):
+                    s[_STATUS], s[_T_STOP], s[_FAILURE], s[_STOPPED] = 3.0, t_a, FAILURE_CHATTER, 1.0
+                    break
+            _event_values(plant, walls, n_walls, y, g, d_now)
+            # The switched wall starts on its new phase's side, whichever side of 0 the split landed.
+            g[first_wall] = math.inf if onset else -math.inf
+        if abs(plant[L1] * plant[L2] * math.sin(y[1])) <= threshold:  # the state where it stopped is a sample
+            s[_STATUS], s[_T_STOP], s[_STOPPED] = 1.0, t_a, 1.0
+            _record(loop, outputs, int(s[_N_OUT]), run, t_a, y, scratch, s[_DEMAND1], s[_DEMAND2], keep)
+            s[_N_OUT] += 1
+            break
+    s[_NEXT_SWITCH], s[_N_EVENTS] = next_switch, n_events
+
+
+@njit(inline="always", error_model="numpy")
+def _lane_loop(lanes, lane, nz, limit1, limit2, held, n_walls):
+    """Run ``lane``'s loop for its steps alone (the tuple above), its rows of the block's per-run arrays
+    ``lanes`` = (ref, c, r, plant, model, walls, contact, sensed) borrowed."""
+    ref, c, r, plant, model, walls, contact, sensed = lanes
+    return (
+        nz,
+        borrowed_row(ref, lane),
+        borrowed_row(c, lane),
+        borrowed_row(r, lane),
+        borrowed_row(plant, lane),
+        borrowed_row(model, lane),
+        limit1,
+        limit2,
+        held,
+        borrowed_row(walls, lane),
+        n_walls,
+        borrowed_row(contact, lane),
+        borrowed_row(sensed, lane),
+    )
+
+
+@njit(inline="always", error_model="numpy")
+def _keeps_block_step(X, j, contact, g, d_now, n_walls):
+    """Whether run ``j``'s block step is its step: bounded, and no wall's event value across 0 from its phase's
+    side nor penetration rate turned (where the step alone would look for a contact event)."""
+    quiet = X[_BOUNDED * LANES + j] > 0.5
+    for i in range(n_walls):
+        inside = contact[i] > 0.5
+        g_end, d_end = X[(_G_END + i) * LANES + j], X[(_D_END + i) * LANES + j]
+        crossing = (g[i] > 0.0 >= g_end) if inside else (g[i] <= 0.0 < g_end)
+        turned = (d_now[i] < 0.0 < d_end) if inside else (d_now[i] > 0.0 > d_end)
+        quiet = quiet and not crossing and not turned
+    return quiet
+
+
+@njit(error_model="numpy")
+def _block(
+    start,
     nz,
     C,
     R,
@@ -332,208 +767,147 @@ def _run(
     event_times,
     event_codes,
 ):
-    """One run, writing its rows of the outputs (NaN after its last sample) and its contact events.
-
-    An event's code is +(wall + 1) for an onset, -(wall + 1) for a loss.
-    """
+    """Runs ``start .. start + LANES - 1``, writing their rows of the outputs (NaN after a run's last sample) and
+    their contact events. An event's code is +(wall + 1) for an onset, -(wall + 1) for a loss."""
     n = 4 + nz
     n_walls = CONTACT0.shape[1]
-    capacity = event_times.shape[1]
-    owned = (
-        Y0[run].copy(),
-        np.empty(n),  # k1
-        np.empty(n),  # k2
-        np.empty(n),  # k3
-        np.empty(n),  # k4
-        np.empty(n),  # an RK4 stage
-        np.empty(n),  # the measured state at a tick
-        np.empty(max(nz, 1)),  # the rate a law writes where it is not integrated
-        np.full(REFERENCE_SIZE, math.nan),
-        C[run].copy(),
-        R[run].copy(),
-        P[run].copy(),
-        M[run].copy(),
-        np.empty(n),  # a trial step's end
-        np.empty(n),  # y' at its end, for the interpolant
-        W[run].copy(),
-        CONTACT0[run].copy(),  # each wall's phase: 1 in contact
-        np.empty(max(n_walls, 1)),  # event values at the current state
-        np.empty(max(n_walls, 1)),  # at the trial step's end
-        np.zeros(SENSED_SIZE),
-        np.empty(max(n_walls, 1)),  # penetration rates at the current state
-        np.empty(max(n_walls, 1)),  # at the trial step's end
+    width = max(n_walls, 1)
+    stop = start + LANES
+    X = np.zeros(_BLOCK_ROWS * LANES)
+    # Each run's own arrays (a row per run), and the working arrays its steps alone share.
+    Y = Y0[start:stop].copy()
+    lanes = (
+        np.full((LANES, REFERENCE_SIZE), math.nan),
+        C[start:stop].copy(),
+        R[start:stop].copy(),
+        P[start:stop].copy(),
+        M[start:stop].copy(),
+        W[start:stop].copy(),
+        CONTACT0[start:stop].copy(),  # each wall's phase: 1 in contact
+        np.zeros((LANES, SENSED_SIZE)),
     )
-    y, k1, k2, k3, k4, stage, measured = (
-        borrowed(owned[0]),
-        borrowed(owned[1]),
-        borrowed(owned[2]),
-        borrowed(owned[3]),
-        borrowed(owned[4]),
-        borrowed(owned[5]),
-        borrowed(owned[6]),
+    counters = np.zeros((LANES, _COUNTERS))
+    G = np.empty((LANES, width))  # each wall's event value at the run's state
+    D = np.empty((LANES, width))  # and its penetration rate
+    shared = np.empty((8, n))  # k1, k2, k3, k4, an RK4 stage, a tick's measured state, a trial step's end, y' there
+    walls_shared = np.empty((2, width))  # event values and penetration rates at a trial step's end
+    scratch_owner = np.empty((1, max(nz, 1)))  # the rate a law writes where it is not integrated
+    stages = (
+        borrowed_row(shared, 0),
+        borrowed_row(shared, 1),
+        borrowed_row(shared, 2),
+        borrowed_row(shared, 3),
+        borrowed_row(shared, 4),
     )
-    scratch, ref, c, r, plant, model = (
-        borrowed(owned[7]),
-        borrowed(owned[8]),
-        borrowed(owned[9]),
-        borrowed(owned[10]),
-        borrowed(owned[11]),
-        borrowed(owned[12]),
-    )
-    trial, end_rate, walls, contact, g, g_trial, sensed = (
-        borrowed(owned[13]),
-        borrowed(owned[14]),
-        borrowed(owned[15]),
-        borrowed(owned[16]),
-        borrowed(owned[17]),
-        borrowed(owned[18]),
-        borrowed(owned[19]),
-    )
-    d_now, d_trial = borrowed(owned[20]), borrowed(owned[21])
-    limit1, limit2 = LIM[run, 0], LIM[run, 1]
-    loop = (law, path, nz, ref, c, r, plant, model, limit1, limit2, held, walls, n_walls, contact, sensed)
-    stages = (k1, k2, k3, k4, stage)
+    measured, trial, end_rate = borrowed_row(shared, 5), borrowed_row(shared, 6), borrowed_row(shared, 7)
+    scratch = borrowed_row(scratch_owner, 0)
+    alone = (trial, end_rate, borrowed_row(walls_shared, 0), borrowed_row(walls_shared, 1), scratch)
     outputs = (errors, demands, trig_q2, angles, rates, states)
-    noisy = noise.shape[1] > 0
-    force_noisy = FORCE_NOISE.shape[1] > 0
+    events = (event_times, event_codes)
+    for j in range(LANES):
+        run = start + j
+        counters[j, _T_STOP] = math.nan
+        counters[j, _DEMAND1] = counters[j, _DEMAND2] = math.nan
+        counters[j, _HELD_1] = counters[j, _HELD_2] = math.nan
+        lanes[7][j, 2] = PHASES[run, 0]
+        _event_values(borrowed_row(lanes[3], j), borrowed_row(lanes[5], j), n_walls, borrowed_row(Y, j),
+                      borrowed_row(G, j), borrowed_row(D, j))  # fmt: skip
+        for r in range(LAW_ROW_WIDTH):
+            X[(_C + r) * LANES + j] = C[run, r]
+        for r in range(REFERENCE_ROW_WIDTH):
+            X[(_R + r) * LANES + j] = R[run, r]
+        for r in range(12):
+            X[(_PLANT + r) * LANES + j], X[(_MODEL + r) * LANES + j] = P[run, r], M[run, r]
+        for r in range(WALLS * WALL_WIDTH):
+            X[(_WALLS + r) * LANES + j] = W[run, r]
+        X[_LIMIT1 * LANES + j], X[_LIMIT2 * LANES + j] = LIM[run, 0], LIM[run, 1]
     n_switches = SWITCHES.shape[1]
-    next_switch = 0
-    sensed[2] = PHASES[run, 0]
-    status, n_out, t_stop, n_events, failure = 0.0, 0, math.nan, 0, 0.0
-    demand1 = demand2 = held1 = held2 = math.nan
-    _event_values(plant, walls, n_walls, y, g, d_now)
-    stopped = False
+    start_time = math.nan  # the time the step start's reference slot holds
     for k in range(n_steps + 1):
         t = k * h
-        while next_switch < n_switches and SWITCHES[run, next_switch] <= t:
-            next_switch += 1
-            sensed[2] = PHASES[run, next_switch]
-        if held and k % hold_every == 0:
-            tick = k // hold_every
-            base = NORMALS_PER_TICK * tick
-            for j in range(n):
-                measured[j] = y[j]
-            if noisy:
-                for j in range(4):
-                    measured[j] += noise[run, base + j] * LIM[run, 2 + j]
-            tr = trig(y[0], y[1])
-            fx, fy, _, _, _, _ = _walls_force(plant, tr, y, walls, n_walls, contact)  # on the true state
-            sensed[0], sensed[1] = -fx, -fy
-            if force_noisy:
-                sensed[0] += FORCE_NOISE[run, 2 * tick] * LIM[run, 6]
-                sensed[1] += FORCE_NOISE[run, 2 * tick + 1] * LIM[run, 7]
-            _reference(path, t, r, ref)
-            demand1, demand2 = law_at(law, measured, trig(measured[0], measured[1]), scratch, ref, c, model, sensed)
-            held1, held2 = min(max(demand1, -limit1), limit1), min(max(demand2, -limit2), limit2)
-        if k % stride == 0:
-            _record(loop, outputs, n_out, run, t, y, scratch, demand1, demand2, keep)
-            n_out += 1
-        if k == n_steps:
+        last = k == n_steps  # no step follows whose first stage would give the sample
+        sample = k % stride == 0
+        live = 0
+        for j in range(LANES):
+            if counters[j, _STOPPED] > 0.5:
+                continue
+            live += 1
+            run = start + j
+            next_switch = int(counters[j, _NEXT_SWITCH])
+            switching = next_switch < n_switches and SWITCHES[run, next_switch] <= t
+            if switching or (sample and last) or (held and k % hold_every == 0):
+                loop = _lane_loop(lanes, j, nz, LIM[run, 0], LIM[run, 1], held, n_walls)
+                _before_step(loop, borrowed_row(counters, j), borrowed_row(Y, j), (measured, scratch), run, k, t,
+                             noise, FORCE_NOISE, LIM, SWITCHES, PHASES, hold_every, sample and last, keep,
+                             outputs)  # fmt: skip
+        if last or live == 0:
             break
-        t_a, t_end = t, (k + 1) * h
-        while t_a < t_end:
-            while next_switch < n_switches and SWITCHES[run, next_switch] <= t_a:
-                next_switch += 1
-                sensed[2] = PHASES[run, next_switch]
-            t_b = t_end
-            if next_switch < n_switches and SWITCHES[run, next_switch] < t_end:
-                t_b = SWITCHES[run, next_switch]  # the law switches here: no step straddles it
-            step = t_b - t_a
-            _rk4(loop, stages, t_a, y, step, trial, held1, held2)
-            bounded = (
-                abs(trial[0]) < ANGLE_LIMIT
-                and abs(trial[1]) < ANGLE_LIMIT
-                and abs(trial[2]) < math.inf
-                and abs(trial[3]) < math.inf
-            )
-            if not bounded:  # a diverged run keeps its last good state, and no sample of the bad one
-                status, t_stop, stopped = 2.0, t_b, True
-                break
-            _event_values(plant, walls, n_walls, trial, g_trial, d_trial)
-            first_wall, first, end_known = -1, 2.0, False
-            for i in range(n_walls):
-                inside = contact[i] > 0.5
-                if (not inside and g[i] <= 0.0 < g_trial[i]) or (inside and g[i] > 0.0 >= g_trial[i]):
-                    if not end_known:  # y' at the step's end, in this phase: the interpolant's last piece
-                        _derivative(t_b, trial, end_rate, held1, held2, *loop)
-                        end_known = True
-                    theta = _crossing(plant, walls, i, inside, y, k1, trial, end_rate, step)
-                    if theta < first:
-                        first_wall, first = i, theta
-            if first_wall < 0:
-                # Both ends on their phases' sides: the tip may still have touched a wall and left it (or left
-                # and come back) within the step, where its penetration's rate turned.
+        t_end = (k + 1) * h
+        step = t_end - t  # the step alone's size: t_end - t, as the single run takes it
+        # The block's step, every run in its phase.
+        for j in range(LANES):
+            for i in range(N_STATE):
+                X[(_Y + i) * LANES + j] = Y[j, i]
+            for i in range(WALLS):
+                X[(_CONTACT + i) * LANES + j] = lanes[6][j, i]
+            X[_HELD1 * LANES + j], X[_HELD2 * LANES + j] = counters[j, _HELD_1], counters[j, _HELD_2]
+            X[_PHASE * LANES + j] = lanes[7][j, 2]
+        if start_time != t:
+            _reference_at_start(X, t)
+        _references_ahead(X, t + 0.5 * step, t + step)
+        for stage in range(4):
+            _evaluate(X, np.int64(stage), step, held)
+        _step_end(X, step, threshold)
+        if sample:
+            _sample(X, start, counters, held, keep, outputs)
+        _end_to_start(X)
+        start_time = t + step
+        for j in range(LANES):
+            if counters[j, _STOPPED] > 0.5:
+                continue
+            run = start + j
+            next_switch = int(counters[j, _NEXT_SWITCH])
+            switch_inside = next_switch < n_switches and SWITCHES[run, next_switch] < t_end
+            if not switch_inside and _keeps_block_step(X, j, lanes[6][j], G[j], D[j], n_walls):
+                for i in range(N_STATE):
+                    Y[j, i] = X[(_TRIAL + i) * LANES + j]
                 for i in range(n_walls):
-                    inside = contact[i] > 0.5
-                    if (d_now[i] > 0.0 > d_trial[i]) if not inside else (d_now[i] < 0.0 < d_trial[i]):
-                        if not end_known:
-                            _derivative(t_b, trial, end_rate, held1, held2, *loop)
-                            end_known = True
-                        theta = _graze(plant, walls, i, inside, y, k1, trial, end_rate, step)
-                        if theta < first:
-                            first_wall, first = i, theta
-            if first_wall < 0:
-                for j in range(n):
-                    y[j] = trial[j]
-                for i in range(n_walls):
-                    g[i], d_now[i] = g_trial[i], d_trial[i]
-                t_a = t_b
+                    G[j, i], D[j, i] = X[(_G_END + i) * LANES + j], X[(_D_END + i) * LANES + j]
+                if X[_REGULAR * LANES + j] < 0.5:  # the state where it stopped is a sample
+                    loop = _lane_loop(lanes, j, nz, LIM[run, 0], LIM[run, 1], held, n_walls)
+                    counters[j, _STATUS], counters[j, _T_STOP], counters[j, _STOPPED] = 1.0, t_end, 1.0
+                    i_out = int(counters[j, _N_OUT])
+                    _record(loop, outputs, i_out, run, t_end, borrowed_row(Y, j), scratch, counters[j, _DEMAND1],
+                            counters[j, _DEMAND2], keep)  # fmt: skip
+                    counters[j, _N_OUT] += 1
             else:
-                # The step again, from its start to the crossing; the phase switches there.
-                split = first * step
-                if first >= 1.0:
-                    for j in range(n):
-                        y[j] = trial[j]
-                    t_a = t_b
-                elif split > 0.0:
-                    _rk4(loop, stages, t_a, y, split, trial, held1, held2)
-                    for j in range(n):
-                        y[j] = trial[j]
-                    t_a = t_a + split
-                onset = contact[first_wall] < 0.5
-                contact[first_wall] = 1.0 if onset else 0.0
-                if n_events == capacity:
-                    status, t_stop, failure, stopped = 3.0, t_a, FAILURE_EVENTS, True
-                    break
-                event_times[run, n_events] = t_a
-                event_codes[run, n_events] = (first_wall + 1.0) if onset else -(first_wall + 1.0)
-                n_events += 1
-                if n_events >= CHATTER_EVENTS:
-                    same = True
-                    for e in range(n_events - CHATTER_EVENTS, n_events):
-                        same = same and abs(event_codes[run, e]) == first_wall + 1.0
-                    span = event_times[run, n_events - 1] - event_times[run, n_events - CHATTER_EVENTS]
-                    if same and span <= 4.0 * _EPS * max(1.0, t_a):
-                        status, t_stop, failure, stopped = 3.0, t_a, FAILURE_CHATTER, True
-                        break
-                _event_values(plant, walls, n_walls, y, g, d_now)
-                # The switched wall starts on its new phase's side, whichever side of 0 the split landed.
-                g[first_wall] = math.inf if onset else -math.inf
-            if abs(plant[L1] * plant[L2] * math.sin(y[1])) <= threshold:  # the state where it stopped is a sample
-                status, t_stop, stopped = 1.0, t_a, True
-                _record(loop, outputs, n_out, run, t_stop, y, scratch, demand1, demand2, keep)
-                n_out += 1
-                break
-        if stopped:
-            break
-    for j in range(4):
-        final_state[run, j] = y[j]
-    stats[run, 0], stats[run, 1], stats[run, 2], stats[run, 3], stats[run, 4] = status, n_out, t_stop, n_events, failure
-    errors[run, n_out:] = math.nan
-    demands[:, run, n_out:] = math.nan
-    trig_q2[:, run, n_out:] = math.nan
-    event_times[run, n_events:] = math.nan
-    event_codes[run, n_events:] = 0.0
-    if keep:
-        angles[run, n_out:, :] = math.nan
-        rates[run, n_out:, :] = math.nan
-        states[run, n_out:, :] = math.nan
-    return len(owned[0]) + len(owned[-1])  # the last use of the owners: the borrowed views die before them
+                loop = _lane_loop(lanes, j, nz, LIM[run, 0], LIM[run, 1], held, n_walls)
+                _step_alone(loop, stages, alone, borrowed_row(counters, j), run, t, t_end, borrowed_row(Y, j),
+                            borrowed_row(G, j), borrowed_row(D, j), SWITCHES, PHASES, threshold, keep, outputs,
+                            events)  # fmt: skip
+    for j in range(LANES):
+        run = start + j
+        for r in range(4):
+            final_state[run, r] = Y[j, r]
+        stats[run, 0], stats[run, 1], stats[run, 2] = counters[j, _STATUS], counters[j, _N_OUT], counters[j, _T_STOP]
+        stats[run, 3], stats[run, 4] = counters[j, _N_EVENTS], counters[j, _FAILURE]
+        n_out, n_events = int(counters[j, _N_OUT]), int(counters[j, _N_EVENTS])
+        errors[run, n_out:] = math.nan
+        demands[:, run, n_out:] = math.nan
+        trig_q2[:, run, n_out:] = math.nan
+        event_times[run, n_events:] = math.nan
+        event_codes[run, n_events:] = 0.0
+        if keep:
+            angles[run, n_out:, :] = math.nan
+            rates[run, n_out:, :] = math.nan
+            states[run, n_out:, :] = math.nan
+    # The last use of the owners: the borrowed views die before them.
+    return shared.size + walls_shared.size + scratch_owner.size + Y.size + G.size + D.size + counters.size
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def run_range(first, last, *arguments):
-    """Runs ``first .. last - 1``; ``arguments`` are :func:`_run`'s after the run, as
-    :func:`rrarm.compiled.row_kernel.run_contact_rows` passes them."""
-    for run in range(first, last):
-        _run(run, *arguments)
+def run_blocks(first, last, *arguments):
+    """Blocks ``first .. last - 1`` (runs ``LANES * first`` onwards); ``arguments`` are :func:`_block`'s after its
+    start, as :func:`rrarm.compiled.row_kernel.run_contact_rows` passes them, every input padded to whole blocks."""
+    for b in range(first, last):
+        _block(b * LANES, *arguments)

@@ -145,6 +145,7 @@ _BLOCK_ROWS = _MODEL + 18
 _NOTHING_SENSED = (0.0, 0.0, 0.0)
 
 
+# ---- the lanes' references: the loop with walls (rrarm.compiled.contact_loop) is assembled with these too
 @njit(inline="always", error_model="numpy")
 def _lane_reference(X, j, slot):
     """Run ``j``'s reference (REFERENCE_WIDTH numbers) in reference slot ``slot`` (0: the step's start, 1: its
@@ -233,6 +234,7 @@ def _reference_at_start(X, t):
     _end_to_start(X)
 
 
+# ---- the lanes' references end
 # A call, not inlined: the law, the plant and the friction's tanh are compiled once, here, for the four RK4
 # stages and the law off the stages (each inlined copy of the law cost about 10 s of first compile).
 @njit(error_model="numpy")

@@ -74,6 +74,9 @@ _SOURCES = (
 #: The lines of the lane loop between which its kinds go.
 _KINDS_START = "# ---- the kinds: replaced by rrarm.compiled.row_kernel when it assembles the loop"
 _KINDS_END = "# ---- the kinds end"
+#: The lines between which the lane loop's references go, in both loops.
+_LANES_START = "# ---- the lanes' references"
+_LANES_END = "# ---- the lanes' references end"
 _loaded: dict = {}
 
 
@@ -97,6 +100,8 @@ class LoopKinds:
         (:attr:`rrarm.kinds.registry.KernelForm.reads_coulomb_velocity`): without, the lane loop hands on arm rows
         that stop before v_c, and the compiled code leaves the friction's tanh out
         (:func:`rrarm.compiled.kernel_arm.forward_dynamics`).
+    walls : int
+        The number of walls, for the loop with walls (0: the loop without).
     """
 
     law: str
@@ -107,6 +112,7 @@ class LoopKinds:
     reference_width: int = 0
     plant_coulomb: bool = True
     model_coulomb: bool = True
+    walls: int = 0
 
 
 def _imports(kinds: LoopKinds, law_name: str, reference_name: str) -> list[str]:
@@ -179,37 +185,79 @@ def _lane_kinds(kinds: LoopKinds) -> list[str]:
 
 
 def _contact_kinds(kinds: LoopKinds) -> list[str]:
-    """The loop with walls' dispatchers, ``law_at(index, ...)`` and ``reference_at(index, ...)`` on arrays."""
-    lines = ["", "", "# ---- assembled from the kinds' rows by rrarm.compiled.row_kernel"]
-    lines += ["from rrarm.compiled.kernel_arm import cached_joint_reference  # noqa: E402"]
-    lines += _imports(kinds, "_kind_law", "_kind_reference")
-    body = []
+    """The loop with walls' block of kinds: the lane loop's, the number of walls, and the law and reference on one
+    run's arrays (for its steps alone)."""
+    lines = _lane_kinds(kinds)[:-3] + [f"WALLS = {kinds.walls}"]
+    lines.insert(1, "from rrarm.compiled.kernel_walls import wall_force  # noqa: E402")
     if kinds.elbow is not None:
-        body.append(f"    cached_joint_reference(model, ref, c[{kinds.elbow}])")
-    body.append("    tau1, tau2, z = _kind_law(y, tr, ref, c, model, sensed)")
+        lines.insert(1, "from rrarm.compiled.kernel_arm import cached_joint_reference  # noqa: E402")
+    body = [] if kinds.elbow is None else [f"    cached_joint_reference(model, ref, c[{kinds.elbow}])"]
+    body.append("    tau1, tau2, z = law_at(y, tr, ref, c, model, sensed)")
     body += [f"    rate[{i}] = z[{i}]" for i in range(kinds.states)]
     body.append("    return tau1, tau2")
+    # A call, not inlined: the law compiled once for the four places a run's steps alone evaluate it.
+    lines += [
+        "",
+        "",
+        '@njit(error_model="numpy")',
+        "def law_on_arrays(y, tr, rate, ref, c, model, sensed):",
+        '    """The law at ``y``: (tau1, tau2), its state\'s rate into ``rate``, the joint reference into ``ref``."""',
+        *body,
+    ]
     lines += _function(
-        "law_at(index, y, tr, rate, ref, c, model, sensed)",
-        "The law at ``y``: (tau1, tau2), its state's rate into ``rate``, the joint reference into ``ref``.",
-        body,
-    )
-    lines += _function(
-        "reference_at(index, t, r, out)",
+        "reference_on_arrays(t, r, out)",
         "The task reference at ``t`` into ``out[0:6]``.",
-        ["    out[0], out[1], out[2], out[3], out[4], out[5] = _kind_reference(t, r)"],
+        ["    out[0], out[1], out[2], out[3], out[4], out[5] = reference_at(t, r)"],
     )
-    return lines
+    # The walls written out one by one: a loop over them would be the innermost loop, which LLVM's vectorizer
+    # tries (and declines) instead of the loop over runs around it.
+    force = []
+    for i in range(kinds.walls):
+        force += [
+            f"    x{i}, y{i} = wall_force(_lane_wall(X, j, {i}), px, py, vx, vy)",
+            f"    in{i} = X[(_CONTACT + {i}) * LANES + j] > 0.5",
+        ]
+    sums = [" + ".join(f"({axis}{i} if in{i} else 0.0)" for i in range(kinds.walls)) or "0.0" for axis in "xy"]
+    lines += _function(
+        "lane_walls_force(X, j, px, py, vx, vy)",
+        "The force on run ``j``'s tip of its walls in contact [N]: each wall's, left out by a select out of contact.",
+        force + [f"    return {sums[0]}, {sums[1]}"],
+    )
+    at_end = []
+    for i in range(kinds.walls):
+        at_end += [
+            f"    wall{i} = _lane_wall(X, j, {i})",
+            f"    X[(_G_END + {i}) * LANES + j] = event_value(wall{i}, px, py, vx, vy)",
+            f"    X[(_D_END + {i}) * LANES + j] = penetration_rate(wall{i}, vx, vy)",
+        ]
+    lines += _function(
+        "lane_walls_at_end(X, j, px, py, vx, vy)",
+        "Each of run ``j``'s walls' event value and penetration rate at the step's end into their rows.",
+        at_end or ["    return None"],
+    )
+    return lines + ["", "", ""]
+
+
+def _between(text: str, start: str, end: str) -> tuple[str, str, str]:
+    """``text`` split at the lines ``start`` (its first line) and ``end``: what is before, between and after."""
+    head, rest = text.split(start, 1)
+    middle, tail = rest.split(end, 1)
+    return head, middle, tail
 
 
 def _source(kinds: LoopKinds, loop: str = "rows") -> str:
-    """The assembled module's source: the loop with the batch's kinds in it."""
+    """The assembled module's source: the loop with the batch's kinds in it (and, with walls, the lane loop's
+    references)."""
     text = LOOPS[loop].read_text()
     if loop == "contact":
-        return text + "\n".join(_contact_kinds(kinds)) + "\n"
-    head, rest = text.split(_KINDS_START, 1)
-    _, tail = rest.split(_KINDS_END, 1)
-    return head + "\n".join(_lane_kinds(kinds)) + tail.lstrip("\n")
+        _, lanes, _ = _between(LOOPS["rows"].read_text(), _LANES_START, _LANES_END)
+        head, _, tail = _between(text, _LANES_START, _LANES_END)
+        text = head + _LANES_START + lanes + _LANES_END + tail
+        blocks = _contact_kinds(kinds)
+    else:
+        blocks = _lane_kinds(kinds)
+    head, _, tail = _between(text, _KINDS_START, _KINDS_END)
+    return head + "\n".join(blocks) + tail.lstrip("\n")
 
 
 def assemble(kinds: LoopKinds, loop: str = "rows"):
@@ -226,8 +274,6 @@ def assemble(kinds: LoopKinds, loop: str = "rows"):
     module
         With ``run_blocks`` (``"rows"``) or ``run_range`` (``"contact"``).
     """
-    if loop == "contact":  # one run at a time on arrays: the rows' widths and friction are not compiled in
-        kinds = LoopKinds(kinds.law, kinds.reference, kinds.states, kinds.elbow)
     source = _source(kinds, loop)
     digest = hashlib.sha256(source.encode())
     for source_file in _SOURCES:
@@ -332,17 +378,6 @@ def _outputs(n: int, n_out: int, keep: bool, states: int, stats: int) -> tuple:
     )
 
 
-def _loop_call(law, path, states, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, stats):
-    """The arguments the loop with walls' ``run_range`` takes after the run range, and the outputs it fills
-    (:func:`_outputs`)."""
-    n = C.shape[0]
-    noise = np.zeros((n, 0)) if noise is None else np.ascontiguousarray(noise, dtype=float)
-    outputs = _outputs(n, n_steps // stride + 2, keep, states, stats)
-    rows = (np.ascontiguousarray(a, dtype=float) for a in (C, R, P, M, LIM, Y0))
-    arguments = (law, path, states, *rows, noise, *_schedule(n_steps, h, hold_every, stride, threshold, keep))
-    return arguments, outputs
-
-
 def _run_threaded(run, name: str, n: int, steps: int, arguments: tuple, outputs: tuple) -> None:
     """``run(first, last, ...)`` over items 0 .. n - 1 (runs or blocks of them) on the threads, and the loop's rate
     (``steps`` RK4 steps in all) recorded for the next quote."""
@@ -369,8 +404,6 @@ def _run_threaded(run, name: str, n: int, steps: int, arguments: tuple, outputs:
 
 def run_contact_rows(
     module,
-    law: int,
-    path: int,
     states: int,
     C,
     R,
@@ -398,7 +431,7 @@ def run_contact_rows(
     ----------
     module
         From :func:`assemble` with ``loop="contact"``.
-    law, path, states, C, R, P, M, Y0, noise, n_steps, h, hold_every, stride, threshold, keep
+    states, C, R, P, M, Y0, noise, n_steps, h, hold_every, stride, threshold, keep
         As :func:`run_rows`.
     LIM : ndarray, shape (N, 8)
         As :func:`run_rows`'s, then the force sensor's noise deviations [N] (x, y).
@@ -422,17 +455,42 @@ def run_contact_rows(
         :data:`rrarm.compiled.contact_loop.FAILURE_CHATTER`, as columns 3 and 4), then the events' times [s]
         and codes (+(wall + 1) onset, -(wall + 1) loss), each shape (N, capacity), NaN and 0 after a run's last.
     """
+    from .kernel import LANES
+
     n = C.shape[0]
-    arguments, outputs = _loop_call(
-        law, path, states, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, 5
+    padded = -(-n // LANES) * LANES  # whole blocks, filled up with copies of the last run
+
+    def pad(a):
+        a = np.ascontiguousarray(a, dtype=float)
+        return a if padded == n else np.ascontiguousarray(np.concatenate([a, np.repeat(a[-1:], padded - n, axis=0)]))
+
+    noise = np.zeros((padded, 0)) if noise is None else pad(noise)
+    force_noise = np.zeros((padded, 0)) if force_noise is None else pad(force_noise)
+    outputs = _outputs(padded, n_steps // stride + 2, keep, states, 5) + (
+        np.empty((padded, capacity)),
+        np.empty((padded, capacity)),
     )
-    force_noise = np.zeros((n, 0)) if force_noise is None else np.ascontiguousarray(force_noise, dtype=float)
-    arguments += (
-        *(np.ascontiguousarray(a, dtype=float) for a in (walls, initial_contact)),
+    arguments = (
+        states,
+        *(pad(a) for a in (C, R, P, M, LIM, Y0)),
+        noise,
+        *_schedule(n_steps, h, hold_every, stride, threshold, keep),
+        *(pad(a) for a in (walls, initial_contact)),
         force_noise,
-        *(np.ascontiguousarray(a, dtype=float) for a in (switches, phases)),
+        *(pad(a) for a in (switches, phases)),
     )
-    outputs += (np.empty((n, capacity)), np.empty((n, capacity)))
-    _run_threaded(module.run_range, module.__name__, n, n * n_steps, arguments, outputs)
+    _run_threaded(module.run_blocks, module.__name__, padded // LANES, n * n_steps, arguments, outputs)
     final_state, stats, errors, demands, trig_q2, angles, rates, z, event_times, event_codes = outputs
-    return final_state, stats, errors, demands, trig_q2, angles, rates, z[..., :states], event_times, event_codes
+    kept = slice(None, n) if keep else slice(None)
+    return (
+        final_state[:n],
+        stats[:n],
+        errors[:n],
+        demands[:, :n],
+        trig_q2[:, :n],
+        angles[kept],
+        rates[kept],
+        z[kept][..., :states],
+        event_times[:n],
+        event_codes[:n],
+    )

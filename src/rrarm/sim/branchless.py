@@ -68,15 +68,19 @@ def _exp_parts(x):
     rr = r * r
     p = r * ((_EXP_P[0] * rr + _EXP_P[1]) * rr + _EXP_P[2])
     q = ((_EXP_Q[0] * rr + _EXP_Q[1]) * rr + _EXP_Q[2]) * rr + _EXP_Q[3]
-    # 2^n for 0 <= n < 64 from n's six bits, each an exact multiplication.
-    scale = 1.0
-    bits = n
-    power = 2.0
-    for _ in range(6):
-        half = np.floor(0.5 * bits)
-        scale = scale * power if bits - 2.0 * half == 1.0 else scale
-        bits = half
-        power = power * power
+    # 2^n for 0 <= n < 64 from n's six bits, each an exact multiplication, written out: a loop over the bits
+    # would be the innermost loop, which LLVM's vectorizer tries instead of the caller's loop over runs.
+    b1 = np.floor(0.5 * n)
+    scale = 2.0 if n - 2.0 * b1 == 1.0 else 1.0
+    b2 = np.floor(0.5 * b1)
+    scale = scale * 4.0 if b1 - 2.0 * b2 == 1.0 else scale
+    b3 = np.floor(0.5 * b2)
+    scale = scale * 16.0 if b2 - 2.0 * b3 == 1.0 else scale
+    b4 = np.floor(0.5 * b3)
+    scale = scale * 256.0 if b3 - 2.0 * b4 == 1.0 else scale
+    b5 = np.floor(0.5 * b4)
+    scale = scale * 65536.0 if b4 - 2.0 * b5 == 1.0 else scale
+    scale = scale * 4294967296.0 if b5 - 2.0 * np.floor(0.5 * b5) == 1.0 else scale
     return q + p, q - p, scale
 
 
@@ -93,7 +97,8 @@ def tanh(x):
     float
         Within 2 ulp of tanh(x); +-1 for |x| >= :data:`TANH_SATURATION`, NaN for NaN.
     """
-    a = min(abs(x), TANH_SATURATION)
+    a = abs(x)
+    a = TANH_SATURATION if TANH_SATURATION < a else a  # min(|x|, S) as a select (Numba's min is not one)
     z = a * a
     small = a < 0.625
     # Below 0.625: a + a z P(z) / Q(z). Above: 1 - 2 / (exp(2a) + 1), exp(2a) = (q + p) / (q - p) 2^n, i.e.

@@ -336,7 +336,7 @@ def kernel_compiled_here(scenario: Scenario) -> bool | None:
     loop = rows_loop(scenario)
     if loop is None:
         return None
-    return compiled_on_disk(loop.run_range if scenario.environment is not None else loop.run_blocks)
+    return compiled_on_disk(loop.run_blocks)
 
 
 def rows_loop(scenario: Scenario):
@@ -350,15 +350,14 @@ def rows_loop(scenario: Scenario):
         return None
     rows, path = law.backends.rows, reference.backends.rows
     law_row = np.array([rows.parameters(build_controller(scenario))], dtype=float)
-    if scenario.environment is not None:  # one run at a time: the rows' widths are not compiled in
-        return assemble(LoopKinds(rows.function_for(law_row), path.function, rows.states, rows.elbow), "contact")
     widths = law_row.shape[1], len(path.parameters(scenario.reference))
     plant_coulomb = scenario.plant.fc1 != 0 or scenario.plant.fc2 != 0
     model_coulomb = rows.reads_coulomb_velocity or scenario.arm_hat.fc1 != 0 or scenario.arm_hat.fc2 != 0
+    walls = 0 if scenario.environment is None else len(scenario.environment.walls)
     kinds = LoopKinds(
-        rows.function_for(law_row), path.function, rows.states, rows.elbow, *widths, plant_coulomb, model_coulomb
+        rows.function_for(law_row), path.function, rows.states, rows.elbow, *widths, plant_coulomb, model_coulomb, walls
     )
-    return assemble(kinds, "rows")
+    return assemble(kinds, "rows" if walls == 0 else "contact")
 
 
 def batch_kernel(scenario: Scenario) -> str:
