@@ -133,6 +133,7 @@ def test_identify_needs_the_controller_log_of_a_rate(tmp_path):
     assert out.returncode == 2 and "[identify]: identification reads each run's controller log" in out.stderr
 
 
+@pytest.mark.slow  # compiles a loop of its own (about a minute on a new machine)
 def test_the_loop_of_every_kind_runs_the_exercise_as_the_vectorized_kernel_does():
     scenario = rrarm.load_scenario(REPO / "scenarios" / "vertical.toml")
     from rrarm.studies.batch_runs import _kernel_kinds, batch_spec

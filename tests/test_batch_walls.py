@@ -30,6 +30,7 @@ def _shortened(name: str, duration: float):
     return dataclasses.replace(scenario, simulation=dataclasses.replace(scenario.simulation, duration=duration))
 
 
+@pytest.mark.slow  # compiles a loop of its own (about a minute on a new machine)
 def test_direct_force_control_on_the_batch_is_rrarm_runs_run_to_the_contacts_tolerances():
     scenario = _shortened("press_force", 2.0)
     run, batch = rrarm.run_scenario(scenario), _batch(scenario)
@@ -50,6 +51,7 @@ def test_direct_force_control_on_the_batch_is_rrarm_runs_run_to_the_contacts_tol
                          singularity_threshold=scenario.singularity_threshold)  # fmt: skip
 
 
+@pytest.mark.slow  # compiles a loop of its own (about a minute on a new machine)
 def test_a_run_with_more_events_than_its_record_holds_is_run_again_with_a_longer_one():
     # The impedance law's tip meets the wall four times on the circle: with room for one event the batch runs it
     # again with a longer record, and gives what the default record gives, to the bit.
@@ -63,6 +65,7 @@ def test_a_run_with_more_events_than_its_record_holds_is_run_again_with_a_longer
     assert np.array_equal(whole.error_norm, short.error_norm, equal_nan=True)
 
 
+@pytest.mark.slow  # compiles a loop of its own (about a minute on a new machine)
 def test_each_run_presses_its_own_wall():
     # A Monte Carlo of the wall: each run's wall is its own, and each run is the batch of its point alone.
     base = _shortened("press_compliance", 1.5)

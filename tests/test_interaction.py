@@ -204,6 +204,7 @@ def test_bad_walls_are_refused_naming_the_key_and_nothing_is_written(tmp_path, w
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow  # compiles a loop of its own (about a minute on a new machine)
 def test_the_explorer_refuses_walls_naming_the_key_and_the_sweep_runs_them_on_the_loop_with_walls(tmp_path):
     scenario = tmp_path / "free_law.toml"
     scenario.write_text('[initial]\nq_deg = [-60.0, 120.0]\n[[environment.walls]]\npoint = [1.4, 0.0]\n'

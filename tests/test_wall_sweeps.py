@@ -64,6 +64,7 @@ def stability(tmp_path_factory):
     return path, out, rows, result.stdout
 
 
+@pytest.mark.slow  # compiles a loop of its own (about a minute on a new machine)
 def test_a_sweep_with_walls_runs_on_the_loop_with_walls_and_judges_each_run(stability):
     path, out, rows, stdout = stability
     assert "4 runs (grid), 4 completed" in stdout and "verdicts (each run judged as `rrarm run` judges it)" in stdout

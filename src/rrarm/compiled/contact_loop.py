@@ -810,8 +810,14 @@ def _block(
         counters[j, _DEMAND1] = counters[j, _DEMAND2] = math.nan
         counters[j, _HELD_1] = counters[j, _HELD_2] = math.nan
         lanes[7][j, 2] = PHASES[run, 0]
-        _event_values(borrowed_row(lanes[3], j), borrowed_row(lanes[5], j), n_walls, borrowed_row(Y, j),
-                      borrowed_row(G, j), borrowed_row(D, j))  # fmt: skip
+        _event_values(
+            borrowed_row(lanes[3], j),
+            borrowed_row(lanes[5], j),
+            n_walls,
+            borrowed_row(Y, j),
+            borrowed_row(G, j),
+            borrowed_row(D, j),
+        )
         for r in range(LAW_ROW_WIDTH):
             X[(_C + r) * LANES + j] = C[run, r]
         for r in range(REFERENCE_ROW_WIDTH):
@@ -837,9 +843,24 @@ def _block(
             switching = next_switch < n_switches and SWITCHES[run, next_switch] <= t
             if switching or (sample and last) or (held and k % hold_every == 0):
                 loop = _lane_loop(lanes, j, nz, LIM[run, 0], LIM[run, 1], held, n_walls)
-                _before_step(loop, borrowed_row(counters, j), borrowed_row(Y, j), (measured, scratch), run, k, t,
-                             noise, FORCE_NOISE, LIM, SWITCHES, PHASES, hold_every, sample and last, keep,
-                             outputs)  # fmt: skip
+                _before_step(
+                    loop,
+                    borrowed_row(counters, j),
+                    borrowed_row(Y, j),
+                    (measured, scratch),
+                    run,
+                    k,
+                    t,
+                    noise,
+                    FORCE_NOISE,
+                    LIM,
+                    SWITCHES,
+                    PHASES,
+                    hold_every,
+                    sample and last,
+                    keep,
+                    outputs,
+                )
         if last or live == 0:
             break
         t_end = (k + 1) * h
@@ -877,14 +898,39 @@ def _block(
                     loop = _lane_loop(lanes, j, nz, LIM[run, 0], LIM[run, 1], held, n_walls)
                     counters[j, _STATUS], counters[j, _T_STOP], counters[j, _STOPPED] = 1.0, t_end, 1.0
                     i_out = int(counters[j, _N_OUT])
-                    _record(loop, outputs, i_out, run, t_end, borrowed_row(Y, j), scratch, counters[j, _DEMAND1],
-                            counters[j, _DEMAND2], keep)  # fmt: skip
+                    _record(
+                        loop,
+                        outputs,
+                        i_out,
+                        run,
+                        t_end,
+                        borrowed_row(Y, j),
+                        scratch,
+                        counters[j, _DEMAND1],
+                        counters[j, _DEMAND2],
+                        keep,
+                    )
                     counters[j, _N_OUT] += 1
             else:
                 loop = _lane_loop(lanes, j, nz, LIM[run, 0], LIM[run, 1], held, n_walls)
-                _step_alone(loop, stages, alone, borrowed_row(counters, j), run, t, t_end, borrowed_row(Y, j),
-                            borrowed_row(G, j), borrowed_row(D, j), SWITCHES, PHASES, threshold, keep, outputs,
-                            events)  # fmt: skip
+                _step_alone(
+                    loop,
+                    stages,
+                    alone,
+                    borrowed_row(counters, j),
+                    run,
+                    t,
+                    t_end,
+                    borrowed_row(Y, j),
+                    borrowed_row(G, j),
+                    borrowed_row(D, j),
+                    SWITCHES,
+                    PHASES,
+                    threshold,
+                    keep,
+                    outputs,
+                    events,
+                )
     for j in range(LANES):
         run = start + j
         for r in range(4):

@@ -11,8 +11,9 @@ into a module on disk, and Numba compiles it once and caches it beside that file
   replaced by the law and reference imported under the loop's names, the widths
   as constants, and generated functions that load one run's numbers from the
   block as tuples of known length (so that the stages vectorize across runs).
-* Against walls, :mod:`rrarm.compiled.contact_loop` (one run at a time) gets two
-  dispatchers appended that adapt the pure laws to its arrays.
+* Against walls, :mod:`rrarm.compiled.contact_loop` gets the same block of kinds, plus
+  the number of walls (each written out, so that its loops over runs vectorize) and the law
+  on one run's arrays for a run's steps alone, and the lane loop's references spliced in.
 
 The module's name is a hash of everything it compiles from (the loop, the laws,
 the references, the arm's functions, the generated code and Numba's version),
@@ -53,8 +54,8 @@ __all__ = [
 
 _HERE = Path(__file__).resolve().parent
 _SIM = _HERE.parent / "sim"
-#: The loops a module is assembled from: without walls (:mod:`rrarm.compiled.lane_loop`, runs side by side in
-#: blocks) and with them (:mod:`rrarm.compiled.contact_loop`, one run at a time).
+#: The loops a module is assembled from: without walls (:mod:`rrarm.compiled.lane_loop`) and with them
+#: (:mod:`rrarm.compiled.contact_loop`), both running runs side by side in blocks.
 LOOPS = {"rows": _HERE / "lane_loop.py", "contact": _HERE / "contact_loop.py"}
 # The sources the assembled module compiles from beside its loop: a change to any of them is a new module.
 _SOURCES = (
@@ -272,7 +273,7 @@ def assemble(kinds: LoopKinds, loop: str = "rows"):
     Returns
     -------
     module
-        With ``run_blocks`` (``"rows"``) or ``run_range`` (``"contact"``).
+        With ``run_blocks(first, last, ...)`` over blocks of runs.
     """
     source = _source(kinds, loop)
     digest = hashlib.sha256(source.encode())
