@@ -83,14 +83,15 @@ ROWS_STEPS_PER_SECOND = 1.4e7
 
 #: Seconds the first use of each compiled kernel takes on a new machine (then cached on disk): 7.2 s
 #: (benchmarks/bench_compile.py), 24-26 s for a combination of kinds on the loop of every kind (a joint-space law)
-#: and 31-48 s on the loop with walls (benchmarks/bench_kinds.py, 2026-12-25, the host loaded: the same code
-#: measured 31 and 48 s).
-COMPILE_SECONDS = {"vectorized": 7.5, "rows": 25.0, "contact": 35.0}
+#: and 53 s on the loop with walls (force control; benchmarks/bench_kinds.py, 2026-12-25: its block's stages and
+#: a run's steps alone are two compiled copies of the law).
+COMPILE_SECONDS = {"vectorized": 7.5, "rows": 25.0, "contact": 53.0}
 
-#: RK4 steps per second of the loop with walls (rrarm.compiled.contact_loop), on two cores: 3.8e6 for direct
-#: force control pressing on a wall (benchmarks/bench_kinds.py --walls, 400 runs of 3 s, the AVX-512 cores), its
-#: first compile 12 s.
-CONTACT_STEPS_PER_SECOND = 3.8e6
+#: RK4 steps per second of the loop with walls (rrarm.compiled.contact_loop), on two cores
+#: (benchmarks/bench_kinds.py --repeat 5, 2026-12-25, 400 runs of 10 s of each interaction law's first shipped
+#: scenario): 6.4e6 for direct force control sampled at every step, 1.0-1.3e7 for the others: within a factor
+#: 1.5 of each.
+CONTACT_STEPS_PER_SECOND = 9.0e6
 
 
 def batch_seconds(n_runs: float, n_steps: float, *, compiled: bool = True, kernel: str = "vectorized") -> str:
