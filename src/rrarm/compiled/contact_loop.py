@@ -92,51 +92,18 @@ REFERENCE_ROW_WIDTH = 1
 ELBOW = -1
 #: The batch's number of walls.
 WALLS = 1
-
-
-def law_at(y, tr, ref, c, model, sensed):  # pragma: no cover - replaced when assembled
-    """The law: (tau1, tau2, rate) at state ``y`` (:mod:`rrarm.compiled.kernel_laws`)."""
-    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
-
-
-def reference_at(t, r):  # pragma: no cover - replaced when assembled
-    """The task reference (p, p', p'') at ``t`` (:mod:`rrarm.compiled.kernel_references`)."""
-    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
-
-
-def lane_stage_state(X, j, scale):  # pragma: no cover - replaced when assembled
-    """Run ``j``'s state at an RK4 stage, the step's start plus ``scale`` times the K rows, as a tuple."""
-    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
-
-
-def lane_law_row(X, j):  # pragma: no cover - replaced when assembled
-    """Run ``j``'s law parameters, as a tuple."""
-    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
-
-
-def lane_reference_row(X, j):  # pragma: no cover - replaced when assembled
-    """Run ``j``'s reference parameters, as a tuple."""
-    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
-
-
-def store_law_rate(X, j, rate, first, weight, held):  # pragma: no cover - replaced when assembled
-    """The law state's rate into run ``j``'s K rows and, weighted, its RK4 sums (0 under held torques)."""
-    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
-
-
-def joint_reference_at(arm, task, elbow):  # pragma: no cover - replaced when assembled
-    """The joint reference of ``task``, or NaN for a law that reads none."""
-    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
-
-
-def lane_plant(X, j):  # pragma: no cover - replaced when assembled
-    """Run ``j``'s plant, a row of :data:`rrarm.compiled.kernel_arm.ARM_ROW` (without v_c: no Coulomb friction)."""
-    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
-
-
-def lane_model(X, j):  # pragma: no cover - replaced when assembled
-    """Run ``j``'s model of the arm, as :func:`lane_plant`."""
-    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
+# The lane loop's placeholders: the same kinds, assembled the same way.
+from rrarm.compiled.lane_loop import (  # noqa: E402, F401 - joint_reference_at: the lanes' references read it
+    joint_reference_at,
+    lane_law_row,
+    lane_model,
+    lane_plant,
+    lane_reference_row,
+    lane_stage_state,
+    law_at,
+    reference_at,
+    store_law_rate,
+)
 
 
 def lane_walls_force(X, j, px, py, vx, vy):  # pragma: no cover - replaced when assembled
@@ -192,32 +159,7 @@ _STATUS, _N_OUT, _T_STOP, _N_EVENTS, _FAILURE, _STOPPED, _NEXT_SWITCH, _DEMAND1,
 _COUNTERS = 11
 
 # ---- the lanes' references: replaced by the lane loop's when assembled
-
-
-def _lane_reference(X, j, slot):  # pragma: no cover - replaced when assembled
-    """Run ``j``'s reference in slot ``slot`` (0: the step's start, 1: its middle, 2: its end), as a tuple."""
-    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel")
-
-
-def _trig(q1, q2):  # pragma: no cover - replaced when assembled
-    """(s1, c1, s2, c2, s12, c12) with no library call."""
-    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel")
-
-
-def _end_to_start(X):  # pragma: no cover - replaced when assembled
-    """The step's end (reference slot 2) into slot 0."""
-    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel")
-
-
-def _references_ahead(X, t_middle, t_end):  # pragma: no cover - replaced when assembled
-    """Every run's reference at the step's middle and end into slots 1 and 2."""
-    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel")
-
-
-def _reference_at_start(X, t):  # pragma: no cover - replaced when assembled
-    """Every run's reference at ``t`` into slot 0."""
-    raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel")
-
+from rrarm.compiled.lane_loop import _end_to_start, _lane_reference, _reference_at_start, _references_ahead, _trig  # noqa: E402,E501
 
 # ---- the lanes' references end
 
