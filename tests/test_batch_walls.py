@@ -109,3 +109,28 @@ def test_a_graze_within_one_step_is_an_onset_and_a_loss_on_both_paths(depth):
     assert [e[2] for e in events] == [e[2] for e in expected] == ["onset", "loss"]
     assert max(abs(a[0] - b[0]) for a, b in zip(events, expected)) < 1e-7
     assert 2e-5 < events[1][0] - events[0][0] < 1e-3  # inside one 1 ms step
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("law", ["impedance", "force_control"])
+def test_the_loop_with_walls_block_step_compiles_to_packed_simd_instructions(tmp_path, monkeypatch, law):
+    # A guard on structure, not on time: a wall loop, Numba's min or a loop inside tanh in the loop over a block's
+    # runs left it scalar (measured: the loop with walls 2.7 to 4.3 times slower).
+    import re
+
+    from rrarm.compiled import row_kernel
+    from rrarm.kinds.controllers import CONTROLLERS
+    from rrarm.kinds.references import REFERENCES
+
+    monkeypatch.setenv(row_kernel.KERNEL_DIRECTORY_VARIABLE, str(tmp_path))  # compiled here: its code inspectable
+    rows = CONTROLLERS[law].backends.rows
+    point = REFERENCES["point"].backends.rows.function
+    kinds = row_kernel.LoopKinds(rows.function, point, rows.states, rows.elbow, 9, 2, False, False, 2)
+    module = row_kernel.assemble(kinds, "contact")
+    X = np.zeros(module._BLOCK_ROWS * module.LANES)
+    module._evaluate(X, 1, 1e-3, False)
+    module._step_end(X, 1e-3, 1e-6)
+    for function in (module._evaluate, module._step_end):
+        asm = "\n".join(function.inspect_asm().values())
+        assert re.search(r"\bvdivpd\b[^\n]*ymm", asm), f"{function.__name__} of {law} is no longer vectorized"
+        assert not re.search(r"call\w*\s+\S*\b(sin|cos|tanh|atan2|fmod|exp)\b", asm)
