@@ -155,7 +155,19 @@ _MODEL = _PLANT + 12
 _WALLS = _MODEL + 12
 _BLOCK_ROWS = _WALLS + WALLS * WALL_WIDTH
 # A run's own numbers for its steps alone, one row per run of the block (``counters``).
-_STATUS, _N_OUT, _T_STOP, _N_EVENTS, _FAILURE, _STOPPED, _NEXT_SWITCH, _DEMAND1, _DEMAND2, _HELD_1, _HELD_2 = range(11)
+(
+    _STATUS,
+    _N_OUT,
+    _T_STOP,
+    _N_EVENTS,
+    _FAILURE,
+    _STOPPED,
+    _NEXT_SWITCH,
+    _DEMAND1,
+    _DEMAND2,
+    _HELD_TORQUE1,
+    _HELD_TORQUE2,
+) = range(11)
 _COUNTERS = 11
 
 # ---- the lanes' references: replaced by the lane loop's when assembled
@@ -532,10 +544,23 @@ def _before_step(
         _reference(t, r, ref)
         demand1, demand2 = law_on_arrays(measured, trig(measured[0], measured[1]), scratch, ref, c, model, sensed)
         s[_DEMAND1], s[_DEMAND2] = demand1, demand2
-        s[_HELD_1], s[_HELD_2] = min(max(demand1, -limit1), limit1), min(max(demand2, -limit2), limit2)
+        s[_HELD_TORQUE1], s[_HELD_TORQUE2] = min(max(demand1, -limit1), limit1), min(max(demand2, -limit2), limit2)
     if sample:
         _record(loop, outputs, int(s[_N_OUT]), run, t, y, scratch, s[_DEMAND1], s[_DEMAND2], keep)
         s[_N_OUT] += 1
+
+
+@njit(inline="always", error_model="numpy")
+def _crossed(inside, g_start, g_end):
+    """Whether a wall's event value crossed 0 from its phase's side over a step (``inside``: in contact)."""
+    return (g_start > 0.0 >= g_end) if inside else (g_start <= 0.0 < g_end)
+
+
+@njit(inline="always", error_model="numpy")
+def _turned(inside, d_start, d_end):
+    """Whether a wall's penetration rate turned over a step, from approach to retreat out of contact (from retreat
+    to approach in it): where the tip may have touched the wall and left it (or left and come back) inside."""
+    return (d_start < 0.0 < d_end) if inside else (d_start > 0.0 > d_end)
 
 
 @njit(error_model="numpy")
@@ -550,7 +575,7 @@ def _step_alone(loop, stages, work, s, run, t, t_end, y, g, d_now, SWITCHES, PHA
     capacity = event_times.shape[1]
     n_switches = SWITCHES.shape[1]
     next_switch = int(s[_NEXT_SWITCH])
-    held1, held2 = s[_HELD_1], s[_HELD_2]
+    held1, held2 = s[_HELD_TORQUE1], s[_HELD_TORQUE2]
     n_events = int(s[_N_EVENTS])
     t_a = t
     while t_a < t_end:
@@ -575,7 +600,7 @@ def _step_alone(loop, stages, work, s, run, t, t_end, y, g, d_now, SWITCHES, PHA
         first_wall, first, end_known = -1, 2.0, False
         for i in range(n_walls):
             inside = contact[i] > 0.5
-            if (not inside and g[i] <= 0.0 < g_trial[i]) or (inside and g[i] > 0.0 >= g_trial[i]):
+            if _crossed(inside, g[i], g_trial[i]):
                 if not end_known:  # y' at the step's end, in this phase: the interpolant's last piece
                     _derivative(t_b, trial, end_rate, held1, held2, *loop)
                     end_known = True
@@ -587,7 +612,7 @@ def _step_alone(loop, stages, work, s, run, t, t_end, y, g, d_now, SWITCHES, PHA
             # and come back) within the step, where its penetration's rate turned.
             for i in range(n_walls):
                 inside = contact[i] > 0.5
-                if (d_now[i] > 0.0 > d_trial[i]) if not inside else (d_now[i] < 0.0 < d_trial[i]):
+                if _turned(inside, d_now[i], d_trial[i]):
                     if not end_known:
                         _derivative(t_b, trial, end_rate, held1, held2, *loop)
                         end_known = True
@@ -669,9 +694,7 @@ def _keeps_block_step(X, j, contact, g, d_now, n_walls):
     for i in range(n_walls):
         inside = contact[i] > 0.5
         g_end, d_end = X[(_G_END + i) * LANES + j], X[(_D_END + i) * LANES + j]
-        crossing = (g[i] > 0.0 >= g_end) if inside else (g[i] <= 0.0 < g_end)
-        turned = (d_now[i] < 0.0 < d_end) if inside else (d_now[i] > 0.0 > d_end)
-        quiet = quiet and not crossing and not turned
+        quiet = quiet and not _crossed(inside, g[i], g_end) and not _turned(inside, d_now[i], d_end)
     return quiet
 
 
@@ -750,7 +773,7 @@ def _block(
         run = start + j
         counters[j, _T_STOP] = math.nan
         counters[j, _DEMAND1] = counters[j, _DEMAND2] = math.nan
-        counters[j, _HELD_1] = counters[j, _HELD_2] = math.nan
+        counters[j, _HELD_TORQUE1] = counters[j, _HELD_TORQUE2] = math.nan
         lanes[7][j, 2] = PHASES[run, 0]
         _event_values(
             borrowed_row(lanes[3], j),
@@ -813,7 +836,7 @@ def _block(
                 X[(_Y + i) * LANES + j] = Y[j, i]
             for i in range(WALLS):
                 X[(_CONTACT + i) * LANES + j] = lanes[6][j, i]
-            X[_HELD1 * LANES + j], X[_HELD2 * LANES + j] = counters[j, _HELD_1], counters[j, _HELD_2]
+            X[_HELD1 * LANES + j], X[_HELD2 * LANES + j] = counters[j, _HELD_TORQUE1], counters[j, _HELD_TORQUE2]
             X[_PHASE * LANES + j] = lanes[7][j, 2]
         if start_time != t:
             _reference_at_start(X, t)
