@@ -95,20 +95,20 @@ REFERENCE_SIZE = 19
 REFERENCE_TIME = 18
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def trig(q1, q2):
     """(s1, c1, s2, c2, s12, c12) of joint angles q1, q2 [rad]."""
     return math.sin(q1), math.cos(q1), math.sin(q2), math.cos(q2), math.sin(q1 + q2), math.cos(q1 + q2)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def tip(arm, tr):
     """The tip (x, y) [m] at trig values ``tr``."""
     s1, c1, _, _, s12, c12 = tr
     return arm[L1] * c1 + arm[L2] * c12, arm[L1] * s1 + arm[L2] * s12
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def jacobian(arm, tr):
     """J = ((j11, j12), (j21, j22)) [m/rad]."""
     s1, c1, _, _, s12, c12 = tr
@@ -116,7 +116,7 @@ def jacobian(arm, tr):
     return -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def jacobian_dot_times(arm, tr, w1, w2, x1, x2):
     """J'(q, q') x for rates (w1, w2) [rad/s] and a joint vector x."""
     s1, c1, _, _, s12, c12 = tr
@@ -127,20 +127,20 @@ def jacobian_dot_times(arm, tr, w1, w2, x1, x2):
     return d11 * x1 + d12 * x2, d21 * x1 + d22 * x2
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def solve(a11, a12, a21, a22, b1, b2):
     """x with A x = b by Cramer's rule (:func:`rrarm.model.linalg2.solve_2x2`)."""
     det = a11 * a22 - a12 * a21
     return (a22 * b1 - a12 * b2) / det, (a11 * b2 - a21 * b1) / det
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def reciprocal_determinant(a11, a12, a21, a22):
     """1 / det A: one division for every solve with A (:func:`solve_scaled`)."""
     return 1.0 / (a11 * a22 - a12 * a21)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def solve_scaled(a11, a12, a21, a22, inverse_det, b1, b2):
     """x with A x = b by Cramer's rule, given :func:`reciprocal_determinant` of A: products only.
 
@@ -150,7 +150,7 @@ def solve_scaled(a11, a12, a21, a22, inverse_det, b1, b2):
     return (a22 * b1 - a12 * b2) * inverse_det, (a11 * b2 - a21 * b1) * inverse_det
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def gravity(arm, tr):
     """N(q) [N m]."""
     _, c1, _, _, _, c12 = tr
@@ -158,7 +158,7 @@ def gravity(arm, tr):
     return arm[GAMMA1] * c1 + n2, n2
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def _passive(arm, tr, w1, w2):
     """C(q, q') q' + F(q') + N(q) [N m]."""
     _, _, s2, _, _, _ = tr
@@ -178,7 +178,7 @@ def _passive(arm, tr, w1, w2):
     return p1 + (arm[FV1] * w1 + c1), p2 + (arm[FV2] * w2 + c2)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def inverse_dynamics(arm, tr, w1, w2, a1, a2):
     """tau = B(q) a + C(q, q') q' + F(q') + N(q) [N m] for joint accelerations a [rad/s^2]."""
     c2 = tr[3]
@@ -187,7 +187,7 @@ def inverse_dynamics(arm, tr, w1, w2, a1, a2):
     return b11 * a1 + b12 * a2 + p1, b12 * a1 + arm[DELTA] * a2 + p2
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def forward_dynamics(arm, tr, w1, w2, tau1, tau2):
     """q'' = B(q)^-1 (tau - C(q, q') q' - F(q') - N(q)) [rad/s^2]."""
     c2 = tr[3]
@@ -199,7 +199,7 @@ def forward_dynamics(arm, tr, w1, w2, tau1, tau2):
 _INVERSE_TWO_PI = 1.0 / (2.0 * math.pi)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def wrap(angle):
     """An angle wrapped to [-pi, pi) [rad] (:func:`rrarm.control.angles.wrap_angle`).
 
@@ -212,7 +212,7 @@ def wrap(angle):
     return shifted - (2.0 * math.pi) * np.floor(shifted * _INVERSE_TWO_PI) - math.pi
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def _elbow_triangle(arm, x, y, elbow):
     """cos q2, sin q2 placing the tip at (x, y) [m], ``elbow`` +1 up, -1 down, and whether (x, y) is reachable
     (:meth:`rrarm.RRArm.inverse_kinematics`'s law of cosines, as it rounds it)."""
@@ -223,7 +223,7 @@ def _elbow_triangle(arm, x, y, elbow):
     return c2, math.sqrt(1.0 - c2 * c2) * elbow, reachable
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def joint_reference(arm, task, elbow):
     """(q_ref1, q_ref2, qd_ref1, qd_ref2, qdd_ref1, qdd_ref2) from a task reference (p, p', p'') by inverse kinematics.
 

@@ -17,7 +17,7 @@ from .kernel_laws import _task_errors
 __all__ = ["impedance", "admittance", "force_control", "hybrid"]
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def _with_force(model, tr, y, j11, j12, j21, j22, a1, a2, hx, hy):
     """tau = B y + C q' + N + J^T h_e with y = J^-1 (a - J' q'): the inner loop every sensing law shares."""
     d1, d2 = jacobian_dot_times(model, tr, y[2], y[3], y[2], y[3])
@@ -26,20 +26,20 @@ def _with_force(model, tr, y, j11, j12, j21, j22, a1, a2, hx, hy):
     return tau1 + (j11 * hx + j21 * hy), tau2 + (j12 * hx + j22 * hy)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def _stateless(torque):
     """A law's (tau1, tau2, rate) from its torque, for a law with no state."""
     return torque[0], torque[1], ()
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def _tip_motion(model, tr, y, j11, j12, j21, j22):
     """The tip's position and velocity by the model, p [m] and J q' [m/s] (x, y each)."""
     px, py = tip(model, tr)
     return px, py, j11 * y[2] + j12 * y[3], j21 * y[2] + j22 * y[3]
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def impedance(y, tr, ref, c, model, sensed):
     """Impedance control (:class:`rrarm.control.interaction.ImpedanceController`).
 
@@ -52,7 +52,7 @@ def impedance(y, tr, ref, c, model, sensed):
     return _stateless(_with_force(model, tr, y, j11, j12, j21, j22, a1, a2, hx, hy))
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def admittance(y, tr, ref, c, model, sensed):
     """Admittance control (:class:`rrarm.control.interaction.AdmittanceController`); its state is the compliant
     frame (x_t, y_t, x_t', y_t'), its rate (x_t', x_t'').
@@ -70,7 +70,7 @@ def admittance(y, tr, ref, c, model, sensed):
     return tau1, tau2, (y[6], y[7], f1, f2)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def force_control(y, tr, ref, c, model, sensed):
     """Direct force control (:class:`rrarm.control.force_control.ForceController`); its state is the integral of the
     force error [N s], its rate the error e_f [N].
@@ -100,7 +100,7 @@ def force_control(y, tr, ref, c, model, sensed):
     return tau1, tau2, (force_error,)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def hybrid(y, tr, ref, c, model, sensed):
     """Hybrid force/motion control (:class:`rrarm.control.hybrid.HybridController`), in the phase ``sensed[2]``.
 

@@ -26,6 +26,15 @@ from the rows. Each is inlined into the loop, and has no branch and no
 library call (choices are selects, ``tanh`` and ``atan2`` those of
 :mod:`rrarm.sim.branchless`), so the loop's stages vectorize across runs.
 Not imported by ``import rrarm``.
+
+The laws, and the arm, references, walls and branchless functions they call,
+are ``forceinline``: each is compiled once and LLVM inlines it at every call
+site before it vectorizes. Numba's own inlining (``inline="always"``) copies
+a function's IR into each call site and types it there anew, which took half
+of a loop's first compile (25 s of the loop of every kind, 53 s with walls)
+for the same machine code. The loops' own helpers, which take the block's
+array, stay inlined by Numba: a call with an array argument would count its
+references.
 """
 
 from __future__ import annotations
@@ -68,7 +77,7 @@ PROJECTION_MARGIN = 1e-3
 SENSED_SIZE = 3
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def _task_errors(y, ref, model, tr):
     """(e, e') in the task space [m], [m/s] at the measured state, with the model's kinematics."""
     j11, j12, j21, j22 = jacobian(model, tr)
@@ -85,7 +94,7 @@ def _task_errors(y, ref, model, tr):
     )
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def _operational_space(y, tr, ref, c, model, sensed, damped):
     """Feedback linearization in the task space (:class:`rrarm.OperationalSpaceController`).
 
@@ -123,19 +132,19 @@ def _operational_space(y, tr, ref, c, model, sensed, damped):
     return tau1, tau2, ()
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def operational_space(y, tr, ref, c, model, sensed):
     """:func:`_operational_space` with the exact J^-1: for a batch in which no run has damping."""
     return _operational_space(y, tr, ref, c, model, sensed, False)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def operational_space_damped(y, tr, ref, c, model, sensed):
     """:func:`_operational_space` with the singularity policies of :mod:`rrarm.control.singularity`."""
     return _operational_space(y, tr, ref, c, model, sensed, True)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def joint_computed_torque(y, tr, ref, c, model, sensed):
     """Computed torque in joint space (:class:`rrarm.JointComputedTorqueController`).
 
@@ -148,7 +157,7 @@ def joint_computed_torque(y, tr, ref, c, model, sensed):
     return tau1, tau2, ()
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def operational_pd(y, tr, ref, c, model, sensed):
     """Jacobian-transpose PD with gravity compensation (:class:`rrarm.OperationalSpacePDController`).
 
@@ -160,7 +169,7 @@ def operational_pd(y, tr, ref, c, model, sensed):
     return n1 + (j11 * fx + j21 * fy), n2 + (j12 * fx + j22 * fy), ()
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def joint_pd(y, tr, ref, c, model, sensed):
     """Joint PD with gravity compensation (:class:`rrarm.JointPDController`).
 
@@ -175,7 +184,7 @@ def joint_pd(y, tr, ref, c, model, sensed):
     )
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def _adaptive_torque(y, c, model, tr, r1, r2, a1, a2):
     """The Slotine-Li torque Y pi_hat + K_D sigma, and the estimates' rate Gamma Y^T sigma (projected if asked).
 
@@ -217,7 +226,7 @@ def _adaptive_torque(y, c, model, tr, r1, r2, a1, a2):
     return tau1, tau2, _projected(p, rate, g, c[13] > 0.5)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def _projected(p, rate, g, project):
     """The adaptation's rate with its outward part removed on the physical set's boundary, where ``project``.
 
@@ -249,7 +258,7 @@ def _projected(p, rate, g, project):
     )
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def adaptive_operational(y, tr, ref, c, model, sensed):
     """Slotine-Li adaptive control, q_r' = J^-1 (p_ref' + Lambda e) (:class:`rrarm.AdaptiveController`, task)."""
     ex, ey, edx, edy, j11, j12, j21, j22 = _task_errors(y, ref, model, tr)
@@ -260,7 +269,7 @@ def adaptive_operational(y, tr, ref, c, model, sensed):
     return _adaptive_torque(y, c, model, tr, r1, r2, a1, a2)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def adaptive_joint(y, tr, ref, c, model, sensed):
     """Slotine-Li adaptive control on the joint reference (:class:`rrarm.AdaptiveController`, joint)."""
     q1r, q2r, v1r, v2r, a1r, a2r = ref[6], ref[7], ref[8], ref[9], ref[10], ref[11]
@@ -271,7 +280,7 @@ def adaptive_joint(y, tr, ref, c, model, sensed):
     return _adaptive_torque(y, c, model, tr, r1, r2, a1, a2)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def sliding_mode(y, tr, ref, c, model, sensed):
     """Sliding-mode control with a boundary layer (:class:`rrarm.SlidingModeController`).
 
@@ -288,7 +297,7 @@ def sliding_mode(y, tr, ref, c, model, sensed):
     return tau1, tau2, ()
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def joint_robust(y, tr, ref, c, model, sensed):
     """Joint-space robust control by Lyapunov redesign (:class:`rrarm.control.robust.JointRobustController`).
 

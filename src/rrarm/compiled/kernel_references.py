@@ -16,7 +16,7 @@ from ..sim.trig import sincos
 __all__ = ["circle", "point", "segment", "ellipse", "lemniscate", "excitation"]
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def circle(t, r):
     """``r``: centre x, y [m], radius [m], signed omega [rad/s] (< 0 clockwise), phase [rad]."""
     w, radius = r[3], r[2]
@@ -31,13 +31,13 @@ def circle(t, r):
     )
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def point(t, r):
     """``r``: the point x, y [m]."""
     return r[0], r[1], 0.0, 0.0, 0.0, 0.0
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def segment(t, r):
     """``r``: start x, y, end x, y [m], travel time T [s], start time t0 [s], 1 / T [1/s]; a quintic time law
     (1 / T from the row: products, where three divisions cost more than the rest of the reference)."""
@@ -52,7 +52,7 @@ def segment(t, r):
     return r[0] + s * dx, r[1] + s * dy, sd * dx, sd * dy, sdd * dx, sdd * dy
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def ellipse(t, r):
     """``r``: centre x, y [m], semi-axes a, b [m], signed omega [rad/s], phase [rad], rotation [rad]."""
     a, b, w = r[2], r[3], r[4]
@@ -72,7 +72,7 @@ def ellipse(t, r):
     )
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def lemniscate(t, r):
     """``r``: centre x, y [m], half-width a [m], half-height b [m], omega [rad/s], phase [rad]."""
     a, b, w = r[2], r[3], r[4]
@@ -82,7 +82,7 @@ def lemniscate(t, r):
     return r[0] + a * s, r[1] + 0.5 * b * s2, a * w * c, b * w * c2, -a * w * w * s, -2.0 * b * w * w * s2
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def excitation(t, r):
     """``r``: l1, l2 [m], w = 2 pi / T [rad/s], offsets q10, q20 [rad], 1 / w [s], then the harmonics k = 1..K,
     each as a_1k, a_2k, b_1k, b_2k [rad/s].

@@ -62,7 +62,7 @@ def wall_rows(environment) -> np.ndarray:
     )
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def wall_of(walls, i):
     """Wall ``i``'s row of :data:`WALL_ROW` from the walls' array, as a tuple."""
     b = i * WALL_WIDTH
@@ -79,7 +79,7 @@ def wall_of(walls, i):
     )
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def normal_force(wall, px, py, vx, vy):
     """A wall's penetration delta [m] and its law's normal force f_n [N], unclipped, at tip (px, py), (vx, vy).
 
@@ -94,13 +94,13 @@ def normal_force(wall, px, py, vx, vy):
     return delta, wall[4] * delta + damping
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def penetration_rate(wall, vx, vy):
     """A wall's penetration rate delta' = -n . p' [m/s] at tip velocity (vx, vy)."""
     return -(vx * wall[2] + vy * wall[3])
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def event_value(wall, px, py, vx, vy):
     """min(delta, f_n / k) of a wall: > 0 exactly where it holds the tip (:meth:`ContactPlant.event_values`)."""
     delta, f_n = normal_force(wall, px, py, vx, vy)
@@ -108,7 +108,7 @@ def event_value(wall, px, py, vx, vy):
     return scaled if scaled < delta else delta  # min(delta, scaled) as a select: Numba's min left the loop scalar
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def wall_force(wall, px, py, vx, vy):
     """A wall's force on the tip in contact, f_n n + f_t t [N] (x, y), with f_t = -mu f_n tanh(v_t / v_s) along
     the tangent t = (-n_y, n_x) (:meth:`rrarm.model.environment.Wall.force_on_tip`)."""
@@ -119,7 +119,7 @@ def wall_force(wall, px, py, vx, vy):
     return f_n * nx + f_t * tx, f_n * ny + f_t * ty
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def force_on_tip(walls, n_walls, contact, px, py, vx, vy):
     """The walls' force on the tip, the sum of :func:`wall_force` over the walls in contact [N] (x, y).
 

@@ -82,10 +82,12 @@ FALLBACK_STEPS_PER_SECOND = 1.0e4
 ROWS_STEPS_PER_SECOND = 1.4e7
 
 #: Seconds the first use of each compiled kernel takes on a new machine (then cached on disk): 7.2 s
-#: (benchmarks/bench_compile.py), 24-26 s for a combination of kinds on the loop of every kind (a joint-space law)
-#: and 53 s on the loop with walls (force control; benchmarks/bench_kinds.py, 2026-12-25: its block's stages and
-#: a run's steps alone are two compiled copies of the law).
-COMPILE_SECONDS = {"vectorized": 7.5, "rows": 25.0, "contact": 53.0}
+#: (benchmarks/bench_compile.py), 19.8 s for a combination of kinds on the loop of every kind (a joint-space law)
+#: and 40.1 s on the loop with walls (force control; benchmarks/bench_kinds.py, 2026-12-25, with the laws
+#: inlined by LLVM: 28.0 s and 58.0 s the same hour with Numba's inlining; a combination compiled later in the same
+#: process takes 11-18 s and 23-32 s). The loop with walls compiles two copies of the law: its block's stages and
+#: a run's steps alone.
+COMPILE_SECONDS = {"vectorized": 7.5, "rows": 17.0, "contact": 35.0}
 
 #: RK4 steps per second of the loop with walls (rrarm.compiled.contact_loop), on two cores
 #: (benchmarks/bench_kinds.py --repeat 5, 2026-12-25, 400 runs of 10 s of each interaction law's first shipped

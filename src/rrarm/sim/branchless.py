@@ -54,7 +54,7 @@ _PI = 3.14159265358979323846
 _MOREBITS = 6.123233995736765886130e-17  # pi/2 - _PIO2
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def _exp_parts(x):
     """exp(x) for 0 <= x <= 2 * TANH_SATURATION as (q + p) / (q - p) * 2^n: the three parts, undivided.
 
@@ -84,7 +84,7 @@ def _exp_parts(x):
     return q + p, q - p, scale
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def tanh(x):
     """tanh(x) of one float, with no library call, no branch and one division.
 
@@ -113,7 +113,7 @@ def tanh(x):
     return math.copysign(t, x)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy")
 def atan2(y, x):
     """The angle of (x, y) in [-pi, pi] [rad], as the C library's ``atan2``, with no library call and no branch.
 

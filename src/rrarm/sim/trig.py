@@ -45,6 +45,8 @@ _C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015
 _C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
 
 
+# Inlined by Numba, not forceinline as the laws are (rrarm.compiled.kernel_laws): inlined by LLVM instead, it left
+# the lane loop's end of step scalar (its packed instructions 729 -> 623), though it costs little to inline.
 @njit(inline="always", error_model="numpy")
 def sincos(x):
     """sin(x) and cos(x) of one float, with no library call and no branch.
