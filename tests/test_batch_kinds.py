@@ -24,13 +24,14 @@ from rrarm.compiled import kernel_laws, row_kernel
 
 REPO = Path(__file__).resolve().parents[1]
 
+#: The adaptive law test_batch_verdicts.py sweeps in the fast tier too: a new machine compiles its loop once.
 ADAPTIVE_BASE = """
 [arm]
 plane = "vertical"
 [initial]
 q_deg = [-60.0, 120.0]
 [controller]
-type = "adaptive_operational"
+type = "adaptive_joint"
 {extra}
 [controller.model.relative_error]
 m2 = 0.2

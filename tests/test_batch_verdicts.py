@@ -32,9 +32,10 @@ BATCH_CONTROLLERS = [k for k in CONTROLLERS if k.backends.rows is not None]
 BATCH_REFERENCES = [k for k in REFERENCES if k.backends.rows is not None]
 #: What the batch may leave to `rrarm run` (each says so in its reason).
 IN_THE_BATCH = "not evaluated in the batch"
-#: The fast tier's kind: one with its own checks on the samples (the exercise's law is below with its own
-#: integrator, an adaptive law in the summary's test; every kind runs in the slow tier).
-FAST = {"sliding_mode"}
+#: The fast tier's kind: one with its own checks on the samples (V's growth), the law the summary's test sweeps too,
+#: so that a new machine compiles its loop once (the exercise's law is below with its own integrator; every kind
+#: runs in the slow tier).
+FAST = {"adaptive_joint"}
 
 
 def _sweep_file(tmp_path: Path, document: dict, *, method: str | None = "RK4", draws: int = 3) -> Path:
@@ -154,15 +155,16 @@ def test_a_tally_groups_the_runs_own_figures_and_merges_chunks():
 
 
 def test_rrarm_sweep_prints_the_verdicts_and_writes_them_per_run(tmp_path):
-    sweep = _sweep_file(tmp_path, controller_example(CONTROLLERS["sliding_mode"]), draws=4)
+    # The fast tier's kind (FAST): its loop is compiled once for this module.
+    sweep = _sweep_file(tmp_path, controller_example(CONTROLLERS["adaptive_joint"]), draws=4)
     out = tmp_path / "out"
     command = rrarm_cli("sweep", sweep, "--out", out)
     assert command.returncode == 0, command.stderr
     assert "verdicts (each run judged as `rrarm run` judges it): " in command.stdout
     header = (out / "runs.csv").read_text().split("\n", 1)[0].split(",")
-    assert {"verdict", "failed_checks", "check_reaching_condition", "check_boundary_layer_bound"} <= set(header)
+    assert {"verdict", "failed_checks", "check_lyapunov_non_increasing", "check_energy_balance"} <= set(header)
     summary = json.loads((out / "summary.json").read_text())
-    assert sum(summary["verdicts"].values()) == 4 and "reaching_condition" in summary["checks"]
+    assert sum(summary["verdicts"].values()) == 4 and "lyapunov_non_increasing" in summary["checks"]
     dictionary = json.loads((out / "runs.columns.json").read_text())
     units = {c["name"]: c["unit"] for c in dictionary["columns"]}
     assert units["check_completed"] == "s" and units["check_settles"] == "s"

@@ -2,8 +2,9 @@
 
 `rrarm run` integrates a scenario with walls by DOP853, stopping at each contact onset and loss; the batch by
 fixed-step RK4, each onset and loss located inside its step and the step split there. The conformance matrix
-(tests/test_conformance.py, make test-all) holds eleven rows to the contacts' tolerances; these are the fast tier's
-checks of the same loop, and of what the batch does around it.
+(tests/test_conformance.py, make test-all) holds eleven rows to the contacts' tolerances; these are further checks
+of the same loop, and of what the batch does around it. Those that compile a loop combination of their own are in
+the slow tier (a new machine takes half a minute for each).
 """
 
 import dataclasses
@@ -92,6 +93,9 @@ def test_the_batch_refuses_what_its_walls_cannot_take_naming_the_argument():
         dataclasses.replace(spec, walls=BatchWalls(rows=spec.walls.rows[:, :5])).simulate()
 
 
+# Compiles a loop of its own (half a minute on a new machine); the conformance matrix's walls-graze row holds a graze
+# to `rrarm run` in the slow tier too.
+@pytest.mark.slow
 @pytest.mark.parametrize("depth", [1e-10, 2e-9])
 def test_a_graze_within_one_step_is_an_onset_and_a_loss_on_both_paths(depth):
     # The exercise's circle reaches x = 1.5 m once; a wall `depth` inside it is touched for 30 to 95 us. The batch

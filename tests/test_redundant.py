@@ -97,6 +97,7 @@ def test_the_tip_error_is_the_closed_form_whatever_the_null_space_does_and_the_v
     assert np.linalg.norm(redundancy_profile(run).error[0]) > 0.5  # the tip did start far off the circle
 
 
+@pytest.mark.slow  # 12 to 18 s of a 3-link arm on the single run: 5 to 9 s each
 def test_each_resolution_settles_the_spare_joint_where_its_theory_says():
     arm = preset("siciliano_3r", g=9.81)
     ends = {}
@@ -124,6 +125,7 @@ def test_each_resolution_settles_the_spare_joint_where_its_theory_says():
     assert np.max(np.abs(ends["khatib"] - ends["joint_space"])) > 0.1
 
 
+@pytest.mark.slow  # 12 to 18 s of a 3-link arm on the single run: 5 to 9 s each
 def test_without_null_space_damping_the_self_motion_drifts_and_with_it_stays_bounded():
     arm = preset("siciliano_3r")
     fast = rrarm.Circle(center=(0.9, 0.3), radius=0.3, omega=2.0)
@@ -136,6 +138,7 @@ def test_without_null_space_damping_the_self_motion_drifts_and_with_it_stays_bou
     assert energy[5.0][-500:].max() < energy[5.0][:1000].max()
 
 
+@pytest.mark.slow  # 12 to 18 s of a 3-link arm on the single run: 5 to 9 s each
 def test_the_joint_range_objective_keeps_joints_inside_limits_the_plain_law_leaves():
     arm = PlanarArm(preset("siciliano_3r").links, joint_limits=[(-0.6, 1.5), (-1.0, 2.6), (-1.0, 2.6)])
     plain = RedundantTaskController(arm, CIRCLE, null_damping=2.0)
@@ -232,6 +235,7 @@ def test_the_animation_draws_every_link_moving_and_encodes_gif_and_mp4(tmp_path)
     assert all(path.stat().st_size > 2000 for _, path in outputs)
 
 
+@pytest.mark.slow  # 12 to 18 s of a 3-link arm on the single run: 5 to 9 s each
 def test_the_study_finds_the_joint_limit_that_only_the_joint_range_objective_keeps():
     from rrarm.studies.redundancy import STRATEGIES, run_redundancy_study, study_cases
 
