@@ -69,6 +69,9 @@ def test_the_assembled_loop_compiles_the_batchs_own_kinds_in_place_of_the_placeh
     assert kernel_laws.PROJECTION_MARGIN == PROJECTION_MARGIN
 
 
+# Compiles a loop of its own on a new machine (the adaptive law's, which test_batch_verdicts.py compiles in another
+# worker at the same time): half a minute.
+@pytest.mark.slow
 def test_a_swept_kind_key_is_the_scenario_file_that_states_it(tmp_path):
     base = tmp_path / "base.toml"
     base.write_text(ADAPTIVE_BASE.format(extra=""))
@@ -185,8 +188,11 @@ def test_the_lane_loops_stages_and_references_compile_to_packed_simd_instruction
 
     monkeypatch.setenv(row_kernel.KERNEL_DIRECTORY_VARIABLE, str(tmp_path))  # compiled here: its code inspectable
     rows = CONTROLLERS[law].backends.rows
+    # The law's own row width (kp, kd per axis, then the damping and its band, or the elbow): a law is compiled as a
+    # function of its own, every entry it may read typed (the circle's row: center, radius, omega, phase).
+    width = {"operational_space": 6, "joint_pd": 5}[law]
     kinds = row_kernel.LoopKinds(
-        rows.function, REFERENCES["circle"].backends.rows.function, rows.states, rows.elbow, 5, 5, True, True
+        rows.function, REFERENCES["circle"].backends.rows.function, rows.states, rows.elbow, width, 5, True, True
     )
     module = row_kernel.assemble(kinds)
     X = np.zeros(module._BLOCK_ROWS * module.LANES)
