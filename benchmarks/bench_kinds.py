@@ -8,14 +8,16 @@ exercise's own law on the vectorized kernel, the median over --repeat pairs of c
 shared host's load drifts over the minutes the whole benchmark takes, so a kernel timed once at the start
 would skew every ratio); the exercise's law on every other reference kind; each interaction law on the loop with walls
 (rrarm.compiled.contact_loop), N runs of its first shipped scenario in scenarios/interaction/ (10 s, its walls,
-each contact onset and loss located inside its step); then, in fresh interpreters with the kernels' folder new
-and empty (RRARM_KERNEL_DIR, NUMBA_CACHE_DIR), the first batch call (which compiles the loop) and the same
-call in the next process (which loads it from the cache), for the loop and for the loop with walls.
+each contact onset and loss located inside its step), and impedance's sampled at 1 kHz (a tick at every step);
+then, in fresh interpreters with the kernels' folder new and empty (RRARM_KERNEL_DIR, NUMBA_CACHE_DIR), the first
+batch call (which compiles the loop) and the same call in the next process (which loads it from the cache), for
+the loop and for the loop with walls.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import statistics
 import subprocess
@@ -61,7 +63,6 @@ def _scenario(kind: str, *, friction: bool = True, reference: str = "circle"):
 
 def _walls_scenario(kind: str):
     """Interaction law ``kind``'s first shipped scenario, 10 s, and its file's name; None where none uses it."""
-    import dataclasses
     import tomllib
 
     for path in sorted((REPO / "scenarios" / "interaction").glob("*.toml")):
@@ -124,6 +125,12 @@ def main(argv=None) -> int:
         rate, ratio = paired(scenario, kernel_spec, args.runs, args.repeat)
         where = "" if walls is None else f"   against walls ({walls[1]})"
         print(f"  {kind.name:<34}: {rate:10.3g} steps/s   of the kernel {ratio:5.2f}{where}")
+    # Sampled-data control against walls: the controller ticks at every step, each run reading the force sensor.
+    impedance, name = _walls_scenario("impedance")
+    sampled = dataclasses.replace(impedance, controller=dataclasses.replace(impedance.controller, rate=1000.0))
+    rate, ratio = paired(sampled, kernel_spec, args.runs, args.repeat)
+    label = "impedance, sampled at 1 kHz"
+    print(f"  {label:<34}: {rate:10.3g} steps/s   of the kernel {ratio:5.2f}   against walls ({name}, rate = 1000)")
     for reference in REFERENCES:
         if reference.name == "circle" or reference.backends.rows is None:
             continue

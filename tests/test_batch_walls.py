@@ -119,7 +119,8 @@ def test_a_graze_within_one_step_is_an_onset_and_a_loss_on_both_paths(depth):
 @pytest.mark.parametrize("law", ["impedance", "force_control"])
 def test_the_loop_with_walls_block_step_compiles_to_packed_simd_instructions(tmp_path, monkeypatch, law):
     # A guard on structure, not on time: a wall loop, Numba's min or a loop inside tanh in the loop over a block's
-    # runs left it scalar (measured: the loop with walls 2.7 to 4.3 times slower).
+    # runs left it scalar (measured: the loop with walls 2.7 to 4.3 times slower); the ticks of sampled control,
+    # one run at a time, held force control at 0.36 of the kernel.
     import re
 
     from rrarm.compiled import row_kernel
@@ -134,7 +135,8 @@ def test_the_loop_with_walls_block_step_compiles_to_packed_simd_instructions(tmp
     X = np.zeros(module._BLOCK_ROWS * module.LANES)
     module._evaluate(X, 1, 1e-3, False)
     module._step_end(X, 1e-3, 1e-6)
-    for function in (module._evaluate, module._step_end):
+    module._tick(X, 0, 0, np.zeros((4, 4)), np.zeros((4, 2)), np.zeros((4, 8)))  # noise on the joints and sensor
+    for function in (module._evaluate, module._step_end, module._tick):
         asm = "\n".join(function.inspect_asm().values())
         assert re.search(r"\bvdivpd\b[^\n]*ymm", asm), f"{function.__name__} of {law} is no longer vectorized"
         assert not re.search(r"call\w*\s+\S*\b(sin|cos|tanh|atan2|fmod|exp)\b", asm)

@@ -28,7 +28,8 @@ runs walls (:mod:`rrarm.sim.contact`):
 * a law that switches at known instants (hybrid control, :meth:`rrarm.control.hybrid.HybridController.segments`)
   has its switch times per run: a step is split at each, and the law reads its segment's phase;
 * under sampled-data control the held torque's tick reads the measured joints and the force sensor (the
-  walls' force on the true state in that instant's phase, plus its noise).
+  walls' force on the true state in that instant's phase, plus its noise); the block ticks every run at
+  once (the ticks of all runs fall on the same steps).
 
 The block's step and the step alone compute the same numbers but for rounding (the block's sines and
 tanh are :mod:`rrarm.sim.trig`'s and :mod:`rrarm.sim.branchless`'s, the run's alone the C library's
@@ -134,7 +135,8 @@ def reference_on_arrays(t, r, out):  # pragma: no cover - replaced when assemble
 N_STATE = 4 + STATES
 # The block, as the lane loop's: row r of run j at X[r * LANES + j]. Working rows: the state at the step's start,
 # the last stage's derivative, the RK4 sums, the step's end, the reference at the step's start, middle and end,
-# bookkeeping (held torques, limits, the law's phase, whether the end is bounded and regular, a sample), each wall's
+# bookkeeping (held torques, limits, the law's phase, whether the end is bounded and regular, a sample, a tick's
+# force sensor), each wall's
 # phase, its event value and penetration rate at the step's end; then the parameter rows.
 _Y = 0
 _K = _Y + N_STATE
@@ -142,10 +144,23 @@ _SUM = _K + N_STATE
 _TRIAL = _SUM + N_STATE
 _REF = _TRIAL + N_STATE
 _BOOK = _REF + 3 * REFERENCE_WIDTH
-(_HELD1, _HELD2, _LIMIT1, _LIMIT2, _PHASE, _BOUNDED, _REGULAR, _REC1, _REC2, _ERROR, _SIN_Q2, _COS_Q2) = range(
-    _BOOK, _BOOK + 12
-)
-_CONTACT = _BOOK + 12
+(
+    _HELD1,
+    _HELD2,
+    _LIMIT1,
+    _LIMIT2,
+    _PHASE,
+    _BOUNDED,
+    _REGULAR,
+    _REC1,
+    _REC2,
+    _ERROR,
+    _SIN_Q2,
+    _COS_Q2,
+    _SENSED1,
+    _SENSED2,
+) = range(_BOOK, _BOOK + 14)
+_CONTACT = _BOOK + 14
 _G_END = _CONTACT + WALLS
 _D_END = _G_END + WALLS
 _C = _D_END + WALLS
@@ -281,6 +296,46 @@ def _sample(X, start, counters, held, keep, outputs):
             for s in range(STATES):
                 states[run, i, s] = X[(_Y + 4 + s) * LANES + j]
         counters[j, _N_OUT] += 1.0
+
+
+@njit(error_model="numpy")
+def _tick(X, start, tick, noise, FORCE_NOISE, LIM):
+    """The controller's tick for every run of the block at the step's start, its demand into the REC rows: the law
+    on the measured state (the state plus its noise) reading the force sensor (the walls' force at the true state,
+    plus its noise), with the reference in slot 0, as a single run ticks (:mod:`rrarm.sim.sampled_contact`).
+
+    The measured state is written into the Y rows while the law runs, the true one kept in the TRIAL rows (free
+    until the step's end).
+    """
+    base = NORMALS_PER_TICK * tick
+    for j in range(LANES):  # the sensor, on the true state
+        y1, y2, y3, y4 = X[_Y * LANES + j], X[(_Y + 1) * LANES + j], X[(_Y + 2) * LANES + j], X[(_Y + 3) * LANES + j]
+        tr = _trig(y1, y2)
+        plant = lane_plant(X, j)
+        px, py = tip(plant, tr)
+        j11, j12, j21, j22 = jacobian(plant, tr)
+        fx, fy = lane_walls_force(X, j, px, py, j11 * y3 + j12 * y4, j21 * y3 + j22 * y4)
+        X[_SENSED1 * LANES + j], X[_SENSED2 * LANES + j] = -fx, -fy
+    if FORCE_NOISE.shape[1] > 0:
+        for j in range(LANES):
+            X[_SENSED1 * LANES + j] += FORCE_NOISE[start + j, 2 * tick] * LIM[start + j, 6]
+            X[_SENSED2 * LANES + j] += FORCE_NOISE[start + j, 2 * tick + 1] * LIM[start + j, 7]
+    for i in range(N_STATE):
+        for j in range(LANES):
+            X[(_TRIAL + i) * LANES + j] = X[(_Y + i) * LANES + j]
+    if noise.shape[1] > 0:
+        for i in range(4):
+            for j in range(LANES):
+                X[(_Y + i) * LANES + j] += noise[start + j, base + i] * LIM[start + j, 2 + i]
+    for j in range(LANES):
+        ref = _lane_reference(X, j, 0)
+        sensed = X[_SENSED1 * LANES + j], X[_SENSED2 * LANES + j], X[_PHASE * LANES + j]
+        y = lane_stage_state(X, j, 0.0)
+        demand1, demand2, _ = law_at(y, _trig(y[0], y[1]), ref, lane_law_row(X, j), lane_model(X, j), sensed)
+        X[_REC1 * LANES + j], X[_REC2 * LANES + j] = demand1, demand2
+    for i in range(N_STATE):
+        for j in range(LANES):
+            X[(_Y + i) * LANES + j] = X[(_TRIAL + i) * LANES + j]
 
 
 @njit(inline="always", error_model="numpy")
@@ -509,42 +564,19 @@ def _record(loop, outputs, i, run, t, y, scratch, demand1, demand2, keep):
 
 
 @njit(error_model="numpy")
-def _before_step(
-    loop, s, y, work, run, k, t, noise, FORCE_NOISE, LIM, SWITCHES, PHASES, hold_every, sample, keep, outputs
-):
-    """What comes at instant ``t`` of step ``k`` before the step, for one run: the law's switches up to ``t``, the
-    controller's tick (its demand on the measured state and the force sensor, held), and the sample if ``sample``
-    (the block's step gives the other samples, :func:`_sample`).
+def _before_step(loop, s, y, scratch, run, t, SWITCHES, PHASES, sample, keep, outputs):
+    """What comes at instant ``t`` before the step, for one run: the law's switches up to ``t``, and the sample if
+    ``sample`` (the block gives the controller's ticks, :func:`_tick`, and the other samples, :func:`_sample`).
 
-    ``s`` is the run's counters (``_STATUS`` ...), ``work`` = (measured, scratch).
+    ``s`` is the run's counters (``_STATUS`` ...).
     """
-    nz, ref, c, r, plant, model, limit1, limit2, held, walls, n_walls, contact, sensed = loop
-    measured, scratch = work
-    n = 4 + nz
+    sensed = loop[12]
     n_switches = SWITCHES.shape[1]
     next_switch = int(s[_NEXT_SWITCH])
     while next_switch < n_switches and SWITCHES[run, next_switch] <= t:
         next_switch += 1
         sensed[2] = PHASES[run, next_switch]
     s[_NEXT_SWITCH] = next_switch
-    if held and k % hold_every == 0:
-        tick = k // hold_every
-        base = NORMALS_PER_TICK * tick
-        for j in range(n):
-            measured[j] = y[j]
-        if noise.shape[1] > 0:
-            for j in range(4):
-                measured[j] += noise[run, base + j] * LIM[run, 2 + j]
-        tr = trig(y[0], y[1])
-        fx, fy, _, _, _, _ = _walls_force(plant, tr, y, walls, n_walls, contact)  # on the true state
-        sensed[0], sensed[1] = -fx, -fy
-        if FORCE_NOISE.shape[1] > 0:
-            sensed[0] += FORCE_NOISE[run, 2 * tick] * LIM[run, 6]
-            sensed[1] += FORCE_NOISE[run, 2 * tick + 1] * LIM[run, 7]
-        _reference(t, r, ref)
-        demand1, demand2 = law_on_arrays(measured, trig(measured[0], measured[1]), scratch, ref, c, model, sensed)
-        s[_DEMAND1], s[_DEMAND2] = demand1, demand2
-        s[_HELD_TORQUE1], s[_HELD_TORQUE2] = min(max(demand1, -limit1), limit1), min(max(demand2, -limit2), limit2)
     if sample:
         _record(loop, outputs, int(s[_N_OUT]), run, t, y, scratch, s[_DEMAND1], s[_DEMAND2], keep)
         s[_N_OUT] += 1
@@ -754,7 +786,7 @@ def _block(
     counters = np.zeros((LANES, _COUNTERS))
     G = np.empty((LANES, width))  # each wall's event value at the run's state
     D = np.empty((LANES, width))  # and its penetration rate
-    shared = np.empty((8, n))  # k1, k2, k3, k4, an RK4 stage, a tick's measured state, a trial step's end, y' there
+    shared = np.empty((7, n))  # k1, k2, k3, k4, an RK4 stage, a trial step's end, y' there
     walls_shared = np.empty((2, width))  # event values and penetration rates at a trial step's end
     scratch_owner = np.empty((1, max(nz, 1)))  # the rate a law writes where it is not integrated
     stages = (
@@ -764,7 +796,7 @@ def _block(
         borrowed_row(shared, 3),
         borrowed_row(shared, 4),
     )
-    measured, trial, end_rate = borrowed_row(shared, 5), borrowed_row(shared, 6), borrowed_row(shared, 7)
+    trial, end_rate = borrowed_row(shared, 5), borrowed_row(shared, 6)
     scratch = borrowed_row(scratch_owner, 0)
     alone = (trial, end_rate, borrowed_row(walls_shared, 0), borrowed_row(walls_shared, 1), scratch)
     outputs = (errors, demands, trig_q2, angles, rates, states)
@@ -799,47 +831,72 @@ def _block(
         last = k == n_steps  # no step follows whose first stage would give the sample
         sample = k % stride == 0
         live = 0
+        ticking = held and k % hold_every == 0
         for j in range(LANES):
             if counters[j, _STOPPED] > 0.5:
                 continue
             live += 1
             run = start + j
             next_switch = int(counters[j, _NEXT_SWITCH])
-            switching = next_switch < n_switches and SWITCHES[run, next_switch] <= t
-            if switching or (sample and last) or (held and k % hold_every == 0):
+            if next_switch < n_switches and SWITCHES[run, next_switch] <= t:
                 loop = _lane_loop(lanes, j, nz, LIM[run, 0], LIM[run, 1], held, n_walls)
                 _before_step(
                     loop,
                     borrowed_row(counters, j),
                     borrowed_row(Y, j),
-                    (measured, scratch),
+                    scratch,
                     run,
-                    k,
                     t,
-                    noise,
-                    FORCE_NOISE,
-                    LIM,
                     SWITCHES,
                     PHASES,
-                    hold_every,
-                    sample and last,
+                    False,
                     keep,
                     outputs,
                 )
-        if last or live == 0:
-            break
-        t_end = (k + 1) * h
-        step = t_end - t  # the step alone's size: t_end - t, as the single run takes it
-        # The block's step, every run in its phase.
+        # The block at the step's start, every run in its phase: the tick's and the step's.
         for j in range(LANES):
             for i in range(N_STATE):
                 X[(_Y + i) * LANES + j] = Y[j, i]
             for i in range(WALLS):
                 X[(_CONTACT + i) * LANES + j] = lanes[6][j, i]
-            X[_HELD1 * LANES + j], X[_HELD2 * LANES + j] = counters[j, _HELD_TORQUE1], counters[j, _HELD_TORQUE2]
             X[_PHASE * LANES + j] = lanes[7][j, 2]
         if start_time != t:
             _reference_at_start(X, t)
+            start_time = t
+        if ticking and live > 0:
+            _tick(X, start, k // hold_every, noise, FORCE_NOISE, LIM)
+            for j in range(LANES):
+                if counters[j, _STOPPED] < 0.5:
+                    demand1, demand2 = X[_REC1 * LANES + j], X[_REC2 * LANES + j]
+                    limit1, limit2 = LIM[start + j, 0], LIM[start + j, 1]
+                    counters[j, _DEMAND1], counters[j, _DEMAND2] = demand1, demand2
+                    counters[j, _HELD_TORQUE1] = min(max(demand1, -limit1), limit1)
+                    counters[j, _HELD_TORQUE2] = min(max(demand2, -limit2), limit2)
+                    lanes[7][j, 0], lanes[7][j, 1] = X[_SENSED1 * LANES + j], X[_SENSED2 * LANES + j]
+        if sample and last:
+            for j in range(LANES):
+                if counters[j, _STOPPED] < 0.5:
+                    run = start + j
+                    loop = _lane_loop(lanes, j, nz, LIM[run, 0], LIM[run, 1], held, n_walls)
+                    _before_step(
+                        loop,
+                        borrowed_row(counters, j),
+                        borrowed_row(Y, j),
+                        scratch,
+                        run,
+                        t,
+                        SWITCHES,
+                        PHASES,
+                        True,
+                        keep,
+                        outputs,
+                    )
+        if last or live == 0:
+            break
+        t_end = (k + 1) * h
+        step = t_end - t  # the step alone's size: t_end - t, as the single run takes it
+        for j in range(LANES):
+            X[_HELD1 * LANES + j], X[_HELD2 * LANES + j] = counters[j, _HELD_TORQUE1], counters[j, _HELD_TORQUE2]
         _references_ahead(X, t + 0.5 * step, t + step)
         for stage in range(4):
             _evaluate(X, np.int64(stage), step, held)
