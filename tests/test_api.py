@@ -59,8 +59,13 @@ def test_unknown_keywords_are_rejected():
         rrarm.OperationalSpaceController(arm, rrarm.Circle(), gain=1.0)
 
 
-# rrarm.model.symbolic's examples derive the model with SymPy (7 s): slow tier, as the other SymPy cross-checks.
-@pytest.mark.parametrize("module", [pytest.param(m, marks=pytest.mark.slow) if m.__name__ == "rrarm.model.symbolic"
+# rrarm.model.symbolic's examples derive the model with SymPy (7 s): slow tier, as the other SymPy cross-checks;
+# rrarm.analysis.batch's compile the vectorized kernel (13 to 20 s on a new machine, which the fast tier's exercise
+# sweep in test_batch_verdicts.py compiles too).
+_SLOW_EXAMPLES = ("rrarm.model.symbolic", "rrarm.analysis.batch")
+
+
+@pytest.mark.parametrize("module", [pytest.param(m, marks=pytest.mark.slow) if m.__name__ in _SLOW_EXAMPLES
                                     else m for m in MODULES], ids=lambda m: m.__name__)  # fmt: skip
 def test_docstring_examples_run(module):
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)

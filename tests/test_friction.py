@@ -124,17 +124,30 @@ duration = 10.0
 """
 
 
-def test_a_scenario_with_friction_runs_alone_and_swept_and_the_explorer_refuses_naming_the_key(tmp_path):
+def _friction_run(tmp_path):
+    """The friction scenario's file and its `rrarm run` (the law's model knows F)."""
     scenario = tmp_path / "friction.toml"
     scenario.write_text(FRICTION_SCENARIO)
-    loaded = rrarm.load_scenario(scenario)
-    assert loaded.plant.fv1 == 0.5 and loaded.plant.fc2 == 0.3 and loaded.arm_hat.has_friction
     run = rrarm_cli("run", str(scenario), "--out", str(tmp_path / "out"), "--no-animation")
     assert run.returncode == 0 and "friction: PASS" in run.stdout, run.stdout + run.stderr  # model knows F
+    return scenario
+
+
+def test_a_scenario_with_friction_runs_alone_and_the_explorer_refuses_naming_the_key(tmp_path):
+    scenario = _friction_run(tmp_path)
+    loaded = rrarm.load_scenario(scenario)
+    assert loaded.plant.fv1 == 0.5 and loaded.plant.fc2 == 0.3 and loaded.arm_hat.has_friction
     explore = rrarm_cli("explore", str(scenario), "--no-browser", "--out", str(tmp_path / "x.html"))
     assert explore.returncode == 2
     assert "[arm].fv1: joint friction is not run by `rrarm explore`" in explore.stderr
+    with pytest.raises(ValueError, match="joint friction"):  # the exercise's vectorized kernel alone has none
+        rrarm.simulate_batch(rrarm.RRArm(fc1=0.2), [-1.0, 2.0], [0.0, 0.0], 1.0)
+
+
+@pytest.mark.slow  # compiles a loop of its own (friction in the plant and the model): half a minute on a new machine
+def test_a_swept_scenario_with_friction_ends_where_it_runs_alone(tmp_path):
     # The batch runs friction on the loop of every kind: the base's own design (wn = 5) ends where the run does.
+    scenario = _friction_run(tmp_path)
     sweep = tmp_path / "sweep.toml"
     sweep.write_text(f'base = "{scenario}"\n[grid]\nwn = [4.0, 5.0]\nplant_fc2 = [0.0, 0.5]\n')
     swept = rrarm_cli("sweep", str(sweep), "--out", str(tmp_path / "sweep"))
@@ -144,5 +157,3 @@ def test_a_scenario_with_friction_runs_alone_and_swept_and_the_explorer_refuses_
     alone = json.loads((tmp_path / "out" / "metrics.json").read_text())["metrics"]["final_error_m"]
     assert abs(float(rows[5.0, 0.0]["final_error_m"]) - alone) < 2e-6  # RK4 at 1 ms against DOP853
     assert float(rows[5.0, 0.5]["final_error_m"]) != float(rows[5.0, 0.0]["final_error_m"])  # the plant's fc2 acts
-    with pytest.raises(ValueError, match="joint friction"):  # the exercise's vectorized kernel alone has none
-        rrarm.simulate_batch(rrarm.RRArm(fc1=0.2), [-1.0, 2.0], [0.0, 0.0], 1.0)
