@@ -31,8 +31,8 @@ The laws, and the arm, references, walls and branchless functions they call,
 are ``forceinline``: each is compiled once and LLVM inlines it at every call
 site before it vectorizes. Numba's own inlining (``inline="always"``) copies
 a function's IR into each call site and types it there anew, which took half
-of a loop's first compile (25 s of the loop of every kind, 53 s with walls)
-for the same machine code. The loops' own helpers, which take the block's
+of a loop's compile in one process (25.8 s against 13.8 s for the loop of
+every kind, 63 s against 33 s with walls) for the same machine code. The loops' own helpers, which take the block's
 array, stay inlined by Numba: a call with an array argument would count its
 references.
 """

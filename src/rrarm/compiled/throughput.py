@@ -82,18 +82,17 @@ FALLBACK_STEPS_PER_SECOND = 1.0e4
 ROWS_STEPS_PER_SECOND = 1.4e7
 
 #: Seconds the first use of each compiled kernel takes on a new machine (then cached on disk): 7.2 s
-#: (benchmarks/bench_compile.py), 19.8 s for a combination of kinds on the loop of every kind (a joint-space law)
-#: and 40.1 s on the loop with walls (force control; benchmarks/bench_kinds.py, 2026-12-25, with the laws
-#: inlined by LLVM: 28.0 s and 58.0 s the same hour with Numba's inlining; a combination compiled later in the same
-#: process takes 11-18 s and 23-32 s). The loop with walls compiles two copies of the law: its block's stages and
-#: a run's steps alone.
-COMPILE_SECONDS = {"vectorized": 7.5, "rows": 17.0, "contact": 35.0}
+#: (benchmarks/bench_compile.py), 15-21 s for a combination of kinds on the loop of every kind (a joint-space law)
+#: and 47-56 s on the loop with walls (force control; a fresh interpreter with empty caches, two rounds alternated
+#: with the tree before the laws were inlined by LLVM, 2026-12-25: 24-27 s and 54-62 s there). The loop with walls
+#: compiles the law into its block's stages, its tick and a run's steps alone.
+COMPILE_SECONDS = {"vectorized": 7.5, "rows": 17.0, "contact": 48.0}
 
 #: RK4 steps per second of the loop with walls (rrarm.compiled.contact_loop), on two cores
 #: (benchmarks/bench_kinds.py --repeat 5, 2026-12-25, 400 runs of 10 s of each interaction law's first shipped
-#: scenario): 6.4e6 for direct force control sampled at every step, 1.0-1.3e7 for the others: within a factor
-#: 1.5 of each.
-CONTACT_STEPS_PER_SECOND = 9.0e6
+#: scenario): 6.0e6 for direct force control sampled at every step, 1.0-1.2e7 for the others (impedance ticking
+#: at 1 kHz too): within a factor 1.5 of each.
+CONTACT_STEPS_PER_SECOND = 8.5e6
 
 
 def batch_seconds(n_runs: float, n_steps: float, *, compiled: bool = True, kernel: str = "vectorized") -> str:
