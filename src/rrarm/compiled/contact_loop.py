@@ -564,22 +564,15 @@ def _record(loop, outputs, i, run, t, y, scratch, demand1, demand2, keep):
 
 
 @njit(error_model="numpy")
-def _before_step(loop, s, y, scratch, run, t, SWITCHES, PHASES, sample, keep, outputs):
-    """What comes at instant ``t`` before the step, for one run: the law's switches up to ``t``, and the sample if
-    ``sample`` (the block gives the controller's ticks, :func:`_tick`, and the other samples, :func:`_sample`).
-
-    ``s`` is the run's counters (``_STATUS`` ...).
-    """
-    sensed = loop[12]
+def _switch(s, sensed, run, t, SWITCHES, PHASES):
+    """Run ``run``'s law switches up to instant ``t``: its phase into ``sensed[2]``, its next switch into its
+    counters ``s`` (``_NEXT_SWITCH``)."""
     n_switches = SWITCHES.shape[1]
     next_switch = int(s[_NEXT_SWITCH])
     while next_switch < n_switches and SWITCHES[run, next_switch] <= t:
         next_switch += 1
         sensed[2] = PHASES[run, next_switch]
     s[_NEXT_SWITCH] = next_switch
-    if sample:
-        _record(loop, outputs, int(s[_N_OUT]), run, t, y, scratch, s[_DEMAND1], s[_DEMAND2], keep)
-        s[_N_OUT] += 1
 
 
 @njit(inline="always", error_model="numpy")
@@ -839,20 +832,7 @@ def _block(
             run = start + j
             next_switch = int(counters[j, _NEXT_SWITCH])
             if next_switch < n_switches and SWITCHES[run, next_switch] <= t:
-                loop = _lane_loop(lanes, j, nz, LIM[run, 0], LIM[run, 1], held, n_walls)
-                _before_step(
-                    loop,
-                    borrowed_row(counters, j),
-                    borrowed_row(Y, j),
-                    scratch,
-                    run,
-                    t,
-                    SWITCHES,
-                    PHASES,
-                    False,
-                    keep,
-                    outputs,
-                )
+                _switch(borrowed_row(counters, j), borrowed_row(lanes[7], j), run, t, SWITCHES, PHASES)
         # The block at the step's start, every run in its phase: the tick's and the step's.
         for j in range(LANES):
             for i in range(N_STATE):
@@ -873,24 +853,16 @@ def _block(
                     counters[j, _HELD_TORQUE1] = min(max(demand1, -limit1), limit1)
                     counters[j, _HELD_TORQUE2] = min(max(demand2, -limit2), limit2)
                     lanes[7][j, 0], lanes[7][j, 1] = X[_SENSED1 * LANES + j], X[_SENSED2 * LANES + j]
-        if sample and last:
+        if sample and last:  # the last sample: no step follows whose first stage would give it
             for j in range(LANES):
                 if counters[j, _STOPPED] < 0.5:
-                    run = start + j
+                    run, i_out = start + j, int(counters[j, _N_OUT])
                     loop = _lane_loop(lanes, j, nz, LIM[run, 0], LIM[run, 1], held, n_walls)
-                    _before_step(
-                        loop,
-                        borrowed_row(counters, j),
-                        borrowed_row(Y, j),
-                        scratch,
-                        run,
-                        t,
-                        SWITCHES,
-                        PHASES,
-                        True,
-                        keep,
-                        outputs,
+                    y = borrowed_row(Y, j)
+                    _record(
+                        loop, outputs, i_out, run, t, y, scratch, counters[j, _DEMAND1], counters[j, _DEMAND2], keep
                     )
+                    counters[j, _N_OUT] += 1
         if last or live == 0:
             break
         t_end = (k + 1) * h
