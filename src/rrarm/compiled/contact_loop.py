@@ -136,8 +136,7 @@ N_STATE = 4 + STATES
 # The block, as the lane loop's: row r of run j at X[r * LANES + j]. Working rows: the state at the step's start,
 # the last stage's derivative, the RK4 sums, the step's end, the reference at the step's start, middle and end,
 # bookkeeping (held torques, limits, the law's phase, whether the end is bounded and regular, a sample, a tick's
-# force sensor), each wall's
-# phase, its event value and penetration rate at the step's end; then the parameter rows.
+# force sensor), each wall's phase, its event value and penetration rate at the step's end; then the parameter rows.
 _Y = 0
 _K = _Y + N_STATE
 _SUM = _K + N_STATE
@@ -563,7 +562,7 @@ def _record(loop, outputs, i, run, t, y, scratch, demand1, demand2, keep):
             states[run, i, j] = y[4 + j]
 
 
-@njit(error_model="numpy")
+@njit(inline="always", error_model="numpy")
 def _switch(s, sensed, run, t, SWITCHES, PHASES):
     """Run ``run``'s law switches up to instant ``t``: its phase into ``sensed[2]``, its next switch into its
     counters ``s`` (``_NEXT_SWITCH``)."""
@@ -599,14 +598,12 @@ def _step_alone(loop, stages, work, s, run, t, t_end, y, g, d_now, SWITCHES, PHA
     n = 4 + nz
     capacity = event_times.shape[1]
     n_switches = SWITCHES.shape[1]
-    next_switch = int(s[_NEXT_SWITCH])
     held1, held2 = s[_HELD_TORQUE1], s[_HELD_TORQUE2]
     n_events = int(s[_N_EVENTS])
     t_a = t
     while t_a < t_end:
-        while next_switch < n_switches and SWITCHES[run, next_switch] <= t_a:
-            next_switch += 1
-            sensed[2] = PHASES[run, next_switch]
+        _switch(s, sensed, run, t_a, SWITCHES, PHASES)
+        next_switch = int(s[_NEXT_SWITCH])
         t_b = t_end
         if next_switch < n_switches and SWITCHES[run, next_switch] < t_end:
             t_b = SWITCHES[run, next_switch]  # the law switches here: no step straddles it
@@ -686,7 +683,7 @@ def _step_alone(loop, stages, work, s, run, t, t_end, y, g, d_now, SWITCHES, PHA
             _record(loop, outputs, int(s[_N_OUT]), run, t_a, y, scratch, s[_DEMAND1], s[_DEMAND2], keep)
             s[_N_OUT] += 1
             break
-    s[_NEXT_SWITCH], s[_N_EVENTS] = next_switch, n_events
+    s[_N_EVENTS] = n_events  # its next switch is in s already (_switch)
 
 
 @njit(inline="always", error_model="numpy")
@@ -829,10 +826,7 @@ def _block(
             if counters[j, _STOPPED] > 0.5:
                 continue
             live += 1
-            run = start + j
-            next_switch = int(counters[j, _NEXT_SWITCH])
-            if next_switch < n_switches and SWITCHES[run, next_switch] <= t:
-                _switch(borrowed_row(counters, j), borrowed_row(lanes[7], j), run, t, SWITCHES, PHASES)
+            _switch(borrowed_row(counters, j), borrowed_row(lanes[7], j), start + j, t, SWITCHES, PHASES)
         # The block at the step's start, every run in its phase: the tick's and the step's.
         for j in range(LANES):
             for i in range(N_STATE):
