@@ -246,3 +246,17 @@ def test_a_reader_that_stops_reading_does_not_turn_a_run_into_an_internal_error(
     assert process.wait(timeout=120) in (0, 1), stderr
     assert "internal error" not in stderr and "Traceback" not in stderr and "BrokenPipe" not in stderr, stderr
     assert (tmp_path / "out" / "metrics.json").exists()
+
+
+def test_the_console_script_returns_mains_status_and_freezes_what_is_left(monkeypatch):
+    """``rrarm`` (and ``python -m rrarm``) is :func:`rrarm.cli.command`: the status of :func:`rrarm.cli.main`, with
+    the objects left frozen out of the exit's garbage collection (the exit's 1.3 s after a sweep)."""
+    import gc
+
+    import rrarm.cli as cli
+
+    frozen = []
+    monkeypatch.setattr(cli, "main", lambda: 7)
+    monkeypatch.setattr(gc, "freeze", lambda: frozen.append(True))
+    assert cli.command() == 7 and frozen == [True]
+    assert "sys.exit(command())" in (REPO / "src" / "rrarm" / "__main__.py").read_text()

@@ -96,7 +96,7 @@ def test_the_gradescope_bundle_and_the_classroom_template_install_the_rrarm_that
         assert not [n for n in names if "__pycache__" in n]
         metadata = wheel.read(f"rrarm-{package_version()}.dist-info/METADATA").decode()
         assert re.search(rf"^Version: {re.escape(package_version())}$", metadata, flags=re.M)
-        assert "rrarm = rrarm.cli:main" in wheel.read(f"rrarm-{package_version()}.dist-info/entry_points.txt").decode()
+        assert "rrarm = rrarm.cli:command" in wheel.read(f"rrarm-{package_version()}.dist-info/entry_points.txt").decode()
     assert rrarm_cli("grade", "--template", tmp_path / "course").returncode == 0
     workflow = (tmp_path / "course" / ".github" / "workflows" / "classroom.yml").read_text()
     assert f"pip install ./{wheel_name}" in workflow and (tmp_path / "course" / wheel_name).is_file()

@@ -15,6 +15,7 @@ A handler raises; :func:`main` maps each exception to its status in one place
 
 from __future__ import annotations
 
+import gc
 import shlex
 import sys
 
@@ -23,6 +24,7 @@ from .parser import build_parser
 
 __all__ = [
     "main",
+    "command",
     "build_parser",
     "EXIT_PASS",
     "EXIT_FAIL",
@@ -62,6 +64,21 @@ def main(argv=None) -> int:
     finally:
         sys.stdout = stdout
         end_command()  # a caller in the same process (a notebook, the tests) writes under its own name
+
+
+def command() -> int:
+    """The ``rrarm`` console script and ``python -m rrarm``: :func:`main`, then a quick exit; returns the status.
+
+    Only for a process that ends with the command: a caller that goes on (a notebook, the tests) calls
+    :func:`main`.
+    """
+    status = main()
+    # At exit, CPython's last garbage collection walks every object the command left (Numba's compiled
+    # functions and their types, Matplotlib's artists): 1.3-1.5 s after a sweep of the loop with walls on the
+    # project machine, 0.1-0.2 s with them frozen out of it. Everything was written and closed by now, and the
+    # atexit handlers still run; only unreachable cycles go unswept, which the process's end frees anyway.
+    gc.freeze()
+    return status
 
 
 class _PipeTolerant:
