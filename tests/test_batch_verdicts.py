@@ -172,6 +172,22 @@ def test_rrarm_sweep_prints_the_verdicts_and_writes_them_per_run(tmp_path):
     assert list(loaded.table["verdict"]) == [str(v) for v in np.asarray(loaded.table["verdict"])]
 
 
+def test_one_compile_serves_runs_padded_to_whole_blocks_and_runs_that_fill_them(tmp_path):
+    # 4 draws fill whole blocks of LANES runs, so their rows reach the loop as the draws made them (read-only views);
+    # 3 are padded (copies). Numba types a read-only array apart: both must run the one compiled signature, where
+    # the second used to compile the whole loop again.
+    from rrarm.compiled import row_kernel
+    from rrarm.compiled.kernel import LANES
+
+    document = controller_example(CONTROLLERS["adaptive_joint"])
+    for draws in (LANES - 1, LANES):
+        run_sweep(load_sweep(_sweep_file(tmp_path, document, draws=draws)))
+    assert row_kernel._loaded
+    assert {name: len(m.run_blocks.signatures) for name, m in row_kernel._loaded.items()} == dict.fromkeys(
+        row_kernel._loaded, 1
+    )
+
+
 def test_a_swept_runs_scenario_is_the_file_that_states_its_noise(tmp_path):
     base = rrarm.load_scenario(REPO / "scenarios" / "vertical.toml")
     varied = scenario_at(base, {"noise_q_std_deg": 0.1, "noise_seed": 7})

@@ -737,8 +737,8 @@ def run_kernel(K, Y0, noise, n_steps, h, hold_every, stride, threshold, keep, *,
     padded = -(-n // LANES) * LANES  # filled up with copies of the last run
 
     def pad(a):  # the last column repeated (np.pad's generic path costs a tenth of a short run)
-        if padded == n:
-            return np.ascontiguousarray(a)
+        if padded == n:  # writable: Numba would compile a read-only array's signature apart
+            return np.require(a, dtype=float, requirements=["C", "W"])
         return np.ascontiguousarray(np.concatenate([a, np.repeat(a[:, -1:], padded - n, axis=1)], axis=1))
 
     K, Y0 = pad(K), pad(Y0)

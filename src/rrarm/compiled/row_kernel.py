@@ -299,6 +299,17 @@ def assemble(kinds: LoopKinds, loop: str = "rows"):
     return module
 
 
+def _whole_blocks(a, padded: int) -> np.ndarray:
+    """Rows per run ``a``, shape (N, width), as a loop takes them: float64, C-contiguous and writable, the last row
+    repeated up to ``padded`` rows (whole blocks).
+
+    Writable although the loop only reads them: Numba types a read-only array apart, so a read-only input (a row
+    broadcast to every run) compiled the whole loop a second time, 7 to 20 s on the project machine.
+    """
+    a = np.require(a, dtype=float, requirements=["C", "W"])
+    return a if a.shape[0] == padded else np.concatenate([a, np.repeat(a[-1:], padded - a.shape[0], axis=0)])
+
+
 def run_rows(module, states: int, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_every, stride, threshold, keep):
     """Every run through the assembled lane loop; returns (final_state, stats, errors, demands, trig_q2, angles, rates, states).
 
@@ -332,8 +343,7 @@ def run_rows(module, states: int, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_e
     padded = -(-n // LANES) * LANES  # whole blocks, filled up with copies of the last run
 
     def pad(a):
-        a = np.ascontiguousarray(a, dtype=float)
-        return a if padded == n else np.ascontiguousarray(np.concatenate([a, np.repeat(a[-1:], padded - n, axis=0)]))
+        return _whole_blocks(a, padded)
 
     noise = np.zeros((padded, 0)) if noise is None else pad(noise)
     outputs = _outputs(padded, n_steps // stride + 2, keep, states, 3)
@@ -462,8 +472,7 @@ def run_contact_rows(
     padded = -(-n // LANES) * LANES  # whole blocks, filled up with copies of the last run
 
     def pad(a):
-        a = np.ascontiguousarray(a, dtype=float)
-        return a if padded == n else np.ascontiguousarray(np.concatenate([a, np.repeat(a[-1:], padded - n, axis=0)]))
+        return _whole_blocks(a, padded)
 
     noise = np.zeros((padded, 0)) if noise is None else pad(noise)
     force_noise = np.zeros((padded, 0)) if force_noise is None else pad(force_noise)
