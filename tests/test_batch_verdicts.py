@@ -157,6 +157,7 @@ def test_a_tally_groups_the_runs_own_figures_and_merges_chunks():
 def test_rrarm_sweep_prints_the_verdicts_and_writes_them_per_run(tmp_path):
     # The fast tier's kind (FAST): its loop is compiled once for this module.
     sweep = _sweep_file(tmp_path, controller_example(CONTROLLERS["adaptive_joint"]), draws=4)
+    run_sweep(load_sweep(sweep))  # its loop compiled (as by this module's other sweeps) before the command starts
     out = tmp_path / "out"
     command = rrarm_cli("sweep", sweep, "--out", out)
     assert command.returncode == 0, command.stderr
@@ -170,6 +171,11 @@ def test_rrarm_sweep_prints_the_verdicts_and_writes_them_per_run(tmp_path):
     assert units["check_completed"] == "s" and units["check_settles"] == "s"
     loaded = rrarm.load_sweep(out)
     assert list(loaded.table["verdict"]) == [str(v) for v in np.asarray(loaded.table["verdict"])]
+    # Its loop was compiled: the command recorded what it took beyond the runs, for the next quote.
+    from rrarm.sim.measured_rates import measured_rate
+    from rrarm.studies.sweep_time import fixed_key
+
+    assert measured_rate(fixed_key(load_sweep(sweep))) is not None
 
 
 def test_one_compile_serves_runs_padded_to_whole_blocks_and_runs_that_fill_them(tmp_path):

@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import sys
+import time
 from pathlib import Path
 
 from ..config.scenario import PlanarScenario, load_scenario, load_two_link_scenario
@@ -219,7 +220,7 @@ def cmd_sweep(args) -> int:
     from ..studies.cluster import dask_client, require_dask
     from ..studies.planar_sweep import PlanarSweep
     from ..studies.sweep import fallback_notice, load_sweep, run_sweep
-    from ..studies.sweep_time import batch_sweep_time
+    from ..studies.sweep_time import batch_sweep_time, record_fixed
     from ..compiled.throughput import COMPILE_SECONDS, batch_steps_per_second
     from ..io.folders import write_sweep
     from ..studies.batch_runs import kernel_compiled_here, rows_loop
@@ -246,8 +247,11 @@ def cmd_sweep(args) -> int:
             )
         loop = rows_loop(sweep.base) if sweep.kernel in ("rows", "contact") else None
         rate = batch_steps_per_second(sweep.kernel, module=None if loop is None else loop.__name__)
-        quote = batch_sweep_time(sweep, rate).text()
-        print(f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s, {quote}{compile_note}")
+        quoted = batch_sweep_time(sweep, rate)
+        print(
+            f"{sweep.name}: {sweep.n_runs:,} runs of {sweep.base.simulation.duration:g} s, {quoted.text()}{compile_note}"
+        )
+    started = time.perf_counter()
     board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done", unit="run")
     with dask_client(address=args.dask, workers=args.workers) as client:
         try:
@@ -255,6 +259,8 @@ def cmd_sweep(args) -> int:
         except ValueError as exc:  # a combination of values that simulate_batch refuses (nothing written yet)
             raise BadInput(f"{args.sweep}: {exc}") from None
     _write(out, lambda: write_sweep(result, out))
+    if notice is None and compiled is True and client is None:  # what this machine took beyond the runs, alone
+        record_fixed(sweep, quoted, time.perf_counter() - started)
     summary = result.summary()
     if sweep.base.environment is not None:  # against walls: the contact's verdicts, no tracking figures
         print(f"{sweep.name}: {summary['runs']} runs ({sweep.kind}), {summary['succeeded']} completed")

@@ -14,13 +14,15 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 
 from ..sim.limits import duration_text, sample_count, usable_cores
-from ..sim.measured_rates import rate_or, timed
+from ..sim.measured_rates import MIN_TIMED_SECONDS, rate_or, record_rate, timed
 
 __all__ = [
     "SweepTime",
     "batch_sweep_time",
     "judged",
     "identified",
+    "fixed_key",
+    "record_fixed",
     "JUDGE_SECONDS_PER_RUN",
     "JUDGE_SECONDS_PER_SAMPLE",
     "IDENTIFY_SECONDS_PER_SAMPLE",
@@ -108,6 +110,34 @@ def identified(base, n_runs: int):
         yield
 
 
+def fixed_key(sweep) -> str:
+    """The key (:mod:`rrarm.sim.measured_rates`) under which this machine records a sweep's fixed part: alike for
+    sweeps of the same controller kind (its checks' imports), the same sort (a Monte Carlo draws an envelope, a
+    grid of one or two keys its lines or heat maps), with or without walls (their figures) and identification
+    (its imports and figure)."""
+    parts = [
+        sweep.base.controller.kind.name,
+        "monte carlo" if sweep.kind == "monte_carlo" else f"grid of {len(sweep.grid)}",
+    ]
+    if sweep.base.environment is not None:
+        parts.append("walls")
+    if sweep.identify is not None:
+        parts.append("identify")
+    return "sweep fixed/" + "/".join(parts)
+
+
+def record_fixed(sweep, quoted: SweepTime, seconds: float) -> None:
+    """Record that ``sweep``, quoted ``quoted``, took ``seconds`` from its quote to its folder written, for the
+    next quote of a sweep of its sort (:func:`fixed_key`): its fixed part is what is left beyond the runs'
+    simulation and judging as quoted and the rows written.
+
+    Only for a whole ``rrarm sweep`` in one process, its kernel already compiled (a compile is quoted apart).
+    """
+    rest = seconds - quoted.simulating - quoted.judging - WRITE_SECONDS_PER_RUN * sweep.n_runs
+    # Where the runs took less than quoted, the rest may come out below the least a record holds.
+    record_rate(fixed_key(sweep), 1.0, max(rest, MIN_TIMED_SECONDS))
+
+
 def _per_run_judging(base, identify: bool) -> float:
     """Seconds of Python per run after its simulation: its verdict, and its identification in an identify sweep."""
     samples = sample_count(base.simulation.duration, base.simulation.output_rate)
@@ -142,5 +172,5 @@ def batch_sweep_time(sweep, steps_per_second: float, cores: int | None = None) -
     chunks = math.ceil(n / sweep.chunk_size)
     alone = n / max(1, chunks)
     judging = _per_run_judging(sweep.base, sweep.identify is not None) * (alone + (n - alone) / max(1, cores))
-    overhead = KERNEL_START_SECONDS + WRITE_SECONDS + WRITE_SECONDS_PER_RUN * n
-    return SweepTime(simulating, judging, overhead)
+    fixed = 1.0 / rate_or(fixed_key(sweep), 1.0 / (KERNEL_START_SECONDS + WRITE_SECONDS))
+    return SweepTime(simulating, judging, fixed + WRITE_SECONDS_PER_RUN * n)
