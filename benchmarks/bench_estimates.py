@@ -13,7 +13,9 @@ makes one is graded too.
 
 ``--rates`` instead runs every shipped scenario once in this process and prints each controller kind's wall
 seconds per simulated second (``rrarm.run_scenario``: simulation and verdict), the figures its row's
-``run_seconds_per_second`` holds.
+``run_seconds_per_second`` holds. ``--references`` runs each reference kind's documented example under seven laws
+(the vertical arm, 10 s each) and prints its cost against the circle's under the same law, the geometric mean over
+the laws: the figure its row's ``run_cost_factor`` holds.
 """
 
 from __future__ import annotations
@@ -92,12 +94,14 @@ def time_command(arguments: list[str], class_root: Path) -> tuple[float, float, 
 
 
 def kind_rates() -> None:
-    """Each controller kind's wall seconds per simulated second over its shipped scenarios (geometric mean)."""
+    """Each controller kind's wall seconds per simulated second over its shipped scenarios (geometric mean), a law
+    of chapter 8's as on the circle (divided by its reference's ``run_cost_factor``)."""
     import glob
     import math
 
     from rrarm import run_scenario
     from rrarm.config.scenario import load_scenarios
+    from rrarm.kinds.references import reference_kind
 
     rates: dict = {}
     paths = sorted(glob.glob(str(REPO / "scenarios" / "**" / "*.toml"), recursive=True))
@@ -108,6 +112,8 @@ def kind_rates() -> None:
             start = time.perf_counter()
             run = run_scenario(scenario)
             per_second = (time.perf_counter() - start) / float(run.result.t[-1])
+            if scenario.controller.kind.theory.contact_force is None:  # a law of chapter 8: as on the circle
+                per_second /= reference_kind(scenario.reference).backends.run_cost_factor
             rates.setdefault(scenario.controller.kind.name, []).append(per_second)
             print(f"  {Path(path).relative_to(REPO)} {scenario.name}: {per_second:.3f} s/s", flush=True)
     print("each kind (geometric mean, range):")
@@ -116,15 +122,63 @@ def kind_rates() -> None:
         print(f"  {kind:<24} {mean:.3f} s/s  ({min(values):.3f} to {max(values):.3f}, {len(values)} runs)")
 
 
+#: The laws --references times each reference under: every kind of chapter 8 the batch runs, stateless and adaptive.
+_LAWS = ("operational_space", "operational_pd", "joint_pd", "joint_computed_torque", "adaptive_operational",
+         "adaptive_joint", "sliding_mode")  # fmt: skip
+#: Where a reference kind's documented example leaves the default arm's workspace (2 m), a smaller one.
+_INSIDE = {"ellipse": {"center": [1.0, 0.5], "semi_axes": [0.4, 0.2]}}
+
+
+def reference_costs() -> None:
+    """Each reference kind's cost in ``rrarm.run_scenario`` against the circle's, law by law, and their geometric
+    mean."""
+    import math
+
+    import rrarm
+    from rrarm.kinds.references import REFERENCES
+
+    def scenario(law, reference, duration=10.0):
+        document = {"arm": {"plane": "vertical"}, "initial": {"q_deg": [-60.0, 120.0]}, "controller": {"type": law},
+                    "simulation": {"duration": duration}}  # fmt: skip
+        if reference != "circle":
+            example = {**REFERENCES[reference].file.example, **_INSIDE.get(reference, {})}
+            document["reference"] = {"type": reference, **example}
+        return rrarm.parse_scenario(document, origin=f"{law}-{reference}.toml")
+
+    names = [kind.name for kind in REFERENCES]
+    ratios: dict = {name: [] for name in names}
+    for law in _LAWS:
+        rrarm.run_scenario(scenario(law, "circle", 0.5))  # the law's first calls, untimed
+        cost = {}
+        for name in names:
+            run = scenario(law, name)
+            start = time.perf_counter()
+            rrarm.run_scenario(run)
+            cost[name] = (time.perf_counter() - start) / run.simulation.duration
+        print(f"  {law:<24} " + " ".join(f"{n} {cost[n] / cost['circle']:.2f}" for n in names), flush=True)
+        for name in names:
+            ratios[name].append(cost[name] / cost["circle"])
+    print("each reference against the circle (geometric mean over the laws, range):")
+    for name, values in ratios.items():
+        mean = math.exp(sum(map(math.log, values)) / len(values))
+        print(f"  {name:<12} {mean:.2f}  ({min(values):.2f} to {max(values):.2f})")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--only", nargs="*", choices=list(COMMANDS), help="time only these")
     parser.add_argument("--no-warm-up", action="store_true", help="time each command's first run")
     parser.add_argument("--quotes", action="store_true", help="print each command's quote line too")
     parser.add_argument("--rates", action="store_true", help="measure each controller kind's run rate instead")
+    parser.add_argument(
+        "--references", action="store_true", help="measure each reference kind's cost against the circle's instead"
+    )
     args = parser.parse_args()
     if args.rates:
         kind_rates()
+        return
+    if args.references:
+        reference_costs()
         return
     print(f"{os.cpu_count()} cores; taken (from the quote to the end) / quoted should lie in [0.67, 1.5]")
     print(f"  {'command':<34} {'quoted':>8} {'taken':>8} {'ratio':>6} {'whole':>8}")

@@ -174,7 +174,7 @@ def test_a_run_is_then_estimated_at_the_rate_this_machine_measured_for_its_kind(
     for seconds in (3.0, 9.0, 4.0):  # three runs of 10 s measured: their median rate, 10 s per 4 s
         record_run(sliding, 10.0, seconds)
     assert run_seconds(sliding) == pytest.approx(4.0 * sliding.simulation.duration / 10.0) != before
-    assert run_key(sliding) == "run/sliding_mode/continuous" != run_key(exact)
+    assert run_key(sliding) == "run/sliding_mode/circle/continuous" != run_key(exact)
     assert run_seconds(exact) == pytest.approx(
         exact.controller.kind.backends.run_seconds_per_second * exact.simulation.duration
     )  # another kind keeps the project machine's rate
@@ -206,3 +206,24 @@ def test_a_sweeps_fixed_part_is_then_quoted_as_this_machine_took_it_for_sweeps_o
     for _ in range(5):  # runs faster than quoted leave less than nothing: recorded as the least a record holds
         record_fixed(grid, quoted, 0.0)
     assert batch_sweep_time(grid, 1e7).overhead == pytest.approx(0.2 + WRITE_SECONDS_PER_RUN * grid.n_runs)
+
+
+def test_a_run_on_another_reference_is_quoted_at_its_cost_against_the_circle_and_recorded_apart(monkeypatch, tmp_path):
+    from rrarm.config.run_time import record_run, run_key, run_seconds
+    from rrarm.kinds.references import REFERENCES
+
+    monkeypatch.setenv(RATES_FILE_VARIABLE, str(tmp_path / "rates.json"))  # a machine that has measured nothing
+    circle = rrarm.load_scenario(REPO / "scenarios" / "identification" / "adaptive_excitation.toml")
+    document = {k: v for k, v in circle.document.items() if k != "reference"}
+    circle = rrarm.parse_scenario(document, origin="circle.toml")  # the same law and arm on the default circle
+    excitation = rrarm.load_scenario(REPO / "scenarios" / "identification" / "adaptive_excitation.toml")
+    row = excitation.controller.kind.backends.run_seconds_per_second
+    factor = REFERENCES["excitation"].backends.run_cost_factor
+    assert factor > 1.0 and REFERENCES["point"].backends.run_cost_factor < 1.0 == REFERENCES["circle"].backends.run_cost_factor
+    assert run_seconds(excitation) == pytest.approx(row * factor * excitation.simulation.duration)
+    assert run_seconds(circle) == pytest.approx(row * circle.simulation.duration)
+    # This machine's own runs on the circle do not stand for the excitation's.
+    record_run(circle, 10.0, 2.0)
+    assert run_key(circle) == "run/adaptive_operational/circle/continuous" != run_key(excitation)
+    assert run_seconds(circle) == pytest.approx(0.2 * circle.simulation.duration)
+    assert run_seconds(excitation) == pytest.approx(row * factor * excitation.simulation.duration)

@@ -4,16 +4,19 @@ The estimate a command quotes before it starts (``rrarm run``, ``compare``)
 counts its runs so, and their folders by :mod:`rrarm.io.case_time`. The rate of a run is the one this machine's
 own last runs of the same kind reached (:mod:`rrarm.sim.measured_rates`; :func:`record_run` records each), else
 the project machine's, measured by ``benchmarks/bench_estimates.py --rates``: a controller kind's simulated
-seconds per second in its row (``Backends.run_seconds_per_second``), the constants below for the rest.
+seconds per second in its row (``Backends.run_seconds_per_second``), times its reference kind's cost against the
+circle's (``Backends.run_cost_factor``: the adaptive integrator steps as the reference moves, an excitation 1.8
+times as finely), the constants below for the rest.
 A run's cost is not its kind's alone (a stiff wall, a thin boundary layer or a wrong model make the adaptive
-integrator step finer), so the rates are keyed by what changes them most: the kind, the integrator or control
-rate, and whether there are walls.
+integrator step finer), so the rates are keyed by what changes them most: the controller and reference kinds, the
+integrator or control rate, and whether there are walls.
 """
 
 from __future__ import annotations
 
 import math
 
+from ..kinds.references import reference_kind
 from ..sim.limits import SECONDS_PER_FIXED_STEP
 from ..sim.planar_run import planar_run_seconds
 from .planar_scenario import PlanarScenario
@@ -66,11 +69,15 @@ def run_key(scenario) -> str:
     >>> from rrarm.config.scenario import load_scenario
     >>> from rrarm.config.shipped import exercise_scenario_path
     >>> run_key(load_scenario(exercise_scenario_path("vertical")))
-    'run/operational_space/continuous'
+    'run/operational_space/circle/continuous'
     """
     if isinstance(scenario, PlanarScenario):  # RK4 at every step, its cost growing with the links
         return f"run/{scenario.controller.kind.name}/{scenario.arm.n} links"
-    return f"run/{scenario.controller.kind.name}/{_mode(scenario)}"
+    return f"run/{scenario.controller.kind.name}/{_reference_kind(scenario).name}/{_mode(scenario)}"
+
+
+def _reference_kind(scenario):
+    return reference_kind(scenario.reference)
 
 
 def _project_seconds_per_second(scenario) -> float:
@@ -78,15 +85,20 @@ def _project_seconds_per_second(scenario) -> float:
     if isinstance(scenario, PlanarScenario):
         return planar_run_seconds(1.0, scenario.step, scenario.arm.n)
     rate = scenario.controller.rate
+    walls_measured = scenario.controller.kind.theory.contact_force is not None  # an interaction law's row
     if scenario.simulation.method == "RK4":
         from ..sim.simulate import DEFAULT_PLANT_STEP  # here: the cost model needs no simulator at import
 
         per_second = SECONDS_PER_FIXED_STEP / DEFAULT_PLANT_STEP
     elif rate is not None:
         per_second = SAMPLED_SECONDS_PER_SECOND + rate * SECONDS_PER_TICK
-    else:
+    elif walls_measured:  # measured on its own scenarios, whose walls cost more than their references
         per_second = scenario.controller.kind.backends.run_seconds_per_second
-    walls_measured = scenario.controller.kind.theory.contact_force is not None  # an interaction law's row
+    else:  # measured on the circle, mostly: another reference moves the adaptive integrator's steps
+        per_second = (
+            scenario.controller.kind.backends.run_seconds_per_second
+            * _reference_kind(scenario).backends.run_cost_factor
+        )
     if scenario.environment is not None and not walls_measured:
         per_second *= WALL_FACTOR
     return per_second

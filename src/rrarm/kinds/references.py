@@ -185,6 +185,7 @@ REFERENCES.add(
         builder=Builder(build=_build),
         theory=Theory(summary="tracking (regulation)", tracking=True),
         backends=Backends(
+            run_cost_factor=0.33,  # against the circle (bench_estimates.py --references)
             paths=frozenset({RUN_COMMAND, BATCH_COMMAND, EXPLORER_COMMAND}),
             vectorized=_point_in_batch,
             explorer=lambda point: {"type": "point", "point": list(point.point)},
@@ -211,7 +212,9 @@ REFERENCES.add(
         builder=Builder(build=_build),
         theory=Theory(summary="tracking", tracking=True),
         backends=Backends(
-            paths=_ALL, rows=_kernel("segment", lambda s: (*s.start, *s.end, s.duration, s.t0, 1.0 / s.duration))
+            run_cost_factor=0.44,  # against the circle (bench_estimates.py --references)
+            paths=_ALL,
+            rows=_kernel("segment", lambda s: (*s.start, *s.end, s.duration, s.t0, 1.0 / s.duration)),
         ),
     )
 )
@@ -261,6 +264,7 @@ REFERENCES.add(
         builder=Builder(build=_build),
         theory=Theory(summary="tracking", tracking=True),
         backends=Backends(
+            run_cost_factor=1.1,  # against the circle (bench_estimates.py --references)
             paths=_ALL,
             rows=_kernel(
                 "ellipse",
@@ -289,7 +293,9 @@ REFERENCES.add(
         builder=Builder(build=_build),
         theory=Theory(summary="tracking", tracking=True),
         backends=Backends(
-            paths=_ALL, rows=_kernel("lemniscate", lambda m: (*m.center, m.half_width, m.half_height, m.omega, m.phase))
+            run_cost_factor=1.1,  # against the circle (bench_estimates.py --references)
+            paths=_ALL,
+            rows=_kernel("lemniscate", lambda m: (*m.center, m.half_width, m.half_height, m.omega, m.phase)),
         ),
     )
 )
@@ -354,6 +360,7 @@ REFERENCES.add(
             tracking=False,
         ),
         backends=Backends(
+            run_cost_factor=1.8,  # against the circle (bench_estimates.py --references)
             paths=_ALL,
             rows=_kernel(
                 "excitation",

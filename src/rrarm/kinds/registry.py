@@ -303,6 +303,11 @@ class Backends:
         control in the default adaptive integrator, with its verdict, on the project's machine, for the time a
         command quotes where this machine has not yet run the kind (:mod:`rrarm.config.run_time`; measured by
         ``benchmarks/bench_estimates.py --rates`` over the kind's shipped scenarios).
+    run_cost_factor : float
+        A reference kind's cost in ``rrarm run`` against the circle's under the same law [1]: the adaptive
+        integrator steps as the reference moves (a fixed point about a third, an excitation 1.8 times; the
+        geometric mean over seven laws, ``benchmarks/bench_estimates.py --references``), for the time a command
+        quotes where this machine has not yet run the combination (:mod:`rrarm.config.run_time`).
     """
 
     paths: frozenset = ALL_PATHS
@@ -310,6 +315,7 @@ class Backends:
     rows: KernelForm | None = None
     explorer: Callable | None = None
     run_seconds_per_second: float = 0.06
+    run_cost_factor: float = 1.0
 
 
 @dataclass(frozen=True)
