@@ -170,6 +170,9 @@ def test_monte_carlo_draws_a_kinds_key_uniformly_after_the_relative_errors_it_le
     assert out.returncode == 2 and "[monte_carlo.uniform].adaptation_gain: must be one number >= 0" in out.stderr
 
 
+@pytest.mark.slow  # it compiles the excitation reference's loop (18 s on a new machine), as the slow tier's sweep of
+# every reference kind does (tests/test_batch_verdicts.py); a data run's verdict is in the fast tier on the run path
+# (tests/test_every_kind.py)
 def test_a_sweep_of_data_runs_says_so_instead_of_judging_their_tracking(tmp_path):
     sweep = tmp_path / "s.toml"
     sweep.write_text(f'base = "{(REPO / "scenarios" / "identification" / "excitation.toml").as_posix()}"\n'

@@ -127,6 +127,10 @@ def test_every_reference_kind_is_judged_alike_by_the_library_and_a_scenario_run(
                                                                  "duration": DURATION_S}})  # fmt: skip
     run = rrarm.run_scenario(scenario)
     assert _checks(library_verdict(scenario).to_dict()) == _checks(run.verdict.to_dict())
+    if not kind.theory.tracking:  # a data run (the excitation): its tracking is said not to apply, not failed
+        rows = {c["name"]: c for c in run.verdict.to_dict()["checks"]}
+        for name in ("settles", "final_error", "steady_state_rms"):
+            assert rows[name]["status"] == "not evaluated" and "data run" in rows[name]["reason"], rows[name]
 
 
 @pytest.mark.slow
