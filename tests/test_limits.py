@@ -203,9 +203,14 @@ def test_a_sweeps_fixed_part_is_then_quoted_as_this_machine_took_it_for_sweeps_o
     assert batch_sweep_time(draws, 1e7).overhead == pytest.approx(
         KERNEL_START_SECONDS + WRITE_SECONDS + WRITE_SECONDS_PER_RUN * draws.n_runs
     )  # another sort keeps the project machine's
-    for _ in range(5):  # runs faster than quoted leave less than nothing: recorded as the least a record holds
-        record_fixed(grid, quoted, 0.0)
-    assert batch_sweep_time(grid, 1e7).overhead == pytest.approx(0.2 + WRITE_SECONDS_PER_RUN * grid.n_runs)
+    # A sweep whose runs dwarf what is left beyond them records nothing: there it is the runs' own spread.
+    big = batch_sweep_time(draws, 1e6)
+    runs = big.simulating + big.judging
+    assert runs > 10.0
+    record_fixed(draws, big, runs + WRITE_SECONDS_PER_RUN * draws.n_runs + 0.4 * runs)
+    assert batch_sweep_time(draws, 1e6).overhead == big.overhead
+    record_fixed(draws, big, runs + WRITE_SECONDS_PER_RUN * draws.n_runs + 0.6 * runs)
+    assert batch_sweep_time(draws, 1e6).overhead == pytest.approx(0.6 * runs + WRITE_SECONDS_PER_RUN * draws.n_runs)
 
 
 def test_a_run_on_another_reference_is_quoted_at_its_cost_against_the_circle_and_recorded_apart(monkeypatch, tmp_path):

@@ -30,6 +30,7 @@ __all__ = [
     "WRITE_SECONDS",
     "WRITE_SECONDS_PER_RUN",
     "MIN_TIMED_RUNS",
+    "FIXED_SHARE",
 ]
 
 #: Seconds of judging one run, fixed and per output sample judged, on the project machine (the exercise's Monte
@@ -47,6 +48,9 @@ KERNEL_START_SECONDS = 0.9
 #: rows of runs.csv and runs.parquet; the 10,000 runs of sweeps/mass_monte_carlo.toml: 0.93 s).
 WRITE_SECONDS = 0.5
 WRITE_SECONDS_PER_RUN = 5e-5
+#: The least share of the runs' quoted time that what a sweep took beyond its runs must come to, to be recorded as
+#: its fixed part (:func:`record_fixed`).
+FIXED_SHARE = 0.5
 #: Fewest runs whose judging is timed for the next quote: a smaller chunk's time is mostly the first call's
 #: imports, once a process.
 MIN_TIMED_RUNS = 200
@@ -129,13 +133,16 @@ def fixed_key(sweep) -> str:
 def record_fixed(sweep, quoted: SweepTime, seconds: float) -> None:
     """Record that ``sweep``, quoted ``quoted``, took ``seconds`` from its quote to its folder written, for the
     next quote of a sweep of its sort (:func:`fixed_key`): its fixed part is what is left beyond the runs'
-    simulation and judging as quoted and the rows written.
+    simulation and judging as quoted and the rows written, where that stands out of the runs' own spread.
 
     Only for a whole ``rrarm sweep`` in one process, its kernel already compiled (a compile is quoted apart).
     """
-    rest = seconds - quoted.simulating - quoted.judging - WRITE_SECONDS_PER_RUN * sweep.n_runs
-    # Where the runs took less than quoted, the rest may come out below the least a record holds.
-    record_rate(fixed_key(sweep), 1.0, max(rest, MIN_TIMED_SECONDS))
+    runs = quoted.simulating + quoted.judging
+    rest = seconds - runs - WRITE_SECONDS_PER_RUN * sweep.n_runs
+    # A large sweep's runs vary by more than its fixed part from one sweep to the next (the mass Monte Carlo's
+    # 10,000 left 4.4 s and then nothing): what is left is its fixed part only where it is large beside them.
+    if rest >= FIXED_SHARE * runs:
+        record_rate(fixed_key(sweep), 1.0, max(rest, MIN_TIMED_SECONDS))
 
 
 def _per_run_judging(base, identify: bool) -> float:
