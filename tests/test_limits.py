@@ -186,14 +186,17 @@ def test_a_run_is_then_estimated_at_the_rate_this_machine_measured_for_its_kind(
 
 def test_a_sweeps_fixed_part_is_then_quoted_as_this_machine_took_it_for_sweeps_of_its_sort(monkeypatch, tmp_path):
     from rrarm.studies.sweep import load_sweep
-    from rrarm.studies.sweep_time import (KERNEL_START_SECONDS, WRITE_SECONDS, WRITE_SECONDS_PER_RUN, batch_sweep_time,
-                                          fixed_key, record_fixed)
+    from rrarm.studies.sweep_time import (KERNEL_START_SECONDS, WRITE_SECONDS_PER_FIGURE, WRITE_SECONDS_PER_RUN,
+                                          batch_sweep_time, figures, fixed_key, record_fixed)
 
     monkeypatch.setenv(RATES_FILE_VARIABLE, str(tmp_path / "rates.json"))  # a machine that has measured nothing
     grid, draws = (load_sweep(REPO / "scenarios" / "sweeps" / f"{n}.toml") for n in ("gains", "mass_monte_carlo"))
     assert fixed_key(grid) == "sweep fixed/operational_space/grid of 2" != fixed_key(draws)
     quoted = batch_sweep_time(grid, 1e7)
-    assert quoted.overhead == pytest.approx(KERNEL_START_SECONDS + WRITE_SECONDS + WRITE_SECONDS_PER_RUN * grid.n_runs)
+    assert (figures(grid), figures(draws)) == (3, 1)  # its three heat maps; the Monte Carlo's envelope
+    assert quoted.overhead == pytest.approx(
+        KERNEL_START_SECONDS + 3 * WRITE_SECONDS_PER_FIGURE + WRITE_SECONDS_PER_RUN * grid.n_runs
+    )
     # Three sweeps of its sort took 2, 4 and 3 s beyond their runs as quoted: the next is quoted their median.
     for rest in (2.0, 4.0, 3.0):
         record_fixed(grid, quoted, quoted.simulating + quoted.judging + WRITE_SECONDS_PER_RUN * grid.n_runs + rest)
@@ -201,7 +204,7 @@ def test_a_sweeps_fixed_part_is_then_quoted_as_this_machine_took_it_for_sweeps_o
     assert again.overhead == pytest.approx(3.0 + WRITE_SECONDS_PER_RUN * grid.n_runs)
     assert (again.simulating, again.judging) == (quoted.simulating, quoted.judging)
     assert batch_sweep_time(draws, 1e7).overhead == pytest.approx(
-        KERNEL_START_SECONDS + WRITE_SECONDS + WRITE_SECONDS_PER_RUN * draws.n_runs
+        KERNEL_START_SECONDS + WRITE_SECONDS_PER_FIGURE + WRITE_SECONDS_PER_RUN * draws.n_runs
     )  # another sort keeps the project machine's
     # A sweep whose runs dwarf what is left beyond them records nothing: there it is the runs' own spread.
     big = batch_sweep_time(draws, 1e6)

@@ -23,11 +23,12 @@ __all__ = [
     "identified",
     "fixed_key",
     "record_fixed",
+    "figures",
     "JUDGE_SECONDS_PER_RUN",
     "JUDGE_SECONDS_PER_SAMPLE",
     "IDENTIFY_SECONDS_PER_SAMPLE",
     "KERNEL_START_SECONDS",
-    "WRITE_SECONDS",
+    "WRITE_SECONDS_PER_FIGURE",
     "WRITE_SECONDS_PER_RUN",
     "MIN_TIMED_RUNS",
     "FIXED_SHARE",
@@ -44,9 +45,10 @@ IDENTIFY_SECONDS_PER_SAMPLE = 8.7e-7
 #: call, the verdicts' first imports (the 64 runs of sweeps/gains.toml: 1.6 to 2.0 s from its quote to its end,
 #: 0.04 s of it the runs and their verdicts).
 KERNEL_START_SECONDS = 0.9
-#: Seconds a sweep's folder takes to write: fixed (its figures, summary and data dictionary) and per run (the
-#: rows of runs.csv and runs.parquet; the 10,000 runs of sweeps/mass_monte_carlo.toml: 0.93 s).
-WRITE_SECONDS = 0.5
+#: Seconds a sweep's folder takes to write: per figure (with its summary and data dictionary: the Monte Carlo's
+#: envelope, a grid's three heat maps, 1.1 to 1.6 s for those of sweeps/gains.toml) and per run (the rows of
+#: runs.csv and runs.parquet; the 10,000 runs of sweeps/mass_monte_carlo.toml: 0.93 s).
+WRITE_SECONDS_PER_FIGURE = 0.5
 WRITE_SECONDS_PER_RUN = 5e-5
 #: The least share of the runs' quoted time that what a sweep took beyond its runs must come to, to be recorded as
 #: its fixed part (:func:`record_fixed`).
@@ -130,6 +132,12 @@ def fixed_key(sweep) -> str:
     return "sweep fixed/" + "/".join(parts)
 
 
+def figures(sweep) -> int:
+    """How many figures ``sweep``'s folder draws (:func:`rrarm.io.folders.write_sweep`): a grid of two keys without
+    walls its three heat maps, any other sweep one."""
+    return 3 if len(sweep.grid) == 2 and sweep.base.environment is None and sweep.kind != "monte_carlo" else 1
+
+
 def record_fixed(sweep, quoted: SweepTime, seconds: float) -> None:
     """Record that ``sweep``, quoted ``quoted``, took ``seconds`` from its quote to its folder written, for the
     next quote of a sweep of its sort (:func:`fixed_key`): its fixed part is what is left beyond the runs'
@@ -179,5 +187,5 @@ def batch_sweep_time(sweep, steps_per_second: float, cores: int | None = None) -
     chunks = math.ceil(n / sweep.chunk_size)
     alone = n / max(1, chunks)
     judging = _per_run_judging(sweep.base, sweep.identify is not None) * (alone + (n - alone) / max(1, cores))
-    fixed = 1.0 / rate_or(fixed_key(sweep), 1.0 / (KERNEL_START_SECONDS + WRITE_SECONDS))
+    fixed = 1.0 / rate_or(fixed_key(sweep), 1.0 / (KERNEL_START_SECONDS + WRITE_SECONDS_PER_FIGURE * figures(sweep)))
     return SweepTime(simulating, judging, fixed + WRITE_SECONDS_PER_RUN * n)
