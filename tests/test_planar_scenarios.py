@@ -136,7 +136,13 @@ def test_every_n_link_kind_runs_through_rrarm_run_with_nothing_but_its_type(tmp_
     assert json.loads((tmp_path / "out" / "metrics.json").read_text())["verdict"] in ("PASS", "FAIL")
 
 
-@pytest.mark.parametrize("kind", sorted(KIND_TABLES))
+# The fast tier's kind is the task law (khatib's compensation, a posture); the joint laws' 3.8 to 6.3 s each run in
+# the slow tier, which CI runs too.
+@pytest.mark.parametrize(
+    "kind",
+    [pytest.param(k, marks=() if k == "operational_space" else pytest.mark.slow) for k in sorted(KIND_TABLES)],
+    ids=sorted(KIND_TABLES),
+)
 def test_a_file_runs_as_the_library_built_by_hand_bit_for_bit_and_passes_its_theory(tmp_path, kind):
     start = {"initial": {"q_deg": KIND_START[kind]}} if kind in KIND_START else {}
     path = _file(tmp_path, _with(controller=KIND_TABLES[kind], **start), kind)
@@ -270,6 +276,7 @@ def test_a_wrong_model_is_the_law_built_on_it_and_the_exact_model_checks_say_the
     assert checks["null_space_inert"].passed is None
 
 
+@pytest.mark.slow  # 7.3 s; the fast tier's compare is the two-link study's (tests/test_scenario_studies.py)
 def test_compare_of_n_link_variants_tabulates_each_variant_s_own_verdict(tmp_path):
     document = _with(controller={"type": "operational_space"})
     document["variants"] = [

@@ -82,7 +82,11 @@ def test_on_two_links_every_resolution_is_the_exercises_law():
         assert np.max(np.abs(law(t, q, qd) - exercise(t, q, qd))) < 1e-9, compensation
 
 
-@pytest.mark.parametrize("compensation", COMPENSATIONS)
+@pytest.mark.parametrize(
+    "compensation",
+    [pytest.param(c, marks=() if i == 0 else pytest.mark.slow) for i, c in enumerate(COMPENSATIONS)],
+    ids=list(COMPENSATIONS),
+)  # the first compensation in the fast tier, every one in the slow tier (3.3 to 3.6 s each)
 def test_the_tip_error_is_the_closed_form_whatever_the_null_space_does_and_the_verdict_passes(compensation):
     arm = preset("siciliano_3r", g=9.81)
     run = simulate_planar(arm, _posture_law(arm, CIRCLE, compensation), Q0, np.zeros(3), 6.0, step=2e-3)

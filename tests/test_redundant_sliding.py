@@ -31,7 +31,9 @@ def test_on_two_links_it_is_the_exercises_sliding_mode_law():
     assert np.max(np.abs(rrarm.RedundantSlidingModeController(two, rrarm.Circle())(t, q, qd) - exercise(t, q, qd))) < 1e-9
 
 
-@pytest.mark.parametrize("plant", [ARM, HEAVIER], ids=["exact", "20 % heavier"])
+@pytest.mark.parametrize(
+    "plant", [ARM, pytest.param(HEAVIER, marks=pytest.mark.slow)], ids=["exact", "20 % heavier"]
+)  # the mismatched plant's 5 s in the slow tier; the fast tier's rho below the model error holds a mismatch too
 def test_the_reaching_condition_and_the_layers_bound_hold_within_rho(plant):
     verdict, rows = _rows(plant)
     assert verdict.passed, verdict.reason
