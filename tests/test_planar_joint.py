@@ -74,6 +74,7 @@ def test_pd_with_gravity_compensation_reaches_the_posture_and_v_never_grows_with
     assert np.max(np.abs(run.q[-1] - law.target)) < 1e-5
 
 
+@pytest.mark.slow  # 4.8 s; the fast tier's wrong model is computed torque's, whose closed form says it does not apply
 def test_pd_with_a_wrong_gravity_settles_off_the_posture_and_says_why_v_is_not_judged():
     plant = _rough_arm(scale=1.3)
     law = PlanarJointPDGravity(_rough_arm(), (0.0, 1.0, 1.0), kp=20.0, kd=2.0)

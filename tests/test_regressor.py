@@ -39,6 +39,8 @@ def test_y_pi_is_the_inverse_dynamics_with_friction():
         np.testing.assert_allclose(y @ base_parameters(arm), arm.inverse_dynamics(q, qd, qdd), rtol=0, atol=1e-11)
 
 
+@pytest.mark.slow  # SymPy's derivation, 5 s: a cross-check; the fast tier holds Y times the base parameters to
+# the inverse dynamics above
 def test_written_out_regressor_equals_the_derived_one():
     model = derive()
     assert model.base_symbols[5:] == tuple(model.params[k] for k in BASE_SYMBOLS[5:])
