@@ -342,13 +342,10 @@ def run_rows(module, states: int, C, R, P, M, LIM, Y0, noise, n_steps, h, hold_e
     n = C.shape[0]
     padded = -(-n // LANES) * LANES  # whole blocks, filled up with copies of the last run
 
-    def pad(a):
-        return _whole_blocks(a, padded)
-
-    noise = np.zeros((padded, 0)) if noise is None else pad(noise)
+    noise = np.zeros((padded, 0)) if noise is None else _whole_blocks(noise, padded)
     outputs = _outputs(padded, n_steps // stride + 2, keep, states, 3)
     arguments = (
-        *(pad(a) for a in (C, R, P, M, LIM, Y0)),
+        *(_whole_blocks(a, padded) for a in (C, R, P, M, LIM, Y0)),
         noise,
         *_schedule(n_steps, h, hold_every, stride, threshold, keep),
     )
@@ -471,23 +468,20 @@ def run_contact_rows(
     n = C.shape[0]
     padded = -(-n // LANES) * LANES  # whole blocks, filled up with copies of the last run
 
-    def pad(a):
-        return _whole_blocks(a, padded)
-
-    noise = np.zeros((padded, 0)) if noise is None else pad(noise)
-    force_noise = np.zeros((padded, 0)) if force_noise is None else pad(force_noise)
+    noise = np.zeros((padded, 0)) if noise is None else _whole_blocks(noise, padded)
+    force_noise = np.zeros((padded, 0)) if force_noise is None else _whole_blocks(force_noise, padded)
     outputs = _outputs(padded, n_steps // stride + 2, keep, states, 5) + (
         np.empty((padded, capacity)),
         np.empty((padded, capacity)),
     )
     arguments = (
         states,
-        *(pad(a) for a in (C, R, P, M, LIM, Y0)),
+        *(_whole_blocks(a, padded) for a in (C, R, P, M, LIM, Y0)),
         noise,
         *_schedule(n_steps, h, hold_every, stride, threshold, keep),
-        *(pad(a) for a in (walls, initial_contact)),
+        *(_whole_blocks(a, padded) for a in (walls, initial_contact)),
         force_noise,
-        *(pad(a) for a in (switches, phases)),
+        *(_whole_blocks(a, padded) for a in (switches, phases)),
     )
     _run_threaded(module.run_blocks, module.__name__, padded // LANES, n * n_steps, arguments, outputs)
     final_state, stats, errors, demands, trig_q2, angles, rates, z, event_times, event_codes = outputs

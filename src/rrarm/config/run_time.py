@@ -73,11 +73,7 @@ def run_key(scenario) -> str:
     """
     if isinstance(scenario, PlanarScenario):  # RK4 at every step, its cost growing with the links
         return f"run/{scenario.controller.kind.name}/{scenario.arm.n} links"
-    return f"run/{scenario.controller.kind.name}/{_reference_kind(scenario).name}/{_mode(scenario)}"
-
-
-def _reference_kind(scenario):
-    return reference_kind(scenario.reference)
+    return f"run/{scenario.controller.kind.name}/{reference_kind(scenario.reference).name}/{_mode(scenario)}"
 
 
 def _project_seconds_per_second(scenario) -> float:
@@ -92,13 +88,11 @@ def _project_seconds_per_second(scenario) -> float:
         per_second = SECONDS_PER_FIXED_STEP / DEFAULT_PLANT_STEP
     elif rate is not None:
         per_second = SAMPLED_SECONDS_PER_SECOND + rate * SECONDS_PER_TICK
-    elif walls_measured:  # measured on its own scenarios, whose walls cost more than their references
-        per_second = scenario.controller.kind.backends.run_seconds_per_second
-    else:  # measured on the circle, mostly: another reference moves the adaptive integrator's steps
-        per_second = (
-            scenario.controller.kind.backends.run_seconds_per_second
-            * _reference_kind(scenario).backends.run_cost_factor
-        )
+    else:
+        # An interaction law's row was measured on its own scenarios, whose walls cost more than their references;
+        # any other law's on the circle, mostly: another reference moves the adaptive integrator's steps.
+        factor = 1.0 if walls_measured else reference_kind(scenario.reference).backends.run_cost_factor
+        per_second = scenario.controller.kind.backends.run_seconds_per_second * factor
     if scenario.environment is not None and not walls_measured:
         per_second *= WALL_FACTOR
     return per_second
