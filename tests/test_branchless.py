@@ -1,13 +1,14 @@
 """rrarm.sim.branchless (tanh, atan2) against mpmath at 50 digits: within 2 ulp, also when compiled to SIMD."""
 
 import math
+import re
 
 import mpmath
 import numpy as np
 import pytest
 from numba import njit
 
-from rrarm.sim.branchless import TANH_SATURATION, atan2, tanh
+from rrarm.sim.branchless import TANH_SATURATION, _power_of_two, _power_of_two_python, atan2, tanh
 
 
 @njit
@@ -72,3 +73,25 @@ def test_atan2_is_within_two_ulp_in_every_quadrant_and_keeps_c_s_signed_zeros(at
     signs = np.array([1.0, 1.0, -1.0, -1.0])
     np.testing.assert_array_equal(_atan2_loop(zeros, signs), np.arctan2(zeros, signs))  # +-0 and +-pi as C's
     assert np.array_equal(np.signbit(_atan2_loop(zeros, signs)), np.signbit(np.arctan2(zeros, signs)))
+
+
+@njit
+def _powers_loop(n):
+    out = np.empty_like(n)
+    for i in range(n.shape[0]):
+        out[i] = _power_of_two(n[i])
+    return out
+
+
+def test_the_power_of_two_built_in_the_exponent_bits_is_exact_for_every_normal_exponent():
+    n = np.arange(-1022.0, 1024.0)
+    exact = np.array([math.ldexp(1.0, int(k)) for k in n])
+    np.testing.assert_array_equal(_powers_loop(n), exact)
+    np.testing.assert_array_equal([_power_of_two_python(k) for k in n], exact)
+
+
+def test_tanh_in_a_loop_over_runs_compiles_to_packed_instructions_with_no_call():
+    asm = next(iter(_tanh_loop.inspect_asm().values()))
+    assert re.search(r"\bvpsllq\b[^\n]*[yz]mm", asm), "the power of two is no longer built in packed registers"
+    assert re.search(r"\bvdivpd\b", asm), "tanh's loop over runs is no longer vectorized"
+    assert not re.search(r"call\w*\s+\w*(exp|ldexp|tanh|floor)", asm), "tanh calls a library function again"
