@@ -3,6 +3,7 @@
 import io
 
 import numpy as np
+import pytest
 
 from rrarm.io.progress import SIMULATED_TIME, ProgressBoard
 
@@ -70,3 +71,37 @@ def test_a_simulation_board_writes_no_closing_line_and_a_bar_of_simulated_second
     quiet = ProgressBoard(["vertical"], stream=io.StringIO(), doing="simulating", done=None, unit="s")
     quiet.update("vertical", 10.0, 10.0)
     assert quiet.stream.getvalue() == ""
+
+
+def _read_until(leader, end, seconds=10.0):
+    """What a pseudo-terminal's far side was written, read until ``end`` arrives (the kernel passes it on
+    asynchronously: one read right after the writes may see only their start)."""
+    import os
+    import select
+    import time
+
+    text, deadline = "", time.monotonic() + seconds
+    while end not in text and time.monotonic() < deadline:
+        if select.select([leader], [], [], 0.1)[0]:
+            text += os.read(leader, 65536).decode()
+    return text
+
+
+@pytest.mark.parametrize("columns", [0, 100], ids=["no-size", "columns-only"])
+def test_a_terminal_that_reports_no_size_still_gets_its_bars(columns):
+    import fcntl
+    import os
+    import pty
+    import struct
+    import termios
+
+    leader, follower = pty.openpty()  # never sized: 0 x 0, as `script` opens it; `stty cols 100` sets columns only
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 0, columns, 0, 0))
+    assert os.get_terminal_size(follower).lines == 0
+    with os.fdopen(follower, "w") as stream:
+        board = ProgressBoard(["a sweep"], stream=stream, doing="running", done="all done", unit="run")
+        for done in range(1, 6):
+            board.update("a sweep", done, 5)
+    text = _read_until(leader, "all done")
+    os.close(leader)
+    assert "running a sweep" in text and "5/5" in text and "100%" in text

@@ -6,10 +6,13 @@ terminal, and stays quiet in logs and pipes; the closing line is written either 
 
 from __future__ import annotations
 
+import os
 import sys
 
 __all__ = ["ProgressBoard", "SIMULATED_TIME"]
 
+#: The size [characters, lines] taken for a terminal that reports 0 columns or 0 lines.
+UNSIZED_TERMINAL = (80, 24)
 #: A bar of simulated seconds: how far the run is, and the time left at the rate so far.
 SIMULATED_TIME = "{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s simulated [{elapsed}<{remaining}]"
 
@@ -59,6 +62,7 @@ class ProgressBoard:
 
         bar = self._bars.get(name)
         if bar is None:
+            fixed = _unsized_terminal_size(self.stream)
             # disable=None: no bar when the stream is not a terminal (a log, a pipe, CI).
             bar = tqdm(
                 total=total,
@@ -68,7 +72,9 @@ class ProgressBoard:
                 position=self.first_line + self.names.index(name),
                 leave=True,
                 disable=None,
-                dynamic_ncols=True,
+                dynamic_ncols=fixed is None,
+                ncols=None if fixed is None else fixed[0],
+                nrows=None if fixed is None else fixed[1],
                 bar_format=self.bar_format,
             )
             self._bars[name] = bar
@@ -88,3 +94,21 @@ class ProgressBoard:
             if self.done is not None:
                 self.stream.write(f"  {self.done}\n")
                 self.stream.flush()
+
+
+def _unsized_terminal_size(stream) -> tuple[int, int] | None:
+    """The size (columns, lines) to draw on where ``stream`` is a terminal that reports 0 columns or 0 lines, its
+    own where it reports them and :data:`UNSIZED_TERMINAL`'s where not; None for any other stream (tqdm asks it).
+
+    A pseudo-terminal nobody sized (``script`` run without one, some containers' consoles) says 0, and tqdm then
+    draws no bar at all: 0 columns leave no room for one, and 0 lines put every bar below the screen's last.
+    """
+    try:
+        if not stream.isatty():
+            return None
+        size = os.get_terminal_size(stream.fileno())
+    except (AttributeError, OSError, ValueError):  # no file descriptor (a StringIO), or a closed one
+        return None
+    if size.columns > 0 and size.lines > 0:
+        return None
+    return size.columns or UNSIZED_TERMINAL[0], size.lines or UNSIZED_TERMINAL[1]
