@@ -86,6 +86,11 @@ def store_law_rate(X, j, rate, first, weight, held):  # pragma: no cover - repla
     raise NotImplementedError("lane_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
 
 
+def step_law_state(X, j, h, move):  # pragma: no cover - replaced when assembled
+    """Run ``j``'s law state to the RK4 step's end (the start plus h/6 times the sums) where ``move``."""
+    raise NotImplementedError("lane_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
+
+
 def joint_reference_at(arm, task, elbow):  # pragma: no cover - replaced when assembled
     """The joint reference of ``task`` (:func:`rrarm.compiled.kernel_arm.joint_reference`), or NaN for a law
     that reads none."""
@@ -340,7 +345,12 @@ def _tick(X, noise, start, tick, held):
 
 @njit(inline="always", error_model="numpy")
 def _finish_step(X, h, t_next, threshold):
-    """Every live run takes its RK4 step to ``t_next``; a run stops where it diverges or |det J| <= threshold."""
+    """Every live run takes its RK4 step to ``t_next``; a run stops where it diverges or |det J| <= threshold.
+
+    Returns the number of runs still going and the number that stopped at a singularity in this step (counted here,
+    in the loop over runs: summed afterwards from their rows, each load waited for the masked store before it).
+    """
+    going, stopped = 0, 0
     for j in range(LANES):
         n1, n2 = (
             X[_Y * LANES + j] + h / 6.0 * X[_SUM * LANES + j],
@@ -350,6 +360,7 @@ def _finish_step(X, h, t_next, threshold):
             X[(_Y + 2) * LANES + j] + h / 6.0 * X[(_SUM + 2) * LANES + j],
             X[(_Y + 3) * LANES + j] + h / 6.0 * X[(_SUM + 3) * LANES + j],
         )
+        y1, y2, y3, y4 = X[_Y * LANES + j], X[(_Y + 1) * LANES + j], X[(_Y + 2) * LANES + j], X[(_Y + 3) * LANES + j]
         alive, status, t_stop = (
             X[_ALIVE * LANES + j] > 0.5,
             X[_STATUS * LANES + j],
@@ -360,15 +371,21 @@ def _finish_step(X, h, t_next, threshold):
         regular = abs(X[(_PLANT + L1) * LANES + j] * X[(_PLANT + L2) * LANES + j] * sin_q2) > threshold
         stop = alive and not (bounded and regular)
         # A run stopped at a singularity keeps the state where it stopped; a diverged one its last good state.
+        move = alive and bounded
+        X[_Y * LANES + j], X[(_Y + 1) * LANES + j] = (n1 if move else y1), (n2 if move else y2)
+        X[(_Y + 2) * LANES + j], X[(_Y + 3) * LANES + j] = (n3 if move else y3), (n4 if move else y4)
         X[_JUST_STOPPED * LANES + j] = 1.0 if stop and bounded else 0.0
-        X[_RECORD_NOW * LANES + j] = 1.0 if alive and bounded else 0.0  # here: whether the run moves
+        X[_RECORD_NOW * LANES + j] = 1.0 if move else 0.0  # here: whether the run moves
         X[_STATUS * LANES + j] = (1.0 if bounded else 2.0) if stop else status
         X[_T_STOP * LANES + j] = t_next if stop else t_stop
         X[_ALIVE * LANES + j] = 0.0 if stop or not alive else 1.0
-    for i in range(N_STATE):
-        for j in range(LANES):
-            y = X[(_Y + i) * LANES + j]
-            X[(_Y + i) * LANES + j] = y + h / 6.0 * X[(_SUM + i) * LANES + j] if X[_RECORD_NOW * LANES + j] > 0.5 else y
+        going += 0 if stop or not alive else 1
+        stopped += 1 if stop and bounded else 0
+        # The whole state moved here, its flag in a register: a second loop over the state's rows reading the flag
+        # back from its row ran scalar, each load stalled on the masked store just before it (the exercise's law
+        # 0.83 -> 0.93 of the vectorized kernel's speed).
+        step_law_state(X, j, h, move)
+    return going, stopped
 
 
 @njit(error_model="numpy")
@@ -449,6 +466,7 @@ def _block(
         for r in range(6):
             X[(_LIMIT1 + r) * LANES + j] = LIM[run, r]
     start_time = math.nan  # the time the step start's reference slot holds
+    going = lanes  # the runs still going (counted at each step's end)
     for k in range(n_steps + 1):
         t = k * h
         if start_time != t:
@@ -467,10 +485,7 @@ def _block(
                     _law_at_state(X, held)
                 _record_demand(X, held, start, demands)
             break
-        alive = 0.0
-        for j in range(lanes):
-            alive += X[_ALIVE * LANES + j]
-        if alive == 0.0:
+        if going == 0:
             break
         _references_ahead(X, t + 0.5 * h, t + h)
         for stage in range(4):
@@ -478,14 +493,11 @@ def _block(
         if sample:
             _record_demand(X, held, start, demands)
         t_next = (k + 1) * h
-        _finish_step(X, h, t_next, threshold)
+        going, stopped = _finish_step(X, h, t_next, threshold)
         if t_next == t + h:  # the next step's start is this one's end
             _end_to_start(X)
             start_time = t_next
-        stopped = 0.0
-        for j in range(lanes):
-            stopped += X[_JUST_STOPPED * LANES + j]
-        if stopped > 0.0:  # the state where a run stopped at a singularity is a sample of its own
+        if stopped > 0:  # the state where a run stopped at a singularity is a sample of its own
             for j in range(lanes):
                 X[_RECORD_NOW * LANES + j] = X[_JUST_STOPPED * LANES + j]
                 X[_JUST_STOPPED * LANES + j] = 0.0

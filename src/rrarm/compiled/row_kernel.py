@@ -182,6 +182,17 @@ def _lane_kinds(kinds: LoopKinds) -> list[str]:
         "The law state's rate into the K and SUM rows.",
         body or ["    return None"],
     )
+    body = [
+        f"    y{i}, s{i} = X[(_Y + {4 + i}) * LANES + j], X[(_SUM + {4 + i}) * LANES + j]" for i in range(kinds.states)
+    ]
+    body += [
+        f"    X[(_Y + {4 + i}) * LANES + j] = y{i} + h / 6.0 * s{i} if move else y{i}" for i in range(kinds.states)
+    ]
+    lines += _function(
+        "step_law_state(X, j, h, move)",
+        "The law's state to the RK4 step's end where the run ``move``s.",
+        body or ["    return None"],
+    )
     return lines + ["", "", ""]
 
 
