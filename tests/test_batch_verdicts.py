@@ -185,13 +185,16 @@ def test_one_compile_serves_runs_padded_to_whole_blocks_and_runs_that_fill_them(
     from rrarm.compiled import row_kernel
     from rrarm.compiled.kernel import LANES
 
+    from rrarm.studies.batch_runs import rows_loop
+
     document = controller_example(CONTROLLERS["adaptive_joint"])
     for draws in (LANES - 1, LANES):
-        run_sweep(load_sweep(_sweep_file(tmp_path, document, draws=draws)))
-    assert row_kernel._loaded
-    assert {name: len(m.run_blocks.signatures) for name, m in row_kernel._loaded.items()} == dict.fromkeys(
-        row_kernel._loaded, 1
-    )
+        sweep = load_sweep(_sweep_file(tmp_path, document, draws=draws))
+        run_sweep(sweep)
+    # This loop's own signatures: another test in the same process may have compiled another loop its own way.
+    loop = rows_loop(sweep.base)
+    assert loop.__name__ in row_kernel._loaded
+    assert len(loop.run_blocks.signatures) == 1, loop.run_blocks.signatures
 
 
 def test_a_swept_runs_scenario_is_the_file_that_states_its_noise(tmp_path):

@@ -134,7 +134,7 @@ def test_the_loop_with_walls_block_step_compiles_to_packed_simd_instructions(tmp
     module = row_kernel.assemble(kinds, "contact")
     X = np.zeros(module._BLOCK_ROWS * module.LANES)
     module._evaluate(X, 1, 1e-3, False)
-    module._step_end(X, 1e-3, 1e-6)
+    module._step_end(X, 1e-3, 1e-6, 1e-3)
     module._tick(X, 0, 0, np.zeros((4, 4)), np.zeros((4, 2)), np.zeros((4, 8)))  # noise on the joints and sensor
     for function in (module._evaluate, module._step_end, module._tick):
         asm = "\n".join(function.inspect_asm().values())

@@ -115,7 +115,8 @@ def lane_walls_force(X, j, px, py, vx, vy):  # pragma: no cover - replaced when 
 
 def lane_walls_at_end(X, j, px, py, vx, vy):  # pragma: no cover - replaced when assembled
     """Each of run ``j``'s walls' event value (:func:`rrarm.compiled.kernel_walls.event_value`) and penetration rate
-    at the step's end, tip at (px, py), (vx, vy), into the G_END and D_END rows."""
+    at the step's end, tip at (px, py), (vx, vy), into the G_END and D_END rows; returns whether no wall's value
+    crossed 0 from its phase's side nor its rate turned since the step's start (the G_START and D_START rows)."""
     raise NotImplementedError("contact_loop.py is compiled by rrarm.compiled.row_kernel, which assembles its kinds")
 
 
@@ -136,7 +137,9 @@ N_STATE = 4 + STATES
 # The block, as the lane loop's: row r of run j at X[r * LANES + j]. Working rows: the state at the step's start,
 # the last stage's derivative, the RK4 sums, the step's end, the reference at the step's start, middle and end,
 # bookkeeping (held torques, limits, the law's phase, whether the end is bounded and regular, a sample, a tick's
-# force sensor), each wall's phase, its event value and penetration rate at the step's end; then the parameter rows.
+# force sensor, whether the run goes on, its law's next switch), each wall's phase, its event value and penetration
+# rate at the step's end and at its start; then the parameter rows. The rows hold each run's state between steps; a
+# run's own arrays (Y, G, D) hold it only while it takes a step alone.
 _Y = 0
 _K = _Y + N_STATE
 _SUM = _K + N_STATE
@@ -158,11 +161,15 @@ _BOOK = _REF + 3 * REFERENCE_WIDTH
     _COS_Q2,
     _SENSED1,
     _SENSED2,
-) = range(_BOOK, _BOOK + 14)
-_CONTACT = _BOOK + 14
+    _LIVE,
+    _SWITCH_AT,
+) = range(_BOOK, _BOOK + 16)
+_CONTACT = _BOOK + 16
 _G_END = _CONTACT + WALLS
 _D_END = _G_END + WALLS
-_C = _D_END + WALLS
+_G_START = _D_END + WALLS
+_D_START = _G_START + WALLS
+_C = _D_START + WALLS
 _R = _C + LAW_ROW_WIDTH
 _PLANT = _R + REFERENCE_ROW_WIDTH
 _MODEL = _PLANT + 12
@@ -249,9 +256,16 @@ def _evaluate(X, stage, h, held):
 
 
 @njit(error_model="numpy")
-def _step_end(X, h, threshold):
+def _step_end(X, h, threshold, t_end):
     """Every run's step end into the TRIAL rows, with whether it is bounded and regular (|det J| > threshold) and
-    each wall's event value and penetration rate there (:func:`_event_values`), into their rows."""
+    each wall's event value and penetration rate there (:func:`_event_values`), into their rows.
+
+    Returns how many runs going on do not simply take the block's step: its end unbounded or not regular, a wall's
+    event across 0 or its penetration's rate turned (:func:`_keeps_block_step`), or its law's switch inside the step
+    (0: every one takes it, :func:`_take_block_step`). Counted here, in registers: read back from the rows, each
+    flag waited for the store before it.
+    """
+    restless = 0
     for i in range(N_STATE):
         for j in range(LANES):
             X[(_TRIAL + i) * LANES + j] = X[(_Y + i) * LANES + j] + h / 6.0 * X[(_SUM + i) * LANES + j]
@@ -264,9 +278,30 @@ def _step_end(X, h, threshold):
         px, py = tip(plant, tr)
         j11, j12, j21, j22 = jacobian(plant, tr)
         vx, vy = j11 * w1 + j12 * w2, j21 * w1 + j22 * w2
+        regular = abs(plant[L1] * plant[L2] * tr[2]) > threshold
+        live, switch_at = X[_LIVE * LANES + j] > 0.5, X[_SWITCH_AT * LANES + j]
         X[_BOUNDED * LANES + j] = 1.0 if bounded else 0.0
-        X[_REGULAR * LANES + j] = 1.0 if abs(plant[L1] * plant[L2] * tr[2]) > threshold else 0.0
-        lane_walls_at_end(X, j, px, py, vx, vy)
+        X[_REGULAR * LANES + j] = 1.0 if regular else 0.0
+        quiet = lane_walls_at_end(X, j, px, py, vx, vy)
+        restless += 1 if live and not (quiet and bounded and regular and switch_at >= t_end) else 0
+    return restless
+
+
+@njit(inline="always", error_model="numpy")
+def _take_block_step(X):
+    """Every run going on takes the block's step: its state, each wall's event value and penetration rate at the
+    step's end become the next step's start."""
+    for i in range(N_STATE):
+        for j in range(LANES):
+            live, y, trial = X[_LIVE * LANES + j] > 0.5, X[(_Y + i) * LANES + j], X[(_TRIAL + i) * LANES + j]
+            X[(_Y + i) * LANES + j] = trial if live else y
+    for i in range(WALLS):
+        for j in range(LANES):
+            live = X[_LIVE * LANES + j] > 0.5
+            g_start, g_end = X[(_G_START + i) * LANES + j], X[(_G_END + i) * LANES + j]
+            d_start, d_end = X[(_D_START + i) * LANES + j], X[(_D_END + i) * LANES + j]
+            X[(_G_START + i) * LANES + j] = g_end if live else g_start
+            X[(_D_START + i) * LANES + j] = d_end if live else d_start
 
 
 @njit(error_model="numpy")
@@ -709,15 +744,41 @@ def _lane_loop(lanes, lane, nz, limit1, limit2, held, n_walls):
 
 
 @njit(inline="always", error_model="numpy")
-def _keeps_block_step(X, j, contact, g, d_now, n_walls):
+def _keeps_block_step(X, j, n_walls):
     """Whether run ``j``'s block step is its step: bounded, and no wall's event value across 0 from its phase's
     side nor penetration rate turned (where the step alone would look for a contact event)."""
     quiet = X[_BOUNDED * LANES + j] > 0.5
     for i in range(n_walls):
-        inside = contact[i] > 0.5
-        g_end, d_end = X[(_G_END + i) * LANES + j], X[(_D_END + i) * LANES + j]
-        quiet = quiet and not _crossed(inside, g[i], g_end) and not _turned(inside, d_now[i], d_end)
+        inside = X[(_CONTACT + i) * LANES + j] > 0.5
+        g_start, g_end = X[(_G_START + i) * LANES + j], X[(_G_END + i) * LANES + j]
+        d_start, d_end = X[(_D_START + i) * LANES + j], X[(_D_END + i) * LANES + j]
+        quiet = quiet and not _crossed(inside, g_start, g_end) and not _turned(inside, d_start, d_end)
     return quiet
+
+
+@njit(inline="always", error_model="numpy")
+def _to_lane_arrays(X, j, Y, G, D, n_walls):
+    """Run ``j``'s state and each wall's event value and penetration rate from the block's rows into its own arrays,
+    for a step alone or a sample of its own."""
+    for i in range(N_STATE):
+        Y[j, i] = X[(_Y + i) * LANES + j]
+    for i in range(n_walls):
+        G[j, i], D[j, i] = X[(_G_START + i) * LANES + j], X[(_D_START + i) * LANES + j]
+
+
+@njit(inline="always", error_model="numpy")
+def _to_block_rows(X, j, Y, G, D, lanes, counters, n_walls, run, SWITCHES):
+    """Run ``j``'s state, walls, law phase, next switch and whether it goes on from its own arrays (after a step
+    alone, or its law's switch) into the block's rows."""
+    for i in range(N_STATE):
+        X[(_Y + i) * LANES + j] = Y[j, i]
+    for i in range(n_walls):
+        X[(_G_START + i) * LANES + j], X[(_D_START + i) * LANES + j] = G[j, i], D[j, i]
+        X[(_CONTACT + i) * LANES + j] = lanes[6][j, i]
+    X[_PHASE * LANES + j] = lanes[7][j, 2]
+    next_switch = int(counters[j, _NEXT_SWITCH])
+    X[_SWITCH_AT * LANES + j] = SWITCHES[run, next_switch] if next_switch < SWITCHES.shape[1] else math.inf
+    X[_LIVE * LANES + j] = 0.0 if counters[j, _STOPPED] > 0.5 else 1.0
 
 
 @njit(error_model="numpy")
@@ -814,6 +875,7 @@ def _block(
         for r in range(WALLS * WALL_WIDTH):
             X[(_WALLS + r) * LANES + j] = W[run, r]
         X[_LIMIT1 * LANES + j], X[_LIMIT2 * LANES + j] = LIM[run, 0], LIM[run, 1]
+        _to_block_rows(X, j, Y, G, D, lanes, counters, n_walls, run, SWITCHES)
     n_switches = SWITCHES.shape[1]
     start_time = math.nan  # the time the step start's reference slot holds
     for k in range(n_steps + 1):
@@ -826,14 +888,11 @@ def _block(
             if counters[j, _STOPPED] > 0.5:
                 continue
             live += 1
-            _switch(borrowed_row(counters, j), borrowed_row(lanes[7], j), start + j, t, SWITCHES, PHASES)
-        # The block at the step's start, every run in its phase: the tick's and the step's.
-        for j in range(LANES):
-            for i in range(N_STATE):
-                X[(_Y + i) * LANES + j] = Y[j, i]
-            for i in range(WALLS):
-                X[(_CONTACT + i) * LANES + j] = lanes[6][j, i]
-            X[_PHASE * LANES + j] = lanes[7][j, 2]
+            if n_switches > 0:  # the law's phase at the step's start, its next switch
+                _switch(borrowed_row(counters, j), borrowed_row(lanes[7], j), start + j, t, SWITCHES, PHASES)
+                next_switch = int(counters[j, _NEXT_SWITCH])
+                X[_PHASE * LANES + j] = lanes[7][j, 2]
+                X[_SWITCH_AT * LANES + j] = SWITCHES[start + j, next_switch] if next_switch < n_switches else math.inf
         if start_time != t:
             _reference_at_start(X, t)
             start_time = t
@@ -847,11 +906,13 @@ def _block(
                     counters[j, _HELD_TORQUE1] = min(max(demand1, -limit1), limit1)
                     counters[j, _HELD_TORQUE2] = min(max(demand2, -limit2), limit2)
                     lanes[7][j, 0], lanes[7][j, 1] = X[_SENSED1 * LANES + j], X[_SENSED2 * LANES + j]
+                X[_HELD1 * LANES + j], X[_HELD2 * LANES + j] = counters[j, _HELD_TORQUE1], counters[j, _HELD_TORQUE2]
         if sample and last:  # the last sample: no step follows whose first stage would give it
             for j in range(LANES):
                 if counters[j, _STOPPED] < 0.5:
                     run, i_out = start + j, int(counters[j, _N_OUT])
                     loop = _lane_loop(lanes, j, nz, LIM[run, 0], LIM[run, 1], held, n_walls)
+                    _to_lane_arrays(X, j, Y, G, D, n_walls)
                     y = borrowed_row(Y, j)
                     _record(
                         loop, outputs, i_out, run, t, y, scratch, counters[j, _DEMAND1], counters[j, _DEMAND2], keep
@@ -861,29 +922,32 @@ def _block(
             break
         t_end = (k + 1) * h
         step = t_end - t  # the step alone's size: t_end - t, as the single run takes it
-        for j in range(LANES):
-            X[_HELD1 * LANES + j], X[_HELD2 * LANES + j] = counters[j, _HELD_TORQUE1], counters[j, _HELD_TORQUE2]
         _references_ahead(X, t + 0.5 * step, t + step)
         for stage in range(4):
             _evaluate(X, np.int64(stage), step, held)
-        _step_end(X, step, threshold)
+        restless = _step_end(X, step, threshold, t_end)
         if sample:
             _sample(X, start, counters, held, keep, outputs)
         _end_to_start(X)
         start_time = t + step
+        if restless == 0:  # every run going on takes the block's step (most steps): across the runs at once
+            _take_block_step(X)
+            continue
         for j in range(LANES):
             if counters[j, _STOPPED] > 0.5:
                 continue
             run = start + j
-            next_switch = int(counters[j, _NEXT_SWITCH])
-            switch_inside = next_switch < n_switches and SWITCHES[run, next_switch] < t_end
-            if not switch_inside and _keeps_block_step(X, j, lanes[6][j], G[j], D[j], n_walls):
+            switch_inside = X[_SWITCH_AT * LANES + j] < t_end
+            if not switch_inside and _keeps_block_step(X, j, n_walls):
                 for i in range(N_STATE):
-                    Y[j, i] = X[(_TRIAL + i) * LANES + j]
+                    X[(_Y + i) * LANES + j] = X[(_TRIAL + i) * LANES + j]
                 for i in range(n_walls):
-                    G[j, i], D[j, i] = X[(_G_END + i) * LANES + j], X[(_D_END + i) * LANES + j]
+                    X[(_G_START + i) * LANES + j] = X[(_G_END + i) * LANES + j]
+                    X[(_D_START + i) * LANES + j] = X[(_D_END + i) * LANES + j]
                 if X[_REGULAR * LANES + j] < 0.5:  # the state where it stopped is a sample
                     loop = _lane_loop(lanes, j, nz, LIM[run, 0], LIM[run, 1], held, n_walls)
+                    _to_lane_arrays(X, j, Y, G, D, n_walls)
+                    X[_LIVE * LANES + j] = 0.0
                     counters[j, _STATUS], counters[j, _T_STOP], counters[j, _STOPPED] = 1.0, t_end, 1.0
                     i_out = int(counters[j, _N_OUT])
                     _record(
@@ -901,6 +965,7 @@ def _block(
                     counters[j, _N_OUT] += 1
             else:
                 loop = _lane_loop(lanes, j, nz, LIM[run, 0], LIM[run, 1], held, n_walls)
+                _to_lane_arrays(X, j, Y, G, D, n_walls)
                 _step_alone(
                     loop,
                     stages,
@@ -919,10 +984,11 @@ def _block(
                     outputs,
                     events,
                 )
+                _to_block_rows(X, j, Y, G, D, lanes, counters, n_walls, run, SWITCHES)
     for j in range(LANES):
         run = start + j
         for r in range(4):
-            final_state[run, r] = Y[j, r]
+            final_state[run, r] = X[(_Y + r) * LANES + j]
         stats[run, 0], stats[run, 1], stats[run, 2] = counters[j, _STATUS], counters[j, _N_OUT], counters[j, _T_STOP]
         stats[run, 3], stats[run, 4] = counters[j, _N_EVENTS], counters[j, _FAILURE]
         n_out, n_events = int(counters[j, _N_OUT]), int(counters[j, _N_EVENTS])

@@ -239,13 +239,19 @@ def _contact_kinds(kinds: LoopKinds) -> list[str]:
     for i in range(kinds.walls):
         at_end += [
             f"    wall{i} = _lane_wall(X, j, {i})",
-            f"    X[(_G_END + {i}) * LANES + j] = event_value(wall{i}, px, py, vx, vy)",
-            f"    X[(_D_END + {i}) * LANES + j] = penetration_rate(wall{i}, vx, vy)",
+            f"    g{i}, d{i} = event_value(wall{i}, px, py, vx, vy), penetration_rate(wall{i}, vx, vy)",
+            f"    in{i} = X[(_CONTACT + {i}) * LANES + j] > 0.5",
+            f"    g_start{i}, d_start{i} = X[(_G_START + {i}) * LANES + j], X[(_D_START + {i}) * LANES + j]",
+            f"    X[(_G_END + {i}) * LANES + j], X[(_D_END + {i}) * LANES + j] = g{i}, d{i}",
         ]
+    quiet = " and ".join(
+        f"not _crossed(in{i}, g_start{i}, g{i}) and not _turned(in{i}, d_start{i}, d{i})" for i in range(kinds.walls)
+    )
     lines += _function(
         "lane_walls_at_end(X, j, px, py, vx, vy)",
-        "Each of run ``j``'s walls' event value and penetration rate at the step's end into their rows.",
-        at_end or ["    return None"],
+        "Each of run ``j``'s walls' event value and penetration rate at the step's end into their rows, and whether"
+        " none crossed or turned.",
+        at_end + [f"    return {quiet or 'True'}"],
     )
     return lines + ["", "", ""]
 
