@@ -235,3 +235,24 @@ def test_a_run_on_another_reference_is_quoted_at_its_cost_against_the_circle_and
     assert run_key(circle) == "run/adaptive_operational/circle/continuous" != run_key(excitation)
     assert run_seconds(circle) == pytest.approx(0.2 * circle.simulation.duration)
     assert run_seconds(excitation) == pytest.approx(row * factor * excitation.simulation.duration)
+
+
+def test_an_n_link_batch_sweeps_fixed_part_is_then_quoted_as_this_machine_took_it(monkeypatch, tmp_path):
+    from rrarm.studies.planar_points import BATCH_START_SECONDS, batch_runs_seconds
+    from rrarm.studies.planar_sweep import (PLANAR_SWEEP_WRITE_SECONDS, batch_fixed_key, batch_fixed_seconds,
+                                            record_batch_fixed)
+    from rrarm.studies.sweep import load_sweep
+
+    monkeypatch.setenv(RATES_FILE_VARIABLE, str(tmp_path / "rates.json"))  # a machine that has measured nothing
+    grid = load_sweep(REPO / "scenarios" / "sweeps" / "redundancy_joint_range.toml")
+    assert batch_fixed_key(grid) == "planar sweep fixed/operational_space/3 links"
+    runs = batch_runs_seconds(grid.points[0], grid.n_runs)
+    assert grid.seconds(2) == pytest.approx(runs + BATCH_START_SECONDS + PLANAR_SWEEP_WRITE_SECONDS)
+    # Three sweeps took 0.6, 0.9 and 0.7 times their runs' time beyond them: the next is quoted their median.
+    for rest in (0.6, 0.9, 0.7):
+        record_batch_fixed(grid, runs + rest * runs)
+    assert batch_fixed_seconds(grid) == pytest.approx(0.7 * runs)
+    assert grid.seconds(2) == pytest.approx(1.7 * runs)
+    # Beyond its runs by less than half their time: within their spread, not recorded.
+    record_batch_fixed(grid, runs + 0.4 * runs)
+    assert batch_fixed_seconds(grid) == pytest.approx(0.7 * runs)

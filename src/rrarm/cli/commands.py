@@ -310,7 +310,7 @@ def _planar_sweep(args, sweep, out: Path) -> int:
     from ..io.progress import ProgressBoard
     from ..sim.limits import duration_text
     from ..studies.planar_points import BATCH_COMPILE_SECONDS, runs_in_batch
-    from ..studies.planar_sweep import run_planar_sweep
+    from ..studies.planar_sweep import record_batch_fixed, run_planar_sweep
 
     if args.dask or args.workers:
         raise BadInput(
@@ -319,12 +319,14 @@ def _planar_sweep(args, sweep, out: Path) -> int:
         )
     workers = worker_count(sweep.n_runs)
     base = sweep.base
+    compiled = False  # whether the n-link batch's loop is compiled already (the time then recorded is the sweep's)
     if runs_in_batch(base):
         from ..compiled.planar_kernel import planar_task_loop
         from ..compiled.throughput import compiled_on_disk
 
         how = "in the compiled n-link batch, each judged as `rrarm run` judges it"
-        if not compiled_on_disk(planar_task_loop):
+        compiled = compiled_on_disk(planar_task_loop) is True
+        if not compiled:
             how += f" (plus about {BATCH_COMPILE_SECONDS:.0f} s to compile the batch once; it is then cached on disk)"
     else:
         how = f"each as `rrarm run` runs it, {workers} at a time"
@@ -332,11 +334,14 @@ def _planar_sweep(args, sweep, out: Path) -> int:
         f"{sweep.name}: {sweep.n_runs:,} runs of {base.simulation.duration:g} s on {base.arm.n} links, {how}: "
         f"about {duration_text(sweep.seconds(workers))}"
     )
+    started = time.perf_counter()
     board = ProgressBoard([sweep.name], doing="running", done=f"{sweep.name}: all runs done", unit="run")
     result = run_planar_sweep(
         sweep, workers=workers, progress=lambda done, total: board.update(sweep.name, done, total)
     )
     _write(out, lambda: write_planar_sweep(result, out))
+    if compiled:  # what this machine took beyond the runs, for the next quote (a compile is quoted apart)
+        record_batch_fixed(sweep, time.perf_counter() - started)
     summary = result.summary()
     print(f"{sweep.name}: {summary['runs']} runs ({sweep.kind}), {summary['succeeded']} completed")
     print(sweep_verdict_line(summary))

@@ -33,6 +33,7 @@ __all__ = [
     "run_points",
     "runs_in_batch",
     "batch_seconds",
+    "batch_runs_seconds",
     "BATCH_STEPS_PER_SECOND",
     "BATCH_JUDGED_SAMPLES_PER_SECOND",
     "BATCH_COMPILE_SECONDS",
@@ -71,15 +72,19 @@ def _rate_key(what: str, base: PlanarScenario) -> str:
     return f"planar-batch/{what}/{base.arm.n} links"
 
 
+def batch_runs_seconds(base: PlanarScenario, n_runs: int) -> float:
+    """About how long ``n_runs`` points like ``base`` (a sweep's first point) take in the compiled batch [s]: the
+    loop and the verdicts, at this machine's recorded rates, without the batch's start."""
+    steps = n_runs * (round(base.simulation.duration / base.step) + 1)
+    return steps / rate_or(_rate_key("steps", base), BATCH_STEPS_PER_SECOND) + steps / rate_or(
+        _rate_key("judged", base), BATCH_JUDGED_SAMPLES_PER_SECOND
+    )
+
+
 def batch_seconds(base: PlanarScenario, n_runs: int) -> float:
     """About how long the batch takes for ``n_runs`` points like ``base`` (a sweep's first point) once compiled
-    [s]: the loop and the verdicts, at this machine's recorded rates."""
-    steps = n_runs * (round(base.simulation.duration / base.step) + 1)
-    return (
-        BATCH_START_SECONDS
-        + steps / rate_or(_rate_key("steps", base), BATCH_STEPS_PER_SECOND)
-        + steps / rate_or(_rate_key("judged", base), BATCH_JUDGED_SAMPLES_PER_SECOND)
-    )
+    [s]: its start, then the loop and the verdicts, at this machine's recorded rates."""
+    return BATCH_START_SECONDS + batch_runs_seconds(base, n_runs)
 
 
 def point_record(scenario: PlanarScenario, result, verdict) -> dict:

@@ -42,7 +42,16 @@ from ..kinds.references import reference_kind
 from ..model.uncertainty import LINK_ERROR_PARAMETERS
 from ..sim.limits import duration_text
 from ..config.run_time import run_seconds
-from .planar_points import ERROR_NORM_RATE, batch_seconds, run_points, runs_in_batch
+from ..sim.measured_rates import MIN_TIMED_SECONDS, rate_or, record_rate
+from .planar_points import (
+    BATCH_START_SECONDS,
+    ERROR_NORM_RATE,
+    batch_runs_seconds,
+    batch_seconds,
+    run_points,
+    runs_in_batch,
+)
+from .sweep_time import FIXED_SHARE
 
 __all__ = [
     "PlanarSweep",
@@ -158,11 +167,34 @@ class PlanarSweep:
         workers : int
         """
         if runs_in_batch(self.base):  # the compiled batch's loop and each run's verdict (a compile apart)
-            return batch_seconds(self.points[0], self.n_runs) + PLANAR_SWEEP_WRITE_SECONDS
+            return batch_runs_seconds(self.points[0], self.n_runs) + batch_fixed_seconds(self)
         # Each point as `rrarm run` runs it, at the rate this machine's runs of the kind on this many links reached.
         each = run_seconds(self.base)
         start = WORKER_START_SECONDS if workers > 1 else 0.0
         return start + each * math.ceil(self.n_runs / max(workers, 1)) + PLANAR_SWEEP_WRITE_SECONDS
+
+
+def batch_fixed_key(sweep: PlanarSweep) -> str:
+    """The key (:mod:`rrarm.sim.measured_rates`) under which this machine records what an n-link batch sweep takes
+    beyond its runs: alike for sweeps of the same controller kind on as many links."""
+    return f"planar sweep fixed/{sweep.base.controller.kind.name}/{sweep.base.arm.n} links"
+
+
+def batch_fixed_seconds(sweep: PlanarSweep) -> float:
+    """What an n-link batch sweep takes here beyond its runs [s]: the batch's start and the folder written, as this
+    machine's sweeps of its sort took them (:func:`record_batch_fixed`), else the project machine's."""
+    fallback = BATCH_START_SECONDS + PLANAR_SWEEP_WRITE_SECONDS
+    return 1.0 / rate_or(batch_fixed_key(sweep), 1.0 / fallback)
+
+
+def record_batch_fixed(sweep: "PlanarSweep", seconds: float) -> None:
+    """Record that n-link batch ``sweep`` took ``seconds`` from its quote to its folder written, for the next quote
+    of a sweep of its sort: what is left beyond its runs as quoted, where that stands out of the runs' own spread
+    (as :func:`rrarm.studies.sweep_time.record_fixed` records the two-link batch's). Its loop already compiled."""
+    runs = batch_runs_seconds(sweep.points[0], sweep.n_runs)
+    rest = seconds - runs
+    if rest >= FIXED_SHARE * runs:
+        record_rate(batch_fixed_key(sweep), 1.0, max(rest, MIN_TIMED_SECONDS))
 
 
 def _table_path(dotted: str) -> tuple[dict, dict]:
