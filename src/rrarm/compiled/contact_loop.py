@@ -262,7 +262,7 @@ def _step_end(X, h, threshold, t_end):
 
     Returns how many runs going on do not simply take the block's step: its end unbounded or not regular, a wall's
     event across 0 or its penetration's rate turned (:func:`_keeps_block_step`), or its law's switch inside the step
-    (0: every one takes it, :func:`_take_block_step`). Counted here, in registers: read back from the rows, each
+    (0: every one takes it, :func:`_take_step`). Counted here, in registers: read back from the rows, each
     flag waited for the store before it.
     """
     restless = 0
@@ -288,20 +288,24 @@ def _step_end(X, h, threshold, t_end):
 
 
 @njit(inline="always", error_model="numpy")
-def _take_block_step(X):
-    """Every run going on takes the block's step: its state, each wall's event value and penetration rate at the
-    step's end become the next step's start."""
+def _take_step(X, j, take):
+    """Run ``j`` takes the block's step where ``take``: its state, each wall's event value and penetration rate at
+    the step's end become the next step's start (a select: the loop over runs around it stays vectorized)."""
     for i in range(N_STATE):
-        for j in range(LANES):
-            live, y, trial = X[_LIVE * LANES + j] > 0.5, X[(_Y + i) * LANES + j], X[(_TRIAL + i) * LANES + j]
-            X[(_Y + i) * LANES + j] = trial if live else y
+        y, trial = X[(_Y + i) * LANES + j], X[(_TRIAL + i) * LANES + j]
+        X[(_Y + i) * LANES + j] = trial if take else y
     for i in range(WALLS):
-        for j in range(LANES):
-            live = X[_LIVE * LANES + j] > 0.5
-            g_start, g_end = X[(_G_START + i) * LANES + j], X[(_G_END + i) * LANES + j]
-            d_start, d_end = X[(_D_START + i) * LANES + j], X[(_D_END + i) * LANES + j]
-            X[(_G_START + i) * LANES + j] = g_end if live else g_start
-            X[(_D_START + i) * LANES + j] = d_end if live else d_start
+        g_start, g_end = X[(_G_START + i) * LANES + j], X[(_G_END + i) * LANES + j]
+        d_start, d_end = X[(_D_START + i) * LANES + j], X[(_D_END + i) * LANES + j]
+        X[(_G_START + i) * LANES + j] = g_end if take else g_start
+        X[(_D_START + i) * LANES + j] = d_end if take else d_start
+
+
+@njit(inline="always", error_model="numpy")
+def _next_switch_at(counters, j, run, SWITCHES):
+    """The instant of run ``run``'s next law switch [s] (``counters[j]``'s), inf after its last."""
+    next_switch = int(counters[j, _NEXT_SWITCH])
+    return SWITCHES[run, next_switch] if next_switch < SWITCHES.shape[1] else math.inf
 
 
 @njit(error_model="numpy")
@@ -776,8 +780,7 @@ def _to_block_rows(X, j, Y, G, D, lanes, counters, n_walls, run, SWITCHES):
         X[(_G_START + i) * LANES + j], X[(_D_START + i) * LANES + j] = G[j, i], D[j, i]
         X[(_CONTACT + i) * LANES + j] = lanes[6][j, i]
     X[_PHASE * LANES + j] = lanes[7][j, 2]
-    next_switch = int(counters[j, _NEXT_SWITCH])
-    X[_SWITCH_AT * LANES + j] = SWITCHES[run, next_switch] if next_switch < SWITCHES.shape[1] else math.inf
+    X[_SWITCH_AT * LANES + j] = _next_switch_at(counters, j, run, SWITCHES)
     X[_LIVE * LANES + j] = 0.0 if counters[j, _STOPPED] > 0.5 else 1.0
 
 
@@ -890,9 +893,8 @@ def _block(
             live += 1
             if n_switches > 0:  # the law's phase at the step's start, its next switch
                 _switch(borrowed_row(counters, j), borrowed_row(lanes[7], j), start + j, t, SWITCHES, PHASES)
-                next_switch = int(counters[j, _NEXT_SWITCH])
                 X[_PHASE * LANES + j] = lanes[7][j, 2]
-                X[_SWITCH_AT * LANES + j] = SWITCHES[start + j, next_switch] if next_switch < n_switches else math.inf
+                X[_SWITCH_AT * LANES + j] = _next_switch_at(counters, j, start + j, SWITCHES)
         if start_time != t:
             _reference_at_start(X, t)
             start_time = t
@@ -931,7 +933,8 @@ def _block(
         _end_to_start(X)
         start_time = t + step
         if restless == 0:  # every run going on takes the block's step (most steps): across the runs at once
-            _take_block_step(X)
+            for j in range(LANES):
+                _take_step(X, j, X[_LIVE * LANES + j] > 0.5)
             continue
         for j in range(LANES):
             if counters[j, _STOPPED] > 0.5:
@@ -939,11 +942,7 @@ def _block(
             run = start + j
             switch_inside = X[_SWITCH_AT * LANES + j] < t_end
             if not switch_inside and _keeps_block_step(X, j, n_walls):
-                for i in range(N_STATE):
-                    X[(_Y + i) * LANES + j] = X[(_TRIAL + i) * LANES + j]
-                for i in range(n_walls):
-                    X[(_G_START + i) * LANES + j] = X[(_G_END + i) * LANES + j]
-                    X[(_D_START + i) * LANES + j] = X[(_D_END + i) * LANES + j]
+                _take_step(X, j, True)
                 if X[_REGULAR * LANES + j] < 0.5:  # the state where it stopped is a sample
                     loop = _lane_loop(lanes, j, nz, LIM[run, 0], LIM[run, 1], held, n_walls)
                     _to_lane_arrays(X, j, Y, G, D, n_walls)

@@ -42,7 +42,6 @@ from ..kinds.references import reference_kind
 from ..model.uncertainty import LINK_ERROR_PARAMETERS
 from ..sim.limits import duration_text
 from ..config.run_time import run_seconds
-from ..sim.measured_rates import MIN_TIMED_SECONDS, rate_or, record_rate
 from .planar_points import (
     BATCH_START_SECONDS,
     ERROR_NORM_RATE,
@@ -51,7 +50,7 @@ from .planar_points import (
     run_points,
     runs_in_batch,
 )
-from .sweep_time import FIXED_SHARE
+from .sweep_time import fixed_part_seconds, record_fixed_part
 
 __all__ = [
     "PlanarSweep",
@@ -183,18 +182,15 @@ def batch_fixed_key(sweep: PlanarSweep) -> str:
 def batch_fixed_seconds(sweep: PlanarSweep) -> float:
     """What an n-link batch sweep takes here beyond its runs [s]: the batch's start and the folder written, as this
     machine's sweeps of its sort took them (:func:`record_batch_fixed`), else the project machine's."""
-    fallback = BATCH_START_SECONDS + PLANAR_SWEEP_WRITE_SECONDS
-    return 1.0 / rate_or(batch_fixed_key(sweep), 1.0 / fallback)
+    return fixed_part_seconds(batch_fixed_key(sweep), BATCH_START_SECONDS + PLANAR_SWEEP_WRITE_SECONDS)
 
 
-def record_batch_fixed(sweep: "PlanarSweep", seconds: float) -> None:
+def record_batch_fixed(sweep: PlanarSweep, seconds: float) -> None:
     """Record that n-link batch ``sweep`` took ``seconds`` from its quote to its folder written, for the next quote
-    of a sweep of its sort: what is left beyond its runs as quoted, where that stands out of the runs' own spread
-    (as :func:`rrarm.studies.sweep_time.record_fixed` records the two-link batch's). Its loop already compiled."""
+    of a sweep of its sort: what is left beyond its runs as quoted (as :func:`rrarm.studies.sweep_time.record_fixed`
+    records the two-link batch's). Its loop already compiled."""
     runs = batch_runs_seconds(sweep.points[0], sweep.n_runs)
-    rest = seconds - runs
-    if rest >= FIXED_SHARE * runs:
-        record_rate(batch_fixed_key(sweep), 1.0, max(rest, MIN_TIMED_SECONDS))
+    record_fixed_part(batch_fixed_key(sweep), seconds - runs, runs)
 
 
 def _table_path(dotted: str) -> tuple[dict, dict]:

@@ -23,6 +23,8 @@ __all__ = [
     "identified",
     "fixed_key",
     "record_fixed",
+    "record_fixed_part",
+    "fixed_part_seconds",
     "figures",
     "JUDGE_SECONDS_PER_RUN",
     "JUDGE_SECONDS_PER_SAMPLE",
@@ -146,11 +148,22 @@ def record_fixed(sweep, quoted: SweepTime, seconds: float) -> None:
     Only for a whole ``rrarm sweep`` in one process, its kernel already compiled (a compile is quoted apart).
     """
     runs = quoted.simulating + quoted.judging
-    rest = seconds - runs - WRITE_SECONDS_PER_RUN * sweep.n_runs
+    record_fixed_part(fixed_key(sweep), seconds - runs - WRITE_SECONDS_PER_RUN * sweep.n_runs, runs)
+
+
+def record_fixed_part(key: str, rest: float, runs: float) -> None:
+    """Record ``rest`` [s], what a sweep took beyond its runs' quoted ``runs`` [s], as its sort's fixed part under
+    ``key``, where it stands out of the runs' own spread (at least :data:`FIXED_SHARE` of them)."""
     # A large sweep's runs vary by more than its fixed part from one sweep to the next (the mass Monte Carlo's
     # 10,000 left 4.4 s and then nothing): what is left is its fixed part only where it is large beside them.
     if rest >= FIXED_SHARE * runs:
-        record_rate(fixed_key(sweep), 1.0, max(rest, MIN_TIMED_SECONDS))
+        record_rate(key, 1.0, max(rest, MIN_TIMED_SECONDS))
+
+
+def fixed_part_seconds(key: str, fallback: float) -> float:
+    """A sweep's fixed part [s]: the median this machine recorded under ``key`` (:func:`record_fixed_part`), else
+    ``fallback``."""
+    return 1.0 / rate_or(key, 1.0 / fallback)
 
 
 def _per_run_judging(base, identify: bool) -> float:
@@ -187,5 +200,5 @@ def batch_sweep_time(sweep, steps_per_second: float, cores: int | None = None) -
     chunks = math.ceil(n / sweep.chunk_size)
     alone = n / max(1, chunks)
     judging = _per_run_judging(sweep.base, sweep.identify is not None) * (alone + (n - alone) / max(1, cores))
-    fixed = 1.0 / rate_or(fixed_key(sweep), 1.0 / (KERNEL_START_SECONDS + WRITE_SECONDS_PER_FIGURE * figures(sweep)))
+    fixed = fixed_part_seconds(fixed_key(sweep), KERNEL_START_SECONDS + WRITE_SECONDS_PER_FIGURE * figures(sweep))
     return SweepTime(simulating, judging, fixed + WRITE_SECONDS_PER_RUN * n)
